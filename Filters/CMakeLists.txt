@@ -1,0 +1,8 @@
+# One class per proxy. Each is a thin VTK wrapper over the VTK-free code in Core/.
+set(classes
+  )
+
+vtk_module_add_module(FoldRemoval::Filters
+  CLASSES ${classes})
+vtk_module_link(FoldRemoval::Filters
+  PRIVATE FoldRemoval::Core)

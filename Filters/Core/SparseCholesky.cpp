@@ -1,0 +1,53 @@
+#include "SparseCholesky.h"
+
+#include <Eigen/CholmodSupport>
+
+#include <stdexcept>
+
+namespace foldremoval
+{
+
+struct SparseCholesky::Impl
+{
+  Eigen::CholmodSupernodalLLT<Matrix, Eigen::Lower> Solver;
+};
+
+SparseCholesky::SparseCholesky()
+  : Internal(new Impl)
+{
+}
+
+SparseCholesky::~SparseCholesky() = default;
+
+void SparseCholesky::analyzePattern(const Matrix& A)
+{
+  this->Internal->Solver.analyzePattern(A);
+  this->Analyzed = this->Internal->Solver.info() == Eigen::Success;
+  this->Factorized = false;
+}
+
+bool SparseCholesky::factorize(const Matrix& A)
+{
+  if (!this->Analyzed)
+  {
+    this->analyzePattern(A);
+    if (!this->Analyzed)
+    {
+      return false;
+    }
+  }
+  this->Internal->Solver.factorize(A);
+  this->Factorized = this->Internal->Solver.info() == Eigen::Success;
+  return this->Factorized;
+}
+
+Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) const
+{
+  if (!this->Factorized)
+  {
+    throw std::logic_error("SparseCholesky::solve called without a successful factorization");
+  }
+  return this->Internal->Solver.solve(b);
+}
+
+} // namespace foldremoval

@@ -1,0 +1,6 @@
+paraview_add_plugin(FoldRemoval
+  VERSION "${PROJECT_VERSION}"
+  MODULES FoldRemoval::Filters
+  MODULE_FILES "${CMAKE_CURRENT_SOURCE_DIR}/../Filters/vtk.module"
+  SERVER_MANAGER_XML
+    )

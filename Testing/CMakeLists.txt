@@ -1,0 +1,48 @@
+# C++ unit tests of the VTK-free algorithm code.
+find_package(GTest REQUIRED)
+add_executable(FoldRemovalCoreTests
+  Cxx/TestSparseCholesky.cpp
+  Cxx/TestRotationMinimizingFrame.cpp)
+target_link_libraries(FoldRemovalCoreTests PRIVATE FoldRemoval::Core GTest::gtest_main)
+include(GoogleTest)
+gtest_discover_tests(FoldRemovalCoreTests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
+
+if (NOT FOLDREMOVAL_BUILD_PLUGIN)
+  return ()
+endif ()
+
+# Tests that load the built plugin in pvbatch / pvpython / the GUI and assert on numbers.
+find_program(PVBATCH_EXECUTABLE pvbatch REQUIRED)
+find_program(PVPYTHON_EXECUTABLE pvpython REQUIRED)
+find_program(PARAVIEW_EXECUTABLE paraview REQUIRED)
+set(FOLDREMOVAL_PLUGIN_FILE "${FOLDREMOVAL_PLUGIN_DIR}/FoldRemoval.so")
+set(FOLDREMOVAL_TEST_ENV
+  "FOLDREMOVAL_PLUGIN=${FOLDREMOVAL_PLUGIN_FILE}"
+  "FOLDREMOVAL_BASELINES=${CMAKE_CURRENT_SOURCE_DIR}/Data/Baseline"
+  "FOLDREMOVAL_TEST_OUTPUT=${CMAKE_CURRENT_BINARY_DIR}/Output"
+  "PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}/Python"
+  "OMPI_MCA_btl_vader_single_copy_mechanism=none")
+file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/Output")
+
+# foldremoval_add_python_test(<name> <script> [PVPYTHON|GUI] [LABELS ...])
+function (foldremoval_add_python_test name script)
+  cmake_parse_arguments(arg "PVPYTHON;GUI" "" "LABELS" ${ARGN})
+  set(script_path "${CMAKE_CURRENT_SOURCE_DIR}/Python/${script}")
+  if (arg_GUI)
+    set(command "${PARAVIEW_EXECUTABLE}" --dr "--script=${script_path}" --exit)
+  elseif (arg_PVPYTHON)
+    set(command "${PVPYTHON_EXECUTABLE}" --force-offscreen-rendering "${script_path}")
+  else ()
+    set(command "${PVBATCH_EXECUTABLE}" --force-offscreen-rendering "${script_path}")
+  endif ()
+  add_test(NAME "${name}" COMMAND ${command})
+  set_tests_properties("${name}" PROPERTIES
+    ENVIRONMENT "${FOLDREMOVAL_TEST_ENV}"
+    LABELS "python;${arg_LABELS}"
+    TIMEOUT 600
+    # A Python exception or a failed assertion must fail the test even where the
+    # executable's exit code would not say so.
+    FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FOLDREMOVAL TEST FAILED")
+endfunction ()
+
+foldremoval_add_python_test(PluginLoads TestPluginLoads.py)

@@ -1,0 +1,72 @@
+#include "SparseCholesky.h"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+namespace
+{
+using foldremoval::SparseCholesky;
+
+// 1-D Laplacian plus a diagonal shift: SPD, tridiagonal.
+SparseCholesky::Matrix Laplacian(int n, double shift)
+{
+  std::vector<Eigen::Triplet<double>> t;
+  for (int i = 0; i < n; ++i)
+  {
+    t.emplace_back(i, i, 2.0 + shift);
+    if (i + 1 < n)
+    {
+      t.emplace_back(i + 1, i, -1.0);
+      t.emplace_back(i, i + 1, -1.0);
+    }
+  }
+  SparseCholesky::Matrix A(n, n);
+  A.setFromTriplets(t.begin(), t.end());
+  return A;
+}
+}
+
+TEST(SparseCholesky, SolvesSmallSPDSystem)
+{
+  const int n = 50;
+  const SparseCholesky::Matrix A = Laplacian(n, 0.1);
+  Eigen::VectorXd xTrue(n);
+  for (int i = 0; i < n; ++i)
+  {
+    xTrue[i] = std::sin(0.3 * i) + 0.01 * i;
+  }
+  const Eigen::VectorXd b = A * xTrue;
+
+  SparseCholesky chol;
+  chol.analyzePattern(A);
+  ASSERT_TRUE(chol.isAnalyzed());
+  ASSERT_TRUE(chol.factorize(A));
+  const Eigen::VectorXd x = chol.solve(b);
+  EXPECT_LT((x - xTrue).norm() / xTrue.norm(), 1e-12);
+}
+
+TEST(SparseCholesky, ReusesSymbolicAnalysisForNewValues)
+{
+  const int n = 30;
+  SparseCholesky chol;
+  chol.analyzePattern(Laplacian(n, 0.5));
+  for (double shift : { 0.5, 1.0, 3.0 })
+  {
+    const SparseCholesky::Matrix A = Laplacian(n, shift);
+    ASSERT_TRUE(chol.factorize(A));
+    const Eigen::VectorXd b = Eigen::VectorXd::Ones(n);
+    EXPECT_LT((A * chol.solve(b) - b).norm(), 1e-12);
+  }
+}
+
+TEST(SparseCholesky, ReportsIndefiniteMatrix)
+{
+  // Shift -3 makes the diagonal -1: negative definite, LLT must fail.
+  const SparseCholesky::Matrix A = Laplacian(20, -3.0);
+  SparseCholesky chol;
+  chol.analyzePattern(A);
+  EXPECT_FALSE(chol.factorize(A));
+  EXPECT_FALSE(chol.isFactorized());
+  EXPECT_THROW(chol.solve(Eigen::VectorXd::Ones(20)), std::logic_error);
+}

@@ -1,0 +1,70 @@
+"""Shared helpers for the plugin's pvbatch / pvpython tests.
+
+The test environment (set by Testing/CMakeLists.txt) gives the plugin's path in
+FOLDREMOVAL_PLUGIN, the baseline images in FOLDREMOVAL_BASELINES and a scratch folder in
+FOLDREMOVAL_TEST_OUTPUT.
+"""
+import os
+import sys
+
+from paraview import simple
+
+PROXY_LABELS = {
+    "sources": ["Fold Phantom", "Colon CT Phantom"],
+}
+
+
+def load_plugin():
+    """Loads the built plugin into paraview.simple and returns the simple module."""
+    path = os.environ["FOLDREMOVAL_PLUGIN"]
+    # Register the proxies' constructors in paraview.simple itself, so tests and users'
+    # scripts spell them the same way: simple.FoldPhantom(...).
+    simple.LoadPlugin(path, remote=False, ns=simple.__dict__)
+    return simple
+
+
+def output_dir():
+    path = os.environ.get("FOLDREMOVAL_TEST_OUTPUT", os.getcwd())
+    os.makedirs(path, exist_ok=True)
+    return path
+
+
+def baseline(name):
+    return os.path.join(os.environ["FOLDREMOVAL_BASELINES"], name)
+
+
+def fetch(proxy, port=0):
+    """Updates the proxy and returns its (local) output data object."""
+    proxy.UpdatePipeline()
+    return simple.servermanager.Fetch(proxy, port) if port else simple.servermanager.Fetch(proxy)
+
+
+def point_array(dataset, name):
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    array = dataset.GetPointData().GetArray(name)
+    if array is None:
+        fail("point array %r missing" % name)
+    return vtk_to_numpy(array)
+
+
+def points(dataset):
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    return vtk_to_numpy(dataset.GetPoints().GetData())
+
+
+def check(condition, message):
+    """Asserts with a message; prints it either way so the log shows what was checked."""
+    print(("ok:   " if condition else "FAIL: ") + message)
+    if not condition:
+        fail(message)
+
+
+def check_close(value, expected, tol, what):
+    check(abs(value - expected) <= tol,
+          "%s = %.6g, expected %.6g +- %.3g" % (what, value, expected, tol))
+
+
+def fail(message):
+    print("FOLDREMOVAL TEST FAILED: " + message)
+    sys.stdout.flush()
+    raise AssertionError(message)
