@@ -68,3 +68,40 @@ def fail(message):
     print("FOLDREMOVAL TEST FAILED: " + message)
     sys.stdout.flush()
     raise AssertionError(message)
+
+
+class CapturedVTKMessages:
+    """Context manager collecting VTK's error and warning text.
+
+    Python's print also goes through vtkOutputWindow in pvbatch, so the original window is
+    put back before anything is printed.
+    """
+
+    def __enter__(self):
+        from vtkmodules.vtkCommonCore import vtkOutputWindow, vtkStringOutputWindow
+        self._previous = vtkOutputWindow.GetInstance()
+        self._window = vtkStringOutputWindow()
+        vtkOutputWindow.SetInstance(self._window)
+        return self
+
+    def __exit__(self, *exc):
+        from vtkmodules.vtkCommonCore import vtkOutputWindow
+        vtkOutputWindow.SetInstance(self._previous)
+        self.text = self._window.GetOutput()
+        return False
+
+
+def expect_error(proxy, fragment, port=0):
+    """Updates proxy, asserts that VTK reported an error containing fragment (case-insensitive)
+    and that the output of port is empty. Returns the error text."""
+    with CapturedVTKMessages() as messages:
+        proxy.UpdatePipeline()
+        data = simple.servermanager.Fetch(proxy, port) if port else simple.servermanager.Fetch(proxy)
+    text = messages.text
+    check("ERROR" in text and fragment.lower() in text.lower(),
+          "error mentioning %r reported (got: %s)" % (fragment, " ".join(text.split())[:300]))
+    if data is not None:
+        empty = (data.GetNumberOfPoints() == 0 and data.GetNumberOfCells() == 0) \
+            if hasattr(data, "GetNumberOfPoints") else data.GetNumberOfRows() == 0
+        check(empty, "output of %s is empty after the error" % proxy.GetXMLLabel())
+    return text
