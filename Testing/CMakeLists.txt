@@ -2,7 +2,8 @@
 find_package(GTest REQUIRED)
 add_executable(FoldRemovalCoreTests
   Cxx/TestSparseCholesky.cpp
-  Cxx/TestRotationMinimizingFrame.cpp)
+  Cxx/TestRotationMinimizingFrame.cpp
+  Cxx/TestTriangleMesh.cpp)
 target_link_libraries(FoldRemovalCoreTests PRIVATE FoldRemoval::Core GTest::gtest_main)
 include(GoogleTest)
 gtest_discover_tests(FoldRemovalCoreTests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")

@@ -1,0 +1,47 @@
+/**
+ * @file TriangleMesh.h
+ * @brief The VTK-free triangle mesh shared by every Core algorithm, and its validation.
+ *
+ * Row-major n x 3 arrays, the memory layout of vtkPoints (double) and of a triangle-only
+ * vtkCellArray's connectivity, so a filter can copy in and out with one memcpy-like loop.
+ */
+#ifndef FoldRemoval_TriangleMesh_h
+#define FoldRemoval_TriangleMesh_h
+
+#include <Eigen/Core>
+
+#include <string>
+
+namespace foldremoval
+{
+
+using PointMatrix = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+using TriangleMatrix = Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+struct TriangleMesh
+{
+  PointMatrix Points;       ///< one row per vertex (x, y, z), in mm
+  TriangleMatrix Triangles; ///< one row per triangle, vertex indices, counter-clockwise
+
+  Eigen::Index NumberOfPoints() const { return this->Points.rows(); }
+  Eigen::Index NumberOfTriangles() const { return this->Triangles.rows(); }
+};
+
+/// What is wrong with a mesh, in words a user can act on; empty when nothing is.
+struct MeshCheck
+{
+  bool Ok = true;
+  std::string Problem;
+};
+
+/// Checks what every algorithm needs: at least one triangle, finite coordinates, indices in
+/// range, no triangle repeating a vertex, and (when minArea > 0) no triangle with an area
+/// below minArea. Optionally checks that no edge is shared by more than two triangles.
+MeshCheck ValidateTriangleMesh(const TriangleMesh& mesh, double minArea = 0.0, bool requireManifold = false);
+
+/// Area of triangle t.
+double TriangleArea(const TriangleMesh& mesh, Eigen::Index t);
+
+} // namespace foldremoval
+
+#endif

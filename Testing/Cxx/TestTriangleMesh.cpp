@@ -1,0 +1,57 @@
+#include "TriangleMesh.h"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+
+using namespace foldremoval;
+
+namespace
+{
+TriangleMesh TwoTriangles()
+{
+  TriangleMesh m;
+  m.Points.resize(4, 3);
+  m.Points << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0;
+  m.Triangles.resize(2, 3);
+  m.Triangles << 0, 1, 2, 0, 2, 3;
+  return m;
+}
+}
+
+TEST(TriangleMesh, AcceptsValidMeshAndComputesArea)
+{
+  const TriangleMesh m = TwoTriangles();
+  EXPECT_TRUE(ValidateTriangleMesh(m, 1e-12, true).Ok);
+  EXPECT_DOUBLE_EQ(TriangleArea(m, 0), 0.5);
+}
+
+TEST(TriangleMesh, RejectsEachKindOfBadMesh)
+{
+  TriangleMesh empty;
+  EXPECT_NE(ValidateTriangleMesh(empty).Problem.find("no triangles"), std::string::npos);
+
+  TriangleMesh nan = TwoTriangles();
+  nan.Points(2, 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(ValidateTriangleMesh(nan).Problem.find("NaN"), std::string::npos);
+
+  TriangleMesh outOfRange = TwoTriangles();
+  outOfRange.Triangles(1, 2) = 7;
+  EXPECT_NE(ValidateTriangleMesh(outOfRange).Problem.find("outside"), std::string::npos);
+
+  TriangleMesh repeated = TwoTriangles();
+  repeated.Triangles(0, 1) = 0;
+  EXPECT_NE(ValidateTriangleMesh(repeated).Problem.find("same point"), std::string::npos);
+
+  TriangleMesh flat = TwoTriangles();
+  flat.Points.row(2) << 0.5, 0.0, 0.0; // collinear with 0 and 1
+  EXPECT_NE(ValidateTriangleMesh(flat, 1e-12).Problem.find("zero area"), std::string::npos);
+
+  TriangleMesh fin = TwoTriangles();
+  fin.Points.conservativeResize(5, 3);
+  fin.Points.row(4) << 0.5, 0.5, 1.0;
+  fin.Triangles.conservativeResize(3, 3);
+  fin.Triangles.row(2) << 0, 2, 4; // third triangle on edge (0, 2)
+  EXPECT_TRUE(ValidateTriangleMesh(fin).Ok);
+  EXPECT_NE(ValidateTriangleMesh(fin, 0.0, true).Problem.find("non-manifold"), std::string::npos);
+}
