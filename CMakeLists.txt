@@ -56,6 +56,29 @@ paraview_plugin_build(
   PLUGINS ${plugins})
 
 set(FOLDREMOVAL_PLUGIN_DIR "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/${PARAVIEW_PLUGIN_SUBDIR}/FoldRemoval")
+
+# ParaView's executables read <their folder>/<name>.conf, a list of plugin configuration XML
+# files (vtkPVPluginTracker::LoadPluginConfigurationXMLs); listing ours there makes
+# "FoldRemoval" appear in Tools > Manage Plugins and work with LoadDistributedPlugin().
+option(FOLDREMOVAL_REGISTER_WITH_PARAVIEW
+  "On install, list the plugin in the .conf files beside ParaView's executables" ON)
+if (FOLDREMOVAL_REGISTER_WITH_PARAVIEW)
+  set(foldremoval_plugins_xml
+    "${CMAKE_INSTALL_FULL_LIBDIR}/${PARAVIEW_PLUGIN_SUBDIR}/FoldRemoval.plugins.xml")
+  set(foldremoval_conf_dir "${ParaView_PREFIX_PATH}/bin")
+  install(CODE "
+    foreach (app paraview pvpython pvbatch pvserver pvpython3.11 pvbatch3.11)
+      set(conf "\$ENV{DESTDIR}${foldremoval_conf_dir}/\${app}.conf")
+      set(lines "")
+      if (EXISTS "\${conf}")
+        file(STRINGS "\${conf}" lines)
+      endif ()
+      if (NOT "${foldremoval_plugins_xml}" IN_LIST lines)
+        message(STATUS "Registering FoldRemoval in \${conf}")
+        file(APPEND "\${conf}" "${foldremoval_plugins_xml}\n")
+      endif ()
+    endforeach ()")
+endif ()
 endif ()
 
 include(CTest)

@@ -47,3 +47,5 @@ function (foldremoval_add_python_test name script)
 endfunction ()
 
 foldremoval_add_python_test(PluginLoads TestPluginLoads.py)
+foldremoval_add_python_test(GUIMenusAndApply TestGUI.py GUI LABELS gui)
+foldremoval_add_python_test(RenderFoldPhantom TestRenderFoldPhantom.py LABELS rendering)

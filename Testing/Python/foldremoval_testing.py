@@ -105,3 +105,42 @@ def expect_error(proxy, fragment, port=0):
             if hasattr(data, "GetNumberOfPoints") else data.GetNumberOfRows() == 0
         check(empty, "output of %s is empty after the error" % proxy.GetXMLLabel())
     return text
+
+
+def compare_with_baseline(image_path, baseline_name, threshold=0.05):
+    """Compares a rendered PNG with Testing/Data/Baseline/<baseline_name> using
+    vtkImageDifference (which tolerates small shifts and anti-aliasing differences), and
+    fails when the thresholded error per pixel exceeds threshold. With
+    FOLDREMOVAL_UPDATE_BASELINES=1 the baseline is (re)written from the image instead."""
+    import shutil
+    from vtkmodules.vtkIOImage import vtkPNGReader
+    from vtkmodules.vtkImagingCore import vtkImageDifference
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
+    def read(path):
+        reader = vtkPNGReader()
+        reader.SetFileName(path)
+        reader.Update()
+        return reader.GetOutput()
+
+    rendered = read(image_path)
+    pixels = vtk_to_numpy(rendered.GetPointData().GetScalars()).astype(float)
+    check(pixels.std() > 5.0, "rendered image %s is not blank (pixel std %.1f)" % (image_path, pixels.std()))
+    reference = baseline(baseline_name)
+    if os.environ.get("FOLDREMOVAL_UPDATE_BASELINES"):
+        shutil.copyfile(image_path, reference)
+        print("baseline %s updated" % reference)
+        return 0.0
+    check(os.path.isfile(reference), "baseline image %s exists (create it with "
+          "FOLDREMOVAL_UPDATE_BASELINES=1 and check it by eye)" % reference)
+    diff = vtkImageDifference()
+    diff.SetInputData(rendered)
+    diff.SetImageData(read(reference))
+    diff.Update()
+    error = diff.GetThresholdedError()
+    pixels_total = rendered.GetDimensions()[0] * rendered.GetDimensions()[1]
+    check(rendered.GetDimensions() == read(reference).GetDimensions(),
+          "image size %s equals the baseline's" % (rendered.GetDimensions(),))
+    check(error / pixels_total <= threshold,
+          "image differs from baseline %s by %.4f per pixel (limit %.4f)" % (baseline_name, error / pixels_total, threshold))
+    return error

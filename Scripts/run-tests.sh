@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds in Release, and runs the whole test suite (C++ unit tests,
+# pvbatch/pvpython tests, rendering and GUI tests) under one Xvfb server.
+# Exit status is non-zero when any test fails.
+set -euo pipefail
+repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build_dir="${BUILD_DIR:-$repo/build}"
+"$repo/Scripts/setup.sh"
+cd "$build_dir"
+# One X server for the whole run: more reliable than one per test (see README).
+exec xvfb-run -a -s "-screen 0 1280x1024x24" ctest --output-on-failure "$@"

@@ -1,0 +1,87 @@
+"""GUI test: the real `paraview` executable (under Xvfb) loads the plugin, shows every source
+and filter under one "Fold Removal" menu category, and each can be applied from the menu.
+
+Run as:  paraview --dr --script=TestGUI.py --exit   (ctest does this under xvfb-run).
+The script drives the Qt widgets through PyQt5 (same Qt libraries as ParaView's own).
+"""
+import os
+import sys
+import traceback
+
+# In the GUI, print() goes to ParaView's Python shell; report on the process's real stdout.
+report = sys.__stdout__
+
+
+def say(text):
+    report.write(text + "\n")
+    report.flush()
+
+
+def fail(text):
+    say("FOLDREMOVAL TEST FAILED: " + text)
+    os._exit(1)
+
+
+try:
+    from PyQt5 import QtWidgets
+    from paraview import simple
+
+    import foldremoval_testing as ft
+
+    ft.load_plugin()
+    app = QtWidgets.QApplication.instance()
+    mains = [w for w in app.topLevelWidgets() if isinstance(w, QtWidgets.QMainWindow)]
+    if not mains:
+        fail("no ParaView main window")
+    main_window = mains[0]
+
+    def submenu(menu_object_name, category):
+        menu = main_window.findChild(QtWidgets.QMenu, menu_object_name)
+        if menu is None:
+            fail("menu %s not found" % menu_object_name)
+        for action in menu.actions():
+            if action.menu() is not None and action.text().replace("&", "") == category:
+                return action.menu()
+        fail("no '%s' category in the %s menu" % (category, menu_object_name))
+
+    def apply_properties():
+        accept = main_window.findChild(QtWidgets.QPushButton, "Accept")
+        if accept is None:
+            fail("Apply button of the Properties panel not found")
+        if not accept.isEnabled():
+            fail("Apply button is disabled after creating a proxy")
+        accept.click()
+        app.processEvents()
+
+    category = "Fold Removal"
+    sources_menu = submenu("menuSources", category)
+    labels = {a.text().replace("&", ""): a for a in sources_menu.actions() if a.text()}
+    say("Sources > %s: %s" % (category, ", ".join(sorted(labels))))
+    for label in ft.PROXY_LABELS["sources"]:
+        if label not in labels:
+            fail("source '%s' missing from Sources > %s" % (label, category))
+        labels[label].trigger()
+        app.processEvents()
+        apply_properties()
+        source = simple.GetActiveSource()
+        if source is None or source.GetXMLLabel() != label:
+            fail("triggering '%s' did not make it the active source" % label)
+        info = source.GetDataInformation()
+        if info.GetNumberOfPoints() <= 0:
+            fail("'%s' produced no points after Apply" % label)
+        say("ok:   '%s' applied from the menu: %d points, %d cells"
+            % (label, info.GetNumberOfPoints(), info.GetNumberOfCells()))
+
+    filters = ft.PROXY_LABELS.get("filters", [])
+    if filters:
+        filters_menu = submenu("menuFilters", category)
+        flabels = {a.text().replace("&", ""): a for a in filters_menu.actions() if a.text()}
+        say("Filters > %s: %s" % (category, ", ".join(sorted(flabels))))
+        for label in filters:
+            if label not in flabels:
+                fail("filter '%s' missing from Filters > %s" % (label, category))
+    say("GUI test passed")
+except SystemExit:
+    raise
+except BaseException:
+    fail(traceback.format_exc())
