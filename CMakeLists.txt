@@ -66,18 +66,9 @@ if (FOLDREMOVAL_REGISTER_WITH_PARAVIEW)
   set(foldremoval_plugins_xml
     "${CMAKE_INSTALL_FULL_LIBDIR}/${PARAVIEW_PLUGIN_SUBDIR}/FoldRemoval.plugins.xml")
   set(foldremoval_conf_dir "${ParaView_PREFIX_PATH}/bin")
-  install(CODE "
-    foreach (app paraview pvpython pvbatch pvserver pvpython3.11 pvbatch3.11)
-      set(conf "\$ENV{DESTDIR}${foldremoval_conf_dir}/\${app}.conf")
-      set(lines "")
-      if (EXISTS "\${conf}")
-        file(STRINGS "\${conf}" lines)
-      endif ()
-      if (NOT "${foldremoval_plugins_xml}" IN_LIST lines)
-        message(STATUS "Registering FoldRemoval in \${conf}")
-        file(APPEND "\${conf}" "${foldremoval_plugins_xml}\n")
-      endif ()
-    endforeach ()")
+  configure_file(CMake/RegisterWithParaView.cmake.in
+    "${CMAKE_BINARY_DIR}/RegisterWithParaView.cmake" @ONLY)
+  install(SCRIPT "${CMAKE_BINARY_DIR}/RegisterWithParaView.cmake")
 endif ()
 endif ()
 

@@ -11,7 +11,8 @@ build_dir="${BUILD_DIR:-$repo/build}"
 jobs="${JOBS:-$(nproc)}"
 
 # The packages ParaView 5.11's CMake config needs (see README "Requirements"), the solver's
-# libraries, OpenBLAS (CHOLMOD runs about 2x slower on the reference BLAS), GoogleTest, Xvfb.
+# libraries, OpenBLAS (CHOLMOD runs about 2x slower on the reference BLAS), GoogleTest, Xvfb,
+# and PyQt5 (the GUI test drives ParaView's Qt menus with it).
 packages=(
   build-essential cmake pkg-config git
   paraview paraview-dev python3-paraview python3-numpy python3-mpi4py python3-dev
@@ -23,7 +24,7 @@ packages=(
   libexpat1-dev libfreetype-dev libgl2ps-dev libglew-dev libjpeg-dev liblz4-dev liblzma-dev
   libxml2-dev libpng-dev libtiff-dev libtheora-dev libx11-dev libxt-dev zlib1g-dev
   libdouble-conversion-dev libboost-dev libgdal-dev
-  libgl1-mesa-dri xvfb xauth
+  libgl1-mesa-dri xvfb xauth python3-pyqt5
 )
 
 missing=()
