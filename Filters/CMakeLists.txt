@@ -1,5 +1,6 @@
 # One class per proxy. Each is a thin VTK wrapper over the VTK-free code in Core/.
 set(classes
+  vtkFoldPhantomSource
   )
 
 vtk_module_add_module(FoldRemoval::Filters

@@ -3,4 +3,5 @@ paraview_add_plugin(FoldRemoval
   MODULES FoldRemoval::Filters
   MODULE_FILES "${CMAKE_CURRENT_SOURCE_DIR}/../Filters/vtk.module"
   SERVER_MANAGER_XML
+    FoldPhantom.xml
     )

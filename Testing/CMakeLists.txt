@@ -1,9 +1,11 @@
 # C++ unit tests of the VTK-free algorithm code.
 find_package(GTest REQUIRED)
 add_executable(FoldRemovalCoreTests
+  Cxx/TestFoldPhantom.cpp
   Cxx/TestSparseCholesky.cpp
   Cxx/TestRotationMinimizingFrame.cpp
-  Cxx/TestTriangleMesh.cpp)
+  Cxx/TestTriangleMesh.cpp
+  )
 target_link_libraries(FoldRemovalCoreTests PRIVATE FoldRemoval::Core GTest::gtest_main)
 include(GoogleTest)
 gtest_discover_tests(FoldRemovalCoreTests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
@@ -47,6 +49,7 @@ function (foldremoval_add_python_test name script)
 endfunction ()
 
 foldremoval_add_python_test(PluginLoads TestPluginLoads.py)
+foldremoval_add_python_test(FoldPhantom TestFoldPhantom.py)
 foldremoval_add_python_test(GUIMenusAndApply TestGUI.py GUI LABELS gui)
 foldremoval_add_python_test(RenderFoldPhantom TestRenderFoldPhantom.py LABELS rendering)
 foldremoval_add_python_test(MainJob TestMainJob.py)

@@ -1,9 +1,11 @@
 # VTK-free algorithm code (Eigen, CHOLMOD, plain arrays). Linked privately into the
 # VTK module FoldRemoval::Filters and into the unit tests under Testing/Cxx.
 add_library(FoldRemovalCore STATIC
+  FoldPhantom.cpp
   RotationMinimizingFrame.cpp
   SparseCholesky.cpp
-  TriangleMesh.cpp)
+  TriangleMesh.cpp
+  )
 add_library(FoldRemoval::Core ALIAS FoldRemovalCore)
 target_include_directories(FoldRemovalCore PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(FoldRemovalCore PUBLIC Eigen3::Eigen PRIVATE FoldRemoval::CHOLMOD)

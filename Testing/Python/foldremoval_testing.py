@@ -36,7 +36,7 @@ def baseline(name):
 def fetch(proxy, port=0):
     """Updates the proxy and returns its (local) output data object."""
     proxy.UpdatePipeline()
-    return simple.servermanager.Fetch(proxy, port) if port else simple.servermanager.Fetch(proxy)
+    return simple.servermanager.Fetch(proxy, idx=port)
 
 
 def point_array(dataset, name):
@@ -96,7 +96,7 @@ def expect_error(proxy, fragment, port=0):
     and that the output of port is empty. Returns the error text."""
     with CapturedVTKMessages() as messages:
         proxy.UpdatePipeline()
-        data = simple.servermanager.Fetch(proxy, port) if port else simple.servermanager.Fetch(proxy)
+        data = simple.servermanager.Fetch(proxy, idx=port)
     text = messages.text
     check("ERROR" in text and fragment.lower() in text.lower(),
           "error mentioning %r reported (got: %s)" % (fragment, " ".join(text.split())[:300]))

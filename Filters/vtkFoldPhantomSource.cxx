@@ -1,0 +1,316 @@
+#include "vtkFoldPhantomSource.h"
+
+#include "FoldPhantom.h"
+
+#include "vtkCellArray.h"
+#include "vtkDoubleArray.h"
+#include "vtkIdTypeArray.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkIntArray.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkTable.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+vtkStandardNewMacro(vtkFoldPhantomSource);
+
+namespace
+{
+constexpr int FoldValues = 5;
+constexpr int PolypValues = 3;
+
+foldremoval::FoldPhantomSpec CustomSpec(const std::vector<double>& folds, const std::vector<double>& polyps)
+{
+  foldremoval::FoldPhantomSpec spec{};
+  for (std::size_t k = 0; k + FoldValues <= folds.size(); k += FoldValues)
+  {
+    spec.Folds.push_back(
+      foldremoval::FoldSpec{ folds[k], folds[k + 1], folds[k + 2], folds[k + 3], folds[k + 4] });
+  }
+  for (std::size_t k = 0; k + PolypValues <= polyps.size(); k += PolypValues)
+  {
+    spec.Polyps.push_back(foldremoval::PolypSpec{ polyps[k], polyps[k + 1], polyps[k + 2] });
+  }
+  return spec;
+}
+
+vtkSmartPointer<vtkPolyData> ToPolyData(const foldremoval::FoldPhantom& phantom)
+{
+  const auto& mesh = phantom.Mesh;
+  const vtkIdType np = mesh.NumberOfPoints();
+  const vtkIdType nt = mesh.NumberOfTriangles();
+
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(np);
+  vtkNew<vtkDoubleArray> normals;
+  normals->SetName("Normals");
+  normals->SetNumberOfComponents(3);
+  normals->SetNumberOfTuples(np);
+  vtkNew<vtkIntArray> featureId;
+  featureId->SetName("FeatureId");
+  featureId->SetNumberOfTuples(np);
+  vtkNew<vtkIntArray> featureType;
+  featureType->SetName("FeatureType");
+  featureType->SetNumberOfTuples(np);
+  for (vtkIdType v = 0; v < np; ++v)
+  {
+    points->SetPoint(v, mesh.Points(v, 0), mesh.Points(v, 1), mesh.Points(v, 2));
+    normals->SetTuple3(v, phantom.Normals(v, 0), phantom.Normals(v, 1), phantom.Normals(v, 2));
+    featureId->SetValue(v, phantom.FeatureId[v]);
+    featureType->SetValue(v, phantom.FeatureType[v]);
+  }
+
+  vtkNew<vtkIdTypeArray> offsets;
+  offsets->SetNumberOfTuples(nt + 1);
+  vtkNew<vtkIdTypeArray> connectivity;
+  connectivity->SetNumberOfTuples(3 * nt);
+  for (vtkIdType t = 0; t < nt; ++t)
+  {
+    offsets->SetValue(t, 3 * t);
+    for (int c = 0; c < 3; ++c)
+    {
+      connectivity->SetValue(3 * t + c, mesh.Triangles(t, c));
+    }
+  }
+  offsets->SetValue(nt, 3 * nt);
+  vtkNew<vtkCellArray> triangles;
+  triangles->SetData(offsets, connectivity);
+
+  auto output = vtkSmartPointer<vtkPolyData>::New();
+  output->SetPoints(points);
+  output->SetPolys(triangles);
+  output->GetPointData()->AddArray(featureId);
+  output->GetPointData()->AddArray(featureType);
+  output->GetPointData()->SetNormals(normals);
+  return output;
+}
+
+void FillFeatureTable(const std::vector<foldremoval::FeatureRecord>& features, vtkTable* table)
+{
+  const auto column = [&](vtkDataArray* array, const char* name) {
+    array->SetName(name);
+    array->SetNumberOfTuples(static_cast<vtkIdType>(features.size()));
+    table->AddColumn(array);
+    return array;
+  };
+  vtkNew<vtkIntArray> id, type;
+  vtkNew<vtkDoubleArray> x, y, width, extent, height, radius, curvature;
+  column(id, "FeatureId");
+  column(type, "FeatureType");
+  column(x, "X_mm");
+  column(y, "Y_mm");
+  column(width, "Width_mm");
+  column(extent, "Extent");
+  column(height, "Height_mm");
+  column(radius, "Radius_mm");
+  column(curvature, "CrestCurvature_per_mm");
+  for (std::size_t k = 0; k < features.size(); ++k)
+  {
+    const auto& f = features[k];
+    const vtkIdType row = static_cast<vtkIdType>(k);
+    id->SetValue(row, f.Id);
+    type->SetValue(row, f.Type);
+    x->SetValue(row, f.X);
+    y->SetValue(row, f.Y);
+    width->SetValue(row, f.Width);
+    extent->SetValue(row, f.Extent);
+    height->SetValue(row, f.Height);
+    radius->SetValue(row, f.Radius);
+    curvature->SetValue(row, f.CrestCurvature);
+  }
+}
+} // namespace
+
+vtkFoldPhantomSource::vtkFoldPhantomSource()
+{
+  this->SetNumberOfInputPorts(0);
+  this->SetNumberOfOutputPorts(2);
+  // The Custom defaults reproduce Fig. 2a, so switching to Custom starts from a sensible layout.
+  const foldremoval::FoldPhantomSpec defaults = foldremoval::PaperFig2aSpec();
+  for (const auto& f : defaults.Folds)
+  {
+    this->AddFold(f.Position, f.Width, f.Height, f.Extent, f.CenterY);
+  }
+  for (const auto& p : defaults.Polyps)
+  {
+    this->AddPolyp(p.CenterX, p.CenterY, p.Radius);
+  }
+}
+
+void vtkFoldPhantomSource::SetNumberOfFolds(int count)
+{
+  const std::size_t size = static_cast<std::size_t>(std::max(count, 0)) * FoldValues;
+  if (size != this->Folds.size())
+  {
+    this->Folds.resize(size, 0.0);
+    this->Modified();
+  }
+}
+
+int vtkFoldPhantomSource::GetNumberOfFolds() const
+{
+  return static_cast<int>(this->Folds.size() / FoldValues);
+}
+
+void vtkFoldPhantomSource::SetFold(
+  int index, double position, double width, double height, double extent, double centerY)
+{
+  if (index < 0)
+  {
+    vtkErrorMacro("SetFold: negative fold index " << index << "; folds count from 0.");
+    return;
+  }
+  if (index >= this->GetNumberOfFolds())
+  {
+    this->SetNumberOfFolds(index + 1);
+  }
+  const double values[FoldValues] = { position, width, height, extent, centerY };
+  double* fold = this->Folds.data() + static_cast<std::size_t>(index) * FoldValues;
+  if (!std::equal(values, values + FoldValues, fold))
+  {
+    std::copy(values, values + FoldValues, fold);
+    this->Modified();
+  }
+}
+
+void vtkFoldPhantomSource::AddFold(double position, double width, double height, double extent, double centerY)
+{
+  this->SetFold(this->GetNumberOfFolds(), position, width, height, extent, centerY);
+}
+
+void vtkFoldPhantomSource::RemoveAllFolds()
+{
+  this->SetNumberOfFolds(0);
+}
+
+void vtkFoldPhantomSource::SetNumberOfPolyps(int count)
+{
+  const std::size_t size = static_cast<std::size_t>(std::max(count, 0)) * PolypValues;
+  if (size != this->Polyps.size())
+  {
+    this->Polyps.resize(size, 0.0);
+    this->Modified();
+  }
+}
+
+int vtkFoldPhantomSource::GetNumberOfPolyps() const
+{
+  return static_cast<int>(this->Polyps.size() / PolypValues);
+}
+
+void vtkFoldPhantomSource::SetPolyp(int index, double centerX, double centerY, double radius)
+{
+  if (index < 0)
+  {
+    vtkErrorMacro("SetPolyp: negative polyp index " << index << "; polyps count from 0.");
+    return;
+  }
+  if (index >= this->GetNumberOfPolyps())
+  {
+    this->SetNumberOfPolyps(index + 1);
+  }
+  const double values[PolypValues] = { centerX, centerY, radius };
+  double* polyp = this->Polyps.data() + static_cast<std::size_t>(index) * PolypValues;
+  if (!std::equal(values, values + PolypValues, polyp))
+  {
+    std::copy(values, values + PolypValues, polyp);
+    this->Modified();
+  }
+}
+
+void vtkFoldPhantomSource::AddPolyp(double centerX, double centerY, double radius)
+{
+  this->SetPolyp(this->GetNumberOfPolyps(), centerX, centerY, radius);
+}
+
+void vtkFoldPhantomSource::RemoveAllPolyps()
+{
+  this->SetNumberOfPolyps(0);
+}
+
+int vtkFoldPhantomSource::FillOutputPortInformation(int port, vtkInformation* info)
+{
+  if (port == 1)
+  {
+    info->Set(vtkDataObject::DATA_TYPE_NAME(), "vtkTable");
+    return 1;
+  }
+  return this->Superclass::FillOutputPortInformation(port, info);
+}
+
+int vtkFoldPhantomSource::RequestData(
+  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+{
+  vtkPolyData* output = vtkPolyData::GetData(outputVector, 0);
+  vtkTable* table = vtkTable::GetData(outputVector, 1);
+  output->Initialize();
+  table->Initialize();
+
+  foldremoval::FoldPhantomSpec spec;
+  switch (this->Preset)
+  {
+    case PAPER_FIG_2A:
+      spec = foldremoval::PaperFig2aSpec();
+      break;
+    case PAPER_FIG_2D:
+      spec = foldremoval::PaperFig2dSpec();
+      break;
+    default:
+      spec = CustomSpec(this->Folds, this->Polyps);
+      break;
+  }
+  spec.LengthX = this->SheetLength;
+  spec.WidthY = this->SheetWidth;
+  spec.Spacing = this->MeshSpacing;
+
+  this->UpdateProgress(0.0);
+  foldremoval::FoldPhantom phantom;
+  try
+  {
+    phantom = foldremoval::GenerateFoldPhantom(spec);
+  }
+  catch (const std::invalid_argument& error)
+  {
+    vtkErrorMacro(<< error.what());
+    return 0;
+  }
+  this->UpdateProgress(0.8);
+  if (this->CheckAbort())
+  {
+    return 1;
+  }
+
+  output->ShallowCopy(ToPolyData(phantom));
+  FillFeatureTable(phantom.Features, table);
+  this->UpdateProgress(1.0);
+  return 1;
+}
+
+void vtkFoldPhantomSource::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "Preset: " << this->Preset << "\n";
+  os << indent << "SheetLength: " << this->SheetLength << "\n";
+  os << indent << "SheetWidth: " << this->SheetWidth << "\n";
+  os << indent << "MeshSpacing: " << this->MeshSpacing << "\n";
+  os << indent << "Folds (x0 w h extent centerY):";
+  for (int k = 0; k < this->GetNumberOfFolds(); ++k)
+  {
+    const double* f = this->Folds.data() + static_cast<std::size_t>(k) * FoldValues;
+    os << " [" << f[0] << " " << f[1] << " " << f[2] << " " << f[3] << " " << f[4] << "]";
+  }
+  os << "\n" << indent << "Polyps (cx cy r):";
+  for (int k = 0; k < this->GetNumberOfPolyps(); ++k)
+  {
+    const double* p = this->Polyps.data() + static_cast<std::size_t>(k) * PolypValues;
+    os << " [" << p[0] << " " << p[1] << " " << p[2] << "]";
+  }
+  os << "\n";
+}
