@@ -18,8 +18,10 @@ simple.ColorBy(display, ("POINTS", "FeatureType"))
 lut = simple.GetColorTransferFunction("FeatureType")
 lut.ApplyPreset("Cool to Warm", True)
 lut.RescaleTransferFunction(0.0, 2.0)
-view.CameraPosition = [-20.0, -60.0, 55.0]
-view.CameraFocalPoint = [40.0, 20.0, 0.0]
+# paraview.simple resets the camera on a view's first render: render once, then place it.
+simple.Render(view)
+view.CameraPosition = [-14.0, -52.0, 60.0]
+view.CameraFocalPoint = [40.0, 20.0, 1.0]
 view.CameraViewUp = [0.0, 0.0, 1.0]
 view.CameraViewAngle = 30.0
 simple.Render(view)

@@ -107,10 +107,10 @@ def expect_error(proxy, fragment, port=0):
     return text
 
 
-def compare_with_baseline(image_path, baseline_name, threshold=0.05):
+def compare_with_baseline(image_path, baseline_name, threshold=10.0):
     """Compares a rendered PNG with Testing/Data/Baseline/<baseline_name> using
-    vtkImageDifference (which tolerates small shifts and anti-aliasing differences), and
-    fails when the thresholded error per pixel exceeds threshold. With
+    vtkImageDifference (which tolerates one-pixel shifts and anti-aliasing differences), and
+    fails when its thresholded error exceeds threshold (10, as in VTK's own regression tests). With
     FOLDREMOVAL_UPDATE_BASELINES=1 the baseline is (re)written from the image instead."""
     import shutil
     from vtkmodules.vtkIOImage import vtkPNGReader
@@ -128,6 +128,7 @@ def compare_with_baseline(image_path, baseline_name, threshold=0.05):
     check(pixels.std() > 5.0, "rendered image %s is not blank (pixel std %.1f)" % (image_path, pixels.std()))
     reference = baseline(baseline_name)
     if os.environ.get("FOLDREMOVAL_UPDATE_BASELINES"):
+        os.makedirs(os.path.dirname(reference), exist_ok=True)
         shutil.copyfile(image_path, reference)
         print("baseline %s updated" % reference)
         return 0.0
@@ -138,9 +139,8 @@ def compare_with_baseline(image_path, baseline_name, threshold=0.05):
     diff.SetImageData(read(reference))
     diff.Update()
     error = diff.GetThresholdedError()
-    pixels_total = rendered.GetDimensions()[0] * rendered.GetDimensions()[1]
     check(rendered.GetDimensions() == read(reference).GetDimensions(),
           "image size %s equals the baseline's" % (rendered.GetDimensions(),))
-    check(error / pixels_total <= threshold,
-          "image differs from baseline %s by %.4f per pixel (limit %.4f)" % (baseline_name, error / pixels_total, threshold))
+    check(error <= threshold,
+          "image differs from baseline %s by %.2f (thresholded error; limit %.2f)" % (baseline_name, error, threshold))
     return error
