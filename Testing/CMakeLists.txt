@@ -53,3 +53,10 @@ foldremoval_add_python_test(FoldPhantom TestFoldPhantom.py)
 foldremoval_add_python_test(GUIMenusAndApply TestGUI.py GUI LABELS gui)
 foldremoval_add_python_test(RenderFoldPhantom TestRenderFoldPhantom.py LABELS rendering)
 foldremoval_add_python_test(MainJob TestMainJob.py)
+
+add_test(NAME InstallLayout COMMAND "${CMAKE_COMMAND}"
+  "-DBUILD_DIR=${CMAKE_BINARY_DIR}" "-DSTAGE=${CMAKE_CURRENT_BINARY_DIR}/InstallStage"
+  "-DPLUGIN_DIR=${CMAKE_INSTALL_FULL_LIBDIR}/${PARAVIEW_PLUGIN_SUBDIR}"
+  "-DCONF_DIR=${ParaView_PREFIX_PATH}/bin"
+  -P "${CMAKE_CURRENT_SOURCE_DIR}/CheckInstall.cmake")
+set_tests_properties(InstallLayout PROPERTIES LABELS "install")
