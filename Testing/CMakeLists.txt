@@ -2,6 +2,8 @@
 find_package(GTest REQUIRED)
 add_executable(FoldRemovalCoreTests
   Cxx/TestFoldPhantom.cpp
+  Cxx/TestSurfaceCurvature.cpp
+  Cxx/TestFeatureMetrics.cpp
   Cxx/TestSparseCholesky.cpp
   Cxx/TestRotationMinimizingFrame.cpp
   Cxx/TestTriangleMesh.cpp

@@ -2,6 +2,8 @@
 # VTK module FoldRemoval::Filters and into the unit tests under Testing/Cxx.
 add_library(FoldRemovalCore STATIC
   FoldPhantom.cpp
+  FeatureMetrics.cpp
+  SurfaceCurvature.cpp
   RotationMinimizingFrame.cpp
   SparseCholesky.cpp
   TriangleMesh.cpp

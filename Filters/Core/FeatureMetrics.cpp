@@ -1,0 +1,746 @@
+#include "FeatureMetrics.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <queue>
+#include <sstream>
+#include <stdexcept>
+
+namespace foldremoval
+{
+
+namespace
+{
+
+[[noreturn]] void Fail(const std::string& message)
+{
+  throw std::invalid_argument("Fold metrics: " + message);
+}
+
+struct FeatureGroup
+{
+  int Id = 0;
+  int Type = 0;
+  std::vector<int> Points;
+};
+
+/// The features of the labels, ascending id, each with its one type.
+std::vector<FeatureGroup> GroupFeatures(const Eigen::VectorXi& ids, const Eigen::VectorXi& types)
+{
+  std::map<int, FeatureGroup> groups;
+  for (Eigen::Index v = 0; v < ids.size(); ++v)
+  {
+    const int id = ids[v];
+    if (id < 0)
+    {
+      std::ostringstream msg;
+      msg << "point " << v << " has the negative feature id " << id
+          << "; label the wall 0 and each feature with a positive id.";
+      Fail(msg.str());
+    }
+    if (id == 0)
+    {
+      continue;
+    }
+    const int type = types.size() > 0 ? types[v] : 0;
+    auto found = groups.find(id);
+    if (found == groups.end())
+    {
+      if (types.size() > 0 && type != static_cast<int>(FeatureKind::Fold) &&
+        type != static_cast<int>(FeatureKind::Polyp))
+      {
+        std::ostringstream msg;
+        msg << "feature " << id << " has the type " << type << " at point " << v
+            << "; give each feature the type 1 (fold) or 2 (polyp).";
+        Fail(msg.str());
+      }
+      FeatureGroup group;
+      group.Id = id;
+      group.Type = type;
+      found = groups.emplace(id, group).first;
+    }
+    else if (found->second.Type != type)
+    {
+      std::ostringstream msg;
+      msg << "feature " << id << " has points of type " << found->second.Type << " and of type " << type
+          << " (point " << v << "); give all points of a feature the same type.";
+      Fail(msg.str());
+    }
+    found->second.Points.push_back(static_cast<int>(v));
+  }
+  std::vector<FeatureGroup> result;
+  for (auto& entry : groups)
+  {
+    result.push_back(std::move(entry.second));
+  }
+  return result;
+}
+
+/// Which surrounding points a feature's base is fitted to (see the header).
+bool IsBasePoint(int featureType, int id, int type, bool typed)
+{
+  if (!typed)
+  {
+    return true;
+  }
+  if (id == 0)
+  {
+    return true;
+  }
+  return featureType == static_cast<int>(FeatureKind::Polyp) && type == static_cast<int>(FeatureKind::Fold);
+}
+
+/// Multi-source Dijkstra over mesh edges from a feature's points, through the points outside
+/// it, up to a path length; scratch arrays are reused from feature to feature.
+class RingCollector
+{
+public:
+  explicit RingCollector(Eigen::Index n)
+    : Distance(static_cast<size_t>(n), 0.0)
+    , Stamp(static_cast<size_t>(n), -1)
+  {
+  }
+
+  void Collect(const TriangleMesh& mesh, const VertexAdjacency& adjacency, const FeatureGroup& feature,
+    const Eigen::VectorXi& ids, const Eigen::VectorXi& types, double width, std::vector<int>& ring)
+  {
+    const int visit = ++this->Visit;
+    using Entry = std::pair<double, int>;
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+    for (const int p : feature.Points)
+    {
+      this->Stamp[p] = visit;
+      this->Distance[p] = 0.0;
+      queue.emplace(0.0, p);
+    }
+    ring.clear();
+    const bool typed = types.size() > 0;
+    while (!queue.empty())
+    {
+      const auto [distance, a] = queue.top();
+      queue.pop();
+      if (distance > this->Distance[a])
+      {
+        continue;
+      }
+      for (int k = adjacency.Offsets[a]; k < adjacency.Offsets[a + 1]; ++k)
+      {
+        const int b = adjacency.Neighbours[k];
+        if (ids[b] == feature.Id)
+        {
+          continue;
+        }
+        const double next = distance + (mesh.Points.row(b) - mesh.Points.row(a)).norm();
+        // Ties at exactly the width (regular grids) are taken in, whatever the rounding.
+        if (next > width * (1.0 + 1e-9))
+        {
+          continue;
+        }
+        if (this->Stamp[b] != visit)
+        {
+          this->Stamp[b] = visit;
+          if (IsBasePoint(feature.Type, ids[b], typed ? types[b] : 0, typed))
+          {
+            ring.push_back(b);
+          }
+        }
+        else if (next >= this->Distance[b])
+        {
+          continue;
+        }
+        this->Distance[b] = next;
+        queue.emplace(next, b);
+      }
+    }
+    std::sort(ring.begin(), ring.end());
+  }
+
+private:
+  std::vector<double> Distance;
+  std::vector<int> Stamp;
+  int Visit = 0;
+};
+
+/// Base surface in the ring's principal frame: w = Scale * q(u / Scale, v / Scale).
+struct BaseSurface
+{
+  Eigen::Vector3d Centre;
+  Eigen::Vector3d Normal;
+  Eigen::Vector3d AlongAxis;
+  Eigen::Vector3d AcrossAxis;
+  double Scale = 1.0;
+  Eigen::Matrix<double, 6, 1> Quadric = Eigen::Matrix<double, 6, 1>::Zero();
+  bool IsQuadric = false;
+
+  static Eigen::Matrix<double, 6, 1> Monomials(double u, double v)
+  {
+    Eigen::Matrix<double, 6, 1> phi;
+    phi << 1.0, u, v, u * u, u * v, v * v;
+    return phi;
+  }
+
+  double HeightAbove(const Eigen::Vector3d& p) const
+  {
+    const Eigen::Vector3d d = p - this->Centre;
+    const double u = d.dot(this->AlongAxis) / this->Scale, v = d.dot(this->AcrossAxis) / this->Scale;
+    return d.dot(this->Normal) - this->Scale * Monomials(u, v).dot(this->Quadric);
+  }
+};
+
+BaseSurface FitBase(const TriangleMesh& mesh, const PointMatrix& normals, const std::vector<int>& ring,
+  const FeatureGroup& feature, const Eigen::Vector3d& stretchAxis, BaseSurfaceModel model)
+{
+  if (ring.size() < 3)
+  {
+    std::ostringstream msg;
+    msg << "feature " << feature.Id << " has only " << ring.size()
+        << " surrounding points to fit its base surface to (at least 3 needed); increase the base ring "
+           "width, or label fewer points as the feature so that wall surrounds it.";
+    Fail(msg.str());
+  }
+  BaseSurface base;
+  base.Centre.setZero();
+  for (const int p : ring)
+  {
+    base.Centre += mesh.Points.row(p).transpose();
+  }
+  base.Centre /= static_cast<double>(ring.size());
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d normalSum = Eigen::Vector3d::Zero();
+  for (const int p : ring)
+  {
+    const Eigen::Vector3d d = mesh.Points.row(p).transpose() - base.Centre;
+    covariance += d * d.transpose();
+    normalSum += normals.row(p).transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> principal(covariance);
+  const Eigen::Vector3d spread = principal.eigenvalues();
+  if (!(spread[1] > 1e-10 * spread[2]))
+  {
+    std::ostringstream msg;
+    msg << "the " << ring.size() << " points around feature " << feature.Id
+        << " lie on a line, so no base surface can be fitted; increase the base ring width.";
+    Fail(msg.str());
+  }
+  base.Normal = principal.eigenvectors().col(0);
+  if (normalSum.dot(base.Normal) < 0.0)
+  {
+    base.Normal = -base.Normal;
+  }
+  const Eigen::Vector3d inPlane = stretchAxis - stretchAxis.dot(base.Normal) * base.Normal;
+  if (inPlane.norm() < 1e-3)
+  {
+    std::ostringstream msg;
+    msg << "the stretch axis is perpendicular to the surface around feature " << feature.Id
+        << "; give an axis along the surface (the direction the sheet is stretched in).";
+    Fail(msg.str());
+  }
+  base.AlongAxis = inPlane.normalized();
+  base.AcrossAxis = base.Normal.cross(base.AlongAxis);
+  base.Scale = std::sqrt(spread[2] / static_cast<double>(ring.size()));
+
+  if (model == BaseSurfaceModel::Quadric && ring.size() >= 9)
+  {
+    Eigen::Matrix<double, 6, 6> normal = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
+    for (const int p : ring)
+    {
+      const Eigen::Vector3d d = (mesh.Points.row(p).transpose() - base.Centre) / base.Scale;
+      const Eigen::Matrix<double, 6, 1> phi = BaseSurface::Monomials(d.dot(base.AlongAxis), d.dot(base.AcrossAxis));
+      normal.selfadjointView<Eigen::Lower>().rankUpdate(phi);
+      rhs += d.dot(base.Normal) * phi;
+    }
+    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>, Eigen::Lower> ldlt(normal);
+    const Eigen::Matrix<double, 6, 1> d = ldlt.vectorD();
+    if (ldlt.info() == Eigen::Success && d.minCoeff() > 1e-10 * d.cwiseAbs().maxCoeff())
+    {
+      const Eigen::Matrix<double, 6, 1> quadric = ldlt.solve(rhs);
+      if (quadric.allFinite())
+      {
+        base.Quadric = quadric;
+        base.IsQuadric = true;
+      }
+    }
+  }
+  return base;
+}
+
+double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b)
+{
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+/// Largest distance between two points: over the convex hull's vertices (monotone chain).
+double Diameter(std::vector<Eigen::Vector2d> points)
+{
+  std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  if (points.size() < 3)
+  {
+    return points.size() == 2 ? (points[1] - points[0]).norm() : 0.0;
+  }
+  std::vector<Eigen::Vector2d> hull(2 * points.size());
+  size_t k = 0;
+  for (size_t i = 0; i < points.size(); ++i)
+  {
+    while (k >= 2 && Cross(hull[k - 2], hull[k - 1], points[i]) <= 0.0)
+    {
+      --k;
+    }
+    hull[k++] = points[i];
+  }
+  for (size_t i = points.size() - 1, lower = k + 1; i-- > 0;)
+  {
+    while (k >= lower && Cross(hull[k - 2], hull[k - 1], points[i]) <= 0.0)
+    {
+      --k;
+    }
+    hull[k++] = points[i];
+  }
+  hull.resize(k - 1);
+  double best = 0.0;
+  for (size_t i = 0; i < hull.size(); ++i)
+  {
+    for (size_t j = i + 1; j < hull.size(); ++j)
+    {
+      best = std::max(best, (hull[i] - hull[j]).squaredNorm());
+    }
+  }
+  return std::sqrt(best);
+}
+
+/// Everything one surface needs to measure its features.
+struct SurfaceMeasurer
+{
+  const TriangleMesh& Mesh;
+  const SurfaceCurvatureResult& Curvature;
+  const FeatureMetricsOptions& Options;
+  const Eigen::VectorXi& Ids;
+  const Eigen::VectorXi& Types;
+  Eigen::Vector3d StretchAxis;
+  VertexAdjacency Adjacency;
+  PointMatrix RingNormals;
+  RingCollector Rings;
+  RadiusNeighbourhood Neighbourhood;
+  std::vector<char> OnBoundary;
+  std::vector<int> Scratch;
+
+  SurfaceMeasurer(const TriangleMesh& mesh, const SurfaceCurvatureResult& curvature, const FeatureMetricsOptions& options,
+    const Eigen::VectorXi& ids, const Eigen::VectorXi& types, const Eigen::Vector3d& stretchAxis)
+    : Mesh(mesh)
+    , Curvature(curvature)
+    , Options(options)
+    , Ids(ids)
+    , Types(types)
+    , StretchAxis(stretchAxis)
+    , Adjacency(BuildVertexAdjacency(mesh))
+    , RingNormals(AreaWeightedVertexNormals(mesh))
+    , Rings(mesh.NumberOfPoints())
+    , Neighbourhood(mesh, this->Adjacency, this->RingNormals, options.Curvature.Radius, options.Curvature.MinimumNormalCosine)
+    , OnBoundary(BoundaryVertices(mesh, this->Adjacency))
+  {
+  }
+
+  /// True when the curvature fit at point p saw only points of feature id, none of them on
+  /// the mesh boundary (where the fit is a one-sided extrapolation).
+  bool IsInterior(int p, int id)
+  {
+    this->Neighbourhood.Collect(p, this->Scratch);
+    for (const int q : this->Scratch)
+    {
+      if (this->Ids[q] != id || this->OnBoundary[q])
+      {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  FeatureShape Measure(const FeatureGroup& feature, Eigen::VectorXd* pointHeight)
+  {
+    std::vector<int> ring;
+    this->Rings.Collect(this->Mesh, this->Adjacency, feature, this->Ids, this->Types, this->Options.BaseRingWidth, ring);
+    const BaseSurface base =
+      FitBase(this->Mesh, this->Curvature.Normals, ring, feature, this->StretchAxis, this->Options.BaseModel);
+
+    FeatureShape shape;
+    shape.NumberOfBasePoints = static_cast<Eigen::Index>(ring.size());
+    shape.BaseIsQuadric = base.IsQuadric;
+    std::vector<double> heights;
+    heights.reserve(feature.Points.size());
+    double farthest = 0.0;
+    std::vector<Eigen::Vector2d> projected;
+    projected.reserve(feature.Points.size());
+    double alongMin = std::numeric_limits<double>::infinity(), alongMax = -alongMin;
+    double acrossMin = alongMin, acrossMax = -alongMin;
+    for (const int p : feature.Points)
+    {
+      const Eigen::Vector3d point = this->Mesh.Points.row(p).transpose();
+      heights.push_back(base.HeightAbove(point));
+      if (std::abs(heights.back()) > std::abs(farthest))
+      {
+        farthest = heights.back();
+      }
+      const double along = point.dot(base.AlongAxis), across = point.dot(base.AcrossAxis);
+      alongMin = std::min(alongMin, along);
+      alongMax = std::max(alongMax, along);
+      acrossMin = std::min(acrossMin, across);
+      acrossMax = std::max(acrossMax, across);
+      projected.emplace_back(along, across);
+    }
+    // The bulge side: where the farthest point lies; heights count positive towards it.
+    const double side = farthest < 0.0 ? -1.0 : 1.0;
+    shape.Height = std::abs(farthest);
+    shape.WidthAlongAxis = alongMax - alongMin;
+    shape.WidthAcrossAxis = acrossMax - acrossMin;
+    shape.Diameter = Diameter(std::move(projected));
+    if (pointHeight)
+    {
+      for (size_t i = 0; i < feature.Points.size(); ++i)
+      {
+        (*pointHeight)[feature.Points[i]] = side * heights[i];
+      }
+    }
+
+    // The base normal agrees with the surface normals around the feature, so a feature that
+    // bulges along it bulges towards the surface normals: its convex curvature is k1 then,
+    // and -k2 (the larger curvature of the flipped surface) otherwise.
+    auto convexCurvature = [&](int p) {
+      return side > 0.0 ? this->Curvature.MaxPrincipalCurvature[p] : -this->Curvature.MinPrincipalCurvature[p];
+    };
+    double maximum = -std::numeric_limits<double>::infinity();
+    Eigen::Index used = 0;
+    for (const int p : feature.Points)
+    {
+      if (this->Curvature.FitStatus[p] != CurvatureFitStatus::Failed && this->IsInterior(p, feature.Id))
+      {
+        maximum = std::max(maximum, convexCurvature(p));
+        ++used;
+      }
+    }
+    if (used == 0)
+    {
+      shape.CurvatureFromInterior = false;
+      for (const int p : feature.Points)
+      {
+        if (this->Curvature.FitStatus[p] != CurvatureFitStatus::Failed)
+        {
+          maximum = std::max(maximum, convexCurvature(p));
+          ++used;
+        }
+      }
+    }
+    if (used == 0)
+    {
+      std::ostringstream msg;
+      msg << "the curvature could not be fitted at any of the " << feature.Points.size() << " points of feature "
+          << feature.Id << " (too few neighbours within " << this->Options.Curvature.Radius
+          << " mm); increase the curvature radius to a few mesh spacings.";
+      Fail(msg.str());
+    }
+    shape.MaximumCurvature = maximum;
+    shape.NumberOfCurvaturePoints = used;
+    return shape;
+  }
+};
+
+void CheckSurface(const TriangleMesh& mesh, const char* which)
+{
+  if (mesh.NumberOfPoints() == 0 || mesh.NumberOfTriangles() == 0)
+  {
+    std::ostringstream msg;
+    msg << "the " << which << " surface is empty (no points or no triangles); connect a triangulated surface.";
+    Fail(msg.str());
+  }
+  const MeshCheck check = ValidateTriangleMesh(mesh);
+  if (!check.Ok)
+  {
+    std::ostringstream msg;
+    msg << "the " << which << " surface is invalid: " << check.Problem
+        << "; clean it (e.g. Clean, Triangulate) before measuring.";
+    Fail(msg.str());
+  }
+}
+
+} // namespace
+
+double PercentChange(double before, double after)
+{
+  if (before == 0.0)
+  {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  return 100.0 * (after - before) / std::abs(before);
+}
+
+FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface, const TriangleMesh* reference,
+  const Eigen::VectorXi& featureIds, const Eigen::VectorXi& featureTypes, const FeatureMetricsOptions& options,
+  const SurfaceCurvatureResult* surfaceCurvature)
+{
+  CheckSurface(surface, "input");
+  const Eigen::Index n = surface.NumberOfPoints();
+  if (reference)
+  {
+    CheckSurface(*reference, "reference");
+    if (reference->NumberOfPoints() != n)
+    {
+      std::ostringstream msg;
+      msg << "the reference surface has " << reference->NumberOfPoints() << " points but the input has " << n
+          << "; connect as reference the surface the stretch started from (same points in the same order).";
+      Fail(msg.str());
+    }
+  }
+  if (featureIds.size() != n)
+  {
+    std::ostringstream msg;
+    msg << "the feature id array has " << featureIds.size() << " values but the surface has " << n
+        << " points; choose a point array with one integer label per point.";
+    Fail(msg.str());
+  }
+  if (featureTypes.size() != 0 && featureTypes.size() != n)
+  {
+    std::ostringstream msg;
+    msg << "the feature type array has " << featureTypes.size() << " values but the surface has " << n
+        << " points; choose a point array with one type (1 fold, 2 polyp) per point.";
+    Fail(msg.str());
+  }
+  const double axisLength = options.StretchAxis.norm();
+  if (!std::isfinite(axisLength) || axisLength < 1e-12)
+  {
+    Fail("the stretch axis is zero or not finite; give the direction the surface is stretched in.");
+  }
+  if (!(options.Curvature.Radius > 0.0) || !std::isfinite(options.Curvature.Radius))
+  {
+    std::ostringstream msg;
+    msg << "the curvature radius is " << options.Curvature.Radius << " mm; set a positive radius of a few mesh spacings.";
+    Fail(msg.str());
+  }
+  if (!(options.BaseRingWidth > 0.0) || !std::isfinite(options.BaseRingWidth))
+  {
+    std::ostringstream msg;
+    msg << "the base ring width is " << options.BaseRingWidth << " mm; set a positive width of a few mesh spacings.";
+    Fail(msg.str());
+  }
+  if (surfaceCurvature && surfaceCurvature->MaxPrincipalCurvature.size() != n)
+  {
+    Fail("the precomputed curvature belongs to another surface (wrong number of points); recompute it.");
+  }
+  const Eigen::Vector3d axis = options.StretchAxis / axisLength;
+  const std::vector<FeatureGroup> features = GroupFeatures(featureIds, featureTypes);
+  for (const FeatureGroup& feature : features)
+  {
+    if (static_cast<Eigen::Index>(feature.Points.size()) < std::max<Eigen::Index>(1, options.MinimumFeaturePoints))
+    {
+      std::ostringstream msg;
+      msg << "feature " << feature.Id << " has only " << feature.Points.size()
+          << (feature.Points.size() == 1 ? " point" : " points") << " (at least "
+          << options.MinimumFeaturePoints << " needed to measure it); relabel it as wall (0) or merge it with a "
+             "neighbouring feature.";
+      Fail(msg.str());
+    }
+  }
+
+  FeatureMetricsResult result;
+  result.Curvature = surfaceCurvature ? *surfaceCurvature : ComputeSurfaceCurvature(surface, options.Curvature);
+  if (result.Curvature.Aborted)
+  {
+    result.Aborted = true;
+    return result;
+  }
+  result.PointHeight.setZero(n);
+  SurfaceMeasurer after(surface, result.Curvature, options, featureIds, featureTypes, axis);
+  for (const FeatureGroup& feature : features)
+  {
+    FeatureMeasurement measurement;
+    measurement.Id = feature.Id;
+    measurement.Type = feature.Type;
+    measurement.NumberOfPoints = static_cast<Eigen::Index>(feature.Points.size());
+    measurement.After = after.Measure(feature, &result.PointHeight);
+    result.Features.push_back(measurement);
+  }
+  if (reference)
+  {
+    const SurfaceCurvatureResult referenceCurvature = ComputeSurfaceCurvature(*reference, options.Curvature);
+    if (referenceCurvature.Aborted)
+    {
+      result.Aborted = true;
+      return result;
+    }
+    SurfaceMeasurer before(*reference, referenceCurvature, options, featureIds, featureTypes, axis);
+    for (size_t i = 0; i < features.size(); ++i)
+    {
+      FeatureMeasurement& m = result.Features[i];
+      m.HasReference = true;
+      m.Before = before.Measure(features[i], nullptr);
+      m.ChangePercent.Height = PercentChange(m.Before.Height, m.After.Height);
+      m.ChangePercent.MaximumCurvature = PercentChange(m.Before.MaximumCurvature, m.After.MaximumCurvature);
+      m.ChangePercent.WidthAlongAxis = PercentChange(m.Before.WidthAlongAxis, m.After.WidthAlongAxis);
+      m.ChangePercent.WidthAcrossAxis = PercentChange(m.Before.WidthAcrossAxis, m.After.WidthAcrossAxis);
+      m.ChangePercent.Diameter = PercentChange(m.Before.Diameter, m.After.Diameter);
+    }
+  }
+  return result;
+}
+
+DetectedFeatures DetectFeatures(
+  const TriangleMesh& mesh, const SurfaceCurvatureResult& curvature, const FeatureDetectionOptions& options)
+{
+  CheckSurface(mesh, "input");
+  const Eigen::Index n = mesh.NumberOfPoints();
+  if (curvature.ShapeIndex.size() != n || curvature.Curvedness.size() != n ||
+    static_cast<Eigen::Index>(curvature.FitStatus.size()) != n)
+  {
+    Fail("feature detection was given the curvature of another surface (wrong number of points); recompute it.");
+  }
+  auto inRange = [](double x, double lo, double hi) { return std::isfinite(x) && x >= lo && x <= hi; };
+  if (!inRange(options.FoldMinimumShapeIndex, -1.0, 1.0) || !inRange(options.FoldMaximumShapeIndex, -1.0, 1.0) ||
+    !inRange(options.PolypMinimumShapeIndex, -1.0, 1.0) ||
+    !(options.FoldMinimumShapeIndex < options.FoldMaximumShapeIndex))
+  {
+    Fail("the shape-index thresholds must lie in [-1, 1] with the fold minimum below the fold maximum "
+         "(ridges are +0.5, caps +1).");
+  }
+  if (!inRange(options.FoldMinimumCurvedness, 0.0, 1e300) || !inRange(options.PolypMinimumCurvedness, 0.0, 1e300) ||
+    !(options.GrowFraction > 0.0 && options.GrowFraction <= 1.0))
+  {
+    Fail("the curvedness thresholds must be non-negative (1/mm) and the grow fraction in (0, 1].");
+  }
+  if (!inRange(options.FoldDilation, 0.0, 1e300) || !inRange(options.PolypDilation, 0.0, 1e300))
+  {
+    Fail("the dilation distances must be non-negative (mm).");
+  }
+  if (options.MinimumFoldPoints < 1 || options.MinimumPolypPoints < 1)
+  {
+    Fail("the minimum feature sizes must be at least 1 point.");
+  }
+
+  const int fold = static_cast<int>(FeatureKind::Fold), polyp = static_cast<int>(FeatureKind::Polyp);
+  const double orientation = options.FeaturesBulgeAgainstNormals ? -1.0 : 1.0;
+  // Per point: class (0 none) and whether it passes the class's strict curvedness.
+  std::vector<int> kind(static_cast<size_t>(n), 0);
+  std::vector<char> strong(static_cast<size_t>(n), 0);
+  for (Eigen::Index v = 0; v < n; ++v)
+  {
+    if (curvature.FitStatus[v] == CurvatureFitStatus::Failed)
+    {
+      continue;
+    }
+    const double shapeIndex = orientation * curvature.ShapeIndex[v];
+    const double curvedness = curvature.Curvedness[v];
+    if (shapeIndex >= options.PolypMinimumShapeIndex &&
+      curvedness >= options.GrowFraction * options.PolypMinimumCurvedness)
+    {
+      kind[v] = polyp;
+      strong[v] = curvedness >= options.PolypMinimumCurvedness;
+    }
+    else if (shapeIndex >= options.FoldMinimumShapeIndex && shapeIndex < options.FoldMaximumShapeIndex &&
+      curvedness >= options.GrowFraction * options.FoldMinimumCurvedness)
+    {
+      kind[v] = fold;
+      strong[v] = curvedness >= options.FoldMinimumCurvedness;
+    }
+  }
+
+  const VertexAdjacency adjacency = BuildVertexAdjacency(mesh);
+  std::vector<char> seen(static_cast<size_t>(n), 0);
+  std::vector<std::vector<int>> folds, polyps;
+  std::vector<int> component;
+  for (Eigen::Index start = 0; start < n; ++start)
+  {
+    if (kind[start] == 0 || seen[start])
+    {
+      continue;
+    }
+    const int type = kind[start];
+    component.assign(1, static_cast<int>(start));
+    seen[start] = 1;
+    bool hasStrong = false;
+    for (size_t head = 0; head < component.size(); ++head)
+    {
+      const int a = component[head];
+      hasStrong = hasStrong || strong[a];
+      for (int k = adjacency.Offsets[a]; k < adjacency.Offsets[a + 1]; ++k)
+      {
+        const int b = adjacency.Neighbours[k];
+        if (!seen[b] && kind[b] == type)
+        {
+          seen[b] = 1;
+          component.push_back(b);
+        }
+      }
+    }
+    const Eigen::Index minimum = type == fold ? options.MinimumFoldPoints : options.MinimumPolypPoints;
+    if (hasStrong && static_cast<Eigen::Index>(component.size()) >= minimum)
+    {
+      (type == fold ? folds : polyps).push_back(component);
+    }
+  }
+
+  // Grow the features into the wall, each point joining the nearest feature within its
+  // class's distance (multi-source Dijkstra over edges). Features are numbered folds first.
+  const int numberOfFolds = static_cast<int>(folds.size());
+  std::vector<int> owner(static_cast<size_t>(n), -1);
+  std::vector<double> reach(static_cast<size_t>(n), std::numeric_limits<double>::infinity());
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+  int feature = 0;
+  for (const auto* group : { &folds, &polyps })
+  {
+    for (const auto& members : *group)
+    {
+      for (const int v : members)
+      {
+        owner[v] = feature;
+        reach[v] = 0.0;
+        queue.emplace(0.0, v);
+      }
+      ++feature;
+    }
+  }
+  while (!queue.empty())
+  {
+    const auto [distance, a] = queue.top();
+    queue.pop();
+    if (distance > reach[a])
+    {
+      continue;
+    }
+    const double limit = owner[a] < numberOfFolds ? options.FoldDilation : options.PolypDilation;
+    for (int k = adjacency.Offsets[a]; k < adjacency.Offsets[a + 1]; ++k)
+    {
+      const int b = adjacency.Neighbours[k];
+      const double next = distance + (mesh.Points.row(b) - mesh.Points.row(a)).norm();
+      if (next < reach[b] && next <= limit * (1.0 + 1e-9))
+      {
+        reach[b] = next;
+        owner[b] = owner[a];
+        queue.emplace(next, b);
+      }
+    }
+  }
+
+  DetectedFeatures detected;
+  detected.FeatureId.setZero(n);
+  detected.FeatureType.setZero(n);
+  detected.NumberOfFolds = numberOfFolds;
+  detected.NumberOfPolyps = static_cast<int>(polyps.size());
+  for (Eigen::Index v = 0; v < n; ++v)
+  {
+    if (owner[v] >= 0)
+    {
+      detected.FeatureId[v] = owner[v] + 1;
+      detected.FeatureType[v] = owner[v] < numberOfFolds ? fold : polyp;
+    }
+  }
+  return detected;
+}
+
+} // namespace foldremoval

@@ -1,0 +1,169 @@
+/**
+ * @file FeatureMetrics.h
+ * @brief Fold and polyp measurements before and after stretching (paper section 3), and an
+ * automatic fold / polyp detector for unlabeled surfaces, VTK-free.
+ *
+ * Features are given per point: FeatureId (0 = wall, > 0 = one feature) and FeatureType
+ * (1 fold, 2 polyp), as the phantoms write them. Every measure is taken on each surface on its
+ * own (after, and the reference before when given, which must have the same points in the
+ * same order), so a sheet that moves or tilts as a whole does not change a feature's numbers.
+ *
+ * Definitions, per feature:
+ * - Base surface: a least-squares quadric height function (or plane, see BaseSurfaceModel)
+ *   fitted to the ring of surrounding points within BaseRingWidth (mm, along mesh edges) of
+ *   the feature. Which points count as surroundings: for a fold the wall (id 0); for a polyp
+ *   the wall and folds, so a polyp on a fold is measured from the fold around it; without
+ *   types, every point not in the feature. The base's frame is the ring's principal plane,
+ *   its normal oriented like the surface normals of the ring.
+ * - Point height: distance along the base normal from the base to the point, signed so that
+ *   the feature's farthest point is positive (the feature's bulge side). Height = maximum
+ *   point height (mm). PointHeight (output per point): that signed height for points of a
+ *   feature, measured from their own feature's base; 0 on the wall.
+ * - Maximum curvature (1/mm): maximum, over the feature's interior points, of the larger
+ *   principal curvature measured towards the bulge side (SurfaceCurvature's MaxPrincipal when
+ *   the feature bulges towards the normals, minus MinPrincipal when it bulges against them).
+ *   That is the crest curvature of a fold and the cap curvature of a polyp, whatever the mesh
+ *   orientation; the concave crease where a feature meets the wall never counts. Interior
+ *   points are those whose curvature neighbourhood (same radius) holds only the feature's own
+ *   points and no mesh-boundary point, so the fit never straddles the junction nor
+ *   extrapolates; when a feature has none (it is narrower than two curvature radii, or lies
+ *   along the border), all its points are used and CurvatureFromInterior is false.
+ * - Width along / across the stretch axis (mm): extent of the feature's points projected on
+ *   the stretch axis projected into the base plane, and on the in-plane perpendicular.
+ * - Diameter (mm): largest distance between two of the feature's points projected into the
+ *   base plane (for a polyp its base diameter; for a fold its length).
+ * - Change percent: 100 (after - before) / |before|; NaN when before is exactly 0 (undefined).
+ */
+#ifndef FoldRemoval_FeatureMetrics_h
+#define FoldRemoval_FeatureMetrics_h
+
+#include "SurfaceCurvature.h"
+#include "TriangleMesh.h"
+
+#include <vector>
+
+namespace foldremoval
+{
+
+/// Values of the FeatureType point array.
+enum class FeatureKind : int
+{
+  Wall = 0,
+  Fold = 1,
+  Polyp = 2
+};
+
+enum class BaseSurfaceModel : int
+{
+  Plane = 0,
+  Quadric = 1 ///< falls back to a plane when the ring cannot support a quadric
+};
+
+struct FeatureMetricsOptions
+{
+  Eigen::Vector3d StretchAxis = Eigen::Vector3d::UnitX(); ///< normalised internally
+  SurfaceCurvatureOptions Curvature;   ///< Curvature.Radius is the curvature radius, mm
+  double BaseRingWidth = 2.0;          ///< width of the ring the base is fitted to, mm
+  BaseSurfaceModel BaseModel = BaseSurfaceModel::Quadric;
+  Eigen::Index MinimumFeaturePoints = 3;
+};
+
+/// The measures of one feature on one surface (see the file comment for definitions).
+struct FeatureShape
+{
+  double Height = 0.0;           ///< mm
+  double MaximumCurvature = 0.0; ///< 1/mm
+  double WidthAlongAxis = 0.0;   ///< mm
+  double WidthAcrossAxis = 0.0;  ///< mm
+  double Diameter = 0.0;         ///< mm
+  Eigen::Index NumberOfBasePoints = 0;
+  Eigen::Index NumberOfCurvaturePoints = 0; ///< points the maximum curvature was taken over
+  bool BaseIsQuadric = false;
+  bool CurvatureFromInterior = true;
+};
+
+struct FeatureMeasurement
+{
+  int Id = 0;
+  int Type = 0; ///< FeatureKind, 0 when no types were given
+  Eigen::Index NumberOfPoints = 0;
+  FeatureShape After;
+  bool HasReference = false;
+  FeatureShape Before;        ///< when HasReference
+  FeatureShape ChangePercent; ///< when HasReference; only the five measures are set
+};
+
+struct FeatureMetricsResult
+{
+  std::vector<FeatureMeasurement> Features; ///< ascending Id
+  SurfaceCurvatureResult Curvature;         ///< of the (after) surface
+  Eigen::VectorXd PointHeight;              ///< of the (after) surface, mm
+  bool Aborted = false;                     ///< the curvature's Progress callback said stop
+};
+
+/// 100 (after - before) / |before|; NaN when before == 0.
+double PercentChange(double before, double after);
+
+/**
+ * Measures every feature of surface (after) and, when reference is not null, of the
+ * reference (before) with the same labels. featureTypes may be empty (untyped features).
+ * surfaceCurvature, when given, must be ComputeSurfaceCurvature(surface, options.Curvature)
+ * (lets a caller reuse the curvature it already computed, e.g. for detection).
+ * Throws std::invalid_argument naming the problem and the fix: empty or invalid surface,
+ * reference with another number of points, label or type arrays of the wrong length, negative
+ * ids, a feature of mixed or unknown type, a feature with fewer than MinimumFeaturePoints
+ * points, a feature without enough surrounding points for a base, a stretch axis that is zero
+ * or perpendicular to the surface, a non-positive radius or ring width.
+ */
+FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface, const TriangleMesh* reference,
+  const Eigen::VectorXi& featureIds, const Eigen::VectorXi& featureTypes, const FeatureMetricsOptions& options,
+  const SurfaceCurvatureResult* surfaceCurvature = nullptr);
+
+/**
+ * Thresholds of the automatic detector. A point is fold-like when its shape index is in
+ * [FoldMinimumShapeIndex, FoldMaximumShapeIndex) (ridge, +0.5) and polyp-like when it is at
+ * least PolypMinimumShapeIndex (cap, +1). Hysteresis: a feature is a connected set of
+ * like points whose curvedness is at least GrowFraction times the class's minimum curvedness,
+ * containing at least one point at or above the minimum itself, with at least the minimum
+ * number of points. Set FeaturesBulgeAgainstNormals when the surface normals point away from
+ * the side the folds and polyps protrude to (it negates the shape index).
+ * Dilation: curvature fades out towards a fold's foot (a half-sine's curvature is 0 there), so
+ * a detected fold is its crest region and its base ring would sit on its own flanks, making
+ * it look lower. FoldDilation / PolypDilation (mm, along edges) grow each detected feature
+ * into the surrounding points (each point joins the nearest feature), so that the measures
+ * see the whole feature: about a quarter of the fold width suits half-sine folds; polyps,
+ * whose rim is a concave crease, need little or none.
+ */
+struct FeatureDetectionOptions
+{
+  double FoldMinimumShapeIndex = 0.375;
+  double FoldMaximumShapeIndex = 0.8;
+  double PolypMinimumShapeIndex = 0.8;
+  double FoldMinimumCurvedness = 0.05;  ///< 1/mm
+  double PolypMinimumCurvedness = 0.15; ///< 1/mm
+  double GrowFraction = 0.5;            ///< in (0, 1]
+  double FoldDilation = 0.0;            ///< mm
+  double PolypDilation = 0.0;           ///< mm
+  Eigen::Index MinimumFoldPoints = 50;
+  Eigen::Index MinimumPolypPoints = 10;
+  bool FeaturesBulgeAgainstNormals = false;
+};
+
+struct DetectedFeatures
+{
+  Eigen::VectorXi FeatureId;   ///< per point: 0 wall, 1..NumberOfFolds folds, then polyps
+  Eigen::VectorXi FeatureType; ///< per point: FeatureKind
+  int NumberOfFolds = 0;
+  int NumberOfPolyps = 0;
+};
+
+/// Labels folds and polyps from the curvature of mesh (ComputeSurfaceCurvature's result).
+/// Features are numbered folds first, each class by its lowest point index.
+/// Throws std::invalid_argument on an invalid mesh, a curvature of another size, or
+/// thresholds out of range.
+DetectedFeatures DetectFeatures(
+  const TriangleMesh& mesh, const SurfaceCurvatureResult& curvature, const FeatureDetectionOptions& options);
+
+} // namespace foldremoval
+
+#endif

@@ -1,0 +1,445 @@
+#include "SurfaceCurvature.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace foldremoval
+{
+
+namespace
+{
+
+constexpr double Pi = 3.14159265358979323846;
+
+/// Curvedness times radius below which a surface counts as flat (its shape index is 0).
+constexpr double FlatCurvedness = 1e-8;
+
+constexpr int UnknownsOfDegree(int degree)
+{
+  return (degree + 1) * (degree + 2) / 2;
+}
+
+/// Fewest weighted points accepted for a fit of that degree: a little more than the unknowns,
+/// so that a fit never just interpolates a handful of points.
+int MinimumPointsOfDegree(int degree)
+{
+  const int unknowns = UnknownsOfDegree(degree);
+  return degree == 2 ? unknowns + 1 : unknowns + degree;
+}
+
+/// One neighbour in the tangent frame, coordinates divided by the radius.
+struct LocalPoint
+{
+  Eigen::Vector3d Offset; ///< (p - p0) / radius, world axes
+  double Weight;
+};
+
+template <int K>
+void Monomials(double u, double v, Eigen::Matrix<double, K, 1>& phi)
+{
+  phi[0] = 1.0;
+  phi[1] = u;
+  phi[2] = v;
+  phi[3] = u * u;
+  phi[4] = u * v;
+  phi[5] = v * v;
+  if constexpr (K >= 10)
+  {
+    phi[6] = u * u * u;
+    phi[7] = u * u * v;
+    phi[8] = u * v * v;
+    phi[9] = v * v * v;
+  }
+  if constexpr (K >= 15)
+  {
+    phi[10] = phi[6] * u;
+    phi[11] = phi[6] * v;
+    phi[12] = phi[7] * v;
+    phi[13] = phi[8] * v;
+    phi[14] = phi[9] * v;
+  }
+}
+
+/// Weighted least-squares height fit in the frame (t1, t2, n); returns false when the normal
+/// equations are (numerically) singular. Only the first six coefficients are returned: the
+/// curvature at the origin needs no more.
+template <int K>
+bool FitHeight(const std::vector<LocalPoint>& points, const Eigen::Vector3d& t1, const Eigen::Vector3d& t2,
+  const Eigen::Vector3d& n, Eigen::Matrix<double, 6, 1>& jet)
+{
+  using Vector = Eigen::Matrix<double, K, 1>;
+  using Matrix = Eigen::Matrix<double, K, K>;
+  Matrix normal = Matrix::Zero();
+  Vector rhs = Vector::Zero();
+  Vector phi;
+  for (const LocalPoint& p : points)
+  {
+    if (p.Weight <= 0.0)
+    {
+      continue;
+    }
+    Monomials<K>(p.Offset.dot(t1), p.Offset.dot(t2), phi);
+    normal.template selfadjointView<Eigen::Lower>().rankUpdate(phi, p.Weight);
+    rhs.noalias() += (p.Weight * p.Offset.dot(n)) * phi;
+  }
+  const Eigen::LDLT<Matrix, Eigen::Lower> ldlt(normal);
+  if (ldlt.info() != Eigen::Success)
+  {
+    return false;
+  }
+  const Vector d = ldlt.vectorD();
+  const double largest = d.cwiseAbs().maxCoeff();
+  if (!(largest > 0.0) || d.minCoeff() <= 1e-12 * largest)
+  {
+    return false;
+  }
+  const Vector c = ldlt.solve(rhs);
+  if (!c.allFinite())
+  {
+    return false;
+  }
+  jet = c.template head<6>();
+  return true;
+}
+
+bool FitOfDegree(int degree, const std::vector<LocalPoint>& points, const Eigen::Vector3d& t1,
+  const Eigen::Vector3d& t2, const Eigen::Vector3d& n, Eigen::Matrix<double, 6, 1>& jet)
+{
+  switch (degree)
+  {
+    case 4:
+      return FitHeight<15>(points, t1, t2, n, jet);
+    case 3:
+      return FitHeight<10>(points, t1, t2, n, jet);
+    default:
+      return FitHeight<6>(points, t1, t2, n, jet);
+  }
+}
+
+/// Any orthonormal tangent pair completing n (the fit does not depend on the choice: the
+/// polynomial spaces and the weights are invariant under rotation about n).
+void TangentFrame(const Eigen::Vector3d& n, Eigen::Vector3d& t1, Eigen::Vector3d& t2)
+{
+  Eigen::Index axis;
+  n.cwiseAbs().minCoeff(&axis);
+  t1 = n.cross(Eigen::Vector3d::Unit(axis)).normalized();
+  t2 = n.cross(t1);
+}
+
+} // namespace
+
+VertexAdjacency BuildVertexAdjacency(const TriangleMesh& mesh)
+{
+  const Eigen::Index n = mesh.NumberOfPoints();
+  VertexAdjacency adjacency;
+  std::vector<int> count(static_cast<size_t>(n) + 1, 0);
+  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
+  {
+    for (int e = 0; e < 3; ++e)
+    {
+      count[mesh.Triangles(t, e) + 1] += 2;
+    }
+  }
+  for (Eigen::Index v = 0; v < n; ++v)
+  {
+    count[v + 1] += count[v];
+  }
+  std::vector<int> fill(count.begin(), count.end() - 1);
+  std::vector<int> all(count.back());
+  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
+  {
+    for (int e = 0; e < 3; ++e)
+    {
+      const int a = mesh.Triangles(t, e);
+      all[fill[a]++] = mesh.Triangles(t, (e + 1) % 3);
+      all[fill[a]++] = mesh.Triangles(t, (e + 2) % 3);
+    }
+  }
+  adjacency.Offsets.assign(static_cast<size_t>(n) + 1, 0);
+  adjacency.Neighbours.reserve(all.size() / 2 + 1);
+  for (Eigen::Index v = 0; v < n; ++v)
+  {
+    auto first = all.begin() + count[v];
+    auto last = all.begin() + count[v + 1];
+    std::sort(first, last);
+    last = std::unique(first, last);
+    adjacency.Neighbours.insert(adjacency.Neighbours.end(), first, last);
+    adjacency.Offsets[v + 1] = static_cast<int>(adjacency.Neighbours.size());
+  }
+  return adjacency;
+}
+
+std::vector<char> BoundaryVertices(const TriangleMesh& mesh, const VertexAdjacency& adjacency)
+{
+  // Around an inner manifold vertex triangles and neighbours alternate in a closed fan.
+  std::vector<int> triangles(static_cast<size_t>(mesh.NumberOfPoints()), 0);
+  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
+  {
+    for (int e = 0; e < 3; ++e)
+    {
+      ++triangles[mesh.Triangles(t, e)];
+    }
+  }
+  std::vector<char> boundary(triangles.size(), 0);
+  for (size_t v = 0; v < triangles.size(); ++v)
+  {
+    boundary[v] = triangles[v] > 0 && adjacency.Offsets[v + 1] - adjacency.Offsets[v] != triangles[v];
+  }
+  return boundary;
+}
+
+PointMatrix AreaWeightedVertexNormals(const TriangleMesh& mesh)
+{
+  PointMatrix normals = PointMatrix::Zero(mesh.NumberOfPoints(), 3);
+  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
+  {
+    const Eigen::Vector3d a = mesh.Points.row(mesh.Triangles(t, 0)).transpose();
+    const Eigen::Vector3d b = mesh.Points.row(mesh.Triangles(t, 1)).transpose();
+    const Eigen::Vector3d c = mesh.Points.row(mesh.Triangles(t, 2)).transpose();
+    const Eigen::RowVector3d areaNormal = (b - a).cross(c - a).transpose();
+    for (int e = 0; e < 3; ++e)
+    {
+      normals.row(mesh.Triangles(t, e)) += areaNormal;
+    }
+  }
+  for (Eigen::Index v = 0; v < normals.rows(); ++v)
+  {
+    const double length = normals.row(v).norm();
+    if (length > 0.0)
+    {
+      normals.row(v) /= length;
+    }
+  }
+  return normals;
+}
+
+Eigen::VectorXd VertexAreas(const TriangleMesh& mesh)
+{
+  Eigen::VectorXd areas = Eigen::VectorXd::Zero(mesh.NumberOfPoints());
+  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
+  {
+    const double third = TriangleArea(mesh, t) / 3.0;
+    for (int e = 0; e < 3; ++e)
+    {
+      areas[mesh.Triangles(t, e)] += third;
+    }
+  }
+  return areas;
+}
+
+RadiusNeighbourhood::RadiusNeighbourhood(const TriangleMesh& mesh, const VertexAdjacency& adjacency,
+  const PointMatrix& normals, double radius, double minimumNormalCosine)
+  : Mesh(mesh)
+  , Adjacency(adjacency)
+  , Normals(normals)
+  , Radius2(radius * radius * (1.0 - 1e-10))
+  , MinimumNormalCosine(minimumNormalCosine)
+  , Stamp(static_cast<size_t>(mesh.NumberOfPoints()), -1)
+{
+}
+
+void RadiusNeighbourhood::Collect(int vertex, std::vector<int>& members)
+{
+  if (this->Visit == std::numeric_limits<int>::max())
+  {
+    std::fill(this->Stamp.begin(), this->Stamp.end(), -1);
+    this->Visit = 0;
+  }
+  const int visit = ++this->Visit;
+  members.clear();
+  members.push_back(vertex);
+  this->Stamp[vertex] = visit;
+  const Eigen::RowVector3d centre = this->Mesh.Points.row(vertex);
+  const Eigen::RowVector3d normal = this->Normals.row(vertex);
+  // Breadth-first over edges, expanding only through accepted vertices; members doubles as
+  // the queue. A vertex rejected once is rejected from every path (the test is path-free).
+  for (size_t head = 0; head < members.size(); ++head)
+  {
+    const int a = members[head];
+    for (int k = this->Adjacency.Offsets[a]; k < this->Adjacency.Offsets[a + 1]; ++k)
+    {
+      const int b = this->Adjacency.Neighbours[k];
+      if (this->Stamp[b] == visit)
+      {
+        continue;
+      }
+      this->Stamp[b] = visit;
+      if ((this->Mesh.Points.row(b) - centre).squaredNorm() < this->Radius2 &&
+        this->Normals.row(b).dot(normal) > this->MinimumNormalCosine)
+      {
+        members.push_back(b);
+      }
+    }
+  }
+}
+
+double KoenderinkShapeIndex(double k1, double k2)
+{
+  return (2.0 / Pi) * std::atan2(k1 + k2, k1 - k2);
+}
+
+double KoenderinkCurvedness(double k1, double k2)
+{
+  return std::sqrt(0.5 * (k1 * k1 + k2 * k2));
+}
+
+SurfaceCurvatureResult ComputeSurfaceCurvature(const TriangleMesh& mesh, const SurfaceCurvatureOptions& options)
+{
+  const MeshCheck check = ValidateTriangleMesh(mesh);
+  if (!check.Ok)
+  {
+    throw std::invalid_argument("Surface curvature: " + check.Problem +
+      "; give a non-empty triangle surface with finite coordinates.");
+  }
+  if (!(options.Radius > 0.0) || !std::isfinite(options.Radius))
+  {
+    std::ostringstream msg;
+    msg << "Surface curvature: the neighbourhood radius is " << options.Radius
+        << " mm; set a positive radius of a few mesh spacings.";
+    throw std::invalid_argument(msg.str());
+  }
+  for (const int degree : { options.FitDegree, options.BoundaryFitDegree })
+  {
+    if (degree < 2 || degree > 4)
+    {
+      std::ostringstream msg;
+      msg << "Surface curvature: fit degree " << degree << " is not supported; use 2, 3 or 4.";
+      throw std::invalid_argument(msg.str());
+    }
+  }
+
+  const Eigen::Index n = mesh.NumberOfPoints();
+  const double radius = options.Radius;
+  const VertexAdjacency adjacency = BuildVertexAdjacency(mesh);
+  const PointMatrix ringNormals = AreaWeightedVertexNormals(mesh);
+  const Eigen::VectorXd areas = VertexAreas(mesh);
+  const std::vector<char> onBoundary = BoundaryVertices(mesh, adjacency);
+  RadiusNeighbourhood neighbourhood(mesh, adjacency, ringNormals, radius, options.MinimumNormalCosine);
+
+  SurfaceCurvatureResult result;
+  result.MeanCurvature.setZero(n);
+  result.GaussianCurvature.setZero(n);
+  result.MaxPrincipalCurvature.setZero(n);
+  result.MinPrincipalCurvature.setZero(n);
+  result.ShapeIndex.setZero(n);
+  result.Curvedness.setZero(n);
+  result.MaxPrincipalDirection.setZero(n, 3);
+  result.MinPrincipalDirection.setZero(n, 3);
+  result.Normals = ringNormals;
+  result.FitStatus.assign(static_cast<size_t>(n), CurvatureFitStatus::Failed);
+  result.NeighbourCount.setZero(n);
+
+  std::vector<int> members;
+  std::vector<LocalPoint> local;
+  for (Eigen::Index v = 0; v < n; ++v)
+  {
+    if (options.Progress && (v % 4096) == 0 && !options.Progress(static_cast<double>(v) / n))
+    {
+      result.Aborted = true;
+      return result;
+    }
+    neighbourhood.Collect(static_cast<int>(v), members);
+    result.NeighbourCount[v] = static_cast<int>(members.size());
+    const Eigen::Vector3d centre = mesh.Points.row(v).transpose();
+    local.clear();
+    int weighted = 0;
+    for (const int m : members)
+    {
+      LocalPoint p;
+      p.Offset = (mesh.Points.row(m).transpose() - centre) / radius;
+      const double falloff = 1.0 - p.Offset.squaredNorm();
+      p.Weight = areas[m] * falloff * falloff;
+      weighted += p.Weight > 0.0 ? 1 : 0;
+      local.push_back(p);
+    }
+    Eigen::Vector3d normal = ringNormals.row(v).transpose();
+    if (normal.squaredNorm() == 0.0)
+    {
+      ++result.NumberOfFailedFits;
+      continue;
+    }
+
+    Eigen::Vector3d t1, t2;
+    Eigen::Matrix<double, 6, 1> jet;
+    const int wantedDegree = onBoundary[v] ? std::min(options.FitDegree, options.BoundaryFitDegree) : options.FitDegree;
+    int usedDegree = 0;
+    const int passes = options.RefineNormal ? 2 : 1;
+    for (int pass = 0; pass < passes; ++pass)
+    {
+      TangentFrame(normal, t1, t2);
+      usedDegree = 0;
+      for (int degree = wantedDegree; degree >= 2; --degree)
+      {
+        if (weighted >= MinimumPointsOfDegree(degree) && FitOfDegree(degree, local, t1, t2, normal, jet))
+        {
+          usedDegree = degree;
+          break;
+        }
+      }
+      if (usedDegree == 0)
+      {
+        break;
+      }
+      if (pass + 1 < passes)
+      {
+        normal = (normal - jet[1] * t1 - jet[2] * t2).normalized();
+      }
+    }
+    if (usedDegree == 0)
+    {
+      ++result.NumberOfFailedFits;
+      continue;
+    }
+    if (usedDegree < wantedDegree)
+    {
+      ++result.NumberOfReducedFits;
+    }
+    result.FitStatus[v] = usedDegree == wantedDegree ? CurvatureFitStatus::Full : CurvatureFitStatus::ReducedDegree;
+
+    // Derivatives of the graph w(u, v) at the origin, in mm (the fit used coordinates / radius:
+    // slopes are unchanged, second derivatives scale by 1 / radius).
+    const double wu = jet[1], wv = jet[2];
+    const double wuu = 2.0 * jet[3] / radius, wuv = jet[4] / radius, wvv = 2.0 * jet[5] / radius;
+    const double stretch = std::sqrt(1.0 + wu * wu + wv * wv);
+    Eigen::Matrix2d first, second;
+    first << 1.0 + wu * wu, wu * wv, wu * wv, 1.0 + wv * wv;
+    second << wuu / stretch, wuv / stretch, wuv / stretch, wvv / stretch;
+    // Eigenvalues of the shape operator w.r.t. the fitted normal, ascending; negated for the
+    // convention "positive where bulging towards the normal", so the first becomes k1.
+    // Generalized problem second x = k first x, whitened by first = L L^T.
+    const Eigen::Matrix2d lower = first.llt().matrixL();
+    const Eigen::Matrix2d lowerInverse = lower.inverse();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> shape;
+    shape.computeDirect(lowerInverse * second * lowerInverse.transpose());
+    const double k1 = -shape.eigenvalues()[0];
+    const double k2 = -shape.eigenvalues()[1];
+    const Eigen::Vector3d du = t1 + wu * normal, dv = t2 + wv * normal;
+    const Eigen::Vector2d e1 = lowerInverse.transpose() * shape.eigenvectors().col(0);
+    const Eigen::Vector2d e2 = lowerInverse.transpose() * shape.eigenvectors().col(1);
+
+    result.MaxPrincipalCurvature[v] = k1;
+    result.MinPrincipalCurvature[v] = k2;
+    result.MeanCurvature[v] = 0.5 * (k1 + k2);
+    result.GaussianCurvature[v] = k1 * k2;
+    result.Curvedness[v] = KoenderinkCurvedness(k1, k2);
+    // On a plane the index is atan2 of rounding noise: call it 0 (planar) instead.
+    result.ShapeIndex[v] = result.Curvedness[v] * radius > FlatCurvedness ? KoenderinkShapeIndex(k1, k2) : 0.0;
+    result.MaxPrincipalDirection.row(v) = (e1[0] * du + e1[1] * dv).normalized().transpose();
+    result.MinPrincipalDirection.row(v) = (e2[0] * du + e2[1] * dv).normalized().transpose();
+    result.Normals.row(v) = (normal - wu * t1 - wv * t2).normalized().transpose();
+  }
+  if (options.Progress)
+  {
+    options.Progress(1.0);
+  }
+  return result;
+}
+
+} // namespace foldremoval

@@ -1,0 +1,498 @@
+#include "FeatureMetrics.h"
+#include "FoldPhantom.h"
+
+#include "CurvatureTestMeshes.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <stdexcept>
+#include <string>
+
+using namespace foldremoval;
+using namespace foldremoval::testmeshes;
+
+namespace
+{
+
+constexpr int FoldType = static_cast<int>(FeatureKind::Fold);
+constexpr int PolypType = static_cast<int>(FeatureKind::Polyp);
+
+void Report(const std::string& what, double value)
+{
+  std::cout << "[ measured ] " << what << " = " << value << std::endl;
+}
+
+/// A labelled test surface.
+struct Labelled
+{
+  TriangleMesh Mesh;
+  Eigen::VectorXi Ids;
+  Eigen::VectorXi Types;
+};
+
+/// The half-sine fold (h = 4, w = 16 mm at x0 = -8) on the sheet [-20, 20] x [-10, 10],
+/// spacing 0.25 mm; the fold is the points with x in [x0, x0 + w].
+constexpr double FoldHeight = 4.0, FoldWidth = 16.0, FoldStart = -8.0, SheetSpacing = 0.25;
+
+Labelled FoldSheet()
+{
+  Labelled s;
+  s.Mesh = HeightField(
+    -20, 20, -10, 10, 161, 81, [](double x, double) { return HalfSineFold(x, FoldStart, FoldWidth, FoldHeight); });
+  s.Ids.setZero(s.Mesh.NumberOfPoints());
+  for (Eigen::Index i = 0; i < s.Ids.size(); ++i)
+  {
+    const double x = s.Mesh.Points(i, 0);
+    s.Ids[i] = (x >= FoldStart - 1e-9 && x <= FoldStart + FoldWidth + 1e-9) ? 1 : 0;
+  }
+  s.Types = s.Ids * FoldType;
+  return s;
+}
+
+/// Hemisphere of radius 4 mm on a disc of radius 10 mm, spacing 0.2 mm; the polyp is id 1.
+constexpr double PolypRadius = 4.0, PolypSpacing = 0.2;
+
+Labelled PolypDisc()
+{
+  Labelled s;
+  std::vector<int> onPolyp;
+  s.Mesh = HemisphereOnDisc(PolypRadius, 10.0, PolypSpacing, &onPolyp);
+  s.Ids = Eigen::Map<const Eigen::VectorXi>(onPolyp.data(), static_cast<Eigen::Index>(onPolyp.size()));
+  s.Types = s.Ids * PolypType;
+  return s;
+}
+
+FeatureMetricsOptions Options(double curvatureRadius, const Eigen::Vector3d& axis = Eigen::Vector3d::UnitX())
+{
+  FeatureMetricsOptions options;
+  options.Curvature.Radius = curvatureRadius;
+  options.StretchAxis = axis;
+  return options;
+}
+
+FeatureMetricsResult Measure(const Labelled& s, const FeatureMetricsOptions& options, const TriangleMesh* reference = nullptr)
+{
+  return ComputeFeatureMetrics(s.Mesh, reference, s.Ids, s.Types, options);
+}
+
+std::string ThrownMessage(const std::function<void()>& call)
+{
+  try
+  {
+    call();
+  }
+  catch (const std::invalid_argument& error)
+  {
+    return error.what();
+  }
+  return "";
+}
+
+bool Contains(const std::string& text, const std::string& part)
+{
+  return text.find(part) != std::string::npos;
+}
+
+double RelativeDifference(double a, double b)
+{
+  return std::abs(a - b) / std::max(std::abs(a), std::abs(b));
+}
+
+double WorstShapeDifference(const FeatureShape& a, const FeatureShape& b)
+{
+  return std::max({ RelativeDifference(a.Height, b.Height), RelativeDifference(a.MaximumCurvature, b.MaximumCurvature),
+    RelativeDifference(a.WidthAlongAxis, b.WidthAlongAxis), RelativeDifference(a.WidthAcrossAxis, b.WidthAcrossAxis),
+    RelativeDifference(a.Diameter, b.Diameter) });
+}
+
+FoldPhantom Phantom(const FoldPhantomSpec& spec, Labelled& labelled)
+{
+  FoldPhantom p = GenerateFoldPhantom(spec);
+  labelled.Mesh = p.Mesh;
+  labelled.Ids = Eigen::Map<const Eigen::VectorXi>(p.FeatureId.data(), static_cast<Eigen::Index>(p.FeatureId.size()));
+  labelled.Types = Eigen::Map<const Eigen::VectorXi>(p.FeatureType.data(), static_cast<Eigen::Index>(p.FeatureType.size()));
+  return p;
+}
+
+} // namespace
+
+TEST(FeatureMetrics, HalfSineFoldHeightCurvatureAndWidths)
+{
+  const Labelled sheet = FoldSheet();
+  const FeatureMetricsResult r = Measure(sheet, Options(1.5));
+  ASSERT_EQ(r.Features.size(), 1u);
+  const FeatureMeasurement& fold = r.Features[0];
+  const double crest = FoldHeight * Pi * Pi / (FoldWidth * FoldWidth);
+  Report("fold height rel. error", std::abs(fold.After.Height / FoldHeight - 1.0));
+  Report("fold maximum (crest) curvature rel. error", std::abs(fold.After.MaximumCurvature / crest - 1.0));
+  EXPECT_EQ(fold.Id, 1);
+  EXPECT_EQ(fold.Type, FoldType);
+  EXPECT_FALSE(fold.HasReference);
+  EXPECT_NEAR(fold.After.Height, FoldHeight, 0.01 * FoldHeight);
+  EXPECT_NEAR(fold.After.MaximumCurvature, crest, 0.03 * crest);
+  EXPECT_TRUE(fold.After.CurvatureFromInterior);
+  EXPECT_TRUE(fold.After.BaseIsQuadric);
+  EXPECT_NEAR(fold.After.WidthAlongAxis, FoldWidth, 1e-9);
+  EXPECT_NEAR(fold.After.WidthAcrossAxis, 20.0, 1e-9);
+  EXPECT_NEAR(fold.After.Diameter, std::hypot(FoldWidth, 20.0), 1e-9);
+  // Point heights: the fold's own height above the flat wall, 0 on the wall.
+  for (Eigen::Index i = 0; i < sheet.Mesh.NumberOfPoints(); ++i)
+  {
+    ASSERT_NEAR(r.PointHeight[i], sheet.Ids[i] == 1 ? sheet.Mesh.Points(i, 2) : 0.0, 1e-9);
+  }
+  ASSERT_EQ(r.Curvature.MaxPrincipalCurvature.size(), sheet.Mesh.NumberOfPoints());
+}
+
+TEST(FeatureMetrics, HemisphericalPolypDiameterHeightAndCurvature)
+{
+  const Labelled disc = PolypDisc();
+  const FeatureMetricsResult r = Measure(disc, Options(1.0));
+  ASSERT_EQ(r.Features.size(), 1u);
+  const FeatureShape& polyp = r.Features[0].After;
+  Report("polyp diameter error, mm (spacing 0.2)", polyp.Diameter - 2.0 * PolypRadius);
+  Report("polyp height error, mm", polyp.Height - PolypRadius);
+  Report("polyp maximum (cap) curvature rel. error", std::abs(polyp.MaximumCurvature * PolypRadius - 1.0));
+  EXPECT_EQ(r.Features[0].Type, PolypType);
+  EXPECT_NEAR(polyp.Diameter, 2.0 * PolypRadius, PolypSpacing);
+  EXPECT_NEAR(polyp.WidthAlongAxis, 2.0 * PolypRadius, PolypSpacing);
+  EXPECT_NEAR(polyp.WidthAcrossAxis, 2.0 * PolypRadius, PolypSpacing);
+  EXPECT_NEAR(polyp.Height, PolypRadius, 1e-9);
+  EXPECT_NEAR(polyp.MaximumCurvature, 1.0 / PolypRadius, 0.03 / PolypRadius);
+  EXPECT_TRUE(polyp.CurvatureFromInterior);
+  EXPECT_NEAR(r.PointHeight[0], PolypRadius, 1e-9) << "the apex";
+}
+
+TEST(FeatureMetrics, PaperPhantomsFoldAndPolyps)
+{
+  for (const FoldPhantomSpec& spec : { PaperFig2aSpec(), PaperFig2dSpec() })
+  {
+    Labelled s;
+    const FoldPhantom phantom = Phantom(spec, s);
+    const FeatureMetricsResult r = Measure(s, Options(1.0)); // 2.5 spacings of 0.4 mm
+    ASSERT_EQ(r.Features.size(), 3u);
+    for (const FeatureMeasurement& m : r.Features)
+    {
+      const auto& nominal = phantom.Features[m.Id];
+      ASSERT_EQ(m.Type, nominal.Type);
+      const double heightError = m.After.Height / nominal.Height - 1.0;
+      const double curvatureError = m.After.MaximumCurvature / nominal.CrestCurvature - 1.0;
+      Report("phantom feature " + std::to_string(m.Id) + " height rel. error", heightError);
+      Report("phantom feature " + std::to_string(m.Id) + " max curvature rel. error", curvatureError);
+      EXPECT_NEAR(m.After.MaximumCurvature, nominal.CrestCurvature, 0.03 * nominal.CrestCurvature);
+      if (m.Type == FoldType)
+      {
+        EXPECT_NEAR(m.After.Height, nominal.Height, 0.01 * nominal.Height);
+        EXPECT_NEAR(m.After.WidthAcrossAxis, spec.WidthY, 1e-9);
+        EXPECT_NEAR(m.After.WidthAlongAxis, nominal.Width, 2.0 * spec.Spacing);
+      }
+      else
+      {
+        Report("phantom polyp " + std::to_string(m.Id) + " diameter error, mm", m.After.Diameter - nominal.Width);
+        EXPECT_NEAR(m.After.Diameter, nominal.Width, spec.Spacing);
+        EXPECT_NEAR(m.After.WidthAlongAxis, nominal.Width, spec.Spacing);
+        // On the flat wall and on the crest the sphere's apex is r above its base; on the
+        // side of a fold the tilted base leaves it within a few percent.
+        EXPECT_NEAR(m.After.Height, nominal.Height, 0.02 * nominal.Height);
+      }
+    }
+  }
+}
+
+TEST(FeatureMetrics, RigidMotionLeavesEveryNumberUnchanged)
+{
+  const Eigen::Isometry3d motion = SkewRigidMotion();
+  const Eigen::Vector3d axis(1.0, 0.0, 0.0);
+  Labelled phantom;
+  Phantom(PaperFig2aSpec(), phantom);
+  for (const Labelled& s : { FoldSheet(), PolypDisc(), phantom })
+  {
+    Labelled moved = s;
+    moved.Mesh = Moved(s.Mesh, motion);
+    const FeatureMetricsResult a = Measure(s, Options(1.2, axis));
+    const FeatureMetricsResult b = Measure(moved, Options(1.2, motion.linear() * axis));
+    ASSERT_EQ(a.Features.size(), b.Features.size());
+    double worst = 0.0;
+    for (size_t f = 0; f < a.Features.size(); ++f)
+    {
+      worst = std::max(worst, WorstShapeDifference(a.Features[f].After, b.Features[f].After));
+      EXPECT_EQ(a.Features[f].After.NumberOfBasePoints, b.Features[f].After.NumberOfBasePoints);
+      EXPECT_EQ(a.Features[f].After.NumberOfCurvaturePoints, b.Features[f].After.NumberOfCurvaturePoints);
+    }
+    const double heights = (a.PointHeight - b.PointHeight).cwiseAbs().maxCoeff() / a.PointHeight.cwiseAbs().maxCoeff();
+    Report("rigid motion: worst rel. change of a feature measure", worst);
+    Report("rigid motion: worst change of point height / largest height", heights);
+    EXPECT_LT(worst, 1e-9);
+    EXPECT_LT(heights, 1e-9);
+  }
+}
+
+TEST(FeatureMetrics, OrientationOfTheTrianglesDoesNotMatter)
+{
+  for (const Labelled& s : { FoldSheet(), PolypDisc() })
+  {
+    Labelled flipped = s;
+    flipped.Mesh = FlipTriangles(s.Mesh);
+    const FeatureMetricsResult a = Measure(s, Options(1.2));
+    const FeatureMetricsResult b = Measure(flipped, Options(1.2));
+    EXPECT_LT(WorstShapeDifference(a.Features[0].After, b.Features[0].After), 1e-9);
+    EXPECT_LT((a.PointHeight - b.PointHeight).cwiseAbs().maxCoeff(), 1e-9);
+    // ...while the curvature arrays change sign.
+    EXPECT_NEAR(a.Curvature.MeanCurvature[0], -b.Curvature.MeanCurvature[0], 1e-9);
+  }
+}
+
+TEST(FeatureMetrics, TiltedSheetMeasuresTheFoldFromItsOwnSurroundings)
+{
+  // The whole sheet tilted by 0.3 rad about y and bent gently: the fold keeps its height.
+  const Labelled flat = FoldSheet();
+  Labelled tilted = flat;
+  const Eigen::Matrix3d tilt = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  for (Eigen::Index i = 0; i < tilted.Mesh.NumberOfPoints(); ++i)
+  {
+    tilted.Mesh.Points.row(i) = (tilt * flat.Mesh.Points.row(i).transpose()).transpose();
+  }
+  const FeatureMetricsResult r = Measure(tilted, Options(1.5, tilt * Eigen::Vector3d::UnitX()));
+  Report("tilted sheet: fold height rel. error", std::abs(r.Features[0].After.Height / FoldHeight - 1.0));
+  EXPECT_NEAR(r.Features[0].After.Height, FoldHeight, 1e-9);
+  EXPECT_NEAR(r.Features[0].After.WidthAlongAxis, FoldWidth, 1e-9);
+}
+
+TEST(FeatureMetrics, BeforeAfterChangePercent)
+{
+  // After: the fold flattened to 30 % of its height and the sheet stretched by 1.2 along x.
+  const Labelled before = FoldSheet();
+  Labelled after = before;
+  after.Mesh.Points.col(0) *= 1.2;
+  after.Mesh.Points.col(2) *= 0.3;
+  const FeatureMetricsResult r = Measure(after, Options(1.5), &before.Mesh);
+  ASSERT_EQ(r.Features.size(), 1u);
+  const FeatureMeasurement& fold = r.Features[0];
+  ASSERT_TRUE(fold.HasReference);
+  const double expectedCurvatureChange = 100.0 * (0.3 / (1.2 * 1.2) - 1.0); // h (pi / w)^2
+  Report("fold height change % (expected -70)", fold.ChangePercent.Height);
+  Report("fold curvature change % (expected -79.17)", fold.ChangePercent.MaximumCurvature);
+  EXPECT_NEAR(fold.Before.Height, FoldHeight, 1e-9);
+  EXPECT_NEAR(fold.After.Height, 0.3 * FoldHeight, 1e-9);
+  EXPECT_NEAR(fold.ChangePercent.Height, -70.0, 1e-6);
+  EXPECT_NEAR(fold.ChangePercent.MaximumCurvature, expectedCurvatureChange, 0.5);
+  EXPECT_NEAR(fold.ChangePercent.WidthAlongAxis, 20.0, 1e-6);
+  EXPECT_NEAR(fold.ChangePercent.WidthAcrossAxis, 0.0, 1e-6);
+  EXPECT_NEAR(fold.ChangePercent.Diameter, 100.0 * (std::hypot(1.2 * FoldWidth, 20.0) / std::hypot(FoldWidth, 20.0) - 1.0), 1e-6);
+  EXPECT_NEAR(fold.ChangePercent.MaximumCurvature,
+    100.0 * (fold.After.MaximumCurvature - fold.Before.MaximumCurvature) / fold.Before.MaximumCurvature, 1e-9);
+
+  // A polyp stretched by 16 % along the axis: its width grows 16 %, nothing else.
+  const Labelled polypBefore = PolypDisc();
+  Labelled polypAfter = polypBefore;
+  polypAfter.Mesh.Points.col(0) *= 1.16;
+  const FeatureMeasurement polyp = Measure(polypAfter, Options(1.0), &polypBefore.Mesh).Features[0];
+  Report("polyp width-along change % (expected 16)", polyp.ChangePercent.WidthAlongAxis);
+  Report("polyp curvature change %", polyp.ChangePercent.MaximumCurvature);
+  EXPECT_NEAR(polyp.ChangePercent.WidthAlongAxis, 16.0, 1e-6);
+  EXPECT_NEAR(polyp.ChangePercent.WidthAcrossAxis, 0.0, 1e-6);
+  EXPECT_NEAR(polyp.ChangePercent.Height, 0.0, 1e-6);
+  EXPECT_NEAR(polyp.ChangePercent.Diameter, 16.0, 0.1);
+
+  EXPECT_NEAR(PercentChange(4.0, 1.2), -70.0, 1e-12);
+  EXPECT_NEAR(PercentChange(-2.0, -1.0), 50.0, 1e-12);
+  EXPECT_TRUE(std::isnan(PercentChange(0.0, 1.0)));
+}
+
+TEST(FeatureMetrics, DetectorFindsSyntheticFoldAndPolyp)
+{
+  // Half-sine fold at x in [-8, 8] and a spherical-cap polyp (r = 3, 1.5 mm high, base radius
+  // 2.6 mm) on the flat wall at (20, 0).
+  const double capRadius = 3.0, capDepth = 1.5, capX = 20.0;
+  const double capBase = std::sqrt(capRadius * capRadius - capDepth * capDepth);
+  const TriangleMesh mesh = HeightField(-20, 30, -10, 10, 201, 81, [&](double x, double y) {
+    const double rho2 = (x - capX) * (x - capX) + y * y;
+    const double cap = rho2 < capBase * capBase ? std::sqrt(capRadius * capRadius - rho2) - capDepth : 0.0;
+    return HalfSineFold(x, FoldStart, FoldWidth, FoldHeight) + cap;
+  });
+  SurfaceCurvatureOptions curvatureOptions;
+  curvatureOptions.Radius = 1.0;
+  const SurfaceCurvatureResult curvature = ComputeSurfaceCurvature(mesh, curvatureOptions);
+  const DetectedFeatures found = DetectFeatures(mesh, curvature, FeatureDetectionOptions());
+  ASSERT_EQ(found.NumberOfFolds, 1);
+  ASSERT_EQ(found.NumberOfPolyps, 1);
+  Eigen::Index crestPoints = 0, crestFound = 0, foldFound = 0, polypFound = 0;
+  for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
+  {
+    const double x = mesh.Points(i, 0), y = mesh.Points(i, 1);
+    const double rho = std::hypot(x - capX, y);
+    if (found.FeatureId[i] == 1)
+    {
+      ASSERT_EQ(found.FeatureType[i], FoldType);
+      ASSERT_TRUE(x > FoldStart && x < FoldStart + FoldWidth) << "fold point off the fold at x = " << x;
+      ++foldFound;
+    }
+    else if (found.FeatureId[i] == 2)
+    {
+      ASSERT_EQ(found.FeatureType[i], PolypType);
+      ASSERT_LT(rho, capBase) << "polyp point off the polyp";
+      ++polypFound;
+    }
+    else
+    {
+      ASSERT_EQ(found.FeatureId[i], 0);
+      ASSERT_EQ(found.FeatureType[i], 0);
+    }
+    if (std::abs(x) < 1e-9)
+    {
+      ++crestPoints;
+      crestFound += found.FeatureId[i] == 1;
+    }
+    if (rho < 1e-9)
+    {
+      EXPECT_EQ(found.FeatureId[i], 2) << "the apex";
+    }
+  }
+  Report("detector: fraction of crest points in the fold", static_cast<double>(crestFound) / crestPoints);
+  Report("detector: fold points", static_cast<double>(foldFound));
+  Report("detector: polyp points", static_cast<double>(polypFound));
+  EXPECT_EQ(crestFound, crestPoints);
+
+  // The detected labels feed the metrics directly. The detected fold is its crest region, so
+  // it is measured from its own flanks; dilated by a quarter of its width it is whole again.
+  FeatureMetricsOptions options = Options(1.0);
+  const FeatureMetricsResult r = ComputeFeatureMetrics(mesh, nullptr, found.FeatureId, found.FeatureType, options, &curvature);
+  ASSERT_EQ(r.Features.size(), 2u);
+  Report("detected fold height / h, undilated", r.Features[0].After.Height / FoldHeight);
+  EXPECT_LT(r.Features[0].After.Height, 0.5 * FoldHeight);
+  EXPECT_NEAR(r.Features[1].After.MaximumCurvature, 1.0 / capRadius, 0.03 / capRadius);
+  FeatureDetectionOptions dilate;
+  dilate.FoldDilation = 0.25 * FoldWidth;
+  const DetectedFeatures grown = DetectFeatures(mesh, curvature, dilate);
+  ASSERT_EQ(grown.NumberOfFolds, 1);
+  ASSERT_EQ(grown.NumberOfPolyps, 1);
+  EXPECT_EQ((grown.FeatureId.array() == 2).count(), polypFound) << "polyps were not dilated";
+  const FeatureMetricsResult whole = ComputeFeatureMetrics(mesh, nullptr, grown.FeatureId, grown.FeatureType, options, &curvature);
+  Report("detected fold height / h, dilated by w/4", whole.Features[0].After.Height / FoldHeight);
+  EXPECT_NEAR(whole.Features[0].After.Height, FoldHeight, 0.01 * FoldHeight);
+  EXPECT_NEAR(whole.Features[0].After.MaximumCurvature, FoldHeight * Pi * Pi / (FoldWidth * FoldWidth),
+    0.03 * FoldHeight * Pi * Pi / (FoldWidth * FoldWidth));
+
+  // Orientation: with flipped triangles nothing bulges towards the normals until told so.
+  const TriangleMesh flipped = FlipTriangles(mesh);
+  const SurfaceCurvatureResult flippedCurvature = ComputeSurfaceCurvature(flipped, curvatureOptions);
+  EXPECT_EQ(DetectFeatures(flipped, flippedCurvature, FeatureDetectionOptions()).NumberOfPolyps, 0);
+  FeatureDetectionOptions against;
+  against.FeaturesBulgeAgainstNormals = true;
+  const DetectedFeatures flippedFound = DetectFeatures(flipped, flippedCurvature, against);
+  EXPECT_EQ(flippedFound.NumberOfFolds, 1);
+  EXPECT_EQ(flippedFound.NumberOfPolyps, 1);
+
+  // Thresholds are tunable: a higher fold curvedness leaves no fold.
+  FeatureDetectionOptions strict;
+  strict.FoldMinimumCurvedness = 0.5;
+  EXPECT_EQ(DetectFeatures(mesh, curvature, strict).NumberOfFolds, 0);
+}
+
+TEST(FeatureMetrics, DetectorOnThePaperPhantomFindsBothPolyps)
+{
+  Labelled s;
+  const FoldPhantom phantom = Phantom(PaperFig2aSpec(), s);
+  SurfaceCurvatureOptions curvatureOptions;
+  curvatureOptions.Radius = 1.0;
+  const SurfaceCurvatureResult curvature = ComputeSurfaceCurvature(s.Mesh, curvatureOptions);
+  const DetectedFeatures found = DetectFeatures(s.Mesh, curvature, FeatureDetectionOptions());
+  EXPECT_GE(found.NumberOfFolds, 1);
+  EXPECT_EQ(found.NumberOfPolyps, 2);
+  for (Eigen::Index i = 0; i < s.Mesh.NumberOfPoints(); ++i)
+  {
+    if (found.FeatureType[i] == PolypType)
+    {
+      ASSERT_EQ(s.Types[i], PolypType) << "detected polyp point " << i << " is not on a polyp";
+    }
+    if (found.FeatureType[i] == FoldType)
+    {
+      ASSERT_EQ(s.Types[i], FoldType) << "detected fold point " << i << " is not on the fold";
+    }
+  }
+}
+
+TEST(FeatureMetrics, BadInputReportsProblemAndFix)
+{
+  const Labelled s = FoldSheet();
+  const FeatureMetricsOptions options = Options(1.5);
+  auto measure = [&](const TriangleMesh& mesh, const TriangleMesh* reference, const Eigen::VectorXi& ids,
+                   const Eigen::VectorXi& types, const FeatureMetricsOptions& o) {
+    return ThrownMessage([&] { ComputeFeatureMetrics(mesh, reference, ids, types, o); });
+  };
+
+  EXPECT_TRUE(Contains(measure(TriangleMesh(), nullptr, Eigen::VectorXi(), Eigen::VectorXi(), options), "empty"));
+
+  TriangleMesh smaller = s.Mesh;
+  smaller.Points.conservativeResize(smaller.NumberOfPoints() - 1, 3);
+  smaller.Triangles.conservativeResize(10, 3);
+  EXPECT_TRUE(Contains(measure(s.Mesh, &smaller, s.Ids, s.Types, options), "same points in the same order"));
+
+  EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, s.Ids.head(10), s.Types, options), "feature id array has 10 values"));
+  EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, s.Ids, s.Types.head(10), options), "feature type array has 10 values"));
+
+  Eigen::VectorXi negative = s.Ids;
+  negative[5] = -2;
+  EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, negative, s.Types, options), "negative feature id"));
+
+  Eigen::VectorXi mixed = s.Types;
+  mixed[80] = PolypType; // x = 0, y = -10: on the fold
+  ASSERT_EQ(s.Ids[80], 1);
+  EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, s.Ids, mixed, options), "same type"));
+
+  Eigen::VectorXi unknown = s.Types * 3;
+  EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, s.Ids, unknown, options), "type 1 (fold) or 2 (polyp)"));
+
+  Eigen::VectorXi tiny = s.Ids;
+  tiny[0] = 7; // a single-point feature in the corner
+  const std::string tooFew = measure(s.Mesh, nullptr, tiny, tiny.cwiseMin(1) * FoldType, options);
+  EXPECT_TRUE(Contains(tooFew, "feature 7 has only 1 point ")) << tooFew;
+
+  const Eigen::VectorXi everything = Eigen::VectorXi::Ones(s.Mesh.NumberOfPoints());
+  EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, everything, everything, options), "surrounding points"));
+
+  FeatureMetricsOptions zeroAxis = options;
+  zeroAxis.StretchAxis.setZero();
+  EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, s.Ids, s.Types, zeroAxis), "stretch axis is zero"));
+  FeatureMetricsOptions normalAxis = options;
+  normalAxis.StretchAxis = Eigen::Vector3d::UnitZ();
+  EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, s.Ids, s.Types, normalAxis), "perpendicular to the surface"));
+  FeatureMetricsOptions noRadius = options;
+  noRadius.Curvature.Radius = 0.0;
+  EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, s.Ids, s.Types, noRadius), "curvature radius"));
+  FeatureMetricsOptions noRing = options;
+  noRing.BaseRingWidth = -1.0;
+  EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, s.Ids, s.Types, noRing), "base ring width"));
+  FeatureMetricsOptions tinyRadius = options;
+  tinyRadius.Curvature.Radius = 0.01;
+  EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, s.Ids, s.Types, tinyRadius), "increase the curvature radius"));
+
+  TriangleMesh broken = s.Mesh;
+  broken.Triangles(3, 1) = broken.Triangles(3, 0);
+  EXPECT_TRUE(Contains(measure(s.Mesh, &broken, s.Ids, s.Types, options), "reference surface is invalid"));
+
+  const SurfaceCurvatureResult otherCurvature = ComputeSurfaceCurvature(Icosphere(1.0, 1), SurfaceCurvatureOptions());
+  EXPECT_TRUE(Contains(ThrownMessage([&] {
+    ComputeFeatureMetrics(s.Mesh, nullptr, s.Ids, s.Types, options, &otherCurvature);
+  }),
+    "another surface"));
+
+  // Detector.
+  EXPECT_TRUE(Contains(
+    ThrownMessage([&] { DetectFeatures(s.Mesh, otherCurvature, FeatureDetectionOptions()); }), "another surface"));
+  const SurfaceCurvatureResult curvature = ComputeSurfaceCurvature(s.Mesh, options.Curvature);
+  FeatureDetectionOptions badIndex;
+  badIndex.FoldMinimumShapeIndex = 0.9;
+  EXPECT_TRUE(Contains(ThrownMessage([&] { DetectFeatures(s.Mesh, curvature, badIndex); }), "shape-index"));
+  FeatureDetectionOptions badGrow;
+  badGrow.GrowFraction = 0.0;
+  EXPECT_TRUE(Contains(ThrownMessage([&] { DetectFeatures(s.Mesh, curvature, badGrow); }), "grow fraction"));
+  FeatureDetectionOptions badDilation;
+  badDilation.PolypDilation = -1.0;
+  EXPECT_TRUE(Contains(ThrownMessage([&] { DetectFeatures(s.Mesh, curvature, badDilation); }), "dilation"));
+
+  // No features at all is not an error: an empty table.
+  EXPECT_TRUE(ComputeFeatureMetrics(s.Mesh, nullptr, Eigen::VectorXi::Zero(s.Mesh.NumberOfPoints()), Eigen::VectorXi(), options)
+                .Features.empty());
+}
