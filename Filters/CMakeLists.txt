@@ -1,5 +1,6 @@
 # One class per proxy. Each is a thin VTK wrapper over the VTK-free code in Core/.
 set(classes
+  vtkColonCTPhantomSource
   vtkFoldPhantomSource
   )
 

@@ -3,5 +3,6 @@ paraview_add_plugin(FoldRemoval
   MODULES FoldRemoval::Filters
   MODULE_FILES "${CMAKE_CURRENT_SOURCE_DIR}/../Filters/vtk.module"
   SERVER_MANAGER_XML
+    ColonCTPhantom.xml
     FoldPhantom.xml
     )

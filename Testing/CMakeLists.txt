@@ -1,6 +1,7 @@
 # C++ unit tests of the VTK-free algorithm code.
 find_package(GTest REQUIRED)
 add_executable(FoldRemovalCoreTests
+  Cxx/TestColonPhantom.cpp
   Cxx/TestFoldPhantom.cpp
   Cxx/TestSurfaceCurvature.cpp
   Cxx/TestFeatureMetrics.cpp
@@ -52,6 +53,7 @@ endfunction ()
 
 foldremoval_add_python_test(PluginLoads TestPluginLoads.py)
 foldremoval_add_python_test(FoldPhantom TestFoldPhantom.py)
+foldremoval_add_python_test(ColonCTPhantom TestColonCTPhantom.py)
 foldremoval_add_python_test(GUIMenusAndApply TestGUI.py GUI LABELS gui)
 foldremoval_add_python_test(RenderFoldPhantom TestRenderFoldPhantom.py LABELS rendering)
 foldremoval_add_python_test(MainJob TestMainJob.py)

@@ -1,6 +1,7 @@
 # VTK-free algorithm code (Eigen, CHOLMOD, plain arrays). Linked privately into the
 # VTK module FoldRemoval::Filters and into the unit tests under Testing/Cxx.
 add_library(FoldRemovalCore STATIC
+  ColonPhantom.cpp
   FoldPhantom.cpp
   FeatureMetrics.cpp
   SurfaceCurvature.cpp

@@ -1,0 +1,1557 @@
+#include "ColonPhantom.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+namespace foldremoval
+{
+
+namespace
+{
+
+constexpr double Pi = 3.14159265358979323846;
+constexpr double SampleStep = 0.1;        // mm between centerline polyline samples
+constexpr int CoarseStrideSamples = 10;   // 1 mm between the samples rasterised per slice
+constexpr double WallMargin = 3.0;        // mm of tissue kept between lumen and body surface
+constexpr std::int64_t MaxVoxels = 1000000000; // 1e9 voxels already need ~12 GB of arrays
+constexpr int MinDimension = 8;
+
+[[noreturn]] void Fail(const std::string& message)
+{
+  throw std::invalid_argument("Colon CT Phantom: " + message);
+}
+
+std::string Num(double value)
+{
+  std::ostringstream s;
+  s.precision(4);
+  s << value;
+  return s.str();
+}
+
+std::string Mm(double value)
+{
+  return Num(value) + " mm";
+}
+
+bool Finite(double v)
+{
+  return std::isfinite(v);
+}
+
+double WrapAngle(double a)
+{
+  a = std::fmod(a + Pi, 2.0 * Pi);
+  if (a <= 0.0)
+  {
+    a += 2.0 * Pi;
+  }
+  return a - Pi;
+}
+
+/// Standard normal CDF.
+double Phi(double z)
+{
+  if (z > 9.0)
+  {
+    return 1.0;
+  }
+  if (z < -9.0)
+  {
+    return 0.0;
+  }
+  return 0.5 * std::erfc(-z / std::sqrt(2.0));
+}
+
+/// Angular taper of a fold and its derivative with respect to phi.
+void Taper(const ColonFold& fold, double phi, double* a, double* dadphi)
+{
+  if (fold.AngularExtent >= 1.0)
+  {
+    *a = 1.0;
+    *dadphi = 0.0;
+    return;
+  }
+  const double signedDelta = WrapAngle(phi - fold.Angle);
+  const double delta = std::abs(signedDelta);
+  const double halfRange = Pi * fold.AngularExtent;
+  const double plateau = 0.5 * halfRange;
+  if (delta <= plateau)
+  {
+    *a = 1.0;
+    *dadphi = 0.0;
+  }
+  else if (delta >= halfRange)
+  {
+    *a = 0.0;
+    *dadphi = 0.0;
+  }
+  else
+  {
+    const double u = (delta - plateau) / (halfRange - plateau);
+    *a = 0.5 * (1.0 + std::cos(Pi * u));
+    const double dadDelta = -0.5 * Pi * std::sin(Pi * u) / (halfRange - plateau);
+    *dadphi = signedDelta >= 0.0 ? dadDelta : -dadDelta;
+  }
+}
+
+bool InFoldRange(const ColonFold& fold, double s, double phi)
+{
+  if (std::abs(s - fold.ArcLength) > 0.5 * fold.Width)
+  {
+    return false;
+  }
+  return fold.AngularExtent >= 1.0 ||
+    std::abs(WrapAngle(phi - fold.Angle)) < Pi * fold.AngularExtent;
+}
+
+std::uint64_t SplitMix64(std::uint64_t x)
+{
+  x += 0x9E3779B97F4A7C15ULL;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
+  return x ^ (x >> 31);
+}
+
+/**
+ * Standard normal deviates by Marsaglia and Tsang's ziggurat (J. Stat. Softw. 5(8), 2000),
+ * 128 layers, driven by std::mt19937_64: about five times faster than std::normal_distribution
+ * (the noise dominates the time for large volumes) and the same on every platform. The layer
+ * index and the value come from different bits of one 64-bit draw.
+ */
+class ZigguratNormal
+{
+public:
+  explicit ZigguratNormal(std::uint64_t seed)
+    : Generator(seed)
+  {
+  }
+
+  double operator()()
+  {
+    const Tables& t = GetTables();
+    for (;;)
+    {
+      const std::uint64_t bits = this->Generator();
+      const int layer = static_cast<int>(bits & 127u);
+      const std::int32_t h = static_cast<std::int32_t>(static_cast<std::uint32_t>(bits >> 32));
+      const double x = h * t.W[layer];
+      if (static_cast<std::uint32_t>(std::abs(static_cast<std::int64_t>(h))) < t.K[layer])
+      {
+        return x; // inside the layer's rectangle: about 99 % of draws
+      }
+      if (layer == 0)
+      {
+        // The tail beyond R, by Marsaglia's exponential rejection.
+        double a, b;
+        do
+        {
+          a = -std::log(this->Uniform()) / R;
+          b = -std::log(this->Uniform());
+        } while (b + b < a * a);
+        return h > 0 ? R + a : -R - a;
+      }
+      if (t.F[layer] + this->Uniform() * (t.F[layer - 1] - t.F[layer]) < std::exp(-0.5 * x * x))
+      {
+        return x;
+      }
+    }
+  }
+
+private:
+  static constexpr double R = 3.442619855899;
+  struct Tables
+  {
+    std::uint32_t K[128];
+    double W[128], F[128];
+  };
+
+  static const Tables& GetTables()
+  {
+    static const Tables tables = []
+    {
+      Tables t;
+      const double m = 2147483648.0, v = 9.91256303526217e-3;
+      double d = R, previous = R;
+      const double q = v / std::exp(-0.5 * d * d);
+      t.K[0] = static_cast<std::uint32_t>((d / q) * m);
+      t.K[1] = 0;
+      t.W[0] = q / m;
+      t.W[127] = d / m;
+      t.F[0] = 1.0;
+      t.F[127] = std::exp(-0.5 * d * d);
+      for (int i = 126; i >= 1; --i)
+      {
+        d = std::sqrt(-2.0 * std::log(v / d + std::exp(-0.5 * d * d)));
+        t.K[i + 1] = static_cast<std::uint32_t>((d / previous) * m);
+        previous = d;
+        t.F[i] = std::exp(-0.5 * d * d);
+        t.W[i] = d / m;
+      }
+      return t;
+    }();
+    return tables;
+  }
+
+  double Uniform() { return (double(this->Generator() >> 11) + 0.5) * 0x1.0p-53; }
+
+  std::mt19937_64 Generator;
+};
+
+double MaxSpacing(const ColonPhantomSpec& spec)
+{
+  return std::max({ spec.Spacing[0], spec.Spacing[1], spec.Spacing[2] });
+}
+
+/// Checks what does not need the path: sizes, finiteness, feature parameters.
+void ValidateScalars(const ColonPhantomSpec& spec)
+{
+  for (int a = 0; a < 3; ++a)
+  {
+    if (spec.Dimensions[a] <= 0)
+    {
+      Fail("zero-size volume: Dimensions must be positive (got " +
+        std::to_string(spec.Dimensions[0]) + " x " + std::to_string(spec.Dimensions[1]) +
+        " x " + std::to_string(spec.Dimensions[2]) + "); give at least " +
+        std::to_string(MinDimension) + " voxels per axis, e.g. 80 x 80 x 100.");
+    }
+    if (spec.Dimensions[a] < MinDimension)
+    {
+      Fail("Dimensions " + std::to_string(spec.Dimensions[0]) + " x " +
+        std::to_string(spec.Dimensions[1]) + " x " + std::to_string(spec.Dimensions[2]) +
+        " are too small to hold a colon: give at least " + std::to_string(MinDimension) +
+        " voxels per axis, e.g. 80 x 80 x 100.");
+    }
+    if (!Finite(spec.Spacing[a]) || spec.Spacing[a] <= 0.0)
+    {
+      Fail("Spacing must be positive and finite in every axis (got " + Num(spec.Spacing[0]) +
+        ", " + Num(spec.Spacing[1]) + ", " + Num(spec.Spacing[2]) +
+        " mm); typical CT spacing is 0.5 to 1 mm, e.g. 0.8, 0.8, 1.0.");
+    }
+    if (!Finite(spec.Origin[a]))
+    {
+      Fail("Origin must be finite; give it in mm, e.g. 0, 0, 0.");
+    }
+  }
+  const std::int64_t voxels = std::int64_t(spec.Dimensions[0]) * spec.Dimensions[1] *
+    spec.Dimensions[2];
+  if (voxels > MaxVoxels)
+  {
+    Fail("Dimensions give " + std::to_string(voxels) + " voxels, more than the limit of " +
+      std::to_string(MaxVoxels) + " (about 12 bytes each): reduce Dimensions; 512 x 512 x 400 "
+      "is a full abdominal CT.");
+  }
+  if (!Finite(spec.LumenRadius) || spec.LumenRadius <= 0.0)
+  {
+    Fail("LumenRadius must be positive and finite (got " + Num(spec.LumenRadius) +
+      "); an insufflated colon has a radius of about 10 to 25 mm.");
+  }
+  if (!Finite(spec.LumenAirHU) || !Finite(spec.TissueHU) || !Finite(spec.OutsideAirHU))
+  {
+    Fail("the HU values must be finite: use about -1000 for air and +40 for soft tissue.");
+  }
+  if (!Finite(spec.BlurSigma) || spec.BlurSigma < 0.0 || spec.BlurSigma > 0.25 * spec.LumenRadius)
+  {
+    Fail("BlurSigma must be finite, at least 0 and at most a quarter of LumenRadius (got " +
+      Mm(spec.BlurSigma) + "); a CT scanner's blur is about 0.4 to 0.8 mm.");
+  }
+  if (!Finite(spec.NoiseSigma) || spec.NoiseSigma < 0.0)
+  {
+    Fail("NoiseSigma must be finite and at least 0 (got " + Num(spec.NoiseSigma) +
+      " HU); low-dose CT colonography has about 20 to 50 HU.");
+  }
+  if (!Finite(spec.LabelBand) || spec.LabelBand <= 0.0 || spec.LabelBand >= spec.LumenRadius)
+  {
+    Fail("LabelBand must be positive and smaller than LumenRadius (got " + Mm(spec.LabelBand) +
+      "); about 3 mm labels every surface extracted near the wall.");
+  }
+  if (!Finite(spec.CenterlineStep) || spec.CenterlineStep <= 0.0)
+  {
+    Fail("CenterlineStep must be positive and finite (got " + Mm(spec.CenterlineStep) +
+      "), e.g. 0.5 mm.");
+  }
+  if (spec.NumberOfThreads < 0)
+  {
+    Fail("NumberOfThreads must be 0 (all hardware threads) or positive.");
+  }
+
+  const double voxel = MaxSpacing(spec);
+  for (std::size_t k = 0; k < spec.Folds.size(); ++k)
+  {
+    const ColonFold& f = spec.Folds[k];
+    const std::string name = "fold " + std::to_string(k + 1);
+    if (!Finite(f.ArcLength) || !Finite(f.Width) || !Finite(f.Height) ||
+      !Finite(f.AngularExtent) || !Finite(f.Angle))
+    {
+      Fail(name + " has a non-finite value: give its position, width and height in mm, its "
+                  "angle in rad.");
+    }
+    if (f.Width <= 0.0)
+    {
+      Fail(name + "'s width must be positive (got " + Mm(f.Width) +
+        "); haustral folds are about 5 to 10 mm wide.");
+    }
+    if (f.Height <= 0.0)
+    {
+      Fail(name + "'s height must be positive (got " + Mm(f.Height) +
+        "); haustral folds are about 3 to 6 mm high.");
+    }
+    if (f.Height >= spec.LumenRadius)
+    {
+      Fail(name + "'s height " + Mm(f.Height) + " is not below LumenRadius " +
+        Mm(spec.LumenRadius) + ": the fold would close the lumen; make it lower (3 to 6 mm) "
+                              "or the lumen wider.");
+    }
+    if (f.AngularExtent <= 0.0 || f.AngularExtent > 1.0)
+    {
+      Fail(name + "'s angular extent must be a fraction of the circumference in (0, 1] (got " +
+        Num(f.AngularExtent) + "): 1 for a full ring, about 0.33 for a partial fold.");
+    }
+    if (voxel > f.Height || voxel > 0.5 * f.Width)
+    {
+      Fail("the voxel spacing " + Mm(voxel) + " is coarser than " + name + " (height " +
+        Mm(f.Height) + ", width " + Mm(f.Width) +
+        "): reduce Spacing to at most the height and half the width.");
+    }
+  }
+  for (std::size_t k = 0; k < spec.Polyps.size(); ++k)
+  {
+    const ColonPolyp& p = spec.Polyps[k];
+    const std::string name = "polyp " + std::to_string(k + 1);
+    if (!Finite(p.ArcLength) || !Finite(p.Angle) || !Finite(p.Radius))
+    {
+      Fail(name + " has a non-finite value: give its position and radius in mm, its angle in "
+                  "rad.");
+    }
+    if (p.Radius <= 0.0)
+    {
+      Fail(name + "'s radius must be positive (got " + Mm(p.Radius) +
+        "); clinically relevant polyps are 3 to 5 mm in radius (6 to 10 mm across).");
+    }
+    if (p.Radius >= 0.5 * spec.LumenRadius)
+    {
+      Fail(name + "'s radius " + Mm(p.Radius) + " is not below half of LumenRadius " +
+        Mm(spec.LumenRadius) + ": make the polyp smaller or the lumen wider.");
+    }
+    if (voxel > p.Radius)
+    {
+      Fail("the voxel spacing " + Mm(voxel) + " is coarser than " + name + "'s radius " +
+        Mm(p.Radius) + ": reduce Spacing or enlarge the polyp.");
+    }
+    const int placement = static_cast<int>(p.Placement);
+    if (placement < 0 || placement > 2)
+    {
+      Fail(name + " has an unknown placement: use wall, fold crest or fold side.");
+    }
+  }
+}
+
+} // namespace
+
+ColonPhantom::ColonPhantom(const ColonPhantomSpec& spec)
+  : Specification(spec)
+{
+  ValidateScalars(this->Specification);
+  this->BuildPath();
+  this->Validate();
+  this->ValidateFeatures();
+}
+
+std::int64_t ColonPhantom::NumberOfVoxels() const
+{
+  const auto& d = this->Specification.Dimensions;
+  return std::int64_t(d[0]) * d[1] * d[2];
+}
+
+void ColonPhantom::BuildPath()
+{
+  const ColonPhantomSpec& spec = this->Specification;
+  Eigen::Vector3d extent;
+  for (int a = 0; a < 3; ++a)
+  {
+    this->BoxLow[a] = spec.Origin[a];
+    this->BoxHigh[a] = spec.Origin[a] + (spec.Dimensions[a] - 1) * spec.Spacing[a];
+    extent[a] = this->BoxHigh[a] - this->BoxLow[a];
+  }
+  this->BoxCenter = 0.5 * (this->BoxLow + this->BoxHigh);
+  const Eigen::Vector3d& c = this->BoxCenter;
+  const double r0 = spec.LumenRadius;
+  const double voxel = MaxSpacing(spec);
+
+  double maxPolyp = 0.0;
+  for (const ColonPolyp& p : spec.Polyps)
+  {
+    maxPolyp = std::max(maxPolyp, p.Radius);
+  }
+  // Beyond NearRadius from the centerline a voxel is plain tissue: no air fraction, no label.
+  this->NearRadius =
+    r0 + std::max({ spec.LabelBand, maxPolyp + voxel, 6.0 * spec.BlurSigma }) + voxel;
+  // The polyline runs this far beyond the faces so that voxels at the faces never see its ends.
+  const double beyond = 4.0 * (this->NearRadius + 2.0);
+
+  // The path as a function of a parameter u in [u0, u1].
+  std::function<Eigen::Vector3d(double)> curve;
+  double u0 = 0.0, u1 = 1.0;
+  switch (spec.Shape)
+  {
+    case ColonPathShape::Straight:
+      curve = [c](double u) { return Eigen::Vector3d(c.x(), c.y(), u); };
+      u0 = this->BoxLow.z() - beyond;
+      u1 = this->BoxHigh.z() + beyond;
+      break;
+    case ColonPathShape::SCurve:
+    {
+      const double ax = 0.12 * extent.x(), ay = 0.16 * extent.y();
+      const double z0 = this->BoxLow.z(), ez = extent.z();
+      curve = [=](double u)
+      {
+        const double v = (u - z0) / ez;
+        return Eigen::Vector3d(
+          c.x() + ax * std::sin(2.0 * Pi * v), c.y() + ay * (std::sin(Pi * v) - 0.5), u);
+      };
+      u0 = this->BoxLow.z() - beyond;
+      u1 = this->BoxHigh.z() + beyond;
+      break;
+    }
+    case ColonPathShape::SharpBend:
+    {
+      const double rb = 2.0 * r0;
+      const double zBend = c.z() - rb;
+      if (zBend <= this->BoxLow.z() || c.x() + rb >= this->BoxHigh.x())
+      {
+        Fail("the sharp bend (radius 2 x LumenRadius = " + Mm(rb) +
+          ") does not fit the volume (" + Mm(extent.x()) + " x " + Mm(extent.z()) +
+          " in x and z): enlarge Dimensions or Spacing, or reduce LumenRadius.");
+      }
+      const Eigen::Vector3d start(c.x(), c.y(), this->BoxLow.z() - beyond);
+      const Eigen::Vector3d centre(c.x() + rb, c.y(), zBend);
+      const double la = zBend - start.z(), lb = 0.5 * Pi * rb;
+      curve = [=](double t)
+      {
+        if (t < la)
+        {
+          return Eigen::Vector3d(start.x(), start.y(), start.z() + t);
+        }
+        if (t < la + lb)
+        {
+          const double theta = (t - la) / rb;
+          return Eigen::Vector3d(
+            centre.x() - rb * std::cos(theta), centre.y(), centre.z() + rb * std::sin(theta));
+        }
+        return Eigen::Vector3d(centre.x() + (t - la - lb), centre.y(), c.z());
+      };
+      u0 = 0.0;
+      u1 = la + lb + (this->BoxHigh.x() + beyond - centre.x());
+      break;
+    }
+    default:
+      Fail("unknown path shape: use Straight, SCurve or SharpBend.");
+  }
+
+  // Resample at uniform arc length: tabulate length against u finely, then invert.
+  const int probe = 4001;
+  double roughLength = 0.0;
+  for (int i = 1; i < probe; ++i)
+  {
+    roughLength += (curve(u0 + (u1 - u0) * i / (probe - 1)) -
+      curve(u0 + (u1 - u0) * (i - 1) / (probe - 1)))
+                     .norm();
+  }
+  const int samples = static_cast<int>(std::ceil(roughLength / SampleStep)) + 1;
+  const int table = 16 * (samples - 1) + 1;
+  std::vector<double> tableU(table), tableLength(table, 0.0);
+  Eigen::Vector3d previous = curve(u0);
+  for (int i = 0; i < table; ++i)
+  {
+    tableU[i] = u0 + (u1 - u0) * i / (table - 1);
+    const Eigen::Vector3d p = curve(tableU[i]);
+    tableLength[i] = i == 0 ? 0.0 : tableLength[i - 1] + (p - previous).norm();
+    previous = p;
+  }
+  this->Points.resize(samples);
+  int cursor = 0;
+  for (int k = 0; k < samples; ++k)
+  {
+    const double target = tableLength.back() * k / (samples - 1);
+    while (cursor + 2 < table && tableLength[cursor + 1] < target)
+    {
+      ++cursor;
+    }
+    const double span = tableLength[cursor + 1] - tableLength[cursor];
+    const double f = span > 0.0 ? std::clamp((target - tableLength[cursor]) / span, 0.0, 1.0) : 0.0;
+    this->Points[k] = curve(tableU[cursor] + f * (tableU[cursor + 1] - tableU[cursor]));
+  }
+
+  this->Frames = RotationMinimizingFrames(this->Points, Eigen::Vector3d(1.0, 0.0, 0.0));
+  this->S = CumulativeArcLength(this->Points);
+
+  // Where the polyline enters and leaves the box (voxel centres), by slab clipping.
+  const auto inside = [this](const Eigen::Vector3d& p)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      if (p[a] < this->BoxLow[a] || p[a] > this->BoxHigh[a])
+      {
+        return false;
+      }
+    }
+    return true;
+  };
+  int transitions = 0, entrySegment = -1, exitSegment = -1;
+  for (int j = 0; j + 1 < samples; ++j)
+  {
+    const bool a = inside(this->Points[j]), b = inside(this->Points[j + 1]);
+    if (a != b)
+    {
+      ++transitions;
+      (b ? entrySegment : exitSegment) = j;
+    }
+  }
+  if (transitions != 2 || entrySegment < 0 || exitSegment < entrySegment ||
+    inside(this->Points.front()) || inside(this->Points.back()))
+  {
+    Fail("the colon's path does not cross the volume once from face to face; use another "
+         "path shape or a less elongated volume.");
+  }
+  const auto crossing = [this](int j, bool entering, int face[2])
+  {
+    const Eigen::Vector3d& a = this->Points[j];
+    const Eigen::Vector3d d = this->Points[j + 1] - a;
+    double best = entering ? -1.0 : 2.0;
+    for (int axis = 0; axis < 3; ++axis)
+    {
+      if (d[axis] == 0.0)
+      {
+        continue;
+      }
+      for (int side = 0; side < 2; ++side)
+      {
+        const double plane = side == 0 ? this->BoxLow[axis] : this->BoxHigh[axis];
+        const double t = (plane - a[axis]) / d[axis];
+        if (t < 0.0 || t > 1.0)
+        {
+          continue;
+        }
+        // Entering: the last plane crossed going in; leaving: the first plane crossed going out.
+        const bool goingIn = (side == 0) == (d[axis] > 0.0);
+        if (entering && goingIn && t > best)
+        {
+          best = t;
+          face[0] = axis;
+          face[1] = side;
+        }
+        if (!entering && !goingIn && t < best)
+        {
+          best = t;
+          face[0] = axis;
+          face[1] = side;
+        }
+      }
+    }
+    return std::clamp(best, 0.0, 1.0);
+  };
+  const double tIn = crossing(entrySegment, true, this->EntryFace);
+  const double tOut = crossing(exitSegment, false, this->ExitFace);
+  const double sIn = this->S[entrySegment] + tIn * (this->S[entrySegment + 1] - this->S[entrySegment]);
+  const double sOut = this->S[exitSegment] + tOut * (this->S[exitSegment + 1] - this->S[exitSegment]);
+  for (double& s : this->S)
+  {
+    s -= sIn;
+  }
+  this->ExitArcLength = sOut - sIn;
+
+  this->CoarseStride = CoarseStrideSamples;
+  this->CoarseVertices.clear();
+  for (int j = 0; j < samples; j += this->CoarseStride)
+  {
+    this->CoarseVertices.push_back(j);
+  }
+  if (this->CoarseVertices.back() != samples - 1)
+  {
+    this->CoarseVertices.push_back(samples - 1);
+  }
+
+  double maxCurvature = 0.0;
+  for (int j = 1; j + 1 < samples; ++j)
+  {
+    if (this->S[j] < 0.0 || this->S[j] > this->ExitArcLength)
+    {
+      continue;
+    }
+    const double k = (this->Frames[j + 1].Tangent - this->Frames[j - 1].Tangent).norm() /
+      (this->S[j + 1] - this->S[j - 1]);
+    maxCurvature = std::max(maxCurvature, k);
+  }
+  this->MinBendRadius =
+    maxCurvature > 0.0 ? 1.0 / maxCurvature : std::numeric_limits<double>::infinity();
+
+  if (spec.Shape == ColonPathShape::SharpBend)
+  {
+    this->BodyAxis = 1;
+    this->BodySemiAxes[0] = 1.25 * 0.5 * extent.x();
+    this->BodySemiAxes[1] = 1.25 * 0.5 * extent.z();
+  }
+  else
+  {
+    this->BodyAxis = 2;
+    this->BodySemiAxes[0] = 0.94 * 0.5 * extent.x();
+    this->BodySemiAxes[1] = 0.94 * 0.5 * extent.y();
+  }
+}
+
+double ColonPhantom::BodySignedDistance(const Eigen::Vector3d& x) const
+{
+  const int a0 = this->BodyAxis == 0 ? 1 : 0;
+  const int a1 = this->BodyAxis == 2 ? 1 : 2;
+  const double A = this->BodySemiAxes[0], B = this->BodySemiAxes[1];
+  const double u = (x[a0] - this->BoxCenter[a0]) / A;
+  const double v = (x[a1] - this->BoxCenter[a1]) / B;
+  const double q = std::sqrt(u * u + v * v);
+  if (q < 1e-12)
+  {
+    return std::min(A, B);
+  }
+  // (1 - q) / |grad q|: exact on the ellipse, first order near it.
+  const double gradient = std::sqrt(u * u / (A * A) + v * v / (B * B)) / q;
+  return (1.0 - q) / gradient;
+}
+
+void ColonPhantom::Validate() const
+{
+  const ColonPhantomSpec& spec = this->Specification;
+  const double length = this->ExitArcLength;
+  const double ring = spec.LumenRadius + std::max(WallMargin, 4.0 * spec.BlurSigma);
+  for (std::size_t j = 0; j < this->Points.size(); j += 5)
+  {
+    const double s = this->S[j];
+    if (s < 0.0 || s > length)
+    {
+      continue;
+    }
+    const Frame& f = this->Frames[j];
+    for (int m = 0; m < 32; ++m)
+    {
+      const double phi = 2.0 * Pi * m / 32;
+      const Eigen::Vector3d p = this->Points[j] + ring * (std::cos(phi) * f.Normal + std::sin(phi) * f.Binormal);
+      bool ok = true;
+      bool inBox = true;
+      for (int a = 0; a < 3; ++a)
+      {
+        for (int side = 0; side < 2; ++side)
+        {
+          const bool out = side == 0 ? p[a] < this->BoxLow[a] : p[a] > this->BoxHigh[a];
+          if (!out)
+          {
+            continue;
+          }
+          inBox = false;
+          const bool nearEntry = a == this->EntryFace[0] && side == this->EntryFace[1] && s < 3.0 * ring;
+          const bool nearExit = a == this->ExitFace[0] && side == this->ExitFace[1] && length - s < 3.0 * ring;
+          ok = ok && (nearEntry || nearExit);
+        }
+      }
+      if (inBox && this->BodySignedDistance(p) < 0.0)
+      {
+        ok = false;
+      }
+      if (!ok)
+      {
+        Fail("LumenRadius " + Mm(spec.LumenRadius) + " is too big for the volume: the colon "
+          "wall (lumen plus " + Mm(ring - spec.LumenRadius) + " of tissue) would leave the "
+          "body of soft tissue or the volume's sides at s = " + Mm(s) +
+          "; reduce LumenRadius or enlarge Dimensions or Spacing.");
+      }
+    }
+  }
+  if (this->MinBendRadius <= this->NearRadius + 1.0)
+  {
+    Fail("the colon's path bends with a radius of " + Mm(this->MinBendRadius) +
+      ", too tight for LumenRadius " + Mm(spec.LumenRadius) + " plus the label band, blur and "
+      "polyps (" + Mm(this->NearRadius + 1.0) + " needed): enlarge the volume, or reduce "
+      "LumenRadius, LabelBand or the polyps.");
+  }
+  for (std::size_t k = 0; k < spec.Folds.size(); ++k)
+  {
+    const ColonFold& f = spec.Folds[k];
+    const std::string name = "fold " + std::to_string(k + 1);
+    if (f.ArcLength - 0.5 * f.Width < 0.0 || f.ArcLength + 0.5 * f.Width > length)
+    {
+      Fail(name + " spans s = " + Mm(f.ArcLength - 0.5 * f.Width) + " to " +
+        Mm(f.ArcLength + 0.5 * f.Width) + ", outside the colon inside the volume (s = 0 to " +
+        Mm(length) + "): move it or make it narrower.");
+    }
+    for (std::size_t l = 0; l < k; ++l)
+    {
+      const ColonFold& g = spec.Folds[l];
+      const bool sOverlap = std::abs(f.ArcLength - g.ArcLength) < 0.5 * (f.Width + g.Width);
+      const bool angleOverlap = f.AngularExtent >= 1.0 || g.AngularExtent >= 1.0 ||
+        std::abs(WrapAngle(f.Angle - g.Angle)) < Pi * (f.AngularExtent + g.AngularExtent);
+      if (sOverlap && angleOverlap)
+      {
+        Fail("folds " + std::to_string(l + 1) + " and " + std::to_string(k + 1) +
+          " overlap: move them apart along the colon (or, for partial folds, around it).");
+      }
+    }
+  }
+}
+
+void ColonPhantom::ValidateFeatures()
+{
+  const ColonPhantomSpec& spec = this->Specification;
+  const double length = this->ExitArcLength;
+  const double voxel = MaxSpacing(spec);
+  this->PolypCenters.clear();
+  for (std::size_t k = 0; k < spec.Polyps.size(); ++k)
+  {
+    const ColonPolyp& p = spec.Polyps[k];
+    const std::string name = "polyp " + std::to_string(k + 1);
+    if (p.ArcLength - p.Radius < 0.0 || p.ArcLength + p.Radius > length)
+    {
+      Fail(name + " at s = " + Mm(p.ArcLength) + " with radius " + Mm(p.Radius) +
+        " lies outside the colon inside the volume (s = 0 to " + Mm(length) +
+        "): move it inwards.");
+    }
+    int crest = -1, side = -1, on = -1;
+    for (std::size_t f = 0; f < spec.Folds.size(); ++f)
+    {
+      const ColonFold& fold = spec.Folds[f];
+      if (!InFoldRange(fold, p.ArcLength, p.Angle))
+      {
+        continue;
+      }
+      on = static_cast<int>(f);
+      double a, da;
+      Taper(fold, p.Angle, &a, &da);
+      const double offset = std::abs(p.ArcLength - fold.ArcLength);
+      if (offset <= 0.2 * fold.Width && a >= 0.5)
+      {
+        crest = static_cast<int>(f);
+      }
+      else if (offset > 0.2 * fold.Width && a > 0.0)
+      {
+        side = static_cast<int>(f);
+      }
+    }
+    const std::string where = " s = " + Mm(p.ArcLength) + ", phi = " + Num(p.Angle) + " rad";
+    switch (p.Placement)
+    {
+      case PolypPlacement::Wall:
+        if (on >= 0)
+        {
+          Fail(name + " is declared on the wall but its centre (" + where + ") lies on fold " +
+            std::to_string(on + 1) + ": move it between folds or set its placement to the fold.");
+        }
+        break;
+      case PolypPlacement::FoldCrest:
+        if (crest < 0)
+        {
+          Fail(name + " is declared on a fold's crest but no crest is at" + where +
+            ": move it within a fifth of a fold's width from its crest, or change its placement.");
+        }
+        break;
+      case PolypPlacement::FoldSide:
+        if (side < 0)
+        {
+          Fail(name + " is declared on a fold's side but no fold's flank is at" + where +
+            ": move it between a fifth and a half of a fold's width from its crest, or change "
+            "its placement.");
+        }
+        break;
+    }
+    const double wall = this->WallRadius(p.ArcLength, p.Angle);
+    if (wall - p.Radius < 1.0)
+    {
+      Fail(name + " (radius " + Mm(p.Radius) + ") sits where the wall is " + Mm(wall) +
+        " from the centerline and would block the lumen: make it smaller or its fold lower.");
+    }
+    this->PolypCenters.push_back(this->WallPoint(p.ArcLength, p.Angle));
+  }
+  for (std::size_t k = 0; k < spec.Polyps.size(); ++k)
+  {
+    for (std::size_t l = 0; l < k; ++l)
+    {
+      const double gap = (this->PolypCenters[k] - this->PolypCenters[l]).norm();
+      if (gap < spec.Polyps[k].Radius + spec.Polyps[l].Radius + 2.0 * voxel)
+      {
+        Fail("polyps " + std::to_string(l + 1) + " and " + std::to_string(k + 1) +
+          " overlap (centres " + Mm(gap) + " apart): move them apart or make them smaller.");
+      }
+    }
+  }
+}
+
+int ColonPhantom::Locate(double s) const
+{
+  const auto it = std::upper_bound(this->S.begin(), this->S.end(), s);
+  const int j = static_cast<int>(it - this->S.begin()) - 1;
+  return std::clamp(j, 0, static_cast<int>(this->S.size()) - 2);
+}
+
+ColonPhantom::CurvePoint ColonPhantom::AtArcLength(double s) const
+{
+  const int j = this->Locate(s);
+  const double t = (s - this->S[j]) / (this->S[j + 1] - this->S[j]);
+  return { j, std::clamp(t, 0.0, 1.0) };
+}
+
+namespace
+{
+struct Hermite
+{
+  Eigen::Vector3d H, D1, D2;
+};
+
+Hermite EvaluateHermite(const Eigen::Vector3d& p0, const Eigen::Vector3d& m0,
+  const Eigen::Vector3d& p1, const Eigen::Vector3d& m1, double t)
+{
+  const double t2 = t * t, t3 = t2 * t;
+  Hermite h;
+  h.H = (2 * t3 - 3 * t2 + 1) * p0 + (t3 - 2 * t2 + t) * m0 + (-2 * t3 + 3 * t2) * p1 + (t3 - t2) * m1;
+  h.D1 = (6 * t2 - 6 * t) * p0 + (3 * t2 - 4 * t + 1) * m0 + (-6 * t2 + 6 * t) * p1 + (3 * t2 - 2 * t) * m1;
+  h.D2 = (12 * t - 6) * p0 + (6 * t - 4) * m0 + (-12 * t + 6) * p1 + (6 * t - 2) * m1;
+  return h;
+}
+} // namespace
+
+ColonPhantom::CurveGeometry ColonPhantom::Geometry(const CurvePoint& p) const
+{
+  const int j = p.Segment;
+  const double t = p.T;
+  const double ds = this->S[j + 1] - this->S[j];
+  const Frame& f0 = this->Frames[j];
+  const Frame& f1 = this->Frames[j + 1];
+  const Hermite h = EvaluateHermite(
+    this->Points[j], ds * f0.Tangent, this->Points[j + 1], ds * f1.Tangent, t);
+  CurveGeometry g;
+  g.Point = h.H;
+  const double speed = h.D1.norm();
+  const Eigen::Vector3d tangent = h.D1 / speed;
+  Eigen::Vector3d normal = (1.0 - t) * f0.Normal + t * f1.Normal;
+  normal -= normal.dot(tangent) * tangent;
+  normal.normalize();
+  g.Axes = { tangent, normal, tangent.cross(normal) };
+  g.Curvature = (h.D2 - h.D2.dot(tangent) * tangent) / (speed * speed);
+  g.ArcLength = this->S[j] + t * ds;
+  return g;
+}
+
+ColonPhantom::CurvePoint ColonPhantom::Project(const Eigen::Vector3d& x, int first, int last) const
+{
+  const int segments = static_cast<int>(this->Points.size()) - 1;
+  first = std::max(first, 0);
+  last = std::min(last, segments);
+  int bestJ = first;
+  double bestT = 0.0, best = std::numeric_limits<double>::infinity();
+  for (int j = first; j < last; ++j)
+  {
+    const Eigen::Vector3d& a = this->Points[j];
+    const Eigen::Vector3d ab = this->Points[j + 1] - a;
+    const double t = std::clamp((x - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    const double d2 = (a + t * ab - x).squaredNorm();
+    if (d2 < best)
+    {
+      best = d2;
+      bestJ = j;
+      bestT = t;
+    }
+  }
+  // Newton on the C1 Hermite curve: its foot point makes (s, phi, rho) smooth, unlike the
+  // polyline's, whose tube coordinates jump slightly on the inner side of a bend.
+  int j = bestJ;
+  double t = bestT;
+  for (int iteration = 0; iteration < 12; ++iteration)
+  {
+    const double ds = this->S[j + 1] - this->S[j];
+    const Hermite h = EvaluateHermite(this->Points[j], ds * this->Frames[j].Tangent,
+      this->Points[j + 1], ds * this->Frames[j + 1].Tangent, t);
+    const Eigen::Vector3d r = h.H - x;
+    const double f = r.dot(h.D1);
+    const double fp = h.D1.squaredNorm() + r.dot(h.D2);
+    if (fp <= 0.05 * h.D1.squaredNorm())
+    {
+      break; // beyond the centre of curvature: keep the polyline's foot
+    }
+    const double step = std::clamp(-f / fp, -0.5, 0.5);
+    t += step;
+    if (t < 0.0)
+    {
+      if (j > 0)
+      {
+        --j;
+        t += 1.0;
+      }
+      else
+      {
+        t = 0.0;
+      }
+    }
+    else if (t > 1.0)
+    {
+      if (j + 1 < segments)
+      {
+        ++j;
+        t -= 1.0;
+      }
+      else
+      {
+        t = 1.0;
+      }
+    }
+    if (std::abs(step) < 1e-10)
+    {
+      break;
+    }
+  }
+  return { j, t };
+}
+
+ColonPhantom::CurvePoint ColonPhantom::ProjectGlobal(const Eigen::Vector3d& x) const
+{
+  int nearest = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (int v : this->CoarseVertices)
+  {
+    const double d2 = (this->Points[v] - x).squaredNorm();
+    if (d2 < best)
+    {
+      best = d2;
+      nearest = v;
+    }
+  }
+  const int window = this->CoarseStride + this->CoarseStride / 2;
+  return this->Project(x, nearest - window, nearest + window);
+}
+
+double ColonPhantom::WallRadiusAndDerivatives(double s, double phi, double* dRds, double* dRdphi) const
+{
+  double r = this->Specification.LumenRadius, rs = 0.0, rphi = 0.0;
+  for (const ColonFold& f : this->Specification.Folds)
+  {
+    const double offset = s - f.ArcLength;
+    if (std::abs(offset) > 0.5 * f.Width)
+    {
+      continue;
+    }
+    double a, da;
+    Taper(f, phi, &a, &da);
+    if (a == 0.0)
+    {
+      continue;
+    }
+    const double arg = Pi * offset / f.Width;
+    const double profile = std::cos(arg);
+    const double slope = -Pi / f.Width * std::sin(arg);
+    r -= f.Height * profile * a;
+    rs -= f.Height * slope * a;
+    rphi -= f.Height * profile * da;
+  }
+  if (dRds)
+  {
+    *dRds = rs;
+  }
+  if (dRdphi)
+  {
+    *dRdphi = rphi;
+  }
+  return r;
+}
+
+double ColonPhantom::WallRadius(double s, double phi) const
+{
+  return this->WallRadiusAndDerivatives(s, phi, nullptr, nullptr);
+}
+
+Eigen::Vector3d ColonPhantom::CenterlinePoint(double s) const
+{
+  return this->Geometry(this->AtArcLength(s)).Point;
+}
+
+Frame ColonPhantom::FrameAt(double s) const
+{
+  return this->Geometry(this->AtArcLength(s)).Axes;
+}
+
+Eigen::Vector3d ColonPhantom::WallPoint(double s, double phi) const
+{
+  const CurveGeometry g = this->Geometry(this->AtArcLength(s));
+  return g.Point +
+    this->WallRadius(s, phi) * (std::cos(phi) * g.Axes.Normal + std::sin(phi) * g.Axes.Binormal);
+}
+
+void ColonPhantom::Label(const Eigen::Vector3d& x, double s, double phi, double signedDistance,
+  int* id, int* type) const
+{
+  const ColonPhantomSpec& spec = this->Specification;
+  const double voxel = MaxSpacing(spec);
+  const int folds = static_cast<int>(spec.Folds.size());
+  for (std::size_t p = 0; p < this->PolypCenters.size(); ++p)
+  {
+    const double reach = spec.Polyps[p].Radius + voxel;
+    if ((x - this->PolypCenters[p]).squaredNorm() <= reach * reach)
+    {
+      *id = folds + 1 + static_cast<int>(p);
+      *type = 2;
+      return;
+    }
+  }
+  if (std::abs(signedDistance) <= spec.LabelBand)
+  {
+    for (int f = 0; f < folds; ++f)
+    {
+      if (InFoldRange(spec.Folds[f], s, phi))
+      {
+        *id = f + 1;
+        *type = 1;
+        return;
+      }
+    }
+  }
+  *id = 0;
+  *type = 0;
+}
+
+ColonWallQuery ColonPhantom::Evaluate(const Eigen::Vector3d& x, const CurvePoint& p) const
+{
+  const CurveGeometry g = this->Geometry(p);
+  const Eigen::Vector3d r = x - g.Point;
+  ColonWallQuery q;
+  q.ArcLength = g.ArcLength;
+  q.CenterlinePoint = g.Point;
+  q.RadialDistance = r.norm();
+  q.Angle = q.RadialDistance > 0.0 ? std::atan2(r.dot(g.Axes.Binormal), r.dot(g.Axes.Normal)) : 0.0;
+  double rs, rphi;
+  q.WallRadius = this->WallRadiusAndDerivatives(q.ArcLength, q.Angle, &rs, &rphi);
+  const double tube = q.RadialDistance - q.WallRadius;
+  // |grad (rho - R)| = sqrt(1 + (R_s / (1 - rho k))^2 + (R_phi / rho)^2), k the curvature
+  // towards x. Taken at the wall for lumen points, so that the deep lumen is not drawn
+  // towards the wall where R changes quickly with phi.
+  const double rhoG = std::max(q.RadialDistance, q.WallRadius);
+  const Eigen::Vector3d radial = q.RadialDistance > 0.0 ? Eigen::Vector3d(r / q.RadialDistance) : g.Axes.Normal;
+  const double stretch = std::max(1.0 - rhoG * g.Curvature.dot(radial), 0.1);
+  const double gradient = std::sqrt(1.0 + (rs / stretch) * (rs / stretch) + (rphi / rhoG) * (rphi / rhoG));
+  q.ImplicitValue = tube;
+  q.SignedDistance = tube / gradient;
+  for (std::size_t k = 0; k < this->PolypCenters.size(); ++k)
+  {
+    const double ball = this->Specification.Polyps[k].Radius - (x - this->PolypCenters[k]).norm();
+    q.ImplicitValue = std::max(q.ImplicitValue, ball);
+    q.SignedDistance = std::max(q.SignedDistance, ball);
+  }
+  q.BodyDistance = this->BodySignedDistance(x);
+  this->Label(x, q.ArcLength, q.Angle, q.SignedDistance, &q.FeatureId, &q.FeatureType);
+  return q;
+}
+
+ColonWallQuery ColonPhantom::Query(const Eigen::Vector3d& x) const
+{
+  return this->Evaluate(x, this->ProjectGlobal(x));
+}
+
+double ColonPhantom::HU(double signedDistance, double bodyDistance) const
+{
+  const ColonPhantomSpec& spec = this->Specification;
+  double airFraction, outsideFraction;
+  if (spec.BlurSigma > 0.0)
+  {
+    airFraction = Phi(-signedDistance / spec.BlurSigma);
+    outsideFraction = Phi(-bodyDistance / spec.BlurSigma);
+  }
+  else
+  {
+    airFraction = signedDistance < 0.0 ? 1.0 : (signedDistance > 0.0 ? 0.0 : 0.5);
+    outsideFraction = bodyDistance < 0.0 ? 1.0 : (bodyDistance > 0.0 ? 0.0 : 0.5);
+  }
+  return spec.TissueHU + (spec.LumenAirHU - spec.TissueHU) * airFraction +
+    (spec.OutsideAirHU - spec.TissueHU) * outsideFraction;
+}
+
+double ColonPhantom::CleanHU(const Eigen::Vector3d& x) const
+{
+  const ColonWallQuery q = this->Query(x);
+  const double d = q.RadialDistance <= this->NearRadius ? q.SignedDistance : std::numeric_limits<double>::infinity();
+  return this->HU(d, q.BodyDistance);
+}
+
+double ColonPhantom::DistanceToWall(const Eigen::Vector3d& x) const
+{
+  const ColonPhantomSpec& spec = this->Specification;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < this->PolypCenters.size(); ++k)
+  {
+    best = std::min(best, (x - this->PolypCenters[k]).norm() - spec.Polyps[k].Radius);
+  }
+  // The wall: a grid over (s, phi) around the point's own s, then zooming in on the best.
+  const double s0 = this->Query(x).ArcLength;
+  const double window = 1.5 * spec.LumenRadius + 2.0;
+  double stepS = 0.5, stepPhi = 2.0 * Pi / 90;
+  double bestWall = std::numeric_limits<double>::infinity(), bestS = s0, bestPhi = 0.0;
+  const auto distance = [&](double s, double phi) { return (x - this->WallPoint(s, phi)).norm(); };
+  for (double s = std::max(s0 - window, this->S.front()); s <= std::min(s0 + window, this->S.back());
+       s += stepS)
+  {
+    for (int m = 0; m < 90; ++m)
+    {
+      const double phi = -Pi + m * stepPhi;
+      const double d = distance(s, phi);
+      if (d < bestWall)
+      {
+        bestWall = d;
+        bestS = s;
+        bestPhi = phi;
+      }
+    }
+  }
+  for (int level = 0; level < 5; ++level)
+  {
+    const double centreS = bestS, centrePhi = bestPhi;
+    for (int a = -4; a <= 4; ++a)
+    {
+      for (int b = -4; b <= 4; ++b)
+      {
+        const double s = centreS + a * stepS / 4, phi = centrePhi + b * stepPhi / 4;
+        const double d = distance(s, phi);
+        if (d < bestWall)
+        {
+          bestWall = d;
+          bestS = s;
+          bestPhi = phi;
+        }
+      }
+    }
+    stepS /= 4;
+    stepPhi /= 4;
+  }
+  return std::min(best, bestWall);
+}
+
+ColonCenterline ColonPhantom::TrueCenterline() const
+{
+  const double length = this->ExitArcLength;
+  const double step = this->Specification.CenterlineStep;
+  std::vector<double> positions;
+  const int n = static_cast<int>(std::floor(length / step + 1e-9));
+  for (int k = 0; k <= n; ++k)
+  {
+    positions.push_back(k * step);
+  }
+  if (length - positions.back() > 1e-6 * step)
+  {
+    positions.push_back(length);
+  }
+  ColonCenterline line;
+  for (double s : positions)
+  {
+    const CurveGeometry g = this->Geometry(this->AtArcLength(s));
+    line.Points.push_back(g.Point);
+    line.ArcLength.push_back(s);
+    line.Frames.push_back(g.Axes);
+    line.Radius.push_back(this->DistanceToWall(g.Point));
+  }
+  return line;
+}
+
+std::vector<ColonFeature> ColonPhantom::Features() const
+{
+  const ColonPhantomSpec& spec = this->Specification;
+  std::vector<ColonFeature> features;
+  features.push_back({ 0, 0, -1, -1, 0.0, 0.0, this->ExitArcLength, 0.0, 1.0, spec.LumenRadius,
+    this->CenterlinePoint(0.5 * this->ExitArcLength), "wall" });
+  const int folds = static_cast<int>(spec.Folds.size());
+  for (int k = 0; k < folds; ++k)
+  {
+    const ColonFold& f = spec.Folds[k];
+    std::ostringstream description;
+    if (f.AngularExtent >= 1.0)
+    {
+      description << "full-ring fold";
+    }
+    else
+    {
+      description << "partial fold (" << Num(f.AngularExtent) << " of the circumference)";
+    }
+    features.push_back({ k + 1, 1, -1, -1, f.ArcLength, f.AngularExtent >= 1.0 ? 0.0 : f.Angle,
+      f.Width, f.Height, f.AngularExtent, 0.0, this->WallPoint(f.ArcLength, f.Angle),
+      description.str() });
+  }
+  for (std::size_t p = 0; p < spec.Polyps.size(); ++p)
+  {
+    const ColonPolyp& polyp = spec.Polyps[p];
+    int host = 0;
+    for (int k = 0; k < folds; ++k)
+    {
+      if (InFoldRange(spec.Folds[k], polyp.ArcLength, polyp.Angle))
+      {
+        host = k + 1;
+      }
+    }
+    std::string description = "polyp on the wall";
+    if (polyp.Placement == PolypPlacement::FoldCrest)
+    {
+      description = "polyp on the crest of fold " + std::to_string(host);
+    }
+    else if (polyp.Placement == PolypPlacement::FoldSide)
+    {
+      description = "polyp on the side of fold " + std::to_string(host);
+    }
+    features.push_back({ folds + 1 + static_cast<int>(p), 2, static_cast<int>(polyp.Placement),
+      host, polyp.ArcLength, WrapAngle(polyp.Angle), 2.0 * polyp.Radius, polyp.Radius,
+      2.0 * polyp.Radius / (2.0 * Pi * this->WallRadius(polyp.ArcLength, polyp.Angle)),
+      polyp.Radius, this->PolypCenters[p], description });
+  }
+  return features;
+}
+
+void ColonPhantom::GenerateSlice(int k, float* hu, int* featureId, int* featureType,
+  float* best2, int* bestVertex, float* background, const float* backgroundXY) const
+{
+  const ColonPhantomSpec& spec = this->Specification;
+  const int nx = spec.Dimensions[0], ny = spec.Dimensions[1];
+  const double sx = spec.Spacing[0], sy = spec.Spacing[1];
+  const double ox = spec.Origin[0], oy = spec.Origin[1];
+  const double z = spec.Origin[2] + k * spec.Spacing[2];
+  const std::size_t base = std::size_t(k) * nx * ny;
+
+  // 1. Nearest coarse centerline sample per voxel of the slice, for voxels within reach.
+  const double reach = this->NearRadius + this->CoarseStride * SampleStep;
+  const double reach2 = reach * reach;
+  for (int v : this->CoarseVertices)
+  {
+    const Eigen::Vector3d& p = this->Points[v];
+    const double dz = p.z() - z;
+    if (std::abs(dz) > reach)
+    {
+      continue;
+    }
+    const double disc = std::sqrt(reach2 - dz * dz);
+    const int i0 = std::max(0, static_cast<int>(std::ceil((p.x() - disc - ox) / sx)));
+    const int i1 = std::min(nx - 1, static_cast<int>(std::floor((p.x() + disc - ox) / sx)));
+    const int j0 = std::max(0, static_cast<int>(std::ceil((p.y() - disc - oy) / sy)));
+    const int j1 = std::min(ny - 1, static_cast<int>(std::floor((p.y() + disc - oy) / sy)));
+    if (i0 > i1 || j0 > j1)
+    {
+      continue;
+    }
+    for (int j = j0; j <= j1; ++j)
+    {
+      const double dy = oy + j * sy - p.y();
+      const double dyz2 = dy * dy + dz * dz;
+      float* row = best2 + std::size_t(j) * nx;
+      int* rowVertex = bestVertex + std::size_t(j) * nx;
+      for (int i = i0; i <= i1; ++i)
+      {
+        const double dx = ox + i * sx - p.x();
+        const float d2 = static_cast<float>(dx * dx + dyz2);
+        if (d2 <= reach2 && d2 < row[i])
+        {
+          row[i] = d2;
+          rowVertex[i] = v;
+        }
+      }
+    }
+  }
+
+  // 2. Values: tube coordinates near the tube, plain tissue or outside air elsewhere. The
+  // body is a cylinder, so its values repeat: along z (precomputed) or along y (per row).
+  if (!backgroundXY)
+  {
+    for (int i = 0; i < nx; ++i)
+    {
+      background[i] = static_cast<float>(this->HU(std::numeric_limits<double>::infinity(),
+        this->BodySignedDistance(Eigen::Vector3d(ox + i * sx, oy, z))));
+    }
+    for (int j = 1; j < ny; ++j)
+    {
+      std::copy(background, background + nx, background + std::size_t(j) * nx);
+    }
+    backgroundXY = background;
+  }
+  const int window = this->CoarseStride + this->CoarseStride / 2;
+  const double near2 = this->NearRadius * this->NearRadius;
+  for (int j = 0; j < ny; ++j)
+  {
+    for (int i = 0; i < nx; ++i)
+    {
+      const std::size_t cell = std::size_t(j) * nx + i;
+      float value = backgroundXY[cell];
+      int id = 0, type = 0;
+      if (best2[cell] <= reach2)
+      {
+        const Eigen::Vector3d x(ox + i * sx, oy + j * sy, z);
+        const int v = bestVertex[cell];
+        const ColonWallQuery q = this->Evaluate(x, this->Project(x, v - window, v + window));
+        if (q.RadialDistance * q.RadialDistance <= near2)
+        {
+          value = static_cast<float>(this->HU(q.SignedDistance, q.BodyDistance));
+          id = q.FeatureId;
+          type = q.FeatureType;
+        }
+        best2[cell] = std::numeric_limits<float>::infinity();
+      }
+      hu[base + cell] = value;
+      if (featureId)
+      {
+        featureId[base + cell] = id;
+      }
+      if (featureType)
+      {
+        featureType[base + cell] = type;
+      }
+    }
+  }
+
+  // 3. Noise from a generator seeded per slice: independent of threading.
+  if (spec.NoiseSigma > 0.0)
+  {
+    ZigguratNormal normal(SplitMix64(spec.RandomSeed ^ SplitMix64(std::uint64_t(k))));
+    const double sigma = spec.NoiseSigma;
+    float* slice = hu + base;
+    for (std::size_t cell = 0, n = std::size_t(nx) * ny; cell < n; ++cell)
+    {
+      slice[cell] = static_cast<float>(slice[cell] + sigma * normal());
+    }
+  }
+}
+
+bool ColonPhantom::GenerateVolume(
+  float* hu, int* featureId, int* featureType, const ColonProgressCallback& progress) const
+{
+  if (!hu)
+  {
+    throw std::invalid_argument("Colon CT Phantom: GenerateVolume needs an HU array.");
+  }
+  const ColonPhantomSpec& spec = this->Specification;
+  const int nz = spec.Dimensions[2];
+  const std::size_t sliceSize = std::size_t(spec.Dimensions[0]) * spec.Dimensions[1];
+  int threads = spec.NumberOfThreads > 0 ? spec.NumberOfThreads
+                                         : static_cast<int>(std::thread::hardware_concurrency());
+  threads = std::clamp(threads, 1, nz);
+
+  // Per-thread scratch: nearest coarse sample per voxel of a slice (reset after use).
+  std::vector<std::vector<float>> best2(
+    threads, std::vector<float>(sliceSize, std::numeric_limits<float>::infinity()));
+  std::vector<std::vector<int>> bestVertex(threads, std::vector<int>(sliceSize, 0));
+  std::vector<std::vector<float>> background(threads, std::vector<float>(sliceSize));
+  std::vector<float> backgroundXY;
+  if (this->BodyAxis == 2)
+  {
+    backgroundXY.resize(sliceSize);
+    for (int j = 0; j < spec.Dimensions[1]; ++j)
+    {
+      for (int i = 0; i < spec.Dimensions[0]; ++i)
+      {
+        const Eigen::Vector3d x(
+          spec.Origin[0] + i * spec.Spacing[0], spec.Origin[1] + j * spec.Spacing[1], 0.0);
+        backgroundXY[std::size_t(j) * spec.Dimensions[0] + i] = static_cast<float>(
+          this->HU(std::numeric_limits<double>::infinity(), this->BodySignedDistance(x)));
+      }
+    }
+  }
+
+  std::atomic<int> next(0), done(0);
+  std::atomic<bool> abort(false);
+  const auto work = [&](int thread, bool reports)
+  {
+    for (;;)
+    {
+      if (abort.load())
+      {
+        return;
+      }
+      const int k = next.fetch_add(1);
+      if (k >= nz)
+      {
+        return;
+      }
+      this->GenerateSlice(k, hu, featureId, featureType, best2[thread].data(),
+        bestVertex[thread].data(), background[thread].data(),
+        backgroundXY.empty() ? nullptr : backgroundXY.data());
+      const int finished = done.fetch_add(1) + 1;
+      if (reports && progress && !progress(double(finished) / nz))
+      {
+        abort.store(true);
+      }
+    }
+  };
+  std::vector<std::thread> workers;
+  for (int t = 1; t < threads; ++t)
+  {
+    workers.emplace_back(work, t, false);
+  }
+  work(0, true); // the calling thread works too and is the only one that reports progress
+  for (std::thread& w : workers)
+  {
+    w.join();
+  }
+  return !abort.load();
+}
+
+double ColonCenterlineLength(const ColonPhantomSpec& spec)
+{
+  ColonPhantomSpec geometry = spec;
+  geometry.Folds.clear();
+  geometry.Polyps.clear();
+  return ColonPhantom(geometry).CenterlineLength();
+}
+
+void LayOutColonFeatures(ColonPhantomSpec& spec, const ColonFeatureLayout& layout)
+{
+  if (layout.NumberOfFolds < 0)
+  {
+    Fail("NumberOfFolds must be 0 or more (got " + std::to_string(layout.NumberOfFolds) + ").");
+  }
+  if (!Finite(layout.FoldHeight) || !Finite(layout.FoldWidth) || !Finite(layout.PolypRadius))
+  {
+    Fail("the fold height, fold width and polyp radius must be finite (mm).");
+  }
+  if (layout.PolypRadius < 0.0)
+  {
+    Fail("PolypRadius must be positive (got " + Mm(layout.PolypRadius) +
+      "), or 0 for no polyps; clinically relevant polyps are 3 to 5 mm in radius.");
+  }
+  ColonPhantomSpec geometrySpec = spec;
+  geometrySpec.Folds.clear();
+  geometrySpec.Polyps.clear();
+  const ColonPhantom geometry(geometrySpec);
+  const double length = geometry.CenterlineLength();
+  const int n = layout.NumberOfFolds;
+  const double w = layout.FoldWidth;
+
+  // Keep folds clear of the faces: half a width plus how far an oblique face cuts the tube.
+  const auto endMargin = [&](double s)
+  {
+    const Eigen::Vector3d t = geometry.FrameAt(s).Tangent.cwiseAbs();
+    const double c = std::max(t.maxCoeff(), 0.45);
+    const double tangentOfObliquity = std::sqrt(std::max(0.0, 1.0 - c * c)) / c;
+    return 0.5 * std::max(w, 0.0) + spec.LumenRadius * tangentOfObliquity + 1.0;
+  };
+  const double start = endMargin(0.0), end = length - endMargin(length);
+  spec.Folds.clear();
+  spec.Polyps.clear();
+  const double pitch = n > 0 ? (end - start) / n : 0.0;
+  if (n > 0 && !(pitch >= w))
+  {
+    Fail(std::to_string(n) + " folds of width " + Mm(w) + " do not fit along the " + Mm(length) +
+      " of colon inside the volume: use fewer or narrower folds, or a longer volume.");
+  }
+  int partial = 0;
+  for (int i = 0; i < n; ++i)
+  {
+    ColonFold fold{ start + (i + 0.5) * pitch, w, layout.FoldHeight, 1.0, 0.0 };
+    if (layout.PartialFolds && i % 3 == 1)
+    {
+      fold.AngularExtent = 1.0 / 3.0;
+      fold.Angle = WrapAngle(2.0 * Pi / 3.0 * (partial++ % 3));
+    }
+    spec.Folds.push_back(fold);
+  }
+  const double r = layout.PolypRadius;
+  if (r > 0.0)
+  {
+    const auto fullAngle = [&](int fold, double angle)
+    {
+      const ColonFold& f = spec.Folds[fold];
+      return f.AngularExtent >= 1.0 ? WrapAngle(angle) : f.Angle;
+    };
+    const auto wallPolyp = [&](double s, double angle)
+    { spec.Polyps.push_back({ s, WrapAngle(angle), r, PolypPlacement::Wall }); };
+    const auto crestPolyp = [&](int fold, double angle)
+    {
+      spec.Polyps.push_back(
+        { spec.Folds[fold].ArcLength, fullAngle(fold, angle), r, PolypPlacement::FoldCrest });
+    };
+    const auto sidePolyp = [&](int fold, double angle)
+    {
+      spec.Polyps.push_back({ spec.Folds[fold].ArcLength - 0.25 * w, fullAngle(fold, angle), r,
+        PolypPlacement::FoldSide });
+    };
+    if (n >= 2 && pitch - w < 2.0 * r + 2.0)
+    {
+      Fail("PolypRadius " + Mm(r) + " leaves no room for a polyp on the wall between folds (" +
+        Mm(pitch - w) + " between them): use fewer or narrower folds, or smaller polyps.");
+    }
+    if (n == 0)
+    {
+      wallPolyp(0.5 * length, 0.5 * Pi);
+    }
+    else if (n == 1)
+    {
+      wallPolyp(end, 0.5 * Pi);
+      crestPolyp(0, Pi);
+      sidePolyp(0, 0.0);
+    }
+    else if (n == 2)
+    {
+      wallPolyp(0.5 * (spec.Folds[0].ArcLength + spec.Folds[1].ArcLength), 0.5 * Pi);
+      crestPolyp(0, Pi);
+      sidePolyp(1, -0.5 * Pi);
+    }
+    else if (n == 3)
+    {
+      wallPolyp(0.5 * (spec.Folds[0].ArcLength + spec.Folds[1].ArcLength), 0.5 * Pi);
+      crestPolyp(2, Pi);
+      sidePolyp(2, 0.0);
+    }
+    else
+    {
+      for (int i = 0; i < n; ++i)
+      {
+        const double turn = 0.4 * Pi * (i / 4); // vary the angles from group to group
+        if (i % 4 == 0 && i + 1 < n)
+        {
+          wallPolyp(0.5 * (spec.Folds[i].ArcLength + spec.Folds[i + 1].ArcLength), 0.5 * Pi + turn);
+        }
+        else if (i % 4 == 2)
+        {
+          crestPolyp(i, Pi + turn);
+        }
+        else if (i % 4 == 3)
+        {
+          sidePolyp(i, -0.5 * Pi + turn);
+        }
+      }
+    }
+  }
+  ColonPhantom check(spec); // validates the result
+}
+
+ColonPhantomSpec ColonPhantomPresetSpec(ColonPhantomPreset preset)
+{
+  ColonPhantomSpec spec;
+  switch (preset)
+  {
+    case ColonPhantomPreset::Test:
+      break;
+    case ColonPhantomPreset::Benchmark:
+      spec.Dimensions = { { 512, 512, 400 } };
+      spec.Spacing = { { 0.7, 0.7, 1.0 } };
+      spec.LumenRadius = 12.0;
+      break;
+    case ColonPhantomPreset::SharpBend:
+      spec.Dimensions = { { 128, 64, 112 } };
+      spec.Spacing = { { 0.8, 0.8, 1.0 } };
+      spec.Shape = ColonPathShape::SharpBend;
+      break;
+    default:
+      Fail("unknown preset: use Test, Benchmark or SharpBend.");
+  }
+  LayOutColonFeatures(spec, ColonPhantomPresetLayout(preset));
+  return spec;
+}
+
+ColonFeatureLayout ColonPhantomPresetLayout(ColonPhantomPreset preset)
+{
+  ColonFeatureLayout layout;
+  if (preset == ColonPhantomPreset::Benchmark)
+  {
+    layout.NumberOfFolds = 16;
+  }
+  return layout;
+}
+
+} // namespace foldremoval

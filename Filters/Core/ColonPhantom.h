@@ -1,0 +1,301 @@
+/**
+ * @file ColonPhantom.h
+ * @brief A synthetic CT colonography volume (Hounsfield units) of a curved colon segment with
+ * haustral folds and sessile polyps, its analytic wall, true centerline and labels. VTK-free.
+ *
+ * Geometry (mm, world coordinates of the voxel grid: x = Origin + index * Spacing):
+ * - The true centerline c(s) is a smooth 3-D path (Straight, SCurve or SharpBend, placed
+ *   relative to the volume's box) that enters the volume through one face and leaves it
+ *   through another; s is its arc length, 0 where it enters. It is kept as samples every
+ *   0.1 mm, joined by the C1 cubic Hermite curve through them (so tube coordinates are
+ *   smooth), extending beyond both faces so that the tube is open there. A
+ *   rotation-minimizing frame (T, N, B) is carried along it.
+ * - A point x has tube coordinates (s, phi, rho): c(s) is the nearest point of the
+ *   centerline, rho = |x - c(s)| and phi the angle of x - c(s) from N towards B.
+ * - The wall radius is R(s, phi) = R0 - sum_k h_k S_k(s) A_k(phi): fold k is a half-sine in s,
+ *   S_k = cos(pi (s - s_k) / w_k) for |s - s_k| <= w_k / 2 (crest at s_k), times an angular
+ *   taper A_k: 1 for a full ring (AngularExtent 1); for a partial fold of extent e, A_k = 1 for
+ *   |phi - phi_k| <= pi e / 2 and a raised cosine down to 0 at |phi - phi_k| = pi e (C1).
+ *   The fold's angular range (where A_k > 0) is e times the circumference.
+ * - A polyp is a ball of radius r centred on the wall point at (s_p, phi_p); the part inside
+ *   the lumen is the polyp, protruding towards the centerline.
+ * - Implicit value (tissue positive, air negative): G = max(rho - R(s, phi), r_p - |x - P_p|).
+ *   The signed distance d uses, for the tube, (rho - R) / |grad(rho - R)| with the gradient
+ *   taken at the wall (zero exactly on the wall; within 0.2 % of the true distance on the
+ *   plain wall and 15 % on folds for points within 1.2 mm); for polyps the exact sphere
+ *   distance; combined by max. It sees the local wall only, so within about 2 mm of a fold's
+ *   base (where the half-sine meets the wall at an angle) and of a polyp's rim it can
+ *   overestimate the distance. The sampled image's (air + tissue) / 2 crossing lies within
+ *   0.03 mm of the wall on average and 0.06 mm on the plain wall; the rounding-off of those
+ *   kinks and creases by the voxel grid moves it by up to about 0.3 mm there.
+ * - The colon lies in a body of soft tissue: an elliptic cylinder centred in the volume (axis
+ *   z for Straight and SCurve, semi-axes 0.94 of the half-extents in x and y; axis y for
+ *   SharpBend, semi-axes 1.25 of the half-extents in x and z). The volume's corners are air
+ *   outside the body, separated from the lumen by tissue.
+ *
+ * Image: HU(x) = T + (A - T) Phi(-d / sigma) + (O - T) Phi(-d_body / sigma) + noise, where
+ * T, A, O are the tissue, lumen-air and outside-air values, Phi the standard normal CDF,
+ * sigma the partial-volume blur, d_body the (approximate) signed distance to the body's
+ * surface (positive inside). The mid value (A + T) / 2 lies exactly on the analytic wall.
+ * Noise is additive Gaussian (standard deviation NoiseSigma), drawn per z-slice by a ziggurat
+ * on an std::mt19937_64 seeded with a hash of (RandomSeed, slice index): the same seed gives
+ * the identical volume for any number of threads. Values are float and are not clamped.
+ *
+ * Labels (per voxel): FeatureId 0 is the wall, folds are 1..nf in spec order, polyps
+ * nf+1..nf+np. A voxel within (r + one voxel) of a polyp's centre gets the polyp's id
+ * (polyps take precedence); otherwise, within LabelBand of the wall (on either side), it gets
+ * the id of the fold whose s-range [s_k - w_k/2, s_k + w_k/2] and angular range contain its
+ * (s, phi); everything else is 0. FeatureType is 0 wall, 1 fold, 2 polyp. A surface extracted
+ * from the volume gets its labels by nearest-voxel probing.
+ *
+ * Speed: only voxels within a few mm of the tube need the centerline; they are found per
+ * z-slice by rasterising discs around centerline samples every 1 mm (keeping the nearest
+ * sample per voxel), refined on the 0.1 mm polyline and then by Newton on the Hermite curve.
+ * Slices run on std::thread workers; progress is reported on the calling thread.
+ */
+#ifndef FoldRemoval_ColonPhantom_h
+#define FoldRemoval_ColonPhantom_h
+
+#include "RotationMinimizingFrame.h"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace foldremoval
+{
+
+enum class ColonPathShape
+{
+  Straight = 0,  ///< along z through the volume's centre
+  SCurve = 1,    ///< along z, x = 0.12 Ex sin(2 pi u), y = 0.16 Ey (sin(pi u) - 1/2), u in [0, 1]
+  SharpBend = 2  ///< in along +z, a quarter circle of radius 2 R0 in the x-z plane, out along +x
+};
+
+enum class PolypPlacement
+{
+  Wall = 0,      ///< on the wall, outside every fold's footprint
+  FoldCrest = 1, ///< on a fold, within a fifth of its width from the crest
+  FoldSide = 2   ///< on a fold's flank, between a fifth and a half of its width from the crest
+};
+
+/// A haustral fold: a ridge of the wall around the centerline, indenting the lumen.
+struct ColonFold
+{
+  double ArcLength;            ///< s of the crest, mm from where the centerline enters
+  double Width;                ///< extent in s, mm
+  double Height;               ///< how far the crest reaches in from the wall, mm
+  double AngularExtent = 1.0;  ///< fraction of the circumference, (0, 1]; 1 = full ring
+  double Angle = 0.0;          ///< angular centre phi of a partial fold, rad
+};
+
+/// A sessile polyp: a ball of Radius centred on the wall point at (ArcLength, Angle).
+struct ColonPolyp
+{
+  double ArcLength; ///< mm
+  double Angle;     ///< rad, from the frame's Normal towards its Binormal
+  double Radius;    ///< mm
+  PolypPlacement Placement = PolypPlacement::Wall;
+};
+
+struct ColonPhantomSpec
+{
+  std::array<int, 3> Dimensions{ { 80, 80, 100 } };      ///< voxels
+  std::array<double, 3> Spacing{ { 0.8, 0.8, 1.0 } };    ///< mm
+  std::array<double, 3> Origin{ { 0.0, 0.0, 0.0 } };     ///< mm, centre of voxel (0, 0, 0)
+  ColonPathShape Shape = ColonPathShape::SCurve;
+  double LumenRadius = 11.0; ///< R0, wall radius between folds, mm
+  std::vector<ColonFold> Folds;
+  std::vector<ColonPolyp> Polyps;
+  double LumenAirHU = -1000.0;
+  double TissueHU = 40.0;
+  double OutsideAirHU = -1000.0;
+  double BlurSigma = 0.6;    ///< partial-volume blur, mm (0 = sharp)
+  double NoiseSigma = 25.0;  ///< HU
+  std::uint64_t RandomSeed = 1;
+  double LabelBand = 3.0;    ///< labels reach this far from the wall on either side, mm
+  double CenterlineStep = 0.5; ///< sample spacing of TrueCenterline(), mm
+  int NumberOfThreads = 0;   ///< 0 = all hardware threads
+};
+
+/// Generic feature layout used by the presets and the ParaView source.
+struct ColonFeatureLayout
+{
+  int NumberOfFolds = 4;
+  double FoldHeight = 4.0;  ///< mm
+  double FoldWidth = 8.0;   ///< mm
+  bool PartialFolds = true; ///< every third fold (the 2nd, 5th, ...) spans a third of the circumference
+  double PolypRadius = 4.0; ///< mm (0 = no polyps)
+};
+
+/**
+ * Places NumberOfFolds folds evenly along the centerline inside the volume (ends kept clear
+ * by half a fold width plus the face's obliquity), the partial ones at angles 0, 2 pi / 3,
+ * 4 pi / 3, ... in turn, and polyps in groups of four folds: one on the wall between folds
+ * 4k and 4k+1, one on the crest of fold 4k+2 and one on the near side of fold 4k+3 (angles
+ * vary between groups). Replaces spec.Folds and spec.Polyps. Throws std::invalid_argument
+ * when the volume or the layout is unusable.
+ */
+void LayOutColonFeatures(ColonPhantomSpec& spec, const ColonFeatureLayout& layout);
+
+enum class ColonPhantomPreset
+{
+  Test = 0,      ///< 80 x 80 x 100 voxels of 0.8 x 0.8 x 1.0 mm, S-curve, R0 11 mm, 4 folds, 3 polyps
+  Benchmark = 1, ///< 512 x 512 x 400 voxels of 0.7 x 0.7 x 1.0 mm, S-curve, R0 12 mm, 16 folds, 12 polyps
+  SharpBend = 2  ///< 128 x 64 x 112 voxels of 0.8 x 0.8 x 1.0 mm, bend radius 2 R0 = 22 mm, 4 folds
+};
+
+ColonPhantomSpec ColonPhantomPresetSpec(ColonPhantomPreset preset);
+ColonFeatureLayout ColonPhantomPresetLayout(ColonPhantomPreset preset);
+
+/// Tube coordinates and ground truth at a point.
+struct ColonWallQuery
+{
+  double ArcLength;      ///< s of the nearest centerline point, mm
+  double Angle;          ///< phi, rad in (-pi, pi]
+  double RadialDistance; ///< rho, mm
+  double WallRadius;     ///< R(s, phi), mm (folds included, polyps not)
+  double ImplicitValue;  ///< max(rho - R, polyp terms), mm; > 0 in tissue
+  double SignedDistance; ///< distance-like, > 0 in tissue, mm
+  double BodyDistance;   ///< approximate signed distance to the body surface, > 0 inside, mm
+  int FeatureId;
+  int FeatureType;
+  Eigen::Vector3d CenterlinePoint;
+};
+
+/// The true centerline sampled inside the volume (from face to face).
+struct ColonCenterline
+{
+  std::vector<Eigen::Vector3d> Points;
+  std::vector<double> ArcLength; ///< mm, 0 at the entry face
+  std::vector<double> Radius;    ///< distance from the point to the nearest wall point (polyps included), mm
+  std::vector<Frame> Frames;     ///< rotation-minimizing frame; phi is measured from Normal towards Binormal
+};
+
+/**
+ * Nominal geometry of one feature, one record per FeatureId (record 0 is the wall).
+ * - wall:  ArcLength = 0, Width = centerline length inside the volume, Radius = R0,
+ *          AngularExtent = 1, Center = centerline point half-way along.
+ * - fold:  ArcLength = crest s, Angle = angular centre (0 for full rings), Width = w,
+ *          Height = h, AngularExtent = e, Center = crest point on the wall at the angular centre.
+ * - polyp: ArcLength, Angle as given, Width = diameter 2r, Height = r, Radius = r,
+ *          AngularExtent = 2r / (2 pi R) (its share of the circumference), Center = sphere
+ *          centre (on the wall), Placement, HostId = the fold it sits on (0 = wall).
+ */
+struct ColonFeature
+{
+  int Id;
+  int Type;          ///< 0 wall, 1 fold, 2 polyp
+  int Placement;     ///< polyps: PolypPlacement; -1 otherwise
+  int HostId;        ///< polyps: FeatureId of the fold they sit on, 0 on the wall; -1 otherwise
+  double ArcLength, Angle, Width, Height, AngularExtent, Radius;
+  Eigen::Vector3d Center;
+  std::string Description;
+};
+
+/// Called on the calling thread with the fraction done; return false to abort.
+using ColonProgressCallback = std::function<bool(double)>;
+
+class ColonPhantom
+{
+public:
+  /// Validates the spec; throws std::invalid_argument naming the problem and the fix.
+  explicit ColonPhantom(const ColonPhantomSpec& spec);
+
+  const ColonPhantomSpec& Spec() const { return this->Specification; }
+  std::int64_t NumberOfVoxels() const;
+
+  /// Length of the centerline inside the volume, mm.
+  double CenterlineLength() const { return this->ExitArcLength; }
+  /// Smallest radius of curvature of the centerline inside the volume, mm.
+  double MinimumBendRadius() const { return this->MinBendRadius; }
+
+  Eigen::Vector3d CenterlinePoint(double s) const;
+  Frame FrameAt(double s) const;
+  /// R(s, phi) without polyps, mm.
+  double WallRadius(double s, double phi) const;
+  /// The analytic wall point (without polyps) at (s, phi).
+  Eigen::Vector3d WallPoint(double s, double phi) const;
+
+  ColonWallQuery Query(const Eigen::Vector3d& x) const;
+  double ImplicitValue(const Eigen::Vector3d& x) const { return this->Query(x).ImplicitValue; }
+  double SignedDistance(const Eigen::Vector3d& x) const { return this->Query(x).SignedDistance; }
+  /// The noise-free HU value at x (what a voxel centred at x holds before noise).
+  double CleanHU(const Eigen::Vector3d& x) const;
+  /// Distance from a lumen point to the nearest point of the wall (polyps included), mm.
+  double DistanceToWall(const Eigen::Vector3d& x) const;
+
+  ColonCenterline TrueCenterline() const;
+  std::vector<ColonFeature> Features() const;
+
+  /**
+   * Fills caller-allocated arrays of NumberOfVoxels() values in VTK order (x fastest):
+   * HU, FeatureId, FeatureType (any of the label pointers may be null). Returns false when
+   * progress() asked to abort; the arrays are then incomplete.
+   */
+  bool GenerateVolume(float* hu, int* featureId, int* featureType,
+    const ColonProgressCallback& progress = ColonProgressCallback()) const;
+
+private:
+  /// A point of the smooth centerline: segment index and parameter in [0, 1] on the cubic
+  /// Hermite curve through the polyline's samples (C1, so tube coordinates are smooth).
+  struct CurvePoint
+  {
+    int Segment;
+    double T;
+  };
+  struct CurveGeometry
+  {
+    Eigen::Vector3d Point;
+    Frame Axes;                ///< Tangent of the Hermite curve, Normal/Binormal perpendicular to it
+    Eigen::Vector3d Curvature; ///< dT/ds, 1/mm
+    double ArcLength;
+  };
+  void BuildPath();
+  void Validate() const;
+  void ValidateFeatures(); // also computes PolypCenters
+  int Locate(double s) const;
+  CurvePoint AtArcLength(double s) const;
+  CurveGeometry Geometry(const CurvePoint& p) const;
+  /// Nearest polyline point among segments [first, last), then Newton on the Hermite curve.
+  CurvePoint Project(const Eigen::Vector3d& x, int first, int last) const;
+  CurvePoint ProjectGlobal(const Eigen::Vector3d& x) const;
+  ColonWallQuery Evaluate(const Eigen::Vector3d& x, const CurvePoint& p) const;
+  double BodySignedDistance(const Eigen::Vector3d& x) const;
+  double WallRadiusAndDerivatives(double s, double phi, double* dRds, double* dRdphi) const;
+  void Label(const Eigen::Vector3d& x, double s, double phi, double signedDistance, int* id,
+    int* type) const;
+  double HU(double signedDistance, double bodyDistance) const;
+  void GenerateSlice(int k, float* hu, int* featureId, int* featureType, float* best2,
+    int* bestVertex, float* background, const float* backgroundXY) const;
+
+  ColonPhantomSpec Specification;
+  // The extended centerline polyline: points, cumulative arc length (0 at the entry face),
+  // frames, and per segment the change of the tangent per mm (curvature vector).
+  std::vector<Eigen::Vector3d> Points;
+  std::vector<double> S;
+  std::vector<Frame> Frames;
+  std::vector<int> CoarseVertices; // every CoarseStride-th sample, and the last
+  int CoarseStride = 10;
+  int EntryFace[2] = { -1, -1 }; // axis, side (0 low, 1 high) where the centerline enters
+  int ExitFace[2] = { -1, -1 };
+  double ExitArcLength = 0.0;
+  double MinBendRadius = 0.0;
+  std::vector<Eigen::Vector3d> PolypCenters;
+  int BodyAxis = 2;
+  double BodySemiAxes[2] = { 1.0, 1.0 };
+  Eigen::Vector3d BoxLow, BoxHigh, BoxCenter;
+  double NearRadius = 0.0; // rho beyond which a voxel is plain tissue (or outside air)
+};
+
+/// Length of the centerline inside the volume for the spec's geometry (dimensions, spacing,
+/// origin, shape, lumen radius); features are ignored. Throws like the constructor.
+double ColonCenterlineLength(const ColonPhantomSpec& spec);
+
+} // namespace foldremoval
+
+#endif

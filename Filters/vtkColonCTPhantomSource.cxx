@@ -1,0 +1,345 @@
+#include "vtkColonCTPhantomSource.h"
+
+#include "ColonPhantom.h"
+
+#include "vtkCellArray.h"
+#include "vtkDoubleArray.h"
+#include "vtkFloatArray.h"
+#include "vtkIdTypeArray.h"
+#include "vtkImageData.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkIntArray.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkStringArray.h"
+#include "vtkTable.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <new>
+#include <stdexcept>
+
+vtkStandardNewMacro(vtkColonCTPhantomSource);
+
+namespace
+{
+// Progress: the volume takes almost all of the time, the centerline's radii most of the rest.
+constexpr double VolumeProgressStart = 0.02;
+constexpr double VolumeProgressEnd = 0.9;
+
+void FillCenterline(const foldremoval::ColonCenterline& line, vtkPolyData* output)
+{
+  const vtkIdType n = static_cast<vtkIdType>(line.Points.size());
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(n);
+  vtkNew<vtkDoubleArray> arcLength, radius, tangent, normal, binormal;
+  arcLength->SetName("ArcLength");
+  radius->SetName("Radius");
+  tangent->SetName("Tangent");
+  normal->SetName("Normal");
+  binormal->SetName("Binormal");
+  arcLength->SetNumberOfTuples(n);
+  radius->SetNumberOfTuples(n);
+  for (vtkDoubleArray* frame : { tangent.Get(), normal.Get(), binormal.Get() })
+  {
+    frame->SetNumberOfComponents(3);
+    frame->SetNumberOfTuples(n);
+  }
+  vtkNew<vtkIdTypeArray> connectivity, offsets;
+  connectivity->SetNumberOfTuples(n);
+  offsets->SetNumberOfTuples(2);
+  for (vtkIdType k = 0; k < n; ++k)
+  {
+    const Eigen::Vector3d& p = line.Points[k];
+    const foldremoval::Frame& f = line.Frames[k];
+    points->SetPoint(k, p.x(), p.y(), p.z());
+    arcLength->SetValue(k, line.ArcLength[k]);
+    radius->SetValue(k, line.Radius[k]);
+    tangent->SetTuple3(k, f.Tangent.x(), f.Tangent.y(), f.Tangent.z());
+    normal->SetTuple3(k, f.Normal.x(), f.Normal.y(), f.Normal.z());
+    binormal->SetTuple3(k, f.Binormal.x(), f.Binormal.y(), f.Binormal.z());
+    connectivity->SetValue(k, k);
+  }
+  offsets->SetValue(0, 0);
+  offsets->SetValue(1, n);
+  vtkNew<vtkCellArray> lines;
+  lines->SetData(offsets, connectivity);
+  output->SetPoints(points);
+  output->SetLines(lines);
+  vtkPointData* pd = output->GetPointData();
+  pd->AddArray(arcLength);
+  pd->AddArray(radius);
+  pd->AddArray(tangent);
+  pd->AddArray(normal);
+  pd->AddArray(binormal);
+}
+
+void FillFeatureTable(const std::vector<foldremoval::ColonFeature>& features, vtkTable* table)
+{
+  const vtkIdType rows = static_cast<vtkIdType>(features.size());
+  const auto column = [&](vtkAbstractArray* array, const char* name)
+  {
+    array->SetName(name);
+    array->SetNumberOfTuples(rows);
+    table->AddColumn(array);
+  };
+  vtkNew<vtkIntArray> id, type, placement, host;
+  vtkNew<vtkDoubleArray> arcLength, angle, width, height, extent, radius, cx, cy, cz;
+  vtkNew<vtkStringArray> description;
+  column(id, "FeatureId");
+  column(type, "FeatureType");
+  column(placement, "Placement");
+  column(host, "HostFeatureId");
+  column(arcLength, "ArcLength_mm");
+  column(angle, "Angle_rad");
+  column(width, "Width_mm");
+  column(height, "Height_mm");
+  column(extent, "AngularExtent");
+  column(radius, "Radius_mm");
+  column(cx, "CenterX_mm");
+  column(cy, "CenterY_mm");
+  column(cz, "CenterZ_mm");
+  column(description, "Description");
+  for (vtkIdType row = 0; row < rows; ++row)
+  {
+    const foldremoval::ColonFeature& f = features[row];
+    id->SetValue(row, f.Id);
+    type->SetValue(row, f.Type);
+    placement->SetValue(row, f.Placement);
+    host->SetValue(row, f.HostId);
+    arcLength->SetValue(row, f.ArcLength);
+    angle->SetValue(row, f.Angle);
+    width->SetValue(row, f.Width);
+    height->SetValue(row, f.Height);
+    extent->SetValue(row, f.AngularExtent);
+    radius->SetValue(row, f.Radius);
+    cx->SetValue(row, f.Center.x());
+    cy->SetValue(row, f.Center.y());
+    cz->SetValue(row, f.Center.z());
+    description->SetValue(row, f.Description);
+  }
+}
+} // namespace
+
+vtkColonCTPhantomSource::vtkColonCTPhantomSource()
+{
+  this->SetNumberOfInputPorts(0);
+  this->SetNumberOfOutputPorts(3);
+}
+
+int vtkColonCTPhantomSource::FillOutputPortInformation(int port, vtkInformation* info)
+{
+  if (port == 1)
+  {
+    info->Set(vtkDataObject::DATA_TYPE_NAME(), "vtkPolyData");
+    return 1;
+  }
+  if (port == 2)
+  {
+    info->Set(vtkDataObject::DATA_TYPE_NAME(), "vtkTable");
+    return 1;
+  }
+  return this->Superclass::FillOutputPortInformation(port, info);
+}
+
+namespace
+{
+/// The Core spec for the source's properties; throws std::invalid_argument when unusable.
+foldremoval::ColonPhantomSpec MakeSpec(vtkColonCTPhantomSource* self)
+{
+  foldremoval::ColonPhantomSpec spec;
+  const int preset = self->GetPreset();
+  if (preset == vtkColonCTPhantomSource::CUSTOM)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      spec.Dimensions[a] = self->GetDimensions()[a];
+      spec.Spacing[a] = self->GetSpacing()[a];
+      spec.Origin[a] = self->GetOrigin()[a];
+    }
+    spec.Shape = static_cast<foldremoval::ColonPathShape>(self->GetPathShape());
+    spec.LumenRadius = self->GetLumenRadius();
+  }
+  else
+  {
+    spec = foldremoval::ColonPhantomPresetSpec(static_cast<foldremoval::ColonPhantomPreset>(preset));
+  }
+  spec.LumenAirHU = self->GetLumenAirHU();
+  spec.TissueHU = self->GetTissueHU();
+  spec.OutsideAirHU = self->GetOutsideAirHU();
+  spec.BlurSigma = self->GetBlurSigma();
+  spec.NoiseSigma = self->GetNoiseSigma();
+  spec.RandomSeed = static_cast<std::uint32_t>(self->GetRandomSeed());
+  spec.LabelBand = self->GetLabelBand();
+  spec.CenterlineStep = self->GetCenterlineStep();
+  if (preset == vtkColonCTPhantomSource::CUSTOM)
+  {
+    foldremoval::ColonFeatureLayout layout;
+    layout.NumberOfFolds = self->GetNumberOfFolds();
+    layout.FoldHeight = self->GetFoldHeight();
+    layout.FoldWidth = self->GetFoldWidth();
+    layout.PartialFolds = self->GetPartialFolds() != 0;
+    layout.PolypRadius = self->GetPolypRadius();
+    foldremoval::LayOutColonFeatures(spec, layout);
+  }
+  return spec;
+}
+} // namespace
+
+int vtkColonCTPhantomSource::RequestInformation(
+  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+{
+  // Only the grid is needed here; errors are reported (once) by RequestData.
+  int dimensions[3];
+  double spacing[3], origin[3];
+  if (this->Preset == CUSTOM)
+  {
+    std::copy(this->Dimensions, this->Dimensions + 3, dimensions);
+    std::copy(this->Spacing, this->Spacing + 3, spacing);
+    std::copy(this->Origin, this->Origin + 3, origin);
+  }
+  else
+  {
+    const foldremoval::ColonPhantomSpec spec =
+      foldremoval::ColonPhantomPresetSpec(static_cast<foldremoval::ColonPhantomPreset>(this->Preset));
+    for (int a = 0; a < 3; ++a)
+    {
+      dimensions[a] = spec.Dimensions[a];
+      spacing[a] = spec.Spacing[a];
+      origin[a] = spec.Origin[a];
+    }
+  }
+  int extent[6];
+  for (int a = 0; a < 3; ++a)
+  {
+    extent[2 * a] = 0;
+    extent[2 * a + 1] = std::max(dimensions[a], 1) - 1;
+    if (!(spacing[a] > 0.0) || !std::isfinite(spacing[a]))
+    {
+      spacing[a] = 1.0;
+    }
+    if (!std::isfinite(origin[a]))
+    {
+      origin[a] = 0.0;
+    }
+  }
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  outInfo->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent, 6);
+  outInfo->Set(vtkDataObject::SPACING(), spacing, 3);
+  outInfo->Set(vtkDataObject::ORIGIN(), origin, 3);
+  vtkDataObject::SetPointDataActiveScalarInfo(outInfo, VTK_FLOAT, 1);
+  return 1;
+}
+
+int vtkColonCTPhantomSource::RequestData(
+  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+{
+  vtkImageData* image = vtkImageData::GetData(outputVector, 0);
+  vtkPolyData* centerline = vtkPolyData::GetData(outputVector, 1);
+  vtkTable* table = vtkTable::GetData(outputVector, 2);
+  image->Initialize();
+  centerline->Initialize();
+  table->Initialize();
+
+  std::unique_ptr<foldremoval::ColonPhantom> phantom;
+  try
+  {
+    phantom = std::make_unique<foldremoval::ColonPhantom>(MakeSpec(this));
+  }
+  catch (const std::invalid_argument& error)
+  {
+    vtkErrorMacro(<< error.what());
+    return 0;
+  }
+  this->UpdateProgress(VolumeProgressStart);
+
+  const foldremoval::ColonPhantomSpec& spec = phantom->Spec();
+  const vtkIdType voxels = static_cast<vtkIdType>(phantom->NumberOfVoxels());
+  vtkNew<vtkFloatArray> hu;
+  vtkNew<vtkIntArray> featureId, featureType;
+  hu->SetName("HU");
+  featureId->SetName("FeatureId");
+  featureType->SetName("FeatureType");
+  try
+  {
+    hu->SetNumberOfTuples(voxels);
+    featureId->SetNumberOfTuples(voxels);
+    featureType->SetNumberOfTuples(voxels);
+  }
+  catch (const std::bad_alloc&)
+  {
+    vtkErrorMacro("Not enough memory for a volume of " << voxels << " voxels (about "
+                                                       << voxels * 12.0 / 1e9
+                                                       << " GB): reduce Dimensions.");
+    return 0;
+  }
+  if (hu->GetNumberOfTuples() != voxels || featureId->GetNumberOfTuples() != voxels ||
+    featureType->GetNumberOfTuples() != voxels)
+  {
+    vtkErrorMacro("Not enough memory for a volume of " << voxels << " voxels (about "
+                                                       << voxels * 12.0 / 1e9
+                                                       << " GB): reduce Dimensions.");
+    return 0;
+  }
+
+  const bool completed = phantom->GenerateVolume(hu->GetPointer(0), featureId->GetPointer(0),
+    featureType->GetPointer(0),
+    [this](double fraction)
+    {
+      this->UpdateProgress(
+        VolumeProgressStart + (VolumeProgressEnd - VolumeProgressStart) * fraction);
+      return !this->CheckAbort();
+    });
+  if (!completed)
+  {
+    return 1; // aborted: leave the outputs empty
+  }
+
+  image->SetExtent(0, spec.Dimensions[0] - 1, 0, spec.Dimensions[1] - 1, 0, spec.Dimensions[2] - 1);
+  image->SetSpacing(spec.Spacing[0], spec.Spacing[1], spec.Spacing[2]);
+  image->SetOrigin(spec.Origin[0], spec.Origin[1], spec.Origin[2]);
+  image->GetPointData()->SetScalars(hu);
+  image->GetPointData()->AddArray(featureId);
+  image->GetPointData()->AddArray(featureType);
+
+  FillCenterline(phantom->TrueCenterline(), centerline);
+  this->UpdateProgress(0.98);
+  FillFeatureTable(phantom->Features(), table);
+  this->UpdateProgress(1.0);
+  return 1;
+}
+
+void vtkColonCTPhantomSource::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "Preset: " << this->Preset << "\n";
+  os << indent << "Dimensions: " << this->Dimensions[0] << " " << this->Dimensions[1] << " "
+     << this->Dimensions[2] << "\n";
+  os << indent << "Spacing: " << this->Spacing[0] << " " << this->Spacing[1] << " "
+     << this->Spacing[2] << "\n";
+  os << indent << "Origin: " << this->Origin[0] << " " << this->Origin[1] << " "
+     << this->Origin[2] << "\n";
+  os << indent << "PathShape: " << this->PathShape << "\n";
+  os << indent << "LumenRadius: " << this->LumenRadius << "\n";
+  os << indent << "NumberOfFolds: " << this->NumberOfFolds << "\n";
+  os << indent << "FoldHeight: " << this->FoldHeight << "\n";
+  os << indent << "FoldWidth: " << this->FoldWidth << "\n";
+  os << indent << "PartialFolds: " << this->PartialFolds << "\n";
+  os << indent << "PolypRadius: " << this->PolypRadius << "\n";
+  os << indent << "NoiseSigma: " << this->NoiseSigma << "\n";
+  os << indent << "RandomSeed: " << this->RandomSeed << "\n";
+  os << indent << "BlurSigma: " << this->BlurSigma << "\n";
+  os << indent << "LumenAirHU: " << this->LumenAirHU << "\n";
+  os << indent << "TissueHU: " << this->TissueHU << "\n";
+  os << indent << "OutsideAirHU: " << this->OutsideAirHU << "\n";
+  os << indent << "LabelBand: " << this->LabelBand << "\n";
+  os << indent << "CenterlineStep: " << this->CenterlineStep << "\n";
+}
