@@ -31,6 +31,8 @@ def parse_args(argv):
 
 
 def load_plugin(path):
+    if hasattr(simple, "FoldPhantom"):
+        return  # already loaded (by PV_PLUGIN_PATH, or by a calling script)
     if path:
         if not os.path.isfile(path):
             raise SystemExit("main_job: error: plugin %s not found; build first (Scripts/setup.sh)" % path)
