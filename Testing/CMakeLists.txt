@@ -1,6 +1,8 @@
 # C++ unit tests of the VTK-free algorithm code.
 find_package(GTest REQUIRED)
 add_executable(FoldRemovalCoreTests
+  Cxx/TestCenterline.cpp
+  Cxx/TestFlatten.cpp
   Cxx/TestColonPhantom.cpp
   Cxx/TestFoldPhantom.cpp
   Cxx/TestSurfaceCurvature.cpp
@@ -12,6 +14,9 @@ add_executable(FoldRemovalCoreTests
 target_link_libraries(FoldRemovalCoreTests PRIVATE FoldRemoval::Core GTest::gtest_main)
 include(GoogleTest)
 gtest_discover_tests(FoldRemovalCoreTests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
+# Benchmarks: executables to run by hand, not tests.
+add_executable(BenchmarkCenterline Benchmarks/BenchmarkCenterline.cpp)
+target_link_libraries(BenchmarkCenterline PRIVATE FoldRemoval::Core)
 
 if (NOT FOLDREMOVAL_BUILD_PLUGIN)
   return ()

@@ -1,9 +1,11 @@
 # VTK-free algorithm code (Eigen, CHOLMOD, plain arrays). Linked privately into the
 # VTK module FoldRemoval::Filters and into the unit tests under Testing/Cxx.
 add_library(FoldRemovalCore STATIC
+  Centerline.cpp
   ColonPhantom.cpp
   FoldPhantom.cpp
   FeatureMetrics.cpp
+  Flatten.cpp
   SurfaceCurvature.cpp
   RotationMinimizingFrame.cpp
   SparseCholesky.cpp

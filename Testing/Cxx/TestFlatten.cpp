@@ -1,0 +1,647 @@
+#include "Flatten.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+
+using namespace foldremoval;
+
+namespace
+{
+
+/// A sampled centerline with rotation-minimizing frames.
+struct SampledCurve
+{
+  std::vector<Eigen::Vector3d> Points;
+  std::vector<Frame> Frames;
+  std::vector<double> S; ///< cumulative chord length
+};
+
+SampledCurve Sample(std::vector<Eigen::Vector3d> points, const Eigen::Vector3d& initialNormal)
+{
+  SampledCurve c;
+  c.Points = std::move(points);
+  c.Frames = RotationMinimizingFrames(c.Points, initialNormal);
+  c.S = CumulativeArcLength(c.Points);
+  return c;
+}
+
+SampledCurve StraightCurve(double length, double step)
+{
+  std::vector<Eigen::Vector3d> pts;
+  const int n = static_cast<int>(std::lround(length / step));
+  for (int i = 0; i <= n; ++i)
+  {
+    pts.emplace_back(0.0, 0.0, length * i / n);
+  }
+  return Sample(pts, Eigen::Vector3d::UnitX());
+}
+
+/// Straight lead-in along z, a half circle of radius bend in the x-z plane, straight lead-out.
+SampledCurve UBendCurve(double lead, double bend, double step)
+{
+  std::vector<Eigen::Vector3d> pts;
+  const double arc = M_PI * bend, total = 2 * lead + arc;
+  const int n = static_cast<int>(std::lround(total / step));
+  for (int i = 0; i <= n; ++i)
+  {
+    const double s = total * i / n;
+    if (s <= lead)
+    {
+      pts.emplace_back(0.0, 0.0, s);
+    }
+    else if (s <= lead + arc)
+    {
+      const double a = (s - lead) / bend;
+      pts.emplace_back(bend - bend * std::cos(a), 0.0, lead + bend * std::sin(a));
+    }
+    else
+    {
+      pts.emplace_back(2 * bend, 0.0, lead - (s - lead - arc));
+    }
+  }
+  return Sample(pts, Eigen::Vector3d::UnitY());
+}
+
+SampledCurve HelixCurve(double radius, double pitch, double turns, double step)
+{
+  std::vector<Eigen::Vector3d> pts;
+  const double c = pitch / (2 * M_PI);
+  const double speed = std::sqrt(radius * radius + c * c);
+  const double total = 2 * M_PI * turns * speed;
+  const int n = static_cast<int>(std::lround(total / step));
+  for (int i = 0; i <= n; ++i)
+  {
+    const double t = 2 * M_PI * turns * i / n;
+    pts.emplace_back(radius * std::cos(t), radius * std::sin(t), c * t);
+  }
+  return Sample(pts, Eigen::Vector3d::UnitZ());
+}
+
+/// A tube around the sampled curve: ring i lies in the normal plane of sample i, vertex j at
+/// angle theta[j] (from Normal towards Binormal) and distance rho(i, theta) from the axis.
+/// Triangles are counter-clockwise seen from the lumen (normals point inwards).
+template <typename RadiusFunction>
+TriangleMesh TubeMesh(const SampledCurve& c, const std::vector<double>& theta, const RadiusFunction& rho,
+  std::vector<int>* ringOf = nullptr)
+{
+  const int ns = static_cast<int>(c.Points.size()), nt = static_cast<int>(theta.size());
+  TriangleMesh mesh;
+  mesh.Points.resize(ns * nt, 3);
+  if (ringOf)
+  {
+    ringOf->assign(ns * nt, 0);
+  }
+  for (int i = 0; i < ns; ++i)
+  {
+    for (int j = 0; j < nt; ++j)
+    {
+      const Eigen::Vector3d u = std::cos(theta[j]) * c.Frames[i].Normal + std::sin(theta[j]) * c.Frames[i].Binormal;
+      mesh.Points.row(i * nt + j) = (c.Points[i] + rho(i, theta[j]) * u).transpose();
+      if (ringOf)
+      {
+        (*ringOf)[i * nt + j] = i;
+      }
+    }
+  }
+  mesh.Triangles.resize(2 * (ns - 1) * nt, 3);
+  int t = 0;
+  for (int i = 0; i + 1 < ns; ++i)
+  {
+    for (int j = 0; j < nt; ++j)
+    {
+      const int a = i * nt + j, b = (i + 1) * nt + j, cc = (i + 1) * nt + (j + 1) % nt, d = i * nt + (j + 1) % nt;
+      mesh.Triangles.row(t++) << a, b, cc;
+      mesh.Triangles.row(t++) << a, cc, d;
+    }
+  }
+  return mesh;
+}
+
+std::vector<double> UniformAngles(int n, double offset = 0.0)
+{
+  std::vector<double> theta(n);
+  for (int j = 0; j < n; ++j)
+  {
+    theta[j] = offset + 2 * M_PI * j / n;
+  }
+  return theta;
+}
+
+FlattenCenterline ToCenterline(const SampledCurve& c, int stride = 1)
+{
+  FlattenCenterline line;
+  for (std::size_t i = 0; i < c.Points.size(); i += stride)
+  {
+    line.Points.push_back(c.Points[i]);
+    line.Frames.push_back(c.Frames[i]);
+    line.ArcLength.push_back(c.S[i]);
+  }
+  if ((c.Points.size() - 1) % stride != 0)
+  {
+    line.Points.push_back(c.Points.back());
+    line.Frames.push_back(c.Frames.back());
+    line.ArcLength.push_back(c.S.back());
+  }
+  return line;
+}
+
+/// Every input vertex appears as a copy exactly `expected(v)` times; cut vertices lie on their
+/// source edge at their weight.
+void ExpectSourcesConsistent(const TriangleMesh& input, const FlattenResult& r, int* duplicated = nullptr)
+{
+  std::vector<int> copies(input.NumberOfPoints(), 0);
+  int dup = 0;
+  for (std::size_t i = 0; i < r.Sources.size(); ++i)
+  {
+    const FlattenSource& src = r.Sources[i];
+    const Eigen::Vector3d orig = r.OriginalCoordinates.row(i).transpose();
+    if (src.A == src.B)
+    {
+      ++copies[src.A];
+      EXPECT_EQ(src.Weight, 0.0);
+      EXPECT_NEAR((orig - input.Points.row(src.A).transpose()).norm(), 0.0, 1e-12);
+    }
+    else
+    {
+      EXPECT_GT(src.Weight, 0.0);
+      EXPECT_LT(src.Weight, 1.0);
+      const Eigen::Vector3d expected =
+        (1 - src.Weight) * input.Points.row(src.A).transpose() + src.Weight * input.Points.row(src.B).transpose();
+      EXPECT_NEAR((orig - expected).norm(), 0.0, 1e-9);
+    }
+  }
+  for (Eigen::Index v = 0; v < input.NumberOfPoints(); ++v)
+  {
+    EXPECT_GE(copies[v], 1) << "vertex " << v << " not mapped";
+    EXPECT_LE(copies[v], 2) << "vertex " << v;
+    dup += copies[v] == 2;
+  }
+  if (duplicated)
+  {
+    *duplicated = dup;
+  }
+  else
+  {
+    EXPECT_EQ(dup, 0) << "vertices mapped twice although none lies on the cut";
+  }
+  EXPECT_EQ(dup, r.DuplicatedVertices);
+}
+
+/// No triangle spans the sheet's width, all y in [0, W], the two long edges are made of
+/// boundary edges at y = 0 and y = W covering the whole length.
+void ExpectCleanCut(const FlattenResult& r, double length)
+{
+  const double w = r.Width;
+  std::map<std::pair<int, int>, int> edgeUse;
+  for (Eigen::Index t = 0; t < r.Sheet.NumberOfTriangles(); ++t)
+  {
+    double lo = 1e30, hi = -1e30;
+    for (int c = 0; c < 3; ++c)
+    {
+      const int v = r.Sheet.Triangles(t, c);
+      lo = std::min(lo, r.Sheet.Points(v, 1));
+      hi = std::max(hi, r.Sheet.Points(v, 1));
+      const int u = r.Sheet.Triangles(t, (c + 1) % 3);
+      ++edgeUse[{ std::min(u, v), std::max(u, v) }];
+    }
+    ASSERT_LT(hi - lo, 0.25 * w) << "triangle " << t << " spans the sheet";
+  }
+  for (Eigen::Index v = 0; v < r.Sheet.NumberOfPoints(); ++v)
+  {
+    EXPECT_GE(r.Sheet.Points(v, 1), -1e-12);
+    EXPECT_LE(r.Sheet.Points(v, 1), w + 1e-9);
+  }
+  double lowEdge = 0.0, highEdge = 0.0;
+  for (const auto& [edge, count] : edgeUse)
+  {
+    EXPECT_LE(count, 2);
+    if (count != 1)
+    {
+      continue;
+    }
+    const double ya = r.Sheet.Points(edge.first, 1), yb = r.Sheet.Points(edge.second, 1);
+    const double dx = std::abs(r.Sheet.Points(edge.first, 0) - r.Sheet.Points(edge.second, 0));
+    if (ya == 0.0 && yb == 0.0)
+    {
+      lowEdge += dx;
+    }
+    else if (ya == w && yb == w)
+    {
+      highEdge += dx;
+    }
+  }
+  EXPECT_NEAR(lowEdge, length, 1e-6 * length);
+  EXPECT_NEAR(highEdge, length, 1e-6 * length);
+}
+
+void PrintDistortion(const char* name, const FlattenResult& r)
+{
+  std::printf("[ %s ] %lld vertices, %lld triangles, cut triangles %d, flipped %d, degenerate %d; area ratio "
+              "median %.3f p5 %.3f p95 %.3f min %.3f max %.3f; edge ratio median %.3f p5 %.3f p95 %.3f min %.3f "
+              "max %.3f\n",
+    name, static_cast<long long>(r.Sheet.NumberOfPoints()), static_cast<long long>(r.Sheet.NumberOfTriangles()),
+    r.CutTriangles, r.FlippedTriangles, r.DegenerateTriangles, r.AreaRatio.Median, r.AreaRatio.Percentile5,
+    r.AreaRatio.Percentile95, r.AreaRatio.Minimum, r.AreaRatio.Maximum, r.EdgeLengthRatio.Median,
+    r.EdgeLengthRatio.Percentile5, r.EdgeLengthRatio.Percentile95, r.EdgeLengthRatio.Minimum,
+    r.EdgeLengthRatio.Maximum);
+}
+
+template <typename Call>
+void ExpectErrorMentioning(const Call& call, const char* words)
+{
+  try
+  {
+    call();
+    ADD_FAILURE() << "no error; expected one mentioning '" << words << "'";
+  }
+  catch (const std::invalid_argument& e)
+  {
+    EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+  }
+}
+
+/// The straight test tube: radius 10, length 80, a full ring fold over s in [20, 30]
+/// (3 mm high) and a hemispherical bump of radius 4 centred at s = 55, theta = 2.
+struct FoldAndBumpTube
+{
+  static constexpr double Radius = 10.0, Length = 80.0;
+  static constexpr double FoldStart = 20.0, FoldWidth = 10.0, FoldHeight = 3.0;
+  static constexpr double BumpS = 55.0, BumpTheta = 2.0, BumpRadius = 4.0;
+  SampledCurve Curve;
+  std::vector<double> Theta;
+  TriangleMesh Mesh;
+  std::vector<int> Label; ///< 0 wall, 1 fold, 2 bump
+
+  FoldAndBumpTube()
+  {
+    Curve = StraightCurve(Length, 0.25); // s = 55 +- 4 are samples
+    // 252 angles with nodes exactly at the bump's centre and its rim (theta_c +- alpha).
+    const int n = 252;
+    Theta = UniformAngles(n, BumpTheta);
+    const double alpha = 2.0 * std::asin(BumpRadius / (2.0 * Radius));
+    const int k = static_cast<int>(std::lround(alpha / (2 * M_PI / n)));
+    Theta[k] = BumpTheta + alpha;
+    Theta[n - k] = BumpTheta + 2 * M_PI - alpha;
+    const Eigen::Vector3d bumpCentre = Eigen::Vector3d(0, 0, BumpS) +
+      Radius * (std::cos(BumpTheta) * Curve.Frames[0].Normal + std::sin(BumpTheta) * Curve.Frames[0].Binormal);
+    auto rho = [&](int i, double theta) {
+      const double s = Curve.S[i];
+      double r = Radius;
+      if (s > FoldStart && s < FoldStart + FoldWidth)
+      {
+        r -= FoldHeight * std::sin(M_PI * (s - FoldStart) / FoldWidth);
+      }
+      const Eigen::Vector3d u = std::cos(theta) * Curve.Frames[i].Normal + std::sin(theta) * Curve.Frames[i].Binormal;
+      const Eigen::Vector3d q = bumpCentre - Curve.Points[i];
+      const double along = u.dot(q), disc = along * along - q.squaredNorm() + BumpRadius * BumpRadius;
+      if ((Curve.Points[i] + Radius * u - bumpCentre).norm() <= BumpRadius + 1e-9 && disc >= 0.0)
+      {
+        r = std::min(r, along - std::sqrt(disc)); // the sphere's near side, towards the axis
+      }
+      return r;
+    };
+    Mesh = TubeMesh(Curve, Theta, rho);
+    Label.assign(Mesh.NumberOfPoints(), 0);
+    for (Eigen::Index v = 0; v < Mesh.NumberOfPoints(); ++v)
+    {
+      const Eigen::Vector3d p = Mesh.Points.row(v).transpose();
+      const double s = p.z();
+      const Eigen::Vector3d wall = Eigen::Vector3d(p.x(), p.y(), 0).normalized() * Radius + Eigen::Vector3d(0, 0, s);
+      if ((wall - bumpCentre).norm() <= BumpRadius + 1e-9)
+      {
+        Label[v] = 2;
+      }
+      else if (s > FoldStart && s < FoldStart + FoldWidth)
+      {
+        Label[v] = 1;
+      }
+    }
+  }
+};
+
+} // namespace
+
+TEST(Flatten, FoldRidgeAndBumpOnStraightTube)
+{
+  const FoldAndBumpTube tube;
+  FlattenOptions options;
+  options.CutAngle = 0.3 + 0.5 * (2 * M_PI / 252); // between two columns of vertices
+  const FlattenResult r = FlattenTube(tube.Mesh, ToCenterline(tube.Curve), options);
+  ASSERT_FALSE(r.Aborted);
+  PrintDistortion("straight tube, fold + bump", r);
+  EXPECT_NEAR(r.ReferenceRadius, FoldAndBumpTube::Radius, 1e-9); // median rho: the plain wall
+  EXPECT_NEAR(r.Width, 2 * M_PI * FoldAndBumpTube::Radius, 1e-9);
+  EXPECT_EQ(r.FlippedTriangles, 0);
+  EXPECT_EQ(r.DegenerateTriangles, 0);
+  EXPECT_EQ(r.BoundaryLoops, 2);
+  EXPECT_EQ(r.WindingLoops, 2);
+  EXPECT_GT(r.CutTriangles, 0);
+  // A cut between two columns crosses one ring edge per ring and the diagonal of each quad
+  // between them, and splits both triangles of those quads.
+  const int rings = static_cast<int>(tube.Curve.Points.size());
+  EXPECT_EQ(r.CutVertices, 2 * rings - 1);
+  EXPECT_EQ(r.CutTriangles, 2 * (rings - 1));
+  ExpectSourcesConsistent(tube.Mesh, r);
+  ExpectCleanCut(r, FoldAndBumpTube::Length);
+  EXPECT_TRUE(ValidateTriangleMesh(r.Sheet, 1e-10, true).Ok) << ValidateTriangleMesh(r.Sheet, 1e-10, true).Problem;
+
+  // Straight tube at R_ref = r: the plain wall maps isometrically.
+  EXPECT_NEAR(r.AreaRatio.Median, 1.0, 0.01);
+  EXPECT_NEAR(r.EdgeLengthRatio.Median, 1.0, 0.01);
+
+  // Labels travel by nearest source.
+  std::vector<int> label(r.Sources.size());
+  for (std::size_t i = 0; i < r.Sources.size(); ++i)
+  {
+    label[i] = tube.Label[r.Sources[i].Nearest()];
+  }
+
+  // The full-ring fold: a ridge across the whole width, crest at x = 25 with height 3.
+  const int bins = 36;
+  std::vector<double> crestZ(bins, -1e30), crestX(bins, 0.0);
+  for (Eigen::Index v = 0; v < r.Sheet.NumberOfPoints(); ++v)
+  {
+    const double x = r.Sheet.Points(v, 0), y = r.Sheet.Points(v, 1), z = r.Sheet.Points(v, 2);
+    if (x < 15.0 || x > 35.0)
+    {
+      continue;
+    }
+    const int b = std::min(bins - 1, static_cast<int>(y / r.Width * bins));
+    if (z > crestZ[b])
+    {
+      crestZ[b] = z;
+      crestX[b] = x;
+    }
+  }
+  for (int b = 0; b < bins; ++b)
+  {
+    EXPECT_NEAR(crestZ[b], FoldAndBumpTube::FoldHeight, 1e-3) << "bin " << b;
+    EXPECT_NEAR(crestX[b], FoldAndBumpTube::FoldStart + 0.5 * FoldAndBumpTube::FoldWidth, 0.25 + 1e-9) << "bin " << b;
+  }
+  // Away from the features the sheet is flat at z = 0.
+  for (Eigen::Index v = 0; v < r.Sheet.NumberOfPoints(); ++v)
+  {
+    if (label[v] == 0 && (r.Sheet.Points(v, 0) < 19.9 || r.Sheet.Points(v, 0) > 30.1))
+    {
+      // Cut vertices lie on a chord between two wall vertices, r (1 - cos(dtheta / 2)) inside.
+      const bool onChord = r.Sources[v].A != r.Sources[v].B;
+      ASSERT_NEAR(r.Sheet.Points(v, 2), 0.0, onChord ? 1e-3 : 1e-9);
+    }
+  }
+
+  // The bump: at (55, (theta_c - cut) R_ref), diameter 2 b within 5 %, height b.
+  double xLo = 1e30, xHi = -1e30, yLo = 1e30, yHi = -1e30, zMax = -1e30, yAtTop = 0.0, xAtTop = 0.0;
+  for (Eigen::Index v = 0; v < r.Sheet.NumberOfPoints(); ++v)
+  {
+    if (label[v] != 2)
+    {
+      continue;
+    }
+    const double x = r.Sheet.Points(v, 0), y = r.Sheet.Points(v, 1), z = r.Sheet.Points(v, 2);
+    xLo = std::min(xLo, x);
+    xHi = std::max(xHi, x);
+    yLo = std::min(yLo, y);
+    yHi = std::max(yHi, y);
+    if (z > zMax)
+    {
+      zMax = z;
+      xAtTop = x;
+      yAtTop = y;
+    }
+  }
+  const double diameter = 2 * FoldAndBumpTube::BumpRadius;
+  std::printf("[ bump ] centre (%.3f, %.3f), expected (%.3f, %.3f); diameter x %.3f y %.3f (true %.3f); height %.3f\n",
+    xAtTop, yAtTop, FoldAndBumpTube::BumpS, (FoldAndBumpTube::BumpTheta - options.CutAngle) * r.ReferenceRadius,
+    xHi - xLo, yHi - yLo, diameter, zMax);
+  EXPECT_NEAR(xAtTop, FoldAndBumpTube::BumpS, 1e-6);
+  EXPECT_NEAR(yAtTop, (FoldAndBumpTube::BumpTheta - options.CutAngle) * r.ReferenceRadius, 1e-6);
+  EXPECT_NEAR(xHi - xLo, diameter, 0.05 * diameter);
+  EXPECT_NEAR(yHi - yLo, diameter, 0.05 * diameter);
+  EXPECT_NEAR(zMax, FoldAndBumpTube::BumpRadius, 1e-6);
+
+  // Arrays: ArcLength = x, Angle = y / R_ref, Radius = R_ref - z.
+  for (Eigen::Index v = 0; v < r.Sheet.NumberOfPoints(); ++v)
+  {
+    EXPECT_NEAR(r.ArcLength[v], r.Sheet.Points(v, 0), 1e-12);
+    EXPECT_NEAR(r.Angle[v] * r.ReferenceRadius, r.Sheet.Points(v, 1), 1e-9);
+    EXPECT_NEAR(r.ReferenceRadius - r.Radius[v], r.Sheet.Points(v, 2), 1e-9);
+  }
+}
+
+TEST(Flatten, CutThroughAColumnOfVertices)
+{
+  const FoldAndBumpTube tube;
+  FlattenOptions options;
+  options.CutAngle = tube.Theta[10]; // exactly through the vertices of column 10
+  const FlattenResult r = FlattenTube(tube.Mesh, ToCenterline(tube.Curve), options);
+  int duplicated = 0;
+  ExpectSourcesConsistent(tube.Mesh, r, &duplicated);
+  // The vertices on the cut lie on both long edges; no new vertices are needed.
+  EXPECT_EQ(duplicated, static_cast<int>(tube.Curve.Points.size()));
+  EXPECT_EQ(r.CutVertices, 0);
+  EXPECT_EQ(r.FlippedTriangles, 0);
+  EXPECT_EQ(r.DegenerateTriangles, 0);
+  ExpectCleanCut(r, FoldAndBumpTube::Length);
+  for (std::size_t i = 0; i < r.Sources.size(); ++i)
+  {
+    if (r.Sources[i].A % 252 == 10)
+    {
+      EXPECT_TRUE(r.Sheet.Points(i, 1) == 0.0 || r.Sheet.Points(i, 1) == r.Width);
+    }
+  }
+}
+
+TEST(Flatten, SharpBendHasNoFoldOver)
+{
+  // Bend radius twice the tube radius: the inner wall is one tube radius from the bend's centre.
+  const double radius = 10.0, bend = 2.0 * radius;
+  const SampledCurve curve = UBendCurve(30.0, bend, 0.5);
+  std::vector<int> ring;
+  const TriangleMesh mesh = TubeMesh(curve, UniformAngles(96, 0.01), [&](int, double) { return radius; }, &ring);
+  for (const int stride : { 1, 2, 10 }) // centerline every 0.5, 1 and 5 mm
+  {
+    FlattenOptions options;
+    options.CutAngle = M_PI / 2; // the cut runs along the outside of the bend
+    const FlattenResult r = FlattenTube(mesh, ToCenterline(curve, stride), options);
+    char name[64];
+    std::snprintf(name, sizeof name, "U-bend 2r, centerline every %.1f mm", 0.5 * stride);
+    PrintDistortion(name, r);
+    EXPECT_EQ(r.FlippedTriangles, 0);
+    EXPECT_EQ(r.DegenerateTriangles, 0);
+    ExpectSourcesConsistent(mesh, r);
+    ExpectCleanCut(r, curve.S.back());
+    // Each ring lies in a normal plane of the curve: the sheet puts it at x = s.
+    double worst = 0.0;
+    for (std::size_t i = 0; i < r.Sources.size(); ++i)
+    {
+      if (r.Sources[i].A == r.Sources[i].B)
+      {
+        worst = std::max(worst, std::abs(r.Sheet.Points(i, 0) - curve.S[ring[r.Sources[i].A]]));
+      }
+    }
+    std::printf("[ %s ] largest |x - s| of a ring vertex: %.4f mm\n", name, worst);
+    // Exact where the rings sit on centerline samples; between samples the piecewise-linear
+    // centerline shifts s by an amount of second order in the sample spacing.
+    EXPECT_LE(worst, stride == 1 ? 1e-6 : (stride == 2 ? 0.1 : 1.0));
+    // Outer wall stretched, inner compressed by about (R_b +- r) / R_b in x.
+    EXPECT_GT(r.EdgeLengthRatio.Maximum, 1.3);
+    EXPECT_LT(r.EdgeLengthRatio.Minimum, 0.8);
+  }
+}
+
+TEST(Flatten, CloseHelixTurnsStayLocal)
+{
+  // Two turns of a helix whose turns are 18 mm apart around a tube of radius 8: each vertex
+  // must take its own turn's arc length.
+  const SampledCurve curve = HelixCurve(25.0, 18.0, 2.0, 0.5);
+  std::vector<int> ring;
+  const TriangleMesh mesh = TubeMesh(curve, UniformAngles(64, 0.05), [](int, double) { return 8.0; }, &ring);
+  const FlattenResult r = FlattenTube(mesh, ToCenterline(curve));
+  PrintDistortion("helix", r);
+  EXPECT_EQ(r.FlippedTriangles, 0);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < r.Sources.size(); ++i)
+  {
+    if (r.Sources[i].A == r.Sources[i].B)
+    {
+      worst = std::max(worst, std::abs(r.Sheet.Points(i, 0) - curve.S[ring[r.Sources[i].A]]));
+    }
+  }
+  EXPECT_LE(worst, 1e-6);
+  ExpectCleanCut(r, curve.S.back());
+}
+
+TEST(Flatten, CenterlineWithoutFramesOrArcLength)
+{
+  const FoldAndBumpTube tube;
+  FlattenCenterline line;
+  line.Points = ToCenterline(tube.Curve, 8).Points;
+  const FlattenResult r = FlattenTube(tube.Mesh, line);
+  EXPECT_EQ(r.FlippedTriangles, 0);
+  ExpectCleanCut(r, FoldAndBumpTube::Length);
+  EXPECT_NEAR(r.ReferenceRadius, FoldAndBumpTube::Radius, 1e-9);
+}
+
+TEST(Flatten, BadInputsGiveClearErrors)
+{
+  const FoldAndBumpTube tube;
+  const FlattenCenterline line = ToCenterline(tube.Curve, 4);
+
+  // Centerline with fewer than two points; repeated points; mismatched arrays.
+  FlattenCenterline one;
+  one.Points = { Eigen::Vector3d::Zero() };
+  ExpectErrorMentioning([&] { FlattenTube(tube.Mesh, one); }, "at least two");
+  FlattenCenterline repeated = line;
+  repeated.Points[3] = repeated.Points[2];
+  ExpectErrorMentioning([&] { FlattenTube(tube.Mesh, repeated); }, "coincide");
+  FlattenCenterline badFrames = line;
+  badFrames.Frames.pop_back();
+  ExpectErrorMentioning([&] { FlattenTube(tube.Mesh, badFrames); }, "frame");
+
+  // Empty and invalid surfaces.
+  ExpectErrorMentioning([&] { FlattenTube(TriangleMesh(), line); }, "empty");
+  TriangleMesh broken = tube.Mesh;
+  broken.Triangles(5, 1) = static_cast<int>(broken.NumberOfPoints()) + 3;
+  ExpectErrorMentioning([&] { FlattenTube(broken, line); }, "invalid");
+
+  // A closed sphere around the centerline.
+  TriangleMesh sphere;
+  {
+    const int rings = 20, segments = 32;
+    sphere.Points.resize((rings - 1) * segments + 2, 3);
+    for (int i = 1; i < rings; ++i)
+      for (int j = 0; j < segments; ++j)
+      {
+        const double a = M_PI * i / rings, b = 2 * M_PI * j / segments;
+        sphere.Points.row((i - 1) * segments + j) << 10 * std::sin(a) * std::cos(b), 10 * std::sin(a) * std::sin(b),
+          40 + 10 * std::cos(a);
+      }
+    const int north = (rings - 1) * segments, south = north + 1;
+    sphere.Points.row(north) << 0, 0, 50;
+    sphere.Points.row(south) << 0, 0, 30;
+    std::vector<std::array<int, 3>> tris;
+    for (int j = 0; j < segments; ++j)
+    {
+      const int j1 = (j + 1) % segments;
+      tris.push_back({ { north, j1, j } });
+      tris.push_back({ { south, (rings - 2) * segments + j, (rings - 2) * segments + j1 } });
+      for (int i = 0; i + 2 < rings; ++i)
+      {
+        tris.push_back({ { i * segments + j, i * segments + j1, (i + 1) * segments + j1 } });
+        tris.push_back({ { i * segments + j, (i + 1) * segments + j1, (i + 1) * segments + j } });
+      }
+    }
+    sphere.Triangles.resize(static_cast<Eigen::Index>(tris.size()), 3);
+    for (std::size_t t = 0; t < tris.size(); ++t)
+    {
+      sphere.Triangles.row(static_cast<Eigen::Index>(t)) << tris[t][0], tris[t][1], tris[t][2];
+    }
+  }
+  ExpectErrorMentioning([&] { FlattenTube(sphere, line); }, "closed");
+
+  // A flat sheet beside the centerline.
+  TriangleMesh sheet;
+  {
+    const int nx = 41, ny = 21;
+    sheet.Points.resize(nx * ny, 3);
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
+        sheet.Points.row(j * nx + i) << -20 + 40.0 * j / (ny - 1), -15.0, 80.0 * i / (nx - 1);
+    sheet.Triangles.resize(2 * (nx - 1) * (ny - 1), 3);
+    int t = 0;
+    for (int j = 0; j + 1 < ny; ++j)
+      for (int i = 0; i + 1 < nx; ++i)
+      {
+        const int a = j * nx + i;
+        sheet.Triangles.row(t++) << a, a + 1, a + nx + 1;
+        sheet.Triangles.row(t++) << a, a + nx + 1, a + nx;
+      }
+  }
+  ExpectErrorMentioning([&] { FlattenTube(sheet, line); }, "not a tube");
+
+  // The centerline far from (outside) the tube.
+  FlattenCenterline far = line;
+  for (auto& p : far.Points)
+  {
+    p += Eigen::Vector3d(100.0, 0.0, 0.0);
+  }
+  ExpectErrorMentioning([&] { FlattenTube(tube.Mesh, far); }, "far from it");
+
+  // One end capped by a fan from a ring vertex: a cap triangle surrounds the centerline. (The
+  // apex is the rim node theta_c + alpha, which has no vertex exactly opposite it; otherwise
+  // the axis would pass through a fan edge.)
+  TriangleMesh capped = tube.Mesh;
+  {
+    const int nt = 252, apex = 16;
+    const Eigen::Index old = capped.NumberOfTriangles();
+    capped.Triangles.conservativeResize(old + nt - 2, 3);
+    for (int j = 1; j + 1 < nt; ++j)
+    {
+      capped.Triangles.row(old + j - 1) << apex, (apex + j + 1) % nt, (apex + j) % nt;
+    }
+  }
+  ExpectErrorMentioning([&] { FlattenTube(capped, line); }, "surrounds the centerline");
+}
+
+TEST(Flatten, ProgressCanAbort)
+{
+  const FoldAndBumpTube tube;
+  FlattenOptions options;
+  int calls = 0;
+  options.Progress = [&](double) {
+    ++calls;
+    return true;
+  };
+  const FlattenResult full = FlattenTube(tube.Mesh, ToCenterline(tube.Curve), options);
+  EXPECT_FALSE(full.Aborted);
+  EXPECT_GT(calls, 2);
+  options.Progress = [](double f) { return f < 0.5; };
+  const FlattenResult aborted = FlattenTube(tube.Mesh, ToCenterline(tube.Curve), options);
+  EXPECT_TRUE(aborted.Aborted);
+  EXPECT_EQ(aborted.Sheet.NumberOfPoints(), 0);
+}
