@@ -4,5 +4,6 @@ paraview_add_plugin(FoldRemoval
   MODULE_FILES "${CMAKE_CURRENT_SOURCE_DIR}/../Filters/vtk.module"
   SERVER_MANAGER_XML
     ColonCTPhantom.xml
+    ColonLumenSurface.xml
     FoldPhantom.xml
     )

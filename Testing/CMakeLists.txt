@@ -10,6 +10,7 @@ add_executable(FoldRemovalCoreTests
   Cxx/TestSparseCholesky.cpp
   Cxx/TestRotationMinimizingFrame.cpp
   Cxx/TestTriangleMesh.cpp
+  Cxx/TestVoxelComponents.cpp
   )
 target_link_libraries(FoldRemovalCoreTests PRIVATE FoldRemoval::Core GTest::gtest_main)
 include(GoogleTest)
@@ -59,6 +60,7 @@ endfunction ()
 foldremoval_add_python_test(PluginLoads TestPluginLoads.py)
 foldremoval_add_python_test(FoldPhantom TestFoldPhantom.py)
 foldremoval_add_python_test(ColonCTPhantom TestColonCTPhantom.py)
+foldremoval_add_python_test(ColonLumenSurface TestColonLumenSurface.py)
 foldremoval_add_python_test(GUIMenusAndApply TestGUI.py GUI LABELS gui)
 foldremoval_add_python_test(RenderFoldPhantom TestRenderFoldPhantom.py LABELS rendering)
 foldremoval_add_python_test(MainJob TestMainJob.py)

@@ -10,6 +10,7 @@ add_library(FoldRemovalCore STATIC
   RotationMinimizingFrame.cpp
   SparseCholesky.cpp
   TriangleMesh.cpp
+  VoxelComponents.cpp
   )
 add_library(FoldRemoval::Core ALIAS FoldRemovalCore)
 target_include_directories(FoldRemovalCore PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")

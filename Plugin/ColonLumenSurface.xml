@@ -1,0 +1,173 @@
+<ServerManagerConfiguration>
+  <ProxyGroup name="filters">
+    <SourceProxy name="ColonLumenSurface" class="vtkColonLumenSurface" label="Colon Lumen Surface">
+      <Documentation
+        short_help="Clean, manifold triangle surface of the colon lumen (air-mucosa isosurface) from a CT volume, normals into the lumen."
+        long_help="Extracts the air-mucosa boundary of the colon lumen from a CT volume in Hounsfield units: the isosurface of one connected air component (the lumen), triangles only, with no duplicate points, no zero-area triangles and no non-manifold edges, normals pointing into the lumen, and the volume's point arrays (labels by nearest voxel) carried onto the surface. Lengths in mm.">
+        Input: a vtkImageData (any spacing, origin and scalar type) with a one-component
+        point array in Hounsfield units (HU).
+        Air is every voxel below Iso Value; its face-connected components are labelled, and
+        one is kept as the lumen: the one holding the voxel nearest to Seed Point when Use
+        Seed Point is on, otherwise the largest air component that holds none of the
+        volume's 8 corner voxels (air in a corner is taken as air outside the body). Air of
+        every other component counts as tissue, so only the lumen's own wall is extracted
+        (flying edges). Where the colon leaves the volume through a face the surface is open.
+        Values within 0.1 % of the data range of Iso Value are moved just off it, so that no
+        vertex lies on a voxel (no coincident vertices, no zero-area triangles); this shifts
+        the surface by well under 0.01 voxel where the wall's HU profile is steep.
+        Then optional windowed-sinc smoothing (the open ends stay on the volume's faces) and
+        optional quadric decimation. Point normals (array Normals) come from the triangles'
+        winding and point into the lumen, towards a fly-through viewer.
+        Every point array of the volume arrives on the surface: integer arrays (labels such
+        as FeatureId and FeatureType) from the nearest voxel, never mixed into fractional ids;
+        floating-point arrays (such as HU) interpolated trilinearly.
+        Errors (with an empty output): input not an image, no or multi-component scalars,
+        an empty or flat volume, no air or no tissue at Iso Value, a seed outside the volume
+        or in tissue, no air component away from the corners.
+        In a parallel run the whole volume is requested and the first process makes the
+        surface.
+      </Documentation>
+
+      <InputProperty name="Input" command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources" />
+          <Group name="filters" />
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkImageData" />
+        </DataTypeDomain>
+        <InputArrayDomain name="input_array" attribute_type="point" number_of_components="1" />
+        <Documentation>The CT volume (vtkImageData) with a point array in Hounsfield units.</Documentation>
+      </InputProperty>
+
+      <StringVectorProperty name="SelectInputScalars" label="Scalars" command="SetInputArrayToProcess"
+        number_of_elements="5" element_types="0 0 0 0 2">
+        <ArrayListDomain name="array_list" attribute_type="Scalars" input_domain_name="input_array">
+          <RequiredProperties>
+            <Property name="Input" function="Input" />
+          </RequiredProperties>
+        </ArrayListDomain>
+        <Documentation>The one-component point array of Hounsfield units to contour (e.g. HU).</Documentation>
+      </StringVectorProperty>
+
+      <DoubleVectorProperty name="IsoValue" label="Iso Value" command="SetIsoValue"
+        number_of_elements="1" default_values="-500">
+        <DoubleRangeDomain name="range" min="-1100" max="4100" />
+        <Documentation>
+          The air-mucosa boundary in the array's units, HU (default -500): between insufflated
+          air (about -1000) and the colon wall (about +40), near their midpoint -480 where a
+          blurred edge crosses the true wall (-500 puts the surface about 0.03 mm into the air).
+          Voxels below it are air. For data stored with an offset (e.g. unsigned HU + 1024)
+          shift it by the same offset.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <IntVectorProperty name="UseSeedPoint" label="Use Seed Point" command="SetUseSeedPoint"
+        number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          On: keep the air component that holds the voxel nearest to Seed Point. Off (default):
+          keep the largest air component that holds none of the volume's corner voxels.
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="SeedPoint" label="Seed Point" command="SetSeedPoint"
+        number_of_elements="3" default_values="0 0 0">
+        <BoundsDomain name="range" mode="normal" default_mode="mid">
+          <RequiredProperties>
+            <Property name="Input" function="Input" />
+          </RequiredProperties>
+        </BoundsDomain>
+        <Documentation>
+          A point in the colon's air, in world coordinates (mm); used when Use Seed Point is
+          on. It must lie inside the volume and its nearest voxel must be air (below Iso
+          Value). In the GUI it is placed at the volume's centre and can be dragged with the
+          handle widget.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <IntVectorProperty name="Smoothing" command="SetSmoothing" number_of_elements="1"
+        default_values="0">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Windowed-sinc smoothing of the surface (default off: the flying-edges vertices lie
+          within 0.05 voxel of the wall on average). With the default iterations and pass band
+          it removes the voxel staircase and keeps polyp diameters within 2 %. The open ends
+          stay on the volume's faces.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="SmoothingIterations" label="Smoothing Iterations"
+        command="SetSmoothingIterations" number_of_elements="1" default_values="10"
+        panel_visibility="advanced">
+        <IntRangeDomain name="range" min="1" max="500" />
+        <Documentation>Iterations of the windowed-sinc filter (default 10); more smooths more.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="enabled_state"
+            property="Smoothing" value="1" />
+        </Hints>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="SmoothingPassBand" label="Smoothing Pass Band"
+        command="SetSmoothingPassBand" number_of_elements="1" default_values="0.1"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0.001" max="2" />
+        <Documentation>
+          Pass band of the windowed-sinc filter, 0.001 to 2 (default 0.1); smaller values
+          smooth more.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="enabled_state"
+            property="Smoothing" value="1" />
+        </Hints>
+      </DoubleVectorProperty>
+
+      <IntVectorProperty name="Decimation" command="SetDecimation" number_of_elements="1"
+        default_values="0">
+        <BooleanDomain name="bool" />
+        <Documentation>Quadric decimation of the surface (default off).</Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="TargetReduction" label="Target Reduction"
+        command="SetTargetReduction" number_of_elements="1" default_values="0.5"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="0.99" />
+        <Documentation>
+          Fraction of the triangles that decimation removes, 0 to 0.99 (default 0.5).
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="enabled_state"
+            property="Decimation" value="1" />
+        </Hints>
+      </DoubleVectorProperty>
+
+      <PropertyGroup label="Isosurface">
+        <Property name="SelectInputScalars" />
+        <Property name="IsoValue" />
+      </PropertyGroup>
+      <PropertyGroup label="Lumen Component">
+        <Property name="UseSeedPoint" />
+      </PropertyGroup>
+      <PropertyGroup label="Seed Point" panel_widget="InteractiveHandle">
+        <Property function="WorldPosition" name="SeedPoint" />
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+            property="UseSeedPoint" value="1" />
+        </Hints>
+      </PropertyGroup>
+      <PropertyGroup label="Smoothing">
+        <Property name="Smoothing" />
+        <Property name="SmoothingIterations" />
+        <Property name="SmoothingPassBand" />
+      </PropertyGroup>
+      <PropertyGroup label="Decimation">
+        <Property name="Decimation" />
+        <Property name="TargetReduction" />
+      </PropertyGroup>
+
+      <Hints>
+        <ShowInMenu category="Fold Removal" />
+      </Hints>
+    </SourceProxy>
+  </ProxyGroup>
+</ServerManagerConfiguration>
