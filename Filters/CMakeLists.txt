@@ -2,6 +2,7 @@
 set(classes
   vtkColonCTPhantomSource
   vtkColonLumenSurface
+  vtkFoldMetrics
   vtkFoldPhantomSource
   )
 

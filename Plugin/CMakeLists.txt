@@ -5,5 +5,6 @@ paraview_add_plugin(FoldRemoval
   SERVER_MANAGER_XML
     ColonCTPhantom.xml
     ColonLumenSurface.xml
+    FoldMetrics.xml
     FoldPhantom.xml
     )

@@ -59,6 +59,7 @@ endfunction ()
 
 foldremoval_add_python_test(PluginLoads TestPluginLoads.py)
 foldremoval_add_python_test(FoldPhantom TestFoldPhantom.py)
+foldremoval_add_python_test(FoldMetrics TestFoldMetrics.py)
 foldremoval_add_python_test(ColonCTPhantom TestColonCTPhantom.py)
 foldremoval_add_python_test(ColonLumenSurface TestColonLumenSurface.py)
 foldremoval_add_python_test(GUIMenusAndApply TestGUI.py GUI LABELS gui)

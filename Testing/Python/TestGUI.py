@@ -72,14 +72,58 @@ try:
         say("ok:   '%s' applied from the menu: %d points, %d cells"
             % (label, info.GetNumberOfPoints(), info.GetNumberOfCells()))
 
+    # How to feed each filter from the menu: the labels of the proxies for its input ports,
+    # the first one selected in the Pipeline Browser before the menu action is triggered; the
+    # other ports are set on the new proxy (property name: label) before Apply.
+    recipes = {
+        "Colon Lumen Surface": [("Input", "Colon CT Phantom")],
+        "Colon Centerline": [("Input", "Colon CT Phantom")],
+        "Colon Flatten": [("Input", "Colon Lumen Surface"), ("Centerline", "Colon Centerline")],
+        "Quasistatic Stretch": [("Input", "Fold Phantom")],
+        "Fold Metrics": [("Input", "Fold Phantom")],
+    }
+    created = {proxy.GetXMLLabel(): proxy for proxy in simple.GetSources().values()}
+
+    def accept_input_dialog():
+        # Filters with several input ports open a modal "Select Input" dialog: accept it.
+        dialog = app.activeModalWidget()
+        if dialog is not None:
+            say("accepting dialog '%s'" % dialog.windowTitle())
+            dialog.accept()
+
     filters = ft.PROXY_LABELS.get("filters", [])
     if filters:
+        from PyQt5 import QtCore
         filters_menu = submenu("menuFilters", category)
         flabels = {a.text().replace("&", ""): a for a in filters_menu.actions() if a.text()}
         say("Filters > %s: %s" % (category, ", ".join(sorted(flabels))))
-        for label in filters:
+        # Apply in pipeline order, so that each filter's inputs exist.
+        for label in [f for f in recipes if f in filters] + [f for f in filters if f not in recipes]:
             if label not in flabels:
                 fail("filter '%s' missing from Filters > %s" % (label, category))
+            if label not in recipes:
+                fail("TestGUI.py has no input recipe for filter '%s'" % label)
+            ports = recipes[label]
+            primary = created.get(ports[0][1])
+            if primary is None:
+                fail("no '%s' to feed '%s'" % (ports[0][1], label))
+            simple.SetActiveSource(primary)
+            app.processEvents()
+            QtCore.QTimer.singleShot(1500, accept_input_dialog)
+            flabels[label].trigger()
+            app.processEvents()
+            new = simple.GetActiveSource()
+            if new is None or new.GetXMLLabel() != label:
+                fail("triggering '%s' did not create it" % label)
+            for port, source_label in ports[1:]:
+                setattr(new, port, created[source_label])
+            apply_properties()
+            info = new.GetDataInformation()
+            if info.GetNumberOfPoints() <= 0:
+                fail("'%s' produced no points after Apply" % label)
+            created[label] = new
+            say("ok:   '%s' applied from the menu: %d points, %d cells"
+                % (label, info.GetNumberOfPoints(), info.GetNumberOfCells()))
     say("GUI test passed")
 except SystemExit:
     raise

@@ -1,0 +1,234 @@
+/**
+ * @class   vtkFoldMetrics
+ * @brief   Curvature of a surface, and the height, curvature, widths and diameter of its
+ *          folds and polyps, before and after stretching (paper section 3).
+ *
+ * Input port 0 (Input): the triangulated surface to measure, e.g. after stretching.
+ * Input port 1 (Reference, optional): the surface before stretching, with the same points
+ * in the same order (what the stretch filter started from). With the Input alone, one
+ * surface is measured.
+ *
+ * Features are groups of points, chosen by FeatureSource:
+ * - LABEL_AND_TYPE_ARRAYS (default): the integer point array chosen as input array 0 holds
+ *   a feature id per point (0 wall, > 0 one feature; default "FeatureId") and input array 1
+ *   a type (1 fold, 2 polyp; default "FeatureType"), as the phantoms write them.
+ * - LABEL_ARRAY_ONLY: for real data. Input array 0 is any integer point array; every point
+ *   with a nonzero value belongs to a feature, each distinct value being one feature (a 0/1
+ *   array is one feature with id 1), all of type DefaultFeatureType. A ParaView selection
+ *   becomes such an array with Extract Selection and Preserve Topology on: its output is
+ *   the same surface (same points, same order) with the point array vtkInsidedness (signed
+ *   char, 1 on the selected points, 0 elsewhere).
+ * - AUTOMATIC_DETECTION: folds (ridge-like: shape index in [FoldMinimumShapeIndex,
+ *   FoldMaximumShapeIndex), curvedness at least FoldMinimumCurvedness) and polyps (cap-like:
+ *   shape index at least PolypMinimumShapeIndex, curvedness at least PolypMinimumCurvedness)
+ *   found by foldremoval::DetectFeatures on the Reference when it is connected (folds are
+ *   there before stretching), otherwise on the Input. The labels are added to output 0 as
+ *   DetectedFeatureId and DetectedFeatureType.
+ * - CURVATURE_ONLY: no features; output 0 gets the curvature arrays, the table no rows.
+ * When the label (or type) array is not a point array of the Input but one of the
+ * Reference, it is read from the Reference.
+ *
+ * Output port 0 (vtkPolyData): the Input with the point arrays (double, of the Input
+ * surface): MeanCurvature, GaussianCurvature (1/mm^2), MaxPrincipalCurvature,
+ * MinPrincipalCurvature (1/mm), ShapeIndex (Koenderink, [-1, 1]), Curvedness (1/mm), all from
+ * a local polynomial fit of degree FitDegree over the points within CurvatureRadius (mm)
+ * along the mesh (foldremoval::ComputeSurfaceCurvature); curvature is positive where the
+ * surface bulges towards its normal (the triangles' counter-clockwise side). And
+ * HeightAboveBase (mm): for points of a feature, their distance from the base surface
+ * fitted to the ring of wall points within BaseRingWidth (mm) around the feature, positive
+ * on the side the feature bulges to; 0 on the wall.
+ *
+ * Output port 1 (vtkTable): one row per feature, ascending id, with the columns FeatureId,
+ * FeatureType (0 when untyped), NumberOfPoints, then for each measure M of
+ * Height (mm), MaxCurvature (1/mm; the largest convex principal curvature over the
+ * feature's interior: a fold's crest, a polyp's cap), WidthAlongAxis and WidthAcrossAxis
+ * (mm; extent of the feature along the stretch axis projected into the base plane, and
+ * across it in that plane) and Diameter (mm; largest distance between two of its points
+ * in the base plane: a polyp's base diameter, a fold's length) the columns MBefore_<unit>
+ * (the Reference), MAfter_<unit> (the Input) and MChange_percent (100 (after - before) /
+ * |before|, NaN when before is 0), e.g. HeightBefore_mm, HeightAfter_mm,
+ * HeightChange_percent, MaxCurvatureAfter_per_mm. Without a Reference only the After
+ * columns are there (no invented before values). Last, CurvatureFromInterior: 1 when each
+ * maximum curvature came from points whose fit saw only the feature itself, 0 when the
+ * feature is narrower than two curvature radii and all its points were used.
+ * Definitions: foldremoval::ComputeFeatureMetrics (Filters/Core/FeatureMetrics.h).
+ *
+ * Vertex and line cells are ignored (passed to the output); the surface must otherwise be
+ * triangles: quads, other polygons and triangle strips are refused (apply Triangulate first).
+ *
+ * Progress is reported during the curvature fits, which also check for abort (an aborted
+ * run leaves empty outputs).
+ *
+ * @warning Errors (vtkErrorMacro naming the problem and its fix, empty outputs): an empty
+ * Input or Reference, non-triangle cells, a Reference with another number of points, a
+ * missing, non-integer or multi-component label or type array, a feature with fewer than 3
+ * points, a feature without wall around it, a stretch axis that is zero or normal to the
+ * surface, out-of-range radii or detector thresholds.
+ *
+ * @sa vtkFoldPhantomSource vtkCurvatures
+ */
+#ifndef vtkFoldMetrics_h
+#define vtkFoldMetrics_h
+
+#include "FoldRemovalFiltersModule.h" // for export macro
+#include "vtkPolyDataAlgorithm.h"
+
+class FOLDREMOVALFILTERS_EXPORT vtkFoldMetrics : public vtkPolyDataAlgorithm
+{
+public:
+  static vtkFoldMetrics* New();
+  vtkTypeMacro(vtkFoldMetrics, vtkPolyDataAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  enum FeatureSourceType
+  {
+    LABEL_AND_TYPE_ARRAYS = 0,
+    LABEL_ARRAY_ONLY = 1,
+    AUTOMATIC_DETECTION = 2,
+    CURVATURE_ONLY = 3
+  };
+
+  enum FeatureTypeValue
+  {
+    FOLD = 1,
+    POLYP = 2
+  };
+
+  enum BaseSurfaceType
+  {
+    PLANE = 0,
+    QUADRIC = 1
+  };
+
+  /**
+   * Connects the surface before stretching to input port 1 (optional).
+   */
+  void SetReferenceConnection(vtkAlgorithmOutput* output) { this->SetInputConnection(1, output); }
+
+  ///@{
+  /**
+   * Where the features come from (see the class comment). Default LABEL_AND_TYPE_ARRAYS.
+   * The label array is input array 0 and the type array input array 1
+   * (SetInputArrayToProcess; defaults "FeatureId" and "FeatureType", point arrays).
+   */
+  vtkSetClampMacro(FeatureSource, int, LABEL_AND_TYPE_ARRAYS, CURVATURE_ONLY);
+  vtkGetMacro(FeatureSource, int);
+  ///@}
+
+  ///@{
+  /**
+   * The type of every feature with LABEL_ARRAY_ONLY: FOLD (1) or POLYP (2, default). It
+   * decides the base ring: a fold is measured from the wall (label 0) around it, a polyp
+   * from the wall and any fold around it.
+   */
+  vtkSetClampMacro(DefaultFeatureType, int, FOLD, POLYP);
+  vtkGetMacro(DefaultFeatureType, int);
+  ///@}
+
+  ///@{
+  /**
+   * Radius of the curvature fit's neighbourhood in mm (default 1.5, a few mesh spacings;
+   * larger smooths noise but biases curvature, by about +0.17 (radius / r)^2 on a sphere of
+   * radius r with degrees 2 and 3) and the degree of the fitted height polynomial, 2 to 4
+   * (default 3; 4 removes most of that bias but overshoots next to creases).
+   */
+  vtkSetMacro(CurvatureRadius, double);
+  vtkGetMacro(CurvatureRadius, double);
+  vtkSetClampMacro(FitDegree, int, 2, 4);
+  vtkGetMacro(FitDegree, int);
+  ///@}
+
+  ///@{
+  /**
+   * Direction the surface is stretched in (need not be unit length; default 1 0 0). Widths
+   * are measured along it and across it within each feature's base plane.
+   */
+  vtkSetVector3Macro(StretchAxis, double);
+  vtkGetVector3Macro(StretchAxis, double);
+  ///@}
+
+  ///@{
+  /**
+   * Width in mm, along the mesh, of the ring of surrounding points each feature's base
+   * surface is fitted to (default 2), and the base model: PLANE or QUADRIC (default; a
+   * least-squares quadric height function, so a polyp on a fold is measured from the fold).
+   */
+  vtkSetMacro(BaseRingWidth, double);
+  vtkGetMacro(BaseRingWidth, double);
+  vtkSetClampMacro(BaseSurface, int, PLANE, QUADRIC);
+  vtkGetMacro(BaseSurface, int);
+  ///@}
+
+  ///@{
+  /**
+   * Thresholds of AUTOMATIC_DETECTION (defaults those of foldremoval::
+   * FeatureDetectionOptions). Shape index: folds in [FoldMinimumShapeIndex (0.375),
+   * FoldMaximumShapeIndex (0.8)), polyps at least PolypMinimumShapeIndex (0.8).
+   * Curvedness (1/mm): folds at least FoldMinimumCurvedness (0.05), polyps at least
+   * PolypMinimumCurvedness (0.15); a feature grows over neighbours down to GrowFraction
+   * (0.5) of that. Features smaller than MinimumFoldPoints (50) / MinimumPolypPoints (10)
+   * are dropped. FoldDilation / PolypDilation (mm along the mesh, default 0) grow each
+   * detected feature into the wall: a detected fold is only its crest region (curvature
+   * vanishes at a half-sine's foot), so its height is underestimated unless it is dilated by
+   * about a quarter of the fold width. FeaturesBulgeAgainstNormals (default off): set it
+   * when the normals point away from the side folds and polyps protrude to.
+   */
+  vtkSetClampMacro(FoldMinimumShapeIndex, double, -1.0, 1.0);
+  vtkGetMacro(FoldMinimumShapeIndex, double);
+  vtkSetClampMacro(FoldMaximumShapeIndex, double, -1.0, 1.0);
+  vtkGetMacro(FoldMaximumShapeIndex, double);
+  vtkSetClampMacro(PolypMinimumShapeIndex, double, -1.0, 1.0);
+  vtkGetMacro(PolypMinimumShapeIndex, double);
+  vtkSetMacro(FoldMinimumCurvedness, double);
+  vtkGetMacro(FoldMinimumCurvedness, double);
+  vtkSetMacro(PolypMinimumCurvedness, double);
+  vtkGetMacro(PolypMinimumCurvedness, double);
+  vtkSetMacro(GrowFraction, double);
+  vtkGetMacro(GrowFraction, double);
+  vtkSetMacro(FoldDilation, double);
+  vtkGetMacro(FoldDilation, double);
+  vtkSetMacro(PolypDilation, double);
+  vtkGetMacro(PolypDilation, double);
+  vtkSetMacro(MinimumFoldPoints, int);
+  vtkGetMacro(MinimumFoldPoints, int);
+  vtkSetMacro(MinimumPolypPoints, int);
+  vtkGetMacro(MinimumPolypPoints, int);
+  vtkSetMacro(FeaturesBulgeAgainstNormals, vtkTypeBool);
+  vtkGetMacro(FeaturesBulgeAgainstNormals, vtkTypeBool);
+  vtkBooleanMacro(FeaturesBulgeAgainstNormals, vtkTypeBool);
+  ///@}
+
+protected:
+  vtkFoldMetrics();
+  ~vtkFoldMetrics() override = default;
+
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+  int FillOutputPortInformation(int port, vtkInformation* info) override;
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
+  int FeatureSource = LABEL_AND_TYPE_ARRAYS;
+  int DefaultFeatureType = POLYP;
+  double CurvatureRadius;
+  int FitDegree;
+  double StretchAxis[3] = { 1.0, 0.0, 0.0 };
+  double BaseRingWidth;
+  int BaseSurface = QUADRIC;
+  // Detector thresholds: initialised from foldremoval::FeatureDetectionOptions.
+  double FoldMinimumShapeIndex;
+  double FoldMaximumShapeIndex;
+  double PolypMinimumShapeIndex;
+  double FoldMinimumCurvedness;
+  double PolypMinimumCurvedness;
+  double GrowFraction;
+  double FoldDilation;
+  double PolypDilation;
+  int MinimumFoldPoints;
+  int MinimumPolypPoints;
+  vtkTypeBool FeaturesBulgeAgainstNormals;
+
+private:
+  vtkFoldMetrics(const vtkFoldMetrics&) = delete;
+  void operator=(const vtkFoldMetrics&) = delete;
+};
+
+#endif
