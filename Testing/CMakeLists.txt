@@ -10,6 +10,9 @@ add_executable(FoldRemovalCoreTests
   Cxx/TestSparseCholesky.cpp
   Cxx/TestRotationMinimizingFrame.cpp
   Cxx/TestTriangleMesh.cpp
+  Cxx/TestMembraneEnergy.cpp
+  Cxx/TestBendingEnergy.cpp
+  Cxx/TestQuasistaticSolver.cpp
   Cxx/TestVoxelComponents.cpp
   )
 target_link_libraries(FoldRemovalCoreTests PRIVATE FoldRemoval::Core GTest::gtest_main)
@@ -18,6 +21,8 @@ gtest_discover_tests(FoldRemovalCoreTests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS
 # Benchmarks: executables to run by hand, not tests.
 add_executable(BenchmarkCenterline Benchmarks/BenchmarkCenterline.cpp)
 target_link_libraries(BenchmarkCenterline PRIVATE FoldRemoval::Core)
+add_executable(BenchmarkStretch Benchmarks/BenchmarkStretch.cpp)
+target_link_libraries(BenchmarkStretch PRIVATE FoldRemoval::Core)
 
 if (NOT FOLDREMOVAL_BUILD_PLUGIN)
   return ()

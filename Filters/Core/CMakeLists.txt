@@ -7,6 +7,9 @@ add_library(FoldRemovalCore STATIC
   FeatureMetrics.cpp
   Flatten.cpp
   SurfaceCurvature.cpp
+  BendingEnergy.cpp
+  MembraneEnergy.cpp
+  QuasistaticSolver.cpp
   RotationMinimizingFrame.cpp
   SparseCholesky.cpp
   TriangleMesh.cpp

@@ -1,0 +1,1537 @@
+#include "QuasistaticSolver.h"
+
+#include "BendingEnergy.h"
+#include "MembraneEnergy.h"
+#include "SparseCholesky.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <sstream>
+
+namespace foldremoval
+{
+
+namespace
+{
+constexpr double Infinity = std::numeric_limits<double>::infinity();
+using Clock = std::chrono::steady_clock;
+using SparseMatrixType = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+
+double SecondsSince(Clock::time_point start)
+{
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+/// Largest stretch the input checks accept (a flat sheet ten times its length).
+constexpr double MaximumNominalStretch = 10.0;
+/// Pa -> N/mm^2 and kg/m^3 -> t/mm^3 (consistent with N, mm, s).
+constexpr double PascalToNewtonPerSquareMillimetre = 1e-6;
+constexpr double DensityToTonnePerCubicMillimetre = 1e-12;
+/// Limits of the adaptive damping.
+constexpr double InitialDamping = 1e-3;
+constexpr double MaximumDamping = 1e8;
+/// Conjugate-gradient iterations allowed with a reused factorization before refactorizing.
+constexpr int MaximumKrylovIterations = 30;
+/// Energy rises below this fraction of the summed terms are round-off.
+constexpr double EnergyRoundOff = 4e-15;
+
+/// Everything the Newton iterations need, in the solver frame (axis = +x).
+struct Problem
+{
+  int NumberOfPoints = 0;
+  PointMatrix Rest;
+  TriangleMatrix Triangles;
+  Eigen::Matrix3d Rotation; ///< solver frame = Rotation * input frame
+  MembraneMaterial Material;
+  double Rigidity = 0.0;
+  StretchLoadMode Mode = StretchLoadMode::EndForces;
+
+  std::vector<MembraneElement> Membranes;
+  std::vector<Hinge> Hinges;
+  std::vector<BendingElement> Bendings;
+  Eigen::VectorXd LumpedArea;
+  double MeanEdgeLength = 0.0;
+  std::vector<int> MinusBand, PlusBand;
+  double RestSeparation = 0.0; ///< rest distance of the band centroids along the axis
+  double AxialExtent = 0.0;
+  double CrossSectionWidth = 0.0; ///< rest area / axial extent, mm
+  double TotalEndForceValue = 0.0; ///< N per end at load fraction 1 (EndForces)
+
+  std::vector<int> FreeIndex; ///< per dof: index among the free dofs, or -1
+  int NumberOfFree = 0;
+  Eigen::VectorXd PrescribedAtFullLoad; ///< constrained dofs' displacement at load fraction 1
+  Eigen::VectorXd ForceAtFullLoad;      ///< external force at load fraction 1
+  std::vector<char> IsReactionDof;      ///< constrained band dofs along the axis
+  Eigen::VectorXd Mass;                 ///< per vertex (inertial mode)
+  Eigen::VectorXd DampingDiagonal;      ///< per free dof, multiplied by eps
+  double LoadScaleFloor = 0.0;
+
+  SparseMatrixType Matrix;
+  std::vector<std::array<int, 9>> BlockSlots;
+  std::vector<std::array<int, 6>> TriangleBlocks;
+  std::vector<std::array<int, 10>> HingeBlocks;
+  std::vector<int> DiagonalSlot;
+};
+
+/// The inertial term of one time step (implicit Euler).
+struct Inertia
+{
+  double TimeStep = 0.0;
+  Eigen::VectorXd Target; ///< u^n + dt v^n
+};
+
+struct EnergyValue
+{
+  double Total = Infinity;
+  double Magnitude = 0.0; ///< sum of the absolute values of the terms (round-off scale)
+};
+
+/// Value slots of the 3x3 blocks of all vertex pairs, and the CSC pattern (lower triangle) of
+/// the free dofs. Several dofs may share one free index (a clamp); an off-diagonal element
+/// entry that lands on a diagonal matrix entry then counts twice (it stands for (p,q) and (q,p)),
+/// which the slot encodes as -(slot + 2).
+void BuildPattern(Problem& P)
+{
+  const int n = P.NumberOfPoints;
+  std::vector<std::vector<int>> lower(n);
+  for (int i = 0; i < n; ++i)
+  {
+    lower[i].push_back(i);
+  }
+  auto addPair = [&lower](int a, int b) { lower[std::min(a, b)].push_back(std::max(a, b)); };
+  for (Eigen::Index t = 0; t < P.Triangles.rows(); ++t)
+  {
+    addPair(P.Triangles(t, 0), P.Triangles(t, 1));
+    addPair(P.Triangles(t, 0), P.Triangles(t, 2));
+    addPair(P.Triangles(t, 1), P.Triangles(t, 2));
+  }
+  for (const Hinge& h : P.Hinges)
+  {
+    addPair(h.Vertices[2], h.Vertices[3]);
+  }
+  std::vector<int> blockStart(n + 1, 0);
+  for (int i = 0; i < n; ++i)
+  {
+    std::sort(lower[i].begin(), lower[i].end());
+    lower[i].erase(std::unique(lower[i].begin(), lower[i].end()), lower[i].end());
+    blockStart[i + 1] = blockStart[i] + static_cast<int>(lower[i].size());
+  }
+
+  // Matrix entry (row >= col) of entry (r, q) of block (I >= J), or (-1, -1) if constrained.
+  auto entryOf = [&P](int I, int J, int r, int q) {
+    int row = P.FreeIndex[3 * I + r], col = P.FreeIndex[3 * J + q];
+    if (row < 0 || col < 0 || (I == J && r < q))
+    {
+      return std::pair<int, int>(-1, -1);
+    }
+    return row >= col ? std::pair<int, int>(row, col) : std::pair<int, int>(col, row);
+  };
+  const int N = P.NumberOfFree;
+  std::vector<std::vector<int>> columnRows(N);
+  for (int J = 0; J < n; ++J)
+  {
+    for (int I : lower[J])
+    {
+      for (int k = 0; k < 9; ++k)
+      {
+        const auto e = entryOf(I, J, k / 3, k % 3);
+        if (e.first >= 0)
+        {
+          columnRows[e.second].push_back(e.first);
+        }
+      }
+    }
+  }
+  std::vector<int> outer(N + 1, 0);
+  for (int c = 0; c < N; ++c)
+  {
+    std::sort(columnRows[c].begin(), columnRows[c].end());
+    columnRows[c].erase(std::unique(columnRows[c].begin(), columnRows[c].end()), columnRows[c].end());
+    outer[c + 1] = outer[c] + static_cast<int>(columnRows[c].size());
+  }
+  std::vector<int> inner(outer[N]);
+  for (int c = 0; c < N; ++c)
+  {
+    std::copy(columnRows[c].begin(), columnRows[c].end(), inner.begin() + outer[c]);
+    std::vector<int>().swap(columnRows[c]);
+  }
+
+  std::array<int, 9> unused;
+  unused.fill(-1);
+  P.BlockSlots.assign(blockStart[n], unused);
+  for (int J = 0; J < n; ++J)
+  {
+    for (std::size_t b = 0; b < lower[J].size(); ++b)
+    {
+      const int I = lower[J][b];
+      std::array<int, 9>& slots = P.BlockSlots[blockStart[J] + b];
+      for (int k = 0; k < 9; ++k)
+      {
+        const auto e = entryOf(I, J, k / 3, k % 3);
+        if (e.first < 0)
+        {
+          continue;
+        }
+        const int* begin = inner.data() + outer[e.second];
+        const int* end = inner.data() + outer[e.second + 1];
+        const int slot = static_cast<int>(std::lower_bound(begin, end, e.first) - inner.data());
+        const bool doubled = e.first == e.second && (I != J || k / 3 != k % 3);
+        slots[k] = doubled ? -(slot + 2) : slot;
+      }
+    }
+  }
+
+  P.DiagonalSlot.resize(N);
+  for (int c = 0; c < N; ++c)
+  {
+    P.DiagonalSlot[c] = outer[c]; // rows are sorted and start at the diagonal
+  }
+  std::vector<double> zeros(inner.size(), 0.0);
+  P.Matrix = Eigen::Map<const SparseMatrixType>(N, N, static_cast<int>(inner.size()), outer.data(), inner.data(), zeros.data());
+
+  auto blockOf = [&](int a, int b) {
+    const int lo = std::min(a, b), hi = std::max(a, b);
+    const auto it = std::lower_bound(lower[lo].begin(), lower[lo].end(), hi);
+    return blockStart[lo] + static_cast<int>(it - lower[lo].begin());
+  };
+  P.TriangleBlocks.resize(P.Triangles.rows());
+  for (Eigen::Index t = 0; t < P.Triangles.rows(); ++t)
+  {
+    const int v0 = P.Triangles(t, 0), v1 = P.Triangles(t, 1), v2 = P.Triangles(t, 2);
+    P.TriangleBlocks[t] = { blockStart[v0], blockStart[v1], blockStart[v2], blockOf(v0, v1), blockOf(v0, v2),
+      blockOf(v1, v2) };
+  }
+  P.HingeBlocks.resize(P.Hinges.size());
+  for (std::size_t h = 0; h < P.Hinges.size(); ++h)
+  {
+    const auto& v = P.Hinges[h].Vertices;
+    P.HingeBlocks[h] = { blockStart[v[0]], blockStart[v[1]], blockStart[v[2]], blockStart[v[3]], blockOf(v[0], v[1]),
+      blockOf(v[0], v[2]), blockOf(v[0], v[3]), blockOf(v[1], v[2]), blockOf(v[1], v[3]), blockOf(v[2], v[3]) };
+  }
+}
+
+/// Adds value to the matrix entry of an encoded slot (see BuildPattern).
+inline void AddToSlot(double* values, int slot, double value)
+{
+  if (slot >= 0)
+  {
+    values[slot] += value;
+  }
+  else if (slot <= -2)
+  {
+    values[-slot - 2] += 2.0 * value;
+  }
+}
+
+/// Adds an element stiffness (NV vertices) to the matrix values through its block slots:
+/// NV diagonal blocks, then the pairs (0,1), (0,2), ..., (NV-2, NV-1).
+template <int NV>
+void ScatterStiffness(const Eigen::Matrix<double, 3 * NV, 3 * NV>& H, const int* vertices, const int* blocks,
+  const std::vector<std::array<int, 9>>& slots, double* values)
+{
+  for (int a = 0; a < NV; ++a)
+  {
+    const std::array<int, 9>& s = slots[blocks[a]];
+    for (int r = 0; r < 3; ++r)
+    {
+      for (int q = 0; q <= r; ++q)
+      {
+        AddToSlot(values, s[3 * r + q], H(3 * a + r, 3 * a + q));
+      }
+    }
+  }
+  int pair = NV;
+  for (int a = 0; a < NV; ++a)
+  {
+    for (int b = a + 1; b < NV; ++b, ++pair)
+    {
+      const std::array<int, 9>& s = slots[blocks[pair]];
+      const int rowLocal = vertices[a] > vertices[b] ? a : b;
+      const int colLocal = rowLocal == a ? b : a;
+      for (int k = 0; k < 9; ++k)
+      {
+        AddToSlot(values, s[k], H(3 * rowLocal + k / 3, 3 * colLocal + k % 3));
+      }
+    }
+  }
+}
+
+Eigen::Matrix3d TriangleDisplacements(const Problem& P, const Eigen::VectorXd& u, Eigen::Index t)
+{
+  Eigen::Matrix3d ue;
+  for (int a = 0; a < 3; ++a)
+  {
+    ue.col(a) = u.segment<3>(3 * P.Triangles(t, a));
+  }
+  return ue;
+}
+
+Matrix34d HingePositions(const Problem& P, const Eigen::VectorXd& u, const Hinge& h)
+{
+  Matrix34d x;
+  for (int k = 0; k < 4; ++k)
+  {
+    x.col(k) = P.Rest.row(h.Vertices[k]).transpose() + u.segment<3>(3 * h.Vertices[k]);
+  }
+  return x;
+}
+
+Eigen::Vector3d TriangleNormal(const Problem& P, const Eigen::VectorXd& u, Eigen::Index t)
+{
+  const Eigen::Matrix3d ue = TriangleDisplacements(P, u, t);
+  const Eigen::Vector3d d1 = P.Membranes[t].RestEdges.col(0) + ue.col(1) - ue.col(0);
+  const Eigen::Vector3d d2 = P.Membranes[t].RestEdges.col(1) + ue.col(2) - ue.col(0);
+  return d1.cross(d2);
+}
+
+/// Total potential at u; +infinity for a collapsed triangle or (with reference normals) a
+/// triangle whose normal turned by more than 90 degrees.
+EnergyValue EvaluatePotential(const Problem& P, const Eigen::VectorXd& u, double loadFraction, const Inertia* inertia,
+  const std::vector<Eigen::Vector3d>* referenceNormals)
+{
+  EnergyValue value;
+  double internal = 0.0;
+  for (Eigen::Index t = 0; t < P.Triangles.rows(); ++t)
+  {
+    if (referenceNormals && TriangleNormal(P, u, t).dot((*referenceNormals)[t]) <= 0.0)
+    {
+      return value;
+    }
+    const double e = MembraneEnergy(P.Membranes[t], P.Material, TriangleDisplacements(P, u, t));
+    if (!std::isfinite(e))
+    {
+      return value;
+    }
+    internal += e;
+  }
+  if (P.Rigidity > 0.0)
+  {
+    for (std::size_t h = 0; h < P.Hinges.size(); ++h)
+    {
+      const double e = BendingEnergy(P.Bendings[h], P.Rigidity, HingePositions(P, u, P.Hinges[h]));
+      if (!std::isfinite(e))
+      {
+        return value;
+      }
+      internal += e;
+    }
+  }
+  const double work = loadFraction * P.ForceAtFullLoad.dot(u);
+  double kinetic = 0.0;
+  if (inertia)
+  {
+    for (int i = 0; i < P.NumberOfPoints; ++i)
+    {
+      kinetic += 0.5 * P.Mass[i] / (inertia->TimeStep * inertia->TimeStep) *
+        (u.segment<3>(3 * i) - inertia->Target.segment<3>(3 * i)).squaredNorm();
+    }
+  }
+  value.Total = internal - work + kinetic;
+  value.Magnitude = internal + std::abs(work) + kinetic;
+  return value;
+}
+
+/// Gradient (all dofs) and the undamped stiffness values of the free dofs at u.
+EnergyValue Assemble(const Problem& P, const Eigen::VectorXd& u, double loadFraction, const Inertia* inertia,
+  HessianMode mode, Eigen::VectorXd& gradient, std::vector<double>& values)
+{
+  EnergyValue value;
+  gradient.setZero(3 * P.NumberOfPoints);
+  std::fill(values.begin(), values.end(), 0.0);
+  double* v = values.data();
+  double internal = 0.0;
+  Vector9d ge;
+  Matrix9d He;
+  for (Eigen::Index t = 0; t < P.Triangles.rows(); ++t)
+  {
+    const double e = MembraneEnergyDerivatives(
+      P.Membranes[t], P.Material, TriangleDisplacements(P, u, t), &ge, &He, mode);
+    if (!std::isfinite(e))
+    {
+      return value;
+    }
+    internal += e;
+    const int vertices[3] = { P.Triangles(t, 0), P.Triangles(t, 1), P.Triangles(t, 2) };
+    for (int a = 0; a < 3; ++a)
+    {
+      gradient.segment<3>(3 * vertices[a]) += ge.segment<3>(3 * a);
+    }
+    ScatterStiffness<3>(He, vertices, P.TriangleBlocks[t].data(), P.BlockSlots, v);
+  }
+  if (P.Rigidity > 0.0)
+  {
+    Vector12d gb;
+    Matrix12d Hb;
+    for (std::size_t h = 0; h < P.Hinges.size(); ++h)
+    {
+      const Hinge& hinge = P.Hinges[h];
+      const double e = BendingEnergyDerivatives(
+        P.Bendings[h], P.Rigidity, HingePositions(P, u, hinge), &gb, &Hb, mode);
+      if (!std::isfinite(e))
+      {
+        return value;
+      }
+      internal += e;
+      for (int k = 0; k < 4; ++k)
+      {
+        gradient.segment<3>(3 * hinge.Vertices[k]) += gb.segment<3>(3 * k);
+      }
+      ScatterStiffness<4>(Hb, hinge.Vertices.data(), P.HingeBlocks[h].data(), P.BlockSlots, v);
+    }
+  }
+  const double work = loadFraction * P.ForceAtFullLoad.dot(u);
+  gradient -= loadFraction * P.ForceAtFullLoad;
+  double kinetic = 0.0;
+  if (inertia)
+  {
+    const double invDt2 = 1.0 / (inertia->TimeStep * inertia->TimeStep);
+    for (int i = 0; i < P.NumberOfPoints; ++i)
+    {
+      const Eigen::Vector3d d = u.segment<3>(3 * i) - inertia->Target.segment<3>(3 * i);
+      kinetic += 0.5 * P.Mass[i] * invDt2 * d.squaredNorm();
+      gradient.segment<3>(3 * i) += P.Mass[i] * invDt2 * d;
+      for (int c = 0; c < 3; ++c)
+      {
+        const int f = P.FreeIndex[3 * i + c];
+        if (f >= 0)
+        {
+          v[P.DiagonalSlot[f]] += P.Mass[i] * invDt2;
+        }
+      }
+    }
+  }
+  value.Total = internal - work + kinetic;
+  value.Magnitude = internal + std::abs(work) + kinetic;
+  return value;
+}
+
+Eigen::VectorXd FreePart(const Problem& P, const Eigen::VectorXd& full)
+{
+  Eigen::VectorXd free = Eigen::VectorXd::Zero(P.NumberOfFree);
+  for (std::size_t d = 0; d < P.FreeIndex.size(); ++d)
+  {
+    if (P.FreeIndex[d] >= 0)
+    {
+      free[P.FreeIndex[d]] += full[d]; // a clamp's dofs add up
+    }
+  }
+  return free;
+}
+
+/// Puts u on the constraints: Dirichlet dofs at their values, each clamp's dofs at their mean.
+void SetConstrained(const Problem& P, Eigen::VectorXd& u, double loadFraction)
+{
+  for (std::size_t d = 0; d < P.FreeIndex.size(); ++d)
+  {
+    if (P.FreeIndex[d] < 0)
+    {
+      u[d] = loadFraction * P.PrescribedAtFullLoad[d];
+    }
+  }
+  for (const std::vector<int>* band : { &P.MinusBand, &P.PlusBand })
+  {
+    if (P.Mode == StretchLoadMode::EndForces)
+    {
+      double mean = 0.0;
+      for (int i : *band)
+      {
+        mean += u[3 * i];
+      }
+      mean /= band->size();
+      for (int i : *band)
+      {
+        u[3 * i] = mean;
+      }
+    }
+  }
+}
+
+/// Axial force carried through the + end: applied (EndForces) or reaction (Prescribed).
+double EndForce(const Problem& P, const Eigen::VectorXd& gradient, double loadFraction)
+{
+  if (P.Mode == StretchLoadMode::EndForces)
+  {
+    double f = 0.0;
+    for (int i : P.PlusBand)
+    {
+      f += P.ForceAtFullLoad[3 * i];
+    }
+    return loadFraction * f;
+  }
+  double f = 0.0;
+  for (int i : P.PlusBand)
+  {
+    f += gradient[3 * i];
+  }
+  return f;
+}
+
+double LoadScale(const Problem& P, const Eigen::VectorXd& gradient, double loadFraction)
+{
+  double scale2 = 0.0;
+  if (P.Mode == StretchLoadMode::EndForces)
+  {
+    scale2 = loadFraction * loadFraction * P.ForceAtFullLoad.squaredNorm();
+  }
+  else
+  {
+    for (std::size_t d = 0; d < P.IsReactionDof.size(); ++d)
+    {
+      if (P.IsReactionDof[d])
+      {
+        scale2 += gradient[d] * gradient[d];
+      }
+    }
+  }
+  return std::max(std::sqrt(scale2), P.LoadScaleFloor);
+}
+
+double SeparationRatio(const Problem& P, const Eigen::VectorXd& u)
+{
+  double plus = 0.0, minus = 0.0;
+  for (int i : P.PlusBand)
+  {
+    plus += P.Rest(i, 0) + u[3 * i];
+  }
+  for (int i : P.MinusBand)
+  {
+    minus += P.Rest(i, 0) + u[3 * i];
+  }
+  return (plus / P.PlusBand.size() - minus / P.MinusBand.size()) / P.RestSeparation;
+}
+
+/// Per-triangle principal stretches and the area-weighted percentile of the largest.
+double StretchPercentile(const Problem& P, const Eigen::VectorXd& u, double percentile)
+{
+  std::vector<std::pair<double, double>> stretchArea(P.Triangles.rows());
+  double totalArea = 0.0;
+  for (Eigen::Index t = 0; t < P.Triangles.rows(); ++t)
+  {
+    stretchArea[t] = { MembranePrincipalStretches(P.Membranes[t], TriangleDisplacements(P, u, t))[0],
+      P.Membranes[t].RestArea };
+    totalArea += P.Membranes[t].RestArea;
+  }
+  std::sort(stretchArea.begin(), stretchArea.end());
+  const double target = percentile / 100.0 * totalArea;
+  double accumulated = 0.0;
+  for (const auto& sa : stretchArea)
+  {
+    accumulated += sa.second;
+    if (accumulated >= target)
+    {
+      return sa.first;
+    }
+  }
+  return stretchArea.back().first;
+}
+
+/// Conjugate gradients on A x = b (A: lower triangle stored) preconditioned by the Cholesky
+/// factorization of an earlier matrix. Returns false on breakdown (A not positive definite
+/// along a search direction) or when the relative residual tolerance is not met in time.
+bool PreconditionedConjugateGradient(const SparseMatrixType& A, const SparseCholesky& preconditioner,
+  const Eigen::VectorXd& b, double tolerance, int maximumIterations, Eigen::VectorXd& x, int& iterations)
+{
+  iterations = 0;
+  const double target = tolerance * b.norm();
+  x = preconditioner.solve(b);
+  Eigen::VectorXd r = b - A.selfadjointView<Eigen::Lower>() * x;
+  if (r.norm() <= target)
+  {
+    return true;
+  }
+  Eigen::VectorXd z = preconditioner.solve(r);
+  Eigen::VectorXd p = z;
+  double rz = r.dot(z);
+  Eigen::VectorXd Ap(b.size());
+  for (iterations = 1; iterations <= maximumIterations; ++iterations)
+  {
+    Ap.noalias() = A.selfadjointView<Eigen::Lower>() * p;
+    const double pAp = p.dot(Ap);
+    if (!(pAp > 0.0))
+    {
+      return false;
+    }
+    const double step = rz / pAp;
+    x += step * p;
+    r -= step * Ap;
+    if (r.norm() <= target)
+    {
+      return true;
+    }
+    z = preconditioner.solve(r);
+    const double rzNext = r.dot(z);
+    p = z + (rzNext / rz) * p;
+    rz = rzNext;
+  }
+  return false;
+}
+
+struct NewtonContext
+{
+  SparseCholesky* Cholesky = nullptr;
+  double Tolerance = 1e-8;
+  int MaximumIterations = 50;
+  double DampingFloor = 1e-12;
+  double AdaptiveDamping = InitialDamping;
+  bool ReuseFactorization = true;
+  bool RefactorizeNext = false;
+  const StretchProgressCallback* Progress = nullptr;
+  double ProgressFraction = 0.0;
+  std::vector<double> BaseValues;
+  Eigen::VectorXd Gradient; ///< at the returned state
+  bool Aborted = false;
+  bool BarrierBlocked = false; ///< the last failure was a line search stopped by the barrier
+};
+
+/// Newton-Raphson for one load step from u (constrained dofs already at their values).
+bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFraction, const Inertia* inertia,
+  StretchStepLog& log)
+{
+  const Clock::time_point stepStart = Clock::now();
+  ctx.BaseValues.resize(P.Matrix.nonZeros());
+  ctx.BarrierBlocked = false;
+  std::vector<Eigen::Vector3d> referenceNormals(P.Triangles.rows());
+  bool converged = false;
+  // Exact element stiffnesses first (see the design note); projected ones when the exact
+  // matrix is not positive definite. After such a failure the step stays projected until the
+  // residual has dropped 100-fold, then tries the exact matrix again (quadratic end-game).
+  double exactFailedAt = Infinity;
+  double residual = Infinity;
+  for (int iteration = 0;; ++iteration)
+  {
+    HessianMode mode = std::isinf(exactFailedAt) || residual < 1e-2 * exactFailedAt ? HessianMode::Exact
+                                                                                   : HessianMode::Projected;
+    Clock::time_point t0 = Clock::now();
+    const EnergyValue energy = Assemble(P, u, loadFraction, inertia, mode, ctx.Gradient, ctx.BaseValues);
+    log.AssemblySeconds += SecondsSince(t0);
+    const Eigen::VectorXd g = FreePart(P, ctx.Gradient);
+    residual = g.norm() / LoadScale(P, ctx.Gradient, loadFraction);
+    log.ResidualHistory.push_back(residual);
+    log.EnergyHistory.push_back(energy.Total);
+    log.Iterations = iteration;
+    log.Residual = residual;
+    log.Energy = energy.Total;
+    if (!std::isfinite(energy.Total))
+    {
+      break; // cannot happen from an accepted state; treated as failure
+    }
+    if (ctx.Progress && *ctx.Progress && !(*ctx.Progress)(ctx.ProgressFraction))
+    {
+      ctx.Aborted = true;
+      break;
+    }
+    if (residual <= ctx.Tolerance)
+    {
+      converged = true;
+      break;
+    }
+    if (iteration >= ctx.MaximumIterations)
+    {
+      break;
+    }
+    t0 = Clock::now();
+    for (Eigen::Index t = 0; t < P.Triangles.rows(); ++t)
+    {
+      referenceNormals[t] = TriangleNormal(P, u, t);
+    }
+    log.LineSearchSeconds += SecondsSince(t0);
+
+    bool stepped = false;
+    int dampingIncreases = 0;
+    while (!stepped && ctx.AdaptiveDamping <= MaximumDamping)
+    {
+      // Near the solution the damping falls with the squared residual; once this iteration had
+      // to raise it, the raised value applies.
+      const double eps = dampingIncreases == 0
+        ? std::max(ctx.DampingFloor, std::min(ctx.AdaptiveDamping, residual * residual))
+        : std::max(ctx.DampingFloor, ctx.AdaptiveDamping);
+      double* values = P.Matrix.valuePtr();
+      std::copy(ctx.BaseValues.begin(), ctx.BaseValues.end(), values);
+      for (int c = 0; c < P.NumberOfFree; ++c)
+      {
+        values[P.DiagonalSlot[c]] += eps * P.DampingDiagonal[c];
+      }
+      // A factorization of an earlier matrix as preconditioner of conjugate gradients first
+      // (cheap when the stiffness changed little), a fresh factorization otherwise.
+      Eigen::VectorXd dx;
+      bool haveDirection = false;
+      if (ctx.ReuseFactorization && ctx.Cholesky->isFactorized() && !ctx.RefactorizeNext)
+      {
+        t0 = Clock::now();
+        int krylov = 0;
+        haveDirection = PreconditionedConjugateGradient(
+          P.Matrix, *ctx.Cholesky, -g, std::min(1e-2, residual), MaximumKrylovIterations, dx, krylov);
+        haveDirection = haveDirection && g.dot(dx) < 0.0;
+        log.SolveSeconds += SecondsSince(t0);
+        log.KrylovIterations += krylov;
+        log.ReusedFactorizations += haveDirection ? 1 : 0;
+        ctx.RefactorizeNext = !haveDirection || krylov > MaximumKrylovIterations / 2;
+      }
+      if (!haveDirection)
+      {
+        t0 = Clock::now();
+        const bool factorized = ctx.Cholesky->factorize(P.Matrix);
+        log.FactorizationSeconds += SecondsSince(t0);
+        ++log.Factorizations;
+        ctx.RefactorizeNext = false;
+        if (!factorized)
+        {
+          ++log.FactorizationFailures;
+          if (mode == HessianMode::Exact)
+          {
+            mode = HessianMode::Projected;
+            exactFailedAt = residual;
+            t0 = Clock::now();
+            Eigen::VectorXd unusedGradient;
+            Assemble(P, u, loadFraction, inertia, mode, unusedGradient, ctx.BaseValues);
+            log.AssemblySeconds += SecondsSince(t0);
+            continue;
+          }
+          ctx.AdaptiveDamping = std::max(10.0 * ctx.AdaptiveDamping, 1e-6);
+          ++dampingIncreases;
+          continue;
+        }
+        t0 = Clock::now();
+        dx = ctx.Cholesky->solve(-g);
+        log.SolveSeconds += SecondsSince(t0);
+      }
+
+      t0 = Clock::now();
+      const double slope = g.dot(dx);
+      Eigen::VectorXd trial = u;
+      double alpha = 1.0;
+      bool accepted = false;
+      bool barrier = false;
+      for (int ls = 0; ls < 40 && slope < 0.0; ++ls, alpha *= 0.5)
+      {
+        for (std::size_t d = 0; d < P.FreeIndex.size(); ++d)
+        {
+          if (P.FreeIndex[d] >= 0)
+          {
+            trial[d] = u[d] + alpha * dx[P.FreeIndex[d]];
+          }
+        }
+        const EnergyValue e = EvaluatePotential(P, trial, loadFraction, inertia, &referenceNormals);
+        if (!std::isfinite(e.Total))
+        {
+          barrier = true;
+          continue;
+        }
+        if (e.Total <= energy.Total + 1e-4 * alpha * slope + EnergyRoundOff * std::max(energy.Magnitude, e.Magnitude))
+        {
+          accepted = true;
+          break;
+        }
+      }
+      log.LineSearchSeconds += SecondsSince(t0);
+      if (!accepted)
+      {
+        ctx.BarrierBlocked = barrier;
+        ctx.AdaptiveDamping = std::max(10.0 * ctx.AdaptiveDamping, 1e-6);
+        ++dampingIncreases;
+        continue;
+      }
+      u.swap(trial);
+      log.ProjectedIterations += mode == HessianMode::Projected ? 1 : 0;
+      if (alpha == 1.0)
+      {
+        ctx.AdaptiveDamping = std::max(ctx.DampingFloor, 0.1 * ctx.AdaptiveDamping);
+      }
+      else if (alpha < 0.125)
+      {
+        ctx.AdaptiveDamping *= 4.0;
+      }
+      stepped = true;
+    }
+    if (!stepped)
+    {
+      break;
+    }
+  }
+  log.Converged = converged;
+  log.TotalSeconds = SecondsSince(stepStart);
+  return converged;
+}
+
+/// Builds the problem; returns an empty string or the user-facing reason it cannot be built.
+std::string BuildProblem(const TriangleMesh& mesh, const QuasistaticStretchOptions& o, Problem& P)
+{
+  std::ostringstream msg;
+  P.NumberOfPoints = static_cast<int>(mesh.NumberOfPoints());
+  const int n = P.NumberOfPoints;
+  P.Triangles = mesh.Triangles;
+  P.Mode = o.LoadMode;
+  const Eigen::Vector3d axis = o.Axis.normalized();
+  P.Rotation = Eigen::Quaterniond::FromTwoVectors(axis, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  P.Rest = mesh.Points * P.Rotation.transpose();
+  P.Material = MembraneMaterial::FromYoungPoisson(
+    o.YoungModulus * PascalToNewtonPerSquareMillimetre, o.PoissonRatio, o.Thickness);
+  P.Rigidity = BendingRigidityFromLength(P.Material.Mu, o.Thickness, o.BendingLength);
+
+  // Triangles: zero area and duplicates.
+  const Eigen::Index nt = mesh.NumberOfTriangles();
+  P.Membranes.resize(nt);
+  double totalArea = 0.0;
+  for (Eigen::Index t = 0; t < nt; ++t)
+  {
+    totalArea += TriangleArea(mesh, t);
+  }
+  const double minArea = 1e-10 * totalArea / nt;
+  for (Eigen::Index t = 0; t < nt; ++t)
+  {
+    P.Membranes[t] = MakeMembraneElement(P.Rest.row(P.Triangles(t, 0)).transpose(),
+      P.Rest.row(P.Triangles(t, 1)).transpose(), P.Rest.row(P.Triangles(t, 2)).transpose());
+    if (!(P.Membranes[t].RestArea > minArea))
+    {
+      msg << "triangle " << t << " has zero area (" << P.Membranes[t].RestArea
+          << " mm^2): remove degenerate triangles first (e.g. Clean with a small tolerance)";
+      return msg.str();
+    }
+  }
+  {
+    std::vector<std::pair<std::array<int, 3>, int>> sorted(nt);
+    for (Eigen::Index t = 0; t < nt; ++t)
+    {
+      std::array<int, 3> v = { P.Triangles(t, 0), P.Triangles(t, 1), P.Triangles(t, 2) };
+      std::sort(v.begin(), v.end());
+      sorted[t] = { v, static_cast<int>(t) };
+    }
+    std::sort(sorted.begin(), sorted.end());
+    for (Eigen::Index t = 1; t < nt; ++t)
+    {
+      if (sorted[t].first == sorted[t - 1].first)
+      {
+        msg << "triangles " << std::min(sorted[t - 1].second, sorted[t].second) << " and "
+            << std::max(sorted[t - 1].second, sorted[t].second)
+            << " use the same three points (duplicate triangles): remove duplicates first (e.g. Clean)";
+        return msg.str();
+      }
+    }
+  }
+  EdgeAdjacency adjacency = BuildEdgeAdjacency(mesh);
+  if (!adjacency.NonManifoldEdges.empty())
+  {
+    msg << "the mesh is non-manifold: edge (" << adjacency.NonManifoldEdges[0][0] << ", "
+        << adjacency.NonManifoldEdges[0][1] << ") and " << adjacency.NonManifoldEdges.size() - 1
+        << " other edges are shared by more than two triangles; repair the surface (e.g. extract a clean "
+           "isosurface, or remove the extra triangles) before stretching";
+    return msg.str();
+  }
+  P.Hinges = std::move(adjacency.Hinges);
+  P.Bendings.resize(P.Hinges.size());
+  for (std::size_t h = 0; h < P.Hinges.size(); ++h)
+  {
+    Matrix34d X;
+    for (int k = 0; k < 4; ++k)
+    {
+      X.col(k) = P.Rest.row(P.Hinges[h].Vertices[k]).transpose();
+    }
+    P.Bendings[h] = MakeBendingElement(X);
+  }
+
+  // Lumped areas, referenced vertices, edge length.
+  P.LumpedArea.setZero(n);
+  std::vector<char> referenced(n, 0);
+  double edgeSum = 0.0;
+  for (Eigen::Index t = 0; t < nt; ++t)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      P.LumpedArea[P.Triangles(t, a)] += P.Membranes[t].RestArea / 3.0;
+      referenced[P.Triangles(t, a)] = 1;
+      edgeSum += (P.Rest.row(P.Triangles(t, a)) - P.Rest.row(P.Triangles(t, (a + 1) % 3))).norm();
+    }
+  }
+  P.MeanEdgeLength = edgeSum / (3.0 * nt);
+
+  // End bands.
+  double lo = Infinity, hi = -Infinity;
+  for (int i = 0; i < n; ++i)
+  {
+    if (referenced[i])
+    {
+      lo = std::min(lo, P.Rest(i, 0));
+      hi = std::max(hi, P.Rest(i, 0));
+    }
+  }
+  P.AxialExtent = hi - lo;
+  if (!(P.AxialExtent > 0.0))
+  {
+    msg << "the mesh has no extent along the stretch axis: choose a Stretch Axis along the sheet";
+    return msg.str();
+  }
+  if (!(2.0 * o.EndBandWidth < P.AxialExtent))
+  {
+    msg << "the end bands overlap: End Band Width " << o.EndBandWidth << " mm is at least half the mesh's extent ("
+        << P.AxialExtent << " mm) along the axis; use a smaller End Band Width";
+    return msg.str();
+  }
+  std::vector<signed char> band(n, 0);
+  for (int i = 0; i < n; ++i)
+  {
+    if (!referenced[i])
+    {
+      continue;
+    }
+    if (P.Rest(i, 0) <= lo + o.EndBandWidth)
+    {
+      P.MinusBand.push_back(i);
+      band[i] = -1;
+    }
+    else if (P.Rest(i, 0) >= hi - o.EndBandWidth)
+    {
+      P.PlusBand.push_back(i);
+      band[i] = 1;
+    }
+  }
+  for (int side = 0; side < 2; ++side)
+  {
+    const std::vector<int>& b = side ? P.PlusBand : P.MinusBand;
+    if (b.size() < 3)
+    {
+      msg << "the end band at the " << (side ? "+" : "-") << "axis end holds " << b.size()
+          << " point(s), at least 3 are needed to hold or pull it: increase End Band Width (now " << o.EndBandWidth
+          << " mm; mean edge length " << P.MeanEdgeLength << " mm)";
+      return msg.str();
+    }
+  }
+  double plus = 0.0, minus = 0.0;
+  for (int i : P.PlusBand)
+  {
+    plus += P.Rest(i, 0);
+  }
+  for (int i : P.MinusBand)
+  {
+    minus += P.Rest(i, 0);
+  }
+  P.RestSeparation = plus / P.PlusBand.size() - minus / P.MinusBand.size();
+  P.CrossSectionWidth = totalArea / P.AxialExtent;
+
+  // Connected pieces must each reach both ends (otherwise a piece floats or runs away).
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&parent](int i) {
+    while (parent[i] != i)
+    {
+      parent[i] = parent[parent[i]];
+      i = parent[i];
+    }
+    return i;
+  };
+  for (Eigen::Index t = 0; t < nt; ++t)
+  {
+    for (int a = 1; a < 3; ++a)
+    {
+      parent[find(P.Triangles(t, a))] = find(P.Triangles(t, 0));
+    }
+  }
+  std::vector<char> reachesMinus(n, 0), reachesPlus(n, 0);
+  for (int i : P.MinusBand)
+  {
+    reachesMinus[find(i)] = 1;
+  }
+  for (int i : P.PlusBand)
+  {
+    reachesPlus[find(i)] = 1;
+  }
+  int pieces = 0;
+  for (int i = 0; i < n; ++i)
+  {
+    pieces += referenced[i] && find(i) == i;
+  }
+  for (int i = 0; i < n; ++i)
+  {
+    const int root = find(i);
+    if (referenced[i] && (!reachesMinus[root] || !reachesPlus[root]))
+    {
+      msg << "the mesh has " << pieces << " separate pieces and the piece containing point " << i
+          << " does not reach " << (!reachesMinus[root] && !reachesPlus[root] ? "either end band" : "both end bands")
+          << ", so nothing holds it: keep only the piece that spans the stretch axis (e.g. Connectivity, "
+             "largest region) or widen the end bands";
+      return msg.str();
+    }
+  }
+
+  // Boundary conditions and loads.
+  P.FreeIndex.assign(3 * n, 0);
+  P.PrescribedAtFullLoad.setZero(3 * n);
+  P.ForceAtFullLoad.setZero(3 * n);
+  P.IsReactionDof.assign(3 * n, 0);
+  auto constrain = [&P](int dof) { P.FreeIndex[dof] = -1; };
+  for (int i = 0; i < n; ++i)
+  {
+    if (!referenced[i])
+    {
+      constrain(3 * i);
+      constrain(3 * i + 1);
+      constrain(3 * i + 2);
+    }
+  }
+  if (o.LoadMode == StretchLoadMode::PrescribedStretch)
+  {
+    const double shift = 0.5 * (o.StretchRatio - 1.0) * P.RestSeparation;
+    for (int i = 0; i < n; ++i)
+    {
+      if (band[i] != 0)
+      {
+        for (int c = 0; c < 3; ++c)
+        {
+          constrain(3 * i + c);
+        }
+        P.PrescribedAtFullLoad[3 * i] = band[i] * shift;
+        P.IsReactionDof[3 * i] = 1;
+      }
+    }
+  }
+  else
+  {
+    double force = o.EndForce;
+    if (force <= 0.0)
+    {
+      const double s = 1.0 + 2.0 * (o.StopStretch - 1.0);
+      force = P.Material.Mu * o.Thickness * P.CrossSectionWidth * (s - 1.0 / s);
+    }
+    // Uniaxial estimate of the stretch this force gives a flat sheet of the same cross-section.
+    const double q = force / (P.Material.Mu * o.Thickness * P.CrossSectionWidth);
+    const double estimate = 0.5 * (q + std::sqrt(q * q + 4.0));
+    if (!(estimate <= MaximumNominalStretch))
+    {
+      const double s = 3.0;
+      msg << "the end force of " << force << " N would stretch a flat sheet of this cross-section ("
+          << P.CrossSectionWidth << " mm wide, E = " << o.YoungModulus << " Pa, thickness " << o.Thickness
+          << " mm) about " << estimate << " times, so its elements would degenerate: use an End Force below "
+          << P.Material.Mu * o.Thickness * P.CrossSectionWidth * (s - 1.0 / s)
+          << " N (a stretch of 3), or 0 for the automatic force";
+      return msg.str();
+    }
+    P.TotalEndForceValue = force;
+    for (int side = 0; side < 2; ++side)
+    {
+      const std::vector<int>& b = side ? P.PlusBand : P.MinusBand;
+      double bandArea = 0.0;
+      for (int i : b)
+      {
+        bandArea += P.LumpedArea[i];
+      }
+      for (int i : b)
+      {
+        // The clamp carries the sum; the share per vertex only matters for reporting.
+        P.ForceAtFullLoad[3 * i] = (side ? 1.0 : -1.0) * force * P.LumpedArea[i] / bandArea;
+        constrain(3 * i + 1);
+        constrain(3 * i + 2);
+      }
+    }
+    if (!o.Inertial)
+    {
+      // Pin the axial coordinate of the non-band vertex nearest the middle, one per piece.
+      const double middle = 0.5 * (lo + hi);
+      std::vector<int> pinned(n, -1);
+      for (int i = 0; i < n; ++i)
+      {
+        if (!referenced[i] || band[i] != 0)
+        {
+          continue;
+        }
+        int& best = pinned[find(i)];
+        if (best < 0 || std::abs(P.Rest(i, 0) - middle) < std::abs(P.Rest(best, 0) - middle))
+        {
+          best = i;
+        }
+      }
+      for (int i = 0; i < n; ++i)
+      {
+        if (referenced[i] && find(i) == i)
+        {
+          if (pinned[i] < 0)
+          {
+            msg << "no point lies between the end bands of the piece containing point " << i
+                << ": use a smaller End Band Width";
+            return msg.str();
+          }
+          constrain(3 * pinned[i]);
+        }
+      }
+    }
+  }
+  // Free numbering; in EndForces mode each band's axial dofs share one index (a rigid clamp
+  // that slides along the axis), so the force needs no distribution over the band.
+  P.NumberOfFree = 0;
+  int clampIndex[2] = { -1, -1 };
+  for (int i = 0; i < n; ++i)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      int& f = P.FreeIndex[3 * i + c];
+      if (f < 0)
+      {
+        continue;
+      }
+      if (c == 0 && band[i] != 0 && o.LoadMode == StretchLoadMode::EndForces)
+      {
+        int& clamp = clampIndex[band[i] > 0 ? 1 : 0];
+        if (clamp < 0)
+        {
+          clamp = P.NumberOfFree++;
+        }
+        f = clamp;
+      }
+      else
+      {
+        f = P.NumberOfFree++;
+      }
+    }
+  }
+
+  P.Mass = DensityToTonnePerCubicMillimetre * o.Density * o.Thickness * P.LumpedArea;
+  P.DampingDiagonal.setZero(P.NumberOfFree);
+  const double dampingScale = P.Material.Mu * o.Thickness / (P.MeanEdgeLength * P.MeanEdgeLength);
+  for (int i = 0; i < n; ++i)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      const int f = P.FreeIndex[3 * i + c];
+      if (f >= 0)
+      {
+        P.DampingDiagonal[f] += dampingScale * P.LumpedArea[i];
+      }
+    }
+  }
+  P.LoadScaleFloor = 1e-3 * P.Material.Mu * o.Thickness * P.MeanEdgeLength * std::sqrt(static_cast<double>(n));
+  BuildPattern(P);
+  return std::string();
+}
+
+std::string ValidateOptions(const QuasistaticStretchOptions& o)
+{
+  std::ostringstream msg;
+  auto finite = [](double v) { return std::isfinite(v); };
+  if (!(o.YoungModulus > 0.0) || !finite(o.YoungModulus))
+  {
+    msg << "Young's modulus must be a positive number of Pa (got " << o.YoungModulus << "); the paper uses 50000";
+  }
+  else if (!(o.PoissonRatio >= 0.0 && o.PoissonRatio < 0.5))
+  {
+    msg << "Poisson's ratio must lie in [0, 0.5) (got " << o.PoissonRatio << "); the paper uses 1e-10";
+  }
+  else if (!(o.Thickness > 0.0) || !finite(o.Thickness))
+  {
+    msg << "the thickness must be a positive number of mm (got " << o.Thickness << ")";
+  }
+  else if (!(o.BendingLength >= 0.0) || !finite(o.BendingLength))
+  {
+    msg << "the bending length must be >= 0 mm (got " << o.BendingLength << "); 0.1 mm is the default";
+  }
+  else if (!o.Axis.allFinite() || !(o.Axis.norm() > 1e-12))
+  {
+    msg << "the stretch axis (" << o.Axis.transpose() << ") has zero length or is not finite: set Stretch Axis to "
+        << "a nonzero direction, e.g. (1, 0, 0)";
+  }
+  else if (!(o.EndBandWidth > 0.0) || !finite(o.EndBandWidth))
+  {
+    msg << "the end band width must be a positive number of mm (got " << o.EndBandWidth
+        << "), otherwise the end bands hold no points";
+  }
+  else if (o.LoadMode == StretchLoadMode::EndForces && !(o.EndForce >= 0.0 && finite(o.EndForce)))
+  {
+    msg << "the end force must be >= 0 N (got " << o.EndForce
+        << "): the ends are pulled apart; use 0 for the automatic force";
+  }
+  else if (o.LoadMode == StretchLoadMode::PrescribedStretch && !(o.StretchRatio > 1.0))
+  {
+    msg << "the stretch ratio must be > 1 (got " << o.StretchRatio
+        << "): a ratio <= 1 would compress the sheet and fold or invert its elements";
+  }
+  else if (o.LoadMode == StretchLoadMode::PrescribedStretch && !(o.StretchRatio <= MaximumNominalStretch))
+  {
+    msg << "the stretch ratio " << o.StretchRatio << " is too large: elements would degenerate; use at most "
+        << MaximumNominalStretch;
+  }
+  else if (o.NumberOfLoadSteps < 1 || o.NumberOfLoadSteps > 100000)
+  {
+    msg << "the number of load steps must lie in 1..100000 (got " << o.NumberOfLoadSteps << ")";
+  }
+  else if (o.AutomaticStop && !(o.StopStretch > 1.0 && finite(o.StopStretch)))
+  {
+    msg << "the stop stretch must be > 1 (got " << o.StopStretch << "); 1.01 is the default";
+  }
+  else if (o.AutomaticStop && !(o.StopPercentile > 0.0 && o.StopPercentile <= 100.0))
+  {
+    msg << "the stop percentile must lie in (0, 100] (got " << o.StopPercentile << ")";
+  }
+  else if (!(o.Tolerance > 0.0 && o.Tolerance < 1.0))
+  {
+    msg << "the tolerance must lie in (0, 1) (got " << o.Tolerance << "); 1e-8 is the default";
+  }
+  else if (o.MaximumNewtonIterations < 1)
+  {
+    msg << "the maximum number of Newton iterations must be >= 1 (got " << o.MaximumNewtonIterations << ")";
+  }
+  else if (!(o.DampingFloor >= 0.0 && o.DampingFloor < 1.0))
+  {
+    msg << "the damping floor must lie in [0, 1) (got " << o.DampingFloor << ")";
+  }
+  else if (o.MaximumStepRefinements < 0 || o.MaximumStepRefinements > 30)
+  {
+    msg << "the maximum number of step refinements must lie in 0..30 (got " << o.MaximumStepRefinements << ")";
+  }
+  else if (o.Inertial && (!(o.Density > 0.0) || !finite(o.Density) || !(o.Duration > 0.0) || !finite(o.Duration)))
+  {
+    msg << "the inertial mode needs a positive density (got " << o.Density << " kg/m^3) and duration (got "
+        << o.Duration << " s)";
+  }
+  return msg.str();
+}
+
+/// Principal stretches and energy density per triangle and averaged to the points.
+void FillFieldOutputs(const Problem& P, const Eigen::VectorXd& u, QuasistaticStretchResult& result)
+{
+  const Eigen::Index nt = P.Triangles.rows();
+  result.TriangleStretches.resize(nt, 2);
+  result.TriangleEnergyDensity.resize(nt);
+  result.PointStretches.setZero(P.NumberOfPoints, 2);
+  result.PointEnergyDensity.setZero(P.NumberOfPoints);
+  Eigen::VectorXd weight = Eigen::VectorXd::Zero(P.NumberOfPoints);
+  for (Eigen::Index t = 0; t < nt; ++t)
+  {
+    const Eigen::Matrix3d ue = TriangleDisplacements(P, u, t);
+    const Eigen::Vector2d s = MembranePrincipalStretches(P.Membranes[t], ue);
+    const double density = MembraneEnergy(P.Membranes[t], P.Material, ue) /
+      (P.Material.Thickness * P.Membranes[t].RestArea) / PascalToNewtonPerSquareMillimetre;
+    result.TriangleStretches.row(t) = s.transpose();
+    result.TriangleEnergyDensity[t] = density;
+    for (int a = 0; a < 3; ++a)
+    {
+      const int v = P.Triangles(t, a);
+      const double w = P.Membranes[t].RestArea;
+      result.PointStretches.row(v) += w * s.transpose();
+      result.PointEnergyDensity[v] += w * density;
+      weight[v] += w;
+    }
+  }
+  for (int i = 0; i < P.NumberOfPoints; ++i)
+  {
+    if (weight[i] > 0.0)
+    {
+      result.PointStretches.row(i) /= weight[i];
+      result.PointEnergyDensity[i] /= weight[i];
+    }
+    else
+    {
+      result.PointStretches.row(i).setOnes();
+    }
+  }
+}
+
+PointMatrix InputFramePositions(const Problem& P, const Eigen::VectorXd& u)
+{
+  const Eigen::Map<const PointMatrix> displacement(u.data(), P.NumberOfPoints, 3);
+  return (P.Rest + displacement) * P.Rotation; // row vectors: x_input = R^T x_solver
+}
+} // namespace
+
+const char* StretchStatusName(StretchStatus status)
+{
+  switch (status)
+  {
+    case StretchStatus::Ok:
+      return "ok";
+    case StretchStatus::UnconvergedStep:
+      return "unconverged step";
+    case StretchStatus::Aborted:
+      return "aborted";
+    case StretchStatus::Error:
+      return "error";
+  }
+  return "error";
+}
+
+QuasistaticStretchResult RunQuasistaticStretch(
+  const TriangleMesh& mesh, const QuasistaticStretchOptions& o, const StretchProgressCallback& progress)
+{
+  const Clock::time_point runStart = Clock::now();
+  QuasistaticStretchResult result;
+  result.Status = StretchStatus::Error;
+  const MeshCheck check = ValidateTriangleMesh(mesh, 0.0, false);
+  if (!check.Ok)
+  {
+    result.Message = "cannot stretch this mesh: " + check.Problem;
+    return result;
+  }
+  std::string problemText = ValidateOptions(o);
+  Problem P;
+  if (problemText.empty())
+  {
+    problemText = BuildProblem(mesh, o, P);
+  }
+  if (!problemText.empty())
+  {
+    result.Message = "cannot stretch this mesh: " + problemText;
+    return result;
+  }
+  result.BendingRigidity = P.Rigidity;
+  result.TotalEndForce = o.LoadMode == StretchLoadMode::EndForces ? P.TotalEndForceValue : 0.0;
+  result.NumberOfFreeDofs = P.NumberOfFree;
+  result.MatrixNonZeros = P.Matrix.nonZeros();
+
+  SparseCholesky cholesky;
+  Clock::time_point t0 = Clock::now();
+  cholesky.analyzePattern(P.Matrix);
+  result.AnalysisSeconds = SecondsSince(t0);
+  if (!cholesky.isAnalyzed())
+  {
+    result.Message = "the sparse Cholesky analysis failed (out of memory?): use a coarser mesh";
+    return result;
+  }
+
+  NewtonContext ctx;
+  ctx.Cholesky = &cholesky;
+  ctx.Tolerance = o.Tolerance;
+  ctx.MaximumIterations = o.MaximumNewtonIterations;
+  ctx.DampingFloor = o.DampingFloor;
+  ctx.ReuseFactorization = o.ReuseFactorization;
+  ctx.Progress = &progress;
+
+  const int n = P.NumberOfPoints;
+  Eigen::VectorXd uConverged = Eigen::VectorXd::Zero(3 * n), uPrevious = uConverged;
+  Eigen::VectorXd velocity = Eigen::VectorXd::Zero(3 * n);
+  double lambdaConverged = 0.0, lambdaPrevious = 0.0;
+  double separationConverged = 1.0, separationPrevious = 1.0;
+  double percentileConverged = 1.0;
+  bool hasPrevious = false;
+  const double increment = 1.0 / o.NumberOfLoadSteps;
+  double currentIncrement = increment;
+  int halvings = 0;
+  int stopRefinements = 0;
+  double overshootLambda = -1.0, overshootPercentile = 0.0;
+  int acceptedSteps = 0;
+  if (o.StoreStepPoints)
+  {
+    result.StepPoints.push_back(mesh.Points);
+    result.StepLoadFractions.push_back(0.0);
+  }
+  Eigen::VectorXd u;
+  std::ostringstream note;
+
+  while (lambdaConverged < 1.0 - 1e-12)
+  {
+    double target = std::min(1.0, lambdaConverged + currentIncrement);
+    if (overshootLambda > 0.0)
+    {
+      // Regula falsi between the last state below the stop threshold and the overshoot.
+      const double f = (o.StopStretch - percentileConverged) / (overshootPercentile - percentileConverged);
+      target = stopRefinements < 4 ? lambdaConverged + std::clamp(f, 0.05, 0.95) * (overshootLambda - lambdaConverged)
+                                   : overshootLambda;
+    }
+    const double stepFraction = target - lambdaConverged;
+    Inertia inertia;
+    const Inertia* inertiaPtr = nullptr;
+    if (o.Inertial)
+    {
+      inertia.TimeStep = o.Duration * stepFraction;
+      inertia.Target = uConverged + inertia.TimeStep * velocity;
+      inertiaPtr = &inertia;
+    }
+
+    // Predictors: previous state, secant, axial scaling (and the inertial target).
+    std::vector<Eigen::VectorXd> candidates;
+    candidates.push_back(uConverged);
+    if (hasPrevious)
+    {
+      candidates.push_back(
+        uConverged + (uConverged - uPrevious) * (stepFraction / (lambdaConverged - lambdaPrevious)));
+    }
+    {
+      double ratio;
+      if (o.LoadMode == StretchLoadMode::PrescribedStretch)
+      {
+        const double full = (o.StretchRatio - 1.0);
+        ratio = (1.0 + target * full) / (1.0 + lambdaConverged * full);
+      }
+      else if (hasPrevious)
+      {
+        ratio = 1.0 + (separationConverged / separationPrevious - 1.0) * stepFraction / (lambdaConverged - lambdaPrevious);
+      }
+      else
+      {
+        const double q = target * P.TotalEndForceValue / (P.Material.Mu * o.Thickness * P.CrossSectionWidth);
+        ratio = 0.5 * (q + std::sqrt(q * q + 4.0));
+      }
+      // Scale about the midpoint of the two band centroids.
+      double minusCentroid = 0.0, plusCentroid = 0.0;
+      for (int i : P.MinusBand)
+      {
+        minusCentroid += P.Rest(i, 0) + uConverged[3 * i];
+      }
+      for (int i : P.PlusBand)
+      {
+        plusCentroid += P.Rest(i, 0) + uConverged[3 * i];
+      }
+      const double c = 0.5 * (minusCentroid / P.MinusBand.size() + plusCentroid / P.PlusBand.size());
+      Eigen::VectorXd scaled = uConverged;
+      for (int i = 0; i < n; ++i)
+      {
+        const double x = P.Rest(i, 0) + uConverged[3 * i];
+        scaled[3 * i] = c + ratio * (x - c) - P.Rest(i, 0);
+      }
+      candidates.push_back(scaled);
+    }
+    if (o.Inertial)
+    {
+      candidates.push_back(inertia.Target);
+    }
+    double bestEnergy = Infinity;
+    for (Eigen::VectorXd& candidate : candidates)
+    {
+      SetConstrained(P, candidate, target);
+      const double e = EvaluatePotential(P, candidate, target, inertiaPtr, nullptr).Total;
+      if (e < bestEnergy || u.size() == 0)
+      {
+        bestEnergy = e;
+        u = candidate;
+      }
+    }
+    if (!std::isfinite(bestEnergy))
+    {
+      u = candidates.front();
+    }
+
+    StretchStepLog log;
+    log.Step = acceptedSteps + 1;
+    log.LoadFraction = target;
+    ctx.ProgressFraction = lambdaConverged;
+    bool converged = std::isfinite(bestEnergy) && SolveStep(P, ctx, u, target, inertiaPtr, log);
+    log.SeparationRatio = SeparationRatio(P, u);
+    log.EndForce = EndForce(P, ctx.Gradient, target);
+    if (ctx.Aborted)
+    {
+      result.Log.push_back(log);
+      result.Status = StretchStatus::Aborted;
+      note << "aborted at load fraction " << lambdaConverged << "; the output is the last converged step";
+      break;
+    }
+    if (!converged)
+    {
+      result.Log.push_back(log);
+      if (halvings < o.MaximumStepRefinements)
+      {
+        ++halvings;
+        currentIncrement = 0.5 * stepFraction;
+        overshootLambda = -1.0;
+        continue;
+      }
+      result.Status = StretchStatus::UnconvergedStep;
+      note << "load step " << log.Step << " (load fraction " << target << ") did not converge after "
+           << o.MaximumStepRefinements << " step refinements (relative residual " << log.Residual << "); ";
+      if (ctx.BarrierBlocked || !std::isfinite(bestEnergy))
+      {
+        note << "triangles collapse or flip at this load, which is too large for this mesh; ";
+      }
+      if (P.Rigidity == 0.0)
+      {
+        note << "a pure membrane (bending length 0) has no stiffness against unfolding a fold, so use a "
+                "bending length > 0 (e.g. 0.1 mm); ";
+      }
+      note << "the output is the last converged step (load fraction " << lambdaConverged
+           << "). Try more load steps, a lower load, a larger bending length or a cleaner mesh";
+      break;
+    }
+    log.StretchPercentile = StretchPercentile(P, u, o.AutomaticStop ? o.StopPercentile : 50.0);
+    bool stop = false;
+    if (o.AutomaticStop && log.StretchPercentile >= o.StopStretch)
+    {
+      const bool overshoot = log.StretchPercentile - o.StopStretch > 0.25 * (o.StopStretch - 1.0);
+      if (!o.Inertial && overshoot && stopRefinements < 4 && stepFraction > 1e-9)
+      {
+        // Too far past the threshold: retry closer to it from the last state below it.
+        result.Log.push_back(log);
+        overshootLambda = target;
+        overshootPercentile = log.StretchPercentile;
+        ++stopRefinements;
+        continue;
+      }
+      stop = true;
+    }
+    log.Accepted = true;
+    result.Log.push_back(log);
+    ++acceptedSteps;
+    if (o.Inertial)
+    {
+      velocity = (u - uConverged) / inertia.TimeStep;
+    }
+    uPrevious = uConverged;
+    lambdaPrevious = lambdaConverged;
+    separationPrevious = separationConverged;
+    uConverged = u;
+    lambdaConverged = target;
+    separationConverged = log.SeparationRatio;
+    percentileConverged = log.StretchPercentile;
+    hasPrevious = true;
+    if (overshootLambda > 0.0 && lambdaConverged >= overshootLambda - 1e-15)
+    {
+      overshootLambda = -1.0;
+    }
+    if (halvings > 0 && overshootLambda < 0.0)
+    {
+      --halvings;
+      currentIncrement = std::min(increment, 2.0 * stepFraction);
+    }
+    else if (overshootLambda < 0.0)
+    {
+      currentIncrement = increment;
+    }
+    if (o.StoreStepPoints)
+    {
+      result.StepPoints.push_back(InputFramePositions(P, uConverged));
+      result.StepLoadFractions.push_back(lambdaConverged);
+    }
+    if (progress && !progress(lambdaConverged))
+    {
+      result.Status = StretchStatus::Aborted;
+      note << "aborted at load fraction " << lambdaConverged;
+      break;
+    }
+    if (stop)
+    {
+      result.StoppedAutomatically = true;
+      break;
+    }
+  }
+
+  if (result.Status == StretchStatus::Error)
+  {
+    result.Status = StretchStatus::Ok;
+    note << acceptedSteps << " load steps converged";
+    if (result.StoppedAutomatically)
+    {
+      note << "; stopped automatically at load fraction " << lambdaConverged << ", where the "
+           << o.StopPercentile << "th percentile of the largest principal stretch reached " << percentileConverged
+           << " (threshold " << o.StopStretch << ")";
+    }
+  }
+  result.Message = note.str();
+  result.Points = InputFramePositions(P, uConverged);
+  result.Displacement = result.Points - mesh.Points;
+  FillFieldOutputs(P, uConverged, result);
+  for (auto it = result.Log.rbegin(); it != result.Log.rend(); ++it)
+  {
+    if (it->Accepted)
+    {
+      result.AppliedEndForce = it->EndForce;
+      break;
+    }
+  }
+  if (o.ExportLastMatrix)
+  {
+    result.LastMatrix = P.Matrix;
+  }
+  result.TotalSeconds = SecondsSince(runStart);
+  return result;
+}
+
+} // namespace foldremoval

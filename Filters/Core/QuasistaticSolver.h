@@ -1,0 +1,223 @@
+/**
+ * @file QuasistaticSolver.h
+ * @brief The quasistatic stretch of paper sections 2.2-2.3: a neo-Hookean membrane surface
+ * pulled at both ends along an axis, force equilibrium f(x) = 0 solved by Newton-Raphson at
+ * every load step, VTK-free.
+ *
+ * Design (why these choices; issue "Quasistatic Stretch"):
+ * - Energy. Each load step minimises the total potential
+ *     Pi(u) = sum_triangles W_membrane + sum_hinges W_bending - f_ext . u  [+ inertia],
+ *   so f = -grad Pi = 0 is the paper's equilibrium and the Newton matrix is its stiffness.
+ *   A pure membrane is ill-posed here (flattening a ridge is an isometry; a flat or slack
+ *   membrane has no out-of-plane stiffness; a compressed one is indefinite), so a discrete-shell
+ *   hinge energy with the REST dihedral angles regularises it (BendingEnergy.h), rigidity
+ *   B = mu t L_b^2 with the bending length L_b = 0.1 mm: it matters only at scales near L_b,
+ *   leaves the equilibrium of mm-sized folds and polyps membrane-dominated, and is reported.
+ * - Stiffness: exact first, projected on demand. Each iteration first assembles the EXACT
+ *   element stiffnesses; only when CHOLMOD's LLT reports the assembled matrix not positive
+ *   definite is it re-assembled with per-element projections to positive semi-definite (membrane:
+ *   clamping the closed-form eigenvalues of d2psi/dF2; hinge: a 9x9 eigen-clamp of its
+ *   translation-free block), and the step stays projected until the residual has dropped
+ *   100-fold. Measured on a fold sheet (2.5k points): projecting every hinge made Newton linear
+ *   (rate ~0.6, 380 iterations for the run, 10x the assembly time); projecting every membrane
+ *   triangle (the near-zero out-of-plane and twist modes of a sheet under uniaxial tension)
+ *   still left a linear tail (rate ~0.15); exact stiffness gave quadratic convergence and
+ *   44 iterations, and the tensioned sheet with its hinges was positive definite throughout.
+ *   Compressed or buckling states fall back to the projection, then to damping.
+ * - Damping. Levenberg-Marquardt/proximal term eps * mu t/h^2 * (lumped area) on the diagonal,
+ *   eps = max(floor, min(eps_adaptive, r^2)) with r the relative residual: eps_adaptive shrinks
+ *   10x after a full step, grows 4x after a step cut below 1/8 and 10x after a failed
+ *   factorization or line search. Tying it to r^2 (not r) matters: the fold's unfolding is a
+ *   global soft mode whose stiffness is tiny against the summed damping of the many vertices it
+ *   moves, so eps ~ r gave a linear rate of ~0.7. The residual is the undamped gradient, so the
+ *   iteration converges to the true f = 0 whatever eps. A failed factorization is never
+ *   ignored: it means projection, then more damping, and a new factorization.
+ * - Linear solves. CHOLMOD supernodal LLT. Before refactorizing, conjugate gradients
+ *   preconditioned by the last factorization (of an earlier matrix) are tried, to a relative
+ *   tolerance min(1e-2, r) (inexact Newton that stays quadratic); after more than 15 CG
+ *   iterations or a failure the next iteration refactorizes. On the fold sheets this cut the
+ *   factorizations from one per iteration to about one per five, at unchanged iteration counts.
+ * - Line search. Armijo back-tracking on Pi, with Pi = +infinity for a collapsed triangle
+ *   (det C <= 1e-16) and for a triangle whose normal turns by more than 90 degrees within one
+ *   iteration (a flip); an energy rise below 4e-15 of the magnitude of the summed terms counts as
+ *   round-off, so the last Newton steps are not refused for noise. Pi never increases within a
+ *   step beyond that round-off.
+ * - Load stepping. Uniform load increments; each step starts from the best (lowest Pi) of three
+ *   predictors: the previous state, its secant extrapolation, and the previous state scaled along
+ *   the axis to the expected end separation. A step that fails (no convergence within the
+ *   iteration limit, or damping beyond 1e8) is retried from the last converged state with half
+ *   the increment, up to MaximumStepRefinements times, so steps become finer where a fold snaps
+ *   flat; after that the run ends with the status UnconvergedStep and the last converged state.
+ * - Boundary. The axis is rotated onto x internally. PrescribedStretch: the vertices of both end
+ *   bands are Dirichlet in all three coordinates and translated rigidly outwards, the ends' total
+ *   separation growing to StretchRatio times the rest one. EndForces: each band is a rigid clamp
+ *   that slides along the axis (its vertices share one axial unknown and are held laterally),
+ *   pulled by EndForce; so the load needs no distribution over band vertices (a per-vertex
+ *   distribution on an irregular band gave a non-uniform strain in the patch test) and both modes
+ *   reach the same state for matching loads. The remaining rigid translation along the axis is
+ *   removed by pinning the axial coordinate of the non-band vertex nearest the axial middle, whose
+ *   reaction is exactly zero at equilibrium because the applied forces balance (not pinned in the
+ *   inertial mode, where the mass removes the null space).
+ * - Convergence. ||f_free|| <= Tolerance * load scale, the load scale being the larger of the
+ *   applied (EndForces) or reaction (PrescribedStretch) force norm and the norm of the nodal
+ *   forces of a 0.1 % strain (1e-3 mu t h sqrt(n)), so a slack sheet is not asked for more
+ *   digits than round-off allows.
+ * - Stop rule (default on). After each converged step the area-weighted StopPercentile (default
+ *   50 %) of the triangles' largest principal stretch is compared with StopStretch (default
+ *   1.005). While the folds unfold the sheet hardly strains (the membrane is slack); once their
+ *   slack is used up the whole sheet stretches, so the median stretch crossing 0.5 % marks
+ *   "folds gone, tissue now strained". The threshold trades the two errors: the residual fold
+ *   height goes like (pi L_b / w)^2 / strain (a bent strip with rest curvature under tension;
+ *   about 7 % of a 12 mm wide fold at 0.5 %), while a hemispherical polyp, whose membrane has
+ *   inextensional (ovalising) modes, widens like a hole in the sheet, about 3x the wall strain
+ *   (measured +2.9 % at 1 %, +1.4 % at 0.5 %). The median rather than a high percentile keeps the
+ *   strain concentrations at polyps and fold feet from stopping early. When a step overshoots the
+ *   threshold by more than 25 % of (StopStretch - 1) it is re-solved at the interpolated load (up
+ *   to 4 times), so the stop hardly depends on the step count. The force for EndForces is by
+ *   default (EndForce = 0) the force that would stretch a flat strip of the same mean
+ *   cross-section to 1 + 2 (StopStretch - 1), so the stop comes about half-way.
+ * - Inertial mode (paper Fig. 3 only): implicit Euler with lumped mass rho t A_i; each load step
+ *   is a time step of Duration / NumberOfLoadSteps; the incremental potential adds
+ *   sum m_i/(2 dt^2) |u_i - u_i^n - dt v_i^n|^2.
+ * - Assembly. The CSC pattern (lower triangle) of the free DOFs is built once from the vertex
+ *   adjacency of triangles and hinges; every element block has precomputed value slots, so
+ *   assembly writes straight into the matrix (no triplets). Symbolic analysis once per run.
+ *
+ * Units: lengths mm, E in Pa (N/m^2, paper: 50,000), forces N, energies N mm (mJ), energy
+ * density J/m^3 (Pa), density kg/m^3, time s.
+ */
+#ifndef FoldRemoval_QuasistaticSolver_h
+#define FoldRemoval_QuasistaticSolver_h
+
+#include "TriangleMesh.h"
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace foldremoval
+{
+
+enum class StretchLoadMode
+{
+  EndForces = 0,        ///< equal and opposite axial forces on the end bands, each a clamp (the paper)
+  PrescribedStretch = 1 ///< end bands translated apart (Dirichlet)
+};
+
+struct QuasistaticStretchOptions
+{
+  ///@{ Material (defaults from the paper where it gives them)
+  double YoungModulus = 50000.0; ///< Pa
+  double PoissonRatio = 1e-10;   ///< [0, 0.5)
+  double Thickness = 1.0;        ///< mm
+  double BendingLength = 0.1;    ///< mm; bending rigidity B = mu t L_b^2 (0 = pure membrane)
+  ///@}
+
+  ///@{ Load
+  Eigen::Vector3d Axis = Eigen::Vector3d::UnitX(); ///< stretch axis (normalised internally)
+  double EndBandWidth = 2.0;                       ///< mm: points this close to either axial end form its band
+  StretchLoadMode LoadMode = StretchLoadMode::EndForces;
+  double EndForce = 0.0;     ///< N per end (EndForces); 0 = automatic (see the design note)
+  double StretchRatio = 1.5; ///< final / rest separation of the band centroids (PrescribedStretch), in (1, 10]
+  int NumberOfLoadSteps = 20; ///< uniform increments (time steps in the inertial mode)
+  ///@}
+
+  ///@{ Automatic stop
+  bool AutomaticStop = true;
+  double StopPercentile = 50.0; ///< area-weighted percentile of the largest principal stretch
+  double StopStretch = 1.005;   ///< stop when that percentile reaches this stretch
+  ///@}
+
+  ///@{ Newton-Raphson
+  double Tolerance = 1e-8; ///< relative force residual
+  int MaximumNewtonIterations = 50;
+  double DampingFloor = 1e-12; ///< smallest relative Levenberg-Marquardt damping (>= 0)
+  int MaximumStepRefinements = 6;
+  bool ReuseFactorization = true; ///< precondition CG with an earlier factorization before refactorizing
+  ///@}
+
+  ///@{ Inertial (dynamic) mode, for the paper's Fig. 3 comparison only
+  bool Inertial = false;
+  double Density = 1000.0; ///< kg/m^3
+  double Duration = 0.01;  ///< s, time over which the load ramps up
+  ///@}
+
+  bool StoreStepPoints = true;    ///< keep the positions of every step (time steps)
+  bool ExportLastMatrix = false;  ///< keep the last assembled matrix (benchmarks)
+};
+
+enum class StretchStatus
+{
+  Ok,              ///< all requested steps converged (or the automatic stop was reached)
+  UnconvergedStep, ///< a step did not converge even at the finest increment: last good state
+  Aborted,         ///< the progress callback asked to stop: last good state
+  Error            ///< bad input or a load the mesh cannot carry; Message says what to change
+};
+
+/// One load step (attempts that failed and were refined are logged too, Accepted = false).
+struct StretchStepLog
+{
+  int Step = 0;               ///< index of the accepted step this attempt tried to reach (1-based)
+  double LoadFraction = 0.0;  ///< of the total load
+  double EndForce = 0.0;      ///< N: applied (EndForces) or reaction (PrescribedStretch)
+  double SeparationRatio = 1.0; ///< end-band separation over its rest value
+  double StretchPercentile = 1.0; ///< the stop rule's statistic
+  int Iterations = 0;
+  double Residual = 0.0;      ///< final relative force residual
+  double Energy = 0.0;        ///< total potential, N mm
+  bool Converged = false;
+  bool Accepted = false;
+  int Factorizations = 0;        ///< numeric factorizations (including failed ones)
+  int FactorizationFailures = 0;
+  int ReusedFactorizations = 0;  ///< iterations solved by CG preconditioned with an earlier factorization
+  int KrylovIterations = 0;
+  int ProjectedIterations = 0;   ///< iterations that used projected (PSD) element stiffnesses
+  double AssemblySeconds = 0.0, FactorizationSeconds = 0.0, SolveSeconds = 0.0, LineSearchSeconds = 0.0,
+         TotalSeconds = 0.0;
+  std::vector<double> ResidualHistory; ///< relative residual before each iteration and at the end
+  std::vector<double> EnergyHistory;   ///< Pi before each iteration and at the end
+};
+
+struct QuasistaticStretchResult
+{
+  StretchStatus Status = StretchStatus::Error;
+  std::string Message; ///< the problem and its fix (Error), or what happened (warnings)
+
+  PointMatrix Points;       ///< final positions, same order as the input
+  PointMatrix Displacement; ///< Points - input points
+  std::vector<PointMatrix> StepPoints; ///< rest state, then every accepted step
+  std::vector<double> StepLoadFractions;
+
+  Eigen::Matrix<double, Eigen::Dynamic, 2> TriangleStretches; ///< principal stretches (max, min)
+  Eigen::VectorXd TriangleEnergyDensity;                      ///< membrane strain energy density, J/m^3
+  Eigen::Matrix<double, Eigen::Dynamic, 2> PointStretches;    ///< area-weighted vertex averages
+  Eigen::VectorXd PointEnergyDensity;
+
+  std::vector<StretchStepLog> Log;
+  bool StoppedAutomatically = false;
+  double BendingRigidity = 0.0; ///< N mm
+  double AppliedEndForce = 0.0; ///< N at the final state (applied or reaction)
+  double TotalEndForce = 0.0;   ///< N, the full load of EndForces mode (after the automatic choice)
+  int NumberOfFreeDofs = 0;
+  long long MatrixNonZeros = 0; ///< lower triangle
+  double AnalysisSeconds = 0.0; ///< symbolic analysis (once)
+  double TotalSeconds = 0.0;
+  Eigen::SparseMatrix<double, Eigen::ColMajor, int> LastMatrix; ///< with ExportLastMatrix
+};
+
+/// Called with the fraction of the load reached; return false to abort.
+using StretchProgressCallback = std::function<bool(double fraction)>;
+
+/// Runs the stretch. Never throws for bad input: returns Status Error with a message.
+QuasistaticStretchResult RunQuasistaticStretch(const TriangleMesh& mesh, const QuasistaticStretchOptions& options,
+  const StretchProgressCallback& progress = StretchProgressCallback());
+
+/// Short name of a status ("ok", "unconverged step", "aborted", "error").
+const char* StretchStatusName(StretchStatus status);
+
+} // namespace foldremoval
+
+#endif

@@ -1,0 +1,509 @@
+#include "QuasistaticSolver.h"
+
+#include "FoldPhantom.h"
+#include "MembraneEnergy.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <functional>
+#include <iostream>
+#include <random>
+
+using namespace foldremoval;
+
+namespace
+{
+/// A structured sheet over [0, L] x [0, W] (z = height(x, y)), with the diagonal of each cell
+/// alternating so that the mesh has no preferred shear direction.
+TriangleMesh Sheet(double length, double width, double spacing,
+  const std::function<double(double, double)>& height = [](double, double) { return 0.0; })
+{
+  const int nx = static_cast<int>(std::lround(length / spacing)) + 1;
+  const int ny = static_cast<int>(std::lround(width / spacing)) + 1;
+  TriangleMesh m;
+  m.Points.resize(nx * ny, 3);
+  for (int j = 0; j < ny; ++j)
+  {
+    for (int i = 0; i < nx; ++i)
+    {
+      const double x = length * i / (nx - 1), y = width * j / (ny - 1);
+      m.Points.row(j * nx + i) << x, y, height(x, y);
+    }
+  }
+  m.Triangles.resize(2 * (nx - 1) * (ny - 1), 3);
+  int t = 0;
+  for (int j = 0; j + 1 < ny; ++j)
+  {
+    for (int i = 0; i + 1 < nx; ++i)
+    {
+      const int v = j * nx + i;
+      if ((i + j) % 2 == 0)
+      {
+        m.Triangles.row(t++) << v, v + 1, v + nx + 1;
+        m.Triangles.row(t++) << v, v + nx + 1, v + nx;
+      }
+      else
+      {
+        m.Triangles.row(t++) << v, v + 1, v + nx;
+        m.Triangles.row(t++) << v + 1, v + nx + 1, v + nx;
+      }
+    }
+  }
+  return m;
+}
+
+QuasistaticStretchOptions FixedLoad(StretchLoadMode mode)
+{
+  QuasistaticStretchOptions o;
+  o.LoadMode = mode;
+  o.AutomaticStop = false;
+  o.EndBandWidth = 0.5; // the end columns only (spacing 1)
+  return o;
+}
+
+void ExpectOk(const QuasistaticStretchResult& r)
+{
+  ASSERT_EQ(r.Status, StretchStatus::Ok) << r.Message;
+}
+
+double Mu(const QuasistaticStretchOptions& o)
+{
+  return 1e-6 * o.YoungModulus / (2.0 * (1.0 + o.PoissonRatio)); // N/mm^2
+}
+}
+
+TEST(QuasistaticSolver, PatchTestGivesUniformStrain)
+{
+  // Irregular interior (points moved randomly in the plane), ends straight: a uniform stretch
+  // must be reproduced exactly by constant-strain triangles.
+  TriangleMesh mesh = Sheet(10.0, 5.0, 1.0);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> jitter(-0.25, 0.25);
+  for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
+  {
+    const double x = mesh.Points(i, 0), y = mesh.Points(i, 1);
+    if (x > 1.5 && x < 8.5)
+    {
+      mesh.Points(i, 0) += jitter(rng);
+      if (y > 0.5 && y < 4.5)
+      {
+        mesh.Points(i, 1) += jitter(rng);
+      }
+    }
+  }
+  for (StretchLoadMode mode : { StretchLoadMode::PrescribedStretch, StretchLoadMode::EndForces })
+  {
+    QuasistaticStretchOptions o = FixedLoad(mode);
+    o.PoissonRatio = 0.0;
+    o.NumberOfLoadSteps = 2;
+    const double s = 1.2;
+    o.StretchRatio = s;
+    o.EndForce = o.Thickness * 5.0 * Mu(o) * (s - 1.0 / s);
+    const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, o);
+    ExpectOk(r);
+    const double maxDeviation = std::max((r.TriangleStretches.col(0).array() - s).abs().maxCoeff(),
+      (r.TriangleStretches.col(1).array() - 1.0).abs().maxCoeff());
+    std::cout << (mode == StretchLoadMode::EndForces ? "end forces" : "prescribed")
+              << ": patch test, largest deviation of a principal stretch from (1.2, 1) " << maxDeviation << "\n";
+    EXPECT_LT(maxDeviation, 1e-10);
+    EXPECT_LT((r.PointStretches.col(0).array() - s).abs().maxCoeff(), 1e-10);
+    EXPECT_LT(r.Displacement.col(2).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_EQ(r.StepPoints.size(), 3u);
+  }
+}
+
+TEST(QuasistaticSolver, UniaxialStripForceAndWidth)
+{
+  // nu = 0 (lambda = 0): psi = mu/2 (s1^2 + s2^2 - 2 - 2 ln s1 s2); the lateral stress
+  // mu (s2 - 1/s2) vanishes at s2 = 1, so the width stays; the axial first Piola stress is
+  // mu (s - 1/s), so the end force is F = t W mu (s - 1/s).
+  const double W = 4.0;
+  const TriangleMesh mesh = Sheet(20.0, W, 1.0);
+  double worstForce = 0.0, worstWidth = 0.0, worstStretch = 0.0;
+  for (double s : { 1.05, 1.2, 1.5, 2.0 })
+  {
+    QuasistaticStretchOptions o = FixedLoad(StretchLoadMode::PrescribedStretch);
+    o.PoissonRatio = 0.0;
+    o.StretchRatio = s;
+    o.NumberOfLoadSteps = 4;
+    const double expected = o.Thickness * W * Mu(o) * (s - 1.0 / s);
+    const QuasistaticStretchResult prescribed = RunQuasistaticStretch(mesh, o);
+    ExpectOk(prescribed);
+    const double width = prescribed.Points.col(1).maxCoeff() - prescribed.Points.col(1).minCoeff();
+    worstForce = std::max(worstForce, std::abs(prescribed.AppliedEndForce / expected - 1.0));
+    worstWidth = std::max(worstWidth, std::abs(width / W - 1.0));
+
+    // The same through the force: the strip must reach the stretch s.
+    o.LoadMode = StretchLoadMode::EndForces;
+    o.EndForce = expected;
+    const QuasistaticStretchResult forced = RunQuasistaticStretch(mesh, o);
+    ExpectOk(forced);
+    worstStretch = std::max(worstStretch, std::abs(forced.Log.back().SeparationRatio / s - 1.0));
+    worstStretch = std::max(worstStretch, (forced.TriangleStretches.col(0).array() / s - 1.0).abs().maxCoeff());
+    const double forcedWidth = forced.Points.col(1).maxCoeff() - forced.Points.col(1).minCoeff();
+    worstWidth = std::max(worstWidth, std::abs(forcedWidth / W - 1.0));
+  }
+  std::cout << "uniaxial strip: worst relative error of the end force " << worstForce << ", of the stretch under "
+            << "force " << worstStretch << ", of the width " << worstWidth << "\n";
+  EXPECT_LT(worstForce, 1e-6);
+  EXPECT_LT(worstStretch, 1e-6);
+  EXPECT_LT(worstWidth, 1e-6);
+}
+
+TEST(QuasistaticSolver, ArbitraryAxisGivesTheSameForce)
+{
+  // The strip rotated in space and stretched along its own (rotated) axis.
+  const TriangleMesh flat = Sheet(20.0, 4.0, 1.0);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.9, Eigen::Vector3d(1, -2, 0.5).normalized()).toRotationMatrix();
+  TriangleMesh rotated = flat;
+  rotated.Points = flat.Points * R.transpose();
+  QuasistaticStretchOptions o = FixedLoad(StretchLoadMode::PrescribedStretch);
+  o.PoissonRatio = 0.3;
+  o.StretchRatio = 1.3;
+  o.NumberOfLoadSteps = 3;
+  const QuasistaticStretchResult a = RunQuasistaticStretch(flat, o);
+  o.Axis = R * Eigen::Vector3d::UnitX() * 2.5; // any length
+  const QuasistaticStretchResult b = RunQuasistaticStretch(rotated, o);
+  ExpectOk(a);
+  ExpectOk(b);
+  EXPECT_NEAR(b.AppliedEndForce / a.AppliedEndForce, 1.0, 1e-9);
+  EXPECT_LT((b.Points - a.Points * R.transpose()).cwiseAbs().maxCoeff(), 1e-8);
+}
+
+TEST(QuasistaticSolver, NewtonConvergesQuadratically)
+{
+  // Clamped ends with nu = 0.3 give a non-uniform state; one load step from rest.
+  const TriangleMesh mesh = Sheet(20.0, 4.0, 1.0);
+  QuasistaticStretchOptions o = FixedLoad(StretchLoadMode::PrescribedStretch);
+  o.PoissonRatio = 0.3;
+  o.StretchRatio = 1.3;
+  o.NumberOfLoadSteps = 1;
+  o.Tolerance = 1e-12;
+  const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, o);
+  ExpectOk(r);
+  ASSERT_EQ(r.Log.size(), 1u);
+  const std::vector<double>& res = r.Log[0].ResidualHistory;
+  std::cout << "Newton residuals:";
+  for (double v : res)
+  {
+    std::cout << " " << v;
+  }
+  std::cout << "\n";
+  // Quadratic: once in the basin (residual < 1e-2) and above round-off (1e-13), each residual
+  // is at most the square of the previous one (log r_{k+1} / log r_k >= 1.8 as well).
+  int checked = 0;
+  for (std::size_t k = 0; k + 1 < res.size(); ++k)
+  {
+    if (res[k] < 1e-2 && res[k + 1] > 1e-13)
+    {
+      EXPECT_LE(res[k + 1], res[k] * res[k]) << "iteration " << k;
+      EXPECT_GT(std::log(res[k + 1]) / std::log(res[k]), 1.8) << "iteration " << k;
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 1);
+  EXPECT_LT(res.back(), 1e-12);
+}
+
+TEST(QuasistaticSolver, StopRuleRefinesAnOvershootingStep)
+{
+  // A flat strip strains uniformly; with three load steps the second one jumps from a median
+  // stretch of about 1.0033 to 1.0067, past the threshold 1.005 by more than 25 % of 0.005, so
+  // it is re-solved at interpolated loads (regula falsi) and the run stops near the threshold.
+  const TriangleMesh mesh = Sheet(20.0, 4.0, 1.0);
+  QuasistaticStretchOptions o;
+  o.EndBandWidth = 0.5;
+  o.NumberOfLoadSteps = 3;
+  const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, o);
+  ExpectOk(r);
+  EXPECT_TRUE(r.StoppedAutomatically);
+  int overshoots = 0;
+  for (const StretchStepLog& log : r.Log)
+  {
+    overshoots += log.Converged && !log.Accepted;
+  }
+  std::cout << "stop rule: " << r.Message << "\n";
+  EXPECT_GE(overshoots, 1);
+  EXPECT_GE(r.Log.back().StretchPercentile, o.StopStretch);
+  EXPECT_LE(r.Log.back().StretchPercentile, o.StopStretch + 0.25 * (o.StopStretch - 1.0));
+  EXPECT_NEAR(r.TriangleStretches.col(0).maxCoeff(), r.Log.back().StretchPercentile, 1e-9); // uniform
+  // Rest, step 1, then the refined states (an undershoot may be kept on the way to the stop).
+  EXPECT_GE(r.StepPoints.size(), 3u);
+  EXPECT_LE(r.StepPoints.size(), 6u);
+}
+
+TEST(QuasistaticSolver, BadInputGivesAnErrorStatus)
+{
+  const TriangleMesh good = Sheet(10.0, 4.0, 1.0);
+  const QuasistaticStretchOptions defaults = FixedLoad(StretchLoadMode::EndForces);
+  auto expectError = [](const TriangleMesh& mesh, const QuasistaticStretchOptions& o, const std::string& words) {
+    const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, o);
+    EXPECT_EQ(r.Status, StretchStatus::Error) << words;
+    EXPECT_NE(r.Message.find(words), std::string::npos) << "message: " << r.Message;
+    EXPECT_EQ(r.Points.rows(), 0);
+  };
+  TriangleMesh nan = good;
+  nan.Points(7, 1) = std::nan("");
+  expectError(nan, defaults, "NaN");
+  TriangleMesh zeroArea = good;
+  zeroArea.Points.row(zeroArea.Triangles(3, 2)) =
+    0.5 * (zeroArea.Points.row(zeroArea.Triangles(3, 0)) + zeroArea.Points.row(zeroArea.Triangles(3, 1)));
+  expectError(zeroArea, defaults, "zero area");
+  TriangleMesh duplicate = good;
+  duplicate.Triangles.conservativeResize(good.NumberOfTriangles() + 1, 3);
+  duplicate.Triangles.row(good.NumberOfTriangles()) = good.Triangles.row(5).reverse();
+  expectError(duplicate, defaults, "duplicate");
+  TriangleMesh nonManifold = good;
+  nonManifold.Points.conservativeResize(good.NumberOfPoints() + 1, 3);
+  nonManifold.Points.row(good.NumberOfPoints()) << 5.3, 2.2, 1.0;
+  nonManifold.Triangles.conservativeResize(good.NumberOfTriangles() + 1, 3);
+  nonManifold.Triangles.row(good.NumberOfTriangles()) << good.Triangles(20, 0), good.Triangles(20, 1),
+    static_cast<int>(good.NumberOfPoints());
+  expectError(nonManifold, defaults, "non-manifold");
+  TriangleMesh outOfRange = good;
+  outOfRange.Triangles(2, 1) = 1000;
+  expectError(outOfRange, defaults, "outside");
+  expectError(TriangleMesh(), defaults, "no triangles");
+
+  QuasistaticStretchOptions o = defaults;
+  o.Axis = Eigen::Vector3d::Zero();
+  expectError(good, o, "zero length");
+  o = defaults;
+  o.EndBandWidth = 0.0;
+  expectError(good, o, "end band width");
+  o = defaults;
+  o.EndBandWidth = 6.0;
+  expectError(good, o, "overlap");
+  // A diamond whose tips are single points: the tip band holds one point.
+  TriangleMesh diamond;
+  diamond.Points.resize(6, 3);
+  diamond.Points << 0, 0, 0, 2, -1, 0, 2, 1, 0, 4, -1, 0, 4, 1, 0, 6, 0, 0;
+  diamond.Triangles.resize(4, 3);
+  diamond.Triangles << 0, 1, 2, 1, 3, 2, 2, 3, 4, 3, 5, 4;
+  o = defaults;
+  o.EndBandWidth = 1.0;
+  expectError(diamond, o, "holds 1 point");
+  o = defaults;
+  o.EndForce = 1e6;
+  expectError(good, o, "degenerate");
+  o = FixedLoad(StretchLoadMode::PrescribedStretch);
+  o.StretchRatio = 0.8;
+  expectError(good, o, "compress");
+  o.StretchRatio = 50.0;
+  expectError(good, o, "too large");
+  o = defaults;
+  o.PoissonRatio = 0.7;
+  expectError(good, o, "Poisson");
+  o = defaults;
+  o.YoungModulus = -1.0;
+  expectError(good, o, "Young");
+  // Two pieces: a strip plus a separate patch that touches neither end.
+  TriangleMesh pieces = good;
+  const Eigen::Index np = good.NumberOfPoints(), ntri = good.NumberOfTriangles();
+  pieces.Points.conservativeResize(np + 3, 3);
+  pieces.Points.bottomRows(3) << 4, 6, 0, 5, 6, 0, 4.5, 7, 0;
+  pieces.Triangles.conservativeResize(ntri + 1, 3);
+  pieces.Triangles.row(ntri) << np, np + 1, np + 2;
+  expectError(pieces, defaults, "separate pieces");
+}
+
+TEST(QuasistaticSolver, AbortAndUnconvergedStepKeepTheLastGoodState)
+{
+  const TriangleMesh mesh = Sheet(20.0, 4.0, 1.0);
+  QuasistaticStretchOptions o = FixedLoad(StretchLoadMode::PrescribedStretch);
+  o.StretchRatio = 1.3;
+  o.NumberOfLoadSteps = 3;
+  int calls = 0;
+  const QuasistaticStretchResult aborted =
+    RunQuasistaticStretch(mesh, o, [&calls](double) { return ++calls < 3; });
+  EXPECT_EQ(aborted.Status, StretchStatus::Aborted);
+  EXPECT_FALSE(aborted.Message.empty());
+  EXPECT_EQ(aborted.Points.rows(), mesh.NumberOfPoints());
+  EXPECT_TRUE(aborted.Points.allFinite());
+
+  // One Newton iteration and no refinement cannot reach 1e-8 for a 2x stretch of a strip
+  // with clamped ends and nu = 0.3 (not a uniform state the predictor could guess).
+  o.PoissonRatio = 0.3;
+  o.StretchRatio = 2.0;
+  o.NumberOfLoadSteps = 1;
+  o.MaximumNewtonIterations = 1;
+  o.MaximumStepRefinements = 0;
+  const QuasistaticStretchResult unconverged = RunQuasistaticStretch(mesh, o);
+  EXPECT_EQ(unconverged.Status, StretchStatus::UnconvergedStep);
+  EXPECT_NE(unconverged.Message.find("did not converge"), std::string::npos) << unconverged.Message;
+  EXPECT_EQ((unconverged.Points - mesh.Points).cwiseAbs().maxCoeff(), 0.0); // the rest state
+  ASSERT_EQ(unconverged.Log.size(), 1u);
+  EXPECT_FALSE(unconverged.Log[0].Converged);
+  EXPECT_GT(unconverged.Log[0].Residual, 1e-8);
+}
+
+TEST(QuasistaticSolver, SpatialInvarianceQuasistaticNotInertial)
+{
+  // Two identical hemispherical polyps on a flat sheet (Fold Phantom), 14 mm and 18 mm from
+  // the pulled ends, pulled to a nominal 1 % strain.
+  FoldPhantomSpec spec;
+  spec.LengthX = 50.0;
+  spec.WidthY = 16.0;
+  spec.Spacing = 0.5;
+  spec.Polyps = { { 14.0, 8.0, 2.0 }, { 32.0, 8.0, 2.0 } };
+  const FoldPhantom phantom = GenerateFoldPhantom(spec);
+  auto width = [&phantom](const PointMatrix& p, int id) {
+    double lo = 1e300, hi = -1e300;
+    for (Eigen::Index i = 0; i < p.rows(); ++i)
+    {
+      if (phantom.FeatureId[i] == id)
+      {
+        lo = std::min(lo, p(i, 0));
+        hi = std::max(hi, p(i, 0));
+      }
+    }
+    return hi - lo;
+  };
+  const double w1 = width(phantom.Mesh.Points, 1), w2 = width(phantom.Mesh.Points, 2);
+  ASSERT_NEAR(w1, w2, 1e-9);
+
+  QuasistaticStretchOptions o;
+  o.AutomaticStop = false;
+  o.EndBandWidth = 1.0;
+  o.NumberOfLoadSteps = 4;
+  const double s = 1.01;
+  o.EndForce = o.Thickness * spec.WidthY * Mu(o) * (s - 1.0 / s);
+  const QuasistaticStretchResult quasi = RunQuasistaticStretch(phantom.Mesh, o);
+  ExpectOk(quasi);
+  const double dq1 = width(quasi.Points, 1) - w1, dq2 = width(quasi.Points, 2) - w2;
+
+  o.Inertial = true;
+  o.Duration = 0.003; // s; the stress wave (sqrt(E/rho) ~ 7 m/s) crosses the sheet in ~7 ms
+  o.NumberOfLoadSteps = 12;
+  const QuasistaticStretchResult dynamic = RunQuasistaticStretch(phantom.Mesh, o);
+  ExpectOk(dynamic);
+  const double dd1 = width(dynamic.Points, 1) - w1, dd2 = width(dynamic.Points, 2) - w2;
+  const double gapQuasi = std::abs(dq1 - dq2) / std::abs(dq1);
+  const double gapDynamic = std::abs(dd1 - dd2) / std::max(std::abs(dd1), std::abs(dd2));
+  std::cout << "polyp width change (mm): quasistatic " << dq1 << " vs " << dq2 << " (gap " << 100 * gapQuasi
+            << " %), inertial " << dd1 << " vs " << dd2 << " (gap " << 100 * gapDynamic << " %)\n";
+  EXPECT_GT(std::abs(dq1), 0.02); // the polyps did widen
+  EXPECT_LT(gapQuasi, 0.01);
+  EXPECT_GT(gapDynamic, 0.2);
+  EXPECT_GT(gapDynamic, 10.0 * gapQuasi);
+}
+
+TEST(QuasistaticSolver, FoldFlattensAtTheAutomaticStopWhileAFlatPolypKeepsItsWidth)
+{
+  // Fold Phantom: a full-width half-sine fold (x0 = 30, w = 12, h = 4 mm) and a hemispherical
+  // polyp (r = 3 mm) on the flat wall, coarse mesh; default options (end forces, automatic
+  // force and stop).
+  FoldPhantomSpec spec;
+  spec.LengthX = 60.0;
+  spec.WidthY = 20.0;
+  spec.Spacing = 0.75;
+  spec.Folds = { { 30.0, 12.0, 4.0 } };
+  spec.Polyps = { { 12.0, 10.0, 3.0 } };
+  const FoldPhantom phantom = GenerateFoldPhantom(spec);
+  const TriangleMesh& mesh = phantom.Mesh;
+  const QuasistaticStretchOptions o;
+  const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, o);
+  ExpectOk(r);
+  EXPECT_TRUE(r.StoppedAutomatically) << r.Message;
+
+  auto foldHeight = [&](const PointMatrix& p) {
+    double top = -1e300, base = 0.0;
+    int baseCount = 0;
+    for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
+    {
+      if (phantom.FeatureId[i] == 1)
+      {
+        top = std::max(top, p(i, 2));
+      }
+      else if (phantom.FeatureId[i] == 0)
+      {
+        base += p(i, 2);
+        ++baseCount;
+      }
+    }
+    return top - base / baseCount;
+  };
+  auto polypWidth = [&](const PointMatrix& p) {
+    double lo = 1e300, hi = -1e300;
+    for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
+    {
+      if (phantom.FeatureId[i] == 2)
+      {
+        lo = std::min(lo, p(i, 0));
+        hi = std::max(hi, p(i, 0));
+      }
+    }
+    return hi - lo;
+  };
+  const double heightBefore = foldHeight(mesh.Points), heightAfter = foldHeight(r.Points);
+  const double heightDrop = 1.0 - heightAfter / heightBefore;
+  const double widthChange = polypWidth(r.Points) / polypWidth(mesh.Points) - 1.0;
+  int iterations = 0;
+  for (const StretchStepLog& log : r.Log)
+  {
+    iterations += log.Iterations;
+    // The total potential never increases within a step (beyond round-off).
+    for (std::size_t k = 1; k < log.EnergyHistory.size(); ++k)
+    {
+      EXPECT_LE(log.EnergyHistory[k], log.EnergyHistory[k - 1] + 1e-12 * std::abs(log.EnergyHistory[k - 1]))
+        << "step " << log.Step << " iteration " << k;
+    }
+  }
+  std::cout << "fold phantom (" << mesh.NumberOfPoints() << " points): stopped at load fraction "
+            << r.Log.back().LoadFraction << " after " << r.Log.size() << " step attempts, " << iterations
+            << " Newton iterations, " << r.TotalSeconds << " s; median stretch " << r.Log.back().StretchPercentile
+            << "; fold height " << heightBefore << " -> " << heightAfter << " mm (-" << 100 * heightDrop
+            << " %); flat polyp width change " << 100 * widthChange << " %\n";
+  EXPECT_GE(heightDrop, 0.70);
+  EXPECT_LT(std::abs(widthChange), 0.02);
+  EXPECT_GE(r.Log.back().StretchPercentile, o.StopStretch);
+  EXPECT_LE(r.Log.back().StretchPercentile, o.StopStretch + 0.25 * (o.StopStretch - 1.0));
+  EXPECT_EQ(r.StepPoints.size(), r.StepLoadFractions.size());
+  EXPECT_GT(r.BendingRigidity, 0.0);
+}
+
+TEST(QuasistaticSolver, PaperFig2aPresetAtTheAutomaticStop)
+{
+  // The paper's Fig. 2(a) phantom (one fold, a polyp on the flat wall, one on the fold's crest)
+  // on a coarser mesh (1.25 mm instead of 0.4 mm) to keep the test fast; default options.
+  FoldPhantomSpec spec = PaperFig2aSpec();
+  spec.Spacing = 1.25;
+  const FoldPhantom phantom = GenerateFoldPhantom(spec);
+  const QuasistaticStretchResult r = RunQuasistaticStretch(phantom.Mesh, QuasistaticStretchOptions());
+  ExpectOk(r);
+  ASSERT_TRUE(r.StoppedAutomatically);
+  auto extent = [&phantom](const PointMatrix& p, int id, int axis) {
+    double lo = 1e300, hi = -1e300, wall = 0.0;
+    int wallCount = 0;
+    for (Eigen::Index i = 0; i < p.rows(); ++i)
+    {
+      if (phantom.FeatureId[i] == id)
+      {
+        lo = std::min(lo, p(i, axis));
+        hi = std::max(hi, p(i, axis));
+      }
+      else if (phantom.FeatureId[i] == 0)
+      {
+        wall += p(i, 2);
+        ++wallCount;
+      }
+    }
+    return axis == 2 ? hi - wall / wallCount : hi - lo; // height above the wall, or width
+  };
+  // Feature ids: 1 the fold, 2 the flat-wall polyp, 3 the polyp on the crest.
+  const double foldDrop = 1.0 - extent(r.Points, 1, 2) / extent(phantom.Mesh.Points, 1, 2);
+  const double flatWidth = extent(r.Points, 2, 0) / extent(phantom.Mesh.Points, 2, 0) - 1.0;
+  const double flatHeight = extent(r.Points, 2, 2) / extent(phantom.Mesh.Points, 2, 2) - 1.0;
+  const double crestWidth = extent(r.Points, 3, 0) / extent(phantom.Mesh.Points, 3, 0) - 1.0;
+  std::cout << "Paper Fig. 2a (" << phantom.Mesh.NumberOfPoints() << " points, " << r.TotalSeconds
+            << " s): fold height -" << 100 * foldDrop << " % (paper -70 %); flat polyp width " << 100 * flatWidth
+            << " %, height " << 100 * flatHeight << " % (paper: unchanged); crest polyp width " << 100 * crestWidth
+            << " % (paper +16 %)\n";
+  EXPECT_GE(foldDrop, 0.70);
+  EXPECT_LT(std::abs(flatWidth), 0.02);
+  EXPECT_LT(std::abs(flatHeight), 0.05);
+  EXPECT_GT(crestWidth, flatWidth); // the crest polyp is pulled along with the unfolding fold
+}
