@@ -15,6 +15,9 @@ struct SparseCholesky::Impl
 SparseCholesky::SparseCholesky()
   : Internal(new Impl)
 {
+  // A matrix that is not positive definite is an expected outcome the caller handles (more
+  // damping, projection); CHOLMOD must not also print it to stderr.
+  this->Internal->Solver.cholmod().print = 0;
 }
 
 SparseCholesky::~SparseCholesky() = default;
