@@ -1,5 +1,7 @@
 # One class per proxy. Each is a thin VTK wrapper over the VTK-free code in Core/.
 set(classes
+  vtkColonCenterline
+  vtkColonFlatten
   vtkColonCTPhantomSource
   vtkColonLumenSurface
   vtkFoldMetrics

@@ -3,6 +3,8 @@ paraview_add_plugin(FoldRemoval
   MODULES FoldRemoval::Filters
   MODULE_FILES "${CMAKE_CURRENT_SOURCE_DIR}/../Filters/vtk.module"
   SERVER_MANAGER_XML
+    ColonCenterline.xml
+    ColonFlatten.xml
     ColonCTPhantom.xml
     ColonLumenSurface.xml
     FoldMetrics.xml

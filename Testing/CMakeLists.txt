@@ -28,6 +28,7 @@ if (NOT FOLDREMOVAL_BUILD_PLUGIN)
   return ()
 endif ()
 
+
 # Tests that load the built plugin in pvbatch / pvpython / the GUI and assert on numbers.
 find_program(PVBATCH_EXECUTABLE pvbatch REQUIRED)
 find_program(PVPYTHON_EXECUTABLE pvpython REQUIRED)
@@ -67,6 +68,8 @@ foldremoval_add_python_test(FoldPhantom TestFoldPhantom.py)
 foldremoval_add_python_test(FoldMetrics TestFoldMetrics.py)
 foldremoval_add_python_test(ColonCTPhantom TestColonCTPhantom.py)
 foldremoval_add_python_test(ColonLumenSurface TestColonLumenSurface.py)
+foldremoval_add_python_test(ColonCenterline TestColonCenterline.py)
+foldremoval_add_python_test(ColonFlatten TestColonFlatten.py)
 foldremoval_add_python_test(GUIMenusAndApply TestGUI.py GUI LABELS gui)
 foldremoval_add_python_test(RenderFoldPhantom TestRenderFoldPhantom.py LABELS rendering)
 foldremoval_add_python_test(MainJob TestMainJob.py)

@@ -1,0 +1,459 @@
+#include "vtkColonFlatten.h"
+
+#include "Flatten.h"
+
+#include "vtkCellArray.h"
+#include "vtkCellArrayIterator.h"
+#include "vtkDataArray.h"
+#include "vtkDoubleArray.h"
+#include "vtkFieldData.h"
+#include "vtkIdList.h"
+#include "vtkIdTypeArray.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkIntArray.h"
+#include "vtkMath.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkSmartPointer.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkStripper.h"
+
+#include <climits>
+#include <cmath>
+#include <new>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+vtkStandardNewMacro(vtkColonFlatten);
+
+namespace
+{
+/// The names of the arrays the sheet adds; input arrays of these names are replaced.
+const char* const SheetArrayNames[] = { "ArcLength", "Angle", "Radius", "OriginalCoordinates" };
+
+bool IsSheetArrayName(const char* name)
+{
+  if (!name)
+  {
+    return false;
+  }
+  for (const char* own : SheetArrayNames)
+  {
+    if (std::string(name) == own)
+    {
+      return true;
+    }
+  }
+  return false;
+}
+
+bool IsFloatingPoint(vtkAbstractArray* array)
+{
+  return array->GetDataType() == VTK_FLOAT || array->GetDataType() == VTK_DOUBLE;
+}
+
+/// Copies the surface's triangles into the Core's mesh; returns how many cells are not
+/// triangles (then the mesh is incomplete).
+vtkIdType ToTriangleMesh(vtkPolyData* surface, foldremoval::TriangleMesh& mesh)
+{
+  const vtkIdType np = surface->GetNumberOfPoints();
+  vtkIdType others = surface->GetNumberOfVerts() + surface->GetNumberOfLines() + surface->GetNumberOfStrips();
+  mesh.Points.resize(np, 3);
+  for (vtkIdType p = 0; p < np; ++p)
+  {
+    double x[3];
+    surface->GetPoint(p, x);
+    mesh.Points.row(p) << x[0], x[1], x[2];
+  }
+  vtkCellArray* polys = surface->GetPolys();
+  mesh.Triangles.resize(polys->GetNumberOfCells(), 3);
+  Eigen::Index t = 0;
+  auto iter = vtk::TakeSmartPointer(polys->NewIterator());
+  for (iter->GoToFirstCell(); !iter->IsDoneWithTraversal(); iter->GoToNextCell())
+  {
+    vtkIdType size;
+    const vtkIdType* ids;
+    iter->GetCurrentCell(size, ids);
+    if (size != 3)
+    {
+      ++others;
+      continue;
+    }
+    mesh.Triangles.row(t++) << static_cast<int>(ids[0]), static_cast<int>(ids[1]), static_cast<int>(ids[2]);
+  }
+  mesh.Triangles.conservativeResize(t, 3);
+  return others;
+}
+
+/// Reads a 3-component point array at the given point ids; false when absent or malformed.
+bool ReadVectors(vtkPointData* pd, const char* name, const std::vector<vtkIdType>& ids,
+  std::vector<Eigen::Vector3d>& out)
+{
+  vtkDataArray* array = pd->GetArray(name);
+  if (!array || array->GetNumberOfComponents() != 3)
+  {
+    return false;
+  }
+  out.resize(ids.size());
+  for (std::size_t i = 0; i < ids.size(); ++i)
+  {
+    double v[3];
+    array->GetTuple(ids[i], v);
+    out[i] = Eigen::Vector3d(v[0], v[1], v[2]);
+  }
+  return true;
+}
+
+vtkSmartPointer<vtkIntArray> IntegerField(const char* name, int value)
+{
+  auto array = vtkSmartPointer<vtkIntArray>::New();
+  array->SetName(name);
+  array->InsertNextValue(value);
+  return array;
+}
+
+vtkSmartPointer<vtkDoubleArray> DoubleField(const char* name, double value)
+{
+  auto array = vtkSmartPointer<vtkDoubleArray>::New();
+  array->SetName(name);
+  array->InsertNextValue(value);
+  return array;
+}
+
+vtkSmartPointer<vtkDoubleArray> StatisticsField(const char* name, const foldremoval::DistortionStatistics& st)
+{
+  auto array = vtkSmartPointer<vtkDoubleArray>::New();
+  array->SetName(name);
+  const char* components[] = { "Mean", "StandardDeviation", "Minimum", "Maximum", "Median", "Percentile5",
+    "Percentile95" };
+  const double values[] = { st.Mean, st.StandardDeviation, st.Minimum, st.Maximum, st.Median, st.Percentile5,
+    st.Percentile95 };
+  array->SetNumberOfComponents(7);
+  for (int c = 0; c < 7; ++c)
+  {
+    array->SetComponentName(c, components[c]);
+  }
+  array->InsertNextTuple(values);
+  return array;
+}
+
+/// The sheet's point arrays: the input's, carried through the sources, then the sheet's own.
+void CarryPointArrays(vtkPointData* in, const foldremoval::FlattenResult& result, vtkPointData* out)
+{
+  const vtkIdType n = static_cast<vtkIdType>(result.Sources.size());
+  for (int a = 0; a < in->GetNumberOfArrays(); ++a)
+  {
+    vtkAbstractArray* source = in->GetAbstractArray(a);
+    if (!source || IsSheetArrayName(source->GetName()))
+    {
+      continue;
+    }
+    vtkSmartPointer<vtkAbstractArray> carried = vtk::TakeSmartPointer(source->NewInstance());
+    carried->SetName(source->GetName());
+    carried->SetNumberOfComponents(source->GetNumberOfComponents());
+    for (int c = 0; c < source->GetNumberOfComponents(); ++c)
+    {
+      if (source->HasAComponentName() && source->GetComponentName(c))
+      {
+        carried->SetComponentName(c, source->GetComponentName(c));
+      }
+    }
+    carried->SetNumberOfTuples(n);
+    const bool interpolate = IsFloatingPoint(source);
+    for (vtkIdType o = 0; o < n; ++o)
+    {
+      const foldremoval::FlattenSource& src = result.Sources[o];
+      if (interpolate && src.A != src.B)
+      {
+        carried->InterpolateTuple(o, src.A, source, src.B, source, src.Weight);
+      }
+      else
+      {
+        // Labels (FeatureId, ...) from the nearer end: never a mixture of two ids.
+        carried->SetTuple(o, src.Nearest(), source);
+      }
+    }
+    out->AddArray(carried);
+  }
+  vtkDataArray* scalars = in->GetScalars();
+  if (scalars && scalars->GetName() && !IsSheetArrayName(scalars->GetName()))
+  {
+    out->SetActiveScalars(scalars->GetName());
+  }
+
+  vtkNew<vtkDoubleArray> arcLength, angle, radius, original;
+  arcLength->SetName("ArcLength");
+  angle->SetName("Angle");
+  radius->SetName("Radius");
+  original->SetName("OriginalCoordinates");
+  original->SetNumberOfComponents(3);
+  arcLength->SetNumberOfTuples(n);
+  angle->SetNumberOfTuples(n);
+  radius->SetNumberOfTuples(n);
+  original->SetNumberOfTuples(n);
+  for (vtkIdType o = 0; o < n; ++o)
+  {
+    arcLength->SetValue(o, result.ArcLength[o]);
+    angle->SetValue(o, result.Angle[o]);
+    radius->SetValue(o, result.Radius[o]);
+    original->SetTuple3(o, result.OriginalCoordinates(o, 0), result.OriginalCoordinates(o, 1),
+      result.OriginalCoordinates(o, 2));
+  }
+  out->AddArray(arcLength);
+  out->AddArray(angle);
+  out->AddArray(radius);
+  out->AddArray(original);
+}
+} // namespace
+
+//------------------------------------------------------------------------------
+vtkColonFlatten::vtkColonFlatten()
+{
+  this->SetNumberOfInputPorts(2);
+}
+
+//------------------------------------------------------------------------------
+void vtkColonFlatten::SetCenterlineConnection(vtkAlgorithmOutput* output)
+{
+  this->SetInputConnection(1, output);
+}
+
+//------------------------------------------------------------------------------
+int vtkColonFlatten::FillInputPortInformation(int, vtkInformation* info)
+{
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPolyData");
+  return 1;
+}
+
+//------------------------------------------------------------------------------
+int vtkColonFlatten::RequestUpdateExtent(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  // The first process flattens the whole surface: it asks both inputs for all of their data;
+  // the others pass their piece on (and produce nothing).
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  const int piece = outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER())
+    ? outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER())
+    : 0;
+  const int pieces = outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES())
+    ? outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES())
+    : 1;
+  for (int port = 0; port < 2; ++port)
+  {
+    vtkInformation* inInfo = inputVector[port]->GetInformationObject(0);
+    if (!inInfo)
+    {
+      continue;
+    }
+    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), piece);
+    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES(), piece == 0 ? 1 : pieces);
+    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(), 0);
+  }
+  return 1;
+}
+
+//------------------------------------------------------------------------------
+int vtkColonFlatten::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkPolyData* output = vtkPolyData::GetData(outputVector, 0);
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER()) &&
+    outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER()) > 0)
+  {
+    return 1; // the first process flattens the whole surface
+  }
+  vtkPolyData* surface = vtkPolyData::GetData(inputVector[0], 0);
+  vtkPolyData* line = vtkPolyData::GetData(inputVector[1], 0);
+  if (!surface || !line)
+  {
+    vtkErrorMacro("Colon flatten needs two inputs: connect the lumen surface (e.g. Colon Lumen "
+                  "Surface) to Input and its centerline (e.g. Colon Centerline) to Centerline.");
+    return 0;
+  }
+
+  // ---- The surface.
+  if (surface->GetNumberOfPoints() == 0 || surface->GetNumberOfCells() == 0)
+  {
+    vtkErrorMacro("The surface (Input) is empty: it has "
+      << surface->GetNumberOfPoints() << " points and " << surface->GetNumberOfCells()
+      << " cells. Connect the colon's lumen surface (e.g. Colon Lumen Surface) to Input.");
+    return 0;
+  }
+  if (surface->GetNumberOfPoints() > INT_MAX || surface->GetNumberOfCells() > INT_MAX)
+  {
+    vtkErrorMacro("The surface has too many points or cells (more than " << INT_MAX
+                                                                          << "); decimate it first.");
+    return 0;
+  }
+  foldremoval::TriangleMesh mesh;
+  const vtkIdType notTriangles = ToTriangleMesh(surface, mesh);
+  if (notTriangles > 0)
+  {
+    vtkErrorMacro("The surface has " << notTriangles << " of " << surface->GetNumberOfCells()
+                                     << " cells that are not triangles (quads, polygons, strips, "
+                                        "lines or vertices). Colon Flatten needs a triangle surface: "
+                                        "apply Triangulate first.");
+    return 0;
+  }
+
+  // ---- The centerline: one polyline's points in order.
+  if (line->GetNumberOfPoints() == 0)
+  {
+    vtkErrorMacro("The Centerline input is empty (no points). Connect the lumen's centerline "
+                  "(e.g. Colon Centerline applied to the CT volume) to Centerline.");
+    return 0;
+  }
+  std::vector<vtkIdType> lineIds;
+  {
+    vtkSmartPointer<vtkPolyData> joined = line;
+    if (line->GetNumberOfLines() > 1)
+    {
+      vtkNew<vtkStripper> stripper;
+      stripper->SetInputData(line);
+      stripper->JoinContiguousSegmentsOn();
+      stripper->Update();
+      joined = stripper->GetOutput();
+    }
+    if (joined->GetNumberOfLines() > 1)
+    {
+      vtkErrorMacro("The Centerline input has " << joined->GetNumberOfLines()
+                                                << " separate polylines. Give one continuous "
+                                                   "centerline (e.g. from Colon Centerline).");
+      return 0;
+    }
+    if (joined->GetNumberOfLines() == 1)
+    {
+      vtkNew<vtkIdList> ids;
+      joined->GetLines()->InitTraversal();
+      joined->GetLines()->GetNextCell(ids);
+      for (vtkIdType i = 0; i < ids->GetNumberOfIds(); ++i)
+      {
+        lineIds.push_back(ids->GetId(i));
+      }
+      line = joined; // vtkStripper keeps the points and their arrays
+    }
+    else
+    {
+      for (vtkIdType i = 0; i < line->GetNumberOfPoints(); ++i)
+      {
+        lineIds.push_back(i);
+      }
+    }
+  }
+  foldremoval::FlattenCenterline centerline;
+  for (vtkIdType id : lineIds)
+  {
+    double x[3];
+    line->GetPoint(id, x);
+    centerline.Points.emplace_back(x[0], x[1], x[2]);
+  }
+  vtkPointData* linePd = line->GetPointData();
+  if (vtkDataArray* arcLength = linePd->GetArray("ArcLength"))
+  {
+    if (arcLength->GetNumberOfComponents() == 1)
+    {
+      for (vtkIdType id : lineIds)
+      {
+        centerline.ArcLength.push_back(arcLength->GetComponent(id, 0));
+      }
+    }
+  }
+  std::vector<Eigen::Vector3d> tangents, normals, binormals;
+  if (ReadVectors(linePd, "Tangent", lineIds, tangents) && ReadVectors(linePd, "Normal", lineIds, normals))
+  {
+    const bool haveBinormals = ReadVectors(linePd, "Binormal", lineIds, binormals);
+    for (std::size_t i = 0; i < lineIds.size(); ++i)
+    {
+      const Eigen::Vector3d b = haveBinormals ? binormals[i] : tangents[i].cross(normals[i]);
+      centerline.Frames.push_back({ tangents[i], normals[i], b });
+    }
+  }
+
+  // ---- Flatten.
+  foldremoval::FlattenOptions options;
+  options.CutAngle = vtkMath::RadiansFromDegrees(this->CutAngle);
+  options.ReferenceRadius = this->UseReferenceRadius ? this->ReferenceRadius : 0.0;
+  options.Progress = [this](double fraction) {
+    this->UpdateProgress(0.95 * fraction);
+    return !this->GetAbortExecute();
+  };
+  foldremoval::FlattenResult result;
+  try
+  {
+    result = foldremoval::FlattenTube(mesh, centerline, options);
+  }
+  catch (const std::invalid_argument& e)
+  {
+    vtkErrorMacro(<< e.what());
+    return 0;
+  }
+  catch (const std::bad_alloc&)
+  {
+    vtkErrorMacro("Not enough memory to flatten a surface of " << surface->GetNumberOfPoints()
+                                                               << " points; decimate it first.");
+    return 0;
+  }
+  if (result.Aborted)
+  {
+    return 1;
+  }
+
+  // ---- The sheet.
+  const vtkIdType np = result.Sheet.NumberOfPoints();
+  const vtkIdType nt = result.Sheet.NumberOfTriangles();
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(np);
+  for (vtkIdType p = 0; p < np; ++p)
+  {
+    points->SetPoint(p, result.Sheet.Points(p, 0), result.Sheet.Points(p, 1), result.Sheet.Points(p, 2));
+  }
+  vtkNew<vtkIdTypeArray> connectivity, offsets;
+  connectivity->SetNumberOfTuples(3 * nt);
+  offsets->SetNumberOfTuples(nt + 1);
+  for (vtkIdType t = 0; t < nt; ++t)
+  {
+    offsets->SetValue(t, 3 * t);
+    for (int c = 0; c < 3; ++c)
+    {
+      connectivity->SetValue(3 * t + c, result.Sheet.Triangles(t, c));
+    }
+  }
+  offsets->SetValue(nt, 3 * nt);
+  vtkNew<vtkCellArray> triangles;
+  triangles->SetData(offsets, connectivity);
+  output->SetPoints(points);
+  output->SetPolys(triangles);
+  CarryPointArrays(surface->GetPointData(), result, output->GetPointData());
+  this->UpdateProgress(0.99);
+
+  vtkFieldData* fd = output->GetFieldData();
+  fd->AddArray(IntegerField("FlippedTriangles", result.FlippedTriangles));
+  fd->AddArray(IntegerField("DegenerateTriangles", result.DegenerateTriangles));
+  fd->AddArray(IntegerField("CutTriangles", result.CutTriangles));
+  fd->AddArray(IntegerField("CutVertices", result.CutVertices));
+  fd->AddArray(IntegerField("DuplicatedVertices", result.DuplicatedVertices));
+  fd->AddArray(IntegerField("BoundaryLoops", result.BoundaryLoops));
+  fd->AddArray(DoubleField("ReferenceRadius", result.ReferenceRadius));
+  fd->AddArray(DoubleField("SheetWidth", result.Width));
+  fd->AddArray(StatisticsField("AreaRatio", result.AreaRatio));
+  fd->AddArray(StatisticsField("EdgeLengthRatio", result.EdgeLengthRatio));
+  this->UpdateProgress(1.0);
+  return 1;
+}
+
+//------------------------------------------------------------------------------
+void vtkColonFlatten::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "CutAngle: " << this->CutAngle << "\n";
+  os << indent << "UseReferenceRadius: " << (this->UseReferenceRadius ? "On" : "Off") << "\n";
+  os << indent << "ReferenceRadius: " << this->ReferenceRadius << "\n";
+}

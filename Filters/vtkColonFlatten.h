@@ -1,0 +1,111 @@
+/**
+ * @class   vtkColonFlatten
+ * @brief   Cuts the colon's lumen surface open along a line parallel to its centerline and
+ *          lays it out as a sheet: x = arc length, y = around the circumference, z = height.
+ *
+ * Input port 0 ("Input"): the lumen surface (vtkPolyData, triangles only, open where the
+ * colon segment ends), e.g. from vtkColonLumenSurface. Cells that are not triangles (quads,
+ * polygons, strips, lines, vertices) are refused with an error: apply Triangulate first.
+ * Input port 1 ("Centerline"): one polyline along the lumen's centre (e.g. vtkColonCenterline)
+ * in the same coordinates; its point arrays ArcLength (mm) and the frame Tangent, Normal
+ * (and Binormal; else Tangent x Normal) are used when present. Without a frame a
+ * rotation-minimizing frame is computed (first Normal an arbitrary perpendicular), without
+ * ArcLength the cumulative chord length. Several line cells are joined (vtkStripper) and
+ * must form one polyline; a centerline without line cells is taken as its points in order.
+ *
+ * The work is done by foldremoval::FlattenTube (Filters/Core/Flatten.h). Each vertex P gets
+ * tube coordinates: s, the arc length of the centerline point whose normal plane holds P (the
+ * frames are interpolated along the segments, so s changes continuously also inside sharp
+ * bends, and the sheet does not fold over there), rho = its distance from that point and
+ * theta its angle from Normal towards Binormal. The sheet (mm):
+ *   x = s,  y = phi * R_ref,  z = R_ref - rho,
+ * phi = theta - CutAngle in [0, 2 pi), R_ref the reference radius (by default the median rho
+ * of the vertices; with UseReferenceRadius, ReferenceRadius). Folds and polyps, which reach
+ * into the lumen, stand up (+z); the plain wall lies near z = 0; the sheet is 2 pi R_ref wide.
+ * Triangles straddling the cut are split at it, with the new vertices stored twice (at
+ * y = 0 and at y = 2 pi R_ref), so the sheet has two clean long edges and no triangle spans
+ * its width. Every input vertex appears exactly once (a vertex lying exactly on the cut
+ * twice), the input's vertices first and in their order, then the cut vertices.
+ *
+ * Point arrays: every point array of the surface, floating-point ones interpolated along the
+ * cut edges, integer and string ones (labels such as FeatureId, FeatureType) copied from the
+ * nearer end, never interpolated; the input's Normals travel as an ordinary array (they are
+ * the 3-D surface's normals). Then ArcLength (s, mm), Angle (phi, radians from the cut, 0 to
+ * 2 pi), Radius (rho, mm) and OriginalCoordinates (the vertex's 3-D position), which replace
+ * input arrays of the same names. Cell arrays are not carried.
+ * Field data: FlippedTriangles, DegenerateTriangles (sheet triangles with the wrong or zero
+ * (x, y) orientation), CutTriangles, CutVertices, DuplicatedVertices, BoundaryLoops,
+ * ReferenceRadius (mm), SheetWidth (mm), and the distortion statistics AreaRatio (sheet /
+ * 3-D triangle area) and EdgeLengthRatio (sheet / 3-D edge length), each with the components
+ * Mean, StandardDeviation, Minimum, Maximum, Median, Percentile5, Percentile95. Flipped
+ * triangles appear where the wall overhangs as seen from the centerline (the rim of a polyp,
+ * a ball on the wall, leans over the radial direction) or where the centerline leaves the
+ * lumen, not where it bends (down to a bend radius of twice the lumen radius).
+ *
+ * @warning Errors (named with their fix, empty output): a missing or empty surface or
+ * centerline, non-triangle cells, a centerline with fewer than two points or repeated
+ * points, or several separate polylines, a closed surface (a sphere, capped ends), a
+ * surface that is not a tube around the centerline (a flat sheet, or a centerline far from
+ * or outside the surface).
+ *
+ * @sa vtkColonCenterline vtkColonLumenSurface
+ */
+#ifndef vtkColonFlatten_h
+#define vtkColonFlatten_h
+
+#include "FoldRemovalFiltersModule.h" // for export macro
+#include "vtkPolyDataAlgorithm.h"
+
+class FOLDREMOVALFILTERS_EXPORT vtkColonFlatten : public vtkPolyDataAlgorithm
+{
+public:
+  static vtkColonFlatten* New();
+  vtkTypeMacro(vtkColonFlatten, vtkPolyDataAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  /**
+   * The centerline polyline (input port 1). Same as SetInputConnection(1, output).
+   */
+  void SetCenterlineConnection(vtkAlgorithmOutput* output);
+
+  ///@{
+  /**
+   * Where the tube is cut open: the angle around the centerline, from the frame's Normal
+   * towards its Binormal, in degrees (default 0, range -360 to 360).
+   */
+  vtkSetClampMacro(CutAngle, double, -360.0, 360.0);
+  vtkGetMacro(CutAngle, double);
+  ///@}
+
+  ///@{
+  /**
+   * The reference radius R_ref (mm) at which the circumference is laid out without
+   * stretching, and z = 0: with UseReferenceRadius off (default) the median distance of the
+   * surface's vertices from the centerline (the typical lumen radius); on, ReferenceRadius
+   * (default 10 mm).
+   */
+  vtkSetMacro(UseReferenceRadius, vtkTypeBool);
+  vtkGetMacro(UseReferenceRadius, vtkTypeBool);
+  vtkBooleanMacro(UseReferenceRadius, vtkTypeBool);
+  vtkSetClampMacro(ReferenceRadius, double, 0.01, 10000.0);
+  vtkGetMacro(ReferenceRadius, double);
+  ///@}
+
+protected:
+  vtkColonFlatten();
+  ~vtkColonFlatten() override = default;
+
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+  int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
+  double CutAngle = 0.0;
+  vtkTypeBool UseReferenceRadius = 0;
+  double ReferenceRadius = 10.0;
+
+private:
+  vtkColonFlatten(const vtkColonFlatten&) = delete;
+  void operator=(const vtkColonFlatten&) = delete;
+};
+
+#endif

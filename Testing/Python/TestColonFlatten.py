@@ -1,0 +1,426 @@
+"""Colon Flatten on the Colon CT Phantom's lumen surface (default noise), with the phantom's
+true centerline and with the one Colon Centerline computes ("Test (small)" and "Sharp bend"):
+every vertex maps once, a clean cut (no triangle spans the sheet), the sheet's coordinates and
+arrays, labels copied (never interpolated), no fold-over (flipped triangles only on the rim of
+polyps, whose flanks overhang as seen from the centerline; none at all without polyps, also
+in the sharp bend), full-ring folds as ridges across the whole width at the right x, polyps at
+the right (x, y) with their true diameter, cut angle, reference radius, a centerline without
+frames, an analytic cylinder, and an error with an empty output for each kind of bad input."""
+import math
+
+import numpy as np
+
+import foldremoval_testing as ft
+
+simple = ft.load_plugin()
+from vtkmodules.util.numpy_support import vtk_to_numpy
+
+TWO_PI = 2.0 * math.pi
+INTEGER_TYPES = (2, 3, 4, 5, 6, 7, 8, 9, 12, 15, 16, 17)
+
+
+def triangles(data):
+    polys = data.GetPolys()
+    offsets = vtk_to_numpy(polys.GetOffsetsArray())
+    ft.check(data.GetNumberOfCells() == data.GetNumberOfPolys() and np.all(np.diff(offsets) == 3),
+             "the sheet is triangles only (%d)" % data.GetNumberOfCells())
+    return vtk_to_numpy(polys.GetConnectivityArray()).reshape(-1, 3).astype(np.int64)
+
+
+def field(data, name):
+    array = data.GetFieldData().GetArray(name)
+    if array is None:
+        ft.fail("field data %r missing" % name)
+    values = vtk_to_numpy(array)
+    return values[0] if array.GetNumberOfComponents() == 1 else dict(
+        (array.GetComponentName(c), values[0][c]) for c in range(array.GetNumberOfComponents()))
+
+
+def feature_table(source):
+    table = ft.fetch(source, 2)
+    return {table.GetColumnName(c): vtk_to_numpy(table.GetColumn(c))
+            for c in range(table.GetNumberOfColumns()) if table.GetColumnName(c) != "Description"}
+
+
+def signed_xy_areas(P, T):
+    a, b, c = P[T[:, 0]], P[T[:, 1]], P[T[:, 2]]
+    return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (c[:, 0] - a[:, 0]) * (b[:, 1] - a[:, 1]))
+
+
+def fitted_sphere(points):
+    """Least-squares sphere, refitted on the points within 0.15 mm of it (the label also
+    covers a rim of wall or fold around a polyp)."""
+    keep = np.ones(len(points), bool)
+    for _ in range(10):
+        a = np.c_[2 * points[keep], np.ones(keep.sum())]
+        c = np.linalg.lstsq(a, (points[keep] ** 2).sum(axis=1), rcond=None)[0]
+        radius = math.sqrt(c[3] + (c[:3] ** 2).sum())
+        keep = np.abs(np.linalg.norm(points - c[:3], axis=1) - radius) < 0.15
+    return c[:3], radius, int(keep.sum())
+
+
+def phantom(**properties):
+    source = simple.ColonCTPhantom(**properties)
+    source.UpdatePipeline()
+    return source
+
+
+def flatten(surface, centerline, **properties):
+    proxy = simple.ColonFlatten(Input=surface, Centerline=centerline, **properties)
+    return proxy, ft.fetch(proxy)
+
+
+def check_sheet(surface_data, sheet, what, automatic_radius=True):
+    """Every vertex once, a clean cut, the sheet's coordinates, the carried arrays. Returns
+    the triangles and the sheet's signed (x, y) areas."""
+    nv = surface_data.GetNumberOfPoints()
+    P, O = ft.points(sheet).astype(float), ft.point_array(sheet, "OriginalCoordinates")
+    T = triangles(sheet)
+    cut, duplicated = int(field(sheet, "CutVertices")), int(field(sheet, "DuplicatedVertices"))
+    R, W = field(sheet, "ReferenceRadius"), field(sheet, "SheetWidth")
+    ft.check(len(P) == nv + 2 * cut + duplicated and duplicated <= 0.001 * nv,
+             "%s: %d sheet points = %d input + 2 x %d cut vertices + %d on the cut"
+             % (what, len(P), nv, cut, duplicated, ))
+    ft.check(np.array_equal(O[:nv], ft.points(surface_data).astype(float)),
+             "%s: OriginalCoordinates of the first %d points equal the input points" % (what, nv))
+    # Each input vertex once: the extra points are the cut vertices, in pairs at y = 0 and
+    # y = W with the same original position, none of them an input vertex; and input
+    # vertices lying exactly on the cut (DuplicatedVertices), whose second copy is at y = W.
+    extra = np.round(O[nv:], 9)
+    originals = {tuple(p): i for i, p in enumerate(np.round(O[:nv], 9))}
+    copies = np.array([tuple(p) in originals for p in extra], bool)
+    keys, counts = np.unique(extra[~copies], axis=0, return_counts=True)
+    twins = [originals[tuple(p)] for p in extra[copies]]
+    ft.check(len(keys) == cut and np.all(counts == 2) and len(twins) == duplicated
+             and len(set(twins)) == len(twins) and np.all(P[nv:][copies, 1] == W)
+             and np.all(P[twins, 1] == 0.0),
+             "%s: every input vertex appears once (%d on the cut twice, at y = 0 and W); the %d cut "
+             "vertices twice each" % (what, duplicated, cut))
+    ft.check(np.all(np.isin(P[nv:, 1], [0.0, W])), "%s: cut vertices lie on the sheet's two long edges" % what)
+    ft.check(np.bincount(T.ravel(), minlength=len(P)).min() > 0, "%s: every sheet point is used" % what)
+    # Clean cut: no triangle spans the width; the long edges run the whole length.
+    span = np.ptp(P[T][:, :, 1], axis=1)
+    ft.check(span.max() < 0.1 * W, "%s: no triangle spans the sheet (widest %.2f mm of %.2f mm)" % (what, span.max(), W))
+    ft.check(P[:, 1].min() >= 0.0 and P[:, 1].max() <= W + 1e-9, "%s: 0 <= y <= W = %.3f mm" % (what, W))
+    edges = np.sort(np.concatenate([T[:, [0, 1]], T[:, [1, 2]], T[:, [2, 0]]]), axis=1)
+    edges, uses = np.unique(edges, axis=0, return_counts=True)
+    boundary = edges[uses == 1]
+    for y, name in ((0.0, "y = 0"), (W, "y = W")):
+        on = boundary[(P[boundary[:, 0], 1] == y) & (P[boundary[:, 1], 1] == y)]
+        degree = np.bincount(on.ravel())
+        covered = np.abs(P[on[:, 0], 0] - P[on[:, 1], 0]).sum()
+        extent = np.ptp(P[np.unique(on), 0])
+        # (The open ends lie in the volume's faces, which the S-curve crosses obliquely, so
+        # the ends of the sheet are not straight across: x there depends on y.)
+        ft.check((degree == 1).sum() == 2 and degree.max() == 2 and extent > 0.8 * np.ptp(P[:, 0])
+                 and covered <= 1.02 * extent,
+                 "%s: the long edge at %s is one chain of boundary edges from end to end (%.2f mm of %.2f)"
+                 % (what, name, extent, np.ptp(P[:, 0])))
+    # Coordinates: x = s, y = phi R, z = R - rho.
+    s, phi, rho = (ft.point_array(sheet, name) for name in ("ArcLength", "Angle", "Radius"))
+    ft.check(np.abs(P[:, 0] - s).max() < 1e-9 and np.abs(P[:, 1] - phi * R).max() < 1e-9
+             and np.abs(P[:, 2] - (R - rho)).max() < 1e-9 and abs(W - TWO_PI * R) < 1e-9,
+             "%s: x = ArcLength, y = Angle x R_ref, z = R_ref - Radius, W = 2 pi R_ref (R_ref %.3f mm)" % (what, R))
+    # Carried arrays: labels stay integers with the input's values, copied at the input
+    # vertices; values (HU) are interpolated on the cut.
+    for name in ("FeatureId", "FeatureType"):
+        array = sheet.GetPointData().GetArray(name)
+        ft.check(array is not None and array.GetDataType() in INTEGER_TYPES,
+                 "%s: %s arrives as an integer array" % (what, name))
+        labels, source = vtk_to_numpy(array), ft.point_array(surface_data, name)
+        ft.check(np.array_equal(labels[:nv], source) and set(np.unique(labels[nv:])) <= set(np.unique(source)),
+                 "%s: %s copied at every vertex (cut vertices take an end's label)" % (what, name))
+    hu = sheet.GetPointData().GetArray("HU")
+    ft.check(hu is not None and hu.GetDataType() in (10, 11)
+             and np.array_equal(vtk_to_numpy(hu)[:nv], ft.point_array(surface_data, "HU")),
+             "%s: HU carried (floating point)" % what)
+    normals = sheet.GetPointData().GetArray("Normals")
+    ft.check(normals is not None and sheet.GetPointData().GetNormals() is None,
+             "%s: the 3-D Normals travel as an ordinary array, not as the sheet's normals" % what)
+    area, edge = field(sheet, "AreaRatio"), field(sheet, "EdgeLengthRatio")
+    print("%s: %d points, %d triangles, %d cut; area ratio median %.3f (p5 %.3f, p95 %.3f, max %.2f); "
+          "edge ratio median %.3f (p5 %.3f, p95 %.3f, max %.2f)"
+          % (what, len(P), len(T), int(field(sheet, "CutTriangles")), area["Median"], area["Percentile5"],
+             area["Percentile95"], area["Maximum"], edge["Median"], edge["Percentile5"], edge["Percentile95"],
+             edge["Maximum"]))
+    if automatic_radius:  # the wall, at about R_ref, is laid out nearly without stretching
+        ft.check(abs(area["Median"] - 1.0) < 0.1 and abs(edge["Median"] - 1.0) < 0.05,
+                 "%s: median area ratio %.3f and edge length ratio %.3f near 1" % (what, area["Median"], edge["Median"]))
+    return T, signed_xy_areas(P, T)
+
+
+def check_flips(sheet, T, xy_area, what, polyps=True, computed_line=False):
+    """Flipped = (x, y) orientation against the sheet's. Only the rim of a polyp (a ball on
+    the wall, whose flanks lean over the radial direction) may flip. With a computed
+    centerline a few more may: its tangent turns by up to several degrees per millimetre at
+    folds (the true line's does not), and where its bend radius drops below the lumen's
+    radius the normal planes cross inside the lumen; at most 0.02 % of the triangles."""
+    flipped = xy_area * np.sign(xy_area.sum()) < 0
+    reported = int(field(sheet, "FlippedTriangles"))
+    ft.check(reported == int(flipped.sum()), "%s: FlippedTriangles %d equals the count of "
+             "triangles with the wrong (x, y) orientation" % (what, reported))
+    on_polyp = (ft.point_array(sheet, "FeatureType")[T] == 2).any(axis=1)
+    elsewhere = int((flipped & ~on_polyp).sum())
+    allowed = int(0.0002 * len(T)) if computed_line else 0
+    ft.check(elsewhere <= allowed, "%s: %d flipped triangles on the wall and the folds (limit %d), %d on polyps"
+             % (what, elsewhere, allowed, int((flipped & on_polyp).sum())))
+    if not polyps:
+        ft.check(reported <= allowed, "%s: %d flipped triangles (limit %d)" % (what, reported, allowed))
+    ft.check(int(field(sheet, "DegenerateTriangles")) == 0, "%s: no degenerate sheet triangle" % what)
+
+
+def curvature_at(line, s0):
+    """Curvature (1/mm) of a centerline at arc length s0, from its tangents over +-2 mm."""
+    s, T = ft.point_array(line, "ArcLength"), ft.point_array(line, "Tangent")
+    a, b = np.argmin(np.abs(s - (s0 - 2.0))), np.argmin(np.abs(s - (s0 + 2.0)))
+    return math.acos(min(1.0, float(np.dot(T[a], T[b])))) / (s[b] - s[a])
+
+
+def check_features(sheet, table, cut_angle, what, x_tol, y_tol, true_line):
+    """Folds as ridges at the right x; polyps at the right (x, y) with their diameter. The
+    sheet's x is the centerline's arc length, so at distance rho from a centerline of
+    curvature k a length along it is stretched or shrunk by up to k rho (about 25 % for a
+    polyp 9 mm out in the S-curve's tightest turn): the diameter must be within 5 % plus
+    that, which is 5 % on a straight colon."""
+    P = ft.points(sheet).astype(float)
+    R, W = field(sheet, "ReferenceRadius"), field(sheet, "SheetWidth")
+    fid, ftype = ft.point_array(sheet, "FeatureId"), ft.point_array(sheet, "FeatureType")
+    not_polyp = ftype != 2
+    results = {}
+    for row in range(1, len(table["FeatureId"])):
+        fid_row, s0, height = int(table["FeatureId"][row]), table["ArcLength_mm"][row], table["Height_mm"][row]
+        if table["FeatureType"][row] == 1:
+            # Ridge: in each of 24 strips across the width, the highest vertex near the fold's
+            # arc length stands about the fold's height up, at the fold's x (where a polyp sits
+            # on the fold, the strip's top is the polyp: its height counts, not its x).
+            near = np.abs(P[:, 0] - s0) <= 0.5 * table["Width_mm"][row] + 2.0
+            strip = np.minimum((P[near, 1] / W * 24).astype(int), 23)
+            crest_x, crest_z, clear = [], [], []
+            for b in range(24):
+                inside = P[near][strip == b]
+                top = inside[np.argmax(inside[:, 2])]
+                crest_x.append(top[0])
+                crest_z.append(top[2])
+                clear.append(not (~not_polyp[near][strip == b]).any())
+            crest_x, crest_z, clear = np.array(crest_x), np.array(crest_z), np.array(clear)
+            wall = np.median(P[not_polyp & (np.abs(P[:, 0] - s0) > 0.5 * table["Width_mm"][row] + 3.0)
+                               & (np.abs(P[:, 0] - s0) < 0.5 * table["Width_mm"][row] + 6.0), 2])
+            raised = crest_z - wall > 0.6 * height
+            offset = np.abs(crest_x - s0)[clear]
+            if table["AngularExtent"][row] >= 1.0:
+                ft.check(raised.all() and offset.max() <= x_tol,
+                         "%s: full-ring fold %d is a ridge across the whole width at x = %.2f mm (crest "
+                         "%.2f to %.2f mm high above the wall, at x within %.2f mm in %d strips)"
+                         % (what, fid_row, s0, (crest_z - wall).min(), (crest_z - wall).max(),
+                            offset.max(), len(offset)))
+            else:
+                ft.check(0.2 <= raised.mean() <= 0.5,
+                         "%s: partial fold %d (%.2f of the circumference) raises %.2f of the width"
+                         % (what, fid_row, table["AngularExtent"][row], raised.mean()))
+        elif table["FeatureType"][row] == 2:
+            # The sheet gives each vertex (s, phi, rho) = (x, y / R, R - z); in the local
+            # frame (s, rho sin dphi, rho cos dphi) around the polyp the ball is a ball again
+            # where the centerline's curvature times rho is small.
+            Q = P[fid == fid_row].copy()
+            y_true = ((table["Angle_rad"][row] - math.radians(cut_angle)) % TWO_PI) * R
+            y_ref = Q[np.argmax(Q[:, 2]), 1]  # the apex; a polyp on the cut has y near 0 and W
+            Q[:, 1] = (Q[:, 1] - y_ref + 0.5 * W) % W - 0.5 * W + y_ref
+            dphi = (Q[:, 1] - y_ref) / R
+            rho = R - Q[:, 2]
+            centre, radius, used = fitted_sphere(np.c_[Q[:, 0], rho * np.sin(dphi), rho * np.cos(dphi)])
+            x_c = centre[0]
+            y_c = (y_ref + R * math.atan2(centre[1], centre[2])) % W
+            dy = (y_c - y_true + 0.5 * W) % W - 0.5 * W
+            true_r = table["Radius_mm"][row]
+            error = 100.0 * (radius - true_r) / true_r
+            results[fid_row] = (x_c - s0, dy, error, int(table["Placement"][row]))
+            ft.check(abs(x_c - s0) <= x_tol and abs(dy) <= y_tol,
+                     "%s: polyp %d at the right (x, y) = (%.2f, %.2f) mm: off by %.2f, %.2f mm"
+                     % (what, fid_row, s0, y_true, x_c - s0, dy))
+            centre = np.array([table["CenterX_mm"][row], table["CenterY_mm"][row], table["CenterZ_mm"][row]])
+            line_points = ft.points(true_line)
+            rho_c = np.linalg.norm(line_points - centre, axis=1).min()
+            bound = 5.0 + 100.0 * curvature_at(true_line, s0) * rho_c
+            ft.check(abs(error) <= bound and used >= 30,
+                     "%s: polyp %d (placement %d) diameter %.3f mm vs %.3f: %+.2f %% (limit %.1f %%, %d vertices)"
+                     % (what, fid_row, int(table["Placement"][row]), 2 * radius, 2 * true_r, error, bound, used))
+    return results
+
+
+# ---------------------------------------------------------------------------------------
+# 1. The Test preset, its lumen surface and both centerlines.
+test = phantom()
+truth = simple.OutputPort(test, 1)
+true_normal0 = ft.point_array(ft.fetch(test, 1), "Normal")[0].tolist()
+table = feature_table(test)
+surface = simple.ColonLumenSurface(Input=test, Scalars=["POINTS", "HU"])
+surface_data = ft.fetch(surface)
+# The computed centerline's first Normal is the true one, so angles compare directly.
+computed = simple.ColonCenterline(Input=test, Scalars=["POINTS", "HU"], InitialNormal=true_normal0)
+
+proxy, sheet = flatten(surface, truth)
+ft.check(proxy.CutAngle == 0.0 and proxy.UseReferenceRadius == 0 and proxy.ReferenceRadius == 10.0,
+         "defaults: cut angle 0 deg, automatic reference radius (10 mm when set)")
+T, xy = check_sheet(surface_data, sheet, "Test, true centerline")
+check_flips(sheet, T, xy, "Test, true centerline")
+true_data = ft.fetch(test, 1)
+check_features(sheet, table, 0.0, "Test, true centerline", 1.0, 1.0, true_data)
+_, computed_sheet = flatten(surface, computed)
+T_c, xy_c = check_sheet(surface_data, computed_sheet, "Test, computed centerline")
+check_features(computed_sheet, table, 0.0, "Test, computed centerline", 1.5, 1.5, true_data)
+check_flips(computed_sheet, T_c, xy_c, "Test, computed centerline", computed_line=True)
+
+# ---------------------------------------------------------------------------------------
+# 2. The Sharp bend preset (bend radius twice the lumen radius) and both presets without
+# polyps: no fold-over at all.
+bend = phantom(Preset=2)
+bend_surface = simple.ColonLumenSurface(Input=bend, Scalars=["POINTS", "HU"])
+bend_data = ft.fetch(bend_surface)
+bend_line = simple.ColonCenterline(Input=bend, Scalars=["POINTS", "HU"],
+                                   InitialNormal=ft.point_array(ft.fetch(bend, 1), "Normal")[0].tolist())
+for name, line in (("true", simple.OutputPort(bend, 1)), ("computed", bend_line)):
+    _, bend_sheet = flatten(bend_surface, line)
+    what = "Sharp bend, %s centerline" % name
+    T_b, xy_b = check_sheet(bend_data, bend_sheet, what)
+    check_flips(bend_sheet, T_b, xy_b, what, computed_line=name == "computed")
+    check_features(bend_sheet, feature_table(bend), 0.0, what, 1.5, 1.5, ft.fetch(bend, 1))
+
+for name, geometry in (("Test", {}), ("Sharp bend", dict(Dimensions=[128, 64, 112], PathShape=2))):
+    plain = phantom(Preset=3, PolypRadius=0.0, **geometry)
+    plain_surface = simple.ColonLumenSurface(Input=plain, Scalars=["POINTS", "HU"])
+    lines = [("true", simple.OutputPort(plain, 1))]
+    if name == "Sharp bend":
+        lines.append(("computed", simple.ColonCenterline(Input=plain, Scalars=["POINTS", "HU"])))
+    for line_name, line in lines:
+        _, plain_sheet = flatten(plain_surface, line)
+        what = "%s without polyps, %s centerline" % (name, line_name)
+        T_p, xy_p = check_sheet(ft.fetch(plain_surface), plain_sheet, what)
+        check_flips(plain_sheet, T_p, xy_p, what, polyps=False, computed_line=line_name == "computed")
+
+# A straight colon: there the sheet is laid out without stretching along x, and every polyp
+# (on the wall, on a fold's crest, on a fold's side) keeps its diameter within 5 %.
+straight = phantom(Preset=3, PathShape=0)
+straight_surface = simple.ColonLumenSurface(Input=straight, Scalars=["POINTS", "HU"])
+straight_truth = ft.fetch(straight, 1)
+straight_line = simple.ColonCenterline(Input=straight, Scalars=["POINTS", "HU"],
+                                       InitialNormal=ft.point_array(straight_truth, "Normal")[0].tolist())
+ft.check(max(curvature_at(straight_truth, s0) for s0 in (20.0, 50.0, 80.0)) < 1e-6, "the Straight path is straight")
+for name, line in (("true", simple.OutputPort(straight, 1)), ("computed", straight_line)):
+    _, straight_sheet = flatten(straight_surface, line)
+    what = "Straight, %s centerline" % name
+    T_s, xy_s = check_sheet(ft.fetch(straight_surface), straight_sheet, what)
+    check_flips(straight_sheet, T_s, xy_s, what, computed_line=name == "computed")
+    check_features(straight_sheet, feature_table(straight), 0.0, what, 1.0, 1.0, straight_truth)
+
+# ---------------------------------------------------------------------------------------
+# 3. Cut angle, reference radius, a centerline without frames or arc length.
+nv = surface_data.GetNumberOfPoints()
+phi0 = ft.point_array(sheet, "Angle")[:nv]
+_, turned = flatten(surface, truth, CutAngle=90.0)
+check_sheet(surface_data, turned, "cut angle 90")
+phi90 = ft.point_array(turned, "Angle")[:nv]
+expected = (phi0 - math.pi / 2) % TWO_PI
+away = np.abs(((phi90 - expected) + math.pi) % TWO_PI - math.pi)
+ft.check(away.max() < 1e-9, "cut angle 90 deg: every angle turns by 90 deg (max error %.2g rad)" % away.max())
+check_features(turned, table, 90.0, "cut angle 90", 1.0, 1.0, true_data)
+
+_, fixed = flatten(surface, truth, UseReferenceRadius=1, ReferenceRadius=12.0)
+check_sheet(surface_data, fixed, "reference radius 12", automatic_radius=False)
+ft.check(field(fixed, "ReferenceRadius") == 12.0 and abs(field(fixed, "SheetWidth") - TWO_PI * 12.0) < 1e-9
+         and np.allclose(ft.point_array(fixed, "Radius"), ft.point_array(sheet, "Radius")),
+         "ReferenceRadius 12 mm: the sheet is 2 pi 12 mm wide, the radii unchanged")
+
+bare = simple.ProgrammableFilter(Input=truth, Script="""
+output.CopyStructure(inputs[0].VTKObject)
+""")
+bare_line = ft.fetch(bare)
+ft.check(bare_line.GetPointData().GetNumberOfArrays() == 0, "a centerline stripped of its arrays")
+_, bare_sheet = flatten(surface, bare)
+check_sheet(surface_data, bare_sheet, "no frames, no ArcLength")
+dx = np.abs(ft.point_array(bare_sheet, "ArcLength")[:nv] - ft.point_array(sheet, "ArcLength")[:nv]).max()
+drho = np.abs(ft.point_array(bare_sheet, "Radius")[:nv] - ft.point_array(sheet, "Radius")[:nv]).max()
+shift = (ft.point_array(bare_sheet, "Angle")[:nv] - phi0 + math.pi) % TWO_PI - math.pi
+ft.check(dx < 0.05 and drho < 0.05 and np.degrees(shift.std()) < 0.5,
+         "without frames (recomputed) and ArcLength (chord length): x within %.3f mm, rho within %.3f mm, "
+         "angles shifted by a constant %.1f deg (spread %.3f deg)"
+         % (dx, drho, np.degrees(np.median(shift)), np.degrees(shift.std())))
+
+# ---------------------------------------------------------------------------------------
+# 4. An analytic cylinder of radius 10 mm around a straight centerline: an isometry.
+cylinder = simple.Triangulate(Input=simple.Cylinder(Resolution=96, Height=60.0, Radius=10.0, Capping=0))
+cylinder_data = ft.fetch(simple.Clean(Input=cylinder))
+axis = simple.Line(Point1=[0.0, -40.0, 0.0], Point2=[0.0, 40.0, 0.0], Resolution=80)
+_, cyl_sheet = flatten(simple.Clean(Input=cylinder), axis)
+C = ft.points(cyl_sheet)
+area, edge = field(cyl_sheet, "AreaRatio"), field(cyl_sheet, "EdgeLengthRatio")
+# (The cylinder source's points are single precision.)
+ft.check(abs(field(cyl_sheet, "ReferenceRadius") - 10.0) < 1e-5 and np.abs(C[:, 2]).max() < 1e-5
+         and int(field(cyl_sheet, "FlippedTriangles")) == 0,
+         "cylinder: R_ref = 10 mm, every vertex at z = 0, no flipped triangle")
+ft.check(abs(np.ptp(C[:, 0]) - 60.0) < 1e-5 and abs(C[:, 0].min() - 10.0) < 1e-5,
+         "cylinder: x spans its 60 mm from arc length 10 to 70 mm")
+ft.check(0.99 < area["Minimum"] and area["Maximum"] < 1.01 and 0.99 < edge["Minimum"] and edge["Maximum"] < 1.01,
+         "cylinder: area ratios %.4f to %.4f, edge length ratios %.4f to %.4f (the chords of a 96-gon)"
+         % (area["Minimum"], area["Maximum"], edge["Minimum"], edge["Maximum"]))
+
+# ---------------------------------------------------------------------------------------
+# 5. Progress.
+from vtkmodules.vtkCommonCore import vtkCommand
+watched = simple.ColonFlatten(Input=surface, Centerline=truth, CutAngle=10.0)
+progress = []
+watched.GetClientSideObject().AddObserver(vtkCommand.ProgressEvent,
+                                          lambda caller, event: progress.append(caller.GetProgress()))
+watched.UpdatePipeline()
+ft.check(len(progress) >= 3 and bool(np.all(np.diff(progress) >= 0)) and progress[-1] == 1.0,
+         "progress is reported (%d events, monotone, ending at 1)" % len(progress))
+
+# ---------------------------------------------------------------------------------------
+# 6. Bad input: an error naming the problem, an empty output, no crash.
+one_point = simple.ProgrammableFilter(Input=truth, OutputDataSetType="vtkPolyData", Script="""
+from vtkmodules.vtkCommonCore import vtkPoints
+from vtkmodules.vtkCommonDataModel import vtkCellArray
+points = vtkPoints()
+points.InsertNextPoint(inputs[0].VTKObject.GetPoint(0))
+line = vtkCellArray()
+line.InsertNextCell(1)
+line.InsertCellPoint(0)
+output.SetPoints(points)
+output.SetLines(line)
+""")
+ft.expect_error(simple.ColonFlatten(Input=surface, Centerline=one_point), "at least two")
+far = simple.Transform(Input=truth)
+far.Transform.Translate = [100.0, 0.0, 0.0]
+ft.expect_error(simple.ColonFlatten(Input=surface, Centerline=far), "not a tube around the centerline")
+centre = ft.points(ft.fetch(test, 1))[100].tolist()
+ft.expect_error(simple.ColonFlatten(Input=simple.Sphere(Center=centre, Radius=11.0, ThetaResolution=32,
+                                                        PhiResolution=32), Centerline=truth), "closed")
+sheet_surface = simple.Triangulate(Input=simple.Plane(Origin=[0.0, 0.0, 0.0], Point1=[60.0, 0.0, 0.0],
+                                                      Point2=[0.0, 0.0, 99.0], XResolution=30, YResolution=50))
+ft.expect_error(simple.ColonFlatten(Input=sheet_surface, Centerline=truth), "not a tube")
+quads = simple.Cylinder(Resolution=96, Height=60.0, Radius=10.0, Capping=0)
+ft.expect_error(simple.ColonFlatten(Input=quads, Centerline=axis), "apply Triangulate first")
+empty = simple.ProgrammableSource(OutputDataSetType="vtkPolyData", Script="")
+ft.expect_error(simple.ColonFlatten(Input=empty, Centerline=truth), "surface (Input) is empty")
+ft.expect_error(simple.ColonFlatten(Input=surface, Centerline=empty), "Centerline input is empty")
+two_lines = simple.AppendGeometry(Input=[simple.Line(Point1=[31.6, 26.5, 0], Point2=[31.6, 26.5, 40]),
+                                         simple.Line(Point1=[31.6, 26.5, 60], Point2=[31.6, 26.5, 99])])
+ft.expect_error(simple.ColonFlatten(Input=surface, Centerline=two_lines), "separate polylines")
+repeated = simple.ProgrammableFilter(Input=truth, OutputDataSetType="vtkPolyData", Script="""
+from vtkmodules.vtkCommonCore import vtkPoints
+from vtkmodules.vtkCommonDataModel import vtkCellArray
+source = inputs[0].VTKObject
+points = vtkPoints()
+ids = []
+for i in range(source.GetNumberOfPoints()):
+    ids.append(points.InsertNextPoint(source.GetPoint(i)))
+    if i == 10:
+        ids.append(points.InsertNextPoint(source.GetPoint(i)))
+line = vtkCellArray()
+line.InsertNextCell(len(ids))
+for i in ids:
+    line.InsertCellPoint(i)
+output.SetPoints(points)
+output.SetLines(line)
+""")
+ft.expect_error(simple.ColonFlatten(Input=surface, Centerline=repeated), "coincide")
+print("TestColonFlatten passed")
