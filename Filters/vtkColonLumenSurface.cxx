@@ -27,6 +27,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -309,6 +310,7 @@ int vtkColonLumenSurface::RequestData(
 
   // 1. Air components.
   foldremoval::VoxelComponents components;
+  components.SetNumberOfThreads(vtkSMPTools::GetEstimatedNumberOfThreads());
   const auto progress = [this](double fraction) {
     this->UpdateProgress(LabelEnd * fraction);
     return !this->GetAbortExecute();
@@ -359,20 +361,21 @@ int vtkColonLumenSurface::RequestData(
     return 0;
   }
 
-  // 2. Which component is the lumen.
-  int lumen = -1;
+  // 2. Which component is the lumen (the rule shared with the centerline, VoxelComponents.h).
+  std::optional<foldremoval::LumenSeed> seed;
   if (this->UseSeedPoint)
   {
     double continuous[3];
     input->TransformPhysicalPointToContinuousIndex(this->SeedPoint, continuous);
     int extent[6];
     input->GetExtent(extent);
-    int index[3];
+    seed.emplace();
     bool inside = true;
     for (int a = 0; a < 3; ++a)
     {
-      index[a] = static_cast<int>(std::floor(continuous[a] + 0.5)) - extent[2 * a];
-      inside = inside && std::isfinite(continuous[a]) && index[a] >= 0 && index[a] < dims[a];
+      seed->Voxel[a] = static_cast<int>(std::floor(continuous[a] + 0.5)) - extent[2 * a];
+      inside = inside && std::isfinite(continuous[a]) && seed->Voxel[a] >= 0 &&
+        seed->Voxel[a] < dims[a];
     }
     if (!inside)
     {
@@ -386,48 +389,27 @@ int vtkColonLumenSurface::RequestData(
                                         "UseSeedPoint off.");
       return 0;
     }
-    lumen = components.ComponentAt(index[0], index[1], index[2]);
-    if (lumen < 0)
+  }
+  std::string whyNot;
+  const int lumen = foldremoval::SelectLumenComponent(components, seed, &whyNot);
+  if (lumen < 0)
+  {
+    if (seed)
     {
       const vtkIdType v =
-        (static_cast<vtkIdType>(index[2]) * dims[1] + index[1]) * dims[0] + index[0];
+        (static_cast<vtkIdType>(seed->Voxel[2]) * dims[1] + seed->Voxel[1]) * dims[0] +
+        seed->Voxel[0];
       vtkErrorMacro("The SeedPoint " << DescribeVector(this->SeedPoint)
-                                     << " mm lies in tissue: its nearest voxel holds "
-                                     << scalars->GetComponent(v, 0) << ", not below IsoValue "
-                                     << this->IsoValue
-                                     << ". Move the seed into the colon's air, or raise the "
-                                        "IsoValue.");
-      return 0;
+                                     << " mm (its nearest voxel holds "
+                                     << scalars->GetComponent(v, 0) << ", IsoValue "
+                                     << this->IsoValue << "): " << whyNot);
     }
-  }
-  else
-  {
-    // Air in a corner of the volume is air outside the body.
-    std::vector<int> outside;
-    for (int corner = 0; corner < 8; ++corner)
+    else
     {
-      const int c = components.ComponentAt((corner & 1) ? dims[0] - 1 : 0,
-        (corner & 2) ? dims[1] - 1 : 0, (corner & 4) ? dims[2] - 1 : 0);
-      if (c >= 0)
-      {
-        outside.push_back(c);
-      }
+      vtkErrorMacro("At IsoValue " << this->IsoValue << ", " << whyNot
+                                   << " Turn UseSeedPoint on and place the SeedPoint there.");
     }
-    for (int c = 0; c < components.NumberOfComponents() && lumen < 0; ++c)
-    {
-      if (std::find(outside.begin(), outside.end(), c) == outside.end())
-      {
-        lumen = c; // components are ranked by size
-      }
-    }
-    if (lumen < 0)
-    {
-      vtkErrorMacro("Every air component at IsoValue "
-        << this->IsoValue
-        << " reaches a corner of the volume, where the air outside the body is expected. "
-           "Turn UseSeedPoint on and place the SeedPoint in the colon's air.");
-      return 0;
-    }
+    return 0;
   }
   if (this->GetAbortExecute())
   {

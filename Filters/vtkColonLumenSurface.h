@@ -9,9 +9,11 @@
  *
  * 1. Air is every voxel with a value below IsoValue (NaN counts as tissue). Its
  *    face-connected components are labelled (foldremoval::VoxelComponents, Core).
- * 2. One component is kept: with UseSeedPoint, the one holding the voxel nearest to
- *    SeedPoint; otherwise the largest component that holds none of the volume's 8 corner
- *    voxels (air in a corner is air outside the body). Air of the other components is
+ * 2. One component is kept, by the rule the centerline shares
+ *    (foldremoval::SelectLumenComponent): with UseSeedPoint, the one holding the voxel
+ *    nearest to SeedPoint; otherwise the largest component that touches none of the 12
+ *    edges of the volume's box (air outside the body fills the box's corners and reaches its
+ *    edges; a colon segment only crosses its faces). Air of the other components is
  *    turned into tissue in a float copy of the volume restricted to the kept component's
  *    bounding box plus one voxel, so only the lumen's own wall is extracted.
  * 3. vtkFlyingEdges3D extracts the IsoValue surface of that copy. Values within
@@ -33,7 +35,7 @@
  *
  * @warning Errors (named with their fix, empty output): input not an image, no or a
  * multi-component scalar array, an empty or flat extent, no air or no tissue at IsoValue,
- * a seed outside the volume or in tissue, no air component away from the corners.
+ * a seed outside the volume or in tissue, no air component away from the volume's edges.
  * @warning vtkQuadricDecimation does not prevent flips: with Decimation on, a very few
  * triangles (about 1 in 10^4 on the phantom) may be folded over.
  *
@@ -64,8 +66,8 @@ public:
   ///@{
   /**
    * With UseSeedPoint (default off) the lumen is the air component holding the voxel
-   * nearest to SeedPoint (world coordinates, mm). Off: the largest air component that holds
-   * no corner voxel of the volume.
+   * nearest to SeedPoint (world coordinates, mm). Off: the largest air component that
+   * touches none of the 12 edges of the volume's box.
    */
   vtkSetMacro(UseSeedPoint, vtkTypeBool);
   vtkGetMacro(UseSeedPoint, vtkTypeBool);

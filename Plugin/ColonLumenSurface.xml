@@ -8,8 +8,10 @@
         point array in Hounsfield units (HU).
         Air is every voxel below Iso Value; its face-connected components are labelled, and
         one is kept as the lumen: the one holding the voxel nearest to Seed Point when Use
-        Seed Point is on, otherwise the largest air component that holds none of the
-        volume's 8 corner voxels (air in a corner is taken as air outside the body). Air of
+        Seed Point is on, otherwise the largest air component that touches none of the 12
+        edges of the volume's box (air outside the body fills the box's corners and reaches
+        its edges; a colon segment only crosses its faces; the Colon Centerline filter uses
+        the same rule). Air of
         every other component counts as tissue, so only the lumen's own wall is extracted
         (flying edges). Where the colon leaves the volume through a face the surface is open.
         Values within 0.1 % of the data range of Iso Value are moved just off it, so that no
@@ -23,7 +25,7 @@
         floating-point arrays (such as HU) interpolated trilinearly.
         Errors (with an empty output): input not an image, no or multi-component scalars,
         an empty or flat volume, no air or no tissue at Iso Value, a seed outside the volume
-        or in tissue, no air component away from the corners.
+        or in tissue, no air component away from the volume's edges.
         In a parallel run the whole volume is requested and the first process makes the
         surface.
       </Documentation>
@@ -67,7 +69,8 @@
         <BooleanDomain name="bool" />
         <Documentation>
           On: keep the air component that holds the voxel nearest to Seed Point. Off (default):
-          keep the largest air component that holds none of the volume's corner voxels.
+          keep the largest air component that touches none of the 12 edges of the volume's
+          box (air outside the body reaches the edges; a colon segment only crosses faces).
         </Documentation>
       </IntVectorProperty>
 

@@ -1,5 +1,7 @@
 #include "Centerline.h"
 
+#include "VoxelComponents.h"
+
 #include <Eigen/Dense>
 
 #include <algorithm>
@@ -94,267 +96,6 @@ std::string FormatPoint(const Eigen::Vector3d& p)
   std::ostringstream s;
   s << "(" << p.x() << ", " << p.y() << ", " << p.z() << ")";
   return s.str();
-}
-
-// ---------------------------------------------------------------------------------------
-// Air runs along x and their 6-connected components.
-
-struct Run
-{
-  int X0; ///< first voxel, inclusive
-  int X1; ///< last voxel, inclusive
-};
-
-struct RunImage
-{
-  int Nx = 0, Ny = 0, Nz = 0;
-  std::vector<Run> Runs;
-  std::vector<std::int64_t> RowStart; ///< runs of row (y + Ny z) are [RowStart[r], RowStart[r + 1])
-  std::int64_t AirVoxels = 0;
-};
-
-template <typename T>
-RunImage ExtractAirRuns(const VolumeGrid& grid, const T* scalars, double isovalue, int threads,
-  const ProgressReporter& progress)
-{
-  RunImage image;
-  image.Nx = grid.Dimensions[0];
-  image.Ny = grid.Dimensions[1];
-  image.Nz = grid.Dimensions[2];
-  const int nx = image.Nx, ny = image.Ny, nz = image.Nz;
-  const std::int64_t rows = static_cast<std::int64_t>(ny) * nz;
-  std::vector<std::int64_t> rowCount(rows, 0);
-
-  // Each thread extracts the runs of a slab of z-slices; slabs are then concatenated in order.
-  threads = std::max(1, std::min(threads, nz));
-  std::vector<std::vector<Run>> slabRuns(threads);
-  std::vector<std::int64_t> slabAir(threads, 0);
-  std::vector<std::thread> workers;
-  auto work = [&](int t) {
-    const int z0 = static_cast<int>(static_cast<long long>(nz) * t / threads);
-    const int z1 = static_cast<int>(static_cast<long long>(nz) * (t + 1) / threads);
-    std::vector<Run>& out = slabRuns[t];
-    std::int64_t air = 0;
-    for (int z = z0; z < z1; ++z)
-    {
-      for (int y = 0; y < ny; ++y)
-      {
-        const T* row = scalars + (static_cast<std::int64_t>(z) * ny + y) * nx;
-        const std::int64_t r = y + static_cast<std::int64_t>(ny) * z;
-        int x = 0;
-        std::int64_t count = 0;
-        while (x < nx)
-        {
-          while (x < nx && !(static_cast<double>(row[x]) < isovalue))
-          {
-            ++x;
-          }
-          if (x == nx)
-          {
-            break;
-          }
-          const int start = x;
-          while (x < nx && static_cast<double>(row[x]) < isovalue)
-          {
-            ++x;
-          }
-          out.push_back({ start, x - 1 });
-          air += x - start;
-          ++count;
-        }
-        rowCount[r] = count;
-      }
-      if (t == 0 && (z - z0) % 16 == 0)
-      {
-        progress.Report(0.15 * (z - z0) / std::max(1, z1 - z0));
-      }
-    }
-    slabAir[t] = air;
-  };
-  for (int t = 1; t < threads; ++t)
-  {
-    workers.emplace_back(work, t);
-  }
-  std::exception_ptr failure;
-  try
-  {
-    work(0);
-  }
-  catch (...)
-  {
-    failure = std::current_exception();
-  }
-  for (auto& w : workers)
-  {
-    w.join();
-  }
-  if (failure)
-  {
-    std::rethrow_exception(failure);
-  }
-
-  image.RowStart.assign(rows + 1, 0);
-  for (std::int64_t r = 0; r < rows; ++r)
-  {
-    image.RowStart[r + 1] = image.RowStart[r] + rowCount[r];
-  }
-  image.Runs.reserve(image.RowStart[rows]);
-  for (int t = 0; t < threads; ++t)
-  {
-    image.Runs.insert(image.Runs.end(), slabRuns[t].begin(), slabRuns[t].end());
-    std::vector<Run>().swap(slabRuns[t]);
-    image.AirVoxels += slabAir[t];
-  }
-  return image;
-}
-
-class UnionFind
-{
-public:
-  explicit UnionFind(std::size_t n)
-    : Parent(n)
-  {
-    std::iota(this->Parent.begin(), this->Parent.end(), std::int64_t(0));
-  }
-  std::int64_t Find(std::int64_t a)
-  {
-    while (this->Parent[a] != a)
-    {
-      this->Parent[a] = this->Parent[this->Parent[a]];
-      a = this->Parent[a];
-    }
-    return a;
-  }
-  void Unite(std::int64_t a, std::int64_t b)
-  {
-    a = this->Find(a);
-    b = this->Find(b);
-    if (a != b)
-    {
-      if (a < b)
-      {
-        std::swap(a, b);
-      }
-      this->Parent[a] = b;
-    }
-  }
-
-private:
-  std::vector<std::int64_t> Parent;
-};
-
-struct AirComponent
-{
-  std::int64_t Voxels = 0;
-  std::array<int, 3> Low{ { std::numeric_limits<int>::max(), std::numeric_limits<int>::max(),
-    std::numeric_limits<int>::max() } };
-  std::array<int, 3> High{ { -1, -1, -1 } };
-  bool TouchesBoxEdge = false;
-};
-
-struct Components
-{
-  std::vector<int> RunComponent; ///< component of each run
-  std::vector<AirComponent> List;
-};
-
-/// 6-connected components of the air runs: runs overlap in x in the rows y-1 and z-1.
-Components LabelComponents(const RunImage& image)
-{
-  const int nx = image.Nx, ny = image.Ny, nz = image.Nz;
-  UnionFind sets(image.Runs.size());
-  auto uniteRows = [&](std::int64_t rowA, std::int64_t rowB) {
-    std::int64_t i = image.RowStart[rowA], iEnd = image.RowStart[rowA + 1];
-    std::int64_t j = image.RowStart[rowB], jEnd = image.RowStart[rowB + 1];
-    while (i < iEnd && j < jEnd)
-    {
-      const Run& a = image.Runs[i];
-      const Run& b = image.Runs[j];
-      if (a.X0 <= b.X1 && b.X0 <= a.X1)
-      {
-        sets.Unite(i, j);
-      }
-      if (a.X1 < b.X1)
-      {
-        ++i;
-      }
-      else
-      {
-        ++j;
-      }
-    }
-  };
-  for (int z = 0; z < nz; ++z)
-  {
-    for (int y = 0; y < ny; ++y)
-    {
-      const std::int64_t r = y + static_cast<std::int64_t>(ny) * z;
-      if (image.RowStart[r] == image.RowStart[r + 1])
-      {
-        continue;
-      }
-      if (y > 0)
-      {
-        uniteRows(r, r - 1);
-      }
-      if (z > 0)
-      {
-        uniteRows(r, r - ny);
-      }
-    }
-  }
-  Components result;
-  result.RunComponent.assign(image.Runs.size(), -1);
-  std::vector<int> rootComponent(image.Runs.size(), -1);
-  for (int z = 0; z < nz; ++z)
-  {
-    for (int y = 0; y < ny; ++y)
-    {
-      const std::int64_t r = y + static_cast<std::int64_t>(ny) * z;
-      const int onEdgeRows = (y == 0 || y == ny - 1) + (z == 0 || z == nz - 1);
-      for (std::int64_t i = image.RowStart[r]; i < image.RowStart[r + 1]; ++i)
-      {
-        const std::int64_t root = sets.Find(i);
-        int& c = rootComponent[root];
-        if (c < 0)
-        {
-          c = static_cast<int>(result.List.size());
-          result.List.emplace_back();
-        }
-        result.RunComponent[i] = c;
-        AirComponent& comp = result.List[c];
-        const Run& run = image.Runs[i];
-        comp.Voxels += run.X1 - run.X0 + 1;
-        comp.Low[0] = std::min(comp.Low[0], run.X0);
-        comp.High[0] = std::max(comp.High[0], run.X1);
-        comp.Low[1] = std::min(comp.Low[1], y);
-        comp.High[1] = std::max(comp.High[1], y);
-        comp.Low[2] = std::min(comp.Low[2], z);
-        comp.High[2] = std::max(comp.High[2], z);
-        const bool touchesXFace = run.X0 == 0 || run.X1 == nx - 1;
-        if (onEdgeRows == 2 || (onEdgeRows == 1 && touchesXFace))
-        {
-          comp.TouchesBoxEdge = true;
-        }
-      }
-    }
-  }
-  return result;
-}
-
-/// Index of the run containing voxel (x, y, z), or -1.
-std::int64_t FindRun(const RunImage& image, int x, int y, int z)
-{
-  const std::int64_t r = y + static_cast<std::int64_t>(image.Ny) * z;
-  auto first = image.Runs.begin() + image.RowStart[r];
-  auto last = image.Runs.begin() + image.RowStart[r + 1];
-  auto it = std::upper_bound(first, last, x, [](int value, const Run& run) { return value < run.X0; });
-  if (it == first)
-  {
-    return -1;
-  }
-  --it;
-  return x <= it->X1 ? static_cast<std::int64_t>(it - image.Runs.begin()) : -1;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -613,18 +354,18 @@ struct LumenGraph
 };
 
 /// Builds the distance transform of component `component` on its bounding box and the graph.
-LumenGraph BuildLumenGraph(const RunImage& image, const Components& comps, int component,
-  const VolumeGrid& grid, int threads, const ProgressReporter& progress)
+LumenGraph BuildLumenGraph(const VoxelComponents& air, int component, const VolumeGrid& grid,
+  int threads, const ProgressReporter& progress)
 {
-  const AirComponent& comp = comps.List[component];
-  const int n[3] = { image.Nx, image.Ny, image.Nz };
+  const std::array<int, 6> extent = air.Extent(component);
+  const std::array<int, 3> low{ { extent[0], extent[2], extent[4] } };
+  const std::array<int, 3> high{ { extent[1], extent[3], extent[5] } };
+  const std::array<int, 3>& n = air.Dimensions();
   LumenGraph g;
-  std::array<int, 3> high;
   for (int a = 0; a < 3; ++a)
   {
-    g.CropLow[a] = std::max(0, comp.Low[a] - 1);
-    high[a] = std::min(n[a] - 1, comp.High[a] + 1);
-    g.CropDims[a] = high[a] - g.CropLow[a] + 1;
+    g.CropLow[a] = std::max(0, low[a] - 1);
+    g.CropDims[a] = std::min(n[a] - 1, high[a] + 1) - g.CropLow[a] + 1;
   }
   const int cx = g.CropDims[0], cy = g.CropDims[1], cz = g.CropDims[2];
   const std::int64_t cropSize = static_cast<std::int64_t>(cx) * cy * cz;
@@ -634,25 +375,24 @@ LumenGraph BuildLumenGraph(const RunImage& image, const Components& comps, int c
   // the nearer voxel just outside the run (none where the run meets the volume's face).
   std::vector<float> buffer(cropSize, 0.0f);
   std::vector<std::uint8_t> lineY(static_cast<std::size_t>(cx) * cz, 0), lineZ(static_cast<std::size_t>(cx) * cy, 0);
-  for (int z = comp.Low[2]; z <= comp.High[2]; ++z)
+  for (int z = low[2]; z <= high[2]; ++z)
   {
-    for (int y = comp.Low[1]; y <= comp.High[1]; ++y)
+    for (int y = low[1]; y <= high[1]; ++y)
     {
-      const std::int64_t r = y + static_cast<std::int64_t>(image.Ny) * z;
       const int yc = y - g.CropLow[1], zc = z - g.CropLow[2];
       float* row = buffer.data() + static_cast<std::int64_t>(cx) * (yc + static_cast<std::int64_t>(cy) * zc);
-      for (std::int64_t i = image.RowStart[r]; i < image.RowStart[r + 1]; ++i)
+      for (std::int64_t i = air.RowBegin(y, z); i < air.RowEnd(y, z); ++i)
       {
-        if (comps.RunComponent[i] != component)
+        if (air.ComponentOfRun(i) != component)
         {
           continue;
         }
-        const Run& run = image.Runs[i];
-        const bool leftWall = run.X0 > 0, rightWall = run.X1 < image.Nx - 1;
-        for (int x = run.X0; x <= run.X1; ++x)
+        const VoxelRun& run = air.Run(i);
+        const bool leftWall = run.Begin > 0, rightWall = run.End < n[0];
+        for (int x = run.Begin; x < run.End; ++x)
         {
-          const int steps = std::min(leftWall ? x - run.X0 + 1 : std::numeric_limits<int>::max(),
-            rightWall ? run.X1 + 1 - x : std::numeric_limits<int>::max());
+          const int steps = std::min(leftWall ? x - run.Begin + 1 : std::numeric_limits<int>::max(),
+            rightWall ? run.End - x : std::numeric_limits<int>::max());
           const int xc = x - g.CropLow[0];
           row[xc] = steps == std::numeric_limits<int>::max() ? kInfinity
                                                               : static_cast<float>(steps * hx * steps * hx);
@@ -668,23 +408,22 @@ LumenGraph BuildLumenGraph(const RunImage& image, const Components& comps, int c
   std::vector<std::uint8_t>().swap(lineZ);
 
   // Compact nodes in (z, y, x) order.
-  g.Lin.reserve(comp.Voxels);
-  g.D.reserve(comp.Voxels);
-  for (int z = comp.Low[2]; z <= comp.High[2]; ++z)
+  g.Lin.reserve(air.Size(component));
+  g.D.reserve(air.Size(component));
+  for (int z = low[2]; z <= high[2]; ++z)
   {
-    for (int y = comp.Low[1]; y <= comp.High[1]; ++y)
+    for (int y = low[1]; y <= high[1]; ++y)
     {
-      const std::int64_t r = y + static_cast<std::int64_t>(image.Ny) * z;
       const std::int64_t rowLin = static_cast<std::int64_t>(cx) *
         ((y - g.CropLow[1]) + static_cast<std::int64_t>(cy) * (z - g.CropLow[2]));
-      for (std::int64_t i = image.RowStart[r]; i < image.RowStart[r + 1]; ++i)
+      for (std::int64_t i = air.RowBegin(y, z); i < air.RowEnd(y, z); ++i)
       {
-        if (comps.RunComponent[i] != component)
+        if (air.ComponentOfRun(i) != component)
         {
           continue;
         }
-        const Run& run = image.Runs[i];
-        for (int x = run.X0; x <= run.X1; ++x)
+        const VoxelRun& run = air.Run(i);
+        for (int x = run.Begin; x < run.End; ++x)
         {
           const std::int64_t lin = rowLin + (x - g.CropLow[0]);
           g.Lin.push_back(static_cast<std::int32_t>(lin));
@@ -1432,8 +1171,15 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
     // ---- Mask and components.
     auto start = Clock::now();
     progress.Report(0.0);
-    const RunImage runs = ExtractAirRuns(grid, scalars, options.Isovalue, threads, progress);
-    if (runs.AirVoxels == 0)
+    VoxelComponents air;
+    air.SetNumberOfThreads(threads);
+    const bool labelled = air.LabelBelow(scalars, grid.Dimensions, options.Isovalue,
+      [&options](double fraction) { return !options.Progress || options.Progress(0.2 * fraction); });
+    if (!labelled)
+    {
+      throw AbortRequested();
+    }
+    if (air.NumberOfVoxelsBelow() == 0)
     {
       std::ostringstream msg;
       msg << "Colon centerline: no voxel is below the isovalue " << options.Isovalue
@@ -1441,15 +1187,14 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
              "Hounsfield units and that the isovalue lies between air (about -1000 HU) and tissue.";
       throw std::invalid_argument(msg.str());
     }
-    if (runs.AirVoxels == totalVoxels)
+    if (air.NumberOfVoxelsBelow() == totalVoxels)
     {
       std::ostringstream msg;
       msg << "Colon centerline: every voxel is below the isovalue " << options.Isovalue
           << " HU, so there is no wall. Check the isovalue and that the array is in Hounsfield units.";
       throw std::invalid_argument(msg.str());
     }
-    const Components comps = LabelComponents(runs);
-    result.NumberOfAirComponents = static_cast<int>(comps.List.size());
+    result.NumberOfAirComponents = air.NumberOfComponents();
 
     auto worldToVoxel = [&](const Eigen::Vector3d& p, const char* what) {
       std::array<int, 3> v;
@@ -1478,77 +1223,31 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
       return static_cast<double>(scalars[v[0] + static_cast<std::int64_t>(grid.Dimensions[0]) *
         (v[1] + static_cast<std::int64_t>(grid.Dimensions[1]) * v[2])]);
     };
-    // The component of the air voxel nearest to a user point (within two voxels).
-    auto componentAt = [&](const Eigen::Vector3d& p, const char* what) {
-      const auto v = worldToVoxel(p, what);
-      int best = -1;
-      double bestDistance = std::numeric_limits<double>::infinity();
-      for (int dz = -2; dz <= 2; ++dz)
-      {
-        for (int dy = -2; dy <= 2; ++dy)
-        {
-          for (int dx = -2; dx <= 2; ++dx)
-          {
-            const int x = v[0] + dx, y = v[1] + dy, z = v[2] + dz;
-            if (x < 0 || y < 0 || z < 0 || x >= grid.Dimensions[0] || y >= grid.Dimensions[1] || z >= grid.Dimensions[2])
-            {
-              continue;
-            }
-            const std::int64_t run = FindRun(runs, x, y, z);
-            if (run < 0)
-            {
-              continue;
-            }
-            const double d = std::hypot(dx * grid.Spacing[0], dy * grid.Spacing[1], dz * grid.Spacing[2]);
-            if (d < bestDistance)
-            {
-              bestDistance = d;
-              best = comps.RunComponent[run];
-            }
-          }
-        }
-      }
-      if (best < 0)
-      {
-        std::ostringstream msg;
-        msg << "Colon centerline: the " << what << " " << FormatPoint(p) << " lies in tissue (" << voxelValue(v)
-            << " HU, not below the isovalue " << options.Isovalue
-            << " HU, and no air within two voxels). Place it inside the air-filled lumen.";
-        throw std::invalid_argument(msg.str());
-      }
-      return best;
-    };
 
-    int lumen = -1;
-    if (options.Seed)
+    // The lumen: the rule shared with the lumen-surface filter (VoxelComponents.h); a user
+    // point stands for the air voxel nearest to it within two voxels.
+    const Eigen::Vector3d* userPoint = options.Seed ? &*options.Seed : options.StartPoint ? &*options.StartPoint : nullptr;
+    const char* userPointName = options.Seed ? "seed point" : "start point";
+    std::optional<LumenSeed> seed;
+    if (userPoint)
     {
-      lumen = componentAt(*options.Seed, "seed point");
+      seed = LumenSeed{ worldToVoxel(*userPoint, userPointName), 2, grid.Spacing };
     }
-    else if (options.StartPoint)
+    std::string whyNot;
+    const int lumen = SelectLumenComponent(air, seed, &whyNot);
+    if (lumen < 0)
     {
-      lumen = componentAt(*options.StartPoint, "start point");
-    }
-    else
-    {
-      std::int64_t bestSize = 0;
-      for (std::size_t c = 0; c < comps.List.size(); ++c)
+      std::ostringstream msg;
+      msg << "Colon centerline: ";
+      if (seed)
       {
-        if (!comps.List[c].TouchesBoxEdge && comps.List[c].Voxels > bestSize)
-        {
-          bestSize = comps.List[c].Voxels;
-          lumen = static_cast<int>(c);
-        }
+        msg << "the " << userPointName << " " << FormatPoint(*userPoint) << " mm picks the lumen component; its voxel holds "
+            << voxelValue(seed->Voxel) << " HU (isovalue " << options.Isovalue << " HU): ";
       }
-      if (lumen < 0)
-      {
-        std::ostringstream msg;
-        msg << "Colon centerline: no lumen component found: all " << comps.List.size()
-            << " air component(s) reach the edges of the volume's box, which is where the air outside the "
-               "body lies. Give a seed point inside the colon lumen.";
-        throw std::invalid_argument(msg.str());
-      }
+      msg << whyNot;
+      throw std::invalid_argument(msg.str());
     }
-    result.LumenVoxels = comps.List[lumen].Voxels;
+    result.LumenVoxels = air.Size(lumen);
     if (result.LumenVoxels < 27)
     {
       std::ostringstream msg;
@@ -1560,7 +1259,7 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
 
     // ---- Distance transform and graph.
     start = Clock::now();
-    const LumenGraph g = BuildLumenGraph(runs, comps, lumen, grid, threads, progress);
+    const LumenGraph g = BuildLumenGraph(air, lumen, grid, threads, progress);
     result.StageSeconds[1] = SecondsSince(start);
 
     // ---- End points and minimal path.

@@ -4,13 +4,16 @@
  *
  * Steps (each chosen to stay robust where haustral folds indent the lumen, and fast on
  * ~512 x 512 x 400 volumes):
- * 1. Lumen mask: voxels whose value is below Isovalue (air). The mask is kept as runs along x,
- *    so a whole CT volume costs a few megabytes, not one byte per voxel.
- * 2. Lumen component (6-connected air, union-find on the runs):
- *    - the component containing Seed when given, else the one containing StartPoint when given;
+ * 1. Lumen mask: voxels whose value is below Isovalue (air), labelled into 6-connected
+ *    components by VoxelComponents (runs along x, scanned on NumberOfThreads threads, and a
+ *    union-find on the runs), so a whole CT volume costs a few megabytes, not one byte per voxel.
+ * 2. Lumen component, by the rule the Colon Lumen Surface filter shares
+ *    (SelectLumenComponent, VoxelComponents.h):
+ *    - the component of the air voxel nearest to Seed when given, else to StartPoint when
+ *      given (within two voxels of the point's voxel, so a point on the wall still counts);
  *    - otherwise the largest air component that touches none of the 12 edges of the volume's
  *      box. Air outside the body fills the corners of a CT volume and reaches its edges; a
- *      colon segment crosses the box's faces but not its edges (give a seed if it does).
+ *      colon segment only crosses the box's faces (give a seed if it runs along an edge).
  * 3. Euclidean distance transform D (mm, anisotropic spacing; Felzenszwalb-Huttenlocher exact
  *    separable EDT) of the component, on its bounding box only. The walls are every voxel not
  *    in the component; outside the volume is not a wall, so D stays the distance to the real

@@ -1,7 +1,13 @@
 #include "VoxelComponents.h"
 
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <limits>
 #include <numeric>
+#include <sstream>
 #include <stdexcept>
+#include <thread>
 
 namespace foldremoval
 {
@@ -97,6 +103,100 @@ void VoxelComponents::Start(const void* values, const std::array<int, 3>& dims)
   this->RowStart.assign(static_cast<std::size_t>(dims[1]) * dims[2] + 1, 0);
 }
 
+bool VoxelComponents::Scan(const RowScanner& scanRow, const VoxelProgressCallback& progress)
+{
+  const std::int64_t rows = static_cast<std::int64_t>(this->Dims[1]) * this->Dims[2];
+  int threads = this->Threads;
+  if (threads == 0)
+  {
+    threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  }
+  threads = static_cast<int>(std::min<std::int64_t>(threads, rows));
+
+  // Each thread scans a contiguous block of rows into its own list (the calling thread's
+  // straight into Runs) and stores in RowStart[row + 1] the count so far within its block;
+  // the lists are then concatenated in row order and the counts offset.
+  std::vector<std::vector<VoxelRun>> blockRuns(threads - 1);
+  std::atomic<bool> stop{ false };
+  auto scanBlock = [&](int block, std::vector<VoxelRun>& out) {
+    const std::int64_t first = rows * block / threads, last = rows * (block + 1) / threads;
+    // The scan and the joining take about equal time: the scan reports the first half.
+    const std::int64_t reportEvery = std::max<std::int64_t>(1, (last - first) / 50);
+    for (std::int64_t row = first; row < last; ++row)
+    {
+      if ((row - first) % reportEvery == 0)
+      {
+        if (block == 0 && progress && !progress(0.5 * (row - first) / (last - first)))
+        {
+          stop = true;
+        }
+        if (stop.load(std::memory_order_relaxed))
+        {
+          return;
+        }
+      }
+      scanRow(row, out);
+      this->RowStart[row + 1] = static_cast<std::int64_t>(out.size());
+    }
+  };
+
+  std::vector<std::exception_ptr> failures(threads);
+  std::vector<std::thread> workers;
+  workers.reserve(threads - 1);
+  for (int block = 1; block < threads; ++block)
+  {
+    workers.emplace_back([&, block]() {
+      try
+      {
+        scanBlock(block, blockRuns[block - 1]);
+      }
+      catch (...)
+      {
+        failures[block] = std::current_exception();
+        stop = true;
+      }
+    });
+  }
+  try
+  {
+    scanBlock(0, this->Runs);
+  }
+  catch (...)
+  {
+    failures[0] = std::current_exception();
+    stop = true;
+  }
+  for (auto& worker : workers)
+  {
+    worker.join();
+  }
+  for (const auto& failure : failures)
+  {
+    if (failure)
+    {
+      this->Clear();
+      std::rethrow_exception(failure);
+    }
+  }
+  if (stop)
+  {
+    this->Clear();
+    return false;
+  }
+  for (int block = 1; block < threads; ++block)
+  {
+    const std::int64_t first = rows * block / threads, last = rows * (block + 1) / threads;
+    const std::int64_t offset = this->NumberOfRuns();
+    for (std::int64_t row = first; row < last; ++row)
+    {
+      this->RowStart[row + 1] += offset;
+    }
+    this->Runs.insert(this->Runs.end(), blockRuns[block - 1].begin(), blockRuns[block - 1].end());
+    std::vector<VoxelRun>().swap(blockRuns[block - 1]);
+  }
+  return true;
+}
+
 bool VoxelComponents::Connect(const VoxelProgressCallback& progress)
 {
   const int ny = this->Dims[1], nz = this->Dims[2];
@@ -169,7 +269,7 @@ bool VoxelComponents::Connect(const VoxelProgressCallback& progress)
   return true;
 }
 
-int VoxelComponents::ComponentAt(int i, int j, int k) const
+std::int64_t VoxelComponents::RunAt(int i, int j, int k) const
 {
   if (i < 0 || j < 0 || k < 0 || i >= this->Dims[0] || j >= this->Dims[1] || k >= this->Dims[2] ||
     this->RowStart.size() < 2)
@@ -185,7 +285,35 @@ int VoxelComponents::ComponentAt(int i, int j, int k) const
   {
     return -1;
   }
-  return this->RunComponent[run - this->Runs.begin()];
+  return run - this->Runs.begin();
+}
+
+int VoxelComponents::NearestComponent(
+  const std::array<int, 3>& voxel, int reach, const std::array<double, 3>& spacing) const
+{
+  int best = -1;
+  double bestDistance = std::numeric_limits<double>::infinity();
+  for (int dk = -reach; dk <= reach; ++dk)
+  {
+    for (int dj = -reach; dj <= reach; ++dj)
+    {
+      for (int di = -reach; di <= reach; ++di)
+      {
+        const std::int64_t run = this->RunAt(voxel[0] + di, voxel[1] + dj, voxel[2] + dk);
+        if (run < 0)
+        {
+          continue;
+        }
+        const double distance = std::hypot(di * spacing[0], dj * spacing[1], dk * spacing[2]);
+        if (distance < bestDistance)
+        {
+          bestDistance = distance;
+          best = this->RunComponent[run];
+        }
+      }
+    }
+  }
+  return best;
 }
 
 std::array<int, 6> VoxelComponents::Extent(int component) const
@@ -211,6 +339,103 @@ std::array<int, 6> VoxelComponents::Extent(int component) const
     }
   }
   return extent;
+}
+
+std::vector<bool> VoxelComponents::ComponentsOnVolumeEdges() const
+{
+  std::vector<bool> onEdge(this->Sizes.size(), false);
+  if (this->RowStart.size() < 2)
+  {
+    return onEdge;
+  }
+  const int nx = this->Dims[0], ny = this->Dims[1], nz = this->Dims[2];
+  // A row on two faces (j and k both first or last) lies along an x edge: all its voxels are
+  // on an edge. A row on one face meets an edge only at i = 0 and i = nx - 1.
+  auto markRow = [&](int j, int k) {
+    const bool alongEdge = (j == 0 || j == ny - 1) && (k == 0 || k == nz - 1);
+    for (std::int64_t r = this->RowBegin(j, k); r < this->RowEnd(j, k); ++r)
+    {
+      if (alongEdge || this->Runs[r].Begin == 0 || this->Runs[r].End == nx)
+      {
+        onEdge[this->RunComponent[r]] = true;
+      }
+    }
+  };
+  for (int k = 0; k < nz; ++k)
+  {
+    markRow(0, k);
+    if (ny > 1)
+    {
+      markRow(ny - 1, k);
+    }
+  }
+  for (int j = 1; j < ny - 1; ++j)
+  {
+    markRow(j, 0);
+    if (nz > 1)
+    {
+      markRow(j, nz - 1);
+    }
+  }
+  return onEdge;
+}
+
+int SelectLumenComponent(
+  const VoxelComponents& components, const std::optional<LumenSeed>& seed, std::string* whyNot)
+{
+  std::ostringstream reason;
+  int lumen = -1;
+  const std::array<int, 3>& dims = components.Dimensions();
+  if (components.NumberOfComponents() == 0)
+  {
+    reason << "there is no air component: no voxel is below the threshold. Check the threshold "
+              "(isovalue) and that the values are in Hounsfield units.";
+  }
+  else if (seed)
+  {
+    const std::array<int, 3>& v = seed->Voxel;
+    const bool inside = v[0] >= 0 && v[1] >= 0 && v[2] >= 0 && v[0] < dims[0] &&
+      v[1] < dims[1] && v[2] < dims[2];
+    lumen = inside ? components.NearestComponent(v, std::max(0, seed->Reach), seed->Spacing) : -1;
+    if (!inside)
+    {
+      reason << "the seed voxel (" << v[0] << ", " << v[1] << ", " << v[2]
+             << ") lies outside the volume of " << dims[0] << " x " << dims[1] << " x "
+             << dims[2] << " voxels. Place the seed inside the colon's air.";
+    }
+    else if (lumen < 0)
+    {
+      reason << "the seed lies in tissue: voxel (" << v[0] << ", " << v[1] << ", " << v[2]
+             << ") is not below the threshold";
+      if (seed->Reach > 0)
+      {
+        reason << ", nor is any voxel within " << seed->Reach << " voxel(s) of it";
+      }
+      reason << ". Place the seed in the colon's air-filled lumen, or check the isovalue.";
+    }
+  }
+  else
+  {
+    // Components are ranked by size: the first that stays off the edges is the largest.
+    const std::vector<bool> onEdge = components.ComponentsOnVolumeEdges();
+    const auto first = std::find(onEdge.begin(), onEdge.end(), false);
+    if (first != onEdge.end())
+    {
+      lumen = static_cast<int>(first - onEdge.begin());
+    }
+    else
+    {
+      reason << "no lumen component found: all " << components.NumberOfComponents()
+             << " air component(s) reach an edge or corner of the volume's box, which is where "
+                "the air outside the body lies (a colon segment only crosses the box's faces). "
+                "Give a seed point inside the colon's air.";
+    }
+  }
+  if (lumen < 0 && whyNot)
+  {
+    *whyNot = reason.str();
+  }
+  return lumen;
 }
 
 } // namespace foldremoval

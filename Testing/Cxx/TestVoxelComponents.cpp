@@ -197,3 +197,176 @@ TEST(VoxelComponents, AbortAndBadInput)
   EXPECT_THROW(components.LabelBelow(static_cast<const float*>(nullptr), grid.Dims, 0.0),
     std::invalid_argument);
 }
+
+namespace
+{
+/// A 24 x 20 x 16 box: an elliptic cylinder of tissue (the body) along z, surrounded by air
+/// (one ring that fills the box's corners and reaches all 12 edges), with a lumen tube of
+/// radius 3 voxels along z through the body that crosses the two z faces and no edge.
+Grid BodyWithLumen(bool lumen)
+{
+  Grid grid(24, 20, 16, 40.0f);
+  for (int k = 0; k < 16; ++k)
+    for (int j = 0; j < 20; ++j)
+      for (int i = 0; i < 24; ++i)
+      {
+        const double u = (i - 11.5) / 10.5, v = (j - 9.5) / 8.5;
+        if (u * u + v * v > 1.0)
+          grid.At(i, j, k) = -1000.0f; // outside the body
+        const double dx = i - 11.5, dy = j - 9.5;
+        if (lumen && dx * dx + dy * dy < 9.0)
+          grid.At(i, j, k) = -1000.0f;
+      }
+  return grid;
+}
+} // namespace
+
+TEST(VoxelComponents, SelectLumenSkipsOutsideAirOnEdgesAndTakesTubeAcrossTwoFaces)
+{
+  const Grid grid = BodyWithLumen(true);
+  VoxelComponents components;
+  ASSERT_TRUE(components.LabelBelow(grid.Values.data(), grid.Dims, -500.0));
+  // The outside air is one component (it rings the body) and larger than the lumen.
+  ASSERT_EQ(components.NumberOfComponents(), 2);
+  const int outside = components.ComponentAt(0, 0, 0);
+  const int tube = components.ComponentAt(11, 9, 0);
+  ASSERT_EQ(outside, 0);
+  ASSERT_EQ(tube, 1);
+  EXPECT_EQ(components.Size(tube), 32 * 16);
+  const std::array<int, 6> tubeExtent{ { 9, 14, 7, 12, 0, 15 } };
+  EXPECT_EQ(components.Extent(tube), tubeExtent); // crosses both z faces, no other face
+  const std::vector<bool> onEdges = components.ComponentsOnVolumeEdges();
+  ASSERT_EQ(onEdges.size(), 2u);
+  EXPECT_TRUE(onEdges[outside]);
+  EXPECT_FALSE(onEdges[tube]);
+  std::string whyNot = "untouched";
+  EXPECT_EQ(SelectLumenComponent(components, std::nullopt, &whyNot), tube);
+  EXPECT_EQ(whyNot, "untouched");
+
+  // A seed picks its own component, the outside air too.
+  EXPECT_EQ(SelectLumenComponent(components, LumenSeed{ { { 12, 10, 8 } } }), tube);
+  EXPECT_EQ(SelectLumenComponent(components, LumenSeed{ { { 1, 1, 3 } } }), outside);
+  // A seed on a tissue voxel next to the lumen wall: taken with Reach, refused without it.
+  ASSERT_EQ(components.ComponentAt(12, 13, 8), -1);
+  EXPECT_EQ(SelectLumenComponent(components, LumenSeed{ { { 12, 13, 8 } }, 1 }), tube);
+  EXPECT_EQ(SelectLumenComponent(components, LumenSeed{ { { 12, 13, 8 } }, 0 }), -1);
+}
+
+TEST(VoxelComponents, SelectLumenExcludesAirOnOneEdgeAwayFromCorners)
+{
+  // Air in no corner: a big block on the edge (j = 0, k = 0) away from the corners, and a
+  // smaller block inside one face only. The corner rule would take the big block.
+  Grid grid(20, 20, 20, 40.0f);
+  for (int k = 0; k < 6; ++k)
+    for (int j = 0; j < 6; ++j)
+      for (int i = 5; i < 15; ++i)
+        grid.At(i, j, k) = -1000.0f; // 360 voxels, on the x edge (j = 0, k = 0)
+  for (int k = 8; k < 12; ++k)
+    for (int j = 8; j < 12; ++j)
+      for (int i = 0; i < 5; ++i)
+        grid.At(i, j, k) = -1000.0f; // 80 voxels, on the face i = 0 only
+  VoxelComponents components;
+  ASSERT_TRUE(components.LabelBelow(grid.Values.data(), grid.Dims, -500.0));
+  ASSERT_EQ(components.NumberOfComponents(), 2);
+  ASSERT_EQ(components.Size(0), 360);
+  for (int corner = 0; corner < 8; ++corner)
+  {
+    EXPECT_EQ(components.ComponentAt((corner & 1) ? 19 : 0, (corner & 2) ? 19 : 0,
+                (corner & 4) ? 19 : 0),
+      -1);
+  }
+  EXPECT_EQ(components.ComponentsOnVolumeEdges(), std::vector<bool>({ true, false }));
+  EXPECT_EQ(SelectLumenComponent(components, std::nullopt), 1);
+}
+
+TEST(VoxelComponents, SelectLumenEdgesOfASingleSlice)
+{
+  // One slice (nz = 1): every voxel is on the faces k = 0 and k = nz - 1, so a voxel is on an
+  // edge when it also lies on another face: only air off the rim of the slice qualifies.
+  Grid grid(8, 8, 1, 40.0f);
+  grid.At(0, 3, 0) = -1000.0f; // on the rim
+  grid.At(3, 3, 0) = -1000.0f; // inside
+  grid.At(4, 3, 0) = -1000.0f;
+  VoxelComponents components;
+  ASSERT_TRUE(components.LabelBelow(grid.Values.data(), grid.Dims, -500.0));
+  ASSERT_EQ(components.NumberOfComponents(), 2);
+  EXPECT_EQ(components.ComponentsOnVolumeEdges(), std::vector<bool>({ false, true }));
+  EXPECT_EQ(SelectLumenComponent(components, std::nullopt), components.ComponentAt(3, 3, 0));
+}
+
+TEST(VoxelComponents, SelectLumenErrorsNameTheProblem)
+{
+  // Only the outside air: no candidate.
+  const Grid body = BodyWithLumen(false);
+  VoxelComponents components;
+  ASSERT_TRUE(components.LabelBelow(body.Values.data(), body.Dims, -500.0));
+  ASSERT_EQ(components.NumberOfComponents(), 1);
+  std::string whyNot;
+  EXPECT_EQ(SelectLumenComponent(components, std::nullopt, &whyNot), -1);
+  EXPECT_NE(whyNot.find("no lumen component"), std::string::npos) << whyNot;
+  EXPECT_NE(whyNot.find("edge or corner"), std::string::npos) << whyNot;
+  EXPECT_NE(whyNot.find("seed"), std::string::npos) << whyNot; // the fix
+  EXPECT_EQ(SelectLumenComponent(components, std::nullopt), -1); // whyNot may be null
+
+  // The seed in tissue (between the lumen and the body's side), with and without a reach.
+  const Grid grid = BodyWithLumen(true);
+  ASSERT_TRUE(components.LabelBelow(grid.Values.data(), grid.Dims, -500.0));
+  whyNot.clear();
+  EXPECT_EQ(SelectLumenComponent(components, LumenSeed{ { { 18, 10, 8 } } }, &whyNot), -1);
+  EXPECT_NE(whyNot.find("lies in tissue"), std::string::npos) << whyNot;
+  EXPECT_NE(whyNot.find("(18, 10, 8)"), std::string::npos) << whyNot;
+  whyNot.clear();
+  EXPECT_EQ(SelectLumenComponent(components, LumenSeed{ { { 18, 10, 8 } }, 2 }, &whyNot), -1);
+  EXPECT_NE(whyNot.find("lies in tissue"), std::string::npos) << whyNot;
+  EXPECT_NE(whyNot.find("within 2 voxel"), std::string::npos) << whyNot;
+  // The seed outside the volume.
+  whyNot.clear();
+  EXPECT_EQ(SelectLumenComponent(components, LumenSeed{ { { 24, 10, 8 } } }, &whyNot), -1);
+  EXPECT_NE(whyNot.find("outside the volume"), std::string::npos) << whyNot;
+
+  // No air at all.
+  Grid tissue(6, 6, 6, 40.0f);
+  ASSERT_TRUE(components.LabelBelow(tissue.Values.data(), tissue.Dims, -500.0));
+  whyNot.clear();
+  EXPECT_EQ(SelectLumenComponent(components, std::nullopt, &whyNot), -1);
+  EXPECT_NE(whyNot.find("no air"), std::string::npos) << whyNot;
+}
+
+TEST(VoxelComponents, ThreadedScanGivesTheSameRuns)
+{
+  std::mt19937 random(11);
+  Grid grid(31, 17, 13, 0.0f);
+  std::uniform_real_distribution<float> uniform(0.0f, 1.0f);
+  for (auto& v : grid.Values)
+    v = uniform(random);
+  VoxelComponents one;
+  ASSERT_TRUE(one.LabelBelow(grid.Values.data(), grid.Dims, 0.55));
+  for (const int threads : { 2, 3, 7, 0, 1000 })
+  {
+    VoxelComponents many;
+    many.SetNumberOfThreads(threads);
+    ASSERT_TRUE(many.LabelBelow(grid.Values.data(), grid.Dims, 0.55));
+    ASSERT_EQ(many.NumberOfRuns(), one.NumberOfRuns()) << threads << " threads";
+    ASSERT_EQ(many.NumberOfComponents(), one.NumberOfComponents());
+    for (int k = 0; k < 13; ++k)
+      for (int j = 0; j < 17; ++j)
+      {
+        ASSERT_EQ(many.RowBegin(j, k), one.RowBegin(j, k));
+        ASSERT_EQ(many.RowEnd(j, k), one.RowEnd(j, k));
+      }
+    for (std::int64_t r = 0; r < one.NumberOfRuns(); ++r)
+    {
+      ASSERT_EQ(many.Run(r).Begin, one.Run(r).Begin);
+      ASSERT_EQ(many.Run(r).End, one.Run(r).End);
+      ASSERT_EQ(many.ComponentOfRun(r), one.ComponentOfRun(r));
+    }
+  }
+  // Abort from the progress callback with several threads: empty result.
+  VoxelComponents aborted;
+  aborted.SetNumberOfThreads(3);
+  EXPECT_FALSE(
+    aborted.LabelBelow(grid.Values.data(), grid.Dims, 0.55, [](double f) { return f < 0.2; }));
+  EXPECT_EQ(aborted.NumberOfComponents(), 0);
+  EXPECT_EQ(aborted.NumberOfRuns(), 0);
+  EXPECT_EQ(aborted.RunAt(0, 0, 0), -1);
+}
