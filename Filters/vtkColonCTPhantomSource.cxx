@@ -28,6 +28,11 @@
 
 vtkStandardNewMacro(vtkColonCTPhantomSource);
 
+static_assert(static_cast<int>(foldremoval::ColonFoldProfile::RaisedCosine) ==
+    vtkColonCTPhantomSource::RAISED_COSINE &&
+    static_cast<int>(foldremoval::ColonFoldProfile::HalfSine) == vtkColonCTPhantomSource::HALF_SINE,
+  "FoldProfile values are passed to Core as they are");
+
 namespace
 {
 // Progress: the volume takes almost all of the time, the centerline's radii most of the rest.
@@ -172,6 +177,7 @@ foldremoval::ColonPhantomSpec MakeSpec(vtkColonCTPhantomSource* self)
   {
     spec = foldremoval::ColonPhantomPresetSpec(static_cast<foldremoval::ColonPhantomPreset>(preset));
   }
+  spec.FoldProfile = static_cast<foldremoval::ColonFoldProfile>(self->GetFoldProfile());
   spec.LumenAirHU = self->GetLumenAirHU();
   spec.TissueHU = self->GetTissueHU();
   spec.OutsideAirHU = self->GetOutsideAirHU();
@@ -334,6 +340,8 @@ void vtkColonCTPhantomSource::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "FoldWidth: " << this->FoldWidth << "\n";
   os << indent << "PartialFolds: " << this->PartialFolds << "\n";
   os << indent << "PolypRadius: " << this->PolypRadius << "\n";
+  os << indent << "FoldProfile: "
+     << (this->FoldProfile == HALF_SINE ? "HALF_SINE" : "RAISED_COSINE") << "\n";
   os << indent << "NoiseSigma: " << this->NoiseSigma << "\n";
   os << indent << "RandomSeed: " << this->RandomSeed << "\n";
   os << indent << "BlurSigma: " << this->BlurSigma << "\n";

@@ -8,9 +8,10 @@
         cylinder, with air outside it in the volume's corners) and leaves the volume through
         two faces (open ends). Around the true centerline c(s) (s = arc length, 0 where it
         enters the volume) the wall has radius R(s, phi) = R0 - sum of folds: each fold is a
-        half-sine ridge of height h over a width w along s, a full ring or a partial arc of a
-        third of the circumference (tapered to zero at its ends); phi is measured from the
-        centerline frame's Normal towards its Binormal. Polyps are balls of radius r centred
+        ridge of height h over a width w along s (a raised cosine, smooth where it meets the
+        wall, or a half-sine: see Fold Profile), a full ring or a partial arc of a third of
+        the circumference (tapered to zero at its ends); phi is measured from the centerline
+        frame's Normal towards its Binormal. Polyps are balls of radius r centred
         on the wall: on the wall between folds, on a fold's crest and on a fold's side.
         The image is HU = tissue + (air - tissue) Phi(-d / blur) + Gaussian noise, d the
         signed distance to the wall (tissue positive), Phi the normal CDF: the value
@@ -55,6 +56,29 @@
           in along z and turns by 90 degrees with a bend radius of 22 mm (twice the lumen
           radius) to leave along x. "Custom": the geometry and feature properties below.
           Noise, blur, seed, HU values and label band apply to every preset.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="FoldProfile" label="Fold Profile" command="SetFoldProfile"
+        number_of_elements="1" default_values="1" panel_visibility="advanced">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Raised cosine" />
+          <Entry value="1" text="Half-sine" />
+        </EnumerationDomain>
+        <Documentation>
+          Every preset: the shape of the folds across their width w (height h, crest at the
+          middle of the width, s0 the fold's base, s the arc length in mm). "Raised cosine":
+          h (1 - cos(2 pi (s - s0) / w)) / 2, which leaves the wall with zero slope
+          as real haustral folds do; h / 2 high at a quarter of the width. "Half-sine" (default, the paper's fold shape):
+          h sin(pi (s - s0) / w), which meets the wall at an angle (slope pi h / w), like the
+          Fold Phantom's folds; h / sqrt(2) high at a quarter of the width. The voxel grid
+          rounds off what is sharper than a voxel: the half-sine's kinks at the base, the
+          raised cosine's crest (twice as curved as the half-sine's) and the creases around
+          polyps. On the noise-free Test preset, Colon Lumen Surface (defaults) lies within
+          0.26 mm of the analytic wall with raised-cosine folds (worst at the crease of the
+          polyp on a crest) and 0.24 mm with half-sine folds (at their bases), 0.033 mm on
+          average. The folds' rows of the feature table are the same for both; the polyp on
+          a fold's side sits lower on the raised cosine's flank.
         </Documentation>
       </IntVectorProperty>
 
@@ -150,7 +174,8 @@
         <DoubleRangeDomain name="range" min="1" max="30" />
         <Documentation>
           Custom preset: extent of a fold along the centerline, in mm (default 8): the
-          half-sine ridge rises from the wall and returns to it over this length.
+          ridge rises from the wall and returns to it over this length (its crest, Fold
+          Height high, is at the middle).
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="Preset" value="3" />
@@ -237,6 +262,7 @@
 
       <PropertyGroup label="Phantom">
         <Property name="Preset" />
+        <Property name="FoldProfile" />
       </PropertyGroup>
       <PropertyGroup label="Geometry (Custom preset)">
         <Property name="Dimensions" />

@@ -28,6 +28,12 @@ if (NOT FOLDREMOVAL_BUILD_PLUGIN)
   return ()
 endif ()
 
+# C++ tests of the VTK module (its filters composed in a plain pipeline, no ParaView).
+add_executable(TestLumenSurfaceAnalytic Cxx/TestLumenSurfaceAnalytic.cxx)
+target_link_libraries(TestLumenSurfaceAnalytic PRIVATE FoldRemoval::Filters FoldRemoval::Core
+  VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel GTest::gtest_main)
+add_test(NAME LumenSurfaceAnalytic COMMAND TestLumenSurfaceAnalytic)
+set_tests_properties(LumenSurfaceAnalytic PROPERTIES LABELS "unit;vtk" TIMEOUT 120)
 
 # Tests that load the built plugin in pvbatch / pvpython / the GUI and assert on numbers.
 find_program(PVBATCH_EXECUTABLE pvbatch REQUIRED)

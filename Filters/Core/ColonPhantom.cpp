@@ -101,6 +101,22 @@ void Taper(const ColonFold& fold, double phi, double* a, double* dadphi)
   }
 }
 
+/// A fold's profile across its width, 1 at the crest and 0 at the base, and its derivative
+/// with respect to s; offset = s - crest, |offset| <= width / 2.
+double FoldProfileValue(ColonFoldProfile profile, double offset, double width, double* slope)
+{
+  if (profile == ColonFoldProfile::HalfSine)
+  {
+    const double arg = Pi * offset / width;
+    *slope = -Pi / width * std::sin(arg);
+    return std::cos(arg);
+  }
+  // Raised cosine: (1 + cos) / 2 of twice the angle, so that the slope vanishes at the base.
+  const double arg = 2.0 * Pi * offset / width;
+  *slope = -Pi / width * std::sin(arg);
+  return 0.5 * (1.0 + std::cos(arg));
+}
+
 bool InFoldRange(const ColonFold& fold, double s, double phi)
 {
   if (std::abs(s - fold.ArcLength) > 0.5 * fold.Width)
@@ -279,6 +295,12 @@ void ValidateScalars(const ColonPhantomSpec& spec)
   if (spec.NumberOfThreads < 0)
   {
     Fail("NumberOfThreads must be 0 (all hardware threads) or positive.");
+  }
+  if (spec.FoldProfile != ColonFoldProfile::RaisedCosine &&
+    spec.FoldProfile != ColonFoldProfile::HalfSine)
+  {
+    Fail("unknown fold profile " + std::to_string(static_cast<int>(spec.FoldProfile)) +
+      ": use RaisedCosine (0, smooth at the base) or HalfSine (1).");
   }
 
   const double voxel = MaxSpacing(spec);
@@ -944,9 +966,9 @@ double ColonPhantom::WallRadiusAndDerivatives(double s, double phi, double* dRds
     {
       continue;
     }
-    const double arg = Pi * offset / f.Width;
-    const double profile = std::cos(arg);
-    const double slope = -Pi / f.Width * std::sin(arg);
+    double slope;
+    const double profile =
+      FoldProfileValue(this->Specification.FoldProfile, offset, f.Width, &slope);
     r -= f.Height * profile * a;
     rs -= f.Height * slope * a;
     rphi -= f.Height * profile * da;
@@ -1128,6 +1150,241 @@ double ColonPhantom::DistanceToWall(const Eigen::Vector3d& x) const
     stepPhi /= 4;
   }
   return std::min(best, bestWall);
+}
+
+double ColonPhantom::ExactSignedDistance(const Eigen::Vector3d& x) const
+{
+  const ColonPhantomSpec& spec = this->Specification;
+  const ColonWallQuery q = this->Query(x);
+  const bool inTissue = q.ImplicitValue > 0.0;
+  const std::size_t polyps = this->PolypCenters.size();
+  const auto outsidePolyps = [&](const Eigen::Vector3d& p)
+  {
+    for (std::size_t k = 0; k < polyps; ++k)
+    {
+      const double r = spec.Polyps[k].Radius;
+      if ((p - this->PolypCenters[k]).squaredNorm() < r * r)
+      {
+        return false;
+      }
+    }
+    return true;
+  };
+
+  // A sphere's nearest point bounds the lumen if it lies inside the lumen (outside the wall
+  // and the other polyps); otherwise the nearest point of that sphere's boundary part is on
+  // the crease, which the wall search below reaches from outside the polyps.
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < polyps; ++k)
+  {
+    const Eigen::Vector3d offset = x - this->PolypCenters[k];
+    const double norm = offset.norm();
+    const double r = spec.Polyps[k].Radius;
+    if (norm == 0.0 || std::abs(norm - r) >= best)
+    {
+      continue;
+    }
+    const Eigen::Vector3d foot = this->PolypCenters[k] + (r / norm) * offset;
+    if (this->Query(foot).ImplicitValue <= 1e-9)
+    {
+      best = std::abs(norm - r);
+    }
+  }
+
+  // An upper bound from any boundary point: where the ray from the centerline through x
+  // crosses the boundary (bisection between a lumen and a tissue point on it, inwards from
+  // a tissue point, outwards from a lumen point).
+  double bound = best;
+  const double radial = std::abs(q.RadialDistance - q.WallRadius);
+  if (radial < bound && outsidePolyps(this->WallPoint(q.ArcLength, q.Angle)))
+  {
+    bound = radial;
+  }
+  if (q.RadialDistance > 0.0)
+  {
+    const Eigen::Vector3d direction = (x - q.CenterlinePoint) / q.RadialDistance;
+    double lumenT = 0.0, tissueT = 0.0; // along the ray from x
+    bool bracketed = false;
+    for (double t = 0.25; t <= 4.0 && t < bound; t += 0.25)
+    {
+      const double tt = inTissue ? -std::min(t, q.RadialDistance) : t;
+      const bool tissue = this->ImplicitValue(x + tt * direction) > 0.0;
+      if (tissue != inTissue)
+      {
+        (inTissue ? lumenT : tissueT) = tt;
+        bracketed = true;
+        break;
+      }
+      (inTissue ? tissueT : lumenT) = tt;
+    }
+    if (bracketed)
+    {
+      for (int iteration = 0; iteration < 40; ++iteration)
+      {
+        const double mid = 0.5 * (lumenT + tissueT);
+        (this->ImplicitValue(x + mid * direction) > 0.0 ? tissueT : lumenT) = mid;
+      }
+      bound = std::min(bound, std::abs(0.5 * (lumenT + tissueT)));
+    }
+  }
+  if (!std::isfinite(bound))
+  {
+    bound = 4.0; // no boundary point found: search 4 mm around
+  }
+
+  // The wall. The boundary's nearest point is a local minimum of the distance on the wall
+  // outside the polyps, or the foot on a sphere found above, or on a crease where a sphere
+  // meets the wall. A boundary point within `bound` of x has tube coordinates within about
+  // 2 bound of x's (projecting onto the curved centerline stretches lengths by
+  // 1 / (1 - rho kappa): 2 on the inner side of the sharp bend), so a grid over that window
+  // sees every basin of the distance to the wall (near a half-sine's base there are two);
+  // zooming in on each of the grid's local minima finds them.
+  const double reach = 2.5 * bound + 0.05;
+  const double angularRadius = std::max(std::min(q.RadialDistance, q.WallRadius) - bound, 1.0);
+  constexpr int n = 8, side = 2 * n + 1;
+  const double gridS = reach / n, gridPhi = std::min(reach / angularRadius, Pi) / n;
+  const double sLow = this->S.front(), sHigh = this->S.back();
+  const auto wallPoint = [&](double s, double phi)
+  { return this->WallPoint(std::clamp(s, sLow, sHigh), phi); };
+  std::array<double, side * side> grid;
+  for (int a = 0; a < side; ++a)
+  {
+    for (int b = 0; b < side; ++b)
+    {
+      grid[a * side + b] =
+        (wallPoint(q.ArcLength + (a - n) * gridS, q.Angle + (b - n) * gridPhi) - x).squaredNorm();
+    }
+  }
+  std::vector<std::pair<double, int>> minima;
+  for (int a = 0; a < side; ++a)
+  {
+    for (int b = 0; b < side; ++b)
+    {
+      const double value = grid[a * side + b];
+      bool minimum = true;
+      for (int da = -1; da <= 1 && minimum; ++da)
+      {
+        for (int db = -1; db <= 1 && minimum; ++db)
+        {
+          const int aa = a + da, bb = b + db;
+          if ((da || db) && aa >= 0 && aa < side && bb >= 0 && bb < side)
+          {
+            minimum = grid[aa * side + bb] >= value;
+          }
+        }
+      }
+      if (minimum)
+      {
+        minima.emplace_back(value, a * side + b);
+      }
+    }
+  }
+  std::sort(minima.begin(), minima.end());
+  double nearestWall2 = std::numeric_limits<double>::infinity(); // polyps or not
+  for (std::size_t m = 0; m < minima.size() && m < 4; ++m)
+  {
+    double value = minima[m].first, stepS = gridS, stepPhi = gridPhi;
+    double bestS = q.ArcLength + (minima[m].second / side - n) * gridS;
+    double bestPhi = q.Angle + (minima[m].second % side - n) * gridPhi;
+    while (stepS > 1e-6)
+    {
+      stepS *= 0.5;
+      stepPhi *= 0.5;
+      const double centreS = bestS, centrePhi = bestPhi;
+      for (int a = -2; a <= 2; ++a)
+      {
+        for (int b = -2; b <= 2; ++b)
+        {
+          if (a || b)
+          {
+            const double d2 = (wallPoint(centreS + a * stepS, centrePhi + b * stepPhi) - x).squaredNorm();
+            if (d2 < value)
+            {
+              value = d2;
+              bestS = centreS + a * stepS;
+              bestPhi = centrePhi + b * stepPhi;
+            }
+          }
+        }
+      }
+    }
+    nearestWall2 = std::min(nearestWall2, value);
+    if (value < best * best && outsidePolyps(wallPoint(bestS, bestPhi)))
+    {
+      best = std::sqrt(value);
+    }
+  }
+
+  // The creases: per polyp, the point at distance r from its centre along the wall in each
+  // direction psi around it (by bisection), the best of 72 directions refined by zooming.
+  // A crease point is on the wall and on the sphere, so it is no nearer than either.
+  for (std::size_t k = 0; k < polyps; ++k)
+  {
+    const ColonPolyp& polyp = spec.Polyps[k];
+    const Eigen::Vector3d& centre = this->PolypCenters[k];
+    const double r = polyp.Radius;
+    if (std::max(std::sqrt(nearestWall2), std::abs((x - centre).norm() - r)) >= best)
+    {
+      continue;
+    }
+    const double rp = this->WallRadius(polyp.ArcLength, polyp.Angle);
+    const auto crease2 = [&](double psi)
+    {
+      const double ds = std::cos(psi), dphi = std::sin(psi) / rp;
+      const auto at = [&](double rho) { return wallPoint(polyp.ArcLength + rho * ds, polyp.Angle + rho * dphi); };
+      double lo = 0.0, hi = 2.0 * r;
+      if ((at(hi) - centre).norm() <= r)
+      {
+        return std::numeric_limits<double>::infinity();
+      }
+      for (int iteration = 0; iteration < 34; ++iteration)
+      {
+        const double mid = 0.5 * (lo + hi);
+        ((at(mid) - centre).norm() < r ? lo : hi) = mid;
+      }
+      const Eigen::Vector3d c = at(0.5 * (lo + hi));
+      return outsidePolyps(c + 1e-9 * (c - centre)) ? (c - x).squaredNorm()
+                                                     : std::numeric_limits<double>::infinity();
+    };
+    constexpr int directions = 72;
+    const double gridPsi = 2.0 * Pi / directions;
+    std::array<double, directions> ring;
+    for (int m = 0; m < directions; ++m)
+    {
+      ring[m] = crease2(m * gridPsi);
+    }
+    for (int m = 0; m < directions; ++m)
+    {
+      const double value = ring[m];
+      // A local minimum that might beat the best after refining (by at most r gridPsi).
+      if (!(value <= ring[(m + 1) % directions] && value <= ring[(m + directions - 1) % directions]) ||
+        std::sqrt(value) - r * gridPsi >= best)
+      {
+        continue;
+      }
+      double bestValue = value, bestPsi = m * gridPsi, step = gridPsi;
+      while (step > 1e-7)
+      {
+        step *= 0.5;
+        const double centrePsi = bestPsi;
+        for (int a : { -2, -1, 1, 2 })
+        {
+          const double d2 = crease2(centrePsi + a * step);
+          if (d2 < bestValue)
+          {
+            bestValue = d2;
+            bestPsi = centrePsi + a * step;
+          }
+        }
+      }
+      best = std::min(best, std::sqrt(bestValue));
+    }
+  }
+  if (!std::isfinite(best))
+  {
+    return q.SignedDistance; // nothing of the boundary within reach: the estimate
+  }
+  return inTissue ? best : -best;
 }
 
 ColonCenterline ColonPhantom::TrueCenterline() const

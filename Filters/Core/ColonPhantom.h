@@ -12,22 +12,34 @@
  *   rotation-minimizing frame (T, N, B) is carried along it.
  * - A point x has tube coordinates (s, phi, rho): c(s) is the nearest point of the
  *   centerline, rho = |x - c(s)| and phi the angle of x - c(s) from N towards B.
- * - The wall radius is R(s, phi) = R0 - sum_k h_k S_k(s) A_k(phi): fold k is a half-sine in s,
- *   S_k = cos(pi (s - s_k) / w_k) for |s - s_k| <= w_k / 2 (crest at s_k), times an angular
- *   taper A_k: 1 for a full ring (AngularExtent 1); for a partial fold of extent e, A_k = 1 for
- *   |phi - phi_k| <= pi e / 2 and a raised cosine down to 0 at |phi - phi_k| = pi e (C1).
- *   The fold's angular range (where A_k > 0) is e times the circumference.
+ * - The wall radius is R(s, phi) = R0 - sum_k h_k S_k(s) A_k(phi). Fold k spans
+ *   |s - s_k| <= w_k / 2 with its crest (S_k = 1) at s_k; its profile S_k in s is either
+ *   (spec.FoldProfile)
+ *   - RaisedCosine: S_k = (1 + cos(2 pi (s - s_k) / w_k)) / 2, i.e.
+ *     (1 - cos(2 pi (s - s0) / w)) / 2 from the base s0 = s_k - w_k / 2: C1, it leaves the
+ *     wall with zero slope, as real haustral folds do; or
+ *   - HalfSine (default, the paper's fold shape): S_k = cos(pi (s - s_k) / w_k), which meets the wall at an angle (a C0 kink
+ *     of slope pi h / w at the base), like the Fold Phantom's folds.
+ *   At s_k +- w_k / 4 the raised cosine is h / 2 high, the half-sine h / sqrt(2). Times an
+ *   angular taper A_k: 1 for a full ring (AngularExtent 1); for a partial fold of extent e,
+ *   A_k = 1 for |phi - phi_k| <= pi e / 2 and a raised cosine down to 0 at |phi - phi_k| = pi e
+ *   (C1). The fold's angular range (where A_k > 0) is e times the circumference.
  * - A polyp is a ball of radius r centred on the wall point at (s_p, phi_p); the part inside
  *   the lumen is the polyp, protruding towards the centerline.
  * - Implicit value (tissue positive, air negative): G = max(rho - R(s, phi), r_p - |x - P_p|).
  *   The signed distance d uses, for the tube, (rho - R) / |grad(rho - R)| with the gradient
- *   taken at the wall (zero exactly on the wall; within 0.2 % of the true distance on the
- *   plain wall and 15 % on folds for points within 1.2 mm); for polyps the exact sphere
- *   distance; combined by max. It sees the local wall only, so within about 2 mm of a fold's
- *   base (where the half-sine meets the wall at an angle) and of a polyp's rim it can
- *   overestimate the distance. The sampled image's (air + tissue) / 2 crossing lies within
- *   0.03 mm of the wall on average and 0.06 mm on the plain wall; the rounding-off of those
- *   kinks and creases by the voxel grid moves it by up to about 0.3 mm there.
+ *   taken at the wall (zero exactly on the wall; for lumen points within 1.2 mm, within
+ *   0.2 % of the true distance on the plain wall, 12 % on half-sine folds and 19 % on
+ *   raised-cosine folds, 37 % within 2 mm of a raised cosine's base); for polyps the exact
+ *   sphere distance; combined by max. It sees the local wall only, so within about 2 mm of a
+ *   half-sine's base (where it meets the wall at an angle) and of a polyp's rim it can
+ *   overestimate the distance (a point 0.24 mm from a half-sine's kink can read 0.36 mm).
+ *   ExactSignedDistance gives the true distance near the wall. The sampled image's
+ *   (air + tissue) / 2 crossing (trilinear interpolation) lies within 0.02 mm of the wall on
+ *   average and 0.04 mm on the plain wall; the voxel grid
+ *   rounds off what is sharper than a voxel: by up to about 0.24 mm at a half-sine's kinks,
+ *   0.22 mm at a raised cosine's crest (curvature h (2 pi / w)^2 / 2, twice the
+ *   half-sine's) and 0.2 mm at the creases where a polyp meets the wall.
  * - The colon lies in a body of soft tissue: an elliptic cylinder centred in the volume (axis
  *   z for Straight and SCurve, semi-axes 0.94 of the half-extents in x and y; axis y for
  *   SharpBend, semi-axes 1.25 of the half-extents in x and z). The volume's corners are air
@@ -44,8 +56,8 @@
  * Labels (per voxel): FeatureId 0 is the wall, folds are 1..nf in spec order, polyps
  * nf+1..nf+np. A voxel within (r + one voxel) of a polyp's centre gets the polyp's id
  * (polyps take precedence); otherwise, within LabelBand of the wall (on either side), it gets
- * the id of the fold whose s-range [s_k - w_k/2, s_k + w_k/2] and angular range contain its
- * (s, phi); everything else is 0. FeatureType is 0 wall, 1 fold, 2 polyp. A surface extracted
+ * the id of the fold whose s-range [s_k - w_k/2, s_k + w_k/2] (for either profile) and
+ * angular range contain its (s, phi); everything else is 0. FeatureType is 0 wall, 1 fold, 2 polyp. A surface extracted
  * from the volume gets its labels by nearest-voxel probing.
  *
  * Speed: only voxels within a few mm of the tube need the centerline; they are found per
@@ -83,6 +95,13 @@ enum class PolypPlacement
   FoldSide = 2   ///< on a fold's flank, between a fifth and a half of its width from the crest
 };
 
+/// The shape of a fold across its width (along s); see the file's description.
+enum class ColonFoldProfile
+{
+  RaisedCosine = 0, ///< h (1 + cos(2 pi (s - s_k) / w)) / 2: smooth (C1) at the base
+  HalfSine = 1      ///< h cos(pi (s - s_k) / w): meets the wall at an angle
+};
+
 /// A haustral fold: a ridge of the wall around the centerline, indenting the lumen.
 struct ColonFold
 {
@@ -109,6 +128,7 @@ struct ColonPhantomSpec
   std::array<double, 3> Origin{ { 0.0, 0.0, 0.0 } };     ///< mm, centre of voxel (0, 0, 0)
   ColonPathShape Shape = ColonPathShape::SCurve;
   double LumenRadius = 11.0; ///< R0, wall radius between folds, mm
+  ColonFoldProfile FoldProfile = ColonFoldProfile::HalfSine; ///< of every fold
   std::vector<ColonFold> Folds;
   std::vector<ColonPolyp> Polyps;
   double LumenAirHU = -1000.0;
@@ -227,7 +247,21 @@ public:
   /// The noise-free HU value at x (what a voxel centred at x holds before noise).
   double CleanHU(const Eigen::Vector3d& x) const;
   /// Distance from a lumen point to the nearest point of the wall (polyps included), mm.
+  /// A brute-force search over 3 lumen radii of colon: for points anywhere in the lumen.
   double DistanceToWall(const Eigen::Vector3d& x) const;
+  /**
+   * Exact signed distance from a point near the wall (either side) to the lumen's boundary,
+   * mm, > 0 in tissue: the boundary is the wall outside the polyps, the polyps' spheres
+   * inside the lumen and the creases where they meet. A local search, sized by the boundary
+   * point on the ray from the centerline through x: a 17 x 17 grid over (s, phi) around x's
+   * own tube coordinates, each of its (up to 4) local minima zoomed in to 1e-6 mm and kept
+   * if outside the polyps; each sphere's nearest point if it lies inside the lumen; and, for
+   * polyps that could be nearer, the nearest crease point (72 directions around the polyp,
+   * bisection, zoom). Checked against brute force to 2e-3 mm within 2 mm of the boundary
+   * (an upper bound beyond). About 0.1 ms a call, some 15 times faster than DistanceToWall,
+   * which also handles lumen points only.
+   */
+  double ExactSignedDistance(const Eigen::Vector3d& x) const;
 
   ColonCenterline TrueCenterline() const;
   std::vector<ColonFeature> Features() const;

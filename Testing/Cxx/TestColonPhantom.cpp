@@ -316,64 +316,350 @@ TEST(ColonPhantom, WallPointsHaveZeroImplicitValueAndConsistentCoordinates)
   }
 }
 
-TEST(ColonPhantom, SignedDistanceApproximatesTheDistanceToTheWall)
+TEST(ColonPhantom, FoldProfilesKeepHeightAndWidth)
 {
-  // Lumen points at depths 0.3 to 1.2 mm below the wall along the radius, compared with the
-  // true distance to the wall. The estimate is first order: it sees the local wall only, so
-  // points within 2 mm of a fold's base (where a half-sine meets the wall at an angle) or of
-  // a polyp are left out; there the estimate exceeds the true distance.
-  const ColonPhantom phantom(ColonPhantomPresetSpec(ColonPhantomPreset::Test));
-  const ColonPhantomSpec& spec = phantom.Spec();
-  const std::vector<ColonFeature> features = phantom.Features();
-  double worst = 0.0, worstFlat = 0.0;
-  int checked = 0;
-  for (double s = 3.0; s < phantom.CenterlineLength() - 3.0; s += 0.9)
+  // Both profiles: crest s_k = s0 + w / 2 is h in from the wall, the fold spans [s0, s0 + w];
+  // at s0 + w / 4 the raised cosine is h / 2 high, the half-sine h / sqrt(2). The raised
+  // cosine leaves the wall with zero slope; the half-sine at pi h / w.
+  for (ColonFoldProfile profile : { ColonFoldProfile::RaisedCosine, ColonFoldProfile::HalfSine })
   {
-    bool nearBase = false, inFold = false;
+    ColonPhantomSpec spec = ColonPhantomPresetSpec(ColonPhantomPreset::Test);
+    spec.FoldProfile = profile;
+    const ColonPhantom phantom(spec);
+    const bool raised = profile == ColonFoldProfile::RaisedCosine;
+    SCOPED_TRACE(raised ? "raised cosine" : "half-sine");
+    const double r0 = spec.LumenRadius;
+    int checked = 0;
     for (const ColonFold& f : spec.Folds)
     {
-      const double fromBase = std::abs(s - f.ArcLength) - 0.5 * f.Width;
-      nearBase = nearBase || std::abs(fromBase) < 2.0;
-      inFold = inFold || fromBase < 0.0;
-    }
-    if (nearBase)
-    {
-      continue;
-    }
-    for (int m = 0; m < 12; ++m)
-    {
-      const double phi = -Pi + (m + 0.25) * 2.0 * Pi / 12;
-      const Frame f = phantom.FrameAt(s);
-      const Eigen::Vector3d e = std::cos(phi) * f.Normal + std::sin(phi) * f.Binormal;
-      for (double depth : { 0.3, 0.6, 1.2 })
+      const double h = f.Height, w = f.Width, s0 = f.ArcLength - 0.5 * w, phi = f.Angle;
+      const double quarter = raised ? 0.5 * h : h / std::sqrt(2.0);
+      EXPECT_NEAR(phantom.WallRadius(s0, phi), r0, 1e-12);
+      EXPECT_NEAR(phantom.WallRadius(s0 + w, phi), r0, 1e-12);
+      EXPECT_NEAR(phantom.WallRadius(s0 + 0.5 * w, phi), r0 - h, 1e-12);
+      EXPECT_NEAR(phantom.WallRadius(s0 + 0.25 * w, phi), r0 - quarter, 1e-12);
+      EXPECT_NEAR(phantom.WallRadius(s0 + 0.75 * w, phi), r0 - quarter, 1e-12);
+      // One-sided slopes dR/ds at both bases (finite differences over 1e-5 mm).
+      const double e = 1e-5;
+      const double inside = (phantom.WallRadius(s0 + e, phi) - phantom.WallRadius(s0, phi)) / e;
+      const double insideEnd = (phantom.WallRadius(s0 + w, phi) - phantom.WallRadius(s0 + w - e, phi)) / e;
+      const double outside = (phantom.WallRadius(s0, phi) - phantom.WallRadius(s0 - e, phi)) / e;
+      EXPECT_NEAR(outside, 0.0, 1e-9);
+      if (raised)
       {
-        const Eigen::Vector3d x =
-          phantom.CenterlinePoint(s) + (phantom.WallRadius(s, phi) - depth) * e;
-        bool nearPolyp = false;
-        for (const ColonFeature& feature : features)
-        {
-          nearPolyp = nearPolyp || (feature.Type == 2 && (x - feature.Center).norm() < feature.Radius + 2.0);
-        }
-        if (nearPolyp)
-        {
-          continue;
-        }
-        const double truth = phantom.DistanceToWall(x);
-        const double error = std::abs(-phantom.SignedDistance(x) - truth) / truth;
-        worst = std::max(worst, error);
-        if (!inFold)
-        {
-          worstFlat = std::max(worstFlat, error);
-        }
-        ++checked;
+        EXPECT_NEAR(inside, 0.0, 1e-3);
+        EXPECT_NEAR(insideEnd, 0.0, 1e-3);
+      }
+      else
+      {
+        EXPECT_NEAR(inside, -Pi * h / w, 1e-3);
+        EXPECT_NEAR(insideEnd, Pi * h / w, 1e-3);
+      }
+      // The profile is monotonic from base to crest.
+      double previous = r0;
+      for (int m = 1; m <= 50; ++m)
+      {
+        const double radius = phantom.WallRadius(s0 + 0.5 * w * m / 50, phi);
+        EXPECT_LT(radius, previous);
+        previous = radius;
+      }
+      ++checked;
+    }
+    EXPECT_EQ(checked, 4);
+    // The feature table's nominal geometry is the same for both profiles.
+    for (const ColonFeature& f : phantom.Features())
+    {
+      if (f.Type == 1)
+      {
+        const ColonFold& fold = spec.Folds[f.Id - 1];
+        EXPECT_EQ(f.Height, fold.Height);
+        EXPECT_EQ(f.Width, fold.Width);
+        EXPECT_NEAR((f.Center - phantom.CenterlinePoint(fold.ArcLength)).norm(), r0 - fold.Height, 1e-9);
       }
     }
   }
-  std::printf("%d points: relative error of the signed distance at most %.4f (%.5f off folds)\n",
-    checked, worst, worstFlat);
-  EXPECT_GT(checked, 1000);
-  EXPECT_LT(worst, 0.15);
-  EXPECT_LT(worstFlat, 0.002); // a cylinder: exact up to the centerline's curvature
+}
+
+TEST(ColonPhantom, ExactSignedDistanceMatchesBruteForce)
+{
+  // Points 0.02 to 0.5 mm either side of the wall along radial rays (up to 2 mm from the
+  // boundary inside polyps), around the fold bases and the polyps (creases). Checked
+  // against: DistanceToWall (a global search) for lumen points; for all points, boundary
+  // points that the distance may not beat and should attain to 3e-3 mm: dense wall points
+  // outside the polyps (0.04 mm over 1.2 mm around the point's own (s, phi), then 0.002 mm
+  // around the best), each polyp sphere's nearest point where it bounds the lumen, and the
+  // spheres' points inside the lumen every degree (every 0.004 mm around the nearest).
+  for (ColonFoldProfile profile : { ColonFoldProfile::RaisedCosine, ColonFoldProfile::HalfSine })
+  {
+    ColonPhantomSpec spec = ColonPhantomPresetSpec(ColonPhantomPreset::Test);
+    spec.FoldProfile = profile;
+    const ColonPhantom phantom(spec);
+    SCOPED_TRACE(profile == ColonFoldProfile::RaisedCosine ? "raised cosine" : "half-sine");
+    const std::vector<ColonFeature> features = phantom.Features();
+    std::vector<Eigen::Vector3d> spherePoints;
+    for (const ColonFeature& f : features)
+    {
+      if (f.Type != 2)
+      {
+        continue;
+      }
+      for (int i = 0; i <= 180; ++i)
+      {
+        const double theta = Pi * i / 180;
+        const int around = std::max(1, static_cast<int>(std::lround(360 * std::sin(theta))));
+        for (int j = 0; j < around; ++j)
+        {
+          const double psi = 2 * Pi * j / around;
+          const Eigen::Vector3d p = f.Center + f.Radius * Eigen::Vector3d(std::sin(theta) * std::cos(psi),
+            std::sin(theta) * std::sin(psi), std::cos(theta));
+          if (phantom.Query(p).ImplicitValue <= 1e-9)
+          {
+            spherePoints.push_back(p);
+          }
+        }
+      }
+    }
+    ASSERT_GT(spherePoints.size(), 10000u);
+    const auto outsidePolyps = [&](const Eigen::Vector3d& p)
+    {
+      for (const ColonFeature& f : features)
+      {
+        if (f.Type == 2 && (p - f.Center).norm() < f.Radius)
+        {
+          return false;
+        }
+      }
+      return true;
+    };
+    std::vector<double> positions;
+    for (const ColonFold& f : spec.Folds)
+    {
+      for (double d : { -0.3, 0.2 })
+      {
+        positions.push_back(f.ArcLength - 0.5 * f.Width + d);
+        positions.push_back(f.ArcLength + 0.5 * f.Width - d);
+      }
+    }
+    for (const ColonPolyp& p : spec.Polyps)
+    {
+      for (double d : { -4.1, -3.2, 0.0, 3.7 })
+      {
+        positions.push_back(p.ArcLength + d);
+      }
+    }
+    double worstLumen = 0.0, worstAttained = 0.0, slowest = 0.0;
+    int lumenPoints = 0, points = 0, tissuePoints = 0;
+    for (double s : positions)
+    {
+      const Frame frame = phantom.FrameAt(s);
+      for (int m = 0; m < 8; ++m)
+      {
+        const double phi = -Pi + (m + 0.4) * 2.0 * Pi / 8;
+        const Eigen::Vector3d e = std::cos(phi) * frame.Normal + std::sin(phi) * frame.Binormal;
+        for (double t : { -0.5, -0.2, -0.02, 0.1, 0.3 })
+        {
+          SCOPED_TRACE("s = " + std::to_string(s) + ", phi = " + std::to_string(phi) +
+            ", t = " + std::to_string(t));
+          const Eigen::Vector3d x = phantom.CenterlinePoint(s) + (phantom.WallRadius(s, phi) + t) * e;
+          const auto start = std::chrono::steady_clock::now();
+          const double exact = phantom.ExactSignedDistance(x);
+          slowest = std::max(
+            slowest, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+          const bool tissue = phantom.ImplicitValue(x) > 0.0;
+          EXPECT_EQ(exact > 0.0, tissue);
+          const ColonWallQuery q = phantom.Query(x);
+          double attained2 = 1e30, bestS = q.ArcLength, bestPhi = q.Angle;
+          const auto wall = [&](double ss, double pp)
+          {
+            const Eigen::Vector3d w = phantom.WallPoint(ss, pp);
+            const double d2 = (w - x).squaredNorm();
+            if (d2 < attained2 && outsidePolyps(w))
+            {
+              attained2 = d2;
+              bestS = ss;
+              bestPhi = pp;
+            }
+          };
+          for (int a = -30; a <= 30; ++a)
+          {
+            for (int b = -30; b <= 30; ++b)
+            {
+              wall(q.ArcLength + a * 0.04, q.Angle + b * 0.04 / 8.0);
+            }
+          }
+          const double coarseS = bestS, coarsePhi = bestPhi;
+          for (int a = -40; a <= 40; ++a)
+          {
+            for (int b = -40; b <= 40; ++b)
+            {
+              wall(coarseS + a * 0.002, coarsePhi + b * 0.002 / 8.0);
+            }
+          }
+          for (const ColonFeature& f : features)
+          {
+            const Eigen::Vector3d foot = f.Center + f.Radius * (x - f.Center).normalized();
+            if (f.Type == 2 && phantom.Query(foot).ImplicitValue <= 1e-9)
+            {
+              attained2 = std::min(attained2, (foot - x).squaredNorm());
+            }
+          }
+          double sampled2 = 1e30;
+          Eigen::Vector3d nearestSample = Eigen::Vector3d::Zero();
+          for (const Eigen::Vector3d& p : spherePoints)
+          {
+            const double d2 = (p - x).squaredNorm();
+            if (d2 < sampled2)
+            {
+              sampled2 = d2;
+              nearestSample = p;
+            }
+          }
+          const double coarseSampled2 = sampled2;
+          if (sampled2 < attained2)
+          {
+            // Nearest on a sphere, off its foot: on a crease. Sample the sphere every 0.004 mm
+            // around the nearest sample (they are 0.07 mm apart).
+            for (const ColonFeature& f : features)
+            {
+              if (f.Type != 2 || std::abs((nearestSample - f.Center).norm() - f.Radius) > 1e-9)
+              {
+                continue;
+              }
+              const Eigen::Vector3d normal = (nearestSample - f.Center).normalized();
+              const Eigen::Vector3d u = normal.unitOrthogonal(), v = normal.cross(u);
+              for (int a = -25; a <= 25; ++a)
+              {
+                for (int b = -25; b <= 25; ++b)
+                {
+                  const Eigen::Vector3d p = f.Center +
+                    f.Radius * (nearestSample - f.Center + 0.004 * (a * u + b * v)).normalized();
+                  const double d2 = (p - x).squaredNorm();
+                  if (d2 < sampled2 && phantom.Query(p).ImplicitValue <= 1e-9)
+                  {
+                    sampled2 = d2;
+                  }
+                }
+              }
+            }
+          }
+          const double attained = std::sqrt(std::min(attained2, sampled2));
+          SCOPED_TRACE("exact " + std::to_string(exact) + ", attained " + std::to_string(attained) +
+            ", sphere samples " + std::to_string(std::sqrt(sampled2)));
+          EXPECT_LE(std::abs(exact), attained + 1e-6);
+          EXPECT_LE(std::abs(exact), std::sqrt(coarseSampled2) + 1e-6);
+          // The brute force's own resolution: its distance is V-shaped across a kink.
+          EXPECT_GE(std::abs(exact), attained - 3e-3);
+          worstAttained = std::max(worstAttained, attained - std::abs(exact));
+          ++points;
+          tissuePoints += tissue;
+          if (!tissue)
+          {
+            // DistanceToWall's coarse grid (0.5 mm x 4 degrees) can miss the narrow second
+            // basin beside a half-sine's kink: it may only be longer.
+            const double global = phantom.DistanceToWall(x);
+            EXPECT_LE(-exact, global + 1e-6);
+            EXPECT_NEAR(-exact, global, profile == ColonFoldProfile::HalfSine ? 0.02 : 1e-4);
+            worstLumen = std::max(worstLumen, std::abs(-exact - global));
+            ++lumenPoints;
+          }
+        }
+      }
+    }
+    std::printf("%s: %d points (%d in tissue): exact distance at most %.2e mm shorter than the "
+                "brute force, off DistanceToWall by at most %.2e mm (%d lumen points); slowest "
+                "call %.2e s\n",
+      profile == ColonFoldProfile::RaisedCosine ? "raised cosine" : "half-sine", points,
+      tissuePoints, worstAttained, worstLumen, lumenPoints, slowest);
+    EXPECT_GT(points, 1000);
+    EXPECT_GT(tissuePoints, 300);
+    EXPECT_GT(lumenPoints, 500);
+  }
+}
+
+TEST(ColonPhantom, SignedDistanceApproximatesTheDistanceToTheWall)
+{
+  // Lumen points at depths 0.3 to 1.2 mm below the wall along the radius, compared with the
+  // true distance to the wall (ExactSignedDistance, checked against brute force above). The
+  // estimate is first order: it sees the local wall only.
+  // Points within 2 mm of a polyp are left out (there it exceeds the true distance), and for
+  // the half-sine those within 2 mm of a fold's base too (it meets the wall at an angle);
+  // the raised cosine is smooth there, so its bases are checked, as a class of their own.
+  for (ColonFoldProfile profile : { ColonFoldProfile::HalfSine, ColonFoldProfile::RaisedCosine })
+  {
+    ColonPhantomSpec profiled = ColonPhantomPresetSpec(ColonPhantomPreset::Test);
+    profiled.FoldProfile = profile;
+    const bool raised = profile == ColonFoldProfile::RaisedCosine;
+    SCOPED_TRACE(raised ? "raised cosine" : "half-sine");
+    const ColonPhantom phantom(profiled);
+    const ColonPhantomSpec& spec = phantom.Spec();
+    const std::vector<ColonFeature> features = phantom.Features();
+    double worst = 0.0, worstFlat = 0.0, worstBase = 0.0;
+    int checked = 0, bases = 0;
+    for (double s = 3.0; s < phantom.CenterlineLength() - 3.0; s += 0.9)
+    {
+      bool nearBase = false, inFold = false;
+      for (const ColonFold& f : spec.Folds)
+      {
+        const double fromBase = std::abs(s - f.ArcLength) - 0.5 * f.Width;
+        nearBase = nearBase || std::abs(fromBase) < 2.0;
+        inFold = inFold || fromBase < 0.0;
+      }
+      if (nearBase && !raised)
+      {
+        continue;
+      }
+      for (int m = 0; m < 12; ++m)
+      {
+        const double phi = -Pi + (m + 0.25) * 2.0 * Pi / 12;
+        const Frame f = phantom.FrameAt(s);
+        const Eigen::Vector3d e = std::cos(phi) * f.Normal + std::sin(phi) * f.Binormal;
+        for (double depth : { 0.3, 0.6, 1.2 })
+        {
+          const Eigen::Vector3d x =
+            phantom.CenterlinePoint(s) + (phantom.WallRadius(s, phi) - depth) * e;
+          bool nearPolyp = false;
+          for (const ColonFeature& feature : features)
+          {
+            nearPolyp = nearPolyp || (feature.Type == 2 && (x - feature.Center).norm() < feature.Radius + 2.0);
+          }
+          if (nearPolyp)
+          {
+            continue;
+          }
+          const double truth = -phantom.ExactSignedDistance(x);
+          const double error = std::abs(-phantom.SignedDistance(x) - truth) / truth;
+          if (nearBase)
+          {
+            worstBase = std::max(worstBase, error);
+            ++bases;
+            continue;
+          }
+          worst = std::max(worst, error);
+          if (!inFold)
+          {
+            worstFlat = std::max(worstFlat, error);
+          }
+          ++checked;
+        }
+      }
+    }
+    std::printf("%s: %d points: relative error of the signed distance at most %.4f (%.5f off "
+                "folds); %d points within 2 mm of a fold's base: at most %.4f\n",
+      raised ? "raised cosine" : "half-sine", checked, worst, worstFlat, bases, worstBase);
+    EXPECT_GT(checked, 1000);
+    EXPECT_LT(worstFlat, 0.002); // a cylinder: exact up to the centerline's curvature
+    if (raised)
+    {
+      // Its flanks are steepest half-way up and its crest twice as curved as the half-sine's.
+      EXPECT_LT(worst, 0.21);
+      EXPECT_GT(bases, 300);
+      EXPECT_LT(worstBase, 0.4);
+    }
+    else
+    {
+      EXPECT_LT(worst, 0.15);
+    }
+  }
 }
 
 TEST(ColonPhantom, HUStatisticsMatchTheSettings)
@@ -437,68 +723,86 @@ TEST(ColonPhantom, HUStatisticsMatchTheSettings)
 TEST(ColonPhantom, MidValueCrossingLiesOnTheAnalyticWall)
 {
   // Rays from the true centerline in its normal planes, through the trilinearly interpolated
-  // noise-free volume: where HU crosses (air + tissue) / 2, the analytic wall must be. Three
-  // classes: the plain wall (1.5 mm clear of fold footprints and polyps), the folds' interior,
-  // and everything, which includes the C0 kinks at a half-sine fold's base and the creases
-  // where a polyp meets the wall: the interpolated image rounds those off by up to ~0.3 mm.
-  for (ColonPhantomPreset preset : { ColonPhantomPreset::Test, ColonPhantomPreset::SharpBend })
+  // noise-free volume: where HU crosses (air + tissue) / 2, the analytic wall must be (its
+  // exact distance is the error). Three classes: the plain wall (1.5 mm clear of fold
+  // footprints and polyps), the folds' interior, and everything, which includes the fold
+  // bases and the creases where a polyp meets the wall: the interpolated image rounds those
+  // off, by up to ~0.25 mm at a half-sine's C0 kink. The raised cosine is smooth at its
+  // base, but its crest is twice as curved (h (2 pi / w)^2 / 2 = 1.2 / mm for 4 x 8 mm), and
+  // the voxels round it off by up to ~0.22 mm.
+  for (ColonFoldProfile profile : { ColonFoldProfile::HalfSine, ColonFoldProfile::RaisedCosine })
   {
-    const Volume v(NoiseFree(ColonPhantomPresetSpec(preset)));
-    const ColonPhantomSpec& spec = v.Spec();
-    const std::vector<ColonFeature> features = v.Phantom.Features();
-    const double level = MidValue(spec);
-    double sum[3] = { 0, 0, 0 }, worst[3] = { 0, 0, 0 };
-    int hits[3] = { 0, 0, 0 };
-    for (double s = 1.0; s < v.Phantom.CenterlineLength() - 1.0; s += 0.7)
+    const bool raised = profile == ColonFoldProfile::RaisedCosine;
+    for (ColonPhantomPreset preset : { ColonPhantomPreset::Test, ColonPhantomPreset::SharpBend })
     {
-      const Frame f = v.Phantom.FrameAt(s);
-      const Eigen::Vector3d c = v.Phantom.CenterlinePoint(s);
-      for (int m = 0; m < 16; ++m)
+      ColonPhantomSpec profiled = NoiseFree(ColonPhantomPresetSpec(preset));
+      profiled.FoldProfile = profile;
+      const Volume v(profiled);
+      const ColonPhantomSpec& spec = v.Spec();
+      const std::vector<ColonFeature> features = v.Phantom.Features();
+      const double level = MidValue(spec);
+      double sum[3] = { 0, 0, 0 }, worst[3] = { 0, 0, 0 };
+      int hits[3] = { 0, 0, 0 };
+      for (double s = 1.0; s < v.Phantom.CenterlineLength() - 1.0; s += 0.7)
       {
-        const double phi = -Pi + (m + 0.3) * 2.0 * Pi / 16;
-        Eigen::Vector3d hit;
-        if (!v.Crossing(c, std::cos(phi) * f.Normal + std::sin(phi) * f.Binormal, level, &hit))
+        const Frame f = v.Phantom.FrameAt(s);
+        const Eigen::Vector3d c = v.Phantom.CenterlinePoint(s);
+        for (int m = 0; m < 16; ++m)
         {
-          continue; // leaves through an open end
-        }
-        const ColonWallQuery q = v.Phantom.Query(hit);
-        bool nearKink = false, inFold = false;
-        for (const ColonFold& fold : spec.Folds)
-        {
-          const double fromBase = std::abs(q.ArcLength - fold.ArcLength) - 0.5 * fold.Width;
-          nearKink = nearKink || std::abs(fromBase) < 1.5;
-          inFold = inFold || fromBase < 0.0;
-        }
-        for (const ColonFeature& feature : features)
-        {
-          nearKink = nearKink || (feature.Type == 2 && (hit - feature.Center).norm() < feature.Radius + 1.5);
-        }
-        const double error = std::abs(q.SignedDistance);
-        const int cls[2] = { nearKink ? 2 : (inFold ? 1 : 0), 2 };
-        for (int c2 = cls[0] == 2 ? 1 : 0; c2 < 2; ++c2)
-        {
-          sum[cls[c2]] += error;
-          worst[cls[c2]] = std::max(worst[cls[c2]], error);
-          ++hits[cls[c2]];
+          const double phi = -Pi + (m + 0.3) * 2.0 * Pi / 16;
+          Eigen::Vector3d hit;
+          if (!v.Crossing(c, std::cos(phi) * f.Normal + std::sin(phi) * f.Binormal, level, &hit))
+          {
+            continue; // leaves through an open end
+          }
+          const ColonWallQuery q = v.Phantom.Query(hit);
+          bool nearKink = false, inFold = false;
+          for (const ColonFold& fold : spec.Folds)
+          {
+            const double fromBase = std::abs(q.ArcLength - fold.ArcLength) - 0.5 * fold.Width;
+            nearKink = nearKink || std::abs(fromBase) < 1.5;
+            inFold = inFold || fromBase < 0.0;
+          }
+          for (const ColonFeature& feature : features)
+          {
+            nearKink = nearKink || (feature.Type == 2 && (hit - feature.Center).norm() < feature.Radius + 1.5);
+          }
+          const double error = std::abs(v.Phantom.ExactSignedDistance(hit));
+          const int cls[2] = { nearKink ? 2 : (inFold ? 1 : 0), 2 };
+          for (int c2 = cls[0] == 2 ? 1 : 0; c2 < 2; ++c2)
+          {
+            sum[cls[c2]] += error;
+            worst[cls[c2]] = std::max(worst[cls[c2]], error);
+            ++hits[cls[c2]];
+          }
         }
       }
+      const char* names[3] = { "plain wall", "folds", "all" };
+      for (int c2 = 0; c2 < 3; ++c2)
+      {
+        std::printf("%s, preset %d, %-10s: %4d crossings, distance to the analytic wall mean "
+                    "%.4f max %.4f mm\n",
+          raised ? "raised cosine" : "half-sine", static_cast<int>(preset), names[c2], hits[c2],
+          sum[c2] / hits[c2], worst[c2]);
+      }
+      EXPECT_GT(hits[0], 500);
+      EXPECT_GT(hits[1], 200);
+      EXPECT_GT(hits[2], 1500);
+      EXPECT_LT(sum[0] / hits[0], 0.02);
+      EXPECT_LT(worst[0], 0.06);
+      EXPECT_LT(sum[1] / hits[1], 0.05);
+      EXPECT_LT(sum[2] / hits[2], 0.03);
+      if (raised)
+      {
+        EXPECT_LT(worst[1], 0.25);
+        EXPECT_LT(worst[2], 0.25);
+      }
+      else
+      {
+        EXPECT_LT(worst[1], 0.15);
+        EXPECT_LT(worst[2], 0.3); // 0.35 when measured with the (overestimating) SignedDistance
+      }
     }
-    const char* names[3] = { "plain wall", "folds", "all" };
-    for (int c2 = 0; c2 < 3; ++c2)
-    {
-      std::printf("preset %d, %-10s: %4d crossings, distance to the analytic wall mean %.4f "
-                  "max %.4f mm\n",
-        static_cast<int>(preset), names[c2], hits[c2], sum[c2] / hits[c2], worst[c2]);
-    }
-    EXPECT_GT(hits[0], 500);
-    EXPECT_GT(hits[1], 200);
-    EXPECT_GT(hits[2], 1500);
-    EXPECT_LT(sum[0] / hits[0], 0.02);
-    EXPECT_LT(worst[0], 0.06);
-    EXPECT_LT(sum[1] / hits[1], 0.05);
-    EXPECT_LT(worst[1], 0.15);
-    EXPECT_LT(sum[2] / hits[2], 0.03);
-    EXPECT_LT(worst[2], 0.35);
   }
 }
 
@@ -823,6 +1127,7 @@ TEST(ColonPhantom, InvalidSpecsThrow)
     { [](ColonPhantomSpec& s) { s.Polyps[1].Angle = s.Polyps[2].Angle; s.Polyps[1].ArcLength = s.Folds[3].ArcLength; },
       "overlap" },
     { [](ColonPhantomSpec& s) { s.NumberOfThreads = -1; }, "NumberOfThreads" },
+    { [](ColonPhantomSpec& s) { s.FoldProfile = static_cast<ColonFoldProfile>(2); }, "unknown fold profile" },
   };
   for (const auto& c : cases)
   {

@@ -156,6 +156,39 @@ ft.check(back_line.GetNumberOfPoints() == len(points), "the .vtp reads back with
 ft.check(np.allclose(ft.points(back_line), points) and np.allclose(ft.point_array(back_line, "Radius"), radius),
          "centerline points and Radius read back unchanged")
 
+# --- Fold profile: half-sine (default) or raised cosine; the same table and labels ---------------
+profile = source.SMProxy.GetProperty("FoldProfile").GetElement(0)
+ft.check(source.FoldProfile == "Half-sine" and profile == 1,
+         "FoldProfile defaults to the half-sine (%r, %d)" % (source.FoldProfile, profile))
+raised_source = simple.ColonCTPhantom(NoiseSigma=0.0, FoldProfile="Raised cosine")
+raised = volume_arrays(ft.fetch(raised_source, 0))
+raised_table = ft.fetch(raised_source, 2)
+for name in ("FeatureType", "Placement", "Width_mm", "Height_mm", "ArcLength_mm", "Angle_rad", "Radius_mm"):
+    ft.check(np.allclose(column(raised_table, name), column(table, name)), "raised cosine: the same %s" % name)
+# Fold crests and the polyps on the wall or a crest stay put; the polyp on a fold's side sits
+# on the flank, which is h / 2 high a quarter of the width from the base instead of
+# h / sqrt(2): its centre moves 4 (1 / sqrt(2) - 1 / 2) = 0.83 mm away from the centerline.
+centre_names = ("CenterX_mm", "CenterY_mm", "CenterZ_mm")
+moved = np.linalg.norm(np.stack([column(raised_table, n) - column(table, n) for n in centre_names], axis=1), axis=1)
+side = column(table, "Placement") == 2
+ft.check(np.all(moved[~side] < 1e-9), "raised cosine: fold crests and the other polyps keep their centres")
+ft.check_close(moved[side][0], 4.0 * (1 / math.sqrt(2) - 0.5), 0.01, "raised cosine: the side polyp's centre moves (mm)")
+fold_counts = [(clean["FeatureId"] == k).sum() for k in range(1, 5)]
+raised_counts = [(raised["FeatureId"] == k).sum() for k in range(1, 5)]
+ft.check(all(abs(a - b) < 0.1 * a for a, b in zip(fold_counts, raised_counts)),
+         "raised cosine: about as many fold-labelled voxels per fold (%s vs %s)" % (raised_counts, fold_counts))
+# Only the folds change: between the base and the crest the half-sine is higher
+# (h / sqrt(2) against h / 2 at a quarter of the width), so more voxels are tissue there.
+fold_voxels = (clean["FeatureType"] == 1)
+changed = np.abs(raised["HU"].astype(np.float64) - hu0) > 1.0
+ft.check(changed.sum() > 1000, "raised cosine: %d voxels differ from the half-sine's volume" % changed.sum())
+ft.check(changed[~fold_voxels].sum() < 0.2 * changed.sum(),
+         "raised cosine: the voxels that differ are mostly fold-labelled (%d of %d elsewhere)"
+         % (changed[~fold_voxels].sum(), changed.sum()))
+ft.check(hu0[fold_voxels].mean() > raised["HU"][fold_voxels].mean() + 10.0,
+         "half-sine folds are fuller: mean HU over fold voxels %.1f vs %.1f"
+         % (hu0[fold_voxels].mean(), raised["HU"][fold_voxels].mean()))
+
 # --- Sharp bend preset -------------------------------------------------------------------------
 bend = simple.ColonCTPhantom(Preset="Sharp bend")
 bend_line = ft.points(ft.fetch(bend, 1))
