@@ -6,6 +6,7 @@ set(classes
   vtkColonLumenSurface
   vtkFoldMetrics
   vtkFoldPhantomSource
+  vtkQuasistaticStretch
   )
 
 vtk_module_add_module(FoldRemoval::Filters

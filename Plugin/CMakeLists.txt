@@ -9,4 +9,5 @@ paraview_add_plugin(FoldRemoval
     ColonLumenSurface.xml
     FoldMetrics.xml
     FoldPhantom.xml
+    QuasistaticStretch.xml
     )

@@ -11,7 +11,7 @@ from paraview import simple
 
 PROXY_LABELS = {
     "sources": ["Fold Phantom", "Colon CT Phantom"],
-    "filters": ["Colon Lumen Surface", "Fold Metrics", "Colon Centerline", "Colon Flatten"],
+    "filters": ["Colon Lumen Surface", "Fold Metrics", "Colon Centerline", "Colon Flatten", "Quasistatic Stretch"],
 }
 
 

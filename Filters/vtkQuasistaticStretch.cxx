@@ -1,0 +1,508 @@
+#include "vtkQuasistaticStretch.h"
+
+#include "MembraneEnergy.h"
+#include "QuasistaticSolver.h"
+#include "TriangleMesh.h"
+
+#include "vtkCellArray.h"
+#include "vtkCellArrayIterator.h"
+#include "vtkCellData.h"
+#include "vtkDoubleArray.h"
+#include "vtkFieldData.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkIntArray.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkSmartPointer.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkStringArray.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+vtkStandardNewMacro(vtkQuasistaticStretch);
+
+/// The last solve: its inputs' modification times, and either an error or the result.
+struct vtkQuasistaticStretch::Solution
+{
+  bool Cached = false;       ///< valid for FilterMTime / InputMTime (aborted runs are not)
+  bool HasResult = false;    ///< Result holds a usable (possibly partial) run
+  vtkMTimeType FilterMTime = 0;
+  vtkMTimeType InputMTime = 0;
+  vtkPolyData* Input = nullptr; ///< only compared, never dereferenced
+  std::string Error;            ///< problem and fix; non-empty = no output
+  foldremoval::TriangleMesh Mesh;
+  foldremoval::QuasistaticStretchOptions Options;
+  foldremoval::QuasistaticStretchResult Result;
+  std::vector<foldremoval::MembraneElement> Elements; ///< rest triangles, for the fields of earlier steps
+};
+
+namespace
+{
+/// The triangles and points of the input; false with a problem (and its fix) for an empty
+/// surface, strips or non-triangle polygons, or non-finite coordinates. Vertex and line cells
+/// are ignored (their points that no triangle uses stay where they are).
+bool ToTriangleMesh(vtkPolyData* surface, foldremoval::TriangleMesh& mesh, std::string& problem)
+{
+  std::ostringstream msg;
+  const vtkIdType numberOfPoints = surface->GetNumberOfPoints();
+  if (surface->GetNumberOfStrips() > 0)
+  {
+    msg << "The input has " << surface->GetNumberOfStrips()
+        << " triangle strips, which Quasistatic Stretch does not take; apply Triangulate to it first.";
+    problem = msg.str();
+    return false;
+  }
+  if (numberOfPoints == 0 || surface->GetNumberOfPolys() == 0)
+  {
+    msg << "The input surface is empty (" << numberOfPoints << " points, " << surface->GetNumberOfPolys()
+        << " polygons); connect a triangulated surface (e.g. the Fold Phantom's Surface or Colon Flatten's output).";
+    problem = msg.str();
+    return false;
+  }
+  if (numberOfPoints > std::numeric_limits<int>::max())
+  {
+    msg << "The input has " << numberOfPoints << " points, more than Quasistatic Stretch can index; decimate it first.";
+    problem = msg.str();
+    return false;
+  }
+  vtkCellArray* polys = surface->GetPolys();
+  mesh.Triangles.resize(polys->GetNumberOfCells(), 3);
+  auto cells = vtk::TakeSmartPointer(polys->NewIterator());
+  Eigen::Index t = 0;
+  for (cells->GoToFirstCell(); !cells->IsDoneWithTraversal(); cells->GoToNextCell(), ++t)
+  {
+    vtkIdType size;
+    const vtkIdType* ids;
+    cells->GetCurrentCell(size, ids);
+    if (size != 3)
+    {
+      msg << "Polygon " << cells->GetCurrentCellId() << " of the input has " << size
+          << " points; Quasistatic Stretch simulates triangles only (it does not triangulate itself, so "
+             "the output keeps the input's cells): apply Triangulate to the surface first.";
+      problem = msg.str();
+      return false;
+    }
+    mesh.Triangles.row(t) << static_cast<int>(ids[0]), static_cast<int>(ids[1]), static_cast<int>(ids[2]);
+  }
+  mesh.Points.resize(numberOfPoints, 3);
+  for (vtkIdType v = 0; v < numberOfPoints; ++v)
+  {
+    double p[3];
+    surface->GetPoint(v, p);
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+    {
+      msg << "Point " << v << " of the input has a NaN or infinite coordinate (" << p[0] << ", " << p[1] << ", "
+          << p[2] << "); repair or remove such points upstream (e.g. Clean, or check the filter that made them).";
+      problem = msg.str();
+      return false;
+    }
+    mesh.Points.row(v) << p[0], p[1], p[2];
+  }
+  return true;
+}
+
+/// Principal stretches and energy density (J/m^3) of one state, per point (area-weighted
+/// averages of the triangles, as the Core computes them for the final state).
+void StateFields(const foldremoval::TriangleMesh& rest, const std::vector<foldremoval::MembraneElement>& elements,
+  const foldremoval::MembraneMaterial& material, const foldremoval::PointMatrix& positions,
+  Eigen::Matrix<double, Eigen::Dynamic, 2>& stretches, Eigen::VectorXd& energyDensity)
+{
+  constexpr double PascalPerNewtonPerSquareMillimetre = 1e6;
+  const Eigen::Index n = rest.NumberOfPoints();
+  stretches.setZero(n, 2);
+  energyDensity.setZero(n);
+  Eigen::VectorXd weight = Eigen::VectorXd::Zero(n);
+  for (Eigen::Index t = 0; t < rest.NumberOfTriangles(); ++t)
+  {
+    Eigen::Matrix3d u;
+    for (int a = 0; a < 3; ++a)
+    {
+      const int v = rest.Triangles(t, a);
+      u.col(a) = (positions.row(v) - rest.Points.row(v)).transpose();
+    }
+    const Eigen::Vector2d s = foldremoval::MembranePrincipalStretches(elements[t], u);
+    const double density = foldremoval::MembraneEnergy(elements[t], material, u) /
+      (material.Thickness * elements[t].RestArea) * PascalPerNewtonPerSquareMillimetre;
+    const double w = elements[t].RestArea;
+    for (int a = 0; a < 3; ++a)
+    {
+      const int v = rest.Triangles(t, a);
+      stretches.row(v) += w * s.transpose();
+      energyDensity[v] += w * density;
+      weight[v] += w;
+    }
+  }
+  for (Eigen::Index v = 0; v < n; ++v)
+  {
+    if (weight[v] > 0.0)
+    {
+      stretches.row(v) /= weight[v];
+      energyDensity[v] /= weight[v];
+    }
+    else
+    {
+      stretches.row(v).setOnes();
+    }
+  }
+}
+
+vtkSmartPointer<vtkDoubleArray> NewDoubleArray(const char* name, int components, vtkIdType tuples)
+{
+  auto array = vtkSmartPointer<vtkDoubleArray>::New();
+  array->SetName(name);
+  array->SetNumberOfComponents(components);
+  array->SetNumberOfTuples(tuples);
+  return array;
+}
+
+void AddFieldScalar(vtkFieldData* fieldData, const char* name, double value)
+{
+  auto array = NewDoubleArray(name, 1, 1);
+  array->SetValue(0, value);
+  fieldData->AddArray(array);
+}
+
+void AddFieldString(vtkFieldData* fieldData, const char* name, const std::string& value)
+{
+  vtkNew<vtkStringArray> array;
+  array->SetName(name);
+  array->InsertNextValue(value);
+  fieldData->AddArray(array);
+}
+
+/// The per-attempt log as field data columns, and the run's scalars.
+void AddLog(vtkFieldData* fieldData, const foldremoval::QuasistaticStretchResult& result,
+  const foldremoval::QuasistaticStretchOptions& options)
+{
+  const vtkIdType rows = static_cast<vtkIdType>(result.Log.size());
+  const int finalStep = static_cast<int>(result.StepPoints.size()) - 1;
+  vtkNew<vtkIntArray> step, iterations, converged, accepted;
+  step->SetName("LoadStep");
+  iterations->SetName("Iterations");
+  converged->SetName("Converged");
+  accepted->SetName("Accepted");
+  for (vtkIntArray* array : { step.Get(), iterations.Get(), converged.Get(), accepted.Get() })
+  {
+    array->SetNumberOfTuples(rows);
+  }
+  auto fraction = NewDoubleArray("LoadFraction", 1, rows);
+  auto load = NewDoubleArray("Load", 1, rows);
+  auto separation = NewDoubleArray("SeparationRatio", 1, rows);
+  auto percentile = NewDoubleArray("StretchPercentile", 1, rows);
+  auto residual = NewDoubleArray("Residual", 1, rows);
+  auto energy = NewDoubleArray("Energy", 1, rows);
+  auto time = NewDoubleArray("TimeValue", 1, rows);
+  for (vtkIdType r = 0; r < rows; ++r)
+  {
+    const foldremoval::StretchStepLog& log = result.Log[r];
+    step->SetValue(r, log.Step);
+    iterations->SetValue(r, log.Iterations);
+    converged->SetValue(r, log.Converged ? 1 : 0);
+    accepted->SetValue(r, log.Accepted ? 1 : 0);
+    fraction->SetValue(r, log.LoadFraction);
+    load->SetValue(r, log.EndForce);
+    separation->SetValue(r, log.SeparationRatio);
+    percentile->SetValue(r, log.StretchPercentile);
+    residual->SetValue(r, log.Residual);
+    energy->SetValue(r, log.Energy);
+    time->SetValue(r,
+      log.Accepted && log.Step <= finalStep ? log.Step - finalStep : std::numeric_limits<double>::quiet_NaN());
+  }
+  fieldData->AddArray(step);
+  fieldData->AddArray(fraction);
+  fieldData->AddArray(load);
+  fieldData->AddArray(separation);
+  fieldData->AddArray(percentile);
+  fieldData->AddArray(iterations);
+  fieldData->AddArray(residual);
+  fieldData->AddArray(energy);
+  fieldData->AddArray(converged);
+  fieldData->AddArray(accepted);
+  fieldData->AddArray(time);
+  AddFieldScalar(fieldData, "BendingLength", options.BendingLength);
+  AddFieldScalar(fieldData, "BendingRigidity", result.BendingRigidity);
+  AddFieldScalar(fieldData, "TotalEndForce", result.TotalEndForce);
+  AddFieldScalar(fieldData, "StoppedAutomatically", result.StoppedAutomatically ? 1.0 : 0.0);
+  AddFieldString(fieldData, "Status", foldremoval::StretchStatusName(result.Status));
+  AddFieldString(fieldData, "StatusMessage", result.Message);
+}
+
+const char* LoadModeName(int mode)
+{
+  return mode == vtkQuasistaticStretch::PRESCRIBED_STRETCH ? "PRESCRIBED_STRETCH" : "END_FORCES";
+}
+} // namespace
+
+vtkQuasistaticStretch::vtkQuasistaticStretch()
+  : Cache(new Solution)
+{
+  // The Core's defaults, so the filter and the Core cannot drift apart.
+  const foldremoval::QuasistaticStretchOptions o;
+  this->YoungsModulus = o.YoungModulus;
+  this->PoissonRatio = o.PoissonRatio;
+  this->Thickness = o.Thickness;
+  this->BendingLength = o.BendingLength;
+  for (int c = 0; c < 3; ++c)
+  {
+    this->StretchAxis[c] = o.Axis[c];
+  }
+  this->EndBandWidth = o.EndBandWidth;
+  this->LoadMode = o.LoadMode == foldremoval::StretchLoadMode::PrescribedStretch ? PRESCRIBED_STRETCH : END_FORCES;
+  this->EndForce = o.EndForce;
+  this->StretchRatio = o.StretchRatio;
+  this->NumberOfLoadSteps = o.NumberOfLoadSteps;
+  this->AutomaticStop = o.AutomaticStop;
+  this->StopStretch = o.StopStretch;
+  this->StopPercentile = o.StopPercentile;
+  this->Tolerance = o.Tolerance;
+  this->MaximumIterations = o.MaximumNewtonIterations;
+  this->Inertial = o.Inertial;
+}
+
+vtkQuasistaticStretch::~vtkQuasistaticStretch() = default;
+
+int vtkQuasistaticStretch::FillInputPortInformation(int, vtkInformation* info)
+{
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPolyData");
+  return 1;
+}
+
+void vtkQuasistaticStretch::UpdateSolution(vtkPolyData* input)
+{
+  Solution& cache = *this->Cache;
+  if (cache.Cached && cache.Input == input && cache.InputMTime == input->GetMTime() &&
+    cache.FilterMTime == this->GetMTime())
+  {
+    return;
+  }
+  if (cache.Cached && cache.HasResult && cache.FilterMTime == this->GetMTime())
+  {
+    // A re-executed upstream (ParaView re-runs sources on time requests) that produced the
+    // same surface does not need a new solve: compare the geometry itself.
+    foldremoval::TriangleMesh mesh;
+    std::string problem;
+    if (ToTriangleMesh(input, mesh, problem) && mesh.Points == cache.Mesh.Points &&
+      mesh.Triangles == cache.Mesh.Triangles)
+    {
+      cache.Input = input;
+      cache.InputMTime = input->GetMTime();
+      return;
+    }
+  }
+  cache = Solution();
+  cache.Input = input;
+  cache.InputMTime = input->GetMTime();
+  cache.FilterMTime = this->GetMTime();
+  if (!ToTriangleMesh(input, cache.Mesh, cache.Error))
+  {
+    cache.Cached = true;
+    return;
+  }
+
+  foldremoval::QuasistaticStretchOptions& o = cache.Options;
+  o.YoungModulus = this->YoungsModulus;
+  o.PoissonRatio = this->PoissonRatio;
+  o.Thickness = this->Thickness;
+  o.BendingLength = this->BendingLength;
+  o.Axis = Eigen::Vector3d(this->StretchAxis[0], this->StretchAxis[1], this->StretchAxis[2]);
+  o.EndBandWidth = this->EndBandWidth;
+  o.LoadMode = this->LoadMode == PRESCRIBED_STRETCH ? foldremoval::StretchLoadMode::PrescribedStretch
+                                                    : foldremoval::StretchLoadMode::EndForces;
+  o.EndForce = this->EndForce;
+  o.StretchRatio = this->StretchRatio;
+  o.NumberOfLoadSteps = this->NumberOfLoadSteps;
+  o.AutomaticStop = this->AutomaticStop != 0;
+  o.StopStretch = this->StopStretch;
+  o.StopPercentile = this->StopPercentile;
+  o.Tolerance = this->Tolerance;
+  o.MaximumNewtonIterations = this->MaximumIterations;
+  o.Inertial = this->Inertial != 0;
+  o.StoreStepPoints = true;
+
+  this->UpdateProgress(0.0);
+  cache.Result = foldremoval::RunQuasistaticStretch(cache.Mesh, o, [this](double fraction) {
+    this->UpdateProgress(fraction);
+    return !this->CheckAbort();
+  });
+  const foldremoval::QuasistaticStretchResult& r = cache.Result;
+  if (r.Status == foldremoval::StretchStatus::Error)
+  {
+    cache.Error = "Quasistatic Stretch " + r.Message + ".";
+    cache.Cached = true;
+    return;
+  }
+  cache.HasResult = true;
+  // An aborted run is shown, but solved again at the next update.
+  cache.Cached = r.Status != foldremoval::StretchStatus::Aborted;
+  cache.Elements.resize(cache.Mesh.NumberOfTriangles());
+  for (Eigen::Index t = 0; t < cache.Mesh.NumberOfTriangles(); ++t)
+  {
+    const auto& tri = cache.Mesh.Triangles;
+    cache.Elements[t] = foldremoval::MakeMembraneElement(cache.Mesh.Points.row(tri(t, 0)).transpose(),
+      cache.Mesh.Points.row(tri(t, 1)).transpose(), cache.Mesh.Points.row(tri(t, 2)).transpose());
+  }
+  if (r.Status == foldremoval::StretchStatus::UnconvergedStep)
+  {
+    // The Core's message names the step, its load fraction and residual, and what to try.
+    vtkWarningMacro("Quasistatic Stretch: " << r.Message << " (tolerance " << o.Tolerance << "; "
+                                            << r.StepPoints.size() - 1 << " steps converged).");
+  }
+  else if (r.Status == foldremoval::StretchStatus::Aborted)
+  {
+    vtkWarningMacro("Quasistatic Stretch: " << r.Message);
+  }
+  this->UpdateProgress(1.0);
+}
+
+int vtkQuasistaticStretch::RequestInformation(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  outInfo->Remove(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
+  outInfo->Remove(vtkStreamingDemandDrivenPipeline::TIME_RANGE());
+  // The time steps are the converged load steps, which only the solve knows (the automatic
+  // stop decides how many), so the input is brought up to date and solved here.
+  int producerPort = 0;
+  vtkAlgorithm* producer = this->GetNumberOfInputConnections(0) > 0 ? this->GetInputAlgorithm(0, 0, producerPort)
+                                                                     : nullptr;
+  if (!producer || !inputVector[0]->GetInformationObject(0))
+  {
+    return 1;
+  }
+  producer->Update(producerPort);
+  vtkPolyData* input = vtkPolyData::SafeDownCast(producer->GetOutputDataObject(producerPort));
+  if (!input)
+  {
+    return 1; // RequestData reports it
+  }
+  this->UpdateSolution(input);
+  if (!this->Cache->HasResult)
+  {
+    return 1;
+  }
+  const int steps = static_cast<int>(this->Cache->Result.StepPoints.size());
+  std::vector<double> times(steps);
+  for (int k = 0; k < steps; ++k)
+  {
+    times[k] = k - (steps - 1);
+  }
+  outInfo->Set(vtkStreamingDemandDrivenPipeline::TIME_STEPS(), times.data(), steps);
+  const double range[2] = { times.front(), times.back() };
+  outInfo->Set(vtkStreamingDemandDrivenPipeline::TIME_RANGE(), range, 2);
+  return 1;
+}
+
+int vtkQuasistaticStretch::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkPolyData* input = vtkPolyData::GetData(inputVector[0], 0);
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  vtkPolyData* output = vtkPolyData::GetData(outputVector, 0);
+  output->Initialize();
+  if (!input)
+  {
+    vtkErrorMacro("Quasistatic Stretch has no input surface; connect a triangulated vtkPolyData.");
+    return 0;
+  }
+  this->UpdateSolution(input); // normally solved in RequestInformation already
+  const Solution& cache = *this->Cache;
+  if (!cache.Error.empty() || !cache.HasResult)
+  {
+    vtkErrorMacro(<< (cache.Error.empty() ? std::string("Quasistatic Stretch has no result.") : cache.Error));
+    return 0;
+  }
+  const foldremoval::QuasistaticStretchResult& r = cache.Result;
+
+  // The requested step: t = k - K, snapped down; no time (or t >= 0) is the final step.
+  const int finalStep = static_cast<int>(r.StepPoints.size()) - 1;
+  int step = finalStep;
+  if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
+  {
+    const double t = outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP());
+    if (std::isfinite(t))
+    {
+      step = std::clamp(static_cast<int>(std::floor(t + finalStep + 1e-9)), 0, finalStep);
+    }
+  }
+  const foldremoval::PointMatrix& positions = step == finalStep ? r.Points : r.StepPoints[step];
+
+  Eigen::Matrix<double, Eigen::Dynamic, 2> stretches;
+  Eigen::VectorXd energyDensity;
+  if (step == finalStep)
+  {
+    stretches = r.PointStretches;
+    energyDensity = r.PointEnergyDensity;
+  }
+  else
+  {
+    const foldremoval::MembraneMaterial material = foldremoval::MembraneMaterial::FromYoungPoisson(
+      cache.Options.YoungModulus * 1e-6, cache.Options.PoissonRatio, cache.Options.Thickness);
+    StateFields(cache.Mesh, cache.Elements, material, positions, stretches, energyDensity);
+  }
+
+  output->CopyStructure(input);
+  const vtkIdType n = input->GetNumberOfPoints();
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(n);
+  auto displacement = NewDoubleArray("Displacement", 3, n);
+  auto maxStretch = NewDoubleArray("MaxPrincipalStretch", 1, n);
+  auto minStretch = NewDoubleArray("MinPrincipalStretch", 1, n);
+  auto energy = NewDoubleArray("StrainEnergyDensity", 1, n);
+  for (vtkIdType v = 0; v < n; ++v)
+  {
+    points->SetPoint(v, positions(v, 0), positions(v, 1), positions(v, 2));
+    for (int c = 0; c < 3; ++c)
+    {
+      displacement->SetComponent(v, c, positions(v, c) - cache.Mesh.Points(v, c));
+    }
+    maxStretch->SetValue(v, stretches(v, 0));
+    minStretch->SetValue(v, stretches(v, 1));
+    energy->SetValue(v, energyDensity[v]);
+  }
+  output->SetPoints(points);
+  output->GetPointData()->PassData(input->GetPointData());
+  output->GetCellData()->PassData(input->GetCellData());
+  output->GetPointData()->AddArray(displacement);
+  output->GetPointData()->AddArray(maxStretch);
+  output->GetPointData()->AddArray(minStretch);
+  output->GetPointData()->AddArray(energy);
+
+  vtkNew<vtkFieldData> fieldData;
+  fieldData->PassData(input->GetFieldData());
+  AddLog(fieldData, r, cache.Options);
+  output->SetFieldData(fieldData);
+  output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), static_cast<double>(step - finalStep));
+  return 1;
+}
+
+void vtkQuasistaticStretch::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "YoungsModulus: " << this->YoungsModulus << " Pa\n";
+  os << indent << "PoissonRatio: " << this->PoissonRatio << "\n";
+  os << indent << "Thickness: " << this->Thickness << " mm\n";
+  os << indent << "BendingLength: " << this->BendingLength << " mm\n";
+  os << indent << "StretchAxis: (" << this->StretchAxis[0] << ", " << this->StretchAxis[1] << ", "
+     << this->StretchAxis[2] << ")\n";
+  os << indent << "EndBandWidth: " << this->EndBandWidth << " mm\n";
+  os << indent << "LoadMode: " << LoadModeName(this->LoadMode) << "\n";
+  os << indent << "EndForce: " << this->EndForce << " N\n";
+  os << indent << "StretchRatio: " << this->StretchRatio << "\n";
+  os << indent << "NumberOfLoadSteps: " << this->NumberOfLoadSteps << "\n";
+  os << indent << "AutomaticStop: " << (this->AutomaticStop ? "On" : "Off") << "\n";
+  os << indent << "StopStretch: " << this->StopStretch << "\n";
+  os << indent << "StopPercentile: " << this->StopPercentile << "\n";
+  os << indent << "Tolerance: " << this->Tolerance << "\n";
+  os << indent << "MaximumIterations: " << this->MaximumIterations << "\n";
+  os << indent << "Inertial: " << (this->Inertial ? "On" : "Off") << "\n";
+}

@@ -1,0 +1,298 @@
+"""The Quasistatic Stretch filter in pvbatch: on the paper's Fold Phantom presets (Fig. 2a and
+2d, on a coarser mesh than the presets' 0.4 mm to keep the test fast) the default run (end
+forces, automatic force and stop) flattens the fold at least as much as the paper reports while
+the flat-wall polyp keeps its width and curvature (measured with Fold Metrics against the
+phantom); the output keeps the input's points, order and arrays and adds Displacement and the
+stretch fields; the converged load steps are published as time steps t <= 0 (0 = final) and an
+earlier time gives an earlier, less stretched state; the field-data log; progress and abort; an
+unconverged step's warning; and a clear error with an empty output for each kind of bad input."""
+import math
+import time
+
+import numpy as np
+
+import foldremoval_testing as ft
+
+simple = ft.load_plugin()
+from paraview import servermanager
+from vtkmodules.util.numpy_support import vtk_to_numpy
+from vtkmodules.vtkCommonDataModel import vtkDataObject, vtkPolyData
+
+# The presets mesh at 0.4 mm (about 20k points); 0.8 mm (5.4k points) keeps each solve to a few
+# seconds while the fold (20 mm wide) and polyps (4 mm radius) are still well resolved. The
+# curvature fit radius grows with it (Fold Metrics' default 1.5 mm is meant for finer meshes).
+SPACING = 0.8
+CURVATURE_RADIUS = 2.0
+# The presets' fold: x0 = 40, width 20 mm (crest at x = 50) across the 40 mm wide sheet; the
+# polyp on the fold (radius 4 mm) at (50, 20) in Fig. 2a and (45, 20) in Fig. 2d.
+CREST_X, FOLD_POLYP_CENTER = 50.0, {"Paper Fig. 2a": (50.0, 20.0), "Paper Fig. 2d": (45.0, 20.0)}
+# Paper section 3 (Fig. 2): fold height / crest curvature reduction in percent.
+PAPER = {"Paper Fig. 2a": (70.0, 86.1), "Paper Fig. 2d": (70.3, 73.5)}
+# The phantoms' feature ids: 1 the fold, 2 the polyp on the flat wall, 3 the polyp on the fold
+# (its crest in Fig. 2a, its flank in Fig. 2d).
+FOLD, FLAT_POLYP, FOLD_POLYP = 1, 2, 3
+
+
+def columns(table):
+    return {table.GetColumn(c).GetName(): vtk_to_numpy(table.GetColumn(c)).copy()
+            for c in range(table.GetNumberOfColumns())}
+
+
+def field_array(data, name):
+    array = data.GetFieldData().GetAbstractArray(name)
+    if array is None:
+        ft.fail("field array %r missing" % name)
+    if hasattr(array, "GetNumberOfComponents") and array.IsNumeric():
+        return vtk_to_numpy(array).copy()
+    return [array.GetValue(i) for i in range(array.GetNumberOfValues())]
+
+
+def output_at(proxy, t):
+    """The filter's own output after an update at time t (pvbatch runs built-in, so the
+    client-side object is the algorithm); a deep copy."""
+    proxy.UpdatePipeline(time=t)
+    copy = vtkPolyData()
+    copy.DeepCopy(proxy.GetClientSideObject().GetOutputDataObject(0))
+    copy.GetInformation().Set(vtkDataObject.DATA_TIME_STEP(),
+                              proxy.GetClientSideObject().GetOutputDataObject(0).GetInformation().Get(
+                                  vtkDataObject.DATA_TIME_STEP()))
+    return copy
+
+
+def crest_curvature(metrics_surface, rest, preset):
+    """Largest MaxPrincipalCurvature on the fold's crest line (the rest points within one
+    spacing of x = 50), away from the polyp on the fold (7 mm from its centre) and from the
+    sheet's side edges (3 mm), where Fold Metrics' feature-wide maximum lands after stretching."""
+    p = ft.points(rest)
+    cx, cy = FOLD_POLYP_CENTER[preset]
+    crest = ((ft.point_array(rest, "FeatureId") == FOLD) & (np.abs(p[:, 0] - CREST_X) <= SPACING)
+             & (np.hypot(p[:, 0] - cx, p[:, 1] - cy) > 7.0) & (p[:, 1] > 3.0) & (p[:, 1] < 37.0))
+    return ft.point_array(metrics_surface, "MaxPrincipalCurvature")[crest].max()
+
+
+def fold_height(data, feature_id):
+    z = ft.points(data)[:, 2]
+    return z[feature_id == FOLD].max() - z[feature_id == 0].mean()
+
+
+# --- The paper phantoms at the default stop -----------------------------------------------
+def check_preset(preset):
+    phantom = simple.FoldPhantom(Preset=preset, MeshSpacing=SPACING)
+    rest = ft.fetch(phantom)
+    start = time.time()
+    # Creating the proxy already solves (its time steps are published with its information).
+    stretch = simple.QuasistaticStretch(Input=phantom)
+    out = ft.fetch(stretch)
+    seconds = time.time() - start
+    # Polyps measured from a quadric base (the crest polyp from the fold), the fold from a plane
+    # (its base ring is two strips across the sheet, which do not pin a quadric down).
+    metrics = simple.FoldMetrics(Input=stretch, Reference=phantom, CurvatureRadius=CURVATURE_RADIUS)
+    metrics.UpdatePipeline()
+    table = columns(servermanager.Fetch(metrics, idx=1))
+    fold_metrics = simple.FoldMetrics(Input=stretch, Reference=phantom, CurvatureRadius=CURVATURE_RADIUS,
+                                      BaseSurface="Plane")
+    fold_metrics.UpdatePipeline()
+    fold_table = columns(servermanager.Fetch(fold_metrics, idx=1))
+    before = simple.FoldMetrics(Input=phantom, CurvatureRadius=CURVATURE_RADIUS, FeatureSource="Curvature Only")
+    crest_before = crest_curvature(ft.fetch(before), rest, preset)
+    crest_after = crest_curvature(servermanager.Fetch(fold_metrics), rest, preset)
+    row = {fid: k for k, fid in enumerate(table["FeatureId"])}
+    ft.check(sorted(row) == [FOLD, FLAT_POLYP, FOLD_POLYP], "%s: Fold Metrics measured the fold and both polyps" % preset)
+
+    steps = list(stretch.TimestepValues)
+    accepted = field_array(out, "Accepted")
+    print("%s, mesh spacing %g mm: %d points, solved in %.1f s, %d time steps, log:"
+          % (preset, SPACING, rest.GetNumberOfPoints(), seconds, len(steps)))
+    for name in ("LoadStep", "LoadFraction", "Load", "StretchPercentile", "Iterations", "Residual", "Converged",
+                 "Accepted", "TimeValue"):
+        print("  %-18s %s" % (name, np.array2string(field_array(out, name), precision=4, max_line_width=200)))
+    print("  status: %s; %s" % (field_array(out, "Status")[0], field_array(out, "StatusMessage")[0]))
+
+    height_drop = -fold_table["HeightChange_percent"][row[FOLD]]
+    curvature_drop = 100.0 * (1.0 - crest_after / crest_before)
+    feature_curvature_drop = -fold_table["MaxCurvatureChange_percent"][row[FOLD]]
+    flat_width = table["WidthAlongAxisChange_percent"][row[FLAT_POLYP]]
+    flat_curvature = table["MaxCurvatureChange_percent"][row[FLAT_POLYP]]
+    flat_height = table["HeightChange_percent"][row[FLAT_POLYP]]
+    fold_polyp_width = table["WidthAlongAxisChange_percent"][row[FOLD_POLYP]]
+    fold_polyp_curvature = table["MaxCurvatureChange_percent"][row[FOLD_POLYP]]
+    print("%s: fold height -%.1f %% (paper -%.1f %%; from a quadric base -%.1f %%), crest curvature %.4f -> "
+          "%.4f /mm: -%.1f %% (paper -%.1f %%; the fold's largest curvature anywhere, at the crest polyp's rim or "
+          "the sheet's edge: -%.1f %%); flat polyp width %+.2f %%, curvature %+.2f %%, height %+.2f %%; polyp on "
+          "the fold width %+.1f %% (paper, Fig. 2a crest: +16 %%), curvature %+.1f %%"
+          % (preset, height_drop, PAPER[preset][0], -table["HeightChange_percent"][row[FOLD]], crest_before,
+             crest_after, curvature_drop, PAPER[preset][1], feature_curvature_drop, flat_width, flat_curvature,
+             flat_height, fold_polyp_width, fold_polyp_curvature))
+    ft.check(height_drop >= PAPER[preset][0], "%s: fold height reduced by %.1f %% >= %.1f %% (paper)"
+             % (preset, height_drop, PAPER[preset][0]))
+    ft.check(curvature_drop >= PAPER[preset][1], "%s: crest curvature reduced by %.1f %% >= %.1f %% (paper)"
+             % (preset, curvature_drop, PAPER[preset][1]))
+    ft.check(abs(flat_width) <= 2.0, "%s: flat polyp width changed by %+.2f %% (limit 2 %%)" % (preset, flat_width))
+    ft.check(abs(flat_curvature) <= 5.0,
+             "%s: flat polyp curvature changed by %+.2f %% (limit 5 %%)" % (preset, flat_curvature))
+    ft.check(math.isfinite(fold_polyp_width), "%s: the fold polyp's width change is measured" % preset)
+    ft.check(seconds < 20.0, "%s: solved in %.1f s" % (preset, seconds))
+    for proxy in (before, fold_metrics, metrics):
+        simple.Delete(proxy)
+    return phantom, rest, stretch, out
+
+
+phantom, rest, stretch, out = check_preset("Paper Fig. 2a")
+
+# --- Output structure ----------------------------------------------------------------------
+n = rest.GetNumberOfPoints()
+ft.check(out.GetNumberOfPoints() == n and out.GetNumberOfCells() == rest.GetNumberOfCells(),
+         "same number of points (%d) and cells (%d) as the input" % (n, rest.GetNumberOfCells()))
+ft.check(np.array_equal(vtk_to_numpy(out.GetPolys().GetConnectivityArray()),
+                        vtk_to_numpy(rest.GetPolys().GetConnectivityArray())), "the same cells, in the same order")
+pd = rest.GetPointData()
+for a in range(pd.GetNumberOfArrays()):
+    name = pd.GetArrayName(a)
+    ft.check(np.array_equal(ft.point_array(out, name), ft.point_array(rest, name)),
+             "input point array %s passed through unchanged" % name)
+displacement = ft.point_array(out, "Displacement")
+ft.check(np.abs(displacement - (ft.points(out) - ft.points(rest))).max() <= 1e-12,
+         "Displacement = output - input points (the same order)")
+feature_id = ft.point_array(rest, "FeatureId")
+ft.check(np.abs(displacement).max() > 1.0, "the surface moved (largest displacement %.2f mm)" % np.abs(displacement).max())
+max_stretch = ft.point_array(out, "MaxPrincipalStretch")
+min_stretch = ft.point_array(out, "MinPrincipalStretch")
+energy = ft.point_array(out, "StrainEnergyDensity")
+ft.check(np.all(max_stretch >= min_stretch - 1e-12) and np.all(np.isfinite(energy)) and energy.min() >= 0.0,
+         "MaxPrincipalStretch >= MinPrincipalStretch, energy density finite and >= 0 (max %.3g J/m^3)" % energy.max())
+ft.check(1.004 <= np.median(max_stretch) <= 1.02,
+         "median point MaxPrincipalStretch %.5f near the stop stretch 1.005" % np.median(max_stretch))
+
+# --- Log -----------------------------------------------------------------------------------
+accepted = field_array(out, "Accepted")
+converged = field_array(out, "Converged")
+residual = field_array(out, "Residual")
+ft.check(accepted.sum() >= 2 and np.all(converged[accepted == 1] == 1),
+         "the log has %d accepted load steps, all converged" % accepted.sum())
+ft.check(np.all(residual[accepted == 1] <= stretch.Tolerance * (1 + 1e-9)),
+         "accepted steps' residuals (max %.2g) within the tolerance" % residual[accepted == 1].max())
+ft.check(len(field_array(out, "Iterations")) == len(accepted) == len(field_array(out, "Energy"))
+         == len(field_array(out, "Load")) == len(field_array(out, "LoadStep")), "log columns of equal length")
+ft.check(field_array(out, "BendingLength")[0] == 0.1 and field_array(out, "BendingRigidity")[0] > 0,
+         "the bending length used (0.1 mm) and rigidity are reported")
+ft.check(field_array(out, "StoppedAutomatically")[0] == 1 and field_array(out, "Status")[0] == "ok",
+         "stopped automatically, status ok")
+
+# --- Time steps ----------------------------------------------------------------------------
+steps = np.array(stretch.TimestepValues)
+K = len(steps) - 1
+ft.check(K == accepted.sum() and np.array_equal(steps, np.arange(-K, 1)),
+         "time steps t = k - K for k = 0..%d: %s" % (K, steps))
+final = output_at(stretch, 0.0)
+ft.check(np.array_equal(ft.points(final), ft.points(out)), "t = 0 is the final state (the output without a time)")
+ft.check(final.GetInformation().Get(vtkDataObject.DATA_TIME_STEP()) == 0.0, "its DATA_TIME_STEP is 0")
+restState = output_at(stretch, -K)
+ft.check(np.abs(ft.points(restState) - ft.points(rest)).max() == 0.0
+         and np.abs(ft.point_array(restState, "MaxPrincipalStretch") - 1.0).max() < 1e-12,
+         "t = -K is the rest state (no displacement, stretch 1)")
+previous = output_at(stretch, -1.0)
+between = output_at(stretch, -1.5)
+ft.check(np.array_equal(ft.points(between), ft.points(output_at(stretch, -2.0))), "t = -1.5 snaps to the step t = -2")
+h_final, h_previous = fold_height(final, feature_id), fold_height(previous, feature_id)
+x_extent = lambda d: np.ptp(ft.points(d)[:, 0])
+ft.check(x_extent(previous) < x_extent(final) and h_previous > h_final
+         and np.median(ft.point_array(previous, "MaxPrincipalStretch")) < np.median(max_stretch),
+         "t = -1 is less stretched: length %.3f < %.3f mm, fold height %.3f > %.3f mm, median stretch %.5f < %.5f"
+         % (x_extent(previous), x_extent(final), h_previous, h_final,
+            np.median(ft.point_array(previous, "MaxPrincipalStretch")), np.median(max_stretch)))
+ft.check(field_array(previous, "TimeValue")[accepted == 1][-1] == 0.0, "the log's TimeValue of the last step is 0")
+
+# A time request only picks a stored step: no new solve (no progress events).
+algorithm = stretch.GetClientSideObject()
+progress = []
+tag = algorithm.AddObserver("ProgressEvent", lambda o, e: progress.append(o.GetProgress()))
+source_output = phantom.GetClientSideObject().GetOutputDataObject(0)
+mtimes = (algorithm.GetMTime(), source_output.GetMTime())
+output_at(stretch, -3.0)
+mtimes += (algorithm.GetMTime(), phantom.GetClientSideObject().GetOutputDataObject(0).GetMTime())
+# The executive itself reports 0 and 1 around RequestData; a solve reports every step.
+ft.check(len(progress) <= 2, "a time request does not solve again (%d progress events; MTimes %s)"
+         % (len(progress), mtimes))
+stretch.NumberOfLoadSteps = 10
+output_at(stretch, 0.0)
+ft.check(len(progress) > 2 and max(progress) == 1.0, "a property change solves again, with %d progress events"
+         % len(progress))
+
+# Abort: the first progress event aborts; the run stops with a warning and is solved again later.
+algorithm.RemoveObserver(tag)
+tag = algorithm.AddObserver("ProgressEvent", lambda o, e: o.SetAbortExecute(1))
+stretch.NumberOfLoadSteps = 20
+with ft.CapturedVTKMessages() as messages:
+    stretch.UpdatePipeline()
+algorithm.RemoveObserver(tag)
+algorithm.SetAbortExecute(0)
+ft.check("aborted" in messages.text, "abort stops the solve with a warning (%s)" % " ".join(messages.text.split())[:160])
+again = output_at(stretch, 0.0)
+ft.check(np.array_equal(ft.points(again), ft.points(out)), "after an abort the next update solves again: same result")
+
+# An unconverged step: warning naming the step and residual; the last good (here rest) state.
+with ft.CapturedVTKMessages() as messages:
+    strict = simple.QuasistaticStretch(Input=phantom, MaximumIterations=1, Tolerance=1e-14)
+    strict.UpdatePipeline()
+    strict_out = servermanager.Fetch(strict)
+ft.check("warning" in messages.text.lower() and "load step 1" in messages.text and "did not converge" in messages.text
+         and "residual" in messages.text,
+         "unconverged step warning (%s)" % " ".join(messages.text.split())[:200])
+ft.check(strict_out.GetNumberOfPoints() == n and np.array_equal(ft.points(strict_out), ft.points(rest))
+         and list(strict.TimestepValues) == [0.0], "the output is the last converged state (the rest state)")
+ft.check(field_array(strict_out, "Status")[0] == "unconverged step", "status 'unconverged step' in the field data")
+simple.Delete(strict)
+
+# --- Fig. 2d -------------------------------------------------------------------------------
+check_preset("Paper Fig. 2d")
+
+# --- Bad input -----------------------------------------------------------------------------
+GRID = """
+from vtkmodules.vtkCommonCore import vtkPoints
+from vtkmodules.vtkCommonDataModel import vtkCellArray
+nx, ny = 21, 6
+pts = vtkPoints()
+pts.SetDataTypeToDouble()
+for j in range(ny):
+    for i in range(nx):
+        pts.InsertNextPoint(float(i), float(j), 0.0)
+tris = []
+for j in range(ny - 1):
+    for i in range(nx - 1):
+        a = j * nx + i
+        tris += [(a, a + 1, a + nx + 1), (a, a + nx + 1, a + nx)]
+%s
+cells = vtkCellArray()
+for t in tris:
+    cells.InsertNextCell(3, list(t))
+output = self.GetOutput()
+output.SetPoints(pts)
+output.SetPolys(cells)
+"""
+
+
+def grid(modification=""):
+    return simple.ProgrammableSource(OutputDataSetType="vtkPolyData", Script=GRID % modification)
+
+
+good = grid()
+ft.check(ft.fetch(simple.QuasistaticStretch(Input=good, EndBandWidth=1.5)).GetNumberOfPoints() == 126,
+         "the 126-point test grid itself stretches")
+cases = [
+    (simple.Plane(XResolution=10, YResolution=4), {}, "apply Triangulate"),
+    (grid("pts.SetPoint(30, float('nan'), 1.0, 0.0)"), {}, "NaN"),
+    (grid("tris.append((0, 1, 2))"), {}, "zero area"),
+    (grid("tris.append(tris[17])"), {}, "duplicate"),
+    (grid("p = pts.InsertNextPoint(5.5, 2.5, 1.0)\ntris.append((2 * nx + 5, 2 * nx + 6, p))"), {}, "non-manifold"),
+    (good, {"StretchAxis": [1, 1, 0], "EndBandWidth": 0.05}, "increase End Band Width"),
+    (good, {"StretchAxis": [0, 0, 0]}, "zero length"),
+    (good, {"EndForce": 1e4}, "elements would degenerate"),
+    (good, {"LoadMode": "Prescribed Stretch", "StretchRatio": 20}, "too large"),
+    (good, {"EndBandWidth": 12}, "end bands overlap"),
+]
+for source, properties, fragment in cases:
+    bad = simple.QuasistaticStretch(Input=source, **properties)
+    text = ft.expect_error(bad, fragment)
+    ft.check(list(bad.TimestepValues) == [], "no time steps published after the error (%s)" % fragment)
+    print("     message: " + " ".join(text.split())[:240])
+    simple.Delete(bad)
