@@ -1,12 +1,16 @@
 """FoldRemoval main job (run with pvbatch).
 
-Until the fold-removal pipeline exists, the main job generates the built-in phantoms, writes
-them into the results folder, and renders a PNG of each:
+On the paper's two mathematical phantoms it runs the stretch and the metrics, and it
+generates the synthetic CT colon; everything goes into the results folder:
 
     fold_phantom_fig2a.vtp / .png / _features.csv    "Paper Fig. 2a" Fold Phantom
-    fold_phantom_fig2d.vtp / .png / _features.csv    "Paper Fig. 2d" Fold Phantom
+    fold_phantom_fig2a_stretched.vtp / .png          after the Quasistatic Stretch (default stop)
+    fold_phantom_fig2a_metrics.csv                   Fold Metrics: before / after / change %
+    fold_phantom_fig2d...                            the same for "Paper Fig. 2d"
     colon_ct_phantom.vti, colon_ct_centerline.vtp,   Colon CT Phantom (test preset): volume,
     colon_ct_phantom.png, colon_ct_features.csv      true centerline, lumen rendering, features
+
+The CT volume's stages (lumen surface, centerline, flatten, stretch) are not chained here yet.
 
 Usage:  pvbatch --force-offscreen-rendering Scripts/main_job.py [--output DIR] [--plugin PATH]
 The plugin is found from --plugin, else $FOLDREMOVAL_PLUGIN, else by name in PV_PLUGIN_PATH.
@@ -27,6 +31,8 @@ def parse_args(argv):
                         help="results folder (created; existing files of the same name are replaced)")
     parser.add_argument("--plugin", default=os.environ.get("FOLDREMOVAL_PLUGIN", ""),
                         help="path of FoldRemoval.so")
+    parser.add_argument("--fold-spacing", type=float, default=0.4,
+                        help="mesh spacing of the Fold Phantoms in mm (default 0.4, the presets')")
     return parser.parse_args(argv)
 
 
@@ -96,7 +102,28 @@ def render_colon_phantom(proxy, path):
     simple.Delete(view)
 
 
+def updated(factory, source):
+    proxy = factory(Input=source)
+    proxy.UpdatePipeline()
+    return proxy
+
+
+def print_metrics(table_proxy, label):
+    """Prints the fold and polyp changes of a Fold Metrics table (output port 1)."""
+    from vtkmodules.numpy_interface import dataset_adapter as dsa
+    table = dsa.WrapDataObject(servermanager.Fetch(table_proxy, idx=1))
+    rows = table.RowData
+    names = {0: "wall", 1: "fold", 2: "polyp"}
+    print("  %s: feature  height %%   max curvature %%   width along axis %%" % label)
+    for r in range(len(rows["FeatureId"])):
+        print("  %-6s %2d %10.1f %17.1f %20.1f" % (
+            names.get(int(rows["FeatureType"][r]), "?"), int(rows["FeatureId"][r]),
+            rows["HeightChange_percent"][r], rows["MaxCurvatureChange_percent"][r],
+            rows["WidthAlongAxisChange_percent"][r]))
+
+
 def stage(name, function, *args):
+    """Runs function(*args), printing its wall time; returns its result."""
     start = time.perf_counter()
     result = function(*args)
     print("%-34s %7.2f s" % (name, time.perf_counter() - start))
@@ -114,13 +141,24 @@ def main(argv):
     scratch = tempfile.mkdtemp(prefix=".main_job.", dir=output)
     try:
         for preset, stem in (("Paper Fig. 2a", "fold_phantom_fig2a"), ("Paper Fig. 2d", "fold_phantom_fig2d")):
-            phantom = simple.FoldPhantom(Preset=preset)
+            phantom = simple.FoldPhantom(Preset=preset, MeshSpacing=args.fold_spacing)
             stage("Fold Phantom (%s)" % preset, phantom.UpdatePipeline)
             write_polydata(phantom, os.path.join(scratch, stem + ".vtp"))
             write_table(phantom, os.path.join(scratch, stem + "_features.csv"), 1)
             stage("  render %s.png" % stem, render_fold_phantom, phantom, os.path.join(scratch, stem + ".png"))
             info = phantom.GetDataInformation()
             print("  %d points, %d triangles" % (info.GetNumberOfPoints(), info.GetNumberOfCells()))
+
+            # Timed from the proxy's creation: the stretch solves as soon as ParaView asks for
+            # its time steps.
+            stretch = stage("Quasistatic Stretch (%s)" % preset, updated, simple.QuasistaticStretch, phantom)
+            write_polydata(stretch, os.path.join(scratch, stem + "_stretched.vtp"))
+            stage("  render %s_stretched.png" % stem, render_fold_phantom, stretch,
+                  os.path.join(scratch, stem + "_stretched.png"))
+            metrics = simple.FoldMetrics(Input=stretch, Reference=phantom)
+            stage("Fold Metrics (%s)" % preset, metrics.UpdatePipeline)
+            write_table(metrics, os.path.join(scratch, stem + "_metrics.csv"), 1)
+            print_metrics(metrics, preset)
 
         colon = simple.ColonCTPhantom()
         stage("Colon CT Phantom", colon.UpdatePipeline)

@@ -13,11 +13,15 @@ import main_job  # noqa: E402
 
 out = os.path.join(ft.output_dir(), "main_job")
 shutil.rmtree(out, ignore_errors=True)
-main_job.main(["--output", out, "--plugin", os.environ["FOLDREMOVAL_PLUGIN"]])
+# A coarser Fold Phantom than the presets' 0.4 mm keeps the two stretches quick.
+spacing = 0.8
+main_job.main(["--output", out, "--plugin", os.environ["FOLDREMOVAL_PLUGIN"], "--fold-spacing", str(spacing)])
 
 expected = [
     "fold_phantom_fig2a.vtp", "fold_phantom_fig2a.png", "fold_phantom_fig2a_features.csv",
+    "fold_phantom_fig2a_stretched.vtp", "fold_phantom_fig2a_stretched.png", "fold_phantom_fig2a_metrics.csv",
     "fold_phantom_fig2d.vtp", "fold_phantom_fig2d.png", "fold_phantom_fig2d_features.csv",
+    "fold_phantom_fig2d_stretched.vtp", "fold_phantom_fig2d_stretched.png", "fold_phantom_fig2d_metrics.csv",
     "colon_ct_phantom.vti", "colon_ct_centerline.vtp", "colon_ct_phantom.png", "colon_ct_features.csv",
 ]
 for name in expected:
@@ -36,7 +40,7 @@ def read(reader_type, path):
 
 
 for preset, stem in (("Paper Fig. 2a", "fold_phantom_fig2a"), ("Paper Fig. 2d", "fold_phantom_fig2d")):
-    original = ft.fetch(simple.FoldPhantom(Preset=preset))
+    original = ft.fetch(simple.FoldPhantom(Preset=preset, MeshSpacing=spacing))
     back = read(vtkXMLPolyDataReader, os.path.join(out, stem + ".vtp"))
     ft.check(back.GetNumberOfPoints() == original.GetNumberOfPoints() > 0,
              "%s.vtp reads back with %d points" % (stem, back.GetNumberOfPoints()))
@@ -46,8 +50,21 @@ for preset, stem in (("Paper Fig. 2a", "fold_phantom_fig2a"), ("Paper Fig. 2d", 
                  "%s.vtp keeps %s" % (stem, name))
     with open(os.path.join(out, stem + "_features.csv")) as f:
         rows = [line for line in f.read().splitlines() if line.strip()]
-    table = ft.fetch(simple.FoldPhantom(Preset=preset), 1)
+    table = ft.fetch(simple.FoldPhantom(Preset=preset, MeshSpacing=spacing), 1)
     ft.check(len(rows) == table.GetNumberOfRows() + 1, "%s_features.csv has a header and one row per feature" % stem)
+    stretched = read(vtkXMLPolyDataReader, os.path.join(out, stem + "_stretched.vtp"))
+    ft.check(stretched.GetNumberOfPoints() == original.GetNumberOfPoints(),
+             "%s_stretched.vtp has the phantom's points" % stem)
+    length = ft.points(stretched)[:, 0].ptp()
+    ft.check(length > ft.points(original)[:, 0].ptp() * 1.01, "%s_stretched.vtp is stretched along x (%.1f mm)" % (stem, length))
+    with open(os.path.join(out, stem + "_metrics.csv")) as f:
+        header = f.readline().strip().replace('"', "").split(",")
+        metrics_rows = [line.split(",") for line in f.read().splitlines() if line.strip()]
+    ft.check("HeightChange_percent" in header and len(metrics_rows) == 3,
+             "%s_metrics.csv has the change columns and one row per fold and polyp" % stem)
+    fold = [r for r in metrics_rows if int(float(r[header.index("FeatureType")])) == 1][0]
+    ft.check(float(fold[header.index("HeightChange_percent")]) < -50.0,
+             "%s_metrics.csv: the fold's height dropped (%s %%)" % (stem, fold[header.index("HeightChange_percent")]))
 
 volume = read(vtkXMLImageDataReader, os.path.join(out, "colon_ct_phantom.vti"))
 original = ft.fetch(simple.ColonCTPhantom())
