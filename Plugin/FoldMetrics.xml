@@ -35,8 +35,11 @@
         distance between two feature points in the base plane: a polyp's base diameter, a
         fold's length); change = 100 (after - before) / |before| (NaN when before is 0).
         Without a Reference only the After columns (the Input's measures) are present.
-        CurvatureFromInterior is 1 when the maximum curvature came from points whose fit saw
-        only the feature (0: the feature is narrower than two curvature radii).
+        CurvatureFromInterior is 1 when the maximum curvature came from interior points: no
+        point of the wall, another feature or the mesh border lies within the curvature radius
+        of them, neither in distance nor in edge hops (radius / median edge length), so the
+        same points count before and after a stretch (0: the feature is narrower than two
+        curvature radii).
         Base surface: a least-squares quadric (or plane) fitted to the surrounding points
         within Base Ring Width along the mesh (for a fold the wall; for a polyp the wall and
         any fold around it), so a feature is measured from its own surroundings even when
@@ -208,7 +211,11 @@
         <Documentation>
           Model of the base surface fitted to the ring (default Quadric: a least-squares
           quadric height function, so a polyp on a fold's crest or side is measured from the
-          fold; falls back to a plane when the ring cannot support it).
+          fold). The quadric is used only when the ring surrounds the feature: along the
+          stretch axis, across it and both diagonals the ring must reach beyond the feature on
+          both ends by a quarter of the Base Ring Width. Otherwise (the two strips beside a
+          fold that spans the whole sheet, a feature along the border) a plane is fitted, since
+          two strips cannot pin down the quadric's curvature across the gap between them.
         </Documentation>
       </IntVectorProperty>
 

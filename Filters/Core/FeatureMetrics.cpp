@@ -194,8 +194,40 @@ struct BaseSurface
   }
 };
 
+/// True when the ring reaches beyond the feature by margin on both ends of each of four
+/// in-plane directions (the axis, across it, and the two diagonals): only then does it pin
+/// down a quadric's curvature in every direction. Two strips beside a full-width fold leave
+/// the quadric's curvature across the gap to a short lever arm, which a slight bend of the
+/// strips turns into a large error under the fold.
+bool RingSurroundsFeature(const TriangleMesh& mesh, const std::vector<int>& ring, const FeatureGroup& feature,
+  const Eigen::Vector3d& along, const Eigen::Vector3d& across, double margin)
+{
+  const double diagonal = std::sqrt(0.5);
+  const Eigen::Vector3d directions[4] = { along, across, diagonal * (along + across), diagonal * (along - across) };
+  for (const Eigen::Vector3d& direction : directions)
+  {
+    auto extent = [&](const std::vector<int>& points) {
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (const int p : points)
+      {
+        const double t = mesh.Points.row(p).dot(direction.transpose());
+        lo = std::min(lo, t);
+        hi = std::max(hi, t);
+      }
+      return std::make_pair(lo, hi);
+    };
+    const auto [featureLo, featureHi] = extent(feature.Points);
+    const auto [ringLo, ringHi] = extent(ring);
+    if (!(ringLo < featureLo - margin && ringHi > featureHi + margin))
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
 BaseSurface FitBase(const TriangleMesh& mesh, const PointMatrix& normals, const std::vector<int>& ring,
-  const FeatureGroup& feature, const Eigen::Vector3d& stretchAxis, BaseSurfaceModel model)
+  const FeatureGroup& feature, const Eigen::Vector3d& stretchAxis, BaseSurfaceModel model, double ringWidth)
 {
   if (ring.size() < 3)
   {
@@ -246,7 +278,8 @@ BaseSurface FitBase(const TriangleMesh& mesh, const PointMatrix& normals, const 
   base.AcrossAxis = base.Normal.cross(base.AlongAxis);
   base.Scale = std::sqrt(spread[2] / static_cast<double>(ring.size()));
 
-  if (model == BaseSurfaceModel::Quadric && ring.size() >= 9)
+  if (model == BaseSurfaceModel::Quadric && ring.size() >= 9 &&
+    RingSurroundsFeature(mesh, ring, feature, base.AlongAxis, base.AcrossAxis, 0.25 * ringWidth))
   {
     Eigen::Matrix<double, 6, 6> normal = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
@@ -329,9 +362,14 @@ struct SurfaceMeasurer
   VertexAdjacency Adjacency;
   PointMatrix RingNormals;
   RingCollector Rings;
+  /// The curvature radius's ball over edges, without the curvature fit's normal test: a
+  /// polyp's steep rim, which the fit drops, still marks the fold points next to it.
   RadiusNeighbourhood Neighbourhood;
   std::vector<char> OnBoundary;
   std::vector<int> Scratch;
+  int HopRadius = 1;
+  std::vector<int> HopStamp;
+  int HopVisit = 0;
 
   SurfaceMeasurer(const TriangleMesh& mesh, const SurfaceCurvatureResult& curvature, const FeatureMetricsOptions& options,
     const Eigen::VectorXi& ids, const Eigen::VectorXi& types, const Eigen::Vector3d& stretchAxis)
@@ -344,13 +382,17 @@ struct SurfaceMeasurer
     , Adjacency(BuildVertexAdjacency(mesh))
     , RingNormals(AreaWeightedVertexNormals(mesh))
     , Rings(mesh.NumberOfPoints())
-    , Neighbourhood(mesh, this->Adjacency, this->RingNormals, options.Curvature.Radius, options.Curvature.MinimumNormalCosine)
+    , Neighbourhood(mesh, this->Adjacency, this->RingNormals, options.Curvature.Radius, -2.0)
     , OnBoundary(BoundaryVertices(mesh, this->Adjacency))
+    , HopRadius(RadiusInHops(mesh, this->Adjacency, options.Curvature.Radius))
+    , HopStamp(static_cast<size_t>(mesh.NumberOfPoints()), -1)
   {
   }
 
-  /// True when the curvature fit at point p saw only points of feature id, none of them on
-  /// the mesh boundary (where the fit is a one-sided extrapolation).
+  /// True when every point within the curvature radius of p (over edges, whatever its normal)
+  /// belongs to feature id and none lies on the mesh boundary: the fit at p then neither
+  /// straddles a junction with the wall or another feature (a polyp's rim crease) nor
+  /// extrapolates from a one-sided neighbourhood.
   bool IsInterior(int p, int id)
   {
     this->Neighbourhood.Collect(p, this->Scratch);
@@ -361,15 +403,83 @@ struct SurfaceMeasurer
         return false;
       }
     }
+    // The same radius in edge hops (breadth-first, Scratch doubles as the queue): hops do not
+    // lengthen when a stretch does, so a point next to the wall stays excluded after it.
+    const int visit = ++this->HopVisit;
+    this->Scratch.assign(1, p);
+    this->HopStamp[p] = visit;
+    std::vector<int> hops(1, 0);
+    for (size_t head = 0; head < this->Scratch.size(); ++head)
+    {
+      const int a = this->Scratch[head];
+      if (hops[head] == this->HopRadius)
+      {
+        continue;
+      }
+      for (int k = this->Adjacency.Offsets[a]; k < this->Adjacency.Offsets[a + 1]; ++k)
+      {
+        const int b = this->Adjacency.Neighbours[k];
+        if (this->HopStamp[b] == visit)
+        {
+          continue;
+        }
+        if (this->Ids[b] != id || this->OnBoundary[b])
+        {
+          return false;
+        }
+        this->HopStamp[b] = visit;
+        this->Scratch.push_back(b);
+        hops.push_back(hops[head] + 1);
+      }
+    }
     return true;
   }
 
-  FeatureShape Measure(const FeatureGroup& feature, Eigen::VectorXd* pointHeight)
+  /// The curvature radius in edge hops: radius / median edge length, rounded up.
+  static int RadiusInHops(const TriangleMesh& mesh, const VertexAdjacency& adjacency, double radius)
+  {
+    std::vector<double> lengths;
+    for (Eigen::Index a = 0; a < mesh.NumberOfPoints(); ++a)
+    {
+      for (int k = adjacency.Offsets[a]; k < adjacency.Offsets[a + 1]; ++k)
+      {
+        const int b = adjacency.Neighbours[k];
+        if (b > a)
+        {
+          lengths.push_back((mesh.Points.row(b) - mesh.Points.row(a)).norm());
+        }
+      }
+    }
+    if (lengths.empty())
+    {
+      return 1;
+    }
+    std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
+    const double median = lengths[lengths.size() / 2];
+    return median > 0.0 ? std::max(1, static_cast<int>(std::ceil(radius / median - 1e-9))) : 1;
+  }
+
+  /// Per point of the feature: whether it is interior (IsInterior) and its fit did not fail.
+  std::vector<char> InteriorPoints(const FeatureGroup& feature)
+  {
+    std::vector<char> interior(feature.Points.size(), 0);
+    for (size_t i = 0; i < feature.Points.size(); ++i)
+    {
+      const int p = feature.Points[i];
+      interior[i] = this->Curvature.FitStatus[p] != CurvatureFitStatus::Failed && this->IsInterior(p, feature.Id);
+    }
+    return interior;
+  }
+
+  /// interior: which of the feature's points the maximum curvature is taken over (both
+  /// surfaces' interior points when a reference is measured too); null: this surface's own.
+  FeatureShape Measure(const FeatureGroup& feature, Eigen::VectorXd* pointHeight, const std::vector<char>* interior)
   {
     std::vector<int> ring;
     this->Rings.Collect(this->Mesh, this->Adjacency, feature, this->Ids, this->Types, this->Options.BaseRingWidth, ring);
     const BaseSurface base =
-      FitBase(this->Mesh, this->Curvature.Normals, ring, feature, this->StretchAxis, this->Options.BaseModel);
+      FitBase(this->Mesh, this->Curvature.Normals, ring, feature, this->StretchAxis, this->Options.BaseModel,
+      this->Options.BaseRingWidth);
 
     FeatureShape shape;
     shape.NumberOfBasePoints = static_cast<Eigen::Index>(ring.size());
@@ -418,9 +528,12 @@ struct SurfaceMeasurer
     };
     double maximum = -std::numeric_limits<double>::infinity();
     Eigen::Index used = 0;
-    for (const int p : feature.Points)
+    const std::vector<char> own = interior ? std::vector<char>() : this->InteriorPoints(feature);
+    const std::vector<char>& counted = interior ? *interior : own;
+    for (size_t i = 0; i < feature.Points.size(); ++i)
     {
-      if (this->Curvature.FitStatus[p] != CurvatureFitStatus::Failed && this->IsInterior(p, feature.Id))
+      const int p = feature.Points[i];
+      if (counted[i] && this->Curvature.FitStatus[p] != CurvatureFitStatus::Failed)
       {
         maximum = std::max(maximum, convexCurvature(p));
         ++used;
@@ -557,16 +670,19 @@ FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface, const Tr
   }
   result.PointHeight.setZero(n);
   SurfaceMeasurer after(surface, result.Curvature, options, featureIds, featureTypes, axis);
-  for (const FeatureGroup& feature : features)
+  if (!reference)
   {
-    FeatureMeasurement measurement;
-    measurement.Id = feature.Id;
-    measurement.Type = feature.Type;
-    measurement.NumberOfPoints = static_cast<Eigen::Index>(feature.Points.size());
-    measurement.After = after.Measure(feature, &result.PointHeight);
-    result.Features.push_back(measurement);
+    for (const FeatureGroup& feature : features)
+    {
+      FeatureMeasurement measurement;
+      measurement.Id = feature.Id;
+      measurement.Type = feature.Type;
+      measurement.NumberOfPoints = static_cast<Eigen::Index>(feature.Points.size());
+      measurement.After = after.Measure(feature, &result.PointHeight, nullptr);
+      result.Features.push_back(measurement);
+    }
   }
-  if (reference)
+  else
   {
     const SurfaceCurvatureResult referenceCurvature = ComputeSurfaceCurvature(*reference, options.Curvature);
     if (referenceCurvature.Aborted)
@@ -575,16 +691,32 @@ FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface, const Tr
       return result;
     }
     SurfaceMeasurer before(*reference, referenceCurvature, options, featureIds, featureTypes, axis);
-    for (size_t i = 0; i < features.size(); ++i)
+    for (const FeatureGroup& feature : features)
     {
-      FeatureMeasurement& m = result.Features[i];
+      // The same points on both surfaces: interior on each. Stretching moves points apart, so
+      // a point next to the wall, another feature or the border can leave the curvature radius
+      // of it on the stretched surface alone (its maximum then sat on a fold's foot).
+      std::vector<char> interior = after.InteriorPoints(feature);
+      const std::vector<char> interiorBefore = before.InteriorPoints(feature);
+      bool any = false;
+      for (size_t i = 0; i < interior.size(); ++i)
+      {
+        interior[i] = interior[i] && interiorBefore[i];
+        any = any || interior[i];
+      }
+      FeatureMeasurement m;
+      m.Id = feature.Id;
+      m.Type = feature.Type;
+      m.NumberOfPoints = static_cast<Eigen::Index>(feature.Points.size());
+      m.After = after.Measure(feature, &result.PointHeight, any ? &interior : nullptr);
       m.HasReference = true;
-      m.Before = before.Measure(features[i], nullptr);
+      m.Before = before.Measure(feature, nullptr, any ? &interior : nullptr);
       m.ChangePercent.Height = PercentChange(m.Before.Height, m.After.Height);
       m.ChangePercent.MaximumCurvature = PercentChange(m.Before.MaximumCurvature, m.After.MaximumCurvature);
       m.ChangePercent.WidthAlongAxis = PercentChange(m.Before.WidthAlongAxis, m.After.WidthAlongAxis);
       m.ChangePercent.WidthAcrossAxis = PercentChange(m.Before.WidthAcrossAxis, m.After.WidthAcrossAxis);
       m.ChangePercent.Diameter = PercentChange(m.Before.Diameter, m.After.Diameter);
+      result.Features.push_back(m);
     }
   }
   return result;

@@ -14,7 +14,13 @@
  *   the feature. Which points count as surroundings: for a fold the wall (id 0); for a polyp
  *   the wall and folds, so a polyp on a fold is measured from the fold around it; without
  *   types, every point not in the feature. The base's frame is the ring's principal plane,
- *   its normal oriented like the surface normals of the ring.
+ *   its normal oriented like the surface normals of the ring. A quadric is fitted only when
+ *   the ring surrounds the feature: along each of four in-plane directions (the stretch axis,
+ *   across it and the two diagonals) the ring must reach beyond the feature's extent on both
+ *   ends by a quarter of BaseRingWidth. Otherwise (the two strips beside a full-width fold,
+ *   a feature along the border) the base is a plane: two strips leave a quadric's curvature
+ *   across the gap to a lever arm of one ring width, and a slight bend of the strips then
+ *   moved a stretched fold's base by more than its height (BaseIsQuadric reports which).
  * - Point height: distance along the base normal from the base to the point, signed so that
  *   the feature's farthest point is positive (the feature's bulge side). Height = maximum
  *   point height (mm). PointHeight (output per point): that signed height for points of a
@@ -24,10 +30,17 @@
  *   the feature bulges towards the normals, minus MinPrincipal when it bulges against them).
  *   That is the crest curvature of a fold and the cap curvature of a polyp, whatever the mesh
  *   orientation; the concave crease where a feature meets the wall never counts. Interior
- *   points are those whose curvature neighbourhood (same radius) holds only the feature's own
- *   points and no mesh-boundary point, so the fit never straddles the junction nor
- *   extrapolates; when a feature has none (it is narrower than two curvature radii, or lies
- *   along the border), all its points are used and CurvatureFromInterior is false.
+ *   points are those with only the feature's own points, and no mesh-boundary point, both
+ *   within the curvature radius (over edges, whatever their normals: a polyp's steep rim,
+ *   which the curvature fit drops, still counts) and within as many edge hops as the radius
+ *   spans median edges (rounded up). Hops do not lengthen when a stretch lengthens edges, so
+ *   a point next to the wall, another feature (a polyp on a fold) or the border stays
+ *   excluded after stretching too; otherwise a fold's maximum sat on its foot or on a crest
+ *   polyp's rim crease. With a reference, only points interior on both surfaces count. When
+ *   a feature has none (it is narrower than two curvature radii, or lies along the border),
+ *   all its points are used and CurvatureFromInterior is false. Note: a stretched membrane
+ *   also bends around a rigid polyp several millimetres beyond its rim, and that genuine
+ *   curvature is part of the fold.
  * - Width along / across the stretch axis (mm): extent of the feature's points projected on
  *   the stretch axis projected into the base plane, and on the in-plane perpendicular.
  * - Diameter (mm): largest distance between two of the feature's points projected into the
@@ -56,7 +69,7 @@ enum class FeatureKind : int
 enum class BaseSurfaceModel : int
 {
   Plane = 0,
-  Quadric = 1 ///< falls back to a plane when the ring cannot support a quadric
+  Quadric = 1 ///< a plane unless the ring surrounds the feature (see the file comment)
 };
 
 struct FeatureMetricsOptions

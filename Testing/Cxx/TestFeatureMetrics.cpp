@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <stdexcept>
@@ -133,7 +134,8 @@ TEST(FeatureMetrics, HalfSineFoldHeightCurvatureAndWidths)
   EXPECT_NEAR(fold.After.Height, FoldHeight, 0.01 * FoldHeight);
   EXPECT_NEAR(fold.After.MaximumCurvature, crest, 0.03 * crest);
   EXPECT_TRUE(fold.After.CurvatureFromInterior);
-  EXPECT_TRUE(fold.After.BaseIsQuadric);
+  // The ring is two strips beside the full-width fold: it cannot pin a quadric down.
+  EXPECT_FALSE(fold.After.BaseIsQuadric);
   EXPECT_NEAR(fold.After.WidthAlongAxis, FoldWidth, 1e-9);
   EXPECT_NEAR(fold.After.WidthAcrossAxis, 20.0, 1e-9);
   EXPECT_NEAR(fold.After.Diameter, std::hypot(FoldWidth, 20.0), 1e-9);
@@ -259,6 +261,66 @@ TEST(FeatureMetrics, TiltedSheetMeasuresTheFoldFromItsOwnSurroundings)
   EXPECT_NEAR(r.Features[0].After.WidthAlongAxis, FoldWidth, 1e-9);
 }
 
+TEST(FeatureMetrics, FullWidthFoldIsMeasuredFromAPlaneUnderTheDefaultBase)
+{
+  // A full-width fold's ring is two strips across the sheet; bent a little (a sag across the
+  // strips), they let a quadric's curvature across the gap run away under the fold. The
+  // default base must give the plane's height, on a stretched and tilted sheet.
+  Labelled sheet = FoldSheet();
+  const Eigen::Matrix3d tilt = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  for (Eigen::Index i = 0; i < sheet.Mesh.NumberOfPoints(); ++i)
+  {
+    Eigen::Vector3d p = sheet.Mesh.Points.row(i).transpose();
+    p.x() *= 1.2;
+    p.z() = 0.3 * p.z() - 0.002 * std::pow(std::abs(p.x()) - 11.0, 2) * (sheet.Ids[i] == 0);
+    sheet.Mesh.Points.row(i) = (tilt * p).transpose();
+  }
+  FeatureMetricsOptions plane = Options(1.5, tilt * Eigen::Vector3d::UnitX());
+  plane.BaseModel = BaseSurfaceModel::Plane;
+  const FeatureShape byDefault = Measure(sheet, Options(1.5, tilt * Eigen::Vector3d::UnitX())).Features[0].After;
+  const FeatureShape byPlane = Measure(sheet, plane).Features[0].After;
+  Report("full-width fold: default-base height, mm", byDefault.Height);
+  Report("full-width fold: plane-base height, mm", byPlane.Height);
+  EXPECT_FALSE(byDefault.BaseIsQuadric);
+  EXPECT_NEAR(byDefault.Height, byPlane.Height, 1e-9);
+  EXPECT_NEAR(byPlane.Height, 0.3 * FoldHeight, 0.05 * 0.3 * FoldHeight);
+  // A polyp's ring surrounds it: the quadric stays.
+  EXPECT_TRUE(Measure(PolypDisc(), Options(1.0)).Features[0].After.BaseIsQuadric);
+}
+
+TEST(FeatureMetrics, FoldCarryingAPolypKeepsItsCrestCurvatureWhenStretched)
+{
+  // Fig. 2a (a polyp on the fold's crest), flattened to 30 % and stretched by 1.25 along x
+  // only over the fold, so that edges lengthen there, with a sharp crease along the fold's
+  // foot two spacings (0.8 mm) inside it, where a real stretch creases the sheet: that
+  // point is within the curvature radius (1 mm) of the wall before the stretch but not after
+  // it in distance, only in edge hops. The fold's maximum curvature must stay its crest
+  // curvature h (pi / w)^2, not the foot's crease nor the polyp's rim.
+  Labelled before;
+  const FoldPhantom phantom = Phantom(PaperFig2aSpec(), before);
+  const FeatureRecord& fold = phantom.Features[1];
+  const double x0 = fold.X - 0.5 * fold.Width, x1 = fold.X + 0.5 * fold.Width, stretch = 1.25;
+  Labelled after = before;
+  for (Eigen::Index i = 0; i < after.Mesh.NumberOfPoints(); ++i)
+  {
+    const double x = before.Mesh.Points(i, 0);
+    after.Mesh.Points(i, 0) = x + (stretch - 1.0) * (std::clamp(x, x0, x1) - x0);
+    after.Mesh.Points(i, 2) *= 0.3;
+    after.Mesh.Points(i, 2) += 0.01 * std::exp(-std::pow((x - (x0 + 0.8)) / 0.2, 2));
+  }
+  for (const Labelled* s : { &before, &after })
+  {
+    const double scale = s == &before ? 1.0 : 0.3 / (stretch * stretch);
+    const FeatureMetricsResult r = Measure(*s, Options(1.0));
+    ASSERT_EQ(r.Features.size(), 3u);
+    const FeatureShape& measured = r.Features[0].After;
+    Report(std::string(s == &before ? "rest" : "stretched") + " fold carrying a polyp: max curvature / crest",
+      measured.MaximumCurvature / (scale * fold.CrestCurvature));
+    EXPECT_TRUE(measured.CurvatureFromInterior);
+    EXPECT_NEAR(measured.MaximumCurvature, scale * fold.CrestCurvature, 0.03 * scale * fold.CrestCurvature);
+  }
+}
+
 TEST(FeatureMetrics, BeforeAfterChangePercent)
 {
   // After: the fold flattened to 30 % of its height and the sheet stretched by 1.2 along x.
@@ -355,12 +417,13 @@ TEST(FeatureMetrics, DetectorFindsSyntheticFoldAndPolyp)
   EXPECT_EQ(crestFound, crestPoints);
 
   // The detected labels feed the metrics directly. The detected fold is its crest region, so
-  // it is measured from its own flanks; dilated by a quarter of its width it is whole again.
+  // it is measured from a plane through its own flanks (two strips beside a full-width fold
+  // allow no quadric), so it looks lower; dilated by a quarter of its width it is whole again.
   FeatureMetricsOptions options = Options(1.0);
   const FeatureMetricsResult r = ComputeFeatureMetrics(mesh, nullptr, found.FeatureId, found.FeatureType, options, &curvature);
   ASSERT_EQ(r.Features.size(), 2u);
   Report("detected fold height / h, undilated", r.Features[0].After.Height / FoldHeight);
-  EXPECT_LT(r.Features[0].After.Height, 0.5 * FoldHeight);
+  EXPECT_LT(r.Features[0].After.Height, 0.8 * FoldHeight);
   EXPECT_NEAR(r.Features[1].After.MaximumCurvature, 1.0 / capRadius, 0.03 / capRadius);
   FeatureDetectionOptions dilate;
   dilate.FoldDilation = 0.25 * FoldWidth;

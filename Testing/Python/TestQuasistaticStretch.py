@@ -62,7 +62,11 @@ def output_at(proxy, t):
 def crest_curvature(metrics_surface, rest, preset):
     """Largest MaxPrincipalCurvature on the fold's crest line (the rest points within one
     spacing of x = 50), away from the polyp on the fold (7 mm from its centre) and from the
-    sheet's side edges (3 mm), where Fold Metrics' feature-wide maximum lands after stretching."""
+    sheet's side edges (3 mm). Fold Metrics' feature-wide maximum excludes only the points
+    within the curvature radius of the polyp, the wall and the border; after stretching the
+    membrane still bends around the rigid crest polyp up to about 6 mm beyond its rim (Fig.
+    2a at 0.8 mm: -71.6 % there against about -88 % on the crest), so the paper's crest
+    curvature is read off the crest line here."""
     p = ft.points(rest)
     cx, cy = FOLD_POLYP_CENTER[preset]
     crest = ((ft.point_array(rest, "FeatureId") == FOLD) & (np.abs(p[:, 0] - CREST_X) <= SPACING)
@@ -84,18 +88,14 @@ def check_preset(preset):
     stretch = simple.QuasistaticStretch(Input=phantom)
     out = ft.fetch(stretch)
     seconds = time.time() - start
-    # Polyps measured from a quadric base (the crest polyp from the fold), the fold from a plane
-    # (its base ring is two strips across the sheet, which do not pin a quadric down).
+    # The default base: a quadric for the polyps (the crest polyp measured from the fold), a
+    # plane for the fold (its base ring, two strips across the sheet, cannot pin a quadric down).
     metrics = simple.FoldMetrics(Input=stretch, Reference=phantom, CurvatureRadius=CURVATURE_RADIUS)
     metrics.UpdatePipeline()
     table = columns(servermanager.Fetch(metrics, idx=1))
-    fold_metrics = simple.FoldMetrics(Input=stretch, Reference=phantom, CurvatureRadius=CURVATURE_RADIUS,
-                                      BaseSurface="Plane")
-    fold_metrics.UpdatePipeline()
-    fold_table = columns(servermanager.Fetch(fold_metrics, idx=1))
     before = simple.FoldMetrics(Input=phantom, CurvatureRadius=CURVATURE_RADIUS, FeatureSource="Curvature Only")
     crest_before = crest_curvature(ft.fetch(before), rest, preset)
-    crest_after = crest_curvature(servermanager.Fetch(fold_metrics), rest, preset)
+    crest_after = crest_curvature(servermanager.Fetch(metrics), rest, preset)
     row = {fid: k for k, fid in enumerate(table["FeatureId"])}
     ft.check(sorted(row) == [FOLD, FLAT_POLYP, FOLD_POLYP], "%s: Fold Metrics measured the fold and both polyps" % preset)
 
@@ -108,19 +108,19 @@ def check_preset(preset):
         print("  %-18s %s" % (name, np.array2string(field_array(out, name), precision=4, max_line_width=200)))
     print("  status: %s; %s" % (field_array(out, "Status")[0], field_array(out, "StatusMessage")[0]))
 
-    height_drop = -fold_table["HeightChange_percent"][row[FOLD]]
+    height_drop = -table["HeightChange_percent"][row[FOLD]]
     curvature_drop = 100.0 * (1.0 - crest_after / crest_before)
-    feature_curvature_drop = -fold_table["MaxCurvatureChange_percent"][row[FOLD]]
+    feature_curvature_drop = -table["MaxCurvatureChange_percent"][row[FOLD]]
     flat_width = table["WidthAlongAxisChange_percent"][row[FLAT_POLYP]]
     flat_curvature = table["MaxCurvatureChange_percent"][row[FLAT_POLYP]]
     flat_height = table["HeightChange_percent"][row[FLAT_POLYP]]
     fold_polyp_width = table["WidthAlongAxisChange_percent"][row[FOLD_POLYP]]
     fold_polyp_curvature = table["MaxCurvatureChange_percent"][row[FOLD_POLYP]]
-    print("%s: fold height -%.1f %% (paper -%.1f %%; from a quadric base -%.1f %%), crest curvature %.4f -> "
-          "%.4f /mm: -%.1f %% (paper -%.1f %%; the fold's largest curvature anywhere, at the crest polyp's rim or "
-          "the sheet's edge: -%.1f %%); flat polyp width %+.2f %%, curvature %+.2f %%, height %+.2f %%; polyp on "
-          "the fold width %+.1f %% (paper, Fig. 2a crest: +16 %%), curvature %+.1f %%"
-          % (preset, height_drop, PAPER[preset][0], -table["HeightChange_percent"][row[FOLD]], crest_before,
+    print("%s: fold height -%.1f %% (paper -%.1f %%; default base), crest curvature %.4f -> "
+          "%.4f /mm: -%.1f %% (paper -%.1f %%; Fold Metrics' feature-wide maximum, which the membrane's bend "
+          "around the polyp on it sets: -%.1f %%); flat polyp width %+.2f %%, curvature %+.2f %%, height %+.2f %%; "
+          "polyp on the fold width %+.1f %% (paper, Fig. 2a crest: +16 %%), curvature %+.1f %%"
+          % (preset, height_drop, PAPER[preset][0], crest_before,
              crest_after, curvature_drop, PAPER[preset][1], feature_curvature_drop, flat_width, flat_curvature,
              flat_height, fold_polyp_width, fold_polyp_curvature))
     ft.check(height_drop >= PAPER[preset][0], "%s: fold height reduced by %.1f %% >= %.1f %% (paper)"
@@ -132,7 +132,9 @@ def check_preset(preset):
              "%s: flat polyp curvature changed by %+.2f %% (limit 5 %%)" % (preset, flat_curvature))
     ft.check(math.isfinite(fold_polyp_width), "%s: the fold polyp's width change is measured" % preset)
     ft.check(seconds < 20.0, "%s: solved in %.1f s" % (preset, seconds))
-    for proxy in (before, fold_metrics, metrics):
+    ft.check(feature_curvature_drop >= 70.0, "%s: the fold's own maximum curvature reduced by %.1f %% >= 70 %%"
+             % (preset, feature_curvature_drop))
+    for proxy in (before, metrics):
         simple.Delete(proxy)
     return phantom, rest, stretch, out
 
