@@ -9,5 +9,5 @@ plugin="$(find "$build_dir" -name FoldRemoval.so -path '*plugins/FoldRemoval/*' 
 export FOLDREMOVAL_PLUGIN="$plugin"
 # -n: start the free-display search at a random number, so that two runs started at once on
 # one machine do not both pick :99 (xvfb-run -a races) and lose their X server.
-exec xvfb-run -a -n $((100 + RANDOM % 800)) -s "-screen 0 1280x1024x24" \
+exec xvfb-run -a -n $((100 + RANDOM % 800)) -s "-screen 0 1280x1024x24 -noreset" \
   pvbatch --force-offscreen-rendering "$repo/Scripts/main_job.py" --output "$repo/results" "$@"
