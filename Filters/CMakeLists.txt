@@ -10,6 +10,8 @@ set(classes
   )
 
 vtk_module_add_module(FoldRemoval::Filters
-  CLASSES ${classes})
+  CLASSES ${classes}
+  SOURCES FoldRemovalPolyDataMesh.cxx
+  PRIVATE_HEADERS FoldRemovalPolyDataMesh.h)
 vtk_module_link(FoldRemoval::Filters
   PRIVATE FoldRemoval::Core)

@@ -1,5 +1,7 @@
 #include "vtkColonFlatten.h"
 
+#include "FoldRemovalPolyDataMesh.h"
+
 #include "Flatten.h"
 
 #include "vtkCellArray.h"
@@ -62,33 +64,8 @@ bool IsFloatingPoint(vtkAbstractArray* array)
 /// triangles (then the mesh is incomplete).
 vtkIdType ToTriangleMesh(vtkPolyData* surface, foldremoval::TriangleMesh& mesh)
 {
-  const vtkIdType np = surface->GetNumberOfPoints();
-  vtkIdType others = surface->GetNumberOfVerts() + surface->GetNumberOfLines() + surface->GetNumberOfStrips();
-  mesh.Points.resize(np, 3);
-  for (vtkIdType p = 0; p < np; ++p)
-  {
-    double x[3];
-    surface->GetPoint(p, x);
-    mesh.Points.row(p) << x[0], x[1], x[2];
-  }
-  vtkCellArray* polys = surface->GetPolys();
-  mesh.Triangles.resize(polys->GetNumberOfCells(), 3);
-  Eigen::Index t = 0;
-  auto iter = vtk::TakeSmartPointer(polys->NewIterator());
-  for (iter->GoToFirstCell(); !iter->IsDoneWithTraversal(); iter->GoToNextCell())
-  {
-    vtkIdType size;
-    const vtkIdType* ids;
-    iter->GetCurrentCell(size, ids);
-    if (size != 3)
-    {
-      ++others;
-      continue;
-    }
-    mesh.Triangles.row(t++) << static_cast<int>(ids[0]), static_cast<int>(ids[1]), static_cast<int>(ids[2]);
-  }
-  mesh.Triangles.conservativeResize(t, 3);
-  return others;
+  const foldremoval::PolyDataCopyReport copied = foldremoval::CopyTriangles(surface, mesh);
+  return surface->GetNumberOfVerts() + surface->GetNumberOfLines() + copied.Strips + copied.NonTriangles;
 }
 
 /// Reads a 3-component point array at the given point ids; false when absent or malformed.

@@ -2,6 +2,7 @@
 
 #include "FeatureMetrics.h"
 #include "SurfaceCurvature.h"
+#include "FoldRemovalPolyDataMesh.h"
 #include "TriangleMesh.h"
 
 #include "vtkCellArray.h"
@@ -85,50 +86,14 @@ bool ToTriangleMesh(vtkPolyData* surface, const char* port, foldremoval::Triangl
     return false;
   }
 
-  vtkCellArray* polys = surface->GetPolys();
-  vtkIdType nonTriangles = 0, firstNonTriangle = -1, firstSize = 0;
+  const foldremoval::PolyDataCopyReport copied = foldremoval::CopyTriangles(surface, mesh);
+  if (copied.NonTriangles > 0)
   {
-    auto cells = vtk::TakeSmartPointer(polys->NewIterator());
-    for (cells->GoToFirstCell(); !cells->IsDoneWithTraversal(); cells->GoToNextCell())
-    {
-      vtkIdType size;
-      const vtkIdType* ids;
-      cells->GetCurrentCell(size, ids);
-      if (size != 3)
-      {
-        if (nonTriangles++ == 0)
-        {
-          firstNonTriangle = cells->GetCurrentCellId();
-          firstSize = size;
-        }
-      }
-    }
-  }
-  if (nonTriangles > 0)
-  {
-    msg << "The " << port << " surface has " << nonTriangles << " polygons that are not triangles (polygon "
-        << firstNonTriangle << " has " << firstSize
+    msg << "The " << port << " surface has " << copied.NonTriangles << " polygons that are not triangles (polygon "
+        << copied.FirstNonTriangle << " has " << copied.FirstNonTriangleSize
         << " points); Fold Metrics fits triangles only: apply Triangulate to the surface first.";
     problem = msg.str();
     return false;
-  }
-
-  mesh.Points.resize(numberOfPoints, 3);
-  for (vtkIdType v = 0; v < numberOfPoints; ++v)
-  {
-    double p[3];
-    surface->GetPoint(v, p);
-    mesh.Points.row(v) << p[0], p[1], p[2];
-  }
-  mesh.Triangles.resize(polys->GetNumberOfCells(), 3);
-  auto cells = vtk::TakeSmartPointer(polys->NewIterator());
-  Eigen::Index t = 0;
-  for (cells->GoToFirstCell(); !cells->IsDoneWithTraversal(); cells->GoToNextCell(), ++t)
-  {
-    vtkIdType size;
-    const vtkIdType* ids;
-    cells->GetCurrentCell(size, ids);
-    mesh.Triangles.row(t) << static_cast<int>(ids[0]), static_cast<int>(ids[1]), static_cast<int>(ids[2]);
   }
   return true;
 }

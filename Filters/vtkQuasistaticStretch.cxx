@@ -2,6 +2,7 @@
 
 #include "MembraneEnergy.h"
 #include "QuasistaticSolver.h"
+#include "FoldRemovalPolyDataMesh.h"
 #include "TriangleMesh.h"
 
 #include "vtkCellArray.h"
@@ -74,38 +75,24 @@ bool ToTriangleMesh(vtkPolyData* surface, foldremoval::TriangleMesh& mesh, std::
     problem = msg.str();
     return false;
   }
-  vtkCellArray* polys = surface->GetPolys();
-  mesh.Triangles.resize(polys->GetNumberOfCells(), 3);
-  auto cells = vtk::TakeSmartPointer(polys->NewIterator());
-  Eigen::Index t = 0;
-  for (cells->GoToFirstCell(); !cells->IsDoneWithTraversal(); cells->GoToNextCell(), ++t)
+  const foldremoval::PolyDataCopyReport copied = foldremoval::CopyTriangles(surface, mesh);
+  if (copied.NonTriangles > 0)
   {
-    vtkIdType size;
-    const vtkIdType* ids;
-    cells->GetCurrentCell(size, ids);
-    if (size != 3)
-    {
-      msg << "Polygon " << cells->GetCurrentCellId() << " of the input has " << size
-          << " points; Quasistatic Stretch simulates triangles only (it does not triangulate itself, so "
-             "the output keeps the input's cells): apply Triangulate to the surface first.";
-      problem = msg.str();
-      return false;
-    }
-    mesh.Triangles.row(t) << static_cast<int>(ids[0]), static_cast<int>(ids[1]), static_cast<int>(ids[2]);
+    msg << "Polygon " << copied.FirstNonTriangle << " of the input has " << copied.FirstNonTriangleSize
+        << " points; Quasistatic Stretch simulates triangles only (it does not triangulate itself, so "
+           "the output keeps the input's cells): apply Triangulate to the surface first.";
+    problem = msg.str();
+    return false;
   }
-  mesh.Points.resize(numberOfPoints, 3);
-  for (vtkIdType v = 0; v < numberOfPoints; ++v)
+  if (copied.FirstNonFinitePoint >= 0)
   {
     double p[3];
-    surface->GetPoint(v, p);
-    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
-    {
-      msg << "Point " << v << " of the input has a NaN or infinite coordinate (" << p[0] << ", " << p[1] << ", "
-          << p[2] << "); repair or remove such points upstream (e.g. Clean, or check the filter that made them).";
-      problem = msg.str();
-      return false;
-    }
-    mesh.Points.row(v) << p[0], p[1], p[2];
+    surface->GetPoint(copied.FirstNonFinitePoint, p);
+    msg << "Point " << copied.FirstNonFinitePoint << " of the input has a NaN or infinite coordinate (" << p[0]
+        << ", " << p[1] << ", " << p[2]
+        << "); repair or remove such points upstream (e.g. Clean, or check the filter that made them).";
+    problem = msg.str();
+    return false;
   }
   return true;
 }
