@@ -9,5 +9,6 @@ paraview_add_plugin(FoldRemoval
     ColonLumenSurface.xml
     FoldMetrics.xml
     FoldPhantom.xml
+    NIfTIImageReader.xml
     QuasistaticStretch.xml
     )

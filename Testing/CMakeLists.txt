@@ -80,6 +80,11 @@ foldremoval_add_python_test(QuasistaticStretch TestQuasistaticStretch.py)
 foldremoval_add_python_test(GUIMenusAndApply TestGUI.py GUI LABELS gui)
 foldremoval_add_python_test(RenderFoldPhantom TestRenderFoldPhantom.py LABELS rendering)
 foldremoval_add_python_test(MainJob TestMainJob.py)
+# MainJobState opens the state file MainJob writes.
+set_tests_properties(MainJob PROPERTIES FIXTURES_SETUP MainJobResults)
+foldremoval_add_python_test(MainJobState TestMainJobState.py LABELS rendering)
+set_tests_properties(MainJobState PROPERTIES FIXTURES_REQUIRED MainJobResults)
+foldremoval_add_python_test(MainJobInputs TestMainJobInputs.py)
 
 add_test(NAME InstallLayout COMMAND "${CMAKE_COMMAND}"
   "-DBUILD_DIR=${CMAKE_BINARY_DIR}" "-DSTAGE=${CMAKE_CURRENT_BINARY_DIR}/InstallStage"

@@ -1,5 +1,8 @@
-"""The main job (Scripts/main_job.py) writes every promised result into its output folder,
-and every VTK XML file it writes reads back with the same numbers."""
+"""The main job (Scripts/main_job.py) on the built-in Colon CT Phantom: every stage runs, every
+promised result is written and reads back with the pipeline's numbers, the full-ring folds come
+down while the flat polyp keeps its size, the per-step fold heights agree with the metrics
+table, and the images are real pictures. Its results are the fixture of MainJobState."""
+import csv
 import os
 import shutil
 import sys
@@ -10,67 +13,127 @@ simple = ft.load_plugin()
 repo = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(repo, "Scripts"))
 import main_job  # noqa: E402
+from vtkmodules.vtkIOXML import vtkXMLPolyDataReader  # noqa: E402
+from vtkmodules.vtkIOImage import vtkPNGReader  # noqa: E402
+from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
 
 out = os.path.join(ft.output_dir(), "main_job")
 shutil.rmtree(out, ignore_errors=True)
-# A coarser Fold Phantom than the presets' 0.4 mm keeps the two stretches quick.
-spacing = 0.8
-main_job.main(["--output", out, "--plugin", os.environ["FOLDREMOVAL_PLUGIN"], "--fold-spacing", str(spacing)])
+status = main_job.main(["--output", out, "--plugin", os.environ["FOLDREMOVAL_PLUGIN"]])
+ft.check(status == 0, "main job exits with status 0 (got %s)" % status)
 
-expected = [
-    "fold_phantom_fig2a.vtp", "fold_phantom_fig2a.png", "fold_phantom_fig2a_features.csv",
-    "fold_phantom_fig2a_stretched.vtp", "fold_phantom_fig2a_stretched.png", "fold_phantom_fig2a_metrics.csv",
-    "fold_phantom_fig2d.vtp", "fold_phantom_fig2d.png", "fold_phantom_fig2d_features.csv",
-    "fold_phantom_fig2d_stretched.vtp", "fold_phantom_fig2d_stretched.png", "fold_phantom_fig2d_metrics.csv",
-    "colon_ct_phantom.vti", "colon_ct_centerline.vtp", "colon_ct_phantom.png", "colon_ct_features.csv",
-]
-for name in expected:
-    ft.check(os.path.isfile(os.path.join(out, name)), "main job wrote %s" % name)
-leftovers = [n for n in os.listdir(out) if n.startswith(".main_job.")]
-ft.check(not leftovers, "no scratch folder left behind (%s)" % leftovers)
-
-from vtkmodules.vtkIOXML import vtkXMLPolyDataReader, vtkXMLImageDataReader  # noqa: E402
+expected = ["lumen_surface.vtp", "centerline.vtp", "sheet.vtp", "sheet_stretched.vtp", "metrics.csv",
+            "fold_height_per_step.csv", "colon_3d.png", "sheet_before_after.png", "fold_height_per_step.png",
+            "main_job.pvsm"]
+ft.check(sorted(os.listdir(out)) == sorted(expected),
+         "the results folder holds exactly the promised files (%s)" % sorted(os.listdir(out)))
 
 
-def read(reader_type, path):
-    reader = reader_type()
+def read(path):
+    reader = vtkXMLPolyDataReader()
     reader.SetFileName(path)
     reader.Update()
     return reader.GetOutput()
 
 
-for preset, stem in (("Paper Fig. 2a", "fold_phantom_fig2a"), ("Paper Fig. 2d", "fold_phantom_fig2d")):
-    original = ft.fetch(simple.FoldPhantom(Preset=preset, MeshSpacing=spacing))
-    back = read(vtkXMLPolyDataReader, os.path.join(out, stem + ".vtp"))
-    ft.check(back.GetNumberOfPoints() == original.GetNumberOfPoints() > 0,
-             "%s.vtp reads back with %d points" % (stem, back.GetNumberOfPoints()))
-    ft.check(back.GetNumberOfCells() == original.GetNumberOfCells(), "%s.vtp has all cells" % stem)
-    for name in ("FeatureId", "FeatureType"):
-        ft.check((ft.point_array(back, name) == ft.point_array(original, name)).all(),
-                 "%s.vtp keeps %s" % (stem, name))
-    with open(os.path.join(out, stem + "_features.csv")) as f:
-        rows = [line for line in f.read().splitlines() if line.strip()]
-    table = ft.fetch(simple.FoldPhantom(Preset=preset, MeshSpacing=spacing), 1)
-    ft.check(len(rows) == table.GetNumberOfRows() + 1, "%s_features.csv has a header and one row per feature" % stem)
-    stretched = read(vtkXMLPolyDataReader, os.path.join(out, stem + "_stretched.vtp"))
-    ft.check(stretched.GetNumberOfPoints() == original.GetNumberOfPoints(),
-             "%s_stretched.vtp has the phantom's points" % stem)
-    length = ft.points(stretched)[:, 0].ptp()
-    ft.check(length > ft.points(original)[:, 0].ptp() * 1.01, "%s_stretched.vtp is stretched along x (%.1f mm)" % (stem, length))
-    with open(os.path.join(out, stem + "_metrics.csv")) as f:
-        header = f.readline().strip().replace('"', "").split(",")
-        metrics_rows = [line.split(",") for line in f.read().splitlines() if line.strip()]
-    ft.check("HeightChange_percent" in header and len(metrics_rows) == 3,
-             "%s_metrics.csv has the change columns and one row per fold and polyp" % stem)
-    fold = [r for r in metrics_rows if int(float(r[header.index("FeatureType")])) == 1][0]
-    ft.check(float(fold[header.index("HeightChange_percent")]) < -50.0,
-             "%s_metrics.csv: the fold's height dropped (%s %%)" % (stem, fold[header.index("HeightChange_percent")]))
+# The written lumen surface is the filter's own output.
+phantom = simple.ColonCTPhantom()
+lumen = ft.fetch(simple.ColonLumenSurface(Input=phantom, Scalars=["POINTS", "HU"]))
+back = read(os.path.join(out, "lumen_surface.vtp"))
+ft.check(back.GetNumberOfPoints() == lumen.GetNumberOfPoints() > 1000 and
+         back.GetNumberOfCells() == lumen.GetNumberOfCells(),
+         "lumen_surface.vtp reads back with the filter's %d points" % back.GetNumberOfPoints())
+ft.check(abs(ft.points(back) - ft.points(lumen)).max() < 1e-5, "lumen_surface.vtp keeps the coordinates")
 
-volume = read(vtkXMLImageDataReader, os.path.join(out, "colon_ct_phantom.vti"))
-original = ft.fetch(simple.ColonCTPhantom())
-ft.check(volume.GetNumberOfPoints() == original.GetNumberOfPoints() > 0,
-         "colon_ct_phantom.vti reads back with %d voxels" % volume.GetNumberOfPoints())
-ft.check(abs(float(ft.point_array(volume, "HU").mean()) - float(ft.point_array(original, "HU").mean())) < 1e-3,
-         "colon_ct_phantom.vti keeps the HU values")
-centerline = read(vtkXMLPolyDataReader, os.path.join(out, "colon_ct_centerline.vtp"))
-ft.check(centerline.GetNumberOfPoints() > 10, "colon_ct_centerline.vtp reads back (%d points)" % centerline.GetNumberOfPoints())
+centerline = read(os.path.join(out, "centerline.vtp"))
+arc = ft.point_array(centerline, "ArcLength")
+ft.check((arc[1:] > arc[:-1]).all() and arc[-1] > 80.0,
+         "centerline.vtp: ArcLength increases along the line to %.1f mm" % arc[-1])
+
+sheet = read(os.path.join(out, "sheet.vtp"))
+stretched = read(os.path.join(out, "sheet_stretched.vtp"))
+ft.check(stretched.GetNumberOfPoints() == sheet.GetNumberOfPoints() > 1000,
+         "sheet_stretched.vtp has the sheet's %d points" % sheet.GetNumberOfPoints())
+ft.check((ft.point_array(stretched, "FeatureId") == ft.point_array(sheet, "FeatureId")).all(),
+         "FeatureId travels through the stretch point by point")
+ft.check(abs(ft.point_array(stretched, "OriginalCoordinates") - ft.point_array(sheet, "OriginalCoordinates")).max() == 0.0,
+         "OriginalCoordinates (the 3-D colon position) travels through the stretch")
+x_before, x_after = ft.points(sheet)[:, 0].ptp(), ft.points(stretched)[:, 0].ptp()
+ft.check(x_after > 1.05 * x_before, "the sheet is stretched along x: %.1f -> %.1f mm" % (x_before, x_after))
+displacement = ft.point_array(stretched, "Displacement")
+ft.check(abs(ft.points(sheet) + displacement - ft.points(stretched)).max() < 1e-6,
+         "Displacement = stretched - sheet coordinates")
+
+# The trimmed ends are straight (to one triangle), so the end bands clamp the whole width.
+from vtkmodules.vtkFiltersCore import vtkFeatureEdges  # noqa: E402
+edges = vtkFeatureEdges()
+edges.SetInputData(sheet)
+edges.BoundaryEdgesOn()
+edges.FeatureEdgesOff()
+edges.NonManifoldEdgesOff()
+edges.ManifoldEdgesOff()
+edges.Update()
+boundary = vtk_to_numpy(edges.GetOutput().GetPoints().GetData())
+width = ft.points(sheet)[:, 1].max()
+ends = boundary[(boundary[:, 1] > 1e-6) & (boundary[:, 1] < width - 1e-6)]
+middle = ft.points(sheet)[:, 0].mean()
+for name, side in (("first", ends[ends[:, 0] < middle]), ("last", ends[ends[:, 0] >= middle])):
+    ft.check(len(side) > 10 and side[:, 0].ptp() < 3.0,
+             "the sheet's %s end is cut straight (x spread %.2f mm)" % (name, side[:, 0].ptp()))
+
+
+def read_csv(name):
+    with open(os.path.join(out, name)) as f:
+        rows = list(csv.DictReader(f))
+    return rows
+
+
+metrics = read_csv("metrics.csv")
+features = ft.fetch(phantom, 2)
+ft.check(len(metrics) == features.GetNumberOfRows() - 1,
+         "metrics.csv has one row per fold and polyp of the phantom (%d)" % len(metrics))
+extent = {int(features.GetValueByName(r, "FeatureId").ToInt()): features.GetValueByName(r, "AngularExtent").ToDouble()
+          for r in range(features.GetNumberOfRows())}
+placement = {int(features.GetValueByName(r, "FeatureId").ToInt()): features.GetValueByName(r, "HostFeatureId").ToInt()
+             for r in range(features.GetNumberOfRows())}
+full_folds = [r for r in metrics if int(float(r["FeatureType"])) == 1 and extent[int(float(r["FeatureId"]))] >= 0.999]
+changes = [float(r["HeightChange_percent"]) for r in full_folds]
+ft.check(len(full_folds) >= 2 and sum(changes) / len(changes) < -30.0,
+         "the full-ring folds come down: mean height change %.1f %% (%s)" % (sum(changes) / len(changes), changes))
+flat_polyps = [r for r in metrics if int(float(r["FeatureType"])) == 2 and placement[int(float(r["FeatureId"]))] <= 0]
+ft.check(len(flat_polyps) >= 1, "the phantom has a polyp on the flat wall")
+for r in flat_polyps:
+    for column in ("HeightChange_percent", "WidthAcrossAxisChange_percent"):
+        ft.check(abs(float(r[column])) < 5.0, "flat polyp %s: %s %.2f %% within 5 %%" % (r["FeatureId"], column, float(r[column])))
+
+steps = read_csv("fold_height_per_step.csv")
+ft.check(len(steps) >= 3, "fold_height_per_step.csv has %d load steps" % len(steps))
+for r in metrics:
+    if int(float(r["FeatureType"])) != 1:
+        continue
+    column = "Fold%d_Height_mm" % int(float(r["FeatureId"]))
+    first, last = float(steps[0][column]), float(steps[-1][column])
+    ft.check(abs(first - float(r["HeightBefore_mm"])) < 1e-4 * float(r["HeightBefore_mm"]) and
+             abs(last - float(r["HeightAfter_mm"])) < 1e-4 * float(r["HeightBefore_mm"]),
+             "%s: step 0 %.4f and the last step %.4f equal metrics.csv's before / after" % (column, first, last))
+fold = "Fold%d_Height_mm" % int(float(full_folds[0]["FeatureId"]))
+heights = [float(r[fold]) for r in steps]
+ft.check(all(b <= a + 1e-6 for a, b in zip(heights, heights[1:])),
+         "%s falls at every load step (%s)" % (fold, ["%.2f" % h for h in heights]))
+
+for name, size in (("colon_3d.png", (900, 700)), ("sheet_before_after.png", (1200, 900)),
+                   ("fold_height_per_step.png", (900, 500))):
+    png = vtkPNGReader()
+    png.SetFileName(os.path.join(out, name))
+    png.Update()
+    image = png.GetOutput()
+    dims = image.GetDimensions()[:2]
+    pixels = vtk_to_numpy(image.GetPointData().GetScalars())
+    colours = len({tuple(p) for p in pixels[::97, :3]})
+    ft.check(dims == size and colours > 50, "%s is a %dx%d picture with %d sampled colours" % (name, dims[0], dims[1], colours))
+
+with open(os.path.join(out, "main_job.pvsm")) as f:
+    state = f.read()
+for proxy in ("ColonCTPhantom", "ColonLumenSurface", "ColonCenterline", "ColonFlatten", "QuasistaticStretch",
+              "FoldMetrics", "XYChartView"):
+    ft.check('type="%s"' % proxy in state, "main_job.pvsm holds the %s proxy" % proxy)

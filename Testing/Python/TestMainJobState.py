@@ -1,0 +1,45 @@
+"""The main job's ParaView state (main_job.pvsm, written by the MainJob test) opens the whole
+pipeline: every stage comes back as a proxy with the job's properties, the stretched sheet
+has the same points as the job's sheet_stretched.vtp, and the state's sheet view renders the
+same picture as the job's sheet_before_after.png."""
+import os
+import sys
+
+import foldremoval_testing as ft
+
+simple = ft.load_plugin()
+repo = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(repo, "Scripts"))
+import main_job  # noqa: E402
+from vtkmodules.vtkIOXML import vtkXMLPolyDataReader  # noqa: E402
+
+results = os.path.join(ft.output_dir(), "main_job")
+state = os.path.join(results, "main_job.pvsm")
+ft.check(os.path.isfile(state), "the MainJob test left %s" % state)
+simple.LoadState(state)
+
+names = {"CT volume": "ColonCTPhantom", "Lumen Surface": "ColonLumenSurface", "Centerline": "ColonCenterline",
+         "Flattened Sheet": "ColonFlatten", "Stretched Sheet": "QuasistaticStretch"}
+for name, xml in names.items():
+    proxy = simple.FindSource(name)
+    ft.check(proxy is not None and proxy.GetXMLName() == xml, "the state holds %s (%s)" % (name, xml))
+
+stretch = simple.FindSource("Stretched Sheet")
+stretch.UpdatePipeline(max(stretch.TimestepValues))
+reader = vtkXMLPolyDataReader()
+reader.SetFileName(os.path.join(results, "sheet_stretched.vtp"))
+reader.Update()
+written = reader.GetOutput()
+again = simple.servermanager.Fetch(stretch)
+ft.check(again.GetNumberOfPoints() == written.GetNumberOfPoints() > 0,
+         "the state's stretch has the job's %d points" % written.GetNumberOfPoints())
+difference = abs(ft.points(again) - ft.points(written)).max()
+ft.check(difference < 1e-6, "the state's stretch reproduces sheet_stretched.vtp (max difference %.2e mm)" % difference)
+
+pxm = simple.servermanager.ProxyManager()
+for name in main_job.VIEW_NAMES:
+    ft.check(pxm.GetProxy("views", name) is not None, "the state has the view %r" % name)
+view = pxm.GetProxy("views", main_job.VIEW_NAMES[1])
+image = os.path.join(ft.output_dir(), "main_job_state_sheets.png")
+simple.SaveScreenshot(image, view, ImageResolution=[1200, 900])
+ft.compare_with_baseline(image, os.path.join(results, "sheet_before_after.png"))
