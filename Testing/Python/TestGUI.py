@@ -124,6 +124,54 @@ try:
             created[label] = new
             say("ok:   '%s' applied from the menu: %d points, %d cells"
                 % (label, info.GetNumberOfPoints(), info.GetNumberOfCells()))
+
+    # The unfolding as the user sees it: the stretch's load steps are the animation's time
+    # steps; the first frame is the rest state, the last the stopped stretch, and the view
+    # of the last frame matches the baseline picture.
+    stretch = created["Quasistatic Stretch"]
+    phantom = created["Fold Phantom"]
+    scene = simple.GetAnimationScene()
+    scene.UpdateAnimationUsingDataTimeSteps()
+    steps = list(simple.GetTimeKeeper().TimestepValues)
+    if len(steps) < 3 or steps[-1] != 0.0:
+        fail("the animation does not have the stretch's load steps as time steps (%s)" % steps)
+    view = simple.GetActiveViewOrCreate("RenderView")
+    for proxy in simple.GetSources().values():
+        simple.Hide(proxy, view)
+    display = simple.Show(stretch, view)
+    simple.ColorBy(display, ("POINTS", "FeatureType"))
+    display.LookupTable = simple.GetColorTransferFunction("FeatureType")
+    display.LookupTable.ApplyPreset("Rainbow Uniform", True)
+    display.LookupTable.RescaleTransferFunction(0.0, 2.0)
+
+    def shown_length(time_value):
+        # What the view draws at this animation time (its representation updates on render).
+        scene.AnimationTime = time_value
+        app.processEvents()
+        simple.Render(view)
+        if abs(view.ViewTime - time_value) > 1e-12:
+            fail("the view's time %g does not follow the animation time %g" % (view.ViewTime, time_value))
+        bounds = display.GetRepresentedDataInformation().GetBounds()
+        return bounds[1] - bounds[0]
+
+    rest = phantom.GetDataInformation().GetBounds()
+    rest_length = rest[1] - rest[0]
+    first, last = shown_length(steps[0]), shown_length(steps[-1])
+    if abs(first - rest_length) > 1e-9 * rest_length:
+        fail("the first frame is not the rest state (length %.6f mm, phantom %.6f mm)" % (first, rest_length))
+    if last < 1.02 * rest_length:  # unfolding the fold alone adds 3.5 % of length
+        fail("the last frame is not stretched (length %.3f mm, phantom %.3f mm)" % (last, rest_length))
+    say("ok:   %d animation frames; the last is %.1f %% longer than the first" % (len(steps), 100 * (last / first - 1)))
+    view.OrientationAxesVisibility = 0
+    view.CameraPosition = [-30.0, -70.0, 70.0]
+    view.CameraFocalPoint = [45.0, 20.0, 0.0]
+    view.CameraViewUp = [0.0, 0.0, 1.0]
+    view.ResetCamera()
+    simple.Render(view)
+    image = os.path.join(ft.output_dir(), "gui_stretched_fold_phantom.png")
+    simple.SaveScreenshot(image, view, ImageResolution=[800, 500])
+    ft.compare_with_baseline(image, "GUIStretchedFoldPhantom.png")
+    say("ok:   the GUI's view of the stretched Fold Phantom matches the baseline")
     say("GUI test passed")
 except SystemExit:
     raise
