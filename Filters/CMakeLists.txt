@@ -11,7 +11,7 @@ set(classes
 
 vtk_module_add_module(FoldRemoval::Filters
   CLASSES ${classes}
-  SOURCES FoldRemovalPolyDataMesh.cxx
-  PRIVATE_HEADERS FoldRemovalPolyDataMesh.h)
+  SOURCES FoldRemovalPolyDataMesh.cxx FoldRemovalParallel.cxx
+  PRIVATE_HEADERS FoldRemovalPolyDataMesh.h FoldRemovalParallel.h)
 vtk_module_link(FoldRemoval::Filters
   PRIVATE FoldRemoval::Core)

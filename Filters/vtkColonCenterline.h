@@ -21,7 +21,11 @@
  *    so it keeps to the middle where haustral folds indent the lumen.
  * 5. Smoothing by local quadratic regression (SmoothingSigma mm; 0 = automatic) and robust
  *    recentring (Recenter): each sample moves to the centre of a circle fitted to the wall in
- *    its normal plane, with folds and polyps rejected as outliers.
+ *    its normal plane, with folds and polyps rejected as outliers; within one lumen radius
+ *    of each end (where the lumen may leave the volume obliquely, or end on a fold's flank)
+ *    to the axis of a surface of revolution fitted in 3-D to the wall over the last two
+ *    radii; then smoothed over half a lumen radius, so the line's curvature follows the
+ *    lumen's (Centerline.h, step 7).
  * 6. Uniform resampling every SampleSpacing mm (adjusted down so the last point is the end).
  * 7. Orientation: automatic end points come in no particular order, so the line is turned to
  *    start at its lower end in world z (for an axial CT in patient coordinates the inferior
@@ -35,7 +39,8 @@
  * InitialNormal is zero). Field data: EndPointMethod ("user", "faces", "faces+farthest" or
  * "farthest").
  *
- * In a parallel run the whole volume is requested and the first process computes the line.
+ * In a parallel run piece 0 requests the whole volume and computes the whole line; the other
+ * pieces request an empty extent and stay empty.
  *
  * @warning Errors (named with their fix, empty output): input not an image (e.g. the lumen
  * surface), no or a multi-component scalar array, a volume too small, no air or no wall at

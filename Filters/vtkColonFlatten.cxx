@@ -1,11 +1,13 @@
 #include "vtkColonFlatten.h"
 
+#include "FoldRemovalParallel.h"
 #include "FoldRemovalPolyDataMesh.h"
 
 #include "Flatten.h"
 
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
+#include "vtkCellData.h"
 #include "vtkDataArray.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
@@ -23,6 +25,7 @@
 #include "vtkSmartPointer.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkStripper.h"
+#include "vtkUnsignedCharArray.h"
 
 #include <climits>
 #include <cmath>
@@ -37,7 +40,8 @@ vtkStandardNewMacro(vtkColonFlatten);
 namespace
 {
 /// The names of the arrays the sheet adds; input arrays of these names are replaced.
-const char* const SheetArrayNames[] = { "ArcLength", "Angle", "Radius", "OriginalCoordinates" };
+const char* const SheetArrayNames[] = { "ArcLength", "Angle", "Radius", "OriginalCoordinates", "AxialStretch",
+  "CircumferentialStretch" };
 
 bool IsSheetArrayName(const char* name)
 {
@@ -164,16 +168,20 @@ void CarryPointArrays(vtkPointData* in, const foldremoval::FlattenResult& result
     out->SetActiveScalars(scalars->GetName());
   }
 
-  vtkNew<vtkDoubleArray> arcLength, angle, radius, original;
+  vtkNew<vtkDoubleArray> arcLength, angle, radius, original, axialStretch, circumferentialStretch;
   arcLength->SetName("ArcLength");
   angle->SetName("Angle");
   radius->SetName("Radius");
   original->SetName("OriginalCoordinates");
+  axialStretch->SetName("AxialStretch");
+  circumferentialStretch->SetName("CircumferentialStretch");
   original->SetNumberOfComponents(3);
   arcLength->SetNumberOfTuples(n);
   angle->SetNumberOfTuples(n);
   radius->SetNumberOfTuples(n);
   original->SetNumberOfTuples(n);
+  axialStretch->SetNumberOfTuples(n);
+  circumferentialStretch->SetNumberOfTuples(n);
   for (vtkIdType o = 0; o < n; ++o)
   {
     arcLength->SetValue(o, result.ArcLength[o]);
@@ -181,11 +189,34 @@ void CarryPointArrays(vtkPointData* in, const foldremoval::FlattenResult& result
     radius->SetValue(o, result.Radius[o]);
     original->SetTuple3(o, result.OriginalCoordinates(o, 0), result.OriginalCoordinates(o, 1),
       result.OriginalCoordinates(o, 2));
+    axialStretch->SetValue(o, result.AxialStretch[o]);
+    circumferentialStretch->SetValue(o, result.CircumferentialStretch[o]);
   }
   out->AddArray(arcLength);
   out->AddArray(angle);
   out->AddArray(radius);
   out->AddArray(original);
+  out->AddArray(axialStretch);
+  out->AddArray(circumferentialStretch);
+}
+
+/// Per sheet triangle, 0/1: folded over (the map reverses it) and overhanging (the sheet is
+/// not a height field there); see Flatten.h.
+void AddTriangleFlags(const foldremoval::FlattenResult& result, vtkCellData* out)
+{
+  vtkNew<vtkUnsignedCharArray> folded, overhang;
+  folded->SetName("FoldedOver");
+  overhang->SetName("Overhang");
+  const vtkIdType nt = static_cast<vtkIdType>(result.TriangleFlags.size());
+  folded->SetNumberOfTuples(nt);
+  overhang->SetNumberOfTuples(nt);
+  for (vtkIdType t = 0; t < nt; ++t)
+  {
+    folded->SetValue(t, (result.TriangleFlags[t] & foldremoval::SheetTriangleFoldedOver) ? 1 : 0);
+    overhang->SetValue(t, (result.TriangleFlags[t] & foldremoval::SheetTriangleOverhang) ? 1 : 0);
+  }
+  out->AddArray(folded);
+  out->AddArray(overhang);
 }
 } // namespace
 
@@ -212,8 +243,8 @@ int vtkColonFlatten::FillInputPortInformation(int, vtkInformation* info)
 int vtkColonFlatten::RequestUpdateExtent(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  // The first process flattens the whole surface: it asks both inputs for all of their data;
-  // the others pass their piece on (and produce nothing).
+  // Every process asks both inputs for its own piece (without ghost cells); RequestData
+  // gathers the pieces on the first process, which flattens the whole surface.
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
   const int piece = outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER())
     ? outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER())
@@ -229,7 +260,7 @@ int vtkColonFlatten::RequestUpdateExtent(
       continue;
     }
     inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), piece);
-    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES(), piece == 0 ? 1 : pieces);
+    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES(), pieces);
     inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(), 0);
   }
   return 1;
@@ -240,14 +271,18 @@ int vtkColonFlatten::RequestData(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
   vtkPolyData* output = vtkPolyData::GetData(outputVector, 0);
-  vtkInformation* outInfo = outputVector->GetInformationObject(0);
-  if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER()) &&
-    outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER()) > 0)
+  // A parallel run: the first process gathers the pieces of both inputs and flattens the
+  // whole surface; the other processes' outputs stay empty.
+  const vtkSmartPointer<vtkPolyData> wholeSurface =
+    foldremoval::GatherPolyDataOnFirstProcess(vtkPolyData::GetData(inputVector[0], 0));
+  const vtkSmartPointer<vtkPolyData> wholeLine =
+    foldremoval::GatherPolyDataOnFirstProcess(vtkPolyData::GetData(inputVector[1], 0));
+  if (!foldremoval::IsFirstProcess())
   {
-    return 1; // the first process flattens the whole surface
+    return 1;
   }
-  vtkPolyData* surface = vtkPolyData::GetData(inputVector[0], 0);
-  vtkPolyData* line = vtkPolyData::GetData(inputVector[1], 0);
+  vtkPolyData* surface = wholeSurface;
+  vtkPolyData* line = wholeLine;
   if (!surface || !line)
   {
     vtkErrorMacro("Colon flatten needs two inputs: connect the lumen surface (e.g. Colon Lumen "
@@ -409,11 +444,18 @@ int vtkColonFlatten::RequestData(
   output->SetPoints(points);
   output->SetPolys(triangles);
   CarryPointArrays(surface->GetPointData(), result, output->GetPointData());
+  AddTriangleFlags(result, output->GetCellData());
   this->UpdateProgress(0.99);
 
   vtkFieldData* fd = output->GetFieldData();
-  fd->AddArray(IntegerField("FlippedTriangles", result.FlippedTriangles));
+  fd->AddArray(IntegerField("FoldedTriangles", result.FoldedTriangles));
+  fd->AddArray(IntegerField("OverhangingTriangles", result.OverhangingTriangles));
   fd->AddArray(IntegerField("DegenerateTriangles", result.DegenerateTriangles));
+  fd->AddArray(IntegerField("InvertedSlivers", result.InvertedSlivers));
+  fd->AddArray(IntegerField("RegularisedCenterlineSamples", result.RegularisedSamples));
+  fd->AddArray(DoubleField("MaximumPlaneTilt", result.MaximumPlaneTilt));
+  fd->AddArray(DoubleField("SweepRatio", result.SweepRatioBefore));
+  fd->AddArray(DoubleField("SweepRatioUsed", result.SweepRatioAfter));
   fd->AddArray(IntegerField("CutTriangles", result.CutTriangles));
   fd->AddArray(IntegerField("CutVertices", result.CutVertices));
   fd->AddArray(IntegerField("DuplicatedVertices", result.DuplicatedVertices));

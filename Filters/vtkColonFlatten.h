@@ -16,7 +16,7 @@
  * The work is done by foldremoval::FlattenTube (Filters/Core/Flatten.h). Each vertex P gets
  * tube coordinates: s, the arc length of the centerline point whose normal plane holds P (the
  * frames are interpolated along the segments, so s changes continuously also inside sharp
- * bends, and the sheet does not fold over there), rho = its distance from that point and
+ * bends), rho = its distance from that point and
  * theta its angle from Normal towards Binormal. The sheet (mm):
  *   x = s,  y = phi * R_ref,  z = R_ref - rho,
  * phi = theta - CutAngle in [0, 2 pi), R_ref the reference radius (by default the median rho
@@ -31,16 +31,29 @@
  * cut edges, integer and string ones (labels such as FeatureId, FeatureType) copied from the
  * nearer end, never interpolated; the input's Normals travel as an ordinary array (they are
  * the 3-D surface's normals). Then ArcLength (s, mm), Angle (phi, radians from the cut, 0 to
- * 2 pi), Radius (rho, mm) and OriginalCoordinates (the vertex's 3-D position), which replace
- * input arrays of the same names. Cell arrays are not carried.
- * Field data: FlippedTriangles, DegenerateTriangles (sheet triangles with the wrong or zero
- * (x, y) orientation), CutTriangles, CutVertices, DuplicatedVertices, BoundaryLoops,
- * ReferenceRadius (mm), SheetWidth (mm), and the distortion statistics AreaRatio (sheet /
- * 3-D triangle area) and EdgeLengthRatio (sheet / 3-D edge length), each with the components
- * Mean, StandardDeviation, Minimum, Maximum, Median, Percentile5, Percentile95. Flipped
- * triangles appear where the wall overhangs as seen from the centerline (the rim of a polyp,
- * a ball on the wall, leans over the radial direction) or where the centerline leaves the
- * lumen, not where it bends (down to a bend radius of twice the lumen radius).
+ * 2 pi), Radius (rho, mm), OriginalCoordinates (the vertex's 3-D position), AxialStretch
+ * (sheet x per mm along the centerline's direction on the colon: 1 / (1 - kappa rho cos) on
+ * a bend, above 1 on its inner side) and CircumferentialStretch (R_ref / rho), which replace
+ * input arrays of the same names. Input cell arrays are not carried; the sheet's cell arrays
+ * FoldedOver and Overhang (0/1) mark the triangles counted below.
+ * Where the centerline's normal planes would cross inside the surface (a kink of a computed
+ * centerline, or a bend tighter than the lumen is wide) the planes are tilted first
+ * (curvature-limited, Flatten.h), so the map stays one-to-one.
+ * Field data: FoldedTriangles (sheet triangles the map folds over: the sheet normal against
+ * the surface normal carried through the map's Jacobian, or the normal planes crossing
+ * between the corners; zero when the map is one-to-one), OverhangingTriangles (a faithful
+ * image, but not a height field over (x, y): the flanks of polyps, balls centred on the
+ * wall, curve back over their base), DegenerateTriangles (zero sheet area),
+ * RegularisedCenterlineSamples, MaximumPlaneTilt (deg), SweepRatio and SweepRatioUsed (the
+ * largest rho_max |dT| / |dC| of the given and of the tilted planes; the map folds at 1),
+ * CutTriangles, CutVertices, DuplicatedVertices, BoundaryLoops, ReferenceRadius (mm),
+ * SheetWidth (mm), and the distortion statistics AreaRatio (sheet / 3-D triangle area) and
+ * EdgeLengthRatio (sheet / 3-D edge length), each with the components Mean,
+ * StandardDeviation, Minimum, Maximum, Median, Percentile5, Percentile95.
+ *
+ * In a parallel run the first process gathers the pieces of both inputs (see
+ * FoldRemovalParallel.h) and flattens the whole surface; the other processes' outputs are
+ * empty.
  *
  * @warning Errors (named with their fix, empty output): a missing or empty surface or
  * centerline, non-triangle cells, a centerline with fewer than two points or repeated

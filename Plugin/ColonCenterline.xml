@@ -18,7 +18,13 @@
         end the geodesically farthest point moved back into the wide lumen. The path is
         smoothed (local quadratic regression), recentred (each sample moves to the centre of
         a robust circle fitted to the wall in its normal plane; folds and polyps, which
-        indent only part of the circumference, are rejected as outliers) and resampled.
+        indent only part of the circumference, are rejected as outliers; within one lumen
+        radius of each end, where the lumen may leave the volume obliquely or end on a fold's
+        flank, the samples take the axis of a surface of revolution fitted in 3-D to the wall
+        over the last two radii instead, so neither cut-off circles nor tilted planes bias
+        the ends), smoothed again over half a lumen radius (so the line's curvature follows
+        the lumen's and its normal planes do not cross inside it, which would fold a
+        flattened sheet over) and resampled.
         With automatic end points the line starts at its lower end in world z (for an axial
         CT in patient coordinates the inferior end), so ArcLength is reproducible; user end
         points keep their order, from Start Point to End Point.
@@ -31,8 +37,12 @@
         Errors (with an empty output): input not a volume (e.g. the lumen surface), no or a
         multi-component array, a volume too small, no air or no wall at Iso Value, no lumen
         component, a seed or end point outside the volume or in tissue, end points not
-        connected through the lumen, a lumen too short. In a parallel run the whole volume
-        is requested and the first process computes the line.
+        connected through the lumen, a lumen too short.
+        Parallel runs (mpiexec pvbatch, a pvserver on several processes): the lumen and its
+        distance map are properties of the whole volume, so the first process asks its input
+        for the whole volume (the others ask for none of it: image readers and the Colon CT
+        Phantom then read or make it once) and computes the whole line; the other processes'
+        outputs are empty.
       </Documentation>
 
       <InputProperty name="Input" command="SetInputConnection">
@@ -147,7 +157,8 @@
           Gaussian width of the local quadratic regression that smooths the minimal path, mm
           (default 0: automatic, the larger of 2 voxels and a quarter of the median lumen
           radius). Larger values smooth more; unlike plain averaging this does not pull the
-          line towards the inside of bends.
+          line towards the inside of bends. (With Recenter, the recentred line is smoothed the
+          same way over half the median lumen radius.)
         </Documentation>
       </DoubleVectorProperty>
 

@@ -11,34 +11,70 @@
         rotation-minimizing frame is computed, without ArcLength the chord length.
         Each vertex P gets tube coordinates: s, the arc length of the centerline point whose
         normal plane holds P (frames interpolated along the segments, so s varies
-        continuously and the sheet does not fold over inside sharp bends), rho, its distance
-        from that point, and theta, its angle from Normal towards Binormal. The sheet:
-        x = s, y = phi R_ref, z = R_ref - rho, with phi = theta - Cut Angle in [0, 2 pi) and
-        R_ref the reference radius: the sheet is 2 pi R_ref wide, the plain wall lies near
-        z = 0 and folds and polyps stand up (+z). The x axis is the stretch axis of the next
-        stage. Triangles across the cut are split at it (new vertices stored at y = 0 and at
-        y = 2 pi R_ref), so the sheet has two clean long edges and no triangle spans its
-        width; every input vertex appears exactly once (twice only if it lies exactly on
-        the cut), the input's vertices first and in order, then the cut vertices.
+        continuously), rho, its distance from that point, and theta, its angle from Normal
+        towards Binormal. The sheet: x = s, y = phi R_ref, z = R_ref - rho, with
+        phi = theta - Cut Angle in [0, 2 pi) and R_ref the reference radius: the sheet is
+        2 pi R_ref wide, the plain wall lies near z = 0 and folds and polyps stand up (+z).
+        The x axis is the stretch axis of the next stage. Triangles across the cut are split
+        at it (new vertices stored at y = 0 and at y = 2 pi R_ref), so the sheet has two
+        clean long edges and no triangle spans its width; every input vertex appears exactly
+        once (twice only if it lies exactly on the cut), the input's vertices first and in
+        order, then the cut vertices.
+        Bends: two normal planes of the centerline a segment apart meet at a distance of
+        |segment| / |change of the unit tangent| from it; where the surface reaches that far
+        the map is not one-to-one and the sheet folds over (the under- and over-sampling at
+        sharp bends). The sweep ratio rho_max |change of tangent| / |segment| of every
+        segment (rho_max the surface's largest distance there) is measured; where it exceeds
+        0.8 (a kink in a computed centerline, or a bend tighter than the lumen is wide) the
+        tangents around it are averaged with their neighbours, which leaves circular arcs and
+        straight stretches unchanged, until it does not: those planes tilt by a few degrees
+        and the sheet stays one-to-one. The centerline's points and ArcLength are kept.
         Point arrays: every point array of the surface - floating-point ones interpolated
         on the cut edges, integer ones (labels such as FeatureId, FeatureType) copied from
         the nearer end, never interpolated; the input's Normals travel as an ordinary array
         (3-D normals) - plus ArcLength (s, mm), Angle (phi, radians from the cut, 0 to
-        2 pi), Radius (rho, mm) and OriginalCoordinates (the vertex's 3-D position on the
-        colon, mm), which replace input arrays of the same names. Cell arrays are not
-        carried. Field data: FlippedTriangles, DegenerateTriangles, CutTriangles,
-        CutVertices, DuplicatedVertices, BoundaryLoops, ReferenceRadius (mm), SheetWidth
-        (mm), AreaRatio and EdgeLengthRatio (sheet / 3-D, with Mean, StandardDeviation,
-        Minimum, Maximum, Median, Percentile5, Percentile95). A sheet triangle is flipped
-        (folded over) where the wall overhangs as seen from the centerline - the flanks of
-        a polyp, a ball on the wall, lean over the radial direction, so a polyp's rim gives
-        a few - or where the centerline leaves the lumen; bends of the centerline give
-        none, down to a bend radius of twice the lumen radius.
+        2 pi), Radius (rho, mm), OriginalCoordinates (the vertex's 3-D position on the
+        colon, mm), AxialStretch and CircumferentialStretch (unitless, see below), which
+        replace input arrays of the same names. Input cell arrays are not carried; the sheet
+        has the cell arrays FoldedOver and Overhang (0 or 1, see below).
+        Distortion: a tube bent along its axis is curved in two directions and cannot be laid
+        flat without stretching. With x = arc length, a length along the centerline's
+        direction on the colon appears in the sheet multiplied by AxialStretch =
+        1 / (1 - kappa rho cos(angle from the bend's centre)) for centerline curvature kappa:
+        above 1 on the inner side of a bend, below 1 on its outer side, 1 on a straight colon.
+        Lengths around it are multiplied by CircumferentialStretch = R_ref / rho. A polyp's
+        size along x in the sheet is therefore its true size times AxialStretch there;
+        dividing x offsets about the polyp by AxialStretch recovers it (within 2.5 % on the
+        Colon CT Phantom's presets).
+        Fold-over and overhang are different things, both counted. A sheet triangle is FOLDED
+        OVER when the map reverses it: its normal in the sheet points against the surface's
+        normal carried into the sheet through the map's Jacobian (J^-T n), or the normal planes
+        of the centerline between its corners cross before they reach it. That is a
+        non-injective map (at sharp bends or kinks, or where the centerline leaves the lumen);
+        it should be zero. A triangle OVERHANGS when it is a faithful image but the sheet is not
+        a height field over (x, y) there (its (x, y) orientation is opposite to the plain
+        wall's): a polyp, a ball centred on the wall, has flanks at right angles to the wall
+        that curve back over their base as seen along the wall's normals, which converge
+        inside the lumen, so polyp rims overhang in any radial mapping. An INVERTED SLIVER is a
+        needle triangle (as isosurfacing makes a few) that turns over between the straight
+        chords of its curved image, thinner than the map's bending over it; it is not a
+        fold-over of the map and is counted apart.
+        Field data: FoldedTriangles, OverhangingTriangles, InvertedSlivers,
+        DegenerateTriangles (zero sheet area), RegularisedCenterlineSamples (planes tilted),
+        MaximumPlaneTilt (deg), SweepRatio and SweepRatioUsed (largest, of the given and of
+        the tilted planes; the map folds at 1), CutTriangles, CutVertices,
+        DuplicatedVertices, BoundaryLoops, ReferenceRadius (mm), SheetWidth (mm), AreaRatio
+        and EdgeLengthRatio (sheet / 3-D, with Mean, StandardDeviation, Minimum, Maximum,
+        Median, Percentile5, Percentile95).
         Errors (with an empty output): an empty surface or centerline, cells that are not
         triangles (apply Triangulate first), a centerline with fewer than two points,
         repeated points or several separate polylines, a closed surface (a sphere, capped
         ends), a surface that is not a tube around the centerline (a flat sheet, or a
         centerline far from or outside the surface).
+        Parallel runs (mpiexec pvbatch, a pvserver on several processes): the pieces of the
+        surface and of the centerline are gathered on the first process (a point shared by
+        pieces kept once: by global point id when the pieces have them, else by identical
+        coordinates), which flattens the whole surface; the other processes' outputs are empty.
       </Documentation>
 
       <InputProperty name="Input" port_index="0" command="SetInputConnection">

@@ -809,6 +809,45 @@ std::vector<Eigen::Vector3d> SmoothPath(const std::vector<Eigen::Vector3d>& poin
   return SmoothPath(points, CumulativeArcLength(points), std::vector<double>(points.size(), 1.0), sigma);
 }
 
+/**
+ * Observations for the samples that kept no circle fit (weight 0): their own position moved
+ * by the fitted samples' displacements (moved - path) averaged with Gaussian weights (sigma)
+ * and shrunk towards zero by a prior worth half a sample. So a stretch without fits (near
+ * a face, where rays leave the volume) follows the minimal path, corrected as its fitted
+ * neighbours are, and never a polynomial extrapolated from them.
+ */
+std::vector<Eigen::Vector3d> CarryDisplacement(const std::vector<Eigen::Vector3d>& path,
+  const std::vector<Eigen::Vector3d>& moved, const std::vector<double>& weight, const std::vector<double>& s,
+  double sigma)
+{
+  const std::size_t n = path.size();
+  std::vector<Eigen::Vector3d> out = moved;
+  constexpr double prior = 0.5;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    if (weight[i] > 0.0)
+    {
+      continue;
+    }
+    const std::size_t lo = static_cast<std::size_t>(std::lower_bound(s.begin(), s.end(), s[i] - 3.0 * sigma) - s.begin());
+    const std::size_t hi = static_cast<std::size_t>(std::upper_bound(s.begin(), s.end(), s[i] + 3.0 * sigma) - s.begin());
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    double wsum = prior;
+    for (std::size_t j = lo; j < hi; ++j)
+    {
+      if (weight[j] > 0.0)
+      {
+        const double u = (s[j] - s[i]) / sigma;
+        const double w = weight[j] * std::exp(-0.5 * u * u);
+        sum += w * (moved[j] - path[j]);
+        wsum += w;
+      }
+    }
+    out[i] = path[i] + sum / wsum;
+  }
+  return out;
+}
+
 /// Moves an end of the path that lies within `reach` of the volume's box of voxel centres
 /// onto it, along the end tangent (a face crossing's most interior voxel sits off the
 /// axis where the lumen meets the face obliquely). first: the start, else the end.
@@ -1062,6 +1101,230 @@ std::vector<Eigen::Vector3d> FibonacciDirections(int count)
     dirs[k] = Eigen::Vector3d(r * std::cos(golden * k), r * std::sin(golden * k), z);
   }
   return dirs;
+}
+
+/**
+ * The lumen's axis near an end of the path, fitted in 3-D: a surface of revolution around a
+ * curved axis X(h) = A + h a + h^2 k / 2 (h along the axis from the end's plane, k normal to
+ * a) with a free radius profile r(h) (piecewise linear, knots every 1.5 mm or 2 voxels), fitted
+ * to the wall points found along rays in the normal planes of the path's samples within
+ * `window` of the end (rays that leave the volume give none), by Gauss-Newton on the axis
+ * and weighted least squares on the profile, Tukey-biweight reweighted.
+ * Why: a circle fitted in one plane is biased where the wall's radius changes along the axis
+ * (a fold's flank) and the plane is tilted: a plane tilted by e moves the centre by about
+ * r r' e. Near an end the tangent, and so the tilt, is least certain, and where the lumen
+ * leaves the volume obliquely the planes are cut off by the face (their circles are partial).
+ * A surface of revolution fitted over a stretch of the lumen determines its axis's position
+ * and direction together, so neither the tilt nor a fold's flank biases it; the profile
+ * absorbs full-ring folds, and partial folds and polyps, which break the rotational
+ * symmetry on part of the circumference, are rejected as outliers.
+ */
+struct EndAxis
+{
+  bool Ok = false;
+  Eigen::Vector3d A = Eigen::Vector3d::Zero(); ///< axis point in the end's plane
+  Eigen::Vector3d Direction = Eigen::Vector3d::UnitZ(); ///< a, unit, pointing into the lumen from the end
+  Eigen::Vector3d Bend = Eigen::Vector3d::Zero(); ///< k, normal to a, 1/mm
+  int Points = 0, Inliers = 0;
+  Eigen::Vector3d At(double h) const { return this->A + h * this->Direction + 0.5 * h * h * this->Bend; }
+  /// The axis point nearest to p (h by projection on the tangent line, refined once).
+  Eigen::Vector3d Nearest(const Eigen::Vector3d& p) const
+  {
+    double h = (p - this->A).dot(this->Direction);
+    const Eigen::Vector3d tangent = (this->Direction + h * this->Bend).normalized();
+    h += (p - this->At(h)).dot(tangent);
+    return this->At(h);
+  }
+};
+
+template <typename T>
+EndAxis FitEndAxis(const ScalarSampler<T>& sampler, const std::vector<Eigen::Vector3d>& path,
+  const std::vector<Eigen::Vector3d>& tangents, bool atStart, double window, double isovalue, double rayMax,
+  double rayStep, double minSpacing)
+{
+  EndAxis axis;
+  const std::size_t n = path.size();
+  const std::vector<double> arc = CumulativeArcLength(path);
+  std::vector<std::size_t> samples;
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    const std::size_t i = atStart ? k : n - 1 - k;
+    const double fromEnd = atStart ? arc[i] : arc.back() - arc[i];
+    if (fromEnd > window)
+    {
+      break;
+    }
+    samples.push_back(i);
+  }
+  if (samples.size() < 6)
+  {
+    return axis;
+  }
+  const Eigen::Vector3d endPoint = path[samples.front()];
+  const Eigen::Vector3d a0 = (path[samples.back()] - endPoint).normalized();
+  const Eigen::Vector3d e1 = Perpendicular(a0), e2 = a0.cross(e1);
+
+  // Wall points.
+  constexpr int rays = 48;
+  std::vector<Eigen::Vector3d> wall;
+  wall.reserve(rays * samples.size());
+  for (const std::size_t i : samples)
+  {
+    const Eigen::Vector3d u1 = Perpendicular(tangents[i]), u2 = tangents[i].cross(u1);
+    for (int r = 0; r < rays; ++r)
+    {
+      const double angle = 2.0 * M_PI * r / rays;
+      const Eigen::Vector3d u = std::cos(angle) * u1 + std::sin(angle) * u2;
+      const double t = sampler.WallDistance(path[i], u, isovalue, 0.0, rayMax, rayStep);
+      if (std::isfinite(t))
+      {
+        wall.push_back(path[i] + t * u);
+      }
+    }
+  }
+  const std::size_t m = wall.size();
+  if (m < 6 * rays)
+  {
+    return axis;
+  }
+
+  // Parameters: A = end + p0 e1 + p1 e2, a = normalize(a0 + p2 e1 + p3 e2), k from p4, p5.
+  using Vector6d = Eigen::Matrix<double, 6, 1>;
+  auto geometry = [&](const Vector6d& p, Eigen::Vector3d& A, Eigen::Vector3d& a, Eigen::Vector3d& k) {
+    A = endPoint + p[0] * e1 + p[1] * e2;
+    a = (a0 + p[2] * e1 + p[3] * e2).normalized();
+    k = p[4] * e1 + p[5] * e2;
+    k -= k.dot(a) * a;
+  };
+  std::vector<double> h(m), rho(m);
+  auto coordinates = [&](const Vector6d& p, std::vector<double>& hOut, std::vector<double>& rhoOut) {
+    Eigen::Vector3d A, a, k;
+    geometry(p, A, a, k);
+    for (std::size_t j = 0; j < m; ++j)
+    {
+      double hj = (wall[j] - A).dot(a);
+      const Eigen::Vector3d tangent = (a + hj * k).normalized();
+      const Eigen::Vector3d foot = A + hj * a + 0.5 * hj * hj * k;
+      hj += (wall[j] - foot).dot(tangent);
+      hOut[j] = hj;
+      rhoOut[j] = (wall[j] - (A + hj * a + 0.5 * hj * hj * k)).norm();
+    }
+  };
+  Vector6d p = Vector6d::Zero();
+  coordinates(p, h, rho);
+  const double hLo = *std::min_element(h.begin(), h.end()) - 1e-6;
+  const double hHi = *std::max_element(h.begin(), h.end()) + 1e-6;
+  const double knotSpacing = std::max(1.5, 2.0 * minSpacing);
+  const int knots = std::max(2, static_cast<int>(std::ceil((hHi - hLo) / knotSpacing)) + 1);
+  const double step = (hHi - hLo) / (knots - 1);
+  auto hat = [&](double hj, int& k0, double& f) {
+    const double u = std::min(std::max((hj - hLo) / step, 0.0), knots - 1.0 - 1e-9);
+    k0 = static_cast<int>(u);
+    f = u - k0;
+  };
+  Eigen::VectorXd profile = Eigen::VectorXd::Constant(knots, Median(rho));
+  auto profileAt = [&](double hj) {
+    int k0;
+    double f;
+    hat(hj, k0, f);
+    return (1.0 - f) * profile[k0] + f * profile[k0 + 1];
+  };
+  std::vector<double> weight(m, 1.0), residual(m), absResidual(m);
+  const double minScale = 0.1 * minSpacing;
+  double scale = 0.0;
+  for (int iteration = 0; iteration < 25; ++iteration)
+  {
+    // Profile: weighted least squares on the hat functions, with a light second-difference
+    // penalty so knots without points follow their neighbours.
+    Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(knots, knots);
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(knots);
+    for (std::size_t j = 0; j < m; ++j)
+    {
+      int k0;
+      double f;
+      hat(h[j], k0, f);
+      const double w = weight[j];
+      normal(k0, k0) += w * (1 - f) * (1 - f);
+      normal(k0, k0 + 1) += w * (1 - f) * f;
+      normal(k0 + 1, k0) += w * (1 - f) * f;
+      normal(k0 + 1, k0 + 1) += w * f * f;
+      rhs[k0] += w * (1 - f) * rho[j];
+      rhs[k0 + 1] += w * f * rho[j];
+    }
+    const double penalty = 1e-3 * (normal.trace() / knots + 1e-12);
+    for (int k = 1; k + 1 < knots; ++k)
+    {
+      const int idx[3] = { k - 1, k, k + 1 };
+      const double c[3] = { 1.0, -2.0, 1.0 };
+      for (int u = 0; u < 3; ++u)
+      {
+        for (int v = 0; v < 3; ++v)
+        {
+          normal(idx[u], idx[v]) += penalty * c[u] * c[v];
+        }
+      }
+    }
+    profile = normal.ldlt().solve(rhs);
+    if (!profile.allFinite())
+    {
+      return axis;
+    }
+    // Residuals, scale, weights.
+    for (std::size_t j = 0; j < m; ++j)
+    {
+      residual[j] = rho[j] - profileAt(h[j]);
+      absResidual[j] = std::abs(residual[j]);
+    }
+    scale = std::max(minScale, 1.4826 * Median(absResidual));
+    for (std::size_t j = 0; j < m; ++j)
+    {
+      const double u = residual[j] / (4.685 * scale);
+      weight[j] = std::abs(u) < 1.0 ? (1.0 - u * u) * (1.0 - u * u) : 0.0;
+    }
+    // Gauss-Newton step on the axis (forward differences; the profile held fixed).
+    Eigen::Matrix<double, 6, 6> jtj = Eigen::Matrix<double, 6, 6>::Zero();
+    Vector6d jtr = Vector6d::Zero();
+    std::vector<Eigen::Matrix<double, 6, 1>> jac(m);
+    std::vector<double> hd(m), rd(m);
+    const double deltas[6] = { 1e-4, 1e-4, 1e-5, 1e-5, 1e-6, 1e-6 };
+    for (int c = 0; c < 6; ++c)
+    {
+      Vector6d q = p;
+      q[c] += deltas[c];
+      coordinates(q, hd, rd);
+      for (std::size_t j = 0; j < m; ++j)
+      {
+        jac[j][c] = ((rd[j] - profileAt(hd[j])) - residual[j]) / deltas[c];
+      }
+    }
+    for (std::size_t j = 0; j < m; ++j)
+    {
+      if (weight[j] > 0.0)
+      {
+        jtj.noalias() += weight[j] * jac[j] * jac[j].transpose();
+        jtr.noalias() += weight[j] * jac[j] * residual[j];
+      }
+    }
+    jtj.diagonal() += Vector6d::Constant(1e-9 * (jtj.trace() / 6.0 + 1e-12));
+    const Vector6d delta = jtj.ldlt().solve(-jtr);
+    if (!delta.allFinite())
+    {
+      return axis;
+    }
+    p += delta;
+    coordinates(p, h, rho);
+    if (delta.head<2>().norm() < 1e-4 * minSpacing && delta.segment<2>(2).norm() < 1e-6 && iteration >= 3)
+    {
+      break;
+    }
+  }
+  geometry(p, axis.A, axis.Direction, axis.Bend);
+  axis.Points = static_cast<int>(m);
+  axis.Inliers = static_cast<int>(std::count_if(weight.begin(), weight.end(), [](double w) { return w > 0.0; }));
+  const double medianRadius = Median(rho);
+  axis.Ok = p.allFinite() && axis.Inliers >= 0.5 * m && p.head<2>().norm() <= 0.5 * medianRadius &&
+    axis.Direction.dot(a0) >= std::cos(M_PI / 6.0) && axis.Bend.norm() * medianRadius < 1.0;
+  return axis;
 }
 
 struct EndNodes
@@ -1401,9 +1664,18 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
     const ScalarSampler<T> sampler(grid, scalars);
     const double rayStep = 0.5 * minSpacing;
     const double rayMax = 3.0 * dMax + 4.0 * maxSpacing;
-    // One recentring pass: fits a circle in each sample's normal plane. Samples whose rays
-    // cover less than minCoverage of the circle keep weight 0 and take the fit of their
-    // neighbours in the smoothing that follows.
+    // The final smoothing of each recentring pass. Local quadratic regression leaves circular
+    // arcs unbiased to (sigma^4 / 8 R_b^3: 0.01 mm for half an 11 mm radius on a 22 mm bend),
+    // and a window of half a lumen radius keeps the line's curvature free of the kinks that
+    // per-sample circle centres, a few tenths of a mm apart, put in a narrower one (with a
+    // 1 mm window, the turn rate jumped to 1.5 times the true curvature at folds and polyps,
+    // and where the bend radius drops below the lumen radius the normal planes of the line
+    // cross inside the lumen, which folds a flattened sheet over).
+    const double finalSigma = std::max({ options.SampleSpacing, maxSpacing, 0.5 * medianRadius });
+    // Samples within one radius of an end take the axis fitted in 3-D over the last two radii.
+    const double endWindow = 2.0 * medianRadius;
+    // One recentring pass: fits a circle in each sample's normal plane (samples whose rays
+    // cover less than minCoverage of the circle keep none), then an axis at each end.
     auto recentre = [&](double minCoverage, double progressLo, double progressHi) {
       constexpr int rays = 72;
       // Planes from a strongly smoothed path: a plane tilted by e on a fold's flank moves the
@@ -1452,8 +1724,8 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
           }
         }
         largestGap = std::max(largestGap, firstAngle + 2.0 * M_PI - lastAngle);
-        // Near the volume's faces some rays leave it; a fit needs rays on more than half
-        // of the circle.
+        // Near the volume's faces some rays leave it; a circle fitted to part of the wall
+        // cannot tell a fold's flank from the wall, so only (nearly) full circles count.
         if (wall.size() < minCoverage * rays || largestGap > M_PI)
         {
           continue;
@@ -1468,11 +1740,37 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
         weight[i] = 1.0;
         ++count;
       }
+      // Ends: near an end the tangent (so the planes' tilt) is least certain and, where the
+      // lumen leaves the volume, the circles are cut off; the axis fitted in 3-D over the
+      // last two radii replaces the circles of the samples within one radius of the end.
+      const std::vector<double> arc = CumulativeArcLength(path);
+      const double window = std::min(endWindow, 0.5 * arc.back());
+      for (const bool atStart : { true, false })
+      {
+        const EndAxis axis =
+          FitEndAxis(sampler, path, tangents, atStart, window, options.Isovalue, rayMax, rayStep, minSpacing);
+        if (!axis.Ok)
+        {
+          continue;
+        }
+        for (std::size_t k = 0; k < path.size(); ++k)
+        {
+          const std::size_t i = atStart ? k : path.size() - 1 - k;
+          if ((atStart ? arc[i] : arc.back() - arc[i]) > 0.5 * window)
+          {
+            break;
+          }
+          count += weight[i] > 0.0 ? 0 : 1;
+          moved[i] = axis.Nearest(path[i]);
+          weight[i] = 1.0;
+        }
+      }
       if (count < 4)
       {
         return 0; // nothing to trust: keep the smoothed minimal path
       }
-      path = SmoothPath(moved, CumulativeArcLength(path), weight, std::max(options.SampleSpacing, maxSpacing));
+      moved = CarryDisplacement(path, moved, weight, arc, finalSigma);
+      path = SmoothPath(moved, arc, std::vector<double>(moved.size(), 1.0), finalSigma);
       path = RemoveDuplicates(path, 1e-6 * minSpacing);
       if (path.size() < 2)
       {
@@ -1501,19 +1799,18 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
         path = ResampleUniform(path, options.SampleSpacing);
       }
     };
+
     if (options.Recenter && path.size() >= 3)
     {
-      // First pass: only samples with (nearly) full circles, whose normal planes may be
-      // tilted near the ends (a circle fitted to half of an ellipse is biased). Later passes:
-      // every sample, with the tangents of the previous pass's path (a tilted plane also cuts
-      // a fold's flank asymmetrically), until the path moves less than a tenth of a voxel.
-      recentre(0.9, 0.85, 0.87);
-      extendToFaces();
-      for (int pass = 0; pass < 2; ++pass)
+      // Up to three passes, each with the tangents of the previous pass's path (a tilted
+      // plane also cuts a fold's flank asymmetrically), until the path moves less than a
+      // tenth of a voxel.
+      for (int pass = 0; pass < 3; ++pass)
       {
         const std::vector<Eigen::Vector3d> before = path;
-        result.RecenteredSamples = recentre(0.35, 0.87 + 0.02 * pass, 0.89 + 0.02 * pass);
-        if (LargestDeviation(path, before) < 0.1 * minSpacing)
+        result.RecenteredSamples = recentre(0.9, 0.85 + 0.026 * pass, 0.876 + 0.026 * pass);
+        extendToFaces();
+        if (result.RecenteredSamples == 0 || LargestDeviation(path, before) < 0.1 * minSpacing)
         {
           break;
         }

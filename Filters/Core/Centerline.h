@@ -34,22 +34,34 @@
  * 6. Smoothing: local quadratic regression of the path against its arc length with Gaussian
  *    weights (sigma SmoothingSigma). Unlike plain Gaussian averaging it does not pull the path
  *    towards the inside of bends, and it needs no special treatment at the ends.
- * 7. Recentring (Recenter), on the samples at SampleSpacing: the wall is found along 72 rays in
- *    the plane normal to the path (isovalue crossing of the trilinearly interpolated scalars)
- *    and a circle is fitted to those wall points: least median of squares over circles through
- *    ray triples, then Tukey-biweight reweighting, so partial folds and polyps (which indent
- *    only part of the circumference) weigh nothing; the sample moves to the circle's centre.
- *    The planes' tangents come from the path smoothed over 0.75 median radii (a plane tilted
- *    on a steep fold flank biases the centre, and short-window tangents would feed that back).
- *    A sample keeps no fit when its rays reach the wall on less than 35 % of the circle (or
- *    leave a gap over half of it: near the volume's faces rays leave the volume), fewer than
- *    half are inliers, or the move would exceed half the fitted radius; such samples take the
- *    fit of their neighbours (a local quadratic whose window widens to the nearest fitted
- *    sample). First pass: only samples with at least 90 % of the rays (near the ends the first
- *    tangents are unreliable, and a circle fitted to half of an ellipse is biased); then up to
- *    two passes on all samples, stopping when nothing moves by a tenth of a voxel.
- *    Ends on the volume's faces are then continued along the end tangent onto the face (the
- *    most interior voxel of an oblique crossing lies off the axis).
+ * 7. Recentring (Recenter), on the samples at SampleSpacing, up to three passes (each with
+ *    the previous pass's path, stopping when nothing moves by a tenth of a voxel):
+ *    - the wall is found along 72 rays in the plane normal to the path (isovalue crossing of
+ *      the trilinearly interpolated scalars) and a circle is fitted to those wall points:
+ *      least median of squares over circles through ray triples, then Tukey-biweight
+ *      reweighting, so partial folds and polyps (which indent only part of the
+ *      circumference) weigh nothing; the sample moves to the circle's centre. The planes'
+ *      tangents come from the path smoothed over 0.75 median radii (a plane tilted on a
+ *      steep fold flank biases the centre, and short-window tangents would feed that back).
+ *      A sample keeps no circle when its rays reach the wall on less than 90 % of the
+ *      circle (near the volume's faces rays leave it, and a circle fitted to part of the wall
+ *      cannot tell a fold's flank from the wall), fewer than half are inliers, or the move
+ *      would exceed half the fitted radius.
+ *    - Ends: the samples within one median radius of each end take instead the nearest
+ *      point of an axis fitted in 3-D over the last two radii (FitEndAxis in the .cpp): a
+ *      surface of revolution around a curved axis with a free radius profile, fitted
+ *      robustly to the wall points of all those samples' rays. Near an end the tangent, so
+ *      the planes' tilt, is least certain, a circle in a tilted plane on a fold's flank is off
+ *      centre by about r r' times the tilt, and where the lumen leaves the volume obliquely
+ *      the circles are cut off by the face; the fitted axis suffers from neither.
+ *    - Samples without a fit follow the path moved by their fitted neighbours' displacement
+ *      (Gaussian-weighted, shrunk towards no move), never a polynomial extrapolated from them.
+ *    - The result is smoothed by local quadratic regression over half a median radius (at
+ *      least a voxel): a circular arc stays unbiased (sigma^4 / (8 R_b^3)), and the line's
+ *      curvature follows the lumen's instead of kinking where neighbouring circle centres
+ *      differ by a few tenths of a mm (a kink whose radius drops below the lumen's makes the
+ *      normal planes cross inside the lumen, which folds a flattened sheet over).
+ *    Ends on the volume's faces are then continued along the end tangent onto the face.
  * 8. Uniform resampling at SampleSpacing (adjusted down so the last point is the end), and per
  *    point: ArcLength (mm from the start), Radius (distance to the nearest wall point in 3-D,
  *    searched along 256 directions, isovalue crossing of the trilinear scalars) and a

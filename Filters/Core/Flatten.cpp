@@ -1,6 +1,7 @@
 #include "Flatten.h"
 
 #include <Eigen/Geometry>
+#include <Eigen/LU>
 
 #include <algorithm>
 #include <cmath>
@@ -90,6 +91,74 @@ public:
   int Count() const { return static_cast<int>(this->C.size()); }
   double Length() const { return this->S.back() - this->S.front(); }
   double LongestSegment() const { return this->MaxSegment; }
+
+  /**
+   * Jacobian of the sheet map F(P) = (s, R phi, R - rho) at a point P with projection pr,
+   * in world coordinates (row i: gradient of sheet coordinate i). Returns the sweep
+   * denominator D = d . tau - (P - C) . e of the segment (the rate at which the normal
+   * planes advance past P; D <= 0 where neighbouring planes cross, i.e. the map is not
+   * injective there). Derivation: s solves (P - C(t)) . tau(t) = 0, so dt = tau . dP / D;
+   * rho = |P - C|; phi turns with the offset in the plane and with the frame's rotation.
+   * axialStretch: sheet x per mm along the tangent, L |tau| / D (1 / (1 - kappa rho cos) on
+   * a circular arc, kappa rho cos the offset's component towards the bend's centre).
+   */
+  double Jacobian(const Projection& pr, double rRef, Eigen::Matrix3d& J, double& axialStretch) const
+  {
+    const int n = this->Count();
+    Eigen::Vector3d d, e, tau, normalGuess;
+    double length;
+    if (pr.Segment <= -1 || pr.Segment >= n - 1)
+    {
+      const int k = pr.Segment <= -1 ? 0 : n - 1;
+      d = this->T[k];
+      e.setZero();
+      tau = this->T[k];
+      normalGuess = this->N[k];
+      length = 1.0;
+    }
+    else
+    {
+      const int j = pr.Segment;
+      d = this->C[j + 1] - this->C[j];
+      e = this->T[j + 1] - this->T[j];
+      tau = (1.0 - pr.T) * this->T[j] + pr.T * this->T[j + 1];
+      normalGuess = (1.0 - pr.T) * this->N[j] + pr.T * this->N[j + 1];
+      length = this->S[j + 1] - this->S[j];
+    }
+    const Eigen::Vector3d& o = pr.Offset;
+    const double D = d.dot(tau) - o.dot(e);
+    const Eigen::Vector3d tauHat = tau.normalized();
+    Eigen::Vector3d nHat = normalGuess - normalGuess.dot(tauHat) * tauHat;
+    const double nLength = nHat.norm();
+    nHat /= nLength;
+    const Eigen::Vector3d bHat = tauHat.cross(nHat);
+    const double rho = std::max(pr.Distance, 1e-300);
+    const Eigen::Vector3d oHat = o / rho;
+    const Eigen::Vector3d thetaHat = tauHat.cross(oHat);
+    // Rotation of the frame about the tangent per unit t (b . dn/dt).
+    const Eigen::Vector3d dN = pr.Segment <= -1 || pr.Segment >= n - 1 ? Eigen::Vector3d::Zero()
+                                                                      : Eigen::Vector3d(this->N[pr.Segment + 1] - this->N[pr.Segment]);
+    const double omega = bHat.dot(dN) / nLength;
+    const Eigen::Vector3d gradT = tau / D;
+    J.row(0) = length * gradT.transpose();
+    J.row(1) = rRef * ((thetaHat - thetaHat.dot(d) * gradT) / rho - omega * gradT).transpose();
+    J.row(2) = -(oHat - oHat.dot(d) * gradT).transpose();
+    axialStretch = length * tau.norm() / D; // (J tau_hat)_x
+    return D;
+  }
+
+  /**
+   * Smallest sweep denominator D over centerline segment j (0 <= j <= n - 2) at point p:
+   * D(t) = d . tau(t) - (p - C(t)) . e is linear in t, so the smaller of its values at the
+   * segment's ends. <= 0: the segment's normal planes cross before they reach p, i.e. the map
+   * is not injective in the slab of that segment at p's distance.
+   */
+  double SegmentSweep(int j, const Eigen::Vector3d& p) const
+  {
+    const Eigen::Vector3d d = this->C[j + 1] - this->C[j];
+    const Eigen::Vector3d e = this->T[j + 1] - this->T[j];
+    return std::min(d.dot(this->T[j]) - (p - this->C[j]).dot(e), d.dot(this->T[j + 1]) - (p - this->C[j + 1]).dot(e));
+  }
 
   /// Best (nearest) projection among segments [first, last] (extensions included when in range).
   Projection Search(const Eigen::Vector3d& p, int first, int last) const
@@ -231,6 +300,135 @@ private:
   double MaxSegment = 0.0;
 };
 
+/// Sweep ratio of centerline segment j: rho |e_perp| / (d . tau), with d the segment, e the
+/// change of the unit tangent along it (its part normal to the mean tangent tau) and rho the
+/// surface's largest distance from the line there. The normal planes of the segment's ends
+/// meet at distance (d . tau) / |e_perp| from the line, so the map folds over where the ratio
+/// reaches 1 (for a circular arc of radius R_b it is rho / R_b).
+double SweepRatio(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& tangents,
+  const std::vector<double>& rho, std::size_t j)
+{
+  const Eigen::Vector3d d = points[j + 1] - points[j];
+  const Eigen::Vector3d e = tangents[j + 1] - tangents[j];
+  const Eigen::Vector3d mid = (tangents[j] + tangents[j + 1]).normalized();
+  const double along = d.dot(mid);
+  if (!(along > 0.0) || !mid.allFinite())
+  {
+    return std::numeric_limits<double>::infinity();
+  }
+  const std::size_t n = points.size();
+  double reach = 0.0;
+  for (std::size_t k = j > 0 ? j - 1 : 0; k <= std::min(n - 1, j + 2); ++k)
+  {
+    reach = std::max(reach, rho[k]);
+  }
+  return reach * (e - e.dot(mid) * mid).norm() / along;
+}
+
+struct PlaneRegularisation
+{
+  int ChangedSamples = 0;
+  double MaximumTilt = 0.0; ///< deg, largest change of a tangent
+  double WorstBefore = 0.0, WorstAfter = 0.0; ///< largest sweep ratio
+};
+
+/**
+ * Curvature-limited normal planes. The tube coordinates use the plane through each
+ * centerline point normal to its tangent; two planes a segment apart meet at distance
+ * (d . tau) / |e_perp| from the line, and where the surface reaches that far (the sweep
+ * ratio of SweepRatio reaches 1) the map from the surface to the sheet is not injective:
+ * the sheet folds over (the under/over-sampling of the paper's section 1). A computed
+ * centerline's tangent can kink locally at folds and polyps; a real bend can also be
+ * tighter than the lumen is wide. Where the ratio exceeds `limit`, the tangents around the
+ * segment are diffused, T_i <- normalize(T_(i-1) + 2 T_i + T_(i+1)), repeatedly: that leaves
+ * circular arcs and straight stretches unchanged (the neighbours' mean is parallel to T_i)
+ * and spreads a kink's turn over more samples, so the planes there tilt slightly away from
+ * normal to the line and stop crossing within the surface. The points, and so the arc
+ * length x, are kept; the frames' Normals are re-projected normal to the new tangents. The
+ * end samples keep their tangents. Returns what changed.
+ */
+PlaneRegularisation RegulariseTangents(const std::vector<Eigen::Vector3d>& points, const std::vector<double>& rho,
+  double limit, std::vector<Frame>& frames)
+{
+  PlaneRegularisation out;
+  const std::size_t n = points.size();
+  std::vector<Eigen::Vector3d> tangents(n);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    tangents[i] = frames[i].Tangent.normalized();
+  }
+  auto worst = [&]() {
+    double w = 0.0;
+    for (std::size_t j = 0; j + 1 < n; ++j)
+    {
+      w = std::max(w, SweepRatio(points, tangents, rho, j));
+    }
+    return w;
+  };
+  out.WorstBefore = worst();
+  out.WorstAfter = out.WorstBefore;
+  if (!(limit > 0.0) || !std::isfinite(limit) || out.WorstBefore <= limit || n < 3)
+  {
+    return out;
+  }
+  const std::vector<Eigen::Vector3d> original = tangents;
+  std::vector<char> marked(n, 0);
+  std::vector<Eigen::Vector3d> next = tangents;
+  const int maxIterations = 500;
+  for (int iteration = 0; iteration < maxIterations; ++iteration)
+  {
+    std::fill(marked.begin(), marked.end(), 0);
+    bool any = false;
+    for (std::size_t j = 0; j + 1 < n; ++j)
+    {
+      if (SweepRatio(points, tangents, rho, j) > limit)
+      {
+        any = true;
+        for (std::size_t i = j > 2 ? j - 2 : 1; i <= std::min(n - 2, j + 3); ++i)
+        {
+          marked[i] = 1;
+        }
+      }
+    }
+    if (!any)
+    {
+      break;
+    }
+    for (std::size_t i = 1; i + 1 < n; ++i)
+    {
+      if (marked[i])
+      {
+        const Eigen::Vector3d sum = tangents[i - 1] + 2.0 * tangents[i] + tangents[i + 1];
+        next[i] = sum.norm() > 1e-12 ? Eigen::Vector3d(sum.normalized()) : tangents[i];
+      }
+    }
+    for (std::size_t i = 1; i + 1 < n; ++i)
+    {
+      tangents[i] = next[i];
+    }
+  }
+  out.WorstAfter = worst();
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const double angle = std::atan2(original[i].cross(tangents[i]).norm(), original[i].dot(tangents[i]));
+    if (angle > 1e-12)
+    {
+      ++out.ChangedSamples;
+      out.MaximumTilt = std::max(out.MaximumTilt, angle * 180.0 / M_PI);
+      Frame& f = frames[i];
+      Eigen::Vector3d normal = f.Normal - f.Normal.dot(tangents[i]) * tangents[i];
+      if (normal.norm() < 1e-9)
+      {
+        normal = f.Binormal.cross(tangents[i]);
+      }
+      f.Tangent = tangents[i];
+      f.Normal = normal.normalized();
+      f.Binormal = f.Tangent.cross(f.Normal);
+    }
+  }
+  return out;
+}
+
 /// Vertex neighbours over triangle edges (compressed rows).
 struct Adjacency
 {
@@ -325,11 +523,6 @@ std::vector<std::vector<int>> BoundaryLoops(const TriangleMesh& mesh)
     loops.push_back(std::move(loop));
   }
   return loops;
-}
-
-double TriangleArea3(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c)
-{
-  return 0.5 * (b - a).cross(c - a).norm();
 }
 
 } // namespace
@@ -442,9 +635,10 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
                                   "parallel to the tangent); recompute the centerline's frames.");
     }
   }
-  if (!std::isfinite(options.CutAngle) || !std::isfinite(options.ReferenceRadius))
+  if (!std::isfinite(options.CutAngle) || !std::isfinite(options.ReferenceRadius) || std::isnan(options.SweepLimit))
   {
-    throw std::invalid_argument("Colon flatten: the cut angle and reference radius must be finite numbers.");
+    throw std::invalid_argument("Colon flatten: the cut angle, reference radius and sweep limit must be numbers "
+                                "(finite cut angle and reference radius).");
   }
 
   FlattenResult result;
@@ -457,7 +651,7 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
 
   try
   {
-    const CenterlineProjector projector(centerline.Points, frames, arcLength);
+    CenterlineProjector projector(centerline.Points, frames, arcLength);
     const Eigen::Index nv = surface.NumberOfPoints();
     const Eigen::Index nt = surface.NumberOfTriangles();
     const Adjacency adj = BuildAdjacency(surface);
@@ -465,41 +659,72 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
 
     // ---- Tube coordinates by a breadth-first walk over the mesh.
     std::vector<Projection> proj(nv);
-    std::vector<char> done(nv, 0);
-    std::deque<int> queue;
     const int n = projector.Count();
-    Eigen::Index processed = 0;
-    for (Eigen::Index seed = 0; seed < nv; ++seed)
-    {
-      if (done[seed])
+    auto walk = [&](double progressLo, double progressHi) {
+      std::vector<char> done(nv, 0);
+      std::deque<int> queue;
+      Eigen::Index processed = 0;
+      for (Eigen::Index seed = 0; seed < nv; ++seed)
       {
-        continue;
-      }
-      proj[seed] = projector.Search(point(static_cast<int>(seed)), -1, n - 1);
-      done[seed] = 1;
-      queue.push_back(static_cast<int>(seed));
-      while (!queue.empty())
-      {
-        const int u = queue.front();
-        queue.pop_front();
-        if ((++processed & 0x3FFF) == 0)
+        if (done[seed])
         {
-          report(0.6 * processed / nv);
+          continue;
         }
-        const Eigen::Vector3d pu = point(u);
-        for (int k = adj.Offsets[u]; k < adj.Offsets[u + 1]; ++k)
+        proj[seed] = projector.Search(point(static_cast<int>(seed)), -1, n - 1);
+        done[seed] = 1;
+        queue.push_back(static_cast<int>(seed));
+        while (!queue.empty())
         {
-          const int v = adj.Neighbours[k];
-          if (done[v])
+          const int u = queue.front();
+          queue.pop_front();
+          if ((++processed & 0x3FFF) == 0)
           {
-            continue;
+            report(progressLo + (progressHi - progressLo) * processed / nv);
           }
-          const Eigen::Vector3d pv = point(v);
-          const double window = 4.0 * (pv - pu).norm() + 2.0 * projector.LongestSegment();
-          proj[v] = projector.SearchNear(pv, proj[u].S, window);
-          done[v] = 1;
-          queue.push_back(v);
+          const Eigen::Vector3d pu = point(u);
+          for (int k = adj.Offsets[u]; k < adj.Offsets[u + 1]; ++k)
+          {
+            const int v = adj.Neighbours[k];
+            if (done[v])
+            {
+              continue;
+            }
+            const Eigen::Vector3d pv = point(v);
+            const double window = 4.0 * (pv - pu).norm() + 2.0 * projector.LongestSegment();
+            proj[v] = projector.SearchNear(pv, proj[u].S, window);
+            done[v] = 1;
+            queue.push_back(v);
+          }
         }
+      }
+    };
+    walk(0.0, 0.3);
+
+    // ---- Curvature-limited planes: where the given centerline's tangent turns faster than
+    // the surface's distance from it allows, its normal planes cross inside the surface and
+    // the map folds over; tilt those planes (see RegulariseTangents) and walk again.
+    {
+      std::vector<double> rhoMax(n, 0.0);
+      for (Eigen::Index v = 0; v < nv; ++v)
+      {
+        const Projection& pr = proj[v];
+        const int j = pr.Segment <= -1 ? 0 : (pr.Segment >= n - 1 ? n - 1 : pr.Segment + (pr.T > 0.5 ? 1 : 0));
+        if (std::isfinite(pr.Distance))
+        {
+          rhoMax[j] = std::max(rhoMax[j], pr.Distance);
+        }
+      }
+      std::vector<Frame> planes = frames;
+      const PlaneRegularisation regularised =
+        RegulariseTangents(centerline.Points, rhoMax, options.SweepLimit, planes);
+      result.RegularisedSamples = regularised.ChangedSamples;
+      result.MaximumPlaneTilt = regularised.MaximumTilt;
+      result.SweepRatioBefore = regularised.WorstBefore;
+      result.SweepRatioAfter = regularised.WorstAfter;
+      if (regularised.ChangedSamples > 0)
+      {
+        projector = CenterlineProjector(centerline.Points, planes, arcLength);
+        walk(0.3, 0.6);
       }
     }
 
@@ -604,11 +829,15 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
     // ---- Output vertices: the input's first, then cut vertices and high copies on demand.
     std::vector<Eigen::Vector3d> sheet;
     std::vector<FlattenSource> sources;
-    std::vector<double> sOut, angleOut, rhoOut;
+    std::vector<double> sOut, angleOut, rhoOut, sweepOut, axialOut;
     std::vector<Eigen::Vector3d> original;
+    // Per output vertex, the map's Jacobian inverse-transposed (it carries a surface normal
+    // into the sheet) and the sweep denominator D (<= 0: the normal planes cross there).
+    std::vector<Eigen::Matrix3d> normalMap;
     const std::size_t reserve = nv + nv / 8;
     sheet.reserve(reserve);
     sources.reserve(reserve);
+    normalMap.reserve(reserve);
     auto addVertex = [&](const Eigen::Vector3d& p3, const Projection& pr, double angle, const FlattenSource& src) {
       sheet.emplace_back(pr.S, angle * rRef, rRef - pr.Distance);
       sources.push_back(src);
@@ -616,6 +845,18 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
       angleOut.push_back(angle);
       rhoOut.push_back(pr.Distance);
       original.push_back(p3);
+      Eigen::Matrix3d J;
+      double axial = 0.0;
+      const double D = projector.Jacobian(pr, rRef, J, axial);
+      axialOut.push_back(std::isfinite(axial) ? axial : 0.0);
+      Eigen::Matrix3d inverse;
+      bool invertible = false;
+      if (J.allFinite())
+      {
+        J.computeInverseWithCheck(inverse, invertible);
+      }
+      normalMap.push_back(invertible ? Eigen::Matrix3d(inverse.transpose()) : Eigen::Matrix3d::Zero());
+      sweepOut.push_back(invertible && std::isfinite(D) ? D : 0.0);
       return static_cast<int>(sheet.size()) - 1;
     };
     for (Eigen::Index v = 0; v < nv; ++v)
@@ -800,6 +1041,10 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
     result.ArcLength.resize(kept);
     result.Angle.resize(kept);
     result.Radius.resize(kept);
+    result.AxialStretch.resize(kept);
+    result.CircumferentialStretch.resize(kept);
+    std::vector<Eigen::Matrix3d> keptNormalMap(kept);
+    std::vector<double> keptSweep(kept);
     for (std::size_t i = 0; i < sheet.size(); ++i)
     {
       if (dropped[i])
@@ -813,7 +1058,12 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
       result.ArcLength[o] = sOut[i];
       result.Angle[o] = angleOut[i];
       result.Radius[o] = rhoOut[i];
+      keptNormalMap[o] = normalMap[i];
+      keptSweep[o] = sweepOut[i];
+      result.AxialStretch[o] = axialOut[i];
+      result.CircumferentialStretch[o] = rhoOut[i] > 0.0 ? rRef / rhoOut[i] : 0.0;
     }
+    std::vector<Eigen::Matrix3d>().swap(normalMap);
     result.Sheet.Triangles.resize(static_cast<Eigen::Index>(triangles.size()), 3);
     for (std::size_t t = 0; t < triangles.size(); ++t)
     {
@@ -823,7 +1073,9 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
       }
     }
 
-    // ---- Orientation, flips and distortion.
+    // ---- Orientation: fold-overs, overhangs and distortion.
+    // The input's orientation (normals into the lumen or out of it) gives the sign an
+    // upright (x, y) triangle has; only the overhang count needs it.
     double orientation = 0.0;
     for (Eigen::Index t = 0; t < nt; ++t)
     {
@@ -839,28 +1091,102 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
     std::unordered_map<std::int64_t, double> edgeRatio;
     edgeRatio.reserve(2 * ns);
     const double tinyArea = 1e-12 * meanEdge * meanEdge;
+    result.TriangleFlags.assign(ns, 0);
     for (Eigen::Index t = 0; t < ns; ++t)
     {
       const int a = result.Sheet.Triangles(t, 0), b = result.Sheet.Triangles(t, 1), c = result.Sheet.Triangles(t, 2);
       const Eigen::Vector3d sa = result.Sheet.Points.row(a).transpose();
       const Eigen::Vector3d sb = result.Sheet.Points.row(b).transpose();
       const Eigen::Vector3d sc = result.Sheet.Points.row(c).transpose();
-      const double xyArea = 0.5 * ((sb.x() - sa.x()) * (sc.y() - sa.y()) - (sc.x() - sa.x()) * (sb.y() - sa.y()));
-      if (std::abs(xyArea) <= tinyArea)
-      {
-        ++result.DegenerateTriangles;
-      }
-      else if (xyArea * expected < 0.0)
-      {
-        ++result.FlippedTriangles;
-      }
       const Eigen::Vector3d oa = result.OriginalCoordinates.row(a).transpose();
       const Eigen::Vector3d ob = result.OriginalCoordinates.row(b).transpose();
       const Eigen::Vector3d oc = result.OriginalCoordinates.row(c).transpose();
-      const double area3 = TriangleArea3(oa, ob, oc);
+      const Eigen::Vector3d sheetNormal = (sb - sa).cross(sc - sa);
+      const Eigen::Vector3d surfaceNormal = (ob - oa).cross(oc - oa);
+      std::uint8_t flags = 0;
+      if (0.5 * sheetNormal.norm() <= tinyArea)
+      {
+        flags |= SheetTriangleDegenerate;
+        ++result.DegenerateTriangles;
+      }
+      else if (0.5 * surfaceNormal.norm() > tinyArea)
+      {
+        // Fold-over: the surface normal carried into the sheet by the map's Jacobian at the
+        // corners (J^-T n: the side of the sheet the lumen is on) against the sheet
+        // triangle's own normal. A piecewise-linear image that follows an injective map
+        // keeps them on the same side; the planes crossing (D <= 0) or the image turning
+        // inside out puts them on opposite sides.
+        const Eigen::Vector3d carried =
+          keptNormalMap[a] * surfaceNormal + keptNormalMap[b] * surfaceNormal + keptNormalMap[c] * surfaceNormal;
+        bool crossed = !(keptSweep[a] > 0.0 && keptSweep[b] > 0.0 && keptSweep[c] > 0.0);
+        // The planes of every segment between the corners' arc lengths must also reach the
+        // corners uncrossed: a triangle whose corners took different branches of a
+        // non-injective stretch spans the crossing (the stretch of the line then maps no
+        // vertex: the sheet under-samples it, and the triangle is stretched across it).
+        const double sLo = std::min({ result.ArcLength[a], result.ArcLength[b], result.ArcLength[c] });
+        const double sHi = std::max({ result.ArcLength[a], result.ArcLength[b], result.ArcLength[c] });
+        const int jLo = std::max(0, projector.SegmentAt(sLo)), jHi = std::min(n - 2, projector.SegmentAt(sHi));
+        for (int j = jLo; j <= jHi && !crossed; ++j)
+        {
+          crossed = !(projector.SegmentSweep(j, oa) > 0.0 && projector.SegmentSweep(j, ob) > 0.0 &&
+            projector.SegmentSweep(j, oc) > 0.0);
+        }
+        if (crossed)
+        {
+          flags |= SheetTriangleFoldedOver;
+          ++result.FoldedTriangles;
+        }
+        else if (!(sheetNormal.dot(carried) > 0.0))
+        {
+          // Reversed although the planes do not cross: either the image really turns inside
+          // out, or the triangle is a sliver thinner than the map's own bending over it (its
+          // straight edges map to curves; the sheet keeps the chords). The map's chord error
+          // at the middle of the longest edge tells which.
+          int p = a, q = b;
+          double longest = (ob - oa).squaredNorm();
+          if ((oc - ob).squaredNorm() > longest)
+          {
+            p = b;
+            q = c;
+            longest = (oc - ob).squaredNorm();
+          }
+          if ((oa - oc).squaredNorm() > longest)
+          {
+            p = c;
+            q = a;
+          }
+          const Eigen::Vector3d sp = result.Sheet.Points.row(p).transpose(), sq = result.Sheet.Points.row(q).transpose();
+          const Eigen::Vector3d middle = 0.5 * (result.OriginalCoordinates.row(p) + result.OriginalCoordinates.row(q)).transpose();
+          const Projection pm = projector.SearchNear(middle, 0.5 * (sp.x() + sq.x()),
+            2.0 * (sq - sp).norm() + 2.0 * projector.LongestSegment());
+          const double chordY = 0.5 * (sp.y() + sq.y());
+          double y = WrapPositive(pm.Theta - options.CutAngle) * rRef;
+          y += std::round((chordY - y) / result.Width) * result.Width;
+          const double bulge = (Eigen::Vector3d(pm.S, y, rRef - pm.Distance) - 0.5 * (sp + sq)).norm();
+          const double thickness = sheetNormal.norm() / std::max((sq - sp).norm(), 1e-300);
+          if (thickness <= 2.0 * bulge)
+          {
+            flags |= SheetTriangleInvertedSliver;
+            ++result.InvertedSlivers;
+          }
+          else
+          {
+            flags |= SheetTriangleFoldedOver;
+            ++result.FoldedTriangles;
+          }
+        }
+      }
+      const double xyArea = 0.5 * sheetNormal.z();
+      if (!(flags & SheetTriangleDegenerate) && std::abs(xyArea) > tinyArea && xyArea * expected < 0.0)
+      {
+        flags |= SheetTriangleOverhang;
+        ++result.OverhangingTriangles;
+      }
+      result.TriangleFlags[t] = flags;
+      const double area3 = 0.5 * surfaceNormal.norm();
       if (area3 > tinyArea)
       {
-        areaRatio.push_back(TriangleArea3(sa, sb, sc) / area3);
+        areaRatio.push_back(0.5 * sheetNormal.norm() / area3);
       }
       const int corners[3] = { a, b, c };
       for (int e = 0; e < 3; ++e)

@@ -34,10 +34,51 @@
  * came from, so a caller can carry every input array: values interpolate with Weight, labels
  * (such as FeatureId) take the nearer source, Nearest().
  *
- * Orientation: with (T, N, B) right-handed, a triangle whose normal points into the lumen is
- * counter-clockwise seen from +z in the sheet. A triangle is flipped when the sign of its
- * (x, y) area is opposite to the input's orientation (the sign of the area-weighted sum of
- * normal . inward direction over the input).
+ * Curvature-limited planes: two normal planes a segment apart meet at distance
+ * (d . tau) / |e_perp| from the line (d the segment, e the change of the unit tangent along
+ * it); where the surface reaches that far the map is not injective and the sheet folds over
+ * (the paper's under/over-sampling at sharp bends). A computed centerline's tangent can kink
+ * at folds and polyps, and a real bend can be tighter than the lumen is wide. After a first
+ * walk, the sweep ratio rho_max |e_perp| / (d . tau) of every segment is measured (rho_max
+ * the largest distance of the vertices there); where it exceeds SweepLimit the tangents
+ * around the segment are diffused (T_i <- normalize(T_(i-1) + 2 T_i + T_(i+1)), which leaves
+ * circular arcs and straight lines unchanged and spreads a kink's turn over more samples)
+ * until it does not, and the walk is repeated with the tilted planes. Points and arc lengths
+ * are kept. RegularisedSamples and MaximumPlaneTilt say what changed.
+ *
+ * Fold-over and overhang, two different things:
+ * - A sheet triangle is FOLDED OVER when the piecewise-linear map reverses its orientation
+ *   relative to the surface: its sheet normal m (vertex order) and the surface normal n
+ *   (same order) carried into the sheet by the map's Jacobian, J^-T n summed over the
+ *   corners, point to opposite sides (m . J^-T n <= 0), or the normal planes cross at one of
+ *   its corners (the sweep denominator D = d . tau - (P - C) . e <= 0, where J's determinant
+ *   changes sign). This is the map's non-injectivity (at bends, or where the centerline leaves
+ *   the lumen); the sheet shows such a piece of wall mirrored and overlapping its neighbours.
+ *   It does not depend on which way the surface's normals point.
+ * - A sheet triangle OVERHANGS when the sheet, though a faithful image, is not a height field
+ *   over (x, y) there: its (x, y) area has the sign opposite to the plain wall's (with (T, N, B)
+ *   right-handed, a triangle whose normal points into the lumen is counter-clockwise seen
+ *   from +z). A polyp (a ball centred on the wall) has flanks perpendicular to the wall that
+ *   curve back over its base, so its rim overhangs in the radial mapping although the map is
+ *   injective there; steep fold flanks can too.
+ * - An INVERTED SLIVER is reversed in the sheet although the planes do not cross, and is
+ *   thinner there than the map's own bending over it: the sheet's straight edges are chords
+ *   of the curved images of the surface's edges, and a needle triangle (flying edges makes
+ *   a few, 0.001 mm^2 against a typical 0.3 mm^2) can turn over between its chords. Such a
+ *   triangle is counted when its sheet thickness (twice its area over its longest edge) is
+ *   at most twice the distance between the image of its longest edge's middle and the
+ *   chord's middle; it is not a fold-over of the map and overlaps its neighbours by no more
+ *   than that distance. Reversed triangles that are thicker are fold-overs.
+ * - DEGENERATE: zero area in the sheet (none of the above is tested).
+ * TriangleFlags holds, per sheet triangle, the bits of SheetTriangleFlag.
+ *
+ * AxialStretch (per vertex): sheet x per mm along the centerline's direction on the surface,
+ * L |tau| / D, which is 1 / (1 - kappa rho cos(theta - theta_k)) at distance rho from an arc of
+ * curvature kappa bending towards theta_k: the inner side of a bend is stretched, the outer
+ * compressed. CircumferentialStretch: R_ref / rho. A tube bent along its axis has Gaussian
+ * curvature, so no flat sheet preserves lengths on it; with x = arc length (straight fold
+ * ridges across the sheet, the stretch axis along x) the sheet's lengths along x differ from
+ * the surface's by exactly AxialStretch, and a feature's sheet size by that factor.
  *
  * Bad input (std::invalid_argument, message naming the problem and the fix): empty or invalid
  * surface, fewer than two centerline points, repeated points, mismatched frame or arc-length
@@ -52,6 +93,7 @@
 #include "RotationMinimizingFrame.h"
 #include "TriangleMesh.h"
 
+#include <cstdint>
 #include <functional>
 #include <vector>
 
@@ -72,6 +114,10 @@ struct FlattenOptions
 {
   double CutAngle = 0.0;        ///< rad, around the tangent from Normal towards Binormal
   double ReferenceRadius = 0.0; ///< mm; <= 0: the median distance of the vertices from the centerline
+  /// Largest sweep ratio allowed before the planes are tilted (see the file comment); at 0.8
+  /// the inner wall of a bend is laid out stretched at most 1 / (1 - 0.8) = 5 times along x.
+  /// <= 0: never tilt them (the given tangents are used as they are).
+  double SweepLimit = 0.8;
   /// Called with the fraction done; return false to abort (result.Aborted = true, empty sheet).
   std::function<bool(double)> Progress;
 };
@@ -84,6 +130,15 @@ struct FlattenSource
   int B = -1;
   double Weight = 0.0;
   int Nearest() const { return this->Weight <= 0.5 ? this->A : this->B; }
+};
+
+/// Bits of FlattenResult::TriangleFlags (see the file comment).
+enum SheetTriangleFlag : std::uint8_t
+{
+  SheetTriangleFoldedOver = 1, ///< the map reverses the triangle's orientation
+  SheetTriangleOverhang = 2,   ///< (x, y) orientation against the plain wall's: not a height field
+  SheetTriangleDegenerate = 4, ///< zero area in the sheet
+  SheetTriangleInvertedSliver = 8 ///< reversed only by the map's bending over a needle triangle
 };
 
 struct DistortionStatistics
@@ -101,14 +156,23 @@ struct FlattenResult
   std::vector<double> Angle;         ///< phi, rad from the cut, [0, 2 pi] (2 pi on the far edge)
   std::vector<double> Radius;        ///< rho, mm
   PointMatrix OriginalCoordinates;   ///< the vertex's 3-D position on the tube
+  std::vector<double> AxialStretch;  ///< sheet x per mm along the centerline's direction (file comment)
+  std::vector<double> CircumferentialStretch; ///< R_ref / rho
+  std::vector<std::uint8_t> TriangleFlags; ///< per sheet triangle, SheetTriangleFlag bits
 
   double ReferenceRadius = 0.0;      ///< R_ref used, mm
   double Width = 0.0;                ///< 2 pi R_ref, mm
   int CutTriangles = 0;              ///< input triangles split at the cut
   int CutVertices = 0;               ///< new vertices on the cut (each counted once, stored twice)
   int DuplicatedVertices = 0;        ///< input vertices on the cut stored twice
-  int FlippedTriangles = 0;          ///< output triangles with the wrong (x, y) orientation
-  int DegenerateTriangles = 0;       ///< output triangles with (near) zero (x, y) area
+  int FoldedTriangles = 0;           ///< sheet triangles the map folds over (file comment)
+  int OverhangingTriangles = 0;      ///< sheet triangles that overhang in (x, y) (file comment)
+  int DegenerateTriangles = 0;       ///< sheet triangles with (near) zero area
+  int InvertedSlivers = 0;           ///< needle triangles reversed by the map's bending (file comment)
+  int RegularisedSamples = 0;        ///< centerline samples whose plane was tilted
+  double MaximumPlaneTilt = 0.0;     ///< deg, the largest tilt
+  double SweepRatioBefore = 0.0;     ///< the largest sweep ratio of the given centerline
+  double SweepRatioAfter = 0.0;      ///< and of the planes used
   int BoundaryLoops = 0;             ///< boundary loops of the input
   int WindingLoops = 0;              ///< of them, loops winding once around the centerline
   DistortionStatistics AreaRatio;    ///< sheet / 3-D triangle area (sheet area in 3-D, z included)

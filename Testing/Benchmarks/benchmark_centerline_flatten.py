@@ -5,9 +5,12 @@ In one run: the centerline's time (goal under 5 s on 2 cores) and its distance t
 phantom's true centerline (both ways, in voxels of 0.7 mm); the lumen surface (Colon Lumen
 Surface, timed for reference); the flattening's time with the computed and with the true
 centerline, and the sheet's area and edge-length distortion (sheet / 3-D ratios: median,
-5th and 95th percentiles, extremes), flipped triangles (all, and those off the polyps, whose
-flanks overhang as seen from the centerline) and the reference radius. Each timed filter runs
-twice on fresh proxies and the faster run counts.
+5th and 95th percentiles, extremes), its AxialStretch (x per mm along the centerline's
+direction: the length distortion a bent tube cannot avoid) and CircumferentialStretch,
+fold-overs (the map reversing a triangle; should be 0), inverted slivers, overhangs (all, and
+those off the polyps, whose rims curve back over their base), the sweep ratio and the planes
+tilted, and the reference radius. Each timed filter runs twice on fresh proxies and the
+faster run counts.
 
 Run:  pvbatch Testing/Benchmarks/benchmark_centerline_flatten.py [path/to/FoldRemoval.so]
 (or set FOLDREMOVAL_PLUGIN). It needs about 2.5 GB of memory.
@@ -63,11 +66,8 @@ def field(data, name):
 
 def report_sheet(what, sheet, seconds):
     from vtkmodules.util.numpy_support import vtk_to_numpy
-    P = vtk_to_numpy(sheet.GetPoints().GetData()).astype(float)
     T = vtk_to_numpy(sheet.GetPolys().GetConnectivityArray()).reshape(-1, 3)
-    a, b, c = P[T[:, 0]], P[T[:, 1]], P[T[:, 2]]
-    xy = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (c[:, 0] - a[:, 0]) * (b[:, 1] - a[:, 1])
-    flipped = xy * np.sign(xy.sum()) < 0
+    overhang = vtk_to_numpy(sheet.GetCellData().GetArray("Overhang")).astype(bool)
     polyp = (vtk_to_numpy(sheet.GetPointData().GetArray("FeatureType"))[T] == 2).any(axis=1)
     area, edge = field(sheet, "AreaRatio"), field(sheet, "EdgeLengthRatio")
     print("%s: %.3f s; %d points, %d triangles (%d cut at the cut line); R_ref %.3f mm, width %.2f mm"
@@ -77,9 +77,17 @@ def report_sheet(what, sheet, seconds):
         print("  %s (sheet / 3-D): median %.3f, p5 %.3f, p95 %.3f, mean %.3f +- %.3f, min %.3f, max %.2f"
               % (name, st["Median"], st["Percentile5"], st["Percentile95"], st["Mean"],
                  st["StandardDeviation"], st["Minimum"], st["Maximum"]))
-    print("  flipped triangles: %d (FlippedTriangles %d); %d off the polyps; degenerate %d"
-          % (int(flipped.sum()), int(field(sheet, "FlippedTriangles")), int((flipped & ~polyp).sum()),
+    for name in ("AxialStretch", "CircumferentialStretch"):
+        v = vtk_to_numpy(sheet.GetPointData().GetArray(name))
+        print("  %s (length distortion): median %.3f, p5 %.3f, p95 %.3f, min %.3f, max %.3f"
+              % (name, np.median(v), np.percentile(v, 5), np.percentile(v, 95), v.min(), v.max()))
+    print("  folded over: %d; inverted slivers: %d; overhanging: %d (%d off the polyps); degenerate %d"
+          % (int(field(sheet, "FoldedTriangles")), int(field(sheet, "InvertedSlivers")),
+             int(field(sheet, "OverhangingTriangles")), int((overhang & ~polyp).sum()),
              int(field(sheet, "DegenerateTriangles"))))
+    print("  sweep ratio %.3f (the map folds at 1); %d centerline samples' planes tilted (max %.2f deg; ratio "
+          "used %.3f)" % (field(sheet, "SweepRatio"), int(field(sheet, "RegularisedCenterlineSamples")),
+                          field(sheet, "MaximumPlaneTilt"), field(sheet, "SweepRatioUsed")))
 
 
 def main():

@@ -602,6 +602,73 @@ TEST(Centerline, WideLumenWithSteepFolds)
   EXPECT_LE(a.EndError, 2.0 * voxel);
 }
 
+/// The voxels of z-slices [z0, z1] of a volume, as a volume of their own (origin moved).
+std::vector<float> CropSlices(const VolumeGrid& grid, const std::vector<float>& hu, int z0, int z1, VolumeGrid& cropped)
+{
+  cropped = grid;
+  cropped.Dimensions[2] = z1 - z0 + 1;
+  cropped.Origin[2] = grid.Origin[2] + z0 * grid.Spacing[2];
+  const std::size_t slice = static_cast<std::size_t>(grid.Dimensions[0]) * grid.Dimensions[1];
+  return std::vector<float>(hu.begin() + z0 * slice, hu.begin() + (z1 + 1) * slice);
+}
+
+TEST(Centerline, CropThroughFoldFlanks)
+{
+  // The curved tube cut to z 15.6 to 57.6 mm: both faces cross it obliquely (about 26 deg)
+  // on the flanks of its folds (the crop starts 2 mm before the crest of the fold at
+  // s = 40 and ends 1.6 mm after the crest of the one at s = 80). There the rays of normal
+  // planes leave the volume, and a section through a flank is no circle about the axis; the
+  // ends take the axis fitted in 3-D.
+  const CurvedTube tube = MakeCurvedTube(25.0);
+  VolumeGrid full;
+  const std::vector<float> hu = MakeTubeVolume(tube.Spec, tube.Path, full);
+  VolumeGrid grid;
+  const std::vector<float> crop = CropSlices(full, hu, 13, 48, grid);
+  const CenterlineResult r = ComputeCenterline(grid, crop.data(), CenterlineOptions());
+  const double voxel = MinSpacing(grid);
+  const Accuracy a = Measure(r, tube.Path, grid);
+  PrintAccuracy("crop through fold flanks, noise 25 HU", a, r, voxel);
+  EXPECT_EQ(r.EndPointMethod, "faces");
+  EXPECT_LE(a.MeanError, 1.0 * voxel); // the bounds
+  EXPECT_LE(a.MaxError, 2.0 * voxel);
+  EXPECT_LE(a.MaxMissed, 2.0 * voxel);
+  EXPECT_LE(a.StartError, 2.0 * voxel);
+  EXPECT_LE(a.EndError, 2.0 * voxel);
+  EXPECT_LE(a.MeanError, 0.25 * voxel); // what the method achieves here (regression guard)
+  EXPECT_LE(a.MaxError, 0.75 * voxel);
+  EXPECT_NEAR(a.Length, a.TrueLength, 0.02 * a.TrueLength);
+  ExpectOrthonormalFrames(r);
+}
+
+TEST(Centerline, UserEndPointsOnFoldFlanks)
+{
+  // End points on the true axis on the flanks of the folds at s = 40 (6 mm wide) and s = 80
+  // (5 mm wide), where a circle in a slightly tilted plane is off centre by about r r' e.
+  const CurvedTube tube = MakeCurvedTube(25.0);
+  VolumeGrid grid;
+  const std::vector<float> hu = MakeTubeVolume(tube.Spec, tube.Path, grid);
+  for (const auto& ends : { std::pair<double, double>{ 38.0, 82.0 }, std::pair<double, double>{ 41.5, 78.5 } })
+  {
+    CenterlineOptions options;
+    options.StartPoint = tube.Path.Point(ends.first);
+    options.EndPoint = tube.Path.Point(ends.second);
+    const CenterlineResult r = ComputeCenterline(grid, hu.data(), options);
+    const double voxel = MinSpacing(grid);
+    const Accuracy a = Measure(r, tube.Path, grid, ends.first, ends.second);
+    char name[80];
+    std::snprintf(name, sizeof name, "user end points on fold flanks, s = %.1f to %.1f", ends.first, ends.second);
+    PrintAccuracy(name, a, r, voxel);
+    EXPECT_EQ(r.EndPointMethod, "user");
+    EXPECT_LE(a.MeanError, 1.0 * voxel);
+    EXPECT_LE(a.MaxError, 2.0 * voxel);
+    EXPECT_LE(a.MaxMissed, 2.0 * voxel);
+    EXPECT_LE((r.Points.front() - *options.StartPoint).norm(), 2.0 * voxel);
+    EXPECT_LE((r.Points.back() - *options.EndPoint).norm(), 2.0 * voxel);
+    EXPECT_LE(a.MeanError, 0.25 * voxel); // regression guard
+    EXPECT_LE(a.MaxError, 0.75 * voxel);
+  }
+}
+
 TEST(Centerline, ClosedCapsuleEndsAtTheCaps)
 {
   // A capsule entirely inside the volume (blind ends): end points from the farthest sweeps.

@@ -241,11 +241,13 @@ void ExpectCleanCut(const FlattenResult& r, double length)
 
 void PrintDistortion(const char* name, const FlattenResult& r)
 {
-  std::printf("[ %s ] %lld vertices, %lld triangles, cut triangles %d, flipped %d, degenerate %d; area ratio "
+  std::printf("[ %s ] %lld vertices, %lld triangles, cut triangles %d, folded %d, overhanging %d, degenerate %d, "
+              "planes tilted %d (max %.2f deg, sweep ratio %.2f -> %.2f); area ratio "
               "median %.3f p5 %.3f p95 %.3f min %.3f max %.3f; edge ratio median %.3f p5 %.3f p95 %.3f min %.3f "
               "max %.3f\n",
     name, static_cast<long long>(r.Sheet.NumberOfPoints()), static_cast<long long>(r.Sheet.NumberOfTriangles()),
-    r.CutTriangles, r.FlippedTriangles, r.DegenerateTriangles, r.AreaRatio.Median, r.AreaRatio.Percentile5,
+    r.CutTriangles, r.FoldedTriangles, r.OverhangingTriangles, r.DegenerateTriangles, r.RegularisedSamples,
+    r.MaximumPlaneTilt, r.SweepRatioBefore, r.SweepRatioAfter, r.AreaRatio.Median, r.AreaRatio.Percentile5,
     r.AreaRatio.Percentile95, r.AreaRatio.Minimum, r.AreaRatio.Maximum, r.EdgeLengthRatio.Median,
     r.EdgeLengthRatio.Percentile5, r.EdgeLengthRatio.Percentile95, r.EdgeLengthRatio.Minimum,
     r.EdgeLengthRatio.Maximum);
@@ -336,7 +338,8 @@ TEST(Flatten, FoldRidgeAndBumpOnStraightTube)
   PrintDistortion("straight tube, fold + bump", r);
   EXPECT_NEAR(r.ReferenceRadius, FoldAndBumpTube::Radius, 1e-9); // median rho: the plain wall
   EXPECT_NEAR(r.Width, 2 * M_PI * FoldAndBumpTube::Radius, 1e-9);
-  EXPECT_EQ(r.FlippedTriangles, 0);
+  EXPECT_EQ(r.FoldedTriangles, 0);
+  EXPECT_EQ(r.OverhangingTriangles, 0);
   EXPECT_EQ(r.DegenerateTriangles, 0);
   EXPECT_EQ(r.BoundaryLoops, 2);
   EXPECT_EQ(r.WindingLoops, 2);
@@ -444,7 +447,8 @@ TEST(Flatten, CutThroughAColumnOfVertices)
   // The vertices on the cut lie on both long edges; no new vertices are needed.
   EXPECT_EQ(duplicated, static_cast<int>(tube.Curve.Points.size()));
   EXPECT_EQ(r.CutVertices, 0);
-  EXPECT_EQ(r.FlippedTriangles, 0);
+  EXPECT_EQ(r.FoldedTriangles, 0);
+  EXPECT_EQ(r.OverhangingTriangles, 0);
   EXPECT_EQ(r.DegenerateTriangles, 0);
   ExpectCleanCut(r, FoldAndBumpTube::Length);
   for (std::size_t i = 0; i < r.Sources.size(); ++i)
@@ -471,7 +475,8 @@ TEST(Flatten, SharpBendHasNoFoldOver)
     char name[64];
     std::snprintf(name, sizeof name, "U-bend 2r, centerline every %.1f mm", 0.5 * stride);
     PrintDistortion(name, r);
-    EXPECT_EQ(r.FlippedTriangles, 0);
+    EXPECT_EQ(r.FoldedTriangles, 0);
+    EXPECT_EQ(r.OverhangingTriangles, 0);
     EXPECT_EQ(r.DegenerateTriangles, 0);
     ExpectSourcesConsistent(mesh, r);
     ExpectCleanCut(r, curve.S.back());
@@ -491,7 +496,160 @@ TEST(Flatten, SharpBendHasNoFoldOver)
     // Outer wall stretched, inner compressed by about (R_b +- r) / R_b in x.
     EXPECT_GT(r.EdgeLengthRatio.Maximum, 1.3);
     EXPECT_LT(r.EdgeLengthRatio.Minimum, 0.8);
+    EXPECT_EQ(r.RegularisedSamples, 0); // sweep ratio r / R_b = 0.5: no plane needs tilting
+    EXPECT_NEAR(r.SweepRatioBefore, 0.5, 0.02);
+    if (stride == 1)
+    {
+      // AxialStretch: a wall line parallel to the bend's axis at distance d from the bend's
+      // centre is d / R_b times as long as the centerline there, so x stretches it by R_b / d
+      // (2 on the inner wall, 2/3 on the outer); 1 on the straight legs.
+      const Eigen::Vector3d centre(bend, 0.0, 30.0);
+      double worstArc = 0.0, worstStraight = 0.0;
+      int arcVertices = 0;
+      for (Eigen::Index v = 0; v < mesh.NumberOfPoints(); ++v)
+      {
+        const double s = curve.S[ring[v]];
+        const Eigen::Vector3d p = mesh.Points.row(v).transpose();
+        if (s > 30.0 + 1.0 && s < 30.0 + M_PI * bend - 1.0)
+        {
+          const double d = std::hypot(p.x() - centre.x(), p.z() - centre.z());
+          worstArc = std::max(worstArc, std::abs(r.AxialStretch[v] / (bend / d) - 1.0));
+          ++arcVertices;
+        }
+        else if (s < 29.0 || s > 31.0 + M_PI * bend)
+        {
+          worstStraight = std::max(worstStraight, std::abs(r.AxialStretch[v] - 1.0));
+        }
+        EXPECT_NEAR(r.CircumferentialStretch[v], r.ReferenceRadius / r.Radius[v], 1e-12);
+      }
+      std::printf("[ %s ] AxialStretch vs R_b / d: worst relative error %.4f on the arc (%d vertices), %.2g on the legs\n",
+        name, worstArc, arcVertices, worstStraight);
+      EXPECT_GT(arcVertices, 1000);
+      EXPECT_LT(worstArc, 0.01);
+      EXPECT_LT(worstStraight, 1e-9);
+    }
   }
+}
+
+TEST(Flatten, KinkedCenterlineDoesNotFoldTheSheet)
+{
+  // The U-bend tube of SharpBendHasNoFoldOver with a centerline that has a kink in the bend:
+  // moved by a 0.6 mm Gaussian bump (sigma 1.5 mm) towards the bend's centre, as a computed
+  // centerline's tangent can turn sharply at a fold or polyp. Its normal planes then cross
+  // inside the tube (the bump's curvature, about 0.6 / 1.5^2 on top of 1 / 20, brings the
+  // crossing within the tube's radius): with the given tangents the sheet folds over there;
+  // with the planes regularised it does not, and the sheet hardly changes elsewhere.
+  const double radius = 10.0, bend = 2.0 * radius;
+  const SampledCurve curve = UBendCurve(30.0, bend, 0.5);
+  const TriangleMesh mesh = TubeMesh(curve, UniformAngles(96, 0.01), [&](int, double) { return radius; });
+  std::vector<Eigen::Vector3d> points = curve.Points;
+  const double sKink = 30.0 + 0.5 * M_PI * bend;
+  const Eigen::Vector3d centre(bend, 0.0, 30.0);
+  for (std::size_t i = 0; i < points.size(); ++i)
+  {
+    const double u = (curve.S[i] - sKink) / 1.5;
+    const Eigen::Vector3d towardsCentre = (centre - points[i]).normalized();
+    points[i] += 0.6 * std::exp(-0.5 * u * u) * towardsCentre;
+  }
+  FlattenCenterline kinked;
+  kinked.Points = points;
+  kinked.Frames = RotationMinimizingFrames(points, Eigen::Vector3d::UnitY());
+
+  FlattenOptions asGiven;
+  asGiven.CutAngle = M_PI / 2;
+  asGiven.SweepLimit = 0.0;
+  const FlattenResult folded = FlattenTube(mesh, kinked, asGiven);
+  PrintDistortion("U-bend 2r, kinked centerline, planes as given", folded);
+  EXPECT_GT(folded.SweepRatioBefore, 1.0);
+  EXPECT_EQ(folded.RegularisedSamples, 0);
+  EXPECT_GT(folded.FoldedTriangles, 0);
+
+  FlattenOptions regularised;
+  regularised.CutAngle = M_PI / 2;
+  const FlattenResult r = FlattenTube(mesh, kinked, regularised);
+  PrintDistortion("U-bend 2r, kinked centerline, planes regularised", r);
+  EXPECT_GT(r.RegularisedSamples, 0);
+  EXPECT_LE(r.SweepRatioAfter, regularised.SweepLimit);
+  EXPECT_EQ(r.FoldedTriangles, 0);
+  EXPECT_EQ(r.OverhangingTriangles, 0);
+  EXPECT_EQ(r.DegenerateTriangles, 0);
+  ExpectSourcesConsistent(mesh, r);
+  // Only the planes near the kink move (the bump spans +-4.5 mm = 9 samples each way).
+  EXPECT_LT(r.RegularisedSamples, 60);
+  int moved = 0;
+  for (Eigen::Index v = 0; v < mesh.NumberOfPoints(); ++v)
+  {
+    const double s = folded.ArcLength[v];
+    if (std::abs(s - sKink) > 20.0)
+    {
+      moved += std::abs(r.ArcLength[v] - s) > 1e-9 || std::abs(r.Angle[v] - folded.Angle[v]) > 1e-9;
+    }
+  }
+  EXPECT_EQ(moved, 0) << "vertices far from the kink changed";
+  // Flags agree with the counts.
+  int flaggedFolded = 0, flaggedOverhang = 0;
+  for (const std::uint8_t f : folded.TriangleFlags)
+  {
+    flaggedFolded += (f & SheetTriangleFoldedOver) != 0;
+    flaggedOverhang += (f & SheetTriangleOverhang) != 0;
+  }
+  EXPECT_EQ(flaggedFolded, folded.FoldedTriangles);
+  EXPECT_EQ(flaggedOverhang, folded.OverhangingTriangles);
+}
+
+TEST(Flatten, OverhangIsNotFoldOver)
+{
+  // A straight tube (radius 10) with a ring-shaped bulge whose profile is more than half a
+  // circle: a circle of radius 3 centred 1.5 mm inside the wall, so near its base the wall
+  // runs back against the axis (like a polyp's rim, which meets the wall at a right angle,
+  // only more so). The surface is embedded and the straight tube's coordinates are a
+  // one-to-one map, so nothing folds over; but the sheet is not a height field over (x, y)
+  // at the undercut: those triangles overhang.
+  const double radius = 10.0, b = 3.0, c = 1.5, s0 = 30.0, length = 60.0;
+  const double psiMax = std::acos(-c / b); // where the circle meets the wall, 120 deg
+  std::vector<double> ringS, ringRho;
+  auto addWall = [&](double from, double to) {
+    const int steps = static_cast<int>(std::ceil((to - from) / 0.25));
+    for (int k = ringS.empty() ? 0 : 1; k <= steps; ++k)
+    {
+      ringS.push_back(from + (to - from) * k / steps);
+      ringRho.push_back(radius);
+    }
+  };
+  addWall(0.0, s0 - b * std::sin(psiMax));
+  const int arcSteps = static_cast<int>(std::ceil(2.0 * psiMax * b / 0.25));
+  for (int k = 1; k < arcSteps; ++k)
+  {
+    const double psi = -psiMax + 2.0 * psiMax * k / arcSteps;
+    ringS.push_back(s0 + b * std::sin(psi));
+    ringRho.push_back(radius - c - b * std::cos(psi));
+  }
+  ringS.push_back(s0 + b * std::sin(psiMax));
+  ringRho.push_back(radius);
+  addWall(s0 + b * std::sin(psiMax), length);
+  SampledCurve rings;
+  for (const double s : ringS)
+  {
+    rings.Points.emplace_back(0.0, 0.0, s);
+    rings.Frames.push_back({ Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY() });
+  }
+  const TriangleMesh mesh = TubeMesh(rings, UniformAngles(120, 0.01), [&](int i, double) { return ringRho[i]; });
+  const SampledCurve axis = StraightCurve(length, 0.5);
+  const FlattenResult r = FlattenTube(mesh, ToCenterline(axis));
+  PrintDistortion("tube with an undercut ring", r);
+  EXPECT_EQ(r.FoldedTriangles, 0);
+  EXPECT_EQ(r.DegenerateTriangles, 0);
+  // The undercut: the rings between psi = 90 and 120 deg on both sides, two triangles per
+  // quad and 120 quads around (plus the cut's split triangles).
+  int undercut = 0;
+  for (std::size_t i = 0; i + 1 < ringS.size(); ++i)
+  {
+    undercut += ringS[i + 1] < ringS[i];
+  }
+  EXPECT_GE(undercut, 10);
+  EXPECT_GE(r.OverhangingTriangles, 2 * 120 * undercut);
+  EXPECT_LE(r.OverhangingTriangles, 2 * 120 * undercut + 8 * undercut);
+  EXPECT_EQ(r.RegularisedSamples, 0);
 }
 
 TEST(Flatten, CloseHelixTurnsStayLocal)
@@ -503,7 +661,8 @@ TEST(Flatten, CloseHelixTurnsStayLocal)
   const TriangleMesh mesh = TubeMesh(curve, UniformAngles(64, 0.05), [](int, double) { return 8.0; }, &ring);
   const FlattenResult r = FlattenTube(mesh, ToCenterline(curve));
   PrintDistortion("helix", r);
-  EXPECT_EQ(r.FlippedTriangles, 0);
+  EXPECT_EQ(r.FoldedTriangles, 0);
+  EXPECT_EQ(r.OverhangingTriangles, 0);
   double worst = 0.0;
   for (std::size_t i = 0; i < r.Sources.size(); ++i)
   {
@@ -522,7 +681,8 @@ TEST(Flatten, CenterlineWithoutFramesOrArcLength)
   FlattenCenterline line;
   line.Points = ToCenterline(tube.Curve, 8).Points;
   const FlattenResult r = FlattenTube(tube.Mesh, line);
-  EXPECT_EQ(r.FlippedTriangles, 0);
+  EXPECT_EQ(r.FoldedTriangles, 0);
+  EXPECT_EQ(r.OverhangingTriangles, 0);
   ExpectCleanCut(r, FoldAndBumpTube::Length);
   EXPECT_NEAR(r.ReferenceRadius, FoldAndBumpTube::Radius, 1e-9);
 }

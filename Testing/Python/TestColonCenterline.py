@@ -111,6 +111,10 @@ def nearest_index(points, targets):
 test = phantom()
 truth = ft.fetch(test, 1)
 Q = ft.points(truth)
+# The true centerline (samples every 0.5 mm) every 0.1 mm, so that its part inside a crop
+# starts and ends on the crop's faces.
+dense_truth = np.concatenate([Q[i] + np.linspace(0.0, 1.0, 5, endpoint=False)[:, None] * (Q[i + 1] - Q[i])
+                              for i in range(len(Q) - 1)] + [Q[-1:]])
 true_normal0 = ft.point_array(truth, "Normal")[0].tolist()
 proxy, line = centerline_of(test)
 ft.check(proxy.IsoValue == -500.0 and proxy.SampleSpacing == 1.0 and proxy.UseEndPoints == 0
@@ -181,6 +185,19 @@ ft.check(abs(ft.point_array(user, "ArcLength")[-1] - 63.0) <= 1.5,
 section = Q[(s_true >= 12.0) & (s_true <= 75.0)]
 d = distance_to_polyline(U, section) / VOXEL
 ft.check(d.mean() <= 1.0 and d.max() <= 2.0, "user end points: mean %.3f, max %.3f voxel from the truth" % (d.mean(), d.max()))
+# End points on the flanks of folds (fold 1's crest is at s = 21.9 mm, fold 4's at 85.0,
+# 8 mm wide) and one on a flank next to a polyp: the line starts and ends there, centred.
+for s_a, s_b in ((19.5, 87.5), (24.0, 82.0)):
+    a, b = Q[np.argmin(np.abs(s_true - s_a))], Q[np.argmin(np.abs(s_true - s_b))]
+    _, flank = centerline_of(test, UseEndPoints=1, StartPoint=a.tolist(), EndPoint=b.tolist())
+    F = ft.points(flank)
+    part = Q[(s_true >= s_a) & (s_true <= s_b)]
+    d, d_back = distance_to_polyline(F, Q) / VOXEL, distance_to_polyline(part, F) / VOXEL
+    ft.check(d.mean() <= 1.0 and d.max() <= 2.0 and d_back.max() <= 2.0
+             and max(np.linalg.norm(F[0] - a), np.linalg.norm(F[-1] - b)) <= 2 * VOXEL,
+             "user end points on fold flanks (s = %.1f and %.1f mm): mean %.3f, max %.3f voxel from the truth, "
+             "truth to line max %.3f voxel; ends %.2f and %.2f mm from the points"
+             % (s_a, s_b, d.mean(), d.max(), d_back.max(), np.linalg.norm(F[0] - a), np.linalg.norm(F[-1] - b)))
 _, backwards = centerline_of(test, UseEndPoints=1, StartPoint=end.tolist(), EndPoint=start.tolist())
 B = ft.points(backwards)
 ft.check(np.linalg.norm(B[0] - end) <= 2 * VOXEL and np.linalg.norm(B[-1] - start) <= 2 * VOXEL,
@@ -204,6 +221,20 @@ d, d_back = distance_to_polyline(S, part) / VOXEL, distance_to_polyline(part, S)
 ft.check(max(d.mean(), d_back.mean()) <= 1.0 and max(d.max(), d_back.max()) <= 2.0,
          "subset: mean %.3f / %.3f, max %.3f / %.3f voxel from the truth (both ways)"
          % (d.mean(), d_back.mean(), d.max(), d_back.max()))
+# Crops whose faces the colon crosses obliquely (16 to 30 degrees), through plain wall
+# (z 10 to 89, the crop that once drifted by 13 voxels), through a fold's flank (z 16 to 83)
+# and across two fold crests (z 20 to 79): the bounds over the whole length, and the
+# ends on the true centerline where it leaves the crop.
+for z0, z1 in ((10, 89), (16, 83), (20, 79)):
+    _, crop_line = centerline_of(simple.ExtractSubset(Input=test, VOI=[0, 79, 0, 79, z0, z1]))
+    inside = dense_truth[(dense_truth[:, 2] >= z0) & (dense_truth[:, 2] <= z1)]
+    C = ft.points(crop_line)
+    d, d_back = distance_to_polyline(C, inside) / VOXEL, distance_to_polyline(inside, C) / VOXEL
+    ends = (np.linalg.norm(C[0] - inside[0]), np.linalg.norm(C[-1] - inside[-1]))
+    ft.check(max(d.mean(), d_back.mean()) <= 1.0 and max(d.max(), d_back.max()) <= 2.0 and max(ends) <= 2 * VOXEL,
+             "crop z %d to %d: mean %.3f / %.3f, max %.3f / %.3f voxel from the truth (both ways); ends %.2f and "
+             "%.2f mm from where the true centerline leaves the crop"
+             % (z0, z1, d.mean(), d_back.mean(), d.max(), d_back.max(), ends[0], ends[1]))
 from vtkmodules.vtkCommonDataModel import vtkImageData
 subset = ft.fetch(sub)
 e, o, h = subset.GetExtent(), subset.GetOrigin(), subset.GetSpacing()

@@ -149,24 +149,42 @@ def check_sheet(surface_data, sheet, what, automatic_radius=True):
     return T, signed_xy_areas(P, T)
 
 
-def check_flips(sheet, T, xy_area, what, polyps=True, computed_line=False):
-    """Flipped = (x, y) orientation against the sheet's. Only the rim of a polyp (a ball on
-    the wall, whose flanks lean over the radial direction) may flip. With a computed
-    centerline a few more may: its tangent turns by up to several degrees per millimetre at
-    folds (the true line's does not), and where its bend radius drops below the lumen's
-    radius the normal planes cross inside the lumen; at most 0.02 % of the triangles."""
-    flipped = xy_area * np.sign(xy_area.sum()) < 0
-    reported = int(field(sheet, "FlippedTriangles"))
-    ft.check(reported == int(flipped.sum()), "%s: FlippedTriangles %d equals the count of "
-             "triangles with the wrong (x, y) orientation" % (what, reported))
+def check_orientation(sheet, T, xy_area, what, polyps=True):
+    """Fold-over (the map reverses a triangle: the sheet normal against the surface normal
+    carried through the map's Jacobian, or the centerline's normal planes crossing) must not
+    happen anywhere, with the true or the computed centerline. Overhang (a faithful image
+    that is not a height field over (x, y): (x, y) orientation against the sheet's) is
+    allowed only on the polyps, balls centred on the wall whose rims curve back over their
+    base; without polyps there is none. A needle triangle may turn over between the chords of
+    its curved image (an inverted sliver, not a fold of the map): at most one in 10^4."""
+    folded, overhangs = int(field(sheet, "FoldedTriangles")), int(field(sheet, "OverhangingTriangles"))
+    slivers = int(field(sheet, "InvertedSlivers"))
+    flags = {name: vtk_to_numpy(sheet.GetCellData().GetArray(name)) for name in ("FoldedOver", "Overhang")}
+    ft.check(folded == 0 and int(flags["FoldedOver"].sum()) == 0,
+             "%s: no triangle folds over (FoldedTriangles %d; %d inverted slivers of %d triangles)"
+             % (what, folded, slivers, len(T)))
+    ft.check(slivers <= max(1, int(1e-4 * len(T))), "%s: %d inverted slivers (at most 1 in 10^4)" % (what, slivers))
+    overhanging = xy_area * np.sign(xy_area.sum()) < 0
+    ft.check(overhangs == int(overhanging.sum()) == int(flags["Overhang"].sum())
+             and np.array_equal(flags["Overhang"].astype(bool), overhanging),
+             "%s: OverhangingTriangles %d and the Overhang cell array are the triangles with the wrong "
+             "(x, y) orientation" % (what, overhangs))
     on_polyp = (ft.point_array(sheet, "FeatureType")[T] == 2).any(axis=1)
-    elsewhere = int((flipped & ~on_polyp).sum())
-    allowed = int(0.0002 * len(T)) if computed_line else 0
-    ft.check(elsewhere <= allowed, "%s: %d flipped triangles on the wall and the folds (limit %d), %d on polyps"
-             % (what, elsewhere, allowed, int((flipped & on_polyp).sum())))
+    elsewhere = int((overhanging & ~on_polyp).sum())
+    ft.check(elsewhere == 0, "%s: %d overhanging triangles on the polyps' rims, %d on the wall and the folds"
+             % (what, int((overhanging & on_polyp).sum()), elsewhere))
     if not polyps:
-        ft.check(reported <= allowed, "%s: %d flipped triangles (limit %d)" % (what, reported, allowed))
+        ft.check(overhangs == 0, "%s: no overhang without polyps (%d)" % (what, overhangs))
     ft.check(int(field(sheet, "DegenerateTriangles")) == 0, "%s: no degenerate sheet triangle" % what)
+    return overhangs
+
+
+def curvature_vector_at(line, s0):
+    """A centerline's point at arc length s0 and its curvature vector dT/ds (1/mm) there,
+    from its tangents over +-2 mm."""
+    s, P, T = ft.point_array(line, "ArcLength"), ft.points(line), ft.point_array(line, "Tangent")
+    a, b, c = (int(np.argmin(np.abs(s - v))) for v in (s0 - 2.0, s0 + 2.0, s0))
+    return P[c], (T[b] - T[a]) / (s[b] - s[a])
 
 
 def curvature_at(line, s0):
@@ -179,9 +197,9 @@ def curvature_at(line, s0):
 def check_features(sheet, table, cut_angle, what, x_tol, y_tol, true_line):
     """Folds as ridges at the right x; polyps at the right (x, y) with their diameter. The
     sheet's x is the centerline's arc length, so at distance rho from a centerline of
-    curvature k a length along it is stretched or shrunk by up to k rho (about 25 % for a
-    polyp 9 mm out in the S-curve's tightest turn): the diameter must be within 5 % plus
-    that, which is 5 % on a straight colon."""
+    curvature k a length along x is stretched by AxialStretch = 1 / (1 - k rho cos) (0.72 to
+    1.1 for these polyps): the diameter in the sheet must be within 5 % plus that (5 % on a
+    straight colon), and within 5 % once AxialStretch is undone about the polyp."""
     P = ft.points(sheet).astype(float)
     R, W = field(sheet, "ReferenceRadius"), field(sheet, "SheetWidth")
     fid, ftype = ft.point_array(sheet, "FeatureId"), ft.point_array(sheet, "FeatureType")
@@ -237,13 +255,36 @@ def check_features(sheet, table, cut_angle, what, x_tol, y_tol, true_line):
             ft.check(abs(x_c - s0) <= x_tol and abs(dy) <= y_tol,
                      "%s: polyp %d at the right (x, y) = (%.2f, %.2f) mm: off by %.2f, %.2f mm"
                      % (what, fid_row, s0, y_true, x_c - s0, dy))
-            centre = np.array([table["CenterX_mm"][row], table["CenterY_mm"][row], table["CenterZ_mm"][row]])
-            line_points = ft.points(true_line)
-            rho_c = np.linalg.norm(line_points - centre, axis=1).min()
-            bound = 5.0 + 100.0 * curvature_at(true_line, s0) * rho_c
+            # x = arc length stretches lengths along x by AxialStretch, 1 / (1 - k . (P - C))
+            # for the curvature vector k of the line at C: check it against the true line at
+            # the polyp's centre (its base, on the wall), then undo it about the polyp to
+            # measure the diameter as on the colon.
+            stretch = ft.point_array(sheet, "AxialStretch")[fid == fid_row]
+            s_ax = float(np.median(stretch))
+            C, k = curvature_vector_at(true_line, s0)
+            original = ft.point_array(sheet, "OriginalCoordinates")[fid == fid_row]
+            predicted = 1.0 / (1.0 - (original - C) @ k)
+            ft.check(np.median(np.abs(stretch - predicted)) <= 0.03,
+                     "%s: polyp %d: AxialStretch %.3f (median), %.3f from the true line's curvature (median "
+                     "difference %.3f)" % (what, fid_row, s_ax, np.median(predicted),
+                                           np.median(np.abs(stretch - predicted))))
+            x0 = float(np.median(Q[:, 0]))
+            _, corrected, used_c = fitted_sphere(np.c_[x0 + (Q[:, 0] - x0) / stretch, rho * np.sin(dphi),
+                                                       rho * np.cos(dphi)])
+            corrected_error = 100.0 * (corrected - true_r) / true_r
+            results[fid_row] += (corrected_error, s_ax)
+            # In the sheet's own coordinates the ball becomes an ellipsoid stretched by s_ax
+            # along x (a bent tube cannot be laid flat without distortion); the fitted sphere
+            # lies between its axes.
+            bound = 5.0 + 100.0 * abs(s_ax - 1.0)
             ft.check(abs(error) <= bound and used >= 30,
-                     "%s: polyp %d (placement %d) diameter %.3f mm vs %.3f: %+.2f %% (limit %.1f %%, %d vertices)"
-                     % (what, fid_row, int(table["Placement"][row]), 2 * radius, 2 * true_r, error, bound, used))
+                     "%s: polyp %d (placement %d) diameter in the sheet %.3f mm vs %.3f: %+.2f %% (limit %.1f %%, "
+                     "%d vertices)" % (what, fid_row, int(table["Placement"][row]), 2 * radius, 2 * true_r, error,
+                                       bound, used))
+            ft.check(abs(corrected_error) <= 5.0 and used_c >= 30,
+                     "%s: polyp %d (placement %d) diameter with AxialStretch undone %.3f mm vs %.3f: %+.2f %% "
+                     "(limit 5 %%, %d vertices)" % (what, fid_row, int(table["Placement"][row]), 2 * corrected,
+                                                    2 * true_r, corrected_error, used_c))
     return results
 
 
@@ -262,13 +303,13 @@ proxy, sheet = flatten(surface, truth)
 ft.check(proxy.CutAngle == 0.0 and proxy.UseReferenceRadius == 0 and proxy.ReferenceRadius == 10.0,
          "defaults: cut angle 0 deg, automatic reference radius (10 mm when set)")
 T, xy = check_sheet(surface_data, sheet, "Test, true centerline")
-check_flips(sheet, T, xy, "Test, true centerline")
+check_orientation(sheet, T, xy, "Test, true centerline")
 true_data = ft.fetch(test, 1)
 check_features(sheet, table, 0.0, "Test, true centerline", 1.0, 1.0, true_data)
 _, computed_sheet = flatten(surface, computed)
 T_c, xy_c = check_sheet(surface_data, computed_sheet, "Test, computed centerline")
 check_features(computed_sheet, table, 0.0, "Test, computed centerline", 1.5, 1.5, true_data)
-check_flips(computed_sheet, T_c, xy_c, "Test, computed centerline", computed_line=True)
+check_orientation(computed_sheet, T_c, xy_c, "Test, computed centerline")
 
 # ---------------------------------------------------------------------------------------
 # 2. The Sharp bend preset (bend radius twice the lumen radius) and both presets without
@@ -282,8 +323,50 @@ for name, line in (("true", simple.OutputPort(bend, 1)), ("computed", bend_line)
     _, bend_sheet = flatten(bend_surface, line)
     what = "Sharp bend, %s centerline" % name
     T_b, xy_b = check_sheet(bend_data, bend_sheet, what)
-    check_flips(bend_sheet, T_b, xy_b, what, computed_line=name == "computed")
+    check_orientation(bend_sheet, T_b, xy_b, what)
     check_features(bend_sheet, feature_table(bend), 0.0, what, 1.5, 1.5, ft.fetch(bend, 1))
+
+# A kink in the centerline where it bends (a 0.6 mm bump, sigma 1.5 mm, towards the bend's
+# centre, as a computed centerline's tangent can turn sharply at a fold or polyp), without
+# frames so that Colon Flatten makes them from the kinked points: its normal planes would
+# cross inside the lumen; the filter tilts them and nothing folds over.
+kinked = simple.ProgrammableFilter(Input=simple.OutputPort(bend, 1), OutputDataSetType="vtkPolyData", Script="""
+import numpy as np
+from vtkmodules.util.numpy_support import vtk_to_numpy, numpy_to_vtk
+from vtkmodules.vtkCommonCore import vtkPoints
+from vtkmodules.vtkCommonDataModel import vtkCellArray
+source = inputs[0].VTKObject
+P = vtk_to_numpy(source.GetPoints().GetData()).astype(float)
+T = vtk_to_numpy(source.GetPointData().GetArray("Tangent")).astype(float)
+s = vtk_to_numpy(source.GetPointData().GetArray("ArcLength")).astype(float)
+k = np.gradient(T, s, axis=0)
+bending = np.flatnonzero(np.linalg.norm(k, axis=1) > 0.02)
+middle = s[bending[len(bending) // 2]]
+towards = k / np.maximum(np.linalg.norm(k, axis=1), 1e-12)[:, None]
+P += (0.6 * np.exp(-0.5 * ((s - middle) / 1.5) ** 2))[:, None] * towards
+points = vtkPoints()
+points.SetData(numpy_to_vtk(P, deep=1))
+line = vtkCellArray()
+line.InsertNextCell(len(P))
+for i in range(len(P)):
+    line.InsertCellPoint(i)
+output.SetPoints(points)
+output.SetLines(line)
+""")
+_, kinked_sheet = flatten(bend_surface, kinked)
+# (Running a Programmable Filter binds numpy_interface's max, min, ... in __main__ in place of
+# the builtins; put the builtins back.)
+import builtins
+for _name in ("abs", "all", "any", "max", "min", "round", "sum"):
+    globals()[_name] = getattr(builtins, _name)
+T_k, xy_k = check_sheet(bend_data, kinked_sheet, "Sharp bend, kinked centerline")
+ft.check(field(kinked_sheet, "SweepRatio") > 1.0 and field(kinked_sheet, "SweepRatioUsed") <= 0.8 + 1e-12
+         and int(field(kinked_sheet, "RegularisedCenterlineSamples")) > 0,
+         "Sharp bend, kinked centerline: its planes would cross inside the lumen (sweep ratio %.2f); %d of them "
+         "tilted by up to %.1f deg (sweep ratio %.2f)"
+         % (field(kinked_sheet, "SweepRatio"), int(field(kinked_sheet, "RegularisedCenterlineSamples")),
+            field(kinked_sheet, "MaximumPlaneTilt"), field(kinked_sheet, "SweepRatioUsed")))
+check_orientation(kinked_sheet, T_k, xy_k, "Sharp bend, kinked centerline")
 
 for name, geometry in (("Test", {}), ("Sharp bend", dict(Dimensions=[128, 64, 112], PathShape=2))):
     plain = phantom(Preset=3, PolypRadius=0.0, **geometry)
@@ -295,7 +378,7 @@ for name, geometry in (("Test", {}), ("Sharp bend", dict(Dimensions=[128, 64, 11
         _, plain_sheet = flatten(plain_surface, line)
         what = "%s without polyps, %s centerline" % (name, line_name)
         T_p, xy_p = check_sheet(ft.fetch(plain_surface), plain_sheet, what)
-        check_flips(plain_sheet, T_p, xy_p, what, polyps=False, computed_line=line_name == "computed")
+        check_orientation(plain_sheet, T_p, xy_p, what, polyps=False)
 
 # A straight colon: there the sheet is laid out without stretching along x, and every polyp
 # (on the wall, on a fold's crest, on a fold's side) keeps its diameter within 5 %.
@@ -309,7 +392,7 @@ for name, line in (("true", simple.OutputPort(straight, 1)), ("computed", straig
     _, straight_sheet = flatten(straight_surface, line)
     what = "Straight, %s centerline" % name
     T_s, xy_s = check_sheet(ft.fetch(straight_surface), straight_sheet, what)
-    check_flips(straight_sheet, T_s, xy_s, what, computed_line=name == "computed")
+    check_orientation(straight_sheet, T_s, xy_s, what)
     check_features(straight_sheet, feature_table(straight), 0.0, what, 1.0, 1.0, straight_truth)
 
 # ---------------------------------------------------------------------------------------
@@ -355,7 +438,7 @@ C = ft.points(cyl_sheet)
 area, edge = field(cyl_sheet, "AreaRatio"), field(cyl_sheet, "EdgeLengthRatio")
 # (The cylinder source's points are single precision.)
 ft.check(abs(field(cyl_sheet, "ReferenceRadius") - 10.0) < 1e-5 and np.abs(C[:, 2]).max() < 1e-5
-         and int(field(cyl_sheet, "FlippedTriangles")) == 0,
+         and int(field(cyl_sheet, "FoldedTriangles")) == 0 and int(field(cyl_sheet, "OverhangingTriangles")) == 0,
          "cylinder: R_ref = 10 mm, every vertex at z = 0, no flipped triangle")
 ft.check(abs(np.ptp(C[:, 0]) - 60.0) < 1e-5 and abs(C[:, 0].min() - 10.0) < 1e-5,
          "cylinder: x spans its 60 mm from arc length 10 to 70 mm")
