@@ -1,6 +1,7 @@
 #include "vtkColonCTPhantomSource.h"
 
 #include "ColonPhantom.h"
+#include "FoldRemovalParallel.h"
 
 #include "vtkCellArray.h"
 #include "vtkDoubleArray.h"
@@ -25,6 +26,7 @@
 #include <memory>
 #include <new>
 #include <stdexcept>
+#include <vector>
 
 vtkStandardNewMacro(vtkColonCTPhantomSource);
 
@@ -239,6 +241,13 @@ int vtkColonCTPhantomSource::RequestInformation(
   }
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
   outInfo->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent, 6);
+  // Any sub-extent (a parallel run's pieces) is made from the whole z-slices it spans: the
+  // phantom is generated slice by slice.
+  outInfo->Set(vtkAlgorithm::CAN_PRODUCE_SUB_EXTENT(), 1);
+  // The centerline and the table go to piece 0 only (without this the pipeline would ask
+  // every process for all of them).
+  outputVector->GetInformationObject(1)->Set(vtkAlgorithm::CAN_HANDLE_PIECE_REQUEST(), 1);
+  outputVector->GetInformationObject(2)->Set(vtkAlgorithm::CAN_HANDLE_PIECE_REQUEST(), 1);
   outInfo->Set(vtkDataObject::SPACING(), spacing, 3);
   outInfo->Set(vtkDataObject::ORIGIN(), origin, 3);
   vtkDataObject::SetPointDataActiveScalarInfo(outInfo, VTK_FLOAT, 1);
@@ -268,7 +277,24 @@ int vtkColonCTPhantomSource::RequestData(
   this->UpdateProgress(VolumeProgressStart);
 
   const foldremoval::ColonPhantomSpec& spec = phantom->Spec();
-  const vtkIdType voxels = static_cast<vtkIdType>(phantom->NumberOfVoxels());
+  // The requested part of the volume: all of it, unless a parallel run (one z-slab per
+  // process) or a consumer asks for less.
+  int extent[6] = { 0, spec.Dimensions[0] - 1, 0, spec.Dimensions[1] - 1, 0, spec.Dimensions[2] - 1 };
+  vtkInformation* imageInfo = outputVector->GetInformationObject(0);
+  if (imageInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT()))
+  {
+    int requested[6];
+    imageInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(), requested);
+    for (int a = 0; a < 3; ++a)
+    {
+      extent[2 * a] = std::max(extent[2 * a], requested[2 * a]);
+      extent[2 * a + 1] = std::min(extent[2 * a + 1], requested[2 * a + 1]);
+    }
+  }
+  const bool empty = extent[0] > extent[1] || extent[2] > extent[3] || extent[4] > extent[5];
+  const int size[3] = { empty ? 0 : extent[1] - extent[0] + 1, empty ? 0 : extent[3] - extent[2] + 1,
+    empty ? 0 : extent[5] - extent[4] + 1 };
+  const vtkIdType voxels = static_cast<vtkIdType>(size[0]) * size[1] * size[2];
   vtkNew<vtkFloatArray> hu;
   vtkNew<vtkIntArray> featureId, featureType;
   hu->SetName("HU");
@@ -296,29 +322,71 @@ int vtkColonCTPhantomSource::RequestData(
     return 0;
   }
 
-  const bool completed = phantom->GenerateVolume(hu->GetPointer(0), featureId->GetPointer(0),
-    featureType->GetPointer(0),
-    [this](double fraction)
-    {
-      this->UpdateProgress(
-        VolumeProgressStart + (VolumeProgressEnd - VolumeProgressStart) * fraction);
-      return !this->CheckAbort();
-    });
-  if (!completed)
+  const auto progress = [this](double fraction)
   {
-    return 1; // aborted: leave the outputs empty
+    this->UpdateProgress(VolumeProgressStart + (VolumeProgressEnd - VolumeProgressStart) * fraction);
+    return !this->CheckAbort();
+  };
+  if (voxels > 0 && size[0] == spec.Dimensions[0] && size[1] == spec.Dimensions[1])
+  {
+    if (!phantom->GenerateSlices(extent[4], size[2], hu->GetPointer(0), featureId->GetPointer(0),
+          featureType->GetPointer(0), progress))
+    {
+      return 1; // aborted: leave the outputs empty
+    }
+  }
+  else if (voxels > 0)
+  {
+    // Whole slices are generated, then cut to the requested rows and columns.
+    const std::size_t slab = std::size_t(spec.Dimensions[0]) * spec.Dimensions[1] * size[2];
+    std::vector<float> slabHU(slab);
+    std::vector<int> slabId(slab), slabType(slab);
+    if (!phantom->GenerateSlices(
+          extent[4], size[2], slabHU.data(), slabId.data(), slabType.data(), progress))
+    {
+      return 1;
+    }
+    vtkIdType out = 0;
+    for (int k = 0; k < size[2]; ++k)
+    {
+      for (int j = extent[2]; j <= extent[3]; ++j)
+      {
+        const std::size_t row = (std::size_t(k) * spec.Dimensions[1] + j) * spec.Dimensions[0];
+        for (int i = extent[0]; i <= extent[1]; ++i, ++out)
+        {
+          hu->SetValue(out, slabHU[row + i]);
+          featureId->SetValue(out, slabId[row + i]);
+          featureType->SetValue(out, slabType[row + i]);
+        }
+      }
+    }
   }
 
-  image->SetExtent(0, spec.Dimensions[0] - 1, 0, spec.Dimensions[1] - 1, 0, spec.Dimensions[2] - 1);
+  image->SetExtent(extent);
   image->SetSpacing(spec.Spacing[0], spec.Spacing[1], spec.Spacing[2]);
   image->SetOrigin(spec.Origin[0], spec.Origin[1], spec.Origin[2]);
   image->GetPointData()->SetScalars(hu);
   image->GetPointData()->AddArray(featureId);
   image->GetPointData()->AddArray(featureType);
 
-  FillCenterline(phantom->TrueCenterline(), centerline);
+  // The centerline and the table are single objects: only piece 0, on the first process of a
+  // parallel run, has them (ParaView may ask the other processes for a table's piece 0 too).
+  const auto firstPiece = [outputVector](int port)
+  {
+    vtkInformation* info = outputVector->GetInformationObject(port);
+    return foldremoval::IsFirstProcess() &&
+      (!info->Has(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER()) ||
+        info->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER()) == 0);
+  };
+  if (firstPiece(1))
+  {
+    FillCenterline(phantom->TrueCenterline(), centerline);
+  }
   this->UpdateProgress(0.98);
-  FillFeatureTable(phantom->Features(), table);
+  if (firstPiece(2))
+  {
+    FillFeatureTable(phantom->Features(), table);
+  }
   this->UpdateProgress(1.0);
   return 1;
 }

@@ -41,7 +41,10 @@
  * FoldWidth, PartialFolds, PolypRadius) apply only to CUSTOM; the fold profile and the image
  * properties (noise, blur, seed, HU values, label band) apply to every preset.
  *
- * In a parallel run the whole phantom is produced by the first process.
+ * In a parallel run each process makes only its part of the volume (the requested
+ * sub-extent, from the whole z-slices it spans; every voxel as in the serial volume, see
+ * foldremoval::ColonPhantom::GenerateSlices); the centerline and the table are on the first
+ * process (piece 0) only.
  *
  * @warning Nonsensical properties (zero or negative dimensions or spacing, a lumen too wide
  * for the volume, a polyp radius <= 0, a fold as high as the lumen radius, too many voxels)

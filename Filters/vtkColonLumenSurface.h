@@ -31,7 +31,8 @@
  * The output is triangles only, with no duplicate points, no zero-area triangles and no
  * edge shared by more than two triangles.
  *
- * In a parallel run the whole volume is requested and the first process makes the surface.
+ * In a parallel run piece 0 requests the whole volume and makes the whole surface; the other
+ * pieces request an empty extent and stay empty.
  *
  * @warning Errors (named with their fix, empty output): input not an image, no or a
  * multi-component scalar array, an empty or flat extent, no air or no tissue at IsoValue,

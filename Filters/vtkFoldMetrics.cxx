@@ -1,6 +1,7 @@
 #include "vtkFoldMetrics.h"
 
 #include "FeatureMetrics.h"
+#include "FoldRemovalParallel.h"
 #include "SurfaceCurvature.h"
 #include "FoldRemovalPolyDataMesh.h"
 #include "TriangleMesh.h"
@@ -354,12 +355,22 @@ int vtkFoldMetrics::FillOutputPortInformation(int port, vtkInformation* info)
 int vtkFoldMetrics::RequestData(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  vtkPolyData* input = vtkPolyData::GetData(inputVector[0], 0);
-  vtkPolyData* reference = vtkPolyData::GetData(inputVector[1], 0);
   vtkPolyData* output = vtkPolyData::GetData(outputVector, 0);
   vtkTable* table = vtkTable::GetData(outputVector, 1);
   output->Initialize();
   table->Initialize();
+  // A parallel run: the first process gathers the pieces of both surfaces and measures them
+  // whole; the other processes' outputs (surface and table) stay empty.
+  const vtkSmartPointer<vtkPolyData> wholeInput =
+    foldremoval::GatherPolyDataOnFirstProcess(vtkPolyData::GetData(inputVector[0], 0));
+  const vtkSmartPointer<vtkPolyData> wholeReference =
+    foldremoval::GatherPolyDataOnFirstProcess(vtkPolyData::GetData(inputVector[1], 0));
+  if (!foldremoval::IsFirstProcess())
+  {
+    return 1;
+  }
+  vtkPolyData* input = wholeInput;
+  vtkPolyData* reference = wholeReference;
   if (!input)
   {
     vtkErrorMacro("No Input surface; connect a triangulated vtkPolyData to port 0.");

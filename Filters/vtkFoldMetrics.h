@@ -59,6 +59,10 @@
  * Progress is reported during the curvature fits, which also check for abort (an aborted
  * run leaves empty outputs).
  *
+ * In a parallel run the first process gathers the pieces of Input and Reference (see
+ * FoldRemovalParallel.h) and measures the whole surfaces; the other processes' outputs are
+ * empty.
+ *
  * @warning Errors (vtkErrorMacro naming the problem and its fix, empty outputs): an empty
  * Input or Reference, non-triangle cells, a Reference with another number of points, a
  * missing, non-integer or multi-component label or type array, a feature with fewer than 3

@@ -1,9 +1,11 @@
 #include "vtkFoldPhantomSource.h"
 
 #include "FoldPhantom.h"
+#include "FoldRemovalParallel.h"
 
 #include "vtkCellArray.h"
 #include "vtkDoubleArray.h"
+#include "vtkExtractPolyDataPiece.h"
 #include "vtkIdTypeArray.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
@@ -13,6 +15,7 @@
 #include "vtkPointData.h"
 #include "vtkPoints.h"
 #include "vtkPolyData.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkTable.h"
 
 #include <algorithm>
@@ -245,6 +248,15 @@ int vtkFoldPhantomSource::FillOutputPortInformation(int port, vtkInformation* in
   return this->Superclass::FillOutputPortInformation(port, info);
 }
 
+int vtkFoldPhantomSource::RequestInformation(
+  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+{
+  // Both outputs take piece requests: the sheet is split, the table goes to piece 0.
+  outputVector->GetInformationObject(0)->Set(vtkAlgorithm::CAN_HANDLE_PIECE_REQUEST(), 1);
+  outputVector->GetInformationObject(1)->Set(vtkAlgorithm::CAN_HANDLE_PIECE_REQUEST(), 1);
+  return 1;
+}
+
 int vtkFoldPhantomSource::RequestData(
   vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
 {
@@ -287,8 +299,57 @@ int vtkFoldPhantomSource::RequestData(
     return 1;
   }
 
-  output->ShallowCopy(ToPolyData(phantom));
-  FillFeatureTable(phantom.Features, table);
+  // A piece of a parallel run: a contiguous range of the triangles (the whole sheet is cheap
+  // to make on every process); the table only with piece 0 on the first process.
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  const int piece = outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER())
+    ? outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER())
+    : 0;
+  const int pieces = outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES())
+    ? outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES())
+    : 1;
+  if (pieces > 1)
+  {
+    // Global point ids (ParaView's convention for points shared by pieces) let a filter that
+    // gathers the pieces rebuild the serial mesh, point order included.
+    vtkSmartPointer<vtkPolyData> whole = ToPolyData(phantom);
+    vtkNew<vtkIdTypeArray> globalIds;
+    globalIds->SetName("GlobalPointIds");
+    globalIds->SetNumberOfTuples(whole->GetNumberOfPoints());
+    for (vtkIdType v = 0; v < whole->GetNumberOfPoints(); ++v)
+    {
+      globalIds->SetValue(v, v);
+    }
+    whole->GetPointData()->AddArray(globalIds); // an attribute only after the extraction,
+    vtkNew<vtkExtractPolyDataPiece> extract;      // which would not copy global ids
+    extract->SetInputData(whole);
+    extract->CreateGhostCellsOff();
+    extract->UpdatePiece(piece, pieces, 0);
+    output->ShallowCopy(extract->GetOutput());
+    vtkDataArray* pieceIds = output->GetPointData()->GetArray("GlobalPointIds");
+    output->GetPointData()->SetGlobalIds(pieceIds);
+    // vtkExtractPolyDataPiece makes float points: put the sheet's double coordinates back.
+    vtkNew<vtkPoints> points;
+    points->SetDataTypeToDouble();
+    points->SetNumberOfPoints(output->GetNumberOfPoints());
+    for (vtkIdType v = 0; v < output->GetNumberOfPoints(); ++v)
+    {
+      points->SetPoint(v, whole->GetPoint(static_cast<vtkIdType>(pieceIds->GetComponent(v, 0))));
+    }
+    output->SetPoints(points);
+  }
+  else
+  {
+    output->ShallowCopy(ToPolyData(phantom));
+  }
+  // (ParaView may ask every process of a parallel run for a table's piece 0.)
+  vtkInformation* tableInfo = outputVector->GetInformationObject(1);
+  if (foldremoval::IsFirstProcess() &&
+    (!tableInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER()) ||
+      tableInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER()) == 0))
+  {
+    FillFeatureTable(phantom.Features, table);
+  }
   this->UpdateProgress(1.0);
   return 1;
 }

@@ -26,6 +26,11 @@
  * SheetLength, SheetWidth and MeshSpacing apply to every preset (the presets' features are
  * placed for the default 80 x 40 mm sheet).
  *
+ * In a parallel run (pieces requested) each piece is a contiguous range of the sheet's
+ * triangles with the points they use (points on a boundary between pieces are in both) and
+ * their global ids (point array GlobalPointIds, the index in the whole sheet); the feature
+ * table is in piece 0 only.
+ *
  * @warning On bad parameters (non-positive sizes, a spacing coarser than a feature, features
  * outside the sheet or overlapping) the source reports an error and produces empty outputs.
  */
@@ -110,6 +115,7 @@ protected:
   ~vtkFoldPhantomSource() override = default;
 
   int FillOutputPortInformation(int port, vtkInformation* info) override;
+  int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
   int Preset = PAPER_FIG_2A;

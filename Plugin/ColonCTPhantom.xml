@@ -32,7 +32,10 @@
         width; polyp diameter), Height_mm (fold height; polyp radius), AngularExtent (fraction
         of the circumference), Radius_mm (polyp radius), CenterX/Y/Z_mm (polyp centre; a
         fold's crest point at its angular centre) and Description.
-        In a parallel run the whole phantom is produced by the first process.
+        Parallel runs (mpiexec pvbatch, a pvserver on several processes): each process makes
+        only its part of the volume (the sub-extent ParaView asks for, a slab of z-slices),
+        every voxel with the serial volume's value, noise included; the True Centerline and
+        the Features table are on the first process only.
       </Documentation>
       <OutputPort name="Volume" index="0" />
       <OutputPort name="True Centerline" index="1" />

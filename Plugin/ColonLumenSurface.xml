@@ -26,8 +26,11 @@
         Errors (with an empty output): input not an image, no or multi-component scalars,
         an empty or flat volume, no air or no tissue at Iso Value, a seed outside the volume
         or in tissue, no air component away from the volume's edges.
-        In a parallel run the whole volume is requested and the first process makes the
-        surface.
+        Parallel runs (mpiexec pvbatch, a pvserver on several processes): the lumen is a
+        property of the whole volume, so the first process asks its input for the whole
+        volume (the others ask for none of it: image readers and the Colon CT Phantom then
+        read or make it once) and makes the whole surface; the other processes' outputs are
+        empty.
       </Documentation>
 
       <InputProperty name="Input" command="SetInputConnection">

@@ -50,6 +50,10 @@
         non-triangle cells, a Reference with another number of points, a missing, non-integer
         or multi-component label or type array, a feature with fewer than 3 points or without
         wall around it, a stretch axis zero or normal to the surface.
+        Parallel runs (mpiexec pvbatch, a pvserver on several processes): the pieces of Input
+        and Reference are gathered on the first process (a point shared by pieces kept once:
+        by global point id when the pieces have them, else by identical coordinates), which
+        measures the whole surfaces; the other processes' surface and table outputs are empty.
       </Documentation>
       <OutputPort name="Surface" index="0" />
       <OutputPort name="Features" index="1" />

@@ -22,6 +22,11 @@
         of its span; polyp: centre), Width_mm (fold w; polyp diameter), Extent (fraction of
         the sheet width), Height_mm (fold h; polyp r), Radius_mm (polyp r) and
         CrestCurvature_per_mm (fold h pi^2/w^2; polyp 1/r).
+        Parallel runs (mpiexec pvbatch, a pvserver on several processes): each process makes
+        its piece of the sheet, a contiguous range of the triangles with the points they use
+        (points on a boundary between pieces are in both) and their global ids (point array
+        GlobalPointIds, the index in the whole sheet); the Features table is on the first
+        process only.
       </Documentation>
       <OutputPort name="Surface" index="0" />
       <OutputPort name="Features" index="1" />

@@ -1464,7 +1464,7 @@ std::vector<ColonFeature> ColonPhantom::Features() const
   return features;
 }
 
-void ColonPhantom::GenerateSlice(int k, float* hu, int* featureId, int* featureType,
+void ColonPhantom::GenerateSlice(int k, float* sliceHU, int* sliceFeatureId, int* sliceFeatureType,
   float* best2, int* bestVertex, float* background, const float* backgroundXY) const
 {
   const ColonPhantomSpec& spec = this->Specification;
@@ -1472,7 +1472,6 @@ void ColonPhantom::GenerateSlice(int k, float* hu, int* featureId, int* featureT
   const double sx = spec.Spacing[0], sy = spec.Spacing[1];
   const double ox = spec.Origin[0], oy = spec.Origin[1];
   const double z = spec.Origin[2] + k * spec.Spacing[2];
-  const std::size_t base = std::size_t(k) * nx * ny;
 
   // 1. Nearest coarse centerline sample per voxel of the slice, for voxels within reach.
   const double reach = this->NearRadius + this->CoarseStride * SampleStep;
@@ -1550,14 +1549,14 @@ void ColonPhantom::GenerateSlice(int k, float* hu, int* featureId, int* featureT
         }
         best2[cell] = std::numeric_limits<float>::infinity();
       }
-      hu[base + cell] = value;
-      if (featureId)
+      sliceHU[cell] = value;
+      if (sliceFeatureId)
       {
-        featureId[base + cell] = id;
+        sliceFeatureId[cell] = id;
       }
-      if (featureType)
+      if (sliceFeatureType)
       {
-        featureType[base + cell] = type;
+        sliceFeatureType[cell] = type;
       }
     }
   }
@@ -1567,10 +1566,9 @@ void ColonPhantom::GenerateSlice(int k, float* hu, int* featureId, int* featureT
   {
     ZigguratNormal normal(SplitMix64(spec.RandomSeed ^ SplitMix64(std::uint64_t(k))));
     const double sigma = spec.NoiseSigma;
-    float* slice = hu + base;
     for (std::size_t cell = 0, n = std::size_t(nx) * ny; cell < n; ++cell)
     {
-      slice[cell] = static_cast<float>(slice[cell] + sigma * normal());
+      sliceHU[cell] = static_cast<float>(sliceHU[cell] + sigma * normal());
     }
   }
 }
@@ -1582,8 +1580,24 @@ bool ColonPhantom::GenerateVolume(
   {
     throw std::invalid_argument("Colon CT Phantom: GenerateVolume needs an HU array.");
   }
+  return this->GenerateSlices(0, this->Specification.Dimensions[2], hu, featureId, featureType, progress);
+}
+
+bool ColonPhantom::GenerateSlices(int firstSlice, int numberOfSlices, float* hu, int* featureId,
+  int* featureType, const ColonProgressCallback& progress) const
+{
   const ColonPhantomSpec& spec = this->Specification;
-  const int nz = spec.Dimensions[2];
+  if (!hu)
+  {
+    throw std::invalid_argument("Colon CT Phantom: GenerateSlices needs an HU array.");
+  }
+  if (firstSlice < 0 || numberOfSlices < 1 || numberOfSlices > spec.Dimensions[2] - firstSlice)
+  {
+    throw std::invalid_argument("Colon CT Phantom: slices " + std::to_string(firstSlice) + " to " +
+      std::to_string(firstSlice + numberOfSlices - 1) + " are not all in the volume's 0 to " +
+      std::to_string(spec.Dimensions[2] - 1) + ".");
+  }
+  const int nz = numberOfSlices;
   const std::size_t sliceSize = std::size_t(spec.Dimensions[0]) * spec.Dimensions[1];
   int threads = spec.NumberOfThreads > 0 ? spec.NumberOfThreads
                                          : static_cast<int>(std::thread::hardware_concurrency());
@@ -1620,12 +1634,14 @@ bool ColonPhantom::GenerateVolume(
       {
         return;
       }
-      const int k = next.fetch_add(1);
-      if (k >= nz)
+      const int slab = next.fetch_add(1); // the slice's index in the arrays
+      if (slab >= nz)
       {
         return;
       }
-      this->GenerateSlice(k, hu, featureId, featureType, best2[thread].data(),
+      const std::size_t offset = std::size_t(slab) * sliceSize;
+      this->GenerateSlice(firstSlice + slab, hu + offset, featureId ? featureId + offset : nullptr,
+        featureType ? featureType + offset : nullptr, best2[thread].data(),
         bestVertex[thread].data(), background[thread].data(),
         backgroundXY.empty() ? nullptr : backgroundXY.data());
       const int finished = done.fetch_add(1) + 1;

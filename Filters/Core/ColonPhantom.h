@@ -274,6 +274,16 @@ public:
   bool GenerateVolume(float* hu, int* featureId, int* featureType,
     const ColonProgressCallback& progress = ColonProgressCallback()) const;
 
+  /**
+   * Like GenerateVolume, for the z-slices [firstSlice, firstSlice + numberOfSlices) only: the
+   * arrays hold numberOfSlices * Dimensions[0] * Dimensions[1] values (x fastest, slice
+   * firstSlice first). Every voxel gets exactly the value GenerateVolume gives it (the noise is
+   * seeded per slice), so the slabs of a parallel run join into the serial volume. Throws
+   * std::invalid_argument for a range outside the volume or a null HU array.
+   */
+  bool GenerateSlices(int firstSlice, int numberOfSlices, float* hu, int* featureId, int* featureType,
+    const ColonProgressCallback& progress = ColonProgressCallback()) const;
+
 private:
   /// A point of the smooth centerline: segment index and parameter in [0, 1] on the cubic
   /// Hermite curve through the polyline's samples (C1, so tube coordinates are smooth).
@@ -304,7 +314,8 @@ private:
   void Label(const Eigen::Vector3d& x, double s, double phi, double signedDistance, int* id,
     int* type) const;
   double HU(double signedDistance, double bodyDistance) const;
-  void GenerateSlice(int k, float* hu, int* featureId, int* featureType, float* best2,
+  /// Slice k into its own arrays (sliceHU[i + nx j]; the label pointers may be null).
+  void GenerateSlice(int k, float* sliceHU, int* sliceFeatureId, int* sliceFeatureType, float* best2,
     int* bestVertex, float* background, const float* backgroundXY) const;
 
   ColonPhantomSpec Specification;

@@ -1,4 +1,5 @@
 #include "ColonPhantom.h"
+#include "SanitizerBuild.h"
 
 #include <gtest/gtest.h>
 
@@ -717,7 +718,9 @@ TEST(ColonPhantom, HUStatisticsMatchTheSettings)
       m.Count, m.Mean, region.Expected, 3.0 * sigma / std::sqrt(double(m.Count)), m.Std);
   }
   std::printf("default volume (%d x %d x %d) generated in %.3f s\n", d[0], d[1], d[2], v.Seconds);
+#ifndef FOLDREMOVAL_SANITIZED // SanitizerBuild.h: sanitizer builds run several times slower
   EXPECT_LT(v.Seconds, 1.0);
+#endif
 }
 
 TEST(ColonPhantom, MidValueCrossingLiesOnTheAnalyticWall)
@@ -1078,6 +1081,42 @@ TEST(ColonPhantom, AbortStopsGeneration)
     return true;
   }));
   EXPECT_GT(last, 0.5);
+}
+
+// A parallel run generates one z-slab per process; joined, they must be the serial volume
+// bit for bit (noise included), for both body axes (z: Test, y: Sharp bend).
+TEST(ColonPhantom, SlabsJoinIntoTheVolume)
+{
+  for (const ColonPhantomPreset preset : { ColonPhantomPreset::Test, ColonPhantomPreset::SharpBend })
+  {
+    const ColonPhantom phantom(ColonPhantomPresetSpec(preset));
+    const ColonPhantomSpec& spec = phantom.Spec();
+    const int nz = spec.Dimensions[2];
+    const std::size_t slice = std::size_t(spec.Dimensions[0]) * spec.Dimensions[1];
+    std::vector<float> hu(phantom.NumberOfVoxels());
+    std::vector<int> id(hu.size()), type(hu.size());
+    ASSERT_TRUE(phantom.GenerateVolume(hu.data(), id.data(), type.data()));
+
+    std::vector<float> slabHU(hu.size(), 0.0f);
+    std::vector<int> slabId(hu.size(), -1), slabType(hu.size(), -1);
+    const int first[] = { 0, 7, nz - 1 }, count[] = { 7, nz - 8, 1 };
+    for (int s = 0; s < 3; ++s)
+    {
+      const std::size_t offset = std::size_t(first[s]) * slice;
+      ASSERT_TRUE(phantom.GenerateSlices(first[s], count[s], slabHU.data() + offset,
+        slabId.data() + offset, slabType.data() + offset));
+    }
+    EXPECT_EQ(0, std::memcmp(hu.data(), slabHU.data(), hu.size() * sizeof(float)));
+    EXPECT_EQ(id, slabId);
+    EXPECT_EQ(type, slabType);
+    EXPECT_GT(std::count(id.begin(), id.end(), 0), 0);
+    EXPECT_GT(*std::max_element(hu.begin(), hu.end()) - *std::min_element(hu.begin(), hu.end()), 500.0f);
+
+    EXPECT_THROW(phantom.GenerateSlices(-1, 2, slabHU.data(), nullptr, nullptr), std::invalid_argument);
+    EXPECT_THROW(phantom.GenerateSlices(nz - 4, 5, slabHU.data(), nullptr, nullptr), std::invalid_argument);
+    EXPECT_THROW(phantom.GenerateSlices(0, 0, slabHU.data(), nullptr, nullptr), std::invalid_argument);
+    EXPECT_THROW(phantom.GenerateSlices(0, 1, nullptr, nullptr, nullptr), std::invalid_argument);
+  }
 }
 
 TEST(ColonPhantom, InvalidSpecsThrow)
