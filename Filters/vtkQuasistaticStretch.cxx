@@ -2,6 +2,7 @@
 
 #include "MembraneEnergy.h"
 #include "QuasistaticSolver.h"
+#include "FoldRemovalParallel.h"
 #include "FoldRemovalPolyDataMesh.h"
 #include "TriangleMesh.h"
 
@@ -252,6 +253,7 @@ vtkQuasistaticStretch::vtkQuasistaticStretch()
   this->StopPercentile = o.StopPercentile;
   this->Tolerance = o.Tolerance;
   this->MaximumIterations = o.MaximumNewtonIterations;
+  this->Multilevel = o.Multilevel;
   this->Inertial = o.Inertial;
 }
 
@@ -312,6 +314,7 @@ void vtkQuasistaticStretch::UpdateSolution(vtkPolyData* input)
   o.StopPercentile = this->StopPercentile;
   o.Tolerance = this->Tolerance;
   o.MaximumNewtonIterations = this->MaximumIterations;
+  o.Multilevel = this->Multilevel != 0;
   o.Inertial = this->Inertial != 0;
   o.StoreStepPoints = true;
 
@@ -365,18 +368,26 @@ int vtkQuasistaticStretch::RequestInformation(
   {
     return 1;
   }
-  producer->Update(producerPort);
-  vtkPolyData* input = vtkPolyData::SafeDownCast(producer->GetOutputDataObject(producerPort));
-  if (!input)
+  // A parallel run: every process updates its own piece, the first one gathers the pieces and
+  // solves, and every process publishes the first one's time steps.
+  foldremoval::UpdateLocalPiece(producer, producerPort);
+  vtkPolyData* piece = vtkPolyData::SafeDownCast(producer->GetOutputDataObject(producerPort));
+  if (!piece)
   {
     return 1; // RequestData reports it
   }
-  this->UpdateSolution(input);
-  if (!this->Cache->HasResult)
+  const vtkSmartPointer<vtkPolyData> input = foldremoval::GatherPolyDataOnFirstProcess(piece);
+  if (foldremoval::IsFirstProcess())
+  {
+    this->UpdateSolution(input);
+  }
+  const int steps = foldremoval::BroadcastFromFirstProcess(
+    foldremoval::IsFirstProcess() && this->Cache->HasResult ? static_cast<int>(this->Cache->Result.StepPoints.size())
+                                                            : 0);
+  if (steps == 0)
   {
     return 1;
   }
-  const int steps = static_cast<int>(this->Cache->Result.StepPoints.size());
   std::vector<double> times(steps);
   for (int k = 0; k < steps; ++k)
   {
@@ -391,10 +402,18 @@ int vtkQuasistaticStretch::RequestInformation(
 int vtkQuasistaticStretch::RequestData(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  vtkPolyData* input = vtkPolyData::GetData(inputVector[0], 0);
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
   vtkPolyData* output = vtkPolyData::GetData(outputVector, 0);
   output->Initialize();
+  // A parallel run: the first process gathers the pieces and outputs the whole stretched
+  // surface; the other processes' outputs stay empty.
+  const vtkSmartPointer<vtkPolyData> wholeInput =
+    foldremoval::GatherPolyDataOnFirstProcess(vtkPolyData::GetData(inputVector[0], 0));
+  if (!foldremoval::IsFirstProcess())
+  {
+    return 1;
+  }
+  vtkPolyData* input = wholeInput;
   if (!input)
   {
     vtkErrorMacro("Quasistatic Stretch has no input surface; connect a triangulated vtkPolyData.");
@@ -491,5 +510,6 @@ void vtkQuasistaticStretch::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "StopPercentile: " << this->StopPercentile << "\n";
   os << indent << "Tolerance: " << this->Tolerance << "\n";
   os << indent << "MaximumIterations: " << this->MaximumIterations << "\n";
+  os << indent << "Multilevel: " << (this->Multilevel ? "On" : "Off") << "\n";
   os << indent << "Inertial: " << (this->Inertial ? "On" : "Off") << "\n";
 }

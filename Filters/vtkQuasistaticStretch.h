@@ -44,6 +44,10 @@
  * is not solved again. Progress is reported and abort is honoured within and between Newton
  * iterations; an aborted run is not cached.
  *
+ * In a parallel run the first process gathers the input's pieces (see FoldRemovalParallel.h),
+ * solves once and outputs the whole stretched surface; the other processes' outputs are
+ * empty, and every process publishes the first one's time steps.
+ *
  * @warning Errors (vtkErrorMacro naming the problem and its fix, empty output): no input or an
  * empty one, polygons that are not triangles or triangle strips (refused: apply Triangulate
  * first; vertex and line cells are passed through, not simulated), NaN coordinates, zero-area
@@ -142,6 +146,19 @@ public:
 
   ///@{
   /**
+   * Multilevel solve, default on: on a mesh of at least 12000 points the load path (the load
+   * steps and the automatic stop) is traced on coarser simulation meshes (about 1/8 of the
+   * points per level, the points a subset of this mesh's) and only the final state is solved on
+   * this mesh, from the coarse state carried over. That final state is this mesh's own
+   * equilibrium to the tolerance; the earlier time steps are the coarse states carried over.
+   */
+  vtkSetMacro(Multilevel, vtkTypeBool);
+  vtkGetMacro(Multilevel, vtkTypeBool);
+  vtkBooleanMacro(Multilevel, vtkTypeBool);
+  ///@}
+
+  ///@{
+  /**
    * Inertial (dynamic, lumped mass, implicit Euler) mode, default off: only to show the
    * paper's Fig. 3 (with inertia, identical polyps at different positions distort
    * differently). Not for fold removal.
@@ -175,6 +192,7 @@ protected:
   double StopPercentile;
   double Tolerance;
   int MaximumIterations;
+  vtkTypeBool Multilevel;
   vtkTypeBool Inertial;
 
 private:

@@ -31,6 +31,11 @@
         converged step. Errors (empty output): non-triangle cells, NaN coordinates, zero-area
         or duplicate triangles, a non-manifold mesh, an end band with fewer than 3 points, a
         zero stretch axis, a load that would make elements invert or collapse.
+        Parallel runs (mpiexec pvbatch, a pvserver on several processes): the pieces of the
+        input are gathered on the first process (a point shared by pieces kept once: by global
+        point id when the pieces have them, else by identical coordinates), which solves once
+        and outputs the whole stretched surface at every time step; the other processes'
+        outputs are empty, and every process publishes the same time steps.
       </Documentation>
 
       <InputProperty name="Input" command="SetInputConnection">
@@ -194,6 +199,21 @@
           refined (halved).
         </Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="Multilevel" label="Multilevel Solve" command="SetMultilevel" number_of_elements="1"
+        default_values="1" panel_visibility="advanced">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Default on. On a mesh of at least 12000 points the load path (the load steps and the
+          automatic stop) is traced on coarser simulation meshes (about 1/8 of the points per
+          level; their points are points of this mesh) and only the final state is solved on this
+          mesh, starting from the coarse state carried over. The final state is this mesh's own
+          equilibrium to the Tolerance, as without this option (the same equilibrium where the load
+          path has only one); approximated are only the earlier time steps, which are the coarse
+          states carried over to this mesh, and the stop load, which the coarse path finds and this
+          mesh adjusts until its own stop statistic meets the Stop Rule. Off: every load step is
+          solved on this mesh (slower: on 100k points about 4 times).
+        </Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="Inertial" label="Inertial Mode" command="SetInertial" number_of_elements="1"
         default_values="0" panel_visibility="advanced">
         <BooleanDomain name="bool" />
@@ -233,6 +253,7 @@
       <PropertyGroup label="Solver">
         <Property name="Tolerance" />
         <Property name="MaximumIterations" />
+        <Property name="Multilevel" />
         <Property name="Inertial" />
       </PropertyGroup>
 

@@ -9,6 +9,7 @@ add_library(FoldRemovalCore STATIC
   SurfaceCurvature.cpp
   BendingEnergy.cpp
   MembraneEnergy.cpp
+  MeshCoarsening.cpp
   QuasistaticSolver.cpp
   RotationMinimizingFrame.cpp
   SparseCholesky.cpp

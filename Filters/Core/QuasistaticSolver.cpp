@@ -2,6 +2,7 @@
 
 #include "BendingEnergy.h"
 #include "MembraneEnergy.h"
+#include "MeshCoarsening.h"
 #include "SparseCholesky.h"
 
 #include <Eigen/Geometry>
@@ -11,8 +12,11 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <sstream>
+#include <cstdio>
+#include <cstdlib>
 
 namespace foldremoval
 {
@@ -38,6 +42,8 @@ constexpr double InitialDamping = 1e-3;
 constexpr double MaximumDamping = 1e8;
 /// Conjugate-gradient iterations allowed with a reused factorization before refactorizing.
 constexpr int MaximumKrylovIterations = 30;
+/// Conjugate-gradient iterations allowed with the two-level preconditioner.
+constexpr int MaximumTwoLevelIterations = 300;
 /// Energy rises below this fraction of the summed terms are round-off.
 constexpr double EnergyRoundOff = 4e-15;
 
@@ -61,7 +67,10 @@ struct Problem
   double RestSeparation = 0.0; ///< rest distance of the band centroids along the axis
   double AxialExtent = 0.0;
   double CrossSectionWidth = 0.0; ///< rest area / axial extent, mm
+  double TotalArea = 0.0;         ///< rest area, mm^2
   double TotalEndForceValue = 0.0; ///< N per end at load fraction 1 (EndForces)
+  double BandShift = 0.0;          ///< mm each band moves outwards at load fraction 1 (PrescribedStretch)
+  std::vector<int> PinOf;          ///< per vertex: the vertex whose axial coordinate is pinned in its piece, or -1
 
   std::vector<int> FreeIndex; ///< per dof: index among the free dofs, or -1
   int NumberOfFree = 0;
@@ -531,21 +540,22 @@ double StretchPercentile(const Problem& P, const Eigen::VectorXd& u, double perc
   return stretchArea.back().first;
 }
 
-/// Conjugate gradients on A x = b (A: lower triangle stored) preconditioned by the Cholesky
-/// factorization of an earlier matrix. Returns false on breakdown (A not positive definite
+/// Conjugate gradients on A x = b (A: lower triangle stored) with a symmetric positive definite
+/// preconditioner (z = precondition(r)). Returns false on breakdown (A not positive definite
 /// along a search direction) or when the relative residual tolerance is not met in time.
-bool PreconditionedConjugateGradient(const SparseMatrixType& A, const SparseCholesky& preconditioner,
+template <class Preconditioner>
+bool PreconditionedConjugateGradient(const SparseMatrixType& A, const Preconditioner& precondition,
   const Eigen::VectorXd& b, double tolerance, int maximumIterations, Eigen::VectorXd& x, int& iterations)
 {
   iterations = 0;
   const double target = tolerance * b.norm();
-  x = preconditioner.solve(b);
+  x = precondition(b);
   Eigen::VectorXd r = b - A.selfadjointView<Eigen::Lower>() * x;
   if (r.norm() <= target)
   {
     return true;
   }
-  Eigen::VectorXd z = preconditioner.solve(r);
+  Eigen::VectorXd z = precondition(r);
   Eigen::VectorXd p = z;
   double rz = r.dot(z);
   Eigen::VectorXd Ap(b.size());
@@ -564,7 +574,7 @@ bool PreconditionedConjugateGradient(const SparseMatrixType& A, const SparseChol
     {
       return true;
     }
-    z = preconditioner.solve(r);
+    z = precondition(r);
     const double rzNext = r.dot(z);
     p = z + (rzNext / rz) * p;
     rz = rzNext;
@@ -572,9 +582,156 @@ bool PreconditionedConjugateGradient(const SparseMatrixType& A, const SparseChol
   return false;
 }
 
+/// Two-level preconditioner of a fine level's stiffness A for conjugate gradients, used where a
+/// sparse Cholesky factor of A would not fit in memory (see the design note): a symmetric cycle
+/// of Chebyshev smoothing (degree 3 in D^-1 A over [lambda_max / 30, 1.2 lambda_max], D the 3x3
+/// point blocks of A), a coarse correction with the Galerkin matrix P^T A P (P: linear
+/// interpolation from the coarser level's free dofs, CHOLMOD), and the same smoothing again.
+/// Measured on a fold sheet (30k points over 3.8k): damped block Jacobi needed 24-96 CG
+/// iterations per Newton iteration (and diverged above a relaxation of 0.3), Chebyshev of degree
+/// 3 took 7-31; the coarser level's own stiffness instead of the Galerkin matrix about 2.5 times
+/// as many. The Galerkin matrix is refactorized only after a solve that needed many iterations.
+struct TwoLevelPreconditioner
+{
+  SparseMatrixType Prolongation; ///< fine free dofs x coarse free dofs
+  SparseMatrixType Restriction;  ///< its transpose
+  std::vector<int> BlockFirst;   ///< first free dof of each smoother block
+  std::vector<int> BlockSize;    ///< 1 or 3
+  std::vector<Eigen::Matrix3d> BlockInverse;
+  const SparseMatrixType* A = nullptr;
+  SparseCholesky Coarse;
+  bool RefreshCoarse = true;
+  double LargestEigenvalue = 0.0;
+  int Factorizations = 0;
+  double FactorizationSeconds = 0.0;
+
+  static constexpr int ChebyshevDegree = 3;
+  static constexpr double ChebyshevRange = 30.0;
+  /// CG iterations after which the next solve refactorizes the Galerkin matrix.
+  static constexpr int RefreshAfterIterations = 30;
+
+  /// Prepares the smoother for the matrix (and the coarse factor when due); false when the
+  /// Galerkin matrix is not positive definite.
+  bool SetMatrix(const SparseMatrixType& matrix)
+  {
+    this->A = &matrix;
+    const int* outer = matrix.outerIndexPtr();
+    const int* inner = matrix.innerIndexPtr();
+    const double* values = matrix.valuePtr();
+    this->BlockInverse.resize(this->BlockFirst.size());
+    for (std::size_t b = 0; b < this->BlockFirst.size(); ++b)
+    {
+      const int f = this->BlockFirst[b];
+      Eigen::Matrix3d block = Eigen::Matrix3d::Identity();
+      for (int q = 0; q < this->BlockSize[b]; ++q)
+      {
+        for (int k = outer[f + q]; k < outer[f + q + 1] && inner[k] < f + this->BlockSize[b]; ++k)
+        {
+          const int r = inner[k] - f;
+          block(r, q) = block(q, r) = values[k];
+        }
+      }
+      this->BlockInverse[b] = this->BlockSize[b] == 3 ? Eigen::Matrix3d(block.inverse())
+                                                      : Eigen::Matrix3d(Eigen::Vector3d(1.0 / block(0, 0), 1.0, 1.0).asDiagonal());
+    }
+    this->EstimateLargestEigenvalue();
+    if (this->RefreshCoarse)
+    {
+      const Clock::time_point t0 = Clock::now();
+      const SparseMatrixType full = matrix.selfadjointView<Eigen::Lower>();
+      const SparseMatrixType product = this->Restriction * full * this->Prolongation;
+      const SparseMatrixType lower = product.triangularView<Eigen::Lower>();
+      if (!this->Coarse.isAnalyzed())
+      {
+        this->Coarse.analyzePattern(lower);
+      }
+      const bool ok = this->Coarse.factorize(lower);
+      ++this->Factorizations;
+      this->FactorizationSeconds += SecondsSince(t0);
+      this->RefreshCoarse = false;
+      return ok;
+    }
+    return this->Coarse.isFactorized();
+  }
+
+  /// z += scale D^-1 r.
+  void AddJacobi(const Eigen::VectorXd& r, double scale, Eigen::VectorXd& z) const
+  {
+    for (std::size_t b = 0; b < this->BlockFirst.size(); ++b)
+    {
+      const int f = this->BlockFirst[b];
+      if (this->BlockSize[b] == 3)
+      {
+        z.segment<3>(f) += scale * (this->BlockInverse[b] * r.segment<3>(f));
+      }
+      else
+      {
+        z[f] += scale * this->BlockInverse[b](0, 0) * r[f];
+      }
+    }
+  }
+
+  /// Power iteration for the largest eigenvalue of D^-1 A.
+  void EstimateLargestEigenvalue()
+  {
+    const auto K = this->A->selfadjointView<Eigen::Lower>();
+    Eigen::VectorXd x(this->A->rows());
+    for (Eigen::Index i = 0; i < x.size(); ++i)
+    {
+      // Deterministic and rough (all frequencies present), so the iteration finds the top.
+      x[i] = static_cast<double>((static_cast<unsigned long long>(i) * 2654435761ULL) % 1000ULL) / 1000.0 - 0.5;
+    }
+    double lambda = 0.0;
+    for (int k = 0; k < 30; ++k)
+    {
+      const Eigen::VectorXd y = K * x;
+      Eigen::VectorXd z = Eigen::VectorXd::Zero(x.size());
+      this->AddJacobi(y, 1.0, z);
+      lambda = z.norm() / x.norm();
+      x = z / z.norm();
+    }
+    this->LargestEigenvalue = lambda;
+  }
+
+  /// z += Chebyshev smoothing of the residual r.
+  void Smooth(const Eigen::VectorXd& r, Eigen::VectorXd& z) const
+  {
+    const auto K = this->A->selfadjointView<Eigen::Lower>();
+    const double upper = 1.2 * this->LargestEigenvalue, lower = upper / ChebyshevRange;
+    const double theta = 0.5 * (upper + lower), delta = 0.5 * (upper - lower), sigma = theta / delta;
+    double rhoOld = 1.0 / sigma;
+    Eigen::VectorXd d = Eigen::VectorXd::Zero(r.size());
+    this->AddJacobi(r, 1.0 / theta, d);
+    z += d;
+    Eigen::VectorXd residual = r;
+    for (int k = 1; k < ChebyshevDegree; ++k)
+    {
+      residual -= K * d;
+      const double rho = 1.0 / (2.0 * sigma - rhoOld);
+      d *= rho * rhoOld;
+      this->AddJacobi(residual, 2.0 * rho / delta, d);
+      z += d;
+      rhoOld = rho;
+    }
+  }
+
+  Eigen::VectorXd operator()(const Eigen::VectorXd& r) const
+  {
+    const auto K = this->A->selfadjointView<Eigen::Lower>();
+    Eigen::VectorXd z = Eigen::VectorXd::Zero(r.size());
+    this->Smooth(r, z);
+    Eigen::VectorXd t = r - K * z;
+    z += this->Prolongation * this->Coarse.solve(this->Restriction * t);
+    t = r - K * z;
+    this->Smooth(t, z);
+    return z;
+  }
+};
+
 struct NewtonContext
 {
   SparseCholesky* Cholesky = nullptr;
+  TwoLevelPreconditioner* TwoLevel = nullptr; ///< when set, tried before any factorization
   double Tolerance = 1e-8;
   int MaximumIterations = 50;
   double DampingFloor = 1e-12;
@@ -661,15 +818,45 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
       // (cheap when the stiffness changed little), a fresh factorization otherwise.
       Eigen::VectorXd dx;
       bool haveDirection = false;
-      if (ctx.ReuseFactorization && ctx.Cholesky->isFactorized() && !ctx.RefactorizeNext)
+      // Inexact Newton: the linear residual relative to the force residual, min(1e-2, r) keeps
+      // the convergence quadratic; near the end the step need only bring the force residual
+      // below the tolerance, so no linear solve is asked for more than a tenth of it.
+      const double krylovTolerance = std::max(std::min(1e-2, residual), 0.1 * ctx.Tolerance / residual);
+      if (ctx.TwoLevel)
+      {
+        t0 = Clock::now();
+        int krylov = 0;
+        const int factorizationsBefore = ctx.TwoLevel->Factorizations;
+        const double factorizationSecondsBefore = ctx.TwoLevel->FactorizationSeconds;
+        if (ctx.TwoLevel->SetMatrix(P.Matrix))
+        {
+          haveDirection = PreconditionedConjugateGradient(
+            P.Matrix, *ctx.TwoLevel, -g, krylovTolerance, MaximumTwoLevelIterations, dx, krylov);
+          haveDirection = haveDirection && g.dot(dx) < 0.0;
+        }
+        const double coarseSeconds = ctx.TwoLevel->FactorizationSeconds - factorizationSecondsBefore;
+        log.FactorizationSeconds += coarseSeconds;
+        log.SolveSeconds += SecondsSince(t0) - coarseSeconds;
+        log.KrylovIterations += krylov;
+        log.CoarseFactorizations += ctx.TwoLevel->Factorizations - factorizationsBefore;
+        ctx.TwoLevel->RefreshCoarse = !haveDirection || krylov > TwoLevelPreconditioner::RefreshAfterIterations;
+        if (!haveDirection)
+        {
+          // Not positive definite along the way or too slow: from now on the direct solver,
+          // which handles an indefinite matrix (projection, damping).
+          ctx.TwoLevel = nullptr;
+        }
+      }
+      if (!haveDirection && ctx.ReuseFactorization && ctx.Cholesky->isFactorized() && !ctx.RefactorizeNext)
       {
         t0 = Clock::now();
         int krylov = 0;
         haveDirection = PreconditionedConjugateGradient(
-          P.Matrix, *ctx.Cholesky, -g, std::min(1e-2, residual), MaximumKrylovIterations, dx, krylov);
+          P.Matrix, [&ctx](const Eigen::VectorXd& r) { return ctx.Cholesky->solve(r); }, -g, krylovTolerance, MaximumKrylovIterations, dx, krylov);
         haveDirection = haveDirection && g.dot(dx) < 0.0;
         log.SolveSeconds += SecondsSince(t0);
         log.KrylovIterations += krylov;
+        if (std::getenv("H1DEBUG")) std::fprintf(stderr, "  [it %d r %.2e eps %.1e] PCG %d its ok %d\n", iteration, residual, eps, krylov, (int)haveDirection);
         log.ReusedFactorizations += haveDirection ? 1 : 0;
         ctx.RefactorizeNext = !haveDirection || krylov > MaximumKrylovIterations / 2;
       }
@@ -677,6 +864,7 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
       {
         t0 = Clock::now();
         const bool factorized = ctx.Cholesky->factorize(P.Matrix);
+        if (std::getenv("H1DEBUG")) std::fprintf(stderr, "  [it %d r %.2e eps %.1e] factorize ok %d\n", iteration, residual, eps, (int)factorized);
         log.FactorizationSeconds += SecondsSince(t0);
         ++log.Factorizations;
         ctx.RefactorizeNext = false;
@@ -695,6 +883,7 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
           }
           ctx.AdaptiveDamping = std::max(10.0 * ctx.AdaptiveDamping, 1e-6);
           ++dampingIncreases;
+          ++log.DampingIncreases;
           continue;
         }
         t0 = Clock::now();
@@ -721,6 +910,7 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
         if (!std::isfinite(e.Total))
         {
           barrier = true;
+          ++log.LineSearchBacktracks;
           continue;
         }
         if (e.Total <= energy.Total + 1e-4 * alpha * slope + EnergyRoundOff * std::max(energy.Magnitude, e.Magnitude))
@@ -728,6 +918,7 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
           accepted = true;
           break;
         }
+        ++log.LineSearchBacktracks;
       }
       log.LineSearchSeconds += SecondsSince(t0);
       if (!accepted)
@@ -735,6 +926,7 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
         ctx.BarrierBlocked = barrier;
         ctx.AdaptiveDamping = std::max(10.0 * ctx.AdaptiveDamping, 1e-6);
         ++dampingIncreases;
+        ++log.DampingIncreases;
         continue;
       }
       u.swap(trial);
@@ -760,7 +952,7 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
 }
 
 /// Builds the problem; returns an empty string or the user-facing reason it cannot be built.
-std::string BuildProblem(const TriangleMesh& mesh, const QuasistaticStretchOptions& o, Problem& P)
+std::string BuildProblem(const TriangleMesh& mesh, const QuasistaticStretchOptions& o, double bandShift, Problem& P)
 {
   std::ostringstream msg;
   P.NumberOfPoints = static_cast<int>(mesh.NumberOfPoints());
@@ -912,6 +1104,7 @@ std::string BuildProblem(const TriangleMesh& mesh, const QuasistaticStretchOptio
   }
   P.RestSeparation = plus / P.PlusBand.size() - minus / P.MinusBand.size();
   P.CrossSectionWidth = totalArea / P.AxialExtent;
+  P.TotalArea = totalArea;
 
   // Connected pieces must each reach both ends (otherwise a piece floats or runs away).
   std::vector<int> parent(n);
@@ -975,7 +1168,8 @@ std::string BuildProblem(const TriangleMesh& mesh, const QuasistaticStretchOptio
   }
   if (o.LoadMode == StretchLoadMode::PrescribedStretch)
   {
-    const double shift = 0.5 * (o.StretchRatio - 1.0) * P.RestSeparation;
+    const double shift = std::isnan(bandShift) ? 0.5 * (o.StretchRatio - 1.0) * P.RestSeparation : bandShift;
+    P.BandShift = shift;
     for (int i = 0; i < n; ++i)
     {
       if (band[i] != 0)
@@ -1055,6 +1249,14 @@ std::string BuildProblem(const TriangleMesh& mesh, const QuasistaticStretchOptio
             return msg.str();
           }
           constrain(3 * pinned[i]);
+        }
+      }
+      P.PinOf.assign(n, -1);
+      for (int i = 0; i < n; ++i)
+      {
+        if (referenced[i])
+        {
+          P.PinOf[i] = pinned[find(i)];
         }
       }
     }
@@ -1251,52 +1453,202 @@ const char* StretchStatusName(StretchStatus status)
   return "error";
 }
 
-QuasistaticStretchResult RunQuasistaticStretch(
-  const TriangleMesh& mesh, const QuasistaticStretchOptions& o, const StretchProgressCallback& progress)
+namespace
 {
-  const Clock::time_point runStart = Clock::now();
-  QuasistaticStretchResult result;
-  result.Status = StretchStatus::Error;
-  const MeshCheck check = ValidateTriangleMesh(mesh, 0.0, false);
-  if (!check.Ok)
-  {
-    result.Message = "cannot stretch this mesh: " + check.Problem;
-    return result;
-  }
-  std::string problemText = ValidateOptions(o);
-  Problem P;
-  if (problemText.empty())
-  {
-    problemText = BuildProblem(mesh, o, P);
-  }
-  if (!problemText.empty())
-  {
-    result.Message = "cannot stretch this mesh: " + problemText;
-    return result;
-  }
-  result.BendingRigidity = P.Rigidity;
-  result.TotalEndForce = o.LoadMode == StretchLoadMode::EndForces ? P.TotalEndForceValue : 0.0;
-  result.NumberOfFreeDofs = P.NumberOfFree;
-  result.MatrixNonZeros = P.Matrix.nonZeros();
+/// Coarser meshes have about this many times fewer points.
+constexpr int CoarseningFactor = 6;
+/// Largest typical (90th percentile) rest hinge angle of a coarse level, radians.
+constexpr double MaximumCoarseHingeAngle = 0.17;
 
-  SparseCholesky cholesky;
-  Clock::time_point t0 = Clock::now();
-  cholesky.analyzePattern(P.Matrix);
-  result.AnalysisSeconds = SecondsSince(t0);
-  if (!cholesky.isAnalyzed())
+/// Settings of one level of the multilevel solve (see the design note).
+struct LevelSettings
+{
+  int Depth = 0; ///< 0 = the caller's mesh
+  /// PrescribedStretch: the band shift of the finest level (mm), so that every level pulls alike.
+  double BandShift = std::numeric_limits<double>::quiet_NaN();
+  /// Stop window above StopStretch, in units of (StopStretch - 1): stop at or above Low, re-solve
+  /// when above High, aiming at Aim. A coarse level aims inside the finest level's window, so
+  /// that the finer mesh's own statistic, which differs a little, usually lands in it at once.
+  double StopLow = 0.0, StopAim = 0.0, StopHigh = 0.25;
+  double FinestArea = 0.0; ///< rest area of the finest mesh (coarser levels)
+};
+
+/// What a finer level takes from a coarser one besides its result.
+struct LevelOutcome
+{
+  double FinalDamping = InitialDamping;
+  std::vector<int> FreeIndex; ///< the level's free dof numbering
+  std::vector<double> AcceptedLoads, AcceptedPercentiles, AcceptedSeparations;
+};
+
+/// The accepted state of a level.
+struct LevelState
+{
+  Eigen::VectorXd U;
+  double Lambda = 0.0;
+  double Percentile = 1.0;
+  int AcceptedSteps = 0;
+};
+
+/// The two-level preconditioner of P's stiffness from a coarser level's factorization.
+void MakeTwoLevel(
+  const Problem& P, const MeshCoarsening& coarsening, const LevelOutcome& coarse, TwoLevelPreconditioner& preconditioner)
+{
+  // A clamp's free dof stands for several vertices: its row is their mean.
+  std::vector<int> rowCount(P.NumberOfFree, 0);
+  for (int f : P.FreeIndex)
   {
-    result.Message = "the sparse Cholesky analysis failed (out of memory?): use a coarser mesh";
-    return result;
+    if (f >= 0)
+    {
+      ++rowCount[f];
+    }
   }
+  const int coarseFree =
+    coarse.FreeIndex.empty() ? 0 : 1 + *std::max_element(coarse.FreeIndex.begin(), coarse.FreeIndex.end());
+  std::vector<Eigen::Triplet<double>> entries;
+  entries.reserve(9 * static_cast<std::size_t>(P.NumberOfPoints));
+  for (int i = 0; i < P.NumberOfPoints; ++i)
+  {
+    const int host = coarsening.HostTriangle[i];
+    const int self = coarsening.FineToCoarse[i];
+    if (self < 0 && host < 0)
+    {
+      continue;
+    }
+    for (int c = 0; c < 3; ++c)
+    {
+      const int f = P.FreeIndex[3 * i + c];
+      if (f < 0)
+      {
+        continue;
+      }
+      const double share = 1.0 / rowCount[f];
+      for (int k = 0; k < (self >= 0 ? 1 : 3); ++k)
+      {
+        const int vertex = self >= 0 ? self : coarsening.Coarse.Triangles(host, k);
+        const double weight = self >= 0 ? 1.0 : coarsening.Weights[i][k];
+        const int g = coarse.FreeIndex[3 * vertex + c];
+        if (g >= 0 && weight != 0.0)
+        {
+          entries.emplace_back(f, g, share * weight);
+        }
+      }
+    }
+  }
+  preconditioner.Prolongation.resize(P.NumberOfFree, coarseFree);
+  preconditioner.Prolongation.setFromTriplets(entries.begin(), entries.end());
+  preconditioner.Restriction = preconditioner.Prolongation.transpose();
+  std::vector<char> covered(P.NumberOfFree, 0);
+  for (int i = 0; i < P.NumberOfPoints; ++i)
+  {
+    const int f = P.FreeIndex[3 * i];
+    if (f >= 0 && P.FreeIndex[3 * i + 1] == f + 1 && P.FreeIndex[3 * i + 2] == f + 2 && !covered[f])
+    {
+      preconditioner.BlockFirst.push_back(f);
+      preconditioner.BlockSize.push_back(3);
+      covered[f] = covered[f + 1] = covered[f + 2] = 1;
+    }
+  }
+  for (int f = 0; f < P.NumberOfFree; ++f)
+  {
+    if (!covered[f])
+    {
+      preconditioner.BlockFirst.push_back(f);
+      preconditioner.BlockSize.push_back(1);
+    }
+  }
+}
 
-  NewtonContext ctx;
-  ctx.Cholesky = &cholesky;
-  ctx.Tolerance = o.Tolerance;
-  ctx.MaximumIterations = o.MaximumNewtonIterations;
-  ctx.DampingFloor = o.DampingFloor;
-  ctx.ReuseFactorization = o.ReuseFactorization;
-  ctx.Progress = &progress;
+/// The 90th percentile (by edge length) of the rest dihedral angles' magnitudes of a mesh.
+double CoarseHingeAngle(const TriangleMesh& mesh)
+{
+  const EdgeAdjacency adjacency = BuildEdgeAdjacency(mesh);
+  std::vector<std::pair<double, double>> angleLength;
+  angleLength.reserve(adjacency.Hinges.size());
+  double total = 0.0;
+  for (const Hinge& h : adjacency.Hinges)
+  {
+    Matrix34d x;
+    for (int k = 0; k < 4; ++k)
+    {
+      x.col(k) = mesh.Points.row(h.Vertices[k]).transpose();
+    }
+    const double length = (x.col(1) - x.col(0)).norm();
+    angleLength.emplace_back(std::abs(DihedralAngle(x)), length);
+    total += length;
+  }
+  std::sort(angleLength.begin(), angleLength.end());
+  double accumulated = 0.0;
+  for (const auto& al : angleLength)
+  {
+    accumulated += al.second;
+    if (accumulated >= 0.9 * total)
+    {
+      return al.first;
+    }
+  }
+  return angleLength.empty() ? 0.0 : angleLength.back().first;
+}
 
+/// u scaled along the axis about the midpoint of the two band centroids by ratio.
+Eigen::VectorXd ScaledAlongAxis(const Problem& P, const Eigen::VectorXd& u, double ratio)
+{
+  double minusCentroid = 0.0, plusCentroid = 0.0;
+  for (int i : P.MinusBand)
+  {
+    minusCentroid += P.Rest(i, 0) + u[3 * i];
+  }
+  for (int i : P.PlusBand)
+  {
+    plusCentroid += P.Rest(i, 0) + u[3 * i];
+  }
+  const double c = 0.5 * (minusCentroid / P.MinusBand.size() + plusCentroid / P.PlusBand.size());
+  Eigen::VectorXd scaled = u;
+  for (int i = 0; i < P.NumberOfPoints; ++i)
+  {
+    const double x = P.Rest(i, 0) + u[3 * i];
+    scaled[3 * i] = c + ratio * (x - c) - P.Rest(i, 0);
+  }
+  return scaled;
+}
+
+/// Displacement rows in the input frame as the solver's dof vector.
+Eigen::VectorXd SolverFrameDisplacement(const Problem& P, const PointMatrix& inputFrame)
+{
+  const PointMatrix solverFrame = inputFrame * P.Rotation.transpose();
+  Eigen::VectorXd u(3 * P.NumberOfPoints);
+  for (int i = 0; i < P.NumberOfPoints; ++i)
+  {
+    u.segment<3>(3 * i) = solverFrame.row(i).transpose();
+  }
+  return u;
+}
+
+/// Removes the axial rigid translation of each piece that its pinned vertex would not allow
+/// (EndForces), so that constraining the pin does not move that one vertex alone.
+void RemovePinnedTranslation(const Problem& P, Eigen::VectorXd& u)
+{
+  if (P.PinOf.empty())
+  {
+    return;
+  }
+  std::vector<double> shift(P.NumberOfPoints, 0.0);
+  for (int i = 0; i < P.NumberOfPoints; ++i)
+  {
+    shift[i] = P.PinOf[i] >= 0 ? u[3 * P.PinOf[i]] : 0.0;
+  }
+  for (int i = 0; i < P.NumberOfPoints; ++i)
+  {
+    u[3 * i] -= shift[i];
+  }
+}
+
+/// The load path on this mesh alone: uniform increments from rest with predictors, step
+/// refinement and the stop rule (see the design note). Appends to result's log and time steps.
+void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& o, const LevelSettings& level,
+  Problem& P, NewtonContext& ctx, const StretchProgressCallback& progress, QuasistaticStretchResult& result,
+  std::ostringstream& note, LevelOutcome& outcome, LevelState& state)
+{
   const int n = P.NumberOfPoints;
   Eigen::VectorXd uConverged = Eigen::VectorXd::Zero(3 * n), uPrevious = uConverged;
   Eigen::VectorXd velocity = Eigen::VectorXd::Zero(3 * n);
@@ -1310,13 +1662,15 @@ QuasistaticStretchResult RunQuasistaticStretch(
   int stopRefinements = 0;
   double overshootLambda = -1.0, overshootPercentile = 0.0;
   int acceptedSteps = 0;
+  const double stopUnit = o.StopStretch - 1.0;
+  const double stopAt = o.StopStretch + level.StopLow * stopUnit;
+  const double stopAim = o.StopStretch + level.StopAim * stopUnit;
   if (o.StoreStepPoints)
   {
     result.StepPoints.push_back(mesh.Points);
     result.StepLoadFractions.push_back(0.0);
   }
   Eigen::VectorXd u;
-  std::ostringstream note;
 
   while (lambdaConverged < 1.0 - 1e-12)
   {
@@ -1324,7 +1678,7 @@ QuasistaticStretchResult RunQuasistaticStretch(
     if (overshootLambda > 0.0)
     {
       // Regula falsi between the last state below the stop threshold and the overshoot.
-      const double f = (o.StopStretch - percentileConverged) / (overshootPercentile - percentileConverged);
+      const double f = (stopAim - percentileConverged) / (overshootPercentile - percentileConverged);
       target = stopRefinements < 4 ? lambdaConverged + std::clamp(f, 0.05, 0.95) * (overshootLambda - lambdaConverged)
                                    : overshootLambda;
     }
@@ -1341,6 +1695,10 @@ QuasistaticStretchResult RunQuasistaticStretch(
     // Predictors: previous state, secant, axial scaling (and the inertial target).
     std::vector<Eigen::VectorXd> candidates;
     candidates.push_back(uConverged);
+    if (acceptedSteps == 0 && o.InitialDisplacement.rows() == n)
+    {
+      candidates.push_back(SolverFrameDisplacement(P, o.InitialDisplacement));
+    }
     if (hasPrevious)
     {
       candidates.push_back(
@@ -1362,24 +1720,7 @@ QuasistaticStretchResult RunQuasistaticStretch(
         const double q = target * P.TotalEndForceValue / (P.Material.Mu * o.Thickness * P.CrossSectionWidth);
         ratio = 0.5 * (q + std::sqrt(q * q + 4.0));
       }
-      // Scale about the midpoint of the two band centroids.
-      double minusCentroid = 0.0, plusCentroid = 0.0;
-      for (int i : P.MinusBand)
-      {
-        minusCentroid += P.Rest(i, 0) + uConverged[3 * i];
-      }
-      for (int i : P.PlusBand)
-      {
-        plusCentroid += P.Rest(i, 0) + uConverged[3 * i];
-      }
-      const double c = 0.5 * (minusCentroid / P.MinusBand.size() + plusCentroid / P.PlusBand.size());
-      Eigen::VectorXd scaled = uConverged;
-      for (int i = 0; i < n; ++i)
-      {
-        const double x = P.Rest(i, 0) + uConverged[3 * i];
-        scaled[3 * i] = c + ratio * (x - c) - P.Rest(i, 0);
-      }
-      candidates.push_back(scaled);
+      candidates.push_back(ScaledAlongAxis(P, uConverged, ratio));
     }
     if (o.Inertial)
     {
@@ -1403,6 +1744,7 @@ QuasistaticStretchResult RunQuasistaticStretch(
 
     StretchStepLog log;
     log.Step = acceptedSteps + 1;
+    log.Level = level.Depth;
     log.LoadFraction = target;
     ctx.ProgressFraction = lambdaConverged;
     bool converged = std::isfinite(bestEnergy) && SolveStep(P, ctx, u, target, inertiaPtr, log);
@@ -1443,9 +1785,9 @@ QuasistaticStretchResult RunQuasistaticStretch(
     }
     log.StretchPercentile = StretchPercentile(P, u, o.AutomaticStop ? o.StopPercentile : 50.0);
     bool stop = false;
-    if (o.AutomaticStop && log.StretchPercentile >= o.StopStretch)
+    if (o.AutomaticStop && log.StretchPercentile >= stopAt)
     {
-      const bool overshoot = log.StretchPercentile - o.StopStretch > 0.25 * (o.StopStretch - 1.0);
+      const bool overshoot = log.StretchPercentile - o.StopStretch > level.StopHigh * stopUnit;
       if (!o.Inertial && overshoot && stopRefinements < 4 && stepFraction > 1e-9)
       {
         // Too far past the threshold: retry closer to it from the last state below it.
@@ -1460,6 +1802,9 @@ QuasistaticStretchResult RunQuasistaticStretch(
     log.Accepted = true;
     result.Log.push_back(log);
     ++acceptedSteps;
+    outcome.AcceptedLoads.push_back(target);
+    outcome.AcceptedPercentiles.push_back(log.StretchPercentile);
+    outcome.AcceptedSeparations.push_back(log.SeparationRatio);
     if (o.Inertial)
     {
       velocity = (u - uConverged) / inertia.TimeStep;
@@ -1502,25 +1847,362 @@ QuasistaticStretchResult RunQuasistaticStretch(
       break;
     }
   }
+  state.U = uConverged;
+  state.Lambda = lambdaConverged;
+  state.Percentile = percentileConverged;
+  state.AcceptedSteps = acceptedSteps;
+}
+
+/// This level's final state, solved from the coarser level's carried over, then the load moved
+/// (secant steps) until this mesh's own stop statistic lies in the stop window. Returns false
+/// when the first solve fails (the caller then runs the continuation on this mesh).
+bool SolveFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOptions& o, const LevelSettings& level,
+  Problem& P, NewtonContext& ctx, const MeshCoarsening& coarsening, const QuasistaticStretchResult& coarse,
+  const LevelOutcome& coarseOutcome, QuasistaticStretchResult& result, LevelOutcome& outcome, LevelState& state)
+{
+  const std::size_t coarseSteps = coarseOutcome.AcceptedLoads.size();
+  double lambda = coarseOutcome.AcceptedLoads.back();
+  const double statisticPercentile = o.AutomaticStop ? o.StopPercentile : 50.0;
+  const std::size_t firstLog = result.Log.size();
+
+  auto solveAt = [&](double target, Eigen::VectorXd& x) {
+    StretchStepLog log;
+    log.Level = level.Depth;
+    log.LoadFraction = target;
+    ctx.ProgressFraction = target;
+    SetConstrained(P, x, target);
+    const bool ok = std::isfinite(EvaluatePotential(P, x, target, nullptr, nullptr).Total) &&
+      SolveStep(P, ctx, x, target, nullptr, log);
+    log.SeparationRatio = SeparationRatio(P, x);
+    log.EndForce = EndForce(P, ctx.Gradient, target);
+    if (ok)
+    {
+      log.StretchPercentile = StretchPercentile(P, x, statisticPercentile);
+    }
+    result.Log.push_back(log);
+    return ok;
+  };
+
+  Eigen::VectorXd x =
+    SolverFrameDisplacement(P, ProlongDisplacement(coarsening, mesh.Points, coarse.Displacement));
+  RemovePinnedTranslation(P, x);
+  ctx.AdaptiveDamping = std::max(ctx.DampingFloor, coarseOutcome.FinalDamping);
+  if (!solveAt(lambda, x))
+  {
+    return false;
+  }
+  std::size_t acceptedLog = result.Log.size() - 1;
+  double percentile = result.Log.back().StretchPercentile;
+  double separation = result.Log.back().SeparationRatio;
+
+  if (o.AutomaticStop && !o.Inertial)
+  {
+    const double unit = o.StopStretch - 1.0;
+    const double low = o.StopStretch + level.StopLow * unit, high = o.StopStretch + level.StopHigh * unit;
+    const double aim = o.StopStretch + 0.5 * (level.StopLow + level.StopHigh) * unit;
+    // Slopes per load fraction of the statistic and of the separation: the coarser level's last
+    // two accepted steps at first, then this level's own secant.
+    double slope = lambda > 0.0 ? (percentile - 1.0) / lambda : 0.0;
+    double separationSlope = lambda > 0.0 ? (separation - 1.0) / lambda : 0.0;
+    if (coarseSteps >= 2)
+    {
+      const double dl = coarseOutcome.AcceptedLoads[coarseSteps - 1] - coarseOutcome.AcceptedLoads[coarseSteps - 2];
+      slope = (coarseOutcome.AcceptedPercentiles[coarseSteps - 1] - coarseOutcome.AcceptedPercentiles[coarseSteps - 2]) / dl;
+      separationSlope =
+        (coarseOutcome.AcceptedSeparations[coarseSteps - 1] - coarseOutcome.AcceptedSeparations[coarseSteps - 2]) / dl;
+    }
+    for (int attempt = 0; attempt < 4; ++attempt)
+    {
+      const bool below = percentile < low, above = percentile > high;
+      if ((!below && !above) || (below && lambda >= 1.0 - 1e-12) || !(slope > 0.0))
+      {
+        break;
+      }
+      const double next = std::clamp(lambda + (aim - percentile) / slope, 0.5 * lambda, 1.0);
+      // Predictors: the current state and the current state scaled to the expected separation.
+      Eigen::VectorXd candidates[2] = { x, ScaledAlongAxis(P, x, 1.0 + separationSlope * (next - lambda) / separation) };
+      double bestEnergy = Infinity;
+      Eigen::VectorXd y;
+      for (Eigen::VectorXd& candidate : candidates)
+      {
+        SetConstrained(P, candidate, next);
+        const double e = EvaluatePotential(P, candidate, next, nullptr, nullptr).Total;
+        if (e < bestEnergy || y.size() == 0)
+        {
+          bestEnergy = e;
+          y = candidate;
+        }
+      }
+      if (!solveAt(next, y))
+      {
+        break; // keep the last converged state
+      }
+      const double newPercentile = result.Log.back().StretchPercentile;
+      const double newSeparation = result.Log.back().SeparationRatio;
+      if (next != lambda && (newPercentile - percentile) / (next - lambda) > 0.0)
+      {
+        slope = (newPercentile - percentile) / (next - lambda);
+        separationSlope = (newSeparation - separation) / (next - lambda);
+      }
+      x.swap(y);
+      lambda = next;
+      percentile = newPercentile;
+      separation = newSeparation;
+      acceptedLog = result.Log.size() - 1;
+    }
+    result.StoppedAutomatically = percentile >= low;
+  }
+
+  // Time steps: the coarser level's accepted states below the final load, carried over, then
+  // this level's final state.
+  std::size_t kept = 0;
+  while (kept + 1 < coarseSteps && coarseOutcome.AcceptedLoads[kept] < lambda - 1e-12)
+  {
+    ++kept;
+  }
+  if (o.StoreStepPoints)
+  {
+    result.StepPoints.assign(1, mesh.Points);
+    result.StepLoadFractions.assign(1, 0.0);
+    for (std::size_t k = 1; k <= kept && k < coarse.StepPoints.size(); ++k)
+    {
+      const PointMatrix coarseDisplacement = coarse.StepPoints[k] - coarsening.Coarse.Points;
+      result.StepPoints.push_back(mesh.Points + ProlongDisplacement(coarsening, mesh.Points, coarseDisplacement));
+      result.StepLoadFractions.push_back(coarse.StepLoadFractions[k]);
+    }
+    result.StepPoints.push_back(InputFramePositions(P, x));
+    result.StepLoadFractions.push_back(lambda);
+  }
+  for (std::size_t r = 0; r < firstLog; ++r)
+  {
+    if (result.Log[r].Level == level.Depth + 1 && result.Log[r].Step > static_cast<int>(kept))
+    {
+      result.Log[r].Accepted = false; // superseded by this level's solve
+    }
+  }
+  for (std::size_t r = firstLog; r < result.Log.size(); ++r)
+  {
+    result.Log[r].Step = static_cast<int>(kept) + 1;
+  }
+  result.Log[acceptedLog].Accepted = true;
+
+  for (std::size_t k = 0; k < kept; ++k)
+  {
+    outcome.AcceptedLoads.push_back(coarseOutcome.AcceptedLoads[k]);
+    outcome.AcceptedPercentiles.push_back(coarseOutcome.AcceptedPercentiles[k]);
+    outcome.AcceptedSeparations.push_back(coarseOutcome.AcceptedSeparations[k]);
+  }
+  outcome.AcceptedLoads.push_back(lambda);
+  outcome.AcceptedPercentiles.push_back(percentile);
+  outcome.AcceptedSeparations.push_back(separation);
+  state.U = x;
+  state.Lambda = lambda;
+  state.Percentile = percentile;
+  state.AcceptedSteps = static_cast<int>(kept) + 1;
+  return true;
+}
+
+/// One level: the coarser levels first (recursively) when the mesh is large enough, then this
+/// mesh's final state from theirs, or the whole load path on this mesh.
+QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
+  const LevelSettings& level, const StretchProgressCallback& progress, LevelOutcome& outcome)
+{
+  const Clock::time_point runStart = Clock::now();
+  QuasistaticStretchResult result;
+  result.Status = StretchStatus::Error;
+  const MeshCheck check = ValidateTriangleMesh(mesh, 0.0, false);
+  if (!check.Ok)
+  {
+    result.Message = "cannot stretch this mesh: " + check.Problem;
+    return result;
+  }
+  std::string problemText = ValidateOptions(o);
+  Problem P;
+  if (problemText.empty())
+  {
+    problemText = BuildProblem(mesh, o, level.BandShift, P);
+  }
+  if (!problemText.empty())
+  {
+    result.Message = "cannot stretch this mesh: " + problemText;
+    return result;
+  }
+  result.BendingRigidity = P.Rigidity;
+  result.TotalEndForce = o.LoadMode == StretchLoadMode::EndForces ? P.TotalEndForceValue : 0.0;
+  result.NumberOfFreeDofs = P.NumberOfFree;
+  result.MatrixNonZeros = P.Matrix.nonZeros();
+  result.LevelPoints.assign(1, mesh.NumberOfPoints());
+  std::ostringstream note;
+
+  // The coarser levels.
+  const long long referencedPoints =
+    static_cast<long long>(std::count_if(P.LumpedArea.data(), P.LumpedArea.data() + P.NumberOfPoints,
+      [](double area) { return area > 0.0; }));
+  MeshCoarsening coarsening;
+  QuasistaticStretchResult coarse;
+  LevelOutcome coarseOutcome;
+  bool fromCoarser = false;
+  if (o.Multilevel && !o.Inertial && referencedPoints >= o.MultilevelMinimumPoints)
+  {
+    // The coarse mesh must keep the folds' slack and resolve their bends: a coarse facet is a
+    // chord of the fine arc, and the area it loses is slack the coarse sheet lacks. Accept a level
+    // whose area falls short of the finest mesh's by at most a fifth of the stop strain and whose
+    // hinges turn by at most 0.17 rad (90th percentile by length); otherwise try a milder
+    // coarsening, then none. Measured on a fold sheet (folds 10 mm wide, 4 mm high): a level
+    // 0.14 % short with hinges turning 0.20 rad (1.6 mm spacing) needed 17 Newton iterations and
+    // projected stiffnesses on the next finer mesh, one 0.086 % short turning 0.135 rad
+    // (1.2 mm) 6; a level 0.076 % short turning 0.196 rad needed 16.
+    const double finestArea = level.Depth == 0 ? P.TotalArea : level.FinestArea;
+    const double allowedDeficit = 0.2 * (o.AutomaticStop ? o.StopStretch - 1.0 : 0.005);
+    bool accepted = false;
+    for (int factor : { CoarseningFactor, CoarseningFactor / 2 })
+    {
+      Clock::time_point t0 = Clock::now();
+      coarsening = CoarsenTriangleMesh(mesh, referencedPoints / factor);
+      result.CoarseningSeconds += SecondsSince(t0);
+      double coarseArea = 0.0;
+      for (Eigen::Index t = 0; t < coarsening.Coarse.NumberOfTriangles(); ++t)
+      {
+        coarseArea += TriangleArea(coarsening.Coarse, t);
+      }
+      if (1.0 - coarseArea / finestArea <= allowedDeficit && CoarseHingeAngle(coarsening.Coarse) <= MaximumCoarseHingeAngle &&
+        coarsening.Coarse.NumberOfPoints() < mesh.NumberOfPoints() / 2)
+      {
+        accepted = true;
+        break;
+      }
+    }
+    if (accepted)
+    {
+      QuasistaticStretchOptions coarseOptions = o;
+      coarseOptions.EndForce = P.TotalEndForceValue;
+      coarseOptions.InitialDisplacement.resize(0, 3);
+      coarseOptions.ExportLastMatrix = false;
+      LevelSettings coarseLevel;
+      coarseLevel.Depth = level.Depth + 1;
+      coarseLevel.FinestArea = finestArea;
+      coarseLevel.BandShift = P.BandShift;
+      coarseLevel.StopLow = 0.05;
+      coarseLevel.StopAim = 0.125;
+      coarseLevel.StopHigh = 0.2;
+      coarse = RunLevel(coarsening.Coarse, coarseOptions, coarseLevel, progress, coarseOutcome);
+      result.CoarseningSeconds += coarse.CoarseningSeconds;
+      result.AnalysisSeconds += coarse.AnalysisSeconds;
+      result.LevelPoints.insert(result.LevelPoints.end(), coarse.LevelPoints.begin(), coarse.LevelPoints.end());
+      result.Log = coarse.Log;
+      if (coarse.Status == StretchStatus::Aborted)
+      {
+        result.Status = StretchStatus::Aborted;
+        note << "aborted on the coarse simulation mesh; the output is the rest state";
+      }
+      fromCoarser = coarse.Status == StretchStatus::Ok && !coarseOutcome.AcceptedLoads.empty();
+      if (!fromCoarser && result.Status != StretchStatus::Aborted)
+      {
+        note << "the coarse simulation mesh (" << coarsening.Coarse.NumberOfPoints()
+             << " points) could not follow the load (" << coarse.Message << "), so this mesh was stretched from rest; ";
+      }
+    }
+  }
+
+  LevelState state;
+  state.U = Eigen::VectorXd::Zero(3 * P.NumberOfPoints);
+  if (result.Status != StretchStatus::Aborted)
+  {
+    SparseCholesky cholesky;
+    // Above IterativeSolverMinimumPoints a Cholesky factor of this level would not fit in memory:
+    // conjugate gradients with the two-level preconditioner over the coarser level.
+    TwoLevelPreconditioner twoLevel;
+    const bool useTwoLevel = fromCoarser && referencedPoints >= o.IterativeSolverMinimumPoints;
+    if (useTwoLevel)
+    {
+      MakeTwoLevel(P, coarsening, coarseOutcome, twoLevel);
+    }
+    else
+    {
+      Clock::time_point t0 = Clock::now();
+      cholesky.analyzePattern(P.Matrix);
+      result.AnalysisSeconds += SecondsSince(t0);
+      if (!cholesky.isAnalyzed())
+      {
+        result.Message = "the sparse Cholesky analysis failed (out of memory?): use a coarser mesh";
+        return result;
+      }
+    }
+    NewtonContext ctx;
+    ctx.Cholesky = &cholesky;
+    ctx.TwoLevel = useTwoLevel ? &twoLevel : nullptr;
+    ctx.Tolerance = o.Tolerance;
+    ctx.MaximumIterations = o.MaximumNewtonIterations;
+    ctx.DampingFloor = o.DampingFloor;
+    ctx.ReuseFactorization = o.ReuseFactorization;
+    ctx.Progress = &progress;
+
+    bool solved = false;
+    if (fromCoarser)
+    {
+      solved = SolveFromCoarser(mesh, o, level, P, ctx, coarsening, coarse, coarseOutcome, result, outcome, state);
+      if (ctx.Aborted)
+      {
+        result.Status = StretchStatus::Aborted;
+        note << "aborted; the output is the rest state";
+        result.StepPoints.clear();
+        state = LevelState();
+        state.U = Eigen::VectorXd::Zero(3 * P.NumberOfPoints);
+      }
+      else if (!solved)
+      {
+        note << "the state carried over from the coarse simulation mesh did not converge on this mesh, so it was "
+                "stretched from rest; ";
+        for (StretchStepLog& log : result.Log)
+        {
+          log.Accepted = false;
+        }
+        result.StepPoints.clear();
+        result.StepLoadFractions.clear();
+        ctx.AdaptiveDamping = InitialDamping;
+      }
+    }
+    if (!solved && result.Status != StretchStatus::Aborted)
+    {
+      result.StoppedAutomatically = false;
+      RunContinuation(mesh, o, level, P, ctx, progress, result, note, outcome, state);
+    }
+    outcome.FinalDamping = ctx.AdaptiveDamping;
+    outcome.FreeIndex = P.FreeIndex;
+  }
+  if (result.StepPoints.empty() && o.StoreStepPoints)
+  {
+    result.StepPoints.push_back(mesh.Points);
+    result.StepLoadFractions.push_back(0.0);
+  }
 
   if (result.Status == StretchStatus::Error)
   {
     result.Status = StretchStatus::Ok;
-    note << acceptedSteps << " load steps converged";
+    note << state.AcceptedSteps << " load steps converged";
+    if (result.LevelPoints.size() > 1)
+    {
+      note << " (the load path on coarser simulation meshes of";
+      for (std::size_t k = 1; k < result.LevelPoints.size(); ++k)
+      {
+        note << (k > 1 ? "," : "") << " " << result.LevelPoints[k];
+      }
+      note << " points, the final state on this mesh)";
+    }
     if (result.StoppedAutomatically)
     {
-      note << "; stopped automatically at load fraction " << lambdaConverged << ", where the "
-           << o.StopPercentile << "th percentile of the largest principal stretch reached " << percentileConverged
-           << " (threshold " << o.StopStretch << ")";
+      note << "; stopped automatically at load fraction " << state.Lambda << ", where the " << o.StopPercentile
+           << "th percentile of the largest principal stretch reached " << state.Percentile << " (threshold "
+           << o.StopStretch << ")";
     }
   }
   result.Message = note.str();
-  result.Points = InputFramePositions(P, uConverged);
+  result.Points = InputFramePositions(P, state.U);
   result.Displacement = result.Points - mesh.Points;
-  FillFieldOutputs(P, uConverged, result);
+  FillFieldOutputs(P, state.U, result);
   for (auto it = result.Log.rbegin(); it != result.Log.rend(); ++it)
   {
-    if (it->Accepted)
+    if (it->Accepted && it->Level == level.Depth)
     {
       result.AppliedEndForce = it->EndForce;
       break;
@@ -1532,6 +2214,14 @@ QuasistaticStretchResult RunQuasistaticStretch(
   }
   result.TotalSeconds = SecondsSince(runStart);
   return result;
+}
+} // namespace
+
+QuasistaticStretchResult RunQuasistaticStretch(
+  const TriangleMesh& mesh, const QuasistaticStretchOptions& o, const StretchProgressCallback& progress)
+{
+  LevelOutcome outcome;
+  return RunLevel(mesh, o, LevelSettings(), progress, outcome);
 }
 
 } // namespace foldremoval

@@ -139,11 +139,23 @@ struct QuasistaticStretchOptions
   bool ReuseFactorization = true; ///< precondition CG with an earlier factorization before refactorizing
   ///@}
 
+  ///@{ Multilevel solve (see the design note)
+  bool Multilevel = true; ///< trace the load path on coarser meshes, solve the final state on this one
+  int MultilevelMinimumPoints = 8000; ///< meshes with fewer points are solved directly (each coarser level: ~1/8 of the points)
+  /// Levels with at least this many points (and a coarser level) solve their linear systems by
+  /// two-level preconditioned conjugate gradients instead of a sparse Cholesky factorization,
+  /// whose memory grows faster than the mesh.
+  int IterativeSolverMinimumPoints = 400000;
+  ///@}
+
   ///@{ Inertial (dynamic) mode, for the paper's Fig. 3 comparison only
   bool Inertial = false;
   double Density = 1000.0; ///< kg/m^3
   double Duration = 0.01;  ///< s, time over which the load ramps up
   ///@}
+
+  /// Optional start state (points x rows, input frame): an extra predictor of the first load step.
+  PointMatrix InitialDisplacement;
 
   bool StoreStepPoints = true;    ///< keep the positions of every step (time steps)
   bool ExportLastMatrix = false;  ///< keep the last assembled matrix (benchmarks)
@@ -161,6 +173,7 @@ enum class StretchStatus
 struct StretchStepLog
 {
   int Step = 0;               ///< index of the accepted step this attempt tried to reach (1-based)
+  int Level = 0;              ///< mesh level: 0 the input mesh, 1 its first coarser simulation mesh, ...
   double LoadFraction = 0.0;  ///< of the total load
   double EndForce = 0.0;      ///< N: applied (EndForces) or reaction (PrescribedStretch)
   double SeparationRatio = 1.0; ///< end-band separation over its rest value
@@ -173,8 +186,11 @@ struct StretchStepLog
   int Factorizations = 0;        ///< numeric factorizations (including failed ones)
   int FactorizationFailures = 0;
   int ReusedFactorizations = 0;  ///< iterations solved by CG preconditioned with an earlier factorization
+  int CoarseFactorizations = 0;  ///< factorizations of the two-level preconditioner's coarse matrix
   int KrylovIterations = 0;
   int ProjectedIterations = 0;   ///< iterations that used projected (PSD) element stiffnesses
+  int LineSearchBacktracks = 0;  ///< step halvings of the Armijo line search
+  int DampingIncreases = 0;      ///< damping raised after a failed factorization or line search
   double AssemblySeconds = 0.0, FactorizationSeconds = 0.0, SolveSeconds = 0.0, LineSearchSeconds = 0.0,
          TotalSeconds = 0.0;
   std::vector<double> ResidualHistory; ///< relative residual before each iteration and at the end
@@ -203,7 +219,9 @@ struct QuasistaticStretchResult
   double TotalEndForce = 0.0;   ///< N, the full load of EndForces mode (after the automatic choice)
   int NumberOfFreeDofs = 0;
   long long MatrixNonZeros = 0; ///< lower triangle
-  double AnalysisSeconds = 0.0; ///< symbolic analysis (once)
+  double AnalysisSeconds = 0.0; ///< symbolic analysis (once per level)
+  double CoarseningSeconds = 0.0; ///< making the coarser meshes
+  std::vector<long long> LevelPoints; ///< points of each mesh level used, [0] = the input mesh
   double TotalSeconds = 0.0;
   Eigen::SparseMatrix<double, Eigen::ColMajor, int> LastMatrix; ///< with ExportLastMatrix
 };

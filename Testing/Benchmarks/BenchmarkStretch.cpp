@@ -11,7 +11,10 @@
 #include "SparseCholesky.h"
 
 #include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -86,8 +89,62 @@ TriangleMesh FoldSheet(long vertices)
   return m;
 }
 
-void Run(long target, int loadSteps)
+struct LevelTimes
 {
+  int Attempts = 0, Iterations = 0, Factorizations = 0, CoarseFactorizations = 0, KrylovIterations = 0;
+  double Assembly = 0.0, Factorization = 0.0, Solve = 0.0, LineSearch = 0.0, Total = 0.0;
+};
+
+LevelTimes SumLevel(const QuasistaticStretchResult& r, int level)
+{
+  LevelTimes t;
+  for (const StretchStepLog& log : r.Log)
+  {
+    if (log.Level == level)
+    {
+      ++t.Attempts;
+      t.Iterations += log.Iterations;
+      t.Factorizations += log.Factorizations;
+      t.CoarseFactorizations += log.CoarseFactorizations;
+      t.KrylovIterations += log.KrylovIterations;
+      t.Assembly += log.AssemblySeconds;
+      t.Factorization += log.FactorizationSeconds;
+      t.Solve += log.SolveSeconds;
+      t.LineSearch += log.LineSearchSeconds;
+      t.Total += log.TotalSeconds;
+    }
+  }
+  return t;
+}
+
+void PrintLog(const QuasistaticStretchResult& r)
+{
+  std::printf("    level step load    conv/acc iters fact(fail) reused cg proj backtracks damp+ | asm fact solve ls total [s]\n");
+  for (const StretchStepLog& log : r.Log)
+  {
+    std::printf("    %d %3d %.4f  %d/%d  %3d  %3d(%d)  %3d  %4d  %3d  %4d  %3d | %.2f %.2f %.2f %.2f %.2f\n", log.Level,
+      log.Step, log.LoadFraction, log.Converged, log.Accepted, log.Iterations, log.Factorizations,
+      log.FactorizationFailures, log.ReusedFactorizations, log.KrylovIterations, log.ProjectedIterations,
+      log.LineSearchBacktracks, log.DampingIncreases, log.AssemblySeconds, log.FactorizationSeconds, log.SolveSeconds,
+      log.LineSearchSeconds, log.TotalSeconds);
+  }
+}
+
+/// One size, in a child process so that its peak memory is its own.
+void Run(long target, int loadSteps, bool verbose, bool baseline, bool iterative)
+{
+  std::fflush(stdout);
+  const pid_t child = fork();
+  if (child != 0)
+  {
+    int status = 0;
+    waitpid(child, &status, 0);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    {
+      std::printf("  (the run for %ld points ended abnormally, status %d)\n", target, status);
+    }
+    return;
+  }
   const TriangleMesh mesh = FoldSheet(target);
   QuasistaticStretchOptions options;
   options.ExportLastMatrix = true;
@@ -96,25 +153,43 @@ void Run(long target, int loadSteps)
   {
     options.NumberOfLoadSteps = loadSteps;
   }
+  if (iterative)
+  {
+    options.IterativeSolverMinimumPoints = 0;
+  }
+  if (std::getenv("STRETCH_MULTILEVEL_MINIMUM_POINTS"))
+  {
+    options.MultilevelMinimumPoints = std::atoi(std::getenv("STRETCH_MULTILEVEL_MINIMUM_POINTS"));
+  }
   const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, options);
+  const double stretchPeak = PeakResidentMegabytes();
+  std::printf("%ld points, %ld triangles, %d free dofs, nnz(K lower) %lld\n", static_cast<long>(mesh.NumberOfPoints()),
+    static_cast<long>(mesh.NumberOfTriangles()), r.NumberOfFreeDofs, r.MatrixNonZeros);
   if (r.Status != StretchStatus::Ok)
   {
-    std::printf("  status %s: %s\n", StretchStatusName(r.Status), r.Message.c_str());
+    std::printf("  status %s\n", StretchStatusName(r.Status));
   }
-  int iterations = 0, factorizations = 0;
-  double assembly = 0.0, factorization = 0.0, solve = 0.0, lineSearch = 0.0;
-  for (const StretchStepLog& log : r.Log)
+  std::printf("  default stretch: %s\n", r.Message.c_str());
+  if (verbose)
   {
-    iterations += log.Iterations;
-    factorizations += log.Factorizations;
-    assembly += log.AssemblySeconds;
-    factorization += log.FactorizationSeconds;
-    solve += log.SolveSeconds;
-    lineSearch += log.LineSearchSeconds;
+    PrintLog(r);
   }
-  const double perIteration = (assembly + factorization + solve + lineSearch) / iterations;
+  std::printf("  total %.2f s (coarsening %.2f s, symbolic analyses %.2f s); peak resident memory %.0f MB\n",
+    r.TotalSeconds, r.CoarseningSeconds, r.AnalysisSeconds, stretchPeak);
+  for (std::size_t level = 0; level < r.LevelPoints.size(); ++level)
+  {
+    const LevelTimes t = SumLevel(r, static_cast<int>(level));
+    const int iterations = std::max(1, t.Iterations);
+    std::printf("  level %zu (%lld points): %d attempts, %d Newton iterations, %d factorizations (+%d of a two-level "
+                "coarse matrix), %d CG iterations, %.2f s; per iteration %.3f s = assembly %.3f + factorization %.3f + "
+                "solve %.3f + line search %.3f\n",
+      level, r.LevelPoints[level], t.Attempts, t.Iterations, t.Factorizations, t.CoarseFactorizations,
+      t.KrylovIterations, t.Total,
+      (t.Assembly + t.Factorization + t.Solve + t.LineSearch) / iterations, t.Assembly / iterations,
+      t.Factorization / iterations, t.Solve / iterations, t.LineSearch / iterations);
+  }
 
-  // The same matrix through a fresh CHOLMOD factorization, in the same process.
+  // The finest matrix through a fresh CHOLMOD factorization, in the same process.
   SparseCholesky standalone;
   auto t0 = std::chrono::steady_clock::now();
   standalone.analyzePattern(r.LastMatrix);
@@ -134,21 +209,28 @@ void Run(long target, int loadSteps)
   t0 = std::chrono::steady_clock::now();
   const Eigen::VectorXd x = standalone.solve(b);
   const double standaloneSolve = Seconds(t0);
-
-  std::printf("%ld points, %ld triangles, %d free dofs, nnz(K lower) %lld\n", static_cast<long>(mesh.NumberOfPoints()),
-    static_cast<long>(mesh.NumberOfTriangles()), r.NumberOfFreeDofs, r.MatrixNonZeros);
-  std::printf("  default stretch: %s, %zu step attempts, %d Newton iterations, %d factorizations, stopped at load %.3f\n",
-    r.Message.substr(0, r.Message.find(';')).c_str(), r.Log.size(), iterations, factorizations,
-    r.Log.empty() ? 0.0 : r.Log.back().LoadFraction);
-  std::printf("  total %.2f s (symbolic analysis %.2f s)\n", r.TotalSeconds, r.AnalysisSeconds);
-  std::printf("  per Newton iteration %.3f s = assembly %.3f + factorization %.3f + solve %.3f + line search %.3f\n",
-    perIteration, assembly / iterations, factorization / iterations, solve / iterations, lineSearch / iterations);
-  std::printf("  standalone CHOLMOD: analysis %.3f s, numeric factorization %.3f s, solve %.3f s\n", analysis,
-    bestFactorization, standaloneSolve);
-  std::printf("  ratio per-iteration / (standalone factorization + solve) = %.2f\n",
+  const LevelTimes fine = SumLevel(r, 0);
+  const double perIteration = (fine.Assembly + fine.Factorization + fine.Solve + fine.LineSearch) / std::max(1, fine.Iterations);
+  std::printf("  standalone CHOLMOD of the final matrix: analysis %.3f s, numeric factorization %.3f s, solve %.3f s\n",
+    analysis, bestFactorization, standaloneSolve);
+  std::printf("  ratio per-iteration (level 0) / (standalone factorization + solve) = %.2f\n",
     perIteration / (bestFactorization + standaloneSolve));
-  std::printf("  peak resident memory %.0f MB\n", PeakResidentMegabytes());
+  std::printf("  ratio total / (standalone factorization + solve) = %.2f\n", r.TotalSeconds / (bestFactorization + standaloneSolve));
+  if (baseline)
+  {
+    QuasistaticStretchOptions single = options;
+    single.Multilevel = false;
+    single.ExportLastMatrix = false;
+    const QuasistaticStretchResult s = RunQuasistaticStretch(mesh, single);
+    const LevelTimes t = SumLevel(s, 0);
+    std::printf("  baseline (this mesh only, no coarse levels): %s; %d attempts, %d Newton iterations, %d "
+                "factorizations, total %.2f s\n",
+      s.Message.substr(0, s.Message.find(';')).c_str(), t.Attempts, t.Iterations, t.Factorizations, s.TotalSeconds);
+    std::printf("  ratio baseline / default total time = %.2f; largest point difference %.2e mm\n",
+      s.TotalSeconds / r.TotalSeconds, (s.Points - r.Points).cwiseAbs().maxCoeff());
+  }
   std::fflush(stdout);
+  std::_Exit(0);
 }
 }
 
@@ -156,6 +238,9 @@ int main(int argc, char** argv)
 {
   std::vector<long> sizes = { 10000, 100000 };
   int loadSteps = 0; // 0: the default
+  bool verbose = false;
+  bool baseline = false;
+  bool iterative = false;
   for (int i = 1; i < argc; ++i)
   {
     if (std::strcmp(argv[i], "--million") == 0)
@@ -172,19 +257,31 @@ int main(int argc, char** argv)
         sizes.push_back(std::atol(item.c_str()));
       }
     }
+    else if (std::strcmp(argv[i], "--iterative") == 0)
+    {
+      iterative = true;
+    }
+    else if (std::strcmp(argv[i], "--baseline") == 0)
+    {
+      baseline = true;
+    }
+    else if (std::strcmp(argv[i], "--verbose") == 0)
+    {
+      verbose = true;
+    }
     else if (std::strcmp(argv[i], "--steps") == 0 && i + 1 < argc)
     {
       loadSteps = std::atoi(argv[++i]);
     }
     else
     {
-      std::fprintf(stderr, "usage: %s [--million] [--sizes N1,N2,...] [--steps load-steps]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--million] [--sizes N1,N2,...] [--steps load-steps] [--baseline] [--iterative] [--verbose]\n", argv[0]);
       return 2;
     }
   }
   for (long n : sizes)
   {
-    Run(n, loadSteps);
+    Run(n, loadSteps, verbose, baseline, iterative);
   }
   return 0;
 }

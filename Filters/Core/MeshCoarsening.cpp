@@ -1,0 +1,716 @@
+#include "MeshCoarsening.h"
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+namespace foldremoval
+{
+
+namespace
+{
+using Vector3 = Eigen::Vector3d;
+
+/// Weight of the squared plane distance against the squared edge length in the collapse cost.
+constexpr double PlaneDistanceWeight = 50.0;
+/// Boundary planes (through a boundary edge, perpendicular to its triangle) count this many
+/// times the squared edge length, so the boundary keeps its shape.
+constexpr double BoundaryPlaneWeight = 10.0;
+/// A triangle may not turn by more than this (cosine of 60 degrees) in one collapse.
+constexpr double MinimumNormalCosine = 0.5;
+/// Quality below which a collapse may not push a triangle (unless it was worse before).
+constexpr double MinimumQuality = 0.2;
+/// Boundary corners turning by more than 45 degrees are kept.
+constexpr double CornerCosine = 0.70710678118654752;
+
+/// Sum of weighted squared distances from planes: E(x) = x^T A x + 2 b.x + c.
+struct Quadric
+{
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Vector3 B = Vector3::Zero();
+  double C = 0.0;
+  double Area = 0.0; ///< area weight of the absorbed triangle planes (not the boundary planes)
+
+  void AddPlane(const Vector3& normal, double offset, double weight)
+  {
+    this->A += weight * normal * normal.transpose();
+    this->B += weight * offset * normal;
+    this->C += weight * offset * offset;
+  }
+  double Evaluate(const Vector3& x) const { return std::max(0.0, x.dot(this->A * x) + 2.0 * this->B.dot(x) + this->C); }
+  Quadric& operator+=(const Quadric& q)
+  {
+    this->A += q.A;
+    this->B += q.B;
+    this->C += q.C;
+    this->Area += q.Area;
+    return *this;
+  }
+};
+
+double Quality(const Vector3& a, const Vector3& b, const Vector3& c)
+{
+  const double area = 0.5 * (b - a).cross(c - a).norm();
+  const double edges = (b - a).squaredNorm() + (c - b).squaredNorm() + (a - c).squaredNorm();
+  return edges > 0.0 ? 4.0 * std::sqrt(3.0) * area / edges : 0.0;
+}
+
+/// Closest point of p on triangle (a, b, c) as barycentric weights (Ericson, Real-Time
+/// Collision Detection, 5.1.5).
+Vector3 ClosestPointWeights(const Vector3& p, const Vector3& a, const Vector3& b, const Vector3& c)
+{
+  const Vector3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0.0 && d2 <= 0.0)
+  {
+    return Vector3(1.0, 0.0, 0.0);
+  }
+  const Vector3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0.0 && d4 <= d3)
+  {
+    return Vector3(0.0, 1.0, 0.0);
+  }
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0)
+  {
+    const double v = d1 / (d1 - d3);
+    return Vector3(1.0 - v, v, 0.0);
+  }
+  const Vector3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0.0 && d5 <= d6)
+  {
+    return Vector3(0.0, 0.0, 1.0);
+  }
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0)
+  {
+    const double w = d2 / (d2 - d6);
+    return Vector3(1.0 - w, 0.0, w);
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0)
+  {
+    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return Vector3(0.0, 1.0 - w, w);
+  }
+  const double denominator = 1.0 / (va + vb + vc);
+  const double v = vb * denominator, w = vc * denominator;
+  return Vector3(1.0 - v - w, v, w);
+}
+
+struct Candidate
+{
+  double Cost;
+  int Removed, Kept;
+  unsigned StampRemoved, StampKept;
+};
+
+/// Candidates by cost, cheapest first, in buckets 1/16 of an octave wide (costs within 4.4 % are
+/// taken in the order they came): O(1) per push and pop where a binary heap of all edges spent
+/// most of the coarsening time in cache misses (1M points: 19 s).
+class CandidateQueue
+{
+public:
+  void Clear()
+  {
+    this->Buckets.assign(BucketCount, {});
+    this->Heads.assign(BucketCount, 0);
+    this->Lowest = BucketCount;
+    this->Size = 0;
+  }
+  void Push(const Candidate& c)
+  {
+    const int b = BucketOf(c.Cost);
+    this->Buckets[b].push_back(c);
+    this->Lowest = std::min(this->Lowest, b);
+    ++this->Size;
+  }
+  bool Empty() const { return this->Size == 0; }
+  Candidate Pop()
+  {
+    while (this->Heads[this->Lowest] == this->Buckets[this->Lowest].size())
+    {
+      this->Buckets[this->Lowest].clear();
+      this->Heads[this->Lowest] = 0;
+      ++this->Lowest;
+    }
+    --this->Size;
+    return this->Buckets[this->Lowest][this->Heads[this->Lowest]++];
+  }
+
+private:
+  static constexpr int BucketsPerOctave = 16;
+  static constexpr int LowestOctave = -40; ///< costs are squared lengths in mm^2 and more
+  static constexpr int BucketCount = 80 * BucketsPerOctave;
+  static int BucketOf(double cost)
+  {
+    if (!(cost > 0.0))
+    {
+      return 0;
+    }
+    const int b = static_cast<int>(std::floor((std::log2(cost) - LowestOctave) * BucketsPerOctave));
+    return std::clamp(b, 0, BucketCount - 1);
+  }
+  std::vector<std::vector<Candidate>> Buckets;
+  std::vector<std::size_t> Heads;
+  int Lowest = 0;
+  std::size_t Size = 0;
+};
+
+class Decimator
+{
+public:
+  explicit Decimator(const TriangleMesh& mesh)
+    : Mesh(mesh)
+  {
+    const int n = static_cast<int>(mesh.NumberOfPoints());
+    const int nt = static_cast<int>(mesh.NumberOfTriangles());
+    this->Triangles.resize(nt);
+    this->TriangleAlive.assign(nt, 1);
+    this->PointTriangles.resize(n);
+    for (int t = 0; t < nt; ++t)
+    {
+      for (int k = 0; k < 3; ++k)
+      {
+        this->Triangles[t][k] = mesh.Triangles(t, k);
+        this->PointTriangles[mesh.Triangles(t, k)].push_back(t);
+      }
+    }
+    this->Alive.assign(n, 1);
+    this->Parent.resize(n);
+    for (int i = 0; i < n; ++i)
+    {
+      this->Parent[i] = i;
+    }
+    this->Stamp.assign(n, 0);
+    this->Boundary.assign(n, 0);
+    this->Locked.assign(n, 0);
+    this->Quadrics.resize(n);
+
+    // Edge use counts: boundary (1), manifold (2), non-manifold (> 2, locked).
+    std::vector<std::array<int, 3>> edges; // (low, high, triangle)
+    edges.reserve(3 * static_cast<std::size_t>(nt));
+    for (int t = 0; t < nt; ++t)
+    {
+      for (int k = 0; k < 3; ++k)
+      {
+        const int a = this->Triangles[t][k], b = this->Triangles[t][(k + 1) % 3];
+        edges.push_back({ std::min(a, b), std::max(a, b), t });
+      }
+    }
+    std::sort(edges.begin(), edges.end());
+    std::vector<std::vector<int>> boundaryNeighbours(n);
+    for (std::size_t i = 0; i < edges.size();)
+    {
+      std::size_t j = i + 1;
+      while (j < edges.size() && edges[j][0] == edges[i][0] && edges[j][1] == edges[i][1])
+      {
+        ++j;
+      }
+      const int a = edges[i][0], b = edges[i][1];
+      if (j - i == 1)
+      {
+        this->Boundary[a] = this->Boundary[b] = 1;
+        boundaryNeighbours[a].push_back(b);
+        boundaryNeighbours[b].push_back(a);
+        const Vector3 normal = this->TriangleNormal(edges[i][2]);
+        const Vector3 along = this->Position(b) - this->Position(a);
+        Vector3 plane = along.cross(normal);
+        if (plane.norm() > 0.0)
+        {
+          plane.normalize();
+          Quadric q;
+          q.AddPlane(plane, -plane.dot(this->Position(a)), BoundaryPlaneWeight * along.squaredNorm());
+          this->Quadrics[a] += q;
+          this->Quadrics[b] += q;
+        }
+      }
+      else if (j - i > 2)
+      {
+        this->Locked[a] = this->Locked[b] = 1;
+      }
+      i = j;
+    }
+    for (int i = 0; i < n; ++i)
+    {
+      if (boundaryNeighbours[i].size() > 2)
+      {
+        this->Locked[i] = 1; // two boundary loops meet here
+      }
+      else if (boundaryNeighbours[i].size() == 2)
+      {
+        const Vector3 d1 = (this->Position(i) - this->Position(boundaryNeighbours[i][0])).normalized();
+        const Vector3 d2 = (this->Position(boundaryNeighbours[i][1]) - this->Position(i)).normalized();
+        if (!(d1.dot(d2) >= CornerCosine))
+        {
+          this->Locked[i] = 1;
+        }
+      }
+    }
+    for (int t = 0; t < nt; ++t)
+    {
+      const Vector3 cross = this->TriangleNormal(t);
+      const double area = 0.5 * cross.norm();
+      if (!(area > 0.0))
+      {
+        for (int k = 0; k < 3; ++k)
+        {
+          this->Locked[this->Triangles[t][k]] = 1;
+        }
+        continue;
+      }
+      const Vector3 normal = cross.normalized();
+      Quadric q;
+      q.AddPlane(normal, -normal.dot(this->Position(this->Triangles[t][0])), area);
+      q.Area = area;
+      for (int k = 0; k < 3; ++k)
+      {
+        this->Quadrics[this->Triangles[t][k]] += q;
+      }
+    }
+    this->Referenced.assign(n, 0);
+    for (int i = 0; i < n; ++i)
+    {
+      this->Referenced[i] = this->PointTriangles[i].empty() ? 0 : 1;
+      this->ReferencedPoints += this->Referenced[i];
+    }
+  }
+
+  void Run(Eigen::Index target)
+  {
+    // Candidates lost because a collapse was refused are found again by a fresh sweep over all
+    // edges; stop when a sweep makes no progress.
+    for (int sweep = 0; sweep < 4 && this->ReferencedPoints > target; ++sweep)
+    {
+      const Eigen::Index before = this->ReferencedPoints;
+      this->Queue.Clear();
+      for (int i = 0; i < static_cast<int>(this->Alive.size()); ++i)
+      {
+        if (this->Alive[i])
+        {
+          this->PushEdgesOf(i, false);
+        }
+      }
+      while (!this->Queue.Empty() && this->ReferencedPoints > target)
+      {
+        const Candidate c = this->Queue.Pop();
+        if (!this->Alive[c.Removed] || !this->Alive[c.Kept] || this->Stamp[c.Removed] != c.StampRemoved ||
+          this->Stamp[c.Kept] != c.StampKept || !this->CanCollapse(c.Removed, c.Kept))
+        {
+          continue;
+        }
+        this->Collapse(c.Removed, c.Kept);
+      }
+      if (this->ReferencedPoints >= before)
+      {
+        break;
+      }
+    }
+  }
+
+  MeshCoarsening Result()
+  {
+    MeshCoarsening result;
+    const int n = static_cast<int>(this->Alive.size());
+    result.FineToCoarse.assign(n, -1);
+    for (int i = 0; i < n; ++i)
+    {
+      if (this->Alive[i])
+      {
+        result.FineToCoarse[i] = static_cast<int>(result.CoarseToFine.size());
+        result.CoarseToFine.push_back(i);
+      }
+    }
+    const int nc = static_cast<int>(result.CoarseToFine.size());
+    result.Coarse.Points.resize(nc, 3);
+    for (int c = 0; c < nc; ++c)
+    {
+      result.Coarse.Points.row(c) = this->Mesh.Points.row(result.CoarseToFine[c]);
+    }
+    std::vector<int> triangleIndex(this->Triangles.size(), -1);
+    int ntc = 0;
+    for (std::size_t t = 0; t < this->Triangles.size(); ++t)
+    {
+      if (this->TriangleAlive[t])
+      {
+        triangleIndex[t] = ntc++;
+      }
+    }
+    result.Coarse.Triangles.resize(ntc, 3);
+    for (std::size_t t = 0; t < this->Triangles.size(); ++t)
+    {
+      if (this->TriangleAlive[t])
+      {
+        for (int k = 0; k < 3; ++k)
+        {
+          result.Coarse.Triangles(triangleIndex[t], k) = result.FineToCoarse[this->Triangles[t][k]];
+        }
+      }
+    }
+
+    // Host triangles of the removed points: the closest point on the triangles around the coarse
+    // point each was collapsed into, widened ring by ring while no triangle contains the
+    // point's projection.
+    result.HostTriangle.assign(n, -1);
+    result.Weights.assign(n, Vector3::Zero());
+    result.Offset.assign(n, Vector3::Zero());
+    std::vector<int> visitedTriangle(this->Triangles.size(), -1), visitedPoint(n, -1);
+    std::vector<int> ring, nextRing;
+    for (int f = 0; f < n; ++f)
+    {
+      if (this->Alive[f] || !this->Referenced[f])
+      {
+        continue;
+      }
+      const int representative = this->Find(f);
+      const Vector3 p = this->Position(f);
+      double bestDistance = std::numeric_limits<double>::infinity();
+      int best = -1;
+      Vector3 bestWeights = Vector3::Zero();
+      ring.assign(1, representative);
+      visitedPoint[representative] = f;
+      for (int depth = 0; depth < 4 && !ring.empty(); ++depth)
+      {
+        bool inside = false;
+        nextRing.clear();
+        for (int v : ring)
+        {
+          for (int t : this->PointTriangles[v])
+          {
+            if (visitedTriangle[t] == f)
+            {
+              continue;
+            }
+            visitedTriangle[t] = f;
+            const auto& tri = this->Triangles[t];
+            const Vector3 a = this->Position(tri[0]), b = this->Position(tri[1]), c = this->Position(tri[2]);
+            const Vector3 w = ClosestPointWeights(p, a, b, c);
+            const double d = (p - (w[0] * a + w[1] * b + w[2] * c)).squaredNorm();
+            if (d < bestDistance || (d == bestDistance && t < best))
+            {
+              bestDistance = d;
+              best = t;
+              bestWeights = w;
+            }
+            inside = inside || w.minCoeff() > 0.0;
+            for (int k = 0; k < 3; ++k)
+            {
+              if (visitedPoint[tri[k]] != f)
+              {
+                visitedPoint[tri[k]] = f;
+                nextRing.push_back(tri[k]);
+              }
+            }
+          }
+        }
+        if (inside && depth >= 1)
+        {
+          break;
+        }
+        ring.swap(nextRing);
+      }
+      if (best < 0)
+      {
+        continue;
+      }
+      const auto& tri = this->Triangles[best];
+      const Vector3 a = this->Position(tri[0]), b = this->Position(tri[1]), c = this->Position(tri[2]);
+      Eigen::Matrix3d frame;
+      frame.col(0) = b - a;
+      frame.col(1) = c - a;
+      frame.col(2) = frame.col(0).cross(frame.col(1)).normalized();
+      const Vector3 closest = bestWeights[0] * a + bestWeights[1] * b + bestWeights[2] * c;
+      result.HostTriangle[f] = triangleIndex[best];
+      result.Weights[f] = bestWeights;
+      result.Offset[f] = frame.partialPivLu().solve(p - closest);
+    }
+    return result;
+  }
+
+private:
+  Vector3 Position(int i) const { return this->Mesh.Points.row(i).transpose(); }
+  Vector3 TriangleNormal(int t) const
+  {
+    const auto& tri = this->Triangles[t];
+    return (this->Position(tri[1]) - this->Position(tri[0])).cross(this->Position(tri[2]) - this->Position(tri[0]));
+  }
+
+  int Find(int i)
+  {
+    int root = i;
+    while (this->Parent[root] != root)
+    {
+      root = this->Parent[root];
+    }
+    while (this->Parent[i] != root)
+    {
+      const int next = this->Parent[i];
+      this->Parent[i] = root;
+      i = next;
+    }
+    return root;
+  }
+
+  void Neighbours(int v, std::vector<int>& out) const
+  {
+    out.clear();
+    for (int t : this->PointTriangles[v])
+    {
+      for (int k = 0; k < 3; ++k)
+      {
+        const int w = this->Triangles[t][k];
+        if (w != v && std::find(out.begin(), out.end(), w) == out.end())
+        {
+          out.push_back(w);
+        }
+      }
+    }
+  }
+
+  /// Triangles containing both a and b.
+  int SharedTriangles(int a, int b, int* opposite) const
+  {
+    int count = 0;
+    for (int t : this->PointTriangles[a])
+    {
+      const auto& tri = this->Triangles[t];
+      if (tri[0] == b || tri[1] == b || tri[2] == b)
+      {
+        if (count < 2)
+        {
+          opposite[count] = tri[0] != a && tri[0] != b ? tri[0] : (tri[1] != a && tri[1] != b ? tri[1] : tri[2]);
+        }
+        ++count;
+      }
+    }
+    return count;
+  }
+
+  bool DirectionAllowed(int removed, int kept) const
+  {
+    if (this->Locked[removed] || (this->Boundary[removed] && !this->Boundary[kept]))
+    {
+      return false;
+    }
+    return true;
+  }
+
+  double Cost(int removed, int kept) const
+  {
+    Quadric q = this->Quadrics[removed];
+    q += this->Quadrics[kept];
+    const Vector3 x = this->Position(kept);
+    const double planes = q.Area > 0.0 ? q.Evaluate(x) / q.Area : 0.0;
+    return (this->Position(removed) - x).squaredNorm() + PlaneDistanceWeight * planes;
+  }
+
+  void PushEdgesOf(int v, bool always)
+  {
+    std::vector<int> neighbours;
+    this->Neighbours(v, neighbours);
+    for (int w : neighbours)
+    {
+      if (!always && w < v)
+      {
+        continue; // each edge once per sweep
+      }
+      double best = std::numeric_limits<double>::infinity();
+      int removed = -1, kept = -1;
+      for (int direction = 0; direction < 2; ++direction)
+      {
+        const int r = direction == 0 ? v : w, k = direction == 0 ? w : v;
+        if (this->DirectionAllowed(r, k))
+        {
+          const double cost = this->Cost(r, k);
+          if (cost < best)
+          {
+            best = cost;
+            removed = r;
+            kept = k;
+          }
+        }
+      }
+      if (removed >= 0)
+      {
+        this->Queue.Push({ best, removed, kept, this->Stamp[removed], this->Stamp[kept] });
+      }
+    }
+  }
+
+  bool CanCollapse(int removed, int kept)
+  {
+    if (!this->DirectionAllowed(removed, kept))
+    {
+      return false;
+    }
+    int opposite[2] = { -1, -1 };
+    const int shared = this->SharedTriangles(removed, kept, opposite);
+    if (shared < 1 || shared > 2)
+    {
+      return false;
+    }
+    if (this->Boundary[removed] && shared != 1)
+    {
+      return false; // a boundary point slides only along a boundary edge
+    }
+    if (shared == 1 && !this->Boundary[removed])
+    {
+      return false;
+    }
+    // Link condition: the common neighbours are exactly the opposite points.
+    this->Neighbours(removed, this->ScratchA);
+    this->Neighbours(kept, this->ScratchB);
+    int common = 0;
+    for (int w : this->ScratchA)
+    {
+      if (std::find(this->ScratchB.begin(), this->ScratchB.end(), w) != this->ScratchB.end())
+      {
+        if (w != opposite[0] && w != opposite[1])
+        {
+          return false;
+        }
+        ++common;
+      }
+    }
+    if (common != shared)
+    {
+      return false;
+    }
+    if (this->PointTriangles[removed].size() <= static_cast<std::size_t>(shared))
+    {
+      return false; // nothing would be left of the removed point's fan
+    }
+    // Geometry of the triangles that stay (with the removed point replaced).
+    const Vector3 target = this->Position(kept);
+    for (int t : this->PointTriangles[removed])
+    {
+      const auto& tri = this->Triangles[t];
+      if (tri[0] == kept || tri[1] == kept || tri[2] == kept)
+      {
+        continue;
+      }
+      Vector3 p[3], q[3];
+      for (int k = 0; k < 3; ++k)
+      {
+        p[k] = this->Position(tri[k]);
+        q[k] = tri[k] == removed ? target : p[k];
+      }
+      const Vector3 before = (p[1] - p[0]).cross(p[2] - p[0]);
+      const Vector3 after = (q[1] - q[0]).cross(q[2] - q[0]);
+      const double scale = before.norm() * after.norm();
+      if (!(scale > 0.0) || before.dot(after) < MinimumNormalCosine * scale)
+      {
+        return false;
+      }
+      const double qualityAfter = Quality(q[0], q[1], q[2]);
+      if (qualityAfter < MinimumQuality && qualityAfter < Quality(p[0], p[1], p[2]))
+      {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  void Collapse(int removed, int kept)
+  {
+    for (int t : this->PointTriangles[removed])
+    {
+      auto& tri = this->Triangles[t];
+      if (tri[0] == kept || tri[1] == kept || tri[2] == kept)
+      {
+        this->TriangleAlive[t] = 0;
+        for (int k = 0; k < 3; ++k)
+        {
+          if (tri[k] != removed)
+          {
+            auto& list = this->PointTriangles[tri[k]];
+            list.erase(std::find(list.begin(), list.end(), t));
+          }
+        }
+      }
+      else
+      {
+        for (int k = 0; k < 3; ++k)
+        {
+          if (tri[k] == removed)
+          {
+            tri[k] = kept;
+          }
+        }
+        this->PointTriangles[kept].push_back(t);
+      }
+    }
+    std::vector<int>().swap(this->PointTriangles[removed]);
+    this->Quadrics[kept] += this->Quadrics[removed];
+    this->Alive[removed] = 0;
+    this->Parent[removed] = kept;
+    --this->ReferencedPoints;
+    ++this->Stamp[kept];
+    this->PushEdgesOf(kept, true);
+  }
+
+  const TriangleMesh& Mesh;
+  std::vector<std::array<int, 3>> Triangles;
+  std::vector<char> TriangleAlive;
+  std::vector<std::vector<int>> PointTriangles;
+  std::vector<char> Alive, Referenced, Boundary, Locked;
+  std::vector<int> Parent;
+  std::vector<unsigned> Stamp;
+  std::vector<Quadric> Quadrics;
+  Eigen::Index ReferencedPoints = 0;
+  CandidateQueue Queue;
+  std::vector<int> ScratchA, ScratchB;
+};
+} // namespace
+
+MeshCoarsening CoarsenTriangleMesh(const TriangleMesh& mesh, Eigen::Index targetPoints)
+{
+  Decimator decimator(mesh);
+  decimator.Run(targetPoints);
+  return decimator.Result();
+}
+
+PointMatrix ProlongDisplacement(
+  const MeshCoarsening& coarsening, const PointMatrix& finePoints, const PointMatrix& coarseDisplacement)
+{
+  const Eigen::Index n = finePoints.rows();
+  PointMatrix displacement = PointMatrix::Zero(n, 3);
+  const PointMatrix& rest = coarsening.Coarse.Points;
+  for (Eigen::Index f = 0; f < n; ++f)
+  {
+    const int c = coarsening.FineToCoarse[f];
+    if (c >= 0)
+    {
+      displacement.row(f) = coarseDisplacement.row(c);
+      continue;
+    }
+    const int t = coarsening.HostTriangle[f];
+    if (t < 0)
+    {
+      continue;
+    }
+    Vector3 x[3];
+    for (int k = 0; k < 3; ++k)
+    {
+      const int v = coarsening.Coarse.Triangles(t, k);
+      x[k] = (rest.row(v) + coarseDisplacement.row(v)).transpose();
+    }
+    const Vector3& w = coarsening.Weights[f];
+    const Vector3& o = coarsening.Offset[f];
+    const Vector3 e1 = x[1] - x[0], e2 = x[2] - x[0];
+    Vector3 normal = e1.cross(e2);
+    const double length = normal.norm();
+    normal = length > 0.0 ? Vector3(normal / length) : Vector3::Zero();
+    const Vector3 position = w[0] * x[0] + w[1] * x[1] + w[2] * x[2] + o[0] * e1 + o[1] * e2 + o[2] * normal;
+    displacement.row(f) = position.transpose() - finePoints.row(f);
+  }
+  return displacement;
+}
+
+} // namespace foldremoval
