@@ -39,6 +39,10 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}"
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
 
+# FOLDREMOVAL_SANITIZE (e.g. address;undefined): build everything with sanitizers
+# (Scripts/run-sanitizers.sh). Must come before the first target.
+include(CMake/FoldRemovalSanitizers.cmake)
+
 # The VTK-free algorithms: a plain static library, unit-tested on its own.
 add_subdirectory(Filters/Core)
 
@@ -75,4 +79,9 @@ endif ()
 include(CTest)
 if (BUILD_TESTING)
   add_subdirectory(Testing)
+endif ()
+
+# libFuzzer targets of the VTK-free entry points (option in CMake/FoldRemovalSanitizers.cmake).
+if (FOLDREMOVAL_BUILD_FUZZERS)
+  add_subdirectory(Testing/Fuzz)
 endif ()

@@ -4,6 +4,8 @@
 # what changed. Run as root on a fresh machine (or with sudo).
 #   BUILD_DIR   build folder (default: <repo>/build)
 #   JOBS        parallel build jobs (default: number of cores)
+#   CMAKE_ARGS  extra configure arguments, e.g. "-DFOLDREMOVAL_SANITIZE=address;undefined"
+#               (Scripts/run-sanitizers.sh)
 set -euo pipefail
 
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -55,6 +57,7 @@ if [ "$(id -u)" -eq 0 ] && [ -e "$openblas" ] &&
   update-alternatives --set "$blas_alt" "$openblas"
 fi
 
-cmake -S "$repo" -B "$build_dir" -DCMAKE_BUILD_TYPE=Release
+# shellcheck disable=SC2086 # CMAKE_ARGS is a list of arguments
+cmake -S "$repo" -B "$build_dir" -DCMAKE_BUILD_TYPE=Release ${CMAKE_ARGS:-}
 cmake --build "$build_dir" -j "$jobs"
 echo "setup: built in $build_dir"

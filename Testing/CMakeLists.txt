@@ -16,6 +16,9 @@ add_executable(FoldRemovalCoreTests
   Cxx/TestVoxelComponents.cpp
   )
 target_link_libraries(FoldRemovalCoreTests PRIVATE FoldRemoval::Core GTest::gtest_main)
+if (FOLDREMOVAL_SANITIZER_DEFAULTS_SOURCE)
+  target_sources(FoldRemovalCoreTests PRIVATE "${FOLDREMOVAL_SANITIZER_DEFAULTS_SOURCE}")
+endif ()
 include(GoogleTest)
 gtest_discover_tests(FoldRemovalCoreTests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")
 # Benchmarks: executables to run by hand, not tests.
@@ -32,8 +35,20 @@ endif ()
 add_executable(TestLumenSurfaceAnalytic Cxx/TestLumenSurfaceAnalytic.cxx)
 target_link_libraries(TestLumenSurfaceAnalytic PRIVATE FoldRemoval::Filters FoldRemoval::Core
   VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel GTest::gtest_main)
+if (FOLDREMOVAL_SANITIZER_DEFAULTS_SOURCE)
+  target_sources(TestLumenSurfaceAnalytic PRIVATE "${FOLDREMOVAL_SANITIZER_DEFAULTS_SOURCE}")
+endif ()
 add_test(NAME LumenSurfaceAnalytic COMMAND TestLumenSurfaceAnalytic)
-set_tests_properties(LumenSurfaceAnalytic PROPERTIES LABELS "unit;vtk" TIMEOUT 120)
+math(EXPR foldremoval_timeout "120 * ${FOLDREMOVAL_TEST_TIMEOUT_FACTOR}")
+set_tests_properties(LumenSurfaceAnalytic PROPERTIES LABELS "unit;vtk" TIMEOUT ${foldremoval_timeout})
+# Every filter in plain VTK pipelines, good input and error paths: in the sanitizer build this
+# is where LeakSanitizer checks the filters (the ParaView executables run without it).
+add_executable(TestFilterPipelines Cxx/TestFilterPipelines.cxx ${FOLDREMOVAL_SANITIZER_DEFAULTS_SOURCE})
+target_link_libraries(TestFilterPipelines PRIVATE FoldRemoval::Filters
+  VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel GTest::gtest_main)
+add_test(NAME FilterPipelines COMMAND TestFilterPipelines)
+math(EXPR foldremoval_timeout "300 * ${FOLDREMOVAL_TEST_TIMEOUT_FACTOR}")
+set_tests_properties(FilterPipelines PROPERTIES LABELS "unit;vtk" TIMEOUT ${foldremoval_timeout})
 
 # Tests that load the built plugin in pvbatch / pvpython / the GUI and assert on numbers.
 find_program(PVBATCH_EXECUTABLE pvbatch REQUIRED)
@@ -45,28 +60,50 @@ set(FOLDREMOVAL_TEST_ENV
   "FOLDREMOVAL_BASELINES=${CMAKE_CURRENT_SOURCE_DIR}/Data/Baseline"
   "FOLDREMOVAL_TEST_OUTPUT=${CMAKE_CURRENT_BINARY_DIR}/Output"
   "PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}/Python"
-  "OMPI_MCA_btl_vader_single_copy_mechanism=none")
+  "OMPI_MCA_btl_vader_single_copy_mechanism=none"
+  ${FOLDREMOVAL_SANITIZER_TEST_ENV})
 file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/Output")
+# The client-server test starts pvserver and pvpython from pvpython's folder.
+list(APPEND FOLDREMOVAL_TEST_ENV "FOLDREMOVAL_PVPYTHON=${PVPYTHON_EXECUTABLE}")
 
-# foldremoval_add_python_test(<name> <script> [PVPYTHON|GUI] [LABELS ...])
+# mpiexec for the MPI tests (ParaView's MPI). Open MPI refuses to run as root, and 2 ranks on
+# fewer cores, unless told to: as root those flags are added (decided when configuring).
+find_package(MPI REQUIRED COMPONENTS C)
+set(FOLDREMOVAL_MPIEXEC_FLAGS)
+execute_process(COMMAND id -u OUTPUT_VARIABLE foldremoval_uid OUTPUT_STRIP_TRAILING_WHITESPACE)
+execute_process(COMMAND "${MPIEXEC_EXECUTABLE}" --version
+  OUTPUT_VARIABLE foldremoval_mpiexec_version ERROR_VARIABLE foldremoval_mpiexec_version)
+if (foldremoval_uid STREQUAL "0" AND foldremoval_mpiexec_version MATCHES "Open MPI|OpenRTE")
+  list(APPEND FOLDREMOVAL_MPIEXEC_FLAGS --allow-run-as-root --oversubscribe)
+endif ()
+
+# foldremoval_add_python_test(<name> <script> [PVPYTHON|GUI|MPI] [LABELS ...])
+# MPI: pvbatch under mpiexec with 2 ranks.
 function (foldremoval_add_python_test name script)
-  cmake_parse_arguments(arg "PVPYTHON;GUI" "" "LABELS" ${ARGN})
+  cmake_parse_arguments(arg "PVPYTHON;GUI;MPI" "" "LABELS" ${ARGN})
   set(script_path "${CMAKE_CURRENT_SOURCE_DIR}/Python/${script}")
   if (arg_GUI)
     set(command "${PARAVIEW_EXECUTABLE}" --dr "--script=${script_path}" --exit)
   elseif (arg_PVPYTHON)
     set(command "${PVPYTHON_EXECUTABLE}" --force-offscreen-rendering "${script_path}")
+  elseif (arg_MPI)
+    set(command "${MPIEXEC_EXECUTABLE}" ${MPIEXEC_NUMPROC_FLAG} 2 ${FOLDREMOVAL_MPIEXEC_FLAGS} ${MPIEXEC_PREFLAGS}
+      "${PVBATCH_EXECUTABLE}" ${MPIEXEC_POSTFLAGS} --force-offscreen-rendering "${script_path}")
   else ()
     set(command "${PVBATCH_EXECUTABLE}" --force-offscreen-rendering "${script_path}")
   endif ()
   add_test(NAME "${name}" COMMAND ${command})
+  math(EXPR timeout "600 * ${FOLDREMOVAL_TEST_TIMEOUT_FACTOR}")
   set_tests_properties("${name}" PROPERTIES
     ENVIRONMENT "${FOLDREMOVAL_TEST_ENV}"
     LABELS "python;${arg_LABELS}"
-    TIMEOUT 600
+    TIMEOUT ${timeout}
     # A Python exception or a failed assertion must fail the test even where the
     # executable's exit code would not say so.
     FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FOLDREMOVAL TEST FAILED")
+  if (arg_MPI)
+    set_tests_properties("${name}" PROPERTIES PROCESSORS 2)
+  endif ()
 endfunction ()
 
 foldremoval_add_python_test(PluginLoads TestPluginLoads.py)
@@ -85,6 +122,15 @@ set_tests_properties(MainJob PROPERTIES FIXTURES_SETUP MainJobResults)
 foldremoval_add_python_test(MainJobState TestMainJobState.py LABELS rendering)
 set_tests_properties(MainJobState PROPERTIES FIXTURES_REQUIRED MainJobResults)
 foldremoval_add_python_test(MainJobInputs TestMainJobInputs.py)
+# Parallel: the same pipelines serially (the reference) and on 2 MPI ranks; client-server.
+foldremoval_add_python_test(ParallelSerialReference TestParallel.py LABELS mpi)
+set_tests_properties(ParallelSerialReference PROPERTIES FIXTURES_SETUP ParallelReference)
+foldremoval_add_python_test(ParallelTwoRanks TestParallel.py MPI LABELS mpi)
+set_tests_properties(ParallelTwoRanks PROPERTIES FIXTURES_REQUIRED ParallelReference)
+# One BLAS thread in both: the same arithmetic, so even iteration counts compare equal.
+set_property(TEST ParallelSerialReference ParallelTwoRanks APPEND PROPERTY ENVIRONMENT
+  "OPENBLAS_NUM_THREADS=1" "OMP_NUM_THREADS=1")
+foldremoval_add_python_test(ClientServer TestClientServer.py PVPYTHON LABELS clientserver)
 
 add_test(NAME InstallLayout COMMAND "${CMAKE_COMMAND}"
   "-DBUILD_DIR=${CMAKE_BINARY_DIR}" "-DSTAGE=${CMAKE_CURRENT_BINARY_DIR}/InstallStage"

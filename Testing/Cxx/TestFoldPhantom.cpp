@@ -1,4 +1,5 @@
 #include "FoldPhantom.h"
+#include "SanitizerBuild.h"
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -438,7 +439,9 @@ TEST(FoldPhantom, DefaultPresetIsFast)
   const double seconds =
     std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::cout << "Fig. 2a: " << p.Mesh.NumberOfPoints() << " vertices in " << seconds << " s\n";
+#ifndef FOLDREMOVAL_SANITIZED // SanitizerBuild.h: sanitizer builds run several times slower
   EXPECT_LT(seconds, 1.0);
+#endif
 }
 
 namespace

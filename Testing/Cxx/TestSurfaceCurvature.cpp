@@ -1,4 +1,5 @@
 #include "SurfaceCurvature.h"
+#include "SanitizerBuild.h"
 
 #include "CurvatureTestMeshes.h"
 
@@ -374,7 +375,9 @@ TEST(SurfaceCurvature, HundredThousandVerticesTiming)
   Report("100489 vertices, R = 1.5 mm (3.75 spacings), degree 3: seconds", seconds);
   Report("mean neighbourhood size", c.NeighbourCount.cast<double>().mean());
   EXPECT_EQ(c.NumberOfFailedFits, 0);
+#ifndef FOLDREMOVAL_SANITIZED // SanitizerBuild.h: sanitizer builds run several times slower
   EXPECT_LT(seconds, 20.0) << "should take well under a second per 100k vertices";
+#endif
   // The analytic curvature of the wave at a point away from the border.
   const Eigen::Index probe = 150 * n + 170;
   const double x = mesh.Points(probe, 0), y = mesh.Points(probe, 1);
