@@ -526,7 +526,7 @@ def run(args):
     final = steps.GetValue(steps.GetNumberOfTuples() - 1) if steps and steps.GetNumberOfTuples() else 0
     separation = log.GetArray("SeparationRatio")
     stop = "stopped automatically" if log.GetArray("StoppedAutomatically").GetValue(0) else "whole load applied"
-    stretch_log = "stretch: %d points, %s after load step %d of %d, end-to-end stretch %.3f" % (
+    stretch_log = "stretch: %d points, %s after %d load steps (%d requested; a step that does not converge is halved), end-to-end stretch %.3f" % (
         stretch.GetDataInformation().GetNumberOfPoints(), stop, final, args.load_steps,
         separation.GetValue(separation.GetNumberOfTuples() - 1) if separation else 1.0)
 

@@ -264,7 +264,7 @@ def write_markdown(path, fold, ct, ct_whole, fig3, spacing, total_seconds):
         "%s. The paper's figures are from patient data, so they are a yardstick, not a target the" % ct["log"].capitalize(),
         "phantom must hit.",
         "",
-        "With the whole load (`--no-auto-stop`: twice the automatic force's design strain) %s." % ct_whole["log"].split(", ", 1)[1],
+        "With the whole load (`--no-auto-stop`: twice the automatic force's design strain): %s." % ct_whole["log"].split(", ", 1)[1],
         "",
         "| quantity | paper (patient data) | this project, default stop | beats the paper? | this project, whole load | beats the paper? |",
         "|---|---|---|---|---|---|",
@@ -314,8 +314,10 @@ def write_markdown(path, fold, ct, ct_whole, fig3, spacing, total_seconds):
         lines.append("| %s | %+.4f | %+.4f | %.1f %% |" % (mode, w1, w2, 100.0 * abs(w1 - w2) / max(abs(w1), abs(w2))))
     lines += [
         "",
-        "The paper's point holds: with inertia the two identical polyps distort differently",
-        "(the stress wave reaches them at different times); quasistatically they do not.",
+        "With inertia the two identical polyps distort differently (the stress wave reaches them",
+        "at different times); quasistatically they do not. The filter's inertial mode ramps the",
+        "load over 0.01 s, slow next to the wave's ~7 ms crossing, so the gap here is modest; the",
+        "unit test SpatialInvarianceQuasistaticNotInertial ramps it over 3 ms and finds a 44 % gap.",
         "",
         "## Where this project does not match the paper, and why",
         "",
