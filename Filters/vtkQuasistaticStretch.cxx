@@ -173,12 +173,13 @@ void AddLog(vtkFieldData* fieldData, const foldremoval::QuasistaticStretchResult
 {
   const vtkIdType rows = static_cast<vtkIdType>(result.Log.size());
   const int finalStep = static_cast<int>(result.StepPoints.size()) - 1;
-  vtkNew<vtkIntArray> step, iterations, converged, accepted;
+  vtkNew<vtkIntArray> step, level, iterations, converged, accepted;
   step->SetName("LoadStep");
+  level->SetName("MeshLevel");
   iterations->SetName("Iterations");
   converged->SetName("Converged");
   accepted->SetName("Accepted");
-  for (vtkIntArray* array : { step.Get(), iterations.Get(), converged.Get(), accepted.Get() })
+  for (vtkIntArray* array : { step.Get(), level.Get(), iterations.Get(), converged.Get(), accepted.Get() })
   {
     array->SetNumberOfTuples(rows);
   }
@@ -193,6 +194,7 @@ void AddLog(vtkFieldData* fieldData, const foldremoval::QuasistaticStretchResult
   {
     const foldremoval::StretchStepLog& log = result.Log[r];
     step->SetValue(r, log.Step);
+    level->SetValue(r, log.Level);
     iterations->SetValue(r, log.Iterations);
     converged->SetValue(r, log.Converged ? 1 : 0);
     accepted->SetValue(r, log.Accepted ? 1 : 0);
@@ -206,6 +208,7 @@ void AddLog(vtkFieldData* fieldData, const foldremoval::QuasistaticStretchResult
       log.Accepted && log.Step <= finalStep ? log.Step - finalStep : std::numeric_limits<double>::quiet_NaN());
   }
   fieldData->AddArray(step);
+  fieldData->AddArray(level);
   fieldData->AddArray(fraction);
   fieldData->AddArray(load);
   fieldData->AddArray(separation);

@@ -25,7 +25,8 @@
  * MinPrincipalStretch (in-plane principal stretches of the triangles, averaged to the points
  * with area weights, 1 = unstretched) and StrainEnergyDensity (membrane energy per rest
  * volume, J/m^3 = Pa, area-weighted point average). Field data: the per-attempt log
- * (LoadStep, LoadFraction, Load (N: applied end force, or reaction force under prescribed
+ * (LoadStep, MeshLevel (0 this mesh, 1, 2, ... the coarser simulation meshes of the multilevel
+ * solve), LoadFraction, Load (N: applied end force, or reaction force under prescribed
  * stretch), SeparationRatio, StretchPercentile, Iterations, Residual (relative force residual),
  * Energy (N mm), Converged, Accepted (0 for attempts that were refined or re-solved),
  * TimeValue (the time step of an accepted attempt, NaN otherwise)) and the scalars
@@ -146,11 +147,14 @@ public:
 
   ///@{
   /**
-   * Multilevel solve, default on: on a mesh of at least 12000 points the load path (the load
-   * steps and the automatic stop) is traced on coarser simulation meshes (about 1/8 of the
-   * points per level, the points a subset of this mesh's) and only the final state is solved on
-   * this mesh, from the coarse state carried over. That final state is this mesh's own
-   * equilibrium to the tolerance; the earlier time steps are the coarse states carried over.
+   * Multilevel solve, default on: on a mesh of at least 8000 points the load path (the load
+   * steps and the automatic stop) is traced on coarser simulation meshes (about 1/6 of the
+   * points per level, the points a subset of this mesh's; a level is used only while it keeps
+   * the folds' slack and resolves their bends) and only the final state is solved on this
+   * mesh, from the coarse state carried over. That final state is this mesh's own equilibrium
+   * to the tolerance; approximated are the earlier time steps (the coarse states carried over)
+   * and the stop load (found on the coarse path, then adjusted until this mesh's own statistic
+   * meets the stop rule). Off: every load step is solved on this mesh.
    */
   vtkSetMacro(Multilevel, vtkTypeBool);
   vtkGetMacro(Multilevel, vtkTypeBool);

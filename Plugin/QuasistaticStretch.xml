@@ -19,7 +19,8 @@
         Output: the input's points moved (same order, same cells, all input arrays kept, e.g.
         FeatureId and OriginalCoordinates), with point arrays Displacement (mm), Max/Min
         Principal Stretch (1 = unstretched, area-weighted from the triangles) and Strain Energy
-        Density (J/m^3 = Pa); field data with the per-attempt log (LoadStep, LoadFraction, Load
+        Density (J/m^3 = Pa); field data with the per-attempt log (LoadStep, MeshLevel (0 this
+        mesh, 1, 2, ... the coarser meshes of the Multilevel Solve), LoadFraction, Load
         in N, SeparationRatio, StretchPercentile, Iterations, Residual, Energy in N mm,
         Converged, Accepted, TimeValue) and BendingLength (mm), BendingRigidity (N mm),
         TotalEndForce (N), StoppedAutomatically, Status and StatusMessage.
@@ -203,15 +204,18 @@
         default_values="1" panel_visibility="advanced">
         <BooleanDomain name="bool" />
         <Documentation>
-          Default on. On a mesh of at least 12000 points the load path (the load steps and the
-          automatic stop) is traced on coarser simulation meshes (about 1/8 of the points per
-          level; their points are points of this mesh) and only the final state is solved on this
-          mesh, starting from the coarse state carried over. The final state is this mesh's own
-          equilibrium to the Tolerance, as without this option (the same equilibrium where the load
-          path has only one); approximated are only the earlier time steps, which are the coarse
-          states carried over to this mesh, and the stop load, which the coarse path finds and this
-          mesh adjusts until its own stop statistic meets the Stop Rule. Off: every load step is
-          solved on this mesh (slower: on 100k points about 4 times).
+          Default on. On a mesh of at least 8000 points the load path (the load steps and the
+          automatic stop) is traced on coarser simulation meshes (about 1/6 of the points per
+          level; their points are points of this mesh; a coarser level is used only while it keeps
+          the folds' slack, its area within a fifth of the stop strain, and resolves their bends)
+          and only the final state is solved on this mesh, starting from the coarse state carried
+          over, with conjugate gradients preconditioned by the coarser level instead of a sparse
+          factorization. The final state is this mesh's own equilibrium to the Tolerance, the same
+          as without this option at the same load. Approximated are only the earlier time steps,
+          which are the coarse states carried over to this mesh, and the stop load, which the
+          coarse path finds and this mesh adjusts (secant steps) until its own stop statistic
+          meets the Stop Rule. Off: every load step is solved on this mesh (on 100k points about 8
+          times slower; 1M points do not fit in 8 GB then).
         </Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="Inertial" label="Inertial Mode" command="SetInertial" number_of_elements="1"

@@ -66,35 +66,43 @@ void AngleDerivatives(const Eigen::Vector3d& e, const Eigen::Vector3d& a, const 
   {
     return;
   }
+  // The Hessian by 3x3 blocks (e, a, b): T's Hessian has only the cross-product blocks
+  // (e,a) = -[b]x, (e,b) = [a]x, (a,b) = -[e]x, L's only the (e,e) block, C's none on the
+  // (a,a) and (b,b) diagonal; writing the 9x9 products out in full cost 4 times as much.
   const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
-  Matrix9d hessT = Matrix9d::Zero();
-  hessT.block<3, 3>(0, 3) = -Cross(b);
-  hessT.block<3, 3>(0, 6) = Cross(a);
-  hessT.block<3, 3>(3, 6) = -Cross(e);
-  hessT.block<3, 3>(3, 0) = hessT.block<3, 3>(0, 3).transpose();
-  hessT.block<3, 3>(6, 0) = hessT.block<3, 3>(0, 6).transpose();
-  hessT.block<3, 3>(6, 3) = hessT.block<3, 3>(3, 6).transpose();
-
-  Matrix9d hessL = Matrix9d::Zero();
-  hessL.block<3, 3>(0, 0) = (I - e * e.transpose() / ee) / L;
-
-  const Matrix9d hessS = -(gradL * gradT.transpose() + gradT * gradL.transpose() + T * hessL + L * hessT);
-
-  Matrix9d hessC = Matrix9d::Zero();
-  hessC.block<3, 3>(0, 0) = a * b.transpose() + b * a.transpose() - 2.0 * ab * I;
-  hessC.block<3, 3>(0, 3) = eb * I + b * e.transpose() - 2.0 * e * b.transpose();
-  hessC.block<3, 3>(0, 6) = a * e.transpose() + ea * I - 2.0 * e * a.transpose();
-  hessC.block<3, 3>(3, 6) = e * e.transpose() - ee * I;
-  hessC.block<3, 3>(3, 0) = hessC.block<3, 3>(0, 3).transpose();
-  hessC.block<3, 3>(6, 0) = hessC.block<3, 3>(0, 6).transpose();
-  hessC.block<3, 3>(6, 3) = hessC.block<3, 3>(3, 6).transpose();
-
   const double r4 = r2 * r2;
-  const double thetaSS = -2.0 * arg.S * arg.C / r4, thetaCC = -thetaSS;
+  const double thetaSS = -2.0 * arg.S * arg.C / r4; // thetaCC = -thetaSS
   const double thetaSC = (arg.S * arg.S - arg.C * arg.C) / r4;
-  const Matrix9d cross = gradS * gradC.transpose();
-  *hess = thetaS * hessS + thetaC * hessC + thetaSS * gradS * gradS.transpose() +
-    thetaCC * gradC * gradC.transpose() + thetaSC * (cross + cross.transpose());
+  const Eigen::Vector3d gS[3] = { gradS.segment<3>(0), gradS.segment<3>(3), gradS.segment<3>(6) };
+  const Eigen::Vector3d gC[3] = { gradC.segment<3>(0), gradC.segment<3>(3), gradC.segment<3>(6) };
+  const Eigen::Vector3d gT[3] = { axb, bxe, exa };
+  const Eigen::Vector3d gL0 = e / L;
+  auto outer = [&](int i, int j) -> Eigen::Matrix3d {
+    return thetaSS * (gS[i] * gS[j].transpose() - gC[i] * gC[j].transpose()) +
+      thetaSC * (gS[i] * gC[j].transpose() + gC[i] * gS[j].transpose());
+  };
+  Eigen::Matrix3d blocks[3][3];
+  blocks[0][0] = outer(0, 0) -
+    thetaS * (gL0 * gT[0].transpose() + gT[0] * gL0.transpose() + (T / L) * (I - e * e.transpose() / ee)) +
+    thetaC * (a * b.transpose() + b * a.transpose() - 2.0 * ab * I);
+  blocks[0][1] = outer(0, 1) - thetaS * (gL0 * gT[1].transpose() - L * Cross(b)) +
+    thetaC * (eb * I + b * e.transpose() - 2.0 * e * b.transpose());
+  blocks[0][2] = outer(0, 2) - thetaS * (gL0 * gT[2].transpose() + L * Cross(a)) +
+    thetaC * (a * e.transpose() + ea * I - 2.0 * e * a.transpose());
+  blocks[1][1] = outer(1, 1);
+  blocks[1][2] = outer(1, 2) + thetaS * L * Cross(e) + thetaC * (e * e.transpose() - ee * I);
+  blocks[2][2] = outer(2, 2);
+  for (int i = 0; i < 3; ++i)
+  {
+    for (int j = i; j < 3; ++j)
+    {
+      hess->block<3, 3>(3 * i, 3 * j) = blocks[i][j];
+      if (j != i)
+      {
+        hess->block<3, 3>(3 * j, 3 * i) = blocks[i][j].transpose();
+      }
+    }
+  }
 }
 
 void RelativeCoordinates(const Matrix34d& x, Eigen::Vector3d& e, Eigen::Vector3d& a, Eigen::Vector3d& b)

@@ -104,6 +104,43 @@ Vector3 ClosestPointWeights(const Vector3& p, const Vector3& a, const Vector3& b
   return Vector3(1.0 - v - w, v, w);
 }
 
+/// Unit point normals (area-weighted sums of the triangle normals) of a triangle mesh at the
+/// given positions; zero where they cancel.
+std::vector<Vector3> PointNormals(const TriangleMatrix& triangles, const PointMatrix& positions)
+{
+  std::vector<Vector3> normals(positions.rows(), Vector3::Zero());
+  for (Eigen::Index t = 0; t < triangles.rows(); ++t)
+  {
+    const Vector3 a = positions.row(triangles(t, 0)).transpose();
+    const Vector3 cross = (positions.row(triangles(t, 1)).transpose() - a).cross(positions.row(triangles(t, 2)).transpose() - a);
+    for (int k = 0; k < 3; ++k)
+    {
+      normals[triangles(t, k)] += cross;
+    }
+  }
+  for (Vector3& n : normals)
+  {
+    const double length = n.norm();
+    n = length > 0.0 ? Vector3(n / length) : Vector3::Zero();
+  }
+  return normals;
+}
+
+/// The unit normal interpolated with barycentric weights from the triangle's point normals, or
+/// the triangle's own normal where they cancel.
+Vector3 InterpolatedNormal(const std::vector<Vector3>& normals, const int* vertices, const Vector3& weights,
+  const Vector3& e1, const Vector3& e2)
+{
+  Vector3 n = weights[0] * normals[vertices[0]] + weights[1] * normals[vertices[1]] + weights[2] * normals[vertices[2]];
+  const Vector3 face = e1.cross(e2);
+  if (!(n.dot(face) > 0.1 * n.norm() * face.norm()))
+  {
+    n = face;
+  }
+  const double length = n.norm();
+  return length > 0.0 ? Vector3(n / length) : Vector3::Zero();
+}
+
 struct Candidate
 {
   double Cost;
@@ -355,8 +392,8 @@ public:
     }
 
     // Host triangles of the removed points: the closest point on the triangles around the coarse
-    // point each was collapsed into, widened ring by ring while no triangle contains the
-    // point's projection.
+    // point each was collapsed into (its fan covers the removed point's neighbourhood), widened
+    // ring by ring while no triangle contains the point's projection.
     result.HostTriangle.assign(n, -1);
     result.Weights.assign(n, Vector3::Zero());
     result.Offset.assign(n, Vector3::Zero());
@@ -409,7 +446,7 @@ public:
             }
           }
         }
-        if (inside && depth >= 1)
+        if (inside)
         {
           break;
         }
@@ -419,16 +456,31 @@ public:
       {
         continue;
       }
-      const auto& tri = this->Triangles[best];
-      const Vector3 a = this->Position(tri[0]), b = this->Position(tri[1]), c = this->Position(tri[2]);
+      result.HostTriangle[f] = triangleIndex[best];
+      result.Weights[f] = bestWeights;
+    }
+    // Offsets in the frame of the host's two edges and the normal interpolated from its points'
+    // normals, which is continuous across coarse edges: a fine point beside a coarse edge moves
+    // alike whichever facet carries it, so the carried surface has no kinks there.
+    const std::vector<Vector3> normals = PointNormals(result.Coarse.Triangles, result.Coarse.Points);
+    for (int f = 0; f < n; ++f)
+    {
+      const int t = result.HostTriangle[f];
+      if (t < 0)
+      {
+        continue;
+      }
+      const int vertices[3] = { result.Coarse.Triangles(t, 0), result.Coarse.Triangles(t, 1), result.Coarse.Triangles(t, 2) };
+      const Vector3 a = result.Coarse.Points.row(vertices[0]).transpose();
+      const Vector3 b = result.Coarse.Points.row(vertices[1]).transpose();
+      const Vector3 c = result.Coarse.Points.row(vertices[2]).transpose();
+      const Vector3& w = result.Weights[f];
       Eigen::Matrix3d frame;
       frame.col(0) = b - a;
       frame.col(1) = c - a;
-      frame.col(2) = frame.col(0).cross(frame.col(1)).normalized();
-      const Vector3 closest = bestWeights[0] * a + bestWeights[1] * b + bestWeights[2] * c;
-      result.HostTriangle[f] = triangleIndex[best];
-      result.Weights[f] = bestWeights;
-      result.Offset[f] = frame.partialPivLu().solve(p - closest);
+      frame.col(2) = InterpolatedNormal(normals, vertices, w, frame.col(0), frame.col(1));
+      const Vector3 closest = w[0] * a + w[1] * b + w[2] * c;
+      result.Offset[f] = frame.partialPivLu().solve(this->Position(f) - closest);
     }
     return result;
   }
@@ -682,6 +734,8 @@ PointMatrix ProlongDisplacement(
   const Eigen::Index n = finePoints.rows();
   PointMatrix displacement = PointMatrix::Zero(n, 3);
   const PointMatrix& rest = coarsening.Coarse.Points;
+  const PointMatrix deformed = rest + coarseDisplacement;
+  const std::vector<Vector3> normals = PointNormals(coarsening.Coarse.Triangles, deformed);
   for (Eigen::Index f = 0; f < n; ++f)
   {
     const int c = coarsening.FineToCoarse[f];
@@ -695,18 +749,17 @@ PointMatrix ProlongDisplacement(
     {
       continue;
     }
+    const int vertices[3] = { coarsening.Coarse.Triangles(t, 0), coarsening.Coarse.Triangles(t, 1),
+      coarsening.Coarse.Triangles(t, 2) };
     Vector3 x[3];
     for (int k = 0; k < 3; ++k)
     {
-      const int v = coarsening.Coarse.Triangles(t, k);
-      x[k] = (rest.row(v) + coarseDisplacement.row(v)).transpose();
+      x[k] = deformed.row(vertices[k]).transpose();
     }
     const Vector3& w = coarsening.Weights[f];
     const Vector3& o = coarsening.Offset[f];
     const Vector3 e1 = x[1] - x[0], e2 = x[2] - x[0];
-    Vector3 normal = e1.cross(e2);
-    const double length = normal.norm();
-    normal = length > 0.0 ? Vector3(normal / length) : Vector3::Zero();
+    const Vector3 normal = InterpolatedNormal(normals, vertices, w, e1, e2);
     const Vector3 position = w[0] * x[0] + w[1] * x[1] + w[2] * x[2] + o[0] * e1 + o[1] * e2 + o[2] * normal;
     displacement.row(f) = position.transpose() - finePoints.row(f);
   }

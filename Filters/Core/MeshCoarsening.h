@@ -19,10 +19,11 @@
  *
  * Carrying a displacement over: each removed fine point is located on the coarse rest surface
  * (the closest point on the triangles near the coarse point it was collapsed into), as barycentric
- * weights plus an offset in the coarse triangle's frame (its two edges and unit normal). The
- * carried position is the weighted coarse position plus the offset in the deformed frame, so a
- * fine point off a coarse facet (on a curved fold) turns with the facet instead of being
- * projected onto the chord. Linear interpolation of the displacement alone would shorten the
+ * weights plus an offset in a frame of the coarse triangle (its two edges and the unit normal
+ * interpolated from its points' normals, continuous across coarse edges). The carried position
+ * is the weighted coarse position plus the offset in the deformed frame, so a fine point off a
+ * coarse facet (on a curved fold) turns with the surface instead of being projected onto the
+ * chord. Linear interpolation of the displacement alone would shorten the
  * fine arcs to chords and compress the sheet there; measured on a fold sheet (100k fine, 11k
  * coarse points) the carried state then needed 12 Newton iterations and projected stiffnesses,
  * with the turning offsets 6 and none.
@@ -50,7 +51,9 @@ struct MeshCoarsening
   /// referenced by no triangle, which keep a zero displacement).
   std::vector<int> HostTriangle;
   std::vector<Eigen::Vector3d> Weights; ///< barycentric weights of the closest point on the host (rest)
-  std::vector<Eigen::Vector3d> Offset;  ///< rest offset from that point, in (edge 1, edge 2, unit normal)
+  /// Rest offset from that point in the host's frame: its edges 1 and 2 and the unit normal
+  /// interpolated from its points' normals.
+  std::vector<Eigen::Vector3d> Offset;
 };
 
 /// Coarsens the mesh to about targetPoints referenced points (fewer collapses when the

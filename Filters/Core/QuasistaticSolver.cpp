@@ -15,8 +15,6 @@
 #include <memory>
 #include <numeric>
 #include <sstream>
-#include <cstdio>
-#include <cstdlib>
 
 namespace foldremoval
 {
@@ -44,8 +42,12 @@ constexpr double MaximumDamping = 1e8;
 constexpr int MaximumKrylovIterations = 30;
 /// Conjugate-gradient iterations allowed with the two-level preconditioner.
 constexpr int MaximumTwoLevelIterations = 300;
-/// Energy rises below this fraction of the summed terms are round-off.
+/// Energy rises below this fraction of the summed terms are round-off (up to 10^4 terms; the
+/// round-off of a sum grows like the square root of its number of terms, so larger meshes allow
+/// sqrt(terms / 10^4) times as much: on 100k points, 500k terms, energies at the same state
+/// computed along the line search scattered by 2-6 times the unscaled allowance).
 constexpr double EnergyRoundOff = 4e-15;
+constexpr double EnergyRoundOffTerms = 1e4;
 
 /// Everything the Newton iterations need, in the solver frame (axis = +x).
 struct Problem
@@ -572,7 +574,13 @@ bool PreconditionedConjugateGradient(const SparseMatrixType& A, const Preconditi
     r -= step * Ap;
     if (r.norm() <= target)
     {
-      return true;
+      // The updated residual drifts from b - A x on ill-conditioned systems: check the true one
+      // and go on from it when it is not small enough yet.
+      r = b - A.selfadjointView<Eigen::Lower>() * x;
+      if (r.norm() <= target)
+      {
+        return true;
+      }
     }
     z = precondition(r);
     const double rzNext = r.dot(z);
@@ -602,13 +610,16 @@ struct TwoLevelPreconditioner
   SparseCholesky Coarse;
   bool RefreshCoarse = true;
   double LargestEigenvalue = 0.0;
+  Eigen::VectorXd TopEigenvector;
+  // Work vectors of the cycle, kept so that no solve allocates them again.
+  mutable Eigen::VectorXd Direction, SmootherResidual, CycleResidual;
   int Factorizations = 0;
   double FactorizationSeconds = 0.0;
 
   static constexpr int ChebyshevDegree = 3;
   static constexpr double ChebyshevRange = 30.0;
   /// CG iterations after which the next solve refactorizes the Galerkin matrix.
-  static constexpr int RefreshAfterIterations = 30;
+  static constexpr int RefreshAfterIterations = 50;
 
   /// Prepares the smoother for the matrix (and the coarse factor when due); false when the
   /// Galerkin matrix is not positive definite.
@@ -671,21 +682,29 @@ struct TwoLevelPreconditioner
     }
   }
 
-  /// Power iteration for the largest eigenvalue of D^-1 A.
+  /// Power iteration for the largest eigenvalue of D^-1 A: 30 iterations from a rough start,
+  /// then (the next Newton iterations' matrices differ little) 10 from the last eigenvector.
   void EstimateLargestEigenvalue()
   {
     const auto K = this->A->selfadjointView<Eigen::Lower>();
-    Eigen::VectorXd x(this->A->rows());
-    for (Eigen::Index i = 0; i < x.size(); ++i)
+    Eigen::VectorXd& x = this->TopEigenvector;
+    int iterations = 10;
+    if (x.size() != this->A->rows())
     {
-      // Deterministic and rough (all frequencies present), so the iteration finds the top.
-      x[i] = static_cast<double>((static_cast<unsigned long long>(i) * 2654435761ULL) % 1000ULL) / 1000.0 - 0.5;
+      x.resize(this->A->rows());
+      for (Eigen::Index i = 0; i < x.size(); ++i)
+      {
+        // Deterministic and rough (all frequencies present), so the iteration finds the top.
+        x[i] = static_cast<double>((static_cast<unsigned long long>(i) * 2654435761ULL) % 1000ULL) / 1000.0 - 0.5;
+      }
+      iterations = 30;
     }
     double lambda = 0.0;
-    for (int k = 0; k < 30; ++k)
+    Eigen::VectorXd y(x.size()), z(x.size());
+    for (int k = 0; k < iterations; ++k)
     {
-      const Eigen::VectorXd y = K * x;
-      Eigen::VectorXd z = Eigen::VectorXd::Zero(x.size());
+      y.noalias() = K * x;
+      z.setZero();
       this->AddJacobi(y, 1.0, z);
       lambda = z.norm() / x.norm();
       x = z / z.norm();
@@ -700,13 +719,15 @@ struct TwoLevelPreconditioner
     const double upper = 1.2 * this->LargestEigenvalue, lower = upper / ChebyshevRange;
     const double theta = 0.5 * (upper + lower), delta = 0.5 * (upper - lower), sigma = theta / delta;
     double rhoOld = 1.0 / sigma;
-    Eigen::VectorXd d = Eigen::VectorXd::Zero(r.size());
+    Eigen::VectorXd& d = this->Direction;
+    d.setZero(r.size());
     this->AddJacobi(r, 1.0 / theta, d);
     z += d;
-    Eigen::VectorXd residual = r;
+    Eigen::VectorXd& residual = this->SmootherResidual;
+    residual = r;
     for (int k = 1; k < ChebyshevDegree; ++k)
     {
-      residual -= K * d;
+      residual.noalias() -= K * d;
       const double rho = 1.0 / (2.0 * sigma - rhoOld);
       d *= rho * rhoOld;
       this->AddJacobi(residual, 2.0 * rho / delta, d);
@@ -720,9 +741,12 @@ struct TwoLevelPreconditioner
     const auto K = this->A->selfadjointView<Eigen::Lower>();
     Eigen::VectorXd z = Eigen::VectorXd::Zero(r.size());
     this->Smooth(r, z);
-    Eigen::VectorXd t = r - K * z;
-    z += this->Prolongation * this->Coarse.solve(this->Restriction * t);
-    t = r - K * z;
+    Eigen::VectorXd& t = this->CycleResidual;
+    t = r;
+    t.noalias() -= K * z;
+    z.noalias() += this->Prolongation * this->Coarse.solve(this->Restriction * t);
+    t = r;
+    t.noalias() -= K * z;
     this->Smooth(t, z);
     return z;
   }
@@ -731,7 +755,7 @@ struct TwoLevelPreconditioner
 struct NewtonContext
 {
   SparseCholesky* Cholesky = nullptr;
-  TwoLevelPreconditioner* TwoLevel = nullptr; ///< when set, tried before any factorization
+  TwoLevelPreconditioner* TwoLevel = nullptr; ///< when set, used instead of factorizations
   double Tolerance = 1e-8;
   int MaximumIterations = 50;
   double DampingFloor = 1e-12;
@@ -822,6 +846,7 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
       // the convergence quadratic; near the end the step need only bring the force residual
       // below the tolerance, so no linear solve is asked for more than a tenth of it.
       const double krylovTolerance = std::max(std::min(1e-2, residual), 0.1 * ctx.Tolerance / residual);
+      bool solveFailed = false;
       if (ctx.TwoLevel)
       {
         t0 = Clock::now();
@@ -839,60 +864,64 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
         log.SolveSeconds += SecondsSince(t0) - coarseSeconds;
         log.KrylovIterations += krylov;
         log.CoarseFactorizations += ctx.TwoLevel->Factorizations - factorizationsBefore;
-        ctx.TwoLevel->RefreshCoarse = !haveDirection || krylov > TwoLevelPreconditioner::RefreshAfterIterations;
+        ctx.TwoLevel->RefreshCoarse = krylov > TwoLevelPreconditioner::RefreshAfterIterations;
+        // A breakdown means the matrix is not positive definite, as a failed factorization.
+        solveFailed = !haveDirection;
+      }
+      else
+      {
+        if (ctx.ReuseFactorization && ctx.Cholesky->isFactorized() && !ctx.RefactorizeNext)
+        {
+          t0 = Clock::now();
+          int krylov = 0;
+          haveDirection = PreconditionedConjugateGradient(
+            P.Matrix, [&ctx](const Eigen::VectorXd& r) { return ctx.Cholesky->solve(r); }, -g, krylovTolerance,
+            MaximumKrylovIterations, dx, krylov);
+          haveDirection = haveDirection && g.dot(dx) < 0.0;
+          log.SolveSeconds += SecondsSince(t0);
+          log.KrylovIterations += krylov;
+          log.ReusedFactorizations += haveDirection ? 1 : 0;
+          ctx.RefactorizeNext = !haveDirection || krylov > MaximumKrylovIterations / 2;
+        }
         if (!haveDirection)
         {
-          // Not positive definite along the way or too slow: from now on the direct solver,
-          // which handles an indefinite matrix (projection, damping).
-          ctx.TwoLevel = nullptr;
+          t0 = Clock::now();
+          const bool factorized = ctx.Cholesky->factorize(P.Matrix);
+          log.FactorizationSeconds += SecondsSince(t0);
+          ++log.Factorizations;
+          ctx.RefactorizeNext = false;
+          solveFailed = !factorized;
+          if (factorized)
+          {
+            t0 = Clock::now();
+            dx = ctx.Cholesky->solve(-g);
+            log.SolveSeconds += SecondsSince(t0);
+          }
         }
       }
-      if (!haveDirection && ctx.ReuseFactorization && ctx.Cholesky->isFactorized() && !ctx.RefactorizeNext)
+      if (solveFailed)
       {
-        t0 = Clock::now();
-        int krylov = 0;
-        haveDirection = PreconditionedConjugateGradient(
-          P.Matrix, [&ctx](const Eigen::VectorXd& r) { return ctx.Cholesky->solve(r); }, -g, krylovTolerance, MaximumKrylovIterations, dx, krylov);
-        haveDirection = haveDirection && g.dot(dx) < 0.0;
-        log.SolveSeconds += SecondsSince(t0);
-        log.KrylovIterations += krylov;
-        if (std::getenv("H1DEBUG")) std::fprintf(stderr, "  [it %d r %.2e eps %.1e] PCG %d its ok %d\n", iteration, residual, eps, krylov, (int)haveDirection);
-        log.ReusedFactorizations += haveDirection ? 1 : 0;
-        ctx.RefactorizeNext = !haveDirection || krylov > MaximumKrylovIterations / 2;
-      }
-      if (!haveDirection)
-      {
-        t0 = Clock::now();
-        const bool factorized = ctx.Cholesky->factorize(P.Matrix);
-        if (std::getenv("H1DEBUG")) std::fprintf(stderr, "  [it %d r %.2e eps %.1e] factorize ok %d\n", iteration, residual, eps, (int)factorized);
-        log.FactorizationSeconds += SecondsSince(t0);
-        ++log.Factorizations;
-        ctx.RefactorizeNext = false;
-        if (!factorized)
+        ++log.FactorizationFailures;
+        if (mode == HessianMode::Exact)
         {
-          ++log.FactorizationFailures;
-          if (mode == HessianMode::Exact)
-          {
-            mode = HessianMode::Projected;
-            exactFailedAt = residual;
-            t0 = Clock::now();
-            Eigen::VectorXd unusedGradient;
-            Assemble(P, u, loadFraction, inertia, mode, unusedGradient, ctx.BaseValues);
-            log.AssemblySeconds += SecondsSince(t0);
-            continue;
-          }
-          ctx.AdaptiveDamping = std::max(10.0 * ctx.AdaptiveDamping, 1e-6);
-          ++dampingIncreases;
-          ++log.DampingIncreases;
+          mode = HessianMode::Projected;
+          exactFailedAt = residual;
+          t0 = Clock::now();
+          Eigen::VectorXd unusedGradient;
+          Assemble(P, u, loadFraction, inertia, mode, unusedGradient, ctx.BaseValues);
+          log.AssemblySeconds += SecondsSince(t0);
           continue;
         }
-        t0 = Clock::now();
-        dx = ctx.Cholesky->solve(-g);
-        log.SolveSeconds += SecondsSince(t0);
+        ctx.AdaptiveDamping = std::max(10.0 * ctx.AdaptiveDamping, 1e-6);
+        ++dampingIncreases;
+        ++log.DampingIncreases;
+        continue;
       }
 
       t0 = Clock::now();
       const double slope = g.dot(dx);
+      const double terms = static_cast<double>(P.Triangles.rows() + (P.Rigidity > 0.0 ? P.Hinges.size() : 0));
+      const double roundOff = EnergyRoundOff * std::sqrt(std::max(1.0, terms / EnergyRoundOffTerms));
       Eigen::VectorXd trial = u;
       double alpha = 1.0;
       bool accepted = false;
@@ -913,7 +942,7 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
           ++log.LineSearchBacktracks;
           continue;
         }
-        if (e.Total <= energy.Total + 1e-4 * alpha * slope + EnergyRoundOff * std::max(energy.Magnitude, e.Magnitude))
+        if (e.Total <= energy.Total + 1e-4 * alpha * slope + roundOff * std::max(energy.Magnitude, e.Magnitude))
         {
           accepted = true;
           break;
@@ -1053,9 +1082,12 @@ std::string BuildProblem(const TriangleMesh& mesh, const QuasistaticStretchOptio
     }
   }
   P.AxialExtent = hi - lo;
-  if (!(P.AxialExtent > 0.0))
+  // Relative to the edges: a flat sheet with the axis along its normal has an extent of
+  // round-off (about 1e-15 mm), not zero.
+  if (!(P.AxialExtent > 1e-6 * P.MeanEdgeLength))
   {
-    msg << "the mesh has no extent along the stretch axis: choose a Stretch Axis along the sheet";
+    msg << "the mesh has no extent along the stretch axis (" << P.AxialExtent
+        << " mm; the axis is perpendicular to the surface): choose a Stretch Axis along the sheet";
     return msg.str();
   }
   if (!(2.0 * o.EndBandWidth < P.AxialExtent))

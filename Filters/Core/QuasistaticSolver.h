@@ -32,16 +32,28 @@
  *   moves, so eps ~ r gave a linear rate of ~0.7. The residual is the undamped gradient, so the
  *   iteration converges to the true f = 0 whatever eps. A failed factorization is never
  *   ignored: it means projection, then more damping, and a new factorization.
- * - Linear solves. CHOLMOD supernodal LLT. Before refactorizing, conjugate gradients
- *   preconditioned by the last factorization (of an earlier matrix) are tried, to a relative
- *   tolerance min(1e-2, r) (inexact Newton that stays quadratic); after more than 15 CG
- *   iterations or a failure the next iteration refactorizes. On the fold sheets this cut the
- *   factorizations from one per iteration to about one per five, at unchanged iteration counts.
+ * - Linear solves. On a level solved alone (the coarsest, or Multilevel off): CHOLMOD
+ *   supernodal LLT. Before refactorizing, conjugate gradients preconditioned by the last
+ *   factorization (of an earlier matrix) are tried; after more than 15 CG iterations or a
+ *   failure the next iteration refactorizes. On the fold sheets this cut the factorizations from
+ *   one per iteration to about one per five, at unchanged iteration counts. On a level with a
+ *   coarser one (see Multilevel): conjugate gradients with a two-level preconditioner (Chebyshev
+ *   smoothing, Galerkin coarse matrix P^T K P factorized by CHOLMOD, P the interpolation from
+ *   the coarser level; see TwoLevelPreconditioner in the .cpp), no factorization of this level's
+ *   matrix at all: on 100k points 64 CG iterations for the 5 Newton iterations, 9 s, against
+ *   13-15 s with one Cholesky factorization (1.3 s of analysis, 5 s, then 34 CG iterations), and
+ *   the memory stays linear in the mesh (1M points: 7 GB instead of a factor alone of over 6 GB).
+ *   A breakdown (matrix not positive definite) is handled as a failed factorization. The CG
+ *   tolerance relative to the force residual r is max(min(1e-2, r), 0.1 Tolerance / r): inexact
+ *   Newton that stays quadratic, without asking the last solves for more than the tolerance
+ *   needs.
  * - Line search. Armijo back-tracking on Pi, with Pi = +infinity for a collapsed triangle
  *   (det C <= 1e-16) and for a triangle whose normal turns by more than 90 degrees within one
- *   iteration (a flip); an energy rise below 4e-15 of the magnitude of the summed terms counts as
- *   round-off, so the last Newton steps are not refused for noise. Pi never increases within a
- *   step beyond that round-off.
+ *   iteration (a flip); an energy rise below 4e-15 sqrt(max(1, terms / 10^4)) of the magnitude of
+ *   the summed terms counts as round-off, so the last Newton steps are not refused for noise (the
+ *   round-off of a sum grows like the square root of its number of terms; on 100k points the
+ *   unscaled allowance stalled Newton at a residual of 3e-7 with 62 back-tracks). Pi never
+ *   increases within a step beyond that round-off.
  * - Load stepping. Uniform load increments; each step starts from the best (lowest Pi) of three
  *   predictors: the previous state, its secant extrapolation, and the previous state scaled along
  *   the axis to the expected end separation. A step that fails (no convergence within the
@@ -79,6 +91,21 @@
  * - Inertial mode (paper Fig. 3 only): implicit Euler with lumped mass rho t A_i; each load step
  *   is a time step of Duration / NumberOfLoadSteps; the incremental potential adds
  *   sum m_i/(2 dt^2) |u_i - u_i^n - dt v_i^n|^2.
+ * - Multilevel (default on, meshes of at least MultilevelMinimumPoints). The load path is traced
+ *   on a coarser simulation mesh (MeshCoarsening.h: about 1/6 of the points, a subset of this
+ *   mesh's, recursively while a level has enough points) and only the final state is solved on
+ *   this mesh, from the coarse state carried over: its equilibrium to the tolerance, the same as
+ *   the load path on this mesh alone reaches at that load (the fold sheets and the paper's Fig.
+ *   2a/2d phantoms: 1e-9 to 1e-13 mm apart), while the Newton iterations on the fine mesh drop
+ *   from about 45 (10 load steps) to 4-7. The coarse levels use the finest level's end force (or
+ *   band shift), so every level carries the same load. A coarse level is kept only if its area
+ *   falls short of the finest mesh's by at most a fifth of the stop strain (chords of the folds'
+ *   arcs lose slack) and its hinges turn by at most 0.17 rad (90th percentile): coarser ones made
+ *   the next level need 16-17 Newton iterations. The automatic stop is found on the coarse path
+ *   (aiming at the middle of the stop window) and checked on each finer level with its own
+ *   statistic; outside the window the load is moved by secant steps (up to 4). Earlier time steps
+ *   are the coarse accepted states carried over; if the carried state does not converge, this
+ *   mesh runs the whole load path itself.
  * - Assembly. The CSC pattern (lower triangle) of the free DOFs is built once from the vertex
  *   adjacency of triangles and hinges; every element block has precomputed value slots, so
  *   assembly writes straight into the matrix (no triplets). Symbolic analysis once per run.
@@ -145,7 +172,7 @@ struct QuasistaticStretchOptions
   /// Levels with at least this many points (and a coarser level) solve their linear systems by
   /// two-level preconditioned conjugate gradients instead of a sparse Cholesky factorization,
   /// whose memory grows faster than the mesh.
-  int IterativeSolverMinimumPoints = 400000;
+  int IterativeSolverMinimumPoints = 0;
   ///@}
 
   ///@{ Inertial (dynamic) mode, for the paper's Fig. 3 comparison only
@@ -184,7 +211,7 @@ struct StretchStepLog
   bool Converged = false;
   bool Accepted = false;
   int Factorizations = 0;        ///< numeric factorizations (including failed ones)
-  int FactorizationFailures = 0;
+  int FactorizationFailures = 0; ///< failed factorizations or two-level solves (matrix not positive definite)
   int ReusedFactorizations = 0;  ///< iterations solved by CG preconditioned with an earlier factorization
   int CoarseFactorizations = 0;  ///< factorizations of the two-level preconditioner's coarse matrix
   int KrylovIterations = 0;

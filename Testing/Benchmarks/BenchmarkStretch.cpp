@@ -131,7 +131,7 @@ void PrintLog(const QuasistaticStretchResult& r)
 }
 
 /// One size, in a child process so that its peak memory is its own.
-void Run(long target, int loadSteps, bool verbose, bool baseline, bool iterative)
+void Run(long target, int loadSteps, bool verbose, bool baseline, bool iterative, bool standaloneWanted)
 {
   std::fflush(stdout);
   const pid_t child = fork();
@@ -189,6 +189,13 @@ void Run(long target, int loadSteps, bool verbose, bool baseline, bool iterative
       t.Factorization / iterations, t.Solve / iterations, t.LineSearch / iterations);
   }
 
+  if (!standaloneWanted)
+  {
+    std::printf("  (no standalone factorization of the final matrix: --standalone asks for it; at 1M points it "
+                "needs more memory than the stretch)\n");
+    std::fflush(stdout);
+    std::_Exit(0);
+  }
   // The finest matrix through a fresh CHOLMOD factorization, in the same process.
   SparseCholesky standalone;
   auto t0 = std::chrono::steady_clock::now();
@@ -241,6 +248,7 @@ int main(int argc, char** argv)
   bool verbose = false;
   bool baseline = false;
   bool iterative = false;
+  bool standalone = false;
   for (int i = 1; i < argc; ++i)
   {
     if (std::strcmp(argv[i], "--million") == 0)
@@ -256,6 +264,10 @@ int main(int argc, char** argv)
       {
         sizes.push_back(std::atol(item.c_str()));
       }
+    }
+    else if (std::strcmp(argv[i], "--standalone") == 0)
+    {
+      standalone = true;
     }
     else if (std::strcmp(argv[i], "--iterative") == 0)
     {
@@ -275,13 +287,13 @@ int main(int argc, char** argv)
     }
     else
     {
-      std::fprintf(stderr, "usage: %s [--million] [--sizes N1,N2,...] [--steps load-steps] [--baseline] [--iterative] [--verbose]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--million] [--sizes N1,N2,...] [--steps load-steps] [--baseline] [--iterative] [--standalone] [--verbose]\n", argv[0]);
       return 2;
     }
   }
   for (long n : sizes)
   {
-    Run(n, loadSteps, verbose, baseline, iterative);
+    Run(n, loadSteps, verbose, baseline, iterative, standalone || n < 500000);
   }
   return 0;
 }

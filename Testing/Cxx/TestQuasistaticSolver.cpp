@@ -272,6 +272,9 @@ TEST(QuasistaticSolver, BadInputGivesAnErrorStatus)
   o.Axis = Eigen::Vector3d::Zero();
   expectError(good, o, "zero length");
   o = defaults;
+  o.Axis = Eigen::Vector3d(0.0, 0.0, 1.0); // along the flat sheet's normal: extent of round-off
+  expectError(good, o, "perpendicular to the surface");
+  o = defaults;
   o.EndBandWidth = 0.0;
   expectError(good, o, "end band width");
   o = defaults;
@@ -506,4 +509,146 @@ TEST(QuasistaticSolver, PaperFig2aPresetAtTheAutomaticStop)
   EXPECT_LT(std::abs(flatWidth), 0.02);
   EXPECT_LT(std::abs(flatHeight), 0.05);
   EXPECT_GT(crestWidth, flatWidth); // the crest polyp is pulled along with the unfolding fold
+}
+
+namespace
+{
+/// A 40 x 16 mm sheet at 0.3 mm (7.2k points) with one full-width half-sine fold (x0 = 15,
+/// w = 10, h = 3 mm), and options that make it multilevel (the default needs 8000 points).
+TriangleMesh MultilevelSheet()
+{
+  return Sheet(40.0, 16.0, 0.3, [](double x, double) {
+    return x > 15.0 && x < 25.0 ? 3.0 * std::sin(M_PI * (x - 15.0) / 10.0) : 0.0;
+  });
+}
+
+QuasistaticStretchOptions MultilevelOptions()
+{
+  QuasistaticStretchOptions o;
+  o.MultilevelMinimumPoints = 4000;
+  return o;
+}
+
+int LevelIterations(const QuasistaticStretchResult& r, int level)
+{
+  int iterations = 0;
+  for (const StretchStepLog& log : r.Log)
+  {
+    iterations += log.Level == level ? log.Iterations : 0;
+  }
+  return iterations;
+}
+}
+
+TEST(QuasistaticSolver, MultilevelSolveReachesThisMeshsEquilibrium)
+{
+  // The load path on the coarse mesh, the final state on this one: the same equilibrium as a
+  // solve on this mesh alone at the same load, at a fraction of the Newton iterations here.
+  const TriangleMesh mesh = MultilevelSheet();
+  const QuasistaticStretchOptions o = MultilevelOptions();
+  const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, o);
+  ExpectOk(r);
+  ASSERT_GE(r.LevelPoints.size(), 2u);
+  ASSERT_TRUE(r.StoppedAutomatically) << r.Message;
+  const StretchStepLog& last = r.Log.back();
+  EXPECT_EQ(last.Level, 0);
+  EXPECT_TRUE(last.Converged && last.Accepted);
+  EXPECT_LE(last.Residual, o.Tolerance);
+  EXPECT_GE(last.StretchPercentile, o.StopStretch);
+  EXPECT_LE(last.StretchPercentile, o.StopStretch + 0.25 * (o.StopStretch - 1.0));
+
+  // Time steps: one per accepted log entry, load fractions increasing to the final one.
+  int accepted = 0;
+  for (const StretchStepLog& log : r.Log)
+  {
+    if (log.Accepted)
+    {
+      ++accepted;
+      EXPECT_EQ(log.Step, accepted);
+      EXPECT_DOUBLE_EQ(r.StepLoadFractions[accepted], log.LoadFraction);
+    }
+  }
+  EXPECT_EQ(r.StepPoints.size(), static_cast<std::size_t>(accepted) + 1);
+  EXPECT_EQ(r.StepPoints.back(), r.Points);
+
+  QuasistaticStretchOptions single = o;
+  single.Multilevel = false;
+  single.AutomaticStop = false;
+  single.EndForce = r.TotalEndForce * last.LoadFraction;
+  single.NumberOfLoadSteps = 5;
+  const QuasistaticStretchResult s = RunQuasistaticStretch(mesh, single);
+  ExpectOk(s);
+  const double difference = (s.Points - r.Points).cwiseAbs().maxCoeff();
+  std::cout << "multilevel (" << r.LevelPoints[0] << " over " << r.LevelPoints[1] << " points): " << r.Message
+            << "\n  " << LevelIterations(r, 0) << " Newton iterations on this mesh against " << LevelIterations(s, 0)
+            << " for the load path on it alone; largest point difference " << difference << " mm\n";
+  EXPECT_LT(difference, 1e-6);
+  EXPECT_LT(LevelIterations(r, 0), LevelIterations(s, 0) / 2);
+}
+
+TEST(QuasistaticSolver, MultilevelPrescribedStretchPullsEveryLevelAlike)
+{
+  const TriangleMesh mesh = MultilevelSheet();
+  QuasistaticStretchOptions o = MultilevelOptions();
+  o.LoadMode = StretchLoadMode::PrescribedStretch;
+  o.StretchRatio = 1.08;
+  o.AutomaticStop = false;
+  o.NumberOfLoadSteps = 5;
+  const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, o);
+  ExpectOk(r);
+  ASSERT_GE(r.LevelPoints.size(), 2u);
+  EXPECT_DOUBLE_EQ(r.Log.back().LoadFraction, 1.0);
+  EXPECT_NEAR(r.Log.back().SeparationRatio, 1.08, 1e-12);
+  QuasistaticStretchOptions single = o;
+  single.Multilevel = false;
+  const QuasistaticStretchResult s = RunQuasistaticStretch(mesh, single);
+  ExpectOk(s);
+  const double difference = (s.Points - r.Points).cwiseAbs().maxCoeff();
+  std::cout << "prescribed stretch 1.08, multilevel against this mesh alone: largest point difference " << difference
+            << " mm, end force " << r.AppliedEndForce << " vs " << s.AppliedEndForce << " N\n";
+  EXPECT_LT(difference, 1e-6);
+  EXPECT_NEAR(r.AppliedEndForce / s.AppliedEndForce, 1.0, 1e-6);
+}
+
+TEST(QuasistaticSolver, TwoLevelIterativeSolverGivesTheDirectSolversEquilibrium)
+{
+  // A level with a coarser one solves its linear systems by conjugate gradients with the
+  // two-level preconditioner (the default) instead of Cholesky factorizations (forced here by
+  // a threshold above the mesh size): the same equilibrium, and no factorization of the fine
+  // matrix.
+  const TriangleMesh mesh = MultilevelSheet();
+  const QuasistaticStretchOptions iterative = MultilevelOptions();
+  QuasistaticStretchOptions direct = iterative;
+  direct.IterativeSolverMinimumPoints = 1000000;
+  const QuasistaticStretchResult d = RunQuasistaticStretch(mesh, direct);
+  const QuasistaticStretchResult i = RunQuasistaticStretch(mesh, iterative);
+  ExpectOk(d);
+  ExpectOk(i);
+  auto fineLevel = [](const QuasistaticStretchResult& r, int& factorizations, int& coarseFactorizations, int& krylov) {
+    factorizations = coarseFactorizations = krylov = 0;
+    for (const StretchStepLog& log : r.Log)
+    {
+      if (log.Level == 0)
+      {
+        factorizations += log.Factorizations;
+        coarseFactorizations += log.CoarseFactorizations;
+        krylov += log.KrylovIterations;
+      }
+    }
+  };
+  int factorizations = 0, coarseFactorizations = 0, krylov = 0;
+  fineLevel(d, factorizations, coarseFactorizations, krylov);
+  EXPECT_GE(factorizations, 1);
+  EXPECT_EQ(coarseFactorizations, 0);
+  fineLevel(i, factorizations, coarseFactorizations, krylov);
+  const double difference = (d.Points - i.Points).cwiseAbs().maxCoeff();
+  std::cout << "two-level iterative solver: " << LevelIterations(i, 0) << " Newton and " << krylov
+            << " CG iterations, " << coarseFactorizations << " coarse factorizations; largest point difference to "
+               "the direct solver "
+            << difference << " mm\n";
+  EXPECT_EQ(factorizations, 0);
+  EXPECT_GE(coarseFactorizations, 1);
+  EXPECT_LE(i.Log.back().Residual, iterative.Tolerance);
+  EXPECT_DOUBLE_EQ(i.Log.back().LoadFraction, d.Log.back().LoadFraction);
+  EXPECT_LT(difference, 1e-6);
 }
