@@ -39,6 +39,14 @@ MeshCheck ValidateTriangleMesh(const TriangleMesh& mesh, double minArea, bool re
       msg << "point " << i << " has a NaN or infinite coordinate";
       return fail(msg.str());
     }
+    const double magnitude = mesh.Points.row(i).cwiseAbs().maxCoeff();
+    if (magnitude > MaximumCoordinateMagnitude)
+    {
+      std::ostringstream msg;
+      msg << "point " << i << " has a coordinate of magnitude " << magnitude << ", beyond " << MaximumCoordinateMagnitude
+          << " mm (lengths would overflow); give the surface in mm, or scale it down";
+      return fail(msg.str());
+    }
   }
   std::unordered_map<long long, int> edgeUse;
   for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)

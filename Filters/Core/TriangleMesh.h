@@ -34,9 +34,15 @@ struct MeshCheck
   std::string Problem;
 };
 
-/// Checks what every algorithm needs: at least one triangle, finite coordinates, indices in
-/// range, no triangle repeating a vertex, and (when minArea > 0) no triangle with an area
-/// below minArea. Optionally checks that no edge is shared by more than two triangles.
+/// Largest coordinate magnitude accepted, mm: the algorithms square and multiply lengths
+/// (areas, normals, fits), which overflow to infinity beyond about 1e154, and no surface in mm
+/// comes near this (1e15 mm is a million million metres).
+constexpr double MaximumCoordinateMagnitude = 1e15;
+
+/// Checks what every algorithm needs: at least one triangle, finite coordinates of magnitude at
+/// most MaximumCoordinateMagnitude, indices in range, no triangle repeating a vertex, and (when
+/// minArea > 0) no triangle with an area below minArea. Optionally checks that no edge is
+/// shared by more than two triangles.
 MeshCheck ValidateTriangleMesh(const TriangleMesh& mesh, double minArea = 0.0, bool requireManifold = false);
 
 /// Area of triangle t.

@@ -35,6 +35,15 @@ TEST(TriangleMesh, RejectsEachKindOfBadMesh)
   nan.Points(2, 1) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_NE(ValidateTriangleMesh(nan).Problem.find("NaN"), std::string::npos);
 
+  // Found by the fuzzer: coordinates near 1e177 passed and the curvature fits overflowed to
+  // infinity. Magnitudes beyond MaximumCoordinateMagnitude are refused; the bound itself passes.
+  TriangleMesh huge = TwoTriangles();
+  huge.Points *= 1e176;
+  EXPECT_NE(ValidateTriangleMesh(huge).Problem.find("scale it down"), std::string::npos);
+  TriangleMesh large = TwoTriangles();
+  large.Points *= MaximumCoordinateMagnitude;
+  EXPECT_TRUE(ValidateTriangleMesh(large).Ok) << ValidateTriangleMesh(large).Problem;
+
   TriangleMesh outOfRange = TwoTriangles();
   outOfRange.Triangles(1, 2) = 7;
   EXPECT_NE(ValidateTriangleMesh(outOfRange).Problem.find("outside"), std::string::npos);

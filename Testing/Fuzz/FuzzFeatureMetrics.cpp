@@ -145,9 +145,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   catch (const std::invalid_argument& error)
   {
+    Report(surface, std::string("rejected: ") + error.what());
     FOLDREMOVAL_FUZZ_CHECK(error.what()[0] != '\0', "a rejection says why");
     return 0;
   }
+  Report(surface, "accepted, " + std::to_string(result.Features.size()) + " features");
   FOLDREMOVAL_FUZZ_CHECK(!result.Aborted, "no progress callback, no abort");
   FOLDREMOVAL_FUZZ_CHECK(result.PointHeight.size() == n && result.PointHeight.allFinite(), "a finite height per point");
   std::set<int> distinct;

@@ -133,9 +133,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   catch (const std::invalid_argument& error)
   {
+    Report(surface, std::string("rejected: ") + error.what());
     FOLDREMOVAL_FUZZ_CHECK(error.what()[0] != '\0', "a rejection says why");
     return 0;
   }
+  Report(surface, result.Aborted ? "aborted" : "accepted, sheet of " + std::to_string(result.Sheet.NumberOfPoints()) + " points");
   if (result.Aborted)
   {
     return 0;

@@ -405,13 +405,20 @@ inline void Mutate(ByteReader& in, TriangleMesh& mesh, const MeshLimits& limits)
       case 8: // scale everything (huge or tiny meshes)
       {
         const double factor = std::pow(10.0, static_cast<int>(in.U16() % 601) - 300);
-        mesh.Points *= factor;
+        if (n > 0) // Eigen's blocks of an empty matrix offset a null pointer
+        {
+          mesh.Points *= factor;
+        }
         break;
       }
       case 9: // translate far away (large coordinates, small differences)
       {
         const double offset = std::pow(10.0, in.U8() % 20);
-        mesh.Points.col(in.U8() % 3).array() += offset;
+        const int axis = in.U8() % 3;
+        if (n > 0)
+        {
+          mesh.Points.col(axis).array() += offset;
+        }
         break;
       }
       case 10: // unreferenced points
@@ -466,6 +473,42 @@ inline int DecodeCount(ByteReader& in, int lo, int hi)
     return static_cast<int>(in.U32());
   }
   return lo + mode % (hi - lo + 1);
+}
+
+/// With FOLDREMOVAL_FUZZ_VERBOSE set, the targets say what each input did (to read a
+/// reproducer, or check that the seeds are accepted): printed with Report(). With
+/// FOLDREMOVAL_FUZZ_VERBOSE=2 the decoded mesh is printed too (up to 40 points and triangles).
+inline int VerboseLevel()
+{
+  static const int level = [] {
+    const char* value = std::getenv("FOLDREMOVAL_FUZZ_VERBOSE");
+    return value == nullptr ? 0 : std::max(1, std::atoi(value));
+  }();
+  return level;
+}
+
+inline void Report(const TriangleMesh& mesh, const std::string& outcome)
+{
+  if (VerboseLevel() == 0)
+  {
+    return;
+  }
+  std::fprintf(stderr, "%ld points, %ld triangles: %s\n", static_cast<long>(mesh.NumberOfPoints()),
+    static_cast<long>(mesh.NumberOfTriangles()), outcome.c_str());
+  if (VerboseLevel() < 2)
+  {
+    return;
+  }
+  for (Eigen::Index i = 0; i < std::min<Eigen::Index>(mesh.NumberOfPoints(), 40); ++i)
+  {
+    std::fprintf(stderr, "  point %ld: %.17g %.17g %.17g\n", static_cast<long>(i), mesh.Points(i, 0),
+      mesh.Points(i, 1), mesh.Points(i, 2));
+  }
+  for (Eigen::Index t = 0; t < std::min<Eigen::Index>(mesh.NumberOfTriangles(), 40); ++t)
+  {
+    std::fprintf(stderr, "  triangle %ld: %d %d %d\n", static_cast<long>(t), mesh.Triangles(t, 0),
+      mesh.Triangles(t, 1), mesh.Triangles(t, 2));
+  }
 }
 
 /// Aborts (a finding for libFuzzer) with a message when an invariant does not hold.

@@ -112,6 +112,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Mutate(in, mesh, limits);
 
   const QuasistaticStretchResult result = RunQuasistaticStretch(mesh, o, progress);
+  Report(mesh, std::string(StretchStatusName(result.Status)) + ": " + result.Message);
   if (result.Status == StretchStatus::Error)
   {
     FOLDREMOVAL_FUZZ_CHECK(!result.Message.empty(), "an error says why");

@@ -45,7 +45,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       return calls++ < abortAfter;
     };
   }
-  const MeshLimits limits{ 400, 800, 12 };
+  const MeshLimits limits{ 500, 1000, 12 };
   TriangleMesh mesh = DecodeMesh(in, limits);
   Mutate(in, mesh, limits);
 
@@ -56,9 +56,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   catch (const std::invalid_argument& error)
   {
+    Report(mesh, std::string("rejected: ") + error.what());
     FOLDREMOVAL_FUZZ_CHECK(error.what()[0] != '\0', "a rejection says why");
     return 0;
   }
+  Report(mesh, result.Aborted ? "aborted" : "accepted, " + std::to_string(result.NumberOfFailedFits) + " failed fits");
   const Eigen::Index n = mesh.NumberOfPoints();
   FOLDREMOVAL_FUZZ_CHECK(result.MeanCurvature.size() == n && result.GaussianCurvature.size() == n &&
       result.MaxPrincipalCurvature.size() == n && result.MinPrincipalCurvature.size() == n &&

@@ -1,6 +1,7 @@
 // libFuzzer target: ValidateTriangleMesh, the check every Core algorithm runs first, against an
-// independent statement of what it promises (finite points, indices in range, no repeated
-// corner; with minArea, no smaller triangle; with requireManifold, no edge in 3+ triangles).
+// independent statement of what it promises (finite points of at most MaximumCoordinateMagnitude,
+// indices in range, no repeated corner; with minArea, no smaller triangle; with
+// requireManifold, no edge in 3+ triangles).
 #include "FuzzMesh.h"
 #include "TriangleMesh.h"
 
@@ -30,10 +31,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Mutate(in, mesh, limits);
 
   const MeshCheck check = ValidateTriangleMesh(mesh, minArea, manifold);
+  Report(mesh, check.Ok ? "accepted" : "rejected: " + check.Problem);
   FOLDREMOVAL_FUZZ_CHECK(check.Ok == check.Problem.empty(), "a problem text exactly when not ok");
 
   const Eigen::Index n = mesh.NumberOfPoints(), nt = mesh.NumberOfTriangles();
-  bool expected = n > 0 && nt > 0 && mesh.Points.allFinite();
+  bool expected = n > 0 && nt > 0 && mesh.Points.allFinite() &&
+    mesh.Points.cwiseAbs().maxCoeff() <= MaximumCoordinateMagnitude;
   std::map<std::pair<int, int>, int> edgeUse;
   for (Eigen::Index t = 0; expected && t < nt; ++t)
   {

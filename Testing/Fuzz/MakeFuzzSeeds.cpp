@@ -32,7 +32,7 @@ FoldPhantom SmallPhantom(bool partialFold, bool polyp, double width)
   spec.Folds.push_back(fold);
   if (polyp)
   {
-    spec.Polyps.push_back({ 4.0, 0.5 * width, 1.5 });
+    spec.Polyps.push_back({ 4.0, 0.5 * width, 2.0 });
   }
   return GenerateFoldPhantom(spec);
 }
@@ -103,11 +103,16 @@ struct SeedWriter
   }
 };
 
-/// [no tweaks][raw mesh][no mutations]
-ByteWriter Plain(const TriangleMesh& mesh)
+/// [no tweaks, or one: selector and value][raw mesh][no mutations]
+ByteWriter Plain(const TriangleMesh& mesh, int selector = -1, double value = 0.0)
 {
   ByteWriter w;
-  w.U8(0);
+  w.U8(selector < 0 ? 0 : 1);
+  if (selector >= 0)
+  {
+    w.U8(static_cast<std::uint8_t>(selector));
+    w.ExactValue(value);
+  }
   w.RawMesh(mesh);
   w.U8(0);
   return w;
@@ -161,7 +166,7 @@ int main(int argc, char** argv)
             << partialFold.Mesh.NumberOfPoints() << ", tube " << tube.NumberOfPoints() << ", flat "
             << flat.NumberOfPoints() << "\n";
 
-  for (const char* target : { "TriangleMesh", "SurfaceCurvature", "QuasistaticStretch" })
+  for (const char* target : { "TriangleMesh", "QuasistaticStretch" })
   {
     seeds.Write(target, "fold_and_polyp", Plain(foldAndPolyp.Mesh));
     seeds.Write(target, "partial_fold", Plain(partialFold.Mesh));
@@ -169,7 +174,12 @@ int main(int argc, char** argv)
     seeds.Write(target, "grid_kind", GridKind());
   }
   seeds.Write("TriangleMesh", "tube", Plain(tube));
-  seeds.Write("SurfaceCurvature", "tube", Plain(tube));
+  // Curvature: a 2.5 mm fit radius (tweak 0), since the seeds' spacing is 1 mm.
+  seeds.Write("SurfaceCurvature", "fold_and_polyp", Plain(foldAndPolyp.Mesh, 0, 2.5));
+  seeds.Write("SurfaceCurvature", "partial_fold", Plain(partialFold.Mesh, 0, 2.5));
+  seeds.Write("SurfaceCurvature", "flat", Plain(flat, 0, 2.5));
+  seeds.Write("SurfaceCurvature", "tube", Plain(tube, 0, 2.5));
+  seeds.Write("SurfaceCurvature", "grid_kind", GridKind());
   {
     // Flatten: trailer = automatic centerline along z, 6 points, no frames or arc lengths.
     for (auto* entry : { &tube })
@@ -186,7 +196,7 @@ int main(int argc, char** argv)
     // Fold Metrics: the phantom's labels, without and with a reference (stretched by 20 %).
     for (int referenceMode : { 0, 3 })
     {
-      ByteWriter w = Plain(foldAndPolyp.Mesh);
+      ByteWriter w = Plain(foldAndPolyp.Mesh, 1, 2.5); // curvature radius 2.5 mm
       w.U8(1);
       for (Eigen::Index i = 0; i < foldAndPolyp.Mesh.NumberOfPoints(); ++i)
       {
@@ -200,7 +210,7 @@ int main(int argc, char** argv)
       }
       seeds.Write("FeatureMetrics", referenceMode ? "labels_stretched" : "labels", w);
     }
-    ByteWriter w = Plain(partialFold.Mesh);
+    ByteWriter w = Plain(partialFold.Mesh, 1, 2.5);
     w.U8(0), w.U8(0), w.U8(0); // detected labels, default thresholds, no reference
     seeds.Write("FeatureMetrics", "detected", w);
   }
