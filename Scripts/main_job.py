@@ -178,9 +178,34 @@ def quietly(function, *args, **kwargs):
     return result
 
 
-def run_stage(label, proxy, expect_points=True, port=0):
-    """Updates proxy, prints the stage's time and warnings; raises JobError with the filter's
-    own first error message if it failed or produced nothing."""
+def reset_peak_memory():
+    """Starts a new stage's peak of resident memory (Linux: writing 5 to /proc/self/clear_refs
+    resets VmHWM); elsewhere the peaks are the process's since its start."""
+    try:
+        with open("/proc/self/clear_refs", "w") as f:
+            f.write("5")
+    except OSError:
+        pass
+
+
+def peak_memory_mb():
+    """Peak resident memory (VmHWM) since the last reset_peak_memory(), in MB; 0 if unknown."""
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024.0
+    except (OSError, ValueError, IndexError):
+        pass
+    return 0.0
+
+
+def run_stage(label, proxy, expect_points=True, port=0, new_peak=True):
+    """Updates proxy, prints the stage's time, peak resident memory and warnings; raises JobError
+    with the filter's own first error message if it failed or produced nothing. new_peak=False:
+    the stage began earlier (reset_peak_memory() was called when it did)."""
+    if new_peak:
+        reset_peak_memory()
     start = time.perf_counter()
     with CapturedMessages() as captured:
         proxy.UpdatePipeline()
@@ -191,7 +216,7 @@ def run_stage(label, proxy, expect_points=True, port=0):
     if errors or (expect_points and info.GetNumberOfPoints() == 0):
         reason = errors[0] if errors else "the output is empty"
         raise JobError("%s failed: %s" % (label, reason))
-    print("%-12s %7.2f s   %s" % (label, elapsed, describe(info)))
+    print("%-12s %7.2f s %7.0f MB peak   %s" % (label, elapsed, peak_memory_mb(), describe(info)))
     for warning in captured.messages("Warning"):
         print("             warning: %s" % warning)
     sys.stdout.flush()
@@ -498,15 +523,17 @@ def run(args):
     flat = quietly(simple.ColonFlatten, Input=lumen, Centerline=centerline, CutAngle=args.cut_angle)
     simple.RenameSource("Flattened Sheet", flat)
     times.append(("flatten", run_stage("flatten", flat)))
+    reset_peak_memory()
     start = time.perf_counter()
     a, b = quietly(sheet_trim_range, flat, args.trim_margin)
     sheet = quietly(trimmed, flat, a, b)
-    times.append(("trim", run_stage("trim", sheet) + time.perf_counter() - start))
+    times.append(("trim", run_stage("trim", sheet, new_peak=False) + time.perf_counter() - start))
     simple.RenameSource("Trimmed Sheet", sheet)
     print("             kept arc length %.1f .. %.1f mm" % (a, b))
 
     # Timed from the proxy's creation: the stretch solves as soon as ParaView asks for its
     # time steps, which creating the proxy does.
+    reset_peak_memory()
     start = time.perf_counter()
     with CapturedMessages() as captured:
         stretch = simple.QuasistaticStretch(
@@ -520,7 +547,7 @@ def run(args):
     if captured.messages("ERROR"):
         raise JobError("stretch failed: %s" % captured.messages("ERROR")[0])
     simple.RenameSource("Stretched Sheet", stretch)
-    times.append(("stretch", run_stage("stretch", stretch) + time.perf_counter() - start))
+    times.append(("stretch", run_stage("stretch", stretch, new_peak=False) + time.perf_counter() - start))
     log = servermanager.Fetch(stretch).GetFieldData()
     steps = log.GetArray("LoadStep")
     final = steps.GetValue(steps.GetNumberOfTuples() - 1) if steps and steps.GetNumberOfTuples() else 0
