@@ -15,6 +15,7 @@
 #include <memory>
 #include <numeric>
 #include <sstream>
+#include <thread>
 
 namespace foldremoval
 {
@@ -47,6 +48,11 @@ constexpr int MaximumTwoLevelIterations = 300;
 /// sqrt(terms / 10^4) times as much: on 100k points, 500k terms, energies at the same state
 /// computed along the line search scattered by 2-6 times the unscaled allowance).
 constexpr double EnergyRoundOff = 4e-15;
+/// Convergence to round-off: a residual within RoundOffResidualFactor x Tolerance counts as
+/// converged when the last Newton step's predicted energy decrease was below
+/// NegligibleSlopeFactor round-offs of the energy (see SolveStep).
+constexpr double RoundOffResidualFactor = 100.0;
+constexpr double NegligibleSlopeFactor = 1e-3;
 constexpr double EnergyRoundOffTerms = 1e4;
 
 /// Everything the Newton iterations need, in the solver frame (axis = +x).
@@ -348,14 +354,19 @@ EnergyValue EvaluatePotential(const Problem& P, const Eigen::VectorXd& u, double
   return value;
 }
 
-/// Gradient (all dofs) and the undamped stiffness values of the free dofs at u.
-EnergyValue Assemble(const Problem& P, const Eigen::VectorXd& u, double loadFraction, const Inertia* inertia,
-  HessianMode mode, Eigen::VectorXd& gradient, std::vector<double>& values)
+/// The bending terms' share of an assembly, kept apart so that they can be assembled on a
+/// second thread while the membrane terms are; reused from one assembly to the next.
+struct BendingAssembly
 {
-  EnergyValue value;
-  gradient.setZero(3 * P.NumberOfPoints);
-  std::fill(values.begin(), values.end(), 0.0);
-  double* v = values.data();
+  Eigen::VectorXd Gradient;
+  std::vector<double> Values;
+  double Energy = 0.0;
+  bool Finite = true;
+};
+
+/// Membrane terms: their energy (NaN if a triangle collapsed); gradient and values are added to.
+double AssembleMembranes(const Problem& P, const Eigen::VectorXd& u, HessianMode mode, Eigen::VectorXd& gradient, double* v)
+{
   double internal = 0.0;
   Vector9d ge;
   Matrix9d He;
@@ -365,7 +376,7 @@ EnergyValue Assemble(const Problem& P, const Eigen::VectorXd& u, double loadFrac
       P.Membranes[t], P.Material, TriangleDisplacements(P, u, t), &ge, &He, mode);
     if (!std::isfinite(e))
     {
-      return value;
+      return std::numeric_limits<double>::quiet_NaN();
     }
     internal += e;
     const int vertices[3] = { P.Triangles(t, 0), P.Triangles(t, 1), P.Triangles(t, 2) };
@@ -375,25 +386,83 @@ EnergyValue Assemble(const Problem& P, const Eigen::VectorXd& u, double loadFrac
     }
     ScatterStiffness<3>(He, vertices, P.TriangleBlocks[t].data(), P.BlockSlots, v);
   }
-  if (P.Rigidity > 0.0)
+  return internal;
+}
+
+/// Bending terms into their own gradient and values (zeroed here).
+void AssembleBending(const Problem& P, const Eigen::VectorXd& u, HessianMode mode, BendingAssembly& bending)
+{
+  bending.Gradient.setZero(3 * P.NumberOfPoints);
+  std::fill(bending.Values.begin(), bending.Values.end(), 0.0);
+  bending.Energy = 0.0;
+  bending.Finite = true;
+  double* v = bending.Values.data();
+  Vector12d gb;
+  Matrix12d Hb;
+  for (std::size_t h = 0; h < P.Hinges.size(); ++h)
   {
-    Vector12d gb;
-    Matrix12d Hb;
-    for (std::size_t h = 0; h < P.Hinges.size(); ++h)
+    const Hinge& hinge = P.Hinges[h];
+    const double e = BendingEnergyDerivatives(P.Bendings[h], P.Rigidity, HingePositions(P, u, hinge), &gb, &Hb, mode);
+    if (!std::isfinite(e))
     {
-      const Hinge& hinge = P.Hinges[h];
-      const double e = BendingEnergyDerivatives(
-        P.Bendings[h], P.Rigidity, HingePositions(P, u, hinge), &gb, &Hb, mode);
-      if (!std::isfinite(e))
-      {
-        return value;
-      }
-      internal += e;
-      for (int k = 0; k < 4; ++k)
-      {
-        gradient.segment<3>(3 * hinge.Vertices[k]) += gb.segment<3>(3 * k);
-      }
-      ScatterStiffness<4>(Hb, hinge.Vertices.data(), P.HingeBlocks[h].data(), P.BlockSlots, v);
+      bending.Finite = false;
+      return;
+    }
+    bending.Energy += e;
+    for (int k = 0; k < 4; ++k)
+    {
+      bending.Gradient.segment<3>(3 * hinge.Vertices[k]) += gb.segment<3>(3 * k);
+    }
+    ScatterStiffness<4>(Hb, hinge.Vertices.data(), P.HingeBlocks[h].data(), P.BlockSlots, v);
+  }
+}
+
+/// Gradient (all dofs) and the undamped stiffness values of the free dofs at u. The membrane
+/// and the bending terms are summed apart and then added, on two threads for large meshes
+/// (the same sums in the same order either way, so the result does not depend on the threads).
+EnergyValue Assemble(const Problem& P, const Eigen::VectorXd& u, double loadFraction, const Inertia* inertia,
+  HessianMode mode, Eigen::VectorXd& gradient, std::vector<double>& values, BendingAssembly& bending)
+{
+  EnergyValue value;
+  gradient.setZero(3 * P.NumberOfPoints);
+  std::fill(values.begin(), values.end(), 0.0);
+  double* v = values.data();
+  const bool withBending = P.Rigidity > 0.0 && !P.Hinges.empty();
+  double internal = 0.0;
+  if (withBending)
+  {
+    // Sized here, so that the worker thread allocates nothing (and cannot throw).
+    bending.Values.resize(values.size());
+    bending.Gradient.resize(3 * P.NumberOfPoints);
+    constexpr Eigen::Index ThreadedMinimumTriangles = 20000;
+    if (P.Triangles.rows() >= ThreadedMinimumTriangles && std::thread::hardware_concurrency() > 1)
+    {
+      std::thread worker([&] { AssembleBending(P, u, mode, bending); });
+      internal = AssembleMembranes(P, u, mode, gradient, v);
+      worker.join();
+    }
+    else
+    {
+      internal = AssembleMembranes(P, u, mode, gradient, v);
+      AssembleBending(P, u, mode, bending);
+    }
+    if (!std::isfinite(internal) || !bending.Finite)
+    {
+      return value;
+    }
+    internal += bending.Energy;
+    gradient += bending.Gradient;
+    for (std::size_t k = 0; k < values.size(); ++k)
+    {
+      v[k] += bending.Values[k];
+    }
+  }
+  else
+  {
+    internal = AssembleMembranes(P, u, mode, gradient, v);
+    if (!std::isfinite(internal))
+    {
+      return value;
     }
   }
   const double work = loadFraction * P.ForceAtFullLoad.dot(u);
@@ -765,6 +834,7 @@ struct NewtonContext
   const StretchProgressCallback* Progress = nullptr;
   double ProgressFraction = 0.0;
   std::vector<double> BaseValues;
+  BendingAssembly Bending; ///< work space of the assembly's bending terms
   Eigen::VectorXd Gradient; ///< at the returned state
   bool Aborted = false;
   bool BarrierBlocked = false; ///< the last failure was a line search stopped by the barrier
@@ -784,12 +854,13 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
   // residual has dropped 100-fold, then tries the exact matrix again (quadratic end-game).
   double exactFailedAt = Infinity;
   double residual = Infinity;
+  bool lastStepNegligible = false;
   for (int iteration = 0;; ++iteration)
   {
     HessianMode mode = std::isinf(exactFailedAt) || residual < 1e-2 * exactFailedAt ? HessianMode::Exact
                                                                                    : HessianMode::Projected;
     Clock::time_point t0 = Clock::now();
-    const EnergyValue energy = Assemble(P, u, loadFraction, inertia, mode, ctx.Gradient, ctx.BaseValues);
+    const EnergyValue energy = Assemble(P, u, loadFraction, inertia, mode, ctx.Gradient, ctx.BaseValues, ctx.Bending);
     log.AssemblySeconds += SecondsSince(t0);
     const Eigen::VectorXd g = FreePart(P, ctx.Gradient);
     residual = g.norm() / LoadScale(P, ctx.Gradient, loadFraction);
@@ -810,6 +881,17 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
     if (residual <= ctx.Tolerance)
     {
       converged = true;
+      break;
+    }
+    // The force residual is a sum of element forces that cancel at equilibrium, so it cannot be
+    // computed more finely than their round-off; on large noisy sheets that floor lies above
+    // 1e-8 of the load (an 11k-point CT sheet: quadratic convergence to 9e-8, then 2-4e-8 for
+    // 300 iterations while the steps' energy changes were 1e-21 of the energy). A residual near
+    // the tolerance after a step that could not change the energy is that floor: converged.
+    if (lastStepNegligible && residual <= RoundOffResidualFactor * ctx.Tolerance)
+    {
+      converged = true;
+      log.RoundOffLimited = true;
       break;
     }
     if (iteration >= ctx.MaximumIterations)
@@ -908,7 +990,7 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
           exactFailedAt = residual;
           t0 = Clock::now();
           Eigen::VectorXd unusedGradient;
-          Assemble(P, u, loadFraction, inertia, mode, unusedGradient, ctx.BaseValues);
+          Assemble(P, u, loadFraction, inertia, mode, unusedGradient, ctx.BaseValues, ctx.Bending);
           log.AssemblySeconds += SecondsSince(t0);
           continue;
         }
@@ -922,6 +1004,7 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
       const double slope = g.dot(dx);
       const double terms = static_cast<double>(P.Triangles.rows() + (P.Rigidity > 0.0 ? P.Hinges.size() : 0));
       const double roundOff = EnergyRoundOff * std::sqrt(std::max(1.0, terms / EnergyRoundOffTerms));
+      lastStepNegligible = -slope <= NegligibleSlopeFactor * roundOff * energy.Magnitude;
       Eigen::VectorXd trial = u;
       double alpha = 1.0;
       bool accepted = false;
@@ -1794,6 +1877,9 @@ void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
       result.Log.push_back(log);
       if (halvings < o.MaximumStepRefinements)
       {
+        // The failed attempt may have raised the damping to its limit, where the next one
+        // could not take a single step.
+        ctx.AdaptiveDamping = InitialDamping;
         ++halvings;
         currentIncrement = 0.5 * stepFraction;
         overshootLambda = -1.0;
@@ -2220,6 +2306,16 @@ QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStr
         note << (k > 1 ? "," : "") << " " << result.LevelPoints[k];
       }
       note << " points, the final state on this mesh)";
+    }
+    int roundOffLimited = 0;
+    for (const StretchStepLog& log : result.Log)
+    {
+      roundOffLimited += log.Accepted && log.RoundOffLimited ? 1 : 0;
+    }
+    if (roundOffLimited > 0)
+    {
+      note << " (" << roundOffLimited << " of them to the round-off of the forces, within "
+           << RoundOffResidualFactor << " x Tolerance)";
     }
     if (result.StoppedAutomatically)
     {

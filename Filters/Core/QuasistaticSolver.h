@@ -209,6 +209,9 @@ struct StretchStepLog
   double Residual = 0.0;      ///< final relative force residual
   double Energy = 0.0;        ///< total potential, N mm
   bool Converged = false;
+  /// Converged to the round-off of the forces: residual above Tolerance but within 100 times it,
+  /// after a Newton step whose energy change was far below the energy's round-off.
+  bool RoundOffLimited = false;
   bool Accepted = false;
   int Factorizations = 0;        ///< numeric factorizations (including failed ones)
   int FactorizationFailures = 0; ///< failed factorizations or two-level solves (matrix not positive definite)
@@ -217,6 +220,7 @@ struct StretchStepLog
   int KrylovIterations = 0;
   int ProjectedIterations = 0;   ///< iterations that used projected (PSD) element stiffnesses
   int LineSearchBacktracks = 0;  ///< step halvings of the Armijo line search
+
   int DampingIncreases = 0;      ///< damping raised after a failed factorization or line search
   double AssemblySeconds = 0.0, FactorizationSeconds = 0.0, SolveSeconds = 0.0, LineSearchSeconds = 0.0,
          TotalSeconds = 0.0;

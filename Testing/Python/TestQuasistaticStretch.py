@@ -247,6 +247,26 @@ simple.Delete(strict)
 # --- Fig. 2d -------------------------------------------------------------------------------
 check_preset("Paper Fig. 2d")
 
+# --- A noisy CT sheet --------------------------------------------------------------------------
+# Testing/Data/NoisyCTSheetCrop.vtp: 60 mm of the Colon CT Phantom's benchmark sheet (flattened,
+# trimmed; 11,478 points). Its force residual cannot be computed more finely than about 1e-7 of
+# the load (round-off of the summed element forces); before the solver recognised that floor
+# every load step stalled above the 1e-8 tolerance and the stretch ended with no converged step.
+noisy = simple.XMLPolyDataReader(FileName=[ft.test_data("NoisyCTSheetCrop.vtp")])
+noisy_stretch = simple.QuasistaticStretch(Input=noisy, NumberOfLoadSteps=20, EndBandWidth=2.0)
+noisy_log = ft.fetch(noisy_stretch).GetFieldData()
+noisy_message = noisy_log.GetAbstractArray("StatusMessage").GetValue(0)
+print("  noisy CT sheet: " + noisy_message)
+ft.check(noisy_log.GetAbstractArray("Status").GetValue(0) == "ok", "the noisy CT sheet stretches without an unconverged step")
+ft.check(noisy_log.GetArray("StoppedAutomatically").GetValue(0) == 1, "and stops automatically")
+ft.check("round-off of the forces" in noisy_message, "its steps converge to the round-off of the forces")
+accepted = noisy_log.GetArray("Accepted")
+residual = noisy_log.GetArray("Residual")
+accepted_residuals = [residual.GetValue(i) for i in range(accepted.GetNumberOfTuples()) if accepted.GetValue(i)]
+ft.check(len(accepted_residuals) >= 5 and max(accepted_residuals) <= 100 * 1e-8,
+         "at least 5 accepted steps, each within 100 x the tolerance (largest %.2g)" % max(accepted_residuals or [1.0]))
+simple.Delete(noisy_stretch)
+
 # --- Bad input -----------------------------------------------------------------------------
 GRID = """
 from vtkmodules.vtkCommonCore import vtkPoints

@@ -34,6 +34,11 @@ def baseline(name):
     return os.path.join(os.environ["FOLDREMOVAL_BASELINES"], name)
 
 
+def test_data(name):
+    """A file of Testing/Data (the folder above the baselines)."""
+    return os.path.join(os.path.dirname(os.path.normpath(os.environ["FOLDREMOVAL_BASELINES"])), name)
+
+
 def fetch(proxy, port=0):
     """Updates the proxy and returns its (local) output data object."""
     proxy.UpdatePipeline()
