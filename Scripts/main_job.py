@@ -548,11 +548,21 @@ def run(args):
         raise JobError("stretch failed: %s" % captured.messages("ERROR")[0])
     simple.RenameSource("Stretched Sheet", stretch)
     times.append(("stretch", run_stage("stretch", stretch, new_peak=False) + time.perf_counter() - start))
+    # The solve ran when the proxy was created: its warnings (an unconverged load step) were
+    # captured then.
+    for warning in captured.messages("Warning"):
+        print("             warning: %s" % warning)
     log = servermanager.Fetch(stretch).GetFieldData()
     steps = log.GetArray("LoadStep")
     final = steps.GetValue(steps.GetNumberOfTuples() - 1) if steps and steps.GetNumberOfTuples() else 0
     separation = log.GetArray("SeparationRatio")
-    stop = "stopped automatically" if log.GetArray("StoppedAutomatically").GetValue(0) else "whole load applied"
+    status = log.GetAbstractArray("Status").GetValue(0)
+    if status != "ok":
+        stop = "%s (%s)" % (status.upper(), log.GetAbstractArray("StatusMessage").GetValue(0))
+    elif log.GetArray("StoppedAutomatically").GetValue(0):
+        stop = "stopped automatically"
+    else:
+        stop = "whole load applied"
     stretch_log = "stretch: %d points, %s after %d load steps (%d requested; a step that does not converge is halved), end-to-end stretch %.3f" % (
         stretch.GetDataInformation().GetNumberOfPoints(), stop, final, args.load_steps,
         separation.GetValue(separation.GetNumberOfTuples() - 1) if separation else 1.0)
