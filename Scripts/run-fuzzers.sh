@@ -10,7 +10,7 @@
 # Each target starts from the seeds the build writes (small Fold Phantoms, see
 # Testing/Fuzz/MakeFuzzSeeds.cpp) plus its saved reproducers, and keeps the inputs it finds
 # interesting in <build>/Corpus/<target> (not committed). A crash, a sanitizer report, a failed
-# invariant, a run over 10 s or 2 GB is a finding: its input is written to
+# invariant, a run over 10 s (60 s for the stretch) or 2 GB is a finding: its input is written to
 # <build>/Findings/<target>/ and the script exits non-zero at the end. Reproduce one with
 #   <build>/bin/Fuzz<target> <input file>
 set -euo pipefail
@@ -58,7 +58,12 @@ for target in "${targets[@]}"; do
   log="$build_dir/Fuzz$target.log"
   echo "run-fuzzers: Fuzz$target ${budget[*]} (log: $log)"
   # Leaks are checked too (detect_leaks=1 is compiled in); -rss_limit_mb bounds memory.
-  if "$build_dir/bin/Fuzz$target" "${budget[@]}" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
+  # A run over 10 s is a finding, 60 s for the stretch: its Newton iterations are bounded
+  # (load steps x refinements x iterations) but each assembles projected 12x12 hinge
+  # stiffnesses, about 100 times slower under ASan, UBSan and coverage than in a Release build.
+  timeout=10
+  [ "$target" = QuasistaticStretch ] && timeout=60
+  if "$build_dir/bin/Fuzz$target" "${budget[@]}" -timeout=$timeout -rss_limit_mb=2048 -max_len=65536 \
       -print_final_stats=1 -artifact_prefix="$findings/" "${inputs[@]}" >"$log" 2>&1; then
     result=ok
   else

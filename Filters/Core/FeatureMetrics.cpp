@@ -456,7 +456,14 @@ struct SurfaceMeasurer
     }
     std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
     const double median = lengths[lengths.size() / 2];
-    return median > 0.0 ? std::max(1, static_cast<int>(std::ceil(radius / median - 1e-9))) : 1;
+    if (!(median > 0.0))
+    {
+      return 1;
+    }
+    // No path has more hops than the mesh has points (and a radius of many edges would not fit
+    // an int: found by the fuzzer).
+    const double hops = std::min(std::ceil(radius / median - 1e-9), static_cast<double>(mesh.NumberOfPoints()));
+    return std::max(1, static_cast<int>(hops));
   }
 
   /// Per point of the feature: whether it is interior (IsInterior) and its fit did not fail.

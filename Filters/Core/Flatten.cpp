@@ -592,6 +592,11 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
     {
       throw std::invalid_argument("Colon flatten: the centerline has a NaN or infinite coordinate; recompute it.");
     }
+    if (p.cwiseAbs().maxCoeff() > MaximumCoordinateMagnitude)
+    {
+      throw std::invalid_argument("Colon flatten: the centerline has a coordinate beyond 1e15 mm (lengths would "
+                                  "overflow); give it in mm, as the surface.");
+    }
   }
   for (std::size_t j = 0; j + 1 < nc; ++j)
   {
@@ -615,10 +620,11 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
   std::vector<double> arcLength = centerline.ArcLength.empty() ? CumulativeArcLength(centerline.Points) : centerline.ArcLength;
   for (std::size_t j = 0; j + 1 < nc; ++j)
   {
-    if (!(arcLength[j + 1] > arcLength[j]) || !std::isfinite(arcLength[j + 1]))
+    if (!(arcLength[j + 1] > arcLength[j]) || !(std::abs(arcLength[j + 1]) <= MaximumCoordinateMagnitude) ||
+      !(std::abs(arcLength[j]) <= MaximumCoordinateMagnitude))
     {
       throw std::invalid_argument("Colon flatten: the centerline's ArcLength must increase strictly along the "
-                                  "polyline; recompute it or drop the array.");
+                                  "polyline and stay within 1e15 mm; recompute it or drop the array.");
     }
   }
   std::vector<Frame> frames = centerline.Frames;
@@ -635,10 +641,11 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
                                   "parallel to the tangent); recompute the centerline's frames.");
     }
   }
-  if (!std::isfinite(options.CutAngle) || !std::isfinite(options.ReferenceRadius) || std::isnan(options.SweepLimit))
+  if (!std::isfinite(options.CutAngle) || !(std::abs(options.ReferenceRadius) <= MaximumCoordinateMagnitude) ||
+    std::isnan(options.SweepLimit))
   {
     throw std::invalid_argument("Colon flatten: the cut angle, reference radius and sweep limit must be numbers "
-                                "(finite cut angle and reference radius).");
+                                "(finite cut angle, reference radius at most 1e15 mm).");
   }
 
   FlattenResult result;

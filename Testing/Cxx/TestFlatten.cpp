@@ -702,6 +702,17 @@ TEST(Flatten, BadInputsGiveClearErrors)
   FlattenCenterline badFrames = line;
   badFrames.Frames.pop_back();
   ExpectErrorMentioning([&] { FlattenTube(tube.Mesh, badFrames); }, "frame");
+  // Found by the fuzzer: arc lengths near 1e170 gave sheet points beyond 1e15 mm.
+  FlattenCenterline hugeArcLength = line;
+  hugeArcLength.ArcLength.clear();
+  for (std::size_t j = 0; j < hugeArcLength.Points.size(); ++j)
+  {
+    hugeArcLength.ArcLength.push_back(1e170 * static_cast<double>(j + 1));
+  }
+  ExpectErrorMentioning([&] { FlattenTube(tube.Mesh, hugeArcLength); }, "within 1e15 mm");
+  FlattenCenterline farAway = line;
+  farAway.Points[1].x() = 1e20;
+  ExpectErrorMentioning([&] { FlattenTube(tube.Mesh, farAway); }, "beyond 1e15 mm");
 
   // Empty and invalid surfaces.
   ExpectErrorMentioning([&] { FlattenTube(TriangleMesh(), line); }, "empty");

@@ -144,7 +144,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   const TriangleMesh& sheet = result.Sheet;
   const Eigen::Index m = sheet.NumberOfPoints();
-  FOLDREMOVAL_FUZZ_CHECK(ValidateTriangleMesh(sheet).Ok, "the sheet is a valid mesh (finite, indices in range)");
+  const MeshCheck sheetCheck = ValidateTriangleMesh(sheet);
+  Report(sheet, "the sheet: " + (sheetCheck.Ok ? std::string("valid") : sheetCheck.Problem));
+  FOLDREMOVAL_FUZZ_CHECK(sheetCheck.Ok, "the sheet is a valid mesh (finite, indices in range)");
   FOLDREMOVAL_FUZZ_CHECK(static_cast<Eigen::Index>(result.Sources.size()) == m &&
       static_cast<Eigen::Index>(result.ArcLength.size()) == m && static_cast<Eigen::Index>(result.Angle.size()) == m &&
       static_cast<Eigen::Index>(result.Radius.size()) == m && result.OriginalCoordinates.rows() == m,

@@ -112,7 +112,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Mutate(in, mesh, limits);
 
   const QuasistaticStretchResult result = RunQuasistaticStretch(mesh, o, progress);
-  Report(mesh, std::string(StretchStatusName(result.Status)) + ": " + result.Message);
+  int newtonIterations = 0;
+  for (const StretchStepLog& log : result.Log)
+  {
+    newtonIterations += log.Iterations;
+  }
+  Report(mesh, std::string(StretchStatusName(result.Status)) + " after " + std::to_string(result.Log.size()) +
+      " attempts, " + std::to_string(newtonIterations) + " Newton iterations: " + result.Message);
   if (result.Status == StretchStatus::Error)
   {
     FOLDREMOVAL_FUZZ_CHECK(!result.Message.empty(), "an error says why");
