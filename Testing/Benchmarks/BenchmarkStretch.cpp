@@ -9,6 +9,7 @@
 // Usage: BenchmarkStretch [--million] [--sizes N1,N2,...] [--steps load-steps (default: the solver's)]
 #include "QuasistaticSolver.h"
 #include "SparseCholesky.h"
+#include "../Cxx/StructuredSheet.h"
 
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -45,48 +46,18 @@ double PeakResidentMegabytes()
 TriangleMesh FoldSheet(long vertices)
 {
   const double length = 80.0, width = 40.0;
-  const double spacing = std::sqrt(length * width / vertices);
-  const int nx = static_cast<int>(std::lround(length / spacing)) + 1;
-  const int ny = static_cast<int>(std::lround(width / spacing)) + 1;
   const double folds[3] = { 15.0, 35.0, 55.0 };
-  TriangleMesh m;
-  m.Points.resize(static_cast<Eigen::Index>(nx) * ny, 3);
-  for (int j = 0; j < ny; ++j)
-  {
-    for (int i = 0; i < nx; ++i)
+  return testmesh::StructuredSheet(length, width, std::sqrt(length * width / vertices), [&](double x, double) {
+    double z = 0.0;
+    for (double x0 : folds)
     {
-      const double x = length * i / (nx - 1), y = width * j / (ny - 1);
-      double z = 0.0;
-      for (double x0 : folds)
+      if (x >= x0 && x <= x0 + 10.0)
       {
-        if (x >= x0 && x <= x0 + 10.0)
-        {
-          z += 4.0 * std::sin(M_PI * (x - x0) / 10.0);
-        }
-      }
-      m.Points.row(static_cast<Eigen::Index>(j) * nx + i) << x, y, z;
-    }
-  }
-  m.Triangles.resize(2 * static_cast<Eigen::Index>(nx - 1) * (ny - 1), 3);
-  Eigen::Index t = 0;
-  for (int j = 0; j + 1 < ny; ++j)
-  {
-    for (int i = 0; i + 1 < nx; ++i)
-    {
-      const int v = j * nx + i;
-      if ((i + j) % 2 == 0)
-      {
-        m.Triangles.row(t++) << v, v + 1, v + nx + 1;
-        m.Triangles.row(t++) << v, v + nx + 1, v + nx;
-      }
-      else
-      {
-        m.Triangles.row(t++) << v, v + 1, v + nx;
-        m.Triangles.row(t++) << v + 1, v + nx + 1, v + nx;
+        z += 4.0 * std::sin(M_PI * (x - x0) / 10.0);
       }
     }
-  }
-  return m;
+    return z;
+  });
 }
 
 struct LevelTimes
