@@ -214,8 +214,9 @@
           as without this option at the same load. Approximated are only the earlier time steps,
           which are the coarse states carried over to this mesh, and the stop load, which the
           coarse path finds and this mesh adjusts (secant steps) until its own stop statistic
-          meets the Stop Rule. Off: every load step is solved on this mesh (on 100k points about 8
-          times slower; 1M points do not fit in 8 GB then).
+          meets the Stop Rule. Off: every load step is solved on this mesh (on a smooth 100k-point
+          sheet 6 to 7 times slower; on 1M points the factorization alone needs over 6 GB). On
+          noisy CT sheets the coarser levels usually fail their checks and are not used.
         </Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="Inertial" label="Inertial Mode" command="SetInertial" number_of_elements="1"
