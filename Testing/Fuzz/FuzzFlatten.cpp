@@ -114,13 +114,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
   });
   int calls = 0;
-  if (abortAfter >= 0)
-  {
-    options.Progress = [&](double fraction) {
-      FOLDREMOVAL_FUZZ_CHECK(fraction >= 0.0 && fraction <= 1.0, "progress fraction in [0, 1]");
-      return calls++ < abortAfter;
-    };
-  }
+  options.Progress = AbortingProgress(abortAfter, calls);
   const MeshLimits limits{ 800, 1600, 12 };
   TriangleMesh surface = DecodeMesh(in, limits);
   Mutate(in, surface, limits);

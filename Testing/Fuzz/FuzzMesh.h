@@ -29,6 +29,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -521,6 +522,20 @@ inline void Report(const TriangleMesh& mesh, const std::string& outcome)
       std::abort();                                                                                    \
     }                                                                                                  \
   } while (0)
+
+/// A progress callback that checks each fraction lies in [0, 1 + slack] and asks to abort after
+/// abortAfter calls (counted in calls); none (empty) when abortAfter < 0.
+inline std::function<bool(double)> AbortingProgress(int abortAfter, int& calls, double slack = 0.0)
+{
+  if (abortAfter < 0)
+  {
+    return {};
+  }
+  return [abortAfter, &calls, slack](double fraction) {
+    FOLDREMOVAL_FUZZ_CHECK(fraction >= 0.0 && fraction <= 1.0 + slack, "progress fraction in [0, 1]");
+    return calls++ < abortAfter;
+  };
+}
 
 } // namespace fuzz
 } // namespace foldremoval

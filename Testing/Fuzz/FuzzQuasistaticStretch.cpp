@@ -99,14 +99,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     o.MaximumStepRefinements = std::min(o.MaximumStepRefinements, 2);
   }
   int calls = 0;
-  StretchProgressCallback progress;
-  if (abortAfter >= 0)
-  {
-    progress = [&](double fraction) {
-      FOLDREMOVAL_FUZZ_CHECK(fraction >= 0.0 && fraction <= 1.0 + 1e-12, "progress fraction in [0, 1]");
-      return calls++ < abortAfter;
-    };
-  }
+  const StretchProgressCallback progress = AbortingProgress(abortAfter, calls, 1e-12);
   const MeshLimits limits{ 300, 600, 10 };
   TriangleMesh mesh = DecodeMesh(in, limits);
   Mutate(in, mesh, limits);

@@ -38,13 +38,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
   });
   int calls = 0;
-  if (abortAfter >= 0)
-  {
-    options.Progress = [&](double fraction) {
-      FOLDREMOVAL_FUZZ_CHECK(fraction >= 0.0 && fraction <= 1.0, "progress fraction in [0, 1]");
-      return calls++ < abortAfter;
-    };
-  }
+  options.Progress = AbortingProgress(abortAfter, calls);
   const MeshLimits limits{ 500, 1000, 12 };
   TriangleMesh mesh = DecodeMesh(in, limits);
   Mutate(in, mesh, limits);
