@@ -659,6 +659,41 @@ bool PreconditionedConjugateGradient(const SparseMatrixType& A, const Preconditi
   return false;
 }
 
+/// y -= A x for a symmetric matrix of which the lower triangle is stored (CSC; the diagonal entry
+/// of a column may be anywhere in it) with single-precision values: the preconditioner's
+/// products, memory-bound, read 8 instead of 12 bytes per entry; rounding the matrix to float
+/// changes the preconditioner (still symmetric and fixed), not the system CG solves.
+void SubtractSymmetricProduct(
+  const SparseMatrixType& pattern, const std::vector<float>& values, const Eigen::VectorXd& x, Eigen::VectorXd& y)
+{
+  const int* outer = pattern.outerIndexPtr();
+  const int* inner = pattern.innerIndexPtr();
+  const float* v = values.data();
+  const double* xp = x.data();
+  double* yp = y.data();
+  const Eigen::Index n = pattern.outerSize();
+  for (Eigen::Index j = 0; j < n; ++j)
+  {
+    const double xj = xp[j];
+    double sum = 0.0;
+    for (int k = outer[j]; k < outer[j + 1]; ++k)
+    {
+      const int i = inner[k];
+      const double a = v[k];
+      if (i == j)
+      {
+        sum += a * xj;
+      }
+      else
+      {
+        yp[i] -= a * xj;
+        sum += a * xp[i];
+      }
+    }
+    yp[j] -= sum;
+  }
+}
+
 /// Two-level preconditioner of a fine level's stiffness A for conjugate gradients, used where a
 /// sparse Cholesky factor of A would not fit in memory (see the design note): a symmetric cycle
 /// of Chebyshev smoothing (degree 3 in D^-1 A over [lambda_max / 30, 1.2 lambda_max], D the 3x3
@@ -668,6 +703,9 @@ bool PreconditionedConjugateGradient(const SparseMatrixType& A, const Preconditi
 /// iterations per Newton iteration (and diverged above a relaxation of 0.3), Chebyshev of degree
 /// 3 took 7-31; the coarser level's own stiffness instead of the Galerkin matrix about 2.5 times
 /// as many. The Galerkin matrix is refactorized only after a solve that needed many iterations.
+/// The smoothing and cycle products use A rounded to single precision (SubtractSymmetricProduct):
+/// on 100k points 0.90x the solve time per Newton iteration (1.31 vs 1.46 s, 5 runs each), the
+/// same CG iteration counts.
 struct TwoLevelPreconditioner
 {
   SparseMatrixType Prolongation; ///< fine free dofs x coarse free dofs
@@ -676,6 +714,7 @@ struct TwoLevelPreconditioner
   std::vector<int> BlockSize;    ///< 1 or 3
   std::vector<Eigen::Matrix3d> BlockInverse;
   const SparseMatrixType* A = nullptr;
+  std::vector<float> SingleValues; ///< A's values in single precision, for the smoothing products
   SparseCholesky Coarse;
   bool RefreshCoarse = true;
   double LargestEigenvalue = 0.0;
@@ -698,6 +737,7 @@ struct TwoLevelPreconditioner
     const int* outer = matrix.outerIndexPtr();
     const int* inner = matrix.innerIndexPtr();
     const double* values = matrix.valuePtr();
+    this->SingleValues.assign(values, values + matrix.nonZeros());
     this->BlockInverse.resize(this->BlockFirst.size());
     for (std::size_t b = 0; b < this->BlockFirst.size(); ++b)
     {
@@ -755,7 +795,6 @@ struct TwoLevelPreconditioner
   /// then (the next Newton iterations' matrices differ little) 10 from the last eigenvector.
   void EstimateLargestEigenvalue()
   {
-    const auto K = this->A->selfadjointView<Eigen::Lower>();
     Eigen::VectorXd& x = this->TopEigenvector;
     int iterations = 10;
     if (x.size() != this->A->rows())
@@ -772,7 +811,8 @@ struct TwoLevelPreconditioner
     Eigen::VectorXd y(x.size()), z(x.size());
     for (int k = 0; k < iterations; ++k)
     {
-      y.noalias() = K * x;
+      y.setZero();
+      SubtractSymmetricProduct(*this->A, this->SingleValues, -x, y);
       z.setZero();
       this->AddJacobi(y, 1.0, z);
       lambda = z.norm() / x.norm();
@@ -784,7 +824,6 @@ struct TwoLevelPreconditioner
   /// z += Chebyshev smoothing of the residual r.
   void Smooth(const Eigen::VectorXd& r, Eigen::VectorXd& z) const
   {
-    const auto K = this->A->selfadjointView<Eigen::Lower>();
     const double upper = 1.2 * this->LargestEigenvalue, lower = upper / ChebyshevRange;
     const double theta = 0.5 * (upper + lower), delta = 0.5 * (upper - lower), sigma = theta / delta;
     double rhoOld = 1.0 / sigma;
@@ -796,7 +835,7 @@ struct TwoLevelPreconditioner
     residual = r;
     for (int k = 1; k < ChebyshevDegree; ++k)
     {
-      residual.noalias() -= K * d;
+      SubtractSymmetricProduct(*this->A, this->SingleValues, d, residual);
       const double rho = 1.0 / (2.0 * sigma - rhoOld);
       d *= rho * rhoOld;
       this->AddJacobi(residual, 2.0 * rho / delta, d);
@@ -807,15 +846,14 @@ struct TwoLevelPreconditioner
 
   Eigen::VectorXd operator()(const Eigen::VectorXd& r) const
   {
-    const auto K = this->A->selfadjointView<Eigen::Lower>();
     Eigen::VectorXd z = Eigen::VectorXd::Zero(r.size());
     this->Smooth(r, z);
     Eigen::VectorXd& t = this->CycleResidual;
     t = r;
-    t.noalias() -= K * z;
+    SubtractSymmetricProduct(*this->A, this->SingleValues, z, t);
     z.noalias() += this->Prolongation * this->Coarse.solve(this->Restriction * t);
     t = r;
-    t.noalias() -= K * z;
+    SubtractSymmetricProduct(*this->A, this->SingleValues, z, t);
     this->Smooth(t, z);
     return z;
   }
@@ -907,6 +945,8 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
 
     bool stepped = false;
     int dampingIncreases = 0;
+    log.StepLengthHistory.push_back(0.0);
+    log.DampingHistory.push_back(0.0);
     while (!stepped && ctx.AdaptiveDamping <= MaximumDamping)
     {
       // Near the solution the damping falls with the squared residual; once this iteration had
@@ -914,6 +954,7 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
       const double eps = dampingIncreases == 0
         ? std::max(ctx.DampingFloor, std::min(ctx.AdaptiveDamping, residual * residual))
         : std::max(ctx.DampingFloor, ctx.AdaptiveDamping);
+      log.DampingHistory.back() = eps;
       double* values = P.Matrix.valuePtr();
       std::copy(ctx.BaseValues.begin(), ctx.BaseValues.end(), values);
       for (int c = 0; c < P.NumberOfFree; ++c)
@@ -1042,6 +1083,7 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
         continue;
       }
       u.swap(trial);
+      log.StepLengthHistory.back() = alpha;
       log.ProjectedIterations += mode == HessianMode::Projected ? 1 : 0;
       if (alpha == 1.0)
       {

@@ -226,6 +226,8 @@ struct StretchStepLog
          TotalSeconds = 0.0;
   std::vector<double> ResidualHistory; ///< relative residual before each iteration and at the end
   std::vector<double> EnergyHistory;   ///< Pi before each iteration and at the end
+  std::vector<double> StepLengthHistory; ///< per iteration: the line search's accepted fraction of the Newton step (0: none)
+  std::vector<double> DampingHistory;    ///< per iteration: the relative damping eps of the accepted (or last tried) solve
 };
 
 struct QuasistaticStretchResult
