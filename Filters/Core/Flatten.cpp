@@ -16,6 +16,9 @@ namespace foldremoval
 {
 namespace
 {
+/// Vertices within this fraction of the mean edge length of the cut (along the circumference)
+/// are moved onto it.
+constexpr double CutSnapFraction = 0.05;
 
 constexpr double kTwoPi = 2.0 * M_PI;
 
@@ -815,17 +818,36 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
     }
     report(0.65);
 
-    // ---- Snap vertices that lie (almost) on the cut onto it, so no sliver triangles appear.
+    // ---- Snap vertices that lie (almost) on the cut onto it, so no sliver triangles appear:
+    // the cut's new vertices would otherwise lie within a small fraction of an edge of them
+    // (with 1e-3 of the mean edge, the benchmark phantom's sheet had cut triangles of 2e-7 mm^2
+    // whose forces made the stretch diverge). No vertex moves by more than half the mean of the
+    // vertices' shortest edges, so that a mesh of long thin triangles (an analytic cylinder of
+    // one ring) keeps its vertices.
     double meanEdge = 0.0;
+    std::vector<double> shortestEdge(nv, std::numeric_limits<double>::infinity());
     for (Eigen::Index t = 0; t < nt; ++t)
     {
-      meanEdge += (point(surface.Triangles(t, 1)) - point(surface.Triangles(t, 0))).norm();
+      for (int e = 0; e < 3; ++e)
+      {
+        const int a = surface.Triangles(t, e), b = surface.Triangles(t, (e + 1) % 3);
+        const double length = (point(b) - point(a)).norm();
+        shortestEdge[a] = std::min(shortestEdge[a], length);
+        shortestEdge[b] = std::min(shortestEdge[b], length);
+        meanEdge += e == 0 ? length : 0.0;
+      }
     }
     meanEdge /= nt;
-    const double snap = 1e-3 * meanEdge / rRef;
+    double meanShortestEdge = 0.0;
+    for (Eigen::Index v = 0; v < nv; ++v)
+    {
+      meanShortestEdge += std::isfinite(shortestEdge[v]) ? shortestEdge[v] / nv : 0.0;
+    }
+    const double snapLength = std::min(CutSnapFraction * meanEdge, 0.5 * meanShortestEdge);
     std::vector<char> onCut(nv, 0);
     for (Eigen::Index v = 0; v < nv; ++v)
     {
+      const double snap = snapLength / std::max(proj[v].Distance, 1e-12);
       if (phi[v] < snap || kTwoPi - phi[v] < snap)
       {
         phi[v] = 0.0;

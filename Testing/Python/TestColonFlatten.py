@@ -78,7 +78,8 @@ def check_sheet(surface_data, sheet, what, automatic_radius=True):
     T = triangles(sheet)
     cut, duplicated = int(field(sheet, "CutVertices")), int(field(sheet, "DuplicatedVertices"))
     R, W = field(sheet, "ReferenceRadius"), field(sheet, "SheetWidth")
-    ft.check(len(P) == nv + 2 * cut + duplicated and duplicated <= 0.001 * nv,
+    # Vertices within 0.05 edge of the cut are snapped onto it: about 0.1 of the ~100 edges around.
+    ft.check(len(P) == nv + 2 * cut + duplicated and duplicated <= 0.003 * nv,
              "%s: %d sheet points = %d input + 2 x %d cut vertices + %d on the cut"
              % (what, len(P), nv, cut, duplicated, ))
     ft.check(np.array_equal(O[:nv], ft.points(surface_data).astype(float)),
@@ -404,14 +405,18 @@ check_sheet(surface_data, turned, "cut angle 90")
 phi90 = ft.point_array(turned, "Angle")[:nv]
 expected = (phi0 - math.pi / 2) % TWO_PI
 away = np.abs(((phi90 - expected) + math.pi) % TWO_PI - math.pi)
-ft.check(away.max() < 1e-9, "cut angle 90 deg: every angle turns by 90 deg (max error %.2g rad)" % away.max())
+# Vertices within 0.05 edge of either cut are snapped onto it (angle 0): not turned exactly.
+snapped = (phi0 == 0.0) | (phi90 == 0.0)
+ft.check(away[~snapped].max() < 1e-9 and snapped.sum() < 0.005 * nv,
+         "cut angle 90 deg: every angle turns by 90 deg (max error %.2g rad; %d vertices snapped onto a cut)"
+         % (away[~snapped].max(), snapped.sum()))
 check_features(turned, table, 90.0, "cut angle 90", 1.0, 1.0, true_data)
 
 _, fixed = flatten(surface, truth, UseReferenceRadius=1, ReferenceRadius=12.0)
 check_sheet(surface_data, fixed, "reference radius 12", automatic_radius=False)
 ft.check(field(fixed, "ReferenceRadius") == 12.0 and abs(field(fixed, "SheetWidth") - TWO_PI * 12.0) < 1e-9
-         and np.allclose(ft.point_array(fixed, "Radius"), ft.point_array(sheet, "Radius")),
-         "ReferenceRadius 12 mm: the sheet is 2 pi 12 mm wide, the radii unchanged")
+         and np.allclose(ft.point_array(fixed, "Radius")[:nv], ft.point_array(sheet, "Radius")[:nv]),
+         "ReferenceRadius 12 mm: the sheet is 2 pi 12 mm wide, the input points' radii unchanged")
 
 bare = simple.ProgrammableFilter(Input=truth, Script="""
 output.CopyStructure(inputs[0].VTKObject)
