@@ -1,11 +1,16 @@
 #include "vtkColonLumenSurface.h"
 
+#include "EdgeCollapse.h"
+#include "FoldRemovalPolyDataMesh.h"
 #include "VoxelComponents.h"
 
 #include "vtkCallbackCommand.h"
+#include "vtkCellArray.h"
 #include "vtkCommand.h"
 #include "vtkDataArray.h"
+#include "vtkFieldData.h"
 #include "vtkFloatArray.h"
+#include "vtkIntArray.h"
 #include "vtkFlyingEdges3D.h"
 #include "vtkImageData.h"
 #include "vtkInformation.h"
@@ -14,6 +19,7 @@
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
+#include "vtkPoints.h"
 #include "vtkPolyData.h"
 #include "vtkProbeFilter.h"
 #include "vtkQuadricDecimation.h"
@@ -42,7 +48,8 @@ constexpr double LabelEnd = 0.25;
 constexpr double FieldEnd = 0.32;
 constexpr double ContourEnd = 0.6;
 constexpr double SmoothEnd = 0.8;
-constexpr double DecimateEnd = 0.9;
+constexpr double DecimateEnd = 0.88;
+constexpr double CollapseEnd = 0.9;
 constexpr double NormalsEnd = 0.93;
 
 /// Forwards an inner filter's progress into [Begin, End] of the outer filter's progress and
@@ -531,11 +538,47 @@ int vtkColonLumenSurface::RequestData(
     }
   }
 
+  // Needle triangles out: collapse the shortest edges.
+  vtkIdType collapsed = 0;
+  if (this->MinimumEdgeLength > 0.0)
+  {
+    double spacing[3];
+    input->GetSpacing(spacing);
+    foldremoval::TriangleMesh mesh;
+    foldremoval::CopyTriangles(surface, mesh);
+    const foldremoval::EdgeCollapseResult result = foldremoval::CollapseShortEdges(
+      mesh, this->MinimumEdgeLength * std::min({ std::abs(spacing[0]), std::abs(spacing[1]), std::abs(spacing[2]) }));
+    collapsed = result.CollapsedEdges;
+    vtkNew<vtkPoints> points;
+    points->SetDataTypeToDouble();
+    points->SetNumberOfPoints(result.Mesh.NumberOfPoints());
+    for (Eigen::Index p = 0; p < result.Mesh.NumberOfPoints(); ++p)
+    {
+      points->SetPoint(p, result.Mesh.Points(p, 0), result.Mesh.Points(p, 1), result.Mesh.Points(p, 2));
+    }
+    vtkNew<vtkCellArray> triangles;
+    triangles->AllocateExact(result.Mesh.NumberOfTriangles(), 3 * result.Mesh.NumberOfTriangles());
+    for (Eigen::Index t = 0; t < result.Mesh.NumberOfTriangles(); ++t)
+    {
+      const vtkIdType ids[3] = { result.Mesh.Triangles(t, 0), result.Mesh.Triangles(t, 1), result.Mesh.Triangles(t, 2) };
+      triangles->InsertNextCell(3, ids);
+    }
+    auto collapsedSurface = vtkSmartPointer<vtkPolyData>::New();
+    collapsedSurface->SetPoints(points);
+    collapsedSurface->SetPolys(triangles);
+    surface = collapsedSurface;
+  }
+  this->UpdateProgress(CollapseEnd);
+  if (this->GetAbortExecute())
+  {
+    return 1;
+  }
+
   // 6. Normals from the winding: into the lumen.
   {
     vtkNew<vtkTriangleMeshPointNormals> normals;
     normals->SetInputData(surface);
-    StageProgress stage(this, normals, DecimateEnd, NormalsEnd);
+    StageProgress stage(this, normals, CollapseEnd, NormalsEnd);
     normals->Update();
     surface = normals->GetOutput();
   }
@@ -623,6 +666,10 @@ int vtkColonLumenSurface::RequestData(
 
   output->ShallowCopy(surface);
   output->GetPointData()->SetActiveNormals("Normals");
+  vtkNew<vtkIntArray> collapses;
+  collapses->SetName("MinimumEdgeCollapses");
+  collapses->InsertNextValue(static_cast<int>(collapsed));
+  output->GetFieldData()->AddArray(collapses);
   this->UpdateProgress(1.0);
   return 1;
 }
@@ -639,4 +686,5 @@ void vtkColonLumenSurface::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "SmoothingPassBand: " << this->SmoothingPassBand << "\n";
   os << indent << "Decimation: " << (this->Decimation ? "On" : "Off") << "\n";
   os << indent << "TargetReduction: " << this->TargetReduction << "\n";
+  os << indent << "MinimumEdgeLength: " << this->MinimumEdgeLength << "\n";
 }

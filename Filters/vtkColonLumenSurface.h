@@ -21,7 +21,9 @@
  *    vertex falls onto a voxel: two vertices never coincide and no triangle has zero area.
  *    Where the colon leaves the volume the surface is open.
  * 4. Optional vtkWindowedSincPolyDataFilter smoothing (boundary vertices stay on the
- *    volume's faces) and optional vtkQuadricDecimation.
+ *    volume's faces) and optional vtkQuadricDecimation. Then the edges shorter than
+ *    MinimumEdgeLength voxels are collapsed (foldremoval::CollapseShortEdges, Core): the
+ *    needle triangles that vertices close to a voxel make, on which the stretch stalls.
  * 5. Point normals (vtkTriangleMeshPointNormals) from the triangles' winding, which points
  *    into the lumen, towards a fly-through viewer.
  * 6. Every point array of the input arrives on the surface: integer arrays (labels such as
@@ -29,7 +31,8 @@
  *    trilinearly (vtkProbeFilter).
  *
  * The output is triangles only, with no duplicate points, no zero-area triangles and no
- * edge shared by more than two triangles.
+ * edge shared by more than two triangles; field data MinimumEdgeCollapses counts the
+ * collapsed edges.
  *
  * In a parallel run piece 0 requests the whole volume and makes the whole surface; the other
  * pieces request an empty extent and stay empty.
@@ -105,6 +108,18 @@ public:
   vtkGetMacro(TargetReduction, double);
   ///@}
 
+  ///@{
+  /**
+   * Edges shorter than this fraction of the smallest voxel spacing are collapsed, shortest
+   * first, unless that would change the topology or turn a triangle by more than 60 degrees
+   * (default 0.1; 0 keeps every edge). Flying edges puts vertices within 1e-3 voxel of each
+   * other where the field passes near a voxel; their needle triangles stalled the stretch's
+   * Newton iterations on the benchmark phantom. Moves the surface by at most half this length.
+   */
+  vtkSetClampMacro(MinimumEdgeLength, double, 0.0, 0.5);
+  vtkGetMacro(MinimumEdgeLength, double);
+  ///@}
+
 protected:
   vtkColonLumenSurface();
   ~vtkColonLumenSurface() override = default;
@@ -121,6 +136,7 @@ protected:
   double SmoothingPassBand = 0.1;
   vtkTypeBool Decimation = 0;
   double TargetReduction = 0.5;
+  double MinimumEdgeLength = 0.1;
 
 private:
   vtkColonLumenSurface(const vtkColonLumenSurface&) = delete;

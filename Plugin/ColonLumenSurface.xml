@@ -147,6 +147,21 @@
         </Hints>
       </DoubleVectorProperty>
 
+      <DoubleVectorProperty name="MinimumEdgeLength" label="Minimum Edge Length"
+        command="SetMinimumEdgeLength" number_of_elements="1" default_values="0.1"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="0.5" />
+        <Documentation>
+          Edges shorter than this fraction of the smallest voxel spacing (voxels, 0 to 0.5;
+          default 0.1; 0 keeps every edge) are collapsed, shortest first, unless that would
+          change the surface's topology or turn a triangle by more than 60 degrees. Flying
+          edges puts vertices within 1e-3 voxel of each other where the field passes near a
+          voxel; their needle triangles made the Quasistatic Stretch's Newton iterations stall
+          on the benchmark phantom. The surface moves by at most half this length. Field data
+          MinimumEdgeCollapses counts the collapsed edges.
+        </Documentation>
+      </DoubleVectorProperty>
+
       <PropertyGroup label="Isosurface">
         <Property name="SelectInputScalars" />
         <Property name="IsoValue" />
@@ -166,9 +181,10 @@
         <Property name="SmoothingIterations" />
         <Property name="SmoothingPassBand" />
       </PropertyGroup>
-      <PropertyGroup label="Decimation">
+      <PropertyGroup label="Decimation and Short Edges">
         <Property name="Decimation" />
         <Property name="TargetReduction" />
+        <Property name="MinimumEdgeLength" />
       </PropertyGroup>
 
       <Hints>

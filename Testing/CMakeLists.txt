@@ -2,6 +2,7 @@
 find_package(GTest REQUIRED)
 add_executable(FoldRemovalCoreTests
   Cxx/TestCenterline.cpp
+  Cxx/TestEdgeCollapse.cpp
   Cxx/TestFlatten.cpp
   Cxx/TestColonPhantom.cpp
   Cxx/TestFoldPhantom.cpp
@@ -115,6 +116,7 @@ foldremoval_add_python_test(ColonLumenSurface TestColonLumenSurface.py)
 foldremoval_add_python_test(ColonCenterline TestColonCenterline.py)
 foldremoval_add_python_test(ColonFlatten TestColonFlatten.py)
 foldremoval_add_python_test(QuasistaticStretch TestQuasistaticStretch.py)
+foldremoval_add_python_test(CTSheetStretch TestCTSheetStretch.py)
 foldremoval_add_python_test(GUIMenusAndApply TestGUI.py GUI LABELS gui)
 foldremoval_add_python_test(RenderFoldPhantom TestRenderFoldPhantom.py LABELS rendering)
 foldremoval_add_python_test(MainJob TestMainJob.py)

@@ -3,6 +3,7 @@
 add_library(FoldRemovalCore STATIC
   Centerline.cpp
   ColonPhantom.cpp
+  EdgeCollapse.cpp
   FoldPhantom.cpp
   FeatureMetrics.cpp
   Flatten.cpp

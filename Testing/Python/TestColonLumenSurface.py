@@ -187,6 +187,30 @@ ft.check(d480.mean() < distance.mean(), "at the midpoint -480 HU the surface is 
 check_polyps(surface, polyps, 3.0, "noise-free")
 check_normals_into_lumen(surface, clean_image, "noise-free")
 
+
+def edge_lengths(P, T):
+    edges = np.unique(np.sort(np.concatenate([T[:, [0, 1]], T[:, [1, 2]], T[:, [2, 0]]]), axis=1), axis=0)
+    return np.linalg.norm(P[edges[:, 1]] - P[edges[:, 0]], axis=1)
+
+
+# Short edges (needle triangles of vertices near a voxel) are collapsed by default; without
+# the collapse they are there, down to about 1e-3 voxel.
+uncollapsed_lumen, uncollapsed = surface_of(clean, MinimumEdgeLength=0.0)
+Pu, Tu = check_clean_manifold(uncollapsed, bounds, "no edge collapse")
+short_before = int(np.sum(edge_lengths(Pu, Tu) < 0.1 * VOXEL))
+short_after = int(np.sum(edge_lengths(P, T) < 0.1 * VOXEL))
+collapses = int(surface.GetFieldData().GetArray("MinimumEdgeCollapses").GetValue(0))
+print("edges below 0.1 voxel: %d without the collapse (shortest %.2e voxel), %d with it (%d collapsed)"
+      % (short_before, edge_lengths(Pu, Tu).min() / VOXEL, short_after, collapses))
+ft.check(lumen.MinimumEdgeLength == 0.1, "Minimum Edge Length defaults to 0.1 voxel")
+ft.check(edge_lengths(Pu, Tu).min() < 0.01 * VOXEL and short_before > 200,
+         "without the collapse the surface has edges below 0.01 voxel")
+ft.check(collapses > 0.5 * short_before and short_after < 0.3 * short_before and collapses <= len(Tu) - len(T) <= 2 * collapses,
+         "the collapse removes most edges below 0.1 voxel (%d of %d left; one or two triangles per collapse)"
+         % (short_after, short_before))
+ft.check(int(uncollapsed.GetFieldData().GetArray("MinimumEdgeCollapses").GetValue(0)) == 0,
+         "Minimum Edge Length 0 collapses nothing")
+
 # Labels: integer arrays, equal to the nearest voxel's label; HU interpolated (float).
 for name in ("FeatureId", "FeatureType"):
     array = surface.GetPointData().GetArray(name)
@@ -216,9 +240,14 @@ ft.check(np.array_equal(ft.points(ft.fetch(unselected)), P), "with no array sele
 # 2. Smoothing (off by default) keeps polyp diameters within 2 %; decimation.
 ft.check(lumen.Smoothing == 0 and lumen.Decimation == 0, "smoothing and decimation are off by default")
 smoothed = ft.fetch(simple.ColonLumenSurface(Input=clean, Scalars=["POINTS", "HU"], Smoothing=1))
-Ps, _ = check_clean_manifold(smoothed, bounds, "smoothed", 0.01)
-moved = np.linalg.norm(Ps - P, axis=1)
-ft.check(len(Ps) == len(P) and moved.max() > 0.05, "smoothing moves the vertices (up to %.3f mm)" % moved.max())
+check_clean_manifold(smoothed, bounds, "smoothed", 0.01)
+# Vertex by vertex against the unsmoothed surface: both without the edge collapse, which would
+# collapse different edges.
+smoothed_only = ft.fetch(simple.ColonLumenSurface(Input=clean, Scalars=["POINTS", "HU"], Smoothing=1,
+                                                  MinimumEdgeLength=0.0))
+Ps, _ = check_clean_manifold(smoothed_only, bounds, "smoothed, no edge collapse", 0.01)
+moved = np.linalg.norm(Ps - Pu, axis=1)
+ft.check(len(Ps) == len(Pu) and moved.max() > 0.05, "smoothing moves the vertices (up to %.3f mm)" % moved.max())
 ds = distance_to_wall(smoothed) / VOXEL
 print("accuracy (smoothed): mean %.4f voxel, max %.4f voxel" % (ds.mean(), ds.max()))
 ft.check(ds.mean() <= 0.1, "smoothed: mean distance to the wall %.4f voxel <= 0.1" % ds.mean())

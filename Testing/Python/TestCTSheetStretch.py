@@ -1,0 +1,51 @@
+"""The pipeline on the benchmark Colon CT Phantom (512 x 512 x 400 voxels) up to a 125 mm piece
+of its sheet, which the Quasistatic Stretch must stretch to the automatic stop with every load
+step converged. Before short edges were collapsed in Colon Lumen Surface and vertices snapped
+onto the cut in Colon Flatten, this piece held needle triangles down to 2e-7 mm^2 (edges of 1e-3
+voxel) and its first load step did not converge (the force residual stalled at 1e-6..1e-5, or
+diverged); the whole 438 mm sheet ran 36 minutes and stopped at load step 1."""
+import numpy as np
+
+import foldremoval_testing as ft
+
+simple = ft.load_plugin()
+from vtkmodules.util.numpy_support import vtk_to_numpy
+
+volume = simple.ColonCTPhantom(Preset="Benchmark 512x512x400")
+lumen = simple.ColonLumenSurface(Input=volume, Scalars=["POINTS", "HU"])
+centerline = simple.ColonCenterline(Input=volume, Scalars=["POINTS", "HU"])
+flat = simple.ColonFlatten(Input=lumen, Centerline=centerline)
+# The piece of arc length 245..370 mm: three folds, polyps, and the part of the cut where the
+# needles were.
+piece = simple.Threshold(Input=flat, Scalars=["POINTS", "ArcLength"], LowerThreshold=245.0, UpperThreshold=370.0,
+                         AllScalars=1)
+sheet = simple.ExtractSurface(Input=piece)
+sheet_data = ft.fetch(sheet)
+P = ft.points(sheet_data).astype(float)
+T = vtk_to_numpy(sheet_data.GetPolys().GetConnectivityArray()).reshape(-1, 3)
+area = 0.5 * np.linalg.norm(np.cross(P[T[:, 1]] - P[T[:, 0]], P[T[:, 2]] - P[T[:, 0]]), axis=1)
+squares = sum(np.sum((P[T[:, (k + 1) % 3]] - P[T[:, k]]) ** 2, axis=1) for k in range(3))
+quality = 4.0 * np.sqrt(3.0) * area / squares
+print("piece: %d points, %d triangles; smallest area %.2e mm^2, %d triangles of quality below 0.01"
+      % (len(P), len(T), area.min(), np.sum(quality < 0.01)))
+ft.check(area.min() > 1e-5, "no needle triangle in the piece (smallest area %.2e mm^2 > 1e-5)" % area.min())
+
+stretch = simple.QuasistaticStretch(Input=sheet)
+log = ft.fetch(stretch).GetFieldData()
+status = log.GetAbstractArray("Status").GetValue(0)
+message = log.GetAbstractArray("StatusMessage").GetValue(0)
+print("stretch: %s; %s" % (status, message))
+converged = vtk_to_numpy(log.GetArray("Converged"))
+accepted = vtk_to_numpy(log.GetArray("Accepted"))
+iterations = vtk_to_numpy(log.GetArray("Iterations"))
+residual = vtk_to_numpy(log.GetArray("Residual"))
+print("load steps: %d attempts, iterations %s, final residuals %s"
+      % (len(converged), iterations.tolist(), ["%.1e" % r for r in residual]))
+ft.check(status == "ok" and log.GetArray("StoppedAutomatically").GetValue(0) == 1,
+         "the piece stretches to the automatic stop (status %s)" % status)
+ft.check(np.all(converged == 1) and np.all(accepted == 1),
+         "every load step converged at its first attempt (%d attempts)" % len(converged))
+ft.check(iterations.max() <= 25 and residual.max() <= 1e-6,
+         "at most 25 Newton iterations per step (%d) and residuals within 100 x Tolerance (%.1e)"
+         % (iterations.max(), residual.max()))
+print("TestCTSheetStretch passed")
