@@ -572,6 +572,32 @@ double LoadScale(const Problem& P, const Eigen::VectorXd& gradient, double loadF
   return std::max(std::sqrt(scale2), P.LoadScaleFloor);
 }
 
+/// Triangles of quality 4 sqrt(3) area / (sum of squared edges) below this are needles: on the
+/// benchmark phantom's sheet, before its short edges were collapsed, a few hundred of them
+/// (edges of 1e-3 voxel) stalled or diverged the Newton iterations.
+constexpr double NeedleQuality = 0.01;
+
+struct NeedleCount
+{
+  int Count = 0;
+  double SmallestArea = Infinity; ///< mm^2, of all triangles
+};
+
+NeedleCount CountNeedleTriangles(const Problem& P)
+{
+  NeedleCount needles;
+  for (Eigen::Index t = 0; t < P.Triangles.rows(); ++t)
+  {
+    const Eigen::Vector3d a = P.Rest.row(P.Triangles(t, 0)), b = P.Rest.row(P.Triangles(t, 1)),
+                          c = P.Rest.row(P.Triangles(t, 2));
+    const double area = 0.5 * (b - a).cross(c - a).norm();
+    const double squares = (b - a).squaredNorm() + (c - b).squaredNorm() + (a - c).squaredNorm();
+    needles.SmallestArea = std::min(needles.SmallestArea, area);
+    needles.Count += 4.0 * std::sqrt(3.0) * area < NeedleQuality * squares ? 1 : 0;
+  }
+  return needles;
+}
+
 double SeparationRatio(const Problem& P, const Eigen::VectorXd& u)
 {
   double plus = 0.0, minus = 0.0;
@@ -1938,6 +1964,13 @@ void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
       {
         note << "a pure membrane (bending length 0) has no stiffness against unfolding a fold, so use a "
                 "bending length > 0 (e.g. 0.1 mm); ";
+      }
+      const NeedleCount needles = CountNeedleTriangles(P);
+      if (needles.Count > 0)
+      {
+        note << "the mesh has " << needles.Count << " needle triangle(s) (quality below " << NeedleQuality
+             << ", the smallest " << needles.SmallestArea << " mm^2), on which Newton's iterations stall: collapse "
+                "their short edges (Colon Lumen Surface's Minimum Edge Length does for CT surfaces); ";
       }
       note << "the output is the last converged step (load fraction " << lambdaConverged
            << "). Try more load steps, a lower load, a larger bending length or a cleaner mesh";

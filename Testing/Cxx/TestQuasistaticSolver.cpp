@@ -312,6 +312,18 @@ TEST(QuasistaticSolver, AbortAndUnconvergedStepKeepTheLastGoodState)
   ASSERT_EQ(unconverged.Log.size(), 1u);
   EXPECT_FALSE(unconverged.Log[0].Converged);
   EXPECT_GT(unconverged.Log[0].Residual, 1e-8);
+  EXPECT_EQ(unconverged.Message.find("needle"), std::string::npos) << unconverged.Message;
+  EXPECT_EQ(unconverged.Log[0].StepLengthHistory.size(), 1u);
+  EXPECT_EQ(unconverged.Log[0].DampingHistory.size(), 1u);
+
+  // The same with a needle triangle (a point moved to 1e-3 mm from its neighbour): the message
+  // names it and the fix.
+  TriangleMesh needled = mesh;
+  needled.Points(27, 0) = needled.Points(28, 0) - 1e-3;
+  const QuasistaticStretchResult withNeedles = RunQuasistaticStretch(needled, o);
+  ASSERT_EQ(withNeedles.Status, StretchStatus::UnconvergedStep);
+  EXPECT_NE(withNeedles.Message.find("needle triangle(s)"), std::string::npos) << withNeedles.Message;
+  EXPECT_NE(withNeedles.Message.find("Minimum Edge Length"), std::string::npos) << withNeedles.Message;
 }
 
 TEST(QuasistaticSolver, SpatialInvarianceQuasistaticNotInertial)
