@@ -2,6 +2,9 @@
 
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
+#include "vtkIdTypeArray.h"
+#include "vtkNew.h"
+#include "vtkPoints.h"
 #include "vtkPolyData.h"
 #include "vtkSmartPointer.h"
 
@@ -52,6 +55,35 @@ PolyDataCopyReport CopyTriangles(vtkPolyData* surface, TriangleMesh& mesh)
   }
   mesh.Triangles.conservativeResize(t, 3);
   return report;
+}
+
+void SetTriangles(const TriangleMesh& mesh, vtkPolyData* output)
+{
+  const vtkIdType np = mesh.NumberOfPoints();
+  const vtkIdType nt = mesh.NumberOfTriangles();
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(np);
+  for (vtkIdType p = 0; p < np; ++p)
+  {
+    points->SetPoint(p, mesh.Points(p, 0), mesh.Points(p, 1), mesh.Points(p, 2));
+  }
+  vtkNew<vtkIdTypeArray> connectivity, offsets;
+  connectivity->SetNumberOfTuples(3 * nt);
+  offsets->SetNumberOfTuples(nt + 1);
+  for (vtkIdType t = 0; t < nt; ++t)
+  {
+    offsets->SetValue(t, 3 * t);
+    for (int c = 0; c < 3; ++c)
+    {
+      connectivity->SetValue(3 * t + c, mesh.Triangles(t, c));
+    }
+  }
+  offsets->SetValue(nt, 3 * nt);
+  vtkNew<vtkCellArray> triangles;
+  triangles->SetData(offsets, connectivity);
+  output->SetPoints(points);
+  output->SetPolys(triangles);
 }
 
 } // namespace foldremoval

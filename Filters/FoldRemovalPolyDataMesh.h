@@ -1,7 +1,7 @@
 /**
  * @file FoldRemovalPolyDataMesh.h
- * @brief Copies a vtkPolyData's points and triangles into the Core's TriangleMesh (private to
- *        the FoldRemoval::Filters module).
+ * @brief Copies a vtkPolyData's points and triangles into the Core's TriangleMesh and back
+ *        (private to the FoldRemoval::Filters module).
  *
  * The one conversion the surface filters share. It reports what it could not copy (strips,
  * polygons that are not triangles, non-finite coordinates) and leaves the wording of the
@@ -31,6 +31,10 @@ struct PolyDataCopyReport
 /// Copies every point and every triangle of surface's polygons into mesh (vertex and line
 /// cells are ignored) and says what it skipped.
 PolyDataCopyReport CopyTriangles(vtkPolyData* surface, TriangleMesh& mesh);
+
+/// Sets output's points (double precision) and polygons to mesh's points and triangles; its
+/// other cells and its attribute arrays are left as they are.
+void SetTriangles(const TriangleMesh& mesh, vtkPolyData* output);
 
 } // namespace foldremoval
 

@@ -5,14 +5,11 @@
 
 #include "Flatten.h"
 
-#include "vtkCellArray.h"
-#include "vtkCellArrayIterator.h"
 #include "vtkCellData.h"
 #include "vtkDataArray.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkIdList.h"
-#include "vtkIdTypeArray.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkIntArray.h"
@@ -20,7 +17,6 @@
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
-#include "vtkPoints.h"
 #include "vtkPolyData.h"
 #include "vtkSmartPointer.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
@@ -418,31 +414,7 @@ int vtkColonFlatten::RequestData(
   }
 
   // ---- The sheet.
-  const vtkIdType np = result.Sheet.NumberOfPoints();
-  const vtkIdType nt = result.Sheet.NumberOfTriangles();
-  vtkNew<vtkPoints> points;
-  points->SetDataTypeToDouble();
-  points->SetNumberOfPoints(np);
-  for (vtkIdType p = 0; p < np; ++p)
-  {
-    points->SetPoint(p, result.Sheet.Points(p, 0), result.Sheet.Points(p, 1), result.Sheet.Points(p, 2));
-  }
-  vtkNew<vtkIdTypeArray> connectivity, offsets;
-  connectivity->SetNumberOfTuples(3 * nt);
-  offsets->SetNumberOfTuples(nt + 1);
-  for (vtkIdType t = 0; t < nt; ++t)
-  {
-    offsets->SetValue(t, 3 * t);
-    for (int c = 0; c < 3; ++c)
-    {
-      connectivity->SetValue(3 * t + c, result.Sheet.Triangles(t, c));
-    }
-  }
-  offsets->SetValue(nt, 3 * nt);
-  vtkNew<vtkCellArray> triangles;
-  triangles->SetData(offsets, connectivity);
-  output->SetPoints(points);
-  output->SetPolys(triangles);
+  foldremoval::SetTriangles(result.Sheet, output);
   CarryPointArrays(surface->GetPointData(), result, output->GetPointData());
   AddTriangleFlags(result, output->GetCellData());
   this->UpdateProgress(0.99);

@@ -5,7 +5,6 @@
 #include "VoxelComponents.h"
 
 #include "vtkCallbackCommand.h"
-#include "vtkCellArray.h"
 #include "vtkCommand.h"
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
@@ -19,7 +18,6 @@
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
-#include "vtkPoints.h"
 #include "vtkPolyData.h"
 #include "vtkProbeFilter.h"
 #include "vtkQuadricDecimation.h"
@@ -549,23 +547,8 @@ int vtkColonLumenSurface::RequestData(
     const foldremoval::EdgeCollapseResult result = foldremoval::CollapseShortEdges(
       mesh, this->MinimumEdgeLength * std::min({ std::abs(spacing[0]), std::abs(spacing[1]), std::abs(spacing[2]) }));
     collapsed = result.CollapsedEdges;
-    vtkNew<vtkPoints> points;
-    points->SetDataTypeToDouble();
-    points->SetNumberOfPoints(result.Mesh.NumberOfPoints());
-    for (Eigen::Index p = 0; p < result.Mesh.NumberOfPoints(); ++p)
-    {
-      points->SetPoint(p, result.Mesh.Points(p, 0), result.Mesh.Points(p, 1), result.Mesh.Points(p, 2));
-    }
-    vtkNew<vtkCellArray> triangles;
-    triangles->AllocateExact(result.Mesh.NumberOfTriangles(), 3 * result.Mesh.NumberOfTriangles());
-    for (Eigen::Index t = 0; t < result.Mesh.NumberOfTriangles(); ++t)
-    {
-      const vtkIdType ids[3] = { result.Mesh.Triangles(t, 0), result.Mesh.Triangles(t, 1), result.Mesh.Triangles(t, 2) };
-      triangles->InsertNextCell(3, ids);
-    }
     auto collapsedSurface = vtkSmartPointer<vtkPolyData>::New();
-    collapsedSurface->SetPoints(points);
-    collapsedSurface->SetPolys(triangles);
+    foldremoval::SetTriangles(result.Mesh, collapsedSurface);
     surface = collapsedSurface;
   }
   this->UpdateProgress(CollapseEnd);
