@@ -2,13 +2,13 @@
 
 #include "FoldPhantom.h"
 #include "FoldRemovalParallel.h"
+#include "FoldRemovalPolyDataMesh.h"
 
-#include "vtkCellArray.h"
 #include "vtkDoubleArray.h"
 #include "vtkExtractPolyDataPiece.h"
-#include "vtkIdTypeArray.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
+#include "vtkIdTypeArray.h"
 #include "vtkIntArray.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
@@ -45,13 +45,10 @@ foldremoval::FoldPhantomSpec CustomSpec(const std::vector<double>& folds, const 
 
 vtkSmartPointer<vtkPolyData> ToPolyData(const foldremoval::FoldPhantom& phantom)
 {
-  const auto& mesh = phantom.Mesh;
-  const vtkIdType np = mesh.NumberOfPoints();
-  const vtkIdType nt = mesh.NumberOfTriangles();
+  const vtkIdType np = phantom.Mesh.NumberOfPoints();
+  auto output = vtkSmartPointer<vtkPolyData>::New();
+  foldremoval::SetTriangles(phantom.Mesh, output);
 
-  vtkNew<vtkPoints> points;
-  points->SetDataTypeToDouble();
-  points->SetNumberOfPoints(np);
   vtkNew<vtkDoubleArray> normals;
   normals->SetName("Normals");
   normals->SetNumberOfComponents(3);
@@ -64,31 +61,11 @@ vtkSmartPointer<vtkPolyData> ToPolyData(const foldremoval::FoldPhantom& phantom)
   featureType->SetNumberOfTuples(np);
   for (vtkIdType v = 0; v < np; ++v)
   {
-    points->SetPoint(v, mesh.Points(v, 0), mesh.Points(v, 1), mesh.Points(v, 2));
     normals->SetTuple3(v, phantom.Normals(v, 0), phantom.Normals(v, 1), phantom.Normals(v, 2));
     featureId->SetValue(v, phantom.FeatureId[v]);
     featureType->SetValue(v, phantom.FeatureType[v]);
   }
 
-  vtkNew<vtkIdTypeArray> offsets;
-  offsets->SetNumberOfTuples(nt + 1);
-  vtkNew<vtkIdTypeArray> connectivity;
-  connectivity->SetNumberOfTuples(3 * nt);
-  for (vtkIdType t = 0; t < nt; ++t)
-  {
-    offsets->SetValue(t, 3 * t);
-    for (int c = 0; c < 3; ++c)
-    {
-      connectivity->SetValue(3 * t + c, mesh.Triangles(t, c));
-    }
-  }
-  offsets->SetValue(nt, 3 * nt);
-  vtkNew<vtkCellArray> triangles;
-  triangles->SetData(offsets, connectivity);
-
-  auto output = vtkSmartPointer<vtkPolyData>::New();
-  output->SetPoints(points);
-  output->SetPolys(triangles);
   output->GetPointData()->AddArray(featureId);
   output->GetPointData()->AddArray(featureType);
   output->GetPointData()->SetNormals(normals);
