@@ -13,6 +13,7 @@ add_executable(FoldRemovalCoreTests
   Cxx/TestTriangleMesh.cpp
   Cxx/TestMembraneEnergy.cpp
   Cxx/TestBendingEnergy.cpp
+  Cxx/TestBlockSymmetricMatrix.cpp
   Cxx/TestMeshCoarsening.cpp
   Cxx/TestQuasistaticSolver.cpp
   Cxx/TestVoxelComponents.cpp

@@ -9,6 +9,7 @@ add_library(FoldRemovalCore STATIC
   Flatten.cpp
   SurfaceCurvature.cpp
   BendingEnergy.cpp
+  BlockSymmetricMatrix.cpp
   MembraneEnergy.cpp
   MeshCoarsening.cpp
   QuasistaticSolver.cpp

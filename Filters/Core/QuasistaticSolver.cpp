@@ -1,6 +1,7 @@
 #include "QuasistaticSolver.h"
 
 #include "BendingEnergy.h"
+#include "BlockSymmetricMatrix.h"
 #include "MembraneEnergy.h"
 #include "MeshCoarsening.h"
 #include "SparseCholesky.h"
@@ -41,8 +42,8 @@ constexpr double InitialDamping = 1e-3;
 constexpr double MaximumDamping = 1e8;
 /// Conjugate-gradient iterations allowed with a reused factorization before refactorizing.
 constexpr int MaximumKrylovIterations = 30;
-/// Conjugate-gradient iterations allowed with the two-level preconditioner.
-constexpr int MaximumTwoLevelIterations = 300;
+/// Conjugate-gradient iterations allowed with the multilevel preconditioner.
+constexpr int MaximumMultilevelIterations = 300;
 /// Energy rises below this fraction of the summed terms are round-off (up to 10^4 terms; the
 /// round-off of a sum grows like the square root of its number of terms, so larger meshes allow
 /// sqrt(terms / 10^4) times as much: on 100k points, 500k terms, energies at the same state
@@ -685,135 +686,66 @@ bool PreconditionedConjugateGradient(const SparseMatrixType& A, const Preconditi
   return false;
 }
 
-/// y -= A x for a symmetric matrix of which the lower triangle is stored (CSC; the diagonal entry
-/// of a column may be anywhere in it) with single-precision values: the preconditioner's
-/// products, memory-bound, read 8 instead of 12 bytes per entry; rounding the matrix to float
-/// changes the preconditioner (still symmetric and fixed), not the system CG solves.
-void SubtractSymmetricProduct(
-  const SparseMatrixType& pattern, const std::vector<float>& values, const Eigen::VectorXd& x, Eigen::VectorXd& y)
+/// The prolongation of one level of the multilevel preconditioner from the next coarser level,
+/// and the level's smoother blocks; a level passes its list on to the next finer one.
+struct ProlongationLevel
 {
-  const int* outer = pattern.outerIndexPtr();
-  const int* inner = pattern.innerIndexPtr();
-  const float* v = values.data();
-  const double* xp = x.data();
-  double* yp = y.data();
-  const Eigen::Index n = pattern.outerSize();
-  for (Eigen::Index j = 0; j < n; ++j)
-  {
-    const double xj = xp[j];
-    double sum = 0.0;
-    for (int k = outer[j]; k < outer[j + 1]; ++k)
-    {
-      const int i = inner[k];
-      const double a = v[k];
-      if (i == j)
-      {
-        sum += a * xj;
-      }
-      else
-      {
-        yp[i] -= a * xj;
-        sum += a * xp[i];
-      }
-    }
-    yp[j] -= sum;
-  }
-}
+  SparseMatrixType Prolongation; ///< this level's free dofs x the next coarser level's
+  DofBlocks Blocks;              ///< of this level's free dofs, for the smoother
+};
 
-/// Two-level preconditioner of a fine level's stiffness A for conjugate gradients, used where a
-/// sparse Cholesky factor of A would not fit in memory (see the design note): a symmetric cycle
-/// of Chebyshev smoothing (degree 3 in D^-1 A over [lambda_max / 30, 1.2 lambda_max], D the 3x3
-/// point blocks of A), a coarse correction with the Galerkin matrix P^T A P (P: linear
-/// interpolation from the coarser level's free dofs, CHOLMOD), and the same smoothing again.
-/// Measured on a fold sheet (30k points over 3.8k): damped block Jacobi needed 24-96 CG
-/// iterations per Newton iteration (and diverged above a relaxation of 0.3), Chebyshev of degree
-/// 3 took 7-31; the coarser level's own stiffness instead of the Galerkin matrix about 2.5 times
-/// as many. The Galerkin matrix is refactorized only after a solve that needed many iterations.
-/// The smoothing and cycle products use A rounded to single precision (SubtractSymmetricProduct):
-/// on 100k points 0.90x the solve time per Newton iteration (1.31 vs 1.46 s, 5 runs each), the
-/// same CG iteration counts.
-struct TwoLevelPreconditioner
+/// One smoothing level of the multilevel preconditioner: its matrix (the stiffness on the
+/// finest level, a Galerkin product below), Chebyshev smoothing with 3x3 block Jacobi, and the
+/// prolongation from the next coarser level. The products use the matrix in 3x3 blocks rounded
+/// to single precision (BlockSymmetricMatrix), on padded vectors (three entries per block).
+/// Single precision alone (scalar entries): on 100k points 0.90x the solve time per Newton
+/// iteration (1.31 vs 1.46 s, 5 runs each), the same CG iteration counts.
+struct SmoothingLevel
 {
-  SparseMatrixType Prolongation; ///< fine free dofs x coarse free dofs
-  SparseMatrixType Restriction;  ///< its transpose
-  std::vector<int> BlockFirst;   ///< first free dof of each smoother block
-  std::vector<int> BlockSize;    ///< 1 or 3
-  std::vector<Eigen::Matrix3d> BlockInverse;
-  const SparseMatrixType* A = nullptr;
-  std::vector<float> SingleValues; ///< A's values in single precision, for the smoothing products
-  SparseCholesky Coarse;
-  bool RefreshCoarse = true;
+  ProlongationLevel Transfer;
+  SparseMatrixType Restriction;                   ///< the prolongation's transpose
+  SparseMatrixType Galerkin;                      ///< lower triangle, below the finest level
+  const SparseMatrixType* A = nullptr;            ///< the level's matrix (lower triangle)
+  BlockSymmetricMatrix Blocks;                    ///< A in blocks, single precision
+  std::vector<Eigen::Matrix3d> BlockInverse;      ///< of A's diagonal blocks; zero where padded
   double LargestEigenvalue = 0.0;
   Eigen::VectorXd TopEigenvector;
-  // Work vectors of the cycle, kept so that no solve allocates them again.
-  mutable Eigen::VectorXd Direction, SmootherResidual, CycleResidual;
-  int Factorizations = 0;
-  double FactorizationSeconds = 0.0;
+  // Work vectors, kept so that no cycle allocates them again.
+  mutable Eigen::VectorXd Direction, SmootherResidual, CycleResidual, PaddedResidual, PaddedSolution, Free;
 
   static constexpr int ChebyshevDegree = 3;
   static constexpr double ChebyshevRange = 30.0;
-  /// CG iterations after which the next solve refactorizes the Galerkin matrix.
-  static constexpr int RefreshAfterIterations = 50;
 
-  /// Prepares the smoother for the matrix (and the coarse factor when due); false when the
-  /// Galerkin matrix is not positive definite.
-  bool SetMatrix(const SparseMatrixType& matrix)
+  void SetMatrix(const SparseMatrixType& matrix)
   {
     this->A = &matrix;
-    const int* outer = matrix.outerIndexPtr();
-    const int* inner = matrix.innerIndexPtr();
-    const double* values = matrix.valuePtr();
-    this->SingleValues.assign(values, values + matrix.nonZeros());
-    this->BlockInverse.resize(this->BlockFirst.size());
-    for (std::size_t b = 0; b < this->BlockFirst.size(); ++b)
+    if (this->Blocks.NumberOfDofs() != matrix.rows())
     {
-      const int f = this->BlockFirst[b];
-      Eigen::Matrix3d block = Eigen::Matrix3d::Identity();
-      for (int q = 0; q < this->BlockSize[b]; ++q)
-      {
-        for (int k = outer[f + q]; k < outer[f + q + 1] && inner[k] < f + this->BlockSize[b]; ++k)
-        {
-          const int r = inner[k] - f;
-          block(r, q) = block(q, r) = values[k];
-        }
-      }
-      this->BlockInverse[b] = this->BlockSize[b] == 3 ? Eigen::Matrix3d(block.inverse())
-                                                      : Eigen::Matrix3d(Eigen::Vector3d(1.0 / block(0, 0), 1.0, 1.0).asDiagonal());
+      this->Blocks.SetPattern(matrix, this->Transfer.Blocks);
+    }
+    this->Blocks.SetValues(matrix);
+    this->BlockInverse.resize(this->Blocks.NumberOfBlocks());
+    for (int b = 0; b < this->Blocks.NumberOfBlocks(); ++b)
+    {
+      this->BlockInverse[b] = this->Blocks.DiagonalBlockInverse(b);
     }
     this->EstimateLargestEigenvalue();
-    if (this->RefreshCoarse)
-    {
-      const Clock::time_point t0 = Clock::now();
-      const SparseMatrixType full = matrix.selfadjointView<Eigen::Lower>();
-      const SparseMatrixType product = this->Restriction * full * this->Prolongation;
-      const SparseMatrixType lower = product.triangularView<Eigen::Lower>();
-      if (!this->Coarse.isAnalyzed())
-      {
-        this->Coarse.analyzePattern(lower);
-      }
-      const bool ok = this->Coarse.factorize(lower);
-      ++this->Factorizations;
-      this->FactorizationSeconds += SecondsSince(t0);
-      this->RefreshCoarse = false;
-      return ok;
-    }
-    return this->Coarse.isFactorized();
   }
 
-  /// z += scale D^-1 r.
+  /// The next coarser level's Galerkin matrix P^T A P (lower triangle).
+  SparseMatrixType CoarseMatrix() const
+  {
+    const SparseMatrixType full = this->A->selfadjointView<Eigen::Lower>();
+    const SparseMatrixType product = this->Restriction * full * this->Transfer.Prolongation;
+    return product.triangularView<Eigen::Lower>();
+  }
+
+  /// z += scale D^-1 r (padded vectors).
   void AddJacobi(const Eigen::VectorXd& r, double scale, Eigen::VectorXd& z) const
   {
-    for (std::size_t b = 0; b < this->BlockFirst.size(); ++b)
+    for (std::size_t b = 0; b < this->BlockInverse.size(); ++b)
     {
-      const int f = this->BlockFirst[b];
-      if (this->BlockSize[b] == 3)
-      {
-        z.segment<3>(f) += scale * (this->BlockInverse[b] * r.segment<3>(f));
-      }
-      else
-      {
-        z[f] += scale * this->BlockInverse[b](0, 0) * r[f];
-      }
+      z.segment<3>(3 * b) += scale * (this->BlockInverse[b] * r.segment<3>(3 * b));
     }
   }
 
@@ -823,14 +755,15 @@ struct TwoLevelPreconditioner
   {
     Eigen::VectorXd& x = this->TopEigenvector;
     int iterations = 10;
-    if (x.size() != this->A->rows())
+    if (x.size() != 3 * static_cast<Eigen::Index>(this->Blocks.NumberOfBlocks()))
     {
-      x.resize(this->A->rows());
-      for (Eigen::Index i = 0; i < x.size(); ++i)
+      Eigen::VectorXd start(this->A->rows());
+      for (Eigen::Index i = 0; i < start.size(); ++i)
       {
         // Deterministic and rough (all frequencies present), so the iteration finds the top.
-        x[i] = static_cast<double>((static_cast<unsigned long long>(i) * 2654435761ULL) % 1000ULL) / 1000.0 - 0.5;
+        start[i] = static_cast<double>((static_cast<unsigned long long>(i) * 2654435761ULL) % 1000ULL) / 1000.0 - 0.5;
       }
+      this->Blocks.Pad(start, x);
       iterations = 30;
     }
     double lambda = 0.0;
@@ -838,7 +771,7 @@ struct TwoLevelPreconditioner
     for (int k = 0; k < iterations; ++k)
     {
       y.setZero();
-      SubtractSymmetricProduct(*this->A, this->SingleValues, -x, y);
+      this->Blocks.SubtractProduct(-x, y);
       z.setZero();
       this->AddJacobi(y, 1.0, z);
       lambda = z.norm() / x.norm();
@@ -847,7 +780,7 @@ struct TwoLevelPreconditioner
     this->LargestEigenvalue = lambda;
   }
 
-  /// z += Chebyshev smoothing of the residual r.
+  /// z += Chebyshev smoothing of the residual r (padded vectors).
   void Smooth(const Eigen::VectorXd& r, Eigen::VectorXd& z) const
   {
     const double upper = 1.2 * this->LargestEigenvalue, lower = upper / ChebyshevRange;
@@ -861,7 +794,7 @@ struct TwoLevelPreconditioner
     residual = r;
     for (int k = 1; k < ChebyshevDegree; ++k)
     {
-      SubtractSymmetricProduct(*this->A, this->SingleValues, d, residual);
+      this->Blocks.SubtractProduct(d, residual);
       const double rho = 1.0 / (2.0 * sigma - rhoOld);
       d *= rho * rhoOld;
       this->AddJacobi(residual, 2.0 * rho / delta, d);
@@ -869,26 +802,96 @@ struct TwoLevelPreconditioner
       rhoOld = rho;
     }
   }
+};
 
-  Eigen::VectorXd operator()(const Eigen::VectorXd& r) const
+/// Multilevel preconditioner of a fine level's stiffness A for conjugate gradients, used where a
+/// sparse Cholesky factor of A would not fit in memory or take too long (see the design note):
+/// a symmetric V-cycle over the coarser simulation levels. On each level: Chebyshev smoothing
+/// (degree 3 in D^-1 A over [lambda_max / 30, 1.2 lambda_max], D the 3x3 point blocks of A), a
+/// coarse correction with the Galerkin matrix P^T A P (P: linear interpolation from the coarser
+/// level's free dofs), the same smoothing again; the coarsest Galerkin matrix is solved with
+/// CHOLMOD. Measured on a fold sheet (30k points over 3.8k, two levels): damped block Jacobi
+/// needed 24-96 CG iterations per Newton iteration (and diverged above a relaxation of 0.3),
+/// Chebyshev of degree 3 took 7-31; the coarser level's own stiffness instead of the Galerkin
+/// matrix about 2.5 times as many. The Galerkin matrices are recomputed and the coarsest one
+/// refactorized only after a solve that needed many iterations.
+struct MultilevelPreconditioner
+{
+  std::vector<SmoothingLevel> Levels; ///< [0]: the fine level
+  SparseMatrixType CoarsestMatrix;
+  SparseCholesky Coarse;
+  bool RefreshCoarse = true;
+  int Factorizations = 0;
+  double FactorizationSeconds = 0.0;
+
+  /// CG iterations after which the next solve recomputes the coarse matrices.
+  static constexpr int RefreshAfterIterations = 50;
+
+  /// Prepares the smoothers for the matrix (and the coarse levels when due); false when the
+  /// coarsest Galerkin matrix is not positive definite.
+  bool SetMatrix(const SparseMatrixType& matrix)
   {
-    Eigen::VectorXd z = Eigen::VectorXd::Zero(r.size());
-    this->Smooth(r, z);
-    Eigen::VectorXd& t = this->CycleResidual;
-    t = r;
-    SubtractSymmetricProduct(*this->A, this->SingleValues, z, t);
-    z.noalias() += this->Prolongation * this->Coarse.solve(this->Restriction * t);
-    t = r;
-    SubtractSymmetricProduct(*this->A, this->SingleValues, z, t);
-    this->Smooth(t, z);
+    this->Levels[0].SetMatrix(matrix);
+    if (this->RefreshCoarse)
+    {
+      const Clock::time_point t0 = Clock::now();
+      for (std::size_t k = 1; k < this->Levels.size(); ++k)
+      {
+        this->Levels[k].Galerkin = this->Levels[k - 1].CoarseMatrix();
+        this->Levels[k].SetMatrix(this->Levels[k].Galerkin);
+      }
+      this->CoarsestMatrix = this->Levels.back().CoarseMatrix();
+      if (!this->Coarse.isAnalyzed())
+      {
+        this->Coarse.analyzePattern(this->CoarsestMatrix);
+      }
+      const bool ok = this->Coarse.factorize(this->CoarsestMatrix);
+      ++this->Factorizations;
+      this->FactorizationSeconds += SecondsSince(t0);
+      this->RefreshCoarse = false;
+      return ok;
+    }
+    return this->Coarse.isFactorized();
+  }
+
+  /// One V-cycle from level k on the residual r (free dofs of level k).
+  Eigen::VectorXd Cycle(std::size_t k, const Eigen::VectorXd& r) const
+  {
+    if (k == this->Levels.size())
+    {
+      return this->Coarse.solve(r);
+    }
+    const SmoothingLevel& level = this->Levels[k];
+    Eigen::VectorXd& rp = level.PaddedResidual;
+    Eigen::VectorXd& zp = level.PaddedSolution;
+    Eigen::VectorXd& t = level.CycleResidual;
+    level.Blocks.Pad(r, rp);
+    zp.setZero(rp.size());
+    level.Smooth(rp, zp);
+    t = rp;
+    level.Blocks.SubtractProduct(zp, t);
+    level.Blocks.Unpad(t, level.Free);
+    const Eigen::VectorXd correction =
+      level.Transfer.Prolongation * this->Cycle(k + 1, level.Restriction * level.Free);
+    for (Eigen::Index f = 0; f < correction.size(); ++f)
+    {
+      zp[level.Blocks.PaddedIndex(static_cast<int>(f))] += correction[f];
+    }
+    t = rp;
+    level.Blocks.SubtractProduct(zp, t);
+    level.Smooth(t, zp);
+    Eigen::VectorXd z;
+    level.Blocks.Unpad(zp, z);
     return z;
   }
+
+  Eigen::VectorXd operator()(const Eigen::VectorXd& r) const { return this->Cycle(0, r); }
 };
 
 struct NewtonContext
 {
   SparseCholesky* Cholesky = nullptr;
-  TwoLevelPreconditioner* TwoLevel = nullptr; ///< when set, used instead of factorizations
+  MultilevelPreconditioner* Multilevel = nullptr; ///< when set, used instead of factorizations
   double Tolerance = 1e-8;
   int MaximumIterations = 50;
   double DampingFloor = 1e-12;
@@ -996,24 +999,25 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
       // below the tolerance, so no linear solve is asked for more than a tenth of it.
       const double krylovTolerance = std::max(std::min(1e-2, residual), 0.1 * ctx.Tolerance / residual);
       bool solveFailed = false;
-      if (ctx.TwoLevel)
+      if (ctx.Multilevel)
       {
         t0 = Clock::now();
         int krylov = 0;
-        const int factorizationsBefore = ctx.TwoLevel->Factorizations;
-        const double factorizationSecondsBefore = ctx.TwoLevel->FactorizationSeconds;
-        if (ctx.TwoLevel->SetMatrix(P.Matrix))
+        const int factorizationsBefore = ctx.Multilevel->Factorizations;
+        const double factorizationSecondsBefore = ctx.Multilevel->FactorizationSeconds;
+        if (ctx.Multilevel->SetMatrix(P.Matrix))
         {
           haveDirection = PreconditionedConjugateGradient(
-            P.Matrix, *ctx.TwoLevel, -g, krylovTolerance, MaximumTwoLevelIterations, dx, krylov);
+            P.Matrix, *ctx.Multilevel, -g, krylovTolerance, MaximumMultilevelIterations, dx, krylov);
           haveDirection = haveDirection && g.dot(dx) < 0.0;
         }
-        const double coarseSeconds = ctx.TwoLevel->FactorizationSeconds - factorizationSecondsBefore;
+        const double coarseSeconds = ctx.Multilevel->FactorizationSeconds - factorizationSecondsBefore;
         log.FactorizationSeconds += coarseSeconds;
         log.SolveSeconds += SecondsSince(t0) - coarseSeconds;
         log.KrylovIterations += krylov;
-        log.CoarseFactorizations += ctx.TwoLevel->Factorizations - factorizationsBefore;
-        ctx.TwoLevel->RefreshCoarse = krylov > TwoLevelPreconditioner::RefreshAfterIterations;
+        log.CoarseFactorizations += ctx.Multilevel->Factorizations - factorizationsBefore;
+        log.PreconditionerLevels = static_cast<int>(ctx.Multilevel->Levels.size());
+        ctx.Multilevel->RefreshCoarse = krylov > MultilevelPreconditioner::RefreshAfterIterations;
         // A breakdown means the matrix is not positive definite, as a failed factorization.
         solveFailed = !haveDirection;
       }
@@ -1661,6 +1665,9 @@ struct LevelOutcome
 {
   double FinalDamping = InitialDamping;
   std::vector<int> FreeIndex; ///< the level's free dof numbering
+  /// The levels of the level's multilevel preconditioner (empty when it was solved directly),
+  /// finest first: a finer level's preconditioner continues with them.
+  std::vector<ProlongationLevel> Hierarchy;
   std::vector<double> AcceptedLoads, AcceptedPercentiles, AcceptedSeparations;
 };
 
@@ -1673,10 +1680,13 @@ struct LevelState
   int AcceptedSteps = 0;
 };
 
-/// The two-level preconditioner of P's stiffness from a coarser level's factorization.
-void MakeTwoLevel(
-  const Problem& P, const MeshCoarsening& coarsening, const LevelOutcome& coarse, TwoLevelPreconditioner& preconditioner)
+/// The multilevel preconditioner of P's stiffness: this level over the coarser level, then the
+/// coarser level's own preconditioner levels.
+void MakeMultilevel(
+  const Problem& P, const MeshCoarsening& coarsening, LevelOutcome& coarse, MultilevelPreconditioner& preconditioner)
 {
+  preconditioner.Levels.resize(1 + coarse.Hierarchy.size());
+  ProlongationLevel& fine = preconditioner.Levels[0].Transfer;
   // A clamp's free dof stands for several vertices: its row is their mean.
   std::vector<int> rowCount(P.NumberOfFree, 0);
   for (int f : P.FreeIndex)
@@ -1718,27 +1728,17 @@ void MakeTwoLevel(
       }
     }
   }
-  preconditioner.Prolongation.resize(P.NumberOfFree, coarseFree);
-  preconditioner.Prolongation.setFromTriplets(entries.begin(), entries.end());
-  preconditioner.Restriction = preconditioner.Prolongation.transpose();
-  std::vector<char> covered(P.NumberOfFree, 0);
-  for (int i = 0; i < P.NumberOfPoints; ++i)
+  fine.Prolongation.resize(P.NumberOfFree, coarseFree);
+  fine.Prolongation.setFromTriplets(entries.begin(), entries.end());
+  fine.Blocks = VertexDofBlocks(P.FreeIndex, P.NumberOfFree);
+  for (std::size_t k = 0; k < coarse.Hierarchy.size(); ++k)
   {
-    const int f = P.FreeIndex[3 * i];
-    if (f >= 0 && P.FreeIndex[3 * i + 1] == f + 1 && P.FreeIndex[3 * i + 2] == f + 2 && !covered[f])
-    {
-      preconditioner.BlockFirst.push_back(f);
-      preconditioner.BlockSize.push_back(3);
-      covered[f] = covered[f + 1] = covered[f + 2] = 1;
-    }
+    preconditioner.Levels[k + 1].Transfer = std::move(coarse.Hierarchy[k]);
   }
-  for (int f = 0; f < P.NumberOfFree; ++f)
+  coarse.Hierarchy.clear();
+  for (SmoothingLevel& level : preconditioner.Levels)
   {
-    if (!covered[f])
-    {
-      preconditioner.BlockFirst.push_back(f);
-      preconditioner.BlockSize.push_back(1);
-    }
+    level.Restriction = level.Transfer.Prolongation.transpose();
   }
 }
 
@@ -2303,12 +2303,12 @@ QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStr
   {
     SparseCholesky cholesky;
     // Above IterativeSolverMinimumPoints a Cholesky factor of this level would not fit in memory:
-    // conjugate gradients with the two-level preconditioner over the coarser level.
-    TwoLevelPreconditioner twoLevel;
-    const bool useTwoLevel = fromCoarser && referencedPoints >= o.IterativeSolverMinimumPoints;
-    if (useTwoLevel)
+    // conjugate gradients with the multilevel preconditioner over the coarser levels.
+    MultilevelPreconditioner multilevel;
+    const bool useMultilevel = fromCoarser && referencedPoints >= o.IterativeSolverMinimumPoints;
+    if (useMultilevel)
     {
-      MakeTwoLevel(P, coarsening, coarseOutcome, twoLevel);
+      MakeMultilevel(P, coarsening, coarseOutcome, multilevel);
     }
     else
     {
@@ -2323,7 +2323,7 @@ QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStr
     }
     NewtonContext ctx;
     ctx.Cholesky = &cholesky;
-    ctx.TwoLevel = useTwoLevel ? &twoLevel : nullptr;
+    ctx.Multilevel = useMultilevel ? &multilevel : nullptr;
     ctx.Tolerance = o.Tolerance;
     ctx.MaximumIterations = o.MaximumNewtonIterations;
     ctx.DampingFloor = o.DampingFloor;
@@ -2362,6 +2362,10 @@ QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStr
     }
     outcome.FinalDamping = ctx.AdaptiveDamping;
     outcome.FreeIndex = P.FreeIndex;
+    for (SmoothingLevel& level : multilevel.Levels)
+    {
+      outcome.Hierarchy.push_back(std::move(level.Transfer));
+    }
   }
   if (result.StepPoints.empty() && o.StoreStepPoints)
   {
@@ -2414,6 +2418,7 @@ QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStr
   if (o.ExportLastMatrix)
   {
     result.LastMatrix = P.Matrix;
+    result.LastMatrixFreeIndex = P.FreeIndex;
   }
   result.TotalSeconds = SecondsSince(runStart);
   return result;

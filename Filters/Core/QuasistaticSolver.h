@@ -37,12 +37,18 @@
  *   factorization (of an earlier matrix) are tried; after more than 15 CG iterations or a
  *   failure the next iteration refactorizes. On the fold sheets this cut the factorizations from
  *   one per iteration to about one per five, at unchanged iteration counts. On a level with a
- *   coarser one (see Multilevel): conjugate gradients with a two-level preconditioner (Chebyshev
- *   smoothing, Galerkin coarse matrix P^T K P factorized by CHOLMOD, P the interpolation from
- *   the coarser level; see TwoLevelPreconditioner in the .cpp), no factorization of this level's
- *   matrix at all: on 100k points 64 CG iterations for the 5 Newton iterations, 9 s, against
- *   13-15 s with one Cholesky factorization (1.3 s of analysis, 5 s, then 34 CG iterations), and
- *   the memory stays linear in the mesh (1M points: 7 GB instead of a factor alone of over 6 GB).
+ *   coarser one (see Multilevel): conjugate gradients with a multilevel preconditioner, a
+ *   V-cycle over the coarser simulation levels (Chebyshev smoothing with 3x3 block Jacobi on
+ *   each, Galerkin coarse matrices P^T K P, P the interpolation from the next coarser level, the
+ *   coarsest one factorized by CHOLMOD; see MultilevelPreconditioner in the .cpp), no
+ *   factorization of this level's matrix at all, and the memory stays linear in the mesh (1M
+ *   points: under 7 GB, where a Cholesky factor alone needs over 6 GB). On 100k points: 61 CG
+ *   iterations for the 5 Newton iterations, 8.7-8.9 s in all, against 10.7-11.2 s in the same
+ *   session with the earlier two-level form (the 16.8k-point level's Galerkin matrix factorized,
+ *   whose solves took a third of the CG time, smoothing products on scalar entries) and 13-15 s
+ *   with one Cholesky factorization of the fine matrix. The smoothing products use the matrix in
+ *   3x3 point blocks, single precision off the diagonal (BlockSymmetricMatrix.h): 0.6 times the
+ *   time of Eigen's double-precision symmetric product.
  *   A breakdown (matrix not positive definite) is handled as a failed factorization. The CG
  *   tolerance relative to the force residual r is max(min(1e-2, r), 0.1 Tolerance / r): inexact
  *   Newton that stays quadratic, without asking the last solves for more than the tolerance
@@ -170,7 +176,7 @@ struct QuasistaticStretchOptions
   bool Multilevel = true; ///< trace the load path on coarser meshes, solve the final state on this one
   int MultilevelMinimumPoints = 8000; ///< meshes with fewer points are solved directly (each coarser level: ~1/8 of the points)
   /// Levels with at least this many points (and a coarser level) solve their linear systems by
-  /// two-level preconditioned conjugate gradients instead of a sparse Cholesky factorization,
+  /// multilevel-preconditioned conjugate gradients instead of a sparse Cholesky factorization,
   /// whose memory grows faster than the mesh.
   int IterativeSolverMinimumPoints = 0;
   ///@}
@@ -214,9 +220,10 @@ struct StretchStepLog
   bool RoundOffLimited = false;
   bool Accepted = false;
   int Factorizations = 0;        ///< numeric factorizations (including failed ones)
-  int FactorizationFailures = 0; ///< failed factorizations or two-level solves (matrix not positive definite)
+  int FactorizationFailures = 0; ///< failed factorizations or multilevel solves (matrix not positive definite)
   int ReusedFactorizations = 0;  ///< iterations solved by CG preconditioned with an earlier factorization
-  int CoarseFactorizations = 0;  ///< factorizations of the two-level preconditioner's coarse matrix
+  int CoarseFactorizations = 0;  ///< factorizations of the multilevel preconditioner's coarsest matrix
+  int PreconditionerLevels = 0;  ///< smoothing levels of the multilevel preconditioner (0: Cholesky solves)
   int KrylovIterations = 0;
   int ProjectedIterations = 0;   ///< iterations that used projected (PSD) element stiffnesses
   int LineSearchBacktracks = 0;  ///< step halvings of the Armijo line search
@@ -257,6 +264,7 @@ struct QuasistaticStretchResult
   std::vector<long long> LevelPoints; ///< points of each mesh level used, [0] = the input mesh
   double TotalSeconds = 0.0;
   Eigen::SparseMatrix<double, Eigen::ColMajor, int> LastMatrix; ///< with ExportLastMatrix
+  std::vector<int> LastMatrixFreeIndex; ///< with ExportLastMatrix: per point dof (x y z), its row or -1
 };
 
 /// Called with the fraction of the load reached; return false to abort.

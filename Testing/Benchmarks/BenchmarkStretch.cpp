@@ -7,6 +7,9 @@
 // per-iteration time to it; the total time; the peak resident memory.
 //
 // Usage: BenchmarkStretch [--million] [--sizes N1,N2,...] [--steps load-steps (default: the solver's)]
+//   [--standalone | --no-standalone] (the CHOLMOD comparison: default below 500k points) [--baseline]
+//   [--iterative] [--verbose] (the per-step log with residuals and step lengths)
+#include "BlockSymmetricMatrix.h"
 #include "QuasistaticSolver.h"
 #include "SparseCholesky.h"
 #include "../Cxx/StructuredSheet.h"
@@ -26,6 +29,7 @@
 #include <vector>
 
 using namespace foldremoval;
+using SparseMatrixType = BlockSymmetricMatrix::Matrix;
 
 namespace
 {
@@ -98,7 +102,48 @@ void PrintLog(const QuasistaticStretchResult& r)
       log.FactorizationFailures, log.ReusedFactorizations, log.KrylovIterations, log.ProjectedIterations,
       log.LineSearchBacktracks, log.DampingIncreases, log.AssemblySeconds, log.FactorizationSeconds, log.SolveSeconds,
       log.LineSearchSeconds, log.TotalSeconds);
+    std::printf("      residuals");
+    for (double residual : log.ResidualHistory)
+    {
+      std::printf(" %.1e", residual);
+    }
+    std::printf("; step lengths");
+    for (double length : log.StepLengthHistory)
+    {
+      std::printf(" %.2g", length);
+    }
+    std::printf("\n");
   }
+}
+
+/// The symmetric product of the last matrix: Eigen's (double, scalar entries; conjugate
+/// gradients use it) against the multilevel preconditioner's (BlockSymmetricMatrix, 3x3 blocks
+/// of the points' dofs), best of 20 each, alternating.
+void PrintProductTimes(const QuasistaticStretchResult& r)
+{
+  const SparseMatrixType& lower = r.LastMatrix;
+  const int n = static_cast<int>(lower.rows());
+  BlockSymmetricMatrix blockMatrix;
+  blockMatrix.SetPattern(lower, VertexDofBlocks(r.LastMatrixFreeIndex, n));
+  blockMatrix.SetValues(lower);
+  const Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(n, -1.0, 1.0);
+  Eigen::VectorXd y(n), xp, yp, z;
+  blockMatrix.Pad(x, xp);
+  double eigenBest = 1e300, blockBest = 1e300;
+  for (int k = 0; k < 20; ++k)
+  {
+    auto t0 = std::chrono::steady_clock::now();
+    y.noalias() = lower.selfadjointView<Eigen::Lower>() * x;
+    eigenBest = std::min(eigenBest, Seconds(t0));
+    yp.setZero(xp.size());
+    t0 = std::chrono::steady_clock::now();
+    blockMatrix.SubtractProduct(xp, yp);
+    blockBest = std::min(blockBest, Seconds(t0));
+  }
+  blockMatrix.Unpad(yp, z);
+  std::printf("  symmetric product y = A x: Eigen (double) %.2f ms, 3x3 point blocks (float) %.2f ms, ratio %.2f; "
+              "largest relative difference %.1e\n",
+    1e3 * eigenBest, 1e3 * blockBest, blockBest / eigenBest, (y + z).cwiseAbs().maxCoeff() / y.cwiseAbs().maxCoeff());
 }
 
 /// One size, in a child process so that its peak memory is its own.
@@ -151,8 +196,8 @@ void Run(long target, int loadSteps, bool verbose, bool baseline, bool iterative
   {
     const LevelTimes t = SumLevel(r, static_cast<int>(level));
     const int iterations = std::max(1, t.Iterations);
-    std::printf("  level %zu (%lld points): %d attempts, %d Newton iterations, %d factorizations (+%d of a two-level "
-                "coarse matrix), %d CG iterations, %.2f s; per iteration %.3f s = assembly %.3f + factorization %.3f + "
+    std::printf("  level %zu (%lld points): %d attempts, %d Newton iterations, %d factorizations (+%d of the multilevel "
+                "coarsest matrix), %d CG iterations, %.2f s; per iteration %.3f s = assembly %.3f + factorization %.3f + "
                 "solve %.3f + line search %.3f\n",
       level, r.LevelPoints[level], t.Attempts, t.Iterations, t.Factorizations, t.CoarseFactorizations,
       t.KrylovIterations, t.Total,
@@ -160,6 +205,7 @@ void Run(long target, int loadSteps, bool verbose, bool baseline, bool iterative
       t.Factorization / iterations, t.Solve / iterations, t.LineSearch / iterations);
   }
 
+  PrintProductTimes(r);
   if (!standaloneWanted)
   {
     std::printf("  (no standalone factorization of the final matrix: --standalone asks for it; at 1M points it "
@@ -220,6 +266,7 @@ int main(int argc, char** argv)
   bool baseline = false;
   bool iterative = false;
   bool standalone = false;
+  bool noStandalone = false; // e.g. for profiling the stretch alone
   for (int i = 1; i < argc; ++i)
   {
     if (std::strcmp(argv[i], "--million") == 0)
@@ -240,6 +287,10 @@ int main(int argc, char** argv)
     {
       standalone = true;
     }
+    else if (std::strcmp(argv[i], "--no-standalone") == 0)
+    {
+      noStandalone = true;
+    }
     else if (std::strcmp(argv[i], "--iterative") == 0)
     {
       iterative = true;
@@ -258,13 +309,13 @@ int main(int argc, char** argv)
     }
     else
     {
-      std::fprintf(stderr, "usage: %s [--million] [--sizes N1,N2,...] [--steps load-steps] [--baseline] [--iterative] [--standalone] [--verbose]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--million] [--sizes N1,N2,...] [--steps load-steps] [--baseline] [--iterative] [--standalone | --no-standalone] [--verbose]\n", argv[0]);
       return 2;
     }
   }
   for (long n : sizes)
   {
-    Run(n, loadSteps, verbose, baseline, iterative, standalone || n < 500000);
+    Run(n, loadSteps, verbose, baseline, iterative, noStandalone ? false : (standalone || n < 500000));
   }
   return 0;
 }

@@ -593,26 +593,29 @@ TEST(QuasistaticSolver, MultilevelPrescribedStretchPullsEveryLevelAlike)
   EXPECT_NEAR(r.AppliedEndForce / s.AppliedEndForce, 1.0, 1e-6);
 }
 
-TEST(QuasistaticSolver, TwoLevelIterativeSolverGivesTheDirectSolversEquilibrium)
+namespace
 {
-  // A level with a coarser one solves its linear systems by conjugate gradients with the
-  // two-level preconditioner (the default) instead of Cholesky factorizations (forced here by
-  // a threshold above the mesh size): the same equilibrium, and no factorization of the fine
-  // matrix.
+/// The fine level's linear systems by conjugate gradients with the multilevel preconditioner
+/// (the default) against Cholesky factorizations (forced by a threshold above the mesh size):
+/// the same equilibrium, and no factorization of the fine matrix.
+void ExpectIterativeSolverMatchesDirect(const QuasistaticStretchOptions& iterative, std::size_t expectedLevels)
+{
   const TriangleMesh mesh = MultilevelSheet();
-  const QuasistaticStretchOptions iterative = MultilevelOptions();
   QuasistaticStretchOptions direct = iterative;
   direct.IterativeSolverMinimumPoints = 1000000;
   const QuasistaticStretchResult d = RunQuasistaticStretch(mesh, direct);
   const QuasistaticStretchResult i = RunQuasistaticStretch(mesh, iterative);
   ExpectOk(d);
   ExpectOk(i);
-  auto fineLevel = [](const QuasistaticStretchResult& r, int& factorizations, int& coarseFactorizations, int& krylov) {
-    factorizations = coarseFactorizations = krylov = 0;
+  ASSERT_EQ(i.LevelPoints.size(), expectedLevels);
+  int levels = 0;
+  auto fineLevel = [&levels](const QuasistaticStretchResult& r, int& factorizations, int& coarseFactorizations, int& krylov) {
+    factorizations = coarseFactorizations = krylov = levels = 0;
     for (const StretchStepLog& log : r.Log)
     {
       if (log.Level == 0)
       {
+        levels = std::max(levels, log.PreconditionerLevels);
         factorizations += log.Factorizations;
         coarseFactorizations += log.CoarseFactorizations;
         krylov += log.KrylovIterations;
@@ -623,15 +626,37 @@ TEST(QuasistaticSolver, TwoLevelIterativeSolverGivesTheDirectSolversEquilibrium)
   fineLevel(d, factorizations, coarseFactorizations, krylov);
   EXPECT_GE(factorizations, 1);
   EXPECT_EQ(coarseFactorizations, 0);
+  EXPECT_EQ(levels, 0);
   fineLevel(i, factorizations, coarseFactorizations, krylov);
+  // One smoothing level per mesh level above the coarsest.
+  EXPECT_EQ(levels, static_cast<int>(expectedLevels) - 1);
   const double difference = (d.Points - i.Points).cwiseAbs().maxCoeff();
-  std::cout << "two-level iterative solver: " << LevelIterations(i, 0) << " Newton and " << krylov
+  std::cout << expectedLevels << "-level iterative solver: " << LevelIterations(i, 0) << " Newton and " << krylov
             << " CG iterations, " << coarseFactorizations << " coarse factorizations; largest point difference to "
                "the direct solver "
             << difference << " mm\n";
   EXPECT_EQ(factorizations, 0);
   EXPECT_GE(coarseFactorizations, 1);
+  // Within the Newton iterations' count of a direct solve: the preconditioner is good enough
+  // that the inexact solves do not slow the Newton convergence down.
+  EXPECT_LE(LevelIterations(i, 0), LevelIterations(d, 0) + 1);
   EXPECT_LE(i.Log.back().Residual, iterative.Tolerance);
   EXPECT_DOUBLE_EQ(i.Log.back().LoadFraction, d.Log.back().LoadFraction);
   EXPECT_LT(difference, 1e-6);
+}
+}
+
+TEST(QuasistaticSolver, TwoLevelIterativeSolverGivesTheDirectSolversEquilibrium)
+{
+  // Two mesh levels: one smoothing level, the coarse level's Galerkin matrix factorized.
+  ExpectIterativeSolverMatchesDirect(MultilevelOptions(), 2);
+}
+
+TEST(QuasistaticSolver, ThreeLevelIterativeSolverGivesTheDirectSolversEquilibrium)
+{
+  // Three mesh levels: a V-cycle over two smoothing levels (the middle one on the Galerkin
+  // matrix), the coarsest Galerkin matrix factorized.
+  QuasistaticStretchOptions o = MultilevelOptions();
+  o.MultilevelMinimumPoints = 1000;
+  ExpectIterativeSolverMatchesDirect(o, 3);
 }

@@ -1,0 +1,216 @@
+#include "BlockSymmetricMatrix.h"
+
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace foldremoval
+{
+
+DofBlocks VertexDofBlocks(const std::vector<int>& freeIndex, int numberOfFree)
+{
+  DofBlocks blocks;
+  blocks.Block.assign(numberOfFree, -1);
+  blocks.Slot.assign(numberOfFree, 0);
+  for (std::size_t i = 0; 3 * i + 2 < freeIndex.size(); ++i)
+  {
+    const int f = freeIndex[3 * i];
+    if (f >= 0 && freeIndex[3 * i + 1] == f + 1 && freeIndex[3 * i + 2] == f + 2 && blocks.Block[f] < 0)
+    {
+      for (int q = 0; q < 3; ++q)
+      {
+        blocks.Block[f + q] = blocks.NumberOfBlocks;
+        blocks.Slot[f + q] = q;
+      }
+      ++blocks.NumberOfBlocks;
+    }
+  }
+  for (int f = 0; f < numberOfFree; ++f)
+  {
+    if (blocks.Block[f] < 0)
+    {
+      blocks.Block[f] = blocks.NumberOfBlocks++;
+    }
+  }
+  return blocks;
+}
+
+void BlockSymmetricMatrix::SetPattern(const Matrix& lower, const DofBlocks& blocks)
+{
+  const int n = static_cast<int>(lower.outerSize());
+  const int numberOfBlocks = blocks.NumberOfBlocks;
+  if (lower.rows() != n || static_cast<int>(blocks.Block.size()) != n || static_cast<int>(blocks.Slot.size()) != n)
+  {
+    throw std::invalid_argument("BlockSymmetricMatrix: the matrix must be square with one block per dof");
+  }
+  this->DofPadded.resize(n);
+  this->FilledSlots.assign(numberOfBlocks, 0);
+  for (int f = 0; f < n; ++f)
+  {
+    const int b = blocks.Block[f], s = blocks.Slot[f];
+    if (b < 0 || b >= numberOfBlocks || s < 0 || s > 2 || (this->FilledSlots[b] & (1 << s)))
+    {
+      throw std::invalid_argument("BlockSymmetricMatrix: a dof's block or slot is out of range or taken");
+    }
+    this->FilledSlots[b] |= static_cast<unsigned char>(1 << s);
+    this->DofPadded[f] = 3 * b + s;
+  }
+  const int* outer = lower.outerIndexPtr();
+  const int* inner = lower.innerIndexPtr();
+  // Rows of each block column, then sorted and made unique.
+  std::vector<std::vector<int>> columnRows(numberOfBlocks);
+  for (int j = 0; j < n; ++j)
+  {
+    for (int k = outer[j]; k < outer[j + 1]; ++k)
+    {
+      const int bi = blocks.Block[inner[k]], bj = blocks.Block[j];
+      if (bi != bj)
+      {
+        columnRows[std::min(bi, bj)].push_back(std::max(bi, bj));
+      }
+    }
+  }
+  this->ColumnStart.assign(numberOfBlocks + 1, 0);
+  this->Rows.clear();
+  for (int b = 0; b < numberOfBlocks; ++b)
+  {
+    std::vector<int>& rows = columnRows[b];
+    std::sort(rows.begin(), rows.end());
+    rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+    this->Rows.insert(this->Rows.end(), rows.begin(), rows.end());
+    this->ColumnStart[b + 1] = static_cast<int>(this->Rows.size());
+    std::vector<int>().swap(rows);
+  }
+  this->EntrySlot.resize(lower.nonZeros());
+  for (int j = 0; j < n; ++j)
+  {
+    for (int k = outer[j]; k < outer[j + 1]; ++k)
+    {
+      const int i = inner[k];
+      const int bi = blocks.Block[i], bj = blocks.Block[j];
+      const int si = blocks.Slot[i], sj = blocks.Slot[j];
+      if (bi == bj)
+      {
+        this->EntrySlot[k] = -1 - (9 * bi + 3 * si + sj);
+        continue;
+      }
+      const int hi = std::max(bi, bj), lo = std::min(bi, bj);
+      const auto begin = this->Rows.begin() + this->ColumnStart[lo], end = this->Rows.begin() + this->ColumnStart[lo + 1];
+      const int block = static_cast<int>(std::lower_bound(begin, end, hi) - this->Rows.begin());
+      // The stored block's rows lie in block hi: entry (i, j) or its mirror (j, i).
+      const int row = bi == hi ? si : sj, column = bi == hi ? sj : si;
+      this->EntrySlot[k] = 9 * block + 3 * row + column;
+    }
+  }
+  this->Off.assign(9 * this->Rows.size(), 0.0f);
+  this->Diagonal.assign(9 * static_cast<std::size_t>(numberOfBlocks), 0.0);
+}
+
+void BlockSymmetricMatrix::SetValues(const Matrix& lower)
+{
+  if (lower.nonZeros() != static_cast<Eigen::Index>(this->EntrySlot.size()))
+  {
+    throw std::invalid_argument("BlockSymmetricMatrix: the values do not have the pattern given to SetPattern");
+  }
+  const double* values = lower.valuePtr();
+  for (std::size_t k = 0; k < this->EntrySlot.size(); ++k)
+  {
+    const int slot = this->EntrySlot[k];
+    if (slot >= 0)
+    {
+      this->Off[slot] = static_cast<float>(values[k]);
+    }
+    else
+    {
+      // A diagonal block's lower entry and its mirror.
+      const int d = -1 - slot, block = d / 9, row = (d % 9) / 3, column = d % 3;
+      this->Diagonal[9 * block + 3 * row + column] = values[k];
+      this->Diagonal[9 * block + 3 * column + row] = values[k];
+    }
+  }
+}
+
+void BlockSymmetricMatrix::SubtractProduct(const Eigen::VectorXd& x, Eigen::VectorXd& y) const
+{
+  const int blocks = this->NumberOfBlocks();
+  const double* xp = x.data();
+  double* yp = y.data();
+  const double* diagonal = this->Diagonal.data();
+  const float* off = this->Off.data();
+  const int* rows = this->Rows.data();
+  for (int lo = 0; lo < blocks; ++lo)
+  {
+    const double x0 = xp[3 * lo], x1 = xp[3 * lo + 1], x2 = xp[3 * lo + 2];
+    const double* d = diagonal + 9 * lo;
+    double s0 = d[0] * x0 + d[1] * x1 + d[2] * x2;
+    double s1 = d[3] * x0 + d[4] * x1 + d[5] * x2;
+    double s2 = d[6] * x0 + d[7] * x1 + d[8] * x2;
+    for (int k = this->ColumnStart[lo]; k < this->ColumnStart[lo + 1]; ++k)
+    {
+      const float* b = off + 9 * static_cast<std::size_t>(k);
+      double* yh = yp + 3 * rows[k];
+      const double* xh = xp + 3 * rows[k];
+      yh[0] -= b[0] * x0 + b[1] * x1 + b[2] * x2;
+      yh[1] -= b[3] * x0 + b[4] * x1 + b[5] * x2;
+      yh[2] -= b[6] * x0 + b[7] * x1 + b[8] * x2;
+      s0 += b[0] * xh[0] + b[3] * xh[1] + b[6] * xh[2];
+      s1 += b[1] * xh[0] + b[4] * xh[1] + b[7] * xh[2];
+      s2 += b[2] * xh[0] + b[5] * xh[1] + b[8] * xh[2];
+    }
+    yp[3 * lo] -= s0;
+    yp[3 * lo + 1] -= s1;
+    yp[3 * lo + 2] -= s2;
+  }
+}
+
+Eigen::Matrix3d BlockSymmetricMatrix::DiagonalBlockInverse(int b) const
+{
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> block(this->Diagonal.data() + 9 * b);
+  Eigen::Matrix3d inverse = Eigen::Matrix3d::Zero();
+  int slots[3], count = 0;
+  for (int s = 0; s < 3; ++s)
+  {
+    if (this->FilledSlots[b] & (1 << s))
+    {
+      slots[count++] = s;
+    }
+  }
+  Eigen::Matrix3d sub = Eigen::Matrix3d::Identity();
+  for (int r = 0; r < count; ++r)
+  {
+    for (int c = 0; c < count; ++c)
+    {
+      sub(r, c) = block(slots[r], slots[c]);
+    }
+  }
+  const Eigen::Matrix3d subInverse = sub.inverse();
+  for (int r = 0; r < count; ++r)
+  {
+    for (int c = 0; c < count; ++c)
+    {
+      inverse(slots[r], slots[c]) = subInverse(r, c);
+    }
+  }
+  return inverse;
+}
+
+void BlockSymmetricMatrix::Pad(const Eigen::VectorXd& free, Eigen::VectorXd& padded) const
+{
+  padded.setZero(3 * static_cast<Eigen::Index>(this->NumberOfBlocks()));
+  for (std::size_t f = 0; f < this->DofPadded.size(); ++f)
+  {
+    padded[this->DofPadded[f]] = free[f];
+  }
+}
+
+void BlockSymmetricMatrix::Unpad(const Eigen::VectorXd& padded, Eigen::VectorXd& free) const
+{
+  free.resize(static_cast<Eigen::Index>(this->DofPadded.size()));
+  for (std::size_t f = 0; f < this->DofPadded.size(); ++f)
+  {
+    free[f] = padded[this->DofPadded[f]];
+  }
+}
+
+} // namespace foldremoval
