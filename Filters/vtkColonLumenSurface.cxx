@@ -544,8 +544,19 @@ int vtkColonLumenSurface::RequestData(
     input->GetSpacing(spacing);
     foldremoval::TriangleMesh mesh;
     foldremoval::CopyTriangles(surface, mesh);
-    const foldremoval::EdgeCollapseResult result = foldremoval::CollapseShortEdges(
-      mesh, this->MinimumEdgeLength * std::min({ std::abs(spacing[0]), std::abs(spacing[1]), std::abs(spacing[2]) }));
+    foldremoval::EdgeCollapseResult result;
+    try
+    {
+      result = foldremoval::CollapseShortEdges(
+        mesh, this->MinimumEdgeLength * std::min({ std::abs(spacing[0]), std::abs(spacing[1]), std::abs(spacing[2]) }));
+    }
+    catch (const std::invalid_argument& error)
+    {
+      // Not expected from the isosurface; said plainly if it happens.
+      vtkErrorMacro("The short-edge collapse refused the isosurface (" << error.what()
+                                                                      << "): set Minimum Edge Length to 0 to skip it.");
+      return 0;
+    }
     collapsed = result.CollapsedEdges;
     auto collapsedSurface = vtkSmartPointer<vtkPolyData>::New();
     foldremoval::SetTriangles(result.Mesh, collapsedSurface);

@@ -3,8 +3,10 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <queue>
+#include <stdexcept>
 #include <utility>
 
 namespace foldremoval
@@ -40,6 +42,17 @@ struct Collapser
   }
 
   double Length(int a, int b) const { return (this->Points.row(a) - this->Points.row(b)).norm(); }
+
+  /// Alive triangles with both p and q.
+  int EdgeTriangles(int p, int q) const
+  {
+    int count = 0;
+    for (int t : this->PointTriangles[p])
+    {
+      count += this->Triangles(t, 0) == q || this->Triangles(t, 1) == q || this->Triangles(t, 2) == q;
+    }
+    return count;
+  }
 
   std::vector<int> Neighbours(int p) const
   {
@@ -93,6 +106,18 @@ struct Collapser
     {
       return false;
     }
+    // Only where the surface is manifold around both ends: next to an edge in three or more
+    // triangles (or a duplicated triangle) a collapse could make the defect worse.
+    for (int p : { a, b })
+    {
+      for (int q : this->Neighbours(p))
+      {
+        if (this->EdgeTriangles(p, q) > 2)
+        {
+          return false;
+        }
+      }
+    }
     if (shared.size() == 2 && this->OnBoundary[a] && this->OnBoundary[b])
     {
       return false; // would pinch the surface at one point
@@ -115,6 +140,11 @@ struct Collapser
     std::vector<int> common;
     std::set_intersection(na.begin(), na.end(), nb.begin(), nb.end(), std::back_inserter(common));
     if (common != opposite)
+    {
+      return false;
+    }
+    // A lone triangle (all three edges on the boundary) would vanish with its component.
+    if (shared.size() == 1 && this->EdgeTriangles(a, opposite[0]) == 1 && this->EdgeTriangles(b, opposite[0]) == 1)
     {
       return false;
     }
@@ -211,6 +241,15 @@ struct Collapser
 
 EdgeCollapseResult CollapseShortEdges(const TriangleMesh& mesh, double minimumLength)
 {
+  if (!(minimumLength >= 0.0) || !std::isfinite(minimumLength))
+  {
+    throw std::invalid_argument("the minimum edge length must be a finite length of at least 0 mm (0: no collapses)");
+  }
+  const MeshCheck check = ValidateTriangleMesh(mesh);
+  if (!check.Ok)
+  {
+    throw std::invalid_argument("the surface is not a valid triangle mesh: " + check.Problem);
+  }
   const int n = static_cast<int>(mesh.NumberOfPoints());
   const int m = static_cast<int>(mesh.NumberOfTriangles());
   Collapser c;

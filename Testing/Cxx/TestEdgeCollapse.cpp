@@ -7,6 +7,9 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
 
 using namespace foldremoval;
 
@@ -126,4 +129,79 @@ TEST(EdgeCollapse, NoFlipsOnASheetWithManyNeedles)
   EXPECT_EQ(none.CollapsedEdges, 0);
   EXPECT_EQ(none.Mesh.NumberOfTriangles(), sheet.NumberOfTriangles());
   EXPECT_TRUE(none.Mesh.Points.isApprox(sheet.Points));
+}
+
+TEST(EdgeCollapse, RejectsABadLengthOrMeshWithAMessage)
+{
+  const TriangleMesh sheet = testmesh::StructuredSheet(4.0, 4.0, 1.0);
+  for (double length : { -1.0, std::nan(""), std::numeric_limits<double>::infinity() })
+  {
+    EXPECT_THROW(CollapseShortEdges(sheet, length), std::invalid_argument) << length;
+  }
+  TriangleMesh outOfRange = sheet;
+  outOfRange.Triangles(3, 1) = 1000;
+  TriangleMesh notFinite = sheet;
+  notFinite.Points(7, 2) = std::nan("");
+  for (const TriangleMesh* bad : { &outOfRange, &notFinite })
+  {
+    try
+    {
+      CollapseShortEdges(*bad, 0.1);
+      ADD_FAILURE() << "a bad mesh was accepted";
+    }
+    catch (const std::invalid_argument& error)
+    {
+      EXPECT_NE(std::string(error.what()).find("not a valid triangle mesh"), std::string::npos) << error.what();
+    }
+  }
+}
+
+TEST(EdgeCollapse, NeverRemovesAWholeComponent)
+{
+  // A square of two triangles with every edge short (found by the fuzzer: two collapses left
+  // no triangle at all). The last triangle, alone, is kept.
+  TriangleMesh square;
+  square.Points.resize(4, 3);
+  square.Points << 0.0, 0.0, 0.0, 0.15, 0.0, 0.0, 0.0, 0.15, 0.0, 0.15, 0.15, 0.0;
+  square.Triangles.resize(2, 3);
+  square.Triangles << 0, 1, 3, 0, 3, 2;
+  const EdgeCollapseResult r = CollapseShortEdges(square, 1.0);
+  EXPECT_GE(r.Mesh.NumberOfTriangles(), 1);
+  EXPECT_TRUE(ValidateTriangleMesh(r.Mesh).Ok);
+  EXPECT_EQ(r.Mesh.NumberOfPoints(), 4 - r.CollapsedEdges);
+}
+
+TEST(EdgeCollapse, LeavesNonManifoldNeighbourhoodsAlone)
+{
+  // The needle of RemovesANeedleAndKeepsTheSheetManifold, with a fin (a third triangle on the
+  // edge 12-13's neighbour edge 13-18) or a duplicated triangle at point 13: no collapse there.
+  TriangleMesh sheet = testmesh::StructuredSheet(4.0, 4.0, 1.0);
+  sheet.Points.row(12) << 2.999, 2.0, 0.0;
+  for (int defect = 0; defect < 2; ++defect)
+  {
+    TriangleMesh bad = sheet;
+    bad.Points.conservativeResize(26, 3);
+    bad.Points.row(25) << 3.0, 2.5, 1.0; // the fin's apex
+    bad.Triangles.conservativeResize(sheet.NumberOfTriangles() + 1, 3);
+    int withPoint13 = 0;
+    for (Eigen::Index t = 0; t < sheet.NumberOfTriangles(); ++t)
+    {
+      if ((sheet.Triangles.row(t).array() == 13).any())
+      {
+        withPoint13 = static_cast<int>(t);
+        break;
+      }
+    }
+    if (defect == 0)
+    {
+      bad.Triangles.row(sheet.NumberOfTriangles()) << 13, 18, 25;
+    }
+    else
+    {
+      bad.Triangles.row(sheet.NumberOfTriangles()) = sheet.Triangles.row(withPoint13);
+    }
+    const EdgeCollapseResult r = CollapseShortEdges(bad, 0.05);
+    EXPECT_EQ(r.CollapsedEdges, 0) << "defect " << defect;
+    EXPECT_EQ(r.Mesh.NumberOfTriangles(), bad.NumberOfTriangles()) << "defect " << defect;
+  }
 }

@@ -174,6 +174,11 @@ int main(int argc, char** argv)
     seeds.Write(target, "grid_kind", GridKind());
   }
   seeds.Write("TriangleMesh", "tube", Plain(tube));
+  // Edge collapse: edges below 0.6 mm (tweak 0) on the 1 mm phantoms; the tube and grid kinds.
+  seeds.Write("EdgeCollapse", "fold_and_polyp", Plain(foldAndPolyp.Mesh, 0, 0.6));
+  seeds.Write("EdgeCollapse", "partial_fold", Plain(partialFold.Mesh, 0, 0.6));
+  seeds.Write("EdgeCollapse", "tube", Plain(tube, 0, 0.6));
+  seeds.Write("EdgeCollapse", "grid_kind", GridKind());
   // Curvature: a 2.5 mm fit radius (tweak 0), since the seeds' spacing is 1 mm.
   seeds.Write("SurfaceCurvature", "fold_and_polyp", Plain(foldAndPolyp.Mesh, 0, 2.5));
   seeds.Write("SurfaceCurvature", "partial_fold", Plain(partialFold.Mesh, 0, 2.5));
