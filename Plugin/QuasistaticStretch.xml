@@ -209,13 +209,13 @@
           level; their points are points of this mesh; a coarser level is used only while it keeps
           the folds' slack, its area within a fifth of the stop strain, and resolves their bends)
           and only the final state is solved on this mesh, starting from the coarse state carried
-          over, with conjugate gradients preconditioned by the coarser level instead of a sparse
-          factorization. The final state is this mesh's own equilibrium to the Tolerance, the same
+          over, with conjugate gradients preconditioned by a V-cycle over the coarser levels
+          instead of a sparse factorization. The final state is this mesh's own equilibrium to the Tolerance, the same
           as without this option at the same load. Approximated are only the earlier time steps,
           which are the coarse states carried over to this mesh, and the stop load, which the
           coarse path finds and this mesh adjusts (secant steps) until its own stop statistic
           meets the Stop Rule. Off: every load step is solved on this mesh (on a smooth 100k-point
-          sheet 6 to 7 times slower; on 1M points the factorization alone needs over 6 GB). On
+          sheet about 8 times slower; on 1M points the factorization alone needs over 6 GB). On
           noisy CT sheets the coarser levels usually fail their checks and are not used.
         </Documentation>
       </IntVectorProperty>
