@@ -10,6 +10,13 @@ namespace foldremoval
 
 DofBlocks VertexDofBlocks(const std::vector<int>& freeIndex, int numberOfFree)
 {
+  for (int f : freeIndex)
+  {
+    if (f < -1 || f >= numberOfFree)
+    {
+      throw std::invalid_argument("VertexDofBlocks: a free index lies outside [-1, numberOfFree)");
+    }
+  }
   DofBlocks blocks;
   blocks.Block.assign(numberOfFree, -1);
   blocks.Slot.assign(numberOfFree, 0);

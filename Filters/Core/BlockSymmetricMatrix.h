@@ -35,7 +35,8 @@ struct DofBlocks
 /// Blocks of a mesh's free dofs: a vertex's three dofs when all are free and numbered
 /// consecutively, every other free dof alone. freeIndex: per mesh dof (3 per vertex, x y z), its
 /// free dof in [0, numberOfFree) or -1; several mesh dofs may share one free dof (a clamp; it
-/// joins a vertex's block when numbered just before that vertex's y and z).
+/// joins a vertex's block when numbered just before that vertex's y and z). Throws
+/// std::invalid_argument for an index outside [-1, numberOfFree).
 DofBlocks VertexDofBlocks(const std::vector<int>& freeIndex, int numberOfFree);
 
 class BlockSymmetricMatrix

@@ -191,7 +191,10 @@ TEST(BlockSymmetricMatrix, RefusesInconsistentBlocksAndPatterns)
   twice.Slot[1] = twice.Slot[0]; // two dofs in one slot
   BlockSymmetricMatrix blocks;
   EXPECT_THROW(blocks.SetPattern(lower, twice), std::invalid_argument);
-  DofBlocks tooFew = VertexDofBlocks(freeIndex, numberOfFree - 1);
+  EXPECT_THROW(VertexDofBlocks(freeIndex, numberOfFree - 1), std::invalid_argument); // an index too large
+  DofBlocks tooFew = VertexDofBlocks(freeIndex, numberOfFree);
+  tooFew.Block.pop_back();
+  tooFew.Slot.pop_back();
   EXPECT_THROW(blocks.SetPattern(lower, tooFew), std::invalid_argument);
   blocks.SetPattern(lower, VertexDofBlocks(freeIndex, numberOfFree));
   const Matrix other = RandomCoupling(freeIndex, numberOfFree, 2, 5);
