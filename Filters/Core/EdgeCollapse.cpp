@@ -108,14 +108,19 @@ struct Collapser
     }
     // Only where the surface is manifold around both ends: next to an edge in three or more
     // triangles (or a duplicated triangle) a collapse could make the defect worse.
-    for (int p : { a, b })
+    const std::vector<int> na = this->Neighbours(a), nb = this->Neighbours(b);
+    for (int q : na)
     {
-      for (int q : this->Neighbours(p))
+      if (this->EdgeTriangles(a, q) > 2)
       {
-        if (this->EdgeTriangles(p, q) > 2)
-        {
-          return false;
-        }
+        return false;
+      }
+    }
+    for (int q : nb)
+    {
+      if (this->EdgeTriangles(b, q) > 2)
+      {
+        return false;
       }
     }
     if (shared.size() == 2 && this->OnBoundary[a] && this->OnBoundary[b])
@@ -136,7 +141,6 @@ struct Collapser
       }
     }
     std::sort(opposite.begin(), opposite.end());
-    const std::vector<int> na = this->Neighbours(a), nb = this->Neighbours(b);
     std::vector<int> common;
     std::set_intersection(na.begin(), na.end(), nb.begin(), nb.end(), std::back_inserter(common));
     if (common != opposite)

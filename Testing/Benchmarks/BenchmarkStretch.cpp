@@ -315,7 +315,7 @@ int main(int argc, char** argv)
   }
   for (long n : sizes)
   {
-    Run(n, loadSteps, verbose, baseline, iterative, noStandalone ? false : (standalone || n < 500000));
+    Run(n, loadSteps, verbose, baseline, iterative, !noStandalone && (standalone || n < 500000));
   }
   return 0;
 }

@@ -20,12 +20,14 @@ struct Topology
   long Vertices = 0, Edges = 0, Faces = 0;
   int MaximumEdgeUse = 0;
   std::map<std::pair<int, int>, int> EdgeUse;
+  std::vector<char> Referenced; ///< per point: in a triangle
 };
 
 Topology Count(const TriangleMesh& mesh)
 {
   Topology t;
-  std::vector<char> referenced(mesh.NumberOfPoints(), 0);
+  std::vector<char>& referenced = t.Referenced;
+  referenced.assign(mesh.NumberOfPoints(), 0);
   for (Eigen::Index f = 0; f < mesh.NumberOfTriangles(); ++f)
   {
     for (int k = 0; k < 3; ++k)
@@ -77,18 +79,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   FOLDREMOVAL_FUZZ_CHECK(out.NumberOfTriangles() <= mesh.NumberOfTriangles(), "no triangle added");
   FOLDREMOVAL_FUZZ_CHECK(result.CollapsedEdges >= 0 && result.SkippedEdges >= 0, "counts at least 0");
   FOLDREMOVAL_FUZZ_CHECK(static_cast<Eigen::Index>(result.PointMap.size()) == mesh.NumberOfPoints(), "a map entry per input point");
-  std::vector<char> referenced(mesh.NumberOfPoints(), 0);
-  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
-  {
-    for (int k = 0; k < 3; ++k)
-    {
-      referenced[mesh.Triangles(t, k)] = 1;
-    }
-  }
   for (std::size_t p = 0; p < result.PointMap.size(); ++p)
   {
     const int q = result.PointMap[p];
-    FOLDREMOVAL_FUZZ_CHECK(referenced[p] ? q >= 0 && q < out.NumberOfPoints() : q == -1,
+    FOLDREMOVAL_FUZZ_CHECK(before.Referenced[p] ? q >= 0 && q < out.NumberOfPoints() : q == -1,
       "the map points into the output, -1 for an unreferenced point");
   }
   if (minimumLength == 0.0)
