@@ -19,6 +19,11 @@ namespace foldremoval
 namespace
 {
 
+/// Half-length across the axis of a local base fit, in base ring widths: long enough that the
+/// ring beside the feature pins a quadratic down (8 mm at the default 2 mm ring), short
+/// against the bow of a stretched CT sheet (half a wave across its 75 mm width).
+constexpr double LocalBaseWindowRings = 4.0;
+
 [[noreturn]] void Fail(const std::string& message)
 {
   throw std::invalid_argument("Fold metrics: " + message);
@@ -168,7 +173,9 @@ private:
   int Visit = 0;
 };
 
-/// Base surface in the ring's principal frame: w = Scale * q(u / Scale, v / Scale).
+/// Base surface in the ring's principal frame (u along the axis, v across it, w along the
+/// normal): a plane (w = 0), a quadric w = Scale * q(u / Scale, v / Scale), or, along a feature
+/// the ring does not surround, a local fit under each point (see LocalHeight).
 struct BaseSurface
 {
   Eigen::Vector3d Centre;
@@ -177,7 +184,9 @@ struct BaseSurface
   Eigen::Vector3d AcrossAxis;
   double Scale = 1.0;
   Eigen::Matrix<double, 6, 1> Quadric = Eigen::Matrix<double, 6, 1>::Zero();
-  bool IsQuadric = false;
+  BaseFit Fit = BaseFit::Plane;
+  double Window = 0.0;                  ///< half-length across the axis of a local fit, mm
+  std::vector<Eigen::Vector3d> RingUVW; ///< the ring in the frame, ascending v (local fits)
 
   static Eigen::Matrix<double, 6, 1> Monomials(double u, double v)
   {
@@ -186,11 +195,68 @@ struct BaseSurface
     return phi;
   }
 
-  double HeightAbove(const Eigen::Vector3d& p) const
+  Eigen::Vector3d InFrame(const Eigen::Vector3d& p) const
   {
     const Eigen::Vector3d d = p - this->Centre;
-    const double u = d.dot(this->AlongAxis) / this->Scale, v = d.dot(this->AcrossAxis) / this->Scale;
-    return d.dot(this->Normal) - this->Scale * Monomials(u, v).dot(this->Quadric);
+    return { d.dot(this->AlongAxis), d.dot(this->AcrossAxis), d.dot(this->Normal) };
+  }
+
+  double HeightAbove(const Eigen::Vector3d& p) const
+  {
+    const Eigen::Vector3d uvw = this->InFrame(p);
+    switch (this->Fit)
+    {
+      case BaseFit::Quadric:
+        return uvw.z() - this->Scale * Monomials(uvw.x() / this->Scale, uvw.y() / this->Scale).dot(this->Quadric);
+      case BaseFit::LocalAlongFeature:
+        return this->LocalHeight(uvw);
+      case BaseFit::Plane:
+        break;
+    }
+    return uvw.z();
+  }
+
+  /// Distance of the point (u, v, w) from the surface w = a + b du + c dv + d dv^2 fitted by
+  /// least squares to the ring points within Window across the axis (du, dv: offsets from the
+  /// point), measured along that surface's normal at the point. Linear along the axis, since
+  /// the ring's two sides leave no lever arm for a curvature across the gap; quadratic across
+  /// it, where the ring runs beside the whole feature. So a sheet that bends across its width
+  /// (a stretched CT sheet bows by several mm) moves the base with it, as it does not move a
+  /// plane fitted to the whole ring. Where the window holds no ring point on one side of the
+  /// point along the axis, or the fit is degenerate, the global plane gives the height.
+  double LocalHeight(const Eigen::Vector3d& uvw) const
+  {
+    auto byV = [](const Eigen::Vector3d& a, double v) { return a.y() < v; };
+    const auto first = std::lower_bound(this->RingUVW.begin(), this->RingUVW.end(), uvw.y() - this->Window, byV);
+    const auto last = std::lower_bound(first, this->RingUVW.end(), uvw.y() + this->Window, byV);
+    Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();
+    Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
+    bool below = false, above = false;
+    for (auto q = first; q != last; ++q)
+    {
+      const double du = (q->x() - uvw.x()) / this->Window, dv = (q->y() - uvw.y()) / this->Window;
+      below = below || du < 0.0;
+      above = above || du > 0.0;
+      const Eigen::Vector4d phi(1.0, du, dv, dv * dv);
+      normal.selfadjointView<Eigen::Lower>().rankUpdate(phi);
+      rhs += q->z() * phi;
+    }
+    if (below && above && last - first >= 8)
+    {
+      const Eigen::LDLT<Eigen::Matrix4d, Eigen::Lower> ldlt(normal);
+      const Eigen::Vector4d d = ldlt.vectorD();
+      if (ldlt.info() == Eigen::Success && d.minCoeff() > 1e-10 * d.cwiseAbs().maxCoeff())
+      {
+        const Eigen::Vector4d c = ldlt.solve(rhs);
+        const double slopeU = c[1] / this->Window, slopeV = c[2] / this->Window;
+        const double height = (uvw.z() - c[0]) / std::sqrt(1.0 + slopeU * slopeU + slopeV * slopeV);
+        if (std::isfinite(height))
+        {
+          return height;
+        }
+      }
+    }
+    return uvw.z();
   }
 };
 
@@ -278,28 +344,41 @@ BaseSurface FitBase(const TriangleMesh& mesh, const PointMatrix& normals, const 
   base.AcrossAxis = base.Normal.cross(base.AlongAxis);
   base.Scale = std::sqrt(spread[2] / static_cast<double>(ring.size()));
 
-  if (model == BaseSurfaceModel::Quadric && ring.size() >= 9 &&
-    RingSurroundsFeature(mesh, ring, feature, base.AlongAxis, base.AcrossAxis, 0.25 * ringWidth))
+  if (model == BaseSurfaceModel::Plane || ring.size() < 9)
   {
-    Eigen::Matrix<double, 6, 6> normal = Eigen::Matrix<double, 6, 6>::Zero();
-    Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
+    return base;
+  }
+  if (!RingSurroundsFeature(mesh, ring, feature, base.AlongAxis, base.AcrossAxis, 0.25 * ringWidth))
+  {
+    base.Fit = BaseFit::LocalAlongFeature;
+    base.Window = LocalBaseWindowRings * ringWidth;
+    base.RingUVW.reserve(ring.size());
     for (const int p : ring)
     {
-      const Eigen::Vector3d d = (mesh.Points.row(p).transpose() - base.Centre) / base.Scale;
-      const Eigen::Matrix<double, 6, 1> phi = BaseSurface::Monomials(d.dot(base.AlongAxis), d.dot(base.AcrossAxis));
-      normal.selfadjointView<Eigen::Lower>().rankUpdate(phi);
-      rhs += d.dot(base.Normal) * phi;
+      base.RingUVW.push_back(base.InFrame(mesh.Points.row(p).transpose()));
     }
-    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>, Eigen::Lower> ldlt(normal);
-    const Eigen::Matrix<double, 6, 1> d = ldlt.vectorD();
-    if (ldlt.info() == Eigen::Success && d.minCoeff() > 1e-10 * d.cwiseAbs().maxCoeff())
+    std::sort(base.RingUVW.begin(), base.RingUVW.end(),
+      [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a.y() < b.y(); });
+    return base;
+  }
+  Eigen::Matrix<double, 6, 6> normal = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
+  for (const int p : ring)
+  {
+    const Eigen::Vector3d d = base.InFrame(mesh.Points.row(p).transpose()) / base.Scale;
+    const Eigen::Matrix<double, 6, 1> phi = BaseSurface::Monomials(d.x(), d.y());
+    normal.selfadjointView<Eigen::Lower>().rankUpdate(phi);
+    rhs += d.z() * phi;
+  }
+  const Eigen::LDLT<Eigen::Matrix<double, 6, 6>, Eigen::Lower> ldlt(normal);
+  const Eigen::Matrix<double, 6, 1> d = ldlt.vectorD();
+  if (ldlt.info() == Eigen::Success && d.minCoeff() > 1e-10 * d.cwiseAbs().maxCoeff())
+  {
+    const Eigen::Matrix<double, 6, 1> quadric = ldlt.solve(rhs);
+    if (quadric.allFinite())
     {
-      const Eigen::Matrix<double, 6, 1> quadric = ldlt.solve(rhs);
-      if (quadric.allFinite())
-      {
-        base.Quadric = quadric;
-        base.IsQuadric = true;
-      }
+      base.Quadric = quadric;
+      base.Fit = BaseFit::Quadric;
     }
   }
   return base;
@@ -490,7 +569,7 @@ struct SurfaceMeasurer
 
     FeatureShape shape;
     shape.NumberOfBasePoints = static_cast<Eigen::Index>(ring.size());
-    shape.BaseIsQuadric = base.IsQuadric;
+    shape.Base = base.Fit;
     std::vector<double> heights;
     heights.reserve(feature.Points.size());
     double farthest = 0.0;

@@ -9,18 +9,26 @@
  * same order), so a sheet that moves or tilts as a whole does not change a feature's numbers.
  *
  * Definitions, per feature:
- * - Base surface: a least-squares quadric height function (or plane, see BaseSurfaceModel)
- *   fitted to the ring of surrounding points within BaseRingWidth (mm, along mesh edges) of
- *   the feature. Which points count as surroundings: for a fold the wall (id 0); for a polyp
- *   the wall and folds, so a polyp on a fold is measured from the fold around it; without
- *   types, every point not in the feature. The base's frame is the ring's principal plane,
- *   its normal oriented like the surface normals of the ring. A quadric is fitted only when
- *   the ring surrounds the feature: along each of four in-plane directions (the stretch axis,
+ * - Base surface: fitted by least squares to the ring of surrounding points within
+ *   BaseRingWidth (mm, along mesh edges) of the feature. Which points count as surroundings:
+ *   for a fold the wall (id 0); for a polyp the wall and folds, so a polyp on a fold is
+ *   measured from the fold around it; without types, every point not in the feature. The
+ *   base's frame is the ring's principal plane (u along the stretch axis, v across it, w the
+ *   normal, oriented like the surface normals of the ring). BaseSurfaceModel::Plane: that
+ *   plane. BaseSurfaceModel::Quadric (default): a quadric height function w(u, v) when the
+ *   ring surrounds the feature: along each of four in-plane directions (the stretch axis,
  *   across it and the two diagonals) the ring must reach beyond the feature's extent on both
  *   ends by a quarter of BaseRingWidth. Otherwise (the two strips beside a full-width fold,
- *   a feature along the border) the base is a plane: two strips leave a quadric's curvature
- *   across the gap to a lever arm of one ring width, and a slight bend of the strips then
- *   moved a stretched fold's base by more than its height (BaseIsQuadric reports which).
+ *   a feature along the border) a local fit under each point: w = a + b du + c dv + d dv^2
+ *   over the ring points within 4 BaseRingWidth of the point across the axis (du, dv their
+ *   offsets from it), linear along the axis and quadratic across it; the point's height is
+ *   taken along that surface's normal. Two strips leave a curvature along the axis, across
+ *   the gap, to a lever arm of one ring width (a slight bend of the strips then moved a
+ *   stretched fold's base by more than its height), but they pin the base down along the
+ *   fold, where a stretched CT sheet bows across its width by several mm: a plane fitted to
+ *   the whole ring put a fold that had flattened to 0.5 mm at 4.8 mm. Where a window has no
+ *   ring point on one side of the point along the axis, the plane gives its height.
+ *   FeatureShape::Base reports which fit was used.
  * - Point height: distance along the base normal from the base to the point, signed so that
  *   the feature's farthest point is positive (the feature's bulge side). Height = maximum
  *   point height (mm). PointHeight (output per point): that signed height for points of a
@@ -72,6 +80,14 @@ enum class BaseSurfaceModel : int
   Quadric = 1 ///< a plane unless the ring surrounds the feature (see the file comment)
 };
 
+/// The base surface a feature was measured from.
+enum class BaseFit : int
+{
+  Plane = 0,
+  Quadric = 1,
+  LocalAlongFeature = 2 ///< a local fit under each point, along a feature the ring does not surround
+};
+
 struct FeatureMetricsOptions
 {
   Eigen::Vector3d StretchAxis = Eigen::Vector3d::UnitX(); ///< normalised internally
@@ -91,7 +107,7 @@ struct FeatureShape
   double Diameter = 0.0;         ///< mm
   Eigen::Index NumberOfBasePoints = 0;
   Eigen::Index NumberOfCurvaturePoints = 0; ///< points the maximum curvature was taken over
-  bool BaseIsQuadric = false;
+  BaseFit Base = BaseFit::Plane;  ///< the base surface used (see the file comment)
   bool CurvatureFromInterior = true;
 };
 

@@ -135,7 +135,7 @@ TEST(FeatureMetrics, HalfSineFoldHeightCurvatureAndWidths)
   EXPECT_NEAR(fold.After.MaximumCurvature, crest, 0.03 * crest);
   EXPECT_TRUE(fold.After.CurvatureFromInterior);
   // The ring is two strips beside the full-width fold: it cannot pin a quadric down.
-  EXPECT_FALSE(fold.After.BaseIsQuadric);
+  EXPECT_EQ(fold.After.Base, BaseFit::LocalAlongFeature);
   EXPECT_NEAR(fold.After.WidthAlongAxis, FoldWidth, 1e-9);
   EXPECT_NEAR(fold.After.WidthAcrossAxis, 20.0, 1e-9);
   EXPECT_NEAR(fold.After.Diameter, std::hypot(FoldWidth, 20.0), 1e-9);
@@ -261,11 +261,12 @@ TEST(FeatureMetrics, TiltedSheetMeasuresTheFoldFromItsOwnSurroundings)
   EXPECT_NEAR(r.Features[0].After.WidthAlongAxis, FoldWidth, 1e-9);
 }
 
-TEST(FeatureMetrics, FullWidthFoldIsMeasuredFromAPlaneUnderTheDefaultBase)
+TEST(FeatureMetrics, FullWidthFoldIsMeasuredFromItsStripsAlongTheFold)
 {
-  // A full-width fold's ring is two strips across the sheet; bent a little (a sag across the
-  // strips), they let a quadric's curvature across the gap run away under the fold. The
-  // default base must give the plane's height, on a stretched and tilted sheet.
+  // A full-width fold's ring is two strips across the sheet; bent a little along the axis (a
+  // sag across the strips), they let a quadric's curvature across the gap run away under the
+  // fold. The default base (linear along the axis under each point) must give the plane's
+  // height on a stretched and tilted sheet.
   Labelled sheet = FoldSheet();
   const Eigen::Matrix3d tilt = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix();
   for (Eigen::Index i = 0; i < sheet.Mesh.NumberOfPoints(); ++i)
@@ -279,13 +280,44 @@ TEST(FeatureMetrics, FullWidthFoldIsMeasuredFromAPlaneUnderTheDefaultBase)
   plane.BaseModel = BaseSurfaceModel::Plane;
   const FeatureShape byDefault = Measure(sheet, Options(1.5, tilt * Eigen::Vector3d::UnitX())).Features[0].After;
   const FeatureShape byPlane = Measure(sheet, plane).Features[0].After;
-  Report("full-width fold: default-base height, mm", byDefault.Height);
-  Report("full-width fold: plane-base height, mm", byPlane.Height);
-  EXPECT_FALSE(byDefault.BaseIsQuadric);
-  EXPECT_NEAR(byDefault.Height, byPlane.Height, 1e-9);
+  Report("full-width fold, sagging strips: default-base height, mm", byDefault.Height);
+  Report("full-width fold, sagging strips: plane-base height, mm", byPlane.Height);
+  EXPECT_EQ(byDefault.Base, BaseFit::LocalAlongFeature);
+  EXPECT_EQ(byPlane.Base, BaseFit::Plane);
+  EXPECT_NEAR(byDefault.Height, 0.3 * FoldHeight, 0.05 * 0.3 * FoldHeight);
   EXPECT_NEAR(byPlane.Height, 0.3 * FoldHeight, 0.05 * 0.3 * FoldHeight);
   // A polyp's ring surrounds it: the quadric stays.
-  EXPECT_TRUE(Measure(PolypDisc(), Options(1.0)).Features[0].After.BaseIsQuadric);
+  EXPECT_EQ(Measure(PolypDisc(), Options(1.0)).Features[0].After.Base, BaseFit::Quadric);
+
+  // The whole sheet bowed across its width, fold and wall alike (2 mm from the middle to the
+  // edges; a stretched CT sheet bows so): the fold is still 4 mm above the wall beside it
+  // everywhere. A plane fitted to the whole ring puts the base at the ring's mean height and
+  // the fold's ends 1.3 mm higher than they are; the local base follows the bow.
+  Labelled bowed = FoldSheet();
+  for (Eigen::Index i = 0; i < bowed.Mesh.NumberOfPoints(); ++i)
+  {
+    bowed.Mesh.Points(i, 2) += 2.0 * (1.0 - std::cos(Pi * bowed.Mesh.Points(i, 1) / 20.0));
+  }
+  FeatureMetricsOptions bowedPlane = Options(1.5);
+  bowedPlane.BaseModel = BaseSurfaceModel::Plane;
+  const FeatureMetricsResult local = Measure(bowed, Options(1.5));
+  const FeatureShape bowedByPlane = Measure(bowed, bowedPlane).Features[0].After;
+  Report("full-width fold, bowed sheet: default-base height, mm", local.Features[0].After.Height);
+  Report("full-width fold, bowed sheet: plane-base height, mm", bowedByPlane.Height);
+  EXPECT_EQ(local.Features[0].After.Base, BaseFit::LocalAlongFeature);
+  EXPECT_NEAR(local.Features[0].After.Height, FoldHeight, 0.01 * FoldHeight);
+  EXPECT_GT(bowedByPlane.Height, 1.2 * FoldHeight);
+  // Every crest point, at any y, stands the fold's height above the base under it (along the
+  // base's normal there, so by the cosine of the bow's slope less at the edges).
+  for (Eigen::Index i = 0; i < bowed.Mesh.NumberOfPoints(); ++i)
+  {
+    if (std::abs(bowed.Mesh.Points(i, 0) - (FoldStart + 0.5 * FoldWidth)) < 1e-9)
+    {
+      const double slope = 2.0 * Pi / 20.0 * std::sin(Pi * bowed.Mesh.Points(i, 1) / 20.0);
+      ASSERT_NEAR(local.PointHeight[i], FoldHeight / std::sqrt(1.0 + slope * slope), 0.02 * FoldHeight)
+        << "crest point at y = " << bowed.Mesh.Points(i, 1);
+    }
+  }
 }
 
 TEST(FeatureMetrics, FoldCarryingAPolypKeepsItsCrestCurvatureWhenStretched)
