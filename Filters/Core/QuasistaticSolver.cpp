@@ -926,7 +926,8 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
   {
     HessianMode mode = std::isinf(exactFailedAt) || residual < 1e-2 * exactFailedAt ? HessianMode::Exact
                                                                                    : HessianMode::Projected;
-    Clock::time_point t0 = Clock::now();
+    const Clock::time_point iterationStart = Clock::now();
+    Clock::time_point t0 = iterationStart;
     const EnergyValue energy = Assemble(P, u, loadFraction, inertia, mode, ctx.Gradient, ctx.BaseValues, ctx.Bending);
     log.AssemblySeconds += SecondsSince(t0);
     const Eigen::VectorXd g = FreePart(P, ctx.Gradient);
@@ -976,6 +977,9 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
     int dampingIncreases = 0;
     log.StepLengthHistory.push_back(0.0);
     log.DampingHistory.push_back(0.0);
+    log.KrylovHistory.push_back(0);
+    log.ProjectedHistory.push_back(0);
+    log.IterationSecondsHistory.push_back(0.0);
     while (!stepped && ctx.AdaptiveDamping <= MaximumDamping)
     {
       // Near the solution the damping falls with the squared residual; once this iteration had
@@ -1015,6 +1019,7 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
         log.FactorizationSeconds += coarseSeconds;
         log.SolveSeconds += SecondsSince(t0) - coarseSeconds;
         log.KrylovIterations += krylov;
+        log.KrylovHistory.back() += krylov;
         log.CoarseFactorizations += ctx.Multilevel->Factorizations - factorizationsBefore;
         log.PreconditionerLevels = static_cast<int>(ctx.Multilevel->Levels.size());
         ctx.Multilevel->RefreshCoarse = krylov > MultilevelPreconditioner::RefreshAfterIterations;
@@ -1033,6 +1038,7 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
           haveDirection = haveDirection && g.dot(dx) < 0.0;
           log.SolveSeconds += SecondsSince(t0);
           log.KrylovIterations += krylov;
+          log.KrylovHistory.back() += krylov;
           log.ReusedFactorizations += haveDirection ? 1 : 0;
           ctx.RefactorizeNext = !haveDirection || krylov > MaximumKrylovIterations / 2;
         }
@@ -1115,6 +1121,7 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
       u.swap(trial);
       log.StepLengthHistory.back() = alpha;
       log.ProjectedIterations += mode == HessianMode::Projected ? 1 : 0;
+      log.ProjectedHistory.back() = mode == HessianMode::Projected ? 1 : 0;
       if (alpha == 1.0)
       {
         ctx.AdaptiveDamping = std::max(ctx.DampingFloor, 0.1 * ctx.AdaptiveDamping);
@@ -1125,6 +1132,7 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
       }
       stepped = true;
     }
+    log.IterationSecondsHistory.back() = SecondsSince(iterationStart);
     if (!stepped)
     {
       break;

@@ -235,6 +235,9 @@ struct StretchStepLog
   std::vector<double> EnergyHistory;   ///< Pi before each iteration and at the end
   std::vector<double> StepLengthHistory; ///< per iteration: the line search's accepted fraction of the Newton step (0: none)
   std::vector<double> DampingHistory;    ///< per iteration: the relative damping eps of the accepted (or last tried) solve
+  std::vector<int> KrylovHistory;        ///< per iteration: CG iterations of all its linear solves
+  std::vector<char> ProjectedHistory;    ///< per iteration: 1 when it ended with projected element stiffnesses
+  std::vector<double> IterationSecondsHistory; ///< per iteration: seconds from its assembly to its accepted step
 };
 
 struct QuasistaticStretchResult

@@ -112,6 +112,11 @@ void PrintLog(const QuasistaticStretchResult& r)
     {
       std::printf(" %.2g", length);
     }
+    std::printf("\n      per iteration: cg (p: projected stiffnesses) / seconds");
+    for (std::size_t k = 0; k < log.KrylovHistory.size(); ++k)
+    {
+      std::printf(" %d%s/%.2f", log.KrylovHistory[k], log.ProjectedHistory[k] ? "p" : "", log.IterationSecondsHistory[k]);
+    }
     std::printf("\n");
   }
 }

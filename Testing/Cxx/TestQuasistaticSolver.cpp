@@ -315,6 +315,11 @@ TEST(QuasistaticSolver, AbortAndUnconvergedStepKeepTheLastGoodState)
   EXPECT_EQ(unconverged.Message.find("needle"), std::string::npos) << unconverged.Message;
   EXPECT_EQ(unconverged.Log[0].StepLengthHistory.size(), 1u);
   EXPECT_EQ(unconverged.Log[0].DampingHistory.size(), 1u);
+  ASSERT_EQ(unconverged.Log[0].KrylovHistory.size(), 1u);
+  ASSERT_EQ(unconverged.Log[0].ProjectedHistory.size(), 1u);
+  ASSERT_EQ(unconverged.Log[0].IterationSecondsHistory.size(), 1u);
+  EXPECT_EQ(unconverged.Log[0].ProjectedHistory[0], unconverged.Log[0].ProjectedIterations);
+  EXPECT_GT(unconverged.Log[0].IterationSecondsHistory[0], 0.0);
 
   // The same with a needle triangle (a point moved to 1e-3 mm from its neighbour): the message
   // names it and the fix.
@@ -619,6 +624,13 @@ void ExpectIterativeSolverMatchesDirect(const QuasistaticStretchOptions& iterati
         factorizations += log.Factorizations;
         coarseFactorizations += log.CoarseFactorizations;
         krylov += log.KrylovIterations;
+        // The per-iteration counts add up to the step's.
+        int perIteration = 0;
+        for (const int k : log.KrylovHistory)
+        {
+          perIteration += k;
+        }
+        EXPECT_EQ(perIteration, log.KrylovIterations);
       }
     }
   };
