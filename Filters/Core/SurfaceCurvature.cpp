@@ -26,8 +26,16 @@ constexpr int UnknownsOfDegree(int degree)
   return (degree + 1) * (degree + 2) / 2;
 }
 
-/// Fewest weighted points accepted for a fit of that degree: a little more than the unknowns,
-/// so that a fit never just interpolates a handful of points.
+/// Fewest points accepted for a fit of that degree: a little more than the unknowns, so that a
+/// fit never just interpolates a handful of points. Above the quadric they are effective
+/// points, Kish's count (sum w)^2 / sum w^2 of the weights, since the weights fall to zero at
+/// the radius (on a regular mesh it is 5/9 of the points within it): counting every point of
+/// positive weight let a cubic through 13 points, most of them near the radius, fit noise. On a
+/// stretched CT sheet (about 0.7 mm spacing, radius 1.5 mm) single points then had a principal
+/// curvature of 18 1/mm between neighbours at 0.05, and a fold's maximum curvature came out up
+/// to 15 times what it was before the stretch. The quadric, the fallback, counts every point
+/// of positive weight: on effective points the test phantom's sheet (about 1 mm spacing) lost
+/// the fit at two thirds of its points.
 int MinimumPointsOfDegree(int degree)
 {
   const int unknowns = UnknownsOfDegree(degree);
@@ -349,16 +357,20 @@ SurfaceCurvatureResult ComputeSurfaceCurvature(const TriangleMesh& mesh, const S
     result.NeighbourCount[v] = static_cast<int>(members.size());
     const Eigen::Vector3d centre = mesh.Points.row(v).transpose();
     local.clear();
-    int weighted = 0;
+    double weightSum = 0.0, weightSquares = 0.0;
+    int weightedPoints = 0;
     for (const int m : members)
     {
       LocalPoint p;
       p.Offset = (mesh.Points.row(m).transpose() - centre) / radius;
       const double falloff = 1.0 - p.Offset.squaredNorm();
       p.Weight = areas[m] * falloff * falloff;
-      weighted += p.Weight > 0.0 ? 1 : 0;
+      weightSum += p.Weight;
+      weightedPoints += p.Weight > 0.0 ? 1 : 0;
+      weightSquares += p.Weight * p.Weight;
       local.push_back(p);
     }
+    const double effectivePoints = weightSquares > 0.0 ? weightSum * weightSum / weightSquares : 0.0;
     Eigen::Vector3d normal = ringNormals.row(v).transpose();
     if (normal.squaredNorm() == 0.0)
     {
@@ -377,7 +389,8 @@ SurfaceCurvatureResult ComputeSurfaceCurvature(const TriangleMesh& mesh, const S
       usedDegree = 0;
       for (int degree = wantedDegree; degree >= 2; --degree)
       {
-        if (weighted >= MinimumPointsOfDegree(degree) && FitOfDegree(degree, local, t1, t2, normal, jet))
+        const double support = degree == 2 ? static_cast<double>(weightedPoints) : effectivePoints;
+        if (support >= MinimumPointsOfDegree(degree) && FitOfDegree(degree, local, t1, t2, normal, jet))
         {
           usedDegree = degree;
           break;

@@ -18,8 +18,13 @@
  *   spheres and sines, the main bias at large radii: relative bias about 0.17 (Radius / r)^2
  *   on a sphere of radius r with degrees 2 and 3, under 1e-4 with 4, which however overshoots
  *   next to creases), constant term included (approximation, not interpolation, so noise at
- *   the vertex is smoothed). Mesh-boundary vertices use BoundaryFitDegree (2). Weights: vertex area times (1 - (d / Radius)^2)^2, smooth
- *   and zero at the radius, so results vary continuously with the mesh.
+ *   the vertex is smoothed). Mesh-boundary vertices use BoundaryFitDegree (2). Weights:
+ *   vertex area times (1 - (d / Radius)^2)^2, smooth and zero at the radius, so results vary
+ *   continuously with the mesh. A cubic or quartic is fitted only when the neighbourhood's
+ *   effective number of points, (sum w)^2 / sum w^2 (5/9 of the points on a regular mesh),
+ *   exceeds its unknowns by the degree (13 for a cubic, 19 for a quartic), a quadric when 7
+ *   points have a positive weight; otherwise the next lower degree (ReducedDegree). So a
+ *   Radius of two or three mesh spacings gives quadrics rather than cubics that fit the noise.
  * - Curvatures: eigenvalues of the shape operator of the fitted graph at the origin
  *   (first and second fundamental forms, exact for a tilted graph).
  *

@@ -309,11 +309,20 @@ TEST(SurfaceCurvature, TooFewNeighboursAreReportedNotThrown)
 
   // 1.5 spacings on a grid: 9 points, enough for a quadric, not for the cubic asked for.
   const TriangleMesh grid = HeightField(0, 10, 0, 10, 11, 11, [](double x, double y) { return 0.01 * (x * x + y * y); });
+  const int centre = 5 * 11 + 5;
   const SurfaceCurvatureResult reduced = Curvature(grid, 1.5);
-  EXPECT_EQ(reduced.NeighbourCount[5 * 11 + 5], 9);
-  EXPECT_EQ(reduced.FitStatus[5 * 11 + 5], CurvatureFitStatus::ReducedDegree);
+  EXPECT_EQ(reduced.NeighbourCount[centre], 9);
+  EXPECT_EQ(reduced.FitStatus[centre], CurvatureFitStatus::ReducedDegree);
   EXPECT_GT(reduced.NumberOfReducedFits, 0);
-  EXPECT_NEAR(reduced.MeanCurvature[5 * 11 + 5], -0.02, 0.002) << "the quadric still measures the bowl";
+  EXPECT_NEAR(reduced.MeanCurvature[centre], -0.02, 0.002) << "the quadric still measures the bowl";
+  // A cubic counts effective points, (sum w)^2 / sum w^2, since the weights fall to zero at
+  // the radius: 2.5 spacings hold 21 points but 10.8 effective ones, fewer than the cubic's 13.
+  const SurfaceCurvatureResult wider = Curvature(grid, 2.5);
+  EXPECT_EQ(wider.NeighbourCount[centre], 21);
+  EXPECT_EQ(wider.FitStatus[centre], CurvatureFitStatus::ReducedDegree);
+  EXPECT_NEAR(wider.MeanCurvature[centre], -0.02, 0.002);
+  // 3.5 spacings: 37 points, 21.4 effective: the cubic.
+  EXPECT_EQ(Curvature(grid, 3.5).FitStatus[centre], CurvatureFitStatus::Full);
 }
 
 TEST(SurfaceCurvature, BadInputThrowsWithProblemAndFix)
