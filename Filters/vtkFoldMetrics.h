@@ -155,7 +155,9 @@ public:
   /**
    * Width in mm, along the mesh, of the ring of surrounding points each feature's base
    * surface is fitted to (default 2), and the base model: PLANE or QUADRIC (default; a
-   * least-squares quadric height function, so a polyp on a fold is measured from the fold).
+   * least-squares quadric height function, so a polyp on a fold is measured from the fold,
+   * where the ring surrounds the feature; beside a fold spanning the sheet a fit under each
+   * point, linear along the axis and quadratic across it: see foldremoval::FeatureMetrics).
    */
   vtkSetMacro(BaseRingWidth, double);
   vtkGetMacro(BaseRingWidth, double);

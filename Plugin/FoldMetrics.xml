@@ -218,8 +218,11 @@
           fold). The quadric is used only when the ring surrounds the feature: along the
           stretch axis, across it and both diagonals the ring must reach beyond the feature on
           both ends by a quarter of the Base Ring Width. Otherwise (the two strips beside a
-          fold that spans the whole sheet, a feature along the border) a plane is fitted, since
-          two strips cannot pin down the quadric's curvature across the gap between them.
+          fold that spans the whole sheet, a feature along the border) the base is fitted under
+          each point to the ring within 4 Base Ring Widths across the axis, linear along the
+          axis and quadratic across it: two strips cannot pin down a curvature across the gap
+          between them, but they follow a sheet that bows across its width, as a stretched CT
+          sheet does. Plane: one plane through the ring, for every feature.
         </Documentation>
       </IntVectorProperty>
 
