@@ -274,6 +274,29 @@ TEST(QuasistaticSolver, BadInputGivesAnErrorStatus)
   o = defaults;
   o.YoungModulus = -1.0;
   expectError(good, o, "Young");
+  // Every other option out of its range, each with its own message.
+  const std::vector<std::pair<std::function<void(QuasistaticStretchOptions&)>, std::string>> badOptions = {
+    { [](QuasistaticStretchOptions& b) { b.YoungModulus = std::nan(""); }, "Young" },
+    { [](QuasistaticStretchOptions& b) { b.Thickness = 0.0; }, "thickness" },
+    { [](QuasistaticStretchOptions& b) { b.BendingLength = -0.1; }, "bending length" },
+    { [](QuasistaticStretchOptions& b) { b.Axis = Eigen::Vector3d(std::nan(""), 0.0, 0.0); }, "not finite" },
+    { [](QuasistaticStretchOptions& b) { b.EndForce = -1.0; }, "end force" },
+    { [](QuasistaticStretchOptions& b) { b.NumberOfLoadSteps = 0; }, "number of load steps" },
+    { [](QuasistaticStretchOptions& b) { b.AutomaticStop = true; b.StopStretch = 1.0; }, "stop stretch" },
+    { [](QuasistaticStretchOptions& b) { b.AutomaticStop = true; b.StopPercentile = 0.0; }, "stop percentile" },
+    { [](QuasistaticStretchOptions& b) { b.Tolerance = 0.0; }, "tolerance" },
+    { [](QuasistaticStretchOptions& b) { b.MaximumNewtonIterations = 0; }, "Newton iterations" },
+    { [](QuasistaticStretchOptions& b) { b.DampingFloor = 1.0; }, "damping floor" },
+    { [](QuasistaticStretchOptions& b) { b.MaximumStepRefinements = 31; }, "step refinements" },
+    { [](QuasistaticStretchOptions& b) { b.Inertial = true; b.Density = 0.0; }, "inertial mode" },
+    { [](QuasistaticStretchOptions& b) { b.Inertial = true; b.Duration = -1.0; }, "inertial mode" },
+  };
+  for (const auto& [spoil, words] : badOptions)
+  {
+    o = defaults;
+    spoil(o);
+    expectError(good, o, words);
+  }
   // Two pieces: a strip plus a separate patch that touches neither end.
   TriangleMesh pieces = good;
   const Eigen::Index np = good.NumberOfPoints(), ntri = good.NumberOfTriangles();
