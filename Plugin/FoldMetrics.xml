@@ -183,7 +183,10 @@
         <Documentation>
           Degree of the height polynomial fitted around each point (default 3; 2 is a quadric,
           4 also absorbs the quartic bias of spheres and sines but overshoots next to creases).
-          Points on the mesh boundary use degree 2.
+          Points on the mesh boundary use degree 2. A cubic needs 13 effective points, a quartic
+          19 (the weights fall to zero at the radius: about 5/9 of the points within it count),
+          otherwise a lower degree is fitted; so at a radius of two or three mesh spacings the
+          fits are quadrics.
         </Documentation>
       </IntVectorProperty>
 
