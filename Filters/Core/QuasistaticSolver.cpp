@@ -42,6 +42,16 @@ constexpr double InitialDamping = 1e-3;
 constexpr double MaximumDamping = 1e8;
 /// Conjugate-gradient iterations allowed with a reused factorization before refactorizing.
 constexpr int MaximumKrylovIterations = 30;
+/// After the exact stiffness failed at residual r, projected stiffnesses are used until the
+/// residual is below this fraction of r. The projected Newton iteration converges linearly, so
+/// waiting long costs iterations: on the 1M-point fold sheet the state carried to the input
+/// mesh (residual 130) took projected steps to 2.3, 0.09 and 0.03 with 1e-2, then an exact step
+/// that did not lower the residual; with 0.1 the exact matrix is tried again at 2.3 (fails),
+/// then at 0.09 (succeeds): 6 Newton and 170 CG iterations instead of 7 and 220, the whole run
+/// 201 s against 277 s in the same session (300k points: 6 and 121 against 7 and 147). The
+/// 100k sheet takes the same path either way; the CT phantoms' sheets give the same fold and
+/// polyp numbers in about the same time (benchmark phantom stretch 105 s against 112 s).
+constexpr double ExactRetryResidualDrop = 0.1;
 /// Conjugate-gradient iterations allowed with the multilevel preconditioner.
 constexpr int MaximumMultilevelIterations = 300;
 /// Energy rises below this fraction of the summed terms are round-off (up to 10^4 terms; the
@@ -918,14 +928,16 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
   bool converged = false;
   // Exact element stiffnesses first (see the design note); projected ones when the exact
   // matrix is not positive definite. After such a failure the step stays projected until the
-  // residual has dropped 100-fold, then tries the exact matrix again (quadratic end-game).
+  // residual has dropped 10-fold (ExactRetryResidualDrop), then tries the exact matrix again
+  // (quadratic end-game).
   double exactFailedAt = Infinity;
   double residual = Infinity;
   bool lastStepNegligible = false;
   for (int iteration = 0;; ++iteration)
   {
-    HessianMode mode = std::isinf(exactFailedAt) || residual < 1e-2 * exactFailedAt ? HessianMode::Exact
-                                                                                   : HessianMode::Projected;
+    HessianMode mode = std::isinf(exactFailedAt) || residual < ExactRetryResidualDrop * exactFailedAt
+      ? HessianMode::Exact
+      : HessianMode::Projected;
     const Clock::time_point iterationStart = Clock::now();
     Clock::time_point t0 = iterationStart;
     const EnergyValue energy = Assemble(P, u, loadFraction, inertia, mode, ctx.Gradient, ctx.BaseValues, ctx.Bending);
