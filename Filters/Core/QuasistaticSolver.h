@@ -18,7 +18,8 @@
  *   definite is it re-assembled with per-element projections to positive semi-definite (membrane:
  *   clamping the closed-form eigenvalues of d2psi/dF2; hinge: a 9x9 eigen-clamp of its
  *   translation-free block), and the step stays projected until the residual has dropped
- *   10-fold (100-fold cost the 1M-point sheet an iteration and a fifth of its CG work). Measured on a fold sheet (2.5k points): projecting every hinge made Newton linear
+ *   10-fold (100-fold cost the 1M-point sheet an iteration and a fifth of its CG work).
+ *   Measured on a fold sheet (2.5k points): projecting every hinge made Newton linear
  *   (rate ~0.6, 380 iterations for the run, 10x the assembly time); projecting every membrane
  *   triangle (the near-zero out-of-plane and twist modes of a sheet under uniaxial tension)
  *   still left a linear tail (rate ~0.15); exact stiffness gave quadratic convergence and
