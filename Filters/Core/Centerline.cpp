@@ -1,5 +1,6 @@
 #include "Centerline.h"
 
+#include "ParallelFor.h"
 #include "VoxelComponents.h"
 
 #include <Eigen/Dense>
@@ -11,7 +12,6 @@
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
 namespace foldremoval
 {
@@ -50,46 +50,6 @@ public:
 private:
   const std::function<bool(double)>& Callback;
 };
-
-int ThreadCount(int requested)
-{
-  if (requested > 0)
-  {
-    return requested;
-  }
-  const unsigned hw = std::thread::hardware_concurrency();
-  return hw == 0 ? 1 : static_cast<int>(hw);
-}
-
-/// Runs body(lo, hi) on [begin, end) split into contiguous chunks, one per thread.
-template <typename Body>
-void ParallelFor(int begin, int end, int threads, const Body& body)
-{
-  const int n = end - begin;
-  if (n <= 0)
-  {
-    return;
-  }
-  threads = std::max(1, std::min(threads, n));
-  if (threads == 1)
-  {
-    body(begin, end);
-    return;
-  }
-  std::vector<std::thread> workers;
-  workers.reserve(threads - 1);
-  for (int t = 1; t < threads; ++t)
-  {
-    const int lo = begin + static_cast<int>(static_cast<long long>(n) * t / threads);
-    const int hi = begin + static_cast<int>(static_cast<long long>(n) * (t + 1) / threads);
-    workers.emplace_back([&body, lo, hi]() { body(lo, hi); });
-  }
-  body(begin, begin + static_cast<int>(static_cast<long long>(n) / threads));
-  for (auto& w : workers)
-  {
-    w.join();
-  }
-}
 
 std::string FormatPoint(const Eigen::Vector3d& p)
 {
