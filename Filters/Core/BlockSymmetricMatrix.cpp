@@ -4,9 +4,135 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <thread>
 
 namespace foldremoval
 {
+
+ColumnSplit SplitColumns(const int* start, const int* rows, int columns, bool diagonalInColumns)
+{
+  ColumnSplit split;
+  const long long work = static_cast<long long>(start[columns] - start[0]) + (diagonalInColumns ? 0 : columns);
+  split.Split = columns;
+  for (int j = 0; j < columns; ++j)
+  {
+    if (2LL * (start[j] - start[0] + (diagonalInColumns ? 0 : j)) >= work)
+    {
+      split.Split = j;
+      break;
+    }
+  }
+  for (int j = 0; j < split.Split; ++j)
+  {
+    for (int k = start[j]; k < start[j + 1]; ++k)
+    {
+      if (rows[k] >= split.Split)
+      {
+        split.Deferred.push_back(k);
+        split.DeferredColumns.push_back(j);
+      }
+    }
+  }
+  // Below this many columns a product takes well under a millisecond, against tens of
+  // microseconds to start a thread.
+  constexpr int ThreadedMinimumColumns = 20000;
+  split.Threaded = columns >= ThreadedMinimumColumns && std::thread::hardware_concurrency() > 1;
+  return split;
+}
+
+void LowerSymmetricProduct::SetPattern(const Matrix& lower)
+{
+  if (lower.rows() != lower.cols() || !lower.isCompressed())
+  {
+    throw std::invalid_argument("LowerSymmetricProduct: the matrix must be square and compressed");
+  }
+  const int* start = lower.outerIndexPtr();
+  const int* rows = lower.innerIndexPtr();
+  for (Eigen::Index j = 0; j < lower.cols(); ++j)
+  {
+    for (int k = start[j]; k < start[j + 1]; ++k)
+    {
+      if (rows[k] < j || (k > start[j] && rows[k] <= rows[k - 1]))
+      {
+        throw std::invalid_argument("LowerSymmetricProduct: the matrix must be lower triangular with sorted rows");
+      }
+    }
+  }
+  this->Columns =
+    SplitColumns(lower.outerIndexPtr(), lower.innerIndexPtr(), static_cast<int>(lower.cols()), true);
+  this->NonZeros = lower.nonZeros();
+}
+
+void LowerSymmetricProduct::Multiply(const Matrix& lower, const Eigen::VectorXd& x, Eigen::VectorXd& y) const
+{
+  if (lower.nonZeros() != this->NonZeros || !lower.isCompressed())
+  {
+    throw std::invalid_argument("LowerSymmetricProduct: the matrix does not have the pattern given to SetPattern");
+  }
+  const int n = static_cast<int>(lower.cols());
+  y.resize(n);
+  const int* start = lower.outerIndexPtr();
+  const int* rows = lower.innerIndexPtr();
+  const double* values = lower.valuePtr();
+  const double* xp = x.data();
+  double* yp = y.data();
+  const int* deferred = this->Columns.Deferred.data();
+  const int* deferredColumns = this->Columns.DeferredColumns.data();
+  const int deferredCount = static_cast<int>(this->Columns.Deferred.size());
+  // Columns [first, last), whose rows [first, end) this part owns (and zeroes first). The rows
+  // are sorted, so a column's diagonal comes first and its deferred entries (the first part's
+  // rows >= Split) last; those add only their mirror here.
+  auto columns = [=](int first, int last, int end) {
+    std::fill(yp + first, yp + end, 0.0);
+    int q = 0;
+    for (int j = first; j < last; ++j)
+    {
+      const double xj = xp[j];
+      int k = start[j];
+      const int columnEnd = start[j + 1];
+      double sum = 0.0;
+      if (k < columnEnd && rows[k] == j)
+      {
+        sum = values[k] * xj;
+        ++k;
+      }
+      const int ownEnd = q < deferredCount && deferredColumns[q] == j ? deferred[q] : columnEnd;
+      while (q < deferredCount && deferredColumns[q] == j)
+      {
+        ++q;
+      }
+      for (; k < ownEnd; ++k)
+      {
+        const int i = rows[k];
+        const double a = values[k];
+        yp[i] += a * xj;
+        sum += a * xp[i];
+      }
+      for (; k < columnEnd; ++k)
+      {
+        sum += values[k] * xp[rows[k]];
+      }
+      yp[j] += sum;
+    }
+  };
+  const int split = this->Columns.Split;
+  if (this->IsThreaded())
+  {
+    std::thread second([&] { columns(split, n, n); });
+    columns(0, split, split);
+    second.join();
+  }
+  else
+  {
+    columns(split, n, n);
+    columns(0, split, split);
+  }
+  for (std::size_t q = 0; q < this->Columns.Deferred.size(); ++q)
+  {
+    const int k = this->Columns.Deferred[q];
+    yp[rows[k]] += values[k] * xp[this->Columns.DeferredColumns[q]];
+  }
+}
 
 DofBlocks VertexDofBlocks(const std::vector<int>& freeIndex, int numberOfFree)
 {
@@ -112,6 +238,8 @@ void BlockSymmetricMatrix::SetPattern(const Matrix& lower, const DofBlocks& bloc
   }
   this->Off.assign(9 * this->Rows.size(), 0.0f);
   this->Diagonal.assign(9 * static_cast<std::size_t>(numberOfBlocks), 0.0);
+
+  this->Columns = SplitColumns(this->ColumnStart.data(), this->Rows.data(), numberOfBlocks, false);
 }
 
 void BlockSymmetricMatrix::SetValues(const Matrix& lower)
@@ -146,28 +274,74 @@ void BlockSymmetricMatrix::SubtractProduct(const Eigen::VectorXd& x, Eigen::Vect
   const double* diagonal = this->Diagonal.data();
   const float* off = this->Off.data();
   const int* rows = this->Rows.data();
-  for (int lo = 0; lo < blocks; ++lo)
-  {
-    const double x0 = xp[3 * lo], x1 = xp[3 * lo + 1], x2 = xp[3 * lo + 2];
-    const double* d = diagonal + 9 * lo;
-    double s0 = d[0] * x0 + d[1] * x1 + d[2] * x2;
-    double s1 = d[3] * x0 + d[4] * x1 + d[5] * x2;
-    double s2 = d[6] * x0 + d[7] * x1 + d[8] * x2;
-    for (int k = this->ColumnStart[lo]; k < this->ColumnStart[lo + 1]; ++k)
+  const int* columnStart = this->ColumnStart.data();
+  const int* deferred = this->Columns.Deferred.data();
+  const int* deferredColumns = this->Columns.DeferredColumns.data();
+  const int deferredCount = static_cast<int>(this->Columns.Deferred.size());
+  // Block columns [first, last). A column's rows are sorted, so its deferred blocks (the first
+  // part's rows >= Split) come last; those add only their mirror here.
+  auto columns = [=](int first, int last) {
+    int q = 0;
+    for (int lo = first; lo < last; ++lo)
     {
-      const float* b = off + 9 * static_cast<std::size_t>(k);
-      double* yh = yp + 3 * rows[k];
-      const double* xh = xp + 3 * rows[k];
-      yh[0] -= b[0] * x0 + b[1] * x1 + b[2] * x2;
-      yh[1] -= b[3] * x0 + b[4] * x1 + b[5] * x2;
-      yh[2] -= b[6] * x0 + b[7] * x1 + b[8] * x2;
-      s0 += b[0] * xh[0] + b[3] * xh[1] + b[6] * xh[2];
-      s1 += b[1] * xh[0] + b[4] * xh[1] + b[7] * xh[2];
-      s2 += b[2] * xh[0] + b[5] * xh[1] + b[8] * xh[2];
+      const double x0 = xp[3 * lo], x1 = xp[3 * lo + 1], x2 = xp[3 * lo + 2];
+      const double* d = diagonal + 9 * static_cast<std::size_t>(lo);
+      double s0 = d[0] * x0 + d[1] * x1 + d[2] * x2;
+      double s1 = d[3] * x0 + d[4] * x1 + d[5] * x2;
+      double s2 = d[6] * x0 + d[7] * x1 + d[8] * x2;
+      int k = columnStart[lo];
+      const int columnEnd = columnStart[lo + 1];
+      const int ownEnd = q < deferredCount && deferredColumns[q] == lo ? deferred[q] : columnEnd;
+      while (q < deferredCount && deferredColumns[q] == lo)
+      {
+        ++q;
+      }
+      for (; k < ownEnd; ++k)
+      {
+        const float* b = off + 9 * static_cast<std::size_t>(k);
+        const double* xh = xp + 3 * static_cast<std::size_t>(rows[k]);
+        double* yh = yp + 3 * static_cast<std::size_t>(rows[k]);
+        yh[0] -= b[0] * x0 + b[1] * x1 + b[2] * x2;
+        yh[1] -= b[3] * x0 + b[4] * x1 + b[5] * x2;
+        yh[2] -= b[6] * x0 + b[7] * x1 + b[8] * x2;
+        s0 += b[0] * xh[0] + b[3] * xh[1] + b[6] * xh[2];
+        s1 += b[1] * xh[0] + b[4] * xh[1] + b[7] * xh[2];
+        s2 += b[2] * xh[0] + b[5] * xh[1] + b[8] * xh[2];
+      }
+      for (; k < columnEnd; ++k)
+      {
+        const float* b = off + 9 * static_cast<std::size_t>(k);
+        const double* xh = xp + 3 * static_cast<std::size_t>(rows[k]);
+        s0 += b[0] * xh[0] + b[3] * xh[1] + b[6] * xh[2];
+        s1 += b[1] * xh[0] + b[4] * xh[1] + b[7] * xh[2];
+        s2 += b[2] * xh[0] + b[5] * xh[1] + b[8] * xh[2];
+      }
+      yp[3 * lo] -= s0;
+      yp[3 * lo + 1] -= s1;
+      yp[3 * lo + 2] -= s2;
     }
-    yp[3 * lo] -= s0;
-    yp[3 * lo + 1] -= s1;
-    yp[3 * lo + 2] -= s2;
+  };
+  const int split = this->Columns.Split;
+  if (this->IsThreaded())
+  {
+    std::thread second([&] { columns(split, blocks); });
+    columns(0, split);
+    second.join();
+  }
+  else
+  {
+    columns(split, blocks);
+    columns(0, split);
+  }
+  for (std::size_t q = 0; q < this->Columns.Deferred.size(); ++q)
+  {
+    const std::size_t k = static_cast<std::size_t>(this->Columns.Deferred[q]);
+    const float* b = off + 9 * k;
+    const double* xl = xp + 3 * static_cast<std::size_t>(this->Columns.DeferredColumns[q]);
+    double* yh = yp + 3 * static_cast<std::size_t>(rows[k]);
+    yh[0] -= b[0] * xl[0] + b[1] * xl[1] + b[2] * xl[2];
+    yh[1] -= b[3] * xl[0] + b[4] * xl[1] + b[5] * xl[2];
+    yh[2] -= b[6] * xl[0] + b[7] * xl[1] + b[8] * xl[2];
   }
 }
 

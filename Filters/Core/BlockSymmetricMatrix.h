@@ -1,7 +1,8 @@
 /**
  * @file BlockSymmetricMatrix.h
- * @brief A symmetric sparse matrix stored in 3x3 blocks, single-precision off the diagonal,
- * for the products y -= A x of the stretch's multilevel preconditioner, VTK-free.
+ * @brief Symmetric sparse products on two threads for the stretch's conjugate gradients: a
+ * matrix stored in 3x3 blocks, single-precision off the diagonal, for the products y -= A x of
+ * the multilevel preconditioner, and y = A x on a scalar lower triangle, VTK-free.
  *
  * Why: a surface stiffness couples vertices of 3 dofs each. In blocks, one row index serves
  * nine values and a fixed-size 3x3 product replaces the per-entry diagonal test of a scalar
@@ -13,6 +14,12 @@
  * stay zero under the product. Only the lower triangle of the scalar matrix is read, in any
  * dof order: each pair of blocks is stored once. The diagonal blocks stay in double precision,
  * so that their inverses (block Jacobi) are those of the matrix itself.
+ *
+ * Both products run on two threads for large matrices. The (block) columns are split into two
+ * halves of about equal work; each half writes only its own rows, and the few entries of the
+ * first half whose rows lie in the second (the "deferred" entries, as many as the ordering's
+ * bandwidth) are applied after both halves. The split does not depend on the threads, so the
+ * result is the same, bit for bit, on one thread or two.
  */
 #ifndef FoldRemoval_BlockSymmetricMatrix_h
 #define FoldRemoval_BlockSymmetricMatrix_h
@@ -24,6 +31,42 @@
 
 namespace foldremoval
 {
+
+/// Columns [0, Split) and [Split, n) of a lower-triangular pattern, of about equal work, and the
+/// entries of the first part whose rows are >= Split (Deferred, with their columns).
+struct ColumnSplit
+{
+  int Split = 0;
+  std::vector<int> Deferred, DeferredColumns;
+  bool Threaded = false; ///< large enough for a second thread, and the machine has one
+};
+
+/// The split of a pattern with `columns` columns: column j holds rows[start[j] .. start[j+1]),
+/// all >= j. `diagonalInColumns`: whether the diagonal is among those entries (else each column
+/// also does the work of one diagonal entry).
+ColumnSplit SplitColumns(const int* start, const int* rows, int columns, bool diagonalInColumns);
+
+/// y = A x for a symmetric matrix given by its lower triangle (column-major, each column's
+/// diagonal entry included when it is not zero), on two threads when it is large.
+class LowerSymmetricProduct
+{
+public:
+  using Matrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+  /// Takes the pattern (square); Multiply then needs a matrix with this pattern.
+  void SetPattern(const Matrix& lower);
+  void Multiply(const Matrix& lower, const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
+  /// Runs the product on the calling thread only (the result is the same either way).
+  void SetSingleThreaded(bool single) { this->SingleThreaded = single; }
+  /// Whether Multiply uses a second thread (large matrix, two or more hardware threads).
+  bool IsThreaded() const { return this->Columns.Threaded && !this->SingleThreaded; }
+  /// Entries applied after the two halves (see the file note).
+  int NumberOfDeferredEntries() const { return static_cast<int>(this->Columns.Deferred.size()); }
+
+private:
+  ColumnSplit Columns;
+  Eigen::Index NonZeros = -1;
+  bool SingleThreaded = false;
+};
 
 /// The block (0..NumberOfBlocks-1) and slot (0..2) of every dof.
 struct DofBlocks
@@ -52,6 +95,12 @@ public:
 
   /// y -= A x on padded vectors (size 3 x NumberOfBlocks()).
   void SubtractProduct(const Eigen::VectorXd& x, Eigen::VectorXd& y) const;
+  /// Runs the product on the calling thread only (the result is the same either way).
+  void SetSingleThreaded(bool single) { this->SingleThreaded = single; }
+  /// Whether SubtractProduct uses a second thread (large matrix, two or more hardware threads).
+  bool IsThreaded() const { return this->Columns.Threaded && !this->SingleThreaded; }
+  /// Off-diagonal blocks applied after the two halves (see the file note).
+  int NumberOfDeferredBlocks() const { return static_cast<int>(this->Columns.Deferred.size()); }
   /// The inverse of diagonal block b restricted to its filled slots, zero elsewhere.
   Eigen::Matrix3d DiagonalBlockInverse(int b) const;
 
@@ -71,6 +120,8 @@ private:
   std::vector<double> Diagonal;
   std::vector<int> DofPadded;
   std::vector<unsigned char> FilledSlots; ///< per block: bit s set when slot s holds a dof
+  ColumnSplit Columns; ///< of the block columns (Off's blocks)
+  bool SingleThreaded = false;
   // Per scalar entry of the pattern: >= 0, its place in Off; < 0, -1 - its place in Diagonal.
   std::vector<int> EntrySlot;
 };

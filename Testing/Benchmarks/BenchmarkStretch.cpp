@@ -121,9 +121,11 @@ void PrintLog(const QuasistaticStretchResult& r)
   }
 }
 
-/// The symmetric product of the last matrix: Eigen's (double, scalar entries; conjugate
-/// gradients use it) against the multilevel preconditioner's (BlockSymmetricMatrix, 3x3 blocks
-/// of the points' dofs), best of 20 each, alternating.
+/// The symmetric product of the last matrix: Eigen's (double, scalar entries, one thread)
+/// against the two the solver uses: LowerSymmetricProduct (double, scalar entries; conjugate
+/// gradients) and BlockSymmetricMatrix (3x3 blocks of the points' dofs, single precision; the
+/// multilevel preconditioner), both on two threads where the machine has them; best of 20
+/// each, alternating.
 void PrintProductTimes(const QuasistaticStretchResult& r)
 {
   const SparseMatrixType& lower = r.LastMatrix;
@@ -131,24 +133,31 @@ void PrintProductTimes(const QuasistaticStretchResult& r)
   BlockSymmetricMatrix blockMatrix;
   blockMatrix.SetPattern(lower, VertexDofBlocks(r.LastMatrixFreeIndex, n));
   blockMatrix.SetValues(lower);
+  LowerSymmetricProduct scalar;
+  scalar.SetPattern(lower);
   const Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(n, -1.0, 1.0);
-  Eigen::VectorXd y(n), xp, yp, z;
+  Eigen::VectorXd y(n), ys(n), xp, yp, z;
   blockMatrix.Pad(x, xp);
-  double eigenBest = 1e300, blockBest = 1e300;
+  double eigenBest = 1e300, scalarBest = 1e300, blockBest = 1e300;
   for (int k = 0; k < 20; ++k)
   {
     auto t0 = std::chrono::steady_clock::now();
     y.noalias() = lower.selfadjointView<Eigen::Lower>() * x;
     eigenBest = std::min(eigenBest, Seconds(t0));
+    t0 = std::chrono::steady_clock::now();
+    scalar.Multiply(lower, x, ys);
+    scalarBest = std::min(scalarBest, Seconds(t0));
     yp.setZero(xp.size());
     t0 = std::chrono::steady_clock::now();
     blockMatrix.SubtractProduct(xp, yp);
     blockBest = std::min(blockBest, Seconds(t0));
   }
   blockMatrix.Unpad(yp, z);
-  std::printf("  symmetric product y = A x: Eigen (double) %.2f ms, 3x3 point blocks (float) %.2f ms, ratio %.2f; "
-              "largest relative difference %.1e\n",
-    1e3 * eigenBest, 1e3 * blockBest, blockBest / eigenBest, (y + z).cwiseAbs().maxCoeff() / y.cwiseAbs().maxCoeff());
+  const double scale = y.cwiseAbs().maxCoeff();
+  std::printf("  symmetric product y = A x (%s): Eigen (double, 1 thread) %.2f ms; the solver's: double %.2f ms "
+              "(ratio %.2f), 3x3 point blocks (float) %.2f ms (ratio %.2f); largest relative differences %.1e, %.1e\n",
+    blockMatrix.IsThreaded() ? "2 threads" : "1 thread", 1e3 * eigenBest, 1e3 * scalarBest, scalarBest / eigenBest,
+    1e3 * blockBest, blockBest / eigenBest, (y - ys).cwiseAbs().maxCoeff() / scale, (y + z).cwiseAbs().maxCoeff() / scale);
 }
 
 /// One size, in a child process so that its peak memory is its own.

@@ -6,12 +6,15 @@
 
 #include <random>
 #include <stdexcept>
+#include <thread>
+#include <utility>
 #include <vector>
 
 namespace
 {
 using foldremoval::BlockSymmetricMatrix;
 using foldremoval::DofBlocks;
+using foldremoval::LowerSymmetricProduct;
 using foldremoval::VertexDofBlocks;
 using Matrix = BlockSymmetricMatrix::Matrix;
 
@@ -49,27 +52,39 @@ std::vector<int> StripFreeIndex(int vertices, int& numberOfFree)
   return freeIndex;
 }
 
-/// A random symmetric matrix coupling the dofs of vertices up to `reach` apart (lower triangle).
-Matrix RandomCoupling(const std::vector<int>& freeIndex, int numberOfFree, int reach, unsigned seed)
+/// A random symmetric matrix coupling the dofs of vertices up to `reach` apart (lower triangle),
+/// and of `farPairs` random pairs of vertices anywhere.
+Matrix RandomCoupling(const std::vector<int>& freeIndex, int numberOfFree, int reach, unsigned seed, int farPairs = 0)
 {
   std::mt19937 random(seed);
   std::uniform_real_distribution<double> value(-1.0, 1.0);
   const int vertices = static_cast<int>(freeIndex.size() / 3);
-  std::vector<Eigen::Triplet<double>> entries;
+  std::uniform_int_distribution<int> vertex(0, vertices - 1);
+  std::vector<std::pair<int, int>> pairs;
   for (int i = 0; i < vertices; ++i)
   {
     for (int j = i; j < vertices && j <= i + reach; ++j)
     {
-      for (int a = 0; a < 3; ++a)
+      pairs.emplace_back(i, j);
+    }
+  }
+  for (int k = 0; k < farPairs; ++k)
+  {
+    const int i = vertex(random), j = vertex(random);
+    pairs.emplace_back(std::min(i, j), std::max(i, j));
+  }
+  std::vector<Eigen::Triplet<double>> entries;
+  for (const auto& [i, j] : pairs)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      for (int b = 0; b < 3; ++b)
       {
-        for (int b = 0; b < 3; ++b)
+        const int r = freeIndex[3 * i + a], c = freeIndex[3 * j + b];
+        if (r >= 0 && c >= 0)
         {
-          const int r = freeIndex[3 * i + a], c = freeIndex[3 * j + b];
-          if (r >= 0 && c >= 0)
-          {
-            const double v = value(random) + (r == c ? 10.0 : 0.0);
-            entries.emplace_back(std::max(r, c), std::min(r, c), v);
-          }
+          const double v = value(random) + (r == c ? 10.0 : 0.0);
+          entries.emplace_back(std::max(r, c), std::min(r, c), v);
         }
       }
     }
@@ -142,6 +157,70 @@ TEST(BlockSymmetricMatrix, ProductEqualsTheScalarSymmetricProduct)
   blocks.SubtractProduct(xp, yp);
   blocks.Unpad(yp, y);
   EXPECT_LT((y + 2.0 * expected).cwiseAbs().maxCoeff(), 2e-6 * expected.cwiseAbs().maxCoeff());
+}
+
+Eigen::VectorXd RandomVector(Eigen::Index size, unsigned seed)
+{
+  std::mt19937 random(seed);
+  std::uniform_real_distribution<double> value(-1.0, 1.0);
+  Eigen::VectorXd x(size);
+  for (Eigen::Index f = 0; f < x.size(); ++f)
+  {
+    x[f] = value(random);
+  }
+  return x;
+}
+
+// Large enough for the second thread (20,000 columns), with couplings far apart so that the
+// first half has entries in the second half's rows (the deferred ones).
+TEST(BlockSymmetricMatrix, LargeProductIsTheSameOnOneThreadOrTwo)
+{
+  int numberOfFree = 0;
+  const std::vector<int> freeIndex = StripFreeIndex(30000, numberOfFree);
+  const Matrix lower = RandomCoupling(freeIndex, numberOfFree, 3, 17, 500);
+  BlockSymmetricMatrix blocks;
+  blocks.SetPattern(lower, VertexDofBlocks(freeIndex, numberOfFree));
+  blocks.SetValues(lower);
+  EXPECT_GT(blocks.NumberOfDeferredBlocks(), 100);
+  EXPECT_EQ(blocks.IsThreaded(), std::thread::hardware_concurrency() > 1);
+  const Eigen::VectorXd x = RandomVector(numberOfFree, 19);
+  const Eigen::VectorXd expected = lower.selfadjointView<Eigen::Lower>() * x;
+  Eigen::VectorXd xp, twoThreads, oneThread, y;
+  blocks.Pad(x, xp);
+  twoThreads.setZero(xp.size());
+  blocks.SubtractProduct(xp, twoThreads);
+  blocks.SetSingleThreaded(true);
+  EXPECT_FALSE(blocks.IsThreaded());
+  oneThread.setZero(xp.size());
+  blocks.SubtractProduct(xp, oneThread);
+  EXPECT_EQ((twoThreads - oneThread).cwiseAbs().maxCoeff(), 0.0);
+  blocks.Unpad(twoThreads, y);
+  EXPECT_LT((y + expected).cwiseAbs().maxCoeff(), 1e-6 * expected.cwiseAbs().maxCoeff());
+}
+
+TEST(LowerSymmetricProduct, EqualsTheSymmetricProductOnOneThreadOrTwo)
+{
+  for (int vertices : { 50, 30000 })
+  {
+    int numberOfFree = 0;
+    const std::vector<int> freeIndex = StripFreeIndex(vertices, numberOfFree);
+    const Matrix lower = RandomCoupling(freeIndex, numberOfFree, 3, 23, vertices / 50);
+    LowerSymmetricProduct product;
+    product.SetPattern(lower);
+    EXPECT_EQ(product.IsThreaded(), vertices > 10000 && std::thread::hardware_concurrency() > 1);
+    EXPECT_GT(product.NumberOfDeferredEntries(), 0) << vertices << " vertices";
+    const Eigen::VectorXd x = RandomVector(numberOfFree, 29);
+    const Eigen::VectorXd expected = lower.selfadjointView<Eigen::Lower>() * x;
+    Eigen::VectorXd y = Eigen::VectorXd::Constant(numberOfFree, 7.0), single;
+    product.Multiply(lower, x, y); // overwrites y
+    EXPECT_LT((y - expected).cwiseAbs().maxCoeff(), 1e-13 * expected.cwiseAbs().maxCoeff()) << vertices << " vertices";
+    product.SetSingleThreaded(true);
+    product.Multiply(lower, x, single);
+    EXPECT_EQ((y - single).cwiseAbs().maxCoeff(), 0.0) << vertices << " vertices";
+    // Another matrix of this size but another pattern is refused.
+    const Matrix other = RandomCoupling(freeIndex, numberOfFree, 2, 23);
+    EXPECT_THROW(product.Multiply(other, x, y), std::invalid_argument);
+  }
 }
 
 TEST(BlockSymmetricMatrix, DiagonalBlockInverseInvertsTheFilledSlotsOnly)
