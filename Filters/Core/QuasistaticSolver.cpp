@@ -4,6 +4,7 @@
 #include "BlockSymmetricMatrix.h"
 #include "MembraneEnergy.h"
 #include "MeshCoarsening.h"
+#include "ParallelFor.h"
 #include "SparseCholesky.h"
 
 #include <Eigen/Geometry>
@@ -52,6 +53,13 @@ constexpr int MaximumKrylovIterations = 30;
 /// 100k sheet takes the same path either way; the CT phantoms' sheets give the same fold and
 /// polyp numbers in about the same time (benchmark phantom stretch 105 s against 112 s).
 constexpr double ExactRetryResidualDrop = 0.1;
+// The share of the hinges whose bending terms the assembly's second thread sums (the calling
+// thread sums the membranes and the other hinges). Measured on a 300k-point fold sheet, 600k
+// triangles and 900k hinges, one thread each: exact membranes 0.37 s, exact hinges 0.49 s;
+// projected membranes 0.31 s, projected hinges 4.1 s (a 9x9 eigen-decomposition per hinge).
+// With these shares the two threads took 0.41 / 0.47 s and 2.7 / 2.6 s.
+constexpr double ExactWorkerHingeShare = 0.85;
+constexpr double ProjectedWorkerHingeShare = 0.53;
 /// Conjugate-gradient iterations allowed with the multilevel preconditioner.
 constexpr int MaximumMultilevelIterations = 300;
 /// Energy rises below this fraction of the summed terms are round-off (up to 10^4 terms; the
@@ -91,6 +99,7 @@ struct Problem
   double BandShift = 0.0;          ///< mm each band moves outwards at load fraction 1 (PrescribedStretch)
   std::vector<int> PinOf;          ///< per vertex: the vertex whose axial coordinate is pinned in its piece, or -1
 
+  LowerSymmetricProduct Product; ///< y = Matrix x (conjugate gradients)
   std::vector<int> FreeIndex; ///< per dof: index among the free dofs, or -1
   int NumberOfFree = 0;
   Eigen::VectorXd PrescribedAtFullLoad; ///< constrained dofs' displacement at load fraction 1
@@ -365,26 +374,27 @@ EnergyValue EvaluatePotential(const Problem& P, const Eigen::VectorXd& u, double
   return value;
 }
 
-/// The bending terms' share of an assembly, kept apart so that they can be assembled on a
-/// second thread while the membrane terms are; reused from one assembly to the next.
+/// The share of an assembly that a second thread sums apart: the bending terms of the first
+/// hinges (the membranes and the other hinges are summed on the calling thread). Reused from
+/// one assembly to the next.
 struct BendingAssembly
 {
   Eigen::VectorXd Gradient;
   std::vector<double> Values;
   double Energy = 0.0;
-  bool Finite = true;
 };
 
 /// Membrane terms: their energy (NaN if a triangle collapsed); gradient and values are added to.
 double AssembleMembranes(const Problem& P, const Eigen::VectorXd& u, HessianMode mode, Eigen::VectorXd& gradient, double* v)
 {
+  // v == nullptr: the gradient only.
   double internal = 0.0;
   Vector9d ge;
   Matrix9d He;
   for (Eigen::Index t = 0; t < P.Triangles.rows(); ++t)
   {
     const double e = MembraneEnergyDerivatives(
-      P.Membranes[t], P.Material, TriangleDisplacements(P, u, t), &ge, &He, mode);
+      P.Membranes[t], P.Material, TriangleDisplacements(P, u, t), &ge, v ? &He : nullptr, mode);
     if (!std::isfinite(e))
     {
       return std::numeric_limits<double>::quiet_NaN();
@@ -395,75 +405,108 @@ double AssembleMembranes(const Problem& P, const Eigen::VectorXd& u, HessianMode
     {
       gradient.segment<3>(3 * vertices[a]) += ge.segment<3>(3 * a);
     }
-    ScatterStiffness<3>(He, vertices, P.TriangleBlocks[t].data(), P.BlockSlots, v);
+    if (v)
+    {
+      ScatterStiffness<3>(He, vertices, P.TriangleBlocks[t].data(), P.BlockSlots, v);
+    }
   }
   return internal;
 }
 
-/// Bending terms into their own gradient and values (zeroed here).
-void AssembleBending(const Problem& P, const Eigen::VectorXd& u, HessianMode mode, BendingAssembly& bending)
+/// Bending terms of hinges [first, last): their energy (NaN if one is not finite); gradient and
+/// values are added to (v == nullptr: the gradient only).
+double AssembleBending(const Problem& P, const Eigen::VectorXd& u, HessianMode mode, std::size_t first,
+  std::size_t last, Eigen::VectorXd& gradient, double* v)
 {
-  bending.Gradient.setZero(3 * P.NumberOfPoints);
-  std::fill(bending.Values.begin(), bending.Values.end(), 0.0);
-  bending.Energy = 0.0;
-  bending.Finite = true;
-  double* v = bending.Values.data();
+  double energy = 0.0;
   Vector12d gb;
   Matrix12d Hb;
-  for (std::size_t h = 0; h < P.Hinges.size(); ++h)
+  for (std::size_t h = first; h < last; ++h)
   {
     const Hinge& hinge = P.Hinges[h];
-    const double e = BendingEnergyDerivatives(P.Bendings[h], P.Rigidity, HingePositions(P, u, hinge), &gb, &Hb, mode);
+    const double e =
+      BendingEnergyDerivatives(P.Bendings[h], P.Rigidity, HingePositions(P, u, hinge), &gb, v ? &Hb : nullptr, mode);
     if (!std::isfinite(e))
     {
-      bending.Finite = false;
-      return;
+      return std::numeric_limits<double>::quiet_NaN();
     }
-    bending.Energy += e;
+    energy += e;
     for (int k = 0; k < 4; ++k)
     {
-      bending.Gradient.segment<3>(3 * hinge.Vertices[k]) += gb.segment<3>(3 * k);
+      gradient.segment<3>(3 * hinge.Vertices[k]) += gb.segment<3>(3 * k);
     }
-    ScatterStiffness<4>(Hb, hinge.Vertices.data(), P.HingeBlocks[h].data(), P.BlockSlots, v);
+    if (v)
+    {
+      ScatterStiffness<4>(Hb, hinge.Vertices.data(), P.HingeBlocks[h].data(), P.BlockSlots, v);
+    }
   }
+  return energy;
 }
 
-/// Gradient (all dofs) and the undamped stiffness values of the free dofs at u. The membrane
-/// and the bending terms are summed apart and then added, on two threads for large meshes
-/// (the same sums in the same order either way, so the result does not depend on the threads).
+/// The hinges [0, WorkerHinges) whose terms the second thread sums: the share that balances the
+/// two threads' times, measured per element and mode (ExactWorkerHingeShare and
+/// ProjectedWorkerHingeShare). It depends only on the mesh and the mode, so that the sums and
+/// their order, hence the result, are the same on one thread or two.
+std::size_t WorkerHinges(const Problem& P, HessianMode mode)
+{
+  const double share = mode == HessianMode::Exact ? ExactWorkerHingeShare : ProjectedWorkerHingeShare;
+  return static_cast<std::size_t>(share * static_cast<double>(P.Hinges.size()));
+}
+
+/// Gradient (all dofs) and the undamped stiffness values of the free dofs at u. The first
+/// hinges' bending terms (WorkerHinges) and the other terms are summed apart and then added, on
+/// two threads for large meshes (the same sums in the same order either way, so the result does
+/// not depend on the threads). values == nullptr: the gradient only.
 EnergyValue Assemble(const Problem& P, const Eigen::VectorXd& u, double loadFraction, const Inertia* inertia,
-  HessianMode mode, Eigen::VectorXd& gradient, std::vector<double>& values, BendingAssembly& bending)
+  HessianMode mode, Eigen::VectorXd& gradient, std::vector<double>* values, BendingAssembly& bending)
 {
   EnergyValue value;
   gradient.setZero(3 * P.NumberOfPoints);
-  std::fill(values.begin(), values.end(), 0.0);
-  double* v = values.data();
+  double* v = nullptr;
+  if (values)
+  {
+    std::fill(values->begin(), values->end(), 0.0);
+    v = values->data();
+  }
   const bool withBending = P.Rigidity > 0.0 && !P.Hinges.empty();
   double internal = 0.0;
   if (withBending)
   {
     // Sized here, so that the worker thread allocates nothing (and cannot throw).
-    bending.Values.resize(values.size());
+    bending.Values.resize(values ? values->size() : 0);
     bending.Gradient.resize(3 * P.NumberOfPoints);
+    const std::size_t split = WorkerHinges(P, values ? mode : HessianMode::Exact);
+    auto workerShare = [&] {
+      bending.Gradient.setZero();
+      std::fill(bending.Values.begin(), bending.Values.end(), 0.0);
+      bending.Energy = AssembleBending(P, u, mode, 0, split, bending.Gradient, v ? bending.Values.data() : nullptr);
+    };
+    auto ownShare = [&] {
+      internal = AssembleMembranes(P, u, mode, gradient, v);
+      if (std::isfinite(internal))
+      {
+        internal += AssembleBending(P, u, mode, split, P.Hinges.size(), gradient, v);
+      }
+    };
     constexpr Eigen::Index ThreadedMinimumTriangles = 20000;
     if (P.Triangles.rows() >= ThreadedMinimumTriangles && std::thread::hardware_concurrency() > 1)
     {
-      std::thread worker([&] { AssembleBending(P, u, mode, bending); });
-      internal = AssembleMembranes(P, u, mode, gradient, v);
+      std::thread worker(workerShare);
+      ownShare();
       worker.join();
     }
     else
     {
-      internal = AssembleMembranes(P, u, mode, gradient, v);
-      AssembleBending(P, u, mode, bending);
+      ownShare();
+      workerShare();
     }
-    if (!std::isfinite(internal) || !bending.Finite)
+    if (!std::isfinite(internal) || !std::isfinite(bending.Energy))
     {
       return value;
     }
     internal += bending.Energy;
     gradient += bending.Gradient;
-    for (std::size_t k = 0; k < values.size(); ++k)
+    for (std::size_t k = 0; v && k < values->size(); ++k)
     {
       v[k] += bending.Values[k];
     }
@@ -490,7 +533,7 @@ EnergyValue Assemble(const Problem& P, const Eigen::VectorXd& u, double loadFrac
       for (int c = 0; c < 3; ++c)
       {
         const int f = P.FreeIndex[3 * i + c];
-        if (f >= 0)
+        if (f >= 0 && v)
         {
           v[P.DiagonalSlot[f]] += P.Mass[i] * invDt2;
         }
@@ -648,28 +691,33 @@ double StretchPercentile(const Problem& P, const Eigen::VectorXd& u, double perc
   return stretchArea.back().first;
 }
 
-/// Conjugate gradients on A x = b (A: lower triangle stored) with a symmetric positive definite
-/// preconditioner (z = precondition(r)). Returns false on breakdown (A not positive definite
-/// along a search direction) or when the relative residual tolerance is not met in time.
-template <class Preconditioner>
-bool PreconditionedConjugateGradient(const SparseMatrixType& A, const Preconditioner& precondition,
+/// Conjugate gradients on A x = b (multiply(x, y) sets y = A x) with a symmetric positive
+/// definite preconditioner (precondition(r, z) sets z). Returns false on breakdown (A not
+/// positive definite along a search direction) or when the relative residual tolerance is not
+/// met in time.
+template <class Operator, class Preconditioner>
+bool PreconditionedConjugateGradient(const Operator& multiply, const Preconditioner& precondition,
   const Eigen::VectorXd& b, double tolerance, int maximumIterations, Eigen::VectorXd& x, int& iterations)
 {
   iterations = 0;
   const double target = tolerance * b.norm();
-  x = precondition(b);
-  Eigen::VectorXd r = b - A.selfadjointView<Eigen::Lower>() * x;
+  precondition(b, x);
+  Eigen::VectorXd Ap(b.size());
+  multiply(x, Ap);
+  Eigen::VectorXd r = b - Ap;
   if (r.norm() <= target)
   {
     return true;
   }
-  Eigen::VectorXd z = precondition(r);
+  // The work vectors live through the whole solve: a fresh vector per iteration would cost a
+  // page fault per 4 KB (on 1M points, a fifth of the solve went to the kernel).
+  Eigen::VectorXd z(b.size());
+  precondition(r, z);
   Eigen::VectorXd p = z;
   double rz = r.dot(z);
-  Eigen::VectorXd Ap(b.size());
   for (iterations = 1; iterations <= maximumIterations; ++iterations)
   {
-    Ap.noalias() = A.selfadjointView<Eigen::Lower>() * p;
+    multiply(p, Ap);
     const double pAp = p.dot(Ap);
     if (!(pAp > 0.0))
     {
@@ -682,13 +730,14 @@ bool PreconditionedConjugateGradient(const SparseMatrixType& A, const Preconditi
     {
       // The updated residual drifts from b - A x on ill-conditioned systems: check the true one
       // and go on from it when it is not small enough yet.
-      r = b - A.selfadjointView<Eigen::Lower>() * x;
+      multiply(x, Ap);
+      r = b - Ap;
       if (r.norm() <= target)
       {
         return true;
       }
     }
-    z = precondition(r);
+    precondition(r, z);
     const double rzNext = r.dot(z);
     p = z + (rzNext / rz) * p;
     rz = rzNext;
@@ -709,7 +758,9 @@ struct ProlongationLevel
 /// prolongation from the next coarser level. The products use the matrix in 3x3 blocks rounded
 /// to single precision (BlockSymmetricMatrix), on padded vectors (three entries per block).
 /// Single precision alone (scalar entries): on 100k points 0.90x the solve time per Newton
-/// iteration (1.31 vs 1.46 s, 5 runs each), the same CG iteration counts.
+/// iteration (1.31 vs 1.46 s, 5 runs each), the same CG iteration counts. The block inverses
+/// are single precision too, and each Chebyshev update is one pass over the blocks (on two
+/// threads where the products are), as the whole smoother is bound by memory traffic.
 struct SmoothingLevel
 {
   ProlongationLevel Transfer;
@@ -717,11 +768,12 @@ struct SmoothingLevel
   SparseMatrixType Galerkin;                      ///< lower triangle, below the finest level
   const SparseMatrixType* A = nullptr;            ///< the level's matrix (lower triangle)
   BlockSymmetricMatrix Blocks;                    ///< A in blocks, single precision
-  std::vector<Eigen::Matrix3d> BlockInverse;      ///< of A's diagonal blocks; zero where padded
+  std::vector<float> BlockInverse;                ///< of A's diagonal blocks, 9 per block; zero where padded
   double LargestEigenvalue = 0.0;
   Eigen::VectorXd TopEigenvector;
   // Work vectors, kept so that no cycle allocates them again.
   mutable Eigen::VectorXd Direction, SmootherResidual, CycleResidual, PaddedResidual, PaddedSolution, Free;
+  mutable Eigen::VectorXd CoarseResidual, CoarseCorrection, Correction;
 
   static constexpr int ChebyshevDegree = 3;
   static constexpr double ChebyshevRange = 30.0;
@@ -734,29 +786,70 @@ struct SmoothingLevel
       this->Blocks.SetPattern(matrix, this->Transfer.Blocks);
     }
     this->Blocks.SetValues(matrix);
-    this->BlockInverse.resize(this->Blocks.NumberOfBlocks());
+    this->BlockInverse.resize(9 * static_cast<std::size_t>(this->Blocks.NumberOfBlocks()));
     for (int b = 0; b < this->Blocks.NumberOfBlocks(); ++b)
     {
-      this->BlockInverse[b] = this->Blocks.DiagonalBlockInverse(b);
+      const Eigen::Matrix3d inverse = this->Blocks.DiagonalBlockInverse(b);
+      for (int q = 0; q < 9; ++q)
+      {
+        this->BlockInverse[9 * static_cast<std::size_t>(b) + q] = static_cast<float>(inverse(q / 3, q % 3));
+      }
     }
     this->EstimateLargestEigenvalue();
   }
 
-  /// The next coarser level's Galerkin matrix P^T A P (lower triangle).
+  /// The next coarser level's Galerkin matrix P^T A P (lower triangle). With A = H + H^T, H the
+  /// strict lower triangle plus half the diagonal, it is M + M^T with M = P^T H P: the products
+  /// run on half of A's entries, and the whole A is never formed. Measured on 300k points (the
+  /// 860k-dof level): 1.4 s against 2.2 s for P^T A P from the whole A, 350 MB less peak memory.
   SparseMatrixType CoarseMatrix() const
   {
-    const SparseMatrixType full = this->A->selfadjointView<Eigen::Lower>();
-    const SparseMatrixType product = this->Restriction * full * this->Transfer.Prolongation;
-    return product.triangularView<Eigen::Lower>();
+    SparseMatrixType half = *this->A;
+    for (Eigen::Index j = 0; j < half.outerSize(); ++j)
+    {
+      for (SparseMatrixType::InnerIterator it(half, j); it; ++it)
+      {
+        if (it.row() == j)
+        {
+          it.valueRef() *= 0.5;
+        }
+      }
+    }
+    const SparseMatrixType m = this->Restriction * (half * this->Transfer.Prolongation);
+    const SparseMatrixType sum = m + SparseMatrixType(m.transpose());
+    return sum.triangularView<Eigen::Lower>();
   }
 
-  /// z += scale D^-1 r (padded vectors).
-  void AddJacobi(const Eigen::VectorXd& r, double scale, Eigen::VectorXd& z) const
+  /// d = keep d + scale D^-1 r, then z += d when z is given (padded vectors; keep == 0 sets d
+  /// without reading it).
+  void JacobiUpdate(const Eigen::VectorXd& r, double keep, double scale, Eigen::VectorXd& d, Eigen::VectorXd* z) const
   {
-    for (std::size_t b = 0; b < this->BlockInverse.size(); ++b)
-    {
-      z.segment<3>(3 * b) += scale * (this->BlockInverse[b] * r.segment<3>(3 * b));
-    }
+    const float* inverse = this->BlockInverse.data();
+    const double* rp = r.data();
+    double* dp = d.data();
+    double* zp = z ? z->data() : nullptr;
+    auto blocks = [=](int first, int last) {
+      for (int b = first; b < last; ++b)
+      {
+        const float* m = inverse + 9 * static_cast<std::size_t>(b);
+        const double* rb = rp + 3 * static_cast<std::size_t>(b);
+        double* db = dp + 3 * static_cast<std::size_t>(b);
+        const double j[3] = { m[0] * rb[0] + m[1] * rb[1] + m[2] * rb[2], m[3] * rb[0] + m[4] * rb[1] + m[5] * rb[2],
+          m[6] * rb[0] + m[7] * rb[1] + m[8] * rb[2] };
+        for (int q = 0; q < 3; ++q)
+        {
+          db[q] = (keep == 0.0 ? 0.0 : keep * db[q]) + scale * j[q];
+        }
+        if (zp)
+        {
+          double* zb = zp + 3 * static_cast<std::size_t>(b);
+          zb[0] += db[0];
+          zb[1] += db[1];
+          zb[2] += db[2];
+        }
+      }
+    };
+    ParallelFor(0, this->Blocks.NumberOfBlocks(), this->Blocks.IsThreaded() ? 2 : 1, blocks);
   }
 
   /// Power iteration for the largest eigenvalue of D^-1 A: 30 iterations from a rough start,
@@ -782,8 +875,7 @@ struct SmoothingLevel
     {
       y.setZero();
       this->Blocks.SubtractProduct(-x, y);
-      z.setZero();
-      this->AddJacobi(y, 1.0, z);
+      this->JacobiUpdate(y, 0.0, 1.0, z, nullptr);
       lambda = z.norm() / x.norm();
       x = z / z.norm();
     }
@@ -797,18 +889,15 @@ struct SmoothingLevel
     const double theta = 0.5 * (upper + lower), delta = 0.5 * (upper - lower), sigma = theta / delta;
     double rhoOld = 1.0 / sigma;
     Eigen::VectorXd& d = this->Direction;
-    d.setZero(r.size());
-    this->AddJacobi(r, 1.0 / theta, d);
-    z += d;
+    d.resize(r.size());
+    this->JacobiUpdate(r, 0.0, 1.0 / theta, d, &z);
     Eigen::VectorXd& residual = this->SmootherResidual;
     residual = r;
     for (int k = 1; k < ChebyshevDegree; ++k)
     {
       this->Blocks.SubtractProduct(d, residual);
       const double rho = 1.0 / (2.0 * sigma - rhoOld);
-      d *= rho * rhoOld;
-      this->AddJacobi(residual, 2.0 * rho / delta, d);
-      z += d;
+      this->JacobiUpdate(residual, rho * rhoOld, 2.0 * rho / delta, d, &z);
       rhoOld = rho;
     }
   }
@@ -864,12 +953,13 @@ struct MultilevelPreconditioner
     return this->Coarse.isFactorized();
   }
 
-  /// One V-cycle from level k on the residual r (free dofs of level k).
-  Eigen::VectorXd Cycle(std::size_t k, const Eigen::VectorXd& r) const
+  /// z = one V-cycle from level k on the residual r (free dofs of level k).
+  void Cycle(std::size_t k, const Eigen::VectorXd& r, Eigen::VectorXd& z) const
   {
     if (k == this->Levels.size())
     {
-      return this->Coarse.solve(r);
+      z = this->Coarse.solve(r);
+      return;
     }
     const SmoothingLevel& level = this->Levels[k];
     Eigen::VectorXd& rp = level.PaddedResidual;
@@ -881,21 +971,20 @@ struct MultilevelPreconditioner
     t = rp;
     level.Blocks.SubtractProduct(zp, t);
     level.Blocks.Unpad(t, level.Free);
-    const Eigen::VectorXd correction =
-      level.Transfer.Prolongation * this->Cycle(k + 1, level.Restriction * level.Free);
-    for (Eigen::Index f = 0; f < correction.size(); ++f)
+    level.CoarseResidual.noalias() = level.Restriction * level.Free;
+    this->Cycle(k + 1, level.CoarseResidual, level.CoarseCorrection);
+    level.Correction.noalias() = level.Transfer.Prolongation * level.CoarseCorrection;
+    for (Eigen::Index f = 0; f < level.Correction.size(); ++f)
     {
-      zp[level.Blocks.PaddedIndex(static_cast<int>(f))] += correction[f];
+      zp[level.Blocks.PaddedIndex(static_cast<int>(f))] += level.Correction[f];
     }
     t = rp;
     level.Blocks.SubtractProduct(zp, t);
     level.Smooth(t, zp);
-    Eigen::VectorXd z;
     level.Blocks.Unpad(zp, z);
-    return z;
   }
 
-  Eigen::VectorXd operator()(const Eigen::VectorXd& r) const { return this->Cycle(0, r); }
+  void operator()(const Eigen::VectorXd& r, Eigen::VectorXd& z) const { this->Cycle(0, r, z); }
 };
 
 struct NewtonContext
@@ -931,16 +1020,25 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
   // residual has dropped 10-fold (ExactRetryResidualDrop), then tries the exact matrix again
   // (quadratic end-game).
   double exactFailedAt = Infinity;
+  bool projected = false; ///< since the exact matrix failed at exactFailedAt
   double residual = Infinity;
   bool lastStepNegligible = false;
   for (int iteration = 0;; ++iteration)
   {
-    HessianMode mode = std::isinf(exactFailedAt) || residual < ExactRetryResidualDrop * exactFailedAt
-      ? HessianMode::Exact
-      : HessianMode::Projected;
+    HessianMode mode = HessianMode::Exact;
     const Clock::time_point iterationStart = Clock::now();
     Clock::time_point t0 = iterationStart;
-    const EnergyValue energy = Assemble(P, u, loadFraction, inertia, mode, ctx.Gradient, ctx.BaseValues, ctx.Bending);
+    if (projected)
+    {
+      // The retry rule must see this state's residual, not the last state's: the gradient first
+      // (a fifth of the exact assembly's time). Measured on a 1M-point fold sheet: the rule had
+      // kept the second Newton iteration projected at a residual 57 times below the failure's.
+      Assemble(P, u, loadFraction, inertia, HessianMode::Exact, ctx.Gradient, nullptr, ctx.Bending);
+      projected = FreePart(P, ctx.Gradient).norm() / LoadScale(P, ctx.Gradient, loadFraction) >=
+        ExactRetryResidualDrop * exactFailedAt;
+      mode = projected ? HessianMode::Projected : HessianMode::Exact;
+    }
+    const EnergyValue energy = Assemble(P, u, loadFraction, inertia, mode, ctx.Gradient, &ctx.BaseValues, ctx.Bending);
     log.AssemblySeconds += SecondsSince(t0);
     const Eigen::VectorXd g = FreePart(P, ctx.Gradient);
     residual = g.norm() / LoadScale(P, ctx.Gradient, loadFraction);
@@ -1015,6 +1113,7 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
       // below the tolerance, so no linear solve is asked for more than a tenth of it.
       const double krylovTolerance = std::max(std::min(1e-2, residual), 0.1 * ctx.Tolerance / residual);
       bool solveFailed = false;
+      auto multiply = [&P](const Eigen::VectorXd& x, Eigen::VectorXd& y) { P.Product.Multiply(P.Matrix, x, y); };
       if (ctx.Multilevel)
       {
         t0 = Clock::now();
@@ -1024,7 +1123,7 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
         if (ctx.Multilevel->SetMatrix(P.Matrix))
         {
           haveDirection = PreconditionedConjugateGradient(
-            P.Matrix, *ctx.Multilevel, -g, krylovTolerance, MaximumMultilevelIterations, dx, krylov);
+            multiply, *ctx.Multilevel, -g, krylovTolerance, MaximumMultilevelIterations, dx, krylov);
           haveDirection = haveDirection && g.dot(dx) < 0.0;
         }
         const double coarseSeconds = ctx.Multilevel->FactorizationSeconds - factorizationSecondsBefore;
@@ -1045,8 +1144,8 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
           t0 = Clock::now();
           int krylov = 0;
           haveDirection = PreconditionedConjugateGradient(
-            P.Matrix, [&ctx](const Eigen::VectorXd& r) { return ctx.Cholesky->solve(r); }, -g, krylovTolerance,
-            MaximumKrylovIterations, dx, krylov);
+            multiply, [&ctx](const Eigen::VectorXd& r, Eigen::VectorXd& z) { z = ctx.Cholesky->solve(r); }, -g,
+            krylovTolerance, MaximumKrylovIterations, dx, krylov);
           haveDirection = haveDirection && g.dot(dx) < 0.0;
           log.SolveSeconds += SecondsSince(t0);
           log.KrylovIterations += krylov;
@@ -1077,9 +1176,10 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
         {
           mode = HessianMode::Projected;
           exactFailedAt = residual;
+          projected = true;
           t0 = Clock::now();
           Eigen::VectorXd unusedGradient;
-          Assemble(P, u, loadFraction, inertia, mode, unusedGradient, ctx.BaseValues, ctx.Bending);
+          Assemble(P, u, loadFraction, inertia, mode, unusedGradient, &ctx.BaseValues, ctx.Bending);
           log.AssemblySeconds += SecondsSince(t0);
           continue;
         }
@@ -1513,6 +1613,7 @@ std::string BuildProblem(const TriangleMesh& mesh, const QuasistaticStretchOptio
   }
   P.LoadScaleFloor = 1e-3 * P.Material.Mu * o.Thickness * P.MeanEdgeLength * std::sqrt(static_cast<double>(n));
   BuildPattern(P);
+  P.Product.SetPattern(P.Matrix);
   return std::string();
 }
 
