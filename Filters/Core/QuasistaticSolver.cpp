@@ -51,7 +51,8 @@ constexpr int MaximumKrylovIterations = 30;
 /// then at 0.09 (succeeds): 6 Newton and 170 CG iterations instead of 7 and 220, the whole run
 /// 201 s against 277 s in the same session (300k points: 6 and 121 against 7 and 147). The
 /// 100k sheet takes the same path either way; the CT phantoms' sheets give the same fold and
-/// polyp numbers in about the same time (benchmark phantom stretch 105 s against 112 s).
+/// polyp numbers in about the same time (benchmark phantom stretch 105 s against 112 s). (Those
+/// runs applied the rule to the previous state's residual; it now reads the current state's.)
 constexpr double ExactRetryResidualDrop = 0.1;
 // The share of the hinges whose bending terms the assembly's second thread sums (the calling
 // thread sums the membranes and the other hinges). Measured on a 300k-point fold sheet, 600k
@@ -62,6 +63,14 @@ constexpr double ExactWorkerHingeShare = 0.85;
 constexpr double ProjectedWorkerHingeShare = 0.53;
 /// Conjugate-gradient iterations allowed with the multilevel preconditioner.
 constexpr int MaximumMultilevelIterations = 300;
+// Largest relative linear residual asked of conjugate gradients (the inexact Newton forcing
+// term, while the force residual r is above it). Far from equilibrium a Newton step's error
+// is the model's, not the solve's, and conjugate gradients stopped early keep clear of the
+// negative curvature that made the exact stiffness fail. Measured on the 1M-point fold sheet
+// (the input mesh, from the carried state): 0.1 gave 6 Newton and 108 CG iterations, none
+// projected, against 5 and 135 with two projected for 1e-2; 126 s in all against 154 s.
+// 300k: 34 s against 40 s.
+constexpr double MaximumForcing = 0.1;
 /// Energy rises below this fraction of the summed terms are round-off (up to 10^4 terms; the
 /// round-off of a sum grows like the square root of its number of terms, so larger meshes allow
 /// sqrt(terms / 10^4) times as much: on 100k points, 500k terms, energies at the same state
@@ -1108,10 +1117,11 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
       // (cheap when the stiffness changed little), a fresh factorization otherwise.
       Eigen::VectorXd dx;
       bool haveDirection = false;
-      // Inexact Newton: the linear residual relative to the force residual, min(1e-2, r) keeps
-      // the convergence quadratic; near the end the step need only bring the force residual
-      // below the tolerance, so no linear solve is asked for more than a tenth of it.
-      const double krylovTolerance = std::max(std::min(1e-2, residual), 0.1 * ctx.Tolerance / residual);
+      // Inexact Newton: the linear residual relative to the force residual, min(MaximumForcing,
+      // r), keeps the convergence quadratic; near the end the step need only bring the force
+      // residual below the tolerance, so no linear solve is asked for more than a tenth of it.
+      const double krylovTolerance =
+        std::max(std::min(MaximumForcing, residual), 0.1 * ctx.Tolerance / residual);
       bool solveFailed = false;
       auto multiply = [&P](const Eigen::VectorXd& x, Eigen::VectorXd& y) { P.Product.Multiply(P.Matrix, x, y); };
       if (ctx.Multilevel)
