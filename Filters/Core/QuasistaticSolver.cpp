@@ -63,14 +63,18 @@ constexpr double ExactWorkerHingeShare = 0.85;
 constexpr double ProjectedWorkerHingeShare = 0.53;
 /// Conjugate-gradient iterations allowed with the multilevel preconditioner.
 constexpr int MaximumMultilevelIterations = 300;
-// Largest relative linear residual asked of conjugate gradients (the inexact Newton forcing
-// term, while the force residual r is above it). Far from equilibrium a Newton step's error
-// is the model's, not the solve's, and conjugate gradients stopped early keep clear of the
-// negative curvature that made the exact stiffness fail. Measured on the 1M-point fold sheet
-// (the input mesh, from the carried state): 0.1 gave 6 Newton and 108 CG iterations, none
-// projected, against 5 and 135 with two projected for 1e-2; 126 s in all against 154 s.
-// 300k: 34 s against 40 s.
+// Largest relative linear residual asked of multilevel-preconditioned conjugate gradients (the
+// inexact Newton forcing term, while the force residual r is above it). Far from equilibrium a
+// Newton step's error is the model's, not the solve's, and conjugate gradients stopped early
+// keep clear of the negative curvature that made the exact stiffness fail. Measured on the
+// 1M-point fold sheet (the input mesh, from the carried state): 0.1 gave 6 Newton and 108 CG
+// iterations, none projected, against 5 and 135 with two projected for 1e-2; 126 s in all
+// against 154 s. 300k: 34 s against 40 s. With a reused factorization as the preconditioner the
+// cap stays MaximumReuseForcing: there a Newton iteration costs an assembly and often a
+// factorization, and on the benchmark phantom's CT sheet (81k points, Cholesky) 0.1 took 65
+// Newton iterations against 61.
 constexpr double MaximumForcing = 0.1;
+constexpr double MaximumReuseForcing = 1e-2;
 /// Energy rises below this fraction of the summed terms are round-off (up to 10^4 terms; the
 /// round-off of a sum grows like the square root of its number of terms, so larger meshes allow
 /// sqrt(terms / 10^4) times as much: on 100k points, 500k terms, energies at the same state
@@ -1120,8 +1124,8 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
       // Inexact Newton: the linear residual relative to the force residual, min(MaximumForcing,
       // r), keeps the convergence quadratic; near the end the step need only bring the force
       // residual below the tolerance, so no linear solve is asked for more than a tenth of it.
-      const double krylovTolerance =
-        std::max(std::min(MaximumForcing, residual), 0.1 * ctx.Tolerance / residual);
+      const double krylovTolerance = std::max(
+        std::min(ctx.Multilevel ? MaximumForcing : MaximumReuseForcing, residual), 0.1 * ctx.Tolerance / residual);
       bool solveFailed = false;
       auto multiply = [&P](const Eigen::VectorXd& x, Eigen::VectorXd& y) { P.Product.Multiply(P.Matrix, x, y); };
       if (ctx.Multilevel)
