@@ -18,7 +18,10 @@
  *   definite is it re-assembled with per-element projections to positive semi-definite (membrane:
  *   clamping the closed-form eigenvalues of d2psi/dF2; hinge: a 9x9 eigen-clamp of its
  *   translation-free block), and the step stays projected until the residual has dropped
- *   10-fold (100-fold cost the 1M-point sheet an iteration and a fifth of its CG work).
+ *   10-fold (100-fold cost the 1M-point sheet an iteration and a fifth of its CG work); while
+ *   projected, each iteration first assembles the gradient alone, so that the rule reads the
+ *   current state's residual (it had read the previous state's and kept an iteration projected
+ *   at a residual 57 times below the failure's).
  *   Measured on a fold sheet (2.5k points): projecting every hinge made Newton linear
  *   (rate ~0.6, 380 iterations for the run, 10x the assembly time); projecting every membrane
  *   triangle (the near-zero out-of-plane and twist modes of a sheet under uniaxial tension)
@@ -43,17 +46,22 @@
  *   each, Galerkin coarse matrices P^T K P, P the interpolation from the next coarser level, the
  *   coarsest one factorized by CHOLMOD; see MultilevelPreconditioner in the .cpp), no
  *   factorization of this level's matrix at all, and the memory stays linear in the mesh (1M
- *   points: under 7 GB, where a Cholesky factor alone needs over 6 GB). On 100k points: 61 CG
+ *   points: under 5 GB, where a Cholesky factor alone needs over 6 GB). On 100k points: 61 CG
  *   iterations for the 5 Newton iterations, 8.7-8.9 s in all, against 10.7-11.2 s in the same
  *   session with the earlier two-level form (the 16.8k-point level's Galerkin matrix factorized,
  *   whose solves took a third of the CG time, smoothing products on scalar entries) and 13-15 s
  *   with one Cholesky factorization of the fine matrix. The smoothing products use the matrix in
- *   3x3 point blocks, single precision off the diagonal (BlockSymmetricMatrix.h): 0.6 times the
- *   time of Eigen's double-precision symmetric product.
+ *   3x3 point blocks, single precision off the diagonal (BlockSymmetricMatrix.h), and all products
+ *   run on two threads with a split that does not change the result: on 1M points 0.4 times the
+ *   time of Eigen's double-precision symmetric product for the blocks, 0.7-0.9 for the double
+ *   product that CG itself uses (both bound by memory bandwidth).
  *   A breakdown (matrix not positive definite) is handled as a failed factorization. The CG
- *   tolerance relative to the force residual r is max(min(1e-2, r), 0.1 Tolerance / r): inexact
+ *   tolerance relative to the force residual r is max(min(c, r), 0.1 Tolerance / r): inexact
  *   Newton that stays quadratic, without asking the last solves for more than the tolerance
- *   needs.
+ *   needs; c = 0.1 with the multilevel preconditioner (far from equilibrium CG stopped early
+ *   also keeps clear of the negative curvature that breaks the exact solve: on 1M points no
+ *   projected iteration, 108 CG against 135) and 1e-2 with a reused factorization (0.1 cost the
+ *   benchmark phantom's CT sheet 4 Newton iterations more).
  * - Line search. Armijo back-tracking on Pi, with Pi = +infinity for a collapsed triangle
  *   (det C <= 1e-16) and for a triangle whose normal turns by more than 90 degrees within one
  *   iteration (a flip); an energy rise below 4e-15 sqrt(max(1, terms / 10^4)) of the magnitude of
@@ -115,7 +123,12 @@
  *   mesh runs the whole load path itself.
  * - Assembly. The CSC pattern (lower triangle) of the free DOFs is built once from the vertex
  *   adjacency of triangles and hinges; every element block has precomputed value slots, so
- *   assembly writes straight into the matrix (no triplets). Symbolic analysis once per run.
+ *   assembly writes straight into the matrix (no triplets). Symbolic analysis once per run. On
+ *   meshes of 20k triangles or more a second thread sums the first hinges' terms into arrays of
+ *   its own (85 % of the hinges for exact stiffnesses, 53 % for projected ones, whose 9x9
+ *   eigen-decompositions cost 13 times as much), the calling thread the membranes and the other
+ *   hinges; the split depends only on the mesh and the mode, so the result does not depend on
+ *   the threads.
  *
  * Units: lengths mm, E in Pa (N/m^2, paper: 50,000), forces N, energies N mm (mJ), energy
  * density J/m^3 (Pa), density kg/m^3, time s.
