@@ -397,10 +397,10 @@ struct BendingAssembly
   double Energy = 0.0;
 };
 
-/// Membrane terms: their energy (NaN if a triangle collapsed); gradient and values are added to.
+/// Membrane terms: their energy (NaN if a triangle collapsed); gradient and values are added to
+/// (v == nullptr: the gradient only).
 double AssembleMembranes(const Problem& P, const Eigen::VectorXd& u, HessianMode mode, Eigen::VectorXd& gradient, double* v)
 {
-  // v == nullptr: the gradient only.
   double internal = 0.0;
   Vector9d ge;
   Matrix9d He;
