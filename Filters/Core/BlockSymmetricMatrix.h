@@ -46,8 +46,10 @@ struct ColumnSplit
 /// also does the work of one diagonal entry).
 ColumnSplit SplitColumns(const int* start, const int* rows, int columns, bool diagonalInColumns);
 
-/// y = A x for a symmetric matrix given by its lower triangle (column-major, each column's
-/// diagonal entry included when it is not zero), on two threads when it is large.
+/// y = A x for a symmetric matrix given by its lower triangle (column-major and compressed,
+/// rows sorted within each column as Eigen leaves them; each column's diagonal entry included
+/// when it is not zero), on two threads when it is large. SetPattern throws
+/// std::invalid_argument for any other matrix, Multiply for a matrix of another pattern.
 class LowerSymmetricProduct
 {
 public:
