@@ -8,6 +8,49 @@
 
 namespace foldremoval
 {
+namespace
+{
+
+/// Runs columns(first, last) on [split, n) and on [0, split): on two threads when `threaded`,
+/// else one after the other (the same arithmetic either way: each half writes its own rows).
+template <class Columns>
+void RunHalves(int split, int n, bool threaded, const Columns& columns)
+{
+  if (threaded)
+  {
+    std::thread second([&] { columns(split, n); });
+    columns(0, split);
+    second.join();
+  }
+  else
+  {
+    columns(split, n);
+    columns(0, split);
+  }
+}
+
+/// Walks a ColumnSplit's deferred entries column by column, for columns visited in order.
+struct DeferredCursor
+{
+  const ColumnSplit& Split;
+  std::size_t Next = 0;
+
+  /// Where column j's own entries end: at its first deferred entry (rows are sorted, so the
+  /// deferred ones come last), else at columnEnd.
+  int OwnEnd(int j, int columnEnd)
+  {
+    const std::size_t count = this->Split.Deferred.size();
+    const int end = this->Next < count && this->Split.DeferredColumns[this->Next] == j ? this->Split.Deferred[this->Next]
+                                                                                        : columnEnd;
+    while (this->Next < count && this->Split.DeferredColumns[this->Next] == j)
+    {
+      ++this->Next;
+    }
+    return end;
+  }
+};
+
+} // namespace
 
 ColumnSplit SplitColumns(const int* start, const int* rows, int columns, bool diagonalInColumns)
 {
@@ -76,15 +119,13 @@ void LowerSymmetricProduct::Multiply(const Matrix& lower, const Eigen::VectorXd&
   const double* values = lower.valuePtr();
   const double* xp = x.data();
   double* yp = y.data();
-  const int* deferred = this->Columns.Deferred.data();
-  const int* deferredColumns = this->Columns.DeferredColumns.data();
-  const int deferredCount = static_cast<int>(this->Columns.Deferred.size());
-  // Columns [first, last), whose rows [first, end) this part owns (and zeroes first). The rows
-  // are sorted, so a column's diagonal comes first and its deferred entries (the first part's
-  // rows >= Split) last; those add only their mirror here.
-  auto columns = [=](int first, int last, int end) {
-    std::fill(yp + first, yp + end, 0.0);
-    int q = 0;
+  const ColumnSplit& split = this->Columns;
+  // Columns [first, last), whose rows this part owns (and zeroes first). The rows are sorted, so
+  // a column's diagonal comes first and its deferred entries (the first part's rows >= Split)
+  // last; those add only their mirror here.
+  auto columns = [=, &split](int first, int last) {
+    std::fill(yp + first, yp + last, 0.0);
+    DeferredCursor cursor{ split };
     for (int j = first; j < last; ++j)
     {
       const double xj = xp[j];
@@ -96,11 +137,7 @@ void LowerSymmetricProduct::Multiply(const Matrix& lower, const Eigen::VectorXd&
         sum = values[k] * xj;
         ++k;
       }
-      const int ownEnd = q < deferredCount && deferredColumns[q] == j ? deferred[q] : columnEnd;
-      while (q < deferredCount && deferredColumns[q] == j)
-      {
-        ++q;
-      }
+      const int ownEnd = cursor.OwnEnd(j, columnEnd);
       for (; k < ownEnd; ++k)
       {
         const int i = rows[k];
@@ -115,22 +152,11 @@ void LowerSymmetricProduct::Multiply(const Matrix& lower, const Eigen::VectorXd&
       yp[j] += sum;
     }
   };
-  const int split = this->Columns.Split;
-  if (this->IsThreaded())
+  RunHalves(split.Split, n, this->IsThreaded(), columns);
+  for (std::size_t q = 0; q < split.Deferred.size(); ++q)
   {
-    std::thread second([&] { columns(split, n, n); });
-    columns(0, split, split);
-    second.join();
-  }
-  else
-  {
-    columns(split, n, n);
-    columns(0, split, split);
-  }
-  for (std::size_t q = 0; q < this->Columns.Deferred.size(); ++q)
-  {
-    const int k = this->Columns.Deferred[q];
-    yp[rows[k]] += values[k] * xp[this->Columns.DeferredColumns[q]];
+    const int k = split.Deferred[q];
+    yp[rows[k]] += values[k] * xp[split.DeferredColumns[q]];
   }
 }
 
@@ -275,13 +301,11 @@ void BlockSymmetricMatrix::SubtractProduct(const Eigen::VectorXd& x, Eigen::Vect
   const float* off = this->Off.data();
   const int* rows = this->Rows.data();
   const int* columnStart = this->ColumnStart.data();
-  const int* deferred = this->Columns.Deferred.data();
-  const int* deferredColumns = this->Columns.DeferredColumns.data();
-  const int deferredCount = static_cast<int>(this->Columns.Deferred.size());
+  const ColumnSplit& split = this->Columns;
   // Block columns [first, last). A column's rows are sorted, so its deferred blocks (the first
   // part's rows >= Split) come last; those add only their mirror here.
-  auto columns = [=](int first, int last) {
-    int q = 0;
+  auto columns = [=, &split](int first, int last) {
+    DeferredCursor cursor{ split };
     for (int lo = first; lo < last; ++lo)
     {
       const double x0 = xp[3 * lo], x1 = xp[3 * lo + 1], x2 = xp[3 * lo + 2];
@@ -291,11 +315,7 @@ void BlockSymmetricMatrix::SubtractProduct(const Eigen::VectorXd& x, Eigen::Vect
       double s2 = d[6] * x0 + d[7] * x1 + d[8] * x2;
       int k = columnStart[lo];
       const int columnEnd = columnStart[lo + 1];
-      const int ownEnd = q < deferredCount && deferredColumns[q] == lo ? deferred[q] : columnEnd;
-      while (q < deferredCount && deferredColumns[q] == lo)
-      {
-        ++q;
-      }
+      const int ownEnd = cursor.OwnEnd(lo, columnEnd);
       for (; k < ownEnd; ++k)
       {
         const float* b = off + 9 * static_cast<std::size_t>(k);
@@ -321,23 +341,12 @@ void BlockSymmetricMatrix::SubtractProduct(const Eigen::VectorXd& x, Eigen::Vect
       yp[3 * lo + 2] -= s2;
     }
   };
-  const int split = this->Columns.Split;
-  if (this->IsThreaded())
+  RunHalves(split.Split, blocks, this->IsThreaded(), columns);
+  for (std::size_t q = 0; q < split.Deferred.size(); ++q)
   {
-    std::thread second([&] { columns(split, blocks); });
-    columns(0, split);
-    second.join();
-  }
-  else
-  {
-    columns(split, blocks);
-    columns(0, split);
-  }
-  for (std::size_t q = 0; q < this->Columns.Deferred.size(); ++q)
-  {
-    const std::size_t k = static_cast<std::size_t>(this->Columns.Deferred[q]);
+    const std::size_t k = static_cast<std::size_t>(split.Deferred[q]);
     const float* b = off + 9 * k;
-    const double* xl = xp + 3 * static_cast<std::size_t>(this->Columns.DeferredColumns[q]);
+    const double* xl = xp + 3 * static_cast<std::size_t>(split.DeferredColumns[q]);
     double* yh = yp + 3 * static_cast<std::size_t>(rows[k]);
     yh[0] -= b[0] * xl[0] + b[1] * xl[1] + b[2] * xl[2];
     yh[1] -= b[3] * xl[0] + b[4] * xl[1] + b[5] * xl[2];
