@@ -43,6 +43,11 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}"
 # (Scripts/run-sanitizers.sh). Must come before the first target.
 include(CMake/FoldRemovalSanitizers.cmake)
 
+# One set of warnings for every target of the project (its own code, not ParaView's headers).
+add_library(FoldRemovalWarnings INTERFACE)
+add_library(FoldRemoval::Warnings ALIAS FoldRemovalWarnings)
+target_compile_options(FoldRemovalWarnings INTERFACE -Wall -Wextra -Wshadow)
+
 # The VTK-free algorithms: a plain static library, unit-tested on its own.
 add_subdirectory(Filters/Core)
 

@@ -1,17 +1,22 @@
-# One class per proxy. Each is a thin VTK wrapper over the VTK-free code in Core/.
+# The VTK module FoldRemoval::Filters: one thin VTK class per proxy, in the folder of its stage
+# (the same folders as Core/, which holds the VTK-free algorithms they call).
 set(classes
-  vtkColonCenterline
-  vtkColonFlatten
-  vtkColonCTPhantomSource
-  vtkColonLumenSurface
-  vtkFoldMetrics
-  vtkFoldPhantomSource
-  vtkQuasistaticStretch
+  Centerline/vtkColonCenterline
+  Flatten/vtkColonFlatten
+  LumenSurface/vtkColonLumenSurface
+  Metrics/vtkFoldMetrics
+  Phantoms/vtkColonCTPhantomSource
+  Phantoms/vtkFoldPhantomSource
+  Stretch/vtkQuasistaticStretch
   )
 
 vtk_module_add_module(FoldRemoval::Filters
   CLASSES ${classes}
-  SOURCES FoldRemovalPolyDataMesh.cxx FoldRemovalParallel.cxx
-  PRIVATE_HEADERS FoldRemovalPolyDataMesh.h FoldRemovalParallel.h)
+  SOURCES Common/FoldRemovalPolyDataMesh.cxx Common/FoldRemovalParallel.cxx
+  PRIVATE_HEADERS Common/FoldRemovalPolyDataMesh.h Common/FoldRemovalParallel.h)
+foreach (stage IN ITEMS Common LumenSurface Centerline Flatten Stretch Metrics Phantoms)
+  vtk_module_include(FoldRemoval::Filters PUBLIC
+    "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${stage}>")
+endforeach ()
 vtk_module_link(FoldRemoval::Filters
-  PRIVATE FoldRemoval::Core)
+  PRIVATE FoldRemoval::Core FoldRemoval::Warnings)

@@ -1,24 +1,18 @@
-# VTK-free algorithm code (Eigen, CHOLMOD, plain arrays). Linked privately into the
-# VTK module FoldRemoval::Filters and into the unit tests under Testing/Cxx.
-add_library(FoldRemovalCore STATIC
-  Centerline.cpp
-  ColonPhantom.cpp
-  EdgeCollapse.cpp
-  FoldPhantom.cpp
-  FeatureMetrics.cpp
-  Flatten.cpp
-  SurfaceCurvature.cpp
-  BendingEnergy.cpp
-  BlockSymmetricMatrix.cpp
-  MembraneEnergy.cpp
-  MeshCoarsening.cpp
-  QuasistaticSolver.cpp
-  RotationMinimizingFrame.cpp
-  SparseCholesky.cpp
-  TriangleMesh.cpp
-  VoxelComponents.cpp
-  )
+# VTK-free algorithm code (Eigen, CHOLMOD, plain arrays), one folder per pipeline stage.
+# Linked privately into the VTK module FoldRemoval::Filters and into the unit tests under
+# Testing/Core. Each folder adds its own sources and is on the include path, so units include
+# each other by file name.
+add_library(FoldRemovalCore STATIC)
 add_library(FoldRemoval::Core ALIAS FoldRemovalCore)
-target_include_directories(FoldRemovalCore PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
-target_link_libraries(FoldRemovalCore PUBLIC Eigen3::Eigen PRIVATE FoldRemoval::CHOLMOD)
-target_compile_options(FoldRemovalCore PRIVATE -Wall -Wextra)
+target_link_libraries(FoldRemovalCore PUBLIC Eigen3::Eigen PRIVATE FoldRemoval::CHOLMOD FoldRemoval::Warnings)
+
+foreach (stage IN ITEMS
+    Common        # triangle mesh, voxel components, rotation-minimizing frames, thread loop
+    LumenSurface  # short-edge collapse of the isosurface
+    Centerline    # minimal path through the lumen, smoothing, frames
+    Flatten       # cutting the tube and laying it out as a sheet
+    Stretch       # the quasistatic finite-element stretch (Energies/, Linear/ inside)
+    Metrics       # curvature, fold and polyp measures
+    Phantoms)     # the Fold Phantom and Colon CT Phantom generators
+  add_subdirectory(${stage})
+endforeach ()

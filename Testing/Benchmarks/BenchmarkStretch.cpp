@@ -12,7 +12,7 @@
 #include "BlockSymmetricMatrix.h"
 #include "QuasistaticSolver.h"
 #include "SparseCholesky.h"
-#include "../Cxx/StructuredSheet.h"
+#include "StructuredSheet.h"
 
 #include <sys/resource.h>
 #include <sys/wait.h>

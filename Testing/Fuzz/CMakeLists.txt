@@ -5,7 +5,7 @@
 set(foldremoval_fuzz_targets TriangleMesh SurfaceCurvature Flatten QuasistaticStretch FeatureMetrics EdgeCollapse)
 
 add_executable(MakeFuzzSeeds MakeFuzzSeeds.cpp ${FOLDREMOVAL_SANITIZER_DEFAULTS_SOURCE})
-target_link_libraries(MakeFuzzSeeds PRIVATE FoldRemoval::Core)
+target_link_libraries(MakeFuzzSeeds PRIVATE FoldRemoval::Core FoldRemoval::Warnings)
 set(foldremoval_seed_dir "${CMAKE_CURRENT_BINARY_DIR}/Seeds")
 add_custom_command(OUTPUT "${foldremoval_seed_dir}/stamp"
   COMMAND "${CMAKE_COMMAND}" -E rm -rf "${foldremoval_seed_dir}"
@@ -17,7 +17,7 @@ add_custom_target(FuzzSeeds ALL DEPENDS "${foldremoval_seed_dir}/stamp")
 
 foreach (target IN LISTS foldremoval_fuzz_targets)
   add_executable(Fuzz${target} Fuzz${target}.cpp ${FOLDREMOVAL_SANITIZER_DEFAULTS_SOURCE})
-  target_link_libraries(Fuzz${target} PRIVATE FoldRemoval::Core)
+  target_link_libraries(Fuzz${target} PRIVATE FoldRemoval::Core FoldRemoval::Warnings)
   target_link_options(Fuzz${target} PRIVATE -fsanitize=fuzzer)
   if (BUILD_TESTING)
     # Every seed and saved reproducer once: a quick regression check, not fuzzing.

@@ -1,0 +1,5 @@
+target_sources(FoldRemovalCore PRIVATE
+  RotationMinimizingFrame.cpp
+  TriangleMesh.cpp
+  VoxelComponents.cpp)
+target_include_directories(FoldRemovalCore PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")

@@ -1,0 +1,4 @@
+target_sources(FoldRemovalCore PRIVATE
+  FeatureMetrics.cpp
+  SurfaceCurvature.cpp)
+target_include_directories(FoldRemovalCore PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")

@@ -1,0 +1,5 @@
+target_sources(FoldRemovalCore PRIVATE
+  QuasistaticSolver.cpp)
+target_include_directories(FoldRemovalCore PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+add_subdirectory(Energies)
+add_subdirectory(Linear)

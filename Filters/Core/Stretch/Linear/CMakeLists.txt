@@ -1,0 +1,5 @@
+target_sources(FoldRemovalCore PRIVATE
+  BlockSymmetricMatrix.cpp
+  MeshCoarsening.cpp
+  SparseCholesky.cpp)
+target_include_directories(FoldRemovalCore PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")

@@ -1,0 +1,27 @@
+# C++ unit tests of the VTK-free algorithm code, one folder per stage as in Filters/Core.
+find_package(GTest REQUIRED)
+add_executable(FoldRemovalCoreTests
+  Common/TestRotationMinimizingFrame.cpp
+  Common/TestTriangleMesh.cpp
+  Common/TestVoxelComponents.cpp
+  LumenSurface/TestEdgeCollapse.cpp
+  Centerline/TestCenterline.cpp
+  Flatten/TestFlatten.cpp
+  Stretch/TestQuasistaticSolver.cpp
+  Stretch/Energies/TestBendingEnergy.cpp
+  Stretch/Energies/TestMembraneEnergy.cpp
+  Stretch/Linear/TestBlockSymmetricMatrix.cpp
+  Stretch/Linear/TestMeshCoarsening.cpp
+  Stretch/Linear/TestSparseCholesky.cpp
+  Metrics/TestFeatureMetrics.cpp
+  Metrics/TestSurfaceCurvature.cpp
+  Phantoms/TestColonPhantom.cpp
+  Phantoms/TestFoldPhantom.cpp
+  )
+target_include_directories(FoldRemovalCoreTests PRIVATE Helpers)
+target_link_libraries(FoldRemovalCoreTests PRIVATE FoldRemoval::Core FoldRemoval::Warnings GTest::gtest_main)
+if (FOLDREMOVAL_SANITIZER_DEFAULTS_SOURCE)
+  target_sources(FoldRemovalCoreTests PRIVATE "${FOLDREMOVAL_SANITIZER_DEFAULTS_SOURCE}")
+endif ()
+include(GoogleTest)
+gtest_discover_tests(FoldRemovalCoreTests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit")

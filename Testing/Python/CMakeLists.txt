@@ -1,0 +1,83 @@
+# Tests that load the built plugin in pvbatch / pvpython / the GUI and assert on numbers.
+find_program(PVBATCH_EXECUTABLE pvbatch REQUIRED)
+find_program(PVPYTHON_EXECUTABLE pvpython REQUIRED)
+find_program(PARAVIEW_EXECUTABLE paraview REQUIRED)
+set(FOLDREMOVAL_PLUGIN_FILE "${FOLDREMOVAL_PLUGIN_DIR}/FoldRemoval.so")
+set(FOLDREMOVAL_TEST_ENV
+  "FOLDREMOVAL_PLUGIN=${FOLDREMOVAL_PLUGIN_FILE}"
+  "FOLDREMOVAL_BASELINES=${CMAKE_CURRENT_SOURCE_DIR}/../Data/Baseline"
+  "FOLDREMOVAL_TEST_OUTPUT=${PROJECT_BINARY_DIR}/Testing/Output"
+  "PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}"
+  "OMPI_MCA_btl_vader_single_copy_mechanism=none"
+  ${FOLDREMOVAL_SANITIZER_TEST_ENV})
+file(MAKE_DIRECTORY "${PROJECT_BINARY_DIR}/Testing/Output")
+# The client-server test starts pvserver and pvpython from pvpython's folder.
+list(APPEND FOLDREMOVAL_TEST_ENV "FOLDREMOVAL_PVPYTHON=${PVPYTHON_EXECUTABLE}")
+
+# mpiexec for the MPI tests (ParaView's MPI). Open MPI refuses to run as root, and 2 ranks on
+# fewer cores, unless told to: as root those flags are added (decided when configuring).
+find_package(MPI REQUIRED COMPONENTS C)
+set(FOLDREMOVAL_MPIEXEC_FLAGS)
+execute_process(COMMAND id -u OUTPUT_VARIABLE foldremoval_uid OUTPUT_STRIP_TRAILING_WHITESPACE)
+execute_process(COMMAND "${MPIEXEC_EXECUTABLE}" --version
+  OUTPUT_VARIABLE foldremoval_mpiexec_version ERROR_VARIABLE foldremoval_mpiexec_version)
+if (foldremoval_uid STREQUAL "0" AND foldremoval_mpiexec_version MATCHES "Open MPI|OpenRTE")
+  list(APPEND FOLDREMOVAL_MPIEXEC_FLAGS --allow-run-as-root --oversubscribe)
+endif ()
+
+# foldremoval_add_python_test(<name> <script> [PVPYTHON|GUI|MPI] [LABELS ...])
+# MPI: pvbatch under mpiexec with 2 ranks.
+function (foldremoval_add_python_test name script)
+  cmake_parse_arguments(arg "PVPYTHON;GUI;MPI" "" "LABELS" ${ARGN})
+  set(script_path "${CMAKE_CURRENT_SOURCE_DIR}/${script}")
+  if (arg_GUI)
+    set(command "${PARAVIEW_EXECUTABLE}" --dr "--script=${script_path}" --exit)
+  elseif (arg_PVPYTHON)
+    set(command "${PVPYTHON_EXECUTABLE}" --force-offscreen-rendering "${script_path}")
+  elseif (arg_MPI)
+    set(command "${MPIEXEC_EXECUTABLE}" ${MPIEXEC_NUMPROC_FLAG} 2 ${FOLDREMOVAL_MPIEXEC_FLAGS} ${MPIEXEC_PREFLAGS}
+      "${PVBATCH_EXECUTABLE}" ${MPIEXEC_POSTFLAGS} --force-offscreen-rendering "${script_path}")
+  else ()
+    set(command "${PVBATCH_EXECUTABLE}" --force-offscreen-rendering "${script_path}")
+  endif ()
+  add_test(NAME "${name}" COMMAND ${command})
+  math(EXPR timeout "600 * ${FOLDREMOVAL_TEST_TIMEOUT_FACTOR}")
+  set_tests_properties("${name}" PROPERTIES
+    ENVIRONMENT "${FOLDREMOVAL_TEST_ENV}"
+    LABELS "python;${arg_LABELS}"
+    TIMEOUT ${timeout}
+    # A Python exception or a failed assertion must fail the test even where the
+    # executable's exit code would not say so.
+    FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FOLDREMOVAL TEST FAILED")
+  if (arg_MPI)
+    set_tests_properties("${name}" PROPERTIES PROCESSORS 2)
+  endif ()
+endfunction ()
+
+foldremoval_add_python_test(PluginLoads TestPluginLoads.py)
+foldremoval_add_python_test(FoldPhantom TestFoldPhantom.py)
+foldremoval_add_python_test(FoldMetrics TestFoldMetrics.py)
+foldremoval_add_python_test(ColonCTPhantom TestColonCTPhantom.py)
+foldremoval_add_python_test(ColonLumenSurface TestColonLumenSurface.py)
+foldremoval_add_python_test(ColonCenterline TestColonCenterline.py)
+foldremoval_add_python_test(ColonFlatten TestColonFlatten.py)
+foldremoval_add_python_test(QuasistaticStretch TestQuasistaticStretch.py)
+foldremoval_add_python_test(CTSheetStretch TestCTSheetStretch.py)
+foldremoval_add_python_test(GUIMenusAndApply TestGUI.py GUI LABELS gui)
+foldremoval_add_python_test(RenderFoldPhantom TestRenderFoldPhantom.py LABELS rendering)
+foldremoval_add_python_test(MainJob TestMainJob.py)
+# MainJobState opens the state file MainJob writes.
+set_tests_properties(MainJob PROPERTIES FIXTURES_SETUP MainJobResults)
+foldremoval_add_python_test(MainJobState TestMainJobState.py LABELS rendering)
+set_tests_properties(MainJobState PROPERTIES FIXTURES_REQUIRED MainJobResults)
+foldremoval_add_python_test(MainJobInputs TestMainJobInputs.py)
+# Parallel: the same pipelines serially (the reference) and on 2 MPI ranks; client-server.
+foldremoval_add_python_test(ParallelSerialReference TestParallel.py LABELS mpi)
+set_tests_properties(ParallelSerialReference PROPERTIES FIXTURES_SETUP ParallelReference)
+foldremoval_add_python_test(ParallelTwoRanks TestParallel.py MPI LABELS mpi)
+set_tests_properties(ParallelTwoRanks PROPERTIES FIXTURES_REQUIRED ParallelReference)
+# One BLAS thread in both: the same arithmetic, so even iteration counts compare equal.
+set_property(TEST ParallelSerialReference ParallelTwoRanks APPEND PROPERTY ENVIRONMENT
+  "OPENBLAS_NUM_THREADS=1" "OMP_NUM_THREADS=1")
+foldremoval_add_python_test(ClientServer TestClientServer.py PVPYTHON LABELS clientserver)
+
