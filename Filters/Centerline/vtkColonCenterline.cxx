@@ -58,10 +58,11 @@ struct Placement
 
 /// Runs the Core on the scalar type the array holds (one of the Core's instantiations).
 template <typename T>
-foldremoval::CenterlineResult Compute(
-  const foldremoval::VolumeGrid& grid, vtkDataArray* scalars, const foldremoval::CenterlineOptions& options)
+foldremoval::CenterlineResult Compute(const foldremoval::VolumeGrid& grid, vtkDataArray* scalars,
+  const foldremoval::CenterlineOptions& options)
 {
-  return foldremoval::ComputeCenterline<T>(grid, static_cast<const T*>(scalars->GetVoidPointer(0)), options);
+  return foldremoval::ComputeCenterline<T>(
+    grid, static_cast<const T*>(scalars->GetVoidPointer(0)), options);
 }
 
 /**
@@ -84,7 +85,8 @@ void OrientUpwards(foldremoval::CenterlineResult& result, const Placement& place
   result.Frames = foldremoval::RotationMinimizingFrames(result.Points, initialNormal);
 }
 
-void FillOutput(const foldremoval::CenterlineResult& result, const Placement& placement, vtkPolyData* output)
+void FillOutput(
+  const foldremoval::CenterlineResult& result, const Placement& placement, vtkPolyData* output)
 {
   const vtkIdType n = static_cast<vtkIdType>(result.Points.size());
   vtkNew<vtkPoints> points;
@@ -254,9 +256,10 @@ int vtkColonCenterline::RequestData(
   if (association != vtkDataObject::FIELD_ASSOCIATION_POINTS ||
     scalars->GetNumberOfTuples() != input->GetNumberOfPoints())
   {
-    vtkErrorMacro("The array '" << (scalars->GetName() ? scalars->GetName() : "")
-                                << "' is not a point array of the volume. Choose a point array "
-                                   "in Hounsfield units (cell data: apply Cell Data to Point Data).");
+    vtkErrorMacro(
+      "The array '" << (scalars->GetName() ? scalars->GetName() : "")
+                    << "' is not a point array of the volume. Choose a point array "
+                       "in Hounsfield units (cell data: apply Cell Data to Point Data).");
     return 0;
   }
   if (scalars->GetNumberOfComponents() != 1)
@@ -316,7 +319,8 @@ int vtkColonCenterline::RequestData(
   options.SmoothingSigma = this->SmoothingSigma;
   options.Recenter = this->Recenter != 0;
   options.InitialNormal = placement.ToCore(this->InitialNormal);
-  options.Progress = [this](double fraction) {
+  options.Progress = [this](double fraction)
+  {
     this->UpdateProgress(fraction);
     return !this->GetAbortExecute();
   };

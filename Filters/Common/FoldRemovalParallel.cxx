@@ -95,7 +95,8 @@ vtkSmartPointer<vtkPolyData> Join(const std::vector<vtkPolyData*>& pieces)
   else
   {
     // vtkAppendPolyData puts each piece's points after the previous piece's.
-    std::map<std::array<double, 3>, std::pair<vtkIdType, std::size_t>> firstAt; // -> (new id, piece)
+    std::map<std::array<double, 3>, std::pair<vtkIdType, std::size_t>>
+      firstAt; // -> (new id, piece)
     vtkIdType next = 0;
     for (std::size_t p = 0; p < pieces.size(); ++p)
     {
@@ -206,8 +207,10 @@ void UpdateLocalPiece(vtkAlgorithm* producer, int port)
   vtkNew<vtkInformationVector> requests;
   requests->SetNumberOfInformationObjects(producer->GetNumberOfOutputPorts());
   vtkInformation* request = requests->GetInformationObject(port);
-  request->Set(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), controller->GetLocalProcessId());
-  request->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES(), controller->GetNumberOfProcesses());
+  request->Set(
+    vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), controller->GetLocalProcessId());
+  request->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES(),
+    controller->GetNumberOfProcesses());
   request->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(), 0);
   executive->Update(port, requests);
 }

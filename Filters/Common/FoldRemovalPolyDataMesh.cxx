@@ -50,7 +50,8 @@ PolyDataCopyReport CopyTriangles(vtkPolyData* surface, TriangleMesh& mesh)
     }
     // An id outside the points becomes -1, which the Core's validation reports as out of range;
     // a plain cast would wrap ids beyond 32 bits onto real points (2^32 + 22 -> 22).
-    auto index = [numberOfPoints](vtkIdType id) { return id >= 0 && id < numberOfPoints ? static_cast<int>(id) : -1; };
+    auto index = [numberOfPoints](vtkIdType id)
+    { return id >= 0 && id < numberOfPoints ? static_cast<int>(id) : -1; };
     mesh.Triangles.row(t++) << index(ids[0]), index(ids[1]), index(ids[2]);
   }
   mesh.Triangles.conservativeResize(t, 3);

@@ -21,9 +21,9 @@ namespace foldremoval
 
 struct PolyDataCopyReport
 {
-  vtkIdType Strips = 0;              ///< triangle strips (not copied)
-  vtkIdType NonTriangles = 0;        ///< polygons with other than 3 points (not copied)
-  vtkIdType FirstNonTriangle = -1;   ///< id among the polygons of the first one
+  vtkIdType Strips = 0;            ///< triangle strips (not copied)
+  vtkIdType NonTriangles = 0;      ///< polygons with other than 3 points (not copied)
+  vtkIdType FirstNonTriangle = -1; ///< id among the polygons of the first one
   vtkIdType FirstNonTriangleSize = 0;
   vtkIdType FirstNonFinitePoint = -1; ///< first point with a NaN or infinite coordinate
 };

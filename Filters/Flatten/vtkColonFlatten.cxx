@@ -36,8 +36,8 @@ vtkStandardNewMacro(vtkColonFlatten);
 namespace
 {
 /// The names of the arrays the sheet adds; input arrays of these names are replaced.
-const char* const SheetArrayNames[] = { "ArcLength", "Angle", "Radius", "OriginalCoordinates", "AxialStretch",
-  "CircumferentialStretch" };
+const char* const SheetArrayNames[] = { "ArcLength", "Angle", "Radius", "OriginalCoordinates",
+  "AxialStretch", "CircumferentialStretch" };
 
 bool IsSheetArrayName(const char* name)
 {
@@ -65,7 +65,8 @@ bool IsFloatingPoint(vtkAbstractArray* array)
 vtkIdType ToTriangleMesh(vtkPolyData* surface, foldremoval::TriangleMesh& mesh)
 {
   const foldremoval::PolyDataCopyReport copied = foldremoval::CopyTriangles(surface, mesh);
-  return surface->GetNumberOfVerts() + surface->GetNumberOfLines() + copied.Strips + copied.NonTriangles;
+  return surface->GetNumberOfVerts() + surface->GetNumberOfLines() + copied.Strips +
+    copied.NonTriangles;
 }
 
 /// Reads a 3-component point array at the given point ids; false when absent or malformed.
@@ -103,14 +104,15 @@ vtkSmartPointer<vtkDoubleArray> DoubleField(const char* name, double value)
   return array;
 }
 
-vtkSmartPointer<vtkDoubleArray> StatisticsField(const char* name, const foldremoval::DistortionStatistics& st)
+vtkSmartPointer<vtkDoubleArray> StatisticsField(
+  const char* name, const foldremoval::DistortionStatistics& st)
 {
   auto array = vtkSmartPointer<vtkDoubleArray>::New();
   array->SetName(name);
-  const char* components[] = { "Mean", "StandardDeviation", "Minimum", "Maximum", "Median", "Percentile5",
-    "Percentile95" };
-  const double values[] = { st.Mean, st.StandardDeviation, st.Minimum, st.Maximum, st.Median, st.Percentile5,
-    st.Percentile95 };
+  const char* components[] = { "Mean", "StandardDeviation", "Minimum", "Maximum", "Median",
+    "Percentile5", "Percentile95" };
+  const double values[] = { st.Mean, st.StandardDeviation, st.Minimum, st.Maximum, st.Median,
+    st.Percentile5, st.Percentile95 };
   array->SetNumberOfComponents(7);
   for (int c = 0; c < 7; ++c)
   {
@@ -296,18 +298,19 @@ int vtkColonFlatten::RequestData(
   }
   if (surface->GetNumberOfPoints() > INT_MAX || surface->GetNumberOfCells() > INT_MAX)
   {
-    vtkErrorMacro("The surface has too many points or cells (more than " << INT_MAX
-                                                                          << "); decimate it first.");
+    vtkErrorMacro(
+      "The surface has too many points or cells (more than " << INT_MAX << "); decimate it first.");
     return 0;
   }
   foldremoval::TriangleMesh mesh;
   const vtkIdType notTriangles = ToTriangleMesh(surface, mesh);
   if (notTriangles > 0)
   {
-    vtkErrorMacro("The surface has " << notTriangles << " of " << surface->GetNumberOfCells()
-                                     << " cells that are not triangles (quads, polygons, strips, "
-                                        "lines or vertices). Colon Flatten needs a triangle surface: "
-                                        "apply Triangulate first.");
+    vtkErrorMacro("The surface has "
+      << notTriangles << " of " << surface->GetNumberOfCells()
+      << " cells that are not triangles (quads, polygons, strips, "
+         "lines or vertices). Colon Flatten needs a triangle surface: "
+         "apply Triangulate first.");
     return 0;
   }
 
@@ -374,7 +377,8 @@ int vtkColonFlatten::RequestData(
     }
   }
   std::vector<Eigen::Vector3d> tangents, normals, binormals;
-  if (ReadVectors(linePd, "Tangent", lineIds, tangents) && ReadVectors(linePd, "Normal", lineIds, normals))
+  if (ReadVectors(linePd, "Tangent", lineIds, tangents) &&
+    ReadVectors(linePd, "Normal", lineIds, normals))
   {
     const bool haveBinormals = ReadVectors(linePd, "Binormal", lineIds, binormals);
     for (std::size_t i = 0; i < lineIds.size(); ++i)
@@ -388,7 +392,8 @@ int vtkColonFlatten::RequestData(
   foldremoval::FlattenOptions options;
   options.CutAngle = vtkMath::RadiansFromDegrees(this->CutAngle);
   options.ReferenceRadius = this->UseReferenceRadius ? this->ReferenceRadius : 0.0;
-  options.Progress = [this](double fraction) {
+  options.Progress = [this](double fraction)
+  {
     this->UpdateProgress(0.95 * fraction);
     return !this->GetAbortExecute();
   };

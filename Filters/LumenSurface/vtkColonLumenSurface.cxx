@@ -9,11 +9,11 @@
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
-#include "vtkIntArray.h"
 #include "vtkFlyingEdges3D.h"
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
+#include "vtkIntArray.h"
 #include "vtkMatrix3x3.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
@@ -101,8 +101,8 @@ std::string DescribeVector(const double* v)
 /// least Margin, so that no vertex of the isosurface falls onto a voxel.
 struct FieldLevels
 {
-  double Iso;  ///< the isovalue, as classification threshold (air: value < Iso)
-  float Air;   ///< highest air value
+  double Iso;   ///< the isovalue, as classification threshold (air: value < Iso)
+  float Air;    ///< highest air value
   float Tissue; ///< lowest tissue value, also given to other components' air and to NaN
 };
 
@@ -143,45 +143,47 @@ void FillLumenField(const T* values, const std::array<int, 3>& dims,
 {
   const int bx = box[1] - box[0] + 1, by = box[3] - box[2] + 1, bz = box[5] - box[4] + 1;
   const vtkIdType rows = static_cast<vtkIdType>(by) * bz;
-  vtkSMPTools::For(0, rows, [&](vtkIdType firstRow, vtkIdType lastRow) {
-    for (vtkIdType row = firstRow; row < lastRow; ++row)
+  vtkSMPTools::For(0, rows,
+    [&](vtkIdType firstRow, vtkIdType lastRow)
     {
-      const int j = box[2] + static_cast<int>(row % by);
-      const int k = box[4] + static_cast<int>(row / by);
-      const T* in = values + (static_cast<vtkIdType>(k) * dims[1] + j) * dims[0] + box[0];
-      float* out = field + row * bx;
-      for (int i = 0; i < bx; ++i)
+      for (vtkIdType row = firstRow; row < lastRow; ++row)
       {
-        const double v = static_cast<double>(in[i]);
-        if (v < levels.Iso)
+        const int j = box[2] + static_cast<int>(row % by);
+        const int k = box[4] + static_cast<int>(row / by);
+        const T* in = values + (static_cast<vtkIdType>(k) * dims[1] + j) * dims[0] + box[0];
+        float* out = field + row * bx;
+        for (int i = 0; i < bx; ++i)
         {
-          out[i] = std::min(static_cast<float>(v), levels.Air);
+          const double v = static_cast<double>(in[i]);
+          if (v < levels.Iso)
+          {
+            out[i] = std::min(static_cast<float>(v), levels.Air);
+          }
+          else if (v >= levels.Iso)
+          {
+            out[i] = std::max(static_cast<float>(v), levels.Tissue);
+          }
+          else // NaN
+          {
+            out[i] = levels.Tissue;
+          }
         }
-        else if (v >= levels.Iso)
+        for (vtkIdType r = components.RowBegin(j, k); r < components.RowEnd(j, k); ++r)
         {
-          out[i] = std::max(static_cast<float>(v), levels.Tissue);
-        }
-        else // NaN
-        {
-          out[i] = levels.Tissue;
+          if (components.ComponentOfRun(r) == lumen)
+          {
+            continue;
+          }
+          const foldremoval::VoxelRun& run = components.Run(r);
+          const int begin = std::max(run.Begin, box[0]) - box[0];
+          const int end = std::min(run.End, box[1] + 1) - box[0];
+          for (int i = begin; i < end; ++i)
+          {
+            out[i] = levels.Tissue;
+          }
         }
       }
-      for (vtkIdType r = components.RowBegin(j, k); r < components.RowEnd(j, k); ++r)
-      {
-        if (components.ComponentOfRun(r) == lumen)
-        {
-          continue;
-        }
-        const foldremoval::VoxelRun& run = components.Run(r);
-        const int begin = std::max(run.Begin, box[0]) - box[0];
-        const int end = std::min(run.End, box[1] + 1) - box[0];
-        for (int i = begin; i < end; ++i)
-        {
-          out[i] = levels.Tissue;
-        }
-      }
-    }
-  });
+    });
 }
 
 bool IsIntegerType(int dataType)
@@ -271,8 +273,8 @@ int vtkColonLumenSurface::RequestData(
     int extent[6];
     input->GetExtent(extent);
     vtkErrorMacro("The input volume is empty or flat (extent "
-      << extent[0] << " " << extent[1] << " " << extent[2] << " " << extent[3] << " "
-      << extent[4] << " " << extent[5]
+      << extent[0] << " " << extent[1] << " " << extent[2] << " " << extent[3] << " " << extent[4]
+      << " " << extent[5]
       << "): the lumen surface needs at least 2 voxels along each axis. Give a 3-D volume.");
     return 0;
   }
@@ -335,7 +337,8 @@ int vtkColonLumenSurface::RequestData(
   // 1. Air components.
   foldremoval::VoxelComponents components;
   components.SetNumberOfThreads(vtkSMPTools::GetEstimatedNumberOfThreads());
-  const auto progress = [this](double fraction) {
+  const auto progress = [this](double fraction)
+  {
     this->UpdateProgress(LabelEnd * fraction);
     return !this->GetAbortExecute();
   };
@@ -344,9 +347,9 @@ int vtkColonLumenSurface::RequestData(
   {
     switch (values->GetDataType())
     {
-      vtkTemplateMacro(labelled = components.LabelBelow(
-                         static_cast<const VTK_TT*>(values->GetVoidPointer(0)), dims,
-                         this->IsoValue, progress));
+      vtkTemplateMacro(
+        labelled = components.LabelBelow(
+          static_cast<const VTK_TT*>(values->GetVoidPointer(0)), dims, this->IsoValue, progress));
       default:
         vtkErrorMacro("The selected array's type " << values->GetDataTypeAsString()
                                                    << " is not numeric; select an array of "
@@ -378,8 +381,7 @@ int vtkColonLumenSurface::RequestData(
   if (components.NumberOfVoxelsBelow() == voxels)
   {
     vtkErrorMacro("No tissue at IsoValue " << this->IsoValue << ": every voxel is below it (the "
-                                           << "values range from " << range[0] << " to "
-                                           << range[1]
+                                           << "values range from " << range[0] << " to " << range[1]
                                            << "). Lower the IsoValue, or select the array in "
                                               "Hounsfield units.");
     return 0;
@@ -398,19 +400,19 @@ int vtkColonLumenSurface::RequestData(
     for (int a = 0; a < 3; ++a)
     {
       seed->Voxel[a] = static_cast<int>(std::floor(continuous[a] + 0.5)) - extent[2 * a];
-      inside = inside && std::isfinite(continuous[a]) && seed->Voxel[a] >= 0 &&
-        seed->Voxel[a] < dims[a];
+      inside =
+        inside && std::isfinite(continuous[a]) && seed->Voxel[a] >= 0 && seed->Voxel[a] < dims[a];
     }
     if (!inside)
     {
       double bounds[6];
       input->GetBounds(bounds);
-      vtkErrorMacro("The SeedPoint " << DescribeVector(this->SeedPoint)
-                                     << " mm lies outside the volume (bounds x " << bounds[0]
-                                     << ".." << bounds[1] << ", y " << bounds[2] << ".."
-                                     << bounds[3] << ", z " << bounds[4] << ".." << bounds[5]
-                                     << " mm). Move it into the colon's air, or turn "
-                                        "UseSeedPoint off.");
+      vtkErrorMacro("The SeedPoint "
+        << DescribeVector(this->SeedPoint) << " mm lies outside the volume (bounds x " << bounds[0]
+        << ".." << bounds[1] << ", y " << bounds[2] << ".." << bounds[3] << ", z " << bounds[4]
+        << ".." << bounds[5]
+        << " mm). Move it into the colon's air, or turn "
+           "UseSeedPoint off.");
       return 0;
     }
   }
@@ -423,10 +425,9 @@ int vtkColonLumenSurface::RequestData(
       const vtkIdType v =
         (static_cast<vtkIdType>(seed->Voxel[2]) * dims[1] + seed->Voxel[1]) * dims[0] +
         seed->Voxel[0];
-      vtkErrorMacro("The SeedPoint " << DescribeVector(this->SeedPoint)
-                                     << " mm (its nearest voxel holds "
-                                     << scalars->GetComponent(v, 0) << ", IsoValue "
-                                     << this->IsoValue << "): " << whyNot);
+      vtkErrorMacro("The SeedPoint "
+        << DescribeVector(this->SeedPoint) << " mm (its nearest voxel holds "
+        << scalars->GetComponent(v, 0) << ", IsoValue " << this->IsoValue << "): " << whyNot);
     }
     else
     {
@@ -450,8 +451,8 @@ int vtkColonLumenSurface::RequestData(
   const FieldLevels levels = MakeFieldLevels(this->IsoValue, range[1] - range[0]);
   vtkNew<vtkFloatArray> fieldValues;
   fieldValues->SetName("LumenField");
-  fieldValues->SetNumberOfTuples(static_cast<vtkIdType>(box[1] - box[0] + 1) *
-    (box[3] - box[2] + 1) * (box[5] - box[4] + 1));
+  fieldValues->SetNumberOfTuples(
+    static_cast<vtkIdType>(box[1] - box[0] + 1) * (box[3] - box[2] + 1) * (box[5] - box[4] + 1));
   switch (values->GetDataType())
   {
     vtkTemplateMacro(FillLumenField(static_cast<const VTK_TT*>(values->GetVoidPointer(0)), dims,
@@ -547,14 +548,15 @@ int vtkColonLumenSurface::RequestData(
     foldremoval::EdgeCollapseResult result;
     try
     {
-      result = foldremoval::CollapseShortEdges(
-        mesh, this->MinimumEdgeLength * std::min({ std::abs(spacing[0]), std::abs(spacing[1]), std::abs(spacing[2]) }));
+      result = foldremoval::CollapseShortEdges(mesh,
+        this->MinimumEdgeLength *
+          std::min({ std::abs(spacing[0]), std::abs(spacing[1]), std::abs(spacing[2]) }));
     }
     catch (const std::invalid_argument& error)
     {
       // Not expected from the isosurface; said plainly if it happens.
-      vtkErrorMacro("The short-edge collapse refused the isosurface (" << error.what()
-                                                                      << "): set Minimum Edge Length to 0 to skip it.");
+      vtkErrorMacro("The short-edge collapse refused the isosurface ("
+        << error.what() << "): set Minimum Edge Length to 0 to skip it.");
       return 0;
     }
     collapsed = result.CollapsedEdges;
@@ -608,21 +610,23 @@ int vtkColonLumenSurface::RequestData(
     std::vector<vtkIdType> nearest(nPoints);
     int extent[6];
     input->GetExtent(extent);
-    vtkSMPTools::For(0, nPoints, [&](vtkIdType first, vtkIdType last) {
-      double x[3], continuous[3];
-      int index[3];
-      for (vtkIdType p = first; p < last; ++p)
+    vtkSMPTools::For(0, nPoints,
+      [&](vtkIdType first, vtkIdType last)
       {
-        surface->GetPoint(p, x);
-        input->TransformPhysicalPointToContinuousIndex(x, continuous);
-        for (int a = 0; a < 3; ++a)
+        double x[3], continuous[3];
+        int index[3];
+        for (vtkIdType p = first; p < last; ++p)
         {
-          const int rounded = static_cast<int>(std::floor(continuous[a] + 0.5));
-          index[a] = std::min(std::max(rounded, extent[2 * a]), extent[2 * a + 1]);
+          surface->GetPoint(p, x);
+          input->TransformPhysicalPointToContinuousIndex(x, continuous);
+          for (int a = 0; a < 3; ++a)
+          {
+            const int rounded = static_cast<int>(std::floor(continuous[a] + 0.5));
+            index[a] = std::min(std::max(rounded, extent[2 * a]), extent[2 * a + 1]);
+          }
+          nearest[p] = input->ComputePointId(index);
         }
-        nearest[p] = input->ComputePointId(index);
-      }
-    });
+      });
     for (vtkDataArray* label : labels)
     {
       vtkSmartPointer<vtkDataArray> onSurface = vtk::TakeSmartPointer(label->NewInstance());

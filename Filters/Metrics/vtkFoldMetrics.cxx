@@ -2,8 +2,8 @@
 
 #include "FeatureMetrics.h"
 #include "FoldRemovalParallel.h"
-#include "SurfaceCurvature.h"
 #include "FoldRemovalPolyDataMesh.h"
+#include "SurfaceCurvature.h"
 #include "TriangleMesh.h"
 
 #include "vtkCellArray.h"
@@ -61,7 +61,8 @@ bool IsIntegerType(int type)
 
 /// The triangles and points of a surface; false with a problem (and its fix) when the
 /// surface is empty or has cells other than triangles, vertices and lines.
-bool ToTriangleMesh(vtkPolyData* surface, const char* port, foldremoval::TriangleMesh& mesh, std::string& problem)
+bool ToTriangleMesh(
+  vtkPolyData* surface, const char* port, foldremoval::TriangleMesh& mesh, std::string& problem)
 {
   std::ostringstream msg;
   const vtkIdType numberOfPoints = surface->GetNumberOfPoints();
@@ -74,8 +75,10 @@ bool ToTriangleMesh(vtkPolyData* surface, const char* port, foldremoval::Triangl
   }
   if (numberOfPoints == 0 || surface->GetNumberOfPolys() == 0)
   {
-    msg << "The " << port << " surface is empty (" << numberOfPoints << " points, " << surface->GetNumberOfPolys()
-        << " polygons); connect a triangulated surface (e.g. the Fold Phantom's Surface or a Colon Lumen Surface).";
+    msg << "The " << port << " surface is empty (" << numberOfPoints << " points, "
+        << surface->GetNumberOfPolys()
+        << " polygons); connect a triangulated surface (e.g. the Fold Phantom's Surface or a Colon "
+           "Lumen Surface).";
     problem = msg.str();
     return false;
   }
@@ -90,8 +93,9 @@ bool ToTriangleMesh(vtkPolyData* surface, const char* port, foldremoval::Triangl
   const foldremoval::PolyDataCopyReport copied = foldremoval::CopyTriangles(surface, mesh);
   if (copied.NonTriangles > 0)
   {
-    msg << "The " << port << " surface has " << copied.NonTriangles << " polygons that are not triangles (polygon "
-        << copied.FirstNonTriangle << " has " << copied.FirstNonTriangleSize
+    msg << "The " << port << " surface has " << copied.NonTriangles
+        << " polygons that are not triangles (polygon " << copied.FirstNonTriangle << " has "
+        << copied.FirstNonTriangleSize
         << " points); Fold Metrics fits triangles only: apply Triangulate to the surface first.";
     problem = msg.str();
     return false;
@@ -107,7 +111,8 @@ std::string IntegerPointArrayNames(vtkPolyData* surface)
   for (int a = 0; a < pointData->GetNumberOfArrays(); ++a)
   {
     vtkDataArray* array = pointData->GetArray(a);
-    if (array && array->GetName() && IsIntegerType(array->GetDataType()) && array->GetNumberOfComponents() == 1)
+    if (array && array->GetName() && IsIntegerType(array->GetDataType()) &&
+      array->GetNumberOfComponents() == 1)
     {
       names += (names.empty() ? "" : ", ") + std::string(array->GetName());
     }
@@ -117,12 +122,13 @@ std::string IntegerPointArrayNames(vtkPolyData* surface)
 
 /// The integer values of the point array that input array information `info` names, read
 /// from the Input or, when the Input lacks it, the Reference.
-bool ReadIntegerPointArray(vtkInformation* info, const char* role, const char* fix, vtkPolyData* input,
-  vtkPolyData* reference, Eigen::VectorXi& values, std::string& problem)
+bool ReadIntegerPointArray(vtkInformation* info, const char* role, const char* fix,
+  vtkPolyData* input, vtkPolyData* reference, Eigen::VectorXi& values, std::string& problem)
 {
   std::ostringstream msg;
-  const char* name =
-    info && info->Has(vtkDataObject::FIELD_NAME()) ? info->Get(vtkDataObject::FIELD_NAME()) : nullptr;
+  const char* name = info && info->Has(vtkDataObject::FIELD_NAME())
+    ? info->Get(vtkDataObject::FIELD_NAME())
+    : nullptr;
   if (!name || !*name)
   {
     msg << "No " << role << " array is chosen; " << fix << ".";
@@ -138,8 +144,8 @@ bool ReadIntegerPointArray(vtkInformation* info, const char* role, const char* f
   {
     msg << "The " << role << " array '" << name << "' is not a point array of the Input"
         << (reference ? " or the Reference" : "")
-        << (input->GetCellData()->GetAbstractArray(name) ? " (it is a cell array)" : "") << "; " << fix
-        << ". The Input's integer point arrays: " << IntegerPointArrayNames(input) << ".";
+        << (input->GetCellData()->GetAbstractArray(name) ? " (it is a cell array)" : "") << "; "
+        << fix << ". The Input's integer point arrays: " << IntegerPointArrayNames(input) << ".";
     problem = msg.str();
     return false;
   }
@@ -166,8 +172,8 @@ bool ReadIntegerPointArray(vtkInformation* info, const char* role, const char* f
     const double value = data->GetComponent(v, 0);
     if (value < std::numeric_limits<int>::min() || value > std::numeric_limits<int>::max())
     {
-      msg << "The " << role << " array '" << name << "' has the value " << value << " at point " << v
-          << ", outside the range of labels; " << fix << ".";
+      msg << "The " << role << " array '" << name << "' has the value " << value << " at point "
+          << v << ", outside the range of labels; " << fix << ".";
       problem = msg.str();
       return false;
     }
@@ -215,11 +221,13 @@ void AddPointArray(vtkPolyData* surface, const char* name, const Eigen::VectorXi
 }
 
 /// Before / after / change columns of one measure (only After without a reference).
-void AddMeasureColumns(vtkTable* table, const std::vector<FeatureMeasurement>& features, bool hasReference,
-  const std::string& measure, const std::string& unit, double FeatureShape::*value)
+void AddMeasureColumns(vtkTable* table, const std::vector<FeatureMeasurement>& features,
+  bool hasReference, const std::string& measure, const std::string& unit,
+  double FeatureShape::*value)
 {
   const vtkIdType rows = static_cast<vtkIdType>(features.size());
-  auto column = [&](const std::string& name, auto pick) {
+  auto column = [&](const std::string& name, auto pick)
+  {
     vtkNew<vtkDoubleArray> array;
     array->SetName(name.c_str());
     array->SetNumberOfTuples(rows);
@@ -231,16 +239,19 @@ void AddMeasureColumns(vtkTable* table, const std::vector<FeatureMeasurement>& f
   };
   if (hasReference)
   {
-    column(measure + "Before_" + unit, [&](const FeatureMeasurement& m) { return m.Before.*value; });
+    column(
+      measure + "Before_" + unit, [&](const FeatureMeasurement& m) { return m.Before.*value; });
   }
   column(measure + "After_" + unit, [&](const FeatureMeasurement& m) { return m.After.*value; });
   if (hasReference)
   {
-    column(measure + "Change_percent", [&](const FeatureMeasurement& m) { return m.ChangePercent.*value; });
+    column(measure + "Change_percent",
+      [&](const FeatureMeasurement& m) { return m.ChangePercent.*value; });
   }
 }
 
-void FillFeatureTable(vtkTable* table, const std::vector<FeatureMeasurement>& features, bool hasReference)
+void FillFeatureTable(
+  vtkTable* table, const std::vector<FeatureMeasurement>& features, bool hasReference)
 {
   const vtkIdType rows = static_cast<vtkIdType>(features.size());
   vtkNew<vtkIntArray> id, type, count, fromInterior;
@@ -258,23 +269,27 @@ void FillFeatureTable(vtkTable* table, const std::vector<FeatureMeasurement>& fe
     id->SetValue(r, m.Id);
     type->SetValue(r, m.Type);
     count->SetValue(r, static_cast<int>(m.NumberOfPoints));
-    fromInterior->SetValue(
-      r, m.After.CurvatureFromInterior && (!hasReference || m.Before.CurvatureFromInterior) ? 1 : 0);
+    fromInterior->SetValue(r,
+      m.After.CurvatureFromInterior && (!hasReference || m.Before.CurvatureFromInterior) ? 1 : 0);
   }
   table->AddColumn(id);
   table->AddColumn(type);
   table->AddColumn(count);
   AddMeasureColumns(table, features, hasReference, "Height", "mm", &FeatureShape::Height);
-  AddMeasureColumns(table, features, hasReference, "MaxCurvature", "per_mm", &FeatureShape::MaximumCurvature);
-  AddMeasureColumns(table, features, hasReference, "WidthAlongAxis", "mm", &FeatureShape::WidthAlongAxis);
-  AddMeasureColumns(table, features, hasReference, "WidthAcrossAxis", "mm", &FeatureShape::WidthAcrossAxis);
+  AddMeasureColumns(
+    table, features, hasReference, "MaxCurvature", "per_mm", &FeatureShape::MaximumCurvature);
+  AddMeasureColumns(
+    table, features, hasReference, "WidthAlongAxis", "mm", &FeatureShape::WidthAlongAxis);
+  AddMeasureColumns(
+    table, features, hasReference, "WidthAcrossAxis", "mm", &FeatureShape::WidthAcrossAxis);
   AddMeasureColumns(table, features, hasReference, "Diameter", "mm", &FeatureShape::Diameter);
   table->AddColumn(fromInterior);
 }
 
 /// The reference's measures and the percent changes joined into the input's features
 /// (both measured with the same labels, so in the same order).
-void JoinReference(std::vector<FeatureMeasurement>& after, const std::vector<FeatureMeasurement>& before)
+void JoinReference(
+  std::vector<FeatureMeasurement>& after, const std::vector<FeatureMeasurement>& before)
 {
   using foldremoval::PercentChange;
   for (size_t f = 0; f < after.size(); ++f)
@@ -283,9 +298,11 @@ void JoinReference(std::vector<FeatureMeasurement>& after, const std::vector<Fea
     m.HasReference = true;
     m.Before = before[f].After;
     m.ChangePercent.Height = PercentChange(m.Before.Height, m.After.Height);
-    m.ChangePercent.MaximumCurvature = PercentChange(m.Before.MaximumCurvature, m.After.MaximumCurvature);
+    m.ChangePercent.MaximumCurvature =
+      PercentChange(m.Before.MaximumCurvature, m.After.MaximumCurvature);
     m.ChangePercent.WidthAlongAxis = PercentChange(m.Before.WidthAlongAxis, m.After.WidthAlongAxis);
-    m.ChangePercent.WidthAcrossAxis = PercentChange(m.Before.WidthAcrossAxis, m.After.WidthAcrossAxis);
+    m.ChangePercent.WidthAcrossAxis =
+      PercentChange(m.Before.WidthAcrossAxis, m.After.WidthAcrossAxis);
     m.ChangePercent.Diameter = PercentChange(m.Before.Diameter, m.After.Diameter);
   }
 }
@@ -388,11 +405,12 @@ int vtkFoldMetrics::RequestData(
   {
     if (reference->GetNumberOfPoints() != input->GetNumberOfPoints())
     {
-      vtkErrorMacro("The Reference has " << reference->GetNumberOfPoints() << " points but the Input has "
-                                         << input->GetNumberOfPoints()
-                                         << "; connect as Reference the surface before stretching, with the "
-                                            "same points in the same order (the stretch filter's input), or "
-                                            "disconnect it to measure the Input alone.");
+      vtkErrorMacro("The Reference has "
+        << reference->GetNumberOfPoints() << " points but the Input has "
+        << input->GetNumberOfPoints()
+        << "; connect as Reference the surface before stretching, with the "
+           "same points in the same order (the stretch filter's input), or "
+           "disconnect it to measure the Input alone.");
       return 0;
     }
     if (!ToTriangleMesh(reference, "Reference", before, problem))
@@ -407,18 +425,21 @@ int vtkFoldMetrics::RequestData(
   Eigen::VectorXi ids = Eigen::VectorXi::Zero(n), types = Eigen::VectorXi::Zero(n);
   if (this->FeatureSource == LABEL_AND_TYPE_ARRAYS || this->FeatureSource == LABEL_ARRAY_ONLY)
   {
-    const char* labelFix = "choose an integer point array with 0 on the wall and a positive id per feature "
-                           "(e.g. FeatureId, or vtkInsidedness from Extract Selection with Preserve Topology)";
-    if (!ReadIntegerPointArray(this->GetInputArrayInformation(0), "label", labelFix, input, reference, ids, problem))
+    const char* labelFix =
+      "choose an integer point array with 0 on the wall and a positive id per feature "
+      "(e.g. FeatureId, or vtkInsidedness from Extract Selection with Preserve Topology)";
+    if (!ReadIntegerPointArray(
+          this->GetInputArrayInformation(0), "label", labelFix, input, reference, ids, problem))
     {
       vtkErrorMacro(<< problem);
       return 0;
     }
     if (this->FeatureSource == LABEL_AND_TYPE_ARRAYS)
     {
-      const char* typeFix = "choose an integer point array with the type of each feature point (1 fold, "
-                            "2 polyp; e.g. FeatureType), or set Feature Source to 'Label Array Only' to give "
-                            "every feature the Default Feature Type";
+      const char* typeFix =
+        "choose an integer point array with the type of each feature point (1 fold, "
+        "2 polyp; e.g. FeatureType), or set Feature Source to 'Label Array Only' to give "
+        "every feature the Default Feature Type";
       if (!ReadIntegerPointArray(
             this->GetInputArrayInformation(1), "type", typeFix, input, reference, types, problem))
       {
@@ -434,13 +455,15 @@ int vtkFoldMetrics::RequestData(
 
   // Curvature of each surface (the long part: progress and abort live here).
   foldremoval::FeatureMetricsOptions options;
-  options.StretchAxis = Eigen::Vector3d(this->StretchAxis[0], this->StretchAxis[1], this->StretchAxis[2]);
+  options.StretchAxis =
+    Eigen::Vector3d(this->StretchAxis[0], this->StretchAxis[1], this->StretchAxis[2]);
   options.Curvature.Radius = this->CurvatureRadius;
   options.Curvature.FitDegree = this->FitDegree;
-  options.Curvature.BoundaryFitDegree = std::min(options.Curvature.BoundaryFitDegree, this->FitDegree);
+  options.Curvature.BoundaryFitDegree =
+    std::min(options.Curvature.BoundaryFitDegree, this->FitDegree);
   options.BaseRingWidth = this->BaseRingWidth;
-  options.BaseModel =
-    this->BaseSurface == PLANE ? foldremoval::BaseSurfaceModel::Plane : foldremoval::BaseSurfaceModel::Quadric;
+  options.BaseModel = this->BaseSurface == PLANE ? foldremoval::BaseSurfaceModel::Plane
+                                                 : foldremoval::BaseSurfaceModel::Quadric;
   const bool measured = this->FeatureSource != CURVATURE_ONLY;
   const bool twoSurfaces = reference && measured;
   const double curvatureEnd = 0.9, afterEnd = twoSurfaces ? 0.45 : curvatureEnd;
@@ -490,24 +513,27 @@ int vtkFoldMetrics::RequestData(
       types = detected.FeatureType;
       if (detected.NumberOfFolds + detected.NumberOfPolyps == 0)
       {
-        vtkWarningMacro("Automatic detection found no fold or polyp; lower the curvedness thresholds or the "
-                        "minimum feature sizes, or check Features Bulge Against Normals.");
+        vtkWarningMacro(
+          "Automatic detection found no fold or polyp; lower the curvedness thresholds or the "
+          "minimum feature sizes, or check Features Bulge Against Normals.");
       }
     }
     else if (measured && (ids.array() == 0).all())
     {
-      vtkWarningMacro("The label array is 0 at every point, so there is no feature to measure; label the "
-                      "features with nonzero values.");
+      vtkWarningMacro(
+        "The label array is 0 at every point, so there is no feature to measure; label the "
+        "features with nonzero values.");
     }
 
     if (measured)
     {
-      afterMetrics = foldremoval::ComputeFeatureMetrics(after, nullptr, ids, types, options, &afterCurvature);
+      afterMetrics =
+        foldremoval::ComputeFeatureMetrics(after, nullptr, ids, types, options, &afterCurvature);
       features = afterMetrics.Features;
       if (twoSurfaces)
       {
-        const foldremoval::FeatureMetricsResult beforeMetrics =
-          foldremoval::ComputeFeatureMetrics(before, nullptr, ids, types, options, &beforeCurvature);
+        const foldremoval::FeatureMetricsResult beforeMetrics = foldremoval::ComputeFeatureMetrics(
+          before, nullptr, ids, types, options, &beforeCurvature);
         JoinReference(features, beforeMetrics.Features);
       }
     }
@@ -542,10 +568,11 @@ int vtkFoldMetrics::RequestData(
   }
   if (curvature.NumberOfFailedFits > 0)
   {
-    vtkWarningMacro(<< curvature.NumberOfFailedFits << " of " << n << " points had too few neighbours within "
-                    << this->CurvatureRadius
-                    << " mm for a curvature fit (their curvature is 0); increase Curvature Radius to a few "
-                       "mesh spacings.");
+    vtkWarningMacro(
+      << curvature.NumberOfFailedFits << " of " << n << " points had too few neighbours within "
+      << this->CurvatureRadius
+      << " mm for a curvature fit (their curvature is 0); increase Curvature Radius to a few "
+         "mesh spacings.");
   }
   FillFeatureTable(table, features, twoSurfaces);
   this->UpdateProgress(1.0);
@@ -556,7 +583,8 @@ void vtkFoldMetrics::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   os << indent << "FeatureSource: " << FeatureSourceName(this->FeatureSource) << "\n";
-  os << indent << "DefaultFeatureType: " << (this->DefaultFeatureType == FOLD ? "FOLD" : "POLYP") << "\n";
+  os << indent << "DefaultFeatureType: " << (this->DefaultFeatureType == FOLD ? "FOLD" : "POLYP")
+     << "\n";
   os << indent << "CurvatureRadius: " << this->CurvatureRadius << "\n";
   os << indent << "FitDegree: " << this->FitDegree << "\n";
   os << indent << "StretchAxis: " << this->StretchAxis[0] << " " << this->StretchAxis[1] << " "
@@ -573,5 +601,7 @@ void vtkFoldMetrics::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "PolypDilation: " << this->PolypDilation << "\n";
   os << indent << "MinimumFoldPoints: " << this->MinimumFoldPoints << "\n";
   os << indent << "MinimumPolypPoints: " << this->MinimumPolypPoints << "\n";
-  os << indent << "FeaturesBulgeAgainstNormals: " << (this->FeaturesBulgeAgainstNormals ? "On" : "Off") << "\n";
+  os << indent
+     << "FeaturesBulgeAgainstNormals: " << (this->FeaturesBulgeAgainstNormals ? "On" : "Off")
+     << "\n";
 }

@@ -31,7 +31,7 @@
 vtkStandardNewMacro(vtkColonCTPhantomSource);
 
 static_assert(static_cast<int>(foldremoval::ColonFoldProfile::RaisedCosine) ==
-    vtkColonCTPhantomSource::RAISED_COSINE &&
+      vtkColonCTPhantomSource::RAISED_COSINE &&
     static_cast<int>(foldremoval::ColonFoldProfile::HalfSine) == vtkColonCTPhantomSource::HALF_SINE,
   "FoldProfile values are passed to Core as they are");
 
@@ -177,7 +177,8 @@ foldremoval::ColonPhantomSpec MakeSpec(vtkColonCTPhantomSource* self)
   }
   else
   {
-    spec = foldremoval::ColonPhantomPresetSpec(static_cast<foldremoval::ColonPhantomPreset>(preset));
+    spec =
+      foldremoval::ColonPhantomPresetSpec(static_cast<foldremoval::ColonPhantomPreset>(preset));
   }
   spec.FoldProfile = static_cast<foldremoval::ColonFoldProfile>(self->GetFoldProfile());
   spec.LumenAirHU = self->GetLumenAirHU();
@@ -216,8 +217,8 @@ int vtkColonCTPhantomSource::RequestInformation(
   }
   else
   {
-    const foldremoval::ColonPhantomSpec spec =
-      foldremoval::ColonPhantomPresetSpec(static_cast<foldremoval::ColonPhantomPreset>(this->Preset));
+    const foldremoval::ColonPhantomSpec spec = foldremoval::ColonPhantomPresetSpec(
+      static_cast<foldremoval::ColonPhantomPreset>(this->Preset));
     for (int a = 0; a < 3; ++a)
     {
       dimensions[a] = spec.Dimensions[a];
@@ -279,7 +280,8 @@ int vtkColonCTPhantomSource::RequestData(
   const foldremoval::ColonPhantomSpec& spec = phantom->Spec();
   // The requested part of the volume: all of it, unless a parallel run (one z-slab per
   // process) or a consumer asks for less.
-  int extent[6] = { 0, spec.Dimensions[0] - 1, 0, spec.Dimensions[1] - 1, 0, spec.Dimensions[2] - 1 };
+  int extent[6] = { 0, spec.Dimensions[0] - 1, 0, spec.Dimensions[1] - 1, 0,
+    spec.Dimensions[2] - 1 };
   vtkInformation* imageInfo = outputVector->GetInformationObject(0);
   if (imageInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT()))
   {
@@ -292,8 +294,8 @@ int vtkColonCTPhantomSource::RequestData(
     }
   }
   const bool empty = extent[0] > extent[1] || extent[2] > extent[3] || extent[4] > extent[5];
-  const int size[3] = { empty ? 0 : extent[1] - extent[0] + 1, empty ? 0 : extent[3] - extent[2] + 1,
-    empty ? 0 : extent[5] - extent[4] + 1 };
+  const int size[3] = { empty ? 0 : extent[1] - extent[0] + 1,
+    empty ? 0 : extent[3] - extent[2] + 1, empty ? 0 : extent[5] - extent[4] + 1 };
   const vtkIdType voxels = static_cast<vtkIdType>(size[0]) * size[1] * size[2];
   vtkNew<vtkFloatArray> hu;
   vtkNew<vtkIntArray> featureId, featureType;
@@ -308,23 +310,22 @@ int vtkColonCTPhantomSource::RequestData(
   }
   catch (const std::bad_alloc&)
   {
-    vtkErrorMacro("Not enough memory for a volume of " << voxels << " voxels (about "
-                                                       << voxels * 12.0 / 1e9
-                                                       << " GB): reduce Dimensions.");
+    vtkErrorMacro("Not enough memory for a volume of "
+      << voxels << " voxels (about " << voxels * 12.0 / 1e9 << " GB): reduce Dimensions.");
     return 0;
   }
   if (hu->GetNumberOfTuples() != voxels || featureId->GetNumberOfTuples() != voxels ||
     featureType->GetNumberOfTuples() != voxels)
   {
-    vtkErrorMacro("Not enough memory for a volume of " << voxels << " voxels (about "
-                                                       << voxels * 12.0 / 1e9
-                                                       << " GB): reduce Dimensions.");
+    vtkErrorMacro("Not enough memory for a volume of "
+      << voxels << " voxels (about " << voxels * 12.0 / 1e9 << " GB): reduce Dimensions.");
     return 0;
   }
 
   const auto progress = [this](double fraction)
   {
-    this->UpdateProgress(VolumeProgressStart + (VolumeProgressEnd - VolumeProgressStart) * fraction);
+    this->UpdateProgress(
+      VolumeProgressStart + (VolumeProgressEnd - VolumeProgressStart) * fraction);
     return !this->CheckAbort();
   };
   if (voxels > 0 && size[0] == spec.Dimensions[0] && size[1] == spec.Dimensions[1])
@@ -399,8 +400,8 @@ void vtkColonCTPhantomSource::PrintSelf(ostream& os, vtkIndent indent)
      << this->Dimensions[2] << "\n";
   os << indent << "Spacing: " << this->Spacing[0] << " " << this->Spacing[1] << " "
      << this->Spacing[2] << "\n";
-  os << indent << "Origin: " << this->Origin[0] << " " << this->Origin[1] << " "
-     << this->Origin[2] << "\n";
+  os << indent << "Origin: " << this->Origin[0] << " " << this->Origin[1] << " " << this->Origin[2]
+     << "\n";
   os << indent << "PathShape: " << this->PathShape << "\n";
   os << indent << "LumenRadius: " << this->LumenRadius << "\n";
   os << indent << "NumberOfFolds: " << this->NumberOfFolds << "\n";
@@ -408,8 +409,8 @@ void vtkColonCTPhantomSource::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "FoldWidth: " << this->FoldWidth << "\n";
   os << indent << "PartialFolds: " << this->PartialFolds << "\n";
   os << indent << "PolypRadius: " << this->PolypRadius << "\n";
-  os << indent << "FoldProfile: "
-     << (this->FoldProfile == HALF_SINE ? "HALF_SINE" : "RAISED_COSINE") << "\n";
+  os << indent
+     << "FoldProfile: " << (this->FoldProfile == HALF_SINE ? "HALF_SINE" : "RAISED_COSINE") << "\n";
   os << indent << "NoiseSigma: " << this->NoiseSigma << "\n";
   os << indent << "RandomSeed: " << this->RandomSeed << "\n";
   os << indent << "BlurSigma: " << this->BlurSigma << "\n";

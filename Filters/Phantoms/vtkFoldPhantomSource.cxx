@@ -6,9 +6,9 @@
 
 #include "vtkDoubleArray.h"
 #include "vtkExtractPolyDataPiece.h"
+#include "vtkIdTypeArray.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
-#include "vtkIdTypeArray.h"
 #include "vtkIntArray.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
@@ -28,7 +28,8 @@ namespace
 constexpr int FoldValues = 5;
 constexpr int PolypValues = 3;
 
-foldremoval::FoldPhantomSpec CustomSpec(const std::vector<double>& folds, const std::vector<double>& polyps)
+foldremoval::FoldPhantomSpec CustomSpec(
+  const std::vector<double>& folds, const std::vector<double>& polyps)
 {
   foldremoval::FoldPhantomSpec spec{};
   for (std::size_t k = 0; k + FoldValues <= folds.size(); k += FoldValues)
@@ -74,7 +75,8 @@ vtkSmartPointer<vtkPolyData> ToPolyData(const foldremoval::FoldPhantom& phantom)
 
 void FillFeatureTable(const std::vector<foldremoval::FeatureRecord>& features, vtkTable* table)
 {
-  const auto column = [&](vtkDataArray* array, const char* name) {
+  const auto column = [&](vtkDataArray* array, const char* name)
+  {
     array->SetName(name);
     array->SetNumberOfTuples(static_cast<vtkIdType>(features.size()));
     table->AddColumn(array);
@@ -160,7 +162,8 @@ void vtkFoldPhantomSource::SetFold(
   }
 }
 
-void vtkFoldPhantomSource::AddFold(double position, double width, double height, double extent, double centerY)
+void vtkFoldPhantomSource::AddFold(
+  double position, double width, double height, double extent, double centerY)
 {
   this->SetFold(this->GetNumberOfFolds(), position, width, height, extent, centerY);
 }
@@ -298,7 +301,7 @@ int vtkFoldPhantomSource::RequestData(
       globalIds->SetValue(v, v);
     }
     whole->GetPointData()->AddArray(globalIds); // an attribute only after the extraction,
-    vtkNew<vtkExtractPolyDataPiece> extract;      // which would not copy global ids
+    vtkNew<vtkExtractPolyDataPiece> extract;    // which would not copy global ids
     extract->SetInputData(whole);
     extract->CreateGhostCellsOff();
     extract->UpdatePiece(piece, pieces, 0);

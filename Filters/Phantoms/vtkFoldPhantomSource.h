@@ -93,7 +93,8 @@ public:
    */
   void SetNumberOfFolds(int count);
   int GetNumberOfFolds() const;
-  void SetFold(int index, double position, double width, double height, double extent, double centerY);
+  void SetFold(
+    int index, double position, double width, double height, double extent, double centerY);
   void AddFold(double position, double width, double height, double extent, double centerY);
   void RemoveAllFolds();
   ///@}

@@ -1,9 +1,9 @@
 #include "vtkQuasistaticStretch.h"
 
-#include "MembraneEnergy.h"
-#include "QuasistaticSolver.h"
 #include "FoldRemovalParallel.h"
 #include "FoldRemovalPolyDataMesh.h"
+#include "MembraneEnergy.h"
+#include "QuasistaticSolver.h"
 #include "TriangleMesh.h"
 
 #include "vtkCellArray.h"
@@ -35,8 +35,8 @@ vtkStandardNewMacro(vtkQuasistaticStretch);
 /// The last solve: its inputs' modification times, and either an error or the result.
 struct vtkQuasistaticStretch::Solution
 {
-  bool Cached = false;       ///< valid for FilterMTime / InputMTime (aborted runs are not)
-  bool HasResult = false;    ///< Result holds a usable (possibly partial) run
+  bool Cached = false;    ///< valid for FilterMTime / InputMTime (aborted runs are not)
+  bool HasResult = false; ///< Result holds a usable (possibly partial) run
   vtkMTimeType FilterMTime = 0;
   vtkMTimeType InputMTime = 0;
   vtkPolyData* Input = nullptr; ///< only compared, never dereferenced
@@ -44,7 +44,8 @@ struct vtkQuasistaticStretch::Solution
   foldremoval::TriangleMesh Mesh;
   foldremoval::QuasistaticStretchOptions Options;
   foldremoval::QuasistaticStretchResult Result;
-  std::vector<foldremoval::MembraneElement> Elements; ///< rest triangles, for the fields of earlier steps
+  std::vector<foldremoval::MembraneElement>
+    Elements; ///< rest triangles, for the fields of earlier steps
 };
 
 namespace
@@ -59,28 +60,34 @@ bool ToTriangleMesh(vtkPolyData* surface, foldremoval::TriangleMesh& mesh, std::
   if (surface->GetNumberOfStrips() > 0)
   {
     msg << "The input has " << surface->GetNumberOfStrips()
-        << " triangle strips, which Quasistatic Stretch does not take; apply Triangulate to it first.";
+        << " triangle strips, which Quasistatic Stretch does not take; apply Triangulate to it "
+           "first.";
     problem = msg.str();
     return false;
   }
   if (numberOfPoints == 0 || surface->GetNumberOfPolys() == 0)
   {
-    msg << "The input surface is empty (" << numberOfPoints << " points, " << surface->GetNumberOfPolys()
-        << " polygons); connect a triangulated surface (e.g. the Fold Phantom's Surface or Colon Flatten's output).";
+    msg << "The input surface is empty (" << numberOfPoints << " points, "
+        << surface->GetNumberOfPolys()
+        << " polygons); connect a triangulated surface (e.g. the Fold Phantom's Surface or Colon "
+           "Flatten's output).";
     problem = msg.str();
     return false;
   }
   if (numberOfPoints > std::numeric_limits<int>::max())
   {
-    msg << "The input has " << numberOfPoints << " points, more than Quasistatic Stretch can index; decimate it first.";
+    msg << "The input has " << numberOfPoints
+        << " points, more than Quasistatic Stretch can index; decimate it first.";
     problem = msg.str();
     return false;
   }
   const foldremoval::PolyDataCopyReport copied = foldremoval::CopyTriangles(surface, mesh);
   if (copied.NonTriangles > 0)
   {
-    msg << "Polygon " << copied.FirstNonTriangle << " of the input has " << copied.FirstNonTriangleSize
-        << " points; Quasistatic Stretch simulates triangles only (it does not triangulate itself, so "
+    msg << "Polygon " << copied.FirstNonTriangle << " of the input has "
+        << copied.FirstNonTriangleSize
+        << " points; Quasistatic Stretch simulates triangles only (it does not triangulate itself, "
+           "so "
            "the output keeps the input's cells): apply Triangulate to the surface first.";
     problem = msg.str();
     return false;
@@ -89,9 +96,11 @@ bool ToTriangleMesh(vtkPolyData* surface, foldremoval::TriangleMesh& mesh, std::
   {
     double p[3];
     surface->GetPoint(copied.FirstNonFinitePoint, p);
-    msg << "Point " << copied.FirstNonFinitePoint << " of the input has a NaN or infinite coordinate (" << p[0]
-        << ", " << p[1] << ", " << p[2]
-        << "); repair or remove such points upstream (e.g. Clean, or check the filter that made them).";
+    msg << "Point " << copied.FirstNonFinitePoint
+        << " of the input has a NaN or infinite coordinate (" << p[0] << ", " << p[1] << ", "
+        << p[2]
+        << "); repair or remove such points upstream (e.g. Clean, or check the filter that made "
+           "them).";
     problem = msg.str();
     return false;
   }
@@ -100,7 +109,8 @@ bool ToTriangleMesh(vtkPolyData* surface, foldremoval::TriangleMesh& mesh, std::
 
 /// Principal stretches and energy density (J/m^3) of one state, per point (area-weighted
 /// averages of the triangles, as the Core computes them for the final state).
-void StateFields(const foldremoval::TriangleMesh& rest, const std::vector<foldremoval::MembraneElement>& elements,
+void StateFields(const foldremoval::TriangleMesh& rest,
+  const std::vector<foldremoval::MembraneElement>& elements,
   const foldremoval::MembraneMaterial& material, const foldremoval::PointMatrix& positions,
   Eigen::Matrix<double, Eigen::Dynamic, 2>& stretches, Eigen::VectorXd& energyDensity)
 {
@@ -179,7 +189,8 @@ void AddLog(vtkFieldData* fieldData, const foldremoval::QuasistaticStretchResult
   iterations->SetName("Iterations");
   converged->SetName("Converged");
   accepted->SetName("Accepted");
-  for (vtkIntArray* array : { step.Get(), level.Get(), iterations.Get(), converged.Get(), accepted.Get() })
+  for (vtkIntArray* array :
+    { step.Get(), level.Get(), iterations.Get(), converged.Get(), accepted.Get() })
   {
     array->SetNumberOfTuples(rows);
   }
@@ -205,7 +216,8 @@ void AddLog(vtkFieldData* fieldData, const foldremoval::QuasistaticStretchResult
     residual->SetValue(r, log.Residual);
     energy->SetValue(r, log.Energy);
     time->SetValue(r,
-      log.Accepted && log.Step <= finalStep ? log.Step - finalStep : std::numeric_limits<double>::quiet_NaN());
+      log.Accepted && log.Step <= finalStep ? log.Step - finalStep
+                                            : std::numeric_limits<double>::quiet_NaN());
   }
   fieldData->AddArray(step);
   fieldData->AddArray(level);
@@ -247,7 +259,8 @@ vtkQuasistaticStretch::vtkQuasistaticStretch()
     this->StretchAxis[c] = o.Axis[c];
   }
   this->EndBandWidth = o.EndBandWidth;
-  this->LoadMode = o.LoadMode == foldremoval::StretchLoadMode::PrescribedStretch ? PRESCRIBED_STRETCH : END_FORCES;
+  this->LoadMode =
+    o.LoadMode == foldremoval::StretchLoadMode::PrescribedStretch ? PRESCRIBED_STRETCH : END_FORCES;
   this->EndForce = o.EndForce;
   this->StretchRatio = o.StretchRatio;
   this->NumberOfLoadSteps = o.NumberOfLoadSteps;
@@ -307,8 +320,9 @@ void vtkQuasistaticStretch::UpdateSolution(vtkPolyData* input)
   o.BendingLength = this->BendingLength;
   o.Axis = Eigen::Vector3d(this->StretchAxis[0], this->StretchAxis[1], this->StretchAxis[2]);
   o.EndBandWidth = this->EndBandWidth;
-  o.LoadMode = this->LoadMode == PRESCRIBED_STRETCH ? foldremoval::StretchLoadMode::PrescribedStretch
-                                                    : foldremoval::StretchLoadMode::EndForces;
+  o.LoadMode = this->LoadMode == PRESCRIBED_STRETCH
+    ? foldremoval::StretchLoadMode::PrescribedStretch
+    : foldremoval::StretchLoadMode::EndForces;
   o.EndForce = this->EndForce;
   o.StretchRatio = this->StretchRatio;
   o.NumberOfLoadSteps = this->NumberOfLoadSteps;
@@ -322,10 +336,12 @@ void vtkQuasistaticStretch::UpdateSolution(vtkPolyData* input)
   o.StoreStepPoints = true;
 
   this->UpdateProgress(0.0);
-  cache.Result = foldremoval::RunQuasistaticStretch(cache.Mesh, o, [this](double fraction) {
-    this->UpdateProgress(fraction);
-    return !this->CheckAbort();
-  });
+  cache.Result = foldremoval::RunQuasistaticStretch(cache.Mesh, o,
+    [this](double fraction)
+    {
+      this->UpdateProgress(fraction);
+      return !this->CheckAbort();
+    });
   const foldremoval::QuasistaticStretchResult& r = cache.Result;
   if (r.Status == foldremoval::StretchStatus::Error)
   {
@@ -340,8 +356,9 @@ void vtkQuasistaticStretch::UpdateSolution(vtkPolyData* input)
   for (Eigen::Index t = 0; t < cache.Mesh.NumberOfTriangles(); ++t)
   {
     const auto& tri = cache.Mesh.Triangles;
-    cache.Elements[t] = foldremoval::MakeMembraneElement(cache.Mesh.Points.row(tri(t, 0)).transpose(),
-      cache.Mesh.Points.row(tri(t, 1)).transpose(), cache.Mesh.Points.row(tri(t, 2)).transpose());
+    cache.Elements[t] =
+      foldremoval::MakeMembraneElement(cache.Mesh.Points.row(tri(t, 0)).transpose(),
+        cache.Mesh.Points.row(tri(t, 1)).transpose(), cache.Mesh.Points.row(tri(t, 2)).transpose());
   }
   if (r.Status == foldremoval::StretchStatus::UnconvergedStep)
   {
@@ -365,8 +382,9 @@ int vtkQuasistaticStretch::RequestInformation(
   // The time steps are the converged load steps, which only the solve knows (the automatic
   // stop decides how many), so the input is brought up to date and solved here.
   int producerPort = 0;
-  vtkAlgorithm* producer = this->GetNumberOfInputConnections(0) > 0 ? this->GetInputAlgorithm(0, 0, producerPort)
-                                                                     : nullptr;
+  vtkAlgorithm* producer = this->GetNumberOfInputConnections(0) > 0
+    ? this->GetInputAlgorithm(0, 0, producerPort)
+    : nullptr;
   if (!producer || !inputVector[0]->GetInformationObject(0))
   {
     return 1;
@@ -384,9 +402,10 @@ int vtkQuasistaticStretch::RequestInformation(
   {
     this->UpdateSolution(input);
   }
-  const int steps = foldremoval::BroadcastFromFirstProcess(
-    foldremoval::IsFirstProcess() && this->Cache->HasResult ? static_cast<int>(this->Cache->Result.StepPoints.size())
-                                                            : 0);
+  const int steps =
+    foldremoval::BroadcastFromFirstProcess(foldremoval::IsFirstProcess() && this->Cache->HasResult
+        ? static_cast<int>(this->Cache->Result.StepPoints.size())
+        : 0);
   if (steps == 0)
   {
     return 1;
@@ -426,7 +445,8 @@ int vtkQuasistaticStretch::RequestData(
   const Solution& cache = *this->Cache;
   if (!cache.Error.empty() || !cache.HasResult)
   {
-    vtkErrorMacro(<< (cache.Error.empty() ? std::string("Quasistatic Stretch has no result.") : cache.Error));
+    vtkErrorMacro(<< (cache.Error.empty() ? std::string("Quasistatic Stretch has no result.")
+                                          : cache.Error));
     return 0;
   }
   const foldremoval::QuasistaticStretchResult& r = cache.Result;
@@ -490,7 +510,8 @@ int vtkQuasistaticStretch::RequestData(
   fieldData->PassData(input->GetFieldData());
   AddLog(fieldData, r, cache.Options);
   output->SetFieldData(fieldData);
-  output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), static_cast<double>(step - finalStep));
+  output->GetInformation()->Set(
+    vtkDataObject::DATA_TIME_STEP(), static_cast<double>(step - finalStep));
   return 1;
 }
 

@@ -50,7 +50,8 @@ public:
   void AddTurn(double r, double turn)
   {
     const Piece& last = this->Pieces.back();
-    const Eigen::Vector2d t = last.Arc ? this->ArcTangent(last, last.Length) : Eigen::Vector2d((last.B - last.A).normalized());
+    const Eigen::Vector2d t = last.Arc ? this->ArcTangent(last, last.Length)
+                                       : Eigen::Vector2d((last.B - last.A).normalized());
     const Eigen::Vector2d left(-t.y(), t.x());
     const double side = turn > 0 ? 1.0 : -1.0;
     Piece p;
@@ -69,7 +70,8 @@ public:
   void AddStraight(double length)
   {
     const Piece& last = this->Pieces.back();
-    const Eigen::Vector2d t = last.Arc ? this->ArcTangent(last, last.Length) : Eigen::Vector2d((last.B - last.A).normalized());
+    const Eigen::Vector2d t = last.Arc ? this->ArcTangent(last, last.Length)
+                                       : Eigen::Vector2d((last.B - last.A).normalized());
     this->AddLine(this->End, this->End + length * t);
   }
 
@@ -99,13 +101,17 @@ public:
         double da = std::atan2(r.y(), r.x()) - p.Angle0;
         if (p.Sweep > 0)
         {
-          while (da < -M_PI) da += 2 * M_PI;
-          while (da > M_PI + p.Sweep) da -= 2 * M_PI;
+          while (da < -M_PI)
+            da += 2 * M_PI;
+          while (da > M_PI + p.Sweep)
+            da -= 2 * M_PI;
         }
         else
         {
-          while (da > M_PI) da -= 2 * M_PI;
-          while (da < -M_PI + p.Sweep) da += 2 * M_PI;
+          while (da > M_PI)
+            da -= 2 * M_PI;
+          while (da < -M_PI + p.Sweep)
+            da += 2 * M_PI;
         }
         local = std::min(1.0, std::max(0.0, da / p.Sweep)) * p.Length;
       }
@@ -124,8 +130,9 @@ public:
       }
     }
     const Eigen::Vector2d c = this->PlanePoint(*bestPiece, bestLocal);
-    const Eigen::Vector2d t = bestPiece->Arc ? this->ArcTangent(*bestPiece, bestLocal)
-                                             : Eigen::Vector2d((bestPiece->B - bestPiece->A).normalized());
+    const Eigen::Vector2d t = bestPiece->Arc
+      ? this->ArcTangent(*bestPiece, bestLocal)
+      : Eigen::Vector2d((bestPiece->B - bestPiece->A).normalized());
     const Eigen::Vector2d inPlane = q - c;
     // Angle from E3 towards T x E3 (T x E3 lies in the plane: (t.y, -t.x)).
     best.Angle = std::atan2(inPlane.dot(Eigen::Vector2d(t.y(), -t.x())), w);
@@ -216,7 +223,8 @@ int main(int argc, char** argv)
     extent[a] = (grid.Dimensions[a] - 1) * grid.Spacing[a];
   }
 
-  // S-curve along z in a plane tilted 20 degrees about z: straight, left turn, right turn, straight.
+  // S-curve along z in a plane tilted 20 degrees about z: straight, left turn, right turn,
+  // straight.
   const double radius = 12.0, blur = 0.6, noiseSigma = 25.0;
   const Eigen::Vector3d e1(std::cos(0.35), std::sin(0.35), 0.0), e2(0, 0, 1);
   const double turnRadius = 0.4 * extent[2], turn = 50.0 * M_PI / 180.0;
@@ -236,7 +244,8 @@ int main(int argc, char** argv)
     const double s = s0 + (s1 - s0) * (k + 0.5) / 16.0;
     folds.push_back({ s, 8.0, 4.0, k % 3 == 1 ? 1.0 / 3.0 : 1.0, 2.0 * M_PI * k / 7.0 });
   }
-  auto wallRadius = [&](double s, double angle) {
+  auto wallRadius = [&](double s, double angle)
+  {
     double r = radius;
     for (const Fold& f : folds)
     {
@@ -250,63 +259,72 @@ int main(int argc, char** argv)
       {
         const double da = std::abs(std::remainder(angle - f.Angle, 2 * M_PI));
         const double inner = M_PI * f.Extent / 2, outer = M_PI * f.Extent;
-        taper = da <= inner ? 1.0 : (da >= outer ? 0.0 : 0.5 * (1 + std::cos(M_PI * (da - inner) / (outer - inner))));
+        taper = da <= inner
+          ? 1.0
+          : (da >= outer ? 0.0 : 0.5 * (1 + std::cos(M_PI * (da - inner) / (outer - inner))));
       }
       r -= f.Height * std::cos(M_PI * ds / f.Width) * taper;
     }
     return r;
   };
 
-  std::printf("volume %d x %d x %d voxels, spacing %.2f x %.2f x %.2f mm, path length %.0f mm, %d threads\n", nx,
-    ny, nz, grid.Spacing[0], grid.Spacing[1], grid.Spacing[2], path.TotalLength(), threads);
+  std::printf(
+    "volume %d x %d x %d voxels, spacing %.2f x %.2f x %.2f mm, path length %.0f mm, %d threads\n",
+    nx, ny, nz, grid.Spacing[0], grid.Spacing[1], grid.Spacing[2], path.TotalLength(), threads);
   const auto genStart = std::chrono::steady_clock::now();
   std::vector<float> hu(static_cast<std::size_t>(nx) * ny * nz);
   {
     std::vector<std::thread> workers;
     for (int t = 0; t < threads; ++t)
     {
-      workers.emplace_back([&, t]() {
-        for (int z = t; z < nz; z += threads)
+      workers.emplace_back(
+        [&, t]()
         {
-          std::mt19937 rng(1234u + z);
-          std::normal_distribution<float> noise(0.0f, static_cast<float>(noiseSigma));
-          for (int y = 0; y < ny; ++y)
+          for (int z = t; z < nz; z += threads)
           {
-            for (int x = 0; x < nx; ++x)
+            std::mt19937 rng(1234u + z);
+            std::normal_distribution<float> noise(0.0f, static_cast<float>(noiseSigma));
+            for (int y = 0; y < ny; ++y)
             {
-              const Eigen::Vector3d p(x * grid.Spacing[0], y * grid.Spacing[1], z * grid.Spacing[2]);
-              double value = 40.0;
-              const auto q = path.Query(p, radius + 5.0 * blur + 1.0);
-              if (std::isfinite(q.Distance) && q.Distance < radius + 5.0 * blur + 1.0)
+              for (int x = 0; x < nx; ++x)
               {
-                value += -1040.0 * NormalCdf(-(q.Distance - wallRadius(q.S, q.Angle)) / blur);
+                const Eigen::Vector3d p(
+                  x * grid.Spacing[0], y * grid.Spacing[1], z * grid.Spacing[2]);
+                double value = 40.0;
+                const auto q = path.Query(p, radius + 5.0 * blur + 1.0);
+                if (std::isfinite(q.Distance) && q.Distance < radius + 5.0 * blur + 1.0)
+                {
+                  value += -1040.0 * NormalCdf(-(q.Distance - wallRadius(q.S, q.Angle)) / blur);
+                }
+                const double u0 = (p.x() - 0.5 * extent[0]) / (0.47 * extent[0]);
+                const double u1 = (p.y() - 0.5 * extent[1]) / (0.47 * extent[1]);
+                const double body =
+                  (1.0 - std::sqrt(u0 * u0 + u1 * u1)) * 0.47 * std::min(extent[0], extent[1]);
+                value += -1040.0 * NormalCdf(-body / blur);
+                hu[x + static_cast<std::size_t>(nx) * (y + static_cast<std::size_t>(ny) * z)] =
+                  static_cast<float>(value) + noise(rng);
               }
-              const double u0 = (p.x() - 0.5 * extent[0]) / (0.47 * extent[0]);
-              const double u1 = (p.y() - 0.5 * extent[1]) / (0.47 * extent[1]);
-              const double body = (1.0 - std::sqrt(u0 * u0 + u1 * u1)) * 0.47 * std::min(extent[0], extent[1]);
-              value += -1040.0 * NormalCdf(-body / blur);
-              hu[x + static_cast<std::size_t>(nx) * (y + static_cast<std::size_t>(ny) * z)] =
-                static_cast<float>(value) + noise(rng);
             }
           }
-        }
-      });
+        });
     }
     for (auto& w : workers)
     {
       w.join();
     }
   }
-  const double genSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - genStart).count();
+  const double genSeconds =
+    std::chrono::duration<double>(std::chrono::steady_clock::now() - genStart).count();
   const double rssVolume = PeakRssMiB();
-  std::printf("generated in %.1f s; peak RSS with the volume: %.0f MiB (volume %.0f MiB)\n", genSeconds, rssVolume,
-    hu.size() * sizeof(float) / 1048576.0);
+  std::printf("generated in %.1f s; peak RSS with the volume: %.0f MiB (volume %.0f MiB)\n",
+    genSeconds, rssVolume, hu.size() * sizeof(float) / 1048576.0);
 
   CenterlineOptions options;
   options.NumberOfThreads = threads;
   const auto start = std::chrono::steady_clock::now();
   const CenterlineResult r = ComputeCenterline(grid, hu.data(), options);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
   double mean = 0.0, worst = 0.0;
   for (const auto& p : r.Points)
@@ -317,14 +335,17 @@ int main(int argc, char** argv)
   }
   mean /= std::max<std::size_t>(1, r.Points.size());
   const double voxel = std::min({ grid.Spacing[0], grid.Spacing[1], grid.Spacing[2] });
-  std::printf("centerline: %.2f s total (mask+components %.2f, distance transform %.2f, end points+path %.2f, "
+  std::printf("centerline: %.2f s total (mask+components %.2f, distance transform %.2f, end "
+              "points+path %.2f, "
               "smoothing+recentring+radius+frames %.2f)\n",
     seconds, r.StageSeconds[0], r.StageSeconds[1], r.StageSeconds[2], r.StageSeconds[3]);
-  std::printf("lumen voxels %lld of %d air components; %zu points over %.1f mm; end points: %s; recentred %d\n",
+  std::printf("lumen voxels %lld of %d air components; %zu points over %.1f mm; end points: %s; "
+              "recentred %d\n",
     static_cast<long long>(r.LumenVoxels), r.NumberOfAirComponents, r.Points.size(),
     r.ArcLength.empty() ? 0.0 : r.ArcLength.back(), r.EndPointMethod.c_str(), r.RecenteredSamples);
-  std::printf("accuracy against the true axis: mean %.3f voxel, max %.3f voxel (voxel = %.2f mm)\n", mean / voxel,
-    worst / voxel, voxel);
-  std::printf("peak RSS: %.0f MiB (%.0f MiB above the volume alone)\n", PeakRssMiB(), PeakRssMiB() - rssVolume);
+  std::printf("accuracy against the true axis: mean %.3f voxel, max %.3f voxel (voxel = %.2f mm)\n",
+    mean / voxel, worst / voxel, voxel);
+  std::printf("peak RSS: %.0f MiB (%.0f MiB above the volume alone)\n", PeakRssMiB(),
+    PeakRssMiB() - rssVolume);
   return 0;
 }

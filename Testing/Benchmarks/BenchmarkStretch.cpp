@@ -6,8 +6,10 @@
 // solve) of the last matrix of the run, measured in the same process, and the ratio of the
 // per-iteration time to it; the total time; the peak resident memory.
 //
-// Usage: BenchmarkStretch [--million] [--sizes N1,N2,...] [--steps load-steps (default: the solver's)]
-//   [--standalone | --no-standalone] (the CHOLMOD comparison: default below 500k points) [--baseline]
+// Usage: BenchmarkStretch [--million] [--sizes N1,N2,...] [--steps load-steps (default: the
+// solver's)]
+//   [--standalone | --no-standalone] (the CHOLMOD comparison: default below 500k points)
+//   [--baseline]
 //   [--iterative] [--verbose] (the per-step log with residuals and step lengths)
 #include "BlockSymmetricMatrix.h"
 #include "QuasistaticSolver.h"
@@ -51,22 +53,25 @@ TriangleMesh FoldSheet(long vertices)
 {
   const double length = 80.0, width = 40.0;
   const double folds[3] = { 15.0, 35.0, 55.0 };
-  return testmesh::StructuredSheet(length, width, std::sqrt(length * width / vertices), [&](double x, double) {
-    double z = 0.0;
-    for (double x0 : folds)
+  return testmesh::StructuredSheet(length, width, std::sqrt(length * width / vertices),
+    [&](double x, double)
     {
-      if (x >= x0 && x <= x0 + 10.0)
+      double z = 0.0;
+      for (double x0 : folds)
       {
-        z += 4.0 * std::sin(M_PI * (x - x0) / 10.0);
+        if (x >= x0 && x <= x0 + 10.0)
+        {
+          z += 4.0 * std::sin(M_PI * (x - x0) / 10.0);
+        }
       }
-    }
-    return z;
-  });
+      return z;
+    });
 }
 
 struct LevelTimes
 {
-  int Attempts = 0, Iterations = 0, Factorizations = 0, CoarseFactorizations = 0, KrylovIterations = 0;
+  int Attempts = 0, Iterations = 0, Factorizations = 0, CoarseFactorizations = 0,
+      KrylovIterations = 0;
   double Assembly = 0.0, Factorization = 0.0, Solve = 0.0, LineSearch = 0.0, Total = 0.0;
 };
 
@@ -94,14 +99,16 @@ LevelTimes SumLevel(const QuasistaticStretchResult& r, int level)
 
 void PrintLog(const QuasistaticStretchResult& r)
 {
-  std::printf("    level step load    conv/acc iters fact(fail) reused cg proj backtracks damp+ | asm fact solve ls total [s]\n");
+  std::printf("    level step load    conv/acc iters fact(fail) reused cg proj backtracks damp+ | "
+              "asm fact solve ls total [s]\n");
   for (const StretchStepLog& log : r.Log)
   {
-    std::printf("    %d %3d %.4f  %d/%d  %3d  %3d(%d)  %3d  %4d  %3d  %4d  %3d | %.2f %.2f %.2f %.2f %.2f\n", log.Level,
-      log.Step, log.LoadFraction, log.Converged, log.Accepted, log.Iterations, log.Factorizations,
-      log.FactorizationFailures, log.ReusedFactorizations, log.KrylovIterations, log.ProjectedIterations,
-      log.LineSearchBacktracks, log.DampingIncreases, log.AssemblySeconds, log.FactorizationSeconds, log.SolveSeconds,
-      log.LineSearchSeconds, log.TotalSeconds);
+    std::printf(
+      "    %d %3d %.4f  %d/%d  %3d  %3d(%d)  %3d  %4d  %3d  %4d  %3d | %.2f %.2f %.2f %.2f %.2f\n",
+      log.Level, log.Step, log.LoadFraction, log.Converged, log.Accepted, log.Iterations,
+      log.Factorizations, log.FactorizationFailures, log.ReusedFactorizations, log.KrylovIterations,
+      log.ProjectedIterations, log.LineSearchBacktracks, log.DampingIncreases, log.AssemblySeconds,
+      log.FactorizationSeconds, log.SolveSeconds, log.LineSearchSeconds, log.TotalSeconds);
     std::printf("      residuals");
     for (double residual : log.ResidualHistory)
     {
@@ -115,7 +122,8 @@ void PrintLog(const QuasistaticStretchResult& r)
     std::printf("\n      per iteration: cg (p: projected stiffnesses) / seconds");
     for (std::size_t k = 0; k < log.KrylovHistory.size(); ++k)
     {
-      std::printf(" %d%s/%.2f", log.KrylovHistory[k], log.ProjectedHistory[k] ? "p" : "", log.IterationSecondsHistory[k]);
+      std::printf(" %d%s/%.2f", log.KrylovHistory[k], log.ProjectedHistory[k] ? "p" : "",
+        log.IterationSecondsHistory[k]);
     }
     std::printf("\n");
   }
@@ -154,14 +162,18 @@ void PrintProductTimes(const QuasistaticStretchResult& r)
   }
   blockMatrix.Unpad(yp, z);
   const double scale = y.cwiseAbs().maxCoeff();
-  std::printf("  symmetric product y = A x (%s): Eigen (double, 1 thread) %.2f ms; the solver's: double %.2f ms "
-              "(ratio %.2f), 3x3 point blocks (float) %.2f ms (ratio %.2f); largest relative differences %.1e, %.1e\n",
-    blockMatrix.IsThreaded() ? "2 threads" : "1 thread", 1e3 * eigenBest, 1e3 * scalarBest, scalarBest / eigenBest,
-    1e3 * blockBest, blockBest / eigenBest, (y - ys).cwiseAbs().maxCoeff() / scale, (y + z).cwiseAbs().maxCoeff() / scale);
+  std::printf("  symmetric product y = A x (%s): Eigen (double, 1 thread) %.2f ms; the solver's: "
+              "double %.2f ms "
+              "(ratio %.2f), 3x3 point blocks (float) %.2f ms (ratio %.2f); largest relative "
+              "differences %.1e, %.1e\n",
+    blockMatrix.IsThreaded() ? "2 threads" : "1 thread", 1e3 * eigenBest, 1e3 * scalarBest,
+    scalarBest / eigenBest, 1e3 * blockBest, blockBest / eigenBest,
+    (y - ys).cwiseAbs().maxCoeff() / scale, (y + z).cwiseAbs().maxCoeff() / scale);
 }
 
 /// One size, in a child process so that its peak memory is its own.
-void Run(long target, int loadSteps, bool verbose, bool baseline, bool iterative, bool standaloneWanted)
+void Run(
+  long target, int loadSteps, bool verbose, bool baseline, bool iterative, bool standaloneWanted)
 {
   std::fflush(stdout);
   const pid_t child = fork();
@@ -193,8 +205,9 @@ void Run(long target, int loadSteps, bool verbose, bool baseline, bool iterative
   }
   const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, options);
   const double stretchPeak = PeakResidentMegabytes();
-  std::printf("%ld points, %ld triangles, %d free dofs, nnz(K lower) %lld\n", static_cast<long>(mesh.NumberOfPoints()),
-    static_cast<long>(mesh.NumberOfTriangles()), r.NumberOfFreeDofs, r.MatrixNonZeros);
+  std::printf("%ld points, %ld triangles, %d free dofs, nnz(K lower) %lld\n",
+    static_cast<long>(mesh.NumberOfPoints()), static_cast<long>(mesh.NumberOfTriangles()),
+    r.NumberOfFreeDofs, r.MatrixNonZeros);
   if (r.Status != StretchStatus::Ok)
   {
     std::printf("  status %s\n", StretchStatusName(r.Status));
@@ -204,17 +217,20 @@ void Run(long target, int loadSteps, bool verbose, bool baseline, bool iterative
   {
     PrintLog(r);
   }
-  std::printf("  total %.2f s (coarsening %.2f s, symbolic analyses %.2f s); peak resident memory %.0f MB\n",
+  std::printf(
+    "  total %.2f s (coarsening %.2f s, symbolic analyses %.2f s); peak resident memory %.0f MB\n",
     r.TotalSeconds, r.CoarseningSeconds, r.AnalysisSeconds, stretchPeak);
   for (std::size_t level = 0; level < r.LevelPoints.size(); ++level)
   {
     const LevelTimes t = SumLevel(r, static_cast<int>(level));
     const int iterations = std::max(1, t.Iterations);
-    std::printf("  level %zu (%lld points): %d attempts, %d Newton iterations, %d factorizations (+%d of the multilevel "
-                "coarsest matrix), %d CG iterations, %.2f s; per iteration %.3f s = assembly %.3f + factorization %.3f + "
+    std::printf("  level %zu (%lld points): %d attempts, %d Newton iterations, %d factorizations "
+                "(+%d of the multilevel "
+                "coarsest matrix), %d CG iterations, %.2f s; per iteration %.3f s = assembly %.3f "
+                "+ factorization %.3f + "
                 "solve %.3f + line search %.3f\n",
-      level, r.LevelPoints[level], t.Attempts, t.Iterations, t.Factorizations, t.CoarseFactorizations,
-      t.KrylovIterations, t.Total,
+      level, r.LevelPoints[level], t.Attempts, t.Iterations, t.Factorizations,
+      t.CoarseFactorizations, t.KrylovIterations, t.Total,
       (t.Assembly + t.Factorization + t.Solve + t.LineSearch) / iterations, t.Assembly / iterations,
       t.Factorization / iterations, t.Solve / iterations, t.LineSearch / iterations);
   }
@@ -222,7 +238,8 @@ void Run(long target, int loadSteps, bool verbose, bool baseline, bool iterative
   PrintProductTimes(r);
   if (!standaloneWanted)
   {
-    std::printf("  (no standalone factorization of the final matrix: --standalone asks for it; at 1M points it "
+    std::printf("  (no standalone factorization of the final matrix: --standalone asks for it; at "
+                "1M points it "
                 "needs more memory than the stretch)\n");
     std::fflush(stdout);
     std::_Exit(0);
@@ -248,12 +265,15 @@ void Run(long target, int loadSteps, bool verbose, bool baseline, bool iterative
   const Eigen::VectorXd x = standalone.solve(b);
   const double standaloneSolve = Seconds(t0);
   const LevelTimes fine = SumLevel(r, 0);
-  const double perIteration = (fine.Assembly + fine.Factorization + fine.Solve + fine.LineSearch) / std::max(1, fine.Iterations);
-  std::printf("  standalone CHOLMOD of the final matrix: analysis %.3f s, numeric factorization %.3f s, solve %.3f s\n",
+  const double perIteration = (fine.Assembly + fine.Factorization + fine.Solve + fine.LineSearch) /
+    std::max(1, fine.Iterations);
+  std::printf("  standalone CHOLMOD of the final matrix: analysis %.3f s, numeric factorization "
+              "%.3f s, solve %.3f s\n",
     analysis, bestFactorization, standaloneSolve);
   std::printf("  ratio per-iteration (level 0) / (standalone factorization + solve) = %.2f\n",
     perIteration / (bestFactorization + standaloneSolve));
-  std::printf("  ratio total / (standalone factorization + solve) = %.2f\n", r.TotalSeconds / (bestFactorization + standaloneSolve));
+  std::printf("  ratio total / (standalone factorization + solve) = %.2f\n",
+    r.TotalSeconds / (bestFactorization + standaloneSolve));
   if (baseline)
   {
     QuasistaticStretchOptions single = options;
@@ -261,9 +281,11 @@ void Run(long target, int loadSteps, bool verbose, bool baseline, bool iterative
     single.ExportLastMatrix = false;
     const QuasistaticStretchResult s = RunQuasistaticStretch(mesh, single);
     const LevelTimes t = SumLevel(s, 0);
-    std::printf("  baseline (this mesh only, no coarse levels): %s; %d attempts, %d Newton iterations, %d "
-                "factorizations, total %.2f s\n",
-      s.Message.substr(0, s.Message.find(';')).c_str(), t.Attempts, t.Iterations, t.Factorizations, s.TotalSeconds);
+    std::printf(
+      "  baseline (this mesh only, no coarse levels): %s; %d attempts, %d Newton iterations, %d "
+      "factorizations, total %.2f s\n",
+      s.Message.substr(0, s.Message.find(';')).c_str(), t.Attempts, t.Iterations, t.Factorizations,
+      s.TotalSeconds);
     std::printf("  ratio baseline / default total time = %.2f; largest point difference %.2e mm\n",
       s.TotalSeconds / r.TotalSeconds, (s.Points - r.Points).cwiseAbs().maxCoeff());
   }
@@ -323,7 +345,10 @@ int main(int argc, char** argv)
     }
     else
     {
-      std::fprintf(stderr, "usage: %s [--million] [--sizes N1,N2,...] [--steps load-steps] [--baseline] [--iterative] [--standalone | --no-standalone] [--verbose]\n", argv[0]);
+      std::fprintf(stderr,
+        "usage: %s [--million] [--sizes N1,N2,...] [--steps load-steps] [--baseline] [--iterative] "
+        "[--standalone | --no-standalone] [--verbose]\n",
+        argv[0]);
       return 2;
     }
   }

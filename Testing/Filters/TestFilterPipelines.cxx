@@ -59,7 +59,8 @@ void ExpectError(vtkAlgorithm* algorithm, const std::string& fragment)
   algorithm->AddObserver(vtkCommand::ErrorEvent, errors);
   algorithm->Update();
   algorithm->RemoveObserver(errors);
-  EXPECT_NE(errors->Text.find(fragment), std::string::npos) << "expected '" << fragment << "', got: " << errors->Text;
+  EXPECT_NE(errors->Text.find(fragment), std::string::npos)
+    << "expected '" << fragment << "', got: " << errors->Text;
   vtkPolyData* output = vtkPolyData::SafeDownCast(algorithm->GetOutputDataObject(0));
   ASSERT_NE(output, nullptr);
   EXPECT_EQ(output->GetNumberOfPoints(), 0) << fragment;
@@ -164,13 +165,16 @@ TEST(FilterPipelines, CTPhantomCenterlineLumenSurfaceFlatten)
   if (trueArcLength)
   {
     const double trueLength = trueArcLength->GetTuple1(truth->GetNumberOfPoints() - 1);
-    EXPECT_NEAR(length, trueLength, 0.15 * trueLength) << "the centerline runs along the phantom's lumen";
+    EXPECT_NEAR(length, trueLength, 0.15 * trueLength)
+      << "the centerline runs along the phantom's lumen";
   }
   ASSERT_GT(surface->GetNumberOfPoints(), 1000);
-  EXPECT_GE(sheet->GetNumberOfPoints(), surface->GetNumberOfPoints()) << "every vertex maps, cut vertices twice";
+  EXPECT_GE(sheet->GetNumberOfPoints(), surface->GetNumberOfPoints())
+    << "every vertex maps, cut vertices twice";
   double bounds[6];
   sheet->GetBounds(bounds);
-  EXPECT_NEAR(bounds[1] - bounds[0], length, 0.2 * length) << "the sheet is as long as the centerline";
+  EXPECT_NEAR(bounds[1] - bounds[0], length, 0.2 * length)
+    << "the sheet is as long as the centerline";
   EXPECT_GT(bounds[3] - bounds[2], 10.0) << "the sheet is the lumen's circumference wide";
 }
 
@@ -213,7 +217,8 @@ TEST(FilterPipelines, SurfaceFiltersRejectBadMeshes)
     auto repeated = Grid(21, 6);
     const vtkIdType ids[3] = { 1, 2, 2 };
     repeated->GetPolys()->InsertNextCell(3, ids);
-    cases.push_back({ "triangle repeating a point", repeated, "same point twice", "same point twice" });
+    cases.push_back(
+      { "triangle repeating a point", repeated, "same point twice", "same point twice" });
   }
   {
     auto quad = Grid(21, 6);

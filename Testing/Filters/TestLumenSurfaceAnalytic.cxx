@@ -212,8 +212,7 @@ Measurement Measure(int profile, bool smoothing)
   const foldremoval::ColonPhantom phantom(TestSpec(profile));
   std::vector<float> hu(phantom.NumberOfVoxels());
   EXPECT_TRUE(phantom.GenerateVolume(hu.data(), nullptr, nullptr));
-  vtkFloatArray* sourceHU =
-    vtkFloatArray::SafeDownCast(image->GetPointData()->GetArray("HU"));
+  vtkFloatArray* sourceHU = vtkFloatArray::SafeDownCast(image->GetPointData()->GetArray("HU"));
   EXPECT_TRUE(sourceHU && sourceHU->GetNumberOfTuples() == static_cast<vtkIdType>(hu.size()) &&
     std::memcmp(sourceHU->GetPointer(0), hu.data(), hu.size() * sizeof(float)) == 0)
     << "the source's volume differs from the Core phantom's";

@@ -69,16 +69,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   const TriangleMesh& out = result.Mesh;
-  Report(mesh, std::to_string(result.CollapsedEdges) + " edges collapsed, " + std::to_string(result.SkippedEdges) + " kept");
+  Report(mesh,
+    std::to_string(result.CollapsedEdges) + " edges collapsed, " +
+      std::to_string(result.SkippedEdges) + " kept");
   const MeshCheck check = ValidateTriangleMesh(out);
   FOLDREMOVAL_FUZZ_CHECK(check.Ok, "the output is a valid mesh");
   const Topology before = Count(mesh), after = Count(out);
   FOLDREMOVAL_FUZZ_CHECK(out.NumberOfPoints() == before.Vertices - result.CollapsedEdges,
     "one point fewer per collapse (unreferenced points dropped)");
-  FOLDREMOVAL_FUZZ_CHECK(after.Vertices == out.NumberOfPoints(), "every output point in a triangle");
+  FOLDREMOVAL_FUZZ_CHECK(
+    after.Vertices == out.NumberOfPoints(), "every output point in a triangle");
   FOLDREMOVAL_FUZZ_CHECK(out.NumberOfTriangles() <= mesh.NumberOfTriangles(), "no triangle added");
-  FOLDREMOVAL_FUZZ_CHECK(result.CollapsedEdges >= 0 && result.SkippedEdges >= 0, "counts at least 0");
-  FOLDREMOVAL_FUZZ_CHECK(static_cast<Eigen::Index>(result.PointMap.size()) == mesh.NumberOfPoints(), "a map entry per input point");
+  FOLDREMOVAL_FUZZ_CHECK(
+    result.CollapsedEdges >= 0 && result.SkippedEdges >= 0, "counts at least 0");
+  FOLDREMOVAL_FUZZ_CHECK(static_cast<Eigen::Index>(result.PointMap.size()) == mesh.NumberOfPoints(),
+    "a map entry per input point");
   for (std::size_t p = 0; p < result.PointMap.size(); ++p)
   {
     const int q = result.PointMap[p];
@@ -89,10 +94,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   {
     FOLDREMOVAL_FUZZ_CHECK(result.CollapsedEdges == 0, "no collapse at length 0");
   }
-  FOLDREMOVAL_FUZZ_CHECK(after.MaximumEdgeUse <= std::max(2, before.MaximumEdgeUse), "no new non-manifold edge");
+  FOLDREMOVAL_FUZZ_CHECK(
+    after.MaximumEdgeUse <= std::max(2, before.MaximumEdgeUse), "no new non-manifold edge");
   if (before.MaximumEdgeUse <= 2)
   {
-    FOLDREMOVAL_FUZZ_CHECK(after.Vertices - after.Edges + after.Faces == before.Vertices - before.Edges + before.Faces,
+    FOLDREMOVAL_FUZZ_CHECK(
+      after.Vertices - after.Edges + after.Faces == before.Vertices - before.Edges + before.Faces,
       "the Euler characteristic is kept");
     long boundaryBefore = 0, boundaryAfter = 0;
     for (const auto& e : before.EdgeUse)
@@ -103,7 +110,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     {
       boundaryAfter += e.second == 1;
     }
-    FOLDREMOVAL_FUZZ_CHECK((boundaryBefore == 0) == (boundaryAfter == 0), "a closed surface stays closed, an open one open");
+    FOLDREMOVAL_FUZZ_CHECK((boundaryBefore == 0) == (boundaryAfter == 0),
+      "a closed surface stays closed, an open one open");
   }
   return 0;
 }

@@ -15,30 +15,33 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 {
   ByteReader in(data, size);
   FeatureMetricsOptions options;
-  DecodeTweaks(in, [&](std::uint8_t which, ByteReader& r) {
-    switch (which % 6)
+  DecodeTweaks(in,
+    [&](std::uint8_t which, ByteReader& r)
     {
-      case 0:
-        options.StretchAxis = Eigen::Vector3d(r.Value(), r.Value(), r.Value());
-        break;
-      case 1:
-        options.Curvature.Radius = r.Value();
-        break;
-      case 2:
-        options.Curvature.FitDegree = DecodeCount(r, 1, 5);
-        break;
-      case 3:
-        options.BaseRingWidth = r.Value();
-        break;
-      case 4:
-        options.BaseModel = options.BaseModel == BaseSurfaceModel::Quadric ? BaseSurfaceModel::Plane
-                                                                            : BaseSurfaceModel::Quadric;
-        break;
-      default:
-        options.MinimumFeaturePoints = DecodeCount(r, -1, 10);
-        break;
-    }
-  });
+      switch (which % 6)
+      {
+        case 0:
+          options.StretchAxis = Eigen::Vector3d(r.Value(), r.Value(), r.Value());
+          break;
+        case 1:
+          options.Curvature.Radius = r.Value();
+          break;
+        case 2:
+          options.Curvature.FitDegree = DecodeCount(r, 1, 5);
+          break;
+        case 3:
+          options.BaseRingWidth = r.Value();
+          break;
+        case 4:
+          options.BaseModel = options.BaseModel == BaseSurfaceModel::Quadric
+            ? BaseSurfaceModel::Plane
+            : BaseSurfaceModel::Quadric;
+          break;
+        default:
+          options.MinimumFeaturePoints = DecodeCount(r, -1, 10);
+          break;
+      }
+    });
   const MeshLimits limits{ 400, 800, 12 };
   const TriangleMesh original = DecodeMesh(in, limits);
   TriangleMesh surface = original;
@@ -79,30 +82,32 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   else
   {
-    DecodeTweaks(in, [&](std::uint8_t which, ByteReader& r) {
-      switch (which % 6)
+    DecodeTweaks(in,
+      [&](std::uint8_t which, ByteReader& r)
       {
-        case 0:
-          detection.FoldMinimumShapeIndex = r.Value() * 1e-3;
-          break;
-        case 1:
-          detection.PolypMinimumShapeIndex = r.Value() * 1e-3;
-          break;
-        case 2:
-          detection.FoldMinimumCurvedness = r.Value() * 1e-3;
-          break;
-        case 3:
-          detection.GrowFraction = r.Value() * 1e-3;
-          break;
-        case 4:
-          detection.FoldDilation = r.Value();
-          break;
-        default:
-          detection.MinimumFoldPoints = DecodeCount(r, 0, 20);
-          detection.MinimumPolypPoints = DecodeCount(r, 0, 20);
-          break;
-      }
-    });
+        switch (which % 6)
+        {
+          case 0:
+            detection.FoldMinimumShapeIndex = r.Value() * 1e-3;
+            break;
+          case 1:
+            detection.PolypMinimumShapeIndex = r.Value() * 1e-3;
+            break;
+          case 2:
+            detection.FoldMinimumCurvedness = r.Value() * 1e-3;
+            break;
+          case 3:
+            detection.GrowFraction = r.Value() * 1e-3;
+            break;
+          case 4:
+            detection.FoldDilation = r.Value();
+            break;
+          default:
+            detection.MinimumFoldPoints = DecodeCount(r, 0, 20);
+            detection.MinimumPolypPoints = DecodeCount(r, 0, 20);
+            break;
+        }
+      });
   }
   // Reference: 0 none, 1 the mesh before the mutations, 2 one point short, 3 the input is the
   // reference stretched along x.
@@ -141,7 +146,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       types = detected.FeatureType;
       precomputed = &curvature;
     }
-    result = ComputeFeatureMetrics(surface, referenceMode ? &reference : nullptr, ids, types, options, precomputed);
+    result = ComputeFeatureMetrics(
+      surface, referenceMode ? &reference : nullptr, ids, types, options, precomputed);
   }
   catch (const std::invalid_argument& error)
   {
@@ -151,7 +157,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   Report(surface, "accepted, " + std::to_string(result.Features.size()) + " features");
   FOLDREMOVAL_FUZZ_CHECK(!result.Aborted, "no progress callback, no abort");
-  FOLDREMOVAL_FUZZ_CHECK(result.PointHeight.size() == n && result.PointHeight.allFinite(), "a finite height per point");
+  FOLDREMOVAL_FUZZ_CHECK(
+    result.PointHeight.size() == n && result.PointHeight.allFinite(), "a finite height per point");
   std::set<int> distinct;
   for (Eigen::Index i = 0; i < ids.size(); ++i)
   {
@@ -160,13 +167,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       distinct.insert(ids[i]);
     }
   }
-  FOLDREMOVAL_FUZZ_CHECK(result.Features.size() == distinct.size(), "one measurement per feature id");
+  FOLDREMOVAL_FUZZ_CHECK(
+    result.Features.size() == distinct.size(), "one measurement per feature id");
   for (const FeatureMeasurement& m : result.Features)
   {
-    FOLDREMOVAL_FUZZ_CHECK(distinct.count(m.Id) == 1 && m.HasReference == (referenceMode != 0), "measured ids");
-    FOLDREMOVAL_FUZZ_CHECK(std::isfinite(m.After.Height) && std::isfinite(m.After.MaximumCurvature) &&
-        std::isfinite(m.After.WidthAlongAxis) && std::isfinite(m.After.WidthAcrossAxis) &&
-        std::isfinite(m.After.Diameter),
+    FOLDREMOVAL_FUZZ_CHECK(
+      distinct.count(m.Id) == 1 && m.HasReference == (referenceMode != 0), "measured ids");
+    FOLDREMOVAL_FUZZ_CHECK(std::isfinite(m.After.Height) &&
+        std::isfinite(m.After.MaximumCurvature) && std::isfinite(m.After.WidthAlongAxis) &&
+        std::isfinite(m.After.WidthAcrossAxis) && std::isfinite(m.After.Diameter),
       "finite measures");
   }
   return 0;

@@ -21,7 +21,8 @@ FlattenCenterline DecodeCenterline(ByteReader& in, const TriangleMesh& mesh)
   const int count = mode & 0x80 ? static_cast<int>(in.U8() % 17) : 2 + in.U8() % 12;
   if ((mode & 1) == 0)
   {
-    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300), mean = Eigen::Vector3d::Zero();
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300),
+                    mean = Eigen::Vector3d::Zero();
     int finite = 0;
     for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
     {
@@ -99,20 +100,22 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   ByteReader in(data, size);
   FlattenOptions options;
   int abortAfter = -1;
-  DecodeTweaks(in, [&](std::uint8_t which, ByteReader& r) {
-    switch (which % 3)
+  DecodeTweaks(in,
+    [&](std::uint8_t which, ByteReader& r)
     {
-      case 0:
-        options.CutAngle = r.Value();
-        break;
-      case 1:
-        options.ReferenceRadius = r.Value();
-        break;
-      default:
-        abortAfter = r.U8() % 4;
-        break;
-    }
-  });
+      switch (which % 3)
+      {
+        case 0:
+          options.CutAngle = r.Value();
+          break;
+        case 1:
+          options.ReferenceRadius = r.Value();
+          break;
+        default:
+          abortAfter = r.U8() % 4;
+          break;
+      }
+    });
   int calls = 0;
   options.Progress = AbortingProgress(abortAfter, calls);
   const MeshLimits limits{ 800, 1600, 12 };
@@ -131,7 +134,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     FOLDREMOVAL_FUZZ_CHECK(error.what()[0] != '\0', "a rejection says why");
     return 0;
   }
-  Report(surface, result.Aborted ? "aborted" : "accepted, sheet of " + std::to_string(result.Sheet.NumberOfPoints()) + " points");
+  Report(surface,
+    result.Aborted
+      ? "aborted"
+      : "accepted, sheet of " + std::to_string(result.Sheet.NumberOfPoints()) + " points");
   if (result.Aborted)
   {
     return 0;
@@ -142,18 +148,23 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Report(sheet, "the sheet: " + (sheetCheck.Ok ? std::string("valid") : sheetCheck.Problem));
   FOLDREMOVAL_FUZZ_CHECK(sheetCheck.Ok, "the sheet is a valid mesh (finite, indices in range)");
   FOLDREMOVAL_FUZZ_CHECK(static_cast<Eigen::Index>(result.Sources.size()) == m &&
-      static_cast<Eigen::Index>(result.ArcLength.size()) == m && static_cast<Eigen::Index>(result.Angle.size()) == m &&
-      static_cast<Eigen::Index>(result.Radius.size()) == m && result.OriginalCoordinates.rows() == m,
+      static_cast<Eigen::Index>(result.ArcLength.size()) == m &&
+      static_cast<Eigen::Index>(result.Angle.size()) == m &&
+      static_cast<Eigen::Index>(result.Radius.size()) == m &&
+      result.OriginalCoordinates.rows() == m,
     "one value per sheet point");
   const int n = static_cast<int>(surface.NumberOfPoints());
   for (Eigen::Index i = 0; i < m; ++i)
   {
     const FlattenSource& s = result.Sources[i];
-    FOLDREMOVAL_FUZZ_CHECK(s.A >= 0 && s.A < n && s.B >= 0 && s.B < n && s.Weight >= 0.0 && s.Weight <= 1.0,
+    FOLDREMOVAL_FUZZ_CHECK(
+      s.A >= 0 && s.A < n && s.B >= 0 && s.B < n && s.Weight >= 0.0 && s.Weight <= 1.0,
       "sources are input points with a weight in [0, 1]");
-    FOLDREMOVAL_FUZZ_CHECK(result.Angle[i] >= 0.0 && result.Angle[i] <= 2.0 * 3.14159265358979324 + 1e-12,
+    FOLDREMOVAL_FUZZ_CHECK(
+      result.Angle[i] >= 0.0 && result.Angle[i] <= 2.0 * 3.14159265358979324 + 1e-12,
       "angle in [0, 2 pi]");
   }
-  FOLDREMOVAL_FUZZ_CHECK(result.ReferenceRadius > 0.0 && std::isfinite(result.Width), "a positive reference radius");
+  FOLDREMOVAL_FUZZ_CHECK(
+    result.ReferenceRadius > 0.0 && std::isfinite(result.Width), "a positive reference radius");
   return 0;
 }

@@ -53,7 +53,8 @@ public:
 
   std::uint8_t U8()
   {
-    return this->Position < this->Size ? this->Data[this->Position++] : (++this->Position, std::uint8_t(0));
+    return this->Position < this->Size ? this->Data[this->Position++]
+                                       : (++this->Position, std::uint8_t(0));
   }
 
   std::uint16_t U16()
@@ -283,7 +284,8 @@ inline TriangleMesh DecodeTube(ByteReader& in, const MeshLimits& limits)
     for (int a = 0; a < na; ++a)
     {
       const double angle = 2.0 * 3.14159265358979 * a / na + twist * k;
-      mesh.Points.row(k * na + a) << scale * radius * std::cos(angle), scale * radius * std::sin(angle), scale * z;
+      mesh.Points.row(k * na + a) << scale * radius * std::cos(angle),
+        scale * radius * std::sin(angle), scale * z;
     }
   }
   mesh.Triangles.resize(2 * na * (nz - 1), 3);
@@ -302,9 +304,9 @@ inline TriangleMesh DecodeTube(ByteReader& in, const MeshLimits& limits)
 
 inline double SpecialCoordinate(std::uint8_t which)
 {
-  static const double values[] = { std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
-    -std::numeric_limits<double>::infinity(), 1e308, -1e308, 1e-308, std::numeric_limits<double>::denorm_min(), 0.0,
-    1e154, 1e-154 };
+  static const double values[] = { std::numeric_limits<double>::quiet_NaN(),
+    std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(), 1e308,
+    -1e308, 1e-308, std::numeric_limits<double>::denorm_min(), 0.0, 1e154, 1e-154 };
   return values[which % (sizeof values / sizeof values[0])];
 }
 
@@ -336,8 +338,8 @@ inline void Mutate(ByteReader& in, TriangleMesh& mesh, const MeshLimits& limits)
         const std::uint8_t kind = in.U8() % 6;
         if (nt > 0)
         {
-          const int values[] = { -1, n, n + 1, std::numeric_limits<int>::max(), std::numeric_limits<int>::min(),
-            mesh.Triangles(t, (corner + 1) % 3) };
+          const int values[] = { -1, n, n + 1, std::numeric_limits<int>::max(),
+            std::numeric_limits<int>::min(), mesh.Triangles(t, (corner + 1) % 3) };
           mesh.Triangles(t, corner) = values[kind];
         }
         break;
@@ -481,7 +483,8 @@ inline int DecodeCount(ByteReader& in, int lo, int hi)
 /// FOLDREMOVAL_FUZZ_VERBOSE=2 the decoded mesh is printed too (up to 40 points and triangles).
 inline int VerboseLevel()
 {
-  static const int level = [] {
+  static const int level = []
+  {
     const char* value = std::getenv("FOLDREMOVAL_FUZZ_VERBOSE");
     return value == nullptr ? 0 : std::max(1, std::atoi(value));
   }();
@@ -502,8 +505,8 @@ inline void Report(const TriangleMesh& mesh, const std::string& outcome)
   }
   for (Eigen::Index i = 0; i < std::min<Eigen::Index>(mesh.NumberOfPoints(), 40); ++i)
   {
-    std::fprintf(stderr, "  point %ld: %.17g %.17g %.17g\n", static_cast<long>(i), mesh.Points(i, 0),
-      mesh.Points(i, 1), mesh.Points(i, 2));
+    std::fprintf(stderr, "  point %ld: %.17g %.17g %.17g\n", static_cast<long>(i),
+      mesh.Points(i, 0), mesh.Points(i, 1), mesh.Points(i, 2));
   }
   for (Eigen::Index t = 0; t < std::min<Eigen::Index>(mesh.NumberOfTriangles(), 40); ++t)
   {
@@ -513,14 +516,15 @@ inline void Report(const TriangleMesh& mesh, const std::string& outcome)
 }
 
 /// Aborts (a finding for libFuzzer) with a message when an invariant does not hold.
-#define FOLDREMOVAL_FUZZ_CHECK(condition, what)                                                        \
-  do                                                                                                   \
-  {                                                                                                    \
-    if (!(condition))                                                                                  \
-    {                                                                                                  \
-      std::fprintf(stderr, "fuzz invariant failed: %s (%s) at %s:%d\n", what, #condition, __FILE__, __LINE__); \
-      std::abort();                                                                                    \
-    }                                                                                                  \
+#define FOLDREMOVAL_FUZZ_CHECK(condition, what)                                                    \
+  do                                                                                               \
+  {                                                                                                \
+    if (!(condition))                                                                              \
+    {                                                                                              \
+      std::fprintf(stderr, "fuzz invariant failed: %s (%s) at %s:%d\n", what, #condition,          \
+        __FILE__, __LINE__);                                                                       \
+      std::abort();                                                                                \
+    }                                                                                              \
   } while (0)
 
 /// A progress callback that checks each fraction lies in [0, 1 + slack] and asks to abort after
@@ -531,8 +535,10 @@ inline std::function<bool(double)> AbortingProgress(int abortAfter, int& calls, 
   {
     return {};
   }
-  return [abortAfter, &calls, slack](double fraction) {
-    FOLDREMOVAL_FUZZ_CHECK(fraction >= 0.0 && fraction <= 1.0 + slack, "progress fraction in [0, 1]");
+  return [abortAfter, &calls, slack](double fraction)
+  {
+    FOLDREMOVAL_FUZZ_CHECK(
+      fraction >= 0.0 && fraction <= 1.0 + slack, "progress fraction in [0, 1]");
     return calls++ < abortAfter;
   };
 }

@@ -17,74 +17,76 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   o.MaximumStepRefinements = 1;
   o.EndBandWidth = 1.0;
   int abortAfter = -1;
-  DecodeTweaks(in, [&](std::uint8_t which, ByteReader& r) {
-    switch (which % 20)
+  DecodeTweaks(in,
+    [&](std::uint8_t which, ByteReader& r)
     {
-      case 0:
-        o.YoungModulus = r.Value();
-        break;
-      case 1:
-        o.PoissonRatio = r.Value() * 1e-3;
-        break;
-      case 2:
-        o.Thickness = r.Value();
-        break;
-      case 3:
-        o.BendingLength = r.Value();
-        break;
-      case 4:
-        o.Axis = Eigen::Vector3d(r.Value(), r.Value(), r.Value());
-        break;
-      case 5:
-        o.EndBandWidth = r.Value();
-        break;
-      case 6:
-        o.LoadMode = o.LoadMode == StretchLoadMode::EndForces ? StretchLoadMode::PrescribedStretch
-                                                              : StretchLoadMode::EndForces;
-        break;
-      case 7:
-        o.StretchRatio = 1.0 + r.Value() * 1e-3;
-        break;
-      case 8:
-        o.EndForce = r.Value() * 1e-3;
-        break;
-      case 9:
-        o.AutomaticStop = !o.AutomaticStop;
-        break;
-      case 10:
-        o.StopStretch = 1.0 + r.Value() * 1e-4;
-        break;
-      case 11:
-        o.StopPercentile = r.Value();
-        break;
-      case 12:
-        o.Tolerance = r.Value() * 1e-6;
-        break;
-      case 13:
-        o.DampingFloor = r.Value() * 1e-6;
-        break;
-      case 14:
-        o.Inertial = !o.Inertial;
-        o.Density = r.Value() * 10.0;
-        o.Duration = r.Value() * 1e-4;
-        break;
-      case 15:
-        o.ReuseFactorization = !o.ReuseFactorization;
-        break;
-      case 16:
-        o.NumberOfLoadSteps = DecodeCount(r, 0, 4);
-        break;
-      case 17:
-        o.MaximumNewtonIterations = DecodeCount(r, 0, 15);
-        break;
-      case 18:
-        o.MaximumStepRefinements = DecodeCount(r, -1, 2);
-        break;
-      default:
-        abortAfter = r.U8() % 3;
-        break;
-    }
-  });
+      switch (which % 20)
+      {
+        case 0:
+          o.YoungModulus = r.Value();
+          break;
+        case 1:
+          o.PoissonRatio = r.Value() * 1e-3;
+          break;
+        case 2:
+          o.Thickness = r.Value();
+          break;
+        case 3:
+          o.BendingLength = r.Value();
+          break;
+        case 4:
+          o.Axis = Eigen::Vector3d(r.Value(), r.Value(), r.Value());
+          break;
+        case 5:
+          o.EndBandWidth = r.Value();
+          break;
+        case 6:
+          o.LoadMode = o.LoadMode == StretchLoadMode::EndForces ? StretchLoadMode::PrescribedStretch
+                                                                : StretchLoadMode::EndForces;
+          break;
+        case 7:
+          o.StretchRatio = 1.0 + r.Value() * 1e-3;
+          break;
+        case 8:
+          o.EndForce = r.Value() * 1e-3;
+          break;
+        case 9:
+          o.AutomaticStop = !o.AutomaticStop;
+          break;
+        case 10:
+          o.StopStretch = 1.0 + r.Value() * 1e-4;
+          break;
+        case 11:
+          o.StopPercentile = r.Value();
+          break;
+        case 12:
+          o.Tolerance = r.Value() * 1e-6;
+          break;
+        case 13:
+          o.DampingFloor = r.Value() * 1e-6;
+          break;
+        case 14:
+          o.Inertial = !o.Inertial;
+          o.Density = r.Value() * 10.0;
+          o.Duration = r.Value() * 1e-4;
+          break;
+        case 15:
+          o.ReuseFactorization = !o.ReuseFactorization;
+          break;
+        case 16:
+          o.NumberOfLoadSteps = DecodeCount(r, 0, 4);
+          break;
+        case 17:
+          o.MaximumNewtonIterations = DecodeCount(r, 0, 15);
+          break;
+        case 18:
+          o.MaximumStepRefinements = DecodeCount(r, -1, 2);
+          break;
+        default:
+          abortAfter = r.U8() % 3;
+          break;
+      }
+    });
   // Counts outside the solver's valid ranges are kept (rejected at once); valid ones capped.
   if (o.NumberOfLoadSteps >= 1 && o.NumberOfLoadSteps <= 100000)
   {
@@ -110,7 +112,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   {
     newtonIterations += log.Iterations;
   }
-  Report(mesh, std::string(StretchStatusName(result.Status)) + " after " + std::to_string(result.Log.size()) +
+  Report(mesh,
+    std::string(StretchStatusName(result.Status)) + " after " + std::to_string(result.Log.size()) +
       " attempts, " + std::to_string(newtonIterations) + " Newton iterations: " + result.Message);
   if (result.Status == StretchStatus::Error)
   {
@@ -118,14 +121,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   const Eigen::Index n = mesh.NumberOfPoints(), nt = mesh.NumberOfTriangles();
-  FOLDREMOVAL_FUZZ_CHECK(result.Points.rows() == n && result.Displacement.rows() == n, "one position per point");
-  FOLDREMOVAL_FUZZ_CHECK(result.Points.allFinite() && result.Displacement.allFinite(), "finite positions");
-  FOLDREMOVAL_FUZZ_CHECK(result.TriangleStretches.rows() == nt && result.TriangleEnergyDensity.size() == nt &&
-      result.PointStretches.rows() == n && result.PointEnergyDensity.size() == n,
+  FOLDREMOVAL_FUZZ_CHECK(
+    result.Points.rows() == n && result.Displacement.rows() == n, "one position per point");
+  FOLDREMOVAL_FUZZ_CHECK(
+    result.Points.allFinite() && result.Displacement.allFinite(), "finite positions");
+  FOLDREMOVAL_FUZZ_CHECK(result.TriangleStretches.rows() == nt &&
+      result.TriangleEnergyDensity.size() == nt && result.PointStretches.rows() == n &&
+      result.PointEnergyDensity.size() == n,
     "one stretch per triangle and per point");
-  FOLDREMOVAL_FUZZ_CHECK(result.TriangleStretches.allFinite() && result.PointStretches.allFinite(),
-    "finite stretches");
-  FOLDREMOVAL_FUZZ_CHECK(result.StepPoints.size() == result.StepLoadFractions.size(), "one load fraction per step");
+  FOLDREMOVAL_FUZZ_CHECK(
+    result.TriangleStretches.allFinite() && result.PointStretches.allFinite(), "finite stretches");
+  FOLDREMOVAL_FUZZ_CHECK(
+    result.StepPoints.size() == result.StepLoadFractions.size(), "one load fraction per step");
   for (const PointMatrix& step : result.StepPoints)
   {
     FOLDREMOVAL_FUZZ_CHECK(step.rows() == n && step.allFinite(), "finite positions at every step");

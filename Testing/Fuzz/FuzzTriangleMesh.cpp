@@ -16,16 +16,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   ByteReader in(data, size);
   double minArea = 0.0;
   bool manifold = false;
-  DecodeTweaks(in, [&](std::uint8_t which, ByteReader& r) {
-    if (which % 2 == 0)
+  DecodeTweaks(in,
+    [&](std::uint8_t which, ByteReader& r)
     {
-      minArea = r.Value();
-    }
-    else
-    {
-      manifold = !manifold;
-    }
-  });
+      if (which % 2 == 0)
+      {
+        minArea = r.Value();
+      }
+      else
+      {
+        manifold = !manifold;
+      }
+    });
   const MeshLimits limits{ 4096, 8192, 16 };
   TriangleMesh mesh = DecodeMesh(in, limits);
   Mutate(in, mesh, limits);

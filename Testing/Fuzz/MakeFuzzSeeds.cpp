@@ -97,7 +97,8 @@ struct SeedWriter
     const std::filesystem::path dir = this->Folder / target;
     std::filesystem::create_directories(dir);
     std::ofstream out(dir / (name + ".bin"), std::ios::binary);
-    out.write(reinterpret_cast<const char*>(bytes.Bytes.data()), static_cast<std::streamsize>(bytes.Bytes.size()));
+    out.write(reinterpret_cast<const char*>(bytes.Bytes.data()),
+      static_cast<std::streamsize>(bytes.Bytes.size()));
     std::cout << target << "/" << name << ".bin: " << bytes.Bytes.size() << " bytes\n";
     ++this->Count;
   }
@@ -122,12 +123,12 @@ ByteWriter GridKind()
 {
   ByteWriter w;
   w.U8(0);
-  w.U8(1);                 // grid sheet
-  w.U8(14), w.U8(8);       // 16 x 10 points
-  w.U8(16);                // spacing 0.9 mm
-  w.U8(30), w.U8(40);      // fold 1.5 mm high, 5 mm wide
-  w.U8(0);                 // scale 1
-  w.U8(0);                 // no mutations
+  w.U8(1);            // grid sheet
+  w.U8(14), w.U8(8);  // 16 x 10 points
+  w.U8(16);           // spacing 0.9 mm
+  w.U8(30), w.U8(40); // fold 1.5 mm high, 5 mm wide
+  w.U8(0);            // scale 1
+  w.U8(0);            // no mutations
   return w;
 }
 
@@ -135,12 +136,12 @@ ByteWriter TubeKind()
 {
   ByteWriter w;
   w.U8(0);
-  w.U8(2);                 // tube
-  w.U8(21), w.U8(12);      // 24 around, 14 along
-  w.U8(25), w.U8(10);      // radius 3 mm, 0.6 mm apart
-  w.U8(20), w.U8(5);       // a 40 % fold, slight twist
-  w.U8(0);                 // scale 1
-  w.U8(0);                 // no mutations
+  w.U8(2);            // tube
+  w.U8(21), w.U8(12); // 24 around, 14 along
+  w.U8(25), w.U8(10); // radius 3 mm, 0.6 mm apart
+  w.U8(20), w.U8(5);  // a 40 % fold, slight twist
+  w.U8(0);            // scale 1
+  w.U8(0);            // no mutations
   return w;
 }
 } // namespace

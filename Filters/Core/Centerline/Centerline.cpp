@@ -132,42 +132,45 @@ void DistancePassesYZ(std::vector<float>& buffer, const std::array<int, 3>& dims
   const double hz2 = spacing[2] * spacing[2];
   std::exception_ptr failure;
 
-  ParallelFor(0, cz, threads, [&](int z0, int z1) {
-    std::vector<float> f(cy), d(cy);
-    std::vector<int> v(cy);
-    std::vector<double> zz(cy + 1);
-    for (int z = z0; z < z1; ++z)
+  ParallelFor(0, cz, threads,
+    [&](int z0, int z1)
     {
-      float* base = buffer.data() + z * slab;
-      for (int x = 0; x < cx; ++x)
+      std::vector<float> f(cy), d(cy);
+      std::vector<int> v(cy);
+      std::vector<double> zz(cy + 1);
+      for (int z = z0; z < z1; ++z)
       {
-        if (!lineY[x + static_cast<std::int64_t>(cx) * z])
+        float* base = buffer.data() + z * slab;
+        for (int x = 0; x < cx; ++x)
         {
-          continue;
+          if (!lineY[x + static_cast<std::int64_t>(cx) * z])
+          {
+            continue;
+          }
+          for (int y = 0; y < cy; ++y)
+          {
+            f[y] = base[x + static_cast<std::int64_t>(cx) * y];
+          }
+          SquaredDistance1D(f.data(), d.data(), cy, hy2, v.data(), zz.data());
+          for (int y = 0; y < cy; ++y)
+          {
+            base[x + static_cast<std::int64_t>(cx) * y] = d[y];
+          }
         }
-        for (int y = 0; y < cy; ++y)
+        if (z0 == 0 && !failure && z % 8 == 0)
         {
-          f[y] = base[x + static_cast<std::int64_t>(cx) * y];
-        }
-        SquaredDistance1D(f.data(), d.data(), cy, hy2, v.data(), zz.data());
-        for (int y = 0; y < cy; ++y)
-        {
-          base[x + static_cast<std::int64_t>(cx) * y] = d[y];
+          try
+          {
+            progress.Report(
+              progressLo + 0.5 * (progressHi - progressLo) * (z - z0) / std::max(1, z1 - z0));
+          }
+          catch (...)
+          {
+            failure = std::current_exception();
+          }
         }
       }
-      if (z0 == 0 && !failure && z % 8 == 0)
-      {
-        try
-        {
-          progress.Report(progressLo + 0.5 * (progressHi - progressLo) * (z - z0) / std::max(1, z1 - z0));
-        }
-        catch (...)
-        {
-          failure = std::current_exception();
-        }
-      }
-    }
-  });
+    });
   if (failure)
   {
     std::rethrow_exception(failure);
@@ -176,67 +179,70 @@ void DistancePassesYZ(std::vector<float>& buffer, const std::array<int, 3>& dims
   // Along z the stride is a whole slice: gather blocks of consecutive x so that each cache
   // line fetched serves several lines.
   constexpr int block = 16;
-  ParallelFor(0, cy, threads, [&](int y0, int y1) {
-    std::vector<float> gathered(static_cast<std::size_t>(block) * cz), d(cz);
-    std::vector<int> v(cz);
-    std::vector<double> zz(cz + 1);
-    for (int y = y0; y < y1; ++y)
+  ParallelFor(0, cy, threads,
+    [&](int y0, int y1)
     {
-      for (int xb = 0; xb < cx; xb += block)
+      std::vector<float> gathered(static_cast<std::size_t>(block) * cz), d(cz);
+      std::vector<int> v(cz);
+      std::vector<double> zz(cz + 1);
+      for (int y = y0; y < y1; ++y)
       {
-        const int xe = std::min(cx, xb + block);
-        bool any = false;
-        for (int x = xb; x < xe; ++x)
+        for (int xb = 0; xb < cx; xb += block)
         {
-          any = any || lineZ[x + static_cast<std::int64_t>(cx) * y];
-        }
-        if (!any)
-        {
-          continue;
-        }
-        for (int z = 0; z < cz; ++z)
-        {
-          const float* src = buffer.data() + z * slab + static_cast<std::int64_t>(cx) * y;
+          const int xe = std::min(cx, xb + block);
+          bool any = false;
           for (int x = xb; x < xe; ++x)
           {
-            gathered[static_cast<std::size_t>(x - xb) * cz + z] = src[x];
+            any = any || lineZ[x + static_cast<std::int64_t>(cx) * y];
           }
-        }
-        for (int x = xb; x < xe; ++x)
-        {
-          if (!lineZ[x + static_cast<std::int64_t>(cx) * y])
+          if (!any)
           {
             continue;
           }
-          float* line = gathered.data() + static_cast<std::size_t>(x - xb) * cz;
-          SquaredDistance1D(line, d.data(), cz, hz2, v.data(), zz.data());
-          std::copy(d.begin(), d.end(), line);
-        }
-        for (int z = 0; z < cz; ++z)
-        {
-          float* dst = buffer.data() + z * slab + static_cast<std::int64_t>(cx) * y;
+          for (int z = 0; z < cz; ++z)
+          {
+            const float* src = buffer.data() + z * slab + static_cast<std::int64_t>(cx) * y;
+            for (int x = xb; x < xe; ++x)
+            {
+              gathered[static_cast<std::size_t>(x - xb) * cz + z] = src[x];
+            }
+          }
           for (int x = xb; x < xe; ++x)
           {
-            if (lineZ[x + static_cast<std::int64_t>(cx) * y])
+            if (!lineZ[x + static_cast<std::int64_t>(cx) * y])
             {
-              dst[x] = gathered[static_cast<std::size_t>(x - xb) * cz + z];
+              continue;
+            }
+            float* line = gathered.data() + static_cast<std::size_t>(x - xb) * cz;
+            SquaredDistance1D(line, d.data(), cz, hz2, v.data(), zz.data());
+            std::copy(d.begin(), d.end(), line);
+          }
+          for (int z = 0; z < cz; ++z)
+          {
+            float* dst = buffer.data() + z * slab + static_cast<std::int64_t>(cx) * y;
+            for (int x = xb; x < xe; ++x)
+            {
+              if (lineZ[x + static_cast<std::int64_t>(cx) * y])
+              {
+                dst[x] = gathered[static_cast<std::size_t>(x - xb) * cz + z];
+              }
             }
           }
         }
-      }
-      if (y0 == 0 && !failure && y % 8 == 0)
-      {
-        try
+        if (y0 == 0 && !failure && y % 8 == 0)
         {
-          progress.Report(progressLo + (progressHi - progressLo) * (0.5 + 0.5 * (y - y0) / std::max(1, y1 - y0)));
-        }
-        catch (...)
-        {
-          failure = std::current_exception();
+          try
+          {
+            progress.Report(progressLo +
+              (progressHi - progressLo) * (0.5 + 0.5 * (y - y0) / std::max(1, y1 - y0)));
+          }
+          catch (...)
+          {
+            failure = std::current_exception();
+          }
         }
       }
-    }
-  });
+    });
   if (failure)
   {
     std::rethrow_exception(failure);
@@ -250,9 +256,9 @@ struct LumenGraph
 {
   std::array<int, 3> CropLow{ { 0, 0, 0 } }; ///< volume index of crop voxel (0, 0, 0)
   std::array<int, 3> CropDims{ { 0, 0, 0 } };
-  std::vector<std::int32_t> Map;   ///< crop voxel -> node, -1 outside the component
-  std::vector<std::int32_t> Lin;   ///< node -> crop linear index
-  std::vector<float> D;            ///< node -> distance to the wall, mm
+  std::vector<std::int32_t> Map; ///< crop voxel -> node, -1 outside the component
+  std::vector<std::int32_t> Lin; ///< node -> crop linear index
+  std::vector<float> D;          ///< node -> distance to the wall, mm
   float DMax = 0.0f;
   int Offsets[26];
   int Step[26][3];
@@ -280,11 +286,14 @@ struct LumenGraph
     x -= this->CropLow[0];
     y -= this->CropLow[1];
     z -= this->CropLow[2];
-    if (x < 0 || y < 0 || z < 0 || x >= this->CropDims[0] || y >= this->CropDims[1] || z >= this->CropDims[2])
+    if (x < 0 || y < 0 || z < 0 || x >= this->CropDims[0] || y >= this->CropDims[1] ||
+      z >= this->CropDims[2])
     {
       return -1;
     }
-    return this->Map[x + static_cast<std::int64_t>(this->CropDims[0]) * (y + static_cast<std::int64_t>(this->CropDims[1]) * z)];
+    return this->Map[x +
+      static_cast<std::int64_t>(this->CropDims[0]) *
+        (y + static_cast<std::int64_t>(this->CropDims[1]) * z)];
   }
   /// Calls visit(neighbour, stepIndex) for every 26-neighbour in the component.
   template <typename Visit>
@@ -298,8 +307,10 @@ struct LumenGraph
     {
       if (!interior)
       {
-        const int x = c[0] + this->Step[k][0], y = c[1] + this->Step[k][1], z = c[2] + this->Step[k][2];
-        if (x < 0 || y < 0 || z < 0 || x >= this->CropDims[0] || y >= this->CropDims[1] || z >= this->CropDims[2])
+        const int x = c[0] + this->Step[k][0], y = c[1] + this->Step[k][1],
+                  z = c[2] + this->Step[k][2];
+        if (x < 0 || y < 0 || z < 0 || x >= this->CropDims[0] || y >= this->CropDims[1] ||
+          z >= this->CropDims[2])
         {
           continue;
         }
@@ -334,13 +345,15 @@ LumenGraph BuildLumenGraph(const VoxelComponents& air, int component, const Volu
   // Pass along x straight from the runs: a run's voxels are as far from the wall as from
   // the nearer voxel just outside the run (none where the run meets the volume's face).
   std::vector<float> buffer(cropSize, 0.0f);
-  std::vector<std::uint8_t> lineY(static_cast<std::size_t>(cx) * cz, 0), lineZ(static_cast<std::size_t>(cx) * cy, 0);
+  std::vector<std::uint8_t> lineY(static_cast<std::size_t>(cx) * cz, 0),
+    lineZ(static_cast<std::size_t>(cx) * cy, 0);
   for (int z = low[2]; z <= high[2]; ++z)
   {
     for (int y = low[1]; y <= high[1]; ++y)
     {
       const int yc = y - g.CropLow[1], zc = z - g.CropLow[2];
-      float* row = buffer.data() + static_cast<std::int64_t>(cx) * (yc + static_cast<std::int64_t>(cy) * zc);
+      float* row =
+        buffer.data() + static_cast<std::int64_t>(cx) * (yc + static_cast<std::int64_t>(cy) * zc);
       for (std::int64_t i = air.RowBegin(y, z); i < air.RowEnd(y, z); ++i)
       {
         if (air.ComponentOfRun(i) != component)
@@ -354,8 +367,9 @@ LumenGraph BuildLumenGraph(const VoxelComponents& air, int component, const Volu
           const int steps = std::min(leftWall ? x - run.Begin + 1 : std::numeric_limits<int>::max(),
             rightWall ? run.End - x : std::numeric_limits<int>::max());
           const int xc = x - g.CropLow[0];
-          row[xc] = steps == std::numeric_limits<int>::max() ? kInfinity
-                                                              : static_cast<float>(steps * hx * steps * hx);
+          row[xc] = steps == std::numeric_limits<int>::max()
+            ? kInfinity
+            : static_cast<float>(steps * hx * steps * hx);
           lineY[xc + static_cast<std::size_t>(cx) * zc] = 1;
           lineZ[xc + static_cast<std::size_t>(cx) * yc] = 1;
         }
@@ -389,8 +403,10 @@ LumenGraph BuildLumenGraph(const VoxelComponents& air, int component, const Volu
           g.Lin.push_back(static_cast<std::int32_t>(lin));
           const float d2 = buffer[lin];
           // No wall at all (the whole crop is lumen): use the crop's size as the distance.
-          const float d = d2 < kInfinity ? std::sqrt(d2)
-                                         : static_cast<float>(std::max({ cx * grid.Spacing[0], cy * grid.Spacing[1], cz * grid.Spacing[2] }));
+          const float d = d2 < kInfinity
+            ? std::sqrt(d2)
+            : static_cast<float>(
+                std::max({ cx * grid.Spacing[0], cy * grid.Spacing[1], cz * grid.Spacing[2] }));
           g.D.push_back(d);
           g.DMax = std::max(g.DMax, d);
         }
@@ -418,9 +434,11 @@ LumenGraph BuildLumenGraph(const VoxelComponents& air, int component, const Volu
         g.Step[k][0] = dx;
         g.Step[k][1] = dy;
         g.Step[k][2] = dz;
-        g.Offsets[k] = static_cast<int>(dx + static_cast<std::int64_t>(cx) * (dy + static_cast<std::int64_t>(cy) * dz));
+        g.Offsets[k] = static_cast<int>(
+          dx + static_cast<std::int64_t>(cx) * (dy + static_cast<std::int64_t>(cy) * dz));
         g.Length[k] = static_cast<float>(std::sqrt(dx * dx * grid.Spacing[0] * grid.Spacing[0] +
-          dy * dy * grid.Spacing[1] * grid.Spacing[1] + dz * dz * grid.Spacing[2] * grid.Spacing[2]));
+          dy * dy * grid.Spacing[1] * grid.Spacing[1] +
+          dz * dz * grid.Spacing[2] * grid.Spacing[2]));
         ++k;
       }
     }
@@ -464,20 +482,23 @@ void ShortestPaths(const LumenGraph& g, std::int32_t source, std::int32_t target
     }
     const float du = dist[u];
     const float cu = nodeCost[u];
-    g.ForEachNeighbour(u, [&](std::int32_t v, int k) {
-      const float alt = du + g.Length[k] * 0.5f * (cu + nodeCost[v]);
-      if (alt < dist[v])
+    g.ForEachNeighbour(u,
+      [&](std::int32_t v, int k)
       {
-        dist[v] = alt;
-        parent[v] = u;
-        heap.emplace_back(alt, v);
-        std::push_heap(heap.begin(), heap.end(), greater);
-      }
-    });
+        const float alt = du + g.Length[k] * 0.5f * (cu + nodeCost[v]);
+        if (alt < dist[v])
+        {
+          dist[v] = alt;
+          parent[v] = u;
+          heap.emplace_back(alt, v);
+          std::push_heap(heap.begin(), heap.end(), greater);
+        }
+      });
   }
 }
 
-std::vector<std::int32_t> TracePath(const std::vector<std::int32_t>& parent, std::int32_t source, std::int32_t target)
+std::vector<std::int32_t> TracePath(
+  const std::vector<std::int32_t>& parent, std::int32_t source, std::int32_t target)
 {
   std::vector<std::int32_t> path;
   for (std::int32_t v = target; v >= 0; v = parent[v])
@@ -533,7 +554,8 @@ std::int32_t CapCentre(const LumenGraph& g, const std::vector<float>& geo, float
   float bestGeo = -1.0f;
   for (std::int64_t i = 0; i < n; ++i)
   {
-    if (geo[i] < kInfinity && geo[i] >= gMax - window && g.D[i] >= 0.9f * dWindow && geo[i] > bestGeo)
+    if (geo[i] < kInfinity && geo[i] >= gMax - window && g.D[i] >= 0.9f * dWindow &&
+      geo[i] > bestGeo)
     {
       bestGeo = geo[i];
       best = static_cast<std::int32_t>(i);
@@ -544,7 +566,8 @@ std::int32_t CapCentre(const LumenGraph& g, const std::vector<float>& geo, float
 
 /// Patches of component voxels on the volume's faces (26-connected among themselves), as
 /// (size, most interior voxel), largest first.
-std::vector<std::pair<std::int64_t, std::int32_t>> FacePatches(const LumenGraph& g, const VolumeGrid& grid)
+std::vector<std::pair<std::int64_t, std::int32_t>> FacePatches(
+  const LumenGraph& g, const VolumeGrid& grid)
 {
   const std::int64_t n = g.Nodes();
   std::vector<std::int32_t> patch(n, -2); // -2 not on a face, -1 on a face and unvisited
@@ -581,19 +604,23 @@ std::vector<std::pair<std::int64_t, std::int32_t>> FacePatches(const LumenGraph&
       {
         best = u;
       }
-      g.ForEachNeighbour(u, [&](std::int32_t v, int) {
-        if (patch[v] == -1)
+      g.ForEachNeighbour(u,
+        [&](std::int32_t v, int)
         {
-          patch[v] = id;
-          stack.push_back(v);
-        }
-      });
+          if (patch[v] == -1)
+          {
+            patch[v] = id;
+            stack.push_back(v);
+          }
+        });
     }
     patches.emplace_back(size, best);
   }
-  std::sort(patches.begin(), patches.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::sort(
+    patches.begin(), patches.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
   // Patches far smaller than the largest are partial-volume specks where the wall grazes a face.
-  while (!patches.empty() && patches.back().first < std::max<std::int64_t>(4, patches.front().first / 20))
+  while (!patches.empty() &&
+    patches.back().first < std::max<std::int64_t>(4, patches.front().first / 20))
   {
     patches.pop_back();
   }
@@ -631,7 +658,8 @@ public:
     const std::int64_t nx = this->Grid.Dimensions[0];
     const std::int64_t nxy = nx * this->Grid.Dimensions[1];
     const T* c = this->Scalars + i[0] + nx * i[1] + nxy * i[2];
-    auto v = [&](int dx, int dy, int dz) { return static_cast<double>(c[dx + nx * dy + nxy * dz]); };
+    auto v = [&](int dx, int dy, int dz)
+    { return static_cast<double>(c[dx + nx * dy + nxy * dz]); };
     const double c00 = v(0, 0, 0) * (1 - f[0]) + v(1, 0, 0) * f[0];
     const double c10 = v(0, 1, 0) * (1 - f[0]) + v(1, 1, 0) * f[0];
     const double c01 = v(0, 0, 1) * (1 - f[0]) + v(1, 0, 1) * f[0];
@@ -696,8 +724,8 @@ private:
 /// weight take the fit of their neighbours: the kernel widens to the distance of the nearest
 /// weighted point, so an untrusted stretch at an end is extrapolated from a stretch of
 /// trusted points at least as long, not from a narrow (unstable) window.
-std::vector<Eigen::Vector3d> SmoothPath(const std::vector<Eigen::Vector3d>& points, const std::vector<double>& s,
-  const std::vector<double>& pointWeights, double sigma)
+std::vector<Eigen::Vector3d> SmoothPath(const std::vector<Eigen::Vector3d>& points,
+  const std::vector<double>& s, const std::vector<double>& pointWeights, double sigma)
 {
   const std::size_t n = points.size();
   if (n < 3 || !(sigma > 0.0))
@@ -733,8 +761,10 @@ std::vector<Eigen::Vector3d> SmoothPath(const std::vector<Eigen::Vector3d>& poin
     }
     const double width = std::max(sigma, gap[i]);
     const double reach = 3.0 * width;
-    const std::size_t lo = static_cast<std::size_t>(std::lower_bound(s.begin(), s.end(), s[i] - reach) - s.begin());
-    const std::size_t hi = static_cast<std::size_t>(std::upper_bound(s.begin(), s.end(), s[i] + reach) - s.begin());
+    const std::size_t lo =
+      static_cast<std::size_t>(std::lower_bound(s.begin(), s.end(), s[i] - reach) - s.begin());
+    const std::size_t hi =
+      static_cast<std::size_t>(std::upper_bound(s.begin(), s.end(), s[i] + reach) - s.begin());
     Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
     Eigen::Matrix3d rhs = Eigen::Matrix3d::Zero(); // columns: x, y, z
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -759,14 +789,16 @@ std::vector<Eigen::Vector3d> SmoothPath(const std::vector<Eigen::Vector3d>& poin
     const Eigen::Matrix3d coefficients = ldlt.solve(rhs);
     const bool ok = used >= 4 && ldlt.info() == Eigen::Success && coefficients.allFinite() &&
       std::abs(ldlt.vectorD().minCoeff()) > 1e-9 * std::abs(ldlt.vectorD().maxCoeff());
-    out[i] = ok ? Eigen::Vector3d(coefficients.row(0).transpose()) : (wsum > 0.0 ? Eigen::Vector3d(mean / wsum) : points[i]);
+    out[i] = ok ? Eigen::Vector3d(coefficients.row(0).transpose())
+                : (wsum > 0.0 ? Eigen::Vector3d(mean / wsum) : points[i]);
   }
   return out;
 }
 
 std::vector<Eigen::Vector3d> SmoothPath(const std::vector<Eigen::Vector3d>& points, double sigma)
 {
-  return SmoothPath(points, CumulativeArcLength(points), std::vector<double>(points.size(), 1.0), sigma);
+  return SmoothPath(
+    points, CumulativeArcLength(points), std::vector<double>(points.size(), 1.0), sigma);
 }
 
 /**
@@ -777,8 +809,8 @@ std::vector<Eigen::Vector3d> SmoothPath(const std::vector<Eigen::Vector3d>& poin
  * neighbours are, and never a polynomial extrapolated from them.
  */
 std::vector<Eigen::Vector3d> CarryDisplacement(const std::vector<Eigen::Vector3d>& path,
-  const std::vector<Eigen::Vector3d>& moved, const std::vector<double>& weight, const std::vector<double>& s,
-  double sigma)
+  const std::vector<Eigen::Vector3d>& moved, const std::vector<double>& weight,
+  const std::vector<double>& s, double sigma)
 {
   const std::size_t n = path.size();
   std::vector<Eigen::Vector3d> out = moved;
@@ -789,8 +821,10 @@ std::vector<Eigen::Vector3d> CarryDisplacement(const std::vector<Eigen::Vector3d
     {
       continue;
     }
-    const std::size_t lo = static_cast<std::size_t>(std::lower_bound(s.begin(), s.end(), s[i] - 3.0 * sigma) - s.begin());
-    const std::size_t hi = static_cast<std::size_t>(std::upper_bound(s.begin(), s.end(), s[i] + 3.0 * sigma) - s.begin());
+    const std::size_t lo = static_cast<std::size_t>(
+      std::lower_bound(s.begin(), s.end(), s[i] - 3.0 * sigma) - s.begin());
+    const std::size_t hi = static_cast<std::size_t>(
+      std::upper_bound(s.begin(), s.end(), s[i] + 3.0 * sigma) - s.begin());
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     double wsum = prior;
     for (std::size_t j = lo; j < hi; ++j)
@@ -811,7 +845,8 @@ std::vector<Eigen::Vector3d> CarryDisplacement(const std::vector<Eigen::Vector3d
 /// Moves an end of the path that lies within `reach` of the volume's box of voxel centres
 /// onto it, along the end tangent (a face crossing's most interior voxel sits off the
 /// axis where the lumen meets the face obliquely). first: the start, else the end.
-void ExtendToFace(std::vector<Eigen::Vector3d>& path, bool first, const VolumeGrid& grid, double reach)
+void ExtendToFace(
+  std::vector<Eigen::Vector3d>& path, bool first, const VolumeGrid& grid, double reach)
 {
   const std::size_t n = path.size();
   if (n < 3)
@@ -819,12 +854,14 @@ void ExtendToFace(std::vector<Eigen::Vector3d>& path, bool first, const VolumeGr
     return;
   }
   const std::size_t e = first ? 0 : n - 1;
-  const std::size_t inner = first ? std::min<std::size_t>(2, n - 1) : n - 1 - std::min<std::size_t>(2, n - 1);
+  const std::size_t inner =
+    first ? std::min<std::size_t>(2, n - 1) : n - 1 - std::min<std::size_t>(2, n - 1);
   const Eigen::Vector3d dir = (path[e] - path[inner]).normalized();
   double tExit = std::numeric_limits<double>::infinity();
   for (int a = 0; a < 3; ++a)
   {
-    const double lo = grid.Origin[a], hi = grid.Origin[a] + (grid.Dimensions[a] - 1) * grid.Spacing[a];
+    const double lo = grid.Origin[a],
+                 hi = grid.Origin[a] + (grid.Dimensions[a] - 1) * grid.Spacing[a];
     if (dir[a] > 1e-12)
     {
       tExit = std::min(tExit, (hi - path[e][a]) / dir[a]);
@@ -849,7 +886,8 @@ void ExtendToFace(std::vector<Eigen::Vector3d>& path, bool first, const VolumeGr
 }
 
 /// Points at uniform arc length along a polyline, spacing at most `spacing`, both ends kept.
-std::vector<Eigen::Vector3d> ResampleUniform(const std::vector<Eigen::Vector3d>& points, double spacing)
+std::vector<Eigen::Vector3d> ResampleUniform(
+  const std::vector<Eigen::Vector3d>& points, double spacing)
 {
   const std::vector<double> s = CumulativeArcLength(points);
   const double length = s.back();
@@ -872,7 +910,8 @@ std::vector<Eigen::Vector3d> ResampleUniform(const std::vector<Eigen::Vector3d>&
 }
 
 /// Drops consecutive duplicates (RMF and tangents need distinct points).
-std::vector<Eigen::Vector3d> RemoveDuplicates(const std::vector<Eigen::Vector3d>& points, double tolerance)
+std::vector<Eigen::Vector3d> RemoveDuplicates(
+  const std::vector<Eigen::Vector3d>& points, double tolerance)
 {
   std::vector<Eigen::Vector3d> out;
   for (const auto& p : points)
@@ -887,18 +926,21 @@ std::vector<Eigen::Vector3d> RemoveDuplicates(const std::vector<Eigen::Vector3d>
 
 /// Largest distance from a point of `path` to the polyline `reference` (searched near the
 /// same index: both are uniform resamplings of nearly the same curve).
-double LargestDeviation(const std::vector<Eigen::Vector3d>& path, const std::vector<Eigen::Vector3d>& reference)
+double LargestDeviation(
+  const std::vector<Eigen::Vector3d>& path, const std::vector<Eigen::Vector3d>& reference)
 {
   double worst = 0.0;
   const std::size_t m = reference.size();
   for (std::size_t i = 0; i < path.size(); ++i)
   {
-    const std::size_t centre = m > 1 ? std::min(m - 2, i * (m - 1) / std::max<std::size_t>(1, path.size() - 1)) : 0;
+    const std::size_t centre =
+      m > 1 ? std::min(m - 2, i * (m - 1) / std::max<std::size_t>(1, path.size() - 1)) : 0;
     double best = std::numeric_limits<double>::infinity();
     for (std::size_t j = centre > 4 ? centre - 4 : 0; j + 1 < m && j <= centre + 4; ++j)
     {
       const Eigen::Vector3d ab = reference[j + 1] - reference[j];
-      const double t = std::min(1.0, std::max(0.0, (path[i] - reference[j]).dot(ab) / std::max(1e-300, ab.squaredNorm())));
+      const double t = std::min(
+        1.0, std::max(0.0, (path[i] - reference[j]).dot(ab) / std::max(1e-300, ab.squaredNorm())));
       best = std::min(best, (reference[j] + t * ab - path[i]).norm());
     }
     worst = std::max(worst, best);
@@ -936,8 +978,8 @@ bool CircleThrough(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eig
   {
     return false;
   }
-  const Eigen::Vector2d offset(
-    (ac.y() * ab.squaredNorm() - ab.y() * ac.squaredNorm()) / det, (ab.x() * ac.squaredNorm() - ac.x() * ab.squaredNorm()) / det);
+  const Eigen::Vector2d offset((ac.y() * ab.squaredNorm() - ab.y() * ac.squaredNorm()) / det,
+    (ab.x() * ac.squaredNorm() - ac.x() * ab.squaredNorm()) / det);
   centre = a + offset;
   radius = offset.norm();
   return std::isfinite(radius);
@@ -1033,7 +1075,8 @@ CircleFit RobustCircleFit(const std::vector<Eigen::Vector2d>& q, double minScale
       break;
     }
   }
-  fit.Inliers = static_cast<int>(std::count_if(weights.begin(), weights.end(), [](double w) { return w > 0.0; }));
+  fit.Inliers = static_cast<int>(
+    std::count_if(weights.begin(), weights.end(), [](double w) { return w > 0.0; }));
   fit.Centre = c;
   fit.Radius = r;
   fit.Ok = std::isfinite(r) && r > 0.0 && c.allFinite();
@@ -1083,10 +1126,14 @@ struct EndAxis
 {
   bool Ok = false;
   Eigen::Vector3d A = Eigen::Vector3d::Zero(); ///< axis point in the end's plane
-  Eigen::Vector3d Direction = Eigen::Vector3d::UnitZ(); ///< a, unit, pointing into the lumen from the end
+  Eigen::Vector3d Direction =
+    Eigen::Vector3d::UnitZ();                     ///< a, unit, pointing into the lumen from the end
   Eigen::Vector3d Bend = Eigen::Vector3d::Zero(); ///< k, normal to a, 1/mm
   int Points = 0, Inliers = 0;
-  Eigen::Vector3d At(double h) const { return this->A + h * this->Direction + 0.5 * h * h * this->Bend; }
+  Eigen::Vector3d At(double h) const
+  {
+    return this->A + h * this->Direction + 0.5 * h * h * this->Bend;
+  }
   /// The axis point nearest to p (h by projection on the tangent line, refined once).
   Eigen::Vector3d Nearest(const Eigen::Vector3d& p) const
   {
@@ -1099,8 +1146,8 @@ struct EndAxis
 
 template <typename T>
 EndAxis FitEndAxis(const ScalarSampler<T>& sampler, const std::vector<Eigen::Vector3d>& path,
-  const std::vector<Eigen::Vector3d>& tangents, bool atStart, double window, double isovalue, double rayMax,
-  double rayStep, double minSpacing)
+  const std::vector<Eigen::Vector3d>& tangents, bool atStart, double window, double isovalue,
+  double rayMax, double rayStep, double minSpacing)
 {
   EndAxis axis;
   const std::size_t n = path.size();
@@ -1150,14 +1197,16 @@ EndAxis FitEndAxis(const ScalarSampler<T>& sampler, const std::vector<Eigen::Vec
 
   // Parameters: A = end + p0 e1 + p1 e2, a = normalize(a0 + p2 e1 + p3 e2), k from p4, p5.
   using Vector6d = Eigen::Matrix<double, 6, 1>;
-  auto geometry = [&](const Vector6d& p, Eigen::Vector3d& A, Eigen::Vector3d& a, Eigen::Vector3d& k) {
+  auto geometry = [&](const Vector6d& p, Eigen::Vector3d& A, Eigen::Vector3d& a, Eigen::Vector3d& k)
+  {
     A = endPoint + p[0] * e1 + p[1] * e2;
     a = (a0 + p[2] * e1 + p[3] * e2).normalized();
     k = p[4] * e1 + p[5] * e2;
     k -= k.dot(a) * a;
   };
   std::vector<double> h(m), rho(m);
-  auto coordinates = [&](const Vector6d& p, std::vector<double>& hOut, std::vector<double>& rhoOut) {
+  auto coordinates = [&](const Vector6d& p, std::vector<double>& hOut, std::vector<double>& rhoOut)
+  {
     Eigen::Vector3d A, a, k;
     geometry(p, A, a, k);
     for (std::size_t j = 0; j < m; ++j)
@@ -1177,13 +1226,15 @@ EndAxis FitEndAxis(const ScalarSampler<T>& sampler, const std::vector<Eigen::Vec
   const double knotSpacing = std::max(1.5, 2.0 * minSpacing);
   const int knots = std::max(2, static_cast<int>(std::ceil((hHi - hLo) / knotSpacing)) + 1);
   const double step = (hHi - hLo) / (knots - 1);
-  auto hat = [&](double hj, int& k0, double& f) {
+  auto hat = [&](double hj, int& k0, double& f)
+  {
     const double u = std::min(std::max((hj - hLo) / step, 0.0), knots - 1.0 - 1e-9);
     k0 = static_cast<int>(u);
     f = u - k0;
   };
   Eigen::VectorXd profile = Eigen::VectorXd::Constant(knots, Median(rho));
-  auto profileAt = [&](double hj) {
+  auto profileAt = [&](double hj)
+  {
     int k0;
     double f;
     hat(hj, k0, f);
@@ -1273,14 +1324,16 @@ EndAxis FitEndAxis(const ScalarSampler<T>& sampler, const std::vector<Eigen::Vec
     }
     p += delta;
     coordinates(p, h, rho);
-    if (delta.head<2>().norm() < 1e-4 * minSpacing && delta.segment<2>(2).norm() < 1e-6 && iteration >= 3)
+    if (delta.head<2>().norm() < 1e-4 * minSpacing && delta.segment<2>(2).norm() < 1e-6 &&
+      iteration >= 3)
     {
       break;
     }
   }
   geometry(p, axis.A, axis.Direction, axis.Bend);
   axis.Points = static_cast<int>(m);
-  axis.Inliers = static_cast<int>(std::count_if(weight.begin(), weight.end(), [](double w) { return w > 0.0; }));
+  axis.Inliers =
+    static_cast<int>(std::count_if(weight.begin(), weight.end(), [](double w) { return w > 0.0; }));
   const double medianRadius = Median(rho);
   axis.Ok = p.allFinite() && axis.Inliers >= 0.5 * m && p.head<2>().norm() <= 0.5 * medianRadius &&
     axis.Direction.dot(a0) >= std::cos(M_PI / 6.0) && axis.Bend.norm() * medianRadius < 1.0;
@@ -1304,13 +1357,15 @@ std::vector<float> SquaredDistanceTransform(const std::array<int, 3>& dims,
   const std::int64_t size = static_cast<std::int64_t>(nx) * ny * nz;
   if (static_cast<std::int64_t>(inside.size()) != size)
   {
-    throw std::invalid_argument("SquaredDistanceTransform: mask size does not match the dimensions");
+    throw std::invalid_argument(
+      "SquaredDistanceTransform: mask size does not match the dimensions");
   }
   std::vector<float> out(size);
   std::vector<float> f(std::max({ nx, ny, nz })), d(f.size());
   std::vector<int> v(f.size());
   std::vector<double> z(f.size() + 1);
-  const double h2[3] = { spacing[0] * spacing[0], spacing[1] * spacing[1], spacing[2] * spacing[2] };
+  const double h2[3] = { spacing[0] * spacing[0], spacing[1] * spacing[1],
+    spacing[2] * spacing[2] };
   for (std::int64_t i = 0; i < size; ++i)
   {
     out[i] = inside[i] ? kInfinity : 0.0f;
@@ -1341,7 +1396,8 @@ std::vector<float> SquaredDistanceTransform(const std::array<int, 3>& dims,
 }
 
 template <typename T>
-CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, const CenterlineOptions& options)
+CenterlineResult ComputeCenterline(
+  const VolumeGrid& grid, const T* scalars, const CenterlineOptions& options)
 {
   // ---- Validate.
   for (int a = 0; a < 3; ++a)
@@ -1349,32 +1405,39 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
     if (grid.Dimensions[a] < 3)
     {
       std::ostringstream msg;
-      msg << "Colon centerline: the volume is too small (" << grid.Dimensions[0] << " x " << grid.Dimensions[1]
-          << " x " << grid.Dimensions[2] << " voxels); it needs at least 3 voxels along every axis. "
+      msg << "Colon centerline: the volume is too small (" << grid.Dimensions[0] << " x "
+          << grid.Dimensions[1] << " x " << grid.Dimensions[2]
+          << " voxels); it needs at least 3 voxels along every axis. "
           << "Give a 3-D CT volume that contains the colon segment.";
       throw std::invalid_argument(msg.str());
     }
-    if (!(grid.Spacing[a] > 0.0) || !std::isfinite(grid.Spacing[a]) || !std::isfinite(grid.Origin[a]))
+    if (!(grid.Spacing[a] > 0.0) || !std::isfinite(grid.Spacing[a]) ||
+      !std::isfinite(grid.Origin[a]))
     {
-      throw std::invalid_argument("Colon centerline: the volume's spacing must be positive and finite and "
-                                  "its origin finite; fix the image's spacing/origin.");
+      throw std::invalid_argument(
+        "Colon centerline: the volume's spacing must be positive and finite and "
+        "its origin finite; fix the image's spacing/origin.");
     }
   }
   if (scalars == nullptr)
   {
-    throw std::invalid_argument("Colon centerline: the volume has no scalar values; select the CT array (HU).");
+    throw std::invalid_argument(
+      "Colon centerline: the volume has no scalar values; select the CT array (HU).");
   }
   if (!(options.SampleSpacing > 0.0) || !std::isfinite(options.SampleSpacing))
   {
-    throw std::invalid_argument("Colon centerline: the sample spacing must be a positive number of mm.");
+    throw std::invalid_argument(
+      "Colon centerline: the sample spacing must be a positive number of mm.");
   }
   if (!(options.CostExponent > 0.0) || !(options.CostEpsilon > 0.0))
   {
-    throw std::invalid_argument("Colon centerline: the cost exponent and epsilon must be positive.");
+    throw std::invalid_argument(
+      "Colon centerline: the cost exponent and epsilon must be positive.");
   }
   if (options.StartPoint.has_value() != options.EndPoint.has_value())
   {
-    throw std::invalid_argument("Colon centerline: give both end points (start and end) or neither.");
+    throw std::invalid_argument(
+      "Colon centerline: give both end points (start and end) or neither.");
   }
   if (!std::isfinite(options.Isovalue))
   {
@@ -1397,7 +1460,8 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
     VoxelComponents air;
     air.SetNumberOfThreads(threads);
     const bool labelled = air.LabelBelow(scalars, grid.Dimensions, options.Isovalue,
-      [&options](double fraction) { return !options.Progress || options.Progress(0.2 * fraction); });
+      [&options](double fraction)
+      { return !options.Progress || options.Progress(0.2 * fraction); });
     if (!labelled)
     {
       throw AbortRequested();
@@ -1414,12 +1478,14 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
     {
       std::ostringstream msg;
       msg << "Colon centerline: every voxel is below the isovalue " << options.Isovalue
-          << " HU, so there is no wall. Check the isovalue and that the array is in Hounsfield units.";
+          << " HU, so there is no wall. Check the isovalue and that the array is in Hounsfield "
+             "units.";
       throw std::invalid_argument(msg.str());
     }
     result.NumberOfAirComponents = air.NumberOfComponents();
 
-    auto worldToVoxel = [&](const Eigen::Vector3d& p, const char* what) {
+    auto worldToVoxel = [&](const Eigen::Vector3d& p, const char* what)
+    {
       std::array<int, 3> v;
       for (int a = 0; a < 3; ++a)
       {
@@ -1433,7 +1499,8 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
             lo[b] = grid.Origin[b];
             hi[b] = grid.Origin[b] + (grid.Dimensions[b] - 1) * grid.Spacing[b];
           }
-          msg << "Colon centerline: the " << what << " " << FormatPoint(p) << " lies outside the volume, whose "
+          msg << "Colon centerline: the " << what << " " << FormatPoint(p)
+              << " lies outside the volume, whose "
               << "voxel centres span " << FormatPoint(lo) << " to " << FormatPoint(hi)
               << " mm. Place it inside the lumen, in the volume's world coordinates.";
           throw std::invalid_argument(msg.str());
@@ -1442,14 +1509,18 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
       }
       return v;
     };
-    auto voxelValue = [&](const std::array<int, 3>& v) {
-      return static_cast<double>(scalars[v[0] + static_cast<std::int64_t>(grid.Dimensions[0]) *
-        (v[1] + static_cast<std::int64_t>(grid.Dimensions[1]) * v[2])]);
+    auto voxelValue = [&](const std::array<int, 3>& v)
+    {
+      return static_cast<double>(scalars[v[0] +
+        static_cast<std::int64_t>(grid.Dimensions[0]) *
+          (v[1] + static_cast<std::int64_t>(grid.Dimensions[1]) * v[2])]);
     };
 
     // The lumen: the rule shared with the lumen-surface filter (VoxelComponents.h); a user
     // point stands for the air voxel nearest to it within two voxels.
-    const Eigen::Vector3d* userPoint = options.Seed ? &*options.Seed : options.StartPoint ? &*options.StartPoint : nullptr;
+    const Eigen::Vector3d* userPoint = options.Seed ? &*options.Seed
+      : options.StartPoint                          ? &*options.StartPoint
+                                                    : nullptr;
     const char* userPointName = options.Seed ? "seed point" : "start point";
     std::optional<LumenSeed> seed;
     if (userPoint)
@@ -1464,8 +1535,9 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
       msg << "Colon centerline: ";
       if (seed)
       {
-        msg << "the " << userPointName << " " << FormatPoint(*userPoint) << " mm picks the lumen component; its voxel holds "
-            << voxelValue(seed->Voxel) << " HU (isovalue " << options.Isovalue << " HU): ";
+        msg << "the " << userPointName << " " << FormatPoint(*userPoint)
+            << " mm picks the lumen component; its voxel holds " << voxelValue(seed->Voxel)
+            << " HU (isovalue " << options.Isovalue << " HU): ";
       }
       msg << whyNot;
       throw std::invalid_argument(msg.str());
@@ -1492,9 +1564,11 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
     const double dMax = std::max(1e-9, static_cast<double>(g.DMax));
     for (std::int64_t i = 0; i < nodes; ++i)
     {
-      centralCost[i] = static_cast<float>(1.0 / (options.CostEpsilon + std::pow(g.D[i] / dMax, options.CostExponent)));
+      centralCost[i] = static_cast<float>(
+        1.0 / (options.CostEpsilon + std::pow(g.D[i] / dMax, options.CostExponent)));
     }
-    auto snapToLumen = [&](const Eigen::Vector3d& p, const char* what) {
+    auto snapToLumen = [&](const Eigen::Vector3d& p, const char* what)
+    {
       const auto v = worldToVoxel(p, what);
       std::int32_t best = -1;
       double bestDistance = std::numeric_limits<double>::infinity();
@@ -1505,7 +1579,8 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
           for (int dx = -2; dx <= 2; ++dx)
           {
             const std::int32_t node = g.NodeAt(v[0] + dx, v[1] + dy, v[2] + dz);
-            const double d = std::hypot(dx * grid.Spacing[0], dy * grid.Spacing[1], dz * grid.Spacing[2]);
+            const double d =
+              std::hypot(dx * grid.Spacing[0], dy * grid.Spacing[1], dz * grid.Spacing[2]);
             if (node >= 0 && d < bestDistance)
             {
               bestDistance = d;
@@ -1554,7 +1629,8 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
       }
       else
       {
-        const std::int32_t centre = static_cast<std::int32_t>(std::max_element(g.D.begin(), g.D.end()) - g.D.begin());
+        const std::int32_t centre =
+          static_cast<std::int32_t>(std::max_element(g.D.begin(), g.D.end()) - g.D.begin());
         ShortestPaths(g, centre, -1, geodesicCost, dist, parent, progress, 0.5, 0.55);
         ends.Start = CapCentre(g, dist, static_cast<float>(minSpacing));
         ShortestPaths(g, ends.Start, -1, geodesicCost, dist, parent, progress, 0.55, 0.6);
@@ -1564,23 +1640,26 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
     }
     if (ends.Start == ends.End)
     {
-      throw std::invalid_argument("Colon centerline: the two end points fall on the same voxel; give end points "
-                                  "at the two ends of the colon segment.");
+      throw std::invalid_argument(
+        "Colon centerline: the two end points fall on the same voxel; give end points "
+        "at the two ends of the colon segment.");
     }
     ShortestPaths(g, ends.Start, ends.End, centralCost, dist, parent, progress, 0.6, 0.8);
     if (!(dist[ends.End] < kInfinity))
     {
-      throw std::invalid_argument("Colon centerline: no path through the lumen connects the end points; place "
-                                  "them in the same air-filled lumen.");
+      throw std::invalid_argument(
+        "Colon centerline: no path through the lumen connects the end points; place "
+        "them in the same air-filled lumen.");
     }
     const std::vector<std::int32_t> pathNodes = TracePath(parent, ends.Start, ends.End);
     std::vector<float>().swap(dist);
     std::vector<std::int32_t>().swap(parent);
 
-    auto nodeWorld = [&](std::int32_t node) {
+    auto nodeWorld = [&](std::int32_t node)
+    {
       const auto v = g.VolumeIndex(node);
-      return Eigen::Vector3d(grid.Origin[0] + v[0] * grid.Spacing[0], grid.Origin[1] + v[1] * grid.Spacing[1],
-        grid.Origin[2] + v[2] * grid.Spacing[2]);
+      return Eigen::Vector3d(grid.Origin[0] + v[0] * grid.Spacing[0],
+        grid.Origin[1] + v[1] * grid.Spacing[1], grid.Origin[2] + v[2] * grid.Spacing[2]);
     };
     result.RawPath.reserve(pathNodes.size());
     for (std::int32_t node : pathNodes)
@@ -1608,15 +1687,17 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
       pathRadii.push_back(g.D[node]);
     }
     const double medianRadius = Median(pathRadii);
-    const double sigma = options.SmoothingSigma > 0.0 ? options.SmoothingSigma
-                                                      : std::max(2.0 * maxSpacing, 0.25 * medianRadius);
+    const double sigma = options.SmoothingSigma > 0.0
+      ? options.SmoothingSigma
+      : std::max(2.0 * maxSpacing, 0.25 * medianRadius);
     const double tangentSigma = std::max(sigma, 0.75 * medianRadius);
     std::vector<Eigen::Vector3d> path = SmoothPath(result.RawPath, sigma);
     path = RemoveDuplicates(path, 1e-6 * minSpacing);
     if (path.size() < 2)
     {
-      throw std::invalid_argument("Colon centerline: the smoothed path collapsed to a point; give end points "
-                                  "farther apart or a smaller smoothing sigma.");
+      throw std::invalid_argument(
+        "Colon centerline: the smoothed path collapsed to a point; give end points "
+        "farther apart or a smaller smoothing sigma.");
     }
     path = ResampleUniform(path, options.SampleSpacing);
     progress.Report(0.85);
@@ -1636,14 +1717,16 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
     const double endWindow = 2.0 * medianRadius;
     // One recentring pass: fits a circle in each sample's normal plane (samples whose rays
     // cover less than minCoverage of the circle keep none), then an axis at each end.
-    auto recentre = [&](double minCoverage, double progressLo, double progressHi) {
+    auto recentre = [&](double minCoverage, double progressLo, double progressHi)
+    {
       constexpr int rays = 72;
       // Planes from a strongly smoothed path: a plane tilted by e on a fold's flank moves the
       // fitted centre by about r e times the flank's slope (up to ~1.5), which tilts the next
       // tangent further. Tangents over a window wider than a fold break that feedback; a
       // local quadratic fit over a symmetric window still gives exact tangent directions on
       // circular bends, however tight.
-      const std::vector<Eigen::Vector3d> tangents = PolylineTangents(SmoothPath(path, tangentSigma));
+      const std::vector<Eigen::Vector3d> tangents =
+        PolylineTangents(SmoothPath(path, tangentSigma));
       std::vector<Eigen::Vector3d> moved = path;
       std::vector<double> weight(path.size(), 0.0);
       std::vector<Eigen::Vector2d> wall;
@@ -1653,7 +1736,8 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
       {
         if (i % 32 == 0)
         {
-          progress.Report(progressLo + (progressHi - progressLo) * static_cast<double>(i) / path.size());
+          progress.Report(
+            progressLo + (progressHi - progressLo) * static_cast<double>(i) / path.size());
         }
         double value;
         if (!sampler.Sample(path[i], value) || !(value < options.Isovalue))
@@ -1707,8 +1791,8 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
       const double window = std::min(endWindow, 0.5 * arc.back());
       for (const bool atStart : { true, false })
       {
-        const EndAxis axis =
-          FitEndAxis(sampler, path, tangents, atStart, window, options.Isovalue, rayMax, rayStep, minSpacing);
+        const EndAxis axis = FitEndAxis(
+          sampler, path, tangents, atStart, window, options.Isovalue, rayMax, rayStep, minSpacing);
         if (!axis.Ok)
         {
           continue;
@@ -1734,14 +1818,16 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
       path = RemoveDuplicates(path, 1e-6 * minSpacing);
       if (path.size() < 2)
       {
-        throw std::invalid_argument("Colon centerline: the recentred path collapsed to a point; turn recentring off.");
+        throw std::invalid_argument(
+          "Colon centerline: the recentred path collapsed to a point; turn recentring off.");
       }
       path = ResampleUniform(path, options.SampleSpacing);
       return count;
     };
     // Face ends: the most interior voxel of an oblique crossing sits off the axis; continue
     // the path along its end tangent onto the face instead.
-    auto extendToFaces = [&]() {
+    auto extendToFaces = [&]()
+    {
       if (result.EndPointMethod != "faces" && result.EndPointMethod != "faces+farthest")
       {
         return;
@@ -1782,8 +1868,8 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
     // Radius: nearest wall point in 3-D. The march may start just short of the distance the
     // EDT guarantees is free of tissue.
     const std::vector<Eigen::Vector3d> directions = FibonacciDirections(256);
-    const double cellDiagonal = std::sqrt(grid.Spacing[0] * grid.Spacing[0] + grid.Spacing[1] * grid.Spacing[1] +
-      grid.Spacing[2] * grid.Spacing[2]);
+    const double cellDiagonal = std::sqrt(grid.Spacing[0] * grid.Spacing[0] +
+      grid.Spacing[1] * grid.Spacing[1] + grid.Spacing[2] * grid.Spacing[2]);
     result.Radius.resize(path.size());
     for (std::size_t i = 0; i < path.size(); ++i)
     {
@@ -1809,7 +1895,8 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
       for (const auto& u : directions)
       {
         nearest = std::min(nearest,
-          sampler.WallDistance(path[i], u, options.Isovalue, tStart, std::min(rayMax, nearest), rayStep));
+          sampler.WallDistance(
+            path[i], u, options.Isovalue, tStart, std::min(rayMax, nearest), rayStep));
       }
       result.Radius[i] = std::isfinite(nearest) ? nearest : 0.0;
     }
@@ -1829,10 +1916,15 @@ CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, con
   return result;
 }
 
-template CenterlineResult ComputeCenterline<float>(const VolumeGrid&, const float*, const CenterlineOptions&);
-template CenterlineResult ComputeCenterline<double>(const VolumeGrid&, const double*, const CenterlineOptions&);
-template CenterlineResult ComputeCenterline<std::int16_t>(const VolumeGrid&, const std::int16_t*, const CenterlineOptions&);
-template CenterlineResult ComputeCenterline<std::uint16_t>(const VolumeGrid&, const std::uint16_t*, const CenterlineOptions&);
-template CenterlineResult ComputeCenterline<std::int32_t>(const VolumeGrid&, const std::int32_t*, const CenterlineOptions&);
+template CenterlineResult ComputeCenterline<float>(
+  const VolumeGrid&, const float*, const CenterlineOptions&);
+template CenterlineResult ComputeCenterline<double>(
+  const VolumeGrid&, const double*, const CenterlineOptions&);
+template CenterlineResult ComputeCenterline<std::int16_t>(
+  const VolumeGrid&, const std::int16_t*, const CenterlineOptions&);
+template CenterlineResult ComputeCenterline<std::uint16_t>(
+  const VolumeGrid&, const std::uint16_t*, const CenterlineOptions&);
+template CenterlineResult ComputeCenterline<std::int32_t>(
+  const VolumeGrid&, const std::int32_t*, const CenterlineOptions&);
 
 } // namespace foldremoval

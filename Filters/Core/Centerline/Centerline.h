@@ -99,17 +99,18 @@ struct VolumeGrid
 
 struct CenterlineOptions
 {
-  double Isovalue = -500.0;              ///< HU; the lumen is below it
-  std::optional<Eigen::Vector3d> Seed;   ///< world point inside the lumen (mm); picks the component
+  double Isovalue = -500.0;            ///< HU; the lumen is below it
+  std::optional<Eigen::Vector3d> Seed; ///< world point inside the lumen (mm); picks the component
   std::optional<Eigen::Vector3d> StartPoint; ///< world mm; give both end points or neither
   std::optional<Eigen::Vector3d> EndPoint;
-  double SampleSpacing = 1.0;  ///< output point spacing along the path, mm
-  double CostExponent = 2.0;   ///< p in c = 1 / (eps + (D / Dmax)^p)
-  double CostEpsilon = 1e-3;   ///< eps, relative (D is divided by Dmax)
-  double SmoothingSigma = 0.0; ///< mm; <= 0: automatic, max(2 voxels, a quarter of the median radius)
-  bool Recenter = true;        ///< move samples to the centre of a robust circle fit to the wall (step 7)
+  double SampleSpacing = 1.0; ///< output point spacing along the path, mm
+  double CostExponent = 2.0;  ///< p in c = 1 / (eps + (D / Dmax)^p)
+  double CostEpsilon = 1e-3;  ///< eps, relative (D is divided by Dmax)
+  double SmoothingSigma =
+    0.0;                ///< mm; <= 0: automatic, max(2 voxels, a quarter of the median radius)
+  bool Recenter = true; ///< move samples to the centre of a robust circle fit to the wall (step 7)
   Eigen::Vector3d InitialNormal = Eigen::Vector3d::Zero(); ///< frame's first Normal (zero: any)
-  int NumberOfThreads = 0;     ///< 0 = all hardware threads
+  int NumberOfThreads = 0;                                 ///< 0 = all hardware threads
   /// Called with the fraction done (0..1); return false to abort (the result then has
   /// Aborted = true and no points).
   std::function<bool(double)> Progress;
@@ -124,11 +125,11 @@ struct CenterlineResult
   bool Aborted = false;
 
   // Diagnostics.
-  std::int64_t LumenVoxels = 0;        ///< voxels of the chosen component
+  std::int64_t LumenVoxels = 0; ///< voxels of the chosen component
   int NumberOfAirComponents = 0;
-  std::string EndPointMethod;          ///< "user", "faces", "faces+farthest", "farthest"
+  std::string EndPointMethod;           ///< "user", "faces", "faces+farthest", "farthest"
   std::vector<Eigen::Vector3d> RawPath; ///< voxel centres of the minimal path, world mm
-  int RecenteredSamples = 0;           ///< samples fitted in the last recentring pass
+  int RecenteredSamples = 0;            ///< samples fitted in the last recentring pass
   /// Wall-clock seconds per stage: mask+components, distance transform, end points+path,
   /// smoothing+recentring+radius+frames.
   std::array<double, 4> StageSeconds{ { 0, 0, 0, 0 } };
@@ -139,13 +140,19 @@ struct CenterlineResult
  * values, x fastest. Throws std::invalid_argument on bad input.
  */
 template <typename T>
-CenterlineResult ComputeCenterline(const VolumeGrid& grid, const T* scalars, const CenterlineOptions& options);
+CenterlineResult ComputeCenterline(
+  const VolumeGrid& grid, const T* scalars, const CenterlineOptions& options);
 
-extern template CenterlineResult ComputeCenterline<float>(const VolumeGrid&, const float*, const CenterlineOptions&);
-extern template CenterlineResult ComputeCenterline<double>(const VolumeGrid&, const double*, const CenterlineOptions&);
-extern template CenterlineResult ComputeCenterline<std::int16_t>(const VolumeGrid&, const std::int16_t*, const CenterlineOptions&);
-extern template CenterlineResult ComputeCenterline<std::uint16_t>(const VolumeGrid&, const std::uint16_t*, const CenterlineOptions&);
-extern template CenterlineResult ComputeCenterline<std::int32_t>(const VolumeGrid&, const std::int32_t*, const CenterlineOptions&);
+extern template CenterlineResult ComputeCenterline<float>(
+  const VolumeGrid&, const float*, const CenterlineOptions&);
+extern template CenterlineResult ComputeCenterline<double>(
+  const VolumeGrid&, const double*, const CenterlineOptions&);
+extern template CenterlineResult ComputeCenterline<std::int16_t>(
+  const VolumeGrid&, const std::int16_t*, const CenterlineOptions&);
+extern template CenterlineResult ComputeCenterline<std::uint16_t>(
+  const VolumeGrid&, const std::uint16_t*, const CenterlineOptions&);
+extern template CenterlineResult ComputeCenterline<std::int32_t>(
+  const VolumeGrid&, const std::int32_t*, const CenterlineOptions&);
 
 /**
  * Exact squared Euclidean distance transform (Felzenszwalb-Huttenlocher) of a 3-D binary

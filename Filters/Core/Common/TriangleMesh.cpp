@@ -21,7 +21,8 @@ double TriangleArea(const TriangleMesh& mesh, Eigen::Index t)
 MeshCheck ValidateTriangleMesh(const TriangleMesh& mesh, double minArea, bool requireManifold)
 {
   MeshCheck result;
-  auto fail = [&result](const std::string& problem) {
+  auto fail = [&result](const std::string& problem)
+  {
     result.Ok = false;
     result.Problem = problem;
     return result;
@@ -43,7 +44,8 @@ MeshCheck ValidateTriangleMesh(const TriangleMesh& mesh, double minArea, bool re
     if (magnitude > MaximumCoordinateMagnitude)
     {
       std::ostringstream msg;
-      msg << "point " << i << " has a coordinate of magnitude " << magnitude << ", beyond " << MaximumCoordinateMagnitude
+      msg << "point " << i << " has a coordinate of magnitude " << magnitude << ", beyond "
+          << MaximumCoordinateMagnitude
           << " mm (lengths would overflow); give the surface in mm, or scale it down";
       return fail(msg.str());
     }
@@ -80,7 +82,8 @@ MeshCheck ValidateTriangleMesh(const TriangleMesh& mesh, double minArea, bool re
         if (++edgeUse[lo * n + hi] > 2)
         {
           std::ostringstream msg;
-          msg << "edge (" << lo << ", " << hi << ") is shared by more than two triangles (non-manifold)";
+          msg << "edge (" << lo << ", " << hi
+              << ") is shared by more than two triangles (non-manifold)";
           return fail(msg.str());
         }
       }

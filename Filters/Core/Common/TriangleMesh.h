@@ -43,7 +43,8 @@ constexpr double MaximumCoordinateMagnitude = 1e15;
 /// most MaximumCoordinateMagnitude, indices in range, no triangle repeating a vertex, and (when
 /// minArea > 0) no triangle with an area below minArea. Optionally checks that no edge is
 /// shared by more than two triangles.
-MeshCheck ValidateTriangleMesh(const TriangleMesh& mesh, double minArea = 0.0, bool requireManifold = false);
+MeshCheck ValidateTriangleMesh(
+  const TriangleMesh& mesh, double minArea = 0.0, bool requireManifold = false);
 
 /// Area of triangle t.
 double TriangleArea(const TriangleMesh& mesh, Eigen::Index t);

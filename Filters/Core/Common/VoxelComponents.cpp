@@ -57,8 +57,8 @@ private:
 };
 
 /// Unites the runs of two rows whose x intervals overlap (both rows sorted by x).
-void JoinRows(const std::vector<VoxelRun>& runs, std::int64_t a, std::int64_t aEnd,
-  std::int64_t b, std::int64_t bEnd, DisjointSets& sets)
+void JoinRows(const std::vector<VoxelRun>& runs, std::int64_t a, std::int64_t aEnd, std::int64_t b,
+  std::int64_t bEnd, DisjointSets& sets)
 {
   while (a < aEnd && b < bEnd)
   {
@@ -118,7 +118,8 @@ bool VoxelComponents::Scan(const RowScanner& scanRow, const VoxelProgressCallbac
   // the lists are then concatenated in row order and the counts offset.
   std::vector<std::vector<VoxelRun>> blockRuns(threads - 1);
   std::atomic<bool> stop{ false };
-  auto scanBlock = [&](int block, std::vector<VoxelRun>& out) {
+  auto scanBlock = [&](int block, std::vector<VoxelRun>& out)
+  {
     const std::int64_t first = rows * block / threads, last = rows * (block + 1) / threads;
     // The scan and the joining take about equal time: the scan reports the first half.
     const std::int64_t reportEvery = std::max<std::int64_t>(1, (last - first) / 50);
@@ -145,17 +146,19 @@ bool VoxelComponents::Scan(const RowScanner& scanRow, const VoxelProgressCallbac
   workers.reserve(threads - 1);
   for (int block = 1; block < threads; ++block)
   {
-    workers.emplace_back([&, block]() {
-      try
+    workers.emplace_back(
+      [&, block]()
       {
-        scanBlock(block, blockRuns[block - 1]);
-      }
-      catch (...)
-      {
-        failures[block] = std::current_exception();
-        stop = true;
-      }
-    });
+        try
+        {
+          scanBlock(block, blockRuns[block - 1]);
+        }
+        catch (...)
+        {
+          failures[block] = std::current_exception();
+          stop = true;
+        }
+      });
   }
   try
   {
@@ -246,9 +249,9 @@ bool VoxelComponents::Connect(const VoxelProgressCallback& progress)
   }
   std::vector<std::int32_t> order(firstOrderSizes.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&firstOrderSizes](std::int32_t a, std::int32_t b) {
-    return firstOrderSizes[a] > firstOrderSizes[b];
-  });
+  std::stable_sort(order.begin(), order.end(),
+    [&firstOrderSizes](std::int32_t a, std::int32_t b)
+    { return firstOrderSizes[a] > firstOrderSizes[b]; });
   std::vector<std::int32_t> rank(order.size());
   this->Sizes.resize(order.size());
   for (std::size_t c = 0; c < order.size(); ++c)
@@ -351,7 +354,8 @@ std::vector<bool> VoxelComponents::ComponentsOnVolumeEdges() const
   const int nx = this->Dims[0], ny = this->Dims[1], nz = this->Dims[2];
   // A row on two faces (j and k both first or last) lies along an x edge: all its voxels are
   // on an edge. A row on one face meets an edge only at i = 0 and i = nx - 1.
-  auto markRow = [&](int j, int k) {
+  auto markRow = [&](int j, int k)
+  {
     const bool alongEdge = (j == 0 || j == ny - 1) && (k == 0 || k == nz - 1);
     for (std::int64_t r = this->RowBegin(j, k); r < this->RowEnd(j, k); ++r)
     {
@@ -394,14 +398,14 @@ int SelectLumenComponent(
   else if (seed)
   {
     const std::array<int, 3>& v = seed->Voxel;
-    const bool inside = v[0] >= 0 && v[1] >= 0 && v[2] >= 0 && v[0] < dims[0] &&
-      v[1] < dims[1] && v[2] < dims[2];
+    const bool inside =
+      v[0] >= 0 && v[1] >= 0 && v[2] >= 0 && v[0] < dims[0] && v[1] < dims[1] && v[2] < dims[2];
     lumen = inside ? components.NearestComponent(v, std::max(0, seed->Reach), seed->Spacing) : -1;
     if (!inside)
     {
       reason << "the seed voxel (" << v[0] << ", " << v[1] << ", " << v[2]
-             << ") lies outside the volume of " << dims[0] << " x " << dims[1] << " x "
-             << dims[2] << " voxels. Place the seed inside the colon's air.";
+             << ") lies outside the volume of " << dims[0] << " x " << dims[1] << " x " << dims[2]
+             << " voxels. Place the seed inside the colon's air.";
     }
     else if (lumen < 0)
     {

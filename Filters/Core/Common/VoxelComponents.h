@@ -108,10 +108,7 @@ private:
   /// Appends the runs of row `row` (0 .. dims[1] * dims[2] - 1) to `runs`, in x order.
   using RowScanner = std::function<void(std::int64_t row, std::vector<VoxelRun>& runs)>;
 
-  std::int64_t Row(int j, int k) const
-  {
-    return static_cast<std::int64_t>(k) * this->Dims[1] + j;
-  }
+  std::int64_t Row(int j, int k) const { return static_cast<std::int64_t>(k) * this->Dims[1] + j; }
   int ComponentOfRunOrNone(std::int64_t r) const { return r < 0 ? -1 : this->RunComponent[r]; }
   void Start(const void* values, const std::array<int, 3>& dims);
   void Clear();
@@ -130,12 +127,13 @@ private:
 };
 
 template <typename T>
-bool VoxelComponents::LabelBelow(const T* values, const std::array<int, 3>& dims,
-  double threshold, const VoxelProgressCallback& progress)
+bool VoxelComponents::LabelBelow(const T* values, const std::array<int, 3>& dims, double threshold,
+  const VoxelProgressCallback& progress)
 {
   this->Start(values, dims);
   const int nx = dims[0];
-  const auto scanRow = [values, nx, threshold](std::int64_t row, std::vector<VoxelRun>& runs) {
+  const auto scanRow = [values, nx, threshold](std::int64_t row, std::vector<VoxelRun>& runs)
+  {
     const T* line = values + row * nx;
     int i = 0;
     while (i < nx)

@@ -59,12 +59,12 @@ double WrapPositive(double a)
 /// Where a point projects on the centerline.
 struct Projection
 {
-  int Segment = -2;  ///< -1 start extension, 0..n-2 segments, n-1 end extension
-  double T = 0.0;    ///< parameter on the segment (extensions: signed distance along the tangent)
-  double S = 0.0;    ///< arc length
+  int Segment = -2; ///< -1 start extension, 0..n-2 segments, n-1 end extension
+  double T = 0.0;   ///< parameter on the segment (extensions: signed distance along the tangent)
+  double S = 0.0;   ///< arc length
   double Distance = std::numeric_limits<double>::infinity(); ///< rho
-  double Theta = 0.0; ///< angle from Normal towards Binormal
-  Eigen::Vector3d Offset = Eigen::Vector3d::Zero(); ///< P - C(s)
+  double Theta = 0.0;                                        ///< angle from Normal towards Binormal
+  Eigen::Vector3d Offset = Eigen::Vector3d::Zero();          ///< P - C(s)
 };
 
 class CenterlineProjector
@@ -139,8 +139,9 @@ public:
     const Eigen::Vector3d oHat = o / rho;
     const Eigen::Vector3d thetaHat = tauHat.cross(oHat);
     // Rotation of the frame about the tangent per unit t (b . dn/dt).
-    const Eigen::Vector3d dN = pr.Segment <= -1 || pr.Segment >= n - 1 ? Eigen::Vector3d::Zero()
-                                                                      : Eigen::Vector3d(this->N[pr.Segment + 1] - this->N[pr.Segment]);
+    const Eigen::Vector3d dN = pr.Segment <= -1 || pr.Segment >= n - 1
+      ? Eigen::Vector3d::Zero()
+      : Eigen::Vector3d(this->N[pr.Segment + 1] - this->N[pr.Segment]);
     const double omega = bHat.dot(dN) / nLength;
     const Eigen::Vector3d gradT = tau / D;
     J.row(0) = length * gradT.transpose();
@@ -160,7 +161,8 @@ public:
   {
     const Eigen::Vector3d d = this->C[j + 1] - this->C[j];
     const Eigen::Vector3d e = this->T[j + 1] - this->T[j];
-    return std::min(d.dot(this->T[j]) - (p - this->C[j]).dot(e), d.dot(this->T[j + 1]) - (p - this->C[j + 1]).dot(e));
+    return std::min(d.dot(this->T[j]) - (p - this->C[j]).dot(e),
+      d.dot(this->T[j + 1]) - (p - this->C[j + 1]).dot(e));
   }
 
   /// Best (nearest) projection among segments [first, last] (extensions included when in range).
@@ -245,7 +247,8 @@ private:
       const double along = (p - this->C[k]).dot(this->T[k]);
       if ((j == -1 && along <= 0.0) || (j == n - 1 && along >= 0.0))
       {
-        this->Accept(p, j, along, this->S[k] + along, this->C[k] + along * this->T[k], this->T[k], this->N[k], best);
+        this->Accept(p, j, along, this->S[k] + along, this->C[k] + along * this->T[k], this->T[k],
+          this->N[k], best);
       }
       return;
     }
@@ -294,7 +297,8 @@ private:
       t = std::min(1.0, std::max(0.0, t));
       const Eigen::Vector3d tangent = ((1.0 - t) * this->T[j] + t * this->T[j + 1]).normalized();
       const Eigen::Vector3d normal = (1.0 - t) * this->N[j] + t * this->N[j + 1];
-      this->Accept(p, j, t, this->S[j] + t * (this->S[j + 1] - this->S[j]), a + t * d, tangent, normal, best);
+      this->Accept(
+        p, j, t, this->S[j] + t * (this->S[j + 1] - this->S[j]), a + t * d, tangent, normal, best);
     }
   }
 
@@ -308,8 +312,8 @@ private:
 /// surface's largest distance from the line there. The normal planes of the segment's ends
 /// meet at distance (d . tau) / |e_perp| from the line, so the map folds over where the ratio
 /// reaches 1 (for a circular arc of radius R_b it is rho / R_b).
-double SweepRatio(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& tangents,
-  const std::vector<double>& rho, std::size_t j)
+double SweepRatio(const std::vector<Eigen::Vector3d>& points,
+  const std::vector<Eigen::Vector3d>& tangents, const std::vector<double>& rho, std::size_t j)
 {
   const Eigen::Vector3d d = points[j + 1] - points[j];
   const Eigen::Vector3d e = tangents[j + 1] - tangents[j];
@@ -331,7 +335,7 @@ double SweepRatio(const std::vector<Eigen::Vector3d>& points, const std::vector<
 struct PlaneRegularisation
 {
   int ChangedSamples = 0;
-  double MaximumTilt = 0.0; ///< deg, largest change of a tangent
+  double MaximumTilt = 0.0;                   ///< deg, largest change of a tangent
   double WorstBefore = 0.0, WorstAfter = 0.0; ///< largest sweep ratio
 };
 
@@ -350,8 +354,8 @@ struct PlaneRegularisation
  * length x, are kept; the frames' Normals are re-projected normal to the new tangents. The
  * end samples keep their tangents. Returns what changed.
  */
-PlaneRegularisation RegulariseTangents(const std::vector<Eigen::Vector3d>& points, const std::vector<double>& rho,
-  double limit, std::vector<Frame>& frames)
+PlaneRegularisation RegulariseTangents(const std::vector<Eigen::Vector3d>& points,
+  const std::vector<double>& rho, double limit, std::vector<Frame>& frames)
 {
   PlaneRegularisation out;
   const std::size_t n = points.size();
@@ -360,7 +364,8 @@ PlaneRegularisation RegulariseTangents(const std::vector<Eigen::Vector3d>& point
   {
     tangents[i] = frames[i].Tangent.normalized();
   }
-  auto worst = [&]() {
+  auto worst = [&]()
+  {
     double w = 0.0;
     for (std::size_t j = 0; j + 1 < n; ++j)
     {
@@ -413,7 +418,8 @@ PlaneRegularisation RegulariseTangents(const std::vector<Eigen::Vector3d>& point
   out.WorstAfter = worst();
   for (std::size_t i = 0; i < n; ++i)
   {
-    const double angle = std::atan2(original[i].cross(tangents[i]).norm(), original[i].dot(tangents[i]));
+    const double angle =
+      std::atan2(original[i].cross(tangents[i]).norm(), original[i].dot(tangents[i]));
     if (angle > 1e-12)
     {
       ++out.ChangedSamples;
@@ -533,7 +539,9 @@ std::vector<std::vector<int>> BoundaryLoops(const TriangleMesh& mesh)
 DistortionStatistics ComputeStatistics(std::vector<double> values)
 {
   DistortionStatistics st;
-  values.erase(std::remove_if(values.begin(), values.end(), [](double v) { return !std::isfinite(v); }), values.end());
+  values.erase(
+    std::remove_if(values.begin(), values.end(), [](double v) { return !std::isfinite(v); }),
+    values.end());
   st.Count = static_cast<int>(values.size());
   if (values.empty())
   {
@@ -554,7 +562,8 @@ DistortionStatistics ComputeStatistics(std::vector<double> values)
   st.StandardDeviation = std::sqrt(var / values.size());
   st.Minimum = values.front();
   st.Maximum = values.back();
-  auto quantile = [&](double q) {
+  auto quantile = [&](double q)
+  {
     const double pos = q * (values.size() - 1);
     const std::size_t i = static_cast<std::size_t>(pos);
     const double f = pos - i;
@@ -566,13 +575,15 @@ DistortionStatistics ComputeStatistics(std::vector<double> values)
   return st;
 }
 
-FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& centerline, const FlattenOptions& options)
+FlattenResult FlattenTube(
+  const TriangleMesh& surface, const FlattenCenterline& centerline, const FlattenOptions& options)
 {
   // ---- Validate.
   if (surface.NumberOfPoints() == 0 || surface.NumberOfTriangles() == 0)
   {
-    throw std::invalid_argument("Colon flatten: the surface is empty (no points or no triangles); connect the "
-                                "lumen surface to the Input port.");
+    throw std::invalid_argument(
+      "Colon flatten: the surface is empty (no points or no triangles); connect the "
+      "lumen surface to the Input port.");
   }
   const MeshCheck check = ValidateTriangleMesh(surface, 0.0, false);
   if (!check.Ok)
@@ -585,7 +596,8 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
   {
     std::ostringstream msg;
     msg << "Colon flatten: the centerline has " << nc
-        << " point(s); it needs at least two. Connect a centerline polyline (e.g. from Colon Centerline) "
+        << " point(s); it needs at least two. Connect a centerline polyline (e.g. from Colon "
+           "Centerline) "
            "to the Centerline port.";
     throw std::invalid_argument(msg.str());
   }
@@ -593,12 +605,14 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
   {
     if (!p.allFinite())
     {
-      throw std::invalid_argument("Colon flatten: the centerline has a NaN or infinite coordinate; recompute it.");
+      throw std::invalid_argument(
+        "Colon flatten: the centerline has a NaN or infinite coordinate; recompute it.");
     }
     if (p.cwiseAbs().maxCoeff() > MaximumCoordinateMagnitude)
     {
-      throw std::invalid_argument("Colon flatten: the centerline has a coordinate beyond 1e15 mm (lengths would "
-                                  "overflow); give it in mm, as the surface.");
+      throw std::invalid_argument(
+        "Colon flatten: the centerline has a coordinate beyond 1e15 mm (lengths would "
+        "overflow); give it in mm, as the surface.");
     }
   }
   for (std::size_t j = 0; j + 1 < nc; ++j)
@@ -613,21 +627,26 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
   }
   if (!centerline.Frames.empty() && centerline.Frames.size() != nc)
   {
-    throw std::invalid_argument("Colon flatten: the centerline's frame arrays do not have one entry per point; "
-                                "recompute the centerline.");
+    throw std::invalid_argument(
+      "Colon flatten: the centerline's frame arrays do not have one entry per point; "
+      "recompute the centerline.");
   }
   if (!centerline.ArcLength.empty() && centerline.ArcLength.size() != nc)
   {
-    throw std::invalid_argument("Colon flatten: the centerline's ArcLength array does not have one value per point.");
+    throw std::invalid_argument(
+      "Colon flatten: the centerline's ArcLength array does not have one value per point.");
   }
-  std::vector<double> arcLength = centerline.ArcLength.empty() ? CumulativeArcLength(centerline.Points) : centerline.ArcLength;
+  std::vector<double> arcLength =
+    centerline.ArcLength.empty() ? CumulativeArcLength(centerline.Points) : centerline.ArcLength;
   for (std::size_t j = 0; j + 1 < nc; ++j)
   {
-    if (!(arcLength[j + 1] > arcLength[j]) || !(std::abs(arcLength[j + 1]) <= MaximumCoordinateMagnitude) ||
+    if (!(arcLength[j + 1] > arcLength[j]) ||
+      !(std::abs(arcLength[j + 1]) <= MaximumCoordinateMagnitude) ||
       !(std::abs(arcLength[j]) <= MaximumCoordinateMagnitude))
     {
-      throw std::invalid_argument("Colon flatten: the centerline's ArcLength must increase strictly along the "
-                                  "polyline and stay within 1e15 mm; recompute it or drop the array.");
+      throw std::invalid_argument(
+        "Colon flatten: the centerline's ArcLength must increase strictly along the "
+        "polyline and stay within 1e15 mm; recompute it or drop the array.");
     }
   }
   std::vector<Frame> frames = centerline.Frames;
@@ -640,19 +659,23 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
     if (!f.Tangent.allFinite() || !f.Normal.allFinite() || f.Tangent.norm() < 1e-12 ||
       (f.Normal - f.Normal.dot(f.Tangent.normalized()) * f.Tangent.normalized()).norm() < 1e-9)
     {
-      throw std::invalid_argument("Colon flatten: a centerline frame is degenerate (zero tangent, or normal "
-                                  "parallel to the tangent); recompute the centerline's frames.");
+      throw std::invalid_argument(
+        "Colon flatten: a centerline frame is degenerate (zero tangent, or normal "
+        "parallel to the tangent); recompute the centerline's frames.");
     }
   }
-  if (!std::isfinite(options.CutAngle) || !(std::abs(options.ReferenceRadius) <= MaximumCoordinateMagnitude) ||
+  if (!std::isfinite(options.CutAngle) ||
+    !(std::abs(options.ReferenceRadius) <= MaximumCoordinateMagnitude) ||
     std::isnan(options.SweepLimit))
   {
-    throw std::invalid_argument("Colon flatten: the cut angle, reference radius and sweep limit must be numbers "
-                                "(finite cut angle, reference radius at most 1e15 mm).");
+    throw std::invalid_argument(
+      "Colon flatten: the cut angle, reference radius and sweep limit must be numbers "
+      "(finite cut angle, reference radius at most 1e15 mm).");
   }
 
   FlattenResult result;
-  auto report = [&](double f) {
+  auto report = [&](double f)
+  {
     if (options.Progress && !options.Progress(std::min(1.0, std::max(0.0, f))))
     {
       throw AbortRequested();
@@ -670,7 +693,8 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
     // ---- Tube coordinates by a breadth-first walk over the mesh.
     std::vector<Projection> proj(nv);
     const int n = projector.Count();
-    auto walk = [&](double progressLo, double progressHi) {
+    auto walk = [&](double progressLo, double progressHi)
+    {
       std::vector<char> done(nv, 0);
       std::deque<int> queue;
       Eigen::Index processed = 0;
@@ -718,7 +742,8 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
       for (Eigen::Index v = 0; v < nv; ++v)
       {
         const Projection& pr = proj[v];
-        const int j = pr.Segment <= -1 ? 0 : (pr.Segment >= n - 1 ? n - 1 : pr.Segment + (pr.T > 0.5 ? 1 : 0));
+        const int j =
+          pr.Segment <= -1 ? 0 : (pr.Segment >= n - 1 ? n - 1 : pr.Segment + (pr.T > 0.5 ? 1 : 0));
         if (std::isfinite(pr.Distance))
         {
           rhoMax[j] = std::max(rhoMax[j], pr.Distance);
@@ -750,8 +775,9 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
       result.ReferenceRadius = options.ReferenceRadius > 0.0 ? options.ReferenceRadius : medianRho;
       if (!(result.ReferenceRadius > 0.0))
       {
-        throw std::invalid_argument("Colon flatten: the surface's points lie on the centerline (median distance 0); "
-                                    "the surface is not a tube around it.");
+        throw std::invalid_argument(
+          "Colon flatten: the surface's points lie on the centerline (median distance 0); "
+          "the surface is not a tube around it.");
       }
     }
     const double rRef = result.ReferenceRadius;
@@ -767,9 +793,10 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
     result.BoundaryLoops = static_cast<int>(loops.size());
     if (loops.empty())
     {
-      throw std::invalid_argument("Colon flatten: the surface is closed (it has no boundary, like a sphere, or a "
-                                  "lumen surface capped at both ends), so it cannot be cut open into a sheet. "
-                                  "Use a surface that is open where the colon segment ends (e.g. clip off the caps).");
+      throw std::invalid_argument(
+        "Colon flatten: the surface is closed (it has no boundary, like a sphere, or a "
+        "lumen surface capped at both ends), so it cannot be cut open into a sheet. "
+        "Use a surface that is open where the colon segment ends (e.g. clip off the caps).");
     }
     for (Eigen::Index t = 0; t < nt; ++t)
     {
@@ -781,8 +808,10 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
       if (std::abs(turn) > M_PI)
       {
         std::ostringstream msg;
-        msg << "Colon flatten: triangle " << t << " surrounds the centerline: the surface closes over it (a cap at "
-            << "an end of the tube?). Clip the surface open at the ends, or use a centerline that stays inside "
+        msg << "Colon flatten: triangle " << t
+            << " surrounds the centerline: the surface closes over it (a cap at "
+            << "an end of the tube?). Clip the surface open at the ends, or use a centerline that "
+               "stays inside "
                "the open tube.";
         throw std::invalid_argument(msg.str());
       }
@@ -809,10 +838,13 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
       }
       const int covered = static_cast<int>(std::count(sector.begin(), sector.end(), 1));
       std::ostringstream msg;
-      msg << "Colon flatten: the surface is not a tube around the centerline: " << result.WindingLoops << " of its "
-          << loops.size() << " boundary loop(s) go around the centerline (a tube open at both ends has two), "
-          << "its points cover " << covered * 10 << " of 360 degrees around it, at a median distance of " << rRef
-          << " mm. Either the surface is not a tube (e.g. a flat sheet), or the centerline lies outside it or far "
+      msg << "Colon flatten: the surface is not a tube around the centerline: "
+          << result.WindingLoops << " of its " << loops.size()
+          << " boundary loop(s) go around the centerline (a tube open at both ends has two), "
+          << "its points cover " << covered * 10
+          << " of 360 degrees around it, at a median distance of " << rRef
+          << " mm. Either the surface is not a tube (e.g. a flat sheet), or the centerline lies "
+             "outside it or far "
              "from it: use the centerline computed for this surface, in the same coordinates.";
       throw std::invalid_argument(msg.str());
     }
@@ -867,7 +899,9 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
     sheet.reserve(reserve);
     sources.reserve(reserve);
     normalMap.reserve(reserve);
-    auto addVertex = [&](const Eigen::Vector3d& p3, const Projection& pr, double angle, const FlattenSource& src) {
+    auto addVertex =
+      [&](const Eigen::Vector3d& p3, const Projection& pr, double angle, const FlattenSource& src)
+    {
       sheet.emplace_back(pr.S, angle * rRef, rRef - pr.Distance);
       sources.push_back(src);
       sOut.push_back(pr.S);
@@ -884,17 +918,20 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
       {
         J.computeInverseWithCheck(inverse, invertible);
       }
-      normalMap.push_back(invertible ? Eigen::Matrix3d(inverse.transpose()) : Eigen::Matrix3d::Zero());
+      normalMap.push_back(
+        invertible ? Eigen::Matrix3d(inverse.transpose()) : Eigen::Matrix3d::Zero());
       sweepOut.push_back(invertible && std::isfinite(D) ? D : 0.0);
       return static_cast<int>(sheet.size()) - 1;
     };
     for (Eigen::Index v = 0; v < nv; ++v)
     {
-      addVertex(point(static_cast<int>(v)), proj[v], phi[v], { static_cast<int>(v), static_cast<int>(v), 0.0 });
+      addVertex(point(static_cast<int>(v)), proj[v], phi[v],
+        { static_cast<int>(v), static_cast<int>(v), 0.0 });
     }
     std::vector<int> highCopy(nv, -1);
     std::vector<char> lowUsed(nv, 0);
-    auto highCopyOf = [&](int v) {
+    auto highCopyOf = [&](int v)
+    {
       if (highCopy[v] < 0)
       {
         highCopy[v] = addVertex(point(v), proj[v], kTwoPi, { v, v, 0.0 });
@@ -907,7 +944,8 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
     };
     std::unordered_map<std::int64_t, CutPair> cutVertices;
     // Unwrapped angles u of an edge's ends (the caller's triangle frame) locate the crossing.
-    auto cutVertexOf = [&](int a, double ua, int b, double ub) {
+    auto cutVertexOf = [&](int a, double ua, int b, double ub)
+    {
       const std::int64_t key = EdgeKey(a, b);
       auto it = cutVertices.find(key);
       if (it != cutVertices.end())
@@ -933,7 +971,8 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
 
     std::vector<std::array<int, 3>> triangles;
     triangles.reserve(nt + nt / 16);
-    auto emitPolygon = [&](const std::vector<int>& poly) {
+    auto emitPolygon = [&](const std::vector<int>& poly)
+    {
       if (poly.size() == 3)
       {
         triangles.push_back({ { poly[0], poly[1], poly[2] } });
@@ -958,7 +997,8 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
 
     for (Eigen::Index t = 0; t < nt; ++t)
     {
-      const int corner[3] = { surface.Triangles(t, 0), surface.Triangles(t, 1), surface.Triangles(t, 2) };
+      const int corner[3] = { surface.Triangles(t, 0), surface.Triangles(t, 1),
+        surface.Triangles(t, 2) };
       // Unwrap the corners' angles to within pi of the first, then shift so the smallest
       // turn count is 0: u = phi + 2 pi k with k in {0, 1}.
       int k[3] = { 0, 0, 0 };
@@ -1108,7 +1148,8 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
     double orientation = 0.0;
     for (Eigen::Index t = 0; t < nt; ++t)
     {
-      const int a = surface.Triangles(t, 0), b = surface.Triangles(t, 1), c = surface.Triangles(t, 2);
+      const int a = surface.Triangles(t, 0), b = surface.Triangles(t, 1),
+                c = surface.Triangles(t, 2);
       const Eigen::Vector3d normal = (point(b) - point(a)).cross(point(c) - point(a));
       const Eigen::Vector3d inward = -(proj[a].Offset + proj[b].Offset + proj[c].Offset);
       orientation += normal.dot(inward.normalized());
@@ -1123,7 +1164,8 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
     result.TriangleFlags.assign(ns, 0);
     for (Eigen::Index t = 0; t < ns; ++t)
     {
-      const int a = result.Sheet.Triangles(t, 0), b = result.Sheet.Triangles(t, 1), c = result.Sheet.Triangles(t, 2);
+      const int a = result.Sheet.Triangles(t, 0), b = result.Sheet.Triangles(t, 1),
+                c = result.Sheet.Triangles(t, 2);
       const Eigen::Vector3d sa = result.Sheet.Points.row(a).transpose();
       const Eigen::Vector3d sb = result.Sheet.Points.row(b).transpose();
       const Eigen::Vector3d sc = result.Sheet.Points.row(c).transpose();
@@ -1145,16 +1187,19 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
         // triangle's own normal. A piecewise-linear image that follows an injective map
         // keeps them on the same side; the planes crossing (D <= 0) or the image turning
         // inside out puts them on opposite sides.
-        const Eigen::Vector3d carried =
-          keptNormalMap[a] * surfaceNormal + keptNormalMap[b] * surfaceNormal + keptNormalMap[c] * surfaceNormal;
+        const Eigen::Vector3d carried = keptNormalMap[a] * surfaceNormal +
+          keptNormalMap[b] * surfaceNormal + keptNormalMap[c] * surfaceNormal;
         bool crossed = !(keptSweep[a] > 0.0 && keptSweep[b] > 0.0 && keptSweep[c] > 0.0);
         // The planes of every segment between the corners' arc lengths must also reach the
         // corners uncrossed: a triangle whose corners took different branches of a
         // non-injective stretch spans the crossing (the stretch of the line then maps no
         // vertex: the sheet under-samples it, and the triangle is stretched across it).
-        const double sLo = std::min({ result.ArcLength[a], result.ArcLength[b], result.ArcLength[c] });
-        const double sHi = std::max({ result.ArcLength[a], result.ArcLength[b], result.ArcLength[c] });
-        const int jLo = std::max(0, projector.SegmentAt(sLo)), jHi = std::min(n - 2, projector.SegmentAt(sHi));
+        const double sLo =
+          std::min({ result.ArcLength[a], result.ArcLength[b], result.ArcLength[c] });
+        const double sHi =
+          std::max({ result.ArcLength[a], result.ArcLength[b], result.ArcLength[c] });
+        const int jLo = std::max(0, projector.SegmentAt(sLo)),
+                  jHi = std::min(n - 2, projector.SegmentAt(sHi));
         for (int j = jLo; j <= jHi && !crossed; ++j)
         {
           crossed = !(projector.SegmentSweep(j, oa) > 0.0 && projector.SegmentSweep(j, ob) > 0.0 &&
@@ -1184,14 +1229,17 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
             p = c;
             q = a;
           }
-          const Eigen::Vector3d sp = result.Sheet.Points.row(p).transpose(), sq = result.Sheet.Points.row(q).transpose();
-          const Eigen::Vector3d middle = 0.5 * (result.OriginalCoordinates.row(p) + result.OriginalCoordinates.row(q)).transpose();
+          const Eigen::Vector3d sp = result.Sheet.Points.row(p).transpose(),
+                                sq = result.Sheet.Points.row(q).transpose();
+          const Eigen::Vector3d middle = 0.5 *
+            (result.OriginalCoordinates.row(p) + result.OriginalCoordinates.row(q)).transpose();
           const Projection pm = projector.SearchNear(middle, 0.5 * (sp.x() + sq.x()),
             2.0 * (sq - sp).norm() + 2.0 * projector.LongestSegment());
           const double chordY = 0.5 * (sp.y() + sq.y());
           double y = WrapPositive(pm.Theta - options.CutAngle) * rRef;
           y += std::round((chordY - y) / result.Width) * result.Width;
-          const double bulge = (Eigen::Vector3d(pm.S, y, rRef - pm.Distance) - 0.5 * (sp + sq)).norm();
+          const double bulge =
+            (Eigen::Vector3d(pm.S, y, rRef - pm.Distance) - 0.5 * (sp + sq)).norm();
           const double thickness = sheetNormal.norm() / std::max((sq - sp).norm(), 1e-300);
           if (thickness <= 2.0 * bulge)
           {
@@ -1206,7 +1254,8 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
         }
       }
       const double xyArea = 0.5 * sheetNormal.z();
-      if (!(flags & SheetTriangleDegenerate) && std::abs(xyArea) > tinyArea && xyArea * expected < 0.0)
+      if (!(flags & SheetTriangleDegenerate) && std::abs(xyArea) > tinyArea &&
+        xyArea * expected < 0.0)
       {
         flags |= SheetTriangleOverhang;
         ++result.OverhangingTriangles;
@@ -1221,10 +1270,12 @@ FlattenResult FlattenTube(const TriangleMesh& surface, const FlattenCenterline& 
       for (int e = 0; e < 3; ++e)
       {
         const int p = corners[e], q = corners[(e + 1) % 3];
-        const double len3 = (result.OriginalCoordinates.row(p) - result.OriginalCoordinates.row(q)).norm();
+        const double len3 =
+          (result.OriginalCoordinates.row(p) - result.OriginalCoordinates.row(q)).norm();
         if (len3 > 1e-9 * meanEdge)
         {
-          edgeRatio.emplace(EdgeKey(p, q), (result.Sheet.Points.row(p) - result.Sheet.Points.row(q)).norm() / len3);
+          edgeRatio.emplace(
+            EdgeKey(p, q), (result.Sheet.Points.row(p) - result.Sheet.Points.row(q)).norm() / len3);
         }
       }
     }

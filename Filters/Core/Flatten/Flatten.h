@@ -112,8 +112,9 @@ struct FlattenCenterline
 
 struct FlattenOptions
 {
-  double CutAngle = 0.0;        ///< rad, around the tangent from Normal towards Binormal
-  double ReferenceRadius = 0.0; ///< mm; <= 0: the median distance of the vertices from the centerline
+  double CutAngle = 0.0; ///< rad, around the tangent from Normal towards Binormal
+  double ReferenceRadius =
+    0.0; ///< mm; <= 0: the median distance of the vertices from the centerline
   /// Largest sweep ratio allowed before the planes are tilted (see the file comment); at 0.8
   /// the inner wall of a bend is laid out stretched at most 1 / (1 - 0.8) = 5 times along x.
   /// <= 0: never tilt them (the given tangents are used as they are).
@@ -150,32 +151,33 @@ struct DistortionStatistics
 
 struct FlattenResult
 {
-  TriangleMesh Sheet;                ///< (x, y, z) as in the file comment, mm
+  TriangleMesh Sheet;                 ///< (x, y, z) as in the file comment, mm
   std::vector<FlattenSource> Sources; ///< per output vertex
-  std::vector<double> ArcLength;     ///< s, mm
-  std::vector<double> Angle;         ///< phi, rad from the cut, [0, 2 pi] (2 pi on the far edge)
-  std::vector<double> Radius;        ///< rho, mm
-  PointMatrix OriginalCoordinates;   ///< the vertex's 3-D position on the tube
-  std::vector<double> AxialStretch;  ///< sheet x per mm along the centerline's direction (file comment)
+  std::vector<double> ArcLength;      ///< s, mm
+  std::vector<double> Angle;          ///< phi, rad from the cut, [0, 2 pi] (2 pi on the far edge)
+  std::vector<double> Radius;         ///< rho, mm
+  PointMatrix OriginalCoordinates;    ///< the vertex's 3-D position on the tube
+  std::vector<double>
+    AxialStretch; ///< sheet x per mm along the centerline's direction (file comment)
   std::vector<double> CircumferentialStretch; ///< R_ref / rho
-  std::vector<std::uint8_t> TriangleFlags; ///< per sheet triangle, SheetTriangleFlag bits
+  std::vector<std::uint8_t> TriangleFlags;    ///< per sheet triangle, SheetTriangleFlag bits
 
-  double ReferenceRadius = 0.0;      ///< R_ref used, mm
-  double Width = 0.0;                ///< 2 pi R_ref, mm
-  int CutTriangles = 0;              ///< input triangles split at the cut
-  int CutVertices = 0;               ///< new vertices on the cut (each counted once, stored twice)
-  int DuplicatedVertices = 0;        ///< input vertices on the cut stored twice
-  int FoldedTriangles = 0;           ///< sheet triangles the map folds over (file comment)
-  int OverhangingTriangles = 0;      ///< sheet triangles that overhang in (x, y) (file comment)
-  int DegenerateTriangles = 0;       ///< sheet triangles with (near) zero area
-  int InvertedSlivers = 0;           ///< needle triangles reversed by the map's bending (file comment)
-  int RegularisedSamples = 0;        ///< centerline samples whose plane was tilted
-  double MaximumPlaneTilt = 0.0;     ///< deg, the largest tilt
-  double SweepRatioBefore = 0.0;     ///< the largest sweep ratio of the given centerline
-  double SweepRatioAfter = 0.0;      ///< and of the planes used
-  int BoundaryLoops = 0;             ///< boundary loops of the input
-  int WindingLoops = 0;              ///< of them, loops winding once around the centerline
-  DistortionStatistics AreaRatio;    ///< sheet / 3-D triangle area (sheet area in 3-D, z included)
+  double ReferenceRadius = 0.0;   ///< R_ref used, mm
+  double Width = 0.0;             ///< 2 pi R_ref, mm
+  int CutTriangles = 0;           ///< input triangles split at the cut
+  int CutVertices = 0;            ///< new vertices on the cut (each counted once, stored twice)
+  int DuplicatedVertices = 0;     ///< input vertices on the cut stored twice
+  int FoldedTriangles = 0;        ///< sheet triangles the map folds over (file comment)
+  int OverhangingTriangles = 0;   ///< sheet triangles that overhang in (x, y) (file comment)
+  int DegenerateTriangles = 0;    ///< sheet triangles with (near) zero area
+  int InvertedSlivers = 0;        ///< needle triangles reversed by the map's bending (file comment)
+  int RegularisedSamples = 0;     ///< centerline samples whose plane was tilted
+  double MaximumPlaneTilt = 0.0;  ///< deg, the largest tilt
+  double SweepRatioBefore = 0.0;  ///< the largest sweep ratio of the given centerline
+  double SweepRatioAfter = 0.0;   ///< and of the planes used
+  int BoundaryLoops = 0;          ///< boundary loops of the input
+  int WindingLoops = 0;           ///< of them, loops winding once around the centerline
+  DistortionStatistics AreaRatio; ///< sheet / 3-D triangle area (sheet area in 3-D, z included)
   DistortionStatistics EdgeLengthRatio; ///< sheet / 3-D edge length
   bool Aborted = false;
 };

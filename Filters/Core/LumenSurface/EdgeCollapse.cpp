@@ -49,7 +49,8 @@ struct Collapser
     int count = 0;
     for (int t : this->PointTriangles[p])
     {
-      count += this->Triangles(t, 0) == q || this->Triangles(t, 1) == q || this->Triangles(t, 2) == q;
+      count +=
+        this->Triangles(t, 0) == q || this->Triangles(t, 1) == q || this->Triangles(t, 2) == q;
     }
     return count;
   }
@@ -83,7 +84,8 @@ struct Collapser
       x[k] = p == moved ? position : Eigen::Vector3d(this->Points.row(p).transpose());
     }
     const Eigen::Vector3d normal = (x[1] - x[0]).cross(x[2] - x[0]);
-    const double squares = (x[1] - x[0]).squaredNorm() + (x[2] - x[1]).squaredNorm() + (x[0] - x[2]).squaredNorm();
+    const double squares =
+      (x[1] - x[0]).squaredNorm() + (x[2] - x[1]).squaredNorm() + (x[0] - x[2]).squaredNorm();
     quality = squares > 0.0 ? 2.0 * std::sqrt(3.0) * normal.norm() / squares : 0.0;
     return normal;
   }
@@ -148,7 +150,8 @@ struct Collapser
       return false;
     }
     // A lone triangle (all three edges on the boundary) would vanish with its component.
-    if (shared.size() == 1 && this->EdgeTriangles(a, opposite[0]) == 1 && this->EdgeTriangles(b, opposite[0]) == 1)
+    if (shared.size() == 1 && this->EdgeTriangles(a, opposite[0]) == 1 &&
+      this->EdgeTriangles(b, opposite[0]) == 1)
     {
       return false;
     }
@@ -166,7 +169,9 @@ struct Collapser
         for (int k = 0; k < 3; ++k)
         {
           const int p = this->Triangles(t, k);
-          matches += p != b && (this->Triangles(u, 0) == p || this->Triangles(u, 1) == p || this->Triangles(u, 2) == p);
+          matches += p != b &&
+            (this->Triangles(u, 0) == p || this->Triangles(u, 1) == p ||
+              this->Triangles(u, 2) == p);
         }
         if (matches == 2)
         {
@@ -247,7 +252,8 @@ EdgeCollapseResult CollapseShortEdges(const TriangleMesh& mesh, double minimumLe
 {
   if (!(minimumLength >= 0.0) || !std::isfinite(minimumLength))
   {
-    throw std::invalid_argument("the minimum edge length must be a finite length of at least 0 mm (0: no collapses)");
+    throw std::invalid_argument(
+      "the minimum edge length must be a finite length of at least 0 mm (0: no collapses)");
   }
   const MeshCheck check = ValidateTriangleMesh(mesh);
   if (!check.Ok)

@@ -34,15 +34,18 @@ namespace foldremoval
 
 struct EdgeCollapseResult
 {
-  TriangleMesh Mesh;         ///< the surviving points in their input order (unreferenced ones dropped), then the triangles
-  std::vector<int> PointMap; ///< per input point: its point in Mesh (a collapsed one: where it went; an unreferenced one: -1)
+  TriangleMesh Mesh; ///< the surviving points in their input order (unreferenced ones dropped),
+                     ///< then the triangles
+  std::vector<int> PointMap; ///< per input point: its point in Mesh (a collapsed one: where it
+                             ///< went; an unreferenced one: -1)
   int CollapsedEdges = 0;
   int SkippedEdges = 0; ///< short edges kept because collapsing them would break the rule
 };
 
 /// Collapses the edges shorter than minimumLength (mm; 0 = none) of a manifold triangle mesh
-/// (no collapse touches a point with an edge in three or more triangles). Throws std::invalid_argument for a
-/// length that is negative or not finite, or a mesh that ValidateTriangleMesh refuses.
+/// (no collapse touches a point with an edge in three or more triangles). Throws
+/// std::invalid_argument for a length that is negative or not finite, or a mesh that
+/// ValidateTriangleMesh refuses.
 EdgeCollapseResult CollapseShortEdges(const TriangleMesh& mesh, double minimumLength);
 
 } // namespace foldremoval

@@ -74,8 +74,8 @@ std::vector<FeatureGroup> GroupFeatures(const Eigen::VectorXi& ids, const Eigen:
     else if (found->second.Type != type)
     {
       std::ostringstream msg;
-      msg << "feature " << id << " has points of type " << found->second.Type << " and of type " << type
-          << " (point " << v << "); give all points of a feature the same type.";
+      msg << "feature " << id << " has points of type " << found->second.Type << " and of type "
+          << type << " (point " << v << "); give all points of a feature the same type.";
       Fail(msg.str());
     }
     found->second.Points.push_back(static_cast<int>(v));
@@ -99,7 +99,8 @@ bool IsBasePoint(int featureType, int id, int type, bool typed)
   {
     return true;
   }
-  return featureType == static_cast<int>(FeatureKind::Polyp) && type == static_cast<int>(FeatureKind::Fold);
+  return featureType == static_cast<int>(FeatureKind::Polyp) &&
+    type == static_cast<int>(FeatureKind::Fold);
 }
 
 /// Multi-source Dijkstra over mesh edges from a feature's points, through the points outside
@@ -113,8 +114,9 @@ public:
   {
   }
 
-  void Collect(const TriangleMesh& mesh, const VertexAdjacency& adjacency, const FeatureGroup& feature,
-    const Eigen::VectorXi& ids, const Eigen::VectorXi& types, double width, std::vector<int>& ring)
+  void Collect(const TriangleMesh& mesh, const VertexAdjacency& adjacency,
+    const FeatureGroup& feature, const Eigen::VectorXi& ids, const Eigen::VectorXi& types,
+    double width, std::vector<int>& ring)
   {
     const int visit = ++this->Visit;
     using Entry = std::pair<double, int>;
@@ -207,7 +209,8 @@ struct BaseSurface
     switch (this->Fit)
     {
       case BaseFit::Quadric:
-        return uvw.z() - this->Scale * Monomials(uvw.x() / this->Scale, uvw.y() / this->Scale).dot(this->Quadric);
+        return uvw.z() -
+          this->Scale * Monomials(uvw.x() / this->Scale, uvw.y() / this->Scale).dot(this->Quadric);
       case BaseFit::LocalAlongFeature:
         return this->LocalHeight(uvw);
       case BaseFit::Plane:
@@ -227,7 +230,8 @@ struct BaseSurface
   double LocalHeight(const Eigen::Vector3d& uvw) const
   {
     auto byV = [](const Eigen::Vector3d& a, double v) { return a.y() < v; };
-    const auto first = std::lower_bound(this->RingUVW.begin(), this->RingUVW.end(), uvw.y() - this->Window, byV);
+    const auto first =
+      std::lower_bound(this->RingUVW.begin(), this->RingUVW.end(), uvw.y() - this->Window, byV);
     const auto last = std::lower_bound(first, this->RingUVW.end(), uvw.y() + this->Window, byV);
     Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();
     Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
@@ -265,14 +269,17 @@ struct BaseSurface
 /// down a quadric's curvature in every direction. Two strips beside a full-width fold leave
 /// the quadric's curvature across the gap to a short lever arm, which a slight bend of the
 /// strips turns into a large error under the fold.
-bool RingSurroundsFeature(const TriangleMesh& mesh, const std::vector<int>& ring, const FeatureGroup& feature,
-  const Eigen::Vector3d& along, const Eigen::Vector3d& across, double margin)
+bool RingSurroundsFeature(const TriangleMesh& mesh, const std::vector<int>& ring,
+  const FeatureGroup& feature, const Eigen::Vector3d& along, const Eigen::Vector3d& across,
+  double margin)
 {
   const double diagonal = std::sqrt(0.5);
-  const Eigen::Vector3d directions[4] = { along, across, diagonal * (along + across), diagonal * (along - across) };
+  const Eigen::Vector3d directions[4] = { along, across, diagonal * (along + across),
+    diagonal * (along - across) };
   for (const Eigen::Vector3d& direction : directions)
   {
-    auto extent = [&](const std::vector<int>& points) {
+    auto extent = [&](const std::vector<int>& points)
+    {
       double lo = std::numeric_limits<double>::infinity(), hi = -lo;
       for (const int p : points)
       {
@@ -292,14 +299,16 @@ bool RingSurroundsFeature(const TriangleMesh& mesh, const std::vector<int>& ring
   return true;
 }
 
-BaseSurface FitBase(const TriangleMesh& mesh, const PointMatrix& normals, const std::vector<int>& ring,
-  const FeatureGroup& feature, const Eigen::Vector3d& stretchAxis, BaseSurfaceModel model, double ringWidth)
+BaseSurface FitBase(const TriangleMesh& mesh, const PointMatrix& normals,
+  const std::vector<int>& ring, const FeatureGroup& feature, const Eigen::Vector3d& stretchAxis,
+  BaseSurfaceModel model, double ringWidth)
 {
   if (ring.size() < 3)
   {
     std::ostringstream msg;
     msg << "feature " << feature.Id << " has only " << ring.size()
-        << " surrounding points to fit its base surface to (at least 3 needed); increase the base ring "
+        << " surrounding points to fit its base surface to (at least 3 needed); increase the base "
+           "ring "
            "width, or label fewer points as the feature so that wall surrounds it.";
     Fail(msg.str());
   }
@@ -392,9 +401,9 @@ double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Ve
 /// Largest distance between two points: over the convex hull's vertices (monotone chain).
 double Diameter(std::vector<Eigen::Vector2d> points)
 {
-  std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
+  std::sort(points.begin(), points.end(),
+    [](const Eigen::Vector2d& a, const Eigen::Vector2d& b)
+    { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
   if (points.size() < 3)
   {
     return points.size() == 2 ? (points[1] - points[0]).norm() : 0.0;
@@ -450,8 +459,9 @@ struct SurfaceMeasurer
   std::vector<int> HopStamp;
   int HopVisit = 0;
 
-  SurfaceMeasurer(const TriangleMesh& mesh, const SurfaceCurvatureResult& curvature, const FeatureMetricsOptions& options,
-    const Eigen::VectorXi& ids, const Eigen::VectorXi& types, const Eigen::Vector3d& stretchAxis)
+  SurfaceMeasurer(const TriangleMesh& mesh, const SurfaceCurvatureResult& curvature,
+    const FeatureMetricsOptions& options, const Eigen::VectorXi& ids, const Eigen::VectorXi& types,
+    const Eigen::Vector3d& stretchAxis)
     : Mesh(mesh)
     , Curvature(curvature)
     , Options(options)
@@ -541,7 +551,8 @@ struct SurfaceMeasurer
     }
     // No path has more hops than the mesh has points (and a radius of many edges would not fit
     // an int: found by the fuzzer).
-    const double hops = std::min(std::ceil(radius / median - 1e-9), static_cast<double>(mesh.NumberOfPoints()));
+    const double hops =
+      std::min(std::ceil(radius / median - 1e-9), static_cast<double>(mesh.NumberOfPoints()));
     return std::max(1, static_cast<int>(hops));
   }
 
@@ -552,20 +563,22 @@ struct SurfaceMeasurer
     for (size_t i = 0; i < feature.Points.size(); ++i)
     {
       const int p = feature.Points[i];
-      interior[i] = this->Curvature.FitStatus[p] != CurvatureFitStatus::Failed && this->IsInterior(p, feature.Id);
+      interior[i] = this->Curvature.FitStatus[p] != CurvatureFitStatus::Failed &&
+        this->IsInterior(p, feature.Id);
     }
     return interior;
   }
 
   /// interior: which of the feature's points the maximum curvature is taken over (both
   /// surfaces' interior points when a reference is measured too); null: this surface's own.
-  FeatureShape Measure(const FeatureGroup& feature, Eigen::VectorXd* pointHeight, const std::vector<char>* interior)
+  FeatureShape Measure(
+    const FeatureGroup& feature, Eigen::VectorXd* pointHeight, const std::vector<char>* interior)
   {
     std::vector<int> ring;
-    this->Rings.Collect(this->Mesh, this->Adjacency, feature, this->Ids, this->Types, this->Options.BaseRingWidth, ring);
-    const BaseSurface base =
-      FitBase(this->Mesh, this->Curvature.Normals, ring, feature, this->StretchAxis, this->Options.BaseModel,
-      this->Options.BaseRingWidth);
+    this->Rings.Collect(this->Mesh, this->Adjacency, feature, this->Ids, this->Types,
+      this->Options.BaseRingWidth, ring);
+    const BaseSurface base = FitBase(this->Mesh, this->Curvature.Normals, ring, feature,
+      this->StretchAxis, this->Options.BaseModel, this->Options.BaseRingWidth);
 
     FeatureShape shape;
     shape.NumberOfBasePoints = static_cast<Eigen::Index>(ring.size());
@@ -609,8 +622,10 @@ struct SurfaceMeasurer
     // The base normal agrees with the surface normals around the feature, so a feature that
     // bulges along it bulges towards the surface normals: its convex curvature is k1 then,
     // and -k2 (the larger curvature of the flipped surface) otherwise.
-    auto convexCurvature = [&](int p) {
-      return side > 0.0 ? this->Curvature.MaxPrincipalCurvature[p] : -this->Curvature.MinPrincipalCurvature[p];
+    auto convexCurvature = [&](int p)
+    {
+      return side > 0.0 ? this->Curvature.MaxPrincipalCurvature[p]
+                        : -this->Curvature.MinPrincipalCurvature[p];
     };
     double maximum = -std::numeric_limits<double>::infinity();
     Eigen::Index used = 0;
@@ -640,8 +655,9 @@ struct SurfaceMeasurer
     if (used == 0)
     {
       std::ostringstream msg;
-      msg << "the curvature could not be fitted at any of the " << feature.Points.size() << " points of feature "
-          << feature.Id << " (too few neighbours within " << this->Options.Curvature.Radius
+      msg << "the curvature could not be fitted at any of the " << feature.Points.size()
+          << " points of feature " << feature.Id << " (too few neighbours within "
+          << this->Options.Curvature.Radius
           << " mm); increase the curvature radius to a few mesh spacings.";
       Fail(msg.str());
     }
@@ -656,7 +672,8 @@ void CheckSurface(const TriangleMesh& mesh, const char* which)
   if (mesh.NumberOfPoints() == 0 || mesh.NumberOfTriangles() == 0)
   {
     std::ostringstream msg;
-    msg << "the " << which << " surface is empty (no points or no triangles); connect a triangulated surface.";
+    msg << "the " << which
+        << " surface is empty (no points or no triangles); connect a triangulated surface.";
     Fail(msg.str());
   }
   const MeshCheck check = ValidateTriangleMesh(mesh);
@@ -680,8 +697,9 @@ double PercentChange(double before, double after)
   return 100.0 * (after - before) / std::abs(before);
 }
 
-FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface, const TriangleMesh* reference,
-  const Eigen::VectorXi& featureIds, const Eigen::VectorXi& featureTypes, const FeatureMetricsOptions& options,
+FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface,
+  const TriangleMesh* reference, const Eigen::VectorXi& featureIds,
+  const Eigen::VectorXi& featureTypes, const FeatureMetricsOptions& options,
   const SurfaceCurvatureResult* surfaceCurvature)
 {
   CheckSurface(surface, "input");
@@ -692,8 +710,10 @@ FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface, const Tr
     if (reference->NumberOfPoints() != n)
     {
       std::ostringstream msg;
-      msg << "the reference surface has " << reference->NumberOfPoints() << " points but the input has " << n
-          << "; connect as reference the surface the stretch started from (same points in the same order).";
+      msg << "the reference surface has " << reference->NumberOfPoints()
+          << " points but the input has " << n
+          << "; connect as reference the surface the stretch started from (same points in the same "
+             "order).";
       Fail(msg.str());
     }
   }
@@ -707,8 +727,8 @@ FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface, const Tr
   if (featureTypes.size() != 0 && featureTypes.size() != n)
   {
     std::ostringstream msg;
-    msg << "the feature type array has " << featureTypes.size() << " values but the surface has " << n
-        << " points; choose a point array with one type (1 fold, 2 polyp) per point.";
+    msg << "the feature type array has " << featureTypes.size() << " values but the surface has "
+        << n << " points; choose a point array with one type (1 fold, 2 polyp) per point.";
     Fail(msg.str());
   }
   const double axisLength = options.StretchAxis.norm();
@@ -719,36 +739,42 @@ FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface, const Tr
   if (!(options.Curvature.Radius > 0.0) || !std::isfinite(options.Curvature.Radius))
   {
     std::ostringstream msg;
-    msg << "the curvature radius is " << options.Curvature.Radius << " mm; set a positive radius of a few mesh spacings.";
+    msg << "the curvature radius is " << options.Curvature.Radius
+        << " mm; set a positive radius of a few mesh spacings.";
     Fail(msg.str());
   }
   if (!(options.BaseRingWidth > 0.0) || !std::isfinite(options.BaseRingWidth))
   {
     std::ostringstream msg;
-    msg << "the base ring width is " << options.BaseRingWidth << " mm; set a positive width of a few mesh spacings.";
+    msg << "the base ring width is " << options.BaseRingWidth
+        << " mm; set a positive width of a few mesh spacings.";
     Fail(msg.str());
   }
   if (surfaceCurvature && surfaceCurvature->MaxPrincipalCurvature.size() != n)
   {
-    Fail("the precomputed curvature belongs to another surface (wrong number of points); recompute it.");
+    Fail("the precomputed curvature belongs to another surface (wrong number of points); recompute "
+         "it.");
   }
   const Eigen::Vector3d axis = options.StretchAxis / axisLength;
   const std::vector<FeatureGroup> features = GroupFeatures(featureIds, featureTypes);
   for (const FeatureGroup& feature : features)
   {
-    if (static_cast<Eigen::Index>(feature.Points.size()) < std::max<Eigen::Index>(1, options.MinimumFeaturePoints))
+    if (static_cast<Eigen::Index>(feature.Points.size()) <
+      std::max<Eigen::Index>(1, options.MinimumFeaturePoints))
     {
       std::ostringstream msg;
       msg << "feature " << feature.Id << " has only " << feature.Points.size()
           << (feature.Points.size() == 1 ? " point" : " points") << " (at least "
-          << options.MinimumFeaturePoints << " needed to measure it); relabel it as wall (0) or merge it with a "
+          << options.MinimumFeaturePoints
+          << " needed to measure it); relabel it as wall (0) or merge it with a "
              "neighbouring feature.";
       Fail(msg.str());
     }
   }
 
   FeatureMetricsResult result;
-  result.Curvature = surfaceCurvature ? *surfaceCurvature : ComputeSurfaceCurvature(surface, options.Curvature);
+  result.Curvature =
+    surfaceCurvature ? *surfaceCurvature : ComputeSurfaceCurvature(surface, options.Curvature);
   if (result.Curvature.Aborted)
   {
     result.Aborted = true;
@@ -770,7 +796,8 @@ FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface, const Tr
   }
   else
   {
-    const SurfaceCurvatureResult referenceCurvature = ComputeSurfaceCurvature(*reference, options.Curvature);
+    const SurfaceCurvatureResult referenceCurvature =
+      ComputeSurfaceCurvature(*reference, options.Curvature);
     if (referenceCurvature.Aborted)
     {
       result.Aborted = true;
@@ -798,9 +825,12 @@ FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface, const Tr
       m.HasReference = true;
       m.Before = before.Measure(feature, nullptr, any ? &interior : nullptr);
       m.ChangePercent.Height = PercentChange(m.Before.Height, m.After.Height);
-      m.ChangePercent.MaximumCurvature = PercentChange(m.Before.MaximumCurvature, m.After.MaximumCurvature);
-      m.ChangePercent.WidthAlongAxis = PercentChange(m.Before.WidthAlongAxis, m.After.WidthAlongAxis);
-      m.ChangePercent.WidthAcrossAxis = PercentChange(m.Before.WidthAcrossAxis, m.After.WidthAcrossAxis);
+      m.ChangePercent.MaximumCurvature =
+        PercentChange(m.Before.MaximumCurvature, m.After.MaximumCurvature);
+      m.ChangePercent.WidthAlongAxis =
+        PercentChange(m.Before.WidthAlongAxis, m.After.WidthAlongAxis);
+      m.ChangePercent.WidthAcrossAxis =
+        PercentChange(m.Before.WidthAcrossAxis, m.After.WidthAcrossAxis);
       m.ChangePercent.Diameter = PercentChange(m.Before.Diameter, m.After.Diameter);
       result.Features.push_back(m);
     }
@@ -808,25 +838,30 @@ FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface, const Tr
   return result;
 }
 
-DetectedFeatures DetectFeatures(
-  const TriangleMesh& mesh, const SurfaceCurvatureResult& curvature, const FeatureDetectionOptions& options)
+DetectedFeatures DetectFeatures(const TriangleMesh& mesh, const SurfaceCurvatureResult& curvature,
+  const FeatureDetectionOptions& options)
 {
   CheckSurface(mesh, "input");
   const Eigen::Index n = mesh.NumberOfPoints();
   if (curvature.ShapeIndex.size() != n || curvature.Curvedness.size() != n ||
     static_cast<Eigen::Index>(curvature.FitStatus.size()) != n)
   {
-    Fail("feature detection was given the curvature of another surface (wrong number of points); recompute it.");
+    Fail("feature detection was given the curvature of another surface (wrong number of points); "
+         "recompute it.");
   }
-  auto inRange = [](double x, double lo, double hi) { return std::isfinite(x) && x >= lo && x <= hi; };
-  if (!inRange(options.FoldMinimumShapeIndex, -1.0, 1.0) || !inRange(options.FoldMaximumShapeIndex, -1.0, 1.0) ||
+  auto inRange = [](double x, double lo, double hi)
+  { return std::isfinite(x) && x >= lo && x <= hi; };
+  if (!inRange(options.FoldMinimumShapeIndex, -1.0, 1.0) ||
+    !inRange(options.FoldMaximumShapeIndex, -1.0, 1.0) ||
     !inRange(options.PolypMinimumShapeIndex, -1.0, 1.0) ||
     !(options.FoldMinimumShapeIndex < options.FoldMaximumShapeIndex))
   {
-    Fail("the shape-index thresholds must lie in [-1, 1] with the fold minimum below the fold maximum "
-         "(ridges are +0.5, caps +1).");
+    Fail(
+      "the shape-index thresholds must lie in [-1, 1] with the fold minimum below the fold maximum "
+      "(ridges are +0.5, caps +1).");
   }
-  if (!inRange(options.FoldMinimumCurvedness, 0.0, 1e300) || !inRange(options.PolypMinimumCurvedness, 0.0, 1e300) ||
+  if (!inRange(options.FoldMinimumCurvedness, 0.0, 1e300) ||
+    !inRange(options.PolypMinimumCurvedness, 0.0, 1e300) ||
     !(options.GrowFraction > 0.0 && options.GrowFraction <= 1.0))
   {
     Fail("the curvedness thresholds must be non-negative (1/mm) and the grow fraction in (0, 1].");
@@ -840,7 +875,8 @@ DetectedFeatures DetectFeatures(
     Fail("the minimum feature sizes must be at least 1 point.");
   }
 
-  const int fold = static_cast<int>(FeatureKind::Fold), polyp = static_cast<int>(FeatureKind::Polyp);
+  const int fold = static_cast<int>(FeatureKind::Fold),
+            polyp = static_cast<int>(FeatureKind::Polyp);
   const double orientation = options.FeaturesBulgeAgainstNormals ? -1.0 : 1.0;
   // Per point: class (0 none) and whether it passes the class's strict curvedness.
   std::vector<int> kind(static_cast<size_t>(n), 0);
@@ -859,7 +895,8 @@ DetectedFeatures DetectFeatures(
       kind[v] = polyp;
       strong[v] = curvedness >= options.PolypMinimumCurvedness;
     }
-    else if (shapeIndex >= options.FoldMinimumShapeIndex && shapeIndex < options.FoldMaximumShapeIndex &&
+    else if (shapeIndex >= options.FoldMinimumShapeIndex &&
+      shapeIndex < options.FoldMaximumShapeIndex &&
       curvedness >= options.GrowFraction * options.FoldMinimumCurvedness)
     {
       kind[v] = fold;
@@ -895,7 +932,8 @@ DetectedFeatures DetectFeatures(
         }
       }
     }
-    const Eigen::Index minimum = type == fold ? options.MinimumFoldPoints : options.MinimumPolypPoints;
+    const Eigen::Index minimum =
+      type == fold ? options.MinimumFoldPoints : options.MinimumPolypPoints;
     if (hasStrong && static_cast<Eigen::Index>(component.size()) >= minimum)
     {
       (type == fold ? folds : polyps).push_back(component);

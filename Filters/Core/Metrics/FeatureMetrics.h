@@ -85,14 +85,15 @@ enum class BaseFit : int
 {
   Plane = 0,
   Quadric = 1,
-  LocalAlongFeature = 2 ///< a local fit under each point, along a feature the ring does not surround
+  LocalAlongFeature =
+    2 ///< a local fit under each point, along a feature the ring does not surround
 };
 
 struct FeatureMetricsOptions
 {
   Eigen::Vector3d StretchAxis = Eigen::Vector3d::UnitX(); ///< normalised internally
-  SurfaceCurvatureOptions Curvature;   ///< Curvature.Radius is the curvature radius, mm
-  double BaseRingWidth = 2.0;          ///< width of the ring the base is fitted to, mm
+  SurfaceCurvatureOptions Curvature; ///< Curvature.Radius is the curvature radius, mm
+  double BaseRingWidth = 2.0;        ///< width of the ring the base is fitted to, mm
   BaseSurfaceModel BaseModel = BaseSurfaceModel::Quadric;
   Eigen::Index MinimumFeaturePoints = 3;
 };
@@ -107,7 +108,7 @@ struct FeatureShape
   double Diameter = 0.0;         ///< mm
   Eigen::Index NumberOfBasePoints = 0;
   Eigen::Index NumberOfCurvaturePoints = 0; ///< points the maximum curvature was taken over
-  BaseFit Base = BaseFit::Plane;  ///< the base surface used (see the file comment)
+  BaseFit Base = BaseFit::Plane;            ///< the base surface used (see the file comment)
   bool CurvatureFromInterior = true;
 };
 
@@ -144,8 +145,9 @@ double PercentChange(double before, double after);
  * points, a feature without enough surrounding points for a base, a stretch axis that is zero
  * or perpendicular to the surface, a non-positive radius or ring width.
  */
-FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface, const TriangleMesh* reference,
-  const Eigen::VectorXi& featureIds, const Eigen::VectorXi& featureTypes, const FeatureMetricsOptions& options,
+FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface,
+  const TriangleMesh* reference, const Eigen::VectorXi& featureIds,
+  const Eigen::VectorXi& featureTypes, const FeatureMetricsOptions& options,
   const SurfaceCurvatureResult* surfaceCurvature = nullptr);
 
 /**
@@ -190,8 +192,8 @@ struct DetectedFeatures
 /// Features are numbered folds first, each class by its lowest point index.
 /// Throws std::invalid_argument on an invalid mesh, a curvature of another size, or
 /// thresholds out of range.
-DetectedFeatures DetectFeatures(
-  const TriangleMesh& mesh, const SurfaceCurvatureResult& curvature, const FeatureDetectionOptions& options);
+DetectedFeatures DetectFeatures(const TriangleMesh& mesh, const SurfaceCurvatureResult& curvature,
+  const FeatureDetectionOptions& options);
 
 } // namespace foldremoval
 

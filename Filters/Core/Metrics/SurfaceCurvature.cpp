@@ -79,8 +79,8 @@ void Monomials(double u, double v, Eigen::Matrix<double, K, 1>& phi)
 /// equations are (numerically) singular. Only the first six coefficients are returned: the
 /// curvature at the origin needs no more.
 template <int K>
-bool FitHeight(const std::vector<LocalPoint>& points, const Eigen::Vector3d& t1, const Eigen::Vector3d& t2,
-  const Eigen::Vector3d& n, Eigen::Matrix<double, 6, 1>& jet)
+bool FitHeight(const std::vector<LocalPoint>& points, const Eigen::Vector3d& t1,
+  const Eigen::Vector3d& t2, const Eigen::Vector3d& n, Eigen::Matrix<double, 6, 1>& jet)
 {
   using Vector = Eigen::Matrix<double, K, 1>;
   using Matrix = Eigen::Matrix<double, K, K>;
@@ -198,7 +198,8 @@ std::vector<char> BoundaryVertices(const TriangleMesh& mesh, const VertexAdjacen
   std::vector<char> boundary(triangles.size(), 0);
   for (size_t v = 0; v < triangles.size(); ++v)
   {
-    boundary[v] = triangles[v] > 0 && adjacency.Offsets[v + 1] - adjacency.Offsets[v] != triangles[v];
+    boundary[v] =
+      triangles[v] > 0 && adjacency.Offsets[v + 1] - adjacency.Offsets[v] != triangles[v];
   }
   return boundary;
 }
@@ -298,7 +299,8 @@ double KoenderinkCurvedness(double k1, double k2)
   return std::sqrt(0.5 * (k1 * k1 + k2 * k2));
 }
 
-SurfaceCurvatureResult ComputeSurfaceCurvature(const TriangleMesh& mesh, const SurfaceCurvatureOptions& options)
+SurfaceCurvatureResult ComputeSurfaceCurvature(
+  const TriangleMesh& mesh, const SurfaceCurvatureOptions& options)
 {
   const MeshCheck check = ValidateTriangleMesh(mesh);
   if (!check.Ok)
@@ -329,7 +331,8 @@ SurfaceCurvatureResult ComputeSurfaceCurvature(const TriangleMesh& mesh, const S
   const PointMatrix ringNormals = AreaWeightedVertexNormals(mesh);
   const Eigen::VectorXd areas = VertexAreas(mesh);
   const std::vector<char> onBoundary = BoundaryVertices(mesh, adjacency);
-  RadiusNeighbourhood neighbourhood(mesh, adjacency, ringNormals, radius, options.MinimumNormalCosine);
+  RadiusNeighbourhood neighbourhood(
+    mesh, adjacency, ringNormals, radius, options.MinimumNormalCosine);
 
   SurfaceCurvatureResult result;
   result.MeanCurvature.setZero(n);
@@ -370,7 +373,8 @@ SurfaceCurvatureResult ComputeSurfaceCurvature(const TriangleMesh& mesh, const S
       weightSquares += p.Weight * p.Weight;
       local.push_back(p);
     }
-    const double effectivePoints = weightSquares > 0.0 ? weightSum * weightSum / weightSquares : 0.0;
+    const double effectivePoints =
+      weightSquares > 0.0 ? weightSum * weightSum / weightSquares : 0.0;
     Eigen::Vector3d normal = ringNormals.row(v).transpose();
     if (normal.squaredNorm() == 0.0)
     {
@@ -380,7 +384,8 @@ SurfaceCurvatureResult ComputeSurfaceCurvature(const TriangleMesh& mesh, const S
 
     Eigen::Vector3d t1, t2;
     Eigen::Matrix<double, 6, 1> jet;
-    const int wantedDegree = onBoundary[v] ? std::min(options.FitDegree, options.BoundaryFitDegree) : options.FitDegree;
+    const int wantedDegree =
+      onBoundary[v] ? std::min(options.FitDegree, options.BoundaryFitDegree) : options.FitDegree;
     int usedDegree = 0;
     const int passes = options.RefineNormal ? 2 : 1;
     for (int pass = 0; pass < passes; ++pass)
@@ -390,7 +395,8 @@ SurfaceCurvatureResult ComputeSurfaceCurvature(const TriangleMesh& mesh, const S
       for (int degree = wantedDegree; degree >= 2; --degree)
       {
         const double support = degree == 2 ? static_cast<double>(weightedPoints) : effectivePoints;
-        if (support >= MinimumPointsOfDegree(degree) && FitOfDegree(degree, local, t1, t2, normal, jet))
+        if (support >= MinimumPointsOfDegree(degree) &&
+          FitOfDegree(degree, local, t1, t2, normal, jet))
         {
           usedDegree = degree;
           break;
@@ -414,7 +420,8 @@ SurfaceCurvatureResult ComputeSurfaceCurvature(const TriangleMesh& mesh, const S
     {
       ++result.NumberOfReducedFits;
     }
-    result.FitStatus[v] = usedDegree == wantedDegree ? CurvatureFitStatus::Full : CurvatureFitStatus::ReducedDegree;
+    result.FitStatus[v] =
+      usedDegree == wantedDegree ? CurvatureFitStatus::Full : CurvatureFitStatus::ReducedDegree;
 
     // Derivatives of the graph w(u, v) at the origin, in mm (the fit used coordinates / radius:
     // slopes are unchanged, second derivatives scale by 1 / radius).
@@ -443,7 +450,8 @@ SurfaceCurvatureResult ComputeSurfaceCurvature(const TriangleMesh& mesh, const S
     result.GaussianCurvature[v] = k1 * k2;
     result.Curvedness[v] = KoenderinkCurvedness(k1, k2);
     // On a plane the index is atan2 of rounding noise: call it 0 (planar) instead.
-    result.ShapeIndex[v] = result.Curvedness[v] * radius > FlatCurvedness ? KoenderinkShapeIndex(k1, k2) : 0.0;
+    result.ShapeIndex[v] =
+      result.Curvedness[v] * radius > FlatCurvedness ? KoenderinkShapeIndex(k1, k2) : 0.0;
     result.MaxPrincipalDirection.row(v) = (e1[0] * du + e1[1] * dv).normalized().transpose();
     result.MinPrincipalDirection.row(v) = (e2[0] * du + e2[1] * dv).normalized().transpose();
     result.Normals.row(v) = (normal - wu * t1 - wv * t2).normalized().transpose();

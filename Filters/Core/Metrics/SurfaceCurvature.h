@@ -82,8 +82,8 @@ Eigen::VectorXd VertexAreas(const TriangleMesh& mesh);
 class RadiusNeighbourhood
 {
 public:
-  RadiusNeighbourhood(const TriangleMesh& mesh, const VertexAdjacency& adjacency, const PointMatrix& normals,
-    double radius, double minimumNormalCosine);
+  RadiusNeighbourhood(const TriangleMesh& mesh, const VertexAdjacency& adjacency,
+    const PointMatrix& normals, double radius, double minimumNormalCosine);
 
   /// Fills members with the vertex itself (first) and its neighbourhood.
   void Collect(int vertex, std::vector<int>& members);
@@ -100,14 +100,15 @@ private:
 
 struct SurfaceCurvatureOptions
 {
-  double Radius = 1.5;               ///< neighbourhood radius, mm (a few mesh spacings)
-  int FitDegree = 3;                 ///< degree of the height polynomial, 2..4
+  double Radius = 1.5; ///< neighbourhood radius, mm (a few mesh spacings)
+  int FitDegree = 3;   ///< degree of the height polynomial, 2..4
   /// Degree at mesh-boundary vertices, at most FitDegree: there the fit extrapolates from a
   /// one-sided neighbourhood, and a cubic overshoots next to a crease (a fold's foot meeting
   /// the border gave 9x the crest curvature with 3, 0.6x with 2).
   int BoundaryFitDegree = 2;
-  double MinimumNormalCosine = 0.0;  ///< neighbours whose normal turns more than 90 degrees are dropped
-  bool RefineNormal = true;          ///< refit once in the frame of the first fit's normal
+  double MinimumNormalCosine =
+    0.0;                    ///< neighbours whose normal turns more than 90 degrees are dropped
+  bool RefineNormal = true; ///< refit once in the frame of the first fit's normal
   /// Optional: called with the fraction done every few thousand vertices; return false to
   /// abort (the result then has Aborted = true and partial arrays).
   std::function<bool(double)> Progress;
@@ -133,7 +134,7 @@ struct SurfaceCurvatureResult
   PointMatrix MinPrincipalDirection;     ///< unit tangent of k2
   PointMatrix Normals;                   ///< unit normal of the fitted surface
   std::vector<CurvatureFitStatus> FitStatus;
-  Eigen::VectorXi NeighbourCount;        ///< points in each vertex's fit, itself included
+  Eigen::VectorXi NeighbourCount; ///< points in each vertex's fit, itself included
   Eigen::Index NumberOfReducedFits = 0;
   Eigen::Index NumberOfFailedFits = 0;
   bool Aborted = false;
@@ -148,7 +149,8 @@ double KoenderinkCurvedness(double k1, double k2);
 /// Curvature of every vertex. Throws std::invalid_argument (message naming the problem and
 /// its fix) on an empty or invalid mesh, a non-positive radius or a degree outside 2..4.
 /// Vertices with too few neighbours are reported in FitStatus / NumberOf*Fits, not thrown.
-SurfaceCurvatureResult ComputeSurfaceCurvature(const TriangleMesh& mesh, const SurfaceCurvatureOptions& options);
+SurfaceCurvatureResult ComputeSurfaceCurvature(
+  const TriangleMesh& mesh, const SurfaceCurvatureOptions& options);
 
 } // namespace foldremoval
 

@@ -16,9 +16,9 @@ namespace
 {
 
 constexpr double Pi = 3.14159265358979323846;
-constexpr double SampleStep = 0.1;        // mm between centerline polyline samples
-constexpr int CoarseStrideSamples = 10;   // 1 mm between the samples rasterised per slice
-constexpr double WallMargin = 3.0;        // mm of tissue kept between lumen and body surface
+constexpr double SampleStep = 0.1;             // mm between centerline polyline samples
+constexpr int CoarseStrideSamples = 10;        // 1 mm between the samples rasterised per slice
+constexpr double WallMargin = 3.0;             // mm of tissue kept between lumen and body surface
 constexpr std::int64_t MaxVoxels = 1000000000; // 1e9 voxels already need ~12 GB of arrays
 constexpr int MinDimension = 8;
 
@@ -233,9 +233,9 @@ void ValidateScalars(const ColonPhantomSpec& spec)
     if (spec.Dimensions[a] <= 0)
     {
       Fail("zero-size volume: Dimensions must be positive (got " +
-        std::to_string(spec.Dimensions[0]) + " x " + std::to_string(spec.Dimensions[1]) +
-        " x " + std::to_string(spec.Dimensions[2]) + "); give at least " +
-        std::to_string(MinDimension) + " voxels per axis, e.g. 80 x 80 x 100.");
+        std::to_string(spec.Dimensions[0]) + " x " + std::to_string(spec.Dimensions[1]) + " x " +
+        std::to_string(spec.Dimensions[2]) + "); give at least " + std::to_string(MinDimension) +
+        " voxels per axis, e.g. 80 x 80 x 100.");
     }
     if (spec.Dimensions[a] < MinDimension)
     {
@@ -246,8 +246,8 @@ void ValidateScalars(const ColonPhantomSpec& spec)
     }
     if (!Finite(spec.Spacing[a]) || spec.Spacing[a] <= 0.0)
     {
-      Fail("Spacing must be positive and finite in every axis (got " + Num(spec.Spacing[0]) +
-        ", " + Num(spec.Spacing[1]) + ", " + Num(spec.Spacing[2]) +
+      Fail("Spacing must be positive and finite in every axis (got " + Num(spec.Spacing[0]) + ", " +
+        Num(spec.Spacing[1]) + ", " + Num(spec.Spacing[2]) +
         " mm); typical CT spacing is 0.5 to 1 mm, e.g. 0.8, 0.8, 1.0.");
     }
     if (!Finite(spec.Origin[a]))
@@ -255,12 +255,13 @@ void ValidateScalars(const ColonPhantomSpec& spec)
       Fail("Origin must be finite; give it in mm, e.g. 0, 0, 0.");
     }
   }
-  const std::int64_t voxels = std::int64_t(spec.Dimensions[0]) * spec.Dimensions[1] *
-    spec.Dimensions[2];
+  const std::int64_t voxels =
+    std::int64_t(spec.Dimensions[0]) * spec.Dimensions[1] * spec.Dimensions[2];
   if (voxels > MaxVoxels)
   {
     Fail("Dimensions give " + std::to_string(voxels) + " voxels, more than the limit of " +
-      std::to_string(MaxVoxels) + " (about 12 bytes each): reduce Dimensions; 512 x 512 x 400 "
+      std::to_string(MaxVoxels) +
+      " (about 12 bytes each): reduce Dimensions; 512 x 512 x 400 "
       "is a full abdominal CT.");
   }
   if (!Finite(spec.LumenRadius) || spec.LumenRadius <= 0.0)
@@ -308,11 +309,12 @@ void ValidateScalars(const ColonPhantomSpec& spec)
   {
     const ColonFold& f = spec.Folds[k];
     const std::string name = "fold " + std::to_string(k + 1);
-    if (!Finite(f.ArcLength) || !Finite(f.Width) || !Finite(f.Height) ||
-      !Finite(f.AngularExtent) || !Finite(f.Angle))
+    if (!Finite(f.ArcLength) || !Finite(f.Width) || !Finite(f.Height) || !Finite(f.AngularExtent) ||
+      !Finite(f.Angle))
     {
-      Fail(name + " has a non-finite value: give its position, width and height in mm, its "
-                  "angle in rad.");
+      Fail(name +
+        " has a non-finite value: give its position, width and height in mm, its "
+        "angle in rad.");
     }
     if (f.Width <= 0.0)
     {
@@ -327,8 +329,9 @@ void ValidateScalars(const ColonPhantomSpec& spec)
     if (f.Height >= spec.LumenRadius)
     {
       Fail(name + "'s height " + Mm(f.Height) + " is not below LumenRadius " +
-        Mm(spec.LumenRadius) + ": the fold would close the lumen; make it lower (3 to 6 mm) "
-                              "or the lumen wider.");
+        Mm(spec.LumenRadius) +
+        ": the fold would close the lumen; make it lower (3 to 6 mm) "
+        "or the lumen wider.");
     }
     if (f.AngularExtent <= 0.0 || f.AngularExtent > 1.0)
     {
@@ -348,8 +351,9 @@ void ValidateScalars(const ColonPhantomSpec& spec)
     const std::string name = "polyp " + std::to_string(k + 1);
     if (!Finite(p.ArcLength) || !Finite(p.Angle) || !Finite(p.Radius))
     {
-      Fail(name + " has a non-finite value: give its position and radius in mm, its angle in "
-                  "rad.");
+      Fail(name +
+        " has a non-finite value: give its position and radius in mm, its angle in "
+        "rad.");
     }
     if (p.Radius <= 0.0)
     {
@@ -447,8 +451,8 @@ void ColonPhantom::BuildPath()
       const double zBend = c.z() - rb;
       if (zBend <= this->BoxLow.z() || c.x() + rb >= this->BoxHigh.x())
       {
-        Fail("the sharp bend (radius 2 x LumenRadius = " + Mm(rb) +
-          ") does not fit the volume (" + Mm(extent.x()) + " x " + Mm(extent.z()) +
+        Fail("the sharp bend (radius 2 x LumenRadius = " + Mm(rb) + ") does not fit the volume (" +
+          Mm(extent.x()) + " x " + Mm(extent.z()) +
           " in x and z): enlarge Dimensions or Spacing, or reduce LumenRadius.");
       }
       const Eigen::Vector3d start(c.x(), c.y(), this->BoxLow.z() - beyond);
@@ -481,9 +485,9 @@ void ColonPhantom::BuildPath()
   double roughLength = 0.0;
   for (int i = 1; i < probe; ++i)
   {
-    roughLength += (curve(u0 + (u1 - u0) * i / (probe - 1)) -
-      curve(u0 + (u1 - u0) * (i - 1) / (probe - 1)))
-                     .norm();
+    roughLength +=
+      (curve(u0 + (u1 - u0) * i / (probe - 1)) - curve(u0 + (u1 - u0) * (i - 1) / (probe - 1)))
+        .norm();
   }
   const int samples = static_cast<int>(std::ceil(roughLength / SampleStep)) + 1;
   const int table = 16 * (samples - 1) + 1;
@@ -580,8 +584,10 @@ void ColonPhantom::BuildPath()
   };
   const double tIn = crossing(entrySegment, true, this->EntryFace);
   const double tOut = crossing(exitSegment, false, this->ExitFace);
-  const double sIn = this->S[entrySegment] + tIn * (this->S[entrySegment + 1] - this->S[entrySegment]);
-  const double sOut = this->S[exitSegment] + tOut * (this->S[exitSegment + 1] - this->S[exitSegment]);
+  const double sIn =
+    this->S[entrySegment] + tIn * (this->S[entrySegment + 1] - this->S[entrySegment]);
+  const double sOut =
+    this->S[exitSegment] + tOut * (this->S[exitSegment + 1] - this->S[exitSegment]);
   for (double& s : this->S)
   {
     s -= sIn;
@@ -660,7 +666,8 @@ void ColonPhantom::Validate() const
     for (int m = 0; m < 32; ++m)
     {
       const double phi = 2.0 * Pi * m / 32;
-      const Eigen::Vector3d p = this->Points[j] + ring * (std::cos(phi) * f.Normal + std::sin(phi) * f.Binormal);
+      const Eigen::Vector3d p =
+        this->Points[j] + ring * (std::cos(phi) * f.Normal + std::sin(phi) * f.Binormal);
       bool ok = true;
       bool inBox = true;
       for (int a = 0; a < 3; ++a)
@@ -673,8 +680,10 @@ void ColonPhantom::Validate() const
             continue;
           }
           inBox = false;
-          const bool nearEntry = a == this->EntryFace[0] && side == this->EntryFace[1] && s < 3.0 * ring;
-          const bool nearExit = a == this->ExitFace[0] && side == this->ExitFace[1] && length - s < 3.0 * ring;
+          const bool nearEntry =
+            a == this->EntryFace[0] && side == this->EntryFace[1] && s < 3.0 * ring;
+          const bool nearExit =
+            a == this->ExitFace[0] && side == this->ExitFace[1] && length - s < 3.0 * ring;
           ok = ok && (nearEntry || nearExit);
         }
       }
@@ -684,18 +693,24 @@ void ColonPhantom::Validate() const
       }
       if (!ok)
       {
-        Fail("LumenRadius " + Mm(spec.LumenRadius) + " is too big for the volume: the colon "
-          "wall (lumen plus " + Mm(ring - spec.LumenRadius) + " of tissue) would leave the "
-          "body of soft tissue or the volume's sides at s = " + Mm(s) +
-          "; reduce LumenRadius or enlarge Dimensions or Spacing.");
+        Fail("LumenRadius " + Mm(spec.LumenRadius) +
+          " is too big for the volume: the colon "
+          "wall (lumen plus " +
+          Mm(ring - spec.LumenRadius) +
+          " of tissue) would leave the "
+          "body of soft tissue or the volume's sides at s = " +
+          Mm(s) + "; reduce LumenRadius or enlarge Dimensions or Spacing.");
       }
     }
   }
   if (this->MinBendRadius <= this->NearRadius + 1.0)
   {
     Fail("the colon's path bends with a radius of " + Mm(this->MinBendRadius) +
-      ", too tight for LumenRadius " + Mm(spec.LumenRadius) + " plus the label band, blur and "
-      "polyps (" + Mm(this->NearRadius + 1.0) + " needed): enlarge the volume, or reduce "
+      ", too tight for LumenRadius " + Mm(spec.LumenRadius) +
+      " plus the label band, blur and "
+      "polyps (" +
+      Mm(this->NearRadius + 1.0) +
+      " needed): enlarge the volume, or reduce "
       "LumenRadius, LabelBand or the polyps.");
   }
   for (std::size_t k = 0; k < spec.Folds.size(); ++k)
@@ -834,8 +849,10 @@ Hermite EvaluateHermite(const Eigen::Vector3d& p0, const Eigen::Vector3d& m0,
 {
   const double t2 = t * t, t3 = t2 * t;
   Hermite h;
-  h.H = (2 * t3 - 3 * t2 + 1) * p0 + (t3 - 2 * t2 + t) * m0 + (-2 * t3 + 3 * t2) * p1 + (t3 - t2) * m1;
-  h.D1 = (6 * t2 - 6 * t) * p0 + (3 * t2 - 4 * t + 1) * m0 + (-6 * t2 + 6 * t) * p1 + (3 * t2 - 2 * t) * m1;
+  h.H =
+    (2 * t3 - 3 * t2 + 1) * p0 + (t3 - 2 * t2 + t) * m0 + (-2 * t3 + 3 * t2) * p1 + (t3 - t2) * m1;
+  h.D1 = (6 * t2 - 6 * t) * p0 + (3 * t2 - 4 * t + 1) * m0 + (-6 * t2 + 6 * t) * p1 +
+    (3 * t2 - 2 * t) * m1;
   h.D2 = (12 * t - 6) * p0 + (6 * t - 4) * m0 + (-12 * t + 6) * p1 + (6 * t - 2) * m1;
   return h;
 }
@@ -848,8 +865,8 @@ ColonPhantom::CurveGeometry ColonPhantom::Geometry(const CurvePoint& p) const
   const double ds = this->S[j + 1] - this->S[j];
   const Frame& f0 = this->Frames[j];
   const Frame& f1 = this->Frames[j + 1];
-  const Hermite h = EvaluateHermite(
-    this->Points[j], ds * f0.Tangent, this->Points[j + 1], ds * f1.Tangent, t);
+  const Hermite h =
+    EvaluateHermite(this->Points[j], ds * f0.Tangent, this->Points[j + 1], ds * f1.Tangent, t);
   CurveGeometry g;
   g.Point = h.H;
   const double speed = h.D1.norm();
@@ -950,7 +967,8 @@ ColonPhantom::CurvePoint ColonPhantom::ProjectGlobal(const Eigen::Vector3d& x) c
   return this->Project(x, nearest - window, nearest + window);
 }
 
-double ColonPhantom::WallRadiusAndDerivatives(double s, double phi, double* dRds, double* dRdphi) const
+double ColonPhantom::WallRadiusAndDerivatives(
+  double s, double phi, double* dRds, double* dRdphi) const
 {
   double r = this->Specification.LumenRadius, rs = 0.0, rphi = 0.0;
   for (const ColonFold& f : this->Specification.Folds)
@@ -1006,8 +1024,8 @@ Eigen::Vector3d ColonPhantom::WallPoint(double s, double phi) const
     this->WallRadius(s, phi) * (std::cos(phi) * g.Axes.Normal + std::sin(phi) * g.Axes.Binormal);
 }
 
-void ColonPhantom::Label(const Eigen::Vector3d& x, double s, double phi, double signedDistance,
-  int* id, int* type) const
+void ColonPhantom::Label(
+  const Eigen::Vector3d& x, double s, double phi, double signedDistance, int* id, int* type) const
 {
   const ColonPhantomSpec& spec = this->Specification;
   const double voxel = MaxSpacing(spec);
@@ -1054,9 +1072,11 @@ ColonWallQuery ColonPhantom::Evaluate(const Eigen::Vector3d& x, const CurvePoint
   // towards x. Taken at the wall for lumen points, so that the deep lumen is not drawn
   // towards the wall where R changes quickly with phi.
   const double rhoG = std::max(q.RadialDistance, q.WallRadius);
-  const Eigen::Vector3d radial = q.RadialDistance > 0.0 ? Eigen::Vector3d(r / q.RadialDistance) : g.Axes.Normal;
+  const Eigen::Vector3d radial =
+    q.RadialDistance > 0.0 ? Eigen::Vector3d(r / q.RadialDistance) : g.Axes.Normal;
   const double stretch = std::max(1.0 - rhoG * g.Curvature.dot(radial), 0.1);
-  const double gradient = std::sqrt(1.0 + (rs / stretch) * (rs / stretch) + (rphi / rhoG) * (rphi / rhoG));
+  const double gradient =
+    std::sqrt(1.0 + (rs / stretch) * (rs / stretch) + (rphi / rhoG) * (rphi / rhoG));
   q.ImplicitValue = tube;
   q.SignedDistance = tube / gradient;
   for (std::size_t k = 0; k < this->PolypCenters.size(); ++k)
@@ -1096,7 +1116,8 @@ double ColonPhantom::HU(double signedDistance, double bodyDistance) const
 double ColonPhantom::CleanHU(const Eigen::Vector3d& x) const
 {
   const ColonWallQuery q = this->Query(x);
-  const double d = q.RadialDistance <= this->NearRadius ? q.SignedDistance : std::numeric_limits<double>::infinity();
+  const double d = q.RadialDistance <= this->NearRadius ? q.SignedDistance
+                                                        : std::numeric_limits<double>::infinity();
   return this->HU(d, q.BodyDistance);
 }
 
@@ -1114,8 +1135,8 @@ double ColonPhantom::DistanceToWall(const Eigen::Vector3d& x) const
   double stepS = 0.5, stepPhi = 2.0 * Pi / 90;
   double bestWall = std::numeric_limits<double>::infinity(), bestS = s0, bestPhi = 0.0;
   const auto distance = [&](double s, double phi) { return (x - this->WallPoint(s, phi)).norm(); };
-  for (double s = std::max(s0 - window, this->S.front()); s <= std::min(s0 + window, this->S.back());
-       s += stepS)
+  for (double s = std::max(s0 - window, this->S.front());
+       s <= std::min(s0 + window, this->S.back()); s += stepS)
   {
     for (int m = 0; m < 90; ++m)
     {
@@ -1297,7 +1318,8 @@ double ColonPhantom::ExactSignedDistance(const Eigen::Vector3d& x) const
         {
           if (a || b)
           {
-            const double d2 = (wallPoint(centreS + a * stepS, centrePhi + b * stepPhi) - x).squaredNorm();
+            const double d2 =
+              (wallPoint(centreS + a * stepS, centrePhi + b * stepPhi) - x).squaredNorm();
             if (d2 < value)
             {
               value = d2;
@@ -1331,7 +1353,8 @@ double ColonPhantom::ExactSignedDistance(const Eigen::Vector3d& x) const
     const auto crease2 = [&](double psi)
     {
       const double ds = std::cos(psi), dphi = std::sin(psi) / rp;
-      const auto at = [&](double rho) { return wallPoint(polyp.ArcLength + rho * ds, polyp.Angle + rho * dphi); };
+      const auto at = [&](double rho)
+      { return wallPoint(polyp.ArcLength + rho * ds, polyp.Angle + rho * dphi); };
       double lo = 0.0, hi = 2.0 * r;
       if ((at(hi) - centre).norm() <= r)
       {
@@ -1344,7 +1367,7 @@ double ColonPhantom::ExactSignedDistance(const Eigen::Vector3d& x) const
       }
       const Eigen::Vector3d c = at(0.5 * (lo + hi));
       return outsidePolyps(c + 1e-9 * (c - centre)) ? (c - x).squaredNorm()
-                                                     : std::numeric_limits<double>::infinity();
+                                                    : std::numeric_limits<double>::infinity();
     };
     constexpr int directions = 72;
     const double gridPsi = 2.0 * Pi / directions;
@@ -1357,7 +1380,8 @@ double ColonPhantom::ExactSignedDistance(const Eigen::Vector3d& x) const
     {
       const double value = ring[m];
       // A local minimum that might beat the best after refining (by at most r gridPsi).
-      if (!(value <= ring[(m + 1) % directions] && value <= ring[(m + directions - 1) % directions]) ||
+      if (!(value <= ring[(m + 1) % directions] &&
+            value <= ring[(m + directions - 1) % directions]) ||
         std::sqrt(value) - r * gridPsi >= best)
       {
         continue;
@@ -1432,9 +1456,9 @@ std::vector<ColonFeature> ColonPhantom::Features() const
     {
       description << "partial fold (" << Num(f.AngularExtent) << " of the circumference)";
     }
-    features.push_back({ k + 1, 1, -1, -1, f.ArcLength, f.AngularExtent >= 1.0 ? 0.0 : f.Angle,
-      f.Width, f.Height, f.AngularExtent, 0.0, this->WallPoint(f.ArcLength, f.Angle),
-      description.str() });
+    features.push_back(
+      { k + 1, 1, -1, -1, f.ArcLength, f.AngularExtent >= 1.0 ? 0.0 : f.Angle, f.Width, f.Height,
+        f.AngularExtent, 0.0, this->WallPoint(f.ArcLength, f.Angle), description.str() });
   }
   for (std::size_t p = 0; p < spec.Polyps.size(); ++p)
   {
@@ -1580,7 +1604,8 @@ bool ColonPhantom::GenerateVolume(
   {
     throw std::invalid_argument("Colon CT Phantom: GenerateVolume needs an HU array.");
   }
-  return this->GenerateSlices(0, this->Specification.Dimensions[2], hu, featureId, featureType, progress);
+  return this->GenerateSlices(
+    0, this->Specification.Dimensions[2], hu, featureId, featureType, progress);
 }
 
 bool ColonPhantom::GenerateSlices(int firstSlice, int numberOfSlices, float* hu, int* featureId,
@@ -1731,8 +1756,9 @@ void LayOutColonFeatures(ColonPhantomSpec& spec, const ColonFeatureLayout& layou
       const ColonFold& f = spec.Folds[fold];
       return f.AngularExtent >= 1.0 ? WrapAngle(angle) : f.Angle;
     };
-    const auto wallPolyp = [&](double s, double angle)
-    { spec.Polyps.push_back({ s, WrapAngle(angle), r, PolypPlacement::Wall }); };
+    const auto wallPolyp = [&](double s, double angle) {
+      spec.Polyps.push_back({ s, WrapAngle(angle), r, PolypPlacement::Wall });
+    };
     const auto crestPolyp = [&](int fold, double angle)
     {
       spec.Polyps.push_back(

@@ -18,12 +18,12 @@
  *   - RaisedCosine: S_k = (1 + cos(2 pi (s - s_k) / w_k)) / 2, i.e.
  *     (1 - cos(2 pi (s - s0) / w)) / 2 from the base s0 = s_k - w_k / 2: C1, it leaves the
  *     wall with zero slope, as real haustral folds do; or
- *   - HalfSine (default, the paper's fold shape): S_k = cos(pi (s - s_k) / w_k), which meets the wall at an angle (a C0 kink
- *     of slope pi h / w at the base), like the Fold Phantom's folds.
- *   At s_k +- w_k / 4 the raised cosine is h / 2 high, the half-sine h / sqrt(2). Times an
- *   angular taper A_k: 1 for a full ring (AngularExtent 1); for a partial fold of extent e,
- *   A_k = 1 for |phi - phi_k| <= pi e / 2 and a raised cosine down to 0 at |phi - phi_k| = pi e
- *   (C1). The fold's angular range (where A_k > 0) is e times the circumference.
+ *   - HalfSine (default, the paper's fold shape): S_k = cos(pi (s - s_k) / w_k), which meets the
+ * wall at an angle (a C0 kink of slope pi h / w at the base), like the Fold Phantom's folds. At s_k
+ * +- w_k / 4 the raised cosine is h / 2 high, the half-sine h / sqrt(2). Times an angular taper
+ * A_k: 1 for a full ring (AngularExtent 1); for a partial fold of extent e, A_k = 1 for |phi -
+ * phi_k| <= pi e / 2 and a raised cosine down to 0 at |phi - phi_k| = pi e (C1). The fold's angular
+ * range (where A_k > 0) is e times the circumference.
  * - A polyp is a ball of radius r centred on the wall point at (s_p, phi_p); the part inside
  *   the lumen is the polyp, protruding towards the centerline.
  * - Implicit value (tissue positive, air negative): G = max(rho - R(s, phi), r_p - |x - P_p|).
@@ -57,8 +57,8 @@
  * nf+1..nf+np. A voxel within (r + one voxel) of a polyp's centre gets the polyp's id
  * (polyps take precedence); otherwise, within LabelBand of the wall (on either side), it gets
  * the id of the fold whose s-range [s_k - w_k/2, s_k + w_k/2] (for either profile) and
- * angular range contain its (s, phi); everything else is 0. FeatureType is 0 wall, 1 fold, 2 polyp. A surface extracted
- * from the volume gets its labels by nearest-voxel probing.
+ * angular range contain its (s, phi); everything else is 0. FeatureType is 0 wall, 1 fold, 2 polyp.
+ * A surface extracted from the volume gets its labels by nearest-voxel probing.
  *
  * Speed: only voxels within a few mm of the tube need the centerline; they are found per
  * z-slice by rasterising discs around centerline samples every 1 mm (keeping the nearest
@@ -83,9 +83,9 @@ namespace foldremoval
 
 enum class ColonPathShape
 {
-  Straight = 0,  ///< along z through the volume's centre
-  SCurve = 1,    ///< along z, x = 0.12 Ex sin(2 pi u), y = 0.16 Ey (sin(pi u) - 1/2), u in [0, 1]
-  SharpBend = 2  ///< in along +z, a quarter circle of radius 2 R0 in the x-z plane, out along +x
+  Straight = 0, ///< along z through the volume's centre
+  SCurve = 1,   ///< along z, x = 0.12 Ex sin(2 pi u), y = 0.16 Ey (sin(pi u) - 1/2), u in [0, 1]
+  SharpBend = 2 ///< in along +z, a quarter circle of radius 2 R0 in the x-z plane, out along +x
 };
 
 enum class PolypPlacement
@@ -105,11 +105,11 @@ enum class ColonFoldProfile
 /// A haustral fold: a ridge of the wall around the centerline, indenting the lumen.
 struct ColonFold
 {
-  double ArcLength;            ///< s of the crest, mm from where the centerline enters
-  double Width;                ///< extent in s, mm
-  double Height;               ///< how far the crest reaches in from the wall, mm
-  double AngularExtent = 1.0;  ///< fraction of the circumference, (0, 1]; 1 = full ring
-  double Angle = 0.0;          ///< angular centre phi of a partial fold, rad
+  double ArcLength;           ///< s of the crest, mm from where the centerline enters
+  double Width;               ///< extent in s, mm
+  double Height;              ///< how far the crest reaches in from the wall, mm
+  double AngularExtent = 1.0; ///< fraction of the circumference, (0, 1]; 1 = full ring
+  double Angle = 0.0;         ///< angular centre phi of a partial fold, rad
 };
 
 /// A sessile polyp: a ball of Radius centred on the wall point at (ArcLength, Angle).
@@ -123,32 +123,33 @@ struct ColonPolyp
 
 struct ColonPhantomSpec
 {
-  std::array<int, 3> Dimensions{ { 80, 80, 100 } };      ///< voxels
-  std::array<double, 3> Spacing{ { 0.8, 0.8, 1.0 } };    ///< mm
-  std::array<double, 3> Origin{ { 0.0, 0.0, 0.0 } };     ///< mm, centre of voxel (0, 0, 0)
+  std::array<int, 3> Dimensions{ { 80, 80, 100 } };   ///< voxels
+  std::array<double, 3> Spacing{ { 0.8, 0.8, 1.0 } }; ///< mm
+  std::array<double, 3> Origin{ { 0.0, 0.0, 0.0 } };  ///< mm, centre of voxel (0, 0, 0)
   ColonPathShape Shape = ColonPathShape::SCurve;
-  double LumenRadius = 11.0; ///< R0, wall radius between folds, mm
+  double LumenRadius = 11.0;                                 ///< R0, wall radius between folds, mm
   ColonFoldProfile FoldProfile = ColonFoldProfile::HalfSine; ///< of every fold
   std::vector<ColonFold> Folds;
   std::vector<ColonPolyp> Polyps;
   double LumenAirHU = -1000.0;
   double TissueHU = 40.0;
   double OutsideAirHU = -1000.0;
-  double BlurSigma = 0.6;    ///< partial-volume blur, mm (0 = sharp)
-  double NoiseSigma = 25.0;  ///< HU
+  double BlurSigma = 0.6;   ///< partial-volume blur, mm (0 = sharp)
+  double NoiseSigma = 25.0; ///< HU
   std::uint64_t RandomSeed = 1;
-  double LabelBand = 3.0;    ///< labels reach this far from the wall on either side, mm
+  double LabelBand = 3.0;      ///< labels reach this far from the wall on either side, mm
   double CenterlineStep = 0.5; ///< sample spacing of TrueCenterline(), mm
-  int NumberOfThreads = 0;   ///< 0 = all hardware threads
+  int NumberOfThreads = 0;     ///< 0 = all hardware threads
 };
 
 /// Generic feature layout used by the presets and the ParaView source.
 struct ColonFeatureLayout
 {
   int NumberOfFolds = 4;
-  double FoldHeight = 4.0;  ///< mm
-  double FoldWidth = 8.0;   ///< mm
-  bool PartialFolds = true; ///< every third fold (the 2nd, 5th, ...) spans a third of the circumference
+  double FoldHeight = 4.0; ///< mm
+  double FoldWidth = 8.0;  ///< mm
+  bool PartialFolds =
+    true; ///< every third fold (the 2nd, 5th, ...) spans a third of the circumference
   double PolypRadius = 4.0; ///< mm (0 = no polyps)
 };
 
@@ -164,9 +165,10 @@ void LayOutColonFeatures(ColonPhantomSpec& spec, const ColonFeatureLayout& layou
 
 enum class ColonPhantomPreset
 {
-  Test = 0,      ///< 80 x 80 x 100 voxels of 0.8 x 0.8 x 1.0 mm, S-curve, R0 11 mm, 4 folds, 3 polyps
-  Benchmark = 1, ///< 512 x 512 x 400 voxels of 0.7 x 0.7 x 1.0 mm, S-curve, R0 12 mm, 16 folds, 12 polyps
-  SharpBend = 2  ///< 128 x 64 x 112 voxels of 0.8 x 0.8 x 1.0 mm, bend radius 2 R0 = 22 mm, 4 folds
+  Test = 0, ///< 80 x 80 x 100 voxels of 0.8 x 0.8 x 1.0 mm, S-curve, R0 11 mm, 4 folds, 3 polyps
+  Benchmark =
+    1, ///< 512 x 512 x 400 voxels of 0.7 x 0.7 x 1.0 mm, S-curve, R0 12 mm, 16 folds, 12 polyps
+  SharpBend = 2 ///< 128 x 64 x 112 voxels of 0.8 x 0.8 x 1.0 mm, bend radius 2 R0 = 22 mm, 4 folds
 };
 
 ColonPhantomSpec ColonPhantomPresetSpec(ColonPhantomPreset preset);
@@ -192,8 +194,10 @@ struct ColonCenterline
 {
   std::vector<Eigen::Vector3d> Points;
   std::vector<double> ArcLength; ///< mm, 0 at the entry face
-  std::vector<double> Radius;    ///< distance from the point to the nearest wall point (polyps included), mm
-  std::vector<Frame> Frames;     ///< rotation-minimizing frame; phi is measured from Normal towards Binormal
+  std::vector<double>
+    Radius; ///< distance from the point to the nearest wall point (polyps included), mm
+  std::vector<Frame>
+    Frames; ///< rotation-minimizing frame; phi is measured from Normal towards Binormal
 };
 
 /**
@@ -209,9 +213,9 @@ struct ColonCenterline
 struct ColonFeature
 {
   int Id;
-  int Type;          ///< 0 wall, 1 fold, 2 polyp
-  int Placement;     ///< polyps: PolypPlacement; -1 otherwise
-  int HostId;        ///< polyps: FeatureId of the fold they sit on, 0 on the wall; -1 otherwise
+  int Type;      ///< 0 wall, 1 fold, 2 polyp
+  int Placement; ///< polyps: PolypPlacement; -1 otherwise
+  int HostId;    ///< polyps: FeatureId of the fold they sit on, 0 on the wall; -1 otherwise
   double ArcLength, Angle, Width, Height, AngularExtent, Radius;
   Eigen::Vector3d Center;
   std::string Description;
@@ -281,8 +285,8 @@ public:
    * seeded per slice), so the slabs of a parallel run join into the serial volume. Throws
    * std::invalid_argument for a range outside the volume or a null HU array.
    */
-  bool GenerateSlices(int firstSlice, int numberOfSlices, float* hu, int* featureId, int* featureType,
-    const ColonProgressCallback& progress = ColonProgressCallback()) const;
+  bool GenerateSlices(int firstSlice, int numberOfSlices, float* hu, int* featureId,
+    int* featureType, const ColonProgressCallback& progress = ColonProgressCallback()) const;
 
 private:
   /// A point of the smooth centerline: segment index and parameter in [0, 1] on the cubic
@@ -295,7 +299,7 @@ private:
   struct CurveGeometry
   {
     Eigen::Vector3d Point;
-    Frame Axes;                ///< Tangent of the Hermite curve, Normal/Binormal perpendicular to it
+    Frame Axes; ///< Tangent of the Hermite curve, Normal/Binormal perpendicular to it
     Eigen::Vector3d Curvature; ///< dT/ds, 1/mm
     double ArcLength;
   };
@@ -315,8 +319,8 @@ private:
     int* type) const;
   double HU(double signedDistance, double bodyDistance) const;
   /// Slice k into its own arrays (sliceHU[i + nx j]; the label pointers may be null).
-  void GenerateSlice(int k, float* sliceHU, int* sliceFeatureId, int* sliceFeatureType, float* best2,
-    int* bestVertex, float* background, const float* backgroundXY) const;
+  void GenerateSlice(int k, float* sliceHU, int* sliceFeatureId, int* sliceFeatureType,
+    float* best2, int* bestVertex, float* background, const float* backgroundXY) const;
 
   ColonPhantomSpec Specification;
   // The extended centerline polyline: points, cumulative arc length (0 at the entry face),

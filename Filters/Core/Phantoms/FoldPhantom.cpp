@@ -171,7 +171,8 @@ public:
 
 void ValidateSpec(const FoldPhantomSpec& spec)
 {
-  const auto positive = [](double v, const std::string& what, const std::string& fix) {
+  const auto positive = [](double v, const std::string& what, const std::string& fix)
+  {
     if (!Finite(v) || v <= 0.0)
     {
       std::ostringstream s;
@@ -212,8 +213,8 @@ void ValidateSpec(const FoldPhantomSpec& spec)
     positive(f.Height, name + "'s height", "give the crest's height, e.g. 5 mm.");
     if (f.Width > spec.LengthX)
     {
-      Fail(name + " is wider (" + Mm(f.Width) + ") than the sheet is long (" +
-        Mm(spec.LengthX) + "): make the fold narrower or the sheet longer.");
+      Fail(name + " is wider (" + Mm(f.Width) + ") than the sheet is long (" + Mm(spec.LengthX) +
+        "): make the fold narrower or the sheet longer.");
     }
     if (f.Position < -tol || f.Position + f.Width > spec.LengthX + tol)
     {
@@ -223,8 +224,8 @@ void ValidateSpec(const FoldPhantomSpec& spec)
     }
     if (f.Width < MinEdgesPerFeature * h)
     {
-      Fail("The mesh spacing " + Mm(h) + " is too coarse for " + name + " (width " +
-        Mm(f.Width) + "): make the spacing at most a quarter of the fold's width.");
+      Fail("The mesh spacing " + Mm(h) + " is too coarse for " + name + " (width " + Mm(f.Width) +
+        "): make the spacing at most a quarter of the fold's width.");
     }
     if (!Finite(f.Extent) || f.Extent <= 0.0 || f.Extent > 1.0)
     {
@@ -276,16 +277,17 @@ void ValidateSpec(const FoldPhantomSpec& spec)
     if (2.0 * p.Radius < MinEdgesPerFeature * h)
     {
       Fail("The mesh spacing " + Mm(h) + " is too coarse for " + name + " (diameter " +
-        Mm(2.0 * p.Radius) + "): make the spacing at most a quarter of the diameter, better a "
+        Mm(2.0 * p.Radius) +
+        "): make the spacing at most a quarter of the diameter, better a "
         "twentieth.");
     }
     const double reach = p.Radius + PatchMarginSpacings * h;
     if (p.CenterX - reach < -tol || p.CenterX + reach > spec.LengthX + tol ||
       p.CenterY - reach < -tol || p.CenterY + reach > spec.WidthY + tol)
     {
-      Fail(name + " at (" + Mm(p.CenterX) + ", " + Mm(p.CenterY) + ") with radius " +
-        Mm(p.Radius) + " reaches outside the sheet (0 to " + Mm(spec.LengthX) + " in x, 0 to " +
-        Mm(spec.WidthY) + " in y; its mesh needs " + Mm(PatchMarginSpacings * h) +
+      Fail(name + " at (" + Mm(p.CenterX) + ", " + Mm(p.CenterY) + ") with radius " + Mm(p.Radius) +
+        " reaches outside the sheet (0 to " + Mm(spec.LengthX) + " in x, 0 to " + Mm(spec.WidthY) +
+        " in y; its mesh needs " + Mm(PatchMarginSpacings * h) +
         " beyond the rim): move it inwards, make it smaller or the sheet larger.");
     }
   }
@@ -390,9 +392,8 @@ double MinAngle(const MeshBuilder& mesh, int a, int b, int c)
   const Eigen::Vector3d& pa = mesh.Points[a];
   const Eigen::Vector3d& pb = mesh.Points[b];
   const Eigen::Vector3d& pc = mesh.Points[c];
-  const auto angle = [](const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
-    return std::atan2(u.cross(v).norm(), u.dot(v));
-  };
+  const auto angle = [](const Eigen::Vector3d& u, const Eigen::Vector3d& v)
+  { return std::atan2(u.cross(v).norm(), u.dot(v)); };
   return std::min({ angle(pb - pa, pc - pa), angle(pc - pb, pa - pb), angle(pa - pc, pb - pc) });
 }
 
@@ -405,9 +406,8 @@ void Zip(const Ring& inner, const Ring& outer, MeshBuilder& mesh)
 {
   const int na = static_cast<int>(inner.Vertices.size());
   const int nb = static_cast<int>(outer.Vertices.size());
-  const auto azimuth = [](const Ring& ring, int n, int k) {
-    return ring.Azimuths[k % n] + TwoPi * (k / n);
-  };
+  const auto azimuth = [](const Ring& ring, int n, int k)
+  { return ring.Azimuths[k % n] + TwoPi * (k / n); };
   int i = 0, j = 0;
   while (i < na || j < nb)
   {
@@ -468,7 +468,8 @@ public:
     , Radius(spec.Radius)
     , FeatureId(featureId)
   {
-    this->Center = Eigen::Vector3d(spec.CenterX, spec.CenterY, wall.Height(spec.CenterX, spec.CenterY));
+    this->Center =
+      Eigen::Vector3d(spec.CenterX, spec.CenterY, wall.Height(spec.CenterX, spec.CenterY));
     this->CheckRim(number);
   }
 
@@ -491,7 +492,7 @@ public:
   {
     const double step = Pi / RimScanSteps;
     double low = 0.0, high = step;
-    while (high < Pi && this->AboveWall(high, phi) > 0.0)
+    while (high<Pi&& this->AboveWall(high, phi)> 0.0)
     {
       low = high;
       high += step;
@@ -522,22 +523,26 @@ public:
     meanArc /= this->RimThetas.size();
     const int sphereRings = std::max(3, static_cast<int>(std::ceil(meanArc / spacing)));
 
-    const int apex = mesh.Add(c + Eigen::Vector3d(0, 0, r), Eigen::Vector3d::UnitZ(),
-      this->FeatureId, FeaturePolyp);
+    const int apex = mesh.Add(
+      c + Eigen::Vector3d(0, 0, r), Eigen::Vector3d::UnitZ(), this->FeatureId, FeaturePolyp);
     std::vector<Ring> rings;
     for (int j = 1; j <= sphereRings; ++j)
     {
       const double fraction = static_cast<double>(j) / sphereRings;
       const bool rim = j == sphereRings;
-      rings.push_back(this->MakeRing(mesh, spacing, j, [&](double phi, double thetaRim) {
-        const Eigen::Vector3d p = this->OnSphere(fraction * thetaRim, phi);
-        Eigen::Vector3d n = (p - c) / r;
-        if (rim)
+      rings.push_back(this->MakeRing(
+        mesh, spacing, j,
+        [&](double phi, double thetaRim)
         {
-          n = (n + this->TheWall.Normal(p.x(), p.y())).normalized();
-        }
-        return std::make_pair(p, n);
-      }, true));
+          const Eigen::Vector3d p = this->OnSphere(fraction * thetaRim, phi);
+          Eigen::Vector3d n = (p - c) / r;
+          if (rim)
+          {
+            n = (n + this->TheWall.Normal(p.x(), p.y())).normalized();
+          }
+          return std::make_pair(p, n);
+        },
+        true));
     }
     for (std::size_t k = 0; k < rings[0].Vertices.size(); ++k)
     {
@@ -547,7 +552,8 @@ public:
 
     // Wall rings k = 1..K-1 morph the rim's footprint rho_rim(phi) = r sin(theta_rim) into
     // the rectangle's boundary rho_box(phi) in polar coordinates about the polyp's axis.
-    const auto boxDistance = [&](double phi) {
+    const auto boxDistance = [&](double phi)
+    {
       const double cx = std::cos(phi), cy = std::sin(phi);
       double t = 1e300;
       if (cx > 1e-15)
@@ -562,11 +568,13 @@ public:
     };
     // The point a fraction of the way from the rim to the rectangle along the wall, measured
     // by length on the wall (not in the plane), so that steep wall gets as many rings.
-    const auto onWall = [&](double phi, double thetaRim, double fraction) {
+    const auto onWall = [&](double phi, double thetaRim, double fraction)
+    {
       const double rhoRim = r * std::sin(thetaRim);
       const double gap = boxDistance(phi) - rhoRim;
       const double cx = std::cos(phi), cy = std::sin(phi);
-      const auto at = [&](double rho) {
+      const auto at = [&](double rho)
+      {
         const double x = c.x() + rho * cx, y = c.y() + rho * cy;
         return Eigen::Vector3d(x, y, this->TheWall.Height(x, y));
       };
@@ -610,11 +618,14 @@ public:
     for (int k = 1; k < wallBands; ++k)
     {
       const double fraction = static_cast<double>(k) / wallBands;
-      rings.push_back(this->MakeRing(mesh, spacing, sphereRings + k,
-        [&](double phi, double thetaRim) {
+      rings.push_back(this->MakeRing(
+        mesh, spacing, sphereRings + k,
+        [&](double phi, double thetaRim)
+        {
           const Eigen::Vector3d p = onWall(phi, thetaRim, fraction);
           return std::make_pair(p, this->TheWall.Normal(p.x(), p.y()));
-        }, false));
+        },
+        false));
     }
 
     Ring box;
@@ -676,7 +687,8 @@ private:
         if (this->AboveWall(t, phi) > tol)
         {
           Fail("Polyp " + std::to_string(number) + " at (" + Mm(this->Center.x()) + ", " +
-            Mm(this->Center.y()) + ") does not rest on the wall as one cap: the wall curves "
+            Mm(this->Center.y()) +
+            ") does not rest on the wall as one cap: the wall curves "
             "too strongly under it. Make the polyp smaller or move it off the fold's edge.");
         }
       }
@@ -787,12 +799,15 @@ FoldPhantom GenerateFoldPhantom(const FoldPhantomSpec& spec)
   std::vector<Polyp> polyps;
   for (std::size_t k = 0; k < spec.Polyps.size(); ++k)
   {
-    polyps.emplace_back(wall, spec.Polyps[k], nf + 1 + static_cast<int>(k), static_cast<int>(k) + 1);
+    polyps.emplace_back(
+      wall, spec.Polyps[k], nf + 1 + static_cast<int>(k), static_cast<int>(k) + 1);
   }
   const double minMargin = PatchMarginSpacings * h;
-  const auto rectangleOf = [&](const Polyp& polyp, bool tight) {
+  const auto rectangleOf = [&](const Polyp& polyp, bool tight)
+  {
     const std::array<double, 4> f = polyp.Footprint();
-    const double margin = tight ? minMargin : std::max(minMargin, PreferredMargin * polyp.GetRadius());
+    const double margin =
+      tight ? minMargin : std::max(minMargin, PreferredMargin * polyp.GetRadius());
     std::vector<double> kinks;
     for (const Fold& fold : wall.Folds)
     {
@@ -811,13 +826,12 @@ FoldPhantom GenerateFoldPhantom(const FoldPhantomSpec& spec)
         high = kink;
     }
     const auto [i0, i1] = EnclosingLines(xs, low, high);
-    const auto [j0, j1] = EnclosingLines(
-      ys, std::max(f[2] - margin, 0.0), std::min(f[3] + margin, spec.WidthY));
+    const auto [j0, j1] =
+      EnclosingLines(ys, std::max(f[2] - margin, 0.0), std::min(f[3] + margin, spec.WidthY));
     return std::array<int, 4>{ i0, i1, j0, j1 };
   };
-  const auto overlap = [](const std::array<int, 4>& a, const std::array<int, 4>& b) {
-    return a[0] < b[1] && b[0] < a[1] && a[2] < b[3] && b[2] < a[3];
-  };
+  const auto overlap = [](const std::array<int, 4>& a, const std::array<int, 4>& b)
+  { return a[0] < b[1] && b[0] < a[1] && a[2] < b[3] && b[2] < a[3]; };
   std::vector<std::array<int, 4>> boxes; // i0, i1, j0, j1
   for (const Polyp& polyp : polyps)
   {
@@ -851,8 +865,10 @@ FoldPhantom GenerateFoldPhantom(const FoldPhantomSpec& spec)
   // Grid vertices, except those strictly inside a polyp's rectangle.
   MeshBuilder mesh;
   std::vector<int> gridIndex(static_cast<std::size_t>(nx) * ny, -1);
-  const auto grid = [&](int i, int j) -> int& { return gridIndex[static_cast<std::size_t>(j) * nx + i]; };
-  const auto inside = [&](int i, int j) {
+  const auto grid = [&](int i, int j) -> int&
+  { return gridIndex[static_cast<std::size_t>(j) * nx + i]; };
+  const auto inside = [&](int i, int j)
+  {
     for (const auto& b : boxes)
     {
       if (i > b[0] && i < b[1] && j > b[2] && j < b[3])
@@ -862,7 +878,8 @@ FoldPhantom GenerateFoldPhantom(const FoldPhantomSpec& spec)
     }
     return false;
   };
-  const auto cellRemoved = [&](int i, int j) {
+  const auto cellRemoved = [&](int i, int j)
+  {
     for (const auto& b : boxes)
     {
       if (i >= b[0] && i < b[1] && j >= b[2] && j < b[3])
@@ -895,7 +912,8 @@ FoldPhantom GenerateFoldPhantom(const FoldPhantomSpec& spec)
       {
         continue;
       }
-      const int v00 = grid(i, j), v10 = grid(i + 1, j), v11 = grid(i + 1, j + 1), v01 = grid(i, j + 1);
+      const int v00 = grid(i, j), v10 = grid(i + 1, j), v11 = grid(i + 1, j + 1),
+                v01 = grid(i, j + 1);
       // The shorter diagonal gives the better triangles on a fold's slope.
       if ((mesh.Points[v00] - mesh.Points[v11]).squaredNorm() <=
         (mesh.Points[v10] - mesh.Points[v01]).squaredNorm())
@@ -944,22 +962,22 @@ FoldPhantom GenerateFoldPhantom(const FoldPhantomSpec& spec)
   phantom.FeatureId = std::move(mesh.FeatureId);
   phantom.FeatureType = std::move(mesh.FeatureType);
 
-  phantom.Features.push_back(FeatureRecord{ 0, FeatureWall, 0.5 * spec.LengthX, 0.5 * spec.WidthY,
-    spec.LengthX, 1.0, 0.0, 0.0, 0.0 });
+  phantom.Features.push_back(FeatureRecord{
+    0, FeatureWall, 0.5 * spec.LengthX, 0.5 * spec.WidthY, spec.LengthX, 1.0, 0.0, 0.0, 0.0 });
   for (int k = 0; k < nf; ++k)
   {
     const FoldSpec& f = spec.Folds[k];
     const Fold& g = wall.Folds[k];
-    phantom.Features.push_back(FeatureRecord{ k + 1, FeatureFold, f.Position + 0.5 * f.Width,
-      0.5 * (g.YLow + g.YHigh), f.Width, f.Extent, f.Height, 0.0,
-      f.Height * Pi * Pi / (f.Width * f.Width) });
+    phantom.Features.push_back(
+      FeatureRecord{ k + 1, FeatureFold, f.Position + 0.5 * f.Width, 0.5 * (g.YLow + g.YHigh),
+        f.Width, f.Extent, f.Height, 0.0, f.Height * Pi * Pi / (f.Width * f.Width) });
   }
   for (std::size_t k = 0; k < spec.Polyps.size(); ++k)
   {
     const PolypSpec& p = spec.Polyps[k];
-    phantom.Features.push_back(FeatureRecord{ nf + 1 + static_cast<int>(k), FeaturePolyp,
-      p.CenterX, p.CenterY, 2.0 * p.Radius, 2.0 * p.Radius / spec.WidthY, p.Radius, p.Radius,
-      1.0 / p.Radius });
+    phantom.Features.push_back(
+      FeatureRecord{ nf + 1 + static_cast<int>(k), FeaturePolyp, p.CenterX, p.CenterY,
+        2.0 * p.Radius, 2.0 * p.Radius / spec.WidthY, p.Radius, p.Radius, 1.0 / p.Radius });
   }
   return phantom;
 }

@@ -51,11 +51,11 @@ namespace foldremoval
 /// A haustral fold running across the sheet in y.
 struct FoldSpec
 {
-  double Position; ///< x0, where the ridge starts, mm
-  double Width;    ///< w, extent of the ridge in x, mm
-  double Height;   ///< h, height of the crest above the flat wall, mm
-  double Extent = 1.0;  ///< fraction of the sheet width the fold spans in y, in (0, 1]
-  double CenterY = -1;  ///< centre of the fold's span in y, mm; < 0 means the sheet's centre
+  double Position;     ///< x0, where the ridge starts, mm
+  double Width;        ///< w, extent of the ridge in x, mm
+  double Height;       ///< h, height of the crest above the flat wall, mm
+  double Extent = 1.0; ///< fraction of the sheet width the fold spans in y, in (0, 1]
+  double CenterY = -1; ///< centre of the fold's span in y, mm; < 0 means the sheet's centre
 };
 
 /// A sessile polyp: a sphere of Radius centred on the wall point above (CenterX, CenterY).
@@ -100,8 +100,8 @@ struct FeatureRecord
 struct FoldPhantom
 {
   TriangleMesh Mesh;
-  std::vector<int> FeatureId;   ///< per vertex: 0 wall, 1..nf folds, nf+1.. polyps
-  std::vector<int> FeatureType; ///< per vertex: FoldPhantomFeatureType
+  std::vector<int> FeatureId;          ///< per vertex: 0 wall, 1..nf folds, nf+1.. polyps
+  std::vector<int> FeatureType;        ///< per vertex: FoldPhantomFeatureType
   std::vector<FeatureRecord> Features; ///< indexed by FeatureId
   PointMatrix Normals; ///< per vertex, unit, analytic (towards the lumen); the mean of sphere
                        ///< and wall normal on a polyp's rim, where the surface has a crease

@@ -106,14 +106,15 @@ struct Problem
   std::vector<int> MinusBand, PlusBand;
   double RestSeparation = 0.0; ///< rest distance of the band centroids along the axis
   double AxialExtent = 0.0;
-  double CrossSectionWidth = 0.0; ///< rest area / axial extent, mm
-  double TotalArea = 0.0;         ///< rest area, mm^2
+  double CrossSectionWidth = 0.0;  ///< rest area / axial extent, mm
+  double TotalArea = 0.0;          ///< rest area, mm^2
   double TotalEndForceValue = 0.0; ///< N per end at load fraction 1 (EndForces)
-  double BandShift = 0.0;          ///< mm each band moves outwards at load fraction 1 (PrescribedStretch)
-  std::vector<int> PinOf;          ///< per vertex: the vertex whose axial coordinate is pinned in its piece, or -1
+  double BandShift = 0.0; ///< mm each band moves outwards at load fraction 1 (PrescribedStretch)
+  std::vector<int>
+    PinOf; ///< per vertex: the vertex whose axial coordinate is pinned in its piece, or -1
 
   LowerSymmetricProduct Product; ///< y = Matrix x (conjugate gradients)
-  std::vector<int> FreeIndex; ///< per dof: index among the free dofs, or -1
+  std::vector<int> FreeIndex;    ///< per dof: index among the free dofs, or -1
   int NumberOfFree = 0;
   Eigen::VectorXd PrescribedAtFullLoad; ///< constrained dofs' displacement at load fraction 1
   Eigen::VectorXd ForceAtFullLoad;      ///< external force at load fraction 1
@@ -174,7 +175,8 @@ void BuildPattern(Problem& P)
   }
 
   // Matrix entry (row >= col) of entry (r, q) of block (I >= J), or (-1, -1) if constrained.
-  auto entryOf = [&P](int I, int J, int r, int q) {
+  auto entryOf = [&P](int I, int J, int r, int q)
+  {
     int row = P.FreeIndex[3 * I + r], col = P.FreeIndex[3 * J + q];
     if (row < 0 || col < 0 || (I == J && r < q))
     {
@@ -202,7 +204,8 @@ void BuildPattern(Problem& P)
   for (int c = 0; c < N; ++c)
   {
     std::sort(columnRows[c].begin(), columnRows[c].end());
-    columnRows[c].erase(std::unique(columnRows[c].begin(), columnRows[c].end()), columnRows[c].end());
+    columnRows[c].erase(
+      std::unique(columnRows[c].begin(), columnRows[c].end()), columnRows[c].end());
     outer[c + 1] = outer[c] + static_cast<int>(columnRows[c].size());
   }
   std::vector<int> inner(outer[N]);
@@ -243,9 +246,11 @@ void BuildPattern(Problem& P)
     P.DiagonalSlot[c] = outer[c]; // rows are sorted and start at the diagonal
   }
   std::vector<double> zeros(inner.size(), 0.0);
-  P.Matrix = Eigen::Map<const SparseMatrixType>(N, N, static_cast<int>(inner.size()), outer.data(), inner.data(), zeros.data());
+  P.Matrix = Eigen::Map<const SparseMatrixType>(
+    N, N, static_cast<int>(inner.size()), outer.data(), inner.data(), zeros.data());
 
-  auto blockOf = [&](int a, int b) {
+  auto blockOf = [&](int a, int b)
+  {
     const int lo = std::min(a, b), hi = std::max(a, b);
     const auto it = std::lower_bound(lower[lo].begin(), lower[lo].end(), hi);
     return blockStart[lo] + static_cast<int>(it - lower[lo].begin());
@@ -254,15 +259,16 @@ void BuildPattern(Problem& P)
   for (Eigen::Index t = 0; t < P.Triangles.rows(); ++t)
   {
     const int v0 = P.Triangles(t, 0), v1 = P.Triangles(t, 1), v2 = P.Triangles(t, 2);
-    P.TriangleBlocks[t] = { blockStart[v0], blockStart[v1], blockStart[v2], blockOf(v0, v1), blockOf(v0, v2),
-      blockOf(v1, v2) };
+    P.TriangleBlocks[t] = { blockStart[v0], blockStart[v1], blockStart[v2], blockOf(v0, v1),
+      blockOf(v0, v2), blockOf(v1, v2) };
   }
   P.HingeBlocks.resize(P.Hinges.size());
   for (std::size_t h = 0; h < P.Hinges.size(); ++h)
   {
     const auto& v = P.Hinges[h].Vertices;
-    P.HingeBlocks[h] = { blockStart[v[0]], blockStart[v[1]], blockStart[v[2]], blockStart[v[3]], blockOf(v[0], v[1]),
-      blockOf(v[0], v[2]), blockOf(v[0], v[3]), blockOf(v[1], v[2]), blockOf(v[1], v[3]), blockOf(v[2], v[3]) };
+    P.HingeBlocks[h] = { blockStart[v[0]], blockStart[v[1]], blockStart[v[2]], blockStart[v[3]],
+      blockOf(v[0], v[1]), blockOf(v[0], v[2]), blockOf(v[0], v[3]), blockOf(v[1], v[2]),
+      blockOf(v[1], v[3]), blockOf(v[2], v[3]) };
   }
 }
 
@@ -282,8 +288,8 @@ inline void AddToSlot(double* values, int slot, double value)
 /// Adds an element stiffness (NV vertices) to the matrix values through its block slots:
 /// NV diagonal blocks, then the pairs (0,1), (0,2), ..., (NV-2, NV-1).
 template <int NV>
-void ScatterStiffness(const Eigen::Matrix<double, 3 * NV, 3 * NV>& H, const int* vertices, const int* blocks,
-  const std::vector<std::array<int, 9>>& slots, double* values)
+void ScatterStiffness(const Eigen::Matrix<double, 3 * NV, 3 * NV>& H, const int* vertices,
+  const int* blocks, const std::vector<std::array<int, 9>>& slots, double* values)
 {
   for (int a = 0; a < NV; ++a)
   {
@@ -342,8 +348,8 @@ Eigen::Vector3d TriangleNormal(const Problem& P, const Eigen::VectorXd& u, Eigen
 
 /// Total potential at u; +infinity for a collapsed triangle or (with reference normals) a
 /// triangle whose normal turned by more than 90 degrees.
-EnergyValue EvaluatePotential(const Problem& P, const Eigen::VectorXd& u, double loadFraction, const Inertia* inertia,
-  const std::vector<Eigen::Vector3d>* referenceNormals)
+EnergyValue EvaluatePotential(const Problem& P, const Eigen::VectorXd& u, double loadFraction,
+  const Inertia* inertia, const std::vector<Eigen::Vector3d>* referenceNormals)
 {
   EnergyValue value;
   double internal = 0.0;
@@ -399,7 +405,8 @@ struct BendingAssembly
 
 /// Membrane terms: their energy (NaN if a triangle collapsed); gradient and values are added to
 /// (v == nullptr: the gradient only).
-double AssembleMembranes(const Problem& P, const Eigen::VectorXd& u, HessianMode mode, Eigen::VectorXd& gradient, double* v)
+double AssembleMembranes(const Problem& P, const Eigen::VectorXd& u, HessianMode mode,
+  Eigen::VectorXd& gradient, double* v)
 {
   double internal = 0.0;
   Vector9d ge;
@@ -428,8 +435,8 @@ double AssembleMembranes(const Problem& P, const Eigen::VectorXd& u, HessianMode
 
 /// Bending terms of hinges [first, last): their energy (NaN if one is not finite); gradient and
 /// values are added to (v == nullptr: the gradient only).
-double AssembleBending(const Problem& P, const Eigen::VectorXd& u, HessianMode mode, std::size_t first,
-  std::size_t last, Eigen::VectorXd& gradient, double* v)
+double AssembleBending(const Problem& P, const Eigen::VectorXd& u, HessianMode mode,
+  std::size_t first, std::size_t last, Eigen::VectorXd& gradient, double* v)
 {
   double energy = 0.0;
   Vector12d gb;
@@ -437,8 +444,8 @@ double AssembleBending(const Problem& P, const Eigen::VectorXd& u, HessianMode m
   for (std::size_t h = first; h < last; ++h)
   {
     const Hinge& hinge = P.Hinges[h];
-    const double e =
-      BendingEnergyDerivatives(P.Bendings[h], P.Rigidity, HingePositions(P, u, hinge), &gb, v ? &Hb : nullptr, mode);
+    const double e = BendingEnergyDerivatives(
+      P.Bendings[h], P.Rigidity, HingePositions(P, u, hinge), &gb, v ? &Hb : nullptr, mode);
     if (!std::isfinite(e))
     {
       return std::numeric_limits<double>::quiet_NaN();
@@ -462,7 +469,8 @@ double AssembleBending(const Problem& P, const Eigen::VectorXd& u, HessianMode m
 /// their order, hence the result, are the same on one thread or two.
 std::size_t WorkerHinges(const Problem& P, HessianMode mode)
 {
-  const double share = mode == HessianMode::Exact ? ExactWorkerHingeShare : ProjectedWorkerHingeShare;
+  const double share =
+    mode == HessianMode::Exact ? ExactWorkerHingeShare : ProjectedWorkerHingeShare;
   return static_cast<std::size_t>(share * static_cast<double>(P.Hinges.size()));
 }
 
@@ -470,8 +478,9 @@ std::size_t WorkerHinges(const Problem& P, HessianMode mode)
 /// hinges' bending terms (WorkerHinges) and the other terms are summed apart and then added, on
 /// two threads for large meshes (the same sums in the same order either way, so the result does
 /// not depend on the threads). values == nullptr: the gradient only.
-EnergyValue Assemble(const Problem& P, const Eigen::VectorXd& u, double loadFraction, const Inertia* inertia,
-  HessianMode mode, Eigen::VectorXd& gradient, std::vector<double>* values, BendingAssembly& bending)
+EnergyValue Assemble(const Problem& P, const Eigen::VectorXd& u, double loadFraction,
+  const Inertia* inertia, HessianMode mode, Eigen::VectorXd& gradient, std::vector<double>* values,
+  BendingAssembly& bending)
 {
   EnergyValue value;
   gradient.setZero(3 * P.NumberOfPoints);
@@ -489,12 +498,15 @@ EnergyValue Assemble(const Problem& P, const Eigen::VectorXd& u, double loadFrac
     bending.Values.resize(values ? values->size() : 0);
     bending.Gradient.resize(3 * P.NumberOfPoints);
     const std::size_t split = WorkerHinges(P, values ? mode : HessianMode::Exact);
-    auto workerShare = [&] {
+    auto workerShare = [&]
+    {
       bending.Gradient.setZero();
       std::fill(bending.Values.begin(), bending.Values.end(), 0.0);
-      bending.Energy = AssembleBending(P, u, mode, 0, split, bending.Gradient, v ? bending.Values.data() : nullptr);
+      bending.Energy = AssembleBending(
+        P, u, mode, 0, split, bending.Gradient, v ? bending.Values.data() : nullptr);
     };
-    auto ownShare = [&] {
+    auto ownShare = [&]
+    {
       internal = AssembleMembranes(P, u, mode, gradient, v);
       if (std::isfinite(internal))
       {
@@ -686,7 +698,8 @@ double StretchPercentile(const Problem& P, const Eigen::VectorXd& u, double perc
   double totalArea = 0.0;
   for (Eigen::Index t = 0; t < P.Triangles.rows(); ++t)
   {
-    stretchArea[t] = { MembranePrincipalStretches(P.Membranes[t], TriangleDisplacements(P, u, t))[0],
+    stretchArea[t] = { MembranePrincipalStretches(
+                         P.Membranes[t], TriangleDisplacements(P, u, t))[0],
       P.Membranes[t].RestArea };
     totalArea += P.Membranes[t].RestArea;
   }
@@ -710,7 +723,8 @@ double StretchPercentile(const Problem& P, const Eigen::VectorXd& u, double perc
 /// met in time.
 template <class Operator, class Preconditioner>
 bool PreconditionedConjugateGradient(const Operator& multiply, const Preconditioner& precondition,
-  const Eigen::VectorXd& b, double tolerance, int maximumIterations, Eigen::VectorXd& x, int& iterations)
+  const Eigen::VectorXd& b, double tolerance, int maximumIterations, Eigen::VectorXd& x,
+  int& iterations)
 {
   iterations = 0;
   const double target = tolerance * b.norm();
@@ -777,15 +791,16 @@ struct ProlongationLevel
 struct SmoothingLevel
 {
   ProlongationLevel Transfer;
-  SparseMatrixType Restriction;                   ///< the prolongation's transpose
-  SparseMatrixType Galerkin;                      ///< lower triangle, below the finest level
-  const SparseMatrixType* A = nullptr;            ///< the level's matrix (lower triangle)
-  BlockSymmetricMatrix Blocks;                    ///< A in blocks, single precision
-  std::vector<float> BlockInverse;                ///< of A's diagonal blocks, 9 per block; zero where padded
+  SparseMatrixType Restriction;        ///< the prolongation's transpose
+  SparseMatrixType Galerkin;           ///< lower triangle, below the finest level
+  const SparseMatrixType* A = nullptr; ///< the level's matrix (lower triangle)
+  BlockSymmetricMatrix Blocks;         ///< A in blocks, single precision
+  std::vector<float> BlockInverse;     ///< of A's diagonal blocks, 9 per block; zero where padded
   double LargestEigenvalue = 0.0;
   Eigen::VectorXd TopEigenvector;
   // Work vectors, kept so that no cycle allocates them again.
-  mutable Eigen::VectorXd Direction, SmootherResidual, CycleResidual, PaddedResidual, PaddedSolution, Free;
+  mutable Eigen::VectorXd Direction, SmootherResidual, CycleResidual, PaddedResidual,
+    PaddedSolution, Free;
   mutable Eigen::VectorXd CoarseResidual, CoarseCorrection, Correction;
 
   static constexpr int ChebyshevDegree = 3;
@@ -805,7 +820,8 @@ struct SmoothingLevel
       const Eigen::Matrix3d inverse = this->Blocks.DiagonalBlockInverse(b);
       for (int q = 0; q < 9; ++q)
       {
-        this->BlockInverse[9 * static_cast<std::size_t>(b) + q] = static_cast<float>(inverse(q / 3, q % 3));
+        this->BlockInverse[9 * static_cast<std::size_t>(b) + q] =
+          static_cast<float>(inverse(q / 3, q % 3));
       }
     }
     this->EstimateLargestEigenvalue();
@@ -835,20 +851,22 @@ struct SmoothingLevel
 
   /// d = keep d + scale D^-1 r, then z += d when z is given (padded vectors; keep == 0 sets d
   /// without reading it).
-  void JacobiUpdate(const Eigen::VectorXd& r, double keep, double scale, Eigen::VectorXd& d, Eigen::VectorXd* z) const
+  void JacobiUpdate(const Eigen::VectorXd& r, double keep, double scale, Eigen::VectorXd& d,
+    Eigen::VectorXd* z) const
   {
     const float* inverse = this->BlockInverse.data();
     const double* rp = r.data();
     double* dp = d.data();
     double* zp = z ? z->data() : nullptr;
-    auto blocks = [=](int first, int last) {
+    auto blocks = [=](int first, int last)
+    {
       for (int b = first; b < last; ++b)
       {
         const float* m = inverse + 9 * static_cast<std::size_t>(b);
         const double* rb = rp + 3 * static_cast<std::size_t>(b);
         double* db = dp + 3 * static_cast<std::size_t>(b);
-        const double j[3] = { m[0] * rb[0] + m[1] * rb[1] + m[2] * rb[2], m[3] * rb[0] + m[4] * rb[1] + m[5] * rb[2],
-          m[6] * rb[0] + m[7] * rb[1] + m[8] * rb[2] };
+        const double j[3] = { m[0] * rb[0] + m[1] * rb[1] + m[2] * rb[2],
+          m[3] * rb[0] + m[4] * rb[1] + m[5] * rb[2], m[6] * rb[0] + m[7] * rb[1] + m[8] * rb[2] };
         for (int q = 0; q < 3; ++q)
         {
           db[q] = (keep == 0.0 ? 0.0 : keep * db[q]) + scale * j[q];
@@ -877,7 +895,10 @@ struct SmoothingLevel
       for (Eigen::Index i = 0; i < start.size(); ++i)
       {
         // Deterministic and rough (all frequencies present), so the iteration finds the top.
-        start[i] = static_cast<double>((static_cast<unsigned long long>(i) * 2654435761ULL) % 1000ULL) / 1000.0 - 0.5;
+        start[i] =
+          static_cast<double>((static_cast<unsigned long long>(i) * 2654435761ULL) % 1000ULL) /
+            1000.0 -
+          0.5;
       }
       this->Blocks.Pad(start, x);
       iterations = 30;
@@ -899,7 +920,8 @@ struct SmoothingLevel
   void Smooth(const Eigen::VectorXd& r, Eigen::VectorXd& z) const
   {
     const double upper = 1.2 * this->LargestEigenvalue, lower = upper / ChebyshevRange;
-    const double theta = 0.5 * (upper + lower), delta = 0.5 * (upper - lower), sigma = theta / delta;
+    const double theta = 0.5 * (upper + lower), delta = 0.5 * (upper - lower),
+                 sigma = theta / delta;
     double rhoOld = 1.0 / sigma;
     Eigen::VectorXd& d = this->Direction;
     d.resize(r.size());
@@ -1013,15 +1035,15 @@ struct NewtonContext
   const StretchProgressCallback* Progress = nullptr;
   double ProgressFraction = 0.0;
   std::vector<double> BaseValues;
-  BendingAssembly Bending; ///< work space of the assembly's bending terms
+  BendingAssembly Bending;  ///< work space of the assembly's bending terms
   Eigen::VectorXd Gradient; ///< at the returned state
   bool Aborted = false;
   bool BarrierBlocked = false; ///< the last failure was a line search stopped by the barrier
 };
 
 /// Newton-Raphson for one load step from u (constrained dofs already at their values).
-bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFraction, const Inertia* inertia,
-  StretchStepLog& log)
+bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFraction,
+  const Inertia* inertia, StretchStepLog& log)
 {
   const Clock::time_point stepStart = Clock::now();
   ctx.BaseValues.resize(P.Matrix.nonZeros());
@@ -1051,7 +1073,8 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
         ExactRetryResidualDrop * exactFailedAt;
       mode = projected ? HessianMode::Projected : HessianMode::Exact;
     }
-    const EnergyValue energy = Assemble(P, u, loadFraction, inertia, mode, ctx.Gradient, &ctx.BaseValues, ctx.Bending);
+    const EnergyValue energy =
+      Assemble(P, u, loadFraction, inertia, mode, ctx.Gradient, &ctx.BaseValues, ctx.Bending);
     log.AssemblySeconds += SecondsSince(t0);
     const Eigen::VectorXd g = FreePart(P, ctx.Gradient);
     residual = g.norm() / LoadScale(P, ctx.Gradient, loadFraction);
@@ -1124,10 +1147,12 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
       // Inexact Newton: the linear residual relative to the force residual, min(MaximumForcing,
       // r), keeps the convergence quadratic; near the end the step need only bring the force
       // residual below the tolerance, so no linear solve is asked for more than a tenth of it.
-      const double krylovTolerance = std::max(
-        std::min(ctx.Multilevel ? MaximumForcing : MaximumReuseForcing, residual), 0.1 * ctx.Tolerance / residual);
+      const double krylovTolerance =
+        std::max(std::min(ctx.Multilevel ? MaximumForcing : MaximumReuseForcing, residual),
+          0.1 * ctx.Tolerance / residual);
       bool solveFailed = false;
-      auto multiply = [&P](const Eigen::VectorXd& x, Eigen::VectorXd& y) { P.Product.Multiply(P.Matrix, x, y); };
+      auto multiply = [&P](const Eigen::VectorXd& x, Eigen::VectorXd& y)
+      { P.Product.Multiply(P.Matrix, x, y); };
       if (ctx.Multilevel)
       {
         t0 = Clock::now();
@@ -1136,11 +1161,12 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
         const double factorizationSecondsBefore = ctx.Multilevel->FactorizationSeconds;
         if (ctx.Multilevel->SetMatrix(P.Matrix))
         {
-          haveDirection = PreconditionedConjugateGradient(
-            multiply, *ctx.Multilevel, -g, krylovTolerance, MaximumMultilevelIterations, dx, krylov);
+          haveDirection = PreconditionedConjugateGradient(multiply, *ctx.Multilevel, -g,
+            krylovTolerance, MaximumMultilevelIterations, dx, krylov);
           haveDirection = haveDirection && g.dot(dx) < 0.0;
         }
-        const double coarseSeconds = ctx.Multilevel->FactorizationSeconds - factorizationSecondsBefore;
+        const double coarseSeconds =
+          ctx.Multilevel->FactorizationSeconds - factorizationSecondsBefore;
         log.FactorizationSeconds += coarseSeconds;
         log.SolveSeconds += SecondsSince(t0) - coarseSeconds;
         log.KrylovIterations += krylov;
@@ -1158,8 +1184,9 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
           t0 = Clock::now();
           int krylov = 0;
           haveDirection = PreconditionedConjugateGradient(
-            multiply, [&ctx](const Eigen::VectorXd& r, Eigen::VectorXd& z) { z = ctx.Cholesky->solve(r); }, -g,
-            krylovTolerance, MaximumKrylovIterations, dx, krylov);
+            multiply,
+            [&ctx](const Eigen::VectorXd& r, Eigen::VectorXd& z) { z = ctx.Cholesky->solve(r); },
+            -g, krylovTolerance, MaximumKrylovIterations, dx, krylov);
           haveDirection = haveDirection && g.dot(dx) < 0.0;
           log.SolveSeconds += SecondsSince(t0);
           log.KrylovIterations += krylov;
@@ -1205,8 +1232,10 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
 
       t0 = Clock::now();
       const double slope = g.dot(dx);
-      const double terms = static_cast<double>(P.Triangles.rows() + (P.Rigidity > 0.0 ? P.Hinges.size() : 0));
-      const double roundOff = EnergyRoundOff * std::sqrt(std::max(1.0, terms / EnergyRoundOffTerms));
+      const double terms =
+        static_cast<double>(P.Triangles.rows() + (P.Rigidity > 0.0 ? P.Hinges.size() : 0));
+      const double roundOff =
+        EnergyRoundOff * std::sqrt(std::max(1.0, terms / EnergyRoundOffTerms));
       lastStepNegligible = -slope <= NegligibleSlopeFactor * roundOff * energy.Magnitude;
       Eigen::VectorXd trial = u;
       double alpha = 1.0;
@@ -1228,7 +1257,8 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
           ++log.LineSearchBacktracks;
           continue;
         }
-        if (e.Total <= energy.Total + 1e-4 * alpha * slope + roundOff * std::max(energy.Magnitude, e.Magnitude))
+        if (e.Total <=
+          energy.Total + 1e-4 * alpha * slope + roundOff * std::max(energy.Magnitude, e.Magnitude))
         {
           accepted = true;
           break;
@@ -1270,7 +1300,8 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
 }
 
 /// Builds the problem; returns an empty string or the user-facing reason it cannot be built.
-std::string BuildProblem(const TriangleMesh& mesh, const QuasistaticStretchOptions& o, double bandShift, Problem& P)
+std::string BuildProblem(
+  const TriangleMesh& mesh, const QuasistaticStretchOptions& o, double bandShift, Problem& P)
 {
   std::ostringstream msg;
   P.NumberOfPoints = static_cast<int>(mesh.NumberOfPoints());
@@ -1278,7 +1309,8 @@ std::string BuildProblem(const TriangleMesh& mesh, const QuasistaticStretchOptio
   P.Triangles = mesh.Triangles;
   P.Mode = o.LoadMode;
   const Eigen::Vector3d axis = o.Axis.normalized();
-  P.Rotation = Eigen::Quaterniond::FromTwoVectors(axis, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  P.Rotation =
+    Eigen::Quaterniond::FromTwoVectors(axis, Eigen::Vector3d::UnitX()).toRotationMatrix();
   P.Rest = mesh.Points * P.Rotation.transpose();
   P.Material = MembraneMaterial::FromYoungPoisson(
     o.YoungModulus * PascalToNewtonPerSquareMillimetre, o.PoissonRatio, o.Thickness);
@@ -1319,7 +1351,8 @@ std::string BuildProblem(const TriangleMesh& mesh, const QuasistaticStretchOptio
       {
         msg << "triangles " << std::min(sorted[t - 1].second, sorted[t].second) << " and "
             << std::max(sorted[t - 1].second, sorted[t].second)
-            << " use the same three points (duplicate triangles): remove duplicates first (e.g. Clean)";
+            << " use the same three points (duplicate triangles): remove duplicates first (e.g. "
+               "Clean)";
         return msg.str();
       }
     }
@@ -1329,7 +1362,8 @@ std::string BuildProblem(const TriangleMesh& mesh, const QuasistaticStretchOptio
   {
     msg << "the mesh is non-manifold: edge (" << adjacency.NonManifoldEdges[0][0] << ", "
         << adjacency.NonManifoldEdges[0][1] << ") and " << adjacency.NonManifoldEdges.size() - 1
-        << " other edges are shared by more than two triangles; repair the surface (e.g. extract a clean "
+        << " other edges are shared by more than two triangles; repair the surface (e.g. extract a "
+           "clean "
            "isosurface, or remove the extra triangles) before stretching";
     return msg.str();
   }
@@ -1381,8 +1415,9 @@ std::string BuildProblem(const TriangleMesh& mesh, const QuasistaticStretchOptio
   }
   if (!(2.0 * o.EndBandWidth < P.AxialExtent))
   {
-    msg << "the end bands overlap: End Band Width " << o.EndBandWidth << " mm is at least half the mesh's extent ("
-        << P.AxialExtent << " mm) along the axis; use a smaller End Band Width";
+    msg << "the end bands overlap: End Band Width " << o.EndBandWidth
+        << " mm is at least half the mesh's extent (" << P.AxialExtent
+        << " mm) along the axis; use a smaller End Band Width";
     return msg.str();
   }
   std::vector<signed char> band(n, 0);
@@ -1409,8 +1444,8 @@ std::string BuildProblem(const TriangleMesh& mesh, const QuasistaticStretchOptio
     if (b.size() < 3)
     {
       msg << "the end band at the " << (side ? "+" : "-") << "axis end holds " << b.size()
-          << " point(s), at least 3 are needed to hold or pull it: increase End Band Width (now " << o.EndBandWidth
-          << " mm; mean edge length " << P.MeanEdgeLength << " mm)";
+          << " point(s), at least 3 are needed to hold or pull it: increase End Band Width (now "
+          << o.EndBandWidth << " mm; mean edge length " << P.MeanEdgeLength << " mm)";
       return msg.str();
     }
   }
@@ -1430,7 +1465,8 @@ std::string BuildProblem(const TriangleMesh& mesh, const QuasistaticStretchOptio
   // Connected pieces must each reach both ends (otherwise a piece floats or runs away).
   std::vector<int> parent(n);
   std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&parent](int i) {
+  auto find = [&parent](int i)
+  {
     while (parent[i] != i)
     {
       parent[i] = parent[parent[i]];
@@ -1465,8 +1501,10 @@ std::string BuildProblem(const TriangleMesh& mesh, const QuasistaticStretchOptio
     if (referenced[i] && (!reachesMinus[root] || !reachesPlus[root]))
     {
       msg << "the mesh has " << pieces << " separate pieces and the piece containing point " << i
-          << " does not reach " << (!reachesMinus[root] && !reachesPlus[root] ? "either end band" : "both end bands")
-          << ", so nothing holds it: keep only the piece that spans the stretch axis (e.g. Connectivity, "
+          << " does not reach "
+          << (!reachesMinus[root] && !reachesPlus[root] ? "either end band" : "both end bands")
+          << ", so nothing holds it: keep only the piece that spans the stretch axis (e.g. "
+             "Connectivity, "
              "largest region) or widen the end bands";
       return msg.str();
     }
@@ -1489,7 +1527,8 @@ std::string BuildProblem(const TriangleMesh& mesh, const QuasistaticStretchOptio
   }
   if (o.LoadMode == StretchLoadMode::PrescribedStretch)
   {
-    const double shift = std::isnan(bandShift) ? 0.5 * (o.StretchRatio - 1.0) * P.RestSeparation : bandShift;
+    const double shift =
+      std::isnan(bandShift) ? 0.5 * (o.StretchRatio - 1.0) * P.RestSeparation : bandShift;
     P.BandShift = shift;
     for (int i = 0; i < n; ++i)
     {
@@ -1519,8 +1558,9 @@ std::string BuildProblem(const TriangleMesh& mesh, const QuasistaticStretchOptio
     {
       const double s = 3.0;
       msg << "the end force of " << force << " N would stretch a flat sheet of this cross-section ("
-          << P.CrossSectionWidth << " mm wide, E = " << o.YoungModulus << " Pa, thickness " << o.Thickness
-          << " mm) about " << estimate << " times, so its elements would degenerate: use an End Force below "
+          << P.CrossSectionWidth << " mm wide, E = " << o.YoungModulus << " Pa, thickness "
+          << o.Thickness << " mm) about " << estimate
+          << " times, so its elements would degenerate: use an End Force below "
           << P.Material.Mu * o.Thickness * P.CrossSectionWidth * (s - 1.0 / s)
           << " N (a stretch of 3), or 0 for the automatic force";
       return msg.str();
@@ -1625,7 +1665,8 @@ std::string BuildProblem(const TriangleMesh& mesh, const QuasistaticStretchOptio
       }
     }
   }
-  P.LoadScaleFloor = 1e-3 * P.Material.Mu * o.Thickness * P.MeanEdgeLength * std::sqrt(static_cast<double>(n));
+  P.LoadScaleFloor =
+    1e-3 * P.Material.Mu * o.Thickness * P.MeanEdgeLength * std::sqrt(static_cast<double>(n));
   BuildPattern(P);
   P.Product.SetPattern(P.Matrix);
   return std::string();
@@ -1637,11 +1678,13 @@ std::string ValidateOptions(const QuasistaticStretchOptions& o)
   auto finite = [](double v) { return std::isfinite(v); };
   if (!(o.YoungModulus > 0.0) || !finite(o.YoungModulus))
   {
-    msg << "Young's modulus must be a positive number of Pa (got " << o.YoungModulus << "); the paper uses 50000";
+    msg << "Young's modulus must be a positive number of Pa (got " << o.YoungModulus
+        << "); the paper uses 50000";
   }
   else if (!(o.PoissonRatio >= 0.0 && o.PoissonRatio < 0.5))
   {
-    msg << "Poisson's ratio must lie in [0, 0.5) (got " << o.PoissonRatio << "); the paper uses 1e-10";
+    msg << "Poisson's ratio must lie in [0, 0.5) (got " << o.PoissonRatio
+        << "); the paper uses 1e-10";
   }
   else if (!(o.Thickness > 0.0) || !finite(o.Thickness))
   {
@@ -1649,11 +1692,13 @@ std::string ValidateOptions(const QuasistaticStretchOptions& o)
   }
   else if (!(o.BendingLength >= 0.0) || !finite(o.BendingLength))
   {
-    msg << "the bending length must be >= 0 mm (got " << o.BendingLength << "); 0.1 mm is the default";
+    msg << "the bending length must be >= 0 mm (got " << o.BendingLength
+        << "); 0.1 mm is the default";
   }
   else if (!o.Axis.allFinite() || !(o.Axis.norm() > 1e-12))
   {
-    msg << "the stretch axis (" << o.Axis.transpose() << ") has zero length or is not finite: set Stretch Axis to "
+    msg << "the stretch axis (" << o.Axis.transpose()
+        << ") has zero length or is not finite: set Stretch Axis to "
         << "a nonzero direction, e.g. (1, 0, 0)";
   }
   else if (!(o.EndBandWidth > 0.0) || !finite(o.EndBandWidth))
@@ -1671,10 +1716,11 @@ std::string ValidateOptions(const QuasistaticStretchOptions& o)
     msg << "the stretch ratio must be > 1 (got " << o.StretchRatio
         << "): a ratio <= 1 would compress the sheet and fold or invert its elements";
   }
-  else if (o.LoadMode == StretchLoadMode::PrescribedStretch && !(o.StretchRatio <= MaximumNominalStretch))
+  else if (o.LoadMode == StretchLoadMode::PrescribedStretch &&
+    !(o.StretchRatio <= MaximumNominalStretch))
   {
-    msg << "the stretch ratio " << o.StretchRatio << " is too large: elements would degenerate; use at most "
-        << MaximumNominalStretch;
+    msg << "the stretch ratio " << o.StretchRatio
+        << " is too large: elements would degenerate; use at most " << MaximumNominalStretch;
   }
   else if (o.NumberOfLoadSteps < 1 || o.NumberOfLoadSteps > 100000)
   {
@@ -1694,7 +1740,8 @@ std::string ValidateOptions(const QuasistaticStretchOptions& o)
   }
   else if (o.MaximumNewtonIterations < 1)
   {
-    msg << "the maximum number of Newton iterations must be >= 1 (got " << o.MaximumNewtonIterations << ")";
+    msg << "the maximum number of Newton iterations must be >= 1 (got " << o.MaximumNewtonIterations
+        << ")";
   }
   else if (!(o.DampingFloor >= 0.0 && o.DampingFloor < 1.0))
   {
@@ -1702,12 +1749,14 @@ std::string ValidateOptions(const QuasistaticStretchOptions& o)
   }
   else if (o.MaximumStepRefinements < 0 || o.MaximumStepRefinements > 30)
   {
-    msg << "the maximum number of step refinements must lie in 0..30 (got " << o.MaximumStepRefinements << ")";
+    msg << "the maximum number of step refinements must lie in 0..30 (got "
+        << o.MaximumStepRefinements << ")";
   }
-  else if (o.Inertial && (!(o.Density > 0.0) || !finite(o.Density) || !(o.Duration > 0.0) || !finite(o.Duration)))
+  else if (o.Inertial &&
+    (!(o.Density > 0.0) || !finite(o.Density) || !(o.Duration > 0.0) || !finite(o.Duration)))
   {
-    msg << "the inertial mode needs a positive density (got " << o.Density << " kg/m^3) and duration (got "
-        << o.Duration << " s)";
+    msg << "the inertial mode needs a positive density (got " << o.Density
+        << " kg/m^3) and duration (got " << o.Duration << " s)";
   }
   return msg.str();
 }
@@ -1817,8 +1866,8 @@ struct LevelState
 
 /// The multilevel preconditioner of P's stiffness: this level over the coarser level, then the
 /// coarser level's own preconditioner levels.
-void MakeMultilevel(
-  const Problem& P, const MeshCoarsening& coarsening, LevelOutcome& coarse, MultilevelPreconditioner& preconditioner)
+void MakeMultilevel(const Problem& P, const MeshCoarsening& coarsening, LevelOutcome& coarse,
+  MultilevelPreconditioner& preconditioner)
 {
   preconditioner.Levels.resize(1 + coarse.Hierarchy.size());
   ProlongationLevel& fine = preconditioner.Levels[0].Transfer;
@@ -1831,8 +1880,9 @@ void MakeMultilevel(
       ++rowCount[f];
     }
   }
-  const int coarseFree =
-    coarse.FreeIndex.empty() ? 0 : 1 + *std::max_element(coarse.FreeIndex.begin(), coarse.FreeIndex.end());
+  const int coarseFree = coarse.FreeIndex.empty()
+    ? 0
+    : 1 + *std::max_element(coarse.FreeIndex.begin(), coarse.FreeIndex.end());
   std::vector<Eigen::Triplet<double>> entries;
   entries.reserve(9 * static_cast<std::size_t>(P.NumberOfPoints));
   for (int i = 0; i < P.NumberOfPoints; ++i)
@@ -1963,8 +2013,9 @@ void RemovePinnedTranslation(const Problem& P, Eigen::VectorXd& u)
 
 /// The load path on this mesh alone: uniform increments from rest with predictors, step
 /// refinement and the stop rule (see the design note). Appends to result's log and time steps.
-void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& o, const LevelSettings& level,
-  Problem& P, NewtonContext& ctx, const StretchProgressCallback& progress, QuasistaticStretchResult& result,
+void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
+  const LevelSettings& level, Problem& P, NewtonContext& ctx,
+  const StretchProgressCallback& progress, QuasistaticStretchResult& result,
   std::ostringstream& note, LevelOutcome& outcome, LevelState& state)
 {
   const int n = P.NumberOfPoints;
@@ -1996,9 +2047,11 @@ void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
     if (overshootLambda > 0.0)
     {
       // Regula falsi between the last state below the stop threshold and the overshoot.
-      const double f = (stopAim - percentileConverged) / (overshootPercentile - percentileConverged);
-      target = stopRefinements < 4 ? lambdaConverged + std::clamp(f, 0.05, 0.95) * (overshootLambda - lambdaConverged)
-                                   : overshootLambda;
+      const double f =
+        (stopAim - percentileConverged) / (overshootPercentile - percentileConverged);
+      target = stopRefinements < 4
+        ? lambdaConverged + std::clamp(f, 0.05, 0.95) * (overshootLambda - lambdaConverged)
+        : overshootLambda;
     }
     const double stepFraction = target - lambdaConverged;
     Inertia inertia;
@@ -2019,8 +2072,8 @@ void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
     }
     if (hasPrevious)
     {
-      candidates.push_back(
-        uConverged + (uConverged - uPrevious) * (stepFraction / (lambdaConverged - lambdaPrevious)));
+      candidates.push_back(uConverged +
+        (uConverged - uPrevious) * (stepFraction / (lambdaConverged - lambdaPrevious)));
     }
     {
       double ratio;
@@ -2031,11 +2084,14 @@ void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
       }
       else if (hasPrevious)
       {
-        ratio = 1.0 + (separationConverged / separationPrevious - 1.0) * stepFraction / (lambdaConverged - lambdaPrevious);
+        ratio = 1.0 +
+          (separationConverged / separationPrevious - 1.0) * stepFraction /
+            (lambdaConverged - lambdaPrevious);
       }
       else
       {
-        const double q = target * P.TotalEndForceValue / (P.Material.Mu * o.Thickness * P.CrossSectionWidth);
+        const double q =
+          target * P.TotalEndForceValue / (P.Material.Mu * o.Thickness * P.CrossSectionWidth);
         ratio = 0.5 * (q + std::sqrt(q * q + 4.0));
       }
       candidates.push_back(ScaledAlongAxis(P, uConverged, ratio));
@@ -2072,7 +2128,8 @@ void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
     {
       result.Log.push_back(log);
       result.Status = StretchStatus::Aborted;
-      note << "aborted at load fraction " << lambdaConverged << "; the output is the last converged step";
+      note << "aborted at load fraction " << lambdaConverged
+           << "; the output is the last converged step";
       break;
     }
     if (!converged)
@@ -2089,23 +2146,27 @@ void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
         continue;
       }
       result.Status = StretchStatus::UnconvergedStep;
-      note << "load step " << log.Step << " (load fraction " << target << ") did not converge after "
-           << o.MaximumStepRefinements << " step refinements (relative residual " << log.Residual << "); ";
+      note << "load step " << log.Step << " (load fraction " << target
+           << ") did not converge after " << o.MaximumStepRefinements
+           << " step refinements (relative residual " << log.Residual << "); ";
       if (ctx.BarrierBlocked || !std::isfinite(bestEnergy))
       {
         note << "triangles collapse or flip at this load, which is too large for this mesh; ";
       }
       if (P.Rigidity == 0.0)
       {
-        note << "a pure membrane (bending length 0) has no stiffness against unfolding a fold, so use a "
+        note << "a pure membrane (bending length 0) has no stiffness against unfolding a fold, so "
+                "use a "
                 "bending length > 0 (e.g. 0.1 mm); ";
       }
       const NeedleCount needles = CountNeedleTriangles(P);
       if (needles.Count > 0)
       {
-        note << "the mesh has " << needles.Count << " needle triangle(s) (quality below " << NeedleQuality
-             << ", the smallest " << needles.SmallestArea << " mm^2), on which Newton's iterations stall: collapse "
-                "their short edges (Colon Lumen Surface's Minimum Edge Length does for CT surfaces); ";
+        note
+          << "the mesh has " << needles.Count << " needle triangle(s) (quality below "
+          << NeedleQuality << ", the smallest " << needles.SmallestArea
+          << " mm^2), on which Newton's iterations stall: collapse "
+             "their short edges (Colon Lumen Surface's Minimum Edge Length does for CT surfaces); ";
       }
       note << "the output is the last converged step (load fraction " << lambdaConverged
            << "). Try more load steps, a lower load, a larger bending length or a cleaner mesh";
@@ -2184,16 +2245,18 @@ void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
 /// This level's final state, solved from the coarser level's carried over, then the load moved
 /// (secant steps) until this mesh's own stop statistic lies in the stop window. Returns false
 /// when the first solve fails (the caller then runs the continuation on this mesh).
-bool SolveFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOptions& o, const LevelSettings& level,
-  Problem& P, NewtonContext& ctx, const MeshCoarsening& coarsening, const QuasistaticStretchResult& coarse,
-  const LevelOutcome& coarseOutcome, QuasistaticStretchResult& result, LevelOutcome& outcome, LevelState& state)
+bool SolveFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
+  const LevelSettings& level, Problem& P, NewtonContext& ctx, const MeshCoarsening& coarsening,
+  const QuasistaticStretchResult& coarse, const LevelOutcome& coarseOutcome,
+  QuasistaticStretchResult& result, LevelOutcome& outcome, LevelState& state)
 {
   const std::size_t coarseSteps = coarseOutcome.AcceptedLoads.size();
   double lambda = coarseOutcome.AcceptedLoads.back();
   const double statisticPercentile = o.AutomaticStop ? o.StopPercentile : 50.0;
   const std::size_t firstLog = result.Log.size();
 
-  auto solveAt = [&](double target, Eigen::VectorXd& x) {
+  auto solveAt = [&](double target, Eigen::VectorXd& x)
+  {
     StretchStepLog log;
     log.Level = level.Depth;
     log.LoadFraction = target;
@@ -2226,7 +2289,8 @@ bool SolveFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOptions&
   if (o.AutomaticStop && !o.Inertial)
   {
     const double unit = o.StopStretch - 1.0;
-    const double low = o.StopStretch + level.StopLow * unit, high = o.StopStretch + level.StopHigh * unit;
+    const double low = o.StopStretch + level.StopLow * unit,
+                 high = o.StopStretch + level.StopHigh * unit;
     const double aim = o.StopStretch + 0.5 * (level.StopLow + level.StopHigh) * unit;
     // Slopes per load fraction of the statistic and of the separation: the coarser level's last
     // two accepted steps at first, then this level's own secant.
@@ -2234,21 +2298,26 @@ bool SolveFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOptions&
     double separationSlope = lambda > 0.0 ? (separation - 1.0) / lambda : 0.0;
     if (coarseSteps >= 2)
     {
-      const double dl = coarseOutcome.AcceptedLoads[coarseSteps - 1] - coarseOutcome.AcceptedLoads[coarseSteps - 2];
-      slope = (coarseOutcome.AcceptedPercentiles[coarseSteps - 1] - coarseOutcome.AcceptedPercentiles[coarseSteps - 2]) / dl;
-      separationSlope =
-        (coarseOutcome.AcceptedSeparations[coarseSteps - 1] - coarseOutcome.AcceptedSeparations[coarseSteps - 2]) / dl;
+      const double dl =
+        coarseOutcome.AcceptedLoads[coarseSteps - 1] - coarseOutcome.AcceptedLoads[coarseSteps - 2];
+      slope = (coarseOutcome.AcceptedPercentiles[coarseSteps - 1] -
+                coarseOutcome.AcceptedPercentiles[coarseSteps - 2]) /
+        dl;
+      separationSlope = (coarseOutcome.AcceptedSeparations[coarseSteps - 1] -
+                          coarseOutcome.AcceptedSeparations[coarseSteps - 2]) /
+        dl;
     }
     for (int attempt = 0; attempt < 4; ++attempt)
     {
-      const bool below = percentile < low, above = percentile > high;
+      const bool below = percentile<low, above = percentile> high;
       if ((!below && !above) || (below && lambda >= 1.0 - 1e-12) || !(slope > 0.0))
       {
         break;
       }
       const double next = std::clamp(lambda + (aim - percentile) / slope, 0.5 * lambda, 1.0);
       // Predictors: the current state and the current state scaled to the expected separation.
-      Eigen::VectorXd candidates[2] = { x, ScaledAlongAxis(P, x, 1.0 + separationSlope * (next - lambda) / separation) };
+      Eigen::VectorXd candidates[2] = { x,
+        ScaledAlongAxis(P, x, 1.0 + separationSlope * (next - lambda) / separation) };
       double bestEnergy = Infinity;
       Eigen::VectorXd y;
       for (Eigen::VectorXd& candidate : candidates)
@@ -2295,7 +2364,8 @@ bool SolveFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOptions&
     for (std::size_t k = 1; k <= kept && k < coarse.StepPoints.size(); ++k)
     {
       const PointMatrix coarseDisplacement = coarse.StepPoints[k] - coarsening.Coarse.Points;
-      result.StepPoints.push_back(mesh.Points + ProlongDisplacement(coarsening, mesh.Points, coarseDisplacement));
+      result.StepPoints.push_back(
+        mesh.Points + ProlongDisplacement(coarsening, mesh.Points, coarseDisplacement));
       result.StepLoadFractions.push_back(coarse.StepLoadFractions[k]);
     }
     result.StepPoints.push_back(InputFramePositions(P, x));
@@ -2363,9 +2433,8 @@ QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStr
   std::ostringstream note;
 
   // The coarser levels.
-  const long long referencedPoints =
-    static_cast<long long>(std::count_if(P.LumpedArea.data(), P.LumpedArea.data() + P.NumberOfPoints,
-      [](double area) { return area > 0.0; }));
+  const long long referencedPoints = static_cast<long long>(std::count_if(P.LumpedArea.data(),
+    P.LumpedArea.data() + P.NumberOfPoints, [](double area) { return area > 0.0; }));
   MeshCoarsening coarsening;
   QuasistaticStretchResult coarse;
   LevelOutcome coarseOutcome;
@@ -2393,7 +2462,8 @@ QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStr
       {
         coarseArea += TriangleArea(coarsening.Coarse, t);
       }
-      if (1.0 - coarseArea / finestArea <= allowedDeficit && CoarseHingeAngle(coarsening.Coarse) <= MaximumCoarseHingeAngle &&
+      if (1.0 - coarseArea / finestArea <= allowedDeficit &&
+        CoarseHingeAngle(coarsening.Coarse) <= MaximumCoarseHingeAngle &&
         coarsening.Coarse.NumberOfPoints() < mesh.NumberOfPoints() / 2)
       {
         accepted = true;
@@ -2416,7 +2486,8 @@ QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStr
       coarse = RunLevel(coarsening.Coarse, coarseOptions, coarseLevel, progress, coarseOutcome);
       result.CoarseningSeconds += coarse.CoarseningSeconds;
       result.AnalysisSeconds += coarse.AnalysisSeconds;
-      result.LevelPoints.insert(result.LevelPoints.end(), coarse.LevelPoints.begin(), coarse.LevelPoints.end());
+      result.LevelPoints.insert(
+        result.LevelPoints.end(), coarse.LevelPoints.begin(), coarse.LevelPoints.end());
       result.Log = coarse.Log;
       if (coarse.Status == StretchStatus::Aborted)
       {
@@ -2427,7 +2498,8 @@ QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStr
       if (!fromCoarser && result.Status != StretchStatus::Aborted)
       {
         note << "the coarse simulation mesh (" << coarsening.Coarse.NumberOfPoints()
-             << " points) could not follow the load (" << coarse.Message << "), so this mesh was stretched from rest; ";
+             << " points) could not follow the load (" << coarse.Message
+             << "), so this mesh was stretched from rest; ";
       }
     }
   }
@@ -2468,7 +2540,8 @@ QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStr
     bool solved = false;
     if (fromCoarser)
     {
-      solved = SolveFromCoarser(mesh, o, level, P, ctx, coarsening, coarse, coarseOutcome, result, outcome, state);
+      solved = SolveFromCoarser(
+        mesh, o, level, P, ctx, coarsening, coarse, coarseOutcome, result, outcome, state);
       if (ctx.Aborted)
       {
         result.Status = StretchStatus::Aborted;
@@ -2479,7 +2552,8 @@ QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStr
       }
       else if (!solved)
       {
-        note << "the state carried over from the coarse simulation mesh did not converge on this mesh, so it was "
+        note << "the state carried over from the coarse simulation mesh did not converge on this "
+                "mesh, so it was "
                 "stretched from rest; ";
         for (StretchStepLog& log : result.Log)
         {
@@ -2533,9 +2607,9 @@ QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStr
     }
     if (result.StoppedAutomatically)
     {
-      note << "; stopped automatically at load fraction " << state.Lambda << ", where the " << o.StopPercentile
-           << "th percentile of the largest principal stretch reached " << state.Percentile << " (threshold "
-           << o.StopStretch << ")";
+      note << "; stopped automatically at load fraction " << state.Lambda << ", where the "
+           << o.StopPercentile << "th percentile of the largest principal stretch reached "
+           << state.Percentile << " (threshold " << o.StopStretch << ")";
     }
   }
   result.Message = note.str();
@@ -2560,8 +2634,8 @@ QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStr
 }
 } // namespace
 
-QuasistaticStretchResult RunQuasistaticStretch(
-  const TriangleMesh& mesh, const QuasistaticStretchOptions& o, const StretchProgressCallback& progress)
+QuasistaticStretchResult RunQuasistaticStretch(const TriangleMesh& mesh,
+  const QuasistaticStretchOptions& o, const StretchProgressCallback& progress)
 {
   LevelOutcome outcome;
   return RunLevel(mesh, o, LevelSettings(), progress, outcome);

@@ -150,7 +150,7 @@ namespace foldremoval
 
 enum class StretchLoadMode
 {
-  EndForces = 0,        ///< equal and opposite axial forces on the end bands, each a clamp (the paper)
+  EndForces = 0, ///< equal and opposite axial forces on the end bands, each a clamp (the paper)
   PrescribedStretch = 1 ///< end bands translated apart (Dirichlet)
 };
 
@@ -165,10 +165,11 @@ struct QuasistaticStretchOptions
 
   ///@{ Load
   Eigen::Vector3d Axis = Eigen::Vector3d::UnitX(); ///< stretch axis (normalised internally)
-  double EndBandWidth = 2.0;                       ///< mm: points this close to either axial end form its band
+  double EndBandWidth = 2.0; ///< mm: points this close to either axial end form its band
   StretchLoadMode LoadMode = StretchLoadMode::EndForces;
-  double EndForce = 0.0;     ///< N per end (EndForces); 0 = automatic (see the design note)
-  double StretchRatio = 1.5; ///< final / rest separation of the band centroids (PrescribedStretch), in (1, 10]
+  double EndForce = 0.0; ///< N per end (EndForces); 0 = automatic (see the design note)
+  double StretchRatio =
+    1.5; ///< final / rest separation of the band centroids (PrescribedStretch), in (1, 10]
   int NumberOfLoadSteps = 20; ///< uniform increments (time steps in the inertial mode)
   ///@}
 
@@ -183,12 +184,15 @@ struct QuasistaticStretchOptions
   int MaximumNewtonIterations = 50;
   double DampingFloor = 1e-12; ///< smallest relative Levenberg-Marquardt damping (>= 0)
   int MaximumStepRefinements = 6;
-  bool ReuseFactorization = true; ///< precondition CG with an earlier factorization before refactorizing
+  bool ReuseFactorization =
+    true; ///< precondition CG with an earlier factorization before refactorizing
   ///@}
 
   ///@{ Multilevel solve (see the design note)
-  bool Multilevel = true; ///< trace the load path on coarser meshes, solve the final state on this one
-  int MultilevelMinimumPoints = 8000; ///< meshes with fewer points are solved directly (each coarser level: ~1/8 of the points)
+  bool Multilevel =
+    true; ///< trace the load path on coarser meshes, solve the final state on this one
+  int MultilevelMinimumPoints =
+    8000; ///< meshes with fewer points are solved directly (each coarser level: ~1/8 of the points)
   /// Levels with at least this many points (and a coarser level) solve their linear systems by
   /// multilevel-preconditioned conjugate gradients instead of a sparse Cholesky factorization,
   /// whose memory grows faster than the mesh.
@@ -204,8 +208,8 @@ struct QuasistaticStretchOptions
   /// Optional start state (points x rows, input frame): an extra predictor of the first load step.
   PointMatrix InitialDisplacement;
 
-  bool StoreStepPoints = true;    ///< keep the positions of every step (time steps)
-  bool ExportLastMatrix = false;  ///< keep the last assembled matrix (benchmarks)
+  bool StoreStepPoints = true;   ///< keep the positions of every step (time steps)
+  bool ExportLastMatrix = false; ///< keep the last assembled matrix (benchmarks)
 };
 
 enum class StretchStatus
@@ -219,39 +223,47 @@ enum class StretchStatus
 /// One load step (attempts that failed and were refined are logged too, Accepted = false).
 struct StretchStepLog
 {
-  int Step = 0;               ///< index of the accepted step this attempt tried to reach (1-based)
-  int Level = 0;              ///< mesh level: 0 the input mesh, 1 its first coarser simulation mesh, ...
-  double LoadFraction = 0.0;  ///< of the total load
-  double EndForce = 0.0;      ///< N: applied (EndForces) or reaction (PrescribedStretch)
-  double SeparationRatio = 1.0; ///< end-band separation over its rest value
+  int Step = 0;  ///< index of the accepted step this attempt tried to reach (1-based)
+  int Level = 0; ///< mesh level: 0 the input mesh, 1 its first coarser simulation mesh, ...
+  double LoadFraction = 0.0;      ///< of the total load
+  double EndForce = 0.0;          ///< N: applied (EndForces) or reaction (PrescribedStretch)
+  double SeparationRatio = 1.0;   ///< end-band separation over its rest value
   double StretchPercentile = 1.0; ///< the stop rule's statistic
   int Iterations = 0;
-  double Residual = 0.0;      ///< final relative force residual
-  double Energy = 0.0;        ///< total potential, N mm
+  double Residual = 0.0; ///< final relative force residual
+  double Energy = 0.0;   ///< total potential, N mm
   bool Converged = false;
   /// Converged to the round-off of the forces: residual above Tolerance but within 100 times it,
   /// after a Newton step whose energy change was far below the energy's round-off.
   bool RoundOffLimited = false;
   bool Accepted = false;
-  int Factorizations = 0;        ///< numeric factorizations (including failed ones)
-  int FactorizationFailures = 0; ///< failed factorizations or multilevel solves (matrix not positive definite)
-  int ReusedFactorizations = 0;  ///< iterations solved by CG preconditioned with an earlier factorization
-  int CoarseFactorizations = 0;  ///< factorizations of the multilevel preconditioner's coarsest matrix
-  int PreconditionerLevels = 0;  ///< smoothing levels of the multilevel preconditioner (0: Cholesky solves)
+  int Factorizations = 0; ///< numeric factorizations (including failed ones)
+  int FactorizationFailures =
+    0; ///< failed factorizations or multilevel solves (matrix not positive definite)
+  int ReusedFactorizations =
+    0; ///< iterations solved by CG preconditioned with an earlier factorization
+  int CoarseFactorizations =
+    0; ///< factorizations of the multilevel preconditioner's coarsest matrix
+  int PreconditionerLevels =
+    0; ///< smoothing levels of the multilevel preconditioner (0: Cholesky solves)
   int KrylovIterations = 0;
-  int ProjectedIterations = 0;   ///< iterations that used projected (PSD) element stiffnesses
-  int LineSearchBacktracks = 0;  ///< step halvings of the Armijo line search
+  int ProjectedIterations = 0;  ///< iterations that used projected (PSD) element stiffnesses
+  int LineSearchBacktracks = 0; ///< step halvings of the Armijo line search
 
-  int DampingIncreases = 0;      ///< damping raised after a failed factorization or line search
-  double AssemblySeconds = 0.0, FactorizationSeconds = 0.0, SolveSeconds = 0.0, LineSearchSeconds = 0.0,
-         TotalSeconds = 0.0;
-  std::vector<double> ResidualHistory; ///< relative residual before each iteration and at the end
-  std::vector<double> EnergyHistory;   ///< Pi before each iteration and at the end
-  std::vector<double> StepLengthHistory; ///< per iteration: the line search's accepted fraction of the Newton step (0: none)
-  std::vector<double> DampingHistory;    ///< per iteration: the relative damping eps of the accepted (or last tried) solve
-  std::vector<int> KrylovHistory;        ///< per iteration: CG iterations of all its linear solves
-  std::vector<char> ProjectedHistory;    ///< per iteration: 1 when it ended with projected element stiffnesses
-  std::vector<double> IterationSecondsHistory; ///< per iteration: seconds from its assembly to its accepted step
+  int DampingIncreases = 0; ///< damping raised after a failed factorization or line search
+  double AssemblySeconds = 0.0, FactorizationSeconds = 0.0, SolveSeconds = 0.0,
+         LineSearchSeconds = 0.0, TotalSeconds = 0.0;
+  std::vector<double> ResidualHistory;   ///< relative residual before each iteration and at the end
+  std::vector<double> EnergyHistory;     ///< Pi before each iteration and at the end
+  std::vector<double> StepLengthHistory; ///< per iteration: the line search's accepted fraction of
+                                         ///< the Newton step (0: none)
+  std::vector<double> DampingHistory; ///< per iteration: the relative damping eps of the accepted
+                                      ///< (or last tried) solve
+  std::vector<int> KrylovHistory;     ///< per iteration: CG iterations of all its linear solves
+  std::vector<char>
+    ProjectedHistory; ///< per iteration: 1 when it ended with projected element stiffnesses
+  std::vector<double>
+    IterationSecondsHistory; ///< per iteration: seconds from its assembly to its accepted step
 };
 
 struct QuasistaticStretchResult
@@ -259,14 +271,14 @@ struct QuasistaticStretchResult
   StretchStatus Status = StretchStatus::Error;
   std::string Message; ///< the problem and its fix (Error), or what happened (warnings)
 
-  PointMatrix Points;       ///< final positions, same order as the input
-  PointMatrix Displacement; ///< Points - input points
+  PointMatrix Points;                  ///< final positions, same order as the input
+  PointMatrix Displacement;            ///< Points - input points
   std::vector<PointMatrix> StepPoints; ///< rest state, then every accepted step
   std::vector<double> StepLoadFractions;
 
   Eigen::Matrix<double, Eigen::Dynamic, 2> TriangleStretches; ///< principal stretches (max, min)
-  Eigen::VectorXd TriangleEnergyDensity;                      ///< membrane strain energy density, J/m^3
-  Eigen::Matrix<double, Eigen::Dynamic, 2> PointStretches;    ///< area-weighted vertex averages
+  Eigen::VectorXd TriangleEnergyDensity; ///< membrane strain energy density, J/m^3
+  Eigen::Matrix<double, Eigen::Dynamic, 2> PointStretches; ///< area-weighted vertex averages
   Eigen::VectorXd PointEnergyDensity;
 
   std::vector<StretchStepLog> Log;
@@ -275,20 +287,22 @@ struct QuasistaticStretchResult
   double AppliedEndForce = 0.0; ///< N at the final state (applied or reaction)
   double TotalEndForce = 0.0;   ///< N, the full load of EndForces mode (after the automatic choice)
   int NumberOfFreeDofs = 0;
-  long long MatrixNonZeros = 0; ///< lower triangle
-  double AnalysisSeconds = 0.0; ///< symbolic analysis (once per level)
-  double CoarseningSeconds = 0.0; ///< making the coarser meshes
+  long long MatrixNonZeros = 0;       ///< lower triangle
+  double AnalysisSeconds = 0.0;       ///< symbolic analysis (once per level)
+  double CoarseningSeconds = 0.0;     ///< making the coarser meshes
   std::vector<long long> LevelPoints; ///< points of each mesh level used, [0] = the input mesh
   double TotalSeconds = 0.0;
   Eigen::SparseMatrix<double, Eigen::ColMajor, int> LastMatrix; ///< with ExportLastMatrix
-  std::vector<int> LastMatrixFreeIndex; ///< with ExportLastMatrix: per point dof (x y z), its row or -1
+  std::vector<int>
+    LastMatrixFreeIndex; ///< with ExportLastMatrix: per point dof (x y z), its row or -1
 };
 
 /// Called with the fraction of the load reached; return false to abort.
 using StretchProgressCallback = std::function<bool(double fraction)>;
 
 /// Runs the stretch. Never throws for bad input: returns Status Error with a message.
-QuasistaticStretchResult RunQuasistaticStretch(const TriangleMesh& mesh, const QuasistaticStretchOptions& options,
+QuasistaticStretchResult RunQuasistaticStretch(const TriangleMesh& mesh,
+  const QuasistaticStretchOptions& options,
   const StretchProgressCallback& progress = StretchProgressCallback());
 
 /// Short name of a status ("ok", "unconverged step", "aborted", "error").

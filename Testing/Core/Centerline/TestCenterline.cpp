@@ -52,7 +52,10 @@ public:
   }
   double TotalLength() const { return this->Length; }
 
-  Eigen::Vector3d ToWorld(const Eigen::Vector2d& q) const { return this->Origin + q.x() * this->E1 + q.y() * this->E2; }
+  Eigen::Vector3d ToWorld(const Eigen::Vector2d& q) const
+  {
+    return this->Origin + q.x() * this->E1 + q.y() * this->E2;
+  }
   Eigen::Vector3d Point(double s) const
   {
     const Piece& p = this->PieceAt(s);
@@ -98,13 +101,17 @@ public:
         double da = a - p.Angle0;
         if (p.Sweep > 0)
         {
-          while (da < -M_PI) da += 2 * M_PI;
-          while (da > M_PI + p.Sweep) da -= 2 * M_PI;
+          while (da < -M_PI)
+            da += 2 * M_PI;
+          while (da > M_PI + p.Sweep)
+            da -= 2 * M_PI;
         }
         else
         {
-          while (da > M_PI) da -= 2 * M_PI;
-          while (da < -M_PI + p.Sweep) da += 2 * M_PI;
+          while (da > M_PI)
+            da -= 2 * M_PI;
+          while (da < -M_PI + p.Sweep)
+            da += 2 * M_PI;
         }
         const double f = std::min(1.0, std::max(0.0, da / p.Sweep));
         local = f * p.Length;
@@ -178,7 +185,7 @@ struct TubeVolumeSpec
   std::vector<Fold> Folds;
   double Blur = 0.6;
   double Noise = 0.0;
-  bool Body = true;     ///< an elliptic body of tissue, air outside it at the corners
+  bool Body = true; ///< an elliptic body of tissue, air outside it at the corners
   int BodyAxis = 2;
   unsigned Seed = 7;
 };
@@ -203,14 +210,17 @@ double WallRadius(const TubeVolumeSpec& spec, double s, double angle)
     {
       const double da = std::abs(std::remainder(angle - f.Angle, 2 * M_PI));
       const double inner = M_PI * f.Extent / 2, outer = M_PI * f.Extent;
-      taper = da <= inner ? 1.0 : (da >= outer ? 0.0 : 0.5 * (1 + std::cos(M_PI * (da - inner) / (outer - inner))));
+      taper = da <= inner
+        ? 1.0
+        : (da >= outer ? 0.0 : 0.5 * (1 + std::cos(M_PI * (da - inner) / (outer - inner))));
     }
     r -= f.Height * std::cos(M_PI * ds / f.Width) * taper;
   }
   return r;
 }
 
-std::vector<float> MakeTubeVolume(const TubeVolumeSpec& spec, const PlanarPath& path, VolumeGrid& grid)
+std::vector<float> MakeTubeVolume(
+  const TubeVolumeSpec& spec, const PlanarPath& path, VolumeGrid& grid)
 {
   grid.Dimensions = spec.Dimensions;
   grid.Spacing = spec.Spacing;
@@ -236,7 +246,8 @@ std::vector<float> MakeTubeVolume(const TubeVolumeSpec& spec, const PlanarPath& 
         const Eigen::Vector3d p(x * spec.Spacing[0], y * spec.Spacing[1], z * spec.Spacing[2]);
         const auto q = path.Query(p);
         const double d = q.Distance - WallRadius(spec, q.S, q.Angle);
-        double value = tissue + (air - tissue) * (spec.Blur > 0 ? NormalCdf(-d / spec.Blur) : (d < 0 ? 1.0 : 0.0));
+        double value = tissue +
+          (air - tissue) * (spec.Blur > 0 ? NormalCdf(-d / spec.Blur) : (d < 0 ? 1.0 : 0.0));
         if (spec.Body)
         {
           // Elliptic cylinder reaching 1.3 times the half extents: the box's corners are outside.
@@ -249,7 +260,8 @@ std::vector<float> MakeTubeVolume(const TubeVolumeSpec& spec, const PlanarPath& 
         {
           value += noise(rng);
         }
-        hu[x + static_cast<std::size_t>(nx) * (y + static_cast<std::size_t>(ny) * z)] = static_cast<float>(value);
+        hu[x + static_cast<std::size_t>(nx) * (y + static_cast<std::size_t>(ny) * z)] =
+          static_cast<float>(value);
       }
     }
   }
@@ -282,9 +294,9 @@ double DistanceToPolyline(const std::vector<Eigen::Vector3d>& line, const Eigen:
 
 struct Accuracy
 {
-  double MeanError = 0, MaxError = 0;   ///< computed points to the true path, mm
-  double MaxMissed = 0;                 ///< true path (inside the box) to the computed line, mm
-  double StartError = 0, EndError = 0;  ///< computed ends to the true path's ends in the box, mm
+  double MeanError = 0, MaxError = 0;  ///< computed points to the true path, mm
+  double MaxMissed = 0;                ///< true path (inside the box) to the computed line, mm
+  double StartError = 0, EndError = 0; ///< computed ends to the true path's ends in the box, mm
   double TrueLength = 0, Length = 0;
 };
 
@@ -348,9 +360,8 @@ void ExpectOrthonormalFrames(const CenterlineResult& r)
 /// perpendicular to a planar path: a rotation-minimizing frame keeps that angle.
 double MaxTwistDegrees(const CenterlineResult& r, const Eigen::Vector3d& planeNormal)
 {
-  auto angle = [&](const Frame& f) {
-    return std::atan2(f.Binormal.dot(planeNormal), f.Normal.dot(planeNormal));
-  };
+  auto angle = [&](const Frame& f)
+  { return std::atan2(f.Binormal.dot(planeNormal), f.Normal.dot(planeNormal)); };
   const double a0 = angle(r.Frames.front());
   double worst = 0.0;
   for (const auto& f : r.Frames)
@@ -394,10 +405,11 @@ double MinSpacing(const VolumeGrid& g)
 
 void PrintAccuracy(const char* name, const Accuracy& a, const CenterlineResult& r, double voxel)
 {
-  std::printf("[ %s ] mean %.3f max %.3f voxel; missed %.3f voxel; ends %.2f %.2f mm; length %.1f (true %.1f) "
+  std::printf("[ %s ] mean %.3f max %.3f voxel; missed %.3f voxel; ends %.2f %.2f mm; length %.1f "
+              "(true %.1f) "
               "mm; method %s; recentred %d/%zu\n",
-    name, a.MeanError / voxel, a.MaxError / voxel, a.MaxMissed / voxel, a.StartError, a.EndError, a.Length,
-    a.TrueLength, r.EndPointMethod.c_str(), r.RecenteredSamples, r.Points.size());
+    name, a.MeanError / voxel, a.MaxError / voxel, a.MaxMissed / voxel, a.StartError, a.EndError,
+    a.Length, a.TrueLength, r.EndPointMethod.c_str(), r.RecenteredSamples, r.Points.size());
 }
 
 } // namespace
@@ -424,7 +436,8 @@ TEST(Centerline, DistanceTransformIsExact)
             {
               if (inside[i + 13 * (j + 9 * k)] == 0)
               {
-                const double dx = (i - x) * spacing[0], dy = (j - y) * spacing[1], dz = (k - z) * spacing[2];
+                const double dx = (i - x) * spacing[0], dy = (j - y) * spacing[1],
+                             dz = (k - z) * spacing[2];
                 best = std::min(best, dx * dx + dy * dy + dz * dz);
               }
             }
@@ -478,7 +491,8 @@ TEST(Centerline, CurvedTubeWithFoldsNoNoise)
     {
       nearFold = nearFold || std::abs(q.S - f.S) < 0.5 * f.Width + tube.Spec.Radius;
     }
-    const bool nearEnd = r.ArcLength[i] < tube.Spec.Radius || r.ArcLength.back() - r.ArcLength[i] < tube.Spec.Radius;
+    const bool nearEnd =
+      r.ArcLength[i] < tube.Spec.Radius || r.ArcLength.back() - r.ArcLength[i] < tube.Spec.Radius;
     if (!nearFold && !nearEnd)
     {
       worstWall = std::max(worstWall, std::abs(r.Radius[i] - (tube.Spec.Radius - q.Distance)));
@@ -500,8 +514,8 @@ TEST(Centerline, CurvedTubeWithFoldsNoNoise)
     const double expected = WallRadius(tube.Spec, trueS[best], 0.0) - axisOffset[best];
     worstCrest = std::max(worstCrest, std::abs(r.Radius[best] - expected));
   }
-  std::printf("[ radius ] wall max error %.3f mm (%d samples), full-ring crest max error %.3f mm\n", worstWall,
-    wallSamples, worstCrest);
+  std::printf("[ radius ] wall max error %.3f mm (%d samples), full-ring crest max error %.3f mm\n",
+    worstWall, wallSamples, worstCrest);
   EXPECT_GE(wallSamples, 8);
   EXPECT_LE(worstWall, 0.3);
   EXPECT_LE(worstCrest, 0.3);
@@ -585,9 +599,11 @@ TEST(Centerline, WideLumenWithSteepFolds)
   path.AddLine({ 0.0, -10.0 }, { 0.0, 20.0 });
   path.AddArc({ 60.0, 20.0 }, 60.0, M_PI, -0.2);
   path.AddArc({ 60.0 - 120.0 * std::cos(0.2), 20.0 + 120.0 * std::sin(0.2) }, 60.0, -0.2, 0.2);
-  const Eigen::Vector2d end2(120.0 - 120.0 * std::cos(0.2), 20.0 + 120.0 * std::sin(0.2)); // heading +v again
+  const Eigen::Vector2d end2(
+    120.0 - 120.0 * std::cos(0.2), 20.0 + 120.0 * std::sin(0.2)); // heading +v again
   path.AddLine(end2, { end2.x(), 140.0 });
-  spec.Folds = { { 25.0, 8.0, 4.0 }, { 45.0, 8.0, 4.0, 1.0 / 3.0, 2.0 }, { 65.0, 8.0, 4.0 }, { 85.0, 8.0, 4.0 } };
+  spec.Folds = { { 25.0, 8.0, 4.0 }, { 45.0, 8.0, 4.0, 1.0 / 3.0, 2.0 }, { 65.0, 8.0, 4.0 },
+    { 85.0, 8.0, 4.0 } };
   VolumeGrid grid;
   const std::vector<float> hu = MakeTubeVolume(spec, path, grid);
   const CenterlineResult r = ComputeCenterline(grid, hu.data(), CenterlineOptions());
@@ -603,7 +619,8 @@ TEST(Centerline, WideLumenWithSteepFolds)
 }
 
 /// The voxels of z-slices [z0, z1] of a volume, as a volume of their own (origin moved).
-std::vector<float> CropSlices(const VolumeGrid& grid, const std::vector<float>& hu, int z0, int z1, VolumeGrid& cropped)
+std::vector<float> CropSlices(
+  const VolumeGrid& grid, const std::vector<float>& hu, int z0, int z1, VolumeGrid& cropped)
 {
   cropped = grid;
   cropped.Dimensions[2] = z1 - z0 + 1;
@@ -647,7 +664,8 @@ TEST(Centerline, UserEndPointsOnFoldFlanks)
   const CurvedTube tube = MakeCurvedTube(25.0);
   VolumeGrid grid;
   const std::vector<float> hu = MakeTubeVolume(tube.Spec, tube.Path, grid);
-  for (const auto& ends : { std::pair<double, double>{ 38.0, 82.0 }, std::pair<double, double>{ 41.5, 78.5 } })
+  for (const auto& ends :
+    { std::pair<double, double>{ 38.0, 82.0 }, std::pair<double, double>{ 41.5, 78.5 } })
   {
     CenterlineOptions options;
     options.StartPoint = tube.Path.Point(ends.first);
@@ -656,7 +674,8 @@ TEST(Centerline, UserEndPointsOnFoldFlanks)
     const double voxel = MinSpacing(grid);
     const Accuracy a = Measure(r, tube.Path, grid, ends.first, ends.second);
     char name[80];
-    std::snprintf(name, sizeof name, "user end points on fold flanks, s = %.1f to %.1f", ends.first, ends.second);
+    std::snprintf(name, sizeof name, "user end points on fold flanks, s = %.1f to %.1f", ends.first,
+      ends.second);
     PrintAccuracy(name, a, r, voxel);
     EXPECT_EQ(r.EndPointMethod, "user");
     EXPECT_LE(a.MeanError, 1.0 * voxel);
@@ -732,7 +751,9 @@ TEST(Centerline, BadInputsGiveClearErrors)
   const CurvedTube tube = MakeCurvedTube(0.0);
   VolumeGrid grid;
   const std::vector<float> hu = MakeTubeVolume(tube.Spec, tube.Path, grid);
-  auto expectError = [&](const VolumeGrid& g, const float* data, const CenterlineOptions& o, const char* words) {
+  auto expectError =
+    [&](const VolumeGrid& g, const float* data, const CenterlineOptions& o, const char* words)
+  {
     try
     {
       ComputeCenterline(g, data, o);
@@ -804,7 +825,8 @@ TEST(Centerline, ProgressCanAbort)
   double last = -1.0;
   int calls = 0;
   bool monotone = true;
-  o.Progress = [&](double f) {
+  o.Progress = [&](double f)
+  {
     monotone = monotone && f >= last - 1e-12;
     last = f;
     ++calls;

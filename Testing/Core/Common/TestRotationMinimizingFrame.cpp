@@ -57,9 +57,11 @@ TEST(RotationMinimizingFrame, HelixTwistMatchesTorsionIntegral)
   const Eigen::Vector3d frenetNormal0(-1, 0, 0);
   const auto frames = RotationMinimizingFrames(pts, frenetNormal0);
   const Eigen::Vector3d& t1 = frames.back().Tangent;
-  const Eigen::Vector3d frenetNormal1(-1, 0, 0); // at t = 2 pi the Frenet normal points inwards again
+  const Eigen::Vector3d frenetNormal1(
+    -1, 0, 0); // at t = 2 pi the Frenet normal points inwards again
   const Eigen::Vector3d frenetBinormal1 = t1.cross(frenetNormal1);
-  const double angle = std::atan2(frames.back().Normal.dot(frenetBinormal1), frames.back().Normal.dot(frenetNormal1));
+  const double angle =
+    std::atan2(frames.back().Normal.dot(frenetBinormal1), frames.back().Normal.dot(frenetNormal1));
   const double arc = 2.0 * M_PI * std::sqrt(a * a + b * b);
   const double expected = arc * b / (a * a + b * b);
   EXPECT_NEAR(std::abs(angle), expected, 2e-3);

@@ -188,12 +188,12 @@ TEST(VoxelComponents, AbortAndBadInput)
   Grid grid(8, 8, 8, -1000.0f);
   VoxelComponents components;
   int calls = 0;
-  EXPECT_FALSE(components.LabelBelow(grid.Values.data(), grid.Dims, 0.0, [&calls](double) {
-    return ++calls < 3;
-  }));
+  EXPECT_FALSE(components.LabelBelow(
+    grid.Values.data(), grid.Dims, 0.0, [&calls](double) { return ++calls < 3; }));
   EXPECT_EQ(components.NumberOfComponents(), 0);
   EXPECT_EQ(components.ComponentAt(0, 0, 0), -1);
-  EXPECT_THROW(components.LabelBelow(grid.Values.data(), { { 0, 8, 8 } }, 0.0), std::invalid_argument);
+  EXPECT_THROW(
+    components.LabelBelow(grid.Values.data(), { { 0, 8, 8 } }, 0.0), std::invalid_argument);
   EXPECT_THROW(components.LabelBelow(static_cast<const float*>(nullptr), grid.Dims, 0.0),
     std::invalid_argument);
 }
@@ -271,8 +271,8 @@ TEST(VoxelComponents, SelectLumenExcludesAirOnOneEdgeAwayFromCorners)
   ASSERT_EQ(components.Size(0), 360);
   for (int corner = 0; corner < 8; ++corner)
   {
-    EXPECT_EQ(components.ComponentAt((corner & 1) ? 19 : 0, (corner & 2) ? 19 : 0,
-                (corner & 4) ? 19 : 0),
+    EXPECT_EQ(
+      components.ComponentAt((corner & 1) ? 19 : 0, (corner & 2) ? 19 : 0, (corner & 4) ? 19 : 0),
       -1);
   }
   EXPECT_EQ(components.ComponentsOnVolumeEdges(), std::vector<bool>({ true, false }));
@@ -305,7 +305,7 @@ TEST(VoxelComponents, SelectLumenErrorsNameTheProblem)
   EXPECT_EQ(SelectLumenComponent(components, std::nullopt, &whyNot), -1);
   EXPECT_NE(whyNot.find("no lumen component"), std::string::npos) << whyNot;
   EXPECT_NE(whyNot.find("edge or corner"), std::string::npos) << whyNot;
-  EXPECT_NE(whyNot.find("seed"), std::string::npos) << whyNot; // the fix
+  EXPECT_NE(whyNot.find("seed"), std::string::npos) << whyNot;   // the fix
   EXPECT_EQ(SelectLumenComponent(components, std::nullopt), -1); // whyNot may be null
 
   // The seed in tissue (between the lumen and the body's side), with and without a reach.

@@ -86,8 +86,8 @@ SampledCurve HelixCurve(double radius, double pitch, double turns, double step)
 /// angle theta[j] (from Normal towards Binormal) and distance rho(i, theta) from the axis.
 /// Triangles are counter-clockwise seen from the lumen (normals point inwards).
 template <typename RadiusFunction>
-TriangleMesh TubeMesh(const SampledCurve& c, const std::vector<double>& theta, const RadiusFunction& rho,
-  std::vector<int>* ringOf = nullptr)
+TriangleMesh TubeMesh(const SampledCurve& c, const std::vector<double>& theta,
+  const RadiusFunction& rho, std::vector<int>* ringOf = nullptr)
 {
   const int ns = static_cast<int>(c.Points.size()), nt = static_cast<int>(theta.size());
   TriangleMesh mesh;
@@ -100,7 +100,8 @@ TriangleMesh TubeMesh(const SampledCurve& c, const std::vector<double>& theta, c
   {
     for (int j = 0; j < nt; ++j)
     {
-      const Eigen::Vector3d u = std::cos(theta[j]) * c.Frames[i].Normal + std::sin(theta[j]) * c.Frames[i].Binormal;
+      const Eigen::Vector3d u =
+        std::cos(theta[j]) * c.Frames[i].Normal + std::sin(theta[j]) * c.Frames[i].Binormal;
       mesh.Points.row(i * nt + j) = (c.Points[i] + rho(i, theta[j]) * u).transpose();
       if (ringOf)
       {
@@ -114,7 +115,8 @@ TriangleMesh TubeMesh(const SampledCurve& c, const std::vector<double>& theta, c
   {
     for (int j = 0; j < nt; ++j)
     {
-      const int a = i * nt + j, b = (i + 1) * nt + j, cc = (i + 1) * nt + (j + 1) % nt, d = i * nt + (j + 1) % nt;
+      const int a = i * nt + j, b = (i + 1) * nt + j, cc = (i + 1) * nt + (j + 1) % nt,
+                d = i * nt + (j + 1) % nt;
       mesh.Triangles.row(t++) << a, b, cc;
       mesh.Triangles.row(t++) << a, cc, d;
     }
@@ -152,7 +154,8 @@ FlattenCenterline ToCenterline(const SampledCurve& c, int stride = 1)
 
 /// Every input vertex appears as a copy exactly `expected(v)` times; cut vertices lie on their
 /// source edge at their weight.
-void ExpectSourcesConsistent(const TriangleMesh& input, const FlattenResult& r, int* duplicated = nullptr)
+void ExpectSourcesConsistent(
+  const TriangleMesh& input, const FlattenResult& r, int* duplicated = nullptr)
 {
   std::vector<int> copies(input.NumberOfPoints(), 0);
   int dup = 0;
@@ -170,8 +173,8 @@ void ExpectSourcesConsistent(const TriangleMesh& input, const FlattenResult& r, 
     {
       EXPECT_GT(src.Weight, 0.0);
       EXPECT_LT(src.Weight, 1.0);
-      const Eigen::Vector3d expected =
-        (1 - src.Weight) * input.Points.row(src.A).transpose() + src.Weight * input.Points.row(src.B).transpose();
+      const Eigen::Vector3d expected = (1 - src.Weight) * input.Points.row(src.A).transpose() +
+        src.Weight * input.Points.row(src.B).transpose();
       EXPECT_NEAR((orig - expected).norm(), 0.0, 1e-9);
     }
   }
@@ -241,13 +244,16 @@ void ExpectCleanCut(const FlattenResult& r, double length)
 
 void PrintDistortion(const char* name, const FlattenResult& r)
 {
-  std::printf("[ %s ] %lld vertices, %lld triangles, cut triangles %d, folded %d, overhanging %d, degenerate %d, "
+  std::printf("[ %s ] %lld vertices, %lld triangles, cut triangles %d, folded %d, overhanging %d, "
+              "degenerate %d, "
               "planes tilted %d (max %.2f deg, sweep ratio %.2f -> %.2f); area ratio "
-              "median %.3f p5 %.3f p95 %.3f min %.3f max %.3f; edge ratio median %.3f p5 %.3f p95 %.3f min %.3f "
+              "median %.3f p5 %.3f p95 %.3f min %.3f max %.3f; edge ratio median %.3f p5 %.3f p95 "
+              "%.3f min %.3f "
               "max %.3f\n",
-    name, static_cast<long long>(r.Sheet.NumberOfPoints()), static_cast<long long>(r.Sheet.NumberOfTriangles()),
-    r.CutTriangles, r.FoldedTriangles, r.OverhangingTriangles, r.DegenerateTriangles, r.RegularisedSamples,
-    r.MaximumPlaneTilt, r.SweepRatioBefore, r.SweepRatioAfter, r.AreaRatio.Median, r.AreaRatio.Percentile5,
+    name, static_cast<long long>(r.Sheet.NumberOfPoints()),
+    static_cast<long long>(r.Sheet.NumberOfTriangles()), r.CutTriangles, r.FoldedTriangles,
+    r.OverhangingTriangles, r.DegenerateTriangles, r.RegularisedSamples, r.MaximumPlaneTilt,
+    r.SweepRatioBefore, r.SweepRatioAfter, r.AreaRatio.Median, r.AreaRatio.Percentile5,
     r.AreaRatio.Percentile95, r.AreaRatio.Minimum, r.AreaRatio.Maximum, r.EdgeLengthRatio.Median,
     r.EdgeLengthRatio.Percentile5, r.EdgeLengthRatio.Percentile95, r.EdgeLengthRatio.Minimum,
     r.EdgeLengthRatio.Maximum);
@@ -290,17 +296,22 @@ struct FoldAndBumpTube
     Theta[k] = BumpTheta + alpha;
     Theta[n - k] = BumpTheta + 2 * M_PI - alpha;
     const Eigen::Vector3d bumpCentre = Eigen::Vector3d(0, 0, BumpS) +
-      Radius * (std::cos(BumpTheta) * Curve.Frames[0].Normal + std::sin(BumpTheta) * Curve.Frames[0].Binormal);
-    auto rho = [&](int i, double theta) {
+      Radius *
+        (std::cos(BumpTheta) * Curve.Frames[0].Normal +
+          std::sin(BumpTheta) * Curve.Frames[0].Binormal);
+    auto rho = [&](int i, double theta)
+    {
       const double s = Curve.S[i];
       double r = Radius;
       if (s > FoldStart && s < FoldStart + FoldWidth)
       {
         r -= FoldHeight * std::sin(M_PI * (s - FoldStart) / FoldWidth);
       }
-      const Eigen::Vector3d u = std::cos(theta) * Curve.Frames[i].Normal + std::sin(theta) * Curve.Frames[i].Binormal;
+      const Eigen::Vector3d u =
+        std::cos(theta) * Curve.Frames[i].Normal + std::sin(theta) * Curve.Frames[i].Binormal;
       const Eigen::Vector3d q = bumpCentre - Curve.Points[i];
-      const double along = u.dot(q), disc = along * along - q.squaredNorm() + BumpRadius * BumpRadius;
+      const double along = u.dot(q),
+                   disc = along * along - q.squaredNorm() + BumpRadius * BumpRadius;
       if ((Curve.Points[i] + Radius * u - bumpCentre).norm() <= BumpRadius + 1e-9 && disc >= 0.0)
       {
         r = std::min(r, along - std::sqrt(disc)); // the sphere's near side, towards the axis
@@ -313,7 +324,8 @@ struct FoldAndBumpTube
     {
       const Eigen::Vector3d p = Mesh.Points.row(v).transpose();
       const double s = p.z();
-      const Eigen::Vector3d wall = Eigen::Vector3d(p.x(), p.y(), 0).normalized() * Radius + Eigen::Vector3d(0, 0, s);
+      const Eigen::Vector3d wall =
+        Eigen::Vector3d(p.x(), p.y(), 0).normalized() * Radius + Eigen::Vector3d(0, 0, s);
       if ((wall - bumpCentre).norm() <= BumpRadius + 1e-9)
       {
         Label[v] = 2;
@@ -351,7 +363,8 @@ TEST(Flatten, FoldRidgeAndBumpOnStraightTube)
   EXPECT_EQ(r.CutTriangles, 2 * (rings - 1));
   ExpectSourcesConsistent(tube.Mesh, r);
   ExpectCleanCut(r, FoldAndBumpTube::Length);
-  EXPECT_TRUE(ValidateTriangleMesh(r.Sheet, 1e-10, true).Ok) << ValidateTriangleMesh(r.Sheet, 1e-10, true).Problem;
+  EXPECT_TRUE(ValidateTriangleMesh(r.Sheet, 1e-10, true).Ok)
+    << ValidateTriangleMesh(r.Sheet, 1e-10, true).Problem;
 
   // Straight tube at R_ref = r: the plain wall maps isometrically.
   EXPECT_NEAR(r.AreaRatio.Median, 1.0, 0.01);
@@ -384,7 +397,9 @@ TEST(Flatten, FoldRidgeAndBumpOnStraightTube)
   for (int b = 0; b < bins; ++b)
   {
     EXPECT_NEAR(crestZ[b], FoldAndBumpTube::FoldHeight, 1e-3) << "bin " << b;
-    EXPECT_NEAR(crestX[b], FoldAndBumpTube::FoldStart + 0.5 * FoldAndBumpTube::FoldWidth, 0.25 + 1e-9) << "bin " << b;
+    EXPECT_NEAR(
+      crestX[b], FoldAndBumpTube::FoldStart + 0.5 * FoldAndBumpTube::FoldWidth, 0.25 + 1e-9)
+      << "bin " << b;
   }
   // Away from the features the sheet is flat at z = 0.
   for (Eigen::Index v = 0; v < r.Sheet.NumberOfPoints(); ++v)
@@ -418,9 +433,11 @@ TEST(Flatten, FoldRidgeAndBumpOnStraightTube)
     }
   }
   const double diameter = 2 * FoldAndBumpTube::BumpRadius;
-  std::printf("[ bump ] centre (%.3f, %.3f), expected (%.3f, %.3f); diameter x %.3f y %.3f (true %.3f); height %.3f\n",
-    xAtTop, yAtTop, FoldAndBumpTube::BumpS, (FoldAndBumpTube::BumpTheta - options.CutAngle) * r.ReferenceRadius,
-    xHi - xLo, yHi - yLo, diameter, zMax);
+  std::printf("[ bump ] centre (%.3f, %.3f), expected (%.3f, %.3f); diameter x %.3f y %.3f (true "
+              "%.3f); height %.3f\n",
+    xAtTop, yAtTop, FoldAndBumpTube::BumpS,
+    (FoldAndBumpTube::BumpTheta - options.CutAngle) * r.ReferenceRadius, xHi - xLo, yHi - yLo,
+    diameter, zMax);
   EXPECT_NEAR(xAtTop, FoldAndBumpTube::BumpS, 1e-6);
   EXPECT_NEAR(yAtTop, (FoldAndBumpTube::BumpTheta - options.CutAngle) * r.ReferenceRadius, 1e-6);
   EXPECT_NEAR(xHi - xLo, diameter, 0.05 * diameter);
@@ -466,7 +483,8 @@ TEST(Flatten, SharpBendHasNoFoldOver)
   const double radius = 10.0, bend = 2.0 * radius;
   const SampledCurve curve = UBendCurve(30.0, bend, 0.5);
   std::vector<int> ring;
-  const TriangleMesh mesh = TubeMesh(curve, UniformAngles(96, 0.01), [&](int, double) { return radius; }, &ring);
+  const TriangleMesh mesh = TubeMesh(
+    curve, UniformAngles(96, 0.01), [&](int, double) { return radius; }, &ring);
   for (const int stride : { 1, 2, 10 }) // centerline every 0.5, 1 and 5 mm
   {
     FlattenOptions options;
@@ -522,7 +540,8 @@ TEST(Flatten, SharpBendHasNoFoldOver)
         }
         EXPECT_NEAR(r.CircumferentialStretch[v], r.ReferenceRadius / r.Radius[v], 1e-12);
       }
-      std::printf("[ %s ] AxialStretch vs R_b / d: worst relative error %.4f on the arc (%d vertices), %.2g on the legs\n",
+      std::printf("[ %s ] AxialStretch vs R_b / d: worst relative error %.4f on the arc (%d "
+                  "vertices), %.2g on the legs\n",
         name, worstArc, arcVertices, worstStraight);
       EXPECT_GT(arcVertices, 1000);
       EXPECT_LT(worstArc, 0.01);
@@ -541,7 +560,8 @@ TEST(Flatten, KinkedCenterlineDoesNotFoldTheSheet)
   // with the planes regularised it does not, and the sheet hardly changes elsewhere.
   const double radius = 10.0, bend = 2.0 * radius;
   const SampledCurve curve = UBendCurve(30.0, bend, 0.5);
-  const TriangleMesh mesh = TubeMesh(curve, UniformAngles(96, 0.01), [&](int, double) { return radius; });
+  const TriangleMesh mesh =
+    TubeMesh(curve, UniformAngles(96, 0.01), [&](int, double) { return radius; });
   std::vector<Eigen::Vector3d> points = curve.Points;
   const double sKink = 30.0 + 0.5 * M_PI * bend;
   const Eigen::Vector3d centre(bend, 0.0, 30.0);
@@ -608,7 +628,8 @@ TEST(Flatten, OverhangIsNotFoldOver)
   const double radius = 10.0, b = 3.0, c = 1.5, s0 = 30.0, length = 60.0;
   const double psiMax = std::acos(-c / b); // where the circle meets the wall, 120 deg
   std::vector<double> ringS, ringRho;
-  auto addWall = [&](double from, double to) {
+  auto addWall = [&](double from, double to)
+  {
     const int steps = static_cast<int>(std::ceil((to - from) / 0.25));
     for (int k = ringS.empty() ? 0 : 1; k <= steps; ++k)
     {
@@ -631,9 +652,11 @@ TEST(Flatten, OverhangIsNotFoldOver)
   for (const double s : ringS)
   {
     rings.Points.emplace_back(0.0, 0.0, s);
-    rings.Frames.push_back({ Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY() });
+    rings.Frames.push_back(
+      { Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY() });
   }
-  const TriangleMesh mesh = TubeMesh(rings, UniformAngles(120, 0.01), [&](int i, double) { return ringRho[i]; });
+  const TriangleMesh mesh =
+    TubeMesh(rings, UniformAngles(120, 0.01), [&](int i, double) { return ringRho[i]; });
   const SampledCurve axis = StraightCurve(length, 0.5);
   const FlattenResult r = FlattenTube(mesh, ToCenterline(axis));
   PrintDistortion("tube with an undercut ring", r);
@@ -658,7 +681,8 @@ TEST(Flatten, CloseHelixTurnsStayLocal)
   // must take its own turn's arc length.
   const SampledCurve curve = HelixCurve(25.0, 18.0, 2.0, 0.5);
   std::vector<int> ring;
-  const TriangleMesh mesh = TubeMesh(curve, UniformAngles(64, 0.05), [](int, double) { return 8.0; }, &ring);
+  const TriangleMesh mesh = TubeMesh(
+    curve, UniformAngles(64, 0.05), [](int, double) { return 8.0; }, &ring);
   const FlattenResult r = FlattenTube(mesh, ToCenterline(curve));
   PrintDistortion("helix", r);
   EXPECT_EQ(r.FoldedTriangles, 0);
@@ -729,8 +753,8 @@ TEST(Flatten, BadInputsGiveClearErrors)
       for (int j = 0; j < segments; ++j)
       {
         const double a = M_PI * i / rings, b = 2 * M_PI * j / segments;
-        sphere.Points.row((i - 1) * segments + j) << 10 * std::sin(a) * std::cos(b), 10 * std::sin(a) * std::sin(b),
-          40 + 10 * std::cos(a);
+        sphere.Points.row((i - 1) * segments + j) << 10 * std::sin(a) * std::cos(b),
+          10 * std::sin(a) * std::sin(b), 40 + 10 * std::cos(a);
       }
     const int north = (rings - 1) * segments, south = north + 1;
     sphere.Points.row(north) << 0, 0, 50;
@@ -804,7 +828,8 @@ TEST(Flatten, ProgressCanAbort)
   const FoldAndBumpTube tube;
   FlattenOptions options;
   int calls = 0;
-  options.Progress = [&](double) {
+  options.Progress = [&](double)
+  {
     ++calls;
     return true;
   };

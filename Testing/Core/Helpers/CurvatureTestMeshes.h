@@ -26,7 +26,8 @@ namespace testmeshes
 
 constexpr double Pi = 3.14159265358979323846;
 
-inline TriangleMesh FromVectors(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3i>& triangles)
+inline TriangleMesh FromVectors(
+  const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3i>& triangles)
 {
   TriangleMesh mesh;
   mesh.Points.resize(static_cast<Eigen::Index>(points.size()), 3);
@@ -43,7 +44,8 @@ inline TriangleMesh FromVectors(const std::vector<Eigen::Vector3d>& points, cons
 }
 
 /// Swaps two corners of every triangle whose normal disagrees with expected(centroid).
-inline void OrientTriangles(TriangleMesh& mesh, const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& expected)
+inline void OrientTriangles(
+  TriangleMesh& mesh, const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& expected)
 {
   for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
   {
@@ -64,22 +66,26 @@ inline TriangleMesh FlipTriangles(TriangleMesh mesh)
 }
 
 /// Icosahedron subdivided `levels` times and projected on the sphere; 10 * 4^levels + 2 points.
-inline TriangleMesh Icosphere(double radius, int levels, const Eigen::Vector3d& centre = Eigen::Vector3d::Zero())
+inline TriangleMesh Icosphere(
+  double radius, int levels, const Eigen::Vector3d& centre = Eigen::Vector3d::Zero())
 {
   const double g = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Eigen::Vector3d> p = { { -1, g, 0 }, { 1, g, 0 }, { -1, -g, 0 }, { 1, -g, 0 }, { 0, -1, g },
-    { 0, 1, g }, { 0, -1, -g }, { 0, 1, -g }, { g, 0, -1 }, { g, 0, 1 }, { -g, 0, -1 }, { -g, 0, 1 } };
+  std::vector<Eigen::Vector3d> p = { { -1, g, 0 }, { 1, g, 0 }, { -1, -g, 0 }, { 1, -g, 0 },
+    { 0, -1, g }, { 0, 1, g }, { 0, -1, -g }, { 0, 1, -g }, { g, 0, -1 }, { g, 0, 1 },
+    { -g, 0, -1 }, { -g, 0, 1 } };
   for (auto& q : p)
   {
     q.normalize();
   }
-  std::vector<Eigen::Vector3i> f = { { 0, 11, 5 }, { 0, 5, 1 }, { 0, 1, 7 }, { 0, 7, 10 }, { 0, 10, 11 },
-    { 1, 5, 9 }, { 5, 11, 4 }, { 11, 10, 2 }, { 10, 7, 6 }, { 7, 1, 8 }, { 3, 9, 4 }, { 3, 4, 2 }, { 3, 2, 6 },
-    { 3, 6, 8 }, { 3, 8, 9 }, { 4, 9, 5 }, { 2, 4, 11 }, { 6, 2, 10 }, { 8, 6, 7 }, { 9, 8, 1 } };
+  std::vector<Eigen::Vector3i> f = { { 0, 11, 5 }, { 0, 5, 1 }, { 0, 1, 7 }, { 0, 7, 10 },
+    { 0, 10, 11 }, { 1, 5, 9 }, { 5, 11, 4 }, { 11, 10, 2 }, { 10, 7, 6 }, { 7, 1, 8 }, { 3, 9, 4 },
+    { 3, 4, 2 }, { 3, 2, 6 }, { 3, 6, 8 }, { 3, 8, 9 }, { 4, 9, 5 }, { 2, 4, 11 }, { 6, 2, 10 },
+    { 8, 6, 7 }, { 9, 8, 1 } };
   for (int level = 0; level < levels; ++level)
   {
     std::map<std::pair<int, int>, int> middle;
-    auto mid = [&](int a, int b) {
+    auto mid = [&](int a, int b)
+    {
       const std::pair<int, int> key(std::min(a, b), std::max(a, b));
       auto it = middle.find(key);
       if (it != middle.end())
@@ -146,7 +152,8 @@ inline TriangleMesh Cylinder(double radius, double length, double spacing)
     }
   }
   TriangleMesh mesh = FromVectors(p, f);
-  OrientTriangles(mesh, [](const Eigen::Vector3d& c) { return Eigen::Vector3d(c.x(), c.y(), 0.0); });
+  OrientTriangles(
+    mesh, [](const Eigen::Vector3d& c) { return Eigen::Vector3d(c.x(), c.y(), 0.0); });
   return mesh;
 }
 
@@ -194,7 +201,8 @@ inline double HalfSineFold(double x, double x0, double w, double h)
 /// A hemisphere of radius r centred at the origin resting on the disc z = 0 of outer radius
 /// discRadius, meshed as a surface of revolution with edges of about `spacing`.
 /// onPolyp (optional) receives 1 for the sphere's vertices (rim included), 0 for the disc's.
-inline TriangleMesh HemisphereOnDisc(double r, double discRadius, double spacing, std::vector<int>* onPolyp = nullptr)
+inline TriangleMesh HemisphereOnDisc(
+  double r, double discRadius, double spacing, std::vector<int>* onPolyp = nullptr)
 {
   // Profile rings: arc length from the apex, uniform on the sphere, then on the disc.
   std::vector<std::pair<double, double>> profile; // (rho, z)
@@ -202,7 +210,8 @@ inline TriangleMesh HemisphereOnDisc(double r, double discRadius, double spacing
   for (int k = 1; k <= sphereSteps; ++k)
   {
     const double phi = 0.5 * Pi * k / sphereSteps;
-    profile.emplace_back(k == sphereSteps ? r : r * std::sin(phi), k == sphereSteps ? 0.0 : r * std::cos(phi));
+    profile.emplace_back(
+      k == sphereSteps ? r : r * std::sin(phi), k == sphereSteps ? 0.0 : r * std::cos(phi));
   }
   const int discSteps = std::max(1, static_cast<int>(std::lround((discRadius - r) / spacing)));
   for (int k = 1; k <= discSteps; ++k)
@@ -215,7 +224,8 @@ inline TriangleMesh HemisphereOnDisc(double r, double discRadius, double spacing
   std::vector<std::vector<double>> ringAngles;
   for (size_t k = 0; k < profile.size(); ++k)
   {
-    const int count = std::max(6, static_cast<int>(std::lround(2.0 * Pi * profile[k].first / spacing)));
+    const int count =
+      std::max(6, static_cast<int>(std::lround(2.0 * Pi * profile[k].first / spacing)));
     const double offset = 0.5 * (k % 2);
     std::vector<int> ids;
     std::vector<double> angles;
@@ -224,7 +234,8 @@ inline TriangleMesh HemisphereOnDisc(double r, double discRadius, double spacing
       const double theta = 2.0 * Pi * (i + offset) / count;
       ids.push_back(static_cast<int>(p.size()));
       angles.push_back(theta);
-      p.emplace_back(profile[k].first * std::cos(theta), profile[k].first * std::sin(theta), profile[k].second);
+      p.emplace_back(
+        profile[k].first * std::cos(theta), profile[k].first * std::sin(theta), profile[k].second);
       label.push_back(static_cast<int>(k) < sphereSteps ? 1 : 0);
     }
     ringIds.push_back(ids);
@@ -259,9 +270,9 @@ inline TriangleMesh HemisphereOnDisc(double r, double discRadius, double spacing
     }
   }
   TriangleMesh mesh = FromVectors(p, f);
-  OrientTriangles(mesh, [](const Eigen::Vector3d& c) {
-    return c.z() > 1e-9 ? Eigen::Vector3d(c) : Eigen::Vector3d(0.0, 0.0, 1.0);
-  });
+  OrientTriangles(mesh,
+    [](const Eigen::Vector3d& c)
+    { return c.z() > 1e-9 ? Eigen::Vector3d(c) : Eigen::Vector3d(0.0, 0.0, 1.0); });
   if (onPolyp)
   {
     *onPolyp = label;

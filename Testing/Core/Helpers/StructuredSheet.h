@@ -13,7 +13,8 @@ namespace testmesh
 {
 /// A structured sheet over [0, L] x [0, W] (z = height(x, y)), with the diagonal of each cell
 /// alternating so that the mesh has no preferred shear direction.
-inline TriangleMesh StructuredSheet(double length, double width, double spacing,
+inline TriangleMesh StructuredSheet(
+  double length, double width, double spacing,
   const std::function<double(double, double)>& height = [](double, double) { return 0.0; })
 {
   const int nx = static_cast<int>(std::lround(length / spacing)) + 1;

@@ -29,7 +29,8 @@ double ShortestEdge(const TriangleMesh& m)
   {
     for (int k = 0; k < 3; ++k)
     {
-      shortest = std::min(shortest, (m.Points.row(m.Triangles(t, k)) - m.Points.row(m.Triangles(t, (k + 1) % 3))).norm());
+      shortest = std::min(shortest,
+        (m.Points.row(m.Triangles(t, k)) - m.Points.row(m.Triangles(t, (k + 1) % 3))).norm());
     }
   }
   return shortest;
@@ -50,7 +51,8 @@ TEST(EdgeCollapse, RemovesANeedleAndKeepsTheSheetManifold)
   EXPECT_TRUE(check.Ok) << check.Problem;
   EXPECT_GT(ShortestEdge(r.Mesh), 0.9);
   // Point 13 is on no boundary, so the pair went to its midpoint.
-  EXPECT_NEAR((r.Mesh.Points.row(r.PointMap[13]) - Eigen::RowVector3d(2.9995, 2.0, 0.0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(
+    (r.Mesh.Points.row(r.PointMap[13]) - Eigen::RowVector3d(2.9995, 2.0, 0.0)).norm(), 0.0, 1e-12);
 }
 
 TEST(EdgeCollapse, KeepsBoundaryPointsOnTheBoundary)
@@ -83,7 +85,7 @@ TEST(EdgeCollapse, RefusesCollapsesThatChangeTheTopology)
   // A strip one cell wide: the short rung joins two boundary points across an interior edge;
   // collapsing it would pinch the strip to one point.
   TriangleMesh strip = testmesh::StructuredSheet(4.0, 1.0, 1.0); // 5 x 2 points
-  strip.Points.row(7) << 2.0, 0.001, 0.0;                          // above point 2
+  strip.Points.row(7) << 2.0, 0.001, 0.0;                        // above point 2
   const EdgeCollapseResult s = CollapseShortEdges(strip, 0.05);
   EXPECT_EQ(s.CollapsedEdges, 0);
   EXPECT_EQ(s.Mesh.NumberOfTriangles(), strip.NumberOfTriangles());
@@ -151,7 +153,8 @@ TEST(EdgeCollapse, RejectsABadLengthOrMeshWithAMessage)
     }
     catch (const std::invalid_argument& error)
     {
-      EXPECT_NE(std::string(error.what()).find("not a valid triangle mesh"), std::string::npos) << error.what();
+      EXPECT_NE(std::string(error.what()).find("not a valid triangle mesh"), std::string::npos)
+        << error.what();
     }
   }
 }

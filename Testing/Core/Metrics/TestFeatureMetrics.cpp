@@ -40,8 +40,8 @@ constexpr double FoldHeight = 4.0, FoldWidth = 16.0, FoldStart = -8.0, SheetSpac
 Labelled FoldSheet()
 {
   Labelled s;
-  s.Mesh = HeightField(
-    -20, 20, -10, 10, 161, 81, [](double x, double) { return HalfSineFold(x, FoldStart, FoldWidth, FoldHeight); });
+  s.Mesh = HeightField(-20, 20, -10, 10, 161, 81,
+    [](double x, double) { return HalfSineFold(x, FoldStart, FoldWidth, FoldHeight); });
   s.Ids.setZero(s.Mesh.NumberOfPoints());
   for (Eigen::Index i = 0; i < s.Ids.size(); ++i)
   {
@@ -60,12 +60,14 @@ Labelled PolypDisc()
   Labelled s;
   std::vector<int> onPolyp;
   s.Mesh = HemisphereOnDisc(PolypRadius, 10.0, PolypSpacing, &onPolyp);
-  s.Ids = Eigen::Map<const Eigen::VectorXi>(onPolyp.data(), static_cast<Eigen::Index>(onPolyp.size()));
+  s.Ids =
+    Eigen::Map<const Eigen::VectorXi>(onPolyp.data(), static_cast<Eigen::Index>(onPolyp.size()));
   s.Types = s.Ids * PolypType;
   return s;
 }
 
-FeatureMetricsOptions Options(double curvatureRadius, const Eigen::Vector3d& axis = Eigen::Vector3d::UnitX())
+FeatureMetricsOptions Options(
+  double curvatureRadius, const Eigen::Vector3d& axis = Eigen::Vector3d::UnitX())
 {
   FeatureMetricsOptions options;
   options.Curvature.Radius = curvatureRadius;
@@ -73,7 +75,8 @@ FeatureMetricsOptions Options(double curvatureRadius, const Eigen::Vector3d& axi
   return options;
 }
 
-FeatureMetricsResult Measure(const Labelled& s, const FeatureMetricsOptions& options, const TriangleMesh* reference = nullptr)
+FeatureMetricsResult Measure(
+  const Labelled& s, const FeatureMetricsOptions& options, const TriangleMesh* reference = nullptr)
 {
   return ComputeFeatureMetrics(s.Mesh, reference, s.Ids, s.Types, options);
 }
@@ -103,8 +106,10 @@ double RelativeDifference(double a, double b)
 
 double WorstShapeDifference(const FeatureShape& a, const FeatureShape& b)
 {
-  return std::max({ RelativeDifference(a.Height, b.Height), RelativeDifference(a.MaximumCurvature, b.MaximumCurvature),
-    RelativeDifference(a.WidthAlongAxis, b.WidthAlongAxis), RelativeDifference(a.WidthAcrossAxis, b.WidthAcrossAxis),
+  return std::max({ RelativeDifference(a.Height, b.Height),
+    RelativeDifference(a.MaximumCurvature, b.MaximumCurvature),
+    RelativeDifference(a.WidthAlongAxis, b.WidthAlongAxis),
+    RelativeDifference(a.WidthAcrossAxis, b.WidthAcrossAxis),
     RelativeDifference(a.Diameter, b.Diameter) });
 }
 
@@ -112,8 +117,10 @@ FoldPhantom Phantom(const FoldPhantomSpec& spec, Labelled& labelled)
 {
   FoldPhantom p = GenerateFoldPhantom(spec);
   labelled.Mesh = p.Mesh;
-  labelled.Ids = Eigen::Map<const Eigen::VectorXi>(p.FeatureId.data(), static_cast<Eigen::Index>(p.FeatureId.size()));
-  labelled.Types = Eigen::Map<const Eigen::VectorXi>(p.FeatureType.data(), static_cast<Eigen::Index>(p.FeatureType.size()));
+  labelled.Ids = Eigen::Map<const Eigen::VectorXi>(
+    p.FeatureId.data(), static_cast<Eigen::Index>(p.FeatureId.size()));
+  labelled.Types = Eigen::Map<const Eigen::VectorXi>(
+    p.FeatureType.data(), static_cast<Eigen::Index>(p.FeatureType.size()));
   return p;
 }
 
@@ -127,7 +134,8 @@ TEST(FeatureMetrics, HalfSineFoldHeightCurvatureAndWidths)
   const FeatureMeasurement& fold = r.Features[0];
   const double crest = FoldHeight * Pi * Pi / (FoldWidth * FoldWidth);
   Report("fold height rel. error", std::abs(fold.After.Height / FoldHeight - 1.0));
-  Report("fold maximum (crest) curvature rel. error", std::abs(fold.After.MaximumCurvature / crest - 1.0));
+  Report("fold maximum (crest) curvature rel. error",
+    std::abs(fold.After.MaximumCurvature / crest - 1.0));
   EXPECT_EQ(fold.Id, 1);
   EXPECT_EQ(fold.Type, FoldType);
   EXPECT_FALSE(fold.HasReference);
@@ -155,7 +163,8 @@ TEST(FeatureMetrics, HemisphericalPolypDiameterHeightAndCurvature)
   const FeatureShape& polyp = r.Features[0].After;
   Report("polyp diameter error, mm (spacing 0.2)", polyp.Diameter - 2.0 * PolypRadius);
   Report("polyp height error, mm", polyp.Height - PolypRadius);
-  Report("polyp maximum (cap) curvature rel. error", std::abs(polyp.MaximumCurvature * PolypRadius - 1.0));
+  Report("polyp maximum (cap) curvature rel. error",
+    std::abs(polyp.MaximumCurvature * PolypRadius - 1.0));
   EXPECT_EQ(r.Features[0].Type, PolypType);
   EXPECT_NEAR(polyp.Diameter, 2.0 * PolypRadius, PolypSpacing);
   EXPECT_NEAR(polyp.WidthAlongAxis, 2.0 * PolypRadius, PolypSpacing);
@@ -181,7 +190,8 @@ TEST(FeatureMetrics, PaperPhantomsFoldAndPolyps)
       const double heightError = m.After.Height / nominal.Height - 1.0;
       const double curvatureError = m.After.MaximumCurvature / nominal.CrestCurvature - 1.0;
       Report("phantom feature " + std::to_string(m.Id) + " height rel. error", heightError);
-      Report("phantom feature " + std::to_string(m.Id) + " max curvature rel. error", curvatureError);
+      Report(
+        "phantom feature " + std::to_string(m.Id) + " max curvature rel. error", curvatureError);
       EXPECT_NEAR(m.After.MaximumCurvature, nominal.CrestCurvature, 0.03 * nominal.CrestCurvature);
       if (m.Type == FoldType)
       {
@@ -191,7 +201,8 @@ TEST(FeatureMetrics, PaperPhantomsFoldAndPolyps)
       }
       else
       {
-        Report("phantom polyp " + std::to_string(m.Id) + " diameter error, mm", m.After.Diameter - nominal.Width);
+        Report("phantom polyp " + std::to_string(m.Id) + " diameter error, mm",
+          m.After.Diameter - nominal.Width);
         EXPECT_NEAR(m.After.Diameter, nominal.Width, spec.Spacing);
         EXPECT_NEAR(m.After.WidthAlongAxis, nominal.Width, spec.Spacing);
         // On the flat wall and on the crest the sphere's apex is r above its base; on the
@@ -220,9 +231,11 @@ TEST(FeatureMetrics, RigidMotionLeavesEveryNumberUnchanged)
     {
       worst = std::max(worst, WorstShapeDifference(a.Features[f].After, b.Features[f].After));
       EXPECT_EQ(a.Features[f].After.NumberOfBasePoints, b.Features[f].After.NumberOfBasePoints);
-      EXPECT_EQ(a.Features[f].After.NumberOfCurvaturePoints, b.Features[f].After.NumberOfCurvaturePoints);
+      EXPECT_EQ(
+        a.Features[f].After.NumberOfCurvaturePoints, b.Features[f].After.NumberOfCurvaturePoints);
     }
-    const double heights = (a.PointHeight - b.PointHeight).cwiseAbs().maxCoeff() / a.PointHeight.cwiseAbs().maxCoeff();
+    const double heights =
+      (a.PointHeight - b.PointHeight).cwiseAbs().maxCoeff() / a.PointHeight.cwiseAbs().maxCoeff();
     Report("rigid motion: worst rel. change of a feature measure", worst);
     Report("rigid motion: worst change of point height / largest height", heights);
     EXPECT_LT(worst, 1e-9);
@@ -256,7 +269,8 @@ TEST(FeatureMetrics, TiltedSheetMeasuresTheFoldFromItsOwnSurroundings)
     tilted.Mesh.Points.row(i) = (tilt * flat.Mesh.Points.row(i).transpose()).transpose();
   }
   const FeatureMetricsResult r = Measure(tilted, Options(1.5, tilt * Eigen::Vector3d::UnitX()));
-  Report("tilted sheet: fold height rel. error", std::abs(r.Features[0].After.Height / FoldHeight - 1.0));
+  Report("tilted sheet: fold height rel. error",
+    std::abs(r.Features[0].After.Height / FoldHeight - 1.0));
   EXPECT_NEAR(r.Features[0].After.Height, FoldHeight, 1e-9);
   EXPECT_NEAR(r.Features[0].After.WidthAlongAxis, FoldWidth, 1e-9);
 }
@@ -278,7 +292,8 @@ TEST(FeatureMetrics, FullWidthFoldIsMeasuredFromItsStripsAlongTheFold)
   }
   FeatureMetricsOptions plane = Options(1.5, tilt * Eigen::Vector3d::UnitX());
   plane.BaseModel = BaseSurfaceModel::Plane;
-  const FeatureShape byDefault = Measure(sheet, Options(1.5, tilt * Eigen::Vector3d::UnitX())).Features[0].After;
+  const FeatureShape byDefault =
+    Measure(sheet, Options(1.5, tilt * Eigen::Vector3d::UnitX())).Features[0].After;
   const FeatureShape byPlane = Measure(sheet, plane).Features[0].After;
   Report("full-width fold, sagging strips: default-base height, mm", byDefault.Height);
   Report("full-width fold, sagging strips: plane-base height, mm", byPlane.Height);
@@ -314,7 +329,8 @@ TEST(FeatureMetrics, FullWidthFoldIsMeasuredFromItsStripsAlongTheFold)
     if (std::abs(bowed.Mesh.Points(i, 0) - (FoldStart + 0.5 * FoldWidth)) < 1e-9)
     {
       const double slope = 2.0 * Pi / 20.0 * std::sin(Pi * bowed.Mesh.Points(i, 1) / 20.0);
-      ASSERT_NEAR(local.PointHeight[i], FoldHeight / std::sqrt(1.0 + slope * slope), 0.02 * FoldHeight)
+      ASSERT_NEAR(
+        local.PointHeight[i], FoldHeight / std::sqrt(1.0 + slope * slope), 0.02 * FoldHeight)
         << "crest point at y = " << bowed.Mesh.Points(i, 1);
     }
   }
@@ -346,10 +362,12 @@ TEST(FeatureMetrics, FoldCarryingAPolypKeepsItsCrestCurvatureWhenStretched)
     const FeatureMetricsResult r = Measure(*s, Options(1.0));
     ASSERT_EQ(r.Features.size(), 3u);
     const FeatureShape& measured = r.Features[0].After;
-    Report(std::string(s == &before ? "rest" : "stretched") + " fold carrying a polyp: max curvature / crest",
+    Report(std::string(s == &before ? "rest" : "stretched") +
+        " fold carrying a polyp: max curvature / crest",
       measured.MaximumCurvature / (scale * fold.CrestCurvature));
     EXPECT_TRUE(measured.CurvatureFromInterior);
-    EXPECT_NEAR(measured.MaximumCurvature, scale * fold.CrestCurvature, 0.03 * scale * fold.CrestCurvature);
+    EXPECT_NEAR(
+      measured.MaximumCurvature, scale * fold.CrestCurvature, 0.03 * scale * fold.CrestCurvature);
   }
 }
 
@@ -373,9 +391,12 @@ TEST(FeatureMetrics, BeforeAfterChangePercent)
   EXPECT_NEAR(fold.ChangePercent.MaximumCurvature, expectedCurvatureChange, 0.5);
   EXPECT_NEAR(fold.ChangePercent.WidthAlongAxis, 20.0, 1e-6);
   EXPECT_NEAR(fold.ChangePercent.WidthAcrossAxis, 0.0, 1e-6);
-  EXPECT_NEAR(fold.ChangePercent.Diameter, 100.0 * (std::hypot(1.2 * FoldWidth, 20.0) / std::hypot(FoldWidth, 20.0) - 1.0), 1e-6);
+  EXPECT_NEAR(fold.ChangePercent.Diameter,
+    100.0 * (std::hypot(1.2 * FoldWidth, 20.0) / std::hypot(FoldWidth, 20.0) - 1.0), 1e-6);
   EXPECT_NEAR(fold.ChangePercent.MaximumCurvature,
-    100.0 * (fold.After.MaximumCurvature - fold.Before.MaximumCurvature) / fold.Before.MaximumCurvature, 1e-9);
+    100.0 * (fold.After.MaximumCurvature - fold.Before.MaximumCurvature) /
+      fold.Before.MaximumCurvature,
+    1e-9);
 
   // A polyp stretched by 16 % along the axis: its width grows 16 %, nothing else.
   const Labelled polypBefore = PolypDisc();
@@ -400,11 +421,14 @@ TEST(FeatureMetrics, DetectorFindsSyntheticFoldAndPolyp)
   // 2.6 mm) on the flat wall at (20, 0).
   const double capRadius = 3.0, capDepth = 1.5, capX = 20.0;
   const double capBase = std::sqrt(capRadius * capRadius - capDepth * capDepth);
-  const TriangleMesh mesh = HeightField(-20, 30, -10, 10, 201, 81, [&](double x, double y) {
-    const double rho2 = (x - capX) * (x - capX) + y * y;
-    const double cap = rho2 < capBase * capBase ? std::sqrt(capRadius * capRadius - rho2) - capDepth : 0.0;
-    return HalfSineFold(x, FoldStart, FoldWidth, FoldHeight) + cap;
-  });
+  const TriangleMesh mesh = HeightField(-20, 30, -10, 10, 201, 81,
+    [&](double x, double y)
+    {
+      const double rho2 = (x - capX) * (x - capX) + y * y;
+      const double cap =
+        rho2 < capBase * capBase ? std::sqrt(capRadius * capRadius - rho2) - capDepth : 0.0;
+      return HalfSineFold(x, FoldStart, FoldWidth, FoldHeight) + cap;
+    });
   SurfaceCurvatureOptions curvatureOptions;
   curvatureOptions.Radius = 1.0;
   const SurfaceCurvatureResult curvature = ComputeSurfaceCurvature(mesh, curvatureOptions);
@@ -419,7 +443,8 @@ TEST(FeatureMetrics, DetectorFindsSyntheticFoldAndPolyp)
     if (found.FeatureId[i] == 1)
     {
       ASSERT_EQ(found.FeatureType[i], FoldType);
-      ASSERT_TRUE(x > FoldStart && x < FoldStart + FoldWidth) << "fold point off the fold at x = " << x;
+      ASSERT_TRUE(x > FoldStart && x < FoldStart + FoldWidth)
+        << "fold point off the fold at x = " << x;
       ++foldFound;
     }
     else if (found.FeatureId[i] == 2)
@@ -443,7 +468,8 @@ TEST(FeatureMetrics, DetectorFindsSyntheticFoldAndPolyp)
       EXPECT_EQ(found.FeatureId[i], 2) << "the apex";
     }
   }
-  Report("detector: fraction of crest points in the fold", static_cast<double>(crestFound) / crestPoints);
+  Report("detector: fraction of crest points in the fold",
+    static_cast<double>(crestFound) / crestPoints);
   Report("detector: fold points", static_cast<double>(foldFound));
   Report("detector: polyp points", static_cast<double>(polypFound));
   EXPECT_EQ(crestFound, crestPoints);
@@ -452,7 +478,8 @@ TEST(FeatureMetrics, DetectorFindsSyntheticFoldAndPolyp)
   // it is measured from a plane through its own flanks (two strips beside a full-width fold
   // allow no quadric), so it looks lower; dilated by a quarter of its width it is whole again.
   FeatureMetricsOptions options = Options(1.0);
-  const FeatureMetricsResult r = ComputeFeatureMetrics(mesh, nullptr, found.FeatureId, found.FeatureType, options, &curvature);
+  const FeatureMetricsResult r =
+    ComputeFeatureMetrics(mesh, nullptr, found.FeatureId, found.FeatureType, options, &curvature);
   ASSERT_EQ(r.Features.size(), 2u);
   Report("detected fold height / h, undilated", r.Features[0].After.Height / FoldHeight);
   EXPECT_LT(r.Features[0].After.Height, 0.8 * FoldHeight);
@@ -463,15 +490,18 @@ TEST(FeatureMetrics, DetectorFindsSyntheticFoldAndPolyp)
   ASSERT_EQ(grown.NumberOfFolds, 1);
   ASSERT_EQ(grown.NumberOfPolyps, 1);
   EXPECT_EQ((grown.FeatureId.array() == 2).count(), polypFound) << "polyps were not dilated";
-  const FeatureMetricsResult whole = ComputeFeatureMetrics(mesh, nullptr, grown.FeatureId, grown.FeatureType, options, &curvature);
+  const FeatureMetricsResult whole =
+    ComputeFeatureMetrics(mesh, nullptr, grown.FeatureId, grown.FeatureType, options, &curvature);
   Report("detected fold height / h, dilated by w/4", whole.Features[0].After.Height / FoldHeight);
   EXPECT_NEAR(whole.Features[0].After.Height, FoldHeight, 0.01 * FoldHeight);
-  EXPECT_NEAR(whole.Features[0].After.MaximumCurvature, FoldHeight * Pi * Pi / (FoldWidth * FoldWidth),
+  EXPECT_NEAR(whole.Features[0].After.MaximumCurvature,
+    FoldHeight * Pi * Pi / (FoldWidth * FoldWidth),
     0.03 * FoldHeight * Pi * Pi / (FoldWidth * FoldWidth));
 
   // Orientation: with flipped triangles nothing bulges towards the normals until told so.
   const TriangleMesh flipped = FlipTriangles(mesh);
-  const SurfaceCurvatureResult flippedCurvature = ComputeSurfaceCurvature(flipped, curvatureOptions);
+  const SurfaceCurvatureResult flippedCurvature =
+    ComputeSurfaceCurvature(flipped, curvatureOptions);
   EXPECT_EQ(DetectFeatures(flipped, flippedCurvature, FeatureDetectionOptions()).NumberOfPolyps, 0);
   FeatureDetectionOptions against;
   against.FeaturesBulgeAgainstNormals = true;
@@ -512,24 +542,29 @@ TEST(FeatureMetrics, BadInputReportsProblemAndFix)
 {
   const Labelled s = FoldSheet();
   const FeatureMetricsOptions options = Options(1.5);
-  auto measure = [&](const TriangleMesh& mesh, const TriangleMesh* reference, const Eigen::VectorXi& ids,
-                   const Eigen::VectorXi& types, const FeatureMetricsOptions& o) {
-    return ThrownMessage([&] { ComputeFeatureMetrics(mesh, reference, ids, types, o); });
-  };
+  auto measure = [&](const TriangleMesh& mesh, const TriangleMesh* reference,
+                   const Eigen::VectorXi& ids, const Eigen::VectorXi& types,
+                   const FeatureMetricsOptions& o)
+  { return ThrownMessage([&] { ComputeFeatureMetrics(mesh, reference, ids, types, o); }); };
 
-  EXPECT_TRUE(Contains(measure(TriangleMesh(), nullptr, Eigen::VectorXi(), Eigen::VectorXi(), options), "empty"));
+  EXPECT_TRUE(Contains(
+    measure(TriangleMesh(), nullptr, Eigen::VectorXi(), Eigen::VectorXi(), options), "empty"));
 
   TriangleMesh smaller = s.Mesh;
   smaller.Points.conservativeResize(smaller.NumberOfPoints() - 1, 3);
   smaller.Triangles.conservativeResize(10, 3);
-  EXPECT_TRUE(Contains(measure(s.Mesh, &smaller, s.Ids, s.Types, options), "same points in the same order"));
+  EXPECT_TRUE(
+    Contains(measure(s.Mesh, &smaller, s.Ids, s.Types, options), "same points in the same order"));
 
-  EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, s.Ids.head(10), s.Types, options), "feature id array has 10 values"));
-  EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, s.Ids, s.Types.head(10), options), "feature type array has 10 values"));
+  EXPECT_TRUE(Contains(
+    measure(s.Mesh, nullptr, s.Ids.head(10), s.Types, options), "feature id array has 10 values"));
+  EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, s.Ids, s.Types.head(10), options),
+    "feature type array has 10 values"));
 
   Eigen::VectorXi negative = s.Ids;
   negative[5] = -2;
-  EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, negative, s.Types, options), "negative feature id"));
+  EXPECT_TRUE(
+    Contains(measure(s.Mesh, nullptr, negative, s.Types, options), "negative feature id"));
 
   Eigen::VectorXi mixed = s.Types;
   mixed[80] = PolypType; // x = 0, y = -10: on the fold
@@ -537,7 +572,8 @@ TEST(FeatureMetrics, BadInputReportsProblemAndFix)
   EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, s.Ids, mixed, options), "same type"));
 
   Eigen::VectorXi unknown = s.Types * 3;
-  EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, s.Ids, unknown, options), "type 1 (fold) or 2 (polyp)"));
+  EXPECT_TRUE(
+    Contains(measure(s.Mesh, nullptr, s.Ids, unknown, options), "type 1 (fold) or 2 (polyp)"));
 
   Eigen::VectorXi tiny = s.Ids;
   tiny[0] = 7; // a single-point feature in the corner
@@ -545,14 +581,16 @@ TEST(FeatureMetrics, BadInputReportsProblemAndFix)
   EXPECT_TRUE(Contains(tooFew, "feature 7 has only 1 point ")) << tooFew;
 
   const Eigen::VectorXi everything = Eigen::VectorXi::Ones(s.Mesh.NumberOfPoints());
-  EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, everything, everything, options), "surrounding points"));
+  EXPECT_TRUE(
+    Contains(measure(s.Mesh, nullptr, everything, everything, options), "surrounding points"));
 
   FeatureMetricsOptions zeroAxis = options;
   zeroAxis.StretchAxis.setZero();
   EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, s.Ids, s.Types, zeroAxis), "stretch axis is zero"));
   FeatureMetricsOptions normalAxis = options;
   normalAxis.StretchAxis = Eigen::Vector3d::UnitZ();
-  EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, s.Ids, s.Types, normalAxis), "perpendicular to the surface"));
+  EXPECT_TRUE(
+    Contains(measure(s.Mesh, nullptr, s.Ids, s.Types, normalAxis), "perpendicular to the surface"));
   FeatureMetricsOptions noRadius = options;
   noRadius.Curvature.Radius = 0.0;
   EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, s.Ids, s.Types, noRadius), "curvature radius"));
@@ -561,33 +599,41 @@ TEST(FeatureMetrics, BadInputReportsProblemAndFix)
   EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, s.Ids, s.Types, noRing), "base ring width"));
   FeatureMetricsOptions tinyRadius = options;
   tinyRadius.Curvature.Radius = 0.01;
-  EXPECT_TRUE(Contains(measure(s.Mesh, nullptr, s.Ids, s.Types, tinyRadius), "increase the curvature radius"));
+  EXPECT_TRUE(Contains(
+    measure(s.Mesh, nullptr, s.Ids, s.Types, tinyRadius), "increase the curvature radius"));
 
   TriangleMesh broken = s.Mesh;
   broken.Triangles(3, 1) = broken.Triangles(3, 0);
-  EXPECT_TRUE(Contains(measure(s.Mesh, &broken, s.Ids, s.Types, options), "reference surface is invalid"));
+  EXPECT_TRUE(
+    Contains(measure(s.Mesh, &broken, s.Ids, s.Types, options), "reference surface is invalid"));
 
-  const SurfaceCurvatureResult otherCurvature = ComputeSurfaceCurvature(Icosphere(1.0, 1), SurfaceCurvatureOptions());
-  EXPECT_TRUE(Contains(ThrownMessage([&] {
-    ComputeFeatureMetrics(s.Mesh, nullptr, s.Ids, s.Types, options, &otherCurvature);
-  }),
+  const SurfaceCurvatureResult otherCurvature =
+    ComputeSurfaceCurvature(Icosphere(1.0, 1), SurfaceCurvatureOptions());
+  EXPECT_TRUE(Contains(
+    ThrownMessage(
+      [&] { ComputeFeatureMetrics(s.Mesh, nullptr, s.Ids, s.Types, options, &otherCurvature); }),
     "another surface"));
 
   // Detector.
   EXPECT_TRUE(Contains(
-    ThrownMessage([&] { DetectFeatures(s.Mesh, otherCurvature, FeatureDetectionOptions()); }), "another surface"));
+    ThrownMessage([&] { DetectFeatures(s.Mesh, otherCurvature, FeatureDetectionOptions()); }),
+    "another surface"));
   const SurfaceCurvatureResult curvature = ComputeSurfaceCurvature(s.Mesh, options.Curvature);
   FeatureDetectionOptions badIndex;
   badIndex.FoldMinimumShapeIndex = 0.9;
-  EXPECT_TRUE(Contains(ThrownMessage([&] { DetectFeatures(s.Mesh, curvature, badIndex); }), "shape-index"));
+  EXPECT_TRUE(
+    Contains(ThrownMessage([&] { DetectFeatures(s.Mesh, curvature, badIndex); }), "shape-index"));
   FeatureDetectionOptions badGrow;
   badGrow.GrowFraction = 0.0;
-  EXPECT_TRUE(Contains(ThrownMessage([&] { DetectFeatures(s.Mesh, curvature, badGrow); }), "grow fraction"));
+  EXPECT_TRUE(
+    Contains(ThrownMessage([&] { DetectFeatures(s.Mesh, curvature, badGrow); }), "grow fraction"));
   FeatureDetectionOptions badDilation;
   badDilation.PolypDilation = -1.0;
-  EXPECT_TRUE(Contains(ThrownMessage([&] { DetectFeatures(s.Mesh, curvature, badDilation); }), "dilation"));
+  EXPECT_TRUE(
+    Contains(ThrownMessage([&] { DetectFeatures(s.Mesh, curvature, badDilation); }), "dilation"));
 
   // No features at all is not an error: an empty table.
-  EXPECT_TRUE(ComputeFeatureMetrics(s.Mesh, nullptr, Eigen::VectorXi::Zero(s.Mesh.NumberOfPoints()), Eigen::VectorXi(), options)
+  EXPECT_TRUE(ComputeFeatureMetrics(
+    s.Mesh, nullptr, Eigen::VectorXi::Zero(s.Mesh.NumberOfPoints()), Eigen::VectorXi(), options)
                 .Features.empty());
 }

@@ -1,5 +1,5 @@
-#include "SurfaceCurvature.h"
 #include "SanitizerBuild.h"
+#include "SurfaceCurvature.h"
 
 #include "CurvatureTestMeshes.h"
 
@@ -62,7 +62,8 @@ std::string ThrownMessage(const TriangleMesh& mesh, const SurfaceCurvatureOption
 /// The half-sine fold sheet: [-20, 20] x [-10, 10] mm, spacing 0.25 mm, h = 4, w = 16, x0 = -8.
 TriangleMesh FoldSheet()
 {
-  return HeightField(-20, 20, -10, 10, 161, 81, [](double x, double) { return HalfSineFold(x, -8.0, 16.0, 4.0); });
+  return HeightField(
+    -20, 20, -10, 10, 161, 81, [](double x, double) { return HalfSineFold(x, -8.0, 16.0, 4.0); });
 }
 
 } // namespace
@@ -91,7 +92,8 @@ TEST(SurfaceCurvature, SphereMeanAndPrincipalCurvaturesAreOneOverRadius)
   {
     ASSERT_GT(c.ShapeIndex[i], 0.99) << "a sphere with outward normals is a cap (+1)";
     ASSERT_NEAR(c.Curvedness[i], 1.0 / r, 0.02 / r);
-    ASSERT_GT(c.Normals.row(i).dot(sphere.Points.row(i).normalized()), 0.9999) << "normals follow the triangles: outward";
+    ASSERT_GT(c.Normals.row(i).dot(sphere.Points.row(i).normalized()), 0.9999)
+      << "normals follow the triangles: outward";
   }
 
   // Degree 4 absorbs the sphere's quartic term, the bias of degrees 2 and 3.
@@ -106,7 +108,8 @@ TEST(SurfaceCurvature, CylinderHasOneOverRadiusAcrossAndZeroAlong)
   const double r = 5.0, length = 20.0, radius = 1.5;
   const TriangleMesh cylinder = Cylinder(r, length, 0.25);
   const SurfaceCurvatureResult c = Curvature(cylinder, radius);
-  auto interior = [&](Eigen::Index i) { return cylinder.Points(i, 2) > radius && cylinder.Points(i, 2) < length - radius; };
+  auto interior = [&](Eigen::Index i)
+  { return cylinder.Points(i, 2) > radius && cylinder.Points(i, 2) < length - radius; };
   auto nearEnds = [&](Eigen::Index i) { return !interior(i); };
   const double k1Interior = WorstRelativeError(c.MaxPrincipalCurvature, 1.0 / r, interior);
   const double k1Ends = WorstRelativeError(c.MaxPrincipalCurvature, 1.0 / r, nearEnds);
@@ -164,7 +167,8 @@ TEST(SurfaceCurvature, HalfSineFoldCrestCurvature)
   SurfaceCurvatureOptions small;
   small.Radius = 1.0;
   const SurfaceCurvatureResult c1 = ComputeSurfaceCurvature(sheet, small);
-  Report("half-sine fold R=1: largest k1 anywhere / crest curvature", c1.MaxPrincipalCurvature.maxCoeff() / crest);
+  Report("half-sine fold R=1: largest k1 anywhere / crest curvature",
+    c1.MaxPrincipalCurvature.maxCoeff() / crest);
   EXPECT_LT(c1.MaxPrincipalCurvature.maxCoeff(), 1.03 * crest);
   small.BoundaryFitDegree = 3;
   EXPECT_GT(ComputeSurfaceCurvature(sheet, small).MaxPrincipalCurvature.maxCoeff(), 2.0 * crest)
@@ -182,7 +186,8 @@ TEST(SurfaceCurvature, HemisphericalPolypCapCurvature)
   const TriangleMesh mesh = HemisphereOnDisc(r, 10.0, spacing, &onPolyp);
   const SurfaceCurvatureResult c = Curvature(mesh, radius);
   // Points whose neighbourhood lies on the sphere only (higher than the radius above the disc).
-  auto cap = [&](Eigen::Index i) { return onPolyp[i] == 1 && mesh.Points(i, 2) > radius + spacing; };
+  auto cap = [&](Eigen::Index i)
+  { return onPolyp[i] == 1 && mesh.Points(i, 2) > radius + spacing; };
   const double k1Error = WorstRelativeError(c.MaxPrincipalCurvature, 1.0 / r, cap);
   const double k2Error = WorstRelativeError(c.MinPrincipalCurvature, 1.0 / r, cap);
   Report("hemisphere r=4 R=1 worst rel. error k1 on the cap", k1Error);
@@ -193,7 +198,8 @@ TEST(SurfaceCurvature, HemisphericalPolypCapCurvature)
   // The disc far from the polyp is flat.
   for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
   {
-    if (mesh.Points.row(i).head<2>().norm() > r + radius + spacing && mesh.Points.row(i).head<2>().norm() < 10.0 - radius)
+    if (mesh.Points.row(i).head<2>().norm() > r + radius + spacing &&
+      mesh.Points.row(i).head<2>().norm() < 10.0 - radius)
     {
       ASSERT_LT(c.Curvedness[i], 1e-6);
     }
@@ -203,14 +209,16 @@ TEST(SurfaceCurvature, HemisphericalPolypCapCurvature)
 TEST(SurfaceCurvature, ShapeIndexOfCapRidgeSaddleAndTheirFlips)
 {
   const double a = 10.0;
-  // z = (x^2 - y^2) / (2a): with normals +z it bends away from the normal along x and towards it along y.
-  const TriangleMesh saddle =
-    HeightField(-5, 5, -5, 5, 51, 51, [a](double x, double y) { return (x * x - y * y) / (2.0 * a); });
+  // z = (x^2 - y^2) / (2a): with normals +z it bends away from the normal along x and towards it
+  // along y.
+  const TriangleMesh saddle = HeightField(
+    -5, 5, -5, 5, 51, 51, [a](double x, double y) { return (x * x - y * y) / (2.0 * a); });
   const Eigen::Index centre = 25 * 51 + 25;
   ASSERT_NEAR(saddle.Points.row(centre).norm(), 0.0, 1e-12);
   const SurfaceCurvatureResult s = Curvature(saddle, 1.5);
   Report("saddle shape index at the centre", s.ShapeIndex[centre]);
-  Report("saddle rel. error of k1 = 1/a at the centre", std::abs(s.MaxPrincipalCurvature[centre] * a - 1.0));
+  Report("saddle rel. error of k1 = 1/a at the centre",
+    std::abs(s.MaxPrincipalCurvature[centre] * a - 1.0));
   EXPECT_NEAR(s.ShapeIndex[centre], 0.0, 0.01);
   EXPECT_NEAR(s.MaxPrincipalCurvature[centre], 1.0 / a, 0.02 / a);
   EXPECT_NEAR(s.MinPrincipalCurvature[centre], -1.0 / a, 0.02 / a);
@@ -243,11 +251,12 @@ TEST(SurfaceCurvature, RigidMotionLeavesEveryValueUnchanged)
   const SurfaceCurvatureResult a = Curvature(sheet, 1.5);
   const SurfaceCurvatureResult b = Curvature(moved, 1.5);
   double worst = 0.0;
-  for (const auto& pair : { std::make_pair(&a.MeanCurvature, &b.MeanCurvature),
-         std::make_pair(&a.GaussianCurvature, &b.GaussianCurvature),
-         std::make_pair(&a.MaxPrincipalCurvature, &b.MaxPrincipalCurvature),
-         std::make_pair(&a.MinPrincipalCurvature, &b.MinPrincipalCurvature),
-         std::make_pair(&a.ShapeIndex, &b.ShapeIndex), std::make_pair(&a.Curvedness, &b.Curvedness) })
+  for (const auto& pair :
+    { std::make_pair(&a.MeanCurvature, &b.MeanCurvature),
+      std::make_pair(&a.GaussianCurvature, &b.GaussianCurvature),
+      std::make_pair(&a.MaxPrincipalCurvature, &b.MaxPrincipalCurvature),
+      std::make_pair(&a.MinPrincipalCurvature, &b.MinPrincipalCurvature),
+      std::make_pair(&a.ShapeIndex, &b.ShapeIndex), std::make_pair(&a.Curvedness, &b.Curvedness) })
   {
     const double scale = pair.first->cwiseAbs().maxCoeff();
     ASSERT_GT(scale, 0.0);
@@ -258,11 +267,13 @@ TEST(SurfaceCurvature, RigidMotionLeavesEveryValueUnchanged)
   const Eigen::Matrix3d rotation = motion.linear();
   for (Eigen::Index i = 0; i < sheet.NumberOfPoints(); ++i)
   {
-    ASSERT_NEAR((rotation * a.Normals.row(i).transpose() - b.Normals.row(i).transpose()).norm(), 0.0, 1e-9);
+    ASSERT_NEAR(
+      (rotation * a.Normals.row(i).transpose() - b.Normals.row(i).transpose()).norm(), 0.0, 1e-9);
     if (a.MaxPrincipalCurvature[i] - a.MinPrincipalCurvature[i] > 1e-3)
     {
       // Principal directions are defined up to sign.
-      ASSERT_NEAR(std::abs((rotation * a.MaxPrincipalDirection.row(i).transpose()).dot(b.MaxPrincipalDirection.row(i))),
+      ASSERT_NEAR(std::abs((rotation * a.MaxPrincipalDirection.row(i).transpose())
+                             .dot(b.MaxPrincipalDirection.row(i))),
         1.0, 1e-9);
     }
   }
@@ -308,7 +319,8 @@ TEST(SurfaceCurvature, TooFewNeighboursAreReportedNotThrown)
   EXPECT_EQ(Curvature(sphere, 0.1).NumberOfFailedFits, sphere.NumberOfPoints());
 
   // 1.5 spacings on a grid: 9 points, enough for a quadric, not for the cubic asked for.
-  const TriangleMesh grid = HeightField(0, 10, 0, 10, 11, 11, [](double x, double y) { return 0.01 * (x * x + y * y); });
+  const TriangleMesh grid =
+    HeightField(0, 10, 0, 10, 11, 11, [](double x, double y) { return 0.01 * (x * x + y * y); });
   const int centre = 5 * 11 + 5;
   const SurfaceCurvatureResult reduced = Curvature(grid, 1.5);
   EXPECT_EQ(reduced.NeighbourCount[centre], 9);
@@ -360,7 +372,8 @@ TEST(SurfaceCurvature, ProgressIsReportedAndAbortStops)
   const TriangleMesh sphere = Icosphere(10.0, 5);
   SurfaceCurvatureOptions options;
   int calls = 0;
-  options.Progress = [&calls](double fraction) {
+  options.Progress = [&calls](double fraction)
+  {
     ++calls;
     return fraction < 0.5;
   };
@@ -374,13 +387,14 @@ TEST(SurfaceCurvature, HundredThousandVerticesTiming)
 {
   const int n = 317; // 100489 points, spacing 0.4 mm
   const double spacing = 0.4, side = spacing * (n - 1);
-  const TriangleMesh mesh =
-    HeightField(0, side, 0, side, n, n, [](double x, double y) { return 2.0 * std::sin(x / 7.0) * std::cos(y / 5.0); });
+  const TriangleMesh mesh = HeightField(0, side, 0, side, n, n,
+    [](double x, double y) { return 2.0 * std::sin(x / 7.0) * std::cos(y / 5.0); });
   SurfaceCurvatureOptions options;
   options.Radius = 1.5; // about 44 neighbours
   const auto start = std::chrono::steady_clock::now();
   const SurfaceCurvatureResult c = ComputeSurfaceCurvature(mesh, options);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds =
+    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   Report("100489 vertices, R = 1.5 mm (3.75 spacings), degree 3: seconds", seconds);
   Report("mean neighbourhood size", c.NeighbourCount.cast<double>().mean());
   EXPECT_EQ(c.NumberOfFailedFits, 0);
@@ -390,15 +404,18 @@ TEST(SurfaceCurvature, HundredThousandVerticesTiming)
   // The analytic curvature of the wave at a point away from the border.
   const Eigen::Index probe = 150 * n + 170;
   const double x = mesh.Points(probe, 0), y = mesh.Points(probe, 1);
-  const double zx = 2.0 / 7.0 * std::cos(x / 7.0) * std::cos(y / 5.0), zy = -0.4 * std::sin(x / 7.0) * std::sin(y / 5.0);
+  const double zx = 2.0 / 7.0 * std::cos(x / 7.0) * std::cos(y / 5.0),
+               zy = -0.4 * std::sin(x / 7.0) * std::sin(y / 5.0);
   const double zxx = -2.0 / 49.0 * std::sin(x / 7.0) * std::cos(y / 5.0);
   const double zyy = -2.0 / 25.0 * std::sin(x / 7.0) * std::cos(y / 5.0);
   const double zxy = -2.0 / 35.0 * std::cos(x / 7.0) * std::sin(y / 5.0);
   const double g = 1.0 + zx * zx + zy * zy;
   // Mean curvature of a graph, negated for the "bulging towards the normal" convention.
-  const double mean = -((1 + zy * zy) * zxx - 2 * zx * zy * zxy + (1 + zx * zx) * zyy) / (2.0 * std::pow(g, 1.5));
+  const double mean =
+    -((1 + zy * zy) * zxx - 2 * zx * zy * zxy + (1 + zx * zx) * zyy) / (2.0 * std::pow(g, 1.5));
   const double gauss = (zxx * zyy - zxy * zxy) / (g * g);
-  Report("wave: |mean - exact| / |exact|", std::abs(c.MeanCurvature[probe] - mean) / std::abs(mean));
+  Report(
+    "wave: |mean - exact| / |exact|", std::abs(c.MeanCurvature[probe] - mean) / std::abs(mean));
   EXPECT_NEAR(c.MeanCurvature[probe], mean, 0.02 * std::abs(mean));
   EXPECT_NEAR(c.GaussianCurvature[probe], gauss, 0.04 * std::abs(gauss));
 }

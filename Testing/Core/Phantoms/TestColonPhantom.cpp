@@ -54,8 +54,8 @@ struct Volume
     int ijk[3];
     for (int a = 0; a < 3; ++a)
     {
-      ijk[a] = std::clamp(static_cast<int>(std::lround((x[a] - s.Origin[a]) / s.Spacing[a])), 0,
-        s.Dimensions[a] - 1);
+      ijk[a] = std::clamp(
+        static_cast<int>(std::lround((x[a] - s.Origin[a]) / s.Spacing[a])), 0, s.Dimensions[a] - 1);
     }
     return this->Index(ijk[0], ijk[1], ijk[2]);
   }
@@ -343,7 +343,8 @@ TEST(ColonPhantom, FoldProfilesKeepHeightAndWidth)
       // One-sided slopes dR/ds at both bases (finite differences over 1e-5 mm).
       const double e = 1e-5;
       const double inside = (phantom.WallRadius(s0 + e, phi) - phantom.WallRadius(s0, phi)) / e;
-      const double insideEnd = (phantom.WallRadius(s0 + w, phi) - phantom.WallRadius(s0 + w - e, phi)) / e;
+      const double insideEnd =
+        (phantom.WallRadius(s0 + w, phi) - phantom.WallRadius(s0 + w - e, phi)) / e;
       const double outside = (phantom.WallRadius(s0, phi) - phantom.WallRadius(s0 - e, phi)) / e;
       EXPECT_NEAR(outside, 0.0, 1e-9);
       if (raised)
@@ -375,7 +376,8 @@ TEST(ColonPhantom, FoldProfilesKeepHeightAndWidth)
         const ColonFold& fold = spec.Folds[f.Id - 1];
         EXPECT_EQ(f.Height, fold.Height);
         EXPECT_EQ(f.Width, fold.Width);
-        EXPECT_NEAR((f.Center - phantom.CenterlinePoint(fold.ArcLength)).norm(), r0 - fold.Height, 1e-9);
+        EXPECT_NEAR(
+          (f.Center - phantom.CenterlinePoint(fold.ArcLength)).norm(), r0 - fold.Height, 1e-9);
       }
     }
   }
@@ -411,8 +413,10 @@ TEST(ColonPhantom, ExactSignedDistanceMatchesBruteForce)
         for (int j = 0; j < around; ++j)
         {
           const double psi = 2 * Pi * j / around;
-          const Eigen::Vector3d p = f.Center + f.Radius * Eigen::Vector3d(std::sin(theta) * std::cos(psi),
-            std::sin(theta) * std::sin(psi), std::cos(theta));
+          const Eigen::Vector3d p = f.Center +
+            f.Radius *
+              Eigen::Vector3d(
+                std::sin(theta) * std::cos(psi), std::sin(theta) * std::sin(psi), std::cos(theta));
           if (phantom.Query(p).ImplicitValue <= 1e-9)
           {
             spherePoints.push_back(p);
@@ -461,11 +465,12 @@ TEST(ColonPhantom, ExactSignedDistanceMatchesBruteForce)
         {
           SCOPED_TRACE("s = " + std::to_string(s) + ", phi = " + std::to_string(phi) +
             ", t = " + std::to_string(t));
-          const Eigen::Vector3d x = phantom.CenterlinePoint(s) + (phantom.WallRadius(s, phi) + t) * e;
+          const Eigen::Vector3d x =
+            phantom.CenterlinePoint(s) + (phantom.WallRadius(s, phi) + t) * e;
           const auto start = std::chrono::steady_clock::now();
           const double exact = phantom.ExactSignedDistance(x);
-          slowest = std::max(
-            slowest, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+          slowest = std::max(slowest,
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
           const bool tissue = phantom.ImplicitValue(x) > 0.0;
           EXPECT_EQ(exact > 0.0, tissue);
           const ColonWallQuery q = phantom.Query(x);
@@ -621,7 +626,8 @@ TEST(ColonPhantom, SignedDistanceApproximatesTheDistanceToTheWall)
           bool nearPolyp = false;
           for (const ColonFeature& feature : features)
           {
-            nearPolyp = nearPolyp || (feature.Type == 2 && (x - feature.Center).norm() < feature.Radius + 2.0);
+            nearPolyp = nearPolyp ||
+              (feature.Type == 2 && (x - feature.Center).norm() < feature.Radius + 2.0);
           }
           if (nearPolyp)
           {
@@ -768,7 +774,8 @@ TEST(ColonPhantom, MidValueCrossingLiesOnTheAnalyticWall)
           }
           for (const ColonFeature& feature : features)
           {
-            nearKink = nearKink || (feature.Type == 2 && (hit - feature.Center).norm() < feature.Radius + 1.5);
+            nearKink = nearKink ||
+              (feature.Type == 2 && (hit - feature.Center).norm() < feature.Radius + 1.5);
           }
           const double error = std::abs(v.Phantom.ExactSignedDistance(hit));
           const int cls[2] = { nearKink ? 2 : (inFold ? 1 : 0), 2 };
@@ -834,7 +841,8 @@ TEST(ColonPhantom, TrueCenterlineIsOnTheLumensAxis)
       {
         const double phi = m * Pi / 4;
         Eigen::Vector3d hit;
-        ASSERT_TRUE(v.Crossing(line.Points[n], std::cos(phi) * f.Normal + std::sin(phi) * f.Binormal, level, &hit));
+        ASSERT_TRUE(v.Crossing(
+          line.Points[n], std::cos(phi) * f.Normal + std::sin(phi) * f.Binormal, level, &hit));
         const double r = (hit - line.Points[n]).norm();
         lo = std::min(lo, r);
         hi = std::max(hi, r);
@@ -1014,7 +1022,8 @@ TEST(ColonPhantom, LabelsAtKnownPositions)
         if (id > 0 && id <= folds)
         {
           const ColonWallQuery q = v.Phantom.Query(x);
-          ASSERT_LE(std::abs(q.ArcLength - spec.Folds[id - 1].ArcLength), 0.5 * spec.Folds[id - 1].Width + 1e-9);
+          ASSERT_LE(std::abs(q.ArcLength - spec.Folds[id - 1].ArcLength),
+            0.5 * spec.Folds[id - 1].Width + 1e-9);
           ASSERT_LE(std::abs(q.SignedDistance), spec.LabelBand + 1e-9);
         }
         if (id > folds)
@@ -1044,7 +1053,8 @@ TEST(ColonPhantom, SharpBendPresetBendsWithTwiceTheLumenRadius)
     const double area2 = (b - a).cross(c - a).norm();
     if (area2 > 1e-12)
     {
-      smallest = std::min(smallest, (b - a).norm() * (c - b).norm() * (c - a).norm() / (2.0 * area2));
+      smallest =
+        std::min(smallest, (b - a).norm() * (c - b).norm() * (c - a).norm() / (2.0 * area2));
     }
   }
   EXPECT_NEAR(smallest, 2.0 * r0, 0.03 * r0);
@@ -1068,18 +1078,22 @@ TEST(ColonPhantom, AbortStopsGeneration)
   const ColonPhantom phantom(ColonPhantomPresetSpec(ColonPhantomPreset::Test));
   std::vector<float> hu(phantom.NumberOfVoxels());
   int calls = 0;
-  EXPECT_FALSE(phantom.GenerateVolume(hu.data(), nullptr, nullptr, [&](double fraction) {
-    EXPECT_GE(fraction, 0.0);
-    EXPECT_LE(fraction, 1.0);
-    return ++calls < 5;
-  }));
+  EXPECT_FALSE(phantom.GenerateVolume(hu.data(), nullptr, nullptr,
+    [&](double fraction)
+    {
+      EXPECT_GE(fraction, 0.0);
+      EXPECT_LE(fraction, 1.0);
+      return ++calls < 5;
+    }));
   EXPECT_EQ(calls, 5);
   double last = 0.0;
-  EXPECT_TRUE(phantom.GenerateVolume(hu.data(), nullptr, nullptr, [&](double fraction) {
-    EXPECT_GE(fraction, last);
-    last = fraction;
-    return true;
-  }));
+  EXPECT_TRUE(phantom.GenerateVolume(hu.data(), nullptr, nullptr,
+    [&](double fraction)
+    {
+      EXPECT_GE(fraction, last);
+      last = fraction;
+      return true;
+    }));
   EXPECT_GT(last, 0.5);
 }
 
@@ -1087,7 +1101,8 @@ TEST(ColonPhantom, AbortStopsGeneration)
 // bit for bit (noise included), for both body axes (z: Test, y: Sharp bend).
 TEST(ColonPhantom, SlabsJoinIntoTheVolume)
 {
-  for (const ColonPhantomPreset preset : { ColonPhantomPreset::Test, ColonPhantomPreset::SharpBend })
+  for (const ColonPhantomPreset preset :
+    { ColonPhantomPreset::Test, ColonPhantomPreset::SharpBend })
   {
     const ColonPhantom phantom(ColonPhantomPresetSpec(preset));
     const ColonPhantomSpec& spec = phantom.Spec();
@@ -1110,11 +1125,15 @@ TEST(ColonPhantom, SlabsJoinIntoTheVolume)
     EXPECT_EQ(id, slabId);
     EXPECT_EQ(type, slabType);
     EXPECT_GT(std::count(id.begin(), id.end(), 0), 0);
-    EXPECT_GT(*std::max_element(hu.begin(), hu.end()) - *std::min_element(hu.begin(), hu.end()), 500.0f);
+    EXPECT_GT(
+      *std::max_element(hu.begin(), hu.end()) - *std::min_element(hu.begin(), hu.end()), 500.0f);
 
-    EXPECT_THROW(phantom.GenerateSlices(-1, 2, slabHU.data(), nullptr, nullptr), std::invalid_argument);
-    EXPECT_THROW(phantom.GenerateSlices(nz - 4, 5, slabHU.data(), nullptr, nullptr), std::invalid_argument);
-    EXPECT_THROW(phantom.GenerateSlices(0, 0, slabHU.data(), nullptr, nullptr), std::invalid_argument);
+    EXPECT_THROW(
+      phantom.GenerateSlices(-1, 2, slabHU.data(), nullptr, nullptr), std::invalid_argument);
+    EXPECT_THROW(
+      phantom.GenerateSlices(nz - 4, 5, slabHU.data(), nullptr, nullptr), std::invalid_argument);
+    EXPECT_THROW(
+      phantom.GenerateSlices(0, 0, slabHU.data(), nullptr, nullptr), std::invalid_argument);
     EXPECT_THROW(phantom.GenerateSlices(0, 1, nullptr, nullptr, nullptr), std::invalid_argument);
   }
 }
@@ -1132,15 +1151,26 @@ TEST(ColonPhantom, InvalidSpecsThrow)
   } cases[] = {
     { [](ColonPhantomSpec& s) { s.Dimensions[0] = 0; }, "zero-size volume" },
     { [](ColonPhantomSpec& s) { s.Dimensions[2] = -5; }, "zero-size volume" },
-    { [](ColonPhantomSpec& s) { s.Dimensions = { { 4, 80, 100 } }; }, "too small" },
+    { [](ColonPhantomSpec& s) {
+       s.Dimensions = { { 4, 80, 100 } };
+     },
+      "too small" },
     { [](ColonPhantomSpec& s) { s.Spacing[1] = 0.0; }, "Spacing must be positive" },
     { [](ColonPhantomSpec& s) { s.Spacing[2] = -1.0; }, "Spacing must be positive" },
     { [=](ColonPhantomSpec& s) { s.Spacing[0] = nan; }, "Spacing must be positive" },
     { [=](ColonPhantomSpec& s) { s.Origin[1] = inf; }, "Origin must be finite" },
-    { [](ColonPhantomSpec& s) { s.Dimensions = { { 2000, 2000, 1000 } }; }, "voxels, more than the limit" },
+    { [](ColonPhantomSpec& s) {
+       s.Dimensions = { { 2000, 2000, 1000 } };
+     },
+      "voxels, more than the limit" },
     { [](ColonPhantomSpec& s) { s.LumenRadius = 0.0; }, "LumenRadius must be positive" },
     { [](ColonPhantomSpec& s) { s.LumenRadius = 26.0; }, "too big for the volume" },
-    { [](ColonPhantomSpec& s) { s.Dimensions = { { 30, 30, 100 } }; s.Folds.clear(); s.Polyps.clear(); },
+    { [](ColonPhantomSpec& s)
+      {
+        s.Dimensions = { { 30, 30, 100 } };
+        s.Folds.clear();
+        s.Polyps.clear();
+      },
       "too big for the volume" },
     { [](ColonPhantomSpec& s) { s.Polyps[0].Radius = 0.0; }, "radius must be positive" },
     { [](ColonPhantomSpec& s) { s.Polyps[1].Radius = -2.0; }, "radius must be positive" },
@@ -1154,19 +1184,33 @@ TEST(ColonPhantom, InvalidSpecsThrow)
     { [=](ColonPhantomSpec& s) { s.TissueHU = nan; }, "HU values must be finite" },
     { [](ColonPhantomSpec& s) { s.NoiseSigma = -1.0; }, "NoiseSigma" },
     { [](ColonPhantomSpec& s) { s.BlurSigma = -0.1; }, "BlurSigma" },
-    { [](ColonPhantomSpec& s) { s.Spacing = { { 4.5, 4.5, 4.5 } }; s.Dimensions = { { 20, 20, 25 } }; },
+    { [](ColonPhantomSpec& s)
+      {
+        s.Spacing = { { 4.5, 4.5, 4.5 } };
+        s.Dimensions = { { 20, 20, 25 } };
+      },
       "coarser than" },
     { [](ColonPhantomSpec& s) { s.Folds[0].ArcLength = 1.0; }, "outside the colon" },
-    { [](ColonPhantomSpec& s) { s.Folds[1].ArcLength = s.Folds[0].ArcLength + 4.0; s.Folds[1].AngularExtent = 1.0; },
+    { [](ColonPhantomSpec& s)
+      {
+        s.Folds[1].ArcLength = s.Folds[0].ArcLength + 4.0;
+        s.Folds[1].AngularExtent = 1.0;
+      },
       "overlap" },
     { [](ColonPhantomSpec& s) { s.Polyps[0].ArcLength = -10.0; }, "outside the colon" },
-    { [](ColonPhantomSpec& s) { s.Polyps[0].ArcLength = s.Folds[0].ArcLength; }, "declared on the wall" },
+    { [](ColonPhantomSpec& s) { s.Polyps[0].ArcLength = s.Folds[0].ArcLength; },
+      "declared on the wall" },
     { [](ColonPhantomSpec& s) { s.Polyps[1].ArcLength += 3.5; }, "crest" },
     { [](ColonPhantomSpec& s) { s.Polyps[2].ArcLength = s.Folds[3].ArcLength; }, "side" },
-    { [](ColonPhantomSpec& s) { s.Polyps[1].Angle = s.Polyps[2].Angle; s.Polyps[1].ArcLength = s.Folds[3].ArcLength; },
+    { [](ColonPhantomSpec& s)
+      {
+        s.Polyps[1].Angle = s.Polyps[2].Angle;
+        s.Polyps[1].ArcLength = s.Folds[3].ArcLength;
+      },
       "overlap" },
     { [](ColonPhantomSpec& s) { s.NumberOfThreads = -1; }, "NumberOfThreads" },
-    { [](ColonPhantomSpec& s) { s.FoldProfile = static_cast<ColonFoldProfile>(2); }, "unknown fold profile" },
+    { [](ColonPhantomSpec& s) { s.FoldProfile = static_cast<ColonFoldProfile>(2); },
+      "unknown fold profile" },
   };
   for (const auto& c : cases)
   {

@@ -51,7 +51,8 @@ std::vector<FoldPhantomSpec> AllSpecs()
 struct Quality
 {
   double MinAngleDegrees = 180.0;
-  double MaxAspectRatio = 0.0; ///< longest edge / shortest altitude-based measure: l_max^2 / (2 A) * sqrt(3)/2
+  double MaxAspectRatio =
+    0.0; ///< longest edge / shortest altitude-based measure: l_max^2 / (2 A) * sqrt(3)/2
   double MinArea = std::numeric_limits<double>::max();
 };
 
@@ -153,8 +154,8 @@ TEST(FoldPhantom, EveryVertexLiesOnTheAnalyticSurface)
       if (p.FeatureType[v] == FeaturePolyp)
       {
         const PolypSpec& polyp = spec.Polyps[p.FeatureId[v] - nf - 1];
-        worstSphere = std::max(worstSphere,
-          std::abs((x - PolypCenter(spec, polyp)).norm() - polyp.Radius));
+        worstSphere =
+          std::max(worstSphere, std::abs((x - PolypCenter(spec, polyp)).norm() - polyp.Radius));
         if (touchesWall[v]) // the rim is on the wall too
           worstRim = std::max(worstRim, wallError);
       }
@@ -279,7 +280,8 @@ TEST(FoldPhantom, MeshIsAWellShapedManifoldWithoutDuplicates)
         EXPECT_TRUE(onBorder) << "open edge inside the sheet at " << a.transpose();
       }
     }
-    EXPECT_EQ(m.NumberOfPoints() - static_cast<Eigen::Index>(use.size()) + m.NumberOfTriangles(), 1);
+    EXPECT_EQ(
+      m.NumberOfPoints() - static_cast<Eigen::Index>(use.size()) + m.NumberOfTriangles(), 1);
 
     // Every vertex is used, and no two vertices coincide.
     std::vector<bool> used(m.NumberOfPoints(), false);
@@ -309,7 +311,8 @@ TEST(FoldPhantom, TrianglesFaceTheLumen)
     for (Eigen::Index t = 0; t < p.Mesh.NumberOfTriangles(); ++t)
     {
       const int a = p.Mesh.Triangles(t, 0), b = p.Mesh.Triangles(t, 1), c = p.Mesh.Triangles(t, 2);
-      const Eigen::Vector3d n = (Point(p, b) - Point(p, a)).cross(Point(p, c) - Point(p, a)).normalized();
+      const Eigen::Vector3d n =
+        (Point(p, b) - Point(p, a)).cross(Point(p, c) - Point(p, a)).normalized();
       const Eigen::Vector3d vertexNormals =
         (p.Normals.row(a) + p.Normals.row(b) + p.Normals.row(c)).transpose();
       wrong += n.dot(vertexNormals) <= 0.0;
@@ -412,7 +415,10 @@ TEST(FoldPhantom, PartialFoldTapersSmoothlyToZero)
   EXPECT_NEAR(FoldPhantomHeight(spec, xc, low + 0.5 * taper), 0.5 * f.Height, 1e-12);
   const double e = 1e-4;
   EXPECT_LT(FoldPhantomHeight(spec, xc, low + e) / e, 1e-3);
-  EXPECT_LT(std::abs(FoldPhantomHeight(spec, xc, low + taper) - FoldPhantomHeight(spec, xc, low + taper - e)) / e, 1e-3);
+  EXPECT_LT(std::abs(FoldPhantomHeight(spec, xc, low + taper) -
+              FoldPhantomHeight(spec, xc, low + taper - e)) /
+      e,
+    1e-3);
   // The mesh follows it: nothing raised outside the span, and fold labels only inside it.
   const FoldPhantom p = GenerateFoldPhantom(spec);
   for (Eigen::Index v = 0; v < p.Mesh.NumberOfPoints(); ++v)
@@ -469,33 +475,86 @@ TEST(FoldPhantom, RejectsEachKindOfBadSpec)
   const FoldPhantomSpec good = PaperFig2aSpec();
   FoldPhantomSpec s;
 
-  s = good; s.LengthX = -80.0;  ExpectRejected(s, "sheet length (x) must be a positive");
-  s = good; s.WidthY = 0.0;     ExpectRejected(s, "sheet width (y) must be a positive");
-  s = good; s.LengthX = inf;    ExpectRejected(s, "sheet length");
-  s = good; s.Spacing = 0.0;    ExpectRejected(s, "mesh spacing must be a positive");
-  s = good; s.Spacing = nan;    ExpectRejected(s, "mesh spacing must be a positive");
-  s = good; s.Spacing = 0.003;  ExpectRejected(s, "million vertices");
-  s = good; s.Spacing = 2.5;    ExpectRejected(s, "too coarse for Polyp 1");
-  s = good; s.Polyps.clear(); s.Spacing = 6.0; ExpectRejected(s, "too coarse for Fold 1");
-  s = good; s.Polyps.clear(); s.Spacing = 25.0; ExpectRejected(s, "larger than a quarter of the sheet");
+  s = good;
+  s.LengthX = -80.0;
+  ExpectRejected(s, "sheet length (x) must be a positive");
+  s = good;
+  s.WidthY = 0.0;
+  ExpectRejected(s, "sheet width (y) must be a positive");
+  s = good;
+  s.LengthX = inf;
+  ExpectRejected(s, "sheet length");
+  s = good;
+  s.Spacing = 0.0;
+  ExpectRejected(s, "mesh spacing must be a positive");
+  s = good;
+  s.Spacing = nan;
+  ExpectRejected(s, "mesh spacing must be a positive");
+  s = good;
+  s.Spacing = 0.003;
+  ExpectRejected(s, "million vertices");
+  s = good;
+  s.Spacing = 2.5;
+  ExpectRejected(s, "too coarse for Polyp 1");
+  s = good;
+  s.Polyps.clear();
+  s.Spacing = 6.0;
+  ExpectRejected(s, "too coarse for Fold 1");
+  s = good;
+  s.Polyps.clear();
+  s.Spacing = 25.0;
+  ExpectRejected(s, "larger than a quarter of the sheet");
 
-  s = good; s.Folds[0].Width = 0.0;    ExpectRejected(s, "Fold 1's width must be a positive");
-  s = good; s.Folds[0].Height = -5.0;  ExpectRejected(s, "Fold 1's height must be a positive");
-  s = good; s.Folds[0].Position = nan; ExpectRejected(s, "Fold 1 has a non-finite position");
-  s = good; s.Folds[0].Width = 100.0;  ExpectRejected(s, "Fold 1 is wider");
-  s = good; s.Folds[0].Position = 70.0; ExpectRejected(s, "outside the sheet");
-  s = good; s.Folds[0].Extent = 0.0;   ExpectRejected(s, "extent must be a fraction");
-  s = good; s.Folds[0].Extent = 1.5;   ExpectRejected(s, "extent must be a fraction");
-  s = good; s.Folds[0].Extent = 0.5; s.Folds[0].CenterY = 5.0; ExpectRejected(s, "spans y");
-  s = good; s.Folds.push_back(FoldSpec{ 50.0, 10.0, 3.0, 1.0, -1.0 }); ExpectRejected(s, "Folds 1 and 2 overlap");
+  s = good;
+  s.Folds[0].Width = 0.0;
+  ExpectRejected(s, "Fold 1's width must be a positive");
+  s = good;
+  s.Folds[0].Height = -5.0;
+  ExpectRejected(s, "Fold 1's height must be a positive");
+  s = good;
+  s.Folds[0].Position = nan;
+  ExpectRejected(s, "Fold 1 has a non-finite position");
+  s = good;
+  s.Folds[0].Width = 100.0;
+  ExpectRejected(s, "Fold 1 is wider");
+  s = good;
+  s.Folds[0].Position = 70.0;
+  ExpectRejected(s, "outside the sheet");
+  s = good;
+  s.Folds[0].Extent = 0.0;
+  ExpectRejected(s, "extent must be a fraction");
+  s = good;
+  s.Folds[0].Extent = 1.5;
+  ExpectRejected(s, "extent must be a fraction");
+  s = good;
+  s.Folds[0].Extent = 0.5;
+  s.Folds[0].CenterY = 5.0;
+  ExpectRejected(s, "spans y");
+  s = good;
+  s.Folds.push_back(FoldSpec{ 50.0, 10.0, 3.0, 1.0, -1.0 });
+  ExpectRejected(s, "Folds 1 and 2 overlap");
 
-  s = good; s.Polyps[0].Radius = -4.0;  ExpectRejected(s, "Polyp 1's radius must be a positive");
-  s = good; s.Polyps[1].CenterX = nan;  ExpectRejected(s, "Polyp 2 has a non-finite centre");
-  s = good; s.Polyps[0].CenterX = 2.0;  ExpectRejected(s, "reaches outside the sheet");
-  s = good; s.Polyps[0].CenterY = 39.0; ExpectRejected(s, "reaches outside the sheet");
-  s = good; s.Polyps[0].CenterX = 90.0; ExpectRejected(s, "reaches outside the sheet");
-  s = good; s.Polyps.push_back(PolypSpec{ 26.0, 22.0, 3.0 }); ExpectRejected(s, "Polyps 1 and 3 are too close");
+  s = good;
+  s.Polyps[0].Radius = -4.0;
+  ExpectRejected(s, "Polyp 1's radius must be a positive");
+  s = good;
+  s.Polyps[1].CenterX = nan;
+  ExpectRejected(s, "Polyp 2 has a non-finite centre");
+  s = good;
+  s.Polyps[0].CenterX = 2.0;
+  ExpectRejected(s, "reaches outside the sheet");
+  s = good;
+  s.Polyps[0].CenterY = 39.0;
+  ExpectRejected(s, "reaches outside the sheet");
+  s = good;
+  s.Polyps[0].CenterX = 90.0;
+  ExpectRejected(s, "reaches outside the sheet");
+  s = good;
+  s.Polyps.push_back(PolypSpec{ 26.0, 22.0, 3.0 });
+  ExpectRejected(s, "Polyps 1 and 3 are too close");
   // A narrow fold passing through a polyp: the sphere dips under the fold and re-emerges.
-  s = good; s.Folds[0] = FoldSpec{ 39.0, 4.0, 5.0, 1.0, -1.0 }; s.Polyps[1] = PolypSpec{ 38.0, 20.0, 5.0 };
+  s = good;
+  s.Folds[0] = FoldSpec{ 39.0, 4.0, 5.0, 1.0, -1.0 };
+  s.Polyps[1] = PolypSpec{ 38.0, 20.0, 5.0 };
   ExpectRejected(s, "does not rest on the wall as one cap");
 }

@@ -20,7 +20,8 @@ namespace
 {
 using testmesh::StructuredSheet;
 
-TriangleMesh Sheet(double length, double width, double spacing,
+TriangleMesh Sheet(
+  double length, double width, double spacing,
   const std::function<double(double, double)>& height = [](double, double) { return 0.0; })
 {
   return StructuredSheet(length, width, spacing, height);
@@ -78,7 +79,8 @@ TEST(QuasistaticSolver, PatchTestGivesUniformStrain)
     const double maxDeviation = std::max((r.TriangleStretches.col(0).array() - s).abs().maxCoeff(),
       (r.TriangleStretches.col(1).array() - 1.0).abs().maxCoeff());
     std::cout << (mode == StretchLoadMode::EndForces ? "end forces" : "prescribed")
-              << ": patch test, largest deviation of a principal stretch from (1.2, 1) " << maxDeviation << "\n";
+              << ": patch test, largest deviation of a principal stretch from (1.2, 1) "
+              << maxDeviation << "\n";
     EXPECT_LT(maxDeviation, 1e-10);
     EXPECT_LT((r.PointStretches.col(0).array() - s).abs().maxCoeff(), 1e-10);
     EXPECT_LT(r.Displacement.col(2).cwiseAbs().maxCoeff(), 1e-12);
@@ -113,11 +115,13 @@ TEST(QuasistaticSolver, UniaxialStripForceAndWidth)
     const QuasistaticStretchResult forced = RunQuasistaticStretch(mesh, o);
     ExpectOk(forced);
     worstStretch = std::max(worstStretch, std::abs(forced.Log.back().SeparationRatio / s - 1.0));
-    worstStretch = std::max(worstStretch, (forced.TriangleStretches.col(0).array() / s - 1.0).abs().maxCoeff());
+    worstStretch =
+      std::max(worstStretch, (forced.TriangleStretches.col(0).array() / s - 1.0).abs().maxCoeff());
     const double forcedWidth = forced.Points.col(1).maxCoeff() - forced.Points.col(1).minCoeff();
     worstWidth = std::max(worstWidth, std::abs(forcedWidth / W - 1.0));
   }
-  std::cout << "uniaxial strip: worst relative error of the end force " << worstForce << ", of the stretch under "
+  std::cout << "uniaxial strip: worst relative error of the end force " << worstForce
+            << ", of the stretch under "
             << "force " << worstStretch << ", of the width " << worstWidth << "\n";
   EXPECT_LT(worstForce, 1e-6);
   EXPECT_LT(worstStretch, 1e-6);
@@ -128,7 +132,8 @@ TEST(QuasistaticSolver, ArbitraryAxisGivesTheSameForce)
 {
   // The strip rotated in space and stretched along its own (rotated) axis.
   const TriangleMesh flat = Sheet(20.0, 4.0, 1.0);
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.9, Eigen::Vector3d(1, -2, 0.5).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+    Eigen::AngleAxisd(0.9, Eigen::Vector3d(1, -2, 0.5).normalized()).toRotationMatrix();
   TriangleMesh rotated = flat;
   rotated.Points = flat.Points * R.transpose();
   QuasistaticStretchOptions o = FixedLoad(StretchLoadMode::PrescribedStretch);
@@ -200,7 +205,8 @@ TEST(QuasistaticSolver, StopRuleRefinesAnOvershootingStep)
   EXPECT_GE(overshoots, 1);
   EXPECT_GE(r.Log.back().StretchPercentile, o.StopStretch);
   EXPECT_LE(r.Log.back().StretchPercentile, o.StopStretch + 0.25 * (o.StopStretch - 1.0));
-  EXPECT_NEAR(r.TriangleStretches.col(0).maxCoeff(), r.Log.back().StretchPercentile, 1e-9); // uniform
+  EXPECT_NEAR(
+    r.TriangleStretches.col(0).maxCoeff(), r.Log.back().StretchPercentile, 1e-9); // uniform
   // Rest, step 1, then the refined states (an undershoot may be kept on the way to the stop).
   EXPECT_GE(r.StepPoints.size(), 3u);
   EXPECT_LE(r.StepPoints.size(), 6u);
@@ -210,7 +216,9 @@ TEST(QuasistaticSolver, BadInputGivesAnErrorStatus)
 {
   const TriangleMesh good = Sheet(10.0, 4.0, 1.0);
   const QuasistaticStretchOptions defaults = FixedLoad(StretchLoadMode::EndForces);
-  auto expectError = [](const TriangleMesh& mesh, const QuasistaticStretchOptions& o, const std::string& words) {
+  auto expectError =
+    [](const TriangleMesh& mesh, const QuasistaticStretchOptions& o, const std::string& words)
+  {
     const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, o);
     EXPECT_EQ(r.Status, StretchStatus::Error) << words;
     EXPECT_NE(r.Message.find(words), std::string::npos) << "message: " << r.Message;
@@ -220,8 +228,8 @@ TEST(QuasistaticSolver, BadInputGivesAnErrorStatus)
   nan.Points(7, 1) = std::nan("");
   expectError(nan, defaults, "NaN");
   TriangleMesh zeroArea = good;
-  zeroArea.Points.row(zeroArea.Triangles(3, 2)) =
-    0.5 * (zeroArea.Points.row(zeroArea.Triangles(3, 0)) + zeroArea.Points.row(zeroArea.Triangles(3, 1)));
+  zeroArea.Points.row(zeroArea.Triangles(3, 2)) = 0.5 *
+    (zeroArea.Points.row(zeroArea.Triangles(3, 0)) + zeroArea.Points.row(zeroArea.Triangles(3, 1)));
   expectError(zeroArea, defaults, "zero area");
   TriangleMesh duplicate = good;
   duplicate.Triangles.conservativeResize(good.NumberOfTriangles() + 1, 3);
@@ -231,8 +239,8 @@ TEST(QuasistaticSolver, BadInputGivesAnErrorStatus)
   nonManifold.Points.conservativeResize(good.NumberOfPoints() + 1, 3);
   nonManifold.Points.row(good.NumberOfPoints()) << 5.3, 2.2, 1.0;
   nonManifold.Triangles.conservativeResize(good.NumberOfTriangles() + 1, 3);
-  nonManifold.Triangles.row(good.NumberOfTriangles()) << good.Triangles(20, 0), good.Triangles(20, 1),
-    static_cast<int>(good.NumberOfPoints());
+  nonManifold.Triangles.row(good.NumberOfTriangles()) << good.Triangles(20, 0),
+    good.Triangles(20, 1), static_cast<int>(good.NumberOfPoints());
   expectError(nonManifold, defaults, "non-manifold");
   TriangleMesh outOfRange = good;
   outOfRange.Triangles(2, 1) = 1000;
@@ -275,22 +283,44 @@ TEST(QuasistaticSolver, BadInputGivesAnErrorStatus)
   o.YoungModulus = -1.0;
   expectError(good, o, "Young");
   // Every other option out of its range, each with its own message.
-  const std::vector<std::pair<std::function<void(QuasistaticStretchOptions&)>, std::string>> badOptions = {
-    { [](QuasistaticStretchOptions& b) { b.YoungModulus = std::nan(""); }, "Young" },
-    { [](QuasistaticStretchOptions& b) { b.Thickness = 0.0; }, "thickness" },
-    { [](QuasistaticStretchOptions& b) { b.BendingLength = -0.1; }, "bending length" },
-    { [](QuasistaticStretchOptions& b) { b.Axis = Eigen::Vector3d(std::nan(""), 0.0, 0.0); }, "not finite" },
-    { [](QuasistaticStretchOptions& b) { b.EndForce = -1.0; }, "end force" },
-    { [](QuasistaticStretchOptions& b) { b.NumberOfLoadSteps = 0; }, "number of load steps" },
-    { [](QuasistaticStretchOptions& b) { b.AutomaticStop = true; b.StopStretch = 1.0; }, "stop stretch" },
-    { [](QuasistaticStretchOptions& b) { b.AutomaticStop = true; b.StopPercentile = 0.0; }, "stop percentile" },
-    { [](QuasistaticStretchOptions& b) { b.Tolerance = 0.0; }, "tolerance" },
-    { [](QuasistaticStretchOptions& b) { b.MaximumNewtonIterations = 0; }, "Newton iterations" },
-    { [](QuasistaticStretchOptions& b) { b.DampingFloor = 1.0; }, "damping floor" },
-    { [](QuasistaticStretchOptions& b) { b.MaximumStepRefinements = 31; }, "step refinements" },
-    { [](QuasistaticStretchOptions& b) { b.Inertial = true; b.Density = 0.0; }, "inertial mode" },
-    { [](QuasistaticStretchOptions& b) { b.Inertial = true; b.Duration = -1.0; }, "inertial mode" },
-  };
+  const std::vector<std::pair<std::function<void(QuasistaticStretchOptions&)>, std::string>>
+    badOptions = {
+      { [](QuasistaticStretchOptions& b) { b.YoungModulus = std::nan(""); }, "Young" },
+      { [](QuasistaticStretchOptions& b) { b.Thickness = 0.0; }, "thickness" },
+      { [](QuasistaticStretchOptions& b) { b.BendingLength = -0.1; }, "bending length" },
+      { [](QuasistaticStretchOptions& b) { b.Axis = Eigen::Vector3d(std::nan(""), 0.0, 0.0); },
+        "not finite" },
+      { [](QuasistaticStretchOptions& b) { b.EndForce = -1.0; }, "end force" },
+      { [](QuasistaticStretchOptions& b) { b.NumberOfLoadSteps = 0; }, "number of load steps" },
+      { [](QuasistaticStretchOptions& b)
+        {
+          b.AutomaticStop = true;
+          b.StopStretch = 1.0;
+        },
+        "stop stretch" },
+      { [](QuasistaticStretchOptions& b)
+        {
+          b.AutomaticStop = true;
+          b.StopPercentile = 0.0;
+        },
+        "stop percentile" },
+      { [](QuasistaticStretchOptions& b) { b.Tolerance = 0.0; }, "tolerance" },
+      { [](QuasistaticStretchOptions& b) { b.MaximumNewtonIterations = 0; }, "Newton iterations" },
+      { [](QuasistaticStretchOptions& b) { b.DampingFloor = 1.0; }, "damping floor" },
+      { [](QuasistaticStretchOptions& b) { b.MaximumStepRefinements = 31; }, "step refinements" },
+      { [](QuasistaticStretchOptions& b)
+        {
+          b.Inertial = true;
+          b.Density = 0.0;
+        },
+        "inertial mode" },
+      { [](QuasistaticStretchOptions& b)
+        {
+          b.Inertial = true;
+          b.Duration = -1.0;
+        },
+        "inertial mode" },
+    };
   for (const auto& [spoil, words] : badOptions)
   {
     o = defaults;
@@ -350,8 +380,10 @@ TEST(QuasistaticSolver, AbortAndUnconvergedStepKeepTheLastGoodState)
   needled.Points(27, 0) = needled.Points(28, 0) - 1e-3;
   const QuasistaticStretchResult withNeedles = RunQuasistaticStretch(needled, o);
   ASSERT_EQ(withNeedles.Status, StretchStatus::UnconvergedStep);
-  EXPECT_NE(withNeedles.Message.find("needle triangle(s)"), std::string::npos) << withNeedles.Message;
-  EXPECT_NE(withNeedles.Message.find("Minimum Edge Length"), std::string::npos) << withNeedles.Message;
+  EXPECT_NE(withNeedles.Message.find("needle triangle(s)"), std::string::npos)
+    << withNeedles.Message;
+  EXPECT_NE(withNeedles.Message.find("Minimum Edge Length"), std::string::npos)
+    << withNeedles.Message;
 }
 
 TEST(QuasistaticSolver, SpatialInvarianceQuasistaticNotInertial)
@@ -364,7 +396,8 @@ TEST(QuasistaticSolver, SpatialInvarianceQuasistaticNotInertial)
   spec.Spacing = 0.5;
   spec.Polyps = { { 14.0, 8.0, 2.0 }, { 32.0, 8.0, 2.0 } };
   const FoldPhantom phantom = GenerateFoldPhantom(spec);
-  auto width = [&phantom](const PointMatrix& p, int id) {
+  auto width = [&phantom](const PointMatrix& p, int id)
+  {
     double lo = 1e300, hi = -1e300;
     for (Eigen::Index i = 0; i < p.rows(); ++i)
     {
@@ -397,8 +430,9 @@ TEST(QuasistaticSolver, SpatialInvarianceQuasistaticNotInertial)
   const double dd1 = width(dynamic.Points, 1) - w1, dd2 = width(dynamic.Points, 2) - w2;
   const double gapQuasi = std::abs(dq1 - dq2) / std::abs(dq1);
   const double gapDynamic = std::abs(dd1 - dd2) / std::max(std::abs(dd1), std::abs(dd2));
-  std::cout << "polyp width change (mm): quasistatic " << dq1 << " vs " << dq2 << " (gap " << 100 * gapQuasi
-            << " %), inertial " << dd1 << " vs " << dd2 << " (gap " << 100 * gapDynamic << " %)\n";
+  std::cout << "polyp width change (mm): quasistatic " << dq1 << " vs " << dq2 << " (gap "
+            << 100 * gapQuasi << " %), inertial " << dd1 << " vs " << dd2 << " (gap "
+            << 100 * gapDynamic << " %)\n";
   EXPECT_GT(std::abs(dq1), 0.02); // the polyps did widen
   EXPECT_LT(gapQuasi, 0.01);
   EXPECT_GT(gapDynamic, 0.2);
@@ -423,7 +457,8 @@ TEST(QuasistaticSolver, FoldFlattensAtTheAutomaticStopWhileAFlatPolypKeepsItsWid
   ExpectOk(r);
   EXPECT_TRUE(r.StoppedAutomatically) << r.Message;
 
-  auto foldHeight = [&](const PointMatrix& p) {
+  auto foldHeight = [&](const PointMatrix& p)
+  {
     double top = -1e300, base = 0.0;
     int baseCount = 0;
     for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
@@ -440,7 +475,8 @@ TEST(QuasistaticSolver, FoldFlattensAtTheAutomaticStopWhileAFlatPolypKeepsItsWid
     }
     return top - base / baseCount;
   };
-  auto polypWidth = [&](const PointMatrix& p) {
+  auto polypWidth = [&](const PointMatrix& p)
+  {
     double lo = 1e300, hi = -1e300;
     for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
     {
@@ -462,15 +498,17 @@ TEST(QuasistaticSolver, FoldFlattensAtTheAutomaticStopWhileAFlatPolypKeepsItsWid
     // The total potential never increases within a step (beyond round-off).
     for (std::size_t k = 1; k < log.EnergyHistory.size(); ++k)
     {
-      EXPECT_LE(log.EnergyHistory[k], log.EnergyHistory[k - 1] + 1e-12 * std::abs(log.EnergyHistory[k - 1]))
+      EXPECT_LE(
+        log.EnergyHistory[k], log.EnergyHistory[k - 1] + 1e-12 * std::abs(log.EnergyHistory[k - 1]))
         << "step " << log.Step << " iteration " << k;
     }
   }
   std::cout << "fold phantom (" << mesh.NumberOfPoints() << " points): stopped at load fraction "
-            << r.Log.back().LoadFraction << " after " << r.Log.size() << " step attempts, " << iterations
-            << " Newton iterations, " << r.TotalSeconds << " s; median stretch " << r.Log.back().StretchPercentile
-            << "; fold height " << heightBefore << " -> " << heightAfter << " mm (-" << 100 * heightDrop
-            << " %); flat polyp width change " << 100 * widthChange << " %\n";
+            << r.Log.back().LoadFraction << " after " << r.Log.size() << " step attempts, "
+            << iterations << " Newton iterations, " << r.TotalSeconds << " s; median stretch "
+            << r.Log.back().StretchPercentile << "; fold height " << heightBefore << " -> "
+            << heightAfter << " mm (-" << 100 * heightDrop << " %); flat polyp width change "
+            << 100 * widthChange << " %\n";
   EXPECT_GE(heightDrop, 0.70);
   EXPECT_LT(std::abs(widthChange), 0.02);
   EXPECT_GE(r.Log.back().StretchPercentile, o.StopStretch);
@@ -486,10 +524,12 @@ TEST(QuasistaticSolver, PaperFig2aPresetAtTheAutomaticStop)
   FoldPhantomSpec spec = PaperFig2aSpec();
   spec.Spacing = 1.25;
   const FoldPhantom phantom = GenerateFoldPhantom(spec);
-  const QuasistaticStretchResult r = RunQuasistaticStretch(phantom.Mesh, QuasistaticStretchOptions());
+  const QuasistaticStretchResult r =
+    RunQuasistaticStretch(phantom.Mesh, QuasistaticStretchOptions());
   ExpectOk(r);
   ASSERT_TRUE(r.StoppedAutomatically);
-  auto extent = [&phantom](const PointMatrix& p, int id, int axis) {
+  auto extent = [&phantom](const PointMatrix& p, int id, int axis)
+  {
     double lo = 1e300, hi = -1e300, wall = 0.0;
     int wallCount = 0;
     for (Eigen::Index i = 0; i < p.rows(); ++i)
@@ -513,8 +553,9 @@ TEST(QuasistaticSolver, PaperFig2aPresetAtTheAutomaticStop)
   const double flatHeight = extent(r.Points, 2, 2) / extent(phantom.Mesh.Points, 2, 2) - 1.0;
   const double crestWidth = extent(r.Points, 3, 0) / extent(phantom.Mesh.Points, 3, 0) - 1.0;
   std::cout << "Paper Fig. 2a (" << phantom.Mesh.NumberOfPoints() << " points, " << r.TotalSeconds
-            << " s): fold height -" << 100 * foldDrop << " % (paper -70 %); flat polyp width " << 100 * flatWidth
-            << " %, height " << 100 * flatHeight << " % (paper: unchanged); crest polyp width " << 100 * crestWidth
+            << " s): fold height -" << 100 * foldDrop << " % (paper -70 %); flat polyp width "
+            << 100 * flatWidth << " %, height " << 100 * flatHeight
+            << " % (paper: unchanged); crest polyp width " << 100 * crestWidth
             << " % (paper +16 %)\n";
   EXPECT_GE(foldDrop, 0.70);
   EXPECT_LT(std::abs(flatWidth), 0.02);
@@ -528,9 +569,9 @@ namespace
 /// w = 10, h = 3 mm), and options that make it multilevel (the default needs 8000 points).
 TriangleMesh MultilevelSheet()
 {
-  return Sheet(40.0, 16.0, 0.3, [](double x, double) {
-    return x > 15.0 && x < 25.0 ? 3.0 * std::sin(M_PI * (x - 15.0) / 10.0) : 0.0;
-  });
+  return Sheet(40.0, 16.0, 0.3,
+    [](double x, double)
+    { return x > 15.0 && x < 25.0 ? 3.0 * std::sin(M_PI * (x - 15.0) / 10.0) : 0.0; });
 }
 
 QuasistaticStretchOptions MultilevelOptions()
@@ -590,8 +631,9 @@ TEST(QuasistaticSolver, MultilevelSolveReachesThisMeshsEquilibrium)
   const QuasistaticStretchResult s = RunQuasistaticStretch(mesh, single);
   ExpectOk(s);
   const double difference = (s.Points - r.Points).cwiseAbs().maxCoeff();
-  std::cout << "multilevel (" << r.LevelPoints[0] << " over " << r.LevelPoints[1] << " points): " << r.Message
-            << "\n  " << LevelIterations(r, 0) << " Newton iterations on this mesh against " << LevelIterations(s, 0)
+  std::cout << "multilevel (" << r.LevelPoints[0] << " over " << r.LevelPoints[1]
+            << " points): " << r.Message << "\n  " << LevelIterations(r, 0)
+            << " Newton iterations on this mesh against " << LevelIterations(s, 0)
             << " for the load path on it alone; largest point difference " << difference << " mm\n";
   EXPECT_LT(difference, 1e-6);
   EXPECT_LT(LevelIterations(r, 0), LevelIterations(s, 0) / 2);
@@ -615,8 +657,10 @@ TEST(QuasistaticSolver, MultilevelPrescribedStretchPullsEveryLevelAlike)
   const QuasistaticStretchResult s = RunQuasistaticStretch(mesh, single);
   ExpectOk(s);
   const double difference = (s.Points - r.Points).cwiseAbs().maxCoeff();
-  std::cout << "prescribed stretch 1.08, multilevel against this mesh alone: largest point difference " << difference
-            << " mm, end force " << r.AppliedEndForce << " vs " << s.AppliedEndForce << " N\n";
+  std::cout
+    << "prescribed stretch 1.08, multilevel against this mesh alone: largest point difference "
+    << difference << " mm, end force " << r.AppliedEndForce << " vs " << s.AppliedEndForce
+    << " N\n";
   EXPECT_LT(difference, 1e-6);
   EXPECT_NEAR(r.AppliedEndForce / s.AppliedEndForce, 1.0, 1e-6);
 }
@@ -626,7 +670,8 @@ namespace
 /// The fine level's linear systems by conjugate gradients with the multilevel preconditioner
 /// (the default) against Cholesky factorizations (forced by a threshold above the mesh size):
 /// the same equilibrium, and no factorization of the fine matrix.
-void ExpectIterativeSolverMatchesDirect(const QuasistaticStretchOptions& iterative, std::size_t expectedLevels)
+void ExpectIterativeSolverMatchesDirect(
+  const QuasistaticStretchOptions& iterative, std::size_t expectedLevels)
 {
   const TriangleMesh mesh = MultilevelSheet();
   QuasistaticStretchOptions direct = iterative;
@@ -637,7 +682,9 @@ void ExpectIterativeSolverMatchesDirect(const QuasistaticStretchOptions& iterati
   ExpectOk(i);
   ASSERT_EQ(i.LevelPoints.size(), expectedLevels);
   int levels = 0;
-  auto fineLevel = [&levels](const QuasistaticStretchResult& r, int& factorizations, int& coarseFactorizations, int& krylov) {
+  auto fineLevel = [&levels](const QuasistaticStretchResult& r, int& factorizations,
+                     int& coarseFactorizations, int& krylov)
+  {
     factorizations = coarseFactorizations = krylov = levels = 0;
     for (const StretchStepLog& log : r.Log)
     {
@@ -666,8 +713,9 @@ void ExpectIterativeSolverMatchesDirect(const QuasistaticStretchOptions& iterati
   // One smoothing level per mesh level above the coarsest.
   EXPECT_EQ(levels, static_cast<int>(expectedLevels) - 1);
   const double difference = (d.Points - i.Points).cwiseAbs().maxCoeff();
-  std::cout << expectedLevels << "-level iterative solver: " << LevelIterations(i, 0) << " Newton and " << krylov
-            << " CG iterations, " << coarseFactorizations << " coarse factorizations; largest point difference to "
+  std::cout << expectedLevels << "-level iterative solver: " << LevelIterations(i, 0)
+            << " Newton and " << krylov << " CG iterations, " << coarseFactorizations
+            << " coarse factorizations; largest point difference to "
                "the direct solver "
             << difference << " mm\n";
   EXPECT_EQ(factorizations, 0);

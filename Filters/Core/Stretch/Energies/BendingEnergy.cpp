@@ -29,7 +29,8 @@ struct AngleArguments
   double S, C;
 };
 
-AngleArguments Arguments(const Eigen::Vector3d& e, const Eigen::Vector3d& a, const Eigen::Vector3d& b)
+AngleArguments Arguments(
+  const Eigen::Vector3d& e, const Eigen::Vector3d& a, const Eigen::Vector3d& b)
 {
   const double L = e.norm();
   return { -L * e.dot(a.cross(b)), e.dot(a) * e.dot(b) - e.squaredNorm() * a.dot(b) };
@@ -37,7 +38,8 @@ AngleArguments Arguments(const Eigen::Vector3d& e, const Eigen::Vector3d& a, con
 
 /// A hinge whose atan2 arguments are this small relative to |e|^4 |a| |b| has a collapsed
 /// triangle: its angle (and energy) is undefined.
-bool Collapsed(const AngleArguments& arg, const Eigen::Vector3d& e, const Eigen::Vector3d& a, const Eigen::Vector3d& b)
+bool Collapsed(const AngleArguments& arg, const Eigen::Vector3d& e, const Eigen::Vector3d& a,
+  const Eigen::Vector3d& b)
 {
   const double scale = e.squaredNorm() * e.squaredNorm() * a.squaredNorm() * b.squaredNorm();
   const double r2 = arg.S * arg.S + arg.C * arg.C;
@@ -77,13 +79,15 @@ void AngleDerivatives(const Eigen::Vector3d& e, const Eigen::Vector3d& a, const 
   const Eigen::Vector3d gC[3] = { gradC.segment<3>(0), gradC.segment<3>(3), gradC.segment<3>(6) };
   const Eigen::Vector3d gT[3] = { axb, bxe, exa };
   const Eigen::Vector3d gL0 = e / L;
-  auto outer = [&](int i, int j) -> Eigen::Matrix3d {
+  auto outer = [&](int i, int j) -> Eigen::Matrix3d
+  {
     return thetaSS * (gS[i] * gS[j].transpose() - gC[i] * gC[j].transpose()) +
       thetaSC * (gS[i] * gC[j].transpose() + gC[i] * gS[j].transpose());
   };
   Eigen::Matrix3d blocks[3][3];
   blocks[0][0] = outer(0, 0) -
-    thetaS * (gL0 * gT[0].transpose() + gT[0] * gL0.transpose() + (T / L) * (I - e * e.transpose() / ee)) +
+    thetaS *
+      (gL0 * gT[0].transpose() + gT[0] * gL0.transpose() + (T / L) * (I - e * e.transpose() / ee)) +
     thetaC * (a * b.transpose() + b * a.transpose() - 2.0 * ab * I);
   blocks[0][1] = outer(0, 1) - thetaS * (gL0 * gT[1].transpose() - L * Cross(b)) +
     thetaC * (eb * I + b * e.transpose() - 2.0 * e * b.transpose());
@@ -105,7 +109,8 @@ void AngleDerivatives(const Eigen::Vector3d& e, const Eigen::Vector3d& a, const 
   }
 }
 
-void RelativeCoordinates(const Matrix34d& x, Eigen::Vector3d& e, Eigen::Vector3d& a, Eigen::Vector3d& b)
+void RelativeCoordinates(
+  const Matrix34d& x, Eigen::Vector3d& e, Eigen::Vector3d& a, Eigen::Vector3d& b)
 {
   e = x.col(1) - x.col(0);
   a = x.col(2) - x.col(0);
@@ -134,7 +139,8 @@ EdgeAdjacency BuildEdgeAdjacency(const TriangleMesh& mesh)
     }
   }
   std::sort(halfEdges.begin(), halfEdges.end(),
-    [](const HalfEdge& l, const HalfEdge& r) { return l.Key < r.Key || (l.Key == r.Key && l.Triangle < r.Triangle); });
+    [](const HalfEdge& l, const HalfEdge& r)
+    { return l.Key < r.Key || (l.Key == r.Key && l.Triangle < r.Triangle); });
 
   EdgeAdjacency adjacency;
   adjacency.Hinges.reserve(halfEdges.size() / 2);
@@ -158,7 +164,8 @@ EdgeAdjacency BuildEdgeAdjacency(const TriangleMesh& mesh)
     }
     else
     {
-      adjacency.NonManifoldEdges.push_back({ std::min(first.From, first.To), std::max(first.From, first.To) });
+      adjacency.NonManifoldEdges.push_back(
+        { std::min(first.From, first.To), std::max(first.From, first.To) });
     }
     i = j;
   }
@@ -253,11 +260,13 @@ double BendingEnergyDerivatives(const BendingElement& element, double rigidity, 
       if (mode == HessianMode::Projected)
       {
         Eigen::SelfAdjointEigenSolver<Matrix9d> solver(H);
-        H = solver.eigenvectors() * solver.eigenvalues().cwiseMax(0.0).asDiagonal() * solver.eigenvectors().transpose();
+        H = solver.eigenvectors() * solver.eigenvalues().cwiseMax(0.0).asDiagonal() *
+          solver.eigenvectors().transpose();
       }
     }
     // H12 = D^T H D with D = [-I I 0 0; -I 0 I 0; -I 0 0 I].
-    Eigen::Matrix<double, 3, 9> columnSums = H.block<3, 9>(0, 0) + H.block<3, 9>(3, 0) + H.block<3, 9>(6, 0);
+    Eigen::Matrix<double, 3, 9> columnSums =
+      H.block<3, 9>(0, 0) + H.block<3, 9>(3, 0) + H.block<3, 9>(6, 0);
     hessian->block<9, 9>(3, 3) = H;
     hessian->block<3, 9>(0, 3) = -columnSums;
     hessian->block<9, 3>(3, 0) = -columnSums.transpose();

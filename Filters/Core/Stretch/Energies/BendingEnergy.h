@@ -54,8 +54,8 @@ struct Hinge
 /// Edges of a triangle mesh classified by how many triangles share them.
 struct EdgeAdjacency
 {
-  std::vector<Hinge> Hinges;                     ///< edges with exactly two triangles
-  std::vector<std::array<int, 2>> BoundaryEdges; ///< edges with one triangle
+  std::vector<Hinge> Hinges;                        ///< edges with exactly two triangles
+  std::vector<std::array<int, 2>> BoundaryEdges;    ///< edges with one triangle
   std::vector<std::array<int, 2>> NonManifoldEdges; ///< edges with three or more triangles
 };
 

@@ -68,8 +68,8 @@ struct DensityModes
 struct DensityState
 {
   double Energy = Infinity;
-  Eigen::Vector2d Eta;        ///< eigenvalues of C - I
-  Eigen::Matrix2d V;          ///< right singular vectors
+  Eigen::Vector2d Eta; ///< eigenvalues of C - I
+  Eigen::Matrix2d V;   ///< right singular vectors
   double LogJ = 0.0;
 };
 
@@ -89,7 +89,8 @@ DensityState EvaluateInvariants(const Eigen::Matrix2d& CminusI, const MembraneMa
   return state;
 }
 
-Matrix32d FirstPiolaStress(const Matrix32d& F, const DensityState& state, const MembraneMaterial& material)
+Matrix32d FirstPiolaStress(
+  const Matrix32d& F, const DensityState& state, const MembraneMaterial& material)
 {
   // P = sum_i dpsi/ds_i u_i v_i^T = F V diag((mu eta_i + lambda ln J) / (1 + eta_i)) V^T.
   Eigen::Vector2d tau;
@@ -100,7 +101,8 @@ Matrix32d FirstPiolaStress(const Matrix32d& F, const DensityState& state, const 
   return F * (state.V * tau.asDiagonal() * state.V.transpose());
 }
 
-DensityModes HessianModes(const Matrix32d& F, const DensityState& state, const MembraneMaterial& material)
+DensityModes HessianModes(
+  const Matrix32d& F, const DensityState& state, const MembraneMaterial& material)
 {
   const double mu = material.Mu, lambda = material.Lambda, logJ = state.LogJ;
   const double s1 = std::sqrt(1.0 + state.Eta[0]), s2 = std::sqrt(1.0 + state.Eta[1]);
@@ -121,7 +123,8 @@ DensityModes HessianModes(const Matrix32d& F, const DensityState& state, const M
   SymmetricEigen2(scaling, scalingValues, scalingVectors);
   for (int k = 0; k < 2; ++k)
   {
-    modes.Mode[k] = scalingVectors(0, k) * u1 * v1.transpose() + scalingVectors(1, k) * u2 * v2.transpose();
+    modes.Mode[k] =
+      scalingVectors(0, k) * u1 * v1.transpose() + scalingVectors(1, k) * u2 * v2.transpose();
     modes.Value[k] = scalingValues[k];
   }
   // In-plane rotation ("twist") and reflection ("flip") modes; closed forms of
@@ -141,7 +144,8 @@ DensityModes HessianModes(const Matrix32d& F, const DensityState& state, const M
 }
 
 /// Deformation gradient and C - I of the element from displacements (accurate at small strain).
-void ElementKinematics(const MembraneElement& element, const Eigen::Matrix3d& u, Matrix32d& F, Eigen::Matrix2d& CminusI)
+void ElementKinematics(
+  const MembraneElement& element, const Eigen::Matrix3d& u, Matrix32d& F, Eigen::Matrix2d& CminusI)
 {
   Matrix32d dU;
   dU.col(0) = u.col(1) - u.col(0);
@@ -164,7 +168,8 @@ Matrix32d ShapeGradients(const MembraneElement& element)
 }
 } // namespace
 
-MembraneMaterial MembraneMaterial::FromYoungPoisson(double youngModulus, double poissonRatio, double thickness)
+MembraneMaterial MembraneMaterial::FromYoungPoisson(
+  double youngModulus, double poissonRatio, double thickness)
 {
   MembraneMaterial material;
   material.Mu = youngModulus / (2.0 * (1.0 + poissonRatio));
@@ -173,7 +178,8 @@ MembraneMaterial MembraneMaterial::FromYoungPoisson(double youngModulus, double 
   return material;
 }
 
-MembraneElement MakeMembraneElement(const Eigen::Vector3d& X0, const Eigen::Vector3d& X1, const Eigen::Vector3d& X2)
+MembraneElement MakeMembraneElement(
+  const Eigen::Vector3d& X0, const Eigen::Vector3d& X1, const Eigen::Vector3d& X2)
 {
   MembraneElement element;
   const Eigen::Vector3d d1 = X1 - X0, d2 = X2 - X0;
@@ -202,10 +208,12 @@ Eigen::Vector2d MembranePrincipalStretches(const MembraneElement& element, const
   Eigen::Vector2d eta;
   Eigen::Matrix2d V;
   SymmetricEigen2(CminusI, eta, V);
-  return Eigen::Vector2d(std::sqrt(std::max(0.0, 1.0 + eta[0])), std::sqrt(std::max(0.0, 1.0 + eta[1])));
+  return Eigen::Vector2d(
+    std::sqrt(std::max(0.0, 1.0 + eta[0])), std::sqrt(std::max(0.0, 1.0 + eta[1])));
 }
 
-double MembraneEnergy(const MembraneElement& element, const MembraneMaterial& material, const Eigen::Matrix3d& u)
+double MembraneEnergy(
+  const MembraneElement& element, const MembraneMaterial& material, const Eigen::Matrix3d& u)
 {
   Matrix32d F;
   Eigen::Matrix2d CminusI;
@@ -214,8 +222,8 @@ double MembraneEnergy(const MembraneElement& element, const MembraneMaterial& ma
   return material.Thickness * element.RestArea * state.Energy;
 }
 
-double NeoHookeanMembraneDensity(const Matrix32d& F, const Eigen::Matrix2d& CminusI, const MembraneMaterial& material,
-  Matrix32d* stress, Matrix6d* hessian, HessianMode mode)
+double NeoHookeanMembraneDensity(const Matrix32d& F, const Eigen::Matrix2d& CminusI,
+  const MembraneMaterial& material, Matrix32d* stress, Matrix6d* hessian, HessianMode mode)
 {
   const DensityState state = EvaluateInvariants(CminusI, material);
   if (!std::isfinite(state.Energy))
@@ -232,7 +240,8 @@ double NeoHookeanMembraneDensity(const Matrix32d& F, const Eigen::Matrix2d& Cmin
     hessian->setZero();
     for (int k = 0; k < 6; ++k)
     {
-      const double value = mode == HessianMode::Projected ? std::max(0.0, modes.Value[k]) : modes.Value[k];
+      const double value =
+        mode == HessianMode::Projected ? std::max(0.0, modes.Value[k]) : modes.Value[k];
       if (value != 0.0)
       {
         const Eigen::Map<const Eigen::Matrix<double, 6, 1>> q(modes.Mode[k].data());
@@ -268,7 +277,8 @@ double MembraneEnergyDerivatives(const MembraneElement& element, const MembraneM
     hessian->setZero();
     for (int k = 0; k < 6; ++k)
     {
-      const double value = mode == HessianMode::Projected ? std::max(0.0, modes.Value[k]) : modes.Value[k];
+      const double value =
+        mode == HessianMode::Projected ? std::max(0.0, modes.Value[k]) : modes.Value[k];
       if (value != 0.0)
       {
         const Eigen::Matrix3d w = modes.Mode[k] * G.transpose();

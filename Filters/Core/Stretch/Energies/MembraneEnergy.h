@@ -46,20 +46,23 @@ struct MembraneMaterial
   double Thickness = 1.0; ///< mm
 
   /// From Young's modulus (N/mm^2) and Poisson's ratio, plane stress.
-  static MembraneMaterial FromYoungPoisson(double youngModulus, double poissonRatio, double thickness);
+  static MembraneMaterial FromYoungPoisson(
+    double youngModulus, double poissonRatio, double thickness);
 };
 
 /// What a triangle needs from its rest shape.
 struct MembraneElement
 {
   Matrix32d RestEdges = Matrix32d::Zero(); ///< (X1 - X0, X2 - X0) in 3-D, mm
-  Eigen::Matrix2d RestFrameInverse = Eigen::Matrix2d::Zero(); ///< inverse of the rest edges in the triangle's 2-D frame
-  double RestArea = 0.0;                   ///< mm^2
+  Eigen::Matrix2d RestFrameInverse =
+    Eigen::Matrix2d::Zero(); ///< inverse of the rest edges in the triangle's 2-D frame
+  double RestArea = 0.0;     ///< mm^2
 };
 
 /// Rest data of the triangle (X0, X1, X2). RestArea is 0 for a degenerate triangle (then the
 /// element must not be used).
-MembraneElement MakeMembraneElement(const Eigen::Vector3d& X0, const Eigen::Vector3d& X1, const Eigen::Vector3d& X2);
+MembraneElement MakeMembraneElement(
+  const Eigen::Vector3d& X0, const Eigen::Vector3d& X1, const Eigen::Vector3d& X2);
 
 /// Below this det C (squared area ratio) a triangle counts as collapsed: energy +infinity.
 constexpr double MembraneCollapsedDetC = 1e-16;
@@ -72,23 +75,27 @@ enum class HessianMode
 };
 
 /// Principal stretches (s1 >= s2) of the element for displacements u0, u1, u2 (columns of u).
-Eigen::Vector2d MembranePrincipalStretches(const MembraneElement& element, const Eigen::Matrix3d& u);
+Eigen::Vector2d MembranePrincipalStretches(
+  const MembraneElement& element, const Eigen::Matrix3d& u);
 
 /// Element energy (N mm) for vertex displacements u = [u0 u1 u2] (columns, mm);
 /// +infinity when the triangle has collapsed (det C <= MembraneCollapsedDetC).
-double MembraneEnergy(const MembraneElement& element, const MembraneMaterial& material, const Eigen::Matrix3d& u);
+double MembraneEnergy(
+  const MembraneElement& element, const MembraneMaterial& material, const Eigen::Matrix3d& u);
 
 /// Energy and, when the pointers are not null, the gradient (dofs ordered u0x u0y u0z u1x ...)
 /// and the 9x9 stiffness. Returns +infinity (and leaves gradient and Hessian untouched) when the
 /// triangle has collapsed.
 double MembraneEnergyDerivatives(const MembraneElement& element, const MembraneMaterial& material,
-  const Eigen::Matrix3d& u, Vector9d* gradient, Matrix9d* hessian, HessianMode mode = HessianMode::Projected);
+  const Eigen::Matrix3d& u, Vector9d* gradient, Matrix9d* hessian,
+  HessianMode mode = HessianMode::Projected);
 
 /// Energy density psi(F) (N/mm^2), first Piola-Kirchhoff stress dpsi/dF and the 6x6 Hessian
 /// d2psi/dF2 (vec(F) column-major: F00 F10 F20 F01 F11 F21), for a 3x2 F given together with
 /// its Green-type strain C - I (pass F^T F - I when no more accurate value is at hand).
-double NeoHookeanMembraneDensity(const Matrix32d& F, const Eigen::Matrix2d& CminusI, const MembraneMaterial& material,
-  Matrix32d* stress, Matrix6d* hessian, HessianMode mode = HessianMode::Projected);
+double NeoHookeanMembraneDensity(const Matrix32d& F, const Eigen::Matrix2d& CminusI,
+  const MembraneMaterial& material, Matrix32d* stress, Matrix6d* hessian,
+  HessianMode mode = HessianMode::Projected);
 
 /// Generic helper: the symmetric matrix with the eigenvalues of A below zero set to zero
 /// (eigenvectors kept). A is assumed symmetric; only its lower triangle is read.

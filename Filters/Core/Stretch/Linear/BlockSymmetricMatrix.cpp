@@ -40,8 +40,9 @@ struct DeferredCursor
   int OwnEnd(int j, int columnEnd)
   {
     const std::size_t count = this->Split.Deferred.size();
-    const int end = this->Next < count && this->Split.DeferredColumns[this->Next] == j ? this->Split.Deferred[this->Next]
-                                                                                        : columnEnd;
+    const int end = this->Next < count && this->Split.DeferredColumns[this->Next] == j
+      ? this->Split.Deferred[this->Next]
+      : columnEnd;
     while (this->Next < count && this->Split.DeferredColumns[this->Next] == j)
     {
       ++this->Next;
@@ -55,7 +56,8 @@ struct DeferredCursor
 ColumnSplit SplitColumns(const int* start, const int* rows, int columns, bool diagonalInColumns)
 {
   ColumnSplit split;
-  const long long work = static_cast<long long>(start[columns] - start[0]) + (diagonalInColumns ? 0 : columns);
+  const long long work =
+    static_cast<long long>(start[columns] - start[0]) + (diagonalInColumns ? 0 : columns);
   split.Split = columns;
   for (int j = 0; j < columns; ++j)
   {
@@ -97,20 +99,23 @@ void LowerSymmetricProduct::SetPattern(const Matrix& lower)
     {
       if (rows[k] < j || (k > start[j] && rows[k] <= rows[k - 1]))
       {
-        throw std::invalid_argument("LowerSymmetricProduct: the matrix must be lower triangular with sorted rows");
+        throw std::invalid_argument(
+          "LowerSymmetricProduct: the matrix must be lower triangular with sorted rows");
       }
     }
   }
-  this->Columns =
-    SplitColumns(lower.outerIndexPtr(), lower.innerIndexPtr(), static_cast<int>(lower.cols()), true);
+  this->Columns = SplitColumns(
+    lower.outerIndexPtr(), lower.innerIndexPtr(), static_cast<int>(lower.cols()), true);
   this->NonZeros = lower.nonZeros();
 }
 
-void LowerSymmetricProduct::Multiply(const Matrix& lower, const Eigen::VectorXd& x, Eigen::VectorXd& y) const
+void LowerSymmetricProduct::Multiply(
+  const Matrix& lower, const Eigen::VectorXd& x, Eigen::VectorXd& y) const
 {
   if (lower.nonZeros() != this->NonZeros || !lower.isCompressed())
   {
-    throw std::invalid_argument("LowerSymmetricProduct: the matrix does not have the pattern given to SetPattern");
+    throw std::invalid_argument(
+      "LowerSymmetricProduct: the matrix does not have the pattern given to SetPattern");
   }
   const int n = static_cast<int>(lower.cols());
   y.resize(n);
@@ -123,7 +128,8 @@ void LowerSymmetricProduct::Multiply(const Matrix& lower, const Eigen::VectorXd&
   // Columns [first, last), whose rows this part owns (and zeroes first). The rows are sorted, so
   // a column's diagonal comes first and its deferred entries (the first part's rows >= Split)
   // last; those add only their mirror here.
-  auto columns = [=, &split](int first, int last) {
+  auto columns = [=, &split](int first, int last)
+  {
     std::fill(yp + first, yp + last, 0.0);
     DeferredCursor cursor{ split };
     for (int j = first; j < last; ++j)
@@ -175,7 +181,8 @@ DofBlocks VertexDofBlocks(const std::vector<int>& freeIndex, int numberOfFree)
   for (std::size_t i = 0; 3 * i + 2 < freeIndex.size(); ++i)
   {
     const int f = freeIndex[3 * i];
-    if (f >= 0 && freeIndex[3 * i + 1] == f + 1 && freeIndex[3 * i + 2] == f + 2 && blocks.Block[f] < 0)
+    if (f >= 0 && freeIndex[3 * i + 1] == f + 1 && freeIndex[3 * i + 2] == f + 2 &&
+      blocks.Block[f] < 0)
     {
       for (int q = 0; q < 3; ++q)
       {
@@ -199,9 +206,11 @@ void BlockSymmetricMatrix::SetPattern(const Matrix& lower, const DofBlocks& bloc
 {
   const int n = static_cast<int>(lower.outerSize());
   const int numberOfBlocks = blocks.NumberOfBlocks;
-  if (lower.rows() != n || static_cast<int>(blocks.Block.size()) != n || static_cast<int>(blocks.Slot.size()) != n)
+  if (lower.rows() != n || static_cast<int>(blocks.Block.size()) != n ||
+    static_cast<int>(blocks.Slot.size()) != n)
   {
-    throw std::invalid_argument("BlockSymmetricMatrix: the matrix must be square with one block per dof");
+    throw std::invalid_argument(
+      "BlockSymmetricMatrix: the matrix must be square with one block per dof");
   }
   this->DofPadded.resize(n);
   this->FilledSlots.assign(numberOfBlocks, 0);
@@ -210,7 +219,8 @@ void BlockSymmetricMatrix::SetPattern(const Matrix& lower, const DofBlocks& bloc
     const int b = blocks.Block[f], s = blocks.Slot[f];
     if (b < 0 || b >= numberOfBlocks || s < 0 || s > 2 || (this->FilledSlots[b] & (1 << s)))
     {
-      throw std::invalid_argument("BlockSymmetricMatrix: a dof's block or slot is out of range or taken");
+      throw std::invalid_argument(
+        "BlockSymmetricMatrix: a dof's block or slot is out of range or taken");
     }
     this->FilledSlots[b] |= static_cast<unsigned char>(1 << s);
     this->DofPadded[f] = 3 * b + s;
@@ -255,7 +265,8 @@ void BlockSymmetricMatrix::SetPattern(const Matrix& lower, const DofBlocks& bloc
         continue;
       }
       const int hi = std::max(bi, bj), lo = std::min(bi, bj);
-      const auto begin = this->Rows.begin() + this->ColumnStart[lo], end = this->Rows.begin() + this->ColumnStart[lo + 1];
+      const auto begin = this->Rows.begin() + this->ColumnStart[lo],
+                 end = this->Rows.begin() + this->ColumnStart[lo + 1];
       const int block = static_cast<int>(std::lower_bound(begin, end, hi) - this->Rows.begin());
       // The stored block's rows lie in block hi: entry (i, j) or its mirror (j, i).
       const int row = bi == hi ? si : sj, column = bi == hi ? sj : si;
@@ -272,7 +283,8 @@ void BlockSymmetricMatrix::SetValues(const Matrix& lower)
 {
   if (lower.nonZeros() != static_cast<Eigen::Index>(this->EntrySlot.size()))
   {
-    throw std::invalid_argument("BlockSymmetricMatrix: the values do not have the pattern given to SetPattern");
+    throw std::invalid_argument(
+      "BlockSymmetricMatrix: the values do not have the pattern given to SetPattern");
   }
   const double* values = lower.valuePtr();
   for (std::size_t k = 0; k < this->EntrySlot.size(); ++k)
@@ -304,7 +316,8 @@ void BlockSymmetricMatrix::SubtractProduct(const Eigen::VectorXd& x, Eigen::Vect
   const ColumnSplit& split = this->Columns;
   // Block columns [first, last). A column's rows are sorted, so its deferred blocks (the first
   // part's rows >= Split) come last; those add only their mirror here.
-  auto columns = [=, &split](int first, int last) {
+  auto columns = [=, &split](int first, int last)
+  {
     DeferredCursor cursor{ split };
     for (int lo = first; lo < last; ++lo)
     {
@@ -356,7 +369,8 @@ void BlockSymmetricMatrix::SubtractProduct(const Eigen::VectorXd& x, Eigen::Vect
 
 Eigen::Matrix3d BlockSymmetricMatrix::DiagonalBlockInverse(int b) const
 {
-  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> block(this->Diagonal.data() + 9 * b);
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> block(
+    this->Diagonal.data() + 9 * b);
   Eigen::Matrix3d inverse = Eigen::Matrix3d::Zero();
   int slots[3], count = 0;
   for (int s = 0; s < 3; ++s)

@@ -122,7 +122,7 @@ private:
   std::vector<double> Diagonal;
   std::vector<int> DofPadded;
   std::vector<unsigned char> FilledSlots; ///< per block: bit s set when slot s holds a dof
-  ColumnSplit Columns; ///< of the block columns (Off's blocks)
+  ColumnSplit Columns;                    ///< of the block columns (Off's blocks)
   bool SingleThreaded = false;
   // Per scalar entry of the pattern: >= 0, its place in Off; < 0, -1 - its place in Diagonal.
   std::vector<int> EntrySlot;

@@ -41,7 +41,10 @@ struct Quadric
     this->B += weight * offset * normal;
     this->C += weight * offset * offset;
   }
-  double Evaluate(const Vector3& x) const { return std::max(0.0, x.dot(this->A * x) + 2.0 * this->B.dot(x) + this->C); }
+  double Evaluate(const Vector3& x) const
+  {
+    return std::max(0.0, x.dot(this->A * x) + 2.0 * this->B.dot(x) + this->C);
+  }
   Quadric& operator+=(const Quadric& q)
   {
     this->A += q.A;
@@ -112,7 +115,8 @@ std::vector<Vector3> PointNormals(const TriangleMatrix& triangles, const PointMa
   for (Eigen::Index t = 0; t < triangles.rows(); ++t)
   {
     const Vector3 a = positions.row(triangles(t, 0)).transpose();
-    const Vector3 cross = (positions.row(triangles(t, 1)).transpose() - a).cross(positions.row(triangles(t, 2)).transpose() - a);
+    const Vector3 cross = (positions.row(triangles(t, 1)).transpose() - a)
+                            .cross(positions.row(triangles(t, 2)).transpose() - a);
     for (int k = 0; k < 3; ++k)
     {
       normals[triangles(t, k)] += cross;
@@ -128,10 +132,11 @@ std::vector<Vector3> PointNormals(const TriangleMatrix& triangles, const PointMa
 
 /// The unit normal interpolated with barycentric weights from the triangle's point normals, or
 /// the triangle's own normal where they cancel.
-Vector3 InterpolatedNormal(const std::vector<Vector3>& normals, const int* vertices, const Vector3& weights,
-  const Vector3& e1, const Vector3& e2)
+Vector3 InterpolatedNormal(const std::vector<Vector3>& normals, const int* vertices,
+  const Vector3& weights, const Vector3& e1, const Vector3& e2)
 {
-  Vector3 n = weights[0] * normals[vertices[0]] + weights[1] * normals[vertices[1]] + weights[2] * normals[vertices[2]];
+  Vector3 n = weights[0] * normals[vertices[0]] + weights[1] * normals[vertices[1]] +
+    weights[2] * normals[vertices[2]];
   const Vector3 face = e1.cross(e2);
   if (!(n.dot(face) > 0.1 * n.norm() * face.norm()))
   {
@@ -263,7 +268,8 @@ public:
         {
           plane.normalize();
           Quadric q;
-          q.AddPlane(plane, -plane.dot(this->Position(a)), BoundaryPlaneWeight * along.squaredNorm());
+          q.AddPlane(
+            plane, -plane.dot(this->Position(a)), BoundaryPlaneWeight * along.squaredNorm());
           this->Quadrics[a] += q;
           this->Quadrics[b] += q;
         }
@@ -282,8 +288,10 @@ public:
       }
       else if (boundaryNeighbours[i].size() == 2)
       {
-        const Vector3 d1 = (this->Position(i) - this->Position(boundaryNeighbours[i][0])).normalized();
-        const Vector3 d2 = (this->Position(boundaryNeighbours[i][1]) - this->Position(i)).normalized();
+        const Vector3 d1 =
+          (this->Position(i) - this->Position(boundaryNeighbours[i][0])).normalized();
+        const Vector3 d2 =
+          (this->Position(boundaryNeighbours[i][1]) - this->Position(i)).normalized();
         if (!(d1.dot(d2) >= CornerCosine))
         {
           this->Locked[i] = 1;
@@ -337,8 +345,9 @@ public:
       while (!this->Queue.Empty() && this->ReferencedPoints > target)
       {
         const Candidate c = this->Queue.Pop();
-        if (!this->Alive[c.Removed] || !this->Alive[c.Kept] || this->Stamp[c.Removed] != c.StampRemoved ||
-          this->Stamp[c.Kept] != c.StampKept || !this->CanCollapse(c.Removed, c.Kept))
+        if (!this->Alive[c.Removed] || !this->Alive[c.Kept] ||
+          this->Stamp[c.Removed] != c.StampRemoved || this->Stamp[c.Kept] != c.StampKept ||
+          !this->CanCollapse(c.Removed, c.Kept))
         {
           continue;
         }
@@ -426,7 +435,8 @@ public:
             }
             visitedTriangle[t] = f;
             const auto& tri = this->Triangles[t];
-            const Vector3 a = this->Position(tri[0]), b = this->Position(tri[1]), c = this->Position(tri[2]);
+            const Vector3 a = this->Position(tri[0]), b = this->Position(tri[1]),
+                          c = this->Position(tri[2]);
             const Vector3 w = ClosestPointWeights(p, a, b, c);
             const double d = (p - (w[0] * a + w[1] * b + w[2] * c)).squaredNorm();
             if (d < bestDistance || (d == bestDistance && t < best))
@@ -462,7 +472,8 @@ public:
     // Offsets in the frame of the host's two edges and the normal interpolated from its points'
     // normals, which is continuous across coarse edges: a fine point beside a coarse edge moves
     // alike whichever facet carries it, so the carried surface has no kinks there.
-    const std::vector<Vector3> normals = PointNormals(result.Coarse.Triangles, result.Coarse.Points);
+    const std::vector<Vector3> normals =
+      PointNormals(result.Coarse.Triangles, result.Coarse.Points);
     for (int f = 0; f < n; ++f)
     {
       const int t = result.HostTriangle[f];
@@ -470,7 +481,8 @@ public:
       {
         continue;
       }
-      const int vertices[3] = { result.Coarse.Triangles(t, 0), result.Coarse.Triangles(t, 1), result.Coarse.Triangles(t, 2) };
+      const int vertices[3] = { result.Coarse.Triangles(t, 0), result.Coarse.Triangles(t, 1),
+        result.Coarse.Triangles(t, 2) };
       const Vector3 a = result.Coarse.Points.row(vertices[0]).transpose();
       const Vector3 b = result.Coarse.Points.row(vertices[1]).transpose();
       const Vector3 c = result.Coarse.Points.row(vertices[2]).transpose();
@@ -490,7 +502,8 @@ private:
   Vector3 TriangleNormal(int t) const
   {
     const auto& tri = this->Triangles[t];
-    return (this->Position(tri[1]) - this->Position(tri[0])).cross(this->Position(tri[2]) - this->Position(tri[0]));
+    return (this->Position(tri[1]) - this->Position(tri[0]))
+      .cross(this->Position(tri[2]) - this->Position(tri[0]));
   }
 
   int Find(int i)
@@ -536,7 +549,8 @@ private:
       {
         if (count < 2)
         {
-          opposite[count] = tri[0] != a && tri[0] != b ? tri[0] : (tri[1] != a && tri[1] != b ? tri[1] : tri[2]);
+          opposite[count] =
+            tri[0] != a && tri[0] != b ? tri[0] : (tri[1] != a && tri[1] != b ? tri[1] : tri[2]);
         }
         ++count;
       }
@@ -728,8 +742,8 @@ MeshCoarsening CoarsenTriangleMesh(const TriangleMesh& mesh, Eigen::Index target
   return decimator.Result();
 }
 
-PointMatrix ProlongDisplacement(
-  const MeshCoarsening& coarsening, const PointMatrix& finePoints, const PointMatrix& coarseDisplacement)
+PointMatrix ProlongDisplacement(const MeshCoarsening& coarsening, const PointMatrix& finePoints,
+  const PointMatrix& coarseDisplacement)
 {
   const Eigen::Index n = finePoints.rows();
   PointMatrix displacement = PointMatrix::Zero(n, 3);
@@ -760,7 +774,8 @@ PointMatrix ProlongDisplacement(
     const Vector3& o = coarsening.Offset[f];
     const Vector3 e1 = x[1] - x[0], e2 = x[2] - x[0];
     const Vector3 normal = InterpolatedNormal(normals, vertices, w, e1, e2);
-    const Vector3 position = w[0] * x[0] + w[1] * x[1] + w[2] * x[2] + o[0] * e1 + o[1] * e2 + o[2] * normal;
+    const Vector3 position =
+      w[0] * x[0] + w[1] * x[1] + w[2] * x[2] + o[0] * e1 + o[1] * e2 + o[2] * normal;
     displacement.row(f) = position.transpose() - finePoints.row(f);
   }
   return displacement;

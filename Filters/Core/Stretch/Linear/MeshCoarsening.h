@@ -50,7 +50,8 @@ struct MeshCoarsening
   /// Per fine point: the coarse triangle that carries it (-1 for coarse points and for points
   /// referenced by no triangle, which keep a zero displacement).
   std::vector<int> HostTriangle;
-  std::vector<Eigen::Vector3d> Weights; ///< barycentric weights of the closest point on the host (rest)
+  std::vector<Eigen::Vector3d>
+    Weights; ///< barycentric weights of the closest point on the host (rest)
   /// Rest offset from that point in the host's frame: its edges 1 and 2 and the unit normal
   /// interpolated from its points' normals.
   std::vector<Eigen::Vector3d> Offset;
@@ -63,8 +64,8 @@ MeshCoarsening CoarsenTriangleMesh(const TriangleMesh& mesh, Eigen::Index target
 
 /// The displacement of every fine point (rows) carried over from a displacement of the coarse
 /// points (rows); finePoints are the fine rest positions the coarsening was made from.
-PointMatrix ProlongDisplacement(
-  const MeshCoarsening& coarsening, const PointMatrix& finePoints, const PointMatrix& coarseDisplacement);
+PointMatrix ProlongDisplacement(const MeshCoarsening& coarsening, const PointMatrix& finePoints,
+  const PointMatrix& coarseDisplacement);
 
 } // namespace foldremoval
 

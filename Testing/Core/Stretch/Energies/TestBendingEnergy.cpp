@@ -93,13 +93,15 @@ TEST(BendingEnergy, ZeroAtRestAndInvariantUnderRigidMotion)
     EXPECT_EQ(BendingEnergyDerivatives(e, B, X, &g, nullptr), 0.0);
     EXPECT_EQ(g.norm(), 0.0);
     // Rigid motion of the rest shape: still zero.
-    const Eigen::Matrix3d R = Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.3, -1, 2).normalized()).toRotationMatrix();
+    const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.3, -1, 2).normalized()).toRotationMatrix();
     const Matrix34d Y = (R * X).colwise() + Eigen::Vector3d(5, -2, 1);
     EXPECT_LT(BendingEnergyDerivatives(e, B, Y, &g, nullptr), 1e-28);
     EXPECT_LT(g.norm(), 1e-14);
     // A bent state keeps its energy under a rigid motion.
     const Matrix34d Z = HingeAt(alpha + 0.4, 0.1);
-    EXPECT_NEAR(BendingEnergy(e, B, (R * Z).colwise() + Eigen::Vector3d(1, 2, 3)), BendingEnergy(e, B, Z), 1e-15);
+    EXPECT_NEAR(BendingEnergy(e, B, (R * Z).colwise() + Eigen::Vector3d(1, 2, 3)),
+      BendingEnergy(e, B, Z), 1e-15);
   }
 }
 
@@ -117,7 +119,9 @@ TEST(BendingEnergy, GradientAndExactHessianMatchFiniteDifferences)
     Vector12d g;
     Matrix12d H;
     BendingEnergyDerivatives(e, B, x, &g, &H, HessianMode::Exact);
-    indefinite += Eigen::SelfAdjointEigenSolver<Matrix12d>(H).eigenvalues().minCoeff() < -1e-10 * H.norm() ? 1 : 0;
+    indefinite +=
+      Eigen::SelfAdjointEigenSolver<Matrix12d>(H).eigenvalues().minCoeff() < -1e-10 * H.norm() ? 1
+                                                                                               : 0;
     const double h = 1e-6;
     Vector12d fdGradient;
     Matrix12d fdHessian;
@@ -138,8 +142,8 @@ TEST(BendingEnergy, GradientAndExactHessianMatchFiniteDifferences)
       EXPECT_LT(std::abs(g[c] + g[3 + c] + g[6 + c] + g[9 + c]), 1e-14 * g.norm());
     }
   }
-  std::cout << "bending: worst relative FD error gradient " << worstGradient << ", Hessian " << worstHessian << " ("
-            << indefinite << " of 40 states indefinite)\n";
+  std::cout << "bending: worst relative FD error gradient " << worstGradient << ", Hessian "
+            << worstHessian << " (" << indefinite << " of 40 states indefinite)\n";
   EXPECT_LT(worstGradient, 1e-6);
   EXPECT_LT(worstHessian, 1e-6);
   EXPECT_GT(indefinite, 0);
@@ -156,10 +160,12 @@ TEST(BendingEnergy, ProjectedHessianIsPositiveSemiDefinite)
     Matrix12d exact, projected;
     BendingEnergyDerivatives(e, 1.0, x, nullptr, &exact, HessianMode::Exact);
     BendingEnergyDerivatives(e, 1.0, x, nullptr, &projected, HessianMode::Projected);
-    const Eigen::VectorXd values = Eigen::SelfAdjointEigenSolver<Matrix12d>(projected).eigenvalues();
+    const Eigen::VectorXd values =
+      Eigen::SelfAdjointEigenSolver<Matrix12d>(projected).eigenvalues();
     EXPECT_GT(values.minCoeff(), -1e-12 * projected.norm());
     // Projection removes only the negative part: exact - projected is negative semi-definite.
-    EXPECT_LT(Eigen::SelfAdjointEigenSolver<Matrix12d>(exact - projected).eigenvalues().maxCoeff(), 1e-12 * exact.norm());
+    EXPECT_LT(Eigen::SelfAdjointEigenSolver<Matrix12d>(exact - projected).eigenvalues().maxCoeff(),
+      1e-12 * exact.norm());
   }
   // At the rest angle the exact stiffness is rank one and kept as is.
   const Matrix34d X = HingeAt(0.3, 0.2);

@@ -70,7 +70,8 @@ TEST(MembraneEnergy, ZeroEnergyAndGradientAtRestAndUnderRigidMotion)
   EXPECT_EQ(g.norm(), 0.0);
 
   // Rotation by 0.7 rad about a skew axis plus a translation: no strain.
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, -1).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+    Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, -1).normalized()).toRotationMatrix();
   Eigen::Matrix3d u;
   for (int a = 0; a < 3; ++a)
   {
@@ -197,7 +198,8 @@ TEST(MembraneEnergy, ProjectionKeepsAPositiveDefiniteStiffness)
 
 TEST(MembraneEnergy, GenericProjectionClampsNegativeEigenvalues)
 {
-  Eigen::Matrix3d Q = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+  Eigen::Matrix3d Q =
+    Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
   const Eigen::Matrix3d A = Q * Eigen::Vector3d(2.0, -1.0, 0.5).asDiagonal() * Q.transpose();
   const Eigen::MatrixXd P = ProjectToPositiveSemiDefinite(A);
   const Eigen::Matrix3d expected = Q * Eigen::Vector3d(2.0, 0.0, 0.5).asDiagonal() * Q.transpose();
@@ -208,7 +210,8 @@ TEST(MembraneEnergy, UniaxialStressWithZeroPoissonRatio)
 {
   // Unit right triangle in the xy-plane stretched by s along x: psi = mu/2 (s^2 - 1 - 2 ln s),
   // first Piola stress P_xx = mu (s - 1/s), lateral stress zero when lambda = 0.
-  const MembraneElement e = MakeMembraneElement(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0));
+  const MembraneElement e = MakeMembraneElement(
+    Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0));
   const MembraneMaterial m = Material(0.0);
   for (double s : { 0.8, 1.05, 1.5, 3.0 })
   {
@@ -228,7 +231,8 @@ TEST(MembraneEnergy, UniaxialStressWithZeroPoissonRatio)
 
 TEST(MembraneEnergy, CollapsedTriangleHasInfiniteEnergy)
 {
-  const MembraneElement e = MakeMembraneElement(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0));
+  const MembraneElement e = MakeMembraneElement(
+    Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0));
   const MembraneMaterial m = Material();
   Eigen::Matrix3d u = Eigen::Matrix3d::Zero();
   u(1, 2) = -1.0; // vertex 2 onto the edge 0-1: zero area
@@ -241,19 +245,24 @@ TEST(MembraneEnergy, CollapsedTriangleHasInfiniteEnergy)
   u(1, 2) = -0.9; // heavily compressed but valid: large finite energy
   EXPECT_TRUE(std::isfinite(MembraneEnergy(e, m, u)));
   // A degenerate rest triangle is flagged by a zero rest area.
-  EXPECT_EQ(MakeMembraneElement(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(2, 0, 0)).RestArea, 0.0);
+  EXPECT_EQ(MakeMembraneElement(
+              Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(2, 0, 0))
+              .RestArea,
+    0.0);
 }
 
 TEST(MembraneEnergy, SmallStrainEnergyKeepsRelativePrecision)
 {
   // At strain 1e-7 the textbook form tr C - 2 - ln det C loses all digits; the
   // displacement-based form must give the quadratic small-strain energy.
-  const MembraneElement e = MakeMembraneElement(Eigen::Vector3d(10, 0, 0), Eigen::Vector3d(11, 0, 0), Eigen::Vector3d(10, 1, 0));
+  const MembraneElement e = MakeMembraneElement(
+    Eigen::Vector3d(10, 0, 0), Eigen::Vector3d(11, 0, 0), Eigen::Vector3d(10, 1, 0));
   const MembraneMaterial m = Material(0.0);
   const double eps = 1e-7;
   Eigen::Matrix3d u = Eigen::Matrix3d::Zero();
   u(0, 1) = eps;
   // s^2 - 1 - 2 ln s = 2 eps^2 - 2/3 eps^3 + O(eps^4) for s = 1 + eps.
-  const double expected = m.Thickness * 0.5 * 0.5 * m.Mu * (2 * eps * eps - 2.0 / 3.0 * eps * eps * eps);
+  const double expected =
+    m.Thickness * 0.5 * 0.5 * m.Mu * (2 * eps * eps - 2.0 / 3.0 * eps * eps * eps);
   EXPECT_NEAR(MembraneEnergy(e, m, u) / expected, 1.0, 1e-8);
 }

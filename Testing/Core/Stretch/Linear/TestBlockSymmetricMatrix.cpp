@@ -54,7 +54,8 @@ std::vector<int> StripFreeIndex(int vertices, int& numberOfFree)
 
 /// A random symmetric matrix coupling the dofs of vertices up to `reach` apart (lower triangle),
 /// and of `farPairs` random pairs of vertices anywhere.
-Matrix RandomCoupling(const std::vector<int>& freeIndex, int numberOfFree, int reach, unsigned seed, int farPairs = 0)
+Matrix RandomCoupling(
+  const std::vector<int>& freeIndex, int numberOfFree, int reach, unsigned seed, int farPairs = 0)
 {
   std::mt19937 random(seed);
   std::uniform_real_distribution<double> value(-1.0, 1.0);
@@ -213,7 +214,8 @@ TEST(LowerSymmetricProduct, EqualsTheSymmetricProductOnOneThreadOrTwo)
     const Eigen::VectorXd expected = lower.selfadjointView<Eigen::Lower>() * x;
     Eigen::VectorXd y = Eigen::VectorXd::Constant(numberOfFree, 7.0), single;
     product.Multiply(lower, x, y); // overwrites y
-    EXPECT_LT((y - expected).cwiseAbs().maxCoeff(), 1e-13 * expected.cwiseAbs().maxCoeff()) << vertices << " vertices";
+    EXPECT_LT((y - expected).cwiseAbs().maxCoeff(), 1e-13 * expected.cwiseAbs().maxCoeff())
+      << vertices << " vertices";
     product.SetSingleThreaded(true);
     product.Multiply(lower, x, single);
     EXPECT_EQ((y - single).cwiseAbs().maxCoeff(), 0.0) << vertices << " vertices";
@@ -254,7 +256,8 @@ TEST(BlockSymmetricMatrix, DiagonalBlockInverseInvertsTheFilledSlotsOnly)
         inverseBlock(r, c) = inverse(dofBlocks.Slot[dofs[r]], dofBlocks.Slot[dofs[c]]);
       }
     }
-    EXPECT_LT((inverseBlock * block - Eigen::MatrixXd::Identity(n, n)).cwiseAbs().maxCoeff(), 1e-12) << "block " << b;
+    EXPECT_LT((inverseBlock * block - Eigen::MatrixXd::Identity(n, n)).cwiseAbs().maxCoeff(), 1e-12)
+      << "block " << b;
     // Slots no dof fills: zero rows and columns.
     EXPECT_NEAR(inverse.cwiseAbs().sum(), inverseBlock.cwiseAbs().sum(), 1e-12) << "block " << b;
   }
@@ -270,7 +273,8 @@ TEST(BlockSymmetricMatrix, RefusesInconsistentBlocksAndPatterns)
   twice.Slot[1] = twice.Slot[0]; // two dofs in one slot
   BlockSymmetricMatrix blocks;
   EXPECT_THROW(blocks.SetPattern(lower, twice), std::invalid_argument);
-  EXPECT_THROW(VertexDofBlocks(freeIndex, numberOfFree - 1), std::invalid_argument); // an index too large
+  EXPECT_THROW(
+    VertexDofBlocks(freeIndex, numberOfFree - 1), std::invalid_argument); // an index too large
   DofBlocks tooFew = VertexDofBlocks(freeIndex, numberOfFree);
   tooFew.Block.pop_back();
   tooFew.Slot.pop_back();

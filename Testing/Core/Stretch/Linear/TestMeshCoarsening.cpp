@@ -20,7 +20,8 @@ namespace
 {
 using testmesh::StructuredSheet;
 
-TriangleMesh Sheet(double length, double width, double spacing,
+TriangleMesh Sheet(
+  double length, double width, double spacing,
   const std::function<double(double, double)>& height = [](double, double) { return 0.0; })
 {
   return StructuredSheet(length, width, spacing, height);
@@ -51,9 +52,10 @@ TEST(MeshCoarsening, FlatSheetKeepsItsOutlineWithGoodTriangles)
   const TriangleMesh fine = Sheet(40.0, 20.0, 0.5);
   const MeshCoarsening c = CoarsenTriangleMesh(fine, fine.NumberOfPoints() / 6);
   const Eigen::Index nc = c.Coarse.NumberOfPoints();
-  std::cout << fine.NumberOfPoints() << " points -> " << nc << " points, " << c.Coarse.NumberOfTriangles()
-            << " triangles\n";
-  EXPECT_NEAR(static_cast<double>(nc), fine.NumberOfPoints() / 6.0, 0.05 * fine.NumberOfPoints() / 6.0);
+  std::cout << fine.NumberOfPoints() << " points -> " << nc << " points, "
+            << c.Coarse.NumberOfTriangles() << " triangles\n";
+  EXPECT_NEAR(
+    static_cast<double>(nc), fine.NumberOfPoints() / 6.0, 0.05 * fine.NumberOfPoints() / 6.0);
   const MeshCheck check = ValidateTriangleMesh(c.Coarse, 1e-9, true);
   EXPECT_TRUE(check.Ok) << check.Problem;
   // The coarse points are fine points, mapped both ways.
@@ -76,7 +78,8 @@ TEST(MeshCoarsening, FlatSheetKeepsItsOutlineWithGoodTriangles)
     for (int v : edge)
     {
       const double x = c.Coarse.Points(v, 0), y = c.Coarse.Points(v, 1);
-      EXPECT_TRUE(x == 0.0 || x == 40.0 || y == 0.0 || y == 20.0) << "boundary point (" << x << ", " << y << ")";
+      EXPECT_TRUE(x == 0.0 || x == 40.0 || y == 0.0 || y == 20.0)
+        << "boundary point (" << x << ", " << y << ")";
     }
   }
   double worst = 1.0, mean = 0.0;
@@ -103,20 +106,23 @@ TEST(MeshCoarsening, FlatSheetKeepsItsOutlineWithGoodTriangles)
 TEST(MeshCoarsening, CarriesRigidMotionsAndPlanarAffineMapsExactly)
 {
   // A fold (curved, so removed points lie off the coarse facets) and a flat sheet.
-  const TriangleMesh fold = Sheet(30.0, 10.0, 0.4, [](double x, double) {
-    return x > 10.0 && x < 20.0 ? 3.0 * std::sin(M_PI * (x - 10.0) / 10.0) : 0.0;
-  });
+  const TriangleMesh fold = Sheet(30.0, 10.0, 0.4,
+    [](double x, double)
+    { return x > 10.0 && x < 20.0 ? 3.0 * std::sin(M_PI * (x - 10.0) / 10.0) : 0.0; });
   const MeshCoarsening c = CoarsenTriangleMesh(fold, fold.NumberOfPoints() / 6);
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.9, Eigen::Vector3d(1.0, -2.0, 0.5).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+    Eigen::AngleAxisd(0.9, Eigen::Vector3d(1.0, -2.0, 0.5).normalized()).toRotationMatrix();
   const Eigen::RowVector3d shift(1.5, -2.0, 0.25);
-  auto rigid = [&](const PointMatrix& p) {
+  auto rigid = [&](const PointMatrix& p)
+  {
     PointMatrix moved = p * R.transpose();
     moved.rowwise() += shift;
     return PointMatrix(moved - p);
   };
   const PointMatrix carried = ProlongDisplacement(c, fold.Points, rigid(c.Coarse.Points));
   const double rigidError = (carried - rigid(fold.Points)).cwiseAbs().maxCoeff();
-  std::cout << "rigid motion carried to " << fold.NumberOfPoints() << " points: largest error " << rigidError << " mm\n";
+  std::cout << "rigid motion carried to " << fold.NumberOfPoints() << " points: largest error "
+            << rigidError << " mm\n";
   EXPECT_LT(rigidError, 1e-12);
 
   // A flat sheet stretched in its plane: the carried displacement is the affine map itself.
@@ -126,7 +132,9 @@ TEST(MeshCoarsening, CarriesRigidMotionsAndPlanarAffineMapsExactly)
   A << 1.2, 0.1, 0.0, -0.05, 0.9, 0.0, 0.0, 0.0, 1.0;
   auto affine = [&](const PointMatrix& p) { return PointMatrix(p * A.transpose() - p); };
   const double affineError =
-    (ProlongDisplacement(f, flat.Points, affine(f.Coarse.Points)) - affine(flat.Points)).cwiseAbs().maxCoeff();
+    (ProlongDisplacement(f, flat.Points, affine(f.Coarse.Points)) - affine(flat.Points))
+      .cwiseAbs()
+      .maxCoeff();
   EXPECT_LT(affineError, 1e-12);
 }
 
@@ -151,8 +159,9 @@ TEST(MeshCoarsening, KeepsFoldsAndPolypsAndIsDeterministic)
     crestCoarse = std::max(crestCoarse, a.Coarse.Points(i, 2));
   }
   const double deficit = 1.0 - Area(a.Coarse) / Area(phantom.Mesh);
-  std::cout << "Fig. 2a at 0.8 mm: " << phantom.Mesh.NumberOfPoints() << " -> " << a.Coarse.NumberOfPoints()
-            << " points; highest point " << crestFine << " -> " << crestCoarse << " mm; area deficit " << deficit << "\n";
+  std::cout << "Fig. 2a at 0.8 mm: " << phantom.Mesh.NumberOfPoints() << " -> "
+            << a.Coarse.NumberOfPoints() << " points; highest point " << crestFine << " -> "
+            << crestCoarse << " mm; area deficit " << deficit << "\n";
   EXPECT_GT(crestCoarse, crestFine - 0.2);
   EXPECT_GE(deficit, 0.0);
   EXPECT_LT(deficit, 3e-3);
