@@ -3,8 +3,8 @@
  * @brief Splits a loop over [begin, end) into contiguous chunks run on threads, VTK-free.
  *
  * Plain std::thread, started per call: the loops it serves (distance-transform passes, the
- * stretch solver's products on large meshes) run for milliseconds or more, against tens of
- * microseconds to start a thread. A body must only write what its own chunk owns.
+ * stretch solver's products on large meshes) run far longer than starting a thread takes.
+ * A body must only write what its own chunk owns.
  */
 #ifndef FoldRemoval_ParallelFor_h
 #define FoldRemoval_ParallelFor_h

@@ -39,13 +39,12 @@ std::vector<Frame> RotationMinimizingFrames(
   Eigen::Vector3d r = initialNormal - initialNormal.dot(tangents[0]) * tangents[0];
   if (r.norm() < 1e-8 * std::max(1.0, initialNormal.norm()))
   {
-    // Any perpendicular will do: take the axis least aligned with the tangent.
-    Eigen::Index axis;
-    tangents[0].cwiseAbs().minCoeff(&axis);
-    r = Eigen::Vector3d::Unit(axis);
-    r -= r.dot(tangents[0]) * tangents[0];
+    r = AnyPerpendicular(tangents[0]); // any perpendicular will do
   }
-  r.normalize();
+  else
+  {
+    r.normalize();
+  }
   frames[0] = { tangents[0], r, tangents[0].cross(r) };
 
   for (std::size_t i = 0; i + 1 < n; ++i)
@@ -75,6 +74,15 @@ std::vector<Frame> RotationMinimizingFrames(
     frames[i + 1] = { t, rNext, t.cross(rNext) };
   }
   return frames;
+}
+
+Eigen::Vector3d AnyPerpendicular(const Eigen::Vector3d& t)
+{
+  Eigen::Index axis;
+  t.cwiseAbs().minCoeff(&axis);
+  Eigen::Vector3d e = Eigen::Vector3d::Unit(axis);
+  e -= e.dot(t) * t;
+  return e.normalized();
 }
 
 std::vector<double> CumulativeArcLength(const std::vector<Eigen::Vector3d>& points)

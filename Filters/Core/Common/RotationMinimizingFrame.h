@@ -6,6 +6,8 @@
  * The frame does not twist about the tangent: it is the frame a curve "carries" without
  * spinning, which is what straightening a tube needs. Shared by the Colon CT Phantom (to
  * place folds and polyps around the path), the centerline and the flattening.
+ *
+ * @sa Documentation/Design/Centerline.md
  */
 #ifndef FoldRemoval_RotationMinimizingFrame_h
 #define FoldRemoval_RotationMinimizingFrame_h
@@ -33,6 +35,10 @@ std::vector<Eigen::Vector3d> PolylineTangents(const std::vector<Eigen::Vector3d>
 /// an arbitrary perpendicular is used. Requires at least two distinct points.
 std::vector<Frame> RotationMinimizingFrames(
   const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& initialNormal);
+
+/// Any unit vector perpendicular to the unit vector t: the coordinate axis least aligned
+/// with t, made orthogonal to it.
+Eigen::Vector3d AnyPerpendicular(const Eigen::Vector3d& t);
 
 /// Cumulative arc length at each point (first is 0).
 std::vector<double> CumulativeArcLength(const std::vector<Eigen::Vector3d>& points);
