@@ -1,3 +1,5 @@
 target_sources(FoldRemovalCore PRIVATE
-  Flatten.cpp)
+  Flatten.cpp
+  FlattenMesh.cpp
+  FlattenProjector.cpp)
 target_include_directories(FoldRemovalCore PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
