@@ -6,7 +6,9 @@
 //
 // Usage: BenchmarkCenterline [nx ny nz] [threads]   (defaults 512 512 400, 2)
 
+#include "../Core/Centerline/FoldedTubeWall.h"
 #include "Centerline.h"
+#include "Statistics.h"
 
 #include <sys/resource.h>
 
@@ -20,6 +22,7 @@
 #include <vector>
 
 using namespace foldremoval;
+using foldremoval_testing::Fold;
 
 namespace
 {
@@ -180,11 +183,6 @@ private:
   Eigen::Vector2d End = Eigen::Vector2d::Zero();
 };
 
-struct Fold
-{
-  double S, Width, Height, Extent, Angle;
-};
-
 double PeakRssMiB()
 {
   struct rusage usage;
@@ -192,10 +190,117 @@ double PeakRssMiB()
   return usage.ru_maxrss / 1024.0; // Linux: kilobytes
 }
 
-double NormalCdf(double x)
+/// The benchmark's colon segment: its axis and the wall's radius with folds.
+struct Segment
 {
-  return 0.5 * std::erfc(-x / std::sqrt(2.0));
-}
+  PlanarPath Path;
+  double Radius = 12.0;
+  std::vector<Fold> Folds;
+  double WallRadius(double s, double angle) const
+  {
+    return foldremoval_testing::FoldedWallRadius(this->Radius, this->Folds, s, angle);
+  }
+};
+
+/// An S-curve along z in a plane tilted 20 degrees about z (straight, left turn, right turn,
+/// straight) with 16 folds, every third a partial fold over a third of the circumference.
+Segment MakeSegment(const double extent[3])
+{
+  const Eigen::Vector3d e1(std::cos(0.35), std::sin(0.35), 0.0), e2(0, 0, 1);
+  const double turnRadius = 0.4 * extent[2], turn = 50.0 * M_PI / 180.0;
+  const double lateral = 2.0 * turnRadius * (1.0 - std::cos(turn));
+  const Eigen::Vector3d centre(0.5 * extent[0], 0.5 * extent[1], 0.0);
+  Segment segment{ PlanarPath(centre - 0.5 * lateral * e1, e1, e2), 12.0, {} };
+  PlanarPath& path = segment.Path;
+  const double straight = std::max(10.0, 0.5 * (extent[2] - 2.0 * turnRadius * std::sin(turn)));
+  path.AddLine({ 0.0, -20.0 }, { 0.0, straight });
+  path.AddTurn(turnRadius, -turn);
+  path.AddTurn(turnRadius, turn);
+  path.AddStraight(straight + 40.0);
+  const double s0 = 20.0 + 20.0, s1 = path.TotalLength() - 60.0;
+  for (int k = 0; k < 16; ++k)
+  {
+    const double s = s0 + (s1 - s0) * (k + 0.5) / 16.0;
+    segment.Folds.push_back({ s, 8.0, 4.0, k % 3 == 1 ? 1.0 / 3.0 : 1.0, 2.0 * M_PI * k / 7.0 });
+  }
+  return segment;
+} // MakeSegment
+
+/// The CT volume (HU): tissue at 40 HU, the lumen's air and the air outside an elliptic
+/// body at -1000 HU, partial-volume blur, Gaussian noise. Slices are drawn on `threads`
+/// threads, each slice's noise from its own seed.
+std::vector<float> MakeVolume(
+  const VolumeGrid& grid, const double extent[3], const Segment& segment, int threads)
+{
+  const double blur = 0.6, noiseSigma = 25.0;
+  const int nx = grid.Dimensions[0], ny = grid.Dimensions[1], nz = grid.Dimensions[2];
+  std::vector<float> hu(static_cast<std::size_t>(nx) * ny * nz);
+  std::vector<std::thread> workers;
+  for (int t = 0; t < threads; ++t)
+  {
+    workers.emplace_back(
+      [&, t]()
+      {
+        for (int z = t; z < nz; z += threads)
+        {
+          std::mt19937 rng(1234u + z);
+          std::normal_distribution<float> noise(0.0f, static_cast<float>(noiseSigma));
+          for (int y = 0; y < ny; ++y)
+          {
+            for (int x = 0; x < nx; ++x)
+            {
+              const Eigen::Vector3d p(
+                x * grid.Spacing[0], y * grid.Spacing[1], z * grid.Spacing[2]);
+              double value = 40.0;
+              const auto q = segment.Path.Query(p, segment.Radius + 5.0 * blur + 1.0);
+              if (std::isfinite(q.Distance) && q.Distance < segment.Radius + 5.0 * blur + 1.0)
+              {
+                value +=
+                  -1040.0 * NormalCdf(-(q.Distance - segment.WallRadius(q.S, q.Angle)) / blur);
+              }
+              const double u0 = (p.x() - 0.5 * extent[0]) / (0.47 * extent[0]);
+              const double u1 = (p.y() - 0.5 * extent[1]) / (0.47 * extent[1]);
+              const double body =
+                (1.0 - std::sqrt(u0 * u0 + u1 * u1)) * 0.47 * std::min(extent[0], extent[1]);
+              value += -1040.0 * NormalCdf(-body / blur);
+              hu[x + static_cast<std::size_t>(nx) * (y + static_cast<std::size_t>(ny) * z)] =
+                static_cast<float>(value) + noise(rng);
+            }
+          }
+        }
+      });
+  }
+  for (auto& w : workers)
+  {
+    w.join();
+  }
+  return hu;
+} // MakeVolume
+
+/// Prints the times per stage, what was found and the accuracy against the true axis.
+void PrintCenterline(
+  const CenterlineResult& r, double seconds, const PlanarPath& path, const VolumeGrid& grid)
+{
+  double mean = 0.0, worst = 0.0;
+  for (const auto& p : r.Points)
+  {
+    const double e = path.Query(p, 1e30).Distance;
+    mean += e;
+    worst = std::max(worst, e);
+  }
+  mean /= std::max<std::size_t>(1, r.Points.size());
+  const double voxel = std::min({ grid.Spacing[0], grid.Spacing[1], grid.Spacing[2] });
+  std::printf("centerline: %.2f s total (mask+components %.2f, distance transform %.2f, end "
+              "points+path %.2f, "
+              "smoothing+recentring+radius+frames %.2f)\n",
+    seconds, r.StageSeconds[0], r.StageSeconds[1], r.StageSeconds[2], r.StageSeconds[3]);
+  std::printf("lumen voxels %lld of %d air components; %zu points over %.1f mm; end points: %s; "
+              "recentred %d\n",
+    static_cast<long long>(r.LumenVoxels), r.NumberOfAirComponents, r.Points.size(),
+    r.ArcLength.empty() ? 0.0 : r.ArcLength.back(), r.EndPointMethod.c_str(), r.RecenteredSamples);
+  std::printf("accuracy against the true axis: mean %.3f voxel, max %.3f voxel (voxel = %.2f mm)\n",
+    mean / voxel, worst / voxel, voxel);
+} // PrintCenterline
 
 } // namespace
 
@@ -216,103 +321,19 @@ int main(int argc, char** argv)
   {
     threads = std::atoi(argv[4]);
   }
-  const int nx = grid.Dimensions[0], ny = grid.Dimensions[1], nz = grid.Dimensions[2];
   double extent[3];
   for (int a = 0; a < 3; ++a)
   {
     extent[a] = (grid.Dimensions[a] - 1) * grid.Spacing[a];
   }
-
-  // S-curve along z in a plane tilted 20 degrees about z: straight, left turn, right turn,
-  // straight.
-  const double radius = 12.0, blur = 0.6, noiseSigma = 25.0;
-  const Eigen::Vector3d e1(std::cos(0.35), std::sin(0.35), 0.0), e2(0, 0, 1);
-  const double turnRadius = 0.4 * extent[2], turn = 50.0 * M_PI / 180.0;
-  const double lateral = 2.0 * turnRadius * (1.0 - std::cos(turn));
-  const Eigen::Vector3d centre(0.5 * extent[0], 0.5 * extent[1], 0.0);
-  PlanarPath path(centre - 0.5 * lateral * e1, e1, e2);
-  const double straight = std::max(10.0, 0.5 * (extent[2] - 2.0 * turnRadius * std::sin(turn)));
-  path.AddLine({ 0.0, -20.0 }, { 0.0, straight });
-  path.AddTurn(turnRadius, -turn);
-  path.AddTurn(turnRadius, turn);
-  path.AddStraight(straight + 40.0);
-
-  std::vector<Fold> folds;
-  const double s0 = 20.0 + 20.0, s1 = path.TotalLength() - 60.0;
-  for (int k = 0; k < 16; ++k)
-  {
-    const double s = s0 + (s1 - s0) * (k + 0.5) / 16.0;
-    folds.push_back({ s, 8.0, 4.0, k % 3 == 1 ? 1.0 / 3.0 : 1.0, 2.0 * M_PI * k / 7.0 });
-  }
-  auto wallRadius = [&](double s, double angle)
-  {
-    double r = radius;
-    for (const Fold& f : folds)
-    {
-      const double ds = s - f.S;
-      if (std::abs(ds) > 0.5 * f.Width)
-      {
-        continue;
-      }
-      double taper = 1.0;
-      if (f.Extent < 1.0)
-      {
-        const double da = std::abs(std::remainder(angle - f.Angle, 2 * M_PI));
-        const double inner = M_PI * f.Extent / 2, outer = M_PI * f.Extent;
-        taper = da <= inner
-          ? 1.0
-          : (da >= outer ? 0.0 : 0.5 * (1 + std::cos(M_PI * (da - inner) / (outer - inner))));
-      }
-      r -= f.Height * std::cos(M_PI * ds / f.Width) * taper;
-    }
-    return r;
-  };
+  const Segment segment = MakeSegment(extent);
 
   std::printf(
     "volume %d x %d x %d voxels, spacing %.2f x %.2f x %.2f mm, path length %.0f mm, %d threads\n",
-    nx, ny, nz, grid.Spacing[0], grid.Spacing[1], grid.Spacing[2], path.TotalLength(), threads);
+    grid.Dimensions[0], grid.Dimensions[1], grid.Dimensions[2], grid.Spacing[0], grid.Spacing[1],
+    grid.Spacing[2], segment.Path.TotalLength(), threads);
   const auto genStart = std::chrono::steady_clock::now();
-  std::vector<float> hu(static_cast<std::size_t>(nx) * ny * nz);
-  {
-    std::vector<std::thread> workers;
-    for (int t = 0; t < threads; ++t)
-    {
-      workers.emplace_back(
-        [&, t]()
-        {
-          for (int z = t; z < nz; z += threads)
-          {
-            std::mt19937 rng(1234u + z);
-            std::normal_distribution<float> noise(0.0f, static_cast<float>(noiseSigma));
-            for (int y = 0; y < ny; ++y)
-            {
-              for (int x = 0; x < nx; ++x)
-              {
-                const Eigen::Vector3d p(
-                  x * grid.Spacing[0], y * grid.Spacing[1], z * grid.Spacing[2]);
-                double value = 40.0;
-                const auto q = path.Query(p, radius + 5.0 * blur + 1.0);
-                if (std::isfinite(q.Distance) && q.Distance < radius + 5.0 * blur + 1.0)
-                {
-                  value += -1040.0 * NormalCdf(-(q.Distance - wallRadius(q.S, q.Angle)) / blur);
-                }
-                const double u0 = (p.x() - 0.5 * extent[0]) / (0.47 * extent[0]);
-                const double u1 = (p.y() - 0.5 * extent[1]) / (0.47 * extent[1]);
-                const double body =
-                  (1.0 - std::sqrt(u0 * u0 + u1 * u1)) * 0.47 * std::min(extent[0], extent[1]);
-                value += -1040.0 * NormalCdf(-body / blur);
-                hu[x + static_cast<std::size_t>(nx) * (y + static_cast<std::size_t>(ny) * z)] =
-                  static_cast<float>(value) + noise(rng);
-              }
-            }
-          }
-        });
-    }
-    for (auto& w : workers)
-    {
-      w.join();
-    }
-  }
+  const std::vector<float> hu = MakeVolume(grid, extent, segment, threads);
   const double genSeconds =
     std::chrono::duration<double>(std::chrono::steady_clock::now() - genStart).count();
   const double rssVolume = PeakRssMiB();
@@ -325,26 +346,7 @@ int main(int argc, char** argv)
   const CenterlineResult r = ComputeCenterline(grid, hu.data(), options);
   const double seconds =
     std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-
-  double mean = 0.0, worst = 0.0;
-  for (const auto& p : r.Points)
-  {
-    const double e = path.Query(p, 1e30).Distance;
-    mean += e;
-    worst = std::max(worst, e);
-  }
-  mean /= std::max<std::size_t>(1, r.Points.size());
-  const double voxel = std::min({ grid.Spacing[0], grid.Spacing[1], grid.Spacing[2] });
-  std::printf("centerline: %.2f s total (mask+components %.2f, distance transform %.2f, end "
-              "points+path %.2f, "
-              "smoothing+recentring+radius+frames %.2f)\n",
-    seconds, r.StageSeconds[0], r.StageSeconds[1], r.StageSeconds[2], r.StageSeconds[3]);
-  std::printf("lumen voxels %lld of %d air components; %zu points over %.1f mm; end points: %s; "
-              "recentred %d\n",
-    static_cast<long long>(r.LumenVoxels), r.NumberOfAirComponents, r.Points.size(),
-    r.ArcLength.empty() ? 0.0 : r.ArcLength.back(), r.EndPointMethod.c_str(), r.RecenteredSamples);
-  std::printf("accuracy against the true axis: mean %.3f voxel, max %.3f voxel (voxel = %.2f mm)\n",
-    mean / voxel, worst / voxel, voxel);
+  PrintCenterline(r, seconds, segment.Path, grid);
   std::printf("peak RSS: %.0f MiB (%.0f MiB above the volume alone)\n", PeakRssMiB(),
     PeakRssMiB() - rssVolume);
   return 0;

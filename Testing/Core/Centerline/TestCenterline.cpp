@@ -1,4 +1,6 @@
 #include "Centerline.h"
+#include "FoldedTubeWall.h"
+#include "Statistics.h"
 
 #include <gtest/gtest.h>
 
@@ -8,6 +10,7 @@
 #include <random>
 
 using namespace foldremoval;
+using foldremoval_testing::Fold;
 
 namespace
 {
@@ -141,7 +144,8 @@ private:
   struct Piece
   {
     bool Arc = false;
-    Eigen::Vector2d A, B, Centre;
+    Eigen::Vector2d A = Eigen::Vector2d::Zero(), B = Eigen::Vector2d::Zero(),
+                    Centre = Eigen::Vector2d::Zero();
     double Radius = 0, Angle0 = 0, Sweep = 0, S0 = 0, Length = 0;
   };
   const Piece& PieceAt(double s) const
@@ -170,13 +174,6 @@ private:
   double Length = 0.0;
 };
 
-struct Fold
-{
-  double S, Width, Height;
-  double Extent = 1.0; ///< fraction of the circumference
-  double Angle = 0.0;  ///< centre of a partial fold
-};
-
 struct TubeVolumeSpec
 {
   std::array<int, 3> Dimensions{ { 64, 64, 64 } };
@@ -190,33 +187,9 @@ struct TubeVolumeSpec
   unsigned Seed = 7;
 };
 
-double NormalCdf(double x)
-{
-  return 0.5 * std::erfc(-x / std::sqrt(2.0));
-}
-
 double WallRadius(const TubeVolumeSpec& spec, double s, double angle)
 {
-  double r = spec.Radius;
-  for (const Fold& f : spec.Folds)
-  {
-    const double ds = s - f.S;
-    if (std::abs(ds) > 0.5 * f.Width)
-    {
-      continue;
-    }
-    double taper = 1.0;
-    if (f.Extent < 1.0)
-    {
-      const double da = std::abs(std::remainder(angle - f.Angle, 2 * M_PI));
-      const double inner = M_PI * f.Extent / 2, outer = M_PI * f.Extent;
-      taper = da <= inner
-        ? 1.0
-        : (da >= outer ? 0.0 : 0.5 * (1 + std::cos(M_PI * (da - inner) / (outer - inner))));
-    }
-    r -= f.Height * std::cos(M_PI * ds / f.Width) * taper;
-  }
-  return r;
+  return foldremoval_testing::FoldedWallRadius(spec.Radius, spec.Folds, s, angle);
 }
 
 std::vector<float> MakeTubeVolume(
