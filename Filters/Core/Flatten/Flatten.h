@@ -3,89 +3,52 @@
  * @brief Cuts a tube surface (the colon wall) open along a line parallel to its centerline
  * and lays it out as a sheet, VTK-free.
  *
- * Tube coordinates of a vertex P: the centerline point C(s) whose normal plane contains P,
- * i.e. (P - C(s)) . T(s) = 0, with C piecewise linear between the centerline's points and the
- * tangent T, Normal and Binormal interpolated linearly along each segment (then
- * re-orthonormalised; Binormal = Tangent x Normal). Because T turns continuously, these
- * normal planes sweep space without gaps or overlaps within a bend radius of the
- * centerline, so s changes continuously and monotonically along the tube, also on the
- * inside of sharp bends: the projection onto a polyline's segments, which jumps at the
- * polyline's vertices, would fold the sheet there. Beyond the centerline's ends, C and T
- * continue along the end tangents (the surface may reach past the ends). rho = |P - C(s)|,
- * theta = angle of P - C(s) from Normal towards Binormal.
+ * Tube coordinates of a vertex P: the centerline point C(s) whose normal plane contains P
+ * (C piecewise linear between the centerline's points, the tangent and Normal interpolated
+ * linearly along each segment, C and the tangent continued beyond the ends), rho =
+ * |P - C(s)| and theta, the angle of P - C(s) from Normal towards Binormal. These planes
+ * sweep space without gaps or overlaps within a bend radius of the line, so s changes
+ * continuously along the tube, also on the inside of bends. s is found by a walk over the
+ * mesh from one seed vertex per connected component, each vertex looking only near the arc
+ * length of the vertex it was reached from. Where the planes would cross inside the surface
+ * (the sweep ratio rho_max |e_perp| / (d . tau) of a segment above SweepLimit) the tangents
+ * around it are diffused and the walk repeated; RegularisedSamples and MaximumPlaneTilt say
+ * what changed.
  *
- * Local consistency: s is found by a walk over the mesh from a seed vertex (one per connected
- * component, projected globally); every other vertex looks only at the part of the centerline
- * within a few edge lengths (in arc length) of the vertex it was reached from, so a vertex
- * never jumps to a distant part of a path that loops back near itself.
+ * Sheet (mm): x = s, y = phi R_ref, z = R_ref - rho, with phi = theta - CutAngle wrapped to
+ * [0, 2 pi) and R_ref the reference radius (by default the median rho of the vertices). z is
+ * the height towards the lumen's centre: folds and polyps stand up (+z), the plain wall is
+ * near z = 0. Triangles that straddle the cut (phi = 0) are clipped there: the new vertices
+ * are made twice, at y = 0 and at y = W = 2 pi R_ref, so the sheet has two clean long edges.
+ * Every input vertex appears once, except one on the cut used from both sides, which
+ * appears twice. Sources says, per output vertex, where it came from (values interpolate
+ * with Weight, labels take Nearest()).
  *
- * Sheet (mm): x = s, y = phi * R_ref, z = R_ref - rho, where phi = theta - CutAngle wrapped to
- * [0, 2 pi) is the angle from the cut and R_ref the reference radius (by default the median
- * rho of the surface's vertices: the typical lumen radius, so the sheet's width 2 pi R_ref is
- * the typical circumference). z is the height towards the lumen's centre: folds and polyps,
- * which reach in from the wall, stand up (+z); the plain wall is near z = 0.
+ * TriangleFlags holds, per sheet triangle, the bits of SheetTriangleFlag:
+ * - FOLDED OVER: the map reverses the triangle's orientation (its sheet normal against the
+ *   surface normal carried through the map's Jacobian, J^-T n), or the normal planes cross
+ *   at a corner or between its corners' arc lengths. The map is not injective there.
+ * - OVERHANG: a faithful image that is not a height field over (x, y): its (x, y) area has
+ *   the sign opposite to the plain wall's (a polyp's rim, a steep fold flank).
+ * - INVERTED SLIVER: a needle triangle reversed only because the sheet keeps the chords of
+ *   its curved image: no thicker than twice the chord error at its longest edge's middle.
+ * - DEGENERATE: zero area in the sheet.
  *
- * The cut: triangles whose vertices' angles straddle phi = 0 are clipped at the cut: new
- * vertices are made where their edges cross it (linear in the angle along the edge), each
- * twice, one at y = 0 and one at y = W = 2 pi R_ref. So the sheet has two clean long edges and
- * no triangle spans its width. Every input vertex appears exactly once, except a vertex lying
- * on the cut itself (within 1e-3 of a mean edge length): it belongs to both edges and appears
- * twice when triangles on both sides use it. Sources records, per output vertex, where it
- * came from, so a caller can carry every input array: values interpolate with Weight, labels
- * (such as FeatureId) take the nearer source, Nearest().
+ * AxialStretch (per vertex): sheet x per mm along the centerline's direction, L |tau| / D,
+ * 1 / (1 - kappa rho cos(theta - theta_k)) on an arc of curvature kappa bending towards
+ * theta_k. CircumferentialStretch: R_ref / rho.
  *
- * Curvature-limited planes: two normal planes a segment apart meet at distance
- * (d . tau) / |e_perp| from the line (d the segment, e the change of the unit tangent along
- * it); where the surface reaches that far the map is not injective and the sheet folds over
- * (the paper's under/over-sampling at sharp bends). A computed centerline's tangent can kink
- * at folds and polyps, and a real bend can be tighter than the lumen is wide. After a first
- * walk, the sweep ratio rho_max |e_perp| / (d . tau) of every segment is measured (rho_max
- * the largest distance of the vertices there); where it exceeds SweepLimit the tangents
- * around the segment are diffused (T_i <- normalize(T_(i-1) + 2 T_i + T_(i+1)), which leaves
- * circular arcs and straight lines unchanged and spreads a kink's turn over more samples)
- * until it does not, and the walk is repeated with the tilted planes. Points and arc lengths
- * are kept. RegularisedSamples and MaximumPlaneTilt say what changed.
+ * Documentation/Design/Flatten.md explains the map, the plane tilting, the cut and the
+ * triangle classification step by step, with the reasons for each choice.
  *
- * Fold-over and overhang, two different things:
- * - A sheet triangle is FOLDED OVER when the piecewise-linear map reverses its orientation
- *   relative to the surface: its sheet normal m (vertex order) and the surface normal n
- *   (same order) carried into the sheet by the map's Jacobian, J^-T n summed over the
- *   corners, point to opposite sides (m . J^-T n <= 0), or the normal planes cross at one of
- *   its corners (the sweep denominator D = d . tau - (P - C) . e <= 0, where J's determinant
- *   changes sign). This is the map's non-injectivity (at bends, or where the centerline leaves
- *   the lumen); the sheet shows such a piece of wall mirrored and overlapping its neighbours.
- *   It does not depend on which way the surface's normals point.
- * - A sheet triangle OVERHANGS when the sheet, though a faithful image, is not a height field
- *   over (x, y) there: its (x, y) area has the sign opposite to the plain wall's (with (T, N, B)
- *   right-handed, a triangle whose normal points into the lumen is counter-clockwise seen
- *   from +z). A polyp (a ball centred on the wall) has flanks perpendicular to the wall that
- *   curve back over its base, so its rim overhangs in the radial mapping although the map is
- *   injective there; steep fold flanks can too.
- * - An INVERTED SLIVER is reversed in the sheet although the planes do not cross, and is
- *   thinner there than the map's own bending over it: the sheet's straight edges are chords
- *   of the curved images of the surface's edges, and a needle triangle (flying edges makes
- *   a few, 0.001 mm^2 against a typical 0.3 mm^2) can turn over between its chords. Such a
- *   triangle is counted when its sheet thickness (twice its area over its longest edge) is
- *   at most twice the distance between the image of its longest edge's middle and the
- *   chord's middle; it is not a fold-over of the map and overlaps its neighbours by no more
- *   than that distance. Reversed triangles that are thicker are fold-overs.
- * - DEGENERATE: zero area in the sheet (none of the above is tested).
- * TriangleFlags holds, per sheet triangle, the bits of SheetTriangleFlag.
+ * @warning Bad input throws std::invalid_argument with a message naming the problem and the
+ * fix: empty or invalid surface, fewer than two centerline points, repeated points,
+ * mismatched frame or arc-length arrays, a closed surface (no boundary: e.g. a sphere, or a
+ * lumen capped at its ends), a triangle that surrounds the centerline (the surface closes
+ * over it), and a surface that is not a tube around the centerline (fewer than two boundary
+ * loops winding once around it: a flat sheet, or a centerline far from or outside it).
  *
- * AxialStretch (per vertex): sheet x per mm along the centerline's direction on the surface,
- * L |tau| / D, which is 1 / (1 - kappa rho cos(theta - theta_k)) at distance rho from an arc of
- * curvature kappa bending towards theta_k: the inner side of a bend is stretched, the outer
- * compressed. CircumferentialStretch: R_ref / rho. A tube bent along its axis has Gaussian
- * curvature, so no flat sheet preserves lengths on it; with x = arc length (straight fold
- * ridges across the sheet, the stretch axis along x) the sheet's lengths along x differ from
- * the surface's by exactly AxialStretch, and a feature's sheet size by that factor.
- *
- * Bad input (std::invalid_argument, message naming the problem and the fix): empty or invalid
- * surface, fewer than two centerline points, repeated points, mismatched frame or arc-length
- * arrays, a closed surface (no boundary: e.g. a sphere, or a lumen capped at its ends), a
- * triangle that surrounds the centerline (the surface closes over it), and a surface that is
- * not a tube around the centerline (fewer than two boundary loops winding once around it: a
- * flat sheet, or a centerline far from or outside the surface).
+ * @sa Centerline.h, RotationMinimizingFrame.h
  */
 #ifndef FoldRemoval_Flatten_h
 #define FoldRemoval_Flatten_h
