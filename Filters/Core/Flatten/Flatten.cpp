@@ -555,7 +555,7 @@ public:
 
   /// Writes the sheet into result. An on-cut vertex used only from the far side takes its
   /// far copy's place, at y = W (so it still appears once); the other far copies count as
-  /// duplicated vertices. Returns the kept vertices' normal maps and sweep denominators.
+  /// duplicated vertices. keptNormalMap and keptSweep: per kept vertex, for the classification.
   void WriteSheet(FlattenResult& result, std::vector<Eigen::Matrix3d>& keptNormalMap,
     std::vector<double>& keptSweep)
   {
@@ -604,6 +604,8 @@ private:
     int Low, High;
   };
 
+  /// Splits a triangle whose unwrapped angles u cross 2 pi into the polygon below the cut
+  /// (its cut vertices the high copies) and the one above it (the low copies).
   void ClipAtCut(const int corner[3], const double u[3])
   {
     ++this->CutTriangles;
