@@ -1,6 +1,7 @@
 # The tests mirror the code: Core/<stage>/ tests the VTK-free algorithms (GoogleTest),
 # Filters/ the VTK module in plain VTK pipelines, Python/ the plugin in pvbatch, pvpython and
 # the GUI. Benchmarks/ holds executables that print figures; they are not tests.
+find_package(GTest REQUIRED)
 add_subdirectory(Core)
 add_subdirectory(Benchmarks)
 if (NOT FOLDREMOVAL_BUILD_PLUGIN)

@@ -1,5 +1,4 @@
 # C++ unit tests of the VTK-free algorithm code, one folder per stage as in Filters/Core.
-find_package(GTest REQUIRED)
 add_executable(FoldRemovalCoreTests
   Common/TestRotationMinimizingFrame.cpp
   Common/TestTriangleMesh.cpp
