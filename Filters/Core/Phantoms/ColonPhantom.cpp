@@ -225,8 +225,8 @@ double MaxSpacing(const ColonPhantomSpec& spec)
   return std::max({ spec.Spacing[0], spec.Spacing[1], spec.Spacing[2] });
 }
 
-/// Checks what does not need the path: sizes, finiteness, feature parameters.
-void ValidateScalars(const ColonPhantomSpec& spec)
+/// The grid: dimensions, spacing and origin, and the number of voxels.
+void ValidateGrid(const ColonPhantomSpec& spec)
 {
   for (int a = 0; a < 3; ++a)
   {
@@ -264,6 +264,12 @@ void ValidateScalars(const ColonPhantomSpec& spec)
       " (about 12 bytes each): reduce Dimensions; 512 x 512 x 400 "
       "is a full abdominal CT.");
   }
+} // ValidateGrid
+
+/// The wall's and the image's scalars: lumen radius, HU values, blur, noise, label band,
+/// centerline step, threads and fold profile.
+void ValidateImageParameters(const ColonPhantomSpec& spec)
+{
   if (!Finite(spec.LumenRadius) || spec.LumenRadius <= 0.0)
   {
     Fail("LumenRadius must be positive and finite (got " + Num(spec.LumenRadius) +
@@ -303,7 +309,11 @@ void ValidateScalars(const ColonPhantomSpec& spec)
     Fail("unknown fold profile " + std::to_string(static_cast<int>(spec.FoldProfile)) +
       ": use RaisedCosine (0, smooth at the base) or HalfSine (1).");
   }
+} // ValidateImageParameters
 
+/// Each fold's own parameters (its place along the path is checked once the path exists).
+void ValidateFoldParameters(const ColonPhantomSpec& spec)
+{
   const double voxel = MaxSpacing(spec);
   for (std::size_t k = 0; k < spec.Folds.size(); ++k)
   {
@@ -345,6 +355,12 @@ void ValidateScalars(const ColonPhantomSpec& spec)
         "): reduce Spacing to at most the height and half the width.");
     }
   }
+} // ValidateFoldParameters
+
+/// Each polyp's own parameters (its place along the path is checked once the path exists).
+void ValidatePolypParameters(const ColonPhantomSpec& spec)
+{
+  const double voxel = MaxSpacing(spec);
   for (std::size_t k = 0; k < spec.Polyps.size(); ++k)
   {
     const ColonPolyp& p = spec.Polyps[k];
@@ -376,7 +392,225 @@ void ValidateScalars(const ColonPhantomSpec& spec)
       Fail(name + " has an unknown placement: use wall, fold crest or fold side.");
     }
   }
-}
+} // ValidatePolypParameters
+
+/// Checks what does not need the path: sizes, finiteness, feature parameters.
+void ValidateScalars(const ColonPhantomSpec& spec)
+{
+  ValidateGrid(spec);
+  ValidateImageParameters(spec);
+  ValidateFoldParameters(spec);
+  ValidatePolypParameters(spec);
+} // ValidateScalars
+
+/// A centerline as a function of a parameter u in [U0, U1].
+struct PathCurve
+{
+  std::function<Eigen::Vector3d(double)> At;
+  double U0 = 0.0, U1 = 1.0;
+};
+
+/// The path of the spec's shape, placed in the box [low, high] around its centre c and run
+/// `beyond` mm past the faces it crosses. Fails when a sharp bend does not fit the box.
+PathCurve MakePathCurve(const ColonPhantomSpec& spec, const Eigen::Vector3d& low,
+  const Eigen::Vector3d& high, const Eigen::Vector3d& c, double beyond)
+{
+  const Eigen::Vector3d extent = high - low;
+  const double r0 = spec.LumenRadius;
+  PathCurve path;
+  switch (spec.Shape)
+  {
+    case ColonPathShape::Straight:
+      path.At = [c](double u) { return Eigen::Vector3d(c.x(), c.y(), u); };
+      path.U0 = low.z() - beyond;
+      path.U1 = high.z() + beyond;
+      break;
+    case ColonPathShape::SCurve:
+    {
+      const double ax = 0.12 * extent.x(), ay = 0.16 * extent.y();
+      const double z0 = low.z(), ez = extent.z();
+      path.At = [=](double u)
+      {
+        const double v = (u - z0) / ez;
+        return Eigen::Vector3d(
+          c.x() + ax * std::sin(2.0 * Pi * v), c.y() + ay * (std::sin(Pi * v) - 0.5), u);
+      };
+      path.U0 = low.z() - beyond;
+      path.U1 = high.z() + beyond;
+      break;
+    }
+    case ColonPathShape::SharpBend:
+    {
+      const double rb = 2.0 * r0;
+      const double zBend = c.z() - rb;
+      if (zBend <= low.z() || c.x() + rb >= high.x())
+      {
+        Fail("the sharp bend (radius 2 x LumenRadius = " + Mm(rb) + ") does not fit the volume (" +
+          Mm(extent.x()) + " x " + Mm(extent.z()) +
+          " in x and z): enlarge Dimensions or Spacing, or reduce LumenRadius.");
+      }
+      const Eigen::Vector3d start(c.x(), c.y(), low.z() - beyond);
+      const Eigen::Vector3d centre(c.x() + rb, c.y(), zBend);
+      const double la = zBend - start.z(), lb = 0.5 * Pi * rb;
+      path.At = [=](double t)
+      {
+        if (t < la)
+        {
+          return Eigen::Vector3d(start.x(), start.y(), start.z() + t);
+        }
+        if (t < la + lb)
+        {
+          const double theta = (t - la) / rb;
+          return Eigen::Vector3d(
+            centre.x() - rb * std::cos(theta), centre.y(), centre.z() + rb * std::sin(theta));
+        }
+        return Eigen::Vector3d(centre.x() + (t - la - lb), centre.y(), c.z());
+      };
+      path.U0 = 0.0;
+      path.U1 = la + lb + (high.x() + beyond - centre.x());
+      break;
+    }
+    default:
+      Fail("unknown path shape: use Straight, SCurve or SharpBend.");
+  }
+  return path;
+} // MakePathCurve
+
+/// Samples the path every SampleStep mm of arc length: tabulates length against u finely,
+/// then inverts the table.
+std::vector<Eigen::Vector3d> ResampleByArcLength(const PathCurve& path)
+{
+  const auto& curve = path.At;
+  const double u0 = path.U0, u1 = path.U1;
+  const int probe = 4001;
+  double roughLength = 0.0;
+  for (int i = 1; i < probe; ++i)
+  {
+    roughLength +=
+      (curve(u0 + (u1 - u0) * i / (probe - 1)) - curve(u0 + (u1 - u0) * (i - 1) / (probe - 1)))
+        .norm();
+  }
+  const int samples = static_cast<int>(std::ceil(roughLength / SampleStep)) + 1;
+  const int table = 16 * (samples - 1) + 1;
+  std::vector<double> tableU(table), tableLength(table, 0.0);
+  Eigen::Vector3d previous = curve(u0);
+  for (int i = 0; i < table; ++i)
+  {
+    tableU[i] = u0 + (u1 - u0) * i / (table - 1);
+    const Eigen::Vector3d p = curve(tableU[i]);
+    tableLength[i] = i == 0 ? 0.0 : tableLength[i - 1] + (p - previous).norm();
+    previous = p;
+  }
+  std::vector<Eigen::Vector3d> points(samples);
+  int cursor = 0;
+  for (int k = 0; k < samples; ++k)
+  {
+    const double target = tableLength.back() * k / (samples - 1);
+    while (cursor + 2 < table && tableLength[cursor + 1] < target)
+    {
+      ++cursor;
+    }
+    const double span = tableLength[cursor + 1] - tableLength[cursor];
+    const double f = span > 0.0 ? std::clamp((target - tableLength[cursor]) / span, 0.0, 1.0) : 0.0;
+    points[k] = curve(tableU[cursor] + f * (tableU[cursor + 1] - tableU[cursor]));
+  }
+  return points;
+} // ResampleByArcLength
+
+/// The segments where the polyline enters and leaves the box [low, high] (voxel centres).
+/// Fails unless it crosses the box exactly once, from face to face.
+void FindBoxCrossings(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& low,
+  const Eigen::Vector3d& high, int* entrySegment, int* exitSegment)
+{
+  const auto inside = [&](const Eigen::Vector3d& p)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      if (p[a] < low[a] || p[a] > high[a])
+      {
+        return false;
+      }
+    }
+    return true;
+  };
+  int transitions = 0;
+  *entrySegment = -1;
+  *exitSegment = -1;
+  for (std::size_t j = 0; j + 1 < points.size(); ++j)
+  {
+    const bool a = inside(points[j]), b = inside(points[j + 1]);
+    if (a != b)
+    {
+      ++transitions;
+      *(b ? entrySegment : exitSegment) = static_cast<int>(j);
+    }
+  }
+  if (transitions != 2 || *entrySegment < 0 || *exitSegment < *entrySegment ||
+    inside(points.front()) || inside(points.back()))
+  {
+    Fail("the colon's path does not cross the volume once from face to face; use another "
+         "path shape or a less elongated volume.");
+  }
+} // FindBoxCrossings
+
+/// Where segment j of the polyline crosses the box's boundary, as a fraction of the segment,
+/// and through which face (axis, side: 0 low, 1 high). Entering: the last plane crossed going
+/// in; leaving: the first plane crossed going out.
+double FaceCrossing(const std::vector<Eigen::Vector3d>& points, int j, bool entering,
+  const Eigen::Vector3d& low, const Eigen::Vector3d& high, int face[2])
+{
+  const Eigen::Vector3d& a = points[j];
+  const Eigen::Vector3d d = points[j + 1] - a;
+  double best = entering ? -1.0 : 2.0;
+  for (int axis = 0; axis < 3; ++axis)
+  {
+    if (d[axis] == 0.0)
+    {
+      continue;
+    }
+    for (int side = 0; side < 2; ++side)
+    {
+      const double plane = side == 0 ? low[axis] : high[axis];
+      const double t = (plane - a[axis]) / d[axis];
+      if (t < 0.0 || t > 1.0)
+      {
+        continue;
+      }
+      const bool goingIn = (side == 0) == (d[axis] > 0.0);
+      if (entering && goingIn && t > best)
+      {
+        best = t;
+        face[0] = axis;
+        face[1] = side;
+      }
+      if (!entering && !goingIn && t < best)
+      {
+        best = t;
+        face[0] = axis;
+        face[1] = side;
+      }
+    }
+  }
+  return std::clamp(best, 0.0, 1.0);
+} // FaceCrossing
+
+/// Smallest radius of curvature of the polyline between arc lengths 0 and length (central
+/// differences of the tangent), infinite for a straight path.
+double SmallestBendRadius(
+  const std::vector<double>& s, const std::vector<Frame>& frames, double length)
+{
+  double maxCurvature = 0.0;
+  for (std::size_t j = 1; j + 1 < s.size(); ++j)
+  {
+    if (s[j] < 0.0 || s[j] > length)
+    {
+      continue;
+    }
+    const double k = (frames[j + 1].Tangent - frames[j - 1].Tangent).norm() / (s[j + 1] - s[j - 1]);
+    maxCurvature = std::max(maxCurvature, k);
+  }
+  return maxCurvature > 0.0 ? 1.0 / maxCurvature : std::numeric_limits<double>::infinity();
+} // SmallestBendRadius
 
 } // namespace
 
@@ -406,7 +640,6 @@ void ColonPhantom::BuildPath()
     extent[a] = this->BoxHigh[a] - this->BoxLow[a];
   }
   this->BoxCenter = 0.5 * (this->BoxLow + this->BoxHigh);
-  const Eigen::Vector3d& c = this->BoxCenter;
   const double r0 = spec.LumenRadius;
   const double voxel = MaxSpacing(spec);
 
@@ -421,169 +654,19 @@ void ColonPhantom::BuildPath()
   // The polyline runs this far beyond the faces so that voxels at the faces never see its ends.
   const double beyond = 4.0 * (this->NearRadius + 2.0);
 
-  // The path as a function of a parameter u in [u0, u1].
-  std::function<Eigen::Vector3d(double)> curve;
-  double u0 = 0.0, u1 = 1.0;
-  switch (spec.Shape)
-  {
-    case ColonPathShape::Straight:
-      curve = [c](double u) { return Eigen::Vector3d(c.x(), c.y(), u); };
-      u0 = this->BoxLow.z() - beyond;
-      u1 = this->BoxHigh.z() + beyond;
-      break;
-    case ColonPathShape::SCurve:
-    {
-      const double ax = 0.12 * extent.x(), ay = 0.16 * extent.y();
-      const double z0 = this->BoxLow.z(), ez = extent.z();
-      curve = [=](double u)
-      {
-        const double v = (u - z0) / ez;
-        return Eigen::Vector3d(
-          c.x() + ax * std::sin(2.0 * Pi * v), c.y() + ay * (std::sin(Pi * v) - 0.5), u);
-      };
-      u0 = this->BoxLow.z() - beyond;
-      u1 = this->BoxHigh.z() + beyond;
-      break;
-    }
-    case ColonPathShape::SharpBend:
-    {
-      const double rb = 2.0 * r0;
-      const double zBend = c.z() - rb;
-      if (zBend <= this->BoxLow.z() || c.x() + rb >= this->BoxHigh.x())
-      {
-        Fail("the sharp bend (radius 2 x LumenRadius = " + Mm(rb) + ") does not fit the volume (" +
-          Mm(extent.x()) + " x " + Mm(extent.z()) +
-          " in x and z): enlarge Dimensions or Spacing, or reduce LumenRadius.");
-      }
-      const Eigen::Vector3d start(c.x(), c.y(), this->BoxLow.z() - beyond);
-      const Eigen::Vector3d centre(c.x() + rb, c.y(), zBend);
-      const double la = zBend - start.z(), lb = 0.5 * Pi * rb;
-      curve = [=](double t)
-      {
-        if (t < la)
-        {
-          return Eigen::Vector3d(start.x(), start.y(), start.z() + t);
-        }
-        if (t < la + lb)
-        {
-          const double theta = (t - la) / rb;
-          return Eigen::Vector3d(
-            centre.x() - rb * std::cos(theta), centre.y(), centre.z() + rb * std::sin(theta));
-        }
-        return Eigen::Vector3d(centre.x() + (t - la - lb), centre.y(), c.z());
-      };
-      u0 = 0.0;
-      u1 = la + lb + (this->BoxHigh.x() + beyond - centre.x());
-      break;
-    }
-    default:
-      Fail("unknown path shape: use Straight, SCurve or SharpBend.");
-  }
-
-  // Resample at uniform arc length: tabulate length against u finely, then invert.
-  const int probe = 4001;
-  double roughLength = 0.0;
-  for (int i = 1; i < probe; ++i)
-  {
-    roughLength +=
-      (curve(u0 + (u1 - u0) * i / (probe - 1)) - curve(u0 + (u1 - u0) * (i - 1) / (probe - 1)))
-        .norm();
-  }
-  const int samples = static_cast<int>(std::ceil(roughLength / SampleStep)) + 1;
-  const int table = 16 * (samples - 1) + 1;
-  std::vector<double> tableU(table), tableLength(table, 0.0);
-  Eigen::Vector3d previous = curve(u0);
-  for (int i = 0; i < table; ++i)
-  {
-    tableU[i] = u0 + (u1 - u0) * i / (table - 1);
-    const Eigen::Vector3d p = curve(tableU[i]);
-    tableLength[i] = i == 0 ? 0.0 : tableLength[i - 1] + (p - previous).norm();
-    previous = p;
-  }
-  this->Points.resize(samples);
-  int cursor = 0;
-  for (int k = 0; k < samples; ++k)
-  {
-    const double target = tableLength.back() * k / (samples - 1);
-    while (cursor + 2 < table && tableLength[cursor + 1] < target)
-    {
-      ++cursor;
-    }
-    const double span = tableLength[cursor + 1] - tableLength[cursor];
-    const double f = span > 0.0 ? std::clamp((target - tableLength[cursor]) / span, 0.0, 1.0) : 0.0;
-    this->Points[k] = curve(tableU[cursor] + f * (tableU[cursor + 1] - tableU[cursor]));
-  }
-
+  this->Points =
+    ResampleByArcLength(MakePathCurve(spec, this->BoxLow, this->BoxHigh, this->BoxCenter, beyond));
+  const int samples = static_cast<int>(this->Points.size());
   this->Frames = RotationMinimizingFrames(this->Points, Eigen::Vector3d(1.0, 0.0, 0.0));
   this->S = CumulativeArcLength(this->Points);
 
-  // Where the polyline enters and leaves the box (voxel centres), by slab clipping.
-  const auto inside = [this](const Eigen::Vector3d& p)
-  {
-    for (int a = 0; a < 3; ++a)
-    {
-      if (p[a] < this->BoxLow[a] || p[a] > this->BoxHigh[a])
-      {
-        return false;
-      }
-    }
-    return true;
-  };
-  int transitions = 0, entrySegment = -1, exitSegment = -1;
-  for (int j = 0; j + 1 < samples; ++j)
-  {
-    const bool a = inside(this->Points[j]), b = inside(this->Points[j + 1]);
-    if (a != b)
-    {
-      ++transitions;
-      (b ? entrySegment : exitSegment) = j;
-    }
-  }
-  if (transitions != 2 || entrySegment < 0 || exitSegment < entrySegment ||
-    inside(this->Points.front()) || inside(this->Points.back()))
-  {
-    Fail("the colon's path does not cross the volume once from face to face; use another "
-         "path shape or a less elongated volume.");
-  }
-  const auto crossing = [this](int j, bool entering, int face[2])
-  {
-    const Eigen::Vector3d& a = this->Points[j];
-    const Eigen::Vector3d d = this->Points[j + 1] - a;
-    double best = entering ? -1.0 : 2.0;
-    for (int axis = 0; axis < 3; ++axis)
-    {
-      if (d[axis] == 0.0)
-      {
-        continue;
-      }
-      for (int side = 0; side < 2; ++side)
-      {
-        const double plane = side == 0 ? this->BoxLow[axis] : this->BoxHigh[axis];
-        const double t = (plane - a[axis]) / d[axis];
-        if (t < 0.0 || t > 1.0)
-        {
-          continue;
-        }
-        // Entering: the last plane crossed going in; leaving: the first plane crossed going out.
-        const bool goingIn = (side == 0) == (d[axis] > 0.0);
-        if (entering && goingIn && t > best)
-        {
-          best = t;
-          face[0] = axis;
-          face[1] = side;
-        }
-        if (!entering && !goingIn && t < best)
-        {
-          best = t;
-          face[0] = axis;
-          face[1] = side;
-        }
-      }
-    }
-    return std::clamp(best, 0.0, 1.0);
-  };
-  const double tIn = crossing(entrySegment, true, this->EntryFace);
-  const double tOut = crossing(exitSegment, false, this->ExitFace);
+  // Arc length 0 where the centerline enters the box, ExitArcLength where it leaves.
+  int entrySegment, exitSegment;
+  FindBoxCrossings(this->Points, this->BoxLow, this->BoxHigh, &entrySegment, &exitSegment);
+  const double tIn =
+    FaceCrossing(this->Points, entrySegment, true, this->BoxLow, this->BoxHigh, this->EntryFace);
+  const double tOut =
+    FaceCrossing(this->Points, exitSegment, false, this->BoxLow, this->BoxHigh, this->ExitFace);
   const double sIn =
     this->S[entrySegment] + tIn * (this->S[entrySegment + 1] - this->S[entrySegment]);
   const double sOut =
@@ -604,20 +687,7 @@ void ColonPhantom::BuildPath()
   {
     this->CoarseVertices.push_back(samples - 1);
   }
-
-  double maxCurvature = 0.0;
-  for (int j = 1; j + 1 < samples; ++j)
-  {
-    if (this->S[j] < 0.0 || this->S[j] > this->ExitArcLength)
-    {
-      continue;
-    }
-    const double k = (this->Frames[j + 1].Tangent - this->Frames[j - 1].Tangent).norm() /
-      (this->S[j + 1] - this->S[j - 1]);
-    maxCurvature = std::max(maxCurvature, k);
-  }
-  this->MinBendRadius =
-    maxCurvature > 0.0 ? 1.0 / maxCurvature : std::numeric_limits<double>::infinity();
+  this->MinBendRadius = SmallestBendRadius(this->S, this->Frames, this->ExitArcLength);
 
   if (spec.Shape == ColonPathShape::SharpBend)
   {
@@ -631,7 +701,7 @@ void ColonPhantom::BuildPath()
     this->BodySemiAxes[0] = 0.94 * 0.5 * extent.x();
     this->BodySemiAxes[1] = 0.94 * 0.5 * extent.y();
   }
-}
+} // ColonPhantom::BuildPath
 
 double ColonPhantom::BodySignedDistance(const Eigen::Vector3d& x) const
 {
@@ -1173,51 +1243,75 @@ double ColonPhantom::DistanceToWall(const Eigen::Vector3d& x) const
   return std::min(best, bestWall);
 }
 
-double ColonPhantom::ExactSignedDistance(const Eigen::Vector3d& x) const
+namespace
 {
-  const ColonPhantomSpec& spec = this->Specification;
-  const ColonWallQuery q = this->Query(x);
-  const bool inTissue = q.ImplicitValue > 0.0;
-  const std::size_t polyps = this->PolypCenters.size();
-  const auto outsidePolyps = [&](const Eigen::Vector3d& p)
+/// What the searches of ColonPhantom::ExactSignedDistance share: the point x, its tube
+/// coordinates q, the polyps and the wall. The lumen's boundary is the wall outside the
+/// polyps, the polyps' spheres inside the lumen and the creases where they meet.
+struct BoundarySearch
+{
+  const ColonPhantom& Phantom;
+  const std::vector<ColonPolyp>& Polyps;
+  const std::vector<Eigen::Vector3d>& Centers; ///< of the polyps
+  double SLow, SHigh;                          ///< arc-length range of the polyline
+  Eigen::Vector3d X;
+  ColonWallQuery Q;
+
+  bool OutsidePolyps(const Eigen::Vector3d& p) const
   {
-    for (std::size_t k = 0; k < polyps; ++k)
+    for (std::size_t k = 0; k < this->Centers.size(); ++k)
     {
-      const double r = spec.Polyps[k].Radius;
-      if ((p - this->PolypCenters[k]).squaredNorm() < r * r)
+      const double r = this->Polyps[k].Radius;
+      if ((p - this->Centers[k]).squaredNorm() < r * r)
       {
         return false;
       }
     }
     return true;
-  };
+  }
 
-  // A sphere's nearest point bounds the lumen if it lies inside the lumen (outside the wall
-  // and the other polyps); otherwise the nearest point of that sphere's boundary part is on
-  // the crease, which the wall search below reaches from outside the polyps.
-  double best = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < polyps; ++k)
+  Eigen::Vector3d ClampedWallPoint(double s, double phi) const
   {
-    const Eigen::Vector3d offset = x - this->PolypCenters[k];
+    return this->Phantom.WallPoint(std::clamp(s, this->SLow, this->SHigh), phi);
+  }
+};
+
+/// The distance to the nearest sphere foot that bounds the lumen (lies outside the wall and
+/// the other polyps); infinite when there is none. A sphere whose foot is not on the boundary
+/// has its nearest boundary point on the crease, which the wall and crease searches find.
+double NearestSphereFoot(const BoundarySearch& search)
+{
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < search.Centers.size(); ++k)
+  {
+    const Eigen::Vector3d offset = search.X - search.Centers[k];
     const double norm = offset.norm();
-    const double r = spec.Polyps[k].Radius;
+    const double r = search.Polyps[k].Radius;
     if (norm == 0.0 || std::abs(norm - r) >= best)
     {
       continue;
     }
-    const Eigen::Vector3d foot = this->PolypCenters[k] + (r / norm) * offset;
-    if (this->Query(foot).ImplicitValue <= 1e-9)
+    const Eigen::Vector3d foot = search.Centers[k] + (r / norm) * offset;
+    if (search.Phantom.Query(foot).ImplicitValue <= 1e-9)
     {
       best = std::abs(norm - r);
     }
   }
+  return best;
+} // NearestSphereFoot
 
-  // An upper bound from any boundary point: where the ray from the centerline through x
-  // crosses the boundary (bisection between a lumen and a tissue point on it, inwards from
-  // a tissue point, outwards from a lumen point).
+/// An upper bound on the distance from any boundary point, at most `best`: the wall point at
+/// x's own tube coordinates (when outside the polyps), or where the ray from the centerline
+/// through x crosses the boundary (bisection between a lumen and a tissue point on it,
+/// inwards from a tissue point, outwards from a lumen point). 4 mm when neither is found.
+double BoundaryDistanceBound(const BoundarySearch& search, double best)
+{
+  const ColonWallQuery& q = search.Q;
+  const Eigen::Vector3d& x = search.X;
+  const bool inTissue = q.ImplicitValue > 0.0;
   double bound = best;
   const double radial = std::abs(q.RadialDistance - q.WallRadius);
-  if (radial < bound && outsidePolyps(this->WallPoint(q.ArcLength, q.Angle)))
+  if (radial < bound && search.OutsidePolyps(search.Phantom.WallPoint(q.ArcLength, q.Angle)))
   {
     bound = radial;
   }
@@ -1229,7 +1323,7 @@ double ColonPhantom::ExactSignedDistance(const Eigen::Vector3d& x) const
     for (double t = 0.25; t <= 4.0 && t < bound; t += 0.25)
     {
       const double tt = inTissue ? -std::min(t, q.RadialDistance) : t;
-      const bool tissue = this->ImplicitValue(x + tt * direction) > 0.0;
+      const bool tissue = search.Phantom.ImplicitValue(x + tt * direction) > 0.0;
       if (tissue != inTissue)
       {
         (inTissue ? lumenT : tissueT) = tt;
@@ -1243,7 +1337,7 @@ double ColonPhantom::ExactSignedDistance(const Eigen::Vector3d& x) const
       for (int iteration = 0; iteration < 40; ++iteration)
       {
         const double mid = 0.5 * (lumenT + tissueT);
-        (this->ImplicitValue(x + mid * direction) > 0.0 ? tissueT : lumenT) = mid;
+        (search.Phantom.ImplicitValue(x + mid * direction) > 0.0 ? tissueT : lumenT) = mid;
       }
       bound = std::min(bound, std::abs(0.5 * (lumenT + tissueT)));
     }
@@ -1252,28 +1346,28 @@ double ColonPhantom::ExactSignedDistance(const Eigen::Vector3d& x) const
   {
     bound = 4.0; // no boundary point found: search 4 mm around
   }
+  return bound;
+} // BoundaryDistanceBound
 
-  // The wall. The boundary's nearest point is a local minimum of the distance on the wall
-  // outside the polyps, or the foot on a sphere found above, or on a crease where a sphere
-  // meets the wall. A boundary point within `bound` of x has tube coordinates within about
-  // 2 bound of x's (projecting onto the curved centerline stretches lengths by
-  // 1 / (1 - rho kappa): 2 on the inner side of the sharp bend), so a grid over that window
-  // sees every basin of the distance to the wall (near a half-sine's base there are two);
-  // zooming in on each of the grid's local minima finds them.
-  const double reach = 2.5 * bound + 0.05;
-  const double angularRadius = std::max(std::min(q.RadialDistance, q.WallRadius) - bound, 1.0);
-  constexpr int n = 8, side = 2 * n + 1;
-  const double gridS = reach / n, gridPhi = std::min(reach / angularRadius, Pi) / n;
-  const double sLow = this->S.front(), sHigh = this->S.back();
-  const auto wallPoint = [&](double s, double phi)
-  { return this->WallPoint(std::clamp(s, sLow, sHigh), phi); };
+/// The wall's grid of squared distances around x, (2 n + 1)^2 points over (s, phi) with steps
+/// gridS and gridPhi centred on x's tube coordinates, and its local minima, nearest first (as
+/// squared distance and grid index a * (2 n + 1) + b).
+constexpr int WallGridHalf = 8;
+constexpr int WallGridSide = 2 * WallGridHalf + 1;
+std::vector<std::pair<double, int>> WallGridMinima(
+  const BoundarySearch& search, double gridS, double gridPhi)
+{
+  constexpr int n = WallGridHalf, side = WallGridSide;
+  const ColonWallQuery& q = search.Q;
   std::array<double, side * side> grid;
   for (int a = 0; a < side; ++a)
   {
     for (int b = 0; b < side; ++b)
     {
       grid[a * side + b] =
-        (wallPoint(q.ArcLength + (a - n) * gridS, q.Angle + (b - n) * gridPhi) - x).squaredNorm();
+        (search.ClampedWallPoint(q.ArcLength + (a - n) * gridS, q.Angle + (b - n) * gridPhi) -
+          search.X)
+          .squaredNorm();
     }
   }
   std::vector<std::pair<double, int>> minima;
@@ -1301,7 +1395,24 @@ double ColonPhantom::ExactSignedDistance(const Eigen::Vector3d& x) const
     }
   }
   std::sort(minima.begin(), minima.end());
-  double nearestWall2 = std::numeric_limits<double>::infinity(); // polyps or not
+  return minima;
+} // WallGridMinima
+
+/// The wall's local minima of the distance to x: a grid over a window of about 2 bound around
+/// x's tube coordinates sees every basin (projecting onto the curved centerline stretches
+/// lengths by 1 / (1 - rho kappa), 2 on the inner side of the sharp bend; near a half-sine's
+/// base there are two basins), and zooming in on the grid's (up to 4) best minima finds them.
+/// Lowers *best to a minimum outside the polyps; returns the nearest minimum's squared
+/// distance, polyps or not.
+double NearestWallMinimum(const BoundarySearch& search, double bound, double* best)
+{
+  constexpr int n = WallGridHalf, side = WallGridSide;
+  const ColonWallQuery& q = search.Q;
+  const double reach = 2.5 * bound + 0.05;
+  const double angularRadius = std::max(std::min(q.RadialDistance, q.WallRadius) - bound, 1.0);
+  const double gridS = reach / n, gridPhi = std::min(reach / angularRadius, Pi) / n;
+  const std::vector<std::pair<double, int>> minima = WallGridMinima(search, gridS, gridPhi);
+  double nearestWall2 = std::numeric_limits<double>::infinity();
   for (std::size_t m = 0; m < minima.size() && m < 4; ++m)
   {
     double value = minima[m].first, stepS = gridS, stepPhi = gridPhi;
@@ -1319,7 +1430,8 @@ double ColonPhantom::ExactSignedDistance(const Eigen::Vector3d& x) const
           if (a || b)
           {
             const double d2 =
-              (wallPoint(centreS + a * stepS, centrePhi + b * stepPhi) - x).squaredNorm();
+              (search.ClampedWallPoint(centreS + a * stepS, centrePhi + b * stepPhi) - search.X)
+                .squaredNorm();
             if (d2 < value)
             {
               value = d2;
@@ -1331,50 +1443,61 @@ double ColonPhantom::ExactSignedDistance(const Eigen::Vector3d& x) const
       }
     }
     nearestWall2 = std::min(nearestWall2, value);
-    if (value < best * best && outsidePolyps(wallPoint(bestS, bestPhi)))
+    if (value < *best * *best && search.OutsidePolyps(search.ClampedWallPoint(bestS, bestPhi)))
     {
-      best = std::sqrt(value);
+      *best = std::sqrt(value);
     }
   }
+  return nearestWall2;
+} // NearestWallMinimum
 
-  // The creases: per polyp, the point at distance r from its centre along the wall in each
-  // direction psi around it (by bisection), the best of 72 directions refined by zooming.
-  // A crease point is on the wall and on the sphere, so it is no nearer than either.
-  for (std::size_t k = 0; k < polyps; ++k)
+/// The squared distance from x to polyp k's crease in direction psi around it: the wall point
+/// at distance r from the centre (bisection along the wall; rp is the wall radius at the polyp),
+/// infinite when there is none or it lies inside another polyp.
+double CreaseDistance2(const BoundarySearch& search, std::size_t k, double rp, double psi)
+{
+  const ColonPolyp& polyp = search.Polyps[k];
+  const Eigen::Vector3d& centre = search.Centers[k];
+  const double r = polyp.Radius;
+  const double ds = std::cos(psi), dphi = std::sin(psi) / rp;
+  const auto at = [&](double rho)
+  { return search.ClampedWallPoint(polyp.ArcLength + rho * ds, polyp.Angle + rho * dphi); };
+  double lo = 0.0, hi = 2.0 * r;
+  if ((at(hi) - centre).norm() <= r)
   {
-    const ColonPolyp& polyp = spec.Polyps[k];
-    const Eigen::Vector3d& centre = this->PolypCenters[k];
+    return std::numeric_limits<double>::infinity();
+  }
+  for (int iteration = 0; iteration < 34; ++iteration)
+  {
+    const double mid = 0.5 * (lo + hi);
+    ((at(mid) - centre).norm() < r ? lo : hi) = mid;
+  }
+  const Eigen::Vector3d c = at(0.5 * (lo + hi));
+  return search.OutsidePolyps(c + 1e-9 * (c - centre)) ? (c - search.X).squaredNorm()
+                                                       : std::numeric_limits<double>::infinity();
+} // CreaseDistance2
+
+/// Lowers *best to the nearest crease point of the polyps that could beat it: per polyp, the
+/// crease in 72 directions around it, each local minimum that might win refined by zooming.
+/// A crease point is on the wall and on the sphere, so it is no nearer than either.
+void NearestCrease(const BoundarySearch& search, double nearestWall2, double* best)
+{
+  for (std::size_t k = 0; k < search.Centers.size(); ++k)
+  {
+    const ColonPolyp& polyp = search.Polyps[k];
     const double r = polyp.Radius;
-    if (std::max(std::sqrt(nearestWall2), std::abs((x - centre).norm() - r)) >= best)
+    if (std::max(std::sqrt(nearestWall2), std::abs((search.X - search.Centers[k]).norm() - r)) >=
+      *best)
     {
       continue;
     }
-    const double rp = this->WallRadius(polyp.ArcLength, polyp.Angle);
-    const auto crease2 = [&](double psi)
-    {
-      const double ds = std::cos(psi), dphi = std::sin(psi) / rp;
-      const auto at = [&](double rho)
-      { return wallPoint(polyp.ArcLength + rho * ds, polyp.Angle + rho * dphi); };
-      double lo = 0.0, hi = 2.0 * r;
-      if ((at(hi) - centre).norm() <= r)
-      {
-        return std::numeric_limits<double>::infinity();
-      }
-      for (int iteration = 0; iteration < 34; ++iteration)
-      {
-        const double mid = 0.5 * (lo + hi);
-        ((at(mid) - centre).norm() < r ? lo : hi) = mid;
-      }
-      const Eigen::Vector3d c = at(0.5 * (lo + hi));
-      return outsidePolyps(c + 1e-9 * (c - centre)) ? (c - x).squaredNorm()
-                                                    : std::numeric_limits<double>::infinity();
-    };
+    const double rp = search.Phantom.WallRadius(polyp.ArcLength, polyp.Angle);
     constexpr int directions = 72;
     const double gridPsi = 2.0 * Pi / directions;
     std::array<double, directions> ring;
     for (int m = 0; m < directions; ++m)
     {
-      ring[m] = crease2(m * gridPsi);
+      ring[m] = CreaseDistance2(search, k, rp, m * gridPsi);
     }
     for (int m = 0; m < directions; ++m)
     {
@@ -1382,7 +1505,7 @@ double ColonPhantom::ExactSignedDistance(const Eigen::Vector3d& x) const
       // A local minimum that might beat the best after refining (by at most r gridPsi).
       if (!(value <= ring[(m + 1) % directions] &&
             value <= ring[(m + directions - 1) % directions]) ||
-        std::sqrt(value) - r * gridPsi >= best)
+        std::sqrt(value) - r * gridPsi >= *best)
       {
         continue;
       }
@@ -1393,7 +1516,7 @@ double ColonPhantom::ExactSignedDistance(const Eigen::Vector3d& x) const
         const double centrePsi = bestPsi;
         for (int a : { -2, -1, 1, 2 })
         {
-          const double d2 = crease2(centrePsi + a * step);
+          const double d2 = CreaseDistance2(search, k, rp, centrePsi + a * step);
           if (d2 < bestValue)
           {
             bestValue = d2;
@@ -1401,15 +1524,26 @@ double ColonPhantom::ExactSignedDistance(const Eigen::Vector3d& x) const
           }
         }
       }
-      best = std::min(best, std::sqrt(bestValue));
+      *best = std::min(*best, std::sqrt(bestValue));
     }
   }
+} // NearestCrease
+} // namespace
+
+double ColonPhantom::ExactSignedDistance(const Eigen::Vector3d& x) const
+{
+  const BoundarySearch search{ *this, this->Specification.Polyps, this->PolypCenters,
+    this->S.front(), this->S.back(), x, this->Query(x) };
+  double best = NearestSphereFoot(search);
+  const double bound = BoundaryDistanceBound(search, best);
+  const double nearestWall2 = NearestWallMinimum(search, bound, &best);
+  NearestCrease(search, nearestWall2, &best);
   if (!std::isfinite(best))
   {
-    return q.SignedDistance; // nothing of the boundary within reach: the estimate
+    return search.Q.SignedDistance; // nothing of the boundary within reach: the estimate
   }
-  return inTissue ? best : -best;
-}
+  return search.Q.ImplicitValue > 0.0 ? best : -best;
+} // ColonPhantom::ExactSignedDistance
 
 ColonCenterline ColonPhantom::TrueCenterline() const
 {
@@ -1488,21 +1622,22 @@ std::vector<ColonFeature> ColonPhantom::Features() const
   return features;
 }
 
-void ColonPhantom::GenerateSlice(int k, float* sliceHU, int* sliceFeatureId, int* sliceFeatureType,
-  float* best2, int* bestVertex, float* background, const float* backgroundXY) const
+namespace
 {
-  const ColonPhantomSpec& spec = this->Specification;
+/// Per voxel of the slice at height z, the nearest of the coarse centerline samples within
+/// reach: best2 (in: +inf everywhere) gets its squared distance, bestVertex its index; voxels
+/// out of reach keep +inf. Rasterises a disc around each sample that reaches the slice.
+void NearestCoarseSamples(const std::vector<Eigen::Vector3d>& points,
+  const std::vector<int>& coarseVertices, double reach, const ColonPhantomSpec& spec, double z,
+  float* best2, int* bestVertex)
+{
   const int nx = spec.Dimensions[0], ny = spec.Dimensions[1];
   const double sx = spec.Spacing[0], sy = spec.Spacing[1];
   const double ox = spec.Origin[0], oy = spec.Origin[1];
-  const double z = spec.Origin[2] + k * spec.Spacing[2];
-
-  // 1. Nearest coarse centerline sample per voxel of the slice, for voxels within reach.
-  const double reach = this->NearRadius + this->CoarseStride * SampleStep;
   const double reach2 = reach * reach;
-  for (int v : this->CoarseVertices)
+  for (int v : coarseVertices)
   {
-    const Eigen::Vector3d& p = this->Points[v];
+    const Eigen::Vector3d& p = points[v];
     const double dz = p.z() - z;
     if (std::abs(dz) > reach)
     {
@@ -1535,6 +1670,37 @@ void ColonPhantom::GenerateSlice(int k, float* sliceHU, int* sliceFeatureId, int
       }
     }
   }
+} // NearestCoarseSamples
+
+/// Adds the noise of slice k, from a generator seeded per slice: independent of threading.
+void AddSliceNoise(const ColonPhantomSpec& spec, int k, float* sliceHU)
+{
+  if (spec.NoiseSigma > 0.0)
+  {
+    ZigguratNormal normal(SplitMix64(spec.RandomSeed ^ SplitMix64(std::uint64_t(k))));
+    const double sigma = spec.NoiseSigma;
+    for (std::size_t cell = 0, n = std::size_t(spec.Dimensions[0]) * spec.Dimensions[1]; cell < n;
+         ++cell)
+    {
+      sliceHU[cell] = static_cast<float>(sliceHU[cell] + sigma * normal());
+    }
+  }
+} // AddSliceNoise
+} // namespace
+
+void ColonPhantom::GenerateSlice(int k, float* sliceHU, int* sliceFeatureId, int* sliceFeatureType,
+  float* best2, int* bestVertex, float* background, const float* backgroundXY) const
+{
+  const ColonPhantomSpec& spec = this->Specification;
+  const int nx = spec.Dimensions[0], ny = spec.Dimensions[1];
+  const double sx = spec.Spacing[0], sy = spec.Spacing[1];
+  const double ox = spec.Origin[0], oy = spec.Origin[1];
+  const double z = spec.Origin[2] + k * spec.Spacing[2];
+
+  // 1. Nearest coarse centerline sample per voxel of the slice, for voxels within reach.
+  const double reach = this->NearRadius + this->CoarseStride * SampleStep;
+  const double reach2 = reach * reach;
+  NearestCoarseSamples(this->Points, this->CoarseVertices, reach, spec, z, best2, bestVertex);
 
   // 2. Values: tube coordinates near the tube, plain tissue or outside air elsewhere. The
   // body is a cylinder, so its values repeat: along z (precomputed) or along y (per row).
@@ -1585,17 +1751,9 @@ void ColonPhantom::GenerateSlice(int k, float* sliceHU, int* sliceFeatureId, int
     }
   }
 
-  // 3. Noise from a generator seeded per slice: independent of threading.
-  if (spec.NoiseSigma > 0.0)
-  {
-    ZigguratNormal normal(SplitMix64(spec.RandomSeed ^ SplitMix64(std::uint64_t(k))));
-    const double sigma = spec.NoiseSigma;
-    for (std::size_t cell = 0, n = std::size_t(nx) * ny; cell < n; ++cell)
-    {
-      sliceHU[cell] = static_cast<float>(sliceHU[cell] + sigma * normal());
-    }
-  }
-}
+  // 3. Noise.
+  AddSliceNoise(spec, k, sliceHU);
+} // ColonPhantom::GenerateSlice
 
 bool ColonPhantom::GenerateVolume(
   float* hu, int* featureId, int* featureType, const ColonProgressCallback& progress) const
@@ -1697,7 +1855,10 @@ double ColonCenterlineLength(const ColonPhantomSpec& spec)
   return ColonPhantom(geometry).CenterlineLength();
 }
 
-void LayOutColonFeatures(ColonPhantomSpec& spec, const ColonFeatureLayout& layout)
+namespace
+{
+/// The layout's own numbers: a fold count of 0 or more, finite sizes, a radius of 0 or more.
+void ValidateLayout(const ColonFeatureLayout& layout)
 {
   if (layout.NumberOfFolds < 0)
   {
@@ -1712,6 +1873,97 @@ void LayOutColonFeatures(ColonPhantomSpec& spec, const ColonFeatureLayout& layou
     Fail("PolypRadius must be positive (got " + Mm(layout.PolypRadius) +
       "), or 0 for no polyps; clinically relevant polyps are 3 to 5 mm in radius.");
   }
+} // ValidateLayout
+
+/// How far from the face at arc length s a fold must stay: half its width w plus how far an
+/// oblique face cuts the tube, plus 1 mm.
+double FaceMargin(const ColonPhantom& geometry, double s, double w, double lumenRadius)
+{
+  const Eigen::Vector3d t = geometry.FrameAt(s).Tangent.cwiseAbs();
+  const double c = std::max(t.maxCoeff(), 0.45);
+  const double tangentOfObliquity = std::sqrt(std::max(0.0, 1.0 - c * c)) / c;
+  return 0.5 * std::max(w, 0.0) + lumenRadius * tangentOfObliquity + 1.0;
+} // FaceMargin
+
+/// Polyps in groups of four folds (see LayOutColonFeatures), with fewer folds one polyp of each
+/// placement where there is a fold for it. pitch is the folds' spacing along s, end where the
+/// last may reach, length the centerline's length in the volume.
+void PlacePolyps(
+  ColonPhantomSpec& spec, const ColonFeatureLayout& layout, double pitch, double end, double length)
+{
+  const int n = layout.NumberOfFolds;
+  const double w = layout.FoldWidth;
+  const double r = layout.PolypRadius;
+  const auto fullAngle = [&](int fold, double angle)
+  {
+    const ColonFold& f = spec.Folds[fold];
+    return f.AngularExtent >= 1.0 ? WrapAngle(angle) : f.Angle;
+  };
+  const auto wallPolyp = [&](double s, double angle) {
+    spec.Polyps.push_back({ s, WrapAngle(angle), r, PolypPlacement::Wall });
+  };
+  const auto crestPolyp = [&](int fold, double angle)
+  {
+    spec.Polyps.push_back(
+      { spec.Folds[fold].ArcLength, fullAngle(fold, angle), r, PolypPlacement::FoldCrest });
+  };
+  const auto sidePolyp = [&](int fold, double angle)
+  {
+    spec.Polyps.push_back({ spec.Folds[fold].ArcLength - 0.25 * w, fullAngle(fold, angle), r,
+      PolypPlacement::FoldSide });
+  };
+  if (n >= 2 && pitch - w < 2.0 * r + 2.0)
+  {
+    Fail("PolypRadius " + Mm(r) + " leaves no room for a polyp on the wall between folds (" +
+      Mm(pitch - w) + " between them): use fewer or narrower folds, or smaller polyps.");
+  }
+  if (n == 0)
+  {
+    wallPolyp(0.5 * length, 0.5 * Pi);
+  }
+  else if (n == 1)
+  {
+    wallPolyp(end, 0.5 * Pi);
+    crestPolyp(0, Pi);
+    sidePolyp(0, 0.0);
+  }
+  else if (n == 2)
+  {
+    wallPolyp(0.5 * (spec.Folds[0].ArcLength + spec.Folds[1].ArcLength), 0.5 * Pi);
+    crestPolyp(0, Pi);
+    sidePolyp(1, -0.5 * Pi);
+  }
+  else if (n == 3)
+  {
+    wallPolyp(0.5 * (spec.Folds[0].ArcLength + spec.Folds[1].ArcLength), 0.5 * Pi);
+    crestPolyp(2, Pi);
+    sidePolyp(2, 0.0);
+  }
+  else
+  {
+    for (int i = 0; i < n; ++i)
+    {
+      const double turn = 0.4 * Pi * (i / 4); // vary the angles from group to group
+      if (i % 4 == 0 && i + 1 < n)
+      {
+        wallPolyp(0.5 * (spec.Folds[i].ArcLength + spec.Folds[i + 1].ArcLength), 0.5 * Pi + turn);
+      }
+      else if (i % 4 == 2)
+      {
+        crestPolyp(i, Pi + turn);
+      }
+      else if (i % 4 == 3)
+      {
+        sidePolyp(i, -0.5 * Pi + turn);
+      }
+    }
+  }
+} // PlacePolyps
+} // namespace
+
+void LayOutColonFeatures(ColonPhantomSpec& spec, const ColonFeatureLayout& layout)
+{
+  ValidateLayout(layout);
   ColonPhantomSpec geometrySpec = spec;
   geometrySpec.Folds.clear();
   geometrySpec.Polyps.clear();
@@ -1720,15 +1972,9 @@ void LayOutColonFeatures(ColonPhantomSpec& spec, const ColonFeatureLayout& layou
   const int n = layout.NumberOfFolds;
   const double w = layout.FoldWidth;
 
-  // Keep folds clear of the faces: half a width plus how far an oblique face cuts the tube.
-  const auto endMargin = [&](double s)
-  {
-    const Eigen::Vector3d t = geometry.FrameAt(s).Tangent.cwiseAbs();
-    const double c = std::max(t.maxCoeff(), 0.45);
-    const double tangentOfObliquity = std::sqrt(std::max(0.0, 1.0 - c * c)) / c;
-    return 0.5 * std::max(w, 0.0) + spec.LumenRadius * tangentOfObliquity + 1.0;
-  };
-  const double start = endMargin(0.0), end = length - endMargin(length);
+  // Folds evenly between the faces' margins, every third one partial if asked for.
+  const double start = FaceMargin(geometry, 0.0, w, spec.LumenRadius);
+  const double end = length - FaceMargin(geometry, length, w, spec.LumenRadius);
   spec.Folds.clear();
   spec.Polyps.clear();
   const double pitch = n > 0 ? (end - start) / n : 0.0;
@@ -1748,76 +1994,12 @@ void LayOutColonFeatures(ColonPhantomSpec& spec, const ColonFeatureLayout& layou
     }
     spec.Folds.push_back(fold);
   }
-  const double r = layout.PolypRadius;
-  if (r > 0.0)
+  if (layout.PolypRadius > 0.0)
   {
-    const auto fullAngle = [&](int fold, double angle)
-    {
-      const ColonFold& f = spec.Folds[fold];
-      return f.AngularExtent >= 1.0 ? WrapAngle(angle) : f.Angle;
-    };
-    const auto wallPolyp = [&](double s, double angle) {
-      spec.Polyps.push_back({ s, WrapAngle(angle), r, PolypPlacement::Wall });
-    };
-    const auto crestPolyp = [&](int fold, double angle)
-    {
-      spec.Polyps.push_back(
-        { spec.Folds[fold].ArcLength, fullAngle(fold, angle), r, PolypPlacement::FoldCrest });
-    };
-    const auto sidePolyp = [&](int fold, double angle)
-    {
-      spec.Polyps.push_back({ spec.Folds[fold].ArcLength - 0.25 * w, fullAngle(fold, angle), r,
-        PolypPlacement::FoldSide });
-    };
-    if (n >= 2 && pitch - w < 2.0 * r + 2.0)
-    {
-      Fail("PolypRadius " + Mm(r) + " leaves no room for a polyp on the wall between folds (" +
-        Mm(pitch - w) + " between them): use fewer or narrower folds, or smaller polyps.");
-    }
-    if (n == 0)
-    {
-      wallPolyp(0.5 * length, 0.5 * Pi);
-    }
-    else if (n == 1)
-    {
-      wallPolyp(end, 0.5 * Pi);
-      crestPolyp(0, Pi);
-      sidePolyp(0, 0.0);
-    }
-    else if (n == 2)
-    {
-      wallPolyp(0.5 * (spec.Folds[0].ArcLength + spec.Folds[1].ArcLength), 0.5 * Pi);
-      crestPolyp(0, Pi);
-      sidePolyp(1, -0.5 * Pi);
-    }
-    else if (n == 3)
-    {
-      wallPolyp(0.5 * (spec.Folds[0].ArcLength + spec.Folds[1].ArcLength), 0.5 * Pi);
-      crestPolyp(2, Pi);
-      sidePolyp(2, 0.0);
-    }
-    else
-    {
-      for (int i = 0; i < n; ++i)
-      {
-        const double turn = 0.4 * Pi * (i / 4); // vary the angles from group to group
-        if (i % 4 == 0 && i + 1 < n)
-        {
-          wallPolyp(0.5 * (spec.Folds[i].ArcLength + spec.Folds[i + 1].ArcLength), 0.5 * Pi + turn);
-        }
-        else if (i % 4 == 2)
-        {
-          crestPolyp(i, Pi + turn);
-        }
-        else if (i % 4 == 3)
-        {
-          sidePolyp(i, -0.5 * Pi + turn);
-        }
-      }
-    }
+    PlacePolyps(spec, layout, pitch, end, length);
   }
   ColonPhantom check(spec); // validates the result
-}
+} // LayOutColonFeatures
 
 ColonPhantomSpec ColonPhantomPresetSpec(ColonPhantomPreset preset)
 {
