@@ -169,20 +169,23 @@ public:
   std::vector<Fold> Folds;
 };
 
-void ValidateSpec(const FoldPhantomSpec& spec)
+/// Fails with "<what> must be a positive, finite length (got v): <fix>" unless v is one.
+void RequirePositiveLength(double v, const std::string& what, const std::string& fix)
 {
-  const auto positive = [](double v, const std::string& what, const std::string& fix)
+  if (!Finite(v) || v <= 0.0)
   {
-    if (!Finite(v) || v <= 0.0)
-    {
-      std::ostringstream s;
-      s << what << " must be a positive, finite length (got " << v << "): " << fix;
-      Fail(s.str());
-    }
-  };
-  positive(spec.LengthX, "The sheet length (x)", "set it to e.g. 80 mm.");
-  positive(spec.WidthY, "The sheet width (y)", "set it to e.g. 40 mm.");
-  positive(spec.Spacing, "The mesh spacing", "set it to e.g. 0.4 mm.");
+    std::ostringstream s;
+    s << what << " must be a positive, finite length (got " << v << "): " << fix;
+    Fail(s.str());
+  }
+} // RequirePositiveLength
+
+/// The sheet: positive sizes, a spacing that resolves it and a vertex count below MaxVertices.
+void ValidateSheet(const FoldPhantomSpec& spec)
+{
+  RequirePositiveLength(spec.LengthX, "The sheet length (x)", "set it to e.g. 80 mm.");
+  RequirePositiveLength(spec.WidthY, "The sheet width (y)", "set it to e.g. 40 mm.");
+  RequirePositiveLength(spec.Spacing, "The mesh spacing", "set it to e.g. 0.4 mm.");
   const double h = spec.Spacing;
   if (spec.LengthX < MinEdgesPerFeature * h || spec.WidthY < MinEdgesPerFeature * h)
   {
@@ -198,58 +201,70 @@ void ValidateSpec(const FoldPhantomSpec& spec)
          "sheet smaller.";
     Fail(s.str());
   }
+} // ValidateSheet
 
-  const double tol = 1e-9 * std::max(spec.LengthX, spec.WidthY);
+/// Fold k on its own: finite and positive sizes, inside the sheet (to tol), resolved by the
+/// spacing. Returns it with its span in y.
+Fold ValidateFold(const FoldPhantomSpec& spec, std::size_t k, double tol)
+{
+  const double h = spec.Spacing;
+  const FoldSpec& f = spec.Folds[k];
+  const std::string name = "Fold " + std::to_string(k + 1);
+  if (!Finite(f.Position))
+  {
+    Fail(name + " has a non-finite position: give x0 in mm, within the sheet.");
+  }
+  RequirePositiveLength(f.Width, name + "'s width", "give the ridge's extent in x, e.g. 20 mm.");
+  RequirePositiveLength(f.Height, name + "'s height", "give the crest's height, e.g. 5 mm.");
+  if (f.Width > spec.LengthX)
+  {
+    Fail(name + " is wider (" + Mm(f.Width) + ") than the sheet is long (" + Mm(spec.LengthX) +
+      "): make the fold narrower or the sheet longer.");
+  }
+  if (f.Position < -tol || f.Position + f.Width > spec.LengthX + tol)
+  {
+    Fail(name + " spans x = " + Mm(f.Position) + " to " + Mm(f.Position + f.Width) +
+      ", outside the sheet (0 to " + Mm(spec.LengthX) +
+      "): move it (0 <= x0 <= length - width) or make the sheet longer.");
+  }
+  if (f.Width < MinEdgesPerFeature * h)
+  {
+    Fail("The mesh spacing " + Mm(h) + " is too coarse for " + name + " (width " + Mm(f.Width) +
+      "): make the spacing at most a quarter of the fold's width.");
+  }
+  if (!Finite(f.Extent) || f.Extent <= 0.0 || f.Extent > 1.0)
+  {
+    std::ostringstream s;
+    s << name << "'s extent must be a fraction of the sheet width in (0, 1] (got " << f.Extent
+      << "): use 1 for a fold across the whole sheet, about 0.33 for a partial fold.";
+    Fail(s.str());
+  }
+  if (!Finite(f.CenterY))
+  {
+    Fail(name + "'s centre in y is not finite: give it in mm, or -1 for the sheet's centre.");
+  }
+  const Fold resolved = ResolveFold(spec, f);
+  if (resolved.YLow < -tol || resolved.YHigh > spec.WidthY + tol)
+  {
+    Fail(name + " spans y = " + Mm(resolved.YLow) + " to " + Mm(resolved.YHigh) +
+      ", outside the sheet (0 to " + Mm(spec.WidthY) +
+      "): move its centre in y or reduce its extent.");
+  }
+  if (resolved.YHigh - resolved.YLow < MinEdgesPerFeature * h)
+  {
+    Fail("The mesh spacing " + Mm(h) + " is too coarse for " + name + "'s span in y (" +
+      Mm(resolved.YHigh - resolved.YLow) + "): make the spacing smaller or the extent larger.");
+  }
+  return resolved;
+} // ValidateFold
+
+/// Every fold (ValidateFold), none overlapping an earlier one.
+void ValidateFolds(const FoldPhantomSpec& spec, double tol)
+{
   std::vector<Fold> folds; // the valid ones so far
   for (std::size_t k = 0; k < spec.Folds.size(); ++k)
   {
-    const FoldSpec& f = spec.Folds[k];
-    const std::string name = "Fold " + std::to_string(k + 1);
-    if (!Finite(f.Position))
-    {
-      Fail(name + " has a non-finite position: give x0 in mm, within the sheet.");
-    }
-    positive(f.Width, name + "'s width", "give the ridge's extent in x, e.g. 20 mm.");
-    positive(f.Height, name + "'s height", "give the crest's height, e.g. 5 mm.");
-    if (f.Width > spec.LengthX)
-    {
-      Fail(name + " is wider (" + Mm(f.Width) + ") than the sheet is long (" + Mm(spec.LengthX) +
-        "): make the fold narrower or the sheet longer.");
-    }
-    if (f.Position < -tol || f.Position + f.Width > spec.LengthX + tol)
-    {
-      Fail(name + " spans x = " + Mm(f.Position) + " to " + Mm(f.Position + f.Width) +
-        ", outside the sheet (0 to " + Mm(spec.LengthX) +
-        "): move it (0 <= x0 <= length - width) or make the sheet longer.");
-    }
-    if (f.Width < MinEdgesPerFeature * h)
-    {
-      Fail("The mesh spacing " + Mm(h) + " is too coarse for " + name + " (width " + Mm(f.Width) +
-        "): make the spacing at most a quarter of the fold's width.");
-    }
-    if (!Finite(f.Extent) || f.Extent <= 0.0 || f.Extent > 1.0)
-    {
-      std::ostringstream s;
-      s << name << "'s extent must be a fraction of the sheet width in (0, 1] (got " << f.Extent
-        << "): use 1 for a fold across the whole sheet, about 0.33 for a partial fold.";
-      Fail(s.str());
-    }
-    if (!Finite(f.CenterY))
-    {
-      Fail(name + "'s centre in y is not finite: give it in mm, or -1 for the sheet's centre.");
-    }
-    const Fold resolved = ResolveFold(spec, f);
-    if (resolved.YLow < -tol || resolved.YHigh > spec.WidthY + tol)
-    {
-      Fail(name + " spans y = " + Mm(resolved.YLow) + " to " + Mm(resolved.YHigh) +
-        ", outside the sheet (0 to " + Mm(spec.WidthY) +
-        "): move its centre in y or reduce its extent.");
-    }
-    if (resolved.YHigh - resolved.YLow < MinEdgesPerFeature * h)
-    {
-      Fail("The mesh spacing " + Mm(h) + " is too coarse for " + name + "'s span in y (" +
-        Mm(resolved.YHigh - resolved.YLow) + "): make the spacing smaller or the extent larger.");
-    }
+    const Fold resolved = ValidateFold(spec, k, tol);
     for (std::size_t l = 0; l < folds.size(); ++l)
     {
       const Fold& g = folds[l];
@@ -264,7 +279,13 @@ void ValidateSpec(const FoldPhantomSpec& spec)
     }
     folds.push_back(resolved);
   }
+} // ValidateFolds
 
+/// Every polyp: a finite centre, a diameter of at least MinEdgesPerFeature spacings, and its
+/// mesh (the rim plus PatchMarginSpacings) inside the sheet, to tol.
+void ValidatePolyps(const FoldPhantomSpec& spec, double tol)
+{
+  const double h = spec.Spacing;
   for (std::size_t k = 0; k < spec.Polyps.size(); ++k)
   {
     const PolypSpec& p = spec.Polyps[k];
@@ -273,7 +294,8 @@ void ValidateSpec(const FoldPhantomSpec& spec)
     {
       Fail(name + " has a non-finite centre: give (x, y) in mm, within the sheet.");
     }
-    positive(p.Radius, name + "'s radius", "give it in mm, e.g. 4 mm (an 8 mm polyp).");
+    RequirePositiveLength(
+      p.Radius, name + "'s radius", "give it in mm, e.g. 4 mm (an 8 mm polyp).");
     if (2.0 * p.Radius < MinEdgesPerFeature * h)
     {
       Fail("The mesh spacing " + Mm(h) + " is too coarse for " + name + " (diameter " +
@@ -291,7 +313,16 @@ void ValidateSpec(const FoldPhantomSpec& spec)
         " beyond the rim): move it inwards, make it smaller or the sheet larger.");
     }
   }
-}
+} // ValidatePolyps
+
+/// Checks the whole spec; the first problem found throws.
+void ValidateSpec(const FoldPhantomSpec& spec)
+{
+  ValidateSheet(spec);
+  const double tol = 1e-9 * std::max(spec.LengthX, spec.WidthY);
+  ValidateFolds(spec, tol);
+  ValidatePolyps(spec, tol);
+} // ValidateSpec
 
 /// Grid lines on [0, length] through every break (merged when closer than half a spacing),
 /// with uniform intervals of about `spacing` between consecutive breaks.
@@ -459,6 +490,27 @@ void Zip(const Ring& inner, const Ring& outer, MeshBuilder& mesh)
   }
 }
 
+/// The ring of a polyp's rectangle: its boundary vertices ordered by azimuth about the
+/// polyp's centre c.
+Ring BoundaryRing(
+  const MeshBuilder& mesh, const std::vector<int>& boundary, const Eigen::Vector3d& c)
+{
+  Ring box;
+  std::vector<std::pair<double, int>> byAzimuth;
+  for (int v : boundary)
+  {
+    const Eigen::Vector3d& p = mesh.Points[v];
+    byAzimuth.emplace_back(WrapAzimuth(std::atan2(p.y() - c.y(), p.x() - c.x())), v);
+  }
+  std::sort(byAzimuth.begin(), byAzimuth.end());
+  for (const auto& entry : byAzimuth)
+  {
+    box.Azimuths.push_back(entry.first);
+    box.Vertices.push_back(entry.second);
+  }
+  return box;
+} // BoundaryRing
+
 /// A sphere resting on the wall and the rectangle of grid cells its mesh replaces.
 class Polyp
 {
@@ -506,15 +558,49 @@ public:
     return 0.5 * (low + high);
   }
 
-  /// Builds the polar patch into `mesh`; `boundary` is the rectangle's boundary ring of grid
-  /// vertices (already in the mesh), counter-clockwise.
+  /// Builds the polar patch into `mesh`: the sphere's rings, the wall's rings and the
+  /// rectangle's boundary ring of grid vertices (`boundary`, already in the mesh,
+  /// counter-clockwise; `rectangle` is its x min, x max, y min, y max), zipped in turn.
   void Mesh(MeshBuilder& mesh, const std::vector<int>& boundary, const double rectangle[4],
     double spacing) const
   {
+    std::vector<Ring> rings = this->SphereRings(mesh, spacing);
+    this->AddWallRings(mesh, rectangle, spacing, rings);
+    rings.push_back(BoundaryRing(mesh, boundary, this->Center));
+    for (std::size_t k = 0; k + 1 < rings.size(); ++k)
+    {
+      Zip(rings[k], rings[k + 1], mesh);
+    }
+  } // Mesh
+
+  /// Bounding box of the rim's footprint on the wall: x min, x max, y min, y max.
+  std::array<double, 4> Footprint() const
+  {
+    std::array<double, 4> box{ 1e300, -1e300, 1e300, -1e300 };
+    for (std::size_t m = 0; m < this->RimThetas.size(); ++m)
+    {
+      const double phi = TwoPi * m / this->RimThetas.size();
+      const double rho = this->Radius * std::sin(this->RimThetas[m]);
+      const double x = this->Center.x() + rho * std::cos(phi);
+      const double y = this->Center.y() + rho * std::sin(phi);
+      box = { std::min(box[0], x), std::max(box[1], x), std::min(box[2], y), std::max(box[3], y) };
+    }
+    return box;
+  }
+
+  double GetRadius() const { return this->Radius; }
+
+  Eigen::Vector3d Center;
+  std::vector<double> RimThetas; ///< theta_rim at RimSampleCount uniform azimuths
+
+private:
+  /// The apex and the sphere's rings j = 1..J at theta_j(phi) = (j / J) theta_rim(phi), about
+  /// `spacing` apart, with the apex's fan of triangles. Ring J is the rim; its normals are the
+  /// mean of sphere and wall normal.
+  std::vector<Ring> SphereRings(MeshBuilder& mesh, double spacing) const
+  {
     const double r = this->Radius;
     const Eigen::Vector3d& c = this->Center;
-
-    // Sphere rings j = 1..J at theta_j(phi) = (j / J) theta_rim(phi); ring J is the rim.
     double meanArc = 0.0;
     for (double theta : this->RimThetas)
     {
@@ -549,64 +635,81 @@ public:
       mesh.Triangles.emplace_back(
         apex, rings[0].Vertices[k], rings[0].Vertices[(k + 1) % rings[0].Vertices.size()]);
     }
+    return rings;
+  } // SphereRings
 
-    // Wall rings k = 1..K-1 morph the rim's footprint rho_rim(phi) = r sin(theta_rim) into
-    // the rectangle's boundary rho_box(phi) in polar coordinates about the polyp's axis.
-    const auto boxDistance = [&](double phi)
+  /// Distance in the plane from the polyp's axis to the rectangle's boundary in direction phi.
+  double RectangleDistance(const double rectangle[4], double phi) const
+  {
+    const Eigen::Vector3d& c = this->Center;
+    const double cx = std::cos(phi), cy = std::sin(phi);
+    double t = 1e300;
+    if (cx > 1e-15)
+      t = std::min(t, (rectangle[1] - c.x()) / cx);
+    if (cx < -1e-15)
+      t = std::min(t, (rectangle[0] - c.x()) / cx);
+    if (cy > 1e-15)
+      t = std::min(t, (rectangle[3] - c.y()) / cy);
+    if (cy < -1e-15)
+      t = std::min(t, (rectangle[2] - c.y()) / cy);
+    return t;
+  } // RectangleDistance
+
+  /// The wall point a fraction of the way from the rim (polar angle thetaRim) to the rectangle
+  /// in direction phi, measured by length on the wall (not in the plane), so that steep wall
+  /// gets as many rings.
+  Eigen::Vector3d WallTowardsRectangle(
+    const double rectangle[4], double phi, double thetaRim, double fraction) const
+  {
+    const Eigen::Vector3d& c = this->Center;
+    const double rhoRim = this->Radius * std::sin(thetaRim);
+    const double gap = this->RectangleDistance(rectangle, phi) - rhoRim;
+    const double cx = std::cos(phi), cy = std::sin(phi);
+    const auto at = [&](double rho)
     {
-      const double cx = std::cos(phi), cy = std::sin(phi);
-      double t = 1e300;
-      if (cx > 1e-15)
-        t = std::min(t, (rectangle[1] - c.x()) / cx);
-      if (cx < -1e-15)
-        t = std::min(t, (rectangle[0] - c.x()) / cx);
-      if (cy > 1e-15)
-        t = std::min(t, (rectangle[3] - c.y()) / cy);
-      if (cy < -1e-15)
-        t = std::min(t, (rectangle[2] - c.y()) / cy);
-      return t;
+      const double x = c.x() + rho * cx, y = c.y() + rho * cy;
+      return Eigen::Vector3d(x, y, this->TheWall.Height(x, y));
     };
-    // The point a fraction of the way from the rim to the rectangle along the wall, measured
-    // by length on the wall (not in the plane), so that steep wall gets as many rings.
-    const auto onWall = [&](double phi, double thetaRim, double fraction)
+    constexpr int steps = 24;
+    std::array<double, steps + 1> length{};
+    Eigen::Vector3d previous = at(rhoRim);
+    for (int s = 1; s <= steps; ++s)
     {
-      const double rhoRim = r * std::sin(thetaRim);
-      const double gap = boxDistance(phi) - rhoRim;
-      const double cx = std::cos(phi), cy = std::sin(phi);
-      const auto at = [&](double rho)
-      {
-        const double x = c.x() + rho * cx, y = c.y() + rho * cy;
-        return Eigen::Vector3d(x, y, this->TheWall.Height(x, y));
-      };
-      constexpr int steps = 24;
-      std::array<double, steps + 1> length{};
-      Eigen::Vector3d previous = at(rhoRim);
-      for (int s = 1; s <= steps; ++s)
-      {
-        const Eigen::Vector3d p = at(rhoRim + gap * s / steps);
-        length[s] = length[s - 1] + (p - previous).norm();
-        previous = p;
-      }
-      const double target = fraction * length[steps];
-      int s = 0;
-      while (s + 1 < steps && length[s + 1] < target)
-      {
-        ++s;
-      }
-      const double t = std::clamp((target - length[s]) / (length[s + 1] - length[s]), 0.0, 1.0);
-      return at(rhoRim + gap * (s + t) / steps);
-    };
-    // Balance the radial step between where the band is narrow and where it is wide.
+      const Eigen::Vector3d p = at(rhoRim + gap * s / steps);
+      length[s] = length[s - 1] + (p - previous).norm();
+      previous = p;
+    }
+    const double target = fraction * length[steps];
+    int s = 0;
+    while (s + 1 < steps && length[s + 1] < target)
+    {
+      ++s;
+    }
+    const double t = std::clamp((target - length[s]) / (length[s + 1] - length[s]), 0.0, 1.0);
+    return at(rhoRim + gap * (s + t) / steps);
+  } // WallTowardsRectangle
+
+  /// Rings on the wall between rim and rectangle, k = 1..K-1 of K bands, morphing the rim's
+  /// footprint rho_rim(phi) = r sin(theta_rim) into the rectangle's boundary in polar
+  /// coordinates about the polyp's axis. K balances the radial step between where the band is
+  /// narrow and where it is wide: the geometric mean of its narrowest and widest length on the
+  /// wall over the spacing. Appended to rings, which holds the sphere's.
+  void AddWallRings(
+    MeshBuilder& mesh, const double rectangle[4], double spacing, std::vector<Ring>& rings) const
+  {
+    const int sphereRings = static_cast<int>(rings.size());
     double narrowest = 1e300, widest = 0.0;
     for (std::size_t m = 0; m < this->RimThetas.size(); ++m)
     {
       const double phi = TwoPi * m / this->RimThetas.size();
       const int steps = 16;
       double length = 0.0;
-      Eigen::Vector3d previous = onWall(phi, this->RimThetas[m], 0.0);
+      Eigen::Vector3d previous =
+        this->WallTowardsRectangle(rectangle, phi, this->RimThetas[m], 0.0);
       for (int s = 1; s <= steps; ++s)
       {
-        const Eigen::Vector3d p = onWall(phi, this->RimThetas[m], static_cast<double>(s) / steps);
+        const Eigen::Vector3d p = this->WallTowardsRectangle(
+          rectangle, phi, this->RimThetas[m], static_cast<double>(s) / steps);
         length += (p - previous).norm();
         previous = p;
       }
@@ -622,54 +725,13 @@ public:
         mesh, spacing, sphereRings + k,
         [&](double phi, double thetaRim)
         {
-          const Eigen::Vector3d p = onWall(phi, thetaRim, fraction);
+          const Eigen::Vector3d p = this->WallTowardsRectangle(rectangle, phi, thetaRim, fraction);
           return std::make_pair(p, this->TheWall.Normal(p.x(), p.y()));
         },
         false));
     }
+  } // AddWallRings
 
-    Ring box;
-    std::vector<std::pair<double, int>> byAzimuth;
-    for (int v : boundary)
-    {
-      const Eigen::Vector3d& p = mesh.Points[v];
-      byAzimuth.emplace_back(WrapAzimuth(std::atan2(p.y() - c.y(), p.x() - c.x())), v);
-    }
-    std::sort(byAzimuth.begin(), byAzimuth.end());
-    for (const auto& entry : byAzimuth)
-    {
-      box.Azimuths.push_back(entry.first);
-      box.Vertices.push_back(entry.second);
-    }
-    rings.push_back(box);
-
-    for (std::size_t k = 0; k + 1 < rings.size(); ++k)
-    {
-      Zip(rings[k], rings[k + 1], mesh);
-    }
-  }
-
-  /// Bounding box of the rim's footprint on the wall: x min, x max, y min, y max.
-  std::array<double, 4> Footprint() const
-  {
-    std::array<double, 4> box{ 1e300, -1e300, 1e300, -1e300 };
-    for (std::size_t m = 0; m < this->RimThetas.size(); ++m)
-    {
-      const double phi = TwoPi * m / this->RimThetas.size();
-      const double rho = this->Radius * std::sin(this->RimThetas[m]);
-      const double x = this->Center.x() + rho * std::cos(phi);
-      const double y = this->Center.y() + rho * std::sin(phi);
-      box = { std::min(box[0], x), std::max(box[1], x), std::min(box[2], y), std::max(box[3], y) };
-    }
-    return box;
-  }
-
-  double GetRadius() const { return this->Radius; }
-
-  Eigen::Vector3d Center;
-  std::vector<double> RimThetas; ///< theta_rim at RimSampleCount uniform azimuths
-
-private:
   /// Checks that the sphere's visible part is one cap: along every meridian the sphere is
   /// above the wall up to the rim and below it after (else the wall curves too strongly).
   void CheckRim(int number)
@@ -746,36 +808,25 @@ private:
   int FeatureId;
 };
 
-} // namespace
-
-FoldPhantomSpec PaperFig2aSpec()
+/// The structured grid of the sheet: its lines in x and y and, per grid point, its vertex in
+/// the mesh (-1 inside a polyp's rectangle).
+struct SheetGrid
 {
-  FoldPhantomSpec spec{ 80.0, 40.0, 0.4, {}, {} };
-  spec.Folds.push_back(FoldSpec{ 40.0, 20.0, 5.0, 1.0, -1.0 });
-  spec.Polyps.push_back(PolypSpec{ 20.0, 20.0, 4.0 });
-  spec.Polyps.push_back(PolypSpec{ 50.0, 20.0, 4.0 });
-  return spec;
-}
+  std::vector<double> Xs, Ys;
+  std::vector<int> Index;
 
-FoldPhantomSpec PaperFig2dSpec()
+  int NX() const { return static_cast<int>(this->Xs.size()); }
+  int NY() const { return static_cast<int>(this->Ys.size()); }
+  int& Vertex(int i, int j) { return this->Index[static_cast<std::size_t>(j) * this->NX() + i]; }
+};
+
+/// A grid rectangle of cells: i0, i1, j0, j1 (the lines bounding it).
+using CellRectangle = std::array<int, 4>;
+
+/// Grid lines through every fold's foot lines x0 and x0 + w (and a partial fold's span ends
+/// in y), about `spacing` apart in between.
+SheetGrid MakeSheetGrid(const FoldPhantomSpec& spec, const Wall& wall)
 {
-  FoldPhantomSpec spec = PaperFig2aSpec();
-  spec.Polyps[1].CenterX = 40.0 + 20.0 / 4.0;
-  return spec;
-}
-
-double FoldPhantomHeight(const FoldPhantomSpec& spec, double x, double y)
-{
-  return Wall(spec).Height(x, y);
-}
-
-FoldPhantom GenerateFoldPhantom(const FoldPhantomSpec& spec)
-{
-  ValidateSpec(spec);
-  const double h = spec.Spacing;
-  const Wall wall(spec);
-  const int nf = static_cast<int>(spec.Folds.size());
-
   std::vector<double> xBreaks, yBreaks;
   for (const Fold& f : wall.Folds)
   {
@@ -787,55 +838,58 @@ FoldPhantom GenerateFoldPhantom(const FoldPhantomSpec& spec)
       yBreaks.push_back(f.YHigh);
     }
   }
-  const std::vector<double> xs = GridLines(spec.LengthX, xBreaks, h);
-  const std::vector<double> ys = GridLines(spec.WidthY, yBreaks, h);
-  const int nx = static_cast<int>(xs.size()), ny = static_cast<int>(ys.size());
+  SheetGrid grid;
+  grid.Xs = GridLines(spec.LengthX, xBreaks, spec.Spacing);
+  grid.Ys = GridLines(spec.WidthY, yBreaks, spec.Spacing);
+  grid.Index.assign(static_cast<std::size_t>(grid.NX()) * grid.NY(), -1);
+  return grid;
+} // MakeSheetGrid
 
-  // Polyps: spheres (checked for a single cap) and the grid rectangles their patches replace.
-  // A rectangle reaches PreferredMargin beyond the rim's footprint, which keeps the band
-  // between round rim and square boundary of nearly even width, but stops at a fold's foot
-  // line (so the kink stays a grid line) or the sheet's border, and shrinks to the minimal
-  // margin where two polyps' rectangles would otherwise overlap.
-  std::vector<Polyp> polyps;
-  for (std::size_t k = 0; k < spec.Polyps.size(); ++k)
+/// The rectangle of grid cells a polyp's patch replaces. It reaches PreferredMargin of the
+/// radius beyond the rim's footprint (or the minimal margin when `tight`), which keeps the band
+/// between round rim and square boundary of nearly even width, but stops at a fold's foot line
+/// (so the kink stays a grid line) or the sheet's border.
+CellRectangle PolypRectangle(const FoldPhantomSpec& spec, const Wall& wall, const SheetGrid& grid,
+  const Polyp& polyp, bool tight)
+{
+  const double minMargin = PatchMarginSpacings * spec.Spacing;
+  const std::array<double, 4> f = polyp.Footprint();
+  const double margin =
+    tight ? minMargin : std::max(minMargin, PreferredMargin * polyp.GetRadius());
+  std::vector<double> kinks;
+  for (const Fold& fold : wall.Folds)
   {
-    polyps.emplace_back(
-      wall, spec.Polyps[k], nf + 1 + static_cast<int>(k), static_cast<int>(k) + 1);
+    if (fold.YLow < f[3] + margin && fold.YHigh > f[2] - margin)
+    {
+      kinks.push_back(fold.X0);
+      kinks.push_back(fold.X0 + fold.Width);
+    }
   }
-  const double minMargin = PatchMarginSpacings * h;
-  const auto rectangleOf = [&](const Polyp& polyp, bool tight)
+  double low = std::max(f[0] - margin, 0.0), high = std::min(f[1] + margin, spec.LengthX);
+  for (double kink : kinks)
   {
-    const std::array<double, 4> f = polyp.Footprint();
-    const double margin =
-      tight ? minMargin : std::max(minMargin, PreferredMargin * polyp.GetRadius());
-    std::vector<double> kinks;
-    for (const Fold& fold : wall.Folds)
-    {
-      if (fold.YLow < f[3] + margin && fold.YHigh > f[2] - margin)
-      {
-        kinks.push_back(fold.X0);
-        kinks.push_back(fold.X0 + fold.Width);
-      }
-    }
-    double low = std::max(f[0] - margin, 0.0), high = std::min(f[1] + margin, spec.LengthX);
-    for (double kink : kinks)
-    {
-      if (kink > low && kink <= f[0] - minMargin)
-        low = kink;
-      if (kink < high && kink >= f[1] + minMargin)
-        high = kink;
-    }
-    const auto [i0, i1] = EnclosingLines(xs, low, high);
-    const auto [j0, j1] =
-      EnclosingLines(ys, std::max(f[2] - margin, 0.0), std::min(f[3] + margin, spec.WidthY));
-    return std::array<int, 4>{ i0, i1, j0, j1 };
-  };
-  const auto overlap = [](const std::array<int, 4>& a, const std::array<int, 4>& b)
+    if (kink > low && kink <= f[0] - minMargin)
+      low = kink;
+    if (kink < high && kink >= f[1] + minMargin)
+      high = kink;
+  }
+  const auto [i0, i1] = EnclosingLines(grid.Xs, low, high);
+  const auto [j0, j1] =
+    EnclosingLines(grid.Ys, std::max(f[2] - margin, 0.0), std::min(f[3] + margin, spec.WidthY));
+  return CellRectangle{ i0, i1, j0, j1 };
+} // PolypRectangle
+
+/// Every polyp's rectangle (PolypRectangle); two that overlap both shrink to the minimal
+/// margin, and if they still overlap the polyps are too close.
+std::vector<CellRectangle> PolypRectangles(const FoldPhantomSpec& spec, const Wall& wall,
+  const SheetGrid& grid, const std::vector<Polyp>& polyps)
+{
+  const auto overlap = [](const CellRectangle& a, const CellRectangle& b)
   { return a[0] < b[1] && b[0] < a[1] && a[2] < b[3] && b[2] < a[3]; };
-  std::vector<std::array<int, 4>> boxes; // i0, i1, j0, j1
+  std::vector<CellRectangle> boxes;
   for (const Polyp& polyp : polyps)
   {
-    boxes.push_back(rectangleOf(polyp, false));
+    boxes.push_back(PolypRectangle(spec, wall, grid, polyp, false));
   }
   for (std::size_t k = 0; k < boxes.size(); ++k)
   {
@@ -843,30 +897,36 @@ FoldPhantom GenerateFoldPhantom(const FoldPhantomSpec& spec)
     {
       if (overlap(boxes[k], boxes[l]))
       {
-        boxes[k] = rectangleOf(polyps[k], true);
-        boxes[l] = rectangleOf(polyps[l], true);
+        boxes[k] = PolypRectangle(spec, wall, grid, polyps[k], true);
+        boxes[l] = PolypRectangle(spec, wall, grid, polyps[l], true);
       }
     }
   }
+  const double minMargin = PatchMarginSpacings * spec.Spacing;
   for (std::size_t k = 0; k < boxes.size(); ++k)
   {
     for (std::size_t l = 0; l < k; ++l)
     {
       if (overlap(boxes[k], boxes[l]))
       {
-        const double needed = spec.Polyps[k].Radius + spec.Polyps[l].Radius + 2.0 * (minMargin + h);
+        const double needed =
+          spec.Polyps[k].Radius + spec.Polyps[l].Radius + 2.0 * (minMargin + spec.Spacing);
         Fail("Polyps " + std::to_string(l + 1) + " and " + std::to_string(k + 1) +
           " are too close: their meshes overlap. Move their centres at least " + Mm(needed) +
           " apart in x or in y, or make them smaller.");
       }
     }
   }
+  return boxes;
+} // PolypRectangles
 
-  // Grid vertices, except those strictly inside a polyp's rectangle.
-  MeshBuilder mesh;
-  std::vector<int> gridIndex(static_cast<std::size_t>(nx) * ny, -1);
-  const auto grid = [&](int i, int j) -> int&
-  { return gridIndex[static_cast<std::size_t>(j) * nx + i]; };
+/// The grid's vertices on the wall, except those strictly inside a polyp's rectangle, and the
+/// triangles of the cells outside the rectangles, each cell split along its shorter diagonal
+/// (the better triangles on a fold's slope).
+void AddGridMesh(
+  const Wall& wall, const std::vector<CellRectangle>& boxes, SheetGrid& grid, MeshBuilder& mesh)
+{
+  const int nx = grid.NX(), ny = grid.NY();
   const auto inside = [&](int i, int j)
   {
     for (const auto& b : boxes)
@@ -898,10 +958,10 @@ FoldPhantom GenerateFoldPhantom(const FoldPhantomSpec& spec)
       {
         continue;
       }
-      const double x = xs[i], y = ys[j];
+      const double x = grid.Xs[i], y = grid.Ys[j];
       const int fold = wall.FoldAt(x, y);
-      grid(i, j) = mesh.Add(Eigen::Vector3d(x, y, wall.Height(x, y)), wall.Normal(x, y), fold + 1,
-        fold >= 0 ? FeatureFold : FeatureWall);
+      grid.Vertex(i, j) = mesh.Add(Eigen::Vector3d(x, y, wall.Height(x, y)), wall.Normal(x, y),
+        fold + 1, fold >= 0 ? FeatureFold : FeatureWall);
     }
   }
   for (int j = 0; j + 1 < ny; ++j)
@@ -912,9 +972,8 @@ FoldPhantom GenerateFoldPhantom(const FoldPhantomSpec& spec)
       {
         continue;
       }
-      const int v00 = grid(i, j), v10 = grid(i + 1, j), v11 = grid(i + 1, j + 1),
-                v01 = grid(i, j + 1);
-      // The shorter diagonal gives the better triangles on a fold's slope.
+      const int v00 = grid.Vertex(i, j), v10 = grid.Vertex(i + 1, j),
+                v11 = grid.Vertex(i + 1, j + 1), v01 = grid.Vertex(i, j + 1);
       if ((mesh.Points[v00] - mesh.Points[v11]).squaredNorm() <=
         (mesh.Points[v10] - mesh.Points[v01]).squaredNorm())
       {
@@ -928,24 +987,33 @@ FoldPhantom GenerateFoldPhantom(const FoldPhantomSpec& spec)
       }
     }
   }
+} // AddGridMesh
 
+/// Each polyp's patch inside its rectangle, joined to the grid vertices on the rectangle's
+/// boundary (taken counter-clockwise).
+void AddPolypPatches(const std::vector<Polyp>& polyps, const std::vector<CellRectangle>& boxes,
+  double spacing, SheetGrid& grid, MeshBuilder& mesh)
+{
   for (std::size_t k = 0; k < polyps.size(); ++k)
   {
     const auto& b = boxes[k];
     std::vector<int> boundary;
     for (int i = b[0]; i < b[1]; ++i)
-      boundary.push_back(grid(i, b[2]));
+      boundary.push_back(grid.Vertex(i, b[2]));
     for (int j = b[2]; j < b[3]; ++j)
-      boundary.push_back(grid(b[1], j));
+      boundary.push_back(grid.Vertex(b[1], j));
     for (int i = b[1]; i > b[0]; --i)
-      boundary.push_back(grid(i, b[3]));
+      boundary.push_back(grid.Vertex(i, b[3]));
     for (int j = b[3]; j > b[2]; --j)
-      boundary.push_back(grid(b[0], j));
-    const double rectangle[4] = { xs[b[0]], xs[b[1]], ys[b[2]], ys[b[3]] };
-    polyps[k].Mesh(mesh, boundary, rectangle, h);
+      boundary.push_back(grid.Vertex(b[0], j));
+    const double rectangle[4] = { grid.Xs[b[0]], grid.Xs[b[1]], grid.Ys[b[2]], grid.Ys[b[3]] };
+    polyps[k].Mesh(mesh, boundary, rectangle, spacing);
   }
+} // AddPolypPatches
 
-  FoldPhantom phantom;
+/// The built mesh as the phantom's arrays.
+void StoreMesh(MeshBuilder& mesh, FoldPhantom& phantom)
+{
   const Eigen::Index np = static_cast<Eigen::Index>(mesh.Points.size());
   phantom.Mesh.Points.resize(np, 3);
   phantom.Normals.resize(np, 3);
@@ -961,25 +1029,80 @@ FoldPhantom GenerateFoldPhantom(const FoldPhantomSpec& spec)
   }
   phantom.FeatureId = std::move(mesh.FeatureId);
   phantom.FeatureType = std::move(mesh.FeatureType);
+} // StoreMesh
 
-  phantom.Features.push_back(FeatureRecord{
+/// The nominal geometry of the wall, every fold and every polyp (FeatureRecord).
+std::vector<FeatureRecord> FeatureRecords(const FoldPhantomSpec& spec, const Wall& wall)
+{
+  const int nf = static_cast<int>(spec.Folds.size());
+  std::vector<FeatureRecord> features;
+  features.push_back(FeatureRecord{
     0, FeatureWall, 0.5 * spec.LengthX, 0.5 * spec.WidthY, spec.LengthX, 1.0, 0.0, 0.0, 0.0 });
   for (int k = 0; k < nf; ++k)
   {
     const FoldSpec& f = spec.Folds[k];
     const Fold& g = wall.Folds[k];
-    phantom.Features.push_back(
+    features.push_back(
       FeatureRecord{ k + 1, FeatureFold, f.Position + 0.5 * f.Width, 0.5 * (g.YLow + g.YHigh),
         f.Width, f.Extent, f.Height, 0.0, f.Height * Pi * Pi / (f.Width * f.Width) });
   }
   for (std::size_t k = 0; k < spec.Polyps.size(); ++k)
   {
     const PolypSpec& p = spec.Polyps[k];
-    phantom.Features.push_back(
+    features.push_back(
       FeatureRecord{ nf + 1 + static_cast<int>(k), FeaturePolyp, p.CenterX, p.CenterY,
         2.0 * p.Radius, 2.0 * p.Radius / spec.WidthY, p.Radius, p.Radius, 1.0 / p.Radius });
   }
-  return phantom;
+  return features;
+} // FeatureRecords
+
+} // namespace
+
+FoldPhantomSpec PaperFig2aSpec()
+{
+  FoldPhantomSpec spec{ 80.0, 40.0, 0.4, {}, {} };
+  spec.Folds.push_back(FoldSpec{ 40.0, 20.0, 5.0, 1.0, -1.0 });
+  spec.Polyps.push_back(PolypSpec{ 20.0, 20.0, 4.0 });
+  spec.Polyps.push_back(PolypSpec{ 50.0, 20.0, 4.0 });
+  return spec;
 }
+
+FoldPhantomSpec PaperFig2dSpec()
+{
+  FoldPhantomSpec spec = PaperFig2aSpec();
+  spec.Polyps[1].CenterX = 40.0 + 20.0 / 4.0;
+  return spec;
+}
+
+double FoldPhantomHeight(const FoldPhantomSpec& spec, double x, double y)
+{
+  return Wall(spec).Height(x, y);
+}
+
+FoldPhantom GenerateFoldPhantom(const FoldPhantomSpec& spec)
+{
+  ValidateSpec(spec);
+  const Wall wall(spec);
+  const int nf = static_cast<int>(spec.Folds.size());
+  SheetGrid grid = MakeSheetGrid(spec, wall);
+
+  // Polyps: spheres (checked for a single cap) and the grid rectangles their patches replace.
+  std::vector<Polyp> polyps;
+  for (std::size_t k = 0; k < spec.Polyps.size(); ++k)
+  {
+    polyps.emplace_back(
+      wall, spec.Polyps[k], nf + 1 + static_cast<int>(k), static_cast<int>(k) + 1);
+  }
+  const std::vector<CellRectangle> boxes = PolypRectangles(spec, wall, grid, polyps);
+
+  MeshBuilder mesh;
+  AddGridMesh(wall, boxes, grid, mesh);
+  AddPolypPatches(polyps, boxes, spec.Spacing, grid, mesh);
+
+  FoldPhantom phantom;
+  StoreMesh(mesh, phantom);
+  phantom.Features = FeatureRecords(spec, wall);
+  return phantom;
+} // GenerateFoldPhantom
 
 } // namespace foldremoval
