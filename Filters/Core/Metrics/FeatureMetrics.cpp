@@ -299,9 +299,12 @@ bool RingSurroundsFeature(const TriangleMesh& mesh, const std::vector<int>& ring
   return true;
 }
 
-BaseSurface FitBase(const TriangleMesh& mesh, const PointMatrix& normals,
-  const std::vector<int>& ring, const FeatureGroup& feature, const Eigen::Vector3d& stretchAxis,
-  BaseSurfaceModel model, double ringWidth)
+/// The base's frame: origin at the ring's centroid, normal its principal axis of least spread
+/// (oriented like the ring's surface normals), u the stretch axis projected into the plane.
+/// Throws when the ring has fewer than 3 points, lies on a line, or the axis is perpendicular
+/// to it.
+BaseSurface BaseFrame(const TriangleMesh& mesh, const PointMatrix& normals,
+  const std::vector<int>& ring, const FeatureGroup& feature, const Eigen::Vector3d& stretchAxis)
 {
   if (ring.size() < 3)
   {
@@ -352,24 +355,29 @@ BaseSurface FitBase(const TriangleMesh& mesh, const PointMatrix& normals,
   base.AlongAxis = inPlane.normalized();
   base.AcrossAxis = base.Normal.cross(base.AlongAxis);
   base.Scale = std::sqrt(spread[2] / static_cast<double>(ring.size()));
+  return base;
+} // BaseFrame
 
-  if (model == BaseSurfaceModel::Plane || ring.size() < 9)
+/// Turns base into a local fit under each point: keeps the ring in the base's frame, sorted by
+/// v, and the window of LocalBaseWindowRings ring widths.
+void UseLocalFit(
+  BaseSurface& base, const TriangleMesh& mesh, const std::vector<int>& ring, double ringWidth)
+{
+  base.Fit = BaseFit::LocalAlongFeature;
+  base.Window = LocalBaseWindowRings * ringWidth;
+  base.RingUVW.reserve(ring.size());
+  for (const int p : ring)
   {
-    return base;
+    base.RingUVW.push_back(base.InFrame(mesh.Points.row(p).transpose()));
   }
-  if (!RingSurroundsFeature(mesh, ring, feature, base.AlongAxis, base.AcrossAxis, 0.25 * ringWidth))
-  {
-    base.Fit = BaseFit::LocalAlongFeature;
-    base.Window = LocalBaseWindowRings * ringWidth;
-    base.RingUVW.reserve(ring.size());
-    for (const int p : ring)
-    {
-      base.RingUVW.push_back(base.InFrame(mesh.Points.row(p).transpose()));
-    }
-    std::sort(base.RingUVW.begin(), base.RingUVW.end(),
-      [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a.y() < b.y(); });
-    return base;
-  }
+  std::sort(base.RingUVW.begin(), base.RingUVW.end(),
+    [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a.y() < b.y(); });
+} // UseLocalFit
+
+/// Fits the quadric height function to the ring (coordinates divided by Scale) by least
+/// squares; base keeps the plane when the normal equations are (numerically) singular.
+void FitQuadric(BaseSurface& base, const TriangleMesh& mesh, const std::vector<int>& ring)
+{
   Eigen::Matrix<double, 6, 6> normal = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Matrix<double, 6, 1> rhs = Eigen::Matrix<double, 6, 1>::Zero();
   for (const int p : ring)
@@ -390,8 +398,27 @@ BaseSurface FitBase(const TriangleMesh& mesh, const PointMatrix& normals,
       base.Fit = BaseFit::Quadric;
     }
   }
+} // FitQuadric
+
+/// The base surface of a feature from its ring (see the header): a plane, a quadric where the
+/// ring surrounds the feature, or else a local fit under each point.
+BaseSurface FitBase(const TriangleMesh& mesh, const PointMatrix& normals,
+  const std::vector<int>& ring, const FeatureGroup& feature, const Eigen::Vector3d& stretchAxis,
+  BaseSurfaceModel model, double ringWidth)
+{
+  BaseSurface base = BaseFrame(mesh, normals, ring, feature, stretchAxis);
+  if (model == BaseSurfaceModel::Plane || ring.size() < 9)
+  {
+    return base;
+  }
+  if (!RingSurroundsFeature(mesh, ring, feature, base.AlongAxis, base.AcrossAxis, 0.25 * ringWidth))
+  {
+    UseLocalFit(base, mesh, ring, ringWidth);
+    return base;
+  }
+  FitQuadric(base, mesh, ring);
   return base;
-}
+} // FitBase
 
 double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b)
 {
@@ -583,6 +610,17 @@ struct SurfaceMeasurer
     FeatureShape shape;
     shape.NumberOfBasePoints = static_cast<Eigen::Index>(ring.size());
     shape.Base = base.Fit;
+    const double side = this->MeasureExtent(feature, base, pointHeight, shape);
+    this->MeasureMaximumCurvature(feature, side, interior, shape);
+    return shape;
+  } // Measure
+
+  /// Height, widths along and across the axis and diameter of the feature's points over base.
+  /// Heights count positive towards the bulge side, where the farthest point lies, which is
+  /// returned (+1 along the base normal, -1 against it); pointHeight, when given, gets them.
+  double MeasureExtent(const FeatureGroup& feature, const BaseSurface& base,
+    Eigen::VectorXd* pointHeight, FeatureShape& shape) const
+  {
     std::vector<double> heights;
     heights.reserve(feature.Points.size());
     double farthest = 0.0;
@@ -605,7 +643,6 @@ struct SurfaceMeasurer
       acrossMax = std::max(acrossMax, across);
       projected.emplace_back(along, across);
     }
-    // The bulge side: where the farthest point lies; heights count positive towards it.
     const double side = farthest < 0.0 ? -1.0 : 1.0;
     shape.Height = std::abs(farthest);
     shape.WidthAlongAxis = alongMax - alongMin;
@@ -618,7 +655,15 @@ struct SurfaceMeasurer
         (*pointHeight)[feature.Points[i]] = side * heights[i];
       }
     }
+    return side;
+  } // MeasureExtent
 
+  /// The largest convex curvature (towards the bulge side) over the counted points whose fit
+  /// did not fail: the interior ones (see Measure), or every point when none of them is.
+  /// Throws when no point of the feature has a curvature.
+  void MeasureMaximumCurvature(const FeatureGroup& feature, double side,
+    const std::vector<char>* interior, FeatureShape& shape)
+  {
     // The base normal agrees with the surface normals around the feature, so a feature that
     // bulges along it bulges towards the surface normals: its convex curvature is k1 then,
     // and -k2 (the larger curvature of the flipped surface) otherwise.
@@ -663,8 +708,7 @@ struct SurfaceMeasurer
     }
     shape.MaximumCurvature = maximum;
     shape.NumberOfCurvaturePoints = used;
-    return shape;
-  }
+  } // MeasureMaximumCurvature
 };
 
 void CheckSurface(const TriangleMesh& mesh, const char* which)
@@ -686,21 +730,11 @@ void CheckSurface(const TriangleMesh& mesh, const char* which)
   }
 }
 
-} // namespace
-
-double PercentChange(double before, double after)
-{
-  if (before == 0.0)
-  {
-    return std::numeric_limits<double>::quiet_NaN();
-  }
-  return 100.0 * (after - before) / std::abs(before);
-}
-
-FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface,
-  const TriangleMesh* reference, const Eigen::VectorXi& featureIds,
-  const Eigen::VectorXi& featureTypes, const FeatureMetricsOptions& options,
-  const SurfaceCurvatureResult* surfaceCurvature)
+/// Throws unless the surfaces, the label arrays, the stretch axis, the curvature radius, the
+/// ring width and a precomputed curvature (when given) are usable together.
+void ValidateMetricsInput(const TriangleMesh& surface, const TriangleMesh* reference,
+  const Eigen::VectorXi& featureIds, const Eigen::VectorXi& featureTypes,
+  const FeatureMetricsOptions& options, const SurfaceCurvatureResult* surfaceCurvature)
 {
   CheckSurface(surface, "input");
   const Eigen::Index n = surface.NumberOfPoints();
@@ -755,8 +789,12 @@ FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface,
     Fail("the precomputed curvature belongs to another surface (wrong number of points); recompute "
          "it.");
   }
-  const Eigen::Vector3d axis = options.StretchAxis / axisLength;
-  const std::vector<FeatureGroup> features = GroupFeatures(featureIds, featureTypes);
+} // ValidateMetricsInput
+
+/// Throws when a feature has fewer points than MinimumFeaturePoints (at least 1).
+void CheckFeatureSizes(
+  const std::vector<FeatureGroup>& features, const FeatureMetricsOptions& options)
+{
   for (const FeatureGroup& feature : features)
   {
     if (static_cast<Eigen::Index>(feature.Points.size()) <
@@ -771,74 +809,49 @@ FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface,
       Fail(msg.str());
     }
   }
+} // CheckFeatureSizes
 
-  FeatureMetricsResult result;
-  result.Curvature =
-    surfaceCurvature ? *surfaceCurvature : ComputeSurfaceCurvature(surface, options.Curvature);
-  if (result.Curvature.Aborted)
+/// One feature measured on the surface (after) and, when before is given, on the reference
+/// with its maximum curvature over the points interior on both, and the changes. Stretching
+/// moves points apart, so a point next to the wall, another feature or the border can leave
+/// the curvature radius of it on the stretched surface alone. pointHeight gets the after
+/// surface's point heights.
+FeatureMeasurement MeasureFeature(SurfaceMeasurer& after, SurfaceMeasurer* before,
+  const FeatureGroup& feature, Eigen::VectorXd* pointHeight)
+{
+  FeatureMeasurement m;
+  m.Id = feature.Id;
+  m.Type = feature.Type;
+  m.NumberOfPoints = static_cast<Eigen::Index>(feature.Points.size());
+  if (!before)
   {
-    result.Aborted = true;
-    return result;
+    m.After = after.Measure(feature, pointHeight, nullptr);
+    return m;
   }
-  result.PointHeight.setZero(n);
-  SurfaceMeasurer after(surface, result.Curvature, options, featureIds, featureTypes, axis);
-  if (!reference)
+  std::vector<char> interior = after.InteriorPoints(feature);
+  const std::vector<char> interiorBefore = before->InteriorPoints(feature);
+  bool any = false;
+  for (size_t i = 0; i < interior.size(); ++i)
   {
-    for (const FeatureGroup& feature : features)
-    {
-      FeatureMeasurement measurement;
-      measurement.Id = feature.Id;
-      measurement.Type = feature.Type;
-      measurement.NumberOfPoints = static_cast<Eigen::Index>(feature.Points.size());
-      measurement.After = after.Measure(feature, &result.PointHeight, nullptr);
-      result.Features.push_back(measurement);
-    }
+    interior[i] = interior[i] && interiorBefore[i];
+    any = any || interior[i];
   }
-  else
-  {
-    const SurfaceCurvatureResult referenceCurvature =
-      ComputeSurfaceCurvature(*reference, options.Curvature);
-    if (referenceCurvature.Aborted)
-    {
-      result.Aborted = true;
-      return result;
-    }
-    SurfaceMeasurer before(*reference, referenceCurvature, options, featureIds, featureTypes, axis);
-    for (const FeatureGroup& feature : features)
-    {
-      // The same points on both surfaces: interior on each. Stretching moves points apart, so
-      // a point next to the wall, another feature or the border can leave the curvature radius
-      // of it on the stretched surface alone (its maximum then sat on a fold's foot).
-      std::vector<char> interior = after.InteriorPoints(feature);
-      const std::vector<char> interiorBefore = before.InteriorPoints(feature);
-      bool any = false;
-      for (size_t i = 0; i < interior.size(); ++i)
-      {
-        interior[i] = interior[i] && interiorBefore[i];
-        any = any || interior[i];
-      }
-      FeatureMeasurement m;
-      m.Id = feature.Id;
-      m.Type = feature.Type;
-      m.NumberOfPoints = static_cast<Eigen::Index>(feature.Points.size());
-      m.After = after.Measure(feature, &result.PointHeight, any ? &interior : nullptr);
-      m.HasReference = true;
-      m.Before = before.Measure(feature, nullptr, any ? &interior : nullptr);
-      m.ChangePercent.Height = PercentChange(m.Before.Height, m.After.Height);
-      m.ChangePercent.MaximumCurvature =
-        PercentChange(m.Before.MaximumCurvature, m.After.MaximumCurvature);
-      m.ChangePercent.WidthAlongAxis =
-        PercentChange(m.Before.WidthAlongAxis, m.After.WidthAlongAxis);
-      m.ChangePercent.WidthAcrossAxis =
-        PercentChange(m.Before.WidthAcrossAxis, m.After.WidthAcrossAxis);
-      m.ChangePercent.Diameter = PercentChange(m.Before.Diameter, m.After.Diameter);
-      result.Features.push_back(m);
-    }
-  }
-  return result;
-}
+  m.After = after.Measure(feature, pointHeight, any ? &interior : nullptr);
+  m.HasReference = true;
+  m.Before = before->Measure(feature, nullptr, any ? &interior : nullptr);
+  m.ChangePercent.Height = PercentChange(m.Before.Height, m.After.Height);
+  m.ChangePercent.MaximumCurvature =
+    PercentChange(m.Before.MaximumCurvature, m.After.MaximumCurvature);
+  m.ChangePercent.WidthAlongAxis = PercentChange(m.Before.WidthAlongAxis, m.After.WidthAlongAxis);
+  m.ChangePercent.WidthAcrossAxis =
+    PercentChange(m.Before.WidthAcrossAxis, m.After.WidthAcrossAxis);
+  m.ChangePercent.Diameter = PercentChange(m.Before.Diameter, m.After.Diameter);
+  return m;
+} // MeasureFeature
 
-DetectedFeatures DetectFeatures(const TriangleMesh& mesh, const SurfaceCurvatureResult& curvature,
+/// Throws unless the mesh is valid, the curvature is the mesh's and the thresholds are in
+/// range.
+void ValidateDetectionInput(const TriangleMesh& mesh, const SurfaceCurvatureResult& curvature,
   const FeatureDetectionOptions& options)
 {
   CheckSurface(mesh, "input");
@@ -874,13 +887,19 @@ DetectedFeatures DetectFeatures(const TriangleMesh& mesh, const SurfaceCurvature
   {
     Fail("the minimum feature sizes must be at least 1 point.");
   }
+} // ValidateDetectionInput
 
+/// Per point: its class by shape index (0 none, fold, polyp) where its curvedness reaches
+/// GrowFraction of the class's minimum, and whether it reaches the minimum itself (strong).
+void ClassifyPoints(const SurfaceCurvatureResult& curvature, const FeatureDetectionOptions& options,
+  std::vector<int>& kind, std::vector<char>& strong)
+{
+  const Eigen::Index n = curvature.ShapeIndex.size();
   const int fold = static_cast<int>(FeatureKind::Fold),
             polyp = static_cast<int>(FeatureKind::Polyp);
   const double orientation = options.FeaturesBulgeAgainstNormals ? -1.0 : 1.0;
-  // Per point: class (0 none) and whether it passes the class's strict curvedness.
-  std::vector<int> kind(static_cast<size_t>(n), 0);
-  std::vector<char> strong(static_cast<size_t>(n), 0);
+  kind.assign(static_cast<size_t>(n), 0);
+  strong.assign(static_cast<size_t>(n), 0);
   for (Eigen::Index v = 0; v < n; ++v)
   {
     if (curvature.FitStatus[v] == CurvatureFitStatus::Failed)
@@ -903,10 +922,17 @@ DetectedFeatures DetectFeatures(const TriangleMesh& mesh, const SurfaceCurvature
       strong[v] = curvedness >= options.FoldMinimumCurvedness;
     }
   }
+} // ClassifyPoints
 
-  const VertexAdjacency adjacency = BuildVertexAdjacency(mesh);
+/// The connected sets of points of one class (over edges) that hold a strong point and have
+/// at least the class's minimum number of points, per class in order of their lowest point.
+void ConnectedFeatures(const VertexAdjacency& adjacency, const std::vector<int>& kind,
+  const std::vector<char>& strong, const FeatureDetectionOptions& options,
+  std::vector<std::vector<int>>& folds, std::vector<std::vector<int>>& polyps)
+{
+  const int fold = static_cast<int>(FeatureKind::Fold);
+  const Eigen::Index n = static_cast<Eigen::Index>(kind.size());
   std::vector<char> seen(static_cast<size_t>(n), 0);
-  std::vector<std::vector<int>> folds, polyps;
   std::vector<int> component;
   for (Eigen::Index start = 0; start < n; ++start)
   {
@@ -939,9 +965,16 @@ DetectedFeatures DetectFeatures(const TriangleMesh& mesh, const SurfaceCurvature
       (type == fold ? folds : polyps).push_back(component);
     }
   }
+} // ConnectedFeatures
 
-  // Grow the features into the wall, each point joining the nearest feature within its
-  // class's distance (multi-source Dijkstra over edges). Features are numbered folds first.
+/// Grows the features into the surroundings, each point joining the nearest feature within its
+/// class's dilation distance (multi-source Dijkstra over edges). Returns per point its feature,
+/// numbered folds first, or -1.
+std::vector<int> DilateFeatures(const TriangleMesh& mesh, const VertexAdjacency& adjacency,
+  const std::vector<std::vector<int>>& folds, const std::vector<std::vector<int>>& polyps,
+  const FeatureDetectionOptions& options)
+{
+  const Eigen::Index n = mesh.NumberOfPoints();
   const int numberOfFolds = static_cast<int>(folds.size());
   std::vector<int> owner(static_cast<size_t>(n), -1);
   std::vector<double> reach(static_cast<size_t>(n), std::numeric_limits<double>::infinity());
@@ -982,7 +1015,78 @@ DetectedFeatures DetectFeatures(const TriangleMesh& mesh, const SurfaceCurvature
       }
     }
   }
+  return owner;
+} // DilateFeatures
 
+} // namespace
+
+double PercentChange(double before, double after)
+{
+  if (before == 0.0)
+  {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  return 100.0 * (after - before) / std::abs(before);
+}
+
+FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface,
+  const TriangleMesh* reference, const Eigen::VectorXi& featureIds,
+  const Eigen::VectorXi& featureTypes, const FeatureMetricsOptions& options,
+  const SurfaceCurvatureResult* surfaceCurvature)
+{
+  ValidateMetricsInput(surface, reference, featureIds, featureTypes, options, surfaceCurvature);
+  const Eigen::Index n = surface.NumberOfPoints();
+  const Eigen::Vector3d axis = options.StretchAxis / options.StretchAxis.norm();
+  const std::vector<FeatureGroup> features = GroupFeatures(featureIds, featureTypes);
+  CheckFeatureSizes(features, options);
+
+  FeatureMetricsResult result;
+  result.Curvature =
+    surfaceCurvature ? *surfaceCurvature : ComputeSurfaceCurvature(surface, options.Curvature);
+  if (result.Curvature.Aborted)
+  {
+    result.Aborted = true;
+    return result;
+  }
+  result.PointHeight.setZero(n);
+  SurfaceMeasurer after(surface, result.Curvature, options, featureIds, featureTypes, axis);
+  if (!reference)
+  {
+    for (const FeatureGroup& feature : features)
+    {
+      result.Features.push_back(MeasureFeature(after, nullptr, feature, &result.PointHeight));
+    }
+    return result;
+  }
+  const SurfaceCurvatureResult referenceCurvature =
+    ComputeSurfaceCurvature(*reference, options.Curvature);
+  if (referenceCurvature.Aborted)
+  {
+    result.Aborted = true;
+    return result;
+  }
+  SurfaceMeasurer before(*reference, referenceCurvature, options, featureIds, featureTypes, axis);
+  for (const FeatureGroup& feature : features)
+  {
+    result.Features.push_back(MeasureFeature(after, &before, feature, &result.PointHeight));
+  }
+  return result;
+} // ComputeFeatureMetrics
+
+DetectedFeatures DetectFeatures(const TriangleMesh& mesh, const SurfaceCurvatureResult& curvature,
+  const FeatureDetectionOptions& options)
+{
+  ValidateDetectionInput(mesh, curvature, options);
+  const Eigen::Index n = mesh.NumberOfPoints();
+  std::vector<int> kind;
+  std::vector<char> strong;
+  ClassifyPoints(curvature, options, kind, strong);
+  const VertexAdjacency adjacency = BuildVertexAdjacency(mesh);
+  std::vector<std::vector<int>> folds, polyps;
+  ConnectedFeatures(adjacency, kind, strong, options, folds, polyps);
+  const std::vector<int> owner = DilateFeatures(mesh, adjacency, folds, polyps, options);
+
+  const int numberOfFolds = static_cast<int>(folds.size());
   DetectedFeatures detected;
   detected.FeatureId.setZero(n);
   detected.FeatureType.setZero(n);
@@ -993,10 +1097,11 @@ DetectedFeatures DetectFeatures(const TriangleMesh& mesh, const SurfaceCurvature
     if (owner[v] >= 0)
     {
       detected.FeatureId[v] = owner[v] + 1;
-      detected.FeatureType[v] = owner[v] < numberOfFolds ? fold : polyp;
+      detected.FeatureType[v] =
+        static_cast<int>(owner[v] < numberOfFolds ? FeatureKind::Fold : FeatureKind::Polyp);
     }
   }
   return detected;
-}
+} // DetectFeatures
 
 } // namespace foldremoval

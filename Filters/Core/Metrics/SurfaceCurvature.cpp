@@ -141,6 +141,160 @@ void TangentFrame(const Eigen::Vector3d& n, Eigen::Vector3d& t1, Eigen::Vector3d
   t2 = n.cross(t1);
 }
 
+/// Throws unless the mesh is valid, the radius positive and finite and both degrees in 2..4.
+void ValidateCurvatureInput(const TriangleMesh& mesh, const SurfaceCurvatureOptions& options)
+{
+  const MeshCheck check = ValidateTriangleMesh(mesh);
+  if (!check.Ok)
+  {
+    throw std::invalid_argument("Surface curvature: " + check.Problem +
+      "; give a non-empty triangle surface with finite coordinates.");
+  }
+  if (!(options.Radius > 0.0) || !std::isfinite(options.Radius))
+  {
+    std::ostringstream msg;
+    msg << "Surface curvature: the neighbourhood radius is " << options.Radius
+        << " mm; set a positive radius of a few mesh spacings.";
+    throw std::invalid_argument(msg.str());
+  }
+  for (const int degree : { options.FitDegree, options.BoundaryFitDegree })
+  {
+    if (degree < 2 || degree > 4)
+    {
+      std::ostringstream msg;
+      msg << "Surface curvature: fit degree " << degree << " is not supported; use 2, 3 or 4.";
+      throw std::invalid_argument(msg.str());
+    }
+  }
+} // ValidateCurvatureInput
+
+/// The result for n vertices before any fit: curvatures and directions 0, the one-ring
+/// normals, every fit Failed.
+SurfaceCurvatureResult EmptyResult(Eigen::Index n, const PointMatrix& ringNormals)
+{
+  SurfaceCurvatureResult result;
+  result.MeanCurvature.setZero(n);
+  result.GaussianCurvature.setZero(n);
+  result.MaxPrincipalCurvature.setZero(n);
+  result.MinPrincipalCurvature.setZero(n);
+  result.ShapeIndex.setZero(n);
+  result.Curvedness.setZero(n);
+  result.MaxPrincipalDirection.setZero(n, 3);
+  result.MinPrincipalDirection.setZero(n, 3);
+  result.Normals = ringNormals;
+  result.FitStatus.assign(static_cast<size_t>(n), CurvatureFitStatus::Failed);
+  result.NeighbourCount.setZero(n);
+  return result;
+} // EmptyResult
+
+/// The fit's points around a vertex: offsets from it divided by the radius, weighted by vertex
+/// area times (1 - (d / radius)^2)^2, and how many points support a fit.
+struct FitPoints
+{
+  std::vector<LocalPoint> Points;
+  int WeightedPoints = 0;       ///< points of positive weight
+  double EffectivePoints = 0.0; ///< Kish's (sum w)^2 / sum w^2
+};
+
+/// Fills points with the members of the neighbourhood of the point at centre.
+void GatherFitPoints(const TriangleMesh& mesh, const Eigen::VectorXd& areas,
+  const std::vector<int>& members, const Eigen::Vector3d& centre, double radius, FitPoints& points)
+{
+  points.Points.clear();
+  double weightSum = 0.0, weightSquares = 0.0;
+  int weightedPoints = 0;
+  for (const int m : members)
+  {
+    LocalPoint p;
+    p.Offset = (mesh.Points.row(m).transpose() - centre) / radius;
+    const double falloff = 1.0 - p.Offset.squaredNorm();
+    p.Weight = areas[m] * falloff * falloff;
+    weightSum += p.Weight;
+    weightedPoints += p.Weight > 0.0 ? 1 : 0;
+    weightSquares += p.Weight * p.Weight;
+    points.Points.push_back(p);
+  }
+  points.WeightedPoints = weightedPoints;
+  points.EffectivePoints = weightSquares > 0.0 ? weightSum * weightSum / weightSquares : 0.0;
+} // GatherFitPoints
+
+/// The height fit at a vertex: the highest degree from wantedDegree down to 2 that the points
+/// support (MinimumPointsOfDegree) and that is not singular, in the frame of normal (in: the
+/// one-ring normal). With refine, fits again in the frame of the first fit's normal (normal
+/// then holds it). Returns the degree of the last fit, 0 when none succeeded; t1, t2 and jet
+/// hold its frame and coefficients.
+int FitJet(const FitPoints& points, int wantedDegree, bool refine, Eigen::Vector3d& normal,
+  Eigen::Vector3d& t1, Eigen::Vector3d& t2, Eigen::Matrix<double, 6, 1>& jet)
+{
+  int usedDegree = 0;
+  const int passes = refine ? 2 : 1;
+  for (int pass = 0; pass < passes; ++pass)
+  {
+    TangentFrame(normal, t1, t2);
+    usedDegree = 0;
+    for (int degree = wantedDegree; degree >= 2; --degree)
+    {
+      const double support =
+        degree == 2 ? static_cast<double>(points.WeightedPoints) : points.EffectivePoints;
+      if (support >= MinimumPointsOfDegree(degree) &&
+        FitOfDegree(degree, points.Points, t1, t2, normal, jet))
+      {
+        usedDegree = degree;
+        break;
+      }
+    }
+    if (usedDegree == 0)
+    {
+      break;
+    }
+    if (pass + 1 < passes)
+    {
+      normal = (normal - jet[1] * t1 - jet[2] * t2).normalized();
+    }
+  }
+  return usedDegree;
+} // FitJet
+
+/// Stores in row v of result the principal curvatures and directions, their derived measures
+/// and the normal of the fitted graph w(u, v) at the origin of the frame (t1, t2, normal).
+void StoreCurvatures(const Eigen::Matrix<double, 6, 1>& jet, const Eigen::Vector3d& t1,
+  const Eigen::Vector3d& t2, const Eigen::Vector3d& normal, double radius, Eigen::Index v,
+  SurfaceCurvatureResult& result)
+{
+  // Derivatives of the graph at the origin, in mm (the fit used coordinates / radius: slopes
+  // are unchanged, second derivatives scale by 1 / radius).
+  const double wu = jet[1], wv = jet[2];
+  const double wuu = 2.0 * jet[3] / radius, wuv = jet[4] / radius, wvv = 2.0 * jet[5] / radius;
+  const double stretch = std::sqrt(1.0 + wu * wu + wv * wv);
+  Eigen::Matrix2d first, second;
+  first << 1.0 + wu * wu, wu * wv, wu * wv, 1.0 + wv * wv;
+  second << wuu / stretch, wuv / stretch, wuv / stretch, wvv / stretch;
+  // Eigenvalues of the shape operator w.r.t. the fitted normal, ascending; negated for the
+  // convention "positive where bulging towards the normal", so the first becomes k1.
+  // Generalized problem second x = k first x, whitened by first = L L^T.
+  const Eigen::Matrix2d lower = first.llt().matrixL();
+  const Eigen::Matrix2d lowerInverse = lower.inverse();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> shape;
+  shape.computeDirect(lowerInverse * second * lowerInverse.transpose());
+  const double k1 = -shape.eigenvalues()[0];
+  const double k2 = -shape.eigenvalues()[1];
+  const Eigen::Vector3d du = t1 + wu * normal, dv = t2 + wv * normal;
+  const Eigen::Vector2d e1 = lowerInverse.transpose() * shape.eigenvectors().col(0);
+  const Eigen::Vector2d e2 = lowerInverse.transpose() * shape.eigenvectors().col(1);
+
+  result.MaxPrincipalCurvature[v] = k1;
+  result.MinPrincipalCurvature[v] = k2;
+  result.MeanCurvature[v] = 0.5 * (k1 + k2);
+  result.GaussianCurvature[v] = k1 * k2;
+  result.Curvedness[v] = KoenderinkCurvedness(k1, k2);
+  // On a plane the index is atan2 of rounding noise: call it 0 (planar) instead.
+  result.ShapeIndex[v] =
+    result.Curvedness[v] * radius > FlatCurvedness ? KoenderinkShapeIndex(k1, k2) : 0.0;
+  result.MaxPrincipalDirection.row(v) = (e1[0] * du + e1[1] * dv).normalized().transpose();
+  result.MinPrincipalDirection.row(v) = (e2[0] * du + e2[1] * dv).normalized().transpose();
+  result.Normals.row(v) = (normal - wu * t1 - wv * t2).normalized().transpose();
+} // StoreCurvatures
+
 } // namespace
 
 VertexAdjacency BuildVertexAdjacency(const TriangleMesh& mesh)
@@ -302,29 +456,7 @@ double KoenderinkCurvedness(double k1, double k2)
 SurfaceCurvatureResult ComputeSurfaceCurvature(
   const TriangleMesh& mesh, const SurfaceCurvatureOptions& options)
 {
-  const MeshCheck check = ValidateTriangleMesh(mesh);
-  if (!check.Ok)
-  {
-    throw std::invalid_argument("Surface curvature: " + check.Problem +
-      "; give a non-empty triangle surface with finite coordinates.");
-  }
-  if (!(options.Radius > 0.0) || !std::isfinite(options.Radius))
-  {
-    std::ostringstream msg;
-    msg << "Surface curvature: the neighbourhood radius is " << options.Radius
-        << " mm; set a positive radius of a few mesh spacings.";
-    throw std::invalid_argument(msg.str());
-  }
-  for (const int degree : { options.FitDegree, options.BoundaryFitDegree })
-  {
-    if (degree < 2 || degree > 4)
-    {
-      std::ostringstream msg;
-      msg << "Surface curvature: fit degree " << degree << " is not supported; use 2, 3 or 4.";
-      throw std::invalid_argument(msg.str());
-    }
-  }
-
+  ValidateCurvatureInput(mesh, options);
   const Eigen::Index n = mesh.NumberOfPoints();
   const double radius = options.Radius;
   const VertexAdjacency adjacency = BuildVertexAdjacency(mesh);
@@ -334,21 +466,9 @@ SurfaceCurvatureResult ComputeSurfaceCurvature(
   RadiusNeighbourhood neighbourhood(
     mesh, adjacency, ringNormals, radius, options.MinimumNormalCosine);
 
-  SurfaceCurvatureResult result;
-  result.MeanCurvature.setZero(n);
-  result.GaussianCurvature.setZero(n);
-  result.MaxPrincipalCurvature.setZero(n);
-  result.MinPrincipalCurvature.setZero(n);
-  result.ShapeIndex.setZero(n);
-  result.Curvedness.setZero(n);
-  result.MaxPrincipalDirection.setZero(n, 3);
-  result.MinPrincipalDirection.setZero(n, 3);
-  result.Normals = ringNormals;
-  result.FitStatus.assign(static_cast<size_t>(n), CurvatureFitStatus::Failed);
-  result.NeighbourCount.setZero(n);
-
+  SurfaceCurvatureResult result = EmptyResult(n, ringNormals);
   std::vector<int> members;
-  std::vector<LocalPoint> local;
+  FitPoints points;
   for (Eigen::Index v = 0; v < n; ++v)
   {
     if (options.Progress && (v % 4096) == 0 && !options.Progress(static_cast<double>(v) / n))
@@ -358,23 +478,7 @@ SurfaceCurvatureResult ComputeSurfaceCurvature(
     }
     neighbourhood.Collect(static_cast<int>(v), members);
     result.NeighbourCount[v] = static_cast<int>(members.size());
-    const Eigen::Vector3d centre = mesh.Points.row(v).transpose();
-    local.clear();
-    double weightSum = 0.0, weightSquares = 0.0;
-    int weightedPoints = 0;
-    for (const int m : members)
-    {
-      LocalPoint p;
-      p.Offset = (mesh.Points.row(m).transpose() - centre) / radius;
-      const double falloff = 1.0 - p.Offset.squaredNorm();
-      p.Weight = areas[m] * falloff * falloff;
-      weightSum += p.Weight;
-      weightedPoints += p.Weight > 0.0 ? 1 : 0;
-      weightSquares += p.Weight * p.Weight;
-      local.push_back(p);
-    }
-    const double effectivePoints =
-      weightSquares > 0.0 ? weightSum * weightSum / weightSquares : 0.0;
+    GatherFitPoints(mesh, areas, members, mesh.Points.row(v).transpose(), radius, points);
     Eigen::Vector3d normal = ringNormals.row(v).transpose();
     if (normal.squaredNorm() == 0.0)
     {
@@ -386,31 +490,7 @@ SurfaceCurvatureResult ComputeSurfaceCurvature(
     Eigen::Matrix<double, 6, 1> jet;
     const int wantedDegree =
       onBoundary[v] ? std::min(options.FitDegree, options.BoundaryFitDegree) : options.FitDegree;
-    int usedDegree = 0;
-    const int passes = options.RefineNormal ? 2 : 1;
-    for (int pass = 0; pass < passes; ++pass)
-    {
-      TangentFrame(normal, t1, t2);
-      usedDegree = 0;
-      for (int degree = wantedDegree; degree >= 2; --degree)
-      {
-        const double support = degree == 2 ? static_cast<double>(weightedPoints) : effectivePoints;
-        if (support >= MinimumPointsOfDegree(degree) &&
-          FitOfDegree(degree, local, t1, t2, normal, jet))
-        {
-          usedDegree = degree;
-          break;
-        }
-      }
-      if (usedDegree == 0)
-      {
-        break;
-      }
-      if (pass + 1 < passes)
-      {
-        normal = (normal - jet[1] * t1 - jet[2] * t2).normalized();
-      }
-    }
+    const int usedDegree = FitJet(points, wantedDegree, options.RefineNormal, normal, t1, t2, jet);
     if (usedDegree == 0)
     {
       ++result.NumberOfFailedFits;
@@ -422,45 +502,13 @@ SurfaceCurvatureResult ComputeSurfaceCurvature(
     }
     result.FitStatus[v] =
       usedDegree == wantedDegree ? CurvatureFitStatus::Full : CurvatureFitStatus::ReducedDegree;
-
-    // Derivatives of the graph w(u, v) at the origin, in mm (the fit used coordinates / radius:
-    // slopes are unchanged, second derivatives scale by 1 / radius).
-    const double wu = jet[1], wv = jet[2];
-    const double wuu = 2.0 * jet[3] / radius, wuv = jet[4] / radius, wvv = 2.0 * jet[5] / radius;
-    const double stretch = std::sqrt(1.0 + wu * wu + wv * wv);
-    Eigen::Matrix2d first, second;
-    first << 1.0 + wu * wu, wu * wv, wu * wv, 1.0 + wv * wv;
-    second << wuu / stretch, wuv / stretch, wuv / stretch, wvv / stretch;
-    // Eigenvalues of the shape operator w.r.t. the fitted normal, ascending; negated for the
-    // convention "positive where bulging towards the normal", so the first becomes k1.
-    // Generalized problem second x = k first x, whitened by first = L L^T.
-    const Eigen::Matrix2d lower = first.llt().matrixL();
-    const Eigen::Matrix2d lowerInverse = lower.inverse();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> shape;
-    shape.computeDirect(lowerInverse * second * lowerInverse.transpose());
-    const double k1 = -shape.eigenvalues()[0];
-    const double k2 = -shape.eigenvalues()[1];
-    const Eigen::Vector3d du = t1 + wu * normal, dv = t2 + wv * normal;
-    const Eigen::Vector2d e1 = lowerInverse.transpose() * shape.eigenvectors().col(0);
-    const Eigen::Vector2d e2 = lowerInverse.transpose() * shape.eigenvectors().col(1);
-
-    result.MaxPrincipalCurvature[v] = k1;
-    result.MinPrincipalCurvature[v] = k2;
-    result.MeanCurvature[v] = 0.5 * (k1 + k2);
-    result.GaussianCurvature[v] = k1 * k2;
-    result.Curvedness[v] = KoenderinkCurvedness(k1, k2);
-    // On a plane the index is atan2 of rounding noise: call it 0 (planar) instead.
-    result.ShapeIndex[v] =
-      result.Curvedness[v] * radius > FlatCurvedness ? KoenderinkShapeIndex(k1, k2) : 0.0;
-    result.MaxPrincipalDirection.row(v) = (e1[0] * du + e1[1] * dv).normalized().transpose();
-    result.MinPrincipalDirection.row(v) = (e2[0] * du + e2[1] * dv).normalized().transpose();
-    result.Normals.row(v) = (normal - wu * t1 - wv * t2).normalized().transpose();
+    StoreCurvatures(jet, t1, t2, normal, radius, v, result);
   }
   if (options.Progress)
   {
     options.Progress(1.0);
   }
   return result;
-}
+} // ComputeSurfaceCurvature
 
 } // namespace foldremoval
