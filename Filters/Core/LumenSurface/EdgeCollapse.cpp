@@ -24,6 +24,13 @@ constexpr double AcceptableQuality = 0.1;
 /// ... or above this fraction of the worst triangle around the edge before the collapse.
 constexpr double QualityLossFactor = 0.5;
 
+/// A candidate edge (a < b) and its length when queued.
+using Candidate = std::pair<double, std::pair<int, int>>;
+using CandidateQueue =
+  std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>>;
+
+/// The mesh being collapsed: points and triangles (collapsed ones marked dead), each point's
+/// alive triangles, boundary flags and where each collapsed point went.
 struct Collapser
 {
   PointMatrix Points;
@@ -31,6 +38,39 @@ struct Collapser
   std::vector<char> TriangleAlive, PointAlive, OnBoundary;
   std::vector<std::vector<int>> PointTriangles; ///< alive triangles of each point
   std::vector<int> Parent;                      ///< collapsed point -> the point it went into
+
+  /// The mesh as it is, every point and triangle alive; edgeUses gives each edge's number of
+  /// triangles (1: on the boundary).
+  Collapser(const TriangleMesh& mesh, const std::map<std::pair<int, int>, int>& edgeUses)
+    : Points(mesh.Points)
+    , Triangles(mesh.Triangles)
+  {
+    const int n = static_cast<int>(mesh.NumberOfPoints());
+    const int m = static_cast<int>(mesh.NumberOfTriangles());
+    this->TriangleAlive.assign(m, 1);
+    this->PointAlive.assign(n, 1);
+    this->OnBoundary.assign(n, 0);
+    this->PointTriangles.resize(n);
+    this->Parent.resize(n);
+    for (int p = 0; p < n; ++p)
+    {
+      this->Parent[p] = p;
+    }
+    for (int t = 0; t < m; ++t)
+    {
+      for (int k = 0; k < 3; ++k)
+      {
+        this->PointTriangles[mesh.Triangles(t, k)].push_back(t);
+      }
+    }
+    for (const auto& edge : edgeUses)
+    {
+      if (edge.second == 1)
+      {
+        this->OnBoundary[edge.first.first] = this->OnBoundary[edge.first.second] = 1;
+      }
+    }
+  }
 
   int Find(int p)
   {
@@ -90,8 +130,8 @@ struct Collapser
     return normal;
   }
 
-  /// Collapses b into a when the rule allows it.
-  bool TryCollapse(int a, int b)
+  /// The alive triangles with both a and b.
+  std::vector<int> SharedTriangles(int a, int b) const
   {
     std::vector<int> shared;
     for (int t : this->PointTriangles[a])
@@ -104,26 +144,67 @@ struct Collapser
         }
       }
     }
+    return shared;
+  }
+
+  /// Whether every edge from p to its neighbours lies in at most two triangles: next to an edge
+  /// in three or more triangles (or a duplicated triangle) a collapse could make the defect
+  /// worse.
+  bool ManifoldAround(int p, const std::vector<int>& neighbours) const
+  {
+    for (int q : neighbours)
+    {
+      if (this->EdgeTriangles(p, q) > 2)
+      {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  /// Whether one of b's triangles other than the shared ones would, with b moved into a,
+  /// repeat one of a's: the link condition holds on a closed tetrahedron too, whose collapse
+  /// leaves two triangles on the same three points.
+  bool WouldRepeatTriangle(int a, int b, const std::vector<int>& shared) const
+  {
+    for (int t : this->PointTriangles[b])
+    {
+      if (std::find(shared.begin(), shared.end(), t) != shared.end())
+      {
+        continue;
+      }
+      for (int u : this->PointTriangles[a])
+      {
+        int matches = 0;
+        for (int k = 0; k < 3; ++k)
+        {
+          const int p = this->Triangles(t, k);
+          matches += p != b &&
+            (this->Triangles(u, 0) == p || this->Triangles(u, 1) == p ||
+              this->Triangles(u, 2) == p);
+        }
+        if (matches == 2)
+        {
+          return true;
+        }
+      }
+    }
+    return false;
+  }
+
+  /// Whether collapsing edge (a, b), in the triangles `shared`, keeps the surface's topology:
+  /// an edge of one or two triangles, manifold around both ends, not pinching the surface, the
+  /// link condition, no lone triangle vanishing and no triangle repeated.
+  bool KeepsTopology(int a, int b, const std::vector<int>& shared) const
+  {
     if (shared.empty() || shared.size() > 2)
     {
       return false;
     }
-    // Only where the surface is manifold around both ends: next to an edge in three or more
-    // triangles (or a duplicated triangle) a collapse could make the defect worse.
     const std::vector<int> na = this->Neighbours(a), nb = this->Neighbours(b);
-    for (int q : na)
+    if (!this->ManifoldAround(a, na) || !this->ManifoldAround(b, nb))
     {
-      if (this->EdgeTriangles(a, q) > 2)
-      {
-        return false;
-      }
-    }
-    for (int q : nb)
-    {
-      if (this->EdgeTriangles(b, q) > 2)
-      {
-        return false;
-      }
+      return false;
     }
     if (shared.size() == 2 && this->OnBoundary[a] && this->OnBoundary[b])
     {
@@ -155,39 +236,28 @@ struct Collapser
     {
       return false;
     }
-    // The link condition holds on a closed tetrahedron too, whose collapse leaves two
-    // triangles on the same three points: refuse any collapse that would repeat a triangle.
-    for (int t : this->PointTriangles[b])
-    {
-      if (std::find(shared.begin(), shared.end(), t) != shared.end())
-      {
-        continue;
-      }
-      for (int u : this->PointTriangles[a])
-      {
-        int matches = 0;
-        for (int k = 0; k < 3; ++k)
-        {
-          const int p = this->Triangles(t, k);
-          matches += p != b &&
-            (this->Triangles(u, 0) == p || this->Triangles(u, 1) == p ||
-              this->Triangles(u, 2) == p);
-        }
-        if (matches == 2)
-        {
-          return false;
-        }
-      }
-    }
+    return !this->WouldRepeatTriangle(a, b, shared);
+  }
+
+  /// Where the merged point goes: the edge's midpoint, or the boundary end's position when
+  /// just one end lies on the boundary (so open ends stay where they are).
+  Eigen::Vector3d CollapsePosition(int a, int b) const
+  {
     Eigen::Vector3d position = 0.5 * (this->Points.row(a) + this->Points.row(b)).transpose();
     if (this->OnBoundary[a] != this->OnBoundary[b])
     {
       position = this->Points.row(this->OnBoundary[a] ? a : b).transpose();
     }
-    // The worst triangle around the edge, the needles the collapse removes included: no
-    // triangle may come out below half its quality (or below AcceptableQuality, whichever is
-    // lower). Not lower at all made most needles next to needles stay (the neighbour's
-    // quality changes by 1e-3 of itself).
+    return position;
+  }
+
+  /// Whether, with a and b at position, every triangle that remains around them keeps its
+  /// orientation (turns by at most MinimumNormalCosine), an area of MinimumAreaRatio of its own
+  /// and a quality of at least QualityLossFactor times the worst around the edge before (the
+  /// needles the collapse removes included), or AcceptableQuality, whichever is lower.
+  bool KeepsShape(
+    int a, int b, const std::vector<int>& shared, const Eigen::Vector3d& position) const
+  {
     double worstBefore = 1.0;
     for (int p : { a, b })
     {
@@ -217,7 +287,12 @@ struct Collapser
         }
       }
     }
+    return true;
+  }
 
+  /// Merges b into a at position: the shared triangles die, b's others move to a.
+  void Collapse(int a, int b, const std::vector<int>& shared, const Eigen::Vector3d& position)
+  {
     this->Points.row(a) = position.transpose();
     for (int t : shared)
     {
@@ -243,12 +318,28 @@ struct Collapser
     this->PointAlive[b] = 0;
     this->OnBoundary[a] = this->OnBoundary[a] || this->OnBoundary[b];
     this->Parent[b] = a;
+  }
+
+  /// Collapses b into a when the rule allows it.
+  bool TryCollapse(int a, int b)
+  {
+    const std::vector<int> shared = this->SharedTriangles(a, b);
+    if (!this->KeepsTopology(a, b, shared))
+    {
+      return false;
+    }
+    const Eigen::Vector3d position = this->CollapsePosition(a, b);
+    if (!this->KeepsShape(a, b, shared, position))
+    {
+      return false;
+    }
+    this->Collapse(a, b, shared, position);
     return true;
   }
-};
-} // namespace
+}; // Collapser
 
-EdgeCollapseResult CollapseShortEdges(const TriangleMesh& mesh, double minimumLength)
+/// Throws for a length that is negative or not finite, or a mesh ValidateTriangleMesh refuses.
+void ValidateCollapseInput(const TriangleMesh& mesh, double minimumLength)
 {
   if (!(minimumLength >= 0.0) || !std::isfinite(minimumLength))
   {
@@ -260,46 +351,29 @@ EdgeCollapseResult CollapseShortEdges(const TriangleMesh& mesh, double minimumLe
   {
     throw std::invalid_argument("the surface is not a valid triangle mesh: " + check.Problem);
   }
-  const int n = static_cast<int>(mesh.NumberOfPoints());
-  const int m = static_cast<int>(mesh.NumberOfTriangles());
-  Collapser c;
-  c.Points = mesh.Points;
-  c.Triangles = mesh.Triangles;
-  c.TriangleAlive.assign(m, 1);
-  c.PointAlive.assign(n, 1);
-  c.OnBoundary.assign(n, 0);
-  c.PointTriangles.resize(n);
-  c.Parent.resize(n);
-  for (int p = 0; p < n; ++p)
-  {
-    c.Parent[p] = p;
-  }
+} // ValidateCollapseInput
+
+/// The number of triangles of each edge (a < b).
+std::map<std::pair<int, int>, int> EdgeUses(const TriangleMesh& mesh)
+{
   std::map<std::pair<int, int>, int> edgeUses;
-  for (int t = 0; t < m; ++t)
+  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
   {
     for (int k = 0; k < 3; ++k)
     {
       const int a = mesh.Triangles(t, k), b = mesh.Triangles(t, (k + 1) % 3);
-      c.PointTriangles[a].push_back(t);
       ++edgeUses[{ std::min(a, b), std::max(a, b) }];
     }
   }
-  using Candidate = std::pair<double, std::pair<int, int>>;
-  std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>> queue;
-  for (const auto& edge : edgeUses)
-  {
-    if (edge.second == 1)
-    {
-      c.OnBoundary[edge.first.first] = c.OnBoundary[edge.first.second] = 1;
-    }
-    const double length = c.Length(edge.first.first, edge.first.second);
-    if (length < minimumLength)
-    {
-      queue.push({ length, edge.first });
-    }
-  }
+  return edgeUses;
+} // EdgeUses
 
-  EdgeCollapseResult result;
+/// Collapses the queued edges shortest first, each that is still current (its ends alive and
+/// its length unchanged) and that the rule allows; the edges shortened at the merged point
+/// join the queue.
+void CollapseQueuedEdges(
+  Collapser& c, CandidateQueue& queue, double minimumLength, EdgeCollapseResult& result)
+{
   while (!queue.empty())
   {
     const Candidate candidate = queue.top();
@@ -324,7 +398,14 @@ EdgeCollapseResult CollapseShortEdges(const TriangleMesh& mesh, double minimumLe
       }
     }
   }
+} // CollapseQueuedEdges
 
+/// The surviving points (alive and in a triangle) in their input order and the alive
+/// triangles; PointMap sends every input point to where it went.
+void StoreCollapsedMesh(Collapser& c, EdgeCollapseResult& result)
+{
+  const int n = static_cast<int>(c.Points.rows());
+  const int m = static_cast<int>(c.Triangles.rows());
   result.PointMap.assign(n, -1);
   int kept = 0;
   for (int p = 0; p < n; ++p)
@@ -364,7 +445,27 @@ EdgeCollapseResult CollapseShortEdges(const TriangleMesh& mesh, double minimumLe
       ++row;
     }
   }
+} // StoreCollapsedMesh
+} // namespace
+
+EdgeCollapseResult CollapseShortEdges(const TriangleMesh& mesh, double minimumLength)
+{
+  ValidateCollapseInput(mesh, minimumLength);
+  const std::map<std::pair<int, int>, int> edgeUses = EdgeUses(mesh);
+  Collapser c(mesh, edgeUses);
+  CandidateQueue queue;
+  for (const auto& edge : edgeUses)
+  {
+    const double length = c.Length(edge.first.first, edge.first.second);
+    if (length < minimumLength)
+    {
+      queue.push({ length, edge.first });
+    }
+  }
+  EdgeCollapseResult result;
+  CollapseQueuedEdges(c, queue, minimumLength, result);
+  StoreCollapsedMesh(c, result);
   return result;
-}
+} // CollapseShortEdges
 
 } // namespace foldremoval
