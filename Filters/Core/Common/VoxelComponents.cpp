@@ -76,6 +76,112 @@ void JoinRows(const std::vector<VoxelRun>& runs, std::int64_t a, std::int64_t aE
     }
   }
 }
+
+/// Runs scanBlock(block) for blocks 0..threads-1, block 0 on the calling thread and each other
+/// on a thread of its own. An exception sets stop (so the other blocks stop early); the first
+/// one, in block order, is returned once every thread has joined.
+std::exception_ptr RunBlocks(
+  int threads, const std::function<void(int)>& scanBlock, std::atomic<bool>& stop)
+{
+  std::vector<std::exception_ptr> failures(threads);
+  std::vector<std::thread> workers;
+  workers.reserve(threads - 1);
+  for (int block = 1; block < threads; ++block)
+  {
+    workers.emplace_back(
+      [&, block]()
+      {
+        try
+        {
+          scanBlock(block);
+        }
+        catch (...)
+        {
+          failures[block] = std::current_exception();
+          stop = true;
+        }
+      });
+  }
+  try
+  {
+    scanBlock(0);
+  }
+  catch (...)
+  {
+    failures[0] = std::current_exception();
+    stop = true;
+  }
+  for (auto& worker : workers)
+  {
+    worker.join();
+  }
+  for (const auto& failure : failures)
+  {
+    if (failure)
+    {
+      return failure;
+    }
+  }
+  return nullptr;
+} // RunBlocks
+
+/// Appends the runs of blocks 1..threads-1 (blockRuns[block - 1]) to runs, in row order, and
+/// offsets their rows' counts in rowStart (counted within their block) to indices in runs.
+void JoinBlocks(std::int64_t rows, int threads, std::vector<std::vector<VoxelRun>>& blockRuns,
+  std::vector<VoxelRun>& runs, std::vector<std::int64_t>& rowStart)
+{
+  for (int block = 1; block < threads; ++block)
+  {
+    const std::int64_t first = rows * block / threads, last = rows * (block + 1) / threads;
+    const std::int64_t offset = static_cast<std::int64_t>(runs.size());
+    for (std::int64_t row = first; row < last; ++row)
+    {
+      rowStart[row + 1] += offset;
+    }
+    runs.insert(runs.end(), blockRuns[block - 1].begin(), blockRuns[block - 1].end());
+    std::vector<VoxelRun>().swap(blockRuns[block - 1]);
+  }
+} // JoinBlocks
+
+/// Numbers the sets of the runs in the order they are first met, then ranks them by size
+/// (largest first, ties in that order): runComponent gets each run's rank, sizes each rank's
+/// number of voxels.
+void RankComponents(DisjointSets& sets, const std::vector<VoxelRun>& runs,
+  std::vector<std::int32_t>& runComponent, std::vector<std::int64_t>& sizes)
+{
+  const std::int64_t nRuns = static_cast<std::int64_t>(runs.size());
+  std::vector<std::int32_t> setOfRoot(nRuns, -1);
+  std::vector<std::int64_t> firstOrderSizes;
+  runComponent.resize(nRuns);
+  for (std::int64_t r = 0; r < nRuns; ++r)
+  {
+    const std::int64_t root = sets.Find(r);
+    if (setOfRoot[root] < 0)
+    {
+      setOfRoot[root] = static_cast<std::int32_t>(firstOrderSizes.size());
+      firstOrderSizes.push_back(0);
+    }
+    const std::int32_t set = setOfRoot[root];
+    runComponent[r] = set;
+    firstOrderSizes[set] += runs[r].End - runs[r].Begin;
+  }
+  std::vector<std::int32_t> order(firstOrderSizes.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+    [&firstOrderSizes](std::int32_t a, std::int32_t b)
+    { return firstOrderSizes[a] > firstOrderSizes[b]; });
+  std::vector<std::int32_t> rank(order.size());
+  sizes.resize(order.size());
+  for (std::size_t c = 0; c < order.size(); ++c)
+  {
+    rank[order[c]] = static_cast<std::int32_t>(c);
+    sizes[c] = firstOrderSizes[order[c]];
+  }
+  for (auto& component : runComponent)
+  {
+    component = rank[component];
+  }
+} // RankComponents
 } // namespace
 
 void VoxelComponents::Clear()
@@ -118,8 +224,9 @@ bool VoxelComponents::Scan(const RowScanner& scanRow, const VoxelProgressCallbac
   // the lists are then concatenated in row order and the counts offset.
   std::vector<std::vector<VoxelRun>> blockRuns(threads - 1);
   std::atomic<bool> stop{ false };
-  auto scanBlock = [&](int block, std::vector<VoxelRun>& out)
+  const auto scanBlock = [&](int block)
   {
+    std::vector<VoxelRun>& out = block == 0 ? this->Runs : blockRuns[block - 1];
     const std::int64_t first = rows * block / threads, last = rows * (block + 1) / threads;
     // The scan and the joining take about equal time: the scan reports the first half.
     const std::int64_t reportEvery = std::max<std::int64_t>(1, (last - first) / 50);
@@ -140,71 +247,25 @@ bool VoxelComponents::Scan(const RowScanner& scanRow, const VoxelProgressCallbac
       this->RowStart[row + 1] = static_cast<std::int64_t>(out.size());
     }
   };
-
-  std::vector<std::exception_ptr> failures(threads);
-  std::vector<std::thread> workers;
-  workers.reserve(threads - 1);
-  for (int block = 1; block < threads; ++block)
+  const std::exception_ptr failure = RunBlocks(threads, scanBlock, stop);
+  if (failure)
   {
-    workers.emplace_back(
-      [&, block]()
-      {
-        try
-        {
-          scanBlock(block, blockRuns[block - 1]);
-        }
-        catch (...)
-        {
-          failures[block] = std::current_exception();
-          stop = true;
-        }
-      });
-  }
-  try
-  {
-    scanBlock(0, this->Runs);
-  }
-  catch (...)
-  {
-    failures[0] = std::current_exception();
-    stop = true;
-  }
-  for (auto& worker : workers)
-  {
-    worker.join();
-  }
-  for (const auto& failure : failures)
-  {
-    if (failure)
-    {
-      this->Clear();
-      std::rethrow_exception(failure);
-    }
+    this->Clear();
+    std::rethrow_exception(failure);
   }
   if (stop)
   {
     this->Clear();
     return false;
   }
-  for (int block = 1; block < threads; ++block)
-  {
-    const std::int64_t first = rows * block / threads, last = rows * (block + 1) / threads;
-    const std::int64_t offset = this->NumberOfRuns();
-    for (std::int64_t row = first; row < last; ++row)
-    {
-      this->RowStart[row + 1] += offset;
-    }
-    this->Runs.insert(this->Runs.end(), blockRuns[block - 1].begin(), blockRuns[block - 1].end());
-    std::vector<VoxelRun>().swap(blockRuns[block - 1]);
-  }
+  JoinBlocks(rows, threads, blockRuns, this->Runs, this->RowStart);
   return true;
-}
+} // VoxelComponents::Scan
 
 bool VoxelComponents::Connect(const VoxelProgressCallback& progress)
 {
   const int ny = this->Dims[1], nz = this->Dims[2];
-  const std::int64_t nRuns = this->NumberOfRuns();
-  DisjointSets sets(nRuns);
+  DisjointSets sets(this->NumberOfRuns());
   const int reportEvery = std::max(1, nz / 25);
   for (int k = 0; k < nz; ++k)
   {
@@ -230,39 +291,7 @@ bool VoxelComponents::Connect(const VoxelProgressCallback& progress)
       }
     }
   }
-
-  // Number the sets in the order they are first met, then rank them by size.
-  std::vector<std::int32_t> setOfRoot(nRuns, -1);
-  std::vector<std::int64_t> firstOrderSizes;
-  this->RunComponent.resize(nRuns);
-  for (std::int64_t r = 0; r < nRuns; ++r)
-  {
-    const std::int64_t root = sets.Find(r);
-    if (setOfRoot[root] < 0)
-    {
-      setOfRoot[root] = static_cast<std::int32_t>(firstOrderSizes.size());
-      firstOrderSizes.push_back(0);
-    }
-    const std::int32_t set = setOfRoot[root];
-    this->RunComponent[r] = set;
-    firstOrderSizes[set] += this->Runs[r].End - this->Runs[r].Begin;
-  }
-  std::vector<std::int32_t> order(firstOrderSizes.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-    [&firstOrderSizes](std::int32_t a, std::int32_t b)
-    { return firstOrderSizes[a] > firstOrderSizes[b]; });
-  std::vector<std::int32_t> rank(order.size());
-  this->Sizes.resize(order.size());
-  for (std::size_t c = 0; c < order.size(); ++c)
-  {
-    rank[order[c]] = static_cast<std::int32_t>(c);
-    this->Sizes[c] = firstOrderSizes[order[c]];
-  }
-  for (auto& component : this->RunComponent)
-  {
-    component = rank[component];
-  }
+  RankComponents(sets, this->Runs, this->RunComponent, this->Sizes);
   this->VoxelsBelow = std::accumulate(this->Sizes.begin(), this->Sizes.end(), std::int64_t(0));
   if (progress && !progress(1.0))
   {
@@ -270,7 +299,7 @@ bool VoxelComponents::Connect(const VoxelProgressCallback& progress)
     return false;
   }
   return true;
-}
+} // VoxelComponents::Connect
 
 std::int64_t VoxelComponents::RunAt(int i, int j, int k) const
 {
