@@ -18,27 +18,18 @@ double TriangleArea(const TriangleMesh& mesh, Eigen::Index t)
   return 0.5 * (b - a).cross(c - a).norm();
 }
 
-MeshCheck ValidateTriangleMesh(const TriangleMesh& mesh, double minArea, bool requireManifold)
+namespace
 {
-  MeshCheck result;
-  auto fail = [&result](const std::string& problem)
-  {
-    result.Ok = false;
-    result.Problem = problem;
-    return result;
-  };
-  const Eigen::Index n = mesh.NumberOfPoints();
-  if (mesh.NumberOfTriangles() == 0 || n == 0)
-  {
-    return fail("the mesh has no triangles");
-  }
-  for (Eigen::Index i = 0; i < n; ++i)
+/// What is wrong with the mesh's points (a NaN, infinite or too large coordinate), or "".
+std::string PointProblem(const TriangleMesh& mesh)
+{
+  for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
   {
     if (!mesh.Points.row(i).allFinite())
     {
       std::ostringstream msg;
       msg << "point " << i << " has a NaN or infinite coordinate";
-      return fail(msg.str());
+      return msg.str();
     }
     const double magnitude = mesh.Points.row(i).cwiseAbs().maxCoeff();
     if (magnitude > MaximumCoordinateMagnitude)
@@ -47,9 +38,17 @@ MeshCheck ValidateTriangleMesh(const TriangleMesh& mesh, double minArea, bool re
       msg << "point " << i << " has a coordinate of magnitude " << magnitude << ", beyond "
           << MaximumCoordinateMagnitude
           << " mm (lengths would overflow); give the surface in mm, or scale it down";
-      return fail(msg.str());
+      return msg.str();
     }
   }
+  return std::string();
+} // PointProblem
+
+/// What is wrong with the mesh's triangles (an index out of range, a repeated vertex, an area
+/// below minArea when it is positive, an edge in three triangles when requireManifold), or "".
+std::string TriangleProblem(const TriangleMesh& mesh, double minArea, bool requireManifold)
+{
+  const Eigen::Index n = mesh.NumberOfPoints();
   std::unordered_map<long long, int> edgeUse;
   for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
   {
@@ -58,19 +57,19 @@ MeshCheck ValidateTriangleMesh(const TriangleMesh& mesh, double minArea, bool re
     {
       std::ostringstream msg;
       msg << "triangle " << t << " refers to a point index outside 0.." << n - 1;
-      return fail(msg.str());
+      return msg.str();
     }
     if (a == b || b == c || a == c)
     {
       std::ostringstream msg;
       msg << "triangle " << t << " uses the same point twice (degenerate)";
-      return fail(msg.str());
+      return msg.str();
     }
     if (minArea > 0.0 && !(TriangleArea(mesh, t) >= minArea))
     {
       std::ostringstream msg;
       msg << "triangle " << t << " has (near) zero area (" << TriangleArea(mesh, t) << ")";
-      return fail(msg.str());
+      return msg.str();
     }
     if (requireManifold)
     {
@@ -84,12 +83,32 @@ MeshCheck ValidateTriangleMesh(const TriangleMesh& mesh, double minArea, bool re
           std::ostringstream msg;
           msg << "edge (" << lo << ", " << hi
               << ") is shared by more than two triangles (non-manifold)";
-          return fail(msg.str());
+          return msg.str();
         }
       }
     }
   }
+  return std::string();
+} // TriangleProblem
+} // namespace
+
+MeshCheck ValidateTriangleMesh(const TriangleMesh& mesh, double minArea, bool requireManifold)
+{
+  MeshCheck result;
+  if (mesh.NumberOfTriangles() == 0 || mesh.NumberOfPoints() == 0)
+  {
+    result.Problem = "the mesh has no triangles";
+  }
+  else
+  {
+    result.Problem = PointProblem(mesh);
+    if (result.Problem.empty())
+    {
+      result.Problem = TriangleProblem(mesh, minArea, requireManifold);
+    }
+  }
+  result.Ok = result.Problem.empty();
   return result;
-}
+} // ValidateTriangleMesh
 
 } // namespace foldremoval
