@@ -612,6 +612,108 @@ double SmallestBendRadius(
   return maxCurvature > 0.0 ? 1.0 / maxCurvature : std::numeric_limits<double>::infinity();
 } // SmallestBendRadius
 
+/// Each fold within the colon inside the volume (arc lengths 0 to length) and apart from the
+/// earlier ones, along the colon or, for partial folds, around it.
+void ValidateFoldPlacement(const ColonPhantomSpec& spec, double length)
+{
+  for (std::size_t k = 0; k < spec.Folds.size(); ++k)
+  {
+    const ColonFold& f = spec.Folds[k];
+    const std::string name = "fold " + std::to_string(k + 1);
+    if (f.ArcLength - 0.5 * f.Width < 0.0 || f.ArcLength + 0.5 * f.Width > length)
+    {
+      Fail(name + " spans s = " + Mm(f.ArcLength - 0.5 * f.Width) + " to " +
+        Mm(f.ArcLength + 0.5 * f.Width) + ", outside the colon inside the volume (s = 0 to " +
+        Mm(length) + "): move it or make it narrower.");
+    }
+    for (std::size_t l = 0; l < k; ++l)
+    {
+      const ColonFold& g = spec.Folds[l];
+      const bool sOverlap = std::abs(f.ArcLength - g.ArcLength) < 0.5 * (f.Width + g.Width);
+      const bool angleOverlap = f.AngularExtent >= 1.0 || g.AngularExtent >= 1.0 ||
+        std::abs(WrapAngle(f.Angle - g.Angle)) < Pi * (f.AngularExtent + g.AngularExtent);
+      if (sOverlap && angleOverlap)
+      {
+        Fail("folds " + std::to_string(l + 1) + " and " + std::to_string(k + 1) +
+          " overlap: move them apart along the colon (or, for partial folds, around it).");
+      }
+    }
+  }
+} // ValidateFoldPlacement
+
+/// Polyp k lies where its placement says: on the wall outside every fold's range, within a
+/// fifth of a fold's width from its crest, or on a fold's flank.
+void CheckPolypPlacement(const ColonPhantomSpec& spec, std::size_t k)
+{
+  const ColonPolyp& p = spec.Polyps[k];
+  const std::string name = "polyp " + std::to_string(k + 1);
+  int crest = -1, side = -1, on = -1;
+  for (std::size_t f = 0; f < spec.Folds.size(); ++f)
+  {
+    const ColonFold& fold = spec.Folds[f];
+    if (!InFoldRange(fold, p.ArcLength, p.Angle))
+    {
+      continue;
+    }
+    on = static_cast<int>(f);
+    double a, da;
+    Taper(fold, p.Angle, &a, &da);
+    const double offset = std::abs(p.ArcLength - fold.ArcLength);
+    if (offset <= 0.2 * fold.Width && a >= 0.5)
+    {
+      crest = static_cast<int>(f);
+    }
+    else if (offset > 0.2 * fold.Width && a > 0.0)
+    {
+      side = static_cast<int>(f);
+    }
+  }
+  const std::string where = " s = " + Mm(p.ArcLength) + ", phi = " + Num(p.Angle) + " rad";
+  switch (p.Placement)
+  {
+    case PolypPlacement::Wall:
+      if (on >= 0)
+      {
+        Fail(name + " is declared on the wall but its centre (" + where + ") lies on fold " +
+          std::to_string(on + 1) + ": move it between folds or set its placement to the fold.");
+      }
+      break;
+    case PolypPlacement::FoldCrest:
+      if (crest < 0)
+      {
+        Fail(name + " is declared on a fold's crest but no crest is at" + where +
+          ": move it within a fifth of a fold's width from its crest, or change its placement.");
+      }
+      break;
+    case PolypPlacement::FoldSide:
+      if (side < 0)
+      {
+        Fail(name + " is declared on a fold's side but no fold's flank is at" + where +
+          ": move it between a fifth and a half of a fold's width from its crest, or change "
+          "its placement.");
+      }
+      break;
+  }
+} // CheckPolypPlacement
+
+/// No two polyps (centred at centers) closer than their radii plus two voxels.
+void CheckPolypsApart(const ColonPhantomSpec& spec, const std::vector<Eigen::Vector3d>& centers)
+{
+  const double voxel = MaxSpacing(spec);
+  for (std::size_t k = 0; k < spec.Polyps.size(); ++k)
+  {
+    for (std::size_t l = 0; l < k; ++l)
+    {
+      const double gap = (centers[k] - centers[l]).norm();
+      if (gap < spec.Polyps[k].Radius + spec.Polyps[l].Radius + 2.0 * voxel)
+      {
+        Fail("polyps " + std::to_string(l + 1) + " and " + std::to_string(k + 1) +
+          " overlap (centres " + Mm(gap) + " apart): move them apart or make them smaller.");
+      }
+    }
+  }
+} // CheckPolypsApart
+
 } // namespace
 
 ColonPhantom::ColonPhantom(const ColonPhantomSpec& spec)
@@ -783,36 +885,13 @@ void ColonPhantom::Validate() const
       " needed): enlarge the volume, or reduce "
       "LumenRadius, LabelBand or the polyps.");
   }
-  for (std::size_t k = 0; k < spec.Folds.size(); ++k)
-  {
-    const ColonFold& f = spec.Folds[k];
-    const std::string name = "fold " + std::to_string(k + 1);
-    if (f.ArcLength - 0.5 * f.Width < 0.0 || f.ArcLength + 0.5 * f.Width > length)
-    {
-      Fail(name + " spans s = " + Mm(f.ArcLength - 0.5 * f.Width) + " to " +
-        Mm(f.ArcLength + 0.5 * f.Width) + ", outside the colon inside the volume (s = 0 to " +
-        Mm(length) + "): move it or make it narrower.");
-    }
-    for (std::size_t l = 0; l < k; ++l)
-    {
-      const ColonFold& g = spec.Folds[l];
-      const bool sOverlap = std::abs(f.ArcLength - g.ArcLength) < 0.5 * (f.Width + g.Width);
-      const bool angleOverlap = f.AngularExtent >= 1.0 || g.AngularExtent >= 1.0 ||
-        std::abs(WrapAngle(f.Angle - g.Angle)) < Pi * (f.AngularExtent + g.AngularExtent);
-      if (sOverlap && angleOverlap)
-      {
-        Fail("folds " + std::to_string(l + 1) + " and " + std::to_string(k + 1) +
-          " overlap: move them apart along the colon (or, for partial folds, around it).");
-      }
-    }
-  }
-}
+  ValidateFoldPlacement(spec, length);
+} // ColonPhantom::Validate
 
 void ColonPhantom::ValidateFeatures()
 {
   const ColonPhantomSpec& spec = this->Specification;
   const double length = this->ExitArcLength;
-  const double voxel = MaxSpacing(spec);
   this->PolypCenters.clear();
   for (std::size_t k = 0; k < spec.Polyps.size(); ++k)
   {
@@ -824,53 +903,7 @@ void ColonPhantom::ValidateFeatures()
         " lies outside the colon inside the volume (s = 0 to " + Mm(length) +
         "): move it inwards.");
     }
-    int crest = -1, side = -1, on = -1;
-    for (std::size_t f = 0; f < spec.Folds.size(); ++f)
-    {
-      const ColonFold& fold = spec.Folds[f];
-      if (!InFoldRange(fold, p.ArcLength, p.Angle))
-      {
-        continue;
-      }
-      on = static_cast<int>(f);
-      double a, da;
-      Taper(fold, p.Angle, &a, &da);
-      const double offset = std::abs(p.ArcLength - fold.ArcLength);
-      if (offset <= 0.2 * fold.Width && a >= 0.5)
-      {
-        crest = static_cast<int>(f);
-      }
-      else if (offset > 0.2 * fold.Width && a > 0.0)
-      {
-        side = static_cast<int>(f);
-      }
-    }
-    const std::string where = " s = " + Mm(p.ArcLength) + ", phi = " + Num(p.Angle) + " rad";
-    switch (p.Placement)
-    {
-      case PolypPlacement::Wall:
-        if (on >= 0)
-        {
-          Fail(name + " is declared on the wall but its centre (" + where + ") lies on fold " +
-            std::to_string(on + 1) + ": move it between folds or set its placement to the fold.");
-        }
-        break;
-      case PolypPlacement::FoldCrest:
-        if (crest < 0)
-        {
-          Fail(name + " is declared on a fold's crest but no crest is at" + where +
-            ": move it within a fifth of a fold's width from its crest, or change its placement.");
-        }
-        break;
-      case PolypPlacement::FoldSide:
-        if (side < 0)
-        {
-          Fail(name + " is declared on a fold's side but no fold's flank is at" + where +
-            ": move it between a fifth and a half of a fold's width from its crest, or change "
-            "its placement.");
-        }
-        break;
-    }
+    CheckPolypPlacement(spec, k);
     const double wall = this->WallRadius(p.ArcLength, p.Angle);
     if (wall - p.Radius < 1.0)
     {
@@ -879,19 +912,8 @@ void ColonPhantom::ValidateFeatures()
     }
     this->PolypCenters.push_back(this->WallPoint(p.ArcLength, p.Angle));
   }
-  for (std::size_t k = 0; k < spec.Polyps.size(); ++k)
-  {
-    for (std::size_t l = 0; l < k; ++l)
-    {
-      const double gap = (this->PolypCenters[k] - this->PolypCenters[l]).norm();
-      if (gap < spec.Polyps[k].Radius + spec.Polyps[l].Radius + 2.0 * voxel)
-      {
-        Fail("polyps " + std::to_string(l + 1) + " and " + std::to_string(k + 1) +
-          " overlap (centres " + Mm(gap) + " apart): move them apart or make them smaller.");
-      }
-    }
-  }
-}
+  CheckPolypsApart(spec, this->PolypCenters);
+} // ColonPhantom::ValidateFeatures
 
 int ColonPhantom::Locate(double s) const
 {
