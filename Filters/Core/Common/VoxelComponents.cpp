@@ -228,7 +228,7 @@ bool VoxelComponents::Scan(const RowScanner& scanRow, const VoxelProgressCallbac
   {
     std::vector<VoxelRun>& out = block == 0 ? this->Runs : blockRuns[block - 1];
     const std::int64_t first = rows * block / threads, last = rows * (block + 1) / threads;
-    // The scan and the joining take about equal time: the scan reports the first half.
+    // The scan reports the first half of the progress, the joining (Connect) the second.
     const std::int64_t reportEvery = std::max<std::int64_t>(1, (last - first) / 50);
     for (std::int64_t row = first; row < last; ++row)
     {

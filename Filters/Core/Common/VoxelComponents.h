@@ -7,8 +7,8 @@
  * The one labelling of the air of a CT volume in this plugin: the Colon Lumen Surface filter
  * keeps one air component (the lumen) and the centerline (Centerline.h) works on it. The VTK
  * that ParaView 5.11 bundles on Debian 12 has no vtkImageConnectivityFilter (its
- * ImagingMorphological module is not built) and vtkmImageConnectivity took 50 s for 128^3
- * voxels here, so the labelling lives in this small unit.
+ * ImagingMorphological module is not built) and vtkmImageConnectivity is far too slow, so the
+ * labelling lives in this small unit.
  *
  * A run is a maximal interval of consecutive voxels along x, in one row (j, k), whose values
  * are below the threshold. Two runs are connected when their rows are face neighbours
@@ -18,6 +18,8 @@
  * is made.
  *
  * SelectLumenComponent holds the plugin's single rule for which component is the lumen.
+ *
+ * @sa Documentation/Design/LumenSurface.md
  */
 #ifndef FoldRemoval_VoxelComponents_h
 #define FoldRemoval_VoxelComponents_h

@@ -20,8 +20,8 @@ namespace
 {
 
 /// Half-length across the axis of a local base fit, in base ring widths: long enough that the
-/// ring beside the feature pins a quadratic down (8 mm at the default 2 mm ring), short
-/// against the bow of a stretched CT sheet (half a wave across its 75 mm width).
+/// ring beside the feature pins a quadratic down, short against the bow of a stretched CT
+/// sheet across its width.
 constexpr double LocalBaseWindowRings = 4.0;
 
 [[noreturn]] void Fail(const std::string& message)
@@ -224,7 +224,7 @@ struct BaseSurface
   /// point), measured along that surface's normal at the point. Linear along the axis, since
   /// the ring's two sides leave no lever arm for a curvature across the gap; quadratic across
   /// it, where the ring runs beside the whole feature. So a sheet that bends across its width
-  /// (a stretched CT sheet bows by several mm) moves the base with it, as it does not move a
+  /// moves the base with it, as it does not move a
   /// plane fitted to the whole ring. Where the window holds no ring point on one side of the
   /// point along the axis, or the fit is degenerate, the global plane gives the height.
   double LocalHeight(const Eigen::Vector3d& uvw) const
@@ -577,7 +577,7 @@ struct SurfaceMeasurer
       return 1;
     }
     // No path has more hops than the mesh has points (and a radius of many edges would not fit
-    // an int: found by the fuzzer).
+    // an int).
     const double hops =
       std::min(std::ceil(radius / median - 1e-9), static_cast<double>(mesh.NumberOfPoints()));
     return std::max(1, static_cast<int>(hops));

@@ -22,13 +22,10 @@
  *   a feature along the border) a local fit under each point: w = a + b du + c dv + d dv^2
  *   over the ring points within 4 BaseRingWidth of the point across the axis (du, dv their
  *   offsets from it), linear along the axis and quadratic across it; the point's height is
- *   taken along that surface's normal. Two strips leave a curvature along the axis, across
- *   the gap, to a lever arm of one ring width (a slight bend of the strips then moved a
- *   stretched fold's base by more than its height), but they pin the base down along the
- *   fold, where a stretched CT sheet bows across its width by several mm: a plane fitted to
- *   the whole ring put a fold that had flattened to 0.5 mm at 4.8 mm. Where a window has no
- *   ring point on one side of the point along the axis, the plane gives its height.
- *   FeatureShape::Base reports which fit was used.
+ *   taken along that surface's normal. Two strips leave a quadric's curvature across the gap
+ *   to a short lever arm, but they pin the base down along the fold, where a stretched CT
+ *   sheet bows across its width. Where a window has no ring point on one side of the point
+ *   along the axis, the plane gives its height. FeatureShape::Base reports which fit was used.
  * - Point height: distance along the base normal from the base to the point, signed so that
  *   the feature's farthest point is positive (the feature's bulge side). Height = maximum
  *   point height (mm). PointHeight (output per point): that signed height for points of a
@@ -43,17 +40,19 @@
  *   which the curvature fit drops, still counts) and within as many edge hops as the radius
  *   spans median edges (rounded up). Hops do not lengthen when a stretch lengthens edges, so
  *   a point next to the wall, another feature (a polyp on a fold) or the border stays
- *   excluded after stretching too; otherwise a fold's maximum sat on its foot or on a crest
- *   polyp's rim crease. With a reference, only points interior on both surfaces count. When
- *   a feature has none (it is narrower than two curvature radii, or lies along the border),
- *   all its points are used and CurvatureFromInterior is false. Note: a stretched membrane
- *   also bends around a rigid polyp several millimetres beyond its rim, and that genuine
- *   curvature is part of the fold.
+ *   excluded after stretching too. With a reference, only points interior on both surfaces
+ *   count. When a feature has none (it is narrower than two curvature radii, or lies along the
+ *   border), all its points are used and CurvatureFromInterior is false. Note: a stretched
+ *   membrane also bends around a rigid polyp several millimetres beyond its rim, and that
+ *   genuine curvature is part of the fold.
  * - Width along / across the stretch axis (mm): extent of the feature's points projected on
  *   the stretch axis projected into the base plane, and on the in-plane perpendicular.
  * - Diameter (mm): largest distance between two of the feature's points projected into the
  *   base plane (for a polyp its base diameter; for a fold its length).
  * - Change percent: 100 (after - before) / |before|; NaN when before is exactly 0 (undefined).
+ *
+ * @sa Documentation/Design/Metrics.md (why the base surfaces and interior points are chosen as
+ * they are, and the measures' accuracy).
  */
 #ifndef FoldRemoval_FeatureMetrics_h
 #define FoldRemoval_FeatureMetrics_h

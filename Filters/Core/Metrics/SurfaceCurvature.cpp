@@ -29,13 +29,10 @@ constexpr int UnknownsOfDegree(int degree)
 /// Fewest points accepted for a fit of that degree: a little more than the unknowns, so that a
 /// fit never just interpolates a handful of points. Above the quadric they are effective
 /// points, Kish's count (sum w)^2 / sum w^2 of the weights, since the weights fall to zero at
-/// the radius (on a regular mesh it is 5/9 of the points within it): counting every point of
-/// positive weight let a cubic through 13 points, most of them near the radius, fit noise. On a
-/// stretched CT sheet (about 0.7 mm spacing, radius 1.5 mm) single points then had a principal
-/// curvature of 18 1/mm between neighbours at 0.05, and a fold's maximum curvature came out up
-/// to 15 times what it was before the stretch. The quadric, the fallback, counts every point
-/// of positive weight: on effective points the test phantom's sheet (about 1 mm spacing) lost
-/// the fit at two thirds of its points.
+/// the radius (on a regular mesh it is 5/9 of the points within it), so that a cubic does not
+/// fit noise through points that barely count. The quadric, the fallback, counts every point of
+/// positive weight, so that coarse sheets keep a fit. Documentation/Design/Metrics.md has the
+/// cases behind both rules.
 int MinimumPointsOfDegree(int degree)
 {
   const int unknowns = UnknownsOfDegree(degree);

@@ -13,18 +13,16 @@
  *   like the triangles: counter-clockwise triangles give right-hand normals), then the normal
  *   of the first fit (one refinement), tangents any orthonormal pair.
  * - Fit: weighted least squares of the height w(u, v) over the tangent plane by a complete
- *   polynomial of degree 2, 3 (default; absorbs the cubic terms that bias a quadric on the
- *   asymmetric neighbourhoods next to feature edges) or 4 (also absorbs the quartic term of
- *   spheres and sines, the main bias at large radii: relative bias about 0.17 (Radius / r)^2
- *   on a sphere of radius r with degrees 2 and 3, under 1e-4 with 4, which however overshoots
+ *   polynomial of degree 2, 3 (default: absorbs the cubic terms that bias a quadric next to
+ *   feature edges) or 4 (also absorbs the quartic term of spheres and sines, but overshoots
  *   next to creases), constant term included (approximation, not interpolation, so noise at
- *   the vertex is smoothed). Mesh-boundary vertices use BoundaryFitDegree (2). Weights:
- *   vertex area times (1 - (d / Radius)^2)^2, smooth and zero at the radius, so results vary
- *   continuously with the mesh. A cubic or quartic is fitted only when the neighbourhood's
- *   effective number of points, (sum w)^2 / sum w^2 (5/9 of the points on a regular mesh),
- *   exceeds its unknowns by the degree (13 for a cubic, 19 for a quartic), a quadric when 7
- *   points have a positive weight; otherwise the next lower degree (ReducedDegree). So a
- *   Radius of two or three mesh spacings gives quadrics rather than cubics that fit the noise.
+ *   the vertex is smoothed). Mesh-boundary vertices use BoundaryFitDegree. Weights: vertex area
+ *   times (1 - (d / Radius)^2)^2, smooth and zero at the radius, so results vary continuously
+ *   with the mesh. A cubic or quartic is fitted only when the neighbourhood's effective number
+ *   of points, (sum w)^2 / sum w^2, exceeds its unknowns by the degree (13 for a cubic, 19 for
+ *   a quartic), a quadric when 7 points have a positive weight; otherwise the next lower
+ *   degree (ReducedDegree). So a Radius of two or three mesh spacings gives quadrics rather
+ *   than cubics that fit the noise.
  * - Curvatures: eigenvalues of the shape operator of the fitted graph at the origin
  *   (first and second fundamental forms, exact for a tilted graph).
  *
@@ -40,6 +38,9 @@
  * Curvedness C = sqrt((k1^2 + k2^2) / 2) (1/mm) says how strongly curved, whatever the shape.
  *
  * Cost O(n * neighbourhood size): about Radius^2 / spacing^2 points per vertex.
+ *
+ * @sa Documentation/Design/Metrics.md (the fit's biases and accuracy, the degree rules and
+ * their reasons).
  */
 #ifndef FoldRemoval_SurfaceCurvature_h
 #define FoldRemoval_SurfaceCurvature_h
@@ -103,8 +104,7 @@ struct SurfaceCurvatureOptions
   double Radius = 1.5; ///< neighbourhood radius, mm (a few mesh spacings)
   int FitDegree = 3;   ///< degree of the height polynomial, 2..4
   /// Degree at mesh-boundary vertices, at most FitDegree: there the fit extrapolates from a
-  /// one-sided neighbourhood, and a cubic overshoots next to a crease (a fold's foot meeting
-  /// the border gave 9x the crest curvature with 3, 0.6x with 2).
+  /// one-sided neighbourhood, and a cubic overshoots next to a crease.
   int BoundaryFitDegree = 2;
   double MinimumNormalCosine =
     0.0;                    ///< neighbours whose normal turns more than 90 degrees are dropped

@@ -137,9 +137,9 @@ std::uint64_t SplitMix64(std::uint64_t x)
 
 /**
  * Standard normal deviates by Marsaglia and Tsang's ziggurat (J. Stat. Softw. 5(8), 2000),
- * 128 layers, driven by std::mt19937_64: about five times faster than std::normal_distribution
- * (the noise dominates the time for large volumes) and the same on every platform. The layer
- * index and the value come from different bits of one 64-bit draw.
+ * 128 layers, driven by std::mt19937_64: faster than std::normal_distribution, and the same on
+ * every platform (see the design note). The layer index and the value come from different
+ * bits of one 64-bit draw.
  */
 class ZigguratNormal
 {

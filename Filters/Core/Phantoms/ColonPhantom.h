@@ -6,64 +6,38 @@
  * Geometry (mm, world coordinates of the voxel grid: x = Origin + index * Spacing):
  * - The true centerline c(s) is a smooth 3-D path (Straight, SCurve or SharpBend, placed
  *   relative to the volume's box) that enters the volume through one face and leaves it
- *   through another; s is its arc length, 0 where it enters. It is kept as samples every
- *   0.1 mm, joined by the C1 cubic Hermite curve through them (so tube coordinates are
- *   smooth), extending beyond both faces so that the tube is open there. A
- *   rotation-minimizing frame (T, N, B) is carried along it.
+ *   through another; s is its arc length, 0 where it enters. A rotation-minimizing frame
+ *   (T, N, B) is carried along it.
  * - A point x has tube coordinates (s, phi, rho): c(s) is the nearest point of the
  *   centerline, rho = |x - c(s)| and phi the angle of x - c(s) from N towards B.
  * - The wall radius is R(s, phi) = R0 - sum_k h_k S_k(s) A_k(phi). Fold k spans
- *   |s - s_k| <= w_k / 2 with its crest (S_k = 1) at s_k; its profile S_k in s is either
- *   (spec.FoldProfile)
- *   - RaisedCosine: S_k = (1 + cos(2 pi (s - s_k) / w_k)) / 2, i.e.
- *     (1 - cos(2 pi (s - s0) / w)) / 2 from the base s0 = s_k - w_k / 2: C1, it leaves the
- *     wall with zero slope, as real haustral folds do; or
- *   - HalfSine (default, the paper's fold shape): S_k = cos(pi (s - s_k) / w_k), which meets the
- * wall at an angle (a C0 kink of slope pi h / w at the base), like the Fold Phantom's folds. At s_k
- * +- w_k / 4 the raised cosine is h / 2 high, the half-sine h / sqrt(2). Times an angular taper
- * A_k: 1 for a full ring (AngularExtent 1); for a partial fold of extent e, A_k = 1 for |phi -
- * phi_k| <= pi e / 2 and a raised cosine down to 0 at |phi - phi_k| = pi e (C1). The fold's angular
- * range (where A_k > 0) is e times the circumference.
+ *   |s - s_k| <= w_k / 2 with its crest (S_k = 1) at s_k; its profile S_k is the half-sine
+ *   cos(pi (s - s_k) / w_k) (HalfSine, the paper's fold: it meets the wall at an angle) or the
+ *   raised cosine (1 + cos(2 pi (s - s_k) / w_k)) / 2 (RaisedCosine: smooth at the base).
+ *   A_k is 1 for a full ring; for a partial fold of extent e it is 1 within pi e / 2 of the
+ *   fold's angle and falls by a raised cosine to 0 at pi e.
  * - A polyp is a ball of radius r centred on the wall point at (s_p, phi_p); the part inside
- *   the lumen is the polyp, protruding towards the centerline.
+ *   the lumen protrudes towards the centerline.
  * - Implicit value (tissue positive, air negative): G = max(rho - R(s, phi), r_p - |x - P_p|).
- *   The signed distance d uses, for the tube, (rho - R) / |grad(rho - R)| with the gradient
- *   taken at the wall (zero exactly on the wall; for lumen points within 1.2 mm, within
- *   0.2 % of the true distance on the plain wall, 12 % on half-sine folds and 19 % on
- *   raised-cosine folds, 37 % within 2 mm of a raised cosine's base); for polyps the exact
- *   sphere distance; combined by max. It sees the local wall only, so within about 2 mm of a
- *   half-sine's base (where it meets the wall at an angle) and of a polyp's rim it can
- *   overestimate the distance (a point 0.24 mm from a half-sine's kink can read 0.36 mm).
- *   ExactSignedDistance gives the true distance near the wall. The sampled image's
- *   (air + tissue) / 2 crossing (trilinear interpolation) lies within 0.02 mm of the wall on
- *   average and 0.04 mm on the plain wall; the voxel grid
- *   rounds off what is sharper than a voxel: by up to about 0.24 mm at a half-sine's kinks,
- *   0.22 mm at a raised cosine's crest (curvature h (2 pi / w)^2 / 2, twice the
- *   half-sine's) and 0.2 mm at the creases where a polyp meets the wall.
- * - The colon lies in a body of soft tissue: an elliptic cylinder centred in the volume (axis
- *   z for Straight and SCurve, semi-axes 0.94 of the half-extents in x and y; axis y for
- *   SharpBend, semi-axes 1.25 of the half-extents in x and z). The volume's corners are air
- *   outside the body, separated from the lumen by tissue.
+ *   SignedDistance is a first-order distance derived from it, zero exactly on the wall;
+ *   ExactSignedDistance is the true distance near the wall.
+ * - The colon lies in a body of soft tissue, an elliptic cylinder centred in the volume whose
+ *   corners are air outside the body.
  *
- * Image: HU(x) = T + (A - T) Phi(-d / sigma) + (O - T) Phi(-d_body / sigma) + noise, where
- * T, A, O are the tissue, lumen-air and outside-air values, Phi the standard normal CDF,
- * sigma the partial-volume blur, d_body the (approximate) signed distance to the body's
- * surface (positive inside). The mid value (A + T) / 2 lies exactly on the analytic wall.
- * Noise is additive Gaussian (standard deviation NoiseSigma), drawn per z-slice by a ziggurat
- * on an std::mt19937_64 seeded with a hash of (RandomSeed, slice index): the same seed gives
- * the identical volume for any number of threads. Values are float and are not clamped.
+ * Image: HU(x) = T + (A - T) Phi(-d / sigma) + (O - T) Phi(-d_body / sigma) + noise, with T, A,
+ * O the tissue, lumen-air and outside-air values, Phi the standard normal CDF, sigma the
+ * partial-volume blur and d_body the signed distance to the body's surface (positive inside):
+ * the mid value (A + T) / 2 lies exactly on the analytic wall. The Gaussian noise (NoiseSigma)
+ * is drawn per z-slice from a generator seeded by (RandomSeed, slice index), so a seed gives
+ * the same volume for any number of threads and slabs. Values are float and are not clamped.
  *
  * Labels (per voxel): FeatureId 0 is the wall, folds are 1..nf in spec order, polyps
- * nf+1..nf+np. A voxel within (r + one voxel) of a polyp's centre gets the polyp's id
- * (polyps take precedence); otherwise, within LabelBand of the wall (on either side), it gets
- * the id of the fold whose s-range [s_k - w_k/2, s_k + w_k/2] (for either profile) and
- * angular range contain its (s, phi); everything else is 0. FeatureType is 0 wall, 1 fold, 2 polyp.
- * A surface extracted from the volume gets its labels by nearest-voxel probing.
+ * nf+1..nf+np. A voxel within (r + one voxel) of a polyp's centre gets the polyp's id;
+ * otherwise, within LabelBand of the wall (either side), the id of the fold whose s-range and
+ * angular range contain its (s, phi). FeatureType is 0 wall, 1 fold, 2 polyp.
  *
- * Speed: only voxels within a few mm of the tube need the centerline; they are found per
- * z-slice by rasterising discs around centerline samples every 1 mm (keeping the nearest
- * sample per voxel), refined on the 0.1 mm polyline and then by Newton on the Hermite curve.
- * Slices run on std::thread workers; progress is reported on the calling thread.
+ * @sa Documentation/Design/Phantoms.md: the model in full, its accuracy, the presets, and how
+ * the volume is generated quickly.
  */
 #ifndef FoldRemoval_ColonPhantom_h
 #define FoldRemoval_ColonPhantom_h
@@ -256,14 +230,10 @@ public:
   /**
    * Exact signed distance from a point near the wall (either side) to the lumen's boundary,
    * mm, > 0 in tissue: the boundary is the wall outside the polyps, the polyps' spheres
-   * inside the lumen and the creases where they meet. A local search, sized by the boundary
-   * point on the ray from the centerline through x: a 17 x 17 grid over (s, phi) around x's
-   * own tube coordinates, each of its (up to 4) local minima zoomed in to 1e-6 mm and kept
-   * if outside the polyps; each sphere's nearest point if it lies inside the lumen; and, for
-   * polyps that could be nearer, the nearest crease point (72 directions around the polyp,
-   * bisection, zoom). Checked against brute force to 2e-3 mm within 2 mm of the boundary
-   * (an upper bound beyond). About 0.1 ms a call, some 15 times faster than DistanceToWall,
-   * which also handles lumen points only.
+   * inside the lumen and the creases where they meet. A local search around x's own tube
+   * coordinates, sized by the boundary point on the ray from the centerline through x: meant
+   * for points within a few mm of the boundary (an upper bound beyond). Much faster than
+   * DistanceToWall, which also handles lumen points only.
    */
   double ExactSignedDistance(const Eigen::Vector3d& x) const;
 

@@ -22,8 +22,9 @@ constexpr double MaxVertices = 20e6;
 /// The rectangle of grid cells cut out around a polyp reaches this many spacings beyond the
 /// sphere's largest footprint, so the transition rings have room.
 constexpr double PatchMarginSpacings = 2.0;
-/// Where there is room, the rectangle reaches this fraction of the radius beyond the rim:
-/// a square around a circle then leaves a band whose width varies by about 2x, not 3.5x.
+/// Where there is room, the rectangle reaches this fraction of the radius beyond the rim, so
+/// that the band between the round rim and the square boundary is of nearly even width (the
+/// diagonal width sqrt(2) 1.5 r - r is about twice the straight one, 0.5 r).
 constexpr double PreferredMargin = 0.5;
 
 /// Features must span at least this many mesh edges.

@@ -19,24 +19,13 @@
  *
  * Every vertex lies exactly on that surface (up to rounding): wall vertices satisfy
  * z = FoldPhantomHeight(x, y), polyp vertices are at distance r from the polyp's centre, and
- * the rim where sphere and wall meet is a line of the mesh (found by bisection), so no sliver
- * triangles appear there. Triangles are counter-clockwise seen from the lumen (+z), so their
- * normals point into the lumen.
+ * the rim where sphere and wall meet is a line of the mesh, so no sliver triangles appear
+ * there. Triangles are counter-clockwise seen from the lumen (+z), so their normals point into
+ * the lumen. The mesh is a structured grid in (x, y) whose lines include every fold's foot
+ * lines, with a polar patch of rings around each polyp in a rectangle cut out of the grid
+ * (edges of about Spacing throughout).
  *
- * Meshing: a structured grid in (x, y) whose lines include every fold's foot lines x0 and
- * x0 + w (and a partial fold's span ends in y), with uniform intervals of about Spacing
- * between them, each cell split along its shorter diagonal. Around each polyp a grid-aligned
- * rectangle of cells is cut out, reaching half the radius (at least two spacings) beyond the
- * rim's footprint, stopping at a fold's foot line or the sheet's border where there is room.
- * It is filled with a polar patch: the apex, rings on the sphere at polar angles
- * theta_j(phi) = (j / J) theta_rim(phi) (the last ring is the rim), then rings on the wall
- * that morph the rim's footprint into the rectangle's boundary, whose grid vertices form the
- * outermost ring. Ring vertices are spread evenly by arc length, about Spacing apart, and
- * consecutive rings are zipped into triangles. If a fold's foot line runs through a polyp's
- * patch (a polyp right at the foot of a fold), the vertices there are still exact but the
- * kink falls inside triangles.
- * The paper presets at their default spacing (0.4 mm) have about 21,000 vertices and 42,000
- * triangles, smallest angle about 21 degrees, and take a few tens of milliseconds.
+ * @sa Documentation/Design/Phantoms.md (the meshing in detail, mesh sizes and quality).
  */
 #ifndef FoldRemoval_FoldPhantom_h
 #define FoldRemoval_FoldPhantom_h
