@@ -35,8 +35,8 @@ TEST(TriangleMesh, RejectsEachKindOfBadMesh)
   nan.Points(2, 1) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_NE(ValidateTriangleMesh(nan).Problem.find("NaN"), std::string::npos);
 
-  // Found by the fuzzer: coordinates near 1e177 passed and the curvature fits overflowed to
-  // infinity. Magnitudes beyond MaximumCoordinateMagnitude are refused; the bound itself passes.
+  // Finite coordinates near 1e177 would overflow the curvature fits to infinity. Magnitudes
+  // beyond MaximumCoordinateMagnitude are refused; the bound itself passes.
   TriangleMesh huge = TwoTriangles();
   huge.Points *= 1e176;
   EXPECT_NE(ValidateTriangleMesh(huge).Problem.find("scale it down"), std::string::npos);

@@ -1,8 +1,8 @@
 /**
  * @file CurvatureTestMeshes.h
  * @brief Analytic test surfaces for the curvature and feature-metric tests: icosphere,
- * open cylinder, height fields (half-sine fold, saddle, spherical-cap polyp), and a
- * hemispherical polyp on a disc meshed as a surface of revolution. All triangles are oriented
+ * open cylinder, height fields (half-sine fold and the fold sheet, saddle, spherical-cap polyp),
+ * and a hemispherical polyp on a disc meshed as a surface of revolution. All triangles are oriented
  * so their normals point outwards (sphere, cylinder, hemisphere) or towards +z (sheets).
  */
 #ifndef FoldRemoval_CurvatureTestMeshes_h
@@ -196,6 +196,19 @@ inline TriangleMesh HeightField(double x0, double x1, double y0, double y1, int 
 inline double HalfSineFold(double x, double x0, double w, double h)
 {
   return (x >= x0 && x <= x0 + w) ? h * std::sin(Pi * (x - x0) / w) : 0.0;
+}
+
+/// The fold sheet of the curvature and feature-metric tests: a half-sine fold of height
+/// FoldSheetHeight and width FoldSheetWidth starting at x0 = FoldSheetStart, on the sheet
+/// [-20, 20] x [-10, 10] mm with spacing FoldSheetSpacing.
+constexpr double FoldSheetHeight = 4.0, FoldSheetWidth = 16.0, FoldSheetStart = -8.0,
+                 FoldSheetSpacing = 0.25;
+
+inline TriangleMesh FoldSheet()
+{
+  return HeightField(-20, 20, -10, 10, 161, 81,
+    [](double x, double)
+    { return HalfSineFold(x, FoldSheetStart, FoldSheetWidth, FoldSheetHeight); });
 }
 
 /// A hemisphere of radius r centred at the origin resting on the disc z = 0 of outer radius

@@ -1,6 +1,7 @@
 // Unit tests of the short-edge collapse (EdgeCollapse.h).
 #include "EdgeCollapse.h"
 #include "StructuredSheet.h"
+#include "TestHelpers.h"
 
 #include <gtest/gtest.h>
 
@@ -12,6 +13,7 @@
 #include <string>
 
 using namespace foldremoval;
+using foldremoval::testhelpers::ExpectInvalidArgument;
 
 namespace
 {
@@ -146,23 +148,14 @@ TEST(EdgeCollapse, RejectsABadLengthOrMeshWithAMessage)
   notFinite.Points(7, 2) = std::nan("");
   for (const TriangleMesh* bad : { &outOfRange, &notFinite })
   {
-    try
-    {
-      CollapseShortEdges(*bad, 0.1);
-      ADD_FAILURE() << "a bad mesh was accepted";
-    }
-    catch (const std::invalid_argument& error)
-    {
-      EXPECT_NE(std::string(error.what()).find("not a valid triangle mesh"), std::string::npos)
-        << error.what();
-    }
+    ExpectInvalidArgument([&] { CollapseShortEdges(*bad, 0.1); }, "not a valid triangle mesh");
   }
 }
 
 TEST(EdgeCollapse, NeverRemovesAWholeComponent)
 {
-  // A square of two triangles with every edge short (found by the fuzzer: two collapses left
-  // no triangle at all). The last triangle, alone, is kept.
+  // A square of two triangles with every edge short: collapsing two of its edges would leave
+  // no triangle at all. The last triangle, alone, is kept.
   TriangleMesh square;
   square.Points.resize(4, 3);
   square.Points << 0.0, 0.0, 0.0, 0.15, 0.0, 0.0, 0.0, 0.15, 0.0, 0.15, 0.15, 0.0;

@@ -2,6 +2,7 @@
 #include "FoldPhantom.h"
 
 #include "CurvatureTestMeshes.h"
+#include "TestHelpers.h"
 
 #include <gtest/gtest.h>
 
@@ -13,17 +14,13 @@
 
 using namespace foldremoval;
 using namespace foldremoval::testmeshes;
+using namespace foldremoval::testhelpers;
 
 namespace
 {
 
 constexpr int FoldType = static_cast<int>(FeatureKind::Fold);
 constexpr int PolypType = static_cast<int>(FeatureKind::Polyp);
-
-void Report(const std::string& what, double value)
-{
-  std::cout << "[ measured ] " << what << " = " << value << std::endl;
-}
 
 /// A labelled test surface.
 struct Labelled
@@ -33,20 +30,18 @@ struct Labelled
   Eigen::VectorXi Types;
 };
 
-/// The half-sine fold (h = 4, w = 16 mm at x0 = -8) on the sheet [-20, 20] x [-10, 10],
-/// spacing 0.25 mm; the fold is the points with x in [x0, x0 + w].
-constexpr double FoldHeight = 4.0, FoldWidth = 16.0, FoldStart = -8.0, SheetSpacing = 0.25;
+/// The fold sheet (CurvatureTestMeshes.h) labelled: the fold is the points with x in
+/// [x0, x0 + w].
 
-Labelled FoldSheet()
+Labelled LabelledFoldSheet()
 {
   Labelled s;
-  s.Mesh = HeightField(-20, 20, -10, 10, 161, 81,
-    [](double x, double) { return HalfSineFold(x, FoldStart, FoldWidth, FoldHeight); });
+  s.Mesh = FoldSheet();
   s.Ids.setZero(s.Mesh.NumberOfPoints());
   for (Eigen::Index i = 0; i < s.Ids.size(); ++i)
   {
     const double x = s.Mesh.Points(i, 0);
-    s.Ids[i] = (x >= FoldStart - 1e-9 && x <= FoldStart + FoldWidth + 1e-9) ? 1 : 0;
+    s.Ids[i] = (x >= FoldSheetStart - 1e-9 && x <= FoldSheetStart + FoldSheetWidth + 1e-9) ? 1 : 0;
   }
   s.Types = s.Ids * FoldType;
   return s;
@@ -81,24 +76,6 @@ FeatureMetricsResult Measure(
   return ComputeFeatureMetrics(s.Mesh, reference, s.Ids, s.Types, options);
 }
 
-std::string ThrownMessage(const std::function<void()>& call)
-{
-  try
-  {
-    call();
-  }
-  catch (const std::invalid_argument& error)
-  {
-    return error.what();
-  }
-  return "";
-}
-
-bool Contains(const std::string& text, const std::string& part)
-{
-  return text.find(part) != std::string::npos;
-}
-
 double RelativeDifference(double a, double b)
 {
   return std::abs(a - b) / std::max(std::abs(a), std::abs(b));
@@ -128,25 +105,25 @@ FoldPhantom Phantom(const FoldPhantomSpec& spec, Labelled& labelled)
 
 TEST(FeatureMetrics, HalfSineFoldHeightCurvatureAndWidths)
 {
-  const Labelled sheet = FoldSheet();
+  const Labelled sheet = LabelledFoldSheet();
   const FeatureMetricsResult r = Measure(sheet, Options(1.5));
   ASSERT_EQ(r.Features.size(), 1u);
   const FeatureMeasurement& fold = r.Features[0];
-  const double crest = FoldHeight * Pi * Pi / (FoldWidth * FoldWidth);
-  Report("fold height rel. error", std::abs(fold.After.Height / FoldHeight - 1.0));
+  const double crest = FoldSheetHeight * Pi * Pi / (FoldSheetWidth * FoldSheetWidth);
+  Report("fold height rel. error", std::abs(fold.After.Height / FoldSheetHeight - 1.0));
   Report("fold maximum (crest) curvature rel. error",
     std::abs(fold.After.MaximumCurvature / crest - 1.0));
   EXPECT_EQ(fold.Id, 1);
   EXPECT_EQ(fold.Type, FoldType);
   EXPECT_FALSE(fold.HasReference);
-  EXPECT_NEAR(fold.After.Height, FoldHeight, 0.01 * FoldHeight);
+  EXPECT_NEAR(fold.After.Height, FoldSheetHeight, 0.01 * FoldSheetHeight);
   EXPECT_NEAR(fold.After.MaximumCurvature, crest, 0.03 * crest);
   EXPECT_TRUE(fold.After.CurvatureFromInterior);
   // The ring is two strips beside the full-width fold: it cannot pin a quadric down.
   EXPECT_EQ(fold.After.Base, BaseFit::LocalAlongFeature);
-  EXPECT_NEAR(fold.After.WidthAlongAxis, FoldWidth, 1e-9);
+  EXPECT_NEAR(fold.After.WidthAlongAxis, FoldSheetWidth, 1e-9);
   EXPECT_NEAR(fold.After.WidthAcrossAxis, 20.0, 1e-9);
-  EXPECT_NEAR(fold.After.Diameter, std::hypot(FoldWidth, 20.0), 1e-9);
+  EXPECT_NEAR(fold.After.Diameter, std::hypot(FoldSheetWidth, 20.0), 1e-9);
   // Point heights: the fold's own height above the flat wall, 0 on the wall.
   for (Eigen::Index i = 0; i < sheet.Mesh.NumberOfPoints(); ++i)
   {
@@ -219,7 +196,7 @@ TEST(FeatureMetrics, RigidMotionLeavesEveryNumberUnchanged)
   const Eigen::Vector3d axis(1.0, 0.0, 0.0);
   Labelled phantom;
   Phantom(PaperFig2aSpec(), phantom);
-  for (const Labelled& s : { FoldSheet(), PolypDisc(), phantom })
+  for (const Labelled& s : { LabelledFoldSheet(), PolypDisc(), phantom })
   {
     Labelled moved = s;
     moved.Mesh = Moved(s.Mesh, motion);
@@ -245,7 +222,7 @@ TEST(FeatureMetrics, RigidMotionLeavesEveryNumberUnchanged)
 
 TEST(FeatureMetrics, OrientationOfTheTrianglesDoesNotMatter)
 {
-  for (const Labelled& s : { FoldSheet(), PolypDisc() })
+  for (const Labelled& s : { LabelledFoldSheet(), PolypDisc() })
   {
     Labelled flipped = s;
     flipped.Mesh = FlipTriangles(s.Mesh);
@@ -261,7 +238,7 @@ TEST(FeatureMetrics, OrientationOfTheTrianglesDoesNotMatter)
 TEST(FeatureMetrics, TiltedSheetMeasuresTheFoldFromItsOwnSurroundings)
 {
   // The whole sheet tilted by 0.3 rad about y and bent gently: the fold keeps its height.
-  const Labelled flat = FoldSheet();
+  const Labelled flat = LabelledFoldSheet();
   Labelled tilted = flat;
   const Eigen::Matrix3d tilt = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix();
   for (Eigen::Index i = 0; i < tilted.Mesh.NumberOfPoints(); ++i)
@@ -270,9 +247,9 @@ TEST(FeatureMetrics, TiltedSheetMeasuresTheFoldFromItsOwnSurroundings)
   }
   const FeatureMetricsResult r = Measure(tilted, Options(1.5, tilt * Eigen::Vector3d::UnitX()));
   Report("tilted sheet: fold height rel. error",
-    std::abs(r.Features[0].After.Height / FoldHeight - 1.0));
-  EXPECT_NEAR(r.Features[0].After.Height, FoldHeight, 1e-9);
-  EXPECT_NEAR(r.Features[0].After.WidthAlongAxis, FoldWidth, 1e-9);
+    std::abs(r.Features[0].After.Height / FoldSheetHeight - 1.0));
+  EXPECT_NEAR(r.Features[0].After.Height, FoldSheetHeight, 1e-9);
+  EXPECT_NEAR(r.Features[0].After.WidthAlongAxis, FoldSheetWidth, 1e-9);
 }
 
 TEST(FeatureMetrics, FullWidthFoldIsMeasuredFromItsStripsAlongTheFold)
@@ -281,7 +258,7 @@ TEST(FeatureMetrics, FullWidthFoldIsMeasuredFromItsStripsAlongTheFold)
   // sag across the strips), they let a quadric's curvature across the gap run away under the
   // fold. The default base (linear along the axis under each point) must give the plane's
   // height on a stretched and tilted sheet.
-  Labelled sheet = FoldSheet();
+  Labelled sheet = LabelledFoldSheet();
   const Eigen::Matrix3d tilt = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix();
   for (Eigen::Index i = 0; i < sheet.Mesh.NumberOfPoints(); ++i)
   {
@@ -299,8 +276,8 @@ TEST(FeatureMetrics, FullWidthFoldIsMeasuredFromItsStripsAlongTheFold)
   Report("full-width fold, sagging strips: plane-base height, mm", byPlane.Height);
   EXPECT_EQ(byDefault.Base, BaseFit::LocalAlongFeature);
   EXPECT_EQ(byPlane.Base, BaseFit::Plane);
-  EXPECT_NEAR(byDefault.Height, 0.3 * FoldHeight, 0.05 * 0.3 * FoldHeight);
-  EXPECT_NEAR(byPlane.Height, 0.3 * FoldHeight, 0.05 * 0.3 * FoldHeight);
+  EXPECT_NEAR(byDefault.Height, 0.3 * FoldSheetHeight, 0.05 * 0.3 * FoldSheetHeight);
+  EXPECT_NEAR(byPlane.Height, 0.3 * FoldSheetHeight, 0.05 * 0.3 * FoldSheetHeight);
   // A polyp's ring surrounds it: the quadric stays.
   EXPECT_EQ(Measure(PolypDisc(), Options(1.0)).Features[0].After.Base, BaseFit::Quadric);
 
@@ -308,7 +285,7 @@ TEST(FeatureMetrics, FullWidthFoldIsMeasuredFromItsStripsAlongTheFold)
   // edges; a stretched CT sheet bows so): the fold is still 4 mm above the wall beside it
   // everywhere. A plane fitted to the whole ring puts the base at the ring's mean height and
   // the fold's ends 1.3 mm higher than they are; the local base follows the bow.
-  Labelled bowed = FoldSheet();
+  Labelled bowed = LabelledFoldSheet();
   for (Eigen::Index i = 0; i < bowed.Mesh.NumberOfPoints(); ++i)
   {
     bowed.Mesh.Points(i, 2) += 2.0 * (1.0 - std::cos(Pi * bowed.Mesh.Points(i, 1) / 20.0));
@@ -320,17 +297,17 @@ TEST(FeatureMetrics, FullWidthFoldIsMeasuredFromItsStripsAlongTheFold)
   Report("full-width fold, bowed sheet: default-base height, mm", local.Features[0].After.Height);
   Report("full-width fold, bowed sheet: plane-base height, mm", bowedByPlane.Height);
   EXPECT_EQ(local.Features[0].After.Base, BaseFit::LocalAlongFeature);
-  EXPECT_NEAR(local.Features[0].After.Height, FoldHeight, 0.01 * FoldHeight);
-  EXPECT_GT(bowedByPlane.Height, 1.2 * FoldHeight);
+  EXPECT_NEAR(local.Features[0].After.Height, FoldSheetHeight, 0.01 * FoldSheetHeight);
+  EXPECT_GT(bowedByPlane.Height, 1.2 * FoldSheetHeight);
   // Every crest point, at any y, stands the fold's height above the base under it (along the
   // base's normal there, so by the cosine of the bow's slope less at the edges).
   for (Eigen::Index i = 0; i < bowed.Mesh.NumberOfPoints(); ++i)
   {
-    if (std::abs(bowed.Mesh.Points(i, 0) - (FoldStart + 0.5 * FoldWidth)) < 1e-9)
+    if (std::abs(bowed.Mesh.Points(i, 0) - (FoldSheetStart + 0.5 * FoldSheetWidth)) < 1e-9)
     {
       const double slope = 2.0 * Pi / 20.0 * std::sin(Pi * bowed.Mesh.Points(i, 1) / 20.0);
-      ASSERT_NEAR(
-        local.PointHeight[i], FoldHeight / std::sqrt(1.0 + slope * slope), 0.02 * FoldHeight)
+      ASSERT_NEAR(local.PointHeight[i], FoldSheetHeight / std::sqrt(1.0 + slope * slope),
+        0.02 * FoldSheetHeight)
         << "crest point at y = " << bowed.Mesh.Points(i, 1);
     }
   }
@@ -374,7 +351,7 @@ TEST(FeatureMetrics, FoldCarryingAPolypKeepsItsCrestCurvatureWhenStretched)
 TEST(FeatureMetrics, BeforeAfterChangePercent)
 {
   // After: the fold flattened to 30 % of its height and the sheet stretched by 1.2 along x.
-  const Labelled before = FoldSheet();
+  const Labelled before = LabelledFoldSheet();
   Labelled after = before;
   after.Mesh.Points.col(0) *= 1.2;
   after.Mesh.Points.col(2) *= 0.3;
@@ -385,14 +362,15 @@ TEST(FeatureMetrics, BeforeAfterChangePercent)
   const double expectedCurvatureChange = 100.0 * (0.3 / (1.2 * 1.2) - 1.0); // h (pi / w)^2
   Report("fold height change % (expected -70)", fold.ChangePercent.Height);
   Report("fold curvature change % (expected -79.17)", fold.ChangePercent.MaximumCurvature);
-  EXPECT_NEAR(fold.Before.Height, FoldHeight, 1e-9);
-  EXPECT_NEAR(fold.After.Height, 0.3 * FoldHeight, 1e-9);
+  EXPECT_NEAR(fold.Before.Height, FoldSheetHeight, 1e-9);
+  EXPECT_NEAR(fold.After.Height, 0.3 * FoldSheetHeight, 1e-9);
   EXPECT_NEAR(fold.ChangePercent.Height, -70.0, 1e-6);
   EXPECT_NEAR(fold.ChangePercent.MaximumCurvature, expectedCurvatureChange, 0.5);
   EXPECT_NEAR(fold.ChangePercent.WidthAlongAxis, 20.0, 1e-6);
   EXPECT_NEAR(fold.ChangePercent.WidthAcrossAxis, 0.0, 1e-6);
   EXPECT_NEAR(fold.ChangePercent.Diameter,
-    100.0 * (std::hypot(1.2 * FoldWidth, 20.0) / std::hypot(FoldWidth, 20.0) - 1.0), 1e-6);
+    100.0 * (std::hypot(1.2 * FoldSheetWidth, 20.0) / std::hypot(FoldSheetWidth, 20.0) - 1.0),
+    1e-6);
   EXPECT_NEAR(fold.ChangePercent.MaximumCurvature,
     100.0 * (fold.After.MaximumCurvature - fold.Before.MaximumCurvature) /
       fold.Before.MaximumCurvature,
@@ -427,7 +405,7 @@ TEST(FeatureMetrics, DetectorFindsSyntheticFoldAndPolyp)
       const double rho2 = (x - capX) * (x - capX) + y * y;
       const double cap =
         rho2 < capBase * capBase ? std::sqrt(capRadius * capRadius - rho2) - capDepth : 0.0;
-      return HalfSineFold(x, FoldStart, FoldWidth, FoldHeight) + cap;
+      return HalfSineFold(x, FoldSheetStart, FoldSheetWidth, FoldSheetHeight) + cap;
     });
   SurfaceCurvatureOptions curvatureOptions;
   curvatureOptions.Radius = 1.0;
@@ -443,7 +421,7 @@ TEST(FeatureMetrics, DetectorFindsSyntheticFoldAndPolyp)
     if (found.FeatureId[i] == 1)
     {
       ASSERT_EQ(found.FeatureType[i], FoldType);
-      ASSERT_TRUE(x > FoldStart && x < FoldStart + FoldWidth)
+      ASSERT_TRUE(x > FoldSheetStart && x < FoldSheetStart + FoldSheetWidth)
         << "fold point off the fold at x = " << x;
       ++foldFound;
     }
@@ -481,22 +459,23 @@ TEST(FeatureMetrics, DetectorFindsSyntheticFoldAndPolyp)
   const FeatureMetricsResult r =
     ComputeFeatureMetrics(mesh, nullptr, found.FeatureId, found.FeatureType, options, &curvature);
   ASSERT_EQ(r.Features.size(), 2u);
-  Report("detected fold height / h, undilated", r.Features[0].After.Height / FoldHeight);
-  EXPECT_LT(r.Features[0].After.Height, 0.8 * FoldHeight);
+  Report("detected fold height / h, undilated", r.Features[0].After.Height / FoldSheetHeight);
+  EXPECT_LT(r.Features[0].After.Height, 0.8 * FoldSheetHeight);
   EXPECT_NEAR(r.Features[1].After.MaximumCurvature, 1.0 / capRadius, 0.03 / capRadius);
   FeatureDetectionOptions dilate;
-  dilate.FoldDilation = 0.25 * FoldWidth;
+  dilate.FoldDilation = 0.25 * FoldSheetWidth;
   const DetectedFeatures grown = DetectFeatures(mesh, curvature, dilate);
   ASSERT_EQ(grown.NumberOfFolds, 1);
   ASSERT_EQ(grown.NumberOfPolyps, 1);
   EXPECT_EQ((grown.FeatureId.array() == 2).count(), polypFound) << "polyps were not dilated";
   const FeatureMetricsResult whole =
     ComputeFeatureMetrics(mesh, nullptr, grown.FeatureId, grown.FeatureType, options, &curvature);
-  Report("detected fold height / h, dilated by w/4", whole.Features[0].After.Height / FoldHeight);
-  EXPECT_NEAR(whole.Features[0].After.Height, FoldHeight, 0.01 * FoldHeight);
+  Report(
+    "detected fold height / h, dilated by w/4", whole.Features[0].After.Height / FoldSheetHeight);
+  EXPECT_NEAR(whole.Features[0].After.Height, FoldSheetHeight, 0.01 * FoldSheetHeight);
   EXPECT_NEAR(whole.Features[0].After.MaximumCurvature,
-    FoldHeight * Pi * Pi / (FoldWidth * FoldWidth),
-    0.03 * FoldHeight * Pi * Pi / (FoldWidth * FoldWidth));
+    FoldSheetHeight * Pi * Pi / (FoldSheetWidth * FoldSheetWidth),
+    0.03 * FoldSheetHeight * Pi * Pi / (FoldSheetWidth * FoldSheetWidth));
 
   // Orientation: with flipped triangles nothing bulges towards the normals until told so.
   const TriangleMesh flipped = FlipTriangles(mesh);
@@ -540,7 +519,7 @@ TEST(FeatureMetrics, DetectorOnThePaperPhantomFindsBothPolyps)
 
 TEST(FeatureMetrics, BadInputReportsProblemAndFix)
 {
-  const Labelled s = FoldSheet();
+  const Labelled s = LabelledFoldSheet();
   const FeatureMetricsOptions options = Options(1.5);
   auto measure = [&](const TriangleMesh& mesh, const TriangleMesh* reference,
                    const Eigen::VectorXi& ids, const Eigen::VectorXi& types,

@@ -2,6 +2,7 @@
 #include "SurfaceCurvature.h"
 
 #include "CurvatureTestMeshes.h"
+#include "TestHelpers.h"
 
 #include <gtest/gtest.h>
 
@@ -14,6 +15,7 @@
 
 using namespace foldremoval;
 using namespace foldremoval::testmeshes;
+using namespace foldremoval::testhelpers;
 
 namespace
 {
@@ -41,29 +43,10 @@ double WorstRelativeError(const Eigen::VectorXd& values, double expected, Select
   return worst;
 }
 
-void Report(const std::string& what, double value)
+/// The message ComputeSurfaceCurvature throws for mesh and options, or "".
+std::string CurvatureError(const TriangleMesh& mesh, const SurfaceCurvatureOptions& options)
 {
-  std::cout << "[ measured ] " << what << " = " << value << std::endl;
-}
-
-std::string ThrownMessage(const TriangleMesh& mesh, const SurfaceCurvatureOptions& options)
-{
-  try
-  {
-    ComputeSurfaceCurvature(mesh, options);
-  }
-  catch (const std::invalid_argument& error)
-  {
-    return error.what();
-  }
-  return "";
-}
-
-/// The half-sine fold sheet: [-20, 20] x [-10, 10] mm, spacing 0.25 mm, h = 4, w = 16, x0 = -8.
-TriangleMesh FoldSheet()
-{
-  return HeightField(
-    -20, 20, -10, 10, 161, 81, [](double x, double) { return HalfSineFold(x, -8.0, 16.0, 4.0); });
+  return ThrownMessage([&] { ComputeSurfaceCurvature(mesh, options); });
 }
 
 } // namespace
@@ -340,31 +323,31 @@ TEST(SurfaceCurvature, TooFewNeighboursAreReportedNotThrown)
 TEST(SurfaceCurvature, BadInputThrowsWithProblemAndFix)
 {
   SurfaceCurvatureOptions options;
-  EXPECT_NE(ThrownMessage(TriangleMesh(), options).find("no triangles"), std::string::npos);
+  EXPECT_NE(CurvatureError(TriangleMesh(), options).find("no triangles"), std::string::npos);
 
   TriangleMesh nan = Icosphere(1.0, 1);
   nan.Points(3, 1) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_NE(ThrownMessage(nan, options).find("NaN"), std::string::npos);
+  EXPECT_NE(CurvatureError(nan, options).find("NaN"), std::string::npos);
 
   TriangleMesh outOfRange = Icosphere(1.0, 1);
   outOfRange.Triangles(0, 0) = 1000;
-  EXPECT_NE(ThrownMessage(outOfRange, options).find("outside"), std::string::npos);
+  EXPECT_NE(CurvatureError(outOfRange, options).find("outside"), std::string::npos);
 
   const TriangleMesh sphere = Icosphere(1.0, 1);
   for (const double bad : { 0.0, -1.0, std::numeric_limits<double>::quiet_NaN() })
   {
     options.Radius = bad;
-    EXPECT_NE(ThrownMessage(sphere, options).find("positive radius"), std::string::npos);
+    EXPECT_NE(CurvatureError(sphere, options).find("positive radius"), std::string::npos);
   }
   options.Radius = 1.0;
   for (const int bad : { 1, 5 })
   {
     options.FitDegree = bad;
-    EXPECT_NE(ThrownMessage(sphere, options).find("use 2, 3 or 4"), std::string::npos);
+    EXPECT_NE(CurvatureError(sphere, options).find("use 2, 3 or 4"), std::string::npos);
   }
   options.FitDegree = 3;
   options.BoundaryFitDegree = 0;
-  EXPECT_NE(ThrownMessage(sphere, options).find("use 2, 3 or 4"), std::string::npos);
+  EXPECT_NE(CurvatureError(sphere, options).find("use 2, 3 or 4"), std::string::npos);
 }
 
 TEST(SurfaceCurvature, ProgressIsReportedAndAbortStops)

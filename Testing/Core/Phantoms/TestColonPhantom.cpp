@@ -1,5 +1,6 @@
 #include "ColonPhantom.h"
 #include "SanitizerBuild.h"
+#include "TestHelpers.h"
 
 #include <gtest/gtest.h>
 
@@ -13,6 +14,7 @@
 #include <vector>
 
 using namespace foldremoval;
+using foldremoval::testhelpers::ExpectInvalidArgument;
 
 namespace
 {
@@ -201,21 +203,6 @@ Moments Statistics(const std::vector<double>& v, double sigma)
   m.Within1 /= v.size();
   m.Within2 /= v.size();
   return m;
-}
-
-/// Expects that spec is rejected with a message containing fragment.
-void ExpectInvalid(const ColonPhantomSpec& spec, const std::string& fragment)
-{
-  try
-  {
-    ColonPhantom phantom(spec);
-    ADD_FAILURE() << "no error for a spec that should give one mentioning \"" << fragment << "\"";
-  }
-  catch (const std::invalid_argument& e)
-  {
-    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos)
-      << "message \"" << e.what() << "\" does not mention \"" << fragment << "\"";
-  }
 }
 
 } // namespace
@@ -1217,7 +1204,7 @@ TEST(ColonPhantom, InvalidSpecsThrow)
     ColonPhantomSpec spec = good;
     c.Change(spec);
     SCOPED_TRACE(c.Fragment);
-    ExpectInvalid(spec, c.Fragment);
+    ExpectInvalidArgument([&] { ColonPhantom phantom(spec); }, c.Fragment);
   }
 
   // The layout rejects what does not fit.

@@ -1,5 +1,6 @@
 #include "FoldPhantom.h"
 #include "SanitizerBuild.h"
+#include "TestHelpers.h"
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -16,6 +17,7 @@
 #include <string>
 
 using namespace foldremoval;
+using foldremoval::testhelpers::ExpectInvalidArgument;
 
 namespace
 {
@@ -452,19 +454,10 @@ TEST(FoldPhantom, DefaultPresetIsFast)
 
 namespace
 {
+/// Expects that spec is rejected with a message containing fragment.
 void ExpectRejected(const FoldPhantomSpec& spec, const std::string& fragment)
 {
-  try
-  {
-    GenerateFoldPhantom(spec);
-    ADD_FAILURE() << "accepted a spec that should fail with \"" << fragment << "\"";
-  }
-  catch (const std::invalid_argument& error)
-  {
-    const std::string message = error.what();
-    EXPECT_NE(message.find(fragment), std::string::npos)
-      << "message \"" << message << "\" lacks \"" << fragment << "\"";
-  }
+  ExpectInvalidArgument([&] { GenerateFoldPhantom(spec); }, fragment);
 }
 }
 
