@@ -12,8 +12,10 @@ set(classes
 
 vtk_module_add_module(FoldRemoval::Filters
   CLASSES ${classes}
-  SOURCES Common/FoldRemovalPolyDataMesh.cxx Common/FoldRemovalParallel.cxx
-  PRIVATE_HEADERS Common/FoldRemovalPolyDataMesh.h Common/FoldRemovalParallel.h)
+  SOURCES Common/FoldRemovalAlgorithm.cxx Common/FoldRemovalParallel.cxx
+          Common/FoldRemovalPolyDataMesh.cxx
+  PRIVATE_HEADERS Common/FoldRemovalAlgorithm.h Common/FoldRemovalParallel.h
+                  Common/FoldRemovalPolyDataMesh.h)
 foreach (stage IN ITEMS Common LumenSurface Centerline Flatten Stretch Metrics Phantoms)
   vtk_module_include(FoldRemoval::Filters PUBLIC
     "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${stage}>")

@@ -2,13 +2,17 @@
 
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
+#include "vtkDoubleArray.h"
 #include "vtkIdTypeArray.h"
 #include "vtkNew.h"
+#include "vtkPointData.h"
 #include "vtkPoints.h"
 #include "vtkPolyData.h"
 #include "vtkSmartPointer.h"
 
 #include <cmath>
+#include <limits>
+#include <sstream>
 
 namespace foldremoval
 {
@@ -58,6 +62,37 @@ PolyDataCopyReport CopyTriangles(vtkPolyData* surface, TriangleMesh& mesh)
   return report;
 }
 
+bool ToTriangleMesh(vtkPolyData* surface, const SurfaceWording& wording, TriangleMesh& mesh,
+  PolyDataCopyReport& copied, std::string& problem)
+{
+  std::ostringstream msg;
+  const vtkIdType numberOfPoints = surface->GetNumberOfPoints();
+  if (surface->GetNumberOfStrips() > 0)
+  {
+    msg << wording.Subject << " has " << surface->GetNumberOfStrips() << " triangle strips, which "
+        << wording.Filter << " does not take; apply Triangulate to it first.";
+    problem = msg.str();
+    return false;
+  }
+  if (numberOfPoints == 0 || surface->GetNumberOfPolys() == 0)
+  {
+    msg << wording.EmptySubject << " is empty (" << numberOfPoints << " points, "
+        << surface->GetNumberOfPolys() << " polygons); connect a triangulated surface (e.g. "
+        << wording.Examples << ").";
+    problem = msg.str();
+    return false;
+  }
+  if (numberOfPoints > std::numeric_limits<int>::max())
+  {
+    msg << wording.Subject << " has " << numberOfPoints << " points, more than " << wording.Filter
+        << " can index; decimate it first.";
+    problem = msg.str();
+    return false;
+  }
+  copied = CopyTriangles(surface, mesh);
+  return true;
+}
+
 void SetTriangles(const TriangleMesh& mesh, vtkPolyData* output)
 {
   const vtkIdType np = mesh.NumberOfPoints();
@@ -85,6 +120,55 @@ void SetTriangles(const TriangleMesh& mesh, vtkPolyData* output)
   triangles->SetData(offsets, connectivity);
   output->SetPoints(points);
   output->SetPolys(triangles);
+}
+
+void SetCenterline(const std::vector<Eigen::Vector3d>& points, const std::vector<Frame>& frames,
+  const std::vector<double>& arcLength, const std::vector<double>& radius, vtkPolyData* output)
+{
+  const vtkIdType n = static_cast<vtkIdType>(points.size());
+  vtkNew<vtkPoints> coordinates;
+  coordinates->SetDataTypeToDouble();
+  coordinates->SetNumberOfPoints(n);
+  vtkNew<vtkDoubleArray> arcLengths, radii, tangent, normal, binormal;
+  arcLengths->SetName("ArcLength");
+  radii->SetName("Radius");
+  tangent->SetName("Tangent");
+  normal->SetName("Normal");
+  binormal->SetName("Binormal");
+  arcLengths->SetNumberOfTuples(n);
+  radii->SetNumberOfTuples(n);
+  for (vtkDoubleArray* frame : { tangent.Get(), normal.Get(), binormal.Get() })
+  {
+    frame->SetNumberOfComponents(3);
+    frame->SetNumberOfTuples(n);
+  }
+  vtkNew<vtkIdTypeArray> connectivity, offsets;
+  connectivity->SetNumberOfTuples(n);
+  offsets->SetNumberOfTuples(2);
+  for (vtkIdType k = 0; k < n; ++k)
+  {
+    const Eigen::Vector3d& p = points[k];
+    const Frame& f = frames[k];
+    coordinates->SetPoint(k, p.x(), p.y(), p.z());
+    arcLengths->SetValue(k, arcLength[k]);
+    radii->SetValue(k, radius[k]);
+    tangent->SetTuple3(k, f.Tangent.x(), f.Tangent.y(), f.Tangent.z());
+    normal->SetTuple3(k, f.Normal.x(), f.Normal.y(), f.Normal.z());
+    binormal->SetTuple3(k, f.Binormal.x(), f.Binormal.y(), f.Binormal.z());
+    connectivity->SetValue(k, k);
+  }
+  offsets->SetValue(0, 0);
+  offsets->SetValue(1, n);
+  vtkNew<vtkCellArray> lines;
+  lines->SetData(offsets, connectivity);
+  output->SetPoints(coordinates);
+  output->SetLines(lines);
+  vtkPointData* pd = output->GetPointData();
+  pd->AddArray(arcLengths);
+  pd->AddArray(radii);
+  pd->AddArray(tangent);
+  pd->AddArray(normal);
+  pd->AddArray(binormal);
 }
 
 } // namespace foldremoval
