@@ -1,11 +1,10 @@
 #include "vtkColonLumenSurface.h"
 
 #include "EdgeCollapse.h"
+#include "FoldRemovalAlgorithm.h"
 #include "FoldRemovalPolyDataMesh.h"
 #include "VoxelComponents.h"
 
-#include "vtkCallbackCommand.h"
-#include "vtkCommand.h"
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
@@ -13,7 +12,6 @@
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
-#include "vtkIntArray.h"
 #include "vtkMatrix3x3.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
@@ -24,7 +22,6 @@
 #include "vtkReverseSense.h"
 #include "vtkSMPTools.h"
 #include "vtkSmartPointer.h"
-#include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkTriangleMeshPointNormals.h"
 #include "vtkWindowedSincPolyDataFilter.h"
 
@@ -32,7 +29,6 @@
 #include <array>
 #include <cmath>
 #include <optional>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -49,53 +45,6 @@ constexpr double SmoothEnd = 0.8;
 constexpr double DecimateEnd = 0.88;
 constexpr double CollapseEnd = 0.9;
 constexpr double NormalsEnd = 0.93;
-
-/// Forwards an inner filter's progress into [Begin, End] of the outer filter's progress and
-/// passes an abort of the outer filter on to the inner one.
-class StageProgress
-{
-public:
-  StageProgress(vtkAlgorithm* outer, vtkAlgorithm* inner, double begin, double end)
-    : Outer(outer)
-    , Inner(inner)
-    , Begin(begin)
-    , End(end)
-  {
-    this->Callback->SetCallback(&StageProgress::Forward);
-    this->Callback->SetClientData(this);
-    this->Tag = inner->AddObserver(vtkCommand::ProgressEvent, this->Callback);
-  }
-  ~StageProgress() { this->Inner->RemoveObserver(this->Tag); }
-  StageProgress(const StageProgress&) = delete;
-  void operator=(const StageProgress&) = delete;
-
-private:
-  static void Forward(vtkObject* caller, unsigned long, void* clientData, void* callData)
-  {
-    auto* self = static_cast<StageProgress*>(clientData);
-    // Threaded filters may report out of order: keep the bar moving forward.
-    self->Fraction = std::max(self->Fraction, callData ? *static_cast<double*>(callData) : 0.0);
-    self->Outer->UpdateProgress(self->Begin + (self->End - self->Begin) * self->Fraction);
-    if (self->Outer->GetAbortExecute())
-    {
-      static_cast<vtkAlgorithm*>(caller)->SetAbortExecute(1);
-    }
-  }
-
-  vtkAlgorithm* Outer;
-  vtkAlgorithm* Inner;
-  double Begin, End;
-  double Fraction = 0.0;
-  unsigned long Tag = 0;
-  vtkNew<vtkCallbackCommand> Callback;
-};
-
-std::string DescribeVector(const double* v)
-{
-  std::ostringstream text;
-  text << "(" << v[0] << ", " << v[1] << ", " << v[2] << ")";
-  return text.str();
-}
 
 /// Values of the contouring field: air stays below the isovalue and tissue above it by at
 /// least Margin, so that no vertex of the isosurface falls onto a voxel.
@@ -190,158 +139,120 @@ bool IsIntegerType(int dataType)
 {
   return dataType != VTK_FLOAT && dataType != VTK_DOUBLE;
 }
-} // namespace
 
-//------------------------------------------------------------------------------
-vtkColonLumenSurface::vtkColonLumenSurface()
+/// How a step of RequestData ended: go on, stop with an empty output (aborted), or stop after
+/// an error (already reported).
+enum class StepResult
 {
-  this->SetInputArrayToProcess(
-    0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, vtkDataSetAttributes::SCALARS);
+  Done,
+  Aborted,
+  Failed
+};
+
+/// RequestData's return value when a step stops it: 1 after an abort, 0 after an error.
+int Stopped(StepResult result)
+{
+  return result == StepResult::Failed ? 0 : 1;
 }
 
 //------------------------------------------------------------------------------
-int vtkColonLumenSurface::FillInputPortInformation(int, vtkInformation* info)
+/**
+ * The input as a volume of at least 2 x 2 x 2 voxels, or null after an error that names the
+ * fix (a surface or an empty or flat image given).
+ */
+vtkImageData* CheckVolume(vtkColonLumenSurface* self, vtkDataObject* inputObject)
 {
-  // Any data set is accepted so that a wrong input type gets an error that names the fix.
-  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkDataSet");
-  return 1;
-}
-
-//------------------------------------------------------------------------------
-int vtkColonLumenSurface::RequestUpdateExtent(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
-{
-  // The components are global: piece 0 asks for the whole volume (never a part of it) and
-  // makes the whole surface; the other pieces of a parallel run ask for none of it, so that
-  // the volume is read or generated once.
-  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
-  vtkInformation* outInfo = outputVector->GetInformationObject(0);
-  const bool firstPiece = !outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER()) ||
-    outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER()) == 0;
-  if (inInfo && inInfo->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
-  {
-    static const int nothing[6] = { 0, -1, 0, -1, 0, -1 };
-    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(),
-      firstPiece ? inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()) : nothing, 6);
-    inInfo->Set(vtkStreamingDemandDrivenPipeline::EXACT_EXTENT(), 1);
-    // A producer that makes sub-extents (image readers, the Colon CT Phantom) would turn a
-    // piece request into a part of the volume: piece 0 asks for piece 0 of 1 (the whole
-    // volume), the others for the empty extent alone.
-    if (firstPiece)
-    {
-      inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), 0);
-      inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES(), 1);
-    }
-    else
-    {
-      inInfo->Remove(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER());
-      inInfo->Remove(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES());
-    }
-  }
-  return 1;
-}
-
-//------------------------------------------------------------------------------
-int vtkColonLumenSurface::RequestData(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
-{
-  vtkPolyData* output = vtkPolyData::GetData(outputVector, 0);
-  vtkInformation* outInfo = outputVector->GetInformationObject(0);
-  if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER()) &&
-    outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER()) > 0)
-  {
-    return 1; // the first process makes the whole surface
-  }
-
-  vtkDataObject* inputObject = vtkDataObject::GetData(inputVector[0], 0);
   vtkImageData* input = vtkImageData::SafeDownCast(inputObject);
   if (!input)
   {
-    vtkErrorMacro("The input is a " << (inputObject ? inputObject->GetClassName() : "null object")
-                                    << ", not a volume (vtkImageData). Apply Colon Lumen "
-                                       "Surface to a CT volume (the Colon CT Phantom, an image "
-                                       "or DICOM reader), or resample the data with Resample "
-                                       "To Image first.");
-    return 0;
+    vtkErrorWithObjectMacro(self,
+      "The input is a " << (inputObject ? inputObject->GetClassName() : "null object")
+                        << ", not a volume (vtkImageData). Apply Colon Lumen "
+                           "Surface to a CT volume (the Colon CT Phantom, an image "
+                           "or DICOM reader), or resample the data with Resample "
+                           "To Image first.");
+    return nullptr;
   }
-
-  int dimensions[3];
-  input->GetDimensions(dimensions);
-  const std::array<int, 3> dims{ { dimensions[0], dimensions[1], dimensions[2] } };
+  int dims[3];
+  input->GetDimensions(dims);
   if (input->GetNumberOfPoints() == 0 || dims[0] < 2 || dims[1] < 2 || dims[2] < 2)
   {
     int extent[6];
     input->GetExtent(extent);
-    vtkErrorMacro("The input volume is empty or flat (extent "
-      << extent[0] << " " << extent[1] << " " << extent[2] << " " << extent[3] << " " << extent[4]
-      << " " << extent[5]
-      << "): the lumen surface needs at least 2 voxels along each axis. Give a 3-D volume.");
-    return 0;
+    vtkErrorWithObjectMacro(self,
+      "The input volume is empty or flat (extent "
+        << extent[0] << " " << extent[1] << " " << extent[2] << " " << extent[3] << " " << extent[4]
+        << " " << extent[5]
+        << "): the lumen surface needs at least 2 voxels along each axis. Give a 3-D volume.");
+    return nullptr;
   }
+  return input;
+} // CheckVolume
 
-  int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
-  vtkDataArray* scalars = this->GetInputArrayToProcess(0, inputVector, association);
-  vtkInformation* arrayInfo = this->GetInputArrayInformation(0);
-  const char* name = arrayInfo && arrayInfo->Has(vtkDataObject::FIELD_NAME())
-    ? arrayInfo->Get(vtkDataObject::FIELD_NAME())
-    : nullptr;
-  if (!scalars && (!name || !*name))
-  {
-    // No array chosen (e.g. a proxy made before its input was updated): the active scalars.
-    scalars = input->GetPointData()->GetScalars();
-    association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
-    name = nullptr;
-  }
+//------------------------------------------------------------------------------
+/**
+ * The chosen array, if it is a one-component point array with a value per voxel; otherwise
+ * null after an error that names the fix.
+ */
+vtkDataArray* CheckScalars(
+  vtkColonLumenSurface* self, vtkImageData* input, const foldremoval::VolumeScalars& chosen)
+{
+  vtkDataArray* scalars = chosen.Array;
+  const char* name = chosen.Name;
   if (!scalars)
   {
-    vtkErrorMacro("No scalars to contour: the input volume has "
-      << (name ? std::string("no point array named '") + name + "'"
-               : std::string("no point scalars"))
-      << " (it has " << input->GetPointData()->GetNumberOfArrays()
-      << " point arrays). Select the volume's point array of Hounsfield units as Scalars.");
-    return 0;
+    vtkErrorWithObjectMacro(self,
+      "No scalars to contour: the input volume has "
+        << (name ? std::string("no point array named '") + name + "'"
+                 : std::string("no point scalars"))
+        << " (it has " << input->GetPointData()->GetNumberOfArrays()
+        << " point arrays). Select the volume's point array of Hounsfield units as Scalars.");
+    return nullptr;
   }
-  if (association != vtkDataObject::FIELD_ASSOCIATION_POINTS)
+  if (chosen.Association != vtkDataObject::FIELD_ASSOCIATION_POINTS)
   {
-    vtkErrorMacro("The selected array '" << (scalars->GetName() ? scalars->GetName() : "")
-                                         << "' holds cell data; select a point array of "
-                                            "Hounsfield units, or apply Cell Data to Point "
-                                            "Data first.");
-    return 0;
+    vtkErrorWithObjectMacro(self,
+      "The selected array '" << (scalars->GetName() ? scalars->GetName() : "")
+                             << "' holds cell data; select a point array of "
+                                "Hounsfield units, or apply Cell Data to Point "
+                                "Data first.");
+    return nullptr;
   }
   if (scalars->GetNumberOfComponents() != 1)
   {
-    vtkErrorMacro("The selected array '"
-      << (scalars->GetName() ? scalars->GetName() : "") << "' has "
-      << scalars->GetNumberOfComponents()
-      << " components; Colon Lumen Surface contours one value per voxel: select a "
-         "one-component array of Hounsfield units, or extract one component first (Calculator).");
-    return 0;
+    vtkErrorWithObjectMacro(self,
+      "The selected array '"
+        << (scalars->GetName() ? scalars->GetName() : "") << "' has "
+        << scalars->GetNumberOfComponents()
+        << " components; Colon Lumen Surface contours one value per voxel: select a "
+           "one-component array of Hounsfield units, or extract one component first "
+           "(Calculator).");
+    return nullptr;
   }
   if (scalars->GetNumberOfTuples() != input->GetNumberOfPoints())
   {
-    vtkErrorMacro("The selected array has " << scalars->GetNumberOfTuples() << " values for "
-                                            << input->GetNumberOfPoints()
-                                            << " voxels; give one value per voxel.");
-    return 0;
+    vtkErrorWithObjectMacro(self,
+      "The selected array has " << scalars->GetNumberOfTuples() << " values for "
+                                << input->GetNumberOfPoints()
+                                << " voxels; give one value per voxel.");
+    return nullptr;
   }
+  return scalars;
+} // CheckScalars
 
-  // Arrays in another memory layout are converted once; the usual ones are read in place.
-  vtkSmartPointer<vtkDataArray> values = scalars;
-  if (!scalars->HasStandardMemoryLayout())
-  {
-    values = vtkSmartPointer<vtkFloatArray>::New();
-    values->DeepCopy(scalars);
-  }
-
-  // 1. Air components.
-  foldremoval::VoxelComponents components;
+//------------------------------------------------------------------------------
+/**
+ * Step 1: labels the face-connected components of the air (values below the isovalue) and
+ * makes sure the volume holds both air and tissue there. `range` gets the finite range of
+ * the values, which sets the contouring field's margin.
+ */
+StepResult LabelAir(vtkColonLumenSurface* self, vtkDataArray* values,
+  const std::array<int, 3>& dims, double isoValue, foldremoval::VoxelComponents& components,
+  double range[2])
+{
   components.SetNumberOfThreads(vtkSMPTools::GetEstimatedNumberOfThreads());
-  const auto progress = [this](double fraction)
-  {
-    this->UpdateProgress(LabelEnd * fraction);
-    return !this->GetAbortExecute();
-  };
+  const auto progress =
+    foldremoval::CoreProgress(self, 0.0, LabelEnd, foldremoval::AbortTest::Flag);
   bool labelled = false;
   try
   {
@@ -349,50 +260,64 @@ int vtkColonLumenSurface::RequestData(
     {
       vtkTemplateMacro(
         labelled = components.LabelBelow(
-          static_cast<const VTK_TT*>(values->GetVoidPointer(0)), dims, this->IsoValue, progress));
+          static_cast<const VTK_TT*>(values->GetVoidPointer(0)), dims, isoValue, progress));
       default:
-        vtkErrorMacro("The selected array's type " << values->GetDataTypeAsString()
-                                                   << " is not numeric; select an array of "
-                                                      "Hounsfield units.");
-        return 0;
+        vtkErrorWithObjectMacro(self,
+          "The selected array's type " << values->GetDataTypeAsString()
+                                       << " is not numeric; select an array of "
+                                          "Hounsfield units.");
+        return StepResult::Failed;
     }
   }
   catch (const std::exception& error)
   {
-    vtkErrorMacro(<< error.what());
-    return 0;
+    vtkErrorWithObjectMacro(self, << error.what());
+    return StepResult::Failed;
   }
   if (!labelled)
   {
-    return 1; // aborted
+    return StepResult::Aborted;
   }
-  double range[2];
   values->GetFiniteRange(range, 0);
-  const vtkIdType voxels = input->GetNumberOfPoints();
+  const vtkIdType voxels = values->GetNumberOfTuples();
   if (components.NumberOfVoxelsBelow() == 0)
   {
-    vtkErrorMacro("No air at IsoValue " << this->IsoValue << ": no voxel is below it (the values"
-                                        << " range from " << range[0] << " to " << range[1]
-                                        << "). Raise the IsoValue, or select the array in "
-                                           "Hounsfield units (rescale slope and intercept "
-                                           "applied).");
-    return 0;
+    vtkErrorWithObjectMacro(self,
+      "No air at IsoValue " << isoValue << ": no voxel is below it (the values"
+                            << " range from " << range[0] << " to " << range[1]
+                            << "). Raise the IsoValue, or select the array in "
+                               "Hounsfield units (rescale slope and intercept "
+                               "applied).");
+    return StepResult::Failed;
   }
   if (components.NumberOfVoxelsBelow() == voxels)
   {
-    vtkErrorMacro("No tissue at IsoValue " << this->IsoValue << ": every voxel is below it (the "
-                                           << "values range from " << range[0] << " to " << range[1]
-                                           << "). Lower the IsoValue, or select the array in "
-                                              "Hounsfield units.");
-    return 0;
+    vtkErrorWithObjectMacro(self,
+      "No tissue at IsoValue " << isoValue << ": every voxel is below it (the "
+                               << "values range from " << range[0] << " to " << range[1]
+                               << "). Lower the IsoValue, or select the array in "
+                                  "Hounsfield units.");
+    return StepResult::Failed;
   }
+  return StepResult::Done;
+} // LabelAir
 
-  // 2. Which component is the lumen (the rule shared with the centerline, VoxelComponents.h).
+//------------------------------------------------------------------------------
+/**
+ * Step 2: which component is the lumen, by the rule the centerline shares
+ * (foldremoval::SelectLumenComponent): the one holding the voxel nearest to `seedPoint`
+ * (world mm; null: no seed), else the largest one away from the volume's edges. -1 after
+ * an error (a seed outside the volume or in tissue, no component away from the edges).
+ */
+int SelectLumen(vtkColonLumenSurface* self, vtkImageData* input, vtkDataArray* scalars,
+  const foldremoval::VoxelComponents& components, const std::array<int, 3>& dims,
+  const double* seedPoint, double isoValue)
+{
   std::optional<foldremoval::LumenSeed> seed;
-  if (this->UseSeedPoint)
+  if (seedPoint)
   {
     double continuous[3];
-    input->TransformPhysicalPointToContinuousIndex(this->SeedPoint, continuous);
+    input->TransformPhysicalPointToContinuousIndex(seedPoint, continuous);
     int extent[6];
     input->GetExtent(extent);
     seed.emplace();
@@ -407,48 +332,53 @@ int vtkColonLumenSurface::RequestData(
     {
       double bounds[6];
       input->GetBounds(bounds);
-      vtkErrorMacro("The SeedPoint "
-        << DescribeVector(this->SeedPoint) << " mm lies outside the volume (bounds x " << bounds[0]
-        << ".." << bounds[1] << ", y " << bounds[2] << ".." << bounds[3] << ", z " << bounds[4]
-        << ".." << bounds[5]
-        << " mm). Move it into the colon's air, or turn "
-           "UseSeedPoint off.");
-      return 0;
+      vtkErrorWithObjectMacro(self,
+        "The SeedPoint " << foldremoval::DescribeVector(seedPoint)
+                         << " mm lies outside the volume (bounds x " << bounds[0] << ".."
+                         << bounds[1] << ", y " << bounds[2] << ".." << bounds[3] << ", z "
+                         << bounds[4] << ".." << bounds[5]
+                         << " mm). Move it into the colon's air, or turn "
+                            "UseSeedPoint off.");
+      return -1;
     }
   }
   std::string whyNot;
   const int lumen = foldremoval::SelectLumenComponent(components, seed, &whyNot);
-  if (lumen < 0)
+  if (lumen < 0 && seed)
   {
-    if (seed)
-    {
-      const vtkIdType v =
-        (static_cast<vtkIdType>(seed->Voxel[2]) * dims[1] + seed->Voxel[1]) * dims[0] +
-        seed->Voxel[0];
-      vtkErrorMacro("The SeedPoint "
-        << DescribeVector(this->SeedPoint) << " mm (its nearest voxel holds "
-        << scalars->GetComponent(v, 0) << ", IsoValue " << this->IsoValue << "): " << whyNot);
-    }
-    else
-    {
-      vtkErrorMacro("At IsoValue " << this->IsoValue << ", " << whyNot
-                                   << " Turn UseSeedPoint on and place the SeedPoint there.");
-    }
-    return 0;
+    const vtkIdType v =
+      (static_cast<vtkIdType>(seed->Voxel[2]) * dims[1] + seed->Voxel[1]) * dims[0] +
+      seed->Voxel[0];
+    vtkErrorWithObjectMacro(self,
+      "The SeedPoint " << foldremoval::DescribeVector(seedPoint) << " mm (its nearest voxel holds "
+                       << scalars->GetComponent(v, 0) << ", IsoValue " << isoValue
+                       << "): " << whyNot);
   }
-  if (this->GetAbortExecute())
+  else if (lumen < 0)
   {
-    return 1;
+    vtkErrorWithObjectMacro(self,
+      "At IsoValue " << isoValue << ", " << whyNot
+                     << " Turn UseSeedPoint on and place the SeedPoint there.");
   }
+  return lumen;
+} // SelectLumen
 
-  // 3. The contouring field over the lumen's bounding box plus one voxel.
+//------------------------------------------------------------------------------
+/**
+ * Step 3: the contouring field, a float image over the lumen's bounding box plus one voxel
+ * (clipped to the volume) placed like the input: the values pushed off the isovalue, the air
+ * of every other component turned into tissue (FillLumenField).
+ */
+vtkSmartPointer<vtkImageData> MakeLumenField(vtkImageData* input, vtkDataArray* values,
+  const std::array<int, 3>& dims, const foldremoval::VoxelComponents& components, int lumen,
+  const FieldLevels& levels)
+{
   std::array<int, 6> box = components.Extent(lumen);
   for (int a = 0; a < 3; ++a)
   {
     box[2 * a] = std::max(0, box[2 * a] - 1);
     box[2 * a + 1] = std::min(dims[a] - 1, box[2 * a + 1] + 1);
   }
-  const FieldLevels levels = MakeFieldLevels(this->IsoValue, range[1] - range[0]);
   vtkNew<vtkFloatArray> fieldValues;
   fieldValues->SetName("LumenField");
   fieldValues->SetNumberOfTuples(
@@ -460,130 +390,205 @@ int vtkColonLumenSurface::RequestData(
   }
   int inputExtent[6];
   input->GetExtent(inputExtent);
-  vtkNew<vtkImageData> field;
+  auto field = vtkSmartPointer<vtkImageData>::New();
   field->SetOrigin(input->GetOrigin());
   field->SetSpacing(input->GetSpacing());
   field->SetDirectionMatrix(input->GetDirectionMatrix());
   field->SetExtent(box[0] + inputExtent[0], box[1] + inputExtent[0], box[2] + inputExtent[2],
     box[3] + inputExtent[2], box[4] + inputExtent[4], box[5] + inputExtent[4]);
   field->GetPointData()->SetScalars(fieldValues);
-  this->UpdateProgress(FieldEnd);
-  if (this->GetAbortExecute())
-  {
-    return 1;
-  }
+  return field;
+} // MakeLumenField
 
-  // 4. The isosurface.
-  vtkSmartPointer<vtkPolyData> surface;
-  {
-    vtkNew<vtkFlyingEdges3D> contour;
-    contour->SetInputData(field);
-    contour->SetValue(0, this->IsoValue);
-    contour->ComputeNormalsOff();
-    contour->ComputeGradientsOff();
-    contour->ComputeScalarsOff();
-    contour->InterpolateAttributesOff();
-    StageProgress stage(this, contour, FieldEnd, ContourEnd);
-    contour->Update();
-    surface = contour->GetOutput();
-  }
-  if (this->GetAbortExecute())
-  {
-    return 1;
-  }
-  // Flying edges winds triangles so that their normals point towards lower values (the
-  // air) in index space; a mirroring direction matrix turns that round.
-  if (input->GetDirectionMatrix()->Determinant() < 0.0)
-  {
-    vtkNew<vtkReverseSense> reverse;
-    reverse->SetInputData(surface);
-    reverse->ReverseCellsOn();
-    reverse->ReverseNormalsOff();
-    reverse->Update();
-    surface = reverse->GetOutput();
-  }
+//------------------------------------------------------------------------------
+/**
+ * Step 4: the isosurface of the field (vtkFlyingEdges3D). Its triangles are wound so that
+ * their normals point towards lower values (the air) in index space.
+ */
+vtkSmartPointer<vtkPolyData> Contour(
+  vtkColonLumenSurface* self, vtkImageData* field, double isoValue)
+{
+  vtkNew<vtkFlyingEdges3D> contour;
+  contour->SetInputData(field);
+  contour->SetValue(0, isoValue);
+  contour->ComputeNormalsOff();
+  contour->ComputeGradientsOff();
+  contour->ComputeScalarsOff();
+  contour->InterpolateAttributesOff();
+  foldremoval::InnerFilterProgress stage(self, contour, FieldEnd, ContourEnd);
+  contour->Update();
+  return contour->GetOutput();
+} // Contour
 
-  // 5. Optional smoothing and decimation.
-  if (this->Smoothing)
-  {
-    vtkNew<vtkWindowedSincPolyDataFilter> smoother;
-    smoother->SetInputData(surface);
-    smoother->SetNumberOfIterations(this->SmoothingIterations);
-    smoother->SetPassBand(this->SmoothingPassBand);
-    smoother->NormalizeCoordinatesOn();
-    smoother->BoundarySmoothingOff(); // the open ends stay on the volume's faces
-    smoother->FeatureEdgeSmoothingOff();
-    smoother->NonManifoldSmoothingOff();
-    StageProgress stage(this, smoother, ContourEnd, SmoothEnd);
-    smoother->Update();
-    surface = smoother->GetOutput();
-    if (this->GetAbortExecute())
-    {
-      return 1;
-    }
-  }
-  if (this->Decimation && this->TargetReduction > 0.0)
-  {
-    vtkNew<vtkQuadricDecimation> decimator;
-    decimator->SetInputData(surface);
-    decimator->SetTargetReduction(this->TargetReduction);
-    decimator->VolumePreservationOn();
-    StageProgress stage(this, decimator, SmoothEnd, DecimateEnd);
-    decimator->Update();
-    surface = decimator->GetOutput();
-    if (this->GetAbortExecute())
-    {
-      return 1;
-    }
-  }
+//------------------------------------------------------------------------------
+/**
+ * Step 4: the surface with every triangle's winding reversed, for a volume whose direction
+ * matrix mirrors index space (there the winding from Contour points into the tissue).
+ */
+vtkSmartPointer<vtkPolyData> Reversed(vtkPolyData* surface)
+{
+  vtkNew<vtkReverseSense> reverse;
+  reverse->SetInputData(surface);
+  reverse->ReverseCellsOn();
+  reverse->ReverseNormalsOff();
+  reverse->Update();
+  return reverse->GetOutput();
+} // Reversed
 
-  // Needle triangles out: collapse the shortest edges.
-  vtkIdType collapsed = 0;
-  if (this->MinimumEdgeLength > 0.0)
+//------------------------------------------------------------------------------
+/**
+ * Step 5 (optional): windowed-sinc smoothing, the open ends kept on the volume's faces.
+ */
+vtkSmartPointer<vtkPolyData> Smooth(
+  vtkColonLumenSurface* self, vtkPolyData* surface, int iterations, double passBand)
+{
+  vtkNew<vtkWindowedSincPolyDataFilter> smoother;
+  smoother->SetInputData(surface);
+  smoother->SetNumberOfIterations(iterations);
+  smoother->SetPassBand(passBand);
+  smoother->NormalizeCoordinatesOn();
+  smoother->BoundarySmoothingOff(); // the open ends stay on the volume's faces
+  smoother->FeatureEdgeSmoothingOff();
+  smoother->NonManifoldSmoothingOff();
+  foldremoval::InnerFilterProgress stage(self, smoother, ContourEnd, SmoothEnd);
+  smoother->Update();
+  return smoother->GetOutput();
+} // Smooth
+
+//------------------------------------------------------------------------------
+/**
+ * Step 5 (optional): volume-preserving quadric decimation by `targetReduction`.
+ */
+vtkSmartPointer<vtkPolyData> Decimate(
+  vtkColonLumenSurface* self, vtkPolyData* surface, double targetReduction)
+{
+  vtkNew<vtkQuadricDecimation> decimator;
+  decimator->SetInputData(surface);
+  decimator->SetTargetReduction(targetReduction);
+  decimator->VolumePreservationOn();
+  foldremoval::InnerFilterProgress stage(self, decimator, SmoothEnd, DecimateEnd);
+  decimator->Update();
+  return decimator->GetOutput();
+} // Decimate
+
+//------------------------------------------------------------------------------
+/**
+ * Step 6: collapses the edges shorter than `minimumLength` (foldremoval::CollapseShortEdges):
+ * the needle triangles that vertices close to a voxel make. Null after an error; `collapsed`
+ * counts the collapsed edges.
+ */
+vtkSmartPointer<vtkPolyData> CollapseShortEdges(
+  vtkColonLumenSurface* self, vtkPolyData* surface, double minimumLength, vtkIdType& collapsed)
+{
+  foldremoval::TriangleMesh mesh;
+  foldremoval::CopyTriangles(surface, mesh);
+  foldremoval::EdgeCollapseResult result;
+  try
   {
-    double spacing[3];
-    input->GetSpacing(spacing);
-    foldremoval::TriangleMesh mesh;
-    foldremoval::CopyTriangles(surface, mesh);
-    foldremoval::EdgeCollapseResult result;
-    try
-    {
-      result = foldremoval::CollapseShortEdges(mesh,
-        this->MinimumEdgeLength *
-          std::min({ std::abs(spacing[0]), std::abs(spacing[1]), std::abs(spacing[2]) }));
-    }
-    catch (const std::invalid_argument& error)
-    {
-      // Not expected from the isosurface; said plainly if it happens.
-      vtkErrorMacro("The short-edge collapse refused the isosurface ("
+    result = foldremoval::CollapseShortEdges(mesh, minimumLength);
+  }
+  catch (const std::invalid_argument& error)
+  {
+    // Not expected from the isosurface; said plainly if it happens.
+    vtkErrorWithObjectMacro(self,
+      "The short-edge collapse refused the isosurface ("
         << error.what() << "): set Minimum Edge Length to 0 to skip it.");
-      return 0;
+    return nullptr;
+  }
+  collapsed = result.CollapsedEdges;
+  auto collapsedSurface = vtkSmartPointer<vtkPolyData>::New();
+  foldremoval::SetTriangles(result.Mesh, collapsedSurface);
+  return collapsedSurface;
+} // CollapseShortEdges
+
+//------------------------------------------------------------------------------
+/**
+ * Step 7: point normals from the triangles' winding, which points into the lumen.
+ */
+vtkSmartPointer<vtkPolyData> ComputeNormals(vtkColonLumenSurface* self, vtkPolyData* surface)
+{
+  vtkNew<vtkTriangleMeshPointNormals> normals;
+  normals->SetInputData(surface);
+  foldremoval::InnerFilterProgress stage(self, normals, CollapseEnd, NormalsEnd);
+  normals->Update();
+  return normals->GetOutput();
+} // ComputeNormals
+
+//------------------------------------------------------------------------------
+/**
+ * Step 8a: adds to the surface each integer point array of the input (labels such as
+ * FeatureId), taken from the voxel nearest to each vertex: a label is never interpolated.
+ */
+void AddNearestVoxelLabels(
+  vtkImageData* input, const std::vector<vtkDataArray*>& labels, vtkPolyData* surface)
+{
+  const vtkIdType nPoints = surface->GetNumberOfPoints();
+  std::vector<vtkIdType> nearest(nPoints);
+  int extent[6];
+  input->GetExtent(extent);
+  vtkSMPTools::For(0, nPoints,
+    [&](vtkIdType first, vtkIdType last)
+    {
+      double x[3], continuous[3];
+      int index[3];
+      for (vtkIdType p = first; p < last; ++p)
+      {
+        surface->GetPoint(p, x);
+        input->TransformPhysicalPointToContinuousIndex(x, continuous);
+        for (int a = 0; a < 3; ++a)
+        {
+          const int rounded = static_cast<int>(std::floor(continuous[a] + 0.5));
+          index[a] = std::min(std::max(rounded, extent[2 * a]), extent[2 * a + 1]);
+        }
+        nearest[p] = input->ComputePointId(index);
+      }
+    });
+  for (vtkDataArray* label : labels)
+  {
+    vtkSmartPointer<vtkDataArray> onSurface = vtk::TakeSmartPointer(label->NewInstance());
+    onSurface->SetName(label->GetName());
+    onSurface->SetNumberOfComponents(label->GetNumberOfComponents());
+    onSurface->SetNumberOfTuples(nPoints);
+    for (vtkIdType p = 0; p < nPoints; ++p)
+    {
+      onSurface->SetTuple(p, nearest[p], label);
     }
-    collapsed = result.CollapsedEdges;
-    auto collapsedSurface = vtkSmartPointer<vtkPolyData>::New();
-    foldremoval::SetTriangles(result.Mesh, collapsedSurface);
-    surface = collapsedSurface;
+    surface->GetPointData()->AddArray(onSurface);
   }
-  this->UpdateProgress(CollapseEnd);
-  if (this->GetAbortExecute())
-  {
-    return 1;
-  }
+} // AddNearestVoxelLabels
 
-  // 6. Normals from the winding: into the lumen.
-  {
-    vtkNew<vtkTriangleMeshPointNormals> normals;
-    normals->SetInputData(surface);
-    StageProgress stage(this, normals, CollapseEnd, NormalsEnd);
-    normals->Update();
-    surface = normals->GetOutput();
-  }
-  if (this->GetAbortExecute())
-  {
-    return 1;
-  }
+//------------------------------------------------------------------------------
+/**
+ * Step 8b: the floating-point arrays of `valueSource` (on the input's grid) interpolated
+ * trilinearly at the vertices (vtkProbeFilter), without its mask of valid points.
+ */
+vtkSmartPointer<vtkPolyData> ProbeValues(
+  vtkColonLumenSurface* self, vtkImageData* input, vtkImageData* valueSource, vtkPolyData* surface)
+{
+  double spacing[3];
+  input->GetSpacing(spacing);
+  vtkNew<vtkProbeFilter> prober;
+  prober->SetInputData(surface);
+  prober->SetSourceData(valueSource);
+  prober->PassPointArraysOn();
+  prober->ComputeToleranceOff();
+  // Smoothing may move a vertex a little past a face of the volume.
+  prober->SetTolerance(0.5 * std::min({ spacing[0], spacing[1], spacing[2] }));
+  foldremoval::InnerFilterProgress stage(self, prober, 0.95, 1.0);
+  prober->Update();
+  vtkSmartPointer<vtkPolyData> probed = vtkPolyData::SafeDownCast(prober->GetOutput());
+  probed->GetPointData()->RemoveArray(prober->GetValidPointMaskArrayName());
+  return probed;
+} // ProbeValues
 
-  // 7. The input's point arrays: labels from the nearest voxel, values interpolated.
+//------------------------------------------------------------------------------
+/**
+ * Step 8: every point array of the input that the surface lacks: integer ones from the
+ * nearest voxel, floating-point ones interpolated. Null when aborted.
+ */
+vtkSmartPointer<vtkPolyData> CarryPointArrays(
+  vtkColonLumenSurface* self, vtkImageData* input, vtkPolyData* surface)
+{
   vtkNew<vtkImageData> valueSource;
   valueSource->CopyStructure(input);
   vtkPointData* inputPoints = input->GetPointData();
@@ -606,68 +611,162 @@ int vtkColonLumenSurface::RequestData(
   }
   if (!labels.empty())
   {
-    const vtkIdType nPoints = surface->GetNumberOfPoints();
-    std::vector<vtkIdType> nearest(nPoints);
-    int extent[6];
-    input->GetExtent(extent);
-    vtkSMPTools::For(0, nPoints,
-      [&](vtkIdType first, vtkIdType last)
-      {
-        double x[3], continuous[3];
-        int index[3];
-        for (vtkIdType p = first; p < last; ++p)
-        {
-          surface->GetPoint(p, x);
-          input->TransformPhysicalPointToContinuousIndex(x, continuous);
-          for (int a = 0; a < 3; ++a)
-          {
-            const int rounded = static_cast<int>(std::floor(continuous[a] + 0.5));
-            index[a] = std::min(std::max(rounded, extent[2 * a]), extent[2 * a + 1]);
-          }
-          nearest[p] = input->ComputePointId(index);
-        }
-      });
-    for (vtkDataArray* label : labels)
-    {
-      vtkSmartPointer<vtkDataArray> onSurface = vtk::TakeSmartPointer(label->NewInstance());
-      onSurface->SetName(label->GetName());
-      onSurface->SetNumberOfComponents(label->GetNumberOfComponents());
-      onSurface->SetNumberOfTuples(nPoints);
-      for (vtkIdType p = 0; p < nPoints; ++p)
-      {
-        onSurface->SetTuple(p, nearest[p], label);
-      }
-      surface->GetPointData()->AddArray(onSurface);
-    }
+    AddNearestVoxelLabels(input, labels, surface);
   }
-  this->UpdateProgress(0.95);
-  if (valueSource->GetPointData()->GetNumberOfArrays() > 0)
+  self->UpdateProgress(0.95);
+  if (valueSource->GetPointData()->GetNumberOfArrays() == 0)
   {
-    double spacing[3];
-    input->GetSpacing(spacing);
-    vtkNew<vtkProbeFilter> prober;
-    prober->SetInputData(surface);
-    prober->SetSourceData(valueSource);
-    prober->PassPointArraysOn();
-    prober->ComputeToleranceOff();
-    // Smoothing may move a vertex a little past a face of the volume.
-    prober->SetTolerance(0.5 * std::min({ spacing[0], spacing[1], spacing[2] }));
-    StageProgress stage(this, prober, 0.95, 1.0);
-    prober->Update();
-    surface = vtkPolyData::SafeDownCast(prober->GetOutput());
-    surface->GetPointData()->RemoveArray(prober->GetValidPointMaskArrayName());
+    return surface;
+  }
+  vtkSmartPointer<vtkPolyData> probed = ProbeValues(self, input, valueSource, surface);
+  return self->GetAbortExecute() ? nullptr : probed;
+} // CarryPointArrays
+} // namespace
+
+//------------------------------------------------------------------------------
+vtkColonLumenSurface::vtkColonLumenSurface()
+{
+  this->SetInputArrayToProcess(
+    0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, vtkDataSetAttributes::SCALARS);
+}
+
+//------------------------------------------------------------------------------
+int vtkColonLumenSurface::FillInputPortInformation(int, vtkInformation* info)
+{
+  // Any data set is accepted so that a wrong input type gets an error that names the fix.
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkDataSet");
+  return 1;
+}
+
+//------------------------------------------------------------------------------
+int vtkColonLumenSurface::RequestUpdateExtent(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  // The components are global: piece 0 makes the whole surface from the whole volume.
+  foldremoval::RequestWholeVolumeOnFirstPiece(inputVector, outputVector);
+  return 1;
+}
+
+//------------------------------------------------------------------------------
+int vtkColonLumenSurface::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkPolyData* output = vtkPolyData::GetData(outputVector, 0);
+  if (foldremoval::RequestedPiece(outputVector->GetInformationObject(0)) > 0)
+  {
+    return 1; // the first process makes the whole surface
+  }
+  vtkImageData* input = CheckVolume(this, vtkDataObject::GetData(inputVector[0], 0));
+  if (!input)
+  {
+    return 0;
+  }
+  int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
+  vtkDataArray* selected = this->GetInputArrayToProcess(0, inputVector, association);
+  vtkDataArray* scalars = CheckScalars(this, input,
+    foldremoval::ChooseVolumeScalars(
+      selected, association, this->GetInputArrayInformation(0), input));
+  if (!scalars)
+  {
+    return 0;
+  }
+  // Arrays in another memory layout are converted once; the usual ones are read in place.
+  vtkSmartPointer<vtkDataArray> values = scalars;
+  if (!scalars->HasStandardMemoryLayout())
+  {
+    values = vtkSmartPointer<vtkFloatArray>::New();
+    values->DeepCopy(scalars);
+  }
+  int dimensions[3];
+  input->GetDimensions(dimensions);
+  const std::array<int, 3> dims{ { dimensions[0], dimensions[1], dimensions[2] } };
+
+  // 1-2. The air components, and which of them is the lumen.
+  foldremoval::VoxelComponents components;
+  double range[2];
+  const StepResult labelled = LabelAir(this, values, dims, this->IsoValue, components, range);
+  if (labelled != StepResult::Done)
+  {
+    return Stopped(labelled);
+  }
+  const int lumen = SelectLumen(this, input, scalars, components, dims,
+    this->UseSeedPoint ? this->SeedPoint : nullptr, this->IsoValue);
+  if (lumen < 0 || this->GetAbortExecute())
+  {
+    return lumen < 0 ? 0 : 1;
+  }
+
+  // 3-4. The isosurface of the lumen's own wall.
+  const vtkSmartPointer<vtkImageData> field = MakeLumenField(
+    input, values, dims, components, lumen, MakeFieldLevels(this->IsoValue, range[1] - range[0]));
+  this->UpdateProgress(FieldEnd);
+  if (this->GetAbortExecute())
+  {
+    return 1;
+  }
+  vtkSmartPointer<vtkPolyData> surface = Contour(this, field, this->IsoValue);
+  if (this->GetAbortExecute())
+  {
+    return 1;
+  }
+  if (input->GetDirectionMatrix()->Determinant() < 0.0)
+  {
+    surface = Reversed(surface);
+  }
+
+  // 5-6. Optional smoothing and decimation; the needle triangles out.
+  if (this->Smoothing)
+  {
+    surface = Smooth(this, surface, this->SmoothingIterations, this->SmoothingPassBand);
     if (this->GetAbortExecute())
     {
       return 1;
     }
   }
+  if (this->Decimation && this->TargetReduction > 0.0)
+  {
+    surface = Decimate(this, surface, this->TargetReduction);
+    if (this->GetAbortExecute())
+    {
+      return 1;
+    }
+  }
+  vtkIdType collapsed = 0;
+  if (this->MinimumEdgeLength > 0.0)
+  {
+    double spacing[3];
+    input->GetSpacing(spacing);
+    surface = CollapseShortEdges(this, surface,
+      this->MinimumEdgeLength *
+        std::min({ std::abs(spacing[0]), std::abs(spacing[1]), std::abs(spacing[2]) }),
+      collapsed);
+    if (!surface)
+    {
+      return 0;
+    }
+  }
+  this->UpdateProgress(CollapseEnd);
+  if (this->GetAbortExecute())
+  {
+    return 1;
+  }
+
+  // 7-8. Normals into the lumen; the input's point arrays.
+  surface = ComputeNormals(this, surface);
+  if (this->GetAbortExecute())
+  {
+    return 1;
+  }
+  surface = CarryPointArrays(this, input, surface);
+  if (!surface)
+  {
+    return 1;
+  }
 
   output->ShallowCopy(surface);
   output->GetPointData()->SetActiveNormals("Normals");
-  vtkNew<vtkIntArray> collapses;
-  collapses->SetName("MinimumEdgeCollapses");
-  collapses->InsertNextValue(static_cast<int>(collapsed));
-  output->GetFieldData()->AddArray(collapses);
+  foldremoval::AddFieldInteger(
+    output->GetFieldData(), "MinimumEdgeCollapses", static_cast<int>(collapsed));
   this->UpdateProgress(1.0);
   return 1;
 }
@@ -678,7 +777,7 @@ void vtkColonLumenSurface::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "IsoValue: " << this->IsoValue << "\n";
   os << indent << "UseSeedPoint: " << (this->UseSeedPoint ? "On" : "Off") << "\n";
-  os << indent << "SeedPoint: " << DescribeVector(this->SeedPoint) << "\n";
+  os << indent << "SeedPoint: " << foldremoval::DescribeVector(this->SeedPoint) << "\n";
   os << indent << "Smoothing: " << (this->Smoothing ? "On" : "Off") << "\n";
   os << indent << "SmoothingIterations: " << this->SmoothingIterations << "\n";
   os << indent << "SmoothingPassBand: " << this->SmoothingPassBand << "\n";
