@@ -1,5 +1,6 @@
 #include "vtkColonFlatten.h"
 
+#include "FoldRemovalAlgorithm.h"
 #include "FoldRemovalParallel.h"
 #include "FoldRemovalPolyDataMesh.h"
 
@@ -12,7 +13,6 @@
 #include "vtkIdList.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
-#include "vtkIntArray.h"
 #include "vtkMath.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
@@ -26,7 +26,6 @@
 #include <climits>
 #include <cmath>
 #include <new>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -60,15 +59,6 @@ bool IsFloatingPoint(vtkAbstractArray* array)
   return array->GetDataType() == VTK_FLOAT || array->GetDataType() == VTK_DOUBLE;
 }
 
-/// Copies the surface's triangles into the Core's mesh; returns how many cells are not
-/// triangles (then the mesh is incomplete).
-vtkIdType ToTriangleMesh(vtkPolyData* surface, foldremoval::TriangleMesh& mesh)
-{
-  const foldremoval::PolyDataCopyReport copied = foldremoval::CopyTriangles(surface, mesh);
-  return surface->GetNumberOfVerts() + surface->GetNumberOfLines() + copied.Strips +
-    copied.NonTriangles;
-}
-
 /// Reads a 3-component point array at the given point ids; false when absent or malformed.
 bool ReadVectors(vtkPointData* pd, const char* name, const std::vector<vtkIdType>& ids,
   std::vector<Eigen::Vector3d>& out)
@@ -88,22 +78,7 @@ bool ReadVectors(vtkPointData* pd, const char* name, const std::vector<vtkIdType
   return true;
 }
 
-vtkSmartPointer<vtkIntArray> IntegerField(const char* name, int value)
-{
-  auto array = vtkSmartPointer<vtkIntArray>::New();
-  array->SetName(name);
-  array->InsertNextValue(value);
-  return array;
-}
-
-vtkSmartPointer<vtkDoubleArray> DoubleField(const char* name, double value)
-{
-  auto array = vtkSmartPointer<vtkDoubleArray>::New();
-  array->SetName(name);
-  array->InsertNextValue(value);
-  return array;
-}
-
+/// A distortion statistic as a one-tuple field array with a named component per statistic.
 vtkSmartPointer<vtkDoubleArray> StatisticsField(
   const char* name, const foldremoval::DistortionStatistics& st)
 {
@@ -216,149 +191,133 @@ void AddTriangleFlags(const foldremoval::FlattenResult& result, vtkCellData* out
   out->AddArray(folded);
   out->AddArray(overhang);
 }
-} // namespace
 
-//------------------------------------------------------------------------------
-vtkColonFlatten::vtkColonFlatten()
+/// The run's counts and statistics as field data (Flatten.h documents them).
+void AddSheetFields(const foldremoval::FlattenResult& result, vtkFieldData* fd)
 {
-  this->SetNumberOfInputPorts(2);
+  foldremoval::AddFieldInteger(fd, "FoldedTriangles", result.FoldedTriangles);
+  foldremoval::AddFieldInteger(fd, "OverhangingTriangles", result.OverhangingTriangles);
+  foldremoval::AddFieldInteger(fd, "DegenerateTriangles", result.DegenerateTriangles);
+  foldremoval::AddFieldInteger(fd, "InvertedSlivers", result.InvertedSlivers);
+  foldremoval::AddFieldInteger(fd, "RegularisedCenterlineSamples", result.RegularisedSamples);
+  foldremoval::AddFieldDouble(fd, "MaximumPlaneTilt", result.MaximumPlaneTilt);
+  foldremoval::AddFieldDouble(fd, "SweepRatio", result.SweepRatioBefore);
+  foldremoval::AddFieldDouble(fd, "SweepRatioUsed", result.SweepRatioAfter);
+  foldremoval::AddFieldInteger(fd, "CutTriangles", result.CutTriangles);
+  foldremoval::AddFieldInteger(fd, "CutVertices", result.CutVertices);
+  foldremoval::AddFieldInteger(fd, "DuplicatedVertices", result.DuplicatedVertices);
+  foldremoval::AddFieldInteger(fd, "BoundaryLoops", result.BoundaryLoops);
+  foldremoval::AddFieldDouble(fd, "ReferenceRadius", result.ReferenceRadius);
+  foldremoval::AddFieldDouble(fd, "SheetWidth", result.Width);
+  fd->AddArray(StatisticsField("AreaRatio", result.AreaRatio));
+  fd->AddArray(StatisticsField("EdgeLengthRatio", result.EdgeLengthRatio));
 }
 
 //------------------------------------------------------------------------------
-void vtkColonFlatten::SetCenterlineConnection(vtkAlgorithmOutput* output)
+/**
+ * The surface (Input) as the Core's mesh; false after an error when it is empty, too large
+ * to index, or has cells that are not triangles.
+ */
+bool ReadSurface(vtkColonFlatten* self, vtkPolyData* surface, foldremoval::TriangleMesh& mesh)
 {
-  this->SetInputConnection(1, output);
-}
-
-//------------------------------------------------------------------------------
-int vtkColonFlatten::FillInputPortInformation(int, vtkInformation* info)
-{
-  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPolyData");
-  return 1;
-}
-
-//------------------------------------------------------------------------------
-int vtkColonFlatten::RequestUpdateExtent(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
-{
-  // Every process asks both inputs for its own piece (without ghost cells); RequestData
-  // gathers the pieces on the first process, which flattens the whole surface.
-  vtkInformation* outInfo = outputVector->GetInformationObject(0);
-  const int piece = outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER())
-    ? outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER())
-    : 0;
-  const int pieces = outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES())
-    ? outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES())
-    : 1;
-  for (int port = 0; port < 2; ++port)
-  {
-    vtkInformation* inInfo = inputVector[port]->GetInformationObject(0);
-    if (!inInfo)
-    {
-      continue;
-    }
-    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), piece);
-    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES(), pieces);
-    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(), 0);
-  }
-  return 1;
-}
-
-//------------------------------------------------------------------------------
-int vtkColonFlatten::RequestData(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
-{
-  vtkPolyData* output = vtkPolyData::GetData(outputVector, 0);
-  // A parallel run: the first process gathers the pieces of both inputs and flattens the
-  // whole surface; the other processes' outputs stay empty.
-  const vtkSmartPointer<vtkPolyData> wholeSurface =
-    foldremoval::GatherPolyDataOnFirstProcess(vtkPolyData::GetData(inputVector[0], 0));
-  const vtkSmartPointer<vtkPolyData> wholeLine =
-    foldremoval::GatherPolyDataOnFirstProcess(vtkPolyData::GetData(inputVector[1], 0));
-  if (!foldremoval::IsFirstProcess())
-  {
-    return 1;
-  }
-  vtkPolyData* surface = wholeSurface;
-  vtkPolyData* line = wholeLine;
-  if (!surface || !line)
-  {
-    vtkErrorMacro("Colon flatten needs two inputs: connect the lumen surface (e.g. Colon Lumen "
-                  "Surface) to Input and its centerline (e.g. Colon Centerline) to Centerline.");
-    return 0;
-  }
-
-  // ---- The surface.
   if (surface->GetNumberOfPoints() == 0 || surface->GetNumberOfCells() == 0)
   {
-    vtkErrorMacro("The surface (Input) is empty: it has "
-      << surface->GetNumberOfPoints() << " points and " << surface->GetNumberOfCells()
-      << " cells. Connect the colon's lumen surface (e.g. Colon Lumen Surface) to Input.");
-    return 0;
+    vtkErrorWithObjectMacro(self,
+      "The surface (Input) is empty: it has "
+        << surface->GetNumberOfPoints() << " points and " << surface->GetNumberOfCells()
+        << " cells. Connect the colon's lumen surface (e.g. Colon Lumen Surface) to Input.");
+    return false;
   }
   if (surface->GetNumberOfPoints() > INT_MAX || surface->GetNumberOfCells() > INT_MAX)
   {
-    vtkErrorMacro(
+    vtkErrorWithObjectMacro(self,
       "The surface has too many points or cells (more than " << INT_MAX << "); decimate it first.");
-    return 0;
+    return false;
   }
-  foldremoval::TriangleMesh mesh;
-  const vtkIdType notTriangles = ToTriangleMesh(surface, mesh);
+  const foldremoval::PolyDataCopyReport copied = foldremoval::CopyTriangles(surface, mesh);
+  const vtkIdType notTriangles =
+    surface->GetNumberOfVerts() + surface->GetNumberOfLines() + copied.Strips + copied.NonTriangles;
   if (notTriangles > 0)
   {
-    vtkErrorMacro("The surface has "
-      << notTriangles << " of " << surface->GetNumberOfCells()
-      << " cells that are not triangles (quads, polygons, strips, "
-         "lines or vertices). Colon Flatten needs a triangle surface: "
-         "apply Triangulate first.");
-    return 0;
+    vtkErrorWithObjectMacro(self,
+      "The surface has " << notTriangles << " of " << surface->GetNumberOfCells()
+                         << " cells that are not triangles (quads, polygons, strips, "
+                            "lines or vertices). Colon Flatten needs a triangle surface: "
+                            "apply Triangulate first.");
+    return false;
   }
+  return true;
+} // ReadSurface
 
-  // ---- The centerline: one polyline's points in order.
-  if (line->GetNumberOfPoints() == 0)
+//------------------------------------------------------------------------------
+/**
+ * The ids of the centerline's points in order along it: its line cells joined into one
+ * polyline (vtkStripper, whose output then replaces `line`), or all its points when it has
+ * no line cells. False after an error when the lines do not join into one.
+ */
+bool OrderCenterlinePoints(
+  vtkColonFlatten* self, vtkSmartPointer<vtkPolyData>& line, std::vector<vtkIdType>& lineIds)
+{
+  vtkSmartPointer<vtkPolyData> joined = line;
+  if (line->GetNumberOfLines() > 1)
   {
-    vtkErrorMacro("The Centerline input is empty (no points). Connect the lumen's centerline "
-                  "(e.g. Colon Centerline applied to the CT volume) to Centerline.");
-    return 0;
+    vtkNew<vtkStripper> stripper;
+    stripper->SetInputData(line);
+    stripper->JoinContiguousSegmentsOn();
+    stripper->Update();
+    joined = stripper->GetOutput();
   }
+  if (joined->GetNumberOfLines() > 1)
+  {
+    vtkErrorWithObjectMacro(self,
+      "The Centerline input has " << joined->GetNumberOfLines()
+                                  << " separate polylines. Give one continuous "
+                                     "centerline (e.g. from Colon Centerline).");
+    return false;
+  }
+  if (joined->GetNumberOfLines() == 1)
+  {
+    vtkNew<vtkIdList> ids;
+    joined->GetLines()->InitTraversal();
+    joined->GetLines()->GetNextCell(ids);
+    for (vtkIdType i = 0; i < ids->GetNumberOfIds(); ++i)
+    {
+      lineIds.push_back(ids->GetId(i));
+    }
+    line = joined; // vtkStripper keeps the points and their arrays
+  }
+  else
+  {
+    for (vtkIdType i = 0; i < line->GetNumberOfPoints(); ++i)
+    {
+      lineIds.push_back(i);
+    }
+  }
+  return true;
+} // OrderCenterlinePoints
+
+//------------------------------------------------------------------------------
+/**
+ * The centerline as the Core takes it: its points in order, with ArcLength and the frame
+ * (Tangent, Normal, and Binormal or else Tangent x Normal) where its point arrays have them.
+ * False after an error (an empty centerline, several polylines).
+ */
+bool ReadCenterline(
+  vtkColonFlatten* self, vtkPolyData* input, foldremoval::FlattenCenterline& centerline)
+{
+  if (input->GetNumberOfPoints() == 0)
+  {
+    vtkErrorWithObjectMacro(self,
+      "The Centerline input is empty (no points). Connect the lumen's centerline "
+      "(e.g. Colon Centerline applied to the CT volume) to Centerline.");
+    return false;
+  }
+  vtkSmartPointer<vtkPolyData> line = input;
   std::vector<vtkIdType> lineIds;
+  if (!OrderCenterlinePoints(self, line, lineIds))
   {
-    vtkSmartPointer<vtkPolyData> joined = line;
-    if (line->GetNumberOfLines() > 1)
-    {
-      vtkNew<vtkStripper> stripper;
-      stripper->SetInputData(line);
-      stripper->JoinContiguousSegmentsOn();
-      stripper->Update();
-      joined = stripper->GetOutput();
-    }
-    if (joined->GetNumberOfLines() > 1)
-    {
-      vtkErrorMacro("The Centerline input has " << joined->GetNumberOfLines()
-                                                << " separate polylines. Give one continuous "
-                                                   "centerline (e.g. from Colon Centerline).");
-      return 0;
-    }
-    if (joined->GetNumberOfLines() == 1)
-    {
-      vtkNew<vtkIdList> ids;
-      joined->GetLines()->InitTraversal();
-      joined->GetLines()->GetNextCell(ids);
-      for (vtkIdType i = 0; i < ids->GetNumberOfIds(); ++i)
-      {
-        lineIds.push_back(ids->GetId(i));
-      }
-      line = joined; // vtkStripper keeps the points and their arrays
-    }
-    else
-    {
-      for (vtkIdType i = 0; i < line->GetNumberOfPoints(); ++i)
-      {
-        lineIds.push_back(i);
-      }
-    }
+    return false;
   }
-  foldremoval::FlattenCenterline centerline;
   for (vtkIdType id : lineIds)
   {
     double x[3];
@@ -387,16 +346,84 @@ int vtkColonFlatten::RequestData(
       centerline.Frames.push_back({ tangents[i], normals[i], b });
     }
   }
+  return true;
+} // ReadCenterline
+} // namespace
 
-  // ---- Flatten.
+//------------------------------------------------------------------------------
+vtkColonFlatten::vtkColonFlatten()
+{
+  this->SetNumberOfInputPorts(2);
+}
+
+//------------------------------------------------------------------------------
+void vtkColonFlatten::SetCenterlineConnection(vtkAlgorithmOutput* output)
+{
+  this->SetInputConnection(1, output);
+}
+
+//------------------------------------------------------------------------------
+int vtkColonFlatten::FillInputPortInformation(int, vtkInformation* info)
+{
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkPolyData");
+  return 1;
+}
+
+//------------------------------------------------------------------------------
+int vtkColonFlatten::RequestUpdateExtent(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  // Every process asks both inputs for its own piece (without ghost cells); RequestData
+  // gathers the pieces on the first process, which flattens the whole surface.
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  const int piece = foldremoval::RequestedPiece(outInfo);
+  const int pieces = foldremoval::RequestedNumberOfPieces(outInfo);
+  for (int port = 0; port < 2; ++port)
+  {
+    vtkInformation* inInfo = inputVector[port]->GetInformationObject(0);
+    if (!inInfo)
+    {
+      continue;
+    }
+    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), piece);
+    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES(), pieces);
+    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(), 0);
+  }
+  return 1;
+}
+
+//------------------------------------------------------------------------------
+int vtkColonFlatten::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkPolyData* output = vtkPolyData::GetData(outputVector, 0);
+  // A parallel run: the first process gathers the pieces of both inputs and flattens the
+  // whole surface; the other processes' outputs stay empty.
+  const vtkSmartPointer<vtkPolyData> surface =
+    foldremoval::GatherPolyDataOnFirstProcess(vtkPolyData::GetData(inputVector[0], 0));
+  const vtkSmartPointer<vtkPolyData> line =
+    foldremoval::GatherPolyDataOnFirstProcess(vtkPolyData::GetData(inputVector[1], 0));
+  if (!foldremoval::IsFirstProcess())
+  {
+    return 1;
+  }
+  if (!surface || !line)
+  {
+    vtkErrorMacro("Colon flatten needs two inputs: connect the lumen surface (e.g. Colon Lumen "
+                  "Surface) to Input and its centerline (e.g. Colon Centerline) to Centerline.");
+    return 0;
+  }
+  foldremoval::TriangleMesh mesh;
+  foldremoval::FlattenCenterline centerline;
+  if (!ReadSurface(this, surface, mesh) || !ReadCenterline(this, line, centerline))
+  {
+    return 0;
+  }
+
   foldremoval::FlattenOptions options;
   options.CutAngle = vtkMath::RadiansFromDegrees(this->CutAngle);
   options.ReferenceRadius = this->UseReferenceRadius ? this->ReferenceRadius : 0.0;
-  options.Progress = [this](double fraction)
-  {
-    this->UpdateProgress(0.95 * fraction);
-    return !this->GetAbortExecute();
-  };
+  options.Progress = foldremoval::CoreProgress(this, 0.0, 0.95, foldremoval::AbortTest::Flag);
   foldremoval::FlattenResult result;
   try
   {
@@ -418,29 +445,11 @@ int vtkColonFlatten::RequestData(
     return 1;
   }
 
-  // ---- The sheet.
   foldremoval::SetTriangles(result.Sheet, output);
   CarryPointArrays(surface->GetPointData(), result, output->GetPointData());
   AddTriangleFlags(result, output->GetCellData());
   this->UpdateProgress(0.99);
-
-  vtkFieldData* fd = output->GetFieldData();
-  fd->AddArray(IntegerField("FoldedTriangles", result.FoldedTriangles));
-  fd->AddArray(IntegerField("OverhangingTriangles", result.OverhangingTriangles));
-  fd->AddArray(IntegerField("DegenerateTriangles", result.DegenerateTriangles));
-  fd->AddArray(IntegerField("InvertedSlivers", result.InvertedSlivers));
-  fd->AddArray(IntegerField("RegularisedCenterlineSamples", result.RegularisedSamples));
-  fd->AddArray(DoubleField("MaximumPlaneTilt", result.MaximumPlaneTilt));
-  fd->AddArray(DoubleField("SweepRatio", result.SweepRatioBefore));
-  fd->AddArray(DoubleField("SweepRatioUsed", result.SweepRatioAfter));
-  fd->AddArray(IntegerField("CutTriangles", result.CutTriangles));
-  fd->AddArray(IntegerField("CutVertices", result.CutVertices));
-  fd->AddArray(IntegerField("DuplicatedVertices", result.DuplicatedVertices));
-  fd->AddArray(IntegerField("BoundaryLoops", result.BoundaryLoops));
-  fd->AddArray(DoubleField("ReferenceRadius", result.ReferenceRadius));
-  fd->AddArray(DoubleField("SheetWidth", result.Width));
-  fd->AddArray(StatisticsField("AreaRatio", result.AreaRatio));
-  fd->AddArray(StatisticsField("EdgeLengthRatio", result.EdgeLengthRatio));
+  AddSheetFields(result, output->GetFieldData());
   this->UpdateProgress(1.0);
   return 1;
 }
