@@ -1,5 +1,6 @@
 #include "vtkQuasistaticStretch.h"
 
+#include "FoldRemovalAlgorithm.h"
 #include "FoldRemovalParallel.h"
 #include "FoldRemovalPolyDataMesh.h"
 #include "MembraneEnergy.h"
@@ -21,7 +22,6 @@
 #include "vtkPolyData.h"
 #include "vtkSmartPointer.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
-#include "vtkStringArray.h"
 
 #include <algorithm>
 #include <cmath>
@@ -50,38 +50,24 @@ struct vtkQuasistaticStretch::Solution
 
 namespace
 {
+// The Core's membrane works in N and mm: its moduli in N/mm^2 (MPa), its energy densities in
+// N mm / mm^3. The filter's properties and outputs are in Pa and J/m^3 (= Pa).
+constexpr double NewtonPerSquareMillimetrePerPascal = 1e-6;
+constexpr double PascalPerNewtonPerSquareMillimetre = 1e6;
+
 /// The triangles and points of the input; false with a problem (and its fix) for an empty
 /// surface, strips or non-triangle polygons, or non-finite coordinates. Vertex and line cells
 /// are ignored (their points that no triangle uses stay where they are).
 bool ToTriangleMesh(vtkPolyData* surface, foldremoval::TriangleMesh& mesh, std::string& problem)
 {
+  const foldremoval::SurfaceWording wording{ "Quasistatic Stretch", "The input",
+    "The input surface", "the Fold Phantom's Surface or Colon Flatten's output" };
+  foldremoval::PolyDataCopyReport copied;
+  if (!foldremoval::ToTriangleMesh(surface, wording, mesh, copied, problem))
+  {
+    return false;
+  }
   std::ostringstream msg;
-  const vtkIdType numberOfPoints = surface->GetNumberOfPoints();
-  if (surface->GetNumberOfStrips() > 0)
-  {
-    msg << "The input has " << surface->GetNumberOfStrips()
-        << " triangle strips, which Quasistatic Stretch does not take; apply Triangulate to it "
-           "first.";
-    problem = msg.str();
-    return false;
-  }
-  if (numberOfPoints == 0 || surface->GetNumberOfPolys() == 0)
-  {
-    msg << "The input surface is empty (" << numberOfPoints << " points, "
-        << surface->GetNumberOfPolys()
-        << " polygons); connect a triangulated surface (e.g. the Fold Phantom's Surface or Colon "
-           "Flatten's output).";
-    problem = msg.str();
-    return false;
-  }
-  if (numberOfPoints > std::numeric_limits<int>::max())
-  {
-    msg << "The input has " << numberOfPoints
-        << " points, more than Quasistatic Stretch can index; decimate it first.";
-    problem = msg.str();
-    return false;
-  }
-  const foldremoval::PolyDataCopyReport copied = foldremoval::CopyTriangles(surface, mesh);
   if (copied.NonTriangles > 0)
   {
     msg << "Polygon " << copied.FirstNonTriangle << " of the input has "
@@ -108,13 +94,14 @@ bool ToTriangleMesh(vtkPolyData* surface, foldremoval::TriangleMesh& mesh, std::
 }
 
 /// Principal stretches and energy density (J/m^3) of one state, per point (area-weighted
-/// averages of the triangles, as the Core computes them for the final state).
+/// averages of the triangles): the Core's field outputs of the final state
+/// (QuasistaticStretchResult::PointStretches, PointEnergyDensity), made here for the earlier
+/// time steps, which the Core gives as positions only.
 void StateFields(const foldremoval::TriangleMesh& rest,
   const std::vector<foldremoval::MembraneElement>& elements,
   const foldremoval::MembraneMaterial& material, const foldremoval::PointMatrix& positions,
   Eigen::Matrix<double, Eigen::Dynamic, 2>& stretches, Eigen::VectorXd& energyDensity)
 {
-  constexpr double PascalPerNewtonPerSquareMillimetre = 1e6;
   const Eigen::Index n = rest.NumberOfPoints();
   stretches.setZero(n, 2);
   energyDensity.setZero(n);
@@ -160,21 +147,6 @@ vtkSmartPointer<vtkDoubleArray> NewDoubleArray(const char* name, int components,
   array->SetNumberOfComponents(components);
   array->SetNumberOfTuples(tuples);
   return array;
-}
-
-void AddFieldScalar(vtkFieldData* fieldData, const char* name, double value)
-{
-  auto array = NewDoubleArray(name, 1, 1);
-  array->SetValue(0, value);
-  fieldData->AddArray(array);
-}
-
-void AddFieldString(vtkFieldData* fieldData, const char* name, const std::string& value)
-{
-  vtkNew<vtkStringArray> array;
-  array->SetName(name);
-  array->InsertNextValue(value);
-  fieldData->AddArray(array);
 }
 
 /// The per-attempt log as field data columns, and the run's scalars.
@@ -231,17 +203,73 @@ void AddLog(vtkFieldData* fieldData, const foldremoval::QuasistaticStretchResult
   fieldData->AddArray(converged);
   fieldData->AddArray(accepted);
   fieldData->AddArray(time);
-  AddFieldScalar(fieldData, "BendingLength", options.BendingLength);
-  AddFieldScalar(fieldData, "BendingRigidity", result.BendingRigidity);
-  AddFieldScalar(fieldData, "TotalEndForce", result.TotalEndForce);
-  AddFieldScalar(fieldData, "StoppedAutomatically", result.StoppedAutomatically ? 1.0 : 0.0);
-  AddFieldString(fieldData, "Status", foldremoval::StretchStatusName(result.Status));
-  AddFieldString(fieldData, "StatusMessage", result.Message);
+  foldremoval::AddFieldDouble(fieldData, "BendingLength", options.BendingLength);
+  foldremoval::AddFieldDouble(fieldData, "BendingRigidity", result.BendingRigidity);
+  foldremoval::AddFieldDouble(fieldData, "TotalEndForce", result.TotalEndForce);
+  foldremoval::AddFieldDouble(
+    fieldData, "StoppedAutomatically", result.StoppedAutomatically ? 1.0 : 0.0);
+  foldremoval::AddFieldString(fieldData, "Status", foldremoval::StretchStatusName(result.Status));
+  foldremoval::AddFieldString(fieldData, "StatusMessage", result.Message);
 }
 
 const char* LoadModeName(int mode)
 {
   return mode == vtkQuasistaticStretch::PRESCRIBED_STRETCH ? "PRESCRIBED_STRETCH" : "END_FORCES";
+}
+
+/// The accepted step a request asks for: time t = k - K snapped down to a step; no time, or
+/// t >= 0, is the final step K.
+int RequestedStep(vtkInformation* outInfo, int finalStep)
+{
+  int step = finalStep;
+  if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
+  {
+    const double t = outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP());
+    if (std::isfinite(t))
+    {
+      step = std::clamp(static_cast<int>(std::floor(t + finalStep + 1e-9)), 0, finalStep);
+    }
+  }
+  return step;
+}
+
+/**
+ * The output: the input's cells and arrays with the points moved to `positions`, and the
+ * point arrays Displacement (from the rest points), MaxPrincipalStretch, MinPrincipalStretch
+ * and StrainEnergyDensity.
+ */
+void WriteState(vtkPolyData* input, const foldremoval::PointMatrix& rest,
+  const foldremoval::PointMatrix& positions,
+  const Eigen::Matrix<double, Eigen::Dynamic, 2>& stretches, const Eigen::VectorXd& energyDensity,
+  vtkPolyData* output)
+{
+  output->CopyStructure(input);
+  const vtkIdType n = input->GetNumberOfPoints();
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(n);
+  auto displacement = NewDoubleArray("Displacement", 3, n);
+  auto maxStretch = NewDoubleArray("MaxPrincipalStretch", 1, n);
+  auto minStretch = NewDoubleArray("MinPrincipalStretch", 1, n);
+  auto energy = NewDoubleArray("StrainEnergyDensity", 1, n);
+  for (vtkIdType v = 0; v < n; ++v)
+  {
+    points->SetPoint(v, positions(v, 0), positions(v, 1), positions(v, 2));
+    for (int c = 0; c < 3; ++c)
+    {
+      displacement->SetComponent(v, c, positions(v, c) - rest(v, c));
+    }
+    maxStretch->SetValue(v, stretches(v, 0));
+    minStretch->SetValue(v, stretches(v, 1));
+    energy->SetValue(v, energyDensity[v]);
+  }
+  output->SetPoints(points);
+  output->GetPointData()->PassData(input->GetPointData());
+  output->GetCellData()->PassData(input->GetCellData());
+  output->GetPointData()->AddArray(displacement);
+  output->GetPointData()->AddArray(maxStretch);
+  output->GetPointData()->AddArray(minStretch);
+  output->GetPointData()->AddArray(energy);
 }
 } // namespace
 
@@ -336,12 +364,8 @@ void vtkQuasistaticStretch::UpdateSolution(vtkPolyData* input)
   o.StoreStepPoints = true;
 
   this->UpdateProgress(0.0);
-  cache.Result = foldremoval::RunQuasistaticStretch(cache.Mesh, o,
-    [this](double fraction)
-    {
-      this->UpdateProgress(fraction);
-      return !this->CheckAbort();
-    });
+  cache.Result = foldremoval::RunQuasistaticStretch(
+    cache.Mesh, o, foldremoval::CoreProgress(this, 0.0, 1.0, foldremoval::AbortTest::CheckAbort));
   const foldremoval::QuasistaticStretchResult& r = cache.Result;
   if (r.Status == foldremoval::StretchStatus::Error)
   {
@@ -451,60 +475,22 @@ int vtkQuasistaticStretch::RequestData(
   }
   const foldremoval::QuasistaticStretchResult& r = cache.Result;
 
-  // The requested step: t = k - K, snapped down; no time (or t >= 0) is the final step.
   const int finalStep = static_cast<int>(r.StepPoints.size()) - 1;
-  int step = finalStep;
-  if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
-  {
-    const double t = outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP());
-    if (std::isfinite(t))
-    {
-      step = std::clamp(static_cast<int>(std::floor(t + finalStep + 1e-9)), 0, finalStep);
-    }
-  }
-  const foldremoval::PointMatrix& positions = step == finalStep ? r.Points : r.StepPoints[step];
-
-  Eigen::Matrix<double, Eigen::Dynamic, 2> stretches;
-  Eigen::VectorXd energyDensity;
+  const int step = RequestedStep(outInfo, finalStep);
   if (step == finalStep)
   {
-    stretches = r.PointStretches;
-    energyDensity = r.PointEnergyDensity;
+    WriteState(input, cache.Mesh.Points, r.Points, r.PointStretches, r.PointEnergyDensity, output);
   }
   else
   {
     const foldremoval::MembraneMaterial material = foldremoval::MembraneMaterial::FromYoungPoisson(
-      cache.Options.YoungModulus * 1e-6, cache.Options.PoissonRatio, cache.Options.Thickness);
-    StateFields(cache.Mesh, cache.Elements, material, positions, stretches, energyDensity);
+      cache.Options.YoungModulus * NewtonPerSquareMillimetrePerPascal, cache.Options.PoissonRatio,
+      cache.Options.Thickness);
+    Eigen::Matrix<double, Eigen::Dynamic, 2> stretches;
+    Eigen::VectorXd energyDensity;
+    StateFields(cache.Mesh, cache.Elements, material, r.StepPoints[step], stretches, energyDensity);
+    WriteState(input, cache.Mesh.Points, r.StepPoints[step], stretches, energyDensity, output);
   }
-
-  output->CopyStructure(input);
-  const vtkIdType n = input->GetNumberOfPoints();
-  vtkNew<vtkPoints> points;
-  points->SetDataTypeToDouble();
-  points->SetNumberOfPoints(n);
-  auto displacement = NewDoubleArray("Displacement", 3, n);
-  auto maxStretch = NewDoubleArray("MaxPrincipalStretch", 1, n);
-  auto minStretch = NewDoubleArray("MinPrincipalStretch", 1, n);
-  auto energy = NewDoubleArray("StrainEnergyDensity", 1, n);
-  for (vtkIdType v = 0; v < n; ++v)
-  {
-    points->SetPoint(v, positions(v, 0), positions(v, 1), positions(v, 2));
-    for (int c = 0; c < 3; ++c)
-    {
-      displacement->SetComponent(v, c, positions(v, c) - cache.Mesh.Points(v, c));
-    }
-    maxStretch->SetValue(v, stretches(v, 0));
-    minStretch->SetValue(v, stretches(v, 1));
-    energy->SetValue(v, energyDensity[v]);
-  }
-  output->SetPoints(points);
-  output->GetPointData()->PassData(input->GetPointData());
-  output->GetCellData()->PassData(input->GetCellData());
-  output->GetPointData()->AddArray(displacement);
-  output->GetPointData()->AddArray(maxStretch);
-  output->GetPointData()->AddArray(minStretch);
-  output->GetPointData()->AddArray(energy);
 
   vtkNew<vtkFieldData> fieldData;
   fieldData->PassData(input->GetFieldData());
