@@ -1,6 +1,7 @@
 #include "vtkFoldMetrics.h"
 
 #include "FeatureMetrics.h"
+#include "FoldRemovalAlgorithm.h"
 #include "FoldRemovalParallel.h"
 #include "FoldRemovalPolyDataMesh.h"
 #include "SurfaceCurvature.h"
@@ -64,35 +65,17 @@ bool IsIntegerType(int type)
 bool ToTriangleMesh(
   vtkPolyData* surface, const char* port, foldremoval::TriangleMesh& mesh, std::string& problem)
 {
-  std::ostringstream msg;
-  const vtkIdType numberOfPoints = surface->GetNumberOfPoints();
-  if (surface->GetNumberOfStrips() > 0)
+  const std::string subject = std::string("The ") + port + " surface";
+  const foldremoval::SurfaceWording wording{ "Fold Metrics", subject, subject,
+    "the Fold Phantom's Surface or a Colon Lumen Surface" };
+  foldremoval::PolyDataCopyReport copied;
+  if (!foldremoval::ToTriangleMesh(surface, wording, mesh, copied, problem))
   {
-    msg << "The " << port << " surface has " << surface->GetNumberOfStrips()
-        << " triangle strips, which Fold Metrics does not take; apply Triangulate to it first.";
-    problem = msg.str();
     return false;
   }
-  if (numberOfPoints == 0 || surface->GetNumberOfPolys() == 0)
-  {
-    msg << "The " << port << " surface is empty (" << numberOfPoints << " points, "
-        << surface->GetNumberOfPolys()
-        << " polygons); connect a triangulated surface (e.g. the Fold Phantom's Surface or a Colon "
-           "Lumen Surface).";
-    problem = msg.str();
-    return false;
-  }
-  if (numberOfPoints > std::numeric_limits<int>::max())
-  {
-    msg << "The " << port << " surface has " << numberOfPoints
-        << " points, more than Fold Metrics can index; decimate it first.";
-    problem = msg.str();
-    return false;
-  }
-
-  const foldremoval::PolyDataCopyReport copied = foldremoval::CopyTriangles(surface, mesh);
   if (copied.NonTriangles > 0)
   {
+    std::ostringstream msg;
     msg << "The " << port << " surface has " << copied.NonTriangles
         << " polygons that are not triangles (polygon " << copied.FirstNonTriangle << " has "
         << copied.FirstNonTriangleSize
@@ -101,7 +84,7 @@ bool ToTriangleMesh(
     return false;
   }
   return true;
-}
+} // ToTriangleMesh
 
 /// The names of the one-component integer point arrays of a surface, for error messages.
 std::string IntegerPointArrayNames(vtkPolyData* surface)
@@ -181,20 +164,6 @@ bool ReadIntegerPointArray(vtkInformation* info, const char* role, const char* f
   }
   return true;
 }
-
-/// Maps the Core's curvature progress of one surface onto [Begin, End] of the filter's.
-struct ProgressRange
-{
-  vtkFoldMetrics* Filter;
-  double Begin;
-  double End;
-
-  bool operator()(double fraction) const
-  {
-    this->Filter->UpdateProgress(this->Begin + (this->End - this->Begin) * fraction);
-    return !this->Filter->CheckAbort();
-  }
-};
 
 void AddPointArray(vtkPolyData* surface, const char* name, const Eigen::VectorXd& values)
 {
@@ -307,6 +276,194 @@ void JoinReference(
   }
 }
 
+//------------------------------------------------------------------------------
+/**
+ * The Input (and the Reference, when connected) as the Core's meshes; false after an error
+ * naming the surface and the fix (empty, non-triangle cells, a Reference with other points).
+ */
+bool ReadSurfaces(vtkFoldMetrics* self, vtkPolyData* input, vtkPolyData* reference,
+  foldremoval::TriangleMesh& after, foldremoval::TriangleMesh& before)
+{
+  std::string problem;
+  if (!ToTriangleMesh(input, "Input", after, problem))
+  {
+    vtkErrorWithObjectMacro(self, << problem);
+    return false;
+  }
+  if (!reference)
+  {
+    return true;
+  }
+  if (reference->GetNumberOfPoints() != input->GetNumberOfPoints())
+  {
+    vtkErrorWithObjectMacro(self,
+      "The Reference has " << reference->GetNumberOfPoints() << " points but the Input has "
+                           << input->GetNumberOfPoints()
+                           << "; connect as Reference the surface before stretching, with the "
+                              "same points in the same order (the stretch filter's input), or "
+                              "disconnect it to measure the Input alone.");
+    return false;
+  }
+  if (!ToTriangleMesh(reference, "Reference", before, problem))
+  {
+    vtkErrorWithObjectMacro(self, << problem);
+    return false;
+  }
+  return true;
+} // ReadSurfaces
+
+//------------------------------------------------------------------------------
+/**
+ * The labels of LABEL_AND_TYPE_ARRAYS and LABEL_ARRAY_ONLY: feature ids from input array 0,
+ * and types from input array 1 or, with the label array only, `defaultType` on every
+ * feature point. False after an error naming the array and the fix.
+ */
+bool ReadLabels(vtkFoldMetrics* self, vtkPolyData* input, vtkPolyData* reference, bool withTypes,
+  int defaultType, Eigen::VectorXi& ids, Eigen::VectorXi& types)
+{
+  std::string problem;
+  const char* labelFix =
+    "choose an integer point array with 0 on the wall and a positive id per feature "
+    "(e.g. FeatureId, or vtkInsidedness from Extract Selection with Preserve Topology)";
+  if (!ReadIntegerPointArray(
+        self->GetInputArrayInformation(0), "label", labelFix, input, reference, ids, problem))
+  {
+    vtkErrorWithObjectMacro(self, << problem);
+    return false;
+  }
+  if (!withTypes)
+  {
+    types = (ids.array() != 0).cast<int>() * defaultType;
+    return true;
+  }
+  const char* typeFix =
+    "choose an integer point array with the type of each feature point (1 fold, "
+    "2 polyp; e.g. FeatureType), or set Feature Source to 'Label Array Only' to give "
+    "every feature the Default Feature Type";
+  if (!ReadIntegerPointArray(
+        self->GetInputArrayInformation(1), "type", typeFix, input, reference, types, problem))
+  {
+    vtkErrorWithObjectMacro(self, << problem);
+    return false;
+  }
+  return true;
+} // ReadLabels
+
+//------------------------------------------------------------------------------
+/**
+ * The curvature of the Input and, with `before`, of the Reference: the long part of the run,
+ * over [0, 0.9] of the progress, where abort is checked. False when aborted.
+ */
+bool ComputeCurvatures(vtkFoldMetrics* self, const foldremoval::TriangleMesh& after,
+  const foldremoval::TriangleMesh* before, const foldremoval::SurfaceCurvatureOptions& options,
+  foldremoval::SurfaceCurvatureResult& afterCurvature,
+  foldremoval::SurfaceCurvatureResult& beforeCurvature)
+{
+  using foldremoval::AbortTest;
+  const double curvatureEnd = 0.9, afterEnd = before ? 0.45 : curvatureEnd;
+  foldremoval::SurfaceCurvatureOptions curvatureOptions = options;
+  curvatureOptions.Progress = foldremoval::CoreProgress(self, 0.0, afterEnd, AbortTest::CheckAbort);
+  afterCurvature = foldremoval::ComputeSurfaceCurvature(after, curvatureOptions);
+  if (afterCurvature.Aborted)
+  {
+    return false;
+  }
+  if (before)
+  {
+    curvatureOptions.Progress =
+      foldremoval::CoreProgress(self, afterEnd, curvatureEnd, AbortTest::CheckAbort);
+    beforeCurvature = foldremoval::ComputeSurfaceCurvature(*before, curvatureOptions);
+    if (beforeCurvature.Aborted)
+    {
+      return false;
+    }
+  }
+  return true;
+} // ComputeCurvatures
+
+//------------------------------------------------------------------------------
+/**
+ * The features to measure: with `detection`, the folds and polyps that
+ * foldremoval::DetectFeatures finds from the curvature, on the Reference when it is measured
+ * too (folds stand out before the stretch flattens them); otherwise the labels read. Warns
+ * when there is no feature to measure.
+ */
+void FindFeatures(vtkFoldMetrics* self, const foldremoval::FeatureDetectionOptions* detection,
+  const foldremoval::TriangleMesh& after, const foldremoval::SurfaceCurvatureResult& afterCurvature,
+  const foldremoval::TriangleMesh* before,
+  const foldremoval::SurfaceCurvatureResult& beforeCurvature, bool measured,
+  foldremoval::DetectedFeatures& detected, Eigen::VectorXi& ids, Eigen::VectorXi& types)
+{
+  if (detection)
+  {
+    detected = before ? foldremoval::DetectFeatures(*before, beforeCurvature, *detection)
+                      : foldremoval::DetectFeatures(after, afterCurvature, *detection);
+    ids = detected.FeatureId;
+    types = detected.FeatureType;
+    if (detected.NumberOfFolds + detected.NumberOfPolyps == 0)
+    {
+      vtkWarningWithObjectMacro(self,
+        "Automatic detection found no fold or polyp; lower the curvedness thresholds or the "
+        "minimum feature sizes, or check Features Bulge Against Normals.");
+    }
+  }
+  else if (measured && (ids.array() == 0).all())
+  {
+    vtkWarningWithObjectMacro(self,
+      "The label array is 0 at every point, so there is no feature to measure; label the "
+      "features with nonzero values.");
+  }
+} // FindFeatures
+
+//------------------------------------------------------------------------------
+/**
+ * The features' measures on the Input (`afterMetrics`, whose curvature and point heights the
+ * output gets) and, with `before`, the Reference's measures and the percent changes joined
+ * in. Throws std::invalid_argument for features the Core cannot measure.
+ */
+std::vector<FeatureMeasurement> MeasureFeatures(const foldremoval::TriangleMesh& after,
+  const foldremoval::SurfaceCurvatureResult& afterCurvature,
+  const foldremoval::TriangleMesh* before,
+  const foldremoval::SurfaceCurvatureResult& beforeCurvature, const Eigen::VectorXi& ids,
+  const Eigen::VectorXi& types, const foldremoval::FeatureMetricsOptions& options,
+  foldremoval::FeatureMetricsResult& afterMetrics)
+{
+  afterMetrics =
+    foldremoval::ComputeFeatureMetrics(after, nullptr, ids, types, options, &afterCurvature);
+  std::vector<FeatureMeasurement> features = afterMetrics.Features;
+  if (before)
+  {
+    const foldremoval::FeatureMetricsResult beforeMetrics =
+      foldremoval::ComputeFeatureMetrics(*before, nullptr, ids, types, options, &beforeCurvature);
+    JoinReference(features, beforeMetrics.Features);
+  }
+  return features;
+} // MeasureFeatures
+
+//------------------------------------------------------------------------------
+/**
+ * Output 0: the Input with the curvature arrays, HeightAboveBase and, from automatic
+ * detection, the detected labels.
+ */
+void WriteSurface(vtkPolyData* input, const foldremoval::FeatureMetricsResult& afterMetrics,
+  const foldremoval::DetectedFeatures* detected, vtkPolyData* output)
+{
+  output->ShallowCopy(input);
+  const foldremoval::SurfaceCurvatureResult& curvature = afterMetrics.Curvature;
+  AddPointArray(output, "MeanCurvature", curvature.MeanCurvature);
+  AddPointArray(output, "GaussianCurvature", curvature.GaussianCurvature);
+  AddPointArray(output, "MaxPrincipalCurvature", curvature.MaxPrincipalCurvature);
+  AddPointArray(output, "MinPrincipalCurvature", curvature.MinPrincipalCurvature);
+  AddPointArray(output, "ShapeIndex", curvature.ShapeIndex);
+  AddPointArray(output, "Curvedness", curvature.Curvedness);
+  AddPointArray(output, "HeightAboveBase", afterMetrics.PointHeight);
+  if (detected)
+  {
+    AddPointArray(output, "DetectedFeatureId", detected->FeatureId);
+    AddPointArray(output, "DetectedFeatureType", detected->FeatureType);
+  }
+} // WriteSurface
+
 const char* FeatureSourceName(int source)
 {
   switch (source)
@@ -378,82 +535,34 @@ int vtkFoldMetrics::RequestData(
   table->Initialize();
   // A parallel run: the first process gathers the pieces of both surfaces and measures them
   // whole; the other processes' outputs (surface and table) stay empty.
-  const vtkSmartPointer<vtkPolyData> wholeInput =
+  const vtkSmartPointer<vtkPolyData> input =
     foldremoval::GatherPolyDataOnFirstProcess(vtkPolyData::GetData(inputVector[0], 0));
-  const vtkSmartPointer<vtkPolyData> wholeReference =
+  const vtkSmartPointer<vtkPolyData> reference =
     foldremoval::GatherPolyDataOnFirstProcess(vtkPolyData::GetData(inputVector[1], 0));
   if (!foldremoval::IsFirstProcess())
   {
     return 1;
   }
-  vtkPolyData* input = wholeInput;
-  vtkPolyData* reference = wholeReference;
   if (!input)
   {
     vtkErrorMacro("No Input surface; connect a triangulated vtkPolyData to port 0.");
     return 0;
   }
-
-  std::string problem;
   foldremoval::TriangleMesh after, before;
-  if (!ToTriangleMesh(input, "Input", after, problem))
+  if (!ReadSurfaces(this, input, reference, after, before))
   {
-    vtkErrorMacro(<< problem);
     return 0;
   }
-  if (reference)
-  {
-    if (reference->GetNumberOfPoints() != input->GetNumberOfPoints())
-    {
-      vtkErrorMacro("The Reference has "
-        << reference->GetNumberOfPoints() << " points but the Input has "
-        << input->GetNumberOfPoints()
-        << "; connect as Reference the surface before stretching, with the "
-           "same points in the same order (the stretch filter's input), or "
-           "disconnect it to measure the Input alone.");
-      return 0;
-    }
-    if (!ToTriangleMesh(reference, "Reference", before, problem))
-    {
-      vtkErrorMacro(<< problem);
-      return 0;
-    }
-  }
-
-  // Labels.
   const Eigen::Index n = after.NumberOfPoints();
   Eigen::VectorXi ids = Eigen::VectorXi::Zero(n), types = Eigen::VectorXi::Zero(n);
-  if (this->FeatureSource == LABEL_AND_TYPE_ARRAYS || this->FeatureSource == LABEL_ARRAY_ONLY)
+  if ((this->FeatureSource == LABEL_AND_TYPE_ARRAYS || this->FeatureSource == LABEL_ARRAY_ONLY) &&
+    !ReadLabels(this, input, reference, this->FeatureSource == LABEL_AND_TYPE_ARRAYS,
+      this->DefaultFeatureType, ids, types))
   {
-    const char* labelFix =
-      "choose an integer point array with 0 on the wall and a positive id per feature "
-      "(e.g. FeatureId, or vtkInsidedness from Extract Selection with Preserve Topology)";
-    if (!ReadIntegerPointArray(
-          this->GetInputArrayInformation(0), "label", labelFix, input, reference, ids, problem))
-    {
-      vtkErrorMacro(<< problem);
-      return 0;
-    }
-    if (this->FeatureSource == LABEL_AND_TYPE_ARRAYS)
-    {
-      const char* typeFix =
-        "choose an integer point array with the type of each feature point (1 fold, "
-        "2 polyp; e.g. FeatureType), or set Feature Source to 'Label Array Only' to give "
-        "every feature the Default Feature Type";
-      if (!ReadIntegerPointArray(
-            this->GetInputArrayInformation(1), "type", typeFix, input, reference, types, problem))
-      {
-        vtkErrorMacro(<< problem);
-        return 0;
-      }
-    }
-    else
-    {
-      types = (ids.array() != 0).cast<int>() * this->DefaultFeatureType;
-    }
+    return 0;
   }
 
-  // Curvature of each surface (the long part: progress and abort live here).
+  // The properties as the Core's options.
   foldremoval::FeatureMetricsOptions options;
   options.StretchAxis =
     Eigen::Vector3d(this->StretchAxis[0], this->StretchAxis[1], this->StretchAxis[2]);
@@ -464,78 +573,42 @@ int vtkFoldMetrics::RequestData(
   options.BaseRingWidth = this->BaseRingWidth;
   options.BaseModel = this->BaseSurface == PLANE ? foldremoval::BaseSurfaceModel::Plane
                                                  : foldremoval::BaseSurfaceModel::Quadric;
+  foldremoval::FeatureDetectionOptions detection;
+  detection.FoldMinimumShapeIndex = this->FoldMinimumShapeIndex;
+  detection.FoldMaximumShapeIndex = this->FoldMaximumShapeIndex;
+  detection.PolypMinimumShapeIndex = this->PolypMinimumShapeIndex;
+  detection.FoldMinimumCurvedness = this->FoldMinimumCurvedness;
+  detection.PolypMinimumCurvedness = this->PolypMinimumCurvedness;
+  detection.GrowFraction = this->GrowFraction;
+  detection.FoldDilation = this->FoldDilation;
+  detection.PolypDilation = this->PolypDilation;
+  detection.MinimumFoldPoints = this->MinimumFoldPoints;
+  detection.MinimumPolypPoints = this->MinimumPolypPoints;
+  detection.FeaturesBulgeAgainstNormals = this->FeaturesBulgeAgainstNormals != 0;
   const bool measured = this->FeatureSource != CURVATURE_ONLY;
+  const bool detect = this->FeatureSource == AUTOMATIC_DETECTION;
+  // With a Reference, features are measured on both surfaces.
   const bool twoSurfaces = reference && measured;
-  const double curvatureEnd = 0.9, afterEnd = twoSurfaces ? 0.45 : curvatureEnd;
+  const foldremoval::TriangleMesh* beforeMesh = twoSurfaces ? &before : nullptr;
 
+  // Curvature, the features (detected, or labelled) and their measures.
   foldremoval::FeatureMetricsResult afterMetrics;
   std::vector<FeatureMeasurement> features;
   foldremoval::DetectedFeatures detected;
   try
   {
-    foldremoval::SurfaceCurvatureOptions curvatureOptions = options.Curvature;
-    curvatureOptions.Progress = ProgressRange{ this, 0.0, afterEnd };
-    const foldremoval::SurfaceCurvatureResult afterCurvature =
-      foldremoval::ComputeSurfaceCurvature(after, curvatureOptions);
-    if (afterCurvature.Aborted)
+    foldremoval::SurfaceCurvatureResult afterCurvature, beforeCurvature;
+    if (!ComputeCurvatures(
+          this, after, beforeMesh, options.Curvature, afterCurvature, beforeCurvature))
     {
-      return 1;
+      return 1; // aborted
     }
-    foldremoval::SurfaceCurvatureResult beforeCurvature;
-    if (twoSurfaces)
-    {
-      curvatureOptions.Progress = ProgressRange{ this, afterEnd, curvatureEnd };
-      beforeCurvature = foldremoval::ComputeSurfaceCurvature(before, curvatureOptions);
-      if (beforeCurvature.Aborted)
-      {
-        return 1;
-      }
-    }
-
-    if (this->FeatureSource == AUTOMATIC_DETECTION)
-    {
-      foldremoval::FeatureDetectionOptions detection;
-      detection.FoldMinimumShapeIndex = this->FoldMinimumShapeIndex;
-      detection.FoldMaximumShapeIndex = this->FoldMaximumShapeIndex;
-      detection.PolypMinimumShapeIndex = this->PolypMinimumShapeIndex;
-      detection.FoldMinimumCurvedness = this->FoldMinimumCurvedness;
-      detection.PolypMinimumCurvedness = this->PolypMinimumCurvedness;
-      detection.GrowFraction = this->GrowFraction;
-      detection.FoldDilation = this->FoldDilation;
-      detection.PolypDilation = this->PolypDilation;
-      detection.MinimumFoldPoints = this->MinimumFoldPoints;
-      detection.MinimumPolypPoints = this->MinimumPolypPoints;
-      detection.FeaturesBulgeAgainstNormals = this->FeaturesBulgeAgainstNormals != 0;
-      // Folds stand out before the stretch flattens them: detect on the Reference if given.
-      detected = twoSurfaces ? foldremoval::DetectFeatures(before, beforeCurvature, detection)
-                             : foldremoval::DetectFeatures(after, afterCurvature, detection);
-      ids = detected.FeatureId;
-      types = detected.FeatureType;
-      if (detected.NumberOfFolds + detected.NumberOfPolyps == 0)
-      {
-        vtkWarningMacro(
-          "Automatic detection found no fold or polyp; lower the curvedness thresholds or the "
-          "minimum feature sizes, or check Features Bulge Against Normals.");
-      }
-    }
-    else if (measured && (ids.array() == 0).all())
-    {
-      vtkWarningMacro(
-        "The label array is 0 at every point, so there is no feature to measure; label the "
-        "features with nonzero values.");
-    }
-
+    FindFeatures(this, detect ? &detection : nullptr, after, afterCurvature, beforeMesh,
+      beforeCurvature, measured, detected, ids, types);
     if (measured)
     {
-      afterMetrics =
-        foldremoval::ComputeFeatureMetrics(after, nullptr, ids, types, options, &afterCurvature);
-      features = afterMetrics.Features;
-      if (twoSurfaces)
-      {
-        const foldremoval::FeatureMetricsResult beforeMetrics = foldremoval::ComputeFeatureMetrics(
-          before, nullptr, ids, types, options, &beforeCurvature);
-        JoinReference(features, beforeMetrics.Features);
-      }
+      features = MeasureFeatures(
+        after, afterCurvature, beforeMesh, beforeCurvature, ids, types, options, afterMetrics);
     }
     else
     {
@@ -552,20 +625,8 @@ int vtkFoldMetrics::RequestData(
   }
   this->UpdateProgress(0.95);
 
-  output->ShallowCopy(input);
+  WriteSurface(input, afterMetrics, detect ? &detected : nullptr, output);
   const foldremoval::SurfaceCurvatureResult& curvature = afterMetrics.Curvature;
-  AddPointArray(output, "MeanCurvature", curvature.MeanCurvature);
-  AddPointArray(output, "GaussianCurvature", curvature.GaussianCurvature);
-  AddPointArray(output, "MaxPrincipalCurvature", curvature.MaxPrincipalCurvature);
-  AddPointArray(output, "MinPrincipalCurvature", curvature.MinPrincipalCurvature);
-  AddPointArray(output, "ShapeIndex", curvature.ShapeIndex);
-  AddPointArray(output, "Curvedness", curvature.Curvedness);
-  AddPointArray(output, "HeightAboveBase", afterMetrics.PointHeight);
-  if (this->FeatureSource == AUTOMATIC_DETECTION)
-  {
-    AddPointArray(output, "DetectedFeatureId", detected.FeatureId);
-    AddPointArray(output, "DetectedFeatureType", detected.FeatureType);
-  }
   if (curvature.NumberOfFailedFits > 0)
   {
     vtkWarningMacro(
