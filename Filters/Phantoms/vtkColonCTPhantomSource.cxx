@@ -1,12 +1,12 @@
 #include "vtkColonCTPhantomSource.h"
 
 #include "ColonPhantom.h"
+#include "FoldRemovalAlgorithm.h"
 #include "FoldRemovalParallel.h"
+#include "FoldRemovalPolyDataMesh.h"
 
-#include "vtkCellArray.h"
 #include "vtkDoubleArray.h"
 #include "vtkFloatArray.h"
-#include "vtkIdTypeArray.h"
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
@@ -14,7 +14,6 @@
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
-#include "vtkPoints.h"
 #include "vtkPolyData.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkStringArray.h"
@@ -40,54 +39,6 @@ namespace
 // Progress: the volume takes almost all of the time, the centerline's radii most of the rest.
 constexpr double VolumeProgressStart = 0.02;
 constexpr double VolumeProgressEnd = 0.9;
-
-void FillCenterline(const foldremoval::ColonCenterline& line, vtkPolyData* output)
-{
-  const vtkIdType n = static_cast<vtkIdType>(line.Points.size());
-  vtkNew<vtkPoints> points;
-  points->SetDataTypeToDouble();
-  points->SetNumberOfPoints(n);
-  vtkNew<vtkDoubleArray> arcLength, radius, tangent, normal, binormal;
-  arcLength->SetName("ArcLength");
-  radius->SetName("Radius");
-  tangent->SetName("Tangent");
-  normal->SetName("Normal");
-  binormal->SetName("Binormal");
-  arcLength->SetNumberOfTuples(n);
-  radius->SetNumberOfTuples(n);
-  for (vtkDoubleArray* frame : { tangent.Get(), normal.Get(), binormal.Get() })
-  {
-    frame->SetNumberOfComponents(3);
-    frame->SetNumberOfTuples(n);
-  }
-  vtkNew<vtkIdTypeArray> connectivity, offsets;
-  connectivity->SetNumberOfTuples(n);
-  offsets->SetNumberOfTuples(2);
-  for (vtkIdType k = 0; k < n; ++k)
-  {
-    const Eigen::Vector3d& p = line.Points[k];
-    const foldremoval::Frame& f = line.Frames[k];
-    points->SetPoint(k, p.x(), p.y(), p.z());
-    arcLength->SetValue(k, line.ArcLength[k]);
-    radius->SetValue(k, line.Radius[k]);
-    tangent->SetTuple3(k, f.Tangent.x(), f.Tangent.y(), f.Tangent.z());
-    normal->SetTuple3(k, f.Normal.x(), f.Normal.y(), f.Normal.z());
-    binormal->SetTuple3(k, f.Binormal.x(), f.Binormal.y(), f.Binormal.z());
-    connectivity->SetValue(k, k);
-  }
-  offsets->SetValue(0, 0);
-  offsets->SetValue(1, n);
-  vtkNew<vtkCellArray> lines;
-  lines->SetData(offsets, connectivity);
-  output->SetPoints(points);
-  output->SetLines(lines);
-  vtkPointData* pd = output->GetPointData();
-  pd->AddArray(arcLength);
-  pd->AddArray(radius);
-  pd->AddArray(tangent);
-  pd->AddArray(normal);
-  pd->AddArray(binormal);
-}
 
 void FillFeatureTable(const std::vector<foldremoval::ColonFeature>& features, vtkTable* table)
 {
@@ -134,31 +85,7 @@ void FillFeatureTable(const std::vector<foldremoval::ColonFeature>& features, vt
     description->SetValue(row, f.Description);
   }
 }
-} // namespace
 
-vtkColonCTPhantomSource::vtkColonCTPhantomSource()
-{
-  this->SetNumberOfInputPorts(0);
-  this->SetNumberOfOutputPorts(3);
-}
-
-int vtkColonCTPhantomSource::FillOutputPortInformation(int port, vtkInformation* info)
-{
-  if (port == 1)
-  {
-    info->Set(vtkDataObject::DATA_TYPE_NAME(), "vtkPolyData");
-    return 1;
-  }
-  if (port == 2)
-  {
-    info->Set(vtkDataObject::DATA_TYPE_NAME(), "vtkTable");
-    return 1;
-  }
-  return this->Superclass::FillOutputPortInformation(port, info);
-}
-
-namespace
-{
 /// The Core spec for the source's properties; throws std::invalid_argument when unusable.
 foldremoval::ColonPhantomSpec MakeSpec(vtkColonCTPhantomSource* self)
 {
@@ -200,8 +127,121 @@ foldremoval::ColonPhantomSpec MakeSpec(vtkColonCTPhantomSource* self)
     foldremoval::LayOutColonFeatures(spec, layout);
   }
   return spec;
-}
+} // MakeSpec
+
+/**
+ * The requested part of the volume, as an extent clipped to the whole one: all of it unless
+ * a parallel run (one z-slab per process) or a consumer asks for less. Empty (min > max
+ * along an axis) when the request misses the volume.
+ */
+void RequestedExtent(vtkInformation* imageInfo, const std::array<int, 3>& dimensions, int extent[6])
+{
+  for (int a = 0; a < 3; ++a)
+  {
+    extent[2 * a] = 0;
+    extent[2 * a + 1] = dimensions[a] - 1;
+  }
+  if (imageInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT()))
+  {
+    int requested[6];
+    imageInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(), requested);
+    for (int a = 0; a < 3; ++a)
+    {
+      extent[2 * a] = std::max(extent[2 * a], requested[2 * a]);
+      extent[2 * a + 1] = std::min(extent[2 * a + 1], requested[2 * a + 1]);
+    }
+  }
+} // RequestedExtent
+
+/// Sizes the voxel arrays; false after an error when the memory is not there.
+bool AllocateVolume(vtkColonCTPhantomSource* self, vtkIdType voxels, vtkFloatArray* hu,
+  vtkIntArray* featureId, vtkIntArray* featureType)
+{
+  try
+  {
+    hu->SetNumberOfTuples(voxels);
+    featureId->SetNumberOfTuples(voxels);
+    featureType->SetNumberOfTuples(voxels);
+  }
+  catch (const std::bad_alloc&)
+  {
+    vtkErrorWithObjectMacro(self,
+      "Not enough memory for a volume of " << voxels << " voxels (about " << voxels * 12.0 / 1e9
+                                           << " GB): reduce Dimensions.");
+    return false;
+  }
+  if (hu->GetNumberOfTuples() != voxels || featureId->GetNumberOfTuples() != voxels ||
+    featureType->GetNumberOfTuples() != voxels)
+  {
+    vtkErrorWithObjectMacro(self,
+      "Not enough memory for a volume of " << voxels << " voxels (about " << voxels * 12.0 / 1e9
+                                           << " GB): reduce Dimensions.");
+    return false;
+  }
+  return true;
+} // AllocateVolume
+
+/**
+ * Fills the voxel arrays over `extent` (size[] voxels along each axis, none empty): the
+ * phantom makes whole z-slices, which are cut to the requested rows and columns when the
+ * extent is narrower. False when aborted.
+ */
+bool GenerateVolume(const foldremoval::ColonPhantom& phantom, const int extent[6],
+  const int size[3], const foldremoval::ColonProgressCallback& progress, vtkFloatArray* hu,
+  vtkIntArray* featureId, vtkIntArray* featureType)
+{
+  const foldremoval::ColonPhantomSpec& spec = phantom.Spec();
+  if (size[0] == spec.Dimensions[0] && size[1] == spec.Dimensions[1])
+  {
+    return phantom.GenerateSlices(extent[4], size[2], hu->GetPointer(0), featureId->GetPointer(0),
+      featureType->GetPointer(0), progress);
+  }
+  const std::size_t slab = std::size_t(spec.Dimensions[0]) * spec.Dimensions[1] * size[2];
+  std::vector<float> slabHU(slab);
+  std::vector<int> slabId(slab), slabType(slab);
+  if (!phantom.GenerateSlices(
+        extent[4], size[2], slabHU.data(), slabId.data(), slabType.data(), progress))
+  {
+    return false;
+  }
+  vtkIdType out = 0;
+  for (int k = 0; k < size[2]; ++k)
+  {
+    for (int j = extent[2]; j <= extent[3]; ++j)
+    {
+      const std::size_t row = (std::size_t(k) * spec.Dimensions[1] + j) * spec.Dimensions[0];
+      for (int i = extent[0]; i <= extent[1]; ++i, ++out)
+      {
+        hu->SetValue(out, slabHU[row + i]);
+        featureId->SetValue(out, slabId[row + i]);
+        featureType->SetValue(out, slabType[row + i]);
+      }
+    }
+  }
+  return true;
+} // GenerateVolume
 } // namespace
+
+vtkColonCTPhantomSource::vtkColonCTPhantomSource()
+{
+  this->SetNumberOfInputPorts(0);
+  this->SetNumberOfOutputPorts(3);
+}
+
+int vtkColonCTPhantomSource::FillOutputPortInformation(int port, vtkInformation* info)
+{
+  if (port == 1)
+  {
+    info->Set(vtkDataObject::DATA_TYPE_NAME(), "vtkPolyData");
+    return 1;
+  }
+  if (port == 2)
+  {
+    info->Set(vtkDataObject::DATA_TYPE_NAME(), "vtkTable");
+    return 1;
+  }
+  return this->Superclass::FillOutputPortInformation(port, info);
+}
 
 int vtkColonCTPhantomSource::RequestInformation(
   vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
@@ -277,22 +317,10 @@ int vtkColonCTPhantomSource::RequestData(
   }
   this->UpdateProgress(VolumeProgressStart);
 
+  // The volume: the requested part of it.
   const foldremoval::ColonPhantomSpec& spec = phantom->Spec();
-  // The requested part of the volume: all of it, unless a parallel run (one z-slab per
-  // process) or a consumer asks for less.
-  int extent[6] = { 0, spec.Dimensions[0] - 1, 0, spec.Dimensions[1] - 1, 0,
-    spec.Dimensions[2] - 1 };
-  vtkInformation* imageInfo = outputVector->GetInformationObject(0);
-  if (imageInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT()))
-  {
-    int requested[6];
-    imageInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(), requested);
-    for (int a = 0; a < 3; ++a)
-    {
-      extent[2 * a] = std::max(extent[2 * a], requested[2 * a]);
-      extent[2 * a + 1] = std::min(extent[2 * a + 1], requested[2 * a + 1]);
-    }
-  }
+  int extent[6];
+  RequestedExtent(outputVector->GetInformationObject(0), spec.Dimensions, extent);
   const bool empty = extent[0] > extent[1] || extent[2] > extent[3] || extent[4] > extent[5];
   const int size[3] = { empty ? 0 : extent[1] - extent[0] + 1,
     empty ? 0 : extent[3] - extent[2] + 1, empty ? 0 : extent[5] - extent[4] + 1 };
@@ -302,67 +330,18 @@ int vtkColonCTPhantomSource::RequestData(
   hu->SetName("HU");
   featureId->SetName("FeatureId");
   featureType->SetName("FeatureType");
-  try
+  if (!AllocateVolume(this, voxels, hu, featureId, featureType))
   {
-    hu->SetNumberOfTuples(voxels);
-    featureId->SetNumberOfTuples(voxels);
-    featureType->SetNumberOfTuples(voxels);
-  }
-  catch (const std::bad_alloc&)
-  {
-    vtkErrorMacro("Not enough memory for a volume of "
-      << voxels << " voxels (about " << voxels * 12.0 / 1e9 << " GB): reduce Dimensions.");
     return 0;
   }
-  if (hu->GetNumberOfTuples() != voxels || featureId->GetNumberOfTuples() != voxels ||
-    featureType->GetNumberOfTuples() != voxels)
+  if (voxels > 0 &&
+    !GenerateVolume(*phantom, extent, size,
+      foldremoval::CoreProgress(
+        this, VolumeProgressStart, VolumeProgressEnd, foldremoval::AbortTest::CheckAbort),
+      hu, featureId, featureType))
   {
-    vtkErrorMacro("Not enough memory for a volume of "
-      << voxels << " voxels (about " << voxels * 12.0 / 1e9 << " GB): reduce Dimensions.");
-    return 0;
+    return 1; // aborted: leave the outputs empty
   }
-
-  const auto progress = [this](double fraction)
-  {
-    this->UpdateProgress(
-      VolumeProgressStart + (VolumeProgressEnd - VolumeProgressStart) * fraction);
-    return !this->CheckAbort();
-  };
-  if (voxels > 0 && size[0] == spec.Dimensions[0] && size[1] == spec.Dimensions[1])
-  {
-    if (!phantom->GenerateSlices(extent[4], size[2], hu->GetPointer(0), featureId->GetPointer(0),
-          featureType->GetPointer(0), progress))
-    {
-      return 1; // aborted: leave the outputs empty
-    }
-  }
-  else if (voxels > 0)
-  {
-    // Whole slices are generated, then cut to the requested rows and columns.
-    const std::size_t slab = std::size_t(spec.Dimensions[0]) * spec.Dimensions[1] * size[2];
-    std::vector<float> slabHU(slab);
-    std::vector<int> slabId(slab), slabType(slab);
-    if (!phantom->GenerateSlices(
-          extent[4], size[2], slabHU.data(), slabId.data(), slabType.data(), progress))
-    {
-      return 1;
-    }
-    vtkIdType out = 0;
-    for (int k = 0; k < size[2]; ++k)
-    {
-      for (int j = extent[2]; j <= extent[3]; ++j)
-      {
-        const std::size_t row = (std::size_t(k) * spec.Dimensions[1] + j) * spec.Dimensions[0];
-        for (int i = extent[0]; i <= extent[1]; ++i, ++out)
-        {
-          hu->SetValue(out, slabHU[row + i]);
-          featureId->SetValue(out, slabId[row + i]);
-          featureType->SetValue(out, slabType[row + i]);
-        }
-      }
-    }
-  }
-
   image->SetExtent(extent);
   image->SetSpacing(spec.Spacing[0], spec.Spacing[1], spec.Spacing[2]);
   image->SetOrigin(spec.Origin[0], spec.Origin[1], spec.Origin[2]);
@@ -374,14 +353,13 @@ int vtkColonCTPhantomSource::RequestData(
   // parallel run, has them (ParaView may ask the other processes for a table's piece 0 too).
   const auto firstPiece = [outputVector](int port)
   {
-    vtkInformation* info = outputVector->GetInformationObject(port);
     return foldremoval::IsFirstProcess() &&
-      (!info->Has(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER()) ||
-        info->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER()) == 0);
+      foldremoval::RequestedPiece(outputVector->GetInformationObject(port)) == 0;
   };
   if (firstPiece(1))
   {
-    FillCenterline(phantom->TrueCenterline(), centerline);
+    const foldremoval::ColonCenterline& line = phantom->TrueCenterline();
+    foldremoval::SetCenterline(line.Points, line.Frames, line.ArcLength, line.Radius, centerline);
   }
   this->UpdateProgress(0.98);
   if (firstPiece(2))

@@ -1,6 +1,7 @@
 #include "vtkFoldPhantomSource.h"
 
 #include "FoldPhantom.h"
+#include "FoldRemovalAlgorithm.h"
 #include "FoldRemovalParallel.h"
 #include "FoldRemovalPolyDataMesh.h"
 
@@ -15,7 +16,6 @@
 #include "vtkPointData.h"
 #include "vtkPoints.h"
 #include "vtkPolyData.h"
-#include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkTable.h"
 
 #include <algorithm>
@@ -72,6 +72,42 @@ vtkSmartPointer<vtkPolyData> ToPolyData(const foldremoval::FoldPhantom& phantom)
   output->GetPointData()->SetNormals(normals);
   return output;
 }
+
+/**
+ * Piece `piece` of `pieces` of the sheet: a contiguous range of its triangles
+ * (vtkExtractPolyDataPiece, no ghost cells) with the sheet's double coordinates and the global
+ * point ids (ParaView's convention for points that pieces share), by which a filter that
+ * gathers the pieces rebuilds the serial mesh, point order included.
+ */
+void ExtractPiece(
+  const foldremoval::FoldPhantom& phantom, int piece, int pieces, vtkPolyData* output)
+{
+  vtkSmartPointer<vtkPolyData> whole = ToPolyData(phantom);
+  vtkNew<vtkIdTypeArray> globalIds;
+  globalIds->SetName("GlobalPointIds");
+  globalIds->SetNumberOfTuples(whole->GetNumberOfPoints());
+  for (vtkIdType v = 0; v < whole->GetNumberOfPoints(); ++v)
+  {
+    globalIds->SetValue(v, v);
+  }
+  whole->GetPointData()->AddArray(globalIds); // an attribute only after the extraction,
+  vtkNew<vtkExtractPolyDataPiece> extract;    // which would not copy global ids
+  extract->SetInputData(whole);
+  extract->CreateGhostCellsOff();
+  extract->UpdatePiece(piece, pieces, 0);
+  output->ShallowCopy(extract->GetOutput());
+  vtkDataArray* pieceIds = output->GetPointData()->GetArray("GlobalPointIds");
+  output->GetPointData()->SetGlobalIds(pieceIds);
+  // vtkExtractPolyDataPiece makes float points: put the sheet's double coordinates back.
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(output->GetNumberOfPoints());
+  for (vtkIdType v = 0; v < output->GetNumberOfPoints(); ++v)
+  {
+    points->SetPoint(v, whole->GetPoint(static_cast<vtkIdType>(pieceIds->GetComponent(v, 0))));
+  }
+  output->SetPoints(points);
+} // ExtractPiece
 
 void FillFeatureTable(const std::vector<foldremoval::FeatureRecord>& features, vtkTable* table)
 {
@@ -280,53 +316,20 @@ int vtkFoldPhantomSource::RequestData(
   }
 
   // A piece of a parallel run: a contiguous range of the triangles (the whole sheet is cheap
-  // to make on every process); the table only with piece 0 on the first process.
+  // to make on every process); the table only with piece 0 on the first process (ParaView may
+  // ask every process of a parallel run for a table's piece 0).
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
-  const int piece = outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER())
-    ? outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER())
-    : 0;
-  const int pieces = outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES())
-    ? outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES())
-    : 1;
+  const int pieces = foldremoval::RequestedNumberOfPieces(outInfo);
   if (pieces > 1)
   {
-    // Global point ids (ParaView's convention for points shared by pieces) let a filter that
-    // gathers the pieces rebuild the serial mesh, point order included.
-    vtkSmartPointer<vtkPolyData> whole = ToPolyData(phantom);
-    vtkNew<vtkIdTypeArray> globalIds;
-    globalIds->SetName("GlobalPointIds");
-    globalIds->SetNumberOfTuples(whole->GetNumberOfPoints());
-    for (vtkIdType v = 0; v < whole->GetNumberOfPoints(); ++v)
-    {
-      globalIds->SetValue(v, v);
-    }
-    whole->GetPointData()->AddArray(globalIds); // an attribute only after the extraction,
-    vtkNew<vtkExtractPolyDataPiece> extract;    // which would not copy global ids
-    extract->SetInputData(whole);
-    extract->CreateGhostCellsOff();
-    extract->UpdatePiece(piece, pieces, 0);
-    output->ShallowCopy(extract->GetOutput());
-    vtkDataArray* pieceIds = output->GetPointData()->GetArray("GlobalPointIds");
-    output->GetPointData()->SetGlobalIds(pieceIds);
-    // vtkExtractPolyDataPiece makes float points: put the sheet's double coordinates back.
-    vtkNew<vtkPoints> points;
-    points->SetDataTypeToDouble();
-    points->SetNumberOfPoints(output->GetNumberOfPoints());
-    for (vtkIdType v = 0; v < output->GetNumberOfPoints(); ++v)
-    {
-      points->SetPoint(v, whole->GetPoint(static_cast<vtkIdType>(pieceIds->GetComponent(v, 0))));
-    }
-    output->SetPoints(points);
+    ExtractPiece(phantom, foldremoval::RequestedPiece(outInfo), pieces, output);
   }
   else
   {
     output->ShallowCopy(ToPolyData(phantom));
   }
-  // (ParaView may ask every process of a parallel run for a table's piece 0.)
-  vtkInformation* tableInfo = outputVector->GetInformationObject(1);
   if (foldremoval::IsFirstProcess() &&
-    (!tableInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER()) ||
-      tableInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER()) == 0))
+    foldremoval::RequestedPiece(outputVector->GetInformationObject(1)) == 0)
   {
     FillFeatureTable(phantom.Features, table);
   }
