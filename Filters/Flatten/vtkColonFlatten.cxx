@@ -171,7 +171,7 @@ void CarryPointArrays(vtkPointData* in, const foldremoval::FlattenResult& result
   out->AddArray(original);
   out->AddArray(axialStretch);
   out->AddArray(circumferentialStretch);
-}
+} // CarryPointArrays
 
 /// Per sheet triangle, 0/1: folded over (the map reverses it) and overhanging (the sheet is
 /// not a height field there); see Flatten.h.
@@ -190,7 +190,7 @@ void AddTriangleFlags(const foldremoval::FlattenResult& result, vtkCellData* out
   }
   out->AddArray(folded);
   out->AddArray(overhang);
-}
+} // AddTriangleFlags
 
 /// The run's counts and statistics as field data (Flatten.h documents them).
 void AddSheetFields(const foldremoval::FlattenResult& result, vtkFieldData* fd)
@@ -211,7 +211,7 @@ void AddSheetFields(const foldremoval::FlattenResult& result, vtkFieldData* fd)
   foldremoval::AddFieldDouble(fd, "SheetWidth", result.Width);
   fd->AddArray(StatisticsField("AreaRatio", result.AreaRatio));
   fd->AddArray(StatisticsField("EdgeLengthRatio", result.EdgeLengthRatio));
-}
+} // AddSheetFields
 
 //------------------------------------------------------------------------------
 /**

@@ -242,6 +242,22 @@ vtkDataArray* CheckScalars(
 
 //------------------------------------------------------------------------------
 /**
+ * The scalars as the steps read them in place: the array itself, or a float copy of an array
+ * in another memory layout (converted once).
+ */
+vtkSmartPointer<vtkDataArray> InStandardLayout(vtkDataArray* scalars)
+{
+  vtkSmartPointer<vtkDataArray> values = scalars;
+  if (!scalars->HasStandardMemoryLayout())
+  {
+    values = vtkSmartPointer<vtkFloatArray>::New();
+    values->DeepCopy(scalars);
+  }
+  return values;
+} // InStandardLayout
+
+//------------------------------------------------------------------------------
+/**
  * Step 1: labels the face-connected components of the air (values below the isovalue) and
  * makes sure the volume holds both air and tissue there. `range` gets the finite range of
  * the values, which sets the contouring field's margin.
@@ -473,19 +489,23 @@ vtkSmartPointer<vtkPolyData> Decimate(
 
 //------------------------------------------------------------------------------
 /**
- * Step 6: collapses the edges shorter than `minimumLength` (foldremoval::CollapseShortEdges):
- * the needle triangles that vertices close to a voxel make. Null after an error; `collapsed`
- * counts the collapsed edges.
+ * Step 6: collapses the edges shorter than `minimumLength` times the smallest voxel spacing
+ * (foldremoval::CollapseShortEdges): the needle triangles that vertices close to a voxel
+ * make. Null after an error; `collapsed` counts the collapsed edges.
  */
-vtkSmartPointer<vtkPolyData> CollapseShortEdges(
-  vtkColonLumenSurface* self, vtkPolyData* surface, double minimumLength, vtkIdType& collapsed)
+vtkSmartPointer<vtkPolyData> CollapseNeedleEdges(vtkColonLumenSurface* self, vtkImageData* input,
+  vtkPolyData* surface, double minimumLength, vtkIdType& collapsed)
 {
+  double spacing[3];
+  input->GetSpacing(spacing);
   foldremoval::TriangleMesh mesh;
   foldremoval::CopyTriangles(surface, mesh);
   foldremoval::EdgeCollapseResult result;
   try
   {
-    result = foldremoval::CollapseShortEdges(mesh, minimumLength);
+    result = foldremoval::CollapseShortEdges(mesh,
+      minimumLength *
+        std::min({ std::abs(spacing[0]), std::abs(spacing[1]), std::abs(spacing[2]) }));
   }
   catch (const std::invalid_argument& error)
   {
@@ -499,7 +519,7 @@ vtkSmartPointer<vtkPolyData> CollapseShortEdges(
   auto collapsedSurface = vtkSmartPointer<vtkPolyData>::New();
   foldremoval::SetTriangles(result.Mesh, collapsedSurface);
   return collapsedSurface;
-} // CollapseShortEdges
+} // CollapseNeedleEdges
 
 //------------------------------------------------------------------------------
 /**
@@ -670,13 +690,7 @@ int vtkColonLumenSurface::RequestData(
   {
     return 0;
   }
-  // Arrays in another memory layout are converted once; the usual ones are read in place.
-  vtkSmartPointer<vtkDataArray> values = scalars;
-  if (!scalars->HasStandardMemoryLayout())
-  {
-    values = vtkSmartPointer<vtkFloatArray>::New();
-    values->DeepCopy(scalars);
-  }
+  const vtkSmartPointer<vtkDataArray> values = InStandardLayout(scalars);
   int dimensions[3];
   input->GetDimensions(dimensions);
   const std::array<int, 3> dims{ { dimensions[0], dimensions[1], dimensions[2] } };
@@ -734,12 +748,7 @@ int vtkColonLumenSurface::RequestData(
   vtkIdType collapsed = 0;
   if (this->MinimumEdgeLength > 0.0)
   {
-    double spacing[3];
-    input->GetSpacing(spacing);
-    surface = CollapseShortEdges(this, surface,
-      this->MinimumEdgeLength *
-        std::min({ std::abs(spacing[0]), std::abs(spacing[1]), std::abs(spacing[2]) }),
-      collapsed);
+    surface = CollapseNeedleEdges(this, input, surface, this->MinimumEdgeLength, collapsed);
     if (!surface)
     {
       return 0;

@@ -91,7 +91,7 @@ bool ToTriangleMesh(vtkPolyData* surface, foldremoval::TriangleMesh& mesh, std::
     return false;
   }
   return true;
-}
+} // ToTriangleMesh
 
 /// Principal stretches and energy density (J/m^3) of one state, per point (area-weighted
 /// averages of the triangles): the Core's field outputs of the final state
@@ -138,7 +138,7 @@ void StateFields(const foldremoval::TriangleMesh& rest,
       stretches.row(v).setOnes();
     }
   }
-}
+} // StateFields
 
 vtkSmartPointer<vtkDoubleArray> NewDoubleArray(const char* name, int components, vtkIdType tuples)
 {
@@ -210,7 +210,7 @@ void AddLog(vtkFieldData* fieldData, const foldremoval::QuasistaticStretchResult
     fieldData, "StoppedAutomatically", result.StoppedAutomatically ? 1.0 : 0.0);
   foldremoval::AddFieldString(fieldData, "Status", foldremoval::StretchStatusName(result.Status));
   foldremoval::AddFieldString(fieldData, "StatusMessage", result.Message);
-}
+} // AddLog
 
 const char* LoadModeName(int mode)
 {
@@ -231,7 +231,7 @@ int RequestedStep(vtkInformation* outInfo, int finalStep)
     }
   }
   return step;
-}
+} // RequestedStep
 
 /**
  * The output: the input's cells and arrays with the points moved to `positions`, and the
@@ -270,7 +270,7 @@ void WriteState(vtkPolyData* input, const foldremoval::PointMatrix& rest,
   output->GetPointData()->AddArray(maxStretch);
   output->GetPointData()->AddArray(minStretch);
   output->GetPointData()->AddArray(energy);
-}
+} // WriteState
 } // namespace
 
 vtkQuasistaticStretch::vtkQuasistaticStretch()
