@@ -258,9 +258,10 @@ vtkSmartPointer<vtkDataArray> InStandardLayout(vtkDataArray* scalars)
 
 //------------------------------------------------------------------------------
 /**
- * Step 1: labels the face-connected components of the air (values below the isovalue) and
- * makes sure the volume holds both air and tissue there. `range` gets the finite range of
- * the values, which sets the contouring field's margin.
+ * Step 1 (the steps are those of the class documentation): labels the face-connected
+ * components of the air (values below the isovalue) and makes sure the volume holds both air
+ * and tissue there. `range` gets the finite range of the values, which sets the contouring
+ * field's margin.
  */
 StepResult LabelAir(vtkColonLumenSurface* self, vtkDataArray* values,
   const std::array<int, 3>& dims, double isoValue, foldremoval::VoxelComponents& components,
@@ -381,7 +382,7 @@ int SelectLumen(vtkColonLumenSurface* self, vtkImageData* input, vtkDataArray* s
 
 //------------------------------------------------------------------------------
 /**
- * Step 3: the contouring field, a float image over the lumen's bounding box plus one voxel
+ * Steps 2-3: the contouring field, a float image over the lumen's bounding box plus one voxel
  * (clipped to the volume) placed like the input: the values pushed off the isovalue, the air
  * of every other component turned into tissue (FillLumenField).
  */
@@ -418,7 +419,7 @@ vtkSmartPointer<vtkImageData> MakeLumenField(vtkImageData* input, vtkDataArray* 
 
 //------------------------------------------------------------------------------
 /**
- * Step 4: the isosurface of the field (vtkFlyingEdges3D). Its triangles are wound so that
+ * Step 3: the isosurface of the field (vtkFlyingEdges3D). Its triangles are wound so that
  * their normals point towards lower values (the air) in index space.
  */
 vtkSmartPointer<vtkPolyData> Contour(
@@ -438,7 +439,7 @@ vtkSmartPointer<vtkPolyData> Contour(
 
 //------------------------------------------------------------------------------
 /**
- * Step 4: the surface with every triangle's winding reversed, for a volume whose direction
+ * Step 3: the surface with every triangle's winding reversed, for a volume whose direction
  * matrix mirrors index space (there the winding from Contour points into the tissue).
  */
 vtkSmartPointer<vtkPolyData> Reversed(vtkPolyData* surface)
@@ -453,7 +454,7 @@ vtkSmartPointer<vtkPolyData> Reversed(vtkPolyData* surface)
 
 //------------------------------------------------------------------------------
 /**
- * Step 5 (optional): windowed-sinc smoothing, the open ends kept on the volume's faces.
+ * Step 4 (optional): windowed-sinc smoothing, the open ends kept on the volume's faces.
  */
 vtkSmartPointer<vtkPolyData> Smooth(
   vtkColonLumenSurface* self, vtkPolyData* surface, int iterations, double passBand)
@@ -473,7 +474,7 @@ vtkSmartPointer<vtkPolyData> Smooth(
 
 //------------------------------------------------------------------------------
 /**
- * Step 5 (optional): volume-preserving quadric decimation by `targetReduction`.
+ * Step 4 (optional): volume-preserving quadric decimation by `targetReduction`.
  */
 vtkSmartPointer<vtkPolyData> Decimate(
   vtkColonLumenSurface* self, vtkPolyData* surface, double targetReduction)
@@ -489,7 +490,7 @@ vtkSmartPointer<vtkPolyData> Decimate(
 
 //------------------------------------------------------------------------------
 /**
- * Step 6: collapses the edges shorter than `minimumLength` times the smallest voxel spacing
+ * Step 4: collapses the edges shorter than `minimumLength` times the smallest voxel spacing
  * (foldremoval::CollapseShortEdges): the needle triangles that vertices close to a voxel
  * make. Null after an error; `collapsed` counts the collapsed edges.
  */
@@ -523,7 +524,7 @@ vtkSmartPointer<vtkPolyData> CollapseNeedleEdges(vtkColonLumenSurface* self, vtk
 
 //------------------------------------------------------------------------------
 /**
- * Step 7: point normals from the triangles' winding, which points into the lumen.
+ * Step 5: point normals from the triangles' winding, which points into the lumen.
  */
 vtkSmartPointer<vtkPolyData> ComputeNormals(vtkColonLumenSurface* self, vtkPolyData* surface)
 {
@@ -536,7 +537,7 @@ vtkSmartPointer<vtkPolyData> ComputeNormals(vtkColonLumenSurface* self, vtkPolyD
 
 //------------------------------------------------------------------------------
 /**
- * Step 8a: adds to the surface each integer point array of the input (labels such as
+ * Step 6a: adds to the surface each integer point array of the input (labels such as
  * FeatureId), taken from the voxel nearest to each vertex: a label is never interpolated.
  */
 void AddNearestVoxelLabels(
@@ -579,7 +580,7 @@ void AddNearestVoxelLabels(
 
 //------------------------------------------------------------------------------
 /**
- * Step 8b: the floating-point arrays of `valueSource` (on the input's grid) interpolated
+ * Step 6b: the floating-point arrays of `valueSource` (on the input's grid) interpolated
  * trilinearly at the vertices (vtkProbeFilter), without its mask of valid points.
  */
 vtkSmartPointer<vtkPolyData> ProbeValues(
@@ -603,7 +604,7 @@ vtkSmartPointer<vtkPolyData> ProbeValues(
 
 //------------------------------------------------------------------------------
 /**
- * Step 8: every point array of the input that the surface lacks: integer ones from the
+ * Step 6: every point array of the input that the surface lacks: integer ones from the
  * nearest voxel, floating-point ones interpolated. Null when aborted.
  */
 vtkSmartPointer<vtkPolyData> CarryPointArrays(
@@ -710,7 +711,7 @@ int vtkColonLumenSurface::RequestData(
     return lumen < 0 ? 0 : 1;
   }
 
-  // 3-4. The isosurface of the lumen's own wall.
+  // 2-3. The isosurface of the lumen's own wall.
   const vtkSmartPointer<vtkImageData> field = MakeLumenField(
     input, values, dims, components, lumen, MakeFieldLevels(this->IsoValue, range[1] - range[0]));
   this->UpdateProgress(FieldEnd);
@@ -728,7 +729,7 @@ int vtkColonLumenSurface::RequestData(
     surface = Reversed(surface);
   }
 
-  // 5-6. Optional smoothing and decimation; the needle triangles out.
+  // 4. Optional smoothing and decimation; the needle triangles out.
   if (this->Smoothing)
   {
     surface = Smooth(this, surface, this->SmoothingIterations, this->SmoothingPassBand);
@@ -760,7 +761,7 @@ int vtkColonLumenSurface::RequestData(
     return 1;
   }
 
-  // 7-8. Normals into the lumen; the input's point arrays.
+  // 5-6. Normals into the lumen; the input's point arrays.
   surface = ComputeNormals(this, surface);
   if (this->GetAbortExecute())
   {

@@ -41,9 +41,12 @@
  * multi-component scalar array, an empty or flat extent, no air or no tissue at IsoValue,
  * a seed outside the volume or in tissue, no air component away from the volume's edges.
  * @warning vtkQuadricDecimation does not prevent flips: with Decimation on, a very few
- * triangles (about 1 in 10^4 on the phantom) may be folded over.
+ * triangles may be folded over.
+ *
+ * Documentation/Design/LumenSurface.md explains the steps, their reasons and measurements.
  *
  * @sa vtkFlyingEdges3D vtkWindowedSincPolyDataFilter vtkQuadricDecimation vtkProbeFilter
+ * vtkColonCenterline
  */
 #ifndef vtkColonLumenSurface_h
 #define vtkColonLumenSurface_h
@@ -82,10 +85,10 @@ public:
 
   ///@{
   /**
-   * Windowed-sinc smoothing (default off: the flying-edges vertices are already within
-   * 0.05 voxel of the wall on average): SmoothingIterations (default 10) and
-   * SmoothingPassBand (default 0.1; smaller smooths more). With these defaults smoothing
-   * removes the voxel staircase and keeps polyp diameters within 2 % (tested).
+   * Windowed-sinc smoothing (default off: the flying-edges vertices already lie close to
+   * the wall): SmoothingIterations (default 10) and SmoothingPassBand (default 0.1; smaller
+   * smooths more). With these defaults smoothing removes the voxel staircase and keeps the
+   * polyps' diameters.
    */
   vtkSetMacro(Smoothing, vtkTypeBool);
   vtkGetMacro(Smoothing, vtkTypeBool);
@@ -112,9 +115,9 @@ public:
   /**
    * Edges shorter than this fraction of the smallest voxel spacing are collapsed, shortest
    * first, unless that would change the topology or turn a triangle by more than 60 degrees
-   * (default 0.1; 0 keeps every edge). Flying edges puts vertices within 1e-3 voxel of each
-   * other where the field passes near a voxel; their needle triangles stalled the stretch's
-   * Newton iterations on the benchmark phantom. Moves the surface by at most half this length.
+   * (default 0.1; 0 keeps every edge). Flying edges puts vertices within about 1e-3 voxel of
+   * each other where the field passes near a voxel; their needle triangles stall the
+   * stretch's Newton iterations. Moves the surface by at most half this length.
    */
   vtkSetClampMacro(MinimumEdgeLength, double, 0.0, 0.5);
   vtkGetMacro(MinimumEdgeLength, double);

@@ -1,18 +1,17 @@
 /**
- * Colon Lumen Surface against the ANALYTIC wall of the Colon CT Phantom (issue 3's accuracy
- * requirement, which the pvbatch test can only approximate with a finer isosurface): the
+ * Colon Lumen Surface against the ANALYTIC wall of the Colon CT Phantom (the accuracy the
+ * stage promises, which the pvbatch test can only approximate with a finer isosurface): the
  * Test preset without noise through vtkColonCTPhantomSource, vtkColonLumenSurface with its
  * defaults (smoothing and decimation off), and for every surface vertex its exact distance
  * to the lumen's boundary (foldremoval::ColonPhantom::ExactSignedDistance: the wall outside
  * the polyps, the polyps' spheres inside the lumen and the creases between them).
  *
- * Asserted for the default fold profile (raised cosine): mean distance <= 0.1 voxel and
- * max <= 0.35 voxel, the voxel being the smallest spacing (0.8 mm); every polyp's diameter
- * from a sphere fit to its labelled vertices (FeatureType 2, per FeatureId) within 3 % of the
- * truth, its centre within 0.15 mm. With smoothing on:
- * mean <= 0.1 voxel and polyp diameters within 2 % (the issue's promise for its light
- * smoothing; its max is printed only). The half-sine profile is measured and printed for
- * the record only.
+ * Asserted for both fold profiles (half-sine, the default, and raised cosine): mean distance
+ * <= 0.1 voxel and max <= 0.35 voxel, the voxel being the smallest spacing (0.8 mm); every
+ * polyp's diameter from a sphere fit to its labelled vertices (FeatureType 2, per FeatureId)
+ * within 3 % of the truth, its centre within 0.15 mm. With smoothing on (half-sine folds):
+ * mean <= 0.1 voxel and polyp diameters within 2 % (its max is printed only). The measured
+ * values are printed; Documentation/Design/LumenSurface.md quotes them.
  */
 #include "ColonPhantom.h"
 #include "vtkColonCTPhantomSource.h"
