@@ -151,6 +151,36 @@ void AddFieldString(vtkFieldData* fieldData, const char* name, const std::string
 }
 
 //------------------------------------------------------------------------------
+bool IsFloatingPointType(int dataType)
+{
+  return dataType == VTK_FLOAT || dataType == VTK_DOUBLE;
+}
+
+//------------------------------------------------------------------------------
+bool IsIntegerType(int dataType)
+{
+  switch (dataType)
+  {
+    case VTK_BIT:
+    case VTK_CHAR:
+    case VTK_SIGNED_CHAR:
+    case VTK_UNSIGNED_CHAR:
+    case VTK_SHORT:
+    case VTK_UNSIGNED_SHORT:
+    case VTK_INT:
+    case VTK_UNSIGNED_INT:
+    case VTK_LONG:
+    case VTK_UNSIGNED_LONG:
+    case VTK_LONG_LONG:
+    case VTK_UNSIGNED_LONG_LONG:
+    case VTK_ID_TYPE:
+      return true;
+    default:
+      return false;
+  }
+}
+
+//------------------------------------------------------------------------------
 std::string DescribeVector(const double* v)
 {
   std::ostringstream text;

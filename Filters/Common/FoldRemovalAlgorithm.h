@@ -120,6 +120,17 @@ void AddFieldDouble(vtkFieldData* fieldData, const char* name, double value);
 void AddFieldString(vtkFieldData* fieldData, const char* name, const std::string& value);
 ///@}
 
+///@{
+/**
+ * Array types as the filters treat them. Floating-point arrays (VTK_FLOAT, VTK_DOUBLE) are
+ * interpolated where a filter makes new points; any other array (integer labels such as
+ * FeatureId, strings) is copied from the nearest point or voxel, never mixed. Integer types
+ * (VTK_BIT to VTK_ID_TYPE) are what a label array must hold.
+ */
+bool IsFloatingPointType(int dataType);
+bool IsIntegerType(int dataType);
+///@}
+
 /// "(x, y, z)": how the filters quote a point or vector property in messages and PrintSelf.
 std::string DescribeVector(const double* v);
 } // namespace foldremoval

@@ -54,11 +54,6 @@ bool IsSheetArrayName(const char* name)
   return false;
 }
 
-bool IsFloatingPoint(vtkAbstractArray* array)
-{
-  return array->GetDataType() == VTK_FLOAT || array->GetDataType() == VTK_DOUBLE;
-}
-
 /// Reads a 3-component point array at the given point ids; false when absent or malformed.
 bool ReadVectors(vtkPointData* pd, const char* name, const std::vector<vtkIdType>& ids,
   std::vector<Eigen::Vector3d>& out)
@@ -119,7 +114,7 @@ void CarryPointArrays(vtkPointData* in, const foldremoval::FlattenResult& result
       }
     }
     carried->SetNumberOfTuples(n);
-    const bool interpolate = IsFloatingPoint(source);
+    const bool interpolate = foldremoval::IsFloatingPointType(source->GetDataType());
     for (vtkIdType o = 0; o < n; ++o)
     {
       const foldremoval::FlattenSource& src = result.Sources[o];

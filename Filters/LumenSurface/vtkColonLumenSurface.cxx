@@ -135,11 +135,6 @@ void FillLumenField(const T* values, const std::array<int, 3>& dims,
     });
 }
 
-bool IsIntegerType(int dataType)
-{
-  return dataType != VTK_FLOAT && dataType != VTK_DOUBLE;
-}
-
 /// How a step of RequestData ended: go on, stop with an empty output (aborted), or stop after
 /// an error (already reported).
 enum class StepResult
@@ -621,7 +616,7 @@ vtkSmartPointer<vtkPolyData> CarryPointArrays(
     {
       continue;
     }
-    if (IsIntegerType(array->GetDataType()))
+    if (!foldremoval::IsFloatingPointType(array->GetDataType()))
     {
       labels.push_back(array);
     }

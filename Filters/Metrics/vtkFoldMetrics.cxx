@@ -37,29 +37,6 @@ namespace
 using foldremoval::FeatureMeasurement;
 using foldremoval::FeatureShape;
 
-bool IsIntegerType(int type)
-{
-  switch (type)
-  {
-    case VTK_BIT:
-    case VTK_CHAR:
-    case VTK_SIGNED_CHAR:
-    case VTK_UNSIGNED_CHAR:
-    case VTK_SHORT:
-    case VTK_UNSIGNED_SHORT:
-    case VTK_INT:
-    case VTK_UNSIGNED_INT:
-    case VTK_LONG:
-    case VTK_UNSIGNED_LONG:
-    case VTK_LONG_LONG:
-    case VTK_UNSIGNED_LONG_LONG:
-    case VTK_ID_TYPE:
-      return true;
-    default:
-      return false;
-  }
-}
-
 /// The triangles and points of a surface; false with a problem (and its fix) when the
 /// surface is empty or has cells other than triangles, vertices and lines.
 bool ToTriangleMesh(
@@ -94,7 +71,7 @@ std::string IntegerPointArrayNames(vtkPolyData* surface)
   for (int a = 0; a < pointData->GetNumberOfArrays(); ++a)
   {
     vtkDataArray* array = pointData->GetArray(a);
-    if (array && array->GetName() && IsIntegerType(array->GetDataType()) &&
+    if (array && array->GetName() && foldremoval::IsIntegerType(array->GetDataType()) &&
       array->GetNumberOfComponents() == 1)
     {
       names += (names.empty() ? "" : ", ") + std::string(array->GetName());
@@ -133,7 +110,7 @@ bool ReadIntegerPointArray(vtkInformation* info, const char* role, const char* f
     return false;
   }
   vtkDataArray* data = vtkDataArray::SafeDownCast(array);
-  if (!data || !IsIntegerType(data->GetDataType()))
+  if (!data || !foldremoval::IsIntegerType(data->GetDataType()))
   {
     msg << "The " << role << " array '" << name << "' holds " << array->GetDataTypeAsString()
         << " values, not integers; " << fix
