@@ -144,12 +144,6 @@ enum class StepResult
   Failed
 };
 
-/// RequestData's return value when a step stops it: 1 after an abort, 0 after an error.
-int Stopped(StepResult result)
-{
-  return result == StepResult::Failed ? 0 : 1;
-}
-
 //------------------------------------------------------------------------------
 /**
  * The input as a volume of at least 2 x 2 x 2 voxels, or null after an error that names the
@@ -697,7 +691,7 @@ int vtkColonLumenSurface::RequestData(
   const StepResult labelled = LabelAir(this, values, dims, this->IsoValue, components, range);
   if (labelled != StepResult::Done)
   {
-    return Stopped(labelled);
+    return labelled == StepResult::Aborted ? 1 : 0;
   }
   const int lumen = SelectLumen(this, input, scalars, components, dims,
     this->UseSeedPoint ? this->SeedPoint : nullptr, this->IsoValue);
@@ -765,7 +759,7 @@ int vtkColonLumenSurface::RequestData(
   surface = CarryPointArrays(this, input, surface);
   if (!surface)
   {
-    return 1;
+    return 1; // aborted
   }
 
   output->ShallowCopy(surface);
