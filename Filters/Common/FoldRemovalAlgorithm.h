@@ -8,8 +8,9 @@
  * arrays"; what they all need around that lives here once. These are free functions, not a
  * common base class: the filters derive from different VTK algorithms (vtkPolyDataAlgorithm,
  * vtkImageAlgorithm), and a base class in the module would be wrapped for ParaView's
- * client-server layer with them. The texts of errors stay with each filter, which names
- * itself and the fix; the helpers only say what is wrong.
+ * client-server layer with them. Error texts stay with each filter, which names itself and
+ * the fix: the helpers here only report what they found (FoldRemovalPolyDataMesh's
+ * ToTriangleMesh words the checks that several filters share from the filter's names).
  *
  * @sa FoldRemovalParallel.h FoldRemovalPolyDataMesh.h
  */
