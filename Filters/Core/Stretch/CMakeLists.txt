@@ -1,5 +1,10 @@
 target_sources(FoldRemovalCore PRIVATE
-  QuasistaticSolver.cpp)
+  QuasistaticSolver.cpp
+  StretchAssembly.cpp
+  StretchLoadPath.cpp
+  StretchMultilevel.cpp
+  StretchNewton.cpp
+  StretchProblem.cpp)
 target_include_directories(FoldRemovalCore PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 add_subdirectory(Energies)
 add_subdirectory(Linear)

@@ -1,0 +1,653 @@
+#include "StretchLoadPath.h"
+
+#include "MeshCoarsening.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace foldremoval
+{
+namespace stretch
+{
+namespace
+{
+//------------------------------------------------------------------------------
+// State measures and predictors.
+
+/// The end bands' separation over its rest value.
+double SeparationRatio(const Problem& P, const Eigen::VectorXd& u)
+{
+  double plus = 0.0, minus = 0.0;
+  for (int i : P.PlusBand)
+  {
+    plus += P.Rest(i, 0) + u[3 * i];
+  }
+  for (int i : P.MinusBand)
+  {
+    minus += P.Rest(i, 0) + u[3 * i];
+  }
+  return (plus / P.PlusBand.size() - minus / P.MinusBand.size()) / P.RestSeparation;
+}
+
+/// Per-triangle principal stretches and the area-weighted percentile of the largest.
+double StretchPercentile(const Problem& P, const Eigen::VectorXd& u, double percentile)
+{
+  std::vector<std::pair<double, double>> stretchArea(P.Triangles.rows());
+  double totalArea = 0.0;
+  for (Eigen::Index t = 0; t < P.Triangles.rows(); ++t)
+  {
+    stretchArea[t] = { MembranePrincipalStretches(
+                         P.Membranes[t], TriangleDisplacements(P, u, t))[0],
+      P.Membranes[t].RestArea };
+    totalArea += P.Membranes[t].RestArea;
+  }
+  std::sort(stretchArea.begin(), stretchArea.end());
+  const double target = percentile / 100.0 * totalArea;
+  double accumulated = 0.0;
+  for (const auto& sa : stretchArea)
+  {
+    accumulated += sa.second;
+    if (accumulated >= target)
+    {
+      return sa.first;
+    }
+  }
+  return stretchArea.back().first;
+}
+
+/// The stop rule's statistic at u (the median when the automatic stop is off).
+double StopStatistic(const Problem& P, const QuasistaticStretchOptions& o, const Eigen::VectorXd& u)
+{
+  return StretchPercentile(P, u, o.AutomaticStop ? o.StopPercentile : 50.0);
+}
+
+/// u scaled along the axis about the midpoint of the two band centroids by ratio.
+Eigen::VectorXd ScaledAlongAxis(const Problem& P, const Eigen::VectorXd& u, double ratio)
+{
+  double minusCentroid = 0.0, plusCentroid = 0.0;
+  for (int i : P.MinusBand)
+  {
+    minusCentroid += P.Rest(i, 0) + u[3 * i];
+  }
+  for (int i : P.PlusBand)
+  {
+    plusCentroid += P.Rest(i, 0) + u[3 * i];
+  }
+  const double c = 0.5 * (minusCentroid / P.MinusBand.size() + plusCentroid / P.PlusBand.size());
+  Eigen::VectorXd scaled = u;
+  for (int i = 0; i < P.NumberOfPoints; ++i)
+  {
+    const double x = P.Rest(i, 0) + u[3 * i];
+    scaled[3 * i] = c + ratio * (x - c) - P.Rest(i, 0);
+  }
+  return scaled;
+}
+
+/// Removes the axial rigid translation of each piece that its pinned vertex would not allow
+/// (EndForces), so that constraining the pin does not move that one vertex alone.
+void RemovePinnedTranslation(const Problem& P, Eigen::VectorXd& u)
+{
+  if (P.PinOf.empty())
+  {
+    return;
+  }
+  std::vector<double> shift(P.NumberOfPoints, 0.0);
+  for (int i = 0; i < P.NumberOfPoints; ++i)
+  {
+    shift[i] = P.PinOf[i] >= 0 ? u[3 * P.PinOf[i]] : 0.0;
+  }
+  for (int i = 0; i < P.NumberOfPoints; ++i)
+  {
+    u[3 * i] -= shift[i];
+  }
+}
+
+/// Puts every candidate start state on the constraints of loadFraction and copies the one of
+/// lowest potential to u (the first one when u is still empty). Returns that potential
+/// (+infinity when none is finite).
+double LowestEnergyCandidate(const Problem& P, std::vector<Eigen::VectorXd>& candidates,
+  double loadFraction, const Inertia* inertia, Eigen::VectorXd& u)
+{
+  double bestEnergy = Infinity;
+  for (Eigen::VectorXd& candidate : candidates)
+  {
+    SetConstrained(P, candidate, loadFraction);
+    const double e = EvaluatePotential(P, candidate, loadFraction, inertia, nullptr).Total;
+    if (e < bestEnergy || u.size() == 0)
+    {
+      bestEnergy = e;
+      u = candidate;
+    }
+  }
+  return bestEnergy;
+} // LowestEnergyCandidate
+
+//------------------------------------------------------------------------------
+// The steps of RunContinuation.
+
+/// The load path's state between load steps.
+struct Continuation
+{
+  Eigen::VectorXd UConverged, UPrevious, Velocity;
+  Eigen::VectorXd U; ///< the state being solved (kept from step to step)
+  double LambdaConverged = 0.0, LambdaPrevious = 0.0;
+  double SeparationConverged = 1.0, SeparationPrevious = 1.0;
+  double PercentileConverged = 1.0;
+  bool HasPrevious = false;
+  double Increment = 0.0, CurrentIncrement = 0.0;
+  int Halvings = 0;
+  int StopRefinements = 0;
+  double OvershootLambda = -1.0, OvershootPercentile = 0.0; ///< a step past the stop window
+  int AcceptedSteps = 0;
+  double StopUnit = 0.0, StopAt = 0.0, StopAim = 0.0;
+};
+
+/// The rest state, the uniform increment and the stop window of this level.
+Continuation StartContinuation(
+  const QuasistaticStretchOptions& o, const LevelSettings& level, int n)
+{
+  Continuation c;
+  c.UConverged = Eigen::VectorXd::Zero(3 * n);
+  c.UPrevious = c.UConverged;
+  c.Velocity = Eigen::VectorXd::Zero(3 * n);
+  c.Increment = 1.0 / o.NumberOfLoadSteps;
+  c.CurrentIncrement = c.Increment;
+  c.StopUnit = o.StopStretch - 1.0;
+  c.StopAt = o.StopStretch + level.StopLow * c.StopUnit;
+  c.StopAim = o.StopStretch + level.StopAim * c.StopUnit;
+  return c;
+}
+
+/// The next step's load fraction: one increment on, or after an overshoot of the stop window
+/// regula falsi between the last state below the threshold and the overshoot.
+double NextLoad(const Continuation& c)
+{
+  double target = std::min(1.0, c.LambdaConverged + c.CurrentIncrement);
+  if (c.OvershootLambda > 0.0)
+  {
+    const double f =
+      (c.StopAim - c.PercentileConverged) / (c.OvershootPercentile - c.PercentileConverged);
+    target = c.StopRefinements < 4
+      ? c.LambdaConverged + std::clamp(f, 0.05, 0.95) * (c.OvershootLambda - c.LambdaConverged)
+      : c.OvershootLambda;
+  }
+  return target;
+}
+
+/// The ratio by which the axial-scaling predictor stretches the last state: the prescribed
+/// stretch, the separations' secant, or (first step) a flat strip's uniaxial estimate.
+double PredictedAxialRatio(const Problem& P, const QuasistaticStretchOptions& o,
+  const Continuation& c, double target, double stepFraction)
+{
+  if (o.LoadMode == StretchLoadMode::PrescribedStretch)
+  {
+    const double full = (o.StretchRatio - 1.0);
+    return (1.0 + target * full) / (1.0 + c.LambdaConverged * full);
+  }
+  if (c.HasPrevious)
+  {
+    return 1.0 +
+      (c.SeparationConverged / c.SeparationPrevious - 1.0) * stepFraction /
+      (c.LambdaConverged - c.LambdaPrevious);
+  }
+  const double q =
+    target * P.TotalEndForceValue / (P.Material.Mu * o.Thickness * P.CrossSectionWidth);
+  return 0.5 * (q + std::sqrt(q * q + 4.0));
+}
+
+/// The step's start-state candidates: the previous state, the optional initial displacement
+/// (first step), the secant extrapolation, the axial scaling and the inertial target.
+std::vector<Eigen::VectorXd> Predictors(const Problem& P, const QuasistaticStretchOptions& o,
+  const Continuation& c, double target, double stepFraction, const Inertia& inertia)
+{
+  std::vector<Eigen::VectorXd> candidates;
+  candidates.push_back(c.UConverged);
+  if (c.AcceptedSteps == 0 && o.InitialDisplacement.rows() == P.NumberOfPoints)
+  {
+    candidates.push_back(SolverFrameDisplacement(P, o.InitialDisplacement));
+  }
+  if (c.HasPrevious)
+  {
+    candidates.push_back(c.UConverged +
+      (c.UConverged - c.UPrevious) * (stepFraction / (c.LambdaConverged - c.LambdaPrevious)));
+  }
+  candidates.push_back(
+    ScaledAlongAxis(P, c.UConverged, PredictedAxialRatio(P, o, c, target, stepFraction)));
+  if (o.Inertial)
+  {
+    candidates.push_back(inertia.Target);
+  }
+  return candidates;
+} // Predictors
+
+/// After a step that did not converge: retry from the last converged state with half the
+/// increment, while refinements are left (true); false when none are.
+bool RefineStep(
+  const QuasistaticStretchOptions& o, NewtonContext& ctx, double stepFraction, Continuation& c)
+{
+  if (c.Halvings >= o.MaximumStepRefinements)
+  {
+    return false;
+  }
+  // The failed attempt may have raised the damping to its limit, where the next one could not
+  // take a single step.
+  ctx.AdaptiveDamping = InitialDamping;
+  ++c.Halvings;
+  c.CurrentIncrement = 0.5 * stepFraction;
+  c.OvershootLambda = -1.0;
+  return true;
+}
+
+/// What to say when a step did not converge even at the finest increment: the likely causes
+/// found (collapsing triangles, no bending, needle triangles) and what to try.
+void WriteUnconvergedNote(const Problem& P, const QuasistaticStretchOptions& o,
+  const NewtonContext& ctx, const StretchStepLog& log, bool predictorFinite, double lambdaConverged,
+  std::ostringstream& note)
+{
+  note << "load step " << log.Step << " (load fraction " << log.LoadFraction
+       << ") did not converge after " << o.MaximumStepRefinements
+       << " step refinements (relative residual " << log.Residual << "); ";
+  if (ctx.BarrierBlocked || !predictorFinite)
+  {
+    note << "triangles collapse or flip at this load, which is too large for this mesh; ";
+  }
+  if (P.Rigidity == 0.0)
+  {
+    note << "a pure membrane (bending length 0) has no stiffness against unfolding a fold, so "
+            "use a "
+            "bending length > 0 (e.g. 0.1 mm); ";
+  }
+  const NeedleCount needles = CountNeedleTriangles(P);
+  if (needles.Count > 0)
+  {
+    note << "the mesh has " << needles.Count << " needle triangle(s) (quality below "
+         << NeedleQuality << ", the smallest " << needles.SmallestArea
+         << " mm^2), on which Newton's iterations stall: collapse "
+            "their short edges (Colon Lumen Surface's Minimum Edge Length does for CT surfaces); ";
+  }
+  note << "the output is the last converged step (load fraction " << lambdaConverged
+       << "). Try more load steps, a lower load, a larger bending length or a cleaner mesh";
+} // WriteUnconvergedNote
+
+enum class StopDecision
+{
+  Continue, ///< below the stop threshold
+  Stop,     ///< in the stop window: accept and stop
+  Overshoot ///< too far past it: re-solve closer to it from the last state below it
+};
+
+/// The stop rule on a converged step; an overshoot is recorded in c.
+StopDecision CheckStop(const QuasistaticStretchOptions& o, const LevelSettings& level,
+  double target, double stepFraction, const StretchStepLog& log, Continuation& c)
+{
+  if (!o.AutomaticStop || !(log.StretchPercentile >= c.StopAt))
+  {
+    return StopDecision::Continue;
+  }
+  const bool overshoot = log.StretchPercentile - o.StopStretch > level.StopHigh * c.StopUnit;
+  if (!o.Inertial && overshoot && c.StopRefinements < 4 && stepFraction > 1e-9)
+  {
+    c.OvershootLambda = target;
+    c.OvershootPercentile = log.StretchPercentile;
+    ++c.StopRefinements;
+    return StopDecision::Overshoot;
+  }
+  return StopDecision::Stop;
+}
+
+/// Accepts the converged step at target: the log, the outcome's accepted loads, the state
+/// history (velocity in the inertial mode), the next increment and the time step's points.
+void AcceptLoadStep(const Problem& P, const QuasistaticStretchOptions& o, double target,
+  double stepFraction, const Inertia& inertia, StretchStepLog& log, Continuation& c,
+  QuasistaticStretchResult& result, LevelOutcome& outcome)
+{
+  log.Accepted = true;
+  result.Log.push_back(log);
+  ++c.AcceptedSteps;
+  outcome.AcceptedLoads.push_back(target);
+  outcome.AcceptedPercentiles.push_back(log.StretchPercentile);
+  outcome.AcceptedSeparations.push_back(log.SeparationRatio);
+  if (o.Inertial)
+  {
+    c.Velocity = (c.U - c.UConverged) / inertia.TimeStep;
+  }
+  c.UPrevious = c.UConverged;
+  c.LambdaPrevious = c.LambdaConverged;
+  c.SeparationPrevious = c.SeparationConverged;
+  c.UConverged = c.U;
+  c.LambdaConverged = target;
+  c.SeparationConverged = log.SeparationRatio;
+  c.PercentileConverged = log.StretchPercentile;
+  c.HasPrevious = true;
+  if (c.OvershootLambda > 0.0 && c.LambdaConverged >= c.OvershootLambda - 1e-15)
+  {
+    c.OvershootLambda = -1.0;
+  }
+  if (c.Halvings > 0 && c.OvershootLambda < 0.0)
+  {
+    --c.Halvings;
+    c.CurrentIncrement = std::min(c.Increment, 2.0 * stepFraction);
+  }
+  else if (c.OvershootLambda < 0.0)
+  {
+    c.CurrentIncrement = c.Increment;
+  }
+  if (o.StoreStepPoints)
+  {
+    result.StepPoints.push_back(InputFramePositions(P, c.UConverged));
+    result.StepLoadFractions.push_back(c.LambdaConverged);
+  }
+} // AcceptLoadStep
+
+//------------------------------------------------------------------------------
+// The steps of SolveFromCoarser.
+
+/// A state of this level solved at a load, and its log entry.
+struct SolvedState
+{
+  Eigen::VectorXd X;
+  double Lambda = 0.0;
+  double Percentile = 1.0;
+  double Separation = 1.0;
+  std::size_t AcceptedLog = 0; ///< its entry in the result's log
+};
+
+/// Newton from x at load fraction target; logs the attempt (with the stop statistic when it
+/// converged).
+bool SolveAtLoad(Problem& P, const QuasistaticStretchOptions& o, NewtonContext& ctx,
+  const LevelSettings& level, double target, Eigen::VectorXd& x, QuasistaticStretchResult& result)
+{
+  StretchStepLog log;
+  log.Level = level.Depth;
+  log.LoadFraction = target;
+  ctx.ProgressFraction = target;
+  SetConstrained(P, x, target);
+  const bool ok = std::isfinite(EvaluatePotential(P, x, target, nullptr, nullptr).Total) &&
+    SolveStep(P, ctx, x, target, nullptr, log);
+  log.SeparationRatio = SeparationRatio(P, x);
+  log.EndForce = EndForce(P, ctx.Gradient, target);
+  if (ok)
+  {
+    log.StretchPercentile = StopStatistic(P, o, x);
+  }
+  result.Log.push_back(log);
+  return ok;
+} // SolveAtLoad
+
+/// Secant steps on the load (up to 4) until this mesh's stop statistic lies in the stop
+/// window; the slopes per load fraction of the statistic and of the separation start from
+/// the coarser level's last two accepted steps. Sets whether the run stopped automatically.
+void MoveIntoStopWindow(Problem& P, const QuasistaticStretchOptions& o, NewtonContext& ctx,
+  const LevelSettings& level, const LevelOutcome& coarseOutcome, SolvedState& s,
+  QuasistaticStretchResult& result)
+{
+  const std::size_t coarseSteps = coarseOutcome.AcceptedLoads.size();
+  const double unit = o.StopStretch - 1.0;
+  const double low = o.StopStretch + level.StopLow * unit,
+               high = o.StopStretch + level.StopHigh * unit;
+  const double aim = o.StopStretch + 0.5 * (level.StopLow + level.StopHigh) * unit;
+  double slope = s.Lambda > 0.0 ? (s.Percentile - 1.0) / s.Lambda : 0.0;
+  double separationSlope = s.Lambda > 0.0 ? (s.Separation - 1.0) / s.Lambda : 0.0;
+  if (coarseSteps >= 2)
+  {
+    const double dl =
+      coarseOutcome.AcceptedLoads[coarseSteps - 1] - coarseOutcome.AcceptedLoads[coarseSteps - 2];
+    slope = (coarseOutcome.AcceptedPercentiles[coarseSteps - 1] -
+              coarseOutcome.AcceptedPercentiles[coarseSteps - 2]) /
+      dl;
+    separationSlope = (coarseOutcome.AcceptedSeparations[coarseSteps - 1] -
+                        coarseOutcome.AcceptedSeparations[coarseSteps - 2]) /
+      dl;
+  }
+  for (int attempt = 0; attempt < 4; ++attempt)
+  {
+    const bool below = s.Percentile<low, above = s.Percentile> high;
+    if ((!below && !above) || (below && s.Lambda >= 1.0 - 1e-12) || !(slope > 0.0))
+    {
+      break;
+    }
+    const double next = std::clamp(s.Lambda + (aim - s.Percentile) / slope, 0.5 * s.Lambda, 1.0);
+    // Predictors: the current state and the current state scaled to the expected separation.
+    std::vector<Eigen::VectorXd> candidates = { s.X,
+      ScaledAlongAxis(P, s.X, 1.0 + separationSlope * (next - s.Lambda) / s.Separation) };
+    Eigen::VectorXd y;
+    LowestEnergyCandidate(P, candidates, next, nullptr, y);
+    if (!SolveAtLoad(P, o, ctx, level, next, y, result))
+    {
+      break; // keep the last converged state
+    }
+    const double newPercentile = result.Log.back().StretchPercentile;
+    const double newSeparation = result.Log.back().SeparationRatio;
+    if (next != s.Lambda && (newPercentile - s.Percentile) / (next - s.Lambda) > 0.0)
+    {
+      slope = (newPercentile - s.Percentile) / (next - s.Lambda);
+      separationSlope = (newSeparation - s.Separation) / (next - s.Lambda);
+    }
+    s.X.swap(y);
+    s.Lambda = next;
+    s.Percentile = newPercentile;
+    s.Separation = newSeparation;
+    s.AcceptedLog = result.Log.size() - 1;
+  }
+  result.StoppedAutomatically = s.Percentile >= low;
+} // MoveIntoStopWindow
+
+/// The time steps: the coarser level's accepted states below the final load (kept of them),
+/// carried over, then this level's final state.
+void CarryStepPoints(const TriangleMesh& mesh, const Problem& P, const MeshCoarsening& coarsening,
+  const QuasistaticStretchResult& coarse, std::size_t kept, const SolvedState& s,
+  QuasistaticStretchResult& result)
+{
+  result.StepPoints.assign(1, mesh.Points);
+  result.StepLoadFractions.assign(1, 0.0);
+  for (std::size_t k = 1; k <= kept && k < coarse.StepPoints.size(); ++k)
+  {
+    const PointMatrix coarseDisplacement = coarse.StepPoints[k] - coarsening.Coarse.Points;
+    result.StepPoints.push_back(
+      mesh.Points + ProlongDisplacement(coarsening, mesh.Points, coarseDisplacement));
+    result.StepLoadFractions.push_back(coarse.StepLoadFractions[k]);
+  }
+  result.StepPoints.push_back(InputFramePositions(P, s.X));
+  result.StepLoadFractions.push_back(s.Lambda);
+} // CarryStepPoints
+
+/// The log: the coarser level's accepted steps past the kept ones are superseded by this
+/// level's solve, whose attempts (from firstLog on) count as step kept + 1.
+void RenumberLog(const LevelSettings& level, std::size_t firstLog, std::size_t kept,
+  const SolvedState& s, QuasistaticStretchResult& result)
+{
+  for (std::size_t r = 0; r < firstLog; ++r)
+  {
+    if (result.Log[r].Level == level.Depth + 1 && result.Log[r].Step > static_cast<int>(kept))
+    {
+      result.Log[r].Accepted = false;
+    }
+  }
+  for (std::size_t r = firstLog; r < result.Log.size(); ++r)
+  {
+    result.Log[r].Step = static_cast<int>(kept) + 1;
+  }
+  result.Log[s.AcceptedLog].Accepted = true;
+} // RenumberLog
+} // namespace
+
+//------------------------------------------------------------------------------
+void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
+  const LevelSettings& level, Problem& P, NewtonContext& ctx,
+  const StretchProgressCallback& progress, QuasistaticStretchResult& result,
+  std::ostringstream& note, LevelOutcome& outcome, LevelState& state)
+{
+  Continuation c = StartContinuation(o, level, P.NumberOfPoints);
+  if (o.StoreStepPoints)
+  {
+    result.StepPoints.push_back(mesh.Points);
+    result.StepLoadFractions.push_back(0.0);
+  }
+  while (c.LambdaConverged < 1.0 - 1e-12)
+  {
+    const double target = NextLoad(c);
+    const double stepFraction = target - c.LambdaConverged;
+    Inertia inertia;
+    const Inertia* inertiaPtr = nullptr;
+    if (o.Inertial)
+    {
+      inertia.TimeStep = o.Duration * stepFraction;
+      inertia.Target = c.UConverged + inertia.TimeStep * c.Velocity;
+      inertiaPtr = &inertia;
+    }
+    std::vector<Eigen::VectorXd> candidates = Predictors(P, o, c, target, stepFraction, inertia);
+    const double bestEnergy = LowestEnergyCandidate(P, candidates, target, inertiaPtr, c.U);
+    if (!std::isfinite(bestEnergy))
+    {
+      c.U = candidates.front();
+    }
+
+    StretchStepLog log;
+    log.Step = c.AcceptedSteps + 1;
+    log.Level = level.Depth;
+    log.LoadFraction = target;
+    ctx.ProgressFraction = c.LambdaConverged;
+    const bool converged =
+      std::isfinite(bestEnergy) && SolveStep(P, ctx, c.U, target, inertiaPtr, log);
+    log.SeparationRatio = SeparationRatio(P, c.U);
+    log.EndForce = EndForce(P, ctx.Gradient, target);
+    if (ctx.Aborted)
+    {
+      result.Log.push_back(log);
+      result.Status = StretchStatus::Aborted;
+      note << "aborted at load fraction " << c.LambdaConverged
+           << "; the output is the last converged step";
+      break;
+    }
+    if (!converged)
+    {
+      result.Log.push_back(log);
+      if (RefineStep(o, ctx, stepFraction, c))
+      {
+        continue;
+      }
+      result.Status = StretchStatus::UnconvergedStep;
+      WriteUnconvergedNote(P, o, ctx, log, std::isfinite(bestEnergy), c.LambdaConverged, note);
+      break;
+    }
+    log.StretchPercentile = StopStatistic(P, o, c.U);
+    const StopDecision stop = CheckStop(o, level, target, stepFraction, log, c);
+    if (stop == StopDecision::Overshoot)
+    {
+      result.Log.push_back(log);
+      continue;
+    }
+    AcceptLoadStep(P, o, target, stepFraction, inertia, log, c, result, outcome);
+    if (progress && !progress(c.LambdaConverged))
+    {
+      result.Status = StretchStatus::Aborted;
+      note << "aborted at load fraction " << c.LambdaConverged;
+      break;
+    }
+    if (stop == StopDecision::Stop)
+    {
+      result.StoppedAutomatically = true;
+      break;
+    }
+  }
+  state.U = c.UConverged;
+  state.Lambda = c.LambdaConverged;
+  state.Percentile = c.PercentileConverged;
+  state.AcceptedSteps = c.AcceptedSteps;
+}
+
+//------------------------------------------------------------------------------
+bool SolveFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
+  const LevelSettings& level, Problem& P, NewtonContext& ctx, const MeshCoarsening& coarsening,
+  const QuasistaticStretchResult& coarse, const LevelOutcome& coarseOutcome,
+  QuasistaticStretchResult& result, LevelOutcome& outcome, LevelState& state)
+{
+  const std::size_t coarseSteps = coarseOutcome.AcceptedLoads.size();
+  const std::size_t firstLog = result.Log.size();
+  SolvedState s;
+  s.Lambda = coarseOutcome.AcceptedLoads.back();
+  s.X =
+    SolverFrameDisplacement(P, ProlongDisplacement(coarsening, mesh.Points, coarse.Displacement));
+  RemovePinnedTranslation(P, s.X);
+  ctx.AdaptiveDamping = std::max(ctx.DampingFloor, coarseOutcome.FinalDamping);
+  if (!SolveAtLoad(P, o, ctx, level, s.Lambda, s.X, result))
+  {
+    return false;
+  }
+  s.AcceptedLog = result.Log.size() - 1;
+  s.Percentile = result.Log.back().StretchPercentile;
+  s.Separation = result.Log.back().SeparationRatio;
+  if (o.AutomaticStop && !o.Inertial)
+  {
+    MoveIntoStopWindow(P, o, ctx, level, coarseOutcome, s, result);
+  }
+
+  std::size_t kept = 0;
+  while (kept + 1 < coarseSteps && coarseOutcome.AcceptedLoads[kept] < s.Lambda - 1e-12)
+  {
+    ++kept;
+  }
+  if (o.StoreStepPoints)
+  {
+    CarryStepPoints(mesh, P, coarsening, coarse, kept, s, result);
+  }
+  RenumberLog(level, firstLog, kept, s, result);
+  for (std::size_t k = 0; k < kept; ++k)
+  {
+    outcome.AcceptedLoads.push_back(coarseOutcome.AcceptedLoads[k]);
+    outcome.AcceptedPercentiles.push_back(coarseOutcome.AcceptedPercentiles[k]);
+    outcome.AcceptedSeparations.push_back(coarseOutcome.AcceptedSeparations[k]);
+  }
+  outcome.AcceptedLoads.push_back(s.Lambda);
+  outcome.AcceptedPercentiles.push_back(s.Percentile);
+  outcome.AcceptedSeparations.push_back(s.Separation);
+  state.U = s.X;
+  state.Lambda = s.Lambda;
+  state.Percentile = s.Percentile;
+  state.AcceptedSteps = static_cast<int>(kept) + 1;
+  return true;
+}
+
+//------------------------------------------------------------------------------
+void FillFieldOutputs(const Problem& P, const Eigen::VectorXd& u, QuasistaticStretchResult& result)
+{
+  const Eigen::Index nt = P.Triangles.rows();
+  result.TriangleStretches.resize(nt, 2);
+  result.TriangleEnergyDensity.resize(nt);
+  result.PointStretches.setZero(P.NumberOfPoints, 2);
+  result.PointEnergyDensity.setZero(P.NumberOfPoints);
+  Eigen::VectorXd weight = Eigen::VectorXd::Zero(P.NumberOfPoints);
+  for (Eigen::Index t = 0; t < nt; ++t)
+  {
+    const Eigen::Matrix3d ue = TriangleDisplacements(P, u, t);
+    const Eigen::Vector2d s = MembranePrincipalStretches(P.Membranes[t], ue);
+    const double density = MembraneEnergy(P.Membranes[t], P.Material, ue) /
+      (P.Material.Thickness * P.Membranes[t].RestArea) / PascalToNewtonPerSquareMillimetre;
+    result.TriangleStretches.row(t) = s.transpose();
+    result.TriangleEnergyDensity[t] = density;
+    for (int a = 0; a < 3; ++a)
+    {
+      const int v = P.Triangles(t, a);
+      const double w = P.Membranes[t].RestArea;
+      result.PointStretches.row(v) += w * s.transpose();
+      result.PointEnergyDensity[v] += w * density;
+      weight[v] += w;
+    }
+  }
+  for (int i = 0; i < P.NumberOfPoints; ++i)
+  {
+    if (weight[i] > 0.0)
+    {
+      result.PointStretches.row(i) /= weight[i];
+      result.PointEnergyDensity[i] /= weight[i];
+    }
+    else
+    {
+      result.PointStretches.row(i).setOnes();
+    }
+  }
+}
+
+} // namespace stretch
+} // namespace foldremoval
