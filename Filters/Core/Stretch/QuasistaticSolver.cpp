@@ -53,17 +53,7 @@ double CoarseHingeAngle(const TriangleMesh& mesh)
     angleLength.emplace_back(std::abs(DihedralAngle(x)), length);
     total += length;
   }
-  std::sort(angleLength.begin(), angleLength.end());
-  double accumulated = 0.0;
-  for (const auto& al : angleLength)
-  {
-    accumulated += al.second;
-    if (accumulated >= 0.9 * total)
-    {
-      return al.first;
-    }
-  }
-  return angleLength.empty() ? 0.0 : angleLength.back().first;
+  return WeightedPercentile(angleLength, 0.9 * total);
 } // CoarseHingeAngle
 
 /// Checks the mesh and the options and builds the problem; false (the result's message says

@@ -15,19 +15,26 @@ namespace
 //------------------------------------------------------------------------------
 // State measures and predictors.
 
-/// The end bands' separation over its rest value.
-double SeparationRatio(const Problem& P, const Eigen::VectorXd& u)
+/// The axial coordinates at u of the minus and the plus band's centroids.
+std::pair<double, double> BandCentroids(const Problem& P, const Eigen::VectorXd& u)
 {
-  double plus = 0.0, minus = 0.0;
-  for (int i : P.PlusBand)
-  {
-    plus += P.Rest(i, 0) + u[3 * i];
-  }
+  double minus = 0.0, plus = 0.0;
   for (int i : P.MinusBand)
   {
     minus += P.Rest(i, 0) + u[3 * i];
   }
-  return (plus / P.PlusBand.size() - minus / P.MinusBand.size()) / P.RestSeparation;
+  for (int i : P.PlusBand)
+  {
+    plus += P.Rest(i, 0) + u[3 * i];
+  }
+  return { minus / P.MinusBand.size(), plus / P.PlusBand.size() };
+}
+
+/// The end bands' separation over its rest value.
+double SeparationRatio(const Problem& P, const Eigen::VectorXd& u)
+{
+  const std::pair<double, double> centroids = BandCentroids(P, u);
+  return (centroids.second - centroids.first) / P.RestSeparation;
 }
 
 /// Per-triangle principal stretches and the area-weighted percentile of the largest.
@@ -42,18 +49,7 @@ double StretchPercentile(const Problem& P, const Eigen::VectorXd& u, double perc
       P.Membranes[t].RestArea };
     totalArea += P.Membranes[t].RestArea;
   }
-  std::sort(stretchArea.begin(), stretchArea.end());
-  const double target = percentile / 100.0 * totalArea;
-  double accumulated = 0.0;
-  for (const auto& sa : stretchArea)
-  {
-    accumulated += sa.second;
-    if (accumulated >= target)
-    {
-      return sa.first;
-    }
-  }
-  return stretchArea.back().first;
+  return WeightedPercentile(stretchArea, percentile / 100.0 * totalArea);
 }
 
 /// The stop rule's statistic at u (the median when the automatic stop is off).
@@ -65,16 +61,8 @@ double StopStatistic(const Problem& P, const QuasistaticStretchOptions& o, const
 /// u scaled along the axis about the midpoint of the two band centroids by ratio.
 Eigen::VectorXd ScaledAlongAxis(const Problem& P, const Eigen::VectorXd& u, double ratio)
 {
-  double minusCentroid = 0.0, plusCentroid = 0.0;
-  for (int i : P.MinusBand)
-  {
-    minusCentroid += P.Rest(i, 0) + u[3 * i];
-  }
-  for (int i : P.PlusBand)
-  {
-    plusCentroid += P.Rest(i, 0) + u[3 * i];
-  }
-  const double c = 0.5 * (minusCentroid / P.MinusBand.size() + plusCentroid / P.PlusBand.size());
+  const std::pair<double, double> centroids = BandCentroids(P, u);
+  const double c = 0.5 * (centroids.first + centroids.second);
   Eigen::VectorXd scaled = u;
   for (int i = 0; i < P.NumberOfPoints; ++i)
   {

@@ -919,6 +919,22 @@ Eigen::VectorXd SolverFrameDisplacement(const Problem& P, const PointMatrix& inp
 }
 
 //------------------------------------------------------------------------------
+double WeightedPercentile(std::vector<std::pair<double, double>>& valueWeight, double target)
+{
+  std::sort(valueWeight.begin(), valueWeight.end());
+  double accumulated = 0.0;
+  for (const auto& vw : valueWeight)
+  {
+    accumulated += vw.second;
+    if (accumulated >= target)
+    {
+      return vw.first;
+    }
+  }
+  return valueWeight.empty() ? 0.0 : valueWeight.back().first;
+}
+
+//------------------------------------------------------------------------------
 NeedleCount CountNeedleTriangles(const Problem& P)
 {
   NeedleCount needles;

@@ -26,6 +26,7 @@
 #include <chrono>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace foldremoval
@@ -112,6 +113,10 @@ PointMatrix InputFramePositions(const Problem& P, const Eigen::VectorXd& u);
 
 /// Displacement rows in the input frame as the solver's dof vector.
 Eigen::VectorXd SolverFrameDisplacement(const Problem& P, const PointMatrix& inputFrame);
+
+/// The value at which the weights of valueWeight (value, weight), taken by increasing value,
+/// first add up to target; the largest value when they never do (0 when there is none).
+double WeightedPercentile(std::vector<std::pair<double, double>>& valueWeight, double target);
 
 /// Triangles of quality 4 sqrt(3) area / (sum of squared edges) below this are needles, on
 /// which Newton's iterations stall or diverge.
