@@ -70,7 +70,7 @@ void AngleDerivatives(const Eigen::Vector3d& e, const Eigen::Vector3d& a, const 
   }
   // The Hessian by 3x3 blocks (e, a, b): T's Hessian has only the cross-product blocks
   // (e,a) = -[b]x, (e,b) = [a]x, (a,b) = -[e]x, L's only the (e,e) block, C's none on the
-  // (a,a) and (b,b) diagonal; writing the 9x9 products out in full cost 4 times as much.
+  // (a,a) and (b,b) diagonal; so the products are formed block by block, not as full 9x9 ones.
   const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
   const double r4 = r2 * r2;
   const double thetaSS = -2.0 * arg.S * arg.C / r4; // thetaCC = -thetaSS

@@ -78,8 +78,8 @@ ColumnSplit SplitColumns(const int* start, const int* rows, int columns, bool di
       }
     }
   }
-  // Below this many columns a product takes well under a millisecond, against tens of
-  // microseconds to start a thread.
+  // Below this many columns a product takes well under a millisecond, and starting a thread
+  // costs tens of microseconds.
   constexpr int ThreadedMinimumColumns = 20000;
   split.Threaded = columns >= ThreadedMinimumColumns && std::thread::hardware_concurrency() > 1;
   return split;

@@ -7,7 +7,7 @@
  * Why: a surface stiffness couples vertices of 3 dofs each. In blocks, one row index serves
  * nine values and a fixed-size 3x3 product replaces the per-entry diagonal test of a scalar
  * symmetric product; in single precision a product reads about 4.4 instead of 12 bytes per
- * entry. BenchmarkStretch prints its time against Eigen's double-precision product.
+ * entry. BenchmarkStretch compares its time with Eigen's double-precision product.
  *
  * The dofs are grouped into blocks of one to three (VertexDofBlocks: a vertex's free dofs);
  * vectors are padded, three entries per block, and the entries of a block that no dof fills

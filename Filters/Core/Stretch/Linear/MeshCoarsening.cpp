@@ -154,8 +154,8 @@ struct Candidate
 };
 
 /// Candidates by cost, cheapest first, in buckets 1/16 of an octave wide (costs within 4.4 % are
-/// taken in the order they came): O(1) per push and pop where a binary heap of all edges spent
-/// most of the coarsening time in cache misses (1M points: 19 s).
+/// taken in the order they came): O(1) per push and pop, and few cache misses, where a binary
+/// heap of all edges would spend most of the coarsening time in them.
 class CandidateQueue
 {
 public:

@@ -23,10 +23,8 @@
  * interpolated from its points' normals, continuous across coarse edges). The carried position
  * is the weighted coarse position plus the offset in the deformed frame, so a fine point off a
  * coarse facet (on a curved fold) turns with the surface instead of being projected onto the
- * chord. Linear interpolation of the displacement alone would shorten the
- * fine arcs to chords and compress the sheet there; measured on a fold sheet (100k fine, 11k
- * coarse points) the carried state then needed 12 Newton iterations and projected stiffnesses,
- * with the turning offsets 6 and none.
+ * chord. Linear interpolation of the displacement alone would shorten the fine arcs to chords
+ * and compress the sheet there (Documentation/Design/Stretch.md, "Multilevel solve").
  *
  * Deterministic: no threads, ties broken by point index.
  */

@@ -25,9 +25,8 @@ SparseCholesky::~SparseCholesky() = default;
 void SparseCholesky::analyzePattern(const Matrix& A)
 {
   // CHOLMOD's default tries AMD and, when its fill is high, METIS as well, keeping the better.
-  // On the large stiffness matrices (2-D meshes, 3 dofs per point) METIS always wins (about 15 %
-  // less fill, 25 % fewer flops), so trying AMD first only costs time there: measured on
-  // 286k dofs, analysis 2.7 s by default, 1.9 s with METIS alone, the same factor.
+  // On the large stiffness matrices (2-D meshes, 3 dofs per point) METIS wins, so trying AMD
+  // first only costs time there (Documentation/Design/Stretch.md, "Linear solves").
   constexpr Eigen::Index MetisOnlyRows = 100000;
   cholmod_common& common = this->Internal->Solver.cholmod();
   if (A.rows() >= MetisOnlyRows)
