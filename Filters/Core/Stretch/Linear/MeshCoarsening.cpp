@@ -205,14 +205,68 @@ private:
   std::size_t Size = 0;
 };
 
+/// Half-edge collapses on a copy of the mesh's connectivity (see MeshCoarsening.h), and the
+/// coarse mesh with the carry-over data of the removed points.
 class Decimator
 {
 public:
   explicit Decimator(const TriangleMesh& mesh)
     : Mesh(mesh)
   {
-    const int n = static_cast<int>(mesh.NumberOfPoints());
-    const int nt = static_cast<int>(mesh.NumberOfTriangles());
+    this->CopyConnectivity();
+    this->ClassifyEdges();
+    this->AddTrianglePlanes();
+    this->CountReferenced();
+  }
+
+  void Run(Eigen::Index target)
+  {
+    // Candidates lost because a collapse was refused are found again by a fresh sweep over all
+    // edges; stop when a sweep makes no progress.
+    for (int sweep = 0; sweep < 4 && this->ReferencedPoints > target; ++sweep)
+    {
+      const Eigen::Index before = this->ReferencedPoints;
+      this->Queue.Clear();
+      for (int i = 0; i < static_cast<int>(this->Alive.size()); ++i)
+      {
+        if (this->Alive[i])
+        {
+          this->PushEdgesOf(i, false);
+        }
+      }
+      while (!this->Queue.Empty() && this->ReferencedPoints > target)
+      {
+        const Candidate c = this->Queue.Pop();
+        if (!this->Alive[c.Removed] || !this->Alive[c.Kept] ||
+          this->Stamp[c.Removed] != c.StampRemoved || this->Stamp[c.Kept] != c.StampKept ||
+          !this->CanCollapse(c.Removed, c.Kept))
+        {
+          continue;
+        }
+        this->Collapse(c.Removed, c.Kept);
+      }
+      if (this->ReferencedPoints >= before)
+      {
+        break;
+      }
+    }
+  }
+
+  MeshCoarsening Result()
+  {
+    MeshCoarsening result;
+    const std::vector<int> triangleIndex = this->MakeCoarseMesh(result);
+    this->FindHostTriangles(triangleIndex, result);
+    this->SetOffsets(result);
+    return result;
+  }
+
+private:
+  /// The triangles and the per-point state, every point alive and its own representative.
+  void CopyConnectivity()
+  {
+    const int n = static_cast<int>(this->Mesh.NumberOfPoints());
+    const int nt = static_cast<int>(this->Mesh.NumberOfTriangles());
     this->Triangles.resize(nt);
     this->TriangleAlive.assign(nt, 1);
     this->PointTriangles.resize(n);
@@ -220,8 +274,8 @@ public:
     {
       for (int k = 0; k < 3; ++k)
       {
-        this->Triangles[t][k] = mesh.Triangles(t, k);
-        this->PointTriangles[mesh.Triangles(t, k)].push_back(t);
+        this->Triangles[t][k] = this->Mesh.Triangles(t, k);
+        this->PointTriangles[this->Mesh.Triangles(t, k)].push_back(t);
       }
     }
     this->Alive.assign(n, 1);
@@ -234,8 +288,15 @@ public:
     this->Boundary.assign(n, 0);
     this->Locked.assign(n, 0);
     this->Quadrics.resize(n);
+  } // CopyConnectivity
 
-    // Edge use counts: boundary (1), manifold (2), non-manifold (> 2, locked).
+  /// Edge use counts: boundary edges (one triangle) mark their points and add a boundary plane
+  /// (through the edge, perpendicular to its triangle) to both; non-manifold edges (more than
+  /// two) lock their points. Then the boundary corners are locked.
+  void ClassifyEdges()
+  {
+    const int n = static_cast<int>(this->Mesh.NumberOfPoints());
+    const int nt = static_cast<int>(this->Triangles.size());
     std::vector<std::array<int, 3>> edges; // (low, high, triangle)
     edges.reserve(3 * static_cast<std::size_t>(nt));
     for (int t = 0; t < nt; ++t)
@@ -280,7 +341,14 @@ public:
       }
       i = j;
     }
-    for (int i = 0; i < n; ++i)
+    this->LockBoundaryCorners(boundaryNeighbours);
+  } // ClassifyEdges
+
+  /// Locks the points where two boundary loops meet and the boundary corners turning by more
+  /// than 45 degrees.
+  void LockBoundaryCorners(const std::vector<std::vector<int>>& boundaryNeighbours)
+  {
+    for (std::size_t i = 0; i < boundaryNeighbours.size(); ++i)
     {
       if (boundaryNeighbours[i].size() > 2)
       {
@@ -288,17 +356,24 @@ public:
       }
       else if (boundaryNeighbours[i].size() == 2)
       {
+        const int p = static_cast<int>(i);
         const Vector3 d1 =
-          (this->Position(i) - this->Position(boundaryNeighbours[i][0])).normalized();
+          (this->Position(p) - this->Position(boundaryNeighbours[i][0])).normalized();
         const Vector3 d2 =
-          (this->Position(boundaryNeighbours[i][1]) - this->Position(i)).normalized();
+          (this->Position(boundaryNeighbours[i][1]) - this->Position(p)).normalized();
         if (!(d1.dot(d2) >= CornerCosine))
         {
           this->Locked[i] = 1;
         }
       }
     }
-    for (int t = 0; t < nt; ++t)
+  } // LockBoundaryCorners
+
+  /// Adds each triangle's plane, weighted by its area, to its points' quadrics; locks the
+  /// points of triangles of zero area.
+  void AddTrianglePlanes()
+  {
+    for (int t = 0; t < static_cast<int>(this->Triangles.size()); ++t)
     {
       const Vector3 cross = this->TriangleNormal(t);
       const double area = 0.5 * cross.norm();
@@ -319,6 +394,11 @@ public:
         this->Quadrics[this->Triangles[t][k]] += q;
       }
     }
+  } // AddTrianglePlanes
+
+  void CountReferenced()
+  {
+    const int n = static_cast<int>(this->PointTriangles.size());
     this->Referenced.assign(n, 0);
     for (int i = 0; i < n; ++i)
     {
@@ -327,42 +407,10 @@ public:
     }
   }
 
-  void Run(Eigen::Index target)
+  /// The coarse mesh: the surviving points and triangles, renumbered in order. Returns the
+  /// coarse index of every fine triangle (-1 when it collapsed).
+  std::vector<int> MakeCoarseMesh(MeshCoarsening& result) const
   {
-    // Candidates lost because a collapse was refused are found again by a fresh sweep over all
-    // edges; stop when a sweep makes no progress.
-    for (int sweep = 0; sweep < 4 && this->ReferencedPoints > target; ++sweep)
-    {
-      const Eigen::Index before = this->ReferencedPoints;
-      this->Queue.Clear();
-      for (int i = 0; i < static_cast<int>(this->Alive.size()); ++i)
-      {
-        if (this->Alive[i])
-        {
-          this->PushEdgesOf(i, false);
-        }
-      }
-      while (!this->Queue.Empty() && this->ReferencedPoints > target)
-      {
-        const Candidate c = this->Queue.Pop();
-        if (!this->Alive[c.Removed] || !this->Alive[c.Kept] ||
-          this->Stamp[c.Removed] != c.StampRemoved || this->Stamp[c.Kept] != c.StampKept ||
-          !this->CanCollapse(c.Removed, c.Kept))
-        {
-          continue;
-        }
-        this->Collapse(c.Removed, c.Kept);
-      }
-      if (this->ReferencedPoints >= before)
-      {
-        break;
-      }
-    }
-  }
-
-  MeshCoarsening Result()
-  {
-    MeshCoarsening result;
     const int n = static_cast<int>(this->Alive.size());
     result.FineToCoarse.assign(n, -1);
     for (int i = 0; i < n; ++i)
@@ -399,82 +447,109 @@ public:
         }
       }
     }
+    return triangleIndex;
+  } // MakeCoarseMesh
 
-    // Host triangles of the removed points: the closest point on the triangles around the coarse
-    // point each was collapsed into (its fan covers the removed point's neighbourhood), widened
-    // ring by ring while no triangle contains the point's projection.
+  /// Marks of the host search, per triangle and point: the fine point last visited from.
+  struct HostSearch
+  {
+    std::vector<int> VisitedTriangle, VisitedPoint;
+    std::vector<int> Ring, NextRing;
+  };
+
+  /// The (fine) triangle closest to the removed point f among those around the coarse point it
+  /// was collapsed into, widened ring by ring (up to 4) while none contains its projection;
+  /// -1 when there is none. weights: the closest point's barycentric weights.
+  int ClosestHost(int f, HostSearch& search, Vector3& weights)
+  {
+    const int representative = this->Find(f);
+    const Vector3 p = this->Position(f);
+    double bestDistance = std::numeric_limits<double>::infinity();
+    int best = -1;
+    std::vector<int>& ring = search.Ring;
+    std::vector<int>& nextRing = search.NextRing;
+    ring.assign(1, representative);
+    search.VisitedPoint[representative] = f;
+    for (int depth = 0; depth < 4 && !ring.empty(); ++depth)
+    {
+      bool inside = false;
+      nextRing.clear();
+      for (int v : ring)
+      {
+        for (int t : this->PointTriangles[v])
+        {
+          if (search.VisitedTriangle[t] == f)
+          {
+            continue;
+          }
+          search.VisitedTriangle[t] = f;
+          const auto& tri = this->Triangles[t];
+          const Vector3 a = this->Position(tri[0]), b = this->Position(tri[1]),
+                        c = this->Position(tri[2]);
+          const Vector3 w = ClosestPointWeights(p, a, b, c);
+          const double d = (p - (w[0] * a + w[1] * b + w[2] * c)).squaredNorm();
+          if (d < bestDistance || (d == bestDistance && t < best))
+          {
+            bestDistance = d;
+            best = t;
+            weights = w;
+          }
+          inside = inside || w.minCoeff() > 0.0;
+          for (int k = 0; k < 3; ++k)
+          {
+            if (search.VisitedPoint[tri[k]] != f)
+            {
+              search.VisitedPoint[tri[k]] = f;
+              nextRing.push_back(tri[k]);
+            }
+          }
+        }
+      }
+      if (inside)
+      {
+        break;
+      }
+      ring.swap(nextRing);
+    }
+    return best;
+  } // ClosestHost
+
+  /// Host triangles of the removed points: the closest point on the triangles around the coarse
+  /// point each was collapsed into (its fan covers the removed point's neighbourhood).
+  void FindHostTriangles(const std::vector<int>& triangleIndex, MeshCoarsening& result)
+  {
+    const int n = static_cast<int>(this->Alive.size());
     result.HostTriangle.assign(n, -1);
     result.Weights.assign(n, Vector3::Zero());
     result.Offset.assign(n, Vector3::Zero());
-    std::vector<int> visitedTriangle(this->Triangles.size(), -1), visitedPoint(n, -1);
-    std::vector<int> ring, nextRing;
+    HostSearch search;
+    search.VisitedTriangle.assign(this->Triangles.size(), -1);
+    search.VisitedPoint.assign(n, -1);
     for (int f = 0; f < n; ++f)
     {
       if (this->Alive[f] || !this->Referenced[f])
       {
         continue;
       }
-      const int representative = this->Find(f);
-      const Vector3 p = this->Position(f);
-      double bestDistance = std::numeric_limits<double>::infinity();
-      int best = -1;
-      Vector3 bestWeights = Vector3::Zero();
-      ring.assign(1, representative);
-      visitedPoint[representative] = f;
-      for (int depth = 0; depth < 4 && !ring.empty(); ++depth)
-      {
-        bool inside = false;
-        nextRing.clear();
-        for (int v : ring)
-        {
-          for (int t : this->PointTriangles[v])
-          {
-            if (visitedTriangle[t] == f)
-            {
-              continue;
-            }
-            visitedTriangle[t] = f;
-            const auto& tri = this->Triangles[t];
-            const Vector3 a = this->Position(tri[0]), b = this->Position(tri[1]),
-                          c = this->Position(tri[2]);
-            const Vector3 w = ClosestPointWeights(p, a, b, c);
-            const double d = (p - (w[0] * a + w[1] * b + w[2] * c)).squaredNorm();
-            if (d < bestDistance || (d == bestDistance && t < best))
-            {
-              bestDistance = d;
-              best = t;
-              bestWeights = w;
-            }
-            inside = inside || w.minCoeff() > 0.0;
-            for (int k = 0; k < 3; ++k)
-            {
-              if (visitedPoint[tri[k]] != f)
-              {
-                visitedPoint[tri[k]] = f;
-                nextRing.push_back(tri[k]);
-              }
-            }
-          }
-        }
-        if (inside)
-        {
-          break;
-        }
-        ring.swap(nextRing);
-      }
+      Vector3 weights = Vector3::Zero();
+      const int best = this->ClosestHost(f, search, weights);
       if (best < 0)
       {
         continue;
       }
       result.HostTriangle[f] = triangleIndex[best];
-      result.Weights[f] = bestWeights;
+      result.Weights[f] = weights;
     }
-    // Offsets in the frame of the host's two edges and the normal interpolated from its points'
-    // normals, which is continuous across coarse edges: a fine point beside a coarse edge moves
-    // alike whichever facet carries it, so the carried surface has no kinks there.
+  } // FindHostTriangles
+
+  /// Offsets in the frame of the host's two edges and the normal interpolated from its points'
+  /// normals, which is continuous across coarse edges: a fine point beside a coarse edge moves
+  /// alike whichever facet carries it, so the carried surface has no kinks there.
+  void SetOffsets(MeshCoarsening& result) const
+  {
     const std::vector<Vector3> normals =
       PointNormals(result.Coarse.Triangles, result.Coarse.Points);
-    for (int f = 0; f < n; ++f)
+    for (int f = 0; f < static_cast<int>(result.HostTriangle.size()); ++f)
     {
       const int t = result.HostTriangle[f];
       if (t < 0)
@@ -494,10 +569,8 @@ public:
       const Vector3 closest = w[0] * a + w[1] * b + w[2] * c;
       result.Offset[f] = frame.partialPivLu().solve(this->Position(f) - closest);
     }
-    return result;
-  }
+  } // SetOffsets
 
-private:
   Vector3 Position(int i) const { return this->Mesh.Points.row(i).transpose(); }
   Vector3 TriangleNormal(int t) const
   {
