@@ -171,6 +171,79 @@ void PrintProductTimes(const QuasistaticStretchResult& r)
     (y - ys).cwiseAbs().maxCoeff() / scale, (y + z).cwiseAbs().maxCoeff() / scale);
 }
 
+/// Per mesh level: attempts, Newton and CG iterations, factorizations and the time per
+/// Newton iteration split into its parts.
+void PrintLevels(const QuasistaticStretchResult& r)
+{
+  for (std::size_t level = 0; level < r.LevelPoints.size(); ++level)
+  {
+    const LevelTimes t = SumLevel(r, static_cast<int>(level));
+    const int iterations = std::max(1, t.Iterations);
+    std::printf("  level %zu (%lld points): %d attempts, %d Newton iterations, %d factorizations "
+                "(+%d of the multilevel "
+                "coarsest matrix), %d CG iterations, %.2f s; per iteration %.3f s = assembly %.3f "
+                "+ factorization %.3f + "
+                "solve %.3f + line search %.3f\n",
+      level, r.LevelPoints[level], t.Attempts, t.Iterations, t.Factorizations,
+      t.CoarseFactorizations, t.KrylovIterations, t.Total,
+      (t.Assembly + t.Factorization + t.Solve + t.LineSearch) / iterations, t.Assembly / iterations,
+      t.Factorization / iterations, t.Solve / iterations, t.LineSearch / iterations);
+  }
+}
+
+/// The finest matrix through a fresh CHOLMOD factorization, in the same process, and the
+/// ratios of the stretch's times to it.
+void PrintStandaloneFactorization(const QuasistaticStretchResult& r)
+{
+  SparseCholesky standalone;
+  auto t0 = std::chrono::steady_clock::now();
+  standalone.analyzePattern(r.LastMatrix);
+  const double analysis = Seconds(t0);
+  double bestFactorization = 1e300;
+  for (int k = 0; k < 2; ++k)
+  {
+    t0 = std::chrono::steady_clock::now();
+    const bool ok = standalone.factorize(r.LastMatrix);
+    bestFactorization = std::min(bestFactorization, Seconds(t0));
+    if (!ok)
+    {
+      std::printf("  standalone factorization failed\n");
+    }
+  }
+  const Eigen::VectorXd b = Eigen::VectorXd::Ones(r.LastMatrix.rows());
+  t0 = std::chrono::steady_clock::now();
+  const Eigen::VectorXd x = standalone.solve(b);
+  const double standaloneSolve = Seconds(t0);
+  const LevelTimes fine = SumLevel(r, 0);
+  const double perIteration = (fine.Assembly + fine.Factorization + fine.Solve + fine.LineSearch) /
+    std::max(1, fine.Iterations);
+  std::printf("  standalone CHOLMOD of the final matrix: analysis %.3f s, numeric factorization "
+              "%.3f s, solve %.3f s\n",
+    analysis, bestFactorization, standaloneSolve);
+  std::printf("  ratio per-iteration (level 0) / (standalone factorization + solve) = %.2f\n",
+    perIteration / (bestFactorization + standaloneSolve));
+  std::printf("  ratio total / (standalone factorization + solve) = %.2f\n",
+    r.TotalSeconds / (bestFactorization + standaloneSolve));
+}
+
+/// The same stretch on this mesh alone (no coarse levels), against the default run r.
+void PrintBaseline(const TriangleMesh& mesh, const QuasistaticStretchOptions& options,
+  const QuasistaticStretchResult& r)
+{
+  QuasistaticStretchOptions single = options;
+  single.Multilevel = false;
+  single.ExportLastMatrix = false;
+  const QuasistaticStretchResult s = RunQuasistaticStretch(mesh, single);
+  const LevelTimes t = SumLevel(s, 0);
+  std::printf(
+    "  baseline (this mesh only, no coarse levels): %s; %d attempts, %d Newton iterations, %d "
+    "factorizations, total %.2f s\n",
+    s.Message.substr(0, s.Message.find(';')).c_str(), t.Attempts, t.Iterations, t.Factorizations,
+    s.TotalSeconds);
+  std::printf("  ratio baseline / default total time = %.2f; largest point difference %.2e mm\n",
+    s.TotalSeconds / r.TotalSeconds, (s.Points - r.Points).cwiseAbs().maxCoeff());
+}
+
 /// One size, in a child process so that its peak memory is its own.
 void Run(
   long target, int loadSteps, bool verbose, bool baseline, bool iterative, bool standaloneWanted)
@@ -220,21 +293,7 @@ void Run(
   std::printf(
     "  total %.2f s (coarsening %.2f s, symbolic analyses %.2f s); peak resident memory %.0f MB\n",
     r.TotalSeconds, r.CoarseningSeconds, r.AnalysisSeconds, stretchPeak);
-  for (std::size_t level = 0; level < r.LevelPoints.size(); ++level)
-  {
-    const LevelTimes t = SumLevel(r, static_cast<int>(level));
-    const int iterations = std::max(1, t.Iterations);
-    std::printf("  level %zu (%lld points): %d attempts, %d Newton iterations, %d factorizations "
-                "(+%d of the multilevel "
-                "coarsest matrix), %d CG iterations, %.2f s; per iteration %.3f s = assembly %.3f "
-                "+ factorization %.3f + "
-                "solve %.3f + line search %.3f\n",
-      level, r.LevelPoints[level], t.Attempts, t.Iterations, t.Factorizations,
-      t.CoarseFactorizations, t.KrylovIterations, t.Total,
-      (t.Assembly + t.Factorization + t.Solve + t.LineSearch) / iterations, t.Assembly / iterations,
-      t.Factorization / iterations, t.Solve / iterations, t.LineSearch / iterations);
-  }
-
+  PrintLevels(r);
   PrintProductTimes(r);
   if (!standaloneWanted)
   {
@@ -244,50 +303,10 @@ void Run(
     std::fflush(stdout);
     std::_Exit(0);
   }
-  // The finest matrix through a fresh CHOLMOD factorization, in the same process.
-  SparseCholesky standalone;
-  auto t0 = std::chrono::steady_clock::now();
-  standalone.analyzePattern(r.LastMatrix);
-  const double analysis = Seconds(t0);
-  double bestFactorization = 1e300;
-  for (int k = 0; k < 2; ++k)
-  {
-    t0 = std::chrono::steady_clock::now();
-    const bool ok = standalone.factorize(r.LastMatrix);
-    bestFactorization = std::min(bestFactorization, Seconds(t0));
-    if (!ok)
-    {
-      std::printf("  standalone factorization failed\n");
-    }
-  }
-  const Eigen::VectorXd b = Eigen::VectorXd::Ones(r.LastMatrix.rows());
-  t0 = std::chrono::steady_clock::now();
-  const Eigen::VectorXd x = standalone.solve(b);
-  const double standaloneSolve = Seconds(t0);
-  const LevelTimes fine = SumLevel(r, 0);
-  const double perIteration = (fine.Assembly + fine.Factorization + fine.Solve + fine.LineSearch) /
-    std::max(1, fine.Iterations);
-  std::printf("  standalone CHOLMOD of the final matrix: analysis %.3f s, numeric factorization "
-              "%.3f s, solve %.3f s\n",
-    analysis, bestFactorization, standaloneSolve);
-  std::printf("  ratio per-iteration (level 0) / (standalone factorization + solve) = %.2f\n",
-    perIteration / (bestFactorization + standaloneSolve));
-  std::printf("  ratio total / (standalone factorization + solve) = %.2f\n",
-    r.TotalSeconds / (bestFactorization + standaloneSolve));
+  PrintStandaloneFactorization(r);
   if (baseline)
   {
-    QuasistaticStretchOptions single = options;
-    single.Multilevel = false;
-    single.ExportLastMatrix = false;
-    const QuasistaticStretchResult s = RunQuasistaticStretch(mesh, single);
-    const LevelTimes t = SumLevel(s, 0);
-    std::printf(
-      "  baseline (this mesh only, no coarse levels): %s; %d attempts, %d Newton iterations, %d "
-      "factorizations, total %.2f s\n",
-      s.Message.substr(0, s.Message.find(';')).c_str(), t.Attempts, t.Iterations, t.Factorizations,
-      s.TotalSeconds);
-    std::printf("  ratio baseline / default total time = %.2f; largest point difference %.2e mm\n",
-      s.TotalSeconds / r.TotalSeconds, (s.Points - r.Points).cwiseAbs().maxCoeff());
+    PrintBaseline(mesh, options, r);
   }
   std::fflush(stdout);
   std::_Exit(0);
