@@ -13,6 +13,9 @@
 #include <functional>
 #include <iostream>
 #include <random>
+#include <string>
+#include <utility>
+#include <vector>
 
 using namespace foldremoval;
 
@@ -44,6 +47,59 @@ void ExpectOk(const QuasistaticStretchResult& r)
 double Mu(const QuasistaticStretchOptions& o)
 {
   return 1e-6 * o.YoungModulus / (2.0 * (1.0 + o.PoissonRatio)); // N/mm^2
+}
+
+/// Expects the stretch to refuse the input with a message containing words, and no output.
+void ExpectError(
+  const TriangleMesh& mesh, const QuasistaticStretchOptions& o, const std::string& words)
+{
+  const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, o);
+  EXPECT_EQ(r.Status, StretchStatus::Error) << words;
+  EXPECT_NE(r.Message.find(words), std::string::npos) << "message: " << r.Message;
+  EXPECT_EQ(r.Points.rows(), 0);
+}
+
+/// Options out of their ranges: how to spoil the options, and words of the message.
+std::vector<std::pair<std::function<void(QuasistaticStretchOptions&)>, std::string>>
+OutOfRangeOptions()
+{
+  return {
+    { [](QuasistaticStretchOptions& b) { b.YoungModulus = std::nan(""); }, "Young" },
+    { [](QuasistaticStretchOptions& b) { b.Thickness = 0.0; }, "thickness" },
+    { [](QuasistaticStretchOptions& b) { b.BendingLength = -0.1; }, "bending length" },
+    { [](QuasistaticStretchOptions& b) { b.Axis = Eigen::Vector3d(std::nan(""), 0.0, 0.0); },
+      "not finite" },
+    { [](QuasistaticStretchOptions& b) { b.EndForce = -1.0; }, "end force" },
+    { [](QuasistaticStretchOptions& b) { b.NumberOfLoadSteps = 0; }, "number of load steps" },
+    { [](QuasistaticStretchOptions& b)
+      {
+        b.AutomaticStop = true;
+        b.StopStretch = 1.0;
+      },
+      "stop stretch" },
+    { [](QuasistaticStretchOptions& b)
+      {
+        b.AutomaticStop = true;
+        b.StopPercentile = 0.0;
+      },
+      "stop percentile" },
+    { [](QuasistaticStretchOptions& b) { b.Tolerance = 0.0; }, "tolerance" },
+    { [](QuasistaticStretchOptions& b) { b.MaximumNewtonIterations = 0; }, "Newton iterations" },
+    { [](QuasistaticStretchOptions& b) { b.DampingFloor = 1.0; }, "damping floor" },
+    { [](QuasistaticStretchOptions& b) { b.MaximumStepRefinements = 31; }, "step refinements" },
+    { [](QuasistaticStretchOptions& b)
+      {
+        b.Inertial = true;
+        b.Density = 0.0;
+      },
+      "inertial mode" },
+    { [](QuasistaticStretchOptions& b)
+      {
+        b.Inertial = true;
+        b.Duration = -1.0;
+      },
+      "inertial mode" },
+  };
 }
 }
 
@@ -216,49 +272,41 @@ TEST(QuasistaticSolver, BadInputGivesAnErrorStatus)
 {
   const TriangleMesh good = Sheet(10.0, 4.0, 1.0);
   const QuasistaticStretchOptions defaults = FixedLoad(StretchLoadMode::EndForces);
-  auto expectError =
-    [](const TriangleMesh& mesh, const QuasistaticStretchOptions& o, const std::string& words)
-  {
-    const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, o);
-    EXPECT_EQ(r.Status, StretchStatus::Error) << words;
-    EXPECT_NE(r.Message.find(words), std::string::npos) << "message: " << r.Message;
-    EXPECT_EQ(r.Points.rows(), 0);
-  };
   TriangleMesh nan = good;
   nan.Points(7, 1) = std::nan("");
-  expectError(nan, defaults, "NaN");
+  ExpectError(nan, defaults, "NaN");
   TriangleMesh zeroArea = good;
   zeroArea.Points.row(zeroArea.Triangles(3, 2)) = 0.5 *
     (zeroArea.Points.row(zeroArea.Triangles(3, 0)) + zeroArea.Points.row(zeroArea.Triangles(3, 1)));
-  expectError(zeroArea, defaults, "zero area");
+  ExpectError(zeroArea, defaults, "zero area");
   TriangleMesh duplicate = good;
   duplicate.Triangles.conservativeResize(good.NumberOfTriangles() + 1, 3);
   duplicate.Triangles.row(good.NumberOfTriangles()) = good.Triangles.row(5).reverse();
-  expectError(duplicate, defaults, "duplicate");
+  ExpectError(duplicate, defaults, "duplicate");
   TriangleMesh nonManifold = good;
   nonManifold.Points.conservativeResize(good.NumberOfPoints() + 1, 3);
   nonManifold.Points.row(good.NumberOfPoints()) << 5.3, 2.2, 1.0;
   nonManifold.Triangles.conservativeResize(good.NumberOfTriangles() + 1, 3);
   nonManifold.Triangles.row(good.NumberOfTriangles()) << good.Triangles(20, 0),
     good.Triangles(20, 1), static_cast<int>(good.NumberOfPoints());
-  expectError(nonManifold, defaults, "non-manifold");
+  ExpectError(nonManifold, defaults, "non-manifold");
   TriangleMesh outOfRange = good;
   outOfRange.Triangles(2, 1) = 1000;
-  expectError(outOfRange, defaults, "outside");
-  expectError(TriangleMesh(), defaults, "no triangles");
+  ExpectError(outOfRange, defaults, "outside");
+  ExpectError(TriangleMesh(), defaults, "no triangles");
 
   QuasistaticStretchOptions o = defaults;
   o.Axis = Eigen::Vector3d::Zero();
-  expectError(good, o, "zero length");
+  ExpectError(good, o, "zero length");
   o = defaults;
   o.Axis = Eigen::Vector3d(0.0, 0.0, 1.0); // along the flat sheet's normal: extent of round-off
-  expectError(good, o, "perpendicular to the surface");
+  ExpectError(good, o, "perpendicular to the surface");
   o = defaults;
   o.EndBandWidth = 0.0;
-  expectError(good, o, "end band width");
+  ExpectError(good, o, "end band width");
   o = defaults;
   o.EndBandWidth = 6.0;
-  expectError(good, o, "overlap");
+  ExpectError(good, o, "overlap");
   // A diamond whose tips are single points: the tip band holds one point.
   TriangleMesh diamond;
   diamond.Points.resize(6, 3);
@@ -267,65 +315,27 @@ TEST(QuasistaticSolver, BadInputGivesAnErrorStatus)
   diamond.Triangles << 0, 1, 2, 1, 3, 2, 2, 3, 4, 3, 5, 4;
   o = defaults;
   o.EndBandWidth = 1.0;
-  expectError(diamond, o, "holds 1 point");
+  ExpectError(diamond, o, "holds 1 point");
   o = defaults;
   o.EndForce = 1e6;
-  expectError(good, o, "degenerate");
+  ExpectError(good, o, "degenerate");
   o = FixedLoad(StretchLoadMode::PrescribedStretch);
   o.StretchRatio = 0.8;
-  expectError(good, o, "compress");
+  ExpectError(good, o, "compress");
   o.StretchRatio = 50.0;
-  expectError(good, o, "too large");
+  ExpectError(good, o, "too large");
   o = defaults;
   o.PoissonRatio = 0.7;
-  expectError(good, o, "Poisson");
+  ExpectError(good, o, "Poisson");
   o = defaults;
   o.YoungModulus = -1.0;
-  expectError(good, o, "Young");
+  ExpectError(good, o, "Young");
   // Every other option out of its range, each with its own message.
-  const std::vector<std::pair<std::function<void(QuasistaticStretchOptions&)>, std::string>>
-    badOptions = {
-      { [](QuasistaticStretchOptions& b) { b.YoungModulus = std::nan(""); }, "Young" },
-      { [](QuasistaticStretchOptions& b) { b.Thickness = 0.0; }, "thickness" },
-      { [](QuasistaticStretchOptions& b) { b.BendingLength = -0.1; }, "bending length" },
-      { [](QuasistaticStretchOptions& b) { b.Axis = Eigen::Vector3d(std::nan(""), 0.0, 0.0); },
-        "not finite" },
-      { [](QuasistaticStretchOptions& b) { b.EndForce = -1.0; }, "end force" },
-      { [](QuasistaticStretchOptions& b) { b.NumberOfLoadSteps = 0; }, "number of load steps" },
-      { [](QuasistaticStretchOptions& b)
-        {
-          b.AutomaticStop = true;
-          b.StopStretch = 1.0;
-        },
-        "stop stretch" },
-      { [](QuasistaticStretchOptions& b)
-        {
-          b.AutomaticStop = true;
-          b.StopPercentile = 0.0;
-        },
-        "stop percentile" },
-      { [](QuasistaticStretchOptions& b) { b.Tolerance = 0.0; }, "tolerance" },
-      { [](QuasistaticStretchOptions& b) { b.MaximumNewtonIterations = 0; }, "Newton iterations" },
-      { [](QuasistaticStretchOptions& b) { b.DampingFloor = 1.0; }, "damping floor" },
-      { [](QuasistaticStretchOptions& b) { b.MaximumStepRefinements = 31; }, "step refinements" },
-      { [](QuasistaticStretchOptions& b)
-        {
-          b.Inertial = true;
-          b.Density = 0.0;
-        },
-        "inertial mode" },
-      { [](QuasistaticStretchOptions& b)
-        {
-          b.Inertial = true;
-          b.Duration = -1.0;
-        },
-        "inertial mode" },
-    };
-  for (const auto& [spoil, words] : badOptions)
+  for (const auto& [spoil, words] : OutOfRangeOptions())
   {
     o = defaults;
     spoil(o);
-    expectError(good, o, words);
+    ExpectError(good, o, words);
   }
   // Two pieces: a strip plus a separate patch that touches neither end.
   TriangleMesh pieces = good;
@@ -334,7 +344,7 @@ TEST(QuasistaticSolver, BadInputGivesAnErrorStatus)
   pieces.Points.bottomRows(3) << 4, 6, 0, 5, 6, 0, 4.5, 7, 0;
   pieces.Triangles.conservativeResize(ntri + 1, 3);
   pieces.Triangles.row(ntri) << np, np + 1, np + 2;
-  expectError(pieces, defaults, "separate pieces");
+  ExpectError(pieces, defaults, "separate pieces");
 }
 
 TEST(QuasistaticSolver, AbortAndUnconvergedStepKeepTheLastGoodState)
