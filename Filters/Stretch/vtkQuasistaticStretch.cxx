@@ -3,7 +3,6 @@
 #include "FoldRemovalAlgorithm.h"
 #include "FoldRemovalParallel.h"
 #include "FoldRemovalPolyDataMesh.h"
-#include "MembraneEnergy.h"
 #include "QuasistaticSolver.h"
 #include "TriangleMesh.h"
 
@@ -44,17 +43,10 @@ struct vtkQuasistaticStretch::Solution
   foldremoval::TriangleMesh Mesh;
   foldremoval::QuasistaticStretchOptions Options;
   foldremoval::QuasistaticStretchResult Result;
-  std::vector<foldremoval::MembraneElement>
-    Elements; ///< rest triangles, for the fields of earlier steps
 };
 
 namespace
 {
-// The Core's membrane works in N and mm: its moduli in N/mm^2 (MPa), its energy densities in
-// N mm / mm^3. The filter's properties and outputs are in Pa and J/m^3 (= Pa).
-constexpr double NewtonPerSquareMillimetrePerPascal = 1e-6;
-constexpr double PascalPerNewtonPerSquareMillimetre = 1e6;
-
 /// The triangles and points of the input; false with a problem (and its fix) for an empty
 /// surface, strips or non-triangle polygons, or non-finite coordinates. Vertex and line cells
 /// are ignored (their points that no triangle uses stay where they are).
@@ -92,53 +84,6 @@ bool ToTriangleMesh(vtkPolyData* surface, foldremoval::TriangleMesh& mesh, std::
   }
   return true;
 } // ToTriangleMesh
-
-/// Principal stretches and energy density (J/m^3) of one state, per point (area-weighted
-/// averages of the triangles): the Core's field outputs of the final state
-/// (QuasistaticStretchResult::PointStretches, PointEnergyDensity), made here for the earlier
-/// time steps, which the Core gives as positions only.
-void StateFields(const foldremoval::TriangleMesh& rest,
-  const std::vector<foldremoval::MembraneElement>& elements,
-  const foldremoval::MembraneMaterial& material, const foldremoval::PointMatrix& positions,
-  Eigen::Matrix<double, Eigen::Dynamic, 2>& stretches, Eigen::VectorXd& energyDensity)
-{
-  const Eigen::Index n = rest.NumberOfPoints();
-  stretches.setZero(n, 2);
-  energyDensity.setZero(n);
-  Eigen::VectorXd weight = Eigen::VectorXd::Zero(n);
-  for (Eigen::Index t = 0; t < rest.NumberOfTriangles(); ++t)
-  {
-    Eigen::Matrix3d u;
-    for (int a = 0; a < 3; ++a)
-    {
-      const int v = rest.Triangles(t, a);
-      u.col(a) = (positions.row(v) - rest.Points.row(v)).transpose();
-    }
-    const Eigen::Vector2d s = foldremoval::MembranePrincipalStretches(elements[t], u);
-    const double density = foldremoval::MembraneEnergy(elements[t], material, u) /
-      (material.Thickness * elements[t].RestArea) * PascalPerNewtonPerSquareMillimetre;
-    const double w = elements[t].RestArea;
-    for (int a = 0; a < 3; ++a)
-    {
-      const int v = rest.Triangles(t, a);
-      stretches.row(v) += w * s.transpose();
-      energyDensity[v] += w * density;
-      weight[v] += w;
-    }
-  }
-  for (Eigen::Index v = 0; v < n; ++v)
-  {
-    if (weight[v] > 0.0)
-    {
-      stretches.row(v) /= weight[v];
-      energyDensity[v] /= weight[v];
-    }
-    else
-    {
-      stretches.row(v).setOnes();
-    }
-  }
-} // StateFields
 
 vtkSmartPointer<vtkDoubleArray> NewDoubleArray(const char* name, int components, vtkIdType tuples)
 {
@@ -376,14 +321,6 @@ void vtkQuasistaticStretch::UpdateSolution(vtkPolyData* input)
   cache.HasResult = true;
   // An aborted run is shown, but solved again at the next update.
   cache.Cached = r.Status != foldremoval::StretchStatus::Aborted;
-  cache.Elements.resize(cache.Mesh.NumberOfTriangles());
-  for (Eigen::Index t = 0; t < cache.Mesh.NumberOfTriangles(); ++t)
-  {
-    const auto& tri = cache.Mesh.Triangles;
-    cache.Elements[t] =
-      foldremoval::MakeMembraneElement(cache.Mesh.Points.row(tri(t, 0)).transpose(),
-        cache.Mesh.Points.row(tri(t, 1)).transpose(), cache.Mesh.Points.row(tri(t, 2)).transpose());
-  }
   if (r.Status == foldremoval::StretchStatus::UnconvergedStep)
   {
     // The Core's message names the step, its load fraction and residual, and what to try.
@@ -483,13 +420,10 @@ int vtkQuasistaticStretch::RequestData(
   }
   else
   {
-    const foldremoval::MembraneMaterial material = foldremoval::MembraneMaterial::FromYoungPoisson(
-      cache.Options.YoungModulus * NewtonPerSquareMillimetrePerPascal, cache.Options.PoissonRatio,
-      cache.Options.Thickness);
-    Eigen::Matrix<double, Eigen::Dynamic, 2> stretches;
-    Eigen::VectorXd energyDensity;
-    StateFields(cache.Mesh, cache.Elements, material, r.StepPoints[step], stretches, energyDensity);
-    WriteState(input, cache.Mesh.Points, r.StepPoints[step], stretches, energyDensity, output);
+    const foldremoval::StretchFieldOutputs fields =
+      foldremoval::ComputeStretchFields(cache.Mesh, cache.Options, r.StepPoints[step]);
+    WriteState(input, cache.Mesh.Points, r.StepPoints[step], fields.PointStretches,
+      fields.PointEnergyDensity, output);
   }
 
   vtkNew<vtkFieldData> fieldData;

@@ -7,8 +7,8 @@
  * The input is a triangulated vtkPolyData (the Fold Phantom's Surface, or the output of
  * Colon Flatten), lengths in mm. The points within EndBandWidth of either end of the surface
  * along StretchAxis form the two end bands, which are pulled apart in load steps
- * (foldremoval::RunQuasistaticStretch, Filters/Core/QuasistaticSolver.h, documents the model,
- * the solver and the stop rule):
+ * (foldremoval::RunQuasistaticStretch in Filters/Core/Stretch; Documentation/Design/Stretch.md
+ * describes the model, the solver and the stop rule):
  * - END_FORCES (default, the paper): each band is a rigid clamp sliding along the axis, pulled
  *   with EndForce newtons (0 = automatic: the force that would stretch a flat strip of the
  *   same mean cross-section by 2 (StopStretch - 1)); the force/E ratio sets the strain.

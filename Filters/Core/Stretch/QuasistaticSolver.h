@@ -191,6 +191,23 @@ QuasistaticStretchResult RunQuasistaticStretch(const TriangleMesh& mesh,
   const QuasistaticStretchOptions& options,
   const StretchProgressCallback& progress = StretchProgressCallback());
 
+/// Principal stretches and membrane strain-energy density of one state of the mesh, per
+/// triangle and as area-weighted averages at the points.
+struct StretchFieldOutputs
+{
+  Eigen::Matrix<double, Eigen::Dynamic, 2> TriangleStretches; ///< principal stretches (max, min)
+  Eigen::VectorXd TriangleEnergyDensity;                      ///< J/m^3
+  Eigen::Matrix<double, Eigen::Dynamic, 2> PointStretches;    ///< 1 at points of no triangle
+  Eigen::VectorXd PointEnergyDensity;                         ///< J/m^3
+};
+
+/// The field outputs of QuasistaticStretchResult for any state of the mesh, e.g. a stored
+/// step (StepPoints): positions has one row per point of mesh. The stretch fills the final
+/// state's fields itself; the material comes from options (Young's modulus, Poisson's ratio,
+/// thickness). The options and mesh must be ones the stretch accepted.
+StretchFieldOutputs ComputeStretchFields(
+  const TriangleMesh& mesh, const QuasistaticStretchOptions& options, const PointMatrix& positions);
+
 /// Short name of a status ("ok", "unconverged step", "aborted", "error").
 const char* StretchStatusName(StretchStatus status);
 

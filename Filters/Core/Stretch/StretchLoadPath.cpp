@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <utility>
 
 namespace foldremoval
@@ -598,44 +599,92 @@ bool SolveFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOptions&
 }
 
 //------------------------------------------------------------------------------
-void FillFieldOutputs(const Problem& P, const Eigen::VectorXd& u, QuasistaticStretchResult& result)
+void MembraneFieldOutputs(const std::vector<MembraneElement>& membranes,
+  const MembraneMaterial& material, const TriangleMatrix& triangles, Eigen::Index numberOfPoints,
+  const std::function<Eigen::Matrix3d(Eigen::Index)>& triangleDisplacements,
+  StretchFieldOutputs& fields)
 {
-  const Eigen::Index nt = P.Triangles.rows();
-  result.TriangleStretches.resize(nt, 2);
-  result.TriangleEnergyDensity.resize(nt);
-  result.PointStretches.setZero(P.NumberOfPoints, 2);
-  result.PointEnergyDensity.setZero(P.NumberOfPoints);
-  Eigen::VectorXd weight = Eigen::VectorXd::Zero(P.NumberOfPoints);
+  const Eigen::Index nt = triangles.rows();
+  fields.TriangleStretches.resize(nt, 2);
+  fields.TriangleEnergyDensity.resize(nt);
+  fields.PointStretches.setZero(numberOfPoints, 2);
+  fields.PointEnergyDensity.setZero(numberOfPoints);
+  Eigen::VectorXd weight = Eigen::VectorXd::Zero(numberOfPoints);
   for (Eigen::Index t = 0; t < nt; ++t)
   {
-    const Eigen::Matrix3d ue = TriangleDisplacements(P, u, t);
-    const Eigen::Vector2d s = MembranePrincipalStretches(P.Membranes[t], ue);
-    const double density = MembraneEnergy(P.Membranes[t], P.Material, ue) /
-      (P.Material.Thickness * P.Membranes[t].RestArea) / PascalToNewtonPerSquareMillimetre;
-    result.TriangleStretches.row(t) = s.transpose();
-    result.TriangleEnergyDensity[t] = density;
+    const Eigen::Matrix3d ue = triangleDisplacements(t);
+    const Eigen::Vector2d s = MembranePrincipalStretches(membranes[t], ue);
+    const double density = MembraneEnergy(membranes[t], material, ue) /
+      (material.Thickness * membranes[t].RestArea) / PascalToNewtonPerSquareMillimetre;
+    fields.TriangleStretches.row(t) = s.transpose();
+    fields.TriangleEnergyDensity[t] = density;
     for (int a = 0; a < 3; ++a)
     {
-      const int v = P.Triangles(t, a);
-      const double w = P.Membranes[t].RestArea;
-      result.PointStretches.row(v) += w * s.transpose();
-      result.PointEnergyDensity[v] += w * density;
+      const int v = triangles(t, a);
+      const double w = membranes[t].RestArea;
+      fields.PointStretches.row(v) += w * s.transpose();
+      fields.PointEnergyDensity[v] += w * density;
       weight[v] += w;
     }
   }
-  for (int i = 0; i < P.NumberOfPoints; ++i)
+  for (Eigen::Index i = 0; i < numberOfPoints; ++i)
   {
     if (weight[i] > 0.0)
     {
-      result.PointStretches.row(i) /= weight[i];
-      result.PointEnergyDensity[i] /= weight[i];
+      fields.PointStretches.row(i) /= weight[i];
+      fields.PointEnergyDensity[i] /= weight[i];
     }
     else
     {
-      result.PointStretches.row(i).setOnes();
+      fields.PointStretches.row(i).setOnes();
     }
   }
 }
 
+//------------------------------------------------------------------------------
+void FillFieldOutputs(const Problem& P, const Eigen::VectorXd& u, QuasistaticStretchResult& result)
+{
+  StretchFieldOutputs fields;
+  MembraneFieldOutputs(
+    P.Membranes, P.Material, P.Triangles, P.NumberOfPoints,
+    [&](Eigen::Index t) { return TriangleDisplacements(P, u, t); }, fields);
+  result.TriangleStretches = std::move(fields.TriangleStretches);
+  result.TriangleEnergyDensity = std::move(fields.TriangleEnergyDensity);
+  result.PointStretches = std::move(fields.PointStretches);
+  result.PointEnergyDensity = std::move(fields.PointEnergyDensity);
+}
+
 } // namespace stretch
+
+//------------------------------------------------------------------------------
+StretchFieldOutputs ComputeStretchFields(
+  const TriangleMesh& mesh, const QuasistaticStretchOptions& options, const PointMatrix& positions)
+{
+  const TriangleMatrix& triangles = mesh.Triangles;
+  std::vector<MembraneElement> membranes(triangles.rows());
+  for (Eigen::Index t = 0; t < triangles.rows(); ++t)
+  {
+    membranes[t] = MakeMembraneElement(mesh.Points.row(triangles(t, 0)).transpose(),
+      mesh.Points.row(triangles(t, 1)).transpose(), mesh.Points.row(triangles(t, 2)).transpose());
+  }
+  const MembraneMaterial material = MembraneMaterial::FromYoungPoisson(
+    options.YoungModulus * stretch::PascalToNewtonPerSquareMillimetre, options.PoissonRatio,
+    options.Thickness);
+  StretchFieldOutputs fields;
+  stretch::MembraneFieldOutputs(
+    membranes, material, triangles, mesh.NumberOfPoints(),
+    [&](Eigen::Index t)
+    {
+      Eigen::Matrix3d u;
+      for (int a = 0; a < 3; ++a)
+      {
+        const int v = triangles(t, a);
+        u.col(a) = (positions.row(v) - mesh.Points.row(v)).transpose();
+      }
+      return u;
+    },
+    fields);
+  return fields;
+}
+
 } // namespace foldremoval

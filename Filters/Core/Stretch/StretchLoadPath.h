@@ -15,6 +15,7 @@
 #include "StretchMultilevel.h"
 #include "StretchNewton.h"
 
+#include <functional>
 #include <limits>
 #include <sstream>
 #include <vector>
@@ -75,7 +76,14 @@ bool SolveFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOptions&
   const QuasistaticStretchResult& coarse, const LevelOutcome& coarseOutcome,
   QuasistaticStretchResult& result, LevelOutcome& outcome, LevelState& state);
 
-/// Principal stretches and energy density per triangle and averaged to the points.
+/// Principal stretches and energy density (J/m^3) per triangle and averaged to the points, of
+/// the state whose triangles' displacements triangleDisplacements(t) gives.
+void MembraneFieldOutputs(const std::vector<MembraneElement>& membranes,
+  const MembraneMaterial& material, const TriangleMatrix& triangles, Eigen::Index numberOfPoints,
+  const std::function<Eigen::Matrix3d(Eigen::Index)>& triangleDisplacements,
+  StretchFieldOutputs& fields);
+
+/// The field outputs of the solver's state u, into result.
 void FillFieldOutputs(const Problem& P, const Eigen::VectorXd& u, QuasistaticStretchResult& result);
 
 } // namespace stretch

@@ -205,6 +205,42 @@ TEST(QuasistaticSolver, ArbitraryAxisGivesTheSameForce)
   EXPECT_LT((b.Points - a.Points * R.transpose()).cwiseAbs().maxCoeff(), 1e-8);
 }
 
+TEST(QuasistaticSolver, StretchFieldsOfAnyStateMatchTheFinalStatesOwn)
+{
+  // A folded strip pulled along a tilted axis (the solver works in a rotated frame): the fields
+  // computed afterwards for the final positions equal the ones the stretch filled, and the
+  // rest state has unit stretches and no energy.
+  const TriangleMesh flat = Sheet(20.0, 6.0, 1.0,
+    [](double x, double)
+    { return x > 8 && x < 12 ? std::sin(3.14159265358979 * (x - 8) / 4) : 0.0; });
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  TriangleMesh mesh = flat;
+  mesh.Points = flat.Points * R.transpose();
+  QuasistaticStretchOptions o = FixedLoad(StretchLoadMode::PrescribedStretch);
+  o.Axis = R * Eigen::Vector3d::UnitX();
+  o.PoissonRatio = 0.3;
+  o.StretchRatio = 1.2;
+  o.NumberOfLoadSteps = 2;
+  const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, o);
+  ExpectOk(r);
+  const StretchFieldOutputs recomputed = ComputeStretchFields(mesh, o, r.Points);
+  ASSERT_EQ(recomputed.PointStretches.rows(), mesh.NumberOfPoints());
+  ASSERT_EQ(recomputed.TriangleEnergyDensity.size(), mesh.NumberOfTriangles());
+  EXPECT_GT(r.PointStretches.col(0).maxCoeff(), 1.1);
+  EXPECT_LT((recomputed.PointStretches - r.PointStretches).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((recomputed.TriangleStretches - r.TriangleStretches).cwiseAbs().maxCoeff(), 1e-9);
+  const double density = r.PointEnergyDensity.cwiseAbs().maxCoeff();
+  EXPECT_GT(density, 0.0);
+  EXPECT_LT(
+    (recomputed.PointEnergyDensity - r.PointEnergyDensity).cwiseAbs().maxCoeff(), 1e-9 * density);
+  EXPECT_LT((recomputed.TriangleEnergyDensity - r.TriangleEnergyDensity).cwiseAbs().maxCoeff(),
+    1e-9 * density);
+
+  const StretchFieldOutputs rest = ComputeStretchFields(mesh, o, mesh.Points);
+  EXPECT_LT((rest.PointStretches.array() - 1.0).abs().maxCoeff(), 1e-12);
+  EXPECT_LT(rest.PointEnergyDensity.cwiseAbs().maxCoeff(), 1e-9 * density);
+}
+
 TEST(QuasistaticSolver, NewtonConvergesQuadratically)
 {
   // Clamped ends with nu = 0.3 give a non-uniform state; one load step from rest.
