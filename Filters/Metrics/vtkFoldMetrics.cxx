@@ -237,19 +237,12 @@ void FillFeatureTable(
 void JoinReference(
   std::vector<FeatureMeasurement>& after, const std::vector<FeatureMeasurement>& before)
 {
-  using foldremoval::PercentChange;
   for (size_t f = 0; f < after.size(); ++f)
   {
     FeatureMeasurement& m = after[f];
     m.HasReference = true;
     m.Before = before[f].After;
-    m.ChangePercent.Height = PercentChange(m.Before.Height, m.After.Height);
-    m.ChangePercent.MaximumCurvature =
-      PercentChange(m.Before.MaximumCurvature, m.After.MaximumCurvature);
-    m.ChangePercent.WidthAlongAxis = PercentChange(m.Before.WidthAlongAxis, m.After.WidthAlongAxis);
-    m.ChangePercent.WidthAcrossAxis =
-      PercentChange(m.Before.WidthAcrossAxis, m.After.WidthAcrossAxis);
-    m.ChangePercent.Diameter = PercentChange(m.Before.Diameter, m.After.Diameter);
+    m.ChangePercent = foldremoval::PercentChanges(m.Before, m.After);
   }
 }
 

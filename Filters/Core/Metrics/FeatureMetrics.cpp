@@ -839,13 +839,7 @@ FeatureMeasurement MeasureFeature(SurfaceMeasurer& after, SurfaceMeasurer* befor
   m.After = after.Measure(feature, pointHeight, any ? &interior : nullptr);
   m.HasReference = true;
   m.Before = before->Measure(feature, nullptr, any ? &interior : nullptr);
-  m.ChangePercent.Height = PercentChange(m.Before.Height, m.After.Height);
-  m.ChangePercent.MaximumCurvature =
-    PercentChange(m.Before.MaximumCurvature, m.After.MaximumCurvature);
-  m.ChangePercent.WidthAlongAxis = PercentChange(m.Before.WidthAlongAxis, m.After.WidthAlongAxis);
-  m.ChangePercent.WidthAcrossAxis =
-    PercentChange(m.Before.WidthAcrossAxis, m.After.WidthAcrossAxis);
-  m.ChangePercent.Diameter = PercentChange(m.Before.Diameter, m.After.Diameter);
+  m.ChangePercent = PercentChanges(m.Before, m.After);
   return m;
 } // MeasureFeature
 
@@ -1027,6 +1021,17 @@ double PercentChange(double before, double after)
     return std::numeric_limits<double>::quiet_NaN();
   }
   return 100.0 * (after - before) / std::abs(before);
+}
+
+FeatureShape PercentChanges(const FeatureShape& before, const FeatureShape& after)
+{
+  FeatureShape change;
+  change.Height = PercentChange(before.Height, after.Height);
+  change.MaximumCurvature = PercentChange(before.MaximumCurvature, after.MaximumCurvature);
+  change.WidthAlongAxis = PercentChange(before.WidthAlongAxis, after.WidthAlongAxis);
+  change.WidthAcrossAxis = PercentChange(before.WidthAcrossAxis, after.WidthAcrossAxis);
+  change.Diameter = PercentChange(before.Diameter, after.Diameter);
+  return change;
 }
 
 FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface,

@@ -133,6 +133,10 @@ struct FeatureMetricsResult
 /// 100 (after - before) / |before|; NaN when before == 0.
 double PercentChange(double before, double after);
 
+/// The change in percent (PercentChange) of each of the five measures (height, maximum
+/// curvature, the two widths, diameter) from before to after.
+FeatureShape PercentChanges(const FeatureShape& before, const FeatureShape& after);
+
 /**
  * Measures every feature of surface (after) and, when reference is not null, of the
  * reference (before) with the same labels. featureTypes may be empty (untyped features).

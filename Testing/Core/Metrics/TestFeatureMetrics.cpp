@@ -391,6 +391,18 @@ TEST(FeatureMetrics, BeforeAfterChangePercent)
   EXPECT_NEAR(PercentChange(4.0, 1.2), -70.0, 1e-12);
   EXPECT_NEAR(PercentChange(-2.0, -1.0), 50.0, 1e-12);
   EXPECT_TRUE(std::isnan(PercentChange(0.0, 1.0)));
+
+  FeatureShape was, now;
+  was.Height = 4.0, was.MaximumCurvature = 0.5, was.WidthAlongAxis = 10.0;
+  was.WidthAcrossAxis = 8.0, was.Diameter = 0.0;
+  now.Height = 1.2, now.MaximumCurvature = 0.25, now.WidthAlongAxis = 11.0;
+  now.WidthAcrossAxis = 8.0, now.Diameter = 3.0;
+  const FeatureShape change = PercentChanges(was, now);
+  EXPECT_NEAR(change.Height, -70.0, 1e-12);
+  EXPECT_NEAR(change.MaximumCurvature, -50.0, 1e-12);
+  EXPECT_NEAR(change.WidthAlongAxis, 10.0, 1e-12);
+  EXPECT_NEAR(change.WidthAcrossAxis, 0.0, 1e-12);
+  EXPECT_TRUE(std::isnan(change.Diameter));
 }
 
 TEST(FeatureMetrics, DetectorFindsSyntheticFoldAndPolyp)
