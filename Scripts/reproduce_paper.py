@@ -23,42 +23,16 @@ import numpy as np
 from paraview import simple, servermanager
 from vtkmodules.util.numpy_support import vtk_to_numpy
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import main_job  # noqa: E402
+from foldremoval_job import options, pipeline
+from foldremoval_job.messages import JobError, print_error
+from foldremoval_job.paper import FLAT_POLYP, FOLD, FOLD_POLYP, PAPER, crest_line_curvature
+from foldremoval_job.report import before_after_view
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-# Paper section 3: percent changes (negative = reduction).
-PAPER = {
-    "Paper Fig. 2a": {"fold height": -70.0, "fold curvature": -86.1, "fold polyp width": +16.0,
-                      "fold polyp curvature": -20.2, "flat polyp width": 0.0},
-    "Paper Fig. 2d": {"fold height": -70.3, "fold curvature": -73.5, "fold polyp width": 0.0,
-                      "flat polyp width": 0.0},
-    "CT": {"fold height": -54.4, "fold curvature": -36.3, "polyp width": +10.0, "polyp curvature": -10.0},
-}
-FOLD, FLAT_POLYP, FOLD_POLYP = 1, 2, 3  # the Fold Phantom presets' feature ids
-CREST_X = 50.0  # the presets' fold crest (x0 40 mm + w/2)
-FOLD_POLYP_CENTER = {"Paper Fig. 2a": (50.0, 20.0), "Paper Fig. 2d": (45.0, 20.0)}
-
-
-def table_columns(proxy, port=1):
-    table = servermanager.Fetch(proxy, idx=port)
-    return {table.GetColumn(c).GetName(): vtk_to_numpy(table.GetColumn(c)).copy()
-            for c in range(table.GetNumberOfColumns()) if table.GetColumn(c).IsNumeric()}
 
 
 def point_array(data, name):
     return vtk_to_numpy(data.GetPointData().GetArray(name)).copy()
-
-
-def crest_line_curvature(surface, rest, preset, spacing):
-    """Largest MaxPrincipalCurvature on the fold's crest line away from the polyp on it (7 mm
-    from its centre) and from the sheet's sides (3 mm): the paper's crest curvature. (Fold
-    Metrics' feature-wide maximum also sees the membrane bending around the rigid polyp.)"""
-    p = vtk_to_numpy(rest.GetPoints().GetData())
-    cx, cy = FOLD_POLYP_CENTER[preset]
-    crest = ((point_array(rest, "FeatureId") == FOLD) & (np.abs(p[:, 0] - CREST_X) <= spacing)
-             & (np.hypot(p[:, 0] - cx, p[:, 1] - cy) > 7.0) & (p[:, 1] > 3.0) & (p[:, 1] < 37.0))
-    return point_array(surface, "MaxPrincipalCurvature")[crest].max()
 
 
 def fold_phantom_experiment(preset, spacing, figures):
@@ -71,7 +45,7 @@ def fold_phantom_experiment(preset, spacing, figures):
     seconds = time.perf_counter() - start
     metrics = simple.FoldMetrics(Input=stretch, Reference=phantom)
     metrics.UpdatePipeline()
-    table = table_columns(metrics)
+    table = pipeline.table_columns(metrics, 1)
     row = {int(fid): k for k, fid in enumerate(table["FeatureId"])}
     before = simple.FoldMetrics(Input=phantom, FeatureSource="Curvature Only")
     crest_before = crest_line_curvature(servermanager.Fetch(before), rest, preset, spacing)
@@ -85,12 +59,9 @@ def fold_phantom_experiment(preset, spacing, figures):
     whole.UpdatePipeline()
     whole_metrics = simple.FoldMetrics(Input=whole, Reference=phantom)
     curve = []
-    with main_job.CapturedMessages():
-        for step, t in enumerate(whole.TimestepValues):
-            whole_metrics.UpdatePipeline(time=t)
-            columns = table_columns(whole_metrics)
-            r = {int(fid): k for k, fid in enumerate(columns["FeatureId"])}
-            curve.append((step, columns["HeightAfter_mm"][r[FOLD]], columns["WidthAlongAxisChange_percent"][r[FLAT_POLYP]]))
+    for step, _, columns in pipeline.tables_per_step(whole_metrics, whole):
+        r = {int(fid): k for k, fid in enumerate(columns["FeatureId"])}
+        curve.append((step, columns["HeightAfter_mm"][r[FOLD]], columns["WidthAlongAxisChange_percent"][r[FLAT_POLYP]]))
     heights = np.array([c[1] for c in curve])
     # Best manual stop: the first step at which the fold is within 10 % of the lowest height
     # the whole load reaches (a user stops when the fold stops coming down).
@@ -98,7 +69,7 @@ def fold_phantom_experiment(preset, spacing, figures):
     best = int(np.argmax(heights <= lowest + 0.1 * (heights[0] - lowest)))
 
     stem = preset.lower().replace("paper ", "").replace(". ", "").replace(" ", "_")
-    view = main_job.before_after_view(phantom, stretch, 40.0, "%s before and after" % preset,
+    view = before_after_view(phantom, stretch, 40.0, "%s before and after" % preset,
                                       size=(1000, 800), height_range=(0.0, 5.0))
     simple.SaveScreenshot(os.path.join(figures, "%s_before_after.png" % stem), view, ImageResolution=[1000, 800])
     simple.Delete(view)
@@ -122,9 +93,9 @@ def fold_phantom_experiment(preset, spacing, figures):
 def ct_experiment(figures, whole_load=False):
     """The main job's pipeline on the Colon CT Phantom (test preset), at the default stop or
     with the whole load."""
-    args = main_job.parse_args(["--plugin", ""] + (["--no-auto-stop"] if whole_load else []))
-    job = main_job.run(args)
-    table = table_columns(job["metrics"])
+    args = options.parse_args(["--plugin", ""] + (["--no-auto-stop"] if whole_load else []))
+    job = pipeline.run(args)
+    table = pipeline.table_columns(job["metrics"], 1)
     features = job["features"]
     groups = {"full-ring folds": [], "partial folds": [], "polyps": []}
     for k, fid in enumerate(table["FeatureId"]):
@@ -137,7 +108,7 @@ def ct_experiment(figures, whole_load=False):
                               table["WidthAlongAxisChange_percent"][k]))
     if not whole_load:
         width = job["sheet"].GetDataInformation().GetBounds()[3]
-        view = main_job.before_after_view(job["sheet"], job["stretch"], width, "CT sheet before and after")
+        view = before_after_view(job["sheet"], job["stretch"], width, "CT sheet before and after")
         simple.SaveScreenshot(os.path.join(figures, "ct_sheet_before_after.png"), view, ImageResolution=[1200, 900])
         simple.Delete(view)
     return {"groups": groups, "log": job["stretch_log"], "times": job["times"],
@@ -180,8 +151,21 @@ def fmt(value):
 
 def write_markdown(path, fold, ct, ct_whole, fig3, spacing, total_seconds):
     a, d = fold["Paper Fig. 2a"], fold["Paper Fig. 2d"]
-    pa, pd, pct = PAPER["Paper Fig. 2a"], PAPER["Paper Fig. 2d"], PAPER["CT"]
-    lines = [
+    lines = (header_lines(total_seconds) + fold_phantom_lines(a, d, spacing) + ct_lines(ct, ct_whole)
+             + fig3_lines(fig3))
+    lines += [
+        "",
+        "## Where this project does not match the paper, and why",
+        "",
+    ]
+    lines += shortfalls(a, d, ct)
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + "\n")
+
+
+def header_lines(total_seconds):
+    """The page's title, how it was made, and the settings every experiment shares."""
+    return [
         "# Reproduction of the paper's experiments",
         "",
         "Generated by `Scripts/reproduce_paper.py` (pvbatch) on %s in %.0f s; every number below"
@@ -196,6 +180,14 @@ def write_markdown(path, fold, ct, ct_whole, fig3, spacing, total_seconds):
         "(E = 50 kPa, nu = 1e-10, thickness 1 mm, bending length 0.1 mm, end forces, automatic stop",
         "at a median principal stretch of 1.005) unless said otherwise.",
         "",
+    ]
+
+
+def fold_phantom_lines(a, d, spacing):
+    """Paper Fig. 2: the Fold Phantom presets' table and figures, and the automatic stop
+    against the best manual one."""
+    pa, pd = PAPER["Paper Fig. 2a"], PAPER["Paper Fig. 2d"]
+    lines = [
         "## Mathematical phantoms (paper Fig. 2)",
         "",
         "Fold Phantom presets at %.1f mm mesh spacing (%d points); fold 20 mm wide, 5 mm high;"
@@ -247,13 +239,21 @@ def write_markdown(path, fold, ct, ct_whole, fig3, spacing, total_seconds):
         lines.append("| %s | %d | %d | %s | %s |" % (
             preset, r["stop step"], r["best manual step"], " ".join("%.2f" % c[1] for c in r["curve"]),
             " ".join("%+.1f" % c[2] for c in r["curve"])))
+    return lines
+
+
+def mean(rows, k):
+    """The mean of column k of a group's rows (NaN for no rows)."""
+    return sum(r[k] for r in rows) / len(rows) if rows else float("nan")
+
+
+def ct_lines(ct, ct_whole):
+    """The Colon CT Phantom through the main job's pipeline: the table against the paper's
+    patient data, at the default stop and with the whole load, and per feature."""
+    pct = PAPER["CT"]
     g = ct["groups"]
-
-    def mean(rows, k):
-        return sum(r[k] for r in rows) / len(rows) if rows else float("nan")
-
     full, partial, polyps = g["full-ring folds"], g["partial folds"], g["polyps"]
-    lines += [
+    lines = [
         "",
         "## Colon CT Phantom through the whole pipeline",
         "",
@@ -301,6 +301,13 @@ def write_markdown(path, fold, ct, ct_whole, fig3, spacing, total_seconds):
         "",
         "![CT sheet before and after](reproduction/ct_sheet_before_after.png)",
         "",
+    ]
+    return lines
+
+
+def fig3_lines(fig3):
+    """Paper Fig. 3: two identical polyps, quasistatic against inertial."""
+    lines = [
         "## Paper Fig. 3: quasistatic against inertial",
         "",
         "Two identical polyps (radius 2 mm) on a flat 50 x 16 mm sheet, 14 mm and 32 mm along the",
@@ -318,13 +325,8 @@ def write_markdown(path, fold, ct, ct_whole, fig3, spacing, total_seconds):
         "at different times); quasistatically they do not. The filter's inertial mode ramps the",
         "load over 0.01 s, slow next to the wave's ~7 ms crossing, so the gap here is modest; the",
         "unit test SpatialInvarianceQuasistaticNotInertial ramps it over 3 ms and finds a 44 % gap.",
-        "",
-        "## Where this project does not match the paper, and why",
-        "",
     ]
-    lines += shortfalls(a, d, ct)
-    with open(path, "w") as f:
-        f.write("\n".join(lines) + "\n")
+    return lines
 
 
 def yes(condition):
@@ -369,7 +371,7 @@ def main(argv):
     parser.add_argument("--plugin", default=os.environ.get("FOLDREMOVAL_PLUGIN", ""), help="path of FoldRemoval.so")
     parser.add_argument("--spacing", type=float, default=0.4, help="Fold Phantom mesh spacing in mm (default 0.4)")
     args = parser.parse_args(argv)
-    main_job.load_plugin(args.plugin)
+    pipeline.load_plugin(args.plugin)
     start = time.perf_counter()
     figures = os.path.join(args.output, "reproduction")
     os.makedirs(figures, exist_ok=True)
@@ -395,6 +397,6 @@ def main(argv):
 if __name__ == "__main__":
     try:
         sys.exit(main(sys.argv[1:]))
-    except main_job.JobError as error:
-        print("reproduce_paper: error: %s" % error, file=sys.stderr)
+    except JobError as error:
+        print_error("reproduce_paper", error)
         sys.exit(1)

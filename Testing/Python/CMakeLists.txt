@@ -7,7 +7,8 @@ set(FOLDREMOVAL_TEST_ENV
   "FOLDREMOVAL_PLUGIN=${FOLDREMOVAL_PLUGIN_FILE}"
   "FOLDREMOVAL_BASELINES=${CMAKE_CURRENT_SOURCE_DIR}/../Data/Baseline"
   "FOLDREMOVAL_TEST_OUTPUT=${PROJECT_BINARY_DIR}/Testing/Output"
-  "PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}"
+  # The tests' helpers (foldremoval_testing.py) and the main job's package (foldremoval_job).
+  "PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}:${PROJECT_SOURCE_DIR}/Scripts"
   "OMPI_MCA_btl_vader_single_copy_mechanism=none"
   ${FOLDREMOVAL_SANITIZER_TEST_ENV})
 file(MAKE_DIRECTORY "${PROJECT_BINARY_DIR}/Testing/Output")

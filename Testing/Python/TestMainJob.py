@@ -5,14 +5,14 @@ table, and the images are real pictures. Its results are the fixture of MainJobS
 import csv
 import os
 import shutil
-import sys
+
+import numpy as np
 
 import foldremoval_testing as ft
 
 simple = ft.load_plugin()
-repo = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(repo, "Scripts"))
 import main_job  # noqa: E402
+from foldremoval_job import options, pipeline, report, volumes  # noqa: E402
 from vtkmodules.vtkIOXML import vtkXMLPolyDataReader  # noqa: E402
 from vtkmodules.vtkIOImage import vtkPNGReader  # noqa: E402
 from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
@@ -22,9 +22,7 @@ shutil.rmtree(out, ignore_errors=True)
 status = main_job.main(["--output", out, "--plugin", os.environ["FOLDREMOVAL_PLUGIN"]])
 ft.check(status == 0, "main job exits with status 0 (got %s)" % status)
 
-expected = ["lumen_surface.vtp", "centerline.vtp", "sheet.vtp", "sheet_stretched.vtp", "metrics.csv",
-            "fold_height_per_step.csv", "colon_3d.png", "sheet_before_after.png", "fold_height_per_step.png",
-            "main_job.pvsm"]
+expected = list(report.DATA_FILES) + list(report.PICTURES) + [report.STATE_FILE]
 ft.check(sorted(os.listdir(out)) == sorted(expected),
          "the results folder holds exactly the promised files (%s)" % sorted(os.listdir(out)))
 
@@ -36,9 +34,10 @@ def read(path):
     return reader.GetOutput()
 
 
-# The written lumen surface is the filter's own output.
-phantom = simple.ColonCTPhantom()
-lumen = ft.fetch(simple.ColonLumenSurface(Input=phantom, Scalars=["POINTS", "HU"]))
+# The written lumen surface is the filter's own output (built as the job builds it).
+defaults = options.parse_args([])
+phantom, _ = volumes.phantom_volume(defaults.phantom)
+lumen = ft.fetch(pipeline.lumen_and_centerline(phantom, "HU", defaults)[0])
 back = read(os.path.join(out, "lumen_surface.vtp"))
 ft.check(back.GetNumberOfPoints() == lumen.GetNumberOfPoints() > 1000 and
          back.GetNumberOfCells() == lumen.GetNumberOfCells(),
@@ -65,19 +64,8 @@ ft.check(abs(ft.points(sheet) + displacement - ft.points(stretched)).max() < 1e-
          "Displacement = stretched - sheet coordinates")
 
 # The trimmed ends are straight (to one triangle), so the end bands clamp the whole width.
-from vtkmodules.vtkFiltersCore import vtkFeatureEdges  # noqa: E402
-edges = vtkFeatureEdges()
-edges.SetInputData(sheet)
-edges.BoundaryEdgesOn()
-edges.FeatureEdgesOff()
-edges.NonManifoldEdgesOff()
-edges.ManifoldEdgesOff()
-edges.Update()
-boundary = vtk_to_numpy(edges.GetOutput().GetPoints().GetData())
-width = ft.points(sheet)[:, 1].max()
-ends = boundary[(boundary[:, 1] > 1e-6) & (boundary[:, 1] < width - 1e-6)]
-middle = ft.points(sheet)[:, 0].mean()
-for name, side in (("first", ends[ends[:, 0] < middle]), ("last", ends[ends[:, 0] >= middle])):
+ends = pipeline.open_ends(simple.XMLPolyDataReader(FileName=[os.path.join(out, "sheet.vtp")]))
+for name, side in zip(("first", "last"), (np.asarray(end) for end in ends)):
     ft.check(len(side) > 10 and side[:, 0].ptp() < 3.0,
              "the sheet's %s end is cut straight (x spread %.2f mm)" % (name, side[:, 0].ptp()))
 
@@ -88,14 +76,12 @@ def read_csv(name):
     return rows
 
 
-metrics = read_csv("metrics.csv")
-features = ft.fetch(phantom, 2)
-ft.check(len(metrics) == features.GetNumberOfRows() - 1,
+metrics = read_csv(report.METRICS_FILE)
+features = ft.feature_table(phantom, 2)
+ft.check(len(metrics) == len(features["FeatureId"]) - 1,
          "metrics.csv has one row per fold and polyp of the phantom (%d)" % len(metrics))
-extent = {int(features.GetValueByName(r, "FeatureId").ToInt()): features.GetValueByName(r, "AngularExtent").ToDouble()
-          for r in range(features.GetNumberOfRows())}
-placement = {int(features.GetValueByName(r, "FeatureId").ToInt()): features.GetValueByName(r, "HostFeatureId").ToInt()
-             for r in range(features.GetNumberOfRows())}
+extent = {int(i): float(e) for i, e in zip(features["FeatureId"], features["AngularExtent"])}
+placement = {int(i): int(h) for i, h in zip(features["FeatureId"], features["HostFeatureId"])}
 full_folds = [r for r in metrics if int(float(r["FeatureType"])) == 1 and extent[int(float(r["FeatureId"]))] >= 0.999]
 changes = [float(r["HeightChange_percent"]) for r in full_folds]
 ft.check(len(full_folds) >= 2 and sum(changes) / len(changes) < -30.0,
@@ -106,7 +92,7 @@ for r in flat_polyps:
     for column in ("HeightChange_percent", "WidthAcrossAxisChange_percent"):
         ft.check(abs(float(r[column])) < 5.0, "flat polyp %s: %s %.2f %% within 5 %%" % (r["FeatureId"], column, float(r[column])))
 
-steps = read_csv("fold_height_per_step.csv")
+steps = read_csv(report.HEIGHTS_FILE)
 ft.check(len(steps) >= 3, "fold_height_per_step.csv has %d load steps" % len(steps))
 for r in metrics:
     if int(float(r["FeatureType"])) != 1:
@@ -121,8 +107,7 @@ heights = [float(r[fold]) for r in steps]
 ft.check(all(b <= a + 1e-6 for a, b in zip(heights, heights[1:])),
          "%s falls at every load step (%s)" % (fold, ["%.2f" % h for h in heights]))
 
-for name, size in (("colon_3d.png", (900, 700)), ("sheet_before_after.png", (1200, 900)),
-                   ("fold_height_per_step.png", (900, 500))):
+for name, size in report.PICTURES.items():
     png = vtkPNGReader()
     png.SetFileName(os.path.join(out, name))
     png.Update()
@@ -132,7 +117,7 @@ for name, size in (("colon_3d.png", (900, 700)), ("sheet_before_after.png", (120
     colours = len({tuple(p) for p in pixels[::97, :3]})
     ft.check(dims == size and colours > 50, "%s is a %dx%d picture with %d sampled colours" % (name, dims[0], dims[1], colours))
 
-with open(os.path.join(out, "main_job.pvsm")) as f:
+with open(os.path.join(out, report.STATE_FILE)) as f:
     state = f.read()
 for proxy in ("ColonCTPhantom", "ColonLumenSurface", "ColonCenterline", "ColonFlatten", "QuasistaticStretch",
               "FoldMetrics", "XYChartView"):

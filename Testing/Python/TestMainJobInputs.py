@@ -8,16 +8,14 @@ import io
 import os
 import shutil
 import struct
-import sys
 
 import numpy as np
 
 import foldremoval_testing as ft
 
 simple = ft.load_plugin()
-repo = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(repo, "Scripts"))
 import main_job  # noqa: E402
+from foldremoval_job import report, volumes  # noqa: E402
 from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
 from vtkmodules.vtkIOImage import vtkMetaImageWriter, vtkNIFTIImageWriter  # noqa: E402
 from vtkmodules.vtkIOXML import vtkXMLImageDataWriter  # noqa: E402
@@ -129,8 +127,8 @@ inputs = {
 # 0.5). vtkDICOMImageReader applies the rescale itself and turns the series half a turn about
 # x (rows and slices in reverse order): a rotation, harmless to the colon's geometry.
 for kind, path in inputs.items():
-    reader, label = main_job.open_volume(path)
-    source, scalars, _ = main_job.hounsfield_source(reader, label, None)
+    reader, label = volumes.open_volume(path)
+    source, scalars, _ = volumes.hounsfield_source(reader, label, None)
     image = ft.fetch(source)
     values = vtk_to_numpy(image.GetPointData().GetArray(scalars)).astype(float).reshape(nz, ny, nx)
     ft.check(image.GetDimensions() == (nx, ny, nz), "%s: %s reads as %s voxels" % (kind, scalars, image.GetDimensions()))
@@ -149,10 +147,9 @@ status = main_job.main(["--input", inputs[".mha"], "--output", out, "--plugin", 
                         "--load-steps", "8"])
 ft.check(status == 0, "main job on colon.mha exits with status 0")
 written = sorted(os.listdir(out))
-ft.check(written == sorted(["lumen_surface.vtp", "centerline.vtp", "sheet.vtp", "sheet_stretched.vtp",
-                            "metrics.csv", "fold_height_per_step.csv"]),
+ft.check(written == sorted(report.DATA_FILES),
          "main job on colon.mha writes the data results (%s)" % written)
-with open(os.path.join(out, "metrics.csv")) as f:
+with open(os.path.join(out, report.METRICS_FILE)) as f:
     rows = [line for line in f.read().splitlines()[1:] if line.strip()]
 ft.check(len(rows) >= 2, "folds and polyps are detected on the unlabelled volume (%d rows)" % len(rows))
 

@@ -3,28 +3,27 @@ pipeline: every stage comes back as a proxy with the job's properties, the stret
 has the same points as the job's sheet_stretched.vtp, and the state's sheet view renders the
 same picture as the job's sheet_before_after.png."""
 import os
-import sys
 
 import foldremoval_testing as ft
 
 simple = ft.load_plugin()
-repo = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-sys.path.insert(0, os.path.join(repo, "Scripts"))
-import main_job  # noqa: E402
+from foldremoval_job.pipeline import SOURCE_NAMES  # noqa: E402
+from foldremoval_job.report import STATE_FILE, VIEW_NAMES  # noqa: E402
 from vtkmodules.vtkIOXML import vtkXMLPolyDataReader  # noqa: E402
 
 results = os.path.join(ft.output_dir(), "main_job")
-state = os.path.join(results, "main_job.pvsm")
+state = os.path.join(results, STATE_FILE)
 ft.check(os.path.isfile(state), "the MainJob test left %s" % state)
 simple.LoadState(state)
 
-names = {"CT volume": "ColonCTPhantom", "Lumen Surface": "ColonLumenSurface", "Centerline": "ColonCenterline",
-         "Flattened Sheet": "ColonFlatten", "Stretched Sheet": "QuasistaticStretch"}
-for name, xml in names.items():
+proxies = {"volume": "ColonCTPhantom", "lumen": "ColonLumenSurface", "centerline": "ColonCenterline",
+           "flatten": "ColonFlatten", "stretch": "QuasistaticStretch"}
+for stage, xml in proxies.items():
+    name = SOURCE_NAMES[stage]
     proxy = simple.FindSource(name)
     ft.check(proxy is not None and proxy.GetXMLName() == xml, "the state holds %s (%s)" % (name, xml))
 
-stretch = simple.FindSource("Stretched Sheet")
+stretch = simple.FindSource(SOURCE_NAMES["stretch"])
 stretch.UpdatePipeline(max(stretch.TimestepValues))
 reader = vtkXMLPolyDataReader()
 reader.SetFileName(os.path.join(results, "sheet_stretched.vtp"))
@@ -37,9 +36,9 @@ difference = abs(ft.points(again) - ft.points(written)).max()
 ft.check(difference < 1e-6, "the state's stretch reproduces sheet_stretched.vtp (max difference %.2e mm)" % difference)
 
 pxm = simple.servermanager.ProxyManager()
-for name in main_job.VIEW_NAMES:
+for name in VIEW_NAMES:
     ft.check(pxm.GetProxy("views", name) is not None, "the state has the view %r" % name)
-view = pxm.GetProxy("views", main_job.VIEW_NAMES[1])
+view = pxm.GetProxy("views", VIEW_NAMES[1])
 image = os.path.join(ft.output_dir(), "main_job_state_sheets.png")
 simple.SaveScreenshot(image, view, ImageResolution=[1200, 900])
 ft.compare_with_baseline(image, os.path.join(results, "sheet_before_after.png"))

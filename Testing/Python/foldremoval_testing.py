@@ -1,13 +1,16 @@
 """Shared helpers for the plugin's pvbatch / pvpython tests.
 
-The test environment (set by Testing/CMakeLists.txt) gives the plugin's path in
+The test environment (set by Testing/Python/CMakeLists.txt) gives the plugin's path in
 FOLDREMOVAL_PLUGIN, the baseline images in FOLDREMOVAL_BASELINES and a scratch folder in
-FOLDREMOVAL_TEST_OUTPUT.
+FOLDREMOVAL_TEST_OUTPUT, and puts this folder and Scripts/ (the main job's package
+foldremoval_job) on PYTHONPATH.
 """
 import os
 import sys
 
 from paraview import simple
+
+from foldremoval_job.pipeline import table_columns
 
 PROXY_LABELS = {
     "sources": ["Fold Phantom", "Colon CT Phantom"],
@@ -56,6 +59,13 @@ def point_array(dataset, name):
 def points(dataset):
     from vtkmodules.util.numpy_support import vtk_to_numpy
     return vtk_to_numpy(dataset.GetPoints().GetData())
+
+
+def feature_table(proxy, port):
+    """A table output (a phantom's feature table, Fold Metrics' measures) after an update, as
+    {column name: numpy array} of its numeric columns."""
+    proxy.UpdatePipeline()
+    return table_columns(proxy, port)
 
 
 def check(condition, message):

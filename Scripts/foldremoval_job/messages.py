@@ -1,0 +1,138 @@
+"""What the main job tells its user: one progress line per stage, VTK's warnings under it, and
+a failure as one line.
+
+VTK's own error and warning text is captured while a stage runs (CapturedMessages) and kept
+off the terminal, so that a failure is reported once, by the job: run_stage raises JobError
+with the filter's first error message, and main_job.py prints it as "main_job: error: ...".
+"""
+import re
+import sys
+import time
+
+# Under the stage column of the progress line: a stage's warnings and notes.
+NOTE_INDENT = " " * 13
+
+
+class JobError(Exception):
+    """A failure the user can act on; printed as one line."""
+
+
+class CapturedMessages:
+    """Collects VTK's error and warning text while a stage runs, and keeps VTK's logger off
+    the terminal meanwhile, so that a failure is reported once, by this script. (Python's
+    print also goes through vtkOutputWindow in pvbatch, so the original window is restored
+    before anything is printed.)"""
+
+    def __enter__(self):
+        from vtkmodules.vtkCommonCore import vtkLogger, vtkOutputWindow, vtkStringOutputWindow
+        self._previous = vtkOutputWindow.GetInstance()
+        self._window = vtkStringOutputWindow()
+        vtkOutputWindow.SetInstance(self._window)
+        self._verbosity = vtkLogger.GetCurrentVerbosityCutoff()
+        vtkLogger.SetStderrVerbosity(vtkLogger.VERBOSITY_OFF)
+        return self
+
+    def __exit__(self, *exc):
+        from vtkmodules.vtkCommonCore import vtkLogger, vtkOutputWindow
+        vtkLogger.SetStderrVerbosity(self._verbosity)
+        vtkOutputWindow.SetInstance(self._previous)
+        self.text = self._window.GetOutput()
+        return False
+
+    def messages(self, kind):
+        """The messages of one kind ('ERROR' or 'Warning'), without VTK's location prefix."""
+        found = []
+        lines = self.text.splitlines()
+        for number, line in enumerate(lines):
+            if not line.startswith(kind + ": In ") or number + 1 >= len(lines):
+                continue
+            message = re.sub(r"^\w+ \(0x[0-9a-f]+\): ", "", lines[number + 1]).strip()
+            if message and "returned failure for request" not in message:
+                found.append(message)
+        return found
+
+
+# Errors VTK reported while proxies were created or set up (ParaView may run a filter's
+# RequestInformation then); the next stage reports them as its own.
+pending_errors = []
+
+
+def forget_pending_errors():
+    """Drops the errors kept for the next stage (a new job starts)."""
+    del pending_errors[:]
+
+
+def quietly(function, *args, **kwargs):
+    """Calls function with VTK's messages captured; keeps its errors for the next stage."""
+    with CapturedMessages() as captured:
+        result = function(*args, **kwargs)
+    pending_errors.extend(captured.messages("ERROR"))
+    return result
+
+
+def reset_peak_memory():
+    """Starts a new stage's peak of resident memory (Linux: writing 5 to /proc/self/clear_refs
+    resets VmHWM); elsewhere the peaks are the process's since its start."""
+    try:
+        with open("/proc/self/clear_refs", "w") as f:
+            f.write("5")
+    except OSError:
+        pass
+
+
+def peak_memory_mb():
+    """Peak resident memory (VmHWM) since the last reset_peak_memory(), in MB; 0 if unknown."""
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024.0
+    except (OSError, ValueError, IndexError):
+        pass
+    return 0.0
+
+
+def run_stage(label, proxy, expect_points=True, port=0, new_peak=True):
+    """Updates proxy, prints the stage's time, peak resident memory and warnings; raises JobError
+    with the filter's own first error message if it failed or produced nothing. new_peak=False:
+    the stage began earlier (reset_peak_memory() was called when it did)."""
+    if new_peak:
+        reset_peak_memory()
+    start = time.perf_counter()
+    with CapturedMessages() as captured:
+        proxy.UpdatePipeline()
+        info = proxy.GetDataInformation(port)
+    elapsed = time.perf_counter() - start
+    errors = pending_errors + captured.messages("ERROR")
+    forget_pending_errors()
+    if errors or (expect_points and info.GetNumberOfPoints() == 0):
+        reason = errors[0] if errors else "the output is empty"
+        raise JobError("%s failed: %s" % (label, reason))
+    print("%-12s %7.2f s %7.0f MB peak   %s" % (label, elapsed, peak_memory_mb(), describe(info)))
+    print_warnings(captured)
+    sys.stdout.flush()
+    return elapsed
+
+
+def describe(info):
+    """The size of a stage's output: voxels of a volume, else points and cells."""
+    if info.GetDataSetTypeAsString() == "vtkImageData":
+        e = info.GetExtent()
+        return "%d x %d x %d voxels" % (e[1] - e[0] + 1, e[3] - e[2] + 1, e[5] - e[4] + 1)
+    return "%d points, %d cells" % (info.GetNumberOfPoints(), info.GetNumberOfCells())
+
+
+def note(text):
+    """Prints a line under the last stage's progress line."""
+    print(NOTE_INDENT + text)
+
+
+def print_warnings(captured):
+    """Prints the warnings VTK reported while captured, under the stage's progress line."""
+    for warning in captured.messages("Warning"):
+        note("warning: %s" % warning)
+
+
+def print_error(program, error):
+    """The one line a failure prints, on stderr."""
+    print("%s: error: %s" % (program, error), file=sys.stderr)

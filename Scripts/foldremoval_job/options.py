@@ -1,0 +1,70 @@
+"""The main job's command line: its options and their defaults (also the settings
+reproduce_paper.py and the tests run the job with)."""
+import argparse
+import os
+
+from .volumes import PHANTOM_PRESETS
+
+
+def parse_args(argv):
+    """The job's settings from its command-line arguments (argv without the program's name);
+    parse_args([]) gives the defaults."""
+    parser = argparse.ArgumentParser(
+        prog="main_job.py", description="Removes haustral folds from a CT colonography volume "
+        "(default: the built-in Colon CT Phantom) and measures the folds and polyps before and after.")
+    parser.add_argument("--input", help="CT volume: a DICOM series folder, .mha/.mhd, .nrrd/.nhdr, "
+                        ".nii/.nii.gz or .vti (default: the built-in Colon CT Phantom)")
+    parser.add_argument("--output", default=os.path.join(os.getcwd(), "results"),
+                        help="results folder (created; files of the same name are replaced)")
+    parser.add_argument("--plugin", default=os.environ.get("FOLDREMOVAL_PLUGIN", ""),
+                        help="path of FoldRemoval.so")
+    parser.add_argument("--no-images", action="store_true", help="skip the PNG images and the state file")
+
+    volume = parser.add_argument_group("volume")
+    volume.add_argument("--phantom", choices=sorted(PHANTOM_PRESETS), default="test",
+                        help="Colon CT Phantom preset when no --input is given (default test)")
+    volume.add_argument("--scalars", help="point array in Hounsfield units (default: HU if present, "
+                        "else the active scalars)")
+
+    lumen = parser.add_argument_group("lumen surface")
+    lumen.add_argument("--isovalue", type=float, default=-500.0, help="air-mucosa isovalue in HU (default -500)")
+    lumen.add_argument("--seed", type=float, nargs=3, metavar=("X", "Y", "Z"),
+                       help="a point in the lumen's air, in mm (default: the largest air component "
+                       "touching no volume edge)")
+    lumen.add_argument("--smoothing", action="store_true", help="windowed-sinc smoothing of the surface")
+    lumen.add_argument("--decimate", type=float, default=0.0, metavar="FRACTION",
+                       help="quadric decimation: fraction of triangles to remove (default 0 = off)")
+
+    centerline = parser.add_argument_group("centerline")
+    centerline.add_argument("--start", type=float, nargs=3, metavar=("X", "Y", "Z"),
+                            help="first end point of the centerline in mm (with --end; default automatic)")
+    centerline.add_argument("--end", type=float, nargs=3, metavar=("X", "Y", "Z"), help="second end point in mm")
+
+    flatten = parser.add_argument_group("flatten")
+    flatten.add_argument("--cut-angle", type=float, default=0.0,
+                         help="angle of the cut around the centerline in degrees (default 0)")
+    flatten.add_argument("--trim-margin", type=float, default=1.0,
+                         help="extra length in mm cut off each straightened end (default 1)")
+
+    stretch = parser.add_argument_group("stretch (material, load, stop rule)")
+    stretch.add_argument("--youngs-modulus", type=float, default=50000.0, help="Pa (default 50000, the paper's)")
+    stretch.add_argument("--poisson-ratio", type=float, default=1e-10, help="(default 1e-10, the paper's)")
+    stretch.add_argument("--thickness", type=float, default=1.0, help="wall thickness in mm (default 1)")
+    stretch.add_argument("--bending-length", type=float, default=0.1,
+                         help="regularising bending length in mm (default 0.1)")
+    stretch.add_argument("--load-steps", type=int, default=20, help="number of load steps (default 20)")
+    stretch.add_argument("--end-force", type=float, default=0.0,
+                         help="force in N on each end (default 0 = automatic)")
+    stretch.add_argument("--stretch-ratio", type=float,
+                         help="prescribe the end-to-end stretch instead of end forces (e.g. 1.2)")
+    stretch.add_argument("--end-band", type=float, default=2.0, help="width of the clamped end bands in mm (default 2)")
+    stretch.add_argument("--stop-stretch", type=float, default=1.005,
+                         help="automatic stop when the median principal stretch reaches this (default 1.005)")
+    stretch.add_argument("--no-auto-stop", action="store_true", help="apply the whole load (no automatic stop)")
+
+    metrics = parser.add_argument_group("metrics")
+    metrics.add_argument("--curvature-radius", type=float, default=1.5,
+                         help="neighbourhood radius of the curvature fit in mm (default 1.5)")
+    metrics.add_argument("--detect-features", action="store_true",
+                         help="detect folds and polyps by shape even when the volume carries FeatureId labels")
+    return parser.parse_args(argv)

@@ -1,0 +1,238 @@
+"""The main job's filter chain, built from its options (options.parse_args) and run stage by
+stage with one progress line each:
+
+    volume        the built-in Colon CT Phantom, or --input
+    lumen         Colon Lumen Surface   (air-mucosa isosurface of the lumen)
+    centerline    Colon Centerline      (minimal path through the lumen's distance map)
+    flatten       Colon Flatten         (cut open along the centerline, laid out as a sheet)
+    trim          ParaView's Threshold on ArcLength: the sheet's ends are cut straight at the
+                  arc lengths where the full circumference exists, so the stretch's end bands
+                  clamp the whole width (a ragged end would be pulled at one corner only)
+    stretch       Quasistatic Stretch   (neo-Hookean membrane, automatic stop)
+    metrics       Fold Metrics          (fold/polyp height, curvature, width before vs after,
+                  and the fold heights at every load step)
+
+run(args) builds and runs the whole chain and returns the job: a dict of its proxies, the
+per-step fold heights, the phantom's feature descriptions, the stage times and the stretch's
+one-line log.
+"""
+import os
+import time
+
+from paraview import simple, servermanager
+
+from .messages import (CapturedMessages, JobError, note, print_warnings, quietly, reset_peak_memory,
+                       run_stage)
+from .volumes import hounsfield_source, open_volume, phantom_feature_kinds, phantom_volume
+
+# The names the Pipeline Browser shows for the job's proxies (also in the state file).
+SOURCE_NAMES = {"volume": "CT volume", "lumen": "Lumen Surface", "centerline": "Centerline",
+                "flatten": "Flattened Sheet", "trim": "Trimmed Sheet", "stretch": "Stretched Sheet"}
+
+
+def load_plugin(path):
+    """Loads FoldRemoval.so from path into paraview.simple unless it is loaded already."""
+    if hasattr(simple, "FoldPhantom"):
+        return  # already loaded (by PV_PLUGIN_PATH, or by a calling script)
+    if path:
+        if not os.path.isfile(path):
+            raise JobError("plugin %s not found; build first (bash Scripts/setup.sh)" % path)
+        simple.LoadPlugin(path, remote=False, ns=simple.__dict__)
+    if not hasattr(simple, "FoldPhantom"):
+        raise JobError("the FoldRemoval plugin is not loaded; pass --plugin PATH/FoldRemoval.so "
+                       "or set PV_PLUGIN_PATH to its folder")
+
+
+def table_columns(proxy, port):
+    """The numeric columns of a table output as {name: numpy array} (copies), as the proxy's
+    last update left them."""
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    table = servermanager.Fetch(proxy, idx=port)
+    return {table.GetColumnName(c): vtk_to_numpy(table.GetColumn(c)).copy()
+            for c in range(table.GetNumberOfColumns()) if table.GetColumn(c).IsNumeric()}
+
+
+def input_volume(args, times):
+    """The volume stage: (proxy, HU array name, {FeatureId: description}); descriptions only
+    for the built-in phantom."""
+    if args.input:
+        reader, label = open_volume(os.path.abspath(args.input))
+        volume, scalars, elapsed = hounsfield_source(reader, label, args.scalars)
+        times.append(("volume", elapsed))
+        return volume, scalars, {}
+    volume, elapsed = phantom_volume(args.phantom)
+    times.append(("volume", elapsed))
+    return volume, args.scalars or "HU", phantom_feature_kinds(volume)
+
+
+def lumen_and_centerline(volume, scalars, args):
+    """The Colon Lumen Surface and Colon Centerline proxies of the volume, set up from the
+    lumen surface and centerline options (not run yet)."""
+    lumen = quietly(simple.ColonLumenSurface, Input=volume, Scalars=["POINTS", scalars], IsoValue=args.isovalue)
+    centerline = quietly(simple.ColonCenterline, Input=volume, Scalars=["POINTS", scalars], IsoValue=args.isovalue)
+    if args.seed:
+        for proxy in (lumen, centerline):
+            proxy.UseSeedPoint = 1
+            proxy.SeedPoint = args.seed
+    if args.smoothing:
+        lumen.Smoothing = 1
+    if args.decimate > 0.0:
+        lumen.Decimation = 1
+        lumen.TargetReduction = args.decimate
+    if (args.start is None) != (args.end is None):
+        raise JobError("give both --start and --end, or neither")
+    if args.start:
+        centerline.UseEndPoints = 1
+        centerline.StartPoint = args.start
+        centerline.EndPoint = args.end
+    return lumen, centerline
+
+
+def sheet_trim_range(sheet, margin):
+    """Arc-length range [a, b] in which the sheet spans the full circumference: a is past the
+    farthest point of the first open end, b before the nearest point of the last one."""
+    first, last = open_ends(sheet)
+    a, b = float(first[:, 0].max()) + margin, float(last[:, 0].min()) - margin
+    if b - a < 10.0:
+        raise JobError("trim failed: less than 10 mm of the colon has its full circumference "
+                       "(%.1f mm); the volume holds too little colon" % (b - a))
+    return a, b
+
+
+def open_ends(sheet):
+    """The points of the sheet's two open ends (its boundary without the long edges y = 0 and
+    y = width), as two numpy arrays: the end at smaller x first."""
+    from vtkmodules.numpy_interface import dataset_adapter as dsa
+    edges = simple.FeatureEdges(Input=sheet, BoundaryEdges=1, FeatureEdges=0, NonManifoldEdges=0, ManifoldEdges=0)
+    points = dsa.WrapDataObject(servermanager.Fetch(edges)).Points
+    simple.Delete(edges)
+    width = sheet.GetDataInformation().GetBounds()[3]
+    tolerance = 1e-6 * max(width, 1.0)
+    ends = points[(points[:, 1] > tolerance) & (points[:, 1] < width - tolerance)]
+    if len(ends) < 2:
+        raise JobError("trim failed: the flattened sheet has no open ends (is the lumen closed?)")
+    middle = 0.5 * (ends[:, 0].min() + ends[:, 0].max())
+    first, last = ends[ends[:, 0] < middle], ends[ends[:, 0] >= middle]
+    if len(first) == 0 or len(last) == 0:
+        raise JobError("trim failed: the sheet has only one open end")
+    return first, last
+
+
+def trimmed(sheet, a, b):
+    """The sheet's triangles whose three points all lie in [a, b] of ArcLength (whole
+    triangles are kept, so every point keeps its exact arrays such as FeatureId)."""
+    threshold = simple.Threshold(Input=sheet, Scalars=["POINTS", "ArcLength"],
+                                 LowerThreshold=a, UpperThreshold=b, ThresholdMethod="Between")
+    threshold.AllScalars = 1
+    return simple.ExtractSurface(Input=threshold)
+
+
+def flattened_sheet(lumen, centerline, args, times):
+    """The flatten and trim stages: the lumen cut open along the centerline, its ends trimmed
+    straight. Returns the trimmed sheet."""
+    flat = quietly(simple.ColonFlatten, Input=lumen, Centerline=centerline, CutAngle=args.cut_angle)
+    simple.RenameSource(SOURCE_NAMES["flatten"], flat)
+    times.append(("flatten", run_stage("flatten", flat)))
+    reset_peak_memory()
+    start = time.perf_counter()
+    a, b = quietly(sheet_trim_range, flat, args.trim_margin)
+    sheet = quietly(trimmed, flat, a, b)
+    times.append(("trim", run_stage("trim", sheet, new_peak=False) + time.perf_counter() - start))
+    simple.RenameSource(SOURCE_NAMES["trim"], sheet)
+    note("kept arc length %.1f .. %.1f mm" % (a, b))
+    return sheet
+
+
+def stretched_sheet(sheet, args, times):
+    """The stretch stage; returns (proxy, the stretch's one-line log for the summary)."""
+    # Timed from the proxy's creation: the stretch solves as soon as ParaView asks for its
+    # time steps, which creating the proxy does.
+    reset_peak_memory()
+    start = time.perf_counter()
+    with CapturedMessages() as captured:
+        stretch = simple.QuasistaticStretch(
+            Input=sheet, YoungsModulus=args.youngs_modulus, PoissonRatio=args.poisson_ratio,
+            Thickness=args.thickness, BendingLength=args.bending_length, NumberOfLoadSteps=args.load_steps,
+            EndForce=args.end_force, EndBandWidth=args.end_band, StopStretch=args.stop_stretch,
+            AutomaticStop=0 if args.no_auto_stop else 1)
+        if args.stretch_ratio:
+            stretch.LoadMode = "Prescribed Stretch"
+            stretch.StretchRatio = args.stretch_ratio
+    if captured.messages("ERROR"):
+        raise JobError("stretch failed: %s" % captured.messages("ERROR")[0])
+    simple.RenameSource(SOURCE_NAMES["stretch"], stretch)
+    times.append(("stretch", run_stage("stretch", stretch, new_peak=False) + time.perf_counter() - start))
+    # The solve ran when the proxy was created: its warnings (an unconverged load step) were
+    # captured then.
+    print_warnings(captured)
+    return stretch, stretch_summary(stretch, args.load_steps)
+
+
+def stretch_summary(stretch, requested_steps):
+    """One line from the stretch's field-data log: how it stopped, after how many load steps,
+    and the end-to-end stretch reached."""
+    log = servermanager.Fetch(stretch).GetFieldData()
+    steps = log.GetArray("LoadStep")
+    final = steps.GetValue(steps.GetNumberOfTuples() - 1) if steps and steps.GetNumberOfTuples() else 0
+    separation = log.GetArray("SeparationRatio")
+    status = log.GetAbstractArray("Status").GetValue(0)
+    if status != "ok":
+        stop = "%s (%s)" % (status.upper(), log.GetAbstractArray("StatusMessage").GetValue(0))
+    elif log.GetArray("StoppedAutomatically").GetValue(0):
+        stop = "stopped automatically"
+    else:
+        stop = "whole load applied"
+    return "stretch: %d points, %s after %d load steps (%d requested; a step that does not converge is halved), end-to-end stretch %.3f" % (
+        stretch.GetDataInformation().GetNumberOfPoints(), stop, final, requested_steps,
+        separation.GetValue(separation.GetNumberOfTuples() - 1) if separation else 1.0)
+
+
+def measured_metrics(stretch, sheet, lumen, args, times):
+    """The metrics stage: Fold Metrics of the stretched sheet against the sheet, and the fold
+    heights at every load step. Returns (proxy, per-step heights)."""
+    metrics = quietly(simple.FoldMetrics, Input=stretch, Reference=sheet, CurvatureRadius=args.curvature_radius)
+    if args.detect_features or "FeatureId" not in lumen.PointData.keys():
+        metrics.FeatureSource = "Automatic Detection"
+    start = time.perf_counter()
+    run_stage("metrics", metrics)
+    per_step = fold_heights_per_step(metrics, stretch)
+    times.append(("metrics", time.perf_counter() - start))
+    return metrics, per_step
+
+
+def tables_per_step(metrics, stretch, port=1):
+    """[(step, time, table columns)] of a filter downstream of the stretch at every load step
+    it stored; leaves the filter at the final step. VTK's messages are dropped (the final
+    step's were printed by its stage already)."""
+    rows = []
+    times = list(stretch.TimestepValues) if stretch.TimestepValues else [0.0]
+    with CapturedMessages():
+        for step, t in enumerate(times):
+            metrics.UpdatePipeline(time=t)
+            rows.append((step, t, table_columns(metrics, port)))
+        metrics.UpdatePipeline(time=times[-1])
+    return rows
+
+
+def fold_heights_per_step(metrics, stretch):
+    """[(step, time, {fold id: height mm})] over every stored load step."""
+    return [(step, t, {int(i): float(h) for i, ty, h in zip(table["FeatureId"], table["FeatureType"],
+                                                            table["HeightAfter_mm"]) if int(ty) == 1})
+            for step, t, table in tables_per_step(metrics, stretch)]
+
+
+def run(args):
+    """Builds and runs the whole chain; returns the job (see the module's documentation)."""
+    load_plugin(args.plugin)
+    times = []
+    volume, scalars, features = input_volume(args, times)
+    lumen, centerline = lumen_and_centerline(volume, scalars, args)
+    for proxy, stage in ((volume, "volume"), (lumen, "lumen"), (centerline, "centerline")):
+        simple.RenameSource(SOURCE_NAMES[stage], proxy)
+    times.append(("lumen", run_stage("lumen", lumen)))
+    times.append(("centerline", run_stage("centerline", centerline)))
+    sheet = flattened_sheet(lumen, centerline, args, times)
+    stretch, stretch_log = stretched_sheet(sheet, args, times)
+    metrics, per_step = measured_metrics(stretch, sheet, lumen, args, times)
+    return dict(volume=volume, lumen=lumen, centerline=centerline, sheet=sheet, stretch=stretch,
+                metrics=metrics, per_step=per_step, features=features, times=times, stretch_log=stretch_log)

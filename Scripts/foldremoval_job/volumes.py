@@ -1,0 +1,101 @@
+"""The main job's input volume: the built-in Colon CT Phantom, or the user's CT volume (a DICOM
+series folder, .mha/.mhd, .nrrd/.nhdr, .nii/.nii.gz, .vti), as one point array in Hounsfield
+units (the --scalars selection)."""
+import os
+
+from paraview import simple, servermanager
+
+from .messages import CapturedMessages, JobError, note, quietly, run_stage
+
+# --phantom's choices: the Colon CT Phantom's presets.
+PHANTOM_PRESETS = {"test": "Test (small)", "sharp-bend": "Sharp bend", "benchmark": "Benchmark 512x512x400"}
+VOLUME_EXTENSIONS = (".mha", ".mhd", ".nrrd", ".nhdr", ".nii", ".nii.gz", ".vti")
+
+
+def phantom_volume(preset):
+    """The Colon CT Phantom of a --phantom preset, run as the volume stage; returns (proxy,
+    seconds)."""
+    volume = quietly(simple.ColonCTPhantom, Preset=PHANTOM_PRESETS[preset])
+    return volume, run_stage("volume", volume)
+
+
+def phantom_feature_kinds(phantom):
+    """FeatureId -> the phantom's own description ('full-ring fold', 'polyp on the crest of fold 3')."""
+    table = servermanager.Fetch(phantom, idx=2)
+    ids, descriptions = table.GetColumnByName("FeatureId"), table.GetColumnByName("Description")
+    return {int(ids.GetValue(r)): descriptions.GetValue(r) for r in range(table.GetNumberOfRows())
+            if int(ids.GetValue(r)) > 0}
+
+
+def open_volume(path):
+    """A reader proxy for the user's volume, or JobError naming what is wrong."""
+    if not os.path.exists(path):
+        raise JobError("input %s does not exist" % path)
+    if os.path.isdir(path):
+        files = [f for f in os.listdir(path) if os.path.isfile(os.path.join(path, f))]
+        if not files:
+            raise JobError("input folder %s is empty; give a DICOM series folder or a volume file" % path)
+        return quietly(simple.DICOMReaderdirectory, FileName=path), "DICOM series"
+    lower = path.lower()
+    if not lower.endswith(VOLUME_EXTENSIONS):
+        raise JobError("input %s: unsupported file type; give a DICOM series folder or a %s file"
+                       % (path, "/".join(VOLUME_EXTENSIONS)))
+    if lower.endswith((".nii", ".nii.gz")):
+        # Debian's ParaView has no NIfTI reader proxy; the plugin declares one for VTK's.
+        return quietly(simple.NIfTIImageReader, FileName=path), "NIfTI"
+    with CapturedMessages():
+        try:
+            reader = simple.OpenDataFile(path)
+        except RuntimeError:
+            reader = None
+    if reader is None:
+        raise JobError("input %s cannot be read (not a valid %s file)" % (path, os.path.splitext(lower)[1]))
+    return reader, reader.GetXMLLabel()
+
+
+def hounsfield_source(reader, label, requested):
+    """Returns (proxy, array name, seconds) giving the volume in HU: runs the reader as the
+    volume stage, picks the array and applies a NIfTI header's scl_slope/scl_inter (VTK's NIfTI
+    reader gives the stored values)."""
+    elapsed = run_stage("volume", reader)
+    info = reader.GetDataInformation()
+    if info.GetDataSetTypeAsString() != "vtkImageData":
+        raise JobError("input is a %s, not a volume (vtkImageData); give a CT volume"
+                       % info.GetDataSetTypeAsString())
+    name = hounsfield_array(reader, requested)
+    if label == "NIfTI":
+        reader, name = nifti_rescaled(reader, name, label)
+    return reader, name, elapsed
+
+
+def hounsfield_array(reader, requested):
+    """The name of the point array to read HU from: the requested one, else HU, else the first
+    single-component array."""
+    arrays = [reader.PointData[i] for i in range(len(reader.PointData))]
+    names = [a.Name for a in arrays if a.GetNumberOfComponents() == 1]
+    if requested:
+        if requested not in names:
+            raise JobError("input has no single-component point array %r (it has: %s)"
+                           % (requested, ", ".join(names) or "none"))
+        return requested
+    if "HU" in names:
+        return "HU"
+    if names:
+        return names[0]
+    raise JobError("input has no single-component point array to read Hounsfield units from")
+
+
+def nifti_rescaled(reader, name, label):
+    """(proxy, array name) of the NIfTI volume in HU. VTK's NIfTI reader gives the stored
+    values and reports the header's scaling apart (the DICOM reader applies
+    RescaleSlope/Intercept itself)."""
+    header = reader.GetClientSideObject()
+    slope, intercept = header.GetRescaleSlope(), header.GetRescaleIntercept()
+    if slope == 0.0:  # NIfTI: scl_slope 0 means "no scaling"
+        slope, intercept = 1.0, 0.0
+    if (slope, intercept) == (1.0, 0.0):
+        return reader, name
+    rescaled = simple.Calculator(Input=reader, ResultArrayName="HU", Function="%r*%s+%r" % (slope, name, intercept))
+    rescaled.ResultArrayType = "Float"
+    note("%s rescale applied: HU = %g x stored + %g" % (label, slope, intercept))
+    return rescaled, "HU"
