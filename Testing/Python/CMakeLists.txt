@@ -26,8 +26,29 @@ if (foldremoval_uid STREQUAL "0" AND foldremoval_mpiexec_version MATCHES "Open M
   list(APPEND FOLDREMOVAL_MPIEXEC_FLAGS --allow-run-as-root --oversubscribe)
 endif ()
 
+# The sections of a test script, "<n>_<name>": the functions marked "@ft.section", numbered
+# from 1 in the order they are defined (as foldremoval_testing.run_sections numbers them).
+function (foldremoval_script_sections script_path out)
+  file(STRINGS "${script_path}" lines REGEX "^(@ft\\.section|def [A-Za-z0-9_]+)")
+  set(sections)
+  set(marked FALSE)
+  set(number 0)
+  foreach (line IN LISTS lines)
+    if (line MATCHES "^@ft\\.section")
+      set(marked TRUE)
+    elseif (marked AND line MATCHES "^def ([A-Za-z0-9_]+)")
+      math(EXPR number "${number} + 1")
+      list(APPEND sections "${number}_${CMAKE_MATCH_1}")
+      set(marked FALSE)
+    endif ()
+  endforeach ()
+  set("${out}" "${sections}" PARENT_SCOPE)
+endfunction ()
+
 # foldremoval_add_python_test(<name> <script> [PVPYTHON|GUI|MPI] [LABELS ...])
-# MPI: pvbatch under mpiexec with 2 ranks.
+# MPI: pvbatch under mpiexec with 2 ranks. A script made of sections (foldremoval_testing.py)
+# gives one test per section, <name>.<n>_<section>, which runs the script with that argument;
+# any other script gives the one test <name>.
 function (foldremoval_add_python_test name script)
   cmake_parse_arguments(arg "PVPYTHON;GUI;MPI" "" "LABELS" ${ARGN})
   set(script_path "${CMAKE_CURRENT_SOURCE_DIR}/${script}")
@@ -41,9 +62,21 @@ function (foldremoval_add_python_test name script)
   else ()
     set(command "${PVBATCH_EXECUTABLE}" --force-offscreen-rendering "${script_path}")
   endif ()
-  add_test(NAME "${name}" COMMAND ${command})
+  # Adding or renaming a section re-registers the tests.
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${script_path}")
+  foldremoval_script_sections("${script_path}" sections)
+  set(tests)
+  if (sections)
+    foreach (section IN LISTS sections)
+      add_test(NAME "${name}.${section}" COMMAND ${command} "${section}")
+      list(APPEND tests "${name}.${section}")
+    endforeach ()
+  else ()
+    add_test(NAME "${name}" COMMAND ${command})
+    list(APPEND tests "${name}")
+  endif ()
   math(EXPR timeout "600 * ${FOLDREMOVAL_TEST_TIMEOUT_FACTOR}")
-  set_tests_properties("${name}" PROPERTIES
+  set_tests_properties(${tests} PROPERTIES
     ENVIRONMENT "${FOLDREMOVAL_TEST_ENV}"
     LABELS "python;${arg_LABELS}"
     TIMEOUT ${timeout}
@@ -51,7 +84,7 @@ function (foldremoval_add_python_test name script)
     # executable's exit code would not say so.
     FAIL_REGULAR_EXPRESSION "Traceback|AssertionError|FOLDREMOVAL TEST FAILED")
   if (arg_MPI)
-    set_tests_properties("${name}" PROPERTIES PROCESSORS 2)
+    set_tests_properties(${tests} PROPERTIES PROCESSORS 2)
   endif ()
 endfunction ()
 

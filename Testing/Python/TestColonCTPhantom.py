@@ -227,7 +227,7 @@ bad_cases = [
 for properties, fragment in bad_cases:
     bad = simple.ColonCTPhantom(Preset="Custom", **properties)
     ft.expect_error(bad, fragment)
-    with ft.CapturedVTKMessages():
+    with ft.CapturedMessages():
         bad_line = simple.servermanager.Fetch(bad, idx=1)
         bad_table = simple.servermanager.Fetch(bad, idx=2)
     ft.check(bad_line.GetNumberOfPoints() == 0 and bad_table.GetNumberOfRows() == 0,

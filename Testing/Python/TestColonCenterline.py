@@ -298,7 +298,7 @@ def abort_halfway(caller, event):
 
 aborting = simple.ColonCenterline(Input=test, Scalars=["POINTS", "HU"], SampleSpacing=0.8)
 aborting.GetClientSideObject().AddObserver(vtkCommand.ProgressEvent, abort_halfway)
-with ft.CapturedVTKMessages() as messages:
+with ft.CapturedMessages() as messages:
     aborting.UpdatePipeline()
 ft.check(ft.fetch(aborting).GetNumberOfPoints() == 0 and "ERROR" not in messages.text,
          "an abort during the run leaves an empty output and no error")

@@ -350,7 +350,7 @@ def abort_early(caller, event):
 
 aborted = simple.ColonLumenSurface(Input=clean, Scalars=["POINTS", "HU"], IsoValue=-502.0)
 tag = aborted.GetClientSideObject().AddObserver("ProgressEvent", abort_early)
-with ft.CapturedVTKMessages() as messages:
+with ft.CapturedMessages() as messages:
     aborted.UpdatePipeline()
 ft.check(aborted.GetDataInformation().GetNumberOfCells() == 0 and "ERROR" not in messages.text,
          "an abort at 30 % gives an empty output and no error")

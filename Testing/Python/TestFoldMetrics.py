@@ -274,7 +274,7 @@ ft.check(feature_table(pair)["FeatureId"].size == 3, "the next update after an a
 # --- Bad input: an error naming the problem, empty outputs --------------------------------
 def expect_failure(proxy, fragment):
     ft.expect_error(proxy, fragment)
-    with ft.CapturedVTKMessages():
+    with ft.CapturedMessages():
         proxy.UpdatePipeline()
         rows = servermanager.Fetch(proxy, idx=1).GetNumberOfRows()
     ft.check(rows == 0, "feature table is empty after the error")

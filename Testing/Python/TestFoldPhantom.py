@@ -146,7 +146,7 @@ bad_cases = [
 for properties, fragment in bad_cases:
     bad = simple.FoldPhantom(**properties)
     ft.expect_error(bad, fragment)
-    with ft.CapturedVTKMessages():
+    with ft.CapturedMessages():
         features = servermanager.Fetch(bad, idx=1)
     ft.check(features.GetNumberOfRows() == 0, "feature table is empty after the error")
     simple.Delete(bad)

@@ -223,7 +223,7 @@ ft.check(len(progress) > 2 and max(progress) == 1.0, "a property change solves a
 algorithm.RemoveObserver(tag)
 tag = algorithm.AddObserver("ProgressEvent", lambda o, e: o.SetAbortExecute(1))
 stretch.NumberOfLoadSteps = 20
-with ft.CapturedVTKMessages() as messages:
+with ft.CapturedMessages() as messages:
     stretch.UpdatePipeline()
 algorithm.RemoveObserver(tag)
 algorithm.SetAbortExecute(0)
@@ -232,7 +232,7 @@ again = output_at(stretch, 0.0)
 ft.check(np.array_equal(ft.points(again), ft.points(out)), "after an abort the next update solves again: same result")
 
 # An unconverged step: warning naming the step and residual; the last good (here rest) state.
-with ft.CapturedVTKMessages() as messages:
+with ft.CapturedMessages() as messages:
     strict = simple.QuasistaticStretch(Input=phantom, MaximumIterations=1, Tolerance=1e-14)
     strict.UpdatePipeline()
     strict_out = servermanager.Fetch(strict)

@@ -4,12 +4,21 @@ The test environment (set by Testing/Python/CMakeLists.txt) gives the plugin's p
 FOLDREMOVAL_PLUGIN, the baseline images in FOLDREMOVAL_BASELINES and a scratch folder in
 FOLDREMOVAL_TEST_OUTPUT, and puts this folder and Scripts/ (the main job's package
 foldremoval_job) on PYTHONPATH.
+
+A test script made of sections marks each with @ft.section and ends with ft.run_sections():
+run plainly it runs them all in order; with an argument "<n>_<name>" (as CTest runs it, test
+<Test>.<n>_<name>) only that one. Set-up that several sections use is a function marked
+@ft.shared: built once per process, so a section run alone builds what it needs itself.
 """
+import functools
+import math
 import os
 import sys
 
+import numpy as np
 from paraview import simple
 
+from foldremoval_job.messages import CapturedMessages  # noqa: F401 (the tests' capture of VTK's messages)
 from foldremoval_job.pipeline import table_columns
 
 PROXY_LABELS = {
@@ -61,11 +70,46 @@ def points(dataset):
     return vtk_to_numpy(dataset.GetPoints().GetData())
 
 
+def triangles(data, what):
+    """The triangles of a polydata as an (n, 3) int64 array of point ids; checks that it has
+    cells and that every one is a triangle."""
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    polys = data.GetPolys()
+    offsets = vtk_to_numpy(polys.GetOffsetsArray())
+    check(data.GetNumberOfCells() == data.GetNumberOfPolys() and data.GetNumberOfCells() > 0
+          and np.all(np.diff(offsets) == 3), "%s: triangles only (%d cells)" % (what, data.GetNumberOfCells()))
+    return vtk_to_numpy(polys.GetConnectivityArray()).reshape(-1, 3).astype(np.int64)
+
+
+def updated(proxy):
+    """Updates proxy and returns it (so that its array domains see the arrays it produced)."""
+    proxy.UpdatePipeline()
+    return proxy
+
+
+def colon_ct_phantom(**properties):
+    """A Colon CT Phantom, updated (its HU array active)."""
+    return updated(simple.ColonCTPhantom(**properties))
+
+
 def feature_table(proxy, port):
     """A table output (a phantom's feature table, Fold Metrics' measures) after an update, as
     {column name: numpy array} of its numeric columns."""
     proxy.UpdatePipeline()
     return table_columns(proxy, port)
+
+
+def fitted_sphere(points):
+    """Least-squares sphere through points, refitted on the points within 0.15 mm of it (a
+    polyp's label also covers a rim of wall or fold around it). Returns (centre, radius,
+    number of points used)."""
+    keep = np.ones(len(points), bool)
+    for _ in range(10):
+        a = np.c_[2 * points[keep], np.ones(keep.sum())]
+        c = np.linalg.lstsq(a, (points[keep] ** 2).sum(axis=1), rcond=None)[0]
+        radius = math.sqrt(c[3] + (c[:3] ** 2).sum())
+        keep = np.abs(np.linalg.norm(points - c[:3], axis=1) - radius) < 0.15
+    return c[:3], radius, int(keep.sum())
 
 
 def check(condition, message):
@@ -86,31 +130,10 @@ def fail(message):
     raise AssertionError(message)
 
 
-class CapturedVTKMessages:
-    """Context manager collecting VTK's error and warning text.
-
-    Python's print also goes through vtkOutputWindow in pvbatch, so the original window is
-    put back before anything is printed.
-    """
-
-    def __enter__(self):
-        from vtkmodules.vtkCommonCore import vtkOutputWindow, vtkStringOutputWindow
-        self._previous = vtkOutputWindow.GetInstance()
-        self._window = vtkStringOutputWindow()
-        vtkOutputWindow.SetInstance(self._window)
-        return self
-
-    def __exit__(self, *exc):
-        from vtkmodules.vtkCommonCore import vtkOutputWindow
-        vtkOutputWindow.SetInstance(self._previous)
-        self.text = self._window.GetOutput()
-        return False
-
-
 def expect_error(proxy, fragment, port=0):
     """Updates proxy, asserts that VTK reported an error containing fragment (case-insensitive)
     and that the output of port is empty. Returns the error text."""
-    with CapturedVTKMessages() as messages:
+    with CapturedMessages() as messages:
         proxy.UpdatePipeline()
         data = simple.servermanager.Fetch(proxy, idx=port)
     text = messages.text
@@ -160,3 +183,42 @@ def compare_with_baseline(image_path, baseline_name, threshold=10.0):
     check(error <= threshold,
           "image differs from baseline %s by %.2f (thresholded error; limit %.2f)" % (baseline_name, error, threshold))
     return error
+
+
+# --- Sections -------------------------------------------------------------------------------
+_sections = []
+
+
+def section(function):
+    """Marks function as the script's next section: sections are numbered from 1 in the order
+    they are defined and named <n>_<function name>. (Testing/Python/CMakeLists.txt reads the
+    "@ft.section" lines of the script to register one CTest case per section.)"""
+    _sections.append(function)
+    return function
+
+
+def shared(function):
+    """Marks a set-up function whose result sections share: it runs once per process (per
+    distinct arguments), the first time a section asks for it."""
+    return functools.lru_cache(maxsize=None)(function)
+
+
+def section_names():
+    return ["%d_%s" % (number, function.__name__) for number, function in enumerate(_sections, 1)]
+
+
+def run_sections(argv=None):
+    """Runs the section named by the script's first argument ("<n>_<name>"), or every section
+    in order when there is none."""
+    argv = sys.argv[1:] if argv is None else argv
+    names = section_names()
+    if not argv:
+        chosen = names
+    elif argv[0] in names:
+        chosen = [argv[0]]
+    else:
+        fail("no section %r in %s (it has %s)" % (argv[0], os.path.basename(sys.argv[0]), ", ".join(names)))
+    for name in chosen:
+        print("=== section %s" % name)
+        sys.stdout.flush()
+        _sections[names.index(name)]()
