@@ -6,25 +6,20 @@ polyps, whose flanks overhang as seen from the centerline; none at all without p
 in the sharp bend), full-ring folds as ridges across the whole width at the right x, polyps at
 the right (x, y) with their true diameter, cut angle, reference radius, a centerline without
 frames, an analytic cylinder, and an error with an empty output for each kind of bad input."""
+import builtins
 import math
+from types import SimpleNamespace
 
 import numpy as np
 
 import foldremoval_testing as ft
 
 simple = ft.load_plugin()
-from vtkmodules.util.numpy_support import vtk_to_numpy
+from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
+from vtkmodules.vtkCommonCore import vtkCommand  # noqa: E402
 
 TWO_PI = 2.0 * math.pi
 INTEGER_TYPES = (2, 3, 4, 5, 6, 7, 8, 9, 12, 15, 16, 17)
-
-
-def triangles(data):
-    polys = data.GetPolys()
-    offsets = vtk_to_numpy(polys.GetOffsetsArray())
-    ft.check(data.GetNumberOfCells() == data.GetNumberOfPolys() and np.all(np.diff(offsets) == 3),
-             "the sheet is triangles only (%d)" % data.GetNumberOfCells())
-    return vtk_to_numpy(polys.GetConnectivityArray()).reshape(-1, 3).astype(np.int64)
 
 
 def field(data, name):
@@ -36,33 +31,9 @@ def field(data, name):
         (array.GetComponentName(c), values[0][c]) for c in range(array.GetNumberOfComponents()))
 
 
-def feature_table(source):
-    table = ft.fetch(source, 2)
-    return {table.GetColumnName(c): vtk_to_numpy(table.GetColumn(c))
-            for c in range(table.GetNumberOfColumns()) if table.GetColumnName(c) != "Description"}
-
-
 def signed_xy_areas(P, T):
     a, b, c = P[T[:, 0]], P[T[:, 1]], P[T[:, 2]]
     return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (c[:, 0] - a[:, 0]) * (b[:, 1] - a[:, 1]))
-
-
-def fitted_sphere(points):
-    """Least-squares sphere, refitted on the points within 0.15 mm of it (the label also
-    covers a rim of wall or fold around a polyp)."""
-    keep = np.ones(len(points), bool)
-    for _ in range(10):
-        a = np.c_[2 * points[keep], np.ones(keep.sum())]
-        c = np.linalg.lstsq(a, (points[keep] ** 2).sum(axis=1), rcond=None)[0]
-        radius = math.sqrt(c[3] + (c[:3] ** 2).sum())
-        keep = np.abs(np.linalg.norm(points - c[:3], axis=1) - radius) < 0.15
-    return c[:3], radius, int(keep.sum())
-
-
-def phantom(**properties):
-    source = simple.ColonCTPhantom(**properties)
-    source.UpdatePipeline()
-    return source
 
 
 def flatten(surface, centerline, **properties):
@@ -75,7 +46,7 @@ def check_sheet(surface_data, sheet, what, automatic_radius=True):
     the triangles and the sheet's signed (x, y) areas."""
     nv = surface_data.GetNumberOfPoints()
     P, O = ft.points(sheet).astype(float), ft.point_array(sheet, "OriginalCoordinates")
-    T = triangles(sheet)
+    T = ft.triangles(sheet, what)
     cut, duplicated = int(field(sheet, "CutVertices")), int(field(sheet, "DuplicatedVertices"))
     R, W = field(sheet, "ReferenceRadius"), field(sheet, "SheetWidth")
     # Vertices within 0.05 edge of the cut are snapped onto it: about 0.1 of the ~100 edges around.
@@ -246,7 +217,7 @@ def check_features(sheet, table, cut_angle, what, x_tol, y_tol, true_line):
             Q[:, 1] = (Q[:, 1] - y_ref + 0.5 * W) % W - 0.5 * W + y_ref
             dphi = (Q[:, 1] - y_ref) / R
             rho = R - Q[:, 2]
-            centre, radius, used = fitted_sphere(np.c_[Q[:, 0], rho * np.sin(dphi), rho * np.cos(dphi)])
+            centre, radius, used = ft.fitted_sphere(np.c_[Q[:, 0], rho * np.sin(dphi), rho * np.cos(dphi)])
             x_c = centre[0]
             y_c = (y_ref + R * math.atan2(centre[1], centre[2])) % W
             dy = (y_c - y_true + 0.5 * W) % W - 0.5 * W
@@ -270,7 +241,7 @@ def check_features(sheet, table, cut_angle, what, x_tol, y_tol, true_line):
                      "difference %.3f)" % (what, fid_row, s_ax, np.median(predicted),
                                            np.median(np.abs(stretch - predicted))))
             x0 = float(np.median(Q[:, 0]))
-            _, corrected, used_c = fitted_sphere(np.c_[x0 + (Q[:, 0] - x0) / stretch, rho * np.sin(dphi),
+            _, corrected, used_c = ft.fitted_sphere(np.c_[x0 + (Q[:, 0] - x0) / stretch, rho * np.sin(dphi),
                                                        rho * np.cos(dphi)])
             corrected_error = 100.0 * (corrected - true_r) / true_r
             results[fid_row] += (corrected_error, s_ax)
@@ -289,49 +260,80 @@ def check_features(sheet, table, cut_angle, what, x_tol, y_tol, true_line):
     return results
 
 
-# ---------------------------------------------------------------------------------------
-# 1. The Test preset, its lumen surface and both centerlines.
-test = phantom()
-truth = simple.OutputPort(test, 1)
-true_normal0 = ft.point_array(ft.fetch(test, 1), "Normal")[0].tolist()
-table = feature_table(test)
-surface = simple.ColonLumenSurface(Input=test, Scalars=["POINTS", "HU"])
-surface_data = ft.fetch(surface)
-# The computed centerline's first Normal is the true one, so angles compare directly.
-computed = simple.ColonCenterline(Input=test, Scalars=["POINTS", "HU"], InitialNormal=true_normal0)
+@ft.shared
+def test_preset_sheets():
+    """The Test preset, its true centerline (port and data), feature table and lumen surface."""
+    test = ft.colon_ct_phantom()
+    truth = simple.OutputPort(test, 1)
+    true_data = ft.fetch(test, 1)
+    table = ft.feature_table(test, 2)
+    surface = simple.ColonLumenSurface(Input=test, Scalars=["POINTS", "HU"])
+    return SimpleNamespace(test=test, truth=truth, true_data=true_data, table=table, surface=surface,
+                           surface_data=ft.fetch(surface))
 
-proxy, sheet = flatten(surface, truth)
-ft.check(proxy.CutAngle == 0.0 and proxy.UseReferenceRadius == 0 and proxy.ReferenceRadius == 10.0,
-         "defaults: cut angle 0 deg, automatic reference radius (10 mm when set)")
-T, xy = check_sheet(surface_data, sheet, "Test, true centerline")
-check_orientation(sheet, T, xy, "Test, true centerline")
-true_data = ft.fetch(test, 1)
-check_features(sheet, table, 0.0, "Test, true centerline", 1.0, 1.0, true_data)
-_, computed_sheet = flatten(surface, computed)
-T_c, xy_c = check_sheet(surface_data, computed_sheet, "Test, computed centerline")
-check_features(computed_sheet, table, 0.0, "Test, computed centerline", 1.5, 1.5, true_data)
-check_orientation(computed_sheet, T_c, xy_c, "Test, computed centerline")
 
-# ---------------------------------------------------------------------------------------
-# 2. The Sharp bend preset (bend radius twice the lumen radius) and both presets without
-# polyps: no fold-over at all.
-bend = phantom(Preset=2)
-bend_surface = simple.ColonLumenSurface(Input=bend, Scalars=["POINTS", "HU"])
-bend_data = ft.fetch(bend_surface)
-bend_line = simple.ColonCenterline(Input=bend, Scalars=["POINTS", "HU"],
-                                   InitialNormal=ft.point_array(ft.fetch(bend, 1), "Normal")[0].tolist())
-for name, line in (("true", simple.OutputPort(bend, 1)), ("computed", bend_line)):
-    _, bend_sheet = flatten(bend_surface, line)
-    what = "Sharp bend, %s centerline" % name
-    T_b, xy_b = check_sheet(bend_data, bend_sheet, what)
-    check_orientation(bend_sheet, T_b, xy_b, what)
-    check_features(bend_sheet, feature_table(bend), 0.0, what, 1.5, 1.5, ft.fetch(bend, 1))
+@ft.shared
+def true_sheet():
+    """The Test preset's lumen surface flattened along its true centerline: (proxy, sheet)."""
+    t = test_preset_sheets()
+    return flatten(t.surface, t.truth)
 
-# A kink in the centerline where it bends (a 0.6 mm bump, sigma 1.5 mm, towards the bend's
-# centre, as a computed centerline's tangent can turn sharply at a fold or polyp), without
-# frames so that Colon Flatten makes them from the kinked points: its normal planes would
-# cross inside the lumen; the filter tilts them and nothing folds over.
-kinked = simple.ProgrammableFilter(Input=simple.OutputPort(bend, 1), OutputDataSetType="vtkPolyData", Script="""
+
+@ft.shared
+def cylinder_axis():
+    """A straight centerline along y through the origin, 80 mm long."""
+    return simple.Line(Point1=[0.0, -40.0, 0.0], Point2=[0.0, 40.0, 0.0], Resolution=80)
+
+
+def restore_builtins():
+    """Running a Programmable Filter binds numpy_interface's max, min, ... in __main__ in place of
+    the builtins; this puts the builtins back."""
+    for name in ("abs", "all", "any", "max", "min", "round", "sum"):
+        globals()[name] = getattr(builtins, name)
+
+
+@ft.section
+def test_preset():
+    """The Test preset, its lumen surface and both centerlines."""
+    t = test_preset_sheets()
+    test, true_data, table, surface, surface_data = t.test, t.true_data, t.table, t.surface, t.surface_data
+    true_normal0 = ft.point_array(true_data, "Normal")[0].tolist()
+    # The computed centerline's first Normal is the true one, so angles compare directly.
+    computed = simple.ColonCenterline(Input=test, Scalars=["POINTS", "HU"], InitialNormal=true_normal0)
+
+    proxy, sheet = true_sheet()
+    ft.check(proxy.CutAngle == 0.0 and proxy.UseReferenceRadius == 0 and proxy.ReferenceRadius == 10.0,
+             "defaults: cut angle 0 deg, automatic reference radius (10 mm when set)")
+    T, xy = check_sheet(surface_data, sheet, "Test, true centerline")
+    check_orientation(sheet, T, xy, "Test, true centerline")
+    check_features(sheet, table, 0.0, "Test, true centerline", 1.0, 1.0, true_data)
+    _, computed_sheet = flatten(surface, computed)
+    T_c, xy_c = check_sheet(surface_data, computed_sheet, "Test, computed centerline")
+    check_features(computed_sheet, table, 0.0, "Test, computed centerline", 1.5, 1.5, true_data)
+    check_orientation(computed_sheet, T_c, xy_c, "Test, computed centerline")
+
+
+@ft.section
+def sharp_bend_and_no_polyps():
+    """The Sharp bend preset (bend radius twice the lumen radius) and both presets without polyps:
+    no fold-over at all."""
+    bend = ft.colon_ct_phantom(Preset=2)
+    bend_surface = simple.ColonLumenSurface(Input=bend, Scalars=["POINTS", "HU"])
+    bend_data = ft.fetch(bend_surface)
+    bend_line = simple.ColonCenterline(Input=bend, Scalars=["POINTS", "HU"],
+                                       InitialNormal=ft.point_array(ft.fetch(bend, 1), "Normal")[0].tolist())
+    for name, line in (("true", simple.OutputPort(bend, 1)), ("computed", bend_line)):
+        _, bend_sheet = flatten(bend_surface, line)
+        what = "Sharp bend, %s centerline" % name
+        T_b, xy_b = check_sheet(bend_data, bend_sheet, what)
+        check_orientation(bend_sheet, T_b, xy_b, what)
+        check_features(bend_sheet, ft.feature_table(bend, 2), 0.0, what, 1.5, 1.5, ft.fetch(bend, 1))
+
+    # A kink in the centerline where it bends (a 0.6 mm bump, sigma 1.5 mm, towards the bend's
+    # centre, as a computed centerline's tangent can turn sharply at a fold or polyp), without
+    # frames so that Colon Flatten makes them from the kinked points: its normal planes would
+    # cross inside the lumen; the filter tilts them and nothing folds over.
+    kinked = simple.ProgrammableFilter(Input=simple.OutputPort(bend, 1), OutputDataSetType="vtkPolyData", Script="""
 import numpy as np
 from vtkmodules.util.numpy_support import vtk_to_numpy, numpy_to_vtk
 from vtkmodules.vtkCommonCore import vtkPoints
@@ -354,117 +356,128 @@ for i in range(len(P)):
 output.SetPoints(points)
 output.SetLines(line)
 """)
-_, kinked_sheet = flatten(bend_surface, kinked)
-# (Running a Programmable Filter binds numpy_interface's max, min, ... in __main__ in place of
-# the builtins; put the builtins back.)
-import builtins
-for _name in ("abs", "all", "any", "max", "min", "round", "sum"):
-    globals()[_name] = getattr(builtins, _name)
-T_k, xy_k = check_sheet(bend_data, kinked_sheet, "Sharp bend, kinked centerline")
-ft.check(field(kinked_sheet, "SweepRatio") > 1.0 and field(kinked_sheet, "SweepRatioUsed") <= 0.8 + 1e-12
-         and int(field(kinked_sheet, "RegularisedCenterlineSamples")) > 0,
-         "Sharp bend, kinked centerline: its planes would cross inside the lumen (sweep ratio %.2f); %d of them "
-         "tilted by up to %.1f deg (sweep ratio %.2f)"
-         % (field(kinked_sheet, "SweepRatio"), int(field(kinked_sheet, "RegularisedCenterlineSamples")),
-            field(kinked_sheet, "MaximumPlaneTilt"), field(kinked_sheet, "SweepRatioUsed")))
-check_orientation(kinked_sheet, T_k, xy_k, "Sharp bend, kinked centerline")
+    _, kinked_sheet = flatten(bend_surface, kinked)
+    restore_builtins()
+    T_k, xy_k = check_sheet(bend_data, kinked_sheet, "Sharp bend, kinked centerline")
+    ft.check(field(kinked_sheet, "SweepRatio") > 1.0 and field(kinked_sheet, "SweepRatioUsed") <= 0.8 + 1e-12
+             and int(field(kinked_sheet, "RegularisedCenterlineSamples")) > 0,
+             "Sharp bend, kinked centerline: its planes would cross inside the lumen (sweep ratio %.2f); %d of them "
+             "tilted by up to %.1f deg (sweep ratio %.2f)"
+             % (field(kinked_sheet, "SweepRatio"), int(field(kinked_sheet, "RegularisedCenterlineSamples")),
+                field(kinked_sheet, "MaximumPlaneTilt"), field(kinked_sheet, "SweepRatioUsed")))
+    check_orientation(kinked_sheet, T_k, xy_k, "Sharp bend, kinked centerline")
 
-for name, geometry in (("Test", {}), ("Sharp bend", dict(Dimensions=[128, 64, 112], PathShape=2))):
-    plain = phantom(Preset=3, PolypRadius=0.0, **geometry)
-    plain_surface = simple.ColonLumenSurface(Input=plain, Scalars=["POINTS", "HU"])
-    lines = [("true", simple.OutputPort(plain, 1))]
-    if name == "Sharp bend":
-        lines.append(("computed", simple.ColonCenterline(Input=plain, Scalars=["POINTS", "HU"])))
-    for line_name, line in lines:
-        _, plain_sheet = flatten(plain_surface, line)
-        what = "%s without polyps, %s centerline" % (name, line_name)
-        T_p, xy_p = check_sheet(ft.fetch(plain_surface), plain_sheet, what)
-        check_orientation(plain_sheet, T_p, xy_p, what, polyps=False)
+    for name, geometry in (("Test", {}), ("Sharp bend", dict(Dimensions=[128, 64, 112], PathShape=2))):
+        plain = ft.colon_ct_phantom(Preset=3, PolypRadius=0.0, **geometry)
+        plain_surface = simple.ColonLumenSurface(Input=plain, Scalars=["POINTS", "HU"])
+        lines = [("true", simple.OutputPort(plain, 1))]
+        if name == "Sharp bend":
+            lines.append(("computed", simple.ColonCenterline(Input=plain, Scalars=["POINTS", "HU"])))
+        for line_name, line in lines:
+            _, plain_sheet = flatten(plain_surface, line)
+            what = "%s without polyps, %s centerline" % (name, line_name)
+            T_p, xy_p = check_sheet(ft.fetch(plain_surface), plain_sheet, what)
+            check_orientation(plain_sheet, T_p, xy_p, what, polyps=False)
 
-# A straight colon: there the sheet is laid out without stretching along x, and every polyp
-# (on the wall, on a fold's crest, on a fold's side) keeps its diameter within 5 %.
-straight = phantom(Preset=3, PathShape=0)
-straight_surface = simple.ColonLumenSurface(Input=straight, Scalars=["POINTS", "HU"])
-straight_truth = ft.fetch(straight, 1)
-straight_line = simple.ColonCenterline(Input=straight, Scalars=["POINTS", "HU"],
-                                       InitialNormal=ft.point_array(straight_truth, "Normal")[0].tolist())
-ft.check(max(curvature_at(straight_truth, s0) for s0 in (20.0, 50.0, 80.0)) < 1e-6, "the Straight path is straight")
-for name, line in (("true", simple.OutputPort(straight, 1)), ("computed", straight_line)):
-    _, straight_sheet = flatten(straight_surface, line)
-    what = "Straight, %s centerline" % name
-    T_s, xy_s = check_sheet(ft.fetch(straight_surface), straight_sheet, what)
-    check_orientation(straight_sheet, T_s, xy_s, what)
-    check_features(straight_sheet, feature_table(straight), 0.0, what, 1.0, 1.0, straight_truth)
+    # A straight colon: there the sheet is laid out without stretching along x, and every polyp
+    # (on the wall, on a fold's crest, on a fold's side) keeps its diameter within 5 %.
+    straight = ft.colon_ct_phantom(Preset=3, PathShape=0)
+    straight_surface = simple.ColonLumenSurface(Input=straight, Scalars=["POINTS", "HU"])
+    straight_truth = ft.fetch(straight, 1)
+    straight_line = simple.ColonCenterline(Input=straight, Scalars=["POINTS", "HU"],
+                                           InitialNormal=ft.point_array(straight_truth, "Normal")[0].tolist())
+    ft.check(max(curvature_at(straight_truth, s0) for s0 in (20.0, 50.0, 80.0)) < 1e-6, "the Straight path is straight")
+    for name, line in (("true", simple.OutputPort(straight, 1)), ("computed", straight_line)):
+        _, straight_sheet = flatten(straight_surface, line)
+        what = "Straight, %s centerline" % name
+        T_s, xy_s = check_sheet(ft.fetch(straight_surface), straight_sheet, what)
+        check_orientation(straight_sheet, T_s, xy_s, what)
+        check_features(straight_sheet, ft.feature_table(straight, 2), 0.0, what, 1.0, 1.0, straight_truth)
 
-# ---------------------------------------------------------------------------------------
-# 3. Cut angle, reference radius, a centerline without frames or arc length.
-nv = surface_data.GetNumberOfPoints()
-phi0 = ft.point_array(sheet, "Angle")[:nv]
-_, turned = flatten(surface, truth, CutAngle=90.0)
-check_sheet(surface_data, turned, "cut angle 90")
-phi90 = ft.point_array(turned, "Angle")[:nv]
-expected = (phi0 - math.pi / 2) % TWO_PI
-away = np.abs(((phi90 - expected) + math.pi) % TWO_PI - math.pi)
-# Vertices within 0.05 edge of either cut are snapped onto it (angle 0): not turned exactly.
-snapped = (phi0 == 0.0) | (phi90 == 0.0)
-ft.check(away[~snapped].max() < 1e-9 and snapped.sum() < 0.005 * nv,
-         "cut angle 90 deg: every angle turns by 90 deg (max error %.2g rad; %d vertices snapped onto a cut)"
-         % (away[~snapped].max(), snapped.sum()))
-check_features(turned, table, 90.0, "cut angle 90", 1.0, 1.0, true_data)
 
-_, fixed = flatten(surface, truth, UseReferenceRadius=1, ReferenceRadius=12.0)
-check_sheet(surface_data, fixed, "reference radius 12", automatic_radius=False)
-ft.check(field(fixed, "ReferenceRadius") == 12.0 and abs(field(fixed, "SheetWidth") - TWO_PI * 12.0) < 1e-9
-         and np.allclose(ft.point_array(fixed, "Radius")[:nv], ft.point_array(sheet, "Radius")[:nv]),
-         "ReferenceRadius 12 mm: the sheet is 2 pi 12 mm wide, the input points' radii unchanged")
+@ft.section
+def cut_angle_radius_no_frames():
+    """Cut angle, reference radius, a centerline without frames or arc length."""
+    t = test_preset_sheets()
+    surface, surface_data, truth, table, true_data = t.surface, t.surface_data, t.truth, t.table, t.true_data
+    sheet = true_sheet()[1]
+    nv = surface_data.GetNumberOfPoints()
+    phi0 = ft.point_array(sheet, "Angle")[:nv]
+    _, turned = flatten(surface, truth, CutAngle=90.0)
+    check_sheet(surface_data, turned, "cut angle 90")
+    phi90 = ft.point_array(turned, "Angle")[:nv]
+    expected = (phi0 - math.pi / 2) % TWO_PI
+    away = np.abs(((phi90 - expected) + math.pi) % TWO_PI - math.pi)
+    # Vertices within 0.05 edge of either cut are snapped onto it (angle 0): not turned exactly.
+    snapped = (phi0 == 0.0) | (phi90 == 0.0)
+    ft.check(away[~snapped].max() < 1e-9 and snapped.sum() < 0.005 * nv,
+             "cut angle 90 deg: every angle turns by 90 deg (max error %.2g rad; %d vertices snapped onto a cut)"
+             % (away[~snapped].max(), snapped.sum()))
+    check_features(turned, table, 90.0, "cut angle 90", 1.0, 1.0, true_data)
 
-bare = simple.ProgrammableFilter(Input=truth, Script="""
+    _, fixed = flatten(surface, truth, UseReferenceRadius=1, ReferenceRadius=12.0)
+    check_sheet(surface_data, fixed, "reference radius 12", automatic_radius=False)
+    ft.check(field(fixed, "ReferenceRadius") == 12.0 and abs(field(fixed, "SheetWidth") - TWO_PI * 12.0) < 1e-9
+             and np.allclose(ft.point_array(fixed, "Radius")[:nv], ft.point_array(sheet, "Radius")[:nv]),
+             "ReferenceRadius 12 mm: the sheet is 2 pi 12 mm wide, the input points' radii unchanged")
+
+    bare = simple.ProgrammableFilter(Input=truth, Script="""
 output.CopyStructure(inputs[0].VTKObject)
 """)
-bare_line = ft.fetch(bare)
-ft.check(bare_line.GetPointData().GetNumberOfArrays() == 0, "a centerline stripped of its arrays")
-_, bare_sheet = flatten(surface, bare)
-check_sheet(surface_data, bare_sheet, "no frames, no ArcLength")
-dx = np.abs(ft.point_array(bare_sheet, "ArcLength")[:nv] - ft.point_array(sheet, "ArcLength")[:nv]).max()
-drho = np.abs(ft.point_array(bare_sheet, "Radius")[:nv] - ft.point_array(sheet, "Radius")[:nv]).max()
-shift = (ft.point_array(bare_sheet, "Angle")[:nv] - phi0 + math.pi) % TWO_PI - math.pi
-ft.check(dx < 0.05 and drho < 0.05 and np.degrees(shift.std()) < 0.5,
-         "without frames (recomputed) and ArcLength (chord length): x within %.3f mm, rho within %.3f mm, "
-         "angles shifted by a constant %.1f deg (spread %.3f deg)"
-         % (dx, drho, np.degrees(np.median(shift)), np.degrees(shift.std())))
+    bare_line = ft.fetch(bare)
+    ft.check(bare_line.GetPointData().GetNumberOfArrays() == 0, "a centerline stripped of its arrays")
+    _, bare_sheet = flatten(surface, bare)
+    check_sheet(surface_data, bare_sheet, "no frames, no ArcLength")
+    dx = np.abs(ft.point_array(bare_sheet, "ArcLength")[:nv] - ft.point_array(sheet, "ArcLength")[:nv]).max()
+    drho = np.abs(ft.point_array(bare_sheet, "Radius")[:nv] - ft.point_array(sheet, "Radius")[:nv]).max()
+    shift = (ft.point_array(bare_sheet, "Angle")[:nv] - phi0 + math.pi) % TWO_PI - math.pi
+    ft.check(dx < 0.05 and drho < 0.05 and np.degrees(shift.std()) < 0.5,
+             "without frames (recomputed) and ArcLength (chord length): x within %.3f mm, rho within %.3f mm, "
+             "angles shifted by a constant %.1f deg (spread %.3f deg)"
+             % (dx, drho, np.degrees(np.median(shift)), np.degrees(shift.std())))
 
-# ---------------------------------------------------------------------------------------
-# 4. An analytic cylinder of radius 10 mm around a straight centerline: an isometry.
-cylinder = simple.Triangulate(Input=simple.Cylinder(Resolution=96, Height=60.0, Radius=10.0, Capping=0))
-cylinder_data = ft.fetch(simple.Clean(Input=cylinder))
-axis = simple.Line(Point1=[0.0, -40.0, 0.0], Point2=[0.0, 40.0, 0.0], Resolution=80)
-_, cyl_sheet = flatten(simple.Clean(Input=cylinder), axis)
-C = ft.points(cyl_sheet)
-area, edge = field(cyl_sheet, "AreaRatio"), field(cyl_sheet, "EdgeLengthRatio")
-# (The cylinder source's points are single precision.)
-ft.check(abs(field(cyl_sheet, "ReferenceRadius") - 10.0) < 1e-5 and np.abs(C[:, 2]).max() < 1e-5
-         and int(field(cyl_sheet, "FoldedTriangles")) == 0 and int(field(cyl_sheet, "OverhangingTriangles")) == 0,
-         "cylinder: R_ref = 10 mm, every vertex at z = 0, no flipped triangle")
-ft.check(abs(np.ptp(C[:, 0]) - 60.0) < 1e-5 and abs(C[:, 0].min() - 10.0) < 1e-5,
-         "cylinder: x spans its 60 mm from arc length 10 to 70 mm")
-ft.check(0.99 < area["Minimum"] and area["Maximum"] < 1.01 and 0.99 < edge["Minimum"] and edge["Maximum"] < 1.01,
-         "cylinder: area ratios %.4f to %.4f, edge length ratios %.4f to %.4f (the chords of a 96-gon)"
-         % (area["Minimum"], area["Maximum"], edge["Minimum"], edge["Maximum"]))
 
-# ---------------------------------------------------------------------------------------
-# 5. Progress.
-from vtkmodules.vtkCommonCore import vtkCommand
-watched = simple.ColonFlatten(Input=surface, Centerline=truth, CutAngle=10.0)
-progress = []
-watched.GetClientSideObject().AddObserver(vtkCommand.ProgressEvent,
-                                          lambda caller, event: progress.append(caller.GetProgress()))
-watched.UpdatePipeline()
-ft.check(len(progress) >= 3 and bool(np.all(np.diff(progress) >= 0)) and progress[-1] == 1.0,
-         "progress is reported (%d events, monotone, ending at 1)" % len(progress))
+@ft.section
+def analytic_cylinder():
+    """An analytic cylinder of radius 10 mm around a straight centerline: an isometry."""
+    cylinder = simple.Triangulate(Input=simple.Cylinder(Resolution=96, Height=60.0, Radius=10.0, Capping=0))
+    cylinder_data = ft.fetch(simple.Clean(Input=cylinder))
+    axis = cylinder_axis()
+    _, cyl_sheet = flatten(simple.Clean(Input=cylinder), axis)
+    C = ft.points(cyl_sheet)
+    area, edge = field(cyl_sheet, "AreaRatio"), field(cyl_sheet, "EdgeLengthRatio")
+    # (The cylinder source's points are single precision.)
+    ft.check(abs(field(cyl_sheet, "ReferenceRadius") - 10.0) < 1e-5 and np.abs(C[:, 2]).max() < 1e-5
+             and int(field(cyl_sheet, "FoldedTriangles")) == 0 and int(field(cyl_sheet, "OverhangingTriangles")) == 0,
+             "cylinder: R_ref = 10 mm, every vertex at z = 0, no flipped triangle")
+    ft.check(abs(np.ptp(C[:, 0]) - 60.0) < 1e-5 and abs(C[:, 0].min() - 10.0) < 1e-5,
+             "cylinder: x spans its 60 mm from arc length 10 to 70 mm")
+    ft.check(0.99 < area["Minimum"] and area["Maximum"] < 1.01 and 0.99 < edge["Minimum"] and edge["Maximum"] < 1.01,
+             "cylinder: area ratios %.4f to %.4f, edge length ratios %.4f to %.4f (the chords of a 96-gon)"
+             % (area["Minimum"], area["Maximum"], edge["Minimum"], edge["Maximum"]))
 
-# ---------------------------------------------------------------------------------------
-# 6. Bad input: an error naming the problem, an empty output, no crash.
-one_point = simple.ProgrammableFilter(Input=truth, OutputDataSetType="vtkPolyData", Script="""
+
+@ft.section
+def progress_reports():
+    """Progress."""
+    t = test_preset_sheets()
+    surface, truth = t.surface, t.truth
+    watched = simple.ColonFlatten(Input=surface, Centerline=truth, CutAngle=10.0)
+    progress = []
+    watched.GetClientSideObject().AddObserver(vtkCommand.ProgressEvent,
+                                              lambda caller, event: progress.append(caller.GetProgress()))
+    watched.UpdatePipeline()
+    ft.check(len(progress) >= 3 and bool(np.all(np.diff(progress) >= 0)) and progress[-1] == 1.0,
+             "progress is reported (%d events, monotone, ending at 1)" % len(progress))
+
+
+@ft.section
+def bad_input():
+    """Bad input: an error naming the problem, an empty output, no crash."""
+    t = test_preset_sheets()
+    test, surface, truth = t.test, t.surface, t.truth
+    axis = cylinder_axis()
+    one_point = simple.ProgrammableFilter(Input=truth, OutputDataSetType="vtkPolyData", Script="""
 from vtkmodules.vtkCommonCore import vtkPoints
 from vtkmodules.vtkCommonDataModel import vtkCellArray
 points = vtkPoints()
@@ -475,25 +488,25 @@ line.InsertCellPoint(0)
 output.SetPoints(points)
 output.SetLines(line)
 """)
-ft.expect_error(simple.ColonFlatten(Input=surface, Centerline=one_point), "at least two")
-far = simple.Transform(Input=truth)
-far.Transform.Translate = [100.0, 0.0, 0.0]
-ft.expect_error(simple.ColonFlatten(Input=surface, Centerline=far), "not a tube around the centerline")
-centre = ft.points(ft.fetch(test, 1))[100].tolist()
-ft.expect_error(simple.ColonFlatten(Input=simple.Sphere(Center=centre, Radius=11.0, ThetaResolution=32,
-                                                        PhiResolution=32), Centerline=truth), "closed")
-sheet_surface = simple.Triangulate(Input=simple.Plane(Origin=[0.0, 0.0, 0.0], Point1=[60.0, 0.0, 0.0],
-                                                      Point2=[0.0, 0.0, 99.0], XResolution=30, YResolution=50))
-ft.expect_error(simple.ColonFlatten(Input=sheet_surface, Centerline=truth), "not a tube")
-quads = simple.Cylinder(Resolution=96, Height=60.0, Radius=10.0, Capping=0)
-ft.expect_error(simple.ColonFlatten(Input=quads, Centerline=axis), "apply Triangulate first")
-empty = simple.ProgrammableSource(OutputDataSetType="vtkPolyData", Script="")
-ft.expect_error(simple.ColonFlatten(Input=empty, Centerline=truth), "surface (Input) is empty")
-ft.expect_error(simple.ColonFlatten(Input=surface, Centerline=empty), "Centerline input is empty")
-two_lines = simple.AppendGeometry(Input=[simple.Line(Point1=[31.6, 26.5, 0], Point2=[31.6, 26.5, 40]),
-                                         simple.Line(Point1=[31.6, 26.5, 60], Point2=[31.6, 26.5, 99])])
-ft.expect_error(simple.ColonFlatten(Input=surface, Centerline=two_lines), "separate polylines")
-repeated = simple.ProgrammableFilter(Input=truth, OutputDataSetType="vtkPolyData", Script="""
+    ft.expect_error(simple.ColonFlatten(Input=surface, Centerline=one_point), "at least two")
+    far = simple.Transform(Input=truth)
+    far.Transform.Translate = [100.0, 0.0, 0.0]
+    ft.expect_error(simple.ColonFlatten(Input=surface, Centerline=far), "not a tube around the centerline")
+    centre = ft.points(ft.fetch(test, 1))[100].tolist()
+    ft.expect_error(simple.ColonFlatten(Input=simple.Sphere(Center=centre, Radius=11.0, ThetaResolution=32,
+                                                            PhiResolution=32), Centerline=truth), "closed")
+    sheet_surface = simple.Triangulate(Input=simple.Plane(Origin=[0.0, 0.0, 0.0], Point1=[60.0, 0.0, 0.0],
+                                                          Point2=[0.0, 0.0, 99.0], XResolution=30, YResolution=50))
+    ft.expect_error(simple.ColonFlatten(Input=sheet_surface, Centerline=truth), "not a tube")
+    quads = simple.Cylinder(Resolution=96, Height=60.0, Radius=10.0, Capping=0)
+    ft.expect_error(simple.ColonFlatten(Input=quads, Centerline=axis), "apply Triangulate first")
+    empty = simple.ProgrammableSource(OutputDataSetType="vtkPolyData", Script="")
+    ft.expect_error(simple.ColonFlatten(Input=empty, Centerline=truth), "surface (Input) is empty")
+    ft.expect_error(simple.ColonFlatten(Input=surface, Centerline=empty), "Centerline input is empty")
+    two_lines = simple.AppendGeometry(Input=[simple.Line(Point1=[31.6, 26.5, 0], Point2=[31.6, 26.5, 40]),
+                                             simple.Line(Point1=[31.6, 26.5, 60], Point2=[31.6, 26.5, 99])])
+    ft.expect_error(simple.ColonFlatten(Input=surface, Centerline=two_lines), "separate polylines")
+    repeated = simple.ProgrammableFilter(Input=truth, OutputDataSetType="vtkPolyData", Script="""
 from vtkmodules.vtkCommonCore import vtkPoints
 from vtkmodules.vtkCommonDataModel import vtkCellArray
 source = inputs[0].VTKObject
@@ -510,5 +523,8 @@ for i in ids:
 output.SetPoints(points)
 output.SetLines(line)
 """)
-ft.expect_error(simple.ColonFlatten(Input=surface, Centerline=repeated), "coincide")
+    ft.expect_error(simple.ColonFlatten(Input=surface, Centerline=repeated), "coincide")
+
+
+ft.run_sections()
 print("TestColonFlatten passed")
