@@ -11,20 +11,13 @@ import foldremoval_testing as ft
 
 simple = ft.load_plugin()
 from paraview import servermanager
-from vtkmodules.util.numpy_support import vtk_to_numpy
 
 CURVATURE_ARRAYS = ("MeanCurvature", "GaussianCurvature", "MaxPrincipalCurvature", "MinPrincipalCurvature",
                     "ShapeIndex", "Curvedness", "HeightAboveBase")
 MEASURES = (("Height", "mm"), ("MaxCurvature", "per_mm"), ("WidthAlongAxis", "mm"), ("WidthAcrossAxis", "mm"),
             ("Diameter", "mm"))
-
-
-def feature_table(proxy):
-    """Output 1 as {column name: numpy array}."""
-    proxy.UpdatePipeline()
-    table = servermanager.Fetch(proxy, idx=1)
-    return {table.GetColumn(c).GetName(): vtk_to_numpy(table.GetColumn(c)).copy()
-            for c in range(table.GetNumberOfColumns())}
+SPHERE_R = 10.0
+CYLINDER_R = 5.0
 
 
 def measure_columns(table):
@@ -35,18 +28,65 @@ def relative(value, expected):
     return abs(value / expected - 1.0)
 
 
-def updated(proxy):
-    proxy.UpdatePipeline()
-    return proxy
+def abort_midway(o, e):
+    if o.GetProgress() > 0.2:
+        o.SetAbortExecute(1)
 
 
-# --- The paper phantoms against their own nominal feature tables --------------------------
-def check_phantom(preset, curvature_radius):
-    phantom = updated(simple.FoldPhantom(Preset=preset))
-    spacing = phantom.MeshSpacing
-    nominal = feature_table(phantom)
+def expect_failure(proxy, fragment):
+    """An error naming the problem, and an empty feature table too."""
+    ft.expect_error(proxy, fragment)
+    with ft.CapturedMessages():
+        proxy.UpdatePipeline()
+        rows = servermanager.Fetch(proxy, idx=1).GetNumberOfRows()
+    ft.check(rows == 0, "feature table is empty after the error")
+    simple.Delete(proxy)
+
+
+@ft.shared
+def measured_phantom(preset, curvature_radius):
+    """A paper preset of the Fold Phantom and its Fold Metrics: (phantom, metrics, table)."""
+    phantom = ft.updated(simple.FoldPhantom(Preset=preset))
     metrics = simple.FoldMetrics(Input=phantom, CurvatureRadius=curvature_radius)
-    table = feature_table(metrics)
+    return phantom, metrics, ft.feature_table(metrics, 1)
+
+
+def paper_fig_2a():
+    """Fig. 2a measured with the filter's default curvature radius."""
+    return measured_phantom("Paper Fig. 2a", 1.5)
+
+
+@ft.shared
+def sphere_source():
+    return simple.Sphere(Radius=SPHERE_R, ThetaResolution=120, PhiResolution=120)
+
+
+@ft.shared
+def cylinder_plane():
+    """The plane that the cylinder of radius CYLINDER_R is rolled from (300 degrees of it)."""
+    return simple.Plane(Origin=[0, -10, 0], Point1=[CYLINDER_R * 5 * math.pi / 3, -10, 0], Point2=[0, 10, 0],
+                        XResolution=105, YResolution=80)
+
+
+@ft.shared
+def stretched_phantom():
+    """Fig. 2a with x stretched by 1.2 and z flattened to 0.3."""
+    stretched = simple.Transform(Input=paper_fig_2a()[0])
+    stretched.Transform.Scale = [1.2, 1.0, 0.3]
+    return stretched
+
+
+@ft.shared
+def before_after_pair():
+    """Fold Metrics of the stretched phantom against Fig. 2a: (proxy, table)."""
+    pair = simple.FoldMetrics(Input=stretched_phantom(), Reference=paper_fig_2a()[0])
+    return pair, ft.feature_table(pair, 1)
+
+
+def check_phantom(preset, curvature_radius):
+    phantom, metrics, table = measured_phantom(preset, curvature_radius)
+    spacing = phantom.MeshSpacing
+    nominal = ft.feature_table(phantom, 1)
     surface = servermanager.Fetch(metrics)
     print("%s, curvature radius %g mm:" % (preset, curvature_radius))
     for name, values in table.items():
@@ -94,209 +134,218 @@ def check_phantom(preset, curvature_radius):
     return phantom, metrics, table
 
 
-phantom, metrics, table_a = check_phantom("Paper Fig. 2a", 1.5)  # the filter's default radius
-check_phantom("Paper Fig. 2d", 1.0)
-ft.check(float(metrics.CurvatureRadius) == 1.5 and list(metrics.StretchAxis) == [1, 0, 0]
-         and float(metrics.BaseRingWidth) == 2 and int(metrics.FitDegree) == 3,
-         "XML defaults: curvature radius 1.5 mm, stretch axis 1 0 0, ring 2 mm, degree 3")
+@ft.section
+def paper_phantoms():
+    """The paper phantoms against their own nominal feature tables."""
+    phantom, metrics, table_a = check_phantom("Paper Fig. 2a", 1.5)  # the filter's default radius
+    check_phantom("Paper Fig. 2d", 1.0)
+    ft.check(float(metrics.CurvatureRadius) == 1.5 and list(metrics.StretchAxis) == [1, 0, 0]
+             and float(metrics.BaseRingWidth) == 2 and int(metrics.FitDegree) == 3,
+             "XML defaults: curvature radius 1.5 mm, stretch axis 1 0 0, ring 2 mm, degree 3")
 
 
-# --- Sphere and cylinder: curvature only --------------------------------------------------
-SPHERE_R = 10.0
-sphere = simple.Sphere(Radius=SPHERE_R, ThetaResolution=120, PhiResolution=120)
-sphere_metrics = simple.FoldMetrics(Input=sphere, FeatureSource="Curvature Only")
-sphere_metrics.UpdatePipeline()
-surface = servermanager.Fetch(sphere_metrics)
-for name in ("MeanCurvature", "MaxPrincipalCurvature", "MinPrincipalCurvature"):
-    error = np.abs(ft.point_array(surface, name) * SPHERE_R - 1.0).max()
-    ft.check(error <= 0.02, "sphere r = %g mm, %d points: worst rel. error of %s against 1/r: %.5f (limit 0.02)"
-             % (SPHERE_R, surface.GetNumberOfPoints(), name, error))
-ft.check(np.abs(ft.point_array(surface, "ShapeIndex") - 1.0).max() < 1e-3, "sphere shape index is +1 (cap)")
-ft.check(feature_table(sphere_metrics)["FeatureId"].size == 0, "Curvature Only gives an empty feature table")
+@ft.section
+def sphere_and_cylinder():
+    """Sphere and cylinder: curvature only."""
+    sphere = sphere_source()
+    sphere_metrics = simple.FoldMetrics(Input=sphere, FeatureSource="Curvature Only")
+    sphere_metrics.UpdatePipeline()
+    surface = servermanager.Fetch(sphere_metrics)
+    for name in ("MeanCurvature", "MaxPrincipalCurvature", "MinPrincipalCurvature"):
+        error = np.abs(ft.point_array(surface, name) * SPHERE_R - 1.0).max()
+        ft.check(error <= 0.02, "sphere r = %g mm, %d points: worst rel. error of %s against 1/r: %.5f (limit 0.02)"
+                 % (SPHERE_R, surface.GetNumberOfPoints(), name, error))
+    ft.check(np.abs(ft.point_array(surface, "ShapeIndex") - 1.0).max() < 1e-3, "sphere shape index is +1 (cap)")
+    ft.check(ft.feature_table(sphere_metrics, 1)["FeatureId"].size == 0, "Curvature Only gives an empty feature table")
 
-CYLINDER_R = 5.0
-plane = simple.Plane(Origin=[0, -10, 0], Point1=[CYLINDER_R * 5 * math.pi / 3, -10, 0], Point2=[0, 10, 0],
-                     XResolution=105, YResolution=80)
-flat = updated(simple.Triangulate(Input=plane))
-cylinder = simple.Calculator(Input=flat, CoordinateResults=1,
-                             Function="%g*cos(coordsX/%g)*iHat+%g*sin(coordsX/%g)*jHat+coordsY*kHat"
-                             % ((CYLINDER_R,) * 4))
-cylinder_metrics = simple.FoldMetrics(Input=cylinder, FeatureSource="Curvature Only")
-cylinder_metrics.UpdatePipeline()
-surface = servermanager.Fetch(cylinder_metrics)
-uv = ft.points(servermanager.Fetch(flat))
-# Away from the border by more than the curvature radius (the open cylinder's 300 degrees).
-interior = (uv[:, 0] > 3) & (uv[:, 0] < uv[:, 0].max() - 3) & (np.abs(uv[:, 1]) < 7)
-k1 = np.abs(ft.point_array(surface, "MaxPrincipalCurvature"))[interior]
-k2 = np.abs(ft.point_array(surface, "MinPrincipalCurvature"))[interior]
-big, small = np.maximum(k1, k2), np.minimum(k1, k2)
-ft.check(np.abs(big * CYLINDER_R - 1.0).max() <= 0.02,
-         "cylinder r = %g mm, %d interior points: worst rel. error of the principal curvature 1/r: %.5f (limit 0.02)"
-         % (CYLINDER_R, interior.sum(), np.abs(big * CYLINDER_R - 1.0).max()))
-ft.check(small.max() * CYLINDER_R <= 0.02,
-         "cylinder: largest |other principal curvature| x r = %.5f (expected 0, limit 0.02)"
-         % (small.max() * CYLINDER_R))
-
-
-# --- Rigid motion: every number of the table unchanged ------------------------------------
-moved = simple.Transform(Input=phantom)
-moved.Transform.Rotate = [20.0, 30.0, 40.0]
-moved.Transform.Translate = [5.0, -3.0, 7.0]
-moved.UpdatePipeline()
-before_points, after_points = ft.points(servermanager.Fetch(phantom)), ft.points(servermanager.Fetch(moved))
-affine = np.linalg.lstsq(np.hstack([before_points, np.ones((len(before_points), 1))]), after_points, rcond=None)[0]
-rotation = affine[:3].T
-ft.check(np.abs(rotation.T @ rotation - np.eye(3)).max() < 1e-9, "Transform is a rigid motion")
-moved_metrics = simple.FoldMetrics(Input=moved, StretchAxis=[float(c) for c in rotation @ np.array([1.0, 0.0, 0.0])])
-table_moved = feature_table(moved_metrics)
-worst = max(np.max(np.abs(table_moved[c] - table_a[c]) / np.maximum(np.abs(table_a[c]), 1e-12))
-            for c in measure_columns(table_a))
-ft.check(worst < 1e-8,
-         "rotated by (20, 30, 40) degrees and translated: worst rel. change of a table number %.2e" % worst)
-ft.check(np.array_equal(table_moved["FeatureId"], table_a["FeatureId"]) and
-         np.array_equal(table_moved["NumberOfPoints"], table_a["NumberOfPoints"]), "same features after the motion")
+    plane = cylinder_plane()
+    flat = ft.updated(simple.Triangulate(Input=plane))
+    cylinder = simple.Calculator(Input=flat, CoordinateResults=1,
+                                 Function="%g*cos(coordsX/%g)*iHat+%g*sin(coordsX/%g)*jHat+coordsY*kHat"
+                                 % ((CYLINDER_R,) * 4))
+    cylinder_metrics = simple.FoldMetrics(Input=cylinder, FeatureSource="Curvature Only")
+    cylinder_metrics.UpdatePipeline()
+    surface = servermanager.Fetch(cylinder_metrics)
+    uv = ft.points(servermanager.Fetch(flat))
+    # Away from the border by more than the curvature radius (the open cylinder's 300 degrees).
+    interior = (uv[:, 0] > 3) & (uv[:, 0] < uv[:, 0].max() - 3) & (np.abs(uv[:, 1]) < 7)
+    k1 = np.abs(ft.point_array(surface, "MaxPrincipalCurvature"))[interior]
+    k2 = np.abs(ft.point_array(surface, "MinPrincipalCurvature"))[interior]
+    big, small = np.maximum(k1, k2), np.minimum(k1, k2)
+    ft.check(np.abs(big * CYLINDER_R - 1.0).max() <= 0.02,
+             "cylinder r = %g mm, %d interior points: worst rel. error of the principal curvature 1/r: %.5f (limit 0.02)"
+             % (CYLINDER_R, interior.sum(), np.abs(big * CYLINDER_R - 1.0).max()))
+    ft.check(small.max() * CYLINDER_R <= 0.02,
+             "cylinder: largest |other principal curvature| x r = %.5f (expected 0, limit 0.02)"
+             % (small.max() * CYLINDER_R))
 
 
-# --- Before / after: x stretched by 1.2, z flattened to 0.3 ------------------------------
-stretched = simple.Transform(Input=phantom)
-stretched.Transform.Scale = [1.2, 1.0, 0.3]
-pair = simple.FoldMetrics(Input=stretched, Reference=phantom)
-table = feature_table(pair)
-print("before/after pair:")
-for name, values in table.items():
-    print("  %-28s %s" % (name, np.array2string(values, precision=4)))
-ft.check(sorted(measure_columns(table)) ==
-         sorted(m + s for m, u in MEASURES for s in ("Before_" + u, "After_" + u, "Change_percent")),
-         "with a Reference: Before, After and Change columns of every measure")
-row = {fid: k for k, fid in enumerate(table["FeatureId"])}
-fold, flat_polyp = row[1], row[2]
-for m, u in MEASURES:
-    ft.check(np.allclose(table[m + "Before_" + u], table_a[m + "After_" + u], rtol=1e-12, atol=0),
-             "%s before equals the Reference measured alone" % m)
-    ft.check(np.allclose(table[m + "Change_percent"],
-                         100 * (table[m + "After_" + u] - table[m + "Before_" + u]) / np.abs(table[m + "Before_" + u]),
-                         rtol=1e-12), "%s change = 100 (after - before) / |before|" % m)
-expected_curvature_change = 100 * (0.3 / 1.2 ** 2 - 1)  # h (pi / w)^2
-ft.check_close(table["HeightChange_percent"][fold], -70.0, 0.1, "fold height change %")
-ft.check_close(table["MaxCurvatureChange_percent"][fold], expected_curvature_change, 1.0,
-               "fold crest curvature change % (0.3 / 1.2^2 - 1)")
-ft.check_close(table["WidthAlongAxisChange_percent"][fold], 20.0, 1e-6, "fold width-along change %")
-ft.check_close(table["WidthAcrossAxisChange_percent"][fold], 0.0, 1e-6, "fold width-across change %")
-ft.check_close(table["HeightChange_percent"][flat_polyp], -70.0, 0.1, "flat-wall polyp height change %")
-ft.check_close(table["WidthAlongAxisChange_percent"][flat_polyp], 20.0, 1e-6, "polyp width-along change %")
-ft.check_close(table["WidthAcrossAxisChange_percent"][flat_polyp], 0.0, 1e-6, "polyp width-across change %")
-stretched_alone = feature_table(simple.FoldMetrics(Input=stretched))
-ft.check(all(np.array_equal(table[m + "After_" + u], stretched_alone[m + "After_" + u]) for m, u in MEASURES),
-         "after columns equal the Input measured alone")
-# Labels only on the Reference: they are read from there.
-bare = simple.PassArrays(Input=stretched, PointDataArrays=[])
-bare_pair = feature_table(simple.FoldMetrics(Input=bare, Reference=phantom))
-ft.check(all(np.array_equal(bare_pair[c], table[c]) for c in table),
-         "an Input without label arrays takes them from the Reference")
+@ft.section
+def rigid_motion():
+    """Rigid motion: every number of the table unchanged."""
+    phantom, _, table_a = paper_fig_2a()
+    moved = simple.Transform(Input=phantom)
+    moved.Transform.Rotate = [20.0, 30.0, 40.0]
+    moved.Transform.Translate = [5.0, -3.0, 7.0]
+    moved.UpdatePipeline()
+    before_points, after_points = ft.points(servermanager.Fetch(phantom)), ft.points(servermanager.Fetch(moved))
+    affine = np.linalg.lstsq(np.hstack([before_points, np.ones((len(before_points), 1))]), after_points, rcond=None)[0]
+    rotation = affine[:3].T
+    ft.check(np.abs(rotation.T @ rotation - np.eye(3)).max() < 1e-9, "Transform is a rigid motion")
+    moved_metrics = simple.FoldMetrics(Input=moved, StretchAxis=[float(c) for c in rotation @ np.array([1.0, 0.0, 0.0])])
+    table_moved = ft.feature_table(moved_metrics, 1)
+    worst = max(np.max(np.abs(table_moved[c] - table_a[c]) / np.maximum(np.abs(table_a[c]), 1e-12))
+                for c in measure_columns(table_a))
+    ft.check(worst < 1e-8,
+             "rotated by (20, 30, 40) degrees and translated: worst rel. change of a table number %.2e" % worst)
+    ft.check(np.array_equal(table_moved["FeatureId"], table_a["FeatureId"]) and
+             np.array_equal(table_moved["NumberOfPoints"], table_a["NumberOfPoints"]), "same features after the motion")
 
 
-# --- Selection workflow -------------------------------------------------------------------
-ids = ft.point_array(servermanager.Fetch(phantom), "FeatureId")
-selected = np.flatnonzero(ids == 2)
-selection = servermanager.sources.IDSelectionSource(
-    FieldType="POINT", IDs=[int(v) for i in selected for v in (0, i)])
-extracted = simple.ExtractSelection(Input=phantom, Selection=selection, PreserveTopology=1)
-inside = ft.point_array(servermanager.Fetch(updated(extracted)), "vtkInsidedness")
-ft.check(inside.dtype == np.int8 and inside.sum() == len(selected),
-         "Extract Selection with Preserve Topology marks the %d selected points in vtkInsidedness" % len(selected))
-reference_row = {m + "After_" + u: table_a[m + "After_" + u][1] for m, u in MEASURES}
-for label, source, array in (("vtkInsidedness of a selection", extracted, "vtkInsidedness"),
-                             ("a Calculator's Int 0/1 array", None, "OnePolyp")):
-    if source is None:  # 1 on feature 2 only: id (id - 1) (3 - id) / 2 is 0, 0, 1, 0 for ids 0..3
-        source = simple.Calculator(Input=phantom, ResultArrayType="Int", ResultArrayName=array,
-                                   Function="FeatureId*(FeatureId-1)*(3-FeatureId)/2")
-    selection_metrics = simple.FoldMetrics(Input=source, FeatureSource="Label Array Only",
-                                           LabelArray=["POINTS", array], DefaultFeatureType="Polyp")
-    table = feature_table(selection_metrics)
-    ft.check(list(table["FeatureId"]) == [1] and list(table["FeatureType"]) == [2],
-             "%s: one polyp feature" % label)
-    ft.check(all(abs(table[c][0] - v) <= 1e-12 * abs(v) for c, v in reference_row.items()),
-             "%s: the polyp's numbers equal its labelled measurement (diameter %.4f mm)"
-             % (label, table["DiameterAfter_mm"][0]))
+@ft.section
+def before_after():
+    """Before / after: x stretched by 1.2, z flattened to 0.3."""
+    phantom, _, table_a = paper_fig_2a()
+    stretched = stretched_phantom()
+    pair, table = before_after_pair()
+    print("before/after pair:")
+    for name, values in table.items():
+        print("  %-28s %s" % (name, np.array2string(values, precision=4)))
+    ft.check(sorted(measure_columns(table)) ==
+             sorted(m + s for m, u in MEASURES for s in ("Before_" + u, "After_" + u, "Change_percent")),
+             "with a Reference: Before, After and Change columns of every measure")
+    row = {fid: k for k, fid in enumerate(table["FeatureId"])}
+    fold, flat_polyp = row[1], row[2]
+    for m, u in MEASURES:
+        ft.check(np.allclose(table[m + "Before_" + u], table_a[m + "After_" + u], rtol=1e-12, atol=0),
+                 "%s before equals the Reference measured alone" % m)
+        ft.check(np.allclose(table[m + "Change_percent"],
+                             100 * (table[m + "After_" + u] - table[m + "Before_" + u]) / np.abs(table[m + "Before_" + u]),
+                             rtol=1e-12), "%s change = 100 (after - before) / |before|" % m)
+    expected_curvature_change = 100 * (0.3 / 1.2 ** 2 - 1)  # h (pi / w)^2
+    ft.check_close(table["HeightChange_percent"][fold], -70.0, 0.1, "fold height change %")
+    ft.check_close(table["MaxCurvatureChange_percent"][fold], expected_curvature_change, 1.0,
+                   "fold crest curvature change % (0.3 / 1.2^2 - 1)")
+    ft.check_close(table["WidthAlongAxisChange_percent"][fold], 20.0, 1e-6, "fold width-along change %")
+    ft.check_close(table["WidthAcrossAxisChange_percent"][fold], 0.0, 1e-6, "fold width-across change %")
+    ft.check_close(table["HeightChange_percent"][flat_polyp], -70.0, 0.1, "flat-wall polyp height change %")
+    ft.check_close(table["WidthAlongAxisChange_percent"][flat_polyp], 20.0, 1e-6, "polyp width-along change %")
+    ft.check_close(table["WidthAcrossAxisChange_percent"][flat_polyp], 0.0, 1e-6, "polyp width-across change %")
+    stretched_alone = ft.feature_table(simple.FoldMetrics(Input=stretched), 1)
+    ft.check(all(np.array_equal(table[m + "After_" + u], stretched_alone[m + "After_" + u]) for m, u in MEASURES),
+             "after columns equal the Input measured alone")
+    # Labels only on the Reference: they are read from there.
+    bare = simple.PassArrays(Input=stretched, PointDataArrays=[])
+    bare_pair = ft.feature_table(simple.FoldMetrics(Input=bare, Reference=phantom), 1)
+    ft.check(all(np.array_equal(bare_pair[c], table[c]) for c in table),
+             "an Input without label arrays takes them from the Reference")
 
 
-# --- Automatic detection ------------------------------------------------------------------
-detection = simple.FoldMetrics(Input=phantom, FeatureSource="Automatic Detection", FoldDilation=5.0)
-table = feature_table(detection)
-surface = servermanager.Fetch(detection)
-found_ids, found_types = ft.point_array(surface, "DetectedFeatureId"), ft.point_array(surface, "DetectedFeatureType")
-types = ft.point_array(surface, "FeatureType")
-ft.check(list(table["FeatureType"]) == [1, 2, 2], "detection finds the fold and both polyps (types %s)"
-         % list(table["FeatureType"]))
-ft.check(np.all(types[found_types == 2] == 2), "every detected polyp point lies on a polyp")
-for r in np.flatnonzero(table["FeatureType"] == 2):
-    ft.check(relative(table["MaxCurvatureAfter_per_mm"][r], 0.25) <= 0.03,
-             "detected polyp %d cap curvature %.5f vs 1/r = 0.25 /mm" % (table["FeatureId"][r],
-                                                                        table["MaxCurvatureAfter_per_mm"][r]))
-# With a Reference the features are detected on it: here the flattened surface is the Input.
-detection_pair = simple.FoldMetrics(Input=stretched, Reference=phantom, FeatureSource="Automatic Detection",
-                                    FoldDilation=5.0)
-detection_pair.UpdatePipeline()
-on_input = simple.FoldMetrics(Input=stretched, FeatureSource="Automatic Detection", FoldDilation=5.0)
-on_input.UpdatePipeline()
-ft.check(np.array_equal(ft.point_array(servermanager.Fetch(detection_pair), "DetectedFeatureId"), found_ids) and
-         not np.array_equal(ft.point_array(servermanager.Fetch(on_input), "DetectedFeatureId"), found_ids),
-         "with a Reference the detection runs on the Reference (the flattened Input alone gives other labels)")
+@ft.section
+def selection_workflow():
+    """Selection workflow."""
+    phantom, _, table_a = paper_fig_2a()
+    ids = ft.point_array(servermanager.Fetch(phantom), "FeatureId")
+    selected = np.flatnonzero(ids == 2)
+    selection = servermanager.sources.IDSelectionSource(
+        FieldType="POINT", IDs=[int(v) for i in selected for v in (0, i)])
+    extracted = simple.ExtractSelection(Input=phantom, Selection=selection, PreserveTopology=1)
+    inside = ft.point_array(servermanager.Fetch(ft.updated(extracted)), "vtkInsidedness")
+    ft.check(inside.dtype == np.int8 and inside.sum() == len(selected),
+             "Extract Selection with Preserve Topology marks the %d selected points in vtkInsidedness" % len(selected))
+    reference_row = {m + "After_" + u: table_a[m + "After_" + u][1] for m, u in MEASURES}
+    for label, source, array in (("vtkInsidedness of a selection", extracted, "vtkInsidedness"),
+                                 ("a Calculator's Int 0/1 array", None, "OnePolyp")):
+        if source is None:  # 1 on feature 2 only: id (id - 1) (3 - id) / 2 is 0, 0, 1, 0 for ids 0..3
+            source = simple.Calculator(Input=phantom, ResultArrayType="Int", ResultArrayName=array,
+                                       Function="FeatureId*(FeatureId-1)*(3-FeatureId)/2")
+        selection_metrics = simple.FoldMetrics(Input=source, FeatureSource="Label Array Only",
+                                               LabelArray=["POINTS", array], DefaultFeatureType="Polyp")
+        table = ft.feature_table(selection_metrics, 1)
+        ft.check(list(table["FeatureId"]) == [1] and list(table["FeatureType"]) == [2],
+                 "%s: one polyp feature" % label)
+        ft.check(all(abs(table[c][0] - v) <= 1e-12 * abs(v) for c, v in reference_row.items()),
+                 "%s: the polyp's numbers equal its labelled measurement (diameter %.4f mm)"
+                 % (label, table["DiameterAfter_mm"][0]))
 
 
-# --- Progress and abort -------------------------------------------------------------------
-algorithm = pair.GetClientSideObject()
-progress = []
-observer = algorithm.AddObserver("ProgressEvent", lambda o, e: progress.append(o.GetProgress()))
-pair.CurvatureRadius = 1.4
-pair.UpdatePipeline()
-algorithm.RemoveObserver(observer)
-ft.check(len(progress) >= 4 and progress[-1] == 1.0 and np.all(np.diff(progress) >= 0),
-         "progress rises monotonically to 1 over %d reports" % len(progress))
+@ft.section
+def automatic_detection():
+    """Automatic detection."""
+    phantom = paper_fig_2a()[0]
+    stretched = stretched_phantom()
+    detection = simple.FoldMetrics(Input=phantom, FeatureSource="Automatic Detection", FoldDilation=5.0)
+    table = ft.feature_table(detection, 1)
+    surface = servermanager.Fetch(detection)
+    found_ids, found_types = ft.point_array(surface, "DetectedFeatureId"), ft.point_array(surface, "DetectedFeatureType")
+    types = ft.point_array(surface, "FeatureType")
+    ft.check(list(table["FeatureType"]) == [1, 2, 2], "detection finds the fold and both polyps (types %s)"
+             % list(table["FeatureType"]))
+    ft.check(np.all(types[found_types == 2] == 2), "every detected polyp point lies on a polyp")
+    for r in np.flatnonzero(table["FeatureType"] == 2):
+        ft.check(relative(table["MaxCurvatureAfter_per_mm"][r], 0.25) <= 0.03,
+                 "detected polyp %d cap curvature %.5f vs 1/r = 0.25 /mm" % (table["FeatureId"][r],
+                                                                            table["MaxCurvatureAfter_per_mm"][r]))
+    # With a Reference the features are detected on it: here the flattened surface is the Input.
+    detection_pair = simple.FoldMetrics(Input=stretched, Reference=phantom, FeatureSource="Automatic Detection",
+                                        FoldDilation=5.0)
+    detection_pair.UpdatePipeline()
+    on_input = simple.FoldMetrics(Input=stretched, FeatureSource="Automatic Detection", FoldDilation=5.0)
+    on_input.UpdatePipeline()
+    ft.check(np.array_equal(ft.point_array(servermanager.Fetch(detection_pair), "DetectedFeatureId"), found_ids) and
+             not np.array_equal(ft.point_array(servermanager.Fetch(on_input), "DetectedFeatureId"), found_ids),
+             "with a Reference the detection runs on the Reference (the flattened Input alone gives other labels)")
 
 
-def abort_midway(o, e):
-    if o.GetProgress() > 0.2:
-        o.SetAbortExecute(1)
+@ft.section
+def progress_and_abort():
+    """Progress and abort."""
+    pair = before_after_pair()[0]
+    algorithm = pair.GetClientSideObject()
+    progress = []
+    observer = algorithm.AddObserver("ProgressEvent", lambda o, e: progress.append(o.GetProgress()))
+    pair.CurvatureRadius = 1.4
+    pair.UpdatePipeline()
+    algorithm.RemoveObserver(observer)
+    ft.check(len(progress) >= 4 and progress[-1] == 1.0 and np.all(np.diff(progress) >= 0),
+             "progress rises monotonically to 1 over %d reports" % len(progress))
 
 
-observer = algorithm.AddObserver("ProgressEvent", abort_midway)
-pair.CurvatureRadius = 1.3
-pair.UpdatePipeline()
-algorithm.RemoveObserver(observer)
-ft.check(servermanager.Fetch(pair, idx=1).GetNumberOfRows() == 0 and servermanager.Fetch(pair).GetNumberOfPoints() == 0,
-         "an abort during the curvature fits leaves empty outputs")
-algorithm.SetAbortExecute(0)
-pair.CurvatureRadius = 1.5
-ft.check(feature_table(pair)["FeatureId"].size == 3, "the next update after an abort runs normally")
+    observer = algorithm.AddObserver("ProgressEvent", abort_midway)
+    pair.CurvatureRadius = 1.3
+    pair.UpdatePipeline()
+    algorithm.RemoveObserver(observer)
+    ft.check(servermanager.Fetch(pair, idx=1).GetNumberOfRows() == 0 and servermanager.Fetch(pair).GetNumberOfPoints() == 0,
+             "an abort during the curvature fits leaves empty outputs")
+    algorithm.SetAbortExecute(0)
+    pair.CurvatureRadius = 1.5
+    ft.check(ft.feature_table(pair, 1)["FeatureId"].size == 3, "the next update after an abort runs normally")
 
 
-# --- Bad input: an error naming the problem, empty outputs --------------------------------
-def expect_failure(proxy, fragment):
-    ft.expect_error(proxy, fragment)
-    with ft.CapturedMessages():
-        proxy.UpdatePipeline()
-        rows = servermanager.Fetch(proxy, idx=1).GetNumberOfRows()
-    ft.check(rows == 0, "feature table is empty after the error")
-    simple.Delete(proxy)
+@ft.section
+def bad_input():
+    """Bad input: an error naming the problem, empty outputs."""
+    phantom = paper_fig_2a()[0]
+    sphere, plane = sphere_source(), cylinder_plane()
+    coarse = ft.updated(simple.FoldPhantom(MeshSpacing=0.5))
+    expect_failure(simple.FoldMetrics(Input=phantom, Reference=coarse), "same points in the same order")
+    expect_failure(simple.FoldMetrics(Input=sphere, LabelArray=["POINTS", "FeatureId"]), "'FeatureId' is not a point array")
+    as_float = ft.updated(simple.Calculator(Input=phantom, Function="FeatureId*1.0", ResultArrayName="FloatIds"))
+    expect_failure(simple.FoldMetrics(Input=as_float, LabelArray=["POINTS", "FloatIds"]), "values, not integers")
+    expect_failure(simple.FoldMetrics(Input=as_float, TypeArray=["POINTS", "FloatIds"]), "type array 'FloatIds'")
+    two_points = servermanager.sources.IDSelectionSource(FieldType="POINT", IDs=[0, 100, 0, 101])
+    tiny = ft.updated(simple.ExtractSelection(Input=phantom, Selection=two_points, PreserveTopology=1))
+    expect_failure(simple.FoldMetrics(Input=tiny, FeatureSource="Label Array Only",
+                                      LabelArray=["POINTS", "vtkInsidedness"]),
+                   "has only 2 points")
+    expect_failure(simple.FoldMetrics(Input=ft.updated(plane), FeatureSource="Curvature Only"), "apply Triangulate")
+    strips = ft.updated(simple.TriangleStrips(Input=sphere))
+    expect_failure(simple.FoldMetrics(Input=strips, FeatureSource="Curvature Only"), "triangle strips")
+    empty = ft.updated(simple.Slice(Input=sphere))
+    empty.SliceType.Origin = [100.0, 0.0, 0.0]
+    expect_failure(simple.FoldMetrics(Input=empty, FeatureSource="Curvature Only"), "surface is empty")
+    expect_failure(simple.FoldMetrics(Input=phantom, StretchAxis=[0, 0, 1]), "perpendicular to the surface")
 
 
-coarse = updated(simple.FoldPhantom(MeshSpacing=0.5))
-expect_failure(simple.FoldMetrics(Input=phantom, Reference=coarse), "same points in the same order")
-expect_failure(simple.FoldMetrics(Input=sphere, LabelArray=["POINTS", "FeatureId"]), "'FeatureId' is not a point array")
-as_float = updated(simple.Calculator(Input=phantom, Function="FeatureId*1.0", ResultArrayName="FloatIds"))
-expect_failure(simple.FoldMetrics(Input=as_float, LabelArray=["POINTS", "FloatIds"]), "values, not integers")
-expect_failure(simple.FoldMetrics(Input=as_float, TypeArray=["POINTS", "FloatIds"]), "type array 'FloatIds'")
-two_points = servermanager.sources.IDSelectionSource(FieldType="POINT", IDs=[0, 100, 0, 101])
-tiny = updated(simple.ExtractSelection(Input=phantom, Selection=two_points, PreserveTopology=1))
-expect_failure(simple.FoldMetrics(Input=tiny, FeatureSource="Label Array Only",
-                                  LabelArray=["POINTS", "vtkInsidedness"]),
-               "has only 2 points")
-expect_failure(simple.FoldMetrics(Input=updated(plane), FeatureSource="Curvature Only"), "apply Triangulate")
-strips = updated(simple.TriangleStrips(Input=sphere))
-expect_failure(simple.FoldMetrics(Input=strips, FeatureSource="Curvature Only"), "triangle strips")
-empty = updated(simple.Slice(Input=sphere))
-empty.SliceType.Origin = [100.0, 0.0, 0.0]
-expect_failure(simple.FoldMetrics(Input=empty, FeatureSource="Curvature Only"), "surface is empty")
-expect_failure(simple.FoldMetrics(Input=phantom, StretchAxis=[0, 0, 1]), "perpendicular to the surface")
+ft.run_sections()
 print("FoldMetrics test passed")
