@@ -21,8 +21,10 @@ FOLD_POLYP_CENTER = {"Paper Fig. 2a": (50.0, 20.0), "Paper Fig. 2d": (45.0, 20.0
 def crest_line_curvature(surface, rest, preset, spacing):
     """Largest MaxPrincipalCurvature of surface on the fold's crest line (the rest points within
     one mesh spacing of the crest), away from the polyp on the fold (7 mm from its centre) and
-    from the sheet's sides (3 mm): the paper's crest curvature. (Fold Metrics' feature-wide
-    maximum also sees the membrane bending around the rigid polyp on the fold.)"""
+    from the sheet's sides (3 mm): the paper's crest curvature. Fold Metrics' feature-wide
+    maximum excludes only the points within the curvature radius of the polyp, the wall and the
+    border, and after stretching the membrane still bends around the rigid polyp on the crest
+    some millimetres beyond its rim; so the crest curvature is read off the crest line."""
     from vtkmodules.util.numpy_support import vtk_to_numpy
     p = vtk_to_numpy(rest.GetPoints().GetData())
     cx, cy = FOLD_POLYP_CENTER[preset]

@@ -14,28 +14,16 @@ import numpy as np
 import foldremoval_testing as ft
 
 simple = ft.load_plugin()
-from paraview import servermanager
-from vtkmodules.util.numpy_support import vtk_to_numpy
-from vtkmodules.vtkCommonDataModel import vtkDataObject, vtkPolyData
+from foldremoval_job.paper import FLAT_POLYP, FOLD, FOLD_POLYP, PAPER, crest_line_curvature  # noqa: E402
+from paraview import servermanager  # noqa: E402
+from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
+from vtkmodules.vtkCommonDataModel import vtkDataObject, vtkPolyData  # noqa: E402
 
 # The presets mesh at 0.4 mm (about 20k points); 0.8 mm (5.4k points) keeps each solve to a few
 # seconds while the fold (20 mm wide) and polyps (4 mm radius) are still well resolved. The
 # curvature fit radius grows with it (Fold Metrics' default 1.5 mm is meant for finer meshes).
 SPACING = 0.8
 CURVATURE_RADIUS = 2.0
-# The presets' fold: x0 = 40, width 20 mm (crest at x = 50) across the 40 mm wide sheet; the
-# polyp on the fold (radius 4 mm) at (50, 20) in Fig. 2a and (45, 20) in Fig. 2d.
-CREST_X, FOLD_POLYP_CENTER = 50.0, {"Paper Fig. 2a": (50.0, 20.0), "Paper Fig. 2d": (45.0, 20.0)}
-# Paper section 3 (Fig. 2): fold height / crest curvature reduction in percent.
-PAPER = {"Paper Fig. 2a": (70.0, 86.1), "Paper Fig. 2d": (70.3, 73.5)}
-# The phantoms' feature ids: 1 the fold, 2 the polyp on the flat wall, 3 the polyp on the fold
-# (its crest in Fig. 2a, its flank in Fig. 2d).
-FOLD, FLAT_POLYP, FOLD_POLYP = 1, 2, 3
-
-
-def columns(table):
-    return {table.GetColumn(c).GetName(): vtk_to_numpy(table.GetColumn(c)).copy()
-            for c in range(table.GetNumberOfColumns())}
 
 
 def field_array(data, name):
@@ -59,48 +47,39 @@ def output_at(proxy, t):
     return copy
 
 
-def crest_curvature(metrics_surface, rest, preset):
-    """Largest MaxPrincipalCurvature on the fold's crest line (the rest points within one
-    spacing of x = 50), away from the polyp on the fold (7 mm from its centre) and from the
-    sheet's side edges (3 mm). Fold Metrics' feature-wide maximum excludes only the points
-    within the curvature radius of the polyp, the wall and the border; after stretching the
-    membrane still bends around the rigid crest polyp up to about 6 mm beyond its rim (Fig.
-    2a at 0.8 mm: -71.6 % there against about -88 % on the crest), so the paper's crest
-    curvature is read off the crest line here."""
-    p = ft.points(rest)
-    cx, cy = FOLD_POLYP_CENTER[preset]
-    crest = ((ft.point_array(rest, "FeatureId") == FOLD) & (np.abs(p[:, 0] - CREST_X) <= SPACING)
-             & (np.hypot(p[:, 0] - cx, p[:, 1] - cy) > 7.0) & (p[:, 1] > 3.0) & (p[:, 1] < 37.0))
-    return ft.point_array(metrics_surface, "MaxPrincipalCurvature")[crest].max()
-
-
 def fold_height(data, feature_id):
     z = ft.points(data)[:, 2]
     return z[feature_id == FOLD].max() - z[feature_id == 0].mean()
 
 
-# --- The paper phantoms at the default stop -----------------------------------------------
-def check_preset(preset):
+@ft.shared
+def stretched_preset(preset):
+    """A paper preset meshed at SPACING, stretched with the defaults: (phantom, its surface, the
+    stretch, its output, seconds the solve took)."""
     phantom = simple.FoldPhantom(Preset=preset, MeshSpacing=SPACING)
     rest = ft.fetch(phantom)
     start = time.time()
     # Creating the proxy already solves (its time steps are published with its information).
     stretch = simple.QuasistaticStretch(Input=phantom)
     out = ft.fetch(stretch)
-    seconds = time.time() - start
+    return phantom, rest, stretch, out, time.time() - start
+
+
+def check_preset(preset):
+    """The default stop on a paper preset: the fold comes down at least as much as the paper
+    reports, the flat-wall polyp keeps its width and curvature."""
+    phantom, rest, stretch, out, seconds = stretched_preset(preset)
     # The default base: a quadric for the polyps (the crest polyp measured from the fold), a
     # plane for the fold (its base ring, two strips across the sheet, cannot pin a quadric down).
     metrics = simple.FoldMetrics(Input=stretch, Reference=phantom, CurvatureRadius=CURVATURE_RADIUS)
-    metrics.UpdatePipeline()
-    table = columns(servermanager.Fetch(metrics, idx=1))
+    table = ft.feature_table(metrics, 1)
     before = simple.FoldMetrics(Input=phantom, CurvatureRadius=CURVATURE_RADIUS, FeatureSource="Curvature Only")
-    crest_before = crest_curvature(ft.fetch(before), rest, preset)
-    crest_after = crest_curvature(servermanager.Fetch(metrics), rest, preset)
+    crest_before = crest_line_curvature(ft.fetch(before), rest, preset, SPACING)
+    crest_after = crest_line_curvature(servermanager.Fetch(metrics), rest, preset, SPACING)
     row = {fid: k for k, fid in enumerate(table["FeatureId"])}
     ft.check(sorted(row) == [FOLD, FLAT_POLYP, FOLD_POLYP], "%s: Fold Metrics measured the fold and both polyps" % preset)
 
     steps = list(stretch.TimestepValues)
-    accepted = field_array(out, "Accepted")
     print("%s, mesh spacing %g mm: %d points, solved in %.1f s, %d time steps, log:"
           % (preset, SPACING, rest.GetNumberOfPoints(), seconds, len(steps)))
     for name in ("LoadStep", "LoadFraction", "Load", "StretchPercentile", "Iterations", "Residual", "Converged",
@@ -116,17 +95,19 @@ def check_preset(preset):
     flat_height = table["HeightChange_percent"][row[FLAT_POLYP]]
     fold_polyp_width = table["WidthAlongAxisChange_percent"][row[FOLD_POLYP]]
     fold_polyp_curvature = table["MaxCurvatureChange_percent"][row[FOLD_POLYP]]
+    # The paper's reductions, in percent.
+    paper_height, paper_curvature = -PAPER[preset]["fold height"], -PAPER[preset]["fold curvature"]
     print("%s: fold height -%.1f %% (paper -%.1f %%; default base), crest curvature %.4f -> "
           "%.4f /mm: -%.1f %% (paper -%.1f %%; Fold Metrics' feature-wide maximum, which the membrane's bend "
           "around the polyp on it sets: -%.1f %%); flat polyp width %+.2f %%, curvature %+.2f %%, height %+.2f %%; "
           "polyp on the fold width %+.1f %% (paper, Fig. 2a crest: +16 %%), curvature %+.1f %%"
-          % (preset, height_drop, PAPER[preset][0], crest_before,
-             crest_after, curvature_drop, PAPER[preset][1], feature_curvature_drop, flat_width, flat_curvature,
+          % (preset, height_drop, paper_height, crest_before,
+             crest_after, curvature_drop, paper_curvature, feature_curvature_drop, flat_width, flat_curvature,
              flat_height, fold_polyp_width, fold_polyp_curvature))
-    ft.check(height_drop >= PAPER[preset][0], "%s: fold height reduced by %.1f %% >= %.1f %% (paper)"
-             % (preset, height_drop, PAPER[preset][0]))
-    ft.check(curvature_drop >= PAPER[preset][1], "%s: crest curvature reduced by %.1f %% >= %.1f %% (paper)"
-             % (preset, curvature_drop, PAPER[preset][1]))
+    ft.check(height_drop >= paper_height, "%s: fold height reduced by %.1f %% >= %.1f %% (paper)"
+             % (preset, height_drop, paper_height))
+    ft.check(curvature_drop >= paper_curvature, "%s: crest curvature reduced by %.1f %% >= %.1f %% (paper)"
+             % (preset, curvature_drop, paper_curvature))
     ft.check(abs(flat_width) <= 2.0, "%s: flat polyp width changed by %+.2f %% (limit 2 %%)" % (preset, flat_width))
     ft.check(abs(flat_curvature) <= 5.0,
              "%s: flat polyp curvature changed by %+.2f %% (limit 5 %%)" % (preset, flat_curvature))
@@ -135,139 +116,8 @@ def check_preset(preset):
              % (preset, feature_curvature_drop))
     for proxy in (before, metrics):
         simple.Delete(proxy)
-    return phantom, rest, stretch, out
 
 
-phantom, rest, stretch, out = check_preset("Paper Fig. 2a")
-
-# --- Output structure ----------------------------------------------------------------------
-n = rest.GetNumberOfPoints()
-ft.check(out.GetNumberOfPoints() == n and out.GetNumberOfCells() == rest.GetNumberOfCells(),
-         "same number of points (%d) and cells (%d) as the input" % (n, rest.GetNumberOfCells()))
-ft.check(np.array_equal(vtk_to_numpy(out.GetPolys().GetConnectivityArray()),
-                        vtk_to_numpy(rest.GetPolys().GetConnectivityArray())), "the same cells, in the same order")
-pd = rest.GetPointData()
-for a in range(pd.GetNumberOfArrays()):
-    name = pd.GetArrayName(a)
-    ft.check(np.array_equal(ft.point_array(out, name), ft.point_array(rest, name)),
-             "input point array %s passed through unchanged" % name)
-displacement = ft.point_array(out, "Displacement")
-ft.check(np.abs(displacement - (ft.points(out) - ft.points(rest))).max() <= 1e-12,
-         "Displacement = output - input points (the same order)")
-feature_id = ft.point_array(rest, "FeatureId")
-ft.check(np.abs(displacement).max() > 1.0, "the surface moved (largest displacement %.2f mm)" % np.abs(displacement).max())
-max_stretch = ft.point_array(out, "MaxPrincipalStretch")
-min_stretch = ft.point_array(out, "MinPrincipalStretch")
-energy = ft.point_array(out, "StrainEnergyDensity")
-ft.check(np.all(max_stretch >= min_stretch - 1e-12) and np.all(np.isfinite(energy)) and energy.min() >= 0.0,
-         "MaxPrincipalStretch >= MinPrincipalStretch, energy density finite and >= 0 (max %.3g J/m^3)" % energy.max())
-ft.check(1.004 <= np.median(max_stretch) <= 1.02,
-         "median point MaxPrincipalStretch %.5f near the stop stretch 1.005" % np.median(max_stretch))
-
-# --- Log -----------------------------------------------------------------------------------
-accepted = field_array(out, "Accepted")
-converged = field_array(out, "Converged")
-residual = field_array(out, "Residual")
-ft.check(accepted.sum() >= 2 and np.all(converged[accepted == 1] == 1),
-         "the log has %d accepted load steps, all converged" % accepted.sum())
-ft.check(np.all(residual[accepted == 1] <= stretch.Tolerance * (1 + 1e-9)),
-         "accepted steps' residuals (max %.2g) within the tolerance" % residual[accepted == 1].max())
-ft.check(len(field_array(out, "Iterations")) == len(accepted) == len(field_array(out, "Energy"))
-         == len(field_array(out, "Load")) == len(field_array(out, "LoadStep")), "log columns of equal length")
-ft.check(field_array(out, "BendingLength")[0] == 0.1 and field_array(out, "BendingRigidity")[0] > 0,
-         "the bending length used (0.1 mm) and rigidity are reported")
-ft.check(field_array(out, "StoppedAutomatically")[0] == 1 and field_array(out, "Status")[0] == "ok",
-         "stopped automatically, status ok")
-
-# --- Time steps ----------------------------------------------------------------------------
-steps = np.array(stretch.TimestepValues)
-K = len(steps) - 1
-ft.check(K == accepted.sum() and np.array_equal(steps, np.arange(-K, 1)),
-         "time steps t = k - K for k = 0..%d: %s" % (K, steps))
-final = output_at(stretch, 0.0)
-ft.check(np.array_equal(ft.points(final), ft.points(out)), "t = 0 is the final state (the output without a time)")
-ft.check(final.GetInformation().Get(vtkDataObject.DATA_TIME_STEP()) == 0.0, "its DATA_TIME_STEP is 0")
-restState = output_at(stretch, -K)
-ft.check(np.abs(ft.points(restState) - ft.points(rest)).max() == 0.0
-         and np.abs(ft.point_array(restState, "MaxPrincipalStretch") - 1.0).max() < 1e-12,
-         "t = -K is the rest state (no displacement, stretch 1)")
-previous = output_at(stretch, -1.0)
-between = output_at(stretch, -1.5)
-ft.check(np.array_equal(ft.points(between), ft.points(output_at(stretch, -2.0))), "t = -1.5 snaps to the step t = -2")
-h_final, h_previous = fold_height(final, feature_id), fold_height(previous, feature_id)
-x_extent = lambda d: np.ptp(ft.points(d)[:, 0])
-ft.check(x_extent(previous) < x_extent(final) and h_previous > h_final
-         and np.median(ft.point_array(previous, "MaxPrincipalStretch")) < np.median(max_stretch),
-         "t = -1 is less stretched: length %.3f < %.3f mm, fold height %.3f > %.3f mm, median stretch %.5f < %.5f"
-         % (x_extent(previous), x_extent(final), h_previous, h_final,
-            np.median(ft.point_array(previous, "MaxPrincipalStretch")), np.median(max_stretch)))
-ft.check(field_array(previous, "TimeValue")[accepted == 1][-1] == 0.0, "the log's TimeValue of the last step is 0")
-
-# A time request only picks a stored step: no new solve (no progress events).
-algorithm = stretch.GetClientSideObject()
-progress = []
-tag = algorithm.AddObserver("ProgressEvent", lambda o, e: progress.append(o.GetProgress()))
-source_output = phantom.GetClientSideObject().GetOutputDataObject(0)
-mtimes = (algorithm.GetMTime(), source_output.GetMTime())
-output_at(stretch, -3.0)
-mtimes += (algorithm.GetMTime(), phantom.GetClientSideObject().GetOutputDataObject(0).GetMTime())
-# The executive itself reports 0 and 1 around RequestData; a solve reports every step.
-ft.check(len(progress) <= 2, "a time request does not solve again (%d progress events; MTimes %s)"
-         % (len(progress), mtimes))
-stretch.NumberOfLoadSteps = 10
-output_at(stretch, 0.0)
-ft.check(len(progress) > 2 and max(progress) == 1.0, "a property change solves again, with %d progress events"
-         % len(progress))
-
-# Abort: the first progress event aborts; the run stops with a warning and is solved again later.
-algorithm.RemoveObserver(tag)
-tag = algorithm.AddObserver("ProgressEvent", lambda o, e: o.SetAbortExecute(1))
-stretch.NumberOfLoadSteps = 20
-with ft.CapturedMessages() as messages:
-    stretch.UpdatePipeline()
-algorithm.RemoveObserver(tag)
-algorithm.SetAbortExecute(0)
-ft.check("aborted" in messages.text, "abort stops the solve with a warning (%s)" % " ".join(messages.text.split())[:160])
-again = output_at(stretch, 0.0)
-ft.check(np.array_equal(ft.points(again), ft.points(out)), "after an abort the next update solves again: same result")
-
-# An unconverged step: warning naming the step and residual; the last good (here rest) state.
-with ft.CapturedMessages() as messages:
-    strict = simple.QuasistaticStretch(Input=phantom, MaximumIterations=1, Tolerance=1e-14)
-    strict.UpdatePipeline()
-    strict_out = servermanager.Fetch(strict)
-ft.check("warning" in messages.text.lower() and "load step 1" in messages.text and "did not converge" in messages.text
-         and "residual" in messages.text,
-         "unconverged step warning (%s)" % " ".join(messages.text.split())[:200])
-ft.check(strict_out.GetNumberOfPoints() == n and np.array_equal(ft.points(strict_out), ft.points(rest))
-         and list(strict.TimestepValues) == [0.0], "the output is the last converged state (the rest state)")
-ft.check(field_array(strict_out, "Status")[0] == "unconverged step", "status 'unconverged step' in the field data")
-simple.Delete(strict)
-
-# --- Fig. 2d -------------------------------------------------------------------------------
-check_preset("Paper Fig. 2d")
-
-# --- A noisy CT sheet --------------------------------------------------------------------------
-# Testing/Data/NoisyCTSheetCrop.vtp: 60 mm of the Colon CT Phantom's benchmark sheet (flattened,
-# trimmed; 11,478 points). Its force residual cannot be computed more finely than about 1e-7 of
-# the load (round-off of the summed element forces); before the solver recognised that floor
-# every load step stalled above the 1e-8 tolerance and the stretch ended with no converged step.
-noisy = simple.XMLPolyDataReader(FileName=[ft.test_data("NoisyCTSheetCrop.vtp")])
-noisy_stretch = simple.QuasistaticStretch(Input=noisy, NumberOfLoadSteps=20, EndBandWidth=2.0)
-noisy_log = ft.fetch(noisy_stretch).GetFieldData()
-noisy_message = noisy_log.GetAbstractArray("StatusMessage").GetValue(0)
-print("  noisy CT sheet: " + noisy_message)
-ft.check(noisy_log.GetAbstractArray("Status").GetValue(0) == "ok", "the noisy CT sheet stretches without an unconverged step")
-ft.check(noisy_log.GetArray("StoppedAutomatically").GetValue(0) == 1, "and stops automatically")
-ft.check("round-off of the forces" in noisy_message, "its steps converge to the round-off of the forces")
-accepted = noisy_log.GetArray("Accepted")
-residual = noisy_log.GetArray("Residual")
-accepted_residuals = [residual.GetValue(i) for i in range(accepted.GetNumberOfTuples()) if accepted.GetValue(i)]
-ft.check(len(accepted_residuals) >= 5 and max(accepted_residuals) <= 100 * 1e-8,
-         "at least 5 accepted steps, each within 100 x the tolerance (largest %.2g)" % max(accepted_residuals or [1.0]))
-simple.Delete(noisy_stretch)
-
-# --- Bad input -----------------------------------------------------------------------------
 GRID = """
 from vtkmodules.vtkCommonCore import vtkPoints
 from vtkmodules.vtkCommonDataModel import vtkCellArray
@@ -296,27 +146,186 @@ def grid(modification=""):
     return simple.ProgrammableSource(OutputDataSetType="vtkPolyData", Script=GRID % modification)
 
 
-good = grid()
-ft.check(ft.fetch(simple.QuasistaticStretch(Input=good, EndBandWidth=1.5)).GetNumberOfPoints() == 126,
-         "the 126-point test grid itself stretches")
-cases = [
-    (simple.Plane(XResolution=10, YResolution=4), {}, "apply Triangulate"),
-    (grid("pts.SetPoint(30, float('nan'), 1.0, 0.0)"), {}, "NaN"),
-    (grid("tris.append((0, 1, 2))"), {}, "zero area"),
-    (grid("tris.append(tris[17])"), {}, "duplicate"),
-    (grid("p = pts.InsertNextPoint(5.5, 2.5, 1.0)\ntris.append((2 * nx + 5, 2 * nx + 6, p))"), {}, "non-manifold"),
-    (good, {"StretchAxis": [1, 1, 0], "EndBandWidth": 0.05}, "increase End Band Width"),
-    (good, {"StretchAxis": [0, 0, 0]}, "zero length"),
-    (good, {"StretchAxis": [0, 0, 1]}, "perpendicular to the surface"),
-    (simple.TriangleStrips(Input=simple.Triangulate(Input=simple.Plane(XResolution=10, YResolution=4))), {},
-     "triangle strips"),
-    (good, {"EndForce": 1e4}, "elements would degenerate"),
-    (good, {"LoadMode": "Prescribed Stretch", "StretchRatio": 20}, "too large"),
-    (good, {"EndBandWidth": 12}, "end bands overlap"),
-]
-for source, properties, fragment in cases:
-    bad = simple.QuasistaticStretch(Input=source, **properties)
-    text = ft.expect_error(bad, fragment)
-    ft.check(list(bad.TimestepValues) == [], "no time steps published after the error (%s)" % fragment)
-    print("     message: " + " ".join(text.split())[:240])
-    simple.Delete(bad)
+@ft.section
+def fig_2a_default_stop():
+    """Fig. 2a at the default stop."""
+    check_preset("Paper Fig. 2a")
+
+
+@ft.section
+def output_structure():
+    """Fig. 2a's output: the input's points, cells and arrays, Displacement and the stretch fields."""
+    _, rest, _, out, _ = stretched_preset("Paper Fig. 2a")
+    n = rest.GetNumberOfPoints()
+    ft.check(out.GetNumberOfPoints() == n and out.GetNumberOfCells() == rest.GetNumberOfCells(),
+             "same number of points (%d) and cells (%d) as the input" % (n, rest.GetNumberOfCells()))
+    ft.check(np.array_equal(vtk_to_numpy(out.GetPolys().GetConnectivityArray()),
+                            vtk_to_numpy(rest.GetPolys().GetConnectivityArray())), "the same cells, in the same order")
+    pd = rest.GetPointData()
+    for a in range(pd.GetNumberOfArrays()):
+        name = pd.GetArrayName(a)
+        ft.check(np.array_equal(ft.point_array(out, name), ft.point_array(rest, name)),
+                 "input point array %s passed through unchanged" % name)
+    displacement = ft.point_array(out, "Displacement")
+    ft.check(np.abs(displacement - (ft.points(out) - ft.points(rest))).max() <= 1e-12,
+             "Displacement = output - input points (the same order)")
+    ft.check(np.abs(displacement).max() > 1.0, "the surface moved (largest displacement %.2f mm)" % np.abs(displacement).max())
+    max_stretch = ft.point_array(out, "MaxPrincipalStretch")
+    min_stretch = ft.point_array(out, "MinPrincipalStretch")
+    energy = ft.point_array(out, "StrainEnergyDensity")
+    ft.check(np.all(max_stretch >= min_stretch - 1e-12) and np.all(np.isfinite(energy)) and energy.min() >= 0.0,
+             "MaxPrincipalStretch >= MinPrincipalStretch, energy density finite and >= 0 (max %.3g J/m^3)" % energy.max())
+    ft.check(1.004 <= np.median(max_stretch) <= 1.02,
+             "median point MaxPrincipalStretch %.5f near the stop stretch 1.005" % np.median(max_stretch))
+
+
+@ft.section
+def field_data_log():
+    """Fig. 2a's field-data log."""
+    _, _, stretch, out, _ = stretched_preset("Paper Fig. 2a")
+    accepted = field_array(out, "Accepted")
+    converged = field_array(out, "Converged")
+    residual = field_array(out, "Residual")
+    ft.check(accepted.sum() >= 2 and np.all(converged[accepted == 1] == 1),
+             "the log has %d accepted load steps, all converged" % accepted.sum())
+    ft.check(np.all(residual[accepted == 1] <= stretch.Tolerance * (1 + 1e-9)),
+             "accepted steps' residuals (max %.2g) within the tolerance" % residual[accepted == 1].max())
+    ft.check(len(field_array(out, "Iterations")) == len(accepted) == len(field_array(out, "Energy"))
+             == len(field_array(out, "Load")) == len(field_array(out, "LoadStep")), "log columns of equal length")
+    ft.check(field_array(out, "BendingLength")[0] == 0.1 and field_array(out, "BendingRigidity")[0] > 0,
+             "the bending length used (0.1 mm) and rigidity are reported")
+    ft.check(field_array(out, "StoppedAutomatically")[0] == 1 and field_array(out, "Status")[0] == "ok",
+             "stopped automatically, status ok")
+
+
+@ft.section
+def time_steps():
+    """Fig. 2a's load steps as time steps; a time request solves nothing, a property change solves
+    again; abort; an unconverged step."""
+    phantom, rest, stretch, out, _ = stretched_preset("Paper Fig. 2a")
+    n, feature_id = rest.GetNumberOfPoints(), ft.point_array(rest, "FeatureId")
+    max_stretch = ft.point_array(out, "MaxPrincipalStretch")
+    accepted = field_array(out, "Accepted")
+    steps = np.array(stretch.TimestepValues)
+    K = len(steps) - 1
+    ft.check(K == accepted.sum() and np.array_equal(steps, np.arange(-K, 1)),
+             "time steps t = k - K for k = 0..%d: %s" % (K, steps))
+    final = output_at(stretch, 0.0)
+    ft.check(np.array_equal(ft.points(final), ft.points(out)), "t = 0 is the final state (the output without a time)")
+    ft.check(final.GetInformation().Get(vtkDataObject.DATA_TIME_STEP()) == 0.0, "its DATA_TIME_STEP is 0")
+    restState = output_at(stretch, -K)
+    ft.check(np.abs(ft.points(restState) - ft.points(rest)).max() == 0.0
+             and np.abs(ft.point_array(restState, "MaxPrincipalStretch") - 1.0).max() < 1e-12,
+             "t = -K is the rest state (no displacement, stretch 1)")
+    previous = output_at(stretch, -1.0)
+    between = output_at(stretch, -1.5)
+    ft.check(np.array_equal(ft.points(between), ft.points(output_at(stretch, -2.0))), "t = -1.5 snaps to the step t = -2")
+    h_final, h_previous = fold_height(final, feature_id), fold_height(previous, feature_id)
+    x_extent = lambda d: np.ptp(ft.points(d)[:, 0])
+    ft.check(x_extent(previous) < x_extent(final) and h_previous > h_final
+             and np.median(ft.point_array(previous, "MaxPrincipalStretch")) < np.median(max_stretch),
+             "t = -1 is less stretched: length %.3f < %.3f mm, fold height %.3f > %.3f mm, median stretch %.5f < %.5f"
+             % (x_extent(previous), x_extent(final), h_previous, h_final,
+                np.median(ft.point_array(previous, "MaxPrincipalStretch")), np.median(max_stretch)))
+    ft.check(field_array(previous, "TimeValue")[accepted == 1][-1] == 0.0, "the log's TimeValue of the last step is 0")
+
+    # A time request only picks a stored step: no new solve (no progress events).
+    algorithm = stretch.GetClientSideObject()
+    progress = []
+    tag = algorithm.AddObserver("ProgressEvent", lambda o, e: progress.append(o.GetProgress()))
+    source_output = phantom.GetClientSideObject().GetOutputDataObject(0)
+    mtimes = (algorithm.GetMTime(), source_output.GetMTime())
+    output_at(stretch, -3.0)
+    mtimes += (algorithm.GetMTime(), phantom.GetClientSideObject().GetOutputDataObject(0).GetMTime())
+    # The executive itself reports 0 and 1 around RequestData; a solve reports every step.
+    ft.check(len(progress) <= 2, "a time request does not solve again (%d progress events; MTimes %s)"
+             % (len(progress), mtimes))
+    stretch.NumberOfLoadSteps = 10
+    output_at(stretch, 0.0)
+    ft.check(len(progress) > 2 and max(progress) == 1.0, "a property change solves again, with %d progress events"
+             % len(progress))
+
+    # Abort: the first progress event aborts; the run stops with a warning and is solved again later.
+    algorithm.RemoveObserver(tag)
+    tag = algorithm.AddObserver("ProgressEvent", lambda o, e: o.SetAbortExecute(1))
+    stretch.NumberOfLoadSteps = 20
+    with ft.CapturedMessages() as messages:
+        stretch.UpdatePipeline()
+    algorithm.RemoveObserver(tag)
+    algorithm.SetAbortExecute(0)
+    ft.check("aborted" in messages.text, "abort stops the solve with a warning (%s)" % " ".join(messages.text.split())[:160])
+    again = output_at(stretch, 0.0)
+    ft.check(np.array_equal(ft.points(again), ft.points(out)), "after an abort the next update solves again: same result")
+
+    # An unconverged step: warning naming the step and residual; the last good (here rest) state.
+    with ft.CapturedMessages() as messages:
+        strict = simple.QuasistaticStretch(Input=phantom, MaximumIterations=1, Tolerance=1e-14)
+        strict.UpdatePipeline()
+        strict_out = servermanager.Fetch(strict)
+    ft.check("warning" in messages.text.lower() and "load step 1" in messages.text and "did not converge" in messages.text
+             and "residual" in messages.text,
+             "unconverged step warning (%s)" % " ".join(messages.text.split())[:200])
+    ft.check(strict_out.GetNumberOfPoints() == n and np.array_equal(ft.points(strict_out), ft.points(rest))
+             and list(strict.TimestepValues) == [0.0], "the output is the last converged state (the rest state)")
+    ft.check(field_array(strict_out, "Status")[0] == "unconverged step", "status 'unconverged step' in the field data")
+    simple.Delete(strict)
+
+
+@ft.section
+def fig_2d_default_stop():
+    """Fig. 2d at the default stop."""
+    check_preset("Paper Fig. 2d")
+
+
+@ft.section
+def noisy_ct_sheet():
+    """A noisy CT sheet, Testing/Data/NoisyCTSheetCrop.vtp: 60 mm of the Colon CT Phantom's
+    benchmark sheet (flattened, trimmed; 11,478 points). Its force residual cannot be computed
+    more finely than the round-off of the summed element forces, above the tolerance: its load
+    steps must converge to that floor."""
+    noisy = simple.XMLPolyDataReader(FileName=[ft.test_data("NoisyCTSheetCrop.vtp")])
+    noisy_stretch = simple.QuasistaticStretch(Input=noisy, NumberOfLoadSteps=20, EndBandWidth=2.0)
+    noisy_log = ft.fetch(noisy_stretch).GetFieldData()
+    noisy_message = noisy_log.GetAbstractArray("StatusMessage").GetValue(0)
+    print("  noisy CT sheet: " + noisy_message)
+    ft.check(noisy_log.GetAbstractArray("Status").GetValue(0) == "ok", "the noisy CT sheet stretches without an unconverged step")
+    ft.check(noisy_log.GetArray("StoppedAutomatically").GetValue(0) == 1, "and stops automatically")
+    ft.check("round-off of the forces" in noisy_message, "its steps converge to the round-off of the forces")
+    accepted = noisy_log.GetArray("Accepted")
+    residual = noisy_log.GetArray("Residual")
+    accepted_residuals = [residual.GetValue(i) for i in range(accepted.GetNumberOfTuples()) if accepted.GetValue(i)]
+    ft.check(len(accepted_residuals) >= 5 and max(accepted_residuals) <= 100 * 1e-8,
+             "at least 5 accepted steps, each within 100 x the tolerance (largest %.2g)" % max(accepted_residuals or [1.0]))
+    simple.Delete(noisy_stretch)
+
+
+@ft.section
+def bad_input():
+    """Bad input: a clear error and an empty output, no time steps."""
+    good = grid()
+    ft.check(ft.fetch(simple.QuasistaticStretch(Input=good, EndBandWidth=1.5)).GetNumberOfPoints() == 126,
+             "the 126-point test grid itself stretches")
+    cases = [
+        (simple.Plane(XResolution=10, YResolution=4), {}, "apply Triangulate"),
+        (grid("pts.SetPoint(30, float('nan'), 1.0, 0.0)"), {}, "NaN"),
+        (grid("tris.append((0, 1, 2))"), {}, "zero area"),
+        (grid("tris.append(tris[17])"), {}, "duplicate"),
+        (grid("p = pts.InsertNextPoint(5.5, 2.5, 1.0)\ntris.append((2 * nx + 5, 2 * nx + 6, p))"), {}, "non-manifold"),
+        (good, {"StretchAxis": [1, 1, 0], "EndBandWidth": 0.05}, "increase End Band Width"),
+        (good, {"StretchAxis": [0, 0, 0]}, "zero length"),
+        (good, {"StretchAxis": [0, 0, 1]}, "perpendicular to the surface"),
+        (simple.TriangleStrips(Input=simple.Triangulate(Input=simple.Plane(XResolution=10, YResolution=4))), {},
+         "triangle strips"),
+        (good, {"EndForce": 1e4}, "elements would degenerate"),
+        (good, {"LoadMode": "Prescribed Stretch", "StretchRatio": 20}, "too large"),
+        (good, {"EndBandWidth": 12}, "end bands overlap"),
+    ]
+    for source, properties, fragment in cases:
+        bad = simple.QuasistaticStretch(Input=source, **properties)
+        text = ft.expect_error(bad, fragment)
+        ft.check(list(bad.TimestepValues) == [], "no time steps published after the error (%s)" % fragment)
+        print("     message: " + " ".join(text.split())[:240])
+        simple.Delete(bad)
+
+
+ft.run_sections()
