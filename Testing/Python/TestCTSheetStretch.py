@@ -1,9 +1,8 @@
 """The pipeline on the benchmark Colon CT Phantom (512 x 512 x 400 voxels) up to a 125 mm piece
 of its sheet, which the Quasistatic Stretch must stretch to the automatic stop with every load
-step converged. Before short edges were collapsed in Colon Lumen Surface and vertices snapped
-onto the cut in Colon Flatten, this piece held needle triangles down to 2e-7 mm^2 (edges of 1e-3
-voxel) and its first load step did not converge (the force residual stalled at 1e-6..1e-5, or
-diverged); the whole 438 mm sheet ran 36 minutes and stopped at load step 1."""
+step converged. The piece holds no needle triangles (Colon Lumen Surface collapses short edges,
+Colon Flatten snaps vertices onto the cut): needles there keep the first load step from
+converging."""
 import numpy as np
 
 import foldremoval_testing as ft

@@ -121,12 +121,9 @@ def run_chain():
                 out["%s/point/%s" % (name, array.GetName())] = vtk_to_numpy(array).copy()
     status = servermanager.Fetch(stretch).GetFieldData().GetAbstractArray("Status").GetValue(0)
     ft.check(status == "ok", "the stretch converged (status %r)" % status)
-    for port, name in ((1, "metrics_table"), (2, "features")):
-        table = servermanager.Fetch(metrics if port == 1 else ct, idx=port)
-        for c in range(table.GetNumberOfColumns()):
-            column = table.GetColumn(c)
-            if column.IsNumeric():
-                out["%s/%s" % (name, table.GetColumnName(c))] = vtk_to_numpy(column).copy()
+    for proxy, port, name in ((metrics, 1, "metrics_table"), (ct, 2, "features")):
+        for column, values in ft.table_columns(proxy, port).items():
+            out["%s/%s" % (name, column)] = values
     for proxy in (metrics, stretch, flatten, centerline, lumen, ct):
         simple.Delete(proxy)
     return out

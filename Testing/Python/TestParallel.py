@@ -16,9 +16,7 @@ serial surface.
 Both runs use one BLAS thread (ctest sets OPENBLAS_NUM_THREADS=1): the arithmetic is then the
 same and every number, the stretch's Newton iteration counts included, comes out identical.
 With multithreaded BLAS the summation order differs between the runs (one process per core
-under mpiexec); measured on the flattened sheet's stretch: coordinates within 6e-12 relative
-and displacements within 2e-10 of the largest, but one Newton iteration more or less, and
-residuals at convergence (about 1e-10) different in their leading digits."""
+under mpiexec), and so may an iteration count and the residuals' last digits."""
 import os
 
 import numpy as np
