@@ -65,6 +65,10 @@ function (foldremoval_add_python_test name script)
   # Adding or renaming a section re-registers the tests.
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${script_path}")
   foldremoval_script_sections("${script_path}" sections)
+  if (sections AND arg_GUI)
+    # paraview --script=... takes no arguments for the script.
+    message(FATAL_ERROR "${script}: a GUI test script cannot be made of sections")
+  endif ()
   set(tests)
   if (sections)
     foreach (section IN LISTS sections)

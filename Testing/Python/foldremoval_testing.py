@@ -7,8 +7,8 @@ foldremoval_job) on PYTHONPATH.
 
 A test script made of sections marks each with @ft.section and ends with ft.run_sections():
 run plainly it runs them all in order; with an argument "<n>_<name>" (as CTest runs it, test
-<Test>.<n>_<name>) only that one. Set-up that several sections use is a function marked
-@ft.shared: built once per process, so a section run alone builds what it needs itself.
+<Test>.<n>_<name>) or "<n>" only that one. Set-up that several sections use is a function
+marked @ft.shared: built once per process, so a section run alone builds what it needs itself.
 """
 import functools
 import math
@@ -208,14 +208,16 @@ def section_names():
 
 
 def run_sections(argv=None):
-    """Runs the section named by the script's first argument ("<n>_<name>"), or every section
-    in order when there is none."""
+    """Runs the section named by the script's first argument ("<n>_<name>", or its number
+    alone), or every section in order when there is none."""
     argv = sys.argv[1:] if argv is None else argv
     names = section_names()
     if not argv:
         chosen = names
     elif argv[0] in names:
         chosen = [argv[0]]
+    elif argv[0].isdigit() and 1 <= int(argv[0]) <= len(names):
+        chosen = [names[int(argv[0]) - 1]]
     else:
         fail("no section %r in %s (it has %s)" % (argv[0], os.path.basename(sys.argv[0]), ", ".join(names)))
     for name in chosen:
