@@ -93,6 +93,8 @@ function (foldremoval_add_python_test name script)
 endfunction ()
 
 foldremoval_add_python_test(PluginLoads TestPluginLoads.py)
+# The README's first example and the sample files of Data/.
+foldremoval_add_python_test(SampleData TestSampleData.py)
 foldremoval_add_python_test(FoldPhantom TestFoldPhantom.py)
 foldremoval_add_python_test(FoldMetrics TestFoldMetrics.py)
 foldremoval_add_python_test(ColonCTPhantom TestColonCTPhantom.py)
