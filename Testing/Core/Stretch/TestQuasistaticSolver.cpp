@@ -23,13 +23,6 @@ namespace
 {
 using testmesh::StructuredSheet;
 
-TriangleMesh Sheet(
-  double length, double width, double spacing,
-  const std::function<double(double, double)>& height = [](double, double) { return 0.0; })
-{
-  return StructuredSheet(length, width, spacing, height);
-}
-
 QuasistaticStretchOptions FixedLoad(StretchLoadMode mode)
 {
   QuasistaticStretchOptions o;
@@ -107,7 +100,7 @@ TEST(QuasistaticSolver, PatchTestGivesUniformStrain)
 {
   // Irregular interior (points moved randomly in the plane), ends straight: a uniform stretch
   // must be reproduced exactly by constant-strain triangles.
-  TriangleMesh mesh = Sheet(10.0, 5.0, 1.0);
+  TriangleMesh mesh = StructuredSheet(10.0, 5.0, 1.0);
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> jitter(-0.25, 0.25);
   for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
@@ -150,7 +143,7 @@ TEST(QuasistaticSolver, UniaxialStripForceAndWidth)
   // mu (s2 - 1/s2) vanishes at s2 = 1, so the width stays; the axial first Piola stress is
   // mu (s - 1/s), so the end force is F = t W mu (s - 1/s).
   const double W = 4.0;
-  const TriangleMesh mesh = Sheet(20.0, W, 1.0);
+  const TriangleMesh mesh = StructuredSheet(20.0, W, 1.0);
   double worstForce = 0.0, worstWidth = 0.0, worstStretch = 0.0;
   for (double s : { 1.05, 1.2, 1.5, 2.0 })
   {
@@ -187,7 +180,7 @@ TEST(QuasistaticSolver, UniaxialStripForceAndWidth)
 TEST(QuasistaticSolver, ArbitraryAxisGivesTheSameForce)
 {
   // The strip rotated in space and stretched along its own (rotated) axis.
-  const TriangleMesh flat = Sheet(20.0, 4.0, 1.0);
+  const TriangleMesh flat = StructuredSheet(20.0, 4.0, 1.0);
   const Eigen::Matrix3d R =
     Eigen::AngleAxisd(0.9, Eigen::Vector3d(1, -2, 0.5).normalized()).toRotationMatrix();
   TriangleMesh rotated = flat;
@@ -210,7 +203,7 @@ TEST(QuasistaticSolver, StretchFieldsOfAnyStateMatchTheFinalStatesOwn)
   // A folded strip pulled along a tilted axis (the solver works in a rotated frame): the fields
   // computed afterwards for the final positions equal the ones the stretch filled, and the
   // rest state has unit stretches and no energy.
-  const TriangleMesh flat = Sheet(20.0, 6.0, 1.0,
+  const TriangleMesh flat = StructuredSheet(20.0, 6.0, 1.0,
     [](double x, double)
     { return x > 8 && x < 12 ? std::sin(3.14159265358979 * (x - 8) / 4) : 0.0; });
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -244,7 +237,7 @@ TEST(QuasistaticSolver, StretchFieldsOfAnyStateMatchTheFinalStatesOwn)
 TEST(QuasistaticSolver, NewtonConvergesQuadratically)
 {
   // Clamped ends with nu = 0.3 give a non-uniform state; one load step from rest.
-  const TriangleMesh mesh = Sheet(20.0, 4.0, 1.0);
+  const TriangleMesh mesh = StructuredSheet(20.0, 4.0, 1.0);
   QuasistaticStretchOptions o = FixedLoad(StretchLoadMode::PrescribedStretch);
   o.PoissonRatio = 0.3;
   o.StretchRatio = 1.3;
@@ -281,7 +274,7 @@ TEST(QuasistaticSolver, StopRuleRefinesAnOvershootingStep)
   // A flat strip strains uniformly; with three load steps the second one jumps from a median
   // stretch of about 1.0033 to 1.0067, past the threshold 1.005 by more than 25 % of 0.005, so
   // it is re-solved at interpolated loads (regula falsi) and the run stops near the threshold.
-  const TriangleMesh mesh = Sheet(20.0, 4.0, 1.0);
+  const TriangleMesh mesh = StructuredSheet(20.0, 4.0, 1.0);
   QuasistaticStretchOptions o;
   o.EndBandWidth = 0.5;
   o.NumberOfLoadSteps = 3;
@@ -306,7 +299,7 @@ TEST(QuasistaticSolver, StopRuleRefinesAnOvershootingStep)
 
 TEST(QuasistaticSolver, BadInputGivesAnErrorStatus)
 {
-  const TriangleMesh good = Sheet(10.0, 4.0, 1.0);
+  const TriangleMesh good = StructuredSheet(10.0, 4.0, 1.0);
   const QuasistaticStretchOptions defaults = FixedLoad(StretchLoadMode::EndForces);
   TriangleMesh nan = good;
   nan.Points(7, 1) = std::nan("");
@@ -385,7 +378,7 @@ TEST(QuasistaticSolver, BadInputGivesAnErrorStatus)
 
 TEST(QuasistaticSolver, AbortAndUnconvergedStepKeepTheLastGoodState)
 {
-  const TriangleMesh mesh = Sheet(20.0, 4.0, 1.0);
+  const TriangleMesh mesh = StructuredSheet(20.0, 4.0, 1.0);
   QuasistaticStretchOptions o = FixedLoad(StretchLoadMode::PrescribedStretch);
   o.StretchRatio = 1.3;
   o.NumberOfLoadSteps = 3;
@@ -615,7 +608,7 @@ namespace
 /// w = 10, h = 3 mm), and options that make it multilevel (the default needs 8000 points).
 TriangleMesh MultilevelSheet()
 {
-  return Sheet(40.0, 16.0, 0.3,
+  return StructuredSheet(40.0, 16.0, 0.3,
     [](double x, double)
     { return x > 15.0 && x < 25.0 ? 3.0 * std::sin(M_PI * (x - 15.0) / 10.0) : 0.0; });
 }

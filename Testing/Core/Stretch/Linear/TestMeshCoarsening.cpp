@@ -20,13 +20,6 @@ namespace
 {
 using testmesh::StructuredSheet;
 
-TriangleMesh Sheet(
-  double length, double width, double spacing,
-  const std::function<double(double, double)>& height = [](double, double) { return 0.0; })
-{
-  return StructuredSheet(length, width, spacing, height);
-}
-
 double Quality(const TriangleMesh& m, Eigen::Index t)
 {
   const Eigen::Vector3d a = m.Points.row(m.Triangles(t, 0)).transpose();
@@ -49,7 +42,7 @@ double Area(const TriangleMesh& m)
 
 TEST(MeshCoarsening, FlatSheetKeepsItsOutlineWithGoodTriangles)
 {
-  const TriangleMesh fine = Sheet(40.0, 20.0, 0.5);
+  const TriangleMesh fine = StructuredSheet(40.0, 20.0, 0.5);
   const MeshCoarsening c = CoarsenTriangleMesh(fine, fine.NumberOfPoints() / 6);
   const Eigen::Index nc = c.Coarse.NumberOfPoints();
   std::cout << fine.NumberOfPoints() << " points -> " << nc << " points, "
@@ -106,7 +99,7 @@ TEST(MeshCoarsening, FlatSheetKeepsItsOutlineWithGoodTriangles)
 TEST(MeshCoarsening, CarriesRigidMotionsAndPlanarAffineMapsExactly)
 {
   // A fold (curved, so removed points lie off the coarse facets) and a flat sheet.
-  const TriangleMesh fold = Sheet(30.0, 10.0, 0.4,
+  const TriangleMesh fold = StructuredSheet(30.0, 10.0, 0.4,
     [](double x, double)
     { return x > 10.0 && x < 20.0 ? 3.0 * std::sin(M_PI * (x - 10.0) / 10.0) : 0.0; });
   const MeshCoarsening c = CoarsenTriangleMesh(fold, fold.NumberOfPoints() / 6);
@@ -126,7 +119,7 @@ TEST(MeshCoarsening, CarriesRigidMotionsAndPlanarAffineMapsExactly)
   EXPECT_LT(rigidError, 1e-12);
 
   // A flat sheet stretched in its plane: the carried displacement is the affine map itself.
-  const TriangleMesh flat = Sheet(30.0, 10.0, 0.4);
+  const TriangleMesh flat = StructuredSheet(30.0, 10.0, 0.4);
   const MeshCoarsening f = CoarsenTriangleMesh(flat, flat.NumberOfPoints() / 6);
   Eigen::Matrix3d A;
   A << 1.2, 0.1, 0.0, -0.05, 0.9, 0.0, 0.0, 0.0, 1.0;
