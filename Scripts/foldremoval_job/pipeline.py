@@ -1,16 +1,6 @@
 """The main job's filter chain, built from its options (options.parse_args) and run stage by
-stage with one progress line each:
-
-    volume        the built-in Colon CT Phantom, or --input
-    lumen         Colon Lumen Surface   (air-mucosa isosurface of the lumen)
-    centerline    Colon Centerline      (minimal path through the lumen's distance map)
-    flatten       Colon Flatten         (cut open along the centerline, laid out as a sheet)
-    trim          ParaView's Threshold on ArcLength: the sheet's ends are cut straight at the
-                  arc lengths where the full circumference exists, so the stretch's end bands
-                  clamp the whole width (a ragged end would be pulled at one corner only)
-    stretch       Quasistatic Stretch   (neo-Hookean membrane, automatic stop)
-    metrics       Fold Metrics          (fold/polyp height, curvature, width before vs after,
-                  and the fold heights at every load step)
+stage with one progress line each (the stages are listed in Scripts/main_job.py's
+documentation).
 
 run(args) builds and runs the whole chain and returns the job: a dict of its proxies, the
 per-step fold heights, the phantom's feature descriptions, the stage times and the stretch's

@@ -1,19 +1,6 @@
-"""The main job's results: the data files, the pictures and the ParaView state, written to a
-scratch folder and moved into the output folder only when all of them are written; and the
-summary printed at the end.
-
-    lumen_surface.vtp          the lumen surface (inline binary VTK XML)
-    centerline.vtp             the centerline with ArcLength, Radius and its frame
-    sheet.vtp                  the flattened, trimmed sheet before stretching
-    sheet_stretched.vtp        the same points after the stretch (default stop)
-    metrics.csv                Fold Metrics: one row per fold and polyp, before / after / change
-    fold_height_per_step.csv   every fold's height (mm) at every load step
-    colon_3d.png               the lumen surface in 3-D with its centerline
-    sheet_before_after.png     the sheet before (top) and after (bottom), same scale, coloured
-                               by height above the sheet
-    fold_height_per_step.png   the fold heights against the load step
-    main_job.pvsm              ParaView state: the whole pipeline with those three views
-"""
+"""The main job's results: the data files, the pictures and the ParaView state (the list is in
+Scripts/main_job.py's documentation), written to a scratch folder and moved into the output
+folder only when all of them are written; and the summary printed at the end."""
 import csv
 import os
 import shutil
