@@ -19,7 +19,18 @@
         at it (new vertices stored at y = 0 and at y = 2 pi R_ref), so the sheet has two
         clean long edges and no triangle spans its width; every input vertex appears exactly
         once (twice only if it lies exactly on the cut), the input's vertices first and in
-        order, then the cut vertices.
+        order, then the cut vertices - until Trim Ends (on by default) cuts off the ragged
+        ends.
+        Trim Ends: where the surface's open ends cross the centerline's normal planes
+        obliquely (a colon leaving the CT volume through its faces), part of the
+        circumference is missing near the sheet's ends, which a stretch would pull at one
+        corner only. The trim keeps the arc-length range over which the full circumference
+        is present (from the first end's farthest point to the last end's nearest one, the
+        ends being the sheet's boundary off its two long edges), less Trim Margin at each end:
+        the triangles whose three corners lie in it and the points they use, in order, with
+        all their point and cell arrays (as a Threshold on ArcLength with All Scalars on,
+        then Extract Surface). The field data TrimStart and TrimEnd (mm) give the range
+        kept.
         Bends: two normal planes of the centerline a segment apart meet at a distance of
         |segment| / |change of the unit tangent| from it; where the surface reaches that far
         the map is not one-to-one and the sheet folds over (the under- and over-sampling at
@@ -65,12 +76,14 @@
         the tilted planes; the map folds at 1), CutTriangles, CutVertices,
         DuplicatedVertices, BoundaryLoops, ReferenceRadius (mm), SheetWidth (mm), AreaRatio
         and EdgeLengthRatio (sheet / 3-D, with Mean, StandardDeviation, Minimum, Maximum,
-        Median, Percentile5, Percentile95).
+        Median, Percentile5, Percentile95): these describe the whole map, before the trim.
         Errors (with an empty output): an empty surface or centerline, cells that are not
         triangles (apply Triangulate first), a centerline with fewer than two points,
         repeated points or several separate polylines, a closed surface (a sphere, capped
         ends), a surface that is not a tube around the centerline (a flat sheet, or a
-        centerline far from or outside the surface).
+        centerline far from or outside the surface); with Trim Ends, less than 10 mm of
+        full circumference between the sheet's ends (after Trim Margin) or not two open ends
+        (lower Trim Margin or turn Trim Ends off).
         Parallel runs (mpiexec pvbatch, a pvserver on several processes): the pieces of the
         surface and of the centerline are gathered on the first process (a point shared by
         pieces kept once: by global point id when the pieces have them, else by identical
@@ -141,12 +154,41 @@
         </Hints>
       </DoubleVectorProperty>
 
+      <IntVectorProperty name="TrimEnds" label="Trim Ends" command="SetTrimEnds"
+        number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          On (default): the sheet's ragged ends are cut off, so that it keeps only the
+          arc-length range over which the full circumference is present, less Trim Margin at
+          each end (whole triangles, every point with all its arrays; field data TrimStart
+          and TrimEnd, mm). This is what Quasistatic Stretch needs: its end bands then clamp
+          the whole width. Off: the whole sheet, every input vertex included.
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="TrimMargin" label="Trim Margin" command="SetTrimMargin"
+        number_of_elements="1" default_values="1" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="1000" />
+        <Documentation>
+          Extra length, mm (default 1), cut off each end beyond where the full circumference
+          begins, with Trim Ends; the kept range must stay at least 10 mm long.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="enabled_state"
+            property="TrimEnds" value="1" />
+        </Hints>
+      </DoubleVectorProperty>
+
       <PropertyGroup label="Cut">
         <Property name="CutAngle" />
       </PropertyGroup>
       <PropertyGroup label="Reference Radius">
         <Property name="UseReferenceRadius" />
         <Property name="ReferenceRadius" />
+      </PropertyGroup>
+      <PropertyGroup label="Trim Ends">
+        <Property name="TrimEnds" />
+        <Property name="TrimMargin" />
       </PropertyGroup>
 
       <Hints>

@@ -5,6 +5,7 @@
 #include "FoldRemovalPolyDataMesh.h"
 
 #include "Flatten.h"
+#include "FlattenTrim.h"
 
 #include "vtkCellData.h"
 #include "vtkDataArray.h"
@@ -343,6 +344,28 @@ bool ReadCenterline(
   }
   return true;
 } // ReadCenterline
+
+//------------------------------------------------------------------------------
+/**
+ * Trims the sheet's ragged ends (Core: TrimSheetEnds) and writes the kept range into `kept`;
+ * false after an error.
+ */
+bool TrimSheet(
+  vtkColonFlatten* self, foldremoval::FlattenResult& result, foldremoval::SheetTrimRange& kept)
+{
+  foldremoval::SheetTrimOptions options;
+  options.Margin = self->GetTrimMargin();
+  try
+  {
+    kept = foldremoval::TrimSheetEnds(result, options);
+  }
+  catch (const std::invalid_argument& e)
+  {
+    vtkErrorWithObjectMacro(self, << e.what());
+    return false;
+  }
+  return true;
+} // TrimSheet
 } // namespace
 
 //------------------------------------------------------------------------------
@@ -439,12 +462,22 @@ int vtkColonFlatten::RequestData(
   {
     return 1;
   }
+  foldremoval::SheetTrimRange kept;
+  if (this->TrimEnds && !TrimSheet(this, result, kept))
+  {
+    return 0;
+  }
 
   foldremoval::SetTriangles(result.Sheet, output);
   CarryPointArrays(surface->GetPointData(), result, output->GetPointData());
   AddTriangleFlags(result, output->GetCellData());
   this->UpdateProgress(0.99);
   AddSheetFields(result, output->GetFieldData());
+  if (this->TrimEnds)
+  {
+    foldremoval::AddFieldDouble(output->GetFieldData(), "TrimStart", kept.Start);
+    foldremoval::AddFieldDouble(output->GetFieldData(), "TrimEnd", kept.End);
+  }
   this->UpdateProgress(1.0);
   return 1;
 }
@@ -456,4 +489,6 @@ void vtkColonFlatten::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "CutAngle: " << this->CutAngle << "\n";
   os << indent << "UseReferenceRadius: " << (this->UseReferenceRadius ? "On" : "Off") << "\n";
   os << indent << "ReferenceRadius: " << this->ReferenceRadius << "\n";
+  os << indent << "TrimEnds: " << (this->TrimEnds ? "On" : "Off") << "\n";
+  os << indent << "TrimMargin: " << this->TrimMargin << "\n";
 }

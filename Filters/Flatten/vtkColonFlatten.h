@@ -24,8 +24,9 @@
  * into the lumen, stand up (+z); the plain wall lies near z = 0; the sheet is 2 pi R_ref wide.
  * Triangles straddling the cut are split at it, with the new vertices stored twice (at
  * y = 0 and at y = 2 pi R_ref), so the sheet has two clean long edges and no triangle spans
- * its width. Every input vertex appears exactly once (a vertex lying exactly on the cut
- * twice), the input's vertices first and in their order, then the cut vertices.
+ * its width. Before the trim (below) every input vertex appears exactly once (a vertex lying
+ * exactly on the cut twice), the input's vertices first and in their order, then the cut
+ * vertices.
  *
  * Point arrays: every point array of the surface, floating-point ones interpolated along the
  * cut edges, integer and string ones (labels such as FeatureId, FeatureType) copied from the
@@ -51,6 +52,15 @@
  * EdgeLengthRatio (sheet / 3-D edge length), each with the components Mean,
  * StandardDeviation, Minimum, Maximum, Median, Percentile5, Percentile95.
  *
+ * Trim Ends (TrimEnds, on by default): the sheet's ragged ends (where the open ends of the
+ * surface cross the centerline's normal planes obliquely, part of the circumference is
+ * missing) are cut off, so that the stretch's end bands clamp the whole width. Kept is the
+ * arc-length range over which the full circumference is present, less TrimMargin (mm) at each
+ * end: the triangles whose three corners lie in it, their points (in order) with all their
+ * arrays, and the triangles' cell arrays (foldremoval::TrimSheetEnds, FlattenTrim.h). The
+ * field data TrimStart and TrimEnd (mm) give the range; the counts and statistics below
+ * describe the whole map, before the trim. Without TrimEnds the whole sheet is output.
+ *
  * In a parallel run the first process gathers the pieces of both inputs (see
  * FoldRemovalParallel.h) and flattens the whole surface; the other processes' outputs are
  * empty.
@@ -59,7 +69,8 @@
  * centerline, non-triangle cells, a centerline with fewer than two points or repeated
  * points, or several separate polylines, a closed surface (a sphere, capped ends), a
  * surface that is not a tube around the centerline (a flat sheet, or a centerline far from
- * or outside the surface).
+ * or outside the surface); with TrimEnds, a sheet with less than 10 mm of full
+ * circumference between its ends (after TrimMargin) or without two open ends.
  *
  * @sa vtkColonCenterline vtkColonLumenSurface
  */
@@ -104,6 +115,19 @@ public:
   vtkGetMacro(ReferenceRadius, double);
   ///@}
 
+  ///@{
+  /**
+   * Trim the sheet's ragged ends (default on): keep only the arc-length range over which the
+   * sheet has its full circumference, less TrimMargin (mm, default 1, range 0 to 1000) at
+   * each end. Off: the whole sheet, every input vertex included.
+   */
+  vtkSetMacro(TrimEnds, vtkTypeBool);
+  vtkGetMacro(TrimEnds, vtkTypeBool);
+  vtkBooleanMacro(TrimEnds, vtkTypeBool);
+  vtkSetClampMacro(TrimMargin, double, 0.0, 1000.0);
+  vtkGetMacro(TrimMargin, double);
+  ///@}
+
 protected:
   vtkColonFlatten();
   ~vtkColonFlatten() override = default;
@@ -115,6 +139,8 @@ protected:
   double CutAngle = 0.0;
   vtkTypeBool UseReferenceRadius = 0;
   double ReferenceRadius = 10.0;
+  vtkTypeBool TrimEnds = 1;
+  double TrimMargin = 1.0;
 
 private:
   vtkColonFlatten(const vtkColonFlatten&) = delete;

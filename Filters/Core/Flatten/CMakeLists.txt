@@ -1,5 +1,6 @@
 target_sources(FoldRemovalCore PRIVATE
   Flatten.cpp
   FlattenMesh.cpp
-  FlattenProjector.cpp)
+  FlattenProjector.cpp
+  FlattenTrim.cpp)
 target_include_directories(FoldRemovalCore PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
