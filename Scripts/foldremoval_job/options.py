@@ -44,7 +44,8 @@ def parse_args(argv):
     flatten.add_argument("--cut-angle", type=float, default=0.0,
                          help="angle of the cut around the centerline in degrees (default 0)")
     flatten.add_argument("--trim-margin", type=float, default=1.0,
-                         help="extra length in mm cut off each straightened end (default 1)")
+                         help="extra length in mm cut off each straightened end (Colon Flatten's "
+                         "Trim Margin; default 1)")
 
     stretch = parser.add_argument_group("stretch (material, load, stop rule)")
     stretch.add_argument("--youngs-modulus", type=float, default=50000.0, help="Pa (default 50000, the paper's)")

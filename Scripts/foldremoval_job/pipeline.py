@@ -17,7 +17,7 @@ from .volumes import hounsfield_source, open_volume, phantom_feature_kinds, phan
 
 # The names the Pipeline Browser shows for the job's proxies (also in the state file).
 SOURCE_NAMES = {"volume": "CT volume", "lumen": "Lumen Surface", "centerline": "Centerline",
-                "flatten": "Flattened Sheet", "trim": "Trimmed Sheet", "stretch": "Stretched Sheet"}
+                "flatten": "Flattened Sheet", "stretch": "Stretched Sheet"}
 
 
 def load_plugin(path):
@@ -78,20 +78,10 @@ def lumen_and_centerline(volume, scalars, args):
     return lumen, centerline
 
 
-def sheet_trim_range(sheet, margin):
-    """Arc-length range [a, b] in which the sheet spans the full circumference: a is past the
-    farthest point of the first open end, b before the nearest point of the last one."""
-    first, last = open_ends(sheet)
-    a, b = float(first[:, 0].max()) + margin, float(last[:, 0].min()) - margin
-    if b - a < 10.0:
-        raise JobError("trim failed: less than 10 mm of the colon has its full circumference "
-                       "(%.1f mm); the volume holds too little colon" % (b - a))
-    return a, b
-
-
 def open_ends(sheet):
-    """The points of the sheet's two open ends (its boundary without the long edges y = 0 and
-    y = width), as two numpy arrays: the end at smaller x first."""
+    """The points of a sheet's two open ends (its boundary without the long edges y = 0 and
+    y = width), as two numpy arrays: the end at smaller x first. The tests check with it that
+    Colon Flatten's Trim Ends cut the ends straight."""
     from vtkmodules.numpy_interface import dataset_adapter as dsa
     edges = simple.FeatureEdges(Input=sheet, BoundaryEdges=1, FeatureEdges=0, NonManifoldEdges=0, ManifoldEdges=0)
     points = dsa.WrapDataObject(servermanager.Fetch(edges)).Points
@@ -99,38 +89,23 @@ def open_ends(sheet):
     width = sheet.GetDataInformation().GetBounds()[3]
     tolerance = 1e-6 * max(width, 1.0)
     ends = points[(points[:, 1] > tolerance) & (points[:, 1] < width - tolerance)]
-    if len(ends) < 2:
-        raise JobError("trim failed: the flattened sheet has no open ends (is the lumen closed?)")
     middle = 0.5 * (ends[:, 0].min() + ends[:, 0].max())
-    first, last = ends[ends[:, 0] < middle], ends[ends[:, 0] >= middle]
-    if len(first) == 0 or len(last) == 0:
-        raise JobError("trim failed: the sheet has only one open end")
-    return first, last
-
-
-def trimmed(sheet, a, b):
-    """The sheet's triangles whose three points all lie in [a, b] of ArcLength (whole
-    triangles are kept, so every point keeps its exact arrays such as FeatureId)."""
-    threshold = simple.Threshold(Input=sheet, Scalars=["POINTS", "ArcLength"],
-                                 LowerThreshold=a, UpperThreshold=b, ThresholdMethod="Between")
-    threshold.AllScalars = 1
-    return simple.ExtractSurface(Input=threshold)
+    return ends[ends[:, 0] < middle], ends[ends[:, 0] >= middle]
 
 
 def flattened_sheet(lumen, centerline, args, times):
-    """The flatten and trim stages: the lumen cut open along the centerline, its ends trimmed
-    straight. Returns the trimmed sheet."""
-    flat = quietly(simple.ColonFlatten, Input=lumen, Centerline=centerline, CutAngle=args.cut_angle)
+    """The flatten stage: the lumen cut open along the centerline, its ragged ends trimmed
+    straight by Colon Flatten's Trim Ends (so that the stretch's end bands clamp the whole
+    width). Returns the sheet."""
+    if args.trim_margin < 0.0:
+        raise JobError("--trim-margin must be 0 mm or more (got %g)" % args.trim_margin)
+    flat = quietly(simple.ColonFlatten, Input=lumen, Centerline=centerline, CutAngle=args.cut_angle,
+                   TrimEnds=1, TrimMargin=args.trim_margin)
     simple.RenameSource(SOURCE_NAMES["flatten"], flat)
     times.append(("flatten", run_stage("flatten", flat)))
-    reset_peak_memory()
-    start = time.perf_counter()
-    a, b = quietly(sheet_trim_range, flat, args.trim_margin)
-    sheet = quietly(trimmed, flat, a, b)
-    times.append(("trim", run_stage("trim", sheet, new_peak=False) + time.perf_counter() - start))
-    simple.RenameSource(SOURCE_NAMES["trim"], sheet)
-    note("kept arc length %.1f .. %.1f mm" % (a, b))
-    return sheet
+    kept = [flat.FieldData[name].GetRange()[0] for name in ("TrimStart", "TrimEnd")]
+    note("kept arc length %.1f .. %.1f mm" % tuple(kept))
+    return flat
 
 
 def stretched_sheet(sheet, args, times):

@@ -108,11 +108,13 @@ SheetTrimRange FullCircumferenceRange(const TriangleMesh& sheet, const SheetTrim
   if (kept.End - kept.Start < options.MinimumLength)
   {
     std::ostringstream msg;
-    msg << std::fixed << std::setprecision(1) << "Colon flatten: less than "
-        << options.MinimumLength << " mm of the colon has its full circumference ("
-        << kept.End - kept.Start << " mm between the ragged ends, less a Trim Margin of "
-        << options.Margin << " mm at each); the surface holds too little colon. Give a longer "
-        << "colon segment, a smaller Trim Margin, or turn Trim Ends off.";
+    msg << "Colon flatten: less than " << options.MinimumLength
+        << " mm of the colon has its full circumference (" << std::fixed << std::setprecision(1)
+        << kept.End - kept.Start << " mm between the ragged ends once a Trim Margin of "
+        << std::defaultfloat << std::setprecision(6) << options.Margin
+        << " mm is cut off each); the surface holds too "
+        << "little colon. Give a longer colon segment, a smaller Trim Margin, or turn Trim Ends "
+        << "off.";
     throw std::invalid_argument(msg.str());
   }
   return kept;
