@@ -5,9 +5,14 @@ arrays, labels copied (never interpolated), no fold-over (flipped triangles only
 polyps, whose flanks overhang as seen from the centerline; none at all without polyps, also
 in the sharp bend), full-ring folds as ridges across the whole width at the right x, polyps at
 the right (x, y) with their true diameter, cut angle, reference radius, a centerline without
-frames, an analytic cylinder, and an error with an empty output for each kind of bad input."""
+frames, an analytic cylinder, and an error with an empty output for each kind of bad input.
+Those checks see the whole sheet (Trim Ends off); then Trim Ends, on by default: the range with
+the full circumference less Trim Margin, whole triangles with every array (as a Threshold on
+ArcLength and Extract Surface), straight ends and its errors; and the plain chain of the
+plugin's filters in their defaults gives the main job's sheet and metrics."""
 import builtins
 import math
+import os
 from types import SimpleNamespace
 
 import numpy as np
@@ -37,6 +42,9 @@ def signed_xy_areas(P, T):
 
 
 def flatten(surface, centerline, **properties):
+    """Colon Flatten's (proxy, sheet); the whole sheet (Trim Ends off) unless told otherwise,
+    since check_sheet finds every input vertex in it."""
+    properties.setdefault("TrimEnds", 0)
     proxy = simple.ColonFlatten(Input=surface, Centerline=centerline, **properties)
     return proxy, ft.fetch(proxy)
 
@@ -524,6 +532,119 @@ output.SetPoints(points)
 output.SetLines(line)
 """)
     ft.expect_error(simple.ColonFlatten(Input=surface, Centerline=repeated), "coincide")
+
+
+
+def open_end_abscissae(sheet):
+    """The x of a sheet's open-end points (on edges of one triangle, off the long edges y = 0
+    and y = W), split at the middle of their x range: (first end, last end)."""
+    P, T = ft.points(sheet).astype(float), ft.triangles(sheet, "open ends")
+    edges = np.sort(np.concatenate([T[:, [0, 1]], T[:, [1, 2]], T[:, [2, 0]]]), axis=1)
+    edges, uses = np.unique(edges, axis=0, return_counts=True)
+    on = np.unique(edges[uses == 1])
+    W = P[:, 1].max()
+    tolerance = 1e-6 * max(W, 1.0)
+    x = P[on[(P[on, 1] > tolerance) & (P[on, 1] < W - tolerance)], 0]
+    middle = 0.5 * (x.min() + x.max())
+    return x[x < middle], x[x >= middle]
+
+
+def check_same_sheet(a, b, what):
+    """Same points (exactly), triangles and point and cell arrays (names, types, values)."""
+    ft.check(np.array_equal(ft.points(a), ft.points(b)) and np.array_equal(ft.triangles(a, what), ft.triangles(b, what)),
+             "%s: the same %d points and %d triangles" % (what, a.GetNumberOfPoints(), a.GetNumberOfCells()))
+    for kind in ("GetPointData", "GetCellData"):
+        da, db = getattr(a, kind)(), getattr(b, kind)()
+        names = [da.GetArrayName(i) for i in range(da.GetNumberOfArrays())]
+        same = [db.GetArray(n) is not None and db.GetArray(n).GetDataType() == da.GetArray(n).GetDataType()
+                and np.array_equal(vtk_to_numpy(da.GetArray(n)), vtk_to_numpy(db.GetArray(n))) for n in names]
+        ft.check(all(same) and da.GetNumberOfArrays() == db.GetNumberOfArrays(),
+                 "%s: the same %s %s" % (what, kind[3:], names))
+
+
+@ft.section
+def trim_ends():
+    """Trim Ends (on by default) on the Test preset's lumen and Colon Centerline's centerline."""
+    t = test_preset_sheets()
+    centerline = simple.ColonCenterline(Input=t.test, Scalars=["POINTS", "HU"])
+    proxy = simple.ColonFlatten(Input=t.surface, Centerline=centerline)
+    ft.check(proxy.TrimEnds == 1 and proxy.TrimMargin == 1.0, "defaults: Trim Ends on, Trim Margin 1 mm")
+    trimmed = ft.fetch(proxy)
+    whole_proxy, whole = flatten(t.surface, centerline)
+    # The range: from the first end's farthest point to the last end's nearest, less 1 mm each.
+    first, last = open_end_abscissae(whole)
+    a, b = first.max() + 1.0, last.min() - 1.0
+    ft.check(field(trimmed, "TrimStart") == a and field(trimmed, "TrimEnd") == b,
+             "TrimStart %.3f and TrimEnd %.3f mm: the full circumference from %.3f to %.3f mm, less 1 mm"
+             % (field(trimmed, "TrimStart"), field(trimmed, "TrimEnd"), first.max(), last.min()))
+    # Whole triangles inside [a, b], the points they use in order, every array with them.
+    P, T, s = ft.points(whole), ft.triangles(whole, "whole sheet"), ft.point_array(whole, "ArcLength")
+    keep = ((s[T] >= a) & (s[T] <= b)).all(axis=1)
+    used = np.unique(T[keep])
+    renumber = np.full(len(P), -1)
+    renumber[used] = np.arange(len(used))
+    ft.check(np.array_equal(ft.points(trimmed), P[used])
+             and np.array_equal(ft.triangles(trimmed, "trimmed sheet"), renumber[T[keep]]),
+             "the trimmed sheet is the %d of %d triangles with their corners in the range and their %d points"
+             % (keep.sum(), len(T), len(used)))
+    for kind, rows in (("GetPointData", used), ("GetCellData", np.flatnonzero(keep))):
+        source, kept = getattr(whole, kind)(), getattr(trimmed, kind)()
+        for i in range(source.GetNumberOfArrays()):
+            name = source.GetArrayName(i)
+            ft.check(kept.GetArray(name) is not None and kept.GetArray(name).GetDataType() == source.GetArray(i).GetDataType()
+                     and np.array_equal(vtk_to_numpy(kept.GetArray(name)), vtk_to_numpy(source.GetArray(i))[rows]),
+                     "%s %s kept with its type and values" % (kind[3:], name))
+    threshold = simple.Threshold(Input=whole_proxy, Scalars=["POINTS", "ArcLength"], LowerThreshold=a,
+                                 UpperThreshold=b, ThresholdMethod="Between", AllScalars=1)
+    check_same_sheet(ft.fetch(simple.ExtractSurface(Input=threshold)), trimmed,
+                     "Trim Ends vs Threshold (All Scalars) + Extract Surface")
+    # The ends were ragged (the colon leaves the volume obliquely); now they are straight.
+    new_first, new_last = open_end_abscissae(trimmed)
+    ft.check(min(np.ptp(first), np.ptp(last)) > 3.0 and max(np.ptp(new_first), np.ptp(new_last)) < 1.5,
+             "the ends' x spread %.2f and %.2f mm before the trim, %.2f and %.2f mm after"
+             % (np.ptp(first), np.ptp(last), np.ptp(new_first), np.ptp(new_last)))
+    wider = ft.fetch(simple.ColonFlatten(Input=t.surface, Centerline=centerline, TrimMargin=3.0))
+    ft.check(field(wider, "TrimStart") == first.max() + 3.0 and field(wider, "TrimEnd") == last.min() - 3.0
+             and wider.GetNumberOfCells() < trimmed.GetNumberOfCells(),
+             "Trim Margin 3 mm: the range shrinks by 2 mm at each end (%d triangles)" % wider.GetNumberOfCells())
+    # Errors: too little colon left; triangles longer than the range (a cylinder of two rings).
+    cylinder = simple.Clean(Input=simple.Triangulate(Input=simple.Cylinder(Resolution=96, Height=60.0, Radius=10.0,
+                                                                           Capping=0)))
+    for bad, fragment in ((simple.ColonFlatten(Input=t.surface, Centerline=centerline, TrimMargin=44.0),
+                           "less than 10 mm of the colon has its full circumference"),
+                          (simple.ColonFlatten(Input=cylinder, Centerline=cylinder_axis()),
+                           "no triangle of the sheet lies wholly")):
+        text = ft.expect_error(bad, fragment)
+        ft.check("turn Trim Ends off" in text, "the error names the fix: turn Trim Ends off")
+
+
+@ft.section
+def plain_chain_gives_the_main_jobs_sheet():
+    """The plugin's filters chained by hand in their defaults (Colon CT Phantom, Test preset >
+    Colon Lumen Surface > Colon Centerline > Colon Flatten > Quasistatic Stretch > Fold Metrics)
+    give the main job's sheet and metrics."""
+    from foldremoval_job import options, pipeline
+    job = pipeline.run(options.parse_args(["--plugin", os.environ["FOLDREMOVAL_PLUGIN"]]))
+    ct = ft.colon_ct_phantom(Preset="Test (small)")
+    lumen = simple.ColonLumenSurface(Input=ct)
+    centerline = simple.ColonCenterline(Input=ct)
+    flat = simple.ColonFlatten(Input=lumen, Centerline=centerline)
+    mine, theirs = ft.fetch(flat), ft.fetch(job["sheet"])
+    s_mine, s_theirs = ft.point_array(mine, "ArcLength"), ft.point_array(theirs, "ArcLength")
+    ft.check(mine.GetNumberOfPoints() == theirs.GetNumberOfPoints() and mine.GetNumberOfCells() == theirs.GetNumberOfCells()
+             and (s_mine.min(), s_mine.max()) == (s_theirs.min(), s_theirs.max()),
+             "the plain chain's sheet has the job's %d points, %d triangles and ArcLength %.3f .. %.3f mm"
+             % (mine.GetNumberOfPoints(), mine.GetNumberOfCells(), s_mine.min(), s_mine.max()))
+    difference = np.abs(ft.points(mine) - ft.points(theirs)).max()
+    ft.check(difference <= 1e-9, "the same point coordinates (largest difference %.1e mm)" % difference)
+    stretch = simple.QuasistaticStretch(Input=flat)
+    metrics = simple.FoldMetrics(Input=stretch, Reference=flat)
+    metrics.UpdatePipeline(max(stretch.TimestepValues))
+    mine, theirs = ft.table_columns(metrics, 1), ft.table_columns(job["metrics"], 1)
+    change = mine["HeightChange_percent"]
+    ft.check(sorted(mine) == sorted(theirs) and all(np.array_equal(mine[c], theirs[c]) for c in mine),
+             "the plain chain's Fold Metrics table is the job's (%d rows; height changes %s %%)"
+             % (len(change), np.round(change, 1).tolist()))
 
 
 ft.run_sections()

@@ -200,7 +200,16 @@ void KeepSubset(const SheetSubset& subset, FlattenResult& result)
 SheetTrimRange TrimSheetEnds(FlattenResult& result, const SheetTrimOptions& options)
 {
   const SheetTrimRange range = FullCircumferenceRange(result.Sheet, options);
-  KeepSubset(TrianglesWithin(result.Sheet, range), result);
+  const SheetSubset subset = TrianglesWithin(result.Sheet, range);
+  if (subset.Triangles.empty())
+  {
+    std::ostringstream msg;
+    msg << "Colon flatten: no triangle of the sheet lies wholly between x = " << range.Start
+        << " and " << range.End << " mm, the range with the full circumference (the surface's "
+        << "triangles are longer than it); refine the surface or turn Trim Ends off.";
+    throw std::invalid_argument(msg.str());
+  }
+  KeepSubset(subset, result);
   return range;
 }
 

@@ -21,8 +21,9 @@
  * This reproduces ParaView's Threshold on the ArcLength point array (All Scalars on) followed
  * by Extract Surface, with the range found from the Feature Edges of the sheet.
  *
- * @warning Bad sheets throw std::invalid_argument naming the fix: no open end, only one, or
- * less than MinimumLength between them (after the margins).
+ * @warning Bad sheets throw std::invalid_argument naming the fix: no open end, only one,
+ * less than MinimumLength between them (after the margins), or (TrimSheetEnds) no triangle
+ * wholly within the range.
  *
  * @sa Flatten.h, Documentation/Design/Flatten.md
  */

@@ -1,4 +1,5 @@
 #include "Flatten.h"
+#include "FlattenTrim.h"
 
 #include <gtest/gtest.h>
 
@@ -840,4 +841,216 @@ TEST(Flatten, ProgressCanAbort)
   const FlattenResult aborted = FlattenTube(tube.Mesh, ToCenterline(tube.Curve), options);
   EXPECT_TRUE(aborted.Aborted);
   EXPECT_EQ(aborted.Sheet.NumberOfPoints(), 0);
+}
+
+namespace
+{
+
+/// A straight tube of radius 10 mm, rings 0.5 mm apart from z = 0 to 60 mm, 96 vertices
+/// around, with ragged ends: the column at angle theta starts at ring round(4 + 4 sin theta)
+/// and ends round(3 - 3 cos theta) rings before the last, so the full circumference is
+/// present from z = 4 mm (theta = pi / 2) to z = 57 mm (theta = pi).
+struct RaggedTube
+{
+  static constexpr double Radius = 10.0, Length = 60.0, Step = 0.5;
+  static constexpr double FullFrom = 4.0, FullTo = 57.0;
+  static constexpr int Around = 96;
+  SampledCurve Curve;
+  TriangleMesh Mesh;
+
+  RaggedTube()
+  {
+    Curve = StraightCurve(Length, Step);
+    const int rings = static_cast<int>(Curve.Points.size());
+    const TriangleMesh full =
+      TubeMesh(Curve, UniformAngles(Around), [](int, double) { return Radius; });
+    const auto first = [](int j)
+    { return static_cast<int>(std::lround(4.0 + 4.0 * std::sin(2 * M_PI * j / Around))); };
+    const auto last = [&](int j) {
+      return rings - 1 - static_cast<int>(std::lround(3.0 - 3.0 * std::cos(2 * M_PI * j / Around)));
+    };
+    // TubeMesh makes the two triangles of quad (ring i, column j) at rows 2 (i Around + j).
+    std::vector<std::array<int, 3>> kept;
+    std::vector<int> newIndex(full.NumberOfPoints(), -1);
+    for (int i = 0; i + 1 < rings; ++i)
+    {
+      for (int j = 0; j < Around; ++j)
+      {
+        const int j1 = (j + 1) % Around;
+        if (i < std::max(first(j), first(j1)) || i + 1 > std::min(last(j), last(j1)))
+        {
+          continue;
+        }
+        for (int k = 0; k < 2; ++k)
+        {
+          const Eigen::Index t = 2 * (i * Around + j) + k;
+          kept.push_back({ { full.Triangles(t, 0), full.Triangles(t, 1), full.Triangles(t, 2) } });
+          for (int c = 0; c < 3; ++c)
+          {
+            newIndex[full.Triangles(t, c)] = 0;
+          }
+        }
+      }
+    }
+    int n = 0;
+    for (int& index : newIndex)
+    {
+      index = index == 0 ? n++ : -1;
+    }
+    Mesh.Points.resize(n, 3);
+    for (Eigen::Index v = 0; v < full.NumberOfPoints(); ++v)
+    {
+      if (newIndex[v] >= 0)
+      {
+        Mesh.Points.row(newIndex[v]) = full.Points.row(v);
+      }
+    }
+    Mesh.Triangles.resize(static_cast<Eigen::Index>(kept.size()), 3);
+    for (std::size_t t = 0; t < kept.size(); ++t)
+    {
+      Mesh.Triangles.row(static_cast<Eigen::Index>(t)) << newIndex[kept[t][0]],
+        newIndex[kept[t][1]], newIndex[kept[t][2]];
+    }
+  }
+};
+
+/// A flat sheet in (x, y): nx columns 1 mm apart, ny rows across a width of 20 mm.
+TriangleMesh FlatSheet(int nx, int ny)
+{
+  TriangleMesh sheet;
+  sheet.Points.resize(nx * ny, 3);
+  for (int j = 0; j < ny; ++j)
+  {
+    for (int i = 0; i < nx; ++i)
+    {
+      sheet.Points.row(j * nx + i) << i, 20.0 * j / (ny - 1), 0.0;
+    }
+  }
+  sheet.Triangles.resize(2 * (nx - 1) * (ny - 1), 3);
+  int t = 0;
+  for (int j = 0; j + 1 < ny; ++j)
+  {
+    for (int i = 0; i + 1 < nx; ++i)
+    {
+      const int a = j * nx + i;
+      sheet.Triangles.row(t++) << a, a + 1, a + nx + 1;
+      sheet.Triangles.row(t++) << a, a + nx + 1, a + nx;
+    }
+  }
+  return sheet;
+}
+
+} // namespace
+
+TEST(FlattenTrim, RaggedTubeKeepsTheFullCircumference)
+{
+  const RaggedTube tube;
+  const FlattenResult whole = FlattenTube(tube.Mesh, ToCenterline(tube.Curve));
+  ASSERT_FALSE(whole.Aborted);
+  SheetTrimOptions options;
+  options.Margin = 1.25; // the range's ends fall between rings
+  const SheetTrimRange range = FullCircumferenceRange(whole.Sheet, options);
+  EXPECT_NEAR(range.Start, RaggedTube::FullFrom + 1.25, 1e-9);
+  EXPECT_NEAR(range.End, RaggedTube::FullTo - 1.25, 1e-9);
+
+  // Which triangles: those with every corner in the range; the points they use, in order.
+  const SheetSubset subset = TrianglesWithin(whole.Sheet, range);
+  const auto inside = [&](int v)
+  { return whole.Sheet.Points(v, 0) >= range.Start && whole.Sheet.Points(v, 0) <= range.End; };
+  std::size_t next = 0;
+  for (Eigen::Index t = 0; t < whole.Sheet.NumberOfTriangles(); ++t)
+  {
+    const bool kept = next < subset.Triangles.size() && subset.Triangles[next] == t;
+    next += kept ? 1 : 0;
+    const int a = whole.Sheet.Triangles(t, 0), b = whole.Sheet.Triangles(t, 1),
+              c = whole.Sheet.Triangles(t, 2);
+    EXPECT_EQ(kept, inside(a) && inside(b) && inside(c)) << "triangle " << t;
+  }
+  EXPECT_EQ(next, subset.Triangles.size());
+  EXPECT_TRUE(std::is_sorted(subset.Points.begin(), subset.Points.end()));
+
+  // Rings 11 to 111 (z = 5.5 to 55.5 mm) stay: 100 bands of 2 x 96 triangles, 101 rings of
+  // 96 points plus each ring's copy on the cut.
+  FlattenResult trimmed = whole;
+  const SheetTrimRange kept = TrimSheetEnds(trimmed, options);
+  EXPECT_EQ(kept.Start, range.Start);
+  EXPECT_EQ(kept.End, range.End);
+  EXPECT_EQ(trimmed.Sheet.NumberOfTriangles(), 100 * 2 * RaggedTube::Around);
+  EXPECT_EQ(trimmed.Sheet.NumberOfPoints(), 101 * (RaggedTube::Around + 1));
+  EXPECT_LT(trimmed.Sheet.NumberOfTriangles(), whole.Sheet.NumberOfTriangles());
+
+  // Re-indexed: every point keeps its own values, every triangle its corners and flags.
+  const Eigen::Index np = trimmed.Sheet.NumberOfPoints();
+  ASSERT_EQ(trimmed.ArcLength.size(), static_cast<std::size_t>(np));
+  ASSERT_EQ(trimmed.Sources.size(), static_cast<std::size_t>(np));
+  ASSERT_EQ(trimmed.OriginalCoordinates.rows(), np);
+  ASSERT_EQ(
+    trimmed.TriangleFlags.size(), static_cast<std::size_t>(trimmed.Sheet.NumberOfTriangles()));
+  for (Eigen::Index v = 0; v < np; ++v)
+  {
+    const int old = subset.Points[v];
+    EXPECT_EQ(trimmed.Sheet.Points.row(v), whole.Sheet.Points.row(old));
+    EXPECT_EQ(trimmed.ArcLength[v], whole.ArcLength[old]);
+    EXPECT_EQ(trimmed.Angle[v], whole.Angle[old]);
+    EXPECT_EQ(trimmed.Radius[v], whole.Radius[old]);
+    EXPECT_EQ(trimmed.AxialStretch[v], whole.AxialStretch[old]);
+    EXPECT_EQ(trimmed.CircumferentialStretch[v], whole.CircumferentialStretch[old]);
+    EXPECT_EQ(trimmed.OriginalCoordinates.row(v), whole.OriginalCoordinates.row(old));
+    EXPECT_EQ(trimmed.Sources[v].A, whole.Sources[old].A);
+    EXPECT_NEAR(trimmed.Sheet.Points(v, 0), trimmed.OriginalCoordinates(v, 2), 1e-9) << "x = z";
+  }
+  for (Eigen::Index t = 0; t < trimmed.Sheet.NumberOfTriangles(); ++t)
+  {
+    const Eigen::Index old = subset.Triangles[t];
+    for (int c = 0; c < 3; ++c)
+    {
+      EXPECT_EQ(subset.Points[trimmed.Sheet.Triangles(t, c)], whole.Sheet.Triangles(old, c));
+    }
+    EXPECT_EQ(trimmed.TriangleFlags[t], whole.TriangleFlags[old]);
+  }
+  EXPECT_TRUE(ValidateTriangleMesh(trimmed.Sheet).Ok);
+
+  // The ends are straight now: trimming again without a margin keeps the outer rings.
+  SheetTrimOptions none;
+  none.Margin = 0.0;
+  const SheetTrimRange again = FullCircumferenceRange(trimmed.Sheet, none);
+  EXPECT_NEAR(again.Start, 5.5, 1e-9);
+  EXPECT_NEAR(again.End, 55.5, 1e-9);
+}
+
+TEST(FlattenTrim, BadSheetsGiveClearErrors)
+{
+  const RaggedTube tube;
+  const FlattenResult whole = FlattenTube(tube.Mesh, ToCenterline(tube.Curve));
+  SheetTrimOptions options;
+  options.Margin = 25.0; // 4 + 25 to 57 - 25 mm: 3 mm
+  ExpectErrorMentioning(
+    [&] { FullCircumferenceRange(whole.Sheet, options); }, "less than 10 mm of the colon");
+  ExpectErrorMentioning(
+    [&] { FullCircumferenceRange(whole.Sheet, options); }, "turn Trim Ends off");
+  options.Margin = -1.0;
+  ExpectErrorMentioning([&] { FullCircumferenceRange(whole.Sheet, options); }, "Trim Margin");
+
+  // One row of triangles across the width: every boundary point is on a long edge.
+  ExpectErrorMentioning([] { FullCircumferenceRange(FlatSheet(31, 2)); }, "no open ends");
+  // The end at x = 30 mm closed off by a fan to the corner (40, 0): only x = 0 is open.
+  TriangleMesh oneEnd = FlatSheet(31, 5);
+  {
+    const int corner = static_cast<int>(oneEnd.NumberOfPoints());
+    const Eigen::Index nt = oneEnd.NumberOfTriangles();
+    oneEnd.Points.conservativeResize(corner + 1, 3);
+    oneEnd.Points.row(corner) << 40.0, 0.0, 0.0;
+    oneEnd.Triangles.conservativeResize(nt + 4, 3);
+    for (int j = 0; j < 4; ++j)
+    {
+      oneEnd.Triangles.row(nt + j) << j * 31 + 30, corner, (j + 1) * 31 + 30;
+    }
+  }
+  ExpectErrorMentioning([&] { FullCircumferenceRange(oneEnd); }, "only one open end");
+
+  // A tube of two rings 60 mm apart: the range is long enough but holds no whole triangle.
+  const SampledCurve coarse = StraightCurve(60.0, 60.0);
+  FlattenResult twoRings = FlattenTube(
+    TubeMesh(coarse, UniformAngles(96), [](int, double) { return 10.0; }), ToCenterline(coarse));
+  ExpectErrorMentioning([&] { TrimSheetEnds(twoRings); }, "no triangle of the sheet");
 }
