@@ -465,6 +465,304 @@ double Diameter(std::vector<Eigen::Vector2d> points)
   return std::sqrt(best);
 }
 
+/// The triangles around each vertex, compressed: those of v are
+/// Triangles[Offsets[v] .. Offsets[v + 1]).
+struct VertexTriangles
+{
+  std::vector<int> Offsets;
+  std::vector<int> Triangles;
+};
+
+VertexTriangles BuildVertexTriangles(const TriangleMesh& mesh)
+{
+  VertexTriangles incident;
+  incident.Offsets.assign(static_cast<size_t>(mesh.NumberOfPoints()) + 1, 0);
+  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
+  {
+    for (int e = 0; e < 3; ++e)
+    {
+      ++incident.Offsets[mesh.Triangles(t, e) + 1];
+    }
+  }
+  for (size_t v = 1; v < incident.Offsets.size(); ++v)
+  {
+    incident.Offsets[v] += incident.Offsets[v - 1];
+  }
+  std::vector<int> next(incident.Offsets.begin(), incident.Offsets.end() - 1);
+  incident.Triangles.resize(static_cast<size_t>(incident.Offsets.back()));
+  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
+  {
+    for (int e = 0; e < 3; ++e)
+    {
+      incident.Triangles[next[mesh.Triangles(t, e)]++] = static_cast<int>(t);
+    }
+  }
+  return incident;
+}
+
+/// The points of a feature with an edge to a point outside it or on the mesh boundary.
+std::vector<int> RimPoints(const VertexAdjacency& adjacency, const std::vector<char>& onBoundary,
+  const Eigen::VectorXi& ids, const FeatureGroup& feature)
+{
+  std::vector<int> rim;
+  for (const int p : feature.Points)
+  {
+    bool onRim = onBoundary[p] != 0;
+    for (int k = adjacency.Offsets[p]; k < adjacency.Offsets[p + 1] && !onRim; ++k)
+    {
+      onRim = ids[adjacency.Neighbours[k]] != feature.Id;
+    }
+    if (onRim)
+    {
+      rim.push_back(p);
+    }
+  }
+  return rim;
+}
+
+/// The least-squares plane of a polyp's rim, its normal towards the apex: the feature's point
+/// farthest from the plane, at Height above it. Valid is false for a rim of fewer than 3
+/// points or on a line.
+struct RimPlane
+{
+  bool Valid = false;
+  Eigen::Vector3d Centre = Eigen::Vector3d::Zero();
+  Eigen::Vector3d Normal = Eigen::Vector3d::UnitZ();
+  int Apex = -1;
+  double Height = 0.0;
+};
+
+RimPlane FitRimPlane(
+  const TriangleMesh& mesh, const std::vector<int>& rim, const FeatureGroup& feature)
+{
+  RimPlane plane;
+  if (rim.size() < 3)
+  {
+    return plane;
+  }
+  for (const int p : rim)
+  {
+    plane.Centre += mesh.Points.row(p).transpose();
+  }
+  plane.Centre /= static_cast<double>(rim.size());
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  for (const int p : rim)
+  {
+    const Eigen::Vector3d d = mesh.Points.row(p).transpose() - plane.Centre;
+    covariance += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> principal(covariance);
+  const Eigen::Vector3d spread = principal.eigenvalues();
+  if (!(spread[1] > 1e-10 * spread[2]))
+  {
+    return plane;
+  }
+  plane.Normal = principal.eigenvectors().col(0);
+  double farthest = 0.0;
+  for (const int p : feature.Points)
+  {
+    const double d = (mesh.Points.row(p).transpose() - plane.Centre).dot(plane.Normal);
+    if (plane.Apex < 0 || std::abs(d) > std::abs(farthest))
+    {
+      farthest = d;
+      plane.Apex = p;
+    }
+  }
+  if (farthest < 0.0)
+  {
+    plane.Normal = -plane.Normal;
+  }
+  plane.Height = std::abs(farthest);
+  plane.Valid = true;
+  return plane;
+}
+
+/// Extent of the feature's points along the stretch axis projected into the plane; NaN when
+/// the axis is (nearly) normal to it.
+double WidthInPlane(const TriangleMesh& mesh, const FeatureGroup& feature, const RimPlane& plane,
+  const Eigen::Vector3d& stretchAxis)
+{
+  const Eigen::Vector3d inPlane = stretchAxis - stretchAxis.dot(plane.Normal) * plane.Normal;
+  if (inPlane.norm() < 1e-3)
+  {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  const Eigen::Vector3d along = inPlane.normalized();
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const int p : feature.Points)
+  {
+    const double t = mesh.Points.row(p).dot(along.transpose());
+    lo = std::min(lo, t);
+    hi = std::max(hi, t);
+  }
+  return hi - lo;
+}
+
+/// 2 sqrt(mean squared in-plane distance of the rim points from their centroid).
+double RimMeanDiameter(const TriangleMesh& mesh, const std::vector<int>& rim, const RimPlane& plane)
+{
+  double sum = 0.0;
+  for (const int p : rim)
+  {
+    const Eigen::Vector3d d = mesh.Points.row(p).transpose() - plane.Centre;
+    sum += (d - d.dot(plane.Normal) * plane.Normal).squaredNorm();
+  }
+  return 2.0 * std::sqrt(sum / static_cast<double>(rim.size()));
+}
+
+/// Summed area of the triangles whose three points belong to the feature.
+double FeatureArea(const TriangleMesh& mesh, const VertexTriangles& incident,
+  const Eigen::VectorXi& ids, const FeatureGroup& feature)
+{
+  double area = 0.0;
+  for (const int p : feature.Points)
+  {
+    for (int k = incident.Offsets[p]; k < incident.Offsets[p + 1]; ++k)
+    {
+      const int t = incident.Triangles[k];
+      const int a = mesh.Triangles(t, 0), b = mesh.Triangles(t, 1), c = mesh.Triangles(t, 2);
+      // Each triangle once: from its lowest point.
+      if (p == std::min({ a, b, c }) && ids[a] == feature.Id && ids[b] == feature.Id &&
+        ids[c] == feature.Id)
+      {
+        area += TriangleArea(mesh, t);
+      }
+    }
+  }
+  return area;
+}
+
+/// Length of the straight path on triangle (a, b, c) unfolded into the plane, from a virtual
+/// source at distances da from a and db from b, across the edge ab, to c; infinity when that
+/// path misses the edge (then a path along an edge is shorter) or the distances do not fit
+/// the edge.
+double UnfoldedDistance(const Eigen::Vector3d& a, double da, const Eigen::Vector3d& b, double db,
+  const Eigen::Vector3d& c)
+{
+  const double infinity = std::numeric_limits<double>::infinity();
+  const Eigen::Vector3d ab = b - a, ac = c - a;
+  const double length = ab.norm();
+  if (!(length > 0.0))
+  {
+    return infinity;
+  }
+  const Eigen::Vector3d e = ab / length;
+  const double cx = ac.dot(e), cy = (ac - cx * e).norm();
+  const double sx = (da * da - db * db + length * length) / (2.0 * length);
+  const double sy2 = da * da - sx * sx;
+  if (!(sy2 >= 0.0) || !(cy > 0.0))
+  {
+    return infinity;
+  }
+  const double sy = -std::sqrt(sy2);
+  const double crossing = sx + (cx - sx) * (-sy / (cy - sy));
+  if (crossing < 0.0 || crossing > length)
+  {
+    return infinity;
+  }
+  return std::hypot(cx - sx, cy - sy);
+}
+
+/// Geodesic distances within one feature: Dijkstra along mesh edges, each distance also
+/// updated across the feature's triangles unfolded into the plane (as fast marching does), so
+/// that paths may cross triangles instead of zigzagging along edges. Scratch arrays are
+/// reused from feature to feature.
+class FeaturePaths
+{
+public:
+  explicit FeaturePaths(Eigen::Index n)
+    : Distance(static_cast<size_t>(n), 0.0)
+    , Stamp(static_cast<size_t>(n), -1)
+    , Done(static_cast<size_t>(n), -1)
+  {
+  }
+
+  /// Twice the mean distance from source to the targets it reaches; NaN when it reaches none.
+  double MeanDiameterAcross(const TriangleMesh& mesh, const VertexAdjacency& adjacency,
+    const VertexTriangles& incident, const Eigen::VectorXi& ids, int id, int source,
+    const std::vector<int>& targets)
+  {
+    this->Run(mesh, adjacency, incident, ids, id, source);
+    double sum = 0.0;
+    size_t reached = 0;
+    for (const int p : targets)
+    {
+      if (this->Stamp[p] == this->Visit)
+      {
+        sum += this->Distance[p];
+        ++reached;
+      }
+    }
+    return reached > 0 ? 2.0 * sum / static_cast<double>(reached)
+                       : std::numeric_limits<double>::quiet_NaN();
+  }
+
+private:
+  using Entry = std::pair<double, int>;
+  using Queue = std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>>;
+
+  void Offer(int v, double distance, Queue& queue)
+  {
+    if (this->Done[v] == this->Visit || !std::isfinite(distance))
+    {
+      return;
+    }
+    if (this->Stamp[v] != this->Visit || distance < this->Distance[v])
+    {
+      this->Stamp[v] = this->Visit;
+      this->Distance[v] = distance;
+      queue.emplace(distance, v);
+    }
+  }
+
+  void Run(const TriangleMesh& mesh, const VertexAdjacency& adjacency,
+    const VertexTriangles& incident, const Eigen::VectorXi& ids, int id, int source)
+  {
+    ++this->Visit;
+    Queue queue;
+    this->Offer(source, 0.0, queue);
+    auto point = [&](int v) -> Eigen::Vector3d { return mesh.Points.row(v).transpose(); };
+    while (!queue.empty())
+    {
+      const auto [distance, a] = queue.top();
+      queue.pop();
+      if (this->Done[a] == this->Visit || distance > this->Distance[a])
+      {
+        continue;
+      }
+      this->Done[a] = this->Visit;
+      for (int k = adjacency.Offsets[a]; k < adjacency.Offsets[a + 1]; ++k)
+      {
+        const int b = adjacency.Neighbours[k];
+        if (ids[b] == id)
+        {
+          this->Offer(b, distance + (point(b) - point(a)).norm(), queue);
+        }
+      }
+      for (int k = incident.Offsets[a]; k < incident.Offsets[a + 1]; ++k)
+      {
+        const auto corner = mesh.Triangles.row(incident.Triangles[k]);
+        const int at = corner[0] == a ? 0 : corner[1] == a ? 1 : 2;
+        for (int turn = 1; turn < 3; ++turn)
+        {
+          // Across the edge from a to the reached corner b, to the triangle's third corner c.
+          const int b = corner[(at + turn) % 3], c = corner[(at + 3 - turn) % 3];
+          if (ids[b] == id && ids[c] == id && this->Done[b] == this->Visit)
+          {
+            this->Offer(c,
+              UnfoldedDistance(point(a), distance, point(b), this->Distance[b], point(c)), queue);
+          }
+        }
+      }
+    }
+  }
+
+  std::vector<double> Distance;
+  std::vector<int> Stamp;
+  std::vector<int> Done;
+  int Visit = 0;
+};
+
 /// Everything one surface needs to measure its features.
 struct SurfaceMeasurer
 {
@@ -485,6 +783,8 @@ struct SurfaceMeasurer
   int HopRadius = 1;
   std::vector<int> HopStamp;
   int HopVisit = 0;
+  VertexTriangles Incident;
+  FeaturePaths Paths;
 
   SurfaceMeasurer(const TriangleMesh& mesh, const SurfaceCurvatureResult& curvature,
     const FeatureMetricsOptions& options, const Eigen::VectorXi& ids, const Eigen::VectorXi& types,
@@ -502,6 +802,8 @@ struct SurfaceMeasurer
     , OnBoundary(BoundaryVertices(mesh, this->Adjacency))
     , HopRadius(RadiusInHops(mesh, this->Adjacency, options.Curvature.Radius))
     , HopStamp(static_cast<size_t>(mesh.NumberOfPoints()), -1)
+    , Incident(BuildVertexTriangles(mesh))
+    , Paths(mesh.NumberOfPoints())
   {
   }
 
@@ -612,8 +914,31 @@ struct SurfaceMeasurer
     shape.Base = base.Fit;
     const double side = this->MeasureExtent(feature, base, pointHeight, shape);
     this->MeasureMaximumCurvature(feature, side, interior, shape);
+    if (feature.Type == static_cast<int>(FeatureKind::Polyp))
+    {
+      this->MeasureIntrinsic(feature, shape);
+    }
     return shape;
   } // Measure
+
+  /// A polyp's measures on itself, without the base: in its rim plane, its geodesic diameter
+  /// across the apex and its surface area (see the header).
+  void MeasureIntrinsic(const FeatureGroup& feature, FeatureShape& shape)
+  {
+    const std::vector<int> rim = RimPoints(this->Adjacency, this->OnBoundary, this->Ids, feature);
+    shape.NumberOfRimPoints = static_cast<Eigen::Index>(rim.size());
+    shape.SurfaceArea = FeatureArea(this->Mesh, this->Incident, this->Ids, feature);
+    const RimPlane plane = FitRimPlane(this->Mesh, rim, feature);
+    if (!plane.Valid)
+    {
+      return;
+    }
+    shape.RimPlaneWidth = WidthInPlane(this->Mesh, feature, plane, this->StretchAxis);
+    shape.RimDiameter = RimMeanDiameter(this->Mesh, rim, plane);
+    shape.RimPlaneHeight = plane.Height;
+    shape.GeodesicDiameter = this->Paths.MeanDiameterAcross(
+      this->Mesh, this->Adjacency, this->Incident, this->Ids, feature.Id, plane.Apex, rim);
+  } // MeasureIntrinsic
 
   /// Height, widths along and across the axis and diameter of the feature's points over base.
   /// Heights count positive towards the bulge side, where the farthest point lies, which is
@@ -1031,6 +1356,11 @@ FeatureShape PercentChanges(const FeatureShape& before, const FeatureShape& afte
   change.WidthAlongAxis = PercentChange(before.WidthAlongAxis, after.WidthAlongAxis);
   change.WidthAcrossAxis = PercentChange(before.WidthAcrossAxis, after.WidthAcrossAxis);
   change.Diameter = PercentChange(before.Diameter, after.Diameter);
+  change.RimPlaneWidth = PercentChange(before.RimPlaneWidth, after.RimPlaneWidth);
+  change.RimDiameter = PercentChange(before.RimDiameter, after.RimDiameter);
+  change.RimPlaneHeight = PercentChange(before.RimPlaneHeight, after.RimPlaneHeight);
+  change.GeodesicDiameter = PercentChange(before.GeodesicDiameter, after.GeodesicDiameter);
+  change.SurfaceArea = PercentChange(before.SurfaceArea, after.SurfaceArea);
   return change;
 }
 

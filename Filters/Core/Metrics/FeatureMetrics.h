@@ -51,6 +51,27 @@
  *   base plane (for a polyp its base diameter; for a fold its length).
  * - Change percent: 100 (after - before) / |before|; NaN when before is exactly 0 (undefined).
  *
+ * Intrinsic measures, of polyps only (NaN for folds and untyped features): taken on the polyp
+ * itself, without the base surface, so a base that tilts as a fold unrolls under a polyp on
+ * its side does not change them, and a rigid motion of the polyp leaves them unchanged.
+ * - Rim: the polyp's points that have an edge to a point outside the polyp or lie on the mesh
+ *   boundary. Rim plane: the least-squares plane of the rim points (through their centroid,
+ *   normal their principal axis of least spread), the normal oriented towards the polyp's
+ *   point farthest from the plane (the apex). Undefined (the rim-plane measures and the
+ *   geodesic diameter NaN) when the rim has fewer than 3 points or lies on a line.
+ * - RimPlaneWidth (mm): extent of the polyp's points along the stretch axis projected into
+ *   the rim plane (NaN when the axis is within 0.06 degrees of the rim plane's normal).
+ * - RimDiameter (mm): the rim's mean diameter, 2 sqrt(mean squared distance of the rim points
+ *   from their centroid, within the plane); 2r for a circular rim of radius r.
+ * - RimPlaneHeight (mm): the apex's distance from the rim plane.
+ * - GeodesicDiameter (mm): the mean geodesic diameter across the apex, twice the mean over
+ *   the rim points of the geodesic distance from the apex to the rim point over the polyp's
+ *   own edges and triangles (rim points the apex cannot reach are left out); pi r for a
+ *   hemisphere of radius r. Distances: Dijkstra along edges, each also updated across the
+ *   triangles unfolded into the plane (as fast marching does), so that paths cross triangles
+ *   instead of zigzagging along edges, which made them 4 % longer.
+ * - SurfaceArea (mm^2): the summed area of the triangles whose three points are the polyp's.
+ *
  * @sa Documentation/Design/Metrics.md (why the base surfaces and interior points are chosen as
  * they are, and the measures' accuracy).
  */
@@ -60,6 +81,7 @@
 #include "SurfaceCurvature.h"
 #include "TriangleMesh.h"
 
+#include <limits>
 #include <vector>
 
 namespace foldremoval
@@ -109,6 +131,13 @@ struct FeatureShape
   Eigen::Index NumberOfCurvaturePoints = 0; ///< points the maximum curvature was taken over
   BaseFit Base = BaseFit::Plane;            ///< the base surface used (see the file comment)
   bool CurvatureFromInterior = true;
+  // Polyps only, NaN otherwise (see the file comment).
+  double RimPlaneWidth = std::numeric_limits<double>::quiet_NaN();    ///< mm
+  double RimDiameter = std::numeric_limits<double>::quiet_NaN();      ///< mm
+  double RimPlaneHeight = std::numeric_limits<double>::quiet_NaN();   ///< mm
+  double GeodesicDiameter = std::numeric_limits<double>::quiet_NaN(); ///< mm
+  double SurfaceArea = std::numeric_limits<double>::quiet_NaN();      ///< mm^2
+  Eigen::Index NumberOfRimPoints = 0;
 };
 
 struct FeatureMeasurement
@@ -119,7 +148,7 @@ struct FeatureMeasurement
   FeatureShape After;
   bool HasReference = false;
   FeatureShape Before;        ///< when HasReference
-  FeatureShape ChangePercent; ///< when HasReference; only the five measures are set
+  FeatureShape ChangePercent; ///< when HasReference; only the ten measures are set
 };
 
 struct FeatureMetricsResult
@@ -133,8 +162,9 @@ struct FeatureMetricsResult
 /// 100 (after - before) / |before|; NaN when before == 0.
 double PercentChange(double before, double after);
 
-/// The change in percent (PercentChange) of each of the five measures (height, maximum
-/// curvature, the two widths, diameter) from before to after.
+/// The change in percent (PercentChange) of each of the ten measures (height, maximum
+/// curvature, the two widths, diameter, and the polyps' rim-plane width, rim diameter,
+/// rim-plane height, geodesic diameter and surface area) from before to after.
 FeatureShape PercentChanges(const FeatureShape& before, const FeatureShape& after);
 
 /**

@@ -4,11 +4,13 @@
 #include "CurvatureTestMeshes.h"
 #include "TestHelpers.h"
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -90,6 +92,130 @@ double WorstShapeDifference(const FeatureShape& a, const FeatureShape& b)
     RelativeDifference(a.Diameter, b.Diameter) });
 }
 
+/// The polyps' intrinsic measures (FeatureShape), with a name each.
+struct IntrinsicMeasure
+{
+  const char* Name;
+  double FeatureShape::*Value;
+};
+const IntrinsicMeasure IntrinsicMeasures[] = { { "rim-plane width", &FeatureShape::RimPlaneWidth },
+  { "rim diameter", &FeatureShape::RimDiameter },
+  { "rim-plane height", &FeatureShape::RimPlaneHeight },
+  { "geodesic diameter", &FeatureShape::GeodesicDiameter },
+  { "surface area", &FeatureShape::SurfaceArea } };
+
+/// Largest relative difference of an intrinsic measure; 0 where both are NaN (folds), 1 where
+/// only one is.
+double WorstIntrinsicDifference(const FeatureShape& a, const FeatureShape& b)
+{
+  double worst = 0.0;
+  for (const IntrinsicMeasure& m : IntrinsicMeasures)
+  {
+    const double x = a.*m.Value, y = b.*m.Value;
+    if (std::isnan(x) != std::isnan(y))
+    {
+      return 1.0;
+    }
+    if (!std::isnan(x))
+    {
+      worst = std::max(worst, x == y ? 0.0 : RelativeDifference(x, y));
+    }
+  }
+  return worst;
+}
+
+/// The hemispherical polyp with the wall around it tilted, the polyp's own points where they
+/// are: z = slope x (1 - exp(-(rho - r) / 1 mm)) on the wall (rho the distance from the polyp's
+/// axis), so the wall leaves the rim as a plane of that slope within a few mm.
+Labelled PolypOnTiltedBase(double slope)
+{
+  Labelled s = PolypDisc();
+  for (Eigen::Index i = 0; i < s.Mesh.NumberOfPoints(); ++i)
+  {
+    if (s.Ids[i] == 0)
+    {
+      const double x = s.Mesh.Points(i, 0), rho = std::hypot(x, s.Mesh.Points(i, 1));
+      s.Mesh.Points(i, 2) = slope * x * (1.0 - std::exp(-(rho - PolypRadius)));
+    }
+  }
+  return s;
+}
+
+/// The intrinsic measures of a phantom polyp's exact surface, the part of its sphere above the
+/// wall: the rim (sphere meets wall) by bisection along 3600 meridians, uniform in azimuth
+/// about z as the phantom's rim vertices are, and the cap integrated over them.
+FeatureShape ExactPolypMeasures(const FoldPhantomSpec& spec, const PolypSpec& polyp)
+{
+  const double r = polyp.Radius;
+  const Eigen::Vector3d centre(
+    polyp.CenterX, polyp.CenterY, FoldPhantomHeight(spec, polyp.CenterX, polyp.CenterY));
+  auto onSphere = [&](double theta, double phi)
+  {
+    return Eigen::Vector3d(centre +
+      r *
+        Eigen::Vector3d(
+          std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)));
+  };
+  auto aboveWall = [&](const Eigen::Vector3d& p)
+  { return p.z() > FoldPhantomHeight(spec, p.x(), p.y()); };
+  const int meridians = 3600;
+  std::vector<double> rimTheta(meridians);
+  std::vector<Eigen::Vector3d> rim(meridians);
+  for (int m = 0; m < meridians; ++m)
+  {
+    const double phi = 2.0 * Pi * m / meridians;
+    double lo = 0.0, hi = Pi; // the apex is above the wall, the sphere's bottom below
+    for (int k = 0; k < 60; ++k)
+    {
+      const double mid = 0.5 * (lo + hi);
+      (aboveWall(onSphere(mid, phi)) ? lo : hi) = mid;
+    }
+    rimTheta[m] = lo;
+    rim[m] = onSphere(lo, phi);
+  }
+  Eigen::Vector3d rimCentre = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : rim)
+  {
+    rimCentre += p / meridians;
+  }
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& p : rim)
+  {
+    covariance += (p - rimCentre) * (p - rimCentre).transpose();
+  }
+  Eigen::Vector3d normal =
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(covariance).eigenvectors().col(0);
+  normal *= normal.z() < 0.0 ? -1.0 : 1.0;
+  FeatureShape exact;
+  exact.RimPlaneHeight = r + (centre - rimCentre).dot(normal);
+  double squared = 0.0, angles = 0.0, area = 0.0;
+  for (int m = 0; m < meridians; ++m)
+  {
+    const Eigen::Vector3d d = rim[m] - rimCentre;
+    squared += (d - d.dot(normal) * normal).squaredNorm() / meridians;
+    angles += std::acos(std::clamp((rim[m] - centre).dot(normal) / r, -1.0, 1.0)) / meridians;
+    area += r * r * (1.0 - std::cos(rimTheta[m])) * 2.0 * Pi / meridians;
+  }
+  exact.RimDiameter = 2.0 * std::sqrt(squared);
+  exact.GeodesicDiameter = 2.0 * r * angles;
+  exact.SurfaceArea = area;
+  // Width: the cap's extent along the x axis projected into the rim plane, over the cap's
+  // points on 400 polar steps of each meridian.
+  const Eigen::Vector3d along = (Eigen::Vector3d::UnitX() - normal.x() * normal).normalized();
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (int m = 0; m < meridians; ++m)
+  {
+    for (int k = 0; k <= 400; ++k)
+    {
+      const double t = onSphere(rimTheta[m] * k / 400.0, 2.0 * Pi * m / meridians).dot(along);
+      lo = std::min(lo, t);
+      hi = std::max(hi, t);
+    }
+  }
+  exact.RimPlaneWidth = hi - lo;
+  return exact;
+}
+
 FoldPhantom Phantom(const FoldPhantomSpec& spec, Labelled& labelled)
 {
   FoldPhantom p = GenerateFoldPhantom(spec);
@@ -152,6 +278,88 @@ TEST(FeatureMetrics, HemisphericalPolypDiameterHeightAndCurvature)
   EXPECT_NEAR(r.PointHeight[0], PolypRadius, 1e-9) << "the apex";
 }
 
+TEST(FeatureMetrics, HemisphericalPolypIntrinsicMeasures)
+{
+  const Labelled disc = PolypDisc();
+  const FeatureShape polyp = Measure(disc, Options(1.0)).Features[0].After;
+  const double r = PolypRadius;
+  Report("hemisphere: rim-plane width error, mm (spacing 0.2)", polyp.RimPlaneWidth - 2.0 * r);
+  Report("hemisphere: rim diameter error, mm", polyp.RimDiameter - 2.0 * r);
+  Report("hemisphere: rim-plane height error, mm", polyp.RimPlaneHeight - r);
+  Report("hemisphere: geodesic diameter / (pi r) - 1", polyp.GeodesicDiameter / (Pi * r) - 1.0);
+  Report("hemisphere: surface area / (2 pi r^2) - 1", polyp.SurfaceArea / (2.0 * Pi * r * r) - 1.0);
+  Report("hemisphere: rim points", static_cast<double>(polyp.NumberOfRimPoints));
+  // The rim is the sphere's last ring, at rho = r in the plane z = 0.
+  EXPECT_EQ(
+    polyp.NumberOfRimPoints, static_cast<Eigen::Index>(std::lround(2.0 * Pi * r / PolypSpacing)));
+  EXPECT_NEAR(polyp.RimPlaneWidth, 2.0 * r, PolypSpacing);
+  EXPECT_NEAR(polyp.RimDiameter, 2.0 * r, 1e-9);
+  EXPECT_NEAR(polyp.RimPlaneHeight, r, 1e-9);
+  EXPECT_NEAR(polyp.GeodesicDiameter, Pi * r, 0.005 * Pi * r);
+  EXPECT_NEAR(polyp.SurfaceArea, 2.0 * Pi * r * r, 0.005 * 2.0 * Pi * r * r);
+  EXPECT_LT(polyp.SurfaceArea, 2.0 * Pi * r * r) << "an inscribed polyhedron";
+
+  // Folds have none of them.
+  const FeatureShape fold = Measure(LabelledFoldSheet(), Options(1.5)).Features[0].After;
+  for (const IntrinsicMeasure& m : IntrinsicMeasures)
+  {
+    EXPECT_TRUE(std::isnan(fold.*m.Value)) << m.Name << " of a fold";
+  }
+  EXPECT_EQ(fold.NumberOfRimPoints, 0);
+}
+
+TEST(FeatureMetrics, PolypOnTiltedBaseKeepsItsRimPlaneMeasures)
+{
+  // The wall around the polyp tilted by atan(0.5) = 26.6 degrees a few mm from its rim, the
+  // polyp itself unchanged: its base (fitted to the wall around it) tilts, and the base-plane
+  // width and height change, while the measures on the polyp itself stay exactly the same.
+  const Labelled flat = PolypDisc();
+  const Labelled tilted = PolypOnTiltedBase(0.5);
+  const FeatureMeasurement m = Measure(tilted, Options(1.0), &flat.Mesh).Features[0];
+  Report("polyp on a tilted base: base-plane width-along change %", m.ChangePercent.WidthAlongAxis);
+  Report("polyp on a tilted base: base-plane height change %", m.ChangePercent.Height);
+  for (const IntrinsicMeasure& i : IntrinsicMeasures)
+  {
+    Report(
+      std::string("polyp on a tilted base: ") + i.Name + " change %", m.ChangePercent.*i.Value);
+    EXPECT_EQ(m.After.*i.Value, m.Before.*i.Value) << i.Name;
+    EXPECT_EQ(m.ChangePercent.*i.Value, 0.0) << i.Name;
+  }
+  EXPECT_LT(m.ChangePercent.WidthAlongAxis, -1.0);
+}
+
+TEST(FeatureMetrics, PaperPhantomPolypsIntrinsicMeasures)
+{
+  // The polyps on the flat wall, on the fold's crest (Fig. 2a) and on its side (Fig. 2d)
+  // against their exact surfaces: a sphere centred on the wall shows more than its upper half
+  // where the wall curves away from it, so the crest and side polyps stand higher than r above
+  // their rims.
+  for (const FoldPhantomSpec& spec : { PaperFig2aSpec(), PaperFig2dSpec() })
+  {
+    Labelled s;
+    const FoldPhantom phantom = Phantom(spec, s);
+    const FeatureMetricsResult r = Measure(s, Options(1.0));
+    for (const FeatureMeasurement& m : r.Features)
+    {
+      if (m.Type != PolypType)
+      {
+        EXPECT_TRUE(std::isnan(m.After.GeodesicDiameter));
+        continue;
+      }
+      const PolypSpec& polyp = spec.Polyps[m.Id - 2];
+      const FeatureShape exact = ExactPolypMeasures(spec, polyp);
+      const std::string name = "phantom polyp at x = " + std::to_string(polyp.CenterX) + ": ";
+      for (const IntrinsicMeasure& i : IntrinsicMeasures)
+      {
+        const double error = m.After.*i.Value / exact.*i.Value - 1.0;
+        Report(name + i.Name + " exact", exact.*i.Value);
+        Report(name + i.Name + " rel. error", error);
+        EXPECT_LT(std::abs(error), 0.01) << name << i.Name;
+      }
+    }
+  }
+}
+
 TEST(FeatureMetrics, PaperPhantomsFoldAndPolyps)
 {
   for (const FoldPhantomSpec& spec : { PaperFig2aSpec(), PaperFig2dSpec() })
@@ -207,6 +415,8 @@ TEST(FeatureMetrics, RigidMotionLeavesEveryNumberUnchanged)
     for (size_t f = 0; f < a.Features.size(); ++f)
     {
       worst = std::max(worst, WorstShapeDifference(a.Features[f].After, b.Features[f].After));
+      worst = std::max(worst, WorstIntrinsicDifference(a.Features[f].After, b.Features[f].After));
+      EXPECT_EQ(a.Features[f].After.NumberOfRimPoints, b.Features[f].After.NumberOfRimPoints);
       EXPECT_EQ(a.Features[f].After.NumberOfBasePoints, b.Features[f].After.NumberOfBasePoints);
       EXPECT_EQ(
         a.Features[f].After.NumberOfCurvaturePoints, b.Features[f].After.NumberOfCurvaturePoints);
@@ -229,6 +439,7 @@ TEST(FeatureMetrics, OrientationOfTheTrianglesDoesNotMatter)
     const FeatureMetricsResult a = Measure(s, Options(1.2));
     const FeatureMetricsResult b = Measure(flipped, Options(1.2));
     EXPECT_LT(WorstShapeDifference(a.Features[0].After, b.Features[0].After), 1e-9);
+    EXPECT_LT(WorstIntrinsicDifference(a.Features[0].After, b.Features[0].After), 1e-9);
     EXPECT_LT((a.PointHeight - b.PointHeight).cwiseAbs().maxCoeff(), 1e-9);
     // ...while the curvature arrays change sign.
     EXPECT_NEAR(a.Curvature.MeanCurvature[0], -b.Curvature.MeanCurvature[0], 1e-9);
@@ -387,6 +598,19 @@ TEST(FeatureMetrics, BeforeAfterChangePercent)
   EXPECT_NEAR(polyp.ChangePercent.WidthAcrossAxis, 0.0, 1e-6);
   EXPECT_NEAR(polyp.ChangePercent.Height, 0.0, 1e-6);
   EXPECT_NEAR(polyp.ChangePercent.Diameter, 16.0, 0.1);
+  // In its rim plane (z = 0, unchanged) too; the round rim's mean diameter grows by
+  // sqrt((1.16^2 + 1) / 2).
+  Report("polyp rim diameter change % (expected 8.30)", polyp.ChangePercent.RimDiameter);
+  Report("polyp geodesic diameter change %", polyp.ChangePercent.GeodesicDiameter);
+  Report("polyp area change %", polyp.ChangePercent.SurfaceArea);
+  EXPECT_NEAR(polyp.ChangePercent.RimPlaneWidth, 16.0, 1e-6);
+  EXPECT_NEAR(
+    polyp.ChangePercent.RimDiameter, 100.0 * (std::sqrt((1.16 * 1.16 + 1.0) / 2.0) - 1.0), 1e-6);
+  EXPECT_NEAR(polyp.ChangePercent.RimPlaneHeight, 0.0, 1e-6);
+  EXPECT_GT(polyp.ChangePercent.GeodesicDiameter, 0.0);
+  EXPECT_LT(polyp.ChangePercent.GeodesicDiameter, 16.0);
+  EXPECT_GT(polyp.ChangePercent.SurfaceArea, 0.0);
+  EXPECT_LT(polyp.ChangePercent.SurfaceArea, 16.0);
 
   EXPECT_NEAR(PercentChange(4.0, 1.2), -70.0, 1e-12);
   EXPECT_NEAR(PercentChange(-2.0, -1.0), 50.0, 1e-12);
@@ -403,6 +627,17 @@ TEST(FeatureMetrics, BeforeAfterChangePercent)
   EXPECT_NEAR(change.WidthAlongAxis, 10.0, 1e-12);
   EXPECT_NEAR(change.WidthAcrossAxis, 0.0, 1e-12);
   EXPECT_TRUE(std::isnan(change.Diameter));
+  EXPECT_TRUE(std::isnan(change.GeodesicDiameter)) << "a fold's (NaN before and after)";
+  was.RimPlaneWidth = 8.0, was.RimDiameter = 8.0, was.RimPlaneHeight = 4.0;
+  was.GeodesicDiameter = 12.0, was.SurfaceArea = 100.0;
+  now.RimPlaneWidth = 8.8, now.RimDiameter = 6.0, now.RimPlaneHeight = 4.0;
+  now.GeodesicDiameter = 15.0, now.SurfaceArea = 90.0;
+  const FeatureShape polypChange = PercentChanges(was, now);
+  EXPECT_NEAR(polypChange.RimPlaneWidth, 10.0, 1e-12);
+  EXPECT_NEAR(polypChange.RimDiameter, -25.0, 1e-12);
+  EXPECT_NEAR(polypChange.RimPlaneHeight, 0.0, 1e-12);
+  EXPECT_NEAR(polypChange.GeodesicDiameter, 25.0, 1e-12);
+  EXPECT_NEAR(polypChange.SurfaceArea, -10.0, 1e-12);
 }
 
 TEST(FeatureMetrics, DetectorFindsSyntheticFoldAndPolyp)
