@@ -2,8 +2,8 @@
   <ProxyGroup name="filters">
     <SourceProxy name="FoldMetrics" class="vtkFoldMetrics" label="Fold Metrics">
       <Documentation
-        short_help="Curvature of a surface, and the height, curvature, widths and diameter of its folds and polyps before and after stretching (mm)."
-        long_help="Measures a triangulated surface (Input, e.g. after stretching) and optionally the same surface before it (Reference: same points in the same order) as in the paper's section 3: per-point curvature from local polynomial fits, and per feature (fold or polyp) its height above a base surface fitted around it, maximum curvature, widths along and across the stretch axis and diameter, before, after and change in percent. Lengths in mm, curvatures in 1/mm.">
+        short_help="Curvature of a surface, and the height, curvature, widths and diameter of its folds and polyps (and the polyps' rim-plane width and height, geodesic diameter and area) before and after stretching (mm)."
+        long_help="Measures a triangulated surface (Input, e.g. after stretching) and optionally the same surface before it (Reference: same points in the same order) as in the paper's section 3: per-point curvature from local polynomial fits, and per feature (fold or polyp) its height above a base surface fitted around it, maximum curvature, widths along and across the stretch axis and diameter, and per polyp its width and height in its own rim plane, geodesic diameter and surface area, before, after and change in percent. Lengths in mm, areas in mm^2, curvatures in 1/mm.">
         Features come from the Feature Source: "Label and Type Arrays" (default; an integer
         point array with 0 on the wall and one positive id per feature, default FeatureId,
         and a type array with 1 for folds and 2 for polyps, default FeatureType, as the
@@ -35,6 +35,17 @@
         distance between two feature points in the base plane: a polyp's base diameter, a
         fold's length); change = 100 (after - before) / |before| (NaN when before is 0).
         Without a Reference only the After columns (the Input's measures) are present.
+        Polyps' intrinsic measures, taken on the polyp itself and not from its base surface
+        (so unchanged when the base tilts, e.g. as a fold unrolls under a polyp on its side;
+        NaN for folds), each Before, After and Change like the others: the rim is the polyp's
+        points next to a point outside it, the rim plane their least-squares plane;
+        RimPlaneWidth..._mm (extent of the polyp along the stretch axis projected into the rim
+        plane), RimDiameter..._mm (the rim's mean diameter, 2 sqrt(mean squared distance of
+        the rim points from their centroid in the plane): 2r for a round rim),
+        RimPlaneHeight..._mm (the apex's distance from the rim plane; r for a hemisphere),
+        GeodesicDiameter..._mm (twice the mean geodesic distance over the polyp's surface from
+        the apex to the rim points: pi r for a hemisphere), PolypArea..._mm2 (area of the
+        polyp's triangles: 2 pi r^2 for a hemisphere).
         CurvatureFromInterior is 1 when the maximum curvature came from interior points: no
         point of the wall, another feature or the mesh border lies within the curvature radius
         of them, neither in distance nor in edge hops (radius / median edge length), so the

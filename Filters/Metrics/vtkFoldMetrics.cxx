@@ -230,6 +230,15 @@ void FillFeatureTable(
     table, features, hasReference, "WidthAcrossAxis", "mm", &FeatureShape::WidthAcrossAxis);
   AddMeasureColumns(table, features, hasReference, "Diameter", "mm", &FeatureShape::Diameter);
   table->AddColumn(fromInterior);
+  // The polyps' intrinsic measures (NaN for folds).
+  AddMeasureColumns(
+    table, features, hasReference, "RimPlaneWidth", "mm", &FeatureShape::RimPlaneWidth);
+  AddMeasureColumns(table, features, hasReference, "RimDiameter", "mm", &FeatureShape::RimDiameter);
+  AddMeasureColumns(
+    table, features, hasReference, "RimPlaneHeight", "mm", &FeatureShape::RimPlaneHeight);
+  AddMeasureColumns(
+    table, features, hasReference, "GeodesicDiameter", "mm", &FeatureShape::GeodesicDiameter);
+  AddMeasureColumns(table, features, hasReference, "PolypArea", "mm2", &FeatureShape::SurfaceArea);
 }
 
 /// The reference's measures and the percent changes joined into the input's features

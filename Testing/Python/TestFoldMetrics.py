@@ -1,6 +1,7 @@
 """The Fold Metrics filter in pvbatch: curvature and feature measures on the paper phantoms
 against their nominal geometry, a sphere and a cylinder, invariance under rigid motion, the
-percent changes of a before/after pair, the selection workflow (vtkInsidedness, any integer
+percent changes of a before/after pair, the polyps' intrinsic measures against their exact
+caps, the selection workflow (vtkInsidedness, any integer
 array), automatic detection, progress and abort, and a clear error with empty outputs for each
 kind of bad input."""
 import math
@@ -16,12 +17,23 @@ CURVATURE_ARRAYS = ("MeanCurvature", "GaussianCurvature", "MaxPrincipalCurvature
                     "ShapeIndex", "Curvedness", "HeightAboveBase")
 MEASURES = (("Height", "mm"), ("MaxCurvature", "per_mm"), ("WidthAlongAxis", "mm"), ("WidthAcrossAxis", "mm"),
             ("Diameter", "mm"))
+# The polyps' measures on themselves (NaN for folds), with their exact values on a hemisphere of radius r.
+POLYP_MEASURES = (("RimPlaneWidth", "mm"), ("RimDiameter", "mm"), ("RimPlaneHeight", "mm"), ("GeodesicDiameter", "mm"),
+                  ("PolypArea", "mm2"))
+HEMISPHERE = {"RimPlaneWidth": lambda r: 2 * r, "RimDiameter": lambda r: 2 * r, "RimPlaneHeight": lambda r: r,
+              "GeodesicDiameter": lambda r: math.pi * r, "PolypArea": lambda r: 2 * math.pi * r * r}
+ALL_MEASURES = MEASURES + POLYP_MEASURES
 SPHERE_R = 10.0
 CYLINDER_R = 5.0
 
 
 def measure_columns(table):
-    return [name for name in table if name.endswith(("_mm", "_per_mm", "_percent"))]
+    return [name for name in table if name.endswith(("_mm", "_per_mm", "_mm2", "_percent"))]
+
+
+def same(a, b):
+    """Equal arrays, NaN where the other has NaN (the folds' polyp measures)."""
+    return np.array_equal(a, b, equal_nan=True)
 
 
 def relative(value, expected):
@@ -96,8 +108,10 @@ def check_phantom(preset, curvature_radius):
              "%s: one row per feature: the fold and two polyps" % preset)
     ft.check(not any(name.startswith(("HeightBefore", "HeightChange")) for name in table),
              "without a Reference the table has only the After columns")
-    ft.check(sorted(measure_columns(table)) == sorted(m + "After_" + u for m, u in MEASURES),
+    ft.check(sorted(measure_columns(table)) == sorted(m + "After_" + u for m, u in ALL_MEASURES),
              "After columns with units in their names")
+    ft.check(all(np.isnan(table[m + "After_" + u][0]) for m, u in POLYP_MEASURES),
+             "the polyp measures of the fold are NaN")
     for name in CURVATURE_ARRAYS:
         ft.check(len(ft.point_array(surface, name)) == surface.GetNumberOfPoints(), "point array %s" % name)
     ft.check(np.array_equal(ft.point_array(surface, "FeatureId"),
@@ -194,7 +208,9 @@ def rigid_motion():
     ft.check(np.abs(rotation.T @ rotation - np.eye(3)).max() < 1e-9, "Transform is a rigid motion")
     moved_metrics = simple.FoldMetrics(Input=moved, StretchAxis=[float(c) for c in rotation @ np.array([1.0, 0.0, 0.0])])
     table_moved = ft.feature_table(moved_metrics, 1)
-    worst = max(np.max(np.abs(table_moved[c] - table_a[c]) / np.maximum(np.abs(table_a[c]), 1e-12))
+    ft.check(all(np.array_equal(np.isnan(table_moved[c]), np.isnan(table_a[c])) for c in measure_columns(table_a)),
+             "NaN in the same places after the motion")
+    worst = max(np.nanmax(np.abs(table_moved[c] - table_a[c]) / np.maximum(np.abs(table_a[c]), 1e-12))
                 for c in measure_columns(table_a))
     ft.check(worst < 1e-8,
              "rotated by (20, 30, 40) degrees and translated: worst rel. change of a table number %.2e" % worst)
@@ -212,16 +228,16 @@ def before_after():
     for name, values in table.items():
         print("  %-28s %s" % (name, np.array2string(values, precision=4)))
     ft.check(sorted(measure_columns(table)) ==
-             sorted(m + s for m, u in MEASURES for s in ("Before_" + u, "After_" + u, "Change_percent")),
+             sorted(m + s for m, u in ALL_MEASURES for s in ("Before_" + u, "After_" + u, "Change_percent")),
              "with a Reference: Before, After and Change columns of every measure")
     row = {fid: k for k, fid in enumerate(table["FeatureId"])}
     fold, flat_polyp = row[1], row[2]
-    for m, u in MEASURES:
-        ft.check(np.allclose(table[m + "Before_" + u], table_a[m + "After_" + u], rtol=1e-12, atol=0),
+    for m, u in ALL_MEASURES:
+        ft.check(np.allclose(table[m + "Before_" + u], table_a[m + "After_" + u], rtol=1e-12, atol=0, equal_nan=True),
                  "%s before equals the Reference measured alone" % m)
         ft.check(np.allclose(table[m + "Change_percent"],
                              100 * (table[m + "After_" + u] - table[m + "Before_" + u]) / np.abs(table[m + "Before_" + u]),
-                             rtol=1e-12), "%s change = 100 (after - before) / |before|" % m)
+                             rtol=1e-12, equal_nan=True), "%s change = 100 (after - before) / |before|" % m)
     expected_curvature_change = 100 * (0.3 / 1.2 ** 2 - 1)  # h (pi / w)^2
     ft.check_close(table["HeightChange_percent"][fold], -70.0, 0.1, "fold height change %")
     ft.check_close(table["MaxCurvatureChange_percent"][fold], expected_curvature_change, 1.0,
@@ -231,14 +247,102 @@ def before_after():
     ft.check_close(table["HeightChange_percent"][flat_polyp], -70.0, 0.1, "flat-wall polyp height change %")
     ft.check_close(table["WidthAlongAxisChange_percent"][flat_polyp], 20.0, 1e-6, "polyp width-along change %")
     ft.check_close(table["WidthAcrossAxisChange_percent"][flat_polyp], 0.0, 1e-6, "polyp width-across change %")
+    # The flat polyp's rim stays in a plane z = const: its rim-plane measures scale as the axes do.
+    ft.check_close(table["RimPlaneWidthChange_percent"][flat_polyp], 20.0, 1e-6, "polyp rim-plane width change %")
+    ft.check_close(table["RimPlaneHeightChange_percent"][flat_polyp], -70.0, 1e-6, "polyp rim-plane height change %")
+    ft.check_close(table["RimDiameterChange_percent"][flat_polyp], 100 * (math.sqrt((1.2 ** 2 + 1) / 2) - 1), 1e-6,
+                   "round rim's mean diameter change %: sqrt((1.2^2 + 1) / 2)")
     stretched_alone = ft.feature_table(simple.FoldMetrics(Input=stretched), 1)
-    ft.check(all(np.array_equal(table[m + "After_" + u], stretched_alone[m + "After_" + u]) for m, u in MEASURES),
+    ft.check(all(same(table[m + "After_" + u], stretched_alone[m + "After_" + u]) for m, u in ALL_MEASURES),
              "after columns equal the Input measured alone")
     # Labels only on the Reference: they are read from there.
     bare = simple.PassArrays(Input=stretched, PointDataArrays=[])
     bare_pair = ft.feature_table(simple.FoldMetrics(Input=bare, Reference=phantom), 1)
-    ft.check(all(np.array_equal(bare_pair[c], table[c]) for c in table),
+    ft.check(all(same(bare_pair[c], table[c]) for c in table),
              "an Input without label arrays takes them from the Reference")
+
+
+def exact_cap(wall, centre, r, meridians=3600, steps=200):
+    """The polyp measures of the part of the sphere (centre, r) above the wall z = wall(x, y):
+    the rim by bisection along meridians uniform in azimuth about z (as the phantom's rim
+    vertices are), the cap's area, height and geodesic distances on the sphere itself."""
+    phi = 2 * math.pi * np.arange(meridians) / meridians
+
+    def on_sphere(theta, phi):
+        return centre + r * np.stack([np.sin(theta) * np.cos(phi), np.sin(theta) * np.sin(phi), np.cos(theta)], axis=-1)
+
+    lo, hi = np.zeros(meridians), np.full(meridians, math.pi)
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        p = on_sphere(mid, phi)
+        above = p[:, 2] > wall(p[:, 0], p[:, 1])
+        lo, hi = np.where(above, mid, lo), np.where(above, hi, mid)
+    rim = on_sphere(lo, phi)
+    offsets = rim - rim.mean(axis=0)
+    normal = np.linalg.eigh(offsets.T @ offsets)[1][:, 0]
+    normal *= np.sign(normal[2])
+    in_plane = offsets - np.outer(offsets @ normal, normal)
+    along = np.array([1.0, 0.0, 0.0]) - normal[0] * normal
+    cap = on_sphere(lo[:, None] * np.linspace(0, 1, steps + 1)[None, :], phi[:, None]) @ (along / np.linalg.norm(along))
+    return {"RimPlaneWidth": cap.max() - cap.min(),
+            "RimDiameter": 2 * math.sqrt((in_plane ** 2).sum(axis=1).mean()),
+            "RimPlaneHeight": r + (centre - rim.mean(axis=0)) @ normal,
+            "GeodesicDiameter": 2 * r * np.arccos(np.clip((rim - centre) @ normal / r, -1, 1)).mean(),
+            "PolypArea": 2 * math.pi * r * r * (1 - np.cos(lo)).mean()}
+
+
+@ft.section
+def intrinsic_polyp_measures():
+    """Polyps measured on themselves: Fig. 2d against itself and rotated, against the exact caps."""
+    phantom = ft.updated(simple.FoldPhantom(Preset="Paper Fig. 2d"))
+    nominal = ft.feature_table(phantom, 1)
+    table = ft.feature_table(simple.FoldMetrics(Input=phantom, Reference=phantom), 1)
+    print("Fig. 2d against itself:")
+    for m, u in POLYP_MEASURES:
+        print("  %-24s %s" % (m + "After_" + u, np.array2string(table[m + "After_" + u], precision=5)))
+    ft.check(list(table["FeatureType"]) == [1, 2, 2], "Fig. 2d: a fold and two polyps")
+    ft.check(all(np.isnan(table[m + c][0]) for m, u in POLYP_MEASURES for c in ("After_" + u, "Change_percent")),
+             "the fold's polyp measures and their changes are NaN")
+    ft.check(all(np.all(table[m + "Change_percent"][1:] == 0.0) for m, _ in POLYP_MEASURES),
+             "measured against itself every polyp measure changes by 0 %")
+
+    # The exact caps: a sphere centred on the wall shows more than its upper half where the
+    # wall curves away from it, as on the fold's side.
+    x0, w, h = nominal["X_mm"][1] - nominal["Width_mm"][1] / 2, nominal["Width_mm"][1], nominal["Height_mm"][1]
+
+    def wall(x, y):
+        return np.where((x >= x0) & (x <= x0 + w), h * np.sin(np.pi * (x - x0) / w), 0.0)
+
+    for row, where in ((1, "on the flat wall"), (2, "on the fold's side")):
+        r = nominal["Radius_mm"][row + 1]
+        cx, cy = nominal["X_mm"][row + 1], nominal["Y_mm"][row + 1]
+        exact = exact_cap(wall, np.array([cx, cy, float(wall(np.array(cx), np.array(cy)))]), r)
+        for m, u in POLYP_MEASURES:
+            value = table[m + "After_" + u][row]
+            ft.check(relative(value, exact[m]) <= 0.01,
+                     "polyp %s (r = %g mm): %s %.4f vs exact %.4f %s (hemisphere %.4f; rel. error %.4f, limit 0.01)"
+                     % (where, r, m, value, exact[m], u, HEMISPHERE[m](r), relative(value, exact[m])))
+    side = 2
+    ft.check(relative(table["RimPlaneWidthAfter_mm"][side], 8.0) <= 0.005,
+             "the side polyp is 2r = 8 mm wide in its rim plane (%.4f mm)" % table["RimPlaneWidthAfter_mm"][side])
+
+    # Rotated (and moved) by a Transform filter, the stretch axis with it: the same values.
+    moved = simple.Transform(Input=phantom)
+    moved.Transform.Rotate = [35.0, -20.0, 60.0]
+    moved.Transform.Translate = [-4.0, 9.0, 2.5]
+    before_points, after_points = ft.points(servermanager.Fetch(phantom)), ft.points(ft.fetch(moved))
+    affine = np.linalg.lstsq(np.hstack([before_points, np.ones((len(before_points), 1))]), after_points, rcond=None)[0]
+    axis = affine[:3].T @ np.array([1.0, 0.0, 0.0])
+    moved_table = ft.feature_table(simple.FoldMetrics(Input=moved, Reference=moved,
+                                                      StretchAxis=[float(c) for c in axis]), 1)
+    worst = max(np.nanmax(np.abs(moved_table[m + "After_" + u] - table[m + "After_" + u]) / table[m + "After_" + u])
+                for m, u in POLYP_MEASURES)
+    ft.check(all(np.array_equal(np.isnan(moved_table[c]), np.isnan(table[c])) for c in measure_columns(table)),
+             "rotated: NaN in the same places (the fold's polyp measures)")
+    ft.check(worst < 1e-8, "rotated by (35, -20, 60) degrees and moved: worst rel. change of a polyp measure %.2e"
+             % worst)
+    ft.check(all(np.all(moved_table[m + "Change_percent"][1:] == 0.0) for m, _ in POLYP_MEASURES),
+             "rotated, against itself: every polyp measure changes by 0 %")
 
 
 @ft.section
@@ -253,7 +357,7 @@ def selection_workflow():
     inside = ft.point_array(servermanager.Fetch(ft.updated(extracted)), "vtkInsidedness")
     ft.check(inside.dtype == np.int8 and inside.sum() == len(selected),
              "Extract Selection with Preserve Topology marks the %d selected points in vtkInsidedness" % len(selected))
-    reference_row = {m + "After_" + u: table_a[m + "After_" + u][1] for m, u in MEASURES}
+    reference_row = {m + "After_" + u: table_a[m + "After_" + u][1] for m, u in ALL_MEASURES}
     for label, source, array in (("vtkInsidedness of a selection", extracted, "vtkInsidedness"),
                                  ("a Calculator's Int 0/1 array", None, "OnePolyp")):
         if source is None:  # 1 on feature 2 only: id (id - 1) (3 - id) / 2 is 0, 0, 1, 0 for ids 0..3
