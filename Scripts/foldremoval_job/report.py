@@ -205,3 +205,21 @@ def print_summary(job):
         n = len(rows)
         print("  mean over %d %s: height %+.1f %%, max curvature %+.1f %%, width along axis %+.1f %%" % (
             n, group, sum(r[2] for r in rows) / n, sum(r[3] for r in rows) / n, sum(r[4] for r in rows) / n))
+    print_polyp_summary(metrics_table)
+
+
+# The polyps' measures on themselves (metrics.csv has every column of the table; these are printed).
+POLYP_CHANGES = (("RimPlaneWidthChange_percent", "rim-plane width"), ("RimPlaneHeightChange_percent", "rim-plane height"),
+                 ("GeodesicDiameterChange_percent", "geodesic diameter"), ("PolypAreaChange_percent", "area"))
+
+
+def print_polyp_summary(metrics_table):
+    """The polyps' changes measured on the polyps themselves (in their rim planes, geodesic,
+    area), one row per polyp, when the table has them."""
+    polyps = [r for r in range(len(metrics_table["FeatureId"])) if int(metrics_table["FeatureType"][r]) == 2]
+    if not polyps or any(c not in metrics_table for c, _ in POLYP_CHANGES):
+        return
+    print("  %-8s " % "polyp" + " ".join("%18s" % label for _, label in POLYP_CHANGES) + "  (change %, on the polyp itself)")
+    for r in polyps:
+        print("  %-8s " % ("polyp %d" % int(metrics_table["FeatureId"][r])) +
+              " ".join("%18.1f" % metrics_table[c][r] for c, _ in POLYP_CHANGES))
