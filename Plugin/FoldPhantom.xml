@@ -14,6 +14,11 @@
         (x0 = 40 mm, w = 20 mm, h = 5 mm, full width), an 8 mm polyp (r = 4 mm) on the flat
         wall at (20, 20) mm and one on the fold's crest at (50, 20) mm. "Paper Fig. 2d": the
         same, with the second polyp on the fold's side at (45, 20) mm (x0 + w/4).
+        "Partial Fold": as Fig. 2d, but the fold spans only the middle third of the sheet
+        width (Extent 1/3, y = 13.3 to 26.7 mm), as most haustral folds subtend about a third
+        of the circumference; its raised-cosine ends meet on the centre line y = 20 mm (its
+        only line at full height), where the side polyp sits, so the fold falls away under
+        the polyp in y as well (to 0.35 of its height at the polyp's edges, y = 16 and 24).
         Typical haustral folds are 3-6 mm high; polyps of interest are 6-10 mm in diameter.
         Output 0 (Surface): the triangles, normals towards the lumen (+z), point arrays
         FeatureId (0 wall, 1..nf folds, then one per polyp), FeatureType (0 wall, 1 fold,
@@ -36,12 +41,15 @@
           <Entry value="0" text="Custom" />
           <Entry value="1" text="Paper Fig. 2a" />
           <Entry value="2" text="Paper Fig. 2d" />
+          <Entry value="3" text="Partial Fold" />
         </EnumerationDomain>
         <Documentation>
           Which folds and polyps to build. "Paper Fig. 2a": one fold, a polyp on the flat wall
           and one on the fold's crest. "Paper Fig. 2d": one fold, a polyp on the flat wall and
-          one on the fold's side. "Custom": the Folds and Polyps below. With a paper preset,
-          Folds and Polyps are ignored (and hidden); Sheet Length, Sheet Width and Mesh Spacing
+          one on the fold's side. "Partial Fold": Fig. 2d's fold over the middle third of the
+          width (Extent 1/3), a polyp on the flat wall and one on the fold's side, on the
+          fold's centre line. "Custom": the Folds and Polyps below. With another preset, Folds
+          and Polyps are ignored (and hidden); Sheet Length, Sheet Width and Mesh Spacing
           apply to every preset (the presets' features are placed for the 80 x 40 mm sheet).
         </Documentation>
       </IntVectorProperty>

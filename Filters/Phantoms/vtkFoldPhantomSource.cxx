@@ -290,6 +290,9 @@ int vtkFoldPhantomSource::RequestData(
     case PAPER_FIG_2D:
       spec = foldremoval::PaperFig2dSpec();
       break;
+    case PARTIAL_FOLD:
+      spec = foldremoval::PartialFoldSpec();
+      break;
     default:
       spec = CustomSpec(this->Folds, this->Polyps);
       break;

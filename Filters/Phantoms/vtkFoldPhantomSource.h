@@ -22,7 +22,8 @@
  * Radius its r, CrestCurvature 1/r; Extent is the fraction of the sheet width covered.
  *
  * Preset selects the folds and polyps: Custom uses the Folds and Polyps given here; the
- * paper presets (Fig. 2a, Fig. 2d) use their own folds and polyps and ignore Folds and Polyps.
+ * paper presets (Fig. 2a, Fig. 2d) and Partial Fold (Fig. 2d's fold over the middle third of
+ * the width, Extent 1/3) use their own folds and polyps and ignore Folds and Polyps.
  * SheetLength, SheetWidth and MeshSpacing apply to every preset (the presets' features are
  * placed for the default 80 x 40 mm sheet).
  *
@@ -53,16 +54,18 @@ public:
   {
     CUSTOM = 0,
     PAPER_FIG_2A = 1,
-    PAPER_FIG_2D = 2
+    PAPER_FIG_2D = 2,
+    PARTIAL_FOLD = 3
   };
 
   ///@{
   /**
    * Which phantom to build: CUSTOM (the Folds and Polyps below), PAPER_FIG_2A (default: one
-   * fold, a polyp on the flat wall and one on the fold's crest) or PAPER_FIG_2D (one fold, a
-   * polyp on the flat wall and one on the fold's side).
+   * fold, a polyp on the flat wall and one on the fold's crest), PAPER_FIG_2D (one fold, a
+   * polyp on the flat wall and one on the fold's side) or PARTIAL_FOLD (as PAPER_FIG_2D with
+   * the fold over the middle third of the width, foldremoval::PartialFoldSpec).
    */
-  vtkSetClampMacro(Preset, int, CUSTOM, PAPER_FIG_2D);
+  vtkSetClampMacro(Preset, int, CUSTOM, PARTIAL_FOLD);
   vtkGetMacro(Preset, int);
   ///@}
 

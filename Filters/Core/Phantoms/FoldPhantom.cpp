@@ -1075,6 +1075,13 @@ FoldPhantomSpec PaperFig2dSpec()
   return spec;
 }
 
+FoldPhantomSpec PartialFoldSpec()
+{
+  FoldPhantomSpec spec = PaperFig2dSpec();
+  spec.Folds[0].Extent = 1.0 / 3.0;
+  return spec;
+}
+
 double FoldPhantomHeight(const FoldPhantomSpec& spec, double x, double y)
 {
   return Wall(spec).Height(x, y);

@@ -107,6 +107,15 @@ FoldPhantomSpec PaperFig2aSpec();
 /// x = x0 + w/4 = 45 mm.
 FoldPhantomSpec PaperFig2dSpec();
 
+/// A partial fold, as most haustral folds are (they subtend about a third of the
+/// circumference): as Fig. 2(d), but the fold (x0 = 40, w = 20, h = 5 mm) spans only the middle
+/// third of the width (Extent 1/3, y = 13.3 to 26.7 mm). Its raised-cosine ends take the whole
+/// half-span (L = span / 2 = 6.7 mm), so it is full height on its centre line y = 20 only. The
+/// polyps (r = 4 mm): one on the flat wall at (20, 20), one on the fold's rising side at
+/// (45, 20), on that centre line, where its footprint (y = 16 to 24) sees the taper fall to
+/// 0.35 at its edges.
+FoldPhantomSpec PartialFoldSpec();
+
 /// Builds the phantom. Throws std::invalid_argument with a message that names the problem
 /// and its fix when the spec is unusable (non-positive or non-finite sizes, a spacing too
 /// coarse for a feature, features outside the sheet or overlapping, too many vertices).

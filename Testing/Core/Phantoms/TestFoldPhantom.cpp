@@ -34,7 +34,7 @@ Eigen::Vector3d PolypCenter(const FoldPhantomSpec& spec, const PolypSpec& polyp)
 }
 
 /// A custom phantom with a partial fold and a polyp on its tapered part, besides the presets.
-FoldPhantomSpec PartialFoldSpec()
+FoldPhantomSpec MixedFoldsSpec()
 {
   FoldPhantomSpec spec{ 60.0, 60.0, 0.5, {}, {} };
   spec.Folds.push_back(FoldSpec{ 10.0, 16.0, 4.0, 1.0 / 3.0, 30.0 });
@@ -47,7 +47,7 @@ FoldPhantomSpec PartialFoldSpec()
 
 std::vector<FoldPhantomSpec> AllSpecs()
 {
-  return { PaperFig2aSpec(), PaperFig2dSpec(), PartialFoldSpec() };
+  return { PaperFig2aSpec(), PaperFig2dSpec(), PartialFoldSpec(), MixedFoldsSpec() };
 }
 
 struct Quality
@@ -402,7 +402,7 @@ TEST(FoldPhantom, LabelsAndFeatureRecords)
 
 TEST(FoldPhantom, PartialFoldTapersSmoothlyToZero)
 {
-  const FoldPhantomSpec spec = PartialFoldSpec();
+  const FoldPhantomSpec spec = MixedFoldsSpec();
   const FoldSpec& f = spec.Folds[0];
   const double span = f.Extent * spec.WidthY;
   const double low = f.CenterY - 0.5 * span, high = f.CenterY + 0.5 * span;
@@ -438,6 +438,54 @@ TEST(FoldPhantom, PartialFoldTapersSmoothlyToZero)
       EXPECT_LT(y, high);
     }
   }
+}
+
+TEST(FoldPhantom, PartialFoldPresetIsFig2dWithAThirdOfTheFold)
+{
+  const FoldPhantomSpec spec = PartialFoldSpec(), d = PaperFig2dSpec();
+  ASSERT_EQ(spec.Folds.size(), 1u);
+  ASSERT_EQ(spec.Polyps.size(), 2u);
+  const FoldSpec& f = spec.Folds[0];
+  EXPECT_DOUBLE_EQ(f.Extent, 1.0 / 3.0);
+  EXPECT_EQ(f.Position, d.Folds[0].Position);
+  EXPECT_EQ(f.Width, d.Folds[0].Width);
+  EXPECT_EQ(f.Height, d.Folds[0].Height);
+  // Span y = 13.3 .. 26.7 mm; the ramps (6.7 mm) meet on the centre line, the only line at
+  // full height: h / 2 half-way along a ramp, nothing at the span's ends.
+  EXPECT_NEAR(FoldPhantomHeight(spec, 50.0, 20.0), 5.0, 1e-12);
+  EXPECT_NEAR(FoldPhantomHeight(spec, 50.0, 20.0 + 10.0 / 3.0), 2.5, 1e-12);
+  EXPECT_EQ(FoldPhantomHeight(spec, 50.0, 40.0 / 3.0), 0.0);
+  EXPECT_EQ(FoldPhantomHeight(spec, 50.0, 80.0 / 3.0), 0.0);
+  // The side polyp sits on the rising side's centre line: its centre h sin(pi / 4) up.
+  EXPECT_EQ(spec.Polyps[1].CenterX, 45.0);
+  EXPECT_EQ(spec.Polyps[1].CenterY, 20.0);
+  EXPECT_NEAR(PolypCenter(spec, spec.Polyps[1]).z(), 5.0 * std::sqrt(0.5), 1e-12);
+
+  const FoldPhantom p = GenerateFoldPhantom(spec), pd = GenerateFoldPhantom(d);
+  EXPECT_DOUBLE_EQ(p.Features[1].Extent, 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(p.Features[1].Y, 20.0);
+  // FeatureId counts: the fold keeps about a third of Fig. 2d's fold vertices (the polyps'
+  // patches take their share of both); the side polyp's cap is larger than in Fig. 2d, as the
+  // fold falls away under it in y too.
+  std::array<int, 3> count{}, countD{};
+  for (int id : p.FeatureId)
+    ++count[std::min(id, 2)];
+  for (int id : pd.FeatureId)
+    ++countD[std::min(id, 2)];
+  std::cout << "partial fold: " << count[1] << " fold vertices (Fig. 2d: " << countD[1] << "), "
+            << count[2] << " polyp vertices (Fig. 2d: " << countD[2] << ")\n";
+  EXPECT_GT(count[1], 0.25 * countD[1]);
+  EXPECT_LT(count[1], 0.4 * countD[1]);
+  EXPECT_GT(count[2], countD[2]);
+  EXPECT_LT(count[2], 1.3 * countD[2]);
+  // The wall rings around the side polyp lie on the fold: fold labels within 1 mm of its rim.
+  int ringsOnFold = 0;
+  for (Eigen::Index v = 0; v < p.Mesh.NumberOfPoints(); ++v)
+  {
+    const double r = std::hypot(p.Mesh.Points(v, 0) - 45.0, p.Mesh.Points(v, 1) - 20.0);
+    ringsOnFold += p.FeatureId[v] == 1 && r < 5.0;
+  }
+  EXPECT_GT(ringsOnFold, 50);
 }
 
 TEST(FoldPhantom, DefaultPresetIsFast)
