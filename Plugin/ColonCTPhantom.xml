@@ -47,6 +47,7 @@
           <Entry value="1" text="Benchmark 512x512x400" />
           <Entry value="2" text="Sharp bend" />
           <Entry value="3" text="Custom" />
+          <Entry value="4" text="Partial folds" />
         </EnumerationDomain>
         <Documentation>
           "Test (small)" (default): 80 x 80 x 100 voxels of 0.8 x 0.8 x 1.0 mm, S-curve,
@@ -57,7 +58,16 @@
           abdominal CT), lumen radius 12 mm, 16 folds, 12 polyps; a few seconds and about
           1.3 GB. "Sharp bend": 128 x 64 x 112 voxels of 0.8 x 0.8 x 1.0 mm, the colon comes
           in along z and turns by 90 degrees with a bend radius of 22 mm (twice the lumen
-          radius) to leave along x. "Custom": the geometry and feature properties below.
+          radius) to leave along x. "Partial folds": the Test volume (80 x 80 x 100 voxels,
+          S-curve, lumen radius 11 mm, 4 folds of 4 mm x 8 mm) with the 2nd, 3rd and 4th fold
+          partial (1/3 of the circumference each, at 0, -90 and -150 degrees) and the 1st a
+          full ring, as most haustral folds are partial: polyps of 8 mm diameter on the wall
+          (between the 1st and 2nd fold, at -90 degrees), on the 3rd fold's crest and on the
+          4th fold's side (a quarter of its width from the crest), both partial. The angles
+          keep the partial folds and the polyps clear of Colon Flatten's cut at its default
+          Cut Angle (0), which lies at about 100 degrees of the phantom's angle here. "Custom": the geometry and
+          feature properties below (its number, 3, comes before "Partial folds" so that saved
+          states keep their presets).
           Noise, blur, seed, HU values and label band apply to every preset.
         </Documentation>
       </IntVectorProperty>

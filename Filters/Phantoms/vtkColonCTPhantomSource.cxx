@@ -34,8 +34,24 @@ static_assert(static_cast<int>(foldremoval::ColonFoldProfile::RaisedCosine) ==
     static_cast<int>(foldremoval::ColonFoldProfile::HalfSine) == vtkColonCTPhantomSource::HALF_SINE,
   "FoldProfile values are passed to Core as they are");
 
+static_assert(
+  static_cast<int>(foldremoval::ColonPhantomPreset::Test) == vtkColonCTPhantomSource::TEST &&
+    static_cast<int>(foldremoval::ColonPhantomPreset::Benchmark) ==
+      vtkColonCTPhantomSource::BENCHMARK &&
+    static_cast<int>(foldremoval::ColonPhantomPreset::SharpBend) ==
+      vtkColonCTPhantomSource::SHARP_BEND,
+  "the first Preset values are passed to Core as they are");
+
 namespace
 {
+/// The Core preset of a Preset other than CUSTOM (PARTIAL_FOLDS comes after CUSTOM here).
+foldremoval::ColonPhantomPreset CorePreset(int preset)
+{
+  return preset == vtkColonCTPhantomSource::PARTIAL_FOLDS
+    ? foldremoval::ColonPhantomPreset::PartialFolds
+    : static_cast<foldremoval::ColonPhantomPreset>(preset);
+}
+
 // Progress: the volume takes almost all of the time, the centerline's radii most of the rest.
 constexpr double VolumeProgressStart = 0.02;
 constexpr double VolumeProgressEnd = 0.9;
@@ -104,8 +120,7 @@ foldremoval::ColonPhantomSpec MakeSpec(vtkColonCTPhantomSource* self)
   }
   else
   {
-    spec =
-      foldremoval::ColonPhantomPresetSpec(static_cast<foldremoval::ColonPhantomPreset>(preset));
+    spec = foldremoval::ColonPhantomPresetSpec(CorePreset(preset));
   }
   spec.FoldProfile = static_cast<foldremoval::ColonFoldProfile>(self->GetFoldProfile());
   spec.LumenAirHU = self->GetLumenAirHU();
@@ -257,8 +272,8 @@ int vtkColonCTPhantomSource::RequestInformation(
   }
   else
   {
-    const foldremoval::ColonPhantomSpec spec = foldremoval::ColonPhantomPresetSpec(
-      static_cast<foldremoval::ColonPhantomPreset>(this->Preset));
+    const foldremoval::ColonPhantomSpec spec =
+      foldremoval::ColonPhantomPresetSpec(CorePreset(this->Preset));
     for (int a = 0; a < 3; ++a)
     {
       dimensions[a] = spec.Dimensions[a];

@@ -36,7 +36,10 @@
  *
  * Preset: TEST (default, 80 x 80 x 100 voxels of 0.8 x 0.8 x 1.0 mm), BENCHMARK (512 x 512 x
  * 400 voxels of 0.7 x 0.7 x 1.0 mm, 16 folds, 12 polyps), SHARP_BEND (128 x 64 x 112 voxels,
- * bend radius 22 mm = 2 x R0) and CUSTOM. The geometry properties (Dimensions, Spacing,
+ * bend radius 22 mm = 2 x R0), CUSTOM and PARTIAL_FOLDS (TEST's volume with folds 2 to 4
+ * partial, a third of the circumference at 0, -90 and -150 degrees, and fold 1 a full ring;
+ * polyps on the wall, on fold 3's crest and on fold 4's side; appended after CUSTOM so that
+ * saved states keep their numbers). The geometry properties (Dimensions, Spacing,
  * Origin, PathShape, LumenRadius) and the feature layout (NumberOfFolds, FoldHeight,
  * FoldWidth, PartialFolds, PolypRadius) apply only to CUSTOM; the fold profile and the image
  * properties (noise, blur, seed, HU values, label band) apply to every preset.
@@ -70,7 +73,8 @@ public:
     TEST = 0,
     BENCHMARK = 1,
     SHARP_BEND = 2,
-    CUSTOM = 3
+    CUSTOM = 3,
+    PARTIAL_FOLDS = 4
   };
 
   enum PathShapeType
@@ -90,7 +94,7 @@ public:
   /**
    * Which phantom to build (see the class description). Default TEST.
    */
-  vtkSetClampMacro(Preset, int, TEST, CUSTOM);
+  vtkSetClampMacro(Preset, int, TEST, PARTIAL_FOLDS);
   vtkGetMacro(Preset, int);
   ///@}
 
@@ -142,12 +146,12 @@ public:
   ///@{
   /**
    * Every preset: the shape of the folds across their width w (height h, crest at the
-   * middle). RAISED_COSINE (default): h (1 - cos(2 pi (s - s0) / w)) / 2 from the base s0,
+   * middle). RAISED_COSINE: h (1 - cos(2 pi (s - s0) / w)) / 2 from the base s0,
    * smooth (zero slope) where it meets the wall, as real haustral folds are; h / 2 high at a
-   * quarter of the width. HALF_SINE: h sin(pi (s - s0) / w), meeting the wall at an angle
-   * (slope pi h / w), like the Fold Phantom's folds; h / sqrt(2) high at a quarter of the
-   * width. The voxel grid rounds off what is sharper than a voxel (the half-sine's kinks,
-   * the raised cosine's crest, twice as curved as the half-sine's, and the creases around
+   * quarter of the width. HALF_SINE (default, the paper's fold): h sin(pi (s - s0) / w), meeting
+   * the wall at an angle (slope pi h / w), like the Fold Phantom's folds; h / sqrt(2) high at a
+   * quarter of the width. The voxel grid rounds off what is sharper than a voxel (the half-sine's
+   * kinks, the raised cosine's crest, twice as curved as the half-sine's, and the creases around
    * polyps): on the noise-free TEST preset, vtkColonLumenSurface (defaults) lies within
    * 0.26 mm of the analytic wall with raised-cosine folds and 0.24 mm with half-sine folds.
    * The folds' nominal geometry (feature table) is the same for both; a polyp on a fold's

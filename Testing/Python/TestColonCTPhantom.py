@@ -241,6 +241,33 @@ def sharp_bend():
 
 
 @ft.section
+def partial_folds():
+    """Partial folds preset: the Test volume with folds 2 to 4 partial, polyps on two of them."""
+    source = simple.ColonCTPhantom(Preset="Partial folds", NoiseSigma=0.0)
+    image, table = ft.fetch(source, 0), ft.fetch(source, 2)
+    ids = volume_arrays(image)["FeatureId"]
+    ft.check(image.GetDimensions() == (80, 80, 100), "the Test preset's 80 x 80 x 100 voxels")
+    # Feature table: one full ring and three thirds of the circumference at 0, -90, -150 degrees.
+    ft.check(list(column(table, "FeatureType")) == [0, 1, 1, 1, 1, 2, 2, 2], "wall, 4 folds, 3 polyps")
+    ft.check(np.allclose(column(table, "AngularExtent")[1:5], [1, 1 / 3, 1 / 3, 1 / 3]), "fold 1 a full ring, folds 2-4 partial")
+    ft.check(np.allclose(np.degrees(column(table, "Angle_rad")[2:5]), [0, -90, -150]), "the partial folds at 0, -90, -150 degrees")
+    # Polyps: on the wall, on fold 3's crest and on fold 4's side, at those folds' angles.
+    ft.check(list(column(table, "Placement")[5:]) == [0, 1, 2], "polyps on the wall, a crest, a side")
+    ft.check(list(column(table, "HostFeatureId")[5:]) == [0, 3, 4], "the polyps' hosts: wall, fold 3, fold 4")
+    ft.check(np.allclose(column(table, "Angle_rad")[6:], column(table, "Angle_rad")[3:5]), "polyps at their folds' angles")
+    # Labels: every feature labels voxels; a partial fold about a third as many as the full ring.
+    counts = np.bincount(ids.ravel(), minlength=8)
+    ft.check(np.all(counts[1:] > 100), "every feature labels voxels (%s)" % counts.tolist())
+    ft.check(np.all((counts[2:5] > 0.2 * counts[1]) & (counts[2:5] < 0.45 * counts[1])),
+             "partial folds label about a third of the full ring's voxels (%s vs %d)" % (counts[2:5].tolist(), counts[1]))
+    origin, spacing = np.array(image.GetOrigin()), np.array(image.GetSpacing())
+    for row in range(5, 8):
+        centre = [column(table, name)[row] for name in ("CenterX_mm", "CenterY_mm", "CenterZ_mm")]
+        ii, jj, kk = np.rint((centre - origin) / spacing).astype(int)
+        ft.check(ids[kk, jj, ii] == row, "voxel at polyp %d's centre is labelled with it" % row)
+
+
+@ft.section
 def custom_without_polyps():
     """Custom without polyps."""
     plain = simple.ColonCTPhantom(Preset="Custom", PolypRadius=0.0, NumberOfFolds=3, PartialFolds=0)

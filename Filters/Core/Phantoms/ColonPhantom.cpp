@@ -1890,12 +1890,37 @@ void ValidateLayout(const ColonFeatureLayout& layout)
   {
     Fail("the fold height, fold width and polyp radius must be finite (mm).");
   }
+  const std::vector<double>& angles = layout.PartialFoldAngles;
+  if (!Finite(layout.PolypAngleOffset) ||
+    !std::all_of(angles.begin(), angles.end(), [](double a) { return Finite(a); }))
+  {
+    Fail("the partial folds' angles and the polyps' angle offset must be finite (rad).");
+  }
   if (layout.PolypRadius < 0.0)
   {
     Fail("PolypRadius must be positive (got " + Mm(layout.PolypRadius) +
       "), or 0 for no polyps; clinically relevant polyps are 3 to 5 mm in radius.");
   }
+  for (int index : layout.PartialFoldIndices)
+  {
+    if (index < 0 || index >= layout.NumberOfFolds)
+    {
+      Fail("PartialFoldIndices has fold " + std::to_string(index) + ", but the folds are 0 to " +
+        std::to_string(layout.NumberOfFolds - 1) + ": give indices of existing folds.");
+    }
+  }
 } // ValidateLayout
+
+/// Whether the layout makes fold i partial: one of PartialFoldIndices, or every third.
+bool IsPartialFold(const ColonFeatureLayout& layout, int i)
+{
+  const std::vector<int>& chosen = layout.PartialFoldIndices;
+  if (!chosen.empty())
+  {
+    return std::find(chosen.begin(), chosen.end(), i) != chosen.end();
+  }
+  return layout.PartialFolds && i % 3 == 1;
+} // IsPartialFold
 
 /// How far from the face at arc length s a fold must stay: half its width w plus how far an
 /// oblique face cuts the tube, plus 1 mm.
@@ -1916,13 +1941,14 @@ void PlacePolyps(
   const int n = layout.NumberOfFolds;
   const double w = layout.FoldWidth;
   const double r = layout.PolypRadius;
+  const double offset = layout.PolypAngleOffset;
   const auto fullAngle = [&](int fold, double angle)
   {
     const ColonFold& f = spec.Folds[fold];
-    return f.AngularExtent >= 1.0 ? WrapAngle(angle) : f.Angle;
+    return f.AngularExtent >= 1.0 ? WrapAngle(angle + offset) : f.Angle;
   };
   const auto wallPolyp = [&](double s, double angle) {
-    spec.Polyps.push_back({ s, WrapAngle(angle), r, PolypPlacement::Wall });
+    spec.Polyps.push_back({ s, WrapAngle(angle + offset), r, PolypPlacement::Wall });
   };
   const auto crestPolyp = [&](int fold, double angle)
   {
@@ -1994,7 +2020,7 @@ void LayOutColonFeatures(ColonPhantomSpec& spec, const ColonFeatureLayout& layou
   const int n = layout.NumberOfFolds;
   const double w = layout.FoldWidth;
 
-  // Folds evenly between the faces' margins, every third one partial if asked for.
+  // Folds evenly between the faces' margins, the chosen ones partial.
   const double start = FaceMargin(geometry, 0.0, w, spec.LumenRadius);
   const double end = length - FaceMargin(geometry, length, w, spec.LumenRadius);
   spec.Folds.clear();
@@ -2009,10 +2035,13 @@ void LayOutColonFeatures(ColonPhantomSpec& spec, const ColonFeatureLayout& layou
   for (int i = 0; i < n; ++i)
   {
     ColonFold fold{ start + (i + 0.5) * pitch, w, layout.FoldHeight, 1.0, 0.0 };
-    if (layout.PartialFolds && i % 3 == 1)
+    if (IsPartialFold(layout, i))
     {
+      const std::vector<double>& angles = layout.PartialFoldAngles;
       fold.AngularExtent = 1.0 / 3.0;
-      fold.Angle = WrapAngle(2.0 * Pi / 3.0 * (partial++ % 3));
+      fold.Angle = WrapAngle(angles.empty() ? 2.0 * Pi / 3.0 * (partial % 3)
+                                            : angles[partial % static_cast<int>(angles.size())]);
+      ++partial;
     }
     spec.Folds.push_back(fold);
   }
@@ -2029,6 +2058,7 @@ ColonPhantomSpec ColonPhantomPresetSpec(ColonPhantomPreset preset)
   switch (preset)
   {
     case ColonPhantomPreset::Test:
+    case ColonPhantomPreset::PartialFolds:
       break;
     case ColonPhantomPreset::Benchmark:
       spec.Dimensions = { { 512, 512, 400 } };
@@ -2041,7 +2071,7 @@ ColonPhantomSpec ColonPhantomPresetSpec(ColonPhantomPreset preset)
       spec.Shape = ColonPathShape::SharpBend;
       break;
     default:
-      Fail("unknown preset: use Test, Benchmark or SharpBend.");
+      Fail("unknown preset: use Test, Benchmark, SharpBend or PartialFolds.");
   }
   LayOutColonFeatures(spec, ColonPhantomPresetLayout(preset));
   return spec;
@@ -2053,6 +2083,13 @@ ColonFeatureLayout ColonPhantomPresetLayout(ColonPhantomPreset preset)
   if (preset == ColonPhantomPreset::Benchmark)
   {
     layout.NumberOfFolds = 16;
+  }
+  if (preset == ColonPhantomPreset::PartialFolds)
+  {
+    // Clear of the main job's default cut, at about 100 degrees here (Phantoms.md).
+    layout.PartialFoldIndices = { 1, 2, 3 };
+    layout.PartialFoldAngles = { 0.0, -0.5 * Pi, -5.0 * Pi / 6.0 };
+    layout.PolypAngleOffset = Pi;
   }
   return layout;
 }

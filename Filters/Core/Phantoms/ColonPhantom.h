@@ -124,16 +124,24 @@ struct ColonFeatureLayout
   double FoldWidth = 8.0;  ///< mm
   bool PartialFolds =
     true; ///< every third fold (the 2nd, 5th, ...) spans a third of the circumference
+  /// When not empty, exactly these folds (0-based, in order along the colon) are partial, in
+  /// place of PartialFolds' every third one.
+  std::vector<int> PartialFoldIndices;
+  /// Angular centres of the partial folds in turn (cycled), rad; empty: 0, 2 pi / 3, 4 pi / 3.
+  std::vector<double> PartialFoldAngles;
   double PolypRadius = 4.0; ///< mm (0 = no polyps)
+  /// Added to the angle of every polyp on the wall or on a full ring, rad (a polyp on a
+  /// partial fold sits at the fold's angular centre).
+  double PolypAngleOffset = 0.0;
 };
 
 /**
  * Places NumberOfFolds folds evenly along the centerline inside the volume (ends kept clear
- * by half a fold width plus the face's obliquity), the partial ones at angles 0, 2 pi / 3,
- * 4 pi / 3, ... in turn, and polyps in groups of four folds: one on the wall between folds
- * 4k and 4k+1, one on the crest of fold 4k+2 and one on the near side of fold 4k+3 (angles
- * vary between groups). Replaces spec.Folds and spec.Polyps. Throws std::invalid_argument
- * when the volume or the layout is unusable.
+ * by half a fold width plus the face's obliquity), the partial ones (PartialFoldIndices, or
+ * every third with PartialFolds) at PartialFoldAngles in turn, and polyps in groups of four
+ * folds: one on the wall between folds 4k and 4k+1, one on the crest of fold 4k+2 and one on
+ * the near side of fold 4k+3 (angles vary between groups). Replaces spec.Folds and
+ * spec.Polyps. Throws std::invalid_argument when the volume or the layout is unusable.
  */
 void LayOutColonFeatures(ColonPhantomSpec& spec, const ColonFeatureLayout& layout);
 
@@ -142,7 +150,12 @@ enum class ColonPhantomPreset
   Test = 0, ///< 80 x 80 x 100 voxels of 0.8 x 0.8 x 1.0 mm, S-curve, R0 11 mm, 4 folds, 3 polyps
   Benchmark =
     1, ///< 512 x 512 x 400 voxels of 0.7 x 0.7 x 1.0 mm, S-curve, R0 12 mm, 16 folds, 12 polyps
-  SharpBend = 2 ///< 128 x 64 x 112 voxels of 0.8 x 0.8 x 1.0 mm, bend radius 2 R0 = 22 mm, 4 folds
+  SharpBend = 2, ///< 128 x 64 x 112 voxels of 0.8 x 0.8 x 1.0 mm, bend radius 2 R0 = 22 mm, 4 folds
+  /// As Test, but folds 2 to 4 are partial (a third of the circumference, at 0, -90 and -150
+  /// degrees) and fold 1 a full ring; polyps on the wall (at -90 degrees), on fold 3's crest and
+  /// on fold 4's side. The angles keep the partial folds and polyps clear of the main job's
+  /// default cut (Documentation/Design/Phantoms.md).
+  PartialFolds = 3
 };
 
 ColonPhantomSpec ColonPhantomPresetSpec(ColonPhantomPreset preset);

@@ -1026,6 +1026,87 @@ TEST(ColonPhantom, LabelsAtKnownPositions)
   }
 }
 
+TEST(ColonPhantom, PartialFoldsPresetIsTheTestVolumeWithThreePartialFolds)
+{
+  const ColonPhantomSpec test = ColonPhantomPresetSpec(ColonPhantomPreset::Test);
+  const ColonPhantomSpec spec = ColonPhantomPresetSpec(ColonPhantomPreset::PartialFolds);
+  EXPECT_EQ(spec.Dimensions, test.Dimensions);
+  EXPECT_EQ(spec.Spacing, test.Spacing);
+  EXPECT_EQ(spec.Shape, ColonPathShape::SCurve);
+  EXPECT_EQ(spec.LumenRadius, 11.0);
+  // Folds where the Test preset has them; the 1st a full ring, the others a third of the
+  // circumference at 0, -90 and -150 degrees.
+  ASSERT_EQ(spec.Folds.size(), 4u);
+  const double extents[4] = { 1.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0 };
+  const double angles[4] = { 0.0, 0.0, -0.5 * Pi, -5.0 * Pi / 6.0 };
+  for (int k = 0; k < 4; ++k)
+  {
+    EXPECT_DOUBLE_EQ(spec.Folds[k].ArcLength, test.Folds[k].ArcLength);
+    EXPECT_DOUBLE_EQ(spec.Folds[k].AngularExtent, extents[k]);
+    EXPECT_NEAR(spec.Folds[k].Angle, angles[k], 1e-12);
+  }
+  // Polyps on the wall between folds 1 and 2 (at -90 degrees), on fold 3's crest and on fold
+  // 4's side, at the partial folds' angular centres.
+  ASSERT_EQ(spec.Polyps.size(), 3u);
+  EXPECT_NEAR(spec.Polyps[0].Angle, -0.5 * Pi, 1e-12);
+  EXPECT_EQ(spec.Polyps[0].Placement, PolypPlacement::Wall);
+  EXPECT_EQ(spec.Polyps[1].Placement, PolypPlacement::FoldCrest);
+  EXPECT_EQ(spec.Polyps[2].Placement, PolypPlacement::FoldSide);
+  EXPECT_DOUBLE_EQ(spec.Polyps[1].ArcLength, spec.Folds[2].ArcLength);
+  EXPECT_NEAR(spec.Polyps[1].Angle, angles[2], 1e-12);
+  EXPECT_DOUBLE_EQ(spec.Polyps[2].ArcLength, spec.Folds[3].ArcLength - 0.25 * spec.Folds[3].Width);
+  EXPECT_NEAR(spec.Polyps[2].Angle, angles[3], 1e-12);
+  for (const ColonPolyp& p : spec.Polyps)
+  {
+    EXPECT_EQ(p.Radius, 4.0);
+  }
+}
+
+TEST(ColonPhantom, PartialFoldsPresetFeaturesAndLabels)
+{
+  const Volume v(NoiseFree(ColonPhantomPresetSpec(ColonPhantomPreset::PartialFolds)));
+  const std::vector<ColonFeature> features = v.Phantom.Features();
+  ASSERT_EQ(features.size(), 8u);
+  // The feature table: each polyp's placement and the fold it sits on.
+  const int placement[3] = { 0, 1, 2 }, host[3] = { 0, 3, 4 };
+  for (int k = 0; k < 3; ++k)
+  {
+    EXPECT_EQ(features[5 + k].Placement, placement[k]);
+    EXPECT_EQ(features[5 + k].HostId, host[k]);
+  }
+  EXPECT_EQ(features[6].Description, "polyp on the crest of fold 3");
+  EXPECT_EQ(features[7].Description, "polyp on the side of fold 4");
+  EXPECT_EQ(features[2].Description, "partial fold (0.3333 of the circumference)");
+  // A partial fold labels the wall within its angular range (pi e on either side of its
+  // centre) and not beyond; opposite it the wall is plain wall at R0.
+  for (int id = 2; id <= 4; ++id)
+  {
+    const ColonFeature& f = features[id];
+    SCOPED_TRACE(f.Description + " " + std::to_string(id));
+    const double flank = f.ArcLength + 0.25 * f.Width, halfRange = Pi * f.AngularExtent;
+    for (double side : { -1.0, 1.0 }) // on the taper, clear of the polyps at the centre
+    {
+      EXPECT_EQ(v.Id[v.Nearest(v.Phantom.WallPoint(flank, f.Angle + side * 0.8 * halfRange))], id);
+      EXPECT_EQ(v.Id[v.Nearest(v.Phantom.WallPoint(flank, f.Angle + side * 1.2 * halfRange))], 0);
+    }
+    EXPECT_EQ(v.Id[v.Nearest(v.Phantom.WallPoint(f.ArcLength, f.Angle + Pi))], 0);
+    EXPECT_DOUBLE_EQ(v.Phantom.WallRadius(f.ArcLength, f.Angle + Pi), 11.0);
+    EXPECT_DOUBLE_EQ(v.Phantom.WallRadius(f.ArcLength, f.Angle), 7.0);
+  }
+  // The full ring labels the wall all around; each polyp labels its centre and its apex.
+  for (double phi : { 0.0, 0.5 * Pi, Pi, 1.5 * Pi })
+  {
+    EXPECT_EQ(v.Id[v.Nearest(v.Phantom.WallPoint(features[1].ArcLength, phi))], 1);
+  }
+  for (int id = 5; id <= 7; ++id)
+  {
+    const ColonFeature& f = features[id];
+    const Eigen::Vector3d axis = v.Phantom.Query(f.Center).CenterlinePoint;
+    EXPECT_EQ(v.Id[v.Nearest(f.Center)], id);
+    EXPECT_EQ(v.Id[v.Nearest(f.Center + 0.9 * f.Radius * (axis - f.Center).normalized())], id);
+  }
+}
+
 TEST(ColonPhantom, SharpBendPresetBendsWithTwiceTheLumenRadius)
 {
   const ColonPhantom phantom(ColonPhantomPresetSpec(ColonPhantomPreset::SharpBend));
@@ -1215,6 +1296,10 @@ TEST(ColonPhantom, InvalidSpecsThrow)
   layout = ColonFeatureLayout();
   layout.PolypRadius = -1.0;
   EXPECT_THROW(LayOutColonFeatures(spec, layout), std::invalid_argument);
+  layout = ColonFeatureLayout();
+  layout.PartialFoldIndices = { 1, 4 }; // 4 folds: 0 to 3
+  ExpectInvalidArgument(
+    [&] { LayOutColonFeatures(spec, layout); }, "PartialFoldIndices has fold 4");
   layout = ColonFeatureLayout();
   layout.NumberOfFolds = 0;
   ASSERT_NO_THROW(LayOutColonFeatures(spec, layout));
