@@ -22,7 +22,8 @@ def parse_args(argv):
 
     volume = parser.add_argument_group("volume")
     volume.add_argument("--phantom", choices=sorted(PHANTOM_PRESETS), default="test",
-                        help="Colon CT Phantom preset when no --input is given (default test)")
+                        help="Colon CT Phantom preset when no --input is given (default test; "
+                        "partial-folds: the test volume with 3 of its 4 folds partial)")
     volume.add_argument("--scalars", help="point array in Hounsfield units (default: HU if present, "
                         "else the active scalars)")
 

@@ -8,7 +8,8 @@ from paraview import simple, servermanager
 from .messages import CapturedMessages, JobError, note, quietly, run_stage
 
 # --phantom's choices: the Colon CT Phantom's presets.
-PHANTOM_PRESETS = {"test": "Test (small)", "sharp-bend": "Sharp bend", "benchmark": "Benchmark 512x512x400"}
+PHANTOM_PRESETS = {"test": "Test (small)", "sharp-bend": "Sharp bend", "benchmark": "Benchmark 512x512x400",
+                   "partial-folds": "Partial folds"}
 VOLUME_EXTENSIONS = (".mha", ".mhd", ".nrrd", ".nhdr", ".nii", ".nii.gz", ".vti")
 
 
