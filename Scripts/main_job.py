@@ -6,10 +6,8 @@ Stages, each a filter of the plugin (or of ParaView), timed and printed one per 
                   .nrrd/.nhdr, .nii/.nii.gz, .vti)
     lumen         Colon Lumen Surface   (air-mucosa isosurface of the lumen)
     centerline    Colon Centerline      (minimal path through the lumen's distance map)
-    flatten       Colon Flatten         (cut open along the centerline, laid out as a sheet)
-    trim          ParaView's Threshold on ArcLength: the sheet's ends are cut straight at the
-                  arc lengths where the full circumference exists, so the stretch's end bands
-                  clamp the whole width (a ragged end would be pulled at one corner only)
+    flatten       Colon Flatten         (cut open along the centerline, laid out as a sheet,
+                  its ragged ends trimmed where the full circumference begins: Trim Ends)
     stretch       Quasistatic Stretch   (neo-Hookean membrane, automatic stop)
     metrics       Fold Metrics          (fold/polyp height, curvature, width before vs after,
                   and the fold heights at every load step)

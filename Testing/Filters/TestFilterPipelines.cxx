@@ -150,6 +150,7 @@ TEST(FilterPipelines, CTPhantomCenterlineLumenSurfaceFlatten)
   vtkNew<vtkColonFlatten> flatten;
   flatten->SetInputConnection(lumen->GetOutputPort(0));
   flatten->SetCenterlineConnection(centerline->GetOutputPort(0));
+  flatten->TrimEndsOff(); // every surface point on the sheet
   flatten->Update();
 
   vtkPolyData* line = vtkPolyData::SafeDownCast(centerline->GetOutputDataObject(0));
