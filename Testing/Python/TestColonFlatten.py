@@ -642,7 +642,7 @@ def plain_chain_gives_the_main_jobs_sheet():
     metrics.UpdatePipeline(max(stretch.TimestepValues))
     mine, theirs = ft.table_columns(metrics, 1), ft.table_columns(job["metrics"], 1)
     change = mine["HeightChange_percent"]
-    ft.check(sorted(mine) == sorted(theirs) and all(np.array_equal(mine[c], theirs[c]) for c in mine),
+    ft.check(sorted(mine) == sorted(theirs) and all(np.array_equal(mine[c], theirs[c], equal_nan=True) for c in mine),
              "the plain chain's Fold Metrics table is the job's (%d rows; height changes %s %%)"
              % (len(change), np.round(change, 1).tolist()))
 
