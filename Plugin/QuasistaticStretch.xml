@@ -105,6 +105,75 @@
           needs at least 3 points; the bands must not overlap.
         </Documentation>
       </DoubleVectorProperty>
+      <IntVectorProperty name="Mechanism" label="Mechanism" command="SetMechanism"
+        number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="End Pull (paper)" />
+          <Entry value="1" text="Fold Growth + End Pull" />
+        </EnumerationDomain>
+        <Documentation>
+          How the folds are removed. "End Pull (paper)" (default): the ends are pulled apart,
+          which flattens folds that span the whole circumference but leaves partial folds
+          (about a third of the circumference, most real folds) almost as they were.
+          "Fold Growth + End Pull": the folds are found on the sheet without labels (ridges
+          across the axis above a base that follows the wall under anything narrower than
+          Maximum Fold Width along the axis; polyps are caps, found by their shape index or as
+          bumps at most Maximum Polyp Diameter across in both directions, and are only moved
+          rigidly, never reshaped), their rest shape grows into their flat footprint over the
+          first Growth Share of the load steps, then the ends are pulled to the automatic stop.
+          The output's point arrays FoldGrowthHeight (mm, the fold height removed) and
+          PolypRegion (0, or the polyp region's number) show what was found. The input must be
+          a flattened sheet (one side up), e.g. Colon Flatten's output or a Fold Phantom.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="GrowthShare" label="Growth Share" command="SetGrowthShare"
+        number_of_elements="1" default_values="0.3" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0.01" max="0.99" />
+        <Documentation>
+          Share of the load steps in which the folds grow (default 0.3), in (0, 1); the end pull
+          takes the rest. Fold Growth only.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="Mechanism" value="1" />
+        </Hints>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MaximumFoldWidth" label="Maximum Fold Width"
+        command="SetMaximumFoldWidth" number_of_elements="1" default_values="25"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="1" max="200" />
+        <Documentation>
+          Width along the stretch axis, in mm, below which a raised part of the wall counts as a
+          fold or polyp (default 25; haustral folds are 5-20 mm wide): the base follows the
+          wall under anything narrower. Fold Growth only.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="Mechanism" value="1" />
+        </Hints>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MaximumPolypDiameter" label="Maximum Polyp Diameter"
+        command="SetMaximumPolypDiameter" number_of_elements="1" default_values="12"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="1" max="100" />
+        <Documentation>
+          A bump at most this many mm across in both directions is protected as a polyp even
+          when its curvature does not look like a cap (default 12; polyps of interest are 6-10
+          mm). Fold Growth only.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="Mechanism" value="1" />
+        </Hints>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="PolypMargin" label="Polyp Margin" command="SetPolypMargin"
+        number_of_elements="1" default_values="2" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="20" />
+        <Documentation>
+          Width in mm of the band around each polyp over which its rigid motion blends into the
+          growth of the fold or wall around it (default 2). Fold Growth only.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="Mechanism" value="1" />
+        </Hints>
+      </DoubleVectorProperty>
       <IntVectorProperty name="LoadMode" label="Load Mode" command="SetLoadMode" number_of_elements="1"
         default_values="0">
         <EnumerationDomain name="enum">
@@ -241,6 +310,13 @@
         <Property name="PoissonRatio" />
         <Property name="Thickness" />
         <Property name="BendingLength" />
+      </PropertyGroup>
+      <PropertyGroup label="Mechanism">
+        <Property name="Mechanism" />
+        <Property name="GrowthShare" />
+        <Property name="MaximumFoldWidth" />
+        <Property name="MaximumPolypDiameter" />
+        <Property name="PolypMargin" />
       </PropertyGroup>
       <PropertyGroup label="Loading">
         <Property name="StretchAxis" />

@@ -1,5 +1,6 @@
 #include "vtkQuasistaticStretch.h"
 
+#include "FoldGrowth.h"
 #include "FoldRemovalAlgorithm.h"
 #include "FoldRemovalParallel.h"
 #include "FoldRemovalPolyDataMesh.h"
@@ -43,6 +44,7 @@ struct vtkQuasistaticStretch::Solution
   foldremoval::TriangleMesh Mesh;
   foldremoval::QuasistaticStretchOptions Options;
   foldremoval::QuasistaticStretchResult Result;
+  foldremoval::FoldGrowthField Growth; ///< with the FOLD_GROWTH mechanism
 };
 
 namespace
@@ -216,6 +218,23 @@ void WriteState(vtkPolyData* input, const foldremoval::PointMatrix& rest,
   output->GetPointData()->AddArray(minStretch);
   output->GetPointData()->AddArray(energy);
 } // WriteState
+
+/// The fold growth's findings as point arrays: the fold height removed and the polyp regions.
+void AddGrowthArrays(const foldremoval::FoldGrowthField& growth, vtkPolyData* output)
+{
+  const vtkIdType n = output->GetNumberOfPoints();
+  auto height = NewDoubleArray("FoldGrowthHeight", 1, n);
+  vtkNew<vtkIntArray> region;
+  region->SetName("PolypRegion");
+  region->SetNumberOfTuples(n);
+  for (vtkIdType v = 0; v < n; ++v)
+  {
+    height->SetValue(v, growth.FoldHeight[v]);
+    region->SetValue(v, growth.PolypRegion[v]);
+  }
+  output->GetPointData()->AddArray(height);
+  output->GetPointData()->AddArray(region);
+}
 } // namespace
 
 vtkQuasistaticStretch::vtkQuasistaticStretch()
@@ -244,6 +263,12 @@ vtkQuasistaticStretch::vtkQuasistaticStretch()
   this->MaximumIterations = o.MaximumNewtonIterations;
   this->Multilevel = o.Multilevel;
   this->Inertial = o.Inertial;
+  this->Mechanism = END_PULL;
+  this->GrowthShare = o.GrowthShare;
+  const foldremoval::FoldGrowthOptions g;
+  this->MaximumFoldWidth = g.MaximumFoldWidth;
+  this->MaximumPolypDiameter = g.MaximumPolypDiameter;
+  this->PolypMargin = g.PolypMargin;
 }
 
 vtkQuasistaticStretch::~vtkQuasistaticStretch() = default;
@@ -307,6 +332,10 @@ void vtkQuasistaticStretch::UpdateSolution(vtkPolyData* input)
   o.Multilevel = this->Multilevel != 0;
   o.Inertial = this->Inertial != 0;
   o.StoreStepPoints = true;
+  if (this->Mechanism == FOLD_GROWTH && !this->FindFolds(cache))
+  {
+    return;
+  }
 
   this->UpdateProgress(0.0);
   cache.Result = foldremoval::RunQuasistaticStretch(
@@ -332,6 +361,25 @@ void vtkQuasistaticStretch::UpdateSolution(vtkPolyData* input)
     vtkWarningMacro("Quasistatic Stretch: " << r.Message);
   }
   this->UpdateProgress(1.0);
+}
+
+bool vtkQuasistaticStretch::FindFolds(Solution& cache)
+{
+  foldremoval::FoldGrowthOptions g;
+  g.Axis = cache.Options.Axis;
+  g.MaximumFoldWidth = this->MaximumFoldWidth;
+  g.MaximumPolypDiameter = this->MaximumPolypDiameter;
+  g.PolypMargin = this->PolypMargin;
+  cache.Growth = foldremoval::ComputeFoldGrowth(cache.Mesh, g);
+  if (!cache.Growth.Error.empty())
+  {
+    cache.Error = "Quasistatic Stretch, Fold Growth: " + cache.Growth.Error + ".";
+    cache.Cached = true;
+    return false;
+  }
+  cache.Options.GrowthDisplacement = cache.Growth.GrowthDisplacement;
+  cache.Options.GrowthShare = this->GrowthShare;
+  return true;
 }
 
 int vtkQuasistaticStretch::RequestInformation(
@@ -425,6 +473,10 @@ int vtkQuasistaticStretch::RequestData(
     WriteState(input, cache.Mesh.Points, r.StepPoints[step], fields.PointStretches,
       fields.PointEnergyDensity, output);
   }
+  if (cache.Options.GrowthDisplacement.rows() != 0)
+  {
+    AddGrowthArrays(cache.Growth, output);
+  }
 
   vtkNew<vtkFieldData> fieldData;
   fieldData->PassData(input->GetFieldData());
@@ -456,4 +508,10 @@ void vtkQuasistaticStretch::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "MaximumIterations: " << this->MaximumIterations << "\n";
   os << indent << "Multilevel: " << (this->Multilevel ? "On" : "Off") << "\n";
   os << indent << "Inertial: " << (this->Inertial ? "On" : "Off") << "\n";
+  os << indent << "Mechanism: " << (this->Mechanism == FOLD_GROWTH ? "Fold Growth" : "End Pull")
+     << "\n";
+  os << indent << "GrowthShare: " << this->GrowthShare << "\n";
+  os << indent << "MaximumFoldWidth: " << this->MaximumFoldWidth << " mm\n";
+  os << indent << "MaximumPolypDiameter: " << this->MaximumPolypDiameter << " mm\n";
+  os << indent << "PolypMargin: " << this->PolypMargin << " mm\n";
 }

@@ -80,6 +80,35 @@ public:
     PRESCRIBED_STRETCH = 1
   };
 
+  enum MechanismType
+  {
+    END_PULL = 0,   ///< the paper's: the ends pulled apart, nothing else
+    FOLD_GROWTH = 1 ///< the folds found on the sheet grow flat, then the end pull
+  };
+
+  ///@{
+  /**
+   * How the folds are removed. END_PULL (default): the paper's end pull alone, which flattens
+   * folds that span the whole circumference. FOLD_GROWTH: the folds found on the sheet without
+   * labels (FoldGrowth.h: ridges across the axis above a base; polyps, as caps, are excluded
+   * and only moved rigidly) grow into their flat footprint over the first Growth Share of the
+   * load steps, then the ends are pulled to the automatic stop; this also flattens partial
+   * folds. The point arrays FoldGrowthHeight (mm) and PolypRegion show what was found.
+   * Maximum Fold Width (mm, along the axis), Maximum Polyp Diameter (mm, across the axis) and
+   * Polyp Margin (mm) tune the detection.
+   */
+  vtkSetClampMacro(Mechanism, int, END_PULL, FOLD_GROWTH);
+  vtkGetMacro(Mechanism, int);
+  vtkSetMacro(GrowthShare, double);
+  vtkGetMacro(GrowthShare, double);
+  vtkSetMacro(MaximumFoldWidth, double);
+  vtkGetMacro(MaximumFoldWidth, double);
+  vtkSetMacro(MaximumPolypDiameter, double);
+  vtkGetMacro(MaximumPolypDiameter, double);
+  vtkSetMacro(PolypMargin, double);
+  vtkGetMacro(PolypMargin, double);
+  ///@}
+
   ///@{
   /**
    * Material: Young's modulus in Pa (default 50000, the paper's value), Poisson's ratio in
@@ -198,6 +227,11 @@ protected:
   int MaximumIterations;
   vtkTypeBool Multilevel;
   vtkTypeBool Inertial;
+  int Mechanism;
+  double GrowthShare;
+  double MaximumFoldWidth;
+  double MaximumPolypDiameter;
+  double PolypMargin;
 
 private:
   vtkQuasistaticStretch(const vtkQuasistaticStretch&) = delete;
@@ -208,6 +242,10 @@ private:
   void UpdateSolution(vtkPolyData* input);
 
   struct Solution;
+  /// The FOLD_GROWTH mechanism's growth field into the cache's options; false (the error in
+  /// the cache) when the sheet's folds cannot be found.
+  bool FindFolds(Solution& cache);
+
   std::unique_ptr<Solution> Cache;
 };
 

@@ -319,6 +319,11 @@ def bad_input():
         (good, {"EndForce": 1e4}, "elements would degenerate"),
         (good, {"LoadMode": "Prescribed Stretch", "StretchRatio": 20}, "too large"),
         (good, {"EndBandWidth": 12}, "end bands overlap"),
+        (good, {"Mechanism": "Fold Growth + End Pull", "GrowthShare": 0.0}, "growth share must lie in (0, 1)"),
+        (good, {"Mechanism": "Fold Growth + End Pull", "MaximumFoldWidth": -1.0}, "maximum fold width"),
+        (good, {"Mechanism": "Fold Growth + End Pull", "MaximumPolypDiameter": 0.0}, "maximum polyp diameter"),
+        (good, {"Mechanism": "Fold Growth + End Pull", "PolypMargin": -1.0}, "polyp margin must be >= 0"),
+        (simple.Sphere(), {"Mechanism": "Fold Growth + End Pull"}, "no common side"),
     ]
     for source, properties, fragment in cases:
         bad = simple.QuasistaticStretch(Input=source, **properties)
@@ -326,6 +331,36 @@ def bad_input():
         ft.check(list(bad.TimestepValues) == [], "no time steps published after the error (%s)" % fragment)
         print("     message: " + " ".join(text.split())[:240])
         simple.Delete(bad)
+
+
+@ft.section
+def partial_fold_growth():
+    """Fold Growth + End Pull on a fold over a third of the width with polyps on the flat wall
+    and on the fold's side: the partial fold comes down where the paper's end pull leaves it,
+    and both polyps keep their shape."""
+    phantom = simple.FoldPhantom(Preset="Custom", MeshSpacing=0.8, Folds=[40, 20, 5, 1.0 / 3.0, -1],
+                                 Polyps=[20, 20, 4, 45, 20, 4])
+    changes = {}
+    for mechanism in ("End Pull (paper)", "Fold Growth + End Pull"):
+        stretch = simple.QuasistaticStretch(Input=phantom, Mechanism=mechanism)
+        table = ft.feature_table(simple.FoldMetrics(Input=stretch, Reference=phantom), 1)
+        changes[mechanism] = {int(fid): (table["HeightChange_percent"][k], table["WidthAlongAxisChange_percent"][k],
+                                         table["MaxCurvatureChange_percent"][k])
+                              for k, fid in enumerate(table["FeatureId"])}
+        print("     %s: %s" % (mechanism, changes[mechanism]))
+    out = ft.fetch(simple.QuasistaticStretch(Input=phantom, Mechanism="Fold Growth + End Pull"))
+    region, feature = ft.point_array(out, "PolypRegion"), ft.point_array(out, "FeatureType")
+    ft.check(len(set(region[region > 0])) == 2 and np.all(region[feature == 2] > 0),
+             "both polyps found as polyp regions, every polyp point inside one")
+    ft.check(abs(ft.point_array(out, "FoldGrowthHeight").max() - 5.0) <= 0.3, "the fold's 5 mm height found")
+    pull, growth = changes["End Pull (paper)"], changes["Fold Growth + End Pull"]
+    ft.check(pull[1][0] > -10.0, "the paper's end pull leaves the partial fold (%+.1f %%)" % pull[1][0])
+    ft.check(growth[1][0] <= -70.0, "fold growth brings the partial fold down by %.1f %% (>= 70 %%)" % -growth[1][0])
+    for polyp in (2, 3):
+        height, width, curvature = growth[polyp]
+        ft.check(abs(width) <= 2.0 and abs(height) <= 5.0 and abs(curvature) <= 5.0,
+                 "polyp %d keeps its shape: width %+.1f %%, height %+.1f %%, curvature %+.1f %%"
+                 % (polyp, width, height, curvature))
 
 
 ft.run_sections()

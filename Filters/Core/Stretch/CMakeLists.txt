@@ -4,7 +4,8 @@ target_sources(FoldRemovalCore PRIVATE
   StretchLoadPath.cpp
   StretchMultilevel.cpp
   StretchNewton.cpp
-  StretchProblem.cpp)
+  StretchProblem.cpp
+  FoldGrowth.cpp)
 target_include_directories(FoldRemovalCore PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 add_subdirectory(Energies)
 add_subdirectory(Linear)

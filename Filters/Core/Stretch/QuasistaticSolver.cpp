@@ -132,6 +132,15 @@ void RunCoarserLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
   QuasistaticStretchOptions coarseOptions = o;
   coarseOptions.EndForce = P.TotalEndForceValue;
   coarseOptions.InitialDisplacement.resize(0, 3);
+  if (o.GrowthDisplacement.rows() != 0)
+  {
+    coarseOptions.GrowthDisplacement.resize(coarser.Coarsening.Coarse.NumberOfPoints(), 3);
+    for (Eigen::Index i = 0; i < coarseOptions.GrowthDisplacement.rows(); ++i)
+    {
+      coarseOptions.GrowthDisplacement.row(i) =
+        o.GrowthDisplacement.row(coarser.Coarsening.CoarseToFine[i]);
+    }
+  }
   coarseOptions.ExportLastMatrix = false;
   LevelSettings coarseLevel;
   coarseLevel.Depth = level.Depth + 1;
@@ -347,6 +356,7 @@ QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStr
     WriteSummary(o, result, state, note);
   }
   result.Message = note.str();
+  ApplyLoad(P, state.Lambda); // the rest shapes of the returned state
   FillLevelResult(mesh, o, level, P, state, result);
   result.TotalSeconds = SecondsSince(runStart);
   return result;

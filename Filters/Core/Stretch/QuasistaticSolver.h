@@ -59,6 +59,15 @@ struct QuasistaticStretchOptions
   int NumberOfLoadSteps = 20; ///< uniform increments (time steps in the inertial mode)
   ///@}
 
+  ///@{ Growth of the folds' rest shape (the fold-selective mechanism; see FoldGrowth.h)
+  /// Optional per-point displacement (rows, input frame) into the grown rest shape: a triangle
+  /// or hinge touching a displaced point takes, at growth fraction g, the rest shape of its
+  /// points moved by g times their displacement. The first GrowthShare of the load path grows
+  /// (g from 0 to 1, no end load), the rest pulls the ends as without growth. Empty: no growth.
+  PointMatrix GrowthDisplacement;
+  double GrowthShare = 0.3; ///< share of the load path that grows, in (0, 1)
+  ///@}
+
   ///@{ Automatic stop
   bool AutomaticStop = true;
   double StopPercentile = 50.0; ///< area-weighted percentile of the largest principal stretch
@@ -111,7 +120,8 @@ struct StretchStepLog
 {
   int Step = 0;  ///< index of the accepted step this attempt tried to reach (1-based)
   int Level = 0; ///< mesh level: 0 the input mesh, 1 its first coarser simulation mesh, ...
-  double LoadFraction = 0.0;      ///< of the total load
+  double LoadFraction = 0.0;      ///< of the load path (growth, then end load)
+  double GrowthFraction = 0.0;    ///< of the growth (0 without growth)
   double EndForce = 0.0;          ///< N: applied (EndForces) or reaction (PrescribedStretch)
   double SeparationRatio = 1.0;   ///< end-band separation over its rest value
   double StretchPercentile = 1.0; ///< the stop rule's statistic

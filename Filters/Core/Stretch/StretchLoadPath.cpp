@@ -172,7 +172,8 @@ double PredictedAxialRatio(const Problem& P, const QuasistaticStretchOptions& o,
   if (o.LoadMode == StretchLoadMode::PrescribedStretch)
   {
     const double full = (o.StretchRatio - 1.0);
-    return (1.0 + target * full) / (1.0 + c.LambdaConverged * full);
+    return (1.0 + PullFraction(P, target) * full) /
+      (1.0 + PullFraction(P, c.LambdaConverged) * full);
   }
   if (c.HasPrevious)
   {
@@ -180,8 +181,8 @@ double PredictedAxialRatio(const Problem& P, const QuasistaticStretchOptions& o,
       (c.SeparationConverged / c.SeparationPrevious - 1.0) * stepFraction /
       (c.LambdaConverged - c.LambdaPrevious);
   }
-  const double q =
-    target * P.TotalEndForceValue / (P.Material.Mu * o.Thickness * P.CrossSectionWidth);
+  const double q = PullFraction(P, target) * P.TotalEndForceValue /
+    (P.Material.Mu * o.Thickness * P.CrossSectionWidth);
   return 0.5 * (q + std::sqrt(q * q + 4.0));
 }
 
@@ -267,10 +268,11 @@ enum class StopDecision
 };
 
 /// The stop rule on a converged step; an overshoot is recorded in c.
-StopDecision CheckStop(const QuasistaticStretchOptions& o, const LevelSettings& level,
-  double target, double stepFraction, const StretchStepLog& log, Continuation& c)
+StopDecision CheckStop(const Problem& P, const QuasistaticStretchOptions& o,
+  const LevelSettings& level, double target, double stepFraction, const StretchStepLog& log,
+  Continuation& c)
 {
-  if (!o.AutomaticStop || !(log.StretchPercentile >= c.StopAt))
+  if (!o.AutomaticStop || GrowthFraction(P, target) < 1.0 || !(log.StretchPercentile >= c.StopAt))
   {
     return StopDecision::Continue;
   }
@@ -351,11 +353,13 @@ bool SolveAtLoad(Problem& P, const QuasistaticStretchOptions& o, NewtonContext& 
   log.Level = level.Depth;
   log.LoadFraction = target;
   ctx.ProgressFraction = target;
-  SetConstrained(P, x, target);
-  const bool ok = std::isfinite(EvaluatePotential(P, x, target, nullptr, nullptr).Total) &&
-    SolveStep(P, ctx, x, target, nullptr, log);
+  const double pull = ApplyLoad(P, target);
+  log.GrowthFraction = P.GrowthApplied;
+  SetConstrained(P, x, pull);
+  const bool ok = std::isfinite(EvaluatePotential(P, x, pull, nullptr, nullptr).Total) &&
+    SolveStep(P, ctx, x, pull, nullptr, log);
   log.SeparationRatio = SeparationRatio(P, x);
-  log.EndForce = EndForce(P, ctx.Gradient, target);
+  log.EndForce = EndForce(P, ctx.Gradient, pull);
   if (ok)
   {
     log.StretchPercentile = StopStatistic(P, o, x);
@@ -401,7 +405,7 @@ void MoveIntoStopWindow(Problem& P, const QuasistaticStretchOptions& o, NewtonCo
     std::vector<Eigen::VectorXd> candidates = { s.X,
       ScaledAlongAxis(P, s.X, 1.0 + separationSlope * (next - s.Lambda) / s.Separation) };
     Eigen::VectorXd y;
-    LowestEnergyCandidate(P, candidates, next, nullptr, y);
+    LowestEnergyCandidate(P, candidates, ApplyLoad(P, next), nullptr, y);
     if (!SolveAtLoad(P, o, ctx, level, next, y, result))
     {
       break; // keep the last converged state
@@ -477,6 +481,7 @@ void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
   {
     const double target = NextLoad(c);
     const double stepFraction = target - c.LambdaConverged;
+    const double pull = ApplyLoad(P, target);
     Inertia inertia;
     const Inertia* inertiaPtr = nullptr;
     if (o.Inertial)
@@ -486,7 +491,7 @@ void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
       inertiaPtr = &inertia;
     }
     std::vector<Eigen::VectorXd> candidates = Predictors(P, o, c, target, stepFraction, inertia);
-    const double bestEnergy = LowestEnergyCandidate(P, candidates, target, inertiaPtr, c.U);
+    const double bestEnergy = LowestEnergyCandidate(P, candidates, pull, inertiaPtr, c.U);
     if (!std::isfinite(bestEnergy))
     {
       c.U = candidates.front();
@@ -496,11 +501,12 @@ void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
     log.Step = c.AcceptedSteps + 1;
     log.Level = level.Depth;
     log.LoadFraction = target;
+    log.GrowthFraction = P.GrowthApplied;
     ctx.ProgressFraction = c.LambdaConverged;
     const bool converged =
-      std::isfinite(bestEnergy) && SolveStep(P, ctx, c.U, target, inertiaPtr, log);
+      std::isfinite(bestEnergy) && SolveStep(P, ctx, c.U, pull, inertiaPtr, log);
     log.SeparationRatio = SeparationRatio(P, c.U);
-    log.EndForce = EndForce(P, ctx.Gradient, target);
+    log.EndForce = EndForce(P, ctx.Gradient, pull);
     if (ctx.Aborted)
     {
       result.Log.push_back(log);
@@ -521,7 +527,7 @@ void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
       break;
     }
     log.StretchPercentile = StopStatistic(P, o, c.U);
-    const StopDecision stop = CheckStop(o, level, target, stepFraction, log, c);
+    const StopDecision stop = CheckStop(P, o, level, target, stepFraction, log, c);
     if (stop == StopDecision::Overshoot)
     {
       result.Log.push_back(log);

@@ -336,6 +336,117 @@ std::string MakeHinges(const TriangleMesh& mesh, Problem& P)
   return std::string();
 } // MakeHinges
 
+/// The rest shape of the grown elements at growth fraction g (all of them at g = 0).
+void RebuildGrownElements(Problem& P, double g)
+{
+  auto grown = [&](int v) -> Eigen::Vector3d
+  { return (P.Rest.row(v) + g * P.GrowthAtFull.row(v)).transpose(); };
+  for (int t : P.GrownTriangles)
+  {
+    const int a = P.Triangles(t, 0), b = P.Triangles(t, 1), c = P.Triangles(t, 2);
+    P.Membranes[t] = MakeGrownMembraneElement(P.Rest.row(a).transpose(), P.Rest.row(b).transpose(),
+      P.Rest.row(c).transpose(), grown(a), grown(b), grown(c));
+  }
+  for (int h : P.GrownHinges)
+  {
+    Matrix34d T;
+    for (int k = 0; k < 4; ++k)
+    {
+      T.col(k) = grown(P.Hinges[h].Vertices[k]);
+    }
+    P.Bendings[h] = MakeBendingElement(T);
+  }
+  P.GrowthApplied = g;
+}
+
+/// The growth field in the solver frame and the elements it reaches; refuses a growth that
+/// collapses a triangle.
+std::string SetUpGrowth(const QuasistaticStretchOptions& o, Problem& P)
+{
+  if (o.GrowthDisplacement.rows() == 0)
+  {
+    return std::string();
+  }
+  if (o.GrowthDisplacement.rows() != P.NumberOfPoints)
+  {
+    std::ostringstream msg;
+    msg << "the growth displacement has " << o.GrowthDisplacement.rows() << " rows for a mesh of "
+        << P.NumberOfPoints << " points: pass one row per point";
+    return msg.str();
+  }
+  P.GrowthAtFull = o.GrowthDisplacement * P.Rotation.transpose();
+  P.GrowthShare = o.GrowthShare;
+  std::vector<char> moved(P.NumberOfPoints, 0);
+  for (int i = 0; i < P.NumberOfPoints; ++i)
+  {
+    moved[i] = P.GrowthAtFull.row(i).squaredNorm() > 0.0 ? 1 : 0;
+  }
+  for (Eigen::Index t = 0; t < P.Triangles.rows(); ++t)
+  {
+    if (moved[P.Triangles(t, 0)] || moved[P.Triangles(t, 1)] || moved[P.Triangles(t, 2)])
+    {
+      P.GrownTriangles.push_back(static_cast<int>(t));
+    }
+  }
+  for (std::size_t h = 0; h < P.Hinges.size(); ++h)
+  {
+    const std::array<int, 4>& v = P.Hinges[h].Vertices;
+    if (moved[v[0]] || moved[v[1]] || moved[v[2]] || moved[v[3]])
+    {
+      P.GrownHinges.push_back(static_cast<int>(h));
+    }
+  }
+  RebuildGrownElements(P, 1.0);
+  for (int t : P.GrownTriangles)
+  {
+    if (!(P.Membranes[t].RestArea > 1e-6 * P.Membranes[t].RestEdges.col(0).squaredNorm()))
+    {
+      std::ostringstream msg;
+      msg << "the growth displacement collapses triangle " << t << " (its grown area is "
+          << P.Membranes[t].RestArea << " mm^2): pass a smoother growth displacement, or none";
+      return msg.str();
+    }
+  }
+  return std::string();
+}
+
+/// The force scale of the growth: the norm of the free dofs' force at the rest positions with
+/// the rest shapes fully grown. Leaves the elements ungrown (growth fraction 0).
+void SetGrowthForceScale(Problem& P)
+{
+  if (P.GrowthAtFull.rows() == 0)
+  {
+    return;
+  }
+  Eigen::VectorXd force = Eigen::VectorXd::Zero(3 * P.NumberOfPoints);
+  Vector9d membraneGradient;
+  for (int t : P.GrownTriangles)
+  {
+    MembraneEnergyDerivatives(
+      P.Membranes[t], P.Material, Eigen::Matrix3d::Zero(), &membraneGradient, nullptr);
+    for (int a = 0; a < 3; ++a)
+    {
+      force.segment<3>(3 * P.Triangles(t, a)) += membraneGradient.segment<3>(3 * a);
+    }
+  }
+  Vector12d hingeGradient;
+  for (int h : P.GrownHinges)
+  {
+    Matrix34d X;
+    for (int k = 0; k < 4; ++k)
+    {
+      X.col(k) = P.Rest.row(P.Hinges[h].Vertices[k]).transpose();
+    }
+    BendingEnergyDerivatives(P.Bendings[h], P.Rigidity, X, &hingeGradient, nullptr);
+    for (int k = 0; k < 4; ++k)
+    {
+      force.segment<3>(3 * P.Hinges[h].Vertices[k]) += hingeGradient.segment<3>(3 * k);
+    }
+  }
+  P.GrowthForceScale = FreePart(P, force).norm();
+  RebuildGrownElements(P, 0.0);
+}
+
 /// Lumped (a third of each triangle's) areas, the referenced points and the mean edge length.
 void LumpAreas(Problem& P, SetUp& s)
 {
@@ -768,6 +879,21 @@ std::string ValidateOptions(const QuasistaticStretchOptions& o)
     msg << "the maximum number of step refinements must lie in 0..30 (got "
         << o.MaximumStepRefinements << ")";
   }
+  else if (o.GrowthDisplacement.rows() != 0 && !o.GrowthDisplacement.allFinite())
+  {
+    msg << "the growth displacement has values that are not finite: pass finite displacements "
+           "(mm), or none";
+  }
+  else if (o.GrowthDisplacement.rows() != 0 && !(o.GrowthShare > 0.0 && o.GrowthShare < 1.0))
+  {
+    msg << "the growth share must lie in (0, 1) (got " << o.GrowthShare
+        << "): it is the share of the load steps that grow the folds; 0.3 is the default";
+  }
+  else if (o.GrowthDisplacement.rows() != 0 && o.Inertial)
+  {
+    msg << "growth is not available in the inertial mode (the paper's Fig. 3 comparison): turn "
+           "one of them off";
+  }
   else if (o.Inertial &&
     (!(o.Density > 0.0) || !finite(o.Density) || !(o.Duration > 0.0) || !finite(o.Duration)))
   {
@@ -794,6 +920,10 @@ std::string BuildProblem(
   }
   if (reason.empty())
   {
+    reason = SetUpGrowth(o, P);
+  }
+  if (reason.empty())
+  {
     LumpAreas(P, setUp);
     reason = FindEndBands(o, P, setUp);
   }
@@ -813,7 +943,31 @@ std::string BuildProblem(
   SetMassAndDamping(o, P);
   BuildPattern(P);
   P.Product.SetPattern(P.Matrix);
+  SetGrowthForceScale(P);
   return std::string();
+}
+
+//------------------------------------------------------------------------------
+double PullFraction(const Problem& P, double t)
+{
+  return P.GrowthShare > 0.0 ? std::max(0.0, (t - P.GrowthShare) / (1.0 - P.GrowthShare)) : t;
+}
+
+//------------------------------------------------------------------------------
+double GrowthFraction(const Problem& P, double t)
+{
+  return P.GrowthShare > 0.0 ? std::min(1.0, t / P.GrowthShare) : 0.0;
+}
+
+//------------------------------------------------------------------------------
+double ApplyLoad(Problem& P, double t)
+{
+  const double g = GrowthFraction(P, t);
+  if (P.GrowthAtFull.rows() != 0 && g != P.GrowthApplied)
+  {
+    RebuildGrownElements(P, g);
+  }
+  return PullFraction(P, t);
 }
 
 //------------------------------------------------------------------------------
@@ -896,7 +1050,8 @@ double LoadScale(const Problem& P, const Eigen::VectorXd& gradient, double loadF
       }
     }
   }
-  return std::max(std::sqrt(scale2), P.LoadScaleFloor);
+  const double growth = P.GrowthApplied * P.GrowthForceScale;
+  return std::max(std::sqrt(scale2 + growth * growth), P.LoadScaleFloor);
 }
 
 //------------------------------------------------------------------------------

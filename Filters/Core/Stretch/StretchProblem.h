@@ -71,6 +71,14 @@ struct Problem
   std::vector<int>
     PinOf; ///< per vertex: the vertex whose axial coordinate is pinned in its piece, or -1
 
+  ///@{ Growth (options.GrowthDisplacement): the grown elements' rest shapes at GrowthApplied
+  PointMatrix GrowthAtFull; ///< solver frame; empty: no growth
+  double GrowthShare = 0.0; ///< load parameter at which the growth is complete (0: no growth)
+  std::vector<int> GrownTriangles, GrownHinges;
+  double GrowthApplied = 0.0;
+  double GrowthForceScale = 0.0; ///< N: the grown rest state's force residual at full growth
+  ///@}
+
   LowerSymmetricProduct Product; ///< y = Matrix x (conjugate gradients)
   std::vector<int> FreeIndex;    ///< per dof: index among the free dofs, or -1
   int NumberOfFree = 0;
@@ -95,6 +103,16 @@ std::string ValidateOptions(const QuasistaticStretchOptions& o);
 /// returns an empty string or the user-facing reason it cannot be built.
 std::string BuildProblem(
   const TriangleMesh& mesh, const QuasistaticStretchOptions& o, double bandShift, Problem& P);
+
+/// The end load's fraction at load parameter t: 0 while the rest shapes grow, then linear to 1.
+double PullFraction(const Problem& P, double t);
+
+/// The growth's fraction at load parameter t.
+double GrowthFraction(const Problem& P, double t);
+
+/// Sets the grown elements' rest shapes for load parameter t; returns PullFraction(P, t), the
+/// load fraction of the end loads (SetConstrained, Assemble, EndForce, LoadScale).
+double ApplyLoad(Problem& P, double t);
 
 /// The free dofs' part of a full dof vector (a clamp's dofs add up).
 Eigen::VectorXd FreePart(const Problem& P, const Eigen::VectorXd& full);

@@ -153,7 +153,7 @@ void ElementKinematics(
   const Eigen::Matrix2d M = element.RestEdges.transpose() * dU;
   const Eigen::Matrix2d S = M + M.transpose() + dU.transpose() * dU;
   const Eigen::Matrix2d& B = element.RestFrameInverse;
-  CminusI = B.transpose() * S * B;
+  CminusI = element.RestStrain + B.transpose() * S * B;
   F = (element.RestEdges + dU) * B;
 }
 
@@ -197,6 +197,22 @@ MembraneElement MakeMembraneElement(
   restFrame << d1.dot(e1), d2.dot(e1), 0.0, d2.dot(e2);
   element.RestFrameInverse = restFrame.inverse();
   element.RestArea = area;
+  return element;
+}
+
+MembraneElement MakeGrownMembraneElement(const Eigen::Vector3d& X0, const Eigen::Vector3d& X1,
+  const Eigen::Vector3d& X2, const Eigen::Vector3d& T0, const Eigen::Vector3d& T1,
+  const Eigen::Vector3d& T2)
+{
+  MembraneElement element = MakeMembraneElement(T0, T1, T2);
+  element.RestEdges.col(0) = X1 - X0;
+  element.RestEdges.col(1) = X2 - X0;
+  if (element.RestArea > 0.0)
+  {
+    const Eigen::Matrix2d& B = element.RestFrameInverse;
+    element.RestStrain = B.transpose() * (element.RestEdges.transpose() * element.RestEdges) * B -
+      Eigen::Matrix2d::Identity();
+  }
   return element;
 }
 

@@ -57,12 +57,22 @@ struct MembraneElement
   Eigen::Matrix2d RestFrameInverse =
     Eigen::Matrix2d::Zero(); ///< inverse of the rest edges in the triangle's 2-D frame
   double RestArea = 0.0;     ///< mm^2
+  /// C - I of the rest position measured against the element's own rest shape: zero unless
+  /// the rest shape was grown (MakeGrownMembraneElement).
+  Eigen::Matrix2d RestStrain = Eigen::Matrix2d::Zero();
 };
 
 /// Rest data of the triangle (X0, X1, X2). RestArea is 0 for a degenerate triangle (then the
 /// element must not be used).
 MembraneElement MakeMembraneElement(
   const Eigen::Vector3d& X0, const Eigen::Vector3d& X1, const Eigen::Vector3d& X2);
+
+/// A triangle at rest at (X0, X1, X2) whose rest shape has grown into that of (T0, T1, T2):
+/// the displacement stays measured from X, the strain from T's shape (C = I when the triangle
+/// is moved onto a congruent copy of T). RestArea is T's area, 0 when T is degenerate.
+MembraneElement MakeGrownMembraneElement(const Eigen::Vector3d& X0, const Eigen::Vector3d& X1,
+  const Eigen::Vector3d& X2, const Eigen::Vector3d& T0, const Eigen::Vector3d& T1,
+  const Eigen::Vector3d& T2);
 
 /// Below this det C (squared area ratio) a triangle counts as collapsed: energy +infinity.
 constexpr double MembraneCollapsedDetC = 1e-16;

@@ -1,0 +1,688 @@
+#include "FoldGrowth.h"
+
+#include "FeatureMetrics.h"
+#include "SurfaceCurvature.h"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <functional>
+#include <limits>
+#include <sstream>
+
+namespace foldremoval
+{
+namespace
+{
+constexpr double Empty = std::numeric_limits<double>::quiet_NaN();
+constexpr long long MaximumGridCells = 50000000;
+
+/// The sheet's frame: the axis a, the circumferential direction c and the normal n.
+struct SheetFrame
+{
+  Eigen::Vector3d A, C, N;
+};
+
+/// A scalar field on the regular grid over (a, c); NaN outside the sheet.
+struct HeightGrid
+{
+  double S0 = 0.0, V0 = 0.0, Spacing = 1.0;
+  int Ns = 0, Nv = 0;
+  std::vector<double> Values;
+
+  double& At(int i, int j) { return this->Values[static_cast<std::size_t>(j) * this->Ns + i]; }
+  double At(int i, int j) const { return this->Values[static_cast<std::size_t>(j) * this->Ns + i]; }
+};
+
+double MeanEdgeLength(const TriangleMesh& mesh)
+{
+  double sum = 0.0;
+  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      sum +=
+        (mesh.Points.row(mesh.Triangles(t, k)) - mesh.Points.row(mesh.Triangles(t, (k + 1) % 3)))
+          .norm();
+    }
+  }
+  return sum / (3.0 * std::max<Eigen::Index>(1, mesh.NumberOfTriangles()));
+}
+
+/// The frame, or an error when the sheet has no mean normal across the axis.
+std::string MakeFrame(const TriangleMesh& mesh, const Eigen::Vector3d& axis, SheetFrame& frame)
+{
+  frame.A = axis.normalized();
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  double area = 0.0;
+  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
+  {
+    const Eigen::Vector3d p0 = mesh.Points.row(mesh.Triangles(t, 0));
+    const Eigen::Vector3d cross =
+      (Eigen::Vector3d(mesh.Points.row(mesh.Triangles(t, 1))) - p0)
+        .cross(Eigen::Vector3d(mesh.Points.row(mesh.Triangles(t, 2))) - p0);
+    normal += cross;
+    area += cross.norm();
+  }
+  normal -= normal.dot(frame.A) * frame.A;
+  if (!(normal.norm() > 0.2 * area))
+  {
+    return "the sheet has no common side across the stretch axis (its triangles' normals cancel "
+           "out: a closed tube, or a sheet folded over): flatten the colon first (Colon Flatten), "
+           "or use the paper's End Pull mechanism";
+  }
+  frame.N = normal.normalized();
+  frame.C = frame.N.cross(frame.A);
+  return std::string();
+}
+
+/// The grid covering the sheet's (a, c) extent; an error when it would be too large.
+std::string MakeGrid(const PointMatrix& sac, double spacing, HeightGrid& grid)
+{
+  const Eigen::RowVector3d lo = sac.colwise().minCoeff(), hi = sac.colwise().maxCoeff();
+  grid.Spacing = spacing;
+  grid.S0 = lo[0];
+  grid.V0 = lo[1];
+  grid.Ns = static_cast<int>(std::ceil((hi[0] - lo[0]) / spacing)) + 1;
+  grid.Nv = static_cast<int>(std::ceil((hi[1] - lo[1]) / spacing)) + 1;
+  if (static_cast<long long>(grid.Ns) * grid.Nv > MaximumGridCells)
+  {
+    std::ostringstream msg;
+    msg << "the fold detection grid would have " << static_cast<long long>(grid.Ns) * grid.Nv
+        << " cells (sheet " << hi[0] - lo[0] << " x " << hi[1] - lo[1] << " mm at " << spacing
+        << " mm): is the stretch axis along the sheet? Otherwise use a coarser Fold Grid Spacing";
+    return msg.str();
+  }
+  grid.Values.assign(static_cast<std::size_t>(grid.Ns) * grid.Nv, Empty);
+  return std::string();
+}
+
+/// The sheet's height at each grid node it covers (the highest where it overhangs).
+void RasterizeHeights(const TriangleMesh& mesh, const PointMatrix& sac, HeightGrid& grid)
+{
+  const double h = grid.Spacing;
+  for (Eigen::Index p = 0; p < sac.rows(); ++p)
+  {
+    const int i =
+      std::clamp(static_cast<int>(std::lround((sac(p, 0) - grid.S0) / h)), 0, grid.Ns - 1);
+    const int j =
+      std::clamp(static_cast<int>(std::lround((sac(p, 1) - grid.V0) / h)), 0, grid.Nv - 1);
+    double& cell = grid.At(i, j);
+    cell = std::isnan(cell) ? sac(p, 2) : std::max(cell, sac(p, 2));
+  }
+  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
+  {
+    const Eigen::Vector3d p[3] = { sac.row(mesh.Triangles(t, 0)), sac.row(mesh.Triangles(t, 1)),
+      sac.row(mesh.Triangles(t, 2)) };
+    const double det =
+      (p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[2][0] - p[0][0]) * (p[1][1] - p[0][1]);
+    if (std::abs(det) < 1e-14)
+    {
+      continue;
+    }
+    const int i0 =
+      static_cast<int>(std::ceil((std::min({ p[0][0], p[1][0], p[2][0] }) - grid.S0) / h));
+    const int i1 =
+      static_cast<int>(std::floor((std::max({ p[0][0], p[1][0], p[2][0] }) - grid.S0) / h));
+    const int j0 =
+      static_cast<int>(std::ceil((std::min({ p[0][1], p[1][1], p[2][1] }) - grid.V0) / h));
+    const int j1 =
+      static_cast<int>(std::floor((std::max({ p[0][1], p[1][1], p[2][1] }) - grid.V0) / h));
+    for (int j = std::max(0, j0); j <= std::min(grid.Nv - 1, j1); ++j)
+    {
+      for (int i = std::max(0, i0); i <= std::min(grid.Ns - 1, i1); ++i)
+      {
+        const double s = grid.S0 + i * h - p[0][0], v = grid.V0 + j * h - p[0][1];
+        const double b1 = (s * (p[2][1] - p[0][1]) - v * (p[2][0] - p[0][0])) / det;
+        const double b2 = (v * (p[1][0] - p[0][0]) - s * (p[1][1] - p[0][1])) / det;
+        if (b1 < -1e-9 || b2 < -1e-9 || b1 + b2 > 1.0 + 1e-9)
+        {
+          continue;
+        }
+        const double z = (1.0 - b1 - b2) * p[0][2] + b1 * p[1][2] + b2 * p[2][2];
+        double& cell = grid.At(i, j);
+        cell = std::isnan(cell) ? z : std::max(cell, z);
+      }
+    }
+  }
+}
+
+/// Erosion (min) or dilation (max) along one grid direction over +-radius nodes, ignoring
+/// empty nodes.
+HeightGrid Morphology1D(const HeightGrid& in, bool alongS, int radius, bool erode)
+{
+  HeightGrid out = in;
+  const int n = alongS ? in.Ns : in.Nv, lines = alongS ? in.Nv : in.Ns;
+  for (int line = 0; line < lines; ++line)
+  {
+    for (int k = 0; k < n; ++k)
+    {
+      const double here = alongS ? in.At(k, line) : in.At(line, k);
+      if (std::isnan(here))
+      {
+        continue;
+      }
+      double best = here;
+      for (int m = std::max(0, k - radius); m <= std::min(n - 1, k + radius); ++m)
+      {
+        const double x = alongS ? in.At(m, line) : in.At(line, m);
+        if (!std::isnan(x))
+        {
+          best = erode ? std::min(best, x) : std::max(best, x);
+        }
+      }
+      (alongS ? out.At(k, line) : out.At(line, k)) = best;
+    }
+  }
+  return out;
+}
+
+HeightGrid Opening1D(const HeightGrid& in, bool alongS, int radius)
+{
+  return Morphology1D(Morphology1D(in, alongS, radius, true), alongS, radius, false);
+}
+
+/// Box mean over +-radius nodes in both directions, ignoring empty nodes.
+HeightGrid BoxSmooth(const HeightGrid& in, int radius)
+{
+  HeightGrid out = in;
+  for (int j = 0; j < in.Nv; ++j)
+  {
+    for (int i = 0; i < in.Ns; ++i)
+    {
+      if (std::isnan(in.At(i, j)))
+      {
+        continue;
+      }
+      double sum = 0.0;
+      int count = 0;
+      for (int jj = std::max(0, j - radius); jj <= std::min(in.Nv - 1, j + radius); ++jj)
+      {
+        for (int ii = std::max(0, i - radius); ii <= std::min(in.Ns - 1, i + radius); ++ii)
+        {
+          if (!std::isnan(in.At(ii, jj)))
+          {
+            sum += in.At(ii, jj);
+            ++count;
+          }
+        }
+      }
+      out.At(i, j) = sum / count;
+    }
+  }
+  return out;
+}
+
+/// Bilinear value at (s, v) from the non-empty nodes around it (NaN when all four are empty).
+double Sample(const HeightGrid& g, double s, double v)
+{
+  const double x = (s - g.S0) / g.Spacing, y = (v - g.V0) / g.Spacing;
+  const int i = std::clamp(static_cast<int>(std::floor(x)), 0, g.Ns - 1);
+  const int j = std::clamp(static_cast<int>(std::floor(y)), 0, g.Nv - 1);
+  const double fx = std::clamp(x - i, 0.0, 1.0), fy = std::clamp(y - j, 0.0, 1.0);
+  double sum = 0.0, weight = 0.0;
+  for (int dj = 0; dj < 2; ++dj)
+  {
+    for (int di = 0; di < 2; ++di)
+    {
+      const int ii = std::min(i + di, g.Ns - 1), jj = std::min(j + dj, g.Nv - 1);
+      const double w = (di ? fx : 1.0 - fx) * (dj ? fy : 1.0 - fy) + 1e-12;
+      if (!std::isnan(g.At(ii, jj)))
+      {
+        sum += w * g.At(ii, jj);
+        weight += w;
+      }
+    }
+  }
+  return weight > 0.0 ? sum / weight : Empty;
+}
+
+/// 4-connected components of the marked nodes (labels 1-based, 0 unmarked); a component is
+/// kept when keep(its nodes) says so, else unmarked.
+std::vector<int> LabelComponents(const HeightGrid& grid, const std::vector<char>& marked,
+  const std::function<bool(const std::vector<std::size_t>&)>& keep, int& count)
+{
+  std::vector<int> label(marked.size(), 0);
+  std::vector<char> seen(marked.size(), 0);
+  count = 0;
+  for (std::size_t start = 0; start < marked.size(); ++start)
+  {
+    if (seen[start] || !marked[start])
+    {
+      continue;
+    }
+    std::vector<std::size_t> members = { start };
+    seen[start] = 1;
+    for (std::size_t k = 0; k < members.size(); ++k)
+    {
+      const int i = static_cast<int>(members[k] % grid.Ns),
+                j = static_cast<int>(members[k] / grid.Ns);
+      const int di[4] = { 1, -1, 0, 0 }, dj[4] = { 0, 0, 1, -1 };
+      for (int d = 0; d < 4; ++d)
+      {
+        const int ii = i + di[d], jj = j + dj[d];
+        const std::size_t m = static_cast<std::size_t>(jj) * grid.Ns + ii;
+        if (ii >= 0 && jj >= 0 && ii < grid.Ns && jj < grid.Nv && !seen[m] && marked[m])
+        {
+          seen[m] = 1;
+          members.push_back(m);
+        }
+      }
+    }
+    if (keep(members))
+    {
+      ++count;
+      for (std::size_t m : members)
+      {
+        label[m] = count;
+      }
+    }
+  }
+  return label;
+}
+
+/// Per node: the nearest cap's label and the distance to it (mm, 8-neighbour chamfer), within
+/// maximumDistance (label 0 beyond).
+void NearestCap(const HeightGrid& grid, std::vector<int>& label, std::vector<double>& distance,
+  double maximumDistance)
+{
+  distance.assign(label.size(), std::numeric_limits<double>::infinity());
+  std::deque<std::size_t> queue;
+  for (std::size_t k = 0; k < label.size(); ++k)
+  {
+    if (label[k] > 0)
+    {
+      distance[k] = 0.0;
+      queue.push_back(k);
+    }
+  }
+  while (!queue.empty())
+  {
+    const std::size_t k = queue.front();
+    queue.pop_front();
+    const int i = static_cast<int>(k % grid.Ns), j = static_cast<int>(k / grid.Ns);
+    for (int dj = -1; dj <= 1; ++dj)
+    {
+      for (int di = -1; di <= 1; ++di)
+      {
+        const int ii = i + di, jj = j + dj;
+        if ((di == 0 && dj == 0) || ii < 0 || jj < 0 || ii >= grid.Ns || jj >= grid.Nv)
+        {
+          continue;
+        }
+        const std::size_t m = static_cast<std::size_t>(jj) * grid.Ns + ii;
+        const double d = distance[k] + grid.Spacing * ((di && dj) ? std::sqrt(2.0) : 1.0);
+        if (d < distance[m] && d <= maximumDistance)
+        {
+          distance[m] = d;
+          label[m] = label[k];
+          queue.push_back(m);
+        }
+      }
+    }
+  }
+}
+
+/// Nodes of the polyps the curvature finds (caps: shape index of a cap, Fold Metrics' automatic
+/// detection), each polyp point's node and its neighbours.
+std::vector<char> CurvatureCapNodes(
+  const TriangleMesh& mesh, const PointMatrix& sac, const HeightGrid& grid)
+{
+  std::vector<char> marked(grid.Values.size(), 0);
+  const SurfaceCurvatureResult curvature = ComputeSurfaceCurvature(mesh, SurfaceCurvatureOptions());
+  const DetectedFeatures detected = DetectFeatures(mesh, curvature, FeatureDetectionOptions());
+  for (Eigen::Index p = 0; p < mesh.NumberOfPoints(); ++p)
+  {
+    if (detected.FeatureType[p] != static_cast<int>(FeatureKind::Polyp))
+    {
+      continue;
+    }
+    const int ci = static_cast<int>(std::lround((sac(p, 0) - grid.S0) / grid.Spacing));
+    const int cj = static_cast<int>(std::lround((sac(p, 1) - grid.V0) / grid.Spacing));
+    for (int j = std::max(0, cj - 1); j <= std::min(grid.Nv - 1, cj + 1); ++j)
+    {
+      for (int i = std::max(0, ci - 1); i <= std::min(grid.Ns - 1, ci + 1); ++i)
+      {
+        marked[static_cast<std::size_t>(j) * grid.Ns + i] = 1;
+      }
+    }
+  }
+  return marked;
+}
+
+/// Marks the bumps above the base that are compact in both directions (at most the maximum
+/// polyp diameter along and across the axis) and at least the minimum polyp height: polyps on
+/// the wall, whatever their curvature.
+void MarkCompactBumps(
+  const HeightGrid& above, const FoldGrowthOptions& o, std::vector<char>& marked)
+{
+  std::vector<char> raised(above.Values.size(), 0);
+  for (std::size_t k = 0; k < raised.size(); ++k)
+  {
+    raised[k] = above.Values[k] > 0.25 * o.MinimumPolypHeight ? 1 : 0;
+  }
+  int count = 0;
+  LabelComponents(
+    above, raised,
+    [&](const std::vector<std::size_t>& nodes)
+    {
+      int i0 = above.Ns, i1 = -1, j0 = above.Nv, j1 = -1;
+      double highest = 0.0;
+      for (std::size_t m : nodes)
+      {
+        const int i = static_cast<int>(m % above.Ns), j = static_cast<int>(m / above.Ns);
+        i0 = std::min(i0, i);
+        i1 = std::max(i1, i);
+        j0 = std::min(j0, j);
+        j1 = std::max(j1, j);
+        highest = std::max(highest, above.Values[m]);
+      }
+      const bool compact = (i1 - i0) * above.Spacing <= o.MaximumPolypDiameter &&
+        (j1 - j0) * above.Spacing <= o.MaximumPolypDiameter;
+      if (compact && highest >= o.MinimumPolypHeight)
+      {
+        for (std::size_t m : nodes)
+        {
+          marked[m] = 1;
+        }
+      }
+      return false;
+    },
+    count);
+}
+
+/// The field with the labelled nodes filled in from around them (harmonic: Jacobi sweeps of
+/// the 4-neighbour mean from a start that interpolates along both grid directions).
+HeightGrid FillRegions(const HeightGrid& in, const std::vector<int>& label)
+{
+  HeightGrid out = in;
+  std::vector<std::size_t> inside;
+  for (std::size_t k = 0; k < label.size(); ++k)
+  {
+    if (label[k] > 0 && !std::isnan(in.Values[k]))
+    {
+      inside.push_back(k);
+      out.Values[k] = 0.0;
+    }
+  }
+  auto known = [&](int i, int j)
+  { return label[static_cast<std::size_t>(j) * in.Ns + i] == 0 && !std::isnan(in.At(i, j)); };
+  for (std::size_t k : inside)
+  {
+    const int i = static_cast<int>(k % in.Ns), j = static_cast<int>(k / in.Ns);
+    double sum = 0.0, weight = 0.0;
+    const int di[4] = { 1, -1, 0, 0 }, dj[4] = { 0, 0, 1, -1 };
+    for (int d = 0; d < 4; ++d)
+    {
+      int ii = i, jj = j;
+      while (ii >= 0 && jj >= 0 && ii < in.Ns && jj < in.Nv && !known(ii, jj))
+      {
+        ii += di[d];
+        jj += dj[d];
+      }
+      if (ii >= 0 && jj >= 0 && ii < in.Ns && jj < in.Nv)
+      {
+        const double w = 1.0 / (std::abs(ii - i) + std::abs(jj - j));
+        sum += w * in.At(ii, jj);
+        weight += w;
+      }
+    }
+    out.Values[k] = weight > 0.0 ? sum / weight : 0.0;
+  }
+  for (int sweep = 0; sweep < 400; ++sweep)
+  {
+    for (std::size_t k : inside)
+    {
+      const int i = static_cast<int>(k % in.Ns), j = static_cast<int>(k / in.Ns);
+      double sum = 0.0;
+      int count = 0;
+      const int di[4] = { 1, -1, 0, 0 }, dj[4] = { 0, 0, 1, -1 };
+      for (int d = 0; d < 4; ++d)
+      {
+        const int ii = i + di[d], jj = j + dj[d];
+        if (ii >= 0 && jj >= 0 && ii < in.Ns && jj < in.Nv && !std::isnan(out.At(ii, jj)))
+        {
+          sum += out.At(ii, jj);
+          ++count;
+        }
+      }
+      if (count > 0)
+      {
+        out.Values[k] = sum / count;
+      }
+    }
+  }
+  return out;
+}
+
+/// Unlabels the regions whose cap is lower than minimumHeight and renumbers the others.
+void DropLowRegions(
+  const HeightGrid& cap, double minimumHeight, std::vector<int>& region, int& count)
+{
+  std::vector<double> highest(count + 1, 0.0);
+  for (std::size_t k = 0; k < region.size(); ++k)
+  {
+    if (region[k] > 0 && !std::isnan(cap.Values[k]))
+    {
+      highest[region[k]] = std::max(highest[region[k]], cap.Values[k]);
+    }
+  }
+  std::vector<int> renumbered(count + 1, 0);
+  int kept = 0;
+  for (int r = 1; r <= count; ++r)
+  {
+    renumbered[r] = highest[r] >= minimumHeight ? ++kept : 0;
+  }
+  for (int& r : region)
+  {
+    r = renumbered[r];
+  }
+  count = kept;
+}
+
+/// The rigid motion (R, t) that best maps the points X onto Y (least squares, Kabsch).
+void FitRigidMotion(const std::vector<Eigen::Vector3d>& X, const std::vector<Eigen::Vector3d>& Y,
+  Eigen::Matrix3d& R, Eigen::Vector3d& t)
+{
+  Eigen::Vector3d cx = Eigen::Vector3d::Zero(), cy = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < X.size(); ++k)
+  {
+    cx += X[k];
+    cy += Y[k];
+  }
+  cx /= X.size();
+  cy /= Y.size();
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  for (std::size_t k = 0; k < X.size(); ++k)
+  {
+    H += (X[k] - cx) * (Y[k] - cy).transpose();
+  }
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
+  R = svd.matrixV() * D * svd.matrixU().transpose();
+  t = cy - R * cx;
+}
+
+/// The fold part with a soft cut: 0 below half the minimum fold height, whole above it.
+double SoftCut(double f, double minimumHeight)
+{
+  if (!(minimumHeight > 0.0))
+  {
+    return std::max(0.0, f);
+  }
+  const double w = std::clamp((f - 0.5 * minimumHeight) / (0.5 * minimumHeight), 0.0, 1.0);
+  return std::max(0.0, f) * w * w * (3.0 - 2.0 * w);
+}
+} // namespace
+
+//------------------------------------------------------------------------------
+std::string ValidateFoldGrowthOptions(const FoldGrowthOptions& o)
+{
+  std::ostringstream msg;
+  auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
+  if (!o.Axis.allFinite() || !(o.Axis.norm() > 1e-12))
+  {
+    msg << "the stretch axis has zero length or is not finite: set a nonzero direction";
+  }
+  else if (!positive(o.MaximumFoldWidth))
+  {
+    msg << "the maximum fold width must be a positive number of mm (got " << o.MaximumFoldWidth
+        << "); 25 mm is the default, wider than haustral folds";
+  }
+  else if (!positive(o.MaximumPolypDiameter))
+  {
+    msg << "the maximum polyp diameter must be a positive number of mm (got "
+        << o.MaximumPolypDiameter << "); 12 mm is the default";
+  }
+  else if (!(o.MinimumFoldHeight >= 0.0) || !std::isfinite(o.MinimumFoldHeight))
+  {
+    msg << "the minimum fold height must be >= 0 mm (got " << o.MinimumFoldHeight << ")";
+  }
+  else if (!positive(o.MinimumPolypHeight))
+  {
+    msg << "the minimum polyp height must be a positive number of mm (got " << o.MinimumPolypHeight
+        << "); 1.5 mm is the default";
+  }
+  else if (!(o.PolypMargin >= 0.0) || !std::isfinite(o.PolypMargin))
+  {
+    msg << "the polyp margin must be >= 0 mm (got " << o.PolypMargin << ")";
+  }
+  else if (!(o.GridSpacing >= 0.0) || !std::isfinite(o.GridSpacing))
+  {
+    msg << "the fold grid spacing must be >= 0 mm (got " << o.GridSpacing
+        << "); 0 chooses half the mean edge length";
+  }
+  return msg.str();
+}
+
+//------------------------------------------------------------------------------
+FoldGrowthField ComputeFoldGrowth(const TriangleMesh& mesh, const FoldGrowthOptions& o)
+{
+  FoldGrowthField field;
+  const Eigen::Index n = mesh.NumberOfPoints();
+  field.Error = ValidateFoldGrowthOptions(o);
+  SheetFrame frame;
+  if (field.Error.empty())
+  {
+    field.Error =
+      mesh.NumberOfTriangles() > 0 ? MakeFrame(mesh, o.Axis, frame) : "the sheet has no triangles";
+  }
+  if (!field.Error.empty())
+  {
+    return field;
+  }
+  field.Normal = frame.N;
+  PointMatrix sac(n, 3);
+  sac.col(0) = mesh.Points * frame.A;
+  sac.col(1) = mesh.Points * frame.C;
+  sac.col(2) = mesh.Points * frame.N;
+  const double spacing =
+    o.GridSpacing > 0.0 ? o.GridSpacing : std::max(0.2, 0.5 * MeanEdgeLength(mesh));
+  HeightGrid height;
+  field.Error = MakeGrid(sac, spacing, height);
+  if (!field.Error.empty())
+  {
+    return field;
+  }
+  RasterizeHeights(mesh, sac, height);
+
+  // The base under anything narrower than a fold along the axis, then the fold part.
+  const auto cells = [&](double mm)
+  { return std::max(1, static_cast<int>(std::lround(0.5 * mm / spacing))); };
+  const HeightGrid base = BoxSmooth(Opening1D(height, true, cells(o.MaximumFoldWidth)), cells(2.0));
+  HeightGrid above = height;
+  for (std::size_t k = 0; k < above.Values.size(); ++k)
+  {
+    above.Values[k] = height.Values[k] - base.Values[k];
+  }
+
+  // The polyp regions (caps by curvature and compact bumps, widened by the margin), the fold
+  // part with the regions filled in from around them, and the regions' cap heights.
+  std::vector<char> capNodes = CurvatureCapNodes(mesh, sac, height);
+  MarkCompactBumps(above, o, capNodes);
+  std::vector<int> region = LabelComponents(
+    height, capNodes, [](const std::vector<std::size_t>&) { return true; },
+    field.NumberOfPolypRegions);
+  const HeightGrid fold = FillRegions(above, region);
+  HeightGrid cap = above;
+  for (std::size_t k = 0; k < cap.Values.size(); ++k)
+  {
+    cap.Values[k] = above.Values[k] - fold.Values[k];
+  }
+  DropLowRegions(cap, o.MinimumPolypHeight, region, field.NumberOfPolypRegions);
+  const HeightGrid foldPart = FillRegions(above, region);
+  std::vector<double> distance;
+  NearestCap(height, region, distance, o.PolypMargin);
+
+  // Per point: the fold part, the cap height, the region and its blend weight.
+  field.FoldHeight.setZero(n);
+  field.CapHeight.setZero(n);
+  field.PolypRegion.assign(n, 0);
+  std::vector<double> rigidWeight(n, 0.0);
+  std::vector<char> ringPoint(n, 0);
+  for (Eigen::Index i = 0; i < n; ++i)
+  {
+    const double f = Sample(foldPart, sac(i, 0), sac(i, 1)), b = Sample(base, sac(i, 0), sac(i, 1));
+    field.FoldHeight[i] = std::isnan(f) ? 0.0 : SoftCut(f, o.MinimumFoldHeight);
+    field.CapHeight[i] = std::isnan(b) ? 0.0 : sac(i, 2) - b - field.FoldHeight[i];
+    const int ci = std::clamp(
+      static_cast<int>(std::lround((sac(i, 0) - height.S0) / spacing)), 0, height.Ns - 1);
+    const int cj = std::clamp(
+      static_cast<int>(std::lround((sac(i, 1) - height.V0) / spacing)), 0, height.Nv - 1);
+    const std::size_t node = static_cast<std::size_t>(cj) * height.Ns + ci;
+    field.PolypRegion[i] = region[node];
+    if (region[node] > 0)
+    {
+      const double w =
+        o.PolypMargin > 0.0 ? std::clamp(1.0 - distance[node] / o.PolypMargin, 0.0, 1.0) : 1.0;
+      rigidWeight[i] = distance[node] > 0.0 ? w * w : 1.0;
+      ringPoint[i] = distance[node] > 0.0;
+    }
+    field.LargestFoldHeight = std::max(field.LargestFoldHeight, field.FoldHeight[i]);
+  }
+
+  // The growth: the fold part removed, each polyp region moved rigidly instead.
+  field.GrowthDisplacement.resize(n, 3);
+  for (Eigen::Index i = 0; i < n; ++i)
+  {
+    field.GrowthDisplacement.row(i) = -field.FoldHeight[i] * frame.N.transpose();
+  }
+  std::vector<std::vector<Eigen::Vector3d>> from(field.NumberOfPolypRegions + 1),
+    to(field.NumberOfPolypRegions + 1);
+  for (Eigen::Index i = 0; i < n; ++i)
+  {
+    if (field.PolypRegion[i] > 0 && ringPoint[i])
+    {
+      const Eigen::Vector3d X = mesh.Points.row(i).transpose();
+      from[field.PolypRegion[i]].push_back(X);
+      to[field.PolypRegion[i]].push_back(X + field.GrowthDisplacement.row(i).transpose());
+    }
+  }
+  std::vector<Eigen::Matrix3d> rotation(
+    field.NumberOfPolypRegions + 1, Eigen::Matrix3d::Identity());
+  std::vector<Eigen::Vector3d> translation(field.NumberOfPolypRegions + 1, Eigen::Vector3d::Zero());
+  for (int r = 1; r <= field.NumberOfPolypRegions; ++r)
+  {
+    if (from[r].size() >= 3)
+    {
+      FitRigidMotion(from[r], to[r], rotation[r], translation[r]);
+    }
+  }
+  for (Eigen::Index i = 0; i < n; ++i)
+  {
+    const int r = field.PolypRegion[i];
+    if (r > 0 && from[r].size() >= 3)
+    {
+      const Eigen::Vector3d X = mesh.Points.row(i).transpose();
+      const Eigen::Vector3d rigid = rotation[r] * X + translation[r] - X;
+      field.GrowthDisplacement.row(i) = (rigidWeight[i] * rigid.transpose()) +
+        (1.0 - rigidWeight[i]) * field.GrowthDisplacement.row(i);
+    }
+  }
+  return field;
+}
+
+} // namespace foldremoval
