@@ -325,27 +325,66 @@ void NearestCap(const HeightGrid& grid, std::vector<int>& label, std::vector<dou
   }
 }
 
-/// Nodes of the polyps the curvature finds (caps: shape index of a cap, Fold Metrics' automatic
-/// detection), each polyp point's node and its neighbours.
-std::vector<char> CurvatureCapNodes(
-  const TriangleMesh& mesh, const PointMatrix& sac, const HeightGrid& grid)
+/// The sphere (centre, radius) that best fits the points (algebraic least squares); radius 0
+/// when they do not determine one.
+std::pair<Eigen::Vector3d, double> FitSphere(const std::vector<Eigen::Vector3d>& points)
+{
+  Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
+  for (const Eigen::Vector3d& p : points)
+  {
+    const Eigen::Vector4d row(2.0 * p[0], 2.0 * p[1], 2.0 * p[2], 1.0);
+    normal += row * row.transpose();
+    rhs += row * p.squaredNorm();
+  }
+  const Eigen::Vector4d x = normal.ldlt().solve(rhs);
+  const Eigen::Vector3d centre = x.head<3>();
+  const double r2 = x[3] + centre.squaredNorm();
+  return { centre, points.size() >= 10 && std::isfinite(r2) && r2 > 0.0 ? std::sqrt(r2) : 0.0 };
+}
+
+/// Nodes of the polyps the curvature finds (caps by their shape index, Fold Metrics'
+/// automatic detection): each detected cap's sphere, and every point of the sheet within it
+/// (its rim included), marked at its node and the node's neighbours.
+std::vector<char> CurvatureCapNodes(const TriangleMesh& mesh, const PointMatrix& sac,
+  const HeightGrid& grid, const FoldGrowthOptions& o)
 {
   std::vector<char> marked(grid.Values.size(), 0);
   const SurfaceCurvatureResult curvature = ComputeSurfaceCurvature(mesh, SurfaceCurvatureOptions());
   const DetectedFeatures detected = DetectFeatures(mesh, curvature, FeatureDetectionOptions());
+  std::vector<std::vector<Eigen::Vector3d>> capPoints(
+    detected.NumberOfFolds + detected.NumberOfPolyps + 1);
   for (Eigen::Index p = 0; p < mesh.NumberOfPoints(); ++p)
   {
-    if (detected.FeatureType[p] != static_cast<int>(FeatureKind::Polyp))
+    if (detected.FeatureType[p] == static_cast<int>(FeatureKind::Polyp))
     {
-      continue;
+      capPoints[detected.FeatureId[p]].push_back(mesh.Points.row(p).transpose());
     }
-    const int ci = static_cast<int>(std::lround((sac(p, 0) - grid.S0) / grid.Spacing));
-    const int cj = static_cast<int>(std::lround((sac(p, 1) - grid.V0) / grid.Spacing));
-    for (int j = std::max(0, cj - 1); j <= std::min(grid.Nv - 1, cj + 1); ++j)
+  }
+  for (const std::vector<Eigen::Vector3d>& cap : capPoints)
+  {
+    const std::pair<Eigen::Vector3d, double> sphere = cap.empty()
+      ? std::pair<Eigen::Vector3d, double>(Eigen::Vector3d::Zero(), 0.0)
+      : FitSphere(cap);
+    if (!(sphere.second > 0.5 && sphere.second <= 0.75 * o.MaximumPolypDiameter))
     {
-      for (int i = std::max(0, ci - 1); i <= std::min(grid.Ns - 1, ci + 1); ++i)
+      continue; // not a polyp-sized cap
+    }
+    const double reach = sphere.second + 0.5 * grid.Spacing;
+    for (Eigen::Index p = 0; p < mesh.NumberOfPoints(); ++p)
+    {
+      if ((mesh.Points.row(p).transpose() - sphere.first).squaredNorm() > reach * reach)
       {
-        marked[static_cast<std::size_t>(j) * grid.Ns + i] = 1;
+        continue;
+      }
+      const int ci = static_cast<int>(std::lround((sac(p, 0) - grid.S0) / grid.Spacing));
+      const int cj = static_cast<int>(std::lround((sac(p, 1) - grid.V0) / grid.Spacing));
+      for (int j = std::max(0, cj - 1); j <= std::min(grid.Nv - 1, cj + 1); ++j)
+      {
+        for (int i = std::max(0, ci - 1); i <= std::min(grid.Ns - 1, ci + 1); ++i)
+        {
+          marked[static_cast<std::size_t>(j) * grid.Ns + i] = 1;
+        }
       }
     }
   }
@@ -393,65 +432,40 @@ void MarkCompactBumps(
     count);
 }
 
-/// The field with the labelled nodes filled in from around them (harmonic: Jacobi sweeps of
-/// the 4-neighbour mean from a start that interpolates along both grid directions).
-HeightGrid FillRegions(const HeightGrid& in, const std::vector<int>& label)
+/// The field with the marked nodes filled in across the axis (along c): in each grid column,
+/// linear between the nearest unmarked nodes on either side, the one side's value at the
+/// sheet's edge. Along c a fold keeps its cross-section (a ridge across the axis), so this
+/// gives the fold under a polyp where a fill from all sides would lower a fold's crest.
+HeightGrid FillAcrossAxis(const HeightGrid& in, const std::vector<char>& marked)
 {
   HeightGrid out = in;
-  std::vector<std::size_t> inside;
-  for (std::size_t k = 0; k < label.size(); ++k)
+  for (int i = 0; i < in.Ns; ++i)
   {
-    if (label[k] > 0 && !std::isnan(in.Values[k]))
+    int j = 0;
+    while (j < in.Nv)
     {
-      inside.push_back(k);
-      out.Values[k] = 0.0;
-    }
-  }
-  auto known = [&](int i, int j)
-  { return label[static_cast<std::size_t>(j) * in.Ns + i] == 0 && !std::isnan(in.At(i, j)); };
-  for (std::size_t k : inside)
-  {
-    const int i = static_cast<int>(k % in.Ns), j = static_cast<int>(k / in.Ns);
-    double sum = 0.0, weight = 0.0;
-    const int di[4] = { 1, -1, 0, 0 }, dj[4] = { 0, 0, 1, -1 };
-    for (int d = 0; d < 4; ++d)
-    {
-      int ii = i, jj = j;
-      while (ii >= 0 && jj >= 0 && ii < in.Ns && jj < in.Nv && !known(ii, jj))
+      const std::size_t k = static_cast<std::size_t>(j) * in.Ns + i;
+      if (!marked[k] || std::isnan(in.Values[k]))
       {
-        ii += di[d];
-        jj += dj[d];
+        ++j;
+        continue;
       }
-      if (ii >= 0 && jj >= 0 && ii < in.Ns && jj < in.Nv)
+      int j1 = j;
+      while (j1 + 1 < in.Nv && marked[static_cast<std::size_t>(j1 + 1) * in.Ns + i] &&
+        !std::isnan(in.At(i, j1 + 1)))
       {
-        const double w = 1.0 / (std::abs(ii - i) + std::abs(jj - j));
-        sum += w * in.At(ii, jj);
-        weight += w;
+        ++j1;
       }
-    }
-    out.Values[k] = weight > 0.0 ? sum / weight : 0.0;
-  }
-  for (int sweep = 0; sweep < 400; ++sweep)
-  {
-    for (std::size_t k : inside)
-    {
-      const int i = static_cast<int>(k % in.Ns), j = static_cast<int>(k / in.Ns);
-      double sum = 0.0;
-      int count = 0;
-      const int di[4] = { 1, -1, 0, 0 }, dj[4] = { 0, 0, 1, -1 };
-      for (int d = 0; d < 4; ++d)
+      const bool hasLow = j > 0 && !std::isnan(in.At(i, j - 1));
+      const bool hasHigh = j1 + 1 < in.Nv && !std::isnan(in.At(i, j1 + 1));
+      const double low = hasLow ? in.At(i, j - 1) : (hasHigh ? in.At(i, j1 + 1) : 0.0);
+      const double high = hasHigh ? in.At(i, j1 + 1) : low;
+      for (int m = j; m <= j1; ++m)
       {
-        const int ii = i + di[d], jj = j + dj[d];
-        if (ii >= 0 && jj >= 0 && ii < in.Ns && jj < in.Nv && !std::isnan(out.At(ii, jj)))
-        {
-          sum += out.At(ii, jj);
-          ++count;
-        }
+        const double t = static_cast<double>(m - j + 1) / (j1 - j + 2);
+        out.At(i, m) = (1.0 - t) * low + t * high;
       }
-      if (count > 0)
-      {
-        out.Values[k] = sum / count;
-      }
+      j = j1 + 1;
     }
   }
   return out;
@@ -601,19 +615,18 @@ FoldGrowthField ComputeFoldGrowth(const TriangleMesh& mesh, const FoldGrowthOpti
 
   // The polyp regions (caps by curvature and compact bumps, widened by the margin), the fold
   // part with the regions filled in from around them, and the regions' cap heights.
-  std::vector<char> capNodes = CurvatureCapNodes(mesh, sac, height);
-  MarkCompactBumps(above, o, capNodes);
+  std::vector<char> caps = CurvatureCapNodes(mesh, sac, height, o);
+  MarkCompactBumps(above, o, caps);
   std::vector<int> region = LabelComponents(
-    height, capNodes, [](const std::vector<std::size_t>&) { return true; },
+    height, caps, [](const std::vector<std::size_t>&) { return true; },
     field.NumberOfPolypRegions);
-  const HeightGrid fold = FillRegions(above, region);
+  const HeightGrid foldPart = FillAcrossAxis(above, caps);
   HeightGrid cap = above;
   for (std::size_t k = 0; k < cap.Values.size(); ++k)
   {
-    cap.Values[k] = above.Values[k] - fold.Values[k];
+    cap.Values[k] = above.Values[k] - foldPart.Values[k];
   }
   DropLowRegions(cap, o.MinimumPolypHeight, region, field.NumberOfPolypRegions);
-  const HeightGrid foldPart = FillRegions(above, region);
   std::vector<double> distance;
   NearestCap(height, region, distance, o.PolypMargin);
 
@@ -636,6 +649,7 @@ FoldGrowthField ComputeFoldGrowth(const TriangleMesh& mesh, const FoldGrowthOpti
     field.PolypRegion[i] = region[node];
     if (region[node] > 0)
     {
+      // Rigid over the polyp, blending into the growth around it over the margin.
       const double w =
         o.PolypMargin > 0.0 ? std::clamp(1.0 - distance[node] / o.PolypMargin, 0.0, 1.0) : 1.0;
       rigidWeight[i] = distance[node] > 0.0 ? w * w : 1.0;

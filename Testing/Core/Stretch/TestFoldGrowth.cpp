@@ -16,13 +16,14 @@ namespace
 {
 /// A fold phantom spec on an 80 x 40 mm sheet: one paper-sized fold (x0 = 40, w = 20, h = 5)
 /// spanning extent of the width, and polyps (r = 4 mm) at the given (x, y).
-FoldPhantomSpec Sheet(double extent, std::vector<std::array<double, 2>> polyps, double spacing)
+FoldPhantomSpec Sheet(double extent, std::vector<std::array<double, 2>> polyps, double spacing,
+  double width = 40.0)
 {
   FoldPhantomSpec spec;
-  spec.LengthX = 80.0;
-  spec.WidthY = 40.0;
+  spec.LengthX = 2.0 * width;
+  spec.WidthY = width;
   spec.Spacing = spacing;
-  FoldSpec fold{ 40.0, 20.0, 5.0 };
+  FoldSpec fold{ spec.LengthX / 2.0, 20.0, 5.0 };
   fold.Extent = extent;
   spec.Folds = { fold };
   for (const auto& p : polyps)
@@ -130,4 +131,9 @@ TEST(FoldGrowth, StudyPartialFold)
   const FoldPhantom full =
     GenerateFoldPhantom(Sheet(1.0, { { 20, 20 }, { 45, 20 } }, spacing > 0 ? spacing : 0.8));
   Print("growth-full2d", StretchAndMeasure(full, true));
+  const FoldPhantom wide = GenerateFoldPhantom(Sheet(1.0 / 3.0, { { 20, 30 }, { 65, 30 } }, 1.0, 60.0));
+  Print("wide-side", StretchAndMeasure(wide, true));
+  Print("wide-side-pull", StretchAndMeasure(wide, false));
+  const FoldPhantom wideCrest = GenerateFoldPhantom(Sheet(1.0 / 3.0, { { 20, 30 }, { 70, 30 } }, 1.0, 60.0));
+  Print("wide-crest", StretchAndMeasure(wideCrest, true));
 }
