@@ -4,8 +4,11 @@
 #include "SurfaceCurvature.h"
 
 #include <Eigen/Dense>
+#include <Eigen/Geometry>
 
 #include <algorithm>
+#include <cstdlib>
+#include <iostream>
 #include <cmath>
 #include <deque>
 #include <functional>
@@ -343,6 +346,56 @@ std::pair<Eigen::Vector3d, double> FitSphere(const std::vector<Eigen::Vector3d>&
   return { centre, points.size() >= 10 && std::isfinite(r2) && r2 > 0.0 ? std::sqrt(r2) : 0.0 };
 }
 
+/// The spheres of the polyp-sized caps, caps whose spheres overlap merged into one (the
+/// curvature of a noisy or distorted polyp can find it as several caps).
+std::vector<std::pair<Eigen::Vector3d, double>> MergedCapSpheres(
+  std::vector<std::vector<Eigen::Vector3d>> caps, double maximumDiameter)
+{
+  auto plausible = [&](const std::pair<Eigen::Vector3d, double>& s)
+  { return s.second > 0.5 && s.second <= 0.75 * maximumDiameter; };
+  std::vector<std::pair<Eigen::Vector3d, double>> spheres;
+  for (const std::vector<Eigen::Vector3d>& cap : caps)
+  {
+    spheres.push_back(cap.size() >= 10 ? FitSphere(cap) : std::make_pair(Eigen::Vector3d::Zero().eval(), 0.0));
+  }
+  bool merged = true;
+  while (merged)
+  {
+    merged = false;
+    for (std::size_t a = 0; a < caps.size() && !merged; ++a)
+    {
+      for (std::size_t b = a + 1; b < caps.size() && !merged; ++b)
+      {
+        if (!plausible(spheres[a]) || !plausible(spheres[b]) ||
+          (spheres[a].first - spheres[b].first).norm() > spheres[a].second + spheres[b].second)
+        {
+          continue;
+        }
+        std::vector<Eigen::Vector3d> both = caps[a];
+        both.insert(both.end(), caps[b].begin(), caps[b].end());
+        const std::pair<Eigen::Vector3d, double> joined = FitSphere(both);
+        if (plausible(joined))
+        {
+          caps[a].swap(both);
+          spheres[a] = joined;
+          caps.erase(caps.begin() + b);
+          spheres.erase(spheres.begin() + b);
+          merged = true;
+        }
+      }
+    }
+  }
+  std::vector<std::pair<Eigen::Vector3d, double>> kept;
+  for (const auto& sphere : spheres)
+  {
+    if (plausible(sphere))
+    {
+      kept.push_back(sphere);
+    }
+  }
+  return kept;
+}
+
 /// Nodes of the polyps the curvature finds (caps by their shape index, Fold Metrics'
 /// automatic detection): each detected cap's sphere, and every point of the sheet within it
 /// (its rim included), marked at its node and the node's neighbours.
@@ -361,15 +414,10 @@ std::vector<char> CurvatureCapNodes(const TriangleMesh& mesh, const PointMatrix&
       capPoints[detected.FeatureId[p]].push_back(mesh.Points.row(p).transpose());
     }
   }
-  for (const std::vector<Eigen::Vector3d>& cap : capPoints)
+  const std::vector<std::pair<Eigen::Vector3d, double>> spheres =
+    MergedCapSpheres(capPoints, o.MaximumPolypDiameter);
+  for (const std::pair<Eigen::Vector3d, double>& sphere : spheres)
   {
-    const std::pair<Eigen::Vector3d, double> sphere = cap.empty()
-      ? std::pair<Eigen::Vector3d, double>(Eigen::Vector3d::Zero(), 0.0)
-      : FitSphere(cap);
-    if (!(sphere.second > 0.5 && sphere.second <= 0.75 * o.MaximumPolypDiameter))
-    {
-      continue; // not a polyp-sized cap
-    }
     const double reach = sphere.second + 0.5 * grid.Spacing;
     for (Eigen::Index p = 0; p < mesh.NumberOfPoints(); ++p)
     {
@@ -389,6 +437,84 @@ std::vector<char> CurvatureCapNodes(const TriangleMesh& mesh, const PointMatrix&
     }
   }
   return marked;
+}
+
+/// How far each node stands above the lower of the two lowest values within radius nodes on
+/// either side along one grid direction (0 where a side leaves the sheet): the height of a
+/// dome narrower than the window there, 0 on a ridge that runs along that direction.
+HeightGrid DomeHeight(const HeightGrid& in, bool alongS, int radius)
+{
+  HeightGrid out = in;
+  const int n = alongS ? in.Ns : in.Nv, lines = alongS ? in.Nv : in.Ns;
+  auto value = [&](int line, int k) { return alongS ? in.At(k, line) : in.At(line, k); };
+  for (int line = 0; line < lines; ++line)
+  {
+    for (int k = 0; k < n; ++k)
+    {
+      const double here = value(line, k);
+      if (std::isnan(here))
+      {
+        continue;
+      }
+      double lowest[2] = { here, here };
+      bool inside = k - radius >= 0 && k + radius < n;
+      for (int side = 0; side < 2 && inside; ++side)
+      {
+        for (int d = 1; d <= radius; ++d)
+        {
+          const double x = value(line, side == 0 ? k - d : k + d);
+          inside = inside && !std::isnan(x);
+          lowest[side] = std::min(lowest[side], std::isnan(x) ? here : x);
+        }
+      }
+      (alongS ? out.At(k, line) : out.At(line, k)) =
+        inside ? here - std::max(lowest[0], lowest[1]) : 0.0;
+    }
+  }
+  return out;
+}
+
+/// Marks the domes: nodes that stand at least the minimum polyp height above their
+/// surroundings along and across the axis within half the maximum polyp diameter, grown into
+/// the connected nodes that stand a quarter of it above them, within that half diameter.
+void MarkDomes(const HeightGrid& above, const FoldGrowthOptions& o, std::vector<char>& marked)
+{
+  const int radius = std::max(1, static_cast<int>(std::lround(0.5 * o.MaximumPolypDiameter / above.Spacing)));
+  const HeightGrid alongS = DomeHeight(above, true, radius), acrossS = DomeHeight(above, false, radius);
+  std::vector<char> raised(above.Values.size(), 0);
+  std::vector<double> dome(above.Values.size(), 0.0);
+  for (std::size_t k = 0; k < raised.size(); ++k)
+  {
+    dome[k] = std::min(alongS.Values[k], acrossS.Values[k]);
+    raised[k] = dome[k] >= 0.25 * o.MinimumPolypHeight ? 1 : 0;
+  }
+  int count = 0;
+  LabelComponents(above, raised,
+    [&](const std::vector<std::size_t>& nodes)
+    {
+      std::size_t peak = nodes.front();
+      for (std::size_t m : nodes)
+      {
+        peak = dome[m] > dome[peak] ? m : peak;
+      }
+      if (std::getenv("FOLDREMOVAL_DEBUG") && dome[peak] > 0.8)
+        std::cerr << "dome at s " << above.S0 + (peak % above.Ns) * above.Spacing << " v " << above.V0 + (peak / above.Ns) * above.Spacing << " dome " << dome[peak] << " alongS " << alongS.Values[peak] << " across " << acrossS.Values[peak] << " nodes " << nodes.size() << "\n";
+      if (dome[peak] < o.MinimumPolypHeight)
+      {
+        return false;
+      }
+      const int pi = static_cast<int>(peak % above.Ns), pj = static_cast<int>(peak / above.Ns);
+      for (std::size_t m : nodes)
+      {
+        const int di = static_cast<int>(m % above.Ns) - pi, dj = static_cast<int>(m / above.Ns) - pj;
+        if (di * di + dj * dj <= radius * radius)
+        {
+          marked[m] = 1;
+        }
+      }
+      return false;
+    },
+    count);
 }
 
 /// Marks the bumps above the base that are compact in both directions (at most the maximum
@@ -496,6 +622,16 @@ void DropLowRegions(
   count = kept;
 }
 
+/// The fold part with a soft cut: 0 below half the minimum fold height, whole above it.
+double SoftCut(double f, double minimumHeight)
+{
+  if (!(minimumHeight > 0.0))
+  {
+    return std::max(0.0, f);
+  }
+  const double w = std::clamp((f - 0.5 * minimumHeight) / (0.5 * minimumHeight), 0.0, 1.0);
+  return std::max(0.0, f) * w * w * (3.0 - 2.0 * w);
+}
 /// The rigid motion (R, t) that best maps the points X onto Y (least squares, Kabsch).
 void FitRigidMotion(const std::vector<Eigen::Vector3d>& X, const std::vector<Eigen::Vector3d>& Y,
   Eigen::Matrix3d& R, Eigen::Vector3d& t)
@@ -506,8 +642,8 @@ void FitRigidMotion(const std::vector<Eigen::Vector3d>& X, const std::vector<Eig
     cx += X[k];
     cy += Y[k];
   }
-  cx /= X.size();
-  cy /= Y.size();
+  cx /= static_cast<double>(X.size());
+  cy /= static_cast<double>(Y.size());
   Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
   for (std::size_t k = 0; k < X.size(); ++k)
   {
@@ -520,16 +656,35 @@ void FitRigidMotion(const std::vector<Eigen::Vector3d>& X, const std::vector<Eig
   t = cy - R * cx;
 }
 
-/// The fold part with a soft cut: 0 below half the minimum fold height, whole above it.
-double SoftCut(double f, double minimumHeight)
+/// Each polyp region's rigid motion: the one that best takes its ring (the foot of the polyp
+/// and the band around it, ringPoint) where the growth takes the ring's points.
+void FitPolypMotions(const TriangleMesh& mesh, const FoldGrowthField& field,
+  const std::vector<char>& ringPoint, std::vector<Eigen::Matrix3d>& rotation,
+  std::vector<Eigen::Vector3d>& translation)
 {
-  if (!(minimumHeight > 0.0))
+  const int count = field.NumberOfPolypRegions;
+  std::vector<std::vector<Eigen::Vector3d>> from(count + 1), to(count + 1);
+  for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
   {
-    return std::max(0.0, f);
+    if (field.PolypRegion[i] > 0 && ringPoint[i])
+    {
+      const Eigen::Vector3d X = mesh.Points.row(i).transpose();
+      from[field.PolypRegion[i]].push_back(X);
+      to[field.PolypRegion[i]].push_back(X + field.GrowthDisplacement.row(i).transpose());
+    }
   }
-  const double w = std::clamp((f - 0.5 * minimumHeight) / (0.5 * minimumHeight), 0.0, 1.0);
-  return std::max(0.0, f) * w * w * (3.0 - 2.0 * w);
+  rotation.assign(count + 1, Eigen::Matrix3d::Identity());
+  translation.assign(count + 1, Eigen::Vector3d::Zero());
+  for (int r = 1; r <= count; ++r)
+  {
+    if (from[r].size() >= 3)
+    {
+      FitRigidMotion(from[r], to[r], rotation[r], translation[r]);
+    }
+  }
 }
+
+
 } // namespace
 
 //------------------------------------------------------------------------------
@@ -617,6 +772,7 @@ FoldGrowthField ComputeFoldGrowth(const TriangleMesh& mesh, const FoldGrowthOpti
   // part with the regions filled in from around them, and the regions' cap heights.
   std::vector<char> caps = CurvatureCapNodes(mesh, sac, height, o);
   MarkCompactBumps(above, o, caps);
+  MarkDomes(above, o, caps);
   std::vector<int> region = LabelComponents(
     height, caps, [](const std::vector<std::size_t>&) { return true; },
     field.NumberOfPolypRegions);
@@ -647,15 +803,26 @@ FoldGrowthField ComputeFoldGrowth(const TriangleMesh& mesh, const FoldGrowthOpti
       static_cast<int>(std::lround((sac(i, 1) - height.V0) / spacing)), 0, height.Nv - 1);
     const std::size_t node = static_cast<std::size_t>(cj) * height.Ns + ci;
     field.PolypRegion[i] = region[node];
-    if (region[node] > 0)
-    {
-      // Rigid over the polyp, blending into the growth around it over the margin.
-      const double w =
-        o.PolypMargin > 0.0 ? std::clamp(1.0 - distance[node] / o.PolypMargin, 0.0, 1.0) : 1.0;
-      rigidWeight[i] = distance[node] > 0.0 ? w * w : 1.0;
-      ringPoint[i] = distance[node] > 0.0;
-    }
     field.LargestFoldHeight = std::max(field.LargestFoldHeight, field.FoldHeight[i]);
+  }
+  // A polyp's dome moves rigidly; its foot, the lowest PolypFootFraction of its height above
+  // the fold, follows the wall as the fold under it flattens.
+  std::vector<double> capMax(field.NumberOfPolypRegions + 1, 0.0);
+  for (Eigen::Index i = 0; i < n; ++i)
+  {
+    capMax[field.PolypRegion[i]] = std::max(capMax[field.PolypRegion[i]], field.CapHeight[i]);
+  }
+  for (Eigen::Index i = 0; i < n; ++i)
+  {
+    const int r = field.PolypRegion[i];
+    if (r > 0)
+    {
+      const double w = o.PolypFootFraction > 0.0
+        ? std::clamp(field.CapHeight[i] / (o.PolypFootFraction * capMax[r]), 0.0, 1.0)
+        : 1.0;
+      rigidWeight[i] = w * w * (3.0 - 2.0 * w);
+      ringPoint[i] = w < 1.0;
+    }
   }
 
   // The growth: the fold part removed, each polyp region moved rigidly instead.
@@ -664,31 +831,13 @@ FoldGrowthField ComputeFoldGrowth(const TriangleMesh& mesh, const FoldGrowthOpti
   {
     field.GrowthDisplacement.row(i) = -field.FoldHeight[i] * frame.N.transpose();
   }
-  std::vector<std::vector<Eigen::Vector3d>> from(field.NumberOfPolypRegions + 1),
-    to(field.NumberOfPolypRegions + 1);
-  for (Eigen::Index i = 0; i < n; ++i)
-  {
-    if (field.PolypRegion[i] > 0 && ringPoint[i])
-    {
-      const Eigen::Vector3d X = mesh.Points.row(i).transpose();
-      from[field.PolypRegion[i]].push_back(X);
-      to[field.PolypRegion[i]].push_back(X + field.GrowthDisplacement.row(i).transpose());
-    }
-  }
-  std::vector<Eigen::Matrix3d> rotation(
-    field.NumberOfPolypRegions + 1, Eigen::Matrix3d::Identity());
-  std::vector<Eigen::Vector3d> translation(field.NumberOfPolypRegions + 1, Eigen::Vector3d::Zero());
-  for (int r = 1; r <= field.NumberOfPolypRegions; ++r)
-  {
-    if (from[r].size() >= 3)
-    {
-      FitRigidMotion(from[r], to[r], rotation[r], translation[r]);
-    }
-  }
+  std::vector<Eigen::Matrix3d> rotation;
+  std::vector<Eigen::Vector3d> translation;
+  FitPolypMotions(mesh, field, ringPoint, rotation, translation);
   for (Eigen::Index i = 0; i < n; ++i)
   {
     const int r = field.PolypRegion[i];
-    if (r > 0 && from[r].size() >= 3)
+    if (r > 0)
     {
       const Eigen::Vector3d X = mesh.Points.row(i).transpose();
       const Eigen::Vector3d rigid = rotation[r] * X + translation[r] - X;

@@ -86,7 +86,14 @@ void Print(const char* name, const FeatureMetricsResult& m)
     std::cout << name << " feature " << f.Id << " type " << f.Type << ": height " << f.Before.Height
               << " -> " << f.After.Height << " (" << f.ChangePercent.Height << " %), width along "
               << f.ChangePercent.WidthAlongAxis << " %, across " << f.ChangePercent.WidthAcrossAxis
-              << " %, curvature " << f.ChangePercent.MaximumCurvature << " %\n";
+              << " %, curvature " << f.ChangePercent.MaximumCurvature << " %";
+    if (f.Type == 2)
+    {
+      std::cout << " | rim width " << f.ChangePercent.RimPlaneWidth << " %, rim height "
+                << f.ChangePercent.RimPlaneHeight << " %, geodesic " << f.ChangePercent.GeodesicDiameter
+                << " %, area " << f.ChangePercent.SurfaceArea << " %";
+    }
+    std::cout << "\n";
   }
 }
 } // namespace
