@@ -7,8 +7,6 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
-#include <cstdlib>
-#include <iostream>
 #include <cmath>
 #include <deque>
 #include <functional>
@@ -21,6 +19,12 @@ namespace
 {
 constexpr double Empty = std::numeric_limits<double>::quiet_NaN();
 constexpr long long MaximumGridCells = 50000000;
+
+/// A length in mm as a number of grid nodes (half of it on either side of a node), at least 1.
+int Nodes(double mm, double spacing)
+{
+  return std::max(1, static_cast<int>(std::lround(0.5 * mm / spacing)));
+}
 
 /// The sheet's frame: the axis a, the circumferential direction c and the normal n.
 struct SheetFrame
@@ -218,6 +222,14 @@ HeightGrid BoxSmooth(const HeightGrid& in, int radius)
   return out;
 }
 
+/// The index of the node nearest to (s, v).
+std::size_t NearestNode(const HeightGrid& g, double s, double v)
+{
+  const int i = std::clamp(static_cast<int>(std::lround((s - g.S0) / g.Spacing)), 0, g.Ns - 1);
+  const int j = std::clamp(static_cast<int>(std::lround((v - g.V0) / g.Spacing)), 0, g.Nv - 1);
+  return static_cast<std::size_t>(j) * g.Ns + i;
+}
+
 /// Bilinear value at (s, v) from the non-empty nodes around it (NaN when all four are empty).
 double Sample(const HeightGrid& g, double s, double v)
 {
@@ -356,7 +368,8 @@ std::vector<std::pair<Eigen::Vector3d, double>> MergedCapSpheres(
   std::vector<std::pair<Eigen::Vector3d, double>> spheres;
   for (const std::vector<Eigen::Vector3d>& cap : caps)
   {
-    spheres.push_back(cap.size() >= 10 ? FitSphere(cap) : std::make_pair(Eigen::Vector3d::Zero().eval(), 0.0));
+    spheres.push_back(
+      cap.size() >= 10 ? FitSphere(cap) : std::make_pair(Eigen::Vector3d::Zero().eval(), 0.0));
   }
   bool merged = true;
   while (merged)
@@ -479,8 +492,10 @@ HeightGrid DomeHeight(const HeightGrid& in, bool alongS, int radius)
 /// the connected nodes that stand a quarter of it above them, within that half diameter.
 void MarkDomes(const HeightGrid& above, const FoldGrowthOptions& o, std::vector<char>& marked)
 {
-  const int radius = std::max(1, static_cast<int>(std::lround(0.5 * o.MaximumPolypDiameter / above.Spacing)));
-  const HeightGrid alongS = DomeHeight(above, true, radius), acrossS = DomeHeight(above, false, radius);
+  const int radius =
+    std::max(1, static_cast<int>(std::lround(0.5 * o.MaximumPolypDiameter / above.Spacing)));
+  const HeightGrid alongS = DomeHeight(above, true, radius),
+                   acrossS = DomeHeight(above, false, radius);
   std::vector<char> raised(above.Values.size(), 0);
   std::vector<double> dome(above.Values.size(), 0.0);
   for (std::size_t k = 0; k < raised.size(); ++k)
@@ -489,7 +504,8 @@ void MarkDomes(const HeightGrid& above, const FoldGrowthOptions& o, std::vector<
     raised[k] = dome[k] >= 0.25 * o.MinimumPolypHeight ? 1 : 0;
   }
   int count = 0;
-  LabelComponents(above, raised,
+  LabelComponents(
+    above, raised,
     [&](const std::vector<std::size_t>& nodes)
     {
       std::size_t peak = nodes.front();
@@ -497,8 +513,6 @@ void MarkDomes(const HeightGrid& above, const FoldGrowthOptions& o, std::vector<
       {
         peak = dome[m] > dome[peak] ? m : peak;
       }
-      if (std::getenv("FOLDREMOVAL_DEBUG") && dome[peak] > 0.8)
-        std::cerr << "dome at s " << above.S0 + (peak % above.Ns) * above.Spacing << " v " << above.V0 + (peak / above.Ns) * above.Spacing << " dome " << dome[peak] << " alongS " << alongS.Values[peak] << " across " << acrossS.Values[peak] << " nodes " << nodes.size() << "\n";
       if (dome[peak] < o.MinimumPolypHeight)
       {
         return false;
@@ -506,7 +520,8 @@ void MarkDomes(const HeightGrid& above, const FoldGrowthOptions& o, std::vector<
       const int pi = static_cast<int>(peak % above.Ns), pj = static_cast<int>(peak / above.Ns);
       for (std::size_t m : nodes)
       {
-        const int di = static_cast<int>(m % above.Ns) - pi, dj = static_cast<int>(m / above.Ns) - pj;
+        const int di = static_cast<int>(m % above.Ns) - pi,
+                  dj = static_cast<int>(m / above.Ns) - pj;
         if (di * di + dj * dj <= radius * radius)
         {
           marked[m] = 1;
@@ -684,7 +699,150 @@ void FitPolypMotions(const TriangleMesh& mesh, const FoldGrowthField& field,
   }
 }
 
+/// The sheet read as a height field: its frame, its coordinates in that frame (s, v, height),
+/// the height grid, the base under the folds and polyps, and the height above it.
+struct SheetGrids
+{
+  SheetFrame Frame;
+  PointMatrix Sac;
+  HeightGrid Height, Base, Above;
+};
 
+std::string MakeSheetGrids(const TriangleMesh& mesh, const FoldGrowthOptions& o, SheetGrids& g)
+{
+  std::string problem = MakeFrame(mesh, o.Axis, g.Frame);
+  if (!problem.empty())
+  {
+    return problem;
+  }
+  g.Sac.resize(mesh.NumberOfPoints(), 3);
+  g.Sac.col(0) = mesh.Points * g.Frame.A;
+  g.Sac.col(1) = mesh.Points * g.Frame.C;
+  g.Sac.col(2) = mesh.Points * g.Frame.N;
+  const double spacing =
+    o.GridSpacing > 0.0 ? o.GridSpacing : std::max(0.2, 0.5 * MeanEdgeLength(mesh));
+  problem = MakeGrid(g.Sac, spacing, g.Height);
+  if (!problem.empty())
+  {
+    return problem;
+  }
+  RasterizeHeights(mesh, g.Sac, g.Height);
+  g.Base =
+    BoxSmooth(Opening1D(g.Height, true, Nodes(o.MaximumFoldWidth, spacing)), Nodes(2.0, spacing));
+  g.Above = g.Height;
+  for (std::size_t k = 0; k < g.Above.Values.size(); ++k)
+  {
+    g.Above.Values[k] = g.Height.Values[k] - g.Base.Values[k];
+  }
+  return std::string();
+}
+
+/// The polyp regions on the grid and the fold part with them filled in.
+struct PolypRegions
+{
+  std::vector<int> Region;      ///< per node: 0, or the 1-based region (its margin included)
+  std::vector<double> Distance; ///< per node: mm from its region's polyp (0 on it)
+  HeightGrid FoldPart;
+};
+
+/// The polyps (caps by curvature, compact bumps, domes), the fold part under them (filled in
+/// across the axis), and the regions that stand high enough above it.
+PolypRegions FindPolypRegions(
+  const TriangleMesh& mesh, const SheetGrids& g, const FoldGrowthOptions& o, int& count)
+{
+  PolypRegions p;
+  std::vector<char> caps = CurvatureCapNodes(mesh, g.Sac, g.Height, o);
+  MarkCompactBumps(g.Above, o, caps);
+  MarkDomes(g.Above, o, caps);
+  p.Region = LabelComponents(
+    g.Height, caps, [](const std::vector<std::size_t>&) { return true; }, count);
+  p.FoldPart = FillAcrossAxis(g.Above, caps);
+  HeightGrid cap = g.Above;
+  for (std::size_t k = 0; k < cap.Values.size(); ++k)
+  {
+    cap.Values[k] = g.Above.Values[k] - p.FoldPart.Values[k];
+  }
+  DropLowRegions(cap, o.MinimumPolypHeight, p.Region, count);
+  NearestCap(g.Height, p.Region, p.Distance, o.PolypMargin);
+  return p;
+}
+
+/// Per point: the fold part (softly cut, never below the base: a point under an overhang, a
+/// polyp's underside, keeps its height), the height above it and the polyp region.
+void SampleAtPoints(
+  const SheetGrids& g, const PolypRegions& p, const FoldGrowthOptions& o, FoldGrowthField& field)
+{
+  const Eigen::Index n = g.Sac.rows();
+  field.FoldHeight.setZero(n);
+  field.CapHeight.setZero(n);
+  field.PolypRegion.assign(n, 0);
+  for (Eigen::Index i = 0; i < n; ++i)
+  {
+    const double s = g.Sac(i, 0), v = g.Sac(i, 1);
+    const double f = Sample(p.FoldPart, s, v), b = Sample(g.Base, s, v);
+    const double overBase = std::isnan(b) ? 0.0 : std::max(0.0, g.Sac(i, 2) - b);
+    field.FoldHeight[i] = std::isnan(f) ? 0.0 : std::min(overBase, SoftCut(f, o.MinimumFoldHeight));
+    field.CapHeight[i] = std::isnan(b) ? 0.0 : g.Sac(i, 2) - b - field.FoldHeight[i];
+    field.PolypRegion[i] = p.Region[NearestNode(g.Height, s, v)];
+    field.LargestFoldHeight = std::max(field.LargestFoldHeight, field.FoldHeight[i]);
+  }
+}
+
+/// A polyp's dome moves rigidly; its foot, the lowest PolypFootFraction of its height above
+/// the fold, blends into the wall as the fold under it flattens. The ring its rigid motion is
+/// fitted to is its foot and margin.
+void WeighPolypDomes(const FoldGrowthField& field, const FoldGrowthOptions& o,
+  std::vector<double>& rigidWeight, std::vector<char>& ringPoint)
+{
+  const std::size_t n = field.PolypRegion.size();
+  std::vector<double> capMax(field.NumberOfPolypRegions + 1, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    capMax[field.PolypRegion[i]] = std::max(capMax[field.PolypRegion[i]], field.CapHeight[i]);
+  }
+  rigidWeight.assign(n, 0.0);
+  ringPoint.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const int r = field.PolypRegion[i];
+    if (r > 0)
+    {
+      const double w = o.PolypFootFraction > 0.0
+        ? std::clamp(field.CapHeight[i] / (o.PolypFootFraction * capMax[r]), 0.0, 1.0)
+        : 1.0;
+      rigidWeight[i] = w * w * (3.0 - 2.0 * w);
+      ringPoint[i] = w < 1.0;
+    }
+  }
+}
+
+/// The growth displacement: the fold part removed along the normal, each polyp's dome moved by
+/// its region's rigid motion instead.
+void ComposeGrowth(const TriangleMesh& mesh, const SheetFrame& frame,
+  const std::vector<double>& rigidWeight, const std::vector<char>& ringPoint,
+  FoldGrowthField& field)
+{
+  const Eigen::Index n = mesh.NumberOfPoints();
+  field.GrowthDisplacement.resize(n, 3);
+  for (Eigen::Index i = 0; i < n; ++i)
+  {
+    field.GrowthDisplacement.row(i) = -field.FoldHeight[i] * frame.N.transpose();
+  }
+  std::vector<Eigen::Matrix3d> rotation;
+  std::vector<Eigen::Vector3d> translation;
+  FitPolypMotions(mesh, field, ringPoint, rotation, translation);
+  for (Eigen::Index i = 0; i < n; ++i)
+  {
+    const int r = field.PolypRegion[i];
+    if (r > 0)
+    {
+      const Eigen::Vector3d X = mesh.Points.row(i).transpose();
+      const Eigen::Vector3d rigid = rotation[r] * X + translation[r] - X;
+      field.GrowthDisplacement.row(i) = (rigidWeight[i] * rigid.transpose()) +
+        (1.0 - rigidWeight[i]) * field.GrowthDisplacement.row(i);
+    }
+  }
+}
 } // namespace
 
 //------------------------------------------------------------------------------
@@ -694,7 +852,8 @@ std::string ValidateFoldGrowthOptions(const FoldGrowthOptions& o)
   auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
   if (!o.Axis.allFinite() || !(o.Axis.norm() > 1e-12))
   {
-    msg << "the stretch axis has zero length or is not finite: set a nonzero direction";
+    msg << "the stretch axis has zero length or is not finite: set a nonzero direction, e.g. "
+           "(1, 0, 0)";
   }
   else if (!positive(o.MaximumFoldWidth))
   {
@@ -719,6 +878,11 @@ std::string ValidateFoldGrowthOptions(const FoldGrowthOptions& o)
   {
     msg << "the polyp margin must be >= 0 mm (got " << o.PolypMargin << ")";
   }
+  else if (!(o.PolypFootFraction >= 0.0 && o.PolypFootFraction < 1.0))
+  {
+    msg << "the polyp foot fraction must lie in [0, 1) (got " << o.PolypFootFraction
+        << "); 0.2 is the default";
+  }
   else if (!(o.GridSpacing >= 0.0) || !std::isfinite(o.GridSpacing))
   {
     msg << "the fold grid spacing must be >= 0 mm (got " << o.GridSpacing
@@ -731,120 +895,24 @@ std::string ValidateFoldGrowthOptions(const FoldGrowthOptions& o)
 FoldGrowthField ComputeFoldGrowth(const TriangleMesh& mesh, const FoldGrowthOptions& o)
 {
   FoldGrowthField field;
-  const Eigen::Index n = mesh.NumberOfPoints();
   field.Error = ValidateFoldGrowthOptions(o);
-  SheetFrame frame;
+  SheetGrids grids;
   if (field.Error.empty())
   {
     field.Error =
-      mesh.NumberOfTriangles() > 0 ? MakeFrame(mesh, o.Axis, frame) : "the sheet has no triangles";
+      mesh.NumberOfTriangles() > 0 ? MakeSheetGrids(mesh, o, grids) : "the sheet has no triangles";
   }
   if (!field.Error.empty())
   {
     return field;
   }
-  field.Normal = frame.N;
-  PointMatrix sac(n, 3);
-  sac.col(0) = mesh.Points * frame.A;
-  sac.col(1) = mesh.Points * frame.C;
-  sac.col(2) = mesh.Points * frame.N;
-  const double spacing =
-    o.GridSpacing > 0.0 ? o.GridSpacing : std::max(0.2, 0.5 * MeanEdgeLength(mesh));
-  HeightGrid height;
-  field.Error = MakeGrid(sac, spacing, height);
-  if (!field.Error.empty())
-  {
-    return field;
-  }
-  RasterizeHeights(mesh, sac, height);
-
-  // The base under anything narrower than a fold along the axis, then the fold part.
-  const auto cells = [&](double mm)
-  { return std::max(1, static_cast<int>(std::lround(0.5 * mm / spacing))); };
-  const HeightGrid base = BoxSmooth(Opening1D(height, true, cells(o.MaximumFoldWidth)), cells(2.0));
-  HeightGrid above = height;
-  for (std::size_t k = 0; k < above.Values.size(); ++k)
-  {
-    above.Values[k] = height.Values[k] - base.Values[k];
-  }
-
-  // The polyp regions (caps by curvature and compact bumps, widened by the margin), the fold
-  // part with the regions filled in from around them, and the regions' cap heights.
-  std::vector<char> caps = CurvatureCapNodes(mesh, sac, height, o);
-  MarkCompactBumps(above, o, caps);
-  MarkDomes(above, o, caps);
-  std::vector<int> region = LabelComponents(
-    height, caps, [](const std::vector<std::size_t>&) { return true; },
-    field.NumberOfPolypRegions);
-  const HeightGrid foldPart = FillAcrossAxis(above, caps);
-  HeightGrid cap = above;
-  for (std::size_t k = 0; k < cap.Values.size(); ++k)
-  {
-    cap.Values[k] = above.Values[k] - foldPart.Values[k];
-  }
-  DropLowRegions(cap, o.MinimumPolypHeight, region, field.NumberOfPolypRegions);
-  std::vector<double> distance;
-  NearestCap(height, region, distance, o.PolypMargin);
-
-  // Per point: the fold part, the cap height, the region and its blend weight.
-  field.FoldHeight.setZero(n);
-  field.CapHeight.setZero(n);
-  field.PolypRegion.assign(n, 0);
-  std::vector<double> rigidWeight(n, 0.0);
-  std::vector<char> ringPoint(n, 0);
-  for (Eigen::Index i = 0; i < n; ++i)
-  {
-    const double f = Sample(foldPart, sac(i, 0), sac(i, 1)), b = Sample(base, sac(i, 0), sac(i, 1));
-    field.FoldHeight[i] = std::isnan(f) ? 0.0 : SoftCut(f, o.MinimumFoldHeight);
-    field.CapHeight[i] = std::isnan(b) ? 0.0 : sac(i, 2) - b - field.FoldHeight[i];
-    const int ci = std::clamp(
-      static_cast<int>(std::lround((sac(i, 0) - height.S0) / spacing)), 0, height.Ns - 1);
-    const int cj = std::clamp(
-      static_cast<int>(std::lround((sac(i, 1) - height.V0) / spacing)), 0, height.Nv - 1);
-    const std::size_t node = static_cast<std::size_t>(cj) * height.Ns + ci;
-    field.PolypRegion[i] = region[node];
-    field.LargestFoldHeight = std::max(field.LargestFoldHeight, field.FoldHeight[i]);
-  }
-  // A polyp's dome moves rigidly; its foot, the lowest PolypFootFraction of its height above
-  // the fold, follows the wall as the fold under it flattens.
-  std::vector<double> capMax(field.NumberOfPolypRegions + 1, 0.0);
-  for (Eigen::Index i = 0; i < n; ++i)
-  {
-    capMax[field.PolypRegion[i]] = std::max(capMax[field.PolypRegion[i]], field.CapHeight[i]);
-  }
-  for (Eigen::Index i = 0; i < n; ++i)
-  {
-    const int r = field.PolypRegion[i];
-    if (r > 0)
-    {
-      const double w = o.PolypFootFraction > 0.0
-        ? std::clamp(field.CapHeight[i] / (o.PolypFootFraction * capMax[r]), 0.0, 1.0)
-        : 1.0;
-      rigidWeight[i] = w * w * (3.0 - 2.0 * w);
-      ringPoint[i] = w < 1.0;
-    }
-  }
-
-  // The growth: the fold part removed, each polyp region moved rigidly instead.
-  field.GrowthDisplacement.resize(n, 3);
-  for (Eigen::Index i = 0; i < n; ++i)
-  {
-    field.GrowthDisplacement.row(i) = -field.FoldHeight[i] * frame.N.transpose();
-  }
-  std::vector<Eigen::Matrix3d> rotation;
-  std::vector<Eigen::Vector3d> translation;
-  FitPolypMotions(mesh, field, ringPoint, rotation, translation);
-  for (Eigen::Index i = 0; i < n; ++i)
-  {
-    const int r = field.PolypRegion[i];
-    if (r > 0)
-    {
-      const Eigen::Vector3d X = mesh.Points.row(i).transpose();
-      const Eigen::Vector3d rigid = rotation[r] * X + translation[r] - X;
-      field.GrowthDisplacement.row(i) = (rigidWeight[i] * rigid.transpose()) +
-        (1.0 - rigidWeight[i]) * field.GrowthDisplacement.row(i);
-    }
-  }
+  field.Normal = grids.Frame.N;
+  const PolypRegions polyps = FindPolypRegions(mesh, grids, o, field.NumberOfPolypRegions);
+  SampleAtPoints(grids, polyps, o, field);
+  std::vector<double> rigidWeight;
+  std::vector<char> ringPoint;
+  WeighPolypDomes(field, o, rigidWeight, ringPoint);
+  ComposeGrowth(mesh, grids.Frame, rigidWeight, ringPoint, field);
   return field;
 }
 

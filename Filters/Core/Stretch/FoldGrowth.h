@@ -43,8 +43,8 @@ struct FoldGrowthOptions
   double MaximumPolypDiameter = 12.0; ///< mm, across the axis (window of the folds' opening)
   double MinimumFoldHeight = 0.5;     ///< mm: lower fold parts are softly left (wall relief)
   double MinimumPolypHeight = 1.5;    ///< mm: lower caps are not protected as polyps
-  double PolypMargin = 2.0; ///< mm: the band around a polyp its rigid motion is fitted to
-  double PolypFootFraction = 0.2; ///< of a polyp's height: its foot follows the wall, in [0, 1)
+  double PolypMargin = 2.0;           ///< mm: the band around a polyp its rigid motion is fitted to
+  double PolypFootFraction = 0.2;     ///< of a polyp's height: its foot follows the wall, in [0, 1)
   double GridSpacing = 0.0;           ///< mm; 0: half the mean edge length, at least 0.2 mm
 };
 

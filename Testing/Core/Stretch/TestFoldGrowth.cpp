@@ -3,27 +3,33 @@
 #include "FeatureMetrics.h"
 #include "FoldPhantom.h"
 #include "QuasistaticSolver.h"
+#include "StructuredSheet.h"
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
-#include <cstdlib>
+#include <functional>
 #include <iostream>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 using namespace foldremoval;
+using foldremoval::testmesh::StructuredSheet;
 
 namespace
 {
-/// A fold phantom spec on an 80 x 40 mm sheet: one paper-sized fold (x0 = 40, w = 20, h = 5)
-/// spanning extent of the width, and polyps (r = 4 mm) at the given (x, y).
-FoldPhantomSpec Sheet(double extent, std::vector<std::array<double, 2>> polyps, double spacing,
-  double width = 40.0)
+/// A fold phantom: a sheet twice as long as wide with one paper-sized fold (w = 20, h = 5 mm)
+/// in the middle of its length over extent of its width, and polyps (r = 4 mm) at (x, y).
+FoldPhantomSpec Sheet(
+  double width, double extent, std::vector<std::array<double, 2>> polyps, double spacing)
 {
   FoldPhantomSpec spec;
   spec.LengthX = 2.0 * width;
   spec.WidthY = width;
   spec.Spacing = spacing;
-  FoldSpec fold{ spec.LengthX / 2.0, 20.0, 5.0 };
+  FoldSpec fold{ width - 10.0, 20.0, 5.0 };
   fold.Extent = extent;
   spec.Folds = { fold };
   for (const auto& p : polyps)
@@ -38,109 +44,218 @@ Eigen::VectorXi ToVector(const std::vector<int>& v)
   return Eigen::Map<const Eigen::VectorXi>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
 
-/// The default stretch (fold growth, then the end pull to the automatic stop) and the phantom's
-/// features measured before and after.
+/// The stretch (Fold Growth + End Pull, or the paper's end pull) to the automatic stop and the
+/// phantom's features measured before and after.
 FeatureMetricsResult StretchAndMeasure(const FoldPhantom& phantom, bool growth)
 {
   QuasistaticStretchOptions o;
   if (growth)
   {
-    o.GrowthDisplacement = ComputeFoldGrowth(phantom.Mesh, FoldGrowthOptions()).GrowthDisplacement;
+    const FoldGrowthField g = ComputeFoldGrowth(phantom.Mesh, FoldGrowthOptions());
+    EXPECT_TRUE(g.Error.empty()) << g.Error;
+    o.GrowthDisplacement = g.GrowthDisplacement;
   }
   const QuasistaticStretchResult r = RunQuasistaticStretch(phantom.Mesh, o);
-  if (growth)
-  {
-    double targetMax = 0, resultMax = 0, regionMax = 0;
-    const FoldGrowthField g = ComputeFoldGrowth(phantom.Mesh, FoldGrowthOptions());
-    for (Eigen::Index i = 0; i < phantom.Mesh.NumberOfPoints(); ++i)
-    {
-      if (phantom.FeatureType[i] == FeatureFold)
-      {
-        const double t = phantom.Mesh.Points(i, 2) + o.GrowthDisplacement(i, 2);
-        if (std::abs(phantom.Mesh.Points(i, 0) - 49.6) < 0.1 && phantom.Mesh.Points(i, 1) < 4)
-          std::cout << " col " << phantom.Mesh.Points.row(i) << " f " << g.FoldHeight[i] << " cap "
-                    << g.CapHeight[i] << "\n";
-        if (!g.PolypRegion[i] && t > targetMax)
-          std::cout << "  at " << phantom.Mesh.Points.row(i) << " f " << g.FoldHeight[i] << "\n";
-        (g.PolypRegion[i] ? regionMax : targetMax) =
-          std::max(g.PolypRegion[i] ? regionMax : targetMax, t);
-        resultMax = std::max(resultMax, r.Points(i, 2));
-      }
-    }
-    std::cout << "fold target max z " << targetMax << " (in polyp regions " << regionMax
-              << "), result max z " << resultMax << ", regions " << g.NumberOfPolypRegions << "\n";
-  }
   EXPECT_EQ(r.Status, StretchStatus::Ok) << r.Message;
+  std::cout << (growth ? "Fold Growth: " : "End Pull: ") << r.Message << "\n";
   TriangleMesh after = phantom.Mesh;
   after.Points = r.Points;
-  std::cout << "stretch " << r.TotalSeconds << " s, " << r.Log.size()
-            << " step attempts: " << r.Message << "\n";
-  return ComputeFeatureMetrics(after, &phantom.Mesh, ToVector(phantom.FeatureId),
-    ToVector(phantom.FeatureType), FeatureMetricsOptions());
+  FeatureMetricsOptions m;
+  m.Curvature.Radius = 2.5; // a few mesh spacings of the 1 mm sheets
+  return ComputeFeatureMetrics(
+    after, &phantom.Mesh, ToVector(phantom.FeatureId), ToVector(phantom.FeatureType), m);
 }
 
-void Print(const char* name, const FeatureMetricsResult& m)
+void Print(const std::string& name, const FeatureMetricsResult& m)
 {
   for (const FeatureMeasurement& f : m.Features)
   {
-    std::cout << name << " feature " << f.Id << " type " << f.Type << ": height " << f.Before.Height
-              << " -> " << f.After.Height << " (" << f.ChangePercent.Height << " %), width along "
-              << f.ChangePercent.WidthAlongAxis << " %, across " << f.ChangePercent.WidthAcrossAxis
-              << " %, curvature " << f.ChangePercent.MaximumCurvature << " %";
+    std::cout << name << ", feature " << f.Id << (f.Type == 1 ? " (fold)" : " (polyp)")
+              << ": height " << f.ChangePercent.Height << " %, curvature "
+              << f.ChangePercent.MaximumCurvature << " %";
     if (f.Type == 2)
     {
-      std::cout << " | rim width " << f.ChangePercent.RimPlaneWidth << " %, rim height "
-                << f.ChangePercent.RimPlaneHeight << " %, geodesic " << f.ChangePercent.GeodesicDiameter
-                << " %, area " << f.ChangePercent.SurfaceArea << " %";
+      std::cout << ", rim-plane width " << f.ChangePercent.RimPlaneWidth << " %, geodesic "
+                << f.ChangePercent.GeodesicDiameter << " %, area " << f.ChangePercent.SurfaceArea
+                << " %";
     }
     std::cout << "\n";
+  }
+}
+
+/// The change of feature id's measures.
+const FeatureShape& Change(const FeatureMetricsResult& m, int id)
+{
+  for (const FeatureMeasurement& f : m.Features)
+  {
+    if (f.Id == id)
+    {
+      return f.ChangePercent;
+    }
+  }
+  throw std::runtime_error("no feature " + std::to_string(id));
+}
+
+/// Expects the polyps (features 2 and 3) to keep their own shape.
+void ExpectPolypsKeepTheirShape(const FeatureMetricsResult& m, const std::string& name)
+{
+  for (int id : { 2, 3 })
+  {
+    const FeatureShape& c = Change(m, id);
+    EXPECT_LT(std::abs(c.RimPlaneWidth), 2.0) << name << ", polyp " << id;
+    EXPECT_LT(std::abs(c.GeodesicDiameter), 2.0) << name << ", polyp " << id;
+    EXPECT_LT(std::abs(c.SurfaceArea), 2.0) << name << ", polyp " << id;
+    EXPECT_LT(std::abs(c.MaximumCurvature), 10.0) << name << ", polyp " << id;
   }
 }
 } // namespace
 
 TEST(FoldGrowth, FindsThePartialFoldAndProtectsBothPolyps)
 {
-  const FoldPhantom phantom =
-    GenerateFoldPhantom(Sheet(1.0 / 3.0, { { 20, 20 }, { 45, 20 } }, 0.8));
+  const FoldPhantomSpec spec = Sheet(40.0, 1.0 / 3.0, { { 20, 20 }, { 45, 20 } }, 0.8);
+  const FoldPhantom phantom = GenerateFoldPhantom(spec);
   const FoldGrowthField g = ComputeFoldGrowth(phantom.Mesh, FoldGrowthOptions());
   ASSERT_TRUE(g.Error.empty()) << g.Error;
   EXPECT_EQ(g.NumberOfPolypRegions, 2);
   EXPECT_NEAR(g.LargestFoldHeight, 5.0, 0.3);
+  FoldPhantomSpec wall = spec;
+  wall.Polyps.clear();
   for (Eigen::Index i = 0; i < phantom.Mesh.NumberOfPoints(); ++i)
   {
     const double x = phantom.Mesh.Points(i, 0), y = phantom.Mesh.Points(i, 1);
-    const double wall = FoldPhantomHeight(Sheet(1.0 / 3.0, {}, 0.8), x, y);
+    const double fold = FoldPhantomHeight(wall, x, y);
     if (phantom.FeatureType[i] == FeaturePolyp)
     {
       ASSERT_GT(g.PolypRegion[i], 0) << "polyp point " << i << " outside every polyp region";
     }
-    else if (g.PolypRegion[i] == 0 && (wall < 0.1 || wall > FoldGrowthOptions().MinimumFoldHeight))
+    else if (g.PolypRegion[i] == 0 && (fold < 0.1 || fold > FoldGrowthOptions().MinimumFoldHeight))
     {
-      ASSERT_NEAR(g.FoldHeight[i], wall, 0.35) << "at (" << x << ", " << y << ")";
+      ASSERT_NEAR(g.FoldHeight[i], fold, 0.35) << "at (" << x << ", " << y << ")";
     }
   }
 }
 
-TEST(FoldGrowth, StudyPartialFold)
+TEST(FoldGrowth, FlatSheetGrowsNothing)
 {
-  if (!std::getenv("FOLDREMOVAL_STUDY"))
+  const TriangleMesh sheet = StructuredSheet(60.0, 30.0, 0.5, [](double, double) { return 0.0; });
+  const FoldGrowthField g = ComputeFoldGrowth(sheet, FoldGrowthOptions());
+  ASSERT_TRUE(g.Error.empty()) << g.Error;
+  EXPECT_EQ(g.NumberOfPolypRegions, 0);
+  EXPECT_LT(g.GrowthDisplacement.cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(FoldGrowth, PolypDomesMoveRigidly)
+{
+  // The polyp on the fold's side: the growth moves its dome (above its foot) as a rigid body.
+  const FoldPhantom phantom = GenerateFoldPhantom(Sheet(60.0, 1.0 / 3.0, { { 55, 30 } }, 1.0));
+  const FoldGrowthField g = ComputeFoldGrowth(phantom.Mesh, FoldGrowthOptions());
+  ASSERT_TRUE(g.Error.empty()) << g.Error;
+  std::vector<Eigen::Index> dome;
+  double highest = 0.0;
+  for (Eigen::Index i = 0; i < phantom.Mesh.NumberOfPoints(); ++i)
   {
-    GTEST_SKIP() << "set FOLDREMOVAL_STUDY=1";
+    highest = std::max(highest, g.PolypRegion[i] > 0 ? g.CapHeight[i] : 0.0);
   }
-  const double spacing = std::atof(std::getenv("FOLDREMOVAL_STUDY"));
-  const FoldPhantom phantom =
-    GenerateFoldPhantom(Sheet(1.0 / 3.0, { { 20, 20 }, { 45, 20 } }, spacing > 0 ? spacing : 0.8));
-  Print("growth", StretchAndMeasure(phantom, true));
-  Print("pull", StretchAndMeasure(phantom, false));
-  const FoldPhantom crest =
-    GenerateFoldPhantom(Sheet(1.0 / 3.0, { { 20, 20 }, { 50, 20 } }, spacing > 0 ? spacing : 0.8));
-  Print("growth-crest", StretchAndMeasure(crest, true));
-  const FoldPhantom full =
-    GenerateFoldPhantom(Sheet(1.0, { { 20, 20 }, { 45, 20 } }, spacing > 0 ? spacing : 0.8));
-  Print("growth-full2d", StretchAndMeasure(full, true));
-  const FoldPhantom wide = GenerateFoldPhantom(Sheet(1.0 / 3.0, { { 20, 30 }, { 65, 30 } }, 1.0, 60.0));
-  Print("wide-side", StretchAndMeasure(wide, true));
-  Print("wide-side-pull", StretchAndMeasure(wide, false));
-  const FoldPhantom wideCrest = GenerateFoldPhantom(Sheet(1.0 / 3.0, { { 20, 30 }, { 70, 30 } }, 1.0, 60.0));
-  Print("wide-crest", StretchAndMeasure(wideCrest, true));
+  for (Eigen::Index i = 0; i < phantom.Mesh.NumberOfPoints(); ++i)
+  {
+    if (g.PolypRegion[i] > 0 && g.CapHeight[i] >= 0.5 * highest)
+    {
+      dome.push_back(i);
+    }
+  }
+  ASSERT_GT(dome.size(), 20u);
+  const PointMatrix grown = phantom.Mesh.Points + g.GrowthDisplacement;
+  double worst = 0.0, moved = 0.0;
+  for (std::size_t a = 0; a < dome.size(); a += 3)
+  {
+    moved = std::max(moved, g.GrowthDisplacement.row(dome[a]).norm());
+    for (std::size_t b = a + 1; b < dome.size(); b += 3)
+    {
+      const double before =
+        (phantom.Mesh.Points.row(dome[a]) - phantom.Mesh.Points.row(dome[b])).norm();
+      const double after = (grown.row(dome[a]) - grown.row(dome[b])).norm();
+      worst = std::max(worst, std::abs(after - before));
+    }
+  }
+  EXPECT_GT(moved, 1.0); // it does move with the fold under it
+  EXPECT_LT(worst, 1e-9);
+}
+
+TEST(FoldGrowth, BadOptionsAndSheetsGiveClearErrors)
+{
+  const TriangleMesh sheet = StructuredSheet(20.0, 10.0, 1.0, [](double, double) { return 0.0; });
+  const std::vector<std::pair<std::function<void(FoldGrowthOptions&)>, std::string>> cases = {
+    { [](FoldGrowthOptions& o) { o.Axis.setZero(); }, "zero length" },
+    { [](FoldGrowthOptions& o) { o.MaximumFoldWidth = 0.0; }, "maximum fold width" },
+    { [](FoldGrowthOptions& o) { o.MaximumPolypDiameter = -1.0; }, "maximum polyp diameter" },
+    { [](FoldGrowthOptions& o) { o.MinimumFoldHeight = -1.0; }, "minimum fold height" },
+    { [](FoldGrowthOptions& o) { o.MinimumPolypHeight = 0.0; }, "minimum polyp height" },
+    { [](FoldGrowthOptions& o) { o.PolypMargin = NAN; }, "polyp margin" },
+    { [](FoldGrowthOptions& o) { o.PolypFootFraction = 1.0; }, "polyp foot fraction" },
+    { [](FoldGrowthOptions& o) { o.GridSpacing = -1.0; }, "grid spacing" },
+    { [](FoldGrowthOptions& o) { o.GridSpacing = 1e-4; }, "coarser Fold Grid Spacing" },
+  };
+  for (const auto& c : cases)
+  {
+    FoldGrowthOptions o;
+    c.first(o);
+    const FoldGrowthField g = ComputeFoldGrowth(sheet, o);
+    EXPECT_NE(g.Error.find(c.second), std::string::npos)
+      << "expected '" << c.second << "', got '" << g.Error << "'";
+  }
+  // A closed tube has no side up.
+  TriangleMesh tube;
+  const int around = 24, along = 10;
+  tube.Points.resize(around * along, 3);
+  tube.Triangles.resize(2 * around * (along - 1), 3);
+  for (int k = 0; k < along; ++k)
+  {
+    for (int a = 0; a < around; ++a)
+    {
+      const double phi = 2.0 * M_PI * a / around;
+      tube.Points.row(k * around + a) << k, 5.0 * std::cos(phi), 5.0 * std::sin(phi);
+      if (k + 1 < along)
+      {
+        const int p = k * around + a, q = k * around + (a + 1) % around;
+        tube.Triangles.row(2 * p) << p, p + around, q;
+        tube.Triangles.row(2 * p + 1) << q, p + around, q + around;
+      }
+    }
+  }
+  EXPECT_NE(
+    ComputeFoldGrowth(tube, FoldGrowthOptions()).Error.find("no common side"), std::string::npos);
+  EXPECT_NE(ComputeFoldGrowth(TriangleMesh(), FoldGrowthOptions()).Error.find("no triangles"),
+    std::string::npos);
+}
+
+TEST(FoldGrowth, PartialFoldsComeDownWhilePolypsKeepTheirShape)
+{
+  // The study sheet: 120 x 60 mm at 1 mm, a fold over the middle third of the width,
+  // a polyp on the flat wall and one on the fold's side or crest.
+  for (const double polypX : { 55.0, 60.0 })
+  {
+    const std::string name = polypX == 55.0 ? "side polyp" : "crest polyp";
+    const FoldPhantom phantom =
+      GenerateFoldPhantom(Sheet(60.0, 1.0 / 3.0, { { 20, 30 }, { polypX, 30 } }, 1.0));
+    const FeatureMetricsResult growth = StretchAndMeasure(phantom, true);
+    const FeatureMetricsResult pull = StretchAndMeasure(phantom, false);
+    Print("Fold Growth, partial fold, " + name, growth);
+    Print("End Pull, partial fold, " + name, pull);
+    EXPECT_LT(Change(growth, 1).Height, -70.0) << name;
+    EXPECT_GT(Change(pull, 1).Height, -15.0) << name;
+    ExpectPolypsKeepTheirShape(growth, "Fold Growth, " + name);
+  }
+}
+
+TEST(FoldGrowth, FullFoldComesDownFurtherThanByThePull)
+{
+  FoldPhantomSpec spec = PaperFig2dSpec();
+  spec.Spacing = 0.8;
+  const FoldPhantom phantom = GenerateFoldPhantom(spec);
+  const FeatureMetricsResult growth = StretchAndMeasure(phantom, true);
+  Print("Fold Growth, Paper Fig. 2d", growth);
+  EXPECT_LT(Change(growth, 1).Height, -90.0);
+  const FeatureShape& flat = Change(growth, 2);
+  EXPECT_LT(std::abs(flat.RimPlaneWidth), 2.0);
+  EXPECT_LT(std::abs(flat.MaximumCurvature), 5.0);
 }

@@ -266,3 +266,29 @@ TEST(MembraneEnergy, SmallStrainEnergyKeepsRelativePrecision)
     m.Thickness * 0.5 * 0.5 * m.Mu * (2 * eps * eps - 2.0 / 3.0 * eps * eps * eps);
   EXPECT_NEAR(MembraneEnergy(e, m, u) / expected, 1.0, 1e-8);
 }
+
+TEST(MembraneEnergy, GrownElementMeasuresStrainFromItsGrownShape)
+{
+  // A triangle at rest at X whose rest shape has grown into T: its energy at X is that of a
+  // triangle at rest at T moved onto X, and it is unstrained once moved onto a copy of T.
+  const Eigen::Vector3d X0(0.0, 0.0, 0.0), X1(1.0, 0.1, 0.2), X2(0.2, 0.9, -0.1);
+  const Eigen::Matrix3d R =
+    Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Vector3d T0 = 1.3 * X0, T1 = 1.3 * X1 + Eigen::Vector3d(0.05, 0, 0), T2 = 1.3 * X2;
+  const MembraneMaterial material = MembraneMaterial::FromYoungPoisson(0.05, 0.3, 1.0);
+  const MembraneElement grown = MakeGrownMembraneElement(X0, X1, X2, T0, T1, T2);
+  const MembraneElement atT = MakeMembraneElement(T0, T1, T2);
+  Eigen::Matrix3d u, toX;
+  toX << X0 - T0, X1 - T1, X2 - T2;
+  EXPECT_NEAR(MembraneEnergy(grown, material, Eigen::Matrix3d::Zero()),
+    MembraneEnergy(atT, material, toX), 1e-12);
+  EXPECT_NEAR(grown.RestArea, atT.RestArea, 1e-15);
+  u << R * T0 - X0, R * T1 - X1, R * T2 - X2; // onto a rotated copy of T
+  EXPECT_NEAR(MembraneEnergy(grown, material, u), 0.0, 1e-14);
+  const Eigen::Vector2d s = MembranePrincipalStretches(grown, u);
+  EXPECT_NEAR(s[0], 1.0, 1e-12);
+  EXPECT_NEAR(s[1], 1.0, 1e-12);
+  // Ungrown (T = X): exactly the plain element.
+  const MembraneElement same = MakeGrownMembraneElement(X0, X1, X2, X0, X1, X2);
+  EXPECT_LT(same.RestStrain.norm(), 1e-15);
+}
