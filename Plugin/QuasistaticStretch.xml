@@ -12,6 +12,9 @@
         strip of the same mean cross-section by 2 (Stop Stretch - 1)); with "Prescribed
         Stretch" the bands are moved apart to Stretch Ratio times their rest separation, and
         Young's modulus scales out of the result.
+        Mechanism: "End Pull (paper)" (default) pulls the ends only; "Fold Growth + End
+        Pull" first grows the folds it finds on the sheet flat (partial folds too), then pulls
+        (see the Mechanism property).
         Stop rule (default on): stop after the load step at which the area-weighted Stop
         Percentile (50 %) of the triangles' largest principal stretch reaches Stop Stretch
         (1.005), i.e. the folds are gone and the wall itself starts to stretch; off, the whole
@@ -20,8 +23,8 @@
         FeatureId and OriginalCoordinates), with point arrays Displacement (mm), Max/Min
         Principal Stretch (1 = unstretched, area-weighted from the triangles) and Strain Energy
         Density (J/m^3 = Pa); field data with the per-attempt log (LoadStep, MeshLevel (0 this
-        mesh, 1, 2, ... the coarser meshes of the Multilevel Solve), LoadFraction, Load
-        in N, SeparationRatio, StretchPercentile, Iterations, Residual, Energy in N mm,
+        mesh, 1, 2, ... the coarser meshes of the Multilevel Solve), LoadFraction,
+        GrowthFraction (Fold Growth: 0 to 1 over the first Growth Share), Load in N, SeparationRatio, StretchPercentile, Iterations, Residual, Energy in N mm,
         Converged, Accepted, TimeValue) and BendingLength (mm), BendingRigidity (N mm),
         TotalEndForce (N), StoppedAutomatically, Status and StatusMessage.
         Time: each converged load step k = 0 (rest) .. K (final, e.g. stopped) is the time
@@ -115,15 +118,20 @@
           How the folds are removed. "End Pull (paper)" (default): the ends are pulled apart,
           which flattens folds that span the whole circumference but leaves partial folds
           (about a third of the circumference, most real folds) almost as they were.
-          "Fold Growth + End Pull": the folds are found on the sheet without labels (ridges
-          across the axis above a base that follows the wall under anything narrower than
-          Maximum Fold Width along the axis; polyps are caps, found by their shape index or as
-          bumps at most Maximum Polyp Diameter across in both directions, and are only moved
-          rigidly, never reshaped), their rest shape grows into their flat footprint over the
-          first Growth Share of the load steps, then the ends are pulled to the automatic stop.
-          The output's point arrays FoldGrowthHeight (mm, the fold height removed) and
-          PolypRegion (0, or the polyp region's number) show what was found. The input must be
-          a flattened sheet (one side up), e.g. Colon Flatten's output or a Fold Phantom.
+          "Fold Growth + End Pull": the rest shape of the folds found on the sheet grows into
+          their flat footprint over the first Growth Share of the load steps (no end load
+          meanwhile), then the ends are pulled to the automatic stop. The sheet is read as a
+          height field over the axis and the circumference; the base follows the wall under
+          anything narrower than Maximum Fold Width along the axis; polyps are caps (shape
+          index of a cap, Fold Metrics' detection), domes at most Maximum Polyp Diameter
+          across in both directions, or compact bumps, and each polyp's dome only moves
+          rigidly with the fold under it (its foot, the lowest fifth of its height, follows the
+          wall). No labels are used; Documentation/Design/Stretch.md gives what it measured.
+          Limits: a polyp the detection misses is flattened with the fold under it, and a
+          polyp on a fold of a CT sheet can change its area. The output's point arrays
+          FoldGrowthHeight (mm, the fold height removed) and PolypRegion (0, or the polyp
+          region's number) show what was found. The input must be a flattened sheet with one
+          side up (Colon Flatten's output, a Fold Phantom).
         </Documentation>
       </IntVectorProperty>
       <DoubleVectorProperty name="GrowthShare" label="Growth Share" command="SetGrowthShare"
@@ -167,8 +175,9 @@
         number_of_elements="1" default_values="2" panel_visibility="advanced">
         <DoubleRangeDomain name="range" min="0" max="20" />
         <Documentation>
-          Width in mm of the band around each polyp over which its rigid motion blends into the
-          growth of the fold or wall around it (default 2). Fold Growth only.
+          Width in mm of the band around each polyp that, with the polyp's foot, its rigid
+          motion is fitted to (default 2): the motion that best follows where the fold's growth
+          takes that band. Fold Growth only.
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="Mechanism" value="1" />

@@ -114,6 +114,7 @@ void AddLog(vtkFieldData* fieldData, const foldremoval::QuasistaticStretchResult
     array->SetNumberOfTuples(rows);
   }
   auto fraction = NewDoubleArray("LoadFraction", 1, rows);
+  auto growth = NewDoubleArray("GrowthFraction", 1, rows);
   auto load = NewDoubleArray("Load", 1, rows);
   auto separation = NewDoubleArray("SeparationRatio", 1, rows);
   auto percentile = NewDoubleArray("StretchPercentile", 1, rows);
@@ -129,6 +130,7 @@ void AddLog(vtkFieldData* fieldData, const foldremoval::QuasistaticStretchResult
     converged->SetValue(r, log.Converged ? 1 : 0);
     accepted->SetValue(r, log.Accepted ? 1 : 0);
     fraction->SetValue(r, log.LoadFraction);
+    growth->SetValue(r, log.GrowthFraction);
     load->SetValue(r, log.EndForce);
     separation->SetValue(r, log.SeparationRatio);
     percentile->SetValue(r, log.StretchPercentile);
@@ -141,6 +143,7 @@ void AddLog(vtkFieldData* fieldData, const foldremoval::QuasistaticStretchResult
   fieldData->AddArray(step);
   fieldData->AddArray(level);
   fieldData->AddArray(fraction);
+  fieldData->AddArray(growth);
   fieldData->AddArray(load);
   fieldData->AddArray(separation);
   fieldData->AddArray(percentile);

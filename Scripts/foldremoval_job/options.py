@@ -6,6 +6,10 @@ import os
 from .volumes import PHANTOM_PRESETS
 
 
+# --mechanism: Quasistatic Stretch's Mechanism entries.
+MECHANISMS = {"end-pull": "End Pull (paper)", "fold-growth": "Fold Growth + End Pull"}
+
+
 def parse_args(argv):
     """The job's settings from its command-line arguments (argv without the program's name);
     parse_args([]) gives the defaults."""
@@ -63,6 +67,9 @@ def parse_args(argv):
     stretch.add_argument("--stop-stretch", type=float, default=1.005,
                          help="automatic stop when the median principal stretch reaches this (default 1.005)")
     stretch.add_argument("--no-auto-stop", action="store_true", help="apply the whole load (no automatic stop)")
+    stretch.add_argument("--mechanism", choices=sorted(MECHANISMS), default="end-pull",
+                         help="end-pull (default, the paper's) or fold-growth (the folds found on the sheet "
+                              "grow flat, partial folds too, then the end pull; Quasistatic Stretch's Mechanism)")
 
     metrics = parser.add_argument_group("metrics")
     metrics.add_argument("--curvature-radius", type=float, default=1.5,

@@ -13,6 +13,7 @@ from paraview import simple, servermanager
 
 from .messages import (CapturedMessages, JobError, note, print_warnings, quietly, reset_peak_memory,
                        run_stage)
+from . import options
 from .volumes import hounsfield_source, open_volume, phantom_feature_kinds, phantom_volume
 
 # The names the Pipeline Browser shows for the job's proxies (also in the state file).
@@ -119,7 +120,7 @@ def stretched_sheet(sheet, args, times):
             Input=sheet, YoungsModulus=args.youngs_modulus, PoissonRatio=args.poisson_ratio,
             Thickness=args.thickness, BendingLength=args.bending_length, NumberOfLoadSteps=args.load_steps,
             EndForce=args.end_force, EndBandWidth=args.end_band, StopStretch=args.stop_stretch,
-            AutomaticStop=0 if args.no_auto_stop else 1)
+            AutomaticStop=0 if args.no_auto_stop else 1, Mechanism=options.MECHANISMS[args.mechanism])
         if args.stretch_ratio:
             stretch.LoadMode = "Prescribed Stretch"
             stretch.StretchRatio = args.stretch_ratio

@@ -187,17 +187,17 @@ def print_summary(job):
     print("Summary")
     print("  %s" % job["stretch_log"])
     print("  stage times: " + ", ".join("%s %.1f s" % t for t in times) + "; total %.1f s" % sum(t[1] for t in times))
-    header = ("  %-8s %-30s %9s %9s %9s %11s %11s" %
+    header = ("  %-8s %-42s %9s %9s %9s %11s %11s" %
               ("feature", "kind", "height", "height", "height", "max curv.", "width along"))
     print(header)
-    print("  %-8s %-30s %9s %9s %9s %11s %11s" % ("", "", "before mm", "after mm", "change %", "change %", "axis ch. %"))
+    print("  %-8s %-42s %9s %9s %9s %11s %11s" % ("", "", "before mm", "after mm", "change %", "change %", "axis ch. %"))
     groups = {}
     for r in range(len(metrics_table["FeatureId"])):
         fid, ftype = int(metrics_table["FeatureId"][r]), int(metrics_table["FeatureType"][r])
         kind = features.get(fid, FEATURE_NAMES.get(ftype, "?"))
         values = [metrics_table[c][r] for c in ("HeightBefore_mm", "HeightAfter_mm", "HeightChange_percent",
                                               "MaxCurvatureChange_percent", "WidthAlongAxisChange_percent")]
-        print("  %-8s %-30s %9.2f %9.2f %9.1f %11.1f %11.1f" % (("%s %d" % (FEATURE_NAMES.get(ftype, "?"), fid)), kind[:30], *values))
+        print("  %-8s %-42s %9.2f %9.2f %9.1f %11.1f %11.1f" % (("%s %d" % (FEATURE_NAMES.get(ftype, "?"), fid)), kind[:42], *values))
         group = ("partial folds" if "partial" in kind else "full-ring folds" if "full-ring" in kind
                  else FEATURE_NAMES.get(ftype, "?") + "s")
         groups.setdefault(group, []).append(values)

@@ -259,3 +259,84 @@ TEST(FoldGrowth, FullFoldComesDownFurtherThanByThePull)
   EXPECT_LT(std::abs(flat.RimPlaneWidth), 2.0);
   EXPECT_LT(std::abs(flat.MaximumCurvature), 5.0);
 }
+
+TEST(QuasistaticSolver, GrowthOptionsAreChecked)
+{
+  const TriangleMesh sheet = StructuredSheet(20.0, 10.0, 1.0, [](double, double) { return 0.0; });
+  const Eigen::Index n = sheet.NumberOfPoints();
+  const std::vector<std::pair<std::function<void(QuasistaticStretchOptions&)>, std::string>>
+    cases = {
+      { [n](QuasistaticStretchOptions& o) { o.GrowthDisplacement = PointMatrix::Zero(n - 1, 3); },
+        "one row per point" },
+      { [n](QuasistaticStretchOptions& o)
+        {
+          o.GrowthDisplacement = PointMatrix::Zero(n, 3);
+          o.GrowthDisplacement(3, 2) = NAN;
+        },
+        "not finite" },
+      { [n](QuasistaticStretchOptions& o)
+        {
+          o.GrowthDisplacement = PointMatrix::Zero(n, 3);
+          o.GrowthShare = 1.0;
+        },
+        "growth share must lie in (0, 1)" },
+      { [n](QuasistaticStretchOptions& o)
+        {
+          o.GrowthDisplacement = PointMatrix::Zero(n, 3);
+          o.Inertial = true;
+        },
+        "inertial mode" },
+      { [&sheet](QuasistaticStretchOptions& o)
+        {
+          o.GrowthDisplacement = PointMatrix::Zero(sheet.NumberOfPoints(), 3);
+          o.GrowthDisplacement.col(0) = -sheet.Points.col(0); // every point onto x = 0
+        },
+        "collapses triangle" },
+    };
+  for (const auto& c : cases)
+  {
+    QuasistaticStretchOptions o;
+    c.first(o);
+    const QuasistaticStretchResult r = RunQuasistaticStretch(sheet, o);
+    EXPECT_EQ(r.Status, StretchStatus::Error);
+    EXPECT_NE(r.Message.find(c.second), std::string::npos)
+      << "expected '" << c.second << "', got '" << r.Message << "'";
+  }
+}
+
+TEST(QuasistaticSolver, TheFoldsGrowFlatBeforeTheEndsArePulled)
+{
+  // A full-width fold grown into its footprint over the first 30 % of the load path (no end
+  // force meanwhile), then pulled to the automatic stop: the fold is gone, the log in order.
+  const auto fold = [](double x, double)
+  { return x > 15.0 && x < 25.0 ? 3.0 * std::sin(M_PI * (x - 15.0) / 10.0) : 0.0; };
+  const TriangleMesh sheet = StructuredSheet(40.0, 16.0, 0.5, fold);
+  QuasistaticStretchOptions o;
+  o.GrowthDisplacement = PointMatrix::Zero(sheet.NumberOfPoints(), 3);
+  o.GrowthDisplacement.col(2) = -sheet.Points.col(2);
+  const QuasistaticStretchResult r = RunQuasistaticStretch(sheet, o);
+  ASSERT_EQ(r.Status, StretchStatus::Ok) << r.Message;
+  EXPECT_TRUE(r.StoppedAutomatically);
+  EXPECT_LT(r.Points.col(2).cwiseAbs().maxCoeff(), 0.05 * 3.0);
+  double lastGrowth = 0.0;
+  for (const StretchStepLog& log : r.Log)
+  {
+    if (!log.Accepted)
+    {
+      continue;
+    }
+    EXPECT_GE(log.GrowthFraction, lastGrowth);
+    lastGrowth = log.GrowthFraction;
+    if (log.LoadFraction <= o.GrowthShare)
+    {
+      EXPECT_NEAR(log.GrowthFraction, log.LoadFraction / o.GrowthShare, 1e-12);
+      EXPECT_EQ(log.EndForce, 0.0);
+    }
+    else
+    {
+      EXPECT_EQ(log.GrowthFraction, 1.0);
+      EXPECT_GT(log.EndForce, 0.0);
+    }
+  }
+  EXPECT_EQ(lastGrowth, 1.0);
+}
