@@ -11,7 +11,9 @@
 //   [--standalone | --no-standalone] (the CHOLMOD comparison: default below 500k points)
 //   [--baseline]
 //   [--iterative] [--verbose] (the per-step log with residuals and step lengths)
+//   [--fold-growth] (the Fold Growth mechanism: the folds found and grown flat, then the pull)
 #include "BlockSymmetricMatrix.h"
+#include "FoldGrowth.h"
 #include "QuasistaticSolver.h"
 #include "SparseCholesky.h"
 #include "StructuredSheet.h"
@@ -245,8 +247,8 @@ void PrintBaseline(const TriangleMesh& mesh, const QuasistaticStretchOptions& op
 }
 
 /// One size, in a child process so that its peak memory is its own.
-void Run(
-  long target, int loadSteps, bool verbose, bool baseline, bool iterative, bool standaloneWanted)
+void Run(long target, int loadSteps, bool verbose, bool baseline, bool iterative,
+  bool standaloneWanted, bool foldGrowth)
 {
   std::fflush(stdout);
   const pid_t child = fork();
@@ -275,6 +277,17 @@ void Run(
   if (std::getenv("STRETCH_MULTILEVEL_MINIMUM_POINTS"))
   {
     options.MultilevelMinimumPoints = std::atoi(std::getenv("STRETCH_MULTILEVEL_MINIMUM_POINTS"));
+  }
+  if (foldGrowth)
+  {
+    const auto start = std::chrono::steady_clock::now();
+    const FoldGrowthField growth = ComputeFoldGrowth(mesh, FoldGrowthOptions());
+    options.GrowthDisplacement = growth.GrowthDisplacement;
+    std::printf("  fold growth: %.2f s to find the folds (largest fold part %.2f mm, %d polyp "
+                "regions)%s%s\n",
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+      growth.LargestFoldHeight, growth.NumberOfPolypRegions, growth.Error.empty() ? "" : ": ",
+      growth.Error.c_str());
   }
   const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, options);
   const double stretchPeak = PeakResidentMegabytes();
@@ -322,6 +335,7 @@ int main(int argc, char** argv)
   bool iterative = false;
   bool standalone = false;
   bool noStandalone = false; // e.g. for profiling the stretch alone
+  bool foldGrowth = false;
   for (int i = 1; i < argc; ++i)
   {
     if (std::strcmp(argv[i], "--million") == 0)
@@ -354,6 +368,10 @@ int main(int argc, char** argv)
     {
       baseline = true;
     }
+    else if (std::strcmp(argv[i], "--fold-growth") == 0)
+    {
+      foldGrowth = true;
+    }
     else if (std::strcmp(argv[i], "--verbose") == 0)
     {
       verbose = true;
@@ -366,14 +384,15 @@ int main(int argc, char** argv)
     {
       std::fprintf(stderr,
         "usage: %s [--million] [--sizes N1,N2,...] [--steps load-steps] [--baseline] [--iterative] "
-        "[--standalone | --no-standalone] [--verbose]\n",
+        "[--standalone | --no-standalone] [--verbose] [--fold-growth]\n",
         argv[0]);
       return 2;
     }
   }
   for (long n : sizes)
   {
-    Run(n, loadSteps, verbose, baseline, iterative, !noStandalone && (standalone || n < 500000));
+    Run(n, loadSteps, verbose, baseline, iterative, !noStandalone && (standalone || n < 500000),
+      foldGrowth);
   }
   return 0;
 }

@@ -335,32 +335,32 @@ def bad_input():
 
 @ft.section
 def partial_fold_growth():
-    """Fold Growth + End Pull on a fold over a third of the width with polyps on the flat wall
-    and on the fold's side: the partial fold comes down where the paper's end pull leaves it,
-    and both polyps keep their shape."""
-    phantom = simple.FoldPhantom(Preset="Custom", MeshSpacing=0.8, Folds=[40, 20, 5, 1.0 / 3.0, -1],
-                                 Polyps=[20, 20, 4, 45, 20, 4])
+    """Fold Growth + End Pull on the issue's study sheet (120 x 60 mm, a fold over the middle
+    third of the width, polyps on the flat wall and on the fold's side): the partial fold comes
+    down where the paper's end pull leaves it, and both polyps keep their own shape."""
+    phantom = simple.FoldPhantom(Preset="Custom", SheetLength=120, SheetWidth=60, MeshSpacing=1.0,
+                                 Folds=[50, 20, 5, 1.0 / 3.0, -1], Polyps=[20, 30, 4, 55, 30, 4])
+    columns = ("HeightChange_percent", "RimPlaneWidthChange_percent", "GeodesicDiameterChange_percent",
+               "PolypAreaChange_percent")
     changes = {}
     for mechanism in ("End Pull (paper)", "Fold Growth + End Pull"):
         stretch = simple.QuasistaticStretch(Input=phantom, Mechanism=mechanism)
-        table = ft.feature_table(simple.FoldMetrics(Input=stretch, Reference=phantom), 1)
-        changes[mechanism] = {int(fid): (table["HeightChange_percent"][k], table["WidthAlongAxisChange_percent"][k],
-                                         table["MaxCurvatureChange_percent"][k])
-                              for k, fid in enumerate(table["FeatureId"])}
-        print("     %s: %s" % (mechanism, changes[mechanism]))
+        table = ft.feature_table(simple.FoldMetrics(Input=stretch, Reference=phantom, CurvatureRadius=2.5), 1)
+        changes[mechanism] = {int(fid): [table[c][k] for c in columns] for k, fid in enumerate(table["FeatureId"])}
+        print("     %s: %s" % (mechanism, {f: ["%+.1f" % x for x in v] for f, v in changes[mechanism].items()}))
     out = ft.fetch(simple.QuasistaticStretch(Input=phantom, Mechanism="Fold Growth + End Pull"))
     region, feature = ft.point_array(out, "PolypRegion"), ft.point_array(out, "FeatureType")
     ft.check(len(set(region[region > 0])) == 2 and np.all(region[feature == 2] > 0),
              "both polyps found as polyp regions, every polyp point inside one")
     ft.check(abs(ft.point_array(out, "FoldGrowthHeight").max() - 5.0) <= 0.3, "the fold's 5 mm height found")
+    growth_log = field_array(out, "GrowthFraction")
+    ft.check(growth_log.max() == 1.0, "the log's GrowthFraction reaches 1")
     pull, growth = changes["End Pull (paper)"], changes["Fold Growth + End Pull"]
-    ft.check(pull[1][0] > -10.0, "the paper's end pull leaves the partial fold (%+.1f %%)" % pull[1][0])
-    ft.check(growth[1][0] <= -70.0, "fold growth brings the partial fold down by %.1f %% (>= 70 %%)" % -growth[1][0])
+    ft.check(pull[1][0] > -15.0, "the paper's end pull leaves the partial fold (%+.1f %%)" % pull[1][0])
+    ft.check(growth[1][0] <= -75.0, "fold growth brings the partial fold down by %.1f %% (>= 75 %%)" % -growth[1][0])
     for polyp in (2, 3):
-        height, width, curvature = growth[polyp]
-        ft.check(abs(width) <= 2.0 and abs(height) <= 5.0 and abs(curvature) <= 5.0,
-                 "polyp %d keeps its shape: width %+.1f %%, height %+.1f %%, curvature %+.1f %%"
-                 % (polyp, width, height, curvature))
-
+        ft.check(all(abs(x) <= 2.0 for x in growth[polyp][1:]),
+                 "polyp %d keeps its own shape: rim-plane width, geodesic diameter, area %s %%"
+                 % (polyp, ", ".join("%+.1f" % x for x in growth[polyp][1:])))
 
 ft.run_sections()

@@ -272,7 +272,8 @@ StopDecision CheckStop(const Problem& P, const QuasistaticStretchOptions& o,
   const LevelSettings& level, double target, double stepFraction, const StretchStepLog& log,
   Continuation& c)
 {
-  if (!o.AutomaticStop || GrowthFraction(P, target) < 1.0 || !(log.StretchPercentile >= c.StopAt))
+  const bool growing = P.GrowthShare > 0.0 && GrowthFraction(P, target) < 1.0;
+  if (!o.AutomaticStop || growing || !(log.StretchPercentile >= c.StopAt))
   {
     return StopDecision::Continue;
   }

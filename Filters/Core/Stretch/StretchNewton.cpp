@@ -233,7 +233,10 @@ bool SolveMultilevel(Problem& P, NewtonContext& ctx, const Eigen::VectorXd& g, d
   log.KrylovHistory.back() += krylov;
   log.CoarseFactorizations += multilevel.Factorizations - factorizationsBefore;
   log.PreconditionerLevels = static_cast<int>(multilevel.Levels.size());
-  multilevel.RefreshCoarse = krylov > MultilevelPreconditioner::RefreshAfterIterations;
+  // A coarsest matrix that was not positive definite is formed again from the next matrix
+  // (projected or damped after this failure); otherwise only after many iterations.
+  multilevel.RefreshCoarse = !multilevel.Coarse.isFactorized() ||
+    krylov > MultilevelPreconditioner::RefreshAfterIterations;
   return haveDirection;
 } // SolveMultilevel
 
