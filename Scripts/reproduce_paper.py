@@ -7,7 +7,8 @@ table, paper vs this project, as Markdown with the figures it produced (run with
 Experiments: the Fold Phantom presets "Paper Fig. 2a" and "Paper Fig. 2d" at the default stop
 (and with the whole load, to compare the automatic stop with the best manual one); the Colon CT
 Phantom through the whole pipeline of the main job, full-ring and partial folds apart; the
-paper's Fig. 3 (two identical polyps at different positions, quasistatic vs inertial).
+paper's Fig. 3 (two identical polyps at different positions, quasistatic vs inertial); and,
+beyond the paper, partial folds with both stretch mechanisms (End Pull, Fold Growth).
 
 Usage:  pvbatch --force-offscreen-rendering Scripts/reproduce_paper.py [--output DIR] [--plugin PATH]
 (about 5-10 minutes on a 2-core machine).
@@ -115,6 +116,115 @@ def ct_experiment(figures, whole_load=False):
             "points": job["stretch"].GetDataInformation().GetNumberOfPoints()}
 
 
+# The partial-fold cases (beyond the paper): name, Fold Phantom properties, the fold's id.
+PARTIAL_FOLD_SHEETS = [
+    ("Fold Phantom, Partial Fold preset (80 x 40 mm, 0.4 mm; the fold 13 mm across, a polyp on its side)",
+     dict(Preset="Partial Fold"), "partial_fold_preset"),
+    ("Study sheet (120 x 60 mm, 1 mm; the fold 20 mm across, a polyp on its side)",
+     dict(Preset="Custom", SheetLength=120, SheetWidth=60, MeshSpacing=1.0, Folds=[50, 20, 5, 1.0 / 3.0, -1],
+          Polyps=[20, 30, 4, 55, 30, 4]), "partial_fold_study_side"),
+    ("Study sheet, the polyp on the fold's crest",
+     dict(Preset="Custom", SheetLength=120, SheetWidth=60, MeshSpacing=1.0, Folds=[50, 20, 5, 1.0 / 3.0, -1],
+          Polyps=[20, 30, 4, 60, 30, 4]), "partial_fold_study_crest"),
+    ("Paper Fig. 2d (full fold, a polyp on its side), 0.4 mm", dict(Preset="Paper Fig. 2d"), "fig2d"),
+]
+POLYP_COLUMNS = ("RimPlaneWidthChange_percent", "GeodesicDiameterChange_percent", "PolypAreaChange_percent",
+                 "MaxCurvatureChange_percent")
+MECHANISM_NAMES = ("End Pull (paper)", "Fold Growth + End Pull")
+
+
+def partial_fold_experiment(figures):
+    """Both mechanisms on the partial-fold sheets and Fig. 2d: the fold's height change, its
+    height at every load step, the polyps' own measures; a before/after picture of Fold Growth."""
+    results = []
+    for name, properties, stem in PARTIAL_FOLD_SHEETS:
+        phantom = simple.FoldPhantom(**properties)
+        width = phantom.GetDataInformation().GetBounds()[3]
+        case = {"name": name, "mechanisms": {}}
+        for mechanism in MECHANISM_NAMES:
+            stretch = simple.QuasistaticStretch(Input=phantom, Mechanism=mechanism)
+            start = time.perf_counter()
+            stretch.UpdatePipeline()
+            seconds = time.perf_counter() - start
+            metrics = simple.FoldMetrics(Input=stretch, Reference=phantom,
+                                         CurvatureRadius=2.5 if properties.get("MeshSpacing", 0.4) >= 1.0 else 1.5)
+            steps = pipeline.tables_per_step(metrics, stretch)
+            table = steps[-1][2]
+            row = {int(fid): k for k, fid in enumerate(table["FeatureId"])}
+            case["mechanisms"][mechanism] = {
+                "seconds": seconds, "fold height": table["HeightChange_percent"][row[FOLD]],
+                "heights": [columns["HeightAfter_mm"][row[FOLD]] for _, _, columns in steps],
+                "polyps": {fid: [table[c][row[fid]] for c in POLYP_COLUMNS] for fid in (FLAT_POLYP, FOLD_POLYP)},
+            }
+            if mechanism == MECHANISM_NAMES[1]:
+                view = before_after_view(phantom, stretch, width, "%s before and after" % name, size=(1000, 800),
+                                         height_range=(0.0, 5.0))
+                simple.SaveScreenshot(os.path.join(figures, "%s_fold_growth.png" % stem), view,
+                                      ImageResolution=[1000, 800])
+                simple.Delete(view)
+                case["figure"] = "reproduction/%s_fold_growth.png" % stem
+            for proxy in (metrics, stretch):
+                simple.Delete(proxy)
+        simple.Delete(phantom)
+        results.append(case)
+    return results
+
+
+def ct_partial_experiment():
+    """The main job's pipeline on the Colon CT Phantom's Partial folds preset, both mechanisms."""
+    rows = {}
+    for mechanism in ("end-pull", "fold-growth"):
+        job = pipeline.run(options.parse_args(["--plugin", "", "--phantom", "partial-folds", "--mechanism", mechanism]))
+        table = pipeline.table_columns(job["metrics"], 1)
+        for k, fid in enumerate(table["FeatureId"]):
+            polyp = int(table["FeatureType"][k]) == 2
+            values = [table["HeightChange_percent"][k]] + ([table[c][k] for c in POLYP_COLUMNS] if polyp else [])
+            rows.setdefault(int(fid), [job["features"].get(int(fid), ""), {}])[1][mechanism] = values
+    return rows
+
+
+def partial_fold_lines(cases, ct_rows):
+    """The section on partial folds: each sheet's fold height with both mechanisms, the height
+    per load step, the polyps' own measures, and the CT preset."""
+    lines = [
+        "",
+        "## Partial folds (beyond the paper)",
+        "",
+        "The paper leaves partial folds (about a third of the circumference) as future work. Quasistatic",
+        "Stretch's Mechanism \"Fold Growth + End Pull\" (opt-in) grows the rest shape of the folds it finds",
+        "(without labels) into their flat footprint over the first 30 % of the load steps, moves each polyp",
+        "it finds rigidly with the fold under it, then pulls the ends to the automatic stop; see",
+        "[PartialFolds.md](PartialFolds.md). Polyps are measured on themselves (rim-plane width, geodesic",
+        "diameter, area; Fold Metrics).",
+        "",
+        "| sheet | mechanism | fold height | flat-wall polyp: rim width / geodesic / area / max curvature | polyp on the fold: same | stretch time |",
+        "|---|---|---|---|---|---|",
+    ]
+    for case in cases:
+        for mechanism in MECHANISM_NAMES:
+            m = case["mechanisms"][mechanism]
+            polyps = [" / ".join(fmt(x) for x in m["polyps"][fid]) for fid in (FLAT_POLYP, FOLD_POLYP)]
+            lines.append("| %s | %s | %s | %s | %s | %.1f s |" % (case["name"], mechanism, fmt(m["fold height"]),
+                                                                polyps[0], polyps[1], m["seconds"]))
+    lines += ["", "The fold's height (mm) at every load step (the first is the rest state):", ""]
+    for case in cases:
+        for mechanism in MECHANISM_NAMES:
+            heights = case["mechanisms"][mechanism]["heights"]
+            lines.append("- %s, %s: %s" % (case["name"], mechanism, " ".join("%.2f" % h for h in heights)))
+    lines += ["", "Colon CT Phantom, Partial folds preset, through the main job (`--phantom partial-folds`,"
+              " `--mechanism end-pull` / `fold-growth`): height change, and for polyps rim width / geodesic /"
+              " area / max curvature.", "",
+              "| feature | kind | End Pull (paper) | Fold Growth + End Pull |", "|---|---|---|---|"]
+    for fid in sorted(ct_rows):
+        kind, values = ct_rows[fid]
+        lines.append("| %d | %s | %s | %s |" % (fid, kind, " / ".join(fmt(x) for x in values.get("end-pull", [])),
+                                               " / ".join(fmt(x) for x in values.get("fold-growth", []))))
+    lines.append("")
+    for case in cases:
+        lines += ["![%s, Fold Growth](%s)" % (case["name"], case["figure"]), ""]
+    return lines
+
+
 def fig3_experiment():
     """Two identical polyps (r 2 mm) on a flat 50 x 16 mm sheet, 14 mm and 32 mm along x,
     pulled to a nominal 1 % strain: their width changes, quasistatic and inertial."""
@@ -149,10 +259,10 @@ def fmt(value):
     return "%+.1f %%" % value
 
 
-def write_markdown(path, fold, ct, ct_whole, fig3, spacing, total_seconds):
+def write_markdown(path, fold, ct, ct_whole, fig3, partial, spacing, total_seconds):
     a, d = fold["Paper Fig. 2a"], fold["Paper Fig. 2d"]
     lines = (header_lines(total_seconds) + fold_phantom_lines(a, d, spacing) + ct_lines(ct, ct_whole)
-             + fig3_lines(fig3))
+             + fig3_lines(fig3) + partial_fold_lines(*partial))
     lines += [
         "",
         "## Where this project does not match the paper, and why",
@@ -386,7 +496,8 @@ def main(argv):
     ct_whole = ct_experiment(figures, whole_load=True)
     fig3 = fig3_experiment()
     print("Fig. 3: %s" % fig3)
-    write_markdown(os.path.join(args.output, "Reproduction.md"), fold, ct, ct_whole, fig3, args.spacing,
+    partial = (partial_fold_experiment(figures), ct_partial_experiment())
+    write_markdown(os.path.join(args.output, "Reproduction.md"), fold, ct, ct_whole, fig3, partial, args.spacing,
                    time.perf_counter() - start)
     print("wrote %s" % os.path.join(args.output, "Reproduction.md"))
     for view in list(simple.GetViews()):
