@@ -125,7 +125,7 @@
           anything narrower than Maximum Fold Width along the axis; polyps are caps (shape
           index of a cap, Fold Metrics' detection), domes at most Maximum Polyp Diameter
           across in both directions, or compact bumps, and each polyp's dome only moves
-          rigidly with the fold under it (its foot, the lowest fifth of its height, follows the
+          rigidly with the fold under it (its foot, the lowest tenth of its height, follows the
           wall). No labels are used; Documentation/Design/Stretch.md gives what it measured.
           Limits: a polyp the detection misses is flattened with the fold under it, and a
           polyp on a fold of a CT sheet can change its area. The output's point arrays

@@ -139,11 +139,12 @@ def partial_fold_experiment(figures):
     results = []
     for name, properties, stem in PARTIAL_FOLD_SHEETS:
         phantom = simple.FoldPhantom(**properties)
+        phantom.UpdatePipeline()
         width = phantom.GetDataInformation().GetBounds()[3]
         case = {"name": name, "mechanisms": {}}
         for mechanism in MECHANISM_NAMES:
-            stretch = simple.QuasistaticStretch(Input=phantom, Mechanism=mechanism)
             start = time.perf_counter()
+            stretch = simple.QuasistaticStretch(Input=phantom, Mechanism=mechanism)
             stretch.UpdatePipeline()
             seconds = time.perf_counter() - start
             metrics = simple.FoldMetrics(Input=stretch, Reference=phantom,
@@ -212,8 +213,8 @@ def partial_fold_lines(cases, ct_rows):
             heights = case["mechanisms"][mechanism]["heights"]
             lines.append("- %s, %s: %s" % (case["name"], mechanism, " ".join("%.2f" % h for h in heights)))
     lines += ["", "Colon CT Phantom, Partial folds preset, through the main job (`--phantom partial-folds`,"
-              " `--mechanism end-pull` / `fold-growth`): height change, and for polyps rim width / geodesic /"
-              " area / max curvature.", "",
+              " `--mechanism end-pull` / `fold-growth`): height change; for polyps also rim-plane width /"
+              " geodesic diameter / area / max curvature.", "",
               "| feature | kind | End Pull (paper) | Fold Growth + End Pull |", "|---|---|---|---|"]
     for fid in sorted(ct_rows):
         kind, values = ct_rows[fid]

@@ -471,8 +471,8 @@ int vtkQuasistaticStretch::RequestData(
   }
   else
   {
-    const foldremoval::StretchFieldOutputs fields =
-      foldremoval::ComputeStretchFields(cache.Mesh, cache.Options, r.StepPoints[step]);
+    const foldremoval::StretchFieldOutputs fields = foldremoval::ComputeStretchFields(
+      cache.Mesh, cache.Options, r.StepPoints[step], r.StepLoadFractions[step]);
     WriteState(input, cache.Mesh.Points, r.StepPoints[step], fields.PointStretches,
       fields.PointEnergyDensity, output);
   }

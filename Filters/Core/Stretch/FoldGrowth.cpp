@@ -881,7 +881,7 @@ std::string ValidateFoldGrowthOptions(const FoldGrowthOptions& o)
   else if (!(o.PolypFootFraction >= 0.0 && o.PolypFootFraction < 1.0))
   {
     msg << "the polyp foot fraction must lie in [0, 1) (got " << o.PolypFootFraction
-        << "); 0.2 is the default";
+        << "); 0.1 is the default";
   }
   else if (!(o.GridSpacing >= 0.0) || !std::isfinite(o.GridSpacing))
   {

@@ -6,19 +6,21 @@
  *
  * The sheet is read as a height field over the plane of the stretch axis a and the
  * circumferential direction c = n x a (n: the sheet's area-weighted mean normal, pointing to
- * the side the folds rise to). On a grid in (a, c) it takes
+ * the side the folds rise to), on a grid in (a, c):
  *   - the base: a morphological opening of the height along a with a window of Maximum Fold
  *     Width, so the base follows the wall under anything narrower along the axis (folds,
  *     polyps) and follows the wall's own slow changes (the sheet's bow, the radius);
- *   - the fold part: an opening of the height above the base along c with a window of Maximum
- *     Polyp Diameter. Folds are ridges across the axis, longer across than that window (a full
- *     ring, or a partial fold of a third of the circumference), so they survive; caps narrower
- *     than the window (polyps, also on a fold's crest or side) and wall noise do not;
- *   - the caps: what is left above the fold part; a cap at least Minimum Polyp Height high is a
- *     polyp region, widened by Polyp Margin.
- * The growth displacement moves each point down by its fold part (softly cut below Minimum
- * Fold Height); each polyp region, blended over its margin, takes instead the rigid motion that
- * best follows its surroundings (Kabsch), so a polyp's rest shape is never changed.
+ *   - the polyps: the caps of the curvature (Fold Metrics' shape-index detection), each
+ *     replaced by the sphere fitted to it (caps whose spheres overlap merged), the domes that
+ *     stand above their surroundings along and across the axis within half the Maximum Polyp
+ *     Diameter, and bumps at most that diameter across in both directions;
+ *   - the fold part: the height above the base, filled in under each polyp across the axis
+ *     (along a fold's crest, where a fold keeps its cross-section), softly cut below Minimum
+ *     Fold Height and never below the base.
+ * The growth displacement moves each point down by its fold part. Each polyp's dome takes
+ * instead the rigid motion (Kabsch) that best follows where the growth takes its foot and a
+ * band of Polyp Margin around it; the foot, the lowest PolypFootFraction of its height above
+ * the fold, blends from one to the other. So a polyp's dome keeps its shape exactly.
  *
  * @sa QuasistaticSolver.h (QuasistaticStretchOptions::GrowthDisplacement),
  * Documentation/Design/Stretch.md ("Partial folds: growth of the folds' rest shape")
@@ -44,7 +46,7 @@ struct FoldGrowthOptions
   double MinimumFoldHeight = 0.5;     ///< mm: lower fold parts are softly left (wall relief)
   double MinimumPolypHeight = 1.5;    ///< mm: lower caps are not protected as polyps
   double PolypMargin = 2.0;           ///< mm: the band around a polyp its rigid motion is fitted to
-  double PolypFootFraction = 0.2;     ///< of a polyp's height: its foot follows the wall, in [0, 1)
+  double PolypFootFraction = 0.1;     ///< of a polyp's height: its foot follows the wall, in [0, 1)
   double GridSpacing = 0.0;           ///< mm; 0: half the mean edge length, at least 0.2 mm
 };
 

@@ -214,9 +214,12 @@ struct StretchFieldOutputs
 /// The field outputs of QuasistaticStretchResult for any state of the mesh, e.g. a stored
 /// step (StepPoints): positions has one row per point of mesh. The stretch fills the final
 /// state's fields itself; the material comes from options (Young's modulus, Poisson's ratio,
-/// thickness). The options and mesh must be ones the stretch accepted.
-StretchFieldOutputs ComputeStretchFields(
-  const TriangleMesh& mesh, const QuasistaticStretchOptions& options, const PointMatrix& positions);
+/// thickness). The options and mesh must be ones the stretch accepted. With a growth
+/// displacement, the strains are measured from the rest shapes grown by loadFraction's growth
+/// (StepLoadFractions gives a stored step's).
+StretchFieldOutputs ComputeStretchFields(const TriangleMesh& mesh,
+  const QuasistaticStretchOptions& options, const PointMatrix& positions,
+  double loadFraction = 1.0);
 
 /// Short name of a status ("ok", "unconverged step", "aborted", "error").
 const char* StretchStatusName(StretchStatus status);

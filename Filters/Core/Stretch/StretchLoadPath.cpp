@@ -664,15 +664,25 @@ void FillFieldOutputs(const Problem& P, const Eigen::VectorXd& u, QuasistaticStr
 } // namespace stretch
 
 //------------------------------------------------------------------------------
-StretchFieldOutputs ComputeStretchFields(
-  const TriangleMesh& mesh, const QuasistaticStretchOptions& options, const PointMatrix& positions)
+StretchFieldOutputs ComputeStretchFields(const TriangleMesh& mesh,
+  const QuasistaticStretchOptions& options, const PointMatrix& positions, double loadFraction)
 {
   const TriangleMatrix& triangles = mesh.Triangles;
+  const bool grown = options.GrowthDisplacement.rows() == mesh.NumberOfPoints();
+  const double growth = grown ? std::min(1.0, loadFraction / options.GrowthShare) : 0.0;
   std::vector<MembraneElement> membranes(triangles.rows());
   for (Eigen::Index t = 0; t < triangles.rows(); ++t)
   {
-    membranes[t] = MakeMembraneElement(mesh.Points.row(triangles(t, 0)).transpose(),
-      mesh.Points.row(triangles(t, 1)).transpose(), mesh.Points.row(triangles(t, 2)).transpose());
+    Eigen::Vector3d X[3], T[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      X[a] = mesh.Points.row(triangles(t, a)).transpose();
+      T[a] = grown
+        ? (X[a] + growth * options.GrowthDisplacement.row(triangles(t, a)).transpose()).eval()
+        : X[a];
+    }
+    membranes[t] = grown ? MakeGrownMembraneElement(X[0], X[1], X[2], T[0], T[1], T[2])
+                         : MakeMembraneElement(X[0], X[1], X[2]);
   }
   const MembraneMaterial material = MembraneMaterial::FromYoungPoisson(
     options.YoungModulus * stretch::PascalToNewtonPerSquareMillimetre, options.PoissonRatio,

@@ -855,7 +855,7 @@ std::string ValidateOptions(const QuasistaticStretchOptions& o)
   }
   else if (o.AutomaticStop && !(o.StopStretch > 1.0 && finite(o.StopStretch)))
   {
-    msg << "the stop stretch must be > 1 (got " << o.StopStretch << "); 1.01 is the default";
+    msg << "the stop stretch must be > 1 (got " << o.StopStretch << "); 1.005 is the default";
   }
   else if (o.AutomaticStop && !(o.StopPercentile > 0.0 && o.StopPercentile <= 100.0))
   {

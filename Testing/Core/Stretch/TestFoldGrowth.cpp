@@ -232,7 +232,8 @@ TEST(FoldGrowth, PartialFoldsComeDownWhilePolypsKeepTheirShape)
 {
   // The study sheet: 120 x 60 mm at 1 mm, a fold over the middle third of the width,
   // a polyp on the flat wall and one on the fold's side or crest.
-  for (const double polypX : { 55.0, 60.0 })
+  // The polyp on the crest holds up more of the fold (its dome keeps its shape): 67 % there.
+  for (const auto& [polypX, foldDrop] : { std::pair(55.0, -85.0), std::pair(60.0, -65.0) })
   {
     const std::string name = polypX == 55.0 ? "side polyp" : "crest polyp";
     const FoldPhantom phantom =
@@ -241,7 +242,7 @@ TEST(FoldGrowth, PartialFoldsComeDownWhilePolypsKeepTheirShape)
     const FeatureMetricsResult pull = StretchAndMeasure(phantom, false);
     Print("Fold Growth, partial fold, " + name, growth);
     Print("End Pull, partial fold, " + name, pull);
-    EXPECT_LT(Change(growth, 1).Height, -70.0) << name;
+    EXPECT_LT(Change(growth, 1).Height, foldDrop) << name;
     EXPECT_GT(Change(pull, 1).Height, -15.0) << name;
     ExpectPolypsKeepTheirShape(growth, "Fold Growth, " + name);
   }
@@ -258,6 +259,10 @@ TEST(FoldGrowth, FullFoldComesDownFurtherThanByThePull)
   const FeatureShape& flat = Change(growth, 2);
   EXPECT_LT(std::abs(flat.RimPlaneWidth), 2.0);
   EXPECT_LT(std::abs(flat.MaximumCurvature), 5.0);
+  const FeatureShape& side = Change(growth, 3); // the limits for a polyp on a fold
+  EXPECT_LT(std::abs(side.RimPlaneWidth), 10.0);
+  EXPECT_LT(std::abs(side.GeodesicDiameter), 10.0);
+  EXPECT_LT(std::abs(side.MaximumCurvature), 15.0);
 }
 
 TEST(QuasistaticSolver, GrowthOptionsAreChecked)
@@ -339,4 +344,10 @@ TEST(QuasistaticSolver, TheFoldsGrowFlatBeforeTheEndsArePulled)
     }
   }
   EXPECT_EQ(lastGrowth, 1.0);
+  // The fields of a stored step are measured from that step's grown rest shapes.
+  const StretchFieldOutputs final =
+    ComputeStretchFields(sheet, o, r.StepPoints.back(), r.StepLoadFractions.back());
+  EXPECT_LT((final.PointStretches - r.PointStretches).cwiseAbs().maxCoeff(), 1e-12);
+  const StretchFieldOutputs ungrown = ComputeStretchFields(sheet, o, sheet.Points, 0.0);
+  EXPECT_LT((ungrown.PointStretches.array() - 1.0).abs().maxCoeff(), 1e-12);
 }
