@@ -235,8 +235,8 @@ bool SolveMultilevel(Problem& P, NewtonContext& ctx, const Eigen::VectorXd& g, d
   log.PreconditionerLevels = static_cast<int>(multilevel.Levels.size());
   // A coarsest matrix that was not positive definite is formed again from the next matrix
   // (projected or damped after this failure); otherwise only after many iterations.
-  multilevel.RefreshCoarse = !multilevel.Coarse.isFactorized() ||
-    krylov > MultilevelPreconditioner::RefreshAfterIterations;
+  multilevel.RefreshCoarse =
+    !multilevel.Coarse.isFactorized() || krylov > MultilevelPreconditioner::RefreshAfterIterations;
   return haveDirection;
 } // SolveMultilevel
 
