@@ -1,5 +1,6 @@
 #include "vtkQuasistaticStretch.h"
 
+#include "FoldGrowth.h"
 #include "FoldRemovalAlgorithm.h"
 #include "FoldRemovalParallel.h"
 #include "FoldRemovalPolyDataMesh.h"
@@ -43,6 +44,7 @@ struct vtkQuasistaticStretch::Solution
   foldremoval::TriangleMesh Mesh;
   foldremoval::QuasistaticStretchOptions Options;
   foldremoval::QuasistaticStretchResult Result;
+  foldremoval::FoldGrowthField Growth; ///< with the FOLD_GROWTH mechanism
 };
 
 namespace
@@ -112,6 +114,7 @@ void AddLog(vtkFieldData* fieldData, const foldremoval::QuasistaticStretchResult
     array->SetNumberOfTuples(rows);
   }
   auto fraction = NewDoubleArray("LoadFraction", 1, rows);
+  auto growth = NewDoubleArray("GrowthFraction", 1, rows);
   auto load = NewDoubleArray("Load", 1, rows);
   auto separation = NewDoubleArray("SeparationRatio", 1, rows);
   auto percentile = NewDoubleArray("StretchPercentile", 1, rows);
@@ -127,6 +130,7 @@ void AddLog(vtkFieldData* fieldData, const foldremoval::QuasistaticStretchResult
     converged->SetValue(r, log.Converged ? 1 : 0);
     accepted->SetValue(r, log.Accepted ? 1 : 0);
     fraction->SetValue(r, log.LoadFraction);
+    growth->SetValue(r, log.GrowthFraction);
     load->SetValue(r, log.EndForce);
     separation->SetValue(r, log.SeparationRatio);
     percentile->SetValue(r, log.StretchPercentile);
@@ -139,6 +143,7 @@ void AddLog(vtkFieldData* fieldData, const foldremoval::QuasistaticStretchResult
   fieldData->AddArray(step);
   fieldData->AddArray(level);
   fieldData->AddArray(fraction);
+  fieldData->AddArray(growth);
   fieldData->AddArray(load);
   fieldData->AddArray(separation);
   fieldData->AddArray(percentile);
@@ -216,6 +221,23 @@ void WriteState(vtkPolyData* input, const foldremoval::PointMatrix& rest,
   output->GetPointData()->AddArray(minStretch);
   output->GetPointData()->AddArray(energy);
 } // WriteState
+
+/// The fold growth's findings as point arrays: the fold height removed and the polyp regions.
+void AddGrowthArrays(const foldremoval::FoldGrowthField& growth, vtkPolyData* output)
+{
+  const vtkIdType n = output->GetNumberOfPoints();
+  auto height = NewDoubleArray("FoldGrowthHeight", 1, n);
+  vtkNew<vtkIntArray> region;
+  region->SetName("PolypRegion");
+  region->SetNumberOfTuples(n);
+  for (vtkIdType v = 0; v < n; ++v)
+  {
+    height->SetValue(v, growth.FoldHeight[v]);
+    region->SetValue(v, growth.PolypRegion[v]);
+  }
+  output->GetPointData()->AddArray(height);
+  output->GetPointData()->AddArray(region);
+}
 } // namespace
 
 vtkQuasistaticStretch::vtkQuasistaticStretch()
@@ -244,6 +266,12 @@ vtkQuasistaticStretch::vtkQuasistaticStretch()
   this->MaximumIterations = o.MaximumNewtonIterations;
   this->Multilevel = o.Multilevel;
   this->Inertial = o.Inertial;
+  this->Mechanism = END_PULL;
+  this->GrowthShare = o.GrowthShare;
+  const foldremoval::FoldGrowthOptions g;
+  this->MaximumFoldWidth = g.MaximumFoldWidth;
+  this->MaximumPolypDiameter = g.MaximumPolypDiameter;
+  this->PolypMargin = g.PolypMargin;
 }
 
 vtkQuasistaticStretch::~vtkQuasistaticStretch() = default;
@@ -307,6 +335,10 @@ void vtkQuasistaticStretch::UpdateSolution(vtkPolyData* input)
   o.Multilevel = this->Multilevel != 0;
   o.Inertial = this->Inertial != 0;
   o.StoreStepPoints = true;
+  if (this->Mechanism == FOLD_GROWTH && !this->FindFolds(cache))
+  {
+    return;
+  }
 
   this->UpdateProgress(0.0);
   cache.Result = foldremoval::RunQuasistaticStretch(
@@ -332,6 +364,25 @@ void vtkQuasistaticStretch::UpdateSolution(vtkPolyData* input)
     vtkWarningMacro("Quasistatic Stretch: " << r.Message);
   }
   this->UpdateProgress(1.0);
+}
+
+bool vtkQuasistaticStretch::FindFolds(Solution& cache)
+{
+  foldremoval::FoldGrowthOptions g;
+  g.Axis = cache.Options.Axis;
+  g.MaximumFoldWidth = this->MaximumFoldWidth;
+  g.MaximumPolypDiameter = this->MaximumPolypDiameter;
+  g.PolypMargin = this->PolypMargin;
+  cache.Growth = foldremoval::ComputeFoldGrowth(cache.Mesh, g);
+  if (!cache.Growth.Error.empty())
+  {
+    cache.Error = "Quasistatic Stretch, Fold Growth: " + cache.Growth.Error + ".";
+    cache.Cached = true;
+    return false;
+  }
+  cache.Options.GrowthDisplacement = cache.Growth.GrowthDisplacement;
+  cache.Options.GrowthShare = this->GrowthShare;
+  return true;
 }
 
 int vtkQuasistaticStretch::RequestInformation(
@@ -420,10 +471,14 @@ int vtkQuasistaticStretch::RequestData(
   }
   else
   {
-    const foldremoval::StretchFieldOutputs fields =
-      foldremoval::ComputeStretchFields(cache.Mesh, cache.Options, r.StepPoints[step]);
+    const foldremoval::StretchFieldOutputs fields = foldremoval::ComputeStretchFields(
+      cache.Mesh, cache.Options, r.StepPoints[step], r.StepLoadFractions[step]);
     WriteState(input, cache.Mesh.Points, r.StepPoints[step], fields.PointStretches,
       fields.PointEnergyDensity, output);
+  }
+  if (cache.Options.GrowthDisplacement.rows() != 0)
+  {
+    AddGrowthArrays(cache.Growth, output);
   }
 
   vtkNew<vtkFieldData> fieldData;
@@ -456,4 +511,10 @@ void vtkQuasistaticStretch::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "MaximumIterations: " << this->MaximumIterations << "\n";
   os << indent << "Multilevel: " << (this->Multilevel ? "On" : "Off") << "\n";
   os << indent << "Inertial: " << (this->Inertial ? "On" : "Off") << "\n";
+  os << indent << "Mechanism: " << (this->Mechanism == FOLD_GROWTH ? "Fold Growth" : "End Pull")
+     << "\n";
+  os << indent << "GrowthShare: " << this->GrowthShare << "\n";
+  os << indent << "MaximumFoldWidth: " << this->MaximumFoldWidth << " mm\n";
+  os << indent << "MaximumPolypDiameter: " << this->MaximumPolypDiameter << " mm\n";
+  os << indent << "PolypMargin: " << this->PolypMargin << " mm\n";
 }

@@ -172,7 +172,8 @@ double PredictedAxialRatio(const Problem& P, const QuasistaticStretchOptions& o,
   if (o.LoadMode == StretchLoadMode::PrescribedStretch)
   {
     const double full = (o.StretchRatio - 1.0);
-    return (1.0 + target * full) / (1.0 + c.LambdaConverged * full);
+    return (1.0 + PullFraction(P, target) * full) /
+      (1.0 + PullFraction(P, c.LambdaConverged) * full);
   }
   if (c.HasPrevious)
   {
@@ -180,8 +181,8 @@ double PredictedAxialRatio(const Problem& P, const QuasistaticStretchOptions& o,
       (c.SeparationConverged / c.SeparationPrevious - 1.0) * stepFraction /
       (c.LambdaConverged - c.LambdaPrevious);
   }
-  const double q =
-    target * P.TotalEndForceValue / (P.Material.Mu * o.Thickness * P.CrossSectionWidth);
+  const double q = PullFraction(P, target) * P.TotalEndForceValue /
+    (P.Material.Mu * o.Thickness * P.CrossSectionWidth);
   return 0.5 * (q + std::sqrt(q * q + 4.0));
 }
 
@@ -267,10 +268,12 @@ enum class StopDecision
 };
 
 /// The stop rule on a converged step; an overshoot is recorded in c.
-StopDecision CheckStop(const QuasistaticStretchOptions& o, const LevelSettings& level,
-  double target, double stepFraction, const StretchStepLog& log, Continuation& c)
+StopDecision CheckStop(const Problem& P, const QuasistaticStretchOptions& o,
+  const LevelSettings& level, double target, double stepFraction, const StretchStepLog& log,
+  Continuation& c)
 {
-  if (!o.AutomaticStop || !(log.StretchPercentile >= c.StopAt))
+  const bool growing = P.GrowthShare > 0.0 && GrowthFraction(P, target) < 1.0;
+  if (!o.AutomaticStop || growing || !(log.StretchPercentile >= c.StopAt))
   {
     return StopDecision::Continue;
   }
@@ -351,11 +354,13 @@ bool SolveAtLoad(Problem& P, const QuasistaticStretchOptions& o, NewtonContext& 
   log.Level = level.Depth;
   log.LoadFraction = target;
   ctx.ProgressFraction = target;
-  SetConstrained(P, x, target);
-  const bool ok = std::isfinite(EvaluatePotential(P, x, target, nullptr, nullptr).Total) &&
-    SolveStep(P, ctx, x, target, nullptr, log);
+  const double pull = ApplyLoad(P, target);
+  log.GrowthFraction = P.GrowthApplied;
+  SetConstrained(P, x, pull);
+  const bool ok = std::isfinite(EvaluatePotential(P, x, pull, nullptr, nullptr).Total) &&
+    SolveStep(P, ctx, x, pull, nullptr, log);
   log.SeparationRatio = SeparationRatio(P, x);
-  log.EndForce = EndForce(P, ctx.Gradient, target);
+  log.EndForce = EndForce(P, ctx.Gradient, pull);
   if (ok)
   {
     log.StretchPercentile = StopStatistic(P, o, x);
@@ -401,7 +406,7 @@ void MoveIntoStopWindow(Problem& P, const QuasistaticStretchOptions& o, NewtonCo
     std::vector<Eigen::VectorXd> candidates = { s.X,
       ScaledAlongAxis(P, s.X, 1.0 + separationSlope * (next - s.Lambda) / s.Separation) };
     Eigen::VectorXd y;
-    LowestEnergyCandidate(P, candidates, next, nullptr, y);
+    LowestEnergyCandidate(P, candidates, ApplyLoad(P, next), nullptr, y);
     if (!SolveAtLoad(P, o, ctx, level, next, y, result))
     {
       break; // keep the last converged state
@@ -477,6 +482,7 @@ void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
   {
     const double target = NextLoad(c);
     const double stepFraction = target - c.LambdaConverged;
+    const double pull = ApplyLoad(P, target);
     Inertia inertia;
     const Inertia* inertiaPtr = nullptr;
     if (o.Inertial)
@@ -486,7 +492,7 @@ void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
       inertiaPtr = &inertia;
     }
     std::vector<Eigen::VectorXd> candidates = Predictors(P, o, c, target, stepFraction, inertia);
-    const double bestEnergy = LowestEnergyCandidate(P, candidates, target, inertiaPtr, c.U);
+    const double bestEnergy = LowestEnergyCandidate(P, candidates, pull, inertiaPtr, c.U);
     if (!std::isfinite(bestEnergy))
     {
       c.U = candidates.front();
@@ -496,11 +502,12 @@ void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
     log.Step = c.AcceptedSteps + 1;
     log.Level = level.Depth;
     log.LoadFraction = target;
+    log.GrowthFraction = P.GrowthApplied;
     ctx.ProgressFraction = c.LambdaConverged;
     const bool converged =
-      std::isfinite(bestEnergy) && SolveStep(P, ctx, c.U, target, inertiaPtr, log);
+      std::isfinite(bestEnergy) && SolveStep(P, ctx, c.U, pull, inertiaPtr, log);
     log.SeparationRatio = SeparationRatio(P, c.U);
-    log.EndForce = EndForce(P, ctx.Gradient, target);
+    log.EndForce = EndForce(P, ctx.Gradient, pull);
     if (ctx.Aborted)
     {
       result.Log.push_back(log);
@@ -521,7 +528,7 @@ void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
       break;
     }
     log.StretchPercentile = StopStatistic(P, o, c.U);
-    const StopDecision stop = CheckStop(o, level, target, stepFraction, log, c);
+    const StopDecision stop = CheckStop(P, o, level, target, stepFraction, log, c);
     if (stop == StopDecision::Overshoot)
     {
       result.Log.push_back(log);
@@ -657,15 +664,25 @@ void FillFieldOutputs(const Problem& P, const Eigen::VectorXd& u, QuasistaticStr
 } // namespace stretch
 
 //------------------------------------------------------------------------------
-StretchFieldOutputs ComputeStretchFields(
-  const TriangleMesh& mesh, const QuasistaticStretchOptions& options, const PointMatrix& positions)
+StretchFieldOutputs ComputeStretchFields(const TriangleMesh& mesh,
+  const QuasistaticStretchOptions& options, const PointMatrix& positions, double loadFraction)
 {
   const TriangleMatrix& triangles = mesh.Triangles;
+  const bool grown = options.GrowthDisplacement.rows() == mesh.NumberOfPoints();
+  const double growth = grown ? std::min(1.0, loadFraction / options.GrowthShare) : 0.0;
   std::vector<MembraneElement> membranes(triangles.rows());
   for (Eigen::Index t = 0; t < triangles.rows(); ++t)
   {
-    membranes[t] = MakeMembraneElement(mesh.Points.row(triangles(t, 0)).transpose(),
-      mesh.Points.row(triangles(t, 1)).transpose(), mesh.Points.row(triangles(t, 2)).transpose());
+    Eigen::Vector3d X[3], T[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      X[a] = mesh.Points.row(triangles(t, a)).transpose();
+      T[a] = grown
+        ? (X[a] + growth * options.GrowthDisplacement.row(triangles(t, a)).transpose()).eval()
+        : X[a];
+    }
+    membranes[t] = grown ? MakeGrownMembraneElement(X[0], X[1], X[2], T[0], T[1], T[2])
+                         : MakeMembraneElement(X[0], X[1], X[2]);
   }
   const MembraneMaterial material = MembraneMaterial::FromYoungPoisson(
     options.YoungModulus * stretch::PascalToNewtonPerSquareMillimetre, options.PoissonRatio,

@@ -1,0 +1,353 @@
+#include "FoldGrowth.h"
+
+#include "FeatureMetrics.h"
+#include "FoldPhantom.h"
+#include "QuasistaticSolver.h"
+#include "StructuredSheet.h"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <functional>
+#include <iostream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+using namespace foldremoval;
+using foldremoval::testmesh::StructuredSheet;
+
+namespace
+{
+/// A fold phantom: a sheet twice as long as wide with one paper-sized fold (w = 20, h = 5 mm)
+/// in the middle of its length over extent of its width, and polyps (r = 4 mm) at (x, y).
+FoldPhantomSpec Sheet(
+  double width, double extent, std::vector<std::array<double, 2>> polyps, double spacing)
+{
+  FoldPhantomSpec spec;
+  spec.LengthX = 2.0 * width;
+  spec.WidthY = width;
+  spec.Spacing = spacing;
+  FoldSpec fold{ width - 10.0, 20.0, 5.0 };
+  fold.Extent = extent;
+  spec.Folds = { fold };
+  for (const auto& p : polyps)
+  {
+    spec.Polyps.push_back({ p[0], p[1], 4.0 });
+  }
+  return spec;
+}
+
+Eigen::VectorXi ToVector(const std::vector<int>& v)
+{
+  return Eigen::Map<const Eigen::VectorXi>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+/// The stretch (Fold Growth + End Pull, or the paper's end pull) to the automatic stop and the
+/// phantom's features measured before and after.
+FeatureMetricsResult StretchAndMeasure(const FoldPhantom& phantom, bool growth)
+{
+  QuasistaticStretchOptions o;
+  if (growth)
+  {
+    const FoldGrowthField g = ComputeFoldGrowth(phantom.Mesh, FoldGrowthOptions());
+    EXPECT_TRUE(g.Error.empty()) << g.Error;
+    o.GrowthDisplacement = g.GrowthDisplacement;
+  }
+  const QuasistaticStretchResult r = RunQuasistaticStretch(phantom.Mesh, o);
+  EXPECT_EQ(r.Status, StretchStatus::Ok) << r.Message;
+  std::cout << (growth ? "Fold Growth: " : "End Pull: ") << r.Message << "\n";
+  TriangleMesh after = phantom.Mesh;
+  after.Points = r.Points;
+  FeatureMetricsOptions m;
+  m.Curvature.Radius = 2.5; // a few mesh spacings of the 1 mm sheets
+  return ComputeFeatureMetrics(
+    after, &phantom.Mesh, ToVector(phantom.FeatureId), ToVector(phantom.FeatureType), m);
+}
+
+void Print(const std::string& name, const FeatureMetricsResult& m)
+{
+  for (const FeatureMeasurement& f : m.Features)
+  {
+    std::cout << name << ", feature " << f.Id << (f.Type == 1 ? " (fold)" : " (polyp)")
+              << ": height " << f.ChangePercent.Height << " %, curvature "
+              << f.ChangePercent.MaximumCurvature << " %";
+    if (f.Type == 2)
+    {
+      std::cout << ", rim-plane width " << f.ChangePercent.RimPlaneWidth << " %, geodesic "
+                << f.ChangePercent.GeodesicDiameter << " %, area " << f.ChangePercent.SurfaceArea
+                << " %";
+    }
+    std::cout << "\n";
+  }
+}
+
+/// The change of feature id's measures.
+const FeatureShape& Change(const FeatureMetricsResult& m, int id)
+{
+  for (const FeatureMeasurement& f : m.Features)
+  {
+    if (f.Id == id)
+    {
+      return f.ChangePercent;
+    }
+  }
+  throw std::runtime_error("no feature " + std::to_string(id));
+}
+
+/// Expects the polyps (features 2 and 3) to keep their own shape.
+void ExpectPolypsKeepTheirShape(const FeatureMetricsResult& m, const std::string& name)
+{
+  for (int id : { 2, 3 })
+  {
+    const FeatureShape& c = Change(m, id);
+    EXPECT_LT(std::abs(c.RimPlaneWidth), 2.0) << name << ", polyp " << id;
+    EXPECT_LT(std::abs(c.GeodesicDiameter), 2.0) << name << ", polyp " << id;
+    EXPECT_LT(std::abs(c.SurfaceArea), 2.0) << name << ", polyp " << id;
+    EXPECT_LT(std::abs(c.MaximumCurvature), 10.0) << name << ", polyp " << id;
+  }
+}
+} // namespace
+
+TEST(FoldGrowth, FindsThePartialFoldAndProtectsBothPolyps)
+{
+  const FoldPhantomSpec spec = Sheet(40.0, 1.0 / 3.0, { { 20, 20 }, { 45, 20 } }, 0.8);
+  const FoldPhantom phantom = GenerateFoldPhantom(spec);
+  const FoldGrowthField g = ComputeFoldGrowth(phantom.Mesh, FoldGrowthOptions());
+  ASSERT_TRUE(g.Error.empty()) << g.Error;
+  EXPECT_EQ(g.NumberOfPolypRegions, 2);
+  EXPECT_NEAR(g.LargestFoldHeight, 5.0, 0.3);
+  FoldPhantomSpec wall = spec;
+  wall.Polyps.clear();
+  for (Eigen::Index i = 0; i < phantom.Mesh.NumberOfPoints(); ++i)
+  {
+    const double x = phantom.Mesh.Points(i, 0), y = phantom.Mesh.Points(i, 1);
+    const double fold = FoldPhantomHeight(wall, x, y);
+    if (phantom.FeatureType[i] == FeaturePolyp)
+    {
+      ASSERT_GT(g.PolypRegion[i], 0) << "polyp point " << i << " outside every polyp region";
+    }
+    else if (g.PolypRegion[i] == 0 && (fold < 0.1 || fold > FoldGrowthOptions().MinimumFoldHeight))
+    {
+      ASSERT_NEAR(g.FoldHeight[i], fold, 0.35) << "at (" << x << ", " << y << ")";
+    }
+  }
+}
+
+TEST(FoldGrowth, FlatSheetGrowsNothing)
+{
+  const TriangleMesh sheet = StructuredSheet(60.0, 30.0, 0.5, [](double, double) { return 0.0; });
+  const FoldGrowthField g = ComputeFoldGrowth(sheet, FoldGrowthOptions());
+  ASSERT_TRUE(g.Error.empty()) << g.Error;
+  EXPECT_EQ(g.NumberOfPolypRegions, 0);
+  EXPECT_LT(g.GrowthDisplacement.cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(FoldGrowth, PolypDomesMoveRigidly)
+{
+  // The polyp on the fold's side: the growth moves its dome (above its foot) as a rigid body.
+  const FoldPhantom phantom = GenerateFoldPhantom(Sheet(60.0, 1.0 / 3.0, { { 55, 30 } }, 1.0));
+  const FoldGrowthField g = ComputeFoldGrowth(phantom.Mesh, FoldGrowthOptions());
+  ASSERT_TRUE(g.Error.empty()) << g.Error;
+  std::vector<Eigen::Index> dome;
+  double highest = 0.0;
+  for (Eigen::Index i = 0; i < phantom.Mesh.NumberOfPoints(); ++i)
+  {
+    highest = std::max(highest, g.PolypRegion[i] > 0 ? g.CapHeight[i] : 0.0);
+  }
+  for (Eigen::Index i = 0; i < phantom.Mesh.NumberOfPoints(); ++i)
+  {
+    if (g.PolypRegion[i] > 0 && g.CapHeight[i] >= 0.5 * highest)
+    {
+      dome.push_back(i);
+    }
+  }
+  ASSERT_GT(dome.size(), 20u);
+  const PointMatrix grown = phantom.Mesh.Points + g.GrowthDisplacement;
+  double worst = 0.0, moved = 0.0;
+  for (std::size_t a = 0; a < dome.size(); a += 3)
+  {
+    moved = std::max(moved, g.GrowthDisplacement.row(dome[a]).norm());
+    for (std::size_t b = a + 1; b < dome.size(); b += 3)
+    {
+      const double before =
+        (phantom.Mesh.Points.row(dome[a]) - phantom.Mesh.Points.row(dome[b])).norm();
+      const double after = (grown.row(dome[a]) - grown.row(dome[b])).norm();
+      worst = std::max(worst, std::abs(after - before));
+    }
+  }
+  EXPECT_GT(moved, 1.0); // it does move with the fold under it
+  EXPECT_LT(worst, 1e-9);
+}
+
+TEST(FoldGrowth, BadOptionsAndSheetsGiveClearErrors)
+{
+  const TriangleMesh sheet = StructuredSheet(20.0, 10.0, 1.0, [](double, double) { return 0.0; });
+  const std::vector<std::pair<std::function<void(FoldGrowthOptions&)>, std::string>> cases = {
+    { [](FoldGrowthOptions& o) { o.Axis.setZero(); }, "zero length" },
+    { [](FoldGrowthOptions& o) { o.MaximumFoldWidth = 0.0; }, "maximum fold width" },
+    { [](FoldGrowthOptions& o) { o.MaximumPolypDiameter = -1.0; }, "maximum polyp diameter" },
+    { [](FoldGrowthOptions& o) { o.MinimumFoldHeight = -1.0; }, "minimum fold height" },
+    { [](FoldGrowthOptions& o) { o.MinimumPolypHeight = 0.0; }, "minimum polyp height" },
+    { [](FoldGrowthOptions& o) { o.PolypMargin = NAN; }, "polyp margin" },
+    { [](FoldGrowthOptions& o) { o.PolypFootFraction = 1.0; }, "polyp foot fraction" },
+    { [](FoldGrowthOptions& o) { o.GridSpacing = -1.0; }, "grid spacing" },
+    { [](FoldGrowthOptions& o) { o.GridSpacing = 1e-4; }, "coarser Fold Grid Spacing" },
+  };
+  for (const auto& c : cases)
+  {
+    FoldGrowthOptions o;
+    c.first(o);
+    const FoldGrowthField g = ComputeFoldGrowth(sheet, o);
+    EXPECT_NE(g.Error.find(c.second), std::string::npos)
+      << "expected '" << c.second << "', got '" << g.Error << "'";
+  }
+  // A closed tube has no side up.
+  TriangleMesh tube;
+  const int around = 24, along = 10;
+  tube.Points.resize(around * along, 3);
+  tube.Triangles.resize(2 * around * (along - 1), 3);
+  for (int k = 0; k < along; ++k)
+  {
+    for (int a = 0; a < around; ++a)
+    {
+      const double phi = 2.0 * M_PI * a / around;
+      tube.Points.row(k * around + a) << k, 5.0 * std::cos(phi), 5.0 * std::sin(phi);
+      if (k + 1 < along)
+      {
+        const int p = k * around + a, q = k * around + (a + 1) % around;
+        tube.Triangles.row(2 * p) << p, p + around, q;
+        tube.Triangles.row(2 * p + 1) << q, p + around, q + around;
+      }
+    }
+  }
+  EXPECT_NE(
+    ComputeFoldGrowth(tube, FoldGrowthOptions()).Error.find("no common side"), std::string::npos);
+  EXPECT_NE(ComputeFoldGrowth(TriangleMesh(), FoldGrowthOptions()).Error.find("no triangles"),
+    std::string::npos);
+}
+
+TEST(FoldGrowth, PartialFoldsComeDownWhilePolypsKeepTheirShape)
+{
+  // The study sheet: 120 x 60 mm at 1 mm, a fold over the middle third of the width,
+  // a polyp on the flat wall and one on the fold's side or crest.
+  // The polyp on the crest holds up more of the fold (its dome keeps its shape): 67 % there.
+  for (const auto& [polypX, foldDrop] : { std::pair(55.0, -85.0), std::pair(60.0, -65.0) })
+  {
+    const std::string name = polypX == 55.0 ? "side polyp" : "crest polyp";
+    const FoldPhantom phantom =
+      GenerateFoldPhantom(Sheet(60.0, 1.0 / 3.0, { { 20, 30 }, { polypX, 30 } }, 1.0));
+    const FeatureMetricsResult growth = StretchAndMeasure(phantom, true);
+    const FeatureMetricsResult pull = StretchAndMeasure(phantom, false);
+    Print("Fold Growth, partial fold, " + name, growth);
+    Print("End Pull, partial fold, " + name, pull);
+    EXPECT_LT(Change(growth, 1).Height, foldDrop) << name;
+    EXPECT_GT(Change(pull, 1).Height, -15.0) << name;
+    ExpectPolypsKeepTheirShape(growth, "Fold Growth, " + name);
+  }
+}
+
+TEST(FoldGrowth, FullFoldComesDownFurtherThanByThePull)
+{
+  FoldPhantomSpec spec = PaperFig2dSpec();
+  spec.Spacing = 0.8;
+  const FoldPhantom phantom = GenerateFoldPhantom(spec);
+  const FeatureMetricsResult growth = StretchAndMeasure(phantom, true);
+  Print("Fold Growth, Paper Fig. 2d", growth);
+  EXPECT_LT(Change(growth, 1).Height, -90.0);
+  const FeatureShape& flat = Change(growth, 2);
+  EXPECT_LT(std::abs(flat.RimPlaneWidth), 2.0);
+  EXPECT_LT(std::abs(flat.MaximumCurvature), 5.0);
+  const FeatureShape& side = Change(growth, 3); // the limits for a polyp on a fold
+  EXPECT_LT(std::abs(side.RimPlaneWidth), 10.0);
+  EXPECT_LT(std::abs(side.GeodesicDiameter), 10.0);
+  EXPECT_LT(std::abs(side.MaximumCurvature), 15.0);
+}
+
+TEST(QuasistaticSolver, GrowthOptionsAreChecked)
+{
+  const TriangleMesh sheet = StructuredSheet(20.0, 10.0, 1.0, [](double, double) { return 0.0; });
+  const Eigen::Index n = sheet.NumberOfPoints();
+  const std::vector<std::pair<std::function<void(QuasistaticStretchOptions&)>, std::string>>
+    cases = {
+      { [n](QuasistaticStretchOptions& o) { o.GrowthDisplacement = PointMatrix::Zero(n - 1, 3); },
+        "one row per point" },
+      { [n](QuasistaticStretchOptions& o)
+        {
+          o.GrowthDisplacement = PointMatrix::Zero(n, 3);
+          o.GrowthDisplacement(3, 2) = NAN;
+        },
+        "not finite" },
+      { [n](QuasistaticStretchOptions& o)
+        {
+          o.GrowthDisplacement = PointMatrix::Zero(n, 3);
+          o.GrowthShare = 1.0;
+        },
+        "growth share must lie in (0, 1)" },
+      { [n](QuasistaticStretchOptions& o)
+        {
+          o.GrowthDisplacement = PointMatrix::Zero(n, 3);
+          o.Inertial = true;
+        },
+        "inertial mode" },
+      { [&sheet](QuasistaticStretchOptions& o)
+        {
+          o.GrowthDisplacement = PointMatrix::Zero(sheet.NumberOfPoints(), 3);
+          o.GrowthDisplacement.col(0) = -sheet.Points.col(0); // every point onto x = 0
+        },
+        "collapses triangle" },
+    };
+  for (const auto& c : cases)
+  {
+    QuasistaticStretchOptions o;
+    c.first(o);
+    const QuasistaticStretchResult r = RunQuasistaticStretch(sheet, o);
+    EXPECT_EQ(r.Status, StretchStatus::Error);
+    EXPECT_NE(r.Message.find(c.second), std::string::npos)
+      << "expected '" << c.second << "', got '" << r.Message << "'";
+  }
+}
+
+TEST(QuasistaticSolver, TheFoldsGrowFlatBeforeTheEndsArePulled)
+{
+  // A full-width fold grown into its footprint over the first 30 % of the load path (no end
+  // force meanwhile), then pulled to the automatic stop: the fold is gone, the log in order.
+  const auto fold = [](double x, double)
+  { return x > 15.0 && x < 25.0 ? 3.0 * std::sin(M_PI * (x - 15.0) / 10.0) : 0.0; };
+  const TriangleMesh sheet = StructuredSheet(40.0, 16.0, 0.5, fold);
+  QuasistaticStretchOptions o;
+  o.GrowthDisplacement = PointMatrix::Zero(sheet.NumberOfPoints(), 3);
+  o.GrowthDisplacement.col(2) = -sheet.Points.col(2);
+  const QuasistaticStretchResult r = RunQuasistaticStretch(sheet, o);
+  ASSERT_EQ(r.Status, StretchStatus::Ok) << r.Message;
+  EXPECT_TRUE(r.StoppedAutomatically);
+  EXPECT_LT(r.Points.col(2).cwiseAbs().maxCoeff(), 0.05 * 3.0);
+  double lastGrowth = 0.0;
+  for (const StretchStepLog& log : r.Log)
+  {
+    if (!log.Accepted)
+    {
+      continue;
+    }
+    EXPECT_GE(log.GrowthFraction, lastGrowth);
+    lastGrowth = log.GrowthFraction;
+    if (log.LoadFraction <= o.GrowthShare)
+    {
+      EXPECT_NEAR(log.GrowthFraction, log.LoadFraction / o.GrowthShare, 1e-12);
+      EXPECT_EQ(log.EndForce, 0.0);
+    }
+    else
+    {
+      EXPECT_EQ(log.GrowthFraction, 1.0);
+      EXPECT_GT(log.EndForce, 0.0);
+    }
+  }
+  EXPECT_EQ(lastGrowth, 1.0);
+  // The fields of a stored step are measured from that step's grown rest shapes.
+  const StretchFieldOutputs final =
+    ComputeStretchFields(sheet, o, r.StepPoints.back(), r.StepLoadFractions.back());
+  EXPECT_LT((final.PointStretches - r.PointStretches).cwiseAbs().maxCoeff(), 1e-12);
+  const StretchFieldOutputs ungrown = ComputeStretchFields(sheet, o, sheet.Points, 0.0);
+  EXPECT_LT((ungrown.PointStretches.array() - 1.0).abs().maxCoeff(), 1e-12);
+}
