@@ -68,9 +68,10 @@ def sample_volume():
 def pipeline_state():
     simple.LoadState(os.path.join(DATA, "FoldRemovalPipeline.pvsm"))
     sources = {name: proxy for (name, _), proxy in simple.GetSources().items()}
-    for name in ("CT volume", "Lumen Surface", "Centerline", "Flattened Sheet", "Trimmed Sheet",
+    for name in ("CT volume", "Lumen Surface", "Centerline", "Flattened Sheet",
                  "Stretched Sheet", "Fold Metrics"):
         ft.check(name in sources, "the state has the main job's %r" % name)
+    ft.check("Trimmed Sheet" not in sources, "the state trims in Colon Flatten, as the main job does (no Threshold)")
     metrics = sources["Fold Metrics"]
     ft.check(metrics.GetXMLName() == "FoldMetrics", "the state's Fold Metrics is a FoldMetrics filter")
     metrics.UpdatePipeline()

@@ -532,9 +532,21 @@ void MarkDomes(const HeightGrid& above, const FoldGrowthOptions& o, std::vector<
     count);
 }
 
+/// Whether node (i, j) is on the sheet's edge: on the grid's border or next to an empty node.
+bool OnSheetEdge(const HeightGrid& g, int i, int j)
+{
+  if (i == 0 || j == 0 || i == g.Ns - 1 || j == g.Nv - 1)
+  {
+    return true;
+  }
+  return std::isnan(g.At(i - 1, j)) || std::isnan(g.At(i + 1, j)) || std::isnan(g.At(i, j - 1)) ||
+    std::isnan(g.At(i, j + 1));
+}
+
 /// Marks the bumps above the base that are compact in both directions (at most the maximum
 /// polyp diameter along and across the axis) and at least the minimum polyp height: polyps on
-/// the wall, whatever their curvature.
+/// the wall, whatever their curvature. A bump on the sheet's edge is left out: it can be a
+/// piece of a fold the cut of the tube went through (the curvature still finds a polyp there).
 void MarkCompactBumps(
   const HeightGrid& above, const FoldGrowthOptions& o, std::vector<char>& marked)
 {
@@ -550,9 +562,11 @@ void MarkCompactBumps(
     {
       int i0 = above.Ns, i1 = -1, j0 = above.Nv, j1 = -1;
       double highest = 0.0;
+      bool atEdge = false;
       for (std::size_t m : nodes)
       {
         const int i = static_cast<int>(m % above.Ns), j = static_cast<int>(m / above.Ns);
+        atEdge = atEdge || OnSheetEdge(above, i, j);
         i0 = std::min(i0, i);
         i1 = std::max(i1, i);
         j0 = std::min(j0, j);
@@ -561,7 +575,7 @@ void MarkCompactBumps(
       }
       const bool compact = (i1 - i0) * above.Spacing <= o.MaximumPolypDiameter &&
         (j1 - j0) * above.Spacing <= o.MaximumPolypDiameter;
-      if (compact && highest >= o.MinimumPolypHeight)
+      if (compact && !atEdge && highest >= o.MinimumPolypHeight)
       {
         for (std::size_t m : nodes)
         {
