@@ -116,7 +116,10 @@
           Only": any integer point array, nonzero = feature, each distinct value one feature,
           all of the Default Feature Type (for a selection's vtkInsidedness). "Automatic
           Detection": by shape index and curvedness (the Detection properties). "Curvature
-          Only": curvature arrays only, an empty table.
+          Only": curvature arrays only, an empty table. With the default Label Array
+          (FeatureId) on an Input that has no such array (no labels: a patient's lumen
+          surface, a Sphere), only the curvature is computed and a warning says so; a Label
+          Array you name that the Input does not have is an error.
         </Documentation>
       </IntVectorProperty>
 

@@ -293,6 +293,34 @@ bool ReadSurfaces(vtkFoldMetrics* self, vtkPolyData* input, vtkPolyData* referen
 
 //------------------------------------------------------------------------------
 /**
+ * True (with a warning saying so) when the labels are asked for with the default label array
+ * (FeatureId) and the Input has no such point array, e.g. a lumen surface of a patient's
+ * volume or a ParaView Sphere: then only the curvature is computed. A label array the user
+ * named that is not there stays an error (ReadLabels).
+ */
+bool UnlabelledWithDefaults(vtkFoldMetrics* self, vtkPolyData* input)
+{
+  if (self->GetFeatureSource() != vtkFoldMetrics::LABEL_AND_TYPE_ARRAYS)
+  {
+    return false;
+  }
+  vtkInformation* info = self->GetInputArrayInformation(0);
+  const char* name = info && info->Has(vtkDataObject::FIELD_NAME())
+    ? info->Get(vtkDataObject::FIELD_NAME())
+    : nullptr;
+  if (!name || std::string(name) != "FeatureId" || input->GetPointData()->GetAbstractArray(name))
+  {
+    return false;
+  }
+  vtkWarningWithObjectMacro(self,
+    "Fold Metrics: the Input has no FeatureId point array (no labels), so only the curvature is "
+    "computed (the point arrays) and the features table is empty. To measure folds and polyps, "
+    "set Feature Source to 'Automatic Detection', or choose the Label Array that holds them.");
+  return true;
+}
+
+//------------------------------------------------------------------------------
+/**
  * The labels of LABEL_AND_TYPE_ARRAYS and LABEL_ARRAY_ONLY: feature ids from input array 0,
  * and types from input array 1 or, with the label array only, `defaultType` on every
  * feature point. False after an error naming the array and the fix.
@@ -534,9 +562,11 @@ int vtkFoldMetrics::RequestData(
   }
   const Eigen::Index n = after.NumberOfPoints();
   Eigen::VectorXi ids = Eigen::VectorXi::Zero(n), types = Eigen::VectorXi::Zero(n);
-  if ((this->FeatureSource == LABEL_AND_TYPE_ARRAYS || this->FeatureSource == LABEL_ARRAY_ONLY) &&
-    !ReadLabels(this, input, reference, this->FeatureSource == LABEL_AND_TYPE_ARRAYS,
-      this->DefaultFeatureType, ids, types))
+  const int source =
+    UnlabelledWithDefaults(this, input) ? static_cast<int>(CURVATURE_ONLY) : this->FeatureSource;
+  if ((source == LABEL_AND_TYPE_ARRAYS || source == LABEL_ARRAY_ONLY) &&
+    !ReadLabels(this, input, reference, source == LABEL_AND_TYPE_ARRAYS, this->DefaultFeatureType,
+      ids, types))
   {
     return 0;
   }
@@ -564,8 +594,8 @@ int vtkFoldMetrics::RequestData(
   detection.MinimumFoldPoints = this->MinimumFoldPoints;
   detection.MinimumPolypPoints = this->MinimumPolypPoints;
   detection.FeaturesBulgeAgainstNormals = this->FeaturesBulgeAgainstNormals != 0;
-  const bool measured = this->FeatureSource != CURVATURE_ONLY;
-  const bool detect = this->FeatureSource == AUTOMATIC_DETECTION;
+  const bool measured = source != CURVATURE_ONLY;
+  const bool detect = source == AUTOMATIC_DETECTION;
   // With a Reference, features are measured on both surfaces.
   const bool twoSurfaces = reference && measured;
   const foldremoval::TriangleMesh* beforeMesh = twoSurfaces ? &before : nullptr;

@@ -172,6 +172,17 @@ def sphere_and_cylinder():
     ft.check(np.abs(ft.point_array(surface, "ShapeIndex") - 1.0).max() < 1e-3, "sphere shape index is +1 (cap)")
     ft.check(ft.feature_table(sphere_metrics, 1)["FeatureId"].size == 0, "Curvature Only gives an empty feature table")
 
+    # With its defaults on a surface without labels: the curvature, and a message saying so.
+    defaults = simple.FoldMetrics(Input=sphere)
+    with ft.CapturedMessages() as messages:
+        defaults.UpdatePipeline()
+    ft.check("ERROR" not in messages.text and "no FeatureId point array" in messages.text,
+             "defaults on an unlabelled sphere: no error, a message that no labels were found")
+    unlabelled = servermanager.Fetch(defaults)
+    ft.check(np.allclose(ft.point_array(unlabelled, "MeanCurvature"), ft.point_array(surface, "MeanCurvature")),
+             "defaults on an unlabelled sphere compute its curvature (as Curvature Only)")
+    ft.check(ft.feature_table(defaults, 1)["FeatureId"].size == 0, "and an empty feature table")
+
     plane = cylinder_plane()
     flat = ft.updated(simple.Triangulate(Input=plane))
     cylinder = simple.Calculator(Input=flat, CoordinateResults=1,
@@ -433,7 +444,7 @@ def bad_input():
     sphere, plane = sphere_source(), cylinder_plane()
     coarse = ft.updated(simple.FoldPhantom(MeshSpacing=0.5))
     expect_failure(simple.FoldMetrics(Input=phantom, Reference=coarse), "same points in the same order")
-    expect_failure(simple.FoldMetrics(Input=sphere, LabelArray=["POINTS", "FeatureId"]), "'FeatureId' is not a point array")
+    expect_failure(simple.FoldMetrics(Input=sphere, LabelArray=["POINTS", "Labels"]), "'Labels' is not a point array")
     as_float = ft.updated(simple.Calculator(Input=phantom, Function="FeatureId*1.0", ResultArrayName="FloatIds"))
     expect_failure(simple.FoldMetrics(Input=as_float, LabelArray=["POINTS", "FloatIds"]), "values, not integers")
     expect_failure(simple.FoldMetrics(Input=as_float, TypeArray=["POINTS", "FloatIds"]), "type array 'FloatIds'")
