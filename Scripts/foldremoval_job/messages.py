@@ -92,13 +92,15 @@ def peak_memory_mb():
     return 0.0
 
 
-def run_stage(label, proxy, expect_points=True, port=0, new_peak=True):
+def run_stage(label, proxy, expect_points=True, port=0, new_peak=True, started=None):
     """Updates proxy, prints the stage's time, peak resident memory and warnings; raises JobError
     with the filter's own first error message if it failed or produced nothing. new_peak=False:
-    the stage began earlier (reset_peak_memory() was called when it did)."""
+    the stage began earlier (reset_peak_memory() was called when it did); started: the
+    perf_counter() time it began at, when earlier than this update (a filter that computes when
+    its proxy is created). Returns the stage's time."""
     if new_peak:
         reset_peak_memory()
-    start = time.perf_counter()
+    start = time.perf_counter() if started is None else started
     with CapturedMessages() as captured:
         proxy.UpdatePipeline()
         info = proxy.GetDataInformation(port)

@@ -127,7 +127,7 @@ def stretched_sheet(sheet, args, times):
     if captured.messages("ERROR"):
         raise JobError("stretch failed: %s" % captured.messages("ERROR")[0])
     simple.RenameSource(SOURCE_NAMES["stretch"], stretch)
-    times.append(("stretch", run_stage("stretch", stretch, new_peak=False) + time.perf_counter() - start))
+    times.append(("stretch", run_stage("stretch", stretch, new_peak=False, started=start)))
     # The solve ran when the proxy was created: its warnings (an unconverged load step) were
     # captured then.
     print_warnings(captured)

@@ -2,8 +2,11 @@
 promised result is written and reads back with the pipeline's numbers, the full-ring folds come
 down while the flat polyp keeps its size, the per-step fold heights agree with the metrics
 table, and the images are real pictures. Its results are the fixture of MainJobState."""
+import contextlib
 import csv
+import io
 import os
+import re
 import shutil
 
 import numpy as np
@@ -19,8 +22,18 @@ from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
 
 out = os.path.join(ft.output_dir(), "main_job")
 shutil.rmtree(out, ignore_errors=True)
-status = main_job.main(["--output", out, "--plugin", os.environ["FOLDREMOVAL_PLUGIN"]])
+printed = io.StringIO()
+with contextlib.redirect_stdout(printed):
+    status = main_job.main(["--output", out, "--plugin", os.environ["FOLDREMOVAL_PLUGIN"]])
+print(printed.getvalue())
 ft.check(status == 0, "main job exits with status 0 (got %s)" % status)
+
+# The stretch's stage line shows the stretch's own time (it solves when its proxy is created,
+# before the update the line used to time alone), the same as the summary's stage times.
+line_time = float(re.search(r"^stretch\s+([0-9.]+) s", printed.getvalue(), re.M).group(1))
+summary_time = float(re.search(r"stage times:.*stretch ([0-9.]+) s", printed.getvalue()).group(1))
+ft.check(abs(line_time - summary_time) <= 0.051 + 0.01 * summary_time,
+         "the stretch's stage line (%.2f s) shows the summary's stretch time (%.1f s)" % (line_time, summary_time))
 
 expected = list(report.DATA_FILES) + list(report.PICTURES) + [report.STATE_FILE]
 ft.check(sorted(os.listdir(out)) == sorted(expected),
