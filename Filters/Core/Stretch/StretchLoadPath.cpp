@@ -401,7 +401,9 @@ void MoveIntoStopWindow(Problem& P, const QuasistaticStretchOptions& o, NewtonCo
     {
       break;
     }
-    const double next = std::clamp(s.Lambda + (aim - s.Percentile) / slope, 0.5 * s.Lambda, 1.0);
+    // Never back into the growth (the stop rule waits for it to complete).
+    const double lowest = std::max(0.5 * s.Lambda, P.GrowthShare);
+    const double next = std::clamp(s.Lambda + (aim - s.Percentile) / slope, lowest, 1.0);
     // Predictors: the current state and the current state scaled to the expected separation.
     std::vector<Eigen::VectorXd> candidates = { s.X,
       ScaledAlongAxis(P, s.X, 1.0 + separationSlope * (next - s.Lambda) / s.Separation) };
