@@ -26,7 +26,8 @@ from vtkmodules.util.numpy_support import vtk_to_numpy
 
 from foldremoval_job import options, pipeline
 from foldremoval_job.messages import JobError, print_error
-from foldremoval_job.paper import FLAT_POLYP, FOLD, FOLD_POLYP, PAPER, crest_line_curvature
+from foldremoval_job.paper import (FLAT_POLYP, FOLD, FOLD_POLYP, PAPER, crest_line_curvature,
+                                   partial_fold_study_sheet)
 from foldremoval_job.report import before_after_view
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -121,11 +122,8 @@ PARTIAL_FOLD_SHEETS = [
     ("Fold Phantom, Partial Fold preset (80 x 40 mm, 0.4 mm; the fold 13 mm across, a polyp on its side)",
      dict(Preset="Partial Fold"), "partial_fold_preset"),
     ("Study sheet (120 x 60 mm, 1 mm; the fold 20 mm across, a polyp on its side)",
-     dict(Preset="Custom", SheetLength=120, SheetWidth=60, MeshSpacing=1.0, Folds=[50, 20, 5, 1.0 / 3.0, -1],
-          Polyps=[20, 30, 4, 55, 30, 4]), "partial_fold_study_side"),
-    ("Study sheet, the polyp on the fold's crest",
-     dict(Preset="Custom", SheetLength=120, SheetWidth=60, MeshSpacing=1.0, Folds=[50, 20, 5, 1.0 / 3.0, -1],
-          Polyps=[20, 30, 4, 60, 30, 4]), "partial_fold_study_crest"),
+     partial_fold_study_sheet(55), "partial_fold_study_side"),
+    ("Study sheet, the polyp on the fold's crest", partial_fold_study_sheet(60), "partial_fold_study_crest"),
     ("Paper Fig. 2d (full fold, a polyp on its side), 0.4 mm", dict(Preset="Paper Fig. 2d"), "fig2d"),
 ]
 POLYP_COLUMNS = ("RimPlaneWidthChange_percent", "GeodesicDiameterChange_percent", "PolypAreaChange_percent",

@@ -1,6 +1,6 @@
 """The paper's Fold Phantom experiments (section 3, Fig. 2), shared by reproduce_paper.py and
 the Quasistatic Stretch test: the changes the paper reports, the presets' feature ids and
-fold crest, and the curvature along that crest."""
+fold crest, the curvature along that crest, and the partial-fold study sheet."""
 import numpy as np
 
 # Paper section 3: percent changes (negative = reduction).
@@ -16,6 +16,15 @@ PAPER = {
 FOLD, FLAT_POLYP, FOLD_POLYP = 1, 2, 3
 CREST_X = 50.0  # the presets' fold crest (x0 40 mm + w/2)
 FOLD_POLYP_CENTER = {"Paper Fig. 2a": (50.0, 20.0), "Paper Fig. 2d": (45.0, 20.0)}
+
+
+def partial_fold_study_sheet(polyp_x):
+    """Fold Phantom properties of issue 17's study sheet (beyond the paper): 120 x 60 mm at 1 mm,
+    a paper-sized fold (x0 50, w 20, h 5 mm) over the middle third of the width, a polyp
+    (r 4 mm) on the flat wall at (20, 30) and one on the fold at (polyp_x, 30): 55 its side,
+    60 its crest. Feature ids as the presets'."""
+    return dict(Preset="Custom", SheetLength=120, SheetWidth=60, MeshSpacing=1.0,
+                Folds=[50, 20, 5, 1.0 / 3.0, -1], Polyps=[20, 30, 4, polyp_x, 30, 4])
 
 
 def crest_line_curvature(surface, rest, preset, spacing):

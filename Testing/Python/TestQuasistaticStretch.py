@@ -14,7 +14,8 @@ import numpy as np
 import foldremoval_testing as ft
 
 simple = ft.load_plugin()
-from foldremoval_job.paper import FLAT_POLYP, FOLD, FOLD_POLYP, PAPER, crest_line_curvature  # noqa: E402
+from foldremoval_job.paper import (FLAT_POLYP, FOLD, FOLD_POLYP, PAPER, crest_line_curvature,  # noqa: E402
+                                   partial_fold_study_sheet)
 from paraview import servermanager  # noqa: E402
 from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
 from vtkmodules.vtkCommonDataModel import vtkDataObject, vtkPolyData  # noqa: E402
@@ -338,8 +339,7 @@ def partial_fold_growth():
     """Fold Growth + End Pull on the issue's study sheet (120 x 60 mm, a fold over the middle
     third of the width, polyps on the flat wall and on the fold's side): the partial fold comes
     down where the paper's end pull leaves it, and both polyps keep their own shape."""
-    phantom = simple.FoldPhantom(Preset="Custom", SheetLength=120, SheetWidth=60, MeshSpacing=1.0,
-                                 Folds=[50, 20, 5, 1.0 / 3.0, -1], Polyps=[20, 30, 4, 55, 30, 4])
+    phantom = simple.FoldPhantom(**partial_fold_study_sheet(55))
     columns = ("HeightChange_percent", "RimPlaneWidthChange_percent", "GeodesicDiameterChange_percent",
                "PolypAreaChange_percent")
     changes = {}
