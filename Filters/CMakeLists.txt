@@ -2,12 +2,14 @@
 # (the same folders as Core/, which holds the VTK-free algorithms they call).
 set(classes
   Centerline/vtkColonCenterline
+  Distortion/vtkSheetDistortion
   Flatten/vtkColonFlatten
   LumenSurface/vtkColonLumenSurface
   Metrics/vtkFoldMetrics
   Phantoms/vtkColonCTPhantomSource
   Phantoms/vtkFoldPhantomSource
   Stretch/vtkQuasistaticStretch
+  WallIntensity/vtkWallIntensity
   )
 
 vtk_module_add_module(FoldRemoval::Filters
@@ -16,7 +18,8 @@ vtk_module_add_module(FoldRemoval::Filters
           Common/FoldRemovalPolyDataMesh.cxx
   PRIVATE_HEADERS Common/FoldRemovalAlgorithm.h Common/FoldRemovalParallel.h
                   Common/FoldRemovalPolyDataMesh.h)
-foreach (stage IN ITEMS Common LumenSurface Centerline Flatten Stretch Metrics Phantoms)
+foreach (stage IN ITEMS Common LumenSurface Centerline Flatten Stretch Metrics Distortion WallIntensity
+    Phantoms)
   vtk_module_include(FoldRemoval::Filters PUBLIC
     "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${stage}>")
 endforeach ()

@@ -11,4 +11,6 @@ paraview_add_plugin(FoldRemoval
     FoldPhantom.xml
     NIfTIImageReader.xml
     QuasistaticStretch.xml
+    SheetDistortion.xml
+    WallIntensity.xml
     )

@@ -13,6 +13,8 @@ foreach (stage IN ITEMS
     Flatten       # cutting the tube and laying it out as a sheet
     Stretch       # the quasistatic finite-element stretch (Energies/, Linear/ inside)
     Metrics       # curvature, fold and polyp measures
+    Distortion    # area and angle distortion of a sheet against its 3-D surface
+    WallIntensity # CT values sampled in the wall under a sheet's points
     Phantoms)     # the Fold Phantom and Colon CT Phantom generators
   add_subdirectory(${stage})
 endforeach ()

@@ -13,7 +13,9 @@ add_executable(FoldRemovalCoreTests
   Stretch/Linear/TestBlockSymmetricMatrix.cpp
   Stretch/Linear/TestMeshCoarsening.cpp
   Stretch/Linear/TestSparseCholesky.cpp
+  Distortion/TestSheetDistortion.cpp
   Metrics/TestFeatureMetrics.cpp
+  WallIntensity/TestWallIntensity.cpp
   Metrics/TestSurfaceCurvature.cpp
   Phantoms/TestColonPhantom.cpp
   Phantoms/TestFoldPhantom.cpp
