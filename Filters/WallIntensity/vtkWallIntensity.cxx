@@ -251,10 +251,16 @@ int vtkWallIntensity::RequestData(
     vtkErrorMacro(<< error.what());
     return 0;
   }
-  int association = vtkDataObject::FIELD_ASSOCIATION_POINTS;
-  vtkDataArray* selected = this->GetInputArrayToProcess(0, inputVector, association);
+  // The chosen array is looked up by name on the Volume itself (a Server Manager array
+  // selection names its port 0, the sheet, which may carry an interpolated array of the same
+  // name); no name: the volume's active scalars.
+  vtkInformation* arrayInfo = this->GetInputArrayInformation(0);
+  const char* name = arrayInfo && arrayInfo->Has(vtkDataObject::FIELD_NAME())
+    ? arrayInfo->Get(vtkDataObject::FIELD_NAME())
+    : nullptr;
+  vtkDataArray* selected = name && *name ? volume->GetPointData()->GetArray(name) : nullptr;
   const foldremoval::VolumeScalars chosen = foldremoval::ChooseVolumeScalars(
-    selected, association, this->GetInputArrayInformation(0), volume);
+    selected, vtkDataObject::FIELD_ASSOCIATION_POINTS, arrayInfo, volume);
   if (!chosen.Array || chosen.Association != vtkDataObject::FIELD_ASSOCIATION_POINTS)
   {
     vtkErrorMacro("The Volume has no point array "
