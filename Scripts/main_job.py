@@ -11,20 +11,28 @@ Stages, each a filter of the plugin (or of ParaView), timed and printed one per 
     stretch       Quasistatic Stretch   (neo-Hookean membrane, automatic stop)
     metrics       Fold Metrics          (fold/polyp height, curvature, width before vs after,
                   and the fold heights at every load step)
+    distortion    Sheet Distortion      (area ratio and angle distortion of the flattened and
+                  of the stretched sheet against the 3-D lumen surface)
+    wall          Wall Intensity        (mean and maximum HU 0-2 mm into the wall under each
+                  point of the stretched sheet)
 
 Results (in --output, default ./results; written to a scratch folder first and moved in only
 when every stage succeeded, so a failure leaves nothing half-written):
 
     lumen_surface.vtp          the lumen surface (inline binary VTK XML)
     centerline.vtp             the centerline with ArcLength, Radius and its frame
-    sheet.vtp                  the flattened, trimmed sheet before stretching
-    sheet_stretched.vtp        the same points after the stretch (default stop)
+    sheet.vtp                  the flattened, trimmed sheet before stretching, with its
+                               distortion (AreaRatio, AngleDistortion; summary in field data)
+    sheet_stretched.vtp        the same points after the stretch (default stop), with its
+                               distortion and the wall's WallMeanHU and WallMaxHU
     metrics.csv                Fold Metrics: one row per fold and polyp, before / after / change
     fold_height_per_step.csv   every fold's height (mm) at every load step
+    distortion.csv             the distortion summary of both sheets, one row each
     colon_3d.png               the lumen surface in 3-D with its centerline
     sheet_before_after.png     the sheet before (top) and after (bottom), same scale, coloured
                                by height above the sheet
     fold_height_per_step.png   the fold heights against the load step
+    distortion.png             the stretched sheet coloured by its area ratio, with a legend
     main_job.pvsm              ParaView state: the whole pipeline with those three views
 
 Usage:  pvbatch --force-offscreen-rendering Scripts/main_job.py [--input VOLUME] [--output DIR]

@@ -18,7 +18,9 @@ from .volumes import hounsfield_source, open_volume, phantom_feature_kinds, phan
 
 # The names the Pipeline Browser shows for the job's proxies (also in the state file).
 SOURCE_NAMES = {"volume": "CT volume", "lumen": "Lumen Surface", "centerline": "Centerline",
-                "flatten": "Flattened Sheet", "stretch": "Stretched Sheet"}
+                "flatten": "Flattened Sheet", "stretch": "Stretched Sheet",
+                "sheet_distortion": "Flattened Sheet Distortion", "stretch_distortion": "Stretched Sheet Distortion",
+                "wall": "Stretched Sheet Wall HU"}
 
 
 def load_plugin(path):
@@ -187,6 +189,26 @@ def fold_heights_per_step(metrics, stretch):
             for step, t, table in tables_per_step(metrics, stretch)]
 
 
+def distortion_and_wall(sheet, stretch, volume, scalars, times):
+    """The distortion and wall stages: Sheet Distortion of the flattened and of the stretched
+    sheet, both against the 3-D lumen surface (OriginalCoordinates; so the stretched sheet's
+    values are flatten and stretch together), and Wall Intensity of the stretched sheet's
+    distortion (the CT values in the wall, 0-2 mm under each point). Returns the proxies
+    {"sheet_distortion", "stretch_distortion", "wall"}; "wall" is the stretched sheet with every
+    array of both filters."""
+    proxies = {"sheet_distortion": quietly(simple.SheetDistortion, Input=sheet)}
+    proxies["stretch_distortion"] = quietly(simple.SheetDistortion, Input=stretch)
+    proxies["wall"] = quietly(simple.WallIntensity, Input=proxies["stretch_distortion"], Volume=volume,
+                              Scalars=["POINTS", scalars])
+    for key, proxy in proxies.items():
+        simple.RenameSource(SOURCE_NAMES[key], proxy)
+    elapsed = run_stage("distortion", proxies["sheet_distortion"])
+    elapsed += run_stage("distortion", proxies["stretch_distortion"])
+    times.append(("distortion", elapsed))
+    times.append(("wall", run_stage("wall", proxies["wall"])))
+    return proxies
+
+
 def run(args):
     """Builds and runs the whole chain; returns the job (see the module's documentation)."""
     load_plugin(args.plugin)
@@ -200,5 +222,7 @@ def run(args):
     sheet = flattened_sheet(lumen, centerline, args, times)
     stretch, stretch_log = stretched_sheet(sheet, args, times)
     metrics, per_step = measured_metrics(stretch, sheet, lumen, args, times)
-    return dict(volume=volume, lumen=lumen, centerline=centerline, sheet=sheet, stretch=stretch,
-                metrics=metrics, per_step=per_step, features=features, times=times, stretch_log=stretch_log)
+    job = dict(volume=volume, lumen=lumen, centerline=centerline, sheet=sheet, stretch=stretch,
+               metrics=metrics, per_step=per_step, features=features, times=times, stretch_log=stretch_log)
+    job.update(distortion_and_wall(sheet, stretch, volume, scalars, times))
+    return job

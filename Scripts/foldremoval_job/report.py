@@ -11,13 +11,17 @@ from paraview import simple
 from .pipeline import table_columns
 
 # The surfaces written, with the job's proxy each comes from.
-POLYDATA_FILES = (("lumen_surface.vtp", "lumen"), ("centerline.vtp", "centerline"), ("sheet.vtp", "sheet"),
-                  ("sheet_stretched.vtp", "stretch"))
+# The sheets are written with Sheet Distortion's arrays and summary (field data), the stretched
+# one also with Wall Intensity's WallMeanHU and WallMaxHU.
+POLYDATA_FILES = (("lumen_surface.vtp", "lumen"), ("centerline.vtp", "centerline"), ("sheet.vtp", "sheet_distortion"),
+                  ("sheet_stretched.vtp", "wall"))
 METRICS_FILE = "metrics.csv"
 HEIGHTS_FILE = "fold_height_per_step.csv"
-DATA_FILES = tuple(name for name, _ in POLYDATA_FILES) + (METRICS_FILE, HEIGHTS_FILE)
+DISTORTION_FILE = "distortion.csv"
+DATA_FILES = tuple(name for name, _ in POLYDATA_FILES) + (METRICS_FILE, HEIGHTS_FILE, DISTORTION_FILE)
 # The pictures (with --no-images none of them, nor the state file), with their sizes in pixels.
-PICTURES = {"colon_3d.png": (900, 700), "sheet_before_after.png": (1200, 900), "fold_height_per_step.png": (900, 500)}
+PICTURES = {"colon_3d.png": (900, 700), "sheet_before_after.png": (1200, 900), "fold_height_per_step.png": (900, 500),
+            "distortion.png": (1200, 500)}
 STATE_FILE = "main_job.pvsm"
 # The state file's views, by the name the GUI shows (and the state test looks them up by).
 VIEW_NAMES = ("Colon in 3-D", "Sheet before and after", "Fold height per load step")
@@ -142,6 +146,103 @@ def build_views(lumen, centerline, sheet, stretched, heights_csv, folds, kinds, 
     return table
 
 
+def distortion_picture(stretched, path, size=PICTURES["distortion.png"], ratio_range=(0.5, 2.0)):
+    """distortion.png: the stretched sheet seen from above, each triangle coloured by its area
+    ratio against the 3-D lumen surface (log scale, white at 1: blue compressed, red
+    expanded), with a colour legend. The view is not kept in the state file."""
+    view = simple.CreateRenderView(ViewSize=list(size))
+    view.OrientationAxesVisibility = 0
+    display = simple.Show(stretched, view)
+    simple.ColorBy(display, ("CELLS", "AreaRatio"))
+    lut = simple.GetColorTransferFunction("AreaRatio")
+    lut.ApplyPreset("Cool to Warm", True)
+    lut.UseLogScale = 1
+    lut.RescaleTransferFunction(*ratio_range)
+    lut.AutomaticRescaleRangeMode = "Never"
+    display.SetScalarBarVisibility(view, True)
+    bar = simple.GetScalarBar(lut, view)
+    bar.Title = "area ratio (sheet / 3-D)"
+    bar.ComponentTitle = ""
+    bar.Orientation = "Horizontal"
+    bar.AutomaticLabelFormat = 0
+    bar.LabelFormat = "%-#6.2g"
+    bar.RangeLabelFormat = "%-#6.2g"
+    bar.WindowLocation = "Lower Center"
+    text = simple.Text(Text="Stretched sheet: area distortion against the 3-D colon wall (flatten and stretch)")
+    text_display = simple.Show(text, view)
+    text_display.WindowLocation = "Upper Center"
+    text_display.FontSize = 14
+    view.CameraParallelProjection = 1
+    view.CameraPosition = [0.0, 0.0, 1.0]
+    view.CameraFocalPoint = [0.0, 0.0, 0.0]
+    view.CameraViewUp = [0.0, 1.0, 0.0]
+    view.ResetCamera()
+    simple.SaveScreenshot(path, view, ImageResolution=list(size))
+    simple.Delete(text_display)
+    simple.Delete(display)
+    simple.Delete(view)
+    simple.Delete(text)
+
+
+# Sheet Distortion's summary (field data), as distortion.csv's columns and the summary's numbers.
+DISTORTION_FIELDS = tuple("AreaRatio" + s for s in ("Minimum", "Percentile5", "Median", "Percentile95", "Maximum",
+                                                   "Mean")) + \
+    ("AreaRatioOutsideFraction",) + \
+    tuple("AngleDistortion" + s for s in ("Minimum", "Percentile5", "Median", "Percentile95", "Maximum", "Mean")) + \
+    ("AngleDistortionAboveFraction", "DistortionLowerAreaRatio", "DistortionUpperAreaRatio",
+     "DistortionUpperAngleDistortion", "DistortionSurfaceArea", "DistortionSheetArea",
+     "DistortionDegenerateTriangles", "DistortionCollapsedTriangles")
+DISTORTION_SHEETS = (("flattened", "sheet_distortion"), ("stretched", "stretch_distortion"))
+
+
+def distortion_rows(job):
+    """[(sheet name, {field: value})] of the flattened and the stretched sheet."""
+    from paraview import servermanager
+    rows = []
+    for name, key in DISTORTION_SHEETS:
+        fields = servermanager.Fetch(job[key]).GetFieldData()
+        rows.append((name, {f: fields.GetArray(f).GetValue(0) for f in DISTORTION_FIELDS}))
+    return rows
+
+
+def write_distortion_csv(job, path):
+    with open(path, "w", newline="") as f:
+        out = csv.writer(f)
+        out.writerow(("Sheet",) + DISTORTION_FIELDS)
+        for name, values in distortion_rows(job):
+            out.writerow([name] + ["%.9g" % values[c] for c in DISTORTION_FIELDS])
+
+
+def wall_intensity_summary(job):
+    """(median WallMeanHU, 99th percentile of WallMaxHU, slab start, slab depth) of the
+    stretched sheet's points."""
+    import numpy as np
+    from paraview import servermanager
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    data = servermanager.Fetch(job["wall"])
+    mean = vtk_to_numpy(data.GetPointData().GetArray("WallMeanHU"))
+    top = vtk_to_numpy(data.GetPointData().GetArray("WallMaxHU"))
+    fields = data.GetFieldData()
+    return (float(np.nanmedian(mean)), float(np.nanpercentile(top, 99)), fields.GetArray("WallSlabStart").GetValue(0),
+            fields.GetArray("WallSlabDepth").GetValue(0))
+
+
+def print_distortion_summary(job):
+    """Two lines per sheet (area ratio, angle distortion) and one of the wall's HU."""
+    for name, v in distortion_rows(job):
+        print("  distortion of the %s sheet against the 3-D wall (area-weighted): area ratio median %.3f, "
+              "5-95 %% %.3f .. %.3f, max %.3f, mean %.3f; %.1f %% of the wall outside [%.2f, %.2f]" % (
+                  name, v["AreaRatioMedian"], v["AreaRatioPercentile5"], v["AreaRatioPercentile95"],
+                  v["AreaRatioMaximum"], v["AreaRatioMean"], 100.0 * v["AreaRatioOutsideFraction"],
+                  v["DistortionLowerAreaRatio"], v["DistortionUpperAreaRatio"]))
+        print("    angle distortion median %.3f, 95 %% %.3f, max %.3f; %.1f %% of the wall above %.2f" % (
+            v["AngleDistortionMedian"], v["AngleDistortionPercentile95"], v["AngleDistortionMaximum"],
+            100.0 * v["AngleDistortionAboveFraction"], v["DistortionUpperAngleDistortion"]))
+    median, top, start, depth = wall_intensity_summary(job)
+    print("  wall HU in the slab %.1f-%.1f mm under the stretched sheet: WallMeanHU median %.0f, WallMaxHU 99th "
+          "percentile %.0f" % (start, start + depth, median, top))
+
+
 def write_results(job, scratch, images):
     """Writes every result file into scratch; returns the chart's CSV reader (None without
     images)."""
@@ -150,7 +251,9 @@ def write_results(job, scratch, images):
     write_table(job["metrics"], os.path.join(scratch, METRICS_FILE), 1)
     heights_csv = os.path.join(scratch, HEIGHTS_FILE)
     folds = write_heights_csv(job["per_step"], heights_csv)
+    write_distortion_csv(job, os.path.join(scratch, DISTORTION_FILE))
     if images:
+        distortion_picture(job["wall"], os.path.join(scratch, "distortion.png"))
         width = job["sheet"].GetDataInformation().GetBounds()[3]
         return build_views(job["lumen"], job["centerline"], job["sheet"], job["stretch"], heights_csv,
                            folds, job["features"], scratch, width)
@@ -206,6 +309,7 @@ def print_summary(job):
         print("  mean over %d %s: height %+.1f %%, max curvature %+.1f %%, width along axis %+.1f %%" % (
             n, group, sum(r[2] for r in rows) / n, sum(r[3] for r in rows) / n, sum(r[4] for r in rows) / n))
     print_polyp_summary(metrics_table)
+    print_distortion_summary(job)
 
 
 # The polyps' measures on themselves (metrics.csv has every column of the table; these are printed).

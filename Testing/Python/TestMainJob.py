@@ -35,6 +35,11 @@ summary_time = float(re.search(r"stage times:.*stretch ([0-9.]+) s", printed.get
 ft.check(abs(line_time - summary_time) <= 0.051 + 0.01 * summary_time,
          "the stretch's stage line (%.2f s) shows the summary's stretch time (%.1f s)" % (line_time, summary_time))
 
+# The summary prints both sheets' distortion and the wall's HU (numbers: TestMainJobDistortion).
+for line in ("distortion of the flattened sheet against the 3-D wall", "distortion of the stretched sheet against the 3-D wall",
+             "wall HU in the slab 0.0-2.0 mm under the stretched sheet"):
+    ft.check(line in printed.getvalue(), "the summary prints %r" % line)
+
 expected = list(report.DATA_FILES) + list(report.PICTURES) + [report.STATE_FILE]
 ft.check(sorted(os.listdir(out)) == sorted(expected),
          "the results folder holds exactly the promised files (%s)" % sorted(os.listdir(out)))
