@@ -172,11 +172,16 @@ def distortion_picture(stretched, path, size=PICTURES["distortion.png"], ratio_r
     text_display = simple.Show(text, view)
     text_display.WindowLocation = "Upper Center"
     text_display.FontSize = 14
+    # Top-down, the sheet filling the width or about 60 % of the height (room for the
+    # title above and the legend below).
+    x0, x1, y0, y1, _, _ = stretched.GetDataInformation().GetBounds()
+    cx, cy, half_height = 0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.5 * (y1 - y0)
+    scale = max(half_height / 0.6, 0.5 * (x1 - x0) * size[1] / size[0] / 0.95)
     view.CameraParallelProjection = 1
-    view.CameraPosition = [0.0, 0.0, 1.0]
-    view.CameraFocalPoint = [0.0, 0.0, 0.0]
+    view.CameraFocalPoint = [cx, cy - 0.1 * scale, 0.0]
+    view.CameraPosition = [cx, cy - 0.1 * scale, 1000.0]
     view.CameraViewUp = [0.0, 1.0, 0.0]
-    view.ResetCamera()
+    view.CameraParallelScale = scale
     simple.SaveScreenshot(path, view, ImageResolution=list(size))
     simple.Delete(text_display)
     simple.Delete(display)
