@@ -164,6 +164,27 @@ def lumen_surface_directly():
 
 
 @ft.section
+def volume_with_a_direction_matrix():
+    """The same volume turned by 90 degrees about z through its origin (direction matrix
+    (0 -1 0; 1 0 0; 0 0 1)) and the sheet's OriginalCoordinates turned with it: the same
+    values (the points are taken into the volume's index frame)."""
+    phantom, _, flat = chain()
+    turned_volume = simple.ProgrammableFilter(Input=phantom, CopyArrays=1, Script=(
+        "output.VTKObject.SetDirectionMatrix(0, -1, 0, 1, 0, 0, 0, 0, 1)\n"))
+    turned_sheet = simple.Calculator(Input=flat, ResultArrayName="OriginalCoordinates", Function=(
+        "-OriginalCoordinates_Y * iHat + OriginalCoordinates_X * jHat + OriginalCoordinates_Z * kHat"))
+    origin = ft.fetch(phantom).GetOrigin()
+    ft.check(max(abs(c) for c in origin) == 0.0, "the phantom's origin is (0, 0, 0): the turn is about it")
+    ft.check(ft.fetch(turned_volume).GetDirectionMatrix().GetElement(0, 1) == -1.0, "the turned volume's direction")
+    _, plain = wall(flat, phantom)
+    _, turned = wall(turned_sheet, turned_volume)
+    a, b = ft.point_array(plain, "WallMeanHU"), ft.point_array(turned, "WallMeanHU")
+    difference = np.nanmax(np.abs(a - b))
+    ft.check(np.array_equal(np.isnan(a), np.isnan(b)) and difference < 1e-3,
+             "turned volume and sheet: the same WallMeanHU (largest difference %.2e HU)" % difference)
+
+
+@ft.section
 def bad_input():
     phantom, lumen, flat = chain()
     ft.expect_error(simple.WallIntensity(Input=lumen, Volume=phantom, Scalars=["POINTS", "HU"]),
