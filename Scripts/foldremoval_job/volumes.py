@@ -5,6 +5,7 @@ import os
 
 from paraview import simple, servermanager
 
+from . import dicom
 from .messages import CapturedMessages, JobError, note, quietly, run_stage
 
 # --phantom's choices: the Colon CT Phantom's presets.
@@ -36,7 +37,7 @@ def open_volume(path):
         files = [f for f in os.listdir(path) if os.path.isfile(os.path.join(path, f))]
         if not files:
             raise JobError("input folder %s is empty; give a DICOM series folder or a volume file" % path)
-        return quietly(simple.DICOMReaderdirectory, FileName=path), "DICOM series"
+        return dicom_source(path), "DICOM series"
     lower = path.lower()
     if not lower.endswith(VOLUME_EXTENSIONS):
         raise JobError("input %s: unsupported file type; give a DICOM series folder or a %s file"
@@ -54,15 +55,50 @@ def open_volume(path):
     return reader, reader.GetXMLLabel()
 
 
+def dicom_source(folder):
+    """A Programmable Source giving the DICOM series of folder in patient coordinates (see
+    dicom.py: ParaView's own DICOM reader leaves the orientation and position out). The folder
+    is checked first: JobError says what is wrong with it."""
+    dicom.cached_series(folder)
+    information, data = dicom.scripts(folder)
+    source = quietly(simple.ProgrammableSource, OutputDataSetType="vtkImageData",
+                     PythonPath=os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                     ScriptRequestInformation=information, Script=data)
+    _dicom_folders[source.GetGlobalIDAsString()] = folder
+    return source
+
+
+_dicom_folders = {}  # Programmable Source id -> its DICOM folder
+
+
+def describe_dicom(folder):
+    """One line on how the series was placed: slices, orientation, patient position."""
+    series = dicom.cached_series(folder)
+    placement = dicom.patient_placement(series)
+    text = "DICOM series: %d slices of %d x %d, %s, PatientPosition %s, spacing %.4g x %.4g x %.4g mm" % (
+        series.shape[0], series.shape[2], series.shape[1], series.orientation_name(),
+        series.patient_position or "not given", *placement["spacing"])
+    if not placement["aligned"]:
+        text += ", direction matrix rows %s" % "; ".join(
+            " ".join("%.4f" % v for v in row) for row in placement["direction"])
+    if series.skipped:
+        text += "; %d non-image files skipped" % len(series.skipped)
+    if series.modality and series.modality != "CT":
+        text += "; warning: modality %s, not CT: values are not HU" % series.modality
+    return text
+
+
 def hounsfield_source(reader, label, requested):
     """Returns (proxy, array name, seconds) giving the volume in HU: runs the reader as the
     volume stage, picks the array and applies a NIfTI header's scl_slope/scl_inter (VTK's NIfTI
-    reader gives the stored values)."""
+    reader gives the stored values; the DICOM source applies each slice's rescale itself)."""
     elapsed = run_stage("volume", reader)
     info = reader.GetDataInformation()
     if info.GetDataSetTypeAsString() != "vtkImageData":
         raise JobError("input is a %s, not a volume (vtkImageData); give a CT volume"
                        % info.GetDataSetTypeAsString())
+    if label == "DICOM series":
+        note(describe_dicom(_dicom_folders[reader.GetGlobalIDAsString()]))
     name = hounsfield_array(reader, requested)
     if label == "NIfTI":
         reader, name = nifti_rescaled(reader, name, label)
@@ -88,7 +124,7 @@ def hounsfield_array(reader, requested):
 
 def nifti_rescaled(reader, name, label):
     """(proxy, array name) of the NIfTI volume in HU. VTK's NIfTI reader gives the stored
-    values and reports the header's scaling apart (the DICOM reader applies
+    values and reports the header's scaling apart (the DICOM source applies
     RescaleSlope/Intercept itself)."""
     header = reader.GetClientSideObject()
     slope, intercept = header.GetRescaleSlope(), header.GetRescaleIntercept()
