@@ -24,9 +24,11 @@ pixel data (no new dependency), which
 PatientPosition (0018,5100) does not enter the geometry (the position and orientation tags
 are already in patient coordinates); it is kept as the field array PatientPosition.
 """
+import contextlib
 import mmap
 import os
 import struct
+import sys
 
 import numpy as np
 
@@ -178,7 +180,7 @@ def read_header(path):
             _walk(buffer, 0, little, explicit, found, 0, None)
             if "_pixels" not in found or "Rows" not in found:
                 return None
-    except struct.error:
+    except (struct.error, RecursionError):  # truncated, or not DICOM after all
         return None
     finally:
         buffer.close()
@@ -390,18 +392,25 @@ def stored_slice(header, rows, columns):
 
 def hounsfield_voxels(series):
     """The series' values after each slice's rescale (HU for CT) as a (slices, rows, columns)
-    array: int16 when every slope and intercept is an integer and the values fit, else
+    array: int16 when every slope and intercept is a whole number and the values fit, else
     float32."""
     slices, rows, columns = series.shape
     rescales = [((h.get("RescaleSlope") or [1.0])[0], (h.get("RescaleIntercept") or [0.0])[0])
                 for h in series.headers]
-    integral = all(float(s).is_integer() and float(i).is_integer() for s, i in rescales)
+    if all(float(s).is_integer() and float(i).is_integer() for s, i in rescales):
+        out = np.empty((slices, rows, columns), np.int16)
+        for k, header in enumerate(series.headers):
+            slope, intercept = int(rescales[k][0]), int(rescales[k][1])
+            values = stored_slice(header, rows, columns).astype(np.int64) * slope + intercept
+            if values.min() < -32768 or values.max() > 32767:
+                break  # does not fit: float32 below
+            out[k] = values
+        else:
+            return out
     out = np.empty((slices, rows, columns), np.float32)
     for k, header in enumerate(series.headers):
         slope, intercept = rescales[k]
         out[k] = stored_slice(header, rows, columns) * np.float32(slope) + np.float32(intercept)
-    if integral and out.size and out.min() >= -32768 and out.max() <= 32767:
-        return out.astype(np.int16)
     return out
 
 
@@ -417,7 +426,7 @@ def placed_voxels(series):
     flips = tuple(2 - w for w in range(3) if placement["flip"][w])
     if flips:
         values = np.flip(values, axis=flips)
-    return np.ascontiguousarray(values), placement
+    return np.ascontiguousarray(values), placement  # a copy only when reordered
 
 
 def fill_image(image, folder):
@@ -466,6 +475,24 @@ info.Set(vtkDataObject.DIRECTION(), *placement["direction"].ravel())
 DATA_SCRIPT = """from foldremoval_job import dicom
 dicom.fill_image(self.GetOutput(), %(folder)r)
 """
+
+
+@contextlib.contextmanager
+def main_namespace_kept():
+    """Keeps the __main__ module's globals as they were while the Programmable Source runs:
+    ParaView runs its scripts after "from numpy import *" and "from
+    paraview.vtk.numpy_interface.algorithms import *" in __main__, which would replace the
+    calling script's own min, max, all, volume, spacing ... with numpy's."""
+    main = sys.modules["__main__"].__dict__
+    before = dict(main)
+    try:
+        yield
+    finally:
+        for name in [n for n in main if n not in before]:
+            del main[name]
+        for name, value in before.items():
+            if name not in main or main[name] is not value:
+                main[name] = value
 
 
 def scripts(folder):

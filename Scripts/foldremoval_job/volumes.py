@@ -1,6 +1,7 @@
 """The main job's input volume: the built-in Colon CT Phantom, or the user's CT volume (a DICOM
 series folder, .mha/.mhd, .nrrd/.nhdr, .nii/.nii.gz, .vti), as one point array in Hounsfield
 units (the --scalars selection)."""
+import contextlib
 import os
 
 from paraview import simple, servermanager
@@ -61,9 +62,10 @@ def dicom_source(folder):
     is checked first: JobError says what is wrong with it."""
     dicom.cached_series(folder)
     information, data = dicom.scripts(folder)
-    source = quietly(simple.ProgrammableSource, OutputDataSetType="vtkImageData",
-                     PythonPath=os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
-                     ScriptRequestInformation=information, Script=data)
+    with dicom.main_namespace_kept():
+        source = quietly(simple.ProgrammableSource, OutputDataSetType="vtkImageData",
+                         PythonPath=os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                         ScriptRequestInformation=information, Script=data)
     _dicom_folders[source.GetGlobalIDAsString()] = folder
     return source
 
@@ -92,7 +94,8 @@ def hounsfield_source(reader, label, requested):
     """Returns (proxy, array name, seconds) giving the volume in HU: runs the reader as the
     volume stage, picks the array and applies a NIfTI header's scl_slope/scl_inter (VTK's NIfTI
     reader gives the stored values; the DICOM source applies each slice's rescale itself)."""
-    elapsed = run_stage("volume", reader)
+    with dicom.main_namespace_kept() if label == "DICOM series" else contextlib.nullcontext():
+        elapsed = run_stage("volume", reader)
     info = reader.GetDataInformation()
     if info.GetDataSetTypeAsString() != "vtkImageData":
         raise JobError("input is a %s, not a volume (vtkImageData); give a CT volume"

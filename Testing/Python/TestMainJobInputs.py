@@ -124,8 +124,8 @@ inputs = {
 }
 
 # Every format reads back in HU on the phantom's grid (values stored as integers round HU to
-# 0.5). vtkDICOMImageReader applies the rescale itself and turns the series half a turn about
-# x (rows and slices in reverse order): a rotation, harmless to the colon's geometry.
+# 0.5); the DICOM series in patient coordinates, as the phantom (TestDICOMInput.py has the other
+# patient positions and orientations).
 for kind, path in inputs.items():
     reader, label = volumes.open_volume(path)
     source, scalars, _ = volumes.hounsfield_source(reader, label, None)
@@ -135,8 +135,6 @@ for kind, path in inputs.items():
     ft.check(np.allclose(image.GetSpacing(), spacing, rtol=1e-6), "%s: spacing %s" % (kind, image.GetSpacing()))
     if kind not in (".nii", ".nii.gz"):  # NIfTI's origin comes from the qform, which VTK's reader leaves out
         ft.check(np.allclose(image.GetOrigin(), origin, atol=1e-6), "%s: origin %s" % (kind, image.GetOrigin()))
-    if kind == "DICOM series":
-        values = values[::-1, ::-1, :]
     error = np.abs(values - hu).max()
     ft.check(error <= 0.5 + 1e-3, "%s: values equal the phantom's HU to %.3f HU" % (kind, error))
 
