@@ -239,6 +239,47 @@ def series_read_in_patient_coordinates():
              "the calling script's globals are left as they were (no numpy names added)")
 
 
+@ft.section
+def coronal_and_sagittal_series():
+    """Slices along the other patient axes (coronal, sagittal; rows and columns running either
+    way) of a small volume whose every voxel holds its own number: each reads back as that
+    volume on its axis-aligned grid, with each axis's spacing."""
+    shape, spacing, origin = (4, 5, 6), np.array([0.5, 0.75, 1.25]), np.array([-3.0, 7.0, 20.0])  # x, y, z
+    numbered = np.arange(np.prod(shape), dtype=float).reshape(shape[::-1]) - 1000.0  # numpy z, y, x
+    by_axis = numbered.transpose(2, 1, 0)  # indexed [x, y, z]
+    cases = {  # name: (row axis, row sign, column axis, column sign)
+        "coronal": (0, 1, 2, -1), "coronal, mirrored rows": (0, -1, 2, -1),
+        "sagittal": (1, 1, 2, -1), "sagittal, rows and columns swapped": (2, 1, 1, -1)}
+    for name, (row_axis, row_sign, column_axis, column_sign) in cases.items():
+        row, column = np.zeros(3), np.zeros(3)
+        row[row_axis], column[column_axis] = row_sign, column_sign
+        normal = np.cross(row, column)
+        normal_axis = int(np.argmax(np.abs(normal)))
+        slices = by_axis.transpose(normal_axis, column_axis, row_axis)
+        flips = tuple(a for a, sign in enumerate((normal[normal_axis], column_sign, row_sign)) if sign < 0)
+        slices = np.flip(slices, flips) if flips else slices
+        corner = np.zeros(3)
+        corner[row_axis] = 0 if row_sign > 0 else shape[row_axis] - 1
+        corner[column_axis] = 0 if column_sign > 0 else shape[column_axis] - 1
+        positions = []
+        for k in range(slices.shape[0]):
+            index = corner.copy()
+            index[normal_axis] = k if normal[normal_axis] > 0 else shape[normal_axis] - 1 - k
+            positions.append(origin + spacing * index)
+        folder = os.path.join(work, name.replace(" ", "_").replace(",", ""))
+        shutil.rmtree(folder, ignore_errors=True)
+        order = list(random.Random(7).sample(range(len(positions)), len(positions)))
+        write_series(folder, slices, row, column, (spacing[column_axis], spacing[row_axis]), positions, order=order)
+        image = ft.fetch(job_volume(folder)[0])
+        values = vtk_to_numpy(image.GetPointData().GetArray("HU")).astype(float).reshape(numbered.shape)
+        direction = np.array([image.GetDirectionMatrix().GetElement(r, c) for r in range(3) for c in range(3)])
+        ft.check(image.GetDimensions() == shape and np.allclose(image.GetSpacing(), spacing)
+                 and np.allclose(image.GetOrigin(), origin) and np.array_equal(direction, np.eye(3).ravel()),
+                 "%s: %s voxels of %s mm from %s, direction the identity"
+                 % (name, image.GetDimensions(), image.GetSpacing(), image.GetOrigin()))
+        ft.check(np.array_equal(values, numbered), "%s: every voxel is where its number says" % name)
+
+
 def lumen_and_centerline(path):
     """The job's lumen surface and centerline of a volume (default options): (surface points,
     centerline points)."""
