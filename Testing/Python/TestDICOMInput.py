@@ -322,7 +322,8 @@ def same_lumen_in_patient_coordinates():
                                    np.linalg.norm(ends[::-1] - expected, axis=1).max()]))
         ft.check(end_offset < 0.1 * voxel, "%s: centerline ends %s, %s in patient coordinates, expected to %.2g mm"
                  % (case, np.round(path[0], 2), np.round(path[-1], 2), end_offset))
-        ft.check(abs(len(path) - len(line)) <= 1, "%s: centerline of %d points (vti: %d)" % (case, len(path), len(line)))
+        ft.check(abs(len(path) - len(line)) <= 1,
+                 "%s: centerline of %d points (vti: %d)" % (case, len(path), len(line)))
     # ParaView's DICOM reader alone on the same series: its centerline ends are far from the
     # lumen's ends in patient coordinates.
     for case in ("HFS", "oblique"):
