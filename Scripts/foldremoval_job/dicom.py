@@ -460,20 +460,45 @@ def cached_series(folder):
     return _cache[folder][1]
 
 
+def request_information(algorithm, folder):
+    """The Programmable Source's RequestInformation: the series' extent and placement."""
+    from vtkmodules.vtkCommonDataModel import vtkDataObject
+    from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline
+    with _reported():
+        placement = patient_placement(cached_series(folder))
+        nx, ny, nz = placement["dimensions"]
+        info = algorithm.GetOutputInformation(0)
+        info.Set(vtkStreamingDemandDrivenPipeline.WHOLE_EXTENT(), 0, nx - 1, 0, ny - 1, 0, nz - 1)
+        info.Set(vtkDataObject.SPACING(), *placement["spacing"])
+        info.Set(vtkDataObject.ORIGIN(), *placement["origin"])
+        info.Set(vtkDataObject.DIRECTION(), [float(v) for v in placement["direction"].ravel()], 9)
+
+
+def request_data(algorithm, folder):
+    """The Programmable Source's RequestData: the series' voxels (fill_image)."""
+    with _reported():
+        fill_image(algorithm.GetOutput(), folder)
+
+
+@contextlib.contextmanager
+def _reported():
+    """Reports an exception of the source's scripts as a VTK error (which the job's stage
+    then names) instead of a traceback that ParaView would print apart."""
+    try:
+        yield
+    except Exception as error:  # noqa: BLE001 (any failure is the source's error)
+        from vtkmodules.vtkCommonCore import vtkOutputWindow
+        vtkOutputWindow.GetInstance().DisplayErrorText(
+            "ERROR: In foldremoval_job/dicom.py\nDICOM source: %s\n" % error)
+
+
 # The Programmable Source's scripts (kept in the state file): the job's package is found from
 # the source's PythonPath property.
 INFORMATION_SCRIPT = """from foldremoval_job import dicom
-from vtkmodules.vtkCommonDataModel import vtkDataObject
-placement = dicom.patient_placement(dicom.cached_series(%(folder)r))
-nx, ny, nz = placement["dimensions"]
-info = self.GetOutputInformation(0)
-info.Set(self.GetExecutive().WHOLE_EXTENT(), 0, nx - 1, 0, ny - 1, 0, nz - 1)
-info.Set(vtkDataObject.SPACING(), *placement["spacing"])
-info.Set(vtkDataObject.ORIGIN(), *placement["origin"])
-info.Set(vtkDataObject.DIRECTION(), *placement["direction"].ravel())
+dicom.request_information(self, %(folder)r)
 """
 DATA_SCRIPT = """from foldremoval_job import dicom
-dicom.fill_image(self.GetOutput(), %(folder)r)
+dicom.request_data(self, %(folder)r)
 """
 
 

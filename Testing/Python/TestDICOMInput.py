@@ -339,10 +339,11 @@ def same_lumen_in_patient_coordinates():
 
 
 STATE_CHECK = """
-import json, sys
+import json, os, sys
 import numpy as np
 from paraview import simple
 from vtkmodules.util.numpy_support import vtk_to_numpy
+simple.LoadPlugin(os.environ["FOLDREMOVAL_PLUGIN"], remote=False, ns=simple.__dict__)
 simple.LoadState(sys.argv[1])
 image = simple.servermanager.Fetch(simple.FindSource("CT volume"))
 hu = vtk_to_numpy(image.GetPointData().GetArray("HU")).astype(float)
@@ -375,6 +376,9 @@ def state_file_reads_the_series_again():
     lines = [line for line in done.stdout.splitlines() if line.startswith("STATE ")]
     ft.check(done.returncode == 0 and len(lines) == 1,
              "pvpython loads the state (status %d, %s)" % (done.returncode, done.stderr.strip()[-300:]))
+    output = done.stdout + done.stderr
+    ft.check(not any(mark in output for mark in ("Traceback", "ERROR", "ERR|")),
+             "the state's Programmable Source runs without an error (%s)" % output.strip()[-300:])
     got = json.loads(lines[0][len("STATE "):])
     ft.check(got["dimensions"] == expected["dimensions"], "state: %s voxels" % got["dimensions"])
     ft.check(np.allclose(got["origin"], expected["origin"], atol=1e-9)
@@ -485,6 +489,21 @@ def inconsistent_spacing_error():
     line = failing_run(folder, "inconsistent slice spacing")
     ft.check("4 mm between" in line and "2 mm elsewhere" in line, "the error gives the odd gap and the usual one")
     failing_run(small_series("repeated", heights=(0, 2, 2, 4)), "two slices at the same position")
+    # A slice removed after the folder was checked: the source's own error names it.
+    from foldremoval_job import dicom
+    from foldremoval_job.messages import JobError
+    folder = small_series("changed")
+    reader, label = volumes.open_volume(folder)
+    middle = [name for name in os.listdir(folder)
+              if dicom.read_header(os.path.join(folder, name)).get("ImagePositionPatient")[2] == 4.0]
+    os.remove(os.path.join(folder, middle[0]))
+    try:
+        volumes.hounsfield_source(reader, label, None)
+        message = "no error"
+    except JobError as error:
+        message = str(error)
+    ft.check(message.startswith("volume failed: DICOM source: DICOM series in") and "inconsistent slice spacing" in message,
+             "a slice removed after the check: %s" % message)
 
 
 @ft.section
