@@ -390,15 +390,18 @@ def stored_slice(header, rows, columns):
     return values.reshape(rows, columns)
 
 
-def hounsfield_voxels(series):
-    """The series' values after each slice's rescale (HU for CT) as a (slices, rows, columns)
-    array: int16 when every slope and intercept is a whole number and the values fit, else
-    float32."""
+def hounsfield_voxels(series, layout=None):
+    """The series' values after each slice's rescale (HU for CT): int16 when every slope and
+    intercept is a whole number and the values fit, else float32. layout(dtype) gives the
+    array to fill: the output image's, seen in the stored (slice, row, column) order (so the
+    voxels are reordered as they are read, without a copy); default a new array in the
+    stored order. Returns the array layout gave."""
     slices, rows, columns = series.shape
+    layout = layout or (lambda dtype: np.empty((slices, rows, columns), dtype))
     rescales = [((h.get("RescaleSlope") or [1.0])[0], (h.get("RescaleIntercept") or [0.0])[0])
                 for h in series.headers]
     if all(float(s).is_integer() and float(i).is_integer() for s, i in rescales):
-        out = np.empty((slices, rows, columns), np.int16)
+        out = layout(np.int16)
         for k, header in enumerate(series.headers):
             slope, intercept = int(rescales[k][0]), int(rescales[k][1])
             values = stored_slice(header, rows, columns).astype(np.int64) * slope + intercept
@@ -407,44 +410,61 @@ def hounsfield_voxels(series):
             out[k] = values
         else:
             return out
-    out = np.empty((slices, rows, columns), np.float32)
+    out = layout(np.float32)
     for k, header in enumerate(series.headers):
         slope, intercept = rescales[k]
         out[k] = stored_slice(header, rows, columns) * np.float32(slope) + np.float32(intercept)
     return out
 
 
-def placed_voxels(series):
-    """(values, placement): the HU values reordered into the output image's (z, y, x) order of
-    patient_placement(series)."""
+def placed_voxels(series, allocate=np.empty):
+    """(values, placement): the HU values in the output image's (z, y, x) order of
+    patient_placement(series), in the array allocate(shape, dtype) gives."""
     placement = patient_placement(series)
-    values = hounsfield_voxels(series)
     # numpy axes (0 slice, 1 row, 2 column) are the stored axes (2, 1, 0); the output's numpy
     # axes are (z, y, x).
     numpy_axis = {0: 2, 1: 1, 2: 0}
-    values = values.transpose([numpy_axis[placement["permutation"][w]] for w in (2, 1, 0)])
+    transpose = [numpy_axis[placement["permutation"][w]] for w in (2, 1, 0)]
     flips = tuple(2 - w for w in range(3) if placement["flip"][w])
-    if flips:
-        values = np.flip(values, axis=flips)
-    return np.ascontiguousarray(values), placement  # a copy only when reordered
+    shape = tuple(placement["dimensions"][::-1])
+    arrays = []
+
+    def layout(dtype):
+        image = allocate(shape, dtype)
+        arrays.append(image)
+        view = np.flip(image, flips) if flips else image
+        return view.transpose(np.argsort(transpose))
+
+    hounsfield_voxels(series, layout)
+    return arrays[-1], placement
 
 
 def fill_image(image, folder):
     """Fills a vtkImageData with the series of folder in patient coordinates: point array HU,
     field array PatientPosition."""
-    from vtkmodules.util.numpy_support import numpy_to_vtk
-    from vtkmodules.vtkCommonCore import vtkStringArray
-    values, placement = placed_voxels(cached_series(folder))
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    from vtkmodules.vtkCommonCore import vtkFloatArray, vtkShortArray, vtkStringArray
+    arrays = []
+
+    def allocate(shape, dtype):
+        """A VTK array of the image's size; its numpy view is filled in place (no copy)."""
+        array = (vtkShortArray if dtype == np.int16 else vtkFloatArray)()
+        array.SetNumberOfTuples(int(np.prod(shape)))
+        arrays.append(array)
+        return vtk_to_numpy(array).reshape(shape)
+
+    series = cached_series(folder)
+    _, placement = placed_voxels(series, allocate)
+    array = arrays[-1]
     image.SetDimensions(*placement["dimensions"])
     image.SetSpacing(*placement["spacing"])
     image.SetOrigin(*placement["origin"])
     image.SetDirectionMatrix(*placement["direction"].ravel())
-    array = numpy_to_vtk(values.ravel(), deep=True)
     array.SetName("HU")
     image.GetPointData().SetScalars(array)
     position = vtkStringArray()
     position.SetName("PatientPosition")
-    position.InsertNextValue(cached_series(folder).patient_position)
+    position.InsertNextValue(series.patient_position)
     image.GetFieldData().AddArray(position)
 
 
