@@ -242,25 +242,41 @@ def _short(path, folder):
 def read_series(folder):
     """The Series of a DICOM folder; JobError naming the problem when the folder does not hold
     exactly one readable CT series with a regular grid."""
+    headers, skipped = image_headers(folder)
+    check_one_series(folder, headers)
+    check_each_file(headers)
+    check_same_grid(folder, headers)
+    row, column, normal = slice_axes(folder, headers[0])
+    headers, step = stacked_along(folder, headers, normal)
+    pixel_spacing = headers[0].get("PixelSpacing")  # (between rows, between columns)
+    return Series(folder, headers, np.column_stack([row, column, normal]),
+                  (pixel_spacing[1], pixel_spacing[0], step), skipped)
+
+
+def image_headers(folder):
+    """(headers of the folder's DICOM images, names of its other files); JobError when it has
+    no DICOM image."""
     names = sorted(f for f in os.listdir(folder) if os.path.isfile(os.path.join(folder, f)))
     headers, skipped = [], []
     for name in names:
         header = read_header(os.path.join(folder, name))
-        if header is None:
+        if header is None or header.pixels is None:  # not DICOM, or no image (DICOMDIR, a report)
             skipped.append(name)
-        elif header.pixels is None:
-            skipped.append(name)  # DICOM without an image (DICOMDIR, a report)
         else:
             headers.append(header)
     if not headers:
         raise JobError("input folder %s holds no DICOM image (%d files, none a DICOM image with "
                        "pixel data)" % (folder, len(names)))
-    check_one_series(folder, headers)
+    return headers, skipped
+
+
+def check_each_file(headers):
+    """JobError naming the file and what it lacks when a slice cannot be placed or read."""
+    counts = {"ImageOrientationPatient": 6, "ImagePositionPatient": 3, "PixelSpacing": 2}
     for header in headers:
         for name in ("ImageOrientationPatient", "ImagePositionPatient", "PixelSpacing", "Rows", "Columns"):
             value = header.get(name)
-            expected = {"ImageOrientationPatient": 6, "ImagePositionPatient": 3, "PixelSpacing": 2}.get(name)
-            if value is None or (expected and len(value) != expected):
+            if value is None or (name in counts and len(value) != counts[name]):
                 tag = [t for t, (n, _) in TAGS.items() if n == name][0]
                 raise JobError("DICOM file %s has no valid %s (%04X,%04X); the job needs it to place "
                                "the slices in patient coordinates" % (header.path, name, tag[0], tag[1]))
@@ -276,6 +292,10 @@ def read_series(folder):
         if header.get("BitsAllocated") not in (8, 16, 32):
             raise JobError("DICOM file %s has BitsAllocated %s; the job reads 8, 16 or 32"
                            % (header.path, header.get("BitsAllocated")))
+
+
+def check_same_grid(folder, headers):
+    """JobError when the slices differ in orientation, pixel grid or pixel format."""
     first = headers[0]
     for name in ("ImageOrientationPatient", "PixelSpacing", "Rows", "Columns", "BitsAllocated",
                  "PixelRepresentation"):
@@ -287,16 +307,26 @@ def read_series(folder):
                 raise JobError("DICOM series in %s is not one regular stack: %s differs between %s (%s) and "
                                "%s (%s)" % (folder, name, _short(first.path, folder), reference,
                                             _short(header.path, folder), value))
-    row, column = (np.array(first.get("ImageOrientationPatient")[:3]),
-                   np.array(first.get("ImageOrientationPatient")[3:]))
+
+
+def slice_axes(folder, header):
+    """The row, column and normal (row x column) directions of ImageOrientationPatient,
+    orthonormalized; JobError when they are not nearly orthonormal."""
+    orientation = header.get("ImageOrientationPatient")
+    row, column = np.array(orientation[:3]), np.array(orientation[3:])
     if (abs(np.linalg.norm(row) - 1) > ORTHONORMAL_TOLERANCE or abs(np.linalg.norm(column) - 1) > ORTHONORMAL_TOLERANCE
             or abs(row.dot(column)) > ORTHONORMAL_TOLERANCE):
         raise JobError("DICOM series in %s: ImageOrientationPatient %s is not two orthonormal "
-                       "directions" % (folder, first.get("ImageOrientationPatient")))
+                       "directions" % (folder, orientation))
     row /= np.linalg.norm(row)
     column -= row * row.dot(column)
     column /= np.linalg.norm(column)
-    normal = np.cross(row, column)
+    return row, column, np.cross(row, column)
+
+
+def stacked_along(folder, headers, normal):
+    """(the headers ordered by position along the normal, the slice spacing); JobError when
+    the slices are not one evenly spaced stack along the normal."""
     if len(headers) < 2:
         raise JobError("DICOM series in %s has a single slice; the job needs a volume" % folder)
     positions = np.array([h.get("ImagePositionPatient") for h in headers], float)
@@ -305,7 +335,7 @@ def read_series(folder):
     headers = [headers[i] for i in order]
     positions, along = positions[order], along[order]
     gaps = np.diff(along)
-    pixel = min(first.get("PixelSpacing"))
+    pixel = min(headers[0].get("PixelSpacing"))
     repeated = np.nonzero(gaps < 1e-3 * pixel)[0]
     if len(repeated):
         k = int(repeated[0])
@@ -327,8 +357,7 @@ def read_series(folder):
         raise JobError("DICOM series in %s: the slices are not stacked along their normal (%s is shifted "
                        "%.3g mm sideways; gantry tilt?); resample the series onto a regular grid first"
                        % (folder, _short(headers[k].path, folder), offset[k]))
-    spacing = (first.get("PixelSpacing")[1], first.get("PixelSpacing")[0], step)
-    return Series(folder, headers, np.column_stack([row, column, normal]), spacing, skipped)
+    return headers, step
 
 
 def check_one_series(folder, headers):
