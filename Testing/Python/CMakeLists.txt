@@ -118,6 +118,8 @@ foreach (section IN LISTS distortion_sections)
   set_tests_properties("MainJobDistortion.${section}" PROPERTIES FIXTURES_REQUIRED MainJobResults)
 endforeach ()
 foldremoval_add_python_test(MainJobInputs TestMainJobInputs.py)
+# DICOM series in every patient position and an oblique orientation, and bad DICOM folders.
+foldremoval_add_python_test(DICOMInput TestDICOMInput.py)
 # Parallel: the same pipelines serially (the reference) and on 2 MPI ranks; client-server.
 foldremoval_add_python_test(ParallelSerialReference TestParallel.py LABELS mpi)
 set_tests_properties(ParallelSerialReference PROPERTIES FIXTURES_SETUP ParallelReference)
