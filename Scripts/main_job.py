@@ -26,6 +26,12 @@ when every stage succeeded, so a failure leaves nothing half-written):
                                by height above the sheet
     fold_height_per_step.png   the fold heights against the load step
     main_job.pvsm              ParaView state: the whole pipeline with those three views
+    candidates.csv             one row per polyp candidate: size, height, curvature, shape index,
+                               its apex in 3-D (mm), the CT voxel (i, j, k) there, its place on
+                               the stretched sheet (also written with --no-images)
+    dissection.png             the whole stretched sheet, shaded, in strips, the candidates ringed
+                               and numbered as in candidates.csv
+    candidate_<n>.png          a close-up of candidate n on the stretched sheet
 
 Usage:  pvbatch --force-offscreen-rendering Scripts/main_job.py [--input VOLUME] [--output DIR]
         [stage options; --help lists them]

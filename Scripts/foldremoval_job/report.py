@@ -8,6 +8,7 @@ import tempfile
 
 from paraview import simple
 
+from . import candidates as polyp_candidates
 from .pipeline import table_columns
 
 # The surfaces written, with the job's proxy each comes from.
@@ -15,7 +16,7 @@ POLYDATA_FILES = (("lumen_surface.vtp", "lumen"), ("centerline.vtp", "centerline
                   ("sheet_stretched.vtp", "stretch"))
 METRICS_FILE = "metrics.csv"
 HEIGHTS_FILE = "fold_height_per_step.csv"
-DATA_FILES = tuple(name for name, _ in POLYDATA_FILES) + (METRICS_FILE, HEIGHTS_FILE)
+DATA_FILES = tuple(name for name, _ in POLYDATA_FILES) + (METRICS_FILE, HEIGHTS_FILE, polyp_candidates.CANDIDATES_FILE)
 # The pictures (with --no-images none of them, nor the state file), with their sizes in pixels.
 PICTURES = {"colon_3d.png": (900, 700), "sheet_before_after.png": (1200, 900), "fold_height_per_step.png": (900, 500)}
 STATE_FILE = "main_job.pvsm"
@@ -150,11 +151,21 @@ def write_results(job, scratch, images):
     write_table(job["metrics"], os.path.join(scratch, METRICS_FILE), 1)
     heights_csv = os.path.join(scratch, HEIGHTS_FILE)
     folds = write_heights_csv(job["per_step"], heights_csv)
+    write_candidates(job, scratch, images)
     if images:
         width = job["sheet"].GetDataInformation().GetBounds()[3]
         return build_views(job["lumen"], job["centerline"], job["sheet"], job["stretch"], heights_csv,
                            folds, job["features"], scratch, width)
     return None
+
+
+def write_candidates(job, scratch, images):
+    """candidates.csv (kept in job["candidates"] for the summary) and, with images, the
+    dissection picture and one close-up per candidate."""
+    job["candidates"] = polyp_candidates.polyp_candidates(job["metrics"], job["volume"])
+    polyp_candidates.write_candidates_csv(job["candidates"], os.path.join(scratch, polyp_candidates.CANDIDATES_FILE))
+    if images:
+        polyp_candidates.write_pictures(job["stretch"], job["candidates"], scratch)
 
 
 def save_results(job, output, images):
@@ -206,6 +217,7 @@ def print_summary(job):
         print("  mean over %d %s: height %+.1f %%, max curvature %+.1f %%, width along axis %+.1f %%" % (
             n, group, sum(r[2] for r in rows) / n, sum(r[3] for r in rows) / n, sum(r[4] for r in rows) / n))
     print_polyp_summary(metrics_table)
+    print_candidates(job.get("candidates"))
 
 
 # The polyps' measures on themselves (metrics.csv has every column of the table; these are printed).
@@ -223,3 +235,20 @@ def print_polyp_summary(metrics_table):
     for r in polyps:
         print("  %-8s " % ("polyp %d" % int(metrics_table["FeatureId"][r])) +
               " ".join("%18.1f" % metrics_table[c][r] for c, _ in POLYP_CHANGES))
+
+
+def print_candidates(candidates):
+    """The polyp candidates of candidates.csv: number, size, apex in 3-D and its voxel."""
+    if candidates is None:
+        return
+    if not candidates:
+        print("  polyp candidates: none")
+        return
+    print("  %-9s %7s %9s %9s %-26s %-16s %s" % ("candidate", "polyp", "3-D mm", "height mm", "apex x, y, z (mm)",
+                                                 "voxel i, j, k", "on sheet x, y (mm)"))
+    for c in candidates:
+        print("  %-9d %7d %9.1f %9.1f %-26s %-16s %.1f, %.1f%s" % (
+            c["CandidateId"], c["FeatureId"], c["Extent3D_mm"], c["Height_mm"],
+            "%.1f, %.1f, %.1f" % (c["ApexX_mm"], c["ApexY_mm"], c["ApexZ_mm"]),
+            "%d, %d, %d" % (c["VoxelI"], c["VoxelJ"], c["VoxelK"]), c["SheetX_mm"], c["SheetY_mm"],
+            ("" if c["InsideVolume"] else " (outside the volume)") + (" (across the cut)" if c["AtCut"] else "")))

@@ -111,6 +111,11 @@ set_tests_properties(MainJob PROPERTIES FIXTURES_SETUP MainJobResults)
 foldremoval_add_python_test(MainJobState TestMainJobState.py LABELS rendering)
 set_tests_properties(MainJobState PROPERTIES FIXTURES_REQUIRED MainJobResults)
 foldremoval_add_python_test(MainJobInputs TestMainJobInputs.py)
+# Candidates reads the polyp candidates and pictures MainJob writes (and runs its own job).
+foldremoval_add_python_test(Candidates TestCandidates.py LABELS rendering)
+foldremoval_script_sections("${CMAKE_CURRENT_SOURCE_DIR}/TestCandidates.py" foldremoval_candidate_tests)
+list(TRANSFORM foldremoval_candidate_tests PREPEND "Candidates.")
+set_tests_properties(${foldremoval_candidate_tests} PROPERTIES FIXTURES_REQUIRED MainJobResults)
 # Parallel: the same pipelines serially (the reference) and on 2 MPI ranks; client-server.
 foldremoval_add_python_test(ParallelSerialReference TestParallel.py LABELS mpi)
 set_tests_properties(ParallelSerialReference PROPERTIES FIXTURES_SETUP ParallelReference)

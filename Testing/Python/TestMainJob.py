@@ -15,7 +15,7 @@ import foldremoval_testing as ft
 
 simple = ft.load_plugin()
 import main_job  # noqa: E402
-from foldremoval_job import options, pipeline, report, volumes  # noqa: E402
+from foldremoval_job import candidates, options, pipeline, report, volumes  # noqa: E402
 from vtkmodules.vtkIOXML import vtkXMLPolyDataReader  # noqa: E402
 from vtkmodules.vtkIOImage import vtkPNGReader  # noqa: E402
 from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
@@ -35,7 +35,11 @@ summary_time = float(re.search(r"stage times:.*stretch ([0-9.]+) s", printed.get
 ft.check(abs(line_time - summary_time) <= 0.051 + 0.01 * summary_time,
          "the stretch's stage line (%.2f s) shows the summary's stretch time (%.1f s)" % (line_time, summary_time))
 
-expected = list(report.DATA_FILES) + list(report.PICTURES) + [report.STATE_FILE]
+# The reader's pictures: the dissection and one close-up per row of candidates.csv.
+with open(os.path.join(out, candidates.CANDIDATES_FILE)) as f:
+    candidate_ids = [int(r["CandidateId"]) for r in csv.DictReader(f)]
+expected = (list(report.DATA_FILES) + list(report.PICTURES) + [report.STATE_FILE, candidates.DISSECTION_FILE] +
+            [candidates.candidate_picture_name(i) for i in candidate_ids])
 ft.check(sorted(os.listdir(out)) == sorted(expected),
          "the results folder holds exactly the promised files (%s)" % sorted(os.listdir(out)))
 

@@ -1,0 +1,308 @@
+"""The main job's polyp candidates (candidates.csv) and its reader's pictures (dissection.png,
+candidate_<id>.png): on the built-in phantom with its labels each polyp's row lands on the
+phantom's own polyp (its apex in 3-D, the voxel that carries its label); a volume placed
+elsewhere (shifted origin, other spacing, a rotating direction matrix) gives the same voxels;
+the pictures have their promised sizes and show the rings where the candidates are.
+The built-in phantom's results are the MainJob test's (fixture MainJobResults)."""
+import contextlib
+import csv
+import io
+import os
+import shutil
+
+import numpy as np
+
+import foldremoval_testing as ft
+
+simple = ft.load_plugin()
+import main_job  # noqa: E402
+from foldremoval_job import candidates as cand  # noqa: E402
+from foldremoval_job import options, volumes  # noqa: E402
+from vtkmodules.vtkCommonDataModel import vtkImageData  # noqa: E402
+from vtkmodules.vtkIOXML import vtkXMLImageDataWriter, vtkXMLPolyDataReader  # noqa: E402
+from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
+
+RESULTS = os.path.join(ft.output_dir(), "main_job")
+MARKER = np.array(cand.MARKER_RGB) * 255.0
+
+
+def read_candidates(folder):
+    path = os.path.join(folder, cand.CANDIDATES_FILE)
+    ft.check(os.path.isfile(path), "%s was written" % path)
+    with open(path) as f:
+        reader = csv.DictReader(f)
+        ft.check(tuple(reader.fieldnames) == cand.COLUMNS, "candidates.csv has the documented columns")
+        return list(reader)
+
+
+def position(row):
+    return np.array([float(row[c]) for c in ("ApexX_mm", "ApexY_mm", "ApexZ_mm")])
+
+
+def voxel(row):
+    return np.array([int(row[c]) for c in ("VoxelI", "VoxelJ", "VoxelK")])
+
+
+@ft.shared
+def phantom():
+    """The job's default phantom (the MainJob test ran the job on it): (image, feature table,
+    true centerline points)."""
+    volume, _ = volumes.phantom_volume(options.parse_args([]).phantom)
+    return ft.fetch(volume), ft.feature_table(volume, 2), ft.points(ft.fetch(volume, 1))
+
+
+@ft.shared
+def builtin_candidates():
+    ft.check(os.path.isdir(RESULTS), "the MainJob test left its results in %s" % RESULTS)
+    return read_candidates(RESULTS)
+
+
+def label_near(image, index, name="FeatureId"):
+    """The labels of the voxels within one voxel of index (3x3x3)."""
+    dims = image.GetDimensions()
+    labels = vtk_to_numpy(image.GetPointData().GetArray(name)).reshape(dims[2], dims[1], dims[0])
+    i, j, k = index
+    return set(labels[max(k - 1, 0):k + 2, max(j - 1, 0):j + 2, max(i - 1, 0):i + 2].ravel().tolist())
+
+
+@ft.section
+def candidates_match_phantom_truth():
+    image, features, centerline = phantom()
+    rows = builtin_candidates()
+    truth = {int(i): r for r, i in enumerate(features["FeatureId"]) if int(features["FeatureType"][r]) == 2}
+    ft.check(sorted(int(r["FeatureId"]) for r in rows) == sorted(truth),
+             "one candidate per labelled polyp of the phantom (%s)" % sorted(truth))
+    ft.check([int(r["CandidateId"]) for r in rows] == list(range(1, len(rows) + 1)),
+             "candidates are numbered 1..%d" % len(rows))
+    sheet_x = [float(r["SheetX_mm"]) for r in rows]
+    ft.check(sheet_x == sorted(sheet_x), "numbered along the sheet's x (the colon's axis)")
+    origin, spacing = np.array(image.GetOrigin()), np.array(image.GetSpacing())
+    with open(os.path.join(RESULTS, "metrics.csv")) as f:
+        metrics = {int(float(r["FeatureId"])): r for r in csv.DictReader(f)}
+    sheet = read_sheet(RESULTS)
+    labels, original = ft.point_array(sheet, "FeatureId"), ft.point_array(sheet, "OriginalCoordinates")
+    sheet_points, y_range = ft.points(sheet), sheet.GetBounds()[2:4]
+    for row in rows:
+        fid = int(row["FeatureId"])
+        r = truth[fid]
+        centre = np.array([features[c][r] for c in ("CenterX_mm", "CenterY_mm", "CenterZ_mm")])
+        radius = features["Radius_mm"][r]
+        # The polyp is a ball centred on the wall; its apex is the ball's point nearest the
+        # true centerline's point opposite it.
+        axis_point = centerline[np.argmin(np.linalg.norm(centerline - centre, axis=1))]
+        inward = (axis_point - centre) / np.linalg.norm(axis_point - centre)
+        apex_truth = centre + radius * inward
+        apex = position(row)
+        ft.check(row["Source"] == "labels", "polyp %d: measured from the volume's labels" % fid)
+        ft.check(np.linalg.norm(apex - apex_truth) < 1.5,
+                 "polyp %d: apex %s within 1.5 mm of the phantom's apex %s (%.2f mm)"
+                 % (fid, apex.round(2), apex_truth.round(2), np.linalg.norm(apex - apex_truth)))
+        ft.check(abs(np.linalg.norm(apex - centre) - radius) < 0.6,
+                 "polyp %d: the apex lies on the polyp's ball (%.2f mm from its centre, radius %.1f)"
+                 % (fid, np.linalg.norm(apex - centre), radius))
+        # The voxel index, mapped back with the volume's own origin and spacing.
+        index = voxel(row)
+        back = origin + index * spacing
+        ft.check(np.all(np.abs(back - apex) <= 0.5 * spacing + 1e-6) and int(row["InsideVolume"]) == 1,
+                 "polyp %d: voxel %s maps back to %s, the nearest voxel of the apex" % (fid, index, back.round(2)))
+        ft.check(fid in label_near(image, index),
+                 "polyp %d: the phantom labels its voxel %s (or a neighbour) with the polyp's id" % (fid, index))
+        # Fold Metrics' measures of that polyp, as metrics.csv has them.
+        measured = metrics[fid]
+        for column, source in cand.MEASURE_COLUMNS:
+            ft.check(abs(float(row[column]) - float(measured[source])) <= 1e-4 * max(1.0, abs(float(measured[source]))),
+                     "polyp %d: %s %.4g is metrics.csv's %s" % (fid, column, float(row[column]), source))
+        ft.check(2.0 * radius < float(row["Extent3D_mm"]) < 2.0 * radius + 3.0,
+                 "polyp %d (ball of radius %.1f mm on the wall): %.2f mm across in 3-D (its labelled patch)"
+                 % (fid, radius, float(row["Extent3D_mm"])))
+        ft.check(float(row["MaxCurvature_per_mm"]) > 0.1 and float(row["ShapeIndex"]) > 0.4,
+                 "polyp %d: a cap: max curvature %.3f /mm, cap shape index %.2f"
+                 % (fid, float(row["MaxCurvature_per_mm"]), float(row["ShapeIndex"])))
+        # Where the polyp lies on the stretched sheet (its FeatureId travels through the stretch).
+        members = labels == fid
+        apex_points = np.flatnonzero(np.all(np.abs(original - apex) < 1e-4, axis=1))
+        ft.check(apex_points.size >= 1 and members[apex_points].any() and
+                 np.allclose(sheet_points[apex_points[0], :2], [float(row["SheetX_mm"]), float(row["SheetY_mm"])], atol=1e-4),
+                 "polyp %d: its apex is a point of the polyp on the sheet, at SheetX/SheetY" % fid)
+        y = sheet_points[members, 1]
+        across = y.min() < y_range[0] + 1.0 and y.max() > y_range[1] - 1.0
+        ft.check(int(row["AtCut"]) == int(across), "polyp %d: AtCut %s (its sheet points span y %.1f .. %.1f of %.1f .. %.1f)"
+                 % (fid, row["AtCut"], y.min(), y.max(), y_range[0], y_range[1]))
+        ft.check(float(row["SheetRadius_mm"]) <= float(row["Extent3D_mm"]) + 4.0,
+                 "polyp %d: its footprint on the sheet reaches %.1f mm from the apex (%.1f mm across in 3-D)"
+                 % (fid, float(row["SheetRadius_mm"]), float(row["Extent3D_mm"])))
+
+
+def numeric(row):
+    return {k: float(v) for k, v in row.items() if k != "Source"}
+
+
+def read_sheet(folder):
+    reader = vtkXMLPolyDataReader()
+    reader.SetFileName(os.path.join(folder, "sheet_stretched.vtp"))
+    reader.Update()
+    return reader.GetOutput()
+
+
+def marker_share(pixels, centre, radius, samples=48):
+    """The share of the pixels on a circle (column, row centre; radius in pixels) that have
+    the marker's colour."""
+    angles = np.linspace(0.0, 2.0 * np.pi, samples, endpoint=False)
+    cols = np.rint(centre[0] + radius * np.cos(angles)).astype(int)
+    rows = np.rint(centre[1] + radius * np.sin(angles)).astype(int)
+    keep = (cols >= 0) & (cols < pixels.shape[1]) & (rows >= 0) & (rows < pixels.shape[0])
+    colours = pixels[rows[keep], cols[keep]].astype(float)
+    return float(np.mean(np.linalg.norm(colours - MARKER, axis=1) < 60.0)), int(keep.sum())
+
+
+def is_marker(pixels):
+    return np.linalg.norm(pixels.astype(float) - MARKER, axis=-1) < 60.0
+
+
+@ft.section
+def dissection_picture():
+    rows = builtin_candidates()
+    sheet = read_sheet(RESULTS)
+    layout = cand.dissection_layout(sheet.GetBounds())
+    pixels = cand.read_png(os.path.join(RESULTS, cand.DISSECTION_FILE))
+    size = (pixels.shape[1], pixels.shape[0])
+    ft.check(size == layout["size"], "dissection.png is %dx%d pixels, as its layout says %s" % (size + (layout["size"],)))
+    length, width = np.ptp(ft.points(sheet)[:, 0]), np.ptp(ft.points(sheet)[:, 1])
+    strips = len(layout["strips"])
+    ft.check(length / strips <= cand.MAX_STRIP_ASPECT * width + 1e-6 and
+             (strips == 1 or length / (strips - 1) > cand.MAX_STRIP_ASPECT * width),
+             "the %.0f x %.0f mm sheet is cut into %d strip(s) of at most %.0f:1" % (length, width, strips, cand.MAX_STRIP_ASPECT))
+    background = (np.array(cand.BACKGROUND_RGB) * 255).round()
+    sheet_pixels = np.linalg.norm(pixels.astype(float) - background, axis=-1) > 30
+    ft.check(0.6 < sheet_pixels.mean() < 0.97,
+             "the sheet covers %.0f %% of the picture (the rest is the background margin)" % (100 * sheet_pixels.mean()))
+    shading = pixels[sheet_pixels & ~is_marker(pixels)].astype(float).sum(axis=1)
+    ft.check(shading.std() > 3.0 and len(np.unique(shading)) > 30,
+             "the sheet is shaded: %d brightness levels, std %.1f" % (len(np.unique(shading)), shading.std()))
+    for row in rows:
+        x, y = float(row["SheetX_mm"]), float(row["SheetY_mm"])
+        places = cand.dissection_pixels(layout, x, y)
+        ft.check(len(places) >= 1, "candidate %s is in a strip" % row["CandidateId"])
+        inner = cand.marker_radius(numeric(row))
+        ring = (inner + 0.5 * cand.ring_width(inner)) / layout["mm_per_pixel"]
+        for column, line in places:
+            share, n = marker_share(pixels, (column, line), ring)
+            ft.check(share > 0.7 and n > 24, "candidate %s: its ring is drawn %.0f px around (%.0f, %.0f): %.0f %% of %d pixels"
+                     % (row["CandidateId"], ring, column, line, 100 * share, n))
+            centre = pixels[int(round(line)), int(round(column))]
+            ft.check(not is_marker(centre), "candidate %s: the polyp itself is not painted over (%s)"
+                     % (row["CandidateId"], centre))
+    # Marker colour only near candidates: 3 ring radii around each, nowhere else.
+    marked = np.argwhere(is_marker(pixels))
+    near = np.zeros(len(marked), bool)
+    for row in rows:
+        inner = cand.marker_radius(numeric(row)) / layout["mm_per_pixel"]
+        # A polyp across the cut is ringed at both long edges.
+        for x, y in cand.marker_centres(numeric(row), sheet.GetBounds()[2:4]):
+            for column, line in cand.dissection_pixels(layout, x, y):
+                near |= np.hypot(marked[:, 1] - column, marked[:, 0] - line) < 3.0 * inner
+    ft.check(len(marked) > 0 and near.all(), "every one of the %d marker pixels is at a candidate" % len(marked))
+
+
+@ft.section
+def candidate_close_ups():
+    rows = builtin_candidates()
+    pngs = sorted(f for f in os.listdir(RESULTS) if f.startswith("candidate_") and f.endswith(".png"))
+    ft.check(pngs == sorted(cand.candidate_picture_name(int(r["CandidateId"])) for r in rows),
+             "one close-up per candidate (%s)" % pngs)
+    for row in rows:
+        pixels = cand.read_png(os.path.join(RESULTS, cand.candidate_picture_name(int(row["CandidateId"]))))
+        ft.check((pixels.shape[1], pixels.shape[0]) == cand.CLOSE_UP_SIZE,
+                 "candidate_%s.png is %dx%d" % (row["CandidateId"], pixels.shape[1], pixels.shape[0]))
+        c = numeric(row)
+        mm_per_pixel = 2.0 * cand.close_up_half_height(c) / cand.CLOSE_UP_SIZE[1]
+        inner = cand.marker_radius(c)
+        ring = (inner + 0.5 * cand.ring_width(inner)) / mm_per_pixel
+        centre = (0.5 * cand.CLOSE_UP_SIZE[0], 0.5 * cand.CLOSE_UP_SIZE[1])
+        share, n = marker_share(pixels, centre, ring)
+        ft.check(share > 0.7, "candidate %s: the close-up is centred on it, ring %.0f px around the centre (%.0f %%)"
+                 % (row["CandidateId"], ring, 100 * share))
+        colours = len({tuple(p) for p in pixels.reshape(-1, 3)[::7]})
+        ft.check(colours > 50, "candidate %s: the close-up is a shaded picture (%d colours)" % (row["CandidateId"], colours))
+
+
+@ft.section
+def voxel_index_with_direction():
+    # A volume rotated by a direction matrix (and mirrored), shifted and with anisotropic
+    # spacing: the index of a position agrees with VTK's own transform both ways.
+    image = vtkImageData()
+    image.SetExtent(-3, 40, 2, 50, 0, 30)
+    image.SetOrigin(-120.5, 33.25, 410.0)
+    image.SetSpacing(0.7, 0.9, 2.5)
+    c, s = np.cos(0.4), np.sin(0.4)
+    rotation = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, -1.0]])
+    image.SetDirectionMatrix(*rotation.ravel())
+    geometry = cand.image_geometry(image)
+    rng = np.random.default_rng(7)
+    index = rng.uniform([-3, 2, 0], [40, 50, 30], size=(20, 3))
+    world = cand.index_to_world(geometry, index)
+    for q, p in zip(index, world):
+        expected = [0.0, 0.0, 0.0]
+        image.TransformContinuousIndexToPhysicalPoint(*q, expected)
+        ft.check(np.allclose(p, expected, atol=1e-9), "index %s -> world %s as VTK" % (q.round(2), p.round(3)))
+    ft.check(np.allclose(cand.continuous_index(geometry, world), index, atol=1e-9), "world -> index inverts it")
+    nearest, inside = cand.voxel_index(geometry, world)
+    ft.check(np.array_equal(nearest, np.rint(index).astype(int)) and inside.all(), "nearest voxels, inside the extent")
+    _, outside = cand.voxel_index(geometry, cand.index_to_world(geometry, [[41.0, 10.0, 5.0], [0.0, 1.0, 5.0]]))
+    ft.check(not outside.any(), "indices beyond the extent (41 > 40, 1 < 2) are flagged outside")
+
+
+SHIFTED_ORIGIN = (-61.5, 17.25, 305.0)
+SPACING_SCALE = 1.25
+# A rotation of 90 degrees about z: world x = -index y, world y = index x.
+DIRECTION = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+
+
+@ft.section
+def shifted_volume_voxels():
+    image, _, _ = phantom()
+    moved = vtkImageData()
+    moved.ShallowCopy(image)
+    moved.SetOrigin(*SHIFTED_ORIGIN)
+    spacing = SPACING_SCALE * np.array(image.GetSpacing())
+    moved.SetSpacing(*spacing)
+    moved.SetDirectionMatrix(*DIRECTION.ravel())
+    folder = os.path.join(ft.output_dir(), "candidates_shifted")
+    shutil.rmtree(folder, ignore_errors=True)
+    os.makedirs(folder)
+    path = os.path.join(folder, "shifted_phantom.vti")
+    writer = vtkXMLImageDataWriter()
+    writer.SetFileName(path)
+    writer.SetInputData(moved)
+    writer.SetDataModeToBinary()
+    writer.Write()
+    out = os.path.join(folder, "results")
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        status = main_job.main(["--input", path, "--output", out, "--no-images",
+                                "--plugin", os.environ["FOLDREMOVAL_PLUGIN"]])
+    print(printed.getvalue())
+    ft.check(status == 0, "the job runs on the shifted, rescaled and rotated volume")
+    ft.check("voxel i, j, k" in printed.getvalue() and "polyp candidates: none" not in printed.getvalue(),
+             "the summary lists the candidates")
+    ft.check(not [f for f in os.listdir(out) if f.endswith(".png")], "--no-images: no pictures")
+    rows = {int(r["FeatureId"]): r for r in read_candidates(out)}
+    builtin = {int(r["FeatureId"]): r for r in builtin_candidates()}
+    ft.check(sorted(rows) == sorted(builtin), "the same polyps (%s)" % sorted(rows))
+    origin = np.array(SHIFTED_ORIGIN)
+    for fid, row in rows.items():
+        apex, index = position(row), voxel(row)
+        back = origin + DIRECTION @ (index * spacing)
+        local = DIRECTION.T @ (apex - origin)  # the apex in the volume's own axes
+        ft.check(np.all(np.abs(local - index * spacing) <= 0.5 * spacing + 1e-6),
+                 "polyp %d: voxel %s of the moved volume maps back to %s, the nearest voxel of the apex %s"
+                 % (fid, index, back.round(2), apex.round(2)))
+        ft.check(np.abs(index - voxel(builtin[fid])).max() <= 1,
+                 "polyp %d: the same voxel as in the phantom itself (%s vs %s)" % (fid, index, voxel(builtin[fid])))
+        expected = origin + DIRECTION @ (SPACING_SCALE * position(builtin[fid]))
+        ft.check(np.linalg.norm(apex - expected) < 1.5 * SPACING_SCALE,
+                 "polyp %d: apex %s where the phantom's apex moved to %s" % (fid, apex.round(2), expected.round(2)))
+        ft.check(fid in label_near(moved, index), "polyp %d: the moved volume labels voxel %s with it" % (fid, index))
+
+
+ft.run_sections()
