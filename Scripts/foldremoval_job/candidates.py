@@ -272,7 +272,7 @@ class SheetScene:
         self.bounds = sheet_proxy.GetDataInformation().GetBounds()
         self.top = self.bounds[5] + 1.0
         normals = self.keep(simple.GenerateSurfaceNormals(Input=sheet_proxy, FeatureAngle=180.0, Splitting=0))
-        solid(simple.Show(normals, view), MUCOSA_RGB).Specular = 0.25
+        solid(simple.Show(normals, view), MUCOSA_RGB).Specular = 0.0
         # The sheet's neighbours across the cut (copies shifted by its width), for close-ups of a
         # polyp that the cut splits between the two long edges.
         self.wrapped = []
@@ -281,7 +281,7 @@ class SheetScene:
             copy = self.keep(simple.Transform(Input=normals))
             copy.Transform.Translate = [0.0, shift, 0.0]
             display = solid(simple.Show(copy, view), MUCOSA_RGB)
-            display.Specular = 0.25
+            display.Specular = 0.0
             display.Visibility = 0
             self.wrapped.append(display)
         for c in candidates:

@@ -21,6 +21,7 @@ from foldremoval_job import options, volumes  # noqa: E402
 from vtkmodules.vtkCommonDataModel import vtkImageData  # noqa: E402
 from vtkmodules.vtkIOXML import vtkXMLImageDataWriter, vtkXMLPolyDataReader  # noqa: E402
 from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
+from vtkmodules.vtkCommonCore import reference as vtk_mutable  # noqa: E402
 
 RESULTS = os.path.join(ft.output_dir(), "main_job")
 MARKER = np.array(cand.MARKER_RGB) * 255.0
@@ -94,9 +95,11 @@ def candidates_match_phantom_truth():
         apex_truth = centre + radius * inward
         apex = position(row)
         ft.check(row["Source"] == "labels", "polyp %d: measured from the volume's labels" % fid)
-        ft.check(np.linalg.norm(apex - apex_truth) < 1.5,
-                 "polyp %d: apex %s within 1.5 mm of the phantom's apex %s (%.2f mm)"
-                 % (fid, apex.round(2), apex_truth.round(2), np.linalg.norm(apex - apex_truth)))
+        # On a fold's flank "highest above its base" leans off the axis-ward direction a little.
+        tolerance = 1.0 if int(features["Placement"][r]) == 0 else 2.0
+        ft.check(np.linalg.norm(apex - apex_truth) < tolerance,
+                 "polyp %d: apex %s within %.0f mm of the phantom's apex %s (%.2f mm)"
+                 % (fid, apex.round(2), tolerance, apex_truth.round(2), np.linalg.norm(apex - apex_truth)))
         ft.check(abs(np.linalg.norm(apex - centre) - radius) < 0.6,
                  "polyp %d: the apex lies on the polyp's ball (%.2f mm from its centre, radius %.1f)"
                  % (fid, np.linalg.norm(apex - centre), radius))
@@ -227,6 +230,50 @@ def candidate_close_ups():
 
 
 @ft.section
+def long_sheet_in_strips():
+    # A sheet 400 mm long and 60 mm wide (a long colon) with one bump: three strips of at most
+    # 3:1, the bump ringed where the layout puts it, the gaps between strips background.
+    plane = simple.Plane(Origin=[0.0, 0.0, 0.0], Point1=[400.0, 0.0, 0.0], Point2=[0.0, 60.0, 0.0],
+                         XResolution=800, YResolution=120)
+    bump = simple.Calculator(Input=plane, ResultArrayName="moved", CoordinateResults=1,
+                             Function="coords + kHat * 4 * exp(-((coordsX - 250)^2 + (coordsY - 20)^2) / 9)")
+    bump.UpdatePipeline()
+    polyp = dict(CandidateId=1, FeatureId=9, Extent3D_mm=8.0, Height_mm=4.0, ApexX_mm=0.0, ApexY_mm=0.0,
+                 ApexZ_mm=0.0, VoxelI=0, VoxelJ=0, VoxelK=0, SheetX_mm=250.0, SheetY_mm=20.0, SheetRadius_mm=5.0,
+                 AtCut=0)
+    folder = os.path.join(ft.output_dir(), "candidates_long_sheet")
+    shutil.rmtree(folder, ignore_errors=True)
+    os.makedirs(folder)
+    layout = cand.write_pictures(bump, [polyp], folder)
+    pixels = cand.read_png(os.path.join(folder, cand.DISSECTION_FILE))
+    ft.check(len(layout["strips"]) == 3 and (pixels.shape[1], pixels.shape[0]) == layout["size"],
+             "a 400 x 60 mm sheet: %d strips, %dx%d pixels" % (len(layout["strips"]), pixels.shape[1], pixels.shape[0]))
+    ft.check(all(abs((b - a) / 60.0 - 400.0 / 180.0) < 1e-9 for a, b in layout["strips"]),
+             "equal strips of %.2f:1" % ((layout["strips"][0][1] - layout["strips"][0][0]) / 60.0))
+    background = (np.array(cand.BACKGROUND_RGB) * 255).round()
+    h = layout["strip_height"]
+    for k in (1, 2):
+        gap = pixels[k * (h + layout["gap"]) - layout["gap"]:k * (h + layout["gap"])]
+        ft.check(np.abs(gap.astype(float) - background).max() <= 2, "the gap above strip %d is background" % (k + 1))
+        strip = pixels[k * (h + layout["gap"]):k * (h + layout["gap"]) + h]
+        ft.check((np.linalg.norm(strip.astype(float) - background, axis=-1) > 30).mean() > 0.8,
+                 "strip %d shows the sheet" % (k + 1))
+    places = cand.dissection_pixels(layout, 250.0, 20.0)
+    ft.check(len(places) == 1 and h + layout["gap"] <= places[0][1] < 2 * h + layout["gap"],
+             "the bump at x = 250 mm is in the second strip (row %.0f)" % places[0][1])
+    ring = (6.0 + 0.5 * cand.ring_width(6.0)) / layout["mm_per_pixel"]
+    share, n = marker_share(pixels, places[0], ring)
+    ft.check(share > 0.8, "its ring is drawn around it: %.0f %% of %d pixels" % (100 * share, n))
+    # Shaded: the bump's flank facing away from the light is darker than the flat sheet.
+    column, line = places[0]
+    flat = pixels[int(line), int(column + 2.0 * ring)].astype(float).sum()
+    flank = pixels[int(line), int(column + 1.5 / layout["mm_per_pixel"])].astype(float).sum()
+    ft.check(flank < flat - 20, "the bump is shaded (flank %.0f, flat sheet %.0f)" % (flank, flat))
+    ft.check(sorted(os.listdir(folder)) == [cand.candidate_picture_name(1), cand.DISSECTION_FILE],
+             "the dissection and the one close-up are written (%s)" % sorted(os.listdir(folder)))
+
+
+@ft.section
 def voxel_index_with_direction():
     # A volume rotated by a direction matrix (and mirrored), shifted and with anisotropic
     # spacing: the index of a position agrees with VTK's own transform both ways.
@@ -303,6 +350,56 @@ def shifted_volume_voxels():
         ft.check(np.linalg.norm(apex - expected) < 1.5 * SPACING_SCALE,
                  "polyp %d: apex %s where the phantom's apex moved to %s" % (fid, apex.round(2), expected.round(2)))
         ft.check(fid in label_near(moved, index), "polyp %d: the moved volume labels voxel %s with it" % (fid, index))
+
+
+@ft.section
+def detected_candidates():
+    # Without labels (--detect-features) the rows are Fold Metrics' detected polyps, mapped back
+    # the same way; whatever the detection finds, each row is a polyp of metrics.csv whose apex
+    # lies on the lumen surface, and a candidate at one of the phantom's polyps lands in its voxels.
+    image, features, centerline = phantom()
+    out = os.path.join(ft.output_dir(), "candidates_detected")
+    shutil.rmtree(out, ignore_errors=True)
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        status = main_job.main(["--output", out, "--no-images", "--detect-features",
+                                "--plugin", os.environ["FOLDREMOVAL_PLUGIN"]])
+    print(printed.getvalue())
+    ft.check(status == 0, "the job runs with --detect-features")
+    rows = read_candidates(out)
+    with open(os.path.join(out, "metrics.csv")) as f:
+        polyps = sorted(int(float(r["FeatureId"])) for r in csv.DictReader(f) if int(float(r["FeatureType"])) == 2)
+    ft.check(sorted(int(r["FeatureId"]) for r in rows) == polyps,
+             "one row per polyp that the detection reports in metrics.csv (%s)" % polyps)
+    ft.check(all(r["Source"] == "detection" for r in rows), "every row says it comes from the detection")
+    reader = vtkXMLPolyDataReader()
+    reader.SetFileName(os.path.join(out, "lumen_surface.vtp"))
+    reader.Update()
+    from vtkmodules.vtkCommonDataModel import vtkStaticCellLocator
+    locator = vtkStaticCellLocator()
+    locator.SetDataSet(reader.GetOutput())
+    locator.BuildLocator()
+
+    def distance_to_lumen(p):
+        closest, cell, sub, d2 = [0.0, 0.0, 0.0], vtk_mutable(0), vtk_mutable(0), vtk_mutable(0.0)
+        locator.FindClosestPoint(list(p), closest, cell, sub, d2)
+        return float(np.sqrt(d2.get()))
+    origin, spacing = np.array(image.GetOrigin()), np.array(image.GetSpacing())
+    truth = {int(i): r for r, i in enumerate(features["FeatureId"]) if int(features["FeatureType"][r]) == 2}
+    found = set()
+    for row in rows:
+        apex, index = position(row), voxel(row)
+        gap = distance_to_lumen(apex)
+        ft.check(gap < 0.01, "candidate %s: its apex lies on the lumen surface (%.3f mm)" % (row["CandidateId"], gap))
+        ft.check(np.all(np.abs(origin + index * spacing - apex) <= 0.5 * spacing + 1e-6),
+                 "candidate %s: voxel %s is the apex's" % (row["CandidateId"], index))
+        for fid, r in truth.items():
+            centre = np.array([features[c][r] for c in ("CenterX_mm", "CenterY_mm", "CenterZ_mm")])
+            if np.linalg.norm(apex - centre) < features["Radius_mm"][r] + 0.5:
+                found.add(fid)
+                ft.check(fid in label_near(image, index),
+                         "candidate %s on polyp %d: the phantom labels voxel %s with it" % (row["CandidateId"], fid, index))
+    ft.check(len(found) >= 1, "the detection's candidates include the phantom's polyp(s) %s" % sorted(found))
 
 
 ft.run_sections()
