@@ -54,10 +54,11 @@ def image_geometry(image):
                 extent=tuple(int(e) for e in image.GetExtent()), direction=direction)
 
 
-def volume_geometry(volume):
+def volume_geometry(volume, local=True):
     """The placement of the job's volume proxy (image_geometry): read from the volume itself
-    in a built-in session (pvbatch), else from a one-voxel extract fetched from the server."""
-    image = volume.GetClientSideObject().GetOutputDataObject(0) if volume.GetClientSideObject() else None
+    in a built-in session (pvbatch; with local), else from a one-voxel extract fetched from the
+    server."""
+    image = volume.GetClientSideObject().GetOutputDataObject(0) if local and volume.GetClientSideObject() else None
     if image is not None and image.IsA("vtkImageData") and image.GetNumberOfPoints() > 0:
         return image_geometry(image)
     e = volume.GetDataInformation().GetExtent()

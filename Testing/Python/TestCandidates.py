@@ -299,6 +299,47 @@ def voxel_index_with_direction():
     ft.check(not outside.any(), "indices beyond the extent (41 > 40, 1 < 2) are flagged outside")
 
 
+@ft.section
+def reader_geometry():
+    # The placement the candidates use is the one of the volume as each reader gives it
+    # (.vti with a direction matrix, .mha, .nii), read locally and through a fetched extract.
+    from vtkmodules.vtkIOImage import vtkMetaImageWriter, vtkNIFTIImageWriter
+    image, _, _ = phantom()
+    moved = vtkImageData()
+    moved.ShallowCopy(image)
+    moved.SetOrigin(*SHIFTED_ORIGIN)
+    moved.SetSpacing(0.7, 0.9, 1.3)
+    folder = os.path.join(ft.output_dir(), "candidates_readers")
+    shutil.rmtree(folder, ignore_errors=True)
+    os.makedirs(folder)
+    for name, writer_type, direction in (("moved.vti", vtkXMLImageDataWriter, DIRECTION), ("moved.mha", vtkMetaImageWriter, None),
+                                         ("moved.nii", vtkNIFTIImageWriter, None)):
+        moved.SetDirectionMatrix(*(np.eye(3) if direction is None else direction).ravel())
+        writer = writer_type()
+        writer.SetInputData(moved)
+        writer.SetFileName(os.path.join(folder, name))
+        if writer_type is vtkXMLImageDataWriter:
+            writer.SetDataModeToBinary()
+        writer.Write()
+        reader, label = volumes.open_volume(os.path.join(folder, name))
+        source, _, _ = volumes.hounsfield_source(reader, label, None)
+        read = ft.fetch(source)
+        for local in (True, False):
+            geometry = cand.volume_geometry(source, local=local)
+            ft.check(np.allclose(geometry["origin"], read.GetOrigin()) and np.allclose(geometry["spacing"], read.GetSpacing())
+                     and geometry["extent"] == tuple(read.GetExtent()),
+                     "%s (%s): origin %s, spacing %s, extent %s as read" % (name, "local" if local else "fetched",
+                                                                            geometry["origin"], geometry["spacing"], geometry["extent"]))
+            expected_direction = np.eye(3) if direction is None else direction
+            ft.check(np.allclose(geometry["direction"], expected_direction), "%s: direction %s" % (name, geometry["direction"].tolist()))
+            world = [0.0, 0.0, 0.0]
+            read.TransformContinuousIndexToPhysicalPoint(12.0, 40.0, 77.0, world)
+            index, inside = cand.voxel_index(geometry, world)
+            ft.check(index.tolist() == [[12, 40, 77]] and inside.all(), "%s: voxel of %s is (12, 40, 77)" % (name, np.round(world, 2)))
+    ft.check(np.allclose(cand.volume_geometry(source)["origin"], 0.0),
+             "the NIfTI reader places the volume at origin 0 (documented in MainJob.md)")
+
+
 SHIFTED_ORIGIN = (-61.5, 17.25, 305.0)
 SPACING_SCALE = 1.25
 # A rotation of 90 degrees about z: world x = -index y, world y = index x.
