@@ -16,6 +16,8 @@ import os
 import numpy as np
 from paraview import servermanager, simple
 
+from .messages import JobError
+
 CANDIDATES_FILE = "candidates.csv"
 DISSECTION_FILE = "dissection.png"
 CLOSE_UP_SIZE = (500, 500)  # pixels of each candidate_<id>.png
@@ -145,8 +147,14 @@ def polyp_candidates(metrics, volume):
     surface = servermanager.Fetch(metrics, idx=0)
     labels, source = feature_labels(surface)
     data = surface.GetPointData()
-    if labels is None or data.GetArray("OriginalCoordinates") is None or data.GetArray("HeightAboveBase") is None:
-        return []
+    missing = [name for name, present in (("FeatureId", labels is not None),
+                                          ("OriginalCoordinates", data.GetArray("OriginalCoordinates") is not None),
+                                          ("HeightAboveBase", data.GetArray("HeightAboveBase") is not None))
+               if not present]
+    if missing:
+        raise JobError("candidates: Fold Metrics' output has no %s point array, so its %d polyp(s) cannot be "
+                       "mapped back to the CT; measure a sheet from Colon Flatten (it carries OriginalCoordinates)"
+                       % (" / ".join(missing), len(rows)))
     sheet = vtk_to_numpy(surface.GetPoints().GetData())
     original = vtk_to_numpy(data.GetArray("OriginalCoordinates"))
     height = vtk_to_numpy(data.GetArray("HeightAboveBase"))

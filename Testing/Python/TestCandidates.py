@@ -17,7 +17,8 @@ import foldremoval_testing as ft
 simple = ft.load_plugin()
 import main_job  # noqa: E402
 from foldremoval_job import candidates as cand  # noqa: E402
-from foldremoval_job import options, volumes  # noqa: E402
+from foldremoval_job import options, report, volumes  # noqa: E402
+from foldremoval_job.messages import JobError  # noqa: E402
 from vtkmodules.vtkCommonDataModel import vtkImageData  # noqa: E402
 from vtkmodules.vtkIOXML import vtkXMLImageDataWriter, vtkXMLPolyDataReader  # noqa: E402
 from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
@@ -338,6 +339,39 @@ def reader_geometry():
             ft.check(index.tolist() == [[12, 40, 77]] and inside.all(), "%s: voxel of %s is (12, 40, 77)" % (name, np.round(world, 2)))
     ft.check(np.allclose(cand.volume_geometry(source)["origin"], 0.0),
              "the NIfTI reader places the volume at origin 0 (documented in MainJob.md)")
+
+
+@ft.section
+def no_polyps_and_missing_arrays():
+    # The Fold Phantom with its polyps relabelled as wall: no candidate, a header-only
+    # candidates.csv, "none" in the summary.
+    ids = simple.Calculator(Input=simple.FoldPhantom(), ResultArrayName="FeatureId", ResultArrayType="Int",
+                            Function="FeatureId * (FeatureType < 2)")
+    types = simple.Calculator(Input=ids, ResultArrayName="FeatureType", ResultArrayType="Int",
+                              Function="FeatureType * (FeatureType < 2)")
+    metrics = simple.FoldMetrics(Input=types)
+    metrics.UpdatePipeline()
+    rows = cand.polyp_candidates(metrics, None)
+    ft.check(rows == [] and len(ft.feature_table(metrics, 1)["FeatureId"]) == 1,
+             "a sheet with its fold alone has no candidate")
+    path = os.path.join(ft.output_dir(), "candidates_none.csv")
+    cand.write_candidates_csv(rows, path)
+    with open(path) as f:
+        lines = f.read().splitlines()
+    ft.check(lines == [",".join(cand.COLUMNS)], "candidates.csv then holds the header only")
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        report.print_candidates(rows)
+    ft.check("polyp candidates: none" in printed.getvalue(), "the summary says there is none")
+    # Polyps on a surface without OriginalCoordinates (not a flattened colon): an error naming it.
+    with_polyps = simple.FoldMetrics(Input=simple.FoldPhantom())
+    with_polyps.UpdatePipeline()
+    try:
+        cand.polyp_candidates(with_polyps, None)
+        ft.fail("polyps without OriginalCoordinates were mapped back")
+    except JobError as error:
+        ft.check("OriginalCoordinates" in str(error) and "2 polyp" in str(error),
+                 "polyps without OriginalCoordinates: %s" % error)
 
 
 SHIFTED_ORIGIN = (-61.5, 17.25, 305.0)
