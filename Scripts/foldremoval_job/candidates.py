@@ -257,6 +257,18 @@ def dissection_pixels(layout, x, y):
     return found
 
 
+def last_time(proxy):
+    """The proxy's last time step (0 without time steps)."""
+    times = getattr(proxy, "TimestepValues", None)
+    if times is None:
+        return 0.0
+    try:
+        times = [float(t) for t in times]
+    except TypeError:  # one time step comes as a number
+        times = [float(times)]
+    return max(times) if times else 0.0
+
+
 def solid(display, rgb):
     """The display in one colour (no array colouring); returns it."""
     display.ColorArrayName = ["POINTS", ""]
@@ -277,7 +289,8 @@ class SheetScene:
         view.Background = list(BACKGROUND_RGB)
         view.OrientationAxesVisibility = 0
         view.CameraParallelProjection = 1
-        view.ViewTime = 0.0  # the stretch's final step (its load steps are times -n .. 0)
+        # The sheet's last time step (Quasistatic Stretch's final load step).
+        view.ViewTime = last_time(sheet_proxy)
         self.bounds = sheet_proxy.GetDataInformation().GetBounds()
         self.top = self.bounds[5] + 1.0
         normals = self.keep(simple.GenerateSurfaceNormals(Input=sheet_proxy, FeatureAngle=180.0, Splitting=0))
