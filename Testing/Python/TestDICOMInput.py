@@ -14,6 +14,7 @@ import os
 import random
 import shutil
 import struct
+import sys
 
 import numpy as np
 
@@ -26,7 +27,8 @@ from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy  # noqa: E4
 from vtkmodules.vtkCommonDataModel import vtkImageData  # noqa: E402
 from vtkmodules.vtkIOXML import vtkXMLImageDataWriter  # noqa: E402
 
-work = os.path.join(ft.output_dir(), "dicom_input")
+# One folder per section run, so that sections run in parallel (ctest -j) do not share files.
+work = os.path.join(ft.output_dir(), "dicom_input", sys.argv[1] if len(sys.argv) > 1 else "all")
 plugin = os.environ["FOLDREMOVAL_PLUGIN"]
 EXPLICIT_LE, IMPLICIT_LE = "1.2.840.10008.1.2.1", "1.2.840.10008.1.2"
 
