@@ -29,13 +29,17 @@ when every stage succeeded, so a failure leaves nothing half-written):
 
 Usage:  pvbatch --force-offscreen-rendering Scripts/main_job.py [--input VOLUME] [--output DIR]
         [stage options; --help lists them]
+Many studies: main_job.py --cohort DIR_OR_LIST [--output DIR] [options], serially or under
+        mpiexec -n N pvbatch --symmetric ... (foldremoval_job/cohort.py, Documentation/MainJob.md):
+        OUTPUT/<study>/ per study, finished studies skipped, one row per study in OUTPUT/cohort.csv,
+        exit status 1 when a study failed.
 The plugin is found from --plugin, else $FOLDREMOVAL_PLUGIN, else by name in PV_PLUGIN_PATH.
 Any error prints one line "main_job: error: ..." and exits with status 1.
 """
 import os
 import sys
 
-from foldremoval_job import options, pipeline, report
+from foldremoval_job import cohort, options, pipeline, report
 from foldremoval_job.messages import JobError, forget_pending_errors, print_error
 
 
@@ -46,6 +50,8 @@ def main(argv):
     output = os.path.abspath(args.output)
     forget_pending_errors()
     try:
+        if args.cohort:
+            return cohort.run(args)
         job = pipeline.run(args)
         report.save_results(job, output, not args.no_images)
         report.print_summary(job)
@@ -56,4 +62,8 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    status = main(sys.argv[1:])
+    # sys.exit ends pvbatch at once, without finalizing MPI: under mpiexec a rank that
+    # succeeded ends its script normally instead.
+    if status:
+        sys.exit(status)

@@ -80,12 +80,37 @@ def reset_peak_memory():
         pass
 
 
+# The highest stage peak printed since start_job_peak(): a whole job's peak resident memory
+# (each stage resets the process's own peak).
+job_peak = [0.0]
+
+
+def start_job_peak():
+    """Starts a new job's peak (job_peak_memory_mb)."""
+    reset_peak_memory()
+    job_peak[0] = 0.0
+
+
+def job_peak_memory_mb():
+    """The highest peak resident memory of any stage since start_job_peak(), in MB."""
+    return max(job_peak[0], peak_memory_mb())
+
+
+def resident_memory_mb():
+    """Resident memory now (VmRSS), in MB; 0 if unknown."""
+    return _status_mb("VmRSS:")
+
+
 def peak_memory_mb():
     """Peak resident memory (VmHWM) since the last reset_peak_memory(), in MB; 0 if unknown."""
+    return _status_mb("VmHWM:")
+
+
+def _status_mb(field):
     try:
         with open("/proc/self/status") as f:
             for line in f:
-                if line.startswith("VmHWM:"):
+                if line.startswith(field):
                     return int(line.split()[1]) / 1024.0
     except (OSError, ValueError, IndexError):
         pass
@@ -110,7 +135,9 @@ def run_stage(label, proxy, expect_points=True, port=0, new_peak=True, started=N
     if errors or (expect_points and info.GetNumberOfPoints() == 0):
         reason = errors[0] if errors else "the output is empty"
         raise JobError("%s failed: %s" % (label, reason))
-    print("%-12s %7.2f s %7.0f MB peak   %s" % (label, elapsed, peak_memory_mb(), describe(info)))
+    peak = peak_memory_mb()
+    job_peak[0] = max(job_peak[0], peak)
+    print("%-12s %7.2f s %7.0f MB peak   %s" % (label, elapsed, peak, describe(info)))
     print_warnings(captured)
     sys.stdout.flush()
     return elapsed

@@ -19,7 +19,13 @@ def parse_args(argv):
     parser.add_argument("--input", help="CT volume: a DICOM series folder, .mha/.mhd, .nrrd/.nhdr, "
                         ".nii/.nii.gz or .vti (default: the built-in Colon CT Phantom)")
     parser.add_argument("--output", default=os.path.join(os.getcwd(), "results"),
-                        help="results folder (created; files of the same name are replaced)")
+                        help="results folder (created; files of the same name are replaced); with "
+                        "--cohort, each study's results go into OUTPUT/<study name>/")
+    parser.add_argument("--cohort", metavar="DIR_OR_LIST",
+                        help="run every study of a folder (each entry a volume file or a DICOM series "
+                        "folder) or of a text file listing one study path per line; finished studies are "
+                        "skipped, one row per study in OUTPUT/cohort.csv; under mpiexec run pvbatch "
+                        "--symmetric and the studies are shared out over the ranks (Documentation/MainJob.md)")
     parser.add_argument("--plugin", default=os.environ.get("FOLDREMOVAL_PLUGIN", ""),
                         help="path of FoldRemoval.so")
     parser.add_argument("--no-images", action="store_true", help="skip the PNG images and the state file")
