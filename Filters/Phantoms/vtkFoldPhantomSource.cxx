@@ -305,7 +305,8 @@ int vtkFoldPhantomSource::RequestData(
   foldremoval::FoldPhantom phantom;
   try
   {
-    phantom = foldremoval::GenerateFoldPhantom(spec);
+    phantom = foldremoval::GenerateFoldPhantom(
+      spec, foldremoval::CoreProgress(this, 0.0, 0.8, foldremoval::AbortTest::CheckAbort));
   }
   catch (const std::invalid_argument& error)
   {

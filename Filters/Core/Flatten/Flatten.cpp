@@ -211,6 +211,9 @@ void WalkTubeCoordinates(const TriangleMesh& surface, const Adjacency& adj,
   std::vector<char> done(nv, 0);
   std::deque<int> queue;
   Eigen::Index processed = 0;
+  // About 64 reports over the walk (at most 16384 vertices apart).
+  const Eigen::Index reportEvery =
+    std::max<Eigen::Index>(1, std::min<Eigen::Index>(16384, nv / 64));
   for (Eigen::Index seed = 0; seed < nv; ++seed)
   {
     if (done[seed])
@@ -224,7 +227,7 @@ void WalkTubeCoordinates(const TriangleMesh& surface, const Adjacency& adj,
     {
       const int u = queue.front();
       queue.pop_front();
-      if ((++processed & 0x3FFF) == 0)
+      if (++processed % reportEvery == 0)
       {
         progress.Report(progressLo + (progressHi - progressLo) * processed / nv);
       }

@@ -466,9 +466,11 @@ SurfaceCurvatureResult ComputeSurfaceCurvature(
   SurfaceCurvatureResult result = EmptyResult(n, ringNormals);
   std::vector<int> members;
   FitPoints points;
+  // About 64 reports over the points (at most 4096 points apart).
+  const Eigen::Index reportEvery = std::max<Eigen::Index>(1, std::min<Eigen::Index>(4096, n / 64));
   for (Eigen::Index v = 0; v < n; ++v)
   {
-    if (options.Progress && (v % 4096) == 0 && !options.Progress(static_cast<double>(v) / n))
+    if (options.Progress && (v % reportEvery) == 0 && !options.Progress(static_cast<double>(v) / n))
     {
       result.Aborted = true;
       return result;

@@ -1,5 +1,7 @@
 #include "FoldPhantom.h"
 
+#include "ProgressReporter.h"
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -29,6 +31,11 @@ constexpr double PreferredMargin = 0.5;
 
 /// Features must span at least this many mesh edges.
 constexpr double MinEdgesPerFeature = 4.0;
+// The progress fractions where the building steps begin (the grid's rows dominate the time).
+constexpr double GridVerticesStart = 0.0;
+constexpr double GridTrianglesStart = 0.6;
+constexpr double PolypPatchesStart = 0.8;
+constexpr double StoreStart = 0.95;
 
 /// Angular sampling used to measure ring lengths and to check a polyp's rim.
 constexpr int RimSampleCount = 720;
@@ -924,8 +931,8 @@ std::vector<CellRectangle> PolypRectangles(const FoldPhantomSpec& spec, const Wa
 /// The grid's vertices on the wall, except those strictly inside a polyp's rectangle, and the
 /// triangles of the cells outside the rectangles, each cell split along its shorter diagonal
 /// (the better triangles on a fold's slope).
-void AddGridMesh(
-  const Wall& wall, const std::vector<CellRectangle>& boxes, SheetGrid& grid, MeshBuilder& mesh)
+void AddGridMesh(const Wall& wall, const std::vector<CellRectangle>& boxes, SheetGrid& grid,
+  MeshBuilder& mesh, const ProgressReporter& progress)
 {
   const int nx = grid.NX(), ny = grid.NY();
   const auto inside = [&](int i, int j)
@@ -953,6 +960,7 @@ void AddGridMesh(
   mesh.Points.reserve(static_cast<std::size_t>(nx) * ny);
   for (int j = 0; j < ny; ++j)
   {
+    progress.Report(GridVerticesStart + (GridTrianglesStart - GridVerticesStart) * j / ny);
     for (int i = 0; i < nx; ++i)
     {
       if (inside(i, j))
@@ -967,6 +975,7 @@ void AddGridMesh(
   }
   for (int j = 0; j + 1 < ny; ++j)
   {
+    progress.Report(GridTrianglesStart + (PolypPatchesStart - GridTrianglesStart) * j / ny);
     for (int i = 0; i + 1 < nx; ++i)
     {
       if (cellRemoved(i, j))
@@ -993,10 +1002,12 @@ void AddGridMesh(
 /// Each polyp's patch inside its rectangle, joined to the grid vertices on the rectangle's
 /// boundary (taken counter-clockwise).
 void AddPolypPatches(const std::vector<Polyp>& polyps, const std::vector<CellRectangle>& boxes,
-  double spacing, SheetGrid& grid, MeshBuilder& mesh)
+  double spacing, SheetGrid& grid, MeshBuilder& mesh, const ProgressReporter& progress)
 {
   for (std::size_t k = 0; k < polyps.size(); ++k)
   {
+    progress.Report(PolypPatchesStart +
+      (StoreStart - PolypPatchesStart) * k / static_cast<double>(polyps.size()));
     const auto& b = boxes[k];
     std::vector<int> boundary;
     for (int i = b[0]; i < b[1]; ++i)
@@ -1087,11 +1098,15 @@ double FoldPhantomHeight(const FoldPhantomSpec& spec, double x, double y)
   return Wall(spec).Height(x, y);
 }
 
-FoldPhantom GenerateFoldPhantom(const FoldPhantomSpec& spec)
+namespace
+{
+/// GenerateFoldPhantom, reporting its progress (AbortRequested when asked to stop).
+FoldPhantom BuildFoldPhantom(const FoldPhantomSpec& spec, const ProgressReporter& progress)
 {
   ValidateSpec(spec);
   const Wall wall(spec);
   const int nf = static_cast<int>(spec.Folds.size());
+  progress.Report(0.0);
   SheetGrid grid = MakeSheetGrid(spec, wall);
 
   // Polyps: spheres (checked for a single cap) and the grid rectangles their patches replace.
@@ -1104,13 +1119,29 @@ FoldPhantom GenerateFoldPhantom(const FoldPhantomSpec& spec)
   const std::vector<CellRectangle> boxes = PolypRectangles(spec, wall, grid, polyps);
 
   MeshBuilder mesh;
-  AddGridMesh(wall, boxes, grid, mesh);
-  AddPolypPatches(polyps, boxes, spec.Spacing, grid, mesh);
+  AddGridMesh(wall, boxes, grid, mesh, progress);
+  AddPolypPatches(polyps, boxes, spec.Spacing, grid, mesh, progress);
 
+  progress.Report(StoreStart);
   FoldPhantom phantom;
   StoreMesh(mesh, phantom);
   phantom.Features = FeatureRecords(spec, wall);
+  progress.Report(1.0);
   return phantom;
+} // BuildFoldPhantom
+} // namespace
+
+FoldPhantom GenerateFoldPhantom(const FoldPhantomSpec& spec, const FoldPhantomProgress& callback)
+{
+  const ProgressReporter progress(callback);
+  try
+  {
+    return BuildFoldPhantom(spec, progress);
+  }
+  catch (const AbortRequested&)
+  {
+    return FoldPhantom();
+  }
 } // GenerateFoldPhantom
 
 } // namespace foldremoval

@@ -32,6 +32,7 @@
 
 #include "TriangleMesh.h"
 
+#include <functional>
 #include <vector>
 
 namespace foldremoval
@@ -116,10 +117,16 @@ FoldPhantomSpec PaperFig2dSpec();
 /// 0.35 at its edges.
 FoldPhantomSpec PartialFoldSpec();
 
+/// Called with the fraction of the phantom built (rising to 1, once per grid row); return
+/// false to stop.
+using FoldPhantomProgress = std::function<bool(double fraction)>;
+
 /// Builds the phantom. Throws std::invalid_argument with a message that names the problem
 /// and its fix when the spec is unusable (non-positive or non-finite sizes, a spacing too
 /// coarse for a feature, features outside the sheet or overlapping, too many vertices).
-FoldPhantom GenerateFoldPhantom(const FoldPhantomSpec& spec);
+/// When progress asks to stop, returns an empty phantom (no points, no features).
+FoldPhantom GenerateFoldPhantom(
+  const FoldPhantomSpec& spec, const FoldPhantomProgress& progress = FoldPhantomProgress());
 
 /// The analytic wall height z(x, y) of the sheet without polyps, mm.
 double FoldPhantomHeight(const FoldPhantomSpec& spec, double x, double y);

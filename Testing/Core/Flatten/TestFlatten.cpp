@@ -836,7 +836,7 @@ TEST(Flatten, ProgressCanAbort)
   };
   const FlattenResult full = FlattenTube(tube.Mesh, ToCenterline(tube.Curve), options);
   EXPECT_FALSE(full.Aborted);
-  EXPECT_GT(calls, 2);
+  EXPECT_GE(calls, 60) << "about 64 reports over the walk, even on a small tube";
   options.Progress = [](double f) { return f < 0.5; };
   const FlattenResult aborted = FlattenTube(tube.Mesh, ToCenterline(tube.Curve), options);
   EXPECT_TRUE(aborted.Aborted);

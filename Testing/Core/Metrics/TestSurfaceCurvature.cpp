@@ -363,6 +363,15 @@ TEST(SurfaceCurvature, ProgressIsReportedAndAbortStops)
   const SurfaceCurvatureResult c = ComputeSurfaceCurvature(sphere, options);
   EXPECT_TRUE(c.Aborted);
   EXPECT_GE(calls, 2);
+  // About 64 reports over a whole run, also on a mesh of only 10k points.
+  calls = 0;
+  options.Progress = [&calls](double)
+  {
+    ++calls;
+    return true;
+  };
+  EXPECT_FALSE(ComputeSurfaceCurvature(sphere, options).Aborted);
+  EXPECT_GE(calls, 60);
   EXPECT_EQ(c.MeanCurvature[sphere.NumberOfPoints() - 1], 0.0) << "stopped before the end";
 }
 

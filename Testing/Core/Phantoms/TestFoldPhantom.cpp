@@ -15,6 +15,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 using namespace foldremoval;
 using foldremoval::testhelpers::ExpectInvalidArgument;
@@ -498,6 +499,33 @@ TEST(FoldPhantom, DefaultPresetIsFast)
 #ifndef FOLDREMOVAL_SANITIZED // SanitizerBuild.h: sanitizer builds run several times slower
   EXPECT_LT(seconds, 1.0);
 #endif
+}
+
+TEST(FoldPhantom, ProgressRisesRowByRowAndCanAbort)
+{
+  std::vector<double> reported;
+  const FoldPhantom full = GenerateFoldPhantom(PaperFig2aSpec(),
+    [&reported](double fraction)
+    {
+      reported.push_back(fraction);
+      return true;
+    });
+  ASSERT_GT(full.Mesh.NumberOfPoints(), 0);
+  ASSERT_GE(reported.size(), 100u) << "about one report per grid row";
+  EXPECT_EQ(reported.front(), 0.0);
+  EXPECT_EQ(reported.back(), 1.0);
+  double largestStep = 0.0;
+  for (std::size_t k = 1; k < reported.size(); ++k)
+  {
+    EXPECT_GE(reported[k], reported[k - 1]) << "report " << k;
+    largestStep = std::max(largestStep, reported[k] - reported[k - 1]);
+  }
+  EXPECT_LE(largestStep, 0.1);
+
+  const FoldPhantom aborted =
+    GenerateFoldPhantom(PaperFig2aSpec(), [](double fraction) { return fraction < 0.5; });
+  EXPECT_EQ(aborted.Mesh.NumberOfPoints(), 0);
+  EXPECT_TRUE(aborted.Features.empty());
 }
 
 namespace
