@@ -25,6 +25,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -341,8 +342,27 @@ void vtkQuasistaticStretch::UpdateSolution(vtkPolyData* input)
   }
 
   this->UpdateProgress(0.0);
-  cache.Result = foldremoval::RunQuasistaticStretch(
-    cache.Mesh, o, foldremoval::CoreProgress(this, 0.0, 1.0, foldremoval::AbortTest::CheckAbort));
+  // The Core reports the load fraction reached, again during each load step's Newton
+  // iterations: each new value is the next load step, which the progress text names
+  // ("load step 7, 35 % of the load", what the GUI's progress bar and the main job show).
+  const std::function<bool(double)> report =
+    foldremoval::CoreProgress(this, 0.0, 1.0, foldremoval::AbortTest::CheckAbort);
+  int loadStep = 0;
+  double loadReached = 0.0;
+  auto progress = [this, &report, &loadStep, &loadReached](double fraction)
+  {
+    if (fraction > loadReached)
+    {
+      loadReached = fraction;
+      std::ostringstream text;
+      text << "load step " << ++loadStep << ", " << std::lround(100.0 * fraction)
+           << " % of the load";
+      this->SetProgressText(text.str().c_str());
+    }
+    return report(fraction);
+  };
+  cache.Result = foldremoval::RunQuasistaticStretch(cache.Mesh, o, progress);
+  this->SetProgressText(nullptr);
   const foldremoval::QuasistaticStretchResult& r = cache.Result;
   if (r.Status == foldremoval::StretchStatus::Error)
   {

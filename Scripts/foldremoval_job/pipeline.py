@@ -13,7 +13,7 @@ from paraview import simple, servermanager
 
 from .messages import (CapturedMessages, JobError, note, print_warnings, quietly, reset_peak_memory,
                        run_stage)
-from . import options
+from . import options, progress
 from .volumes import hounsfield_source, open_volume, phantom_feature_kinds, phantom_volume
 
 # The names the Pipeline Browser shows for the job's proxies (also in the state file).
@@ -115,19 +115,21 @@ def stretched_sheet(sheet, args, times):
     # time steps, which creating the proxy does.
     reset_peak_memory()
     start = time.perf_counter()
+    load = dict(LoadMode="Prescribed Stretch", StretchRatio=args.stretch_ratio) if args.stretch_ratio else {}
+    # A line per load step while it solves (progress.py).
+    load_steps = progress.LoadStepLines("stretch", args.load_steps, start)
     with CapturedMessages() as captured:
-        stretch = simple.QuasistaticStretch(
+        stretch, tag = progress.create_observed(
+            "QuasistaticStretch", load_steps,
             Input=sheet, YoungsModulus=args.youngs_modulus, PoissonRatio=args.poisson_ratio,
             Thickness=args.thickness, BendingLength=args.bending_length, NumberOfLoadSteps=args.load_steps,
             EndForce=args.end_force, EndBandWidth=args.end_band, StopStretch=args.stop_stretch,
-            AutomaticStop=0 if args.no_auto_stop else 1, Mechanism=options.MECHANISMS[args.mechanism])
-        if args.stretch_ratio:
-            stretch.LoadMode = "Prescribed Stretch"
-            stretch.StretchRatio = args.stretch_ratio
+            AutomaticStop=0 if args.no_auto_stop else 1, Mechanism=options.MECHANISMS[args.mechanism], **load)
     if captured.messages("ERROR"):
         raise JobError("stretch failed: %s" % captured.messages("ERROR")[0])
     simple.RenameSource(SOURCE_NAMES["stretch"], stretch)
     times.append(("stretch", run_stage("stretch", stretch, new_peak=False, started=start)))
+    progress.stop_observing(stretch, tag)
     # The solve ran when the proxy was created: its warnings (an unconverged load step) were
     # captured then.
     print_warnings(captured)

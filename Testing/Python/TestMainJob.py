@@ -35,6 +35,19 @@ summary_time = float(re.search(r"stage times:.*stretch ([0-9.]+) s", printed.get
 ft.check(abs(line_time - summary_time) <= 0.051 + 0.01 * summary_time,
          "the stretch's stage line (%.2f s) shows the summary's stretch time (%.1f s)" % (line_time, summary_time))
 
+# A line per load step while the stretch runs, the last one at the step the stretch stopped at.
+load_lines = re.findall(r"^stretch: load step (\d+) \((\d+) requested\), (\d+) % of the load, ([0-9.]+) s$",
+                        printed.getvalue(), re.M)
+stopped_at = int(re.search(r"after (\d+) load steps", printed.getvalue()).group(1))
+ft.check([int(s) for s, _, _, _ in load_lines] == list(range(1, stopped_at + 1)) and
+         all(int(n) == 20 for _, n, _, _ in load_lines),
+         "the job prints each of the stretch's %d load steps as it reaches it (%d lines)" % (stopped_at, len(load_lines)))
+ft.check(all(float(a[3]) <= float(b[3]) and int(a[2]) < int(b[2]) for a, b in zip(load_lines, load_lines[1:])) and
+         float(load_lines[-1][3]) <= line_time,
+         "the load-step lines' load and time rise, within the stretch's %.1f s" % line_time)
+ft.check(printed.getvalue().index("stretch: load step 1 ") < printed.getvalue().index("\nstretch "),
+         "the load-step lines come while the stretch runs, before its stage line")
+
 expected = list(report.DATA_FILES) + list(report.PICTURES) + [report.STATE_FILE]
 ft.check(sorted(os.listdir(out)) == sorted(expected),
          "the results folder holds exactly the promised files (%s)" % sorted(os.listdir(out)))
