@@ -7,5 +7,7 @@ Testing/Python build the same pipeline from these modules.
     volumes    the input volume: the Colon CT Phantom, a DICOM series or a volume file, in HU
     pipeline   the filter chain from the volume to the metrics (run)
     report     the result files, pictures and state file, and the summary
+    progress   the stretch's load-step lines while it runs (its ProgressEvent observed)
+    cohort     --cohort: every study of a folder or list, resumable, over MPI ranks
     paper      the paper's Fold Phantom experiments: its figures and the crest-line curvature
 """
