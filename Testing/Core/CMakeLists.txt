@@ -16,6 +16,7 @@ add_executable(FoldRemovalCoreTests
   Metrics/TestFeatureMetrics.cpp
   Metrics/TestSurfaceCurvature.cpp
   Phantoms/TestColonPhantom.cpp
+  Phantoms/TestColonPhantomRealistic.cpp
   Phantoms/TestFoldPhantom.cpp
   )
 target_include_directories(FoldRemovalCoreTests PRIVATE Helpers)

@@ -395,12 +395,58 @@ void ValidatePolypParameters(const ColonPhantomSpec& spec)
 } // ValidatePolypParameters
 
 /// Checks what does not need the path: sizes, finiteness, feature parameters.
+/// The tagged fluid's, collapse's, small bowel's and catheter's own numbers.
+void ValidateRealismParameters(const ColonPhantomSpec& spec)
+{
+  const ColonTaggedFluid& fluid = spec.Fluid;
+  if (fluid.Enabled)
+  {
+    const Eigen::Vector3d g(fluid.Gravity[0], fluid.Gravity[1], fluid.Gravity[2]);
+    if (!Finite(fluid.HU) || !Finite(fluid.Level) || !g.allFinite() || !(g.norm() > 1e-9))
+    {
+      Fail("the tagged fluid needs a finite HU (about 450 to 950), a finite Level and a nonzero "
+           "Gravity direction (e.g. 0 1 0, posterior for a supine patient).");
+    }
+  }
+  const ColonCollapse& collapse = spec.Collapse;
+  if (collapse.Enabled &&
+    (!Finite(collapse.ArcLength) || !Finite(collapse.Width) || !Finite(collapse.Depth) ||
+      collapse.Width <= 0.0 || collapse.Depth <= 0.0))
+  {
+    Fail("the collapse needs a finite ArcLength and a positive Width and Depth (a Depth above "
+         "LumenRadius closes the lumen).");
+  }
+  const ColonSmallBowel& bowel = spec.SmallBowel;
+  if (bowel.Enabled)
+  {
+    bool finite = Finite(bowel.Radius);
+    for (int a = 0; a < 3; ++a)
+    {
+      finite = finite && Finite(bowel.Start[a]) && Finite(bowel.End[a]);
+    }
+    if (!finite || bowel.Radius <= 0.0)
+    {
+      Fail("the small bowel needs finite Start and End points and a positive Radius.");
+    }
+  }
+  const ColonCatheter& catheter = spec.Catheter;
+  if (catheter.Enabled &&
+    (!Finite(catheter.TipArcLength) || !Finite(catheter.HU) || !Finite(catheter.InnerRadius) ||
+      !Finite(catheter.OuterRadius) || catheter.InnerRadius <= 0.0 ||
+      catheter.OuterRadius <= catheter.InnerRadius || catheter.TipArcLength <= 0.0))
+  {
+    Fail("the catheter needs a positive TipArcLength, 0 < InnerRadius < OuterRadius and a finite "
+         "HU (plastic, about 0 to +100).");
+  }
+} // ValidateRealismParameters
+
 void ValidateScalars(const ColonPhantomSpec& spec)
 {
   ValidateGrid(spec);
   ValidateImageParameters(spec);
   ValidateFoldParameters(spec);
   ValidatePolypParameters(spec);
+  ValidateRealismParameters(spec);
 } // ValidateScalars
 
 /// A centerline as a function of a parameter u in [U0, U1].
@@ -723,6 +769,7 @@ ColonPhantom::ColonPhantom(const ColonPhantomSpec& spec)
   this->BuildPath();
   this->Validate();
   this->ValidateFeatures();
+  this->ValidateRealism();
 }
 
 std::int64_t ColonPhantom::NumberOfVoxels() const
@@ -753,6 +800,21 @@ void ColonPhantom::BuildPath()
   // Beyond NearRadius from the centerline a voxel is plain tissue: no air fraction, no label.
   this->NearRadius =
     r0 + std::max({ spec.LabelBand, maxPolyp + voxel, 6.0 * spec.BlurSigma }) + voxel;
+  if (spec.Fluid.Enabled)
+  {
+    this->Gravity =
+      Eigen::Vector3d(spec.Fluid.Gravity[0], spec.Fluid.Gravity[1], spec.Fluid.Gravity[2])
+        .normalized();
+  }
+  if (spec.SmallBowel.Enabled)
+  {
+    const double reach = spec.SmallBowel.Radius + 6.0 * spec.BlurSigma + voxel;
+    for (int a = 0; a < 3; ++a)
+    {
+      this->BowelLow[a] = std::min(spec.SmallBowel.Start[a], spec.SmallBowel.End[a]) - reach;
+      this->BowelHigh[a] = std::max(spec.SmallBowel.Start[a], spec.SmallBowel.End[a]) + reach;
+    }
+  }
   // The polyline runs this far beyond the faces so that voxels at the faces never see its ends.
   const double beyond = 4.0 * (this->NearRadius + 2.0);
 
@@ -914,6 +976,103 @@ void ColonPhantom::ValidateFeatures()
   }
   CheckPolypsApart(spec, this->PolypCenters);
 } // ColonPhantom::ValidateFeatures
+
+void ColonPhantom::ValidateRealism() const
+{
+  const ColonPhantomSpec& spec = this->Specification;
+  const double length = this->ExitArcLength;
+  const ColonCollapse& collapse = spec.Collapse;
+  if (collapse.Enabled)
+  {
+    const double low = collapse.ArcLength - 0.5 * collapse.Width;
+    const double high = collapse.ArcLength + 0.5 * collapse.Width;
+    if (low < 0.0 || high > length)
+    {
+      Fail("the collapse spans s = " + Mm(low) + " to " + Mm(high) +
+        ", outside the colon inside the volume (s = 0 to " + Mm(length) +
+        "): move it inwards or make it narrower.");
+    }
+    for (std::size_t k = 0; k < spec.Folds.size(); ++k)
+    {
+      const ColonFold& f = spec.Folds[k];
+      if (std::abs(f.ArcLength - collapse.ArcLength) < 0.5 * (f.Width + collapse.Width))
+      {
+        Fail("the collapse overlaps fold " + std::to_string(k + 1) +
+          ": move it between two folds or make it narrower.");
+      }
+    }
+    for (std::size_t k = 0; k < spec.Polyps.size(); ++k)
+    {
+      if (std::abs(spec.Polyps[k].ArcLength - collapse.ArcLength) <
+        0.5 * collapse.Width + spec.Polyps[k].Radius)
+      {
+        Fail("the collapse overlaps polyp " + std::to_string(k + 1) + ": move it.");
+      }
+    }
+  }
+  const ColonCatheter& catheter = spec.Catheter;
+  if (catheter.Enabled)
+  {
+    if (catheter.TipArcLength >= length)
+    {
+      Fail("the catheter's tip at s = " + Mm(catheter.TipArcLength) +
+        " lies beyond the colon inside the volume (s = 0 to " + Mm(length) + "): shorten it.");
+    }
+    for (double s = 0.0; s <= catheter.TipArcLength + 2.0; s += 0.5)
+    {
+      for (int m = 0; m < 36; ++m)
+      {
+        const double phi = 2.0 * Pi * m / 36;
+        if (this->WallRadius(s, phi) - catheter.OuterRadius < 2.0)
+        {
+          Fail("the catheter (outer radius " + Mm(catheter.OuterRadius) +
+            ") comes within 2 mm of the wall at s = " + Mm(s) +
+            ": make it thinner or shorter, or the folds lower.");
+        }
+      }
+      const Eigen::Vector3d c = this->CenterlinePoint(s);
+      for (std::size_t k = 0; k < this->PolypCenters.size(); ++k)
+      {
+        if ((this->PolypCenters[k] - c).norm() - spec.Polyps[k].Radius - catheter.OuterRadius < 1.5)
+        {
+          Fail("the catheter comes within 1.5 mm of polyp " + std::to_string(k + 1) +
+            ": make it shorter or thinner.");
+        }
+      }
+    }
+  }
+  const ColonSmallBowel& bowel = spec.SmallBowel;
+  if (bowel.Enabled)
+  {
+    const Eigen::Vector3d a(bowel.Start[0], bowel.Start[1], bowel.Start[2]);
+    const Eigen::Vector3d e(bowel.End[0], bowel.End[1], bowel.End[2]);
+    for (int k = 0; k <= 40; ++k)
+    {
+      const Eigen::Vector3d p = a + (k / 40.0) * (e - a);
+      // The bowel's surface point facing the colon, and its exact distance to the wall.
+      const ColonWallQuery q = this->Query(p);
+      const Eigen::Vector3d facing = p + bowel.Radius * (q.CenterlinePoint - p).normalized();
+      const double gap =
+        std::min(this->ExactSignedDistance(facing), q.RadialDistance - bowel.Radius);
+      if (gap < 2.0)
+      {
+        Fail("the small bowel comes within 2 mm of the colon's wall (at " + Mm(gap) +
+          "): move it away.");
+      }
+      bool inBox = true;
+      for (int axis = 0; axis < 3; ++axis)
+      {
+        inBox = inBox && p[axis] - bowel.Radius - 1.0 >= this->BoxLow[axis] &&
+          p[axis] + bowel.Radius + 1.0 <= this->BoxHigh[axis];
+      }
+      if (!inBox || q.BodyDistance - bowel.Radius < WallMargin)
+      {
+        Fail("the small bowel leaves the body of soft tissue or the volume (it needs " +
+          Mm(WallMargin) + " of tissue): move it inwards or make it smaller.");
+      }
+    }
+  }
+} // ColonPhantom::ValidateRealism
 
 int ColonPhantom::Locate(double s) const
 {
@@ -1083,6 +1242,13 @@ double ColonPhantom::WallRadiusAndDerivatives(
     rs -= f.Height * slope * a;
     rphi -= f.Height * profile * da;
   }
+  const ColonCollapse& collapse = this->Specification.Collapse;
+  if (collapse.Enabled && std::abs(s - collapse.ArcLength) <= 0.5 * collapse.Width)
+  {
+    const double u = 2.0 * Pi * (s - collapse.ArcLength) / collapse.Width;
+    r -= collapse.Depth * 0.5 * (1.0 + std::cos(u));
+    rs += collapse.Depth * 0.5 * std::sin(u) * 2.0 * Pi / collapse.Width;
+  }
   if (dRds)
   {
     *dRds = rs;
@@ -1112,8 +1278,10 @@ Frame ColonPhantom::FrameAt(double s) const
 Eigen::Vector3d ColonPhantom::WallPoint(double s, double phi) const
 {
   const CurveGeometry g = this->Geometry(this->AtArcLength(s));
+  // Where a collapse closes the lumen (R < 0) the wall degenerates to the centerline.
   return g.Point +
-    this->WallRadius(s, phi) * (std::cos(phi) * g.Axes.Normal + std::sin(phi) * g.Axes.Binormal);
+    std::max(this->WallRadius(s, phi), 0.0) *
+    (std::cos(phi) * g.Axes.Normal + std::sin(phi) * g.Axes.Binormal);
 }
 
 void ColonPhantom::Label(
@@ -1163,7 +1331,7 @@ ColonWallQuery ColonPhantom::Evaluate(const Eigen::Vector3d& x, const CurvePoint
   // |grad (rho - R)| = sqrt(1 + (R_s / (1 - rho k))^2 + (R_phi / rho)^2), k the curvature
   // towards x. Taken at the wall for lumen points, so that the deep lumen is not drawn
   // towards the wall where R changes quickly with phi.
-  const double rhoG = std::max(q.RadialDistance, q.WallRadius);
+  const double rhoG = std::max({ q.RadialDistance, q.WallRadius, 1e-9 });
   const Eigen::Vector3d radial =
     q.RadialDistance > 0.0 ? Eigen::Vector3d(r / q.RadialDistance) : g.Axes.Normal;
   const double stretch = std::max(1.0 - rhoG * g.Curvature.dot(radial), 0.1);
@@ -1187,7 +1355,7 @@ ColonWallQuery ColonPhantom::Query(const Eigen::Vector3d& x) const
   return this->Evaluate(x, this->ProjectGlobal(x));
 }
 
-double ColonPhantom::HU(double signedDistance, double bodyDistance) const
+double ColonPhantom::HU(double signedDistance, double bodyDistance, double lumenValue) const
 {
   const ColonPhantomSpec& spec = this->Specification;
   double airFraction, outsideFraction;
@@ -1201,16 +1369,113 @@ double ColonPhantom::HU(double signedDistance, double bodyDistance) const
     airFraction = signedDistance < 0.0 ? 1.0 : (signedDistance > 0.0 ? 0.0 : 0.5);
     outsideFraction = bodyDistance < 0.0 ? 1.0 : (bodyDistance > 0.0 ? 0.0 : 0.5);
   }
-  return spec.TissueHU + (spec.LumenAirHU - spec.TissueHU) * airFraction +
+  return spec.TissueHU + (lumenValue - spec.TissueHU) * airFraction +
     (spec.OutsideAirHU - spec.TissueHU) * outsideFraction;
+}
+
+double ColonPhantom::CatheterDistance(double s, double rho) const
+{
+  const ColonCatheter& c = this->Specification.Catheter;
+  // The annulus [InnerRadius, OuterRadius] x (-inf, TipArcLength] of the (rho, s) half-plane.
+  const double radial =
+    std::abs(rho - 0.5 * (c.InnerRadius + c.OuterRadius)) - 0.5 * (c.OuterRadius - c.InnerRadius);
+  const double along = s - c.TipArcLength;
+  if (along <= 0.0)
+  {
+    return radial;
+  }
+  return radial <= 0.0 ? along : std::hypot(radial, along);
+}
+
+double ColonPhantom::LumenValue(const Eigen::Vector3d& x, double s, double rho) const
+{
+  const ColonPhantomSpec& spec = this->Specification;
+  const double sigma = spec.BlurSigma;
+  const auto fraction = [sigma](double d) // share of the side where d < 0
+  { return sigma > 0.0 ? Phi(-d / sigma) : (d < 0.0 ? 1.0 : (d > 0.0 ? 0.0 : 0.5)); };
+  double value = spec.LumenAirHU;
+  if (spec.Fluid.Enabled)
+  {
+    value += (spec.Fluid.HU - spec.LumenAirHU) * fraction(spec.Fluid.Level - this->Gravity.dot(x));
+  }
+  if (spec.Catheter.Enabled)
+  {
+    value += (spec.Catheter.HU - value) * fraction(this->CatheterDistance(s, rho));
+  }
+  return value;
+}
+
+double ColonPhantom::AddSmallBowel(const Eigen::Vector3d& x, double value) const
+{
+  const ColonPhantomSpec& spec = this->Specification;
+  if (!spec.SmallBowel.Enabled)
+  {
+    return value;
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    if (x[a] < this->BowelLow[a] || x[a] > this->BowelHigh[a])
+    {
+      return value;
+    }
+  }
+  const double d = this->SmallBowelSignedDistance(x);
+  const double air = spec.BlurSigma > 0.0 ? Phi(-d / spec.BlurSigma) : (d < 0.0 ? 1.0 : 0.0);
+  return value + (spec.LumenAirHU - spec.TissueHU) * air;
+}
+
+bool ColonPhantom::BelowFluidLevel(const Eigen::Vector3d& x) const
+{
+  return this->Specification.Fluid.Enabled &&
+    this->Gravity.dot(x) > this->Specification.Fluid.Level;
+}
+
+double ColonPhantom::SmallBowelSignedDistance(const Eigen::Vector3d& x) const
+{
+  const ColonSmallBowel& b = this->Specification.SmallBowel;
+  if (!b.Enabled)
+  {
+    return std::numeric_limits<double>::infinity();
+  }
+  const Eigen::Vector3d a(b.Start[0], b.Start[1], b.Start[2]);
+  const Eigen::Vector3d axis = Eigen::Vector3d(b.End[0], b.End[1], b.End[2]) - a;
+  const double length2 = axis.squaredNorm();
+  const double t = length2 > 0.0 ? std::clamp((x - a).dot(axis) / length2, 0.0, 1.0) : 0.0;
+  return (x - (a + t * axis)).norm() - b.Radius;
+}
+
+double ColonPhantom::CatheterSignedDistance(const Eigen::Vector3d& x) const
+{
+  if (!this->Specification.Catheter.Enabled)
+  {
+    return std::numeric_limits<double>::infinity();
+  }
+  const ColonWallQuery q = this->Query(x);
+  return this->CatheterDistance(q.ArcLength, q.RadialDistance);
+}
+
+std::array<double, 2> ColonPhantom::CollapsedInterval() const
+{
+  const ColonPhantomSpec& spec = this->Specification;
+  const ColonCollapse& c = spec.Collapse;
+  if (!c.Enabled || c.Depth <= spec.LumenRadius)
+  {
+    return { { 1.0, 0.0 } };
+  }
+  // Closed where Depth (1 + cos u) / 2 > R0 (folds, which stay clear of the collapse, aside).
+  const double u = std::acos(2.0 * spec.LumenRadius / c.Depth - 1.0);
+  const double half = u * c.Width / (2.0 * Pi);
+  return { { c.ArcLength - half, c.ArcLength + half } };
 }
 
 double ColonPhantom::CleanHU(const Eigen::Vector3d& x) const
 {
   const ColonWallQuery q = this->Query(x);
-  const double d = q.RadialDistance <= this->NearRadius ? q.SignedDistance
-                                                        : std::numeric_limits<double>::infinity();
-  return this->HU(d, q.BodyDistance);
+  const bool near = q.RadialDistance <= this->NearRadius;
+  const double d = near ? q.SignedDistance : std::numeric_limits<double>::infinity();
+  const double lumen =
+    near ? this->LumenValue(x, q.ArcLength, q.RadialDistance) : this->Specification.LumenAirHU;
+  return this->AddSmallBowel(x, this->HU(d, q.BodyDistance, lumen));
 }
 
 double ColonPhantom::DistanceToWall(const Eigen::Vector3d& x) const
@@ -1588,7 +1853,9 @@ ColonCenterline ColonPhantom::TrueCenterline() const
     line.Points.push_back(g.Point);
     line.ArcLength.push_back(s);
     line.Frames.push_back(g.Axes);
-    line.Radius.push_back(this->DistanceToWall(g.Point));
+    // 0 where a collapse closes the lumen (the centerline point lies in tissue).
+    line.Radius.push_back(
+      this->Query(g.Point).ImplicitValue >= 0.0 ? 0.0 : this->DistanceToWall(g.Point));
   }
   return line;
 }
@@ -1731,7 +1998,7 @@ void ColonPhantom::GenerateSlice(int k, float* sliceHU, int* sliceFeatureId, int
     for (int i = 0; i < nx; ++i)
     {
       background[i] = static_cast<float>(this->HU(std::numeric_limits<double>::infinity(),
-        this->BodySignedDistance(Eigen::Vector3d(ox + i * sx, oy, z))));
+        this->BodySignedDistance(Eigen::Vector3d(ox + i * sx, oy, z)), spec.LumenAirHU));
     }
     for (int j = 1; j < ny; ++j)
     {
@@ -1740,6 +2007,7 @@ void ColonPhantom::GenerateSlice(int k, float* sliceHU, int* sliceFeatureId, int
     backgroundXY = background;
   }
   const int window = this->CoarseStride + this->CoarseStride / 2;
+  const bool bowel = spec.SmallBowel.Enabled && z >= this->BowelLow.z() && z <= this->BowelHigh.z();
   const double near2 = this->NearRadius * this->NearRadius;
   for (int j = 0; j < ny; ++j)
   {
@@ -1755,11 +2023,17 @@ void ColonPhantom::GenerateSlice(int k, float* sliceHU, int* sliceFeatureId, int
         const ColonWallQuery q = this->Evaluate(x, this->Project(x, v - window, v + window));
         if (q.RadialDistance * q.RadialDistance <= near2)
         {
-          value = static_cast<float>(this->HU(q.SignedDistance, q.BodyDistance));
+          value = static_cast<float>(this->HU(
+            q.SignedDistance, q.BodyDistance, this->LumenValue(x, q.ArcLength, q.RadialDistance)));
           id = q.FeatureId;
           type = q.FeatureType;
         }
         best2[cell] = std::numeric_limits<float>::infinity();
+      }
+      if (bowel)
+      {
+        value = static_cast<float>(
+          this->AddSmallBowel(Eigen::Vector3d(ox + i * sx, oy + j * sy, z), value));
       }
       sliceHU[cell] = value;
       if (sliceFeatureId)
@@ -1823,8 +2097,8 @@ bool ColonPhantom::GenerateSlices(int firstSlice, int numberOfSlices, float* hu,
       {
         const Eigen::Vector3d x(
           spec.Origin[0] + i * spec.Spacing[0], spec.Origin[1] + j * spec.Spacing[1], 0.0);
-        backgroundXY[std::size_t(j) * spec.Dimensions[0] + i] = static_cast<float>(
-          this->HU(std::numeric_limits<double>::infinity(), this->BodySignedDistance(x)));
+        backgroundXY[std::size_t(j) * spec.Dimensions[0] + i] = static_cast<float>(this->HU(
+          std::numeric_limits<double>::infinity(), this->BodySignedDistance(x), spec.LumenAirHU));
       }
     }
   }
@@ -2052,6 +2326,70 @@ void LayOutColonFeatures(ColonPhantomSpec& spec, const ColonFeatureLayout& layou
   ColonPhantom check(spec); // validates the result
 } // LayOutColonFeatures
 
+void AddRealisticFeatures(ColonPhantomSpec& spec)
+{
+  const std::size_t folds = spec.Folds.size();
+  if (folds < 2)
+  {
+    Fail("the realistic features need at least 2 folds (the collapse lies between the last "
+         "two): lay out more folds.");
+  }
+  ColonPhantomSpec plain = spec;
+  plain.Fluid = ColonTaggedFluid();
+  plain.Collapse = ColonCollapse();
+  plain.SmallBowel = ColonSmallBowel();
+  plain.Catheter = ColonCatheter();
+  const ColonPhantom geometry(plain);
+  const double length = geometry.CenterlineLength();
+  const double r0 = spec.LumenRadius;
+  const Eigen::Vector3d down(0.0, 1.0, 0.0); // gravity: posterior for a supine patient
+
+  // Tagged fluid half a lumen radius deep at the lowest point of the lumen.
+  double lowest = -std::numeric_limits<double>::infinity();
+  for (double s = 0.0; s <= length; s += 0.5)
+  {
+    const Eigen::Vector3d t = geometry.FrameAt(s).Tangent;
+    const double across = std::sqrt(std::max(0.0, 1.0 - t.dot(down) * t.dot(down)));
+    lowest = std::max(lowest, geometry.CenterlinePoint(s).dot(down) + r0 * across);
+  }
+  spec.Fluid.Enabled = true;
+  spec.Fluid.HU = 700.0;
+  spec.Fluid.Gravity = { { down.x(), down.y(), down.z() } };
+  spec.Fluid.Level = lowest - 0.5 * r0;
+
+  // The collapse between the last two folds, 2 mm clear of each.
+  const ColonFold& before = spec.Folds[folds - 2];
+  const ColonFold& after = spec.Folds[folds - 1];
+  const double gapLow = before.ArcLength + 0.5 * before.Width;
+  const double gapHigh = after.ArcLength - 0.5 * after.Width;
+  const double width = std::min(20.0, gapHigh - gapLow - 4.0);
+  if (width < 8.0)
+  {
+    Fail("the last two folds are too close for a collapse between them (" + Mm(gapHigh - gapLow) +
+      " apart, 12 mm needed): use fewer folds or a longer volume.");
+  }
+  spec.Collapse = { true, 0.5 * (gapLow + gapHigh), width, r0 + 3.0 };
+
+  // The catheter: up to 25 mm in, ending 3 mm before the second fold's base.
+  spec.Catheter.Enabled = true;
+  spec.Catheter.TipArcLength =
+    std::min(25.0, spec.Folds[1].ArcLength - 0.5 * spec.Folds[1].Width - 3.0);
+
+  // The small bowel half-way along, 4 mm from the wall on the side away from gravity, along
+  // the colon's tangent there.
+  const double sMid = 0.5 * length;
+  const Frame frame = geometry.FrameAt(sMid);
+  const Eigen::Vector3d up = (-down + down.dot(frame.Tangent) * frame.Tangent).normalized();
+  const double radius = std::max(6.0, 0.5 * r0);
+  const double bowelLength = 2.5 * r0;
+  const Eigen::Vector3d centre = geometry.CenterlinePoint(sMid) + (r0 + 4.0 + radius) * up;
+  const Eigen::Vector3d start = centre - 0.5 * bowelLength * frame.Tangent;
+  const Eigen::Vector3d end = centre + 0.5 * bowelLength * frame.Tangent;
+  spec.SmallBowel = { true, { { start.x(), start.y(), start.z() } },
+    { { end.x(), end.y(), end.z() } }, radius };
+  ColonPhantom check(spec); // validates the result
+} // AddRealisticFeatures
+
 ColonPhantomSpec ColonPhantomPresetSpec(ColonPhantomPreset preset)
 {
   ColonPhantomSpec spec;
@@ -2060,7 +2398,11 @@ ColonPhantomSpec ColonPhantomPresetSpec(ColonPhantomPreset preset)
     case ColonPhantomPreset::Test:
     case ColonPhantomPreset::PartialFolds:
       break;
+    case ColonPhantomPreset::Realistic:
+      spec.Dimensions = { { 80, 80, 120 } };
+      break;
     case ColonPhantomPreset::Benchmark:
+    case ColonPhantomPreset::RealisticBenchmark:
       spec.Dimensions = { { 512, 512, 400 } };
       spec.Spacing = { { 0.7, 0.7, 1.0 } };
       spec.LumenRadius = 12.0;
@@ -2071,16 +2413,21 @@ ColonPhantomSpec ColonPhantomPresetSpec(ColonPhantomPreset preset)
       spec.Shape = ColonPathShape::SharpBend;
       break;
     default:
-      Fail("unknown preset: use Test, Benchmark, SharpBend or PartialFolds.");
+      Fail("unknown preset: use Test, Benchmark, SharpBend, PartialFolds, Realistic or "
+           "RealisticBenchmark.");
   }
   LayOutColonFeatures(spec, ColonPhantomPresetLayout(preset));
+  if (preset == ColonPhantomPreset::Realistic || preset == ColonPhantomPreset::RealisticBenchmark)
+  {
+    AddRealisticFeatures(spec);
+  }
   return spec;
 }
 
 ColonFeatureLayout ColonPhantomPresetLayout(ColonPhantomPreset preset)
 {
   ColonFeatureLayout layout;
-  if (preset == ColonPhantomPreset::Benchmark)
+  if (preset == ColonPhantomPreset::Benchmark || preset == ColonPhantomPreset::RealisticBenchmark)
   {
     layout.NumberOfFolds = 16;
   }

@@ -95,6 +95,59 @@ struct ColonPolyp
   PolypPlacement Placement = PolypPlacement::Wall;
 };
 
+/**
+ * Tagged residual fluid (oral contrast): the lumen where Gravity . x > Level holds fluid of
+ * HU instead of air, below a horizontal air-fluid level. Gravity is a world direction
+ * (normalised when used), by default +y, the patient's posterior axis of a supine scan in
+ * DICOM patient coordinates (LPS). The wall under the fluid is the same analytic wall.
+ */
+struct ColonTaggedFluid
+{
+  bool Enabled = false;
+  double HU = 700.0; ///< tagged fluid is about 450 to 950 HU
+  std::array<double, 3> Gravity{ { 0.0, 1.0, 0.0 } };
+  double Level = 0.0; ///< mm along Gravity (world coordinates)
+};
+
+/**
+ * A collapsed segment: R(s, phi) -= Depth (1 + cos(2 pi (s - ArcLength) / Width)) / 2 for
+ * |s - ArcLength| <= Width / 2. Where R < 0 the lumen is closed, which splits its air into
+ * two components.
+ */
+struct ColonCollapse
+{
+  bool Enabled = false;
+  double ArcLength = 0.0; ///< centre, mm
+  double Width = 20.0;    ///< mm
+  double Depth = 14.0;    ///< mm; more than LumenRadius closes the lumen
+};
+
+/**
+ * A loop of small bowel: a capsule of air (the points within Radius of the segment from
+ * Start to End, world mm) in the soft tissue outside the colon.
+ */
+struct ColonSmallBowel
+{
+  bool Enabled = false;
+  std::array<double, 3> Start{ { 0.0, 0.0, 0.0 } };
+  std::array<double, 3> End{ { 0.0, 0.0, 0.0 } };
+  double Radius = 6.0; ///< mm
+};
+
+/**
+ * A rectal catheter: a plastic tube around the centerline from where the colon enters the
+ * volume (s < 0 included) to its open tip at s = TipArcLength; its wall is the annulus
+ * InnerRadius <= rho <= OuterRadius (tube coordinates), air inside.
+ */
+struct ColonCatheter
+{
+  bool Enabled = false;
+  double TipArcLength = 25.0; ///< mm
+  double OuterRadius = 3.5;   ///< mm
+  double InnerRadius = 2.25;  ///< mm
+  double HU = 60.0;           ///< plastic, about 0 to +100 HU
+};
+
 struct ColonPhantomSpec
 {
   std::array<int, 3> Dimensions{ { 80, 80, 100 } };   ///< voxels
@@ -114,6 +167,11 @@ struct ColonPhantomSpec
   double LabelBand = 3.0;      ///< labels reach this far from the wall on either side, mm
   double CenterlineStep = 0.5; ///< sample spacing of TrueCenterline(), mm
   int NumberOfThreads = 0;     ///< 0 = all hardware threads
+  // What a real scan has besides the colon's air (the Realistic presets); all off by default.
+  ColonTaggedFluid Fluid;
+  ColonCollapse Collapse;
+  ColonSmallBowel SmallBowel;
+  ColonCatheter Catheter;
 };
 
 /// Generic feature layout used by the presets and the ParaView source.
@@ -155,8 +213,23 @@ enum class ColonPhantomPreset
   /// degrees) and fold 1 a full ring; polyps on the wall (at -90 degrees), on fold 3's crest and
   /// on fold 4's side. The angles keep the partial folds and polyps clear of the main job's
   /// default cut (Documentation/Design/Phantoms.md).
-  PartialFolds = 3
+  PartialFolds = 3,
+  /// Test's geometry 80 x 80 x 120 voxels long, with tagged fluid (700 HU) pooled in the
+  /// middle, a collapsed segment between folds 3 and 4, a small-bowel loop 4 mm outside the
+  /// wall and a rectal catheter at the entry (Documentation/Design/Phantoms.md).
+  Realistic = 4,
+  /// Benchmark's volume and features with Realistic's fluid, collapse, small bowel, catheter.
+  RealisticBenchmark = 5
 };
+
+/**
+ * Adds Realistic's tagged fluid, collapse, small bowel and catheter to a spec whose folds are
+ * laid out (at least 2 folds): fluid depth a half of R0 at the lowest point of the lumen along
+ * +y, the collapse between the last two folds, the small bowel half-way along on the -y side,
+ * the catheter up to 25 mm or to 3 mm before the second fold's base. Throws
+ * std::invalid_argument when they do not fit.
+ */
+void AddRealisticFeatures(ColonPhantomSpec& spec);
 
 ColonPhantomSpec ColonPhantomPresetSpec(ColonPhantomPreset preset);
 ColonFeatureLayout ColonPhantomPresetLayout(ColonPhantomPreset preset);
@@ -250,6 +323,17 @@ public:
    */
   double ExactSignedDistance(const Eigen::Vector3d& x) const;
 
+  /// The tagged fluid's truth: whether x (a lumen point) lies below the air-fluid level.
+  bool BelowFluidLevel(const Eigen::Vector3d& x) const;
+  /// Signed distance to the small bowel's air, mm, > 0 outside (+inf without one).
+  double SmallBowelSignedDistance(const Eigen::Vector3d& x) const;
+  /// Signed distance to the catheter's plastic, mm, > 0 outside, in tube coordinates
+  /// (+inf without one).
+  double CatheterSignedDistance(const Eigen::Vector3d& x) const;
+  /// The arc-length interval where the collapse closes the lumen (R < 0 all round); empty
+  /// (first > second) without a collapse.
+  std::array<double, 2> CollapsedInterval() const;
+
   ColonCenterline TrueCenterline() const;
   std::vector<ColonFeature> Features() const;
 
@@ -288,7 +372,8 @@ private:
   };
   void BuildPath();
   void Validate() const;
-  void ValidateFeatures(); // also computes PolypCenters
+  void ValidateFeatures();      // also computes PolypCenters
+  void ValidateRealism() const; // the collapse, catheter and small bowel fit
   int Locate(double s) const;
   CurvePoint AtArcLength(double s) const;
   CurveGeometry Geometry(const CurvePoint& p) const;
@@ -300,7 +385,13 @@ private:
   double WallRadiusAndDerivatives(double s, double phi, double* dRds, double* dRdphi) const;
   void Label(const Eigen::Vector3d& x, double s, double phi, double signedDistance, int* id,
     int* type) const;
-  double HU(double signedDistance, double bodyDistance) const;
+  double HU(double signedDistance, double bodyDistance, double lumenValue) const;
+  /// What the lumen holds at x (tube coordinates s, rho): air, fluid below the level, the
+  /// catheter's plastic, mixed by the blur.
+  double LumenValue(const Eigen::Vector3d& x, double s, double rho) const;
+  double CatheterDistance(double s, double rho) const;
+  /// Adds the small bowel's air to a voxel's value.
+  double AddSmallBowel(const Eigen::Vector3d& x, double value) const;
   /// Slice k into its own arrays (sliceHU[i + nx j]; the label pointers may be null).
   void GenerateSlice(int k, float* sliceHU, int* sliceFeatureId, int* sliceFeatureType,
     float* best2, int* bestVertex, float* background, const float* backgroundXY) const;
@@ -322,6 +413,8 @@ private:
   double BodySemiAxes[2] = { 1.0, 1.0 };
   Eigen::Vector3d BoxLow, BoxHigh, BoxCenter;
   double NearRadius = 0.0; // rho beyond which a voxel is plain tissue (or outside air)
+  Eigen::Vector3d Gravity{ 0.0, 1.0, 0.0 }; // the fluid's, normalised
+  Eigen::Vector3d BowelLow, BowelHigh;      // the small bowel's box, blur included
 };
 
 /// Length of the centerline inside the volume for the spec's geometry (dimensions, spacing,
