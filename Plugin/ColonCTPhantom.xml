@@ -48,6 +48,8 @@
           <Entry value="2" text="Sharp bend" />
           <Entry value="3" text="Custom" />
           <Entry value="4" text="Partial folds" />
+          <Entry value="5" text="Realistic" />
+          <Entry value="6" text="Realistic benchmark" />
         </EnumerationDomain>
         <Documentation>
           "Test (small)" (default): 80 x 80 x 100 voxels of 0.8 x 0.8 x 1.0 mm, S-curve,
@@ -67,7 +69,17 @@
           keep the partial folds and the polyps clear of Colon Flatten's cut at its default
           Cut Angle (0), which lies at about 100 degrees of the phantom's angle here. "Custom": the geometry and
           feature properties below (its number, 3, comes before "Partial folds" so that saved
-          states keep their presets).
+          states keep their presets). "Realistic": the Test geometry 80 x 80 x 120 voxels long
+          with what a real CT colonography scan has: tagged fluid (700 HU) pooled below a
+          horizontal air-fluid level (gravity along +y, the patient's posterior axis; half a
+          lumen radius deep at the lowest point), a collapsed segment between the 3rd and 4th
+          fold that splits the lumen's air into two components, a small-bowel loop of air
+          (radius 6 mm) 4 mm outside the colon wall, and a rectal catheter (a plastic tube of
+          +60 HU, radii 2.25 and 3.5 mm, air inside, open at its tip) from the entry face to
+          25 mm along the colon. The wall stays analytic under the fluid; the fluid level, the
+          collapse, the small bowel and the catheter are in the field data of the volume and
+          of the Features table. "Realistic benchmark": the Benchmark volume and features with
+          the same four.
           Noise, blur, seed, HU values and label band apply to every preset.
         </Documentation>
       </IntVectorProperty>

@@ -162,6 +162,54 @@
         </Documentation>
       </DoubleVectorProperty>
 
+      <IntVectorProperty name="TaggedFluid" label="Tagged Fluid" command="SetTaggedFluid"
+        number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Off (default): the lumen is its air only. On: the lumen is its air plus the tagged
+          residual fluid connected to it (voxels at or above Tagged Fluid Threshold,
+          face-connected to voxels within 3 voxels of the lumen's air) and the partial-volume
+          band of the air-fluid level between them (at most 3 voxels along an axis). The
+          fluid's values are remapped so that the mid value between soft tissue and fluid
+          (their medians in the volume) falls on Iso Value: the surface follows the wall under
+          the fluid as it does under the air, not the air-fluid level, and leaves no false
+          membrane at the level. Point array Tagged is 1 where the wall was under fluid; field
+          data TaggedFluidEstimatedHU (tissue, fluid), TaggedFluidVoxels and LevelBandVoxels.
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="TaggedFluidThreshold" label="Tagged Fluid Threshold"
+        command="SetTaggedFluidThreshold" number_of_elements="1" default_values="200">
+        <DoubleRangeDomain name="range" min="-500" max="2000" />
+        <Documentation>
+          HU at and above which a voxel is tagged fluid (default 200; tagged fluid is about 450
+          to 950 HU, soft tissue about +40). Must be above Iso Value. Only with Tagged Fluid on.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="TaggedFluid" value="1" />
+        </Hints>
+      </DoubleVectorProperty>
+
+      <IntVectorProperty name="FillLumenIslands" label="Fill Lumen Islands"
+        command="SetFillLumenIslands" number_of_elements="1" default_values="1"
+        panel_visibility="advanced">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          On (default): every connected piece of non-lumen voxels except the largest (the
+          body's tissue, with the colon wall, its folds and polyps) is made lumen, so that a
+          rectal catheter or debris floating in the lumen is not part of the surface. A
+          catheter touching the wall belongs to the body and stays. Field data
+          LumenIslandVoxels counts the voxels filled. Off: islands give closed surfaces of
+          their own.
+        </Documentation>
+      </IntVectorProperty>
+
+      <PropertyGroup label="Tagged Fluid and Islands">
+        <Property name="TaggedFluid" />
+        <Property name="TaggedFluidThreshold" />
+        <Property name="FillLumenIslands" />
+      </PropertyGroup>
+
       <PropertyGroup label="Isosurface">
         <Property name="SelectInputScalars" />
         <Property name="IsoValue" />

@@ -3,9 +3,11 @@
 #include "EdgeCollapse.h"
 #include "FoldRemovalAlgorithm.h"
 #include "FoldRemovalPolyDataMesh.h"
+#include "TaggedFluid.h"
 #include "VoxelComponents.h"
 
 #include "vtkDataArray.h"
+#include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
 #include "vtkFlyingEdges3D.h"
@@ -23,11 +25,13 @@
 #include "vtkSMPTools.h"
 #include "vtkSmartPointer.h"
 #include "vtkTriangleMeshPointNormals.h"
+#include "vtkUnsignedCharArray.h"
 #include "vtkWindowedSincPolyDataFilter.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -80,16 +84,28 @@ FieldLevels MakeFieldLevels(double iso, double dataRange)
   return levels;
 }
 
+/// With tagged fluid: the lumen mask (foldremoval::MarkTaggedFluid) and the values estimated.
+struct FluidContext
+{
+  std::vector<std::uint8_t> Mask;
+  foldremoval::TaggedFluidSummary Summary;
+};
+
 /**
  * Writes the contouring field over box (inclusive index bounds of the input): the input's
  * values pushed away from the isovalue, with the air of every component but the lumen (and
- * NaN) turned into tissue.
+ * NaN) turned into tissue. With tagged fluid (`fluid` not null) the values above the tissue
+ * value are remapped (foldremoval::RemapFluidValue): the connected fluid becomes air-like, any
+ * other bright voxel stays tissue, and the level band becomes air.
  */
 template <typename T>
 void FillLumenField(const T* values, const std::array<int, 3>& dims,
   const foldremoval::VoxelComponents& components, int lumen, const std::array<int, 6>& box,
-  const FieldLevels& levels, float* field)
+  const FieldLevels& levels, const FluidContext* fluid, float* field)
 {
+  const double tissueHU = fluid ? fluid->Summary.TissueHU : 0.0;
+  const double fluidHU = fluid ? fluid->Summary.FluidHU : 0.0;
+  const float bandValue = std::min(levels.Air, static_cast<float>(2.0 * levels.Iso - tissueHU));
   const int bx = box[1] - box[0] + 1, by = box[3] - box[2] + 1, bz = box[5] - box[4] + 1;
   const vtkIdType rows = static_cast<vtkIdType>(by) * bz;
   vtkSMPTools::For(0, rows,
@@ -115,6 +131,22 @@ void FillLumenField(const T* values, const std::array<int, 3>& dims,
           else // NaN
           {
             out[i] = levels.Tissue;
+          }
+          if (!fluid)
+          {
+            continue;
+          }
+          const std::uint8_t m = fluid->Mask[static_cast<std::size_t>(in - values) + i];
+          if (m == foldremoval::LevelBandVoxel)
+          {
+            out[i] = bandValue;
+          }
+          else if (v > tissueHU)
+          {
+            const double r = foldremoval::RemapFluidValue(v, tissueHU, fluidHU, levels.Iso);
+            out[i] = m == foldremoval::LumenFluidVoxel && r < levels.Iso
+              ? std::min(static_cast<float>(r), levels.Air)
+              : std::max(static_cast<float>(r), levels.Tissue);
           }
         }
         for (vtkIdType r = components.RowBegin(j, k); r < components.RowEnd(j, k); ++r)
@@ -377,11 +409,16 @@ int SelectLumen(vtkColonLumenSurface* self, vtkImageData* input, vtkDataArray* s
  */
 vtkSmartPointer<vtkImageData> MakeLumenField(vtkImageData* input, vtkDataArray* values,
   const std::array<int, 3>& dims, const foldremoval::VoxelComponents& components, int lumen,
-  const FieldLevels& levels)
+  const FieldLevels& levels, const FluidContext* fluid)
 {
   std::array<int, 6> box = components.Extent(lumen);
   for (int a = 0; a < 3; ++a)
   {
+    if (fluid && fluid->Summary.FluidVoxels > 0)
+    {
+      box[2 * a] = std::min(box[2 * a], fluid->Summary.Extent[2 * a]);
+      box[2 * a + 1] = std::max(box[2 * a + 1], fluid->Summary.Extent[2 * a + 1]);
+    }
     box[2 * a] = std::max(0, box[2 * a] - 1);
     box[2 * a + 1] = std::min(dims[a] - 1, box[2 * a + 1] + 1);
   }
@@ -392,7 +429,7 @@ vtkSmartPointer<vtkImageData> MakeLumenField(vtkImageData* input, vtkDataArray* 
   switch (values->GetDataType())
   {
     vtkTemplateMacro(FillLumenField(static_cast<const VTK_TT*>(values->GetVoidPointer(0)), dims,
-      components, lumen, box, levels, fieldValues->GetPointer(0)));
+      components, lumen, box, levels, fluid, fieldValues->GetPointer(0)));
   }
   int inputExtent[6];
   input->GetExtent(inputExtent);
@@ -631,6 +668,91 @@ vtkSmartPointer<vtkPolyData> CarryPointArrays(
   vtkSmartPointer<vtkPolyData> probed = ProbeValues(self, input, valueSource, surface);
   return self->GetAbortExecute() ? nullptr : probed;
 } // CarryPointArrays
+
+//------------------------------------------------------------------------------
+/**
+ * Step 2b (with tagged fluid): the lumen mask, the lumen's air, its connected fluid and the
+ * level band between them (foldremoval::MarkTaggedFluid on a float copy of the values). False
+ * after an error (a threshold not above the isovalue).
+ */
+bool FindTaggedFluid(vtkColonLumenSurface* self, vtkDataArray* values,
+  const std::array<int, 3>& dims, const foldremoval::VoxelComponents& components, int lumen,
+  FluidContext& fluid)
+{
+  vtkSmartPointer<vtkFloatArray> floats = vtkFloatArray::SafeDownCast(values);
+  if (!floats)
+  {
+    floats = vtkSmartPointer<vtkFloatArray>::New();
+    floats->DeepCopy(values);
+  }
+  fluid.Mask.assign(static_cast<std::size_t>(values->GetNumberOfTuples()), 0);
+  for (int k = 0; k < dims[2]; ++k)
+  {
+    for (int j = 0; j < dims[1]; ++j)
+    {
+      for (vtkIdType r = components.RowBegin(j, k); r < components.RowEnd(j, k); ++r)
+      {
+        if (components.ComponentOfRun(r) != lumen)
+        {
+          continue;
+        }
+        const foldremoval::VoxelRun& run = components.Run(r);
+        std::fill_n(
+          fluid.Mask.begin() + (static_cast<vtkIdType>(k) * dims[1] + j) * dims[0] + run.Begin,
+          run.End - run.Begin, foldremoval::LumenAirVoxel);
+      }
+    }
+  }
+  try
+  {
+    fluid.Summary = foldremoval::MarkTaggedFluid(floats->GetPointer(0), dims, self->GetIsoValue(),
+      self->GetTaggedFluidThreshold(), fluid.Mask);
+  }
+  catch (const std::invalid_argument& error)
+  {
+    vtkErrorWithObjectMacro(self, "TaggedFluidThreshold: " << error.what());
+    return false;
+  }
+  return true;
+} // FindTaggedFluid
+
+//------------------------------------------------------------------------------
+/**
+ * Step 6c (with tagged fluid): the point array Tagged, 1 where a voxel of the cell holding the
+ * vertex is connected fluid (the wall there was under fluid), else 0.
+ */
+void AddTaggedArray(vtkImageData* input, const FluidContext& fluid, vtkPolyData* surface)
+{
+  int extent[6];
+  input->GetExtent(extent);
+  int dims[3];
+  input->GetDimensions(dims);
+  vtkNew<vtkUnsignedCharArray> tagged;
+  tagged->SetName("Tagged");
+  tagged->SetNumberOfTuples(surface->GetNumberOfPoints());
+  for (vtkIdType p = 0; p < surface->GetNumberOfPoints(); ++p)
+  {
+    double x[3], u[3];
+    surface->GetPoint(p, x);
+    input->TransformPhysicalPointToContinuousIndex(x, u);
+    int base[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      base[a] = std::clamp(static_cast<int>(std::floor(u[a])) - extent[2 * a], 0, dims[a] - 2);
+    }
+    unsigned char value = 0;
+    for (int corner = 0; corner < 8 && !value; ++corner)
+    {
+      const vtkIdType v = (static_cast<vtkIdType>(base[2] + (corner >> 2)) * dims[1] + base[1] +
+                            ((corner >> 1) & 1)) *
+          dims[0] +
+        base[0] + (corner & 1);
+      value = fluid.Mask[v] == foldremoval::LumenFluidVoxel ? 1 : 0;
+    }
+    tagged->SetValue(p, value);
+  }
+  surface->GetPointData()->AddArray(tagged);
+} // AddTaggedArray
 } // namespace
 
 //------------------------------------------------------------------------------
@@ -700,9 +822,31 @@ int vtkColonLumenSurface::RequestData(
     return lumen < 0 ? 0 : 1;
   }
 
+  // 2b. With tagged fluid: the fluid connected to the lumen's air and the level band.
+  std::unique_ptr<FluidContext> fluid;
+  if (this->TaggedFluid)
+  {
+    fluid = std::make_unique<FluidContext>();
+    if (!FindTaggedFluid(this, values, dims, components, lumen, *fluid))
+    {
+      return 0;
+    }
+  }
+
   // 2-3. The isosurface of the lumen's own wall.
-  const vtkSmartPointer<vtkImageData> field = MakeLumenField(
-    input, values, dims, components, lumen, MakeFieldLevels(this->IsoValue, range[1] - range[0]));
+  const FieldLevels levels = MakeFieldLevels(this->IsoValue, range[1] - range[0]);
+  const vtkSmartPointer<vtkImageData> field =
+    MakeLumenField(input, values, dims, components, lumen, levels, fluid.get());
+  vtkIdType islandVoxels = 0;
+  if (this->FillLumenIslands)
+  {
+    int fieldDims[3];
+    field->GetDimensions(fieldDims);
+    islandVoxels = foldremoval::FillLumenIslands(
+      vtkFloatArray::SafeDownCast(field->GetPointData()->GetScalars())->GetPointer(0),
+      { { fieldDims[0], fieldDims[1], fieldDims[2] } }, this->IsoValue, levels.Air,
+      vtkSMPTools::GetEstimatedNumberOfThreads());
+  }
   this->UpdateProgress(FieldEnd);
   if (this->GetAbortExecute())
   {
@@ -766,6 +910,26 @@ int vtkColonLumenSurface::RequestData(
   output->GetPointData()->SetActiveNormals("Normals");
   foldremoval::AddFieldInteger(
     output->GetFieldData(), "MinimumEdgeCollapses", static_cast<int>(collapsed));
+  if (this->FillLumenIslands)
+  {
+    foldremoval::AddFieldInteger(
+      output->GetFieldData(), "LumenIslandVoxels", static_cast<int>(islandVoxels));
+  }
+  if (fluid)
+  {
+    AddTaggedArray(input, *fluid, output);
+    foldremoval::AddFieldInteger(
+      output->GetFieldData(), "TaggedFluidVoxels", static_cast<int>(fluid->Summary.FluidVoxels));
+    foldremoval::AddFieldInteger(
+      output->GetFieldData(), "LevelBandVoxels", static_cast<int>(fluid->Summary.BandVoxels));
+    vtkNew<vtkDoubleArray> estimates;
+    estimates->SetName("TaggedFluidEstimatedHU");
+    estimates->SetNumberOfComponents(2);
+    estimates->SetComponentName(0, "Tissue");
+    estimates->SetComponentName(1, "Fluid");
+    estimates->InsertNextTuple2(fluid->Summary.TissueHU, fluid->Summary.FluidHU);
+    output->GetFieldData()->AddArray(estimates);
+  }
   this->UpdateProgress(1.0);
   return 1;
 }
@@ -783,4 +947,7 @@ void vtkColonLumenSurface::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Decimation: " << (this->Decimation ? "On" : "Off") << "\n";
   os << indent << "TargetReduction: " << this->TargetReduction << "\n";
   os << indent << "MinimumEdgeLength: " << this->MinimumEdgeLength << "\n";
+  os << indent << "TaggedFluid: " << (this->TaggedFluid ? "On" : "Off") << "\n";
+  os << indent << "TaggedFluidThreshold: " << this->TaggedFluidThreshold << "\n";
+  os << indent << "FillLumenIslands: " << (this->FillLumenIslands ? "On" : "Off") << "\n";
 }

@@ -123,6 +123,39 @@ public:
   vtkGetMacro(MinimumEdgeLength, double);
   ///@}
 
+  ///@{
+  /**
+   * Tagged residual fluid (default off: the lumen is its air only, as before). On, the lumen
+   * is its air plus the tagged fluid connected to it: voxels at or above TaggedFluidThreshold
+   * (HU, default 200; tagged fluid is about 450 to 950 HU, soft tissue about +40) face-connected
+   * to voxels within 3 voxels of the lumen's air, and the air-fluid level's partial-volume band
+   * between the two (at most 3 voxels along an axis). The fluid's values are remapped so that
+   * the tissue-fluid mid value (from the medians of the tissue and the fluid) falls on
+   * IsoValue: the surface follows the wall under the fluid as under the air, not the air-fluid
+   * level, and leaves no membrane there. The point array Tagged is 1 where the wall was under
+   * fluid; the field data give the estimated values (TaggedFluidEstimatedHU) and the voxel
+   * counts (TaggedFluidVoxels, LevelBandVoxels).
+   */
+  vtkSetMacro(TaggedFluid, vtkTypeBool);
+  vtkGetMacro(TaggedFluid, vtkTypeBool);
+  vtkBooleanMacro(TaggedFluid, vtkTypeBool);
+  vtkSetMacro(TaggedFluidThreshold, double);
+  vtkGetMacro(TaggedFluidThreshold, double);
+  ///@}
+
+  ///@{
+  /**
+   * Fill the tissue islands inside the lumen (default on): every connected piece of
+   * non-lumen voxels but the largest (the body's tissue, with the colon wall, its folds and
+   * polyps) becomes lumen, so that a rectal catheter, or debris, floating in the lumen is not
+   * part of the surface. A catheter that touches the wall is part of the body and stays.
+   * The field data LumenIslandVoxels counts the voxels filled.
+   */
+  vtkSetMacro(FillLumenIslands, vtkTypeBool);
+  vtkGetMacro(FillLumenIslands, vtkTypeBool);
+  vtkBooleanMacro(FillLumenIslands, vtkTypeBool);
+  ///@}
+
 protected:
   vtkColonLumenSurface();
   ~vtkColonLumenSurface() override = default;
@@ -140,6 +173,9 @@ protected:
   vtkTypeBool Decimation = 0;
   double TargetReduction = 0.5;
   double MinimumEdgeLength = 0.1;
+  vtkTypeBool TaggedFluid = 0;
+  double TaggedFluidThreshold = 200.0;
+  vtkTypeBool FillLumenIslands = 1;
 
 private:
   vtkColonLumenSurface(const vtkColonLumenSurface&) = delete;

@@ -6,6 +6,7 @@
 #include "FoldRemovalPolyDataMesh.h"
 
 #include "vtkDoubleArray.h"
+#include "vtkFieldData.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
 #include "vtkInformation.h"
@@ -22,6 +23,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 #include <memory>
 #include <new>
 #include <stdexcept>
@@ -44,12 +46,66 @@ static_assert(
 
 namespace
 {
-/// The Core preset of a Preset other than CUSTOM (PARTIAL_FOLDS comes after CUSTOM here).
+/// The Core preset of a Preset other than CUSTOM (the presets after CUSTOM are one further
+/// on here than in Core).
 foldremoval::ColonPhantomPreset CorePreset(int preset)
 {
-  return preset == vtkColonCTPhantomSource::PARTIAL_FOLDS
-    ? foldremoval::ColonPhantomPreset::PartialFolds
-    : static_cast<foldremoval::ColonPhantomPreset>(preset);
+  return static_cast<foldremoval::ColonPhantomPreset>(
+    preset > vtkColonCTPhantomSource::CUSTOM ? preset - 1 : preset);
+}
+
+/// One value (or vector) of field data.
+void AddField(vtkFieldData* fields, const char* name, std::initializer_list<double> values)
+{
+  vtkNew<vtkDoubleArray> array;
+  array->SetName(name);
+  array->SetNumberOfComponents(static_cast<int>(values.size()));
+  array->SetNumberOfTuples(1);
+  int c = 0;
+  for (double v : values)
+  {
+    array->SetComponent(0, c++, v);
+  }
+  fields->AddArray(array);
+}
+
+/**
+ * The analytic truth of the realistic features as field data: the tagged fluid (HU, gravity
+ * direction, level along it), the collapse (centre, width, depth, the interval where it is
+ * closed), the small bowel (segment ends, radius) and the catheter (tip, radii, HU).
+ */
+void AddRealismFields(const foldremoval::ColonPhantom& phantom, vtkFieldData* fields)
+{
+  const foldremoval::ColonPhantomSpec& spec = phantom.Spec();
+  if (spec.Fluid.Enabled)
+  {
+    AddField(fields, "TaggedFluidHU", { spec.Fluid.HU });
+    AddField(fields, "TaggedFluidGravity",
+      { spec.Fluid.Gravity[0], spec.Fluid.Gravity[1], spec.Fluid.Gravity[2] });
+    AddField(fields, "TaggedFluidLevel_mm", { spec.Fluid.Level });
+  }
+  if (spec.Collapse.Enabled)
+  {
+    const std::array<double, 2> closed = phantom.CollapsedInterval();
+    AddField(fields, "CollapseArcLength_mm", { spec.Collapse.ArcLength });
+    AddField(fields, "CollapseWidth_mm", { spec.Collapse.Width });
+    AddField(fields, "CollapseDepth_mm", { spec.Collapse.Depth });
+    AddField(fields, "CollapseClosedInterval_mm", { closed[0], closed[1] });
+  }
+  if (spec.SmallBowel.Enabled)
+  {
+    const auto& b = spec.SmallBowel;
+    AddField(fields, "SmallBowelStart_mm", { b.Start[0], b.Start[1], b.Start[2] });
+    AddField(fields, "SmallBowelEnd_mm", { b.End[0], b.End[1], b.End[2] });
+    AddField(fields, "SmallBowelRadius_mm", { b.Radius });
+  }
+  if (spec.Catheter.Enabled)
+  {
+    const auto& c = spec.Catheter;
+    AddField(fields, "CatheterTipArcLength_mm", { c.TipArcLength });
+    AddField(fields, "CatheterRadii_mm", { c.InnerRadius, c.OuterRadius });
+    AddField(fields, "CatheterHU", { c.HU });
+  }
 }
 
 // Progress: the volume takes almost all of the time, the centerline's radii most of the rest.
@@ -363,6 +419,7 @@ int vtkColonCTPhantomSource::RequestData(
   image->GetPointData()->SetScalars(hu);
   image->GetPointData()->AddArray(featureId);
   image->GetPointData()->AddArray(featureType);
+  AddRealismFields(*phantom, image->GetFieldData());
 
   // The centerline and the table are single objects: only piece 0, on the first process of a
   // parallel run, has them (ParaView may ask the other processes for a table's piece 0 too).
@@ -380,6 +437,7 @@ int vtkColonCTPhantomSource::RequestData(
   if (firstPiece(2))
   {
     FillFeatureTable(phantom->Features(), table);
+    AddRealismFields(*phantom, table->GetFieldData());
   }
   this->UpdateProgress(1.0);
   return 1;

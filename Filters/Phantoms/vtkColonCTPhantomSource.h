@@ -39,10 +39,19 @@
  * bend radius 22 mm = 2 x R0), CUSTOM and PARTIAL_FOLDS (TEST's volume with folds 2 to 4
  * partial, a third of the circumference at 0, -90 and -150 degrees, and fold 1 a full ring;
  * polyps on the wall, on fold 3's crest and on fold 4's side; appended after CUSTOM so that
- * saved states keep their numbers). The geometry properties (Dimensions, Spacing,
- * Origin, PathShape, LumenRadius) and the feature layout (NumberOfFolds, FoldHeight,
- * FoldWidth, PartialFolds, PolypRadius) apply only to CUSTOM; the fold profile and the image
- * properties (noise, blur, seed, HU values, label band) apply to every preset.
+ * saved states keep their numbers), REALISTIC (TEST's geometry 120 voxels long with tagged fluid
+ * of 700 HU below a horizontal air-fluid level, gravity along +y, the patient's posterior; a
+ * collapsed segment between folds 3 and 4 that splits the lumen's air in two; a small-bowel
+ * loop of air 4 mm outside the wall; a rectal catheter, a plastic tube with air inside, from the
+ * entry face to s = 25 mm) and REALISTIC_BENCHMARK (BENCHMARK's volume and features with the
+ * same four). The realistic presets put their analytic truth in the field data of the volume
+ * and of the table: TaggedFluidHU, TaggedFluidGravity, TaggedFluidLevel_mm (fluid where
+ * gravity . x > level), CollapseArcLength_mm, CollapseWidth_mm, CollapseDepth_mm,
+ * CollapseClosedInterval_mm, SmallBowelStart_mm, SmallBowelEnd_mm, SmallBowelRadius_mm,
+ * CatheterTipArcLength_mm, CatheterRadii_mm (inner, outer) and CatheterHU. The geometry properties
+ * (Dimensions, Spacing, Origin, PathShape, LumenRadius) and the feature layout (NumberOfFolds,
+ * FoldHeight, FoldWidth, PartialFolds, PolypRadius) apply only to CUSTOM; the fold profile and the
+ * image properties (noise, blur, seed, HU values, label band) apply to every preset.
  *
  * In a parallel run each process makes only its part of the volume (the requested
  * sub-extent, from the whole z-slices it spans; every voxel as in the serial volume, see
@@ -74,7 +83,9 @@ public:
     BENCHMARK = 1,
     SHARP_BEND = 2,
     CUSTOM = 3,
-    PARTIAL_FOLDS = 4
+    PARTIAL_FOLDS = 4,
+    REALISTIC = 5,
+    REALISTIC_BENCHMARK = 6
   };
 
   enum PathShapeType
@@ -94,7 +105,7 @@ public:
   /**
    * Which phantom to build (see the class description). Default TEST.
    */
-  vtkSetClampMacro(Preset, int, TEST, PARTIAL_FOLDS);
+  vtkSetClampMacro(Preset, int, TEST, REALISTIC_BENCHMARK);
   vtkGetMacro(Preset, int);
   ///@}
 

@@ -27,7 +27,8 @@ def parse_args(argv):
     volume = parser.add_argument_group("volume")
     volume.add_argument("--phantom", choices=sorted(PHANTOM_PRESETS), default="test",
                         help="Colon CT Phantom preset when no --input is given (default test; "
-                        "partial-folds: the test volume with 3 of its 4 folds partial)")
+                        "partial-folds: the test volume with 3 of its 4 folds partial; realistic: tagged fluid, a "
+                        "collapsed segment, small bowel and a rectal catheter)")
     volume.add_argument("--scalars", help="point array in Hounsfield units (default: HU if present, "
                         "else the active scalars)")
 

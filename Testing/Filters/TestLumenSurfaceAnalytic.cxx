@@ -360,3 +360,123 @@ TEST(LumenSurfaceAnalytic, DefaultsOnTheNoiseFreePhantom)
     1e3 * m.DistanceSeconds / m.Vertices);
   std::printf("test time %.2f s\n", Seconds(start));
 }
+
+namespace
+{
+/// The 95th percentile of values (|distances| in voxels); 0 for none.
+double Percentile95(std::vector<double> values)
+{
+  if (values.empty())
+  {
+    return 0.0;
+  }
+  const std::size_t k = static_cast<std::size_t>(0.95 * (values.size() - 1));
+  std::nth_element(values.begin(), values.begin() + k, values.end());
+  return values[k];
+}
+
+struct RealisticMeasurement
+{
+  std::vector<double> UnderAir, UnderFluid, NearLevel; // |distance| / voxel
+  double MaxMm = 0.0;                                  // away from the collapse
+  double TaggedUnderFluid = 0.0, UntaggedUnderAir = 0.0;
+  double NearestCatheterMm = 1e9, NearestSmallBowelMm = 1e9;
+  vtkIdType Vertices = 0;
+};
+
+RealisticMeasurement MeasureRealistic(bool taggedFluid, double noise)
+{
+  RealisticMeasurement m;
+  vtkNew<vtkColonCTPhantomSource> source;
+  source->SetPreset(vtkColonCTPhantomSource::REALISTIC);
+  source->SetNoiseSigma(noise);
+  vtkNew<vtkColonLumenSurface> lumen;
+  lumen->SetInputConnection(source->GetOutputPort(0));
+  lumen->SetTaggedFluid(taggedFluid);
+  lumen->Update();
+  vtkPolyData* surface = lumen->GetOutput();
+  if (!surface || surface->GetNumberOfPoints() == 0)
+  {
+    ADD_FAILURE() << "an empty surface";
+    return m;
+  }
+  foldremoval::ColonPhantomSpec spec =
+    foldremoval::ColonPhantomPresetSpec(foldremoval::ColonPhantomPreset::Realistic);
+  spec.NoiseSigma = noise;
+  const foldremoval::ColonPhantom phantom(spec);
+  const double voxel = 0.8, level = spec.Fluid.Level;
+  vtkDataArray* tagged = surface->GetPointData()->GetArray("Tagged");
+  EXPECT_EQ(tagged != nullptr, taggedFluid);
+  std::int64_t fluidTagged = 0, airUntagged = 0;
+  m.Vertices = surface->GetNumberOfPoints();
+  for (vtkIdType i = 0; i < m.Vertices; ++i)
+  {
+    double p[3];
+    surface->GetPoint(i, p);
+    const Eigen::Vector3d x(p[0], p[1], p[2]);
+    m.NearestCatheterMm = std::min(m.NearestCatheterMm, phantom.CatheterSignedDistance(x));
+    m.NearestSmallBowelMm = std::min(m.NearestSmallBowelMm, phantom.SmallBowelSignedDistance(x));
+    const double s = phantom.Query(x).ArcLength;
+    if (std::abs(s - spec.Collapse.ArcLength) < 0.5 * spec.Collapse.Width + 1.0)
+    {
+      continue; // the collapse's dome: R changes too fast for the exact distance's search
+    }
+    const double d = std::abs(phantom.ExactSignedDistance(x));
+    m.MaxMm = std::max(m.MaxMm, d);
+    const bool isTagged = tagged && tagged->GetComponent(i, 0) > 0.5;
+    if (x.y() > level + 1.0)
+    {
+      m.UnderFluid.push_back(d / voxel);
+      fluidTagged += isTagged ? 1 : 0;
+    }
+    else if (x.y() < level - 1.0)
+    {
+      m.UnderAir.push_back(d / voxel);
+      airUntagged += isTagged ? 0 : 1;
+    }
+    else
+    {
+      m.NearLevel.push_back(d / voxel);
+    }
+  }
+  m.TaggedUnderFluid = m.UnderFluid.empty() ? 0.0 : double(fluidTagged) / m.UnderFluid.size();
+  m.UntaggedUnderAir = m.UnderAir.empty() ? 0.0 : double(airUntagged) / m.UnderAir.size();
+  std::printf("Realistic, tagged fluid %s, noise %.0f HU: %lld vertices; under air %zu (P95 %.3f "
+              "voxel), under fluid %zu (P95 %.3f voxel), within 1 mm of the level %zu (P95 %.3f "
+              "voxel); max %.3f mm; tagged under fluid %.4f, untagged under air %.4f; nearest "
+              "catheter %.2f mm, small bowel %.2f mm\n",
+    taggedFluid ? "on" : "off", noise, static_cast<long long>(m.Vertices), m.UnderAir.size(),
+    Percentile95(m.UnderAir), m.UnderFluid.size(), Percentile95(m.UnderFluid), m.NearLevel.size(),
+    Percentile95(m.NearLevel), m.MaxMm, m.TaggedUnderFluid, m.UntaggedUnderAir, m.NearestCatheterMm,
+    m.NearestSmallBowelMm);
+  return m;
+}
+} // namespace
+
+TEST(LumenSurfaceAnalytic, RealisticPresetWithTaggedFluid)
+{
+  // On: the wall under the fluid as under the air, no membrane at the level, Tagged right, no
+  // catheter or small bowel.
+  for (double noise : { 0.0, 25.0 })
+  {
+    const RealisticMeasurement m = MeasureRealistic(true, noise);
+    EXPECT_GT(m.UnderFluid.size(), 1000u);
+    EXPECT_GT(m.UnderAir.size(), 5000u);
+    EXPECT_LE(Percentile95(m.UnderAir), 0.35);
+    EXPECT_LE(Percentile95(m.UnderFluid), 0.35);
+    // Where the level meets the wall the cleared band pulls the surface out by about a voxel
+    // (Documentation/Design/LumenSurface.md, Limits); a membrane would lie up to R0 away.
+    EXPECT_LE(Percentile95(m.NearLevel), 1.25);
+    EXPECT_LT(m.MaxMm, 1.5);
+    EXPECT_GE(m.TaggedUnderFluid, 0.99);
+    EXPECT_GE(m.UntaggedUnderAir, 0.99);
+    EXPECT_GT(m.NearestCatheterMm, 3.0);
+    EXPECT_GT(m.NearestSmallBowelMm, 2.0);
+  }
+  // Off: the surface stops at the air-fluid level (none of it under the fluid), and the
+  // catheter is still left out (Fill Lumen Islands).
+  const RealisticMeasurement off = MeasureRealistic(false, 0.0);
+  EXPECT_LT(off.UnderFluid.size(), 50u);
+  EXPECT_GT(off.MaxMm, 2.0);
+  EXPECT_GT(off.NearestCatheterMm, 3.0);
+}

@@ -1,3 +1,4 @@
 target_sources(FoldRemovalCore PRIVATE
-  EdgeCollapse.cpp)
+  EdgeCollapse.cpp
+  TaggedFluid.cpp)
 target_include_directories(FoldRemovalCore PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
