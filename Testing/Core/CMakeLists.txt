@@ -4,6 +4,7 @@ add_executable(FoldRemovalCoreTests
   Common/TestTriangleMesh.cpp
   Common/TestVoxelComponents.cpp
   LumenSurface/TestEdgeCollapse.cpp
+  LumenSurface/TestTaggedFluid.cpp
   Centerline/TestCenterline.cpp
   Flatten/TestFlatten.cpp
   Stretch/TestFoldGrowth.cpp

@@ -464,10 +464,10 @@ TEST(LumenSurfaceAnalytic, RealisticPresetWithTaggedFluid)
     EXPECT_GT(m.UnderAir.size(), 5000u);
     EXPECT_LE(Percentile95(m.UnderAir), 0.35);
     EXPECT_LE(Percentile95(m.UnderFluid), 0.35);
-    // Where the level meets the wall the cleared band pulls the surface out by about a voxel
+    // Where the level meets the wall the cleared band leaves a lip of up to about a voxel
     // (Documentation/Design/LumenSurface.md, Limits); a membrane would lie up to R0 away.
-    EXPECT_LE(Percentile95(m.NearLevel), 1.25);
-    EXPECT_LT(m.MaxMm, 1.5);
+    EXPECT_LE(Percentile95(m.NearLevel), 0.8);
+    EXPECT_LT(m.MaxMm, 1.2);
     EXPECT_GE(m.TaggedUnderFluid, 0.99);
     EXPECT_GE(m.UntaggedUnderAir, 0.99);
     EXPECT_GT(m.NearestCatheterMm, 3.0);

@@ -156,8 +156,36 @@ void MarkLevelBand(const float* values, const Grid& grid, double isoValue,
     return;
   }
   const double mid = 0.5 * (summary.TissueHU + summary.FluidHU);
+  const double airish = 0.5 * (isoValue + summary.TissueHU);
   const auto deepFluid = [&](std::int64_t w)
   { return mask[w] == LumenFluidVoxel && values[w] > mid; };
+  // Air, or a voxel more air than tissue next to it (where the level meets the wall, the
+  // voxels above and below the band hold some of the wall too).
+  const auto airSide = [&](std::int64_t w, const int at[3])
+  {
+    if (mask[w] == LumenAirVoxel || mask[w] == LevelBandVoxel)
+    {
+      return true;
+    }
+    if (!(values[w] >= isoValue && values[w] < airish))
+    {
+      return false;
+    }
+    for (int a = 0; a < 3; ++a)
+    {
+      for (int side = -1; side <= 1; side += 2)
+      {
+        const int c = at[a] + side;
+        if (c >= 0 && c < grid.N[a] &&
+          (mask[w + side * grid.Stride[a]] == LumenAirVoxel ||
+            mask[w + side * grid.Stride[a]] == LevelBandVoxel))
+        {
+          return true;
+        }
+      }
+    }
+    return false;
+  };
   // The nearest air (1) or deep fluid (2) voxel along one direction, and its distance.
   const auto nearest = [&](std::int64_t v, const int ijk[3], int a, int side, int* distance)
   {
@@ -169,12 +197,14 @@ void MarkLevelBand(const float* values, const Grid& grid, double isoValue,
         return 0;
       }
       const std::int64_t w = v + side * d * grid.Stride[a];
-      if (mask[w] == LumenAirVoxel)
+      int at[3] = { ijk[0], ijk[1], ijk[2] };
+      at[a] = c;
+      if (airSide(w, at))
       {
         *distance = d;
         return 1;
       }
-      if (deepFluid(w))
+      if (mask[w] == LumenFluidVoxel)
       {
         *distance = d;
         return 2;
@@ -185,6 +215,7 @@ void MarkLevelBand(const float* values, const Grid& grid, double isoValue,
   const std::array<int, 6> fluidExtent = summary.Extent;
   std::vector<std::int64_t> band;
   int ijk[3];
+
   for (int k = std::max(0, fluidExtent[4] - LevelBandVoxels);
        k <= std::min(grid.N[2] - 1, fluidExtent[5] + LevelBandVoxels); ++k)
   {
@@ -195,7 +226,8 @@ void MarkLevelBand(const float* values, const Grid& grid, double isoValue,
            i <= std::min(grid.N[0] - 1, fluidExtent[1] + LevelBandVoxels); ++i)
       {
         const std::int64_t v = i + j * grid.Stride[1] + k * grid.Stride[2];
-        if (mask[v] == LumenAirVoxel || deepFluid(v) || !(values[v] >= isoValue))
+        if (mask[v] == LumenAirVoxel || mask[v] == LevelBandVoxel || deepFluid(v) ||
+          !(values[v] >= isoValue))
         {
           continue;
         }
@@ -219,6 +251,12 @@ void MarkLevelBand(const float* values, const Grid& grid, double isoValue,
   for (std::int64_t v : band)
   {
     mask[v] = LevelBandVoxel;
+    grid.Coordinates(v, ijk);
+    for (int a = 0; a < 3; ++a)
+    {
+      summary.Extent[2 * a] = std::min(summary.Extent[2 * a], ijk[a]);
+      summary.Extent[2 * a + 1] = std::max(summary.Extent[2 * a + 1], ijk[a]);
+    }
   }
   summary.BandVoxels = static_cast<std::int64_t>(band.size());
 } // MarkLevelBand

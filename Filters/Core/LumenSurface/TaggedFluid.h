@@ -44,9 +44,11 @@ constexpr int LevelBandVoxels = 3;
  * Marks, in mask (dims voxels in VTK order, LumenAirVoxel where the lumen's air is, else
  * OtherVoxel), the tagged fluid connected to the lumen: the face-connected components of the
  * voxels at or above threshold that have a lumen-air voxel within FluidReachVoxels along an
- * axis. Then estimates the tissue and fluid values, and marks the level band: every voxel
- * that is neither air nor fluid beyond the tissue-fluid mid value and has lumen air on one
- * side and such fluid on the other along an axis, at most LevelBandVoxels voxels between.
+ * axis. Then estimates the tissue and fluid values, and marks the level band: every voxel at
+ * or above isoValue that is not fluid beyond the tissue-fluid mid value and has, along an axis,
+ * at most LevelBandVoxels voxels between, the air side on one side (lumen air, or a voxel
+ * below the isovalue-tissue mid value next to lumen air: where the level meets the wall) and
+ * connected fluid on the other.
  * Throws std::invalid_argument for a threshold not above isoValue or a mask of the wrong size.
  */
 TaggedFluidSummary MarkTaggedFluid(const float* values, const std::array<int, 3>& dims,
