@@ -37,6 +37,9 @@ def parse_args(argv):
     lumen.add_argument("--seed", type=float, nargs=3, metavar=("X", "Y", "Z"),
                        help="a point in the lumen's air, in mm (default: the largest air component "
                        "touching no volume edge)")
+    lumen.add_argument("--tagged-fluid", type=float, nargs="?", const=200.0, default=None, metavar="HU",
+                       help="the lumen is its air plus the tagged fluid connected to it: voxels at or above "
+                       "HU (default 200 when given without a value; off when not given)")
     lumen.add_argument("--smoothing", action="store_true", help="windowed-sinc smoothing of the surface")
     lumen.add_argument("--decimate", type=float, default=0.0, metavar="FRACTION",
                        help="quadric decimation: fraction of triangles to remove (default 0 = off)")

@@ -60,6 +60,9 @@ def lumen_and_centerline(volume, scalars, args):
     """The Colon Lumen Surface and Colon Centerline proxies of the volume, set up from the
     lumen surface and centerline options (not run yet)."""
     lumen = quietly(simple.ColonLumenSurface, Input=volume, Scalars=["POINTS", scalars], IsoValue=args.isovalue)
+    if args.tagged_fluid is not None:
+        lumen.TaggedFluid = 1
+        lumen.TaggedFluidThreshold = args.tagged_fluid
     centerline = quietly(simple.ColonCenterline, Input=volume, Scalars=["POINTS", scalars], IsoValue=args.isovalue)
     if args.seed:
         for proxy in (lumen, centerline):
@@ -92,6 +95,32 @@ def open_ends(sheet):
     ends = points[(points[:, 1] > tolerance) & (points[:, 1] < width - tolerance)]
     middle = 0.5 * (ends[:, 0].min() + ends[:, 0].max())
     return ends[ends[:, 0] < middle], ends[ends[:, 0] >= middle]
+
+
+def opened_lumen(volume, lumen, centerline):
+    """The lumen surface open at both ends, as Colon Flatten needs it. A centerline end more than
+    2 mm inside the volume means the lumen's air ends there (a collapsed segment): the surface
+    closes over it, so it is clipped by the plane 2 mm before that end, across the centerline
+    (the half beyond the plane is dropped, which assumes the colon does not come back into it).
+    Returns the lumen itself when both ends lie on the volume's faces."""
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    line = servermanager.Fetch(centerline)
+    points = vtk_to_numpy(line.GetPoints().GetData())
+    bounds = volume.GetDataInformation().GetBounds()
+    surface = lumen
+    for end, before in ((points[-1], points[max(len(points) - 6, 0)]), (points[0], points[min(5, len(points) - 1)])):
+        inside = min(end[0] - bounds[0], bounds[1] - end[0], end[1] - bounds[2], bounds[3] - end[1],
+                     end[2] - bounds[4], bounds[5] - end[2])
+        if inside <= 2.0:
+            continue
+        tangent = (end - before) / max(float(((end - before) ** 2).sum()) ** 0.5, 1e-9)
+        clip = quietly(simple.Clip, Input=surface, ClipType="Plane", Invert=1)
+        clip.ClipType.Origin = [float(c) for c in end - 2.0 * tangent]
+        clip.ClipType.Normal = [float(c) for c in tangent]
+        surface = quietly(simple.Clean, Input=quietly(simple.Triangulate, Input=quietly(simple.ExtractSurface, Input=clip)))
+        note("the lumen ends %.1f mm inside the volume (a collapsed segment?): its surface is clipped open "
+             "2 mm before the centerline's end" % inside)
+    return surface
 
 
 def flattened_sheet(lumen, centerline, args, times):
@@ -197,7 +226,7 @@ def run(args):
         simple.RenameSource(SOURCE_NAMES[stage], proxy)
     times.append(("lumen", run_stage("lumen", lumen)))
     times.append(("centerline", run_stage("centerline", centerline)))
-    sheet = flattened_sheet(lumen, centerline, args, times)
+    sheet = flattened_sheet(opened_lumen(volume, lumen, centerline), centerline, args, times)
     stretch, stretch_log = stretched_sheet(sheet, args, times)
     metrics, per_step = measured_metrics(stretch, sheet, lumen, args, times)
     return dict(volume=volume, lumen=lumen, centerline=centerline, sheet=sheet, stretch=stretch,
