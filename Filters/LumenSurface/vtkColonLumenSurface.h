@@ -15,7 +15,11 @@
  *    edges of the volume's box (air outside the body fills the box's corners and reaches its
  *    edges; a colon segment only crosses its faces). Air of the other components is
  *    turned into tissue in a float copy of the volume restricted to the kept component's
- *    bounding box plus one voxel, so only the lumen's own wall is extracted.
+ *    bounding box plus one voxel, so only the lumen's own wall is extracted. With
+ *    TaggedFluid, the tagged fluid connected to that air and the air-fluid level's band join
+ *    the lumen, and the fluid's values are remapped to air-like ones (foldremoval::
+ *    MarkTaggedFluid, RemapFluidValue, Core). With FillLumenIslands, pieces of tissue inside
+ *    the lumen (a catheter) become air (foldremoval::FillLumenIslands).
  * 3. vtkFlyingEdges3D extracts the IsoValue surface of that copy. Values within
  *    1e-3 x (data range) of IsoValue are first moved to IsoValue +- that amount so that no
  *    vertex falls onto a voxel: two vertices never coincide and no triangle has zero area.
