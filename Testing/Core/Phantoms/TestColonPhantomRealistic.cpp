@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -153,6 +154,11 @@ TEST(ColonPhantomRealistic, GeneratedVolumeHasTwoColonSegmentsAndTheSmallBowel)
   const ColonPhantom p(spec);
   std::vector<float> hu(p.NumberOfVoxels());
   ASSERT_TRUE(p.GenerateVolume(hu.data(), nullptr, nullptr));
+  // A slab (through the small bowel) is the volume's, bit for bit.
+  const std::size_t slice = std::size_t(spec.Dimensions[0]) * spec.Dimensions[1];
+  std::vector<float> slab(30 * slice);
+  ASSERT_TRUE(p.GenerateSlices(45, 30, slab.data(), nullptr, nullptr));
+  EXPECT_TRUE(std::equal(slab.begin(), slab.end(), hu.begin() + 45 * slice));
   VoxelComponents air;
   ASSERT_TRUE(air.LabelBelow(hu.data(), spec.Dimensions, -500.0));
   const std::vector<bool> onEdges = air.ComponentsOnVolumeEdges();
