@@ -124,19 +124,34 @@ void FloodConnectedFluid(const float* values, const Grid& grid, double threshold
 } // FloodConnectedFluid
 
 /// Step 2: the tissue value (median of [isoValue, threshold)) and the fluid's (median of the
-/// connected fluid).
-void EstimateValues(const float* values, std::int64_t n, double isoValue, double threshold,
+/// connected fluid's interior, whose six face neighbours are fluid too, so that the
+/// partial-volume voxels at its wall and level do not pull it down; of all of it when it has
+/// no interior).
+void EstimateValues(const float* values, const Grid& grid, double isoValue, double threshold,
   const std::vector<std::uint8_t>& mask, TaggedFluidSummary& summary)
 {
+  const std::int64_t n = grid.Stride[2] * grid.N[2];
   const double fluidLow = threshold;
   std::vector<std::int64_t> tissue(static_cast<std::size_t>(std::ceil(threshold - isoValue)) + 1);
-  std::vector<std::int64_t> fluid(6000);
+  std::vector<std::int64_t> fluid(6000), interior(6000);
+  int ijk[3];
   for (std::int64_t v = 0; v < n; ++v)
   {
     const double x = values[v];
     if (mask[v] == LumenFluidVoxel)
     {
-      fluid[std::min<std::size_t>(static_cast<std::size_t>(x - fluidLow), fluid.size() - 1)]++;
+      const std::size_t bin =
+        std::min<std::size_t>(static_cast<std::size_t>(x - fluidLow), fluid.size() - 1);
+      fluid[bin]++;
+      grid.Coordinates(v, ijk);
+      bool inside = true;
+      for (int a = 0; a < 3 && inside; ++a)
+      {
+        inside = ijk[a] > 0 && ijk[a] < grid.N[a] - 1 &&
+          mask[v - grid.Stride[a]] == LumenFluidVoxel &&
+          mask[v + grid.Stride[a]] == LumenFluidVoxel;
+      }
+      interior[bin] += inside ? 1 : 0;
     }
     else if (x >= isoValue && x < threshold)
     {
@@ -144,7 +159,12 @@ void EstimateValues(const float* values, std::int64_t n, double isoValue, double
     }
   }
   summary.TissueHU = HistogramMedian(tissue, isoValue);
-  summary.FluidHU = HistogramMedian(fluid, fluidLow);
+  std::int64_t interiorVoxels = 0;
+  for (std::int64_t c : interior)
+  {
+    interiorVoxels += c;
+  }
+  summary.FluidHU = HistogramMedian(interiorVoxels > 0 ? interior : fluid, fluidLow);
 } // EstimateValues
 
 /// Step 3: the level band between the lumen's air and its fluid.
@@ -281,7 +301,7 @@ TaggedFluidSummary MarkTaggedFluid(const float* values, const std::array<int, 3>
   TaggedFluidSummary summary;
   summary.Extent = { { dims[0], -1, dims[1], -1, dims[2], -1 } };
   FloodConnectedFluid(values, grid, threshold, mask, summary);
-  EstimateValues(values, n, isoValue, threshold, mask, summary);
+  EstimateValues(values, grid, isoValue, threshold, mask, summary);
   MarkLevelBand(values, grid, isoValue, mask, summary);
   return summary;
 }
