@@ -117,7 +117,8 @@ def opened_lumen(volume, lumen, centerline):
         clip = quietly(simple.Clip, Input=surface, ClipType="Plane", Invert=1)
         clip.ClipType.Origin = [float(c) for c in end - 2.0 * tangent]
         clip.ClipType.Normal = [float(c) for c in tangent]
-        surface = quietly(simple.Clean, Input=quietly(simple.Triangulate, Input=quietly(simple.ExtractSurface, Input=clip)))
+        triangles = quietly(simple.Triangulate, Input=quietly(simple.ExtractSurface, Input=clip))
+        surface = quietly(simple.Clean, Input=triangles)
         note("the lumen ends %.1f mm inside the volume (a collapsed segment?): its surface is clipped open "
              "2 mm before the centerline's end" % inside)
     return surface

@@ -112,6 +112,7 @@ set_tests_properties(MainJob PROPERTIES FIXTURES_SETUP MainJobResults)
 foldremoval_add_python_test(MainJobState TestMainJobState.py LABELS rendering)
 set_tests_properties(MainJobState PROPERTIES FIXTURES_REQUIRED MainJobResults)
 foldremoval_add_python_test(MainJobInputs TestMainJobInputs.py)
+foldremoval_add_python_test(MainJobRealistic TestMainJobRealistic.py)
 # Parallel: the same pipelines serially (the reference) and on 2 MPI ranks; client-server.
 foldremoval_add_python_test(ParallelSerialReference TestParallel.py LABELS mpi)
 set_tests_properties(ParallelSerialReference PROPERTIES FIXTURES_SETUP ParallelReference)

@@ -120,7 +120,8 @@ def lumen_surface_with_tagged_fluid():
         # The catheter: no point within its outer radius + 2 mm of the centerline before its tip.
         line = points[arc <= tip + 1.0]
         nearest = min(np.min(np.linalg.norm(xyz - p, axis=1)) for p in line[::4])
-        ft.check(nearest > outer + 2.0, "no surface within %.1f mm of the catheter (nearest %.2f)" % (outer + 2.0, nearest))
+        ft.check(nearest > outer + 2.0,
+                 "no surface within %.1f mm of the catheter (nearest %.2f)" % (outer + 2.0, nearest))
         # The small bowel: no point within 2 mm of the capsule.
         axis = end - start
         t = np.clip((xyz - start) @ axis / (axis @ axis), 0.0, 1.0)
