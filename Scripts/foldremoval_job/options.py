@@ -33,7 +33,8 @@ def parse_args(argv):
     volume = parser.add_argument_group("volume")
     volume.add_argument("--phantom", choices=sorted(PHANTOM_PRESETS), default="test",
                         help="Colon CT Phantom preset when no --input is given (default test; "
-                        "partial-folds: the test volume with 3 of its 4 folds partial)")
+                        "partial-folds: the test volume with 3 of its 4 folds partial; realistic: tagged fluid, a "
+                        "collapsed segment, small bowel and a rectal catheter)")
     volume.add_argument("--scalars", help="point array in Hounsfield units (default: HU if present, "
                         "else the active scalars)")
 
@@ -42,6 +43,9 @@ def parse_args(argv):
     lumen.add_argument("--seed", type=float, nargs=3, metavar=("X", "Y", "Z"),
                        help="a point in the lumen's air, in mm (default: the largest air component "
                        "touching no volume edge)")
+    lumen.add_argument("--tagged-fluid", type=float, nargs="?", const=200.0, default=None, metavar="HU",
+                       help="the lumen is its air plus the tagged fluid connected to it: voxels at or above "
+                       "HU (default 200 when given without a value; off when not given)")
     lumen.add_argument("--smoothing", action="store_true", help="windowed-sinc smoothing of the surface")
     lumen.add_argument("--decimate", type=float, default=0.0, metavar="FRACTION",
                        help="quadric decimation: fraction of triangles to remove (default 0 = off)")

@@ -4,6 +4,7 @@ add_executable(FoldRemovalCoreTests
   Common/TestTriangleMesh.cpp
   Common/TestVoxelComponents.cpp
   LumenSurface/TestEdgeCollapse.cpp
+  LumenSurface/TestTaggedFluid.cpp
   Centerline/TestCenterline.cpp
   Flatten/TestFlatten.cpp
   Stretch/TestFoldGrowth.cpp
@@ -18,6 +19,7 @@ add_executable(FoldRemovalCoreTests
   WallIntensity/TestWallIntensity.cpp
   Metrics/TestSurfaceCurvature.cpp
   Phantoms/TestColonPhantom.cpp
+  Phantoms/TestColonPhantomRealistic.cpp
   Phantoms/TestFoldPhantom.cpp
   )
 target_include_directories(FoldRemovalCoreTests PRIVATE Helpers)
