@@ -3,6 +3,7 @@
 set(classes
   Centerline/vtkColonCenterline
   Flatten/vtkColonFlatten
+  MapToColon/vtkMapToColon
   LumenSurface/vtkColonLumenSurface
   Metrics/vtkFoldMetrics
   Phantoms/vtkColonCTPhantomSource
@@ -16,7 +17,8 @@ vtk_module_add_module(FoldRemoval::Filters
           Common/FoldRemovalPolyDataMesh.cxx
   PRIVATE_HEADERS Common/FoldRemovalAlgorithm.h Common/FoldRemovalParallel.h
                   Common/FoldRemovalPolyDataMesh.h)
-foreach (stage IN ITEMS Common LumenSurface Centerline Flatten Stretch Metrics Phantoms)
+foreach (stage IN ITEMS Common LumenSurface Centerline Flatten Stretch Metrics Phantoms
+    MapToColon)
   vtk_module_include(FoldRemoval::Filters PUBLIC
     "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${stage}>")
 endforeach ()

@@ -9,6 +9,7 @@ paraview_add_plugin(FoldRemoval
     ColonLumenSurface.xml
     FoldMetrics.xml
     FoldPhantom.xml
+    MapToColon.xml
     NIfTIImageReader.xml
     QuasistaticStretch.xml
     )

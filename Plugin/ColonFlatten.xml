@@ -45,8 +45,10 @@
         the nearer end, never interpolated; the input's Normals travel as an ordinary array
         (3-D normals) - plus ArcLength (s, mm), Angle (phi, radians from the cut, 0 to
         2 pi), Radius (rho, mm), OriginalCoordinates (the vertex's 3-D position on the
-        colon, mm), AxialStretch and CircumferentialStretch (unitless, see below), which
-        replace input arrays of the same names. Input cell arrays are not carried; the sheet
+        colon, mm), AxialStretch and CircumferentialStretch (unitless, see below) and
+        LumenPointId (the id of the surface point the vertex came from, the nearer end of a
+        cut edge: it relates a selection on the sheet to the Lumen Surface, see Map To
+        Colon), which replace input arrays of the same names. Input cell arrays are not carried; the sheet
         has the cell arrays FoldedOver and Overhang (0 or 1, see below).
         Distortion: a tube bent along its axis is curved in two directions and cannot be laid
         flat without stretching. With x = arc length, a length along the centerline's

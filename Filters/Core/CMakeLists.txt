@@ -13,6 +13,7 @@ foreach (stage IN ITEMS
     Flatten       # cutting the tube and laying it out as a sheet
     Stretch       # the quasistatic finite-element stretch (Energies/, Linear/ inside)
     Metrics       # curvature, fold and polyp measures
-    Phantoms)     # the Fold Phantom and Colon CT Phantom generators
+    Phantoms      # the Fold Phantom and Colon CT Phantom generators
+    MapToColon)   # from sheet points back to the CT volume's voxels
   add_subdirectory(${stage})
 endforeach ()

@@ -12,6 +12,7 @@
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkIdList.h"
+#include "vtkIdTypeArray.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkMath.h"
@@ -37,7 +38,7 @@ namespace
 {
 /// The names of the arrays the sheet adds; input arrays of these names are replaced.
 const char* const SheetArrayNames[] = { "ArcLength", "Angle", "Radius", "OriginalCoordinates",
-  "AxialStretch", "CircumferentialStretch" };
+  "AxialStretch", "CircumferentialStretch", "LumenPointId" };
 
 bool IsSheetArrayName(const char* name)
 {
@@ -161,12 +162,22 @@ void CarryPointArrays(vtkPointData* in, const foldremoval::FlattenResult& result
     axialStretch->SetValue(o, result.AxialStretch[o]);
     circumferentialStretch->SetValue(o, result.CircumferentialStretch[o]);
   }
+  // The surface point each sheet point came from (the nearer end of a cut edge), so that a
+  // selection on the sheet can be found on the surface (Map To Colon, selection by value).
+  vtkNew<vtkIdTypeArray> lumenPointId;
+  lumenPointId->SetName("LumenPointId");
+  lumenPointId->SetNumberOfTuples(n);
+  for (vtkIdType o = 0; o < n; ++o)
+  {
+    lumenPointId->SetValue(o, result.Sources[o].Nearest());
+  }
   out->AddArray(arcLength);
   out->AddArray(angle);
   out->AddArray(radius);
   out->AddArray(original);
   out->AddArray(axialStretch);
   out->AddArray(circumferentialStretch);
+  out->AddArray(lumenPointId);
 } // CarryPointArrays
 
 /// Per sheet triangle, 0/1: folded over (the map reverses it) and overhanging (the sheet is

@@ -34,9 +34,11 @@
  * the 3-D surface's normals). Then ArcLength (s, mm), Angle (phi, radians from the cut, 0 to
  * 2 pi), Radius (rho, mm), OriginalCoordinates (the vertex's 3-D position), AxialStretch
  * (sheet x per mm along the centerline's direction on the colon: 1 / (1 - kappa rho cos) on
- * a bend, above 1 on its inner side) and CircumferentialStretch (R_ref / rho), which replace
- * input arrays of the same names. Input cell arrays are not carried; the sheet's cell arrays
- * FoldedOver and Overhang (0/1) mark the triangles counted below.
+ * a bend, above 1 on its inner side), CircumferentialStretch (R_ref / rho) and LumenPointId
+ * (vtkIdType: the id of the Input point the vertex came from, the nearer end of a cut edge;
+ * Map To Colon and selections by value relate the sheet to the surface with it), which
+ * replace input arrays of the same names. Input cell arrays are not carried; the sheet's
+ * cell arrays FoldedOver and Overhang (0/1) mark the triangles counted below.
  * Where the centerline's normal planes would cross inside the surface (a kink of a computed
  * centerline, or a bend tighter than the lumen is wide) the planes are tilted first
  * (curvature-limited, Flatten.h), so the map stays one-to-one.

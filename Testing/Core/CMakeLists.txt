@@ -6,6 +6,7 @@ add_executable(FoldRemovalCoreTests
   LumenSurface/TestEdgeCollapse.cpp
   Centerline/TestCenterline.cpp
   Flatten/TestFlatten.cpp
+  MapToColon/TestVolumeSampling.cpp
   Stretch/TestFoldGrowth.cpp
   Stretch/TestQuasistaticSolver.cpp
   Stretch/Energies/TestBendingEnergy.cpp
