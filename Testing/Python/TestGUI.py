@@ -81,6 +81,7 @@ try:
         "Colon Flatten": [("Input", "Colon Lumen Surface"), ("Centerline", "Colon Centerline")],
         "Quasistatic Stretch": [("Input", "Fold Phantom")],
         "Fold Metrics": [("Input", "Fold Phantom")],
+        "Map To Colon": [("Input", "Colon Flatten"), ("Volume", "Colon CT Phantom")],
     }
     created = {proxy.GetXMLLabel(): proxy for proxy in simple.GetSources().values()}
 

@@ -23,7 +23,8 @@ from foldremoval_job.pipeline import table_columns
 
 PROXY_LABELS = {
     "sources": ["Fold Phantom", "Colon CT Phantom"],
-    "filters": ["Colon Lumen Surface", "Fold Metrics", "Colon Centerline", "Colon Flatten", "Quasistatic Stretch"],
+    "filters": ["Colon Lumen Surface", "Fold Metrics", "Colon Centerline", "Colon Flatten", "Quasistatic Stretch",
+                "Map To Colon"],
 }
 
 
