@@ -6,7 +6,7 @@ import os
 import shutil
 import tempfile
 
-from paraview import simple
+from paraview import servermanager, simple
 
 from .pipeline import table_columns
 
@@ -22,6 +22,11 @@ STATE_FILE = "main_job.pvsm"
 # The state file's views, by the name the GUI shows (and the state test looks them up by).
 VIEW_NAMES = ("Colon in 3-D", "Sheet before and after", "Fold height per load step")
 FEATURE_NAMES = {0: "wall", 1: "fold", 2: "polyp"}
+# The state file's reading views (a layout of their own): the stretched sheet, the colon in
+# 3-D and the CT slice, tied by a pick on the sheet (Extract Selection > Map To Colon).
+READING_VIEW_NAMES = ("Reading: stretched sheet", "Reading: colon in 3-D", "Reading: CT slice")
+READING_SOURCE_NAMES = {"pick": "Picked on sheet", "map": "Map To Colon"}
+PICK_COLOUR = [0.1, 0.9, 0.1]
 
 
 def write_polydata(proxy, path, port=0):
@@ -142,6 +147,112 @@ def build_views(lumen, centerline, sheet, stretched, heights_csv, folds, kinds, 
     return table
 
 
+def sheet_centre_point(stretched):
+    """The id of the stretched sheet's point nearest the centre of its bounds: the state's
+    first pick, so that its views show something before the reader picks."""
+    import numpy as np
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    data = servermanager.Fetch(stretched)
+    points = vtk_to_numpy(data.GetPoints().GetData())
+    bounds = np.array(data.GetBounds()).reshape(3, 2)
+    return int(np.argmin(np.linalg.norm(points - bounds.mean(axis=1), axis=1)))
+
+
+def solid_colour(display, colour):
+    """Colours a display with one colour (no array)."""
+    display.ColorArrayName = ["POINTS", ""]
+    display.AmbientColor = display.DiffuseColor = colour
+
+
+def picked_points_display(source, view, size, spheres=True):
+    """Picked points (Map To Colon's output, Extract Selection's) in a view as big green points,
+    drawn as spheres or (in parallel projection, where spheres' depth is wrong and a slice in
+    front hides them) as squares."""
+    display = simple.Show(simple.OutputPort(source, 0), view)
+    solid_colour(display, PICK_COLOUR)
+    display.SetRepresentationType("Points")
+    display.PointSize = size
+    display.RenderPointsAsSpheres = 1 if spheres else 0
+    return display
+
+
+def reading_views(job):
+    """The reader's three views in a layout "Reading", saved in the state file: the stretched
+    sheet (where the reader picks), the lumen surface in 3-D with the picked points as big
+    green spheres, and the CT slice through them (Map To Colon's second output) with the same
+    points. The pick reaches them through Extract Selection ("Picked on sheet", first a
+    point near the sheet's centre) and Map To Colon; Documentation/MainJob.md ("Reading a
+    case") says how a reader re-picks. Returns (Extract Selection, Map To Colon)."""
+    stretched, volume, lumen = job["stretch"], job["volume"], job["lumen"]
+    layout = simple.CreateLayout("Reading")
+    selection = simple.IDSelectionSource(IDs=[0, sheet_centre_point(stretched)], FieldType="POINT")
+    pick = simple.ExtractSelection(Input=stretched, Selection=selection)
+    simple.RenameSource(READING_SOURCE_NAMES["pick"], pick)
+    mapped = simple.MapToColon(Input=pick, Volume=volume)
+    simple.RenameSource(READING_SOURCE_NAMES["map"], mapped)
+    feature_lut = simple.GetColorTransferFunction("FeatureType")
+
+    sheet_view = simple.CreateRenderView()
+    simple.RenameView(READING_VIEW_NAMES[0], sheet_view)
+    simple.AssignViewToLayout(view=sheet_view, layout=layout, hint=0)
+    sheet_display = simple.Show(stretched, sheet_view)
+    if "FeatureType" in stretched.PointData.keys():
+        simple.ColorBy(sheet_display, ("POINTS", "FeatureType"))
+        sheet_display.LookupTable = feature_lut
+    picked_points_display(pick, sheet_view, 8, spheres=False)
+    # Cameras from the data's bounds (not ResetCamera, which needs rendered representations).
+    sb = stretched.GetDataInformation().GetBounds()
+    middle = [0.5 * (sb[2 * a] + sb[2 * a + 1]) for a in range(3)]
+    sheet_view.CameraParallelProjection = 1
+    sheet_view.CameraFocalPoint = middle
+    sheet_view.CameraPosition = [middle[0], middle[1], middle[2] + 2.0 * max(sb[1] - sb[0], sb[3] - sb[2], 1.0)]
+    sheet_view.CameraViewUp = [0.0, 1.0, 0.0]
+    sheet_view.CameraParallelScale = 0.55 * max(sb[3] - sb[2], 0.6 * (sb[1] - sb[0]), 1.0)
+
+    colon = simple.CreateRenderView()
+    simple.RenameView(READING_VIEW_NAMES[1], colon)
+    simple.AssignViewToLayout(view=colon, layout=layout, hint=0)
+    lumen_display = simple.Show(lumen, colon)
+    solid_colour(lumen_display, [0.95, 0.8, 0.7])
+    lumen_display.Opacity = 0.35
+    picked_points_display(mapped, colon, 12)
+    lb = lumen.GetDataInformation().GetBounds()
+    middle = [0.5 * (lb[2 * a] + lb[2 * a + 1]) for a in range(3)]
+    diagonal = max(sum((lb[2 * a + 1] - lb[2 * a]) ** 2 for a in range(3)) ** 0.5, 1.0)
+    towards = [1.0 / 2.05, -1.6 / 2.05, 0.8 / 2.05]  # the direction colon_view looks from
+    colon.CameraFocalPoint = middle
+    colon.CameraPosition = [m + 2.0 * diagonal * t for m, t in zip(middle, towards)]
+    colon.CameraViewUp = [0.0, 0.0, 1.0]
+
+    slice_view = simple.CreateRenderView()
+    simple.RenameView(READING_VIEW_NAMES[2], slice_view)
+    simple.AssignViewToLayout(view=slice_view, layout=layout, hint=0)
+    slice_display = simple.Show(simple.OutputPort(mapped, 1), slice_view)
+    mapped.UpdatePipeline()
+    slice_arrays = mapped.GetDataInformation(1).GetPointDataInformation()
+    slice_array = slice_arrays.GetArrayInformation(0).GetName() if slice_arrays.GetNumberOfArrays() else "HU"
+    simple.ColorBy(slice_display, ("POINTS", slice_array))
+    slice_lut = simple.GetColorTransferFunction("CTSlice")
+    slice_lut.ApplyPreset("Grayscale", True)
+    slice_lut.AutomaticRescaleRangeMode = "Never"
+    slice_lut.RescaleTransferFunction(-1000.0, 400.0)
+    slice_display.LookupTable = slice_lut
+    picked_points_display(mapped, slice_view, 8, spheres=False)
+    # Looking down z (the default Slice Axis k of a volume that is not rotated), the whole
+    # volume in view, so that every k plane the pick may move the slice to is seen.
+    bounds = volume.GetDataInformation().GetBounds()
+    centre = [0.5 * (bounds[2 * a] + bounds[2 * a + 1]) for a in range(3)]
+    slice_view.OrientationAxesVisibility = 1
+    slice_view.CameraParallelProjection = 1
+    slice_view.CameraFocalPoint = centre
+    slice_view.CameraPosition = [centre[0], centre[1], centre[2] + 2.0 * (bounds[5] - bounds[4]) + 1.0]
+    slice_view.CameraViewUp = [0.0, 1.0, 0.0]
+    slice_view.CameraParallelScale = 0.55 * max(bounds[1] - bounds[0], bounds[3] - bounds[2], 1.0)
+    simple.SetActiveView(sheet_view)
+    simple.SetActiveSource(pick)
+    return pick, mapped
+
+
 def write_results(job, scratch, images):
     """Writes every result file into scratch; returns the chart's CSV reader (None without
     images)."""
@@ -152,8 +263,10 @@ def write_results(job, scratch, images):
     folds = write_heights_csv(job["per_step"], heights_csv)
     if images:
         width = job["sheet"].GetDataInformation().GetBounds()[3]
-        return build_views(job["lumen"], job["centerline"], job["sheet"], job["stretch"], heights_csv,
-                           folds, job["features"], scratch, width)
+        table = build_views(job["lumen"], job["centerline"], job["sheet"], job["stretch"], heights_csv,
+                            folds, job["features"], scratch, width)
+        reading_views(job)
+        return table
     return None
 
 

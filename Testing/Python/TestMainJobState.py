@@ -42,3 +42,17 @@ view = pxm.GetProxy("views", VIEW_NAMES[1])
 image = os.path.join(ft.output_dir(), "main_job_state_sheets.png")
 simple.SaveScreenshot(image, view, ImageResolution=[1200, 900])
 ft.compare_with_baseline(image, os.path.join(results, "sheet_before_after.png"))
+
+# The reading views: the state's first pick on the sheet maps onto the lumen surface.
+from foldremoval_job.report import READING_SOURCE_NAMES, READING_VIEW_NAMES  # noqa: E402
+for name in READING_VIEW_NAMES:
+    ft.check(pxm.GetProxy("views", name) is not None, "the state has the reading view %r" % name)
+mapped = simple.FindSource(READING_SOURCE_NAMES["map"])
+ft.check(mapped is not None and mapped.GetXMLName() == "MapToColon", "the state has Map To Colon")
+lumen = simple.servermanager.Fetch(simple.FindSource(SOURCE_NAMES["lumen"]))
+picked = ft.fetch(mapped)
+ft.check(picked.GetNumberOfPoints() == 1, "the state's first pick is one point")
+lumen_id = int(ft.point_array(picked, "LumenPointId")[0])
+gap = abs(ft.points(picked)[0] - ft.points(lumen)[lumen_id]).max()
+ft.check(gap < 1.5, "it lands on the lumen surface's point LumenPointId %d (%.2g mm)" % (lumen_id, gap))
+ft.check(ft.fetch(mapped, 1).GetNumberOfCells() > 0, "and the state's CT slice has cells")
