@@ -4,7 +4,9 @@
                                to int16, with the phantom's FeatureId/FeatureType labels (int32);
                                VTK XML, inline binary, LZMA-compressed
     FoldRemovalPipeline.pvsm   a ParaView state: the main job's pipeline on the built-in phantom,
-                               with a 3-D view of the lumen and a view of the stretched sheet
+                               with a 3-D view of the lumen and a view of the stretched sheet,
+                               and the main job's reading views (sheet, colon in 3-D, CT
+                               slice, tied by Map To Colon; Documentation/MainJob.md)
 
 Usage:  pvbatch --force-offscreen-rendering Scripts/make_sample_data.py [--plugin PATH] [--output DIR]
 """
@@ -17,7 +19,7 @@ sys.path.insert(0, os.path.join(REPO, "Scripts"))
 
 from paraview import servermanager, simple  # noqa: E402
 
-from foldremoval_job import options, pipeline  # noqa: E402
+from foldremoval_job import options, pipeline, report  # noqa: E402
 
 VOLUME_FILE = "ColonCTPhantom.vti"
 STATE_FILE = "FoldRemovalPipeline.pvsm"
@@ -91,6 +93,7 @@ def main(argv):
     job = pipeline.run(options.parse_args(["--plugin", args.plugin] if args.plugin else []))
     simple.RenameSource("Fold Metrics", job["metrics"])
     show_pipeline(job)
+    report.reading_views(job)
     simple.SaveState(os.path.join(args.output, STATE_FILE))
     print("wrote %s" % os.path.join(args.output, STATE_FILE))
 

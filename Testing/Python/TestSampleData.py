@@ -82,6 +82,11 @@ def pipeline_state():
     print("state: fold height changes %s %%" % np.round(folds, 1))
     ft.check(len(folds) == 4 and np.sum(folds < -60.0) == 3,
              "three of the state's four folds (the full-ring ones) come down by more than 60 %%: %s" % folds)
+    # The reading views' pick (Scripts/make_sample_data.py adds the main job's reading views).
+    ft.check("Map To Colon" in sources and "Picked on sheet" in sources, "the state has the reading views' pick")
+    picked = ft.fetch(sources["Map To Colon"])
+    ft.check(picked.GetNumberOfPoints() == 1 and picked.GetPointData().GetArray("VoxelIndex") is not None,
+             "its Map To Colon maps the state's first pick into the volume")
 
 
 ft.run_sections()
