@@ -4,6 +4,7 @@ set(classes
   Centerline/vtkColonCenterline
   Distortion/vtkSheetDistortion
   Flatten/vtkColonFlatten
+  MapToColon/vtkMapToColon
   LumenSurface/vtkColonLumenSurface
   Metrics/vtkFoldMetrics
   Phantoms/vtkColonCTPhantomSource
@@ -19,7 +20,7 @@ vtk_module_add_module(FoldRemoval::Filters
   PRIVATE_HEADERS Common/FoldRemovalAlgorithm.h Common/FoldRemovalParallel.h
                   Common/FoldRemovalPolyDataMesh.h)
 foreach (stage IN ITEMS Common LumenSurface Centerline Flatten Stretch Metrics Distortion WallIntensity
-    Phantoms)
+    MapToColon Phantoms)
   vtk_module_include(FoldRemoval::Filters PUBLIC
     "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${stage}>")
 endforeach ()

@@ -15,6 +15,7 @@ foreach (stage IN ITEMS
     Metrics       # curvature, fold and polyp measures
     Distortion    # area and angle distortion of a sheet against its 3-D surface
     WallIntensity # CT values sampled in the wall under a sheet's points
+    MapToColon    # from sheet points back to the CT volume's voxels
     Phantoms)     # the Fold Phantom and Colon CT Phantom generators
   add_subdirectory(${stage})
 endforeach ()

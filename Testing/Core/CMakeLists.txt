@@ -7,6 +7,7 @@ add_executable(FoldRemovalCoreTests
   LumenSurface/TestTaggedFluid.cpp
   Centerline/TestCenterline.cpp
   Flatten/TestFlatten.cpp
+  MapToColon/TestVolumeSampling.cpp
   Stretch/TestFoldGrowth.cpp
   Stretch/TestQuasistaticSolver.cpp
   Stretch/Energies/TestBendingEnergy.cpp

@@ -107,6 +107,7 @@ foldremoval_add_python_test(ColonCTPhantomRealistic TestColonCTPhantomRealistic.
 foldremoval_add_python_test(ColonLumenSurface TestColonLumenSurface.py)
 foldremoval_add_python_test(ColonCenterline TestColonCenterline.py)
 foldremoval_add_python_test(ColonFlatten TestColonFlatten.py)
+foldremoval_add_python_test(MapToColon TestMapToColon.py)
 foldremoval_add_python_test(QuasistaticStretch TestQuasistaticStretch.py)
 foldremoval_add_python_test(CTSheetStretch TestCTSheetStretch.py)
 foldremoval_add_python_test(SheetDistortion TestSheetDistortion.py)
@@ -124,6 +125,9 @@ foldremoval_script_sections("${CMAKE_CURRENT_SOURCE_DIR}/TestMainJobDistortion.p
 foreach (section IN LISTS distortion_sections)
   set_tests_properties("MainJobDistortion.${section}" PROPERTIES FIXTURES_REQUIRED MainJobResults)
 endforeach ()
+# The reader's pick on the sheet shown in the 3-D and CT slice views of the job's state.
+foldremoval_add_python_test(GUIReading TestGUIReading.py GUI LABELS gui)
+set_tests_properties(GUIReading PROPERTIES FIXTURES_REQUIRED MainJobResults)
 foldremoval_add_python_test(MainJobInputs TestMainJobInputs.py)
 # DICOM series in every patient position and an oblique orientation, and bad DICOM folders.
 foldremoval_add_python_test(DICOMInput TestDICOMInput.py)

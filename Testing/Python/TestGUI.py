@@ -83,6 +83,7 @@ try:
         "Fold Metrics": [("Input", "Fold Phantom")],
         "Sheet Distortion": [("Input", "Colon Flatten")],
         "Wall Intensity": [("Input", "Colon Flatten"), ("Volume", "Colon CT Phantom")],
+        "Map To Colon": [("Input", "Colon Flatten"), ("Volume", "Colon CT Phantom")],
     }
     created = {proxy.GetXMLLabel(): proxy for proxy in simple.GetSources().values()}
 
