@@ -9,6 +9,8 @@ one-line log.
 import os
 import time
 
+import numpy as np
+
 from paraview import simple, servermanager
 
 from .messages import (CapturedMessages, JobError, note, print_warnings, quietly, reset_peak_memory,
@@ -100,20 +102,27 @@ def open_ends(sheet):
 
 
 def opened_lumen(volume, lumen, centerline):
-    """The lumen surface open at both ends, as Colon Flatten needs it. A centerline end more than
-    2 mm inside the volume means the lumen's air ends there (a collapsed segment): the surface
-    closes over it, so it is clipped by the plane 2 mm before that end, across the centerline
-    (the half beyond the plane is dropped, which assumes the colon does not come back into it).
-    Returns the lumen itself when both ends lie on the volume's faces."""
+    """The lumen surface open at both ends, as Colon Flatten needs it. Where the lumen's air
+    ends inside the volume (a collapsed segment), the surface closes over the centerline's end:
+    no boundary edge of the surface lies about a lumen radius from that end (at an end on a face
+    of the volume the surface's open rim does, whatever the volume's orientation). Such an end
+    is clipped by the plane 2 mm before it, across the centerline (the half beyond the plane is
+    dropped, which assumes the colon does not come back into it). Returns the lumen itself when
+    both ends are open."""
     from vtkmodules.util.numpy_support import vtk_to_numpy
     line = servermanager.Fetch(centerline)
     points = vtk_to_numpy(line.GetPoints().GetData())
-    bounds = volume.GetDataInformation().GetBounds()
+    wall = vtk_to_numpy(servermanager.Fetch(lumen).GetPoints().GetData())
+    edges = quietly(simple.FeatureEdges, Input=lumen, BoundaryEdges=1, FeatureEdges=0, NonManifoldEdges=0,
+                    ManifoldEdges=0)
+    rim_points = servermanager.Fetch(edges).GetPoints()
+    simple.Delete(edges)
+    rim = vtk_to_numpy(rim_points.GetData()) if rim_points is not None else np.zeros((0, 3))
     surface = lumen
     for end, before in ((points[-1], points[max(len(points) - 6, 0)]), (points[0], points[min(5, len(points) - 1)])):
-        inside = min(end[0] - bounds[0], bounds[1] - end[0], end[1] - bounds[2], bounds[3] - end[1],
-                     end[2] - bounds[4], bounds[5] - end[2])
-        if inside <= 2.0:
+        radius = float(np.sqrt(((wall - end) ** 2).sum(axis=1).min()))
+        to_rim = float(np.sqrt(((rim - end) ** 2).sum(axis=1).min())) if len(rim) else np.inf
+        if to_rim <= 1.5 * radius + 2.0:
             continue
         tangent = (end - before) / max(float(((end - before) ** 2).sum()) ** 0.5, 1e-9)
         clip = quietly(simple.Clip, Input=surface, ClipType="Plane", Invert=1)
@@ -121,8 +130,8 @@ def opened_lumen(volume, lumen, centerline):
         clip.ClipType.Normal = [float(c) for c in tangent]
         triangles = quietly(simple.Triangulate, Input=quietly(simple.ExtractSurface, Input=clip))
         surface = quietly(simple.Clean, Input=triangles)
-        note("the lumen ends %.1f mm inside the volume (a collapsed segment?): its surface is clipped open "
-             "2 mm before the centerline's end" % inside)
+        note("the lumen closes over the centerline's end %.1f mm beyond it (a collapsed segment?): its surface is "
+             "clipped open 2 mm before that end" % radius)
     return surface
 
 
