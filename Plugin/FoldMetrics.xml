@@ -9,9 +9,12 @@
         and a type array with 1 for folds and 2 for polyps, default FeatureType, as the
         phantoms write them); "Label Array Only" (real data: any integer point array, every
         nonzero point belongs to a feature, each distinct value is one feature, all of the
-        Default Feature Type); "Automatic Detection" (folds are ridge-like, polyps cap-like,
-        by shape index and curvedness thresholds, detected on the Reference when connected,
-        else on the Input; written as DetectedFeatureId / DetectedFeatureType); "Curvature
+        Default Feature Type); "Automatic Detection" (detected on the Reference when connected,
+        else on the Input, and written as DetectedFeatureId / DetectedFeatureType: on a
+        flattened or stretched sheet folds are ridges across the axis, one per fold, with
+        their CircumferentialFraction and IsFullRing, and polyps are caps at least Minimum
+        Polyp Height above the fold or wall, see Sheet Detection; on other surfaces folds are
+        ridge-like and polyps cap-like by shape index and curvedness thresholds); "Curvature
         Only" (no features). A label or type array missing on the Input is read from the
         Reference.
         From a ParaView selection: select the feature's points (e.g. Select Points On or
@@ -363,6 +366,87 @@
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="FeatureSource" value="2" />
         </Hints>
       </IntVectorProperty>
+      <IntVectorProperty name="SheetDetection" label="Sheet Detection"
+        command="SetSheetDetection" number_of_elements="1" default_values="1"
+        panel_visibility="advanced">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Detection on a flattened or stretched sheet (default on): when the surface detected
+          on (the Reference when connected) is a sheet, that is its normals share one side
+          across the Stretch Axis and its height extent is under half its length and width,
+          folds are found as ridges across the axis and polyps as caps on the sheet read as a
+          height field (Documentation/Design/Metrics.md, "Sheet detection"), one detected fold
+          per fold with its CircumferentialFraction and IsFullRing in the table. On any other
+          surface (a lumen surface, a sphere) or with this off, the shape-index thresholds
+          below label the features. The table's field data Detector says which ran.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="FeatureSource" value="2" />
+        </Hints>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="MaximumFoldWidth" label="Maximum Fold Width"
+        command="SetMaximumFoldWidth" number_of_elements="1" default_values="25"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0.1" max="500" />
+        <Documentation>
+          Sheet detection: the widest fold along the axis in mm (default 25): the base under
+          the folds is the sheet's grey opening along the axis over this window. Must be
+          positive.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="FeatureSource" value="2" />
+        </Hints>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MinimumFoldHeight" label="Minimum Fold Height"
+        command="SetMinimumFoldHeight" number_of_elements="1" default_values="1.5"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0.01" max="100" />
+        <Documentation>
+          Sheet detection: a ridge across the axis is a fold when its crest stands at least
+          this many mm above the wall (default 1.5; its footprint is where it stands 0.5 mm
+          or more). Must be positive.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="FeatureSource" value="2" />
+        </Hints>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="FullRingFraction" label="Full Ring Fraction"
+        command="SetFullRingFraction" number_of_elements="1" default_values="0.85"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0.01" max="1" />
+        <Documentation>
+          Sheet detection: a fold that covers at least this share of the circumference is a
+          full ring (IsFullRing 1), a shorter one partial (0); in (0, 1], default 0.85.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="FeatureSource" value="2" />
+        </Hints>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MinimumPolypHeight" label="Minimum Polyp Height"
+        command="SetMinimumPolypHeight" number_of_elements="1" default_values="1.5"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0.01" max="100" />
+        <Documentation>
+          Sheet detection: a cap is a polyp when it stands at least this many mm above the
+          fold or wall under it (default 1.5). Must be positive.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="FeatureSource" value="2" />
+        </Hints>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MaximumPolypDiameter" label="Maximum Polyp Diameter"
+        command="SetMaximumPolypDiameter" number_of_elements="1" default_values="12"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0.1" max="200" />
+        <Documentation>
+          Sheet detection: the largest polyp in mm (default 12): the window of the domes and
+          compact bumps, and the largest sphere fitted to a cap (0.75 of it as radius). Must
+          be positive.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="FeatureSource" value="2" />
+        </Hints>
+      </DoubleVectorProperty>
 
       <PropertyGroup label="Features">
         <Property name="FeatureSource" />
@@ -389,6 +473,12 @@
         <Property name="MinimumFoldPoints" />
         <Property name="MinimumPolypPoints" />
         <Property name="FeaturesBulgeAgainstNormals" />
+        <Property name="SheetDetection" />
+        <Property name="MaximumFoldWidth" />
+        <Property name="MinimumFoldHeight" />
+        <Property name="FullRingFraction" />
+        <Property name="MinimumPolypHeight" />
+        <Property name="MaximumPolypDiameter" />
       </PropertyGroup>
 
       <Hints>

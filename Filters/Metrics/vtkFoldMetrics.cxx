@@ -4,6 +4,7 @@
 #include "FoldRemovalAlgorithm.h"
 #include "FoldRemovalParallel.h"
 #include "FoldRemovalPolyDataMesh.h"
+#include "SheetFeatureDetection.h"
 #include "SurfaceCurvature.h"
 #include "TriangleMesh.h"
 
@@ -13,6 +14,7 @@
 #include "vtkDataArray.h"
 #include "vtkDataObject.h"
 #include "vtkDoubleArray.h"
+#include "vtkFieldData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkIntArray.h"
@@ -21,6 +23,7 @@
 #include "vtkPointData.h"
 #include "vtkPolyData.h"
 #include "vtkSmartPointer.h"
+#include "vtkStringArray.h"
 #include "vtkTable.h"
 
 #include <algorithm>
@@ -241,6 +244,40 @@ void FillFeatureTable(
   AddMeasureColumns(table, features, hasReference, "PolypArea", "mm2", &FeatureShape::SurfaceArea);
 }
 
+/// The sheet detector's columns: CircumferentialFraction (folds; NaN for polyps) and
+/// IsFullRing (1 full ring, 0 partial fold, -1 polyp), and the table's field data string
+/// Detector: "sheet", "shape index" (automatic detection on a surface that is not a sheet,
+/// or with Sheet Detection off) or "labels".
+void AddDetectionColumns(vtkTable* table, const std::vector<FeatureMeasurement>& features,
+  const foldremoval::SheetFeatures* sheet, const char* detector)
+{
+  vtkNew<vtkStringArray> name;
+  name->SetName("Detector");
+  name->InsertNextValue(detector);
+  table->GetFieldData()->AddArray(name);
+  if (!sheet)
+  {
+    return;
+  }
+  vtkNew<vtkDoubleArray> fraction;
+  vtkNew<vtkIntArray> fullRing;
+  fraction->SetName("CircumferentialFraction");
+  fullRing->SetName("IsFullRing");
+  const vtkIdType rows = static_cast<vtkIdType>(features.size());
+  fraction->SetNumberOfTuples(rows);
+  fullRing->SetNumberOfTuples(rows);
+  for (vtkIdType r = 0; r < rows; ++r)
+  {
+    const std::size_t k = static_cast<std::size_t>(features[r].Id - 1);
+    const bool known = features[r].Id > 0 && k < sheet->FullRing.size();
+    fraction->SetValue(
+      r, known ? sheet->CircumferentialFraction[k] : std::numeric_limits<double>::quiet_NaN());
+    fullRing->SetValue(r, known ? sheet->FullRing[k] : -1);
+  }
+  table->AddColumn(fraction);
+  table->AddColumn(fullRing);
+}
+
 /// The reference's measures and the percent changes joined into the input's features
 /// (both measured with the same labels, so in the same order).
 void JoinReference(
@@ -396,15 +433,24 @@ bool ComputeCurvatures(vtkFoldMetrics* self, const foldremoval::TriangleMesh& af
  * when there is no feature to measure.
  */
 void FindFeatures(vtkFoldMetrics* self, const foldremoval::FeatureDetectionOptions* detection,
-  const foldremoval::TriangleMesh& after, const foldremoval::SurfaceCurvatureResult& afterCurvature,
+  const foldremoval::SheetDetectionOptions* sheetDetection, const foldremoval::TriangleMesh& after,
+  const foldremoval::SurfaceCurvatureResult& afterCurvature,
   const foldremoval::TriangleMesh* before,
   const foldremoval::SurfaceCurvatureResult& beforeCurvature, bool measured,
-  foldremoval::DetectedFeatures& detected, Eigen::VectorXi& ids, Eigen::VectorXi& types)
+  foldremoval::DetectedFeatures& detected, foldremoval::SheetFeatures& sheet, Eigen::VectorXi& ids,
+  Eigen::VectorXi& types)
 {
   if (detection)
   {
-    detected = before ? foldremoval::DetectFeatures(*before, beforeCurvature, *detection)
-                      : foldremoval::DetectFeatures(after, afterCurvature, *detection);
+    const foldremoval::TriangleMesh& mesh = before ? *before : after;
+    const foldremoval::SurfaceCurvatureResult& curvature =
+      before ? beforeCurvature : afterCurvature;
+    if (sheetDetection)
+    {
+      sheet = foldremoval::DetectSheetFeatures(mesh, curvature, *sheetDetection);
+    }
+    detected =
+      sheet.IsSheet ? sheet.Labels : foldremoval::DetectFeatures(mesh, curvature, *detection);
     ids = detected.FeatureId;
     types = detected.FeatureType;
     if (detected.NumberOfFolds + detected.NumberOfPolyps == 0)
@@ -511,6 +557,12 @@ vtkFoldMetrics::vtkFoldMetrics()
   this->MinimumFoldPoints = static_cast<int>(detection.MinimumFoldPoints);
   this->MinimumPolypPoints = static_cast<int>(detection.MinimumPolypPoints);
   this->FeaturesBulgeAgainstNormals = detection.FeaturesBulgeAgainstNormals;
+  const foldremoval::SheetDetectionOptions sheet;
+  this->MaximumFoldWidth = sheet.MaximumFoldWidth;
+  this->MinimumFoldHeight = sheet.MinimumFoldHeight;
+  this->FullRingFraction = sheet.FullRingFraction;
+  this->MinimumPolypHeight = sheet.MinimumPolypHeight;
+  this->MaximumPolypDiameter = sheet.MaximumPolypDiameter;
 }
 
 int vtkFoldMetrics::FillInputPortInformation(int port, vtkInformation* info)
@@ -594,6 +646,15 @@ int vtkFoldMetrics::RequestData(
   detection.MinimumFoldPoints = this->MinimumFoldPoints;
   detection.MinimumPolypPoints = this->MinimumPolypPoints;
   detection.FeaturesBulgeAgainstNormals = this->FeaturesBulgeAgainstNormals != 0;
+  foldremoval::SheetDetectionOptions sheetDetection;
+  sheetDetection.Axis = options.StretchAxis;
+  sheetDetection.MaximumFoldWidth = this->MaximumFoldWidth;
+  sheetDetection.MinimumFoldHeight = this->MinimumFoldHeight;
+  sheetDetection.FoldFootHeight = std::min(sheetDetection.FoldFootHeight, this->MinimumFoldHeight);
+  sheetDetection.FullRingFraction = this->FullRingFraction;
+  sheetDetection.MinimumPolypHeight = this->MinimumPolypHeight;
+  sheetDetection.MaximumPolypDiameter = this->MaximumPolypDiameter;
+  sheetDetection.Caps = detection;
   const bool measured = source != CURVATURE_ONLY;
   const bool detect = source == AUTOMATIC_DETECTION;
   // With a Reference, features are measured on both surfaces.
@@ -604,6 +665,7 @@ int vtkFoldMetrics::RequestData(
   foldremoval::FeatureMetricsResult afterMetrics;
   std::vector<FeatureMeasurement> features;
   foldremoval::DetectedFeatures detected;
+  foldremoval::SheetFeatures sheet;
   try
   {
     foldremoval::SurfaceCurvatureResult afterCurvature, beforeCurvature;
@@ -612,8 +674,18 @@ int vtkFoldMetrics::RequestData(
     {
       return 1; // aborted
     }
-    FindFeatures(this, detect ? &detection : nullptr, after, afterCurvature, beforeMesh,
-      beforeCurvature, measured, detected, ids, types);
+    if (detect && this->SheetDetection)
+    {
+      const std::string problem = foldremoval::ValidateSheetDetectionOptions(sheetDetection);
+      if (!problem.empty())
+      {
+        throw std::invalid_argument("Sheet detection: " + problem +
+          " (or turn Sheet Detection off to use the shape-index detector).");
+      }
+    }
+    FindFeatures(this, detect ? &detection : nullptr,
+      detect && this->SheetDetection ? &sheetDetection : nullptr, after, afterCurvature, beforeMesh,
+      beforeCurvature, measured, detected, sheet, ids, types);
     if (measured)
     {
       features = MeasureFeatures(
@@ -645,6 +717,8 @@ int vtkFoldMetrics::RequestData(
          "mesh spacings.");
   }
   FillFeatureTable(table, features, twoSurfaces);
+  AddDetectionColumns(table, features, sheet.IsSheet ? &sheet : nullptr,
+    !detect ? "labels" : (sheet.IsSheet ? "sheet" : "shape index"));
   this->UpdateProgress(1.0);
   return 1;
 }
@@ -674,4 +748,10 @@ void vtkFoldMetrics::PrintSelf(ostream& os, vtkIndent indent)
   os << indent
      << "FeaturesBulgeAgainstNormals: " << (this->FeaturesBulgeAgainstNormals ? "On" : "Off")
      << "\n";
+  os << indent << "SheetDetection: " << (this->SheetDetection ? "On" : "Off") << "\n";
+  os << indent << "MaximumFoldWidth: " << this->MaximumFoldWidth << "\n";
+  os << indent << "MinimumFoldHeight: " << this->MinimumFoldHeight << "\n";
+  os << indent << "FullRingFraction: " << this->FullRingFraction << "\n";
+  os << indent << "MinimumPolypHeight: " << this->MinimumPolypHeight << "\n";
+  os << indent << "MaximumPolypDiameter: " << this->MaximumPolypDiameter << "\n";
 }

@@ -204,6 +204,33 @@ public:
   vtkBooleanMacro(FeaturesBulgeAgainstNormals, vtkTypeBool);
   ///@}
 
+  ///@{
+  /**
+   * Sheet detection (AUTOMATIC_DETECTION on a flattened or stretched sheet; defaults those of
+   * foldremoval::SheetDetectionOptions). With SheetDetection on (default) and a surface that
+   * is a sheet (foldremoval::IsDetectableSheet), folds are found as ridges across the stretch
+   * axis on the height field above a base (the grey opening along the axis over
+   * MaximumFoldWidth, default 25 mm), at least MinimumFoldHeight (1.5 mm) high; a fold around
+   * at least FullRingFraction (0.85) of the circumference is a full ring. Polyps are caps at
+   * least MinimumPolypHeight (1.5 mm) above the fold part and at most MaximumPolypDiameter
+   * (12 mm) across. On any other surface, or with SheetDetection off, the shape-index
+   * detector above labels the features. Each error names the property and its range.
+   */
+  vtkSetMacro(SheetDetection, vtkTypeBool);
+  vtkGetMacro(SheetDetection, vtkTypeBool);
+  vtkBooleanMacro(SheetDetection, vtkTypeBool);
+  vtkSetMacro(MaximumFoldWidth, double);
+  vtkGetMacro(MaximumFoldWidth, double);
+  vtkSetMacro(MinimumFoldHeight, double);
+  vtkGetMacro(MinimumFoldHeight, double);
+  vtkSetMacro(FullRingFraction, double);
+  vtkGetMacro(FullRingFraction, double);
+  vtkSetMacro(MinimumPolypHeight, double);
+  vtkGetMacro(MinimumPolypHeight, double);
+  vtkSetMacro(MaximumPolypDiameter, double);
+  vtkGetMacro(MaximumPolypDiameter, double);
+  ///@}
+
 protected:
   vtkFoldMetrics();
   ~vtkFoldMetrics() override = default;
@@ -231,6 +258,13 @@ protected:
   int MinimumFoldPoints;
   int MinimumPolypPoints;
   vtkTypeBool FeaturesBulgeAgainstNormals;
+  // Sheet detector: initialised from foldremoval::SheetDetectionOptions.
+  vtkTypeBool SheetDetection = 1;
+  double MaximumFoldWidth;
+  double MinimumFoldHeight;
+  double FullRingFraction;
+  double MinimumPolypHeight;
+  double MaximumPolypDiameter;
 
 private:
   vtkFoldMetrics(const vtkFoldMetrics&) = delete;

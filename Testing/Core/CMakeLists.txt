@@ -14,6 +14,7 @@ add_executable(FoldRemovalCoreTests
   Stretch/Linear/TestMeshCoarsening.cpp
   Stretch/Linear/TestSparseCholesky.cpp
   Metrics/TestFeatureMetrics.cpp
+  Metrics/TestSheetFeatureDetection.cpp
   Metrics/TestSurfaceCurvature.cpp
   Phantoms/TestColonPhantom.cpp
   Phantoms/TestFoldPhantom.cpp
