@@ -468,39 +468,81 @@ GridPolyps PolypRegions(const SheetGrids& g, const PaddedSheet& p, const std::ve
 
 /// Marks the polyps on fold crests that the caps, domes and bumps miss: a polyp on a crest
 /// near the tube's axis spreads around the circumference when the tube is cut open, wider
-/// than a dome. Along each fold's crest (its highest node per row), the rows at least
-/// MinimumPolypHeight above the crest's upper quartile are a bump; its nodes that stand a
-/// quarter of that above the fold filled in across the axis under the bump are marked.
-void MarkCrestPolyps(const HeightGrid& foldPart, const std::vector<FoldPiece>& folds,
-  const PaddedSheet& p, const SheetDetectionOptions& o, std::vector<char>& marked)
+/// than a dome. Along each fold's crest line (its highest node per row; around the cut too
+/// for a full ring on a closed sheet), a row is a bump when it stands at least
+/// MinimumPolypHeight above the higher of the lowest crests within MaximumPolypDiameter on
+/// either side, both sides on the fold (a partial fold's ends are not a bump); the bump grows
+/// over the connected rows a quarter of that high, and its nodes that stand a quarter of
+/// MinimumPolypHeight above the fold filled in across the axis under it are marked.
+void MarkCrestPolyps(const HeightGrid& foldPart, const GridFolds& folds, const PaddedSheet& p,
+  const SheetDetectionOptions& o, std::vector<char>& marked)
 {
+  const int nv = foldPart.Nv, radius = Nodes(2.0 * o.MaximumPolypDiameter, foldPart.Spacing);
   std::vector<char> bump(foldPart.Values.size(), 0);
   bool any = false;
-  for (const FoldPiece& f : folds)
+  for (std::size_t f = 0; f < folds.Folds.size(); ++f)
   {
-    std::vector<double> crest(foldPart.Nv, NaN);
-    for (std::size_t m : f.Nodes)
+    const FoldPiece& fold = folds.Folds[f];
+    const bool cyclic = p.Rows > 0 && folds.Fraction[f] >= o.FullRingFraction;
+    std::vector<double> crest(nv, NaN);
+    for (std::size_t m : fold.Nodes)
     {
       const int j = Row(m, foldPart);
       crest[j] = std::isnan(crest[j]) ? foldPart.Values[m] : std::max(crest[j], foldPart.Values[m]);
     }
-    std::vector<double> values;
-    for (double c : crest)
+    auto at = [&](int j)
     {
-      if (!std::isnan(c))
+      if (cyclic)
       {
-        values.push_back(c);
+        const int n = fold.LastRow - fold.FirstRow + 1;
+        j = fold.FirstRow + ((j - fold.FirstRow) % n + n) % n;
       }
-    }
-    std::nth_element(values.begin(), values.begin() + (3 * values.size()) / 4, values.end());
-    const double upper = values[(3 * values.size()) / 4];
-    for (std::size_t m : f.Nodes)
+      return j >= 0 && j < nv ? crest[j] : NaN;
+    };
+    std::vector<double> dome(nv, 0.0);
+    for (int j = 0; j < nv; ++j)
     {
-      if (crest[Row(m, foldPart)] >= upper + o.MinimumPolypHeight)
+      if (std::isnan(crest[j]))
       {
-        bump[m] = 1;
+        continue;
+      }
+      double lowest[2] = { crest[j], crest[j] };
+      bool inside = true;
+      for (int side = 0; side < 2 && inside; ++side)
+      {
+        for (int d = 1; d <= radius && inside; ++d)
+        {
+          const double c = at(side == 0 ? j - d : j + d);
+          inside = !std::isnan(c);
+          lowest[side] = inside ? std::min(lowest[side], c) : lowest[side];
+        }
+      }
+      dome[j] = inside ? crest[j] - std::max(lowest[0], lowest[1]) : 0.0;
+    }
+    // Rows of a bump: connected rows a quarter of the height up, holding a full-height row.
+    for (int j = 0; j < nv;)
+    {
+      if (!(dome[j] >= 0.25 * o.MinimumPolypHeight))
+      {
+        ++j;
+        continue;
+      }
+      int end = j;
+      double top = 0.0;
+      while (end < nv && dome[end] >= 0.25 * o.MinimumPolypHeight)
+      {
+        top = std::max(top, dome[end++]);
+      }
+      if (top >= o.MinimumPolypHeight)
+      {
+        for (std::size_t m : fold.Nodes)
+        {
+          const int row = Row(m, foldPart);
+          bump[m] = row >= j && row < end ? 1 : bump[m];
+        }
         any = true;
       }
+      j = end;
     }
   }
   if (!any)
@@ -528,10 +570,11 @@ struct RegionBox
   double Apex = 0.0, ApexS = 0.0;
 };
 
-/// Drops the polyp regions on the sheet's ends and on one cut edge only; joins a region on
-/// the first row with one on the last row at the same axial position (one polyp the cut went
-/// through). Renumbers by apex position along the axis.
-void SortOutEdgeRegions(const HeightGrid& height, const HeightGrid& cap, GridPolyps& p)
+/// Drops the polyp regions on the sheet's ends. On a sheet that is not closed around the cut
+/// (see PadAroundTheCut), also those on one cut edge only, and joins a region on the first
+/// row with one on the last row at the same axial position (one polyp the cut went through).
+/// Renumbers by apex position along the axis.
+void SortOutEdgeRegions(const HeightGrid& height, const HeightGrid& cap, bool closed, GridPolyps& p)
 {
   const std::vector<char> rows = SheetRows(height);
   int firstRow = height.Nv, lastRow = -1;
@@ -586,7 +629,7 @@ void SortOutEdgeRegions(const HeightGrid& height, const HeightGrid& cap, GridPol
   }
   for (int r = 1; r <= p.Count; ++r)
   {
-    if (target[r] == 0 || box[r].Low == box[r].High)
+    if (closed || target[r] == 0 || box[r].Low == box[r].High)
     {
       continue; // off both cut edges (or across the whole width): kept as it is
     }
@@ -842,9 +885,9 @@ SheetFeatures DetectSheetFeatures(const TriangleMesh& input,
     PadAroundTheCut(g, Nodes(2.0 * o.MaximumPolypDiameter, g.Height.Spacing), o.MaximumFoldWidth);
   std::vector<char> marked = PolypMarks(input, curvature, g, padded, o);
   GridPolyps polyps = PolypRegions(g, padded, marked, o);
-  MarkCrestPolyps(polyps.FoldPart, FindFolds(polyps.FoldPart, o).Folds, padded, o, marked);
+  MarkCrestPolyps(polyps.FoldPart, FindFolds(polyps.FoldPart, o), padded, o, marked);
   polyps = PolypRegions(g, padded, marked, o);
-  SortOutEdgeRegions(g.Height, polyps.Cap, polyps);
+  SortOutEdgeRegions(g.Height, polyps.Cap, padded.Rows > 0, polyps);
   GrowPolyps(g.Height, o.PolypMargin, polyps.Region);
   GridFolds folds = FindFolds(polyps.FoldPart, o);
   DilateFolds(g.Height, polyps.Region, o.FoldDilation, folds.Label);

@@ -210,19 +210,19 @@ TEST(SheetFeatureDetection, WallNoiseIsNeitherFoldNorPolyp)
   EXPECT_EQ(f.Labels.NumberOfPolyps, 0);
 }
 
-TEST(SheetFeatureDetection, BumpsOnTheCutEdgeAreNotPolyps)
+TEST(SheetFeatureDetection, FoldsAndPolypsAcrossTheCutAreWhole)
 {
-  // A partial fold the cut went through (its two halves at y = 0 and y = width) and a half
-  // bump on one cut edge only: one fold and no polyp. A polyp the cut went through (halves on
-  // both edges at the same x): one polyp.
+  // A sheet closed around the cut (its edges y = 0 and y = width carry the same heights): a
+  // partial fold the cut went through (halves at both edges) is one partial fold, a polyp
+  // the cut went through one polyp, and a polyp that only touches the cut a polyp.
   const TriangleMesh sheet = StructuredSheet(Length, Width, Spacing,
     [](double x, double y)
     {
       double z =
         Ridge(x, 30.0, 12.0, 4.0) * (Window(y, -5.0, 5.0, 4.0) + Window(y, 55.0, 65.0, 4.0));
-      z = Ball(x, y, 60.0, 0.0, 4.0, z, -1.0);
       z = Ball(x, y, 95.0, 0.0, 4.0, z, 0.0);
-      return Ball(x, y, 95.0, 60.0, 4.0, z, 0.0);
+      z = Ball(x, y, 95.0, 60.0, 4.0, z, 0.0);
+      return Ball(x, y, 65.0, 56.0, 4.0, z, 0.0);
     });
   const SheetFeatures f = Detect(sheet);
   ASSERT_EQ(f.Labels.NumberOfFolds, 1);
@@ -230,11 +230,30 @@ TEST(SheetFeatureDetection, BumpsOnTheCutEdgeAreNotPolyps)
   Report("fold across the cut: circumferential fraction", f.CircumferentialFraction[0]);
   EXPECT_GT(f.CircumferentialFraction[0], 0.25);
   EXPECT_LT(f.CircumferentialFraction[0], 0.5);
-  EXPECT_EQ(FeatureAt(sheet, f, 30.0, 1.0), FeatureAt(sheet, f, 30.0, 59.0));
-  ASSERT_EQ(f.Labels.NumberOfPolyps, 1);
-  EXPECT_EQ(FeatureAt(sheet, f, 60.0, 1.0), 0);
-  EXPECT_EQ(FeatureAt(sheet, f, 95.0, 1.0), 2);
-  EXPECT_EQ(FeatureAt(sheet, f, 95.0, 59.0), 2);
+  EXPECT_EQ(FeatureAt(sheet, f, 30.0, 1.0), 1);
+  EXPECT_EQ(FeatureAt(sheet, f, 30.0, 59.0), 1);
+  ASSERT_EQ(f.Labels.NumberOfPolyps, 2);
+  EXPECT_EQ(FeatureAt(sheet, f, 65.0, 56.0), 2);
+  EXPECT_EQ(FeatureAt(sheet, f, 95.0, 1.0), 3);
+  EXPECT_EQ(FeatureAt(sheet, f, 95.0, 59.0), 3);
+}
+
+TEST(SheetFeatureDetection, BumpsOnAnOpenSheetsEdgeAreNotPolyps)
+{
+  // A sheet that is not closed around the cut (tilted across the axis, so its edges differ):
+  // a piece of a fold on the edge y = 0 and a half bump there are not polyps.
+  const TriangleMesh sheet = StructuredSheet(Length, Width, Spacing,
+    [](double x, double y)
+    {
+      const double z = 0.03 * y + Ridge(x, 30.0, 12.0, 4.0) * Window(y, -5.0, 5.0, 4.0);
+      return Ball(x, y, 70.0, 0.0, 4.0, z, -1.0);
+    });
+  const SheetFeatures f = Detect(sheet);
+  EXPECT_EQ(f.Labels.NumberOfPolyps, 0);
+  ASSERT_EQ(f.Labels.NumberOfFolds, 1);
+  EXPECT_EQ(f.FullRing[0], 0);
+  EXPECT_EQ(FeatureAt(sheet, f, 30.0, 1.0), 1);
+  EXPECT_EQ(FeatureAt(sheet, f, 70.0, 1.0), 0);
 }
 
 TEST(SheetFeatureDetection, SurfacesThatAreNotSheetsAreLeftToTheShapeIndexDetector)
