@@ -49,6 +49,14 @@
         GeodesicDiameter..._mm (twice the mean geodesic distance over the polyp's surface from
         the apex to the rim points: pi r for a hemisphere), PolypArea..._mm2 (area of the
         polyp's triangles: 2 pi r^2 for a hemisphere).
+        With Automatic Detection on a sheet the table also has CircumferentialFraction (a
+        fold's share of the circumference, NaN for polyps) and IsFullRing (1 full ring, 0
+        partial fold, -1 polyp); its field data Detector says where the features came from
+        (labels, sheet or shape index). The sheet detector's rules and figures, and what it
+        cannot do: Documentation/Design/Metrics.md, "Sheet detection" (on the Colon CT
+        Phantom without labels every fold was found once, full and partial told apart, every
+        polyp of 6 mm or more found, and each fold's height change within 4 points of the
+        value with labels).
         CurvatureFromInterior is 1 when the maximum curvature came from interior points: no
         point of the wall, another feature or the mesh border lies within the curvature radius
         of them, neither in distance nor in edge hops (radius / median edge length), so the

@@ -331,11 +331,11 @@ bool ReadSurfaces(vtkFoldMetrics* self, vtkPolyData* input, vtkPolyData* referen
 //------------------------------------------------------------------------------
 /**
  * True (with a warning saying so) when the labels are asked for with the default label array
- * (FeatureId) and the Input has no such point array, e.g. a lumen surface of a patient's
- * volume or a ParaView Sphere: then only the curvature is computed. A label array the user
- * named that is not there stays an error (ReadLabels).
+ * (FeatureId) and neither the Input nor the Reference has such a point array, e.g. a lumen
+ * surface of a patient's volume or a ParaView Sphere: then only the curvature is computed. A
+ * label array the user named that is not there stays an error (ReadLabels).
  */
-bool UnlabelledWithDefaults(vtkFoldMetrics* self, vtkPolyData* input)
+bool UnlabelledWithDefaults(vtkFoldMetrics* self, vtkPolyData* input, vtkPolyData* reference)
 {
   if (self->GetFeatureSource() != vtkFoldMetrics::LABEL_AND_TYPE_ARRAYS)
   {
@@ -345,7 +345,8 @@ bool UnlabelledWithDefaults(vtkFoldMetrics* self, vtkPolyData* input)
   const char* name = info && info->Has(vtkDataObject::FIELD_NAME())
     ? info->Get(vtkDataObject::FIELD_NAME())
     : nullptr;
-  if (!name || std::string(name) != "FeatureId" || input->GetPointData()->GetAbstractArray(name))
+  if (!name || std::string(name) != "FeatureId" || input->GetPointData()->GetAbstractArray(name) ||
+    (reference && reference->GetPointData()->GetAbstractArray(name)))
   {
     return false;
   }
@@ -614,8 +615,9 @@ int vtkFoldMetrics::RequestData(
   }
   const Eigen::Index n = after.NumberOfPoints();
   Eigen::VectorXi ids = Eigen::VectorXi::Zero(n), types = Eigen::VectorXi::Zero(n);
-  const int source =
-    UnlabelledWithDefaults(this, input) ? static_cast<int>(CURVATURE_ONLY) : this->FeatureSource;
+  const int source = UnlabelledWithDefaults(this, input, reference)
+    ? static_cast<int>(CURVATURE_ONLY)
+    : this->FeatureSource;
   if ((source == LABEL_AND_TYPE_ARRAYS || source == LABEL_ARRAY_ONLY) &&
     !ReadLabels(this, input, reference, source == LABEL_AND_TYPE_ARRAYS, this->DefaultFeatureType,
       ids, types))

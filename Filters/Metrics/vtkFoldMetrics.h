@@ -18,12 +18,16 @@
  *   becomes such an array with Extract Selection and Preserve Topology on: its output is
  *   the same surface (same points, same order) with the point array vtkInsidedness (signed
  *   char, 1 on the selected points, 0 elsewhere).
- * - AUTOMATIC_DETECTION: folds (ridge-like: shape index in [FoldMinimumShapeIndex,
- *   FoldMaximumShapeIndex), curvedness at least FoldMinimumCurvedness) and polyps (cap-like:
- *   shape index at least PolypMinimumShapeIndex, curvedness at least PolypMinimumCurvedness)
- *   found by foldremoval::DetectFeatures on the Reference when it is connected (folds are
- *   there before stretching), otherwise on the Input. The labels are added to output 0 as
- *   DetectedFeatureId and DetectedFeatureType.
+ * - AUTOMATIC_DETECTION: folds and polyps found on the Reference when it is connected (folds
+ *   are there before stretching), otherwise on the Input, and measured with the same point
+ *   ids on both. On a flattened or stretched sheet (foldremoval::IsDetectableSheet) with
+ *   SheetDetection on, by foldremoval::DetectSheetFeatures: folds as ridges across the axis,
+ *   one per fold, and polyps as caps (see SheetDetection below). Otherwise by
+ *   foldremoval::DetectFeatures: folds ridge-like (shape index in [FoldMinimumShapeIndex,
+ *   FoldMaximumShapeIndex), curvedness at least FoldMinimumCurvedness) and polyps cap-like
+ *   (shape index at least PolypMinimumShapeIndex, curvedness at least
+ *   PolypMinimumCurvedness). The labels are added to output 0 as DetectedFeatureId and
+ *   DetectedFeatureType.
  * - CURVATURE_ONLY: no features; output 0 gets the curvature arrays, the table no rows.
  * When the label (or type) array is not a point array of the Input but one of the
  * Reference, it is read from the Reference.
@@ -50,7 +54,10 @@
  * HeightChange_percent, MaxCurvatureAfter_per_mm. Without a Reference only the After
  * columns are there (no invented before values). Last, CurvatureFromInterior: 1 when each
  * maximum curvature came from points whose fit saw only the feature itself, 0 when the
- * feature is narrower than two curvature radii and all its points were used.
+ * feature is narrower than two curvature radii and all its points were used. From the sheet
+ * detector also CircumferentialFraction (a fold's share of the circumference; NaN for polyps)
+ * and IsFullRing (1 full ring, 0 partial fold, -1 polyp). The table's field data string
+ * Detector says where the features came from: "labels", "sheet" or "shape index".
  * Definitions: foldremoval::ComputeFeatureMetrics (Filters/Core/FeatureMetrics.h).
  *
  * Vertex and line cells are ignored (passed to the output); the surface must otherwise be

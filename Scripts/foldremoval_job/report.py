@@ -24,6 +24,26 @@ VIEW_NAMES = ("Colon in 3-D", "Sheet before and after", "Fold height per load st
 FEATURE_NAMES = {0: "wall", 1: "fold", 2: "polyp"}
 
 
+def feature_kinds(job):
+    """FeatureId -> description. With automatic detection on a sheet (the table has IsFullRing)
+    the detector's own ids and kinds ('full-ring fold (detected)', 'partial fold (detected, 30 %
+    of the circumference)'); the phantom's descriptions belong to its labels' ids, which the
+    detected ids are not. Otherwise the phantom's descriptions (none for a CT volume)."""
+    table = table_columns(job["metrics"], 1)
+    if "IsFullRing" not in table:
+        return job["features"]
+    kinds = {}
+    for fid, ftype, full, fraction in zip(table["FeatureId"], table["FeatureType"], table["IsFullRing"],
+                                          table["CircumferentialFraction"]):
+        if int(ftype) != 1:
+            kinds[int(fid)] = "polyp (detected)"
+        elif int(full) == 1:
+            kinds[int(fid)] = "full-ring fold (detected)"
+        else:
+            kinds[int(fid)] = "partial fold (detected, %.0f %% of the circumference)" % (100.0 * fraction)
+    return kinds
+
+
 def write_polydata(proxy, path, port=0):
     writer = simple.XMLPolyDataWriter(Input=simple.OutputPort(proxy, port), FileName=path)
     writer.DataMode = "Binary"  # appended XML cannot be read back by this ParaView
@@ -153,7 +173,7 @@ def write_results(job, scratch, images):
     if images:
         width = job["sheet"].GetDataInformation().GetBounds()[3]
         return build_views(job["lumen"], job["centerline"], job["sheet"], job["stretch"], heights_csv,
-                           folds, job["features"], scratch, width)
+                           folds, feature_kinds(job), scratch, width)
     return None
 
 
@@ -181,7 +201,7 @@ def save_results(job, output, images):
 def print_summary(job):
     """The stretch's log, the stage times, one row per feature and the mean changes per group
     (full-ring folds, partial folds, polyps)."""
-    metrics_table, features = table_columns(job["metrics"], 1), job["features"]
+    metrics_table, features = table_columns(job["metrics"], 1), feature_kinds(job)
     times = job["times"]
     print()
     print("Summary")

@@ -386,10 +386,12 @@ def selection_workflow():
 
 @ft.section
 def automatic_detection():
-    """Automatic detection."""
+    """Automatic detection by shape index (Sheet Detection off; the sheet detector is tested in
+    TestFeatureDetection.py)."""
     phantom = paper_fig_2a()[0]
     stretched = stretched_phantom()
-    detection = simple.FoldMetrics(Input=phantom, FeatureSource="Automatic Detection", FoldDilation=5.0)
+    detection = simple.FoldMetrics(Input=phantom, FeatureSource="Automatic Detection", FoldDilation=5.0,
+                                   SheetDetection=0)
     table = ft.feature_table(detection, 1)
     surface = servermanager.Fetch(detection)
     found_ids, found_types = ft.point_array(surface, "DetectedFeatureId"), ft.point_array(surface, "DetectedFeatureType")
@@ -403,9 +405,10 @@ def automatic_detection():
                                                                             table["MaxCurvatureAfter_per_mm"][r]))
     # With a Reference the features are detected on it: here the flattened surface is the Input.
     detection_pair = simple.FoldMetrics(Input=stretched, Reference=phantom, FeatureSource="Automatic Detection",
-                                        FoldDilation=5.0)
+                                        FoldDilation=5.0, SheetDetection=0)
     detection_pair.UpdatePipeline()
-    on_input = simple.FoldMetrics(Input=stretched, FeatureSource="Automatic Detection", FoldDilation=5.0)
+    on_input = simple.FoldMetrics(Input=stretched, FeatureSource="Automatic Detection", FoldDilation=5.0,
+                                  SheetDetection=0)
     on_input.UpdatePipeline()
     ft.check(np.array_equal(ft.point_array(servermanager.Fetch(detection_pair), "DetectedFeatureId"), found_ids) and
              not np.array_equal(ft.point_array(servermanager.Fetch(on_input), "DetectedFeatureId"), found_ids),
