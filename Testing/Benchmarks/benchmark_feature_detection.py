@@ -17,7 +17,8 @@ labels). The labels are used only to score the detection:
         [--seeds 1,2,3] [--mechanism end-pull|fold-growth] [--plugin PATH]
 
 Cases: test, sharp-bend, partial-folds, benchmark (the main job's presets) and custom-a,
-custom-b (hand-made Custom phantoms: other radius, fold count and width). It prints one
+custom-b, custom-c (hand-made Custom phantoms: other radius, fold count and width; custom-c
+was not tuned on). It prints one
 block per case and exits 1 when a target is missed. The pvbatch test TestFeatureDetection.py
 checks the same on volumes written without labels.
 """
@@ -43,6 +44,9 @@ CUSTOM = {
     # Narrow lumen, three wide low folds, no partial folds.
     "custom-b": dict(Dimensions=[72, 72, 110], Spacing=[0.8, 0.8, 1.0], LumenRadius=9.0,
                      NumberOfFolds=3, FoldHeight=3.0, FoldWidth=11.0, PartialFolds=0, PolypRadius=4.0),
+    # Not tuned on (run once the detector's rules were fixed): a wide lumen, six folds, 7 mm polyps.
+    "custom-c": dict(Dimensions=[88, 88, 150], Spacing=[0.8, 0.8, 1.0], LumenRadius=12.0,
+                     NumberOfFolds=6, FoldHeight=4.5, FoldWidth=9.0, PartialFolds=1, PolypRadius=3.5),
 }
 
 
@@ -71,7 +75,7 @@ def score(case, seed, args):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--cases", default="test,sharp-bend,partial-folds,custom-a,custom-b")
+    parser.add_argument("--cases", default="test,sharp-bend,partial-folds,custom-a,custom-b,custom-c")
     parser.add_argument("--seeds", default="1,2,3")
     parser.add_argument("--mechanism", default="end-pull", choices=sorted(options.MECHANISMS))
     parser.add_argument("--plugin", default=os.environ.get("FOLDREMOVAL_PLUGIN", ""))

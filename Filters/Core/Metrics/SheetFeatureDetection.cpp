@@ -470,14 +470,14 @@ GridPolyps PolypRegions(const SheetGrids& g, const PaddedSheet& p, const std::ve
 /// near the tube's axis spreads around the circumference when the tube is cut open, wider
 /// than a dome. Along each fold's crest line (its highest node per row; around the cut too
 /// for a full ring on a closed sheet), a row is a bump when it stands at least
-/// MinimumPolypHeight above the higher of the lowest crests within MaximumPolypDiameter on
+/// MinimumPolypHeight above the higher of the lowest crests within twice MaximumPolypDiameter on
 /// either side, both sides on the fold (a partial fold's ends are not a bump); the bump grows
 /// over the connected rows a quarter of that high, and its nodes that stand a quarter of
 /// MinimumPolypHeight above the fold filled in across the axis under it are marked.
 void MarkCrestPolyps(const HeightGrid& foldPart, const GridFolds& folds, const PaddedSheet& p,
   const SheetDetectionOptions& o, std::vector<char>& marked)
 {
-  const int nv = foldPart.Nv, radius = Nodes(2.0 * o.MaximumPolypDiameter, foldPart.Spacing);
+  const int nv = foldPart.Nv, radius = Nodes(4.0 * o.MaximumPolypDiameter, foldPart.Spacing);
   std::vector<char> bump(foldPart.Values.size(), 0);
   bool any = false;
   for (std::size_t f = 0; f < folds.Folds.size(); ++f)

@@ -172,6 +172,29 @@ TEST(SheetFeatureDetection, PolypsOnAFoldsCrestAndSideLeaveOneWholeFold)
   }
 }
 
+TEST(SheetFeatureDetection, ACrestPolypSpreadAroundTheCircumferenceIsAPolyp)
+{
+  // A polyp on a fold's crest near the tube's axis is wide around the circumference on the
+  // sheet: here a half-ellipsoid 8 mm along the axis, 18 mm around it and 3.5 mm high on a
+  // full-ring fold 4 mm high, wider than the domes' 12 mm window.
+  const TriangleMesh sheet = StructuredSheet(Length, Width, Spacing,
+    [](double x, double y)
+    {
+      const double u = (x - 60.0) / 4.0, v = (y - 30.0) / 9.0;
+      const double cap = u * u + v * v < 1.0 ? 3.5 * std::sqrt(1.0 - u * u - v * v) : 0.0;
+      return Ridge(x, 60.0, 12.0, 4.0) + cap;
+    });
+  const SheetFeatures f = Detect(sheet);
+  ASSERT_EQ(f.Labels.NumberOfFolds, 1);
+  EXPECT_EQ(f.FullRing[0], 1);
+  ASSERT_EQ(f.Labels.NumberOfPolyps, 1);
+  EXPECT_EQ(FeatureAt(sheet, f, 60.0, 30.0), 2);
+  EXPECT_EQ(FeatureAt(sheet, f, 60.0, 36.0), 2);
+  EXPECT_EQ(FeatureAt(sheet, f, 60.0, 5.0), 1);
+  Report("wide crest polyp: cap height above the fold", f.DetectedHeight[1]);
+  EXPECT_GT(f.DetectedHeight[1], 2.5);
+}
+
 TEST(SheetFeatureDetection, WallNoiseIsNeitherFoldNorPolyp)
 {
   // Smooth random relief of about 0.3 mm (sum of random waves 3 to 15 mm long) plus point
