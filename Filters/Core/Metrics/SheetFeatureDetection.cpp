@@ -675,8 +675,10 @@ void SortOutEdgeRegions(const HeightGrid& height, const HeightGrid& cap, bool cl
 }
 
 /// Grows the polyp regions by distance mm: the rim of a polyp, where it meets the wall or the
-/// fold, belongs to it (a fold keeping it would measure the polyp's foot).
-void GrowPolyps(const HeightGrid& g, double distance, std::vector<int>& region)
+/// fold, belongs to it (a fold keeping it would measure the polyp's foot). Regions that meet
+/// when grown are one polyp (a polyp found as two caps, as one on a partial fold's crest can
+/// be); count is updated.
+void GrowPolyps(const HeightGrid& g, double distance, std::vector<int>& region, int& count)
 {
   if (!(distance > 0.0))
   {
@@ -684,10 +686,41 @@ void GrowPolyps(const HeightGrid& g, double distance, std::vector<int>& region)
   }
   std::vector<double> reach;
   NearestCap(g, region, reach, distance);
+  std::vector<int> parent(count + 1);
+  std::iota(parent.begin(), parent.end(), 0);
+  const std::function<int(int)> root = [&](int r)
+  { return parent[r] == r ? r : parent[r] = root(parent[r]); };
   for (std::size_t k = 0; k < region.size(); ++k)
   {
     region[k] = std::isnan(g.Values[k]) ? 0 : region[k];
   }
+  for (int j = 0; j < g.Nv; ++j)
+  {
+    for (int i = 0; i < g.Ns; ++i)
+    {
+      const int here = region[static_cast<std::size_t>(j) * g.Ns + i];
+      const int right = i + 1 < g.Ns ? region[static_cast<std::size_t>(j) * g.Ns + i + 1] : 0;
+      const int up = j + 1 < g.Nv ? region[static_cast<std::size_t>(j + 1) * g.Ns + i] : 0;
+      for (int other : { right, up })
+      {
+        if (here > 0 && other > 0 && root(here) != root(other))
+        {
+          parent[std::max(root(here), root(other))] = std::min(root(here), root(other));
+        }
+      }
+    }
+  }
+  std::vector<int> number(count + 1, 0);
+  int kept = 0;
+  for (int r = 1; r <= count; ++r)
+  {
+    number[r] = root(r) == r ? ++kept : 0;
+  }
+  for (int& r : region)
+  {
+    r = r > 0 ? number[root(r)] : 0;
+  }
+  count = kept;
 }
 
 /// Grows the fold labels by distance mm over nodes that are neither fold nor polyp.
@@ -888,7 +921,7 @@ SheetFeatures DetectSheetFeatures(const TriangleMesh& input,
   MarkCrestPolyps(polyps.FoldPart, FindFolds(polyps.FoldPart, o), padded, o, marked);
   polyps = PolypRegions(g, padded, marked, o);
   SortOutEdgeRegions(g.Height, polyps.Cap, padded.Rows > 0, polyps);
-  GrowPolyps(g.Height, o.PolypMargin, polyps.Region);
+  GrowPolyps(g.Height, o.PolypMargin, polyps.Region, polyps.Count);
   GridFolds folds = FindFolds(polyps.FoldPart, o);
   DilateFolds(g.Height, polyps.Region, o.FoldDilation, folds.Label);
 
