@@ -54,9 +54,9 @@
         partial fold, -1 polyp); its field data Detector says where the features came from
         (labels, sheet or shape index). The sheet detector's rules and figures, and what it
         cannot do: Documentation/Design/Metrics.md, "Sheet detection" (on the Colon CT
-        Phantom without labels every fold was found once, full and partial told apart, every
-        polyp of 6 mm or more found, and each fold's height change within 4 points of the
-        value with labels).
+        Phantom's presets without labels every fold was found once and full and partial told
+        apart; one polyp of 6 mm or more was missed, on one noise seed; each fold's height
+        change was within 5 points of the value with labels, but one fold at 7.6).
         CurvatureFromInterior is 1 when the maximum curvature came from interior points: no
         point of the wall, another feature or the mesh border lies within the curvature radius
         of them, neither in distance nor in edge hops (radius / median edge length), so the
