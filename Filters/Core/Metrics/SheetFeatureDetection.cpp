@@ -674,22 +674,53 @@ void SortOutEdgeRegions(const HeightGrid& height, const HeightGrid& cap, bool cl
   p.Count = static_cast<int>(roots.size());
 }
 
-/// Grows the polyp regions by distance mm: the rim of a polyp, where it meets the wall or the
-/// fold, belongs to it (a fold keeping it would measure the polyp's foot). Regions that meet
-/// when grown are one polyp (a polyp found as two caps, as one on a partial fold's crest can
-/// be); count is updated.
-void GrowPolyps(const HeightGrid& g, double distance, std::vector<int>& region, int& count)
+/// Grows the polyp regions by distance mm, across the cut too on a closed sheet (on the
+/// padded grid): the rim of a polyp, where it meets the wall or the fold, belongs to it (a fold
+/// keeping it would measure the polyp's foot). Regions that meet when grown are one polyp (a
+/// polyp found as two caps, as one on a partial fold's crest can be); count is updated.
+void GrowPolyps(
+  const HeightGrid& g, const PaddedSheet& p, double distance, std::vector<int>& region, int& count)
 {
   if (!(distance > 0.0))
   {
     return;
   }
+  const HeightGrid& h = p.Height;
+  std::vector<int> padded(h.Values.size(), 0);
+  for (int jp = 0; jp < h.Nv; ++jp)
+  {
+    for (int i = 0; i < h.Ns && p.Source[jp] >= 0; ++i)
+    {
+      padded[static_cast<std::size_t>(jp) * h.Ns + i] =
+        region[static_cast<std::size_t>(p.Source[jp]) * g.Ns + i];
+    }
+  }
   std::vector<double> reach;
-  NearestCap(g, region, reach, distance);
+  NearestCap(h, padded, reach, distance);
   std::vector<int> parent(count + 1);
   std::iota(parent.begin(), parent.end(), 0);
   const std::function<int(int)> root = [&](int r)
   { return parent[r] == r ? r : parent[r] = root(parent[r]); };
+  const auto join = [&](int a, int b)
+  {
+    if (a > 0 && b > 0 && root(a) != root(b))
+    {
+      parent[std::max(root(a), root(b))] = std::min(root(a), root(b));
+    }
+  };
+  for (int jp = 0; jp < h.Nv; ++jp)
+  {
+    for (int i = 0; i < h.Ns && p.Source[jp] >= 0; ++i)
+    {
+      const int grown = padded[static_cast<std::size_t>(jp) * h.Ns + i];
+      int& here = region[static_cast<std::size_t>(p.Source[jp]) * g.Ns + i];
+      if (here == 0)
+      {
+        here = grown;
+      }
+      join(here, grown);
+    }
+  }
   for (std::size_t k = 0; k < region.size(); ++k)
   {
     region[k] = std::isnan(g.Values[k]) ? 0 : region[k];
@@ -699,15 +730,8 @@ void GrowPolyps(const HeightGrid& g, double distance, std::vector<int>& region, 
     for (int i = 0; i < g.Ns; ++i)
     {
       const int here = region[static_cast<std::size_t>(j) * g.Ns + i];
-      const int right = i + 1 < g.Ns ? region[static_cast<std::size_t>(j) * g.Ns + i + 1] : 0;
-      const int up = j + 1 < g.Nv ? region[static_cast<std::size_t>(j + 1) * g.Ns + i] : 0;
-      for (int other : { right, up })
-      {
-        if (here > 0 && other > 0 && root(here) != root(other))
-        {
-          parent[std::max(root(here), root(other))] = std::min(root(here), root(other));
-        }
-      }
+      join(here, i + 1 < g.Ns ? region[static_cast<std::size_t>(j) * g.Ns + i + 1] : 0);
+      join(here, j + 1 < g.Nv ? region[static_cast<std::size_t>(j + 1) * g.Ns + i] : 0);
     }
   }
   std::vector<int> number(count + 1, 0);
@@ -921,7 +945,7 @@ SheetFeatures DetectSheetFeatures(const TriangleMesh& input,
   MarkCrestPolyps(polyps.FoldPart, FindFolds(polyps.FoldPart, o), padded, o, marked);
   polyps = PolypRegions(g, padded, marked, o);
   SortOutEdgeRegions(g.Height, polyps.Cap, padded.Rows > 0, polyps);
-  GrowPolyps(g.Height, o.PolypMargin, polyps.Region, polyps.Count);
+  GrowPolyps(g.Height, padded, o.PolypMargin, polyps.Region, polyps.Count);
   GridFolds folds = FindFolds(polyps.FoldPart, o);
   DilateFolds(g.Height, polyps.Region, o.FoldDilation, folds.Label);
 
