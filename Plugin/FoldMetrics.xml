@@ -56,7 +56,8 @@
         cannot do: Documentation/Design/Metrics.md, "Sheet detection" (on the Colon CT
         Phantom's presets without labels every fold was found once and full and partial told
         apart; one polyp of 6 mm or more was missed, on one noise seed; each fold's height
-        change was within 5 points of the value with labels, but one fold at 7.6).
+        change was within 5 points of the value with labels but for one fold, whose labelled
+        measure sits on the foot of the polyp on its side).
         CurvatureFromInterior is 1 when the maximum curvature came from interior points: no
         point of the wall, another feature or the mesh border lies within the curvature radius
         of them, neither in distance nor in edge hops (radius / median edge length), so the
