@@ -35,6 +35,26 @@ READING_SOURCE_NAMES = {"pick": "Picked on sheet", "map": "Map To Colon"}
 PICK_COLOUR = [0.1, 0.9, 0.1]
 
 
+def feature_kinds(job):
+    """FeatureId -> description. With automatic detection on a sheet (the table has IsFullRing)
+    the detector's own ids and kinds ('full-ring fold (detected)', 'partial fold (detected, 30 %
+    of the circumference)'); the phantom's descriptions belong to its labels' ids, which the
+    detected ids are not. Otherwise the phantom's descriptions (none for a CT volume)."""
+    table = table_columns(job["metrics"], 1)
+    if "IsFullRing" not in table:
+        return job["features"]
+    kinds = {}
+    for fid, ftype, full, fraction in zip(table["FeatureId"], table["FeatureType"], table["IsFullRing"],
+                                          table["CircumferentialFraction"]):
+        if int(ftype) != 1:
+            kinds[int(fid)] = "polyp (detected)"
+        elif int(full) == 1:
+            kinds[int(fid)] = "full-ring fold (detected)"
+        else:
+            kinds[int(fid)] = "partial fold (detected, %.0f %% of the circumference)" % (100.0 * fraction)
+    return kinds
+
+
 def write_polydata(proxy, path, port=0):
     writer = simple.XMLPolyDataWriter(Input=simple.OutputPort(proxy, port), FileName=path)
     writer.DataMode = "Binary"  # appended XML cannot be read back by this ParaView
@@ -375,7 +395,7 @@ def write_results(job, scratch, images):
         distortion_picture(job["wall"], os.path.join(scratch, "distortion.png"))
         width = job["sheet"].GetDataInformation().GetBounds()[3]
         table = build_views(job["lumen"], job["centerline"], job["sheet"], job["stretch"], heights_csv,
-                            folds, job["features"], scratch, width)
+                            folds, feature_kinds(job), scratch, width)
         reading_views(job)
         return table
     return None
@@ -414,7 +434,7 @@ def save_results(job, output, images):
 def print_summary(job):
     """The stretch's log, the stage times, one row per feature and the mean changes per group
     (full-ring folds, partial folds, polyps)."""
-    metrics_table, features = table_columns(job["metrics"], 1), job["features"]
+    metrics_table, features = table_columns(job["metrics"], 1), feature_kinds(job)
     times = job["times"]
     print()
     print("Summary")

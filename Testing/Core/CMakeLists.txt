@@ -18,6 +18,7 @@ add_executable(FoldRemovalCoreTests
   Distortion/TestSheetDistortion.cpp
   Metrics/TestFeatureMetrics.cpp
   WallIntensity/TestWallIntensity.cpp
+  Metrics/TestSheetFeatureDetection.cpp
   Metrics/TestSurfaceCurvature.cpp
   Phantoms/TestColonPhantom.cpp
   Phantoms/TestColonPhantomRealistic.cpp
