@@ -137,7 +137,7 @@ def mean(values):
 
 def study_row(job, name, path, rank):
     """The summary row of a finished study's job (COLUMNS)."""
-    table, features = pipeline.table_columns(job["metrics"], 1), job["features"]
+    table, features = pipeline.table_columns(job["metrics"], 1), report.feature_kinds(job)
     width = job["sheet"].GetDataInformation().GetBounds()
     width = width[3] - width[2]
     full, partial, polyps, polyp_widths = [], [], [], []
@@ -148,7 +148,9 @@ def study_row(job, name, path, rank):
             polyps.append(change)
             polyp_widths.append(float(table["WidthAlongAxisChange_percent"][r]))
         elif ftype == 1:
-            if fid in features:
+            if "IsFullRing" in table:  # the sheet detector's own call
+                is_partial = not table["IsFullRing"][r]
+            elif fid in features:
                 is_partial = "partial" in features[fid]
             else:
                 is_partial = float(table["WidthAcrossAxisBefore_mm"][r]) < FULL_RING_FRACTION * width

@@ -17,12 +17,12 @@ add_executable(FoldRemovalCoreTests
   Stretch/Linear/TestSparseCholesky.cpp
   Distortion/TestSheetDistortion.cpp
   Metrics/TestFeatureMetrics.cpp
-  WallIntensity/TestWallIntensity.cpp
   Metrics/TestSheetFeatureDetection.cpp
   Metrics/TestSurfaceCurvature.cpp
   Phantoms/TestColonPhantom.cpp
   Phantoms/TestColonPhantomRealistic.cpp
   Phantoms/TestFoldPhantom.cpp
+  WallIntensity/TestWallIntensity.cpp
   )
 target_include_directories(FoldRemovalCoreTests PRIVATE Helpers)
 target_link_libraries(FoldRemovalCoreTests PRIVATE FoldRemoval::Core FoldRemoval::Warnings GTest::gtest_main)
