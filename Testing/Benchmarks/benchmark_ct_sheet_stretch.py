@@ -1,0 +1,131 @@
+"""Benchmark (not a test) of Quasistatic Stretch on a sheet flattened from CT against a smooth
+sheet with the same number of points, in the same run (issue 20, point 1).
+
+The CT sheet is the main job's flattened sheet of a Colon CT Phantom preset (default:
+benchmark, 512 x 512 x 400 voxels, about 81k points), or a saved sheet (--sheet FILE.vtp). The
+smooth sheet is the paper's Fig. 2a fold phantom at the mesh spacing that gives the same number
+of points. Each sheet is stretched with the defaults, and the CT sheet also with Multilevel
+Solve off (every load step on the input mesh, what CT sheets got before their coarse levels
+were accepted). Printed per run: wall and CPU time, the mesh levels, the Newton iterations on
+the input mesh, the stop load; then the CT sheet's ratios to the smooth sheet, and its fold and
+polyp figures (Fold Metrics against the labels) with and without the multilevel solve.
+
+Run:  pvbatch Testing/Benchmarks/benchmark_ct_sheet_stretch.py [--preset test|benchmark|...]
+      [--sheet FILE.vtp] [--mechanism end-pull|fold-growth] [--no-single-level] [--plugin SO]
+(FOLDREMOVAL_PLUGIN is the default plugin). The benchmark preset needs about 3 GB.
+"""
+import argparse
+import os
+import resource
+import sys
+import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "Scripts"))
+
+from paraview import servermanager, simple  # noqa: E402
+
+from foldremoval_job import options, pipeline  # noqa: E402
+
+
+def cpu_seconds():
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
+
+
+def ct_sheet(args):
+    """The CT sheet: a saved one, or the main job's flattened sheet of the phantom preset."""
+    if args.sheet:
+        return simple.XMLPolyDataReader(FileName=args.sheet)
+    job_args = options.parse_args(["--phantom", args.preset, "--no-images"])
+    times = []
+    volume, scalars, _ = pipeline.input_volume(job_args, times)
+    lumen, centerline = pipeline.lumen_and_centerline(volume, scalars, job_args)
+    return pipeline.flattened_sheet(lumen, centerline, job_args, times)
+
+
+def smooth_sheet(points):
+    """Fig. 2a at the mesh spacing that gives about that many points."""
+    phantom = simple.FoldPhantom(Preset="Paper Fig. 2a", MeshSpacing=1.0)
+    phantom.UpdatePipeline()
+    at_one = phantom.GetDataInformation().GetNumberOfPoints()
+    phantom.MeshSpacing = (at_one / float(points)) ** 0.5
+    phantom.UpdatePipeline()
+    return phantom
+
+
+def stretch(sheet, mechanism, multilevel=True):
+    """Runs the stretch; returns (proxy, {figures})."""
+    start, cpu = time.perf_counter(), cpu_seconds()
+    proxy = simple.QuasistaticStretch(Input=sheet, Mechanism=options.MECHANISMS[mechanism],
+                                      MultilevelSolve=1 if multilevel else 0)
+    proxy.UpdatePipeline()
+    wall, cpu = time.perf_counter() - start, cpu_seconds() - cpu
+    log = servermanager.Fetch(proxy).GetFieldData()
+    level, iterations, accepted = (log.GetArray(n) for n in ("MeshLevel", "Iterations", "Accepted"))
+    load = log.GetArray("LoadFraction")
+    rows = range(level.GetNumberOfTuples())
+    fine = sum(int(iterations.GetValue(r)) for r in rows if level.GetValue(r) == 0)
+    levels = sorted({int(level.GetValue(r)) for r in rows})
+    stop = max((load.GetValue(r) for r in rows if accepted.GetValue(r) and level.GetValue(r) == 0), default=0.0)
+    return proxy, dict(wall=wall, cpu=cpu, fine=fine, levels=levels, stop=stop,
+                       points=proxy.GetDataInformation().GetNumberOfPoints())
+
+
+def report(name, figures):
+    print("%-28s %8d points  wall %7.1f s  cpu %7.1f s  levels %s  Newton iterations on the input mesh %3d  "
+          "stop at load %.3f" % (name, figures["points"], figures["wall"], figures["cpu"], figures["levels"],
+                                 figures["fine"], figures["stop"]))
+
+
+def feature_rows(stretched, sheet):
+    metrics = simple.FoldMetrics(Input=stretched, Reference=sheet)
+    metrics.UpdatePipeline()
+    table = pipeline.table_columns(metrics, 1)
+    simple.Delete(metrics)
+    return table
+
+
+def main(argv):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--preset", default="benchmark")
+    parser.add_argument("--sheet")
+    parser.add_argument("--mechanism", choices=sorted(options.MECHANISMS), default="end-pull")
+    parser.add_argument("--no-single-level", action="store_true")
+    parser.add_argument("--plugin", default=os.environ.get("FOLDREMOVAL_PLUGIN", ""))
+    args = parser.parse_args(argv)
+    pipeline.load_plugin(args.plugin)
+
+    sheet = ct_sheet(args)
+    sheet.UpdatePipeline()
+    points = sheet.GetDataInformation().GetNumberOfPoints()
+    smooth = smooth_sheet(points)
+
+    _, smooth_figures = stretch(smooth, args.mechanism)
+    report("smooth sheet (Fig. 2a)", smooth_figures)
+    ct, ct_figures = stretch(sheet, args.mechanism)
+    report("CT sheet, multilevel", ct_figures)
+    print("CT sheet / smooth sheet: wall %.2f, cpu %.2f" % (
+        ct_figures["wall"] / smooth_figures["wall"], ct_figures["cpu"] / smooth_figures["cpu"]))
+    multilevel_rows = feature_rows(ct, sheet)
+    if args.no_single_level:
+        return 0
+    single, single_figures = stretch(sheet, args.mechanism, multilevel=False)
+    report("CT sheet, single level", single_figures)
+    print("CT sheet multilevel / single level: wall %.2f, cpu %.2f" % (
+        ct_figures["wall"] / single_figures["wall"], ct_figures["cpu"] / single_figures["cpu"]))
+    single_rows = feature_rows(single, sheet)
+    print("feature  type  height change % (multilevel, single level, difference in points)  "
+          "width along axis change %  max curvature change %")
+    worst = 0.0
+    for r, fid in enumerate(multilevel_rows["FeatureId"]):
+        pairs = [(multilevel_rows[c][r], single_rows[c][r]) for c in
+                 ("HeightChange_percent", "WidthAlongAxisChange_percent", "MaxCurvatureChange_percent")]
+        worst = max(worst, max(abs(a - b) for a, b in pairs))
+        print("%7d  %4d  " % (fid, multilevel_rows["FeatureType"][r]) +
+              "  ".join("%7.1f %7.1f %+5.1f" % (a, b, a - b) for a, b in pairs))
+    print("largest difference, multilevel against single level: %.2f points" % worst)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
