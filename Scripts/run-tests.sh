@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds in Release, and runs the whole test suite (C++ unit tests,
-# pvbatch/pvpython tests, rendering and GUI tests) under one Xvfb server.
-# Exit status is non-zero when any test fails.
+# pvbatch/pvpython tests, rendering and GUI tests) under one Xvfb server, TEST_JOBS tests at a
+# time (default: the number of cores). Exit status is non-zero when any test fails.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${BUILD_DIR:-$repo/build}"
@@ -12,4 +12,4 @@ cd "$build_dir"
 # that reset fails with "bad X server connection".
 # -n: start the free-display search at a random number, so that two runs started at once on
 # one machine do not both pick :99 (xvfb-run -a races) and lose their X server.
-exec xvfb-run -a -n $((100 + RANDOM % 800)) -s "-screen 0 1280x1024x24 -noreset" ctest --output-on-failure "$@"
+exec xvfb-run -a -n $((100 + RANDOM % 800)) -s "-screen 0 1280x1024x24 -noreset" ctest --output-on-failure -j "${TEST_JOBS:-$(nproc)}" "$@"

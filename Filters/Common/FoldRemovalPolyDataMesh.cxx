@@ -2,6 +2,7 @@
 
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
+#include "vtkDataSetAttributes.h"
 #include "vtkDoubleArray.h"
 #include "vtkIdTypeArray.h"
 #include "vtkNew.h"
@@ -169,6 +170,38 @@ void SetCenterline(const std::vector<Eigen::Vector3d>& points, const std::vector
   pd->AddArray(tangent);
   pd->AddArray(normal);
   pd->AddArray(binormal);
+}
+
+//------------------------------------------------------------------------------
+bool ReadVectorArray(vtkDataSetAttributes* attributes, const char* name, PointMatrix& values)
+{
+  vtkDataArray* array = attributes ? attributes->GetArray(name) : nullptr;
+  if (!array || array->GetNumberOfComponents() != 3)
+  {
+    return false;
+  }
+  values.resize(array->GetNumberOfTuples(), 3);
+  for (vtkIdType i = 0; i < array->GetNumberOfTuples(); ++i)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      values(i, c) = array->GetComponent(i, c);
+    }
+  }
+  return true;
+}
+
+//------------------------------------------------------------------------------
+vtkSmartPointer<vtkDoubleArray> NewDoubleArray(const char* name, const Eigen::VectorXd& values)
+{
+  vtkNew<vtkDoubleArray> array;
+  array->SetName(name);
+  array->SetNumberOfTuples(values.size());
+  for (Eigen::Index i = 0; i < values.size(); ++i)
+  {
+    array->SetValue(i, values[i]);
+  }
+  return array;
 }
 
 } // namespace foldremoval

@@ -17,11 +17,14 @@
 #include "RotationMinimizingFrame.h"
 #include "TriangleMesh.h"
 
+#include "vtkSmartPointer.h"
 #include "vtkType.h"
 
 #include <string>
 #include <vector>
 
+class vtkDataSetAttributes;
+class vtkDoubleArray;
 class vtkPolyData;
 
 namespace foldremoval
@@ -70,6 +73,14 @@ void SetTriangles(const TriangleMesh& mesh, vtkPolyData* output);
  */
 void SetCenterline(const std::vector<Eigen::Vector3d>& points, const std::vector<Frame>& frames,
   const std::vector<double>& arcLength, const std::vector<double>& radius, vtkPolyData* output);
+
+/// The three-component array `name` of `attributes` copied into `values` (one row per
+/// tuple); false, leaving `values` as it was, when there is no such array or it has another
+/// number of components (each filter words that problem itself).
+bool ReadVectorArray(vtkDataSetAttributes* attributes, const char* name, PointMatrix& values);
+
+/// A one-component double array named `name` holding `values`.
+vtkSmartPointer<vtkDoubleArray> NewDoubleArray(const char* name, const Eigen::VectorXd& values);
 
 } // namespace foldremoval
 

@@ -58,7 +58,7 @@ bool ReadSheet(vtkPolyData* input, foldremoval::TriangleMesh& sheet,
     problem = msg.str();
     return false;
   }
-  if (coordinates->GetNumberOfComponents() != 3)
+  if (!foldremoval::ReadVectorArray(input->GetPointData(), "OriginalCoordinates", original))
   {
     msg << "The point array OriginalCoordinates has " << coordinates->GetNumberOfComponents()
         << " components, not 3; it must hold each sheet point's 3-D position (x, y, z) in mm, "
@@ -66,28 +66,7 @@ bool ReadSheet(vtkPolyData* input, foldremoval::TriangleMesh& sheet,
     problem = msg.str();
     return false;
   }
-  const vtkIdType n = input->GetNumberOfPoints();
-  original.resize(n, 3);
-  for (vtkIdType v = 0; v < n; ++v)
-  {
-    for (int c = 0; c < 3; ++c)
-    {
-      original(v, c) = coordinates->GetComponent(v, c);
-    }
-  }
   return true;
-}
-
-vtkSmartPointer<vtkDoubleArray> MakeArray(const char* name, const Eigen::VectorXd& values)
-{
-  vtkNew<vtkDoubleArray> array;
-  array->SetName(name);
-  array->SetNumberOfTuples(values.size());
-  for (Eigen::Index i = 0; i < values.size(); ++i)
-  {
-    array->SetValue(i, values[i]);
-  }
-  return array;
 }
 
 /// The per-triangle values as cell data of `output`, whose cells may start with vertex and
@@ -104,9 +83,12 @@ void AddCellArrays(
     all.segment(firstPolygon, nt) = values;
     return all;
   };
-  output->GetCellData()->AddArray(MakeArray("AreaRatio", spread(result.AreaRatio)));
-  output->GetCellData()->AddArray(MakeArray("AngleDistortion", spread(result.AngleDistortion)));
-  output->GetCellData()->AddArray(MakeArray("ConformalEnergy", spread(result.ConformalEnergy)));
+  output->GetCellData()->AddArray(
+    foldremoval::NewDoubleArray("AreaRatio", spread(result.AreaRatio)));
+  output->GetCellData()->AddArray(
+    foldremoval::NewDoubleArray("AngleDistortion", spread(result.AngleDistortion)));
+  output->GetCellData()->AddArray(
+    foldremoval::NewDoubleArray("ConformalEnergy", spread(result.ConformalEnergy)));
   vtkNew<vtkUnsignedCharArray> degenerate;
   degenerate->SetName("DegenerateTriangle");
   degenerate->SetNumberOfTuples(cells);
@@ -194,8 +176,9 @@ int vtkSheetDistortion::RequestData(
   output->SetFieldData(fieldData);
   const vtkIdType firstPolygon = input->GetNumberOfVerts() + input->GetNumberOfLines();
   AddCellArrays(output, result, firstPolygon);
-  output->GetPointData()->AddArray(MakeArray("AreaRatio", result.PointAreaRatio));
-  output->GetPointData()->AddArray(MakeArray("AngleDistortion", result.PointAngleDistortion));
+  output->GetPointData()->AddArray(foldremoval::NewDoubleArray("AreaRatio", result.PointAreaRatio));
+  output->GetPointData()->AddArray(
+    foldremoval::NewDoubleArray("AngleDistortion", result.PointAngleDistortion));
   vtkFieldData* fd = output->GetFieldData();
   AddSummary(fd, "AreaRatio", result.AreaRatioSummary);
   AddSummary(fd, "AngleDistortion", result.AngleDistortionSummary);

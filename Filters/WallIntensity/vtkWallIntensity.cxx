@@ -72,21 +72,13 @@ bool ReadSurface(
   {
     return true;
   }
-  vtkDataArray* coordinates = input->GetPointData()->GetArray("OriginalCoordinates");
-  if (!coordinates || coordinates->GetNumberOfComponents() != 3)
+  if (!foldremoval::ReadVectorArray(input->GetPointData(), "OriginalCoordinates", surface.Points))
   {
     msg << "The Input has no three-component point array OriginalCoordinates (each sheet "
            "point's 3-D position); connect the output of Colon Flatten or Quasistatic Stretch, "
            "or turn Use Original Coordinates off for a 3-D surface.";
     problem = msg.str();
     return false;
-  }
-  for (vtkIdType v = 0; v < input->GetNumberOfPoints(); ++v)
-  {
-    for (int c = 0; c < 3; ++c)
-    {
-      surface.Points(v, c) = coordinates->GetComponent(v, c);
-    }
   }
   return true;
 }
@@ -152,18 +144,6 @@ int SampleVolume(const T* values, vtkImageData* volume, const foldremoval::Point
   }
   result = foldremoval::SampleWallSlab(grid, points, normals, sign, options);
   return sign;
-}
-
-vtkSmartPointer<vtkDoubleArray> MakeArray(const char* name, const Eigen::VectorXd& values)
-{
-  vtkNew<vtkDoubleArray> array;
-  array->SetName(name);
-  array->SetNumberOfTuples(values.size());
-  for (Eigen::Index i = 0; i < values.size(); ++i)
-  {
-    array->SetValue(i, values[i]);
-  }
-  return array;
 }
 
 } // namespace
@@ -330,8 +310,8 @@ int vtkWallIntensity::RequestData(
   vtkNew<vtkFieldData> fieldData;
   fieldData->ShallowCopy(input->GetFieldData());
   output->SetFieldData(fieldData);
-  output->GetPointData()->AddArray(MakeArray("WallMeanHU", result.Mean));
-  output->GetPointData()->AddArray(MakeArray("WallMaxHU", result.Max));
+  output->GetPointData()->AddArray(foldremoval::NewDoubleArray("WallMeanHU", result.Mean));
+  output->GetPointData()->AddArray(foldremoval::NewDoubleArray("WallMaxHU", result.Max));
   foldremoval::AddFieldDouble(fieldData, "WallSlabStart", this->SlabStart);
   foldremoval::AddFieldDouble(fieldData, "WallSlabDepth", this->SlabDepth);
   foldremoval::AddFieldInteger(fieldData, "WallNumberOfSamples", this->NumberOfSamples);
