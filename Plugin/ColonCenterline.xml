@@ -81,6 +81,32 @@
         </Documentation>
       </DoubleVectorProperty>
 
+      <IntVectorProperty name="TaggedFluid" label="Tagged Fluid" command="SetTaggedFluid"
+        number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Off (default): the lumen is the air below Iso Value. On: the lumen is also the tagged
+          residual fluid connected to air (voxels at or above Tagged Fluid Threshold,
+          face-connected to voxels within 3 voxels of air), the partial-volume band of the
+          air-fluid level between them (at most 3 voxels along an axis), and the pieces of
+          tissue inside the lumen (a rectal catheter), as Colon Lumen Surface's Tagged Fluid and
+          Fill Lumen Islands make its surface: the line is centred in the lumen under the fluid
+          too. Use the same setting as the Colon Lumen Surface the line is used with.
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="TaggedFluidThreshold" label="Tagged Fluid Threshold"
+        command="SetTaggedFluidThreshold" number_of_elements="1" default_values="200">
+        <DoubleRangeDomain name="range" min="-500" max="2000" />
+        <Documentation>
+          HU at and above which a voxel is tagged fluid (default 200; tagged fluid is about 450
+          to 950 HU, soft tissue about +40). Must be above Iso Value. Only with Tagged Fluid on.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="TaggedFluid" value="1" />
+        </Hints>
+      </DoubleVectorProperty>
+
       <IntVectorProperty name="UseEndPoints" label="Use End Points" command="SetUseEndPoints"
         number_of_elements="1" default_values="0">
         <BooleanDomain name="bool" />
@@ -186,6 +212,8 @@
       <PropertyGroup label="Lumen">
         <Property name="SelectInputScalars" />
         <Property name="IsoValue" />
+        <Property name="TaggedFluid" />
+        <Property name="TaggedFluidThreshold" />
         <Property name="UseSeedPoint" />
       </PropertyGroup>
       <PropertyGroup label="Seed Point" panel_widget="InteractiveHandle">

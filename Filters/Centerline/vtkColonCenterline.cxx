@@ -3,6 +3,7 @@
 #include "Centerline.h"
 #include "FoldRemovalAlgorithm.h"
 #include "FoldRemovalPolyDataMesh.h"
+#include "TaggedFluid.h"
 
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
@@ -272,6 +273,45 @@ bool RunCore(vtkColonCenterline* self, const foldremoval::VolumeGrid& grid, vtkD
   }
   return true;
 } // RunCore
+
+/**
+ * With Tagged Fluid: a float copy of the scalars in which the tagged fluid connected to the
+ * air, the air-fluid level's band and the tissue islands inside the lumen are air
+ * (foldremoval::TaggedFluidAsAir), so the Core's lumen (below IsoValue) holds them; null
+ * with an error for a threshold not above IsoValue or too little memory.
+ */
+vtkSmartPointer<vtkDataArray> LumenWithTaggedFluid(
+  vtkColonCenterline* self, const foldremoval::VolumeGrid& grid, vtkDataArray* scalars)
+{
+  std::vector<float> values(static_cast<std::size_t>(scalars->GetNumberOfTuples()));
+  for (vtkIdType i = 0; i < scalars->GetNumberOfTuples(); ++i)
+  {
+    values[static_cast<std::size_t>(i)] = static_cast<float>(scalars->GetComponent(i, 0));
+  }
+  const double airValue = self->GetIsoValue() - 500.0;
+  try
+  {
+    foldremoval::TaggedFluidAsAir(values, grid.Dimensions, self->GetIsoValue(),
+      self->GetTaggedFluidThreshold(), static_cast<float>(airValue), true);
+  }
+  catch (const std::invalid_argument& e)
+  {
+    vtkErrorWithObjectMacro(self, "TaggedFluidThreshold: " << e.what());
+    return nullptr;
+  }
+  catch (const std::bad_alloc&)
+  {
+    vtkErrorWithObjectMacro(self,
+      "Not enough memory for the tagged fluid's copy of the volume ("
+        << values.size() << " voxels): crop the volume first, or turn Tagged Fluid off.");
+    return nullptr;
+  }
+  vtkNew<vtkFloatArray> lumen;
+  lumen->SetName(scalars->GetName());
+  lumen->SetNumberOfTuples(scalars->GetNumberOfTuples());
+  std::copy(values.begin(), values.end(), lumen->GetPointer(0));
+  return lumen;
+} // LumenWithTaggedFluid
 } // namespace
 
 //------------------------------------------------------------------------------
@@ -324,6 +364,15 @@ int vtkColonCenterline::RequestData(
   {
     return 0;
   }
+  vtkSmartPointer<vtkDataArray> lumenValues = scalars;
+  if (this->TaggedFluid)
+  {
+    lumenValues = LumenWithTaggedFluid(this, grid, scalars);
+    if (!lumenValues)
+    {
+      return 0;
+    }
+  }
 
   // The properties in the Core's frame.
   foldremoval::CenterlineOptions options;
@@ -344,7 +393,7 @@ int vtkColonCenterline::RequestData(
   options.Progress = foldremoval::CoreProgress(this, 0.0, 1.0, foldremoval::AbortTest::Flag);
 
   foldremoval::CenterlineResult result;
-  if (!RunCore(this, grid, scalars, options, result))
+  if (!RunCore(this, grid, lumenValues, options, result))
   {
     return 0;
   }
@@ -366,6 +415,8 @@ void vtkColonCenterline::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   os << indent << "IsoValue: " << this->IsoValue << "\n";
+  os << indent << "TaggedFluid: " << (this->TaggedFluid ? "On" : "Off") << "\n";
+  os << indent << "TaggedFluidThreshold: " << this->TaggedFluidThreshold << "\n";
   os << indent << "UseEndPoints: " << (this->UseEndPoints ? "On" : "Off") << "\n";
   os << indent << "StartPoint: " << foldremoval::DescribeVector(this->StartPoint) << "\n";
   os << indent << "EndPoint: " << foldremoval::DescribeVector(this->EndPoint) << "\n";

@@ -73,6 +73,21 @@ public:
 
   ///@{
   /**
+   * Tagged fluid (default off): the lumen is the air plus the tagged fluid connected to it
+   * (values at or above TaggedFluidThreshold, HU, default 200) and the air-fluid level's band
+   * between them, and tissue islands inside it (a catheter) are filled, as Colon Lumen
+   * Surface's Tagged Fluid and Fill Lumen Islands make its surface; so the line is centred in
+   * the lumen under the fluid as well (foldremoval::TaggedFluidAsAir).
+   */
+  vtkSetMacro(TaggedFluid, vtkTypeBool);
+  vtkGetMacro(TaggedFluid, vtkTypeBool);
+  vtkBooleanMacro(TaggedFluid, vtkTypeBool);
+  vtkSetMacro(TaggedFluidThreshold, double);
+  vtkGetMacro(TaggedFluidThreshold, double);
+  ///@}
+
+  ///@{
+  /**
    * With UseEndPoints (default off) the line runs from StartPoint to EndPoint (world mm; each
    * must lie in the lumen's air, within two voxels). Off: the end points are found
    * automatically (where the lumen leaves the volume, or the ends of a closed lumen).
@@ -139,6 +154,8 @@ protected:
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
   double IsoValue = -500.0;
+  vtkTypeBool TaggedFluid = 0;
+  double TaggedFluidThreshold = 200.0;
   vtkTypeBool UseEndPoints = 0;
   double StartPoint[3] = { 0.0, 0.0, 0.0 };
   double EndPoint[3] = { 0.0, 0.0, 0.0 };

@@ -35,9 +35,9 @@ namespace
 const char* const CoordinatesName = "OriginalCoordinates";
 
 /// The volume's geometry as the Core takes it.
-foldremoval::VolumeGrid GridOf(vtkImageData* volume)
+foldremoval::VolumeGeometry GridOf(vtkImageData* volume)
 {
-  foldremoval::VolumeGrid grid;
+  foldremoval::VolumeGeometry grid;
   int extent[6];
   volume->GetExtent(extent);
   for (int e = 0; e < 6; ++e)
@@ -192,7 +192,7 @@ void AddVolumeArrays(const foldremoval::VolumeMapping& mapping, vtkPolyData* out
  * The volume's index plane number `index` along `axis` as quads on the voxel centres, with
  * the sampled array; and its field data.
  */
-void MakeSlice(const foldremoval::VolumeGrid& grid, vtkDataArray* values, int axis, int index,
+void MakeSlice(const foldremoval::VolumeGeometry& grid, vtkDataArray* values, int axis, int index,
   const Eigen::Vector3d& centre, vtkPolyData* slice)
 {
   const int u = (axis + 1) % 3;
@@ -334,7 +334,7 @@ int vtkMapToColon::RequestData(
     return 0;
   }
   vtkDataArray* values = nullptr;
-  foldremoval::VolumeGrid grid;
+  foldremoval::VolumeGeometry grid;
   if (this->SampleVolume)
   {
     values = VolumeValues(this, volume);

@@ -64,10 +64,11 @@ def lumen_and_centerline(volume, scalars, args):
     """The Colon Lumen Surface and Colon Centerline proxies of the volume, set up from the
     lumen surface and centerline options (not run yet)."""
     lumen = quietly(simple.ColonLumenSurface, Input=volume, Scalars=["POINTS", scalars], IsoValue=args.isovalue)
-    if args.tagged_fluid is not None:
-        lumen.TaggedFluid = 1
-        lumen.TaggedFluidThreshold = args.tagged_fluid
     centerline = quietly(simple.ColonCenterline, Input=volume, Scalars=["POINTS", scalars], IsoValue=args.isovalue)
+    if args.tagged_fluid is not None:
+        for proxy in (lumen, centerline):
+            proxy.TaggedFluid = 1
+            proxy.TaggedFluidThreshold = args.tagged_fluid
     if args.seed:
         for proxy in (lumen, centerline):
             proxy.UseSeedPoint = 1

@@ -368,5 +368,29 @@ def bad_input():
                                            StartPoint=start.tolist(), EndPoint=corner), "not connected")
 
 
+
+@ft.section
+def tagged_fluid():
+    """Tagged Fluid on the Realistic preset (a pool of tagged fluid, a catheter, a collapse):
+    the line is centred in the air and the fluid, as the surface's Tagged Fluid makes the
+    lumen; with air alone it rides above the fluid. Measured from the computed line to the true
+    one (the line covers the longer of the two segments the collapse leaves)."""
+    realistic = ft.colon_ct_phantom(Preset="Realistic")
+    truth = ft.points(ft.fetch(realistic, 1))
+    distances = {}
+    for tagged in (0, 1):
+        _, line = centerline_of(realistic, TaggedFluid=tagged)
+        distances[tagged] = distance_to_polyline(ft.points(line), truth) / VOXEL
+        print("Realistic, Tagged Fluid %d: computed->true mean %.3f, 95th percentile %.3f, max %.3f voxel"
+              % (tagged, distances[tagged].mean(), np.percentile(distances[tagged], 95), distances[tagged].max()))
+    ft.check(distances[1].mean() <= 0.5 and np.percentile(distances[1], 95) <= 1.0,
+             "with Tagged Fluid the line follows the true centerline (mean %.3f, 95th percentile %.3f voxel)"
+             % (distances[1].mean(), np.percentile(distances[1], 95)))
+    ft.check(distances[1].mean() < 0.7 * distances[0].mean(),
+             "closer than the line through the air alone (mean %.3f against %.3f voxel)"
+             % (distances[1].mean(), distances[0].mean()))
+    ft.expect_error(simple.ColonCenterline(Input=realistic, Scalars=["POINTS", "HU"], TaggedFluid=1,
+                                           TaggedFluidThreshold=-600.0), "TaggedFluidThreshold")
+
 ft.run_sections()
 print("TestColonCenterline passed")

@@ -3,6 +3,7 @@ small bowel, a rectal catheter): --tagged-fluid reaches the lumen surface, the l
 collapse closes is clipped open so that it can be flattened, and the run writes every result
 with the features of the chosen segment only."""
 import contextlib
+import csv
 import io
 import os
 import shutil
@@ -48,6 +49,13 @@ def realistic_end_to_end():
         ids = sorted(int(line.split(",")[0]) for line in f.read().splitlines()[1:] if line.strip())
     # Folds 1-3 and polyps 5, 6 lie before the collapse; fold 4 and polyp 7 beyond it.
     ft.check(ids == [1, 2, 3, 5, 6], "the features of the segment before the collapse (%s)" % ids)
+    # Fold 1, the full ring wholly on this segment, comes down as on the Test preset (-73 %): the
+    # centerline, like the surface, takes the fluid for lumen. Fold 3 is cut by the collapse and
+    # lies in the clamped end band.
+    with open(os.path.join(out, report.METRICS_FILE)) as f:
+        rows = {int(r["FeatureId"]): r for r in csv.DictReader(f)}
+    change = float(rows[1]["HeightChange_percent"])
+    ft.check(change <= -65.0, "the full-ring fold on the segment comes down by %.1f %% (Test preset: -73 %%)" % -change)
 
 
 ft.run_sections()

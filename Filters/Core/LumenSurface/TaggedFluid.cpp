@@ -346,4 +346,29 @@ std::int64_t FillLumenIslands(
   return filled;
 }
 
+//------------------------------------------------------------------------------
+TaggedFluidSummary TaggedFluidAsAir(std::vector<float>& values, const std::array<int, 3>& dims,
+  double isoValue, double threshold, float airValue, bool fillIslands)
+{
+  std::vector<std::uint8_t> mask(values.size(), OtherVoxel);
+  for (std::size_t i = 0; i < values.size(); ++i)
+  {
+    mask[i] = values[i] < isoValue ? LumenAirVoxel : OtherVoxel;
+  }
+  const TaggedFluidSummary summary =
+    MarkTaggedFluid(values.data(), dims, isoValue, threshold, mask);
+  for (std::size_t i = 0; i < values.size(); ++i)
+  {
+    if (mask[i] == LumenFluidVoxel || mask[i] == LevelBandVoxel)
+    {
+      values[i] = airValue;
+    }
+  }
+  if (fillIslands)
+  {
+    FillLumenIslands(values.data(), dims, isoValue, airValue);
+  }
+  return summary;
+}
+
 } // namespace foldremoval

@@ -77,6 +77,16 @@ inline double RemapFluidValue(double value, double tissue, double fluid, double 
 std::int64_t FillLumenIslands(
   float* field, const std::array<int, 3>& dims, double isoValue, float airValue, int threads = 0);
 
+/**
+ * The lumen as a filter that takes the air below isoValue for the lumen sees it: in values
+ * (dims voxels, VTK order), the tagged fluid connected to any air and the air-fluid level's
+ * band between them (MarkTaggedFluid, every voxel below isoValue taken as lumen air) get
+ * airValue; with fillIslands the tissue islands inside the air too (FillLumenIslands). Colon
+ * Centerline centres its line in the air and fluid so. Returns the fluid's summary.
+ */
+TaggedFluidSummary TaggedFluidAsAir(std::vector<float>& values, const std::array<int, 3>& dims,
+  double isoValue, double threshold, float airValue, bool fillIslands);
+
 } // namespace foldremoval
 
 #endif

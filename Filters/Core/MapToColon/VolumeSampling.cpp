@@ -14,18 +14,18 @@ namespace
 constexpr double FaceTolerance = 1e-9;
 } // namespace
 
-int VolumeGrid::Dimension(int axis) const
+int VolumeGeometry::Dimension(int axis) const
 {
   const int n = this->Extent[2 * axis + 1] - this->Extent[2 * axis] + 1;
   return n > 0 ? n : 0;
 }
 
-bool VolumeGrid::IsEmpty() const
+bool VolumeGeometry::IsEmpty() const
 {
   return this->Dimension(0) == 0 || this->Dimension(1) == 0 || this->Dimension(2) == 0;
 }
 
-long long VolumeGrid::PointId(const std::array<int, 3>& ijk) const
+long long VolumeGeometry::PointId(const std::array<int, 3>& ijk) const
 {
   const long long nx = this->Dimension(0);
   const long long ny = this->Dimension(1);
@@ -33,17 +33,17 @@ long long VolumeGrid::PointId(const std::array<int, 3>& ijk) const
     nx * ((ijk[1] - this->Extent[2]) + ny * static_cast<long long>(ijk[2] - this->Extent[4]));
 }
 
-Eigen::Vector3d VolumeGrid::PhysicalPoint(const Eigen::Vector3d& ijk) const
+Eigen::Vector3d VolumeGeometry::PhysicalPoint(const Eigen::Vector3d& ijk) const
 {
   return this->Origin + this->Direction * this->Spacing.cwiseProduct(ijk);
 }
 
-Eigen::Vector3d VolumeGrid::ContinuousIndex(const Eigen::Vector3d& x) const
+Eigen::Vector3d VolumeGeometry::ContinuousIndex(const Eigen::Vector3d& x) const
 {
   return (this->Direction.inverse() * (x - this->Origin)).cwiseQuotient(this->Spacing);
 }
 
-void CheckVolumeGrid(const VolumeGrid& grid)
+void CheckVolumeGrid(const VolumeGeometry& grid)
 {
   if (grid.IsEmpty())
   {
@@ -65,7 +65,7 @@ void CheckVolumeGrid(const VolumeGrid& grid)
   }
 }
 
-bool NearestVoxel(const VolumeGrid& grid, const Eigen::Vector3d& x, std::array<int, 3>& ijk)
+bool NearestVoxel(const VolumeGeometry& grid, const Eigen::Vector3d& x, std::array<int, 3>& ijk)
 {
   const Eigen::Vector3d c = grid.ContinuousIndex(x);
   bool inside = true;
@@ -82,8 +82,8 @@ bool NearestVoxel(const VolumeGrid& grid, const Eigen::Vector3d& x, std::array<i
   return inside;
 }
 
-double SampleTrilinear(
-  const VolumeGrid& grid, const std::function<double(long long)>& value, const Eigen::Vector3d& x)
+double SampleTrilinear(const VolumeGeometry& grid, const std::function<double(long long)>& value,
+  const Eigen::Vector3d& x)
 {
   const Eigen::Vector3d c = grid.ContinuousIndex(x);
   std::array<int, 3> base;
@@ -122,8 +122,9 @@ double SampleTrilinear(
   return sum;
 }
 
-VolumeMapping MapPointsToVolume(const VolumeGrid& grid, const std::vector<Eigen::Vector3d>& points,
-  const std::function<double(long long)>& value, const std::function<bool(double)>& progress)
+VolumeMapping MapPointsToVolume(const VolumeGeometry& grid,
+  const std::vector<Eigen::Vector3d>& points, const std::function<double(long long)>& value,
+  const std::function<bool(double)>& progress)
 {
   CheckVolumeGrid(grid);
   VolumeMapping mapping;
@@ -150,7 +151,7 @@ VolumeMapping MapPointsToVolume(const VolumeGrid& grid, const std::vector<Eigen:
   return mapping;
 }
 
-int SliceIndex(const VolumeGrid& grid, const Eigen::Vector3d& x, int axis)
+int SliceIndex(const VolumeGeometry& grid, const Eigen::Vector3d& x, int axis)
 {
   if (axis < 0 || axis > 2)
   {

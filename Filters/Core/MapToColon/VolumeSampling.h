@@ -24,7 +24,7 @@
 namespace foldremoval
 {
 /// A volume's geometry (mm, world coordinates).
-struct VolumeGrid
+struct VolumeGeometry
 {
   std::array<int, 6> Extent{ { 0, -1, 0, -1, 0, -1 } }; ///< i0, i1, j0, j1, k0, k1 (inclusive)
   Eigen::Vector3d Origin = Eigen::Vector3d::Zero();
@@ -48,22 +48,22 @@ struct VolumeGrid
  * empty extent, a spacing that is zero, negative or not finite, a direction matrix that is
  * singular or not finite.
  */
-void CheckVolumeGrid(const VolumeGrid& grid);
+void CheckVolumeGrid(const VolumeGeometry& grid);
 
 /**
  * The nearest voxel of a position: its continuous index rounded. False (and `ijk` the
  * rounded index anyway) when that voxel is outside the extent, i.e. the position is more
  * than half a voxel outside the volume's points.
  */
-bool NearestVoxel(const VolumeGrid& grid, const Eigen::Vector3d& x, std::array<int, 3>& ijk);
+bool NearestVoxel(const VolumeGeometry& grid, const Eigen::Vector3d& x, std::array<int, 3>& ijk);
 
 /**
  * The value at a position, interpolated trilinearly between the 8 voxels around it (along
  * an axis of one point, that point's value). NaN outside the volume's points (beyond a
  * relative 1e-9 of a voxel).
  */
-double SampleTrilinear(
-  const VolumeGrid& grid, const std::function<double(long long)>& value, const Eigen::Vector3d& x);
+double SampleTrilinear(const VolumeGeometry& grid, const std::function<double(long long)>& value,
+  const Eigen::Vector3d& x);
 
 /// Where a set of points lies in a volume: per point, as NearestVoxel and SampleTrilinear.
 struct VolumeMapping
@@ -78,8 +78,8 @@ struct VolumeMapping
  * thousand points and returns false to stop (the mapping then has fewer entries than
  * points).
  */
-VolumeMapping MapPointsToVolume(const VolumeGrid& grid, const std::vector<Eigen::Vector3d>& points,
-  const std::function<double(long long)>& value,
+VolumeMapping MapPointsToVolume(const VolumeGeometry& grid,
+  const std::vector<Eigen::Vector3d>& points, const std::function<double(long long)>& value,
   const std::function<bool(double)>& progress = nullptr);
 
 /**
@@ -87,7 +87,7 @@ VolumeMapping MapPointsToVolume(const VolumeGrid& grid, const std::vector<Eigen:
  * that axis, clamped into the extent (a position outside the volume gets the nearest face's
  * plane). Throws std::invalid_argument for an axis outside 0..2.
  */
-int SliceIndex(const VolumeGrid& grid, const Eigen::Vector3d& x, int axis);
+int SliceIndex(const VolumeGeometry& grid, const Eigen::Vector3d& x, int axis);
 } // namespace foldremoval
 
 #endif

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <stdexcept>
 #include <vector>
 
 using namespace foldremoval;
@@ -124,4 +125,20 @@ TEST(TaggedFluid, BadThresholdThrows)
   std::vector<std::uint8_t> small(10);
   ExpectInvalidArgument(
     [&] { MarkTaggedFluid(b.Values.data(), b.Dims, -500.0, 200.0, small); }, "one entry per voxel");
+}
+
+TEST(TaggedFluid, FluidAsAirGivesOneLumenBelowTheIsovalue)
+{
+  // The connected fluid and the level's band become air; the wall and the unconnected bone stay.
+  Block b;
+  const TaggedFluidSummary s = TaggedFluidAsAir(b.Values, b.Dims, -500.0, 200.0, -1000.0f, true);
+  EXPECT_EQ(s.FluidVoxels, 30 * 14 * 30);
+  for (int j = 5; j < 35; ++j)
+  {
+    EXPECT_EQ(b.Values[Block::Index(20, j, 20)], -1000.0f) << "lumen voxel at y = " << j;
+  }
+  EXPECT_EQ(b.Values[Block::Index(2, 25, 20)], 40.0f); // the wall beside the fluid
+  EXPECT_EQ(b.Values[Block::Index(0, 0, 0)], 900.0f);  // bone, not connected to air
+  EXPECT_THROW(
+    TaggedFluidAsAir(b.Values, b.Dims, -500.0, -600.0, -1000.0f, true), std::invalid_argument);
 }

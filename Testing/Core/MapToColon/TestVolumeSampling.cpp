@@ -10,13 +10,13 @@
 
 namespace
 {
-using foldremoval::VolumeGrid;
+using foldremoval::VolumeGeometry;
 
 /// A 5 x 4 x 3 grid with extent starting at (2, -1, 10), spacing (0.5, 0.75, 2), origin
 /// (-10, 3, 100) and a rotation of 90 degrees about z.
-VolumeGrid RotatedGrid()
+VolumeGeometry RotatedGrid()
 {
-  VolumeGrid grid;
+  VolumeGeometry grid;
   grid.Extent = { { 2, 6, -1, 2, 10, 12 } };
   grid.Origin = Eigen::Vector3d(-10.0, 3.0, 100.0);
   grid.Spacing = Eigen::Vector3d(0.5, 0.75, 2.0);
@@ -31,7 +31,7 @@ double Linear(const Eigen::Vector3d& ijk)
 }
 
 /// The value of the linear function at a linear point id of the grid.
-double ValueAt(const VolumeGrid& grid, long long id)
+double ValueAt(const VolumeGeometry& grid, long long id)
 {
   const long long nx = grid.Dimension(0);
   const long long ny = grid.Dimension(1);
@@ -44,7 +44,7 @@ double ValueAt(const VolumeGrid& grid, long long id)
 
 TEST(VolumeSampling, IndexAndPositionAreInverse)
 {
-  const VolumeGrid grid = RotatedGrid();
+  const VolumeGeometry grid = RotatedGrid();
   const Eigen::Vector3d ijk(3.25, 0.5, 11.0);
   const Eigen::Vector3d x = grid.PhysicalPoint(ijk);
   // x = origin + R (0.5 * 3.25, 0.75 * 0.5, 2 * 11): R maps (a, b, c) to (-b, a, c).
@@ -56,7 +56,7 @@ TEST(VolumeSampling, IndexAndPositionAreInverse)
 
 TEST(VolumeSampling, PointIdCountsFromTheExtentStart)
 {
-  const VolumeGrid grid = RotatedGrid();
+  const VolumeGeometry grid = RotatedGrid();
   EXPECT_EQ(grid.PointId({ { 2, -1, 10 } }), 0);
   EXPECT_EQ(grid.PointId({ { 3, -1, 10 } }), 1);
   EXPECT_EQ(grid.PointId({ { 2, 0, 10 } }), 5);
@@ -65,7 +65,7 @@ TEST(VolumeSampling, PointIdCountsFromTheExtentStart)
 
 TEST(VolumeSampling, NearestVoxelRoundsAndKnowsTheOutside)
 {
-  const VolumeGrid grid = RotatedGrid();
+  const VolumeGeometry grid = RotatedGrid();
   std::array<int, 3> ijk;
   EXPECT_TRUE(foldremoval::NearestVoxel(grid, grid.PhysicalPoint({ 4.4, 1.6, 10.51 }), ijk));
   EXPECT_EQ(ijk, (std::array<int, 3>{ { 4, 2, 11 } }));
@@ -80,7 +80,7 @@ TEST(VolumeSampling, NearestVoxelRoundsAndKnowsTheOutside)
 
 TEST(VolumeSampling, TrilinearReproducesALinearFunction)
 {
-  const VolumeGrid grid = RotatedGrid();
+  const VolumeGeometry grid = RotatedGrid();
   const auto value = [&grid](long long id) { return ValueAt(grid, id); };
   for (const Eigen::Vector3d& ijk :
     { Eigen::Vector3d(3.25, 0.5, 11.75), Eigen::Vector3d(2.0, -1.0, 10.0),
@@ -98,7 +98,7 @@ TEST(VolumeSampling, TrilinearReproducesALinearFunction)
 
 TEST(VolumeSampling, TrilinearOnASingleSlice)
 {
-  VolumeGrid grid = RotatedGrid();
+  VolumeGeometry grid = RotatedGrid();
   grid.Extent[5] = grid.Extent[4]; // one k plane
   const auto value = [&grid](long long id) { return ValueAt(grid, id); };
   const Eigen::Vector3d ijk(4.5, 0.25, 10.0);
@@ -108,7 +108,7 @@ TEST(VolumeSampling, TrilinearOnASingleSlice)
 
 TEST(VolumeSampling, MappingCountsPointsOutside)
 {
-  const VolumeGrid grid = RotatedGrid();
+  const VolumeGeometry grid = RotatedGrid();
   const auto value = [&grid](long long id) { return ValueAt(grid, id); };
   const std::vector<Eigen::Vector3d> points{ grid.PhysicalPoint({ 3.0, 1.0, 11.0 }),
     grid.PhysicalPoint({ 30.0, 1.0, 11.0 }) };
@@ -123,7 +123,7 @@ TEST(VolumeSampling, MappingCountsPointsOutside)
 
 TEST(VolumeSampling, MappingStopsWhenProgressSaysSo)
 {
-  const VolumeGrid grid = RotatedGrid();
+  const VolumeGeometry grid = RotatedGrid();
   const std::vector<Eigen::Vector3d> points(10000, grid.PhysicalPoint({ 3.0, 1.0, 11.0 }));
   const foldremoval::VolumeMapping mapping = foldremoval::MapPointsToVolume(
     grid, points, [](long long) { return 0.0; }, [](double f) { return f < 0.3; });
@@ -132,7 +132,7 @@ TEST(VolumeSampling, MappingStopsWhenProgressSaysSo)
 
 TEST(VolumeSampling, SliceIndexIsNearestAndClamped)
 {
-  const VolumeGrid grid = RotatedGrid();
+  const VolumeGeometry grid = RotatedGrid();
   EXPECT_EQ(foldremoval::SliceIndex(grid, grid.PhysicalPoint({ 3.0, 1.0, 11.4 }), 2), 11);
   EXPECT_EQ(foldremoval::SliceIndex(grid, grid.PhysicalPoint({ 3.0, 1.0, 40.0 }), 2), 12);
   EXPECT_EQ(foldremoval::SliceIndex(grid, grid.PhysicalPoint({ -9.0, 1.0, 11.0 }), 0), 2);
@@ -142,7 +142,7 @@ TEST(VolumeSampling, SliceIndexIsNearestAndClamped)
 
 TEST(VolumeSampling, BadGridsAreRefused)
 {
-  VolumeGrid grid = RotatedGrid();
+  VolumeGeometry grid = RotatedGrid();
   grid.Extent[1] = grid.Extent[0] - 1;
   EXPECT_THROW(foldremoval::CheckVolumeGrid(grid), std::invalid_argument);
   grid = RotatedGrid();
