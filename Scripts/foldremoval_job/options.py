@@ -6,6 +6,9 @@ import os
 from .volumes import PHANTOM_PRESETS
 
 
+# The built-in phantom presets that hold tagged fluid: the job takes it for lumen by default.
+PHANTOMS_WITH_TAGGED_FLUID = ("realistic", "realistic-benchmark")
+
 # --mechanism: Quasistatic Stretch's Mechanism entries.
 MECHANISMS = {"end-pull": "End Pull (paper)", "fold-growth": "Fold Growth + End Pull"}
 
@@ -45,7 +48,10 @@ def parse_args(argv):
                        "touching no volume edge)")
     lumen.add_argument("--tagged-fluid", type=float, nargs="?", const=200.0, default=None, metavar="HU",
                        help="the lumen is its air plus the tagged fluid connected to it: voxels at or above "
-                       "HU (default 200 when given without a value; off when not given)")
+                       "HU (default 200 when given without a value; when not given: on at 200 for the "
+                       "realistic phantom presets, which hold tagged fluid, off otherwise)"),
+    lumen.add_argument("--no-tagged-fluid", action="store_true",
+                       help="the lumen is its air alone, also for the realistic phantom presets")
     lumen.add_argument("--smoothing", action="store_true", help="windowed-sinc smoothing of the surface")
     lumen.add_argument("--decimate", type=float, default=0.0, metavar="FRACTION",
                        help="quadric decimation: fraction of triangles to remove (default 0 = off)")
@@ -86,4 +92,9 @@ def parse_args(argv):
                          help="neighbourhood radius of the curvature fit in mm (default 1.5)")
     metrics.add_argument("--detect-features", action="store_true",
                          help="detect folds and polyps by shape even when the volume carries FeatureId labels")
-    return parser.parse_args(argv)
+    args = parser.parse_args(argv)
+    if args.no_tagged_fluid:
+        args.tagged_fluid = None
+    elif args.tagged_fluid is None and not args.input and args.phantom in PHANTOMS_WITH_TAGGED_FLUID:
+        args.tagged_fluid = 200.0
+    return args

@@ -21,19 +21,26 @@ plugin = os.environ["FOLDREMOVAL_PLUGIN"]
 @ft.section
 def tagged_fluid_option():
     """--tagged-fluid: off when absent, 200 HU without a value, the value given."""
-    ft.check(options.parse_args(["--phantom", "realistic"]).tagged_fluid is None, "absent: off")
+    ft.check(options.parse_args([]).tagged_fluid is None, "absent: off for the Test preset")
+    ft.check(options.parse_args(["--phantom", "realistic"]).tagged_fluid == 200.0,
+             "absent: on at 200 HU for the Realistic preset, which holds tagged fluid")
+    ft.check(options.parse_args(["--phantom", "realistic", "--no-tagged-fluid"]).tagged_fluid is None,
+             "--no-tagged-fluid: off")
+    ft.check(options.parse_args(["--phantom", "realistic", "--input", "x.vti"]).tagged_fluid is None,
+             "absent with --input: off (the user's volume)")
     ft.check(options.parse_args(["--tagged-fluid"]).tagged_fluid == 200.0, "no value: 200 HU")
     ft.check(options.parse_args(["--tagged-fluid", "350"]).tagged_fluid == 350.0, "a value: that value")
 
 
 @ft.section
 def realistic_end_to_end():
-    """The Realistic preset with --tagged-fluid runs end to end on the segment before the collapse."""
+    """The Realistic preset on the default command line (tagged fluid on for it) runs end to end
+    on the segment before the collapse."""
     out = os.path.join(ft.output_dir(), "main_job_realistic")
     shutil.rmtree(out, ignore_errors=True)
     stdout = io.StringIO()
     with contextlib.redirect_stdout(stdout):
-        status = main_job.main(["--phantom", "realistic", "--tagged-fluid", "--output", out, "--plugin", plugin,
+        status = main_job.main(["--phantom", "realistic", "--output", out, "--plugin", plugin,
                                 "--no-images", "--load-steps", "8"])
     log = stdout.getvalue()
     ft.check(status == 0, "main job on the Realistic preset exits with status 0")
