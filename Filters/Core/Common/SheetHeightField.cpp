@@ -12,6 +12,30 @@ namespace foldremoval
 {
 namespace sheet
 {
+
+//------------------------------------------------------------------------------
+std::string ValidateHeightFieldWindows(
+  const Eigen::Vector3d& axis, double maximumFoldWidth, double maximumPolypDiameter)
+{
+  std::ostringstream msg;
+  auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
+  if (!axis.allFinite() || !(axis.norm() > 1e-12))
+  {
+    msg << "the stretch axis has zero length or is not finite: set a nonzero direction along "
+           "the sheet, e.g. (1, 0, 0)";
+  }
+  else if (!positive(maximumFoldWidth))
+  {
+    msg << "the maximum fold width must be a positive number of mm (got " << maximumFoldWidth
+        << "); 25 mm is the default, wider than haustral folds";
+  }
+  else if (!positive(maximumPolypDiameter))
+  {
+    msg << "the maximum polyp diameter must be a positive number of mm (got "
+        << maximumPolypDiameter << "); 12 mm is the default";
+  }
+  return msg.str();
+}
 namespace
 {
 constexpr double Empty = std::numeric_limits<double>::quiet_NaN();

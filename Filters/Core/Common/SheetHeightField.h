@@ -33,6 +33,12 @@ namespace foldremoval
 namespace sheet
 {
 
+/// The problem with the options every height-field reading shares (the stretch axis, the
+/// base's window Maximum Fold Width and the polyps' window Maximum Polyp Diameter, both mm), or
+/// an empty string.
+std::string ValidateHeightFieldWindows(
+  const Eigen::Vector3d& axis, double maximumFoldWidth, double maximumPolypDiameter);
+
 /// A length in mm as a number of grid nodes (half of it on either side of a node), at least 1.
 int Nodes(double mm, double spacing);
 

@@ -812,22 +812,13 @@ std::string ValidateSheetDetectionOptions(const SheetDetectionOptions& o)
   std::ostringstream msg;
   auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
   auto nonNegative = [](double v) { return v >= 0.0 && std::isfinite(v); };
-  if (!o.Axis.allFinite() || !(o.Axis.norm() > 1e-12))
+  const std::string windows =
+    sheet::ValidateHeightFieldWindows(o.Axis, o.MaximumFoldWidth, o.MaximumPolypDiameter);
+  if (!windows.empty())
   {
-    msg << "the stretch axis has zero length or is not finite: set a nonzero direction along "
-           "the sheet, e.g. (1, 0, 0)";
+    return windows;
   }
-  else if (!positive(o.MaximumFoldWidth))
-  {
-    msg << "the maximum fold width must be a positive number of mm (got " << o.MaximumFoldWidth
-        << "); 25 mm is the default, wider than haustral folds";
-  }
-  else if (!positive(o.MaximumPolypDiameter))
-  {
-    msg << "the maximum polyp diameter must be a positive number of mm (got "
-        << o.MaximumPolypDiameter << "); 12 mm is the default";
-  }
-  else if (!positive(o.MinimumFoldHeight))
+  if (!positive(o.MinimumFoldHeight))
   {
     msg << "the minimum fold height must be a positive number of mm (got " << o.MinimumFoldHeight
         << "); 1.5 mm is the default";

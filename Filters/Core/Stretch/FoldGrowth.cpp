@@ -214,22 +214,13 @@ std::string ValidateFoldGrowthOptions(const FoldGrowthOptions& o)
 {
   std::ostringstream msg;
   auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
-  if (!o.Axis.allFinite() || !(o.Axis.norm() > 1e-12))
+  const std::string windows =
+    sheet::ValidateHeightFieldWindows(o.Axis, o.MaximumFoldWidth, o.MaximumPolypDiameter);
+  if (!windows.empty())
   {
-    msg << "the stretch axis has zero length or is not finite: set a nonzero direction, e.g. "
-           "(1, 0, 0)";
+    return windows;
   }
-  else if (!positive(o.MaximumFoldWidth))
-  {
-    msg << "the maximum fold width must be a positive number of mm (got " << o.MaximumFoldWidth
-        << "); 25 mm is the default, wider than haustral folds";
-  }
-  else if (!positive(o.MaximumPolypDiameter))
-  {
-    msg << "the maximum polyp diameter must be a positive number of mm (got "
-        << o.MaximumPolypDiameter << "); 12 mm is the default";
-  }
-  else if (!(o.MinimumFoldHeight >= 0.0) || !std::isfinite(o.MinimumFoldHeight))
+  if (!(o.MinimumFoldHeight >= 0.0) || !std::isfinite(o.MinimumFoldHeight))
   {
     msg << "the minimum fold height must be >= 0 mm (got " << o.MinimumFoldHeight << ")";
   }
