@@ -1,5 +1,6 @@
 # C++ unit tests of the VTK-free algorithm code, one folder per stage as in Filters/Core.
 add_executable(FoldRemovalCoreTests
+  Common/TestColonSegments.cpp
   Common/TestRotationMinimizingFrame.cpp
   Common/TestTriangleMesh.cpp
   Common/TestVoxelComponents.cpp

@@ -1,4 +1,5 @@
 target_sources(FoldRemovalCore PRIVATE
+  ColonSegments.cpp
   RotationMinimizingFrame.cpp
   SheetHeightField.cpp
   TriangleMesh.cpp
