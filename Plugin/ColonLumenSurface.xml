@@ -204,6 +204,58 @@
         </Documentation>
       </IntVectorProperty>
 
+      <IntVectorProperty name="Segments" label="Segments" command="SetSegments"
+        number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Largest" />
+          <Entry value="1" text="All colon segments" />
+        </EnumerationDomain>
+        <Documentation>
+          Which air components become surface. Largest (default): one component, the one
+          holding Seed Point with Use Seed Point, else the largest one touching no edge of the
+          volume's box. All colon segments: every air component that passes the colon segment
+          rules, in this order: it touches no edge of the box (air outside the body does); its
+          volume is at least Minimum Segment Volume; its length along its own axis at least
+          Minimum Segment Length; the radius of the cylinder of its volume and length between
+          Minimum and Maximum Segment Radius (small bowel is thinner, lung and stomach wider).
+          Each segment is contoured on its own; the segments are ordered along the colon,
+          starting from the segment end lowest in world z (the rectum, for an axial CT in
+          patient coordinates) and chaining nearest ends; the point and cell array SegmentId
+          numbers them 0.. in that order. Field data: SegmentVolume (ml), SegmentAxisLength
+          (mm) and AirComponents (every component, its size and extent, and the rule that
+          excluded it). When no component is a colon segment the error lists every component
+          with its rule.
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="MinimumSegmentVolume" label="Minimum Segment Volume"
+        command="SetMinimumSegmentVolume" number_of_elements="1" default_values="2"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>Segments All: the smallest colon segment, in ml (default 2); smaller air (bubbles, noise) is not a segment.</Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="MinimumSegmentLength" label="Minimum Segment Length"
+        command="SetMinimumSegmentLength" number_of_elements="1" default_values="20"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>Segments All: the shortest colon segment along its own axis, in mm (default 20).</Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="MinimumSegmentRadius" label="Minimum Segment Radius"
+        command="SetMinimumSegmentRadius" number_of_elements="1" default_values="7"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>Segments All: the thinnest colon segment, in mm (default 7): the radius of the cylinder of the segment's volume and axis length. Air-filled small bowel and colon too narrow to read are thinner.</Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="MaximumSegmentRadius" label="Maximum Segment Radius"
+        command="SetMaximumSegmentRadius" number_of_elements="1" default_values="40"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>Segments All: the widest colon segment, in mm (default 40; the caecum is about 45 mm in radius at most). Lung bases and a gas-filled stomach are wider.</Documentation>
+      </DoubleVectorProperty>
+
       <PropertyGroup label="Tagged Fluid and Islands">
         <Property name="TaggedFluid" />
         <Property name="TaggedFluidThreshold" />
@@ -215,7 +267,14 @@
         <Property name="IsoValue" />
       </PropertyGroup>
       <PropertyGroup label="Lumen Component">
+        <Property name="Segments" />
         <Property name="UseSeedPoint" />
+      </PropertyGroup>
+      <PropertyGroup label="Colon Segment Rules">
+        <Property name="MinimumSegmentVolume" />
+        <Property name="MinimumSegmentLength" />
+        <Property name="MinimumSegmentRadius" />
+        <Property name="MaximumSegmentRadius" />
       </PropertyGroup>
       <PropertyGroup label="Seed Point" panel_widget="InteractiveHandle">
         <Property function="WorldPosition" name="SeedPoint" />

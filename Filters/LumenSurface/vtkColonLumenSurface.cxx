@@ -1,11 +1,14 @@
 #include "vtkColonLumenSurface.h"
 
+#include "ColonSegments.h"
 #include "EdgeCollapse.h"
 #include "FoldRemovalAlgorithm.h"
 #include "FoldRemovalPolyDataMesh.h"
 #include "TaggedFluid.h"
 #include "VoxelComponents.h"
 
+#include "vtkAppendPolyData.h"
+#include "vtkCellData.h"
 #include "vtkDataArray.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
@@ -14,6 +17,7 @@
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
+#include "vtkIntArray.h"
 #include "vtkMatrix3x3.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
@@ -753,6 +757,245 @@ void AddTaggedArray(vtkImageData* input, const FluidContext& fluid, vtkPolyData*
   }
   surface->GetPointData()->AddArray(tagged);
 } // AddTaggedArray
+
+//------------------------------------------------------------------------------
+/// One lumen component's surface (steps 2b-6) and what the field data report of it.
+struct LumenPiece
+{
+  vtkSmartPointer<vtkPolyData> Surface;
+  vtkIdType Collapsed = 0;
+  vtkIdType IslandVoxels = 0;
+  std::unique_ptr<FluidContext> Fluid;
+};
+
+/**
+ * Steps 2b-6 for the air component `lumen`: the tagged fluid connected to it (with
+ * TaggedFluid), the contouring field, the islands filled, the contour, smoothing, decimation,
+ * the short edges collapsed, normals, the input's point arrays and Tagged.
+ */
+StepResult MakeLumenSurface(vtkColonLumenSurface* self, vtkImageData* input, vtkDataArray* values,
+  const std::array<int, 3>& dims, const foldremoval::VoxelComponents& components, int lumen,
+  const FieldLevels& levels, LumenPiece& piece)
+{
+  // 2b. With tagged fluid: the fluid connected to the lumen's air and the level band.
+  if (self->GetTaggedFluid())
+  {
+    piece.Fluid = std::make_unique<FluidContext>();
+    if (!FindTaggedFluid(self, values, dims, components, lumen, *piece.Fluid))
+    {
+      return StepResult::Failed;
+    }
+  }
+
+  // 2-3. The isosurface of the lumen's own wall.
+  const double iso = self->GetIsoValue();
+  const vtkSmartPointer<vtkImageData> field =
+    MakeLumenField(input, values, dims, components, lumen, levels, piece.Fluid.get());
+  if (self->GetFillLumenIslands())
+  {
+    int fieldDims[3];
+    field->GetDimensions(fieldDims);
+    piece.IslandVoxels = foldremoval::FillLumenIslands(
+      vtkFloatArray::SafeDownCast(field->GetPointData()->GetScalars())->GetPointer(0),
+      { { fieldDims[0], fieldDims[1], fieldDims[2] } }, iso, levels.Air,
+      vtkSMPTools::GetEstimatedNumberOfThreads());
+  }
+  self->UpdateProgress(FieldEnd);
+  if (self->GetAbortExecute())
+  {
+    return StepResult::Aborted;
+  }
+  vtkSmartPointer<vtkPolyData> surface = Contour(self, field, iso);
+  if (self->GetAbortExecute())
+  {
+    return StepResult::Aborted;
+  }
+  if (input->GetDirectionMatrix()->Determinant() < 0.0)
+  {
+    surface = Reversed(surface);
+  }
+
+  // 4. Optional smoothing and decimation; the needle triangles out.
+  if (self->GetSmoothing())
+  {
+    surface = Smooth(self, surface, self->GetSmoothingIterations(), self->GetSmoothingPassBand());
+    if (self->GetAbortExecute())
+    {
+      return StepResult::Aborted;
+    }
+  }
+  if (self->GetDecimation() && self->GetTargetReduction() > 0.0)
+  {
+    surface = Decimate(self, surface, self->GetTargetReduction());
+    if (self->GetAbortExecute())
+    {
+      return StepResult::Aborted;
+    }
+  }
+  if (self->GetMinimumEdgeLength() > 0.0)
+  {
+    surface =
+      CollapseNeedleEdges(self, input, surface, self->GetMinimumEdgeLength(), piece.Collapsed);
+    if (!surface)
+    {
+      return StepResult::Failed;
+    }
+  }
+  self->UpdateProgress(CollapseEnd);
+  if (self->GetAbortExecute())
+  {
+    return StepResult::Aborted;
+  }
+
+  // 5-6. Normals into the lumen; the input's point arrays; where the wall was under fluid.
+  surface = ComputeNormals(self, surface);
+  if (self->GetAbortExecute())
+  {
+    return StepResult::Aborted;
+  }
+  surface = CarryPointArrays(self, input, surface);
+  if (!surface)
+  {
+    return StepResult::Aborted;
+  }
+  if (piece.Fluid)
+  {
+    AddTaggedArray(input, *piece.Fluid, surface);
+  }
+  piece.Surface = surface;
+  return StepResult::Done;
+} // MakeLumenSurface
+
+//------------------------------------------------------------------------------
+/**
+ * Segments = All, step 2: every air component judged by the colon segment rules
+ * (foldremoval::ClassifyColonSegments, in index space with the volume's spacing; up is world
+ * z). Null after an error when no component is a colon segment, listing each component with
+ * the rule that excluded it and the fixes.
+ */
+std::unique_ptr<foldremoval::ColonSegmentClassification> ClassifySegments(
+  vtkColonLumenSurface* self, vtkImageData* input, const foldremoval::VoxelComponents& components)
+{
+  foldremoval::ColonSegmentRules rules;
+  rules.MinimumVolume = self->GetMinimumSegmentVolume();
+  rules.MinimumLength = self->GetMinimumSegmentLength();
+  rules.MinimumRadius = self->GetMinimumSegmentRadius();
+  rules.MaximumRadius = self->GetMaximumSegmentRadius();
+  vtkMatrix3x3* direction = input->GetDirectionMatrix();
+  // world z = row 2 of the direction matrix . (index * spacing)
+  rules.Up = { { direction->GetElement(2, 0), direction->GetElement(2, 1),
+    direction->GetElement(2, 2) } };
+  double spacing[3];
+  input->GetSpacing(spacing);
+  auto result = std::make_unique<foldremoval::ColonSegmentClassification>();
+  try
+  {
+    *result = foldremoval::ClassifyColonSegments(
+      components, { { spacing[0], spacing[1], spacing[2] } }, { { 0.0, 0.0, 0.0 } }, rules);
+  }
+  catch (const std::invalid_argument& error)
+  {
+    vtkErrorWithObjectMacro(self, << error.what());
+    return nullptr;
+  }
+  if (result->Segments.empty())
+  {
+    vtkErrorWithObjectMacro(self,
+      "At IsoValue " << self->GetIsoValue() << ", "
+                     << foldremoval::NoColonSegmentMessage(*result, rules));
+    return nullptr;
+  }
+  return result;
+} // ClassifySegments
+
+//------------------------------------------------------------------------------
+/// Segments = All: the point and cell array SegmentId of one segment's surface.
+void AddSegmentId(int segment, vtkPolyData* surface)
+{
+  vtkNew<vtkIntArray> points, cells;
+  points->SetName("SegmentId");
+  cells->SetName("SegmentId");
+  points->SetNumberOfTuples(surface->GetNumberOfPoints());
+  cells->SetNumberOfTuples(surface->GetNumberOfCells());
+  points->FillValue(segment);
+  cells->FillValue(segment);
+  surface->GetPointData()->AddArray(points);
+  surface->GetCellData()->AddArray(cells);
+} // AddSegmentId
+
+//------------------------------------------------------------------------------
+/**
+ * The pieces appended into the output (one piece: itself), Normals active, and the field
+ * data: MinimumEdgeCollapses, LumenIslandVoxels, the tagged fluid's (summed over the pieces;
+ * TaggedFluidEstimatedHU a tuple per piece) and, with a classification, the segments'.
+ */
+void WriteOutput(vtkColonLumenSurface* self, const std::vector<LumenPiece>& pieces,
+  const foldremoval::ColonSegmentClassification* classification, vtkPolyData* output)
+{
+  if (pieces.size() == 1)
+  {
+    output->ShallowCopy(pieces[0].Surface);
+  }
+  else
+  {
+    vtkNew<vtkAppendPolyData> append;
+    for (const LumenPiece& piece : pieces)
+    {
+      append->AddInputData(piece.Surface);
+    }
+    append->Update();
+    output->ShallowCopy(append->GetOutput());
+  }
+  output->GetPointData()->SetActiveNormals("Normals");
+  vtkIdType collapsed = 0, islands = 0, fluidVoxels = 0, bandVoxels = 0;
+  for (const LumenPiece& piece : pieces)
+  {
+    collapsed += piece.Collapsed;
+    islands += piece.IslandVoxels;
+    if (piece.Fluid)
+    {
+      fluidVoxels += piece.Fluid->Summary.FluidVoxels;
+      bandVoxels += piece.Fluid->Summary.BandVoxels;
+    }
+  }
+  vtkFieldData* fd = output->GetFieldData();
+  foldremoval::AddFieldInteger(fd, "MinimumEdgeCollapses", static_cast<int>(collapsed));
+  if (self->GetFillLumenIslands())
+  {
+    foldremoval::AddFieldInteger(fd, "LumenIslandVoxels", static_cast<int>(islands));
+  }
+  if (pieces[0].Fluid)
+  {
+    foldremoval::AddFieldInteger(fd, "TaggedFluidVoxels", static_cast<int>(fluidVoxels));
+    foldremoval::AddFieldInteger(fd, "LevelBandVoxels", static_cast<int>(bandVoxels));
+    vtkNew<vtkDoubleArray> estimates;
+    estimates->SetName("TaggedFluidEstimatedHU");
+    estimates->SetNumberOfComponents(2);
+    estimates->SetComponentName(0, "Tissue");
+    estimates->SetComponentName(1, "Fluid");
+    for (const LumenPiece& piece : pieces)
+    {
+      estimates->InsertNextTuple2(piece.Fluid->Summary.TissueHU, piece.Fluid->Summary.FluidHU);
+    }
+    fd->AddArray(estimates);
+  }
+  if (classification)
+  {
+    vtkNew<vtkDoubleArray> volume, length;
+    volume->SetName("SegmentVolume");
+    length->SetName("SegmentAxisLength");
+    for (const foldremoval::ColonSegment& segment : classification->Segments)
+    {
+      volume->InsertNextValue(classification->Components[segment.Component].Volume);
+      length->InsertNextValue(classification->Components[segment.Component].Length);
+    }
+    fd->AddArray(volume);
+    fd->AddArray(length);
+    foldremoval::AddFieldString(
+      fd, "AirComponents", foldremoval::DescribeAirComponents(*classification));
+  }
+} // WriteOutput
+
 } // namespace
 
 //------------------------------------------------------------------------------
@@ -815,121 +1058,53 @@ int vtkColonLumenSurface::RequestData(
   {
     return labelled == StepResult::Aborted ? 1 : 0;
   }
-  const int lumen = SelectLumen(this, input, scalars, components, dims,
-    this->UseSeedPoint ? this->SeedPoint : nullptr, this->IsoValue);
-  if (lumen < 0 || this->GetAbortExecute())
+  // 2. The lumen: one component, or every colon segment in colon order.
+  std::vector<int> lumens;
+  std::unique_ptr<foldremoval::ColonSegmentClassification> classification;
+  if (this->Segments == SEGMENTS_ALL)
   {
-    return lumen < 0 ? 0 : 1;
-  }
-
-  // 2b. With tagged fluid: the fluid connected to the lumen's air and the level band.
-  std::unique_ptr<FluidContext> fluid;
-  if (this->TaggedFluid)
-  {
-    fluid = std::make_unique<FluidContext>();
-    if (!FindTaggedFluid(this, values, dims, components, lumen, *fluid))
+    classification = ClassifySegments(this, input, components);
+    if (!classification)
     {
       return 0;
     }
+    for (const foldremoval::ColonSegment& segment : classification->Segments)
+    {
+      lumens.push_back(segment.Component);
+    }
+  }
+  else
+  {
+    const int lumen = SelectLumen(this, input, scalars, components, dims,
+      this->UseSeedPoint ? this->SeedPoint : nullptr, this->IsoValue);
+    if (lumen < 0)
+    {
+      return 0;
+    }
+    lumens.push_back(lumen);
+  }
+  if (this->GetAbortExecute())
+  {
+    return 1;
   }
 
-  // 2-3. The isosurface of the lumen's own wall.
+  // 2b-6 for each of them.
   const FieldLevels levels = MakeFieldLevels(this->IsoValue, range[1] - range[0]);
-  const vtkSmartPointer<vtkImageData> field =
-    MakeLumenField(input, values, dims, components, lumen, levels, fluid.get());
-  vtkIdType islandVoxels = 0;
-  if (this->FillLumenIslands)
+  std::vector<LumenPiece> pieces(lumens.size());
+  for (std::size_t p = 0; p < lumens.size(); ++p)
   {
-    int fieldDims[3];
-    field->GetDimensions(fieldDims);
-    islandVoxels = foldremoval::FillLumenIslands(
-      vtkFloatArray::SafeDownCast(field->GetPointData()->GetScalars())->GetPointer(0),
-      { { fieldDims[0], fieldDims[1], fieldDims[2] } }, this->IsoValue, levels.Air,
-      vtkSMPTools::GetEstimatedNumberOfThreads());
-  }
-  this->UpdateProgress(FieldEnd);
-  if (this->GetAbortExecute())
-  {
-    return 1;
-  }
-  vtkSmartPointer<vtkPolyData> surface = Contour(this, field, this->IsoValue);
-  if (this->GetAbortExecute())
-  {
-    return 1;
-  }
-  if (input->GetDirectionMatrix()->Determinant() < 0.0)
-  {
-    surface = Reversed(surface);
-  }
-
-  // 4. Optional smoothing and decimation; the needle triangles out.
-  if (this->Smoothing)
-  {
-    surface = Smooth(this, surface, this->SmoothingIterations, this->SmoothingPassBand);
-    if (this->GetAbortExecute())
+    const StepResult made =
+      MakeLumenSurface(this, input, values, dims, components, lumens[p], levels, pieces[p]);
+    if (made != StepResult::Done)
     {
-      return 1;
+      return made == StepResult::Aborted ? 1 : 0;
+    }
+    if (classification)
+    {
+      AddSegmentId(static_cast<int>(p), pieces[p].Surface);
     }
   }
-  if (this->Decimation && this->TargetReduction > 0.0)
-  {
-    surface = Decimate(this, surface, this->TargetReduction);
-    if (this->GetAbortExecute())
-    {
-      return 1;
-    }
-  }
-  vtkIdType collapsed = 0;
-  if (this->MinimumEdgeLength > 0.0)
-  {
-    surface = CollapseNeedleEdges(this, input, surface, this->MinimumEdgeLength, collapsed);
-    if (!surface)
-    {
-      return 0;
-    }
-  }
-  this->UpdateProgress(CollapseEnd);
-  if (this->GetAbortExecute())
-  {
-    return 1;
-  }
-
-  // 5-6. Normals into the lumen; the input's point arrays.
-  surface = ComputeNormals(this, surface);
-  if (this->GetAbortExecute())
-  {
-    return 1;
-  }
-  surface = CarryPointArrays(this, input, surface);
-  if (!surface)
-  {
-    return 1; // aborted
-  }
-
-  output->ShallowCopy(surface);
-  output->GetPointData()->SetActiveNormals("Normals");
-  foldremoval::AddFieldInteger(
-    output->GetFieldData(), "MinimumEdgeCollapses", static_cast<int>(collapsed));
-  if (this->FillLumenIslands)
-  {
-    foldremoval::AddFieldInteger(
-      output->GetFieldData(), "LumenIslandVoxels", static_cast<int>(islandVoxels));
-  }
-  if (fluid)
-  {
-    AddTaggedArray(input, *fluid, output);
-    foldremoval::AddFieldInteger(
-      output->GetFieldData(), "TaggedFluidVoxels", static_cast<int>(fluid->Summary.FluidVoxels));
-    foldremoval::AddFieldInteger(
-      output->GetFieldData(), "LevelBandVoxels", static_cast<int>(fluid->Summary.BandVoxels));
-    vtkNew<vtkDoubleArray> estimates;
-    estimates->SetName("TaggedFluidEstimatedHU");
-    estimates->SetNumberOfComponents(2);
-    estimates->SetComponentName(0, "Tissue");
-    estimates->SetComponentName(1, "Fluid");
-    estimates->InsertNextTuple2(fluid->Summary.TissueHU, fluid->Summary.FluidHU);
-    output->GetFieldData()->AddArray(estimates);
-  }
+  WriteOutput(this, pieces, classification.get(), output);
   this->UpdateProgress(1.0);
   return 1;
 }
@@ -950,4 +1125,9 @@ void vtkColonLumenSurface::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "TaggedFluid: " << (this->TaggedFluid ? "On" : "Off") << "\n";
   os << indent << "TaggedFluidThreshold: " << this->TaggedFluidThreshold << "\n";
   os << indent << "FillLumenIslands: " << (this->FillLumenIslands ? "On" : "Off") << "\n";
+  os << indent << "Segments: " << (this->Segments == SEGMENTS_ALL ? "All" : "Largest") << "\n";
+  os << indent << "MinimumSegmentVolume: " << this->MinimumSegmentVolume << "\n";
+  os << indent << "MinimumSegmentLength: " << this->MinimumSegmentLength << "\n";
+  os << indent << "MinimumSegmentRadius: " << this->MinimumSegmentRadius << "\n";
+  os << indent << "MaximumSegmentRadius: " << this->MaximumSegmentRadius << "\n";
 }

@@ -34,6 +34,9 @@
  *    FeatureId, FeatureType) from the nearest voxel, floating-point arrays interpolated
  *    trilinearly (vtkProbeFilter).
  *
+ * With Segments = SEGMENTS_ALL, steps 2-6 run for every air component that is a colon
+ * segment (foldremoval::ClassifyColonSegments), in colon order, and the surfaces are
+ * appended with the point and cell array SegmentId.
  * The output is triangles only, with no duplicate points, no zero-area triangles and no
  * edge shared by more than two triangles; field data MinimumEdgeCollapses counts the
  * collapsed edges.
@@ -160,6 +163,38 @@ public:
   vtkBooleanMacro(FillLumenIslands, vtkTypeBool);
   ///@}
 
+  /// Values of Segments.
+  enum SegmentsMode
+  {
+    SEGMENTS_LARGEST = 0,
+    SEGMENTS_ALL = 1
+  };
+
+  ///@{
+  /**
+   * Which air components become surface. SEGMENTS_LARGEST (0, default): one component, by
+   * the one-component rule (SeedPoint, else the largest away from the box's edges), as
+   * before. SEGMENTS_ALL (1): every component that is a colon segment by the size and shape
+   * rules (foldremoval::ClassifyColonSegments: off the box's edges, at least
+   * MinimumSegmentVolume ml, at least MinimumSegmentLength mm along its own axis, a radius
+   * between MinimumSegmentRadius and MaximumSegmentRadius mm), each contoured on its own,
+   * ordered along the colon (from the segment end lowest in world z), with the point and cell
+   * array SegmentId (0.. in that order) and the field data SegmentVolume (ml),
+   * SegmentAxisLength (mm) and AirComponents (each component and the rule that excluded it).
+   * A volume with no colon segment is an error listing every component and its rule.
+   */
+  vtkSetClampMacro(Segments, int, SEGMENTS_LARGEST, SEGMENTS_ALL);
+  vtkGetMacro(Segments, int);
+  vtkSetClampMacro(MinimumSegmentVolume, double, 0.0, 1e6);
+  vtkGetMacro(MinimumSegmentVolume, double);
+  vtkSetClampMacro(MinimumSegmentLength, double, 0.0, 1e6);
+  vtkGetMacro(MinimumSegmentLength, double);
+  vtkSetClampMacro(MinimumSegmentRadius, double, 0.0, 1e6);
+  vtkGetMacro(MinimumSegmentRadius, double);
+  vtkSetClampMacro(MaximumSegmentRadius, double, 0.0, 1e6);
+  vtkGetMacro(MaximumSegmentRadius, double);
+  ///@}
+
 protected:
   vtkColonLumenSurface();
   ~vtkColonLumenSurface() override = default;
@@ -180,6 +215,11 @@ protected:
   vtkTypeBool TaggedFluid = 0;
   double TaggedFluidThreshold = 200.0;
   vtkTypeBool FillLumenIslands = 1;
+  int Segments = SEGMENTS_LARGEST;
+  double MinimumSegmentVolume = 2.0;
+  double MinimumSegmentLength = 20.0;
+  double MinimumSegmentRadius = 7.0;
+  double MaximumSegmentRadius = 40.0;
 
 private:
   vtkColonLumenSurface(const vtkColonLumenSurface&) = delete;
