@@ -209,12 +209,70 @@
         </Documentation>
       </DoubleVectorProperty>
 
+      <IntVectorProperty name="Segments" label="Segments" command="SetSegments"
+        number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Largest" />
+          <Entry value="1" text="All colon segments" />
+        </EnumerationDomain>
+        <Documentation>
+          Largest (default): one line through one air component (the seed's, the start
+          point's, or the largest one touching no edge of the volume's box). All colon
+          segments: a line through every air component that is a colon segment by the rules
+          of Colon Lumen Surface (touching no edge of the box, at least Minimum Segment Volume,
+          at least Minimum Segment Length along its axis, a radius between Minimum and Maximum
+          Segment Radius), ordered along the colon like the surface's segments (the same
+          SegmentId); Use Seed Point and Use End Points are then ignored. Each line starts at
+          its end facing the previous segment (the first at its end lowest in world z) and
+          carries its own ArcLength; point and cell array SegmentId. Field data, the coverage:
+          SegmentLength (mm per segment), SegmentStart (mm along the colon, with the gaps
+          before it), GapLength (mm, the straight distance from one line's end to the next
+          one's start), CoveredLength (mm, the sum of the segment lengths). A volume with no
+          colon segment is an error listing every air component and the rule that excluded it.
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="MinimumSegmentVolume" label="Minimum Segment Volume"
+        command="SetMinimumSegmentVolume" number_of_elements="1" default_values="2"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>Segments All: the smallest colon segment, in ml (default 2), as in Colon Lumen Surface.</Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="MinimumSegmentLength" label="Minimum Segment Length"
+        command="SetMinimumSegmentLength" number_of_elements="1" default_values="20"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>Segments All: the shortest colon segment along its own axis, in mm (default 20).</Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="MinimumSegmentRadius" label="Minimum Segment Radius"
+        command="SetMinimumSegmentRadius" number_of_elements="1" default_values="7"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>Segments All: the thinnest colon segment, in mm (default 7; the radius of the cylinder of its volume and axis length).</Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="MaximumSegmentRadius" label="Maximum Segment Radius"
+        command="SetMaximumSegmentRadius" number_of_elements="1" default_values="40"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>Segments All: the widest colon segment, in mm (default 40).</Documentation>
+      </DoubleVectorProperty>
+
       <PropertyGroup label="Lumen">
         <Property name="SelectInputScalars" />
         <Property name="IsoValue" />
         <Property name="TaggedFluid" />
         <Property name="TaggedFluidThreshold" />
+        <Property name="Segments" />
         <Property name="UseSeedPoint" />
+      </PropertyGroup>
+      <PropertyGroup label="Colon Segment Rules">
+        <Property name="MinimumSegmentVolume" />
+        <Property name="MinimumSegmentLength" />
+        <Property name="MinimumSegmentRadius" />
+        <Property name="MaximumSegmentRadius" />
       </PropertyGroup>
       <PropertyGroup label="Seed Point" panel_widget="InteractiveHandle">
         <Property function="WorldPosition" name="SeedPoint" />

@@ -1,25 +1,34 @@
 #include "vtkColonCenterline.h"
 
 #include "Centerline.h"
+#include "ColonSegments.h"
 #include "FoldRemovalAlgorithm.h"
 #include "FoldRemovalPolyDataMesh.h"
 #include "TaggedFluid.h"
 
+#include "vtkAppendPolyData.h"
+#include "vtkCellData.h"
 #include "vtkDataArray.h"
+#include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
+#include "vtkIntArray.h"
 #include "vtkMatrix3x3.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
 #include "vtkPolyData.h"
 #include "vtkSmartPointer.h"
+#include "vtkStringArray.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <limits>
+#include <memory>
 #include <new>
 #include <stdexcept>
 #include <string>
@@ -312,6 +321,340 @@ vtkSmartPointer<vtkDataArray> LumenWithTaggedFluid(
   std::copy(values.begin(), values.end(), lumen->GetPointer(0));
   return lumen;
 } // LumenWithTaggedFluid
+
+//------------------------------------------------------------------------------
+/**
+ * Segments = All: the colon segments of the air below IsoValue in the raw scalars (the same
+ * air and rules as Colon Lumen Surface's, so SegmentId means the same there), in the Core's
+ * frame. Null after an error naming each component and the rule that excluded it.
+ */
+std::unique_ptr<foldremoval::ColonSegmentClassification> ClassifySegments(vtkColonCenterline* self,
+  const foldremoval::VolumeGrid& grid, const Placement& placement, vtkDataArray* scalars,
+  foldremoval::VoxelComponents& air)
+{
+  vtkSmartPointer<vtkDataArray> values = scalars;
+  if (!scalars->HasStandardMemoryLayout())
+  {
+    values = vtkSmartPointer<vtkFloatArray>::New();
+    values->DeepCopy(scalars);
+  }
+  foldremoval::ColonSegmentRules rules;
+  rules.MinimumVolume = self->GetMinimumSegmentVolume();
+  rules.MinimumLength = self->GetMinimumSegmentLength();
+  rules.MinimumRadius = self->GetMinimumSegmentRadius();
+  rules.MaximumRadius = self->GetMaximumSegmentRadius();
+  const Eigen::Vector3d up = placement.Direction.transpose() * Eigen::Vector3d::UnitZ();
+  rules.Up = { { up.x(), up.y(), up.z() } };
+  auto result = std::make_unique<foldremoval::ColonSegmentClassification>();
+  try
+  {
+    bool labelled = false;
+    switch (values->GetDataType())
+    {
+      vtkTemplateMacro(
+        labelled = air.LabelBelow(static_cast<const VTK_TT*>(values->GetVoidPointer(0)),
+          grid.Dimensions, self->GetIsoValue()));
+    }
+    if (!labelled)
+    {
+      vtkErrorWithObjectMacro(self, "The scalars' type is not numeric; choose the CT array in HU.");
+      return nullptr;
+    }
+    *result = foldremoval::ClassifyColonSegments(air, grid.Spacing, grid.Origin, rules);
+  }
+  catch (const std::invalid_argument& e)
+  {
+    vtkErrorWithObjectMacro(self, << e.what());
+    return nullptr;
+  }
+  if (result->Segments.empty())
+  {
+    vtkErrorWithObjectMacro(self,
+      "Colon centerline, Segments All colon segments, at IsoValue "
+        << self->GetIsoValue() << ": " << foldremoval::NoColonSegmentMessage(*result, rules));
+    return nullptr;
+  }
+  return result;
+} // ClassifySegments
+
+/// Trilinear values of a volume's point array at Core-frame points (mm); +inf outside.
+struct VolumeSampler
+{
+  const foldremoval::VolumeGrid& Grid;
+  vtkDataArray* Values;
+
+  double operator()(const Eigen::Vector3d& p) const
+  {
+    int base[3];
+    double w[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      const double u = (p[a] - this->Grid.Origin[a]) / this->Grid.Spacing[a];
+      if (!(u >= 0.0 && u <= this->Grid.Dimensions[a] - 1))
+      {
+        return std::numeric_limits<double>::infinity();
+      }
+      base[a] = std::min(static_cast<int>(u), std::max(0, this->Grid.Dimensions[a] - 2));
+      w[a] = u - base[a];
+    }
+    double value = 0.0;
+    for (int corner = 0; corner < 8; ++corner)
+    {
+      const int c[3] = { corner & 1, (corner >> 1) & 1, (corner >> 2) & 1 };
+      double weight = 1.0;
+      vtkIdType id = 0;
+      for (int a = 2; a >= 0; --a)
+      {
+        const int index = std::min(base[a] + c[a], this->Grid.Dimensions[a] - 1);
+        id = id * this->Grid.Dimensions[a] + index;
+        weight *= c[a] ? w[a] : 1.0 - w[a];
+      }
+      if (weight > 0.0)
+      {
+        value += weight * this->Values->GetComponent(id, 0);
+      }
+    }
+    return value;
+  }
+};
+
+/// Whether a Core-frame point lies within a voxel of one of the volume's faces.
+bool NearVolumeFace(const foldremoval::VolumeGrid& grid, const Eigen::Vector3d& p)
+{
+  for (int a = 0; a < 3; ++a)
+  {
+    const double u = (p[a] - grid.Origin[a]) / grid.Spacing[a];
+    if (u < 1.0 || u > grid.Dimensions[a] - 2.0)
+    {
+      return true;
+    }
+  }
+  return false;
+}
+
+/**
+ * Segments = All: the line continued at each end that closes inside the volume (a collapsed
+ * segment's cap, not a face crossing), straight along its end tangent in SampleSpacing steps
+ * while the next step stays in the lumen (below the isovalue), so that it reaches to within
+ * a step of the cap's apex: the Core stops a closed end where the lumen is wide again, up to
+ * 2.5 radii before the cap, which would take that much from the segment's coverage. The
+ * points added get the distance to the wall along 16 rays in their normal plane as Radius;
+ * ArcLength and the frames are recomputed. Returns the number of points added.
+ */
+int ExtendClosedEnds(foldremoval::CenterlineResult& result, const foldremoval::VolumeGrid& grid,
+  vtkDataArray* lumenValues, double isoValue, double step, const Eigen::Vector3d& initialNormal)
+{
+  if (result.Points.size() < 3)
+  {
+    return 0;
+  }
+  const VolumeSampler sample{ grid, lumenValues };
+  // At most 4 of the line's largest radii: the Core stops up to 2.5 local radii before a cap.
+  const double maxExtension = 4.0 * *std::max_element(result.Radius.begin(), result.Radius.end());
+  int added = 0;
+  for (const bool atEnd : { false, true })
+  {
+    std::vector<Eigen::Vector3d>& pts = result.Points;
+    const std::size_t n = pts.size();
+    const Eigen::Vector3d last = atEnd ? pts[n - 1] : pts[0];
+    const Eigen::Vector3d before = atEnd ? pts[n - 3] : pts[2];
+    if (NearVolumeFace(grid, last) || !((last - before).norm() > 0.0))
+    {
+      continue;
+    }
+    const Eigen::Vector3d t = (last - before).normalized();
+    std::vector<Eigen::Vector3d> extension;
+    for (double d = step; d <= maxExtension; d += step)
+    {
+      if (!(sample(last + (d + step) * t) < isoValue))
+      {
+        break;
+      }
+      extension.push_back(last + d * t);
+    }
+    std::vector<double> radii;
+    Eigen::Vector3d u = t.unitOrthogonal(), v = t.cross(u);
+    for (const Eigen::Vector3d& p : extension)
+    {
+      double nearest = std::numeric_limits<double>::infinity();
+      for (int r = 0; r < 16; ++r)
+      {
+        const double angle = 2.0 * 3.14159265358979323846 * r / 16.0;
+        const Eigen::Vector3d dir = std::cos(angle) * u + std::sin(angle) * v;
+        double d = 0.0;
+        const double h = 0.25 * std::min({ grid.Spacing[0], grid.Spacing[1], grid.Spacing[2] });
+        while (d < nearest && sample(p + (d + h) * dir) < isoValue)
+        {
+          d += h;
+        }
+        nearest = std::min(nearest, d);
+      }
+      radii.push_back(nearest);
+    }
+    added += static_cast<int>(extension.size());
+    if (atEnd)
+    {
+      pts.insert(pts.end(), extension.begin(), extension.end());
+      result.Radius.insert(result.Radius.end(), radii.begin(), radii.end());
+    }
+    else
+    {
+      pts.insert(pts.begin(), extension.rbegin(), extension.rend());
+      result.Radius.insert(result.Radius.begin(), radii.rbegin(), radii.rend());
+    }
+  }
+  if (added > 0)
+  {
+    result.ArcLength = foldremoval::CumulativeArcLength(result.Points);
+    result.Frames = foldremoval::RotationMinimizingFrames(result.Points, initialNormal);
+  }
+  return added;
+} // ExtendClosedEnds
+
+/// A voxel centre of a component (its first run's first voxel), Core frame, mm.
+Eigen::Vector3d VoxelOfComponent(
+  const foldremoval::VoxelComponents& air, const foldremoval::VolumeGrid& grid, int component)
+{
+  for (int k = 0; k < grid.Dimensions[2]; ++k)
+  {
+    for (int j = 0; j < grid.Dimensions[1]; ++j)
+    {
+      for (std::int64_t r = air.RowBegin(j, k); r < air.RowEnd(j, k); ++r)
+      {
+        if (air.ComponentOfRun(r) == component)
+        {
+          return Eigen::Vector3d(grid.Origin[0] + air.Run(r).Begin * grid.Spacing[0],
+            grid.Origin[1] + j * grid.Spacing[1], grid.Origin[2] + k * grid.Spacing[2]);
+        }
+      }
+    }
+  }
+  return Eigen::Vector3d::Zero();
+}
+
+/// Turns a line around when its end is nearer than its start to `entry` (Core frame).
+void OrientFrom(foldremoval::CenterlineResult& result, const Eigen::Vector3d& entry,
+  const Eigen::Vector3d& initialNormal)
+{
+  if (result.Points.size() < 2 ||
+    !((result.Points.back() - entry).norm() < (result.Points.front() - entry).norm()))
+  {
+    return;
+  }
+  std::reverse(result.Points.begin(), result.Points.end());
+  std::reverse(result.Radius.begin(), result.Radius.end());
+  result.ArcLength = foldremoval::CumulativeArcLength(result.Points);
+  result.Frames = foldremoval::RotationMinimizingFrames(result.Points, initialNormal);
+}
+
+/// The point and cell array SegmentId of one segment's line.
+void AddSegmentId(int segment, vtkPolyData* line)
+{
+  vtkNew<vtkIntArray> points, cells;
+  points->SetName("SegmentId");
+  cells->SetName("SegmentId");
+  points->SetNumberOfTuples(line->GetNumberOfPoints());
+  cells->SetNumberOfTuples(line->GetNumberOfCells());
+  points->FillValue(segment);
+  cells->FillValue(segment);
+  line->GetPointData()->AddArray(points);
+  line->GetCellData()->AddArray(cells);
+}
+
+/// The coverage field data of the segments' lines (world mm), in colon order.
+void AddCoverage(const std::vector<foldremoval::CenterlineResult>& lines, vtkFieldData* fd)
+{
+  vtkNew<vtkDoubleArray> length, start, gap, covered;
+  length->SetName("SegmentLength");
+  start->SetName("SegmentStart");
+  gap->SetName("GapLength");
+  covered->SetName("CoveredLength");
+  double position = 0.0, total = 0.0;
+  for (std::size_t s = 0; s < lines.size(); ++s)
+  {
+    const double l = lines[s].ArcLength.empty() ? 0.0 : lines[s].ArcLength.back();
+    if (s > 0)
+    {
+      const double g = (lines[s].Points.front() - lines[s - 1].Points.back()).norm();
+      gap->InsertNextValue(g);
+      position += g;
+    }
+    start->InsertNextValue(position);
+    length->InsertNextValue(l);
+    position += l;
+    total += l;
+  }
+  covered->InsertNextValue(total);
+  for (vtkDoubleArray* a : { length.Get(), start.Get(), gap.Get(), covered.Get() })
+  {
+    fd->AddArray(a);
+  }
+}
+
+//------------------------------------------------------------------------------
+/**
+ * Segments = All: a line per colon segment, appended in colon order with SegmentId, the
+ * coverage and each line's EndPointMethod in field data. False after an error.
+ */
+bool AllSegments(vtkColonCenterline* self, const foldremoval::VolumeGrid& grid,
+  const Placement& placement, vtkDataArray* scalars, vtkDataArray* lumenValues,
+  foldremoval::CenterlineOptions options, vtkPolyData* output)
+{
+  foldremoval::VoxelComponents air;
+  const std::unique_ptr<foldremoval::ColonSegmentClassification> classification =
+    ClassifySegments(self, grid, placement, scalars, air);
+  if (!classification)
+  {
+    return false;
+  }
+  options.StartPoint.reset();
+  options.EndPoint.reset();
+  const std::size_t n = classification->Segments.size();
+  std::vector<foldremoval::CenterlineResult> lines(n);
+  vtkNew<vtkAppendPolyData> append;
+  for (std::size_t s = 0; s < n; ++s)
+  {
+    const foldremoval::ColonSegment& segment = classification->Segments[s];
+    options.Seed = VoxelOfComponent(air, grid, segment.Component);
+    options.Progress = foldremoval::CoreProgress(self, static_cast<double>(s) / n,
+      static_cast<double>(s + 1) / n, foldremoval::AbortTest::Flag);
+    if (!RunCore(self, grid, lumenValues, options, lines[s]))
+    {
+      return false;
+    }
+    if (lines[s].Aborted)
+    {
+      return true;
+    }
+    // Start at the end that faces the previous segment (the first: its lowest end), or, for
+    // a segment after a gap, at the end nearer the previous line's end.
+    const Eigen::Vector3d entry = s == 0
+      ? Eigen::Vector3d(segment.Entry[0], segment.Entry[1], segment.Entry[2])
+      : lines[s - 1].Points.back();
+    ExtendClosedEnds(lines[s], grid, lumenValues, self->GetIsoValue(), options.SampleSpacing,
+      options.InitialNormal);
+    OrientFrom(lines[s], entry, options.InitialNormal);
+    vtkNew<vtkPolyData> line;
+    FillOutput(lines[s], placement, line);
+    AddSegmentId(static_cast<int>(s), line);
+    append->AddInputData(line);
+  }
+  append->Update();
+  output->ShallowCopy(append->GetOutput());
+  output->GetPointData()->SetActiveScalars("Radius");
+  output->GetPointData()->SetActiveVectors("Tangent");
+  vtkNew<vtkStringArray> methods;
+  methods->SetName("EndPointMethod");
+  for (const foldremoval::CenterlineResult& line : lines)
+  {
+    methods->InsertNextValue(line.EndPointMethod);
+  }
+  output->GetFieldData()->AddArray(methods);
+  // The coverage in world mm: lengths are invariant under the placement's rotation.
+  AddCoverage(lines, output->GetFieldData());
+  self->UpdateProgress(1.0);
+  return true;
+} // AllSegments
 } // namespace
 
 //------------------------------------------------------------------------------
@@ -392,6 +735,10 @@ int vtkColonCenterline::RequestData(
   options.InitialNormal = placement.ToCore(this->InitialNormal);
   options.Progress = foldremoval::CoreProgress(this, 0.0, 1.0, foldremoval::AbortTest::Flag);
 
+  if (this->Segments == SEGMENTS_ALL)
+  {
+    return AllSegments(this, grid, placement, scalars, lumenValues, options, output) ? 1 : 0;
+  }
   foldremoval::CenterlineResult result;
   if (!RunCore(this, grid, lumenValues, options, result))
   {
@@ -426,4 +773,9 @@ void vtkColonCenterline::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "SmoothingSigma: " << this->SmoothingSigma << "\n";
   os << indent << "Recenter: " << (this->Recenter ? "On" : "Off") << "\n";
   os << indent << "InitialNormal: " << foldremoval::DescribeVector(this->InitialNormal) << "\n";
+  os << indent << "Segments: " << (this->Segments == SEGMENTS_ALL ? "All" : "Largest") << "\n";
+  os << indent << "MinimumSegmentVolume: " << this->MinimumSegmentVolume << "\n";
+  os << indent << "MinimumSegmentLength: " << this->MinimumSegmentLength << "\n";
+  os << indent << "MinimumSegmentRadius: " << this->MinimumSegmentRadius << "\n";
+  os << indent << "MaximumSegmentRadius: " << this->MaximumSegmentRadius << "\n";
 }

@@ -39,6 +39,8 @@
  * InitialNormal is zero). Field data: EndPointMethod ("user", "faces", "faces+farthest" or
  * "farthest").
  *
+ * With Segments = SEGMENTS_ALL: a polyline per colon segment (see SetSegments).
+ *
  * In a parallel run piece 0 requests the whole volume and computes the whole line; the other
  * pieces request an empty extent and stay empty.
  *
@@ -145,6 +147,40 @@ public:
   vtkGetVector3Macro(InitialNormal, double);
   ///@}
 
+  /// Values of Segments.
+  enum SegmentsMode
+  {
+    SEGMENTS_LARGEST = 0,
+    SEGMENTS_ALL = 1
+  };
+
+  ///@{
+  /**
+   * Which lumen the line follows. SEGMENTS_LARGEST (0, default): one component (the seed's,
+   * the start point's, or the largest away from the box's edges), as before. SEGMENTS_ALL
+   * (1): a line for every air component that is a colon segment by the rules Colon Lumen
+   * Surface applies (foldremoval::ClassifyColonSegments on the air below IsoValue, with the
+   * same MinimumSegmentVolume ml, MinimumSegmentLength mm, MinimumSegmentRadius and
+   * MaximumSegmentRadius mm), in colon order, each oriented to start at its end nearer the
+   * previous segment (the first at the segment end lowest in world z); UseSeedPoint and
+   * UseEndPoints are then ignored. The output has a polyline per segment with the point and
+   * cell array SegmentId, ArcLength from each line's own start, and the coverage in field
+   * data: SegmentLength (mm per segment), SegmentStart (mm along the colon: the lengths and
+   * gaps before it), GapLength (mm, straight distance from each line's end to the next one's
+   * start) and CoveredLength (mm, the sum of the lengths).
+   */
+  vtkSetClampMacro(Segments, int, SEGMENTS_LARGEST, SEGMENTS_ALL);
+  vtkGetMacro(Segments, int);
+  vtkSetClampMacro(MinimumSegmentVolume, double, 0.0, 1e6);
+  vtkGetMacro(MinimumSegmentVolume, double);
+  vtkSetClampMacro(MinimumSegmentLength, double, 0.0, 1e6);
+  vtkGetMacro(MinimumSegmentLength, double);
+  vtkSetClampMacro(MinimumSegmentRadius, double, 0.0, 1e6);
+  vtkGetMacro(MinimumSegmentRadius, double);
+  vtkSetClampMacro(MaximumSegmentRadius, double, 0.0, 1e6);
+  vtkGetMacro(MaximumSegmentRadius, double);
+  ///@}
+
 protected:
   vtkColonCenterline();
   ~vtkColonCenterline() override = default;
@@ -165,6 +201,11 @@ protected:
   double SmoothingSigma = 0.0;
   vtkTypeBool Recenter = 1;
   double InitialNormal[3] = { 0.0, 0.0, 0.0 };
+  int Segments = SEGMENTS_LARGEST;
+  double MinimumSegmentVolume = 2.0;
+  double MinimumSegmentLength = 20.0;
+  double MinimumSegmentRadius = 7.0;
+  double MaximumSegmentRadius = 40.0;
 
 private:
   vtkColonCenterline(const vtkColonCenterline&) = delete;
