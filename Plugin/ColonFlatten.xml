@@ -181,6 +181,21 @@
         </Hints>
       </DoubleVectorProperty>
 
+      <IntVectorProperty name="Segment" label="Segment" command="SetSegment"
+        number_of_elements="1" default_values="-1">
+        <IntRangeDomain name="range" min="-1" />
+        <Documentation>
+          For inputs with colon segments (the cell array SegmentId, from Colon Lumen Surface
+          and Colon Centerline with Segments All colon segments): -1 (default) flattens every
+          segment on its own and lays the sheets one after the other along x, each at its
+          segment's start along the colon (the centerline's SegmentStart), with the point and
+          cell array SegmentId; k flattens segment k alone (x its own arc length), the input
+          Quasistatic Stretch needs, since it clamps the two ends of one sheet. LumenPointId
+          refers to the whole input surface. Inputs without SegmentId are one tube (Segment
+          must then be -1).
+        </Documentation>
+      </IntVectorProperty>
+
       <PropertyGroup label="Cut">
         <Property name="CutAngle" />
       </PropertyGroup>
@@ -191,6 +206,9 @@
       <PropertyGroup label="Trim Ends">
         <Property name="TrimEnds" />
         <Property name="TrimMargin" />
+      </PropertyGroup>
+      <PropertyGroup label="Colon Segments">
+        <Property name="Segment" />
       </PropertyGroup>
 
       <Hints>

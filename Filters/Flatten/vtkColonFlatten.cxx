@@ -7,6 +7,8 @@
 #include "Flatten.h"
 #include "FlattenTrim.h"
 
+#include "vtkAppendPolyData.h"
+#include "vtkCellArray.h"
 #include "vtkCellData.h"
 #include "vtkDataArray.h"
 #include "vtkDoubleArray.h"
@@ -15,21 +17,27 @@
 #include "vtkIdTypeArray.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
+#include "vtkIntArray.h"
 #include "vtkMath.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
+#include "vtkPoints.h"
 #include "vtkPolyData.h"
 #include "vtkSmartPointer.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkStripper.h"
 #include "vtkUnsignedCharArray.h"
 
+#include <algorithm>
 #include <climits>
 #include <cmath>
+#include <limits>
+#include <map>
 #include <new>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 vtkStandardNewMacro(vtkColonFlatten);
@@ -377,6 +385,350 @@ bool TrimSheet(
   }
   return true;
 } // TrimSheet
+
+//------------------------------------------------------------------------------
+/**
+ * One tube flattened into `output`: the surface and its centerline read, FlattenTube, the
+ * ends trimmed, the arrays and field data written. False after an error.
+ */
+bool FlattenPiece(
+  vtkColonFlatten* self, vtkPolyData* surface, vtkPolyData* line, vtkPolyData* output)
+{
+  foldremoval::TriangleMesh mesh;
+  foldremoval::FlattenCenterline centerline;
+  if (!ReadSurface(self, surface, mesh) || !ReadCenterline(self, line, centerline))
+  {
+    return false;
+  }
+
+  foldremoval::FlattenOptions options;
+  options.CutAngle = vtkMath::RadiansFromDegrees(self->GetCutAngle());
+  options.ReferenceRadius = self->GetUseReferenceRadius() ? self->GetReferenceRadius() : 0.0;
+  options.Progress = foldremoval::CoreProgress(self, 0.0, 0.95, foldremoval::AbortTest::Flag);
+  foldremoval::FlattenResult result;
+  try
+  {
+    result = foldremoval::FlattenTube(mesh, centerline, options);
+  }
+  catch (const std::invalid_argument& e)
+  {
+    vtkErrorWithObjectMacro(self, << e.what());
+    return false;
+  }
+  catch (const std::bad_alloc&)
+  {
+    vtkErrorWithObjectMacro(self,
+      "Not enough memory to flatten a surface of " << surface->GetNumberOfPoints()
+                                                   << " points; decimate it first.");
+    return false;
+  }
+  if (result.Aborted)
+  {
+    return true;
+  }
+  foldremoval::SheetTrimRange kept;
+  if (self->GetTrimEnds() && !TrimSheet(self, result, kept))
+  {
+    return false;
+  }
+
+  foldremoval::SetTriangles(result.Sheet, output);
+  CarryPointArrays(surface->GetPointData(), result, output->GetPointData());
+  AddTriangleFlags(result, output->GetCellData());
+  self->UpdateProgress(0.99);
+  AddSheetFields(result, output->GetFieldData());
+  if (self->GetTrimEnds())
+  {
+    foldremoval::AddFieldDouble(output->GetFieldData(), "TrimStart", kept.Start);
+    foldremoval::AddFieldDouble(output->GetFieldData(), "TrimEnd", kept.End);
+  }
+  self->UpdateProgress(1.0);
+  return true;
+} // FlattenPiece
+
+//------------------------------------------------------------------------------
+/**
+ * The triangles of a surface whose cell SegmentId is `segment`, with their points (in input
+ * order; `pointIds` gets each one's id in the surface, or, given `through`, through[that id])
+ * and all point arrays.
+ */
+vtkSmartPointer<vtkPolyData> SurfaceOfSegment(vtkPolyData* surface, int segment,
+  std::vector<vtkIdType>& pointIds, const std::vector<vtkIdType>* through = nullptr)
+{
+  vtkDataArray* ids = surface->GetCellData()->GetArray("SegmentId");
+  std::vector<vtkIdType> newId(surface->GetNumberOfPoints(), -1);
+  vtkNew<vtkCellArray> polys;
+  vtkNew<vtkIdList> cell;
+  for (vtkIdType c = 0; c < surface->GetNumberOfCells(); ++c)
+  {
+    if (static_cast<int>(ids->GetComponent(c, 0)) != segment)
+    {
+      continue;
+    }
+    surface->GetCellPoints(c, cell);
+    for (vtkIdType k = 0; k < cell->GetNumberOfIds(); ++k)
+    {
+      newId[cell->GetId(k)] = 0;
+    }
+  }
+  pointIds.clear();
+  for (vtkIdType p = 0; p < surface->GetNumberOfPoints(); ++p)
+  {
+    if (newId[p] == 0)
+    {
+      newId[p] = static_cast<vtkIdType>(pointIds.size());
+      pointIds.push_back(p);
+    }
+  }
+  std::vector<vtkIdType> local = pointIds;
+  if (through)
+  {
+    for (vtkIdType& id : pointIds)
+    {
+      id = (*through)[static_cast<std::size_t>(id)];
+    }
+  }
+  for (vtkIdType c = 0; c < surface->GetNumberOfCells(); ++c)
+  {
+    if (static_cast<int>(ids->GetComponent(c, 0)) != segment)
+    {
+      continue;
+    }
+    surface->GetCellPoints(c, cell);
+    polys->InsertNextCell(cell->GetNumberOfIds());
+    for (vtkIdType k = 0; k < cell->GetNumberOfIds(); ++k)
+    {
+      polys->InsertCellPoint(newId[cell->GetId(k)]);
+    }
+  }
+  auto part = vtkSmartPointer<vtkPolyData>::New();
+  vtkNew<vtkPoints> points;
+  points->SetDataType(surface->GetPoints()->GetDataType());
+  points->SetNumberOfPoints(static_cast<vtkIdType>(pointIds.size()));
+  vtkPointData* in = surface->GetPointData();
+  vtkPointData* out = part->GetPointData();
+  out->CopyAllocate(in, static_cast<vtkIdType>(pointIds.size()));
+  for (std::size_t p = 0; p < local.size(); ++p)
+  {
+    points->SetPoint(static_cast<vtkIdType>(p), surface->GetPoint(local[p]));
+    out->CopyData(in, local[p], static_cast<vtkIdType>(p));
+  }
+  part->SetPoints(points);
+  part->SetPolys(polys);
+  return part;
+} // SurfaceOfSegment
+
+//------------------------------------------------------------------------------
+/// The polyline of a centerline whose cell SegmentId is `segment`, its points in order.
+vtkSmartPointer<vtkPolyData> LineOfSegment(vtkPolyData* line, int segment)
+{
+  vtkDataArray* ids = line->GetCellData()->GetArray("SegmentId");
+  auto part = vtkSmartPointer<vtkPolyData>::New();
+  vtkNew<vtkPoints> points;
+  vtkPointData* in = line->GetPointData();
+  vtkPointData* out = part->GetPointData();
+  vtkNew<vtkIdList> order;
+  vtkNew<vtkIdList> cell;
+  for (vtkIdType c = 0; c < line->GetNumberOfCells(); ++c)
+  {
+    if (static_cast<int>(ids->GetComponent(c, 0)) == segment)
+    {
+      line->GetCellPoints(c, cell);
+      for (vtkIdType k = 0; k < cell->GetNumberOfIds(); ++k)
+      {
+        order->InsertNextId(cell->GetId(k));
+      }
+    }
+  }
+  out->CopyAllocate(in, order->GetNumberOfIds());
+  vtkNew<vtkCellArray> lines;
+  lines->InsertNextCell(order->GetNumberOfIds());
+  for (vtkIdType k = 0; k < order->GetNumberOfIds(); ++k)
+  {
+    points->InsertNextPoint(line->GetPoint(order->GetId(k)));
+    out->CopyData(in, order->GetId(k), k);
+    lines->InsertCellPoint(k);
+  }
+  part->SetPoints(points);
+  if (order->GetNumberOfIds() > 0)
+  {
+    part->SetLines(lines);
+  }
+  return part;
+} // LineOfSegment
+
+//------------------------------------------------------------------------------
+/**
+ * A colon segment's surface opened where it closes over an end of its line (a collapsed
+ * segment's cap): no boundary edge of the surface lies within 1.5 lumen radii + 2 mm of
+ * that end (at an end on a face of the volume the surface's open rim does). Such an end is
+ * opened at the plane across the line 2 mm before it: the triangles whose centroid lies beyond
+ * it are dropped (which assumes the segment does not come back into that half-space; the
+ * ragged edge is what Trim Ends cuts off), and the points no triangle uses. Returns the surface
+ * itself when both ends are open; `clipped` counts the ends opened, and `pointIds` (the ids
+ * of the surface's points in Input) is then updated to the opened surface's points.
+ */
+vtkSmartPointer<vtkPolyData> OpenClosedEnds(
+  vtkPolyData* surface, vtkPolyData* line, int& clipped, std::vector<vtkIdType>& pointIds)
+{
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> beyond;
+  clipped = 0;
+  const vtkIdType n = line->GetNumberOfPoints();
+  if (n < 3 || surface->GetNumberOfPoints() == 0)
+  {
+    return surface;
+  }
+  // Boundary points: the ends of the edges used by one triangle.
+  std::map<std::pair<vtkIdType, vtkIdType>, int> uses;
+  vtkNew<vtkIdList> cell;
+  for (vtkIdType c = 0; c < surface->GetNumberOfCells(); ++c)
+  {
+    surface->GetCellPoints(c, cell);
+    for (vtkIdType k = 0; k < cell->GetNumberOfIds(); ++k)
+    {
+      vtkIdType a = cell->GetId(k), b = cell->GetId((k + 1) % cell->GetNumberOfIds());
+      ++uses[{ std::min(a, b), std::max(a, b) }];
+    }
+  }
+  std::vector<Eigen::Vector3d> rim;
+  for (const auto& [edge, count] : uses)
+  {
+    if (count == 1)
+    {
+      double x[3];
+      surface->GetPoint(edge.first, x);
+      rim.emplace_back(x[0], x[1], x[2]);
+    }
+  }
+  const auto point = [line](vtkIdType i)
+  {
+    double x[3];
+    line->GetPoint(i, x);
+    return Eigen::Vector3d(x[0], x[1], x[2]);
+  };
+  const vtkIdType back = std::min<vtkIdType>(5, n - 1);
+  for (const auto& [endId, beforeId] :
+    { std::make_pair(n - 1, n - 1 - back), std::make_pair(vtkIdType(0), back) })
+  {
+    const Eigen::Vector3d end = point(endId), before = point(beforeId);
+    double radius = std::numeric_limits<double>::infinity();
+    for (vtkIdType p = 0; p < surface->GetNumberOfPoints(); ++p)
+    {
+      double x[3];
+      surface->GetPoint(p, x);
+      radius = std::min(radius, (Eigen::Vector3d(x[0], x[1], x[2]) - end).norm());
+    }
+    double toRim = std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector3d& r : rim)
+    {
+      toRim = std::min(toRim, (r - end).norm());
+    }
+    if (toRim <= 1.5 * radius + 2.0 || !((end - before).norm() > 0.0))
+    {
+      continue;
+    }
+    const Eigen::Vector3d tangent = (end - before).normalized();
+    const Eigen::Vector3d origin = end - 2.0 * tangent;
+    beyond.emplace_back(origin, tangent);
+    ++clipped;
+  }
+  if (beyond.empty())
+  {
+    return surface;
+  }
+  // The triangles whose centroid lies before every clipping plane.
+  vtkNew<vtkCellArray> polys;
+  for (vtkIdType c = 0; c < surface->GetNumberOfCells(); ++c)
+  {
+    surface->GetCellPoints(c, cell);
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (vtkIdType k = 0; k < cell->GetNumberOfIds(); ++k)
+    {
+      double x[3];
+      surface->GetPoint(cell->GetId(k), x);
+      centroid += Eigen::Vector3d(x[0], x[1], x[2]);
+    }
+    centroid /= static_cast<double>(std::max<vtkIdType>(1, cell->GetNumberOfIds()));
+    bool keep = true;
+    for (const auto& [origin, normal] : beyond)
+    {
+      keep = keep && (centroid - origin).dot(normal) < 0.0;
+    }
+    if (keep)
+    {
+      polys->InsertNextCell(cell);
+    }
+  }
+  // SurfaceOfSegment drops the points no kept triangle uses.
+  vtkNew<vtkPolyData> opened;
+  opened->SetPoints(surface->GetPoints());
+  opened->GetPointData()->ShallowCopy(surface->GetPointData());
+  opened->SetPolys(polys);
+  vtkNew<vtkIntArray> all;
+  all->SetName("SegmentId");
+  all->SetNumberOfTuples(polys->GetNumberOfCells());
+  all->FillValue(0);
+  opened->GetCellData()->AddArray(all);
+  std::vector<vtkIdType> mapped;
+  vtkSmartPointer<vtkPolyData> result = SurfaceOfSegment(opened, 0, mapped, &pointIds);
+  pointIds = mapped;
+  return result;
+} // OpenClosedEnds
+
+//------------------------------------------------------------------------------
+/// LumenPointId of a segment's sheet back to the ids of the whole surface (Input).
+void RestoreLumenPointIds(const std::vector<vtkIdType>& surfacePoints, vtkPolyData* sheet)
+{
+  vtkIdTypeArray* ids =
+    vtkIdTypeArray::SafeDownCast(sheet->GetPointData()->GetArray("LumenPointId"));
+  if (!ids)
+  {
+    return;
+  }
+  for (vtkIdType p = 0; p < ids->GetNumberOfTuples(); ++p)
+  {
+    const vtkIdType local = ids->GetValue(p);
+    if (local >= 0 && local < static_cast<vtkIdType>(surfacePoints.size()))
+    {
+      ids->SetValue(p, surfacePoints[static_cast<std::size_t>(local)]);
+    }
+  }
+} // RestoreLumenPointIds
+
+//------------------------------------------------------------------------------
+/// The point and cell array SegmentId of one segment's sheet.
+void AddSegmentId(int segment, vtkPolyData* sheet)
+{
+  vtkNew<vtkIntArray> cells;
+  cells->SetName("SegmentId");
+  cells->SetNumberOfTuples(sheet->GetNumberOfCells());
+  cells->FillValue(segment);
+  sheet->GetCellData()->AddArray(cells);
+  if (!sheet->GetPointData()->HasArray("SegmentId"))
+  {
+    vtkNew<vtkIntArray> points;
+    points->SetName("SegmentId");
+    points->SetNumberOfTuples(sheet->GetNumberOfPoints());
+    points->FillValue(segment);
+    sheet->GetPointData()->AddArray(points);
+  }
+} // AddSegmentId
+
+//------------------------------------------------------------------------------
+/// Moves a sheet's points by `offset` mm along x.
+void ShiftAlongX(vtkPolyData* sheet, double offset)
+{
+  vtkNew<vtkPoints> moved;
+  moved->DeepCopy(sheet->GetPoints());
+  for (vtkIdType p = 0; p < moved->GetNumberOfPoints(); ++p)
+  {
+    double x[3];
+    moved->GetPoint(p, x);
+    x[0] += offset;
+    moved->SetPoint(p, x);
+  }
+  sheet->SetPoints(moved);
+} // ShiftAlongX
 } // namespace
 
 //------------------------------------------------------------------------------
@@ -442,55 +794,122 @@ int vtkColonFlatten::RequestData(
                   "Surface) to Input and its centerline (e.g. Colon Centerline) to Centerline.");
     return 0;
   }
-  foldremoval::TriangleMesh mesh;
-  foldremoval::FlattenCenterline centerline;
-  if (!ReadSurface(this, surface, mesh) || !ReadCenterline(this, line, centerline))
+  vtkDataArray* surfaceSegments = surface->GetCellData()->GetArray("SegmentId");
+  vtkDataArray* lineSegments = line->GetCellData()->GetArray("SegmentId");
+  if (!surfaceSegments && !lineSegments)
   {
-    return 0;
+    if (this->Segment >= 0)
+    {
+      vtkErrorMacro("Segment is " << this->Segment
+                                  << " but the inputs carry no cell array SegmentId (one colon "
+                                     "segment): set Segment to -1, or set Segments to All colon "
+                                     "segments on Colon Lumen Surface and Colon Centerline.");
+      return 0;
+    }
+    return FlattenPiece(this, surface, line, output) ? 1 : 0;
   }
+  return this->FlattenSegments(surface, line, output) ? 1 : 0;
+}
 
-  foldremoval::FlattenOptions options;
-  options.CutAngle = vtkMath::RadiansFromDegrees(this->CutAngle);
-  options.ReferenceRadius = this->UseReferenceRadius ? this->ReferenceRadius : 0.0;
-  options.Progress = foldremoval::CoreProgress(this, 0.0, 0.95, foldremoval::AbortTest::Flag);
-  foldremoval::FlattenResult result;
-  try
+//------------------------------------------------------------------------------
+bool vtkColonFlatten::FlattenSegments(vtkPolyData* surface, vtkPolyData* line, vtkPolyData* output)
+{
+  vtkDataArray* surfaceSegments = surface->GetCellData()->GetArray("SegmentId");
+  vtkDataArray* lineSegments = line->GetCellData()->GetArray("SegmentId");
+  if (!surfaceSegments || !lineSegments)
   {
-    result = foldremoval::FlattenTube(mesh, centerline, options);
+    vtkErrorMacro("Only the " << (surfaceSegments ? "surface (Input)" : "centerline")
+                              << " carries the cell array SegmentId: set Segments to the same "
+                                 "value (All colon segments, or Largest) on Colon Lumen "
+                                 "Surface and Colon Centerline.");
+    return false;
   }
-  catch (const std::invalid_argument& e)
+  const int segments = static_cast<int>(surfaceSegments->GetRange(0)[1]) + 1;
+  const int lineSegmentCount = static_cast<int>(lineSegments->GetRange(0)[1]) + 1;
+  if (segments != lineSegmentCount)
   {
-    vtkErrorMacro(<< e.what());
-    return 0;
+    vtkErrorMacro("The surface has " << segments << " colon segments and the centerline "
+                                     << lineSegmentCount
+                                     << ": give both the same volume and segment rules.");
+    return false;
   }
-  catch (const std::bad_alloc&)
+  if (this->Segment >= segments)
   {
-    vtkErrorMacro("Not enough memory to flatten a surface of " << surface->GetNumberOfPoints()
-                                                               << " points; decimate it first.");
-    return 0;
+    vtkErrorMacro("Segment " << this->Segment << " does not exist: the inputs have " << segments
+                             << " colon segment(s), 0 to " << segments - 1
+                             << " (-1: all of them).");
+    return false;
   }
-  if (result.Aborted)
+  std::vector<int> wanted;
+  for (int s = this->Segment >= 0 ? this->Segment : 0;
+       s < (this->Segment >= 0 ? this->Segment + 1 : segments); ++s)
   {
-    return 1;
+    wanted.push_back(s);
   }
-  foldremoval::SheetTrimRange kept;
-  if (this->TrimEnds && !TrimSheet(this, result, kept))
+  vtkDataArray* starts = line->GetFieldData()->GetArray("SegmentStart");
+  std::vector<vtkSmartPointer<vtkPolyData>> sheets;
+  vtkNew<vtkDoubleArray> trimStart, trimEnd, offsets;
+  trimStart->SetName("SegmentTrimStart");
+  trimEnd->SetName("SegmentTrimEnd");
+  offsets->SetName("SegmentSheetOffset");
+  for (const int s : wanted)
   {
-    return 0;
+    std::vector<vtkIdType> surfacePoints;
+    vtkSmartPointer<vtkPolyData> part = SurfaceOfSegment(surface, s, surfacePoints);
+    const vtkSmartPointer<vtkPolyData> partLine = LineOfSegment(line, s);
+    int clippedEnds = 0;
+    part = OpenClosedEnds(part, partLine, clippedEnds, surfacePoints);
+    auto sheet = vtkSmartPointer<vtkPolyData>::New();
+    if (!FlattenPiece(this, part, partLine, sheet))
+    {
+      vtkErrorMacro("(The error above is about colon segment " << s << ".)");
+      return false;
+    }
+    if (this->GetAbortExecute())
+    {
+      return true;
+    }
+    RestoreLumenPointIds(surfacePoints, sheet);
+    AddSegmentId(s, sheet);
+    // All segments at once: the sheets laid one after the other along x, each at its
+    // segment's start along the colon (the centerline's SegmentStart).
+    const double offset = this->Segment < 0 && starts && s < starts->GetNumberOfTuples()
+      ? starts->GetComponent(s, 0)
+      : 0.0;
+    if (offset != 0.0)
+    {
+      ShiftAlongX(sheet, offset);
+    }
+    offsets->InsertNextValue(offset);
+    if (vtkDataArray* t = sheet->GetFieldData()->GetArray("TrimStart"))
+    {
+      trimStart->InsertNextValue(t->GetComponent(0, 0));
+      trimEnd->InsertNextValue(sheet->GetFieldData()->GetArray("TrimEnd")->GetComponent(0, 0));
+    }
+    sheets.push_back(sheet);
   }
-
-  foldremoval::SetTriangles(result.Sheet, output);
-  CarryPointArrays(surface->GetPointData(), result, output->GetPointData());
-  AddTriangleFlags(result, output->GetCellData());
-  this->UpdateProgress(0.99);
-  AddSheetFields(result, output->GetFieldData());
-  if (this->TrimEnds)
+  if (sheets.size() == 1)
   {
-    foldremoval::AddFieldDouble(output->GetFieldData(), "TrimStart", kept.Start);
-    foldremoval::AddFieldDouble(output->GetFieldData(), "TrimEnd", kept.End);
+    output->ShallowCopy(sheets[0]);
+  }
+  else
+  {
+    vtkNew<vtkAppendPolyData> append;
+    for (const auto& sheet : sheets)
+    {
+      append->AddInputData(sheet);
+    }
+    append->Update();
+    output->ShallowCopy(append->GetOutput());
+    output->GetFieldData()->AddArray(offsets);
+    if (trimStart->GetNumberOfTuples() > 0)
+    {
+      output->GetFieldData()->AddArray(trimStart);
+      output->GetFieldData()->AddArray(trimEnd);
+    }
   }
   this->UpdateProgress(1.0);
-  return 1;
+  return true;
 }
 
 //------------------------------------------------------------------------------
@@ -502,4 +921,5 @@ void vtkColonFlatten::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "ReferenceRadius: " << this->ReferenceRadius << "\n";
   os << indent << "TrimEnds: " << (this->TrimEnds ? "On" : "Off") << "\n";
   os << indent << "TrimMargin: " << this->TrimMargin << "\n";
+  os << indent << "Segment: " << this->Segment << "\n";
 }

@@ -130,6 +130,22 @@ public:
   vtkGetMacro(TrimMargin, double);
   ///@}
 
+  ///@{
+  /**
+   * Colon segments (inputs carrying the cell array SegmentId, from Colon Lumen Surface and
+   * Colon Centerline with Segments All colon segments): which one to flatten. -1 (default):
+   * every segment, each flattened on its own with its own line, the sheets appended with the
+   * point and cell array SegmentId and laid one after the other along x at each segment's
+   * start along the colon (the centerline's SegmentStart; field data SegmentSheetOffset,
+   * SegmentTrimStart, SegmentTrimEnd). k >= 0: segment k alone, x its own arc length, with
+   * that sheet's field data as for one tube: what Quasistatic Stretch needs, which clamps a
+   * sheet's two ends and so takes one segment. LumenPointId refers to the whole Input
+   * surface. Inputs without SegmentId are one tube, as before (Segment must then be -1).
+   */
+  vtkSetClampMacro(Segment, int, -1, 100000);
+  vtkGetMacro(Segment, int);
+  ///@}
+
 protected:
   vtkColonFlatten();
   ~vtkColonFlatten() override = default;
@@ -143,6 +159,10 @@ protected:
   double ReferenceRadius = 10.0;
   vtkTypeBool TrimEnds = 1;
   double TrimMargin = 1.0;
+  int Segment = -1;
+
+  /// Inputs with SegmentId: the segment (or all of them) flattened; false after an error.
+  bool FlattenSegments(vtkPolyData* surface, vtkPolyData* line, vtkPolyData* output);
 
 private:
   vtkColonFlatten(const vtkColonFlatten&) = delete;
