@@ -52,6 +52,12 @@ def parse_args(argv):
                        "realistic phantom presets, which hold tagged fluid, off otherwise)"),
     lumen.add_argument("--no-tagged-fluid", action="store_true",
                        help="the lumen is its air alone, also for the realistic phantom presets")
+    lumen.add_argument("--segments", choices=("auto", "all", "largest"), default="auto",
+                       help="which air components are processed: auto (default) every colon segment when "
+                       "more than one is found (a collapsed segment splits the lumen), else the largest one as "
+                       "before; all: every colon segment (an error naming each component's rule when there "
+                       "is none); largest: the one-component rule. --seed, --start and --end imply largest "
+                       "(Documentation/MainJob.md, colon segments)")
     lumen.add_argument("--smoothing", action="store_true", help="windowed-sinc smoothing of the surface")
     lumen.add_argument("--decimate", type=float, default=0.0, metavar="FRACTION",
                        help="quadric decimation: fraction of triangles to remove (default 0 = off)")

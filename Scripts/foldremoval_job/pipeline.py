@@ -4,7 +4,10 @@ documentation).
 
 run(args) builds and runs the whole chain and returns the job: a dict of its proxies, the
 per-step fold heights, the phantom's feature descriptions, the stage times and the stretch's
-one-line log.
+one-line log, and job["segments"], one dict per colon segment processed (its sheet, stretch,
+metrics, per-step heights, stretch log, distortion and wall proxies; one entry when the volume
+is processed as one lumen), with job["coverage"] (the centerline's coverage field data) when
+there are several.
 """
 import os
 import time
@@ -251,20 +254,107 @@ def distortion_and_wall(sheet, stretch, volume, scalars, times):
     return proxies
 
 
+def colon_segments(lumen, centerline, args):
+    """How many colon segments the job processes: 0 for the one-component rule (Segments
+    Largest on both proxies, as before), else the number found by Colon Lumen Surface's
+    Segments All colon segments, which is then set on both proxies. --segments auto takes every
+    segment only when there are two or more (one segment is processed as before, so its
+    results do not change), all takes them whenever there is one, largest never; --seed,
+    --start and --end pick one component. The lumen proxy has been updated when this returns
+    a number above 0."""
+    if args.segments == "largest" or args.seed or args.start:
+        return 0
+    lumen.Segments = 1
+    with CapturedMessages() as captured:
+        lumen.UpdatePipeline()
+    errors = captured.messages("ERROR")
+    if errors:
+        if args.segments == "all":
+            raise JobError("lumen failed: %s" % errors[0])
+        lumen.Segments = 0
+        note("no air component passes the colon segment rules; the largest component away from the volume's "
+             "edges is processed (--segments all shows why each one was excluded)")
+        return 0
+    volumes = lumen.FieldData["SegmentVolume"]
+    found = volumes.GetNumberOfTuples() if volumes is not None else 0
+    if found >= 2 or (args.segments == "all" and found >= 1):
+        centerline.Segments = 1
+        return found
+    lumen.Segments = 0
+    return 0
+
+
+def segment_chain(segment, volume, lumen, centerline, scalars, args, times):
+    """Flatten, stretch, metrics, distortion and wall of one colon segment (Colon Flatten's
+    Segment; the surface's closed ends are opened by the flatten itself). Returns the
+    segment's part of the job."""
+    label = "segment %d" % segment
+    flat = quietly(simple.ColonFlatten, Input=lumen, Centerline=centerline, CutAngle=args.cut_angle,
+                   TrimEnds=1, TrimMargin=args.trim_margin, Segment=segment)
+    simple.RenameSource("%s %d" % (SOURCE_NAMES["flatten"], segment), flat)
+    stage_times = []
+    stage_times.append(("flatten", run_stage("flatten %d" % segment, flat)))
+    kept = [flat.FieldData[name].GetRange()[0] for name in ("TrimStart", "TrimEnd")]
+    note("%s: kept arc length %.1f .. %.1f mm" % (label, kept[0], kept[1]))
+    stretch, stretch_log = stretched_sheet(flat, args, stage_times)
+    simple.RenameSource("%s %d" % (SOURCE_NAMES["stretch"], segment), stretch)
+    metrics, per_step = measured_metrics(stretch, flat, lumen, args, stage_times)
+    part = dict(segment=segment, sheet=flat, stretch=stretch, metrics=metrics, per_step=per_step,
+                stretch_log=stretch_log, kept=kept)
+    part.update(distortion_and_wall(flat, stretch, volume, scalars, stage_times))
+    for key in ("sheet_distortion", "stretch_distortion", "wall"):
+        simple.RenameSource("%s %d" % (SOURCE_NAMES[key], segment), part[key])
+    times.extend(("%s %d" % (name, segment), t) for name, t in stage_times)
+    return part
+
+
+def coverage(centerline):
+    """The centerline's coverage field data: {SegmentLength, SegmentStart, GapLength: lists of
+    mm, CoveredLength: mm}."""
+    fields = servermanager.Fetch(centerline).GetFieldData()
+
+    def values(name):
+        array = fields.GetArray(name)
+        return [array.GetValue(i) for i in range(array.GetNumberOfTuples())] if array is not None else []
+    result = {name: values(name) for name in ("SegmentLength", "SegmentStart", "GapLength")}
+    covered = values("CoveredLength")
+    result["CoveredLength"] = covered[0] if covered else sum(result["SegmentLength"])
+    return result
+
+
 def run(args):
-    """Builds and runs the whole chain; returns the job (see the module's documentation)."""
+    """Builds and runs the whole chain; returns the job (see the module's documentation). With
+    several colon segments (colon_segments) each gets its own sheet, stretch and metrics in
+    job["segments"]; the job's sheet, stretch, metrics and distortion keys are then segment
+    0's."""
     load_plugin(args.plugin)
     times = []
     volume, scalars, features = input_volume(args, times)
     lumen, centerline = lumen_and_centerline(volume, scalars, args)
     for proxy, stage in ((volume, "volume"), (lumen, "lumen"), (centerline, "centerline")):
         simple.RenameSource(SOURCE_NAMES[stage], proxy)
-    times.append(("lumen", run_stage("lumen", lumen)))
+    start = time.perf_counter()
+    segments = colon_segments(lumen, centerline, args)
+    times.append(("lumen", run_stage("lumen", lumen, started=start if segments else None)))
     times.append(("centerline", run_stage("centerline", centerline)))
+    if segments:
+        cover = coverage(centerline)
+        note("%d colon segments, %.1f mm of colon covered; gaps %s mm" % (
+            segments, cover["CoveredLength"], ", ".join("%.1f" % g for g in cover["GapLength"])))
+        parts = [segment_chain(k, volume, lumen, centerline, scalars, args, times) for k in range(segments)]
+        job = dict(volume=volume, lumen=lumen, centerline=centerline, features=features, times=times,
+                   segments=parts, coverage=cover)
+        for key in ("sheet", "stretch", "metrics", "per_step", "stretch_log", "sheet_distortion",
+                    "stretch_distortion", "wall"):
+            job[key] = parts[0][key]
+        return job
     sheet = flattened_sheet(opened_lumen(volume, lumen, centerline), centerline, args, times)
     stretch, stretch_log = stretched_sheet(sheet, args, times)
     metrics, per_step = measured_metrics(stretch, sheet, lumen, args, times)
     job = dict(volume=volume, lumen=lumen, centerline=centerline, sheet=sheet, stretch=stretch,
                metrics=metrics, per_step=per_step, features=features, times=times, stretch_log=stretch_log)
     job.update(distortion_and_wall(sheet, stretch, volume, scalars, times))
+    job["segments"] = [dict(segment=0, sheet=sheet, stretch=stretch, metrics=metrics, per_step=per_step,
+                            stretch_log=stretch_log, sheet_distortion=job["sheet_distortion"],
+                            stretch_distortion=job["stretch_distortion"], wall=job["wall"])]
     return job

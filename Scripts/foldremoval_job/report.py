@@ -35,12 +35,31 @@ READING_SOURCE_NAMES = {"pick": "Picked on sheet", "map": "Map To Colon"}
 PICK_COLOUR = [0.1, 0.9, 0.1]
 
 
+def segment_parts(job):
+    """The job's colon segments (pipeline.run's job["segments"]; one for a job that predates
+    them or processed one lumen)."""
+    return job.get("segments") or [dict(segment=0, metrics=job["metrics"], per_step=job["per_step"],
+                                        sheet=job["sheet"], stretch=job["stretch"], stretch_log=job["stretch_log"])]
+
+
+def combined_metrics(job):
+    """Fold Metrics' table of every segment, concatenated in segment order, with the column
+    Segment."""
+    import numpy as np
+    tables = [(part["segment"], table_columns(part["metrics"], 1)) for part in segment_parts(job)]
+    names = [n for n in tables[0][1] if all(n in t for _, t in tables)]
+    combined = {n: np.concatenate([t[n] for _, t in tables]) for n in names}
+    combined["Segment"] = np.concatenate([np.full(len(t[names[0]]) if names else 0, k, dtype=int)
+                                          for k, t in tables])
+    return combined
+
+
 def feature_kinds(job):
     """FeatureId -> description. With automatic detection on a sheet (the table has IsFullRing)
     the detector's own ids and kinds ('full-ring fold (detected)', 'partial fold (detected, 30 %
     of the circumference)'); the phantom's descriptions belong to its labels' ids, which the
     detected ids are not. Otherwise the phantom's descriptions (none for a CT volume)."""
-    table = table_columns(job["metrics"], 1)
+    table = combined_metrics(job)
     if "IsFullRing" not in table:
         return job["features"]
     kinds = {}
@@ -66,6 +85,56 @@ def write_table(proxy, path, port):
     writer = simple.CSVWriter(Input=simple.OutputPort(proxy, port), FileName=path)
     writer.UpdatePipeline()
     simple.Delete(writer)
+
+
+def append_column(lines, name, values):
+    """CSV lines (with their line ends) with the column `name` added at the end: the header gets
+    it quoted as the header's first name is, the data lines the values in turn (a list, or one
+    value for all); the rest of each line is left byte for byte."""
+    out = []
+    data = 0
+    for number, line in enumerate(lines):
+        body = line.rstrip("\r\n")
+        end = line[len(body):]
+        if number == 0:
+            quoted = body.startswith('"')
+            out.append(body + (',"%s"' % name if quoted else ",%s" % name) + end)
+        elif body:
+            value = values[data] if isinstance(values, (list, tuple)) else values
+            out.append(body + ",%s" % value + end)
+            data += 1
+    return out
+
+
+def write_segment_tables(job, path):
+    """metrics.csv: Fold Metrics' table (as the CSV writer writes it) of each segment, one after
+    the other, with the column Segment at the end."""
+    lines = []
+    for part in segment_parts(job):
+        single = path + ".segment%d" % part["segment"]
+        write_table(part["metrics"], single, 1)
+        with open(single, newline="") as f:
+            rows = append_column(f.readlines(), "Segment", part["segment"])
+        os.remove(single)
+        lines.extend(rows if not lines else rows[1:])
+    with open(path, "w", newline="") as f:
+        f.writelines(lines)
+
+
+def merged_heights(job):
+    """The per-step fold heights of every segment as one list of rows: step i holds each
+    segment's heights at its step i (or its last step, for a segment that stopped earlier)."""
+    parts = segment_parts(job)
+    if len(parts) == 1:
+        return parts[0]["per_step"]
+    steps = max(len(part["per_step"]) for part in parts)
+    rows = []
+    for i in range(steps):
+        heights = {}
+        for part in parts:
+            heights.update(part["per_step"][min(i, len(part["per_step"]) - 1)][2])
+        rows.append((i, float(i), heights))
+    return rows
 
 
 def write_heights_csv(rows, path):
@@ -386,9 +455,12 @@ def write_results(job, scratch, images):
     images)."""
     for name, stage in POLYDATA_FILES:
         write_polydata(job[stage], os.path.join(scratch, name))
-    write_table(job["metrics"], os.path.join(scratch, METRICS_FILE), 1)
+    for part in segment_parts(job)[1:]:
+        for name, stage in POLYDATA_FILES[2:]:
+            write_polydata(part[stage], os.path.join(scratch, name.replace(".vtp", "_segment%d.vtp" % part["segment"])))
+    write_segment_tables(job, os.path.join(scratch, METRICS_FILE))
     heights_csv = os.path.join(scratch, HEIGHTS_FILE)
-    folds = write_heights_csv(job["per_step"], heights_csv)
+    folds = write_heights_csv(merged_heights(job), heights_csv)
     write_distortion_csv(job, os.path.join(scratch, DISTORTION_FILE))
     write_candidates(job, scratch, images)
     if images:
@@ -404,10 +476,27 @@ def write_results(job, scratch, images):
 def write_candidates(job, scratch, images):
     """candidates.csv (kept in job["candidates"] for the summary) and, with images, the
     dissection picture and one close-up per candidate."""
-    job["candidates"] = polyp_candidates.polyp_candidates(job["metrics"], job["volume"])
-    polyp_candidates.write_candidates_csv(job["candidates"], os.path.join(scratch, polyp_candidates.CANDIDATES_FILE))
+    candidates, first = [], []
+    for part in segment_parts(job):
+        found = polyp_candidates.polyp_candidates(part["metrics"], job["volume"])
+        for c in found:
+            c["Segment"] = part["segment"]
+        candidates.extend(found)
+        if part["segment"] == 0:
+            first = found
+    # Numbered 1.. over the segments in colon order (each segment's along its sheet's x).
+    for number, c in enumerate(candidates, start=1):
+        c["CandidateId"] = number
+    job["candidates"] = candidates
+    path = os.path.join(scratch, polyp_candidates.CANDIDATES_FILE)
+    polyp_candidates.write_candidates_csv(candidates, path)
+    with open(path, newline="") as f:
+        rows = append_column(f.readlines(), "Segment", [c["Segment"] for c in candidates])
+    with open(path, "w", newline="") as f:
+        f.writelines(rows)
     if images:
-        polyp_candidates.write_pictures(job["stretch"], job["candidates"], scratch)
+        # The close-ups and the dissection picture of the first segment's sheet.
+        polyp_candidates.write_pictures(job["stretch"], first, scratch)
 
 
 def save_results(job, output, images):
@@ -434,14 +523,14 @@ def save_results(job, output, images):
 def print_summary(job):
     """The stretch's log, the stage times, one row per feature and the mean changes per group
     (full-ring folds, partial folds, polyps)."""
-    metrics_table, features = table_columns(job["metrics"], 1), feature_kinds(job)
+    metrics_table, features = combined_metrics(job), feature_kinds(job)
     times = job["times"]
     print()
     print("Summary")
-    print("  %s" % job["stretch_log"])
+    print_segments(job)
     print("  stage times: " + ", ".join("%s %.1f s" % t for t in times) + "; total %.1f s" % sum(t[1] for t in times))
-    header = ("  %-8s %-42s %9s %9s %9s %11s %11s" %
-              ("feature", "kind", "height", "height", "height", "max curv.", "width along"))
+    header = ("  %-8s %-42s %9s %9s %9s %11s %11s %7s" %
+              ("feature", "kind", "height", "height", "height", "max curv.", "width along", "segment"))
     print(header)
     print("  %-8s %-42s %9s %9s %9s %11s %11s" % ("", "", "before mm", "after mm", "change %", "change %", "axis ch. %"))
     groups = {}
@@ -450,7 +539,8 @@ def print_summary(job):
         kind = features.get(fid, FEATURE_NAMES.get(ftype, "?"))
         values = [metrics_table[c][r] for c in ("HeightBefore_mm", "HeightAfter_mm", "HeightChange_percent",
                                               "MaxCurvatureChange_percent", "WidthAlongAxisChange_percent")]
-        print("  %-8s %-42s %9.2f %9.2f %9.1f %11.1f %11.1f" % (("%s %d" % (FEATURE_NAMES.get(ftype, "?"), fid)), kind[:42], *values))
+        print("  %-8s %-42s %9.2f %9.2f %9.1f %11.1f %11.1f %7d" % (("%s %d" % (FEATURE_NAMES.get(ftype, "?"), fid)),
+                                                                 kind[:42], *values, metrics_table["Segment"][r]))
         group = ("partial folds" if "partial" in kind else "full-ring folds" if "full-ring" in kind
                  else FEATURE_NAMES.get(ftype, "?") + "s")
         groups.setdefault(group, []).append(values)
@@ -461,6 +551,26 @@ def print_summary(job):
     print_polyp_summary(metrics_table)
     print_distortion_summary(job)
     print_candidates(job.get("candidates"))
+
+
+def print_segments(job):
+    """The stretch's log of the one lumen; with several colon segments a line per segment
+    (its length and start along the colon, sheet, folds, stretch) and the coverage."""
+    parts = segment_parts(job)
+    cover = job.get("coverage")
+    if not cover:
+        print("  %s" % job["stretch_log"])
+        return
+    for part in parts:
+        k = part["segment"]
+        table = table_columns(part["metrics"], 1)
+        folds = sum(1 for t in table.get("FeatureType", []) if int(t) == 1)
+        print("  segment %d: %.1f mm of colon from %.1f mm along it, sheet %.1f .. %.1f mm, %d folds; %s" % (
+            k, cover["SegmentLength"][k], cover["SegmentStart"][k], part["kept"][0], part["kept"][1], folds,
+            part["stretch_log"]))
+    print("  coverage: %d segments cover %.1f mm of colon; gaps between them %s mm (straight, between the "
+          "lines' facing ends)" % (len(parts), cover["CoveredLength"],
+                                   ", ".join("%.1f" % g for g in cover["GapLength"])))
 
 
 # The polyps' measures on themselves (metrics.csv has every column of the table; these are printed).
