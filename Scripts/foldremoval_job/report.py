@@ -571,6 +571,12 @@ def print_segments(job):
     print("  coverage: %d segments cover %.1f mm of colon; gaps between them %s mm (straight, between the "
           "lines' facing ends)" % (len(parts), cover["CoveredLength"],
                                    ", ".join("%.1f" % g for g in cover["GapLength"])))
+    fields = job["volume"].FieldData
+    if "CollapseClosedInterval_mm" in fields.keys():
+        closed = fields["CollapseClosedInterval_mm"]
+        low, high = closed.GetRange(0)[0], closed.GetRange(1)[0]
+        print("  the phantom's collapse closes the lumen over %.1f mm (arc length %.1f .. %.1f mm of its "
+              "centerline)" % (high - low, low, high))
 
 
 # The polyps' measures on themselves (metrics.csv has every column of the table; these are printed).

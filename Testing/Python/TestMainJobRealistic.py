@@ -1,7 +1,7 @@
 """The main job on the Colon CT Phantom's Realistic preset (tagged fluid, a collapsed segment,
-small bowel, a rectal catheter): --tagged-fluid reaches the lumen surface, the lumen that the
-collapse closes is clipped open so that it can be flattened, and the run writes every result
-with the features of the chosen segment only."""
+small bowel, a rectal catheter): --tagged-fluid reaches the lumen surface; by default both colon
+segments that the collapse leaves are processed, each feature on its segment in metrics.csv's
+Segment column; with --segments largest the one segment before the collapse, clipped open."""
 import contextlib
 import csv
 import io
@@ -32,37 +32,80 @@ def tagged_fluid_option():
     ft.check(options.parse_args(["--tagged-fluid", "350"]).tagged_fluid == 350.0, "a value: that value")
 
 
-@ft.section
-def realistic_end_to_end():
-    """The Realistic preset on the default command line (tagged fluid on for it) runs end to end
-    on the segment before the collapse."""
-    out = os.path.join(ft.output_dir(), "main_job_realistic")
+def run_job(name, extra):
+    """Runs the main job on the Realistic preset (8 load steps, no images); returns (output
+    folder, log)."""
+    out = os.path.join(ft.output_dir(), name)
     shutil.rmtree(out, ignore_errors=True)
     stdout = io.StringIO()
     with contextlib.redirect_stdout(stdout):
         status = main_job.main(["--phantom", "realistic", "--output", out, "--plugin", plugin,
-                                "--no-images", "--load-steps", "8"])
-    log = stdout.getvalue()
-    ft.check(status == 0, "main job on the Realistic preset exits with status 0")
-    ft.check("clipped open" in log, "the lumen closed by the collapse is clipped open")
-    ft.check(sorted(os.listdir(out)) == sorted(report.DATA_FILES), "every data result written")
+                                "--no-images", "--load-steps", "8"] + extra)
+    ft.check(status == 0, "main job on the Realistic preset %s exits with status 0" % " ".join(extra))
+    return out, stdout.getvalue()
+
+
+def read_rows(out, name):
+    with open(os.path.join(out, name)) as f:
+        return list(csv.DictReader(f))
+
+
+@ft.section
+def realistic_end_to_end():
+    """The Realistic preset on the default command line (tagged fluid on for it) runs end to end
+    on both colon segments: the one before the collapse and the one after it."""
+    out, log = run_job("main_job_realistic", [])
+    ft.check("2 colon segments" in log and "coverage: 2 segments cover" in log,
+             "the log names the two segments and their coverage")
+    ft.check("segment 0:" in log and "segment 1:" in log, "the summary has a line per segment")
+    ft.check("the phantom's collapse closes the lumen over 4.4 mm" in log,
+             "the coverage is compared with the phantom's analytic collapse")
+    extra = ["sheet_segment1.vtp", "sheet_stretched_segment1.vtp"]
+    ft.check(sorted(os.listdir(out)) == sorted(list(report.DATA_FILES) + extra),
+             "every data result written, and segment 1's sheets")
     reader = vtkXMLPolyDataReader()
     reader.SetFileName(os.path.join(out, "lumen_surface.vtp"))
     reader.Update()
     lumen = reader.GetOutput()
     ft.check(lumen.GetNumberOfPoints() > 10000, "the lumen surface read back (%d points)" % lumen.GetNumberOfPoints())
     ft.check(lumen.GetPointData().GetArray("Tagged") is not None, "the lumen surface has the Tagged array")
-    with open(os.path.join(out, report.METRICS_FILE)) as f:
-        ids = sorted(int(line.split(",")[0]) for line in f.read().splitlines()[1:] if line.strip())
+    ft.check(lumen.GetPointData().GetArray("SegmentId") is not None, "the lumen surface has SegmentId")
+    rows = {int(r["FeatureId"]): r for r in read_rows(out, report.METRICS_FILE)}
+    segments = {fid: int(r["Segment"]) for fid, r in rows.items()}
     # Folds 1-3 and polyps 5, 6 lie before the collapse; fold 4 and polyp 7 beyond it.
-    ft.check(ids == [1, 2, 3, 5, 6], "the features of the segment before the collapse (%s)" % ids)
-    # Fold 1, the full ring wholly on this segment, comes down as on the Test preset (-73 %): the
-    # centerline, like the surface, takes the fluid for lumen. Fold 3 is cut by the collapse and
-    # lies in the clamped end band.
+    ft.check(segments == {1: 0, 2: 0, 3: 0, 5: 0, 6: 0, 4: 1, 7: 1},
+             "every feature on its segment (FeatureId: Segment %s)" % segments)
     with open(os.path.join(out, report.METRICS_FILE)) as f:
-        rows = {int(r["FeatureId"]): r for r in csv.DictReader(f)}
+        header = f.readline()
+    ft.check(header.rstrip().endswith(',"Segment"'), "Segment is metrics.csv's last column")
+    # Fold 1, the full ring wholly on segment 0, comes down as on the Test preset (-73 %); fold
+    # 4, on the short segment after the collapse, comes down too.
     change = float(rows[1]["HeightChange_percent"])
-    ft.check(change <= -65.0, "the full-ring fold on the segment comes down by %.1f %% (Test preset: -73 %%)" % -change)
+    ft.check(change <= -65.0, "the full-ring fold on segment 0 comes down by %.1f %% (Test preset: -73 %%)" % -change)
+    change = float(rows[4]["HeightChange_percent"])
+    ft.check(change <= -10.0, "fold 4, on segment 1, comes down by %.1f %%" % -change)
+    candidates = {int(r["FeatureId"]): int(r["Segment"]) for r in read_rows(out, "candidates.csv")}
+    ft.check(candidates == {5: 0, 6: 0, 7: 1}, "the polyp candidates' segments %s" % candidates)
+
+
+@ft.section
+def realistic_largest_segment_only():
+    """--segments largest: the one-component rule, as before: the segment before the collapse
+    only, clipped open at the collapse."""
+    out, log = run_job("main_job_realistic_largest", ["--segments", "largest"])
+    ft.check("clipped open" in log, "the lumen closed by the collapse is clipped open")
+    ft.check(sorted(os.listdir(out)) == sorted(report.DATA_FILES), "every data result written")
+    rows = read_rows(out, report.METRICS_FILE)
+    ids = sorted(int(r["FeatureId"]) for r in rows)
+    ft.check(ids == [1, 2, 3, 5, 6], "the features of the segment before the collapse (%s)" % ids)
+    ft.check({r["Segment"] for r in rows} == {"0"}, "all on segment 0")
+
+
+@ft.section
+def segments_option():
+    """--segments: auto by default; all, largest."""
+    ft.check(options.parse_args([]).segments == "auto", "auto by default")
+    ft.check(options.parse_args(["--segments", "all"]).segments == "all", "all")
 
 
 ft.run_sections()
