@@ -224,7 +224,7 @@
           numbers them 0.. in that order. Field data: SegmentVolume (ml), SegmentAxisLength
           (mm) and AirComponents (every component, its size and extent, and the rule that
           excluded it). When no component is a colon segment the error lists every component
-          with its rule.
+          with its rule. Use Seed Point applies to Largest only.
         </Documentation>
       </IntVectorProperty>
 

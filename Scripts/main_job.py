@@ -16,6 +16,9 @@ Stages, each a filter of the plugin (or of ParaView), timed and printed one per 
     wall          Wall Intensity        (mean and maximum HU 0-2 mm into the wall under each
                   point of the stretched sheet)
 
+When the lumen is split into two or more colon segments (a collapsed segment; --segments),
+flatten to wall run once per segment ("flatten 0", "stretch 0", ..., "flatten 1", ...).
+
 Results (in --output, default ./results; written to a scratch folder first and moved in only
 when every stage succeeded, so a failure leaves nothing half-written):
 
@@ -25,7 +28,8 @@ when every stage succeeded, so a failure leaves nothing half-written):
                                distortion (AreaRatio, AngleDistortion; summary in field data)
     sheet_stretched.vtp        the same points after the stretch (default stop), with its
                                distortion and the wall's WallMeanHU and WallMaxHU
-    metrics.csv                Fold Metrics: one row per fold and polyp, before / after / change
+    metrics.csv                Fold Metrics: one row per fold and polyp, before / after / change,
+                               and its colon segment (Segment, the last column)
     fold_height_per_step.csv   every fold's height (mm) at every load step
     distortion.csv             the distortion summary of both sheets, one row each
     colon_3d.png               the lumen surface in 3-D with its centerline
@@ -40,6 +44,8 @@ when every stage succeeded, so a failure leaves nothing half-written):
     dissection.png             the whole stretched sheet, shaded, in strips, the candidates ringed
                                and numbered as in candidates.csv
     candidate_<n>.png          a close-up of candidate n on the stretched sheet
+    sheet_segment<k>.vtp,      with several colon segments, segment k's sheets (k >= 1; the
+    sheet_stretched_segment<k>.vtp  files above are segment 0's)
 
 Usage:  pvbatch --force-offscreen-rendering Scripts/main_job.py [--input VOLUME] [--output DIR]
         [stage options; --help lists them]

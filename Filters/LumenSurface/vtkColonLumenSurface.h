@@ -182,6 +182,7 @@ public:
    * array SegmentId (0.. in that order) and the field data SegmentVolume (ml),
    * SegmentAxisLength (mm) and AirComponents (each component and the rule that excluded it).
    * A volume with no colon segment is an error listing every component and its rule.
+   * UseSeedPoint applies to SEGMENTS_LARGEST only.
    */
   vtkSetClampMacro(Segments, int, SEGMENTS_LARGEST, SEGMENTS_ALL);
   vtkGetMacro(Segments, int);
