@@ -35,7 +35,7 @@ MEASURE_COLUMNS = (("Diameter_mm", "DiameterAfter_mm"), ("WidthAlongAxis_mm", "W
                    ("MaxCurvature_per_mm", "MaxCurvatureAfter_per_mm"))
 COLUMNS = (("CandidateId", "FeatureId", "Source", "NumberOfPoints") + tuple(c for c, _ in MEASURE_COLUMNS) +
            ("Extent3D_mm", "ShapeIndex", "ApexX_mm", "ApexY_mm", "ApexZ_mm", "VoxelI", "VoxelJ", "VoxelK",
-            "InsideVolume", "SheetX_mm", "SheetY_mm", "SheetRadius_mm", "AtCut"))
+            "InsideVolume", "SheetX_mm", "SheetY_mm", "SheetRadius_mm", "AtCut", "Segment"))
 CUT_BAND = 1.0  # mm: a polyp with points this close to both long edges of the sheet lies across the cut
 
 
@@ -169,7 +169,8 @@ def polyp_candidates(metrics, volume):
         if members.size == 0:
             continue
         apex = members[np.argmax(height[members])]
-        row = dict(FeatureId=fid, Source=source, NumberOfPoints=int(members.size))
+        # Segment: the colon segment of the sheet (0; the main job sets it per segment).
+        row = dict(FeatureId=fid, Source=source, NumberOfPoints=int(members.size), Segment=0)
         for name, column in MEASURE_COLUMNS:
             row[name] = float(table[column][r]) if column in table else float("nan")
         row["ShapeIndex"] = cap_shape_index(members, height, shape_index, curvedness)

@@ -87,12 +87,11 @@ def write_table(proxy, path, port):
     simple.Delete(writer)
 
 
-def append_column(lines, name, values):
+def append_column(lines, name, value):
     """CSV lines (with their line ends) with the column `name` added at the end: the header gets
-    it quoted as the header's first name is, the data lines the values in turn (a list, or one
-    value for all); the rest of each line is left byte for byte."""
+    it quoted as the header's first name is, every data line `value`; the rest of each line is
+    left byte for byte."""
     out = []
-    data = 0
     for number, line in enumerate(lines):
         body = line.rstrip("\r\n")
         end = line[len(body):]
@@ -100,9 +99,7 @@ def append_column(lines, name, values):
             quoted = body.startswith('"')
             out.append(body + (',"%s"' % name if quoted else ",%s" % name) + end)
         elif body:
-            value = values[data] if isinstance(values, (list, tuple)) else values
             out.append(body + ",%s" % value + end)
-            data += 1
     return out
 
 
@@ -488,12 +485,7 @@ def write_candidates(job, scratch, images):
     for number, c in enumerate(candidates, start=1):
         c["CandidateId"] = number
     job["candidates"] = candidates
-    path = os.path.join(scratch, polyp_candidates.CANDIDATES_FILE)
-    polyp_candidates.write_candidates_csv(candidates, path)
-    with open(path, newline="") as f:
-        rows = append_column(f.readlines(), "Segment", [c["Segment"] for c in candidates])
-    with open(path, "w", newline="") as f:
-        f.writelines(rows)
+    polyp_candidates.write_candidates_csv(candidates, os.path.join(scratch, polyp_candidates.CANDIDATES_FILE))
     if images:
         # The close-ups and the dissection picture of the first segment's sheet.
         polyp_candidates.write_pictures(job["stretch"], first, scratch)
