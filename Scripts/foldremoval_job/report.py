@@ -473,22 +473,29 @@ def write_results(job, scratch, images):
 def write_candidates(job, scratch, images):
     """candidates.csv (kept in job["candidates"] for the summary) and, with images, the
     dissection picture and one close-up per candidate."""
-    candidates, first = [], []
+    candidates, per_segment = [], []
     for part in segment_parts(job):
         found = polyp_candidates.polyp_candidates(part["metrics"], job["volume"])
         for c in found:
             c["Segment"] = part["segment"]
         candidates.extend(found)
-        if part["segment"] == 0:
-            first = found
+        per_segment.append((part, found))
     # Numbered 1.. over the segments in colon order (each segment's along its sheet's x).
     for number, c in enumerate(candidates, start=1):
         c["CandidateId"] = number
     job["candidates"] = candidates
     polyp_candidates.write_candidates_csv(candidates, os.path.join(scratch, polyp_candidates.CANDIDATES_FILE))
     if images:
-        # The close-ups and the dissection picture of the first segment's sheet.
-        polyp_candidates.write_pictures(job["stretch"], first, scratch)
+        # The dissection picture of segment 0's sheet with its close-ups; every other
+        # segment's close-ups on its own sheet.
+        polyp_candidates.write_pictures(job["stretch"], per_segment[0][1], scratch)
+        for part, found in per_segment[1:]:
+            if found:
+                scene = polyp_candidates.SheetScene(part["stretch"], found, (polyp_candidates.DISSECTION_WIDTH, 400))
+                try:
+                    polyp_candidates.candidate_pictures(scene, found, scratch)
+                finally:
+                    scene.close()
 
 
 def save_results(job, output, images):
