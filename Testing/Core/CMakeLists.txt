@@ -10,7 +10,6 @@ add_executable(FoldRemovalCoreTests
   MapToColon/TestVolumeSampling.cpp
   Stretch/TestFoldGrowth.cpp
   Stretch/TestQuasistaticSolver.cpp
-  Stretch/TestStretchMultilevel.cpp
   Stretch/Energies/TestBendingEnergy.cpp
   Stretch/Energies/TestMembraneEnergy.cpp
   Stretch/Linear/TestBlockSymmetricMatrix.cpp

@@ -30,10 +30,6 @@ struct CoarserLevel
   QuasistaticStretchResult Result;
   LevelOutcome Outcome;
   bool Solved = false; ///< it followed the load: this level starts from its final state
-  /// A coarsening refused as a simulation level (or one that could not follow the load): it
-  /// still serves this level's preconditioner.
-  MeshCoarsening Refused;
-  bool HaveRefused = false;
 };
 
 QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
@@ -97,7 +93,7 @@ bool SetUpLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
 /// then none (false).
 bool ChooseCoarsening(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
   double finestArea, long long referencedPoints, MeshCoarsening& coarsening,
-  QuasistaticStretchResult& result, MeshCoarsening& refused)
+  QuasistaticStretchResult& result)
 {
   const double allowedDeficit = 0.2 * (o.AutomaticStop ? o.StopStretch - 1.0 : 0.005);
   for (int factor : { CoarseningFactor, CoarseningFactor / 2 })
@@ -116,10 +112,6 @@ bool ChooseCoarsening(const TriangleMesh& mesh, const QuasistaticStretchOptions&
     {
       return true;
     }
-    if (factor == CoarseningFactor)
-    {
-      refused = coarsening;
-    }
   }
   return false;
 } // ChooseCoarsening
@@ -133,11 +125,8 @@ void RunCoarserLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
   std::ostringstream& note)
 {
   const double finestArea = level.Depth == 0 ? P.TotalArea : level.FinestArea;
-  if (!ChooseCoarsening(
-        mesh, o, finestArea, referencedPoints, coarser.Coarsening, result, coarser.Refused))
+  if (!ChooseCoarsening(mesh, o, finestArea, referencedPoints, coarser.Coarsening, result))
   {
-    coarser.HaveRefused =
-      coarser.Refused.Coarse.NumberOfPoints() < static_cast<Eigen::Index>(referencedPoints / 2);
     return;
   }
   QuasistaticStretchOptions coarseOptions = o;
@@ -176,8 +165,6 @@ void RunCoarserLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
   coarser.Solved = coarse.Status == StretchStatus::Ok && !coarser.Outcome.AcceptedLoads.empty();
   if (!coarser.Solved && result.Status != StretchStatus::Aborted)
   {
-    coarser.Refused = coarser.Coarsening;
-    coarser.HaveRefused = true;
     note << "the coarse simulation mesh (" << coarser.Coarsening.Coarse.NumberOfPoints()
          << " points) could not follow the load (" << coarse.Message
          << "), so this mesh was stretched from rest; ";
@@ -230,10 +217,6 @@ bool SolveLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
   SparseCholesky cholesky;
   MultilevelPreconditioner multilevel;
   const bool useMultilevel = coarser.Solved && referencedPoints >= o.IterativeSolverMinimumPoints;
-  // The coarser meshes cannot trace the load path: they still precondition this mesh's solves,
-  // with a Cholesky factorization where conjugate gradients leave a solve undecided.
-  const bool preconditionOnly = !useMultilevel && coarser.HaveRefused &&
-    result.Status != StretchStatus::Aborted && referencedPoints >= o.IterativeSolverMinimumPoints;
   if (useMultilevel)
   {
     MakeMultilevel(
@@ -241,15 +224,6 @@ bool SolveLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
   }
   else
   {
-    if (preconditionOnly)
-    {
-      MakePreconditioningHierarchy(P.FreeIndex, P.NumberOfFree, mesh.Points,
-        std::move(coarser.Refused), o.MultilevelMinimumPoints, CoarseningFactor, true, multilevel,
-        result.CoarseningSeconds);
-      note << "the coarser meshes (" << multilevel.Levels.size()
-           << " levels) could not trace the load path and only preconditioned this mesh's "
-              "solves; ";
-    }
     Clock::time_point t0 = Clock::now();
     cholesky.analyzePattern(P.Matrix);
     result.AnalysisSeconds += SecondsSince(t0);
@@ -261,8 +235,7 @@ bool SolveLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
   }
   NewtonContext ctx;
   ctx.Cholesky = &cholesky;
-  ctx.Multilevel = useMultilevel || preconditionOnly ? &multilevel : nullptr;
-  ctx.CholeskyFallback = preconditionOnly;
+  ctx.Multilevel = useMultilevel ? &multilevel : nullptr;
   ctx.Tolerance = o.Tolerance;
   ctx.MaximumIterations = o.MaximumNewtonIterations;
   ctx.DampingFloor = o.DampingFloor;

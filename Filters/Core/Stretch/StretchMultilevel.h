@@ -50,11 +50,8 @@ struct ProlongationLevel
 struct SmoothingLevel
 {
   ProlongationLevel Transfer;
-  SparseMatrixType Restriction; ///< the prolongation's transpose
-  SparseMatrixType Galerkin;    ///< lower triangle, below the finest level
-  /// Aggregation hierarchies: the tentative prolongation (the rigid modes of each aggregate,
-  /// orthonormalised), smoothed with the level's matrix into Transfer.Prolongation.
-  SparseMatrixType Tentative;
+  SparseMatrixType Restriction;        ///< the prolongation's transpose
+  SparseMatrixType Galerkin;           ///< lower triangle, below the finest level
   const SparseMatrixType* A = nullptr; ///< the level's matrix (lower triangle)
   BlockSymmetricMatrix Blocks;         ///< A in blocks, single precision
   std::vector<float> BlockInverse;     ///< of A's diagonal blocks, 9 per block; zero where padded
@@ -70,10 +67,6 @@ struct SmoothingLevel
 
   /// Takes the level's matrix (kept by pointer): its blocks, block inverses and eigenvalue.
   void SetMatrix(const SparseMatrixType& matrix);
-
-  /// With a tentative prolongation T: Transfer.Prolongation = (I - omega D^-1 A) T, omega =
-  /// 4 / (3 lambda_max), and its transpose (smoothed aggregation); nothing otherwise.
-  void SmoothProlongation();
 
   /// The next coarser level's Galerkin matrix P^T A P (lower triangle). With A = H + H^T, H the
   /// strict lower triangle plus half the diagonal, it is M + M^T with M = P^T H P: the products
@@ -122,44 +115,6 @@ struct MultilevelPreconditioner
 void MakeMultilevel(const Problem& P, const MeshCoarsening& coarsening,
   const std::vector<int>& coarseFreeIndex, std::vector<ProlongationLevel>& coarseHierarchy,
   MultilevelPreconditioner& preconditioner);
-
-/// The interpolation from a coarse mesh's dofs (coarseFreeIndex: per coarse point dof its free
-/// dof in [0, coarseFree) or -1) to a fine level's free dofs (fineFreeIndex, fineFree): a kept
-/// point takes its coarse point's value, a removed one the barycentric combination on its host
-/// triangle; a clamp's row is the mean of its points' rows.
-/// With finePoints (the fine rest positions), a removed point instead turns with its host
-/// triangle: its rest offset from the host's plane is carried by the linearised rotation of the
-/// host's frame, so the interpolation reproduces rigid motions exactly (linear interpolation
-/// misses the rotation of the offset, which on a noisy sheet is a membrane strain).
-SparseMatrixType CoarseInterpolation(const std::vector<int>& fineFreeIndex, int fineFree,
-  const MeshCoarsening& coarsening, const std::vector<int>& coarseFreeIndex, int coarseFree,
-  const PointMatrix* finePoints);
-
-/// The free dofs of a coarse mesh that only preconditions (no problem of its own): a coarse
-/// point's dof follows its fine point's (constrained, free, or shared with every coarse point
-/// of the same clamp), numbered in point order.
-std::vector<int> PreconditioningFreeIndex(
-  const std::vector<int>& fineFreeIndex, const MeshCoarsening& coarsening, int& numberOfFree);
-
-/// A preconditioning-only hierarchy for a level whose coarser meshes cannot trace the load path
-/// (a noisy sheet's fail the simulation-level checks): the V-cycle of the file note over the
-/// given coarsening and further ones (each to 1/coarseningFactor of the points) until a mesh has
-/// fewer than minimumPoints points or does not shrink by half; that mesh's Galerkin matrix is
-/// the factorized one. Only the interpolations come from the meshes, the matrices are Galerkin
-/// products of the level's own, so the load path and the equilibrium stay this level's.
-void MakePreconditioningHierarchy(const std::vector<int>& freeIndex, int numberOfFree,
-  const PointMatrix& points, MeshCoarsening coarsening, int minimumPoints, int coarseningFactor,
-  bool turning, MultilevelPreconditioner& preconditioner, double& coarseningSeconds);
-
-/// A smoothed-aggregation hierarchy for the same purpose: the aggregates are the points that
-/// the mesh coarsenings collapse into one coarse point (a removed point joins its host
-/// triangle's vertex of largest weight); each aggregate's coarse dofs are its six rigid modes
-/// (orthonormalised, fewer where its dofs do not span them), so the coarse space holds the
-/// stiffness's near null space on any surface; each tentative prolongation is smoothed with its
-/// level's matrix whenever the coarse matrices are formed.
-void MakeAggregationHierarchy(const std::vector<int>& freeIndex, int numberOfFree,
-  const PointMatrix& restPoints, MeshCoarsening coarsening, int minimumPoints, int coarseningFactor,
-  MultilevelPreconditioner& preconditioner, double& coarseningSeconds);
 
 } // namespace stretch
 } // namespace foldremoval

@@ -1,7 +1,6 @@
 #include "StretchNewton.h"
 
 #include "SparseCholesky.h"
-#include "StretchConjugateGradient.h"
 #include "StretchMultilevel.h"
 
 #include <algorithm>
@@ -36,6 +35,61 @@ constexpr double EnergyRoundOffTerms = 1e4;
 /// A Newton step whose predicted energy decrease is below this many round-offs of the energy
 /// is negligible (see RoundOffResidualFactor).
 constexpr double NegligibleSlopeFactor = 1e-3;
+
+/// Conjugate gradients on A x = b (multiply(x, y) sets y = A x) with a symmetric positive
+/// definite preconditioner (precondition(r, z) sets z). Returns false on breakdown (A not
+/// positive definite along a search direction) or when the relative residual tolerance is not
+/// met in time.
+template <class Operator, class Preconditioner>
+bool PreconditionedConjugateGradient(const Operator& multiply, const Preconditioner& precondition,
+  const Eigen::VectorXd& b, double tolerance, int maximumIterations, Eigen::VectorXd& x,
+  int& iterations)
+{
+  iterations = 0;
+  const double target = tolerance * b.norm();
+  precondition(b, x);
+  Eigen::VectorXd Ap(b.size());
+  multiply(x, Ap);
+  Eigen::VectorXd r = b - Ap;
+  if (r.norm() <= target)
+  {
+    return true;
+  }
+  // The work vectors live through the whole solve: a fresh vector per iteration would cost a
+  // page fault per 4 KB.
+  Eigen::VectorXd z(b.size());
+  precondition(r, z);
+  Eigen::VectorXd p = z;
+  double rz = r.dot(z);
+  for (iterations = 1; iterations <= maximumIterations; ++iterations)
+  {
+    multiply(p, Ap);
+    const double pAp = p.dot(Ap);
+    if (!(pAp > 0.0))
+    {
+      return false;
+    }
+    const double step = rz / pAp;
+    x += step * p;
+    r -= step * Ap;
+    if (r.norm() <= target)
+    {
+      // The updated residual drifts from b - A x on ill-conditioned systems: check the true one
+      // and go on from it when it is not small enough yet.
+      multiply(x, Ap);
+      r = b - Ap;
+      if (r.norm() <= target)
+      {
+        return true;
+      }
+    }
+    precondition(r, z);
+    const double rzNext = r.dot(z);
+    p = z + (rzNext / rz) * p;
+    rz = rzNext;
+  }
+  return false;
+} // PreconditionedConjugateGradient
 
 /// The state of one load step's Newton iterations.
 struct NewtonIterate
@@ -156,7 +210,7 @@ double KrylovTolerance(const NewtonContext& ctx, double residual)
 /// when due). False on a breakdown or a direction that does not descend: the matrix is not
 /// positive definite, as for a failed factorization.
 bool SolveMultilevel(Problem& P, NewtonContext& ctx, const Eigen::VectorXd& g, double tolerance,
-  Eigen::VectorXd& dx, StretchStepLog& log, bool& undecided)
+  Eigen::VectorXd& dx, StretchStepLog& log)
 {
   auto multiply = [&P](const Eigen::VectorXd& x, Eigen::VectorXd& y)
   { P.Product.Multiply(P.Matrix, x, y); };
@@ -166,17 +220,11 @@ bool SolveMultilevel(Problem& P, NewtonContext& ctx, const Eigen::VectorXd& g, d
   bool haveDirection = false;
   const int factorizationsBefore = multilevel.Factorizations;
   const double factorizationSecondsBefore = multilevel.FactorizationSeconds;
-  // Only a breakdown or a direction that does not descend proves the matrix not positive
-  // definite; running out of iterations or a coarsest matrix that cannot be factorized (a
-  // preconditioning-only hierarchy need not give a positive definite one) is left to the
-  // Cholesky fallback when there is one.
-  undecided = true;
   if (multilevel.SetMatrix(P.Matrix))
   {
-    const KrylovOutcome outcome = PreconditionedConjugateGradient(
+    haveDirection = PreconditionedConjugateGradient(
       multiply, multilevel, -g, tolerance, MaximumMultilevelIterations, dx, krylov);
-    haveDirection = outcome == KrylovOutcome::Converged && g.dot(dx) < 0.0;
-    undecided = outcome == KrylovOutcome::OutOfIterations;
+    haveDirection = haveDirection && g.dot(dx) < 0.0;
   }
   const double coarseSeconds = multilevel.FactorizationSeconds - factorizationSecondsBefore;
   log.FactorizationSeconds += coarseSeconds;
@@ -202,10 +250,10 @@ bool SolveWithReusedFactorization(Problem& P, NewtonContext& ctx, const Eigen::V
   { P.Product.Multiply(P.Matrix, x, y); };
   const Clock::time_point t0 = Clock::now();
   int krylov = 0;
-  const KrylovOutcome outcome = PreconditionedConjugateGradient(
+  bool haveDirection = PreconditionedConjugateGradient(
     multiply, [&ctx](const Eigen::VectorXd& r, Eigen::VectorXd& z) { z = ctx.Cholesky->solve(r); },
     -g, tolerance, MaximumKrylovIterations, dx, krylov);
-  const bool haveDirection = outcome == KrylovOutcome::Converged && g.dot(dx) < 0.0;
+  haveDirection = haveDirection && g.dot(dx) < 0.0;
   log.SolveSeconds += SecondsSince(t0);
   log.KrylovIterations += krylov;
   log.KrylovHistory.back() += krylov;
@@ -243,13 +291,7 @@ bool SolveForDirection(Problem& P, NewtonContext& ctx, const Eigen::VectorXd& g,
   const double tolerance = KrylovTolerance(ctx, residual);
   if (ctx.Multilevel)
   {
-    bool undecided = false;
-    if (SolveMultilevel(P, ctx, g, tolerance, dx, log, undecided))
-    {
-      return true;
-    }
-    // Undecided: a fresh factorization (counted in the log's factorizations) decides.
-    return undecided && ctx.CholeskyFallback && SolveWithNewFactorization(P, ctx, g, dx, log);
+    return SolveMultilevel(P, ctx, g, tolerance, dx, log);
   }
   if (ctx.ReuseFactorization && ctx.Cholesky->isFactorized() && !ctx.RefactorizeNext &&
     SolveWithReusedFactorization(P, ctx, g, tolerance, dx, log))

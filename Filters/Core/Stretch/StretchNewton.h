@@ -41,10 +41,6 @@ struct NewtonContext
   int MaximumIterations = 50;
   double DampingFloor = 1e-12;
   double AdaptiveDamping = InitialDamping;
-  /// With Multilevel: a solve that conjugate gradients leave undecided (out of iterations, or
-  /// a coarsest matrix that cannot be factorized) is done by a Cholesky factorization (which
-  /// must then be analysed), so that only the factorization declares a matrix indefinite.
-  bool CholeskyFallback = false;
   bool ReuseFactorization = true;
   bool RefactorizeNext = false;
   const StretchProgressCallback* Progress = nullptr;
