@@ -124,11 +124,13 @@
           height field over the axis and the circumference; the base follows the wall under
           anything narrower than Maximum Fold Width along the axis; polyps are caps (shape
           index of a cap, Fold Metrics' detection), domes at most Maximum Polyp Diameter
-          across in both directions, or compact bumps, and each polyp's dome only moves
-          rigidly with the fold under it (its foot, the lowest tenth of its height, follows the
-          wall). No labels are used; Documentation/Design/Stretch.md gives what it measured.
-          Limits: a polyp the detection misses is flattened with the fold under it, and a
-          polyp on a fold of a CT sheet can change its area. The output's point arrays
+          across in both directions, or compact bumps (pieces of one polyp joined), and each
+          polyp above its foot only moves rigidly, sinking with the fold under it; its foot
+          (the lowest tenth of its height) and a margin around it blend into the wall, which
+          no point of a polyp is moved below. No labels are used; Documentation/PartialFolds.md
+          gives what it measured. Limits: a polyp the detection misses is flattened with the
+          fold under it, and the maximum curvature of a polyp whose flattened image overhangs
+          can change. The output's point arrays
           FoldGrowthHeight (mm, the fold height removed) and PolypRegion (0, or the polyp
           region's number) show what was found. The input must be a flattened sheet with one
           side up (Colon Flatten's output, a Fold Phantom).
@@ -172,12 +174,12 @@
         </Hints>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="PolypMargin" label="Polyp Margin" command="SetPolypMargin"
-        number_of_elements="1" default_values="2" panel_visibility="advanced">
+        number_of_elements="1" default_values="1.5" panel_visibility="advanced">
         <DoubleRangeDomain name="range" min="0" max="20" />
         <Documentation>
-          Width in mm of the band around each polyp that, with the polyp's foot, its rigid
-          motion is fitted to (default 2): the motion that best follows where the fold's growth
-          takes that band. Fold Growth only.
+          Width in mm of the band around each polyp over which its rigid motion blends into
+          the fold's growth (default 1.5); the rigid motion is the one that best follows the fold
+          under the polyp and where the growth takes that band. Fold Growth only.
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="Mechanism" value="1" />

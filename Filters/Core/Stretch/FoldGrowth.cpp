@@ -73,21 +73,20 @@ void FitRigidMotion(const std::vector<Eigen::Vector3d>& X, const std::vector<Eig
   t = cy - R * cx;
 }
 
-/// Each polyp region's rigid motion: the one that best takes its ring (the foot of the polyp
-/// and the band around it, ringPoint) where the growth takes the ring's points.
+/// Each polyp region's rigid motion: the one that best takes its fit points where target
+/// says (least squares).
 void FitPolypMotions(const TriangleMesh& mesh, const FoldGrowthField& field,
-  const std::vector<char>& ringPoint, std::vector<Eigen::Matrix3d>& rotation,
-  std::vector<Eigen::Vector3d>& translation)
+  const std::vector<char>& fitPoint, const PointMatrix& target,
+  std::vector<Eigen::Matrix3d>& rotation, std::vector<Eigen::Vector3d>& translation)
 {
   const int count = field.NumberOfPolypRegions;
   std::vector<std::vector<Eigen::Vector3d>> from(count + 1), to(count + 1);
   for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
   {
-    if (field.PolypRegion[i] > 0 && ringPoint[i])
+    if (field.PolypRegion[i] > 0 && fitPoint[i])
     {
-      const Eigen::Vector3d X = mesh.Points.row(i).transpose();
-      from[field.PolypRegion[i]].push_back(X);
-      to[field.PolypRegion[i]].push_back(X + field.GrowthDisplacement.row(i).transpose());
+      from[field.PolypRegion[i]].push_back(mesh.Points.row(i).transpose());
+      to[field.PolypRegion[i]].push_back(target.row(i).transpose());
     }
   }
   rotation.assign(count + 1, Eigen::Matrix3d::Identity());
@@ -97,6 +96,63 @@ void FitPolypMotions(const TriangleMesh& mesh, const FoldGrowthField& field,
     if (from[r].size() >= 3)
     {
       FitRigidMotion(from[r], to[r], rotation[r], translation[r]);
+    }
+  }
+}
+
+/// The radius of the closing that joins the pieces of one polyp (mm).
+double PolypClosingRadius(const FoldGrowthOptions& o)
+{
+  return 0.25 * o.MaximumPolypDiameter;
+}
+
+/// Morphological closing of the marked nodes with a disc of the given radius (mm, chamfer
+/// distance): the pieces one polyp's detections leave apart (Colon Flatten widens a polyp's
+/// top across the axis, and its curvature then finds two caps on its flanks) become one, and
+/// the gap between them is marked too.
+void CloseMarks(const HeightGrid& grid, std::vector<char>& marked, double radius)
+{
+  if (!(radius > 0.0))
+  {
+    return;
+  }
+  std::vector<int> label(marked.size(), 0);
+  for (std::size_t k = 0; k < marked.size(); ++k)
+  {
+    label[k] = marked[k] ? 1 : 0;
+  }
+  std::vector<double> distance;
+  NearestCap(grid, label, distance, radius);
+  std::vector<int> outside(marked.size(), 0);
+  for (std::size_t k = 0; k < marked.size(); ++k)
+  {
+    outside[k] = label[k] > 0 ? 0 : 1; // the complement of the dilation
+  }
+  NearestCap(grid, outside, distance, radius);
+  for (std::size_t k = 0; k < marked.size(); ++k)
+  {
+    marked[k] = outside[k] > 0 ? 0 : 1; // the dilation eroded again
+  }
+}
+
+/// Keeps of each region its core: the nodes that stand at least fraction of its highest cap
+/// above the fold part. That is the polyp above its foot, without the fold tissue its sphere or
+/// the closing took in.
+void KeepPolypCores(const HeightGrid& cap, double fraction, std::vector<int>& region, int count)
+{
+  std::vector<double> highest(count + 1, 0.0);
+  for (std::size_t k = 0; k < region.size(); ++k)
+  {
+    if (region[k] > 0 && !std::isnan(cap.Values[k]))
+    {
+      highest[region[k]] = std::max(highest[region[k]], cap.Values[k]);
+    }
+  }
+  for (std::size_t k = 0; k < region.size(); ++k)
+  {
+    if (region[k] > 0 && !(cap.Values[k] >= fraction * highest[region[k]]))
+    {
+      region[k] = 0;
     }
   }
 }
@@ -118,6 +174,7 @@ PolypRegions FindPolypRegions(
   std::vector<char> caps = CurvatureCapNodes(mesh, g.Sac, g.Height, o);
   MarkCompactBumps(g.Above, o.MaximumPolypDiameter, o.MinimumPolypHeight, caps);
   MarkDomes(g.Above, o.MaximumPolypDiameter, o.MinimumPolypHeight, caps);
+  CloseMarks(g.Height, caps, PolypClosingRadius(o));
   p.Region = LabelComponents(
     g.Height, caps, [](const std::vector<std::size_t>&) { return true; }, count);
   p.FoldPart = FillAcrossAxis(g.Above, caps);
@@ -127,6 +184,14 @@ PolypRegions FindPolypRegions(
     cap.Values[k] = g.Above.Values[k] - p.FoldPart.Values[k];
   }
   DropLowRegions(cap, o.MinimumPolypHeight, p.Region, count);
+  KeepPolypCores(cap, o.PolypFootFraction, p.Region, count);
+  // The fold part filled in under the cores kept (a dropped cap or a polyp's foot is fold).
+  std::vector<char> kept(p.Region.size(), 0);
+  for (std::size_t k = 0; k < kept.size(); ++k)
+  {
+    kept[k] = p.Region[k] > 0 ? 1 : 0;
+  }
+  p.FoldPart = FillAcrossAxis(g.Above, kept);
   NearestCap(g.Height, p.Region, p.Distance, o.PolypMargin);
   return p;
 }
@@ -152,49 +217,64 @@ void SampleAtPoints(
   }
 }
 
-/// A polyp's dome moves rigidly; its foot, the lowest PolypFootFraction of its height above
-/// the fold, blends into the wall as the fold under it flattens. The ring its rigid motion is
-/// fitted to is its foot and margin.
-void WeighPolypDomes(const FoldGrowthField& field, const FoldGrowthOptions& o,
-  std::vector<double>& rigidWeight, std::vector<char>& ringPoint)
+/// How each point of a polyp region moves: its rigid weight (1: with the polyp's rigid
+/// motion, 0: with the growth) and where the fit of that motion wants it (fitPoint, target).
+struct PolypMotionWeights
 {
-  const std::size_t n = field.PolypRegion.size();
-  std::vector<double> capMax(field.NumberOfPolypRegions + 1, 0.0);
-  for (std::size_t i = 0; i < n; ++i)
+  std::vector<double> RigidWeight;
+  std::vector<char> FitPoint;
+  PointMatrix Target;
+};
+
+/// A polyp's core (its footprint above its foot, the overhang's underside with it) moves
+/// rigidly, sinking with the fold strip under it; its foot and margin blend from that motion to
+/// the growth with the distance from the core. The rigid motion is fitted to where the fold
+/// under the core (the fold part filled in under it) and the margin go.
+PolypMotionWeights WeighPolypFootprints(const TriangleMesh& mesh, const SheetGrids& g,
+  const PolypRegions& p, const FoldGrowthField& field, const FoldGrowthOptions& o)
+{
+  const Eigen::Index n = mesh.NumberOfPoints();
+  PolypMotionWeights m;
+  m.RigidWeight.assign(n, 0.0);
+  m.FitPoint.assign(n, 0);
+  m.Target = mesh.Points + field.GrowthDisplacement;
+  for (Eigen::Index i = 0; i < n; ++i)
   {
-    capMax[field.PolypRegion[i]] = std::max(capMax[field.PolypRegion[i]], field.CapHeight[i]);
-  }
-  rigidWeight.assign(n, 0.0);
-  ringPoint.assign(n, 0);
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    const int r = field.PolypRegion[i];
-    if (r > 0)
+    if (field.PolypRegion[i] == 0)
     {
-      const double w = o.PolypFootFraction > 0.0
-        ? std::clamp(field.CapHeight[i] / (o.PolypFootFraction * capMax[r]), 0.0, 1.0)
-        : 1.0;
-      rigidWeight[i] = w * w * (3.0 - 2.0 * w);
-      ringPoint[i] = w < 1.0;
+      continue;
+    }
+    const double s = g.Sac(i, 0), v = g.Sac(i, 1);
+    const double d = p.Distance[NearestNode(g.Height, s, v)];
+    const double w = o.PolypMargin > 0.0 ? std::clamp(1.0 - d / o.PolypMargin, 0.0, 1.0) : 1.0;
+    m.RigidWeight[i] = w * w * (3.0 - 2.0 * w);
+    m.FitPoint[i] = 1;
+    if (d <= 0.0)
+    {
+      const double f = Sample(p.FoldPart, s, v);
+      m.Target.row(i) = mesh.Points.row(i) -
+        (std::isnan(f) ? 0.0 : SoftCut(f, o.MinimumFoldHeight)) * g.Frame.N.transpose();
     }
   }
+  return m;
 }
 
-/// The growth displacement: the fold part removed along the normal, each polyp's dome moved by
-/// its region's rigid motion instead.
-void ComposeGrowth(const TriangleMesh& mesh, const SheetFrame& frame,
-  const std::vector<double>& rigidWeight, const std::vector<char>& ringPoint,
-  FoldGrowthField& field)
+/// The growth displacement: the fold part removed along the normal, each polyp moved by its
+/// region's rigid motion instead, as its weights say.
+void ComposeGrowth(const TriangleMesh& mesh, const SheetGrids& g, const PolypRegions& p,
+  const FoldGrowthOptions& o, FoldGrowthField& field)
 {
+  const SheetFrame& frame = g.Frame;
   const Eigen::Index n = mesh.NumberOfPoints();
   field.GrowthDisplacement.resize(n, 3);
   for (Eigen::Index i = 0; i < n; ++i)
   {
     field.GrowthDisplacement.row(i) = -field.FoldHeight[i] * frame.N.transpose();
   }
+  const PolypMotionWeights m = WeighPolypFootprints(mesh, g, p, field, o);
   std::vector<Eigen::Matrix3d> rotation;
   std::vector<Eigen::Vector3d> translation;
-  FitPolypMotions(mesh, field, ringPoint, rotation, translation);
+  FitPolypMotions(mesh, field, m.FitPoint, m.Target, rotation, translation);
   for (Eigen::Index i = 0; i < n; ++i)
   {
     const int r = field.PolypRegion[i];
@@ -202,8 +282,17 @@ void ComposeGrowth(const TriangleMesh& mesh, const SheetFrame& frame,
     {
       const Eigen::Vector3d X = mesh.Points.row(i).transpose();
       const Eigen::Vector3d rigid = rotation[r] * X + translation[r] - X;
-      field.GrowthDisplacement.row(i) = (rigidWeight[i] * rigid.transpose()) +
-        (1.0 - rigidWeight[i]) * field.GrowthDisplacement.row(i);
+      field.GrowthDisplacement.row(i) = (m.RigidWeight[i] * rigid.transpose()) +
+        (1.0 - m.RigidWeight[i]) * field.GrowthDisplacement.row(i);
+      // The wall is a floor: the fold tissue under a polyp's overhang and the edges of its
+      // foot, which the rigid motion of a polyp on a crest would sink, stop on it.
+      const Eigen::Vector3d P = X + field.GrowthDisplacement.row(i).transpose();
+      const double b = Sample(g.Base, g.Frame.A.dot(P), g.Frame.C.dot(P));
+      const double below = std::isnan(b) ? 0.0 : b - g.Frame.N.dot(P);
+      if (below > 0.0)
+      {
+        field.GrowthDisplacement.row(i) += below * g.Frame.N.transpose();
+      }
     }
   }
 }
@@ -265,10 +354,7 @@ FoldGrowthField ComputeFoldGrowth(const TriangleMesh& mesh, const FoldGrowthOpti
   field.Normal = grids.Frame.N;
   const PolypRegions polyps = FindPolypRegions(mesh, grids, o, field.NumberOfPolypRegions);
   SampleAtPoints(grids, polyps, o, field);
-  std::vector<double> rigidWeight;
-  std::vector<char> ringPoint;
-  WeighPolypDomes(field, o, rigidWeight, ringPoint);
-  ComposeGrowth(mesh, grids.Frame, rigidWeight, ringPoint, field);
+  ComposeGrowth(mesh, grids, polyps, o, field);
   return field;
 }
 

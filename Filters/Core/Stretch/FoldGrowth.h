@@ -13,14 +13,21 @@
  *   - the polyps: the caps of the curvature (Fold Metrics' shape-index detection), each
  *     replaced by the sphere fitted to it (caps whose spheres overlap merged), the domes that
  *     stand above their surroundings along and across the axis within half the Maximum Polyp
- *     Diameter, and bumps at most that diameter across in both directions;
- *   - the fold part: the height above the base, filled in under each polyp across the axis
+ *     Diameter, and bumps at most that diameter across in both directions; the pieces closed
+ *     into one (a closing of a quarter of that diameter: Colon Flatten widens the top of a
+ *     polyp that reaches towards the centerline, and the curvature then finds two caps on it);
+ *   - each polyp's core: its nodes above its foot (the lowest PolypFootFraction of its height
+ *     above the fold part), so the fold tissue its sphere took in is not part of it;
+ *   - the fold part: the height above the base, filled in under each core across the axis
  *     (along a fold's crest, where a fold keeps its cross-section), softly cut below Minimum
  *     Fold Height and never below the base.
- * The growth displacement moves each point down by its fold part. Each polyp's dome takes
- * instead the rigid motion (Kabsch) that best follows where the growth takes its foot and a
- * band of Polyp Margin around it; the foot, the lowest PolypFootFraction of its height above
- * the fold, blends from one to the other. So a polyp's dome keeps its shape exactly.
+ * The growth displacement moves each point down by its fold part. Each polyp's core takes
+ * instead the rigid motion (Kabsch) that best follows the fold part under it and the growth of
+ * a band of Polyp Margin around it, so it sinks with the fold strip under it; the core is read
+ * on the grid, so the underside of an overhanging polyp moves with its top. The foot and margin
+ * blend from that motion to the growth with the distance from the core. No point of a polyp
+ * region is moved below the base: the wall is a floor for the fold tissue under a polyp's
+ * overhang and for the edges of the foot of a polyp on a crest.
  *
  * @sa QuasistaticSolver.h (QuasistaticStretchOptions::GrowthDisplacement),
  * Documentation/Design/Stretch.md ("Partial folds: growth of the folds' rest shape")
@@ -45,9 +52,10 @@ struct FoldGrowthOptions
   double MaximumPolypDiameter = 12.0; ///< mm, across the axis (window of the folds' opening)
   double MinimumFoldHeight = 0.5;     ///< mm: lower fold parts are softly left (wall relief)
   double MinimumPolypHeight = 1.5;    ///< mm: lower caps are not protected as polyps
-  double PolypMargin = 2.0;           ///< mm: the band around a polyp its rigid motion is fitted to
-  double PolypFootFraction = 0.1;     ///< of a polyp's height: its foot follows the wall, in [0, 1)
-  double GridSpacing = 0.0;           ///< mm; 0: half the mean edge length, at least 0.2 mm
+  double PolypMargin =
+    1.5; ///< mm: the band over which a polyp's rigid motion blends into the growth
+  double PolypFootFraction = 0.1; ///< of a polyp's height: its foot blends into the wall, in [0, 1)
+  double GridSpacing = 0.0;       ///< mm; 0: half the mean edge length, at least 0.2 mm
 };
 
 struct FoldGrowthField

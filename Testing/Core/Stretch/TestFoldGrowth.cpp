@@ -232,8 +232,8 @@ TEST(FoldGrowth, PartialFoldsComeDownWhilePolypsKeepTheirShape)
 {
   // The study sheet: 120 x 60 mm at 1 mm, a fold over the middle third of the width,
   // a polyp on the flat wall and one on the fold's side or crest.
-  // The polyp on the crest holds up more of the fold (its dome keeps its shape): 67 % there.
-  for (const auto& [polypX, foldDrop] : { std::pair(55.0, -85.0), std::pair(60.0, -65.0) })
+  // The target for a partial fold: at least 75 % down, with the polyp on it intact.
+  for (const auto& [polypX, foldDrop] : { std::pair(55.0, -75.0), std::pair(60.0, -75.0) })
   {
     const std::string name = polypX == 55.0 ? "side polyp" : "crest polyp";
     const FoldPhantom phantom =
