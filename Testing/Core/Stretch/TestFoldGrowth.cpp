@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <functional>
@@ -179,6 +180,48 @@ TEST(FoldGrowth, PolypDomesMoveRigidly)
   }
   EXPECT_GT(moved, 1.0); // it does move with the fold under it
   EXPECT_LT(worst, 1e-9);
+}
+
+TEST(FoldGrowth, PiecesOfOnePolypAreJoined)
+{
+  // Two hemispheres (r = 3 mm) on a flat sheet: 2 mm apart they are taken for the pieces of one
+  // polyp (Colon Flatten can split a polyp's image so) and move as one; 12 mm apart they are two.
+  for (const auto& [gap, regions] : { std::pair(2.0, 1), std::pair(12.0, 2) })
+  {
+    const double c1 = 12.0, c2 = 12.0 + 6.0 + gap;
+    const TriangleMesh sheet = StructuredSheet(60.0, 40.0, 0.5,
+      [c1, c2](double x, double y)
+      {
+        const double d1 = (x - 30.0) * (x - 30.0) + (y - c1) * (y - c1);
+        const double d2 = (x - 30.0) * (x - 30.0) + (y - c2) * (y - c2);
+        return std::sqrt(std::max(0.0, 9.0 - std::min(d1, d2)));
+      });
+    const FoldGrowthField g = ComputeFoldGrowth(sheet, FoldGrowthOptions());
+    ASSERT_TRUE(g.Error.empty()) << g.Error;
+    EXPECT_EQ(g.NumberOfPolypRegions, regions) << "gap " << gap << " mm";
+    EXPECT_LT(g.LargestFoldHeight, 0.05) << "gap " << gap << " mm: nothing to grow";
+  }
+}
+
+TEST(FoldGrowth, NoPolypPointSinksBelowTheWall)
+{
+  // A polyp on a partial fold's crest sinks with the fold under it; its rigid base cannot
+  // follow the crest's unrolling, and the wall (z = 0 here) stops the edges of its foot.
+  const FoldPhantom phantom = GenerateFoldPhantom(Sheet(60.0, 1.0 / 3.0, { { 60, 30 } }, 1.0));
+  const FoldGrowthField g = ComputeFoldGrowth(phantom.Mesh, FoldGrowthOptions());
+  ASSERT_TRUE(g.Error.empty()) << g.Error;
+  ASSERT_EQ(g.NumberOfPolypRegions, 1);
+  double lowest = 0.0, sunk = 0.0;
+  for (Eigen::Index i = 0; i < phantom.Mesh.NumberOfPoints(); ++i)
+  {
+    if (g.PolypRegion[i] > 0)
+    {
+      lowest = std::min(lowest, phantom.Mesh.Points(i, 2) + g.GrowthDisplacement(i, 2));
+      sunk = std::min(sunk, g.GrowthDisplacement(i, 2));
+    }
+  }
+  EXPECT_LT(sunk, -2.0); // the polyp does come down with the fold
+  EXPECT_GT(lowest, -1e-6);
 }
 
 TEST(FoldGrowth, BadOptionsAndSheetsGiveClearErrors)
