@@ -15,6 +15,11 @@ labels). The labels are used only to score the detection:
 
     pvbatch Testing/Benchmarks/benchmark_feature_detection.py [--cases test,sharp-bend,...]
         [--seeds 1,2,3] [--mechanism end-pull|fold-growth] [--plugin PATH]
+        [--save DIR | --load DIR]
+
+--save DIR also writes each case's flattened and stretched sheets and the phantom's feature
+table to DIR (<case>_<seed>_sheet.vtp, _stretch.vtp, _truth.json); --load DIR scores those
+instead of running the chain, so a change of the detector alone is measured in seconds.
 
 Cases: test, sharp-bend, partial-folds, benchmark (the main job's presets) and custom-a,
 custom-b, custom-c (hand-made Custom phantoms: other radius, fold count and width; custom-c
@@ -23,6 +28,7 @@ block per case and exits 1 when a target is missed. The pvbatch test TestFeature
 checks the same on volumes written without labels.
 """
 import argparse
+import json
 import os
 import sys
 
@@ -56,19 +62,49 @@ def phantom(case, seed):
     return quietly(simple.ColonCTPhantom, Preset=PHANTOM_PRESETS[case], RandomSeed=seed)
 
 
+def save(proxy, path):
+    from paraview import servermanager
+    from vtkmodules.vtkIOXML import vtkXMLPolyDataWriter
+    writer = vtkXMLPolyDataWriter()
+    writer.SetInputData(servermanager.Fetch(proxy))
+    writer.SetDataModeToBinary()
+    writer.SetFileName(path)
+    writer.Write()
+
+
+def stored(directory, case, seed):
+    return os.path.join(directory, "%s_%d_" % (case, seed))
+
+
 def score(case, seed, args):
-    volume = phantom(case, seed)
     job = options.parse_args(["--no-images", "--mechanism", args.mechanism])
-    times = []
-    lumen, centerline = pipeline.lumen_and_centerline(volume, "HU", job)
-    sheet = pipeline.flattened_sheet(lumen, centerline, job, times)
-    stretch, _ = pipeline.stretched_sheet(sheet, job, times)
-    problems, lines = evaluate(truth(volume), sheet, stretch, job.curvature_radius)
+    if args.load:
+        prefix = stored(args.load, case, seed)
+        with open(prefix + "truth.json") as f:
+            features = {int(k): tuple(v) for k, v in json.load(f).items()}
+        sheet = simple.XMLPolyDataReader(FileName=prefix + "sheet.vtp")
+        stretch = simple.XMLPolyDataReader(FileName=prefix + "stretch.vtp")
+        chain = (stretch, sheet)
+    else:
+        volume = phantom(case, seed)
+        times = []
+        lumen, centerline = pipeline.lumen_and_centerline(volume, "HU", job)
+        sheet = pipeline.flattened_sheet(lumen, centerline, job, times)
+        stretch, _ = pipeline.stretched_sheet(sheet, job, times)
+        features = truth(volume)
+        chain = (stretch, sheet, centerline, lumen, volume)
+        if args.save:
+            prefix = stored(args.save, case, seed)
+            save(sheet, prefix + "sheet.vtp")
+            save(stretch, prefix + "stretch.vtp")
+            with open(prefix + "truth.json", "w") as f:
+                json.dump(features, f)
+    problems, lines = evaluate(features, sheet, stretch, job.curvature_radius)
     print("%s seed %d %s" % (case, seed, lines[0]))
     print("\n".join(lines[1:]))
     for p in problems:
         print("  MISSED TARGET: " + p)
-    for proxy in (stretch, sheet, centerline, lumen, volume):
+    for proxy in chain:
         simple.Delete(proxy)
     return problems
 
@@ -79,8 +115,13 @@ def main():
     parser.add_argument("--seeds", default="1,2,3")
     parser.add_argument("--mechanism", default="end-pull", choices=sorted(options.MECHANISMS))
     parser.add_argument("--plugin", default=os.environ.get("FOLDREMOVAL_PLUGIN", ""))
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--save", metavar="DIR", help="also write the sheets and the feature table to DIR")
+    where.add_argument("--load", metavar="DIR", help="score the sheets written by --save into DIR")
     args = parser.parse_args()
     pipeline.load_plugin(args.plugin)
+    if args.save:
+        os.makedirs(args.save, exist_ok=True)
     failed = 0
     for case in args.cases.split(","):
         for seed in [int(s) for s in args.seeds.split(",")]:

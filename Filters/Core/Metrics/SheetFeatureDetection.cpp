@@ -561,6 +561,66 @@ void MarkCrestPolyps(const HeightGrid& foldPart, const GridFolds& folds, const P
   MarkAllCopies(p, marked);
 }
 
+/// Marks the polyps that stand on a fold's flank or crest: a fold is a ridge across the axis,
+/// so along the circumference its height changes only slowly (a full ring keeps it, a partial
+/// fold rises to it and falls off over its tapering ends), while a polyp is a bump there no
+/// wider than MaximumPolypDiameter. In each grid column (fixed position along the axis) the
+/// fold part is opened along the circumference over MaximumPolypDiameter (on the padded grid:
+/// around the cut too); the fold's nodes that stand MinimumPolypHeight above that opening, and
+/// the connected ones a quarter of that high, are marked.
+void MarkFoldPolyps(const HeightGrid& foldPart, const GridFolds& folds, const PaddedSheet& p,
+  const SheetDetectionOptions& o, std::vector<char>& marked)
+{
+  HeightGrid padded = p.Height;
+  std::vector<char> onFold(padded.Values.size(), 0);
+  for (int jp = 0; jp < padded.Nv; ++jp)
+  {
+    const int j = p.Source[jp];
+    for (int i = 0; i < padded.Ns; ++i)
+    {
+      const std::size_t kp = static_cast<std::size_t>(jp) * padded.Ns + i;
+      padded.Values[kp] = j >= 0 ? foldPart.At(i, j) : NaN;
+      // The sheet's own rows only (their windows lie inside the padded grid); MarkAllCopies
+      // marks the copies.
+      onFold[kp] =
+        jp - p.Rows == j && folds.Label[static_cast<std::size_t>(j) * foldPart.Ns + i] > 0;
+    }
+  }
+  const HeightGrid opened = Opening1D(padded, false, Nodes(o.MaximumPolypDiameter, padded.Spacing));
+  std::vector<double> bump(padded.Values.size(), 0.0);
+  std::vector<char> raised(padded.Values.size(), 0);
+  for (std::size_t k = 0; k < bump.size(); ++k)
+  {
+    bump[k] =
+      onFold[k] && !std::isnan(padded.Values[k]) ? padded.Values[k] - opened.Values[k] : 0.0;
+    raised[k] = bump[k] >= 0.25 * o.MinimumPolypHeight ? 1 : 0;
+  }
+  int count = 0;
+  LabelComponents(
+    padded, raised,
+    [&](const std::vector<std::size_t>& nodes)
+    {
+      // A polyp stands on the fold: somewhere it rises above the fold's level around it by
+      // at least MinimumPolypHeight and by more than that level (the top of a partial fold
+      // shorter around the circumference than the window is cut by only a fraction).
+      bool polyp = false;
+      for (std::size_t m : nodes)
+      {
+        polyp = polyp || (bump[m] >= o.MinimumPolypHeight && bump[m] >= opened.Values[m]);
+      }
+      if (polyp)
+      {
+        for (std::size_t m : nodes)
+        {
+          marked[m] = 1;
+        }
+      }
+      return false;
+    },
+    count);
+  MarkAllCopies(p, marked);
+}
+
 /// Per polyp region: its extent on the grid and whether it touches the sheet's cut edges
 /// (first / last row) or its ends (first / last column).
 struct RegionBox
@@ -674,17 +734,95 @@ void SortOutEdgeRegions(const HeightGrid& height, const HeightGrid& cap, bool cl
   p.Count = static_cast<int>(roots.size());
 }
 
-/// Grows the polyp regions by distance mm, across the cut too on a closed sheet (on the
-/// padded grid): the rim of a polyp, where it meets the wall or the fold, belongs to it (a fold
-/// keeping it would measure the polyp's foot). Regions that meet when grown are one polyp (a
-/// polyp found as two caps, as one on a partial fold's crest can be); count is updated.
-void GrowPolyps(
-  const HeightGrid& g, const PaddedSheet& p, double distance, std::vector<int>& region, int& count)
+/// The sheet's nodes as points of the tube it was cut from: on a sheet closed around the cut
+/// (width W = 2 pi R, the heights those towards the tube's axis, as Colon Flatten lays it out:
+/// y = phi R, z = R - rho with the median point at z = 0), (s, rho cos phi, rho sin phi); on
+/// an open sheet its own coordinates.
+struct TubeCoordinates
 {
-  if (!(distance > 0.0))
+  bool Closed = false;
+  double Radius = 0.0, V0 = 0.0, Level = 0.0;
+
+  Eigen::Vector3d At(double s, double v, double height) const
   {
-    return;
+    if (!this->Closed)
+    {
+      return Eigen::Vector3d(s, v, height);
+    }
+    const double rho = this->Radius - (height - this->Level), phi = (v - this->V0) / this->Radius;
+    return Eigen::Vector3d(s, rho * std::cos(phi), rho * std::sin(phi));
   }
+};
+
+TubeCoordinates MakeTubeCoordinates(const SheetGrids& g, bool closed)
+{
+  TubeCoordinates t;
+  t.Closed = closed;
+  const Eigen::VectorXd v = g.Sac.col(1);
+  t.V0 = v.minCoeff();
+  t.Radius = (v.maxCoeff() - v.minCoeff()) / (2.0 * 3.14159265358979323846);
+  std::vector<double> h(g.Sac.rows());
+  for (Eigen::Index i = 0; i < g.Sac.rows(); ++i)
+  {
+    h[i] = g.Sac(i, 2);
+  }
+  if (!h.empty())
+  {
+    std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
+    t.Level = h[h.size() / 2];
+  }
+  t.Closed = closed && t.Radius > 0.0;
+  return t;
+}
+
+/// Per polyp region: the sphere fitted (in tube coordinates) to the nodes of its upper half
+/// (cap at least half the region's highest cap); radius 0 when it is not a polyp-sized sphere.
+std::vector<std::pair<Eigen::Vector3d, double>> RegionSpheres(const HeightGrid& height,
+  const HeightGrid& cap, const std::vector<int>& region, int count, const TubeCoordinates& tube,
+  double maximumPolypDiameter)
+{
+  std::vector<double> apex(count + 1, 0.0);
+  for (std::size_t k = 0; k < region.size(); ++k)
+  {
+    if (region[k] > 0 && !std::isnan(cap.Values[k]))
+    {
+      apex[region[k]] = std::max(apex[region[k]], cap.Values[k]);
+    }
+  }
+  std::vector<std::vector<Eigen::Vector3d>> upper(count + 1);
+  for (std::size_t k = 0; k < region.size(); ++k)
+  {
+    const int r = region[k];
+    if (r > 0 && !std::isnan(height.Values[k]) && cap.Values[k] >= 0.5 * apex[r])
+    {
+      upper[r].push_back(tube.At(height.S0 + Column(k, height) * height.Spacing,
+        height.V0 + Row(k, height) * height.Spacing, height.Values[k]));
+    }
+  }
+  std::vector<std::pair<Eigen::Vector3d, double>> spheres(
+    count + 1, { Eigen::Vector3d::Zero(), 0.0 });
+  for (int r = 1; r <= count; ++r)
+  {
+    const std::pair<Eigen::Vector3d, double> fit = FitSphere(upper[r]);
+    if (fit.second > 0.5 && fit.second <= 0.75 * maximumPolypDiameter)
+    {
+      spheres[r] = fit;
+    }
+  }
+  return spheres;
+}
+
+/// Grows the polyp regions to their rim, across the cut too on a closed sheet (on the padded
+/// grid): where a polyp meets the wall or the fold belongs to it (a fold keeping it would
+/// measure the polyp's foot). A region with a polyp-sized sphere (RegionSpheres) takes the
+/// connected nodes within band mm of that sphere, in tube coordinates: its rim is where the
+/// sphere meets the wall or the fold, wherever the fold around it lies. The others take the
+/// nodes within distance mm. Regions that meet when grown are one polyp (a polyp found as two
+/// caps, as one on a partial fold's crest can be); count is updated.
+void GrowPolyps(const HeightGrid& g, const PaddedSheet& p, double distance,
+  const std::vector<std::pair<Eigen::Vector3d, double>>& spheres, const TubeCoordinates& tube,
+  double band, std::vector<int>& region, int& count)
+{
   const HeightGrid& h = p.Height;
   std::vector<int> padded(h.Values.size(), 0);
   for (int jp = 0; jp < h.Nv; ++jp)
@@ -695,8 +833,57 @@ void GrowPolyps(
         region[static_cast<std::size_t>(p.Source[jp]) * g.Ns + i];
     }
   }
-  std::vector<double> reach;
-  NearestCap(h, padded, reach, distance);
+  const auto hasSphere = [&](int r) { return r > 0 && spheres[r].second > 0.0; };
+  std::vector<int> byDistance = padded;
+  for (int& r : byDistance)
+  {
+    r = hasSphere(r) ? 0 : r;
+  }
+  if (distance > 0.0)
+  {
+    std::vector<double> reach;
+    NearestCap(h, byDistance, reach, distance);
+  }
+  std::vector<std::size_t> queue;
+  for (std::size_t k = 0; k < padded.size(); ++k)
+  {
+    if (hasSphere(padded[k]))
+    {
+      queue.push_back(k);
+    }
+  }
+  for (std::size_t q = 0; q < queue.size(); ++q)
+  {
+    const int r = padded[queue[q]];
+    const int i = Column(queue[q], h), j = Row(queue[q], h);
+    for (int dj = -1; dj <= 1; ++dj)
+    {
+      for (int di = -1; di <= 1; ++di)
+      {
+        const int ii = i + di, jj = j + dj;
+        if (ii < 0 || jj < 0 || ii >= h.Ns || jj >= h.Nv)
+        {
+          continue;
+        }
+        const std::size_t m = static_cast<std::size_t>(jj) * h.Ns + ii;
+        if (padded[m] != 0 || std::isnan(h.Values[m]))
+        {
+          continue;
+        }
+        const Eigen::Vector3d x =
+          tube.At(h.S0 + ii * h.Spacing, h.V0 + jj * h.Spacing, h.Values[m]);
+        if ((x - spheres[r].first).norm() <= spheres[r].second + band)
+        {
+          padded[m] = r;
+          queue.push_back(m);
+        }
+      }
+    }
+  }
+  for (std::size_t k = 0; k < padded.size(); ++k)
+  {
+    padded[k] = padded[k] == 0 ? byDistance[k] : padded[k];
+  }
   std::vector<int> parent(count + 1);
   std::iota(parent.begin(), parent.end(), 0);
   const std::function<int(int)> root = [&](int r)
@@ -844,10 +1031,11 @@ std::string ValidateSheetDetectionOptions(const SheetDetectionOptions& o)
     msg << "the minimum polyp height must be a positive number of mm (got " << o.MinimumPolypHeight
         << "); 1.5 mm is the default";
   }
-  else if (!nonNegative(o.FoldDilation) || !nonNegative(o.PolypMargin))
+  else if (!nonNegative(o.FoldDilation) || !nonNegative(o.PolypMargin) ||
+    !nonNegative(o.PolypSphereBand))
   {
-    msg << "the fold dilation and the polyp margin must be >= 0 mm (got " << o.FoldDilation
-        << " and " << o.PolypMargin << ")";
+    msg << "the fold dilation, the polyp margin and the polyp sphere band must be >= 0 mm (got "
+        << o.FoldDilation << ", " << o.PolypMargin << " and " << o.PolypSphereBand << ")";
   }
   else if (!nonNegative(o.GridSpacing))
   {
@@ -933,10 +1121,20 @@ SheetFeatures DetectSheetFeatures(const TriangleMesh& input,
     PadAroundTheCut(g, Nodes(2.0 * o.MaximumPolypDiameter, g.Height.Spacing), o.MaximumFoldWidth);
   std::vector<char> marked = PolypMarks(input, curvature, g, padded, o);
   GridPolyps polyps = PolypRegions(g, padded, marked, o);
-  MarkCrestPolyps(polyps.FoldPart, FindFolds(polyps.FoldPart, o), padded, o, marked);
+  {
+    const GridFolds found = FindFolds(polyps.FoldPart, o);
+    MarkCrestPolyps(polyps.FoldPart, found, padded, o, marked);
+    MarkFoldPolyps(polyps.FoldPart, found, padded, o, marked);
+  }
   polyps = PolypRegions(g, padded, marked, o);
   SortOutEdgeRegions(g.Height, polyps.Cap, padded.Rows > 0, polyps);
-  GrowPolyps(g.Height, padded, o.PolypMargin, polyps.Region, polyps.Count);
+  {
+    const TubeCoordinates tube = MakeTubeCoordinates(g, padded.Rows > 0);
+    const std::vector<std::pair<Eigen::Vector3d, double>> spheres = RegionSpheres(
+      g.Height, polyps.Cap, polyps.Region, polyps.Count, tube, o.MaximumPolypDiameter);
+    GrowPolyps(g.Height, padded, o.PolypMargin, spheres, tube, o.PolypSphereBand, polyps.Region,
+      polyps.Count);
+  }
   GridFolds folds = FindFolds(polyps.FoldPart, o);
   DilateFolds(g.Height, polyps.Region, o.FoldDilation, folds.Label);
 

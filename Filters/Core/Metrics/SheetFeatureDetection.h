@@ -54,7 +54,8 @@ struct SheetDetectionOptions
   double FullRingFraction = 0.85;  ///< of the circumference, in (0, 1]
   double MinimumPolypHeight = 1.5; ///< mm of a cap above the fold part under it
   double FoldDilation = 0.5;       ///< mm
-  double PolypMargin = 2.0;        ///< mm a polyp's region grows into its rim
+  double PolypMargin = 2.0;        ///< mm a polyp's region without a sphere grows into its rim
+  double PolypSphereBand = 1.0;    ///< mm beyond its fitted sphere a polyp's region reaches
   double GridSpacing = 0.0;        ///< mm; 0: half the mean edge length, at least 0.2 mm
   FeatureDetectionOptions Caps;    ///< the shape-index detection of the caps
 };
