@@ -195,6 +195,89 @@ TEST(SheetFeatureDetection, ACrestPolypSpreadAroundTheCircumferenceIsAPolyp)
   EXPECT_GT(f.DetectedHeight[1], 2.5);
 }
 
+namespace
+{
+constexpr double TubeRadius = 11.0;
+
+/// A tube of radius TubeRadius with a fold (height fold(x, y) towards the axis, y = phi R) and
+/// a ball of radius r centred at (x0, phi0) at radial distance rho0, laid out as Colon
+/// Flatten lays a colon out: x along the axis, y = phi R, z = R - rho with rho the radial
+/// distance of the surface seen from the axis (the nearer of the wall and the ball). A ball
+/// that reaches towards the axis covers more angle, so on the sheet it is wider around the
+/// circumference than along the axis, as real polyps on folds are.
+TriangleMesh TubeSheet(
+  const std::function<double(double, double)>& fold, double x0, double phi0, double rho0, double r)
+{
+  return StructuredSheet(Length, 2.0 * Pi * TubeRadius, Spacing,
+    [=](double x, double y)
+    {
+      const double phi = y / TubeRadius;
+      double rho = TubeRadius - fold(x, y);
+      // |(x, t cos phi, t sin phi) - centre|^2 = r^2: the hit nearest the axis.
+      const double b = rho0 * std::cos(phi - phi0);
+      const double disc = b * b - ((x - x0) * (x - x0) + rho0 * rho0 - r * r);
+      if (disc >= 0.0 && b - std::sqrt(disc) > 0.0)
+      {
+        rho = std::min(rho, b - std::sqrt(disc));
+      }
+      return TubeRadius - rho;
+    });
+}
+} // namespace
+
+TEST(SheetFeatureDetection, PolypOnAPartialFoldsSideIsFoundWithoutItsCurvatureCap)
+{
+  // The Colon CT Phantom's partial fold (a third of the circumference, half of it at full
+  // height, 4 mm high, 9 mm wide) in a tube of radius 11 mm, with a polyp of radius 4 mm on
+  // its upstream flank standing 6.7 mm from the wall: on the sheet it spans 11 mm around the
+  // circumference above the fold. The curvature caps are turned off, as noise hid this
+  // polyp's cap on the phantom (Partial folds seed 5); the fold's own rule must find it.
+  const double width = 2.0 * Pi * TubeRadius, yc = width / 2.0, plateau = width / 12.0;
+  const TriangleMesh sheet = TubeSheet([=](double x, double y)
+    { return Ridge(x, 60.0, 9.0, 4.0) * Window(y, yc - plateau, yc + plateau, plateau); },
+    57.5, yc / TubeRadius, TubeRadius - 2.7, 4.0);
+  SheetDetectionOptions o;
+  o.Caps.PolypMinimumCurvedness = 1e6;
+  const SheetFeatures f = Detect(sheet, o);
+  ASSERT_TRUE(f.IsSheet) << f.NotASheet;
+  ASSERT_EQ(f.Labels.NumberOfFolds, 1);
+  EXPECT_EQ(f.FullRing[0], 0);
+  ASSERT_EQ(f.Labels.NumberOfPolyps, 1);
+  EXPECT_EQ(FeatureAt(sheet, f, 57.5, yc), 2);
+  EXPECT_EQ(FeatureAt(sheet, f, 57.5, yc + 4.0), 2);
+  Report("side polyp on a partial fold: cap height above the fold", f.DetectedHeight[1]);
+  EXPECT_GT(f.DetectedHeight[1], 2.0);
+  // The fold keeps its crest beyond the polyp on both sides, and its far flank.
+  EXPECT_EQ(FeatureAt(sheet, f, 60.0, yc - plateau - 2.0), 1);
+  EXPECT_EQ(FeatureAt(sheet, f, 60.0, yc + plateau + 2.0), 1);
+  EXPECT_EQ(FeatureAt(sheet, f, 63.0, yc), 1);
+}
+
+TEST(SheetFeatureDetection, APolypOnTheCutEndsAtItsSphereAndTheFoldKeepsItsFlank)
+{
+  // A full-ring fold with a polyp (radius 4 mm) on its upstream flank that the cut goes
+  // through (phi = 0). The polyp's region ends 1 mm beyond its sphere (in the tube's
+  // coordinates): the fold's downstream flank 1.7 mm beyond the sphere stays the fold's, on
+  // both sides of the cut (a rim of 2 mm on the sheet took it, and the fold then measured the
+  // wrong points after the stretch: Benchmark fold 16).
+  const double width = 2.0 * Pi * TubeRadius;
+  const TriangleMesh sheet = TubeSheet(
+    [](double x, double) { return Ridge(x, 60.0, 9.0, 4.0); }, 57.5, 0.0, TubeRadius - 2.7, 4.0);
+  const SheetFeatures f = Detect(sheet);
+  ASSERT_TRUE(f.IsSheet) << f.NotASheet;
+  ASSERT_EQ(f.Labels.NumberOfFolds, 1);
+  EXPECT_EQ(f.FullRing[0], 1);
+  ASSERT_EQ(f.Labels.NumberOfPolyps, 1);
+  EXPECT_EQ(FeatureAt(sheet, f, 57.5, 0.5), 2);
+  EXPECT_EQ(FeatureAt(sheet, f, 57.5, width - 0.5), 2);
+  // Inside the sphere's band: the polyp's.
+  EXPECT_EQ(FeatureAt(sheet, f, 61.5, 0.0), 2);
+  // The fold's flank beyond it, at the cut on both edges: the fold's.
+  EXPECT_EQ(FeatureAt(sheet, f, 63.2, 0.0), 1);
+  EXPECT_EQ(FeatureAt(sheet, f, 63.2, width), 1);
+  EXPECT_EQ(FeatureAt(sheet, f, 60.0, width / 2.0), 1);
+}
+
 TEST(SheetFeatureDetection, WallNoiseIsNeitherFoldNorPolyp)
 {
   // Smooth random relief of about 0.3 mm (sum of random waves 3 to 15 mm long) plus point
@@ -316,6 +399,7 @@ TEST(SheetFeatureDetection, BadOptionsAndInputsGiveClearErrors)
   expect([](SheetDetectionOptions& o) { o.FullRingFraction = 1.5; }, "full ring fraction");
   expect([](SheetDetectionOptions& o) { o.MinimumPolypHeight = NAN; }, "minimum polyp height");
   expect([](SheetDetectionOptions& o) { o.FoldDilation = -1.0; }, "fold dilation");
+  expect([](SheetDetectionOptions& o) { o.PolypSphereBand = -0.5; }, "polyp sphere band");
   expect([](SheetDetectionOptions& o) { o.GridSpacing = -1.0; }, "grid spacing");
   SurfaceCurvatureResult wrong = curvature;
   wrong.ShapeIndex.resize(3);
