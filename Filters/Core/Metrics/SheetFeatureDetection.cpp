@@ -736,8 +736,8 @@ void SortOutEdgeRegions(const HeightGrid& height, const HeightGrid& cap, bool cl
 
 /// The sheet's nodes as points of the tube it was cut from: on a sheet closed around the cut
 /// (width W = 2 pi R, the heights those towards the tube's axis, as Colon Flatten lays it out:
-/// y = phi R, z = R - rho with the median point at z = 0), (s, rho cos phi, rho sin phi); on
-/// an open sheet its own coordinates.
+/// y = phi R, z = R - rho with the median point at z = 0) and lower than R everywhere,
+/// (s, rho cos phi, rho sin phi); on any other sheet its own coordinates.
 struct TubeCoordinates
 {
   bool Closed = false;
@@ -766,12 +766,17 @@ TubeCoordinates MakeTubeCoordinates(const SheetGrids& g, bool closed)
   {
     h[i] = g.Sac(i, 2);
   }
-  if (!h.empty())
+  if (h.empty())
   {
-    std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
-    t.Level = h[h.size() / 2];
+    t.Closed = false;
+    return t;
   }
-  t.Closed = closed && t.Radius > 0.0;
+  const double highest = *std::max_element(h.begin(), h.end());
+  std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
+  t.Level = h[h.size() / 2];
+  // A tube cut open has nothing at or beyond its axis: a closed sheet whose features reach
+  // past R (a flat phantom sheet whose edges happen to agree) is read in its own coordinates.
+  t.Closed = closed && t.Radius > 0.0 && highest - t.Level < t.Radius;
   return t;
 }
 
