@@ -566,8 +566,12 @@ void MarkCrestPolyps(const HeightGrid& foldPart, const GridFolds& folds, const P
 /// fold rises to it and falls off over its tapering ends), while a polyp is a bump there no
 /// wider than MaximumPolypDiameter. In each grid column (fixed position along the axis) the
 /// fold part is opened along the circumference over MaximumPolypDiameter (on the padded grid:
-/// around the cut too); the fold's nodes that stand MinimumPolypHeight above that opening, and
-/// the connected ones a quarter of that high, are marked.
+/// around the cut too). A fold keeps its cross-section along the axis, so where the opening
+/// cuts a fold's own top it cuts a row's nodes by one fraction of their height; that fraction
+/// (per row, the lower quartile over the fold's nodes) is taken off. A connected set of the
+/// fold's nodes then standing a quarter of MinimumPolypHeight above the opening is marked when
+/// somewhere it stands at least MinimumPolypHeight and more than the opening's own height
+/// above it.
 void MarkFoldPolyps(const HeightGrid& foldPart, const GridFolds& folds, const PaddedSheet& p,
   const SheetDetectionOptions& o, std::vector<char>& marked)
 {
@@ -593,6 +597,37 @@ void MarkFoldPolyps(const HeightGrid& foldPart, const GridFolds& folds, const Pa
   {
     bump[k] =
       onFold[k] && !std::isnan(padded.Values[k]) ? padded.Values[k] - opened.Values[k] : 0.0;
+  }
+  // A fold keeps its cross-section along the axis, so the opening cuts every node of a row
+  // of it (one position around the circumference) by about the same fraction of its height
+  // (the top of a partial fold shorter around the circumference than the window); a polyp on
+  // it is cut by more. Per row, that fraction (the lower quartile over the fold's nodes) is
+  // taken off.
+  for (int jp = 0; jp < padded.Nv; ++jp)
+  {
+    std::vector<double> fraction;
+    for (int i = 0; i < padded.Ns; ++i)
+    {
+      const std::size_t k = static_cast<std::size_t>(jp) * padded.Ns + i;
+      if (onFold[k] && padded.Values[k] >= o.FoldFootHeight)
+      {
+        fraction.push_back(std::max(0.0, bump[k]) / padded.Values[k]);
+      }
+    }
+    if (fraction.empty())
+    {
+      continue;
+    }
+    std::nth_element(fraction.begin(), fraction.begin() + fraction.size() / 4, fraction.end());
+    const double cut = fraction[fraction.size() / 4];
+    for (int i = 0; i < padded.Ns; ++i)
+    {
+      const std::size_t k = static_cast<std::size_t>(jp) * padded.Ns + i;
+      bump[k] = onFold[k] ? bump[k] - cut * padded.Values[k] : 0.0;
+    }
+  }
+  for (std::size_t k = 0; k < bump.size(); ++k)
+  {
     raised[k] = bump[k] >= 0.25 * o.MinimumPolypHeight ? 1 : 0;
   }
   int count = 0;
