@@ -55,9 +55,8 @@
         (labels, sheet or shape index). The sheet detector's rules and figures, and what it
         cannot do: Documentation/Design/Metrics.md, "Sheet detection" (on the Colon CT
         Phantom's presets without labels every fold was found once and full and partial told
-        apart; one polyp of 6 mm or more was missed, on one noise seed; each fold's height
-        change was within 5 points of the value with labels but for one fold, whose labelled
-        measure sits on the foot of the polyp on its side).
+        apart, every polyp of 6 mm or more was found, and each fold's height change was within
+        4.1 points of the value with labels).
         CurvatureFromInterior is 1 when the maximum curvature came from interior points: no
         point of the wall, another feature or the mesh border lies within the curvature radius
         of them, neither in distance nor in edge hops (radius / median edge length), so the
@@ -449,8 +448,9 @@
         <DoubleRangeDomain name="range" min="0.1" max="200" />
         <Documentation>
           Sheet detection: the largest polyp in mm (default 12): the window of the domes and
-          compact bumps, and the largest sphere fitted to a cap (0.75 of it as radius). Must
-          be positive.
+          compact bumps and of the opening around the circumference that finds polyps on a
+          fold's flank, and the largest sphere fitted to a cap or to a polyp's region (0.75 of
+          it as radius; a polyp's region reaches 1 mm beyond its sphere). Must be positive.
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="FeatureSource" value="2" />

@@ -7,10 +7,16 @@
  * The sheet is read as a height field (SheetHeightField.h): the base is the grey opening of
  * the height along the axis over MaximumFoldWidth, and the polyps are the spheres fitted to
  * the curvature's caps, the domes and the compact bumps, as Fold Growth finds them.
+ *   - Polyps on a fold's flank or crest: per grid column, the fold's nodes that stand above
+ *     the fold part opened around the circumference over MaximumPolypDiameter (less the
+ *     fraction by which that opening cuts the fold's own top in the row).
  *   - Polyps: the polyp regions whose cap (height above the fold part) reaches
  *     MinimumPolypHeight, off the sheet's ends; a region on one cut edge (y = 0 or y = width)
  *     is kept only with a partner on the other edge at the same axial position (one polyp the
  *     cut went through, joined), else it is a piece of a fold or of the wall the cut made.
+ *     Each region reaches PolypSphereBand beyond the sphere fitted to its upper half in the
+ *     coordinates of the tube the sheet was cut from (a closed sheet of width 2 pi R), or,
+ *     without a polyp-sized sphere, PolypMargin beyond itself.
  *   - Folds: the fold part (the height above the base with the polyps filled in across the
  *     axis, so a fold under a polyp stays whole), minus the wall's median level, smoothed over
  *     1 mm. A fold is a connected set of nodes at least FoldFootHeight high with a crest of at
