@@ -56,7 +56,8 @@
         cannot do: Documentation/Design/Metrics.md, "Sheet detection" (on the Colon CT
         Phantom's presets without labels every fold was found once and full and partial told
         apart, every polyp of 6 mm or more was found, and each fold's height change was within
-        4.1 points of the value with labels).
+        4.1 points of the value with labels but for one fold on one noise seed, whose labelled
+        measure hangs on single points beside the polyp on its side at the sheet's cut).
         CurvatureFromInterior is 1 when the maximum curvature came from interior points: no
         point of the wall, another feature or the mesh border lies within the curvature radius
         of them, neither in distance nor in edge hops (radius / median edge length), so the
