@@ -12,8 +12,12 @@
 //   [--baseline]
 //   [--iterative] [--verbose] (the per-step log with residuals and step lengths)
 //   [--fold-growth] (the Fold Growth mechanism: the folds found and grown flat, then the pull)
+//   [--compare-amg [--amg-tolerances T1,T2,...]] (on the last Newton system of the input mesh:
+//   the solver's conjugate gradients with its own V-cycle against hypre's BoomerAMG and PETSc's
+//   GAMG, when built with them; LinearSolverComparison.h)
 #include "BlockSymmetricMatrix.h"
 #include "FoldGrowth.h"
+#include "LinearSolverComparison.h"
 #include "QuasistaticSolver.h"
 #include "SparseCholesky.h"
 #include "StructuredSheet.h"
@@ -248,7 +252,7 @@ void PrintBaseline(const TriangleMesh& mesh, const QuasistaticStretchOptions& op
 
 /// One size, in a child process so that its peak memory is its own.
 void Run(long target, int loadSteps, bool verbose, bool baseline, bool iterative,
-  bool standaloneWanted, bool foldGrowth)
+  bool standaloneWanted, bool foldGrowth, const std::vector<double>& amgTolerances)
 {
   std::fflush(stdout);
   const pid_t child = fork();
@@ -308,6 +312,10 @@ void Run(long target, int loadSteps, bool verbose, bool baseline, bool iterative
     r.TotalSeconds, r.CoarseningSeconds, r.AnalysisSeconds, stretchPeak);
   PrintLevels(r);
   PrintProductTimes(r);
+  if (!amgTolerances.empty())
+  {
+    benchmark::CompareLinearSolvers(r, amgTolerances);
+  }
   if (!standaloneWanted)
   {
     std::printf("  (no standalone factorization of the final matrix: --standalone asks for it; at "
@@ -336,6 +344,8 @@ int main(int argc, char** argv)
   bool standalone = false;
   bool noStandalone = false; // e.g. for profiling the stretch alone
   bool foldGrowth = false;
+  bool compareAmg = false;
+  std::vector<double> amgTolerances = { 1e-1, 1e-6 };
   for (int i = 1; i < argc; ++i)
   {
     if (std::strcmp(argv[i], "--million") == 0)
@@ -372,6 +382,20 @@ int main(int argc, char** argv)
     {
       foldGrowth = true;
     }
+    else if (std::strcmp(argv[i], "--compare-amg") == 0)
+    {
+      compareAmg = true;
+    }
+    else if (std::strcmp(argv[i], "--amg-tolerances") == 0 && i + 1 < argc)
+    {
+      amgTolerances.clear();
+      std::stringstream list(argv[++i]);
+      std::string item;
+      while (std::getline(list, item, ','))
+      {
+        amgTolerances.push_back(std::atof(item.c_str()));
+      }
+    }
     else if (std::strcmp(argv[i], "--verbose") == 0)
     {
       verbose = true;
@@ -384,7 +408,8 @@ int main(int argc, char** argv)
     {
       std::fprintf(stderr,
         "usage: %s [--million] [--sizes N1,N2,...] [--steps load-steps] [--baseline] [--iterative] "
-        "[--standalone | --no-standalone] [--verbose] [--fold-growth]\n",
+        "[--standalone | --no-standalone] [--verbose] [--fold-growth] [--compare-amg "
+        "[--amg-tolerances T1,T2,...]]\n",
         argv[0]);
       return 2;
     }
@@ -392,7 +417,7 @@ int main(int argc, char** argv)
   for (long n : sizes)
   {
     Run(n, loadSteps, verbose, baseline, iterative, !noStandalone && (standalone || n < 500000),
-      foldGrowth);
+      foldGrowth, compareAmg ? amgTolerances : std::vector<double>());
   }
   return 0;
 }

@@ -241,6 +241,7 @@ bool SolveLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
   ctx.DampingFloor = o.DampingFloor;
   ctx.ReuseFactorization = o.ReuseFactorization;
   ctx.Progress = &progress;
+  ctx.LastRightHandSide = o.ExportLastMatrix ? &result.LastRightHandSide : nullptr;
 
   const bool solved = coarser.Solved &&
     SolveCarriedState(mesh, o, level, P, ctx, coarser, result, note, outcome, state);
@@ -253,6 +254,11 @@ bool SolveLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
   outcome.FreeIndex = P.FreeIndex;
   for (SmoothingLevel& smoothing : multilevel.Levels)
   {
+    if (o.ExportLastMatrix)
+    {
+      result.LastProlongations.push_back(smoothing.Transfer.Prolongation);
+      result.LastDofBlocks.push_back(smoothing.Transfer.Blocks);
+    }
     outcome.Hierarchy.push_back(std::move(smoothing.Transfer));
   }
   return true;

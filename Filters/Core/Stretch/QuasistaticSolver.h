@@ -22,6 +22,7 @@
 #ifndef FoldRemoval_QuasistaticSolver_h
 #define FoldRemoval_QuasistaticSolver_h
 
+#include "BlockSymmetricMatrix.h"
 #include "TriangleMesh.h"
 
 #include <Eigen/Core>
@@ -191,6 +192,13 @@ struct QuasistaticStretchResult
   Eigen::SparseMatrix<double, Eigen::ColMajor, int> LastMatrix; ///< with ExportLastMatrix
   std::vector<int>
     LastMatrixFreeIndex; ///< with ExportLastMatrix: per point dof (x y z), its row or -1
+  /// With ExportLastMatrix: the right-hand side of the last linear solve on the input mesh (its
+  /// matrix is LastMatrix) and, when that solve was multilevel-preconditioned, the preconditioner's
+  /// prolongations and smoother blocks, finest level first (benchmarks compare linear solvers on
+  /// this system).
+  Eigen::VectorXd LastRightHandSide;
+  std::vector<Eigen::SparseMatrix<double, Eigen::ColMajor, int>> LastProlongations;
+  std::vector<DofBlocks> LastDofBlocks;
 };
 
 /// Called with the fraction of the load reached; return false to abort.

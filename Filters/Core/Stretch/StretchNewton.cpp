@@ -1,5 +1,6 @@
 #include "StretchNewton.h"
 
+#include "ConjugateGradient.h"
 #include "SparseCholesky.h"
 #include "StretchMultilevel.h"
 
@@ -35,61 +36,6 @@ constexpr double EnergyRoundOffTerms = 1e4;
 /// A Newton step whose predicted energy decrease is below this many round-offs of the energy
 /// is negligible (see RoundOffResidualFactor).
 constexpr double NegligibleSlopeFactor = 1e-3;
-
-/// Conjugate gradients on A x = b (multiply(x, y) sets y = A x) with a symmetric positive
-/// definite preconditioner (precondition(r, z) sets z). Returns false on breakdown (A not
-/// positive definite along a search direction) or when the relative residual tolerance is not
-/// met in time.
-template <class Operator, class Preconditioner>
-bool PreconditionedConjugateGradient(const Operator& multiply, const Preconditioner& precondition,
-  const Eigen::VectorXd& b, double tolerance, int maximumIterations, Eigen::VectorXd& x,
-  int& iterations)
-{
-  iterations = 0;
-  const double target = tolerance * b.norm();
-  precondition(b, x);
-  Eigen::VectorXd Ap(b.size());
-  multiply(x, Ap);
-  Eigen::VectorXd r = b - Ap;
-  if (r.norm() <= target)
-  {
-    return true;
-  }
-  // The work vectors live through the whole solve: a fresh vector per iteration would cost a
-  // page fault per 4 KB.
-  Eigen::VectorXd z(b.size());
-  precondition(r, z);
-  Eigen::VectorXd p = z;
-  double rz = r.dot(z);
-  for (iterations = 1; iterations <= maximumIterations; ++iterations)
-  {
-    multiply(p, Ap);
-    const double pAp = p.dot(Ap);
-    if (!(pAp > 0.0))
-    {
-      return false;
-    }
-    const double step = rz / pAp;
-    x += step * p;
-    r -= step * Ap;
-    if (r.norm() <= target)
-    {
-      // The updated residual drifts from b - A x on ill-conditioned systems: check the true one
-      // and go on from it when it is not small enough yet.
-      multiply(x, Ap);
-      r = b - Ap;
-      if (r.norm() <= target)
-      {
-        return true;
-      }
-    }
-    precondition(r, z);
-    const double rzNext = r.dot(z);
-    p = z + (rzNext / rz) * p;
-    rz = rzNext;
-  }
-  return false;
-} // PreconditionedConjugateGradient
 
 /// The state of one load step's Newton iterations.
 struct NewtonIterate
@@ -289,6 +235,10 @@ bool SolveForDirection(Problem& P, NewtonContext& ctx, const Eigen::VectorXd& g,
   Eigen::VectorXd& dx, StretchStepLog& log)
 {
   const double tolerance = KrylovTolerance(ctx, residual);
+  if (ctx.LastRightHandSide)
+  {
+    *ctx.LastRightHandSide = -g;
+  }
   if (ctx.Multilevel)
   {
     return SolveMultilevel(P, ctx, g, tolerance, dx, log);

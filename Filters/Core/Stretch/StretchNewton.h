@@ -50,6 +50,7 @@ struct NewtonContext
   Eigen::VectorXd Gradient;       ///< at the returned state
   bool Aborted = false;
   bool BarrierBlocked = false; ///< the last failure was a line search stopped by the barrier
+  Eigen::VectorXd* LastRightHandSide = nullptr; ///< when set, gets each linear solve's (benchmarks)
 };
 
 /// Newton-Raphson for one load step from u (constrained dofs already at their values): true
