@@ -6,6 +6,9 @@
 #   JOBS        parallel build jobs (default: number of cores)
 #   CMAKE_ARGS  extra configure arguments, e.g. "-DFOLDREMOVAL_SANITIZE=address;undefined"
 #               (Scripts/run-sanitizers.sh)
+#   AMG_LIBRARIES=1  also install hypre and PETSc (libhypre-dev, libpetsc-real-dev: 61 more
+#               packages, 54 MB to download, 260 MB on disk), for BenchmarkStretch --compare-amg
+#               only; the plugin and its tests do not use them (Documentation/Performance.md)
 set -euo pipefail
 
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -28,6 +31,9 @@ packages=(
   libdouble-conversion-dev libboost-dev libgdal-dev
   libgl1-mesa-dri xvfb xauth python3-pyqt5
 )
+if [ "${AMG_LIBRARIES:-0}" = 1 ]; then
+  packages+=(libhypre-dev libpetsc-real-dev)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -12,9 +12,9 @@
 //   [--baseline]
 //   [--iterative] [--verbose] (the per-step log with residuals and step lengths)
 //   [--fold-growth] (the Fold Growth mechanism: the folds found and grown flat, then the pull)
-//   [--compare-amg [--amg-tolerances T1,T2,...]] (on the last Newton system of the input mesh:
-//   the solver's conjugate gradients with its own V-cycle against hypre's BoomerAMG and PETSc's
-//   GAMG, when built with them; LinearSolverComparison.h)
+//   [--compare-amg [--amg-tolerances T1,T2,...] [--amg-methods M1,M2,...]] (on the last Newton
+//   system of the input mesh: the solver's conjugate gradients with its own V-cycle against
+//   hypre's BoomerAMG and PETSc's GAMG, when built with them; LinearSolverComparison.h)
 #include "BlockSymmetricMatrix.h"
 #include "FoldGrowth.h"
 #include "LinearSolverComparison.h"
@@ -44,6 +44,15 @@ namespace
 double Seconds(std::chrono::steady_clock::time_point start)
 {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// User + system CPU time of this process so far (all threads), s.
+double CpuSeconds()
+{
+  rusage usage;
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+    1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
 }
 
 double PeakResidentMegabytes()
@@ -252,7 +261,8 @@ void PrintBaseline(const TriangleMesh& mesh, const QuasistaticStretchOptions& op
 
 /// One size, in a child process so that its peak memory is its own.
 void Run(long target, int loadSteps, bool verbose, bool baseline, bool iterative,
-  bool standaloneWanted, bool foldGrowth, const std::vector<double>& amgTolerances)
+  bool standaloneWanted, bool foldGrowth, const std::vector<double>& amgTolerances,
+  const std::string& amgMethods)
 {
   std::fflush(stdout);
   const pid_t child = fork();
@@ -293,7 +303,9 @@ void Run(long target, int loadSteps, bool verbose, bool baseline, bool iterative
       growth.LargestFoldHeight, growth.NumberOfPolypRegions, growth.Error.empty() ? "" : ": ",
       growth.Error.c_str());
   }
+  const double cpuStart = CpuSeconds();
   const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, options);
+  const double stretchCpu = CpuSeconds() - cpuStart;
   const double stretchPeak = PeakResidentMegabytes();
   std::printf("%ld points, %ld triangles, %d free dofs, nnz(K lower) %lld\n",
     static_cast<long>(mesh.NumberOfPoints()), static_cast<long>(mesh.NumberOfTriangles()),
@@ -307,14 +319,14 @@ void Run(long target, int loadSteps, bool verbose, bool baseline, bool iterative
   {
     PrintLog(r);
   }
-  std::printf(
-    "  total %.2f s (coarsening %.2f s, symbolic analyses %.2f s); peak resident memory %.0f MB\n",
-    r.TotalSeconds, r.CoarseningSeconds, r.AnalysisSeconds, stretchPeak);
+  std::printf("  total %.2f s (CPU %.2f s, all threads; coarsening %.2f s, symbolic analyses %.2f "
+              "s); peak resident memory %.0f MB\n",
+    r.TotalSeconds, stretchCpu, r.CoarseningSeconds, r.AnalysisSeconds, stretchPeak);
   PrintLevels(r);
   PrintProductTimes(r);
   if (!amgTolerances.empty())
   {
-    benchmark::CompareLinearSolvers(r, amgTolerances);
+    benchmark::CompareLinearSolvers(r, amgTolerances, amgMethods);
   }
   if (!standaloneWanted)
   {
@@ -346,6 +358,7 @@ int main(int argc, char** argv)
   bool foldGrowth = false;
   bool compareAmg = false;
   std::vector<double> amgTolerances = { 1e-1, 1e-6 };
+  std::string amgMethods;
   for (int i = 1; i < argc; ++i)
   {
     if (std::strcmp(argv[i], "--million") == 0)
@@ -396,6 +409,10 @@ int main(int argc, char** argv)
         amgTolerances.push_back(std::atof(item.c_str()));
       }
     }
+    else if (std::strcmp(argv[i], "--amg-methods") == 0 && i + 1 < argc)
+    {
+      amgMethods = argv[++i];
+    }
     else if (std::strcmp(argv[i], "--verbose") == 0)
     {
       verbose = true;
@@ -409,7 +426,8 @@ int main(int argc, char** argv)
       std::fprintf(stderr,
         "usage: %s [--million] [--sizes N1,N2,...] [--steps load-steps] [--baseline] [--iterative] "
         "[--standalone | --no-standalone] [--verbose] [--fold-growth] [--compare-amg "
-        "[--amg-tolerances T1,T2,...]]\n",
+        "[--amg-tolerances T1,T2,...] [--amg-methods "
+        "own,hypre,hypre-nodal,hypre-gm,gamg,gamg-free]]\n",
         argv[0]);
       return 2;
     }
@@ -417,7 +435,7 @@ int main(int argc, char** argv)
   for (long n : sizes)
   {
     Run(n, loadSteps, verbose, baseline, iterative, !noStandalone && (standalone || n < 500000),
-      foldGrowth, compareAmg ? amgTolerances : std::vector<double>());
+      foldGrowth, compareAmg ? amgTolerances : std::vector<double>(), amgMethods);
   }
   return 0;
 }

@@ -236,6 +236,7 @@ double TrueRelativeResidual(const QuasistaticStretchResult& r, const Eigen::Vect
   return (r.LastRightHandSide - ax).norm() / r.LastRightHandSide.norm();
 }
 
+#if defined(FOLDREMOVAL_HAVE_HYPRE) || defined(FOLDREMOVAL_HAVE_PETSC)
 Eigen::VectorXd Unpad(const PaddedSystem& s, const double* padded)
 {
   Eigen::VectorXd x(static_cast<Eigen::Index>(s.PaddedIndex.size()));
@@ -245,6 +246,7 @@ Eigen::VectorXd Unpad(const PaddedSystem& s, const double* padded)
   }
   return x;
 }
+#endif
 
 /// The stretch's own preconditioner: the V-cycle over the exported hierarchy, set up from
 /// scratch on the matrix (block copies, eigenvalue estimates, Galerkin matrices, the coarsest
@@ -572,8 +574,11 @@ void PrintRun(const MethodRun& run)
 }
 } // namespace
 
-void CompareLinearSolvers(const QuasistaticStretchResult& r, const std::vector<double>& tolerances)
+void CompareLinearSolvers(const QuasistaticStretchResult& r, const std::vector<double>& tolerances,
+  const std::string& methods)
 {
+  auto wanted = [&methods](const std::string& name)
+  { return methods.empty() || ("," + methods + ",").find("," + name + ",") != std::string::npos; };
   if (r.LastRightHandSide.size() != r.LastMatrix.rows() || r.LastProlongations.empty())
   {
     std::printf("  (no linear-solver comparison: the input mesh was not solved by multilevel "
@@ -594,7 +599,10 @@ void CompareLinearSolvers(const QuasistaticStretchResult& r, const std::vector<d
     std::printf(" tol %.0e: its solve s   CPU s true res |", tolerance);
   }
   std::printf("\n");
-  PrintRun(RunOwnMultilevel(r, tolerances, MaximumIterations));
+  if (wanted("own"))
+  {
+    PrintRun(RunOwnMultilevel(r, tolerances, MaximumIterations));
+  }
 #if defined(FOLDREMOVAL_HAVE_HYPRE) || defined(FOLDREMOVAL_HAVE_PETSC)
   int initialized = 0;
   MPI_Initialized(&initialized);
@@ -607,19 +615,29 @@ void CompareLinearSolvers(const QuasistaticStretchResult& r, const std::vector<d
   HYPRE_Init();
 #endif
 #ifdef FOLDREMOVAL_HAVE_HYPRE
-  for (HypreVariant variant :
-    { HypreVariant::Unknown, HypreVariant::Nodal, HypreVariant::NodalRotations })
+  const std::pair<HypreVariant, const char*> hypreVariants[] = { { HypreVariant::Unknown, "hypre" },
+    { HypreVariant::Nodal, "hypre-nodal" }, { HypreVariant::NodalRotations, "hypre-gm" } };
+  for (const auto& variant : hypreVariants)
   {
-    PrintRun(RunHypre(r, s, tolerances, MaximumIterations, variant));
+    if (wanted(variant.second))
+    {
+      PrintRun(RunHypre(r, s, tolerances, MaximumIterations, variant.first));
+    }
   }
 #else
   std::printf("  (hypre: not built; install libhypre-dev and configure again)\n");
 #endif
 #ifdef FOLDREMOVAL_HAVE_PETSC
   PetscInitializeNoArguments();
-  for (PetscNullSpace nullSpace : { PetscNullSpace::Coordinates, PetscNullSpace::FreeDofs })
+  const std::pair<PetscNullSpace, const char*> petscVariants[] = {
+    { PetscNullSpace::Coordinates, "gamg" }, { PetscNullSpace::FreeDofs, "gamg-free" }
+  };
+  for (const auto& variant : petscVariants)
   {
-    PrintRun(RunPetscGamg(r, s, tolerances, MaximumIterations, nullSpace));
+    if (wanted(variant.second))
+    {
+      PrintRun(RunPetscGamg(r, s, tolerances, MaximumIterations, variant.first));
+    }
   }
 #else
   std::printf("  (PETSc: not built; install libpetsc-real-dev and configure again)\n");

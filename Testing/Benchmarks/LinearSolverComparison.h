@@ -8,6 +8,7 @@
 
 #include "QuasistaticSolver.h"
 
+#include <string>
 #include <vector>
 
 namespace foldremoval
@@ -18,8 +19,10 @@ namespace benchmark
 /// Prints a table: per method its setup time, the extra peak resident memory of its setup and
 /// solves, and per relative tolerance (|b - A x| <= tol |b|) its CG iterations, solve time and
 /// the true relative residual reached. The libraries appear when the benchmark was built with
-/// them (FOLDREMOVAL_HAVE_HYPRE, FOLDREMOVAL_HAVE_PETSC).
-void CompareLinearSolvers(const QuasistaticStretchResult& r, const std::vector<double>& tolerances);
+/// them (FOLDREMOVAL_HAVE_HYPRE, FOLDREMOVAL_HAVE_PETSC). methods: a comma-separated
+/// selection of own, hypre, hypre-nodal, hypre-gm, gamg, gamg-free; empty: all.
+void CompareLinearSolvers(const QuasistaticStretchResult& r, const std::vector<double>& tolerances,
+  const std::string& methods);
 
 } // namespace benchmark
 } // namespace foldremoval

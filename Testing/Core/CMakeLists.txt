@@ -13,6 +13,7 @@ add_executable(FoldRemovalCoreTests
   Stretch/Energies/TestBendingEnergy.cpp
   Stretch/Energies/TestMembraneEnergy.cpp
   Stretch/Linear/TestBlockSymmetricMatrix.cpp
+  Stretch/Linear/TestConjugateGradient.cpp
   Stretch/Linear/TestMeshCoarsening.cpp
   Stretch/Linear/TestSparseCholesky.cpp
   Distortion/TestSheetDistortion.cpp

@@ -254,11 +254,6 @@ bool SolveLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
   outcome.FreeIndex = P.FreeIndex;
   for (SmoothingLevel& smoothing : multilevel.Levels)
   {
-    if (o.ExportLastMatrix)
-    {
-      result.LastProlongations.push_back(smoothing.Transfer.Prolongation);
-      result.LastDofBlocks.push_back(smoothing.Transfer.Blocks);
-    }
     outcome.Hierarchy.push_back(std::move(smoothing.Transfer));
   }
   return true;
@@ -321,6 +316,21 @@ void FillLevelResult(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
   }
 } // FillLevelResult
 
+/// With ExportLastMatrix, the hierarchy of the level's multilevel preconditioner, copied once
+/// the preconditioner itself is gone (so that the copy does not raise the peak memory).
+void ExportHierarchy(
+  const QuasistaticStretchOptions& o, const LevelOutcome& outcome, QuasistaticStretchResult& result)
+{
+  if (o.ExportLastMatrix)
+  {
+    for (const ProlongationLevel& level : outcome.Hierarchy)
+    {
+      result.LastProlongations.push_back(level.Prolongation);
+      result.LastDofBlocks.push_back(level.Blocks);
+    }
+  }
+} // ExportHierarchy
+
 /// One level: the coarser levels first (recursively) when the mesh is large enough, then this
 /// mesh's final state from theirs, or the whole load path on this mesh.
 QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
@@ -364,6 +374,7 @@ QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStr
   result.Message = note.str();
   ApplyLoad(P, state.Lambda); // the rest shapes of the returned state
   FillLevelResult(mesh, o, level, P, state, result);
+  ExportHierarchy(o, outcome, result);
   result.TotalSeconds = SecondsSince(runStart);
   return result;
 } // RunLevel

@@ -782,3 +782,39 @@ TEST(QuasistaticSolver, ThreeLevelIterativeSolverGivesTheDirectSolversEquilibriu
   o.MultilevelMinimumPoints = 1000;
   ExpectIterativeSolverMatchesDirect(o, 3);
 }
+
+TEST(QuasistaticSolver, ExportsTheLastLinearSystemAndItsHierarchy)
+{
+  // BenchmarkStretch --compare-amg solves the input mesh's last Newton system again with other
+  // preconditioners: the matrix, its right-hand side and the multilevel hierarchy must match.
+  const TriangleMesh mesh = MultilevelSheet();
+  QuasistaticStretchOptions o = MultilevelOptions();
+  o.ExportLastMatrix = true;
+  const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, o);
+  ExpectOk(r);
+  ASSERT_GE(r.LevelPoints.size(), 2u);
+  const Eigen::Index n = r.LastMatrix.rows();
+  EXPECT_EQ(n, r.NumberOfFreeDofs);
+  ASSERT_EQ(r.LastRightHandSide.size(), n);
+  EXPECT_GT(r.LastRightHandSide.norm(), 0.0);
+  ASSERT_EQ(r.LastProlongations.size(), r.LevelPoints.size() - 1);
+  ASSERT_EQ(r.LastDofBlocks.size(), r.LastProlongations.size());
+  Eigen::Index rows = n;
+  for (std::size_t k = 0; k < r.LastProlongations.size(); ++k)
+  {
+    EXPECT_EQ(r.LastProlongations[k].rows(), rows);
+    EXPECT_EQ(static_cast<Eigen::Index>(r.LastDofBlocks[k].Block.size()), rows);
+    EXPECT_GT(r.LastProlongations[k].cols(), 0);
+    EXPECT_LT(r.LastProlongations[k].cols(), rows);
+    rows = r.LastProlongations[k].cols();
+  }
+  // The right-hand side is the last solve's: minus the gradient of the state before the last
+  // Newton step, larger than the converged state's residual allows.
+  EXPECT_GT(r.Log.back().KrylovIterations, 0);
+
+  o.ExportLastMatrix = false;
+  const QuasistaticStretchResult plain = RunQuasistaticStretch(mesh, o);
+  EXPECT_EQ(plain.LastRightHandSide.size(), 0);
+  EXPECT_TRUE(plain.LastProlongations.empty());
+  EXPECT_EQ(plain.Points, r.Points); // exporting does not change the solve
+}
