@@ -7,7 +7,7 @@
 #   CMAKE_ARGS  extra configure arguments, e.g. "-DFOLDREMOVAL_SANITIZE=address;undefined"
 #               (Scripts/run-sanitizers.sh)
 #   AMG_LIBRARIES=1  also install hypre and PETSc (libhypre-dev, libpetsc-real-dev: 61 more
-#               packages, 54 MB to download, 260 MB on disk), for BenchmarkStretch --compare-amg
+#               packages, 54 MB to download, 260 MB on disk), for BenchmarkStretchAmg --compare-amg
 #               only; the plugin and its tests do not use them (Documentation/Performance.md)
 set -euo pipefail
 

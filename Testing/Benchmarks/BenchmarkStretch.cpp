@@ -14,7 +14,7 @@
 //   [--fold-growth] (the Fold Growth mechanism: the folds found and grown flat, then the pull)
 //   [--compare-amg [--amg-tolerances T1,T2,...] [--amg-methods M1,M2,...]] (on the last Newton
 //   system of the input mesh: the solver's conjugate gradients with its own V-cycle against
-//   hypre's BoomerAMG and PETSc's GAMG, when built with them; LinearSolverComparison.h)
+//   hypre's BoomerAMG and PETSc's GAMG in the BenchmarkStretchAmg build; LinearSolverComparison.h)
 #include "BlockSymmetricMatrix.h"
 #include "FoldGrowth.h"
 #include "LinearSolverComparison.h"

@@ -5,11 +5,13 @@ add_executable(BenchmarkStretch BenchmarkStretch.cpp LinearSolverComparison.cpp)
 target_include_directories(BenchmarkStretch PRIVATE ../Core/Helpers)
 target_link_libraries(BenchmarkStretch PRIVATE FoldRemoval::Core FoldRemoval::Warnings)
 
-# Optional: BenchmarkStretch --compare-amg also runs hypre's BoomerAMG and PETSc's GAMG when
-# their development packages are installed (libhypre-dev, libpetsc-real-dev); the plugin and
-# the benchmark build without them. Both need MPI (one rank is enough).
+# Optional: BenchmarkStretchAmg, the same benchmark whose --compare-amg also runs hypre's
+# BoomerAMG and PETSc's GAMG, built when their development packages are installed
+# (libhypre-dev, libpetsc-real-dev; both need MPI, one rank is enough). A separate executable:
+# with these libraries (and Open MPI) loaded the stretch's peak memory at 1M points rose by
+# about 0.5 GB, so BenchmarkStretch itself stays free of them.
 option(FOLDREMOVAL_COMPARE_AMG
-  "Build BenchmarkStretch's comparison with hypre and PETSc when they are found" ON)
+  "Build BenchmarkStretchAmg (comparison with hypre and PETSc) when they are found" ON)
 if (FOLDREMOVAL_COMPARE_AMG)
   find_package(MPI COMPONENTS C QUIET)
   find_path(HYPRE_INCLUDE_DIR HYPRE.h PATH_SUFFIXES hypre)
@@ -18,17 +20,31 @@ if (FOLDREMOVAL_COMPARE_AMG)
   if (PkgConfig_FOUND)
     pkg_check_modules(PETSC QUIET IMPORTED_TARGET PETSc)
   endif ()
-  # The C interface of MPI only (no deprecated C++ bindings, which need libmpi_cxx).
-  target_compile_definitions(BenchmarkStretch PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+  set(have_hypre OFF)
   if (MPI_C_FOUND AND HYPRE_INCLUDE_DIR AND HYPRE_LIBRARY)
-    target_compile_definitions(BenchmarkStretch PRIVATE FOLDREMOVAL_HAVE_HYPRE)
-    target_include_directories(BenchmarkStretch SYSTEM PRIVATE "${HYPRE_INCLUDE_DIR}")
-    target_link_libraries(BenchmarkStretch PRIVATE "${HYPRE_LIBRARY}" MPI::MPI_C)
-    message(STATUS "BenchmarkStretch --compare-amg: with hypre (${HYPRE_LIBRARY})")
+    set(have_hypre ON)
   endif ()
+  set(have_petsc OFF)
   if (MPI_C_FOUND AND PETSC_FOUND)
-    target_compile_definitions(BenchmarkStretch PRIVATE FOLDREMOVAL_HAVE_PETSC)
-    target_link_libraries(BenchmarkStretch PRIVATE PkgConfig::PETSC MPI::MPI_C)
-    message(STATUS "BenchmarkStretch --compare-amg: with PETSc ${PETSC_VERSION}")
+    set(have_petsc ON)
+  endif ()
+  if (have_hypre OR have_petsc)
+    add_executable(BenchmarkStretchAmg BenchmarkStretch.cpp LinearSolverComparison.cpp)
+    target_include_directories(BenchmarkStretchAmg PRIVATE ../Core/Helpers)
+    target_link_libraries(BenchmarkStretchAmg
+      PRIVATE FoldRemoval::Core FoldRemoval::Warnings MPI::MPI_C)
+    # The C interface of MPI only (no deprecated C++ bindings, which need libmpi_cxx).
+    target_compile_definitions(BenchmarkStretchAmg PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+  endif ()
+  if (have_hypre)
+    target_compile_definitions(BenchmarkStretchAmg PRIVATE FOLDREMOVAL_HAVE_HYPRE)
+    target_include_directories(BenchmarkStretchAmg SYSTEM PRIVATE "${HYPRE_INCLUDE_DIR}")
+    target_link_libraries(BenchmarkStretchAmg PRIVATE "${HYPRE_LIBRARY}")
+    message(STATUS "BenchmarkStretchAmg: with hypre (${HYPRE_LIBRARY})")
+  endif ()
+  if (have_petsc)
+    target_compile_definitions(BenchmarkStretchAmg PRIVATE FOLDREMOVAL_HAVE_PETSC)
+    target_link_libraries(BenchmarkStretchAmg PRIVATE PkgConfig::PETSC)
+    message(STATUS "BenchmarkStretchAmg: with PETSc ${PETSC_VERSION}")
   endif ()
 endif ()

@@ -625,7 +625,7 @@ void CompareLinearSolvers(const QuasistaticStretchResult& r, const std::vector<d
     }
   }
 #else
-  std::printf("  (hypre: not built; install libhypre-dev and configure again)\n");
+  std::printf("  (hypre: not built; BenchmarkStretchAmg runs it when libhypre-dev is installed)\n");
 #endif
 #ifdef FOLDREMOVAL_HAVE_PETSC
   PetscInitializeNoArguments();
@@ -640,7 +640,8 @@ void CompareLinearSolvers(const QuasistaticStretchResult& r, const std::vector<d
     }
   }
 #else
-  std::printf("  (PETSc: not built; install libpetsc-real-dev and configure again)\n");
+  std::printf(
+    "  (PETSc: not built; BenchmarkStretchAmg runs it when libpetsc-real-dev is installed)\n");
 #endif
 }
 

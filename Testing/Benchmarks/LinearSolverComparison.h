@@ -1,8 +1,9 @@
-// BenchmarkStretch --compare-amg: the stretch's own multilevel preconditioner against the
-// algebraic multigrid of hypre (BoomerAMG) and PETSc (GAMG), each inside conjugate gradients,
-// on the same linear system: the last Newton system the stretch solved on the input mesh
-// (QuasistaticStretchResult::LastMatrix and LastRightHandSide, ExportLastMatrix). Serial: one
-// MPI rank, the libraries' own threading as Debian builds them (none).
+// BenchmarkStretch --compare-amg: the stretch's own multilevel preconditioner, and in the
+// BenchmarkStretchAmg build against the algebraic multigrid of hypre (BoomerAMG) and PETSc (GAMG),
+// each inside conjugate gradients, on the same linear system: the last Newton system the stretch
+// solved on the input mesh (QuasistaticStretchResult::LastMatrix and LastRightHandSide,
+// ExportLastMatrix). Serial: one MPI rank, the libraries' own threading as Debian builds them
+// (none).
 #ifndef FoldRemoval_LinearSolverComparison_h
 #define FoldRemoval_LinearSolverComparison_h
 
