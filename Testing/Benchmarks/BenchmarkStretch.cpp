@@ -12,8 +12,12 @@
 //   [--baseline]
 //   [--iterative] [--verbose] (the per-step log with residuals and step lengths)
 //   [--fold-growth] (the Fold Growth mechanism: the folds found and grown flat, then the pull)
+//   [--compare-amg [--amg-tolerances T1,T2,...] [--amg-methods M1,M2,...]] (on the last Newton
+//   system of the input mesh: the solver's conjugate gradients with its own V-cycle against
+//   hypre's BoomerAMG and PETSc's GAMG in the BenchmarkStretchAmg build; LinearSolverComparison.h)
 #include "BlockSymmetricMatrix.h"
 #include "FoldGrowth.h"
+#include "LinearSolverComparison.h"
 #include "QuasistaticSolver.h"
 #include "SparseCholesky.h"
 #include "StructuredSheet.h"
@@ -40,6 +44,15 @@ namespace
 double Seconds(std::chrono::steady_clock::time_point start)
 {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// User + system CPU time of this process so far (all threads), s.
+double CpuSeconds()
+{
+  rusage usage;
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+    1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
 }
 
 double PeakResidentMegabytes()
@@ -248,7 +261,8 @@ void PrintBaseline(const TriangleMesh& mesh, const QuasistaticStretchOptions& op
 
 /// One size, in a child process so that its peak memory is its own.
 void Run(long target, int loadSteps, bool verbose, bool baseline, bool iterative,
-  bool standaloneWanted, bool foldGrowth)
+  bool standaloneWanted, bool foldGrowth, const std::vector<double>& amgTolerances,
+  const std::string& amgMethods)
 {
   std::fflush(stdout);
   const pid_t child = fork();
@@ -289,7 +303,9 @@ void Run(long target, int loadSteps, bool verbose, bool baseline, bool iterative
       growth.LargestFoldHeight, growth.NumberOfPolypRegions, growth.Error.empty() ? "" : ": ",
       growth.Error.c_str());
   }
+  const double cpuStart = CpuSeconds();
   const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, options);
+  const double stretchCpu = CpuSeconds() - cpuStart;
   const double stretchPeak = PeakResidentMegabytes();
   std::printf("%ld points, %ld triangles, %d free dofs, nnz(K lower) %lld\n",
     static_cast<long>(mesh.NumberOfPoints()), static_cast<long>(mesh.NumberOfTriangles()),
@@ -303,11 +319,15 @@ void Run(long target, int loadSteps, bool verbose, bool baseline, bool iterative
   {
     PrintLog(r);
   }
-  std::printf(
-    "  total %.2f s (coarsening %.2f s, symbolic analyses %.2f s); peak resident memory %.0f MB\n",
-    r.TotalSeconds, r.CoarseningSeconds, r.AnalysisSeconds, stretchPeak);
+  std::printf("  total %.2f s (CPU %.2f s, all threads; coarsening %.2f s, symbolic analyses %.2f "
+              "s); peak resident memory %.0f MB\n",
+    r.TotalSeconds, stretchCpu, r.CoarseningSeconds, r.AnalysisSeconds, stretchPeak);
   PrintLevels(r);
   PrintProductTimes(r);
+  if (!amgTolerances.empty())
+  {
+    benchmark::CompareLinearSolvers(r, amgTolerances, amgMethods);
+  }
   if (!standaloneWanted)
   {
     std::printf("  (no standalone factorization of the final matrix: --standalone asks for it; at "
@@ -336,6 +356,9 @@ int main(int argc, char** argv)
   bool standalone = false;
   bool noStandalone = false; // e.g. for profiling the stretch alone
   bool foldGrowth = false;
+  bool compareAmg = false;
+  std::vector<double> amgTolerances = { 1e-1, 1e-6 };
+  std::string amgMethods;
   for (int i = 1; i < argc; ++i)
   {
     if (std::strcmp(argv[i], "--million") == 0)
@@ -372,6 +395,24 @@ int main(int argc, char** argv)
     {
       foldGrowth = true;
     }
+    else if (std::strcmp(argv[i], "--compare-amg") == 0)
+    {
+      compareAmg = true;
+    }
+    else if (std::strcmp(argv[i], "--amg-tolerances") == 0 && i + 1 < argc)
+    {
+      amgTolerances.clear();
+      std::stringstream list(argv[++i]);
+      std::string item;
+      while (std::getline(list, item, ','))
+      {
+        amgTolerances.push_back(std::atof(item.c_str()));
+      }
+    }
+    else if (std::strcmp(argv[i], "--amg-methods") == 0 && i + 1 < argc)
+    {
+      amgMethods = argv[++i];
+    }
     else if (std::strcmp(argv[i], "--verbose") == 0)
     {
       verbose = true;
@@ -384,7 +425,9 @@ int main(int argc, char** argv)
     {
       std::fprintf(stderr,
         "usage: %s [--million] [--sizes N1,N2,...] [--steps load-steps] [--baseline] [--iterative] "
-        "[--standalone | --no-standalone] [--verbose] [--fold-growth]\n",
+        "[--standalone | --no-standalone] [--verbose] [--fold-growth] [--compare-amg "
+        "[--amg-tolerances T1,T2,...] [--amg-methods "
+        "own,hypre,hypre-nodal,hypre-gm,gamg,gamg-free]]\n",
         argv[0]);
       return 2;
     }
@@ -392,7 +435,7 @@ int main(int argc, char** argv)
   for (long n : sizes)
   {
     Run(n, loadSteps, verbose, baseline, iterative, !noStandalone && (standalone || n < 500000),
-      foldGrowth);
+      foldGrowth, compareAmg ? amgTolerances : std::vector<double>(), amgMethods);
   }
   return 0;
 }
