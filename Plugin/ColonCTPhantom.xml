@@ -50,6 +50,7 @@
           <Entry value="4" text="Partial folds" />
           <Entry value="5" text="Realistic" />
           <Entry value="6" text="Realistic benchmark" />
+          <Entry value="7" text="Whole colon" />
         </EnumerationDomain>
         <Documentation>
           "Test (small)" (default): 80 x 80 x 100 voxels of 0.8 x 0.8 x 1.0 mm, S-curve,
@@ -79,7 +80,16 @@
           25 mm along the colon. The wall stays analytic under the fluid; the fluid level, the
           collapse, the small bowel and the catheter are in the field data of the volume and
           of the Features table. "Realistic benchmark": the Benchmark volume and features with
-          the same four.
+          the same four. "Whole colon": about 1.5 m of colon in 512 x 512 x 600 voxels of
+          0.7 x 0.7 x 1.0 mm, along the colon's course: the rectum in through the lower z face,
+          the sigmoid loop, the descending colon up the +x side, the splenic flexure, the
+          transverse colon sagging anteriorly (-y), the hepatic flexure, the ascending colon
+          down the -x side and the caecum out through the lower z face; the flexures are sharp
+          bends (radius 32 mm). The lumen radius varies along the colon: rectum 16 mm, sigmoid
+          12 mm, descending 13 mm, transverse 15 mm, ascending 18 mm, caecum 22 mm. 66 folds
+          of 4 mm x 8 mm, two in three partial (1/3 of the circumference), and 13 polyps of 8 mm
+          diameter on the wall, on crests and on sides. About 157 million voxels: a few
+          seconds and about 2 GB.
           Noise, blur, seed, HU values and label band apply to every preset.
         </Documentation>
       </IntVectorProperty>
@@ -146,13 +156,18 @@
           <Entry value="0" text="Straight" />
           <Entry value="1" text="S-curve" />
           <Entry value="2" text="Sharp bend" />
+          <Entry value="3" text="Whole colon" />
         </EnumerationDomain>
         <Documentation>
           Custom preset: the path of the centerline. "Straight": along z through the volume's
           centre. "S-curve" (default): along z, swinging 0.12 of the x extent to each side and
           0.08 of the y extent (a non-planar curve). "Sharp bend": in along z, a quarter circle
           of radius twice the lumen radius in the x-z plane, out along x (needs a lumen radius
-          of about 7 mm or more so that the label band fits inside the bend).
+          of about 7 mm or more so that the label band fits inside the bend). "Whole colon": the
+          Whole colon preset's course scaled to the volume (in and out through the lower z
+          face; its bends of 32 mm radius at 512 x 512 x 600 voxels of 0.7 x 0.7 x 1.0 mm
+          scale with the volume and must stay wider than the lumen radius plus about 6 mm),
+          with the lumen radius constant.
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="Preset" value="3" />

@@ -44,14 +44,18 @@
  * collapsed segment between folds 3 and 4 that splits the lumen's air in two; a small-bowel
  * loop of air 4 mm outside the wall; a rectal catheter, a plastic tube with air inside, from the
  * entry face to s = 25 mm) and REALISTIC_BENCHMARK (BENCHMARK's volume and features with the
- * same four). The realistic presets put their analytic truth in the field data of the volume
- * and of the table: TaggedFluidHU, TaggedFluidGravity, TaggedFluidLevel_mm (fluid where
- * gravity . x > level), CollapseArcLength_mm, CollapseWidth_mm, CollapseDepth_mm,
- * CollapseClosedInterval_mm, SmallBowelStart_mm, SmallBowelEnd_mm, SmallBowelRadius_mm,
- * CatheterTipArcLength_mm, CatheterRadii_mm (inner, outer) and CatheterHU. The geometry properties
- * (Dimensions, Spacing, Origin, PathShape, LumenRadius) and the feature layout (NumberOfFolds,
- * FoldHeight, FoldWidth, PartialFolds, PolypRadius) apply only to CUSTOM; the fold profile and the
- * image properties (noise, blur, seed, HU values, label band) apply to every preset.
+ * same four), WHOLE_COLON (about 1.5 m of colon in 512 x 512 x 600 voxels of 0.7 x 0.7 x 1.0 mm:
+ * rectum, sigmoid loop, descending colon, splenic flexure, transverse colon, hepatic flexure,
+ * ascending colon and caecum, the flexures sharp bends of 32 mm radius; lumen radius 12 mm
+ * (sigmoid) to 22 mm (caecum); 66 folds, 44 of them partial; 13 polyps). The realistic presets put
+ * their analytic truth in the field data of the volume and of the table: TaggedFluidHU,
+ * TaggedFluidGravity, TaggedFluidLevel_mm (fluid where gravity . x > level), CollapseArcLength_mm,
+ * CollapseWidth_mm, CollapseDepth_mm, CollapseClosedInterval_mm, SmallBowelStart_mm,
+ * SmallBowelEnd_mm, SmallBowelRadius_mm, CatheterTipArcLength_mm, CatheterRadii_mm (inner, outer)
+ * and CatheterHU. The geometry properties (Dimensions, Spacing, Origin, PathShape, LumenRadius) and
+ * the feature layout (NumberOfFolds, FoldHeight, FoldWidth, PartialFolds, PolypRadius) apply only
+ * to CUSTOM; the fold profile and the image properties (noise, blur, seed, HU values, label band)
+ * apply to every preset.
  *
  * In a parallel run each process makes only its part of the volume (the requested
  * sub-extent, from the whole z-slices it spans; every voxel as in the serial volume, see
@@ -85,14 +89,16 @@ public:
     CUSTOM = 3,
     PARTIAL_FOLDS = 4,
     REALISTIC = 5,
-    REALISTIC_BENCHMARK = 6
+    REALISTIC_BENCHMARK = 6,
+    WHOLE_COLON = 7
   };
 
   enum PathShapeType
   {
     STRAIGHT = 0,
     S_CURVE = 1,
-    SHARP_BEND_PATH = 2
+    SHARP_BEND_PATH = 2,
+    WHOLE_COLON_PATH = 3
   };
 
   enum FoldProfileType
@@ -105,7 +111,7 @@ public:
   /**
    * Which phantom to build (see the class description). Default TEST.
    */
-  vtkSetClampMacro(Preset, int, TEST, REALISTIC_BENCHMARK);
+  vtkSetClampMacro(Preset, int, TEST, WHOLE_COLON);
   vtkGetMacro(Preset, int);
   ///@}
 
@@ -124,10 +130,10 @@ public:
 
   ///@{
   /**
-   * CUSTOM geometry: the path of the centerline (STRAIGHT, S_CURVE (default) or
-   * SHARP_BEND_PATH) and the lumen radius R0 between folds in mm (default 11).
+   * CUSTOM geometry: the path of the centerline (STRAIGHT, S_CURVE (default), SHARP_BEND_PATH
+   * or WHOLE_COLON_PATH) and the lumen radius R0 between folds in mm (default 11).
    */
-  vtkSetClampMacro(PathShape, int, STRAIGHT, SHARP_BEND_PATH);
+  vtkSetClampMacro(PathShape, int, STRAIGHT, WHOLE_COLON_PATH);
   vtkGetMacro(PathShape, int);
   vtkSetMacro(LumenRadius, double);
   vtkGetMacro(LumenRadius, double);

@@ -37,7 +37,8 @@ def parse_args(argv):
     volume.add_argument("--phantom", choices=sorted(PHANTOM_PRESETS), default="test",
                         help="Colon CT Phantom preset when no --input is given (default test; "
                         "partial-folds: the test volume with 3 of its 4 folds partial; realistic: tagged fluid, a "
-                        "collapsed segment, small bowel and a rectal catheter)")
+                        "collapsed segment, small bowel and a rectal catheter; whole-colon: about 1.5 m of colon, "
+                        "512 x 512 x 600 voxels, 66 folds)")
     volume.add_argument("--scalars", help="point array in Hounsfield units (default: HU if present, "
                         "else the active scalars)")
 

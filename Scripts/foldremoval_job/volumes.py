@@ -12,7 +12,7 @@ from .messages import CapturedMessages, JobError, note, quietly, run_stage
 # --phantom's choices: the Colon CT Phantom's presets.
 PHANTOM_PRESETS = {"test": "Test (small)", "sharp-bend": "Sharp bend", "benchmark": "Benchmark 512x512x400",
                    "partial-folds": "Partial folds", "realistic": "Realistic",
-                   "realistic-benchmark": "Realistic benchmark"}
+                   "realistic-benchmark": "Realistic benchmark", "whole-colon": "Whole colon"}
 VOLUME_EXTENSIONS = (".mha", ".mhd", ".nrrd", ".nhdr", ".nii", ".nii.gz", ".vti")
 
 

@@ -21,6 +21,7 @@ add_executable(FoldRemovalCoreTests
   Metrics/TestSurfaceCurvature.cpp
   Phantoms/TestColonPhantom.cpp
   Phantoms/TestColonPhantomRealistic.cpp
+  Phantoms/TestColonPhantomWholeColon.cpp
   Phantoms/TestFoldPhantom.cpp
   WallIntensity/TestWallIntensity.cpp
   )

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -225,6 +226,63 @@ double MaxSpacing(const ColonPhantomSpec& spec)
   return std::max({ spec.Spacing[0], spec.Spacing[1], spec.Spacing[2] });
 }
 
+/// R0(s) of the spec (LumenRadius, or RadiusProfile's smoothsteps) and, if asked, dR0/ds.
+double BaseRadiusOf(const ColonPhantomSpec& spec, double s, double* slope)
+{
+  const std::vector<ColonRadiusKnot>& knots = spec.RadiusProfile;
+  if (slope)
+  {
+    *slope = 0.0;
+  }
+  if (knots.empty())
+  {
+    return spec.LumenRadius;
+  }
+  if (s <= knots.front().ArcLength)
+  {
+    return knots.front().Radius;
+  }
+  if (s >= knots.back().ArcLength)
+  {
+    return knots.back().Radius;
+  }
+  std::size_t k = 1;
+  while (knots[k].ArcLength < s)
+  {
+    ++k;
+  }
+  const ColonRadiusKnot& a = knots[k - 1];
+  const ColonRadiusKnot& b = knots[k];
+  const double span = b.ArcLength - a.ArcLength;
+  const double u = (s - a.ArcLength) / span;
+  if (slope)
+  {
+    *slope = (b.Radius - a.Radius) * 6.0 * u * (1.0 - u) / span;
+  }
+  return a.Radius + (b.Radius - a.Radius) * u * u * (3.0 - 2.0 * u);
+}
+
+/// The smallest and the largest R0 along the colon.
+double MinLumenRadius(const ColonPhantomSpec& spec)
+{
+  double r = spec.RadiusProfile.empty() ? spec.LumenRadius : spec.RadiusProfile.front().Radius;
+  for (const ColonRadiusKnot& k : spec.RadiusProfile)
+  {
+    r = std::min(r, k.Radius);
+  }
+  return r;
+}
+
+double MaxLumenRadius(const ColonPhantomSpec& spec)
+{
+  double r = spec.RadiusProfile.empty() ? spec.LumenRadius : spec.RadiusProfile.front().Radius;
+  for (const ColonRadiusKnot& k : spec.RadiusProfile)
+  {
+    r = std::max(r, k.Radius);
+  }
+  return r;
+}
+
 /// The grid: dimensions, spacing and origin, and the number of voxels.
 void ValidateGrid(const ColonPhantomSpec& spec)
 {
@@ -275,13 +333,30 @@ void ValidateImageParameters(const ColonPhantomSpec& spec)
     Fail("LumenRadius must be positive and finite (got " + Num(spec.LumenRadius) +
       "); an insufflated colon has a radius of about 10 to 25 mm.");
   }
+  for (std::size_t k = 0; k < spec.RadiusProfile.size(); ++k)
+  {
+    const ColonRadiusKnot& knot = spec.RadiusProfile[k];
+    if (!Finite(knot.ArcLength) || !Finite(knot.Radius) || knot.Radius <= 0.0)
+    {
+      Fail("RadiusProfile knot " + std::to_string(k + 1) +
+        " needs a finite arc length and a positive finite radius (mm); an insufflated colon "
+        "has a radius of about 10 to 25 mm.");
+    }
+    if (k > 0 && !(knot.ArcLength > spec.RadiusProfile[k - 1].ArcLength))
+    {
+      Fail("RadiusProfile's arc lengths must increase (knot " + std::to_string(k + 1) + " at " +
+        Mm(knot.ArcLength) + " follows " + Mm(spec.RadiusProfile[k - 1].ArcLength) +
+        "): sort the knots along the colon.");
+    }
+  }
+  const double r0 = MinLumenRadius(spec);
   if (!Finite(spec.LumenAirHU) || !Finite(spec.TissueHU) || !Finite(spec.OutsideAirHU))
   {
     Fail("the HU values must be finite: use about -1000 for air and +40 for soft tissue.");
   }
-  if (!Finite(spec.BlurSigma) || spec.BlurSigma < 0.0 || spec.BlurSigma > 0.25 * spec.LumenRadius)
+  if (!Finite(spec.BlurSigma) || spec.BlurSigma < 0.0 || spec.BlurSigma > 0.25 * r0)
   {
-    Fail("BlurSigma must be finite, at least 0 and at most a quarter of LumenRadius (got " +
+    Fail("BlurSigma must be finite, at least 0 and at most a quarter of the lumen radius (got " +
       Mm(spec.BlurSigma) + "); a CT scanner's blur is about 0.4 to 0.8 mm.");
   }
   if (!Finite(spec.NoiseSigma) || spec.NoiseSigma < 0.0)
@@ -289,9 +364,9 @@ void ValidateImageParameters(const ColonPhantomSpec& spec)
     Fail("NoiseSigma must be finite and at least 0 (got " + Num(spec.NoiseSigma) +
       " HU); low-dose CT colonography has about 20 to 50 HU.");
   }
-  if (!Finite(spec.LabelBand) || spec.LabelBand <= 0.0 || spec.LabelBand >= spec.LumenRadius)
+  if (!Finite(spec.LabelBand) || spec.LabelBand <= 0.0 || spec.LabelBand >= r0)
   {
-    Fail("LabelBand must be positive and smaller than LumenRadius (got " + Mm(spec.LabelBand) +
+    Fail("LabelBand must be positive and smaller than the lumen radius (got " + Mm(spec.LabelBand) +
       "); about 3 mm labels every surface extracted near the wall.");
   }
   if (!Finite(spec.CenterlineStep) || spec.CenterlineStep <= 0.0)
@@ -336,10 +411,11 @@ void ValidateFoldParameters(const ColonPhantomSpec& spec)
       Fail(name + "'s height must be positive (got " + Mm(f.Height) +
         "); haustral folds are about 3 to 6 mm high.");
     }
-    if (f.Height >= spec.LumenRadius)
+    const double r0 = BaseRadiusOf(spec, f.ArcLength, nullptr);
+    if (f.Height >= r0)
     {
-      Fail(name + "'s height " + Mm(f.Height) + " is not below LumenRadius " +
-        Mm(spec.LumenRadius) +
+      Fail(name + "'s height " + Mm(f.Height) +
+        " is not below LumenRadius (the lumen radius there) " + Mm(r0) +
         ": the fold would close the lumen; make it lower (3 to 6 mm) "
         "or the lumen wider.");
     }
@@ -376,10 +452,12 @@ void ValidatePolypParameters(const ColonPhantomSpec& spec)
       Fail(name + "'s radius must be positive (got " + Mm(p.Radius) +
         "); clinically relevant polyps are 3 to 5 mm in radius (6 to 10 mm across).");
     }
-    if (p.Radius >= 0.5 * spec.LumenRadius)
+    const double r0 = BaseRadiusOf(spec, p.ArcLength, nullptr);
+    if (p.Radius >= 0.5 * r0)
     {
-      Fail(name + "'s radius " + Mm(p.Radius) + " is not below half of LumenRadius " +
-        Mm(spec.LumenRadius) + ": make the polyp smaller or the lumen wider.");
+      Fail(name + "'s radius " + Mm(p.Radius) +
+        " is not below half of LumenRadius (the radius there) " + Mm(r0) +
+        ": make the polyp smaller or the lumen wider.");
     }
     if (voxel > p.Radius)
     {
@@ -456,6 +534,112 @@ struct PathCurve
   double U0 = 0.0, U1 = 1.0;
 };
 
+/// The corners of the whole colon's course, mm from the box's centre for a box of
+/// WholeColonNominalExtent (x towards the patient's left, y posterior, z superior), and the
+/// radius of the bend at each corner. The first and last corners lie below the low z face.
+struct WholeColonCorner
+{
+  double X, Y, Z, BendRadius;
+};
+constexpr double WholeColonNominalExtent[3] = { 357.7, 357.7, 599.0 };
+constexpr WholeColonCorner WholeColonCorners[] = {
+  { 0.0, 45.0, -420.0, 0.0 },     // below the face: the rectum enters through the low z face
+  { 0.0, 50.0, -195.0, 40.0 },    // rectosigmoid junction
+  { -50.0, 5.0, -145.0, 40.0 },   // the sigmoid loop: towards the right, anterior
+  { -30.0, -70.0, -80.0, 40.0 },  // its apex, anterior
+  { 50.0, -70.0, -100.0, 40.0 },  // back to the left
+  { 100.0, 0.0, -140.0, 40.0 },   // sigmoid-descending junction, low on the left
+  { 118.0, 40.0, -70.0, 45.0 },   // the descending colon up the left flank
+  { 118.0, 35.0, 95.0, 32.0 },    // splenic flexure (sharp)
+  { 95.0, -30.0, 150.0, 32.0 },   // ... turning down and forward
+  { 40.0, -100.0, 40.0, 60.0 },   // the transverse colon, anterior, sagging
+  { -40.0, -100.0, 40.0, 60.0 },  //
+  { -95.0, -30.0, 150.0, 32.0 },  // hepatic flexure (sharp)
+  { -118.0, 25.0, 70.0, 45.0 },   // the ascending colon down the right flank
+  { -112.0, 15.0, -170.0, 45.0 }, // caecum
+  { -112.0, 15.0, -420.0, 0.0 }
+}; // below the face: the caecum leaves through the low z face
+
+/// The whole colon's course placed in the box [low, high] around its centre c (the corners
+/// scaled with the box, the bend radii with its smallest scale), from `beyond` mm below the
+/// low z face back to it: straight runs joined by circular arcs tangent to both.
+PathCurve WholeColonPath(
+  const Eigen::Vector3d& low, const Eigen::Vector3d& high, const Eigen::Vector3d& c, double beyond)
+{
+  const Eigen::Vector3d scale((high.x() - low.x()) / WholeColonNominalExtent[0],
+    (high.y() - low.y()) / WholeColonNominalExtent[1],
+    (high.z() - low.z()) / WholeColonNominalExtent[2]);
+  const int n = static_cast<int>(sizeof(WholeColonCorners) / sizeof(WholeColonCorners[0]));
+  std::vector<Eigen::Vector3d> corner(n);
+  std::vector<double> radius(n);
+  for (int i = 0; i < n; ++i)
+  {
+    const WholeColonCorner& k = WholeColonCorners[i];
+    corner[i] = c + Eigen::Vector3d(k.X, k.Y, k.Z).cwiseProduct(scale);
+    radius[i] = k.BendRadius * scale.minCoeff();
+  }
+  corner.front().z() = low.z() - beyond;
+  corner.back().z() = low.z() - beyond;
+  // Pieces: a line from A along D for Length, or an arc of Length about Centre from A, with U
+  // the unit vector from the centre to A and D the tangent at A.
+  struct Piece
+  {
+    Eigen::Vector3d A, D, Centre, U;
+    double Radius, Length;
+  };
+  auto pieces = std::make_shared<std::vector<Piece>>();
+  Eigen::Vector3d from = corner[0];
+  for (int i = 1; i < n; ++i)
+  {
+    const Eigen::Vector3d d1 = (corner[i] - corner[i - 1]).normalized();
+    if (i == n - 1)
+    {
+      pieces->push_back({ from, d1, from, d1, 0.0, (corner[i] - from).norm() });
+      break;
+    }
+    const Eigen::Vector3d d2 = (corner[i + 1] - corner[i]).normalized();
+    const double turn = std::acos(std::clamp(d1.dot(d2), -1.0, 1.0));
+    const double cut = radius[i] * std::tan(0.5 * turn);
+    const Eigen::Vector3d p1 = corner[i] - cut * d1, p2 = corner[i] + cut * d2;
+    if (cut > 0.5 * (corner[i] - corner[i - 1]).norm() ||
+      cut > 0.5 * (corner[i + 1] - corner[i]).norm())
+    {
+      Fail("the whole colon's bend " + std::to_string(i) +
+        " does not fit between its neighbours: enlarge the volume.");
+    }
+    pieces->push_back({ from, d1, from, d1, 0.0, (p1 - from).norm() });
+    const Eigen::Vector3d inward = (d2 - d2.dot(d1) * d1).normalized();
+    const Eigen::Vector3d centre = p1 + radius[i] * inward;
+    pieces->push_back({ p1, d1, centre, -inward, radius[i], radius[i] * turn });
+    from = p2;
+  }
+  PathCurve path;
+  path.U0 = 0.0;
+  path.U1 = 0.0;
+  for (const Piece& p : *pieces)
+  {
+    path.U1 += p.Length;
+  }
+  path.At = [pieces](double t)
+  {
+    for (const Piece& p : *pieces)
+    {
+      if (t <= p.Length || &p == &pieces->back())
+      {
+        if (p.Radius == 0.0)
+        {
+          return Eigen::Vector3d(p.A + t * p.D);
+        }
+        const double a = t / p.Radius;
+        return Eigen::Vector3d(p.Centre + p.Radius * (std::cos(a) * p.U + std::sin(a) * p.D));
+      }
+      t -= p.Length;
+    }
+    return pieces->back().A;
+  };
+  return path;
+} // WholeColonPath
+
 /// The path of the spec's shape, placed in the box [low, high] around its centre c and run
 /// `beyond` mm past the faces it crosses. Fails when a sharp bend does not fit the box.
 PathCurve MakePathCurve(const ColonPhantomSpec& spec, const Eigen::Vector3d& low,
@@ -516,8 +700,11 @@ PathCurve MakePathCurve(const ColonPhantomSpec& spec, const Eigen::Vector3d& low
       path.U1 = la + lb + (high.x() + beyond - centre.x());
       break;
     }
+    case ColonPathShape::WholeColon:
+      path = WholeColonPath(low, high, c, beyond);
+      break;
     default:
-      Fail("unknown path shape: use Straight, SCurve or SharpBend.");
+      Fail("unknown path shape: use Straight, SCurve, SharpBend or WholeColon.");
   }
   return path;
 } // MakePathCurve
@@ -789,7 +976,7 @@ void ColonPhantom::BuildPath()
     extent[a] = this->BoxHigh[a] - this->BoxLow[a];
   }
   this->BoxCenter = 0.5 * (this->BoxLow + this->BoxHigh);
-  const double r0 = spec.LumenRadius;
+  const double r0 = MaxLumenRadius(spec);
   const double voxel = MaxSpacing(spec);
 
   double maxPolyp = 0.0;
@@ -888,7 +1075,7 @@ void ColonPhantom::Validate() const
 {
   const ColonPhantomSpec& spec = this->Specification;
   const double length = this->ExitArcLength;
-  const double ring = spec.LumenRadius + std::max(WallMargin, 4.0 * spec.BlurSigma);
+  const double tissue = std::max(WallMargin, 4.0 * spec.BlurSigma);
   for (std::size_t j = 0; j < this->Points.size(); j += 5)
   {
     const double s = this->S[j];
@@ -896,6 +1083,7 @@ void ColonPhantom::Validate() const
     {
       continue;
     }
+    const double ring = this->LumenRadiusAt(s) + tissue;
     const Frame& f = this->Frames[j];
     for (int m = 0; m < 32; ++m)
     {
@@ -927,20 +1115,22 @@ void ColonPhantom::Validate() const
       }
       if (!ok)
       {
-        Fail("LumenRadius " + Mm(spec.LumenRadius) +
+        Fail("LumenRadius " + Mm(ring - tissue) +
           " is too big for the volume: the colon "
           "wall (lumen plus " +
-          Mm(ring - spec.LumenRadius) +
+          Mm(tissue) +
           " of tissue) would leave the "
           "body of soft tissue or the volume's sides at s = " +
           Mm(s) + "; reduce LumenRadius or enlarge Dimensions or Spacing.");
       }
     }
   }
+  // A path that comes back to itself first: a hairpin's message is that, not its bend.
+  this->ValidateNoSelfContact();
   if (this->MinBendRadius <= this->NearRadius + 1.0)
   {
     Fail("the colon's path bends with a radius of " + Mm(this->MinBendRadius) +
-      ", too tight for LumenRadius " + Mm(spec.LumenRadius) +
+      ", too tight for LumenRadius " + Mm(MaxLumenRadius(spec)) +
       " plus the label band, blur and "
       "polyps (" +
       Mm(this->NearRadius + 1.0) +
@@ -949,6 +1139,56 @@ void ColonPhantom::Validate() const
   }
   ValidateFoldPlacement(spec, length);
 } // ColonPhantom::Validate
+
+ColonSelfContact FindColonSelfContact(const std::vector<Eigen::Vector3d>& points,
+  const std::vector<double>& arcLength, const std::vector<double>& reach)
+{
+  ColonSelfContact contact;
+  for (std::size_t a = 0; a < points.size(); ++a)
+  {
+    for (std::size_t b = a + 1; b < points.size(); ++b)
+    {
+      const double both = reach[a] + reach[b];
+      if (std::abs(arcLength[b] - arcLength[a]) < 0.5 * Pi * both)
+      {
+        continue;
+      }
+      const double gap = (points[a] - points[b]).norm();
+      if (gap < both && (!contact.Found || gap - both < contact.Gap - contact.Needed))
+      {
+        contact = { true, arcLength[a], arcLength[b], gap, both };
+      }
+    }
+  }
+  return contact;
+}
+
+void ColonPhantom::ValidateNoSelfContact() const
+{
+  // Every 1 mm of the path that voxels in or near the volume see, each with its NearRadius
+  // (scaled by the local R0).
+  const double length = this->ExitArcLength;
+  const double extra = this->NearRadius - MaxLumenRadius(this->Specification);
+  std::vector<Eigen::Vector3d> points;
+  std::vector<double> s, reach;
+  for (int j : this->CoarseVertices)
+  {
+    if (this->S[j] >= -this->NearRadius && this->S[j] <= length + this->NearRadius)
+    {
+      points.push_back(this->Points[j]);
+      s.push_back(this->S[j]);
+      reach.push_back(this->LumenRadiusAt(this->S[j]) + extra);
+    }
+  }
+  const ColonSelfContact contact = FindColonSelfContact(points, s, reach);
+  if (contact.Found)
+  {
+    Fail("the colon's path comes back to itself: its centerline at s = " + Mm(contact.ArcLength1) +
+      " and s = " + Mm(contact.ArcLength2) + " is " + Mm(contact.Gap) + " apart, less than the " +
+      Mm(contact.Needed) +
+      " that the two tubes with their tissue need; enlarge the volume or reduce LumenRadius.");
+  }
+} // ColonPhantom::ValidateNoSelfContact
 
 void ColonPhantom::ValidateFeatures()
 {
@@ -1221,7 +1461,8 @@ ColonPhantom::CurvePoint ColonPhantom::ProjectGlobal(const Eigen::Vector3d& x) c
 double ColonPhantom::WallRadiusAndDerivatives(
   double s, double phi, double* dRds, double* dRdphi) const
 {
-  double r = this->Specification.LumenRadius, rs = 0.0, rphi = 0.0;
+  double rs = 0.0, rphi = 0.0;
+  double r = BaseRadiusOf(this->Specification, s, &rs);
   for (const ColonFold& f : this->Specification.Folds)
   {
     const double offset = s - f.ArcLength;
@@ -1258,6 +1499,16 @@ double ColonPhantom::WallRadiusAndDerivatives(
     *dRdphi = rphi;
   }
   return r;
+}
+
+double ColonPhantom::LumenRadiusAt(double s) const
+{
+  return BaseRadiusOf(this->Specification, s, nullptr);
+}
+
+double ColonPhantom::BaseRadius(double s, double* dR0ds) const
+{
+  return BaseRadiusOf(this->Specification, s, dR0ds);
 }
 
 double ColonPhantom::WallRadius(double s, double phi) const
@@ -1458,12 +1709,14 @@ std::array<double, 2> ColonPhantom::CollapsedInterval() const
 {
   const ColonPhantomSpec& spec = this->Specification;
   const ColonCollapse& c = spec.Collapse;
-  if (!c.Enabled || c.Depth <= spec.LumenRadius)
+  const double r0 = this->LumenRadiusAt(c.ArcLength);
+  if (!c.Enabled || c.Depth <= r0)
   {
     return { { 1.0, 0.0 } };
   }
-  // Closed where Depth (1 + cos u) / 2 > R0 (folds, which stay clear of the collapse, aside).
-  const double u = std::acos(2.0 * spec.LumenRadius / c.Depth - 1.0);
+  // Closed where Depth (1 + cos u) / 2 > R0 (folds, which stay clear of the collapse, aside;
+  // R0 taken as constant over the collapse).
+  const double u = std::acos(2.0 * r0 / c.Depth - 1.0);
   const double half = u * c.Width / (2.0 * Pi);
   return { { c.ArcLength - half, c.ArcLength + half } };
 }
@@ -1488,7 +1741,7 @@ double ColonPhantom::DistanceToWall(const Eigen::Vector3d& x) const
   }
   // The wall: a grid over (s, phi) around the point's own s, then zooming in on the best.
   const double s0 = this->Query(x).ArcLength;
-  const double window = 1.5 * spec.LumenRadius + 2.0;
+  const double window = 1.5 * MaxLumenRadius(spec) + 2.0;
   double stepS = 0.5, stepPhi = 2.0 * Pi / 90;
   double bestWall = std::numeric_limits<double>::infinity(), bestS = s0, bestPhi = 0.0;
   const auto distance = [&](double s, double phi) { return (x - this->WallPoint(s, phi)).norm(); };
@@ -1864,7 +2117,18 @@ std::vector<ColonFeature> ColonPhantom::Features() const
 {
   const ColonPhantomSpec& spec = this->Specification;
   std::vector<ColonFeature> features;
-  features.push_back({ 0, 0, -1, -1, 0.0, 0.0, this->ExitArcLength, 0.0, 1.0, spec.LumenRadius,
+  // The wall's radius: R0, or its mean along the colon inside the volume.
+  double meanRadius = spec.LumenRadius;
+  if (!spec.RadiusProfile.empty())
+  {
+    const int steps = std::max(1, static_cast<int>(this->ExitArcLength));
+    meanRadius = 0.0;
+    for (int k = 0; k < steps; ++k)
+    {
+      meanRadius += this->LumenRadiusAt((k + 0.5) * this->ExitArcLength / steps) / steps;
+    }
+  }
+  features.push_back({ 0, 0, -1, -1, 0.0, 0.0, this->ExitArcLength, 0.0, 1.0, meanRadius,
     this->CenterlinePoint(0.5 * this->ExitArcLength), "wall" });
   const int folds = static_cast<int>(spec.Folds.size());
   for (int k = 0; k < folds; ++k)
@@ -2175,6 +2439,11 @@ void ValidateLayout(const ColonFeatureLayout& layout)
     Fail("PolypRadius must be positive (got " + Mm(layout.PolypRadius) +
       "), or 0 for no polyps; clinically relevant polyps are 3 to 5 mm in radius.");
   }
+  if (layout.PolypGroupStride < 1)
+  {
+    Fail("PolypGroupStride must be 1 (polyps in every group of four folds) or more (got " +
+      std::to_string(layout.PolypGroupStride) + ").");
+  }
   for (int index : layout.PartialFoldIndices)
   {
     if (index < 0 || index >= layout.NumberOfFolds)
@@ -2266,6 +2535,10 @@ void PlacePolyps(
     for (int i = 0; i < n; ++i)
     {
       const double turn = 0.4 * Pi * (i / 4); // vary the angles from group to group
+      if ((i / 4) % layout.PolypGroupStride != 0)
+      {
+        continue;
+      }
       if (i % 4 == 0 && i + 1 < n)
       {
         wallPolyp(0.5 * (spec.Folds[i].ArcLength + spec.Folds[i + 1].ArcLength), 0.5 * Pi + turn);
@@ -2295,8 +2568,8 @@ void LayOutColonFeatures(ColonPhantomSpec& spec, const ColonFeatureLayout& layou
   const double w = layout.FoldWidth;
 
   // Folds evenly between the faces' margins, the chosen ones partial.
-  const double start = FaceMargin(geometry, 0.0, w, spec.LumenRadius);
-  const double end = length - FaceMargin(geometry, length, w, spec.LumenRadius);
+  const double start = FaceMargin(geometry, 0.0, w, geometry.LumenRadiusAt(0.0));
+  const double end = length - FaceMargin(geometry, length, w, geometry.LumenRadiusAt(length));
   spec.Folds.clear();
   spec.Polyps.clear();
   const double pitch = n > 0 ? (end - start) / n : 0.0;
@@ -2390,6 +2663,31 @@ void AddRealisticFeatures(ColonPhantomSpec& spec)
   ColonPhantom check(spec); // validates the result
 } // AddRealisticFeatures
 
+namespace
+{
+/// The whole colon's volume, path and radius profile (no features yet). The radius changes
+/// where the anatomy does, at fractions of the centerline's length inside the volume taken
+/// from the path's corners: rectum 16 mm, sigmoid 12 mm, descending colon 13 mm, transverse
+/// colon 15 mm, ascending colon 18 mm, caecum 22 mm, each change over about 4 % of the length.
+ColonPhantomSpec WholeColonSpec()
+{
+  ColonPhantomSpec spec;
+  spec.Dimensions = { { 512, 512, 600 } };
+  spec.Spacing = { { 0.7, 0.7, 1.0 } };
+  spec.Shape = ColonPathShape::WholeColon;
+  spec.LumenRadius = 12.0;
+  const double length = ColonCenterlineLength(spec);
+  const double knots[][2] = { { 0.055, 16.0 }, { 0.095, 12.0 }, { 0.30, 12.0 }, { 0.34, 13.0 },
+    { 0.44, 13.0 }, { 0.49, 15.0 }, { 0.70, 15.0 }, { 0.74, 18.0 }, { 0.87, 18.0 },
+    { 0.92, 22.0 } };
+  for (const auto& k : knots)
+  {
+    spec.RadiusProfile.push_back({ k[0] * length, k[1] });
+  }
+  return spec;
+} // WholeColonSpec
+} // namespace
+
 ColonPhantomSpec ColonPhantomPresetSpec(ColonPhantomPreset preset)
 {
   ColonPhantomSpec spec;
@@ -2412,9 +2710,12 @@ ColonPhantomSpec ColonPhantomPresetSpec(ColonPhantomPreset preset)
       spec.Spacing = { { 0.8, 0.8, 1.0 } };
       spec.Shape = ColonPathShape::SharpBend;
       break;
+    case ColonPhantomPreset::WholeColon:
+      spec = WholeColonSpec();
+      break;
     default:
-      Fail("unknown preset: use Test, Benchmark, SharpBend, PartialFolds, Realistic or "
-           "RealisticBenchmark.");
+      Fail("unknown preset: use Test, Benchmark, SharpBend, PartialFolds, Realistic, "
+           "RealisticBenchmark or WholeColon.");
   }
   LayOutColonFeatures(spec, ColonPhantomPresetLayout(preset));
   if (preset == ColonPhantomPreset::Realistic || preset == ColonPhantomPreset::RealisticBenchmark)
@@ -2430,6 +2731,20 @@ ColonFeatureLayout ColonPhantomPresetLayout(ColonPhantomPreset preset)
   if (preset == ColonPhantomPreset::Benchmark || preset == ColonPhantomPreset::RealisticBenchmark)
   {
     layout.NumberOfFolds = 16;
+  }
+  if (preset == ColonPhantomPreset::WholeColon)
+  {
+    // Two folds in three partial (a third of the circumference each, at 0, 120 and 240
+    // degrees in turn), polyps in every fourth group of four folds.
+    layout.NumberOfFolds = 66;
+    for (int i = 0; i < layout.NumberOfFolds; ++i)
+    {
+      if (i % 3 != 0)
+      {
+        layout.PartialFoldIndices.push_back(i);
+      }
+    }
+    layout.PolypGroupStride = 4;
   }
   if (preset == ColonPhantomPreset::PartialFolds)
   {

@@ -57,9 +57,14 @@ namespace foldremoval
 
 enum class ColonPathShape
 {
-  Straight = 0, ///< along z through the volume's centre
-  SCurve = 1,   ///< along z, x = 0.12 Ex sin(2 pi u), y = 0.16 Ey (sin(pi u) - 1/2), u in [0, 1]
-  SharpBend = 2 ///< in along +z, a quarter circle of radius 2 R0 in the x-z plane, out along +x
+  Straight = 0,  ///< along z through the volume's centre
+  SCurve = 1,    ///< along z, x = 0.12 Ex sin(2 pi u), y = 0.16 Ey (sin(pi u) - 1/2), u in [0, 1]
+  SharpBend = 2, ///< in along +z, a quarter circle of radius 2 R0 in the x-z plane, out along +x
+  /// A whole colon's course in an abdominal volume (Documentation/Design/Phantoms.md): in
+  /// through the low z face (rectum), sigmoid loop, descending colon up the +x side, splenic
+  /// flexure, transverse colon sagging towards -y, hepatic flexure, ascending colon down the -x
+  /// side, caecum out through the low z face; straight runs joined by circular bends.
+  WholeColon = 3
 };
 
 enum class PolypPlacement
@@ -148,13 +153,24 @@ struct ColonCatheter
   double HU = 60.0;           ///< plastic, about 0 to +100 HU
 };
 
+/// A knot of the lumen radius along the colon: R0 = Radius at s = ArcLength.
+struct ColonRadiusKnot
+{
+  double ArcLength; ///< mm from where the centerline enters
+  double Radius;    ///< mm
+};
+
 struct ColonPhantomSpec
 {
   std::array<int, 3> Dimensions{ { 80, 80, 100 } };   ///< voxels
   std::array<double, 3> Spacing{ { 0.8, 0.8, 1.0 } }; ///< mm
   std::array<double, 3> Origin{ { 0.0, 0.0, 0.0 } };  ///< mm, centre of voxel (0, 0, 0)
   ColonPathShape Shape = ColonPathShape::SCurve;
-  double LumenRadius = 11.0;                                 ///< R0, wall radius between folds, mm
+  double LumenRadius = 11.0; ///< R0, wall radius between folds, mm
+  /// When not empty, R0 varies along the colon in place of LumenRadius: the knots' radii at
+  /// their arc lengths (increasing), joined by smoothsteps (C1), constant before the first
+  /// knot and after the last.
+  std::vector<ColonRadiusKnot> RadiusProfile;
   ColonFoldProfile FoldProfile = ColonFoldProfile::HalfSine; ///< of every fold
   std::vector<ColonFold> Folds;
   std::vector<ColonPolyp> Polyps;
@@ -191,6 +207,8 @@ struct ColonFeatureLayout
   /// Added to the angle of every polyp on the wall or on a full ring, rad (a polyp on a
   /// partial fold sits at the fold's angular centre).
   double PolypAngleOffset = 0.0;
+  /// Polyps in every PolypGroupStride-th group of four folds only (1: every group).
+  int PolypGroupStride = 1;
 };
 
 /**
@@ -219,7 +237,11 @@ enum class ColonPhantomPreset
   /// wall and a rectal catheter at the entry (Documentation/Design/Phantoms.md).
   Realistic = 4,
   /// Benchmark's volume and features with Realistic's fluid, collapse, small bowel, catheter.
-  RealisticBenchmark = 5
+  RealisticBenchmark = 5,
+  /// A whole colon, about 1.5 m: 512 x 512 x 600 voxels of 0.7 x 0.7 x 1.0 mm, the WholeColon
+  /// path (sharp flexures), R0 from 12 mm (sigmoid) to 22 mm (caecum), 66 folds (44 partial),
+  /// 12 polyps on the wall, crests and sides (Documentation/Design/Phantoms.md).
+  WholeColon = 6
 };
 
 /**
@@ -300,6 +322,8 @@ public:
 
   Eigen::Vector3d CenterlinePoint(double s) const;
   Frame FrameAt(double s) const;
+  /// R0(s): the lumen radius between folds at arc length s (LumenRadius or RadiusProfile), mm.
+  double LumenRadiusAt(double s) const;
   /// R(s, phi) without polyps, mm.
   double WallRadius(double s, double phi) const;
   /// The analytic wall point (without polyps) at (s, phi).
@@ -383,6 +407,10 @@ private:
   ColonWallQuery Evaluate(const Eigen::Vector3d& x, const CurvePoint& p) const;
   double BodySignedDistance(const Eigen::Vector3d& x) const;
   double WallRadiusAndDerivatives(double s, double phi, double* dRds, double* dRdphi) const;
+  /// R0(s) and its derivative along s.
+  double BaseRadius(double s, double* dR0ds) const;
+  /// Fails when two parts of the tube far apart along the colon come within their NearRadius.
+  void ValidateNoSelfContact() const;
   void Label(const Eigen::Vector3d& x, double s, double phi, double signedDistance, int* id,
     int* type) const;
   double HU(double signedDistance, double bodyDistance, double lumenValue) const;
@@ -416,6 +444,25 @@ private:
   Eigen::Vector3d Gravity{ 0.0, 1.0, 0.0 }; // the fluid's, normalised
   Eigen::Vector3d BowelLow, BowelHigh;      // the small bowel's box, blur included
 };
+
+/// Where a tube comes back to itself (FindColonSelfContact): the worst pair of points.
+struct ColonSelfContact
+{
+  bool Found = false;
+  double ArcLength1 = 0.0, ArcLength2 = 0.0; ///< mm
+  double Gap = 0.0;                          ///< distance between the two points, mm
+  double Needed = 0.0;                       ///< the sum of their reaches, mm
+};
+
+/**
+ * The pair of centerline points (with arc lengths, each with the reach of its tube: NearRadius
+ * scaled by the local lumen radius) that are farther apart along the colon than a quarter turn
+ * around both (pi / 2 times the sum of their reaches) yet closer in space than that sum, the
+ * worst first. A tube whose bends are wider than its reach has no such pair by itself; one
+ * that comes back to itself does. The constructor refuses a path with one.
+ */
+ColonSelfContact FindColonSelfContact(const std::vector<Eigen::Vector3d>& points,
+  const std::vector<double>& arcLength, const std::vector<double>& reach);
 
 /// Length of the centerline inside the volume for the spec's geometry (dimensions, spacing,
 /// origin, shape, lumen radius); features are ignored. Throws like the constructor.
