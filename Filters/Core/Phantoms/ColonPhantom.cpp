@@ -2099,16 +2099,39 @@ ColonCenterline ColonPhantom::TrueCenterline() const
   {
     positions.push_back(length);
   }
+  const std::size_t count = positions.size();
   ColonCenterline line;
-  for (double s : positions)
+  line.Points.resize(count);
+  line.ArcLength = positions;
+  line.Frames.resize(count);
+  line.Radius.resize(count);
+  // The radii (a brute-force search each) on the spec's threads, each taking every n-th point.
+  const auto fill = [&](std::size_t first, std::size_t stride)
   {
-    const CurveGeometry g = this->Geometry(this->AtArcLength(s));
-    line.Points.push_back(g.Point);
-    line.ArcLength.push_back(s);
-    line.Frames.push_back(g.Axes);
-    // 0 where a collapse closes the lumen (the centerline point lies in tissue).
-    line.Radius.push_back(
-      this->Query(g.Point).ImplicitValue >= 0.0 ? 0.0 : this->DistanceToWall(g.Point));
+    for (std::size_t k = first; k < count; k += stride)
+    {
+      const CurveGeometry g = this->Geometry(this->AtArcLength(positions[k]));
+      line.Points[k] = g.Point;
+      line.Frames[k] = g.Axes;
+      // 0 where a collapse closes the lumen (the centerline point lies in tissue).
+      line.Radius[k] =
+        this->Query(g.Point).ImplicitValue >= 0.0 ? 0.0 : this->DistanceToWall(g.Point);
+    }
+  };
+  const int hardware = static_cast<int>(std::thread::hardware_concurrency());
+  const std::size_t threads = static_cast<std::size_t>(std::max(1,
+    std::min(
+      this->Specification.NumberOfThreads > 0 ? this->Specification.NumberOfThreads : hardware,
+      static_cast<int>(count / 64) + 1)));
+  std::vector<std::thread> workers;
+  for (std::size_t w = 1; w < threads; ++w)
+  {
+    workers.emplace_back(fill, w, threads);
+  }
+  fill(0, threads);
+  for (std::thread& w : workers)
+  {
+    w.join();
   }
   return line;
 }

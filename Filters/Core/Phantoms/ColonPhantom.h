@@ -4,13 +4,14 @@
  * haustral folds and sessile polyps, its analytic wall, true centerline and labels. VTK-free.
  *
  * Geometry (mm, world coordinates of the voxel grid: x = Origin + index * Spacing):
- * - The true centerline c(s) is a smooth 3-D path (Straight, SCurve or SharpBend, placed
- *   relative to the volume's box) that enters the volume through one face and leaves it
- *   through another; s is its arc length, 0 where it enters. A rotation-minimizing frame
- *   (T, N, B) is carried along it.
+ * - The true centerline c(s) is a smooth 3-D path (Straight, SCurve, SharpBend or
+ *   WholeColon, placed relative to the volume's box) that enters the volume through one face
+ *   and leaves it through one (WholeColon: the same); s is its arc length, 0 where it enters.
+ *   A rotation-minimizing frame (T, N, B) is carried along it.
  * - A point x has tube coordinates (s, phi, rho): c(s) is the nearest point of the
  *   centerline, rho = |x - c(s)| and phi the angle of x - c(s) from N towards B.
- * - The wall radius is R(s, phi) = R0 - sum_k h_k S_k(s) A_k(phi). Fold k spans
+ * - The wall radius is R(s, phi) = R0(s) - sum_k h_k S_k(s) A_k(phi), R0 = LumenRadius or the
+ *   RadiusProfile's smoothsteps through its knots. Fold k spans
  *   |s - s_k| <= w_k / 2 with its crest (S_k = 1) at s_k; its profile S_k is the half-sine
  *   cos(pi (s - s_k) / w_k) (HalfSine, the paper's fold: it meets the wall at an angle) or the
  *   raised cosine (1 + cos(2 pi (s - s_k) / w_k)) / 2 (RaisedCosine: smooth at the base).
