@@ -117,19 +117,44 @@ def _status_mb(field):
     return 0.0
 
 
+# One entry per stage line printed since forget_stage_lines(): (label, seconds, CPU seconds,
+# peak MB). The job's summary compares their sum with the job's own time.
+stage_lines = []
+
+
+def forget_stage_lines():
+    """Starts a new job's list of stage lines."""
+    del stage_lines[:]
+
+
+def stage_clock():
+    """Starts a stage whose work begins before its proxy's update (a proxy that computes when it
+    is created, or work the stage does first): resets the peak memory and returns the clock to
+    pass to run_stage as started."""
+    reset_peak_memory()
+    return time.perf_counter(), time.process_time()
+
+
 def run_stage(label, proxy, expect_points=True, port=0, new_peak=True, started=None):
-    """Updates proxy, prints the stage's time, peak resident memory and warnings; raises JobError
-    with the filter's own first error message if it failed or produced nothing. new_peak=False:
-    the stage began earlier (reset_peak_memory() was called when it did); started: the
-    perf_counter() time it began at, when earlier than this update (a filter that computes when
-    its proxy is created). Returns the stage's time."""
-    if new_peak:
-        reset_peak_memory()
-    start = time.perf_counter() if started is None else started
+    """Updates proxy (UpdatePipeline, so that the stage's own work is done and timed here and
+    not in a later stage), prints the stage's time, CPU time (all threads of this process), peak
+    resident memory and warnings; raises JobError with the filter's own first error message if
+    it failed or produced nothing. started: stage_clock() when the stage began earlier than this
+    update (its peak memory was reset then); a bare perf_counter() value also works (its CPU time
+    is then counted from this update). new_peak=False: the peak memory was reset when the stage
+    began. Returns the stage's time."""
+    if isinstance(started, tuple):
+        start, cpu_start = started
+    else:
+        if new_peak:
+            reset_peak_memory()
+        start = time.perf_counter() if started is None else started
+        cpu_start = time.process_time()
     with CapturedMessages() as captured:
         proxy.UpdatePipeline()
         info = proxy.GetDataInformation(port)
     elapsed = time.perf_counter() - start
+    cpu = time.process_time() - cpu_start
     errors = pending_errors + captured.messages("ERROR")
     forget_pending_errors()
     if errors or (expect_points and info.GetNumberOfPoints() == 0):
@@ -137,7 +162,8 @@ def run_stage(label, proxy, expect_points=True, port=0, new_peak=True, started=N
         raise JobError("%s failed: %s" % (label, reason))
     peak = peak_memory_mb()
     job_peak[0] = max(job_peak[0], peak)
-    print("%-12s %7.2f s %7.0f MB peak   %s" % (label, elapsed, peak, describe(info)))
+    stage_lines.append((label, elapsed, cpu, peak))
+    print("%-12s %7.2f s %7.2f s CPU %7.0f MB peak   %s" % (label, elapsed, cpu, peak, describe(info)))
     print_warnings(captured)
     sys.stdout.flush()
     return elapsed

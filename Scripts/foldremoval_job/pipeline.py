@@ -13,8 +13,8 @@ import numpy as np
 
 from paraview import simple, servermanager
 
-from .messages import (CapturedMessages, JobError, note, print_warnings, quietly, reset_peak_memory,
-                       run_stage)
+from .messages import (CapturedMessages, JobError, forget_stage_lines, note, print_warnings, quietly,
+                       run_stage, stage_clock, stage_lines)
 from . import options, progress
 from .volumes import hounsfield_source, open_volume, phantom_feature_kinds, phantom_volume
 
@@ -136,16 +136,17 @@ def opened_lumen(volume, lumen, centerline):
     return surface
 
 
-def flattened_sheet(lumen, centerline, args, times):
+def flattened_sheet(lumen, centerline, args, times, started=None):
     """The flatten stage: the lumen cut open along the centerline, its ragged ends trimmed
     straight by Colon Flatten's Trim Ends (so that the stretch's end bands clamp the whole
-    width). Returns the sheet."""
+    width). started: stage_clock() when the stage began earlier (opening the lumen's ends).
+    Returns the sheet."""
     if args.trim_margin < 0.0:
         raise JobError("--trim-margin must be 0 mm or more (got %g)" % args.trim_margin)
     flat = quietly(simple.ColonFlatten, Input=lumen, Centerline=centerline, CutAngle=args.cut_angle,
                    TrimEnds=1, TrimMargin=args.trim_margin)
     simple.RenameSource(SOURCE_NAMES["flatten"], flat)
-    times.append(("flatten", run_stage("flatten", flat)))
+    times.append(("flatten", run_stage("flatten", flat, started=started)))
     kept = [flat.FieldData[name].GetRange()[0] for name in ("TrimStart", "TrimEnd")]
     note("kept arc length %.1f .. %.1f mm" % tuple(kept))
     return flat
@@ -155,8 +156,8 @@ def stretched_sheet(sheet, args, times):
     """The stretch stage; returns (proxy, the stretch's one-line log for the summary)."""
     # Timed from the proxy's creation: the stretch solves as soon as ParaView asks for its
     # time steps, which creating the proxy does.
-    reset_peak_memory()
-    start = time.perf_counter()
+    clock = stage_clock()
+    start = clock[0]
     load = dict(LoadMode="Prescribed Stretch", StretchRatio=args.stretch_ratio) if args.stretch_ratio else {}
     # A line per load step while it solves (progress.py).
     load_steps = progress.LoadStepLines("stretch", args.load_steps, start)
@@ -170,7 +171,7 @@ def stretched_sheet(sheet, args, times):
     if captured.messages("ERROR"):
         raise JobError("stretch failed: %s" % captured.messages("ERROR")[0])
     simple.RenameSource(SOURCE_NAMES["stretch"], stretch)
-    times.append(("stretch", run_stage("stretch", stretch, new_peak=False, started=start)))
+    times.append(("stretch", run_stage("stretch", stretch, started=clock)))
     progress.stop_observing(stretch, tag)
     # The solve ran when the proxy was created: its warnings (an unconverged load step) were
     # captured then.
@@ -203,10 +204,11 @@ def measured_metrics(stretch, sheet, lumen, args, times):
     metrics = quietly(simple.FoldMetrics, Input=stretch, Reference=sheet, CurvatureRadius=args.curvature_radius)
     if args.detect_features or "FeatureId" not in lumen.PointData.keys():
         metrics.FeatureSource = "Automatic Detection"
-    start = time.perf_counter()
-    run_stage("metrics", metrics)
+    # The heights at every load step first, inside the stage's line; its update at the final
+    # step then checks the output.
+    clock = stage_clock()
     per_step = fold_heights_per_step(metrics, stretch)
-    times.append(("metrics", time.perf_counter() - start))
+    times.append(("metrics", run_stage("metrics", metrics, started=clock)))
     return metrics, per_step
 
 
@@ -254,6 +256,8 @@ def distortion_and_wall(sheet, stretch, volume, scalars, times):
 def run(args):
     """Builds and runs the whole chain; returns the job (see the module's documentation)."""
     load_plugin(args.plugin)
+    forget_stage_lines()
+    job_start = time.perf_counter(), time.process_time()
     times = []
     volume, scalars, features = input_volume(args, times)
     lumen, centerline = lumen_and_centerline(volume, scalars, args)
@@ -261,10 +265,14 @@ def run(args):
         simple.RenameSource(SOURCE_NAMES[stage], proxy)
     times.append(("lumen", run_stage("lumen", lumen)))
     times.append(("centerline", run_stage("centerline", centerline)))
-    sheet = flattened_sheet(opened_lumen(volume, lumen, centerline), centerline, args, times)
+    clock = stage_clock()
+    sheet = flattened_sheet(opened_lumen(volume, lumen, centerline), centerline, args, times, started=clock)
     stretch, stretch_log = stretched_sheet(sheet, args, times)
     metrics, per_step = measured_metrics(stretch, sheet, lumen, args, times)
     job = dict(volume=volume, lumen=lumen, centerline=centerline, sheet=sheet, stretch=stretch,
                metrics=metrics, per_step=per_step, features=features, times=times, stretch_log=stretch_log)
     job.update(distortion_and_wall(sheet, stretch, volume, scalars, times))
+    # The job's own time, from the volume to the wall stage, to compare with its stage lines.
+    job.update(elapsed=time.perf_counter() - job_start[0], cpu=time.process_time() - job_start[1],
+               stage_lines=list(stage_lines))
     return job

@@ -440,6 +440,12 @@ def print_summary(job):
     print("Summary")
     print("  %s" % job["stretch_log"])
     print("  stage times: " + ", ".join("%s %.1f s" % t for t in times) + "; total %.1f s" % sum(t[1] for t in times))
+    if "stage_lines" in job:
+        lines = job["stage_lines"]
+        print("  stage lines: %.1f s, %.1f s CPU; the job from the volume to the wall stage: %.1f s, %.1f s CPU "
+              "(%.1f s outside the stage lines), peak %.0f MB" % (
+                  sum(line[1] for line in lines), sum(line[2] for line in lines), job["elapsed"], job["cpu"],
+                  job["elapsed"] - sum(line[1] for line in lines), max(line[3] for line in lines)))
     header = ("  %-8s %-42s %9s %9s %9s %11s %11s" %
               ("feature", "kind", "height", "height", "height", "max curv.", "width along"))
     print(header)

@@ -35,6 +35,24 @@ summary_time = float(re.search(r"stage times:.*stretch ([0-9.]+) s", printed.get
 ft.check(abs(line_time - summary_time) <= 0.051 + 0.01 * summary_time,
          "the stretch's stage line (%.2f s) shows the summary's stretch time (%.1f s)" % (line_time, summary_time))
 
+# Every stage line shows its own work: each stage's proxy is updated inside its own timing, so
+# the stretch (which solves when its proxy is created) has the biggest line on this phantom, and
+# the lines add up to the job's own time from the volume to the wall stage, but for the
+# bookkeeping between stages.
+stage_lines = re.findall(r"^(\w+)\s+([0-9.]+) s\s+([0-9.]+) s CPU\s+(\d+) MB peak", printed.getvalue(), re.M)
+ft.check([name for name, _, _, _ in stage_lines] ==
+         ["volume", "lumen", "centerline", "flatten", "stretch", "metrics", "distortion", "distortion", "wall"],
+         "one stage line per stage, with its time, CPU time and peak memory (%s)" % [s[0] for s in stage_lines])
+by_time = max(stage_lines, key=lambda line: float(line[1]))
+by_cpu = max(stage_lines, key=lambda line: float(line[2]))
+ft.check(by_time[0] == "stretch" and by_cpu[0] == "stretch",
+         "the stretch's line is the biggest, in time and CPU time (the biggest: %s %s s, %s %s s CPU)"
+         % (by_time[0], by_time[1], by_cpu[0], by_cpu[2]))
+job_time = float(re.search(r"the job from the volume to the wall stage: ([0-9.]+) s", printed.getvalue()).group(1))
+line_sum = sum(float(line[1]) for line in stage_lines)
+ft.check(abs(job_time - line_sum) <= 0.3 + 0.02 * job_time,
+         "the stage lines add up to the job's time (%.2f s against %.2f s)" % (line_sum, job_time))
+
 # A line per load step while the stretch runs, the last one at the step the stretch stopped at.
 load_lines = re.findall(r"^stretch: load step (\d+) \((\d+) requested\), (\d+) % of the load, ([0-9.]+) s$",
                         printed.getvalue(), re.M)
