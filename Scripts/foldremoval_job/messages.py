@@ -152,21 +152,41 @@ def run_stage(label, proxy, expect_points=True, port=0, new_peak=True, started=N
         cpu_start = time.process_time()
     with CapturedMessages() as captured:
         proxy.UpdatePipeline()
-        info = proxy.GetDataInformation(port)
+        points, size = output_size(proxy, port)
     elapsed = time.perf_counter() - start
     cpu = time.process_time() - cpu_start
     errors = pending_errors + captured.messages("ERROR")
     forget_pending_errors()
-    if errors or (expect_points and info.GetNumberOfPoints() == 0):
+    if errors or (expect_points and points == 0):
         reason = errors[0] if errors else "the output is empty"
         raise JobError("%s failed: %s" % (label, reason))
     peak = peak_memory_mb()
     job_peak[0] = max(job_peak[0], peak)
     stage_lines.append((label, elapsed, cpu, peak))
-    print("%-12s %7.2f s %7.2f s CPU %7.0f MB peak   %s" % (label, elapsed, cpu, peak, describe(info)))
+    print("%-12s %7.2f s %7.2f s CPU %7.0f MB peak   %s" % (label, elapsed, cpu, peak, size))
     print_warnings(captured)
     sys.stdout.flush()
     return elapsed
+
+
+def output_size(proxy, port=0):
+    """(number of points, describe()'s text) of a proxy's output. In one process (pvbatch, or a
+    rank of a cohort run, which runs alone) from the VTK output itself: ParaView's data
+    information also computes every array's range, which for a 512 x 512 x 600 volume costs
+    about 20 s of CPU. Otherwise (the data split over ranks) from the data information."""
+    from vtkmodules.vtkParallelCore import vtkMultiProcessController
+    controller = vtkMultiProcessController.GetGlobalController()
+    data = None
+    if controller is None or controller.GetNumberOfProcesses() == 1:
+        algorithm = proxy.GetClientSideObject()
+        data = algorithm.GetOutputDataObject(port) if algorithm is not None else None
+    if data is None or not data.IsA("vtkDataSet"):
+        info = proxy.GetDataInformation(port)
+        return info.GetNumberOfPoints(), describe(info)
+    if data.IsA("vtkImageData"):
+        e = data.GetExtent()
+        return data.GetNumberOfPoints(), "%d x %d x %d voxels" % (e[1] - e[0] + 1, e[3] - e[2] + 1, e[5] - e[4] + 1)
+    return data.GetNumberOfPoints(), "%d points, %d cells" % (data.GetNumberOfPoints(), data.GetNumberOfCells())
 
 
 def describe(info):

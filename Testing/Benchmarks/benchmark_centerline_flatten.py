@@ -13,8 +13,13 @@ tilted, and the reference radius. Each timed filter runs twice on fresh proxies 
 faster run counts.
 
 Run:  pvbatch Testing/Benchmarks/benchmark_centerline_flatten.py [path/to/FoldRemoval.so]
-(or set FOLDREMOVAL_PLUGIN). It needs about 2.5 GB of memory.
+      [--preset N] [--runs N]
+(or set FOLDREMOVAL_PLUGIN). It needs about 2.5 GB of memory. --preset: the Colon CT Phantom's
+Preset number (default 1, Benchmark; 7 is the Whole colon: about 1.5 m with sharp flexures,
+which also prints where along the true centerline the computed one strays most, and needs about
+6 GB); --runs: runs per timed filter (default 2).
 """
+import argparse
 import os
 import resource
 import sys
@@ -28,10 +33,13 @@ def peak_mb():
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def timed(make, runs=2):
+RUNS = [2]
+
+
+def timed(make, runs=None):
     """Builds a fresh proxy with make(), updates it; returns the best time and the last proxy."""
     best, times, proxy = None, [], None
-    for run in range(runs):
+    for run in range(runs or RUNS[0]):
         if proxy is not None:
             simple.Delete(proxy)
         proxy = make()
@@ -91,13 +99,19 @@ def report_sheet(what, sheet, seconds):
 
 
 def main():
-    plugin = sys.argv[1] if len(sys.argv) > 1 else os.environ.get("FOLDREMOVAL_PLUGIN")
+    parser = argparse.ArgumentParser()
+    parser.add_argument("plugin", nargs="?", default=os.environ.get("FOLDREMOVAL_PLUGIN"))
+    parser.add_argument("--preset", type=int, default=1)
+    parser.add_argument("--runs", type=int, default=2)
+    args = parser.parse_args()
+    plugin = args.plugin
+    RUNS[0] = args.runs
     if not plugin:
         sys.exit("give the path of FoldRemoval.so as argument or in FOLDREMOVAL_PLUGIN")
     simple.LoadPlugin(plugin, remote=False, ns=simple.__dict__)
     from vtkmodules.util.numpy_support import vtk_to_numpy
 
-    phantom = simple.ColonCTPhantom(Preset=1)
+    phantom = simple.ColonCTPhantom(Preset=args.preset)
     start = time.perf_counter()
     phantom.UpdatePipeline()
     info = phantom.GetDataInformation()
@@ -117,6 +131,13 @@ def main():
           "mean %.3f max %.3f voxel, true->computed mean %.3f max %.3f voxel; peak memory %.0f MB"
           % (seconds, len(P), length, true_length, to_true.mean(), to_true.max(), to_line.mean(),
              to_line.max(), peak_mb()))
+    true_s = vtk_to_numpy(truth.GetPointData().GetArray("ArcLength"))
+    worst = np.argsort(-to_line)[:1]
+    print("  where the computed centerline strays most: true s = %.0f mm (%.3f voxel); per 100 mm of the "
+          "true centerline, the largest true->computed distance (voxel): %s"
+          % (true_s[worst[0]], to_line[worst[0]], ", ".join(
+              "%.0f: %.2f" % (s0, to_line[(true_s >= s0) & (true_s < s0 + 100.0)].max())
+              for s0 in np.arange(0.0, true_s[-1], 100.0))))
 
     seconds, surface = timed(lambda: simple.ColonLumenSurface(Input=phantom, Scalars=["POINTS", "HU"]), runs=1)
     print("Colon Lumen Surface (reference): %.3f s, %d triangles"
