@@ -88,8 +88,8 @@
           bends (radius 32 mm). The lumen radius varies along the colon: rectum 16 mm, sigmoid
           12 mm, descending 13 mm, transverse 15 mm, ascending 18 mm, caecum 22 mm. 66 folds
           of 4 mm x 8 mm, two in three partial (1/3 of the circumference), and 13 polyps of 8 mm
-          diameter on the wall, on crests and on sides. About 157 million voxels: a few
-          seconds and about 2 GB.
+          diameter on the wall, on crests and on sides. About 157 million voxels: about 17 s
+          of CPU (on two threads) and 2.2 GB.
           Noise, blur, seed, HU values and label band apply to every preset.
         </Documentation>
       </IntVectorProperty>

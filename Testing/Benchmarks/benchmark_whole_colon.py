@@ -14,7 +14,6 @@ Run:  pvbatch Testing/Benchmarks/benchmark_whole_colon.py [--plugin SO] [main jo
 --no-auto-stop or --load-steps 10). It needs about 8 GB.
 """
 import os
-import resource
 import sys
 import tempfile
 
@@ -37,13 +36,16 @@ def main(argv):
     for label, seconds, cpu, peak in lines:
         print("  %-12s %9.2f %9.2f %10.0f" % (label, seconds, cpu, peak))
     total, cpu = sum(line[1] for line in lines), sum(line[2] for line in lines)
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-    print("  %-12s %9.2f %9.2f %10.0f" % ("sum", total, cpu, max(line[3] for line in lines)))
-    print("  the job from the volume to the wall stage: %.1f s, %.1f s CPU; process peak %.0f MB"
+    # Each stage resets the process's peak (VmHWM, and so ru_maxrss): the job's peak is the
+    # highest stage peak.
+    peak = max(line[3] for line in lines)
+    print("  %-12s %9.2f %9.2f %10.0f" % ("sum", total, cpu, peak))
+    print("  the job from the volume to the wall stage: %.1f s, %.1f s CPU; peak %.0f MB"
           % (job["elapsed"], job["cpu"], peak))
-    print("  goal: at most %.0f s and %.0f MB: time %.0f %% of it, CPU time / 2 cores %.0f %%, memory %.0f %%"
-          % (GOAL_SECONDS, GOAL_MB, 100.0 * job["elapsed"] / GOAL_SECONDS, 100.0 * job["cpu"] / 2.0 / GOAL_SECONDS,
-             100.0 * peak / GOAL_MB))
+    print("  goal: at most %.0f s and %.0f MB: time %.0f %% of it; the CPU time is at least %.0f s on two free "
+          "cores, %.0f %% of it; peak memory %.0f %% of it"
+          % (GOAL_SECONDS, GOAL_MB, 100.0 * job["elapsed"] / GOAL_SECONDS, 0.5 * job["cpu"],
+             100.0 * 0.5 * job["cpu"] / GOAL_SECONDS, 100.0 * peak / GOAL_MB))
 
 
 if __name__ == "__main__":

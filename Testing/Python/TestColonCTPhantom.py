@@ -315,5 +315,38 @@ def bad_properties():
     ft.expect_error(clean_source, "Spacing must be positive")
 
 
+
+@ft.section
+def whole_colon():
+    """Whole colon preset: its grid, a slab of six slices through the flexures' height (the whole
+    volume is 157 M voxels), its true centerline and feature table."""
+    source = simple.ColonCTPhantom(Preset="Whole colon", NoiseSigma=0.0)
+    algorithm = source.GetClientSideObject()
+    algorithm.UpdateInformation()
+    algorithm.UpdateExtent((0, 511, 0, 511, 437, 442))
+    image = algorithm.GetOutputDataObject(0)
+    ft.check(image.GetExtent() == (0, 511, 0, 511, 437, 442) and
+             np.allclose(image.GetSpacing(), (0.7, 0.7, 1.0)), "a slab of the 512 x 512 x 600 voxels of 0.7 x 0.7 x 1 mm")
+    hu, ids = ft.point_array(image, "HU"), ft.point_array(image, "FeatureId")
+    line, table = algorithm.GetOutputDataObject(1), algorithm.GetOutputDataObject(2)
+    s = vtk_to_numpy(line.GetPointData().GetArray("ArcLength"))
+    radius = vtk_to_numpy(line.GetPointData().GetArray("Radius"))
+    ft.check_close(s[-1], 1536.7, 0.1, "the true centerline's length (mm)")
+    # The lumen radius along the colon, where no fold or polyp is nearer: the sigmoid's 12 mm,
+    # the caecum's 22 mm.
+    ft.check_close(radius[(s > 200) & (s < 400)].max(), 12.0, 0.1, "sigmoid: largest distance to the wall (mm)")
+    ft.check_close(radius[s > 1450].max(), 22.0, 0.1, "caecum: largest distance to the wall (mm)")
+    types, extents = column(table, "FeatureType"), column(table, "AngularExtent")
+    folds, polyps = types == 1, types == 2
+    ft.check(folds.sum() == 66 and (extents[folds] < 1).sum() == 44 and polyps.sum() == 13,
+             "66 folds, 44 of them partial, 13 polyps (%d, %d, %d)" % (folds.sum(), (extents[folds] < 1).sum(), polyps.sum()))
+    # The slab, at the height of the flexures' tops, cuts both flexures where the colon runs
+    # nearly level: lumen air, and the labels of the folds and polyps there.
+    ft.check((hu < -900).sum() > 3 * 6 * 1000, "the slab holds lumen air of several parts of the colon (%d voxels)" % (hu < -900).sum())
+    labelled = set(np.unique(ids[ids > 0]).tolist())
+    ft.check(len(labelled) >= 4 and all(types[i] in (1, 2) for i in labelled),
+             "the slab's voxels carry the labels of folds or polyps there (%s)" % sorted(labelled))
+
+
 ft.run_sections()
 print("Colon CT Phantom: all checks passed")
