@@ -201,12 +201,13 @@ def stretch_summary(stretch, requested_steps):
 def measured_metrics(stretch, sheet, lumen, args, times):
     """The metrics stage: Fold Metrics of the stretched sheet against the sheet, and the fold
     heights at every load step. Returns (proxy, per-step heights)."""
+    # Timed from the proxy's creation (ParaView sets up its inputs' domains then); the heights
+    # at every load step first, inside the stage's line; its update at the final step then
+    # checks the output.
+    clock = stage_clock()
     metrics = quietly(simple.FoldMetrics, Input=stretch, Reference=sheet, CurvatureRadius=args.curvature_radius)
     if args.detect_features or "FeatureId" not in lumen.PointData.keys():
         metrics.FeatureSource = "Automatic Detection"
-    # The heights at every load step first, inside the stage's line; its update at the final
-    # step then checks the output.
-    clock = stage_clock()
     per_step = fold_heights_per_step(metrics, stretch)
     times.append(("metrics", run_stage("metrics", metrics, started=clock)))
     return metrics, per_step
@@ -240,13 +241,14 @@ def distortion_and_wall(sheet, stretch, volume, scalars, times):
     distortion (the CT values in the wall, 0-2 mm under each point). Returns the proxies
     {"sheet_distortion", "stretch_distortion", "wall"}; "wall" is the stretched sheet with every
     array of both filters."""
+    clock = stage_clock()  # the distortion stage, from its proxies' creation
     proxies = {"sheet_distortion": quietly(simple.SheetDistortion, Input=sheet)}
     proxies["stretch_distortion"] = quietly(simple.SheetDistortion, Input=stretch)
     proxies["wall"] = quietly(simple.WallIntensity, Input=proxies["stretch_distortion"], Volume=volume,
                               Scalars=["POINTS", scalars])
     for key, proxy in proxies.items():
         simple.RenameSource(SOURCE_NAMES[key], proxy)
-    elapsed = run_stage("distortion", proxies["sheet_distortion"])
+    elapsed = run_stage("distortion", proxies["sheet_distortion"], started=clock)
     elapsed += run_stage("distortion", proxies["stretch_distortion"])
     times.append(("distortion", elapsed))
     times.append(("wall", run_stage("wall", proxies["wall"])))
@@ -260,10 +262,14 @@ def run(args):
     job_start = time.perf_counter(), time.process_time()
     times = []
     volume, scalars, features = input_volume(args, times)
+    # The lumen stage from its proxies' creation: ParaView then reads the volume's data
+    # information for the array domains (every array's range: about 20 s of CPU for 512 x 512 x
+    # 600 voxels), which would otherwise fall between the stage lines.
+    clock = stage_clock()
     lumen, centerline = lumen_and_centerline(volume, scalars, args)
     for proxy, stage in ((volume, "volume"), (lumen, "lumen"), (centerline, "centerline")):
         simple.RenameSource(SOURCE_NAMES[stage], proxy)
-    times.append(("lumen", run_stage("lumen", lumen)))
+    times.append(("lumen", run_stage("lumen", lumen, started=clock)))
     times.append(("centerline", run_stage("centerline", centerline)))
     clock = stage_clock()
     sheet = flattened_sheet(opened_lumen(volume, lumen, centerline), centerline, args, times, started=clock)
