@@ -16,8 +16,8 @@ import numpy as np
 
 from paraview import simple, servermanager
 
-from .messages import (CapturedMessages, JobError, note, print_warnings, quietly, reset_peak_memory,
-                       run_stage)
+from .messages import (CapturedMessages, JobError, forget_stage_lines, note, print_warnings, quietly,
+                       run_stage, stage_clock, stage_lines)
 from . import options, progress
 from .volumes import hounsfield_source, open_volume, phantom_feature_kinds, phantom_volume
 
@@ -139,16 +139,17 @@ def opened_lumen(volume, lumen, centerline):
     return surface
 
 
-def flattened_sheet(lumen, centerline, args, times):
+def flattened_sheet(lumen, centerline, args, times, started=None):
     """The flatten stage: the lumen cut open along the centerline, its ragged ends trimmed
     straight by Colon Flatten's Trim Ends (so that the stretch's end bands clamp the whole
-    width). Returns the sheet."""
+    width). started: stage_clock() when the stage began earlier (opening the lumen's ends).
+    Returns the sheet."""
     if args.trim_margin < 0.0:
         raise JobError("--trim-margin must be 0 mm or more (got %g)" % args.trim_margin)
     flat = quietly(simple.ColonFlatten, Input=lumen, Centerline=centerline, CutAngle=args.cut_angle,
                    TrimEnds=1, TrimMargin=args.trim_margin)
     simple.RenameSource(SOURCE_NAMES["flatten"], flat)
-    times.append(("flatten", run_stage("flatten", flat)))
+    times.append(("flatten", run_stage("flatten", flat, started=started)))
     kept = [flat.FieldData[name].GetRange()[0] for name in ("TrimStart", "TrimEnd")]
     note("kept arc length %.1f .. %.1f mm" % tuple(kept))
     return flat
@@ -158,8 +159,8 @@ def stretched_sheet(sheet, args, times):
     """The stretch stage; returns (proxy, the stretch's one-line log for the summary)."""
     # Timed from the proxy's creation: the stretch solves as soon as ParaView asks for its
     # time steps, which creating the proxy does.
-    reset_peak_memory()
-    start = time.perf_counter()
+    clock = stage_clock()
+    start = clock[0]
     load = dict(LoadMode="Prescribed Stretch", StretchRatio=args.stretch_ratio) if args.stretch_ratio else {}
     # A line per load step while it solves (progress.py).
     load_steps = progress.LoadStepLines("stretch", args.load_steps, start)
@@ -173,7 +174,7 @@ def stretched_sheet(sheet, args, times):
     if captured.messages("ERROR"):
         raise JobError("stretch failed: %s" % captured.messages("ERROR")[0])
     simple.RenameSource(SOURCE_NAMES["stretch"], stretch)
-    times.append(("stretch", run_stage("stretch", stretch, new_peak=False, started=start)))
+    times.append(("stretch", run_stage("stretch", stretch, started=clock)))
     progress.stop_observing(stretch, tag)
     # The solve ran when the proxy was created: its warnings (an unconverged load step) were
     # captured then.
@@ -203,13 +204,15 @@ def stretch_summary(stretch, requested_steps):
 def measured_metrics(stretch, sheet, lumen, args, times):
     """The metrics stage: Fold Metrics of the stretched sheet against the sheet, and the fold
     heights at every load step. Returns (proxy, per-step heights)."""
+    # Timed from the proxy's creation (ParaView sets up its inputs' domains then); the heights
+    # at every load step first, inside the stage's line; its update at the final step then
+    # checks the output.
+    clock = stage_clock()
     metrics = quietly(simple.FoldMetrics, Input=stretch, Reference=sheet, CurvatureRadius=args.curvature_radius)
     if args.detect_features or "FeatureId" not in lumen.PointData.keys():
         metrics.FeatureSource = "Automatic Detection"
-    start = time.perf_counter()
-    run_stage("metrics", metrics)
     per_step = fold_heights_per_step(metrics, stretch)
-    times.append(("metrics", time.perf_counter() - start))
+    times.append(("metrics", run_stage("metrics", metrics, started=clock)))
     return metrics, per_step
 
 
@@ -241,13 +244,14 @@ def distortion_and_wall(sheet, stretch, volume, scalars, times):
     distortion (the CT values in the wall, 0-2 mm under each point). Returns the proxies
     {"sheet_distortion", "stretch_distortion", "wall"}; "wall" is the stretched sheet with every
     array of both filters."""
+    clock = stage_clock()  # the distortion stage, from its proxies' creation
     proxies = {"sheet_distortion": quietly(simple.SheetDistortion, Input=sheet)}
     proxies["stretch_distortion"] = quietly(simple.SheetDistortion, Input=stretch)
     proxies["wall"] = quietly(simple.WallIntensity, Input=proxies["stretch_distortion"], Volume=volume,
                               Scalars=["POINTS", scalars])
     for key, proxy in proxies.items():
         simple.RenameSource(SOURCE_NAMES[key], proxy)
-    elapsed = run_stage("distortion", proxies["sheet_distortion"])
+    elapsed = run_stage("distortion", proxies["sheet_distortion"], started=clock)
     elapsed += run_stage("distortion", proxies["stretch_distortion"])
     times.append(("distortion", elapsed))
     times.append(("wall", run_stage("wall", proxies["wall"])))
@@ -328,14 +332,20 @@ def run(args):
     job["segments"]; the job's sheet, stretch, metrics and distortion keys are then segment
     0's."""
     load_plugin(args.plugin)
+    forget_stage_lines()
+    job_start = time.perf_counter(), time.process_time()
     times = []
     volume, scalars, features = input_volume(args, times)
+    # The lumen stage from its proxies' creation: ParaView then reads the volume's data
+    # information for the array domains (every array's range: about 20 s of CPU for 512 x 512 x
+    # 600 voxels), which would otherwise fall between the stage lines.
+    clock = stage_clock()
     lumen, centerline = lumen_and_centerline(volume, scalars, args)
     for proxy, stage in ((volume, "volume"), (lumen, "lumen"), (centerline, "centerline")):
         simple.RenameSource(SOURCE_NAMES[stage], proxy)
-    start = time.perf_counter()
+    # (Looking for colon segments updates the lumen: inside its stage too.)
     segments = colon_segments(lumen, centerline, args)
-    times.append(("lumen", run_stage("lumen", lumen, started=start if segments else None)))
+    times.append(("lumen", run_stage("lumen", lumen, started=clock)))
     times.append(("centerline", run_stage("centerline", centerline)))
     if segments:
         cover = coverage(centerline)
@@ -347,8 +357,9 @@ def run(args):
         for key in ("sheet", "stretch", "metrics", "per_step", "stretch_log", "sheet_distortion",
                     "stretch_distortion", "wall"):
             job[key] = parts[0][key]
-        return job
-    sheet = flattened_sheet(opened_lumen(volume, lumen, centerline), centerline, args, times)
+        return job_timed(job, job_start)
+    clock = stage_clock()
+    sheet = flattened_sheet(opened_lumen(volume, lumen, centerline), centerline, args, times, started=clock)
     stretch, stretch_log = stretched_sheet(sheet, args, times)
     metrics, per_step = measured_metrics(stretch, sheet, lumen, args, times)
     job = dict(volume=volume, lumen=lumen, centerline=centerline, sheet=sheet, stretch=stretch,
@@ -357,4 +368,12 @@ def run(args):
     job["segments"] = [dict(segment=0, sheet=sheet, stretch=stretch, metrics=metrics, per_step=per_step,
                             stretch_log=stretch_log, sheet_distortion=job["sheet_distortion"],
                             stretch_distortion=job["stretch_distortion"], wall=job["wall"])]
+    return job_timed(job, job_start)
+
+
+def job_timed(job, job_start):
+    """The job with its own time and CPU time since job_start (perf_counter, process_time), from
+    the volume to the last wall stage, and its stage lines, to compare with each other."""
+    job.update(elapsed=time.perf_counter() - job_start[0], cpu=time.process_time() - job_start[1],
+               stage_lines=list(stage_lines))
     return job
