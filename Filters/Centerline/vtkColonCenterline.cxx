@@ -15,7 +15,6 @@
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
-#include "vtkIntArray.h"
 #include "vtkMatrix3x3.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
@@ -547,20 +546,6 @@ void OrientFrom(foldremoval::CenterlineResult& result, const Eigen::Vector3d& en
   result.Frames = foldremoval::RotationMinimizingFrames(result.Points, initialNormal);
 }
 
-/// The point and cell array SegmentId of one segment's line.
-void AddSegmentId(int segment, vtkPolyData* line)
-{
-  vtkNew<vtkIntArray> points, cells;
-  points->SetName("SegmentId");
-  cells->SetName("SegmentId");
-  points->SetNumberOfTuples(line->GetNumberOfPoints());
-  cells->SetNumberOfTuples(line->GetNumberOfCells());
-  points->FillValue(segment);
-  cells->FillValue(segment);
-  line->GetPointData()->AddArray(points);
-  line->GetCellData()->AddArray(cells);
-}
-
 /// The coverage field data of the segments' lines (world mm), in colon order.
 void AddCoverage(const std::vector<foldremoval::CenterlineResult>& lines, vtkFieldData* fd)
 {
@@ -636,7 +621,7 @@ bool AllSegments(vtkColonCenterline* self, const foldremoval::VolumeGrid& grid,
     OrientFrom(lines[s], entry, options.InitialNormal);
     vtkNew<vtkPolyData> line;
     FillOutput(lines[s], placement, line);
-    AddSegmentId(static_cast<int>(s), line);
+    foldremoval::AddSegmentId(static_cast<int>(s), line);
     append->AddInputData(line);
   }
   append->Update();

@@ -2,9 +2,11 @@
 
 #include "vtkCellArray.h"
 #include "vtkCellArrayIterator.h"
+#include "vtkCellData.h"
 #include "vtkDataSetAttributes.h"
 #include "vtkDoubleArray.h"
 #include "vtkIdTypeArray.h"
+#include "vtkIntArray.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
 #include "vtkPoints.h"
@@ -202,6 +204,23 @@ vtkSmartPointer<vtkDoubleArray> NewDoubleArray(const char* name, const Eigen::Ve
     array->SetValue(i, values[i]);
   }
   return array;
+}
+
+void AddSegmentId(int segment, vtkPolyData* data)
+{
+  vtkNew<vtkIntArray> cells;
+  cells->SetName("SegmentId");
+  cells->SetNumberOfTuples(data->GetNumberOfCells());
+  cells->FillValue(segment);
+  data->GetCellData()->AddArray(cells);
+  if (!data->GetPointData()->HasArray("SegmentId"))
+  {
+    vtkNew<vtkIntArray> points;
+    points->SetName("SegmentId");
+    points->SetNumberOfTuples(data->GetNumberOfPoints());
+    points->FillValue(segment);
+    data->GetPointData()->AddArray(points);
+  }
 }
 
 } // namespace foldremoval

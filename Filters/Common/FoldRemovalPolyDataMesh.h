@@ -82,6 +82,10 @@ bool ReadVectorArray(vtkDataSetAttributes* attributes, const char* name, PointMa
 /// A one-component double array named `name` holding `values`.
 vtkSmartPointer<vtkDoubleArray> NewDoubleArray(const char* name, const Eigen::VectorXd& values);
 
+/// The int cell array SegmentId, all `segment`, and the point array of that name too unless
+/// the points already carry one (a sheet's points keep their surface's segment).
+void AddSegmentId(int segment, vtkPolyData* data);
+
 } // namespace foldremoval
 
 #endif

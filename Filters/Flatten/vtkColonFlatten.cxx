@@ -696,25 +696,6 @@ void RestoreLumenPointIds(const std::vector<vtkIdType>& surfacePoints, vtkPolyDa
 } // RestoreLumenPointIds
 
 //------------------------------------------------------------------------------
-/// The point and cell array SegmentId of one segment's sheet.
-void AddSegmentId(int segment, vtkPolyData* sheet)
-{
-  vtkNew<vtkIntArray> cells;
-  cells->SetName("SegmentId");
-  cells->SetNumberOfTuples(sheet->GetNumberOfCells());
-  cells->FillValue(segment);
-  sheet->GetCellData()->AddArray(cells);
-  if (!sheet->GetPointData()->HasArray("SegmentId"))
-  {
-    vtkNew<vtkIntArray> points;
-    points->SetName("SegmentId");
-    points->SetNumberOfTuples(sheet->GetNumberOfPoints());
-    points->FillValue(segment);
-    sheet->GetPointData()->AddArray(points);
-  }
-} // AddSegmentId
-
-//------------------------------------------------------------------------------
 /// Moves a sheet's points by `offset` mm along x.
 void ShiftAlongX(vtkPolyData* sheet, double offset)
 {
@@ -870,7 +851,7 @@ bool vtkColonFlatten::FlattenSegments(vtkPolyData* surface, vtkPolyData* line, v
       return true;
     }
     RestoreLumenPointIds(surfacePoints, sheet);
-    AddSegmentId(s, sheet);
+    foldremoval::AddSegmentId(s, sheet);
     // All segments at once: the sheets laid one after the other along x, each at its
     // segment's start along the colon (the centerline's SegmentStart).
     const double offset = this->Segment < 0 && starts && s < starts->GetNumberOfTuples()

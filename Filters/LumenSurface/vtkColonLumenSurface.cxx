@@ -17,7 +17,6 @@
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
-#include "vtkIntArray.h"
 #include "vtkMatrix3x3.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
@@ -909,21 +908,6 @@ std::unique_ptr<foldremoval::ColonSegmentClassification> ClassifySegments(
 } // ClassifySegments
 
 //------------------------------------------------------------------------------
-/// Segments = All: the point and cell array SegmentId of one segment's surface.
-void AddSegmentId(int segment, vtkPolyData* surface)
-{
-  vtkNew<vtkIntArray> points, cells;
-  points->SetName("SegmentId");
-  cells->SetName("SegmentId");
-  points->SetNumberOfTuples(surface->GetNumberOfPoints());
-  cells->SetNumberOfTuples(surface->GetNumberOfCells());
-  points->FillValue(segment);
-  cells->FillValue(segment);
-  surface->GetPointData()->AddArray(points);
-  surface->GetCellData()->AddArray(cells);
-} // AddSegmentId
-
-//------------------------------------------------------------------------------
 /**
  * The pieces appended into the output (one piece: itself), Normals active, and the field
  * data: MinimumEdgeCollapses, LumenIslandVoxels, the tagged fluid's (summed over the pieces;
@@ -1101,7 +1085,7 @@ int vtkColonLumenSurface::RequestData(
     }
     if (classification)
     {
-      AddSegmentId(static_cast<int>(p), pieces[p].Surface);
+      foldremoval::AddSegmentId(static_cast<int>(p), pieces[p].Surface);
     }
   }
   WriteOutput(this, pieces, classification.get(), output);
