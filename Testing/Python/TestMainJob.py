@@ -61,8 +61,8 @@ ft.check([int(s) for s, _, _, _ in load_lines] == list(range(1, stopped_at + 1))
          all(int(n) == 20 for _, n, _, _ in load_lines),
          "the job prints each of the stretch's %d load steps as it reaches it (%d lines)" % (stopped_at, len(load_lines)))
 ft.check(all(float(a[3]) <= float(b[3]) and int(a[2]) < int(b[2]) for a, b in zip(load_lines, load_lines[1:])) and
-         float(load_lines[-1][3]) <= line_time,
-         "the load-step lines' load and time rise, within the stretch's %.1f s" % line_time)
+         float(load_lines[-1][3]) <= line_time + 0.05,  # the load-step lines round to 0.1 s
+         "the load-step lines' load and time rise, within the stretch's %.2f s" % line_time)
 ft.check(printed.getvalue().index("stretch: load step 1 ") < printed.getvalue().index("\nstretch "),
          "the load-step lines come while the stretch runs, before its stage line")
 
