@@ -255,6 +255,22 @@
         </Documentation>
       </IntVectorProperty>
 
+      <DoubleVectorProperty name="FoldHeightPercentile" label="Fold Height Percentile"
+        command="SetFoldHeightPercentile" number_of_elements="1" default_values="90"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="100" />
+        <Documentation>
+          A fold's height (percentile, default 90): the fold's points fall into columns 1 mm
+          wide across the stretch axis (along the fold: around the circumference on a
+          flattened colon), each column's crest is its highest point above the base, and the
+          fold's height is this percentile of the crests. 100 is the fold's highest point. At
+          90 a few columns that stand up cannot decide it: on a stretched sheet the membrane
+          beside a rigid polyp at the sheet's cut stays up (on the Colon CT Phantom's
+          Benchmark preset a full ring then measured 1.7 mm by its highest point where the
+          rest of its crest stood at 0.9 mm). Polyps keep their highest point.
+        </Documentation>
+      </DoubleVectorProperty>
+
       <DoubleVectorProperty name="FoldMinimumShapeIndex" label="Fold Minimum Shape Index"
         command="SetFoldMinimumShapeIndex" number_of_elements="1" default_values="0.375"
         panel_visibility="advanced">
@@ -470,6 +486,7 @@
         <Property name="StretchAxis" />
         <Property name="BaseRingWidth" />
         <Property name="BaseSurface" />
+        <Property name="FoldHeightPercentile" />
       </PropertyGroup>
       <PropertyGroup label="Automatic Detection">
         <Property name="FoldMinimumShapeIndex" />

@@ -482,13 +482,19 @@ std::vector<FeatureMeasurement> MeasureFeatures(const foldremoval::TriangleMesh&
   const Eigen::VectorXi& types, const foldremoval::FeatureMetricsOptions& options,
   foldremoval::FeatureMetricsResult& afterMetrics)
 {
-  afterMetrics =
-    foldremoval::ComputeFeatureMetrics(after, nullptr, ids, types, options, &afterCurvature);
+  // The Reference first: each fold's columns (along the fold) are the Reference's, so that a
+  // column holds the same points on both surfaces.
+  foldremoval::FeatureMetricsResult beforeMetrics;
+  if (before)
+  {
+    beforeMetrics =
+      foldremoval::ComputeFeatureMetrics(*before, nullptr, ids, types, options, &beforeCurvature);
+  }
+  afterMetrics = foldremoval::ComputeFeatureMetrics(
+    after, nullptr, ids, types, options, &afterCurvature, before ? &beforeMetrics : nullptr);
   std::vector<FeatureMeasurement> features = afterMetrics.Features;
   if (before)
   {
-    const foldremoval::FeatureMetricsResult beforeMetrics =
-      foldremoval::ComputeFeatureMetrics(*before, nullptr, ids, types, options, &beforeCurvature);
     JoinReference(features, beforeMetrics.Features);
   }
   return features;
@@ -546,6 +552,7 @@ vtkFoldMetrics::vtkFoldMetrics()
   this->CurvatureRadius = metrics.Curvature.Radius;
   this->FitDegree = metrics.Curvature.FitDegree;
   this->BaseRingWidth = metrics.BaseRingWidth;
+  this->FoldHeightPercentile = metrics.FoldHeightPercentile;
   const foldremoval::FeatureDetectionOptions detection;
   this->FoldMinimumShapeIndex = detection.FoldMinimumShapeIndex;
   this->FoldMaximumShapeIndex = detection.FoldMaximumShapeIndex;
@@ -634,6 +641,7 @@ int vtkFoldMetrics::RequestData(
   options.Curvature.BoundaryFitDegree =
     std::min(options.Curvature.BoundaryFitDegree, this->FitDegree);
   options.BaseRingWidth = this->BaseRingWidth;
+  options.FoldHeightPercentile = this->FoldHeightPercentile;
   options.BaseModel = this->BaseSurface == PLANE ? foldremoval::BaseSurfaceModel::Plane
                                                  : foldremoval::BaseSurfaceModel::Quadric;
   foldremoval::FeatureDetectionOptions detection;
@@ -737,6 +745,7 @@ void vtkFoldMetrics::PrintSelf(ostream& os, vtkIndent indent)
      << this->StretchAxis[2] << "\n";
   os << indent << "BaseRingWidth: " << this->BaseRingWidth << "\n";
   os << indent << "BaseSurface: " << (this->BaseSurface == PLANE ? "PLANE" : "QUADRIC") << "\n";
+  os << indent << "FoldHeightPercentile: " << this->FoldHeightPercentile << "\n";
   os << indent << "FoldMinimumShapeIndex: " << this->FoldMinimumShapeIndex << "\n";
   os << indent << "FoldMaximumShapeIndex: " << this->FoldMaximumShapeIndex << "\n";
   os << indent << "PolypMinimumShapeIndex: " << this->PolypMinimumShapeIndex << "\n";

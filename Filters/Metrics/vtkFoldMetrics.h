@@ -44,13 +44,14 @@
  *
  * Output port 1 (vtkTable): one row per feature, ascending id, with the columns FeatureId,
  * FeatureType (0 when untyped), NumberOfPoints, then for each measure M of
- * Height (mm), MaxCurvature (1/mm; the largest convex principal curvature over the
- * feature's interior: a fold's crest, a polyp's cap), WidthAlongAxis and WidthAcrossAxis
- * (mm; extent of the feature along the stretch axis projected into the base plane, and
- * across it in that plane) and Diameter (mm; largest distance between two of its points
- * in the base plane: a polyp's base diameter, a fold's length) the columns MBefore_<unit>
- * (the Reference), MAfter_<unit> (the Input) and MChange_percent (100 (after - before) /
- * |before|, NaN when before is 0), e.g. HeightBefore_mm, HeightAfter_mm,
+ * Height (mm; a polyp's highest point, a fold's crest height: the FoldHeightPercentile-th
+ * percentile of its 1 mm columns' highest points across the axis), MaxCurvature (1/mm; the largest
+ * convex principal curvature over the feature's interior: a fold's crest, a polyp's cap),
+ * WidthAlongAxis and WidthAcrossAxis (mm; extent of the feature along the stretch axis projected
+ * into the base plane, and across it in that plane) and Diameter (mm; largest distance between two
+ * of its points in the base plane: a polyp's base diameter, a fold's length) the columns
+ * MBefore_<unit> (the Reference), MAfter_<unit> (the Input) and MChange_percent (100 (after -
+ * before) / |before|, NaN when before is 0), e.g. HeightBefore_mm, HeightAfter_mm,
  * HeightChange_percent, MaxCurvatureAfter_per_mm. Without a Reference only the After
  * columns are there (no invented before values). Last, CurvatureFromInterior: 1 when each
  * maximum curvature came from points whose fit saw only the feature itself, 0 when the
@@ -174,6 +175,18 @@ public:
 
   ///@{
   /**
+   * A fold's height is this percentile (default 90) of its column crests: the highest point
+   * of each 1 mm column of the fold across the stretch axis (along the fold). 100 is the
+   * fold's highest point. A lower value keeps a few columns that stand up (the membrane
+   * beside a rigid polyp at a sheet's edge) from deciding the fold's height. Polyps keep
+   * their highest point.
+   */
+  vtkSetClampMacro(FoldHeightPercentile, double, 0.0, 100.0);
+  vtkGetMacro(FoldHeightPercentile, double);
+  ///@}
+
+  ///@{
+  /**
    * Thresholds of AUTOMATIC_DETECTION (defaults those of foldremoval::
    * FeatureDetectionOptions). Shape index: folds in [FoldMinimumShapeIndex (0.375),
    * FoldMaximumShapeIndex (0.8)), polyps at least PolypMinimumShapeIndex (0.8).
@@ -253,6 +266,7 @@ protected:
   double StretchAxis[3] = { 1.0, 0.0, 0.0 };
   double BaseRingWidth;
   int BaseSurface = QUADRIC;
+  double FoldHeightPercentile;
   // Detector thresholds: initialised from foldremoval::FeatureDetectionOptions.
   double FoldMinimumShapeIndex;
   double FoldMaximumShapeIndex;

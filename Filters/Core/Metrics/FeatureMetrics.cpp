@@ -425,6 +425,61 @@ double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Ve
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
 }
 
+/// The column of each of a fold's points (see the header): its offset across the axis from
+/// the fold's first point across it (projected: along, across the axis), in FoldColumnWidths.
+std::vector<long long> FoldColumns(
+  const std::vector<Eigen::Vector2d>& projected, double columnWidth)
+{
+  double acrossMin = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector2d& q : projected)
+  {
+    acrossMin = std::min(acrossMin, q.y());
+  }
+  std::vector<long long> columns;
+  columns.reserve(projected.size());
+  for (const Eigen::Vector2d& q : projected)
+  {
+    columns.push_back(static_cast<long long>(std::floor((q.y() - acrossMin) / columnWidth)));
+  }
+  return columns;
+} // FoldColumns
+
+/// A fold's height (see the header): each column's crest is the highest of its points'
+/// heights (signed, side the bulge side); the height is the percentile of the crests,
+/// interpolated linearly between the sorted crests (100: the highest point).
+double FoldCrestHeight(const std::vector<long long>& column, const std::vector<double>& heights,
+  double side, double percentile)
+{
+  std::vector<std::pair<long long, double>> points;
+  points.reserve(heights.size());
+  for (size_t i = 0; i < heights.size(); ++i)
+  {
+    points.emplace_back(column[i], side * heights[i]);
+  }
+  std::sort(points.begin(), points.end());
+  std::vector<double> crests;
+  for (size_t i = 0; i < points.size(); ++i)
+  {
+    if (i == 0 || points[i].first != points[i - 1].first)
+    {
+      crests.push_back(points[i].second);
+    }
+    else
+    {
+      crests.back() = std::max(crests.back(), points[i].second);
+    }
+  }
+  std::sort(crests.begin(), crests.end());
+  const double rank = percentile / 100.0 * static_cast<double>(crests.size() - 1);
+  const size_t below = static_cast<size_t>(std::floor(rank));
+  if (below + 1 >= crests.size())
+  {
+    return crests.back();
+  }
+  const double t = rank - static_cast<double>(below);
+  return (1.0 - t) * crests[below] + t * crests[below + 1];
+} // FoldCrestHeight
+
 /// Largest distance between two points: over the convex hull's vertices (monotone chain).
 double Diameter(std::vector<Eigen::Vector2d> points)
 {
@@ -900,8 +955,10 @@ struct SurfaceMeasurer
 
   /// interior: which of the feature's points the maximum curvature is taken over (both
   /// surfaces' interior points when a reference is measured too); null: this surface's own.
-  FeatureShape Measure(
-    const FeatureGroup& feature, Eigen::VectorXd* pointHeight, const std::vector<char>* interior)
+  /// columns: a fold's columns (see FoldColumns), taken from this surface when null or empty
+  /// (and then stored when not null), so that the reference's columns serve both surfaces.
+  FeatureShape Measure(const FeatureGroup& feature, Eigen::VectorXd* pointHeight,
+    const std::vector<char>* interior, std::vector<long long>* columns = nullptr)
   {
     std::vector<int> ring;
     this->Rings.Collect(this->Mesh, this->Adjacency, feature, this->Ids, this->Types,
@@ -912,7 +969,7 @@ struct SurfaceMeasurer
     FeatureShape shape;
     shape.NumberOfBasePoints = static_cast<Eigen::Index>(ring.size());
     shape.Base = base.Fit;
-    const double side = this->MeasureExtent(feature, base, pointHeight, shape);
+    const double side = this->MeasureExtent(feature, base, pointHeight, columns, shape);
     this->MeasureMaximumCurvature(feature, side, interior, shape);
     if (feature.Type == static_cast<int>(FeatureKind::Polyp))
     {
@@ -944,7 +1001,7 @@ struct SurfaceMeasurer
   /// Heights count positive towards the bulge side, where the farthest point lies, which is
   /// returned (+1 along the base normal, -1 against it); pointHeight, when given, gets them.
   double MeasureExtent(const FeatureGroup& feature, const BaseSurface& base,
-    Eigen::VectorXd* pointHeight, FeatureShape& shape) const
+    Eigen::VectorXd* pointHeight, std::vector<long long>* columns, FeatureShape& shape) const
   {
     std::vector<double> heights;
     heights.reserve(feature.Points.size());
@@ -970,6 +1027,20 @@ struct SurfaceMeasurer
     }
     const double side = farthest < 0.0 ? -1.0 : 1.0;
     shape.Height = std::abs(farthest);
+    if (feature.Type == static_cast<int>(FeatureKind::Fold))
+    {
+      std::vector<long long> own;
+      if (!columns || columns->empty())
+      {
+        own = FoldColumns(projected, this->Options.FoldColumnWidth);
+        if (columns)
+        {
+          *columns = own;
+        }
+      }
+      shape.Height = FoldCrestHeight(
+        own.empty() ? *columns : own, heights, side, this->Options.FoldHeightPercentile);
+    }
     shape.WidthAlongAxis = alongMax - alongMin;
     shape.WidthAcrossAxis = acrossMax - acrossMin;
     shape.Diameter = Diameter(std::move(projected));
@@ -1109,6 +1180,20 @@ void ValidateMetricsInput(const TriangleMesh& surface, const TriangleMesh* refer
         << " mm; set a positive width of a few mesh spacings.";
     Fail(msg.str());
   }
+  if (!(options.FoldHeightPercentile >= 0.0 && options.FoldHeightPercentile <= 100.0))
+  {
+    std::ostringstream msg;
+    msg << "the fold height percentile is " << options.FoldHeightPercentile
+        << "; set it between 0 and 100 (100: a fold's highest point, 90 by default).";
+    Fail(msg.str());
+  }
+  if (!(options.FoldColumnWidth > 0.0) || !std::isfinite(options.FoldColumnWidth))
+  {
+    std::ostringstream msg;
+    msg << "the fold column width is " << options.FoldColumnWidth
+        << " mm; set a positive width of about a mesh spacing or more.";
+    Fail(msg.str());
+  }
   if (surfaceCurvature && surfaceCurvature->MaxPrincipalCurvature.size() != n)
   {
     Fail("the precomputed curvature belongs to another surface (wrong number of points); recompute "
@@ -1136,13 +1221,39 @@ void CheckFeatureSizes(
   }
 } // CheckFeatureSizes
 
+/// Throws unless columnsOf (when given) measured the same features: the same ids, types and
+/// numbers of points, in the same order.
+void CheckColumnsOf(
+  const std::vector<FeatureGroup>& features, const FeatureMetricsResult* columnsOf)
+{
+  if (!columnsOf)
+  {
+    return;
+  }
+  bool same = columnsOf->Features.size() == features.size();
+  for (size_t f = 0; same && f < features.size(); ++f)
+  {
+    const FeatureMeasurement& m = columnsOf->Features[f];
+    same = m.Id == features[f].Id && m.Type == features[f].Type &&
+      m.NumberOfPoints == static_cast<Eigen::Index>(features[f].Points.size()) &&
+      (m.FoldColumns.empty() || m.FoldColumns.size() == features[f].Points.size());
+  }
+  if (!same)
+  {
+    Fail("the measurement the folds' columns are to be taken from has other features; measure the "
+         "reference with the same labels first.");
+  }
+} // CheckColumnsOf
+
 /// One feature measured on the surface (after) and, when before is given, on the reference
 /// with its maximum curvature over the points interior on both, and the changes. Stretching
 /// moves points apart, so a point next to the wall, another feature or the border can leave
 /// the curvature radius of it on the stretched surface alone. pointHeight gets the after
-/// surface's point heights.
+/// surface's point heights. givenColumns (without before): a fold's columns, from another
+/// surface (see ComputeFeatureMetrics).
 FeatureMeasurement MeasureFeature(SurfaceMeasurer& after, SurfaceMeasurer* before,
-  const FeatureGroup& feature, Eigen::VectorXd* pointHeight)
+  const FeatureGroup& feature, Eigen::VectorXd* pointHeight,
+  const std::vector<long long>* givenColumns)
 {
   FeatureMeasurement m;
   m.Id = feature.Id;
@@ -1150,7 +1261,11 @@ FeatureMeasurement MeasureFeature(SurfaceMeasurer& after, SurfaceMeasurer* befor
   m.NumberOfPoints = static_cast<Eigen::Index>(feature.Points.size());
   if (!before)
   {
-    m.After = after.Measure(feature, pointHeight, nullptr);
+    if (givenColumns)
+    {
+      m.FoldColumns = *givenColumns;
+    }
+    m.After = after.Measure(feature, pointHeight, nullptr, &m.FoldColumns);
     return m;
   }
   std::vector<char> interior = after.InteriorPoints(feature);
@@ -1161,9 +1276,11 @@ FeatureMeasurement MeasureFeature(SurfaceMeasurer& after, SurfaceMeasurer* befor
     interior[i] = interior[i] && interiorBefore[i];
     any = any || interior[i];
   }
-  m.After = after.Measure(feature, pointHeight, any ? &interior : nullptr);
+  // A fold's columns are those of the reference, so that each column holds the same points on
+  // both surfaces.
+  m.Before = before->Measure(feature, nullptr, any ? &interior : nullptr, &m.FoldColumns);
   m.HasReference = true;
-  m.Before = before->Measure(feature, nullptr, any ? &interior : nullptr);
+  m.After = after.Measure(feature, pointHeight, any ? &interior : nullptr, &m.FoldColumns);
   m.ChangePercent = PercentChanges(m.Before, m.After);
   return m;
 } // MeasureFeature
@@ -1367,13 +1484,14 @@ FeatureShape PercentChanges(const FeatureShape& before, const FeatureShape& afte
 FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface,
   const TriangleMesh* reference, const Eigen::VectorXi& featureIds,
   const Eigen::VectorXi& featureTypes, const FeatureMetricsOptions& options,
-  const SurfaceCurvatureResult* surfaceCurvature)
+  const SurfaceCurvatureResult* surfaceCurvature, const FeatureMetricsResult* columnsOf)
 {
   ValidateMetricsInput(surface, reference, featureIds, featureTypes, options, surfaceCurvature);
   const Eigen::Index n = surface.NumberOfPoints();
   const Eigen::Vector3d axis = options.StretchAxis / options.StretchAxis.norm();
   const std::vector<FeatureGroup> features = GroupFeatures(featureIds, featureTypes);
   CheckFeatureSizes(features, options);
+  CheckColumnsOf(features, columnsOf);
 
   FeatureMetricsResult result;
   result.Curvature =
@@ -1389,7 +1507,11 @@ FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface,
   {
     for (const FeatureGroup& feature : features)
     {
-      result.Features.push_back(MeasureFeature(after, nullptr, feature, &result.PointHeight));
+      const size_t f = result.Features.size();
+      result.Features.push_back(MeasureFeature(after, nullptr, feature, &result.PointHeight,
+        columnsOf && !columnsOf->Features[f].FoldColumns.empty()
+          ? &columnsOf->Features[f].FoldColumns
+          : nullptr));
     }
     return result;
   }
@@ -1403,7 +1525,8 @@ FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface,
   SurfaceMeasurer before(*reference, referenceCurvature, options, featureIds, featureTypes, axis);
   for (const FeatureGroup& feature : features)
   {
-    result.Features.push_back(MeasureFeature(after, &before, feature, &result.PointHeight));
+    result.Features.push_back(
+      MeasureFeature(after, &before, feature, &result.PointHeight, nullptr));
   }
   return result;
 } // ComputeFeatureMetrics

@@ -27,9 +27,17 @@
  *   sheet bows across its width. Where a window has no ring point on one side of the point
  *   along the axis, the plane gives its height. FeatureShape::Base reports which fit was used.
  * - Point height: distance along the base normal from the base to the point, signed so that
- *   the feature's farthest point is positive (the feature's bulge side). Height = maximum
- *   point height (mm). PointHeight (output per point): that signed height for points of a
- *   feature, measured from their own feature's base; 0 on the wall.
+ *   the feature's farthest point is positive (the feature's bulge side). Height (mm) of a
+ *   polyp or an untyped feature: the maximum point height. Height of a fold: its crest
+ *   height along the fold, robust to a few points. The fold's points fall into columns
+ *   FoldColumnWidth (1 mm) wide across the stretch axis in the base plane (the fold's
+ *   length: around the circumference on a flattened colon); each column's crest is its
+ *   highest point height; the height is the FoldHeightPercentile-th percentile (90) of the
+ *   column crests, interpolated linearly between them (100 gives the highest point). So a
+ *   few columns that stand up, such as the membrane beside a rigid polyp at a sheet's free
+ *   edge after a stretch, do not decide it; a fold of even height keeps its crest height
+ *   (within the crests' noise). PointHeight (output per point): the signed point height for
+ *   points of a feature, measured from their own feature's base; 0 on the wall.
  * - Maximum curvature (1/mm): maximum, over the feature's interior points, of the larger
  *   principal curvature measured towards the bulge side (SurfaceCurvature's MaxPrincipal when
  *   the feature bulges towards the normals, minus MinPrincipal when it bulges against them).
@@ -117,6 +125,8 @@ struct FeatureMetricsOptions
   double BaseRingWidth = 2.0;        ///< width of the ring the base is fitted to, mm
   BaseSurfaceModel BaseModel = BaseSurfaceModel::Quadric;
   Eigen::Index MinimumFeaturePoints = 3;
+  double FoldHeightPercentile = 90.0; ///< of a fold's column crests, in [0, 100]
+  double FoldColumnWidth = 1.0;       ///< width of a fold's columns across the axis, mm
 };
 
 /// The measures of one feature on one surface (see the file comment for definitions).
@@ -149,6 +159,9 @@ struct FeatureMeasurement
   bool HasReference = false;
   FeatureShape Before;        ///< when HasReference
   FeatureShape ChangePercent; ///< when HasReference; only the ten measures are set
+  /// A fold's column of each of its points (ascending point ids) that its height was measured
+  /// over (the reference's when there is one); empty for other features.
+  std::vector<long long> FoldColumns;
 };
 
 struct FeatureMetricsResult
@@ -172,16 +185,22 @@ FeatureShape PercentChanges(const FeatureShape& before, const FeatureShape& afte
  * reference (before) with the same labels. featureTypes may be empty (untyped features).
  * surfaceCurvature, when given, must be ComputeSurfaceCurvature(surface, options.Curvature)
  * (lets a caller reuse the curvature it already computed, e.g. for detection).
+ * columnsOf, when given (and reference is null), is the result of measuring another surface
+ * with the same points and labels, normally the reference on its own: each fold's columns are
+ * taken from it, so that a column holds the same points on both surfaces (as with a
+ * reference). Otherwise they come from the surface itself (from the reference, when given).
  * Throws std::invalid_argument naming the problem and the fix: empty or invalid surface,
  * reference with another number of points, label or type arrays of the wrong length, negative
  * ids, a feature of mixed or unknown type, a feature with fewer than MinimumFeaturePoints
  * points, a feature without enough surrounding points for a base, a stretch axis that is zero
- * or perpendicular to the surface, a non-positive radius or ring width.
+ * or perpendicular to the surface, a non-positive radius, ring width or fold column width, a
+ * fold height percentile outside [0, 100], columnsOf with other features.
  */
 FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface,
   const TriangleMesh* reference, const Eigen::VectorXi& featureIds,
   const Eigen::VectorXi& featureTypes, const FeatureMetricsOptions& options,
-  const SurfaceCurvatureResult* surfaceCurvature = nullptr);
+  const SurfaceCurvatureResult* surfaceCurvature = nullptr,
+  const FeatureMetricsResult* columnsOf = nullptr);
 
 /**
  * Thresholds of the automatic detector. A point is fold-like when its shape index is in

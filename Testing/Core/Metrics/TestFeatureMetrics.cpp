@@ -559,6 +559,82 @@ TEST(FeatureMetrics, FoldCarryingAPolypKeepsItsCrestCurvatureWhenStretched)
   }
 }
 
+TEST(FeatureMetrics, FoldHeightIsItsCrestNotThePolypsBoundaryAtTheSheetsEdge)
+{
+  // A full-width fold (4 mm, 40 mm long across the axis) carrying a polyp (r = 3 mm) at the
+  // sheet's free edge y = 20, as Colon Flatten's cut leaves Benchmark fold 16's side polyp.
+  // The stretch flattens the fold to 30 %, the polyp stays rigid and, as a membrane next to a
+  // rigid body at a free edge does, the fold's points within 1 mm of the polyp and of the
+  // edge stay at 90 % of their height (3.0 mm). The fold's height must be its crest along the
+  // fold (1.2 mm, -70 %), not the height of those few points at the polyp's boundary.
+  constexpr double r = 3.0;
+  auto polypCap = [&](double x, double y)
+  {
+    const double d = std::hypot(x, y - 20.0);
+    return d <= r ? std::sqrt(r * r - d * d) : -1.0;
+  };
+  Labelled before;
+  before.Mesh = HeightField(-20, 20, -20, 20, 161, 161,
+    [&](double x, double y)
+    {
+      return HalfSineFold(x, FoldSheetStart, FoldSheetWidth, FoldSheetHeight) +
+        std::max(0.0, polypCap(x, y));
+    });
+  const Eigen::Index n = before.Mesh.NumberOfPoints();
+  before.Ids.setZero(n);
+  before.Types.setZero(n);
+  Labelled after = before;
+  Eigen::Index raised = 0;
+  for (Eigen::Index i = 0; i < n; ++i)
+  {
+    const double x = before.Mesh.Points(i, 0), y = before.Mesh.Points(i, 1);
+    const bool onFold = x >= FoldSheetStart - 1e-9 && x <= FoldSheetStart + FoldSheetWidth + 1e-9;
+    const bool onPolyp = polypCap(x, y) >= 0.0;
+    before.Ids[i] = onPolyp ? 2 : (onFold ? 1 : 0);
+    before.Types[i] = onPolyp ? PolypType : (onFold ? FoldType : 0);
+    const bool staysUp = onFold && !onPolyp && std::hypot(x, y - 20.0) < r + 1.0 && y > 19.0;
+    raised += staysUp ? 1 : 0;
+    after.Mesh.Points(i, 2) *= onPolyp ? 1.0 : (staysUp ? 0.9 : 0.3);
+  }
+  after.Ids = before.Ids;
+  after.Types = before.Types;
+  ASSERT_GT(raised, 0);
+
+  const FeatureMetricsResult robust = Measure(after, Options(1.5), &before.Mesh);
+  FeatureMetricsOptions highest = Options(1.5);
+  highest.FoldHeightPercentile = 100.0; // the fold's highest point, as before
+  const FeatureMetricsResult byHighest = Measure(after, highest, &before.Mesh);
+  ASSERT_EQ(robust.Features.size(), 2u);
+  const FeatureMeasurement& fold = robust.Features[0];
+  Report("fold with a polyp at the sheet's edge: height before, mm", fold.Before.Height);
+  Report("fold with a polyp at the sheet's edge: height after, mm", fold.After.Height);
+  Report("fold with a polyp at the sheet's edge: height change % (expected -70)",
+    fold.ChangePercent.Height);
+  Report("the same by its highest point: height after, mm", byHighest.Features[0].After.Height);
+  Report(
+    "the same by its highest point: height change %", byHighest.Features[0].ChangePercent.Height);
+  EXPECT_NEAR(fold.Before.Height, FoldSheetHeight, 1e-3 * FoldSheetHeight);
+  EXPECT_NEAR(fold.After.Height, 0.3 * FoldSheetHeight, 1e-3 * FoldSheetHeight);
+  EXPECT_NEAR(fold.ChangePercent.Height, -70.0, 0.5);
+  // The highest point stands at the polyp's boundary: -25 %, not the fold's -70 %.
+  EXPECT_GT(byHighest.Features[0].After.Height, 0.6 * FoldSheetHeight);
+  EXPECT_GT(byHighest.Features[0].ChangePercent.Height, -30.0);
+  // A polyp keeps its highest point: the percentile is a fold's.
+  EXPECT_EQ(robust.Features[1].After.Height, byHighest.Features[1].After.Height);
+  EXPECT_EQ(robust.Features[1].Before.Height, byHighest.Features[1].Before.Height);
+  EXPECT_TRUE(robust.Features[1].FoldColumns.empty());
+  ASSERT_EQ(fold.FoldColumns.size(), static_cast<size_t>(fold.NumberOfPoints));
+
+  // Measured on its own, each surface with the reference's columns (as Fold Metrics does),
+  // the fold gives the same numbers.
+  const FeatureMetricsResult alone = Measure(before, Options(1.5));
+  const FeatureMetricsResult afterAlone = ComputeFeatureMetrics(
+    after.Mesh, nullptr, after.Ids, after.Types, Options(1.5), nullptr, &alone);
+  EXPECT_NEAR(alone.Features[0].After.Height, fold.Before.Height, 1e-12);
+  EXPECT_NEAR(afterAlone.Features[0].After.Height, fold.After.Height, 1e-12);
+  EXPECT_EQ(afterAlone.Features[0].FoldColumns, fold.FoldColumns);
+}
+
 TEST(FeatureMetrics, BeforeAfterChangePercent)
 {
   // After: the fold flattened to 30 % of its height and the sheet stretched by 1.2 along x.
@@ -857,6 +933,21 @@ TEST(FeatureMetrics, BadInputReportsProblemAndFix)
   badDilation.PolypDilation = -1.0;
   EXPECT_TRUE(
     Contains(ThrownMessage([&] { DetectFeatures(s.Mesh, curvature, badDilation); }), "dilation"));
+
+  FeatureMetricsOptions badPercentile = options;
+  badPercentile.FoldHeightPercentile = 101.0;
+  EXPECT_TRUE(Contains(
+    measure(s.Mesh, nullptr, s.Ids, s.Types, badPercentile), "fold height percentile is 101"));
+  FeatureMetricsOptions badColumns = options;
+  badColumns.FoldColumnWidth = 0.0;
+  EXPECT_TRUE(
+    Contains(measure(s.Mesh, nullptr, s.Ids, s.Types, badColumns), "fold column width is 0"));
+  const FeatureMetricsResult unlabelled = ComputeFeatureMetrics(
+    s.Mesh, nullptr, Eigen::VectorXi::Zero(s.Mesh.NumberOfPoints()), Eigen::VectorXi(), options);
+  EXPECT_TRUE(Contains(
+    ThrownMessage([&]
+      { ComputeFeatureMetrics(s.Mesh, nullptr, s.Ids, s.Types, options, nullptr, &unlabelled); }),
+    "measure the reference with the same labels"));
 
   // No features at all is not an error: an empty table.
   EXPECT_TRUE(ComputeFeatureMetrics(
