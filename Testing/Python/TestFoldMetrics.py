@@ -2,7 +2,7 @@
 against their nominal geometry, a sphere and a cylinder, invariance under rigid motion, the
 percent changes of a before/after pair, the polyps' intrinsic measures against their exact
 caps, the selection workflow (vtkInsidedness, any integer
-array), automatic detection, progress and abort, and a clear error with empty outputs for each
+array), automatic detection, a fold's height as a percentile of its column crests, progress and abort, and a clear error with empty outputs for each
 kind of bad input."""
 import math
 
@@ -438,6 +438,41 @@ def progress_and_abort():
     algorithm.SetAbortExecute(0)
     pair.CurvatureRadius = 1.5
     ft.check(ft.feature_table(pair, 1)["FeatureId"].size == 3, "the next update after an abort runs normally")
+
+
+@ft.section
+def fold_height_percentile():
+    """A fold's height is the 90th percentile of its column crests along the fold: a few columns
+    that stand up (here the fold's points within 0.5 mm of the sheet's edge, left at their full
+    height by the stretch) do not decide it; Fold Height Percentile 100 gives the highest point."""
+    raised = simple.ProgrammableFilter(Input=stretched_phantom(), Script="""
+import numpy as np
+from vtkmodules.vtkCommonCore import vtkPoints
+from vtkmodules.util.numpy_support import numpy_to_vtk
+output.ShallowCopy(inputs[0].VTKObject)
+p = np.array(inputs[0].Points)
+up = (np.asarray(inputs[0].PointData["FeatureType"]) == 1) & (p[:, 1] > p[:, 1].max() - 0.5)
+p[up, 2] /= 0.3
+points = vtkPoints()
+points.SetData(numpy_to_vtk(p, deep=1))
+output.SetPoints(points)
+""")
+    raised.UpdatePipeline()
+    phantom = paper_fig_2a()[0]
+    robust = ft.feature_table(simple.FoldMetrics(Input=raised, Reference=phantom), 1)
+    highest = ft.feature_table(simple.FoldMetrics(Input=raised, Reference=phantom, FoldHeightPercentile=100), 1)
+    plain = before_after_pair()[1]
+    fold = list(robust["FeatureId"]).index(1)
+    print("fold height change: %.3f %% (90th percentile of the column crests), %.3f %% (highest point), "
+          "%.3f %% without the raised edge" % (robust["HeightChange_percent"][fold],
+                                               highest["HeightChange_percent"][fold], plain["HeightChange_percent"][fold]))
+    ft.check_close(robust["HeightChange_percent"][fold], plain["HeightChange_percent"][fold], 0.1,
+                   "the raised edge leaves the fold's height change (%)")
+    ft.check(highest["HeightChange_percent"][fold] > -10.0,
+             "by its highest point the fold hangs on the raised edge (%.1f %%)" % highest["HeightChange_percent"][fold])
+    polyps = robust["FeatureType"] == 2
+    ft.check(np.array_equal(robust["HeightAfter_mm"][polyps], highest["HeightAfter_mm"][polyps]),
+             "polyps keep their highest point")
 
 
 @ft.section
