@@ -31,7 +31,9 @@
         base surface, positive on the side the feature bulges to, 0 on the wall.
         Output 1 (Features): one row per feature, ascending id: FeatureId, FeatureType,
         NumberOfPoints; for each measure HeightBefore_mm, HeightAfter_mm,
-        HeightChange_percent, and likewise MaxCurvature..._per_mm (largest convex principal
+        HeightChange_percent (a polyp's height is its highest point above its base, a fold's
+        its crest height along the fold, see Fold Height Percentile), and likewise
+        MaxCurvature..._per_mm (largest convex principal
         curvature over the feature's interior: a fold's crest h (pi/w)^2, a polyp's cap 1/r),
         WidthAlongAxis..._mm and WidthAcrossAxis..._mm (extent of the feature along the
         stretch axis projected into the base plane, and across it), Diameter..._mm (largest
@@ -56,8 +58,7 @@
         cannot do: Documentation/Design/Metrics.md, "Sheet detection" (on the Colon CT
         Phantom's presets without labels every fold was found once and full and partial told
         apart, every polyp of 6 mm or more was found, and each fold's height change was within
-        4.1 points of the value with labels but for one fold on one noise seed, whose labelled
-        measure hangs on single points beside the polyp on its side at the sheet's cut).
+        4.3 points of the value with labels on all 32 cases measured).
         CurvatureFromInterior is 1 when the maximum curvature came from interior points: no
         point of the wall, another feature or the mesh border lies within the curvature radius
         of them, neither in distance nor in edge hops (radius / median edge length), so the
@@ -266,8 +267,10 @@
           fold's height is this percentile of the crests. 100 is the fold's highest point. At
           90 a few columns that stand up cannot decide it: on a stretched sheet the membrane
           beside a rigid polyp at the sheet's cut stays up (on the Colon CT Phantom's
-          Benchmark preset a full ring then measured 1.7 mm by its highest point where the
-          rest of its crest stood at 0.9 mm). Polyps keep their highest point.
+          Benchmark preset a full ring then measured 1.74 mm by its highest point where the
+          rest of its crest stood at about 0.9 mm: -57 % instead of -77 %). With a Reference
+          the columns are the Reference's, so each holds the same points before and after.
+          Polyps keep their highest point.
         </Documentation>
       </DoubleVectorProperty>
 

@@ -15,11 +15,13 @@ labels). The labels are used only to score the detection:
 
     pvbatch Testing/Benchmarks/benchmark_feature_detection.py [--cases test,sharp-bend,...]
         [--seeds 1,2,3] [--mechanism end-pull|fold-growth] [--plugin PATH]
-        [--save DIR | --load DIR]
+        [--save DIR | --load DIR] [--fold-height-percentile P]
 
 --save DIR also writes each case's flattened and stretched sheets and the phantom's feature
 table to DIR (<case>_<seed>_sheet.vtp, _stretch.vtp, _truth.json); --load DIR scores those
 instead of running the chain, so a change of the detector alone is measured in seconds.
+--fold-height-percentile P measures both with Fold Metrics' Fold Height Percentile P (100: a
+fold's height is its highest point, as before the percentile).
 
 Cases: test, sharp-bend, partial-folds, benchmark (the main job's presets) and custom-a,
 custom-b, custom-c (hand-made Custom phantoms: other radius, fold count and width; custom-c
@@ -99,7 +101,8 @@ def score(case, seed, args):
             save(stretch, prefix + "stretch.vtp")
             with open(prefix + "truth.json", "w") as f:
                 json.dump(features, f)
-    problems, lines = evaluate(features, sheet, stretch, job.curvature_radius)
+    problems, lines = evaluate(features, sheet, stretch, job.curvature_radius,
+                               fold_height_percentile=args.fold_height_percentile)
     print("%s seed %d %s" % (case, seed, lines[0]))
     print("\n".join(lines[1:]))
     for p in problems:
@@ -115,6 +118,9 @@ def main():
     parser.add_argument("--seeds", default="1,2,3")
     parser.add_argument("--mechanism", default="end-pull", choices=sorted(options.MECHANISMS))
     parser.add_argument("--plugin", default=os.environ.get("FOLDREMOVAL_PLUGIN", ""))
+    parser.add_argument("--fold-height-percentile", type=float, default=None, metavar="P",
+                        help="Fold Metrics' Fold Height Percentile for both measurements (default the "
+                             "filter's, 90; 100: a fold's highest point)")
     where = parser.add_mutually_exclusive_group()
     where.add_argument("--save", metavar="DIR", help="also write the sheets and the feature table to DIR")
     where.add_argument("--load", metavar="DIR", help="score the sheets written by --save into DIR")

@@ -36,18 +36,20 @@ def truth(volume):
     return out
 
 
-def evaluate(features, sheet, stretch, curvature_radius=1.5, detected=None):
+def evaluate(features, sheet, stretch, curvature_radius=1.5, detected=None, fold_height_percentile=None):
     """Fold Metrics with the labels (the sheet's FeatureId and FeatureType, the Reference) and
     with Automatic Detection (detected, a Fold Metrics of the stretched sheet against a sheet
     with the same points; made here when None) scored against the phantom's features
-    ({id: (type, angular extent, diameter mm, description)}). Returns (problems, lines): the
-    targets missed, and a report whose first line sums the case up."""
+    ({id: (type, angular extent, diameter mm, description)}). fold_height_percentile, when
+    given, is the Fold Height Percentile of both (default: the filter's). Returns (problems,
+    lines): the targets missed, and a report whose first line sums the case up."""
     import numpy as np
-    labelled = quietly(simple.FoldMetrics, Input=stretch, Reference=sheet, CurvatureRadius=curvature_radius)
+    extra = {} if fold_height_percentile is None else {"FoldHeightPercentile": fold_height_percentile}
+    labelled = quietly(simple.FoldMetrics, Input=stretch, Reference=sheet, CurvatureRadius=curvature_radius, **extra)
     made = detected is None
     if made:
         detected = quietly(simple.FoldMetrics, Input=stretch, Reference=sheet, CurvatureRadius=curvature_radius,
-                           FeatureSource="Automatic Detection")
+                           FeatureSource="Automatic Detection", **extra)
     surface, labels = arrays(detected), arrays(sheet)
     true_id = np.asarray(labels.PointData["FeatureId"]).astype(int)
     true_type = np.asarray(labels.PointData["FeatureType"]).astype(int)
