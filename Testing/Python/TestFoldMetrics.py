@@ -459,7 +459,9 @@ output.SetPoints(points)
 """)
     raised.UpdatePipeline()
     phantom = paper_fig_2a()[0]
-    robust = ft.feature_table(simple.FoldMetrics(Input=raised, Reference=phantom), 1)
+    default = simple.FoldMetrics(Input=raised, Reference=phantom)
+    ft.check(float(default.FoldHeightPercentile) == 90.0, "XML default: Fold Height Percentile 90")
+    robust = ft.feature_table(default, 1)
     highest = ft.feature_table(simple.FoldMetrics(Input=raised, Reference=phantom, FoldHeightPercentile=100), 1)
     plain = before_after_pair()[1]
     fold = list(robust["FeatureId"]).index(1)
