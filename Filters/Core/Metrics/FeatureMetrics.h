@@ -36,8 +36,11 @@
  *   column crests, interpolated linearly between them (100 gives the highest point). So a
  *   few columns that stand up, such as the membrane beside a rigid polyp at a sheet's free
  *   edge after a stretch, do not decide it; a fold of even height keeps its crest height
- *   (within the crests' noise). PointHeight (output per point): the signed point height for
- *   points of a feature, measured from their own feature's base; 0 on the wall.
+ *   (within the crests' noise). A column is counted from the fold's first point across the
+ *   axis; with a reference (or columnsOf, see ComputeFeatureMetrics) the columns are the
+ *   reference's on both surfaces, so each column holds the same points before and after.
+ *   PointHeight (output per point): the signed point height for points of a feature,
+ *   measured from their own feature's base; 0 on the wall.
  * - Maximum curvature (1/mm): maximum, over the feature's interior points, of the larger
  *   principal curvature measured towards the bulge side (SurfaceCurvature's MaxPrincipal when
  *   the feature bulges towards the normals, minus MinPrincipal when it bulges against them).
