@@ -31,7 +31,9 @@
         base surface, positive on the side the feature bulges to, 0 on the wall.
         Output 1 (Features): one row per feature, ascending id: FeatureId, FeatureType,
         NumberOfPoints; for each measure HeightBefore_mm, HeightAfter_mm,
-        HeightChange_percent, and likewise MaxCurvature..._per_mm (largest convex principal
+        HeightChange_percent (a polyp's height is its highest point above its base, a fold's
+        its crest height along the fold, see Fold Height Percentile), and likewise
+        MaxCurvature..._per_mm (largest convex principal
         curvature over the feature's interior: a fold's crest h (pi/w)^2, a polyp's cap 1/r),
         WidthAlongAxis..._mm and WidthAcrossAxis..._mm (extent of the feature along the
         stretch axis projected into the base plane, and across it), Diameter..._mm (largest
@@ -56,8 +58,7 @@
         cannot do: Documentation/Design/Metrics.md, "Sheet detection" (on the Colon CT
         Phantom's presets without labels every fold was found once and full and partial told
         apart, every polyp of 6 mm or more was found, and each fold's height change was within
-        4.1 points of the value with labels but for one fold on one noise seed, whose labelled
-        measure hangs on single points beside the polyp on its side at the sheet's cut).
+        4.3 points of the value with labels on all 32 cases measured).
         CurvatureFromInterior is 1 when the maximum curvature came from interior points: no
         point of the wall, another feature or the mesh border lies within the curvature radius
         of them, neither in distance nor in edge hops (radius / median edge length), so the
@@ -254,6 +255,24 @@
           sheet does. Plane: one plane through the ring, for every feature.
         </Documentation>
       </IntVectorProperty>
+
+      <DoubleVectorProperty name="FoldHeightPercentile" label="Fold Height Percentile"
+        command="SetFoldHeightPercentile" number_of_elements="1" default_values="90"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="100" />
+        <Documentation>
+          A fold's height (percentile, default 90): the fold's points fall into columns 1 mm
+          wide across the stretch axis (along the fold: around the circumference on a
+          flattened colon), each column's crest is its highest point above the base, and the
+          fold's height is this percentile of the crests. 100 is the fold's highest point. At
+          90 a few columns that stand up cannot decide it: on a stretched sheet the membrane
+          beside a rigid polyp at the sheet's cut stays up (on the Colon CT Phantom's
+          Benchmark preset a full ring then measured 1.74 mm by its highest point where the
+          rest of its crest stood at about 0.9 mm: -57 % instead of -77 %). With a Reference
+          the columns are the Reference's, so each holds the same points before and after.
+          Polyps keep their highest point.
+        </Documentation>
+      </DoubleVectorProperty>
 
       <DoubleVectorProperty name="FoldMinimumShapeIndex" label="Fold Minimum Shape Index"
         command="SetFoldMinimumShapeIndex" number_of_elements="1" default_values="0.375"
@@ -470,6 +489,7 @@
         <Property name="StretchAxis" />
         <Property name="BaseRingWidth" />
         <Property name="BaseSurface" />
+        <Property name="FoldHeightPercentile" />
       </PropertyGroup>
       <PropertyGroup label="Automatic Detection">
         <Property name="FoldMinimumShapeIndex" />
