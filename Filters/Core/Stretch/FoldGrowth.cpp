@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace foldremoval
@@ -73,26 +74,135 @@ void FitRigidMotion(const std::vector<Eigen::Vector3d>& X, const std::vector<Eig
   t = cy - R * cx;
 }
 
-/// Each polyp region's rigid motion: the one that best takes its fit points where target
-/// says (least squares).
+/// The width of the ring of wall around a polyp's footprint whose growth sets the polyp's
+/// rigid motion (mm): at least two grid nodes.
+double PolypRingWidth(double gridSpacing)
+{
+  return std::max(1.0, 2.0 * gridSpacing);
+}
+
+/// The share of the ring's largest height above its grown place by which the polyp sinks
+/// further: a rigid polyp on a curved fold cannot put its whole rim on the flat wall, and this
+/// splits the misfit between the rim's high side (which would hold the fold beside it up) and
+/// its low side (which the wall, a floor, stops).
+constexpr double RimSinkShare = 0.6;
+
+/// How far that sink may take a point of the polyp's core below the wall (mm). The wall is a
+/// floor for the whole polyp region, and a core pushed further into it would be flattened
+/// there (the underside of a polyp that overhangs its fold on a CT sheet).
+constexpr double MaximumCoreSink = 1.0;
+
+/// The plane that best fits the points (least squares): their centroid and its unit normal,
+/// on the side of up; false when the points do not span a plane.
+bool FitPlane(const std::vector<Eigen::Vector3d>& X, const Eigen::Vector3d& up,
+  Eigen::Vector3d& centroid, Eigen::Vector3d& normal)
+{
+  centroid = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& x : X)
+  {
+    centroid += x;
+  }
+  centroid /= static_cast<double>(X.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& x : X)
+  {
+    scatter += (x - centroid) * (x - centroid).transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
+  normal = eigen.eigenvectors().col(0);
+  if (normal.dot(up) < 0.0)
+  {
+    normal = -normal;
+  }
+  return eigen.eigenvalues()[1] > 1e-6 * eigen.eigenvalues()[2];
+}
+
+/// The height of P above the sheet's base (0 off the grid).
+double HeightAboveBase(const SheetGrids& g, const Eigen::Vector3d& P)
+{
+  const double b = Sample(g.Base, g.Frame.A.dot(P), g.Frame.C.dot(P));
+  return std::isnan(b) ? 0.0 : g.Frame.N.dot(P) - b;
+}
+
+/// The rigid motion that takes the ring X around a polyp onto its grown place Y: the least
+/// rotation that tilts X's plane onto Y's, X's centroid onto Y's, and then down along the
+/// sheet's normal by RimSinkShare of the largest height of the moved ring above Y, but never
+/// so far that a point of the polyp's core goes more than MaximumCoreSink below the wall.
+/// False when either ring spans no plane.
+bool FitRingMotion(const std::vector<Eigen::Vector3d>& X, const std::vector<Eigen::Vector3d>& Y,
+  const std::vector<Eigen::Vector3d>& core, const SheetGrids& g, Eigen::Matrix3d& R,
+  Eigen::Vector3d& t)
+{
+  const Eigen::Vector3d& up = g.Frame.N;
+  Eigen::Vector3d cx, nx, cy, ny;
+  if (!FitPlane(X, up, cx, nx) || !FitPlane(Y, up, cy, ny))
+  {
+    return false;
+  }
+  R = Eigen::Quaterniond::FromTwoVectors(nx, ny).toRotationMatrix();
+  t = cy - R * cx;
+  double highest = 0.0;
+  for (std::size_t k = 0; k < X.size(); ++k)
+  {
+    highest = std::max(highest, up.dot(R * X[k] + t - Y[k]));
+  }
+  double lowestCore = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& x : core)
+  {
+    lowestCore = std::min(lowestCore, HeightAboveBase(g, R * x + t));
+  }
+  t -= std::min(RimSinkShare * highest, std::max(0.0, lowestCore + MaximumCoreSink)) * up;
+  return true;
+}
+
+/// Where each polyp's rigid motion is fitted: per point, the region whose ring it lies in (0:
+/// none) and the region it lies in (the fallback fit), with their targets.
+struct PolypFitPoints
+{
+  std::vector<int> Ring;
+  std::vector<char> Core;
+  PointMatrix Target;     ///< the grown place of the ring's points (their growth)
+  PointMatrix CoreTarget; ///< the core over the fold part filled in under it
+};
+
+/// Each polyp region's rigid motion: the one that takes the ring of wall around its footprint
+/// onto the ring's grown place (FitRingMotion), or, when that ring spans no plane (a polyp
+/// against the sheet's edge), the one that best takes the region where the growth of its
+/// margin and the fold part under its core say (Kabsch).
 void FitPolypMotions(const TriangleMesh& mesh, const FoldGrowthField& field,
-  const std::vector<char>& fitPoint, const PointMatrix& target,
-  std::vector<Eigen::Matrix3d>& rotation, std::vector<Eigen::Vector3d>& translation)
+  const PolypFitPoints& fit, const SheetGrids& g, std::vector<Eigen::Matrix3d>& rotation,
+  std::vector<Eigen::Vector3d>& translation)
 {
   const int count = field.NumberOfPolypRegions;
+  std::vector<std::vector<Eigen::Vector3d>> ringFrom(count + 1), ringTo(count + 1), core(count + 1);
   std::vector<std::vector<Eigen::Vector3d>> from(count + 1), to(count + 1);
   for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
   {
-    if (field.PolypRegion[i] > 0 && fitPoint[i])
+    if (fit.Ring[i] > 0)
+    {
+      ringFrom[fit.Ring[i]].push_back(mesh.Points.row(i).transpose());
+      ringTo[fit.Ring[i]].push_back(fit.Target.row(i).transpose());
+    }
+    if (field.PolypRegion[i] > 0 && fit.Core[i])
+    {
+      core[field.PolypRegion[i]].push_back(mesh.Points.row(i).transpose());
+    }
+    if (field.PolypRegion[i] > 0)
     {
       from[field.PolypRegion[i]].push_back(mesh.Points.row(i).transpose());
-      to[field.PolypRegion[i]].push_back(target.row(i).transpose());
+      to[field.PolypRegion[i]].push_back(
+        (fit.Core[i] ? fit.CoreTarget : fit.Target).row(i).transpose());
     }
   }
   rotation.assign(count + 1, Eigen::Matrix3d::Identity());
   translation.assign(count + 1, Eigen::Vector3d::Zero());
   for (int r = 1; r <= count; ++r)
   {
+    if (ringFrom[r].size() >= 3 &&
+      FitRingMotion(ringFrom[r], ringTo[r], core[r], g, rotation[r], translation[r]))
+    {
+      continue;
+    }
     if (from[r].size() >= 3)
     {
       FitRigidMotion(from[r], to[r], rotation[r], translation[r]);
@@ -157,11 +267,91 @@ void KeepPolypCores(const HeightGrid& cap, double fraction, std::vector<int>& re
   }
 }
 
+/// The field with the marked nodes filled in across the axis (along c). In each grid column,
+/// each run of marked nodes takes the cubic between the nodes on either side that continues
+/// the field's slope beside them (from 0.5 to 1.5 mm away): under a polyp on a partial fold, the
+/// fold's taper across the axis goes on rising towards the fold's middle, where a straight line
+/// between the run's ends would cut the fold down. A fold that keeps its cross-section along its
+/// crest has no slope along c there, and the cubic is close to the straight line between the
+/// ends, which it is where a slope cannot be read. The slopes are taken only where both ends
+/// stand on a fold (at least minimumFoldHeight): a polyp on the wall is
+/// filled in flat. The fill stays between the lower end's value and the field itself; at the
+/// sheet's edge it takes the one side's value.
+HeightGrid FillAcrossAxisSmoothly(
+  const HeightGrid& in, const std::vector<char>& marked, double minimumFoldHeight)
+{
+  HeightGrid out = in;
+  // The slope is read from 0.5 mm to 1.5 mm beside the run: the node next to it can still be
+  // on the flank of a polyp's foot.
+  const int gap = static_cast<int>(std::lround(0.5 / in.Spacing));
+  const int reach = std::max(1, static_cast<int>(std::lround(1.0 / in.Spacing)));
+  auto isMarked = [&](int i, int j) { return marked[static_cast<std::size_t>(j) * in.Ns + i]; };
+  auto usable = [&](int i, int j)
+  { return j >= 0 && j < in.Nv && !isMarked(i, j) && !std::isnan(in.At(i, j)); };
+  for (int i = 0; i < in.Ns; ++i)
+  {
+    int j = 0;
+    while (j < in.Nv)
+    {
+      if (!isMarked(i, j) || std::isnan(in.At(i, j)))
+      {
+        ++j;
+        continue;
+      }
+      int j1 = j;
+      while (j1 + 1 < in.Nv && isMarked(i, j1 + 1) && !std::isnan(in.At(i, j1 + 1)))
+      {
+        ++j1;
+      }
+      const bool hasLow = j > 0 && !std::isnan(in.At(i, j - 1));
+      const bool hasHigh = j1 + 1 < in.Nv && !std::isnan(in.At(i, j1 + 1));
+      const double low = hasLow ? in.At(i, j - 1) : (hasHigh ? in.At(i, j1 + 1) : 0.0);
+      const double high = hasHigh ? in.At(i, j1 + 1) : low;
+      const double length = j1 - j + 2; // nodes from the low end to the high end
+      double slopeLow = (high - low) / length, slopeHigh = slopeLow; // per node: the chord's
+      if (hasLow && hasHigh && std::min(low, high) >= minimumFoldHeight)
+      {
+        int a = 0, b = 0;
+        while (a < gap + reach && usable(i, j - 2 - a))
+        {
+          ++a;
+        }
+        while (b < gap + reach && usable(i, j1 + 2 + b))
+        {
+          ++b;
+        }
+        if (a > gap)
+        {
+          slopeLow = (in.At(i, j - 1 - gap) - in.At(i, j - 1 - a)) / (a - gap);
+        }
+        if (b > gap)
+        {
+          slopeHigh = (in.At(i, j1 + 1 + b) - in.At(i, j1 + 1 + gap)) / (b - gap);
+        }
+      }
+      const double lower = std::min(low, high);
+      for (int m = j; m <= j1; ++m)
+      {
+        const double t = static_cast<double>(m - j + 1) / length;
+        const double t2 = t * t, t3 = t2 * t;
+        const double cubic = (2.0 * t3 - 3.0 * t2 + 1.0) * low +
+          (t3 - 2.0 * t2 + t) * length * slopeLow + (3.0 * t2 - 2.0 * t3) * high +
+          (t3 - t2) * length * slopeHigh;
+        out.At(i, m) = std::min(std::max(cubic, lower), std::max(in.At(i, m), lower));
+      }
+      j = j1 + 1;
+    }
+  }
+  return out;
+}
+
 /// The polyp regions on the grid and the fold part with them filled in.
 struct PolypRegions
 {
   std::vector<int> Region;      ///< per node: 0, or the 1-based region (its margin included)
   std::vector<double> Distance; ///< per node: mm from its region's polyp (0 on it)
+  std::vector<int> Ring;        ///< per node: the polyp whose footprint is nearest, within the ring
+  std::vector<double> RingDistance; ///< per node: mm from that footprint (0 on it)
   HeightGrid FoldPart;
 };
 
@@ -177,13 +367,15 @@ PolypRegions FindPolypRegions(
   CloseMarks(g.Height, caps, PolypClosingRadius(o));
   p.Region = LabelComponents(
     g.Height, caps, [](const std::vector<std::size_t>&) { return true; }, count);
-  p.FoldPart = FillAcrossAxis(g.Above, caps);
+  p.FoldPart = FillAcrossAxisSmoothly(g.Above, caps, o.MinimumFoldHeight);
   HeightGrid cap = g.Above;
   for (std::size_t k = 0; k < cap.Values.size(); ++k)
   {
     cap.Values[k] = g.Above.Values[k] - p.FoldPart.Values[k];
   }
   DropLowRegions(cap, o.MinimumPolypHeight, p.Region, count);
+  p.Ring = p.Region; // each polyp's footprint, its foot included
+  NearestCap(g.Height, p.Ring, p.RingDistance, PolypRingWidth(g.Height.Spacing));
   KeepPolypCores(cap, o.PolypFootFraction, p.Region, count);
   // The fold part filled in under the cores kept (a dropped cap or a polyp's foot is fold).
   std::vector<char> kept(p.Region.size(), 0);
@@ -191,7 +383,7 @@ PolypRegions FindPolypRegions(
   {
     kept[k] = p.Region[k] > 0 ? 1 : 0;
   }
-  p.FoldPart = FillAcrossAxis(g.Above, kept);
+  p.FoldPart = FillAcrossAxisSmoothly(g.Above, kept, o.MinimumFoldHeight);
   NearestCap(g.Height, p.Region, p.Distance, o.PolypMargin);
   return p;
 }
@@ -217,42 +409,48 @@ void SampleAtPoints(
   }
 }
 
-/// How each point of a polyp region moves: its rigid weight (1: with the polyp's rigid
-/// motion, 0: with the growth) and where the fit of that motion wants it (fitPoint, target).
+/// How each point of a polyp region moves (its rigid weight, 1: with the polyp's rigid
+/// motion, 0: with the growth) and where that motion is fitted.
 struct PolypMotionWeights
 {
   std::vector<double> RigidWeight;
-  std::vector<char> FitPoint;
-  PointMatrix Target;
+  PolypFitPoints Fit;
 };
 
 /// A polyp's core (its footprint above its foot, the overhang's underside with it) moves
-/// rigidly, sinking with the fold strip under it; its foot and margin blend from that motion to
-/// the growth with the distance from the core. The rigid motion is fitted to where the fold
-/// under the core (the fold part filled in under it) and the margin go.
+/// rigidly; its foot and margin blend from that motion to the growth with the distance from the
+/// core. The motion is fitted to the ring of wall around the polyp's footprint, which takes its
+/// growth: so the polyp tilts and sinks with the fold under and beside it.
 PolypMotionWeights WeighPolypFootprints(const TriangleMesh& mesh, const SheetGrids& g,
   const PolypRegions& p, const FoldGrowthField& field, const FoldGrowthOptions& o)
 {
   const Eigen::Index n = mesh.NumberOfPoints();
   PolypMotionWeights m;
   m.RigidWeight.assign(n, 0.0);
-  m.FitPoint.assign(n, 0);
-  m.Target = mesh.Points + field.GrowthDisplacement;
+  m.Fit.Ring.assign(n, 0);
+  m.Fit.Core.assign(n, 0);
+  m.Fit.Target = mesh.Points + field.GrowthDisplacement;
+  m.Fit.CoreTarget = m.Fit.Target;
   for (Eigen::Index i = 0; i < n; ++i)
   {
+    const double s = g.Sac(i, 0), v = g.Sac(i, 1);
+    const std::size_t node = NearestNode(g.Height, s, v);
+    if (p.Ring[node] > 0 && p.RingDistance[node] > 0.0)
+    {
+      m.Fit.Ring[i] = p.Ring[node];
+    }
     if (field.PolypRegion[i] == 0)
     {
       continue;
     }
-    const double s = g.Sac(i, 0), v = g.Sac(i, 1);
-    const double d = p.Distance[NearestNode(g.Height, s, v)];
+    const double d = p.Distance[node];
     const double w = o.PolypMargin > 0.0 ? std::clamp(1.0 - d / o.PolypMargin, 0.0, 1.0) : 1.0;
     m.RigidWeight[i] = w * w * (3.0 - 2.0 * w);
-    m.FitPoint[i] = 1;
     if (d <= 0.0)
     {
       const double f = Sample(p.FoldPart, s, v);
-      m.Target.row(i) = mesh.Points.row(i) -
+      m.Fit.Core[i] = 1;
+      m.Fit.CoreTarget.row(i) = mesh.Points.row(i) -
         (std::isnan(f) ? 0.0 : SoftCut(f, o.MinimumFoldHeight)) * g.Frame.N.transpose();
     }
   }
@@ -274,7 +472,7 @@ void ComposeGrowth(const TriangleMesh& mesh, const SheetGrids& g, const PolypReg
   const PolypMotionWeights m = WeighPolypFootprints(mesh, g, p, field, o);
   std::vector<Eigen::Matrix3d> rotation;
   std::vector<Eigen::Vector3d> translation;
-  FitPolypMotions(mesh, field, m.FitPoint, m.Target, rotation, translation);
+  FitPolypMotions(mesh, field, m.Fit, g, rotation, translation);
   for (Eigen::Index i = 0; i < n; ++i)
   {
     const int r = field.PolypRegion[i];
@@ -286,9 +484,7 @@ void ComposeGrowth(const TriangleMesh& mesh, const SheetGrids& g, const PolypReg
         (1.0 - m.RigidWeight[i]) * field.GrowthDisplacement.row(i);
       // The wall is a floor: the fold tissue under a polyp's overhang and the edges of its
       // foot, which the rigid motion of a polyp on a crest would sink, stop on it.
-      const Eigen::Vector3d P = X + field.GrowthDisplacement.row(i).transpose();
-      const double b = Sample(g.Base, g.Frame.A.dot(P), g.Frame.C.dot(P));
-      const double below = std::isnan(b) ? 0.0 : b - g.Frame.N.dot(P);
+      const double below = -HeightAboveBase(g, X + field.GrowthDisplacement.row(i).transpose());
       if (below > 0.0)
       {
         field.GrowthDisplacement.row(i) += below * g.Frame.N.transpose();

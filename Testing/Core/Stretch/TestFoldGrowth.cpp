@@ -275,8 +275,9 @@ TEST(FoldGrowth, PartialFoldsComeDownWhilePolypsKeepTheirShape)
 {
   // The study sheet: 120 x 60 mm at 1 mm, a fold over the middle third of the width,
   // a polyp on the flat wall and one on the fold's side or crest.
-  // The target for a partial fold: at least 75 % down, with the polyp on it intact.
-  for (const auto& [polypX, foldDrop] : { std::pair(55.0, -75.0), std::pair(60.0, -75.0) })
+  // The target for a partial fold: at least 75 % down, with the polyp on it intact;
+  // measured: -95 % (side) and -89 % (crest).
+  for (const auto& [polypX, foldDrop] : { std::pair(55.0, -90.0), std::pair(60.0, -85.0) })
   {
     const std::string name = polypX == 55.0 ? "side polyp" : "crest polyp";
     const FoldPhantom phantom =
@@ -289,6 +290,92 @@ TEST(FoldGrowth, PartialFoldsComeDownWhilePolypsKeepTheirShape)
     EXPECT_GT(Change(pull, 1).Height, -15.0) << name;
     ExpectPolypsKeepTheirShape(growth, "Fold Growth, " + name);
   }
+}
+
+/// The sheet with the growth displacement added (the folds' grown rest shape, the polyps moved)
+/// measured against the sheet.
+FeatureMetricsResult MeasureGrownShape(const FoldPhantom& phantom, double curvatureRadius)
+{
+  const FoldGrowthField g = ComputeFoldGrowth(phantom.Mesh, FoldGrowthOptions());
+  EXPECT_TRUE(g.Error.empty()) << g.Error;
+  TriangleMesh grown = phantom.Mesh;
+  grown.Points += g.GrowthDisplacement;
+  FeatureMetricsOptions m;
+  m.Curvature.Radius = curvatureRadius;
+  return ComputeFeatureMetrics(
+    grown, &phantom.Mesh, ToVector(phantom.FeatureId), ToVector(phantom.FeatureType), m);
+}
+
+TEST(FoldGrowth, PartialFoldsOfOtherSizesGrowFlat)
+{
+  // Folds over a third of the width, 20 mm along the axis, on sheets of other widths, mesh
+  // spacings and fold heights, each with a polyp on the flat wall and one on the fold's side
+  // or crest; and the Fold Phantom's Partial Fold preset (40 mm wide at 0.4 mm, a third of its
+  // width is 13 mm, all of it taper, and the side polyp covers most of it). The grown shape is
+  // what the stretch lays the folds down to (within a few percent of the fold height). Before
+  // the rigid motion of a polyp followed the ring of wall around it, and before the fold under
+  // a polyp continued the fold's taper, the Partial Fold preset grew to -50 %.
+  struct Case
+  {
+    std::string Name;
+    FoldPhantomSpec Spec;
+    double FoldDrop;
+  };
+  std::vector<Case> cases = { { "Partial Fold preset", PartialFoldSpec(), -80.0 },
+    { "40 mm at 0.8 mm, side", Sheet(40.0, 1.0 / 3.0, { { 20, 20 }, { 45, 20 } }, 0.8), -85.0 },
+    { "60 mm at 0.5 mm, side", Sheet(60.0, 1.0 / 3.0, { { 20, 30 }, { 55, 30 } }, 0.5), -77.0 },
+    { "60 mm at 1 mm, crest", Sheet(60.0, 1.0 / 3.0, { { 20, 30 }, { 60, 30 } }, 1.0), -85.0 },
+    { "90 mm at 1 mm, side", Sheet(90.0, 1.0 / 3.0, { { 20, 45 }, { 85, 45 } }, 1.0), -90.0 } };
+  Case low{ "60 mm at 1 mm, a 3 mm fold, side",
+    Sheet(60.0, 1.0 / 3.0, { { 20, 30 }, { 55, 30 } }, 1.0), -88.0 };
+  low.Spec.Folds[0].Height = 3.0;
+  cases.push_back(low);
+  for (const Case& c : cases)
+  {
+    const FoldPhantom phantom = GenerateFoldPhantom(c.Spec);
+    const FeatureMetricsResult m = MeasureGrownShape(phantom, c.Spec.Spacing >= 1.0 ? 2.5 : 1.5);
+    Print("grown, " + c.Name, m);
+    EXPECT_LT(Change(m, 1).Height, c.FoldDrop) << c.Name;
+    const FeatureShape& flat = Change(m, 2); // the limits for a polyp on the wall
+    EXPECT_LT(std::abs(flat.RimPlaneWidth), 2.0) << c.Name;
+    EXPECT_LT(std::abs(flat.GeodesicDiameter), 2.0) << c.Name;
+    EXPECT_LT(std::abs(flat.MaximumCurvature), 5.0) << c.Name;
+    const FeatureShape& onFold = Change(m, 3); // and for one on a fold
+    EXPECT_LT(std::abs(onFold.RimPlaneWidth), 10.0) << c.Name;
+    EXPECT_LT(std::abs(onFold.GeodesicDiameter), 10.0) << c.Name;
+    EXPECT_LT(std::abs(onFold.MaximumCurvature), 15.0) << c.Name;
+  }
+}
+
+TEST(FoldGrowth, PartialFoldPresetComesDownFromTheCoarseMesh)
+{
+  // The Fold Phantom's Partial Fold preset (21k points): the load path is traced on a coarser
+  // simulation mesh, and its state, with the growth's detail between the coarse points added,
+  // converges on the input mesh (the stretch does not start again from rest there).
+  const FoldPhantom phantom = GenerateFoldPhantom(PartialFoldSpec());
+  QuasistaticStretchOptions o;
+  const FoldGrowthField g = ComputeFoldGrowth(phantom.Mesh, FoldGrowthOptions());
+  ASSERT_TRUE(g.Error.empty()) << g.Error;
+  o.GrowthDisplacement = g.GrowthDisplacement;
+  const QuasistaticStretchResult r = RunQuasistaticStretch(phantom.Mesh, o);
+  ASSERT_EQ(r.Status, StretchStatus::Ok) << r.Message;
+  std::cout << "Partial Fold preset, Fold Growth: " << r.Message << "\n";
+  EXPECT_TRUE(r.StoppedAutomatically);
+  EXPECT_GT(r.LevelPoints.size(), 1u);
+  EXPECT_NE(r.Message.find("the final state on this mesh"), std::string::npos) << r.Message;
+  EXPECT_EQ(r.Message.find("from rest"), std::string::npos) << r.Message;
+  TriangleMesh after = phantom.Mesh;
+  after.Points = r.Points;
+  FeatureMetricsOptions m;
+  m.Curvature.Radius = 1.5;
+  const FeatureMetricsResult measured = ComputeFeatureMetrics(
+    after, &phantom.Mesh, ToVector(phantom.FeatureId), ToVector(phantom.FeatureType), m);
+  Print("Fold Growth, Partial Fold preset", measured);
+  EXPECT_LT(Change(measured, 1).Height, -80.0); // measured -89 %; the target: -75 %
+  const FeatureShape& side = Change(measured, 3);
+  EXPECT_LT(std::abs(side.RimPlaneWidth), 10.0);
+  EXPECT_LT(std::abs(side.GeodesicDiameter), 10.0);
+  EXPECT_LT(std::abs(side.MaximumCurvature), 15.0);
 }
 
 TEST(FoldGrowth, FullFoldComesDownFurtherThanByThePull)
