@@ -429,19 +429,43 @@ void MoveIntoStopWindow(Problem& P, const QuasistaticStretchOptions& o, NewtonCo
   result.StoppedAutomatically = s.Percentile >= low;
 } // MoveIntoStopWindow
 
+/// The coarser level's displacement carried over to this level's points. With Fold Growth,
+/// the coarser level grew the growth displacement of its own points only, and the growth's
+/// detail between them (a polyp's rigid motion blending into the fold's growth over less than
+/// the coarse spacing, the wall's floor under it) is added at the growth fraction of load:
+/// the state then starts on this level's own grown shape, where Newton converges.
+PointMatrix CarryDisplacement(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
+  const Problem& P, const MeshCoarsening& coarsening, const PointMatrix& coarseDisplacement,
+  double load)
+{
+  PointMatrix u = ProlongDisplacement(coarsening, mesh.Points, coarseDisplacement);
+  const double growth = GrowthFraction(P, load);
+  if (growth > 0.0 && o.GrowthDisplacement.rows() == mesh.NumberOfPoints())
+  {
+    PointMatrix coarseGrowth(coarsening.Coarse.NumberOfPoints(), 3);
+    for (Eigen::Index i = 0; i < coarseGrowth.rows(); ++i)
+    {
+      coarseGrowth.row(i) = o.GrowthDisplacement.row(coarsening.CoarseToFine[i]);
+    }
+    u +=
+      growth * (o.GrowthDisplacement - ProlongDisplacement(coarsening, mesh.Points, coarseGrowth));
+  }
+  return u;
+}
+
 /// The time steps: the coarser level's accepted states below the final load (kept of them),
 /// carried over, then this level's final state.
-void CarryStepPoints(const TriangleMesh& mesh, const Problem& P, const MeshCoarsening& coarsening,
-  const QuasistaticStretchResult& coarse, std::size_t kept, const SolvedState& s,
-  QuasistaticStretchResult& result)
+void CarryStepPoints(const TriangleMesh& mesh, const QuasistaticStretchOptions& o, const Problem& P,
+  const MeshCoarsening& coarsening, const QuasistaticStretchResult& coarse, std::size_t kept,
+  const SolvedState& s, QuasistaticStretchResult& result)
 {
   result.StepPoints.assign(1, mesh.Points);
   result.StepLoadFractions.assign(1, 0.0);
   for (std::size_t k = 1; k <= kept && k < coarse.StepPoints.size(); ++k)
   {
     const PointMatrix coarseDisplacement = coarse.StepPoints[k] - coarsening.Coarse.Points;
-    result.StepPoints.push_back(
-      mesh.Points + ProlongDisplacement(coarsening, mesh.Points, coarseDisplacement));
+    result.StepPoints.push_back(mesh.Points +
+      CarryDisplacement(mesh, o, P, coarsening, coarseDisplacement, coarse.StepLoadFractions[k]));
     result.StepLoadFractions.push_back(coarse.StepLoadFractions[k]);
   }
   result.StepPoints.push_back(InputFramePositions(P, s.X));
@@ -565,8 +589,8 @@ bool SolveFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOptions&
   const std::size_t firstLog = result.Log.size();
   SolvedState s;
   s.Lambda = coarseOutcome.AcceptedLoads.back();
-  s.X =
-    SolverFrameDisplacement(P, ProlongDisplacement(coarsening, mesh.Points, coarse.Displacement));
+  s.X = SolverFrameDisplacement(
+    P, CarryDisplacement(mesh, o, P, coarsening, coarse.Displacement, s.Lambda));
   RemovePinnedTranslation(P, s.X);
   ctx.AdaptiveDamping = std::max(ctx.DampingFloor, coarseOutcome.FinalDamping);
   if (!SolveAtLoad(P, o, ctx, level, s.Lambda, s.X, result))
@@ -588,7 +612,7 @@ bool SolveFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOptions&
   }
   if (o.StoreStepPoints)
   {
-    CarryStepPoints(mesh, P, coarsening, coarse, kept, s, result);
+    CarryStepPoints(mesh, o, P, coarsening, coarse, kept, s, result);
   }
   RenumberLog(level, firstLog, kept, s, result);
   for (std::size_t k = 0; k < kept; ++k)
