@@ -19,12 +19,15 @@
  *   - each polyp's core: its nodes above its foot (the lowest PolypFootFraction of its height
  *     above the fold part), so the fold tissue its sphere took in is not part of it;
  *   - the fold part: the height above the base, filled in under each core across the axis
- *     (along a fold's crest, where a fold keeps its cross-section), softly cut below Minimum
+ *     (along a fold's crest, where a fold keeps its cross-section) by the cubic that continues
+ *     the fold's slope beside the polyp (a partial fold's taper), softly cut below Minimum
  *     Fold Height and never below the base.
- * The growth displacement moves each point down by its fold part. Each polyp's core takes
- * instead the rigid motion (Kabsch) that best follows the fold part under it and the growth of
- * a band of Polyp Margin around it, so it sinks with the fold strip under it; the core is read
- * on the grid, so the underside of an overhanging polyp moves with its top. The foot and margin
+ * The growth displacement moves each point down by its fold part. Each polyp's core moves
+ * instead rigidly with the ring of wall around its footprint, which takes its growth: the ring's
+ * plane tilted onto its grown place's, centroid to centroid, then sunk by a share of the ring's
+ * largest misfit (at most 1 mm below the wall for the core); Kabsch on the region when the ring
+ * spans no plane. The core is read on the grid, so the underside of an overhanging polyp moves
+ * with its top. The foot and margin
  * blend from that motion to the growth with the distance from the core. No point of a polyp
  * region is moved below the base: the wall is a floor for the fold tissue under a polyp's
  * overhang and for the edges of the foot of a polyp on a crest.
