@@ -269,12 +269,12 @@ void KeepPolypCores(const HeightGrid& cap, double fraction, std::vector<int>& re
 
 /// The field with the marked nodes filled in across the axis (along c). In each grid column,
 /// each run of marked nodes takes the cubic between the nodes on either side that continues
-/// the field's slope beside them (from 0.5 to 1.5 mm away): under a polyp on a partial fold, the
-/// fold's taper across the axis goes on rising towards the fold's middle, where a straight line
-/// between the run's ends would cut the fold down. A fold that keeps its cross-section along its
-/// crest has no slope along c there, and the cubic is close to the straight line between the
-/// ends, which it is where a slope cannot be read. The slopes are taken only where both ends
-/// stand on a fold (at least minimumFoldHeight): a polyp on the wall is
+/// the field's slope beside them (from 0.5 to 1.5 mm away): under a polyp on a partial fold,
+/// the fold's taper across the axis goes on rising towards the fold's middle, where a straight
+/// line between the run's ends would cut the fold down. A fold that keeps its cross-section
+/// along its crest has no slope along c there, and the cubic is close to the straight line
+/// between the ends; where no slope can be read it is that line. The slopes are taken only
+/// where both ends stand on a fold (at least minimumFoldHeight), so a polyp on the wall is
 /// filled in flat. The fill stays between the lower end's value and the field itself; at the
 /// sheet's edge it takes the one side's value.
 HeightGrid FillAcrossAxisSmoothly(
