@@ -275,8 +275,9 @@ void KeepPolypCores(const HeightGrid& cap, double fraction, std::vector<int>& re
 /// along its crest has no slope along c there, and the cubic is close to the straight line
 /// between the ends; where no slope can be read it is that line. The slopes are taken only
 /// where both ends stand on a fold (at least minimumFoldHeight), so a polyp on the wall is
-/// filled in flat. The fill stays between the lower end's value and the field itself; at the
-/// sheet's edge it takes the one side's value.
+/// filled in flat. The fill stays between the lower end's value and the lowest of the field
+/// itself and the highest unmarked node around the run; at the sheet's edge it takes the one
+/// side's value.
 HeightGrid FillAcrossAxisSmoothly(
   const HeightGrid& in, const std::vector<char>& marked, double minimumFoldHeight)
 {
@@ -285,6 +286,7 @@ HeightGrid FillAcrossAxisSmoothly(
   // on the flank of a polyp's foot.
   const int gap = static_cast<int>(std::lround(0.5 / in.Spacing));
   const int reach = std::max(1, static_cast<int>(std::lround(1.0 / in.Spacing)));
+  const int window = static_cast<int>(std::lround(2.0 / in.Spacing));
   auto isMarked = [&](int i, int j) { return marked[static_cast<std::size_t>(j) * in.Ns + i]; };
   auto usable = [&](int i, int j)
   { return j >= 0 && j < in.Nv && !isMarked(i, j) && !std::isnan(in.At(i, j)); };
@@ -330,6 +332,19 @@ HeightGrid FillAcrossAxisSmoothly(
         }
       }
       const double lower = std::min(low, high);
+      // Never above the highest unmarked node around the run (2 mm along the axis, the slope's
+      // reach across it): the fold under a polyp is no higher than the fold beside it.
+      double highest = std::max(low, high);
+      for (int a = std::max(0, i - window); a <= std::min(in.Ns - 1, i + window); ++a)
+      {
+        for (int b = std::max(0, j - gap - reach); b <= std::min(in.Nv - 1, j1 + gap + reach); ++b)
+        {
+          if (!isMarked(a, b) && !std::isnan(in.At(a, b)))
+          {
+            highest = std::max(highest, in.At(a, b));
+          }
+        }
+      }
       for (int m = j; m <= j1; ++m)
       {
         const double t = static_cast<double>(m - j + 1) / length;
@@ -337,7 +352,7 @@ HeightGrid FillAcrossAxisSmoothly(
         const double cubic = (2.0 * t3 - 3.0 * t2 + 1.0) * low +
           (t3 - 2.0 * t2 + t) * length * slopeLow + (3.0 * t2 - 2.0 * t3) * high +
           (t3 - t2) * length * slopeHigh;
-        out.At(i, m) = std::min(std::max(cubic, lower), std::max(in.At(i, m), lower));
+        out.At(i, m) = std::max(lower, std::min({ cubic, in.At(i, m), highest }));
       }
       j = j1 + 1;
     }
