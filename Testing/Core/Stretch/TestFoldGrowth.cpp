@@ -439,6 +439,39 @@ TEST(QuasistaticSolver, GrowthOptionsAreChecked)
   }
 }
 
+TEST(QuasistaticSolver, CarriedGrowthStatesKeepTheGrowthBetweenTheCoarsePoints)
+{
+  // A fold narrower than a few coarse spacings (3 mm across, 2 mm high) on a 20k-point sheet,
+  // whose load path is traced on a coarser mesh. Its growth (flat into its footprint) is
+  // compatible, so at the end of the growth both levels lie flat. The coarse level grows its
+  // own points only; the time steps carried to the input mesh add the growth between them, and
+  // the carried grown state is flat on the input mesh too (the coarse displacement alone would
+  // leave the fold's shape as its interpolation error between the coarse points).
+  const auto fold = [](double x, double)
+  { return x > 38.5 && x < 41.5 ? 2.0 * std::sin(M_PI * (x - 38.5) / 3.0) : 0.0; };
+  const TriangleMesh sheet = StructuredSheet(80.0, 40.0, 0.4, fold);
+  QuasistaticStretchOptions o;
+  o.GrowthDisplacement = PointMatrix::Zero(sheet.NumberOfPoints(), 3);
+  o.GrowthDisplacement.col(2) = -sheet.Points.col(2);
+  const QuasistaticStretchResult r = RunQuasistaticStretch(sheet, o);
+  ASSERT_EQ(r.Status, StretchStatus::Ok) << r.Message;
+  ASSERT_GT(r.LevelPoints.size(), 1u) << r.Message;
+  EXPECT_NE(r.Message.find("the final state on this mesh"), std::string::npos) << r.Message;
+  int grownSteps = 0;
+  for (std::size_t k = 1; k + 1 < r.StepPoints.size(); ++k)
+  {
+    if (std::abs(r.StepLoadFractions[k] - o.GrowthShare) < 1e-12)
+    {
+      const double height = r.StepPoints[k].col(2).cwiseAbs().maxCoeff();
+      std::cout << "carried step at load " << r.StepLoadFractions[k] << ": largest height "
+                << height << " mm\n";
+      EXPECT_LT(height, 0.02 * 2.0);
+      ++grownSteps;
+    }
+  }
+  EXPECT_EQ(grownSteps, 1);
+}
+
 TEST(QuasistaticSolver, TheFoldsGrowFlatBeforeTheEndsArePulled)
 {
   // A full-width fold grown into its footprint over the first 30 % of the load path (no end
