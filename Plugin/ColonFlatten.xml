@@ -156,6 +156,43 @@
         </Hints>
       </DoubleVectorProperty>
 
+      <IntVectorProperty name="CircumferentialMap" label="Circumferential Map"
+        command="SetCircumferentialMap" number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Radial" />
+          <Entry value="1" text="Local Frame" />
+        </EnumerationDomain>
+        <Documentation>
+          How the circumference is laid out across the sheet. Radial (default) or Local Frame.
+          Local Frame: on and
+          around each cap (a polyp-like bump, found without labels: a highest point that drops
+          by at least 1 mm in every direction within Frame Radius), the position across the
+          sheet is the arc length at the point's own distance from the centerline, measured
+          from the cap's apex, so a polyp keeps its 3-D width also where it stands high on a
+          fold. Everywhere else, and on the plain wall and full-ring folds, it is Radial. Radial
+          (the paper's, default): y = angle times the reference radius; it widens everything above the
+          wall by the reference radius over its distance from the centerline, so a polyp high
+          on a fold comes out as a mushroom whose rim overhangs. Heights are the same in both,
+          and so are the sheet's width and length. Field data LocalFrameCaps: the caps found;
+          point array FrameOffset: angle minus reference angle, rad.
+          Documentation/Design/Flatten.md.
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="FrameRadius" label="Frame Radius" command="SetFrameRadius"
+        number_of_elements="1" default_values="6" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0.1" max="1000" />
+        <Documentation>
+          Local Frame only: the radius, mm (default 6, about a polyp's diameter), of the cap
+          test around an apex; the apex's angle holds within 1.4 times it and is blended out
+          to 2 times it. It must be positive and at most 1000 mm.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="enabled_state"
+            property="CircumferentialMap" value="1" />
+        </Hints>
+      </DoubleVectorProperty>
+
       <IntVectorProperty name="TrimEnds" label="Trim Ends" command="SetTrimEnds"
         number_of_elements="1" default_values="1">
         <BooleanDomain name="bool" />
@@ -202,6 +239,10 @@
       <PropertyGroup label="Reference Radius">
         <Property name="UseReferenceRadius" />
         <Property name="ReferenceRadius" />
+      </PropertyGroup>
+      <PropertyGroup label="Circumferential Map">
+        <Property name="CircumferentialMap" />
+        <Property name="FrameRadius" />
       </PropertyGroup>
       <PropertyGroup label="Trim Ends">
         <Property name="TrimEnds" />

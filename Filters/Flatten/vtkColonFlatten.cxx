@@ -46,7 +46,7 @@ namespace
 {
 /// The names of the arrays the sheet adds; input arrays of these names are replaced.
 const char* const SheetArrayNames[] = { "ArcLength", "Angle", "Radius", "OriginalCoordinates",
-  "AxialStretch", "CircumferentialStretch", "LumenPointId" };
+  "AxialStretch", "CircumferentialStretch", "FrameOffset", "LumenPointId" };
 
 bool IsSheetArrayName(const char* name)
 {
@@ -146,7 +146,10 @@ void CarryPointArrays(vtkPointData* in, const foldremoval::FlattenResult& result
     out->SetActiveScalars(scalars->GetName());
   }
 
-  vtkNew<vtkDoubleArray> arcLength, angle, radius, original, axialStretch, circumferentialStretch;
+  vtkNew<vtkDoubleArray> arcLength, angle, radius, original, axialStretch, circumferentialStretch,
+    frameOffset;
+  frameOffset->SetName("FrameOffset");
+  frameOffset->SetNumberOfTuples(n);
   arcLength->SetName("ArcLength");
   angle->SetName("Angle");
   radius->SetName("Radius");
@@ -169,6 +172,7 @@ void CarryPointArrays(vtkPointData* in, const foldremoval::FlattenResult& result
       result.OriginalCoordinates(o, 2));
     axialStretch->SetValue(o, result.AxialStretch[o]);
     circumferentialStretch->SetValue(o, result.CircumferentialStretch[o]);
+    frameOffset->SetValue(o, result.FrameOffset[o]);
   }
   // The surface point each sheet point came from (the nearer end of a cut edge), so that a
   // selection on the sheet can be found on the surface (Map To Colon, selection by value).
@@ -185,6 +189,7 @@ void CarryPointArrays(vtkPointData* in, const foldremoval::FlattenResult& result
   out->AddArray(original);
   out->AddArray(axialStretch);
   out->AddArray(circumferentialStretch);
+  out->AddArray(frameOffset);
   out->AddArray(lumenPointId);
 } // CarryPointArrays
 
@@ -219,6 +224,7 @@ void AddSheetFields(const foldremoval::FlattenResult& result, vtkFieldData* fd)
   foldremoval::AddFieldDouble(fd, "SweepRatio", result.SweepRatioBefore);
   foldremoval::AddFieldDouble(fd, "SweepRatioUsed", result.SweepRatioAfter);
   foldremoval::AddFieldInteger(fd, "CutTriangles", result.CutTriangles);
+  foldremoval::AddFieldInteger(fd, "LocalFrameCaps", result.Caps);
   foldremoval::AddFieldInteger(fd, "CutVertices", result.CutVertices);
   foldremoval::AddFieldInteger(fd, "DuplicatedVertices", result.DuplicatedVertices);
   foldremoval::AddFieldInteger(fd, "BoundaryLoops", result.BoundaryLoops);
@@ -404,6 +410,8 @@ bool FlattenPiece(
   foldremoval::FlattenOptions options;
   options.CutAngle = vtkMath::RadiansFromDegrees(self->GetCutAngle());
   options.ReferenceRadius = self->GetUseReferenceRadius() ? self->GetReferenceRadius() : 0.0;
+  options.Map = static_cast<foldremoval::FlattenMap>(self->GetCircumferentialMap());
+  options.FrameRadius = self->GetFrameRadius();
   options.Progress = foldremoval::CoreProgress(self, 0.0, 0.95, foldremoval::AbortTest::Flag);
   foldremoval::FlattenResult result;
   try
@@ -902,5 +910,7 @@ void vtkColonFlatten::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "ReferenceRadius: " << this->ReferenceRadius << "\n";
   os << indent << "TrimEnds: " << (this->TrimEnds ? "On" : "Off") << "\n";
   os << indent << "TrimMargin: " << this->TrimMargin << "\n";
+  os << indent << "CircumferentialMap: " << this->CircumferentialMap << "\n";
+  os << indent << "FrameRadius: " << this->FrameRadius << "\n";
   os << indent << "Segment: " << this->Segment << "\n";
 }

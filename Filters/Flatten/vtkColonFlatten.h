@@ -119,6 +119,24 @@ public:
 
   ///@{
   /**
+   * How the circumference is laid out across the sheet. 0, Radial (default), or 1, Local
+   * Frame: on and
+   * around each cap (a polyp-like bump: an apex that drops by 1 mm in every direction within
+   * FrameRadius, mm, default 6) y is arc length at the point's own radius from the apex's
+   * angle, so a polyp keeps its 3-D width where it stands high on a fold; elsewhere, and on
+   * the plain wall and full-ring folds everywhere, it is Radial (the paper's y = phi R_ref,
+   * z = R_ref - rho, which widens what stands above the wall by R_ref / rho). Heights are the
+   * same in both. Other values, or a frame radius that is not positive or above 1000 mm, are
+   * an error.
+   */
+  vtkSetMacro(CircumferentialMap, int);
+  vtkGetMacro(CircumferentialMap, int);
+  vtkSetMacro(FrameRadius, double);
+  vtkGetMacro(FrameRadius, double);
+  ///@}
+
+  ///@{
+  /**
    * Trim the sheet's ragged ends (default on): keep only the arc-length range over which the
    * sheet has its full circumference, less TrimMargin (mm, default 1, range 0 to 1000) at
    * each end. Off: the whole sheet, every input vertex included.
@@ -159,6 +177,8 @@ protected:
   double ReferenceRadius = 10.0;
   vtkTypeBool TrimEnds = 1;
   double TrimMargin = 1.0;
+  int CircumferentialMap = 0;
+  double FrameRadius = 6.0;
   int Segment = -1;
 
   /// Inputs with SegmentId: the segment (or all of them) flattened; false after an error.

@@ -1,5 +1,6 @@
 target_sources(FoldRemovalCore PRIVATE
   Flatten.cpp
+  FlattenLocalFrame.cpp
   FlattenMesh.cpp
   FlattenProjector.cpp
   FlattenTrim.cpp)

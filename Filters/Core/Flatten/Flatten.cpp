@@ -1,5 +1,6 @@
 #include "Flatten.h"
 
+#include "FlattenLocalFrame.h"
 #include "FlattenMesh.h"
 #include "FlattenProjector.h"
 #include "ProgressReporter.h"
@@ -192,6 +193,20 @@ void ValidateOptions(const FlattenOptions& options)
     throw std::invalid_argument(
       "Colon flatten: the cut angle, reference radius and sweep limit must be numbers "
       "(finite cut angle, reference radius at most 1e15 mm).");
+  }
+  if (options.Map != FlattenMap::Radial && options.Map != FlattenMap::LocalFrame)
+  {
+    throw std::invalid_argument(
+      "Colon flatten: unknown circumferential map; use 0 (Radial) or 1 (Local Frame).");
+  }
+  if (options.Map == FlattenMap::LocalFrame &&
+    !(options.FrameRadius > 0.0 && options.FrameRadius <= 1000.0))
+  {
+    std::ostringstream msg;
+    msg << "Colon flatten: the frame radius is " << options.FrameRadius
+        << " mm; it must be positive and at most 1000 mm (about a polyp's diameter, e.g. 5 mm), "
+           "or use the Radial map.";
+    throw std::invalid_argument(msg.str());
   }
 } // ValidateOptions
 
@@ -447,18 +462,57 @@ void SnapToCut(const std::vector<Projection>& proj, double snapLength, std::vect
 /// The sheet's vertices as they are made, with per vertex the map's Jacobian
 /// inverse-transposed (it carries a surface normal into the sheet) and the sweep
 /// denominator D (<= 0: the normal planes cross there), for the classification.
+/// Per vertex, sheet y per mm around the circumference (3-D rho dphi): R_ref / rho on the
+/// radial map; on the local-frame map (R_ref k + rho (1 - k)) / rho, with k = dphi0 / dphi
+/// fitted over the vertex's edges (k = 1 where phi0 = phi).
+std::vector<double> CircumferentialStretchOf(const Adjacency& adj,
+  const std::vector<Projection>& proj, const std::vector<double>& phi,
+  const std::vector<double>& delta, double rRef)
+{
+  std::vector<double> stretch(proj.size(), 0.0);
+  for (std::size_t v = 0; v < proj.size(); ++v)
+  {
+    const double rho = proj[v].Distance;
+    if (!(rho > 0.0))
+    {
+      continue;
+    }
+    double aa = 0.0, ab = 0.0;
+    for (int e = adj.Offsets[v]; e < adj.Offsets[v + 1]; ++e)
+    {
+      const int u = adj.Neighbours[e];
+      const double a = WrapSigned(phi[u] - phi[v]);
+      aa += a * a;
+      ab += a * (a - (delta[u] - delta[v]));
+    }
+    const double k = aa > 0.0 ? ab / aa : 1.0;
+    stretch[v] = (rRef * k + rho * (1.0 - k)) / rho;
+  }
+  return stretch;
+} // CircumferentialStretchOf
+
 struct SheetVertices
 {
   std::vector<Eigen::Vector3d> Sheet, Original;
   std::vector<FlattenSource> Sources;
-  std::vector<double> S, Angle, Rho, Sweep, Axial;
+  std::vector<double> S, Angle, Rho, Sweep, Axial, Circumferential, Delta;
   std::vector<Eigen::Matrix3d> NormalMap;
 
-  /// Adds the image of point p3 (projection pr) at angle from the cut; returns its index.
+  /// Adds the image of point p3 (projection pr) at angle from the cut, delta = phi - phi0 from
+  /// its reference angle (0: the radial map) and its circumferential stretch; returns its
+  /// index.
   int Add(const CenterlineProjector& projector, double rRef, const Eigen::Vector3d& p3,
-    const Projection& pr, double angle, const FlattenSource& src)
+    const Projection& pr, double angle, const FlattenSource& src, double delta,
+    double circumferential)
   {
-    this->Sheet.emplace_back(pr.S, angle * rRef, rRef - pr.Distance);
+    double y = angle * rRef, z = rRef - pr.Distance;
+    if (delta != 0.0)
+    {
+      flatten::LocalFrameImage(angle, pr.Distance, delta, rRef, y, z);
+    }
+    this->Sheet.emplace_back(pr.S, y, z);
+    this->Circumferential.push_back(circumferential);
+    this->Delta.push_back(delta);
     this->Sources.push_back(src);
     this->S.push_back(pr.S);
     this->Angle.push_back(angle);
@@ -468,6 +522,15 @@ struct SheetVertices
     double axial = 0.0;
     const double D = projector.Jacobian(pr, rRef, J, axial);
     this->Axial.push_back(std::isfinite(axial) ? axial : 0.0);
+    if (delta != 0.0)
+    {
+      // The local frame's y = R phi0 + rho (phi - phi0) as a function of the radial map's
+      // y_r = R phi and z_r = R - rho, phi0 held fixed (det rho / R > 0).
+      const double k = pr.Distance / rRef;
+      Eigen::Matrix3d G;
+      G << 1.0, 0.0, 0.0, 0.0, k, -delta, 0.0, 0.0, 1.0;
+      J = G * J;
+    }
     Eigen::Matrix3d inverse;
     bool invertible = false;
     if (J.allFinite())
@@ -489,8 +552,11 @@ struct SheetVertices
 class SheetCutter
 {
 public:
+  /// delta: per input vertex, phi - phi0 (0 everywhere: the radial map); circumferential:
+  /// its circumferential stretch.
   SheetCutter(const TriangleMesh& surface, const std::vector<Projection>& proj,
-    const std::vector<double>& phi, const CenterlineProjector& projector, double rRef)
+    const std::vector<double>& phi, const CenterlineProjector& projector, double rRef,
+    const std::vector<double>& delta, const std::vector<double>& circumferential)
     : Surface(surface)
     , Proj(proj)
     , Phi(phi)
@@ -505,7 +571,7 @@ public:
     for (Eigen::Index v = 0; v < nv; ++v)
     {
       this->Vertices.Add(this->Projector, this->RRef, Vertex(surface, static_cast<int>(v)), proj[v],
-        phi[v], { static_cast<int>(v), static_cast<int>(v), 0.0 });
+        phi[v], { static_cast<int>(v), static_cast<int>(v), 0.0 }, delta[v], circumferential[v]);
     }
     this->HighCopy.assign(nv, -1);
     this->LowUsed.assign(nv, 0);
@@ -650,7 +716,7 @@ private:
     if (this->HighCopy[v] < 0)
     {
       this->HighCopy[v] = this->Vertices.Add(this->Projector, this->RRef, Vertex(this->Surface, v),
-        this->Proj[v], kTwoPi, { v, v, 0.0 });
+        this->Proj[v], kTwoPi, { v, v, 0.0 }, 0.0, this->Vertices.Circumferential[v]);
     }
     return this->HighCopy[v];
   }
@@ -679,8 +745,10 @@ private:
     const Projection pr =
       this->Projector.SearchNear(p, (1.0 - t) * this->Proj[a].S + t * this->Proj[b].S, window);
     const FlattenSource src{ a, b, t };
-    CutPair pair{ this->Vertices.Add(this->Projector, this->RRef, p, pr, 0.0, src),
-      this->Vertices.Add(this->Projector, this->RRef, p, pr, kTwoPi, src) };
+    const double circumferential = pr.Distance > 0.0 ? this->RRef / pr.Distance : 0.0;
+    CutPair pair{ this->Vertices.Add(
+                    this->Projector, this->RRef, p, pr, 0.0, src, 0.0, circumferential),
+      this->Vertices.Add(this->Projector, this->RRef, p, pr, kTwoPi, src, 0.0, circumferential) };
     this->CutVertexPairs.emplace(key, pair);
     ++this->CutVertices;
     return pair;
@@ -734,6 +802,7 @@ private:
     result.Radius.resize(kept);
     result.AxialStretch.resize(kept);
     result.CircumferentialStretch.resize(kept);
+    result.FrameOffset.resize(kept);
     keptNormalMap.resize(kept);
     keptSweep.resize(kept);
     for (std::size_t i = 0; i < vx.Sheet.size(); ++i)
@@ -752,7 +821,8 @@ private:
       keptNormalMap[o] = vx.NormalMap[i];
       keptSweep[o] = vx.Sweep[i];
       result.AxialStretch[o] = vx.Axial[i];
-      result.CircumferentialStretch[o] = vx.Rho[i] > 0.0 ? this->RRef / vx.Rho[i] : 0.0;
+      result.CircumferentialStretch[o] = vx.Circumferential[i];
+      result.FrameOffset[o] = vx.Delta[i];
     }
     std::vector<Eigen::Matrix3d>().swap(vx.NormalMap);
     return compact;
@@ -916,9 +986,15 @@ private:
       2.0 * (sq - sp).norm() + 2.0 * this->Projector.LongestSegment());
     const double rRef = result.ReferenceRadius;
     const double chordY = 0.5 * (sp.y() + sq.y());
-    double y = WrapPositive(pm.Theta - this->CutAngle) * rRef;
+    const double angle = WrapPositive(pm.Theta - this->CutAngle);
+    double y = angle * rRef, z = rRef - pm.Distance;
+    const double delta = 0.5 * (result.FrameOffset[p] + result.FrameOffset[q]);
+    if (delta != 0.0)
+    {
+      flatten::LocalFrameImage(angle, pm.Distance, delta, rRef, y, z);
+    }
     y += std::round((chordY - y) / result.Width) * result.Width;
-    const double bulge = (Eigen::Vector3d(pm.S, y, rRef - pm.Distance) - 0.5 * (sp + sq)).norm();
+    const double bulge = (Eigen::Vector3d(pm.S, y, z) - 0.5 * (sp + sq)).norm();
     const double thickness = tri.SheetNormal.norm() / std::max((sq - sp).norm(), 1e-300);
     return thickness <= 2.0 * bulge;
   }
@@ -1059,7 +1135,23 @@ FlattenResult FlattenTube(
     // The sheet, clipped at the cut (vertices almost on it moved onto it first).
     const EdgeScales edges = EdgeScalesOf(surface);
     SnapToCut(proj, edges.SnapLength, phi);
-    SheetCutter cutter(surface, proj, phi, projector, rRef);
+    std::vector<double> delta(proj.size(), 0.0);
+    if (options.Map == FlattenMap::LocalFrame)
+    {
+      flatten::TubePoints tube;
+      tube.Phi = phi;
+      for (const Projection& pr : proj)
+      {
+        tube.S.push_back(pr.S);
+        tube.Rho.push_back(pr.Distance);
+      }
+      std::vector<int> apexes;
+      delta = flatten::LocalFrameOffsets(surface, tube, options.FrameRadius, rRef, &apexes);
+      result.Caps = static_cast<int>(apexes.size());
+    }
+    const std::vector<double> circumferential =
+      CircumferentialStretchOf(adj, proj, phi, delta, rRef);
+    SheetCutter cutter(surface, proj, phi, projector, rRef, delta, circumferential);
     for (Eigen::Index t = 0; t < surface.NumberOfTriangles(); ++t)
     {
       cutter.AddTriangle(t);

@@ -15,8 +15,11 @@
  * around it are diffused and the walk repeated; RegularisedSamples and MaximumPlaneTilt say
  * what changed.
  *
- * Sheet (mm): x = s, y = phi R_ref, z = R_ref - rho, with phi = theta - CutAngle wrapped to
- * [0, 2 pi) and R_ref the reference radius (by default the median rho of the vertices). z is
+ * Sheet (mm): x = s, y = phi R_ref, z = R_ref - rho (the Radial map), with phi = theta -
+ * CutAngle wrapped to [0, 2 pi) and R_ref the reference radius (by default the median rho of
+ * the vertices). The LocalFrame map (an option) measures y on and around each cap (polyp-like
+ * bump) as arc length at the point's own radius from the cap's apex angle phi0, y = R_ref phi0
+ * + rho (phi - phi0), so a polyp high on a fold keeps its 3-D width (FlattenLocalFrame.h). z is
  * the height towards the lumen's centre: folds and polyps stand up (+z), the plain wall is
  * near z = 0. Triangles that straddle the cut (phi = 0) are clipped there: the new vertices
  * are made twice, at y = 0 and at y = W = 2 pi R_ref, so the sheet has two clean long edges.
@@ -36,7 +39,7 @@
  *
  * AxialStretch (per vertex): sheet x per mm along the centerline's direction, L |tau| / D,
  * 1 / (1 - kappa rho cos(theta - theta_k)) on an arc of curvature kappa bending towards
- * theta_k. CircumferentialStretch: R_ref / rho.
+ * theta_k. CircumferentialStretch: sheet y per mm of rho dphi (R_ref / rho on the Radial map).
  *
  * Documentation/Design/Flatten.md explains the map, the plane tilting, the cut and the
  * triangle classification step by step, with the reasons for each choice.
@@ -73,6 +76,14 @@ struct FlattenCenterline
   std::vector<double> ArcLength;
 };
 
+/// How the circumference is laid out across the sheet (Flatten.h, FlattenLocalFrame.h).
+enum class FlattenMap
+{
+  Radial = 0, ///< the paper's: y = phi R_ref, z = R_ref - rho
+  LocalFrame =
+    1 ///< y = R_ref phi0 + rho (phi - phi0), phi0 a cap's apex angle (FlattenLocalFrame.h)
+};
+
 struct FlattenOptions
 {
   double CutAngle = 0.0; ///< rad, around the tangent from Normal towards Binormal
@@ -82,6 +93,12 @@ struct FlattenOptions
   /// the inner wall of a bend is laid out stretched at most 1 / (1 - 0.8) = 5 times along x.
   /// <= 0: never tilt them (the given tangents are used as they are).
   double SweepLimit = 0.8;
+  /// The circumferential map; LocalFrame lays polyps out at their 3-D width.
+  FlattenMap Map = FlattenMap::Radial;
+  /// mm, LocalFrame only: the radius of the cap test around an apex (about a polyp's
+  /// diameter); the apex's angle holds within 1.4 times it, blended out to 2 times it. Must be
+  /// positive and at most 1000.
+  double FrameRadius = 6.0;
   /// Called with the fraction done; return false to abort (result.Aborted = true, empty sheet).
   std::function<bool(double)> Progress;
 };
@@ -122,8 +139,9 @@ struct FlattenResult
   PointMatrix OriginalCoordinates;    ///< the vertex's 3-D position on the tube
   std::vector<double>
     AxialStretch; ///< sheet x per mm along the centerline's direction (file comment)
-  std::vector<double> CircumferentialStretch; ///< R_ref / rho
-  std::vector<std::uint8_t> TriangleFlags;    ///< per sheet triangle, SheetTriangleFlag bits
+  std::vector<double> CircumferentialStretch; ///< sheet y per mm of rho dphi (R_ref / rho radial)
+  std::vector<double> FrameOffset;         ///< phi - phi0, rad (0 on the radial map and at the cut)
+  std::vector<std::uint8_t> TriangleFlags; ///< per sheet triangle, SheetTriangleFlag bits
 
   double ReferenceRadius = 0.0;   ///< R_ref used, mm
   double Width = 0.0;             ///< 2 pi R_ref, mm
@@ -134,6 +152,7 @@ struct FlattenResult
   int OverhangingTriangles = 0;   ///< sheet triangles that overhang in (x, y) (file comment)
   int DegenerateTriangles = 0;    ///< sheet triangles with (near) zero area
   int InvertedSlivers = 0;        ///< needle triangles reversed by the map's bending (file comment)
+  int Caps = 0;                   ///< LocalFrame: caps (polyp-like bumps) laid out in their frame
   int RegularisedSamples = 0;     ///< centerline samples whose plane was tilted
   double MaximumPlaneTilt = 0.0;  ///< deg, the largest tilt
   double SweepRatioBefore = 0.0;  ///< the largest sweep ratio of the given centerline

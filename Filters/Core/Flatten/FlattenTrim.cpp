@@ -194,6 +194,7 @@ void KeepSubset(const SheetSubset& subset, FlattenResult& result)
   result.Radius = Picked(result.Radius, subset.Points);
   result.AxialStretch = Picked(result.AxialStretch, subset.Points);
   result.CircumferentialStretch = Picked(result.CircumferentialStretch, subset.Points);
+  result.FrameOffset = Picked(result.FrameOffset, subset.Points);
   result.TriangleFlags = Picked(result.TriangleFlags, subset.Triangles);
 }
 

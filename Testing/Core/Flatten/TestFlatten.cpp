@@ -341,10 +341,184 @@ struct FoldAndBumpTube
 
 } // namespace
 
+/// A straight tube (radius 10 mm) with a full-ring fold 5 mm high and a ball of radius 3 mm
+/// centred on the fold's crest (its top 8 mm above the wall, 2 mm from the axis): a polyp
+/// standing high on a fold. Label 2: the vertices on the ball.
+struct CrestBumpTube
+{
+  static constexpr double Radius = 10.0, Length = 80.0;
+  static constexpr double FoldS = 40.0, FoldWidth = 16.0, FoldHeight = 5.0;
+  static constexpr double BumpTheta = 2.0, BumpRadius = 3.0;
+  SampledCurve Curve;
+  TriangleMesh Mesh;
+  std::vector<int> Label;
+  Eigen::Vector3d BumpCentre;
+
+  CrestBumpTube()
+  {
+    Curve = StraightCurve(Length, 0.25);
+    const std::vector<double> theta = UniformAngles(360, BumpTheta);
+    const Frame& f = Curve.Frames[0];
+    BumpCentre = Eigen::Vector3d(0, 0, FoldS) +
+      (Radius - FoldHeight) * (std::cos(BumpTheta) * f.Normal + std::sin(BumpTheta) * f.Binormal);
+    auto rho = [&](int i, double t)
+    {
+      const double s = Curve.S[i];
+      double r = Radius;
+      if (std::abs(s - FoldS) < 0.5 * FoldWidth)
+      {
+        r -= FoldHeight * std::pow(std::cos(M_PI * (s - FoldS) / FoldWidth), 2);
+      }
+      const Eigen::Vector3d u =
+        std::cos(t) * Curve.Frames[i].Normal + std::sin(t) * Curve.Frames[i].Binormal;
+      const Eigen::Vector3d q = BumpCentre - Curve.Points[i];
+      const double along = u.dot(q),
+                   disc = along * along - q.squaredNorm() + BumpRadius * BumpRadius;
+      if (disc >= 0.0 && along > 0.0 && along - std::sqrt(disc) < r)
+      {
+        r = along - std::sqrt(disc); // the ball's side towards the axis
+      }
+      return r;
+    };
+    Mesh = TubeMesh(Curve, theta, rho);
+    Label.assign(Mesh.NumberOfPoints(), 0);
+    for (Eigen::Index v = 0; v < Mesh.NumberOfPoints(); ++v)
+    {
+      if ((Mesh.Points.row(v).transpose() - BumpCentre).norm() <= BumpRadius + 1e-6)
+      {
+        Label[v] = 2;
+      }
+    }
+  }
+};
+
+/// The bump's sheet area over its 3-D area (triangles with three bump corners), its extent
+/// across the sheet (y) and its overhanging triangles.
+struct BumpImage
+{
+  double AreaRatio = 0.0, Width = 0.0;
+  int Overhangs = 0, Triangles = 0;
+};
+
+BumpImage MeasureBump(const CrestBumpTube& tube, const FlattenResult& r)
+{
+  BumpImage b;
+  double sheetArea = 0.0, area3 = 0.0, yLo = 1e30, yHi = -1e30;
+  for (Eigen::Index t = 0; t < r.Sheet.NumberOfTriangles(); ++t)
+  {
+    int c[3];
+    bool bump = true;
+    for (int k = 0; k < 3; ++k)
+    {
+      c[k] = r.Sheet.Triangles(t, k);
+      bump = bump && r.Sources[c[k]].A == r.Sources[c[k]].B && tube.Label[r.Sources[c[k]].A] == 2;
+    }
+    if (!bump)
+    {
+      continue;
+    }
+    const auto at = [&](const PointMatrix& m, int v) -> Eigen::Vector3d
+    { return m.row(v).transpose(); };
+    sheetArea += 0.5 *
+      (at(r.Sheet.Points, c[1]) - at(r.Sheet.Points, c[0]))
+        .cross(at(r.Sheet.Points, c[2]) - at(r.Sheet.Points, c[0]))
+        .norm();
+    area3 += 0.5 *
+      (at(r.OriginalCoordinates, c[1]) - at(r.OriginalCoordinates, c[0]))
+        .cross(at(r.OriginalCoordinates, c[2]) - at(r.OriginalCoordinates, c[0]))
+        .norm();
+    for (int k = 0; k < 3; ++k)
+    {
+      yLo = std::min(yLo, r.Sheet.Points(c[k], 1));
+      yHi = std::max(yHi, r.Sheet.Points(c[k], 1));
+    }
+    ++b.Triangles;
+    b.Overhangs += (r.TriangleFlags[t] & SheetTriangleOverhang) ? 1 : 0;
+  }
+  b.AreaRatio = sheetArea / area3;
+  b.Width = yHi - yLo;
+  return b;
+}
+
+TEST(Flatten, LocalFrameKeepsABumpOnAFoldCrestAtItsWidth)
+{
+  // The Radial map widens the bump's top (rho 2 mm) five times across the axis; the Local
+  // Frame map lays it out at its 3-D width. The fold around it and the plain wall stay as the
+  // Radial map lays them out, heights everywhere.
+  const CrestBumpTube tube;
+  FlattenOptions radialOptions, localOptions;
+  radialOptions.Map = FlattenMap::Radial;
+  localOptions.Map = FlattenMap::LocalFrame;
+  radialOptions.CutAngle = localOptions.CutAngle = 0.3;
+  const FlattenResult radial = FlattenTube(tube.Mesh, ToCenterline(tube.Curve), radialOptions);
+  const FlattenResult local = FlattenTube(tube.Mesh, ToCenterline(tube.Curve), localOptions);
+  const BumpImage before = MeasureBump(tube, radial), after = MeasureBump(tube, local);
+  // The 3-D width of the bump's vertices across the axis (along the circumference at its apex).
+  const Frame& f = tube.Curve.Frames[0];
+  const Eigen::Vector3d across = -std::sin(CrestBumpTube::BumpTheta) * f.Normal +
+    std::cos(CrestBumpTube::BumpTheta) * f.Binormal;
+  double lo = 1e30, hi = -1e30;
+  for (Eigen::Index v = 0; v < tube.Mesh.NumberOfPoints(); ++v)
+  {
+    if (tube.Label[v] == 2)
+    {
+      lo = std::min(lo, across.dot(tube.Mesh.Points.row(v).transpose()));
+      hi = std::max(hi, across.dot(tube.Mesh.Points.row(v).transpose()));
+    }
+  }
+  const double trueWidth = hi - lo;
+  std::printf("[ bump on a crest ] %d triangles; Radial: area ratio %.3f, width %.2f (3-D %.2f), "
+              "%d overhanging; Local Frame: %.3f, %.2f, %d overhanging; caps %d\n",
+    after.Triangles, before.AreaRatio, before.Width, trueWidth, before.Overhangs, after.AreaRatio,
+    after.Width, after.Overhangs, local.Caps);
+  ASSERT_GT(after.Triangles, 100);
+  EXPECT_GT(before.AreaRatio, 1.5);
+  EXPECT_GT(before.Width, 1.5 * trueWidth);
+  EXPECT_EQ(local.Caps, 1);
+  EXPECT_NEAR(after.AreaRatio, 1.0, 0.15);
+  EXPECT_NEAR(after.Width, trueWidth, 0.1 * trueWidth);
+  EXPECT_LE(after.Overhangs, before.Overhangs);
+  EXPECT_EQ(local.FoldedTriangles, 0);
+  EXPECT_NEAR(local.Width, radial.Width, 1e-12);
+  EXPECT_GE(local.Sheet.Points.col(1).minCoeff(), 0.0);
+  EXPECT_LE(local.Sheet.Points.col(1).maxCoeff(), local.Width);
+  // Heights are the Radial map's; away from the bump (more than 2 FrameRadius) so is y.
+  ASSERT_EQ(local.Sheet.NumberOfPoints(), radial.Sheet.NumberOfPoints());
+  for (Eigen::Index v = 0; v < local.Sheet.NumberOfPoints(); ++v)
+  {
+    EXPECT_EQ(local.Sheet.Points(v, 0), radial.Sheet.Points(v, 0));
+    EXPECT_EQ(local.Sheet.Points(v, 2), radial.Sheet.Points(v, 2));
+    if ((local.OriginalCoordinates.row(v).transpose() - tube.BumpCentre).norm() >
+      2.0 * localOptions.FrameRadius + CrestBumpTube::BumpRadius)
+    {
+      EXPECT_EQ(local.Sheet.Points(v, 1), radial.Sheet.Points(v, 1));
+    }
+  }
+}
+
+TEST(Flatten, LocalFrameOptionsAreChecked)
+{
+  const CrestBumpTube tube;
+  FlattenOptions options;
+  EXPECT_EQ(options.Map, FlattenMap::Radial); // the default
+  options.Map = FlattenMap::LocalFrame;
+  options.FrameRadius = 0.0;
+  EXPECT_THROW(FlattenTube(tube.Mesh, ToCenterline(tube.Curve), options), std::invalid_argument);
+  options.FrameRadius = 6.0;
+  options.Map = static_cast<FlattenMap>(7);
+  EXPECT_THROW(FlattenTube(tube.Mesh, ToCenterline(tube.Curve), options), std::invalid_argument);
+  options.Map = FlattenMap::Radial;
+  options.FrameRadius = 0.0; // not used by the Radial map
+  EXPECT_NO_THROW(FlattenTube(tube.Mesh, ToCenterline(tube.Curve), options));
+}
+
 TEST(Flatten, FoldRidgeAndBumpOnStraightTube)
 {
+  // The Radial map's accuracy (the Local Frame map lays the bump out differently; see
+  // LocalFrameKeepsABumpOnAFoldCrestAtItsWidth).
   const FoldAndBumpTube tube;
   FlattenOptions options;
+  options.Map = FlattenMap::Radial;
   options.CutAngle = 0.3 + 0.5 * (2 * M_PI / 252); // between two columns of vertices
   const FlattenResult r = FlattenTube(tube.Mesh, ToCenterline(tube.Curve), options);
   ASSERT_FALSE(r.Aborted);
