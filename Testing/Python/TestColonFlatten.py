@@ -647,5 +647,45 @@ def plain_chain_gives_the_main_jobs_sheet():
              % (len(change), np.round(change, 1).tolist()))
 
 
+@ft.section
+def local_frame_map():
+    """Circumferential Map: Radial by default; Local Frame lays the polyp on the crest of fold 3
+    (FeatureId 6) out at its 3-D area, with the same heights, width and length; bad values are
+    errors."""
+    t = test_preset_sheets()
+    surface, truth = t.surface, t.truth
+    radial = simple.ColonFlatten(Input=surface, Centerline=truth)
+    ft.check(radial.SMProxy.GetProperty("CircumferentialMap").GetElement(0) == 0 and radial.FrameRadius == 6.0,
+             "defaults: Circumferential Map Radial (0), Frame Radius 6 mm")
+    local = simple.ColonFlatten(Input=surface, Centerline=truth, CircumferentialMap="Local Frame")
+    a, b = ft.fetch(radial), ft.fetch(local)
+
+    def polyp_area_ratio(sheet, fid):
+        from vtkmodules.util.numpy_support import vtk_to_numpy
+        tris = vtk_to_numpy(sheet.GetPolys().GetData()).reshape(-1, 4)[:, 1:]
+        labels = ft.point_array(sheet, "FeatureId")
+        tris = tris[np.all(labels[tris] == fid, axis=1)]
+
+        def area(x):
+            return 0.5 * np.linalg.norm(np.cross(x[tris[:, 1]] - x[tris[:, 0]], x[tris[:, 2]] - x[tris[:, 0]]), axis=1).sum()
+        return area(ft.points(sheet)) / area(ft.point_array(sheet, "OriginalCoordinates"))
+    before, after = polyp_area_ratio(a, 6), polyp_area_ratio(b, 6)
+    ft.check(before > 1.4 and abs(after - 1.0) < 0.1,
+             "polyp 6 (on a fold's crest): sheet over 3-D area %.3f Radial, %.3f Local Frame" % (before, after))
+    pa, pb = ft.points(a), ft.points(b)
+    ft.check(pa.shape == pb.shape and np.array_equal(pa[:, [0, 2]], pb[:, [0, 2]])
+             and abs(pb[:, 1].max() - pa[:, 1].max()) < 1e-9 and pb[:, 1].min() >= 0.0,
+             "Local Frame: the same x and heights, the same width (%.3f mm)" % pb[:, 1].max())
+    fd = b.GetFieldData()
+    ft.check(fd.GetArray("FoldedTriangles").GetValue(0) == 0 and fd.GetArray("LocalFrameCaps").GetValue(0) >= 1,
+             "Local Frame: no triangle folded over, %d caps" % fd.GetArray("LocalFrameCaps").GetValue(0))
+    unknown = simple.ColonFlatten(Input=surface, Centerline=truth)
+    unknown.SMProxy.GetProperty("CircumferentialMap").SetElement(0, 3)  # outside the enumeration
+    unknown.SMProxy.UpdateVTKObjects()
+    ft.expect_error(unknown, "unknown circumferential map")
+    ft.expect_error(simple.ColonFlatten(Input=surface, Centerline=truth, CircumferentialMap="Local Frame", FrameRadius=0.0),
+                    "frame radius")
+
+
 ft.run_sections()
 print("TestColonFlatten passed")
