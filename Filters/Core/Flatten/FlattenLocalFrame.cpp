@@ -241,7 +241,9 @@ std::vector<double> LocalFrameOffsets(const TriangleMesh& surface, const TubePoi
   {
     // Distance from the cut along the sheet; phi0 = phi on and next to it.
     const double fromCut = rRef * std::min(phi[v], kTwoPi - phi[v]) - kCutGap;
-    if (!(weight[v] > 0.0) || onCut[v] || fromCut <= 0.0)
+    // Beyond R_ref (the wall bulging outwards) the offset would push y the other way, past
+    // the sheet's edges near the cut; there y = R_ref phi, which it tends to at rho = R_ref.
+    if (!(weight[v] > 0.0) || onCut[v] || fromCut <= 0.0 || !(tube.Rho[v] < rRef))
     {
       continue;
     }

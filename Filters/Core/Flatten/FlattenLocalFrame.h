@@ -19,7 +19,8 @@
  * blended back into phi out to 2 FrameRadius, and phi elsewhere. A full-ring fold's crest is a
  * ridge, not a cap, so it keeps phi0 = phi: the radial map. Angles are measured from the apex
  * without crossing the cut, and phi0 = phi within 1 mm of the cut (on the sheet, blended in
- * over FrameRadius / 2 beyond it) and on the triangles that straddle it, so y stays within 0
+ * over FrameRadius / 2 beyond it), on the triangles that straddle it and where rho >= R_ref
+ * (where the offset would turn the other way), so y stays within 0
  * and W = 2 pi R_ref and the sheet keeps two straight long edges. y grows with phi at fixed s
  * and rho (dy / dphi >= rho) wherever the blend weight falls off away from the apex, so the
  * map does not fold the sheet over.
