@@ -559,14 +559,48 @@ vtkSmartPointer<vtkPolyData> LineOfSegment(vtkPolyData* line, int segment)
 
 //------------------------------------------------------------------------------
 /**
+ * The lumen's radius at p across the unit direction t: the median distance from p of the
+ * surface's points within `slab` mm of the plane through p across t (0 when there is none).
+ * Unlike the distance to the nearest surface point it is not shortened by a cap just ahead.
+ */
+double RadiusAcross(
+  vtkPolyData* surface, const Eigen::Vector3d& p, const Eigen::Vector3d& t, double slab)
+{
+  std::vector<double> distances;
+  for (vtkIdType q = 0; q < surface->GetNumberOfPoints(); ++q)
+  {
+    double x[3];
+    surface->GetPoint(q, x);
+    const Eigen::Vector3d d = Eigen::Vector3d(x[0], x[1], x[2]) - p;
+    if (std::abs(d.dot(t)) <= slab)
+    {
+      distances.push_back(d.norm());
+    }
+  }
+  if (distances.empty())
+  {
+    return 0.0;
+  }
+  std::nth_element(distances.begin(), distances.begin() + distances.size() / 2, distances.end());
+  return distances[distances.size() / 2];
+}
+
+/**
  * A colon segment's surface opened where it closes over an end of its line (a collapsed
  * segment's cap): no boundary edge of the surface lies within 1.5 lumen radii + 2 mm of
  * that end (at an end on a face of the volume the surface's open rim does). Such an end is
- * opened at the plane across the line 2 mm before it: the triangles whose centroid lies beyond
- * it are dropped (which assumes the segment does not come back into that half-space; the
- * ragged edge is what Trim Ends cuts off), and the points no triangle uses. Returns the surface
- * itself when both ends are open; `clipped` counts the ends opened, and `pointIds` (the ids
- * of the surface's points in Input) is then updated to the opened surface's points.
+ * opened where the lumen narrows into the collapse, sized from the segment's own radii rather
+ * than a fixed length: at the line's point nearest the end whose distance to the wall is still
+ * at least half the segment's typical lumen radius (the median of that distance over up to 64
+ * points spread along the line), across the line there (the chord over two points either
+ * side). The wall up to that plane is kept, the narrowing part of it too, so that the
+ * stretch's end band clamps wall beyond the last fold rather than on it (with a fixed 2 mm
+ * before the line's end the Realistic preset's band lay on the feet of the folds beside the
+ * collapse). The triangles whose centroid lies beyond the plane are dropped (which assumes the
+ * segment does not come back into that half-space; the ragged edge is what Trim Ends cuts
+ * off), and the points no triangle uses. Returns the surface itself when both ends are open;
+ * `clipped` counts the ends opened, and `pointIds` (the ids of the surface's points in Input)
+ * is then updated to the opened surface's points.
  */
 vtkSmartPointer<vtkPolyData> OpenClosedEnds(
   vtkPolyData* surface, vtkPolyData* line, int& clipped, std::vector<vtkIdType>& pointIds)
@@ -607,6 +641,31 @@ vtkSmartPointer<vtkPolyData> OpenClosedEnds(
     return Eigen::Vector3d(x[0], x[1], x[2]);
   };
   const vtkIdType back = std::min<vtkIdType>(5, n - 1);
+  // The line's tangent at point k (the chord over two points either side) and the lumen's
+  // radius across it, in a slab of half the line's mean spacing.
+  const auto tangentAt = [&point, n](vtkIdType k)
+  {
+    const Eigen::Vector3d chord =
+      point(std::min<vtkIdType>(k + 2, n - 1)) - point(std::max<vtkIdType>(k - 2, 0));
+    return chord.norm() > 0.0 ? Eigen::Vector3d(chord.normalized()) : Eigen::Vector3d::UnitX();
+  };
+  double length = 0.0;
+  for (vtkIdType k = 1; k < n; ++k)
+  {
+    length += (point(k) - point(k - 1)).norm();
+  }
+  const double slab = 0.5 * length / static_cast<double>(n - 1);
+  const auto radiusAt = [&](vtkIdType k)
+  { return RadiusAcross(surface, point(k), tangentAt(k), slab); };
+  // The segment's typical lumen radius: the median radius at up to 64 points along the line.
+  std::vector<double> sampled;
+  const vtkIdType samples = std::min<vtkIdType>(64, n);
+  for (vtkIdType k = 0; k < samples; ++k)
+  {
+    sampled.push_back(radiusAt(k * (n - 1) / std::max<vtkIdType>(1, samples - 1)));
+  }
+  std::nth_element(sampled.begin(), sampled.begin() + sampled.size() / 2, sampled.end());
+  const double typical = sampled[sampled.size() / 2];
   for (const auto& [endId, beforeId] :
     { std::make_pair(n - 1, n - 1 - back), std::make_pair(vtkIdType(0), back) })
   {
@@ -627,8 +686,30 @@ vtkSmartPointer<vtkPolyData> OpenClosedEnds(
     {
       continue;
     }
-    const Eigen::Vector3d tangent = (end - before).normalized();
-    const Eigen::Vector3d origin = end - 2.0 * tangent;
+    // Where the lumen's radius falls below half the typical one: beyond the line's end, along
+    // its end tangent, when the lumen is still that wide at the end (a line that stops short
+    // of the cap, as the one-component rule's does); else inwards from the end (at most half
+    // the line) to the first point where it is that wide again.
+    const vtkIdType inward = endId == 0 ? 1 : -1;
+    vtkIdType at = endId;
+    for (vtkIdType k = 0; k < n / 2 && radiusAt(at) < 0.5 * typical; ++k)
+    {
+      at += inward;
+    }
+    Eigen::Vector3d tangent = endId == 0 ? Eigen::Vector3d(-tangentAt(at)) : tangentAt(at);
+    Eigen::Vector3d origin = point(at);
+    if (at == endId)
+    {
+      for (int k = 1; k <= static_cast<int>(4.0 * typical / slab); ++k)
+      {
+        const Eigen::Vector3d next = point(endId) + (2.0 * slab * k) * tangent;
+        if (RadiusAcross(surface, next, tangent, slab) < 0.5 * typical)
+        {
+          break;
+        }
+        origin = next;
+      }
+    }
     beyond.emplace_back(origin, tangent);
     ++clipped;
   }
