@@ -169,18 +169,32 @@ def run_stage(label, proxy, expect_points=True, port=0, new_peak=True, started=N
     return elapsed
 
 
-def output_size(proxy, port=0):
-    """(number of points, describe()'s text) of a proxy's output. In one process (pvbatch, or a
-    rank of a cohort run, which runs alone) from the VTK output itself: ParaView's data
-    information also computes every array's range, which for a 512 x 512 x 600 volume costs
-    about 20 s of CPU. Otherwise (the data split over ranks) from the data information."""
+def one_process():
+    """Whether this process runs its pipelines alone (pvbatch, or a rank of a cohort run, whose
+    controller is a one-process one), so that a proxy's VTK output is the whole data set."""
     from vtkmodules.vtkParallelCore import vtkMultiProcessController
     controller = vtkMultiProcessController.GetGlobalController()
-    data = None
-    if controller is None or controller.GetNumberOfProcesses() == 1:
-        algorithm = proxy.GetClientSideObject()
-        data = algorithm.GetOutputDataObject(port) if algorithm is not None else None
-    if data is None or not data.IsA("vtkDataSet"):
+    return controller is None or controller.GetNumberOfProcesses() == 1
+
+
+def local_output(proxy, port=0):
+    """The proxy's VTK output in this process (one_process), else None. Reading sizes, extents
+    and array names from it avoids ParaView's data information, which also computes the range
+    of every array (for the 512 x 512 x 600 voxels of the whole-colon phantom about 18 s of
+    CPU, on one thread)."""
+    if not one_process():
+        return None
+    algorithm = proxy.GetClientSideObject()
+    data = algorithm.GetOutputDataObject(port) if algorithm is not None else None
+    return data if data is not None and data.IsA("vtkDataSet") else None
+
+
+def output_size(proxy, port=0):
+    """(number of points, describe()'s text) of a proxy's output: from the VTK output itself
+    (local_output) when it is here, otherwise (the data split over ranks) from the data
+    information."""
+    data = local_output(proxy, port)
+    if data is None:
         info = proxy.GetDataInformation(port)
         return info.GetNumberOfPoints(), describe(info)
     if data.IsA("vtkImageData"):

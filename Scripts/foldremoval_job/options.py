@@ -39,6 +39,8 @@ def parse_args(argv):
                         "partial-folds: the test volume with 3 of its 4 folds partial; realistic: tagged fluid, a "
                         "collapsed segment, small bowel and a rectal catheter; whole-colon: about 1.5 m of colon, "
                         "512 x 512 x 600 voxels, 66 folds)")
+    volume.add_argument("--phantom-seed", type=int, metavar="N",
+                        help="the phantom's Random Seed (its noise; default the preset's, 1)")
     volume.add_argument("--scalars", help="point array in Hounsfield units (default: HU if present, "
                         "else the active scalars)")
 

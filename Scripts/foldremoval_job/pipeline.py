@@ -19,7 +19,7 @@ from paraview import simple, servermanager
 from .messages import (CapturedMessages, JobError, forget_stage_lines, note, print_warnings, quietly,
                        run_stage, stage_clock, stage_lines)
 from . import options, progress
-from .volumes import hounsfield_source, open_volume, phantom_feature_kinds, phantom_volume
+from .volumes import hounsfield_source, open_volume, phantom_feature_kinds, phantom_source, phantom_volume
 
 # The names the Pipeline Browser shows for the job's proxies (also in the state file).
 SOURCE_NAMES = {"volume": "CT volume", "lumen": "Lumen Surface", "centerline": "Centerline",
@@ -58,16 +58,59 @@ def input_volume(args, times):
         volume, scalars, elapsed = hounsfield_source(reader, label, args.scalars)
         times.append(("volume", elapsed))
         return volume, scalars, {}
-    volume, elapsed = phantom_volume(args.phantom)
+    volume, elapsed = phantom_volume(args.phantom, args.phantom_seed)
     times.append(("volume", elapsed))
     return volume, args.scalars or "HU", phantom_feature_kinds(volume)
 
 
+def volume_with_lumen(args, times):
+    """The volume stage with the lumen and centerline proxies made before it runs: (volume proxy
+    in HU, HU array name, {FeatureId: description}, lumen, centerline). Made after the volume
+    has data, the proxies' array and bounds domains would make ParaView gather the volume's
+    data information, which computes the range and the finite range of every array (for the
+    whole-colon phantom's 512 x 512 x 600 voxels, three arrays, about 18 s of CPU on one
+    thread). Made before, their domains see an empty volume; the job then stops the volume's
+    update from refreshing them (without_domain_updates) and takes the array names and sizes
+    from the VTK data itself (messages.local_output)."""
+    if args.input:
+        reader, label = open_volume(os.path.abspath(args.input))
+    else:
+        reader, label = phantom_source(args.phantom, args.phantom_seed), None
+    lumen, centerline = lumen_and_centerline(reader, None, args)
+    without_domain_updates(reader)
+    if label is None:
+        volume, scalars, elapsed = reader, args.scalars or "HU", run_stage("volume", reader)
+        features = phantom_feature_kinds(volume)
+    else:
+        volume, scalars, elapsed = hounsfield_source(reader, label, args.scalars)
+        features = {}
+    times.append(("volume", elapsed))
+    for proxy in (lumen, centerline):
+        if volume is not reader:  # a NIfTI header's rescaling: a Calculator in between
+            proxy.Input = volume
+        proxy.Scalars = ["POINTS", scalars]
+    if volume is not reader:
+        without_domain_updates(volume)
+    return volume, scalars, features, lumen, centerline
+
+
+def without_domain_updates(proxy):
+    """Stops proxy's updates from refreshing its consumers' domains: ParaView observes a
+    source's UpdateDataEvent to update the array and bounds domains of the filters that take
+    it as input, from its data information (see volume_with_lumen). The job sets those filters'
+    properties itself, so it needs no domain refreshed; a state file loaded in the GUI has its
+    domains computed anew."""
+    from vtkmodules.vtkCommonCore import vtkCommand
+    proxy.SMProxy.RemoveObservers(vtkCommand.UpdateDataEvent)
+
+
 def lumen_and_centerline(volume, scalars, args):
     """The Colon Lumen Surface and Colon Centerline proxies of the volume, set up from the
-    lumen surface and centerline options (not run yet)."""
-    lumen = quietly(simple.ColonLumenSurface, Input=volume, Scalars=["POINTS", scalars], IsoValue=args.isovalue)
-    centerline = quietly(simple.ColonCenterline, Input=volume, Scalars=["POINTS", scalars], IsoValue=args.isovalue)
+    lumen surface and centerline options (not run yet); scalars None: the HU array is set
+    later."""
+    given = dict(Scalars=["POINTS", scalars]) if scalars else {}
+    lumen = quietly(simple.ColonLumenSurface, Input=volume, IsoValue=args.isovalue, **given)
+    centerline = quietly(simple.ColonCenterline, Input=volume, IsoValue=args.isovalue, **given)
     if args.tagged_fluid is not None:
         for proxy in (lumen, centerline):
             proxy.TaggedFluid = 1
@@ -110,9 +153,13 @@ def opened_lumen(volume, lumen, centerline):
     ends inside the volume (a collapsed segment), the surface closes over the centerline's end:
     no boundary edge of the surface lies about a lumen radius from that end (at an end on a face
     of the volume the surface's open rim does, whatever the volume's orientation). Such an end
-    is clipped by the plane 2 mm before it, across the centerline (the half beyond the plane is
-    dropped, which assumes the colon does not come back into it). Returns the lumen itself when
-    both ends are open."""
+    is clipped where the lumen narrows into the collapse, as Colon Flatten opens a segment's
+    closed end (Design/Flatten.md): where the lumen's radius across the line falls below half its
+    typical radius (the median over up to 64 points of the line), beyond the line's end when it
+    is still that wide there (the one-component rule's line stops short of the cap), else at
+    the first point inwards from the end where it is; by the plane across the line there (the
+    half beyond it is dropped, which assumes the colon does not come back into it). Returns the
+    lumen itself when both ends are open."""
     from vtkmodules.util.numpy_support import vtk_to_numpy
     line = servermanager.Fetch(centerline)
     points = vtk_to_numpy(line.GetPoints().GetData())
@@ -122,20 +169,55 @@ def opened_lumen(volume, lumen, centerline):
     rim_points = servermanager.Fetch(edges).GetPoints()
     simple.Delete(edges)
     rim = vtk_to_numpy(rim_points.GetData()) if rim_points is not None else np.zeros((0, 3))
+
+    n = len(points)
+    slab = 0.5 * float(np.sqrt((np.diff(points, axis=0) ** 2).sum(axis=1)).mean())
+
+    def tangent_at(k):
+        chord = points[min(k + 2, n - 1)] - points[max(k - 2, 0)]
+        return chord / max(float((chord ** 2).sum()) ** 0.5, 1e-9)
+
+    def radius_across(p, t):
+        """The lumen's radius at p across t: the median distance of the wall points within slab
+        of the plane there (a cap just ahead does not shorten it, as it does the nearest)."""
+        offsets = wall - p
+        near = np.abs(offsets @ t) <= slab
+        return float(np.median(np.sqrt((offsets[near] ** 2).sum(axis=1)))) if near.any() else 0.0
+
+    def to_wall(k):
+        return radius_across(points[k], tangent_at(k))
+    typical = float(np.median([to_wall(k) for k in np.linspace(0, n - 1, min(64, n)).astype(int)]))
     surface = lumen
-    for end, before in ((points[-1], points[max(len(points) - 6, 0)]), (points[0], points[min(5, len(points) - 1)])):
+    for end_id, inward in ((n - 1, -1), (0, 1)):
+        end = points[end_id]
         radius = float(np.sqrt(((wall - end) ** 2).sum(axis=1).min()))
         to_rim = float(np.sqrt(((rim - end) ** 2).sum(axis=1).min())) if len(rim) else np.inf
         if to_rim <= 1.5 * radius + 2.0:
             continue
-        tangent = (end - before) / max(float(((end - before) ** 2).sum()) ** 0.5, 1e-9)
+        # Where the radius falls below half the typical one: beyond the line's end (along its
+        # end tangent) when the lumen is still that wide at the end, else inwards from the end.
+        at = end_id
+        for _ in range(n // 2):
+            if to_wall(at) >= 0.5 * typical:
+                break
+            at += inward
+        tangent = -inward * tangent_at(at)  # outwards, towards the closed end
+        origin = points[at]
+        if at == end_id:
+            for k in range(1, int(4.0 * typical / slab) + 1):
+                beyond = end + 2.0 * slab * k * tangent
+                if radius_across(beyond, tangent) < 0.5 * typical:
+                    break
+                origin = beyond
         clip = quietly(simple.Clip, Input=surface, ClipType="Plane", Invert=1)
-        clip.ClipType.Origin = [float(c) for c in end - 2.0 * tangent]
+        clip.ClipType.Origin = [float(c) for c in origin]
         clip.ClipType.Normal = [float(c) for c in tangent]
         triangles = quietly(simple.Triangulate, Input=quietly(simple.ExtractSurface, Input=clip))
         surface = quietly(simple.Clean, Input=triangles)
+        shift = float((origin - end) @ tangent)
         note("the lumen closes over the centerline's end %.1f mm beyond it (a collapsed segment?): its surface is "
-             "clipped open 2 mm before that end" % radius)
+             "clipped open %.1f mm %s that end, where the lumen narrows to half its typical radius (%.1f mm)" % (
+                 radius, abs(shift), "beyond" if shift > 0.0 else "before", typical))
     return surface
 
 
@@ -335,12 +417,8 @@ def run(args):
     forget_stage_lines()
     job_start = time.perf_counter(), time.process_time()
     times = []
-    volume, scalars, features = input_volume(args, times)
-    # The lumen stage from its proxies' creation: ParaView then reads the volume's data
-    # information for the array domains (every array's range: about 20 s of CPU for 512 x 512 x
-    # 600 voxels), which would otherwise fall between the stage lines.
+    volume, scalars, features, lumen, centerline = volume_with_lumen(args, times)
     clock = stage_clock()
-    lumen, centerline = lumen_and_centerline(volume, scalars, args)
     for proxy, stage in ((volume, "volume"), (lumen, "lumen"), (centerline, "centerline")):
         simple.RenameSource(SOURCE_NAMES[stage], proxy)
     # (Looking for colon segments updates the lumen: inside its stage too.)

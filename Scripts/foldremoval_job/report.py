@@ -10,6 +10,7 @@ from paraview import servermanager, simple
 
 from . import candidates as polyp_candidates
 from .pipeline import table_columns
+from .messages import local_output
 
 # The surfaces written, with the job's proxy each comes from.
 # The sheets are written with Sheet Distortion's arrays and summary (field data), the stretched
@@ -294,30 +295,34 @@ DISTORTION_SHEETS = (("flattened", "sheet_distortion"), ("stretched", "stretch_d
 
 
 def distortion_rows(job):
-    """[(sheet name, {field: value})] of the flattened and the stretched sheet."""
+    """[(segment, sheet name, {field: value})]: the flattened and the stretched sheet of every
+    colon segment, in segment order (segment 0 alone for one lumen)."""
     from paraview import servermanager
     rows = []
-    for name, key in DISTORTION_SHEETS:
-        fields = servermanager.Fetch(job[key]).GetFieldData()
-        rows.append((name, {f: fields.GetArray(f).GetValue(0) for f in DISTORTION_FIELDS}))
+    for part in segment_parts(job):
+        for name, key in DISTORTION_SHEETS:
+            fields = servermanager.Fetch(part.get(key) or job[key]).GetFieldData()
+            rows.append((part["segment"], name, {f: fields.GetArray(f).GetValue(0) for f in DISTORTION_FIELDS}))
     return rows
 
 
 def write_distortion_csv(job, path):
+    """distortion.csv: a row per sheet (flattened, stretched) of every segment, the segment the
+    last column, as in metrics.csv."""
     with open(path, "w", newline="") as f:
         out = csv.writer(f)
-        out.writerow(("Sheet",) + DISTORTION_FIELDS)
-        for name, values in distortion_rows(job):
-            out.writerow([name] + ["%.9g" % values[c] for c in DISTORTION_FIELDS])
+        out.writerow(("Sheet",) + DISTORTION_FIELDS + ("Segment",))
+        for segment, name, values in distortion_rows(job):
+            out.writerow([name] + ["%.9g" % values[c] for c in DISTORTION_FIELDS] + [segment])
 
 
-def wall_intensity_summary(job):
+def wall_intensity_summary(job, part=None):
     """(median WallMeanHU, 99th percentile of WallMaxHU, slab start, slab depth) of the
-    stretched sheet's points."""
+    stretched sheet's points (of segment part, default the job's, segment 0's)."""
     import numpy as np
     from paraview import servermanager
     from vtkmodules.util.numpy_support import vtk_to_numpy
-    data = servermanager.Fetch(job["wall"])
+    data = servermanager.Fetch((part or {}).get("wall") or job["wall"])
     mean = vtk_to_numpy(data.GetPointData().GetArray("WallMeanHU"))
     top = vtk_to_numpy(data.GetPointData().GetArray("WallMaxHU"))
     fields = data.GetFieldData()
@@ -326,19 +331,26 @@ def wall_intensity_summary(job):
 
 
 def print_distortion_summary(job):
-    """Two lines per sheet (area ratio, angle distortion) and one of the wall's HU."""
-    for name, v in distortion_rows(job):
-        print("  distortion of the %s sheet against the 3-D wall (area-weighted): area ratio median %.3f, "
-              "5-95 %% %.3f .. %.3f, max %.3f, mean %.3f; %.1f %% of the wall outside [%.2f, %.2f]" % (
-                  name, v["AreaRatioMedian"], v["AreaRatioPercentile5"], v["AreaRatioPercentile95"],
-                  v["AreaRatioMaximum"], v["AreaRatioMean"], 100.0 * v["AreaRatioOutsideFraction"],
-                  v["DistortionLowerAreaRatio"], v["DistortionUpperAreaRatio"]))
-        print("    angle distortion median %.3f, 95 %% %.3f, max %.3f; %.1f %% of the wall above %.2f" % (
-            v["AngleDistortionMedian"], v["AngleDistortionPercentile95"], v["AngleDistortionMaximum"],
-            100.0 * v["AngleDistortionAboveFraction"], v["DistortionUpperAngleDistortion"]))
-    median, top, start, depth = wall_intensity_summary(job)
-    print("  wall HU in the slab %.1f-%.1f mm under the stretched sheet: WallMeanHU median %.0f, WallMaxHU 99th "
-          "percentile %.0f" % (start, start + depth, median, top))
+    """Two lines per sheet (area ratio, angle distortion) and one of the wall's HU, for every
+    segment (named when there are several)."""
+    parts = segment_parts(job)
+    rows = distortion_rows(job)
+    for part in parts:
+        owner = "segment %d's" % part["segment"] if len(parts) > 1 else "the"
+        for segment, name, v in rows:
+            if segment != part["segment"]:
+                continue
+            print("  distortion of %s %s sheet against the 3-D wall (area-weighted): area ratio median %.3f, "
+                  "5-95 %% %.3f .. %.3f, max %.3f, mean %.3f; %.1f %% of the wall outside [%.2f, %.2f]" % (
+                      owner, name, v["AreaRatioMedian"], v["AreaRatioPercentile5"], v["AreaRatioPercentile95"],
+                      v["AreaRatioMaximum"], v["AreaRatioMean"], 100.0 * v["AreaRatioOutsideFraction"],
+                      v["DistortionLowerAreaRatio"], v["DistortionUpperAreaRatio"]))
+            print("    angle distortion median %.3f, 95 %% %.3f, max %.3f; %.1f %% of the wall above %.2f" % (
+                v["AngleDistortionMedian"], v["AngleDistortionPercentile95"], v["AngleDistortionMaximum"],
+                100.0 * v["AngleDistortionAboveFraction"], v["DistortionUpperAngleDistortion"]))
+        median, top, start, depth = wall_intensity_summary(job, part)
+        print("  wall HU in the slab %.1f-%.1f mm under %s stretched sheet: WallMeanHU median %.0f, WallMaxHU 99th "
+              "percentile %.0f" % (start, start + depth, owner, median, top))
 
 
 def sheet_centre_point(stretched):
@@ -434,7 +446,8 @@ def reading_views(job):
     picked_points_display(mapped, slice_view, 8, spheres=False)
     # Looking down z (the default Slice Axis k of a volume that is not rotated), the whole
     # volume in view, so that every k plane the pick may move the slice to is seen.
-    bounds = volume.GetDataInformation().GetBounds()
+    image = local_output(volume)  # (not the data information: every array's range, messages.local_output)
+    bounds = image.GetBounds() if image is not None else volume.GetDataInformation().GetBounds()
     centre = [0.5 * (bounds[2 * a] + bounds[2 * a + 1]) for a in range(3)]
     slice_view.OrientationAxesVisibility = 1
     slice_view.CameraParallelProjection = 1

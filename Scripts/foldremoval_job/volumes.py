@@ -7,7 +7,7 @@ import os
 from paraview import simple, servermanager
 
 from . import dicom
-from .messages import CapturedMessages, JobError, note, quietly, run_stage
+from .messages import CapturedMessages, JobError, local_output, note, quietly, run_stage
 
 # --phantom's choices: the Colon CT Phantom's presets.
 PHANTOM_PRESETS = {"test": "Test (small)", "sharp-bend": "Sharp bend", "benchmark": "Benchmark 512x512x400",
@@ -16,11 +16,17 @@ PHANTOM_PRESETS = {"test": "Test (small)", "sharp-bend": "Sharp bend", "benchmar
 VOLUME_EXTENSIONS = (".mha", ".mhd", ".nrrd", ".nhdr", ".nii", ".nii.gz", ".vti")
 
 
-def phantom_volume(preset):
-    """The Colon CT Phantom of a --phantom preset, run as the volume stage; returns (proxy,
-    seconds)."""
-    volume = quietly(simple.ColonCTPhantom, Preset=PHANTOM_PRESETS[preset])
+def phantom_volume(preset, seed=None):
+    """The Colon CT Phantom of a --phantom preset (seed: its Random Seed, the noise), run as the
+    volume stage; returns (proxy, seconds)."""
+    volume = phantom_source(preset, seed)
     return volume, run_stage("volume", volume)
+
+
+def phantom_source(preset, seed=None):
+    """The Colon CT Phantom proxy of a --phantom preset, not run yet."""
+    extra = {} if seed is None else dict(RandomSeed=seed)
+    return quietly(simple.ColonCTPhantom, Preset=PHANTOM_PRESETS[preset], **extra)
 
 
 def phantom_feature_kinds(phantom):
@@ -97,10 +103,10 @@ def hounsfield_source(reader, label, requested):
     reader gives the stored values; the DICOM source applies each slice's rescale itself)."""
     with dicom.main_namespace_kept() if label == "DICOM series" else contextlib.nullcontext():
         elapsed = run_stage("volume", reader)
-    info = reader.GetDataInformation()
-    if info.GetDataSetTypeAsString() != "vtkImageData":
-        raise JobError("input is a %s, not a volume (vtkImageData); give a CT volume"
-                       % info.GetDataSetTypeAsString())
+    data = local_output(reader)
+    kind = data.GetClassName() if data is not None else reader.GetDataInformation().GetDataSetTypeAsString()
+    if kind != "vtkImageData":
+        raise JobError("input is a %s, not a volume (vtkImageData); give a CT volume" % kind)
     if label == "DICOM series":
         note(describe_dicom(_dicom_folders[reader.GetGlobalIDAsString()]))
     name = hounsfield_array(reader, requested)
@@ -112,8 +118,14 @@ def hounsfield_source(reader, label, requested):
 def hounsfield_array(reader, requested):
     """The name of the point array to read HU from: the requested one, else HU, else the first
     single-component array."""
-    arrays = [reader.PointData[i] for i in range(len(reader.PointData))]
-    names = [a.Name for a in arrays if a.GetNumberOfComponents() == 1]
+    data = local_output(reader)
+    if data is not None:  # (not ParaView's data information: see messages.local_output)
+        point_data = data.GetPointData()
+        arrays = [point_data.GetArray(i) for i in range(point_data.GetNumberOfArrays())]
+        names = [a.GetName() for a in arrays if a is not None and a.GetName() and a.GetNumberOfComponents() == 1]
+    else:
+        arrays = [reader.PointData[i] for i in range(len(reader.PointData))]
+        names = [a.Name for a in arrays if a.GetNumberOfComponents() == 1]
     if requested:
         if requested not in names:
             raise JobError("input has no single-component point array %r (it has: %s)"

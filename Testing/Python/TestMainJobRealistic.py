@@ -1,7 +1,8 @@
 """The main job on the Colon CT Phantom's Realistic preset (tagged fluid, a collapsed segment,
 small bowel, a rectal catheter): --tagged-fluid reaches the lumen surface; by default both colon
 segments that the collapse leaves are processed, each feature on its segment in metrics.csv's
-Segment column; with --segments largest the one segment before the collapse, clipped open."""
+Segment column, the full-ring folds beside the collapse come down; with --segments largest the
+one segment before the collapse, clipped open where the lumen narrows."""
 import contextlib
 import csv
 import io
@@ -45,6 +46,17 @@ def run_job(name, extra):
     return out, stdout.getvalue()
 
 
+def read_sheet(path):
+    """{points: [(xyz, FeatureId)], TrimStart, TrimEnd} of a sheet written by the job."""
+    reader = vtkXMLPolyDataReader()
+    reader.SetFileName(path)
+    reader.Update()
+    sheet = reader.GetOutput()
+    ids = sheet.GetPointData().GetArray("FeatureId")
+    return dict(points=[(sheet.GetPoint(i), int(ids.GetValue(i))) for i in range(sheet.GetNumberOfPoints())],
+                **{name: sheet.GetFieldData().GetArray(name).GetValue(0) for name in ("TrimStart", "TrimEnd")})
+
+
 def read_rows(out, name):
     with open(os.path.join(out, name)) as f:
         return list(csv.DictReader(f))
@@ -78,12 +90,39 @@ def realistic_end_to_end():
     with open(os.path.join(out, report.METRICS_FILE)) as f:
         header = f.readline()
     ft.check(header.rstrip().endswith(',"Segment"'), "Segment is metrics.csv's last column")
-    # Fold 1, the full ring wholly on segment 0, comes down as on the Test preset (-73 %); fold
-    # 4, on the short segment after the collapse, comes down too.
+    # Fold 1, the full ring wholly on segment 0, comes down as on the Test preset (-73 %). The
+    # full rings beside the collapse, fold 3 at segment 0's closed end and fold 4 at segment 1's,
+    # stayed up while the closed ends were opened 2 mm before the line's end (-34 % and -22 %,
+    # the end bands on their feet); opened where the lumen narrows, -54 % and -43 % (8 load
+    # steps: about the same).
     change = float(rows[1]["HeightChange_percent"])
     ft.check(change <= -65.0, "the full-ring fold on segment 0 comes down by %.1f %% (Test preset: -73 %%)" % -change)
+    change = float(rows[3]["HeightChange_percent"])
+    ft.check(change <= -45.0, "fold 3, beside the collapse on segment 0, comes down by %.1f %%" % -change)
     change = float(rows[4]["HeightChange_percent"])
-    ft.check(change <= -10.0, "fold 4, on segment 1, comes down by %.1f %%" % -change)
+    ft.check(change <= -35.0, "fold 4, beside the collapse on segment 1, comes down by %.1f %%" % -change)
+    # Segment 0's end band (the stretch's 2 mm at the sheet's closed end) lies beyond fold 3.
+    sheet = read_sheet(os.path.join(out, "sheet.vtp"))
+    fold3 = max(p[0] for p, f in sheet["points"] if f == 3)
+    band = sheet["TrimEnd"] - 2.0
+    ft.check(fold3 < band, "segment 0's end band (from %.2f mm) lies beyond fold 3 (to %.2f mm)" % (band, fold3))
+    # distortion.csv: the flattened and the stretched sheet of each segment, the segment last,
+    # each row the field data of that segment's sheet file.
+    distortion = read_rows(out, report.DISTORTION_FILE)
+    ft.check([(r["Sheet"], r["Segment"]) for r in distortion] ==
+             [("flattened", "0"), ("stretched", "0"), ("flattened", "1"), ("stretched", "1")],
+             "distortion.csv has both sheets of both segments")
+    for row, name in zip(distortion, ("sheet.vtp", "sheet_stretched.vtp", "sheet_segment1.vtp",
+                                      "sheet_stretched_segment1.vtp")):
+        reader = vtkXMLPolyDataReader()
+        reader.SetFileName(os.path.join(out, name))
+        reader.Update()
+        median = reader.GetOutput().GetFieldData().GetArray("AreaRatioMedian").GetValue(0)
+        ft.check(abs(float(row["AreaRatioMedian"]) - median) <= 1e-8 * max(1.0, abs(median)),
+                 "distortion.csv's %s row of segment %s is %s's (area ratio median %.4f)" % (
+                     row["Sheet"], row["Segment"], name, median))
+    ft.check("distortion of segment 1's stretched sheet" in log and "under segment 1's stretched sheet" in log,
+             "the summary gives segment 1's distortion and wall HU")
     candidates = {int(r["FeatureId"]): int(r["Segment"]) for r in read_rows(out, "candidates.csv")}
     ft.check(candidates == {5: 0, 6: 0, 7: 1}, "the polyp candidates' segments %s" % candidates)
 
@@ -99,6 +138,11 @@ def realistic_largest_segment_only():
     ids = sorted(int(r["FeatureId"]) for r in rows)
     ft.check(ids == [1, 2, 3, 5, 6], "the features of the segment before the collapse (%s)" % ids)
     ft.check({r["Segment"] for r in rows} == {"0"}, "all on segment 0")
+    # Clipped where the lumen narrows (as Colon Flatten opens a segment), not 2 mm before the
+    # line's end: fold 3, beside the collapse, comes down.
+    ft.check("typical radius" in log, "the clip is placed from the lumen's radius")
+    change = float({int(r["FeatureId"]): r for r in rows}[3]["HeightChange_percent"])
+    ft.check(change <= -45.0, "fold 3, beside the collapse, comes down by %.1f %%" % -change)
 
 
 @ft.section
