@@ -131,6 +131,24 @@ def flatten_per_segment():
         ft.check(set(ft.point_array(sheet, "SegmentId").astype(int)) == {k}, "its SegmentId is %d" % k)
         ft.check(field(sheet, "FoldedTriangles")[0] <= 5, "segment %d: few folded triangles" % k)
         sheets.append(sheet)
+    # The ends the collapse closes are opened where the lumen narrows into it (past where the
+    # phantom's narrowing begins), not before: segment 0's sheet ends, and segment 1's begins,
+    # on the narrowing wall (opened 2 mm before the lines' ends they stopped 0.7 and 1.9 mm short
+    # of it, the stretch's end bands on the feet of the folds beside the collapse).
+    fields = case["image"].GetFieldData()
+    centre = fields.GetArray("CollapseArcLength_mm").GetValue(0)
+    half = 0.5 * fields.GetArray("CollapseWidth_mm").GetValue(0)
+    closed = [fields.GetArray("CollapseClosedInterval_mm").GetValue(i) for i in (0, 1)]
+    for k, sheet in enumerate(sheets):
+        x = ft.points(sheet)[:, 0]
+        at_end = x >= x.max() - 0.5 if k == 0 else x <= x.min() + 0.5
+        s = float(np.median(arc_length_of(case, ft.point_array(sheet, "OriginalCoordinates")[at_end])))
+        if k == 0:
+            ok = centre - half < s < closed[0]
+        else:
+            ok = closed[1] < s < centre + half
+        ft.check(ok, "segment %d's sheet %s at s = %.2f mm, on the narrowing wall (%.2f .. %.2f mm)" % (
+            k, "ends" if k == 0 else "begins", s, *((centre - half, closed[0]) if k == 0 else (closed[1], centre + half))))
     all_flat = simple.ColonFlatten(Input=case["lumen"], Centerline=case["line"], Segment=-1)
     both = ft.fetch(all_flat)
     ft.check(both.GetNumberOfPoints() == sum(s.GetNumberOfPoints() for s in sheets), "-1: both sheets")
