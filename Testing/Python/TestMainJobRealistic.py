@@ -152,4 +152,20 @@ def segments_option():
     ft.check(options.parse_args(["--segments", "all"]).segments == "all", "all")
 
 
+@ft.section
+def phantom_seed_option():
+    """--phantom-seed: the phantom's Random Seed (its noise); absent, the preset's (1)."""
+    from foldremoval_job import volumes
+    ft.check(options.parse_args([]).phantom_seed is None, "absent: the preset's seed")
+    ft.check(options.parse_args(["--phantom-seed", "3"]).phantom_seed == 3, "--phantom-seed 3")
+    hu = {}
+    for seed in (None, 1, 3):
+        source = volumes.phantom_source("test", seed)
+        ft.check(int(source.RandomSeed) == (seed or 1), "seed %s: Random Seed %s" % (seed, source.RandomSeed))
+        hu[seed] = ft.point_array(ft.fetch(source, 0), "HU").copy()
+    ft.check((hu[None] == hu[1]).all(), "no seed: the same noise as seed 1")
+    ft.check((hu[3] != hu[1]).mean() > 0.5, "seed 3: other noise (%.0f %% of the voxels differ)"
+             % (100.0 * (hu[3] != hu[1]).mean()))
+
+
 ft.run_sections()
