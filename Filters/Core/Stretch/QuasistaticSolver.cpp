@@ -22,6 +22,17 @@ namespace
 constexpr int CoarseningFactor = 6;
 /// Largest typical (90th percentile) rest hinge angle of a coarse level, radians.
 constexpr double MaximumCoarseHingeAngle = 0.17;
+/// A coarse level refused by that bound is still used for nested iteration (the stop decided on
+/// the finer mesh) when its hinges turn by at most this many times the finer mesh's own.
+constexpr double RelaxedHingeAngleFactor = 1.5;
+
+/// How a coarser level was accepted.
+enum class CoarseningChoice
+{
+  None,   ///< no coarser level
+  Strict, ///< within the bounds of a simulation level: the final state solved from its
+  Relaxed ///< within the relaxed hinge bound only: nested iteration from it
+};
 
 /// The coarser level of a level solved from one, and what it passes on.
 struct CoarserLevel
@@ -30,6 +41,7 @@ struct CoarserLevel
   QuasistaticStretchResult Result;
   LevelOutcome Outcome;
   bool Solved = false; ///< it followed the load: this level starts from its final state
+  bool Nested = false; ///< this level solves nested from it (SolveNestedFromCoarser)
 };
 
 QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
@@ -87,15 +99,18 @@ bool SetUpLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
 
 /// Coarsens the mesh for the next level: the coarse mesh must keep the folds' slack and
 /// resolve their bends (a coarse facet is a chord of the fine arc, and the area it loses is
-/// slack the coarse sheet lacks). A level is accepted when its area falls short of the finest
-/// mesh's by at most a fifth of the stop strain and its hinges turn by at most
-/// MaximumCoarseHingeAngle (90th percentile by length); otherwise a milder coarsening is tried,
-/// then none (false).
-bool ChooseCoarsening(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
+/// slack the coarse sheet lacks). A level is accepted (Strict) when its area falls short of the
+/// finest mesh's by at most a fifth of the stop strain and its hinges turn by at most
+/// MaximumCoarseHingeAngle (90th percentile by length); otherwise a milder coarsening is tried.
+/// When neither passes, the first one within the area bound whose hinges turn by at most
+/// RelaxedHingeAngleFactor times this mesh's own is accepted as Relaxed (a noisy sheet, whose
+/// own hinges already turn by more than the bound); else none.
+CoarseningChoice ChooseCoarsening(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
   double finestArea, long long referencedPoints, MeshCoarsening& coarsening,
   QuasistaticStretchResult& result)
 {
   const double allowedDeficit = 0.2 * (o.AutomaticStop ? o.StopStretch - 1.0 : 0.005);
+  std::vector<std::pair<MeshCoarsening, double>> withinArea; // and their hinge angles
   for (int factor : { CoarseningFactor, CoarseningFactor / 2 })
   {
     Clock::time_point t0 = Clock::now();
@@ -107,13 +122,29 @@ bool ChooseCoarsening(const TriangleMesh& mesh, const QuasistaticStretchOptions&
       coarseArea += TriangleArea(coarsening.Coarse, t);
     }
     if (1.0 - coarseArea / finestArea <= allowedDeficit &&
-      CoarseHingeAngle(coarsening.Coarse) <= MaximumCoarseHingeAngle &&
       coarsening.Coarse.NumberOfPoints() < mesh.NumberOfPoints() / 2)
     {
-      return true;
+      const double hingeAngle = CoarseHingeAngle(coarsening.Coarse);
+      if (hingeAngle <= MaximumCoarseHingeAngle)
+      {
+        return CoarseningChoice::Strict;
+      }
+      withinArea.emplace_back(std::move(coarsening), hingeAngle);
     }
   }
-  return false;
+  if (!withinArea.empty())
+  {
+    const double relaxedAngle = RelaxedHingeAngleFactor * CoarseHingeAngle(mesh);
+    for (std::pair<MeshCoarsening, double>& candidate : withinArea)
+    {
+      if (candidate.second <= relaxedAngle)
+      {
+        coarsening = std::move(candidate.first);
+        return CoarseningChoice::Relaxed;
+      }
+    }
+  }
+  return CoarseningChoice::None;
 } // ChooseCoarsening
 
 /// The coarser levels, recursively: the load path traced on a coarser mesh with the same load
@@ -125,10 +156,13 @@ void RunCoarserLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
   std::ostringstream& note)
 {
   const double finestArea = level.Depth == 0 ? P.TotalArea : level.FinestArea;
-  if (!ChooseCoarsening(mesh, o, finestArea, referencedPoints, coarser.Coarsening, result))
+  const CoarseningChoice choice =
+    ChooseCoarsening(mesh, o, finestArea, referencedPoints, coarser.Coarsening, result);
+  if (choice == CoarseningChoice::None)
   {
     return;
   }
+  coarser.Nested = choice == CoarseningChoice::Relaxed || level.UniformStop;
   QuasistaticStretchOptions coarseOptions = o;
   coarseOptions.EndForce = P.TotalEndForceValue;
   coarseOptions.InitialDisplacement.resize(0, 3);
@@ -146,9 +180,19 @@ void RunCoarserLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
   coarseLevel.Depth = level.Depth + 1;
   coarseLevel.FinestArea = finestArea;
   coarseLevel.BandShift = P.BandShift;
-  coarseLevel.StopLow = 0.05;
-  coarseLevel.StopAim = 0.125;
-  coarseLevel.StopHigh = 0.2;
+  if (coarser.Nested)
+  {
+    // This level decides the stop at the uniform steps and needs the coarse states there.
+    coarseLevel.UniformStop = true;
+    coarseLevel.StopHigh = Infinity;
+    coarseOptions.StoreStepPoints = true;
+  }
+  else
+  {
+    coarseLevel.StopLow = 0.05;
+    coarseLevel.StopAim = 0.125;
+    coarseLevel.StopHigh = 0.2;
+  }
   coarser.Result =
     RunLevel(coarser.Coarsening.Coarse, coarseOptions, coarseLevel, progress, coarser.Outcome);
   const QuasistaticStretchResult& coarse = coarser.Result;
@@ -175,13 +219,17 @@ void RunCoarserLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
 /// coarser level's steps are marked not accepted and the caller runs the whole load path on
 /// this mesh (false); an abort leaves the rest state.
 bool SolveCarriedState(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
-  const LevelSettings& level, Problem& P, NewtonContext& ctx, const CoarserLevel& coarser,
+  const LevelSettings& level, Problem& P, NewtonContext& ctx,
+  const StretchProgressCallback& progress, const CoarserLevel& coarser,
   QuasistaticStretchResult& result, std::ostringstream& note, LevelOutcome& outcome,
   LevelState& state)
 {
-  const bool solved = SolveFromCoarser(mesh, o, level, P, ctx, coarser.Coarsening, coarser.Result,
-    coarser.Outcome, result, outcome, state);
-  if (ctx.Aborted)
+  const bool solved = coarser.Nested
+    ? SolveNestedFromCoarser(mesh, o, level, P, ctx, progress, coarser.Coarsening, coarser.Result,
+        coarser.Outcome, result, note, outcome, state)
+    : SolveFromCoarser(mesh, o, level, P, ctx, coarser.Coarsening, coarser.Result, coarser.Outcome,
+        result, outcome, state);
+  if (ctx.Aborted && result.Status != StretchStatus::Aborted)
   {
     result.Status = StretchStatus::Aborted;
     note << "aborted; the output is the rest state";
@@ -244,7 +292,7 @@ bool SolveLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
   ctx.LastRightHandSide = o.ExportLastMatrix ? &result.LastRightHandSide : nullptr;
 
   const bool solved = coarser.Solved &&
-    SolveCarriedState(mesh, o, level, P, ctx, coarser, result, note, outcome, state);
+    SolveCarriedState(mesh, o, level, P, ctx, progress, coarser, result, note, outcome, state);
   if (!solved && result.Status != StretchStatus::Aborted)
   {
     result.StoppedAutomatically = false;
@@ -261,8 +309,8 @@ bool SolveLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
 
 /// The message of a run that ended well: the steps, the levels, round-off limited steps and
 /// the automatic stop.
-void WriteSummary(const QuasistaticStretchOptions& o, const QuasistaticStretchResult& result,
-  const LevelState& state, std::ostringstream& note)
+void WriteSummary(const QuasistaticStretchOptions& o, const LevelSettings& level, bool nested,
+  const QuasistaticStretchResult& result, const LevelState& state, std::ostringstream& note)
 {
   note << state.AcceptedSteps << " load steps converged";
   if (result.LevelPoints.size() > 1)
@@ -272,7 +320,16 @@ void WriteSummary(const QuasistaticStretchOptions& o, const QuasistaticStretchRe
     {
       note << (k > 1 ? "," : "") << " " << result.LevelPoints[k];
     }
-    note << " points, the final state on this mesh)";
+    if (nested)
+    {
+      const long long own = std::count_if(result.Log.begin(), result.Log.end(),
+        [&](const StretchStepLog& log) { return log.Accepted && log.Level == level.Depth; });
+      note << " points, the last " << own << " on this mesh, which decided the stop)";
+    }
+    else
+    {
+      note << " points, the final state on this mesh)";
+    }
   }
   int roundOffLimited = 0;
   for (const StretchStepLog& log : result.Log)
@@ -369,7 +426,7 @@ QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStr
   if (result.Status == StretchStatus::Error)
   {
     result.Status = StretchStatus::Ok;
-    WriteSummary(o, result, state, note);
+    WriteSummary(o, level, coarser.Solved && coarser.Nested, result, state, note);
   }
   result.Message = note.str();
   ApplyLoad(P, state.Lambda); // the rest shapes of the returned state

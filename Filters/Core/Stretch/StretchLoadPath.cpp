@@ -466,20 +466,18 @@ void RenumberLog(const LevelSettings& level, std::size_t firstLog, std::size_t k
   }
   result.Log[s.AcceptedLog].Accepted = true;
 } // RenumberLog
-} // namespace
 
-//------------------------------------------------------------------------------
-void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
-  const LevelSettings& level, Problem& P, NewtonContext& ctx,
-  const StretchProgressCallback& progress, QuasistaticStretchResult& result,
-  std::ostringstream& note, LevelOutcome& outcome, LevelState& state)
+/// A coarser level's state at a load fraction carried over to this level (false when that
+/// level has no state there): one more predictor of the load path.
+using CarriedState = std::function<bool(double loadFraction, Eigen::VectorXd& u)>;
+
+/// The load path on from the converged state in c: uniform increments with predictors (and
+/// the carried state, when given), step refinement and the stop rule.
+void ContinueLoadPath(const QuasistaticStretchOptions& o, const LevelSettings& level, Problem& P,
+  NewtonContext& ctx, const StretchProgressCallback& progress, const CarriedState& carried,
+  Continuation& c, QuasistaticStretchResult& result, std::ostringstream& note,
+  LevelOutcome& outcome, LevelState& state)
 {
-  Continuation c = StartContinuation(o, level, P.NumberOfPoints);
-  if (o.StoreStepPoints)
-  {
-    result.StepPoints.push_back(mesh.Points);
-    result.StepLoadFractions.push_back(0.0);
-  }
   while (c.LambdaConverged < 1.0 - 1e-12)
   {
     const double target = NextLoad(c);
@@ -494,6 +492,14 @@ void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
       inertiaPtr = &inertia;
     }
     std::vector<Eigen::VectorXd> candidates = Predictors(P, o, c, target, stepFraction, inertia);
+    if (carried)
+    {
+      Eigen::VectorXd x;
+      if (carried(target, x))
+      {
+        candidates.push_back(std::move(x));
+      }
+    }
     const double bestEnergy = LowestEnergyCandidate(P, candidates, pull, inertiaPtr, c.U);
     if (!std::isfinite(bestEnergy))
     {
@@ -553,6 +559,22 @@ void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
   state.Lambda = c.LambdaConverged;
   state.Percentile = c.PercentileConverged;
   state.AcceptedSteps = c.AcceptedSteps;
+} // ContinueLoadPath
+} // namespace
+
+//------------------------------------------------------------------------------
+void RunContinuation(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
+  const LevelSettings& level, Problem& P, NewtonContext& ctx,
+  const StretchProgressCallback& progress, QuasistaticStretchResult& result,
+  std::ostringstream& note, LevelOutcome& outcome, LevelState& state)
+{
+  Continuation c = StartContinuation(o, level, P.NumberOfPoints);
+  if (o.StoreStepPoints)
+  {
+    result.StepPoints.push_back(mesh.Points);
+    result.StepLoadFractions.push_back(0.0);
+  }
+  ContinueLoadPath(o, level, P, ctx, progress, CarriedState(), c, result, note, outcome, state);
 }
 
 //------------------------------------------------------------------------------
@@ -604,6 +626,147 @@ bool SolveFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOptions&
   state.Lambda = s.Lambda;
   state.Percentile = s.Percentile;
   state.AcceptedSteps = static_cast<int>(kept) + 1;
+  return true;
+}
+
+//------------------------------------------------------------------------------
+bool SolveNestedFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
+  const LevelSettings& level, Problem& P, NewtonContext& ctx,
+  const StretchProgressCallback& progress, const MeshCoarsening& coarsening,
+  const QuasistaticStretchResult& coarse, const LevelOutcome& coarseOutcome,
+  QuasistaticStretchResult& result, std::ostringstream& note, LevelOutcome& outcome,
+  LevelState& state)
+{
+  // The coarser level's accepted steps at uniform loads whose states it kept.
+  const double increment = 1.0 / o.NumberOfLoadSteps;
+  std::vector<std::size_t> uniform;
+  for (std::size_t k = 0;
+       k < coarseOutcome.AcceptedLoads.size() && k + 1 < coarse.StepPoints.size(); ++k)
+  {
+    const double steps = coarseOutcome.AcceptedLoads[k] / increment;
+    if (std::abs(steps - std::round(steps)) < 1e-9 * o.NumberOfLoadSteps)
+    {
+      uniform.push_back(k);
+    }
+  }
+  if (uniform.empty())
+  {
+    return false;
+  }
+  const auto carry = [&](std::size_t k)
+  {
+    Eigen::VectorXd x = SolverFrameDisplacement(P,
+      ProlongDisplacement(
+        coarsening, mesh.Points, coarse.StepPoints[k + 1] - coarsening.Coarse.Points));
+    RemovePinnedTranslation(P, x);
+    return x;
+  };
+  // The coarse crossing: its first uniform step at or above the stop threshold.
+  std::size_t crossing = uniform.size() - 1;
+  for (std::size_t i = 0; o.AutomaticStop && i < uniform.size(); ++i)
+  {
+    if (coarseOutcome.AcceptedPercentiles[uniform[i]] >= o.StopStretch)
+    {
+      crossing = i;
+      break;
+    }
+  }
+  // The start: the uniform step before the crossing, solved on this mesh; one uniform step
+  // back while this mesh's own statistic there has reached the threshold already (the load
+  // path on this mesh would have stopped there or before).
+  Continuation c = StartContinuation(o, level, P.NumberOfPoints);
+  const std::size_t firstLog = result.Log.size();
+  ctx.AdaptiveDamping = std::max(ctx.DampingFloor, coarseOutcome.FinalDamping);
+  std::size_t kept = 0; // the coarse steps carried over as time steps before the start
+  for (std::ptrdiff_t i = static_cast<std::ptrdiff_t>(crossing) - 1; i >= 0; --i)
+  {
+    const std::size_t k = uniform[i];
+    const double load = coarseOutcome.AcceptedLoads[k];
+    Eigen::VectorXd x = carry(k);
+    const bool solved = SolveAtLoad(P, o, ctx, level, load, x, result);
+    result.Log.back().Step = static_cast<int>(k) + 1;
+    if (ctx.Aborted || !solved)
+    {
+      return ctx.Aborted;
+    }
+    const StretchStepLog& log = result.Log.back();
+    const bool growing = P.GrowthShare > 0.0 && GrowthFraction(P, load) < 1.0;
+    if (!o.AutomaticStop || growing || log.StretchPercentile < c.StopAt)
+    {
+      result.Log.back().Accepted = true;
+      kept = k;
+      c.UConverged = x;
+      c.U = std::move(x);
+      c.LambdaConverged = load;
+      c.SeparationConverged = log.SeparationRatio;
+      c.PercentileConverged = log.StretchPercentile;
+      c.AcceptedSteps = static_cast<int>(k) + 1;
+      c.HasPrevious = true;
+      if (k > 0)
+      {
+        c.UPrevious = carry(k - 1);
+        c.LambdaPrevious = coarseOutcome.AcceptedLoads[k - 1];
+        c.SeparationPrevious = SeparationRatio(P, c.UPrevious);
+      }
+      break;
+    }
+  }
+  // The coarser level's steps after the kept ones are superseded by this level's.
+  for (std::size_t r = 0; r < firstLog; ++r)
+  {
+    if (result.Log[r].Level == level.Depth + 1 && result.Log[r].Step > static_cast<int>(kept))
+    {
+      result.Log[r].Accepted = false;
+    }
+  }
+  if (o.StoreStepPoints)
+  {
+    result.StepPoints.assign(1, mesh.Points);
+    result.StepLoadFractions.assign(1, 0.0);
+  }
+  for (std::size_t k = 0; k < kept; ++k)
+  {
+    if (o.StoreStepPoints)
+    {
+      const PointMatrix coarseDisplacement = coarse.StepPoints[k + 1] - coarsening.Coarse.Points;
+      result.StepPoints.push_back(
+        mesh.Points + ProlongDisplacement(coarsening, mesh.Points, coarseDisplacement));
+      result.StepLoadFractions.push_back(coarseOutcome.AcceptedLoads[k]);
+    }
+    outcome.AcceptedLoads.push_back(coarseOutcome.AcceptedLoads[k]);
+    outcome.AcceptedPercentiles.push_back(coarseOutcome.AcceptedPercentiles[k]);
+    outcome.AcceptedSeparations.push_back(coarseOutcome.AcceptedSeparations[k]);
+  }
+  if (c.AcceptedSteps > 0)
+  {
+    if (o.StoreStepPoints)
+    {
+      result.StepPoints.push_back(InputFramePositions(P, c.UConverged));
+      result.StepLoadFractions.push_back(c.LambdaConverged);
+    }
+    outcome.AcceptedLoads.push_back(c.LambdaConverged);
+    outcome.AcceptedPercentiles.push_back(c.PercentileConverged);
+    outcome.AcceptedSeparations.push_back(c.SeparationConverged);
+  }
+  else
+  {
+    ctx.AdaptiveDamping = InitialDamping; // from rest, as the load path on this mesh alone
+  }
+  // On from the start as the load path on this mesh alone, the coarse states as predictors.
+  const CarriedState carried = [&](double loadFraction, Eigen::VectorXd& u)
+  {
+    for (std::size_t k = 0;
+         k < coarseOutcome.AcceptedLoads.size() && k + 1 < coarse.StepPoints.size(); ++k)
+    {
+      if (std::abs(coarseOutcome.AcceptedLoads[k] - loadFraction) < 1e-12)
+      {
+        u = carry(k);
+        return true;
+      }
+    }
+    return false;
+  };
+  ContinueLoadPath(o, level, P, ctx, progress, carried, c, result, note, outcome, state);
   return true;
 }
 

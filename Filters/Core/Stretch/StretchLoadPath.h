@@ -38,6 +38,10 @@ struct LevelSettings
   /// that the finer mesh's own statistic, which differs a little, usually lands in it at once.
   double StopLow = 0.0, StopAim = 0.0, StopHigh = 0.25;
   double FinestArea = 0.0; ///< rest area of the finest mesh (coarser levels)
+  /// Nested iteration below: a finer level decides the stop itself at the uniform load steps,
+  /// so this level stops at its first uniform step at or above the threshold (no re-solve
+  /// inside a window) and, when it has a coarser level, is solved nested from it too.
+  bool UniformStop = false;
 };
 
 /// What a finer level takes from a coarser one besides its result.
@@ -75,6 +79,21 @@ bool SolveFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOptions&
   const LevelSettings& level, Problem& P, NewtonContext& ctx, const MeshCoarsening& coarsening,
   const QuasistaticStretchResult& coarse, const LevelOutcome& coarseOutcome,
   QuasistaticStretchResult& result, LevelOutcome& outcome, LevelState& state);
+
+/// Nested iteration: this level's load path from the coarser level's, with the stop decided on
+/// this mesh. The uniform load step before the coarser level's stop crossing is solved here
+/// from the coarser state carried over (one uniform step further back while this mesh's own
+/// stop statistic has already reached the threshold there), then the load path goes on here
+/// as on this mesh alone (uniform steps, refinement, the stop rule), the coarser level's
+/// states carried over as one more predictor. The coarser level's earlier steps become the
+/// time steps before the start. False when the first solve fails without an abort (the caller
+/// then runs the load path on this mesh from rest).
+bool SolveNestedFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
+  const LevelSettings& level, Problem& P, NewtonContext& ctx,
+  const StretchProgressCallback& progress, const MeshCoarsening& coarsening,
+  const QuasistaticStretchResult& coarse, const LevelOutcome& coarseOutcome,
+  QuasistaticStretchResult& result, std::ostringstream& note, LevelOutcome& outcome,
+  LevelState& state);
 
 /// Principal stretches and energy density (J/m^3) per triangle and averaged to the points, of
 /// the state whose triangles' displacements triangleDisplacements(t) gives.

@@ -818,3 +818,120 @@ TEST(QuasistaticSolver, ExportsTheLastLinearSystemAndItsHierarchy)
   EXPECT_TRUE(plain.LastProlongations.empty());
   EXPECT_EQ(plain.Points, r.Points); // exporting does not change the solve
 }
+
+namespace
+{
+/// MultilevelSheet with deterministic noise of the given amplitude (mm, peak to peak) on its
+/// height, like an isosurface's: its own hinges turn by more than a simulation level's bound.
+TriangleMesh NoisyMultilevelSheet(double amplitude)
+{
+  return StructuredSheet(40.0, 16.0, 0.3,
+    [amplitude](double x, double y)
+    {
+      const double fold = x > 15.0 && x < 25.0 ? 3.0 * std::sin(M_PI * (x - 15.0) / 10.0) : 0.0;
+      return fold +
+        amplitude *
+        (std::sin(2.1 * x + 1.3 * y) + std::sin(-1.7 * x + 2.4 * y + 1.0) +
+          std::sin(3.1 * x - 0.9 * y + 2.0) + std::sin(0.6 * x + 3.3 * y + 3.0)) /
+        4.0;
+    });
+}
+
+/// The load fraction of the last accepted step on the input mesh.
+double StopLoad(const QuasistaticStretchResult& r)
+{
+  double load = 0.0;
+  for (const StretchStepLog& log : r.Log)
+  {
+    load = log.Accepted && log.Level == 0 ? log.LoadFraction : load;
+  }
+  return load;
+}
+} // namespace
+
+namespace
+{
+/// The stop, the time steps and the equilibrium of a nested solve against the load path on
+/// the input mesh alone.
+void ExpectTheSingleLevelStop(const TriangleMesh& mesh, const QuasistaticStretchOptions& o)
+{
+  const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, o);
+  ExpectOk(r);
+  ASSERT_EQ(r.LevelPoints.size(), 2u) << r.Message; // the relaxed coarse level was accepted
+  EXPECT_NE(r.Message.find("which decided the stop"), std::string::npos) << r.Message;
+  QuasistaticStretchOptions single = o;
+  single.Multilevel = false;
+  const QuasistaticStretchResult s = RunQuasistaticStretch(mesh, single);
+  ExpectOk(s);
+  ASSERT_TRUE(r.StoppedAutomatically && s.StoppedAutomatically) << r.Message << "\n" << s.Message;
+  EXPECT_DOUBLE_EQ(StopLoad(r), StopLoad(s));
+  EXPECT_NEAR(r.Log.back().StretchPercentile, s.Log.back().StretchPercentile, 1e-7);
+  const double difference = (s.Points - r.Points).cwiseAbs().maxCoeff();
+  std::cout << "nested (" << r.LevelPoints[0] << " over " << r.LevelPoints[1]
+            << " points): " << r.Message << "\n  " << LevelIterations(r, 0)
+            << " Newton iterations on this mesh against " << LevelIterations(s, 0)
+            << " for the load path on it alone, stop at " << StopLoad(r) << " against "
+            << StopLoad(s) << "; largest point difference " << difference << " mm\n";
+  EXPECT_LT(difference, 1e-6);
+  EXPECT_LT(LevelIterations(r, 0), LevelIterations(s, 0) / 2);
+
+  // The time steps: the coarse states carried over, then this mesh's own, one per accepted
+  // step at the single-level path's loads.
+  int accepted = 0;
+  for (const StretchStepLog& log : r.Log)
+  {
+    if (log.Accepted)
+    {
+      ++accepted;
+      EXPECT_EQ(log.Step, accepted);
+      EXPECT_DOUBLE_EQ(r.StepLoadFractions[accepted], log.LoadFraction);
+    }
+  }
+  EXPECT_EQ(r.StepPoints.size(), static_cast<std::size_t>(accepted) + 1);
+  EXPECT_EQ(r.StepPoints.back(), r.Points);
+  EXPECT_EQ(r.StepLoadFractions, s.StepLoadFractions);
+}
+} // namespace
+
+TEST(QuasistaticSolver, NoisySheetNestedIterationStopsWhereTheSingleLevelPathStops)
+{
+  // Its coarse meshes' hinges turn by more than a simulation level's bound but within 1.5
+  // times its own: the load path on the coarse mesh, the stop decided on this one.
+  ExpectTheSingleLevelStop(NoisyMultilevelSheet(0.2), MultilevelOptions());
+}
+
+TEST(QuasistaticSolver, NoisySheetNestedIterationWithFoldGrowth)
+{
+  // Fold Growth: the stop waits for the growth; the nested solve still stops where the
+  // single-level path does.
+  const TriangleMesh mesh = NoisyMultilevelSheet(0.2);
+  QuasistaticStretchOptions o = MultilevelOptions();
+  o.GrowthDisplacement = PointMatrix::Zero(mesh.NumberOfPoints(), 3);
+  for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
+  {
+    const double x = mesh.Points(i, 0);
+    o.GrowthDisplacement(i, 2) =
+      x > 15.0 && x < 25.0 ? -1.5 * std::sin(M_PI * (x - 15.0) / 10.0) : 0.0;
+  }
+  ExpectTheSingleLevelStop(mesh, o);
+}
+
+TEST(QuasistaticSolver, CoarseLevelsOfNoisySheetsAreRelaxedOnlySoFar)
+{
+  // A smooth enough sheet keeps the simulation level (the final state solved from its); a
+  // sheet whose coarse hinges turn by more than 1.5 times its own gets no coarse level.
+  const QuasistaticStretchOptions o = MultilevelOptions();
+  const QuasistaticStretchResult smooth = RunQuasistaticStretch(NoisyMultilevelSheet(0.1), o);
+  ExpectOk(smooth);
+  ASSERT_EQ(smooth.LevelPoints.size(), 2u);
+  EXPECT_NE(smooth.Message.find("the final state on this mesh"), std::string::npos)
+    << smooth.Message;
+
+  const TriangleMesh rough = NoisyMultilevelSheet(0.4);
+  const QuasistaticStretchResult r = RunQuasistaticStretch(rough, o);
+  ExpectOk(r);
+  EXPECT_EQ(r.LevelPoints.size(), 1u) << r.Message;
+  QuasistaticStretchOptions single = o;
+  single.Multilevel = false;
+  EXPECT_EQ(RunQuasistaticStretch(rough, single).Points, r.Points);
+}
