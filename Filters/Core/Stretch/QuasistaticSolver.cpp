@@ -25,6 +25,9 @@ constexpr double MaximumCoarseHingeAngle = 0.17;
 /// A coarse level refused by that bound is still used for nested iteration (the stop decided on
 /// the finer mesh) when its hinges turn by at most this many times the finer mesh's own.
 constexpr double RelaxedHingeAngleFactor = 1.5;
+/// ... and whose area falls short of the finer mesh's by at most this many times the bound of
+/// a simulation level (which is measured against the finest mesh).
+constexpr double RelaxedAreaFactor = 2.0;
 
 /// How a coarser level was accepted.
 enum class CoarseningChoice
@@ -102,15 +105,16 @@ bool SetUpLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
 /// slack the coarse sheet lacks). A level is accepted (Strict) when its area falls short of the
 /// finest mesh's by at most a fifth of the stop strain and its hinges turn by at most
 /// MaximumCoarseHingeAngle (90th percentile by length); otherwise a milder coarsening is tried.
-/// When neither passes, the first one within the area bound whose hinges turn by at most
-/// RelaxedHingeAngleFactor times this mesh's own is accepted as Relaxed (a noisy sheet, whose
-/// own hinges already turn by more than the bound); else none.
+/// When neither passes, the first one whose area falls short of this mesh's by at most
+/// RelaxedAreaFactor times that bound and whose hinges turn by at most RelaxedHingeAngleFactor
+/// times this mesh's own is accepted as Relaxed (a noisy sheet, whose own hinges already turn
+/// by more than the bound, and its coarser levels in turn); else none.
 CoarseningChoice ChooseCoarsening(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
-  double finestArea, long long referencedPoints, MeshCoarsening& coarsening,
+  double finestArea, double levelArea, long long referencedPoints, MeshCoarsening& coarsening,
   QuasistaticStretchResult& result)
 {
   const double allowedDeficit = 0.2 * (o.AutomaticStop ? o.StopStretch - 1.0 : 0.005);
-  std::vector<std::pair<MeshCoarsening, double>> withinArea; // and their hinge angles
+  std::vector<std::pair<MeshCoarsening, double>> relaxable; // and their hinge angles
   for (int factor : { CoarseningFactor, CoarseningFactor / 2 })
   {
     Clock::time_point t0 = Clock::now();
@@ -121,21 +125,26 @@ CoarseningChoice ChooseCoarsening(const TriangleMesh& mesh, const QuasistaticStr
     {
       coarseArea += TriangleArea(coarsening.Coarse, t);
     }
-    if (1.0 - coarseArea / finestArea <= allowedDeficit &&
-      coarsening.Coarse.NumberOfPoints() < mesh.NumberOfPoints() / 2)
+    if (coarsening.Coarse.NumberOfPoints() >= mesh.NumberOfPoints() / 2)
     {
-      const double hingeAngle = CoarseHingeAngle(coarsening.Coarse);
-      if (hingeAngle <= MaximumCoarseHingeAngle)
-      {
-        return CoarseningChoice::Strict;
-      }
-      withinArea.emplace_back(std::move(coarsening), hingeAngle);
+      continue;
     }
+    const bool withinArea = 1.0 - coarseArea / finestArea <= allowedDeficit;
+    if (!withinArea && 1.0 - coarseArea / levelArea > RelaxedAreaFactor * allowedDeficit)
+    {
+      continue;
+    }
+    const double hingeAngle = CoarseHingeAngle(coarsening.Coarse);
+    if (withinArea && hingeAngle <= MaximumCoarseHingeAngle)
+    {
+      return CoarseningChoice::Strict;
+    }
+    relaxable.emplace_back(std::move(coarsening), hingeAngle);
   }
-  if (!withinArea.empty())
+  if (!relaxable.empty())
   {
     const double relaxedAngle = RelaxedHingeAngleFactor * CoarseHingeAngle(mesh);
-    for (std::pair<MeshCoarsening, double>& candidate : withinArea)
+    for (std::pair<MeshCoarsening, double>& candidate : relaxable)
     {
       if (candidate.second <= relaxedAngle)
       {
@@ -156,8 +165,8 @@ void RunCoarserLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
   std::ostringstream& note)
 {
   const double finestArea = level.Depth == 0 ? P.TotalArea : level.FinestArea;
-  const CoarseningChoice choice =
-    ChooseCoarsening(mesh, o, finestArea, referencedPoints, coarser.Coarsening, result);
+  const CoarseningChoice choice = ChooseCoarsening(
+    mesh, o, finestArea, P.TotalArea, referencedPoints, coarser.Coarsening, result);
   if (choice == CoarseningChoice::None)
   {
     return;

@@ -853,11 +853,12 @@ namespace
 {
 /// The stop, the time steps and the equilibrium of a nested solve against the load path on
 /// the input mesh alone.
-void ExpectTheSingleLevelStop(const TriangleMesh& mesh, const QuasistaticStretchOptions& o)
+void ExpectTheSingleLevelStop(
+  const TriangleMesh& mesh, const QuasistaticStretchOptions& o, std::size_t levels = 2)
 {
   const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, o);
   ExpectOk(r);
-  ASSERT_EQ(r.LevelPoints.size(), 2u) << r.Message; // the relaxed coarse level was accepted
+  ASSERT_EQ(r.LevelPoints.size(), levels) << r.Message; // the relaxed coarse levels accepted
   EXPECT_NE(r.Message.find("which decided the stop"), std::string::npos) << r.Message;
   QuasistaticStretchOptions single = o;
   single.Multilevel = false;
@@ -898,6 +899,14 @@ TEST(QuasistaticSolver, NoisySheetNestedIterationStopsWhereTheSingleLevelPathSto
   // Its coarse meshes' hinges turn by more than a simulation level's bound but within 1.5
   // times its own: the load path on the coarse mesh, the stop decided on this one.
   ExpectTheSingleLevelStop(NoisyMultilevelSheet(0.2), MultilevelOptions());
+}
+
+TEST(QuasistaticSolver, NoisySheetNestedIterationRecurses)
+{
+  // The coarse level has a relaxed coarser level of its own, and is solved nested from it.
+  QuasistaticStretchOptions o = MultilevelOptions();
+  o.MultilevelMinimumPoints = 1000;
+  ExpectTheSingleLevelStop(NoisyMultilevelSheet(0.15), o, 3);
 }
 
 TEST(QuasistaticSolver, NoisySheetNestedIterationWithFoldGrowth)
