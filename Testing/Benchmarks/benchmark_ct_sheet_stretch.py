@@ -66,15 +66,17 @@ def stretch(sheet, mechanism, multilevel=True):
     rows = range(level.GetNumberOfTuples())
     fine = sum(int(iterations.GetValue(r)) for r in rows if level.GetValue(r) == 0)
     levels = sorted({int(level.GetValue(r)) for r in rows})
+    per_level = [sum(int(iterations.GetValue(r)) for r in rows if level.GetValue(r) == k) for k in levels]
     stop = max((load.GetValue(r) for r in rows if accepted.GetValue(r) and level.GetValue(r) == 0), default=0.0)
-    return proxy, dict(wall=wall, cpu=cpu, fine=fine, levels=levels, stop=stop,
+    return proxy, dict(wall=wall, cpu=cpu, fine=fine, levels=levels, per_level=per_level, stop=stop,
                        points=proxy.GetDataInformation().GetNumberOfPoints())
 
 
 def report(name, figures):
-    print("%-28s %8d points  wall %7.1f s  cpu %7.1f s  levels %s  Newton iterations on the input mesh %3d  "
-          "stop at load %.3f" % (name, figures["points"], figures["wall"], figures["cpu"], figures["levels"],
-                                 figures["fine"], figures["stop"]))
+    print("%-28s %8d points  wall %7.1f s  cpu %7.1f s  levels %s  Newton iterations on the input mesh %3d "
+          "(per level %s)  stop at load %.3f" % (name, figures["points"], figures["wall"], figures["cpu"],
+                                                 figures["levels"], figures["fine"], figures["per_level"],
+                                                 figures["stop"]))
 
 
 def feature_rows(stretched, sheet):
