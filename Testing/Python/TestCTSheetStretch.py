@@ -42,8 +42,12 @@ print("load steps: %d attempts, iterations %s, final residuals %s"
       % (len(converged), iterations.tolist(), ["%.1e" % r for r in residual]))
 ft.check(status == "ok" and log.GetArray("StoppedAutomatically").GetValue(0) == 1,
          "the piece stretches to the automatic stop (status %s)" % status)
-ft.check(np.all(converged == 1) and np.all(accepted == 1),
-         "every load step converged at its first attempt (%d attempts)" % len(converged))
+# Nested iteration: the coarse level's steps from the input mesh's start on are superseded by
+# the input mesh's own (not accepted, but converged).
+superseded = (accepted == 0) & (vtk_to_numpy(log.GetArray("MeshLevel")) > 0)
+ft.check(np.all(converged == 1) and np.all((accepted == 1) | superseded),
+         "every load step converged at its first attempt (%d attempts, %d coarse steps superseded)"
+         % (len(converged), np.sum(superseded)))
 ft.check(iterations.max() <= 25 and residual.max() <= 1e-6,
          "at most 25 Newton iterations per step (%d) and residuals within 100 x Tolerance (%.1e)"
          % (iterations.max(), residual.max()))

@@ -661,11 +661,14 @@ bool SolveNestedFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOp
     RemovePinnedTranslation(P, x);
     return x;
   };
-  // The coarse crossing: its first uniform step at or above the stop threshold.
+  // The coarse crossing: its first uniform step at or above the stop threshold once the growth
+  // (if any) is complete, where the stop rule can act.
   std::size_t crossing = uniform.size() - 1;
   for (std::size_t i = 0; o.AutomaticStop && i < uniform.size(); ++i)
   {
-    if (coarseOutcome.AcceptedPercentiles[uniform[i]] >= o.StopStretch)
+    const double load = coarseOutcome.AcceptedLoads[uniform[i]];
+    if (coarseOutcome.AcceptedPercentiles[uniform[i]] >= o.StopStretch &&
+      !(P.GrowthShare > 0.0 && GrowthFraction(P, load) < 1.0))
     {
       crossing = i;
       break;
