@@ -12,6 +12,9 @@ PHANTOMS_WITH_TAGGED_FLUID = ("realistic", "realistic-benchmark")
 # --mechanism: Quasistatic Stretch's Mechanism entries.
 MECHANISMS = {"end-pull": "End Pull (paper)", "fold-growth": "Fold Growth + End Pull"}
 
+# --circumferential-map: Colon Flatten's Circumferential Map entries.
+CIRCUMFERENTIAL_MAPS = {"radial": 0, "local-frame": 1}
+
 
 def parse_args(argv):
     """The job's settings from its command-line arguments (argv without the program's name);
@@ -76,6 +79,10 @@ def parse_args(argv):
     flatten.add_argument("--trim-margin", type=float, default=1.0,
                          help="extra length in mm cut off each straightened end (Colon Flatten's "
                          "Trim Margin; default 1)")
+    flatten.add_argument("--circumferential-map", choices=sorted(CIRCUMFERENTIAL_MAPS), default="radial",
+                         help="radial (default, the paper's: angle times the reference radius) or "
+                         "local-frame (polyp-like caps laid out at their 3-D width, so a polyp high on a "
+                         "fold is not widened; Colon Flatten's Circumferential Map)")
 
     stretch = parser.add_argument_group("stretch (material, load, stop rule)")
     stretch.add_argument("--youngs-modulus", type=float, default=50000.0, help="Pa (default 50000, the paper's)")

@@ -229,7 +229,8 @@ def flattened_sheet(lumen, centerline, args, times, started=None):
     if args.trim_margin < 0.0:
         raise JobError("--trim-margin must be 0 mm or more (got %g)" % args.trim_margin)
     flat = quietly(simple.ColonFlatten, Input=lumen, Centerline=centerline, CutAngle=args.cut_angle,
-                   TrimEnds=1, TrimMargin=args.trim_margin)
+                   TrimEnds=1, TrimMargin=args.trim_margin,
+                   CircumferentialMap=options.CIRCUMFERENTIAL_MAPS[args.circumferential_map])
     simple.RenameSource(SOURCE_NAMES["flatten"], flat)
     times.append(("flatten", run_stage("flatten", flat, started=started)))
     kept = [flat.FieldData[name].GetRange()[0] for name in ("TrimStart", "TrimEnd")]
@@ -376,7 +377,8 @@ def segment_chain(segment, volume, lumen, centerline, scalars, args, times):
     segment's part of the job."""
     label = "segment %d" % segment
     flat = quietly(simple.ColonFlatten, Input=lumen, Centerline=centerline, CutAngle=args.cut_angle,
-                   TrimEnds=1, TrimMargin=args.trim_margin, Segment=segment)
+                   TrimEnds=1, TrimMargin=args.trim_margin, Segment=segment,
+                   CircumferentialMap=options.CIRCUMFERENTIAL_MAPS[args.circumferential_map])
     simple.RenameSource("%s %d" % (SOURCE_NAMES["flatten"], segment), flat)
     stage_times = []
     stage_times.append(("flatten", run_stage("flatten %d" % segment, flat)))
