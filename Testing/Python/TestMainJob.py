@@ -89,6 +89,14 @@ def read(path):
 
 # The written lumen surface is the filter's own output (built as the job builds it).
 defaults = options.parse_args([])
+
+# --circumferential-map reaches Colon Flatten: Radial (the paper's) by default.
+flat_proxy = simple.FindSource(pipeline.SOURCE_NAMES["flatten"])
+local = options.parse_args(["--circumferential-map", "local-frame"])
+ft.check(flat_proxy is not None and flat_proxy.SMProxy.GetProperty("CircumferentialMap").GetElement(0) == 0
+         and options.CIRCUMFERENTIAL_MAPS[defaults.circumferential_map] == 0
+         and options.CIRCUMFERENTIAL_MAPS[local.circumferential_map] == 1,
+         "the job's Colon Flatten uses the Radial map by default; --circumferential-map local-frame is 1")
 phantom, _ = volumes.phantom_volume(defaults.phantom)
 lumen = ft.fetch(pipeline.lumen_and_centerline(phantom, "HU", defaults)[0])
 back = read(os.path.join(out, "lumen_surface.vtp"))
