@@ -4,7 +4,7 @@
 # each other by file name.
 add_library(FoldRemovalCore STATIC)
 add_library(FoldRemoval::Core ALIAS FoldRemovalCore)
-target_link_libraries(FoldRemovalCore PUBLIC Eigen3::Eigen PRIVATE FoldRemoval::CHOLMOD FoldRemoval::Warnings)
+target_link_libraries(FoldRemovalCore PUBLIC Eigen3::Eigen PRIVATE FoldRemoval::CHOLMOD FoldRemoval::Warnings ${CMAKE_DL_LIBS})
 
 foreach (stage IN ITEMS
     Common        # triangle mesh, voxel components, rotation-minimizing frames, thread loop

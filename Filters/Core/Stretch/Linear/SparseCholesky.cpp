@@ -2,15 +2,92 @@
 
 #include <Eigen/CholmodSupport>
 
+#include <dlfcn.h>
+
 #include <stdexcept>
 
 namespace foldremoval
 {
+namespace
+{
+/// Rows from which a factorization may use the BLAS's threads (see BlasThreadLimit).
+constexpr Eigen::Index ThreadedFactorizationRows = 100000;
+
+using GetThreads = int (*)();
+using SetThreads = void (*)(int);
+
+/// OpenBLAS's thread-count functions when OpenBLAS is the BLAS loaded, else null.
+GetThreads OpenBlasGetThreads()
+{
+  static const auto get =
+    reinterpret_cast<GetThreads>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"));
+  return get;
+}
+SetThreads OpenBlasSetThreads()
+{
+  static const auto set =
+    reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+  return set;
+}
+
+/// Limits OpenBLAS to one thread while it lives (when active), and restores its thread count
+/// afterwards. After a threaded call OpenBLAS's idle threads keep polling for work
+/// (sched_yield) for a while; on the small matrices of the multilevel solve's coarsest level,
+/// factorized and solved between the stretch's own two-thread products, that polling took a
+/// fifth of the process's CPU time on 100k points and gained nothing
+/// (Documentation/Performance.md, "Quasistatic Stretch on smooth sheets").
+class BlasThreadLimit
+{
+public:
+  explicit BlasThreadLimit(bool active)
+  {
+    const GetThreads get = OpenBlasGetThreads();
+    const SetThreads set = OpenBlasSetThreads();
+    if (active && get && set)
+    {
+      this->Previous = get();
+      if (this->Previous > 1)
+      {
+        this->Set = set;
+        set(1);
+      }
+    }
+  }
+  ~BlasThreadLimit()
+  {
+    if (this->Set)
+    {
+      this->Set(this->Previous);
+    }
+  }
+  BlasThreadLimit(const BlasThreadLimit&) = delete;
+  BlasThreadLimit& operator=(const BlasThreadLimit&) = delete;
+
+private:
+  SetThreads Set = nullptr;
+  int Previous = 0;
+};
+} // namespace
 
 struct SparseCholesky::Impl
 {
   Eigen::CholmodSupernodalLLT<Matrix, Eigen::Lower> Solver;
 };
+
+int BlasThreadCount()
+{
+  const GetThreads get = OpenBlasGetThreads();
+  return get ? get() : 0;
+}
+
+void SetBlasThreadCount(int threads)
+{
+  const SetThreads set = OpenBlasSetThreads();
+  if (set && threads > 0)
+  {
+    set(threads);
+  }
+}
 
 SparseCholesky::SparseCholesky()
   : Internal(new Impl)
@@ -53,6 +130,8 @@ bool SparseCholesky::factorize(const Matrix& A)
       return false;
     }
   }
+  const BlasThreadLimit limit(A.rows() < ThreadedFactorizationRows);
+  this->LastCallBlasThreads = BlasThreadCount();
   this->Internal->Solver.factorize(A);
   this->Factorized = this->Internal->Solver.info() == Eigen::Success;
   return this->Factorized;
@@ -64,6 +143,9 @@ Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) const
   {
     throw std::logic_error("SparseCholesky::solve called without a successful factorization");
   }
+  // A solve (triangular solves on one right-hand side) is bound by memory traffic.
+  const BlasThreadLimit limit(true);
+  this->LastCallBlasThreads = BlasThreadCount();
   return this->Internal->Solver.solve(b);
 }
 

@@ -7,6 +7,10 @@
  * it. A matrix that is not positive definite is reported as a failure, never ignored:
  * supernodal LLT reports NumericalIssue where LDL^T would silently succeed on an
  * indefinite matrix.
+ *
+ * When OpenBLAS is the BLAS, factorizations of fewer than 100,000 rows and all solves run it on
+ * one thread (its thread count is restored after each call): its idle threads poll for work
+ * after a threaded call, which on small matrices cost more CPU time than the threads saved.
  */
 #ifndef FoldRemoval_SparseCholesky_h
 #define FoldRemoval_SparseCholesky_h
@@ -17,6 +21,11 @@
 
 namespace foldremoval
 {
+
+/// OpenBLAS's thread count when OpenBLAS is the BLAS loaded, else 0.
+int BlasThreadCount();
+/// Sets OpenBLAS's thread count (threads > 0; nothing without OpenBLAS).
+void SetBlasThreadCount(int threads);
 
 class SparseCholesky
 {
@@ -38,12 +47,15 @@ public:
 
   bool isAnalyzed() const { return this->Analyzed; }
   bool isFactorized() const { return this->Factorized; }
+  /// BlasThreadCount() during the last factorize or solve.
+  int lastCallBlasThreads() const { return this->LastCallBlasThreads; }
 
 private:
   struct Impl;
   std::unique_ptr<Impl> Internal;
   bool Analyzed = false;
   bool Factorized = false;
+  mutable int LastCallBlasThreads = 0;
 };
 
 } // namespace foldremoval

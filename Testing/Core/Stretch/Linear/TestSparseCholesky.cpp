@@ -70,3 +70,23 @@ TEST(SparseCholesky, ReportsIndefiniteMatrix)
   EXPECT_FALSE(chol.isFactorized());
   EXPECT_THROW(chol.solve(Eigen::VectorXd::Ones(20)), std::logic_error);
 }
+
+TEST(SparseCholesky, RunsSmallMatricesOnOneBlasThreadAndRestoresTheCount)
+{
+  if (foldremoval::BlasThreadCount() == 0)
+  {
+    GTEST_SKIP() << "the BLAS loaded is not OpenBLAS";
+  }
+  const int before = foldremoval::BlasThreadCount();
+  foldremoval::SetBlasThreadCount(2);
+  const SparseCholesky::Matrix A = Laplacian(40, 0.1);
+  SparseCholesky chol;
+  ASSERT_TRUE(chol.factorize(A));
+  EXPECT_EQ(chol.lastCallBlasThreads(), 1);
+  EXPECT_EQ(foldremoval::BlasThreadCount(), 2);
+  const Eigen::VectorXd x = chol.solve(Eigen::VectorXd::Ones(40));
+  EXPECT_EQ(chol.lastCallBlasThreads(), 1);
+  EXPECT_EQ(foldremoval::BlasThreadCount(), 2);
+  EXPECT_LT((A * x - Eigen::VectorXd::Ones(40)).norm(), 1e-12);
+  foldremoval::SetBlasThreadCount(before);
+}
