@@ -149,15 +149,25 @@ bool SumInternalTerms(const Problem& P, const Eigen::VectorXd& u, HessianMode mo
     return std::isfinite(internal);
   }
   // Sized here, so that the worker thread allocates nothing (and cannot throw).
-  bending.Values.resize(values ? values->size() : 0);
+  const std::size_t valueCount = values ? values->size() : 0;
+  double* workerValues = nullptr;
+  if (values && bending.ValuesScratch)
+  {
+    std::vector<double>().swap(bending.Values);
+    workerValues = bending.ValuesScratch;
+  }
+  else if (values)
+  {
+    bending.Values.resize(valueCount);
+    workerValues = bending.Values.data();
+  }
   bending.Gradient.resize(3 * P.NumberOfPoints);
   const std::size_t split = WorkerHinges(P, values ? mode : HessianMode::Exact);
   auto workerShare = [&]
   {
     bending.Gradient.setZero();
-    std::fill(bending.Values.begin(), bending.Values.end(), 0.0);
-    bending.Energy =
-      AssembleBending(P, u, mode, 0, split, bending.Gradient, v ? bending.Values.data() : nullptr);
+    std::fill(workerValues, workerValues + valueCount, 0.0);
+    bending.Energy = AssembleBending(P, u, mode, 0, split, bending.Gradient, workerValues);
   };
   auto ownShare = [&]
   {
@@ -184,9 +194,9 @@ bool SumInternalTerms(const Problem& P, const Eigen::VectorXd& u, HessianMode mo
   }
   internal += bending.Energy;
   gradient += bending.Gradient;
-  for (std::size_t k = 0; v && k < values->size(); ++k)
+  for (std::size_t k = 0; k < valueCount; ++k)
   {
-    v[k] += bending.Values[k];
+    v[k] += workerValues[k];
   }
   return true;
 } // SumInternalTerms

@@ -46,6 +46,11 @@ struct BendingAssembly
 {
   Eigen::VectorXd Gradient;
   std::vector<double> Values;
+  /// When set: an array of as many values as the assembled ones, which the second thread sums
+  /// into instead of Values (its contents are lost). The Newton iterations lend the stiffness
+  /// matrix's own values, which they overwrite before any solve: on 1M points Values would be
+  /// another 385 MB at the peak.
+  double* ValuesScratch = nullptr;
   double Energy = 0.0;
 };
 

@@ -28,6 +28,13 @@ constexpr int MaximumMultilevelIterations = 300;
 /// factorization.
 constexpr double MaximumForcing = 0.1;
 constexpr double MaximumReuseForcing = 1e-2;
+/// No linear solve is asked for a linear residual below this fraction of the tolerance (with
+/// the multilevel preconditioner, and with a reused factorization): the step then brings the
+/// force residual below the tolerance, with room for its quadratic term. A reused
+/// factorization's few extra iterations are cheap, and its small meshes' results stay exact to
+/// 1e-10 (the patch and quadratic-convergence tests).
+constexpr double FinalForcingShare = 0.5;
+constexpr double FinalReuseForcingShare = 0.1;
 /// Energy rises below this fraction of the summed terms are round-off (up to
 /// EnergyRoundOffTerms terms; the round-off of a sum grows like the square root of its number
 /// of terms, so larger meshes allow sqrt(terms / EnergyRoundOffTerms) times as much).
@@ -145,11 +152,11 @@ void SetDampedMatrix(Problem& P, const NewtonContext& ctx, double eps)
 
 /// Inexact Newton: the linear residual relative to the force residual r, min(forcing cap, r),
 /// keeps the convergence quadratic; near the end the step need only bring the force residual
-/// below the tolerance, so no linear solve is asked for more than a tenth of it.
+/// below the tolerance, so no linear solve is asked for more than FinalForcingShare of it.
 double KrylovTolerance(const NewtonContext& ctx, double residual)
 {
   return std::max(std::min(ctx.Multilevel ? MaximumForcing : MaximumReuseForcing, residual),
-    0.1 * ctx.Tolerance / residual);
+    (ctx.Multilevel ? FinalForcingShare : FinalReuseForcingShare) * ctx.Tolerance / residual);
 }
 
 /// Conjugate gradients with the multilevel preconditioner (which refreshes its coarse levels
@@ -396,6 +403,9 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
 {
   const Clock::time_point stepStart = Clock::now();
   ctx.BaseValues.resize(P.Matrix.nonZeros());
+  // The assembly's second thread sums into the matrix's values, which SetDampedMatrix
+  // overwrites before every solve (so no third copy of the values is held).
+  ctx.Bending.ValuesScratch = P.Matrix.valuePtr();
   ctx.BarrierBlocked = false;
   NewtonIterate it;
   it.ReferenceNormals.resize(P.Triangles.rows());
@@ -415,6 +425,12 @@ bool SolveStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFr
     {
       break;
     }
+  }
+  // The matrix holds the last assembled stiffness again, damped as its solve would be.
+  ctx.Bending.ValuesScratch = nullptr;
+  if (std::isfinite(it.Energy.Total))
+  {
+    SetDampedMatrix(P, ctx, DampingFor(ctx, it.Residual, 0));
   }
   log.Converged = converged;
   log.TotalSeconds = SecondsSince(stepStart);
