@@ -36,19 +36,14 @@ void SmoothingLevel::SetMatrix(const SparseMatrixType& matrix)
 //------------------------------------------------------------------------------
 SparseMatrixType SmoothingLevel::CoarseMatrix() const
 {
-  SparseMatrixType half = *this->A;
-  for (Eigen::Index j = 0; j < half.outerSize(); ++j)
-  {
-    for (SparseMatrixType::InnerIterator it(half, j); it; ++it)
-    {
-      if (it.row() == j)
-      {
-        it.valueRef() *= 0.5;
-      }
-    }
-  }
-  const SparseMatrixType m = this->Restriction * (half * this->Transfer.Prolongation);
-  const SparseMatrixType sum = m + SparseMatrixType(m.transpose());
+  // A = L + L^T - D (L the lower triangle with the diagonal D): P^T A P = M + M^T - P^T D P with
+  // M = P^T L P, so no copy of A (or of its lower triangle) is made.
+  const SparseMatrixType& lower = *this->A;
+  const SparseMatrixType m = this->Restriction * (lower * this->Transfer.Prolongation);
+  const Eigen::VectorXd diagonal = lower.diagonal();
+  const SparseMatrixType scaled = diagonal.asDiagonal() * this->Transfer.Prolongation;
+  const SparseMatrixType diagonalPart = this->Restriction * scaled;
+  const SparseMatrixType sum = m + SparseMatrixType(m.transpose()) - diagonalPart;
   return sum.triangularView<Eigen::Lower>();
 }
 

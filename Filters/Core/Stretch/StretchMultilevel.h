@@ -68,9 +68,9 @@ struct SmoothingLevel
   /// Takes the level's matrix (kept by pointer): its blocks, block inverses and eigenvalue.
   void SetMatrix(const SparseMatrixType& matrix);
 
-  /// The next coarser level's Galerkin matrix P^T A P (lower triangle). With A = H + H^T, H the
-  /// strict lower triangle plus half the diagonal, it is M + M^T with M = P^T H P: the products
-  /// run on half of A's entries, and the whole A is never formed.
+  /// The next coarser level's Galerkin matrix P^T A P (lower triangle). With A = L + L^T - D, L
+  /// the lower triangle and D the diagonal, it is M + M^T - P^T D P with M = P^T L P: the
+  /// products run on half of A's entries, and neither the whole A nor a copy of L is formed.
   SparseMatrixType CoarseMatrix() const;
 
   /// d = keep d + scale D^-1 r, then z += d when z is given (padded vectors; keep == 0 sets d
