@@ -11,6 +11,7 @@ add_executable(FoldRemovalCoreTests
   MapToColon/TestVolumeSampling.cpp
   Stretch/TestFoldGrowth.cpp
   Stretch/TestQuasistaticSolver.cpp
+  Stretch/TestStretchAssembly.cpp
   Stretch/Energies/TestBendingEnergy.cpp
   Stretch/Energies/TestMembraneEnergy.cpp
   Stretch/Linear/TestBlockSymmetricMatrix.cpp

@@ -1,0 +1,115 @@
+// The stretch assembly's work space and the multilevel preconditioner's Galerkin matrices.
+#include "StretchAssembly.h"
+#include "StretchMultilevel.h"
+#include "StretchProblem.h"
+
+#include "StructuredSheet.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+using namespace foldremoval;
+using namespace foldremoval::stretch;
+
+namespace
+{
+/// A wavy sheet of 22.4k triangles (the assembly's threaded path) and a state with some
+/// displacement everywhere.
+void WavySheetProblem(Problem& P, Eigen::VectorXd& u)
+{
+  const TriangleMesh mesh = testmesh::StructuredSheet(
+    160.0, 70.0, 1.0, [](double x, double y) { return 2.0 * std::sin(0.3 * x) + 0.1 * y; });
+  QuasistaticStretchOptions o;
+  o.EndBandWidth = 0.5;
+  ASSERT_EQ(BuildProblem(mesh, o, std::numeric_limits<double>::quiet_NaN(), P), "");
+  u.resize(3 * P.NumberOfPoints);
+  for (Eigen::Index i = 0; i < u.size(); ++i)
+  {
+    u[i] = 0.01 * std::sin(0.7 * static_cast<double>(i));
+  }
+}
+} // namespace
+
+TEST(StretchAssembly, ValuesScratchGivesTheSameMatrixAsTheWorkersOwnArray)
+{
+  Problem P;
+  Eigen::VectorXd u;
+  WavySheetProblem(P, u);
+  ASSERT_GE(P.Triangles.rows(), 20000);
+  const std::size_t n = static_cast<std::size_t>(P.Matrix.nonZeros());
+  for (HessianMode mode : { HessianMode::Exact, HessianMode::Projected })
+  {
+    BendingAssembly own;
+    std::vector<double> ownValues(n);
+    Eigen::VectorXd ownGradient;
+    const EnergyValue e0 = Assemble(P, u, 0.5, nullptr, mode, ownGradient, &ownValues, own);
+    ASSERT_EQ(own.Values.size(), n);
+
+    BendingAssembly lent;
+    std::vector<double> scratch(n, 123.0), lentValues(n);
+    lent.ValuesScratch = scratch.data();
+    Eigen::VectorXd lentGradient;
+    const EnergyValue e1 = Assemble(P, u, 0.5, nullptr, mode, lentGradient, &lentValues, lent);
+    EXPECT_TRUE(lent.Values.empty()); // no array of its own
+    EXPECT_EQ(e0.Total, e1.Total);
+    EXPECT_EQ(ownGradient, lentGradient);
+    EXPECT_EQ(ownValues, lentValues); // the same sums in the same order: bit for bit
+    // The scratch held the worker's hinges' share, which is not zero.
+    double share = 0.0;
+    for (double v : scratch)
+    {
+      share += std::abs(v);
+    }
+    EXPECT_GT(share, 0.0);
+  }
+}
+
+TEST(StretchMultilevel, CoarseMatrixIsTheGalerkinProductOfTheWholeMatrix)
+{
+  // A random symmetric matrix given by its lower triangle (with a few zero diagonal entries)
+  // and a random prolongation.
+  const int n = 60, m = 17;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> value(-1.0, 1.0);
+  std::uniform_int_distribution<int> column(0, m - 1);
+  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(n, n);
+  for (int j = 0; j < n; ++j)
+  {
+    dense(j, j) = j % 7 == 3 ? 0.0 : 4.0 + value(rng);
+    for (int k = 0; k < 4; ++k)
+    {
+      const int i = j + 1 + static_cast<int>(rng() % 9);
+      if (i < n)
+      {
+        dense(i, j) = dense(j, i) = value(rng);
+      }
+    }
+  }
+  const Eigen::MatrixXd denseLower = dense.triangularView<Eigen::Lower>();
+  const SparseMatrixType lower = denseLower.sparseView();
+  Eigen::MatrixXd prolongation = Eigen::MatrixXd::Zero(n, m);
+  for (int i = 0; i < n; ++i)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      prolongation(i, column(rng)) += 0.5 + 0.5 * value(rng);
+    }
+  }
+  SmoothingLevel level;
+  level.A = &lower;
+  level.Transfer.Prolongation = prolongation.sparseView();
+  level.Restriction = level.Transfer.Prolongation.transpose();
+  const SparseMatrixType coarse = level.CoarseMatrix();
+
+  const Eigen::MatrixXd expected = prolongation.transpose() * dense * prolongation;
+  const Eigen::MatrixXd coarseLower = Eigen::MatrixXd(coarse);
+  const Eigen::MatrixXd expectedLower = expected.triangularView<Eigen::Lower>();
+  EXPECT_LT((coarseLower - expectedLower).cwiseAbs().maxCoeff(), 1e-12 * expected.norm());
+  // Only the lower triangle is returned.
+  const Eigen::MatrixXd upper = coarseLower.triangularView<Eigen::StrictlyUpper>();
+  EXPECT_EQ(upper.norm(), 0.0);
+}
