@@ -10,7 +10,7 @@ namespace foldremoval
 {
 namespace
 {
-/// Rows from which a factorization may use the BLAS's threads (see BlasThreadLimit).
+/// Rows from which a factorization or solve may use the BLAS's threads (see BlasThreadLimit).
 constexpr Eigen::Index ThreadedFactorizationRows = 100000;
 
 using GetThreads = int (*)();
@@ -143,8 +143,9 @@ Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) const
   {
     throw std::logic_error("SparseCholesky::solve called without a successful factorization");
   }
-  // A solve (triangular solves on one right-hand side) is bound by memory traffic.
-  const BlasThreadLimit limit(true);
+  // The same rule as the factorization's: large systems (CT sheets solved alone) keep the
+  // BLAS's threads.
+  const BlasThreadLimit limit(b.size() < ThreadedFactorizationRows);
   this->LastCallBlasThreads = BlasThreadCount();
   return this->Internal->Solver.solve(b);
 }

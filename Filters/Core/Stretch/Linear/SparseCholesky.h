@@ -8,8 +8,8 @@
  * supernodal LLT reports NumericalIssue where LDL^T would silently succeed on an
  * indefinite matrix.
  *
- * When OpenBLAS is the BLAS, factorizations of fewer than 100,000 rows and all solves run it on
- * one thread (its thread count is restored after each call): its idle threads poll for work
+ * When OpenBLAS is the BLAS, factorizations and solves of fewer than 100,000 rows run it on one
+ * thread (its thread count is restored after each call): its idle threads poll for work
  * after a threaded call, which on small matrices cost more CPU time than the threads saved.
  */
 #ifndef FoldRemoval_SparseCholesky_h
