@@ -629,6 +629,23 @@ int LevelIterations(const QuasistaticStretchResult& r, int level)
   }
   return iterations;
 }
+
+/// One time step per accepted log entry, at its load fraction, the last one the result.
+void ExpectOneTimeStepPerAcceptedStep(const QuasistaticStretchResult& r)
+{
+  int accepted = 0;
+  for (const StretchStepLog& log : r.Log)
+  {
+    if (log.Accepted)
+    {
+      ++accepted;
+      EXPECT_EQ(log.Step, accepted);
+      EXPECT_DOUBLE_EQ(r.StepLoadFractions[accepted], log.LoadFraction);
+    }
+  }
+  EXPECT_EQ(r.StepPoints.size(), static_cast<std::size_t>(accepted) + 1);
+  EXPECT_EQ(r.StepPoints.back(), r.Points);
+}
 }
 
 TEST(QuasistaticSolver, MultilevelSolveReachesThisMeshsEquilibrium)
@@ -649,18 +666,7 @@ TEST(QuasistaticSolver, MultilevelSolveReachesThisMeshsEquilibrium)
   EXPECT_LE(last.StretchPercentile, o.StopStretch + 0.25 * (o.StopStretch - 1.0));
 
   // Time steps: one per accepted log entry, load fractions increasing to the final one.
-  int accepted = 0;
-  for (const StretchStepLog& log : r.Log)
-  {
-    if (log.Accepted)
-    {
-      ++accepted;
-      EXPECT_EQ(log.Step, accepted);
-      EXPECT_DOUBLE_EQ(r.StepLoadFractions[accepted], log.LoadFraction);
-    }
-  }
-  EXPECT_EQ(r.StepPoints.size(), static_cast<std::size_t>(accepted) + 1);
-  EXPECT_EQ(r.StepPoints.back(), r.Points);
+  ExpectOneTimeStepPerAcceptedStep(r);
 
   QuasistaticStretchOptions single = o;
   single.Multilevel = false;
@@ -878,18 +884,7 @@ void ExpectTheSingleLevelStop(
 
   // The time steps: the coarse states carried over, then this mesh's own, one per accepted
   // step at the single-level path's loads.
-  int accepted = 0;
-  for (const StretchStepLog& log : r.Log)
-  {
-    if (log.Accepted)
-    {
-      ++accepted;
-      EXPECT_EQ(log.Step, accepted);
-      EXPECT_DOUBLE_EQ(r.StepLoadFractions[accepted], log.LoadFraction);
-    }
-  }
-  EXPECT_EQ(r.StepPoints.size(), static_cast<std::size_t>(accepted) + 1);
-  EXPECT_EQ(r.StepPoints.back(), r.Points);
+  ExpectOneTimeStepPerAcceptedStep(r);
   EXPECT_EQ(r.StepLoadFractions, s.StepLoadFractions);
 }
 } // namespace
