@@ -41,6 +41,7 @@ from paraview import simple  # noqa: E402
 
 sys.path.insert(0, os.path.join(HERE, "..", "Python"))
 from foldremoval_job import options, pipeline  # noqa: E402
+from foldremoval_job.report import write_polydata  # noqa: E402
 from foldremoval_job.messages import quietly  # noqa: E402
 from foldremoval_job.volumes import PHANTOM_PRESETS  # noqa: E402
 from feature_scoring import evaluate, truth  # noqa: E402
@@ -62,16 +63,6 @@ def phantom(case, seed):
     if case in CUSTOM:
         return quietly(simple.ColonCTPhantom, Preset="Custom", RandomSeed=seed, **CUSTOM[case])
     return quietly(simple.ColonCTPhantom, Preset=PHANTOM_PRESETS[case], RandomSeed=seed)
-
-
-def save(proxy, path):
-    from paraview import servermanager
-    from vtkmodules.vtkIOXML import vtkXMLPolyDataWriter
-    writer = vtkXMLPolyDataWriter()
-    writer.SetInputData(servermanager.Fetch(proxy))
-    writer.SetDataModeToBinary()
-    writer.SetFileName(path)
-    writer.Write()
 
 
 def stored(directory, case, seed):
@@ -97,8 +88,8 @@ def score(case, seed, args):
         chain = (stretch, sheet, centerline, lumen, volume)
         if args.save:
             prefix = stored(args.save, case, seed)
-            save(sheet, prefix + "sheet.vtp")
-            save(stretch, prefix + "stretch.vtp")
+            write_polydata(sheet, prefix + "sheet.vtp")
+            write_polydata(stretch, prefix + "stretch.vtp")
             with open(prefix + "truth.json", "w") as f:
                 json.dump(features, f)
     problems, lines = evaluate(features, sheet, stretch, job.curvature_radius,
