@@ -1,4 +1,5 @@
 #include "ConjugateGradient.h"
+#include "TestMatrices.h"
 
 #include <Eigen/LU>
 #include <Eigen/SparseCore>
@@ -10,24 +11,7 @@
 namespace
 {
 using Matrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
-
-// 1-D Laplacian plus a diagonal shift (SPD for shift > -2 + 2 cos(pi / (n + 1))).
-Matrix Laplacian(int n, double shift)
-{
-  std::vector<Eigen::Triplet<double>> t;
-  for (int i = 0; i < n; ++i)
-  {
-    t.emplace_back(i, i, 2.0 + shift);
-    if (i + 1 < n)
-    {
-      t.emplace_back(i + 1, i, -1.0);
-      t.emplace_back(i, i + 1, -1.0);
-    }
-  }
-  Matrix A(n, n);
-  A.setFromTriplets(t.begin(), t.end());
-  return A;
-}
+using foldremoval::testmatrices::Laplacian;
 
 Eigen::VectorXd RightHandSide(int n)
 {

@@ -1,4 +1,5 @@
 #include "SparseCholesky.h"
+#include "TestMatrices.h"
 
 #include <gtest/gtest.h>
 
@@ -7,24 +8,7 @@
 namespace
 {
 using foldremoval::SparseCholesky;
-
-// 1-D Laplacian plus a diagonal shift: SPD, tridiagonal.
-SparseCholesky::Matrix Laplacian(int n, double shift)
-{
-  std::vector<Eigen::Triplet<double>> t;
-  for (int i = 0; i < n; ++i)
-  {
-    t.emplace_back(i, i, 2.0 + shift);
-    if (i + 1 < n)
-    {
-      t.emplace_back(i + 1, i, -1.0);
-      t.emplace_back(i, i + 1, -1.0);
-    }
-  }
-  SparseCholesky::Matrix A(n, n);
-  A.setFromTriplets(t.begin(), t.end());
-  return A;
-}
+using foldremoval::testmatrices::Laplacian;
 }
 
 TEST(SparseCholesky, SolvesSmallSPDSystem)
