@@ -109,6 +109,14 @@ void ExpectPolypsKeepTheirShape(const FeatureMetricsResult& m, const std::string
     EXPECT_LT(std::abs(c.MaximumCurvature), 10.0) << name << ", polyp " << id;
   }
 }
+
+/// The growth that takes every point of the sheet down to z = 0 (its flat footprint).
+PointMatrix GrowthToTheFlatFootprint(const TriangleMesh& sheet)
+{
+  PointMatrix growth = PointMatrix::Zero(sheet.NumberOfPoints(), 3);
+  growth.col(2) = -sheet.Points.col(2);
+  return growth;
+}
 } // namespace
 
 TEST(FoldGrowth, FindsThePartialFoldAndProtectsBothPolyps)
@@ -451,8 +459,7 @@ TEST(QuasistaticSolver, CarriedGrowthStatesKeepTheGrowthBetweenTheCoarsePoints)
   { return x > 38.5 && x < 41.5 ? 2.0 * std::sin(M_PI * (x - 38.5) / 3.0) : 0.0; };
   const TriangleMesh sheet = StructuredSheet(80.0, 40.0, 0.4, fold);
   QuasistaticStretchOptions o;
-  o.GrowthDisplacement = PointMatrix::Zero(sheet.NumberOfPoints(), 3);
-  o.GrowthDisplacement.col(2) = -sheet.Points.col(2);
+  o.GrowthDisplacement = GrowthToTheFlatFootprint(sheet);
   const QuasistaticStretchResult r = RunQuasistaticStretch(sheet, o);
   ASSERT_EQ(r.Status, StretchStatus::Ok) << r.Message;
   ASSERT_GT(r.LevelPoints.size(), 1u) << r.Message;
@@ -480,8 +487,7 @@ TEST(QuasistaticSolver, TheFoldsGrowFlatBeforeTheEndsArePulled)
   { return x > 15.0 && x < 25.0 ? 3.0 * std::sin(M_PI * (x - 15.0) / 10.0) : 0.0; };
   const TriangleMesh sheet = StructuredSheet(40.0, 16.0, 0.5, fold);
   QuasistaticStretchOptions o;
-  o.GrowthDisplacement = PointMatrix::Zero(sheet.NumberOfPoints(), 3);
-  o.GrowthDisplacement.col(2) = -sheet.Points.col(2);
+  o.GrowthDisplacement = GrowthToTheFlatFootprint(sheet);
   const QuasistaticStretchResult r = RunQuasistaticStretch(sheet, o);
   ASSERT_EQ(r.Status, StretchStatus::Ok) << r.Message;
   EXPECT_TRUE(r.StoppedAutomatically);
