@@ -491,6 +491,10 @@ void RenumberLog(const LevelSettings& level, std::size_t firstLog, std::size_t k
   result.Log[s.AcceptedLog].Accepted = true;
 } // RenumberLog
 
+/// Carried starts of the nested iteration that may fail (each one uniform step earlier than
+/// the last) before this mesh starts its load path from rest.
+constexpr int MaximumCarriedStartRetries = 2;
+
 /// A coarser level's state at a load fraction carried over to this level (false when that
 /// level has no state there): one more predictor of the load path.
 using CarriedState = std::function<bool(double loadFraction, Eigen::VectorXd& u)>;
@@ -705,16 +709,40 @@ bool SolveNestedFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOp
   const std::size_t firstLog = result.Log.size();
   ctx.AdaptiveDamping = std::max(ctx.DampingFloor, coarseOutcome.FinalDamping);
   std::size_t kept = 0; // the coarse steps carried over as time steps before the start
+  int failedStarts = 0;
   for (std::ptrdiff_t i = static_cast<std::ptrdiff_t>(crossing) - 1; i >= 0; --i)
   {
     const std::size_t k = uniform[i];
     const double load = coarseOutcome.AcceptedLoads[k];
     Eigen::VectorXd x = carry(k);
-    const bool solved = SolveAtLoad(P, o, ctx, level, load, x, result);
-    result.Log.back().Step = static_cast<int>(k) + 1;
-    if (ctx.Aborted || !solved)
+    const int maximumIterations = ctx.MaximumIterations;
+    if (o.CarriedStartMaximumIterations > 0)
     {
-      return ctx.Aborted;
+      ctx.MaximumIterations = o.CarriedStartMaximumIterations;
+    }
+    const bool solved = SolveAtLoad(P, o, ctx, level, load, x, result);
+    ctx.MaximumIterations = maximumIterations;
+    result.Log.back().Step = static_cast<int>(k) + 1;
+    if (ctx.Aborted)
+    {
+      return true;
+    }
+    if (!solved)
+    {
+      // Not converged from the carried state: start one uniform step earlier (the load path
+      // then reaches this load from a converged state of this mesh, with its step refinement),
+      // or, after MaximumCarriedStartRetries such starts, from rest.
+      note << "the state carried over from the coarse simulation mesh at load fraction " << load
+           << " did not converge on this mesh, so "
+           << (failedStarts < MaximumCarriedStartRetries && i > 0
+                  ? "it started one load step earlier; "
+                  : "it started from rest, the coarse states as predictors; ");
+      ctx.AdaptiveDamping = std::max(ctx.DampingFloor, coarseOutcome.FinalDamping);
+      if (++failedStarts > MaximumCarriedStartRetries)
+      {
+        break;
+      }
+      continue;
     }
     const StretchStepLog& log = result.Log.back();
     const bool growing = P.GrowthShare > 0.0 && GrowthFraction(P, load) < 1.0;

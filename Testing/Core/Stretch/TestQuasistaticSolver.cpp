@@ -920,6 +920,65 @@ TEST(QuasistaticSolver, NoisySheetNestedIterationWithFoldGrowth)
   ExpectTheSingleLevelStop(mesh, o);
 }
 
+TEST(QuasistaticSolver, NoisySheetFailedCarriedStartIsRetriedOneStepEarlier)
+{
+  // The carried start at the uniform step before the coarse crossing (0.4) needs 6 Newton
+  // iterations on this sheet; allowed 5, it fails, and this mesh starts from the coarse state
+  // one uniform step earlier (5 iterations) instead of from rest, and stops where the load path
+  // on this mesh alone stops.
+  QuasistaticStretchOptions o = MultilevelOptions();
+  o.CarriedStartMaximumIterations = 5;
+  const TriangleMesh mesh = NoisyMultilevelSheet(0.35);
+  ExpectTheSingleLevelStop(mesh, o);
+  const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, o);
+  EXPECT_NE(r.Message.find("did not converge on this mesh, so it started one load step earlier"),
+    std::string::npos)
+    << r.Message;
+  EXPECT_EQ(r.Message.find("from rest"), std::string::npos) << r.Message;
+  std::vector<const StretchStepLog*> fine;
+  for (const StretchStepLog& log : r.Log)
+  {
+    if (log.Level == 0)
+    {
+      fine.push_back(&log);
+    }
+  }
+  ASSERT_GE(fine.size(), 2u);
+  EXPECT_FALSE(fine[0]->Converged || fine[0]->Accepted);
+  EXPECT_EQ(fine[0]->Iterations, o.CarriedStartMaximumIterations);
+  EXPECT_TRUE(fine[1]->Converged && fine[1]->Accepted);
+  EXPECT_NEAR(fine[1]->LoadFraction, fine[0]->LoadFraction - 1.0 / o.NumberOfLoadSteps, 1e-12);
+  // No load step from rest on this mesh: it starts at the retried carried state.
+  EXPECT_GT(fine[1]->LoadFraction, 1.5 / o.NumberOfLoadSteps);
+}
+
+TEST(QuasistaticSolver, NoisySheetCarriedStartsThatAllFailStartFromRest)
+{
+  // Allowed 3 Newton iterations, the carried starts fail at 0.45, 0.4 and 0.35; this mesh then
+  // runs its load path from rest (the coarse states as predictors) and still stops where the
+  // load path on it alone stops.
+  QuasistaticStretchOptions o = MultilevelOptions();
+  o.CarriedStartMaximumIterations = 3;
+  const TriangleMesh mesh = NoisyMultilevelSheet(0.2);
+  const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, o);
+  ExpectOk(r);
+  EXPECT_NE(r.Message.find("so it started from rest"), std::string::npos) << r.Message;
+  int failedStarts = 0;
+  for (const StretchStepLog& log : r.Log)
+  {
+    failedStarts += log.Level == 0 && !log.Converged ? 1 : 0;
+  }
+  EXPECT_EQ(failedStarts, 3);
+  QuasistaticStretchOptions single = o;
+  single.Multilevel = false;
+  const QuasistaticStretchResult s = RunQuasistaticStretch(mesh, single);
+  ExpectOk(s);
+  ASSERT_TRUE(r.StoppedAutomatically && s.StoppedAutomatically) << r.Message;
+  EXPECT_DOUBLE_EQ(StopLoad(r), StopLoad(s));
+  EXPECT_LT((s.Points - r.Points).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_EQ(r.StepLoadFractions, s.StepLoadFractions);
+}
+
 TEST(QuasistaticSolver, CoarseLevelsOfNoisySheetsAreRelaxedOnlySoFar)
 {
   // A smooth enough sheet keeps the simulation level (the final state solved from its); a
