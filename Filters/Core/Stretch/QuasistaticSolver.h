@@ -93,10 +93,11 @@ struct QuasistaticStretchOptions
   /// multilevel-preconditioned conjugate gradients instead of a sparse Cholesky factorization,
   /// whose memory grows faster than the mesh.
   int IterativeSolverMinimumPoints = 0;
-  /// Newton iterations allowed for a nested level's start from the coarser level's state (0:
-  /// MaximumNewtonIterations). A start that does not converge in them is retried one load step
-  /// earlier (see Documentation/Design/Stretch.md, "Multilevel solve").
-  int CarriedStartMaximumIterations = 0;
+  /// Newton iterations allowed for a nested level's start from the coarser level's state (at
+  /// most MaximumNewtonIterations; 0: that). A start that does not converge in them is retried
+  /// one load step earlier (see Documentation/Design/Stretch.md, "Multilevel solve"). The CT
+  /// sheets' starts that converge take 14-27; those that do not wander for all 50.
+  int CarriedStartMaximumIterations = 30;
   ///@}
 
   ///@{ Inertial (dynamic) mode, for the paper's Fig. 3 comparison only

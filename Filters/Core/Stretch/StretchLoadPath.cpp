@@ -718,7 +718,7 @@ bool SolveNestedFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOp
     const int maximumIterations = ctx.MaximumIterations;
     if (o.CarriedStartMaximumIterations > 0)
     {
-      ctx.MaximumIterations = o.CarriedStartMaximumIterations;
+      ctx.MaximumIterations = std::min(maximumIterations, o.CarriedStartMaximumIterations);
     }
     const bool solved = SolveAtLoad(P, o, ctx, level, load, x, result);
     ctx.MaximumIterations = maximumIterations;
