@@ -1,6 +1,7 @@
 #include "FoldGrowth.h"
 
 #include "FeatureMetrics.h"
+#include "SheetFeatureDetection.h"
 #include "SheetHeightField.h"
 #include "SurfaceCurvature.h"
 
@@ -21,11 +22,11 @@ using namespace sheet;
 /// Nodes of the polyps the curvature finds (caps by their shape index, Fold Metrics'
 /// automatic detection): each detected cap's sphere, and every point of the sheet within it
 /// (its rim included), marked at its node and the node's neighbours.
-std::vector<char> CurvatureCapNodes(const TriangleMesh& mesh, const PointMatrix& sac,
-  const HeightGrid& grid, const FoldGrowthOptions& o)
+std::vector<char> CurvatureCapNodes(const TriangleMesh& mesh,
+  const SurfaceCurvatureResult& curvature, const PointMatrix& sac, const HeightGrid& grid,
+  const FoldGrowthOptions& o)
 {
   std::vector<char> marked(grid.Values.size(), 0);
-  const SurfaceCurvatureResult curvature = ComputeSurfaceCurvature(mesh, SurfaceCurvatureOptions());
   const DetectedFeatures detected = DetectFeatures(mesh, curvature, FeatureDetectionOptions());
   std::vector<std::vector<Eigen::Vector3d>> capPoints(
     detected.NumberOfFolds + detected.NumberOfPolyps + 1);
@@ -360,6 +361,92 @@ HeightGrid FillAcrossAxisSmoothly(
   return out;
 }
 
+/// Nodes of the polyps Fold Metrics' sheet detection finds (SheetFeatureDetection.h: also
+/// polyps under tagged fluid and across the sheet's cut, which the caps, domes and bumps can
+/// miss), each trimmed to the polyp above the fold under it. The detector's region of a polyp
+/// is its fitted sphere plus a band, which on a fold's crest or side takes in the fold around
+/// the polyp; kept as a polyp, that fold tissue would hold the fold up. So the fold part is
+/// filled in across the axis under the regions (and the nodes the other finders marked,
+/// found), and of each region only these nodes are kept:
+///   - a polyp none of whose nodes the other finders marked (missed): its nodes off a fold
+///     (fill below the minimum fold height: the band there lies on the wall, which does not
+///     grow) and its nodes on a fold that stand at least PolypFootFraction of its highest cap
+///     above the fill;
+///   - a polyp they found too: only its nodes at least DetectedPolypTopFraction of its highest
+///     cap above the fill (its top, the overhanging lip the caps can miss), everywhere, so its
+///     region gains no fold tissue and no wall around its foot.
+/// A region whose cap stays under the minimum polyp height is dropped.
+std::vector<char> SheetDetectionPolypNodes(const TriangleMesh& mesh,
+  const SurfaceCurvatureResult& curvature, const SheetGrids& g, const std::vector<char>& found,
+  const FoldGrowthOptions& o)
+{
+  const HeightGrid& grid = g.Height;
+  std::vector<char> kept(grid.Values.size(), 0);
+  SheetDetectionOptions d;
+  d.Axis = o.Axis;
+  d.MaximumFoldWidth = o.MaximumFoldWidth;
+  d.MaximumPolypDiameter = o.MaximumPolypDiameter;
+  d.MinimumPolypHeight = o.MinimumPolypHeight;
+  if (!ValidateSheetDetectionOptions(d).empty() || !IsDetectableSheet(mesh, o.Axis))
+  {
+    return kept;
+  }
+  const SheetFeatures detected = DetectSheetFeatures(mesh, curvature, d);
+  if (!detected.IsSheet || detected.Labels.NumberOfPolyps == 0)
+  {
+    return kept;
+  }
+  std::vector<int> id(grid.Values.size(), 0);
+  for (Eigen::Index p = 0; p < mesh.NumberOfPoints(); ++p)
+  {
+    if (detected.Labels.FeatureType[p] != static_cast<int>(FeatureKind::Polyp))
+    {
+      continue;
+    }
+    // The point's node and its neighbours: the grid is finer than the mesh.
+    const std::size_t node = NearestNode(grid, g.Sac(p, 0), g.Sac(p, 1));
+    const int i0 = static_cast<int>(node % grid.Ns), j0 = static_cast<int>(node / grid.Ns);
+    for (int j = std::max(0, j0 - 1); j <= std::min(grid.Nv - 1, j0 + 1); ++j)
+    {
+      for (int i = std::max(0, i0 - 1); i <= std::min(grid.Ns - 1, i0 + 1); ++i)
+      {
+        id[static_cast<std::size_t>(j) * grid.Ns + i] = detected.Labels.FeatureId[p];
+      }
+    }
+  }
+  const int features = detected.Labels.NumberOfFolds + detected.Labels.NumberOfPolyps;
+  std::vector<char> foundToo(features + 1, 0);
+  std::vector<char> marked(id.size(), 0);
+  for (std::size_t k = 0; k < id.size(); ++k)
+  {
+    foundToo[id[k]] = foundToo[id[k]] || (id[k] > 0 && found[k]);
+    marked[k] = id[k] > 0 || found[k] ? 1 : 0;
+  }
+  const HeightGrid fill = FillAcrossAxisSmoothly(g.Above, marked, o.MinimumFoldHeight);
+  std::vector<double> cap(id.size(), std::numeric_limits<double>::quiet_NaN());
+  std::vector<double> highest(features + 1, 0.0);
+  for (std::size_t k = 0; k < id.size(); ++k)
+  {
+    if (id[k] > 0 && !std::isnan(g.Above.Values[k]) && !std::isnan(fill.Values[k]))
+    {
+      cap[k] = g.Above.Values[k] - fill.Values[k];
+      highest[id[k]] = std::max(highest[id[k]], cap[k]);
+    }
+  }
+  for (std::size_t k = 0; k < id.size(); ++k)
+  {
+    const int r = id[k];
+    if (r == 0 || std::isnan(cap[k]) || !(highest[r] >= o.MinimumPolypHeight))
+    {
+      continue;
+    }
+    const bool onFold = fill.Values[k] >= o.MinimumFoldHeight;
+    kept[k] = foundToo[r] ? cap[k] >= o.DetectedPolypTopFraction * highest[r]
+                          : !onFold || cap[k] >= o.PolypFootFraction * highest[r];
+  }
+  return kept;
+}
+
 /// The polyp regions on the grid and the fold part with them filled in.
 struct PolypRegions
 {
@@ -376,10 +463,19 @@ PolypRegions FindPolypRegions(
   const TriangleMesh& mesh, const SheetGrids& g, const FoldGrowthOptions& o, int& count)
 {
   PolypRegions p;
-  std::vector<char> caps = CurvatureCapNodes(mesh, g.Sac, g.Height, o);
+  const SurfaceCurvatureResult curvature = ComputeSurfaceCurvature(mesh, SurfaceCurvatureOptions());
+  std::vector<char> caps = CurvatureCapNodes(mesh, curvature, g.Sac, g.Height, o);
   MarkCompactBumps(g.Above, o.MaximumPolypDiameter, o.MinimumPolypHeight, caps);
   MarkDomes(g.Above, o.MaximumPolypDiameter, o.MinimumPolypHeight, caps);
   CloseMarks(g.Height, caps, PolypClosingRadius(o));
+  if (o.SheetDetectionPolyps)
+  {
+    const std::vector<char> detected = SheetDetectionPolypNodes(mesh, curvature, g, caps, o);
+    for (std::size_t k = 0; k < caps.size(); ++k)
+    {
+      caps[k] = caps[k] || detected[k];
+    }
+  }
   p.Region = LabelComponents(
     g.Height, caps, [](const std::vector<std::size_t>&) { return true; }, count);
   p.FoldPart = FillAcrossAxisSmoothly(g.Above, caps, o.MinimumFoldHeight);
@@ -537,6 +633,11 @@ std::string ValidateFoldGrowthOptions(const FoldGrowthOptions& o)
   {
     msg << "the polyp foot fraction must lie in [0, 1) (got " << o.PolypFootFraction
         << "); 0.1 is the default";
+  }
+  else if (!(o.DetectedPolypTopFraction >= 0.0 && o.DetectedPolypTopFraction < 1.0))
+  {
+    msg << "the detected polyp top fraction must lie in [0, 1) (got " << o.DetectedPolypTopFraction
+        << "); 0.6 is the default";
   }
   else if (!(o.GridSpacing >= 0.0) || !std::isfinite(o.GridSpacing))
   {

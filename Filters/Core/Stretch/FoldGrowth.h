@@ -16,6 +16,12 @@
  *     Diameter, and bumps at most that diameter across in both directions; the pieces closed
  *     into one (a closing of a quarter of that diameter: Colon Flatten widens the top of a
  *     polyp that reaches towards the centerline, and the curvature then finds two caps on it);
+ *     then the polyps of Fold Metrics' sheet detection (SheetFeatureDetection.h), trimmed to
+ *     the polyp above the fold under it: the fold part filled in across the axis under the
+ *     detector's region, a polyp the other finders missed (under tagged fluid, across the cut)
+ *     keeps its nodes off a fold and those on a fold at least PolypFootFraction of its height
+ *     above that fill; a polyp they found adds only its nodes at least
+ *     DetectedPolypTopFraction of its height above it (its top, e.g. an overhanging lip);
  *   - each polyp's core: its nodes above its foot (the lowest PolypFootFraction of its height
  *     above the fold part), so the fold tissue its sphere took in is not part of it;
  *   - the fold part: the height above the base, filled in under each core across the axis
@@ -58,7 +64,12 @@ struct FoldGrowthOptions
   double PolypMargin =
     1.5; ///< mm: the band over which a polyp's rigid motion blends into the growth
   double PolypFootFraction = 0.1; ///< of a polyp's height: its foot blends into the wall, in [0, 1)
-  double GridSpacing = 0.0;       ///< mm; 0: half the mean edge length, at least 0.2 mm
+  /// Whether the polyps of Fold Metrics' sheet detection are polyps too (trimmed, see above).
+  bool SheetDetectionPolyps = true;
+  /// Of a polyp's height above the fold under it: the part of a polyp the other finders found
+  /// too that the sheet detection's region adds (its top), in [0, 1).
+  double DetectedPolypTopFraction = 0.6;
+  double GridSpacing = 0.0; ///< mm; 0: half the mean edge length, at least 0.2 mm
 };
 
 struct FoldGrowthField
