@@ -268,6 +268,13 @@ void KeepPolypCores(const HeightGrid& cap, double fraction, std::vector<int>& re
   }
 }
 
+/// How far beyond a run of polyp nodes against the sheet's edge the fill looks for the wall
+/// (mm): a quarter of the largest polyp, the closing's radius.
+double EdgeFillReach(const FoldGrowthOptions& o)
+{
+  return 0.25 * o.MaximumPolypDiameter;
+}
+
 /// The field with the marked nodes filled in across the axis (along c). In each grid column,
 /// each run of marked nodes takes the cubic between the nodes on either side that continues
 /// the field's slope beside them (from 0.5 to 1.5 mm away): under a polyp on a partial fold,
@@ -279,8 +286,8 @@ void KeepPolypCores(const HeightGrid& cap, double fraction, std::vector<int>& re
 /// filled in flat. The fill stays between the lower end's value and the lowest of the field
 /// itself and the highest unmarked node around the run; at the sheet's edge it takes the one
 /// side's value.
-HeightGrid FillAcrossAxisSmoothly(
-  const HeightGrid& in, const std::vector<char>& marked, double minimumFoldHeight)
+HeightGrid FillAcrossAxisSmoothly(const HeightGrid& in, const std::vector<char>& marked,
+  double minimumFoldHeight, double edgeReachMm)
 {
   HeightGrid out = in;
   // The slope is read from 0.5 mm to 1.5 mm beside the run: the node next to it can still be
@@ -288,6 +295,7 @@ HeightGrid FillAcrossAxisSmoothly(
   const int gap = static_cast<int>(std::lround(0.5 / in.Spacing));
   const int reach = std::max(1, static_cast<int>(std::lround(1.0 / in.Spacing)));
   const int window = static_cast<int>(std::lround(2.0 / in.Spacing));
+  const int edgeReach = static_cast<int>(std::lround(edgeReachMm / in.Spacing));
   auto isMarked = [&](int i, int j) { return marked[static_cast<std::size_t>(j) * in.Ns + i]; };
   auto usable = [&](int i, int j)
   { return j >= 0 && j < in.Nv && !isMarked(i, j) && !std::isnan(in.At(i, j)); };
@@ -308,7 +316,20 @@ HeightGrid FillAcrossAxisSmoothly(
       }
       const bool hasLow = j > 0 && !std::isnan(in.At(i, j - 1));
       const bool hasHigh = j1 + 1 < in.Nv && !std::isnan(in.At(i, j1 + 1));
-      const double low = hasLow ? in.At(i, j - 1) : (hasHigh ? in.At(i, j1 + 1) : 0.0);
+      // A run against the sheet's edge (a polyp the cut went through) takes the lowest of the
+      // field within edgeReach beyond its one end: the node next to it can stand on the polyp's
+      // own flank, which would otherwise be read as a fold under the polyp and grown flat.
+      auto lowestBeyond = [&](int from, int step)
+      {
+        double lowest = in.At(i, from);
+        for (int m = from, n = 0; n <= edgeReach && usable(i, m); m += step, ++n)
+        {
+          lowest = std::min(lowest, in.At(i, m));
+        }
+        return lowest;
+      };
+      const double low = hasLow ? (hasHigh ? in.At(i, j - 1) : lowestBeyond(j - 1, -1))
+                                : (hasHigh ? lowestBeyond(j1 + 1, 1) : 0.0);
       const double high = hasHigh ? in.At(i, j1 + 1) : low;
       const double length = j1 - j + 2; // nodes from the low end to the high end
       double slopeLow = (high - low) / length, slopeHigh = slopeLow; // per node: the chord's
@@ -414,17 +435,26 @@ std::vector<char> SheetDetectionPolypNodes(const TriangleMesh& mesh,
       }
     }
   }
-  const int features = detected.Labels.NumberOfFolds + detected.Labels.NumberOfPolyps;
-  std::vector<char> foundToo(features + 1, 0);
+  // Each connected piece on the grid on its own: the two pieces of a polyp the cut went
+  // through, one of which the other finders may have found and the other not.
   std::vector<char> marked(id.size(), 0);
+  for (std::size_t k = 0; k < id.size(); ++k)
+  {
+    marked[k] = id[k] > 0 ? 1 : 0;
+  }
+  int pieces = 0;
+  id = LabelComponents(
+    grid, marked, [](const std::vector<std::size_t>&) { return true; }, pieces);
+  std::vector<char> foundToo(pieces + 1, 0);
   for (std::size_t k = 0; k < id.size(); ++k)
   {
     foundToo[id[k]] = foundToo[id[k]] || (id[k] > 0 && found[k]);
     marked[k] = id[k] > 0 || found[k] ? 1 : 0;
   }
-  const HeightGrid fill = FillAcrossAxisSmoothly(g.Above, marked, o.MinimumFoldHeight);
+  const HeightGrid fill =
+    FillAcrossAxisSmoothly(g.Above, marked, o.MinimumFoldHeight, EdgeFillReach(o));
   std::vector<double> cap(id.size(), std::numeric_limits<double>::quiet_NaN());
-  std::vector<double> highest(features + 1, 0.0);
+  std::vector<double> highest(pieces + 1, 0.0);
   for (std::size_t k = 0; k < id.size(); ++k)
   {
     if (id[k] > 0 && !std::isnan(g.Above.Values[k]) && !std::isnan(fill.Values[k]))
@@ -478,7 +508,7 @@ PolypRegions FindPolypRegions(
   }
   p.Region = LabelComponents(
     g.Height, caps, [](const std::vector<std::size_t>&) { return true; }, count);
-  p.FoldPart = FillAcrossAxisSmoothly(g.Above, caps, o.MinimumFoldHeight);
+  p.FoldPart = FillAcrossAxisSmoothly(g.Above, caps, o.MinimumFoldHeight, EdgeFillReach(o));
   HeightGrid cap = g.Above;
   for (std::size_t k = 0; k < cap.Values.size(); ++k)
   {
@@ -494,7 +524,7 @@ PolypRegions FindPolypRegions(
   {
     kept[k] = p.Region[k] > 0 ? 1 : 0;
   }
-  p.FoldPart = FillAcrossAxisSmoothly(g.Above, kept, o.MinimumFoldHeight);
+  p.FoldPart = FillAcrossAxisSmoothly(g.Above, kept, o.MinimumFoldHeight, EdgeFillReach(o));
   NearestCap(g.Height, p.Region, p.Distance, o.PolypMargin);
   return p;
 }

@@ -243,6 +243,9 @@ TEST(FoldGrowth, BadOptionsAndSheetsGiveClearErrors)
     { [](FoldGrowthOptions& o) { o.MinimumPolypHeight = 0.0; }, "minimum polyp height" },
     { [](FoldGrowthOptions& o) { o.PolypMargin = NAN; }, "polyp margin" },
     { [](FoldGrowthOptions& o) { o.PolypFootFraction = 1.0; }, "polyp foot fraction" },
+    { [](FoldGrowthOptions& o) { o.DetectedPolypTopFraction = 1.0; }, "detected polyp top" },
+    { [](FoldGrowthOptions& o) { o.DetectedPolypTopFraction = -0.1; }, "detected polyp top" },
+    { [](FoldGrowthOptions& o) { o.DetectedPolypTopFraction = NAN; }, "detected polyp top" },
     { [](FoldGrowthOptions& o) { o.GridSpacing = -1.0; }, "grid spacing" },
     { [](FoldGrowthOptions& o) { o.GridSpacing = 1e-4; }, "coarser Fold Grid Spacing" },
   };
@@ -519,4 +522,55 @@ TEST(QuasistaticSolver, TheFoldsGrowFlatBeforeTheEndsArePulled)
   EXPECT_LT((final.PointStretches - r.PointStretches).cwiseAbs().maxCoeff(), 1e-12);
   const StretchFieldOutputs ungrown = ComputeStretchFields(sheet, o, sheet.Points, 0.0);
   EXPECT_LT((ungrown.PointStretches.array() - 1.0).abs().maxCoeff(), 1e-12);
+}
+
+TEST(FoldGrowth, APolypAcrossTheCutThatTheCapsMissIsKept)
+{
+  // A polyp on the flat wall (radius 5 mm, 4 mm high) whose centre lies 1.5 mm inside the
+  // sheet's edge y = 0: the cut went through it, and its other piece lies at the edge y = W.
+  // The caps, domes and bumps find the larger piece only, and the smaller one was grown flat
+  // with the wall (3.8 mm high, 0.1 mm after). The sheet detection joins both pieces across
+  // the cut; trimmed, it keeps them both.
+  const double W = 60.0, radius = 5.0, height = 4.0, centerY = 1.5;
+  auto polyp = [=](double x, double y)
+  {
+    const double dy = std::min(std::abs(y - centerY), W - y + centerY);
+    const double r2 = (x - 30.0) * (x - 30.0) + dy * dy;
+    return r2 < radius * radius ? std::max(0.0, std::sqrt(radius * radius - r2) - (radius - height))
+                                : 0.0;
+  };
+  const TriangleMesh sheet = StructuredSheet(60.0, W, 1.0, polyp);
+  for (bool detection : { false, true })
+  {
+    FoldGrowthOptions o;
+    o.SheetDetectionPolyps = detection;
+    const FoldGrowthField g = ComputeFoldGrowth(sheet, o);
+    ASSERT_TRUE(g.Error.empty()) << g.Error;
+    std::array<double, 2> before{ 0.0, 0.0 }, after{ 0.0, 0.0 }; // per piece: y < W/2, y > W/2
+    int points = 0, inRegion = 0;
+    for (Eigen::Index i = 0; i < sheet.NumberOfPoints(); ++i)
+    {
+      const int piece = sheet.Points(i, 1) > 0.5 * W ? 1 : 0;
+      before[piece] = std::max(before[piece], sheet.Points(i, 2));
+      after[piece] = std::max(after[piece], sheet.Points(i, 2) + g.GrowthDisplacement(i, 2));
+      if (sheet.Points(i, 2) > 0.1)
+      {
+        ++points;
+        inRegion += g.PolypRegion[i] > 0 ? 1 : 0;
+      }
+    }
+    std::cout << (detection ? "with" : "without") << " the sheet detection: pieces " << before[0]
+              << " -> " << after[0] << " mm and " << before[1] << " -> " << after[1] << " mm high, "
+              << inRegion << " of " << points << " polyp points in a region\n";
+    EXPECT_NEAR(after[0], before[0], 0.02 * before[0]);
+    if (detection)
+    {
+      EXPECT_NEAR(after[1], before[1], 0.02 * before[1]);
+      EXPECT_EQ(inRegion, points);
+    }
+    else
+    {
+      EXPECT_LT(after[1], 0.2 * before[1]); // the caps alone miss it: it is grown flat
+    }
+  }
 }
