@@ -124,7 +124,9 @@
           height field over the axis and the circumference; the base follows the wall under
           anything narrower than Maximum Fold Width along the axis; polyps are caps (shape
           index of a cap, Fold Metrics' detection), domes at most Maximum Polyp Diameter
-          across in both directions, or compact bumps (pieces of one polyp joined), and each
+          across in both directions, compact bumps (pieces of one polyp joined), or the
+          polyps of Fold Metrics' sheet detection (also under tagged fluid and across the
+          sheet's cut), trimmed to the polyp above the fold under it; each
           polyp above its foot only moves rigidly, sinking with the fold under it; its foot
           (the lowest tenth of its height) and a margin around it blend into the wall, which
           no point of a polyp is moved below. No labels are used; Documentation/PartialFolds.md

@@ -90,8 +90,9 @@ public:
   /**
    * How the folds are removed. END_PULL (default): the paper's end pull alone, which flattens
    * folds that span the whole circumference. FOLD_GROWTH: the folds found on the sheet without
-   * labels (FoldGrowth.h: ridges across the axis above a base; polyps, as caps, domes or bumps,
-   * are excluded and only moved rigidly, sinking with the fold under them) grow into their flat
+   * labels (FoldGrowth.h: ridges across the axis above a base; polyps, as caps, domes, bumps
+   * or the sheet detection's polyps trimmed to the part above the fold, are excluded and only
+   * moved rigidly, sinking with the fold under them) grow into their flat
    * footprint over the first Growth Share of the load steps, then the ends are pulled to the
    * automatic stop; this also flattens partial folds. The point arrays FoldGrowthHeight (mm) and
    * PolypRegion show what was found. Maximum Fold Width (mm, along the axis), Maximum Polyp
