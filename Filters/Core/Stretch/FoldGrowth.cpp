@@ -396,13 +396,16 @@ HeightGrid FillAcrossAxisSmoothly(const HeightGrid& in, const std::vector<char>&
 ///   - a polyp they found too: only its nodes at least DetectedPolypTopFraction of its highest
 ///     cap above the fill (its top, the overhanging lip the caps can miss), everywhere, so its
 ///     region gains no fold tissue and no wall around its foot.
-/// A region whose cap stays under the minimum polyp height is dropped.
+/// A region whose cap stays under the minimum polyp height is dropped. foldNodes and polypNodes
+/// get the nodes of the detector's folds and of its polyps' whole regions.
 std::vector<char> SheetDetectionPolypNodes(const TriangleMesh& mesh,
   const SurfaceCurvatureResult& curvature, const SheetGrids& g, const std::vector<char>& found,
-  const FoldGrowthOptions& o)
+  const FoldGrowthOptions& o, std::vector<char>& foldNodes, std::vector<char>& polypNodes)
 {
   const HeightGrid& grid = g.Height;
   std::vector<char> kept(grid.Values.size(), 0);
+  foldNodes.assign(grid.Values.size(), 0);
+  polypNodes.assign(grid.Values.size(), 0);
   SheetDetectionOptions d;
   d.Axis = o.Axis;
   d.MaximumFoldWidth = o.MaximumFoldWidth;
@@ -420,7 +423,8 @@ std::vector<char> SheetDetectionPolypNodes(const TriangleMesh& mesh,
   std::vector<int> id(grid.Values.size(), 0);
   for (Eigen::Index p = 0; p < mesh.NumberOfPoints(); ++p)
   {
-    if (detected.Labels.FeatureType[p] != static_cast<int>(FeatureKind::Polyp))
+    const bool fold = detected.Labels.FeatureType[p] == static_cast<int>(FeatureKind::Fold);
+    if (!fold && detected.Labels.FeatureType[p] != static_cast<int>(FeatureKind::Polyp))
     {
       continue;
     }
@@ -431,7 +435,15 @@ std::vector<char> SheetDetectionPolypNodes(const TriangleMesh& mesh,
     {
       for (int i = std::max(0, i0 - 1); i <= std::min(grid.Ns - 1, i0 + 1); ++i)
       {
-        id[static_cast<std::size_t>(j) * grid.Ns + i] = detected.Labels.FeatureId[p];
+        const std::size_t k = static_cast<std::size_t>(j) * grid.Ns + i;
+        if (fold)
+        {
+          foldNodes[k] = 1;
+        }
+        else
+        {
+          id[k] = detected.Labels.FeatureId[p];
+        }
       }
     }
   }
@@ -442,6 +454,7 @@ std::vector<char> SheetDetectionPolypNodes(const TriangleMesh& mesh,
   {
     marked[k] = id[k] > 0 ? 1 : 0;
   }
+  polypNodes = marked;
   int pieces = 0;
   id = LabelComponents(
     grid, marked, [](const std::vector<std::size_t>&) { return true; }, pieces);
@@ -477,6 +490,43 @@ std::vector<char> SheetDetectionPolypNodes(const TriangleMesh& mesh,
   return kept;
 }
 
+/// Unmarks the pieces of the other finders' marks that are a fold's piece at the sheet's cut:
+/// a connected piece that touches the sheet's edge, holds no node of a polyp of the sheet
+/// detection and lies mostly (at least half its nodes) on a fold the sheet detection found. The
+/// cut divides a partial fold that crosses it into two short ridges on the two edges, whose
+/// curvature reads as caps; the sheet detection reads the sheet as the tube it was cut from and
+/// sees the fold whole.
+void DropFoldPiecesAtTheCut(const HeightGrid& grid, const std::vector<char>& foldNodes,
+  const std::vector<char>& polypNodes, std::vector<char>& marks)
+{
+  int count = 0;
+  const std::vector<int> piece = LabelComponents(
+    grid, marks, [](const std::vector<std::size_t>&) { return true; }, count);
+  std::vector<int> size(count + 1, 0), onFold(count + 1, 0);
+  std::vector<char> atEdge(count + 1, 0), polyp(count + 1, 0);
+  for (std::size_t k = 0; k < piece.size(); ++k)
+  {
+    const int r = piece[k];
+    if (r == 0)
+    {
+      continue;
+    }
+    ++size[r];
+    onFold[r] += foldNodes[k] ? 1 : 0;
+    polyp[r] = polyp[r] || polypNodes[k];
+    atEdge[r] =
+      atEdge[r] || OnSheetEdge(grid, static_cast<int>(k % grid.Ns), static_cast<int>(k / grid.Ns));
+  }
+  for (std::size_t k = 0; k < piece.size(); ++k)
+  {
+    const int r = piece[k];
+    if (r > 0 && atEdge[r] && !polyp[r] && 2 * onFold[r] >= size[r])
+    {
+      marks[k] = 0;
+    }
+  }
+}
+
 /// The polyp regions on the grid and the fold part with them filled in.
 struct PolypRegions
 {
@@ -500,7 +550,10 @@ PolypRegions FindPolypRegions(
   CloseMarks(g.Height, caps, PolypClosingRadius(o));
   if (o.SheetDetectionPolyps)
   {
-    const std::vector<char> detected = SheetDetectionPolypNodes(mesh, curvature, g, caps, o);
+    std::vector<char> folds, polyps;
+    const std::vector<char> detected =
+      SheetDetectionPolypNodes(mesh, curvature, g, caps, o, folds, polyps);
+    DropFoldPiecesAtTheCut(g.Height, folds, polyps, caps);
     for (std::size_t k = 0; k < caps.size(); ++k)
     {
       caps[k] = caps[k] || detected[k];

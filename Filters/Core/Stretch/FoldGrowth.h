@@ -22,6 +22,9 @@
  *     keeps its nodes off a fold and those on a fold at least PolypFootFraction of its height
  *     above that fill; a polyp they found adds only its nodes at least
  *     DetectedPolypTopFraction of its height above it (its top, e.g. an overhanging lip);
+ *     and a piece of the other finders' marks on the sheet's edge that holds none of the
+ *     detector's polyps and lies mostly on one of its folds is not a polyp (a partial fold the
+ *     cut divided into two short ridges, which the curvature reads as caps);
  *   - each polyp's core: its nodes above its foot (the lowest PolypFootFraction of its height
  *     above the fold part), so the fold tissue its sphere took in is not part of it;
  *   - the fold part: the height above the base, filled in under each core across the axis
@@ -64,7 +67,8 @@ struct FoldGrowthOptions
   double PolypMargin =
     1.5; ///< mm: the band over which a polyp's rigid motion blends into the growth
   double PolypFootFraction = 0.1; ///< of a polyp's height: its foot blends into the wall, in [0, 1)
-  /// Whether the polyps of Fold Metrics' sheet detection are polyps too (trimmed, see above).
+  /// Whether the polyps of Fold Metrics' sheet detection are polyps too (trimmed, see above),
+  /// and its folds at the cut are not.
   bool SheetDetectionPolyps = true;
   /// Of a polyp's height above the fold under it: the part of a polyp the other finders found
   /// too that the sheet detection's region adds (its top), in [0, 1).
