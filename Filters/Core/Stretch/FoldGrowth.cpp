@@ -1,6 +1,7 @@
 #include "FoldGrowth.h"
 
 #include "FeatureMetrics.h"
+#include "SheetFeatureDetection.h"
 #include "SheetHeightField.h"
 #include "SurfaceCurvature.h"
 
@@ -21,11 +22,11 @@ using namespace sheet;
 /// Nodes of the polyps the curvature finds (caps by their shape index, Fold Metrics'
 /// automatic detection): each detected cap's sphere, and every point of the sheet within it
 /// (its rim included), marked at its node and the node's neighbours.
-std::vector<char> CurvatureCapNodes(const TriangleMesh& mesh, const PointMatrix& sac,
-  const HeightGrid& grid, const FoldGrowthOptions& o)
+std::vector<char> CurvatureCapNodes(const TriangleMesh& mesh,
+  const SurfaceCurvatureResult& curvature, const PointMatrix& sac, const HeightGrid& grid,
+  const FoldGrowthOptions& o)
 {
   std::vector<char> marked(grid.Values.size(), 0);
-  const SurfaceCurvatureResult curvature = ComputeSurfaceCurvature(mesh, SurfaceCurvatureOptions());
   const DetectedFeatures detected = DetectFeatures(mesh, curvature, FeatureDetectionOptions());
   std::vector<std::vector<Eigen::Vector3d>> capPoints(
     detected.NumberOfFolds + detected.NumberOfPolyps + 1);
@@ -267,6 +268,13 @@ void KeepPolypCores(const HeightGrid& cap, double fraction, std::vector<int>& re
   }
 }
 
+/// How far beyond a run of polyp nodes against the sheet's edge the fill looks for the wall
+/// (mm): a quarter of the largest polyp, the closing's radius.
+double EdgeFillReach(const FoldGrowthOptions& o)
+{
+  return 0.25 * o.MaximumPolypDiameter;
+}
+
 /// The field with the marked nodes filled in across the axis (along c). In each grid column,
 /// each run of marked nodes takes the cubic between the nodes on either side that continues
 /// the field's slope beside them (from 0.5 to 1.5 mm away): under a polyp on a partial fold,
@@ -278,8 +286,8 @@ void KeepPolypCores(const HeightGrid& cap, double fraction, std::vector<int>& re
 /// filled in flat. The fill stays between the lower end's value and the lowest of the field
 /// itself and the highest unmarked node around the run; at the sheet's edge it takes the one
 /// side's value.
-HeightGrid FillAcrossAxisSmoothly(
-  const HeightGrid& in, const std::vector<char>& marked, double minimumFoldHeight)
+HeightGrid FillAcrossAxisSmoothly(const HeightGrid& in, const std::vector<char>& marked,
+  double minimumFoldHeight, double edgeReachMm)
 {
   HeightGrid out = in;
   // The slope is read from 0.5 mm to 1.5 mm beside the run: the node next to it can still be
@@ -287,6 +295,7 @@ HeightGrid FillAcrossAxisSmoothly(
   const int gap = static_cast<int>(std::lround(0.5 / in.Spacing));
   const int reach = std::max(1, static_cast<int>(std::lround(1.0 / in.Spacing)));
   const int window = static_cast<int>(std::lround(2.0 / in.Spacing));
+  const int edgeReach = static_cast<int>(std::lround(edgeReachMm / in.Spacing));
   auto isMarked = [&](int i, int j) { return marked[static_cast<std::size_t>(j) * in.Ns + i]; };
   auto usable = [&](int i, int j)
   { return j >= 0 && j < in.Nv && !isMarked(i, j) && !std::isnan(in.At(i, j)); };
@@ -307,7 +316,20 @@ HeightGrid FillAcrossAxisSmoothly(
       }
       const bool hasLow = j > 0 && !std::isnan(in.At(i, j - 1));
       const bool hasHigh = j1 + 1 < in.Nv && !std::isnan(in.At(i, j1 + 1));
-      const double low = hasLow ? in.At(i, j - 1) : (hasHigh ? in.At(i, j1 + 1) : 0.0);
+      // A run against the sheet's edge (a polyp the cut went through) takes the lowest of the
+      // field within edgeReach beyond its one end: the node next to it can stand on the polyp's
+      // own flank, which would otherwise be read as a fold under the polyp and grown flat.
+      auto lowestBeyond = [&](int from, int step)
+      {
+        double lowest = in.At(i, from);
+        for (int m = from, n = 0; n <= edgeReach && usable(i, m); m += step, ++n)
+        {
+          lowest = std::min(lowest, in.At(i, m));
+        }
+        return lowest;
+      };
+      const double low = hasLow ? (hasHigh ? in.At(i, j - 1) : lowestBeyond(j - 1, -1))
+                                : (hasHigh ? lowestBeyond(j1 + 1, 1) : 0.0);
       const double high = hasHigh ? in.At(i, j1 + 1) : low;
       const double length = j1 - j + 2; // nodes from the low end to the high end
       double slopeLow = (high - low) / length, slopeHigh = slopeLow; // per node: the chord's
@@ -360,6 +382,151 @@ HeightGrid FillAcrossAxisSmoothly(
   return out;
 }
 
+/// Nodes of the polyps Fold Metrics' sheet detection finds (SheetFeatureDetection.h: also
+/// polyps under tagged fluid and across the sheet's cut, which the caps, domes and bumps can
+/// miss), each trimmed to the polyp above the fold under it. The detector's region of a polyp
+/// is its fitted sphere plus a band, which on a fold's crest or side takes in the fold around
+/// the polyp; kept as a polyp, that fold tissue would hold the fold up. So the fold part is
+/// filled in across the axis under the regions (and the nodes the other finders marked,
+/// found), and of each region only these nodes are kept:
+///   - a polyp none of whose nodes the other finders marked (missed): its nodes off a fold
+///     (fill below the minimum fold height: the band there lies on the wall, which does not
+///     grow) and its nodes on a fold that stand at least PolypFootFraction of its highest cap
+///     above the fill;
+///   - a polyp they found too: only its nodes at least DetectedPolypTopFraction of its highest
+///     cap above the fill (its top, the overhanging lip the caps can miss), everywhere, so its
+///     region gains no fold tissue and no wall around its foot.
+/// A region whose cap stays under the minimum polyp height is dropped. foldNodes and polypNodes
+/// get the nodes of the detector's folds and of its polyps' whole regions.
+std::vector<char> SheetDetectionPolypNodes(const TriangleMesh& mesh,
+  const SurfaceCurvatureResult& curvature, const SheetGrids& g, const std::vector<char>& found,
+  const FoldGrowthOptions& o, std::vector<char>& foldNodes, std::vector<char>& polypNodes)
+{
+  const HeightGrid& grid = g.Height;
+  std::vector<char> kept(grid.Values.size(), 0);
+  foldNodes.assign(grid.Values.size(), 0);
+  polypNodes.assign(grid.Values.size(), 0);
+  SheetDetectionOptions d;
+  d.Axis = o.Axis;
+  d.MaximumFoldWidth = o.MaximumFoldWidth;
+  d.MaximumPolypDiameter = o.MaximumPolypDiameter;
+  d.MinimumPolypHeight = o.MinimumPolypHeight;
+  if (!ValidateSheetDetectionOptions(d).empty() || !IsDetectableSheet(mesh, o.Axis))
+  {
+    return kept;
+  }
+  const SheetFeatures detected = DetectSheetFeatures(mesh, curvature, d);
+  if (!detected.IsSheet || detected.Labels.NumberOfPolyps == 0)
+  {
+    return kept;
+  }
+  std::vector<int> id(grid.Values.size(), 0);
+  for (Eigen::Index p = 0; p < mesh.NumberOfPoints(); ++p)
+  {
+    const bool fold = detected.Labels.FeatureType[p] == static_cast<int>(FeatureKind::Fold);
+    if (!fold && detected.Labels.FeatureType[p] != static_cast<int>(FeatureKind::Polyp))
+    {
+      continue;
+    }
+    // The point's node and its neighbours: the grid is finer than the mesh.
+    const std::size_t node = NearestNode(grid, g.Sac(p, 0), g.Sac(p, 1));
+    const int i0 = static_cast<int>(node % grid.Ns), j0 = static_cast<int>(node / grid.Ns);
+    for (int j = std::max(0, j0 - 1); j <= std::min(grid.Nv - 1, j0 + 1); ++j)
+    {
+      for (int i = std::max(0, i0 - 1); i <= std::min(grid.Ns - 1, i0 + 1); ++i)
+      {
+        const std::size_t k = static_cast<std::size_t>(j) * grid.Ns + i;
+        if (fold)
+        {
+          foldNodes[k] = 1;
+        }
+        else
+        {
+          id[k] = detected.Labels.FeatureId[p];
+        }
+      }
+    }
+  }
+  // Each connected piece on the grid on its own: the two pieces of a polyp the cut went
+  // through, one of which the other finders may have found and the other not.
+  std::vector<char> marked(id.size(), 0);
+  for (std::size_t k = 0; k < id.size(); ++k)
+  {
+    marked[k] = id[k] > 0 ? 1 : 0;
+  }
+  polypNodes = marked;
+  int pieces = 0;
+  id = LabelComponents(
+    grid, marked, [](const std::vector<std::size_t>&) { return true; }, pieces);
+  std::vector<char> foundToo(pieces + 1, 0);
+  for (std::size_t k = 0; k < id.size(); ++k)
+  {
+    foundToo[id[k]] = foundToo[id[k]] || (id[k] > 0 && found[k]);
+    marked[k] = id[k] > 0 || found[k] ? 1 : 0;
+  }
+  const HeightGrid fill =
+    FillAcrossAxisSmoothly(g.Above, marked, o.MinimumFoldHeight, EdgeFillReach(o));
+  std::vector<double> cap(id.size(), std::numeric_limits<double>::quiet_NaN());
+  std::vector<double> highest(pieces + 1, 0.0);
+  for (std::size_t k = 0; k < id.size(); ++k)
+  {
+    if (id[k] > 0 && !std::isnan(g.Above.Values[k]) && !std::isnan(fill.Values[k]))
+    {
+      cap[k] = g.Above.Values[k] - fill.Values[k];
+      highest[id[k]] = std::max(highest[id[k]], cap[k]);
+    }
+  }
+  for (std::size_t k = 0; k < id.size(); ++k)
+  {
+    const int r = id[k];
+    if (r == 0 || std::isnan(cap[k]) || !(highest[r] >= o.MinimumPolypHeight))
+    {
+      continue;
+    }
+    const bool onFold = fill.Values[k] >= o.MinimumFoldHeight;
+    kept[k] = foundToo[r] ? cap[k] >= o.DetectedPolypTopFraction * highest[r]
+                          : !onFold || cap[k] >= o.PolypFootFraction * highest[r];
+  }
+  return kept;
+}
+
+/// Unmarks the pieces of the other finders' marks that are a fold's piece at the sheet's cut:
+/// a connected piece that touches the sheet's edge, holds no node of a polyp of the sheet
+/// detection and lies mostly (at least half its nodes) on a fold the sheet detection found. The
+/// cut divides a partial fold that crosses it into two short ridges on the two edges, whose
+/// curvature reads as caps; the sheet detection reads the sheet as the tube it was cut from and
+/// sees the fold whole.
+void DropFoldPiecesAtTheCut(const HeightGrid& grid, const std::vector<char>& foldNodes,
+  const std::vector<char>& polypNodes, std::vector<char>& marks)
+{
+  int count = 0;
+  const std::vector<int> piece = LabelComponents(
+    grid, marks, [](const std::vector<std::size_t>&) { return true; }, count);
+  std::vector<int> size(count + 1, 0), onFold(count + 1, 0);
+  std::vector<char> atEdge(count + 1, 0), polyp(count + 1, 0);
+  for (std::size_t k = 0; k < piece.size(); ++k)
+  {
+    const int r = piece[k];
+    if (r == 0)
+    {
+      continue;
+    }
+    ++size[r];
+    onFold[r] += foldNodes[k] ? 1 : 0;
+    polyp[r] = polyp[r] || polypNodes[k];
+    atEdge[r] =
+      atEdge[r] || OnSheetEdge(grid, static_cast<int>(k % grid.Ns), static_cast<int>(k / grid.Ns));
+  }
+  for (std::size_t k = 0; k < piece.size(); ++k)
+  {
+    const int r = piece[k];
+    if (r > 0 && atEdge[r] && !polyp[r] && 2 * onFold[r] >= size[r])
+    {
+      marks[k] = 0;
+    }
+  }
+}
+
 /// The polyp regions on the grid and the fold part with them filled in.
 struct PolypRegions
 {
@@ -376,13 +543,25 @@ PolypRegions FindPolypRegions(
   const TriangleMesh& mesh, const SheetGrids& g, const FoldGrowthOptions& o, int& count)
 {
   PolypRegions p;
-  std::vector<char> caps = CurvatureCapNodes(mesh, g.Sac, g.Height, o);
+  const SurfaceCurvatureResult curvature = ComputeSurfaceCurvature(mesh, SurfaceCurvatureOptions());
+  std::vector<char> caps = CurvatureCapNodes(mesh, curvature, g.Sac, g.Height, o);
   MarkCompactBumps(g.Above, o.MaximumPolypDiameter, o.MinimumPolypHeight, caps);
   MarkDomes(g.Above, o.MaximumPolypDiameter, o.MinimumPolypHeight, caps);
   CloseMarks(g.Height, caps, PolypClosingRadius(o));
+  if (o.SheetDetectionPolyps)
+  {
+    std::vector<char> folds, polyps;
+    const std::vector<char> detected =
+      SheetDetectionPolypNodes(mesh, curvature, g, caps, o, folds, polyps);
+    DropFoldPiecesAtTheCut(g.Height, folds, polyps, caps);
+    for (std::size_t k = 0; k < caps.size(); ++k)
+    {
+      caps[k] = caps[k] || detected[k];
+    }
+  }
   p.Region = LabelComponents(
     g.Height, caps, [](const std::vector<std::size_t>&) { return true; }, count);
-  p.FoldPart = FillAcrossAxisSmoothly(g.Above, caps, o.MinimumFoldHeight);
+  p.FoldPart = FillAcrossAxisSmoothly(g.Above, caps, o.MinimumFoldHeight, EdgeFillReach(o));
   HeightGrid cap = g.Above;
   for (std::size_t k = 0; k < cap.Values.size(); ++k)
   {
@@ -398,7 +577,7 @@ PolypRegions FindPolypRegions(
   {
     kept[k] = p.Region[k] > 0 ? 1 : 0;
   }
-  p.FoldPart = FillAcrossAxisSmoothly(g.Above, kept, o.MinimumFoldHeight);
+  p.FoldPart = FillAcrossAxisSmoothly(g.Above, kept, o.MinimumFoldHeight, EdgeFillReach(o));
   NearestCap(g.Height, p.Region, p.Distance, o.PolypMargin);
   return p;
 }
@@ -537,6 +716,11 @@ std::string ValidateFoldGrowthOptions(const FoldGrowthOptions& o)
   {
     msg << "the polyp foot fraction must lie in [0, 1) (got " << o.PolypFootFraction
         << "); 0.1 is the default";
+  }
+  else if (!(o.DetectedPolypTopFraction >= 0.0 && o.DetectedPolypTopFraction < 1.0))
+  {
+    msg << "the detected polyp top fraction must lie in [0, 1) (got " << o.DetectedPolypTopFraction
+        << "); 0.6 is the default";
   }
   else if (!(o.GridSpacing >= 0.0) || !std::isfinite(o.GridSpacing))
   {
