@@ -1,6 +1,7 @@
 #include "vtkColonCenterline.h"
 
 #include "Centerline.h"
+#include "CenterlineClosedEnds.h"
 #include "ColonSegments.h"
 #include "FoldRemovalAlgorithm.h"
 #include "FoldRemovalPolyDataMesh.h"
@@ -417,99 +418,6 @@ struct VolumeSampler
   }
 };
 
-/// Whether a Core-frame point lies within a voxel of one of the volume's faces.
-bool NearVolumeFace(const foldremoval::VolumeGrid& grid, const Eigen::Vector3d& p)
-{
-  for (int a = 0; a < 3; ++a)
-  {
-    const double u = (p[a] - grid.Origin[a]) / grid.Spacing[a];
-    if (u < 1.0 || u > grid.Dimensions[a] - 2.0)
-    {
-      return true;
-    }
-  }
-  return false;
-}
-
-/**
- * Segments = All: the line continued at each end that closes inside the volume (a collapsed
- * segment's cap, not a face crossing), straight along its end tangent in SampleSpacing steps
- * while the next step stays in the lumen (below the isovalue), so that it reaches to within
- * a step of the cap's apex: the Core stops a closed end where the lumen is wide again, up to
- * 2.5 radii before the cap, which would take that much from the segment's coverage. The
- * points added get the distance to the wall along 16 rays in their normal plane as Radius;
- * ArcLength and the frames are recomputed. Returns the number of points added.
- */
-int ExtendClosedEnds(foldremoval::CenterlineResult& result, const foldremoval::VolumeGrid& grid,
-  vtkDataArray* lumenValues, double isoValue, double step, const Eigen::Vector3d& initialNormal)
-{
-  if (result.Points.size() < 3)
-  {
-    return 0;
-  }
-  const VolumeSampler sample{ grid, lumenValues };
-  // At most 4 of the line's largest radii: the Core stops up to 2.5 local radii before a cap.
-  const double maxExtension = 4.0 * *std::max_element(result.Radius.begin(), result.Radius.end());
-  int added = 0;
-  for (const bool atEnd : { false, true })
-  {
-    std::vector<Eigen::Vector3d>& pts = result.Points;
-    const std::size_t n = pts.size();
-    const Eigen::Vector3d last = atEnd ? pts[n - 1] : pts[0];
-    const Eigen::Vector3d before = atEnd ? pts[n - 3] : pts[2];
-    if (NearVolumeFace(grid, last) || !((last - before).norm() > 0.0))
-    {
-      continue;
-    }
-    const Eigen::Vector3d t = (last - before).normalized();
-    std::vector<Eigen::Vector3d> extension;
-    for (double d = step; d <= maxExtension; d += step)
-    {
-      if (!(sample(last + (d + step) * t) < isoValue))
-      {
-        break;
-      }
-      extension.push_back(last + d * t);
-    }
-    std::vector<double> radii;
-    Eigen::Vector3d u = t.unitOrthogonal(), v = t.cross(u);
-    for (const Eigen::Vector3d& p : extension)
-    {
-      double nearest = std::numeric_limits<double>::infinity();
-      for (int r = 0; r < 16; ++r)
-      {
-        const double angle = 2.0 * 3.14159265358979323846 * r / 16.0;
-        const Eigen::Vector3d dir = std::cos(angle) * u + std::sin(angle) * v;
-        double d = 0.0;
-        const double h = 0.25 * std::min({ grid.Spacing[0], grid.Spacing[1], grid.Spacing[2] });
-        while (d < nearest && sample(p + (d + h) * dir) < isoValue)
-        {
-          d += h;
-        }
-        nearest = std::min(nearest, d);
-      }
-      radii.push_back(nearest);
-    }
-    added += static_cast<int>(extension.size());
-    if (atEnd)
-    {
-      pts.insert(pts.end(), extension.begin(), extension.end());
-      result.Radius.insert(result.Radius.end(), radii.begin(), radii.end());
-    }
-    else
-    {
-      pts.insert(pts.begin(), extension.rbegin(), extension.rend());
-      result.Radius.insert(result.Radius.begin(), radii.rbegin(), radii.rend());
-    }
-  }
-  if (added > 0)
-  {
-    result.ArcLength = foldremoval::CumulativeArcLength(result.Points);
-    result.Frames = foldremoval::RotationMinimizingFrames(result.Points, initialNormal);
-  }
-  return added;
-} // ExtendClosedEnds
-
 /// A voxel centre of a component (its first run's first voxel), Core frame, mm.
 Eigen::Vector3d VoxelOfComponent(
   const foldremoval::VoxelComponents& air, const foldremoval::VolumeGrid& grid, int component)
@@ -616,8 +524,12 @@ bool AllSegments(vtkColonCenterline* self, const foldremoval::VolumeGrid& grid,
     const Eigen::Vector3d entry = s == 0
       ? Eigen::Vector3d(segment.Entry[0], segment.Entry[1], segment.Entry[2])
       : lines[s - 1].Points.back();
-    ExtendClosedEnds(lines[s], grid, lumenValues, self->GetIsoValue(), options.SampleSpacing,
-      options.InitialNormal);
+    // Continued into closed ends (a collapse's cap), following the lumen.
+    foldremoval::ClosedEndOptions closed;
+    closed.Isovalue = self->GetIsoValue();
+    closed.Step = options.SampleSpacing;
+    const VolumeSampler sample{ grid, lumenValues };
+    foldremoval::ExtendClosedEnds(lines[s], grid, sample, closed, options.InitialNormal);
     OrientFrom(lines[s], entry, options.InitialNormal);
     vtkNew<vtkPolyData> line;
     FillOutput(lines[s], placement, line);

@@ -7,6 +7,7 @@ add_executable(FoldRemovalCoreTests
   LumenSurface/TestEdgeCollapse.cpp
   LumenSurface/TestTaggedFluid.cpp
   Centerline/TestCenterline.cpp
+  Centerline/TestCenterlineClosedEnds.cpp
   Flatten/TestFlatten.cpp
   MapToColon/TestVolumeSampling.cpp
   Stretch/TestFoldGrowth.cpp

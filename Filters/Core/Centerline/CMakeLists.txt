@@ -1,5 +1,6 @@
 target_sources(FoldRemovalCore PRIVATE
   Centerline.cpp
+  CenterlineClosedEnds.cpp
   CenterlineGraph.cpp
   CenterlinePath.cpp
   CenterlineWallFit.cpp)
