@@ -5,6 +5,7 @@
 #include "FoldRemovalPolyDataMesh.h"
 
 #include "Flatten.h"
+#include "FlattenClosedEnds.h"
 #include "FlattenTrim.h"
 
 #include "vtkAppendPolyData.h"
@@ -567,188 +568,62 @@ vtkSmartPointer<vtkPolyData> LineOfSegment(vtkPolyData* line, int segment)
 
 //------------------------------------------------------------------------------
 /**
- * The lumen's radius at p across the unit direction t: the median distance from p of the
- * surface's points within `slab` mm of the plane through p across t (0 when there is none).
- * Unlike the distance to the nearest surface point it is not shortened by a cap just ahead.
- */
-double RadiusAcross(
-  vtkPolyData* surface, const Eigen::Vector3d& p, const Eigen::Vector3d& t, double slab)
-{
-  std::vector<double> distances;
-  for (vtkIdType q = 0; q < surface->GetNumberOfPoints(); ++q)
-  {
-    double x[3];
-    surface->GetPoint(q, x);
-    const Eigen::Vector3d d = Eigen::Vector3d(x[0], x[1], x[2]) - p;
-    if (std::abs(d.dot(t)) <= slab)
-    {
-      distances.push_back(d.norm());
-    }
-  }
-  if (distances.empty())
-  {
-    return 0.0;
-  }
-  std::nth_element(distances.begin(), distances.begin() + distances.size() / 2, distances.end());
-  return distances[distances.size() / 2];
-}
-
-/**
  * A colon segment's surface opened where it closes over an end of its line (a collapsed
- * segment's cap): no boundary edge of the surface lies within 1.5 lumen radii + 2 mm of
- * that end (at an end on a face of the volume the surface's open rim does). Such an end is
- * opened where the lumen narrows into the collapse, sized from the segment's own radii rather
- * than a fixed length: at the line's point nearest the end whose distance to the wall is still
- * at least half the segment's typical lumen radius (the median of that distance over up to 64
- * points spread along the line), across the line there (the chord over two points either
- * side). The wall up to that plane is kept, the narrowing part of it too, so that the
- * stretch's end band clamps wall beyond the last fold rather than on it (with a fixed 2 mm
- * before the line's end the Realistic preset's band lay on the feet of the folds beside the
- * collapse). The triangles whose centroid lies beyond the plane are dropped (which assumes the
- * segment does not come back into that half-space; the ragged edge is what Trim Ends cuts
- * off), and the points no triangle uses. Returns the surface itself when both ends are open;
- * `clipped` counts the ends opened, and `pointIds` (the ids of the surface's points in Input)
- * is then updated to the opened surface's points.
+ * segment's cap): the planes of foldremoval::FindClosedEndPlanes (where the lumen narrows
+ * to half its typical radius), the cells whose centroid lies beyond one dropped, and the
+ * points no cell uses (SurfaceOfSegment; the ragged edge is what Trim Ends cuts off).
+ * Returns the surface itself when both ends are open; `clipped` counts the ends opened, and
+ * `pointIds` (the ids of the surface's points in Input) is then updated to the opened
+ * surface's points.
  */
 vtkSmartPointer<vtkPolyData> OpenClosedEnds(
   vtkPolyData* surface, vtkPolyData* line, int& clipped, std::vector<vtkIdType>& pointIds)
 {
-  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> beyond;
   clipped = 0;
-  const vtkIdType n = line->GetNumberOfPoints();
-  if (n < 3 || surface->GetNumberOfPoints() == 0)
+  foldremoval::PointMatrix points(surface->GetNumberOfPoints(), 3);
+  for (vtkIdType p = 0; p < surface->GetNumberOfPoints(); ++p)
   {
-    return surface;
+    double x[3];
+    surface->GetPoint(p, x);
+    points.row(p) << x[0], x[1], x[2];
   }
-  // Boundary points: the ends of the edges used by one triangle.
-  std::map<std::pair<vtkIdType, vtkIdType>, int> uses;
+  std::vector<std::int64_t> offsets{ 0 }, connectivity;
   vtkNew<vtkIdList> cell;
   for (vtkIdType c = 0; c < surface->GetNumberOfCells(); ++c)
   {
     surface->GetCellPoints(c, cell);
     for (vtkIdType k = 0; k < cell->GetNumberOfIds(); ++k)
     {
-      vtkIdType a = cell->GetId(k), b = cell->GetId((k + 1) % cell->GetNumberOfIds());
-      ++uses[{ std::min(a, b), std::max(a, b) }];
+      connectivity.push_back(cell->GetId(k));
     }
+    offsets.push_back(static_cast<std::int64_t>(connectivity.size()));
   }
-  std::vector<Eigen::Vector3d> rim;
-  for (const auto& [edge, count] : uses)
-  {
-    if (count == 1)
-    {
-      double x[3];
-      surface->GetPoint(edge.first, x);
-      rim.emplace_back(x[0], x[1], x[2]);
-    }
-  }
-  const auto point = [line](vtkIdType i)
+  std::vector<Eigen::Vector3d> linePoints(static_cast<std::size_t>(line->GetNumberOfPoints()));
+  for (vtkIdType k = 0; k < line->GetNumberOfPoints(); ++k)
   {
     double x[3];
-    line->GetPoint(i, x);
-    return Eigen::Vector3d(x[0], x[1], x[2]);
-  };
-  const vtkIdType back = std::min<vtkIdType>(5, n - 1);
-  // The line's tangent at point k (the chord over two points either side) and the lumen's
-  // radius across it, in a slab of half the line's mean spacing.
-  const auto tangentAt = [&point, n](vtkIdType k)
-  {
-    const Eigen::Vector3d chord =
-      point(std::min<vtkIdType>(k + 2, n - 1)) - point(std::max<vtkIdType>(k - 2, 0));
-    return chord.norm() > 0.0 ? Eigen::Vector3d(chord.normalized()) : Eigen::Vector3d::UnitX();
-  };
-  double length = 0.0;
-  for (vtkIdType k = 1; k < n; ++k)
-  {
-    length += (point(k) - point(k - 1)).norm();
+    line->GetPoint(k, x);
+    linePoints[static_cast<std::size_t>(k)] = Eigen::Vector3d(x[0], x[1], x[2]);
   }
-  const double slab = 0.5 * length / static_cast<double>(n - 1);
-  const auto radiusAt = [&](vtkIdType k)
-  { return RadiusAcross(surface, point(k), tangentAt(k), slab); };
-  // The segment's typical lumen radius: the median radius at up to 64 points along the line.
-  std::vector<double> sampled;
-  const vtkIdType samples = std::min<vtkIdType>(64, n);
-  for (vtkIdType k = 0; k < samples; ++k)
-  {
-    sampled.push_back(radiusAt(k * (n - 1) / std::max<vtkIdType>(1, samples - 1)));
-  }
-  std::nth_element(sampled.begin(), sampled.begin() + sampled.size() / 2, sampled.end());
-  const double typical = sampled[sampled.size() / 2];
-  for (const auto& [endId, beforeId] :
-    { std::make_pair(n - 1, n - 1 - back), std::make_pair(vtkIdType(0), back) })
-  {
-    const Eigen::Vector3d end = point(endId), before = point(beforeId);
-    double radius = std::numeric_limits<double>::infinity();
-    for (vtkIdType p = 0; p < surface->GetNumberOfPoints(); ++p)
-    {
-      double x[3];
-      surface->GetPoint(p, x);
-      radius = std::min(radius, (Eigen::Vector3d(x[0], x[1], x[2]) - end).norm());
-    }
-    double toRim = std::numeric_limits<double>::infinity();
-    for (const Eigen::Vector3d& r : rim)
-    {
-      toRim = std::min(toRim, (r - end).norm());
-    }
-    if (toRim <= 1.5 * radius + 2.0 || !((end - before).norm() > 0.0))
-    {
-      continue;
-    }
-    // Where the lumen's radius falls below half the typical one: beyond the line's end, along
-    // its end tangent, when the lumen is still that wide at the end (a line that stops short
-    // of the cap, as the one-component rule's does); else inwards from the end (at most half
-    // the line) to the first point where it is that wide again.
-    const vtkIdType inward = endId == 0 ? 1 : -1;
-    vtkIdType at = endId;
-    for (vtkIdType k = 0; k < n / 2 && radiusAt(at) < 0.5 * typical; ++k)
-    {
-      at += inward;
-    }
-    Eigen::Vector3d tangent = endId == 0 ? Eigen::Vector3d(-tangentAt(at)) : tangentAt(at);
-    Eigen::Vector3d origin = point(at);
-    if (at == endId)
-    {
-      for (int k = 1; k <= static_cast<int>(4.0 * typical / slab); ++k)
-      {
-        const Eigen::Vector3d next = point(endId) + (2.0 * slab * k) * tangent;
-        if (RadiusAcross(surface, next, tangent, slab) < 0.5 * typical)
-        {
-          break;
-        }
-        origin = next;
-      }
-    }
-    beyond.emplace_back(origin, tangent);
-    ++clipped;
-  }
-  if (beyond.empty())
+  const std::vector<foldremoval::ClosedEndPlane> planes =
+    foldremoval::FindClosedEndPlanes(points, offsets, connectivity, linePoints);
+  if (planes.empty())
   {
     return surface;
   }
-  // The triangles whose centroid lies before every clipping plane.
+  clipped = static_cast<int>(planes.size());
+  const std::vector<char> keep =
+    foldremoval::CellsBeforePlanes(points, offsets, connectivity, planes);
   vtkNew<vtkCellArray> polys;
   for (vtkIdType c = 0; c < surface->GetNumberOfCells(); ++c)
   {
-    surface->GetCellPoints(c, cell);
-    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-    for (vtkIdType k = 0; k < cell->GetNumberOfIds(); ++k)
+    if (keep[static_cast<std::size_t>(c)])
     {
-      double x[3];
-      surface->GetPoint(cell->GetId(k), x);
-      centroid += Eigen::Vector3d(x[0], x[1], x[2]);
-    }
-    centroid /= static_cast<double>(std::max<vtkIdType>(1, cell->GetNumberOfIds()));
-    bool keep = true;
-    for (const auto& [origin, normal] : beyond)
-    {
-      keep = keep && (centroid - origin).dot(normal) < 0.0;
-    }
-    if (keep)
-    {
+      surface->GetCellPoints(c, cell);
       polys->InsertNextCell(cell);
     }
   }
-  // SurfaceOfSegment drops the points no kept triangle uses.
+  // SurfaceOfSegment drops the points no kept cell uses.
   vtkNew<vtkPolyData> opened;
   opened->SetPoints(surface->GetPoints());
   opened->GetPointData()->ShallowCopy(surface->GetPointData());

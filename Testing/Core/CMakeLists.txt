@@ -9,6 +9,7 @@ add_executable(FoldRemovalCoreTests
   Centerline/TestCenterline.cpp
   Centerline/TestCenterlineClosedEnds.cpp
   Flatten/TestFlatten.cpp
+  Flatten/TestFlattenClosedEnds.cpp
   MapToColon/TestVolumeSampling.cpp
   Stretch/TestFoldGrowth.cpp
   Stretch/TestQuasistaticSolver.cpp

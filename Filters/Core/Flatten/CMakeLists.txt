@@ -1,5 +1,6 @@
 target_sources(FoldRemovalCore PRIVATE
   Flatten.cpp
+  FlattenClosedEnds.cpp
   FlattenLocalFrame.cpp
   FlattenMesh.cpp
   FlattenProjector.cpp
