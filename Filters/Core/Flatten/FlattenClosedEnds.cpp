@@ -61,7 +61,7 @@ std::vector<Eigen::Vector3d> BoundaryPoints(const PointMatrix& points,
 
 std::vector<ClosedEndPlane> FindClosedEndPlanes(const PointMatrix& points,
   const std::vector<std::int64_t>& offsets, const std::vector<std::int64_t>& connectivity,
-  const std::vector<Eigen::Vector3d>& line)
+  const std::vector<Eigen::Vector3d>& line, double fraction)
 {
   std::vector<ClosedEndPlane> planes;
   const std::int64_t n = static_cast<std::int64_t>(line.size());
@@ -120,7 +120,7 @@ std::vector<ClosedEndPlane> FindClosedEndPlanes(const PointMatrix& points,
     // the line) to the first point where it is that wide again.
     const std::int64_t inward = endId == 0 ? 1 : -1;
     std::int64_t at = endId;
-    for (std::int64_t k = 0; k < n / 2 && radiusAt(at) < 0.5 * typical; ++k)
+    for (std::int64_t k = 0; k < n / 2 && radiusAt(at) < fraction * typical; ++k)
     {
       at += inward;
     }
@@ -134,7 +134,7 @@ std::vector<ClosedEndPlane> FindClosedEndPlanes(const PointMatrix& points,
       for (int k = 1; k <= static_cast<int>(4.0 * typical / slab); ++k)
       {
         const Eigen::Vector3d next = end + (2.0 * slab * k) * plane.Normal;
-        if (LumenRadiusAcross(points, next, plane.Normal, slab) < 0.5 * typical)
+        if (LumenRadiusAcross(points, next, plane.Normal, slab) < fraction * typical)
         {
           break;
         }

@@ -22,6 +22,11 @@
 namespace foldremoval
 {
 
+/// The fraction of a segment's typical lumen radius at which a closed end is opened by
+/// default: deep in the narrowing, so that the sheet reaches past the last fold before the
+/// collapse with room for the stretch's end band (Documentation/Design/Flatten.md).
+constexpr double DefaultClosedEndFraction = 0.1;
+
 /// A plane that opens a closed end: the cells whose centroid lies at or beyond it, (c -
 /// Origin) . Normal >= 0, are dropped. Normal points out of the segment along its line.
 struct ClosedEndPlane
@@ -48,14 +53,14 @@ double LumenRadiusAcross(
  * 2 mm of it (the lumen radius there: the distance to the nearest surface point). The
  * segment's typical radius is the median LumenRadiusAcross (slab: half the line's mean
  * spacing; across the chord over two points either side) at up to 64 points spread along
- * the line. When the radius at the line's end is at least half the typical one, the plane
- * moves on beyond the end along the end tangent, in steps of the line's spacing, while the
- * radius there stays at least half the typical one; otherwise it moves inwards from the end
- * (at most half the line) to the first point where it is. Empty when both ends are open.
+ * the line. When the radius at the line's end is at least `fraction` of the typical one, the
+ * plane moves on beyond the end along the end tangent, in steps of the line's spacing, while
+ * the radius there stays at least that; otherwise it moves inwards from the end (at most half
+ * the line) to the first point where it is. Empty when both ends are open.
  */
 std::vector<ClosedEndPlane> FindClosedEndPlanes(const PointMatrix& points,
   const std::vector<std::int64_t>& offsets, const std::vector<std::int64_t>& connectivity,
-  const std::vector<Eigen::Vector3d>& line);
+  const std::vector<Eigen::Vector3d>& line, double fraction = DefaultClosedEndFraction);
 
 /// Per cell, whether its centroid lies before every plane (kept).
 std::vector<char> CellsBeforePlanes(const PointMatrix& points,

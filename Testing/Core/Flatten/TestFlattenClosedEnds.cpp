@@ -96,43 +96,51 @@ TEST(FlattenClosedEnds, RadiusAcrossIsTheLumensNotTheCapsDistance)
     LumenRadiusAcross(tube.Points, Eigen::Vector3d(0, 0, 80), Eigen::Vector3d::UnitZ(), 0.3), 0.0);
 }
 
-TEST(FlattenClosedEnds, ANarrowingTubeIsOpenedWhereItsRadiusIsHalfTheTypicalOne)
+TEST(FlattenClosedEnds, ANarrowingTubeIsOpenedWhereItsRadiusIsAFractionOfTheTypicalOne)
 {
   const NarrowingTube tube(true);
-  // A line that runs into the narrowing (to z = 48 mm, radius 1 mm), as a line continued into
-  // the cap does, and one that stops short of it (z = 36 mm), as the one-component rule's.
-  for (const double lineEnd : { 48.0, 36.0 })
+  // Half the typical radius: z = 45 mm; the default tenth: z = 47.95 mm. A line that runs
+  // into the narrowing past that (to z = 49 mm, radius 0.24 mm), as a line continued into the
+  // cap does, and one that stops short of the narrowing (z = 36 mm), as the one-component
+  // rule's does.
+  struct Case
   {
-    const std::vector<ClosedEndPlane> planes =
-      FindClosedEndPlanes(tube.Points, tube.Offsets, tube.Connectivity, AxisLine(0.0, lineEnd));
-    ASSERT_EQ(planes.size(), 1u) << "only the closed end (z = 50), not the rim at z = 0";
-    const ClosedEndPlane& plane = planes[0];
-    EXPECT_TRUE(plane.AtLineEnd);
-    EXPECT_NEAR(plane.Typical, 10.0, 0.05);
-    EXPECT_NEAR(plane.Normal.z(), 1.0, 1e-9);
-    // Within a line step (1 mm) of z = 45 mm, on the side where the lumen is still half as
-    // wide.
-    EXPECT_NEAR(plane.Origin.z(), 44.5, 0.6) << "line to z = " << lineEnd;
-    EXPECT_GE(plane.Radius, 0.5 * plane.Typical - 1e-9);
-    EXPECT_LT(plane.Radius, 0.7 * plane.Typical);
-    const std::vector<char> keep =
-      CellsBeforePlanes(tube.Points, tube.Offsets, tube.Connectivity, planes);
-    ASSERT_EQ(keep.size(), tube.Offsets.size() - 1);
-    for (std::size_t c = 0; c + 1 < tube.Offsets.size(); ++c)
+    double Fraction, Where;
+  };
+  for (const Case& c : { Case{ 0.5, 45.0 }, Case{ DefaultClosedEndFraction, 47.95 } })
+  {
+    for (const double lineEnd : { 49.0, 36.0 })
     {
-      double z = 0.0;
-      for (std::int64_t k = tube.Offsets[c]; k < tube.Offsets[c + 1]; ++k)
+      const std::vector<ClosedEndPlane> planes = FindClosedEndPlanes(
+        tube.Points, tube.Offsets, tube.Connectivity, AxisLine(0.0, lineEnd), c.Fraction);
+      ASSERT_EQ(planes.size(), 1u) << "only the closed end (z = 50), not the rim at z = 0";
+      const ClosedEndPlane& plane = planes[0];
+      EXPECT_TRUE(plane.AtLineEnd);
+      EXPECT_NEAR(plane.Typical, 10.0, 0.05);
+      EXPECT_NEAR(plane.Normal.z(), 1.0, 1e-9);
+      // Within a line step (1 mm) before that, where the lumen is still that wide.
+      EXPECT_LE(plane.Origin.z(), c.Where) << "line to z = " << lineEnd;
+      EXPECT_GT(plane.Origin.z(), c.Where - 1.0 - 1e-9) << "line to z = " << lineEnd;
+      EXPECT_GE(plane.Radius, c.Fraction * plane.Typical - 1e-9);
+      const std::vector<char> keep =
+        CellsBeforePlanes(tube.Points, tube.Offsets, tube.Connectivity, planes);
+      ASSERT_EQ(keep.size(), tube.Offsets.size() - 1);
+      for (std::size_t cell = 0; cell + 1 < tube.Offsets.size(); ++cell)
       {
-        z += tube.Points(tube.Connectivity[k], 2) / 3.0;
+        double z = 0.0;
+        for (std::int64_t k = tube.Offsets[cell]; k < tube.Offsets[cell + 1]; ++k)
+        {
+          z += tube.Points(tube.Connectivity[k], 2) / 3.0;
+        }
+        ASSERT_EQ(static_cast<bool>(keep[cell]), z < plane.Origin.z()) << "cell " << cell;
       }
-      ASSERT_EQ(static_cast<bool>(keep[c]), z < plane.Origin.z()) << "cell " << c;
     }
   }
   // The line reversed: the closed end is then its first point's.
   std::vector<Eigen::Vector3d> reversed = AxisLine(0.0, 48.0);
   std::reverse(reversed.begin(), reversed.end());
   const std::vector<ClosedEndPlane> planes =
-    FindClosedEndPlanes(tube.Points, tube.Offsets, tube.Connectivity, reversed);
+    FindClosedEndPlanes(tube.Points, tube.Offsets, tube.Connectivity, reversed, 0.5);
   ASSERT_EQ(planes.size(), 1u);
   EXPECT_FALSE(planes[0].AtLineEnd);
   EXPECT_NEAR(planes[0].Normal.z(), 1.0, 1e-9);
