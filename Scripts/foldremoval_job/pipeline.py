@@ -148,14 +148,19 @@ def open_ends(sheet):
     return ends[ends[:, 0] < middle], ends[ends[:, 0] >= middle]
 
 
+# Colon Flatten's rule for a closed end (FlattenClosedEnds.h, DefaultClosedEndFraction): it is
+# opened where the lumen's radius falls to this fraction of the segment's typical radius.
+CLOSED_END_FRACTION = 0.1
+
+
 def opened_lumen(volume, lumen, centerline):
     """The lumen surface open at both ends, as Colon Flatten needs it. Where the lumen's air
     ends inside the volume (a collapsed segment), the surface closes over the centerline's end:
     no boundary edge of the surface lies about a lumen radius from that end (at an end on a face
     of the volume the surface's open rim does, whatever the volume's orientation). Such an end
     is clipped where the lumen narrows into the collapse, as Colon Flatten opens a segment's
-    closed end (Design/Flatten.md): where the lumen's radius across the line falls below half its
-    typical radius (the median over up to 64 points of the line), beyond the line's end when it
+    closed end (Design/Flatten.md): where the lumen's radius across the line falls below
+    CLOSED_END_FRACTION of its typical radius (the median over up to 64 points of the line), beyond the line's end when it
     is still that wide there (the one-component rule's line stops short of the cap), else at
     the first point inwards from the end where it is; by the plane across the line there (the
     half beyond it is dropped, which assumes the colon does not come back into it). Returns the
@@ -194,11 +199,11 @@ def opened_lumen(volume, lumen, centerline):
         to_rim = float(np.sqrt(((rim - end) ** 2).sum(axis=1).min())) if len(rim) else np.inf
         if to_rim <= 1.5 * radius + 2.0:
             continue
-        # Where the radius falls below half the typical one: beyond the line's end (along its
+        # Where the radius falls below the fraction of the typical one: beyond the line's end (along its
         # end tangent) when the lumen is still that wide at the end, else inwards from the end.
         at = end_id
         for _ in range(n // 2):
-            if to_wall(at) >= 0.5 * typical:
+            if to_wall(at) >= CLOSED_END_FRACTION * typical:
                 break
             at += inward
         tangent = -inward * tangent_at(at)  # outwards, towards the closed end
@@ -206,7 +211,7 @@ def opened_lumen(volume, lumen, centerline):
         if at == end_id:
             for k in range(1, int(4.0 * typical / slab) + 1):
                 beyond = end + 2.0 * slab * k * tangent
-                if radius_across(beyond, tangent) < 0.5 * typical:
+                if radius_across(beyond, tangent) < CLOSED_END_FRACTION * typical:
                     break
                 origin = beyond
         clip = quietly(simple.Clip, Input=surface, ClipType="Plane", Invert=1)
@@ -216,8 +221,9 @@ def opened_lumen(volume, lumen, centerline):
         surface = quietly(simple.Clean, Input=triangles)
         shift = float((origin - end) @ tangent)
         note("the lumen closes over the centerline's end %.1f mm beyond it (a collapsed segment?): its surface is "
-             "clipped open %.1f mm %s that end, where the lumen narrows to half its typical radius (%.1f mm)" % (
-                 radius, abs(shift), "beyond" if shift > 0.0 else "before", typical))
+             "clipped open %.1f mm %s that end, where the lumen narrows to %.0f %% of its typical radius (%.1f mm)" % (
+                 radius, abs(shift), "beyond" if shift > 0.0 else "before", 100.0 * CLOSED_END_FRACTION,
+                 typical))
     return surface
 
 
