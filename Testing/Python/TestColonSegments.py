@@ -114,6 +114,17 @@ def centerline_per_segment_and_coverage():
     lengths, starts = field(line, "SegmentLength"), field(line, "SegmentStart")
     ft.check_close(field(line, "CoveredLength")[0], lengths.sum(), 1e-9, "covered length = sum of the lengths")
     ft.check_close(starts[1], lengths[0] + gap[0], 1e-9, "segment 1 starts after segment 0 and the gap")
+    # The lines' continuations into the collapse's caps follow the lumen's axis: within 20 mm of
+    # the collapse the lines keep within 0.5 mm of the phantom's centerline (continued straight
+    # along the end tangent, segment 1's ran 17.5 mm through the colon's bend and 4.4 mm off it).
+    s = arc_length_of(case, xyz)
+    near = np.abs(s - 0.5 * (closed[0] + closed[1])) < 20.0
+    dense = np.linspace(0.0, case["arc"][-1], 4000)
+    axis = np.array([np.interp(dense, case["arc"], case["points"][:, c]) for c in range(3)]).T
+    off = np.sqrt(((xyz[near][:, None, :] - axis[None, :, :]) ** 2).sum(axis=2)).min(axis=1)
+    ft.check(near.sum() >= 20 and off.max() < 0.5,
+             "near the collapse the lines keep within 0.5 mm of the phantom's centerline (%d points, up to "
+             "%.2f mm off)" % (near.sum(), off.max()))
     arc = ft.point_array(line, "ArcLength")
     ft.check(abs(arc[ids == 1][0]) < 1e-9 and abs(arc[ids == 1][-1] - lengths[1]) < 1e-6,
              "each line's ArcLength runs from 0 to its length")
@@ -131,10 +142,10 @@ def flatten_per_segment():
         ft.check(set(ft.point_array(sheet, "SegmentId").astype(int)) == {k}, "its SegmentId is %d" % k)
         ft.check(field(sheet, "FoldedTriangles")[0] <= 5, "segment %d: few folded triangles" % k)
         sheets.append(sheet)
-    # The ends the collapse closes are opened where the lumen narrows into it (past where the
-    # phantom's narrowing begins), not before: segment 0's sheet ends, and segment 1's begins,
-    # on the narrowing wall (opened 2 mm before the lines' ends they stopped 0.7 and 1.9 mm short
-    # of it, the stretch's end bands on the feet of the folds beside the collapse).
+    # The ends the collapse closes are opened deep in the narrowing into it, where the lumen's
+    # radius is a tenth of its typical one: segment 0's sheet ends, and segment 1's begins, on the
+    # narrowing wall (opened 2 mm before the lines' ends they stopped 0.7 and 1.9 mm short of it,
+    # the stretch's end bands on the feet of the folds beside the collapse).
     fields = case["image"].GetFieldData()
     centre = fields.GetArray("CollapseArcLength_mm").GetValue(0)
     half = 0.5 * fields.GetArray("CollapseWidth_mm").GetValue(0)
@@ -143,12 +154,17 @@ def flatten_per_segment():
         x = ft.points(sheet)[:, 0]
         at_end = x >= x.max() - 0.5 if k == 0 else x <= x.min() + 0.5
         s = float(np.median(arc_length_of(case, ft.point_array(sheet, "OriginalCoordinates")[at_end])))
+        # Deep in the narrowing: within 3 mm of where the lumen closes (opened where the radius
+        # was half the typical one, they stopped 3.3 and 4.6 mm from it).
         if k == 0:
-            ok = centre - half < s < closed[0]
+            ok = max(centre - half, closed[0] - 3.0) < s < closed[0]
         else:
-            ok = closed[1] < s < centre + half
-        ft.check(ok, "segment %d's sheet %s at s = %.2f mm, on the narrowing wall (%.2f .. %.2f mm)" % (
-            k, "ends" if k == 0 else "begins", s, *((centre - half, closed[0]) if k == 0 else (closed[1], centre + half))))
+            ok = closed[1] < s < min(centre + half, closed[1] + 3.0)
+        ft.check(ok, "segment %d's sheet %s at s = %.2f mm, deep in the narrowing wall (%.2f .. %.2f mm, within "
+                 "3 mm of where the lumen closes)" % (
+                     k, "ends" if k == 0 else "begins", s,
+                     *((max(centre - half, closed[0] - 3.0), closed[0]) if k == 0 else
+                       (closed[1], min(centre + half, closed[1] + 3.0)))))
     all_flat = simple.ColonFlatten(Input=case["lumen"], Centerline=case["line"], Segment=-1)
     both = ft.fetch(all_flat)
     ft.check(both.GetNumberOfPoints() == sum(s.GetNumberOfPoints() for s in sheets), "-1: both sheets")
