@@ -62,7 +62,9 @@ std::vector<ClosedEndPlane> FindClosedEndPlanes(const PointMatrix& points,
   const std::vector<std::int64_t>& offsets, const std::vector<std::int64_t>& connectivity,
   const std::vector<Eigen::Vector3d>& line, double fraction = DefaultClosedEndFraction);
 
-/// Per cell, whether its centroid lies before every plane (kept).
+/// Per cell, whether it is kept: its centroid lies before every plane, and (when there is a
+/// plane) it belongs to the piece of such cells, connected through shared points, with the most
+/// cells (a plane deep in the narrowing can cut a strip of the cap off from the tube).
 std::vector<char> CellsBeforePlanes(const PointMatrix& points,
   const std::vector<std::int64_t>& offsets, const std::vector<std::int64_t>& connectivity,
   const std::vector<ClosedEndPlane>& planes);

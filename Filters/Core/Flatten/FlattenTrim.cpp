@@ -126,13 +126,61 @@ SheetSubset TrianglesWithin(const TriangleMesh& sheet, const SheetTrimRange& ran
   std::vector<char> used(sheet.NumberOfPoints(), 0);
   const auto inside = [&](int v)
   { return sheet.Points(v, 0) >= range.Start && sheet.Points(v, 0) <= range.End; };
+  std::vector<int> within;
   for (Eigen::Index t = 0; t < sheet.NumberOfTriangles(); ++t)
   {
     const int a = sheet.Triangles(t, 0), b = sheet.Triangles(t, 1), c = sheet.Triangles(t, 2);
     if (inside(a) && inside(b) && inside(c))
     {
-      subset.Triangles.push_back(static_cast<int>(t));
-      used[a] = used[b] = used[c] = 1;
+      within.push_back(static_cast<int>(t));
+    }
+  }
+  // Of those, the piece connected through shared points with the most triangles: a ragged
+  // end (a closed end opened deep in a collapse's narrowing) can leave a few triangles at a
+  // corner of the range that reach the rest only through triangles outside it.
+  std::vector<int> parent(static_cast<std::size_t>(sheet.NumberOfPoints()));
+  for (std::size_t v = 0; v < parent.size(); ++v)
+  {
+    parent[v] = static_cast<int>(v);
+  }
+  const auto root = [&parent](int v)
+  {
+    while (parent[v] != v)
+    {
+      parent[v] = parent[parent[v]];
+      v = parent[v];
+    }
+    return v;
+  };
+  for (const int t : within)
+  {
+    const int a = root(sheet.Triangles(t, 0));
+    for (int k = 1; k < 3; ++k)
+    {
+      const int b = root(sheet.Triangles(t, k));
+      if (a != b)
+      {
+        parent[b] = a;
+      }
+    }
+  }
+  std::vector<int> count(parent.size(), 0);
+  int largest = -1;
+  for (const int t : within)
+  {
+    const int r = root(sheet.Triangles(t, 0));
+    ++count[r];
+    if (largest < 0 || count[r] > count[largest])
+    {
+      largest = r;
+    }
+  }
+  for (const int t : within)
+  {
+    if (root(sheet.Triangles(t, 0)) == largest)
+    {
+      subset.Triangles.push_back(t);
+      used[sheet.Triangles(t, 0)] = used[sheet.Triangles(t, 1)] = used[sheet.Triangles(t, 2)] = 1;
     }
   }
   for (Eigen::Index v = 0; v < sheet.NumberOfPoints(); ++v)

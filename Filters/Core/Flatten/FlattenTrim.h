@@ -63,7 +63,9 @@ struct SheetSubset
 SheetTrimRange FullCircumferenceRange(
   const TriangleMesh& sheet, const SheetTrimOptions& options = SheetTrimOptions());
 
-/// The triangles whose corners all have x in [range.Start, range.End], and their points.
+/// The triangles whose corners all have x in [range.Start, range.End], and their points; of
+/// those, the piece connected through shared points with the most triangles (a ragged end can
+/// leave a few triangles at a corner that reach the rest only through triangles outside).
 SheetSubset TrianglesWithin(const TriangleMesh& sheet, const SheetTrimRange& range);
 
 /// Keeps only the subset's triangles and points of a flattened sheet: its mesh (renumbered),

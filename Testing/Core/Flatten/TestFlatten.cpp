@@ -1228,3 +1228,26 @@ TEST(FlattenTrim, BadSheetsGiveClearErrors)
     TubeMesh(coarse, UniformAngles(96), [](int, double) { return 10.0; }), ToCenterline(coarse));
   ExpectErrorMentioning([&] { TrimSheetEnds(twoRings); }, "no triangle of the sheet");
 }
+
+TEST(FlattenTrim, APieceCutOffAtACornerIsDropped)
+{
+  // A flat sheet 0 .. 30 mm and, in the range, two triangles that share no point with it (as a
+  // ragged end leaves at a corner): TrianglesWithin keeps the sheet's piece alone.
+  TriangleMesh sheet = FlatSheet(31, 11);
+  const Eigen::Index points = sheet.Points.rows(), triangles = sheet.Triangles.rows();
+  sheet.Points.conservativeResize(points + 4, 3);
+  sheet.Points.row(points) << 10.0, 25.0, 0.0;
+  sheet.Points.row(points + 1) << 11.0, 25.0, 0.0;
+  sheet.Points.row(points + 2) << 10.0, 26.0, 0.0;
+  sheet.Points.row(points + 3) << 11.0, 26.0, 0.0;
+  sheet.Triangles.conservativeResize(triangles + 2, 3);
+  sheet.Triangles.row(triangles) << points, points + 1, points + 3;
+  sheet.Triangles.row(triangles + 1) << points, points + 3, points + 2;
+  const SheetSubset subset = TrianglesWithin(sheet, SheetTrimRange{ 5.0, 25.0 });
+  EXPECT_EQ(subset.Triangles.size(), static_cast<std::size_t>(20 * 10 * 2));
+  for (const int t : subset.Triangles)
+  {
+    EXPECT_LT(t, triangles);
+  }
+  EXPECT_EQ(subset.Points.size(), static_cast<std::size_t>(21 * 11));
+}

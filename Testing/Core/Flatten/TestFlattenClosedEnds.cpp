@@ -160,3 +160,33 @@ TEST(FlattenClosedEnds, AnOpenTubeAndShortLinesAreLeftAlone)
     CellsBeforePlanes(closed.Points, closed.Offsets, closed.Connectivity, {});
   EXPECT_EQ(std::count(all.begin(), all.end(), 1), static_cast<long>(all.size()));
 }
+
+TEST(FlattenClosedEnds, APieceCutOffFromTheTubeIsDropped)
+{
+  NarrowingTube tube(true);
+  const std::vector<ClosedEndPlane> planes =
+    FindClosedEndPlanes(tube.Points, tube.Offsets, tube.Connectivity, AxisLine(0.0, 49.0));
+  ASSERT_EQ(planes.size(), 1u);
+  // A strip of two triangles before the plane that shares no point with the tube (as a plane
+  // deep in the narrowing can leave of a cap's wall).
+  const Eigen::Index first = tube.Points.rows();
+  tube.Points.conservativeResize(first + 4, 3);
+  tube.Points.row(first) << 0.5, 0.0, 40.0;
+  tube.Points.row(first + 1) << 0.0, 0.5, 40.0;
+  tube.Points.row(first + 2) << 0.5, 0.0, 41.0;
+  tube.Points.row(first + 3) << 0.0, 0.5, 41.0;
+  for (const std::int64_t a : { std::int64_t(0), std::int64_t(1) })
+  {
+    tube.Connectivity.insert(tube.Connectivity.end(), { first + a, first + a + 1, first + a + 2 });
+    tube.Offsets.push_back(static_cast<std::int64_t>(tube.Connectivity.size()));
+  }
+  const std::vector<char> keep =
+    CellsBeforePlanes(tube.Points, tube.Offsets, tube.Connectivity, planes);
+  const std::size_t cells = tube.Offsets.size() - 1;
+  EXPECT_FALSE(keep[cells - 1]);
+  EXPECT_FALSE(keep[cells - 2]);
+  EXPECT_TRUE(keep[0]);
+  // Without a plane (both ends open) every cell is kept.
+  const std::vector<char> all = CellsBeforePlanes(tube.Points, tube.Offsets, tube.Connectivity, {});
+  EXPECT_TRUE(all[cells - 1] && all[cells - 2]);
+}
