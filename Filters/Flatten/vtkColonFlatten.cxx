@@ -398,8 +398,8 @@ bool TrimSheet(
  * One tube flattened into `output`: the surface and its centerline read, FlattenTube, the
  * ends trimmed, the arrays and field data written. False after an error.
  */
-bool FlattenPiece(
-  vtkColonFlatten* self, vtkPolyData* surface, vtkPolyData* line, vtkPolyData* output)
+bool FlattenPiece(vtkColonFlatten* self, vtkPolyData* surface, vtkPolyData* line,
+  vtkPolyData* output, std::string* failure = nullptr)
 {
   foldremoval::TriangleMesh mesh;
   foldremoval::FlattenCenterline centerline;
@@ -421,6 +421,11 @@ bool FlattenPiece(
   }
   catch (const std::invalid_argument& e)
   {
+    if (failure)
+    {
+      *failure = e.what(); // the caller tries again, or reports it
+      return false;
+    }
     vtkErrorWithObjectMacro(self, << e.what());
     return false;
   }
@@ -576,8 +581,8 @@ vtkSmartPointer<vtkPolyData> LineOfSegment(vtkPolyData* line, int segment)
  * `pointIds` (the ids of the surface's points in Input) is then updated to the opened
  * surface's points.
  */
-vtkSmartPointer<vtkPolyData> OpenClosedEnds(
-  vtkPolyData* surface, vtkPolyData* line, int& clipped, std::vector<vtkIdType>& pointIds)
+vtkSmartPointer<vtkPolyData> OpenClosedEnds(vtkPolyData* surface, vtkPolyData* line,
+  double fraction, int& clipped, std::vector<vtkIdType>& pointIds)
 {
   clipped = 0;
   foldremoval::PointMatrix points(surface->GetNumberOfPoints(), 3);
@@ -606,7 +611,7 @@ vtkSmartPointer<vtkPolyData> OpenClosedEnds(
     linePoints[static_cast<std::size_t>(k)] = Eigen::Vector3d(x[0], x[1], x[2]);
   }
   const std::vector<foldremoval::ClosedEndPlane> planes =
-    foldremoval::FindClosedEndPlanes(points, offsets, connectivity, linePoints);
+    foldremoval::FindClosedEndPlanes(points, offsets, connectivity, linePoints, fraction);
   if (planes.empty())
   {
     return surface;
@@ -799,13 +804,36 @@ bool vtkColonFlatten::FlattenSegments(vtkPolyData* surface, vtkPolyData* line, v
   offsets->SetName("SegmentSheetOffset");
   for (const int s : wanted)
   {
-    std::vector<vtkIdType> surfacePoints;
-    vtkSmartPointer<vtkPolyData> part = SurfaceOfSegment(surface, s, surfacePoints);
+    std::vector<vtkIdType> segmentPoints;
+    const vtkSmartPointer<vtkPolyData> whole = SurfaceOfSegment(surface, s, segmentPoints);
     const vtkSmartPointer<vtkPolyData> partLine = LineOfSegment(line, s);
-    int clippedEnds = 0;
-    part = OpenClosedEnds(part, partLine, clippedEnds, surfacePoints);
+    // Closed ends opened as deep in the narrowing as the flatten can cut the tube there: where
+    // the lumen's radius is a tenth of its typical one, else a quarter, else half (a steep cap
+    // left in the tube can surround the line's end).
+    std::vector<vtkIdType> surfacePoints;
     auto sheet = vtkSmartPointer<vtkPolyData>::New();
-    if (!FlattenPiece(this, part, partLine, sheet))
+    bool flattened = false;
+    const double fractions[] = { foldremoval::DefaultClosedEndFraction, 0.25, 0.5 };
+    for (const double fraction : fractions)
+    {
+      surfacePoints = segmentPoints;
+      int clippedEnds = 0;
+      const vtkSmartPointer<vtkPolyData> part =
+        OpenClosedEnds(whole, partLine, fraction, clippedEnds, surfacePoints);
+      const bool last = clippedEnds == 0 || fraction == fractions[2];
+      std::string failure;
+      sheet = vtkSmartPointer<vtkPolyData>::New();
+      if (FlattenPiece(this, part, partLine, sheet, last ? nullptr : &failure))
+      {
+        flattened = true;
+        break;
+      }
+      if (last)
+      {
+        break;
+      }
+    }
+    if (!flattened)
     {
       vtkErrorMacro("(The error above is about colon segment " << s << ".)");
       return false;
