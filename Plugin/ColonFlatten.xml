@@ -227,9 +227,12 @@
           segment on its own and lays the sheets one after the other along x, each at its
           segment's start along the colon (the centerline's SegmentStart), with the point and
           cell array SegmentId; k flattens segment k alone (x its own arc length), the input
-          Quasistatic Stretch needs, since it clamps the two ends of one sheet. LumenPointId
-          refers to the whole input surface. Inputs without SegmentId are one tube (Segment
-          must then be -1).
+          Quasistatic Stretch needs, since it clamps the two ends of one sheet. A segment's
+          end that closes over its line (a collapse) is opened where the lumen's radius is a
+          tenth of its typical one, else a quarter, else half, as deep as the tube can then be
+          cut (field data ClosedEndFraction; with -1, SegmentClosedEndFraction; 0: no end was
+          closed). LumenPointId refers to the whole input surface. Inputs without SegmentId
+          are one tube (Segment must then be -1).
         </Documentation>
       </IntVectorProperty>
 

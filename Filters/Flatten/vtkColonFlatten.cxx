@@ -802,6 +802,8 @@ bool vtkColonFlatten::FlattenSegments(vtkPolyData* surface, vtkPolyData* line, v
   trimStart->SetName("SegmentTrimStart");
   trimEnd->SetName("SegmentTrimEnd");
   offsets->SetName("SegmentSheetOffset");
+  vtkNew<vtkDoubleArray> closedEnds;
+  closedEnds->SetName("SegmentClosedEndFraction");
   for (const int s : wanted)
   {
     std::vector<vtkIdType> segmentPoints;
@@ -813,6 +815,7 @@ bool vtkColonFlatten::FlattenSegments(vtkPolyData* surface, vtkPolyData* line, v
     std::vector<vtkIdType> surfacePoints;
     auto sheet = vtkSmartPointer<vtkPolyData>::New();
     bool flattened = false;
+    double opened = 0.0; // the fraction the closed ends were opened at (0: none was closed)
     const double fractions[] = { foldremoval::DefaultClosedEndFraction, 0.25, 0.5 };
     for (const double fraction : fractions)
     {
@@ -826,6 +829,7 @@ bool vtkColonFlatten::FlattenSegments(vtkPolyData* surface, vtkPolyData* line, v
       if (FlattenPiece(this, part, partLine, sheet, last ? nullptr : &failure))
       {
         flattened = true;
+        opened = clippedEnds > 0 ? fraction : 0.0;
         break;
       }
       if (last)
@@ -844,6 +848,8 @@ bool vtkColonFlatten::FlattenSegments(vtkPolyData* surface, vtkPolyData* line, v
     }
     RestoreLumenPointIds(surfacePoints, sheet);
     foldremoval::AddSegmentId(s, sheet);
+    foldremoval::AddFieldDouble(sheet->GetFieldData(), "ClosedEndFraction", opened);
+    closedEnds->InsertNextValue(opened);
     // All segments at once: the sheets laid one after the other along x, each at its
     // segment's start along the colon (the centerline's SegmentStart).
     const double offset = this->Segment < 0 && starts && s < starts->GetNumberOfTuples()
@@ -875,6 +881,7 @@ bool vtkColonFlatten::FlattenSegments(vtkPolyData* surface, vtkPolyData* line, v
     append->Update();
     output->ShallowCopy(append->GetOutput());
     output->GetFieldData()->AddArray(offsets);
+    output->GetFieldData()->AddArray(closedEnds);
     if (trimStart->GetNumberOfTuples() > 0)
     {
       output->GetFieldData()->AddArray(trimStart);

@@ -155,9 +155,12 @@ public:
    * every segment, each flattened on its own with its own line, the sheets appended with the
    * point and cell array SegmentId and laid one after the other along x at each segment's
    * start along the colon (the centerline's SegmentStart; field data SegmentSheetOffset,
-   * SegmentTrimStart, SegmentTrimEnd). k >= 0: segment k alone, x its own arc length, with
-   * that sheet's field data as for one tube: what Quasistatic Stretch needs, which clamps a
-   * sheet's two ends and so takes one segment. LumenPointId refers to the whole Input
+   * SegmentTrimStart, SegmentTrimEnd, SegmentClosedEndFraction). k >= 0: segment k alone, x
+   * its own arc length, with that sheet's field data as for one tube: what Quasistatic
+   * Stretch needs, which clamps a sheet's two ends and so takes one segment. A segment's end
+   * that closes over its line (a collapse) is opened where the lumen's radius is a tenth of its
+   * typical one, else a quarter, else half, as deep as the tube can then be cut; field data
+   * ClosedEndFraction (0: no end was closed). LumenPointId refers to the whole Input
    * surface. Inputs without SegmentId are one tube, as before (Segment must then be -1).
    */
   vtkSetClampMacro(Segment, int, -1, 100000);

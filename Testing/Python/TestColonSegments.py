@@ -141,6 +141,8 @@ def flatten_per_segment():
         ft.check(sheet.GetNumberOfPoints() > 1000, "segment %d's sheet has %d points" % (k, sheet.GetNumberOfPoints()))
         ft.check(set(ft.point_array(sheet, "SegmentId").astype(int)) == {k}, "its SegmentId is %d" % k)
         ft.check(field(sheet, "FoldedTriangles")[0] <= 5, "segment %d: few folded triangles" % k)
+        ft.check_close(field(sheet, "ClosedEndFraction")[0], 0.1, 1e-12,
+                       "segment %d's closed end opened where the lumen's radius is a tenth of its typical one" % k)
         sheets.append(sheet)
     # The ends the collapse closes are opened deep in the narrowing into it, where the lumen's
     # radius is a tenth of its typical one: segment 0's sheet ends, and segment 1's begins, on the
@@ -168,6 +170,7 @@ def flatten_per_segment():
     all_flat = simple.ColonFlatten(Input=case["lumen"], Centerline=case["line"], Segment=-1)
     both = ft.fetch(all_flat)
     ft.check(both.GetNumberOfPoints() == sum(s.GetNumberOfPoints() for s in sheets), "-1: both sheets")
+    ft.check(list(field(both, "SegmentClosedEndFraction")) == [0.1, 0.1], "-1: SegmentClosedEndFraction per segment")
     x, ids = ft.points(both)[:, 0], ft.point_array(both, "SegmentId").astype(int)
     ft.check(x[ids == 1].min() > x[ids == 0].max(), "-1: segment 1's sheet lies after segment 0's along x")
     # LumenPointId refers to the whole surface: the sheet's original coordinates are its points.
