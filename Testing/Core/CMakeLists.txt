@@ -7,7 +7,9 @@ add_executable(FoldRemovalCoreTests
   LumenSurface/TestEdgeCollapse.cpp
   LumenSurface/TestTaggedFluid.cpp
   Centerline/TestCenterline.cpp
+  Centerline/TestCenterlineClosedEnds.cpp
   Flatten/TestFlatten.cpp
+  Flatten/TestFlattenClosedEnds.cpp
   MapToColon/TestVolumeSampling.cpp
   Stretch/TestFoldGrowth.cpp
   Stretch/TestQuasistaticSolver.cpp
