@@ -1,9 +1,11 @@
 #include "CenterlineClosedEnds.h"
+#include "CenterlineSampler.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -99,30 +101,10 @@ struct BentClosedTube
   /// Trilinear value at a world point, +inf outside the box of voxel centres.
   double operator()(const Eigen::Vector3d& p) const
   {
-    int base[3];
-    double w[3];
-    for (int a = 0; a < 3; ++a)
-    {
-      const double u = (p[a] - this->Grid.Origin[a]) / this->Grid.Spacing[a];
-      if (!(u >= 0.0 && u <= this->Grid.Dimensions[a] - 1))
-      {
-        return std::numeric_limits<double>::infinity();
-      }
-      base[a] = std::min(static_cast<int>(u), this->Grid.Dimensions[a] - 2);
-      w[a] = u - base[a];
-    }
-    double value = 0.0;
-    for (int corner = 0; corner < 8; ++corner)
-    {
-      const int c[3] = { corner & 1, (corner >> 1) & 1, (corner >> 2) & 1 };
-      const std::size_t id = static_cast<std::size_t>(base[0] + c[0]) +
-        static_cast<std::size_t>(this->Grid.Dimensions[0]) *
-          (static_cast<std::size_t>(base[1] + c[1]) +
-            static_cast<std::size_t>(this->Grid.Dimensions[1]) * (base[2] + c[2]));
-      value += (c[0] ? w[0] : 1 - w[0]) * (c[1] ? w[1] : 1 - w[1]) * (c[2] ? w[2] : 1 - w[2]) *
-        this->Values[id];
-    }
-    return value;
+    double value;
+    return centerline::ScalarSampler<float>(this->Grid, this->Values.data()).Sample(p, value)
+      ? value
+      : std::numeric_limits<double>::infinity();
   }
 };
 
