@@ -16,6 +16,7 @@ add_executable(FoldRemovalCoreTests
   Stretch/Energies/TestMembraneEnergy.cpp
   Stretch/Linear/TestBlockSymmetricMatrix.cpp
   Stretch/Linear/TestConjugateGradient.cpp
+  Stretch/Linear/TestGalerkinProduct.cpp
   Stretch/Linear/TestMeshCoarsening.cpp
   Stretch/Linear/TestSparseCholesky.cpp
   Distortion/TestSheetDistortion.cpp

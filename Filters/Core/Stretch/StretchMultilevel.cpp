@@ -1,5 +1,6 @@
 #include "StretchMultilevel.h"
 
+#include "GalerkinProduct.h"
 #include "MeshCoarsening.h"
 #include "ParallelFor.h"
 
@@ -36,15 +37,7 @@ void SmoothingLevel::SetMatrix(const SparseMatrixType& matrix)
 //------------------------------------------------------------------------------
 SparseMatrixType SmoothingLevel::CoarseMatrix() const
 {
-  // A = L + L^T - D (L the lower triangle with the diagonal D): P^T A P = M + M^T - P^T D P with
-  // M = P^T L P, so no copy of A (or of its lower triangle) is made.
-  const SparseMatrixType& lower = *this->A;
-  const SparseMatrixType m = this->Restriction * (lower * this->Transfer.Prolongation);
-  const Eigen::VectorXd diagonal = lower.diagonal();
-  const SparseMatrixType scaled = diagonal.asDiagonal() * this->Transfer.Prolongation;
-  const SparseMatrixType diagonalPart = this->Restriction * scaled;
-  const SparseMatrixType sum = m + SparseMatrixType(m.transpose()) - diagonalPart;
-  return sum.triangularView<Eigen::Lower>();
+  return GalerkinLowerProduct(*this->A, this->Transfer.Prolongation, this->Restriction);
 }
 
 //------------------------------------------------------------------------------
