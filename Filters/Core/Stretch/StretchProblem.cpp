@@ -1,5 +1,7 @@
 #include "StretchProblem.h"
 
+#include "ParallelFor.h"
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -18,6 +20,8 @@ namespace
 constexpr double MaximumNominalStretch = 10.0;
 /// kg/m^3 -> t/mm^3 (consistent with N, mm, s).
 constexpr double DensityToTonnePerCubicMillimetre = 1e-12;
+/// From this many free dofs the matrix pattern's columns are sorted on two threads.
+constexpr int PatternThreadedColumns = 100000;
 
 //------------------------------------------------------------------------------
 // The matrix pattern.
@@ -87,13 +91,11 @@ struct ScalarPattern
   std::vector<int> Outer, Inner;
 };
 
-/// The pattern of the free dofs' matrix that the vertex pairs' blocks fill.
-ScalarPattern MakeScalarPattern(const Problem& P, const VertexPairs& pairs)
+/// Calls entry(row, column) for every matrix entry of the vertex pairs' blocks (with repeats).
+template <typename Entry>
+void ForEachBlockEntry(const Problem& P, const VertexPairs& pairs, const Entry& entry)
 {
-  const int n = P.NumberOfPoints;
-  const int N = P.NumberOfFree;
-  std::vector<std::vector<int>> columnRows(N);
-  for (int J = 0; J < n; ++J)
+  for (int J = 0; J < P.NumberOfPoints; ++J)
   {
     for (int I : pairs.Lower[J])
     {
@@ -102,27 +104,49 @@ ScalarPattern MakeScalarPattern(const Problem& P, const VertexPairs& pairs)
         const auto e = MatrixEntryOf(P, I, J, k / 3, k % 3);
         if (e.first >= 0)
         {
-          columnRows[e.second].push_back(e.first);
+          entry(e.first, e.second);
         }
       }
     }
   }
+}
+
+/// The pattern of the free dofs' matrix that the vertex pairs' blocks fill: the entries
+/// counted per column, written in place, then each column sorted and its repeats dropped (on
+/// two threads for large meshes; the columns are independent, so the result is the same).
+ScalarPattern MakeScalarPattern(const Problem& P, const VertexPairs& pairs)
+{
+  const int N = P.NumberOfFree;
+  std::vector<int> start(static_cast<std::size_t>(N) + 1, 0);
+  ForEachBlockEntry(P, pairs, [&start](int, int column) { ++start[column + 1]; });
+  std::partial_sum(start.begin(), start.end(), start.begin());
+  std::vector<int> rows(start[N]);
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    ForEachBlockEntry(
+      P, pairs, [&rows, &fill](int row, int column) { rows[fill[column]++] = row; });
+  }
   ScalarPattern pattern;
   std::vector<int>& outer = pattern.Outer;
-  outer.assign(N + 1, 0);
-  for (int c = 0; c < N; ++c)
-  {
-    std::sort(columnRows[c].begin(), columnRows[c].end());
-    columnRows[c].erase(
-      std::unique(columnRows[c].begin(), columnRows[c].end()), columnRows[c].end());
-    outer[c + 1] = outer[c] + static_cast<int>(columnRows[c].size());
-  }
+  outer.assign(static_cast<std::size_t>(N) + 1, 0);
+  ParallelFor(0, N, N >= PatternThreadedColumns ? std::min(2, ThreadCount()) : 1,
+    [&](int lo, int hi)
+    {
+      for (int c = lo; c < hi; ++c)
+      {
+        int* begin = rows.data() + start[c];
+        int* end = rows.data() + start[c + 1];
+        std::sort(begin, end);
+        outer[c + 1] = static_cast<int>(std::unique(begin, end) - begin);
+      }
+    });
+  std::partial_sum(outer.begin(), outer.end(), outer.begin());
   std::vector<int>& inner = pattern.Inner;
   inner.resize(outer[N]);
   for (int c = 0; c < N; ++c)
   {
-    std::copy(columnRows[c].begin(), columnRows[c].end(), inner.begin() + outer[c]);
-    std::vector<int>().swap(columnRows[c]);
+    std::copy(rows.begin() + start[c], rows.begin() + start[c] + (outer[c + 1] - outer[c]),
+      inner.begin() + outer[c]);
   }
   return pattern;
 } // MakeScalarPattern
@@ -166,14 +190,13 @@ void AssignBlockSlots(Problem& P, const VertexPairs& pairs, const ScalarPattern&
 void SetMatrixPattern(Problem& P, const ScalarPattern& pattern)
 {
   const int N = P.NumberOfFree;
-  P.DiagonalSlot.resize(N);
-  for (int c = 0; c < N; ++c)
-  {
-    P.DiagonalSlot[c] = pattern.Outer[c]; // rows are sorted and start at the diagonal
-  }
-  std::vector<double> zeros(pattern.Inner.size(), 0.0);
-  P.Matrix = Eigen::Map<const SparseMatrixType>(N, N, static_cast<int>(pattern.Inner.size()),
-    pattern.Outer.data(), pattern.Inner.data(), zeros.data());
+  P.DiagonalSlot.assign(
+    pattern.Outer.begin(), pattern.Outer.end() - 1); // rows start at the diagonal
+  P.Matrix = SparseMatrixType(N, N);
+  P.Matrix.resizeNonZeros(static_cast<Eigen::Index>(pattern.Inner.size()));
+  std::copy(pattern.Outer.begin(), pattern.Outer.end(), P.Matrix.outerIndexPtr());
+  std::copy(pattern.Inner.begin(), pattern.Inner.end(), P.Matrix.innerIndexPtr());
+  std::fill_n(P.Matrix.valuePtr(), pattern.Inner.size(), 0.0);
 } // SetMatrixPattern
 
 /// Per triangle and hinge, the blocks of its vertices (diagonal blocks first, then the pairs

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -112,4 +114,76 @@ TEST(StretchMultilevel, CoarseMatrixIsTheGalerkinProductOfTheWholeMatrix)
   // Only the lower triangle is returned.
   const Eigen::MatrixXd upper = coarseLower.triangularView<Eigen::StrictlyUpper>();
   EXPECT_EQ(upper.norm(), 0.0);
+}
+
+// The matrix pattern of a sheet with enough free dofs for the pattern's threaded columns: each
+// column's rows sorted, once each, starting at the diagonal, exactly the free dof pairs of the
+// triangles' and hinges' vertices, and every element block's slots on its own entries.
+TEST(StretchProblem, MatrixPatternHoldsEveryElementCouplingOnce)
+{
+  const TriangleMesh mesh = testmesh::StructuredSheet(
+    200.0, 180.0, 1.0, [](double x, double y) { return 2.0 * std::sin(0.3 * x) + 0.1 * y; });
+  QuasistaticStretchOptions o;
+  o.EndBandWidth = 0.5;
+  Problem P;
+  ASSERT_EQ(BuildProblem(mesh, o, std::numeric_limits<double>::quiet_NaN(), P), "");
+  ASSERT_GE(P.NumberOfFree, 100000);
+  std::vector<Eigen::Triplet<double>> couplings;
+  auto couple = [&](int a, int b)
+  {
+    for (int r = 0; r < 3; ++r)
+    {
+      for (int q = 0; q < 3; ++q)
+      {
+        const int i = P.FreeIndex[3 * a + r], j = P.FreeIndex[3 * b + q];
+        if (i >= 0 && j >= 0)
+        {
+          couplings.emplace_back(std::max(i, j), std::min(i, j), 1.0);
+        }
+      }
+    }
+  };
+  for (Eigen::Index t = 0; t < P.Triangles.rows(); ++t)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      for (int b = 0; b < 3; ++b)
+      {
+        couple(P.Triangles(t, a), P.Triangles(t, b));
+      }
+    }
+  }
+  ASSERT_FALSE(P.Hinges.empty());
+  for (const Hinge& h : P.Hinges)
+  {
+    couple(h.Vertices[2], h.Vertices[3]);
+  }
+  SparseMatrixType expected(P.NumberOfFree, P.NumberOfFree);
+  expected.setFromTriplets(couplings.begin(), couplings.end());
+  ASSERT_EQ(P.Matrix.nonZeros(), expected.nonZeros());
+  for (int c = 0; c <= P.NumberOfFree; ++c)
+  {
+    ASSERT_EQ(P.Matrix.outerIndexPtr()[c], expected.outerIndexPtr()[c]) << "column " << c;
+  }
+  for (Eigen::Index k = 0; k < P.Matrix.nonZeros(); ++k)
+  {
+    ASSERT_EQ(P.Matrix.innerIndexPtr()[k], expected.innerIndexPtr()[k]) << "entry " << k;
+  }
+  for (int c = 0; c < P.NumberOfFree; ++c)
+  {
+    ASSERT_EQ(P.Matrix.innerIndexPtr()[P.DiagonalSlot[c]], c);
+  }
+  // A triangle's diagonal block (vertex 0 with itself) holds its free dofs' entries.
+  const int v = P.Triangles(0, 0);
+  const std::array<int, 9>& slots = P.BlockSlots[P.TriangleBlocks[0][0]];
+  for (int k = 0; k < 9; ++k)
+  {
+    const int row = P.FreeIndex[3 * v + k / 3], column = P.FreeIndex[3 * v + k % 3];
+    if (row >= 0 && column >= 0 && row >= column && slots[k] >= 0)
+    {
+      EXPECT_EQ(P.Matrix.innerIndexPtr()[slots[k]], row);
+      EXPECT_GE(slots[k], P.Matrix.outerIndexPtr()[column]);
+      EXPECT_LT(slots[k], P.Matrix.outerIndexPtr()[column + 1]);
+    }
+  }
 }

@@ -1,8 +1,11 @@
 #include "BlockSymmetricMatrix.h"
 
+#include "ParallelFor.h"
+
 #include <Eigen/LU>
 
 #include <algorithm>
+#include <numeric>
 #include <stdexcept>
 #include <thread>
 
@@ -10,6 +13,9 @@ namespace foldremoval
 {
 namespace
 {
+/// From this many blocks the pattern's columns are sorted, and the entries' slots found, on two
+/// threads.
+constexpr int PatternThreadedBlocks = 20000;
 
 /// Runs columns(first, last) on [split, n) and on [0, split): on two threads when `threaded`,
 /// else one after the other (the same arithmetic either way: each half writes its own rows).
@@ -227,8 +233,11 @@ void BlockSymmetricMatrix::SetPattern(const Matrix& lower, const DofBlocks& bloc
   }
   const int* outer = lower.outerIndexPtr();
   const int* inner = lower.innerIndexPtr();
-  // Rows of each block column, then sorted and made unique.
-  std::vector<std::vector<int>> columnRows(numberOfBlocks);
+  // Rows of each block column: counted, written in place, then each column sorted and made
+  // unique (the columns on two threads for large matrices: the same result either way).
+  const bool threaded = numberOfBlocks >= PatternThreadedBlocks && ThreadCount() > 1;
+  const int threads = threaded ? 2 : 1;
+  std::vector<int> start(static_cast<std::size_t>(numberOfBlocks) + 1, 0);
   for (int j = 0; j < n; ++j)
   {
     for (int k = outer[j]; k < outer[j + 1]; ++k)
@@ -236,43 +245,73 @@ void BlockSymmetricMatrix::SetPattern(const Matrix& lower, const DofBlocks& bloc
       const int bi = blocks.Block[inner[k]], bj = blocks.Block[j];
       if (bi != bj)
       {
-        columnRows[std::min(bi, bj)].push_back(std::max(bi, bj));
+        ++start[std::min(bi, bj) + 1];
+      }
+    }
+  }
+  std::partial_sum(start.begin(), start.end(), start.begin());
+  std::vector<int> candidates(start[numberOfBlocks]);
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (int j = 0; j < n; ++j)
+    {
+      for (int k = outer[j]; k < outer[j + 1]; ++k)
+      {
+        const int bi = blocks.Block[inner[k]], bj = blocks.Block[j];
+        if (bi != bj)
+        {
+          candidates[fill[std::min(bi, bj)]++] = std::max(bi, bj);
+        }
       }
     }
   }
   this->ColumnStart.assign(numberOfBlocks + 1, 0);
-  this->Rows.clear();
+  ParallelFor(0, numberOfBlocks, threads,
+    [&](int lo, int hi)
+    {
+      for (int b = lo; b < hi; ++b)
+      {
+        int* first = candidates.data() + start[b];
+        int* last = candidates.data() + start[b + 1];
+        std::sort(first, last);
+        this->ColumnStart[b + 1] = static_cast<int>(std::unique(first, last) - first);
+      }
+    });
+  std::partial_sum(this->ColumnStart.begin(), this->ColumnStart.end(), this->ColumnStart.begin());
+  this->Rows.resize(this->ColumnStart[numberOfBlocks]);
   for (int b = 0; b < numberOfBlocks; ++b)
   {
-    std::vector<int>& rows = columnRows[b];
-    std::sort(rows.begin(), rows.end());
-    rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
-    this->Rows.insert(this->Rows.end(), rows.begin(), rows.end());
-    this->ColumnStart[b + 1] = static_cast<int>(this->Rows.size());
-    std::vector<int>().swap(rows);
+    std::copy(candidates.begin() + start[b],
+      candidates.begin() + start[b] + (this->ColumnStart[b + 1] - this->ColumnStart[b]),
+      this->Rows.begin() + this->ColumnStart[b]);
   }
+  std::vector<int>().swap(candidates);
   this->EntrySlot.resize(lower.nonZeros());
-  for (int j = 0; j < n; ++j)
-  {
-    for (int k = outer[j]; k < outer[j + 1]; ++k)
+  ParallelFor(0, n, threads,
+    [&](int first, int last)
     {
-      const int i = inner[k];
-      const int bi = blocks.Block[i], bj = blocks.Block[j];
-      const int si = blocks.Slot[i], sj = blocks.Slot[j];
-      if (bi == bj)
+      for (int j = first; j < last; ++j)
       {
-        this->EntrySlot[k] = -1 - (9 * bi + 3 * si + sj);
-        continue;
+        for (int k = outer[j]; k < outer[j + 1]; ++k)
+        {
+          const int i = inner[k];
+          const int bi = blocks.Block[i], bj = blocks.Block[j];
+          const int si = blocks.Slot[i], sj = blocks.Slot[j];
+          if (bi == bj)
+          {
+            this->EntrySlot[k] = -1 - (9 * bi + 3 * si + sj);
+            continue;
+          }
+          const int hi = std::max(bi, bj), lo = std::min(bi, bj);
+          const auto begin = this->Rows.begin() + this->ColumnStart[lo],
+                     end = this->Rows.begin() + this->ColumnStart[lo + 1];
+          const int block = static_cast<int>(std::lower_bound(begin, end, hi) - this->Rows.begin());
+          // The stored block's rows lie in block hi: entry (i, j) or its mirror (j, i).
+          const int row = bi == hi ? si : sj, column = bi == hi ? sj : si;
+          this->EntrySlot[k] = 9 * block + 3 * row + column;
+        }
       }
-      const int hi = std::max(bi, bj), lo = std::min(bi, bj);
-      const auto begin = this->Rows.begin() + this->ColumnStart[lo],
-                 end = this->Rows.begin() + this->ColumnStart[lo + 1];
-      const int block = static_cast<int>(std::lower_bound(begin, end, hi) - this->Rows.begin());
-      // The stored block's rows lie in block hi: entry (i, j) or its mirror (j, i).
-      const int row = bi == hi ? si : sj, column = bi == hi ? sj : si;
-      this->EntrySlot[k] = 9 * block + 3 * row + column;
-    }
-  }
+    });
   this->Off.assign(9 * this->Rows.size(), 0.0f);
   this->Diagonal.assign(9 * static_cast<std::size_t>(numberOfBlocks), 0.0);
 
