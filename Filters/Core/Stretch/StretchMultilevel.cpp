@@ -170,9 +170,9 @@ void MultilevelPreconditioner::Cycle(
   t = rp;
   level.Blocks.SubtractProduct(zp, t);
   level.Blocks.Unpad(t, level.Free);
-  level.CoarseResidual.noalias() = level.Restriction * level.Free;
+  TransposedProduct(level.Transfer.Prolongation, level.Free, level.CoarseResidual);
   this->Cycle(k + 1, level.CoarseResidual, level.CoarseCorrection);
-  level.Correction.noalias() = level.Transfer.Prolongation * level.CoarseCorrection;
+  TransposedProduct(level.Restriction, level.CoarseCorrection, level.Correction);
   for (Eigen::Index f = 0; f < level.Correction.size(); ++f)
   {
     zp[level.Blocks.PaddedIndex(static_cast<int>(f))] += level.Correction[f];

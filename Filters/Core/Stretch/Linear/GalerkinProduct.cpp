@@ -15,6 +15,8 @@ namespace
 {
 /// Below this many entries of the fine lower triangle, one thread and one chunk.
 constexpr Eigen::Index ThreadedEntries = 200000;
+/// From this many columns TransposedProduct runs on two threads.
+constexpr Eigen::Index ThreadedTransferColumns = 20000;
 /// Column chunks per thread (by default): a few, so that the threads end together.
 constexpr int ChunksPerThread = 4;
 
@@ -276,6 +278,38 @@ GalerkinMatrix GalerkinLowerProduct(const GalerkinMatrix& lower, const GalerkinM
   std::vector<GalerkinMatrix>().swap(dParts);
   const GalerkinMatrix t = UpperTransposed(m, threads);
   return LowerSum(m, t, d, threads);
+}
+
+//------------------------------------------------------------------------------
+void TransposedProduct(
+  const GalerkinMatrix& b, const Eigen::VectorXd& x, Eigen::VectorXd& y, int threads)
+{
+  if (!b.isCompressed() || x.size() != b.rows())
+  {
+    throw std::invalid_argument("TransposedProduct: the vector does not match the matrix");
+  }
+  const int columns = static_cast<int>(b.cols());
+  threads =
+    threads > 0 ? threads : (columns >= ThreadedTransferColumns ? std::min(2, ThreadCount()) : 1);
+  y.resize(columns);
+  const int* outer = b.outerIndexPtr();
+  const int* inner = b.innerIndexPtr();
+  const double* values = b.valuePtr();
+  const double* xp = x.data();
+  double* yp = y.data();
+  ParallelFor(0, columns, threads,
+    [=](int lo, int hi)
+    {
+      for (int j = lo; j < hi; ++j)
+      {
+        double sum = 0.0;
+        for (int k = outer[j]; k < outer[j + 1]; ++k)
+        {
+          sum += values[k] * xp[inner[k]];
+        }
+        yp[j] = sum;
+      }
+    });
 }
 
 } // namespace foldremoval

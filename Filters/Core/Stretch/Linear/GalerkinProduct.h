@@ -16,6 +16,7 @@
 #ifndef FoldRemoval_GalerkinProduct_h
 #define FoldRemoval_GalerkinProduct_h
 
+#include <Eigen/Core>
 #include <Eigen/SparseCore>
 
 namespace foldremoval
@@ -29,6 +30,13 @@ using GalerkinMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 /// number of column chunks chosen from the size. The result does not depend on either.
 GalerkinMatrix GalerkinLowerProduct(const GalerkinMatrix& lower, const GalerkinMatrix& prolongation,
   const GalerkinMatrix& restriction, int threads = 0, int chunks = 0);
+
+/// y = B^T x, B compressed: each entry of y is the dot product of a column of B with x, summed
+/// in B's row order (the order of Eigen's serial product with B^T stored column-major), on two
+/// threads when B has many columns; the same result on one thread or two. The multilevel
+/// cycle's transfers: the restriction P^T r from P, the prolongation P e from P^T.
+void TransposedProduct(
+  const GalerkinMatrix& b, const Eigen::VectorXd& x, Eigen::VectorXd& y, int threads = 0);
 
 } // namespace foldremoval
 

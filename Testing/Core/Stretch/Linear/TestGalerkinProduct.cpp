@@ -10,6 +10,7 @@ namespace
 {
 using foldremoval::GalerkinLowerProduct;
 using foldremoval::GalerkinMatrix;
+using foldremoval::TransposedProduct;
 
 /// A random symmetric matrix's lower triangle: each row couples to a few random rows within a
 /// band (some entries explicitly zero, as a stiffness pattern has them), the diagonal dominant.
@@ -134,3 +135,35 @@ TEST(GalerkinProduct, RejectsMismatchedSizes)
   EXPECT_THROW(GalerkinLowerProduct(lower, p, p), std::invalid_argument);
 }
 } // namespace
+
+// The transfers of the multilevel cycle: B^T x on one thread or two, against Eigen's product.
+TEST(GalerkinProduct, TransposedProductIsTheSameOnOneThreadOrTwo)
+{
+  const GalerkinMatrix p = RandomProlongation(60000, 9000, 13);
+  const GalerkinMatrix r = p.transpose();
+  std::mt19937 random(17);
+  std::uniform_real_distribution<double> value(-1.0, 1.0);
+  Eigen::VectorXd fine(p.rows()), coarse(p.cols());
+  for (Eigen::Index i = 0; i < fine.size(); ++i)
+  {
+    fine[i] = value(random);
+  }
+  for (Eigen::Index i = 0; i < coarse.size(); ++i)
+  {
+    coarse[i] = value(random);
+  }
+  Eigen::VectorXd one, two;
+  // The restriction P^T r from P (9000 columns: one thread by default), and the prolongation
+  // P e from P^T (60000 columns: two threads by default).
+  TransposedProduct(p, fine, one, 1);
+  TransposedProduct(p, fine, two, 2);
+  EXPECT_EQ(one, two);
+  const Eigen::VectorXd restricted = r * fine;
+  EXPECT_LT((one - restricted).cwiseAbs().maxCoeff(), 1e-13 * restricted.cwiseAbs().maxCoeff());
+  TransposedProduct(r, coarse, one, 1);
+  TransposedProduct(r, coarse, two);
+  EXPECT_EQ(one, two);
+  const Eigen::VectorXd prolonged = p * coarse;
+  EXPECT_LT((one - prolonged).cwiseAbs().maxCoeff(), 1e-13 * prolonged.cwiseAbs().maxCoeff());
+  EXPECT_THROW(TransposedProduct(p, coarse, one), std::invalid_argument);
+}
