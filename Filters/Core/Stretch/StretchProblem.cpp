@@ -22,6 +22,14 @@ constexpr double MaximumNominalStretch = 10.0;
 constexpr double DensityToTonnePerCubicMillimetre = 1e-12;
 /// From this many free dofs the matrix pattern's columns are sorted on two threads.
 constexpr int PatternThreadedColumns = 100000;
+/// From this many elements their rest shapes are computed on two threads (each element on its
+/// own: the same result either way).
+constexpr Eigen::Index ElementThreadedCount = 20000;
+
+int ElementThreads(Eigen::Index elements)
+{
+  return elements >= ElementThreadedCount ? std::min(2, ThreadCount()) : 1;
+}
 
 //------------------------------------------------------------------------------
 // The matrix pattern.
@@ -289,10 +297,17 @@ std::string MakeMembranes(const TriangleMesh& mesh, Problem& P, SetUp& s)
   }
   s.TotalArea = totalArea;
   const double minArea = 1e-10 * totalArea / nt;
+  ParallelFor(0, static_cast<int>(nt), ElementThreads(nt),
+    [&P](int first, int last)
+    {
+      for (int t = first; t < last; ++t)
+      {
+        P.Membranes[t] = MakeMembraneElement(P.Rest.row(P.Triangles(t, 0)).transpose(),
+          P.Rest.row(P.Triangles(t, 1)).transpose(), P.Rest.row(P.Triangles(t, 2)).transpose());
+      }
+    });
   for (Eigen::Index t = 0; t < nt; ++t)
   {
-    P.Membranes[t] = MakeMembraneElement(P.Rest.row(P.Triangles(t, 0)).transpose(),
-      P.Rest.row(P.Triangles(t, 1)).transpose(), P.Rest.row(P.Triangles(t, 2)).transpose());
     if (!(P.Membranes[t].RestArea > minArea))
     {
       std::ostringstream msg;
@@ -347,15 +362,20 @@ std::string MakeHinges(const TriangleMesh& mesh, Problem& P)
   }
   P.Hinges = std::move(adjacency.Hinges);
   P.Bendings.resize(P.Hinges.size());
-  for (std::size_t h = 0; h < P.Hinges.size(); ++h)
-  {
-    Matrix34d X;
-    for (int k = 0; k < 4; ++k)
+  const int hinges = static_cast<int>(P.Hinges.size());
+  ParallelFor(0, hinges, ElementThreads(hinges),
+    [&P](int first, int last)
     {
-      X.col(k) = P.Rest.row(P.Hinges[h].Vertices[k]).transpose();
-    }
-    P.Bendings[h] = MakeBendingElement(X);
-  }
+      for (int h = first; h < last; ++h)
+      {
+        Matrix34d X;
+        for (int k = 0; k < 4; ++k)
+        {
+          X.col(k) = P.Rest.row(P.Hinges[h].Vertices[k]).transpose();
+        }
+        P.Bendings[h] = MakeBendingElement(X);
+      }
+    });
   return std::string();
 } // MakeHinges
 

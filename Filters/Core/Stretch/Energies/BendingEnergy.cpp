@@ -1,11 +1,14 @@
 #include "BendingEnergy.h"
 
+#include "ParallelFor.h"
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <thread>
 
 namespace foldremoval
 {
@@ -13,6 +16,8 @@ namespace foldremoval
 namespace
 {
 constexpr double Infinity = std::numeric_limits<double>::infinity();
+/// From this many half-edges BuildEdgeAdjacency sorts them on two threads.
+constexpr std::size_t ThreadedHalfEdges = 100000;
 using Vector9d = Eigen::Matrix<double, 9, 1>;
 using Matrix9d = Eigen::Matrix<double, 9, 9>;
 
@@ -138,9 +143,22 @@ EdgeAdjacency BuildEdgeAdjacency(const TriangleMesh& mesh)
       halfEdges.push_back({ key, from, to, opposite, static_cast<int>(t) });
     }
   }
-  std::sort(halfEdges.begin(), halfEdges.end(),
-    [](const HalfEdge& l, const HalfEdge& r)
-    { return l.Key < r.Key || (l.Key == r.Key && l.Triangle < r.Triangle); });
+  // A total order (a triangle has an edge once), so sorting the halves on two threads and
+  // merging them gives the one sorted order.
+  const auto before = [](const HalfEdge& l, const HalfEdge& r)
+  { return l.Key < r.Key || (l.Key == r.Key && l.Triangle < r.Triangle); };
+  if (halfEdges.size() >= ThreadedHalfEdges && ThreadCount() > 1)
+  {
+    const auto middle = halfEdges.begin() + static_cast<std::ptrdiff_t>(halfEdges.size() / 2);
+    std::thread second([&] { std::sort(middle, halfEdges.end(), before); });
+    std::sort(halfEdges.begin(), middle, before);
+    second.join();
+    std::inplace_merge(halfEdges.begin(), middle, halfEdges.end(), before);
+  }
+  else
+  {
+    std::sort(halfEdges.begin(), halfEdges.end(), before);
+  }
 
   EdgeAdjacency adjacency;
   adjacency.Hinges.reserve(halfEdges.size() / 2);

@@ -7,7 +7,10 @@
 
 #include <cmath>
 #include <iostream>
+#include <map>
 #include <random>
+#include <utility>
+#include <vector>
 
 using namespace foldremoval;
 
@@ -298,4 +301,75 @@ TEST(BendingEnergy, EdgeAdjacencyOfAGridAndOfANonManifoldFan)
   ASSERT_EQ(bad.NonManifoldEdges.size(), 1u);
   EXPECT_EQ(bad.NonManifoldEdges[0][0], 0);
   EXPECT_EQ(bad.NonManifoldEdges[0][1], 1);
+}
+
+// A mesh with enough half-edges for the two-thread sort: the hinges and boundary edges in the
+// order of a map keyed by (lower vertex, upper vertex), then triangle, as one sort gives them.
+TEST(BendingEnergy, EdgeAdjacencyOfALargeMeshIsInEdgeOrder)
+{
+  TriangleMesh mesh;
+  const int nx = 181, ny = 121;
+  mesh.Points.resize(nx * ny, 3);
+  for (int j = 0; j < ny; ++j)
+  {
+    for (int i = 0; i < nx; ++i)
+    {
+      mesh.Points.row(j * nx + i) << i, j, 0.0;
+    }
+  }
+  // Vertices shuffled so that edge keys are not in the triangles' order.
+  std::vector<int> shuffled(nx * ny);
+  for (int k = 0; k < nx * ny; ++k)
+  {
+    shuffled[k] = static_cast<int>((static_cast<long long>(k) * 7919) % (nx * ny));
+  }
+  mesh.Triangles.resize(2 * (nx - 1) * (ny - 1), 3);
+  int t = 0;
+  for (int j = 0; j + 1 < ny; ++j)
+  {
+    for (int i = 0; i + 1 < nx; ++i)
+    {
+      const int a = shuffled[j * nx + i], b = shuffled[j * nx + i + 1],
+                c = shuffled[(j + 1) * nx + i], d = shuffled[(j + 1) * nx + i + 1];
+      mesh.Triangles.row(t++) << a, b, d;
+      mesh.Triangles.row(t++) << a, d, c;
+    }
+  }
+  ASSERT_GE(3 * mesh.Triangles.rows(), 100000);
+  std::map<std::pair<int, int>, std::vector<std::array<int, 4>>> edges; // from, to, opp, t
+  for (int s = 0; s < mesh.Triangles.rows(); ++s)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      const int from = mesh.Triangles(s, k), to = mesh.Triangles(s, (k + 1) % 3);
+      edges[{ std::min(from, to), std::max(from, to) }].push_back(
+        { from, to, mesh.Triangles(s, (k + 2) % 3), s });
+    }
+  }
+  const EdgeAdjacency adjacency = BuildEdgeAdjacency(mesh);
+  std::size_t hinge = 0, boundary = 0;
+  for (const auto& edge : edges)
+  {
+    const std::vector<std::array<int, 4>>& half = edge.second;
+    if (half.size() == 1)
+    {
+      ASSERT_LT(boundary, adjacency.BoundaryEdges.size());
+      EXPECT_EQ(adjacency.BoundaryEdges[boundary][0], half[0][0]);
+      EXPECT_EQ(adjacency.BoundaryEdges[boundary][1], half[0][1]);
+      ++boundary;
+      continue;
+    }
+    ASSERT_EQ(half.size(), 2u);
+    ASSERT_LT(hinge, adjacency.Hinges.size());
+    const Hinge& h = adjacency.Hinges[hinge++];
+    EXPECT_EQ(h.Vertices[0], half[0][0]);
+    EXPECT_EQ(h.Vertices[1], half[0][1]);
+    EXPECT_EQ(h.Vertices[2], half[0][2]);
+    EXPECT_EQ(h.Vertices[3], half[1][2]);
+    EXPECT_EQ(h.Triangles[0], half[0][3]);
+    EXPECT_EQ(h.Triangles[1], half[1][3]);
+  }
+  EXPECT_EQ(hinge, adjacency.Hinges.size());
+  EXPECT_EQ(boundary, adjacency.BoundaryEdges.size());
+  EXPECT_TRUE(adjacency.NonManifoldEdges.empty());
 }
