@@ -73,12 +73,17 @@ VertexPairs FindVertexPairs(const Problem& P)
     addPair(h.Vertices[2], h.Vertices[3]);
   }
   pairs.BlockStart.assign(n + 1, 0);
-  for (int i = 0; i < n; ++i)
-  {
-    std::sort(lower[i].begin(), lower[i].end());
-    lower[i].erase(std::unique(lower[i].begin(), lower[i].end()), lower[i].end());
-    pairs.BlockStart[i + 1] = pairs.BlockStart[i] + static_cast<int>(lower[i].size());
-  }
+  ParallelFor(0, n, ElementThreads(n),
+    [&](int first, int last)
+    {
+      for (int i = first; i < last; ++i)
+      {
+        std::sort(lower[i].begin(), lower[i].end());
+        lower[i].erase(std::unique(lower[i].begin(), lower[i].end()), lower[i].end());
+        pairs.BlockStart[i + 1] = static_cast<int>(lower[i].size());
+      }
+    });
+  std::partial_sum(pairs.BlockStart.begin(), pairs.BlockStart.end(), pairs.BlockStart.begin());
   return pairs;
 } // FindVertexPairs
 
@@ -169,29 +174,33 @@ void AssignBlockSlots(Problem& P, const VertexPairs& pairs, const ScalarPattern&
   std::array<int, 9> unused;
   unused.fill(-1);
   P.BlockSlots.assign(pairs.BlockStart[n], unused);
-  for (int J = 0; J < n; ++J)
-  {
-    const std::vector<int>& lower = pairs.Lower[J];
-    for (std::size_t b = 0; b < lower.size(); ++b)
+  ParallelFor(0, n, ElementThreads(n),
+    [&](int first, int last)
     {
-      const int I = lower[b];
-      std::array<int, 9>& slots = P.BlockSlots[pairs.BlockStart[J] + b];
-      for (int k = 0; k < 9; ++k)
+      for (int J = first; J < last; ++J)
       {
-        const auto e = MatrixEntryOf(P, I, J, k / 3, k % 3);
-        if (e.first < 0)
+        const std::vector<int>& lower = pairs.Lower[J];
+        for (std::size_t b = 0; b < lower.size(); ++b)
         {
-          continue;
+          const int I = lower[b];
+          std::array<int, 9>& slots = P.BlockSlots[pairs.BlockStart[J] + b];
+          for (int k = 0; k < 9; ++k)
+          {
+            const auto e = MatrixEntryOf(P, I, J, k / 3, k % 3);
+            if (e.first < 0)
+            {
+              continue;
+            }
+            const int* begin = pattern.Inner.data() + pattern.Outer[e.second];
+            const int* end = pattern.Inner.data() + pattern.Outer[e.second + 1];
+            const int slot =
+              static_cast<int>(std::lower_bound(begin, end, e.first) - pattern.Inner.data());
+            const bool doubled = e.first == e.second && (I != J || k / 3 != k % 3);
+            slots[k] = doubled ? -(slot + 2) : slot;
+          }
         }
-        const int* begin = pattern.Inner.data() + pattern.Outer[e.second];
-        const int* end = pattern.Inner.data() + pattern.Outer[e.second + 1];
-        const int slot =
-          static_cast<int>(std::lower_bound(begin, end, e.first) - pattern.Inner.data());
-        const bool doubled = e.first == e.second && (I != J || k / 3 != k % 3);
-        slots[k] = doubled ? -(slot + 2) : slot;
       }
-    }
-  }
+    });
 } // AssignBlockSlots
 
 /// The matrix (zero values) on the pattern, and its diagonal slots.
@@ -212,21 +221,31 @@ void SetMatrixPattern(Problem& P, const ScalarPattern& pattern)
 void FindElementBlocks(Problem& P, const VertexPairs& pairs)
 {
   const std::vector<int>& blockStart = pairs.BlockStart;
-  P.TriangleBlocks.resize(P.Triangles.rows());
-  for (Eigen::Index t = 0; t < P.Triangles.rows(); ++t)
-  {
-    const int v0 = P.Triangles(t, 0), v1 = P.Triangles(t, 1), v2 = P.Triangles(t, 2);
-    P.TriangleBlocks[t] = { blockStart[v0], blockStart[v1], blockStart[v2], pairs.BlockOf(v0, v1),
-      pairs.BlockOf(v0, v2), pairs.BlockOf(v1, v2) };
-  }
-  P.HingeBlocks.resize(P.Hinges.size());
-  for (std::size_t h = 0; h < P.Hinges.size(); ++h)
-  {
-    const auto& v = P.Hinges[h].Vertices;
-    P.HingeBlocks[h] = { blockStart[v[0]], blockStart[v[1]], blockStart[v[2]], blockStart[v[3]],
-      pairs.BlockOf(v[0], v[1]), pairs.BlockOf(v[0], v[2]), pairs.BlockOf(v[0], v[3]),
-      pairs.BlockOf(v[1], v[2]), pairs.BlockOf(v[1], v[3]), pairs.BlockOf(v[2], v[3]) };
-  }
+  const int triangles = static_cast<int>(P.Triangles.rows());
+  P.TriangleBlocks.resize(triangles);
+  ParallelFor(0, triangles, ElementThreads(triangles),
+    [&](int first, int last)
+    {
+      for (int t = first; t < last; ++t)
+      {
+        const int v0 = P.Triangles(t, 0), v1 = P.Triangles(t, 1), v2 = P.Triangles(t, 2);
+        P.TriangleBlocks[t] = { blockStart[v0], blockStart[v1], blockStart[v2],
+          pairs.BlockOf(v0, v1), pairs.BlockOf(v0, v2), pairs.BlockOf(v1, v2) };
+      }
+    });
+  const int hinges = static_cast<int>(P.Hinges.size());
+  P.HingeBlocks.resize(hinges);
+  ParallelFor(0, hinges, ElementThreads(hinges),
+    [&](int first, int last)
+    {
+      for (int h = first; h < last; ++h)
+      {
+        const auto& v = P.Hinges[h].Vertices;
+        P.HingeBlocks[h] = { blockStart[v[0]], blockStart[v[1]], blockStart[v[2]], blockStart[v[3]],
+          pairs.BlockOf(v[0], v[1]), pairs.BlockOf(v[0], v[2]), pairs.BlockOf(v[0], v[3]),
+          pairs.BlockOf(v[1], v[2]), pairs.BlockOf(v[1], v[3]), pairs.BlockOf(v[2], v[3]) };
+      }
+    });
 } // FindElementBlocks
 
 /// The CSC pattern (lower triangle) of the free dofs, built once from the vertex adjacency of
