@@ -1,11 +1,15 @@
 #include "SurfaceCurvature.h"
 
+#include "ParallelFor.h"
+
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -46,8 +50,8 @@ struct LocalPoint
   double Weight;
 };
 
-template <int K>
-void Monomials(double u, double v, Eigen::Matrix<double, K, 1>& phi)
+template <int K, typename Array>
+inline void Monomials(double u, double v, Array& phi)
 {
   phi[0] = 1.0;
   phi[1] = u;
@@ -72,28 +76,114 @@ void Monomials(double u, double v, Eigen::Matrix<double, K, 1>& phi)
   }
 }
 
-/// Weighted least-squares height fit in the frame (t1, t2, n); returns false when the normal
-/// equations are (numerically) singular. Only the first six coefficients are returned: the
-/// curvature at the origin needs no more.
-template <int K>
-bool FitHeight(const std::vector<LocalPoint>& points, const Eigen::Vector3d& t1,
-  const Eigen::Vector3d& t2, const Eigen::Vector3d& n, Eigen::Matrix<double, 6, 1>& jet)
+/// The tangent-frame coordinates of the fit's points of positive weight, per thread.
+struct FrameCoordinates
 {
-  using Vector = Eigen::Matrix<double, K, 1>;
-  using Matrix = Eigen::Matrix<double, K, K>;
-  Matrix normal = Matrix::Zero();
-  Vector rhs = Vector::Zero();
-  Vector phi;
+  std::vector<double> U, V, Height, Weight;
+};
+
+/// Adds to the lower triangle of the column-major K x K matrix normal the sums of
+/// w phi[i] phi[j] over the points, and to rhs those of w h phi[i]: per entry the operations
+/// and their order of Eigen's selfadjoint rankUpdate ((w phi[i]) phi[j], point after point),
+/// in loops of fixed length that the compiler unrolls and vectorizes over the entries.
+template <int K>
+inline __attribute__((always_inline)) void AccumulateNormalEquations(std::size_t count,
+  const double* u, const double* v, const double* h, const double* w, double* __restrict normal,
+  double* __restrict rhs)
+{
+  double phi[K];
+  for (std::size_t p = 0; p < count; ++p)
+  {
+    Monomials<K>(u[p], v[p], phi);
+#pragma GCC unroll 16
+    for (int i = 0; i < K; ++i)
+    {
+      const double scaled = w[p] * phi[i];
+      double* column = normal + i * K;
+#pragma GCC unroll 16
+      for (int j = i; j < K; ++j)
+      {
+        column[j] += scaled * phi[j];
+      }
+    }
+    const double scaled = w[p] * h[p];
+#pragma GCC unroll 16
+    for (int i = 0; i < K; ++i)
+    {
+      rhs[i] += scaled * phi[i];
+    }
+  }
+}
+
+// Where the compiler and processor allow, an AVX2 version of the accumulation chosen at run
+// time (about 60 % of the curvature's time at 500 points per neighbourhood). Without FMA
+// (AVX2 does not enable it) every product and sum is rounded as in the SSE2 build, so the
+// result is bit for bit the same.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) &&                             \
+  !defined(FOLDREMOVAL_NO_TARGET_CLONES)
+#define FOLDREMOVAL_ACCUMULATION_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define FOLDREMOVAL_ACCUMULATION_CLONES
+#endif
+
+FOLDREMOVAL_ACCUMULATION_CLONES void AccumulateQuadric(std::size_t count, const double* u,
+  const double* v, const double* h, const double* w, double* __restrict normal,
+  double* __restrict rhs)
+{
+  AccumulateNormalEquations<6>(count, u, v, h, w, normal, rhs);
+}
+
+FOLDREMOVAL_ACCUMULATION_CLONES void AccumulateCubic(std::size_t count, const double* u,
+  const double* v, const double* h, const double* w, double* __restrict normal,
+  double* __restrict rhs)
+{
+  AccumulateNormalEquations<10>(count, u, v, h, w, normal, rhs);
+}
+
+FOLDREMOVAL_ACCUMULATION_CLONES void AccumulateQuartic(std::size_t count, const double* u,
+  const double* v, const double* h, const double* w, double* __restrict normal,
+  double* __restrict rhs)
+{
+  AccumulateNormalEquations<15>(count, u, v, h, w, normal, rhs);
+}
+
+/// Fills frame with the coordinates of the points of positive weight in the frame (t1, t2, n).
+void FrameOfPoints(const std::vector<LocalPoint>& points, const Eigen::Vector3d& t1,
+  const Eigen::Vector3d& t2, const Eigen::Vector3d& n, FrameCoordinates& frame)
+{
+  frame.U.clear();
+  frame.V.clear();
+  frame.Height.clear();
+  frame.Weight.clear();
   for (const LocalPoint& p : points)
   {
     if (p.Weight <= 0.0)
     {
       continue;
     }
-    Monomials<K>(p.Offset.dot(t1), p.Offset.dot(t2), phi);
-    normal.template selfadjointView<Eigen::Lower>().rankUpdate(phi, p.Weight);
-    rhs.noalias() += (p.Weight * p.Offset.dot(n)) * phi;
+    frame.U.push_back(p.Offset.dot(t1));
+    frame.V.push_back(p.Offset.dot(t2));
+    frame.Height.push_back(p.Offset.dot(n));
+    frame.Weight.push_back(p.Weight);
   }
+}
+
+/// Weighted least-squares height fit of the points in frame; returns false when the normal
+/// equations are (numerically) singular. Only the first six coefficients are returned: the
+/// curvature at the origin needs no more.
+template <int K>
+bool FitHeight(const FrameCoordinates& frame, Eigen::Matrix<double, 6, 1>& jet)
+{
+  using Vector = Eigen::Matrix<double, K, 1>;
+  using Matrix = Eigen::Matrix<double, K, K>;
+  Matrix normal = Matrix::Zero();
+  Vector rhs = Vector::Zero();
+  void (*accumulate)(std::size_t, const double*, const double*, const double*, const double*,
+    double*, double*) = K == 6 ? AccumulateQuadric
+    : K == 10                  ? AccumulateCubic
+                               : AccumulateQuartic;
+  accumulate(frame.U.size(), frame.U.data(), frame.V.data(), frame.Height.data(),
+    frame.Weight.data(), normal.data(), rhs.data());
   const Eigen::LDLT<Matrix, Eigen::Lower> ldlt(normal);
   if (ldlt.info() != Eigen::Success)
   {
@@ -114,17 +204,16 @@ bool FitHeight(const std::vector<LocalPoint>& points, const Eigen::Vector3d& t1,
   return true;
 }
 
-bool FitOfDegree(int degree, const std::vector<LocalPoint>& points, const Eigen::Vector3d& t1,
-  const Eigen::Vector3d& t2, const Eigen::Vector3d& n, Eigen::Matrix<double, 6, 1>& jet)
+bool FitOfDegree(int degree, const FrameCoordinates& frame, Eigen::Matrix<double, 6, 1>& jet)
 {
   switch (degree)
   {
     case 4:
-      return FitHeight<15>(points, t1, t2, n, jet);
+      return FitHeight<15>(frame, jet);
     case 3:
-      return FitHeight<10>(points, t1, t2, n, jet);
+      return FitHeight<10>(frame, jet);
     default:
-      return FitHeight<6>(points, t1, t2, n, jet);
+      return FitHeight<6>(frame, jet);
   }
 }
 
@@ -189,6 +278,7 @@ SurfaceCurvatureResult EmptyResult(Eigen::Index n, const PointMatrix& ringNormal
 struct FitPoints
 {
   std::vector<LocalPoint> Points;
+  FrameCoordinates Frame;       ///< scratch: the points in the current fit's frame
   int WeightedPoints = 0;       ///< points of positive weight
   double EffectivePoints = 0.0; ///< Kish's (sum w)^2 / sum w^2
 };
@@ -220,7 +310,7 @@ void GatherFitPoints(const TriangleMesh& mesh, const Eigen::VectorXd& areas,
 /// one-ring normal). With refine, fits again in the frame of the first fit's normal (normal
 /// then holds it). Returns the degree of the last fit, 0 when none succeeded; t1, t2 and jet
 /// hold its frame and coefficients.
-int FitJet(const FitPoints& points, int wantedDegree, bool refine, Eigen::Vector3d& normal,
+int FitJet(FitPoints& points, int wantedDegree, bool refine, Eigen::Vector3d& normal,
   Eigen::Vector3d& t1, Eigen::Vector3d& t2, Eigen::Matrix<double, 6, 1>& jet)
 {
   int usedDegree = 0;
@@ -228,13 +318,13 @@ int FitJet(const FitPoints& points, int wantedDegree, bool refine, Eigen::Vector
   for (int pass = 0; pass < passes; ++pass)
   {
     TangentFrame(normal, t1, t2);
+    FrameOfPoints(points.Points, t1, t2, normal, points.Frame);
     usedDegree = 0;
     for (int degree = wantedDegree; degree >= 2; --degree)
     {
       const double support =
         degree == 2 ? static_cast<double>(points.WeightedPoints) : points.EffectivePoints;
-      if (support >= MinimumPointsOfDegree(degree) &&
-        FitOfDegree(degree, points.Points, t1, t2, normal, jet))
+      if (support >= MinimumPointsOfDegree(degree) && FitOfDegree(degree, points.Frame, jet))
       {
         usedDegree = degree;
         break;
@@ -460,48 +550,80 @@ SurfaceCurvatureResult ComputeSurfaceCurvature(
   const PointMatrix ringNormals = AreaWeightedVertexNormals(mesh);
   const Eigen::VectorXd areas = VertexAreas(mesh);
   const std::vector<char> onBoundary = BoundaryVertices(mesh, adjacency);
-  RadiusNeighbourhood neighbourhood(
-    mesh, adjacency, ringNormals, radius, options.MinimumNormalCosine);
-
   SurfaceCurvatureResult result = EmptyResult(n, ringNormals);
-  std::vector<int> members;
-  FitPoints points;
+  // Contiguous chunks of vertices, one per thread, each with its own neighbourhood stamps and
+  // buffers; a vertex's fit reads only shared inputs and writes only its own rows, so the
+  // arrays do not depend on the number of threads. Chunks below a few thousand vertices are not
+  // worth a thread.
+  const int threads = static_cast<int>(
+    std::max<Eigen::Index>(1, std::min<Eigen::Index>(ThreadCount(options.Threads), n / 4096)));
+  std::atomic<Eigen::Index> reducedFits(0), failedFits(0);
+  std::atomic<bool> aborted(false);
+  const Eigen::Index firstChunkEnd = n / threads; // chunk 0: the calling thread, which reports
   // About 64 reports over the points (at most 4096 points apart).
-  const Eigen::Index reportEvery = std::max<Eigen::Index>(1, std::min<Eigen::Index>(4096, n / 64));
-  for (Eigen::Index v = 0; v < n; ++v)
+  const Eigen::Index reportEvery =
+    std::max<Eigen::Index>(1, std::min<Eigen::Index>(4096, firstChunkEnd / 64));
+  auto body = [&](int lo, int hi)
   {
-    if (options.Progress && (v % reportEvery) == 0 && !options.Progress(static_cast<double>(v) / n))
+    Eigen::Index reduced = 0, failed = 0;
+    const bool reports = lo == 0;
+    RadiusNeighbourhood neighbourhood(
+      mesh, adjacency, ringNormals, radius, options.MinimumNormalCosine);
+    std::vector<int> members;
+    FitPoints points;
+    for (Eigen::Index v = lo; v < hi; ++v)
     {
-      result.Aborted = true;
-      return result;
-    }
-    neighbourhood.Collect(static_cast<int>(v), members);
-    result.NeighbourCount[v] = static_cast<int>(members.size());
-    GatherFitPoints(mesh, areas, members, mesh.Points.row(v).transpose(), radius, points);
-    Eigen::Vector3d normal = ringNormals.row(v).transpose();
-    if (normal.squaredNorm() == 0.0)
-    {
-      ++result.NumberOfFailedFits;
-      continue;
-    }
+      if (((v - lo) % reportEvery) == 0)
+      {
+        if (reports && options.Progress &&
+          !options.Progress(static_cast<double>(v) / static_cast<double>(firstChunkEnd)))
+        {
+          aborted = true;
+        }
+        if (aborted)
+        {
+          break;
+        }
+      }
+      neighbourhood.Collect(static_cast<int>(v), members);
+      result.NeighbourCount[v] = static_cast<int>(members.size());
+      GatherFitPoints(mesh, areas, members, mesh.Points.row(v).transpose(), radius, points);
+      Eigen::Vector3d normal = ringNormals.row(v).transpose();
+      if (normal.squaredNorm() == 0.0)
+      {
+        ++failed;
+        continue;
+      }
 
-    Eigen::Vector3d t1, t2;
-    Eigen::Matrix<double, 6, 1> jet;
-    const int wantedDegree =
-      onBoundary[v] ? std::min(options.FitDegree, options.BoundaryFitDegree) : options.FitDegree;
-    const int usedDegree = FitJet(points, wantedDegree, options.RefineNormal, normal, t1, t2, jet);
-    if (usedDegree == 0)
-    {
-      ++result.NumberOfFailedFits;
-      continue;
+      Eigen::Vector3d t1, t2;
+      Eigen::Matrix<double, 6, 1> jet;
+      const int wantedDegree =
+        onBoundary[v] ? std::min(options.FitDegree, options.BoundaryFitDegree) : options.FitDegree;
+      const int usedDegree =
+        FitJet(points, wantedDegree, options.RefineNormal, normal, t1, t2, jet);
+      if (usedDegree == 0)
+      {
+        ++failed;
+        continue;
+      }
+      if (usedDegree < wantedDegree)
+      {
+        ++reduced;
+      }
+      result.FitStatus[v] =
+        usedDegree == wantedDegree ? CurvatureFitStatus::Full : CurvatureFitStatus::ReducedDegree;
+      StoreCurvatures(jet, t1, t2, normal, radius, v, result);
     }
-    if (usedDegree < wantedDegree)
-    {
-      ++result.NumberOfReducedFits;
-    }
-    result.FitStatus[v] =
-      usedDegree == wantedDegree ? CurvatureFitStatus::Full : CurvatureFitStatus::ReducedDegree;
-    StoreCurvatures(jet, t1, t2, normal, radius, v, result);
+    reducedFits += reduced;
+    failedFits += failed;
+  };
+  ParallelFor(0, static_cast<int>(n), threads, body);
+  result.NumberOfReducedFits = reducedFits;
+  result.NumberOfFailedFits = failedFits;
+  if (aborted)
+  {
+    result.Aborted = true;
+    return result;
   }
   if (options.Progress)
   {

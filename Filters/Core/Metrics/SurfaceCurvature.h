@@ -37,7 +37,8 @@
  * (reported where Curvedness * Radius < 1e-8, so rounding noise on flat parts gives no index).
  * Curvedness C = sqrt((k1^2 + k2^2) / 2) (1/mm) says how strongly curved, whatever the shape.
  *
- * Cost O(n * neighbourhood size): about Radius^2 / spacing^2 points per vertex.
+ * Cost O(n * neighbourhood size): about Radius^2 / spacing^2 points per vertex, on
+ * SurfaceCurvatureOptions::Threads threads.
  *
  * @sa Documentation/Design/Metrics.md (the fit's biases and accuracy, the degree rules and
  * their reasons).
@@ -109,8 +110,11 @@ struct SurfaceCurvatureOptions
   double MinimumNormalCosine =
     0.0;                    ///< neighbours whose normal turns more than 90 degrees are dropped
   bool RefineNormal = true; ///< refit once in the frame of the first fit's normal
-  /// Optional: called with the fraction done every few thousand vertices; return false to
-  /// abort (the result then has Aborted = true and partial arrays).
+  /// Threads for the loop over vertices (0 = the machine's hardware threads; meshes below
+  /// 8192 points use one). The arrays are bit for bit those of one thread.
+  int Threads = 0;
+  /// Optional: called on the calling thread with the fraction done every few thousand
+  /// vertices; return false to abort (the result then has Aborted = true and partial arrays).
   std::function<bool(double)> Progress;
 };
 
