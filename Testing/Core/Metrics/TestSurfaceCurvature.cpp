@@ -354,6 +354,7 @@ TEST(SurfaceCurvature, ProgressIsReportedAndAbortStops)
 {
   const TriangleMesh sphere = Icosphere(10.0, 5);
   SurfaceCurvatureOptions options;
+  options.Threads = 1; // so that where it stops is deterministic
   int calls = 0;
   options.Progress = [&calls](double fraction)
   {
@@ -373,6 +374,69 @@ TEST(SurfaceCurvature, ProgressIsReportedAndAbortStops)
   EXPECT_FALSE(ComputeSurfaceCurvature(sphere, options).Aborted);
   EXPECT_GE(calls, 60);
   EXPECT_EQ(c.MeanCurvature[sphere.NumberOfPoints() - 1], 0.0) << "stopped before the end";
+
+  // On two threads the calling thread reports (its half) and an abort stops both.
+  options.Threads = 2;
+  calls = 0;
+  options.Progress = [&calls](double fraction)
+  {
+    ++calls;
+    return fraction < 0.5;
+  };
+  EXPECT_TRUE(ComputeSurfaceCurvature(sphere, options).Aborted);
+  EXPECT_GE(calls, 2);
+}
+
+/// Every array and count of two results exactly equal (0 differing values).
+void ExpectIdentical(const SurfaceCurvatureResult& a, const SurfaceCurvatureResult& b)
+{
+  auto differing = [](const auto& x, const auto& y) { return (x.array() != y.array()).count(); };
+  EXPECT_EQ(differing(a.MeanCurvature, b.MeanCurvature), 0);
+  EXPECT_EQ(differing(a.GaussianCurvature, b.GaussianCurvature), 0);
+  EXPECT_EQ(differing(a.MaxPrincipalCurvature, b.MaxPrincipalCurvature), 0);
+  EXPECT_EQ(differing(a.MinPrincipalCurvature, b.MinPrincipalCurvature), 0);
+  EXPECT_EQ(differing(a.ShapeIndex, b.ShapeIndex), 0);
+  EXPECT_EQ(differing(a.Curvedness, b.Curvedness), 0);
+  EXPECT_EQ(differing(a.MaxPrincipalDirection, b.MaxPrincipalDirection), 0);
+  EXPECT_EQ(differing(a.MinPrincipalDirection, b.MinPrincipalDirection), 0);
+  EXPECT_EQ(differing(a.Normals, b.Normals), 0);
+  EXPECT_EQ(differing(a.NeighbourCount, b.NeighbourCount), 0);
+  EXPECT_TRUE(a.FitStatus == b.FitStatus);
+  EXPECT_EQ(a.NumberOfReducedFits, b.NumberOfReducedFits);
+  EXPECT_EQ(a.NumberOfFailedFits, b.NumberOfFailedFits);
+}
+
+TEST(SurfaceCurvature, ThreadedResultEqualsSerialBitForBit)
+{
+  // 22500 points (split into chunks of at least 4096 vertices), a wave with boundary vertices
+  // (quadric fits), inner cubic or quartic fits, and reduced fits where the radius is small.
+  const int n = 150;
+  const double spacing = 0.3, side = spacing * (n - 1);
+  const TriangleMesh mesh = HeightField(0, side, 0, side, n, n,
+    [](double x, double y) { return 2.0 * std::sin(x / 3.0) * std::cos(y / 2.0); });
+  for (const int degree : { 3, 4 })
+  {
+    for (const double radius : { 1.2, 0.5 })
+    {
+      SurfaceCurvatureOptions options;
+      options.FitDegree = degree;
+      options.Radius = radius;
+      options.Threads = 1;
+      const SurfaceCurvatureResult serial = ComputeSurfaceCurvature(mesh, options);
+      ASSERT_GT(serial.Curvedness.maxCoeff(), 0.1);
+      for (const int threads : { 2, 3, 5 })
+      {
+        SCOPED_TRACE("degree " + std::to_string(degree) + ", radius " + std::to_string(radius) +
+          ", threads " + std::to_string(threads));
+        options.Threads = threads;
+        ExpectIdentical(ComputeSurfaceCurvature(mesh, options), serial);
+      }
+      if (radius < 1.0)
+      {
+        EXPECT_GT(serial.NumberOfReducedFits, 0) << "the small radius covers the reduced fits";
+      }
+    }
+  }
 }
 
 TEST(SurfaceCurvature, HundredThousandVerticesTiming)
