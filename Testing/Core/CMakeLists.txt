@@ -7,7 +7,9 @@ add_executable(FoldRemovalCoreTests
   LumenSurface/TestEdgeCollapse.cpp
   LumenSurface/TestTaggedFluid.cpp
   Centerline/TestCenterline.cpp
+  Centerline/TestCenterlineClosedEnds.cpp
   Flatten/TestFlatten.cpp
+  Flatten/TestFlattenClosedEnds.cpp
   MapToColon/TestVolumeSampling.cpp
   Stretch/TestFoldGrowth.cpp
   Stretch/TestQuasistaticSolver.cpp
@@ -16,6 +18,7 @@ add_executable(FoldRemovalCoreTests
   Stretch/Energies/TestMembraneEnergy.cpp
   Stretch/Linear/TestBlockSymmetricMatrix.cpp
   Stretch/Linear/TestConjugateGradient.cpp
+  Stretch/Linear/TestGalerkinProduct.cpp
   Stretch/Linear/TestMeshCoarsening.cpp
   Stretch/Linear/TestSparseCholesky.cpp
   Distortion/TestSheetDistortion.cpp

@@ -1,5 +1,6 @@
 #include "StretchMultilevel.h"
 
+#include "GalerkinProduct.h"
 #include "MeshCoarsening.h"
 #include "ParallelFor.h"
 
@@ -36,15 +37,7 @@ void SmoothingLevel::SetMatrix(const SparseMatrixType& matrix)
 //------------------------------------------------------------------------------
 SparseMatrixType SmoothingLevel::CoarseMatrix() const
 {
-  // A = L + L^T - D (L the lower triangle with the diagonal D): P^T A P = M + M^T - P^T D P with
-  // M = P^T L P, so no copy of A (or of its lower triangle) is made.
-  const SparseMatrixType& lower = *this->A;
-  const SparseMatrixType m = this->Restriction * (lower * this->Transfer.Prolongation);
-  const Eigen::VectorXd diagonal = lower.diagonal();
-  const SparseMatrixType scaled = diagonal.asDiagonal() * this->Transfer.Prolongation;
-  const SparseMatrixType diagonalPart = this->Restriction * scaled;
-  const SparseMatrixType sum = m + SparseMatrixType(m.transpose()) - diagonalPart;
-  return sum.triangularView<Eigen::Lower>();
+  return GalerkinLowerProduct(*this->A, this->Transfer.Prolongation, this->Restriction);
 }
 
 //------------------------------------------------------------------------------
@@ -177,9 +170,9 @@ void MultilevelPreconditioner::Cycle(
   t = rp;
   level.Blocks.SubtractProduct(zp, t);
   level.Blocks.Unpad(t, level.Free);
-  level.CoarseResidual.noalias() = level.Restriction * level.Free;
+  TransposedProduct(level.Transfer.Prolongation, level.Free, level.CoarseResidual);
   this->Cycle(k + 1, level.CoarseResidual, level.CoarseCorrection);
-  level.Correction.noalias() = level.Transfer.Prolongation * level.CoarseCorrection;
+  TransposedProduct(level.Restriction, level.CoarseCorrection, level.Correction);
   for (Eigen::Index f = 0; f < level.Correction.size(); ++f)
   {
     zp[level.Blocks.PaddedIndex(static_cast<int>(f))] += level.Correction[f];

@@ -1,5 +1,7 @@
 #include "StretchProblem.h"
 
+#include "ParallelFor.h"
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -18,6 +20,16 @@ namespace
 constexpr double MaximumNominalStretch = 10.0;
 /// kg/m^3 -> t/mm^3 (consistent with N, mm, s).
 constexpr double DensityToTonnePerCubicMillimetre = 1e-12;
+/// From this many free dofs the matrix pattern's columns are sorted on two threads.
+constexpr int PatternThreadedColumns = 100000;
+/// From this many elements their rest shapes are computed on two threads (each element on its
+/// own: the same result either way).
+constexpr Eigen::Index ElementThreadedCount = 20000;
+
+int ElementThreads(Eigen::Index elements)
+{
+  return elements >= ElementThreadedCount ? std::min(2, ThreadCount()) : 1;
+}
 
 //------------------------------------------------------------------------------
 // The matrix pattern.
@@ -61,12 +73,17 @@ VertexPairs FindVertexPairs(const Problem& P)
     addPair(h.Vertices[2], h.Vertices[3]);
   }
   pairs.BlockStart.assign(n + 1, 0);
-  for (int i = 0; i < n; ++i)
-  {
-    std::sort(lower[i].begin(), lower[i].end());
-    lower[i].erase(std::unique(lower[i].begin(), lower[i].end()), lower[i].end());
-    pairs.BlockStart[i + 1] = pairs.BlockStart[i] + static_cast<int>(lower[i].size());
-  }
+  ParallelFor(0, n, ElementThreads(n),
+    [&](int first, int last)
+    {
+      for (int i = first; i < last; ++i)
+      {
+        std::sort(lower[i].begin(), lower[i].end());
+        lower[i].erase(std::unique(lower[i].begin(), lower[i].end()), lower[i].end());
+        pairs.BlockStart[i + 1] = static_cast<int>(lower[i].size());
+      }
+    });
+  std::partial_sum(pairs.BlockStart.begin(), pairs.BlockStart.end(), pairs.BlockStart.begin());
   return pairs;
 } // FindVertexPairs
 
@@ -87,13 +104,11 @@ struct ScalarPattern
   std::vector<int> Outer, Inner;
 };
 
-/// The pattern of the free dofs' matrix that the vertex pairs' blocks fill.
-ScalarPattern MakeScalarPattern(const Problem& P, const VertexPairs& pairs)
+/// Calls entry(row, column) for every matrix entry of the vertex pairs' blocks (with repeats).
+template <typename Entry>
+void ForEachBlockEntry(const Problem& P, const VertexPairs& pairs, const Entry& entry)
 {
-  const int n = P.NumberOfPoints;
-  const int N = P.NumberOfFree;
-  std::vector<std::vector<int>> columnRows(N);
-  for (int J = 0; J < n; ++J)
+  for (int J = 0; J < P.NumberOfPoints; ++J)
   {
     for (int I : pairs.Lower[J])
     {
@@ -102,27 +117,49 @@ ScalarPattern MakeScalarPattern(const Problem& P, const VertexPairs& pairs)
         const auto e = MatrixEntryOf(P, I, J, k / 3, k % 3);
         if (e.first >= 0)
         {
-          columnRows[e.second].push_back(e.first);
+          entry(e.first, e.second);
         }
       }
     }
   }
+}
+
+/// The pattern of the free dofs' matrix that the vertex pairs' blocks fill: the entries
+/// counted per column, written in place, then each column sorted and its repeats dropped (on
+/// two threads for large meshes; the columns are independent, so the result is the same).
+ScalarPattern MakeScalarPattern(const Problem& P, const VertexPairs& pairs)
+{
+  const int N = P.NumberOfFree;
+  std::vector<int> start(static_cast<std::size_t>(N) + 1, 0);
+  ForEachBlockEntry(P, pairs, [&start](int, int column) { ++start[column + 1]; });
+  std::partial_sum(start.begin(), start.end(), start.begin());
+  std::vector<int> rows(start[N]);
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    ForEachBlockEntry(
+      P, pairs, [&rows, &fill](int row, int column) { rows[fill[column]++] = row; });
+  }
   ScalarPattern pattern;
   std::vector<int>& outer = pattern.Outer;
-  outer.assign(N + 1, 0);
-  for (int c = 0; c < N; ++c)
-  {
-    std::sort(columnRows[c].begin(), columnRows[c].end());
-    columnRows[c].erase(
-      std::unique(columnRows[c].begin(), columnRows[c].end()), columnRows[c].end());
-    outer[c + 1] = outer[c] + static_cast<int>(columnRows[c].size());
-  }
+  outer.assign(static_cast<std::size_t>(N) + 1, 0);
+  ParallelFor(0, N, N >= PatternThreadedColumns ? std::min(2, ThreadCount()) : 1,
+    [&](int lo, int hi)
+    {
+      for (int c = lo; c < hi; ++c)
+      {
+        int* begin = rows.data() + start[c];
+        int* end = rows.data() + start[c + 1];
+        std::sort(begin, end);
+        outer[c + 1] = static_cast<int>(std::unique(begin, end) - begin);
+      }
+    });
+  std::partial_sum(outer.begin(), outer.end(), outer.begin());
   std::vector<int>& inner = pattern.Inner;
   inner.resize(outer[N]);
   for (int c = 0; c < N; ++c)
   {
-    std::copy(columnRows[c].begin(), columnRows[c].end(), inner.begin() + outer[c]);
-    std::vector<int>().swap(columnRows[c]);
+    std::copy(rows.begin() + start[c], rows.begin() + start[c] + (outer[c + 1] - outer[c]),
+      inner.begin() + outer[c]);
   }
   return pattern;
 } // MakeScalarPattern
@@ -137,43 +174,46 @@ void AssignBlockSlots(Problem& P, const VertexPairs& pairs, const ScalarPattern&
   std::array<int, 9> unused;
   unused.fill(-1);
   P.BlockSlots.assign(pairs.BlockStart[n], unused);
-  for (int J = 0; J < n; ++J)
-  {
-    const std::vector<int>& lower = pairs.Lower[J];
-    for (std::size_t b = 0; b < lower.size(); ++b)
+  ParallelFor(0, n, ElementThreads(n),
+    [&](int first, int last)
     {
-      const int I = lower[b];
-      std::array<int, 9>& slots = P.BlockSlots[pairs.BlockStart[J] + b];
-      for (int k = 0; k < 9; ++k)
+      for (int J = first; J < last; ++J)
       {
-        const auto e = MatrixEntryOf(P, I, J, k / 3, k % 3);
-        if (e.first < 0)
+        const std::vector<int>& lower = pairs.Lower[J];
+        for (std::size_t b = 0; b < lower.size(); ++b)
         {
-          continue;
+          const int I = lower[b];
+          std::array<int, 9>& slots = P.BlockSlots[pairs.BlockStart[J] + b];
+          for (int k = 0; k < 9; ++k)
+          {
+            const auto e = MatrixEntryOf(P, I, J, k / 3, k % 3);
+            if (e.first < 0)
+            {
+              continue;
+            }
+            const int* begin = pattern.Inner.data() + pattern.Outer[e.second];
+            const int* end = pattern.Inner.data() + pattern.Outer[e.second + 1];
+            const int slot =
+              static_cast<int>(std::lower_bound(begin, end, e.first) - pattern.Inner.data());
+            const bool doubled = e.first == e.second && (I != J || k / 3 != k % 3);
+            slots[k] = doubled ? -(slot + 2) : slot;
+          }
         }
-        const int* begin = pattern.Inner.data() + pattern.Outer[e.second];
-        const int* end = pattern.Inner.data() + pattern.Outer[e.second + 1];
-        const int slot =
-          static_cast<int>(std::lower_bound(begin, end, e.first) - pattern.Inner.data());
-        const bool doubled = e.first == e.second && (I != J || k / 3 != k % 3);
-        slots[k] = doubled ? -(slot + 2) : slot;
       }
-    }
-  }
+    });
 } // AssignBlockSlots
 
 /// The matrix (zero values) on the pattern, and its diagonal slots.
 void SetMatrixPattern(Problem& P, const ScalarPattern& pattern)
 {
   const int N = P.NumberOfFree;
-  P.DiagonalSlot.resize(N);
-  for (int c = 0; c < N; ++c)
-  {
-    P.DiagonalSlot[c] = pattern.Outer[c]; // rows are sorted and start at the diagonal
-  }
-  std::vector<double> zeros(pattern.Inner.size(), 0.0);
-  P.Matrix = Eigen::Map<const SparseMatrixType>(N, N, static_cast<int>(pattern.Inner.size()),
-    pattern.Outer.data(), pattern.Inner.data(), zeros.data());
+  P.DiagonalSlot.assign(
+    pattern.Outer.begin(), pattern.Outer.end() - 1); // rows start at the diagonal
+  P.Matrix = SparseMatrixType(N, N);
+  P.Matrix.resizeNonZeros(static_cast<Eigen::Index>(pattern.Inner.size()));
+  std::copy(pattern.Outer.begin(), pattern.Outer.end(), P.Matrix.outerIndexPtr());
+  std::copy(pattern.Inner.begin(), pattern.Inner.end(), P.Matrix.innerIndexPtr());
+  std::fill_n(P.Matrix.valuePtr(), pattern.Inner.size(), 0.0);
 } // SetMatrixPattern
 
 /// Per triangle and hinge, the blocks of its vertices (diagonal blocks first, then the pairs
@@ -181,21 +221,31 @@ void SetMatrixPattern(Problem& P, const ScalarPattern& pattern)
 void FindElementBlocks(Problem& P, const VertexPairs& pairs)
 {
   const std::vector<int>& blockStart = pairs.BlockStart;
-  P.TriangleBlocks.resize(P.Triangles.rows());
-  for (Eigen::Index t = 0; t < P.Triangles.rows(); ++t)
-  {
-    const int v0 = P.Triangles(t, 0), v1 = P.Triangles(t, 1), v2 = P.Triangles(t, 2);
-    P.TriangleBlocks[t] = { blockStart[v0], blockStart[v1], blockStart[v2], pairs.BlockOf(v0, v1),
-      pairs.BlockOf(v0, v2), pairs.BlockOf(v1, v2) };
-  }
-  P.HingeBlocks.resize(P.Hinges.size());
-  for (std::size_t h = 0; h < P.Hinges.size(); ++h)
-  {
-    const auto& v = P.Hinges[h].Vertices;
-    P.HingeBlocks[h] = { blockStart[v[0]], blockStart[v[1]], blockStart[v[2]], blockStart[v[3]],
-      pairs.BlockOf(v[0], v[1]), pairs.BlockOf(v[0], v[2]), pairs.BlockOf(v[0], v[3]),
-      pairs.BlockOf(v[1], v[2]), pairs.BlockOf(v[1], v[3]), pairs.BlockOf(v[2], v[3]) };
-  }
+  const int triangles = static_cast<int>(P.Triangles.rows());
+  P.TriangleBlocks.resize(triangles);
+  ParallelFor(0, triangles, ElementThreads(triangles),
+    [&](int first, int last)
+    {
+      for (int t = first; t < last; ++t)
+      {
+        const int v0 = P.Triangles(t, 0), v1 = P.Triangles(t, 1), v2 = P.Triangles(t, 2);
+        P.TriangleBlocks[t] = { blockStart[v0], blockStart[v1], blockStart[v2],
+          pairs.BlockOf(v0, v1), pairs.BlockOf(v0, v2), pairs.BlockOf(v1, v2) };
+      }
+    });
+  const int hinges = static_cast<int>(P.Hinges.size());
+  P.HingeBlocks.resize(hinges);
+  ParallelFor(0, hinges, ElementThreads(hinges),
+    [&](int first, int last)
+    {
+      for (int h = first; h < last; ++h)
+      {
+        const auto& v = P.Hinges[h].Vertices;
+        P.HingeBlocks[h] = { blockStart[v[0]], blockStart[v[1]], blockStart[v[2]], blockStart[v[3]],
+          pairs.BlockOf(v[0], v[1]), pairs.BlockOf(v[0], v[2]), pairs.BlockOf(v[0], v[3]),
+          pairs.BlockOf(v[1], v[2]), pairs.BlockOf(v[1], v[3]), pairs.BlockOf(v[2], v[3]) };
+      }
+    });
 } // FindElementBlocks
 
 /// The CSC pattern (lower triangle) of the free dofs, built once from the vertex adjacency of
@@ -266,10 +316,17 @@ std::string MakeMembranes(const TriangleMesh& mesh, Problem& P, SetUp& s)
   }
   s.TotalArea = totalArea;
   const double minArea = 1e-10 * totalArea / nt;
+  ParallelFor(0, static_cast<int>(nt), ElementThreads(nt),
+    [&P](int first, int last)
+    {
+      for (int t = first; t < last; ++t)
+      {
+        P.Membranes[t] = MakeMembraneElement(P.Rest.row(P.Triangles(t, 0)).transpose(),
+          P.Rest.row(P.Triangles(t, 1)).transpose(), P.Rest.row(P.Triangles(t, 2)).transpose());
+      }
+    });
   for (Eigen::Index t = 0; t < nt; ++t)
   {
-    P.Membranes[t] = MakeMembraneElement(P.Rest.row(P.Triangles(t, 0)).transpose(),
-      P.Rest.row(P.Triangles(t, 1)).transpose(), P.Rest.row(P.Triangles(t, 2)).transpose());
     if (!(P.Membranes[t].RestArea > minArea))
     {
       std::ostringstream msg;
@@ -324,15 +381,20 @@ std::string MakeHinges(const TriangleMesh& mesh, Problem& P)
   }
   P.Hinges = std::move(adjacency.Hinges);
   P.Bendings.resize(P.Hinges.size());
-  for (std::size_t h = 0; h < P.Hinges.size(); ++h)
-  {
-    Matrix34d X;
-    for (int k = 0; k < 4; ++k)
+  const int hinges = static_cast<int>(P.Hinges.size());
+  ParallelFor(0, hinges, ElementThreads(hinges),
+    [&P](int first, int last)
     {
-      X.col(k) = P.Rest.row(P.Hinges[h].Vertices[k]).transpose();
-    }
-    P.Bendings[h] = MakeBendingElement(X);
-  }
+      for (int h = first; h < last; ++h)
+      {
+        Matrix34d X;
+        for (int k = 0; k < 4; ++k)
+        {
+          X.col(k) = P.Rest.row(P.Hinges[h].Vertices[k]).transpose();
+        }
+        P.Bendings[h] = MakeBendingElement(X);
+      }
+    });
   return std::string();
 } // MakeHinges
 
