@@ -7,8 +7,8 @@
 //   count are compared bit for bit with those of the first.
 //   --dump: writes the arrays of the first run (raw doubles and ints) to file, to compare
 //   builds with cmp.
+#include "BenchmarkSheets.h"
 #include "ParallelFor.h"
-#include "StructuredSheet.h"
 #include "SurfaceCurvature.h"
 
 #include <sys/resource.h>
@@ -23,38 +23,11 @@
 #include <vector>
 
 using namespace foldremoval;
+using benchmark::CpuSeconds;
+using benchmark::FoldSheet;
 
 namespace
 {
-
-/// User + system CPU time of this process so far (all threads), s.
-double CpuSeconds()
-{
-  rusage usage;
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec +
-    1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-}
-
-/// The sheet of BenchmarkStretch's FoldSheet.
-TriangleMesh FoldSheet(long vertices)
-{
-  const double length = 80.0, width = 40.0;
-  const double folds[3] = { 15.0, 35.0, 55.0 };
-  return testmesh::StructuredSheet(length, width, std::sqrt(length * width / vertices),
-    [&](double x, double)
-    {
-      double z = 0.0;
-      for (double x0 : folds)
-      {
-        if (x >= x0 && x <= x0 + 10.0)
-        {
-          z += 4.0 * std::sin(M_PI * (x - x0) / 10.0);
-        }
-      }
-      return z;
-    });
-}
 
 /// Every array of the result as raw bytes, in a fixed order.
 std::string Bytes(const SurfaceCurvatureResult& c)

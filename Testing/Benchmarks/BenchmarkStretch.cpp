@@ -15,12 +15,12 @@
 //   [--compare-amg [--amg-tolerances T1,T2,...] [--amg-methods M1,M2,...]] (on the last Newton
 //   system of the input mesh: the solver's conjugate gradients with its own V-cycle against
 //   hypre's BoomerAMG and PETSc's GAMG in the BenchmarkStretchAmg build; LinearSolverComparison.h)
+#include "BenchmarkSheets.h"
 #include "BlockSymmetricMatrix.h"
 #include "FoldGrowth.h"
 #include "LinearSolverComparison.h"
 #include "QuasistaticSolver.h"
 #include "SparseCholesky.h"
-#include "StructuredSheet.h"
 
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -37,6 +37,8 @@
 #include <vector>
 
 using namespace foldremoval;
+using benchmark::CpuSeconds;
+using benchmark::FoldSheet;
 using SparseMatrixType = BlockSymmetricMatrix::Matrix;
 
 namespace
@@ -46,41 +48,11 @@ double Seconds(std::chrono::steady_clock::time_point start)
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-/// User + system CPU time of this process so far (all threads), s.
-double CpuSeconds()
-{
-  rusage usage;
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
-    1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-}
-
 double PeakResidentMegabytes()
 {
   rusage usage;
   getrusage(RUSAGE_SELF, &usage);
   return usage.ru_maxrss / 1024.0; // kB on Linux
-}
-
-/// An 80 x 40 mm sheet with three full-width half-sine folds (w = 10, h = 4 mm), about
-/// `vertices` points on a structured grid with alternating diagonals.
-TriangleMesh FoldSheet(long vertices)
-{
-  const double length = 80.0, width = 40.0;
-  const double folds[3] = { 15.0, 35.0, 55.0 };
-  return testmesh::StructuredSheet(length, width, std::sqrt(length * width / vertices),
-    [&](double x, double)
-    {
-      double z = 0.0;
-      for (double x0 : folds)
-      {
-        if (x >= x0 && x <= x0 + 10.0)
-        {
-          z += 4.0 * std::sin(M_PI * (x - x0) / 10.0);
-        }
-      }
-      return z;
-    });
 }
 
 struct LevelTimes
