@@ -111,4 +111,52 @@ MeshCheck ValidateTriangleMesh(const TriangleMesh& mesh, double minArea, bool re
   return result;
 } // ValidateTriangleMesh
 
+std::vector<char> LargestConnectedPiece(std::int64_t numberOfPoints,
+  const std::vector<std::int64_t>& offsets, const std::vector<std::int64_t>& connectivity,
+  const std::vector<char>& candidate)
+{
+  const std::size_t cells = offsets.empty() ? 0 : offsets.size() - 1;
+  std::vector<std::int64_t> parent(static_cast<std::size_t>(numberOfPoints));
+  for (std::size_t p = 0; p < parent.size(); ++p)
+  {
+    parent[p] = static_cast<std::int64_t>(p);
+  }
+  const auto root = [&parent](std::int64_t p)
+  {
+    while (parent[p] != p)
+    {
+      parent[p] = parent[parent[p]];
+      p = parent[p];
+    }
+    return p;
+  };
+  // Union by the smaller root, so a piece's root is its smallest point id.
+  for (std::size_t c = 0; c < cells; ++c)
+  {
+    for (std::int64_t k = offsets[c] + 1; candidate[c] && k < offsets[c + 1]; ++k)
+    {
+      const std::int64_t a = root(connectivity[offsets[c]]), b = root(connectivity[k]);
+      parent[std::max(a, b)] = std::min(a, b);
+    }
+  }
+  std::vector<std::int64_t> size(parent.size(), 0);
+  for (std::size_t c = 0; c < cells; ++c)
+  {
+    if (candidate[c] && offsets[c + 1] > offsets[c])
+    {
+      ++size[root(connectivity[offsets[c]])];
+    }
+  }
+  const std::int64_t largest = size.empty()
+    ? -1
+    : static_cast<std::int64_t>(std::max_element(size.begin(), size.end()) - size.begin());
+  std::vector<char> keep(cells, 0);
+  for (std::size_t c = 0; c < cells; ++c)
+  {
+    keep[c] = candidate[c] && offsets[c + 1] > offsets[c] &&
+      root(connectivity[offsets[c]]) == largest && size[largest] > 0;
+  }
+  return keep;
+}
+
 } // namespace foldremoval

@@ -10,7 +10,9 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 namespace foldremoval
 {
@@ -48,6 +50,14 @@ MeshCheck ValidateTriangleMesh(
 
 /// Area of triangle t.
 double TriangleArea(const TriangleMesh& mesh, Eigen::Index t);
+
+/// Per cell (offsets and connectivity as in a vtkCellArray, point ids below numberOfPoints),
+/// whether it is a candidate (candidate[c]) of the piece of candidates, connected through
+/// shared points, with the most cells; of pieces of equal size the one whose smallest point id
+/// is smallest. Cells without points are never kept.
+std::vector<char> LargestConnectedPiece(std::int64_t numberOfPoints,
+  const std::vector<std::int64_t>& offsets, const std::vector<std::int64_t>& connectivity,
+  const std::vector<char>& candidate);
 
 } // namespace foldremoval
 

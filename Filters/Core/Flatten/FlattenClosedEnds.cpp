@@ -171,55 +171,9 @@ std::vector<char> CellsBeforePlanes(const PointMatrix& points,
   {
     return keep;
   }
-  // Of the kept cells, the piece (connected through shared points) with the most cells: a
-  // plane deep in the narrowing can cut a strip of the cap off from the tube.
-  std::vector<std::int64_t> parent(static_cast<std::size_t>(points.rows()));
-  for (std::size_t p = 0; p < parent.size(); ++p)
-  {
-    parent[p] = static_cast<std::int64_t>(p);
-  }
-  const auto root = [&parent](std::int64_t p)
-  {
-    while (parent[p] != p)
-    {
-      parent[p] = parent[parent[p]];
-      p = parent[p];
-    }
-    return p;
-  };
-  for (std::size_t c = 0; c < cells; ++c)
-  {
-    for (std::int64_t k = offsets[c] + 1; keep[c] && k < offsets[c + 1]; ++k)
-    {
-      const std::int64_t a = root(connectivity[offsets[c]]), b = root(connectivity[k]);
-      if (a != b)
-      {
-        parent[b] = a;
-      }
-    }
-  }
-  std::map<std::int64_t, std::int64_t> size;
-  for (std::size_t c = 0; c < cells; ++c)
-  {
-    if (keep[c] && offsets[c + 1] > offsets[c])
-    {
-      ++size[root(connectivity[offsets[c]])];
-    }
-  }
-  std::int64_t largest = -1, most = 0;
-  for (const auto& [piece, count] : size)
-  {
-    if (count > most)
-    {
-      largest = piece;
-      most = count;
-    }
-  }
-  for (std::size_t c = 0; c < cells; ++c)
-  {
-    keep[c] = keep[c] && offsets[c + 1] > offsets[c] && root(connectivity[offsets[c]]) == largest;
-  }
-  return keep;
+  // Of the kept cells, the piece with the most cells: a plane deep in the narrowing can cut a
+  // strip of the cap off from the tube.
+  return LargestConnectedPiece(points.rows(), offsets, connectivity, keep);
 }
 
 } // namespace foldremoval

@@ -138,47 +138,22 @@ SheetSubset TrianglesWithin(const TriangleMesh& sheet, const SheetTrimRange& ran
   // Of those, the piece connected through shared points with the most triangles: a ragged
   // end (a closed end opened deep in a collapse's narrowing) can leave a few triangles at a
   // corner of the range that reach the rest only through triangles outside it.
-  std::vector<int> parent(static_cast<std::size_t>(sheet.NumberOfPoints()));
-  for (std::size_t v = 0; v < parent.size(); ++v)
-  {
-    parent[v] = static_cast<int>(v);
-  }
-  const auto root = [&parent](int v)
-  {
-    while (parent[v] != v)
-    {
-      parent[v] = parent[parent[v]];
-      v = parent[v];
-    }
-    return v;
-  };
+  std::vector<std::int64_t> offsets(1, 0), connectivity;
   for (const int t : within)
   {
-    const int a = root(sheet.Triangles(t, 0));
-    for (int k = 1; k < 3; ++k)
+    for (int k = 0; k < 3; ++k)
     {
-      const int b = root(sheet.Triangles(t, k));
-      if (a != b)
-      {
-        parent[b] = a;
-      }
+      connectivity.push_back(sheet.Triangles(t, k));
     }
+    offsets.push_back(static_cast<std::int64_t>(connectivity.size()));
   }
-  std::vector<int> count(parent.size(), 0);
-  int largest = -1;
-  for (const int t : within)
+  const std::vector<char> largest = LargestConnectedPiece(
+    sheet.NumberOfPoints(), offsets, connectivity, std::vector<char>(within.size(), 1));
+  for (std::size_t i = 0; i < within.size(); ++i)
   {
-    const int r = root(sheet.Triangles(t, 0));
-    ++count[r];
-    if (largest < 0 || count[r] > count[largest])
+    if (largest[i])
     {
-      largest = r;
-    }
-  }
-  for (const int t : within)
-  {
-    if (root(sheet.Triangles(t, 0)) == largest)
-    {
+      const int t = within[i];
       subset.Triangles.push_back(t);
       used[sheet.Triangles(t, 0)] = used[sheet.Triangles(t, 1)] = used[sheet.Triangles(t, 2)] = 1;
     }

@@ -64,3 +64,21 @@ TEST(TriangleMesh, RejectsEachKindOfBadMesh)
   EXPECT_TRUE(ValidateTriangleMesh(fin).Ok);
   EXPECT_NE(ValidateTriangleMesh(fin, 0.0, true).Problem.find("non-manifold"), std::string::npos);
 }
+
+TEST(TriangleMesh, LargestConnectedPieceKeepsTheBiggestCandidates)
+{
+  // Cells 0-2 share points (a piece of three), cells 3-4 another piece of two, cell 5 is
+  // not a candidate although it would join the two pieces, cell 6 has no points.
+  const std::vector<std::int64_t> connectivity = { 0, 1, 2, 1, 2, 3, 2, 3, 4, 6, 7, 8, 7, 8, 9, 4,
+    6, 5 };
+  const std::vector<std::int64_t> offsets = { 0, 3, 6, 9, 12, 15, 18, 18 };
+  const std::vector<char> candidate = { 1, 1, 1, 1, 1, 0, 1 };
+  EXPECT_EQ(LargestConnectedPiece(10, offsets, connectivity, candidate),
+    (std::vector<char>{ 1, 1, 1, 0, 0, 0, 0 }));
+  // Two pieces of two cells each: the one with the smaller point ids is kept.
+  const std::vector<char> tie = { 0, 1, 1, 1, 1, 0, 0 };
+  EXPECT_EQ(LargestConnectedPiece(10, offsets, connectivity, tie),
+    (std::vector<char>{ 0, 1, 1, 0, 0, 0, 0 }));
+  EXPECT_EQ(LargestConnectedPiece(10, offsets, connectivity, std::vector<char>(7, 0)),
+    std::vector<char>(7, 0));
+}
