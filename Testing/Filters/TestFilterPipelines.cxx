@@ -234,10 +234,16 @@ TEST(FilterPipelines, SurfaceFiltersRejectBadMeshes)
     SCOPED_TRACE(c.What);
     vtkNew<vtkTrivialProducer> producer;
     producer->SetOutput(c.Surface);
-    vtkNew<vtkQuasistaticStretch> stretch;
-    stretch->SetInputConnection(producer->GetOutputPort());
-    stretch->SetEndBandWidth(1.5);
-    ExpectError(stretch, c.StretchFragment);
+    for (const int mechanism :
+      { vtkQuasistaticStretch::END_PULL, vtkQuasistaticStretch::FOLD_GROWTH })
+    {
+      SCOPED_TRACE(mechanism == vtkQuasistaticStretch::END_PULL ? "End Pull" : "Fold Growth");
+      vtkNew<vtkQuasistaticStretch> stretch;
+      stretch->SetInputConnection(producer->GetOutputPort());
+      stretch->SetEndBandWidth(1.5);
+      stretch->SetMechanism(mechanism);
+      ExpectError(stretch, c.StretchFragment);
+    }
     vtkNew<vtkFoldMetrics> metrics;
     metrics->SetInputConnection(producer->GetOutputPort());
     metrics->SetFeatureSource(vtkFoldMetrics::CURVATURE_ONLY);

@@ -736,11 +736,18 @@ FoldGrowthField ComputeFoldGrowth(const TriangleMesh& mesh, const FoldGrowthOpti
   FoldGrowthField field;
   field.Error = ValidateFoldGrowthOptions(o);
   SheetGrids grids;
+  if (field.Error.empty() && mesh.NumberOfTriangles() == 0)
+  {
+    field.Error = "the sheet has no triangles";
+  }
   if (field.Error.empty())
   {
-    field.Error = mesh.NumberOfTriangles() > 0
-      ? MakeSheetGrids(mesh, o.Axis, o.MaximumFoldWidth, o.GridSpacing, grids)
-      : "the sheet has no triangles";
+    // The curvature and the grids index the points: bad indices or coordinates are refused here.
+    field.Error = ValidateTriangleMesh(mesh).Problem;
+  }
+  if (field.Error.empty())
+  {
+    field.Error = MakeSheetGrids(mesh, o.Axis, o.MaximumFoldWidth, o.GridSpacing, grids);
   }
   if (!field.Error.empty())
   {

@@ -280,6 +280,15 @@ TEST(FoldGrowth, BadOptionsAndSheetsGiveClearErrors)
     ComputeFoldGrowth(tube, FoldGrowthOptions()).Error.find("no common side"), std::string::npos);
   EXPECT_NE(ComputeFoldGrowth(TriangleMesh(), FoldGrowthOptions()).Error.find("no triangles"),
     std::string::npos);
+  // Bad indices and coordinates are refused, not passed on to the curvature (which throws).
+  TriangleMesh outside = sheet;
+  outside.Triangles(3, 2) = outside.NumberOfPoints() + 4;
+  EXPECT_NE(
+    ComputeFoldGrowth(outside, FoldGrowthOptions()).Error.find("outside"), std::string::npos);
+  TriangleMesh notFinite = sheet;
+  notFinite.Points(7, 1) = NAN;
+  EXPECT_NE(ComputeFoldGrowth(notFinite, FoldGrowthOptions()).Error.find("NaN"), std::string::npos)
+    << ComputeFoldGrowth(notFinite, FoldGrowthOptions()).Error;
 }
 
 TEST(FoldGrowth, PartialFoldsComeDownWhilePolypsKeepTheirShape)
