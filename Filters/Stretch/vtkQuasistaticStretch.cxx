@@ -25,6 +25,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <functional>
 #include <limits>
 #include <sstream>
@@ -361,7 +362,15 @@ void vtkQuasistaticStretch::UpdateSolution(vtkPolyData* input)
     }
     return report(fraction);
   };
-  cache.Result = foldremoval::RunQuasistaticStretch(cache.Mesh, o, progress);
+  try
+  {
+    cache.Result = foldremoval::RunQuasistaticStretch(cache.Mesh, o, progress);
+  }
+  catch (const std::exception& error)
+  {
+    cache.Result.Status = foldremoval::StretchStatus::Error;
+    cache.Result.Message = std::string("failed: ") + error.what();
+  }
   this->SetProgressText(nullptr);
   const foldremoval::QuasistaticStretchResult& r = cache.Result;
   if (r.Status == foldremoval::StretchStatus::Error)
@@ -393,7 +402,14 @@ bool vtkQuasistaticStretch::FindFolds(Solution& cache)
   g.MaximumFoldWidth = this->MaximumFoldWidth;
   g.MaximumPolypDiameter = this->MaximumPolypDiameter;
   g.PolypMargin = this->PolypMargin;
-  cache.Growth = foldremoval::ComputeFoldGrowth(cache.Mesh, g);
+  try
+  {
+    cache.Growth = foldremoval::ComputeFoldGrowth(cache.Mesh, g);
+  }
+  catch (const std::exception& error)
+  {
+    cache.Growth.Error = std::string("failed: ") + error.what();
+  }
   if (!cache.Growth.Error.empty())
   {
     cache.Error = "Quasistatic Stretch, Fold Growth: " + cache.Growth.Error + ".";
