@@ -412,7 +412,11 @@ bool vtkQuasistaticStretch::FindFolds(Solution& cache)
   }
   if (!cache.Growth.Error.empty())
   {
-    cache.Error = "Quasistatic Stretch, Fold Growth: " + cache.Growth.Error + ".";
+    // What the stretch itself refuses is the more basic problem: name it first.
+    const std::string stretchProblem = foldremoval::CheckStretchInput(cache.Mesh, cache.Options);
+    cache.Error = stretchProblem.empty()
+      ? "Quasistatic Stretch, Fold Growth: " + cache.Growth.Error + "."
+      : "Quasistatic Stretch " + stretchProblem + ".";
     cache.Cached = true;
     return false;
   }

@@ -324,9 +324,14 @@ def bad_input():
         (good, {"Mechanism": "Fold Growth + End Pull", "MaximumFoldWidth": -1.0}, "maximum fold width"),
         (good, {"Mechanism": "Fold Growth + End Pull", "MaximumPolypDiameter": 0.0}, "maximum polyp diameter"),
         (good, {"Mechanism": "Fold Growth + End Pull", "PolypMargin": -1.0}, "polyp margin must be >= 0"),
-        (simple.Sphere(), {"Mechanism": "Fold Growth + End Pull"}, "no common side"),
+        (simple.Sphere(Radius=10.0, ThetaResolution=32, PhiResolution=32), {"Mechanism": "Fold Growth + End Pull"},
+         "no common side"),
     ]
-    for source, properties, fragment in cases:
+    # The stretch's own checks come first under either mechanism.
+    both = [(source, dict(properties, Mechanism=mechanism), fragment)
+            for source, properties, fragment in cases if "Mechanism" not in properties
+            for mechanism in ("End Pull (paper)", "Fold Growth + End Pull")]
+    for source, properties, fragment in both + [case for case in cases if "Mechanism" in case[1]]:
         bad = simple.QuasistaticStretch(Input=source, **properties)
         text = ft.expect_error(bad, fragment)
         ft.check(list(bad.TimestepValues) == [], "no time steps published after the error (%s)" % fragment)

@@ -465,6 +465,15 @@ const char* StretchStatusName(StretchStatus status)
 }
 
 //------------------------------------------------------------------------------
+std::string CheckStretchInput(const TriangleMesh& mesh, const QuasistaticStretchOptions& o)
+{
+  stretch::Problem P;
+  QuasistaticStretchResult result;
+  return stretch::SetUpLevel(mesh, o, stretch::LevelSettings(), P, result) ? std::string()
+                                                                           : result.Message;
+}
+
+//------------------------------------------------------------------------------
 QuasistaticStretchResult RunQuasistaticStretch(const TriangleMesh& mesh,
   const QuasistaticStretchOptions& o, const StretchProgressCallback& progress)
 {

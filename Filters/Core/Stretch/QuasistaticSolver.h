@@ -209,6 +209,10 @@ struct QuasistaticStretchResult
 /// Called with the fraction of the load reached; return false to abort.
 using StretchProgressCallback = std::function<bool(double fraction)>;
 
+/// Why RunQuasistaticStretch would refuse this mesh with these options ("cannot stretch this
+/// mesh: ..."), or "" when it would not: the same checks, without solving.
+std::string CheckStretchInput(const TriangleMesh& mesh, const QuasistaticStretchOptions& o);
+
 /// Runs the stretch. Never throws for bad input: returns Status Error with a message.
 QuasistaticStretchResult RunQuasistaticStretch(const TriangleMesh& mesh,
   const QuasistaticStretchOptions& options,
