@@ -50,6 +50,7 @@ void ExpectError(
   EXPECT_EQ(r.Status, StretchStatus::Error) << words;
   EXPECT_NE(r.Message.find(words), std::string::npos) << "message: " << r.Message;
   EXPECT_EQ(r.Points.rows(), 0);
+  EXPECT_EQ(CheckStretchInput(mesh, o), r.Message) << "the check without the solve says the same";
 }
 
 /// Options out of their ranges: how to spoil the options, and words of the message.
@@ -323,6 +324,7 @@ TEST(QuasistaticSolver, BadInputGivesAnErrorStatus)
   outOfRange.Triangles(2, 1) = 1000;
   ExpectError(outOfRange, defaults, "outside");
   ExpectError(TriangleMesh(), defaults, "no triangles");
+  EXPECT_EQ(CheckStretchInput(good, defaults), "");
 
   QuasistaticStretchOptions o = defaults;
   o.Axis = Eigen::Vector3d::Zero();
