@@ -684,8 +684,8 @@ bool SolveNestedFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOp
   const auto carry = [&](std::size_t k)
   {
     Eigen::VectorXd x = SolverFrameDisplacement(P,
-      ProlongDisplacement(
-        coarsening, mesh.Points, coarse.StepPoints[k + 1] - coarsening.Coarse.Points));
+      CarryDisplacement(mesh, o, P, coarsening, coarse.StepPoints[k + 1] - coarsening.Coarse.Points,
+        coarseOutcome.AcceptedLoads[k]));
     RemovePinnedTranslation(P, x);
     return x;
   };
@@ -784,8 +784,9 @@ bool SolveNestedFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOp
     if (o.StoreStepPoints)
     {
       const PointMatrix coarseDisplacement = coarse.StepPoints[k + 1] - coarsening.Coarse.Points;
-      result.StepPoints.push_back(
-        mesh.Points + ProlongDisplacement(coarsening, mesh.Points, coarseDisplacement));
+      result.StepPoints.push_back(mesh.Points +
+        CarryDisplacement(
+          mesh, o, P, coarsening, coarseDisplacement, coarseOutcome.AcceptedLoads[k]));
       result.StepLoadFractions.push_back(coarseOutcome.AcceptedLoads[k]);
     }
     outcome.AcceptedLoads.push_back(coarseOutcome.AcceptedLoads[k]);

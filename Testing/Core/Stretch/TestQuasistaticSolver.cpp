@@ -922,6 +922,37 @@ TEST(QuasistaticSolver, NoisySheetNestedIterationWithFoldGrowth)
   ExpectTheSingleLevelStop(mesh, o);
 }
 
+TEST(QuasistaticSolver, NoisySheetCarriedStartHasTheGrowthBetweenCoarsePoints)
+{
+  // Fold Growth on a CT sheet flattens the fold's noise too: a growth displacement that varies
+  // from point to point, which the coarse level's points sample but cannot interpolate. The
+  // carried start must add that detail (the fine mesh's own grown shape), or it starts far
+  // from equilibrium and fails.
+  const TriangleMesh mesh = NoisyMultilevelSheet(0.2);
+  QuasistaticStretchOptions o = MultilevelOptions();
+  o.GrowthDisplacement = PointMatrix::Zero(mesh.NumberOfPoints(), 3);
+  for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
+  {
+    const double x = mesh.Points(i, 0);
+    const double detail = static_cast<double>((i * 7919) % 13) / 12.0 - 0.5;
+    o.GrowthDisplacement(i, 2) =
+      x > 15.0 && x < 25.0 ? -1.5 * std::sin(M_PI * (x - 15.0) / 10.0) + 1.5 * detail : 0.0;
+  }
+  const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, o);
+  ExpectOk(r);
+  ASSERT_EQ(r.LevelPoints.size(), 2u) << r.Message;
+  EXPECT_EQ(r.Message.find("did not converge"), std::string::npos) << r.Message;
+  QuasistaticStretchOptions single = o;
+  single.Multilevel = false;
+  const QuasistaticStretchResult s = RunQuasistaticStretch(mesh, single);
+  ExpectOk(s);
+  EXPECT_DOUBLE_EQ(StopLoad(r), StopLoad(s));
+  EXPECT_LT((s.Points - r.Points).cwiseAbs().maxCoeff(), 1e-5);
+  // Without the detail: 126 Newton iterations on this mesh (three failed starts, then from rest).
+  EXPECT_LT(LevelIterations(r, 0), LevelIterations(s, 0) / 2)
+    << LevelIterations(r, 0) << " against " << LevelIterations(s, 0);
+}
+
 TEST(QuasistaticSolver, NoisySheetFailedCarriedStartIsRetriedOneStepEarlier)
 {
   // The carried start at the uniform step before the coarse crossing (0.4) needs 6 Newton
