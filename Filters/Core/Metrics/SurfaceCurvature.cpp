@@ -1,5 +1,6 @@
 #include "SurfaceCurvature.h"
 
+#include "MeshCoarsening.h"
 #include "ParallelFor.h"
 
 #include <Eigen/Cholesky>
@@ -251,6 +252,14 @@ void ValidateCurvatureInput(const TriangleMesh& mesh, const SurfaceCurvatureOpti
       msg << "Surface curvature: fit degree " << degree << " is not supported; use 2, 3 or 4.";
       throw std::invalid_argument(msg.str());
     }
+  }
+  if (!(options.CoarseCopyEdgeLength >= 0.0) || !std::isfinite(options.CoarseCopyEdgeLength))
+  {
+    std::ostringstream msg;
+    msg << "Surface curvature: the coarse copy's edge length is " << options.CoarseCopyEdgeLength
+        << " mm; set 0 (fit on the mesh itself) or a positive length, e.g. an eighth of the "
+           "radius.";
+    throw std::invalid_argument(msg.str());
   }
 } // ValidateCurvatureInput
 
@@ -540,10 +549,13 @@ double KoenderinkCurvedness(double k1, double k2)
   return std::sqrt(0.5 * (k1 * k1 + k2 * k2));
 }
 
-SurfaceCurvatureResult ComputeSurfaceCurvature(
+namespace
+{
+
+/// The fits on the mesh itself (inputs already validated).
+SurfaceCurvatureResult CurvatureOnMesh(
   const TriangleMesh& mesh, const SurfaceCurvatureOptions& options)
 {
-  ValidateCurvatureInput(mesh, options);
   const Eigen::Index n = mesh.NumberOfPoints();
   const double radius = options.Radius;
   const VertexAdjacency adjacency = BuildVertexAdjacency(mesh);
@@ -630,6 +642,192 @@ SurfaceCurvatureResult ComputeSurfaceCurvature(
     options.Progress(1.0);
   }
   return result;
+} // CurvatureOnMesh
+
+/// Stores in row v of result the principal curvatures k1 >= k2 and the measures derived from
+/// them (as StoreCurvatures does).
+void StorePrincipalCurvatures(
+  double k1, double k2, double radius, Eigen::Index v, SurfaceCurvatureResult& result)
+{
+  result.MaxPrincipalCurvature[v] = k1;
+  result.MinPrincipalCurvature[v] = k2;
+  result.MeanCurvature[v] = 0.5 * (k1 + k2);
+  result.GaussianCurvature[v] = k1 * k2;
+  result.Curvedness[v] = KoenderinkCurvedness(k1, k2);
+  result.ShapeIndex[v] =
+    result.Curvedness[v] * radius > FlatCurvedness ? KoenderinkShapeIndex(k1, k2) : 0.0;
+}
+
+/// The unit tangent (to normal) nearest the weighted sum of the directions, each turned to the
+/// side of the first's (a principal direction has no sign); fallback when that sum vanishes.
+Eigen::Vector3d BlendDirections(const Eigen::Vector3d* directions, const double* weights, int count,
+  const Eigen::Vector3d& normal, const Eigen::Vector3d& fallback)
+{
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (int k = 0; k < count; ++k)
+  {
+    sum += weights[k] * (directions[k].dot(directions[0]) < 0.0 ? -1.0 : 1.0) * directions[k];
+  }
+  sum -= sum.dot(normal) * normal;
+  const double length = sum.norm();
+  return length > 1e-12 ? Eigen::Vector3d(sum / length) : fallback;
+}
+
+/// The fits on a coarse copy of the mesh, carried to every point (the file comment of the
+/// header).
+SurfaceCurvatureResult CurvatureOnCoarseCopy(
+  const TriangleMesh& mesh, const SurfaceCurvatureOptions& options)
+{
+  const Eigen::Index n = mesh.NumberOfPoints();
+  std::vector<char> referenced(static_cast<size_t>(n), 0);
+  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
+  {
+    for (int e = 0; e < 3; ++e)
+    {
+      referenced[mesh.Triangles(t, e)] = 1;
+    }
+  }
+  const double referencedPoints =
+    static_cast<double>(std::count(referenced.begin(), referenced.end(), 1));
+  const double ratio = MeanEdgeLength(mesh) / options.CoarseCopyEdgeLength;
+  const MeshCoarsening copy = CoarsenTriangleMesh(
+    mesh, std::max<Eigen::Index>(3, static_cast<Eigen::Index>(referencedPoints * ratio * ratio)));
+  SurfaceCurvatureOptions coarseOptions = options;
+  coarseOptions.CoarseCopyEdgeLength = 0.0;
+  const SurfaceCurvatureResult coarse = CurvatureOnMesh(copy.Coarse, coarseOptions);
+  SurfaceCurvatureResult result = EmptyResult(n, AreaWeightedVertexNormals(mesh));
+  result.CoarseCopyPoints = copy.Coarse.NumberOfPoints();
+  if (coarse.Aborted)
+  {
+    result.Aborted = true;
+    return result;
+  }
+  auto failed = [&coarse](int c) { return coarse.FitStatus[c] == CurvatureFitStatus::Failed; };
+  for (Eigen::Index i = 0; i < n; ++i)
+  {
+    // The coarse points that carry point i and their weights: itself, or its host's corners
+    // whose fits succeeded.
+    int corners[3];
+    double weights[3];
+    int count = 0;
+    if (copy.FineToCoarse[i] >= 0)
+    {
+      corners[0] = copy.FineToCoarse[i];
+      weights[0] = 1.0;
+      count = failed(corners[0]) ? 0 : 1;
+    }
+    else if (copy.HostTriangle[i] >= 0)
+    {
+      double total = 0.0;
+      for (int e = 0; e < 3; ++e)
+      {
+        const int c = copy.Coarse.Triangles(copy.HostTriangle[i], e);
+        const double w = std::max(0.0, copy.Weights[i][e]);
+        if (!failed(c) && w > 0.0)
+        {
+          corners[count] = c;
+          weights[count++] = w;
+          total += w;
+        }
+      }
+      for (int k = 0; k < count; ++k)
+      {
+        weights[k] /= total;
+      }
+      // The heaviest first: its status and neighbour count are the point's, and the other
+      // directions are turned to its side.
+      for (int k = 1; k < count; ++k)
+      {
+        if (weights[k] > weights[0])
+        {
+          std::swap(weights[k], weights[0]);
+          std::swap(corners[k], corners[0]);
+        }
+      }
+    }
+    if (count == 0)
+    {
+      continue; // Failed, as EmptyResult says
+    }
+    const int first = corners[0];
+    result.FitStatus[i] = coarse.FitStatus[first];
+    result.NeighbourCount[i] = coarse.NeighbourCount[first];
+    if (count == 1)
+    {
+      result.MaxPrincipalCurvature[i] = coarse.MaxPrincipalCurvature[first];
+      result.MinPrincipalCurvature[i] = coarse.MinPrincipalCurvature[first];
+      result.MeanCurvature[i] = coarse.MeanCurvature[first];
+      result.GaussianCurvature[i] = coarse.GaussianCurvature[first];
+      result.Curvedness[i] = coarse.Curvedness[first];
+      result.ShapeIndex[i] = coarse.ShapeIndex[first];
+      result.MaxPrincipalDirection.row(i) = coarse.MaxPrincipalDirection.row(first);
+      result.MinPrincipalDirection.row(i) = coarse.MinPrincipalDirection.row(first);
+      result.Normals.row(i) = coarse.Normals.row(first);
+      continue;
+    }
+    double k1 = 0.0, k2 = 0.0;
+    Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+    Eigen::Vector3d maxDirections[3], minDirections[3];
+    for (int k = 0; k < count; ++k)
+    {
+      k1 += weights[k] * coarse.MaxPrincipalCurvature[corners[k]];
+      k2 += weights[k] * coarse.MinPrincipalCurvature[corners[k]];
+      normal += weights[k] * coarse.Normals.row(corners[k]).transpose();
+      maxDirections[k] = coarse.MaxPrincipalDirection.row(corners[k]).transpose();
+      minDirections[k] = coarse.MinPrincipalDirection.row(corners[k]).transpose();
+    }
+    normal = normal.norm() > 1e-12 ? Eigen::Vector3d(normal.normalized())
+                                   : Eigen::Vector3d(coarse.Normals.row(first).transpose());
+    StorePrincipalCurvatures(k1, k2, options.Radius, i, result);
+    const Eigen::Vector3d maxDirection =
+      BlendDirections(maxDirections, weights, count, normal, maxDirections[0]);
+    Eigen::Vector3d minDirection = normal.cross(maxDirection);
+    if (minDirection.dot(minDirections[0]) < 0.0)
+    {
+      minDirection = -minDirection;
+    }
+    result.MaxPrincipalDirection.row(i) = maxDirection.transpose();
+    result.MinPrincipalDirection.row(i) = minDirection.normalized().transpose();
+    result.Normals.row(i) = normal.transpose();
+  }
+  for (Eigen::Index i = 0; i < n; ++i)
+  {
+    result.NumberOfReducedFits += result.FitStatus[i] == CurvatureFitStatus::ReducedDegree ? 1 : 0;
+    result.NumberOfFailedFits += result.FitStatus[i] == CurvatureFitStatus::Failed ? 1 : 0;
+  }
+  return result;
+} // CurvatureOnCoarseCopy
+
+} // namespace
+
+double MeanEdgeLength(const TriangleMesh& mesh)
+{
+  double sum = 0.0;
+  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
+  {
+    for (int e = 0; e < 3; ++e)
+    {
+      sum +=
+        (mesh.Points.row(mesh.Triangles(t, (e + 1) % 3)) - mesh.Points.row(mesh.Triangles(t, e)))
+          .norm();
+    }
+  }
+  return mesh.NumberOfTriangles() > 0 ? sum / (3.0 * static_cast<double>(mesh.NumberOfTriangles()))
+                                      : 0.0;
+}
+
+bool UsesCoarseCopy(const TriangleMesh& mesh, const SurfaceCurvatureOptions& options)
+{
+  return options.CoarseCopyEdgeLength > 0.0 &&
+    MeanEdgeLength(mesh) < 0.5 * options.CoarseCopyEdgeLength;
+}
+
+SurfaceCurvatureResult ComputeSurfaceCurvature(
+  const TriangleMesh& mesh, const SurfaceCurvatureOptions& options)
+{
+  ValidateCurvatureInput(mesh, options);
+  return UsesCoarseCopy(mesh, options) ? CurvatureOnCoarseCopy(mesh, options)
+                                       : CurvatureOnMesh(mesh, options);
 } // ComputeSurfaceCurvature
 
 } // namespace foldremoval

@@ -40,6 +40,19 @@
  * Cost O(n * neighbourhood size): about Radius^2 / spacing^2 points per vertex, on
  * SurfaceCurvatureOptions::Threads threads.
  *
+ * Opt-in coarse copy (SurfaceCurvatureOptions::CoarseCopyEdgeLength): on a mesh much finer than
+ * the radius needs (mean edge below half that length), the fits are made only at the points of a
+ * coarser copy of the mesh whose points are a subset of the mesh's (MeshCoarsening.h: half-edge
+ * collapses, edges about that long, curved parts kept denser), over the copy's neighbourhoods,
+ * and carried to the other points by the barycentric weights of their closest place on the
+ * copy: principal curvatures, normals and directions interpolated (the measures derived from
+ * k1 and k2 again), fit status and neighbour count of the copy's point with the largest weight.
+ * The points the copy keeps get its values unchanged. Cost about the coarsening's (serial,
+ * O(n log n)) plus n_coarse * Radius^2 / edge^2 fits: at 1M points and a 0.057 mm spacing, radius
+ * 1.5 mm, edges 0.19 mm, 5 s against 80 s CPU (Documentation/Performance.md, "Surface
+ * curvature"). Off by default; on a mesh coarser than the threshold the arrays are those of the
+ * plain computation, bit for bit.
+ *
  * @sa Documentation/Design/Metrics.md (the fit's biases and accuracy, the degree rules and
  * their reasons).
  */
@@ -113,6 +126,11 @@ struct SurfaceCurvatureOptions
   /// Threads for the loop over vertices (0 = the machine's hardware threads; meshes below
   /// 8192 points use one). The arrays are bit for bit those of one thread.
   int Threads = 0;
+  /// Opt-in speed-up, mm (0: off): when positive and the mesh's mean edge length is below half
+  /// of it, the fits are made on a coarser copy of the mesh with edges about this long and
+  /// carried back to every point (see the file comment). A few edges per Radius are enough for
+  /// the fit; Radius / 8 keeps about 200 points in each neighbourhood.
+  double CoarseCopyEdgeLength = 0.0;
   /// Optional: called on the calling thread with the fraction done every few thousand
   /// vertices; return false to abort (the result then has Aborted = true and partial arrays).
   std::function<bool(double)> Progress;
@@ -141,6 +159,9 @@ struct SurfaceCurvatureResult
   Eigen::VectorXi NeighbourCount; ///< points in each vertex's fit, itself included
   Eigen::Index NumberOfReducedFits = 0;
   Eigen::Index NumberOfFailedFits = 0;
+  /// Points of the coarse copy the fits were made on (CoarseCopyEdgeLength), 0 when they were
+  /// made on the mesh itself. NeighbourCount then counts the copy's points.
+  Eigen::Index CoarseCopyPoints = 0;
   bool Aborted = false;
 };
 
@@ -150,8 +171,16 @@ double KoenderinkShapeIndex(double k1, double k2);
 /// Curvedness sqrt((k1^2 + k2^2) / 2).
 double KoenderinkCurvedness(double k1, double k2);
 
+/// Mean length of the triangles' edges (each triangle's three edges; 0 without triangles), mm.
+double MeanEdgeLength(const TriangleMesh& mesh);
+
+/// Whether ComputeSurfaceCurvature makes its fits on a coarse copy of this mesh with these
+/// options (CoarseCopyEdgeLength positive and above twice the mean edge length).
+bool UsesCoarseCopy(const TriangleMesh& mesh, const SurfaceCurvatureOptions& options);
+
 /// Curvature of every vertex. Throws std::invalid_argument (message naming the problem and
-/// its fix) on an empty or invalid mesh, a non-positive radius or a degree outside 2..4.
+/// its fix) on an empty or invalid mesh, a non-positive radius, a degree outside 2..4 or a
+/// negative or non-finite CoarseCopyEdgeLength.
 /// Vertices with too few neighbours are reported in FitStatus / NumberOf*Fits, not thrown.
 SurfaceCurvatureResult ComputeSurfaceCurvature(
   const TriangleMesh& mesh, const SurfaceCurvatureOptions& options);

@@ -543,7 +543,9 @@ PolypRegions FindPolypRegions(
   const TriangleMesh& mesh, const SheetGrids& g, const FoldGrowthOptions& o, int& count)
 {
   PolypRegions p;
-  const SurfaceCurvatureResult curvature = ComputeSurfaceCurvature(mesh, SurfaceCurvatureOptions());
+  SurfaceCurvatureOptions curvatureOptions;
+  curvatureOptions.CoarseCopyEdgeLength = o.CurvatureCopyEdgeLength;
+  const SurfaceCurvatureResult curvature = ComputeSurfaceCurvature(mesh, curvatureOptions);
   std::vector<char> caps = CurvatureCapNodes(mesh, curvature, g.Sac, g.Height, o);
   MarkCompactBumps(g.Above, o.MaximumPolypDiameter, o.MinimumPolypHeight, caps);
   MarkDomes(g.Above, o.MaximumPolypDiameter, o.MinimumPolypHeight, caps);
@@ -726,6 +728,11 @@ std::string ValidateFoldGrowthOptions(const FoldGrowthOptions& o)
   {
     msg << "the fold grid spacing must be >= 0 mm (got " << o.GridSpacing
         << "); 0 chooses half the mean edge length";
+  }
+  else if (!(o.CurvatureCopyEdgeLength >= 0.0) || !std::isfinite(o.CurvatureCopyEdgeLength))
+  {
+    msg << "the curvature copy's edge length must be >= 0 mm (got " << o.CurvatureCopyEdgeLength
+        << "); 0 computes the curvature on the sheet itself";
   }
   return msg.str();
 }

@@ -74,6 +74,11 @@ struct FoldGrowthOptions
   /// too that the sheet detection's region adds (its top), in [0, 1).
   double DetectedPolypTopFraction = 0.6;
   double GridSpacing = 0.0; ///< mm; 0: half the mean edge length, at least 0.2 mm
+  /// mm: the caps' curvature (radius 1.5 mm) of a sheet whose mean edge is below half this is
+  /// computed on a coarser copy with edges about this long (an eighth of the radius;
+  /// SurfaceCurvatureOptions::CoarseCopyEdgeLength); 0: always on the sheet itself. Coarser
+  /// sheets, the main job's among them, are not affected.
+  double CurvatureCopyEdgeLength = 0.1875;
 };
 
 struct FoldGrowthField

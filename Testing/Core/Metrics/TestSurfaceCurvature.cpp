@@ -475,3 +475,113 @@ TEST(SurfaceCurvature, HundredThousandVerticesTiming)
   EXPECT_NEAR(c.MeanCurvature[probe], mean, 0.02 * std::abs(mean));
   EXPECT_NEAR(c.GaussianCurvature[probe], gauss, 0.04 * std::abs(gauss));
 }
+
+TEST(SurfaceCurvature, CoarseCopyMatchesTheFitOnTheMesh)
+{
+  // A wave 6 x 6 mm at 0.025 mm spacing (58081 points), radius 0.5 mm (about 1250 neighbours
+  // per fit), against the fits on a coarse copy with edges of an eighth of the radius, as Fold
+  // Growth asks (about 200): curvatures, normals and directions away from the border, and the
+  // analytic principal curvatures.
+  const int n = 241;
+  const double spacing = 0.025, side = spacing * (n - 1);
+  auto wave = [](double x, double y) { return 0.3 * std::sin(x / 1.5) * std::cos(y / 1.2); };
+  const TriangleMesh mesh = HeightField(0, side, 0, side, n, n, wave);
+  SurfaceCurvatureOptions options;
+  options.Radius = 0.5;
+  options.CoarseCopyEdgeLength = 0.0625;
+  ASSERT_TRUE(UsesCoarseCopy(mesh, options));
+  const SurfaceCurvatureResult copy = ComputeSurfaceCurvature(mesh, options);
+  options.CoarseCopyEdgeLength = 0.0;
+  const SurfaceCurvatureResult fine = ComputeSurfaceCurvature(mesh, options);
+  EXPECT_EQ(fine.CoarseCopyPoints, 0);
+  EXPECT_GT(copy.CoarseCopyPoints, mesh.NumberOfPoints() / 20);
+  EXPECT_LT(copy.CoarseCopyPoints, mesh.NumberOfPoints() / 4);
+  EXPECT_EQ(copy.NumberOfFailedFits, 0);
+  double worstK = 0.0, worstExact = 0.0, worstNormal = 0.0, worstDirection = 0.0;
+  double worstFineExact = 0.0, sumK = 0.0;
+  int counted = 0;
+  const double largest = fine.Curvedness.maxCoeff();
+  for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
+  {
+    const double x = mesh.Points(i, 0), y = mesh.Points(i, 1);
+    if (std::min({ x, y, side - x, side - y }) < 2.0 * options.Radius)
+    {
+      continue;
+    }
+    worstK =
+      std::max({ worstK, std::abs(copy.MaxPrincipalCurvature[i] - fine.MaxPrincipalCurvature[i]),
+        std::abs(copy.MinPrincipalCurvature[i] - fine.MinPrincipalCurvature[i]) });
+    worstNormal = std::max(worstNormal, 1.0 - copy.Normals.row(i).dot(fine.Normals.row(i)));
+    if (fine.MaxPrincipalCurvature[i] - fine.MinPrincipalCurvature[i] > 0.2 * largest)
+    {
+      worstDirection = std::max(worstDirection,
+        1.0 - std::abs(copy.MaxPrincipalDirection.row(i).dot(fine.MaxPrincipalDirection.row(i))));
+    }
+    // Mean curvature of the graph, negated for the "bulging towards the normal" convention.
+    const double zx = 0.2 * std::cos(x / 1.5) * std::cos(y / 1.2),
+                 zy = -0.25 * std::sin(x / 1.5) * std::sin(y / 1.2);
+    const double zxx = -0.3 / 2.25 * std::sin(x / 1.5) * std::cos(y / 1.2),
+                 zyy = -0.3 / 1.44 * std::sin(x / 1.5) * std::cos(y / 1.2),
+                 zxy = -0.3 / 1.8 * std::cos(x / 1.5) * std::sin(y / 1.2);
+    const double mean = -((1 + zy * zy) * zxx - 2 * zx * zy * zxy + (1 + zx * zx) * zyy) /
+      (2.0 * std::pow(1.0 + zx * zx + zy * zy, 1.5));
+    const double gauss = (zxx * zyy - zxy * zxy) / std::pow(1.0 + zx * zx + zy * zy, 2.0);
+    const double root = std::sqrt(std::max(0.0, mean * mean - gauss));
+    worstExact = std::max({ worstExact, std::abs(copy.MaxPrincipalCurvature[i] - mean - root),
+      std::abs(copy.MinPrincipalCurvature[i] - mean + root) });
+    worstFineExact =
+      std::max({ worstFineExact, std::abs(fine.MaxPrincipalCurvature[i] - mean - root),
+        std::abs(fine.MinPrincipalCurvature[i] - mean + root) });
+    sumK += std::abs(copy.MaxPrincipalCurvature[i] - fine.MaxPrincipalCurvature[i]);
+    ++counted;
+  }
+  Report("copy against fine: mean |k1 difference|", sumK / counted);
+  Report("fine against the exact principal curvatures: largest difference", worstFineExact);
+  Report("largest curvedness", largest);
+  Report("copy against fine: largest |k difference|", worstK);
+  Report("copy against the exact principal curvatures: largest difference", worstExact);
+  // The fits on the mesh itself lie within 1.4 % of the largest curvedness from the exact
+  // values; the copy's within 2.3 % at worst (a point of the copy's irregular sampling), and
+  // 0.03 % on average.
+  EXPECT_LT(worstK, 0.03 * largest);
+  EXPECT_LT(worstExact, 0.03 * largest);
+  EXPECT_LT(sumK / counted, 1e-3 * largest);
+  EXPECT_LT(worstNormal, 1e-4);
+  EXPECT_LT(worstDirection, 1e-3);
+}
+
+TEST(SurfaceCurvature, CoarseCopyIsNotMadeOnACoarseMesh)
+{
+  // Mean edge 0.34 mm: a copy at 0.5 mm edges is not made and the arrays are the plain ones bit
+  // for bit; at 1 mm it is made.
+  const int n = 100;
+  const double spacing = 0.3, side = spacing * (n - 1);
+  const TriangleMesh mesh = HeightField(0, side, 0, side, n, n,
+    [](double x, double y) { return 2.0 * std::sin(x / 3.0) * std::cos(y / 2.0); });
+  SurfaceCurvatureOptions options;
+  const SurfaceCurvatureResult plain = ComputeSurfaceCurvature(mesh, options);
+  options.CoarseCopyEdgeLength = 0.5;
+  EXPECT_FALSE(UsesCoarseCopy(mesh, options));
+  const SurfaceCurvatureResult notMade = ComputeSurfaceCurvature(mesh, options);
+  EXPECT_EQ(notMade.CoarseCopyPoints, 0);
+  ExpectIdentical(notMade, plain);
+  options.CoarseCopyEdgeLength = 1.0;
+  EXPECT_TRUE(UsesCoarseCopy(mesh, options));
+  const SurfaceCurvatureResult made = ComputeSurfaceCurvature(mesh, options);
+  EXPECT_GT(made.CoarseCopyPoints, 0);
+  EXPECT_LT(made.CoarseCopyPoints, mesh.NumberOfPoints() / 3);
+}
+
+TEST(SurfaceCurvature, BadCoarseCopyEdgeLengthThrows)
+{
+  const TriangleMesh mesh = Icosphere(10.0, 2);
+  for (const double length :
+    { -0.1, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity() })
+  {
+    SurfaceCurvatureOptions options;
+    options.CoarseCopyEdgeLength = length;
+    const std::string message = CurvatureError(mesh, options);
+    EXPECT_NE(message.find("coarse copy's edge length"), std::string::npos) << message;
+    EXPECT_NE(message.find("set 0"), std::string::npos) << message;
+  }
+}

@@ -4,6 +4,7 @@
 #include "FoldPhantom.h"
 #include "QuasistaticSolver.h"
 #include "StructuredSheet.h"
+#include "SurfaceCurvature.h"
 
 #include <gtest/gtest.h>
 
@@ -248,6 +249,8 @@ TEST(FoldGrowth, BadOptionsAndSheetsGiveClearErrors)
     { [](FoldGrowthOptions& o) { o.DetectedPolypTopFraction = NAN; }, "detected polyp top" },
     { [](FoldGrowthOptions& o) { o.GridSpacing = -1.0; }, "grid spacing" },
     { [](FoldGrowthOptions& o) { o.GridSpacing = 1e-4; }, "coarser Fold Grid Spacing" },
+    { [](FoldGrowthOptions& o) { o.CurvatureCopyEdgeLength = -1.0; }, "curvature copy" },
+    { [](FoldGrowthOptions& o) { o.CurvatureCopyEdgeLength = NAN; }, "curvature copy" },
   };
   for (const auto& c : cases)
   {
@@ -572,5 +575,61 @@ TEST(FoldGrowth, APolypAcrossTheCutThatTheCapsMissIsKept)
     {
       EXPECT_LT(after[1], 0.2 * before[1]); // the caps alone miss it: it is grown flat
     }
+  }
+}
+
+TEST(FoldGrowth, TheCurvatureCopyIsNotMadeOnTheUsualSheets)
+{
+  // The presets' 0.4 mm spacing (and coarser CT sheets): the default curvature copy is not
+  // taken, and the growth field is the one computed without it, bit for bit.
+  const FoldPhantom phantom = GenerateFoldPhantom(PartialFoldSpec());
+  SurfaceCurvatureOptions curvature;
+  curvature.CoarseCopyEdgeLength = FoldGrowthOptions().CurvatureCopyEdgeLength;
+  EXPECT_FALSE(UsesCoarseCopy(phantom.Mesh, curvature));
+  FoldGrowthOptions exact;
+  exact.CurvatureCopyEdgeLength = 0.0;
+  const FoldGrowthField a = ComputeFoldGrowth(phantom.Mesh, FoldGrowthOptions());
+  const FoldGrowthField b = ComputeFoldGrowth(phantom.Mesh, exact);
+  ASSERT_TRUE(a.Error.empty() && b.Error.empty()) << a.Error << b.Error;
+  EXPECT_EQ(a.NumberOfPolypRegions, 2);
+  EXPECT_EQ((a.GrowthDisplacement.array() != b.GrowthDisplacement.array()).count(), 0);
+  EXPECT_TRUE(a.PolypRegion == b.PolypRegion);
+}
+
+TEST(FoldGrowth, TheCurvatureCopyGivesTheSameGrownShape)
+{
+  // A sheet finer than the copy's edge needs (0.25 mm spacing against a copy at 0.6 mm, the
+  // fits then about 20 points instead of 110: coarser than the default's ratio, so a stricter
+  // check): the partial fold with a polyp on the flat wall and one on its side.
+  const FoldPhantom phantom =
+    GenerateFoldPhantom(Sheet(30.0, 1.0 / 3.0, { { 10, 15 }, { 25, 15 } }, 0.25));
+  FoldGrowthOptions copy, exact;
+  copy.CurvatureCopyEdgeLength = 0.6;
+  exact.CurvatureCopyEdgeLength = 0.0;
+  SurfaceCurvatureOptions curvature;
+  curvature.CoarseCopyEdgeLength = copy.CurvatureCopyEdgeLength;
+  ASSERT_TRUE(UsesCoarseCopy(phantom.Mesh, curvature));
+  const FoldGrowthField a = ComputeFoldGrowth(phantom.Mesh, copy);
+  const FoldGrowthField b = ComputeFoldGrowth(phantom.Mesh, exact);
+  ASSERT_TRUE(a.Error.empty() && b.Error.empty()) << a.Error << b.Error;
+  EXPECT_EQ(b.NumberOfPolypRegions, 2);
+  EXPECT_EQ(a.NumberOfPolypRegions, b.NumberOfPolypRegions);
+  const Eigen::VectorXd difference = (a.GrowthDisplacement - b.GrowthDisplacement).rowwise().norm();
+  std::cout << "[ info ] growth displacement, copy - exact: largest " << difference.maxCoeff()
+            << " mm, mean " << difference.mean() << " mm\n";
+  EXPECT_LT(difference.mean(), 0.005);
+  // The grown fold's height and the polyps' apexes within 0.5 % of their heights.
+  for (int feature = 1; feature <= 3; ++feature)
+  {
+    double topA = -1e300, topB = -1e300;
+    for (Eigen::Index i = 0; i < phantom.Mesh.NumberOfPoints(); ++i)
+    {
+      if (phantom.FeatureId[i] == feature)
+      {
+        topA = std::max(topA, phantom.Mesh.Points(i, 2) + a.GrowthDisplacement(i, 2));
+        topB = std::max(topB, phantom.Mesh.Points(i, 2) + b.GrowthDisplacement(i, 2));
+      }
+    }
+    EXPECT_NEAR(topA, topB, 0.005 * phantom.Features[feature].Height) << "feature " << feature;
   }
 }
