@@ -163,7 +163,7 @@ int main(int argc, char** argv)
       moved += difference[i] > 0.01 ? 1 : 0;
       regionChanged += (copy.PolypRegion[i] > 0) != (exact.PolypRegion[i] > 0) ? 1 : 0;
     }
-    std::printf("  growth displacement, default - exact: largest %.4f mm, mean %.2e mm, %ld "
+    std::printf("  growth displacement, default - exact: largest %.2e mm, mean %.2e mm, %ld "
                 "points above 0.01 mm; %ld points in a polyp region in one only\n",
       difference.maxCoeff(), difference.mean(), moved, regionChanged);
     if (phantom.Features.empty())
