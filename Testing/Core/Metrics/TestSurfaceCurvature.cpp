@@ -570,6 +570,16 @@ TEST(SurfaceCurvature, CoarseCopyIsNotMadeOnACoarseMesh)
   const SurfaceCurvatureResult made = ComputeSurfaceCurvature(mesh, options);
   EXPECT_GT(made.CoarseCopyPoints, 0);
   EXPECT_LT(made.CoarseCopyPoints, mesh.NumberOfPoints() / 3);
+  EXPECT_FALSE(made.Aborted);
+  // The copy's fits report progress and stop when asked to.
+  int calls = 0;
+  options.Progress = [&calls](double)
+  {
+    ++calls;
+    return false;
+  };
+  EXPECT_TRUE(ComputeSurfaceCurvature(mesh, options).Aborted);
+  EXPECT_GE(calls, 1);
 }
 
 TEST(SurfaceCurvature, BadCoarseCopyEdgeLengthThrows)
