@@ -1,5 +1,6 @@
 #include "QuasistaticSolver.h"
 
+#include "MatchedRestMetric.h"
 #include "MeshCoarsening.h"
 #include "SparseCholesky.h"
 #include "StretchLoadPath.h"
@@ -85,7 +86,8 @@ bool SetUpLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
   std::string problemText = ValidateOptions(o);
   if (problemText.empty())
   {
-    problemText = BuildProblem(mesh, o, level.BandShift, P);
+    problemText = BuildProblem(
+      mesh, o, level.BandShift, P, level.RestLengths.empty() ? nullptr : &level.RestLengths);
   }
   if (!problemText.empty())
   {
@@ -195,6 +197,8 @@ void RunCoarserLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
     coarseLevel.UniformStop = true;
     coarseLevel.StopHigh = Infinity;
     coarseOptions.StoreStepPoints = true;
+    coarseLevel.RestLengths = MatchedRestLengths(coarser.Coarsening, mesh,
+      level.RestLengths.empty() ? GeometricRestLengths(mesh) : level.RestLengths);
   }
   else
   {
