@@ -1,6 +1,5 @@
 #include "QuasistaticSolver.h"
 
-#include "MatchedRestMetric.h"
 #include "MeshCoarsening.h"
 #include "SparseCholesky.h"
 #include "StretchLoadPath.h"
@@ -86,8 +85,7 @@ bool SetUpLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
   std::string problemText = ValidateOptions(o);
   if (problemText.empty())
   {
-    problemText = BuildProblem(
-      mesh, o, level.BandShift, P, level.RestLengths.empty() ? nullptr : &level.RestLengths);
+    problemText = BuildProblem(mesh, o, level.BandShift, P);
   }
   if (!problemText.empty())
   {
@@ -197,8 +195,6 @@ void RunCoarserLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
     coarseLevel.UniformStop = true;
     coarseLevel.StopHigh = Infinity;
     coarseOptions.StoreStepPoints = true;
-    coarseLevel.RestLengths = MatchedRestLengths(coarser.Coarsening, mesh,
-      level.RestLengths.empty() ? GeometricRestLengths(mesh) : level.RestLengths);
   }
   else
   {

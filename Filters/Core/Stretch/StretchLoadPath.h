@@ -42,9 +42,6 @@ struct LevelSettings
   /// so this level stops at its first uniform step at or above the threshold (no re-solve
   /// inside a window) and, when it has a coarser level, is solved nested from it too.
   bool UniformStop = false;
-  /// Per triangle the squared rest lengths (edges 0-1, 1-2, 2-0) that the strain is measured
-  /// from, matched to the finer mesh's (MatchedRestMetric.h); empty: the rest shape's.
-  std::vector<Eigen::Vector3d> RestLengths;
 };
 
 /// What a finer level takes from a coarser one besides its result.

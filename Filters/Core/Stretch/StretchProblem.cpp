@@ -398,36 +398,6 @@ std::string MakeHinges(const TriangleMesh& mesh, Problem& P)
   return std::string();
 } // MakeHinges
 
-/// Measures each triangle's strain from the given squared rest lengths (edges 0-1, 1-2, 2-0)
-/// instead of its rest shape: the rest triangle with those lengths laid out in the rest
-/// triangle's plane from its first point along its first edge (a matched coarse metric).
-void MatchRestLengths(Problem& P, const std::vector<Eigen::Vector3d>& restLengths)
-{
-  const int nt = static_cast<int>(P.Triangles.rows());
-  ParallelFor(0, nt, ElementThreads(nt),
-    [&P, &restLengths](int first, int last)
-    {
-      for (int t = first; t < last; ++t)
-      {
-        const Eigen::Vector3d& l = restLengths[t];
-        const Eigen::Vector3d X0 = P.Rest.row(P.Triangles(t, 0)).transpose();
-        const Eigen::Vector3d X1 = P.Rest.row(P.Triangles(t, 1)).transpose();
-        const Eigen::Vector3d X2 = P.Rest.row(P.Triangles(t, 2)).transpose();
-        const Eigen::Vector3d d1 = X1 - X0, n = d1.cross(X2 - X0);
-        const double a = std::sqrt(l[0]);
-        const double x = (l[0] + l[2] - l[1]) / (2.0 * a);
-        const double ySquared = l[2] - x * x;
-        if (!(a > 0.0) || !(ySquared > 0.0) || !(n.norm() > 0.0))
-        {
-          continue; // keeps its rest shape
-        }
-        const Eigen::Vector3d e1 = d1.normalized(), e2 = n.normalized().cross(e1);
-        P.Membranes[t] = MakeGrownMembraneElement(
-          X0, X1, X2, X0, X0 + a * e1, X0 + x * e1 + std::sqrt(ySquared) * e2);
-      }
-    });
-} // MatchRestLengths
-
 /// The rest shape of the grown elements at growth fraction g (all of them at g = 0).
 void RebuildGrownElements(Problem& P, double g)
 {
@@ -996,17 +966,12 @@ std::string ValidateOptions(const QuasistaticStretchOptions& o)
 }
 
 //------------------------------------------------------------------------------
-std::string BuildProblem(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
-  double bandShift, Problem& P, const std::vector<Eigen::Vector3d>* restLengths)
+std::string BuildProblem(
+  const TriangleMesh& mesh, const QuasistaticStretchOptions& o, double bandShift, Problem& P)
 {
   SetFrameAndMaterial(mesh, o, P);
   SetUp setUp;
   std::string reason = MakeMembranes(mesh, P, setUp);
-  if (reason.empty() && restLengths != nullptr &&
-    static_cast<Eigen::Index>(restLengths->size()) == mesh.NumberOfTriangles())
-  {
-    MatchRestLengths(P, *restLengths);
-  }
   if (reason.empty())
   {
     reason = FindDuplicateTriangles(P);

@@ -99,13 +99,10 @@ struct Problem
 /// The user-facing reason the options cannot be used, or an empty string.
 std::string ValidateOptions(const QuasistaticStretchOptions& o);
 
-/// Builds the problem (bandShift: the finest level's band shift, NaN on the finest level;
-/// restLengths: when not null, per triangle the squared rest lengths of its edges 0-1, 1-2, 2-0
-/// that its strain is measured from instead of its rest shape, a coarse level's metric matched
-/// to the finer mesh's, MatchedRestMetric.h); returns an empty string or the user-facing
-/// reason it cannot be built.
-std::string BuildProblem(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
-  double bandShift, Problem& P, const std::vector<Eigen::Vector3d>* restLengths = nullptr);
+/// Builds the problem (bandShift: the finest level's band shift, NaN on the finest level);
+/// returns an empty string or the user-facing reason it cannot be built.
+std::string BuildProblem(
+  const TriangleMesh& mesh, const QuasistaticStretchOptions& o, double bandShift, Problem& P);
 
 /// The end load's fraction at load parameter t: 0 while the rest shapes grow, then linear to 1.
 double PullFraction(const Problem& P, double t);
