@@ -998,3 +998,54 @@ TEST(QuasistaticSolver, CoarseLevelsOfNoisySheetsAreRelaxedOnlySoFar)
   single.Multilevel = false;
   EXPECT_EQ(RunQuasistaticStretch(rough, single).Points, r.Points);
 }
+
+TEST(QuasistaticSolver, RelaxedCoarseLevelsAreStifferInBending)
+{
+  // A relaxed level (noisy sheet) bends RelaxedLevelRigidityFactor (30) times as stiffly as
+  // the input mesh; a simulation level (smoother sheet) as stiffly.
+  const QuasistaticStretchOptions o = MultilevelOptions();
+  const QuasistaticStretchResult noisy = RunQuasistaticStretch(NoisyMultilevelSheet(0.2), o);
+  ExpectOk(noisy);
+  ASSERT_EQ(noisy.LevelBendingRigidity.size(), 2u) << noisy.Message;
+  EXPECT_NEAR(noisy.LevelBendingRigidity[0], noisy.BendingRigidity, 1e-15);
+  EXPECT_NEAR(noisy.LevelBendingRigidity[1] / noisy.LevelBendingRigidity[0], 30.0, 1e-9);
+  const QuasistaticStretchResult smooth = RunQuasistaticStretch(NoisyMultilevelSheet(0.1), o);
+  ExpectOk(smooth);
+  ASSERT_EQ(smooth.LevelBendingRigidity.size(), 2u) << smooth.Message;
+  EXPECT_EQ(smooth.LevelBendingRigidity[1], smooth.LevelBendingRigidity[0]);
+}
+
+TEST(QuasistaticSolver, NoisySheetStartPastTheThresholdStepsBackFromItsOwnState)
+{
+  // With this end force and threshold the coarse level crosses at 0.5 (its statistic at 0.45
+  // is below 1.0047), this mesh's statistic at 0.45 has reached it: the start steps back to
+  // 0.4, from the state converged at 0.45 (moved by the coarse states' difference), in fewer
+  // Newton iterations than the carried start took, and the stop is the single-level path's.
+  const TriangleMesh mesh = NoisyMultilevelSheet(0.2);
+  QuasistaticStretchOptions o = MultilevelOptions();
+  o.EndForce = RunQuasistaticStretch(mesh, o).TotalEndForce;
+  o.StopStretch = 1.0047;
+  ExpectTheSingleLevelStop(mesh, o);
+  const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, o);
+  std::vector<const StretchStepLog*> fine;
+  for (const StretchStepLog& log : r.Log)
+  {
+    if (log.Level == 0)
+    {
+      fine.push_back(&log);
+    }
+  }
+  ASSERT_GE(fine.size(), 3u);
+  EXPECT_NEAR(fine[0]->LoadFraction, 0.45, 1e-12);
+  EXPECT_TRUE(fine[0]->Converged);
+  EXPECT_FALSE(fine[0]->Accepted);
+  EXPECT_GE(fine[0]->StretchPercentile, o.StopStretch);
+  EXPECT_NEAR(fine[1]->LoadFraction, 0.4, 1e-12);
+  EXPECT_TRUE(fine[1]->Converged && fine[1]->Accepted);
+  std::cout << "carried start at 0.45: " << fine[0]->Iterations
+            << " Newton iterations; the step back to 0.4 from it: " << fine[1]->Iterations
+            << "; 0.45 again, predicted by it: " << fine[2]->Iterations << "\n";
+  EXPECT_LE(2 * fine[1]->Iterations, fine[0]->Iterations);
+  EXPECT_NEAR(fine[2]->LoadFraction, 0.45, 1e-12);
+  EXPECT_LE(fine[2]->Iterations, 2);
+}
