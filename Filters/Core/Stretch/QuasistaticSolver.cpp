@@ -28,12 +28,6 @@ constexpr double RelaxedHingeAngleFactor = 1.5;
 /// ... and whose area falls short of the finer mesh's by at most this many times the bound of
 /// a simulation level (which is measured against the finest mesh).
 constexpr double RelaxedAreaFactor = 2.0;
-/// The bending rigidity of a relaxed level (and of every level below one) over the input
-/// mesh's. With the input mesh's rigidity the noisy facets of a CT sheet's coarse mesh fold
-/// against each other under load, and the state carried over from it starts this mesh's solve
-/// further from equilibrium; the coarse path only brings the start near the stop, which this
-/// mesh decides (Documentation/Design/Stretch.md, "Multilevel solve").
-constexpr double RelaxedLevelRigidityFactor = 30.0;
 
 /// How a coarser level was accepted.
 enum class CoarseningChoice
@@ -91,16 +85,7 @@ bool SetUpLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
   std::string problemText = ValidateOptions(o);
   if (problemText.empty())
   {
-    if (level.RigidityFactor != 1.0)
-    {
-      QuasistaticStretchOptions stiffer = o; // B = mu t L_b^2
-      stiffer.BendingLength *= std::sqrt(level.RigidityFactor);
-      problemText = BuildProblem(mesh, stiffer, level.BandShift, P);
-    }
-    else
-    {
-      problemText = BuildProblem(mesh, o, level.BandShift, P);
-    }
+    problemText = BuildProblem(mesh, o, level.BandShift, P);
   }
   if (!problemText.empty())
   {
@@ -112,7 +97,6 @@ bool SetUpLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
   result.NumberOfFreeDofs = P.NumberOfFree;
   result.MatrixNonZeros = P.Matrix.nonZeros();
   result.LevelPoints.assign(1, mesh.NumberOfPoints());
-  result.LevelBendingRigidity.assign(1, P.Rigidity);
   return true;
 } // SetUpLevel
 
@@ -211,7 +195,6 @@ void RunCoarserLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
     coarseLevel.UniformStop = true;
     coarseLevel.StopHigh = Infinity;
     coarseOptions.StoreStepPoints = true;
-    coarseLevel.RigidityFactor = RelaxedLevelRigidityFactor;
   }
   else
   {
@@ -226,8 +209,6 @@ void RunCoarserLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
   result.AnalysisSeconds += coarse.AnalysisSeconds;
   result.LevelPoints.insert(
     result.LevelPoints.end(), coarse.LevelPoints.begin(), coarse.LevelPoints.end());
-  result.LevelBendingRigidity.insert(result.LevelBendingRigidity.end(),
-    coarse.LevelBendingRigidity.begin(), coarse.LevelBendingRigidity.end());
   result.Log = coarse.Log;
   if (coarse.Status == StretchStatus::Aborted)
   {

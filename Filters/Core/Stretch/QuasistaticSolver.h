@@ -193,7 +193,6 @@ struct QuasistaticStretchResult
   double AnalysisSeconds = 0.0;       ///< symbolic analysis (once per level)
   double CoarseningSeconds = 0.0;     ///< making the coarser meshes
   std::vector<long long> LevelPoints; ///< points of each mesh level used, [0] = the input mesh
-  std::vector<double> LevelBendingRigidity; ///< N mm, of each mesh level used, [0] = the input mesh
   double TotalSeconds = 0.0;
   Eigen::SparseMatrix<double, Eigen::ColMajor, int> LastMatrix; ///< with ExportLastMatrix
   std::vector<int>

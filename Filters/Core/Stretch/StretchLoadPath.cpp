@@ -710,22 +710,11 @@ bool SolveNestedFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOp
   ctx.AdaptiveDamping = std::max(ctx.DampingFloor, coarseOutcome.FinalDamping);
   std::size_t kept = 0; // the coarse steps carried over as time steps before the start
   int failedStarts = 0;
-  // A start converged on this mesh whose statistic has reached the threshold already: the start
-  // one uniform step back begins from it, moved by the difference of the coarse states (a step
-  // from a converged state of this mesh, much closer to equilibrium than a carried state), and
-  // the load path takes it as its predictor at its load.
-  Eigen::VectorXd above;
-  std::size_t aboveStep = 0;
-  double aboveLoad = -1.0;
   for (std::ptrdiff_t i = static_cast<std::ptrdiff_t>(crossing) - 1; i >= 0; --i)
   {
     const std::size_t k = uniform[i];
     const double load = coarseOutcome.AcceptedLoads[k];
     Eigen::VectorXd x = carry(k);
-    if (above.size() == x.size())
-    {
-      x += above - carry(aboveStep);
-    }
     const int maximumIterations = ctx.MaximumIterations;
     if (o.CarriedStartMaximumIterations > 0)
     {
@@ -776,9 +765,6 @@ bool SolveNestedFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOp
       }
       break;
     }
-    above = std::move(x);
-    aboveStep = k;
-    aboveLoad = load;
   }
   // The coarser level's steps after the kept ones are superseded by this level's.
   for (std::size_t r = 0; r < firstLog; ++r)
@@ -824,11 +810,6 @@ bool SolveNestedFromCoarser(const TriangleMesh& mesh, const QuasistaticStretchOp
   // On from the start as the load path on this mesh alone, the coarse states as predictors.
   const CarriedState carried = [&](double loadFraction, Eigen::VectorXd& u)
   {
-    if (above.size() > 0 && std::abs(loadFraction - aboveLoad) < 1e-12)
-    {
-      u = above;
-      return true;
-    }
     for (std::size_t k = 0;
          k < coarseOutcome.AcceptedLoads.size() && k + 1 < coarse.StepPoints.size(); ++k)
     {

@@ -42,9 +42,6 @@ struct LevelSettings
   /// so this level stops at its first uniform step at or above the threshold (no re-solve
   /// inside a window) and, when it has a coarser level, is solved nested from it too.
   bool UniformStop = false;
-  /// This level's bending rigidity over the one the options give (a relaxed level's is larger,
-  /// see Documentation/Design/Stretch.md, "Multilevel solve").
-  double RigidityFactor = 1.0;
 };
 
 /// What a finer level takes from a coarser one besides its result.
