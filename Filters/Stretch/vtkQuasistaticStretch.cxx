@@ -393,6 +393,7 @@ bool vtkQuasistaticStretch::FindFolds(Solution& cache)
   g.MaximumFoldWidth = this->MaximumFoldWidth;
   g.MaximumPolypDiameter = this->MaximumPolypDiameter;
   g.PolypMargin = this->PolypMargin;
+  g.EndBandWidth = cache.Options.EndBandWidth; // the clamp holds the bands where they are
   cache.Growth = foldremoval::ComputeFoldGrowth(cache.Mesh, g);
   if (!cache.Growth.Error.empty())
   {

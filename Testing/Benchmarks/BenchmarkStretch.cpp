@@ -267,7 +267,10 @@ void Run(long target, int loadSteps, bool verbose, bool baseline, bool iterative
   if (foldGrowth)
   {
     const auto start = std::chrono::steady_clock::now();
-    const FoldGrowthField growth = ComputeFoldGrowth(mesh, FoldGrowthOptions());
+    FoldGrowthOptions growthOptions;
+    growthOptions.Axis = options.Axis;
+    growthOptions.EndBandWidth = options.EndBandWidth; // as Quasistatic Stretch passes it
+    const FoldGrowthField growth = ComputeFoldGrowth(mesh, growthOptions);
     options.GrowthDisplacement = growth.GrowthDisplacement;
     std::printf("  fold growth: %.2f s to find the folds (largest fold part %.2f mm, %d polyp "
                 "regions)%s%s\n",

@@ -727,6 +727,11 @@ std::string ValidateFoldGrowthOptions(const FoldGrowthOptions& o)
     msg << "the fold grid spacing must be >= 0 mm (got " << o.GridSpacing
         << "); 0 chooses half the mean edge length";
   }
+  else if (!(o.EndBandWidth >= 0.0) || !std::isfinite(o.EndBandWidth))
+  {
+    msg << "the end band width must be >= 0 mm (got " << o.EndBandWidth
+        << "); pass the stretch's End Band Width, or 0 for no band";
+  }
   return msg.str();
 }
 
@@ -750,7 +755,49 @@ FoldGrowthField ComputeFoldGrowth(const TriangleMesh& mesh, const FoldGrowthOpti
   const PolypRegions polyps = FindPolypRegions(mesh, grids, o, field.NumberOfPolypRegions);
   SampleAtPoints(grids, polyps, o, field);
   ComposeGrowth(mesh, grids, polyps, o, field);
+  HoldGrowthAtEndBands(mesh, o.Axis.normalized(), o.EndBandWidth, field);
   return field;
+}
+
+//------------------------------------------------------------------------------
+void HoldGrowthAtEndBands(
+  const TriangleMesh& mesh, const Eigen::Vector3d& axis, double bandWidth, FoldGrowthField& field)
+{
+  const Eigen::Index n = mesh.NumberOfPoints();
+  if (!(bandWidth > 0.0) || n == 0 || field.GrowthDisplacement.rows() != n)
+  {
+    return;
+  }
+  // The bands are the stretch's: measured from the extremes of the points the triangles use.
+  std::vector<char> used(n, 0);
+  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      used[mesh.Triangles(t, a)] = 1;
+    }
+  }
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (Eigen::Index i = 0; i < n; ++i)
+  {
+    if (used[i])
+    {
+      const double x = mesh.Points.row(i).dot(axis);
+      lo = std::min(lo, x);
+      hi = std::max(hi, x);
+    }
+  }
+  field.LargestFoldHeight = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i)
+  {
+    const double x = mesh.Points.row(i).dot(axis);
+    const double d = std::min(x - lo, hi - x) - bandWidth; // beyond the nearer band's edge
+    const double w = std::clamp(d / bandWidth, 0.0, 1.0);
+    const double weight = w * w * (3.0 - 2.0 * w);
+    field.GrowthDisplacement.row(i) *= weight;
+    field.FoldHeight[i] *= weight;
+    field.LargestFoldHeight = std::max(field.LargestFoldHeight, field.FoldHeight[i]);
+  }
 }
 
 } // namespace foldremoval

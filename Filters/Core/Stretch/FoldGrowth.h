@@ -40,6 +40,10 @@
  * blend from that motion to the growth with the distance from the core. No point of a polyp
  * region is moved below the base: the wall is a floor for the fold tissue under a polyp's
  * overhang and for the edges of the foot of a polyp on a crest.
+ * The stretch clamps the end bands where they lie, so with an EndBandWidth the growth (fold
+ * part and polyp motion alike) is held at nothing in the bands and brought in over the next
+ * band width (HoldGrowthAtEndBands): a grown place the clamp cannot reach would lift the wall
+ * beside the band (a collapsed segment's narrowing at the sheet's closed end reads as fold).
  *
  * @sa QuasistaticSolver.h (QuasistaticStretchOptions::GrowthDisplacement),
  * Documentation/Design/Stretch.md ("Partial folds: growth of the folds' rest shape")
@@ -74,6 +78,10 @@ struct FoldGrowthOptions
   /// too that the sheet detection's region adds (its top), in [0, 1).
   double DetectedPolypTopFraction = 0.6;
   double GridSpacing = 0.0; ///< mm; 0: half the mean edge length, at least 0.2 mm
+  /// mm: the stretch's End Band Width. Its clamp holds the points within it of either axial
+  /// end where they are, so none of them grows, and the growth rises from nothing at the
+  /// band's edge to all of it one band width further in (a smooth step). 0: no band.
+  double EndBandWidth = 0.0;
 };
 
 struct FoldGrowthField
@@ -93,6 +101,13 @@ std::string ValidateFoldGrowthOptions(const FoldGrowthOptions& options);
 
 /// The growth field of the sheet (see the file's description).
 FoldGrowthField ComputeFoldGrowth(const TriangleMesh& mesh, const FoldGrowthOptions& options);
+
+/// Scales each point's growth displacement and fold height by its weight from the end bands
+/// (points whose coordinate along the unit axis lies within bandWidth of the mesh's smallest
+/// or largest, as the stretch's bands): 0 in a band, smoothstep(d / bandWidth) at a distance d
+/// beyond its edge, 1 from one band width on. Nothing changes when bandWidth is 0.
+void HoldGrowthAtEndBands(
+  const TriangleMesh& mesh, const Eigen::Vector3d& axis, double bandWidth, FoldGrowthField& field);
 
 } // namespace foldremoval
 

@@ -248,6 +248,8 @@ TEST(FoldGrowth, BadOptionsAndSheetsGiveClearErrors)
     { [](FoldGrowthOptions& o) { o.DetectedPolypTopFraction = NAN; }, "detected polyp top" },
     { [](FoldGrowthOptions& o) { o.GridSpacing = -1.0; }, "grid spacing" },
     { [](FoldGrowthOptions& o) { o.GridSpacing = 1e-4; }, "coarser Fold Grid Spacing" },
+    { [](FoldGrowthOptions& o) { o.EndBandWidth = -1.0; }, "end band width" },
+    { [](FoldGrowthOptions& o) { o.EndBandWidth = NAN; }, "end band width" },
   };
   for (const auto& c : cases)
   {
@@ -573,4 +575,90 @@ TEST(FoldGrowth, APolypAcrossTheCutThatTheCapsMissIsKept)
       EXPECT_LT(after[1], 0.2 * before[1]); // the caps alone miss it: it is grown flat
     }
   }
+}
+
+namespace
+{
+/// A sheet that ends in a collapse's narrowing, as a segment's closed end flattens: the wall
+/// rises to 5 mm over the first 2.5 mm (a raised cosine, 0.5 mm high at the 2 mm band's
+/// edge), then 2.5 mm of flat wall, then a full-width fold 4 mm high and 8 mm wide (x = 5 ..
+/// 13), flat wall to x = 30.
+double NarrowingThenFold(double x, double)
+{
+  const double ramp = x < 2.5 ? 2.5 * (1.0 + std::cos(M_PI * x / 2.5)) : 0.0;
+  const double fold =
+    x > 5.0 && x < 13.0 ? 2.0 * (1.0 - std::cos(2.0 * M_PI * (x - 5.0) / 8.0)) : 0.0;
+  return ramp + fold;
+}
+} // namespace
+
+TEST(FoldGrowth, TheClampedEndBandsDoNotGrow)
+{
+  // The narrowing at the sheet's end reads as fold (it is narrower than the base's window
+  // along the axis), and the stretch's 2 mm end band lies on it. The clamp holds the band
+  // where it is, so growth there is a grown place it cannot reach: it moved the wall between
+  // the band and the fold off its place (lifted 0.8 mm on the Realistic preset's segment 1,
+  // with the fold's near foot). Held at nothing in the bands and brought in over the next band
+  // width, the growth leaves that wall in place and the fold flatter.
+  const TriangleMesh sheet = StructuredSheet(30.0, 16.0, 0.25, NarrowingThenFold);
+  FoldGrowthOptions free, held;
+  held.EndBandWidth = 2.0;
+  const FoldGrowthField a = ComputeFoldGrowth(sheet, free);
+  const FoldGrowthField b = ComputeFoldGrowth(sheet, held);
+  ASSERT_TRUE(a.Error.empty()) << a.Error;
+  ASSERT_TRUE(b.Error.empty()) << b.Error;
+  double bandGrowthBefore = 0.0;
+  for (Eigen::Index i = 0; i < sheet.NumberOfPoints(); ++i)
+  {
+    const double x = sheet.Points(i, 0);
+    const double d = std::min(x, 30.0 - x);
+    if (d <= 2.0)
+    {
+      bandGrowthBefore = std::max(bandGrowthBefore, a.GrowthDisplacement.row(i).norm());
+      EXPECT_EQ(b.GrowthDisplacement.row(i).norm(), 0.0) << "x = " << x;
+      EXPECT_EQ(b.FoldHeight[i], 0.0);
+    }
+    else if (d >= 4.0)
+    {
+      EXPECT_EQ((b.GrowthDisplacement.row(i) - a.GrowthDisplacement.row(i)).norm(), 0.0)
+        << "x = " << x;
+    }
+    else
+    {
+      EXPECT_LE(b.GrowthDisplacement.row(i).norm(), a.GrowthDisplacement.row(i).norm() + 1e-12);
+    }
+  }
+  EXPECT_GT(bandGrowthBefore, 1.0) << "the narrowing in the band reads as fold";
+  EXPECT_GT(b.LargestFoldHeight, 3.5) << "the fold itself still grows";
+
+  // Stretched (Fold Growth + End Pull, the automatic stop): how far the wall between the band
+  // and the fold moves across the sheet, and the relief left on the fold (highest minus lowest
+  // point), against the grown field without the hold (0.37 -> 0.15 mm, 0.40 -> 0.34 mm).
+  const auto stretch = [&sheet](const FoldGrowthField& g)
+  {
+    QuasistaticStretchOptions o;
+    o.GrowthDisplacement = g.GrowthDisplacement;
+    const QuasistaticStretchResult r = RunQuasistaticStretch(sheet, o);
+    EXPECT_EQ(r.Status, StretchStatus::Ok) << r.Message;
+    double wall = 0.0, fold = 0.0, low = 0.0;
+    for (Eigen::Index i = 0; i < sheet.NumberOfPoints(); ++i)
+    {
+      const double x = sheet.Points(i, 0);
+      if (x > 2.5 && x < 5.0)
+      {
+        wall = std::max(wall, std::abs(r.Points(i, 2) - sheet.Points(i, 2)));
+      }
+      else if (x > 5.0 && x < 13.0)
+      {
+        fold = std::max(fold, r.Points(i, 2));
+        low = std::min(low, r.Points(i, 2));
+      }
+    }
+    return std::array<double, 2>{ wall, fold - low };
+  };
+  const std::array<double, 2> before = stretch(a), after = stretch(b);
+  std::cout << "wall moved beside the band " << before[0] << " -> " << after[0]
+            << " mm, fold relief " << before[1] << " -> " << after[1] << " mm" << std::endl;
+  EXPECT_LT(after[0], 0.5 * before[0]);
+  EXPECT_LT(after[1], before[1]);
 }
