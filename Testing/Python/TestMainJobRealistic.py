@@ -175,4 +175,33 @@ def phantom_seed_option():
              % (100.0 * (hu[3] != hu[1]).mean()))
 
 
+@ft.section
+def realistic_fold_growth_end_bands():
+    """Fold Growth on noise seed 2: the full-ring folds come down at least 90 %, fold 4 beside
+    segment 1's closed end too, since nothing grows in the stretch's clamped end bands."""
+    out, log = run_job("main_job_realistic_fold_growth", ["--phantom-seed", "2", "--mechanism", "fold-growth"])
+    rows = {int(r["FeatureId"]): r for r in read_rows(out, report.METRICS_FILE)}
+    # Fold 4 came down -89.1 % (-89.6, -88.8 on seeds 3, 4; 20 load steps) while the narrowing
+    # in segment 1's start band was grown: the clamp held it up, and the wall beside it with
+    # it (PartialFolds.md, "Fifth round").
+    for fold in (1, 3, 4):
+        change = float(rows[fold]["HeightChange_percent"])
+        ft.check(change <= -90.0, "full-ring fold %d (segment %s) comes down by %.1f %% (issue 17: 90 %%)" % (
+            fold, rows[fold]["Segment"], -change))
+    for name in ("sheet_stretched.vtp", "sheet_stretched_segment1.vtp"):
+        reader = vtkXMLPolyDataReader()
+        reader.SetFileName(os.path.join(out, name))
+        reader.Update()
+        sheet = reader.GetOutput()
+        grown = sheet.GetPointData().GetArray("FoldGrowthHeight")
+        moved = sheet.GetPointData().GetArray("Displacement")
+        x = [sheet.GetPoint(i)[0] - moved.GetTuple3(i)[0] for i in range(sheet.GetNumberOfPoints())]
+        lo, hi = min(x), max(x)
+        band = [grown.GetValue(i) for i in range(len(x)) if min(x[i] - lo, hi - x[i]) <= 2.0]
+        inside = max(grown.GetValue(i) for i in range(len(x)) if min(x[i] - lo, hi - x[i]) > 4.0)
+        ft.check(len(band) > 100 and max(band) == 0.0,
+                 "%s: no growth in the 2 mm end bands (%d points, largest %.3f mm)" % (name, len(band), max(band)))
+        ft.check(inside > 3.0, "%s: the folds grow (largest fold part %.2f mm)" % (name, inside))
+
+
 ft.run_sections()
