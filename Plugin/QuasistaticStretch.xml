@@ -129,7 +129,10 @@
           sheet's cut), trimmed to the polyp above the fold under it; each
           polyp above its foot only moves rigidly, sinking with the fold under it; its foot
           (the lowest tenth of its height) and a margin around it blend into the wall, which
-          no point of a polyp is moved below. No labels are used; Documentation/PartialFolds.md
+          no point of a polyp is moved below. Nothing grows in the end bands, which the clamp
+          holds where they are (a collapsed segment's narrowing at the sheet's closed end reads
+          as fold); the growth comes in over the next End Band Width. No labels are used;
+          Documentation/PartialFolds.md
           gives what it measured. Limits: a polyp the detection misses is flattened with the
           fold under it, and the maximum curvature of a polyp whose flattened image overhangs
           can change. The output's point arrays

@@ -94,7 +94,9 @@ public:
    * or the sheet detection's polyps trimmed to the part above the fold, are excluded and only
    * moved rigidly, sinking with the fold under them) grow into their flat
    * footprint over the first Growth Share of the load steps, then the ends are pulled to the
-   * automatic stop; this also flattens partial folds. The point arrays FoldGrowthHeight (mm) and
+   * automatic stop; this also flattens partial folds. Nothing grows in the end bands (the clamp
+   * holds them where they are; FoldGrowthOptions::EndBandWidth gets End Band Width). The point
+   * arrays FoldGrowthHeight (mm) and
    * PolypRegion show what was found. Maximum Fold Width (mm, along the axis), Maximum Polyp
    * Diameter (mm, across the axis) and Polyp Margin (mm) tune the detection.
    */
