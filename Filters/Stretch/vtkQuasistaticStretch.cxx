@@ -402,6 +402,7 @@ bool vtkQuasistaticStretch::FindFolds(Solution& cache)
   g.MaximumFoldWidth = this->MaximumFoldWidth;
   g.MaximumPolypDiameter = this->MaximumPolypDiameter;
   g.PolypMargin = this->PolypMargin;
+  g.EndBandWidth = cache.Options.EndBandWidth; // the clamp holds the bands where they are
   try
   {
     cache.Growth = foldremoval::ComputeFoldGrowth(cache.Mesh, g);
