@@ -63,7 +63,8 @@
         point of the wall, another feature or the mesh border lies within the curvature radius
         of them, neither in distance nor in edge hops (radius / median edge length), so the
         same points count before and after a stretch (0: the feature is narrower than two
-        curvature radii).
+        curvature radii). MeasuredAcrossCut is 1 when the feature was measured on the sheet
+        rolled across its cut (see Join Cut Edges).
         Base surface: a least-squares quadric (or plane) fitted to the surrounding points
         within Base Ring Width along the mesh (for a fold the wall; for a polyp the wall and
         any fold around it), so a feature is measured from its own surroundings even when
@@ -253,6 +254,25 @@
           axis and quadratic across it: two strips cannot pin down a curvature across the gap
           between them, but they follow a sheet that bows across its width, as a stretched CT
           sheet does. Plane: one plane through the ring, for every feature.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="JoinCutEdges" label="Join Cut Edges" command="SetJoinCutEdges"
+        number_of_elements="1" default_values="1" panel_visibility="advanced">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          On a sheet that Colon Flatten cut open (default on): the point array
+          OriginalCoordinates gives each point's place on the tube, and the two copies of each
+          cut vertex (mesh-boundary points with the same OriginalCoordinates, read from the
+          Reference when connected, else from the Input) are one point. A feature that the cut
+          divides into pieces on the sheet's two long edges (a polyp or a partial fold across
+          the cut) is then measured whole, every measure of it, on the sheet rolled across its
+          cut: the side of one edge translated onto the other, the new cut halfway across
+          (MeasuredAcrossCut 1 in the table). Otherwise its curvature is fitted on each piece
+          at the edge and sees one side only (on the Colon CT Phantom's Benchmark preset the
+          wall polyp the cut divides changed its maximum curvature by +22 % with the wall
+          unchanged). Without that array, or off, every feature is measured on the sheet as
+          it is.
         </Documentation>
       </IntVectorProperty>
 

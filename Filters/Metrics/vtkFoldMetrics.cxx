@@ -203,12 +203,14 @@ void FillFeatureTable(
   vtkTable* table, const std::vector<FeatureMeasurement>& features, bool hasReference)
 {
   const vtkIdType rows = static_cast<vtkIdType>(features.size());
-  vtkNew<vtkIntArray> id, type, count, fromInterior;
+  vtkNew<vtkIntArray> id, type, count, fromInterior, acrossCut;
   id->SetName("FeatureId");
   type->SetName("FeatureType");
   count->SetName("NumberOfPoints");
   fromInterior->SetName("CurvatureFromInterior");
-  for (vtkIntArray* array : { id.Get(), type.Get(), count.Get(), fromInterior.Get() })
+  acrossCut->SetName("MeasuredAcrossCut");
+  for (vtkIntArray* array :
+    { id.Get(), type.Get(), count.Get(), fromInterior.Get(), acrossCut.Get() })
   {
     array->SetNumberOfTuples(rows);
   }
@@ -220,6 +222,7 @@ void FillFeatureTable(
     count->SetValue(r, static_cast<int>(m.NumberOfPoints));
     fromInterior->SetValue(r,
       m.After.CurvatureFromInterior && (!hasReference || m.Before.CurvatureFromInterior) ? 1 : 0);
+    acrossCut->SetValue(r, m.MeasuredAcrossCut ? 1 : 0);
   }
   table->AddColumn(id);
   table->AddColumn(type);
@@ -233,6 +236,7 @@ void FillFeatureTable(
     table, features, hasReference, "WidthAcrossAxis", "mm", &FeatureShape::WidthAcrossAxis);
   AddMeasureColumns(table, features, hasReference, "Diameter", "mm", &FeatureShape::Diameter);
   table->AddColumn(fromInterior);
+  table->AddColumn(acrossCut);
   // The polyps' intrinsic measures (NaN for folds).
   AddMeasureColumns(
     table, features, hasReference, "RimPlaneWidth", "mm", &FeatureShape::RimPlaneWidth);
@@ -278,20 +282,6 @@ void AddDetectionColumns(vtkTable* table, const std::vector<FeatureMeasurement>&
   table->AddColumn(fullRing);
 }
 
-/// The reference's measures and the percent changes joined into the input's features
-/// (both measured with the same labels, so in the same order).
-void JoinReference(
-  std::vector<FeatureMeasurement>& after, const std::vector<FeatureMeasurement>& before)
-{
-  for (size_t f = 0; f < after.size(); ++f)
-  {
-    FeatureMeasurement& m = after[f];
-    m.HasReference = true;
-    m.Before = before[f].After;
-    m.ChangePercent = foldremoval::PercentChanges(m.Before, m.After);
-  }
-}
-
 //------------------------------------------------------------------------------
 /**
  * The Input (and the Reference, when connected) as the Core's meshes; false after an error
@@ -327,6 +317,43 @@ bool ReadSurfaces(vtkFoldMetrics* self, vtkPolyData* input, vtkPolyData* referen
   }
   return true;
 } // ReadSurfaces
+
+//------------------------------------------------------------------------------
+/**
+ * The two copies of each cut vertex of a sheet that Colon Flatten cut open
+ * (foldremoval::FindCutPairs on its OriginalCoordinates point array); none when the array is
+ * missing. False, with an error, when the array is not 3 numeric components.
+ */
+bool ReadCutPairs(vtkFoldMetrics* self, vtkPolyData* surface, const foldremoval::TriangleMesh& mesh,
+  foldremoval::CutPairs& pairs)
+{
+  pairs.clear();
+  vtkAbstractArray* abstract = surface->GetPointData()->GetAbstractArray("OriginalCoordinates");
+  if (!abstract)
+  {
+    return true;
+  }
+  vtkDataArray* array = vtkDataArray::SafeDownCast(abstract);
+  if (!array || array->GetNumberOfComponents() != 3 ||
+    array->GetNumberOfTuples() != mesh.NumberOfPoints())
+  {
+    vtkErrorWithObjectMacro(self,
+      "The point array OriginalCoordinates must hold 3 numbers per point (each point's place on "
+      "the surface a sheet was cut from, as Colon Flatten writes it); remove or rename it, or "
+      "turn Join Cut Edges off.");
+    return false;
+  }
+  foldremoval::PointMatrix original(mesh.NumberOfPoints(), 3);
+  for (vtkIdType p = 0; p < array->GetNumberOfTuples(); ++p)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      original(p, c) = array->GetComponent(p, c);
+    }
+  }
+  pairs = foldremoval::FindCutPairs(mesh, original);
+  return true;
+} // ReadCutPairs
 
 //------------------------------------------------------------------------------
 /**
@@ -482,22 +509,13 @@ std::vector<FeatureMeasurement> MeasureFeatures(const foldremoval::TriangleMesh&
   const Eigen::VectorXi& types, const foldremoval::FeatureMetricsOptions& options,
   foldremoval::FeatureMetricsResult& afterMetrics)
 {
-  // The Reference first: each fold's columns (along the fold) are the Reference's, so that a
-  // column holds the same points on both surfaces.
-  foldremoval::FeatureMetricsResult beforeMetrics;
-  if (before)
-  {
-    beforeMetrics =
-      foldremoval::ComputeFeatureMetrics(*before, nullptr, ids, types, options, &beforeCurvature);
-  }
-  afterMetrics = foldremoval::ComputeFeatureMetrics(
-    after, nullptr, ids, types, options, &afterCurvature, before ? &beforeMetrics : nullptr);
-  std::vector<FeatureMeasurement> features = afterMetrics.Features;
-  if (before)
-  {
-    JoinReference(features, beforeMetrics.Features);
-  }
-  return features;
+  // The Reference in the same call: each fold's columns are the Reference's (a column holds the
+  // same points on both surfaces), and a maximum curvature comes from the points interior on
+  // both surfaces (measured apart, a point next to the wall could count after the stretch
+  // alone, once the stretch had moved the wall out of its curvature radius).
+  afterMetrics = foldremoval::ComputeFeatureMetrics(after, before, ids, types, options,
+    &afterCurvature, nullptr, before ? &beforeCurvature : nullptr);
+  return afterMetrics.Features;
 } // MeasureFeatures
 
 //------------------------------------------------------------------------------
@@ -670,6 +688,14 @@ int vtkFoldMetrics::RequestData(
   // With a Reference, features are measured on both surfaces.
   const bool twoSurfaces = reference && measured;
   const foldremoval::TriangleMesh* beforeMesh = twoSurfaces ? &before : nullptr;
+  // The cut's pairs of points (a sheet Colon Flatten cut open), from the Reference when there is
+  // one, so that both surfaces are rolled alike.
+  if (this->JoinCutEdges && measured &&
+    !ReadCutPairs(
+      this, twoSurfaces ? reference.Get() : input.Get(), twoSurfaces ? before : after, options.Cut))
+  {
+    return 0;
+  }
 
   // Curvature, the features (detected, or labelled) and their measures.
   foldremoval::FeatureMetricsResult afterMetrics;
@@ -746,6 +772,7 @@ void vtkFoldMetrics::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "BaseRingWidth: " << this->BaseRingWidth << "\n";
   os << indent << "BaseSurface: " << (this->BaseSurface == PLANE ? "PLANE" : "QUADRIC") << "\n";
   os << indent << "FoldHeightPercentile: " << this->FoldHeightPercentile << "\n";
+  os << indent << "JoinCutEdges: " << (this->JoinCutEdges ? "On" : "Off") << "\n";
   os << indent << "FoldMinimumShapeIndex: " << this->FoldMinimumShapeIndex << "\n";
   os << indent << "FoldMaximumShapeIndex: " << this->FoldMaximumShapeIndex << "\n";
   os << indent << "PolypMinimumShapeIndex: " << this->PolypMinimumShapeIndex << "\n";

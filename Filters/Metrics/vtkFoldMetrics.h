@@ -55,7 +55,9 @@
  * HeightChange_percent, MaxCurvatureAfter_per_mm. Without a Reference only the After
  * columns are there (no invented before values). Last, CurvatureFromInterior: 1 when each
  * maximum curvature came from points whose fit saw only the feature itself, 0 when the
- * feature is narrower than two curvature radii and all its points were used. From the sheet
+ * feature is narrower than two curvature radii and all its points were used, and
+ * MeasuredAcrossCut: 1 when the feature was measured on the sheet rolled across its cut (see
+ * JoinCutEdges). From the sheet
  * detector also CircumferentialFraction (a fold's share of the circumference; NaN for polyps)
  * and IsFullRing (1 full ring, 0 partial fold, -1 polyp). The table's field data string
  * Detector says where the features came from: "labels", "sheet" or "shape index".
@@ -187,6 +189,21 @@ public:
 
   ///@{
   /**
+   * JoinCutEdges (default on): on a sheet that Colon Flatten cut open, whose point array
+   * OriginalCoordinates gives each point's place on the tube, the two copies of every cut
+   * vertex (mesh-boundary points with identical OriginalCoordinates, taken from the Reference
+   * when connected, else from the Input) are one point, and a feature that the cut divides
+   * into pieces on the sheet's two long edges is measured whole, on the sheet rolled across
+   * its cut (foldremoval::RollAcrossCut; MeasuredAcrossCut 1 in the table). Without that
+   * array, or off, every feature is measured on the sheet as it is.
+   */
+  vtkSetMacro(JoinCutEdges, vtkTypeBool);
+  vtkGetMacro(JoinCutEdges, vtkTypeBool);
+  vtkBooleanMacro(JoinCutEdges, vtkTypeBool);
+  ///@}
+
+  ///@{
+  /**
    * Thresholds of AUTOMATIC_DETECTION (defaults those of foldremoval::
    * FeatureDetectionOptions). Shape index: folds in [FoldMinimumShapeIndex (0.375),
    * FoldMaximumShapeIndex (0.8)), polyps at least PolypMinimumShapeIndex (0.8).
@@ -267,6 +284,7 @@ protected:
   double BaseRingWidth;
   int BaseSurface = QUADRIC;
   double FoldHeightPercentile;
+  vtkTypeBool JoinCutEdges = 1;
   // Detector thresholds: initialised from foldremoval::FeatureDetectionOptions.
   double FoldMinimumShapeIndex;
   double FoldMaximumShapeIndex;

@@ -23,6 +23,7 @@ add_executable(FoldRemovalCoreTests
   Stretch/Linear/TestSparseCholesky.cpp
   Distortion/TestSheetDistortion.cpp
   Metrics/TestFeatureMetrics.cpp
+  Metrics/TestSheetCut.cpp
   Metrics/TestSheetFeatureDetection.cpp
   Metrics/TestSurfaceCurvature.cpp
   Phantoms/TestColonPhantom.cpp

@@ -477,6 +477,77 @@ output.SetPoints(points)
              "polyps keep their highest point")
 
 
+def grid_sheet(xs, ys, z, ids, types, original=None):
+    """A triangulated grid (x along the rows, y across) as a PVTrivialProducer with FeatureId and
+    FeatureType, and OriginalCoordinates when given (one row per point)."""
+    from vtkmodules.vtkCommonCore import vtkPoints
+    from vtkmodules.vtkCommonDataModel import vtkCellArray, vtkPolyData
+    from vtkmodules.util.numpy_support import numpy_to_vtk
+    nx, ny = len(xs), len(ys)
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    P = np.column_stack([X.ravel(), Y.ravel(), z.ravel()])
+    points = vtkPoints()
+    points.SetData(numpy_to_vtk(np.ascontiguousarray(P), deep=True))
+    cells = vtkCellArray()
+    for i in range(nx - 1):
+        for j in range(ny - 1):
+            a, b, c, d = i * ny + j, (i + 1) * ny + j, (i + 1) * ny + j + 1, i * ny + j + 1
+            for tri in ((a, b, c), (a, c, d)):
+                cells.InsertNextCell(3, tri)
+    sheet = vtkPolyData()
+    sheet.SetPoints(points)
+    sheet.SetPolys(cells)
+    for name, values in (("FeatureId", ids), ("FeatureType", types)):
+        array = numpy_to_vtk(np.ascontiguousarray(values.ravel().astype(np.int32)), deep=True)
+        array.SetName(name)
+        sheet.GetPointData().AddArray(array)
+    if original is not None:
+        array = numpy_to_vtk(np.ascontiguousarray(original), deep=True)
+        array.SetName("OriginalCoordinates")
+        sheet.GetPointData().AddArray(array)
+    producer = simple.PVTrivialProducer()
+    producer.GetClientSideObject().SetOutput(sheet)
+    producer.UpdatePipeline()
+    return producer
+
+
+@ft.section
+def interior_on_both_surfaces():
+    """The maximum curvature comes from the points interior on both surfaces: a point that only
+    the stretch moved away from the wall must not count on the stretched surface alone."""
+    # x: 1 mm, but 0.45 mm between 2.1 and 5.25 mm, so the point S at x = 3 mm has the wall
+    # (x >= 4.35 mm) 1.35 mm away but 3 edge hops (more than the radius's 2 hops of the 1 mm
+    # median edge): interior by hops, not by distance. A spike at S (0.3 mm) makes its curvature
+    # the polyp label's largest.
+    xs = np.concatenate([np.arange(-9.0, 2.0, 1.0), np.arange(2.1, 5.3, 0.45), np.arange(6.25, 14.0, 1.0)])
+    ys = np.arange(-9.0, 9.5, 1.0)
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    polyp = (X <= 3.95) & (X >= -6.0) & (np.abs(Y) <= 6.0)
+    spike = np.isclose(X, 3.0) & np.isclose(Y, 0.0)
+    ft.check(spike.sum() == 1, "one spike point")
+    z = np.where(spike, 0.3, 0.0)
+    ids, types = polyp.astype(int), 2 * polyp.astype(int)
+    before = grid_sheet(xs, ys, z, ids, types)
+    # The stretched sheet: the wall beyond the polyp moved 0.5 mm along x, in its own plane.
+    moved = np.where(X > 3.95, X + 0.5, X)
+    after = grid_sheet(np.unique(moved[:, 0]), ys, z, ids, types)
+    metrics = simple.FoldMetrics(Input=after, Reference=before, CurvatureRadius=1.5)
+    table = ft.feature_table(metrics, 1)
+    alone = [ft.feature_table(simple.FoldMetrics(Input=s, CurvatureRadius=1.5), 1)["MaxCurvatureAfter_per_mm"][0]
+             for s in (before, after)]
+    b, a = table["MaxCurvatureBefore_per_mm"][0], table["MaxCurvatureAfter_per_mm"][0]
+    print("polyp maximum curvature: before %.5f, after %.5f /mm; each surface on its own: %.5f, %.5f /mm"
+          % (b, a, alone[0], alone[1]))
+    ft.check(alone[1] > 1.2 * alone[0], "on its own the stretched surface counts the spike point (%.4f against %.4f)"
+             % (alone[1], alone[0]))
+    # The polyp's points did not move; only the vertex areas and normals of its points next to the
+    # moved wall changed, which the fits of its points within the radius weigh.
+    ft.check(abs(table["MaxCurvatureChange_percent"][0]) <= 2.0,
+             "with the Reference the spike point, next to the wall before the stretch, does not count: the "
+             "polyp, whose points did not move, keeps its maximum curvature (%.5f -> %.5f /mm, %+.2f %%; measured "
+             "apart, %+.1f %%)" % (b, a, table["MaxCurvatureChange_percent"][0], 100 * (alone[1] / alone[0] - 1)))
+
+
 @ft.section
 def bad_input():
     """Bad input: an error naming the problem, empty outputs."""

@@ -9,6 +9,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <memory>
 #include <queue>
 #include <sstream>
 #include <stdexcept>
@@ -834,6 +835,9 @@ struct SurfaceMeasurer
   /// polyp's steep rim, which the fit drops, still marks the fold points next to it.
   RadiusNeighbourhood Neighbourhood;
   std::vector<char> OnBoundary;
+  /// Points no interior point may have within its curvature radius: the mesh boundary, and on
+  /// a sheet rolled across its cut the cut's points (AddBorder).
+  std::vector<char> Border;
   std::vector<int> Scratch;
   int HopRadius = 1;
   std::vector<int> HopStamp;
@@ -855,6 +859,7 @@ struct SurfaceMeasurer
     , Rings(mesh.NumberOfPoints())
     , Neighbourhood(mesh, this->Adjacency, this->RingNormals, options.Curvature.Radius, -2.0)
     , OnBoundary(BoundaryVertices(mesh, this->Adjacency))
+    , Border(this->OnBoundary)
     , HopRadius(RadiusInHops(mesh, this->Adjacency, options.Curvature.Radius))
     , HopStamp(static_cast<size_t>(mesh.NumberOfPoints()), -1)
     , Incident(BuildVertexTriangles(mesh))
@@ -871,7 +876,7 @@ struct SurfaceMeasurer
     this->Neighbourhood.Collect(p, this->Scratch);
     for (const int q : this->Scratch)
     {
-      if (this->Ids[q] != id || this->OnBoundary[q])
+      if (this->Ids[q] != id || this->Border[q])
       {
         return false;
       }
@@ -896,7 +901,7 @@ struct SurfaceMeasurer
         {
           continue;
         }
-        if (this->Ids[b] != id || this->OnBoundary[b])
+        if (this->Ids[b] != id || this->Border[b])
         {
           return false;
         }
@@ -906,6 +911,15 @@ struct SurfaceMeasurer
       }
     }
     return true;
+  }
+
+  /// Makes points border for IsInterior (not for the rim).
+  void AddBorder(const std::vector<int>& points)
+  {
+    for (const int p : points)
+    {
+      this->Border[p] = 1;
+    }
   }
 
   /// The curvature radius in edge hops: radius / median edge length, rounded up.
@@ -985,7 +999,14 @@ struct SurfaceMeasurer
     const std::vector<int> rim = RimPoints(this->Adjacency, this->OnBoundary, this->Ids, feature);
     shape.NumberOfRimPoints = static_cast<Eigen::Index>(rim.size());
     shape.SurfaceArea = FeatureArea(this->Mesh, this->Incident, this->Ids, feature);
-    const RimPlane plane = FitRimPlane(this->Mesh, rim, feature);
+    // Points without an edge (the first copies of a sheet rolled across its cut, which their
+    // second copies replace) are not the polyp's surface: never its apex.
+    FeatureGroup connected = feature;
+    connected.Points.erase(
+      std::remove_if(connected.Points.begin(), connected.Points.end(),
+        [&](int p) { return this->Adjacency.Offsets[p] == this->Adjacency.Offsets[p + 1]; }),
+      connected.Points.end());
+    const RimPlane plane = FitRimPlane(this->Mesh, rim, connected);
     if (!plane.Valid)
     {
       return;
@@ -1198,6 +1219,11 @@ void ValidateMetricsInput(const TriangleMesh& surface, const TriangleMesh* refer
   {
     Fail("the precomputed curvature belongs to another surface (wrong number of points); recompute "
          "it.");
+  }
+  const std::string cut = ValidateCutPairs(options.Cut, n);
+  if (!cut.empty())
+  {
+    Fail(cut);
   }
 } // ValidateMetricsInput
 
@@ -1481,12 +1507,103 @@ FeatureShape PercentChanges(const FeatureShape& before, const FeatureShape& afte
   return change;
 }
 
+namespace
+{
+
+/// The features the sheet's cut divides (Across) and the rolled sheets they are measured on
+/// (see the header, "Features across the cut"). The decision is the reference's when there is
+/// one, columnsOf's when given, otherwise the surface's.
+struct CutSheets
+{
+  std::vector<char> Across;
+  TriangleMesh RolledSurface, RolledReference;
+  SurfaceCurvatureResult SurfaceCurvature, ReferenceCurvature;
+  std::unique_ptr<SurfaceMeasurer> After, Before;
+  std::vector<int> Seam; ///< the rolled sheets' points on the cut (the pairs' second copies)
+  const FeatureMetricsOptions& Options;
+  const Eigen::Vector3d Axis;
+  bool Any = false;
+
+  CutSheets(const TriangleMesh& surface, const TriangleMesh* reference,
+    const std::vector<FeatureGroup>& features, const FeatureMetricsOptions& options,
+    const FeatureMetricsResult* columnsOf, const Eigen::Vector3d& axis)
+    : Across(features.size(), 0)
+    , Options(options)
+    , Axis(axis)
+  {
+    if (options.Cut.empty())
+    {
+      return;
+    }
+    const TriangleMesh& decides = reference ? *reference : surface;
+    const CutPairs pairs = OrientCutPairs(decides, options.Cut);
+    for (const std::array<int, 2>& pair : pairs)
+    {
+      this->Seam.push_back(pair[1]);
+    }
+    const std::vector<char> sides = CutSides(decides, pairs);
+    this->RolledSurface = RollAcrossCut(surface, pairs, sides);
+    if (reference)
+    {
+      this->RolledReference = RollAcrossCut(*reference, pairs, sides);
+    }
+    const TriangleMesh& rolled = reference ? this->RolledReference : this->RolledSurface;
+    for (size_t f = 0; f < features.size(); ++f)
+    {
+      this->Across[f] = !reference && columnsOf
+        ? columnsOf->Features[f].MeasuredAcrossCut
+        : CountPieces(rolled, features[f].Points) < CountPieces(decides, features[f].Points);
+      this->Any = this->Any || this->Across[f];
+    }
+  }
+
+  /// The rolled sheets' curvature and measurers, when a feature is across the cut; false when
+  /// the curvature was aborted.
+  bool Measure(const Eigen::VectorXi& ids, const Eigen::VectorXi& types)
+  {
+    if (!this->Any)
+    {
+      return true;
+    }
+    this->SurfaceCurvature = ComputeSurfaceCurvature(this->RolledSurface, this->Options.Curvature);
+    if (this->SurfaceCurvature.Aborted)
+    {
+      return false;
+    }
+    this->After = std::make_unique<SurfaceMeasurer>(
+      this->RolledSurface, this->SurfaceCurvature, this->Options, ids, types, this->Axis);
+    this->After->AddBorder(this->Seam);
+    if (this->RolledReference.NumberOfPoints() > 0)
+    {
+      this->ReferenceCurvature =
+        ComputeSurfaceCurvature(this->RolledReference, this->Options.Curvature);
+      if (this->ReferenceCurvature.Aborted)
+      {
+        return false;
+      }
+      this->Before = std::make_unique<SurfaceMeasurer>(
+        this->RolledReference, this->ReferenceCurvature, this->Options, ids, types, this->Axis);
+      this->Before->AddBorder(this->Seam);
+    }
+    return true;
+  }
+};
+
+} // namespace
+
 FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface,
   const TriangleMesh* reference, const Eigen::VectorXi& featureIds,
   const Eigen::VectorXi& featureTypes, const FeatureMetricsOptions& options,
-  const SurfaceCurvatureResult* surfaceCurvature, const FeatureMetricsResult* columnsOf)
+  const SurfaceCurvatureResult* surfaceCurvature, const FeatureMetricsResult* columnsOf,
+  const SurfaceCurvatureResult* referenceCurvature)
 {
   ValidateMetricsInput(surface, reference, featureIds, featureTypes, options, surfaceCurvature);
+  if (reference && referenceCurvature &&
+    referenceCurvature->MaxPrincipalCurvature.size() != reference->NumberOfPoints())
+  {
+    Fail("the precomputed curvature of the reference belongs to another surface (wrong number of "
+         "points); recompute it.");
+  }
   const Eigen::Index n = surface.NumberOfPoints();
   const Eigen::Vector3d axis = options.StretchAxis / options.StretchAxis.norm();
   const std::vector<FeatureGroup> features = GroupFeatures(featureIds, featureTypes);
@@ -1503,30 +1620,39 @@ FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface,
   }
   result.PointHeight.setZero(n);
   SurfaceMeasurer after(surface, result.Curvature, options, featureIds, featureTypes, axis);
-  if (!reference)
+  SurfaceCurvatureResult ownReferenceCurvature;
+  std::unique_ptr<SurfaceMeasurer> before;
+  if (reference)
   {
-    for (const FeatureGroup& feature : features)
+    if (!referenceCurvature)
     {
-      const size_t f = result.Features.size();
-      result.Features.push_back(MeasureFeature(after, nullptr, feature, &result.PointHeight,
-        columnsOf && !columnsOf->Features[f].FoldColumns.empty()
-          ? &columnsOf->Features[f].FoldColumns
-          : nullptr));
+      ownReferenceCurvature = ComputeSurfaceCurvature(*reference, options.Curvature);
+      if (ownReferenceCurvature.Aborted)
+      {
+        result.Aborted = true;
+        return result;
+      }
     }
-    return result;
+    before = std::make_unique<SurfaceMeasurer>(*reference,
+      referenceCurvature ? *referenceCurvature : ownReferenceCurvature, options, featureIds,
+      featureTypes, axis);
   }
-  const SurfaceCurvatureResult referenceCurvature =
-    ComputeSurfaceCurvature(*reference, options.Curvature);
-  if (referenceCurvature.Aborted)
+  CutSheets cut(surface, reference, features, options, columnsOf, axis);
+  if (!cut.Measure(featureIds, featureTypes))
   {
     result.Aborted = true;
     return result;
   }
-  SurfaceMeasurer before(*reference, referenceCurvature, options, featureIds, featureTypes, axis);
-  for (const FeatureGroup& feature : features)
+  for (size_t f = 0; f < features.size(); ++f)
   {
-    result.Features.push_back(
-      MeasureFeature(after, &before, feature, &result.PointHeight, nullptr));
+    const bool across = cut.Across[f] != 0;
+    SurfaceMeasurer& onAfter = across ? *cut.After : after;
+    SurfaceMeasurer* onBefore = across ? cut.Before.get() : before.get();
+    result.Features.push_back(MeasureFeature(onAfter, onBefore, features[f], &result.PointHeight,
+      !reference && columnsOf && !columnsOf->Features[f].FoldColumns.empty()
+        ? &columnsOf->Features[f].FoldColumns
+        : nullptr));
+    result.Features.back().MeasuredAcrossCut = across;
   }
   return result;
 } // ComputeFeatureMetrics

@@ -83,12 +83,25 @@
  *   instead of zigzagging along edges, which made them 4 % longer.
  * - SurfaceArea (mm^2): the summed area of the triangles whose three points are the polyp's.
  *
+ * Features across the cut (options.Cut given, the main job's flattened sheets): a feature
+ * whose points form fewer pieces over edges on the sheet rolled across its cut (SheetCut.h)
+ * than on the sheet itself, such as a polyp or a partial fold that the cut divides into two
+ * pieces on the sheet's two long edges, is measured, every measure of it, on the rolled
+ * sheet(s) (its curvature computed there), where it is whole and away from the border. The
+ * decision is made on the reference when there is one, or taken from columnsOf, so that both
+ * surfaces measure a feature on the same kind of sheet. A full-ring fold is one piece on
+ * both and is measured on the sheet. The output curvature is the sheet's. The cut's points
+ * still count as border for the maximum curvature's interior points: a stretch treats the
+ * cut as two free edges, which do not stay joined (on the Colon CT Phantom the two copies of
+ * a cut vertex drift up to 0.11 mm apart), so the rolled stretched sheet is not smooth there.
+ *
  * @sa Documentation/Design/Metrics.md (why the base surfaces and interior points are chosen as
  * they are, and the measures' accuracy).
  */
 #ifndef FoldRemoval_FeatureMetrics_h
 #define FoldRemoval_FeatureMetrics_h
 
+#include "SheetCut.h"
 #include "SurfaceCurvature.h"
 #include "TriangleMesh.h"
 
@@ -130,6 +143,10 @@ struct FeatureMetricsOptions
   Eigen::Index MinimumFeaturePoints = 3;
   double FoldHeightPercentile = 90.0; ///< of a fold's column crests, in [0, 100]
   double FoldColumnWidth = 1.0;       ///< width of a fold's columns across the axis, mm
+  /// The two copies of each cut vertex of a flattened sheet (FindCutPairs); empty: no cut.
+  /// A feature the cut divides is measured on the sheet rolled across its cut (see the file
+  /// comment, "Features across the cut").
+  CutPairs Cut;
 };
 
 /// The measures of one feature on one surface (see the file comment for definitions).
@@ -165,6 +182,8 @@ struct FeatureMeasurement
   /// A fold's column of each of its points (ascending point ids) that its height was measured
   /// over (the reference's when there is one); empty for other features.
   std::vector<long long> FoldColumns;
+  /// Whether it was measured on the sheet rolled across its cut (see the file comment).
+  bool MeasuredAcrossCut = false;
 };
 
 struct FeatureMetricsResult
@@ -192,18 +211,23 @@ FeatureShape PercentChanges(const FeatureShape& before, const FeatureShape& afte
  * with the same points and labels, normally the reference on its own: each fold's columns are
  * taken from it, so that a column holds the same points on both surfaces (as with a
  * reference). Otherwise they come from the surface itself (from the reference, when given).
+ * referenceCurvature, when given (with reference), must be ComputeSurfaceCurvature(*reference,
+ * options.Curvature). Only a reference measured in the same call (not on its own and passed
+ * as columnsOf) makes a maximum curvature come from the points interior on both surfaces.
  * Throws std::invalid_argument naming the problem and the fix: empty or invalid surface,
  * reference with another number of points, label or type arrays of the wrong length, negative
  * ids, a feature of mixed or unknown type, a feature with fewer than MinimumFeaturePoints
  * points, a feature without enough surrounding points for a base, a stretch axis that is zero
  * or perpendicular to the surface, a non-positive radius, ring width or fold column width, a
- * fold height percentile outside [0, 100], columnsOf with other features.
+ * fold height percentile outside [0, 100], columnsOf with other features, cut pairs naming
+ * points out of range, a point twice, or a point in two pairs.
  */
 FeatureMetricsResult ComputeFeatureMetrics(const TriangleMesh& surface,
   const TriangleMesh* reference, const Eigen::VectorXi& featureIds,
   const Eigen::VectorXi& featureTypes, const FeatureMetricsOptions& options,
   const SurfaceCurvatureResult* surfaceCurvature = nullptr,
-  const FeatureMetricsResult* columnsOf = nullptr);
+  const FeatureMetricsResult* columnsOf = nullptr,
+  const SurfaceCurvatureResult* referenceCurvature = nullptr);
 
 /**
  * Thresholds of the automatic detector. A point is fold-like when its shape index is in
