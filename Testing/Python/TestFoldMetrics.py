@@ -2,7 +2,8 @@
 against their nominal geometry, a sphere and a cylinder, invariance under rigid motion, the
 percent changes of a before/after pair, the polyps' intrinsic measures against their exact
 caps, the selection workflow (vtkInsidedness, any integer
-array), automatic detection, a fold's height as a percentile of its column crests, progress and abort, and a clear error with empty outputs for each
+array), automatic detection, the maximum curvature over the points interior on both surfaces, a
+polyp the sheet's cut divides measured whole, a fold's height as a percentile of its column crests, progress and abort, and a clear error with empty outputs for each
 kind of bad input."""
 import math
 
@@ -546,6 +547,48 @@ def interior_on_both_surfaces():
              "with the Reference the spike point, next to the wall before the stretch, does not count: the "
              "polyp, whose points did not move, keeps its maximum curvature (%.5f -> %.5f /mm, %+.2f %%; measured "
              "apart, %+.1f %%)" % (b, a, table["MaxCurvatureChange_percent"][0], 100 * (alone[1] / alone[0] - 1)))
+
+
+def cut_sheet(yc, original_components=3, h=0.5, r=4.0, length=20.0, width=20.0):
+    """A sheet cut open as Colon Flatten cuts a tube: its last row (y = width) holds the second copies
+    of its first row's points, with the same OriginalCoordinates; a hemispherical polyp of radius r at
+    (10, yc), periodic across the cut."""
+    xs, ys = np.arange(0.0, length + h / 2, h), np.arange(0.0, width + h / 2, h)
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    dy = np.abs(Y - yc) % width
+    dy = np.minimum(dy, width - dy)
+    d2 = (X - 10.0) ** 2 + dy ** 2
+    z = np.where(d2 < r * r, np.sqrt(np.maximum(r * r - d2, 0.0)), 0.0)
+    polyp = (np.sqrt(d2) <= r + h / 2).astype(int)
+    angle = np.where(np.isclose(Y, width), 0.0, 2 * math.pi * Y / width)
+    original = np.column_stack([X.ravel(), np.cos(angle).ravel(), np.sin(angle).ravel()])[:, :original_components]
+    return grid_sheet(xs, ys, z, polyp, 2 * polyp, np.ascontiguousarray(original))
+
+
+@ft.section
+def cut_edges_joined():
+    """A polyp that a sheet's cut divides is measured whole (Join Cut Edges, on by default), as the same
+    polyp in the sheet's middle; off, its two pieces' rims lie far apart."""
+    across, middle = cut_sheet(0.0), cut_sheet(10.0)
+    joined = ft.feature_table(simple.FoldMetrics(Input=across, CurvatureRadius=1.0), 1)
+    apart = ft.feature_table(simple.FoldMetrics(Input=across, CurvatureRadius=1.0, JoinCutEdges=0), 1)
+    whole = ft.feature_table(simple.FoldMetrics(Input=middle, CurvatureRadius=1.0), 1)
+    for name in ("RimDiameterAfter_mm", "GeodesicDiameterAfter_mm", "PolypAreaAfter_mm2", "WidthAcrossAxisAfter_mm"):
+        print("  %-26s joined %.4f, apart %.4f, in the middle %.4f" % (name, joined[name][0], apart[name][0],
+                                                                     whole[name][0]))
+        ft.check(abs(joined[name][0] - whole[name][0]) <= 1e-6 * whole[name][0],
+                 "%s across the cut, joined, is the middle polyp's" % name)
+    ft.check(joined["MeasuredAcrossCut"][0] == 1 and apart["MeasuredAcrossCut"][0] == 0
+             and whole["MeasuredAcrossCut"][0] == 0, "MeasuredAcrossCut says which polyp was rolled across the cut")
+    ft.check(apart["RimDiameterAfter_mm"][0] > 12.0, "apart, the two pieces' rims are far apart (%.2f mm)"
+             % apart["RimDiameterAfter_mm"][0])
+    ft.check(abs(joined["RimDiameterAfter_mm"][0] - 8.0) <= 0.2, "the rim's diameter is the polyp's 8 mm")
+    expect_failure(simple.FoldMetrics(Input=cut_sheet(0.0, original_components=2)),
+                   "OriginalCoordinates must hold 3 numbers per point")
+    with ft.CapturedMessages():
+        off = simple.FoldMetrics(Input=cut_sheet(0.0, original_components=2), JoinCutEdges=0)
+        rows = ft.feature_table(off, 1)["FeatureId"]
+    ft.check(len(rows) == 1, "with Join Cut Edges off the array is not read")
 
 
 @ft.section
