@@ -510,6 +510,7 @@
         <Property name="BaseRingWidth" />
         <Property name="BaseSurface" />
         <Property name="FoldHeightPercentile" />
+        <Property name="JoinCutEdges" />
       </PropertyGroup>
       <PropertyGroup label="Automatic Detection">
         <Property name="FoldMinimumShapeIndex" />
