@@ -61,9 +61,9 @@
         4.3 points of the value with labels on all 32 cases measured).
         CurvatureFromInterior is 1 when the maximum curvature came from interior points: no
         point of the wall, another feature or the mesh border lies within the curvature radius
-        of them, neither in distance nor in edge hops (radius / median edge length), so the
-        same points count before and after a stretch (0: the feature is narrower than two
-        curvature radii). MeasuredAcrossCut is 1 when the feature was measured on the sheet
+        of them, neither in distance nor in edge hops (radius / median edge length), on both the
+        Reference and the Input, so the same points count before and after a stretch (0: the
+        feature is narrower than two curvature radii). MeasuredAcrossCut is 1 when the feature was measured on the sheet
         rolled across its cut (see Join Cut Edges).
         Base surface: a least-squares quadric (or plane) fitted to the surrounding points
         within Base Ring Width along the mesh (for a fold the wall; for a polyp the wall and

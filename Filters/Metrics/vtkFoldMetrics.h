@@ -46,7 +46,8 @@
  * FeatureType (0 when untyped), NumberOfPoints, then for each measure M of
  * Height (mm; a polyp's highest point, a fold's crest height: the FoldHeightPercentile-th
  * percentile of its 1 mm columns' highest points across the axis), MaxCurvature (1/mm; the largest
- * convex principal curvature over the feature's interior: a fold's crest, a polyp's cap),
+ * convex principal curvature over the feature's interior, with a Reference the points interior
+ * on both surfaces: a fold's crest, a polyp's cap),
  * WidthAlongAxis and WidthAcrossAxis (mm; extent of the feature along the stretch axis projected
  * into the base plane, and across it in that plane) and Diameter (mm; largest distance between two
  * of its points in the base plane: a polyp's base diameter, a fold's length) the columns
