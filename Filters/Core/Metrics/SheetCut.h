@@ -20,8 +20,7 @@
  * Colon CT Phantom); a translation that followed each pair's offset would bend the whole moved
  * side by that drift, whereas one translation leaves the drift at the cut itself, in the
  * triangles of the first copies, which their second copies replace. The first copies keep no
- * triangle, their
- * coordinates are their second copies'.
+ * triangle; their coordinates are their second copies'.
  *
  * @sa Documentation/Design/Metrics.md, "Features across the cut".
  */
