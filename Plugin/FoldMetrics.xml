@@ -258,10 +258,10 @@
       </IntVectorProperty>
 
       <IntVectorProperty name="JoinCutEdges" label="Join Cut Edges" command="SetJoinCutEdges"
-        number_of_elements="1" default_values="1" panel_visibility="advanced">
+        number_of_elements="1" default_values="0" panel_visibility="advanced">
         <BooleanDomain name="bool" />
         <Documentation>
-          On a sheet that Colon Flatten cut open (default on): the point array
+          On a sheet that Colon Flatten cut open (default off): the point array
           OriginalCoordinates gives each point's place on the tube, and the two copies of each
           cut vertex (mesh-boundary points with the same OriginalCoordinates, read from the
           Reference when connected, else from the Input) are one point. A feature that the cut
@@ -271,8 +271,11 @@
           (MeasuredAcrossCut 1 in the table). Otherwise its curvature is fitted on each piece
           at the edge and sees one side only (on the Colon CT Phantom's Benchmark preset the
           wall polyp the cut divides changed its maximum curvature by +22 % with the wall
-          unchanged). Without that array, or off, every feature is measured on the sheet as
-          it is.
+          unchanged). Off by default: the stretch treats the cut as two free edges, and on the
+          Benchmark preset they drifted up to 3.5 mm apart (End Pull), so a stretched sheet
+          rolled across its cut has steps there, and a partial fold across the cut then
+          measured +24 % instead of -6 %. Without that array, or off, every feature is
+          measured on the sheet as it is.
         </Documentation>
       </IntVectorProperty>
 

@@ -190,11 +190,12 @@ public:
 
   ///@{
   /**
-   * JoinCutEdges (default on): on a sheet that Colon Flatten cut open, whose point array
-   * OriginalCoordinates gives each point's place on the tube, the two copies of every cut
-   * vertex (mesh-boundary points with identical OriginalCoordinates, taken from the Reference
-   * when connected, else from the Input) are one point, and a feature that the cut divides
-   * into pieces on the sheet's two long edges is measured whole, on the sheet rolled across
+   * JoinCutEdges (default off; a stretched sheet's two cut edges can drift millimetres apart,
+   * see Documentation/Design/Metrics.md, "Features across the cut"): on a sheet that Colon Flatten
+   * cut open, whose point array OriginalCoordinates gives each point's place on the tube, the two
+   * copies of every cut vertex (mesh-boundary points with identical OriginalCoordinates, taken from
+   * the Reference when connected, else from the Input) are one point, and a feature that the cut
+   * divides into pieces on the sheet's two long edges is measured whole, on the sheet rolled across
    * its cut (foldremoval::RollAcrossCut; MeasuredAcrossCut 1 in the table). Without that
    * array, or off, every feature is measured on the sheet as it is.
    */
@@ -285,7 +286,7 @@ protected:
   double BaseRingWidth;
   int BaseSurface = QUADRIC;
   double FoldHeightPercentile;
-  vtkTypeBool JoinCutEdges = 1;
+  vtkTypeBool JoinCutEdges = 0;
   // Detector thresholds: initialised from foldremoval::FeatureDetectionOptions.
   double FoldMinimumShapeIndex;
   double FoldMaximumShapeIndex;

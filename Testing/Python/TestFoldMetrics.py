@@ -567,12 +567,12 @@ def cut_sheet(yc, original_components=3, h=0.5, r=4.0, length=20.0, width=20.0):
 
 @ft.section
 def cut_edges_joined():
-    """A polyp that a sheet's cut divides is measured whole (Join Cut Edges, on by default), as the same
-    polyp in the sheet's middle; off, its two pieces' rims lie far apart."""
+    """A polyp that a sheet's cut divides is measured whole with Join Cut Edges, as the same polyp in the
+    sheet's middle; without (the default), its two pieces' rims lie far apart."""
     across, middle = cut_sheet(0.0), cut_sheet(10.0)
-    joined = ft.feature_table(simple.FoldMetrics(Input=across, CurvatureRadius=1.0), 1)
-    apart = ft.feature_table(simple.FoldMetrics(Input=across, CurvatureRadius=1.0, JoinCutEdges=0), 1)
-    whole = ft.feature_table(simple.FoldMetrics(Input=middle, CurvatureRadius=1.0), 1)
+    joined = ft.feature_table(simple.FoldMetrics(Input=across, CurvatureRadius=1.0, JoinCutEdges=1), 1)
+    apart = ft.feature_table(simple.FoldMetrics(Input=across, CurvatureRadius=1.0), 1)
+    whole = ft.feature_table(simple.FoldMetrics(Input=middle, CurvatureRadius=1.0, JoinCutEdges=1), 1)
     for name in ("RimDiameterAfter_mm", "GeodesicDiameterAfter_mm", "PolypAreaAfter_mm2", "WidthAcrossAxisAfter_mm"):
         print("  %-26s joined %.4f, apart %.4f, in the middle %.4f" % (name, joined[name][0], apart[name][0],
                                                                      whole[name][0]))
@@ -583,7 +583,7 @@ def cut_edges_joined():
     ft.check(apart["RimDiameterAfter_mm"][0] > 12.0, "apart, the two pieces' rims are far apart (%.2f mm)"
              % apart["RimDiameterAfter_mm"][0])
     ft.check(abs(joined["RimDiameterAfter_mm"][0] - 8.0) <= 0.2, "the rim's diameter is the polyp's 8 mm")
-    expect_failure(simple.FoldMetrics(Input=cut_sheet(0.0, original_components=2)),
+    expect_failure(simple.FoldMetrics(Input=cut_sheet(0.0, original_components=2), JoinCutEdges=1),
                    "OriginalCoordinates must hold 3 numbers per point")
     with ft.CapturedMessages():
         off = simple.FoldMetrics(Input=cut_sheet(0.0, original_components=2), JoinCutEdges=0)

@@ -83,7 +83,7 @@
  *   instead of zigzagging along edges, which made them 4 % longer.
  * - SurfaceArea (mm^2): the summed area of the triangles whose three points are the polyp's.
  *
- * Features across the cut (options.Cut given, the main job's flattened sheets): a feature
+ * Features across the cut (options.Cut given; Fold Metrics' Join Cut Edges): a feature
  * whose points form fewer pieces over edges on the sheet rolled across its cut (SheetCut.h)
  * than on the sheet itself, such as a polyp or a partial fold that the cut divides into two
  * pieces on the sheet's two long edges, is measured, every measure of it, on the rolled
