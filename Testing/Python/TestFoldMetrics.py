@@ -2,7 +2,8 @@
 against their nominal geometry, a sphere and a cylinder, invariance under rigid motion, the
 percent changes of a before/after pair, the polyps' intrinsic measures against their exact
 caps, the selection workflow (vtkInsidedness, any integer
-array), automatic detection, a fold's height as a percentile of its column crests, progress and abort, and a clear error with empty outputs for each
+array), automatic detection, the maximum curvature over the points interior on both surfaces, a
+polyp the sheet's cut divides measured whole, a fold's height as a percentile of its column crests, progress and abort, and a clear error with empty outputs for each
 kind of bad input."""
 import math
 
@@ -475,6 +476,119 @@ output.SetPoints(points)
     polyps = robust["FeatureType"] == 2
     ft.check(np.array_equal(robust["HeightAfter_mm"][polyps], highest["HeightAfter_mm"][polyps]),
              "polyps keep their highest point")
+
+
+def grid_sheet(xs, ys, z, ids, types, original=None):
+    """A triangulated grid (x along the rows, y across) as a PVTrivialProducer with FeatureId and
+    FeatureType, and OriginalCoordinates when given (one row per point)."""
+    from vtkmodules.vtkCommonCore import vtkPoints
+    from vtkmodules.vtkCommonDataModel import vtkCellArray, vtkPolyData
+    from vtkmodules.util.numpy_support import numpy_to_vtk
+    nx, ny = len(xs), len(ys)
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    P = np.column_stack([X.ravel(), Y.ravel(), z.ravel()])
+    points = vtkPoints()
+    points.SetData(numpy_to_vtk(np.ascontiguousarray(P), deep=True))
+    cells = vtkCellArray()
+    for i in range(nx - 1):
+        for j in range(ny - 1):
+            a, b, c, d = i * ny + j, (i + 1) * ny + j, (i + 1) * ny + j + 1, i * ny + j + 1
+            for tri in ((a, b, c), (a, c, d)):
+                cells.InsertNextCell(3, tri)
+    sheet = vtkPolyData()
+    sheet.SetPoints(points)
+    sheet.SetPolys(cells)
+    for name, values in (("FeatureId", ids), ("FeatureType", types)):
+        array = numpy_to_vtk(np.ascontiguousarray(values.ravel().astype(np.int32)), deep=True)
+        array.SetName(name)
+        sheet.GetPointData().AddArray(array)
+    if original is not None:
+        array = numpy_to_vtk(np.ascontiguousarray(original), deep=True)
+        array.SetName("OriginalCoordinates")
+        sheet.GetPointData().AddArray(array)
+    producer = simple.PVTrivialProducer()
+    producer.GetClientSideObject().SetOutput(sheet)
+    producer.UpdatePipeline()
+    return producer
+
+
+@ft.section
+def interior_on_both_surfaces():
+    """The maximum curvature comes from the points interior on both surfaces: a point that only
+    the stretch moved away from the wall must not count on the stretched surface alone."""
+    # x: 1 mm, but 0.45 mm between 2.1 and 5.25 mm, so the point S at x = 3 mm has the wall
+    # (x >= 4.35 mm) 1.35 mm away but 3 edge hops (more than the radius's 2 hops of the 1 mm
+    # median edge): interior by hops, not by distance. A spike at S (0.3 mm) makes its curvature
+    # the polyp label's largest.
+    xs = np.concatenate([np.arange(-9.0, 2.0, 1.0), np.arange(2.1, 5.3, 0.45), np.arange(6.25, 14.0, 1.0)])
+    ys = np.arange(-9.0, 9.5, 1.0)
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    polyp = (X <= 3.95) & (X >= -6.0) & (np.abs(Y) <= 6.0)
+    spike = np.isclose(X, 3.0) & np.isclose(Y, 0.0)
+    ft.check(spike.sum() == 1, "one spike point")
+    z = np.where(spike, 0.3, 0.0)
+    ids, types = polyp.astype(int), 2 * polyp.astype(int)
+    before = grid_sheet(xs, ys, z, ids, types)
+    # The stretched sheet: the wall beyond the polyp moved 0.5 mm along x, in its own plane.
+    moved = np.where(X > 3.95, X + 0.5, X)
+    after = grid_sheet(np.unique(moved[:, 0]), ys, z, ids, types)
+    metrics = simple.FoldMetrics(Input=after, Reference=before, CurvatureRadius=1.5)
+    table = ft.feature_table(metrics, 1)
+    alone = [ft.feature_table(simple.FoldMetrics(Input=s, CurvatureRadius=1.5), 1)["MaxCurvatureAfter_per_mm"][0]
+             for s in (before, after)]
+    b, a = table["MaxCurvatureBefore_per_mm"][0], table["MaxCurvatureAfter_per_mm"][0]
+    print("polyp maximum curvature: before %.5f, after %.5f /mm; each surface on its own: %.5f, %.5f /mm"
+          % (b, a, alone[0], alone[1]))
+    ft.check(alone[1] > 1.2 * alone[0], "on its own the stretched surface counts the spike point (%.4f against %.4f)"
+             % (alone[1], alone[0]))
+    # The polyp's points did not move; only the vertex areas and normals of its points next to the
+    # moved wall changed, which the fits of its points within the radius weigh.
+    ft.check(abs(table["MaxCurvatureChange_percent"][0]) <= 2.0,
+             "with the Reference the spike point, next to the wall before the stretch, does not count: the "
+             "polyp, whose points did not move, keeps its maximum curvature (%.5f -> %.5f /mm, %+.2f %%; measured "
+             "apart, %+.1f %%)" % (b, a, table["MaxCurvatureChange_percent"][0], 100 * (alone[1] / alone[0] - 1)))
+
+
+def cut_sheet(yc, original_components=3, h=0.5, r=4.0, length=20.0, width=20.0):
+    """A sheet cut open as Colon Flatten cuts a tube: its last row (y = width) holds the second copies
+    of its first row's points, with the same OriginalCoordinates; a hemispherical polyp of radius r at
+    (10, yc), periodic across the cut."""
+    xs, ys = np.arange(0.0, length + h / 2, h), np.arange(0.0, width + h / 2, h)
+    X, Y = np.meshgrid(xs, ys, indexing="ij")
+    dy = np.abs(Y - yc) % width
+    dy = np.minimum(dy, width - dy)
+    d2 = (X - 10.0) ** 2 + dy ** 2
+    z = np.where(d2 < r * r, np.sqrt(np.maximum(r * r - d2, 0.0)), 0.0)
+    polyp = (np.sqrt(d2) <= r + h / 2).astype(int)
+    angle = np.where(np.isclose(Y, width), 0.0, 2 * math.pi * Y / width)
+    original = np.column_stack([X.ravel(), np.cos(angle).ravel(), np.sin(angle).ravel()])[:, :original_components]
+    return grid_sheet(xs, ys, z, polyp, 2 * polyp, np.ascontiguousarray(original))
+
+
+@ft.section
+def cut_edges_joined():
+    """A polyp that a sheet's cut divides is measured whole with Join Cut Edges, as the same polyp in the
+    sheet's middle; without (the default), its two pieces' rims lie far apart."""
+    across, middle = cut_sheet(0.0), cut_sheet(10.0)
+    joined = ft.feature_table(simple.FoldMetrics(Input=across, CurvatureRadius=1.0, JoinCutEdges=1), 1)
+    apart = ft.feature_table(simple.FoldMetrics(Input=across, CurvatureRadius=1.0), 1)
+    whole = ft.feature_table(simple.FoldMetrics(Input=middle, CurvatureRadius=1.0, JoinCutEdges=1), 1)
+    for name in ("RimDiameterAfter_mm", "GeodesicDiameterAfter_mm", "PolypAreaAfter_mm2", "WidthAcrossAxisAfter_mm"):
+        print("  %-26s joined %.4f, apart %.4f, in the middle %.4f" % (name, joined[name][0], apart[name][0],
+                                                                     whole[name][0]))
+        ft.check(abs(joined[name][0] - whole[name][0]) <= 1e-6 * whole[name][0],
+                 "%s across the cut, joined, is the middle polyp's" % name)
+    ft.check(joined["MeasuredAcrossCut"][0] == 1 and apart["MeasuredAcrossCut"][0] == 0
+             and whole["MeasuredAcrossCut"][0] == 0, "MeasuredAcrossCut says which polyp was rolled across the cut")
+    ft.check(apart["RimDiameterAfter_mm"][0] > 12.0, "apart, the two pieces' rims are far apart (%.2f mm)"
+             % apart["RimDiameterAfter_mm"][0])
+    ft.check(abs(joined["RimDiameterAfter_mm"][0] - 8.0) <= 0.2, "the rim's diameter is the polyp's 8 mm")
+    expect_failure(simple.FoldMetrics(Input=cut_sheet(0.0, original_components=2), JoinCutEdges=1),
+                   "OriginalCoordinates must hold 3 numbers per point")
+    with ft.CapturedMessages():
+        off = simple.FoldMetrics(Input=cut_sheet(0.0, original_components=2), JoinCutEdges=0)
+        rows = ft.feature_table(off, 1)["FeatureId"]
+    ft.check(len(rows) == 1, "with Join Cut Edges off the array is not read")
 
 
 @ft.section
