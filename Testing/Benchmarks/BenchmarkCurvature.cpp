@@ -25,6 +25,7 @@
 using namespace foldremoval;
 using benchmark::CpuSeconds;
 using benchmark::FoldSheet;
+using benchmark::ParseList;
 
 namespace
 {
@@ -49,18 +50,6 @@ std::string Bytes(const SurfaceCurvatureResult& c)
   const Eigen::Index counts[2] = { c.NumberOfReducedFits, c.NumberOfFailedFits };
   add(counts, sizeof(counts));
   return out;
-}
-
-std::vector<long> ParseList(const char* text)
-{
-  std::vector<long> values;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ','))
-  {
-    values.push_back(std::atol(item.c_str()));
-  }
-  return values;
 }
 
 } // namespace

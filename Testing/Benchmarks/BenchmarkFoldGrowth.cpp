@@ -30,21 +30,10 @@
 
 using namespace foldremoval;
 using benchmark::CpuSeconds;
+using benchmark::ParseList;
 
 namespace
 {
-
-std::vector<long> ParseList(const char* text)
-{
-  std::vector<long> values;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ','))
-  {
-    values.push_back(std::atol(item.c_str()));
-  }
-  return values;
-}
 
 struct Timer
 {

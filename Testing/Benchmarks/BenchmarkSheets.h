@@ -1,7 +1,7 @@
 /**
  * @file BenchmarkSheets.h
- * @brief What the benchmark executables share: the fold sheet they time and the process's CPU
- * time.
+ * @brief What the benchmark executables share: the fold sheet they time, the process's CPU
+ * time and their comma-separated list arguments.
  */
 #ifndef FoldRemoval_BenchmarkSheets_h
 #define FoldRemoval_BenchmarkSheets_h
@@ -11,6 +11,10 @@
 #include <sys/resource.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <vector>
 
 namespace foldremoval
 {
@@ -45,6 +49,19 @@ inline double CpuSeconds()
   getrusage(RUSAGE_SELF, &usage);
   return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
     1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
+/// The numbers of a comma-separated command-line list ("100000,250000").
+inline std::vector<long> ParseList(const char* text)
+{
+  std::vector<long> values;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ','))
+  {
+    values.push_back(std::atol(item.c_str()));
+  }
+  return values;
 }
 
 } // namespace benchmark

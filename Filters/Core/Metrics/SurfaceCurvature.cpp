@@ -351,6 +351,21 @@ int FitJet(FitPoints& points, int wantedDegree, bool refine, Eigen::Vector3d& no
   return usedDegree;
 } // FitJet
 
+/// Stores in row v of result the principal curvatures k1 >= k2 and the measures derived from
+/// them (on a plane the shape index is atan2 of rounding noise: 0, planar,
+/// instead).
+void StorePrincipalCurvatures(
+  double k1, double k2, double radius, Eigen::Index v, SurfaceCurvatureResult& result)
+{
+  result.MaxPrincipalCurvature[v] = k1;
+  result.MinPrincipalCurvature[v] = k2;
+  result.MeanCurvature[v] = 0.5 * (k1 + k2);
+  result.GaussianCurvature[v] = k1 * k2;
+  result.Curvedness[v] = KoenderinkCurvedness(k1, k2);
+  result.ShapeIndex[v] =
+    result.Curvedness[v] * radius > FlatCurvedness ? KoenderinkShapeIndex(k1, k2) : 0.0;
+}
+
 /// Stores in row v of result the principal curvatures and directions, their derived measures
 /// and the normal of the fitted graph w(u, v) at the origin of the frame (t1, t2, normal).
 void StoreCurvatures(const Eigen::Matrix<double, 6, 1>& jet, const Eigen::Vector3d& t1,
@@ -378,14 +393,7 @@ void StoreCurvatures(const Eigen::Matrix<double, 6, 1>& jet, const Eigen::Vector
   const Eigen::Vector2d e1 = lowerInverse.transpose() * shape.eigenvectors().col(0);
   const Eigen::Vector2d e2 = lowerInverse.transpose() * shape.eigenvectors().col(1);
 
-  result.MaxPrincipalCurvature[v] = k1;
-  result.MinPrincipalCurvature[v] = k2;
-  result.MeanCurvature[v] = 0.5 * (k1 + k2);
-  result.GaussianCurvature[v] = k1 * k2;
-  result.Curvedness[v] = KoenderinkCurvedness(k1, k2);
-  // On a plane the index is atan2 of rounding noise: call it 0 (planar) instead.
-  result.ShapeIndex[v] =
-    result.Curvedness[v] * radius > FlatCurvedness ? KoenderinkShapeIndex(k1, k2) : 0.0;
+  StorePrincipalCurvatures(k1, k2, radius, v, result);
   result.MaxPrincipalDirection.row(v) = (e1[0] * du + e1[1] * dv).normalized().transpose();
   result.MinPrincipalDirection.row(v) = (e2[0] * du + e2[1] * dv).normalized().transpose();
   result.Normals.row(v) = (normal - wu * t1 - wv * t2).normalized().transpose();
@@ -643,20 +651,6 @@ SurfaceCurvatureResult CurvatureOnMesh(
   }
   return result;
 } // CurvatureOnMesh
-
-/// Stores in row v of result the principal curvatures k1 >= k2 and the measures derived from
-/// them (as StoreCurvatures does).
-void StorePrincipalCurvatures(
-  double k1, double k2, double radius, Eigen::Index v, SurfaceCurvatureResult& result)
-{
-  result.MaxPrincipalCurvature[v] = k1;
-  result.MinPrincipalCurvature[v] = k2;
-  result.MeanCurvature[v] = 0.5 * (k1 + k2);
-  result.GaussianCurvature[v] = k1 * k2;
-  result.Curvedness[v] = KoenderinkCurvedness(k1, k2);
-  result.ShapeIndex[v] =
-    result.Curvedness[v] * radius > FlatCurvedness ? KoenderinkShapeIndex(k1, k2) : 0.0;
-}
 
 /// The unit tangent (to normal) nearest the weighted sum of the directions, each turned to the
 /// side of the first's (a principal direction has no sign); fallback when that sum vanishes.

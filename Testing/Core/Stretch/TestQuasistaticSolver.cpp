@@ -906,19 +906,31 @@ TEST(QuasistaticSolver, NoisySheetNestedIterationRecurses)
   ExpectTheSingleLevelStop(NoisyMultilevelSheet(0.15), o, 3);
 }
 
+namespace
+{
+/// A growth displacement taking half of NoisyMultilevelSheet's fold down, plus a detail that
+/// varies from point to point by up to detail mm (what a CT sheet's flattened noise gives).
+PointMatrix HalfTheFoldGrown(const TriangleMesh& mesh, double detail)
+{
+  PointMatrix growth = PointMatrix::Zero(mesh.NumberOfPoints(), 3);
+  for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
+  {
+    const double x = mesh.Points(i, 0);
+    const double scatter = static_cast<double>((i * 7919) % 13) / 12.0 - 0.5;
+    growth(i, 2) =
+      x > 15.0 && x < 25.0 ? -1.5 * std::sin(M_PI * (x - 15.0) / 10.0) + detail * scatter : 0.0;
+  }
+  return growth;
+}
+} // namespace
+
 TEST(QuasistaticSolver, NoisySheetNestedIterationWithFoldGrowth)
 {
   // Fold Growth: the stop waits for the growth; the nested solve still stops where the
   // single-level path does.
   const TriangleMesh mesh = NoisyMultilevelSheet(0.2);
   QuasistaticStretchOptions o = MultilevelOptions();
-  o.GrowthDisplacement = PointMatrix::Zero(mesh.NumberOfPoints(), 3);
-  for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
-  {
-    const double x = mesh.Points(i, 0);
-    o.GrowthDisplacement(i, 2) =
-      x > 15.0 && x < 25.0 ? -1.5 * std::sin(M_PI * (x - 15.0) / 10.0) : 0.0;
-  }
+  o.GrowthDisplacement = HalfTheFoldGrown(mesh, 0.0);
   ExpectTheSingleLevelStop(mesh, o);
 }
 
@@ -930,14 +942,7 @@ TEST(QuasistaticSolver, NoisySheetCarriedStartHasTheGrowthBetweenCoarsePoints)
   // from equilibrium and fails.
   const TriangleMesh mesh = NoisyMultilevelSheet(0.2);
   QuasistaticStretchOptions o = MultilevelOptions();
-  o.GrowthDisplacement = PointMatrix::Zero(mesh.NumberOfPoints(), 3);
-  for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
-  {
-    const double x = mesh.Points(i, 0);
-    const double detail = static_cast<double>((i * 7919) % 13) / 12.0 - 0.5;
-    o.GrowthDisplacement(i, 2) =
-      x > 15.0 && x < 25.0 ? -1.5 * std::sin(M_PI * (x - 15.0) / 10.0) + 1.5 * detail : 0.0;
-  }
+  o.GrowthDisplacement = HalfTheFoldGrown(mesh, 1.5);
   const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, o);
   ExpectOk(r);
   ASSERT_EQ(r.LevelPoints.size(), 2u) << r.Message;
