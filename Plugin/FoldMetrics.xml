@@ -268,14 +268,12 @@
           divides into pieces on the sheet's two long edges (a polyp or a partial fold across
           the cut) is then measured whole, every measure of it, on the sheet rolled across its
           cut: the side of one edge translated onto the other, the new cut halfway across
-          (MeasuredAcrossCut 1 in the table). Otherwise its curvature is fitted on each piece
-          at the edge and sees one side only (on the Colon CT Phantom's Benchmark preset the
-          wall polyp the cut divides changed its maximum curvature by +22 % with the wall
-          unchanged). Off by default: the stretch treats the cut as two free edges, and on the
-          Benchmark preset they drifted up to 3.5 mm apart (End Pull), so a stretched sheet
-          rolled across its cut has steps there, and a partial fold across the cut then
-          measured +24 % instead of -6 %. Without that array, or off, every feature is
-          measured on the sheet as it is.
+          (MeasuredAcrossCut 1 in the table). Otherwise each piece is measured at the edge,
+          its curvature fitted on one side only. Off by default: the stretch treats the cut
+          as two free edges, which drift apart on a long CT sheet (millimetres), and a
+          stretched sheet rolled across its cut then has steps there that read as relief
+          (Documentation/Design/Metrics.md, "Features across the cut"). Without that array,
+          or off, every feature is measured on the sheet as it is.
         </Documentation>
       </IntVectorProperty>
 
