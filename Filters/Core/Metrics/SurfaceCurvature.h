@@ -48,10 +48,9 @@
  * copy: principal curvatures, normals and directions interpolated (the measures derived from
  * k1 and k2 again), fit status and neighbour count of the copy's point with the largest weight.
  * The points the copy keeps get its values unchanged. Cost about the coarsening's (serial,
- * O(n log n)) plus n_coarse * Radius^2 / edge^2 fits: at 1M points and a 0.057 mm spacing, radius
- * 1.5 mm, edges 0.19 mm, 5 s against 78 s CPU (Documentation/Performance.md, "Surface
- * curvature"). Off by default; on a mesh coarser than the threshold the arrays are those of the
- * plain computation, bit for bit.
+ * O(n log n)) plus n_coarse * Radius^2 / edge^2 fits (figures in Documentation/Performance.md,
+ * "Surface curvature"). Off by default; on a mesh coarser than the threshold the arrays are those
+ * of the plain computation, bit for bit.
  *
  * @sa Documentation/Design/Metrics.md (the fit's biases and accuracy, the degree rules and
  * their reasons).

@@ -953,7 +953,7 @@ TEST(QuasistaticSolver, NoisySheetCarriedStartHasTheGrowthBetweenCoarsePoints)
   ExpectOk(s);
   EXPECT_DOUBLE_EQ(StopLoad(r), StopLoad(s));
   EXPECT_LT((s.Points - r.Points).cwiseAbs().maxCoeff(), 1e-5);
-  // Without the detail: 126 Newton iterations on this mesh (three failed starts, then from rest).
+  // Without the detail the carried starts fail and this mesh walks its path again from rest.
   EXPECT_LT(LevelIterations(r, 0), LevelIterations(s, 0) / 2)
     << LevelIterations(r, 0) << " against " << LevelIterations(s, 0);
 }
