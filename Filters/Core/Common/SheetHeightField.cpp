@@ -112,21 +112,6 @@ int Nodes(double mm, double spacing)
   return std::max(1, static_cast<int>(std::lround(0.5 * mm / spacing)));
 }
 
-double MeanEdgeLength(const TriangleMesh& mesh)
-{
-  double sum = 0.0;
-  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
-  {
-    for (int k = 0; k < 3; ++k)
-    {
-      sum +=
-        (mesh.Points.row(mesh.Triangles(t, k)) - mesh.Points.row(mesh.Triangles(t, (k + 1) % 3)))
-          .norm();
-    }
-  }
-  return sum / (3.0 * std::max<Eigen::Index>(1, mesh.NumberOfTriangles()));
-}
-
 std::string MakeFrame(const TriangleMesh& mesh, const Eigen::Vector3d& axis, SheetFrame& frame)
 {
   frame.A = axis.normalized();

@@ -59,8 +59,6 @@ struct HeightGrid
   double At(int i, int j) const { return this->Values[static_cast<std::size_t>(j) * this->Ns + i]; }
 };
 
-double MeanEdgeLength(const TriangleMesh& mesh);
-
 /// The frame, or an error when the sheet has no mean normal across the axis.
 std::string MakeFrame(const TriangleMesh& mesh, const Eigen::Vector3d& axis, SheetFrame& frame);
 

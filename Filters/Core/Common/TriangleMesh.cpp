@@ -18,6 +18,34 @@ double TriangleArea(const TriangleMesh& mesh, Eigen::Index t)
   return 0.5 * (b - a).cross(c - a).norm();
 }
 
+double MeanEdgeLength(const TriangleMesh& mesh)
+{
+  double sum = 0.0;
+  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      sum +=
+        (mesh.Points.row(mesh.Triangles(t, k)) - mesh.Points.row(mesh.Triangles(t, (k + 1) % 3)))
+          .norm();
+    }
+  }
+  return sum / (3.0 * static_cast<double>(std::max<Eigen::Index>(1, mesh.NumberOfTriangles())));
+}
+
+std::vector<char> PointsUsedByTriangles(const TriangleMesh& mesh)
+{
+  std::vector<char> used(static_cast<std::size_t>(mesh.NumberOfPoints()), 0);
+  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
+  {
+    for (int k = 0; k < 3; ++k)
+    {
+      used[static_cast<std::size_t>(mesh.Triangles(t, k))] = 1;
+    }
+  }
+  return used;
+}
+
 namespace
 {
 /// What is wrong with the mesh's points (a NaN, infinite or too large coordinate), or "".

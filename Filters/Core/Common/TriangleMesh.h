@@ -51,6 +51,12 @@ MeshCheck ValidateTriangleMesh(
 /// Area of triangle t.
 double TriangleArea(const TriangleMesh& mesh, Eigen::Index t);
 
+/// Mean length of the triangles' edges (each triangle's three edges; 0 without triangles), mm.
+double MeanEdgeLength(const TriangleMesh& mesh);
+
+/// Per point, whether a triangle uses it (1) or not (0).
+std::vector<char> PointsUsedByTriangles(const TriangleMesh& mesh);
+
 /// Per cell (offsets and connectivity as in a vtkCellArray, point ids below numberOfPoints),
 /// whether it is a candidate (candidate[c]) of the piece of candidates, connected through
 /// shared points, with the most cells; of pieces of equal size the one whose smallest point id

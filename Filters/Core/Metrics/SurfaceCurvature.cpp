@@ -673,14 +673,7 @@ SurfaceCurvatureResult CurvatureOnCoarseCopy(
   const TriangleMesh& mesh, const SurfaceCurvatureOptions& options)
 {
   const Eigen::Index n = mesh.NumberOfPoints();
-  std::vector<char> referenced(static_cast<size_t>(n), 0);
-  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
-  {
-    for (int e = 0; e < 3; ++e)
-    {
-      referenced[mesh.Triangles(t, e)] = 1;
-    }
-  }
+  const std::vector<char> referenced = PointsUsedByTriangles(mesh);
   const double referencedPoints =
     static_cast<double>(std::count(referenced.begin(), referenced.end(), 1));
   const double ratio = MeanEdgeLength(mesh) / options.CoarseCopyEdgeLength;
@@ -793,22 +786,6 @@ SurfaceCurvatureResult CurvatureOnCoarseCopy(
 } // CurvatureOnCoarseCopy
 
 } // namespace
-
-double MeanEdgeLength(const TriangleMesh& mesh)
-{
-  double sum = 0.0;
-  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
-  {
-    for (int e = 0; e < 3; ++e)
-    {
-      sum +=
-        (mesh.Points.row(mesh.Triangles(t, (e + 1) % 3)) - mesh.Points.row(mesh.Triangles(t, e)))
-          .norm();
-    }
-  }
-  return mesh.NumberOfTriangles() > 0 ? sum / (3.0 * static_cast<double>(mesh.NumberOfTriangles()))
-                                      : 0.0;
-}
 
 bool UsesCoarseCopy(const TriangleMesh& mesh, const SurfaceCurvatureOptions& options)
 {

@@ -170,9 +170,6 @@ double KoenderinkShapeIndex(double k1, double k2);
 /// Curvedness sqrt((k1^2 + k2^2) / 2).
 double KoenderinkCurvedness(double k1, double k2);
 
-/// Mean length of the triangles' edges (each triangle's three edges; 0 without triangles), mm.
-double MeanEdgeLength(const TriangleMesh& mesh);
-
 /// Whether ComputeSurfaceCurvature makes its fits on a coarse copy of this mesh with these
 /// options (CoarseCopyEdgeLength positive and above twice the mean edge length).
 bool UsesCoarseCopy(const TriangleMesh& mesh, const SurfaceCurvatureOptions& options);

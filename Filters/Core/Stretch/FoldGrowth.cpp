@@ -783,14 +783,7 @@ void HoldGrowthAtEndBands(
     return;
   }
   // The bands are the stretch's: measured from the extremes of the points the triangles use.
-  std::vector<char> used(n, 0);
-  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
-  {
-    for (int a = 0; a < 3; ++a)
-    {
-      used[mesh.Triangles(t, a)] = 1;
-    }
-  }
+  const std::vector<char> used = PointsUsedByTriangles(mesh);
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (Eigen::Index i = 0; i < n; ++i)
   {

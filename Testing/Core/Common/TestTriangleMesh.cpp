@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
+#include <vector>
 
 using namespace foldremoval;
 
@@ -81,4 +83,15 @@ TEST(TriangleMesh, LargestConnectedPieceKeepsTheBiggestCandidates)
     (std::vector<char>{ 0, 1, 1, 0, 0, 0, 0 }));
   EXPECT_EQ(LargestConnectedPiece(10, offsets, connectivity, std::vector<char>(7, 0)),
     std::vector<char>(7, 0));
+}
+
+TEST(TriangleMesh, MeanEdgeLengthAndPointsUsedByTriangles)
+{
+  TriangleMesh m = TwoTriangles();
+  // Six edges: four sides of 1 mm and the diagonal twice.
+  EXPECT_DOUBLE_EQ(MeanEdgeLength(m), (4.0 + 2.0 * std::sqrt(2.0)) / 6.0);
+  m.Points.conservativeResize(5, 3);
+  m.Points.row(4) << 5, 5, 5; // used by no triangle
+  EXPECT_EQ(PointsUsedByTriangles(m), (std::vector<char>{ 1, 1, 1, 1, 0 }));
+  EXPECT_EQ(MeanEdgeLength(TriangleMesh()), 0.0);
 }
