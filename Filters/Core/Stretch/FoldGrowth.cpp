@@ -396,16 +396,43 @@ HeightGrid FillAcrossAxisSmoothly(const HeightGrid& in, const std::vector<char>&
 ///   - a polyp they found too: only its nodes at least DetectedPolypTopFraction of its highest
 ///     cap above the fill (its top, the overhanging lip the caps can miss), everywhere, so its
 ///     region gains no fold tissue and no wall around its foot.
-/// A region whose cap stays under the minimum polyp height is dropped. foldNodes and polypNodes
-/// get the nodes of the detector's folds and of its polyps' whole regions.
-std::vector<char> SheetDetectionPolypNodes(const TriangleMesh& mesh,
+/// A region whose cap stays under the minimum polyp height is dropped. The result also gives
+/// the nodes of the detector's folds and of its polyps' whole regions, and the polyps that the
+/// finders (the other finders' marks and the trimmed regions together) hold only in part.
+struct DetectedPolypNodes
+{
+  std::vector<char> Kept;       ///< the nodes the detector adds to the other finders' marks
+  std::vector<char> FoldNodes;  ///< the detector's folds
+  std::vector<char> PolypNodes; ///< the detector's polyps' whole regions (closed)
+  /// The regions of the polyps whose body (the nodes at least PolypFootFraction of its height
+  /// above the fill under its region) the other finders' marks and Kept cover by less than
+  /// HeldPolypShare.
+  std::vector<char> HeldInPart;
+};
+
+/// The share of a detected polyp's body that the finders must hold for it to count as held
+/// whole (the figures on the CT sheets are in Documentation/PartialFolds.md, "Sixth round").
+constexpr double HeldPolypShare = 0.95;
+
+/// Closes the marks of the detector's regions over this many grid nodes: each point of the
+/// sheet marks its node and the node's neighbours, and where Colon Flatten spreads a polyp's
+/// points (its top widened across the axis) they leave holes inside the region, whose nodes
+/// the fill under the region would read as the fold beside it.
+constexpr double DetectedRegionClosingNodes = 2.0;
+
+DetectedPolypNodes SheetDetectionPolypNodes(const TriangleMesh& mesh,
   const SurfaceCurvatureResult& curvature, const SheetGrids& g, const std::vector<char>& found,
-  const FoldGrowthOptions& o, std::vector<char>& foldNodes, std::vector<char>& polypNodes)
+  const FoldGrowthOptions& o)
 {
   const HeightGrid& grid = g.Height;
-  std::vector<char> kept(grid.Values.size(), 0);
-  foldNodes.assign(grid.Values.size(), 0);
-  polypNodes.assign(grid.Values.size(), 0);
+  DetectedPolypNodes out;
+  out.Kept.assign(grid.Values.size(), 0);
+  out.FoldNodes.assign(grid.Values.size(), 0);
+  out.PolypNodes.assign(grid.Values.size(), 0);
+  out.HeldInPart.assign(grid.Values.size(), 0);
+  std::vector<char>& kept = out.Kept;
+  std::vector<char>& foldNodes = out.FoldNodes;
+  std::vector<char>& polypNodes = out.PolypNodes;
   SheetDetectionOptions d;
   d.Axis = o.Axis;
   d.MaximumFoldWidth = o.MaximumFoldWidth;
@@ -413,12 +440,12 @@ std::vector<char> SheetDetectionPolypNodes(const TriangleMesh& mesh,
   d.MinimumPolypHeight = o.MinimumPolypHeight;
   if (!ValidateSheetDetectionOptions(d).empty() || !IsDetectableSheet(mesh, o.Axis))
   {
-    return kept;
+    return out;
   }
   const SheetFeatures detected = DetectSheetFeatures(mesh, curvature, d);
   if (!detected.IsSheet || detected.Labels.NumberOfPolyps == 0)
   {
-    return kept;
+    return out;
   }
   std::vector<int> id(grid.Values.size(), 0);
   for (Eigen::Index p = 0; p < mesh.NumberOfPoints(); ++p)
@@ -454,6 +481,7 @@ std::vector<char> SheetDetectionPolypNodes(const TriangleMesh& mesh,
   {
     marked[k] = id[k] > 0 ? 1 : 0;
   }
+  CloseMarks(grid, marked, DetectedRegionClosingNodes * grid.Spacing);
   polypNodes = marked;
   int pieces = 0;
   id = LabelComponents(
@@ -487,7 +515,92 @@ std::vector<char> SheetDetectionPolypNodes(const TriangleMesh& mesh,
     kept[k] = foundToo[r] ? cap[k] >= o.DetectedPolypTopFraction * highest[r]
                           : !onFold || cap[k] >= o.PolypFootFraction * highest[r];
   }
-  return kept;
+  // How much of each polyp's body (above its foot over the fill) the finders hold.
+  std::vector<int> body(pieces + 1, 0), held(pieces + 1, 0);
+  for (std::size_t k = 0; k < id.size(); ++k)
+  {
+    const int r = id[k];
+    if (r > 0 && !std::isnan(cap[k]) && highest[r] >= o.MinimumPolypHeight &&
+      cap[k] >= o.PolypFootFraction * highest[r])
+    {
+      ++body[r];
+      held[r] += found[k] || kept[k] ? 1 : 0;
+    }
+  }
+  for (std::size_t k = 0; k < id.size(); ++k)
+  {
+    const int r = id[k];
+    out.HeldInPart[k] = r > 0 && body[r] > 0 && held[r] < HeldPolypShare * body[r] ? 1 : 0;
+  }
+  return out;
+}
+
+/// The least fall of the height, per mm, of a polyp's flank (ExtendMarksDownFlanks).
+constexpr double MinimumFlankSlope = 0.2;
+
+/// Extends the marks across the axis down the flanks of the polyps held in part, to their rim:
+/// in each grid column, from either end of a run of marked nodes outward through the unmarked
+/// nodes of heldInPart, while the height does not rise (by more than the fall below) and until
+/// the rim, where the fall over two nodes drops below MinimumFlankSlope and below half the
+/// steepest fall met. A walk that leaves the region, meets no rim or climbs again is not kept:
+/// the flank then runs onto a fold beside the polyp (the crest polyp on a partial fold as wide
+/// as it), which is not the polyp's.
+void ExtendMarksDownFlanks(
+  const HeightGrid& above, const std::vector<char>& heldInPart, std::vector<char>& marks)
+{
+  const std::vector<char> before = marks;
+  auto at = [&](int i, int j) { return static_cast<std::size_t>(j) * above.Ns + i; };
+  const double fall = MinimumFlankSlope * 2.0 * above.Spacing; // over two nodes
+  std::vector<std::size_t> walked;
+  for (int i = 0; i < above.Ns; ++i)
+  {
+    for (int j = 0; j < above.Nv; ++j)
+    {
+      if (!before[at(i, j)] || std::isnan(above.At(i, j)))
+      {
+        continue;
+      }
+      for (int step : { -1, 1 })
+      {
+        const int next = j + step;
+        if (next < 0 || next >= above.Nv || before[at(i, next)] || !heldInPart[at(i, next)])
+        {
+          continue; // not a run's end on this side, or no polyp held in part beyond it
+        }
+        walked.clear();
+        bool rim = false;
+        double steepest = 0.0;
+        for (int m = next; m >= 0 && m < above.Nv; m += step)
+        {
+          const int far = m + step;
+          if (!heldInPart[at(i, m)] || before[at(i, m)] || std::isnan(above.At(i, m)) || far < 0 ||
+            far >= above.Nv || std::isnan(above.At(i, far)))
+          {
+            break; // out of the region before a rim
+          }
+          const double drop = above.At(i, m - step) - above.At(i, far);
+          if (drop < -fall)
+          {
+            break; // climbing again: not the polyp's flank
+          }
+          if (drop < fall && drop < 0.5 * steepest)
+          {
+            rim = true;
+            break;
+          }
+          steepest = std::max(steepest, drop);
+          walked.push_back(at(i, m));
+        }
+        if (rim)
+        {
+          for (std::size_t k : walked)
+          {
+            marks[k] = 1;
+          }
+        }
+      }
+    }
+  }
 }
 
 /// Unmarks the pieces of the other finders' marks that are a fold's piece at the sheet's cut:
@@ -552,13 +665,17 @@ PolypRegions FindPolypRegions(
   CloseMarks(g.Height, caps, PolypClosingRadius(o));
   if (o.SheetDetectionPolyps)
   {
-    std::vector<char> folds, polyps;
-    const std::vector<char> detected =
-      SheetDetectionPolypNodes(mesh, curvature, g, caps, o, folds, polyps);
-    DropFoldPiecesAtTheCut(g.Height, folds, polyps, caps);
+    const DetectedPolypNodes detected = SheetDetectionPolypNodes(mesh, curvature, g, caps, o);
+    bool heldInPart = false;
+    DropFoldPiecesAtTheCut(g.Height, detected.FoldNodes, detected.PolypNodes, caps);
     for (std::size_t k = 0; k < caps.size(); ++k)
     {
-      caps[k] = caps[k] || detected[k];
+      caps[k] = caps[k] || detected.Kept[k];
+      heldInPart = heldInPart || detected.HeldInPart[k];
+    }
+    if (heldInPart)
+    {
+      ExtendMarksDownFlanks(g.Above, detected.HeldInPart, caps);
     }
   }
   p.Region = LabelComponents(

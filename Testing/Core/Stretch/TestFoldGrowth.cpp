@@ -730,3 +730,69 @@ TEST(FoldGrowth, TheClampedEndBandsDoNotGrow)
   EXPECT_LT(after[0], 0.5 * before[0]);
   EXPECT_LT(after[1], before[1]);
 }
+
+namespace
+{
+/// Segment 1's closed end on the Realistic preset, with its polyp 7: the narrowing of
+/// NarrowingThenFold, then a full-width fold 4 mm high and 9 mm wide (x = 5 .. 14), and on its
+/// near flank a polyp 6.5 mm high whose top Colon Flatten widened across the axis (an
+/// ellipsoid's cap, 4 mm along the axis and 6.5 mm across it, centred at x = 9, y = 30).
+double ClosedEndFold(double x)
+{
+  return x > 5.0 && x < 14.0 ? 2.0 * (1.0 - std::cos(2.0 * M_PI * (x - 5.0) / 9.0)) : 0.0;
+}
+double ClosedEndPolyp(double x, double y)
+{
+  const double r2 = (x - 9.0) * (x - 9.0) / 16.0 + (y - 30.0) * (y - 30.0) / (6.5 * 6.5);
+  return r2 < 1.0 ? 6.5 * std::sqrt(1.0 - r2) : 0.0;
+}
+double ClosedEndWithPolyp(double x, double y)
+{
+  const double ramp = x < 2.5 ? 2.5 * (1.0 + std::cos(M_PI * x / 2.5)) : 0.0;
+  return ramp + std::max(ClosedEndFold(x), ClosedEndPolyp(x, y));
+}
+} // namespace
+
+TEST(FoldGrowth, APolypHeldOnlyInPartIsNotGrownFlat)
+{
+  // The caps, domes and bumps find only the top of a polyp standing on a fold's flank whose
+  // top is widened across the axis, and the sheet detection's trim (its top above 0.6 of its
+  // height over the fold) keeps little more, since the polyp stands highest over the wall
+  // beside the fold. The fill under those marks then ends on the polyp's own flanks and reads
+  // them as fold: a fifth of the polyp was grown with the fold (geodesic diameter +16 %, area
+  // +15 %, maximum curvature +247 %). A polyp held in part has its marks extended down its
+  // flanks to its rim, and keeps its shape.
+  const TriangleMesh sheet = StructuredSheet(30.0, 60.0, 0.5, ClosedEndWithPolyp);
+  FoldGrowthOptions o;
+  o.EndBandWidth = 2.0; // the stretch's, as Quasistatic Stretch passes it
+  const FoldGrowthField g = ComputeFoldGrowth(sheet, o);
+  ASSERT_TRUE(g.Error.empty()) << g.Error;
+  const Eigen::Index n = sheet.NumberOfPoints();
+  Eigen::VectorXi ids(n), types(n);
+  int polypPoints = 0, inRegion = 0;
+  for (Eigen::Index i = 0; i < n; ++i)
+  {
+    const double x = sheet.Points(i, 0), y = sheet.Points(i, 1);
+    const bool polyp = ClosedEndPolyp(x, y) > ClosedEndFold(x);
+    const bool fold = !polyp && ClosedEndFold(x) > 0.0;
+    ids[i] = types[i] = polyp ? FeaturePolyp : fold ? FeatureFold : FeatureWall;
+    if (polyp && ClosedEndPolyp(x, y) - ClosedEndFold(x) > 0.5)
+    {
+      ++polypPoints;
+      inRegion += g.PolypRegion[i] > 0 ? 1 : 0;
+    }
+  }
+  TriangleMesh grown = sheet;
+  grown.Points += g.GrowthDisplacement;
+  FeatureMetricsOptions mo;
+  mo.Curvature.Radius = 1.5;
+  const FeatureMetricsResult m = ComputeFeatureMetrics(grown, &sheet, ids, types, mo);
+  Print("grown, a polyp held in part", m);
+  EXPECT_EQ(inRegion, polypPoints) << "the polyp's points more than 0.5 mm above the fold";
+  const FeatureShape& polyp = Change(m, FeaturePolyp);
+  EXPECT_LT(std::abs(polyp.RimPlaneHeight), 5.0);
+  EXPECT_LT(std::abs(polyp.GeodesicDiameter), 5.0);
+  EXPECT_LT(std::abs(polyp.SurfaceArea), 5.0);
+  EXPECT_LT(std::abs(polyp.MaximumCurvature), 15.0);
+  EXPECT_LT(Change(m, FeatureFold).Height, -90.0);
+}
