@@ -204,4 +204,34 @@ def realistic_fold_growth_end_bands():
         ft.check(inside > 3.0, "%s: the folds grow (largest fold part %.2f mm)" % (name, inside))
 
 
+@ft.section
+def realistic_fold_growth_side_polyp_held_whole():
+    """Fold Growth on noise seed 1: polyp 7, on the near flank of fold 4 at segment 1's closed
+    end, is held by the polyp finders (its points in PolypRegion) and not grown flat with the
+    fold (issue 17: a fold-selective mechanism must never flatten a polyp)."""
+    out, log = run_job("main_job_realistic_fold_growth_seed1", ["--phantom-seed", "1", "--mechanism", "fold-growth"])
+    rows = {int(r["FeatureId"]): r for r in read_rows(out, report.METRICS_FILE)}
+    polyp = rows[7]
+    ft.check(polyp["Segment"] == "1", "polyp 7 lies on segment 1 (got %s)" % polyp["Segment"])
+    reader = vtkXMLPolyDataReader()
+    reader.SetFileName(os.path.join(out, "sheet_stretched_segment1.vtp"))
+    reader.Update()
+    sheet = reader.GetOutput()
+    ids = sheet.GetPointData().GetArray("FeatureId")
+    region = sheet.GetPointData().GetArray("PolypRegion")
+    points = [i for i in range(sheet.GetNumberOfPoints()) if int(ids.GetValue(i)) == 7]
+    held = sum(1 for i in points if region.GetValue(i) > 0)
+    # Before: 150 of its 274 points (the caps, domes and the sheet detection's trimmed region
+    # held its top only; the fill under them read its flanks as fold), area -24 %, geodesic
+    # diameter -15 %, rim-plane height -54 % (PartialFolds.md, "Sixth round").
+    ft.check(held >= 0.85 * len(points), "polyp 7: %d of its %d points in a polyp region" % (held, len(points)))
+    for measure, limit in (("PolypAreaChange_percent", 15.0), ("GeodesicDiameterChange_percent", 10.0),
+                           ("RimPlaneHeightChange_percent", 30.0), ("RimPlaneWidthChange_percent", 10.0)):
+        change = float(polyp[measure])
+        ft.check(abs(change) <= limit, "polyp 7: %s %+.1f %% (within %.0f %%)" % (measure, change, limit))
+    for fold in (1, 3, 4):
+        change = float(rows[fold]["HeightChange_percent"])
+        ft.check(change <= -90.0, "full-ring fold %d comes down by %.1f %%" % (fold, -change))
+
+
 ft.run_sections()
