@@ -310,7 +310,8 @@
         <Documentation>
           Dynamic (lumped mass 1000 kg/m^3, implicit Euler over 0.01 s) instead of quasistatic
           load steps; default off. Only to show the paper's Fig. 3 (with inertia, identical
-          polyps at different positions distort differently); not for fold removal.
+          polyps at different positions distort differently); not for fold removal. Needs
+          Mechanism "End Pull (paper)".
         </Documentation>
       </IntVectorProperty>
 

@@ -31,6 +31,8 @@ from foldremoval_job.paper import (FLAT_POLYP, FOLD, FOLD_POLYP, PAPER, crest_li
 from foldremoval_job.report import before_after_view
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# The paper's experiments are re-run with the paper's own stretch, whatever the default is.
+PAPER_MECHANISM = options.MECHANISMS["end-pull"]
 
 
 def point_array(data, name):
@@ -42,7 +44,7 @@ def fold_phantom_experiment(preset, spacing, figures):
     phantom = simple.FoldPhantom(Preset=preset, MeshSpacing=spacing)
     rest = servermanager.Fetch(phantom)
     start = time.perf_counter()
-    stretch = simple.QuasistaticStretch(Input=phantom)
+    stretch = simple.QuasistaticStretch(Input=phantom, Mechanism=PAPER_MECHANISM)
     stretch.UpdatePipeline()
     seconds = time.perf_counter() - start
     metrics = simple.FoldMetrics(Input=stretch, Reference=phantom)
@@ -57,7 +59,7 @@ def fold_phantom_experiment(preset, spacing, figures):
     stop_step = int(log.GetArray("LoadStep").GetValue(log.GetArray("LoadStep").GetNumberOfTuples() - 1))
 
     # The whole load, to see where a user watching the animation would stop by hand.
-    whole = simple.QuasistaticStretch(Input=phantom, AutomaticStop=0)
+    whole = simple.QuasistaticStretch(Input=phantom, AutomaticStop=0, Mechanism=PAPER_MECHANISM)
     whole.UpdatePipeline()
     whole_metrics = simple.FoldMetrics(Input=whole, Reference=phantom)
     curve = []
@@ -95,7 +97,7 @@ def fold_phantom_experiment(preset, spacing, figures):
 def ct_experiment(figures, whole_load=False):
     """The main job's pipeline on the Colon CT Phantom (test preset), at the default stop or
     with the whole load."""
-    args = options.parse_args(["--plugin", ""] + (["--no-auto-stop"] if whole_load else []))
+    args = options.parse_args(["--plugin", "", "--mechanism", "end-pull"] + (["--no-auto-stop"] if whole_load else []))
     job = pipeline.run(args)
     table = pipeline.table_columns(job["metrics"], 1)
     features = job["features"]
@@ -128,7 +130,7 @@ PARTIAL_FOLD_SHEETS = [
 ]
 POLYP_COLUMNS = ("RimPlaneWidthChange_percent", "GeodesicDiameterChange_percent", "PolypAreaChange_percent",
                  "MaxCurvatureChange_percent")
-MECHANISM_NAMES = ("End Pull (paper)", "Fold Growth + End Pull")
+MECHANISM_NAMES = (PAPER_MECHANISM, "Fold Growth + End Pull")
 
 
 def partial_fold_experiment(figures):
@@ -246,7 +248,8 @@ def fig3_experiment():
     results = {}
     for mode, inertial in (("quasistatic", 0), ("inertial", 1)):
         stretch = simple.QuasistaticStretch(Input=phantom, AutomaticStop=0, EndBandWidth=1.0, EndForce=force,
-                                            NumberOfLoadSteps=4 if not inertial else 12, InertialMode=inertial)
+                                            NumberOfLoadSteps=4 if not inertial else 12, InertialMode=inertial,
+                                            Mechanism=PAPER_MECHANISM)
         out = servermanager.Fetch(stretch)
         changes = [w - w0 for w, w0 in zip(widths(vtk_to_numpy(out.GetPoints().GetData())), rest_widths)]
         results[mode] = changes

@@ -337,6 +337,14 @@ void vtkQuasistaticStretch::UpdateSolution(vtkPolyData* input)
   o.Multilevel = this->Multilevel != 0;
   o.Inertial = this->Inertial != 0;
   o.StoreStepPoints = true;
+  if (this->Mechanism == FOLD_GROWTH && o.Inertial)
+  {
+    cache.Error = "Quasistatic Stretch: Inertial Mode shows the paper's Fig. 3 with the paper's "
+                  "stretch, which has no fold growth: set Mechanism to \"End Pull (paper)\" (or "
+                  "turn Inertial Mode off).";
+    cache.Cached = true;
+    return;
+  }
   if (this->Mechanism == FOLD_GROWTH && !this->FindFolds(cache))
   {
     return;

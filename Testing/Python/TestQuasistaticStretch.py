@@ -324,6 +324,7 @@ def bad_input():
         (good, {"Mechanism": "Fold Growth + End Pull", "MaximumFoldWidth": -1.0}, "maximum fold width"),
         (good, {"Mechanism": "Fold Growth + End Pull", "MaximumPolypDiameter": 0.0}, "maximum polyp diameter"),
         (good, {"Mechanism": "Fold Growth + End Pull", "PolypMargin": -1.0}, "polyp margin must be >= 0"),
+        (good, {"Mechanism": "Fold Growth + End Pull", "InertialMode": 1}, 'set Mechanism to "End Pull (paper)"'),
         (simple.Sphere(Radius=10.0, ThetaResolution=32, PhiResolution=32), {"Mechanism": "Fold Growth + End Pull"},
          "no common side"),
     ]
