@@ -37,9 +37,12 @@ def studies():
         writer = vtkXMLImageDataWriter()
         writer.SetInputData(ft.fetch(simple.ColonCTPhantom(**dict(PHANTOM, **extra))))
         writer.SetDataModeToBinary()  # appended XML cannot be read back by this ParaView
-        writer.SetFileName(path + ".part.vti")
+        # Each process writes its own part file: the cohort tests run in parallel and all write
+        # the same studies, and the replace is atomic.
+        part = "%s.%d.part" % (path, os.getpid())  # not a study: the cohort skips it
+        writer.SetFileName(part)
         writer.Write()
-        os.replace(path + ".part.vti", path)
+        os.replace(part, path)
     with open(os.path.join(STUDIES, BROKEN + ".vti"), "w") as f:
         f.write("<VTKFile type=\"ImageData\" this is not a volume")
     with open(os.path.join(STUDIES, "notes.txt"), "w") as f:
