@@ -486,11 +486,27 @@ DetectedPolypNodes SheetDetectionPolypNodes(const TriangleMesh& mesh,
   int pieces = 0;
   id = LabelComponents(
     grid, marked, [](const std::vector<std::size_t>&) { return true; }, pieces);
-  std::vector<char> foundToo(pieces + 1, 0);
+  std::vector<char> foundToo(pieces + 1, 0), atTheCut(pieces + 1, 0);
   for (std::size_t k = 0; k < id.size(); ++k)
   {
     foundToo[id[k]] = foundToo[id[k]] || (id[k] > 0 && found[k]);
     marked[k] = id[k] > 0 || found[k] ? 1 : 0;
+  }
+  // A piece on the cut, the sheet's edge across the axis: the caps' curvature there is
+  // one-sided and the sphere fitted to such a cap lies off the polyp, so what the other
+  // finders hold of it says little about the rest.
+  for (int j = 0; j < grid.Nv; ++j)
+  {
+    for (int i = 0; i < grid.Ns; ++i)
+    {
+      const int r = id[static_cast<std::size_t>(j) * grid.Ns + i];
+      if (r > 0 &&
+        (j == 0 || j == grid.Nv - 1 || std::isnan(grid.At(i, j - 1)) ||
+          std::isnan(grid.At(i, j + 1))))
+      {
+        atTheCut[r] = 1;
+      }
+    }
   }
   const HeightGrid fill =
     FillAcrossAxisSmoothly(g.Above, marked, o.MinimumFoldHeight, EdgeFillReach(o));
@@ -512,8 +528,8 @@ DetectedPolypNodes SheetDetectionPolypNodes(const TriangleMesh& mesh,
       continue;
     }
     const bool onFold = fill.Values[k] >= o.MinimumFoldHeight;
-    kept[k] = foundToo[r] ? cap[k] >= o.DetectedPolypTopFraction * highest[r]
-                          : !onFold || cap[k] >= o.PolypFootFraction * highest[r];
+    kept[k] = foundToo[r] && !atTheCut[r] ? cap[k] >= o.DetectedPolypTopFraction * highest[r]
+                                          : !onFold || cap[k] >= o.PolypFootFraction * highest[r];
   }
   // How much of each polyp's body (above its foot over the fill) the finders hold.
   std::vector<int> body(pieces + 1, 0), held(pieces + 1, 0);
@@ -603,6 +619,26 @@ void ExtendMarksDownFlanks(
   }
 }
 
+/// Closes the marks over this many grid nodes after the walks down the flanks of the polyps
+/// held in part (ExtendMarksDownFlanks).
+constexpr double HeldPolypClosingNodes = 4.0;
+
+/// Closes the marks (a closing over the given number of grid nodes) and adds the nodes it fills in
+/// within the region only. The walks down the flanks of a polyp held in part start from the
+/// ends of the runs of marks in each grid column, so a column the marks missed stays open
+/// inside the polyp; the fill under the polyp would read it as fold and grow it flat, and the
+/// highest unmarked node of such a hole lifts the fill of the columns beside it too.
+void CloseMarksWithin(
+  const HeightGrid& grid, const std::vector<char>& region, double nodes, std::vector<char>& marks)
+{
+  std::vector<char> closed = marks;
+  CloseMarks(grid, closed, nodes * grid.Spacing);
+  for (std::size_t k = 0; k < marks.size(); ++k)
+  {
+    marks[k] = marks[k] || (closed[k] && region[k]);
+  }
+}
+
 /// Unmarks the pieces of the other finders' marks that are a fold's piece at the sheet's cut:
 /// a connected piece that touches the sheet's edge, holds no node of a polyp of the sheet
 /// detection and lies mostly (at least half its nodes) on a fold the sheet detection found. The
@@ -676,6 +712,7 @@ PolypRegions FindPolypRegions(
     if (heldInPart)
     {
       ExtendMarksDownFlanks(g.Above, detected.HeldInPart, caps);
+      CloseMarksWithin(g.Height, detected.HeldInPart, HeldPolypClosingNodes, caps);
     }
   }
   p.Region = LabelComponents(

@@ -21,12 +21,15 @@
  *     detector's region, a polyp the other finders missed (under tagged fluid, across the cut)
  *     keeps its nodes off a fold and those on a fold at least PolypFootFraction of its height
  *     above that fill; a polyp they found adds only its nodes at least
- *     DetectedPolypTopFraction of its height above it (its top, e.g. an overhanging lip);
+ *     DetectedPolypTopFraction of its height above it (its top, e.g. an overhanging lip),
+ *     unless the piece lies on the cut, where the caps' curvature is one-sided and their
+ *     sphere can miss a flank: it is trimmed as one the other finders missed;
  *     a polyp whose body (above its foot over that fill) all the finders together hold by less
  *     than 95 % has its marks extended across the axis down its flanks to its rim, within the
  *     detector's region (a polyp on a fold's flank that stands highest over the wall beside
  *     the fold, whose top alone the finders hold: the fill under that top ends on its own
- *     flanks and would grow them with the fold);
+ *     flanks and would grow them with the fold), then closed within that region (a column
+ *     the finders missed would stay open inside it and be grown as fold);
  *     and a piece of the other finders' marks on the sheet's edge that holds none of the
  *     detector's polyps and lies mostly on one of its folds is not a polyp (a partial fold the
  *     cut divided into two short ridges, which the curvature reads as caps);

@@ -796,3 +796,52 @@ TEST(FoldGrowth, APolypHeldOnlyInPartIsNotGrownFlat)
   EXPECT_LT(std::abs(polyp.MaximumCurvature), 15.0);
   EXPECT_LT(Change(m, FeatureFold).Height, -90.0);
 }
+
+TEST(FoldGrowth, AWidenedPolypWhoseMiddleTheCutPassesNearIsKept)
+{
+  // A polyp on the flat wall as Colon Flatten renders one, wider across the axis than along it
+  // (half-ellipsoids 8-9 x 10-11 mm, 4.9 mm high), its middle 4 mm inside the sheet's edge
+  // y = W (an 86 mm circumference at 1.1 mm, the 1.25 x Test preset's): the caps find it
+  // near the cut, where their curvature is one-sided, and their sphere does not reach its
+  // flanks at the edge. The sheet detection holds it whole across the cut, but its trim kept
+  // only the top of a piece the caps found too, and the flanks the caps missed were grown flat
+  // with the wall (the larger piece 4.8 -> 2.6 to 2.9 mm high). A piece on the cut is trimmed
+  // as one the others missed: its nodes off a fold are kept.
+  const double W = 86.0, height = 4.9, centerY = W - 4.0;
+  for (const std::array<double, 2>& semiAxes : { std::array<double, 2>{ 4.0, 5.5 },
+         std::array<double, 2>{ 4.5, 5.5 }, std::array<double, 2>{ 4.0, 5.0 } })
+  {
+    auto polyp = [=](double x, double y)
+    {
+      const double dy = std::min(std::abs(y - centerY), y + W - centerY);
+      const double r2 = (x - 30.0) * (x - 30.0) / (semiAxes[0] * semiAxes[0]) +
+        dy * dy / (semiAxes[1] * semiAxes[1]);
+      return r2 < 1.0 ? height * std::sqrt(1.0 - r2) : 0.0;
+    };
+    const TriangleMesh sheet = StructuredSheet(60.0, W, 1.1, polyp);
+    const FoldGrowthField g = ComputeFoldGrowth(sheet, FoldGrowthOptions());
+    ASSERT_TRUE(g.Error.empty()) << g.Error;
+    std::array<double, 2> before{ 0.0, 0.0 }, after{ 0.0, 0.0 }; // per piece: y < W/2, y > W/2
+    double sink = 0.0;
+    int points = 0, inRegion = 0;
+    for (Eigen::Index i = 0; i < sheet.NumberOfPoints(); ++i)
+    {
+      const int piece = sheet.Points(i, 1) > 0.5 * W ? 1 : 0;
+      before[piece] = std::max(before[piece], sheet.Points(i, 2));
+      after[piece] = std::max(after[piece], sheet.Points(i, 2) + g.GrowthDisplacement(i, 2));
+      sink = std::max(sink, -g.GrowthDisplacement(i, 2));
+      if (sheet.Points(i, 2) > 0.1)
+      {
+        ++points;
+        inRegion += g.PolypRegion[i] > 0 ? 1 : 0;
+      }
+    }
+    std::cout << semiAxes[0] << " x " << semiAxes[1] << " mm: pieces " << before[0] << " -> "
+              << after[0] << " and " << before[1] << " -> " << after[1] << " mm high, largest sink "
+              << sink << " mm, " << inRegion << " of " << points << " polyp points in a region\n";
+    EXPECT_NEAR(after[0], before[0], 0.02 * before[0]);
+    EXPECT_NEAR(after[1], before[1], 0.02 * before[1]);
+    EXPECT_LT(sink, 0.2);
+    EXPECT_EQ(inRegion, points);
+  }
+}
