@@ -11,8 +11,12 @@ the input mesh, the stop load; then the CT sheet's ratios to the smooth sheet, a
 polyp figures (Fold Metrics against the labels) with and without the multilevel solve.
 
 Run:  pvbatch Testing/Benchmarks/benchmark_ct_sheet_stretch.py [--preset test|benchmark|...]
-      [--sheet FILE.vtp] [--mechanism end-pull|fold-growth] [--no-single-level] [--plugin SO]
+      [--sheet FILE.vtp] [--save-sheet FILE.vtp] [--mechanism end-pull|fold-growth]
+      [--no-single-level] [--plugin SO]
 (FOLDREMOVAL_PLUGIN is the default plugin). The benchmark preset needs about 3 GB.
+--save-sheet writes the preset's flattened sheet (binary VTP) and stops: later runs with
+--sheet then cost the stretch only (the whole-colon preset's stages before the stretch take
+about 45 s of CPU and 2.5 GB).
 """
 import argparse
 import os
@@ -91,6 +95,7 @@ def main(argv):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--preset", default="benchmark")
     parser.add_argument("--sheet")
+    parser.add_argument("--save-sheet", metavar="FILE.vtp")
     parser.add_argument("--mechanism", choices=sorted(options.MECHANISMS), default="end-pull")
     parser.add_argument("--no-single-level", action="store_true")
     parser.add_argument("--plugin", default=os.environ.get("FOLDREMOVAL_PLUGIN", ""))
@@ -100,6 +105,10 @@ def main(argv):
     sheet = ct_sheet(args)
     sheet.UpdatePipeline()
     points = sheet.GetDataInformation().GetNumberOfPoints()
+    if args.save_sheet:
+        simple.XMLPolyDataWriter(Input=sheet, FileName=args.save_sheet, DataMode="Binary").UpdatePipeline()
+        print("saved the %s preset's flattened sheet (%d points) to %s" % (args.preset, points, args.save_sheet))
+        return 0
     smooth = smooth_sheet(points)
 
     _, smooth_figures = stretch(smooth, args.mechanism)
