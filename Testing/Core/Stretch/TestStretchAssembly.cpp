@@ -1,9 +1,11 @@
-// The stretch assembly's work space and the multilevel preconditioner's Galerkin matrices.
+// The stretch assembly's work space and the multilevel preconditioner's Galerkin matrices and
+// coarsest solve.
 #include "StretchAssembly.h"
 #include "StretchMultilevel.h"
 #include "StretchProblem.h"
 
 #include "StructuredSheet.h"
+#include "TestMatrices.h"
 
 #include <gtest/gtest.h>
 
@@ -186,4 +188,28 @@ TEST(StretchProblem, MatrixPatternHoldsEveryElementCouplingOnce)
       EXPECT_LT(slots[k], P.Matrix.outerIndexPtr()[column + 1]);
     }
   }
+}
+
+TEST(StretchMultilevel, SolvesTheCoarsestLevelOnOneBlasThreadWhateverItsSize)
+{
+  if (BlasThreadCount() == 0)
+  {
+    GTEST_SKIP() << "the BLAS loaded is not OpenBLAS";
+  }
+  const int before = BlasThreadCount();
+  SetBlasThreadCount(2);
+  // No smoothing levels: the V-cycle is the coarsest solve. 120k rows: a size at which
+  // SparseCholesky alone keeps OpenBLAS's two threads (a sheet solved alone).
+  const int n = 120000;
+  const SparseCholesky::Matrix A = testmatrices::Laplacian(n, 0.1);
+  MultilevelPreconditioner preconditioner;
+  ASSERT_TRUE(preconditioner.Coarse.factorize(A));
+  EXPECT_EQ(preconditioner.Coarse.lastCallBlasThreads(), 2);
+  const Eigen::VectorXd r = Eigen::VectorXd::LinSpaced(n, 1.0, 2.0);
+  Eigen::VectorXd z;
+  preconditioner(r, z);
+  EXPECT_EQ(preconditioner.Coarse.lastCallBlasThreads(), 1);
+  EXPECT_EQ(BlasThreadCount(), 2);
+  EXPECT_LT((A * z - r).norm() / r.norm(), 1e-12);
+  SetBlasThreadCount(before);
 }
