@@ -11,39 +11,6 @@ namespace foldremoval
 {
 namespace stretch
 {
-namespace
-{
-/// OpenBLAS on one thread while it lives (when it runs more), the count restored afterwards.
-/// For the coarsest solve of every V-cycle, whatever its size (SparseCholesky keeps OpenBLAS's
-/// threads from 100k rows on, for sheets solved alone): its triangular solves are
-/// matrix-vector products between the solver's own two-thread products, and after each
-/// threaded call OpenBLAS's idle thread polls for work (sched_yield). The whole colon's
-/// coarsest level has 114k rows (Documentation/Performance.md, "A whole colon").
-class OneBlasThread
-{
-public:
-  OneBlasThread()
-    : Previous(BlasThreadCount())
-  {
-    if (this->Previous > 1)
-    {
-      SetBlasThreadCount(1);
-    }
-  }
-  ~OneBlasThread()
-  {
-    if (this->Previous > 1)
-    {
-      SetBlasThreadCount(this->Previous);
-    }
-  }
-  OneBlasThread(const OneBlasThread&) = delete;
-  OneBlasThread& operator=(const OneBlasThread&) = delete;
-
-private:
-  const int Previous;
-};
-} // namespace
 
 //------------------------------------------------------------------------------
 void SmoothingLevel::SetMatrix(const SparseMatrixType& matrix)
@@ -190,7 +157,11 @@ void MultilevelPreconditioner::Cycle(
 {
   if (k == this->Levels.size())
   {
-    const OneBlasThread limit;
+    // The coarsest solve on one BLAS thread whatever its size (SparseCholesky keeps OpenBLAS's
+    // threads from 100k rows on, for sheets solved alone): its triangular solves run between
+    // the solver's own two-thread products, where OpenBLAS's idle thread would poll for work
+    // (the whole colon's coarsest level has 114k rows; Documentation/Performance.md).
+    const BlasThreadLimit limit(true);
     z = this->Coarse.solve(r);
     return;
   }

@@ -30,49 +30,35 @@ SetThreads OpenBlasSetThreads()
   return set;
 }
 
-/// Limits OpenBLAS to one thread while it lives (when active), and restores its thread count
-/// afterwards. After a threaded call OpenBLAS's idle threads keep polling for work
-/// (sched_yield) for a while; on the small matrices of the multilevel solve's coarsest level,
-/// factorized and solved between the stretch's own two-thread products, that polling took a
-/// fifth of the process's CPU time on 100k points and gained nothing
-/// (Documentation/Performance.md, "Quasistatic Stretch on smooth sheets").
-class BlasThreadLimit
-{
-public:
-  explicit BlasThreadLimit(bool active)
-  {
-    const GetThreads get = OpenBlasGetThreads();
-    const SetThreads set = OpenBlasSetThreads();
-    if (active && get && set)
-    {
-      this->Previous = get();
-      if (this->Previous > 1)
-      {
-        this->Set = set;
-        set(1);
-      }
-    }
-  }
-  ~BlasThreadLimit()
-  {
-    if (this->Set)
-    {
-      this->Set(this->Previous);
-    }
-  }
-  BlasThreadLimit(const BlasThreadLimit&) = delete;
-  BlasThreadLimit& operator=(const BlasThreadLimit&) = delete;
-
-private:
-  SetThreads Set = nullptr;
-  int Previous = 0;
-};
 } // namespace
 
 struct SparseCholesky::Impl
 {
   Eigen::CholmodSupernodalLLT<Matrix, Eigen::Lower> Solver;
 };
+
+BlasThreadLimit::BlasThreadLimit(bool active)
+{
+  const GetThreads get = OpenBlasGetThreads();
+  const SetThreads set = OpenBlasSetThreads();
+  if (active && get && set)
+  {
+    this->Previous = get();
+    if (this->Previous > 1)
+    {
+      this->Limited = true;
+      set(1);
+    }
+  }
+}
+
+BlasThreadLimit::~BlasThreadLimit()
+{
+  if (this->Limited)
+  {
+    OpenBlasSetThreads()(this->Previous);
+  }
+}
 
 int BlasThreadCount()
 {

@@ -27,6 +27,25 @@ int BlasThreadCount();
 /// Sets OpenBLAS's thread count (threads > 0; nothing without OpenBLAS).
 void SetBlasThreadCount(int threads);
 
+/// Limits OpenBLAS to one thread while it lives (when active), and restores its thread count
+/// afterwards. After a threaded call OpenBLAS's idle threads keep polling for work
+/// (sched_yield) for a while; on the small matrices of the multilevel solve's coarsest level,
+/// factorized and solved between the stretch's own two-thread products, that polling took a
+/// fifth of the process's CPU time on 100k points and gained nothing
+/// (Documentation/Performance.md, "Quasistatic Stretch on smooth sheets").
+class BlasThreadLimit
+{
+public:
+  explicit BlasThreadLimit(bool active);
+  ~BlasThreadLimit();
+  BlasThreadLimit(const BlasThreadLimit&) = delete;
+  BlasThreadLimit& operator=(const BlasThreadLimit&) = delete;
+
+private:
+  int Previous = 0;
+  bool Limited = false;
+};
+
 class SparseCholesky
 {
 public:
