@@ -487,14 +487,15 @@ void MarkDomes(const HeightGrid& above, double maximumPolypDiameter, double mini
     count);
 }
 
+bool OnSheetCut(const HeightGrid& g, int i, int j)
+{
+  return j == 0 || j == g.Nv - 1 || std::isnan(g.At(i, j - 1)) || std::isnan(g.At(i, j + 1));
+}
+
 bool OnSheetEdge(const HeightGrid& g, int i, int j)
 {
-  if (i == 0 || j == 0 || i == g.Ns - 1 || j == g.Nv - 1)
-  {
-    return true;
-  }
-  return std::isnan(g.At(i - 1, j)) || std::isnan(g.At(i + 1, j)) || std::isnan(g.At(i, j - 1)) ||
-    std::isnan(g.At(i, j + 1));
+  return i == 0 || i == g.Ns - 1 || OnSheetCut(g, i, j) || std::isnan(g.At(i - 1, j)) ||
+    std::isnan(g.At(i + 1, j));
 }
 
 void MarkCompactBumps(const HeightGrid& above, double maximumPolypDiameter,

@@ -114,6 +114,10 @@ void MarkDomes(const HeightGrid& above, double maximumPolypDiameter, double mini
 /// Whether node (i, j) is on the sheet's edge: on the grid's border or next to an empty node.
 bool OnSheetEdge(const HeightGrid& g, int i, int j);
 
+/// Whether node (i, j) is on the sheet's cut, its edge across the axis: on the grid's first or
+/// last row across the axis, or next to an empty node across it.
+bool OnSheetCut(const HeightGrid& g, int i, int j);
+
 /// Marks the bumps above the base that are compact in both directions (at most
 /// maximumPolypDiameter along and across the axis), at least minimumPolypHeight high and off
 /// the sheet's edge (a bump on the edge can be a piece of a fold the cut went through).

@@ -495,17 +495,12 @@ DetectedPolypNodes SheetDetectionPolypNodes(const TriangleMesh& mesh,
   // A piece on the cut, the sheet's edge across the axis: the caps' curvature there is
   // one-sided and the sphere fitted to such a cap lies off the polyp, so what the other
   // finders hold of it says little about the rest.
-  for (int j = 0; j < grid.Nv; ++j)
+  for (std::size_t k = 0; k < id.size(); ++k)
   {
-    for (int i = 0; i < grid.Ns; ++i)
+    const int r = id[k];
+    if (r > 0 && OnSheetCut(grid, static_cast<int>(k % grid.Ns), static_cast<int>(k / grid.Ns)))
     {
-      const int r = id[static_cast<std::size_t>(j) * grid.Ns + i];
-      if (r > 0 &&
-        (j == 0 || j == grid.Nv - 1 || std::isnan(grid.At(i, j - 1)) ||
-          std::isnan(grid.At(i, j + 1))))
-      {
-        atTheCut[r] = 1;
-      }
+      atTheCut[r] = 1;
     }
   }
   const HeightGrid fill =
