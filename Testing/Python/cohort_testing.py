@@ -80,7 +80,8 @@ def single_runs():
     sheet width)}."""
     results = {}
     for name in GOOD:
-        out = os.path.join(WORK, "single", name)
+        # Each process its own folder: ctest runs this module's sections at the same time.
+        out = os.path.join(WORK, "single-%d" % os.getpid(), name)
         shutil.rmtree(out, ignore_errors=True)
         status, _ = run_job("--input", os.path.join(studies(), name + ".vti"), "--output", out, *OPTIONS)
         ft.check(status == 0, "the single run of %s succeeds" % name)
