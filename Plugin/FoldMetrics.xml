@@ -50,7 +50,8 @@
         RimPlaneHeight..._mm (the apex's distance from the rim plane; r for a hemisphere),
         GeodesicDiameter..._mm (twice the mean geodesic distance over the polyp's surface from
         the apex to the rim points: pi r for a hemisphere), PolypArea..._mm2 (area of the
-        polyp's triangles: 2 pi r^2 for a hemisphere).
+        polyp's triangles: 2 pi r^2 for a hemisphere), and ApexPointId (the Input's point id of
+        that apex, the polyp's own tip whatever the tilt of the wall under it; -1 for folds).
         With Automatic Detection on a sheet the table also has CircumferentialFraction (a
         fold's share of the circumference, NaN for polyps) and IsFullRing (1 full ring, 0
         partial fold, -1 polyp); its field data Detector says where the features came from

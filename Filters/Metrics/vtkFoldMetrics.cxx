@@ -15,6 +15,7 @@
 #include "vtkDataObject.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
+#include "vtkIdTypeArray.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkIntArray.h"
@@ -246,6 +247,14 @@ void FillFeatureTable(
   AddMeasureColumns(
     table, features, hasReference, "GeodesicDiameter", "mm", &FeatureShape::GeodesicDiameter);
   AddMeasureColumns(table, features, hasReference, "PolypArea", "mm2", &FeatureShape::SurfaceArea);
+  vtkNew<vtkIdTypeArray> apex;
+  apex->SetName("ApexPointId");
+  apex->SetNumberOfTuples(rows);
+  for (vtkIdType r = 0; r < rows; ++r)
+  {
+    apex->SetValue(r, static_cast<vtkIdType>(features[r].After.ApexPoint));
+  }
+  table->AddColumn(apex);
 }
 
 /// The sheet detector's columns: CircumferentialFraction (folds; NaN for polyps) and

@@ -58,7 +58,10 @@
  * maximum curvature came from points whose fit saw only the feature itself, 0 when the
  * feature is narrower than two curvature radii and all its points were used, and
  * MeasuredAcrossCut: 1 when the feature was measured on the sheet rolled across its cut (see
- * JoinCutEdges). From the sheet
+ * JoinCutEdges). Then the polyps' intrinsic measures, taken on the polyp itself (NaN for
+ * folds): RimPlaneWidth, RimDiameter, RimPlaneHeight, GeodesicDiameter (mm) and PolypArea
+ * (mm2), each as the measures above, and ApexPointId: the Input's point id of the polyp's apex,
+ * its point farthest from its rim plane (-1 for folds). From the sheet
  * detector also CircumferentialFraction (a fold's share of the circumference; NaN for polyps)
  * and IsFullRing (1 full ring, 0 partial fold, -1 polyp). The table's field data string
  * Detector says where the features came from: "labels", "sheet" or "shape index".

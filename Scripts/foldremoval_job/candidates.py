@@ -3,9 +3,10 @@ sheet (the columns and the pictures are described in Documentation/MainJob.md).
 
 polyp_candidates(job) gives one row per polyp that Fold Metrics reports (FeatureType 2: the
 volume's labels, or its automatic detection): Fold Metrics' size, height and curvature
-columns, the median shape index over the polyp's cap, the polyp's apex (its point of largest
-HeightAboveBase on the stretched sheet) in 3-D from OriginalCoordinates, the CT voxel index of
-that position, and where the apex lies on the stretched sheet.
+columns, the median shape index over the polyp's cap, the polyp's apex (Fold Metrics'
+ApexPointId: its point farthest from its rim plane, the polyp's own tip however the wall under
+it tilts; else its point of largest HeightAboveBase) in 3-D from OriginalCoordinates, the CT
+voxel index of that position, and where the apex lies on the stretched sheet.
 write_candidates_csv writes them; candidate_pictures and dissection_picture render the close-ups
 and the whole sheet cut into strips with the candidates marked and numbered.
 """
@@ -133,6 +134,16 @@ def largest_distance(points, most=4000):
     return best
 
 
+def polyp_apex(members, height, table, row):
+    """The polyp's apex: Fold Metrics' ApexPointId (the point farthest from its rim plane) when
+    it is one of the polyp's points, else its point of largest HeightAboveBase."""
+    if "ApexPointId" in table:
+        apex = int(table["ApexPointId"][row])
+        if apex in members:
+            return apex
+    return members[np.argmax(height[members])]
+
+
 def polyp_candidates(metrics, volume):
     """One dict per polyp of Fold Metrics' table (the COLUMNS), numbered 1.. along the
     stretched sheet's x (the colon's axis), with each polyp's apex mapped back to the CT."""
@@ -168,7 +179,7 @@ def polyp_candidates(metrics, volume):
         members = np.flatnonzero(labels == fid)
         if members.size == 0:
             continue
-        apex = members[np.argmax(height[members])]
+        apex = polyp_apex(members, height, table, r)
         # Segment: the colon segment of the sheet (0; the main job sets it per segment).
         row = dict(FeatureId=fid, Source=source, NumberOfPoints=int(members.size), Segment=0)
         for name, column in MEASURE_COLUMNS:

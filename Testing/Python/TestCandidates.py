@@ -128,6 +128,9 @@ def candidates_match_phantom_truth():
         ft.check(apex_points.size >= 1 and members[apex_points].any() and
                  np.allclose(sheet_points[apex_points[0], :2], [float(row["SheetX_mm"]), float(row["SheetY_mm"])], atol=1e-4),
                  "polyp %d: its apex is a point of the polyp on the sheet, at SheetX/SheetY" % fid)
+        ft.check(int(float(measured["ApexPointId"])) in apex_points,
+                 "polyp %d: the apex is Fold Metrics' ApexPointId (%s), its point farthest from its rim plane"
+                 % (fid, measured["ApexPointId"]))
         y = sheet_points[members, 1]
         across = y.min() < y_range[0] + 1.0 and y.max() > y_range[1] - 1.0
         ft.check(int(row["AtCut"]) == int(across), "polyp %d: AtCut %s (its sheet points span y %.1f .. %.1f of %.1f .. %.1f)"

@@ -300,7 +300,8 @@ def exact_cap(wall, centre, r, meridians=3600, steps=200):
             "RimDiameter": 2 * math.sqrt((in_plane ** 2).sum(axis=1).mean()),
             "RimPlaneHeight": r + (centre - rim.mean(axis=0)) @ normal,
             "GeodesicDiameter": 2 * r * np.arccos(np.clip((rim - centre) @ normal / r, -1, 1)).mean(),
-            "PolypArea": 2 * math.pi * r * r * (1 - np.cos(lo)).mean()}
+            "PolypArea": 2 * math.pi * r * r * (1 - np.cos(lo)).mean(),
+            "Apex": centre + r * normal}
 
 
 @ft.section
@@ -334,6 +335,12 @@ def intrinsic_polyp_measures():
             ft.check(relative(value, exact[m]) <= 0.01,
                      "polyp %s (r = %g mm): %s %.4f vs exact %.4f %s (hemisphere %.4f; rel. error %.4f, limit 0.01)"
                      % (where, r, m, value, exact[m], u, HEMISPHERE[m](r), relative(value, exact[m])))
+        points, ids = ft.points(servermanager.Fetch(phantom)), ft.point_array(servermanager.Fetch(phantom), "FeatureId")
+        apex = int(table["ApexPointId"][row])
+        ft.check(ids[apex] == table["FeatureId"][row] and np.linalg.norm(points[apex] - exact["Apex"]) < 0.3,
+                 "polyp %s: ApexPointId %d is its point %.3f mm from the exact tip (farthest from its rim plane)"
+                 % (where, apex, np.linalg.norm(points[apex] - exact["Apex"])))
+    ft.check(table["ApexPointId"][0] == -1, "the fold has no apex (ApexPointId -1)")
     side = 2
     ft.check(relative(table["RimPlaneWidthAfter_mm"][side], 8.0) <= 0.005,
              "the side polyp is 2r = 8 mm wide in its rim plane (%.4f mm)" % table["RimPlaneWidthAfter_mm"][side])
@@ -355,6 +362,8 @@ def intrinsic_polyp_measures():
              % worst)
     ft.check(all(np.all(moved_table[m + "Change_percent"][1:] == 0.0) for m, _ in POLYP_MEASURES),
              "rotated, against itself: every polyp measure changes by 0 %")
+    ft.check(np.array_equal(moved_table["ApexPointId"], table["ApexPointId"]),
+             "rotated: the same apex points (%s)" % table["ApexPointId"])
 
 
 @ft.section

@@ -1014,6 +1014,7 @@ struct SurfaceMeasurer
     shape.RimPlaneWidth = WidthInPlane(this->Mesh, feature, plane, this->StretchAxis);
     shape.RimDiameter = RimMeanDiameter(this->Mesh, rim, plane);
     shape.RimPlaneHeight = plane.Height;
+    shape.ApexPoint = plane.Apex;
     shape.GeodesicDiameter = this->Paths.MeanDiameterAcross(
       this->Mesh, this->Adjacency, this->Incident, this->Ids, feature.Id, plane.Apex, rim);
   } // MeasureIntrinsic

@@ -74,7 +74,8 @@
  *   the rim plane (NaN when the axis is within 0.06 degrees of the rim plane's normal).
  * - RimDiameter (mm): the rim's mean diameter, 2 sqrt(mean squared distance of the rim points
  *   from their centroid, within the plane); 2r for a circular rim of radius r.
- * - RimPlaneHeight (mm): the apex's distance from the rim plane.
+ * - RimPlaneHeight (mm): the apex's distance from the rim plane. ApexPoint: the apex's point
+ *   id, the polyp's own tip whatever the tilt of the wall under it (a polyp on a fold's side).
  * - GeodesicDiameter (mm): the mean geodesic diameter across the apex, twice the mean over
  *   the rim points of the geodesic distance from the apex to the rim point over the polyp's
  *   own edges and triangles (rim points the apex cannot reach are left out); pi r for a
@@ -168,6 +169,7 @@ struct FeatureShape
   double GeodesicDiameter = std::numeric_limits<double>::quiet_NaN(); ///< mm
   double SurfaceArea = std::numeric_limits<double>::quiet_NaN();      ///< mm^2
   Eigen::Index NumberOfRimPoints = 0;
+  Eigen::Index ApexPoint = -1; ///< the apex's point id (the rim-plane measures'); -1: undefined
 };
 
 struct FeatureMeasurement

@@ -278,6 +278,36 @@ TEST(FeatureMetrics, HemisphericalPolypDiameterHeightAndCurvature)
   EXPECT_NEAR(r.PointHeight[0], PolypRadius, 1e-9) << "the apex";
 }
 
+TEST(FeatureMetrics, ThePolypsApexIsItsOwnTipWhenItLeansOverTheWall)
+{
+  // The polyp's points turned by 30 degrees about the y axis through its rim's centre, the
+  // wall left flat: the highest point above the wall is no longer the pole, but the point
+  // farthest from the polyp's own rim plane still is.
+  Labelled leaning = PolypDisc();
+  const Eigen::Matrix3d turn =
+    Eigen::AngleAxisd(30.0 * Pi / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  for (Eigen::Index i = 0; i < leaning.Mesh.NumberOfPoints(); ++i)
+  {
+    if (leaning.Ids[i] == 1)
+    {
+      leaning.Mesh.Points.row(i) = (turn * leaning.Mesh.Points.row(i).transpose()).transpose();
+    }
+  }
+  const FeatureMetricsResult r = Measure(leaning, Options(1.0));
+  ASSERT_EQ(r.Features.size(), 1u);
+  Eigen::Index highest = 0;
+  for (Eigen::Index i = 0; i < leaning.Mesh.NumberOfPoints(); ++i)
+  {
+    if (leaning.Ids[i] == 1 && r.PointHeight[i] > r.PointHeight[highest])
+    {
+      highest = i;
+    }
+  }
+  EXPECT_NE(highest, 0) << "the highest point above the wall";
+  EXPECT_EQ(r.Features[0].After.ApexPoint, 0) << "the pole, the polyp's own tip";
+  EXPECT_NEAR(r.Features[0].After.RimPlaneHeight, PolypRadius, 1e-9);
+}
+
 TEST(FeatureMetrics, HemisphericalPolypIntrinsicMeasures)
 {
   const Labelled disc = PolypDisc();
@@ -298,6 +328,7 @@ TEST(FeatureMetrics, HemisphericalPolypIntrinsicMeasures)
   EXPECT_NEAR(polyp.GeodesicDiameter, Pi * r, 0.005 * Pi * r);
   EXPECT_NEAR(polyp.SurfaceArea, 2.0 * Pi * r * r, 0.005 * 2.0 * Pi * r * r);
   EXPECT_LT(polyp.SurfaceArea, 2.0 * Pi * r * r) << "an inscribed polyhedron";
+  EXPECT_EQ(polyp.ApexPoint, 0) << "the pole";
 
   // Folds have none of them.
   const FeatureShape fold = Measure(LabelledFoldSheet(), Options(1.5)).Features[0].After;
