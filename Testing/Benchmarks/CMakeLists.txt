@@ -54,3 +54,10 @@ target_link_libraries(BenchmarkCurvature PRIVATE FoldRemoval::Core FoldRemoval::
 add_executable(BenchmarkFoldGrowth BenchmarkFoldGrowth.cpp)
 target_include_directories(BenchmarkFoldGrowth PRIVATE ../Core/Helpers)
 target_link_libraries(BenchmarkFoldGrowth PRIVATE FoldRemoval::Core FoldRemoval::Warnings)
+# The grown shape of a main job's labelled sheet (sheet.vtp), feature by feature: reads VTK XML,
+# so only with the plugin's VTK.
+if (FOLDREMOVAL_BUILD_PLUGIN)
+  add_executable(GrowSheetFeatures GrowSheetFeatures.cxx)
+  target_link_libraries(GrowSheetFeatures PRIVATE FoldRemoval::Core FoldRemoval::Warnings
+    VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+endif ()
