@@ -166,17 +166,49 @@ struct PolypFitPoints
   PointMatrix CoreTarget; ///< the core over the fold part filled in under it
 };
 
+/// How much more than the fold part under its core a point that a wall polyp's motion is fitted
+/// to may grow (mm): the wall's own growth is 0 and the soft cut leaves it there.
+constexpr double WallPolypGrowthTolerance = 0.01;
+
+/// Keeps of a wall polyp's fit points (from, to: a point and its grown place) those that grow
+/// along the normal no more than the fold part under its core does (plus
+/// WallPolypGrowthTolerance).
+void KeepPointsGrowingLess(const Eigen::Vector3d& up, double coreGrowth,
+  std::vector<Eigen::Vector3d>& from, std::vector<Eigen::Vector3d>& to)
+{
+  std::size_t kept = 0;
+  for (std::size_t k = 0; k < from.size(); ++k)
+  {
+    if (up.dot(from[k] - to[k]) <= coreGrowth + WallPolypGrowthTolerance)
+    {
+      from[kept] = from[k];
+      to[kept] = to[k];
+      ++kept;
+    }
+  }
+  from.resize(kept);
+  to.resize(kept);
+}
+
 /// Each polyp region's rigid motion: the one that takes the ring of wall around its footprint
 /// onto the ring's grown place (FitRingMotion), or, when that ring spans no plane (a polyp
 /// against the sheet's edge), the one that best takes the region where the growth of its
-/// margin and the fold part under its core say (Kabsch).
+/// margin and the fold part under its core say (Kabsch). A wall polyp, one with no fold under
+/// its core (the fold part there below minimumFoldHeight), is fitted only to the points of its
+/// ring and region that grow no more than its core: the sphere of a polyp near a fold's foot
+/// can take in the fold's flank beside it, and the ring around that footprint then lies on
+/// the fold, which comes down while the wall under the polyp does not (the polyp would tilt and
+/// sink with the fold, and the floor flatten its low side). On the wall those points do not
+/// grow, and the polyp stays where it is.
 void FitPolypMotions(const TriangleMesh& mesh, const FoldGrowthField& field,
-  const PolypFitPoints& fit, const SheetGrids& g, std::vector<Eigen::Matrix3d>& rotation,
-  std::vector<Eigen::Vector3d>& translation)
+  const PolypFitPoints& fit, const SheetGrids& g, double minimumFoldHeight,
+  std::vector<Eigen::Matrix3d>& rotation, std::vector<Eigen::Vector3d>& translation)
 {
   const int count = field.NumberOfPolypRegions;
+  const Eigen::Vector3d& up = g.Frame.N;
   std::vector<std::vector<Eigen::Vector3d>> ringFrom(count + 1), ringTo(count + 1), core(count + 1);
   std::vector<std::vector<Eigen::Vector3d>> from(count + 1), to(count + 1);
+  std::vector<double> coreGrowth(count + 1, 0.0); // the largest fold part under the core
   for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
   {
     if (fit.Ring[i] > 0)
@@ -184,21 +216,28 @@ void FitPolypMotions(const TriangleMesh& mesh, const FoldGrowthField& field,
       ringFrom[fit.Ring[i]].push_back(mesh.Points.row(i).transpose());
       ringTo[fit.Ring[i]].push_back(fit.Target.row(i).transpose());
     }
-    if (field.PolypRegion[i] > 0 && fit.Core[i])
+    const int r = field.PolypRegion[i];
+    if (r > 0 && fit.Core[i])
     {
-      core[field.PolypRegion[i]].push_back(mesh.Points.row(i).transpose());
+      core[r].push_back(mesh.Points.row(i).transpose());
+      coreGrowth[r] =
+        std::max(coreGrowth[r], up.dot((mesh.Points.row(i) - fit.CoreTarget.row(i)).transpose()));
     }
-    if (field.PolypRegion[i] > 0)
+    if (r > 0)
     {
-      from[field.PolypRegion[i]].push_back(mesh.Points.row(i).transpose());
-      to[field.PolypRegion[i]].push_back(
-        (fit.Core[i] ? fit.CoreTarget : fit.Target).row(i).transpose());
+      from[r].push_back(mesh.Points.row(i).transpose());
+      to[r].push_back((fit.Core[i] ? fit.CoreTarget : fit.Target).row(i).transpose());
     }
   }
   rotation.assign(count + 1, Eigen::Matrix3d::Identity());
   translation.assign(count + 1, Eigen::Vector3d::Zero());
   for (int r = 1; r <= count; ++r)
   {
+    if (coreGrowth[r] < minimumFoldHeight)
+    {
+      KeepPointsGrowingLess(up, coreGrowth[r], ringFrom[r], ringTo[r]);
+      KeepPointsGrowingLess(up, coreGrowth[r], from[r], to[r]);
+    }
     if (ringFrom[r].size() >= 3 &&
       FitRingMotion(ringFrom[r], ringTo[r], core[r], g, rotation[r], translation[r]))
     {
@@ -817,7 +856,7 @@ void ComposeGrowth(const TriangleMesh& mesh, const SheetGrids& g, const PolypReg
   const PolypMotionWeights m = WeighPolypFootprints(mesh, g, p, field, o);
   std::vector<Eigen::Matrix3d> rotation;
   std::vector<Eigen::Vector3d> translation;
-  FitPolypMotions(mesh, field, m.Fit, g, rotation, translation);
+  FitPolypMotions(mesh, field, m.Fit, g, o.MinimumFoldHeight, rotation, translation);
   for (Eigen::Index i = 0; i < n; ++i)
   {
     const int r = field.PolypRegion[i];

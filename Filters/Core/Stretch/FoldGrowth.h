@@ -43,7 +43,10 @@
  * instead rigidly with the ring of wall around its footprint, which takes its growth: the ring's
  * plane tilted onto its grown place's, centroid to centroid, then sunk by a share of the ring's
  * largest misfit (at most 1 mm below the wall for the core); Kabsch on the region when the ring
- * spans no plane. The core is read on the grid, so the underside of an overhanging polyp moves
+ * spans no plane. A wall polyp (the fold part under its core below Minimum Fold Height) is
+ * fitted only to the points of its ring and region that grow no more than its core: its marks
+ * can reach onto the flank of a fold beside it, whose growth is not the wall's under it, so it
+ * stays where it is. The core is read on the grid, so the underside of an overhanging polyp moves
  * with its top. The foot and margin
  * blend from that motion to the growth with the distance from the core. No point of a polyp
  * region is moved below the base: the wall is a floor for the fold tissue under a polyp's

@@ -845,3 +845,67 @@ TEST(FoldGrowth, AWidenedPolypWhoseMiddleTheCutPassesNearIsKept)
     EXPECT_EQ(inRegion, points);
   }
 }
+
+TEST(FoldGrowth, AWallPolypBesideAFoldsFootKeepsItsHeight)
+{
+  // A polyp on the flat wall whose base touches the foot of a steep full-width fold (5 mm high,
+  // 10-14 mm wide along the axis, x = 30 - w .. 30): its marks (the sphere fitted to its flat
+  // top's caps) reach beyond its base onto the fold's foot, so the ring of wall around that
+  // footprint, which its rigid motion was fitted to, lay on the fold's flank, grown 2-3 mm
+  // down. The polyp tilted and sank with the fold (4.9 -> 4.0 mm high, 3.5 -> 2.1 mm) although
+  // no fold stands under it: the Colon CT Phantom's polyp 5 on the Test preset turned by 90
+  // degrees (height -22 %). A wall polyp's motion is fitted to the points that grow no more
+  // than its core, the wall, which does not move.
+  struct Case
+  {
+    double FoldWidth, PolypHeight, SemiAxisAlong;
+  };
+  for (const Case& c : { Case{ 10.0, 4.9, 5.5 }, Case{ 10.0, 3.5, 6.0 }, Case{ 14.0, 4.9, 5.5 } })
+  {
+    auto fold = [=](double x)
+    {
+      const double u = (x - 30.0 + c.FoldWidth) / c.FoldWidth;
+      return u > 0.0 && u < 1.0 ? 2.5 * (1.0 - std::cos(2.0 * M_PI * u)) : 0.0;
+    };
+    const double cx = 30.0 + c.SemiAxisAlong; // its base touches the fold's foot at x = 30
+    auto polyp = [=](double x, double y)
+    {
+      const double r2 =
+        (x - cx) * (x - cx) / (c.SemiAxisAlong * c.SemiAxisAlong) + (y - 30.0) * (y - 30.0) / 36.0;
+      return r2 < 1.0 ? c.PolypHeight * std::sqrt(1.0 - r2) : 0.0;
+    };
+    const TriangleMesh sheet = StructuredSheet(
+      80.0, 60.0, 1.0, [&](double x, double y) { return std::max(fold(x), polyp(x, y)); });
+    FoldGrowthOptions o;
+    o.EndBandWidth = 2.0; // the stretch's, as Quasistatic Stretch passes it
+    const FoldGrowthField g = ComputeFoldGrowth(sheet, o);
+    ASSERT_TRUE(g.Error.empty()) << g.Error;
+    double before = 0.0, after = 0.0, sink = 0.0, foldAfter = 0.0;
+    int points = 0, inRegion = 0;
+    for (Eigen::Index i = 0; i < sheet.NumberOfPoints(); ++i)
+    {
+      const double x = sheet.Points(i, 0), y = sheet.Points(i, 1), z = sheet.Points(i, 2);
+      const double grown = z + g.GrowthDisplacement(i, 2);
+      if (polyp(x, y) > 0.0)
+      {
+        before = std::max(before, z);
+        after = std::max(after, grown);
+        sink = std::max(sink, -g.GrowthDisplacement(i, 2));
+        ++points;
+        inRegion += g.PolypRegion[i] > 0 ? 1 : 0;
+      }
+      else if (std::abs(y - 30.0) > 10.0)
+      {
+        foldAfter = std::max(foldAfter, grown); // the fold away from the polyp
+      }
+    }
+    std::cout << "fold " << c.FoldWidth << " mm wide, polyp " << c.PolypHeight
+              << " mm high: " << before << " -> " << after << " mm, largest sink " << sink
+              << " mm, " << inRegion << " of " << points
+              << " polyp points in a region; the fold 5 -> " << foldAfter << " mm\n";
+    EXPECT_NEAR(after, before, 0.03 * before);
+    EXPECT_LT(sink, 0.1);
+    EXPECT_EQ(inRegion, points);
+    EXPECT_LT(foldAfter, 0.5); // the fold still comes down (90 %)
+  }
+}
