@@ -170,8 +170,13 @@ struct PolypFitPoints
 /// to may grow (mm): the wall's own growth is 0 and the soft cut leaves it there.
 constexpr double WallPolypGrowthTolerance = 0.01;
 
+/// The largest share of a polyp's core points that may stand on a fold (a fold part of at least
+/// the minimum fold height under them) for it to be a wall polyp: one whose base overlaps a
+/// fold's foot by a millimetre or two stands on the wall all the same.
+constexpr double WallPolypFoldShare = 0.2;
+
 /// Keeps of a wall polyp's fit points (from, to: a point and its grown place) those that grow
-/// along the normal no more than the fold part under its core does (plus
+/// along the normal no more than the fold part under its core's points off the fold does (plus
 /// WallPolypGrowthTolerance).
 void KeepPointsGrowingLess(const Eigen::Vector3d& up, double coreGrowth,
   std::vector<Eigen::Vector3d>& from, std::vector<Eigen::Vector3d>& to)
@@ -194,8 +199,9 @@ void KeepPointsGrowingLess(const Eigen::Vector3d& up, double coreGrowth,
 /// onto the ring's grown place (FitRingMotion), or, when that ring spans no plane (a polyp
 /// against the sheet's edge), the one that best takes the region where the growth of its
 /// margin and the fold part under its core say (Kabsch). A wall polyp, one with no fold under
-/// its core (the fold part there below minimumFoldHeight), is fitted only to the points of its
-/// ring and region that grow no more than its core: the sphere of a polyp near a fold's foot
+/// its core (the fold part there below minimumFoldHeight, but at a share of WallPolypFoldShare
+/// of its points), is fitted only to the points of its ring and region that grow no more than
+/// its core's points off the fold: the sphere of a polyp near a fold's foot
 /// can take in the fold's flank beside it, and the ring around that footprint then lies on
 /// the fold, which comes down while the wall under the polyp does not (the polyp would tilt and
 /// sink with the fold, and the floor flatten its low side). On the wall those points do not
@@ -208,7 +214,9 @@ void FitPolypMotions(const TriangleMesh& mesh, const FoldGrowthField& field,
   const Eigen::Vector3d& up = g.Frame.N;
   std::vector<std::vector<Eigen::Vector3d>> ringFrom(count + 1), ringTo(count + 1), core(count + 1);
   std::vector<std::vector<Eigen::Vector3d>> from(count + 1), to(count + 1);
-  std::vector<double> coreGrowth(count + 1, 0.0); // the largest fold part under the core
+  // Per region: its core's points, those on a fold, and the largest fold part under the others.
+  std::vector<int> corePoints(count + 1, 0), onFold(count + 1, 0);
+  std::vector<double> coreGrowth(count + 1, 0.0);
   for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
   {
     if (fit.Ring[i] > 0)
@@ -220,8 +228,16 @@ void FitPolypMotions(const TriangleMesh& mesh, const FoldGrowthField& field,
     if (r > 0 && fit.Core[i])
     {
       core[r].push_back(mesh.Points.row(i).transpose());
-      coreGrowth[r] =
-        std::max(coreGrowth[r], up.dot((mesh.Points.row(i) - fit.CoreTarget.row(i)).transpose()));
+      const double growth = up.dot((mesh.Points.row(i) - fit.CoreTarget.row(i)).transpose());
+      ++corePoints[r];
+      if (growth >= minimumFoldHeight)
+      {
+        ++onFold[r];
+      }
+      else
+      {
+        coreGrowth[r] = std::max(coreGrowth[r], growth);
+      }
     }
     if (r > 0)
     {
@@ -233,7 +249,7 @@ void FitPolypMotions(const TriangleMesh& mesh, const FoldGrowthField& field,
   translation.assign(count + 1, Eigen::Vector3d::Zero());
   for (int r = 1; r <= count; ++r)
   {
-    if (coreGrowth[r] < minimumFoldHeight)
+    if (onFold[r] <= WallPolypFoldShare * corePoints[r])
     {
       KeepPointsGrowingLess(up, coreGrowth[r], ringFrom[r], ringTo[r]);
       KeepPointsGrowingLess(up, coreGrowth[r], from[r], to[r]);

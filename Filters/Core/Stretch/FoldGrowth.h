@@ -43,8 +43,9 @@
  * instead rigidly with the ring of wall around its footprint, which takes its growth: the ring's
  * plane tilted onto its grown place's, centroid to centroid, then sunk by a share of the ring's
  * largest misfit (at most 1 mm below the wall for the core); Kabsch on the region when the ring
- * spans no plane. A wall polyp (the fold part under its core below Minimum Fold Height) is
- * fitted only to the points of its ring and region that grow no more than its core: its marks
+ * spans no plane. A wall polyp (the fold part under its core below Minimum Fold Height, but at
+ * most a fifth of its points) is fitted only to the points of its ring and region that grow no
+ * more than its core's points off the fold: its marks
  * can reach onto the flank of a fold beside it, whose growth is not the wall's under it, so it
  * stays where it is. The core is read on the grid, so the underside of an overhanging polyp moves
  * with its top. The foot and margin

@@ -855,19 +855,23 @@ TEST(FoldGrowth, AWallPolypBesideAFoldsFootKeepsItsHeight)
   // down. The polyp tilted and sank with the fold (4.9 -> 4.0 mm high, 3.5 -> 2.1 mm) although
   // no fold stands under it: the Colon CT Phantom's polyp 5 on the Test preset turned by 90
   // degrees (height -22 %). A wall polyp's motion is fitted to the points that grow no more
-  // than its core, the wall, which does not move.
+  // than its core, the wall, which does not move. Also when its base overlaps the fold's foot by
+  // 1-2 mm, so that a few of its core's points stand on the fold (4.9 -> 4.05 mm, 3.5 -> 2.7 mm).
   struct Case
   {
-    double FoldWidth, PolypHeight, SemiAxisAlong;
+    double FoldWidth, PolypHeight, SemiAxisAlong, Overlap;
   };
-  for (const Case& c : { Case{ 10.0, 4.9, 5.5 }, Case{ 10.0, 3.5, 6.0 }, Case{ 14.0, 4.9, 5.5 } })
+  for (const Case& c :
+    { Case{ 10.0, 4.9, 5.5, 0.0 }, Case{ 10.0, 3.5, 6.0, 0.0 }, Case{ 14.0, 4.9, 5.5, 0.0 },
+      Case{ 10.0, 3.5, 5.5, 2.0 }, Case{ 14.0, 3.5, 5.5, 1.0 }, Case{ 14.0, 4.9, 5.5, 2.0 } })
   {
     auto fold = [=](double x)
     {
       const double u = (x - 30.0 + c.FoldWidth) / c.FoldWidth;
       return u > 0.0 && u < 1.0 ? 2.5 * (1.0 - std::cos(2.0 * M_PI * u)) : 0.0;
     };
-    const double cx = 30.0 + c.SemiAxisAlong; // its base touches the fold's foot at x = 30
+    // Its base touches the fold's foot at x = 30, or reaches Overlap beyond it onto the fold.
+    const double cx = 30.0 + c.SemiAxisAlong - c.Overlap;
     auto polyp = [=](double x, double y)
     {
       const double r2 =
@@ -886,7 +890,7 @@ TEST(FoldGrowth, AWallPolypBesideAFoldsFootKeepsItsHeight)
     {
       const double x = sheet.Points(i, 0), y = sheet.Points(i, 1), z = sheet.Points(i, 2);
       const double grown = z + g.GrowthDisplacement(i, 2);
-      if (polyp(x, y) > 0.0)
+      if (polyp(x, y) > fold(x))
       {
         before = std::max(before, z);
         after = std::max(after, grown);
@@ -899,9 +903,9 @@ TEST(FoldGrowth, AWallPolypBesideAFoldsFootKeepsItsHeight)
         foldAfter = std::max(foldAfter, grown); // the fold away from the polyp
       }
     }
-    std::cout << "fold " << c.FoldWidth << " mm wide, polyp " << c.PolypHeight
-              << " mm high: " << before << " -> " << after << " mm, largest sink " << sink
-              << " mm, " << inRegion << " of " << points
+    std::cout << "fold " << c.FoldWidth << " mm wide, polyp " << c.PolypHeight << " mm high, "
+              << c.Overlap << " mm over the fold's foot: " << before << " -> " << after
+              << " mm, largest sink " << sink << " mm, " << inRegion << " of " << points
               << " polyp points in a region; the fold 5 -> " << foldAfter << " mm\n";
     EXPECT_NEAR(after, before, 0.03 * before);
     EXPECT_LT(sink, 0.1);
