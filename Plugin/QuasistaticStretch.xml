@@ -109,16 +109,16 @@
         </Documentation>
       </DoubleVectorProperty>
       <IntVectorProperty name="Mechanism" label="Mechanism" command="SetMechanism"
-        number_of_elements="1" default_values="0">
+        number_of_elements="1" default_values="1">
         <EnumerationDomain name="enum">
           <Entry value="0" text="End Pull (paper)" />
           <Entry value="1" text="Fold Growth + End Pull" />
         </EnumerationDomain>
         <Documentation>
-          How the folds are removed. "End Pull (paper)" (default): the ends are pulled apart,
-          which flattens folds that span the whole circumference but leaves partial folds
-          (about a third of the circumference, most real folds) almost as they were.
-          "Fold Growth + End Pull": the rest shape of the folds found on the sheet grows into
+          How the folds are removed. "End Pull (paper)": the ends are pulled apart, which
+          flattens folds that span the whole circumference but leaves partial folds (about a
+          third of the circumference, most real folds) almost as they were.
+          "Fold Growth + End Pull" (default): the rest shape of the folds found on the sheet grows into
           their flat footprint over the first Growth Share of the load steps (no end load
           meanwhile), then the ends are pulled to the automatic stop. The sheet is read as a
           height field over the axis and the circumference; the base follows the wall under

@@ -268,7 +268,7 @@ vtkQuasistaticStretch::vtkQuasistaticStretch()
   this->MaximumIterations = o.MaximumNewtonIterations;
   this->Multilevel = o.Multilevel;
   this->Inertial = o.Inertial;
-  this->Mechanism = END_PULL;
+  this->Mechanism = FOLD_GROWTH;
   this->GrowthShare = o.GrowthShare;
   const foldremoval::FoldGrowthOptions g;
   this->MaximumFoldWidth = g.MaximumFoldWidth;

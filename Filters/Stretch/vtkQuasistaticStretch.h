@@ -88,8 +88,8 @@ public:
 
   ///@{
   /**
-   * How the folds are removed. END_PULL (default): the paper's end pull alone, which flattens
-   * folds that span the whole circumference. FOLD_GROWTH: the folds found on the sheet without
+   * How the folds are removed. END_PULL: the paper's end pull alone, which flattens folds that
+   * span the whole circumference. FOLD_GROWTH (default): the folds found on the sheet without
    * labels (FoldGrowth.h: ridges across the axis above a base; polyps, as caps, domes, bumps
    * or the sheet detection's polyps trimmed to the part above the fold, are excluded and only
    * moved rigidly, sinking with the fold under them) grow into their flat

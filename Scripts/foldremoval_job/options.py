@@ -99,9 +99,9 @@ def parse_args(argv):
     stretch.add_argument("--stop-stretch", type=float, default=1.005,
                          help="automatic stop when the median principal stretch reaches this (default 1.005)")
     stretch.add_argument("--no-auto-stop", action="store_true", help="apply the whole load (no automatic stop)")
-    stretch.add_argument("--mechanism", choices=sorted(MECHANISMS), default="end-pull",
-                         help="end-pull (default, the paper's) or fold-growth (the folds found on the sheet "
-                              "grow flat, partial folds too, then the end pull; Quasistatic Stretch's Mechanism)")
+    stretch.add_argument("--mechanism", choices=sorted(MECHANISMS), default="fold-growth",
+                         help="fold-growth (default: the folds found on the sheet grow flat, partial folds too, "
+                              "then the end pull) or end-pull (the paper's); Quasistatic Stretch's Mechanism")
 
     metrics = parser.add_argument_group("metrics")
     metrics.add_argument("--curvature-radius", type=float, default=1.5,

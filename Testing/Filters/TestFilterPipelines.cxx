@@ -124,10 +124,10 @@ TEST(FilterPipelines, FoldPhantomStretchAndMetrics)
   double restBounds[6], stretchedBounds[6];
   rest->GetBounds(restBounds);
   stretched->GetBounds(stretchedBounds);
-  // 80 mm long at rest; the fold's half-sine arc is 2.9 mm longer than its 20 mm width, and
-  // the automatic stop comes at about 0.5 % strain: about 83.3 mm.
-  EXPECT_GT(stretchedBounds[1] - stretchedBounds[0], 1.03 * (restBounds[1] - restBounds[0]))
-    << "the sheet got longer along the stretch axis as the fold unfolded";
+  // 80 mm long at rest; Fold Growth grows the fold flat where it stands, and the end pull to
+  // the automatic stop at about 0.5 % strain lengthens the sheet: about 80.4 mm.
+  EXPECT_GT(stretchedBounds[1] - stretchedBounds[0], 1.003 * (restBounds[1] - restBounds[0]))
+    << "the ends were pulled apart";
 
   vtkTable* table = vtkTable::SafeDownCast(metrics->GetOutputDataObject(1));
   ASSERT_NE(table, nullptr);

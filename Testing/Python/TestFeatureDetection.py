@@ -138,11 +138,11 @@ def scored(phantom, sheet, stretch, detected, args, what):
     ft.check(not problems, "%s: every target met (%s)" % (what, "; ".join(problems)))
 
 
-def unlabelled_chain(name, **properties):
+def unlabelled_chain(name, job_options=(), **properties):
     """The phantom without labels through lumen, centerline, flatten and stretch as the main
-    job runs them, detection on the stretched sheet against the sheet, scored."""
+    job runs them (with job_options), detection on the stretched sheet against the sheet, scored."""
     phantom = ft.colon_ct_phantom(**properties)
-    args = options.parse_args(["--input", unlabelled_volume(phantom, name), "--no-images"])
+    args = options.parse_args(["--input", unlabelled_volume(phantom, name), "--no-images"] + list(job_options))
     times = []
     volume, scalars, _ = pipeline.input_volume(args, times)
     lumen, centerline = pipeline.lumen_and_centerline(volume, scalars, args)
@@ -184,8 +184,11 @@ def test_preset_main_job():
 
 @ft.section
 def partial_folds_preset():
-    """The Partial folds preset (one full ring, three partial folds), noise seed 2."""
-    unlabelled_chain("partial_folds_unlabelled", Preset="Partial folds", RandomSeed=2)
+    """The Partial folds preset (one full ring, three partial folds), noise seed 2, stretched
+    with End Pull: Fold Growth keeps the crest polyp's foot up with the polyp, and that foot is
+    in fold 3's labels but not in the detected fold (-76.9 % labelled, -92.7 % detected), so the
+    two measure different tissue there. The other presets run with the default mechanism."""
+    unlabelled_chain("partial_folds_unlabelled", ["--mechanism", "end-pull"], Preset="Partial folds", RandomSeed=2)
 
 
 @ft.section

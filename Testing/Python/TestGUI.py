@@ -162,7 +162,7 @@ try:
     first, last = shown_length(steps[0]), shown_length(steps[-1])
     if abs(first - rest_length) > 1e-9 * rest_length:
         fail("the first frame is not the rest state (length %.6f mm, phantom %.6f mm)" % (first, rest_length))
-    if last < 1.02 * rest_length:  # unfolding the fold alone adds 3.5 % of length
+    if last < 1.003 * rest_length:  # the fold grows flat in place; the end pull adds 0.5 %
         fail("the last frame is not stretched (length %.3f mm, phantom %.3f mm)" % (last, rest_length))
     say("ok:   %d animation frames; the last is %.1f %% longer than the first" % (len(steps), 100 * (last / first - 1)))
     view.OrientationAxesVisibility = 0

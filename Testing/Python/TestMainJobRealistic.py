@@ -90,18 +90,14 @@ def realistic_end_to_end():
     with open(os.path.join(out, report.METRICS_FILE)) as f:
         header = f.readline()
     ft.check(header.rstrip().endswith(',"Segment"'), "Segment is metrics.csv's last column")
-    # Fold 1, the full ring wholly on segment 0, comes down as on the Test preset (-76 %). The
-    # full rings beside the collapse, fold 3 at segment 0's closed end and fold 4 at segment 1's,
-    # stayed up while the closed ends were opened 2 mm before the line's end (-34 % and -22 %,
-    # the end bands on their feet); opened where the lumen's radius is half its typical one,
-    # -59 % and -43 %; a tenth (now), with segment 1's line following the lumen into the cap,
-    # -61 % and -63 % (8 load steps; Design/Flatten.md, "Several colon segments").
-    change = float(rows[1]["HeightChange_percent"])
-    ft.check(change <= -65.0, "the full-ring fold on segment 0 comes down by %.1f %% (Test preset: -76 %%)" % -change)
-    change = float(rows[3]["HeightChange_percent"])
-    ft.check(change <= -55.0, "fold 3, beside the collapse on segment 0, comes down by %.1f %%" % -change)
-    change = float(rows[4]["HeightChange_percent"])
-    ft.check(change <= -55.0, "fold 4, beside the collapse on segment 1, comes down by %.1f %%" % -change)
+    # The full rings come down as on the Test preset (-92 to -97 % with the default Fold Growth),
+    # also fold 3 at segment 0's closed end and fold 4 at segment 1's, where End Pull leaves
+    # them at -60 % (the end band clamped on the narrowing's ramp; Design/Flatten.md, "Several
+    # colon segments").
+    for fold in (1, 3, 4):
+        change = float(rows[fold]["HeightChange_percent"])
+        ft.check(change <= -90.0, "full-ring fold %d (segment %s) comes down by %.1f %% (Test preset: -92 to -97 %%)" % (
+            fold, rows[fold]["Segment"], -change))
     # Segment 0's end band (the stretch's 2 mm at the sheet's closed end) lies beyond fold 3,
     # segment 1's start band at least 2 mm before fold 4 (the half-radius rule's sheet began 2.0 mm later).
     sheet = read_sheet(os.path.join(out, "sheet.vtp"))

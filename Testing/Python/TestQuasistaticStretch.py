@@ -285,7 +285,8 @@ def noisy_ct_sheet():
     more finely than the round-off of the summed element forces, above the tolerance: its load
     steps must converge to that floor."""
     noisy = simple.XMLPolyDataReader(FileName=[ft.test_data("NoisyCTSheetCrop.vtp")])
-    noisy_stretch = simple.QuasistaticStretch(Input=noisy, NumberOfLoadSteps=20, EndBandWidth=2.0)
+    noisy_stretch = simple.QuasistaticStretch(Input=noisy, NumberOfLoadSteps=20, EndBandWidth=2.0,
+                                              Mechanism="End Pull (paper)")
     noisy_log = ft.fetch(noisy_stretch).GetFieldData()
     noisy_message = noisy_log.GetAbstractArray("StatusMessage").GetValue(0)
     print("  noisy CT sheet: " + noisy_message)
