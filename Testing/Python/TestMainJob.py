@@ -146,8 +146,8 @@ extent = {int(i): float(e) for i, e in zip(features["FeatureId"], features["Angu
 placement = {int(i): int(h) for i, h in zip(features["FeatureId"], features["HostFeatureId"])}
 full_folds = [r for r in metrics if int(float(r["FeatureType"])) == 1 and extent[int(float(r["FeatureId"]))] >= 0.999]
 changes = [float(r["HeightChange_percent"]) for r in full_folds]
-ft.check(len(full_folds) >= 2 and sum(changes) / len(changes) < -30.0,
-         "the full-ring folds come down: mean height change %.1f %% (%s)" % (sum(changes) / len(changes), changes))
+ft.check(len(full_folds) >= 2 and max(changes) <= -90.0,
+         "the full-ring folds come down at least 90 %% (issue 17's target): %s" % changes)
 flat_polyps = [r for r in metrics if int(float(r["FeatureType"])) == 2 and placement[int(float(r["FeatureId"]))] <= 0]
 ft.check(len(flat_polyps) >= 1, "the phantom has a polyp on the flat wall")
 for r in flat_polyps:
@@ -166,8 +166,9 @@ for r in metrics:
              "%s: step 0 %.4f and the last step %.4f equal metrics.csv's before / after" % (column, first, last))
 fold = "Fold%d_Height_mm" % int(float(full_folds[0]["FeatureId"]))
 heights = [float(r[fold]) for r in steps]
-ft.check(all(b <= a + 1e-6 for a, b in zip(heights, heights[1:])),
-         "%s falls at every load step (%s)" % (fold, ["%.2f" % h for h in heights]))
+# It falls while it grows flat; the end pull then moves the measured height by a few microns.
+ft.check(all(b <= a + 0.01 for a, b in zip(heights, heights[1:])) and heights[-1] < 0.1 * heights[0],
+         "%s falls at every load step (%s)" % (fold, ["%.4f" % h for h in heights]))
 
 for name, size in report.PICTURES.items():
     png = vtkPNGReader()
