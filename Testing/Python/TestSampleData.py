@@ -80,8 +80,11 @@ def pipeline_state():
     kinds, change = column("FeatureType"), column("HeightChange_percent")
     folds = change[kinds == 1]
     print("state: fold height changes %s %%" % np.round(folds, 1))
-    ft.check(len(folds) == 4 and np.sum(folds < -60.0) == 3,
-             "three of the state's four folds (the full-ring ones) come down by more than 60 %%: %s" % folds)
+    stretch = sources["Stretched Sheet"]
+    ft.check(stretch.Mechanism == simple.QuasistaticStretch(Input=None).Mechanism,
+             "the state stretches with Quasistatic Stretch's default mechanism (%s)" % stretch.Mechanism)
+    ft.check(len(folds) == 4 and np.all(folds < -75.0),
+             "the state's four folds, the partial one too, come down by more than 75 %%: %s" % folds)
     # The reading views' pick (Scripts/make_sample_data.py adds the main job's reading views).
     ft.check("Map To Colon" in sources and "Picked on sheet" in sources, "the state has the reading views' pick")
     picked = ft.fetch(sources["Map To Colon"])
