@@ -37,6 +37,13 @@ def csv_rows():
         return {row["Sheet"]: row for row in csv.DictReader(f)}
 
 
+def wall_and_fold_area_ratios(data):
+    """The median AreaRatio of the triangles whose three points are wall, and of the folds'."""
+    area = vtk_to_numpy(data.GetCellData().GetArray("AreaRatio"))
+    kind = ft.point_array(data, "FeatureType")[ft.triangles(data, "sheet")]
+    return (float(np.median(area[np.all(kind == 0, axis=1)])), float(np.median(area[np.all(kind == 1, axis=1)])))
+
+
 @ft.section
 def summary_in_csv_and_field_data():
     rows = csv_rows()
@@ -61,10 +68,15 @@ def summary_in_csv_and_field_data():
     ft.check(0.95 < float(flat["AreaRatioMedian"]) < 1.15 and float(flat["AngleDistortionMedian"]) < 1.3,
              "flattened: area ratio median %s, angle distortion median %s" % (flat["AreaRatioMedian"],
                                                                            flat["AngleDistortionMedian"]))
-    # The stretch unfolds the folds (bending, not straining, the wall): it changes the area
-    # ratio against the 3-D wall by little.
-    ft.check(abs(float(stretched["AreaRatioMedian"]) - float(flat["AreaRatioMedian"])) < 0.05,
-             "stretched: area ratio median %s, within 0.05 of the flattened sheet's" % stretched["AreaRatioMedian"])
+    # Fold Growth (the default) gives each fold's excess area up to its flat footprint; the wall
+    # between the folds keeps its area ratio against the 3-D wall.
+    ratios = {name: wall_and_fold_area_ratios(read(file)) for name, file in (("flattened", "sheet.vtp"),
+                                                                             ("stretched", "sheet_stretched.vtp"))}
+    ft.check(abs(ratios["stretched"][0] - ratios["flattened"][0]) < 0.02,
+             "the wall's median area ratio %.3f stretched, %.3f flattened" % (ratios["stretched"][0], ratios["flattened"][0]))
+    ft.check(ratios["stretched"][1] < ratios["flattened"][1] - 0.2,
+             "the folds' median area ratio falls from %.3f to %.3f (their excess area grown flat)"
+             % (ratios["flattened"][1], ratios["stretched"][1]))
     ft.check(float(stretched["DistortionSurfaceArea"]) == float(flat["DistortionSurfaceArea"]),
              "both are measured against the same 3-D surface (%.1f mm^2)" % float(flat["DistortionSurfaceArea"]))
 
