@@ -149,6 +149,10 @@ struct StretchStepLog
   int PreconditionerLevels =
     0; ///< smoothing levels of the multilevel preconditioner (0: Cholesky solves)
   int KrylovIterations = 0;
+  /// multilevel solves on the exact stiffness that stopped at a direction of negative curvature
+  /// or at the iteration limit and took their iterate so far as the Newton direction
+  /// (truncated conjugate gradients)
+  int TruncatedSolves = 0;
   int ProjectedIterations = 0;  ///< iterations that used projected (PSD) element stiffnesses
   int LineSearchBacktracks = 0; ///< step halvings of the Armijo line search
 

@@ -22,6 +22,12 @@ constexpr int MaximumKrylovIterations = 30;
 constexpr double ExactRetryResidualDrop = 0.1;
 /// Conjugate-gradient iterations allowed with the multilevel preconditioner.
 constexpr int MaximumMultilevelIterations = 300;
+/// A multilevel solve on the exact stiffness stopped by negative curvature or the iteration
+/// limit gives the Newton direction (truncated Newton) only when its relative linear residual
+/// is at most this, the loosest forcing term: an iterate stopped in the first CG iterations, far
+/// from equilibrium, is little more than a preconditioned gradient, and the projected
+/// stiffness gives the better step there.
+constexpr double MaximumTruncatedResidual = 0.1;
 /// Largest relative linear residual asked of conjugate gradients (the inexact Newton forcing
 /// term while the force residual r is above it): with the multilevel preconditioner, and with
 /// a reused factorization, where a Newton iteration costs an assembly and often a
@@ -161,9 +167,12 @@ double KrylovTolerance(const NewtonContext& ctx, double residual)
 
 /// Conjugate gradients with the multilevel preconditioner (which refreshes its coarse levels
 /// when due). False on a breakdown or a direction that does not descend: the matrix is not
-/// positive definite, as for a failed factorization.
+/// positive definite, as for a failed factorization. On the exact stiffness (truncate) the
+/// solve stops at the first direction of negative curvature, and its iterate so far, there or
+/// at the iteration limit, is the direction when its linear residual is within
+/// MaximumTruncatedResidual and it descends.
 bool SolveMultilevel(Problem& P, NewtonContext& ctx, const Eigen::VectorXd& g, double tolerance,
-  Eigen::VectorXd& dx, StretchStepLog& log)
+  bool truncate, Eigen::VectorXd& dx, StretchStepLog& log)
 {
   auto multiply = [&P](const Eigen::VectorXd& x, Eigen::VectorXd& y)
   { P.Product.Multiply(P.Matrix, x, y); };
@@ -175,9 +184,20 @@ bool SolveMultilevel(Problem& P, NewtonContext& ctx, const Eigen::VectorXd& g, d
   const double factorizationSecondsBefore = multilevel.FactorizationSeconds;
   if (multilevel.SetMatrix(P.Matrix))
   {
-    haveDirection = PreconditionedConjugateGradient(
-      multiply, multilevel, -g, tolerance, MaximumMultilevelIterations, dx, krylov);
-    haveDirection = haveDirection && g.dot(dx) < 0.0;
+    double linearResidual = 1.0;
+    const ConjugateGradientStop stop = truncate
+      ? TruncatedConjugateGradient(multiply, multilevel, -g, tolerance, MaximumMultilevelIterations,
+          dx, krylov, linearResidual)
+      : (PreconditionedConjugateGradient(
+           multiply, multilevel, -g, tolerance, MaximumMultilevelIterations, dx, krylov)
+            ? ConjugateGradientStop::Converged
+            : ConjugateGradientStop::IterationLimit);
+    // Truncated (Steihaug), at negative curvature or out of iterations, the iterate so far is
+    // the direction when it is an inexact Newton step.
+    const bool truncated = stop != ConjugateGradientStop::Converged && truncate &&
+      linearResidual <= MaximumTruncatedResidual;
+    haveDirection = (stop == ConjugateGradientStop::Converged || truncated) && g.dot(dx) < 0.0;
+    log.TruncatedSolves += haveDirection && truncated ? 1 : 0;
   }
   const double coarseSeconds = multilevel.FactorizationSeconds - factorizationSecondsBefore;
   log.FactorizationSeconds += coarseSeconds;
@@ -237,9 +257,10 @@ bool SolveWithNewFactorization(Problem& P, NewtonContext& ctx, const Eigen::Vect
 /// The Newton direction dx of the damped matrix: multilevel-preconditioned conjugate gradients
 /// on a level with a coarser one, else a reused factorization first (cheap when the stiffness
 /// changed little) and a fresh one when that fails. False when the matrix is not positive
-/// definite.
+/// definite (with exact, the matrix of exact element stiffnesses: then the multilevel solve is
+/// truncated at negative curvature and fails only when its iterate does not descend).
 bool SolveForDirection(Problem& P, NewtonContext& ctx, const Eigen::VectorXd& g, double residual,
-  Eigen::VectorXd& dx, StretchStepLog& log)
+  bool exact, Eigen::VectorXd& dx, StretchStepLog& log)
 {
   const double tolerance = KrylovTolerance(ctx, residual);
   if (ctx.LastRightHandSide)
@@ -248,7 +269,7 @@ bool SolveForDirection(Problem& P, NewtonContext& ctx, const Eigen::VectorXd& g,
   }
   if (ctx.Multilevel)
   {
-    return SolveMultilevel(P, ctx, g, tolerance, dx, log);
+    return SolveMultilevel(P, ctx, g, tolerance, exact, dx, log);
   }
   if (ctx.ReuseFactorization && ctx.Cholesky->isFactorized() && !ctx.RefactorizeNext &&
     SolveWithReusedFactorization(P, ctx, g, tolerance, dx, log))
@@ -368,7 +389,7 @@ bool TryStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFrac
     log.DampingHistory.back() = eps;
     SetDampedMatrix(P, ctx, eps);
     Eigen::VectorXd dx;
-    if (!SolveForDirection(P, ctx, it.G, it.Residual, dx, log))
+    if (!SolveForDirection(P, ctx, it.G, it.Residual, it.Mode == HessianMode::Exact, dx, log))
     {
       ++log.FactorizationFailures;
       if (it.Mode == HessianMode::Exact)

@@ -2,8 +2,9 @@
  * @file StretchNewton.h
  * @brief Internal to the stretch: Newton-Raphson for the equilibrium of one load step, with
  * exact-then-projected stiffness, adaptive Levenberg-Marquardt damping, inexact linear solves
- * (a reused Cholesky factorization or the multilevel preconditioner for conjugate gradients)
- * and an Armijo line search on the potential, VTK-free.
+ * (a reused Cholesky factorization or the multilevel preconditioner for conjugate gradients,
+ * truncated at negative curvature on the exact stiffness) and an Armijo line search on the
+ * potential, VTK-free.
  *
  * See Documentation/Design/Stretch.md, sections "Stiffness", "Damping", "Linear solves",
  * "Line search" and "Convergence".

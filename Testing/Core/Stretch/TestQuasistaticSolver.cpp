@@ -1036,3 +1036,44 @@ TEST(QuasistaticSolver, CoarseLevelsOfNoisySheetsAreRelaxedOnlySoFar)
   single.Multilevel = false;
   EXPECT_EQ(RunQuasistaticStretch(rough, single).Points, r.Points);
 }
+
+TEST(QuasistaticSolver, NoisySheetIndefiniteExactSolveStopsBeforeItsProjectedReSolve)
+{
+  // The carried start of a noisy sheet with a detailed growth: the exact stiffness is
+  // indefinite at one of its Newton iterations, and the V-cycle preconditioner built from it is
+  // not positive definite along the first residual. Truncated conjugate gradients stop there
+  // (r^T M^-1 r <= 0) and, as that iterate is no inexact Newton step, the iteration re-solves
+  // with the projected stiffness at once: its CG iterations are the projected solve's alone,
+  // where the untruncated loop first ran on the exact stiffness to its breakdown (a third more).
+  // The stretch stops where the load path on this mesh alone stops.
+  const TriangleMesh mesh = NoisyMultilevelSheet(0.2);
+  QuasistaticStretchOptions o = MultilevelOptions();
+  o.GrowthDisplacement = HalfTheFoldGrown(mesh, 1.5);
+  const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, o);
+  ExpectOk(r);
+  ASSERT_EQ(r.LevelPoints.size(), 2u) << r.Message;
+  int failures = 0, largestKrylov = 0, krylov = 0;
+  for (const StretchStepLog& log : r.Log)
+  {
+    if (log.Level == 0)
+    {
+      failures += log.FactorizationFailures;
+      krylov += log.KrylovIterations;
+      for (const int k : log.KrylovHistory)
+      {
+        largestKrylov = std::max(largestKrylov, k);
+      }
+    }
+  }
+  std::cout << failures << " failed exact solves, " << LevelIterations(r, 0) << " Newton and "
+            << krylov << " CG iterations on this mesh, at most " << largestKrylov
+            << " in one Newton iteration\n";
+  EXPECT_GE(failures, 1);
+  EXPECT_LE(largestKrylov, 170);
+  QuasistaticStretchOptions single = o;
+  single.Multilevel = false;
+  const QuasistaticStretchResult s = RunQuasistaticStretch(mesh, single);
+  ExpectOk(s);
+  EXPECT_DOUBLE_EQ(StopLoad(r), StopLoad(s));
+  EXPECT_LT((s.Points - r.Points).cwiseAbs().maxCoeff(), 1e-5);
+}
