@@ -104,14 +104,19 @@ void AddLog(vtkFieldData* fieldData, const foldremoval::QuasistaticStretchResult
 {
   const vtkIdType rows = static_cast<vtkIdType>(result.Log.size());
   const int finalStep = static_cast<int>(result.StepPoints.size()) - 1;
-  vtkNew<vtkIntArray> step, level, iterations, converged, accepted;
+  vtkNew<vtkIntArray> step, level, iterations, converged, accepted, krylov, projected, failures,
+    truncated;
   step->SetName("LoadStep");
   level->SetName("MeshLevel");
   iterations->SetName("Iterations");
   converged->SetName("Converged");
   accepted->SetName("Accepted");
-  for (vtkIntArray* array :
-    { step.Get(), level.Get(), iterations.Get(), converged.Get(), accepted.Get() })
+  krylov->SetName("KrylovIterations");
+  projected->SetName("ProjectedIterations");
+  failures->SetName("FactorizationFailures");
+  truncated->SetName("TruncatedSolves");
+  for (vtkIntArray* array : { step.Get(), level.Get(), iterations.Get(), converged.Get(),
+         accepted.Get(), krylov.Get(), projected.Get(), failures.Get(), truncated.Get() })
   {
     array->SetNumberOfTuples(rows);
   }
@@ -131,6 +136,10 @@ void AddLog(vtkFieldData* fieldData, const foldremoval::QuasistaticStretchResult
     iterations->SetValue(r, log.Iterations);
     converged->SetValue(r, log.Converged ? 1 : 0);
     accepted->SetValue(r, log.Accepted ? 1 : 0);
+    krylov->SetValue(r, log.KrylovIterations);
+    projected->SetValue(r, log.ProjectedIterations);
+    failures->SetValue(r, log.FactorizationFailures);
+    truncated->SetValue(r, log.TruncatedSolves);
     fraction->SetValue(r, log.LoadFraction);
     growth->SetValue(r, log.GrowthFraction);
     load->SetValue(r, log.EndForce);
@@ -154,6 +163,10 @@ void AddLog(vtkFieldData* fieldData, const foldremoval::QuasistaticStretchResult
   fieldData->AddArray(energy);
   fieldData->AddArray(converged);
   fieldData->AddArray(accepted);
+  fieldData->AddArray(krylov);
+  fieldData->AddArray(projected);
+  fieldData->AddArray(failures);
+  fieldData->AddArray(truncated);
   fieldData->AddArray(time);
   foldremoval::AddFieldDouble(fieldData, "BendingLength", options.BendingLength);
   foldremoval::AddFieldDouble(fieldData, "BendingRigidity", result.BendingRigidity);

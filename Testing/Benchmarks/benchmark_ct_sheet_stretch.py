@@ -7,12 +7,14 @@ smooth sheet is the paper's Fig. 2a fold phantom at the mesh spacing that gives 
 of points. Each sheet is stretched with the defaults, and the CT sheet also with Multilevel
 Solve off (every load step on the input mesh, what CT sheets got before their coarse levels
 were accepted). Printed per run: wall and CPU time, the mesh levels, the Newton iterations on
-the input mesh, the stop load; then the CT sheet's ratios to the smooth sheet, and its fold and
+the input mesh, the stop load, per level the Newton, CG and projected Newton iterations and the
+failed solves (exact stiffness not positive definite); the multilevel run's fold and polyp
+figures, one line each (to compare builds); then the CT sheet's ratios to the smooth sheet, and its fold and
 polyp figures (Fold Metrics against the labels) with and without the multilevel solve.
 
 Run:  pvbatch Testing/Benchmarks/benchmark_ct_sheet_stretch.py [--preset test|benchmark|...]
       [--sheet FILE.vtp] [--save-sheet FILE.vtp] [--mechanism end-pull|fold-growth]
-      [--no-single-level] [--plugin SO]
+      [--no-single-level] [--trace] [--plugin SO]
 (FOLDREMOVAL_PLUGIN is the default plugin). The benchmark preset needs about 3 GB.
 --save-sheet writes the preset's flattened sheet (binary VTP) and stops: later runs with
 --sheet then cost the stretch only (the whole-colon preset's stages before the stretch take
@@ -57,11 +59,22 @@ def smooth_sheet(points):
     return phantom
 
 
-def stretch(sheet, mechanism, multilevel=True):
-    """Runs the stretch; returns (proxy, {figures})."""
+def stretch(sheet, mechanism, multilevel=True, trace=False):
+    """Runs the stretch; returns (proxy, {figures}). With trace, prints every new load step's
+    progress text with the wall and CPU time so far (a run stopped early still shows where it was)."""
     start, cpu = time.perf_counter(), cpu_seconds()
     proxy = simple.QuasistaticStretch(Input=sheet, Mechanism=options.MECHANISMS[mechanism],
                                       MultilevelSolve=1 if multilevel else 0)
+    if trace:
+        algorithm, seen = proxy.GetClientSideObject(), [""]
+
+        def on_progress(caller, _event):
+            text = caller.GetProgressText() or ""
+            if text != seen[0]:
+                seen[0] = text
+                print("  %-36s wall %7.1f s  cpu %7.1f s" % (
+                    text, time.perf_counter() - start, cpu_seconds() - cpu), flush=True)
+        algorithm.AddObserver("ProgressEvent", on_progress)
     proxy.UpdatePipeline()
     wall, cpu = time.perf_counter() - start, cpu_seconds() - cpu
     log = servermanager.Fetch(proxy).GetFieldData()
@@ -70,9 +83,17 @@ def stretch(sheet, mechanism, multilevel=True):
     rows = range(level.GetNumberOfTuples())
     fine = sum(int(iterations.GetValue(r)) for r in rows if level.GetValue(r) == 0)
     levels = sorted({int(level.GetValue(r)) for r in rows})
-    per_level = [sum(int(iterations.GetValue(r)) for r in rows if level.GetValue(r) == k) for k in levels]
+
+    def per_level(name):
+        array = log.GetArray(name)
+        if array is None:  # a plugin built before the log had this column
+            return None
+        return [sum(int(array.GetValue(r)) for r in rows if level.GetValue(r) == k) for k in levels]
     stop = max((load.GetValue(r) for r in rows if accepted.GetValue(r) and level.GetValue(r) == 0), default=0.0)
-    return proxy, dict(wall=wall, cpu=cpu, fine=fine, levels=levels, per_level=per_level, stop=stop,
+    return proxy, dict(wall=wall, cpu=cpu, fine=fine, levels=levels, per_level=per_level("Iterations"),
+                       krylov=per_level("KrylovIterations"), projected=per_level("ProjectedIterations"),
+                       failures=per_level("FactorizationFailures"), truncated=per_level("TruncatedSolves"),
+                       stop=stop,
                        points=proxy.GetDataInformation().GetNumberOfPoints())
 
 
@@ -81,6 +102,19 @@ def report(name, figures):
           "(per level %s)  stop at load %.3f" % (name, figures["points"], figures["wall"], figures["cpu"],
                                                  figures["levels"], figures["fine"], figures["per_level"],
                                                  figures["stop"]))
+    if figures["krylov"] is not None:
+        print("%-28s per level: CG iterations %s, projected Newton iterations %s, failed solves %s, "
+              "truncated solves %s" % ("", figures["krylov"], figures["projected"], figures["failures"],
+                                       figures["truncated"]))
+
+
+def print_feature_rows(name, rows):
+    """One line per feature (the figures to compare between runs and builds)."""
+    print("%s: feature  type  height change %%  width along axis change %%  max curvature change %%" % name)
+    for r, fid in enumerate(rows["FeatureId"]):
+        print("%s: %7d  %4d  %7.2f %7.2f %7.2f" % (
+            name, fid, rows["FeatureType"][r], rows["HeightChange_percent"][r],
+            rows["WidthAlongAxisChange_percent"][r], rows["MaxCurvatureChange_percent"][r]))
 
 
 def feature_rows(stretched, sheet):
@@ -98,6 +132,8 @@ def main(argv):
     parser.add_argument("--save-sheet", metavar="FILE.vtp")
     parser.add_argument("--mechanism", choices=sorted(options.MECHANISMS), default="end-pull")
     parser.add_argument("--no-single-level", action="store_true")
+    parser.add_argument("--trace", action="store_true",
+                        help="print the CT sheet's load steps as they are reached (wall and CPU time)")
     parser.add_argument("--plugin", default=os.environ.get("FOLDREMOVAL_PLUGIN", ""))
     args = parser.parse_args(argv)
     pipeline.load_plugin(args.plugin)
@@ -113,11 +149,12 @@ def main(argv):
 
     _, smooth_figures = stretch(smooth, args.mechanism)
     report("smooth sheet (Fig. 2a)", smooth_figures)
-    ct, ct_figures = stretch(sheet, args.mechanism)
+    ct, ct_figures = stretch(sheet, args.mechanism, trace=args.trace)
     report("CT sheet, multilevel", ct_figures)
     print("CT sheet / smooth sheet: wall %.2f, cpu %.2f" % (
         ct_figures["wall"] / smooth_figures["wall"], ct_figures["cpu"] / smooth_figures["cpu"]))
     multilevel_rows = feature_rows(ct, sheet)
+    print_feature_rows("multilevel", multilevel_rows)
     if args.no_single_level:
         return 0
     single, single_figures = stretch(sheet, args.mechanism, multilevel=False)

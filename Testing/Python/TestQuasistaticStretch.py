@@ -193,6 +193,15 @@ def field_data_log():
              "accepted steps' residuals (max %.2g) within the tolerance" % residual[accepted == 1].max())
     ft.check(len(field_array(out, "Iterations")) == len(accepted) == len(field_array(out, "Energy"))
              == len(field_array(out, "Load")) == len(field_array(out, "LoadStep")), "log columns of equal length")
+    iterations = field_array(out, "Iterations")
+    krylov, projected = field_array(out, "KrylovIterations"), field_array(out, "ProjectedIterations")
+    failures, truncated = field_array(out, "FactorizationFailures"), field_array(out, "TruncatedSolves")
+    ft.check(all(len(a) == len(accepted) for a in (krylov, projected, failures, truncated)),
+             "the solver counts (CG, projected, failed and truncated solves) per attempt")
+    ft.check(np.all(projected <= iterations) and np.all(krylov >= 0) and np.all(failures >= 0)
+             and np.all(truncated >= 0) and krylov.sum() > 0,
+             "solver counts plausible: %d CG iterations, %d of %d Newton iterations projected"
+             % (krylov.sum(), projected.sum(), iterations.sum()))
     ft.check(field_array(out, "BendingLength")[0] == 0.1 and field_array(out, "BendingRigidity")[0] > 0,
              "the bending length used (0.1 mm) and rigidity are reported")
     ft.check(field_array(out, "StoppedAutomatically")[0] == 1 and field_array(out, "Status")[0] == "ok",
