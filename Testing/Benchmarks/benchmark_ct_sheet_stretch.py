@@ -14,7 +14,7 @@ polyp figures (Fold Metrics against the labels) with and without the multilevel 
 
 Run:  pvbatch Testing/Benchmarks/benchmark_ct_sheet_stretch.py [--preset test|benchmark|...]
       [--sheet FILE.vtp] [--save-sheet FILE.vtp] [--mechanism end-pull|fold-growth]
-      [--no-single-level] [--trace] [--plugin SO]
+      [--no-single-level] [--plugin SO]
 (FOLDREMOVAL_PLUGIN is the default plugin). The benchmark preset needs about 3 GB.
 --save-sheet writes the preset's flattened sheet (binary VTP) and stops: later runs with
 --sheet then cost the stretch only (the whole-colon preset's stages before the stretch take
@@ -59,22 +59,11 @@ def smooth_sheet(points):
     return phantom
 
 
-def stretch(sheet, mechanism, multilevel=True, trace=False):
-    """Runs the stretch; returns (proxy, {figures}). With trace, prints every new load step's
-    progress text with the wall and CPU time so far (a run stopped early still shows where it was)."""
+def stretch(sheet, mechanism, multilevel=True):
+    """Runs the stretch; returns (proxy, {figures})."""
     start, cpu = time.perf_counter(), cpu_seconds()
     proxy = simple.QuasistaticStretch(Input=sheet, Mechanism=options.MECHANISMS[mechanism],
                                       MultilevelSolve=1 if multilevel else 0)
-    if trace:
-        algorithm, seen = proxy.GetClientSideObject(), [""]
-
-        def on_progress(caller, _event):
-            text = caller.GetProgressText() or ""
-            if text != seen[0]:
-                seen[0] = text
-                print("  %-36s wall %7.1f s  cpu %7.1f s" % (
-                    text, time.perf_counter() - start, cpu_seconds() - cpu), flush=True)
-        algorithm.AddObserver("ProgressEvent", on_progress)
     proxy.UpdatePipeline()
     wall, cpu = time.perf_counter() - start, cpu_seconds() - cpu
     log = servermanager.Fetch(proxy).GetFieldData()
@@ -132,8 +121,6 @@ def main(argv):
     parser.add_argument("--save-sheet", metavar="FILE.vtp")
     parser.add_argument("--mechanism", choices=sorted(options.MECHANISMS), default="end-pull")
     parser.add_argument("--no-single-level", action="store_true")
-    parser.add_argument("--trace", action="store_true",
-                        help="print the CT sheet's load steps as they are reached (wall and CPU time)")
     parser.add_argument("--plugin", default=os.environ.get("FOLDREMOVAL_PLUGIN", ""))
     args = parser.parse_args(argv)
     pipeline.load_plugin(args.plugin)
@@ -149,7 +136,7 @@ def main(argv):
 
     _, smooth_figures = stretch(smooth, args.mechanism)
     report("smooth sheet (Fig. 2a)", smooth_figures)
-    ct, ct_figures = stretch(sheet, args.mechanism, trace=args.trace)
+    ct, ct_figures = stretch(sheet, args.mechanism)
     report("CT sheet, multilevel", ct_figures)
     print("CT sheet / smooth sheet: wall %.2f, cpu %.2f" % (
         ct_figures["wall"] / smooth_figures["wall"], ct_figures["cpu"] / smooth_figures["cpu"]))
