@@ -12,9 +12,18 @@
 //   feature's height above the wall (the median height of the wall's points) before and after
 //   (fig2d and partial only).
 // Every line gives wall and CPU seconds (user + system, all threads) of that step alone.
+//
+// Usage: BenchmarkFoldGrowth --polyps N [--first S] [--worst K] [--max-polyp-diameter D]
+//   The polyp safety benchmark: the random sheets of seeds S .. S + N - 1 (PolypStressSheets.h:
+//   flat wall, full and partial folds, wall polyps 5-15 mm of aspect 0.7-1.5 anywhere, near and
+//   across the cut and near the folds' feet, polyps on the folds' crests and sides), grown by
+//   ComputeFoldGrowth with the default options (or Maximum Polyp Diameter D); prints the K
+//   polyps (default 15) that lose most height, the count of polyps losing more than 5 % of their
+//   height by place, and the folds that come down least.
 #include "BenchmarkSheets.h"
 #include "FoldGrowth.h"
 #include "FoldPhantom.h"
+#include "PolypStressSheets.h"
 #include "QuasistaticSolver.h"
 #include "SurfaceCurvature.h"
 
@@ -74,6 +83,114 @@ const char* TypeName(int type)
   return type == FeatureFold ? "fold" : type == FeaturePolyp ? "polyp" : "wall";
 }
 
+/// The polyp safety benchmark (--polyps; see the usage above).
+int RunPolypStress(int first, int count, int worst, double maximumPolypDiameter)
+{
+  struct Row
+  {
+    int Seed;
+    stress::StressPolyp Polyp;
+    stress::PolypOutcome Outcome;
+  };
+  struct FoldRow
+  {
+    int Seed;
+    stress::StressFold Fold;
+    stress::FoldOutcome Outcome;
+  };
+  std::vector<Row> rows;
+  std::vector<FoldRow> folds;
+  Timer t;
+  for (int seed = first; seed < first + count; ++seed)
+  {
+    const stress::StressSheet s = stress::RandomStressSheet(static_cast<std::uint64_t>(seed));
+    const TriangleMesh mesh = s.Mesh();
+    FoldGrowthOptions o;
+    if (maximumPolypDiameter > 0.0)
+    {
+      o.MaximumPolypDiameter = maximumPolypDiameter;
+    }
+    const FoldGrowthField g = ComputeFoldGrowth(mesh, o);
+    if (!g.Error.empty())
+    {
+      std::printf("seed %d: %s\n", seed, g.Error.c_str());
+      return 1;
+    }
+    const PointMatrix grown = mesh.Points + g.GrowthDisplacement;
+    for (const stress::PolypOutcome& p : stress::MeasurePolyps(s, mesh, grown, g.PolypRegion))
+    {
+      rows.push_back({ seed, s.Polyps[p.Index], p });
+    }
+    for (const stress::FoldOutcome& f : stress::MeasureFolds(s, mesh, grown))
+    {
+      folds.push_back({ seed, s.Folds[f.Index], f });
+    }
+  }
+  std::printf("%d sheets (seeds %d-%d), %zu polyps, %zu folds: %.1f s wall, %.1f s CPU\n", count,
+    first, first + count - 1, rows.size(), folds.size(), t.Wall(), t.Cpu());
+  std::sort(rows.begin(), rows.end(),
+    [](const Row& a, const Row& b) { return a.Outcome.HeightLoss > b.Outcome.HeightLoss; });
+  std::printf("worst polyps (height and volume lost, %% of their own; points in a region):\n");
+  for (int k = 0; k < std::min<int>(worst, static_cast<int>(rows.size())); ++k)
+  {
+    const Row& r = rows[k];
+    std::printf("  seed %3d polyp %d, %-14s at (%5.1f, %5.1f) %4.1f x %4.1f mm, %3.1f mm high: "
+                "height %+6.1f %%, volume %+6.1f %%, %d of %d points\n",
+      r.Seed, r.Outcome.Index, stress::PlaceName(r.Polyp.Place), r.Polyp.X, r.Polyp.Y,
+      2.0 * r.Polyp.SemiAlong, 2.0 * r.Polyp.SemiAcross, r.Polyp.Height, -r.Outcome.HeightLoss,
+      -r.Outcome.VolumeLoss, r.Outcome.InRegion, r.Outcome.Points);
+  }
+  int total[5] = { 0 }, lost[5] = { 0 }, wide[2] = { 0 }, wideLost[2] = { 0 };
+  for (const Row& r : rows)
+  {
+    ++total[r.Polyp.Place];
+    lost[r.Polyp.Place] += r.Outcome.HeightLoss > 5.0 ? 1 : 0;
+    if (r.Polyp.Place <= stress::NearFoot)
+    {
+      const int w = 2.0 * r.Polyp.SemiAcross > 12.0 ? 1 : 0;
+      ++wide[w];
+      wideLost[w] += r.Outcome.HeightLoss > 5.0 ? 1 : 0;
+    }
+  }
+  int allLost = 0;
+  std::printf("polyps losing more than 5 %% of their height:");
+  for (int place = 0; place < 5; ++place)
+  {
+    allLost += lost[place];
+    std::printf(" %s %d of %d;", stress::PlaceName(place), lost[place], total[place]);
+  }
+  std::printf(" all %d of %zu\n", allLost, rows.size());
+  std::printf("  wall polyps (wall, near cut, near foot) at most 12 mm across: %d of %d; wider: %d "
+              "of %d\n",
+    wideLost[0], wide[0], wideLost[1], wide[1]);
+  std::sort(folds.begin(), folds.end(),
+    [](const FoldRow& a, const FoldRow& b)
+    { return a.Outcome.ChangePercent > b.Outcome.ChangePercent; });
+  int fullUp = 0, partialUp = 0, fullCount = 0, partialCount = 0;
+  for (const FoldRow& f : folds)
+  {
+    const bool partial = f.Fold.Span > 0.0;
+    (partial ? partialCount : fullCount)++;
+    (partial ? partialUp : fullUp) += f.Outcome.ChangePercent > (partial ? -75.0 : -90.0) ? 1 : 0;
+  }
+  std::printf("folds grown less than their target (full -90 %%, partial -75 %%): full %d of %d, "
+              "partial %d of %d; those and the least grown:\n",
+    fullUp, fullCount, partialUp, partialCount);
+  for (int k = 0;
+       k < std::min<int>(std::max(5, fullUp + partialUp), static_cast<int>(folds.size())); ++k)
+  {
+    const FoldRow& f = folds[k];
+    std::printf("  seed %3d fold %d (%s, %4.1f mm along, %3.1f mm high%s): %.2f -> %.2f mm, "
+                "%+.1f %%\n",
+      f.Seed, f.Outcome.Index, f.Fold.Span > 0.0 ? "partial" : "full", f.Fold.Width, f.Fold.Height,
+      f.Fold.Span > 0.0
+        ? (", " + std::to_string(static_cast<int>(f.Fold.Span)) + " mm across").c_str()
+        : "",
+      f.Outcome.Before, f.Outcome.After, f.Outcome.ChangePercent);
+  }
+  return 0;
+}
+
 } // namespace
 
 int main(int argc, char** argv)
@@ -81,8 +198,30 @@ int main(int argc, char** argv)
   std::vector<long> sizes = { 100000, 1000000 };
   std::string sheet = "fold";
   bool stretch = false;
+  int polyps = 0, first = 1, worst = 15;
+  double maximumPolypDiameter = 0.0;
   for (int i = 1; i < argc; ++i)
   {
+    if (std::strcmp(argv[i], "--polyps") == 0 && i + 1 < argc)
+    {
+      polyps = std::atoi(argv[++i]);
+      continue;
+    }
+    if (std::strcmp(argv[i], "--first") == 0 && i + 1 < argc)
+    {
+      first = std::atoi(argv[++i]);
+      continue;
+    }
+    if (std::strcmp(argv[i], "--worst") == 0 && i + 1 < argc)
+    {
+      worst = std::atoi(argv[++i]);
+      continue;
+    }
+    if (std::strcmp(argv[i], "--max-polyp-diameter") == 0 && i + 1 < argc)
+    {
+      maximumPolypDiameter = std::atof(argv[++i]);
+      continue;
+    }
     if (std::strcmp(argv[i], "--sizes") == 0 && i + 1 < argc)
     {
       sizes = ParseList(argv[++i]);
@@ -98,9 +237,15 @@ int main(int argc, char** argv)
     else
     {
       std::fprintf(stderr,
-        "usage: %s [--sizes N1,N2,...] [--sheet fold|fig2d|partial] [--stretch]\n", argv[0]);
+        "usage: %s [--sizes N1,N2,...] [--sheet fold|fig2d|partial] [--stretch]\n"
+        "       %s --polyps N [--first S] [--worst K] [--max-polyp-diameter D]\n",
+        argv[0], argv[0]);
       return 2;
     }
+  }
+  if (polyps > 0)
+  {
+    return RunPolypStress(first, polyps, worst, maximumPolypDiameter);
   }
   if (sheet != "fold" && sheet != "fig2d" && sheet != "partial")
   {

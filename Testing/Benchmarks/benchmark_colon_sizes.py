@@ -1,13 +1,17 @@
 """How the stretch mechanisms carry over to colons the presets do not show (not a test): the Colon
 CT Phantom's Test preset written as a volume with its spacing scaled (the whole colon, its folds
 and polyps larger or smaller by that factor) and, optionally, turned by 90 degrees about z and
-shifted (so the sheet's cut falls elsewhere on the colon), then the main job on each volume with
+shifted, or turned by any angles about z (--angles: 30, 45, 60, 135, 180 ... degrees) and shifted (so
+the sheet's cut falls elsewhere on the colon), then the main job on each volume with
 each mechanism. It prints, per volume and mechanism, every fold's height change and every
 polyp's height, rim-plane height, area, geodesic diameter and maximum curvature changes (%), and
 flags the polyps that lose more than 5 % of their rim-plane height or area (grown in part).
 
     pvbatch Testing/Benchmarks/benchmark_colon_sizes.py [--plugin SO] [--scales 0.8,1,1.25,1.5]
-        [--turns 0,1] [--mechanisms end-pull,fold-growth] [--output DIR]
+        [--turns 0,1] [--angles 45,135] [--mechanisms end-pull,fold-growth] [--output DIR]
+
+--turns 1 is --angles 90; the volumes of --angles are made for every scale, after those of --turns
+(none by default).
 
 Each job runs in its own pvbatch (the main job's default command line with --input, --mechanism
 and --no-images); the volumes and results stay in DIR (default: a temporary folder). About a
@@ -34,18 +38,27 @@ POLYP_COLUMNS = (("height", "HeightChange_percent"), ("rim h", "RimPlaneHeightCh
                  ("curv", "MaxCurvatureChange_percent"))
 # A 90-degree turn about z (world x = -index y, world y = index x) and a shift of the origin.
 TURN = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+
+
+def turn_about_z(degrees):
+    """The direction matrix of a turn by degrees about z (90: TURN)."""
+    a = np.radians(degrees)
+    return np.array([[np.cos(a), -np.sin(a), 0.0], [np.sin(a), np.cos(a), 0.0], [0.0, 0.0, 1.0]])
+
+
 SHIFTED_ORIGIN = (-61.5, 17.25, 305.0)
 GROWN_IN_PART = 5.0  # % of rim-plane height or area lost
 
 
-def write_volume(test_preset, scale, turned, path):
-    """The Test preset's volume with its spacing times scale, turned and shifted when asked."""
+def write_volume(test_preset, scale, angle, path):
+    """The Test preset's volume with its spacing times scale, turned by angle degrees about z and
+    shifted when angle is not 0 (90: the --turns 1 volume)."""
     volume = vtkImageData()
     volume.ShallowCopy(test_preset)
     volume.SetSpacing(*(scale * np.array(test_preset.GetSpacing())))
-    if turned:
+    if angle:
         volume.SetOrigin(*SHIFTED_ORIGIN)
-        volume.SetDirectionMatrix(*TURN.ravel())
+        volume.SetDirectionMatrix(*(TURN if angle == 90 else turn_about_z(angle)).ravel())
     writer = vtkXMLImageDataWriter()
     writer.SetDataModeToBinary()  # appended XML cannot be read back by this ParaView
     writer.SetFileName(path)
@@ -84,6 +97,8 @@ def main(argv):
     parser.add_argument("--plugin", default=os.environ.get("FOLDREMOVAL_PLUGIN", ""))
     parser.add_argument("--scales", default="0.8,1,1.25,1.5")
     parser.add_argument("--turns", default="0,1", help="0: as the phantom lies; 1: turned and shifted")
+    parser.add_argument("--angles", default="",
+                        help="turns about z in degrees (e.g. 30,45,60,135,180), each also shifted")
     parser.add_argument("--mechanisms", default="end-pull,fold-growth")
     parser.add_argument("--output", default=os.path.join(tempfile.gettempdir(), "benchmark_colon_sizes"))
     args = parser.parse_args(argv)
@@ -93,12 +108,14 @@ def main(argv):
     phantom = simple.ColonCTPhantom(Preset="Test (small)")
     test_preset = servermanager.Fetch(phantom)
     os.makedirs(args.output, exist_ok=True)
+    volumes = [int(t) * 90.0 for t in args.turns.split(",") if t]
+    volumes += [float(a) for a in args.angles.split(",") if a]
     for scale in (float(s) for s in args.scales.split(",")):
-        for turned in (int(t) for t in args.turns.split(",")):
-            name = "test_x%g%s" % (scale, "_turned" if turned else "")
+        for angle in volumes:
+            name = "test_x%g%s" % (scale, "_turned" if angle == 90 else "_turned%g" % angle if angle else "")
             volume = os.path.join(args.output, name + ".vti")
-            write_volume(test_preset, scale, turned, volume)
-            print("%s (spacing x %g%s)" % (name, scale, ", turned 90 degrees about z and shifted" if turned else ""))
+            write_volume(test_preset, scale, angle, volume)
+            print("%s (spacing x %g%s)" % (name, scale, ", turned %g degrees about z and shifted" % angle if angle else ""))
             for mechanism in args.mechanisms.split(","):
                 print("  %s" % mechanism)
                 rows = run_job(args.plugin, volume, mechanism, os.path.join(args.output, name + "_" + mechanism))
