@@ -498,6 +498,41 @@ bool OnSheetEdge(const HeightGrid& g, int i, int j)
     std::isnan(g.At(i + 1, j));
 }
 
+std::vector<char> SheetRows(const HeightGrid& g)
+{
+  std::vector<char> rows(g.Nv, 0);
+  for (int j = 0; j < g.Nv; ++j)
+  {
+    for (int i = 0; i < g.Ns && !rows[j]; ++i)
+    {
+      rows[j] = std::isnan(g.At(i, j)) ? 0 : 1;
+    }
+  }
+  return rows;
+}
+
+bool ClosedAroundTheCut(const HeightGrid& h, int& firstRow, int& lastRow)
+{
+  const std::vector<char> rows = SheetRows(h);
+  firstRow = static_cast<int>(std::find(rows.begin(), rows.end(), 1) - rows.begin());
+  lastRow = static_cast<int>(rows.rend() - std::find(rows.rbegin(), rows.rend(), 1)) - 1;
+  if (lastRow - firstRow < 4)
+  {
+    return false;
+  }
+  int common = 0, close = 0;
+  for (int i = 0; i < h.Ns; ++i)
+  {
+    const double a = h.At(i, firstRow), b = h.At(i, lastRow);
+    if (!std::isnan(a) && !std::isnan(b))
+    {
+      ++common;
+      close += std::abs(a - b) <= 0.25 ? 1 : 0;
+    }
+  }
+  return common > 0 && close >= 0.9 * common;
+}
+
 void MarkCompactBumps(const HeightGrid& above, double maximumPolypDiameter,
   double minimumPolypHeight, std::vector<char>& marked)
 {

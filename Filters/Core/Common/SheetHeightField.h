@@ -118,6 +118,14 @@ bool OnSheetEdge(const HeightGrid& g, int i, int j);
 /// last row across the axis, or next to an empty node across it.
 bool OnSheetCut(const HeightGrid& g, int i, int j);
 
+/// The rows (circumferential positions) the sheet covers: those with a non-empty node.
+std::vector<char> SheetRows(const HeightGrid& g);
+
+/// Whether the sheet's two cut edges (first and last rows with nodes) are one line: their
+/// heights agree within 0.25 mm at nine tenths of their common nodes (a tube cut open, as Colon
+/// Flatten lays it out). firstRow and lastRow are set either way.
+bool ClosedAroundTheCut(const HeightGrid& h, int& firstRow, int& lastRow);
+
 /// Marks the bumps above the base that are compact in both directions (at most
 /// maximumPolypDiameter along and across the axis), at least minimumPolypHeight high and off
 /// the sheet's edge (a bump on the edge can be a piece of a fold the cut went through).

@@ -29,20 +29,6 @@ int Row(std::size_t node, const HeightGrid& g)
   return static_cast<int>(node / g.Ns);
 }
 
-/// The rows (circumferential positions) the sheet covers: those with a non-empty node.
-std::vector<char> SheetRows(const HeightGrid& g)
-{
-  std::vector<char> rows(g.Nv, 0);
-  for (int j = 0; j < g.Nv; ++j)
-  {
-    for (int i = 0; i < g.Ns && !rows[j]; ++i)
-    {
-      rows[j] = std::isnan(g.At(i, j)) ? 0 : 1;
-    }
-  }
-  return rows;
-}
-
 /// The median of the non-empty values.
 double MedianValue(const HeightGrid& g)
 {
@@ -279,30 +265,6 @@ struct PaddedSheet
   int Rows = 0;
   std::vector<int> Source;
 };
-
-/// Whether the sheet's two cut edges (first and last rows with nodes) are one line: their
-/// heights agree within 0.25 mm at nine tenths of their common nodes.
-bool ClosedAroundTheCut(const HeightGrid& h, int& firstRow, int& lastRow)
-{
-  const std::vector<char> rows = SheetRows(h);
-  firstRow = static_cast<int>(std::find(rows.begin(), rows.end(), 1) - rows.begin());
-  lastRow = static_cast<int>(rows.rend() - std::find(rows.rbegin(), rows.rend(), 1)) - 1;
-  if (lastRow - firstRow < 4)
-  {
-    return false;
-  }
-  int common = 0, close = 0;
-  for (int i = 0; i < h.Ns; ++i)
-  {
-    const double a = h.At(i, firstRow), b = h.At(i, lastRow);
-    if (!std::isnan(a) && !std::isnan(b))
-    {
-      ++common;
-      close += std::abs(a - b) <= 0.25 ? 1 : 0;
-    }
-  }
-  return common > 0 && close >= 0.9 * common;
-}
 
 PaddedSheet PadAroundTheCut(const SheetGrids& g, int rows, double maximumFoldWidth)
 {

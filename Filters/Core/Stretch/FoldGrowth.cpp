@@ -41,6 +41,139 @@ std::vector<char> CurvatureCapNodes(const TriangleMesh& mesh,
   return marked;
 }
 
+/// The largest extent, along or across the axis, of a compact bump that is a polyp, as a
+/// multiple of Maximum Polyp Diameter (MarkWrappedCompactBumps): Colon Flatten widens a polyp
+/// that reaches towards the centerline across the axis, so a 10 mm polyp can be 14 mm across on
+/// the sheet (16 mm at the default 12 mm).
+constexpr double WideBumpFactor = 4.0 / 3.0;
+
+/// The largest ratio of the two extents of a compact bump wider than Maximum Polyp Diameter in
+/// either direction: a partial fold is long across the axis (a third of the circumference and
+/// more) or, as the Fold Phantom's, long along it and narrower across; a polyp is neither.
+constexpr double WideBumpAspect = 1.6;
+
+/// The least ratio of a wide bump's extent across the axis at half its height to its whole
+/// extent across it: a polyp's flanks fall to its rim (a hemisphere 0.87, a low spherical cap
+/// 0.71), a partial fold tapers off along its crest over as long as it is wide (the Fold
+/// Phantom's raised-cosine ends: about 0.6 over the raised part of a fold spanning 20 mm).
+constexpr double WideBumpFullness = 0.65;
+
+/// Marks the bumps above the base that are compact, as MarkCompactBumps does (at most Maximum
+/// Polyp Diameter along and across the axis, at least Minimum Polyp Height high, off the sheet's
+/// edge), and also those up to WideBumpFactor of that diameter in either direction whose two
+/// extents differ by at most WideBumpAspect and which stand full across the axis
+/// (WideBumpFullness); and, on a sheet closed around its cut
+/// (ClosedAroundTheCut), it reads the grid as the tube it was cut from, each grid column
+/// continued across the cut: a bump the cut goes through or passes near is whole there (on the
+/// sheet's edge MarkCompactBumps leaves it, since it could be a fold's piece) and a fold's piece
+/// at the cut is as long as the fold. A bump is marked whole, down to a quarter of Minimum Polyp
+/// Height above the base, its rim: the fill under it is then the wall beside it, where marks
+/// that end on its flanks (a dome's disc, a cap's sphere) would leave them to be grown as fold.
+void MarkWrappedCompactBumps(
+  const SheetGrids& g, const FoldGrowthOptions& o, std::vector<char>& marked)
+{
+  const HeightGrid& above = g.Above;
+  int firstRow = 0, lastRow = 0;
+  const bool closed = ClosedAroundTheCut(g.Height, firstRow, lastRow);
+  const double widest = WideBumpFactor * o.MaximumPolypDiameter;
+  const int pad = closed ? static_cast<int>(std::ceil(widest / above.Spacing)) + 1 : 0;
+  const int period = lastRow - firstRow; // rows firstRow and lastRow are the same line
+  HeightGrid padded = above;
+  padded.Nv = above.Nv + 2 * pad;
+  padded.Values.assign(
+    static_cast<std::size_t>(padded.Nv) * padded.Ns, std::numeric_limits<double>::quiet_NaN());
+  std::vector<int> source(padded.Nv, -1);
+  for (int jp = 0; jp < padded.Nv; ++jp)
+  {
+    int j = jp - pad;
+    if (pad > 0 && j < firstRow)
+    {
+      j += period;
+    }
+    else if (pad > 0 && j > lastRow)
+    {
+      j -= period;
+    }
+    if (j < 0 || j >= above.Nv)
+    {
+      continue;
+    }
+    source[jp] = j;
+    for (int i = 0; i < above.Ns; ++i)
+    {
+      padded.At(i, jp) = above.At(i, j);
+    }
+  }
+  if (pad > 0)
+  {
+    // The row of nodes beyond the sheet's last whole one holds only the nodes its edge points
+    // were rasterized to: its holes are no edge of the tube.
+    const HeightGrid rows = padded;
+    for (int jp = 1; jp + 1 < padded.Nv; ++jp)
+    {
+      for (int i = 0; i < padded.Ns; ++i)
+      {
+        if (std::isnan(rows.At(i, jp)) && !std::isnan(rows.At(i, jp - 1)) &&
+          !std::isnan(rows.At(i, jp + 1)))
+        {
+          padded.At(i, jp) = 0.5 * (rows.At(i, jp - 1) + rows.At(i, jp + 1));
+        }
+      }
+    }
+  }
+  std::vector<char> raised(padded.Values.size(), 0);
+  for (std::size_t k = 0; k < raised.size(); ++k)
+  {
+    raised[k] = padded.Values[k] > 0.25 * o.MinimumPolypHeight ? 1 : 0;
+  }
+  int count = 0;
+  LabelComponents(
+    padded, raised,
+    [&](const std::vector<std::size_t>& nodes)
+    {
+      int i0 = padded.Ns, i1 = -1, j0 = padded.Nv, j1 = -1;
+      double highest = 0.0;
+      bool atEdge = false;
+      for (std::size_t m : nodes)
+      {
+        const int i = static_cast<int>(m % padded.Ns), j = static_cast<int>(m / padded.Ns);
+        atEdge = atEdge || OnSheetEdge(padded, i, j) || source[j] < 0;
+        i0 = std::min(i0, i);
+        i1 = std::max(i1, i);
+        j0 = std::min(j0, j);
+        j1 = std::max(j1, j);
+        highest = std::max(highest, padded.Values[m]);
+      }
+      const double along = (i1 - i0) * padded.Spacing, across = (j1 - j0) * padded.Spacing;
+      const bool small = along <= o.MaximumPolypDiameter && across <= o.MaximumPolypDiameter;
+      bool wide = along <= widest && across <= widest && across <= WideBumpAspect * along &&
+        along <= WideBumpAspect * across;
+      if (wide && !small)
+      {
+        // Its extent across the axis at half its height against its whole extent across it.
+        int k0 = padded.Nv, k1 = -1;
+        for (std::size_t m : nodes)
+        {
+          if (padded.Values[m] >= 0.5 * highest)
+          {
+            k0 = std::min(k0, static_cast<int>(m / padded.Ns));
+            k1 = std::max(k1, static_cast<int>(m / padded.Ns));
+          }
+        }
+        wide = (k1 - k0) * padded.Spacing >= WideBumpFullness * across;
+      }
+      if ((small || wide) && !atEdge && highest >= o.MinimumPolypHeight)
+      {
+        for (std::size_t m : nodes)
+        {
+          marked[static_cast<std::size_t>(source[m / padded.Ns]) * above.Ns + m % padded.Ns] = 1;
+        }
+      }
+      return false;
+    },
+    count);
+}
+
 /// The fold part with a soft cut: 0 below half the minimum fold height, whole above it.
 double SoftCut(double f, double minimumHeight)
 {
@@ -692,6 +825,9 @@ PolypRegions FindPolypRegions(
   const SurfaceCurvatureResult curvature = ComputeSurfaceCurvature(mesh, curvatureOptions);
   std::vector<char> caps = CurvatureCapNodes(mesh, curvature, g.Sac, g.Height, o);
   MarkCompactBumps(g.Above, o.MaximumPolypDiameter, o.MinimumPolypHeight, caps);
+  // Added after the trim of the cut's fold pieces, which would take a polyp on the cut whole.
+  std::vector<char> bumps(caps.size(), 0);
+  MarkWrappedCompactBumps(g, o, bumps);
   MarkDomes(g.Above, o.MaximumPolypDiameter, o.MinimumPolypHeight, caps);
   CloseMarks(g.Height, caps, PolypClosingRadius(o));
   if (o.SheetDetectionPolyps)
@@ -701,13 +837,20 @@ PolypRegions FindPolypRegions(
     DropFoldPiecesAtTheCut(g.Height, detected.FoldNodes, detected.PolypNodes, caps);
     for (std::size_t k = 0; k < caps.size(); ++k)
     {
-      caps[k] = caps[k] || detected.Kept[k];
+      caps[k] = caps[k] || detected.Kept[k] || bumps[k];
       heldInPart = heldInPart || detected.HeldInPart[k];
     }
     if (heldInPart)
     {
       ExtendMarksDownFlanks(g.Above, detected.HeldInPart, caps);
       CloseMarksWithin(g.Height, detected.HeldInPart, HeldPolypClosingNodes, caps);
+    }
+  }
+  else
+  {
+    for (std::size_t k = 0; k < caps.size(); ++k)
+    {
+      caps[k] = caps[k] || bumps[k];
     }
   }
   p.Region = LabelComponents(

@@ -13,7 +13,13 @@
  *   - the polyps: the caps of the curvature (Fold Metrics' shape-index detection), each
  *     replaced by the sphere fitted to it (caps whose spheres overlap merged), the domes that
  *     stand above their surroundings along and across the axis within half the Maximum Polyp
- *     Diameter, and bumps at most that diameter across in both directions; the pieces closed
+ *     Diameter, and bumps at most that diameter across in both directions, or up to 4/3 of it
+ *     when their two extents differ by at most 1.6 times and they stand full across the axis
+ *     (half their height over at least 0.65 of their width: Colon Flatten widens a polyp across
+ *     the axis, a partial fold tapers off along its crest), these read on the grid continued
+ *     across the cut when the sheet is closed around it (a bump on the cut is whole there, a
+ *     fold's piece at the cut as long as the fold) and marked whole down to their rim (so
+ *     the fill under them is the wall, not their flanks); the pieces closed
  *     into one (a closing of a quarter of that diameter: Colon Flatten widens the top of a
  *     polyp that reaches towards the centerline, and the curvature then finds two caps on it);
  *     then the polyps of Fold Metrics' sheet detection (SheetFeatureDetection.h), trimmed to

@@ -2,6 +2,7 @@
 
 #include "FeatureMetrics.h"
 #include "FoldPhantom.h"
+#include "PolypStressSheets.h"
 #include "QuasistaticSolver.h"
 #include "StructuredSheet.h"
 #include "SurfaceCurvature.h"
@@ -542,9 +543,10 @@ TEST(FoldGrowth, APolypAcrossTheCutThatTheCapsMissIsKept)
 {
   // A polyp on the flat wall (radius 5 mm, 4 mm high) whose centre lies 1.5 mm inside the
   // sheet's edge y = 0: the cut went through it, and its other piece lies at the edge y = W.
-  // The caps, domes and bumps find the larger piece only, and the smaller one was grown flat
-  // with the wall (3.8 mm high, 0.1 mm after). The sheet detection joins both pieces across
-  // the cut; trimmed, it keeps them both.
+  // The caps, domes and the bumps off the edge find the larger piece only, and the smaller one
+  // was grown flat with the wall (3.8 mm high, 0.1 mm after). The sheet detection joins both
+  // pieces across the cut; trimmed, it keeps them both; and so do the compact bumps read on the
+  // grid continued across the cut, without it.
   const double W = 60.0, radius = 5.0, height = 4.0, centerY = 1.5;
   auto polyp = [=](double x, double y)
   {
@@ -577,15 +579,8 @@ TEST(FoldGrowth, APolypAcrossTheCutThatTheCapsMissIsKept)
               << " -> " << after[0] << " mm and " << before[1] << " -> " << after[1] << " mm high, "
               << inRegion << " of " << points << " polyp points in a region\n";
     EXPECT_NEAR(after[0], before[0], 0.02 * before[0]);
-    if (detection)
-    {
-      EXPECT_NEAR(after[1], before[1], 0.02 * before[1]);
-      EXPECT_EQ(inRegion, points);
-    }
-    else
-    {
-      EXPECT_LT(after[1], 0.2 * before[1]); // the caps alone miss it: it is grown flat
-    }
+    EXPECT_NEAR(after[1], before[1], 0.02 * before[1]);
+    EXPECT_EQ(inRegion, points);
   }
 }
 
@@ -843,5 +838,123 @@ TEST(FoldGrowth, AWidenedPolypWhoseMiddleTheCutPassesNearIsKept)
     EXPECT_NEAR(after[1], before[1], 0.02 * before[1]);
     EXPECT_LT(sink, 0.2);
     EXPECT_EQ(inRegion, points);
+  }
+}
+
+namespace
+{
+/// A half-ellipsoid polyp on the flat wall of a closed 60 mm long sheet of circumference W at
+/// 1.1 mm (the 1.25 x Test preset's spacing), semiAlong x semiAcross mm, 4.9 mm high, centred at
+/// x = 30 mm and y = centerY (periodic in y: the cut is y = 0 = W). Returns the polyp's points
+/// (more than 0.1 mm high), how many of them lie in a polyp region, its highest point before and
+/// after the growth, and the growth's largest sink.
+struct WallPolypOutcome
+{
+  int Points = 0, InRegion = 0;
+  double Before = 0.0, After = 0.0, Sink = 0.0;
+};
+WallPolypOutcome GrowWallPolyp(double W, double semiAlong, double semiAcross, double centerY)
+{
+  auto polyp = [=](double x, double y)
+  {
+    const double d = std::fmod(std::abs(y - centerY), W), dy = std::min(d, W - d);
+    const double r2 =
+      (x - 30.0) * (x - 30.0) / (semiAlong * semiAlong) + dy * dy / (semiAcross * semiAcross);
+    return r2 < 1.0 ? 4.9 * std::sqrt(1.0 - r2) : 0.0;
+  };
+  const TriangleMesh sheet = StructuredSheet(60.0, W, 1.1, polyp);
+  const FoldGrowthField g = ComputeFoldGrowth(sheet, FoldGrowthOptions());
+  EXPECT_TRUE(g.Error.empty()) << g.Error;
+  WallPolypOutcome out;
+  for (Eigen::Index i = 0; i < sheet.NumberOfPoints() && g.Error.empty(); ++i)
+  {
+    out.Before = std::max(out.Before, sheet.Points(i, 2));
+    out.After = std::max(out.After, sheet.Points(i, 2) + g.GrowthDisplacement(i, 2));
+    out.Sink = std::max(out.Sink, -g.GrowthDisplacement(i, 2));
+    if (sheet.Points(i, 2) > 0.1)
+    {
+      ++out.Points;
+      out.InRegion += g.PolypRegion[i] > 0 ? 1 : 0;
+    }
+  }
+  return out;
+}
+} // namespace
+
+TEST(FoldGrowth, AWallPolypWiderThanTheMaximumDiameterIsKept)
+{
+  // Colon Flatten widens a polyp that reaches towards the centerline across the axis: 10 mm
+  // along it and 14 mm across on the sheet (W = 86 mm), more than Maximum Polyp Diameter (12
+  // mm). The domes and the sheet detection take polyps at most that diameter across and the
+  // caps missed it: it was grown flat whole (0 of its 94 points in a region, 4.87 -> 0.26 mm).
+  // A compact bump up to 4/3 of that diameter, full across the axis, is a polyp.
+  for (const double semiAcross : { 7.0, 7.5 })
+  {
+    const WallPolypOutcome p = GrowWallPolyp(86.0, 5.0, semiAcross, 43.0);
+    std::cout << "10 x " << 2.0 * semiAcross << " mm: " << p.Before << " -> " << p.After
+              << " mm high, " << p.InRegion << " of " << p.Points << " points in a region\n";
+    EXPECT_EQ(p.InRegion, p.Points);
+    EXPECT_NEAR(p.After, p.Before, 0.02 * p.Before);
+    EXPECT_LT(p.Sink, 0.2);
+  }
+}
+
+TEST(FoldGrowth, AWallPolypNearTheCutIsKeptWhereverTheCutPasses)
+{
+  // Half-ellipsoids 9 x 11 and 9 x 10 mm (4.9 mm high) whose middle lies 3.5, 4.5 or 5 mm
+  // inside the sheet's cut, on either side: with the sheet read only as cut open, no finder
+  // held most of them (0 of 66 to 72 points in a region, 4.9 -> 0.2 to 0.3 mm): the bumps off
+  // the edge leave a bump on the edge, and the sheet detection's fold at the cut took the caps'
+  // piece away. The compact bumps are found on the grid continued across the cut. (The largest
+  // sink, 0.23 mm, is a point of the polyp's foot 0.6 mm high, between the grid's marked nodes.)
+  const double W = 86.0;
+  for (const std::array<double, 3>& c :
+    { std::array<double, 3>{ 4.5, 5.5, 3.5 }, std::array<double, 3>{ 4.5, 5.5, 4.5 },
+      std::array<double, 3>{ 4.5, 5.5, 5.0 }, std::array<double, 3>{ 4.5, 5.0, 3.5 } })
+  {
+    for (const double centerY : { c[2], W - c[2] })
+    {
+      const WallPolypOutcome p = GrowWallPolyp(W, c[0], c[1], centerY);
+      std::cout << 2.0 * c[0] << " x " << 2.0 * c[1] << " mm at y = " << centerY << ": " << p.Before
+                << " -> " << p.After << " mm high, " << p.InRegion << " of " << p.Points
+                << " points in a region\n";
+      EXPECT_EQ(p.InRegion, p.Points) << "at y = " << centerY;
+      EXPECT_NEAR(p.After, p.Before, 0.02 * p.Before) << "at y = " << centerY;
+      EXPECT_LT(p.Sink, 0.3) << "at y = " << centerY;
+    }
+  }
+}
+
+TEST(FoldGrowth, WallPolypsOfRandomSheetsKeepTheirHeight)
+{
+  // Random sheets of the polyp safety benchmark (BenchmarkFoldGrowth --polyps; nobody tuned on
+  // these seeds' shapes): wall polyps 5-15 mm of aspect 0.7-1.5, anywhere on the wall, across
+  // and near the cut; full and partial folds, polyps on the folds. Main's finders lost 10 to
+  // 97 % of the height of one or more of their wall polyps. Every wall polyp keeps at least 95 %
+  // of its height and every fold still comes down to its target.
+  for (const int seed : { 5, 9, 10, 25, 26, 32, 33 })
+  {
+    const stress::StressSheet s = stress::RandomStressSheet(static_cast<std::uint64_t>(seed));
+    const TriangleMesh mesh = s.Mesh();
+    const FoldGrowthField g = ComputeFoldGrowth(mesh, FoldGrowthOptions());
+    ASSERT_TRUE(g.Error.empty()) << g.Error;
+    const PointMatrix grown = mesh.Points + g.GrowthDisplacement;
+    for (const stress::PolypOutcome& p : stress::MeasurePolyps(s, mesh, grown, g.PolypRegion))
+    {
+      const stress::StressPolyp& polyp = s.Polyps[p.Index];
+      if (polyp.Place == stress::OnWall || polyp.Place == stress::NearCut)
+      {
+        EXPECT_LT(p.HeightLoss, 5.0)
+          << "seed " << seed << ", polyp " << p.Index << " (" << stress::PlaceName(polyp.Place)
+          << ", " << 2.0 * polyp.SemiAlong << " x " << 2.0 * polyp.SemiAcross << " mm at "
+          << polyp.X << ", " << polyp.Y << "): " << p.InRegion << " of " << p.Points
+          << " points in a region";
+      }
+    }
+    for (const stress::FoldOutcome& f : stress::MeasureFolds(s, mesh, grown))
+    {
+      EXPECT_LT(f.ChangePercent, s.Folds[f.Index].Span > 0.0 ? -75.0 : -90.0)
+        << "seed " << seed << ", fold " << f.Index;
+    }
   }
 }
