@@ -62,13 +62,13 @@ constexpr double WideBumpFullness = 0.65;
 /// Polyp Diameter along and across the axis, at least Minimum Polyp Height high, off the sheet's
 /// edge), and also those up to WideBumpFactor of that diameter in either direction whose two
 /// extents differ by at most WideBumpAspect and which stand full across the axis
-/// (WideBumpFullness); and, on a sheet closed around its cut
-/// (ClosedAroundTheCut), it reads the grid as the tube it was cut from, each grid column
-/// continued across the cut: a bump the cut goes through or passes near is whole there (on the
-/// sheet's edge MarkCompactBumps leaves it, since it could be a fold's piece) and a fold's piece
-/// at the cut is as long as the fold. A bump is marked whole, down to a quarter of Minimum Polyp
-/// Height above the base, its rim: the fill under it is then the wall beside it, where marks
-/// that end on its flanks (a dome's disc, a cap's sphere) would leave them to be grown as fold.
+/// (WideBumpFullness). On a sheet closed around its cut (ClosedAroundTheCut) it reads the grid
+/// as the tube it was cut from, each grid column continued across the cut: a bump the cut goes
+/// through or passes near is whole there (on the sheet's edge MarkCompactBumps leaves it, since
+/// it could be a fold's piece) and a fold's piece at the cut is as long as the fold. A bump is
+/// marked whole, down to a quarter of Minimum Polyp Height above the base, its rim: the fill
+/// under it is then the wall beside it, where marks that end on its flanks (a dome's disc, a
+/// cap's sphere) would leave them to be grown as fold.
 void MarkWrappedCompactBumps(
   const SheetGrids& g, const FoldGrowthOptions& o, std::vector<char>& marked)
 {
