@@ -511,7 +511,7 @@ std::vector<char> SheetRows(const HeightGrid& g)
   return rows;
 }
 
-bool ClosedAroundTheCut(const HeightGrid& h, int& firstRow, int& lastRow)
+bool ClosedAroundTheCut(const HeightGrid& h, int& firstRow, int& lastRow, double share)
 {
   const std::vector<char> rows = SheetRows(h);
   firstRow = static_cast<int>(std::find(rows.begin(), rows.end(), 1) - rows.begin());
@@ -530,7 +530,7 @@ bool ClosedAroundTheCut(const HeightGrid& h, int& firstRow, int& lastRow)
       close += std::abs(a - b) <= 0.25 ? 1 : 0;
     }
   }
-  return common > 0 && close >= 0.9 * common;
+  return common > 0 && close >= share * common;
 }
 
 void MarkCompactBumps(const HeightGrid& above, double maximumPolypDiameter,

@@ -122,9 +122,9 @@ bool OnSheetCut(const HeightGrid& g, int i, int j);
 std::vector<char> SheetRows(const HeightGrid& g);
 
 /// Whether the sheet's two cut edges (first and last rows with nodes) are one line: their
-/// heights agree within 0.25 mm at nine tenths of their common nodes (a tube cut open, as Colon
-/// Flatten lays it out). firstRow and lastRow are set either way.
-bool ClosedAroundTheCut(const HeightGrid& h, int& firstRow, int& lastRow);
+/// heights agree within 0.25 mm at the given share (nine tenths) of their common nodes (a tube
+/// cut open, as Colon Flatten lays it out). firstRow and lastRow are set either way.
+bool ClosedAroundTheCut(const HeightGrid& h, int& firstRow, int& lastRow, double share = 0.9);
 
 /// Marks the bumps above the base that are compact in both directions (at most
 /// maximumPolypDiameter along and across the axis), at least minimumPolypHeight high and off

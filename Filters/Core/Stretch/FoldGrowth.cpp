@@ -58,6 +58,13 @@ constexpr double WideBumpAspect = 1.6;
 /// Phantom's raised-cosine ends: about 0.6 over the raised part of a fold spanning 20 mm).
 constexpr double WideBumpFullness = 0.65;
 
+/// The share of the nodes of the sheet's first and last rows whose heights must agree for the
+/// sheet to be read as closed around its cut (ClosedAroundTheCut): less than the sheet
+/// detection's nine tenths, since the last row of nodes can lie up to half a grid spacing
+/// inside the cut edge, where the steep flanks of a polyp the cut goes through stand higher
+/// than at the edge (a 5 x 5.5 mm polyp 3 mm high on the cut: 114 of 130 nodes agree).
+constexpr double CutRowsShare = 0.75;
+
 /// Marks the bumps above the base that are compact, as MarkCompactBumps does (at most Maximum
 /// Polyp Diameter along and across the axis, at least Minimum Polyp Height high, off the sheet's
 /// edge), and also those up to WideBumpFactor of that diameter in either direction whose two
@@ -74,7 +81,7 @@ void MarkWrappedCompactBumps(
 {
   const HeightGrid& above = g.Above;
   int firstRow = 0, lastRow = 0;
-  const bool closed = ClosedAroundTheCut(g.Height, firstRow, lastRow);
+  const bool closed = ClosedAroundTheCut(g.Height, firstRow, lastRow, CutRowsShare);
   const double widest = WideBumpFactor * o.MaximumPolypDiameter;
   const int pad = closed ? static_cast<int>(std::ceil(widest / above.Spacing)) + 1 : 0;
   const int period = lastRow - firstRow; // rows firstRow and lastRow are the same line

@@ -930,9 +930,11 @@ TEST(FoldGrowth, WallPolypsOfRandomSheetsKeepTheirHeight)
   // Random sheets of the polyp safety benchmark (BenchmarkFoldGrowth --polyps; nobody tuned on
   // these seeds' shapes): wall polyps 5-15 mm of aspect 0.7-1.5, anywhere on the wall, across
   // and near the cut; full and partial folds, polyps on the folds. Main's finders lost 10 to
-  // 97 % of the height of one or more of their wall polyps. Every wall polyp keeps at least 95 %
-  // of its height and every fold still comes down to its target.
-  for (const int seed : { 5, 9, 10, 25, 26, 32, 33 })
+  // 97 % of the height of one or more of their wall polyps (seed 1010: a 5 x 5.5 mm polyp 3 mm
+  // high on the cut, whose steep flanks kept the sheet's cut rows from reading as one line at
+  // nine tenths of their nodes). Every wall polyp keeps at least 95 % of its height and every
+  // fold still comes down to its target.
+  for (const int seed : { 5, 9, 10, 25, 26, 32, 33, 1010 })
   {
     const stress::StressSheet s = stress::RandomStressSheet(static_cast<std::uint64_t>(seed));
     const TriangleMesh mesh = s.Mesh();
