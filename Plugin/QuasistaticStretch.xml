@@ -134,9 +134,13 @@
           holds where they are (a collapsed segment's narrowing at the sheet's closed end reads
           as fold); the growth comes in over the next End Band Width. No labels are used;
           Documentation/PartialFolds.md
-          gives what it measured. Limits: a polyp the detection misses is flattened with the
-          fold under it, and the maximum curvature of a polyp whose flattened image overhangs
-          can change. The output's point arrays
+          gives what it measured. Limits: a polyp the finders miss is flattened with the
+          fold under it: on random synthetic sheets (BenchmarkFoldGrowth --polyps) 14 of 830
+          polyps on folds lost more than half their height, all at most 4 mm high, and 1 of
+          1534 wall polyps (by a fold's foot); End Pull flattens none but leaves partial folds
+          up. The maximum curvature of a polyp on a fold can change by tens of percent. For a
+          study where every small polyp on a fold matters, compare with "End Pull (paper)".
+          The output's point arrays
           FoldGrowthHeight (mm, the fold height removed) and PolypRegion (0, or the polyp
           region's number) show what was found. The input must be a flattened sheet with one
           side up (Colon Flatten's output, a Fold Phantom).
