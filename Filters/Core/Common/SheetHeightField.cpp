@@ -533,35 +533,47 @@ bool ClosedAroundTheCut(const HeightGrid& h, int& firstRow, int& lastRow, double
   return common > 0 && close >= share * common;
 }
 
-void MarkCompactBumps(const HeightGrid& above, double maximumPolypDiameter,
-  double minimumPolypHeight, std::vector<char>& marked)
+std::vector<char> RaisedNodes(const HeightGrid& above, double minimumPolypHeight)
 {
   std::vector<char> raised(above.Values.size(), 0);
   for (std::size_t k = 0; k < raised.size(); ++k)
   {
     raised[k] = above.Values[k] > 0.25 * minimumPolypHeight ? 1 : 0;
   }
+  return raised;
+}
+
+NodeComponentExtent MeasureNodeComponent(
+  const HeightGrid& grid, const std::vector<std::size_t>& nodes)
+{
+  int i0 = grid.Ns, i1 = -1, j0 = grid.Nv, j1 = -1;
+  NodeComponentExtent e;
+  for (std::size_t m : nodes)
+  {
+    const int i = static_cast<int>(m % grid.Ns), j = static_cast<int>(m / grid.Ns);
+    e.AtEdge = e.AtEdge || OnSheetEdge(grid, i, j);
+    i0 = std::min(i0, i);
+    i1 = std::max(i1, i);
+    j0 = std::min(j0, j);
+    j1 = std::max(j1, j);
+    e.Highest = std::max(e.Highest, grid.Values[m]);
+  }
+  e.Along = (i1 - i0) * grid.Spacing;
+  e.Across = (j1 - j0) * grid.Spacing;
+  return e;
+}
+
+void MarkCompactBumps(const HeightGrid& above, double maximumPolypDiameter,
+  double minimumPolypHeight, std::vector<char>& marked)
+{
   int count = 0;
   LabelComponents(
-    above, raised,
+    above, RaisedNodes(above, minimumPolypHeight),
     [&](const std::vector<std::size_t>& nodes)
     {
-      int i0 = above.Ns, i1 = -1, j0 = above.Nv, j1 = -1;
-      double highest = 0.0;
-      bool atEdge = false;
-      for (std::size_t m : nodes)
-      {
-        const int i = static_cast<int>(m % above.Ns), j = static_cast<int>(m / above.Ns);
-        atEdge = atEdge || OnSheetEdge(above, i, j);
-        i0 = std::min(i0, i);
-        i1 = std::max(i1, i);
-        j0 = std::min(j0, j);
-        j1 = std::max(j1, j);
-        highest = std::max(highest, above.Values[m]);
-      }
-      const bool compact = (i1 - i0) * above.Spacing <= maximumPolypDiameter &&
-        (j1 - j0) * above.Spacing <= maximumPolypDiameter;
-      if (compact && !atEdge && highest >= minimumPolypHeight)
+      const NodeComponentExtent e = MeasureNodeComponent(above, nodes);
+      const bool compact = e.Along <= maximumPolypDiameter && e.Across <= maximumPolypDiameter;
+      if (compact && !e.AtEdge && e.Highest >= minimumPolypHeight)
       {
         for (std::size_t m : nodes)
         {

@@ -126,6 +126,20 @@ std::vector<char> SheetRows(const HeightGrid& g);
 /// cut open, as Colon Flatten lays it out). firstRow and lastRow are set either way.
 bool ClosedAroundTheCut(const HeightGrid& h, int& firstRow, int& lastRow, double share = 0.9);
 
+/// The nodes standing more than a quarter of minimumPolypHeight above the base: where a bump
+/// finder's components are labelled.
+std::vector<char> RaisedNodes(const HeightGrid& above, double minimumPolypHeight);
+
+/// A component of grid nodes: its extent along and across the axis (mm, from its first to its
+/// last node), its highest value and whether a node lies on the sheet's edge (OnSheetEdge).
+struct NodeComponentExtent
+{
+  double Along = 0.0, Across = 0.0, Highest = 0.0;
+  bool AtEdge = false;
+};
+NodeComponentExtent MeasureNodeComponent(
+  const HeightGrid& grid, const std::vector<std::size_t>& nodes);
+
 /// Marks the bumps above the base that are compact in both directions (at most
 /// maximumPolypDiameter along and across the axis), at least minimumPolypHeight high and off
 /// the sheet's edge (a bump on the edge can be a piece of a fold the cut went through).

@@ -128,30 +128,18 @@ void MarkWrappedCompactBumps(
       }
     }
   }
-  std::vector<char> raised(padded.Values.size(), 0);
-  for (std::size_t k = 0; k < raised.size(); ++k)
-  {
-    raised[k] = padded.Values[k] > 0.25 * o.MinimumPolypHeight ? 1 : 0;
-  }
   int count = 0;
   LabelComponents(
-    padded, raised,
+    padded, RaisedNodes(padded, o.MinimumPolypHeight),
     [&](const std::vector<std::size_t>& nodes)
     {
-      int i0 = padded.Ns, i1 = -1, j0 = padded.Nv, j1 = -1;
-      double highest = 0.0;
-      bool atEdge = false;
+      const NodeComponentExtent e = MeasureNodeComponent(padded, nodes);
+      const double along = e.Along, across = e.Across, highest = e.Highest;
+      bool atEdge = e.AtEdge;
       for (std::size_t m : nodes)
       {
-        const int i = static_cast<int>(m % padded.Ns), j = static_cast<int>(m / padded.Ns);
-        atEdge = atEdge || OnSheetEdge(padded, i, j) || source[j] < 0;
-        i0 = std::min(i0, i);
-        i1 = std::max(i1, i);
-        j0 = std::min(j0, j);
-        j1 = std::max(j1, j);
-        highest = std::max(highest, padded.Values[m]);
+        atEdge = atEdge || source[m / padded.Ns] < 0; // a row the sheet does not continue into
       }
-      const double along = (i1 - i0) * padded.Spacing, across = (j1 - j0) * padded.Spacing;
       const bool small = along <= o.MaximumPolypDiameter && across <= o.MaximumPolypDiameter;
       bool wide = along <= widest && across <= widest && across <= WideBumpAspect * along &&
         along <= WideBumpAspect * across;
