@@ -18,8 +18,10 @@
 //   flat wall, full and partial folds, wall polyps 5-15 mm of aspect 0.7-1.5 anywhere, near and
 //   across the cut and near the folds' feet, polyps on the folds' crests and sides), grown by
 //   ComputeFoldGrowth with the default options (or Maximum Polyp Diameter D); prints the K
-//   polyps (default 15) that lose most height, the count of polyps losing more than 5 % of their
-//   height by place, and the folds that come down least.
+//   polyps (default 15) that lose most height, the count of polyps losing more than 5 % and more
+//   than 50 % (grown flat) of their height by place, the same by their rim-plane height (above
+//   the plane of their rim, which does not tilt with a fold under a polyp on its side), and the
+//   folds that come down least.
 #include "BenchmarkSheets.h"
 #include "FoldGrowth.h"
 #include "FoldPhantom.h"
@@ -135,16 +137,20 @@ int RunPolypStress(int first, int count, int worst, double maximumPolypDiameter)
   {
     const Row& r = rows[k];
     std::printf("  seed %3d polyp %d, %-14s at (%5.1f, %5.1f) %4.1f x %4.1f mm, %3.1f mm high: "
-                "height %+6.1f %%, volume %+6.1f %%, %d of %d points\n",
+                "height %+6.1f %% (rim plane %+6.1f %%), volume %+6.1f %%, %d of %d points\n",
       r.Seed, r.Outcome.Index, stress::PlaceName(r.Polyp.Place), r.Polyp.X, r.Polyp.Y,
       2.0 * r.Polyp.SemiAlong, 2.0 * r.Polyp.SemiAcross, r.Polyp.Height, -r.Outcome.HeightLoss,
-      -r.Outcome.VolumeLoss, r.Outcome.InRegion, r.Outcome.Points);
+      -r.Outcome.RimPlaneHeightLoss, -r.Outcome.VolumeLoss, r.Outcome.InRegion, r.Outcome.Points);
   }
   int total[5] = { 0 }, lost[5] = { 0 }, wide[2] = { 0 }, wideLost[2] = { 0 };
+  int flattened[5] = { 0 }, rimLost[5] = { 0 }, rimFlattened[5] = { 0 };
   for (const Row& r : rows)
   {
     ++total[r.Polyp.Place];
     lost[r.Polyp.Place] += r.Outcome.HeightLoss > 5.0 ? 1 : 0;
+    flattened[r.Polyp.Place] += r.Outcome.HeightLoss > 50.0 ? 1 : 0;
+    rimLost[r.Polyp.Place] += r.Outcome.RimPlaneHeightLoss > 5.0 ? 1 : 0;
+    rimFlattened[r.Polyp.Place] += r.Outcome.RimPlaneHeightLoss > 50.0 ? 1 : 0;
     if (r.Polyp.Place <= stress::NearFoot)
     {
       const int w = 2.0 * r.Polyp.SemiAcross > 12.0 ? 1 : 0;
@@ -160,6 +166,20 @@ int RunPolypStress(int first, int count, int worst, double maximumPolypDiameter)
     std::printf(" %s %d of %d;", stress::PlaceName(place), lost[place], total[place]);
   }
   std::printf(" all %d of %zu\n", allLost, rows.size());
+  auto printCounts = [&](const char* what, const int* counts)
+  {
+    int all = 0;
+    std::printf("%s:", what);
+    for (int place = 0; place < 5; ++place)
+    {
+      all += counts[place];
+      std::printf(" %s %d of %d;", stress::PlaceName(place), counts[place], total[place]);
+    }
+    std::printf(" all %d of %zu\n", all, rows.size());
+  };
+  printCounts("polyps losing more than 50 % of their height (grown flat)", flattened);
+  printCounts("polyps losing more than 5 % of their rim-plane height", rimLost);
+  printCounts("polyps losing more than 50 % of their rim-plane height", rimFlattened);
   std::printf("  wall polyps (wall, near cut, near foot) at most 12 mm across: %d of %d; wider: %d "
               "of %d\n",
     wideLost[0], wide[0], wideLost[1], wide[1]);

@@ -16,6 +16,8 @@
 #include "StructuredSheet.h"
 #include "TriangleMesh.h"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -283,14 +285,50 @@ inline StressSheet RandomStressSheet(std::uint64_t seed)
 
 /// What the growth did to one polyp: its height and volume above the grown wall around it
 /// (the mean grown height of the ring 0.5-2.5 mm outside its rim) against its own (above the
-/// wall and folds under it), in %, and the share of its points (own height above a tenth of
-/// its height) in a polyp region.
+/// wall and folds under it), in %; its rim-plane height (its highest point above the plane
+/// fitted to its rim, the points up to 1 mm outside it, along the plane's normal) after against
+/// before, in %, which does not
+/// tilt with the fold under a polyp on a fold's side as the base-plane height does; and the
+/// share of its points (own height above a tenth of its height) in a polyp region.
 struct PolypOutcome
 {
   int Index = 0;
   double Height = 0.0, HeightLoss = 0.0, VolumeLoss = 0.0; ///< mm; % of its own
+  double RimPlaneHeightLoss = 0.0;                         ///< % of its rim-plane height before
   int Points = 0, InRegion = 0;
 };
+
+/// The highest of the points inside above the plane fitted to the ring's points (least
+/// squares; along the plane's normal on the side of +z), mm; 0 when the ring spans no plane.
+inline double RimPlaneHeight(const PointMatrix& points, const std::vector<Eigen::Index>& ring,
+  const std::vector<Eigen::Index>& inside)
+{
+  if (ring.size() < 3)
+  {
+    return 0.0;
+  }
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (Eigen::Index i : ring)
+  {
+    c += points.row(i).transpose();
+  }
+  c /= static_cast<double>(ring.size());
+  Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+  for (Eigen::Index i : ring)
+  {
+    const Eigen::Vector3d d = points.row(i).transpose() - c;
+    m += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(m);
+  Eigen::Vector3d n = eig.eigenvectors().col(0);
+  n = n.z() < 0.0 ? Eigen::Vector3d(-n) : n;
+  double top = 0.0;
+  for (Eigen::Index i : inside)
+  {
+    top = std::max(top, (points.row(i).transpose() - c).dot(n));
+  }
+  return top;
+}
 
 /// What the growth did to one fold: its height (outside 3 mm around every polyp) before and
 /// after, and the change in %.
@@ -313,7 +351,7 @@ inline std::vector<PolypOutcome> MeasurePolyps(const StressSheet& s, const Trian
     int ringCount = 0;
     PolypOutcome o;
     o.Index = static_cast<int>(k);
-    std::vector<Eigen::Index> inside;
+    std::vector<Eigen::Index> inside, ringPoints;
     for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
     {
       const double x = mesh.Points(i, 0), y = mesh.Points(i, 1);
@@ -331,7 +369,11 @@ inline std::vector<PolypOutcome> MeasurePolyps(const StressSheet& s, const Trian
           o.InRegion += polypRegion[i] > 0 ? 1 : 0;
         }
       }
-      else if (outside >= 0.5 && outside <= 2.5)
+      else if (outside <= 1.0)
+      {
+        ringPoints.push_back(i);
+      }
+      if (r >= 1.0 && outside >= 0.5 && outside <= 2.5)
       {
         ring += grown(i, 2);
         ++ringCount;
@@ -346,6 +388,9 @@ inline std::vector<PolypOutcome> MeasurePolyps(const StressSheet& s, const Trian
     }
     o.HeightLoss = o.Height > 0.0 ? 100.0 * (1.0 - std::max(0.0, top) / o.Height) : 0.0;
     o.VolumeLoss = volumeBefore > 0.0 ? 100.0 * (1.0 - volumeAfter / volumeBefore) : 0.0;
+    const double rimBefore = RimPlaneHeight(mesh.Points, ringPoints, inside);
+    o.RimPlaneHeightLoss =
+      rimBefore > 0.0 ? 100.0 * (1.0 - RimPlaneHeight(grown, ringPoints, inside) / rimBefore) : 0.0;
     out.push_back(o);
   }
   return out;
