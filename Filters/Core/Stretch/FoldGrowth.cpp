@@ -169,6 +169,134 @@ void MarkWrappedCompactBumps(
     count);
 }
 
+/// The share of a row's run of raised nodes (see MarkFoldBumps) whose fraction cut by the
+/// opening is below the fraction taken off the whole run: its lower quartile, the fold's own
+/// (a polyp on the fold covers less than three quarters of the fold's width along the axis).
+constexpr double FoldBumpQuantile = 0.25;
+
+/// Marks the bumps on the folds measured above the fold's own smooth profile across the axis:
+/// the height above the base opened across the axis (along c) over Maximum Polyp Diameter,
+/// which follows a fold's crest and its taper wherever it is wider around the circumference
+/// than that window (a fold keeps its cross-section across the axis, a partial fold's taper
+/// falls monotonically) and takes off a polyp narrower than it. A fold whose top is shorter
+/// around the circumference than the window (a partial fold's peak) is cut too, but by one
+/// fraction of its height at every node along the axis, since its profile along the axis is its
+/// cross-section's: per row (one place around the circumference), each run of nodes at least
+/// the minimum fold height high (a fold's cross-section with what stands on it) has that
+/// fraction (the run's lower quartile, FoldBumpQuantile) taken off. A connected set of nodes
+/// then standing a quarter of Minimum Polyp Height above the profile is a polyp on a fold when
+/// it is at most Maximum Polyp Diameter along and across the axis, off the sheet's edge, at
+/// least Minimum Polyp Height high somewhere and standing there on a fold (the profile under
+/// its top at least the minimum fold height: a wall polyp is left to the other finders). It is
+/// marked whole, down to its rim on the fold: a small polyp on a fold stands less than a dome's
+/// Minimum Polyp Height above the fold's flank uphill of it, and the marks of a dome or a
+/// detector's region on its top end on its flanks, where the fill across the axis would then
+/// start and take the polyp for fold.
+void MarkFoldBumps(const HeightGrid& above, const FoldGrowthOptions& o, std::vector<char>& marked)
+{
+  const HeightGrid opened = Opening1D(above, false, Nodes(o.MaximumPolypDiameter, above.Spacing));
+  const double foot = std::max(o.MinimumFoldHeight, 0.25 * o.MinimumPolypHeight);
+  std::vector<double> bump(above.Values.size(), 0.0), fraction;
+  for (int j = 0; j < above.Nv; ++j)
+  {
+    auto up = [&](int i)
+    {
+      const double h = above.At(i, j);
+      return !std::isnan(h) && !std::isnan(opened.At(i, j)) && h >= foot;
+    };
+    int i = 0;
+    while (i < above.Ns)
+    {
+      if (!up(i))
+      {
+        ++i;
+        continue;
+      }
+      int i1 = i;
+      while (i1 + 1 < above.Ns && up(i1 + 1))
+      {
+        ++i1;
+      }
+      fraction.clear();
+      for (int a = i; a <= i1; ++a)
+      {
+        fraction.push_back(std::max(0.0, above.At(a, j) - opened.At(a, j)) / above.At(a, j));
+      }
+      const std::size_t q = static_cast<std::size_t>(FoldBumpQuantile * fraction.size());
+      std::nth_element(fraction.begin(), fraction.begin() + q, fraction.end());
+      for (int a = i; a <= i1; ++a)
+      {
+        bump[static_cast<std::size_t>(j) * above.Ns + a] =
+          above.At(a, j) - opened.At(a, j) - fraction[q] * above.At(a, j);
+      }
+      i = i1 + 1;
+    }
+  }
+  std::vector<char> raised(bump.size(), 0);
+  for (std::size_t k = 0; k < bump.size(); ++k)
+  {
+    raised[k] = bump[k] >= 0.25 * o.MinimumPolypHeight ? 1 : 0;
+  }
+  int count = 0;
+  LabelComponents(
+    above, raised,
+    [&](const std::vector<std::size_t>& nodes)
+    {
+      const NodeComponentExtent e = MeasureNodeComponent(above, nodes);
+      std::size_t peak = nodes.front();
+      for (std::size_t m : nodes)
+      {
+        peak = bump[m] > bump[peak] ? m : peak;
+      }
+      const bool compact = e.Along <= o.MaximumPolypDiameter && e.Across <= o.MaximumPolypDiameter;
+      if (compact && !e.AtEdge && bump[peak] >= o.MinimumPolypHeight &&
+        opened.Values[peak] >= o.MinimumFoldHeight)
+      {
+        for (std::size_t m : nodes)
+        {
+          marked[m] = 1;
+        }
+      }
+      return false;
+    },
+    count);
+}
+
+/// The largest share of a bump on a fold (MarkFoldBumps) that the regions the other finders
+/// keep may hold for it to be added as a polyp of its own: one they hold (most of it in a kept
+/// region) is theirs, and marks added to it would only widen their region onto the fold.
+constexpr double FoldBumpHeldShare = 0.5;
+
+/// Adds to the marks the bumps on folds (MarkFoldBumps) that the regions kept so far (region,
+/// whose cap reaches the minimum polyp height) hold by at most FoldBumpHeldShare of their nodes.
+/// True when it added any.
+bool AddFoldBumpsNoRegionHolds(const SheetGrids& g, const FoldGrowthOptions& o,
+  const HeightGrid& cap, std::vector<int> region, int count, std::vector<char>& marks)
+{
+  DropLowRegions(cap, o.MinimumPolypHeight, region, count);
+  std::vector<char> bumps(marks.size(), 0);
+  MarkFoldBumps(g.Above, o, bumps);
+  int pieces = 0;
+  const std::vector<int> piece = LabelComponents(
+    g.Height, bumps, [](const std::vector<std::size_t>&) { return true; }, pieces);
+  std::vector<int> size(pieces + 1, 0), held(pieces + 1, 0);
+  for (std::size_t k = 0; k < marks.size(); ++k)
+  {
+    ++size[piece[k]];
+    held[piece[k]] += region[k] > 0 ? 1 : 0;
+  }
+  bool added = false;
+  for (std::size_t k = 0; k < marks.size(); ++k)
+  {
+    if (piece[k] > 0 && held[piece[k]] <= FoldBumpHeldShare * size[piece[k]] && !marks[k])
+    {
+      marks[k] = 1;
+      added = true;
+    }
+  }
+  return added;
+}
+
 /// The fold part with a soft cut: 0 below half the minimum fold height, whole above it.
 double SoftCut(double f, double minimumHeight)
 {
@@ -910,6 +1038,16 @@ PolypRegions FindPolypRegions(
   for (std::size_t k = 0; k < cap.Values.size(); ++k)
   {
     cap.Values[k] = g.Above.Values[k] - p.FoldPart.Values[k];
+  }
+  if (AddFoldBumpsNoRegionHolds(g, o, cap, p.Region, count, caps))
+  {
+    p.Region = LabelComponents(
+      g.Height, caps, [](const std::vector<std::size_t>&) { return true; }, count);
+    p.FoldPart = FillAcrossAxisSmoothly(g.Above, caps, o.MinimumFoldHeight, EdgeFillReach(o));
+    for (std::size_t k = 0; k < cap.Values.size(); ++k)
+    {
+      cap.Values[k] = g.Above.Values[k] - p.FoldPart.Values[k];
+    }
   }
   DropLowRegions(cap, o.MinimumPolypHeight, p.Region, count);
   p.Ring = p.Region; // each polyp's footprint, its foot included

@@ -36,6 +36,14 @@
  *     the fold, whose top alone the finders hold: the fill under that top ends on its own
  *     flanks and would grow them with the fold), then closed within that region (a column
  *     the finders missed would stay open inside it and be grown as fold);
+ *     then the bumps on the folds that the regions kept so far hold by at most half: the
+ *     height above the base opened across the axis over Maximum Polyp Diameter is the fold's
+ *     own smooth profile across the axis (per row, each run of nodes on a fold has the
+ *     fraction of its height that the opening cuts off the fold's own top, its lower quartile,
+ *     taken off), and a compact bump standing Minimum Polyp Height above it on a fold is
+ *     marked whole down to its rim (a small polyp on a fold's side stands less than that above
+ *     the fold's flank uphill of it, and marks on its top only leave the fill under it to
+ *     start on its flanks);
  *     and a piece of the other finders' marks on the sheet's edge that holds none of the
  *     detector's polyps and lies mostly on one of its folds is not a polyp (a partial fold the
  *     cut divided into two short ridges, which the curvature reads as caps);

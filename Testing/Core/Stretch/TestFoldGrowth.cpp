@@ -1028,3 +1028,53 @@ TEST(FoldGrowth, WallPolypsOfRandomSheetsKeepTheirHeight)
     }
   }
 }
+
+TEST(FoldGrowth, SmallPolypsOnFoldsOfRandomSheetsAreNotGrownFlat)
+{
+  // Random sheets of the polyp safety benchmark (tuning seeds) on which main's finders held
+  // no more than 2 points of a polyp 2.0-4.7 mm high on a fold's crest or side, which the growth
+  // then took for fold (height -81 to -97 %): a dome's or the sheet detection's marks ended on
+  // its flanks, so the fill under it started there and its cap stayed under Minimum Polyp
+  // Height, or no finder saw it (it stands less than 1.5 mm above the fold's flank uphill of
+  // it). The bumps on the folds measured above the fold's own profile across the axis hold
+  // them. None is grown flat any more, those that move with the fold no more than their motion
+  // on a fold gives (up to +32 % / -29 %: the polyps' rigid motion, not the finding), and three
+  // keep their height within 5 %; every fold still comes down.
+  struct Kept
+  {
+    int Seed, Polyp;
+  };
+  const Kept withinFive[] = { { 257, 1 }, { 374, 0 }, { 145, 0 } };
+  for (const int seed : { 15, 16, 35, 42, 88, 134, 137, 145, 257, 264, 374 })
+  {
+    const stress::StressSheet s = stress::RandomStressSheet(static_cast<std::uint64_t>(seed));
+    const TriangleMesh mesh = s.Mesh();
+    const FoldGrowthField g = ComputeFoldGrowth(mesh, FoldGrowthOptions());
+    ASSERT_TRUE(g.Error.empty()) << g.Error;
+    const PointMatrix grown = mesh.Points + g.GrowthDisplacement;
+    for (const stress::PolypOutcome& p : stress::MeasurePolyps(s, mesh, grown, g.PolypRegion))
+    {
+      const stress::StressPolyp& polyp = s.Polyps[p.Index];
+      const std::string what = "seed " + std::to_string(seed) + ", polyp " +
+        std::to_string(p.Index) + " (" + stress::PlaceName(polyp.Place) +
+        "): " + std::to_string(p.InRegion) + " of " + std::to_string(p.Points) +
+        " points in a region";
+      if (polyp.Place == stress::OnCrest || polyp.Place == stress::OnFoldSide)
+      {
+        EXPECT_LT(p.HeightLoss, 50.0) << what;
+        EXPECT_GE(p.InRegion, 0.75 * p.Points) << what;
+      }
+      for (const Kept& k : withinFive)
+      {
+        if (k.Seed == seed && k.Polyp == p.Index)
+        {
+          EXPECT_LT(std::abs(p.HeightLoss), 5.0) << what;
+        }
+      }
+    }
+    for (const stress::FoldOutcome& f : stress::MeasureFolds(s, mesh, grown))
+    {
+      EXPECT_LT(f.ChangePercent, -85.0) << "seed " << seed << ", fold " << f.Index;
+    }
+  }
+}
