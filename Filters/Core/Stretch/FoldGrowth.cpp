@@ -565,6 +565,99 @@ HeightGrid FillAcrossAxisSmoothly(const HeightGrid& in, const std::vector<char>&
   return out;
 }
 
+/// How far beyond the end of a run of marked nodes (across the axis) a polyp's flank is looked
+/// for (mm), the millimetre after it that must be flat, how flat (mm), and the height above
+/// the foot (mm, at least; and PolypFootFraction of the cliff's drop) from which its nodes are
+/// the polyp's flank rather than its foot.
+constexpr double PolypFlankReach = 2.5;
+constexpr double PolypFlankFlatLength = 1.0;
+constexpr double PolypFlankFootTolerance = 0.25;
+constexpr double PolypFlankMinimumHeight = 0.75;
+
+/// Marks the nodes of a polyp's flank across the axis that the marks stop short of. In each
+/// grid column, beyond each end of a run of marked nodes, the field may drop as a cliff to a
+/// foot: by at least the minimum polyp height within a millimetre (steeper than a fold's
+/// raised-cosine taper), reaching within PolypFlankFootTolerance of its lowest within
+/// PolypFlankReach, and staying that low for PolypFlankFlatLength beyond (a taper still
+/// falls). When that foot stands on a fold (at least twice the minimum fold height), the
+/// cliff's nodes that stand at least PolypFlankMinimumHeight (and PolypFootFraction of the
+/// drop) above the foot are the polyp's own flank: left unmarked, the fill under the run would
+/// start on them, read the polyp's height as fold, and the flank would be grown down with the
+/// fold while the polyp's top beside it moves rigidly (a crease on the polyp itself). A cliff
+/// down to the wall is left: there the run's end can be a partial fold's end under a crest
+/// polyp, whose fold the fill must still take.
+void MarkFlankCliffs(const HeightGrid& above, const FoldGrowthOptions& o, std::vector<char>& marked)
+{
+  const double h = above.Spacing;
+  const int reach = std::max(1, static_cast<int>(std::lround(PolypFlankReach / h)));
+  const int flat = std::max(1, static_cast<int>(std::lround(PolypFlankFlatLength / h)));
+  const int steep = std::max(1, static_cast<int>(std::lround(1.0 / h)));
+  const std::vector<char> original = marked;
+  auto usable = [&](int i, int j)
+  {
+    return j >= 0 && j < above.Nv && !original[static_cast<std::size_t>(j) * above.Ns + i] &&
+      !std::isnan(above.At(i, j));
+  };
+  for (int i = 0; i < above.Ns; ++i)
+  {
+    for (int j = 0; j < above.Nv; ++j)
+    {
+      if (!original[static_cast<std::size_t>(j) * above.Ns + i] || std::isnan(above.At(i, j)))
+      {
+        continue;
+      }
+      for (const int step : { -1, 1 })
+      {
+        auto at = [&](int m) { return above.At(i, j + step * m); }; // m nodes beyond the end
+        if (!usable(i, j + step))
+        {
+          continue; // not a run's end on this side
+        }
+        int count = 0;
+        double lowest = at(0);
+        while (count < reach + flat && usable(i, j + step * (count + 1)))
+        {
+          ++count;
+          lowest = std::min(lowest, at(count));
+        }
+        if (count < reach + flat || at(0) - lowest < o.MinimumPolypHeight ||
+          lowest < 2.0 * o.MinimumFoldHeight)
+        {
+          continue;
+        }
+        int foot = 1;
+        while (at(foot) > lowest + PolypFlankFootTolerance)
+        {
+          ++foot;
+        }
+        bool cliff = foot <= reach;
+        for (int m = foot; cliff && m <= foot + flat; ++m)
+        {
+          cliff = at(m) <= lowest + PolypFlankFootTolerance;
+        }
+        bool steepEnough = false;
+        for (int m1 = 0; cliff && !steepEnough && m1 < foot; ++m1)
+        {
+          for (int m2 = m1 + 1; m2 <= std::min(foot, m1 + steep); ++m2)
+          {
+            steepEnough = steepEnough || at(m1) - at(m2) >= o.MinimumPolypHeight;
+          }
+        }
+        if (!steepEnough)
+        {
+          continue;
+        }
+        const double flank =
+          std::max(PolypFlankMinimumHeight, o.PolypFootFraction * (at(0) - lowest));
+        for (int m = 1; m < foot && at(m) - lowest >= flank; ++m)
+        {
+          marked[static_cast<std::size_t>(j + step * m) * above.Ns + i] = 1;
+        }
+      }
+    }
+  }
+}
+
 /// Nodes of the polyps Fold Metrics' sheet detection finds (SheetFeatureDetection.h: also
 /// polyps under tagged fluid and across the sheet's cut, which the caps, domes and bumps can
 /// miss), each trimmed to the polyp above the fold under it. The detector's region of a polyp
@@ -903,6 +996,7 @@ PolypRegions FindPolypRegions(
       caps[k] = caps[k] || bumps[k];
     }
   }
+  MarkFlankCliffs(g.Above, o, caps);
   p.Region = LabelComponents(
     g.Height, caps, [](const std::vector<std::size_t>&) { return true; }, count);
   p.FoldPart = FillAcrossAxisSmoothly(g.Above, caps, o.MinimumFoldHeight, EdgeFillReach(o));

@@ -1028,3 +1028,66 @@ TEST(FoldGrowth, WallPolypsOfRandomSheetsKeepTheirHeight)
     }
   }
 }
+
+namespace
+{
+/// A full-width fold across the axis (a raised cosine 10 mm wide along it, foldHeight high, at
+/// x = 30 mm) and on its crest a half-ellipsoid polyp 6 mm high, 9 mm along the axis and 14 mm
+/// across it (Colon Flatten widens a polyp across the axis), centred at (30, 30).
+struct CrestPolyp
+{
+  double FoldHeight = 3.0;
+  double Fold(double x) const
+  {
+    return std::abs(x - 30.0) < 5.0 ? 0.5 * FoldHeight * (1.0 + std::cos(M_PI * (x - 30.0) / 5.0))
+                                    : 0.0;
+  }
+  static double Polyp(double x, double y)
+  {
+    const double r2 = (x - 30.0) * (x - 30.0) / (4.5 * 4.5) + (y - 30.0) * (y - 30.0) / 49.0;
+    return r2 < 1.0 ? 6.0 * std::sqrt(1.0 - r2) : 0.0;
+  }
+};
+} // namespace
+
+TEST(FoldGrowth, APolypWiderThanItsFoldKeepsItsCurvature)
+{
+  // The polyp covers most of its fold's width along the axis, so near its ends along the axis
+  // it stands over the fold's flanks, and there its flank across the axis falls steeply onto
+  // the fold. The marks stopped short of that flank, the fill under the polyp started on it,
+  // and the flank was grown down with the fold while the top beside it moved rigidly: the
+  // maximum curvature rose by 99.8 % (a 3 mm fold) and 19.9 % (4 mm), as on the Benchmark
+  // preset's polyp 18 (+70 %). Such a cliff down to the fold is the polyp's own flank, and the
+  // polyp keeps its shape.
+  for (const double foldHeight : { 3.0, 4.0 })
+  {
+    CrestPolyp c;
+    c.FoldHeight = foldHeight;
+    const TriangleMesh sheet = StructuredSheet(
+      60.0, 60.0, 0.5, [&](double x, double y) { return c.Fold(x) + CrestPolyp::Polyp(x, y); });
+    const FoldGrowthField g = ComputeFoldGrowth(sheet, FoldGrowthOptions());
+    ASSERT_TRUE(g.Error.empty()) << g.Error;
+    const Eigen::Index n = sheet.NumberOfPoints();
+    Eigen::VectorXi ids(n), types(n);
+    for (Eigen::Index i = 0; i < n; ++i)
+    {
+      const double x = sheet.Points(i, 0), y = sheet.Points(i, 1);
+      const bool polyp = CrestPolyp::Polyp(x, y) > 0.05;
+      const bool fold = !polyp && c.Fold(x) > 0.05;
+      ids[i] = types[i] = polyp ? FeaturePolyp : fold ? FeatureFold : FeatureWall;
+    }
+    TriangleMesh grown = sheet;
+    grown.Points += g.GrowthDisplacement;
+    FeatureMetricsOptions mo;
+    mo.Curvature.Radius = 1.5; // the main job's
+    const FeatureMetricsResult m = ComputeFeatureMetrics(grown, &sheet, ids, types, mo);
+    const std::string name =
+      "grown, a crest polyp on a " + std::to_string(static_cast<int>(foldHeight)) + " mm fold";
+    Print(name, m);
+    const FeatureShape& polyp = Change(m, FeaturePolyp);
+    EXPECT_LT(std::abs(polyp.MaximumCurvature), 15.0) << name;
+    EXPECT_LT(std::abs(polyp.RimPlaneWidth), 10.0) << name;
+    EXPECT_LT(std::abs(polyp.GeodesicDiameter), 10.0) << name;
+    EXPECT_LT(Change(m, FeatureFold).Height, -90.0) << name;
+  }
+}
