@@ -566,13 +566,10 @@ HeightGrid FillAcrossAxisSmoothly(const HeightGrid& in, const std::vector<char>&
 }
 
 /// How far beyond the end of a run of marked nodes (across the axis) a polyp's flank is looked
-/// for (mm), the millimetre after it that must be flat, how flat (mm), and the height above
-/// the foot (mm, at least; and PolypFootFraction of the cliff's drop) from which its nodes are
-/// the polyp's flank rather than its foot.
+/// for (mm), the length after it that must be flat (mm) and how flat (mm).
 constexpr double PolypFlankReach = 2.5;
 constexpr double PolypFlankFlatLength = 1.0;
 constexpr double PolypFlankFootTolerance = 0.25;
-constexpr double PolypFlankMinimumHeight = 0.75;
 
 /// Marks the nodes of a polyp's flank across the axis that the marks stop short of. In each
 /// grid column, beyond each end of a run of marked nodes, the field may drop as a cliff to a
@@ -580,12 +577,12 @@ constexpr double PolypFlankMinimumHeight = 0.75;
 /// raised-cosine taper), reaching within PolypFlankFootTolerance of its lowest within
 /// PolypFlankReach, and staying that low for PolypFlankFlatLength beyond (a taper still
 /// falls). When that foot stands on a fold (at least twice the minimum fold height), the
-/// cliff's nodes that stand at least PolypFlankMinimumHeight (and PolypFootFraction of the
-/// drop) above the foot are the polyp's own flank: left unmarked, the fill under the run would
-/// start on them, read the polyp's height as fold, and the flank would be grown down with the
-/// fold while the polyp's top beside it moves rigidly (a crease on the polyp itself). A cliff
-/// down to the wall is left: there the run's end can be a partial fold's end under a crest
-/// polyp, whose fold the fill must still take.
+/// cliff's nodes that stand at least the minimum polyp height (and PolypFootFraction of the
+/// drop) above the foot are the polyp's own flank (the lower ones are its foot): left unmarked, the
+/// fill under the run would start on them, read the polyp's height as fold, and the flank would be
+/// grown down with the fold while the polyp's top beside it moves rigidly (a crease on the polyp
+/// itself). A cliff down to the wall is left: there the run's end can be a partial fold's end under
+/// a crest polyp, whose fold the fill must still take.
 void MarkFlankCliffs(const HeightGrid& above, const FoldGrowthOptions& o, std::vector<char>& marked)
 {
   const double h = above.Spacing;
@@ -647,8 +644,7 @@ void MarkFlankCliffs(const HeightGrid& above, const FoldGrowthOptions& o, std::v
         {
           continue;
         }
-        const double flank =
-          std::max(PolypFlankMinimumHeight, o.PolypFootFraction * (at(0) - lowest));
+        const double flank = std::max(o.MinimumPolypHeight, o.PolypFootFraction * (at(0) - lowest));
         for (int m = 1; m < foot && at(m) - lowest >= flank; ++m)
         {
           marked[static_cast<std::size_t>(j + step * m) * above.Ns + i] = 1;
