@@ -39,6 +39,14 @@
  *     and a piece of the other finders' marks on the sheet's edge that holds none of the
  *     detector's polyps and lies mostly on one of its folds is not a polyp (a partial fold the
  *     cut divided into two short ridges, which the curvature reads as caps);
+ *     then, in each grid column, the steep flank beyond each end of a run of marks (a fall of
+ *     at least the Minimum Polyp Height within 1 mm, down to a foot within 2.5 mm that stays
+ *     flat for 1 mm beyond and stands on a fold, at least twice the Minimum Fold Height high)
+ *     is marked from the Minimum Polyp Height above that foot up: it is the polyp's own flank
+ *     (a polyp that covers most of its fold's width along the axis falls steeply onto the
+ *     fold's flanks at its ends across the axis), which the fill under the run would otherwise
+ *     start on and grow with the fold; a fold's taper falls less steeply or still falls, and
+ *     a cliff down to the wall can be a short partial fold's end under a crest polyp;
  *   - each polyp's core: its nodes above its foot (the lowest PolypFootFraction of its height
  *     above the fold part), so the fold tissue its sphere took in is not part of it;
  *   - the fold part: the height above the base, filled in under each core across the axis
