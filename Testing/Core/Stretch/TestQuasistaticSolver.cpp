@@ -1077,3 +1077,72 @@ TEST(QuasistaticSolver, NoisySheetIndefiniteExactSolveStopsBeforeItsProjectedReS
   EXPECT_DOUBLE_EQ(StopLoad(r), StopLoad(s));
   EXPECT_LT((s.Points - r.Points).cwiseAbs().maxCoeff(), 1e-5);
 }
+
+namespace
+{
+/// The mesh with a cap sliver inserted in every stride-th triangle (a, b, c): a point m on
+/// the edge a-b, raised towards c by height mm, splits it into (a, m, c), (m, b, c) and the
+/// sliver (a, b, m), whose rest normal a displacement of height turns over (the isosurface's
+/// flat triangles on a CT sheet).
+TriangleMesh WithCapSlivers(const TriangleMesh& mesh, int stride, double height)
+{
+  TriangleMesh out;
+  const Eigen::Index n = mesh.NumberOfPoints();
+  const Eigen::Index slivers = (mesh.NumberOfTriangles() + stride - 1) / stride;
+  out.Points.resize(n + slivers, 3);
+  out.Points.topRows(n) = mesh.Points;
+  out.Triangles.resize(mesh.NumberOfTriangles() + 2 * slivers, 3);
+  Eigen::Index p = n, t = 0;
+  for (Eigen::Index k = 0; k < mesh.NumberOfTriangles(); ++k)
+  {
+    const int a = mesh.Triangles(k, 0), b = mesh.Triangles(k, 1), c = mesh.Triangles(k, 2);
+    if (k % stride != 0)
+    {
+      out.Triangles.row(t++) = mesh.Triangles.row(k);
+      continue;
+    }
+    const Eigen::RowVector3d mid = 0.5 * (mesh.Points.row(a) + mesh.Points.row(b));
+    const Eigen::RowVector3d toC = mesh.Points.row(c) - mid;
+    out.Points.row(p) = mid + height * toC.normalized();
+    const int m = static_cast<int>(p++);
+    out.Triangles.row(t++) << a, m, c;
+    out.Triangles.row(t++) << m, b, c;
+    out.Triangles.row(t++) << a, b, m;
+  }
+  return out;
+}
+} // namespace
+
+TEST(QuasistaticSolver, SliverTrianglesCutTheirOwnPointsStepsNotTheSheets)
+{
+  // Cap slivers (height 1 um on 0.3 mm edges) flip and their hinges snap under a projected
+  // Newton step that suits the rest of the sheet (the carried start from the coarse level): the
+  // line search cuts the step of their points and keeps the sheet's, and the stretch reaches the
+  // same equilibrium and stop as without the limit.
+  const TriangleMesh mesh = WithCapSlivers(NoisyMultilevelSheet(0.2), 97, 0.001);
+  QuasistaticStretchOptions o = MultilevelOptions();
+  o.GrowthDisplacement = HalfTheFoldGrown(mesh, 1.5);
+  const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, o);
+  o.LocalStepLimit = false;
+  const QuasistaticStretchResult s = RunQuasistaticStretch(mesh, o);
+  ExpectOk(r);
+  ExpectOk(s);
+  int cuts = 0, backtracks = 0, backtracksWithout = 0, cutsWithout = 0;
+  for (const StretchStepLog& log : r.Log)
+  {
+    cuts += log.LocalStepCuts;
+    backtracks += log.LineSearchBacktracks;
+  }
+  for (const StretchStepLog& log : s.Log)
+  {
+    cutsWithout += log.LocalStepCuts;
+    backtracksWithout += log.LineSearchBacktracks;
+  }
+  std::cout << "slivers: " << cuts << " per-point cuts, " << backtracks << " whole-step halvings, "
+            << LevelIterations(r, 0) << " Newton iterations; without the limit "
+            << backtracksWithout << " halvings, " << LevelIterations(s, 0) << " iterations\n";
+  EXPECT_GT(cuts, 0);
+  EXPECT_EQ(cutsWithout, 0);
+  EXPECT_DOUBLE_EQ(StopLoad(r), StopLoad(s));
+  EXPECT_LT((s.Points - r.Points).cwiseAbs().maxCoeff(), 1e-5);
+}
