@@ -297,7 +297,6 @@ bool SolveLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
   ctx.MaximumIterations = o.MaximumNewtonIterations;
   ctx.DampingFloor = o.DampingFloor;
   ctx.ReuseFactorization = o.ReuseFactorization;
-  ctx.LocalStepLimit = o.LocalStepLimit;
   ctx.Progress = &progress;
   ctx.LastRightHandSide = o.ExportLastMatrix ? &result.LastRightHandSide : nullptr;
 

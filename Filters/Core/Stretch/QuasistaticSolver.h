@@ -82,10 +82,6 @@ struct QuasistaticStretchOptions
   int MaximumStepRefinements = 6;
   bool ReuseFactorization =
     true; ///< precondition CG with an earlier factorization before refactorizing
-  /// A line-search trial refused by a few elements (a flipped sliver triangle, a snapping
-  /// hinge: at most 1 % of the points) cuts the step of their points instead of the whole
-  /// step (see Documentation/Design/Stretch.md, "Line search").
-  bool LocalStepLimit = true;
   ///@}
 
   ///@{ Multilevel solve (see Documentation/Design/Stretch.md)
@@ -159,9 +155,6 @@ struct StretchStepLog
   int TruncatedSolves = 0;
   int ProjectedIterations = 0;  ///< iterations that used projected (PSD) element stiffnesses
   int LineSearchBacktracks = 0; ///< step halvings of the Armijo line search
-  /// per-point cuts of the line search: trials refused by a few elements whose points alone
-  /// then took a shorter step (QuasistaticStretchOptions::LocalStepLimit)
-  int LocalStepCuts = 0;
 
   int DampingIncreases = 0; ///< damping raised after a failed factorization or line search
   double AssemblySeconds = 0.0, FactorizationSeconds = 0.0, SolveSeconds = 0.0,

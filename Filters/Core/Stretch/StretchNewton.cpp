@@ -49,16 +49,6 @@ constexpr double EnergyRoundOffTerms = 1e4;
 /// A Newton step whose predicted energy decrease is below this many round-offs of the energy
 /// is negligible (see RoundOffResidualFactor).
 constexpr double NegligibleSlopeFactor = 1e-3;
-/// The per-point step limit of the line search (NewtonContext::LocalStepLimit): an element
-/// refuses a trial step when its energy rises by more than this share of the step's predicted
-/// energy decrease, or when it flips or collapses; its points' steps are then cut by
-/// LocalStepCut, at most MaximumLocalStepCuts times per line search, and only while the
-/// refusing elements' points are at most MaximumLocalStepShare of the mesh's (otherwise the
-/// whole step is halved, as without the limit).
-constexpr double LocalEnergyRiseShare = 0.02;
-constexpr double LocalStepCut = 0.25;
-constexpr int MaximumLocalStepCuts = 12;
-constexpr double MaximumLocalStepShare = 0.01;
 
 /// The state of one load step's Newton iterations.
 struct NewtonIterate
@@ -318,111 +308,15 @@ struct LineSearchResult
   double Alpha = 1.0;   ///< the accepted fraction of the step
 };
 
-/// The per-point step limit of the line search: the points of the few elements that refuse a
-/// trial step (a flipped or collapsed triangle, or a triangle or hinge whose energy rises by a
-/// sizeable share of the step's predicted decrease) take a shorter step, while the rest of the
-/// sheet takes the line search's.
-struct LocalStepLimit
-{
-  std::vector<double> PointScale; ///< per point: the fraction of the step it takes (empty: 1)
-  std::vector<double> MembraneAtStart, BendingAtStart; ///< element energies at u
-  int Cuts = 0;                                        ///< per-point cuts in this line search
-};
-
-/// The elements that make a refused trial step fail, their points' step scales cut by
-/// LocalStepCut: false when there are none, or too many for a local limit (the step itself is
-/// too long), or when the cut step would not descend.
-bool CutStepLocally(const Problem& P, const Eigen::VectorXd& u, const Eigen::VectorXd& trial,
-  const Eigen::VectorXd& g, const Eigen::VectorXd& dx, double predictedDecrease,
-  const NewtonIterate& it, LocalStepLimit& limit)
-{
-  if (limit.Cuts >= MaximumLocalStepCuts)
-  {
-    return false;
-  }
-  const Eigen::Index triangles = P.Triangles.rows();
-  const bool bending = P.Rigidity > 0.0;
-  if (limit.PointScale.empty())
-  {
-    limit.PointScale.assign(P.NumberOfPoints, 1.0);
-    limit.MembraneAtStart.resize(triangles);
-    for (Eigen::Index t = 0; t < triangles; ++t)
-    {
-      limit.MembraneAtStart[t] =
-        MembraneEnergy(P.Membranes[t], P.Material, TriangleDisplacements(P, u, t));
-    }
-    limit.BendingAtStart.resize(bending ? P.Hinges.size() : 0);
-    for (std::size_t h = 0; h < limit.BendingAtStart.size(); ++h)
-    {
-      limit.BendingAtStart[h] =
-        BendingEnergy(P.Bendings[h], P.Rigidity, HingePositions(P, u, P.Hinges[h]));
-    }
-  }
-  const double rise = LocalEnergyRiseShare * predictedDecrease;
-  std::vector<int> points;
-  const std::size_t maximumPoints = static_cast<std::size_t>(
-    std::max(4.0, MaximumLocalStepShare * static_cast<double>(P.NumberOfPoints)));
-  for (Eigen::Index t = 0; t < triangles && points.size() <= maximumPoints; ++t)
-  {
-    const bool refuses = TriangleNormal(P, trial, t).dot(it.ReferenceNormals[t]) <= 0.0 ||
-      !(MembraneEnergy(P.Membranes[t], P.Material, TriangleDisplacements(P, trial, t)) -
-          limit.MembraneAtStart[t] <=
-        rise);
-    for (int a = 0; a < 3 && refuses; ++a)
-    {
-      points.push_back(P.Triangles(t, a));
-    }
-  }
-  for (std::size_t h = 0; h < limit.BendingAtStart.size() && points.size() <= maximumPoints; ++h)
-  {
-    const Hinge& hinge = P.Hinges[h];
-    const bool refuses =
-      !(BendingEnergy(P.Bendings[h], P.Rigidity, HingePositions(P, trial, hinge)) -
-          limit.BendingAtStart[h] <=
-        rise);
-    for (int k = 0; k < 4 && refuses; ++k)
-    {
-      points.push_back(hinge.Vertices[k]);
-    }
-  }
-  if (points.empty() || points.size() > maximumPoints)
-  {
-    return false;
-  }
-  std::sort(points.begin(), points.end());
-  points.erase(std::unique(points.begin(), points.end()), points.end());
-  std::vector<double> scale = limit.PointScale;
-  for (int i : points)
-  {
-    scale[i] *= LocalStepCut;
-  }
-  double slope = 0.0;
-  for (std::size_t d = 0; d < P.FreeIndex.size(); ++d)
-  {
-    if (P.FreeIndex[d] >= 0)
-    {
-      slope += g[P.FreeIndex[d]] * scale[d / 3] * dx[P.FreeIndex[d]];
-    }
-  }
-  if (!(slope < 0.0))
-  {
-    return false;
-  }
-  limit.PointScale.swap(scale);
-  ++limit.Cuts;
-  return true;
-} // CutStepLocally
-
 /// Armijo back-tracking on the potential along dx from u into trial (at most 40 halvings),
-/// with an allowance for the energy's round-off. A refused trial whose failure comes from a
-/// few elements cuts their points' steps instead of the whole step (LocalStepLimit). Also
-/// records whether the step's predicted energy change is negligible against that round-off.
-LineSearchResult LineSearch(const Problem& P, const NewtonContext& ctx, const Eigen::VectorXd& u,
-  const Eigen::VectorXd& dx, double loadFraction, const Inertia* inertia, NewtonIterate& it,
-  Eigen::VectorXd& trial, StretchStepLog& log)
+/// with an allowance for the energy's round-off. Also records whether the step's predicted
+/// energy change is negligible against that round-off.
+LineSearchResult LineSearch(const Problem& P, const Eigen::VectorXd& u, const Eigen::VectorXd& dx,
+  double loadFraction, const Inertia* inertia, NewtonIterate& it, Eigen::VectorXd& trial,
+  StretchStepLog& log)
 {
   const Clock::time_point t0 = Clock::now();
-  double slope = it.G.dot(dx);
+  const double slope = it.G.dot(dx);
   const double terms =
     static_cast<double>(P.Triangles.rows() + (P.Rigidity > 0.0 ? P.Hinges.size() : 0));
   const double roundOff = EnergyRoundOff * std::sqrt(std::max(1.0, terms / EnergyRoundOffTerms));
@@ -430,51 +324,30 @@ LineSearchResult LineSearch(const Problem& P, const NewtonContext& ctx, const Ei
   const EnergyValue& energy = it.Energy;
   trial = u;
   LineSearchResult result;
-  LocalStepLimit limit;
   double alpha = 1.0;
-  for (int ls = 0; ls < 40 && slope < 0.0;)
+  for (int ls = 0; ls < 40 && slope < 0.0; ++ls, alpha *= 0.5)
   {
     for (std::size_t d = 0; d < P.FreeIndex.size(); ++d)
     {
       if (P.FreeIndex[d] >= 0)
       {
-        trial[d] = u[d] +
-          alpha * (limit.PointScale.empty() ? 1.0 : limit.PointScale[d / 3]) * dx[P.FreeIndex[d]];
+        trial[d] = u[d] + alpha * dx[P.FreeIndex[d]];
       }
     }
     const EnergyValue e = EvaluatePotential(P, trial, loadFraction, inertia, &it.ReferenceNormals);
-    if (std::isfinite(e.Total) &&
-      e.Total <=
-        energy.Total + 1e-4 * alpha * slope + roundOff * std::max(energy.Magnitude, e.Magnitude))
+    if (!std::isfinite(e.Total))
+    {
+      result.Barrier = true;
+      ++log.LineSearchBacktracks;
+      continue;
+    }
+    if (e.Total <=
+      energy.Total + 1e-4 * alpha * slope + roundOff * std::max(energy.Magnitude, e.Magnitude))
     {
       result.Accepted = true;
       break;
     }
-    result.Barrier = result.Barrier || !std::isfinite(e.Total);
-    if (ctx.LocalStepLimit && alpha == 1.0 && it.Mode == HessianMode::Projected &&
-      CutStepLocally(P, u, trial, it.G, dx, -alpha * slope, it, limit))
-    {
-      // The cut step's slope: the Armijo condition reads the step actually taken.
-      slope = 0.0;
-      for (std::size_t d = 0; d < P.FreeIndex.size(); ++d)
-      {
-        if (P.FreeIndex[d] >= 0)
-        {
-          slope += it.G[P.FreeIndex[d]] * limit.PointScale[d / 3] * dx[P.FreeIndex[d]];
-        }
-      }
-      ++log.LocalStepCuts;
-      continue;
-    }
-    if (!limit.PointScale.empty())
-    {
-      // The refusal is not local after all: the whole step is halved, as without the limit.
-      limit.PointScale.clear();
-      slope = it.G.dot(dx);
-    }
     ++log.LineSearchBacktracks;
-    alpha *= 0.5;
-    ++ls;
   }
   result.Alpha = alpha;
   log.LineSearchSeconds += SecondsSince(t0);
@@ -530,8 +403,7 @@ bool TryStep(Problem& P, NewtonContext& ctx, Eigen::VectorXd& u, double loadFrac
       continue;
     }
     Eigen::VectorXd trial;
-    const LineSearchResult search =
-      LineSearch(P, ctx, u, dx, loadFraction, inertia, it, trial, log);
+    const LineSearchResult search = LineSearch(P, u, dx, loadFraction, inertia, it, trial, log);
     if (!search.Accepted)
     {
       ctx.BarrierBlocked = search.Barrier;

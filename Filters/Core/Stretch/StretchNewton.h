@@ -44,9 +44,6 @@ struct NewtonContext
   double AdaptiveDamping = InitialDamping;
   bool ReuseFactorization = true;
   bool RefactorizeNext = false;
-  /// The line search cuts the step of the few points whose elements refuse a trial step (a
-  /// flipped sliver, a snapping hinge) before it cuts the whole sheet's step.
-  bool LocalStepLimit = true;
   const StretchProgressCallback* Progress = nullptr;
   double ProgressFraction = 0.0;
   std::vector<double> BaseValues; ///< the undamped stiffness values
