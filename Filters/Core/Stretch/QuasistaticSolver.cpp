@@ -184,6 +184,16 @@ void RunCoarserLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& 
         o.GrowthDisplacement.row(coarser.Coarsening.CoarseToFine[i]);
     }
   }
+  if (!o.PointStiffnessFactor.empty())
+  {
+    coarseOptions.PointStiffnessFactor.resize(
+      static_cast<std::size_t>(coarser.Coarsening.Coarse.NumberOfPoints()));
+    for (std::size_t i = 0; i < coarseOptions.PointStiffnessFactor.size(); ++i)
+    {
+      coarseOptions.PointStiffnessFactor[i] =
+        o.PointStiffnessFactor[coarser.Coarsening.CoarseToFine[i]];
+    }
+  }
   coarseOptions.ExportLastMatrix = false;
   LevelSettings coarseLevel;
   coarseLevel.Depth = level.Depth + 1;

@@ -69,6 +69,14 @@ struct QuasistaticStretchOptions
   double GrowthShare = 0.3; ///< share of the load path that grows, in (0, 1)
   ///@}
 
+  ///@{ Selective stiffness
+  /// Optional per-point stiffness factor (>= 1, finite), e.g. larger on polyps so that they keep
+  /// their shape: a triangle or hinge takes the smallest factor of its points, and its Young's
+  /// modulus (membrane) and bending rigidity are multiplied by it. Coarser simulation levels
+  /// take the factors of the fine points they keep. Empty: 1 everywhere.
+  std::vector<double> PointStiffnessFactor;
+  ///@}
+
   ///@{ Automatic stop
   bool AutomaticStop = true;
   double StopPercentile = 50.0; ///< area-weighted percentile of the largest principal stretch

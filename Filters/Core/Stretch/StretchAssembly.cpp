@@ -81,7 +81,16 @@ double AssembleMembranes(const Problem& P, const Eigen::VectorXd& u, HessianMode
     {
       return std::numeric_limits<double>::quiet_NaN();
     }
-    internal += e;
+    const double k = TriangleStiffnessOf(P, t);
+    if (k != 1.0)
+    {
+      ge *= k;
+      if (v)
+      {
+        He *= k;
+      }
+    }
+    internal += k * e;
     const int vertices[3] = { P.Triangles(t, 0), P.Triangles(t, 1), P.Triangles(t, 2) };
     for (int a = 0; a < 3; ++a)
     {
@@ -106,8 +115,8 @@ double AssembleBending(const Problem& P, const Eigen::VectorXd& u, HessianMode m
   for (std::size_t h = first; h < last; ++h)
   {
     const Hinge& hinge = P.Hinges[h];
-    const double e = BendingEnergyDerivatives(
-      P.Bendings[h], P.Rigidity, HingePositions(P, u, hinge), &gb, v ? &Hb : nullptr, mode);
+    const double e = BendingEnergyDerivatives(P.Bendings[h], HingeStiffnessOf(P, h) * P.Rigidity,
+      HingePositions(P, u, hinge), &gb, v ? &Hb : nullptr, mode);
     if (!std::isfinite(e))
     {
       return std::numeric_limits<double>::quiet_NaN();
@@ -243,13 +252,14 @@ EnergyValue EvaluatePotential(const Problem& P, const Eigen::VectorXd& u, double
     {
       return value;
     }
-    internal += e;
+    internal += TriangleStiffnessOf(P, t) * e;
   }
   if (P.Rigidity > 0.0)
   {
     for (std::size_t h = 0; h < P.Hinges.size(); ++h)
     {
-      const double e = BendingEnergy(P.Bendings[h], P.Rigidity, HingePositions(P, u, P.Hinges[h]));
+      const double e = BendingEnergy(
+        P.Bendings[h], HingeStiffnessOf(P, h) * P.Rigidity, HingePositions(P, u, P.Hinges[h]));
       if (!std::isfinite(e))
       {
         return value;

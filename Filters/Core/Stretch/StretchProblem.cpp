@@ -472,6 +472,41 @@ std::string SetUpGrowth(const QuasistaticStretchOptions& o, Problem& P)
   return std::string();
 }
 
+/// The element stiffness factors of options.PointStiffnessFactor (each element the smallest of
+/// its points'); left empty when every factor is 1.
+std::string SetUpStiffness(const QuasistaticStretchOptions& o, Problem& P)
+{
+  const std::vector<double>& f = o.PointStiffnessFactor;
+  if (f.empty())
+  {
+    return std::string();
+  }
+  if (f.size() != static_cast<std::size_t>(P.NumberOfPoints))
+  {
+    std::ostringstream msg;
+    msg << "the point stiffness factor has " << f.size() << " values for a mesh of "
+        << P.NumberOfPoints << " points: pass one value per point, or none";
+    return msg.str();
+  }
+  if (std::all_of(f.begin(), f.end(), [](double k) { return k == 1.0; }))
+  {
+    return std::string();
+  }
+  P.TriangleStiffness.resize(static_cast<std::size_t>(P.Triangles.rows()));
+  for (Eigen::Index t = 0; t < P.Triangles.rows(); ++t)
+  {
+    P.TriangleStiffness[static_cast<std::size_t>(t)] =
+      std::min({ f[P.Triangles(t, 0)], f[P.Triangles(t, 1)], f[P.Triangles(t, 2)] });
+  }
+  P.HingeStiffness.resize(P.Hinges.size());
+  for (std::size_t h = 0; h < P.Hinges.size(); ++h)
+  {
+    const std::array<int, 4>& v = P.Hinges[h].Vertices;
+    P.HingeStiffness[h] = std::min({ f[v[0]], f[v[1]], f[v[2]], f[v[3]] });
+  }
+  return std::string();
+}
+
 /// The force scale of the growth: the norm of the free dofs' force at the rest positions with
 /// the rest shapes fully grown. Leaves the elements ungrown (growth fraction 0).
 void SetGrowthForceScale(Problem& P)
@@ -486,9 +521,10 @@ void SetGrowthForceScale(Problem& P)
   {
     MembraneEnergyDerivatives(
       P.Membranes[t], P.Material, Eigen::Matrix3d::Zero(), &membraneGradient, nullptr);
+    const double k = TriangleStiffnessOf(P, t);
     for (int a = 0; a < 3; ++a)
     {
-      force.segment<3>(3 * P.Triangles(t, a)) += membraneGradient.segment<3>(3 * a);
+      force.segment<3>(3 * P.Triangles(t, a)) += k * membraneGradient.segment<3>(3 * a);
     }
   }
   Vector12d hingeGradient;
@@ -499,7 +535,8 @@ void SetGrowthForceScale(Problem& P)
     {
       X.col(k) = P.Rest.row(P.Hinges[h].Vertices[k]).transpose();
     }
-    BendingEnergyDerivatives(P.Bendings[h], P.Rigidity, X, &hingeGradient, nullptr);
+    BendingEnergyDerivatives(P.Bendings[h],
+      HingeStiffnessOf(P, static_cast<std::size_t>(h)) * P.Rigidity, X, &hingeGradient, nullptr);
     for (int k = 0; k < 4; ++k)
     {
       force.segment<3>(3 * P.Hinges[h].Vertices[k]) += hingeGradient.segment<3>(3 * k);
@@ -951,6 +988,12 @@ std::string ValidateOptions(const QuasistaticStretchOptions& o)
     msg << "the growth share must lie in (0, 1) (got " << o.GrowthShare
         << "): it is the share of the load steps that grow the folds; 0.3 is the default";
   }
+  else if (std::any_of(o.PointStiffnessFactor.begin(), o.PointStiffnessFactor.end(),
+             [&finite](double k) { return !(k >= 1.0 && finite(k)); }))
+  {
+    msg << "the point stiffness factors must be finite and >= 1 (1: the material as given): "
+           "pass such factors, or none";
+  }
   else if (o.GrowthDisplacement.rows() != 0 && o.Inertial)
   {
     msg << "growth is not available in the inertial mode (the paper's Fig. 3 comparison): turn "
@@ -983,6 +1026,10 @@ std::string BuildProblem(
   if (reason.empty())
   {
     reason = SetUpGrowth(o, P);
+  }
+  if (reason.empty())
+  {
+    reason = SetUpStiffness(o, P);
   }
   if (reason.empty())
   {

@@ -79,6 +79,11 @@ struct Problem
   double GrowthForceScale = 0.0; ///< N: the grown rest state's force residual at full growth
   ///@}
 
+  ///@{ Selective stiffness (options.PointStiffnessFactor): per element, the factor of its
+  /// energy; both empty when every factor is 1
+  std::vector<double> TriangleStiffness, HingeStiffness;
+  ///@}
+
   LowerSymmetricProduct Product; ///< y = Matrix x (conjugate gradients)
   std::vector<int> FreeIndex;    ///< per dof: index among the free dofs, or -1
   int NumberOfFree = 0;
@@ -95,6 +100,18 @@ struct Problem
   std::vector<std::array<int, 10>> HingeBlocks;   ///< per hinge: its vertex pairs' blocks
   std::vector<int> DiagonalSlot;                  ///< per free dof: its diagonal entry
 };
+
+/// The stiffness factor of triangle t (1 without selective stiffness).
+inline double TriangleStiffnessOf(const Problem& P, Eigen::Index t)
+{
+  return P.TriangleStiffness.empty() ? 1.0 : P.TriangleStiffness[static_cast<std::size_t>(t)];
+}
+
+/// The stiffness factor of hinge h (1 without selective stiffness).
+inline double HingeStiffnessOf(const Problem& P, std::size_t h)
+{
+  return P.HingeStiffness.empty() ? 1.0 : P.HingeStiffness[h];
+}
 
 /// The user-facing reason the options cannot be used, or an empty string.
 std::string ValidateOptions(const QuasistaticStretchOptions& o);

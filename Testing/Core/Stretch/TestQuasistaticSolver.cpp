@@ -1077,3 +1077,88 @@ TEST(QuasistaticSolver, NoisySheetIndefiniteExactSolveStopsBeforeItsProjectedReS
   EXPECT_DOUBLE_EQ(StopLoad(r), StopLoad(s));
   EXPECT_LT((s.Points - r.Points).cwiseAbs().maxCoeff(), 1e-5);
 }
+
+namespace
+{
+/// A hemispherical polyp (r = 3 mm) on a flat 40 x 16 mm sheet, pulled to 1.2 times its
+/// length: the width along the axis of the polyp's cap (more than 1 mm above the wall) and the
+/// polyp's height, relative to rest, with the polyp's
+/// points (FeatureId 1) given the stiffness factor (1: none) on a one- or two-level solve.
+std::pair<double, double> PolypChangeUnderPull(double factor, bool twoLevels)
+{
+  FoldPhantomSpec spec;
+  spec.LengthX = 40.0;
+  spec.WidthY = 16.0;
+  spec.Spacing = 0.5;
+  spec.Polyps = { { 20.0, 8.0, 3.0 } };
+  const FoldPhantom phantom = GenerateFoldPhantom(spec);
+  const TriangleMesh& mesh = phantom.Mesh;
+  QuasistaticStretchOptions o = FixedLoad(StretchLoadMode::PrescribedStretch);
+  o.StretchRatio = 1.2;
+  o.NumberOfLoadSteps = 4;
+  o.Multilevel = twoLevels;
+  o.MultilevelMinimumPoints = 1000;
+  if (factor != 1.0)
+  {
+    o.PointStiffnessFactor.assign(static_cast<std::size_t>(mesh.NumberOfPoints()), 1.0);
+    for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
+    {
+      if (phantom.FeatureId[i] == 1)
+      {
+        o.PointStiffnessFactor[static_cast<std::size_t>(i)] = factor;
+      }
+    }
+  }
+  const QuasistaticStretchResult r = RunQuasistaticStretch(mesh, o);
+  EXPECT_EQ(r.Status, StretchStatus::Ok) << r.Message;
+  EXPECT_EQ(r.LevelPoints.size() > 1, twoLevels);
+  auto widthAndHeight = [&](const PointMatrix& p)
+  {
+    double lo = 1e300, hi = -1e300, top = -1e300;
+    for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
+    {
+      if (phantom.FeatureId[i] == 1 && mesh.Points(i, 2) > 1.0) // the cap above its foot
+      {
+        lo = std::min(lo, p(i, 0));
+        hi = std::max(hi, p(i, 0));
+        top = std::max(top, p(i, 2));
+      }
+    }
+    return std::make_pair(hi - lo, top);
+  };
+  const std::pair<double, double> before = widthAndHeight(mesh.Points);
+  const std::pair<double, double> after = widthAndHeight(r.Points);
+  return { after.first / before.first - 1.0, after.second / before.second - 1.0 };
+}
+}
+
+TEST(QuasistaticSolver, StiffPolypKeepsItsShapeUnderAPullThatStretchesItOtherwise)
+{
+  for (bool twoLevels : { false, true })
+  {
+    const std::pair<double, double> soft = PolypChangeUnderPull(1.0, twoLevels);
+    const std::pair<double, double> stiff = PolypChangeUnderPull(100.0, twoLevels);
+    std::cout << (twoLevels ? "two levels" : "one level") << ": polyp width / height change, "
+              << "factor 1: " << 100 * soft.first << " / " << 100 * soft.second
+              << " %, factor 100: " << 100 * stiff.first << " / " << 100 * stiff.second << " %\n";
+    EXPECT_GT(soft.first, 0.1) << "the pull stretches a polyp as stiff as the wall";
+    // (the cap's lower rim still ovalises a little: the shell bends, and its bending length
+    // is short)
+    EXPECT_LT(std::abs(stiff.first), 0.06) << "a stiff polyp keeps its width";
+    EXPECT_LT(std::abs(stiff.second), 0.02) << "and its height";
+  }
+}
+
+TEST(QuasistaticSolver, BadPointStiffnessFactorsGiveAnErrorStatus)
+{
+  const TriangleMesh good = StructuredSheet(10.0, 4.0, 1.0);
+  QuasistaticStretchOptions o = FixedLoad(StretchLoadMode::EndForces);
+  o.PointStiffnessFactor.assign(static_cast<std::size_t>(good.NumberOfPoints()), 1.0);
+  EXPECT_EQ(CheckStretchInput(good, o), "");
+  o.PointStiffnessFactor[3] = 0.5;
+  ExpectError(good, o, "stiffness factors must be finite and >= 1");
+  o.PointStiffnessFactor[3] = std::nan("");
+  ExpectError(good, o, "stiffness factors must be finite and >= 1");
+  o.PointStiffnessFactor.assign(static_cast<std::size_t>(good.NumberOfPoints() - 1), 2.0);
+  ExpectError(good, o, "one value per point");
+}
