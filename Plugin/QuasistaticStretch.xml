@@ -195,6 +195,20 @@
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="Mechanism" value="1" />
         </Hints>
       </DoubleVectorProperty>
+      <DoubleVectorProperty name="PolypStiffnessFactor" label="Polyp Stiffness Factor"
+        command="SetPolypStiffnessFactor" number_of_elements="1" default_values="1"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="1" max="1000" />
+        <Documentation>
+          Factor (dimensionless, >= 1; default 1: the polyps as stiff as the wall) on Young's
+          modulus and the bending rigidity of the triangles and hinges whose points all lie in
+          a polyp region that Fold Growth found (the PolypRegion point array), so that the
+          polyps keep their shape in the stretch. Fold Growth only.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="Mechanism" value="1" />
+        </Hints>
+      </DoubleVectorProperty>
       <IntVectorProperty name="LoadMode" label="Load Mode" command="SetLoadMode" number_of_elements="1"
         default_values="0">
         <EnumerationDomain name="enum">
@@ -339,6 +353,7 @@
         <Property name="MaximumFoldWidth" />
         <Property name="MaximumPolypDiameter" />
         <Property name="PolypMargin" />
+        <Property name="PolypStiffnessFactor" />
       </PropertyGroup>
       <PropertyGroup label="Loading">
         <Property name="StretchAxis" />

@@ -287,6 +287,7 @@ vtkQuasistaticStretch::vtkQuasistaticStretch()
   this->MaximumFoldWidth = g.MaximumFoldWidth;
   this->MaximumPolypDiameter = g.MaximumPolypDiameter;
   this->PolypMargin = g.PolypMargin;
+  this->PolypStiffnessFactor = 1.0;
 }
 
 vtkQuasistaticStretch::~vtkQuasistaticStretch() = default;
@@ -355,6 +356,15 @@ void vtkQuasistaticStretch::UpdateSolution(vtkPolyData* input)
     cache.Error = "Quasistatic Stretch: Inertial Mode shows the paper's Fig. 3 with the paper's "
                   "stretch, which has no fold growth: set Mechanism to \"End Pull (paper)\" (or "
                   "turn Inertial Mode off).";
+    cache.Cached = true;
+    return;
+  }
+  if (!(this->PolypStiffnessFactor >= 1.0 && std::isfinite(this->PolypStiffnessFactor)))
+  {
+    std::ostringstream text;
+    text << "Quasistatic Stretch: Polyp Stiffness Factor must be a finite number >= 1 (got "
+         << this->PolypStiffnessFactor << "); 1 leaves the polyps as stiff as the wall.";
+    cache.Error = text.str();
     cache.Cached = true;
     return;
   }
@@ -444,6 +454,19 @@ bool vtkQuasistaticStretch::FindFolds(Solution& cache)
   }
   cache.Options.GrowthDisplacement = cache.Growth.GrowthDisplacement;
   cache.Options.GrowthShare = this->GrowthShare;
+  const double factor = this->PolypStiffnessFactor;
+  if (factor != 1.0)
+  {
+    const std::vector<int>& region = cache.Growth.PolypRegion;
+    cache.Options.PointStiffnessFactor.assign(region.size(), 1.0);
+    for (std::size_t v = 0; v < region.size(); ++v)
+    {
+      if (region[v] > 0)
+      {
+        cache.Options.PointStiffnessFactor[v] = factor;
+      }
+    }
+  }
   return true;
 }
 
@@ -579,4 +602,5 @@ void vtkQuasistaticStretch::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "MaximumFoldWidth: " << this->MaximumFoldWidth << " mm\n";
   os << indent << "MaximumPolypDiameter: " << this->MaximumPolypDiameter << " mm\n";
   os << indent << "PolypMargin: " << this->PolypMargin << " mm\n";
+  os << indent << "PolypStiffnessFactor: " << this->PolypStiffnessFactor << "\n";
 }

@@ -101,7 +101,10 @@ public:
    * holds them where they are; FoldGrowthOptions::EndBandWidth gets End Band Width). The point
    * arrays FoldGrowthHeight (mm) and
    * PolypRegion show what was found. Maximum Fold Width (mm, along the axis), Maximum Polyp
-   * Diameter (mm, across the axis) and Polyp Margin (mm) tune the detection.
+   * Diameter (mm, across the axis) and Polyp Margin (mm) tune the detection. Polyp Stiffness
+   * Factor (>= 1, default 1) multiplies Young's modulus and the bending rigidity of the
+   * triangles and hinges whose points all lie in a polyp region (PolypRegion > 0), so that the
+   * polyps keep their shape in the stretch; FOLD_GROWTH only (END_PULL finds no polyps).
    */
   vtkSetClampMacro(Mechanism, int, END_PULL, FOLD_GROWTH);
   vtkGetMacro(Mechanism, int);
@@ -113,6 +116,8 @@ public:
   vtkGetMacro(MaximumPolypDiameter, double);
   vtkSetMacro(PolypMargin, double);
   vtkGetMacro(PolypMargin, double);
+  vtkSetMacro(PolypStiffnessFactor, double);
+  vtkGetMacro(PolypStiffnessFactor, double);
   ///@}
 
   ///@{
@@ -238,6 +243,7 @@ protected:
   double MaximumFoldWidth;
   double MaximumPolypDiameter;
   double PolypMargin;
+  double PolypStiffnessFactor;
 
 private:
   vtkQuasistaticStretch(const vtkQuasistaticStretch&) = delete;

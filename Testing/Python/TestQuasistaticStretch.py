@@ -5,7 +5,9 @@ the flat-wall polyp keeps its width and curvature (measured with Fold Metrics ag
 phantom); the output keeps the input's points, order and arrays and adds Displacement and the
 stretch fields; the converged load steps are published as time steps t <= 0 (0 = final) and an
 earlier time gives an earlier, less stretched state; the field-data log; progress and abort; an
-unconverged step's warning; and a clear error with an empty output for each kind of bad input."""
+unconverged step's warning; a clear error with an empty output for each kind of bad input; Fold
+Growth on the issue's partial-fold study sheet, and its Polyp Stiffness Factor keeping the
+polyps' shape."""
 import math
 import time
 
@@ -334,6 +336,8 @@ def bad_input():
         (good, {"Mechanism": "Fold Growth + End Pull", "MaximumFoldWidth": -1.0}, "maximum fold width"),
         (good, {"Mechanism": "Fold Growth + End Pull", "MaximumPolypDiameter": 0.0}, "maximum polyp diameter"),
         (good, {"Mechanism": "Fold Growth + End Pull", "PolypMargin": -1.0}, "polyp margin must be >= 0"),
+        (good, {"Mechanism": "Fold Growth + End Pull", "PolypStiffnessFactor": 0.5},
+         "Polyp Stiffness Factor must be a finite number >= 1"),
         (good, {"Mechanism": "Fold Growth + End Pull", "InertialMode": 1}, 'set Mechanism to "End Pull (paper)"'),
         (simple.Sphere(Radius=10.0, ThetaResolution=32, PhiResolution=32), {"Mechanism": "Fold Growth + End Pull"},
          "no common side"),
@@ -378,5 +382,30 @@ def partial_fold_growth():
         ft.check(all(abs(x) <= 2.0 for x in growth[polyp][1:]),
                  "polyp %d keeps its own shape: rim-plane width, geodesic diameter, area %s %%"
                  % (polyp, ", ".join("%+.1f" % x for x in growth[polyp][1:])))
+
+
+@ft.section
+def polyp_stiffness_factor():
+    """Polyp Stiffness Factor on the issue's study sheet: with the polyp regions 30 times stiffer
+    the flat-wall polyp widens (in its rim plane) by less than half as much as with 1, and the
+    partial fold still comes down."""
+    phantom = simple.FoldPhantom(**partial_fold_study_sheet(55))
+    columns = ("HeightChange_percent", "RimPlaneWidthChange_percent", "MaxCurvatureChange_percent")
+    changes = {}
+    for factor in (1.0, 30.0):
+        stretch = simple.QuasistaticStretch(Input=phantom, Mechanism="Fold Growth + End Pull",
+                                            PolypStiffnessFactor=factor)
+        table = ft.feature_table(simple.FoldMetrics(Input=stretch, Reference=phantom, CurvatureRadius=2.5), 1)
+        changes[factor] = {int(fid): [table[c][k] for c in columns] for k, fid in enumerate(table["FeatureId"])}
+        print("     factor %g: %s" % (factor, {f: ["%+.2f" % x for x in v] for f, v in changes[factor].items()}))
+    soft, stiff = changes[1.0], changes[30.0]
+    ft.check(abs(stiff[2][1]) < 0.5 * abs(soft[2][1]) and abs(soft[2][1]) > 0.5,
+             "the stiff wall polyp's rim-plane width changes by %+.2f %% (factor 1: %+.2f %%)"
+             % (stiff[2][1], soft[2][1]))
+    ft.check(abs(stiff[2][2]) < 0.5 * abs(soft[2][2]),
+             "and its maximum curvature by %+.2f %% (factor 1: %+.2f %%)" % (stiff[2][2], soft[2][2]))
+    ft.check(stiff[1][0] <= -75.0, "the partial fold comes down by %.1f %% (>= 75 %%)" % -stiff[1][0])
+    ft.check(abs(stiff[3][2]) <= 15.0, "the polyp on the fold's side keeps its curvature within 15 %% (%+.2f %%)"
+             % stiff[3][2])
 
 ft.run_sections()
