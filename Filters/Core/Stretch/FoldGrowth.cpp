@@ -698,6 +698,14 @@ HeightGrid FillAcrossAxisSmoothly(const HeightGrid& in, const std::vector<char>&
 constexpr double PolypFlankReach = 2.5;
 constexpr double PolypFlankFlatLength = 1.0;
 constexpr double PolypFlankFootTolerance = 0.25;
+/// mm: the shortest extent along the axis of a cliff that is marked (its nodes joined across
+/// the columns, the columns' width counted). A cliff in a single column of a grid finer than
+/// this marks a strip one node wide: that column's fill starts at the foot, its neighbours'
+/// on the flank, and the foot's points there grow a few tenths of a millimetre more than the
+/// points a fraction of an edge beside them, a growth the stretch's Newton iteration on the
+/// input mesh pays for (Documentation/Performance.md, "Fold Growth's flank cliffs and the CT
+/// sheet's stretch"). On coarser grids one column is wide enough and is kept.
+constexpr double PolypFlankLength = 0.45;
 
 /// Marks the nodes of a polyp's flank across the axis that the marks stop short of. In each
 /// grid column, beyond each end of a run of marked nodes, the field may drop as a cliff to a
@@ -718,6 +726,7 @@ void MarkFlankCliffs(const HeightGrid& above, const FoldGrowthOptions& o, std::v
   const int flat = std::max(1, static_cast<int>(std::lround(PolypFlankFlatLength / h)));
   const int steep = std::max(1, static_cast<int>(std::lround(1.0 / h)));
   const std::vector<char> original = marked;
+  std::vector<char> cliffNodes(marked.size(), 0);
   auto usable = [&](int i, int j)
   {
     return j >= 0 && j < above.Nv && !original[static_cast<std::size_t>(j) * above.Ns + i] &&
@@ -775,10 +784,30 @@ void MarkFlankCliffs(const HeightGrid& above, const FoldGrowthOptions& o, std::v
         const double flank = std::max(o.MinimumPolypHeight, o.PolypFootFraction * (at(0) - lowest));
         for (int m = 1; m < foot && at(m) - lowest >= flank; ++m)
         {
-          marked[static_cast<std::size_t>(j + step * m) * above.Ns + i] = 1;
+          cliffNodes[static_cast<std::size_t>(j + step * m) * above.Ns + i] = 1;
         }
       }
     }
+  }
+  // A cliff narrower along the axis than PolypFlankLength is left unmarked (see there).
+  int pieces = 0;
+  const std::vector<int> piece = LabelComponents(
+    above, cliffNodes,
+    [&](const std::vector<std::size_t>& nodes)
+    {
+      int first = above.Ns, last = -1;
+      for (const std::size_t k : nodes)
+      {
+        const int i = static_cast<int>(k % static_cast<std::size_t>(above.Ns));
+        first = std::min(first, i);
+        last = std::max(last, i);
+      }
+      return (last - first + 1) * h >= PolypFlankLength;
+    },
+    pieces);
+  for (std::size_t k = 0; k < marked.size(); ++k)
+  {
+    marked[k] = marked[k] || piece[k] > 0;
   }
 }
 
