@@ -196,14 +196,16 @@
         </Hints>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="PolypStiffnessFactor" label="Polyp Stiffness Factor"
-        command="SetPolypStiffnessFactor" number_of_elements="1" default_values="1"
+        command="SetPolypStiffnessFactor" number_of_elements="1" default_values="10"
         panel_visibility="advanced">
         <DoubleRangeDomain name="range" min="1" max="1000" />
         <Documentation>
-          Factor (dimensionless, >= 1; default 1: the polyps as stiff as the wall) on Young's
+          Factor (dimensionless, >= 1; 1 makes the polyps as stiff as the wall) on Young's
           modulus and the bending rigidity of the triangles and hinges whose points all lie in
           a polyp region that Fold Growth found (the PolypRegion point array), so that the
-          polyps keep their shape in the stretch. Fold Growth only.
+          polyps keep their shape while the folds around them are stretched flat. Fold Growth
+          only. Larger factors keep a polyp on a fold's crest closer to its shape but can hold
+          up a full fold that carries a polyp by a point or more.
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="Mechanism" value="1" />

@@ -287,7 +287,7 @@ vtkQuasistaticStretch::vtkQuasistaticStretch()
   this->MaximumFoldWidth = g.MaximumFoldWidth;
   this->MaximumPolypDiameter = g.MaximumPolypDiameter;
   this->PolypMargin = g.PolypMargin;
-  this->PolypStiffnessFactor = 1.0;
+  this->PolypStiffnessFactor = 10.0;
 }
 
 vtkQuasistaticStretch::~vtkQuasistaticStretch() = default;

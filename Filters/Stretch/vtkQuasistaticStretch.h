@@ -102,7 +102,7 @@ public:
    * arrays FoldGrowthHeight (mm) and
    * PolypRegion show what was found. Maximum Fold Width (mm, along the axis), Maximum Polyp
    * Diameter (mm, across the axis) and Polyp Margin (mm) tune the detection. Polyp Stiffness
-   * Factor (>= 1, default 1) multiplies Young's modulus and the bending rigidity of the
+   * Factor (>= 1, default 10) multiplies Young's modulus and the bending rigidity of the
    * triangles and hinges whose points all lie in a polyp region (PolypRegion > 0), so that the
    * polyps keep their shape in the stretch; FOLD_GROWTH only (END_PULL finds no polyps).
    */

@@ -102,6 +102,9 @@ def parse_args(argv):
     stretch.add_argument("--mechanism", choices=sorted(MECHANISMS), default="fold-growth",
                          help="fold-growth (default: the folds found on the sheet grow flat, partial folds too, "
                               "then the end pull) or end-pull (the paper's); Quasistatic Stretch's Mechanism")
+    stretch.add_argument("--polyp-stiffness", type=float, default=10.0,
+                         help="with fold-growth, the polyps found on the sheet are this many times stiffer "
+                              "than the wall (default 10; 1 = as stiff); Quasistatic Stretch's Polyp Stiffness Factor")
 
     metrics = parser.add_argument_group("metrics")
     metrics.add_argument("--curvature-radius", type=float, default=1.5,

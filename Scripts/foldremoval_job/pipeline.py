@@ -259,7 +259,8 @@ def stretched_sheet(sheet, args, times):
             Input=sheet, YoungsModulus=args.youngs_modulus, PoissonRatio=args.poisson_ratio,
             Thickness=args.thickness, BendingLength=args.bending_length, NumberOfLoadSteps=args.load_steps,
             EndForce=args.end_force, EndBandWidth=args.end_band, StopStretch=args.stop_stretch,
-            AutomaticStop=0 if args.no_auto_stop else 1, Mechanism=options.MECHANISMS[args.mechanism], **load)
+            AutomaticStop=0 if args.no_auto_stop else 1, Mechanism=options.MECHANISMS[args.mechanism],
+            PolypStiffnessFactor=args.polyp_stiffness, **load)
     if captured.messages("ERROR"):
         raise JobError("stretch failed: %s" % captured.messages("ERROR")[0])
     simple.RenameSource(SOURCE_NAMES["stretch"], stretch)

@@ -59,13 +59,15 @@ def smooth_sheet(points):
     return phantom
 
 
-def stretch(sheet, mechanism, multilevel=True, tolerance=None):
+def stretch(sheet, mechanism, multilevel=True, tolerance=None, polyp_stiffness=None):
     """Runs the stretch; returns (proxy, {figures})."""
     start, cpu = time.perf_counter(), cpu_seconds()
     proxy = simple.QuasistaticStretch(Input=sheet, Mechanism=options.MECHANISMS[mechanism],
                                       MultilevelSolve=1 if multilevel else 0)
     if tolerance is not None:
         proxy.Tolerance = tolerance
+    if polyp_stiffness is not None:
+        proxy.PolypStiffnessFactor = polyp_stiffness
     proxy.UpdatePipeline()
     wall, cpu = time.perf_counter() - start, cpu_seconds() - cpu
     log = servermanager.Fetch(proxy).GetFieldData()
@@ -125,6 +127,8 @@ def main(argv):
     parser.add_argument("--no-single-level", action="store_true")
     parser.add_argument("--tolerance", type=float, help="the stretch's Tolerance (relative force residual) "
                         "for every run; the filter's default when not given")
+    parser.add_argument("--polyp-stiffness", type=float, help="the stretch's Polyp Stiffness Factor for every run; "
+                        "the filter's default when not given")
     parser.add_argument("--plugin", default=os.environ.get("FOLDREMOVAL_PLUGIN", ""))
     args = parser.parse_args(argv)
     pipeline.load_plugin(args.plugin)
@@ -138,9 +142,9 @@ def main(argv):
         return 0
     smooth = smooth_sheet(points)
 
-    _, smooth_figures = stretch(smooth, args.mechanism, tolerance=args.tolerance)
+    _, smooth_figures = stretch(smooth, args.mechanism, tolerance=args.tolerance, polyp_stiffness=args.polyp_stiffness)
     report("smooth sheet (Fig. 2a)", smooth_figures)
-    ct, ct_figures = stretch(sheet, args.mechanism, tolerance=args.tolerance)
+    ct, ct_figures = stretch(sheet, args.mechanism, tolerance=args.tolerance, polyp_stiffness=args.polyp_stiffness)
     report("CT sheet, multilevel", ct_figures)
     print("CT sheet / smooth sheet: wall %.2f, cpu %.2f" % (
         ct_figures["wall"] / smooth_figures["wall"], ct_figures["cpu"] / smooth_figures["cpu"]))
@@ -148,7 +152,7 @@ def main(argv):
     print_feature_rows("multilevel", multilevel_rows)
     if args.no_single_level:
         return 0
-    single, single_figures = stretch(sheet, args.mechanism, multilevel=False, tolerance=args.tolerance)
+    single, single_figures = stretch(sheet, args.mechanism, multilevel=False, tolerance=args.tolerance, polyp_stiffness=args.polyp_stiffness)
     report("CT sheet, single level", single_figures)
     print("CT sheet multilevel / single level: wall %.2f, cpu %.2f" % (
         ct_figures["wall"] / single_figures["wall"], ct_figures["cpu"] / single_figures["cpu"]))
