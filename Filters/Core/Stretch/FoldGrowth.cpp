@@ -794,16 +794,7 @@ void MarkFlankCliffs(const HeightGrid& above, const FoldGrowthOptions& o, std::v
   const std::vector<int> piece = LabelComponents(
     above, cliffNodes,
     [&](const std::vector<std::size_t>& nodes)
-    {
-      int first = above.Ns, last = -1;
-      for (const std::size_t k : nodes)
-      {
-        const int i = static_cast<int>(k % static_cast<std::size_t>(above.Ns));
-        first = std::min(first, i);
-        last = std::max(last, i);
-      }
-      return (last - first + 1) * h >= PolypFlankLength;
-    },
+    { return MeasureNodeComponent(above, nodes).Along + h >= PolypFlankLength; },
     pieces);
   for (std::size_t k = 0; k < marked.size(); ++k)
   {
@@ -1110,6 +1101,22 @@ struct PolypRegions
   HeightGrid FoldPart;
 };
 
+/// The marks' connected sets as polyp regions (p.Region, count), the fold part filled in under
+/// them across the axis (p.FoldPart), and the cap: the height above that fold part.
+HeightGrid RegionsOverTheirFold(const SheetGrids& g, const FoldGrowthOptions& o,
+  const std::vector<char>& caps, PolypRegions& p, int& count)
+{
+  p.Region = LabelComponents(
+    g.Height, caps, [](const std::vector<std::size_t>&) { return true; }, count);
+  p.FoldPart = FillAcrossAxisSmoothly(g.Above, caps, o.MinimumFoldHeight, EdgeFillReach(o));
+  HeightGrid cap = g.Above;
+  for (std::size_t k = 0; k < cap.Values.size(); ++k)
+  {
+    cap.Values[k] = g.Above.Values[k] - p.FoldPart.Values[k];
+  }
+  return cap;
+}
+
 /// The polyps (caps by curvature, compact bumps, domes), the fold part under them (filled in
 /// across the axis), and the regions that stand high enough above it.
 PolypRegions FindPolypRegions(
@@ -1150,23 +1157,10 @@ PolypRegions FindPolypRegions(
     }
   }
   MarkFlankCliffs(g.Above, o, caps);
-  p.Region = LabelComponents(
-    g.Height, caps, [](const std::vector<std::size_t>&) { return true; }, count);
-  p.FoldPart = FillAcrossAxisSmoothly(g.Above, caps, o.MinimumFoldHeight, EdgeFillReach(o));
-  HeightGrid cap = g.Above;
-  for (std::size_t k = 0; k < cap.Values.size(); ++k)
-  {
-    cap.Values[k] = g.Above.Values[k] - p.FoldPart.Values[k];
-  }
+  HeightGrid cap = RegionsOverTheirFold(g, o, caps, p, count);
   if (AddFoldBumpsNoRegionHolds(g, o, cap, p.Region, count, caps))
   {
-    p.Region = LabelComponents(
-      g.Height, caps, [](const std::vector<std::size_t>&) { return true; }, count);
-    p.FoldPart = FillAcrossAxisSmoothly(g.Above, caps, o.MinimumFoldHeight, EdgeFillReach(o));
-    for (std::size_t k = 0; k < cap.Values.size(); ++k)
-    {
-      cap.Values[k] = g.Above.Values[k] - p.FoldPart.Values[k];
-    }
+    cap = RegionsOverTheirFold(g, o, caps, p, count);
   }
   DropLowRegions(cap, o.MinimumPolypHeight, p.Region, count);
   p.Ring = p.Region; // each polyp's footprint, its foot included
