@@ -14,6 +14,7 @@
 // Every line gives wall and CPU seconds (user + system, all threads) of that step alone.
 //
 // Usage: BenchmarkFoldGrowth --polyps N [--first S] [--worst K] [--max-polyp-diameter D]
+//                            [--all-folds]
 //   The polyp safety benchmark: the random sheets of seeds S .. S + N - 1 (PolypStressSheets.h:
 //   flat wall, full and partial folds, wall polyps 5-15 mm of aspect 0.7-1.5 anywhere, near and
 //   across the cut and near the folds' feet, polyps on the folds' crests and sides), grown by
@@ -21,7 +22,8 @@
 //   polyps (default 15) that lose most height, the count of polyps losing more than 5 % and more
 //   than 50 % (grown flat) of their height by place, the same by their rim-plane height (above
 //   the plane of their rim, which does not tilt with a fold under a polyp on its side), and the
-//   folds that come down least.
+//   folds that come down least; --all-folds also prints every fold's height before and after,
+//   by seed (to compare two builds' folds line for line).
 #include "BenchmarkSheets.h"
 #include "FoldGrowth.h"
 #include "FoldPhantom.h"
@@ -86,7 +88,7 @@ const char* TypeName(int type)
 }
 
 /// The polyp safety benchmark (--polyps; see the usage above).
-int RunPolypStress(int first, int count, int worst, double maximumPolypDiameter)
+int RunPolypStress(int first, int count, int worst, double maximumPolypDiameter, bool allFolds)
 {
   struct Row
   {
@@ -208,6 +210,18 @@ int RunPolypStress(int first, int count, int worst, double maximumPolypDiameter)
         : "",
       f.Outcome.Before, f.Outcome.After, f.Outcome.ChangePercent);
   }
+  if (allFolds)
+  {
+    std::sort(folds.begin(), folds.end(),
+      [](const FoldRow& a, const FoldRow& b)
+      { return a.Seed != b.Seed ? a.Seed < b.Seed : a.Outcome.Index < b.Outcome.Index; });
+    std::printf("every fold:\n");
+    for (const FoldRow& f : folds)
+    {
+      std::printf("  seed %3d fold %d: %.3f -> %.3f mm, %+.2f %%\n", f.Seed, f.Outcome.Index,
+        f.Outcome.Before, f.Outcome.After, f.Outcome.ChangePercent);
+    }
+  }
   return 0;
 }
 
@@ -220,8 +234,14 @@ int main(int argc, char** argv)
   bool stretch = false;
   int polyps = 0, first = 1, worst = 15;
   double maximumPolypDiameter = 0.0;
+  bool allFolds = false;
   for (int i = 1; i < argc; ++i)
   {
+    if (std::strcmp(argv[i], "--all-folds") == 0)
+    {
+      allFolds = true;
+      continue;
+    }
     if (std::strcmp(argv[i], "--polyps") == 0 && i + 1 < argc)
     {
       polyps = std::atoi(argv[++i]);
@@ -258,14 +278,14 @@ int main(int argc, char** argv)
     {
       std::fprintf(stderr,
         "usage: %s [--sizes N1,N2,...] [--sheet fold|fig2d|partial] [--stretch]\n"
-        "       %s --polyps N [--first S] [--worst K] [--max-polyp-diameter D]\n",
+        "       %s --polyps N [--first S] [--worst K] [--max-polyp-diameter D] [--all-folds]\n",
         argv[0], argv[0]);
       return 2;
     }
   }
   if (polyps > 0)
   {
-    return RunPolypStress(first, polyps, worst, maximumPolypDiameter);
+    return RunPolypStress(first, polyps, worst, maximumPolypDiameter, allFolds);
   }
   if (sheet != "fold" && sheet != "fig2d" && sheet != "partial")
   {

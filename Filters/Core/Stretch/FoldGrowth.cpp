@@ -12,6 +12,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 namespace foldremoval
 {
@@ -65,31 +66,40 @@ constexpr double WideBumpFullness = 0.65;
 /// than at the edge (a 5 x 5.5 mm polyp 3 mm high on the cut: 114 of 130 nodes agree).
 constexpr double CutRowsShare = 0.75;
 
-/// Marks the bumps above the base that are compact, as MarkCompactBumps does (at most Maximum
-/// Polyp Diameter along and across the axis, at least Minimum Polyp Height high, off the sheet's
-/// edge), and also those up to WideBumpFactor of that diameter in either direction whose two
-/// extents differ by at most WideBumpAspect and which stand full across the axis
-/// (WideBumpFullness). On a sheet closed around its cut (ClosedAroundTheCut) it reads the grid
-/// as the tube it was cut from, each grid column continued across the cut: a bump the cut goes
-/// through or passes near is whole there (on the sheet's edge MarkCompactBumps leaves it, since
-/// it could be a fold's piece) and a fold's piece at the cut is as long as the fold. A bump is
-/// marked whole, down to a quarter of Minimum Polyp Height above the base, its rim: the fill
-/// under it is then the wall beside it, where marks that end on its flanks (a dome's disc, a
-/// cap's sphere) would leave them to be grown as fold.
-void MarkWrappedCompactBumps(
-  const SheetGrids& g, const FoldGrowthOptions& o, std::vector<char>& marked)
+/// A grid read as the tube the sheet was cut from (ContinuedAcrossTheCut): Pad rows of nodes
+/// on either side of the grid's rows continued across the cut, each padded row's source row in
+/// the sheet (Source, -1 where the sheet does not continue).
+struct CutContinuedGrid
 {
-  const HeightGrid& above = g.Above;
+  HeightGrid Grid;
+  std::vector<int> Source;
+  int Pad = 0;
+  /// The sheet's node of padded node m (valid when Source of its row is not -1).
+  std::size_t SheetNode(std::size_t m, int ns) const
+  {
+    return static_cast<std::size_t>(this->Source[m / this->Grid.Ns]) * ns + m % this->Grid.Ns;
+  }
+};
+
+/// The field read on the grid continued across the cut by reachMm on either side when the sheet
+/// is closed around its cut (ClosedAroundTheCut with CutRowsShare); the field itself, no row
+/// added, otherwise.
+CutContinuedGrid ContinuedAcrossTheCut(const SheetGrids& g, const HeightGrid& field, double reachMm)
+{
+  CutContinuedGrid out;
   int firstRow = 0, lastRow = 0;
   const bool closed = ClosedAroundTheCut(g.Height, firstRow, lastRow, CutRowsShare);
-  const double widest = WideBumpFactor * o.MaximumPolypDiameter;
-  const int pad = closed ? static_cast<int>(std::ceil(widest / above.Spacing)) + 1 : 0;
+  const int pad =
+    closed && reachMm > 0.0 ? static_cast<int>(std::ceil(reachMm / field.Spacing)) + 1 : 0;
   const int period = lastRow - firstRow; // rows firstRow and lastRow are the same line
-  HeightGrid padded = above;
-  padded.Nv = above.Nv + 2 * pad;
+  HeightGrid& padded = out.Grid;
+  padded = field;
+  padded.Nv = field.Nv + 2 * pad;
+  padded.V0 = field.V0 - pad * field.Spacing;
   padded.Values.assign(
     static_cast<std::size_t>(padded.Nv) * padded.Ns, std::numeric_limits<double>::quiet_NaN());
-  std::vector<int> source(padded.Nv, -1);
+  out.Pad = pad;
+  out.Source.assign(padded.Nv, -1);
   for (int jp = 0; jp < padded.Nv; ++jp)
   {
     int j = jp - pad;
@@ -101,14 +111,14 @@ void MarkWrappedCompactBumps(
     {
       j -= period;
     }
-    if (j < 0 || j >= above.Nv)
+    if (j < 0 || j >= field.Nv)
     {
       continue;
     }
-    source[jp] = j;
-    for (int i = 0; i < above.Ns; ++i)
+    out.Source[jp] = j;
+    for (int i = 0; i < field.Ns; ++i)
     {
-      padded.At(i, jp) = above.At(i, j);
+      padded.At(i, jp) = field.At(i, j);
     }
   }
   if (pad > 0)
@@ -128,6 +138,39 @@ void MarkWrappedCompactBumps(
       }
     }
   }
+  return out;
+}
+
+/// Whether a component of nodes of a grid continued across the cut touches the sheet's edge:
+/// the padded grid's edge (OnSheetEdge) or a row the sheet does not continue into.
+bool AtCutContinuedEdge(
+  const CutContinuedGrid& c, const NodeComponentExtent& e, const std::vector<std::size_t>& nodes)
+{
+  bool atEdge = e.AtEdge;
+  for (std::size_t m : nodes)
+  {
+    atEdge = atEdge || c.Source[m / c.Grid.Ns] < 0;
+  }
+  return atEdge;
+}
+
+/// Marks the bumps above the base that are compact, as MarkCompactBumps does (at most Maximum
+/// Polyp Diameter along and across the axis, at least Minimum Polyp Height high, off the sheet's
+/// edge), and also those up to WideBumpFactor of that diameter in either direction whose two
+/// extents differ by at most WideBumpAspect and which stand full across the axis
+/// (WideBumpFullness). On a sheet closed around its cut (ClosedAroundTheCut) it reads the grid
+/// as the tube it was cut from, each grid column continued across the cut: a bump the cut goes
+/// through or passes near is whole there (on the sheet's edge MarkCompactBumps leaves it, since
+/// it could be a fold's piece) and a fold's piece at the cut is as long as the fold. A bump is
+/// marked whole, down to a quarter of Minimum Polyp Height above the base, its rim: the fill
+/// under it is then the wall beside it, where marks that end on its flanks (a dome's disc, a
+/// cap's sphere) would leave them to be grown as fold.
+void MarkWrappedCompactBumps(
+  const SheetGrids& g, const FoldGrowthOptions& o, std::vector<char>& marked)
+{
+  const double widest = WideBumpFactor * o.MaximumPolypDiameter;
+  const CutContinuedGrid wrapped = ContinuedAcrossTheCut(g, g.Above, widest);
+  const HeightGrid& padded = wrapped.Grid;
   int count = 0;
   LabelComponents(
     padded, RaisedNodes(padded, o.MinimumPolypHeight),
@@ -135,11 +178,7 @@ void MarkWrappedCompactBumps(
     {
       const NodeComponentExtent e = MeasureNodeComponent(padded, nodes);
       const double along = e.Along, across = e.Across, highest = e.Highest;
-      bool atEdge = e.AtEdge;
-      for (std::size_t m : nodes)
-      {
-        atEdge = atEdge || source[m / padded.Ns] < 0; // a row the sheet does not continue into
-      }
+      const bool atEdge = AtCutContinuedEdge(wrapped, e, nodes);
       const bool small = along <= o.MaximumPolypDiameter && across <= o.MaximumPolypDiameter;
       bool wide = along <= widest && across <= widest && across <= WideBumpAspect * along &&
         along <= WideBumpAspect * across;
@@ -161,7 +200,7 @@ void MarkWrappedCompactBumps(
       {
         for (std::size_t m : nodes)
         {
-          marked[static_cast<std::size_t>(source[m / padded.Ns]) * above.Ns + m % padded.Ns] = 1;
+          marked[wrapped.SheetNode(m, g.Above.Ns)] = 1;
         }
       }
       return false;
@@ -173,6 +212,125 @@ void MarkWrappedCompactBumps(
 /// opening is below the fraction taken off the whole run: its lower quartile, the fold's own
 /// (a polyp on the fold covers less than three quarters of the fold's width along the axis).
 constexpr double FoldBumpQuantile = 0.25;
+
+/// The least height of a bump on a fold above the fold's profile (MarkFoldBumps), as a share of
+/// Minimum Polyp Height, for it to be measured again above the chord of its rims across the axis
+/// (MarkBumpOnTaper).
+constexpr double FoldBumpTaperShare = 0.5;
+
+/// mm: how far down a bump's flank across the axis its rim is looked for (MarkBumpOnTaper).
+constexpr double FoldBumpRimReach = 4.0;
+
+/// The least fall of the height, per mm, of a polyp's flank (ExtendMarksDownFlanks); in
+/// MarkBumpOnTaper, the rise per mm beyond which a walk down a flank is climbing again.
+constexpr double MinimumFlankSlope = 0.2;
+
+/// The first and last row of the marked nodes in grid column i, or -1 and -1.
+std::pair<int, int> MarkedRowsOfColumn(
+  const HeightGrid& grid, const std::vector<char>& marks, int i)
+{
+  int a = -1, b = -1;
+  for (int j = 0; j < grid.Nv; ++j)
+  {
+    if (marks[static_cast<std::size_t>(j) * grid.Ns + i])
+    {
+      a = a < 0 ? j : a;
+      b = j;
+    }
+  }
+  return { a, b };
+}
+
+/// Marks a bump on a fold that stands too little above the fold's profile (MarkFoldBumps) when it
+/// stands Minimum Polyp Height above the chord between its rims across the axis. A small polyp
+/// on a partial fold's taper near the fold's top stands less than that above the profile: the
+/// opening across the axis bridges from the polyp's top to the fold's top beside it uphill, so
+/// the bump's set ends high on the polyp's flanks, whereas its rim downhill lies on the taper,
+/// far lower. In each grid column the bump's nodes (on the grid continued across the cut) are
+/// walked down either flank to its rim within FoldBumpRimReach: where the fall over two nodes
+/// drops below half the steepest met (the flank's foot on the fold's gentler taper) or the
+/// height climbs again (a dip before the fold's top); a column whose flank meets no rim keeps
+/// its bump nodes only. When the walked set is at most Maximum Polyp Diameter across and stands
+/// Minimum Polyp Height above the chord between its ends in some column, its nodes standing a
+/// quarter of Minimum Polyp Height above that chord are marked (lower, the walk is on the fold's
+/// taper, which must grow, and so is the fold's own top that the bump's set can take in).
+void MarkBumpOnTaper(const CutContinuedGrid& wrapped, int sheetNs,
+  const std::vector<std::size_t>& nodes, const FoldGrowthOptions& o, std::vector<char>& marked)
+{
+  const HeightGrid& above = wrapped.Grid;
+  std::vector<char> top(above.Values.size(), 0);
+  for (std::size_t m : nodes)
+  {
+    top[m] = 1;
+  }
+  std::vector<char> bump = top;
+  const int reach = static_cast<int>(std::lround(FoldBumpRimReach / above.Spacing));
+  const double tolerance = MinimumFlankSlope * above.Spacing;
+  for (int i = 0; i < above.Ns; ++i)
+  {
+    const auto [a, b] = MarkedRowsOfColumn(above, top, i);
+    for (const int step : { -1, 1 })
+    {
+      const int from = step < 0 ? a : b;
+      double steepest = 0.0;
+      bool rim = false;
+      int m = from;
+      for (int n = 0; a >= 0 && n < reach && !rim; ++n)
+      {
+        const int next = m + step, far = m + 2 * step;
+        if (far < 0 || far >= above.Nv || std::isnan(above.At(i, next)) ||
+          std::isnan(above.At(i, far)))
+        {
+          break; // the walk leaves the sheet: no rim
+        }
+        const double drop = above.At(i, m) - above.At(i, far);
+        rim = drop < -tolerance || drop < 0.5 * steepest;
+        if (!rim)
+        {
+          steepest = std::max(steepest, drop);
+          m = next;
+        }
+      }
+      for (int k = from + step; rim && k != m + step; k += step)
+      {
+        bump[static_cast<std::size_t>(k) * above.Ns + i] = 1;
+      }
+    }
+  }
+  // The chord of each column between its walked set's ends.
+  std::vector<double> chord(above.Values.size(), std::numeric_limits<double>::infinity());
+  int j0 = above.Nv, j1 = -1;
+  double highest = 0.0;
+  for (int i = 0; i < above.Ns; ++i)
+  {
+    const auto [a, b] = MarkedRowsOfColumn(above, bump, i);
+    if (a < 0)
+    {
+      continue;
+    }
+    j0 = std::min(j0, a);
+    j1 = std::max(j1, b);
+    const double ha = above.At(i, a), hb = above.At(i, b);
+    for (int j = a; j <= b; ++j)
+    {
+      const std::size_t m = static_cast<std::size_t>(j) * above.Ns + i;
+      chord[m] = b > a ? ha + (hb - ha) * (j - a) / static_cast<double>(b - a) : ha;
+      highest = std::max(highest, above.Values[m] - chord[m]);
+    }
+  }
+  if (highest < o.MinimumPolypHeight || (j1 - j0) * above.Spacing > o.MaximumPolypDiameter)
+  {
+    return;
+  }
+  for (std::size_t m = 0; m < bump.size(); ++m)
+  {
+    if (wrapped.Source[m / above.Ns] >= 0 &&
+      above.Values[m] - chord[m] >= 0.25 * o.MinimumPolypHeight)
+    {
+      marked[wrapped.SheetNode(m, sheetNs)] = 1;
+    }
+  }
+}
 
 /// Marks the bumps on the folds measured above the fold's own smooth profile across the axis:
 /// the height above the base opened across the axis (along c) over Maximum Polyp Diameter,
@@ -192,8 +350,11 @@ constexpr double FoldBumpQuantile = 0.25;
 /// Minimum Polyp Height above the fold's flank uphill of it, and the marks of a dome or a
 /// detector's region on its top end on its flanks, where the fill across the axis would then
 /// start and take the polyp for fold.
-void MarkFoldBumps(const HeightGrid& above, const FoldGrowthOptions& o, std::vector<char>& marked)
+void MarkFoldBumps(const SheetGrids& g, const FoldGrowthOptions& o, std::vector<char>& marked)
 {
+  const double reach = 1.5 * o.MaximumPolypDiameter;
+  const CutContinuedGrid wrapped = ContinuedAcrossTheCut(g, g.Above, reach);
+  const HeightGrid& above = wrapped.Grid;
   const HeightGrid opened = Opening1D(above, false, Nodes(o.MaximumPolypDiameter, above.Spacing));
   const double foot = std::max(o.MinimumFoldHeight, 0.25 * o.MinimumPolypHeight);
   std::vector<double> bump(above.Values.size(), 0.0), fraction;
@@ -249,13 +410,26 @@ void MarkFoldBumps(const HeightGrid& above, const FoldGrowthOptions& o, std::vec
         peak = bump[m] > bump[peak] ? m : peak;
       }
       const bool compact = e.Along <= o.MaximumPolypDiameter && e.Across <= o.MaximumPolypDiameter;
-      if (compact && !e.AtEdge && bump[peak] >= o.MinimumPolypHeight &&
-        opened.Values[peak] >= o.MinimumFoldHeight)
+      // Each bump near the cut is read twice, once beyond it: the copy whose top lies on the
+      // sheet's own rows is read with its whole neighbourhood, the other one's opening is cut
+      // off by the padded grid's edge.
+      const int peakRow = static_cast<int>(peak / above.Ns) - wrapped.Pad;
+      if (!compact || peakRow < 0 || peakRow >= g.Above.Nv ||
+        AtCutContinuedEdge(wrapped, e, nodes) || opened.Values[peak] < o.MinimumFoldHeight)
+      {
+        return false;
+      }
+      if (bump[peak] >= o.MinimumPolypHeight)
       {
         for (std::size_t m : nodes)
         {
-          marked[m] = 1;
+          marked[wrapped.SheetNode(m, g.Above.Ns)] = 1;
         }
+        return false;
+      }
+      if (bump[peak] >= FoldBumpTaperShare * o.MinimumPolypHeight)
+      {
+        MarkBumpOnTaper(wrapped, g.Above.Ns, nodes, o, marked);
       }
       return false;
     },
@@ -275,7 +449,7 @@ bool AddFoldBumpsNoRegionHolds(const SheetGrids& g, const FoldGrowthOptions& o,
 {
   DropLowRegions(cap, o.MinimumPolypHeight, region, count);
   std::vector<char> bumps(marks.size(), 0);
-  MarkFoldBumps(g.Above, o, bumps);
+  MarkFoldBumps(g, o, bumps);
   int pieces = 0;
   const std::vector<int> piece = LabelComponents(
     g.Height, bumps, [](const std::vector<std::size_t>&) { return true; }, pieces);
@@ -965,9 +1139,6 @@ DetectedPolypNodes SheetDetectionPolypNodes(const TriangleMesh& mesh,
   }
   return out;
 }
-
-/// The least fall of the height, per mm, of a polyp's flank (ExtendMarksDownFlanks).
-constexpr double MinimumFlankSlope = 0.2;
 
 /// Extends the marks across the axis down the flanks of the polyps held in part, to their rim:
 /// in each grid column, from either end of a run of marked nodes outward through the unmarked
