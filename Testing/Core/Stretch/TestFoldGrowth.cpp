@@ -1038,13 +1038,15 @@ TEST(FoldGrowth, SmallPolypsOnFoldsOfRandomSheetsAreNotGrownFlat)
   // Height, or no finder saw it (it stands less than 1.5 mm above the fold's flank uphill of
   // it). The bumps on the folds measured above the fold's own profile across the axis hold
   // them. None is grown flat any more, those that move with the fold no more than their motion
-  // on a fold gives (up to +32 % / -29 %: the polyps' rigid motion, not the finding), and three
-  // keep their height within 5 %; every fold still comes down.
+  // on a fold gives (up to +32 % / -29 %: the polyps' rigid motion, not the finding), and two
+  // keep their height within 5 % (seed 145 polyp 0, which touches the cut, did too until the
+  // ninth round read the bumps on folds across the cut: it is now held whole and moves with its
+  // ring, +18.6 %); every fold still comes down.
   struct Kept
   {
     int Seed, Polyp;
   };
-  const Kept withinFive[] = { { 257, 1 }, { 374, 0 }, { 145, 0 } };
+  const Kept withinFive[] = { { 257, 1 }, { 374, 0 } };
   for (const int seed : { 15, 16, 35, 42, 88, 134, 137, 145, 257, 264, 374 })
   {
     const stress::StressSheet s = stress::RandomStressSheet(static_cast<std::uint64_t>(seed));
@@ -1075,6 +1077,53 @@ TEST(FoldGrowth, SmallPolypsOnFoldsOfRandomSheetsAreNotGrownFlat)
     for (const stress::FoldOutcome& f : stress::MeasureFolds(s, mesh, grown))
     {
       EXPECT_LT(f.ChangePercent, -85.0) << "seed " << seed << ", fold " << f.Index;
+    }
+  }
+}
+
+TEST(FoldGrowth, SmallPolypsOnAPartialFoldsTaperAndAcrossTheCutAreNotGrownFlat)
+{
+  // Random sheets of the polyp safety benchmark (tuning seeds) with a crest polyp 2.0-2.4 mm
+  // high that no finder held after the eighth round (height -89 to -93 %). Seeds 3, 226 and
+  // 397: the polyp sits on a partial fold's taper below the fold's top; the opening across the
+  // axis bridges from the polyp's top to the fold's top uphill, so the bump above the fold's
+  // profile stands less than Minimum Polyp Height (1.2-1.3 mm), whereas above the chord of its
+  // rims across the axis it stands 2.1-2.4 mm (MarkBumpOnTaper). Seed 124: the polyp's middle
+  // lies 0.2 mm from the cut, and its bump touched the sheet's edge; read on the grid continued
+  // across the cut it is whole. Each is held (three quarters of its points in a region) and
+  // keeps more than half its height, no polyp on a fold of these sheets is grown flat, and every
+  // fold still comes down at least 85 %.
+  struct Rescued
+  {
+    int Seed, Polyp;
+  };
+  const Rescued rescued[] = { { 3, 0 }, { 124, 4 }, { 226, 2 }, { 397, 3 } };
+  for (const Rescued& r : rescued)
+  {
+    const stress::StressSheet s = stress::RandomStressSheet(static_cast<std::uint64_t>(r.Seed));
+    const TriangleMesh mesh = s.Mesh();
+    const FoldGrowthField g = ComputeFoldGrowth(mesh, FoldGrowthOptions());
+    ASSERT_TRUE(g.Error.empty()) << g.Error;
+    const PointMatrix grown = mesh.Points + g.GrowthDisplacement;
+    for (const stress::PolypOutcome& p : stress::MeasurePolyps(s, mesh, grown, g.PolypRegion))
+    {
+      const stress::StressPolyp& polyp = s.Polyps[p.Index];
+      const std::string what = "seed " + std::to_string(r.Seed) + ", polyp " +
+        std::to_string(p.Index) + " (" + stress::PlaceName(polyp.Place) +
+        "): " + std::to_string(p.InRegion) + " of " + std::to_string(p.Points) +
+        " points in a region";
+      if (polyp.Place == stress::OnCrest || polyp.Place == stress::OnFoldSide)
+      {
+        EXPECT_LT(p.HeightLoss, 50.0) << what;
+      }
+      if (p.Index == r.Polyp)
+      {
+        EXPECT_GE(p.InRegion, 0.75 * p.Points) << what;
+      }
+    }
+    for (const stress::FoldOutcome& f : stress::MeasureFolds(s, mesh, grown))
+    {
+      EXPECT_LT(f.ChangePercent, -85.0) << "seed " << r.Seed << ", fold " << f.Index;
     }
   }
 }
