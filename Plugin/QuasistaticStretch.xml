@@ -135,8 +135,8 @@
           as fold); the growth comes in over the next End Band Width. No labels are used;
           Documentation/PartialFolds.md
           gives what it measured. Limits: a polyp the finders miss is flattened with the
-          fold under it: on random synthetic sheets (BenchmarkFoldGrowth --polyps) 5 of 830
-          polyps on folds lost more than half their height, all 2.2-3.4 mm high, and 1 of
+          fold under it: on random synthetic sheets (BenchmarkFoldGrowth --polyps) 3 of 830
+          polyps on folds lost more than half their height, all 2.5-3.4 mm high, and 1 of
           1534 wall polyps (by a fold's foot); End Pull flattens none but leaves partial folds
           up. The maximum curvature of a polyp on a fold can change by tens of percent. For a
           study where every small polyp on a fold matters, compare with "End Pull (paper)".

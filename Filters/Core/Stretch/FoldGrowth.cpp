@@ -349,7 +349,12 @@ void MarkBumpOnTaper(const CutContinuedGrid& wrapped, int sheetNs,
 /// marked whole, down to its rim on the fold: a small polyp on a fold stands less than a dome's
 /// Minimum Polyp Height above the fold's flank uphill of it, and the marks of a dome or a
 /// detector's region on its top end on its flanks, where the fill across the axis would then
-/// start and take the polyp for fold.
+/// start and take the polyp for fold. One standing at least FoldBumpTaperShare of that height
+/// above the profile is measured again above the chord of its rims (MarkBumpOnTaper). On a
+/// sheet closed around its cut the bumps are read on the grid continued across it
+/// (ContinuedAcrossTheCut), so a bump the cut goes through or passes near is whole and its
+/// opening sees both sides; of the two copies of such a bump only the one whose top lies on the
+/// sheet's own rows is taken.
 void MarkFoldBumps(const SheetGrids& g, const FoldGrowthOptions& o, std::vector<char>& marked)
 {
   const double reach = 1.5 * o.MaximumPolypDiameter;

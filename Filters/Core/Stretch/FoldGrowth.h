@@ -43,7 +43,12 @@
  *     taken off), and a compact bump standing Minimum Polyp Height above it on a fold is
  *     marked whole down to its rim (a small polyp on a fold's side stands less than that above
  *     the fold's flank uphill of it, and marks on its top only leave the fill under it to
- *     start on its flanks);
+ *     start on its flanks); one standing at least half that is walked down its flanks across
+ *     the axis to its rims and marked where it stands a quarter of that height above the chord
+ *     of its rims, when it stands Minimum Polyp Height above it somewhere (a small polyp on a
+ *     partial fold's taper, which the opening bridges to the fold's top uphill); these bumps
+ *     read on the grid continued across the cut, each from its copy whose top lies on the
+ *     sheet's own rows;
  *     and a piece of the other finders' marks on the sheet's edge that holds none of the
  *     detector's polyps and lies mostly on one of its folds is not a polyp (a partial fold the
  *     cut divided into two short ridges, which the curvature reads as caps);
