@@ -231,6 +231,8 @@ void FillFeatureTable(
   AddMeasureColumns(table, features, hasReference, "Height", "mm", &FeatureShape::Height);
   AddMeasureColumns(
     table, features, hasReference, "MaxCurvature", "per_mm", &FeatureShape::MaximumCurvature);
+  AddMeasureColumns(table, features, hasReference, "SupportedMaxCurvature", "per_mm",
+    &FeatureShape::SupportedMaximumCurvature);
   AddMeasureColumns(
     table, features, hasReference, "WidthAlongAxis", "mm", &FeatureShape::WidthAlongAxis);
   AddMeasureColumns(

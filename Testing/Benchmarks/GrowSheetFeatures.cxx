@@ -237,7 +237,7 @@ int main(int argc, char** argv)
     static_cast<long>(mesh.NumberOfPoints()), field.NumberOfPolypRegions, field.LargestFoldHeight,
     seconds);
   std::printf("feature type  points in-region sink(mm)  height  [rim h]  rim w   geod    area   "
-              "curv   regions (points)\n");
+              "curv  [supp]  regions (points)\n");
   for (const FeatureMeasurement& f : result.Features)
   {
     if (f.Type != static_cast<int>(FeatureKind::Polyp) &&
@@ -252,9 +252,10 @@ int main(int argc, char** argv)
         "", c.Height);
       continue;
     }
-    std::printf("%7d polyp %6ld %9ld %8.2f %+7.1f [%+6.1f] %+6.1f %+6.1f %+7.1f %+7.1f ", f.Id,
-      static_cast<long>(f.NumberOfPoints), inRegion[f.Id], sink[f.Id], c.Height, c.RimPlaneHeight,
-      c.RimPlaneWidth, c.GeodesicDiameter, c.SurfaceArea, c.MaximumCurvature);
+    std::printf("%7d polyp %6ld %9ld %8.2f %+7.1f [%+6.1f] %+6.1f %+6.1f %+7.1f %+7.1f [%+6.1f] ",
+      f.Id, static_cast<long>(f.NumberOfPoints), inRegion[f.Id], sink[f.Id], c.Height,
+      c.RimPlaneHeight, c.RimPlaneWidth, c.GeodesicDiameter, c.SurfaceArea, c.MaximumCurvature,
+      c.SupportedMaximumCurvature);
     for (const auto& [region, points] : regions[f.Id])
     {
       std::printf(" %d (%ld)", region, points);

@@ -842,6 +842,8 @@ struct SurfaceMeasurer
   int HopRadius = 1;
   std::vector<int> HopStamp;
   int HopVisit = 0;
+  std::vector<int> CountedStamp;
+  int CountedVisit = 0;
   VertexTriangles Incident;
   FeaturePaths Paths;
 
@@ -862,6 +864,7 @@ struct SurfaceMeasurer
     , Border(this->OnBoundary)
     , HopRadius(RadiusInHops(mesh, this->Adjacency, options.Curvature.Radius))
     , HopStamp(static_cast<size_t>(mesh.NumberOfPoints()), -1)
+    , CountedStamp(static_cast<size_t>(mesh.NumberOfPoints()), 0)
     , Incident(BuildVertexTriangles(mesh))
     , Paths(mesh.NumberOfPoints())
   {
@@ -1126,7 +1129,51 @@ struct SurfaceMeasurer
     }
     shape.MaximumCurvature = maximum;
     shape.NumberOfCurvaturePoints = used;
+    shape.SupportedMaximumCurvature =
+      this->SupportedMaximum(feature, counted, shape, convexCurvature);
   } // MeasureMaximumCurvature
+
+  /// The largest curvature two counted points joined by a mesh edge both reach: the maximum
+  /// over those edges of the smaller of their two curvatures (see the header); the maximum
+  /// itself when no two counted points share an edge. counted: as for the maximum (every point
+  /// whose fit did not fail when the maximum fell back to them).
+  template <typename CurvatureOf>
+  double SupportedMaximum(const FeatureGroup& feature, const std::vector<char>& counted,
+    const FeatureShape& shape, const CurvatureOf& convexCurvature)
+  {
+    const int visit = ++this->CountedVisit;
+    for (size_t i = 0; i < feature.Points.size(); ++i)
+    {
+      const int p = feature.Points[i];
+      if ((!shape.CurvatureFromInterior || counted[i]) &&
+        this->Curvature.FitStatus[p] != CurvatureFitStatus::Failed)
+      {
+        this->CountedStamp[p] = visit;
+      }
+    }
+    double supported = -std::numeric_limits<double>::infinity();
+    for (const int p : feature.Points)
+    {
+      if (this->CountedStamp[p] != visit)
+      {
+        continue;
+      }
+      const double own = convexCurvature(p);
+      if (!(own > supported))
+      {
+        continue; // no edge of p can do better
+      }
+      for (int k = this->Adjacency.Offsets[p]; k < this->Adjacency.Offsets[p + 1]; ++k)
+      {
+        const int q = this->Adjacency.Neighbours[k];
+        if (this->CountedStamp[q] == visit)
+        {
+          supported = std::max(supported, std::min(own, convexCurvature(q)));
+        }
+      }
+    }
+    return std::isfinite(supported) ? supported : shape.MaximumCurvature;
+  } // SupportedMaximum
 };
 
 void CheckSurface(const TriangleMesh& mesh, const char* which)
@@ -1497,6 +1544,8 @@ FeatureShape PercentChanges(const FeatureShape& before, const FeatureShape& afte
   FeatureShape change;
   change.Height = PercentChange(before.Height, after.Height);
   change.MaximumCurvature = PercentChange(before.MaximumCurvature, after.MaximumCurvature);
+  change.SupportedMaximumCurvature =
+    PercentChange(before.SupportedMaximumCurvature, after.SupportedMaximumCurvature);
   change.WidthAlongAxis = PercentChange(before.WidthAlongAxis, after.WidthAlongAxis);
   change.WidthAcrossAxis = PercentChange(before.WidthAcrossAxis, after.WidthAcrossAxis);
   change.Diameter = PercentChange(before.Diameter, after.Diameter);

@@ -56,6 +56,15 @@
  *   border), all its points are used and CurvatureFromInterior is false. Note: a stretched
  *   membrane also bends around a rigid polyp several millimetres beyond its rim, and that
  *   genuine curvature is part of the fold.
+ * - Supported maximum curvature (1/mm): the largest convex curvature that two of those counted
+ *   points joined by a mesh edge both reach (the maximum over their edges of the smaller of the
+ *   two curvatures; the maximum itself when no two of them share an edge). On a mesh whose
+ *   edges are not much shorter than the curvature radius (the main job's sheets: edges of
+ *   0.8-0.9 mm against a radius of 1.5 mm, 7-10 points in a fit) the fit at a single point can
+ *   nearly interpolate its few neighbours, and the maximum is then often one point's value,
+ *   about twice its neighbours' on an untouched polyp top, which a small move of those
+ *   neighbours changes a lot. A cap, a ridge or a crease spans more than one point and keeps
+ *   its value here; one point alone does not decide it. Measured for every feature (folds too).
  * - Width along / across the stretch axis (mm): extent of the feature's points projected on
  *   the stretch axis projected into the base plane, and on the in-plane perpendicular.
  * - Diameter (mm): largest distance between two of the feature's points projected into the
@@ -153,11 +162,12 @@ struct FeatureMetricsOptions
 /// The measures of one feature on one surface (see the file comment for definitions).
 struct FeatureShape
 {
-  double Height = 0.0;           ///< mm
-  double MaximumCurvature = 0.0; ///< 1/mm
-  double WidthAlongAxis = 0.0;   ///< mm
-  double WidthAcrossAxis = 0.0;  ///< mm
-  double Diameter = 0.0;         ///< mm
+  double Height = 0.0;                    ///< mm
+  double MaximumCurvature = 0.0;          ///< 1/mm
+  double SupportedMaximumCurvature = 0.0; ///< 1/mm (see the file comment)
+  double WidthAlongAxis = 0.0;            ///< mm
+  double WidthAcrossAxis = 0.0;           ///< mm
+  double Diameter = 0.0;                  ///< mm
   Eigen::Index NumberOfBasePoints = 0;
   Eigen::Index NumberOfCurvaturePoints = 0; ///< points the maximum curvature was taken over
   BaseFit Base = BaseFit::Plane;            ///< the base surface used (see the file comment)
@@ -180,7 +190,7 @@ struct FeatureMeasurement
   FeatureShape After;
   bool HasReference = false;
   FeatureShape Before;        ///< when HasReference
-  FeatureShape ChangePercent; ///< when HasReference; only the ten measures are set
+  FeatureShape ChangePercent; ///< when HasReference; only the eleven measures are set
   /// A fold's column of each of its points (ascending point ids) that its height was measured
   /// over (the reference's when there is one); empty for other features.
   std::vector<long long> FoldColumns;
@@ -199,9 +209,9 @@ struct FeatureMetricsResult
 /// 100 (after - before) / |before|; NaN when before == 0.
 double PercentChange(double before, double after);
 
-/// The change in percent (PercentChange) of each of the ten measures (height, maximum
-/// curvature, the two widths, diameter, and the polyps' rim-plane width, rim diameter,
-/// rim-plane height, geodesic diameter and surface area) from before to after.
+/// The change in percent (PercentChange) of each of the eleven measures (height, maximum
+/// curvature, supported maximum curvature, the two widths, diameter, and the polyps' rim-plane
+/// width, rim diameter, rim-plane height, geodesic diameter and surface area) from before to after.
 FeatureShape PercentChanges(const FeatureShape& before, const FeatureShape& after);
 
 /**

@@ -278,6 +278,58 @@ TEST(FeatureMetrics, HemisphericalPolypDiameterHeightAndCurvature)
   EXPECT_NEAR(r.PointHeight[0], PolypRadius, 1e-9) << "the apex";
 }
 
+TEST(FeatureMetrics, SupportedMaximumCurvatureIsNotOnePointsValue)
+{
+  // The hemispherical polyp, its curvature given: one interior point's convex curvature set to
+  // three times the cap's moves the maximum, not the supported maximum; the same value on two
+  // points joined by an edge (a ridge or a crease spans more than one point) moves both.
+  const Labelled disc = PolypDisc();
+  const FeatureMetricsOptions options = Options(1.0);
+  const SurfaceCurvatureResult curvature = ComputeSurfaceCurvature(disc.Mesh, options.Curvature);
+  const FeatureShape plain =
+    ComputeFeatureMetrics(disc.Mesh, nullptr, disc.Ids, disc.Types, options, &curvature)
+      .Features[0]
+      .After;
+  Report("cap: maximum, supported maximum (1/mm)", plain.MaximumCurvature);
+  Report("", plain.SupportedMaximumCurvature);
+  EXPECT_NEAR(plain.SupportedMaximumCurvature, 1.0 / PolypRadius, 0.03 / PolypRadius);
+  EXPECT_LE(plain.SupportedMaximumCurvature, plain.MaximumCurvature);
+
+  // Point 0 is the apex (PointHeight above); one of its neighbours, within the cap.
+  const VertexAdjacency adjacency = BuildVertexAdjacency(disc.Mesh);
+  const int apex = 0, neighbour = adjacency.Neighbours[adjacency.Offsets[apex]];
+  ASSERT_EQ(disc.Ids[neighbour], 1);
+  const double spike = 3.0 / PolypRadius;
+  SurfaceCurvatureResult one = curvature;
+  one.MaxPrincipalCurvature[apex] = spike;
+  const FeatureShape onePoint =
+    ComputeFeatureMetrics(disc.Mesh, nullptr, disc.Ids, disc.Types, options, &one)
+      .Features[0]
+      .After;
+  EXPECT_NEAR(onePoint.MaximumCurvature, spike, 1e-12);
+  EXPECT_NEAR(onePoint.SupportedMaximumCurvature, plain.SupportedMaximumCurvature,
+    0.02 * plain.SupportedMaximumCurvature)
+    << "one point alone does not decide it";
+
+  SurfaceCurvatureResult two = one;
+  two.MaxPrincipalCurvature[neighbour] = 0.8 * spike;
+  const FeatureShape twoPoints =
+    ComputeFeatureMetrics(disc.Mesh, nullptr, disc.Ids, disc.Types, options, &two)
+      .Features[0]
+      .After;
+  EXPECT_NEAR(twoPoints.MaximumCurvature, spike, 1e-12);
+  EXPECT_NEAR(twoPoints.SupportedMaximumCurvature, 0.8 * spike, 1e-12)
+    << "the smaller of two neighbours' values";
+
+  // With a reference: the change in percent of both measures.
+  const FeatureMeasurement changed = ComputeFeatureMetrics(
+    disc.Mesh, &disc.Mesh, disc.Ids, disc.Types, options, &one, nullptr, &curvature)
+                                       .Features[0];
+  EXPECT_NEAR(
+    changed.ChangePercent.MaximumCurvature, 100.0 * (spike / plain.MaximumCurvature - 1.0), 1e-9);
+  EXPECT_LT(std::abs(changed.ChangePercent.SupportedMaximumCurvature), 2.0);
+}
+
 TEST(FeatureMetrics, ThePolypsApexIsItsOwnTipWhenItLeansOverTheWall)
 {
   // The polyp's points turned by 30 degrees about the y axis through its rim's centre, the
