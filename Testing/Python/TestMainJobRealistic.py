@@ -230,4 +230,28 @@ def realistic_fold_growth_side_polyp_held_whole():
         ft.check(change <= -90.0, "full-ring fold %d comes down by %.1f %%" % (fold, -change))
 
 
+@ft.section
+def realistic_fold_growth_crest_polyp_keeps_its_curvature():
+    """Fold Growth on noise seed 4: polyp 6, on the crest of fold 3 and as wide along the axis as
+    the fold, keeps its maximum and supported maximum curvature within 15 % (issue 17). Its flank
+    falls steeply onto the fold's flanks in one column of Fold Growth's 0.447 mm grid; that cliff
+    is marked (a cliff of at least PolypFlankLength, 0.44 mm). With 0.45 mm it was left, the
+    flank was grown with the fold beside the rigid top: maximum curvature +186 %, supported
+    maximum +174 % (PartialFolds.md, "Ninth round")."""
+    out, log = run_job("main_job_realistic_fold_growth_seed4", ["--phantom-seed", "4", "--mechanism", "fold-growth"])
+    rows = {int(r["FeatureId"]): r for r in read_rows(out, report.METRICS_FILE)}
+    polyp = rows[6]
+    for side in ("Before", "After"):
+        supported = float(polyp["SupportedMaxCurvature%s_per_mm" % side])
+        maximum = float(polyp["MaxCurvature%s_per_mm" % side])
+        ft.check(0.0 < supported <= maximum, "polyp 6 %s: supported maximum %.3f /mm within (0, maximum %.3f]"
+                 % (side.lower(), supported, maximum))
+    for measure in ("MaxCurvatureChange_percent", "SupportedMaxCurvatureChange_percent", "RimPlaneWidthChange_percent"):
+        change = float(polyp[measure])
+        limit = 10.0 if measure.startswith("RimPlane") else 15.0
+        ft.check(abs(change) <= limit, "polyp 6: %s %+.1f %% (within %.0f %%)" % (measure, change, limit))
+    change = float(rows[3]["HeightChange_percent"])
+    ft.check(change <= -90.0, "fold 3, under the polyp, comes down by %.1f %%" % -change)
+
+
 ft.run_sections()

@@ -704,8 +704,11 @@ constexpr double PolypFlankFootTolerance = 0.25;
 /// on the flank, and the foot's points there grow a few tenths of a millimetre more than the
 /// points a fraction of an edge beside them, a growth the stretch's Newton iteration on the
 /// input mesh pays for (Documentation/Performance.md, "Fold Growth's flank cliffs and the CT
-/// sheet's stretch"). On coarser grids one column is wide enough and is kept.
-constexpr double PolypFlankLength = 0.45;
+/// sheet's stretch"). On coarser grids one column is wide enough and is kept: the Benchmark
+/// preset's 0.41 mm grid is finer, the 0.447-0.45 mm grids of the Realistic and Test presets'
+/// sheets are not (with 0.45 mm their one-column cliffs were left, and Realistic seed 4's crest
+/// polyp 6 was grown with its fold: maximum curvature +186 %; PartialFolds.md, "Ninth round").
+constexpr double PolypFlankLength = 0.44;
 
 /// Marks the nodes of a polyp's flank across the axis that the marks stop short of. In each
 /// grid column, beyond each end of a run of marked nodes, the field may drop as a cliff to a

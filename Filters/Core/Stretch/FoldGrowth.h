@@ -55,7 +55,7 @@
  *     fold's flanks at its ends across the axis), which the fill under the run would otherwise
  *     start on and grow with the fold; a fold's taper falls less steeply or still falls, and
  *     a cliff down to the wall can be a short partial fold's end under a crest polyp; a cliff
- *     less than 0.45 mm long along the axis (one column of a finer grid) is left: its column's
+ *     less than 0.44 mm long along the axis (one column of a finer grid) is left: its column's
  *     fill alone would start at the foot, a growth one node wide;
  *   - each polyp's core: its nodes above its foot (the lowest PolypFootFraction of its height
  *     above the fold part), so the fold tissue its sphere took in is not part of it;
