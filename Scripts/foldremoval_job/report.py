@@ -599,12 +599,14 @@ def print_segments(job):
 
 # The polyps' measures on themselves (metrics.csv has every column of the table; these are printed).
 POLYP_CHANGES = (("RimPlaneWidthChange_percent", "rim-plane width"), ("RimPlaneHeightChange_percent", "rim-plane height"),
-                 ("GeodesicDiameterChange_percent", "geodesic diameter"), ("PolypAreaChange_percent", "area"))
+                 ("GeodesicDiameterChange_percent", "geodesic diameter"), ("PolypAreaChange_percent", "area"),
+                 ("SupportedMaxCurvatureChange_percent", "supported curv."))
 
 
 def print_polyp_summary(metrics_table):
     """The polyps' changes measured on the polyps themselves (in their rim planes, geodesic,
-    area), one row per polyp, when the table has them."""
+    area) and their supported maximum curvature (Fold Metrics: the largest curvature two
+    neighbouring points both reach), one row per polyp, when the table has them."""
     polyps = [r for r in range(len(metrics_table["FeatureId"])) if int(metrics_table["FeatureType"][r]) == 2]
     if not polyps or any(c not in metrics_table for c, _ in POLYP_CHANGES):
         return

@@ -16,7 +16,7 @@ from paraview import servermanager
 
 CURVATURE_ARRAYS = ("MeanCurvature", "GaussianCurvature", "MaxPrincipalCurvature", "MinPrincipalCurvature",
                     "ShapeIndex", "Curvedness", "HeightAboveBase")
-MEASURES = (("Height", "mm"), ("MaxCurvature", "per_mm"), ("WidthAlongAxis", "mm"), ("WidthAcrossAxis", "mm"),
+MEASURES = (("Height", "mm"), ("MaxCurvature", "per_mm"), ("SupportedMaxCurvature", "per_mm"), ("WidthAlongAxis", "mm"), ("WidthAcrossAxis", "mm"),
             ("Diameter", "mm"))
 # The polyps' measures on themselves (NaN for folds), with their exact values on a hemisphere of radius r.
 POLYP_MEASURES = (("RimPlaneWidth", "mm"), ("RimDiameter", "mm"), ("RimPlaneHeight", "mm"), ("GeodesicDiameter", "mm"),
@@ -144,6 +144,10 @@ def check_phantom(preset, curvature_radius):
         error = relative(table["MaxCurvatureAfter_per_mm"][r], 1.0 / k)
         ft.check(error <= 0.03, "%s polyp %d cap curvature %.5f vs 1/r = %.5f /mm (rel. error %.4f, limit 0.03)"
                  % (preset, polyp, table["MaxCurvatureAfter_per_mm"][r], 1.0 / k, error))
+        supported = table["SupportedMaxCurvatureAfter_per_mm"][r]
+        ft.check(relative(supported, 1.0 / k) <= 0.03 and supported <= table["MaxCurvatureAfter_per_mm"][r],
+                 "%s polyp %d supported maximum curvature %.5f vs 1/r = %.5f /mm (limit 0.03; at most the maximum)"
+                 % (preset, polyp, supported, 1.0 / k))
         ft.check(relative(table["HeightAfter_mm"][r], k) <= 0.02,
                  "%s polyp %d height %.4f vs r = %.4f mm (limit 2 %%)" % (preset, polyp, table["HeightAfter_mm"][r], k))
     return phantom, metrics, table
@@ -245,8 +249,12 @@ def before_after():
     row = {fid: k for k, fid in enumerate(table["FeatureId"])}
     fold, flat_polyp = row[1], row[2]
     for m, u in ALL_MEASURES:
-        ft.check(np.allclose(table[m + "Before_" + u], table_a[m + "After_" + u], rtol=1e-12, atol=0, equal_nan=True),
-                 "%s before equals the Reference measured alone" % m)
+        # The supported maximum's edges need both ends counted, on both surfaces with a
+        # Reference: the stretched surface's interior drops a few of the cap's edges (0.2562 ->
+        # 0.2561 /mm on the polyp), where the maximum's own point is still counted.
+        rtol = 1e-3 if m == "SupportedMaxCurvature" else 1e-12
+        ft.check(np.allclose(table[m + "Before_" + u], table_a[m + "After_" + u], rtol=rtol, atol=0, equal_nan=True),
+                 "%s before equals the Reference measured alone (relative tolerance %g)" % (m, rtol))
         ft.check(np.allclose(table[m + "Change_percent"],
                              100 * (table[m + "After_" + u] - table[m + "Before_" + u]) / np.abs(table[m + "Before_" + u]),
                              rtol=1e-12, equal_nan=True), "%s change = 100 (after - before) / |before|" % m)
