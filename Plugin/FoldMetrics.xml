@@ -35,6 +35,10 @@
         its crest height along the fold, see Fold Height Percentile), and likewise
         MaxCurvature..._per_mm (largest convex principal
         curvature over the feature's interior: a fold's crest h (pi/w)^2, a polyp's cap 1/r),
+        SupportedMaxCurvature..._per_mm (the largest convex curvature that two of those points
+        joined by a mesh edge both reach: one point's fit alone does not decide it, which
+        matters when a fit holds only a few points, edges not much shorter than the Curvature
+        Radius),
         WidthAlongAxis..._mm and WidthAcrossAxis..._mm (extent of the feature along the
         stretch axis projected into the base plane, and across it), Diameter..._mm (largest
         distance between two feature points in the base plane: a polyp's base diameter, a
