@@ -4,6 +4,7 @@ add_executable(FoldRemovalCoreTests
   Common/TestRotationMinimizingFrame.cpp
   Common/TestTriangleMesh.cpp
   Common/TestVoxelComponents.cpp
+  LumenSurface/TestCapFlip.cpp
   LumenSurface/TestEdgeCollapse.cpp
   LumenSurface/TestTaggedFluid.cpp
   Centerline/TestCenterline.cpp
