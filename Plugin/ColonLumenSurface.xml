@@ -162,6 +162,22 @@
         </Documentation>
       </DoubleVectorProperty>
 
+      <DoubleVectorProperty name="MaximumTriangleAngle" label="Maximum Triangle Angle"
+        command="SetMaximumTriangleAngle" number_of_elements="1" default_values="150"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="179.9" />
+        <Documentation>
+          Triangles with an angle above this (degrees; default 150; 0 turns it off, else above
+          90 and below 180) have their long edge flipped after the short-edge collapse: the
+          sliver caps of the isosurface (three nearly collinear vertices on edges of normal
+          length), whose hinges snap in the Quasistatic Stretch and cut its steps. A flip is
+          made only when it raises the worse quality of the two triangles, makes no edge that
+          exists already and turns neither new triangle by more than 30 degrees; boundary edges
+          are never flipped and no point moves. Field data CapEdgeFlips counts the flips and
+          CapTrianglesLeft the triangles still above the angle.
+        </Documentation>
+      </DoubleVectorProperty>
+
       <IntVectorProperty name="TaggedFluid" label="Tagged Fluid" command="SetTaggedFluid"
         number_of_elements="1" default_values="0">
         <BooleanDomain name="bool" />
@@ -292,6 +308,7 @@
         <Property name="Decimation" />
         <Property name="TargetReduction" />
         <Property name="MinimumEdgeLength" />
+        <Property name="MaximumTriangleAngle" />
       </PropertyGroup>
 
       <Hints>

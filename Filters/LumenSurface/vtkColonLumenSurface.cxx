@@ -1,5 +1,6 @@
 #include "vtkColonLumenSurface.h"
 
+#include "CapFlip.h"
 #include "ColonSegments.h"
 #include "EdgeCollapse.h"
 #include "FoldRemovalAlgorithm.h"
@@ -553,6 +554,37 @@ vtkSmartPointer<vtkPolyData> CollapseNeedleEdges(vtkColonLumenSurface* self, vtk
 
 //------------------------------------------------------------------------------
 /**
+ * Step 4: flips the long edge of the triangles with an angle above `maximumAngle` degrees
+ * (foldremoval::FlipCapEdges): the isosurface's sliver caps. Null after an error; `flips`
+ * counts the flips, `capsLeft` the triangles still above the bound.
+ */
+vtkSmartPointer<vtkPolyData> FlipCaps(vtkColonLumenSurface* self, vtkPolyData* surface,
+  double maximumAngle, vtkIdType& flips, vtkIdType& capsLeft)
+{
+  foldremoval::TriangleMesh mesh;
+  foldremoval::CopyTriangles(surface, mesh);
+  foldremoval::CapFlipResult result;
+  try
+  {
+    result = foldremoval::FlipCapEdges(mesh, maximumAngle);
+  }
+  catch (const std::invalid_argument& error)
+  {
+    // Not expected from the isosurface; said plainly if it happens.
+    vtkErrorWithObjectMacro(self,
+      "The cap-edge flip refused the isosurface ("
+        << error.what() << "): set Maximum Triangle Angle to 0 to skip it.");
+    return nullptr;
+  }
+  flips = result.FlippedEdges;
+  capsLeft = result.CapsLeft;
+  auto flipped = vtkSmartPointer<vtkPolyData>::New();
+  foldremoval::SetTriangles(result.Mesh, flipped);
+  return flipped;
+} // FlipCaps
+
+//------------------------------------------------------------------------------
+/**
  * Step 5: point normals from the triangles' winding, which points into the lumen.
  */
 vtkSmartPointer<vtkPolyData> ComputeNormals(vtkColonLumenSurface* self, vtkPolyData* surface)
@@ -763,6 +795,8 @@ struct LumenPiece
 {
   vtkSmartPointer<vtkPolyData> Surface;
   vtkIdType Collapsed = 0;
+  vtkIdType CapFlips = 0;
+  vtkIdType CapsLeft = 0;
   vtkIdType IslandVoxels = 0;
   std::unique_ptr<FluidContext> Fluid;
 };
@@ -840,6 +874,15 @@ StepResult MakeLumenSurface(vtkColonLumenSurface* self, vtkImageData* input, vtk
       return StepResult::Failed;
     }
   }
+  if (self->GetMaximumTriangleAngle() > 0.0)
+  {
+    surface =
+      FlipCaps(self, surface, self->GetMaximumTriangleAngle(), piece.CapFlips, piece.CapsLeft);
+    if (!surface)
+    {
+      return StepResult::Failed;
+    }
+  }
   self->UpdateProgress(CollapseEnd);
   if (self->GetAbortExecute())
   {
@@ -910,7 +953,8 @@ std::unique_ptr<foldremoval::ColonSegmentClassification> ClassifySegments(
 //------------------------------------------------------------------------------
 /**
  * The pieces appended into the output (one piece: itself), Normals active, and the field
- * data: MinimumEdgeCollapses, LumenIslandVoxels, the tagged fluid's (summed over the pieces;
+ * data: MinimumEdgeCollapses, CapEdgeFlips and CapTrianglesLeft (with Maximum Triangle
+ * Angle), LumenIslandVoxels, the tagged fluid's (summed over the pieces;
  * TaggedFluidEstimatedHU a tuple per piece) and, with a classification, the segments'.
  */
 void WriteOutput(vtkColonLumenSurface* self, const std::vector<LumenPiece>& pieces,
@@ -931,10 +975,12 @@ void WriteOutput(vtkColonLumenSurface* self, const std::vector<LumenPiece>& piec
     output->ShallowCopy(append->GetOutput());
   }
   output->GetPointData()->SetActiveNormals("Normals");
-  vtkIdType collapsed = 0, islands = 0, fluidVoxels = 0, bandVoxels = 0;
+  vtkIdType collapsed = 0, flips = 0, capsLeft = 0, islands = 0, fluidVoxels = 0, bandVoxels = 0;
   for (const LumenPiece& piece : pieces)
   {
     collapsed += piece.Collapsed;
+    flips += piece.CapFlips;
+    capsLeft += piece.CapsLeft;
     islands += piece.IslandVoxels;
     if (piece.Fluid)
     {
@@ -944,6 +990,11 @@ void WriteOutput(vtkColonLumenSurface* self, const std::vector<LumenPiece>& piec
   }
   vtkFieldData* fd = output->GetFieldData();
   foldremoval::AddFieldInteger(fd, "MinimumEdgeCollapses", static_cast<int>(collapsed));
+  if (self->GetMaximumTriangleAngle() > 0.0)
+  {
+    foldremoval::AddFieldInteger(fd, "CapEdgeFlips", static_cast<int>(flips));
+    foldremoval::AddFieldInteger(fd, "CapTrianglesLeft", static_cast<int>(capsLeft));
+  }
   if (self->GetFillLumenIslands())
   {
     foldremoval::AddFieldInteger(fd, "LumenIslandVoxels", static_cast<int>(islands));
@@ -1014,6 +1065,15 @@ int vtkColonLumenSurface::RequestData(
   if (foldremoval::RequestedPiece(outputVector->GetInformationObject(0)) > 0)
   {
     return 1; // the first process makes the whole surface
+  }
+  const double angle = this->MaximumTriangleAngle;
+  if (!std::isfinite(angle) || !(angle == 0.0 || (angle > 90.0 && angle < 180.0)))
+  {
+    vtkErrorMacro("Maximum Triangle Angle is "
+      << angle
+      << " degrees: set it above 90 and below 180 degrees (default 150), or to 0 to keep "
+         "the sliver caps.");
+    return 0;
   }
   vtkImageData* input = CheckVolume(this, vtkDataObject::GetData(inputVector[0], 0));
   if (!input)
@@ -1106,6 +1166,7 @@ void vtkColonLumenSurface::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Decimation: " << (this->Decimation ? "On" : "Off") << "\n";
   os << indent << "TargetReduction: " << this->TargetReduction << "\n";
   os << indent << "MinimumEdgeLength: " << this->MinimumEdgeLength << "\n";
+  os << indent << "MaximumTriangleAngle: " << this->MaximumTriangleAngle << "\n";
   os << indent << "TaggedFluid: " << (this->TaggedFluid ? "On" : "Off") << "\n";
   os << indent << "TaggedFluidThreshold: " << this->TaggedFluidThreshold << "\n";
   os << indent << "FillLumenIslands: " << (this->FillLumenIslands ? "On" : "Off") << "\n";

@@ -28,6 +28,10 @@
  *    volume's faces) and optional vtkQuadricDecimation. Then the edges shorter than
  *    MinimumEdgeLength voxels are collapsed (foldremoval::CollapseShortEdges, Core): the
  *    needle triangles that vertices close to a voxel make, on which the stretch stalls.
+ *    Then the long edge of every triangle with an angle above MaximumTriangleAngle degrees
+ *    is flipped where that keeps the shape (foldremoval::FlipCapEdges, Core): the sliver
+ *    caps, three nearly collinear vertices on edges of normal length, whose hinges snap in
+ *    the stretch.
  * 5. Point normals (vtkTriangleMeshPointNormals) from the triangles' winding, which points
  *    into the lumen, towards a fly-through viewer.
  * 6. Every point array of the input arrives on the surface: integer arrays (labels such as
@@ -132,6 +136,18 @@ public:
 
   ///@{
   /**
+   * Triangles with an angle above this (degrees; default 150; 0 = off, else above 90 and below
+   * 180) have their long edge flipped after the short-edge collapse, when the flip raises the
+   * worse quality of the two triangles, makes no edge that exists and turns neither new
+   * triangle by more than 30 degrees: the sliver caps of the isosurface, whose hinges snap in
+   * the stretch. No point moves. Another value is an error that names the property.
+   */
+  vtkSetMacro(MaximumTriangleAngle, double);
+  vtkGetMacro(MaximumTriangleAngle, double);
+  ///@}
+
+  ///@{
+  /**
    * Tagged residual fluid (default off: the lumen is its air only, as before). On, the lumen
    * is its air plus the tagged fluid connected to it: voxels at or above TaggedFluidThreshold
    * (HU, default 200; tagged fluid is about 450 to 950 HU, soft tissue about +40) face-connected
@@ -213,6 +229,7 @@ protected:
   vtkTypeBool Decimation = 0;
   double TargetReduction = 0.5;
   double MinimumEdgeLength = 0.1;
+  double MaximumTriangleAngle = 150.0;
   vtkTypeBool TaggedFluid = 0;
   double TaggedFluidThreshold = 200.0;
   vtkTypeBool FillLumenIslands = 1;

@@ -394,6 +394,56 @@ def progress_and_abort():
              "the next run after an abort is complete")
 
 
+def largest_angles(P, T):
+    """Each triangle's largest angle, degrees."""
+    largest = np.zeros(len(T))
+    for k in range(3):
+        u = P[T[:, (k + 1) % 3]] - P[T[:, k]]
+        v = P[T[:, (k + 2) % 3]] - P[T[:, k]]
+        angle = np.degrees(np.arctan2(np.linalg.norm(np.cross(u, v), axis=1), np.sum(u * v, axis=1)))
+        largest = np.maximum(largest, angle)
+    return largest
+
+
+def surface_area(P, T):
+    return 0.5 * np.linalg.norm(np.cross(P[T[:, 1]] - P[T[:, 0]], P[T[:, 2]] - P[T[:, 0]]), axis=1).sum()
+
+
+def field_integer(data, name):
+    array = data.GetFieldData().GetArray(name)
+    return None if array is None else int(array.GetValue(0))
+
+
+@ft.section
+def cap_flips():
+    """Maximum Triangle Angle (default 150 degrees): the sliver caps' long edges are flipped,
+    on the noise-free and the noisy phantom; off (0), they are there. No point moves."""
+    n = noise_free()
+    bounds, clean_image = n.bounds, n.image
+    lumen, surface = default_surface()
+    ft.check(lumen.MaximumTriangleAngle == 150.0, "Maximum Triangle Angle defaults to 150 degrees")
+    for what, source in (("noise-free", n.clean), ("noisy", simple.ColonCTPhantom())):
+        flipped = surface if what == "noise-free" else surface_of(source)[1]
+        kept = surface_of(source, MaximumTriangleAngle=0.0)[1]
+        P, T = check_clean_manifold(flipped, bounds, what + ", caps flipped")
+        Pk, Tk = check_clean_manifold(kept, bounds, what + ", caps kept")
+        before, after = largest_angles(Pk, Tk), largest_angles(P, T)
+        flips, left = field_integer(flipped, "CapEdgeFlips"), field_integer(flipped, "CapTrianglesLeft")
+        print("%s: triangles above 150 degrees %d without the flip (largest %.2f), %d with it (largest "
+              "%.2f, %d flips, %d left)" % (what, np.sum(before > 150), before.max(), np.sum(after > 150),
+                                          after.max(), flips, left))
+        ft.check(before.max() > 175.0 and np.sum(before > 150) > 100,
+                 "%s: the isosurface has sliver caps (largest angle %.2f)" % (what, before.max()))
+        ft.check(flips >= np.sum(before > 150) and left == int(np.sum(after > 150)) and left <= 2,
+                 "%s: %d flips, %d triangles above 150 degrees left (field data agrees)" % (what, flips, left))
+        ft.check(np.array_equal(P, Pk) and len(T) == len(Tk), "%s: the flips move no point and keep the "
+                 "triangle count" % what)
+        ft.check(abs(surface_area(P, T) / surface_area(Pk, Tk) - 1.0) < 1e-3,
+                 "%s: the area is kept within 0.1 %%" % what)
+        ft.check(field_integer(kept, "CapEdgeFlips") is None, "%s: off, no CapEdgeFlips field data" % what)
+        check_normals_into_lumen(flipped, clean_image, what + ", caps flipped")
+
+
 @ft.section
 def bad_input():
     """Bad input: an error naming the problem, an empty output, no crash."""
@@ -422,6 +472,9 @@ def bad_input():
     body_corner = simple.ExtractSubset(Input=clean, VOI=[0, 15, 0, 15, 0, 99])
     ft.check(ft.point_array(ft.fetch(body_corner), "HU").min() < -900, "the corner block holds outside air")
     ft.expect_error(simple.ColonLumenSurface(Input=body_corner, Scalars=["POINTS", "HU"]), "corner")
+    for angle in (-1.0, 45.0, 90.0, 180.0, 200.0):
+        ft.expect_error(simple.ColonLumenSurface(Input=clean, Scalars=["POINTS", "HU"], MaximumTriangleAngle=angle),
+                        "Maximum Triangle Angle")
 
 
 ft.run_sections()
