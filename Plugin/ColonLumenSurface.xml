@@ -163,11 +163,11 @@
       </DoubleVectorProperty>
 
       <DoubleVectorProperty name="MaximumTriangleAngle" label="Maximum Triangle Angle"
-        command="SetMaximumTriangleAngle" number_of_elements="1" default_values="150"
+        command="SetMaximumTriangleAngle" number_of_elements="1" default_values="160"
         panel_visibility="advanced">
         <DoubleRangeDomain name="range" min="0" max="179.9" />
         <Documentation>
-          Triangles with an angle above this (degrees; default 150; 0 turns it off, else above
+          Triangles with an angle above this (degrees; default 160; 0 turns it off, else above
           90 and below 180) have their long edge flipped after the short-edge collapse: the
           sliver caps of the isosurface (three nearly collinear vertices on edges of normal
           length), whose hinges snap in the Quasistatic Stretch and cut its steps. A flip is

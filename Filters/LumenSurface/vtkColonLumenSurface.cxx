@@ -1071,7 +1071,7 @@ int vtkColonLumenSurface::RequestData(
   {
     vtkErrorMacro("Maximum Triangle Angle is "
       << angle
-      << " degrees: set it above 90 and below 180 degrees (default 150), or to 0 to keep "
+      << " degrees: set it above 90 and below 180 degrees (default 160), or to 0 to keep "
          "the sliver caps.");
     return 0;
   }

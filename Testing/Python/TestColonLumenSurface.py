@@ -416,12 +416,12 @@ def field_integer(data, name):
 
 @ft.section
 def cap_flips():
-    """Maximum Triangle Angle (default 150 degrees): the sliver caps' long edges are flipped,
+    """Maximum Triangle Angle (default 160 degrees): the sliver caps' long edges are flipped,
     on the noise-free and the noisy phantom; off (0), they are there. No point moves."""
     n = noise_free()
     bounds, clean_image = n.bounds, n.image
     lumen, surface = default_surface()
-    ft.check(lumen.MaximumTriangleAngle == 150.0, "Maximum Triangle Angle defaults to 150 degrees")
+    ft.check(lumen.MaximumTriangleAngle == 160.0, "Maximum Triangle Angle defaults to 160 degrees")
     for what, source in (("noise-free", n.clean), ("noisy", simple.ColonCTPhantom())):
         flipped = surface if what == "noise-free" else surface_of(source)[1]
         kept = surface_of(source, MaximumTriangleAngle=0.0)[1]
@@ -429,13 +429,16 @@ def cap_flips():
         Pk, Tk = check_clean_manifold(kept, bounds, what + ", caps kept")
         before, after = largest_angles(Pk, Tk), largest_angles(P, T)
         flips, left = field_integer(flipped, "CapEdgeFlips"), field_integer(flipped, "CapTrianglesLeft")
-        print("%s: triangles above 150 degrees %d without the flip (largest %.2f), %d with it (largest "
-              "%.2f, %d flips, %d left)" % (what, np.sum(before > 150), before.max(), np.sum(after > 150),
+        print("%s: triangles above 160 degrees %d without the flip (largest %.2f), %d with it (largest "
+              "%.2f, %d flips, %d left)" % (what, np.sum(before > 160), before.max(), np.sum(after > 160),
                                           after.max(), flips, left))
-        ft.check(before.max() > 175.0 and np.sum(before > 150) > 100,
+        ft.check(before.max() > 175.0 and np.sum(before > 160) > 100,
                  "%s: the isosurface has sliver caps (largest angle %.2f)" % (what, before.max()))
-        ft.check(flips >= np.sum(before > 150) and left == int(np.sum(after > 150)) and left <= 2,
-                 "%s: %d flips, %d triangles above 150 degrees left (field data agrees)" % (what, flips, left))
+        ft.check(flips >= np.sum(before > 160) and left == int(np.sum(after > 160)) and left <= 2,
+                 "%s: %d flips, %d triangles above 160 degrees left (field data agrees)" % (what, flips, left))
+        lower = surface_of(source, MaximumTriangleAngle=150.0)[1]
+        ft.check(np.sum(largest_angles(*check_clean_manifold(lower, bounds, what + ", 150 degrees")) > 150) <= 2,
+                 "%s: with 150 degrees no triangle (but two at most) is left above 150 degrees" % what)
         ft.check(np.array_equal(P, Pk) and len(T) == len(Tk), "%s: the flips move no point and keep the "
                  "triangle count" % what)
         ft.check(abs(surface_area(P, T) / surface_area(Pk, Tk) - 1.0) < 1e-3,
