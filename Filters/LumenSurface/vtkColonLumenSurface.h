@@ -43,7 +43,8 @@
  * appended with the point and cell array SegmentId.
  * The output is triangles only, with no duplicate points, no zero-area triangles and no
  * edge shared by more than two triangles; field data MinimumEdgeCollapses counts the
- * collapsed edges.
+ * collapsed edges and, with MaximumTriangleAngle above 0, CapEdgeFlips the flipped edges and
+ * CapTrianglesLeft the triangles still above the angle.
  *
  * In a parallel run piece 0 requests the whole volume and makes the whole surface; the other
  * pieces request an empty extent and stay empty.
