@@ -6,7 +6,7 @@
 #   FUZZ_SECONDS  time per target (default 60)
 #   FUZZ_RUNS     if set, a number of runs per target instead of a time
 #   FUZZ_TARGETS  which targets (default: all: TriangleMesh SurfaceCurvature Flatten
-#                 QuasistaticStretch FeatureMetrics EdgeCollapse)
+#                 QuasistaticStretch FeatureMetrics EdgeCollapse CapFlip)
 # Each target starts from the seeds the build writes (small Fold Phantoms, see
 # Testing/Fuzz/MakeFuzzSeeds.cpp) plus its saved reproducers, and keeps the inputs it finds
 # interesting in <build>/Corpus/<target> (not committed). A crash, a sanitizer report, a failed
@@ -18,7 +18,7 @@ repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${BUILD_DIR:-$repo/build-fuzz}"
 jobs="${JOBS:-$(nproc)}"
 seconds="${FUZZ_SECONDS:-60}"
-targets=(${FUZZ_TARGETS:-TriangleMesh SurfaceCurvature Flatten QuasistaticStretch FeatureMetrics EdgeCollapse})
+targets=(${FUZZ_TARGETS:-TriangleMesh SurfaceCurvature Flatten QuasistaticStretch FeatureMetrics EdgeCollapse CapFlip})
 
 # Core needs only Eigen, CHOLMOD (with OpenBLAS) and GoogleTest; libFuzzer comes with Clang.
 packages=(build-essential cmake clang libclang-rt-dev libeigen3-dev libsuitesparse-dev libopenblas0-pthread

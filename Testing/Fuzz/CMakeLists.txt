@@ -2,7 +2,7 @@
 # and one ctest per target that runs it over its seeds and the saved reproducers once
 # (Scripts/run-fuzzers.sh does the real fuzzing). Configured only with
 # FOLDREMOVAL_BUILD_FUZZERS=ON (Clang; see CMake/FoldRemovalSanitizers.cmake).
-set(foldremoval_fuzz_targets TriangleMesh SurfaceCurvature Flatten QuasistaticStretch FeatureMetrics EdgeCollapse)
+set(foldremoval_fuzz_targets TriangleMesh SurfaceCurvature Flatten QuasistaticStretch FeatureMetrics EdgeCollapse CapFlip)
 
 add_executable(MakeFuzzSeeds MakeFuzzSeeds.cpp ${FOLDREMOVAL_SANITIZER_DEFAULTS_SOURCE})
 target_link_libraries(MakeFuzzSeeds PRIVATE FoldRemoval::Core FoldRemoval::Warnings)

@@ -180,6 +180,12 @@ int main(int argc, char** argv)
   seeds.Write("EdgeCollapse", "partial_fold", Plain(partialFold.Mesh, 0, 0.6));
   seeds.Write("EdgeCollapse", "tube", Plain(tube, 0, 0.6));
   seeds.Write("EdgeCollapse", "grid_kind", GridKind());
+  // Cap flip: triangles above 95 degrees (tweak 0) on the phantoms, whose right angles the
+  // mutations open; the tube and grid kinds at the default 150 degrees.
+  seeds.Write("CapFlip", "fold_and_polyp", Plain(foldAndPolyp.Mesh, 0, 95.0));
+  seeds.Write("CapFlip", "partial_fold", Plain(partialFold.Mesh, 0, 95.0));
+  seeds.Write("CapFlip", "tube", Plain(tube));
+  seeds.Write("CapFlip", "grid_kind", GridKind());
   // Curvature: a 2.5 mm fit radius (tweak 0), since the seeds' spacing is 1 mm.
   seeds.Write("SurfaceCurvature", "fold_and_polyp", Plain(foldAndPolyp.Mesh, 0, 2.5));
   seeds.Write("SurfaceCurvature", "partial_fold", Plain(partialFold.Mesh, 0, 2.5));
