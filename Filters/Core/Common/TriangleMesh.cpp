@@ -10,12 +10,17 @@
 namespace foldremoval
 {
 
-double TriangleArea(const TriangleMesh& mesh, Eigen::Index t)
+Eigen::Vector3d TriangleNormalTimesTwiceArea(const TriangleMesh& mesh, Eigen::Index t)
 {
   const Eigen::Vector3d a = mesh.Points.row(mesh.Triangles(t, 0)).transpose();
   const Eigen::Vector3d b = mesh.Points.row(mesh.Triangles(t, 1)).transpose();
   const Eigen::Vector3d c = mesh.Points.row(mesh.Triangles(t, 2)).transpose();
-  return 0.5 * (b - a).cross(c - a).norm();
+  return (b - a).cross(c - a);
+}
+
+double TriangleArea(const TriangleMesh& mesh, Eigen::Index t)
+{
+  return 0.5 * TriangleNormalTimesTwiceArea(mesh, t).norm();
 }
 
 double MeanEdgeLength(const TriangleMesh& mesh)

@@ -51,6 +51,9 @@ MeshCheck ValidateTriangleMesh(
 /// Area of triangle t.
 double TriangleArea(const TriangleMesh& mesh, Eigen::Index t);
 
+/// (b - a) x (c - a) of triangle t = (a, b, c): its normal, by the winding, times twice its area.
+Eigen::Vector3d TriangleNormalTimesTwiceArea(const TriangleMesh& mesh, Eigen::Index t);
+
 /// Mean length of the triangles' edges (each triangle's three edges; 0 without triangles), mm.
 double MeanEdgeLength(const TriangleMesh& mesh);
 

@@ -20,19 +20,12 @@ using foldremoval::testhelpers::ExpectInvalidArgument;
 
 namespace
 {
-Eigen::Vector3d TriangleNormal(const TriangleMesh& m, Eigen::Index t)
-{
-  const Eigen::Vector3d a = m.Points.row(m.Triangles(t, 0)), b = m.Points.row(m.Triangles(t, 1)),
-                        c = m.Points.row(m.Triangles(t, 2));
-  return (b - a).cross(c - a);
-}
-
 double Area(const TriangleMesh& m)
 {
   double area = 0.0;
   for (Eigen::Index t = 0; t < m.NumberOfTriangles(); ++t)
   {
-    area += 0.5 * TriangleNormal(m, t).norm();
+    area += TriangleArea(m, t);
   }
   return area;
 }
@@ -127,7 +120,8 @@ TEST(CapFlip, FlipsTheCapsOfAFlatSheetAndKeepsItsTopologyAndArea)
   ASSERT_GT(LargestAngle(sheet), 179.0);
   for (Eigen::Index t = 0; t < sheet.NumberOfTriangles(); ++t)
   {
-    ASSERT_GT(TriangleNormal(sheet, t).z(), 0.0) << "the set-up itself flipped triangle " << t;
+    ASSERT_GT(TriangleNormalTimesTwiceArea(sheet, t).z(), 0.0)
+      << "the set-up itself flipped triangle " << t;
   }
   const CapFlipResult r = FlipCapEdges(sheet, 150.0);
   EXPECT_GE(r.CapsFound, 8); // the two slivers at each point and obtuse triangles beside them
@@ -140,7 +134,8 @@ TEST(CapFlip, FlipsTheCapsOfAFlatSheetAndKeepsItsTopologyAndArea)
   EXPECT_NEAR(Area(r.Mesh), 100.0, 1e-9);
   for (Eigen::Index t = 0; t < r.Mesh.NumberOfTriangles(); ++t)
   {
-    EXPECT_GT(TriangleNormal(r.Mesh, t).z(), 0.0) << "triangle " << t << " turned over";
+    EXPECT_GT(TriangleNormalTimesTwiceArea(r.Mesh, t).z(), 0.0)
+      << "triangle " << t << " turned over";
   }
 
   const CapFlipResult off = FlipCapEdges(sheet, 0.0);
@@ -163,7 +158,7 @@ TEST(CapFlip, KeepsTheShapeOfACurvedSheet)
   EXPECT_NEAR(Area(r.Mesh), Area(sheet), 1e-3 * Area(sheet));
   for (Eigen::Index t = 0; t < r.Mesh.NumberOfTriangles(); ++t)
   {
-    EXPECT_GT(TriangleNormal(r.Mesh, t).normalized().z(), 0.5) << "triangle " << t;
+    EXPECT_GT(TriangleNormalTimesTwiceArea(r.Mesh, t).normalized().z(), 0.5) << "triangle " << t;
   }
 }
 

@@ -17,13 +17,6 @@ using foldremoval::testhelpers::ExpectInvalidArgument;
 
 namespace
 {
-Eigen::Vector3d TriangleNormal(const TriangleMesh& m, Eigen::Index t)
-{
-  const Eigen::Vector3d a = m.Points.row(m.Triangles(t, 0)), b = m.Points.row(m.Triangles(t, 1)),
-                        c = m.Points.row(m.Triangles(t, 2));
-  return (b - a).cross(c - a);
-}
-
 double ShortestEdge(const TriangleMesh& m)
 {
   double shortest = INFINITY;
@@ -108,14 +101,15 @@ TEST(EdgeCollapse, NoFlipsOnASheetWithManyNeedles)
   ASSERT_LT(ShortestEdge(sheet), 0.031);
   for (Eigen::Index t = 0; t < sheet.NumberOfTriangles(); ++t)
   {
-    ASSERT_GT(TriangleNormal(sheet, t).z(), 0.0) << "the set-up itself flipped triangle " << t;
+    ASSERT_GT(TriangleNormalTimesTwiceArea(sheet, t).z(), 0.0)
+      << "the set-up itself flipped triangle " << t;
   }
   const EdgeCollapseResult r = CollapseShortEdges(sheet, 0.15);
   EXPECT_EQ(r.CollapsedEdges, 7 * 10);
   EXPECT_TRUE(ValidateTriangleMesh(r.Mesh, 0.0, true).Ok);
   for (Eigen::Index t = 0; t < r.Mesh.NumberOfTriangles(); ++t)
   {
-    EXPECT_GT(TriangleNormal(r.Mesh, t).z(), 0.0) << "triangle " << t << " flipped";
+    EXPECT_GT(TriangleNormalTimesTwiceArea(r.Mesh, t).z(), 0.0) << "triangle " << t << " flipped";
   }
   if (r.SkippedEdges == 0)
   {
@@ -125,7 +119,7 @@ TEST(EdgeCollapse, NoFlipsOnASheetWithManyNeedles)
   double area = 0.0;
   for (Eigen::Index t = 0; t < r.Mesh.NumberOfTriangles(); ++t)
   {
-    area += 0.5 * TriangleNormal(r.Mesh, t).norm();
+    area += TriangleArea(r.Mesh, t);
   }
   EXPECT_NEAR(area, 200.0, 1e-9);
 
