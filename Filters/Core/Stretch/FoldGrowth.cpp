@@ -642,8 +642,9 @@ void KeepPointsGrowingLess(const Eigen::Vector3d& up, double coreGrowth,
 /// sink with the fold, and the floor flatten its low side). On the wall those points do not
 /// grow, and the polyp stays where it is.
 void FitPolypMotions(const TriangleMesh& mesh, const FoldGrowthField& field,
-  const PolypFitPoints& fit, const SheetGrids& g, double minimumFoldHeight,
-  std::vector<Eigen::Matrix3d>& rotation, std::vector<Eigen::Vector3d>& translation)
+  const PolypFitPoints& fit, const std::vector<int>& fittedWith, const SheetGrids& g,
+  double minimumFoldHeight, std::vector<Eigen::Matrix3d>& rotation,
+  std::vector<Eigen::Vector3d>& translation)
 {
   const int count = field.NumberOfPolypRegions;
   const Eigen::Vector3d& up = g.Frame.N;
@@ -652,32 +653,41 @@ void FitPolypMotions(const TriangleMesh& mesh, const FoldGrowthField& field,
   // Per region: its core's points, those on a fold, and the largest fold part under the others.
   std::vector<int> corePoints(count + 1, 0), onFold(count + 1, 0);
   std::vector<double> coreGrowth(count + 1, 0.0);
+  // A region's own points, and those of the wall polyps split off it (fittedWith).
+  auto regionsOf = [&](int r) { return std::make_pair(r, r > 0 ? fittedWith[r] : 0); };
   for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
   {
-    if (fit.Ring[i] > 0)
+    const auto [ringOwn, ringAlso] = regionsOf(fit.Ring[i]);
+    for (const int r : { ringOwn, ringAlso })
     {
-      ringFrom[fit.Ring[i]].push_back(mesh.Points.row(i).transpose());
-      ringTo[fit.Ring[i]].push_back(fit.Target.row(i).transpose());
-    }
-    const int r = field.PolypRegion[i];
-    if (r > 0 && fit.Core[i])
-    {
-      core[r].push_back(mesh.Points.row(i).transpose());
-      const double growth = up.dot((mesh.Points.row(i) - fit.CoreTarget.row(i)).transpose());
-      ++corePoints[r];
-      if (growth >= minimumFoldHeight)
+      if (r > 0)
       {
-        ++onFold[r];
-      }
-      else
-      {
-        coreGrowth[r] = std::max(coreGrowth[r], growth);
+        ringFrom[r].push_back(mesh.Points.row(i).transpose());
+        ringTo[r].push_back(fit.Target.row(i).transpose());
       }
     }
-    if (r > 0)
+    const auto [own, also] = regionsOf(field.PolypRegion[i]);
+    for (const int r : { own, also })
     {
-      from[r].push_back(mesh.Points.row(i).transpose());
-      to[r].push_back((fit.Core[i] ? fit.CoreTarget : fit.Target).row(i).transpose());
+      if (r > 0 && fit.Core[i])
+      {
+        core[r].push_back(mesh.Points.row(i).transpose());
+        const double growth = up.dot((mesh.Points.row(i) - fit.CoreTarget.row(i)).transpose());
+        ++corePoints[r];
+        if (growth >= minimumFoldHeight)
+        {
+          ++onFold[r];
+        }
+        else
+        {
+          coreGrowth[r] = std::max(coreGrowth[r], growth);
+        }
+      }
+      if (r > 0)
+      {
+        from[r].push_back(mesh.Points.row(i).transpose());
+        to[r].push_back((fit.Core[i] ? fit.CoreTarget : fit.Target).row(i).transpose());
+      }
     }
   }
   rotation.assign(count + 1, Eigen::Matrix3d::Identity());
@@ -756,6 +766,112 @@ void KeepPolypCores(const HeightGrid& cap, double fraction, std::vector<int>& re
       region[k] = 0;
     }
   }
+}
+
+/// Splits off each region's wall polyps: one region's marks can join a polyp near a fold's foot
+/// to one on the fold (over the fold's flank, where the cap drops to the fold part), and a
+/// region moves as one, with the polyp on the fold, so the wall polyp would sink with the fold.
+/// The region's core (KeepPolypCores) falls apart there: each piece of it that stands the
+/// minimum polyp height above the fold part and stands on the wall (at most WallPolypFoldShare
+/// of its nodes over a fold part of at least minimumFoldHeight) becomes a region of its own when
+/// its region has other pieces; the other pieces stay together. Each footprint node (footprint:
+/// the regions before their cores were kept) goes with the nearest core of its region.
+void SplitOffWallPolyps(const HeightGrid& grid, const HeightGrid& cap, const HeightGrid& foldPart,
+  double minimumHeight, double minimumFoldHeight, std::vector<int>& core,
+  std::vector<int>& footprint, std::vector<int>& fittedWith, int& count)
+{
+  fittedWith.assign(count + 1, 0);
+  std::vector<char> marked(core.size(), 0);
+  for (std::size_t k = 0; k < core.size(); ++k)
+  {
+    marked[k] = core[k] > 0 ? 1 : 0;
+  }
+  int pieces = 0;
+  const std::vector<int> piece = LabelComponents(
+    grid, marked, [](const std::vector<std::size_t>&) { return true; }, pieces);
+  std::vector<double> highest(pieces + 1, -std::numeric_limits<double>::infinity());
+  std::vector<int> regionOf(pieces + 1, 0), size(pieces + 1, 0), onFold(pieces + 1, 0);
+  std::vector<int> piecesOf(count + 1, 0);
+  for (std::size_t k = 0; k < piece.size(); ++k)
+  {
+    const int q = piece[k];
+    if (q == 0)
+    {
+      continue;
+    }
+    piecesOf[core[k]] += regionOf[q] == 0 ? 1 : 0;
+    regionOf[q] = core[k];
+    ++size[q];
+    onFold[q] += foldPart.Values[k] >= minimumFoldHeight ? 1 : 0;
+    if (!std::isnan(cap.Values[k]))
+    {
+      highest[q] = std::max(highest[q], cap.Values[k]);
+    }
+  }
+  // The pieces split off get new labels; the rest of each region keeps one of its own.
+  std::vector<char> wall(pieces + 1, 0);
+  std::vector<int> restLabel(count + 1, 0), label(pieces + 1, 0), originalOf(1, 0);
+  bool split = false;
+  for (int q = 1; q <= pieces; ++q)
+  {
+    wall[q] = piecesOf[regionOf[q]] > 1 && highest[q] >= minimumHeight &&
+        onFold[q] <= WallPolypFoldShare * size[q]
+      ? 1
+      : 0;
+    split = split || wall[q];
+  }
+  if (!split)
+  {
+    return;
+  }
+  int n = 0;
+  for (int q = 1; q <= pieces; ++q)
+  {
+    const int r = regionOf[q];
+    if (wall[q])
+    {
+      label[q] = ++n;
+      originalOf.push_back(r);
+    }
+    else
+    {
+      if (restLabel[r] == 0)
+      {
+        restLabel[r] = ++n;
+        originalOf.push_back(r);
+      }
+      label[q] = restLabel[r];
+    }
+  }
+  std::vector<int> nearest(core.size(), 0);
+  for (std::size_t k = 0; k < core.size(); ++k)
+  {
+    core[k] = piece[k] > 0 ? label[piece[k]] : 0;
+    nearest[k] = core[k];
+  }
+  std::vector<double> distance;
+  NearestCap(grid, nearest, distance, std::numeric_limits<double>::infinity());
+  std::vector<int> anyLabel(count + 1, 0); // a region's footprint node nearest to no core of it
+  for (int m = 1; m <= n; ++m)
+  {
+    anyLabel[originalOf[m]] = anyLabel[originalOf[m]] > 0 ? anyLabel[originalOf[m]] : m;
+  }
+  for (std::size_t k = 0; k < footprint.size(); ++k)
+  {
+    const int r = footprint[k];
+    footprint[k] = r == 0                             ? 0
+      : nearest[k] > 0 && originalOf[nearest[k]] == r ? nearest[k]
+                                                      : anyLabel[r];
+  }
+  fittedWith.assign(n + 1, 0);
+  for (int q = 1; q <= pieces; ++q)
+  {
+    if (wall[q])
+    {
+      fittedWith[label[q]] = restLabel[regionOf[q]];
+    }
+  }
+  count = n;
 }
 
 /// How far beyond a run of polyp nodes against the sheet's edge the fill looks for the wall
@@ -1277,6 +1393,9 @@ struct PolypRegions
   std::vector<double> Distance; ///< per node: mm from its region's polyp (0 on it)
   std::vector<int> Ring;        ///< per node: the polyp whose footprint is nearest, within the ring
   std::vector<double> RingDistance; ///< per node: mm from that footprint (0 on it)
+  /// Per region: 0, or the region whose motion its points are fitted to as well (a wall polyp
+  /// split off it, SplitOffWallPolyps: that region moves as it did with the wall polyp).
+  std::vector<int> FittedWith;
   HeightGrid FoldPart;
 };
 
@@ -1342,8 +1461,7 @@ PolypRegions FindPolypRegions(
     cap = RegionsOverTheirFold(g, o, caps, p, count);
   }
   DropLowRegions(cap, o.MinimumPolypHeight, p.Region, count);
-  p.Ring = p.Region; // each polyp's footprint, its foot included
-  NearestCap(g.Height, p.Ring, p.RingDistance, PolypRingWidth(g.Height.Spacing));
+  std::vector<int> footprint = p.Region; // each polyp's footprint, its foot included
   KeepPolypCores(cap, o.PolypFootFraction, p.Region, count);
   // The fold part filled in under the cores kept (a dropped cap or a polyp's foot is fold).
   std::vector<char> kept(p.Region.size(), 0);
@@ -1352,6 +1470,10 @@ PolypRegions FindPolypRegions(
     kept[k] = p.Region[k] > 0 ? 1 : 0;
   }
   p.FoldPart = FillAcrossAxisSmoothly(g.Above, kept, o.MinimumFoldHeight, EdgeFillReach(o));
+  SplitOffWallPolyps(g.Height, cap, p.FoldPart, o.MinimumPolypHeight, o.MinimumFoldHeight, p.Region,
+    footprint, p.FittedWith, count);
+  p.Ring = footprint;
+  NearestCap(g.Height, p.Ring, p.RingDistance, PolypRingWidth(g.Height.Spacing));
   NearestCap(g.Height, p.Region, p.Distance, o.PolypMargin);
   return p;
 }
@@ -1440,7 +1562,7 @@ void ComposeGrowth(const TriangleMesh& mesh, const SheetGrids& g, const PolypReg
   const PolypMotionWeights m = WeighPolypFootprints(mesh, g, p, field, o);
   std::vector<Eigen::Matrix3d> rotation;
   std::vector<Eigen::Vector3d> translation;
-  FitPolypMotions(mesh, field, m.Fit, g, o.MinimumFoldHeight, rotation, translation);
+  FitPolypMotions(mesh, field, m.Fit, p.FittedWith, g, o.MinimumFoldHeight, rotation, translation);
   for (Eigen::Index i = 0; i < n; ++i)
   {
     const int r = field.PolypRegion[i];
