@@ -771,11 +771,14 @@ void KeepPolypCores(const HeightGrid& cap, double fraction, std::vector<int>& re
 /// Splits off each region's wall polyps: one region's marks can join a polyp near a fold's foot
 /// to one on the fold (over the fold's flank, where the cap drops to the fold part), and a
 /// region moves as one, with the polyp on the fold, so the wall polyp would sink with the fold.
-/// The region's core (KeepPolypCores) falls apart there: each piece of it that stands the
-/// minimum polyp height above the fold part and stands on the wall (at most WallPolypFoldShare
-/// of its nodes over a fold part of at least minimumFoldHeight) becomes a region of its own when
-/// its region has other pieces; the other pieces stay together. Each footprint node (footprint:
-/// the regions before their cores were kept) goes with the nearest core of its region.
+/// The region's core (KeepPolypCores) falls apart there into pieces. A piece that stands the
+/// minimum polyp height above the fold part on the wall (at most WallPolypFoldShare of its
+/// nodes over a fold part of at least minimumFoldHeight) becomes a region of its own when its
+/// region also holds such a piece on a fold; the other pieces stay together, and their motion
+/// is still fitted to the whole region (fittedWith, per region: the region a split-off one was
+/// part of), so the polyp on the fold moves as it did. Two wall polyps joined by the closing
+/// stay one region. Each footprint node (footprint: the regions before their cores were kept)
+/// goes with the nearest core of its region.
 void SplitOffWallPolyps(const HeightGrid& grid, const HeightGrid& cap, const HeightGrid& foldPart,
   double minimumHeight, double minimumFoldHeight, std::vector<int>& core,
   std::vector<int>& footprint, std::vector<int>& fittedWith, int& count)
@@ -791,7 +794,6 @@ void SplitOffWallPolyps(const HeightGrid& grid, const HeightGrid& cap, const Hei
     grid, marked, [](const std::vector<std::size_t>&) { return true; }, pieces);
   std::vector<double> highest(pieces + 1, -std::numeric_limits<double>::infinity());
   std::vector<int> regionOf(pieces + 1, 0), size(pieces + 1, 0), onFold(pieces + 1, 0);
-  std::vector<int> piecesOf(count + 1, 0);
   for (std::size_t k = 0; k < piece.size(); ++k)
   {
     const int q = piece[k];
@@ -799,7 +801,6 @@ void SplitOffWallPolyps(const HeightGrid& grid, const HeightGrid& cap, const Hei
     {
       continue;
     }
-    piecesOf[core[k]] += regionOf[q] == 0 ? 1 : 0;
     regionOf[q] = core[k];
     ++size[q];
     onFold[q] += foldPart.Values[k] >= minimumFoldHeight ? 1 : 0;
@@ -809,15 +810,17 @@ void SplitOffWallPolyps(const HeightGrid& grid, const HeightGrid& cap, const Hei
     }
   }
   // The pieces split off get new labels; the rest of each region keeps one of its own.
-  std::vector<char> wall(pieces + 1, 0);
+  std::vector<char> wall(pieces + 1, 0), holdsFoldPolyp(count + 1, 0);
   std::vector<int> restLabel(count + 1, 0), label(pieces + 1, 0), originalOf(1, 0);
+  for (int q = 1; q <= pieces; ++q)
+  {
+    wall[q] = highest[q] >= minimumHeight && onFold[q] <= WallPolypFoldShare * size[q] ? 1 : 0;
+    holdsFoldPolyp[regionOf[q]] |= highest[q] >= minimumHeight && !wall[q] ? 1 : 0;
+  }
   bool split = false;
   for (int q = 1; q <= pieces; ++q)
   {
-    wall[q] = piecesOf[regionOf[q]] > 1 && highest[q] >= minimumHeight &&
-        onFold[q] <= WallPolypFoldShare * size[q]
-      ? 1
-      : 0;
+    wall[q] = wall[q] && holdsFoldPolyp[regionOf[q]] ? 1 : 0;
     split = split || wall[q];
   }
   if (!split)
