@@ -76,7 +76,11 @@
  * most a fifth of its points) is fitted only to the points of its ring and region that grow no
  * more than its core's points off the fold: its marks
  * can reach onto the flank of a fold beside it, whose growth is not the wall's under it, so it
- * stays where it is. The core is read on the grid, so the underside of an overhanging polyp moves
+ * stays where it is. A region whose core falls apart into a piece on the wall and one on a fold
+ * (a polyp near a fold's foot joined to a crest or side polyp over the fold's flank) has each
+ * wall piece that stands Minimum Polyp Height split off as a region of its own, held as a wall
+ * polyp; the rest keeps the motion fitted to the whole region, as before the split.
+ * The core is read on the grid, so the underside of an overhanging polyp moves
  * with its top. The foot and margin
  * blend from that motion to the growth with the distance from the core. No point of a polyp
  * region is moved below the base: the wall is a floor for the fold tissue under a polyp's
