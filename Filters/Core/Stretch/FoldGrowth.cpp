@@ -894,9 +894,10 @@ double EdgeFillReach(const FoldGrowthOptions& o)
 /// where both ends stand on a fold (at least minimumFoldHeight), so a polyp on the wall is
 /// filled in flat. The fill stays between the lower end's value and the lowest of the field
 /// itself and the highest unmarked node around the run; at the sheet's edge it takes the one
-/// side's value.
+/// side's value. With lowestBeyondEachEnd every run's end takes the lowest of the field within
+/// edgeReachMm beyond it, as at the sheet's edge (HoldWallPolypsOverTheirFoot).
 HeightGrid FillAcrossAxisSmoothly(const HeightGrid& in, const std::vector<char>& marked,
-  double minimumFoldHeight, double edgeReachMm)
+  double minimumFoldHeight, double edgeReachMm, bool lowestBeyondEachEnd = false)
 {
   HeightGrid out = in;
   // The slope is read from 0.5 mm to 1.5 mm beside the run: the node next to it can still be
@@ -937,9 +938,11 @@ HeightGrid FillAcrossAxisSmoothly(const HeightGrid& in, const std::vector<char>&
         }
         return lowest;
       };
-      const double low = hasLow ? (hasHigh ? in.At(i, j - 1) : lowestBeyond(j - 1, -1))
+      const bool both = hasHigh && !lowestBeyondEachEnd;
+      const double low = hasLow ? (both ? in.At(i, j - 1) : lowestBeyond(j - 1, -1))
                                 : (hasHigh ? lowestBeyond(j1 + 1, 1) : 0.0);
-      const double high = hasHigh ? in.At(i, j1 + 1) : low;
+      const double high =
+        hasHigh ? (lowestBeyondEachEnd ? lowestBeyond(j1 + 1, 1) : in.At(i, j1 + 1)) : low;
       const double length = j1 - j + 2; // nodes from the low end to the high end
       double slopeLow = (high - low) / length, slopeHigh = slopeLow; // per node: the chord's
       if (hasLow && hasHigh && std::min(low, high) >= minimumFoldHeight)
@@ -1418,6 +1421,75 @@ HeightGrid RegionsOverTheirFold(const SheetGrids& g, const FoldGrowthOptions& o,
   return cap;
 }
 
+/// mm: how far beyond each end of a run of a polyp's core nodes (across the axis) the wall under
+/// a polyp near a fold's foot is looked for (HoldWallPolypsOverTheirFoot): a polyp's flank
+/// that its marks stop short of falls to the wall within a node or two, a fold's raised-cosine
+/// taper beyond a crest polyp at a partial fold's end does not (with 2.5 mm, EdgeFillReach, the
+/// crest polyps there were held and their folds stayed up).
+constexpr double WallPolypFootReach = 1.5;
+
+/// A polyp near a fold's foot whose marks stop short of its own foot across the axis: the fill
+/// under its core (FillAcrossAxisSmoothly) starts on its own flank and reads its height as
+/// fold, more than WallPolypFoldShare of its core then stands on a fold and the polyp is grown
+/// down with the fold beside it. Read again with the lowest of the field within
+/// WallPolypFootReach beyond each end of each run (as at the sheet's edge), a region whose core
+/// stands on the wall by that reading (at most WallPolypFoldShare of its nodes over a fold part
+/// of minimumFoldHeight) takes that reading under its core: it is a wall polyp, held in place
+/// (FitPolypMotions). Left as they are: the rest of a region a wall polyp was split off
+/// (fittedWith; SplitOffWallPolyps found a polyp on a fold in it) and a region whose core
+/// reaches the sheet's edge across the axis (the fill there already reads the wall beyond the
+/// one end, and the polyp's other piece lies beyond the cut).
+void HoldWallPolypsOverTheirFoot(const SheetGrids& g, const FoldGrowthOptions& o,
+  const std::vector<int>& core, const std::vector<int>& fittedWith, int count, HeightGrid& foldPart)
+{
+  std::vector<char> kept(core.size(), 0), left(count + 1, 0);
+  for (std::size_t k = 0; k < kept.size(); ++k)
+  {
+    kept[k] = core[k] > 0 ? 1 : 0;
+  }
+  for (std::size_t r = 1; r < fittedWith.size(); ++r)
+  {
+    if (fittedWith[r] > 0 && fittedWith[r] <= count)
+    {
+      left[fittedWith[r]] = 1;
+    }
+  }
+  const HeightGrid& above = g.Above;
+  for (int i = 0; i < above.Ns; ++i)
+  {
+    for (const int j : { 0, above.Nv - 1 })
+    {
+      const int r = core[static_cast<std::size_t>(j) * above.Ns + i];
+      if (r > 0)
+      {
+        left[r] = 1;
+      }
+    }
+  }
+  const HeightGrid wall =
+    FillAcrossAxisSmoothly(above, kept, o.MinimumFoldHeight, WallPolypFootReach, true);
+  std::vector<int> size(count + 1, 0), onFold(count + 1, 0), onFoldByWall(count + 1, 0);
+  for (std::size_t k = 0; k < core.size(); ++k)
+  {
+    const int r = core[k];
+    if (r > 0)
+    {
+      ++size[r];
+      onFold[r] += foldPart.Values[k] >= o.MinimumFoldHeight ? 1 : 0;
+      onFoldByWall[r] += wall.Values[k] >= o.MinimumFoldHeight ? 1 : 0;
+    }
+  }
+  for (std::size_t k = 0; k < core.size(); ++k)
+  {
+    const int r = core[k];
+    if (r > 0 && !left[r] && onFold[r] > WallPolypFoldShare * size[r] &&
+      onFoldByWall[r] <= WallPolypFoldShare * size[r])
+    {
+      foldPart.Values[k] = std::min(foldPart.Values[k], wall.Values[k]);
+    }
+  }
+}
+
 /// The polyps (caps by curvature, compact bumps, domes), the fold part under them (filled in
 /// across the axis), and the regions that stand high enough above it.
 PolypRegions FindPolypRegions(
@@ -1475,6 +1547,7 @@ PolypRegions FindPolypRegions(
   p.FoldPart = FillAcrossAxisSmoothly(g.Above, kept, o.MinimumFoldHeight, EdgeFillReach(o));
   SplitOffWallPolyps(g.Height, cap, p.FoldPart, o.MinimumPolypHeight, o.MinimumFoldHeight, p.Region,
     footprint, p.FittedWith, count);
+  HoldWallPolypsOverTheirFoot(g, o, p.Region, p.FittedWith, count, p.FoldPart);
   p.Ring = footprint;
   NearestCap(g.Height, p.Ring, p.RingDistance, PolypRingWidth(g.Height.Spacing));
   NearestCap(g.Height, p.Region, p.Distance, o.PolypMargin);

@@ -1172,6 +1172,50 @@ TEST(FoldGrowth, AWallPolypSharingARegionWithAPolypOnAFoldStaysOnTheWall)
   }
 }
 
+TEST(FoldGrowth, AWallPolypNearAFoldsFootWhoseMarksStopOnItsFlankStaysOnTheWall)
+{
+  // Random sheets of the polyp safety benchmark (tuning seeds) with a polyp beside a fold's
+  // foot alone in its region that sank with the fold (seed 20 polyp 2 -57.3 %, 20/1 -35.7 %,
+  // 183/3 -34.8 %, 123/1 -20.8 %): its marks stop short of its own foot across the axis, the
+  // fill under its core starts on its flank and reads its height as fold, so more than a fifth
+  // of its core stood on a fold. Read with the lowest of the field just beyond each end of the
+  // runs it stands on the wall (HoldWallPolypsOverTheirFoot): it keeps its height within 5 %,
+  // the other polyps of these sheets lose less than half theirs, every fold comes down 90 %.
+  struct WallPolyp
+  {
+    int Seed, Polyp;
+  };
+  const WallPolyp wallPolyps[] = { { 20, 1 }, { 20, 2 }, { 123, 1 }, { 183, 3 } };
+  for (const WallPolyp& w : wallPolyps)
+  {
+    const stress::StressSheet s = stress::RandomStressSheet(static_cast<std::uint64_t>(w.Seed));
+    const TriangleMesh mesh = s.Mesh();
+    const FoldGrowthField g = ComputeFoldGrowth(mesh, FoldGrowthOptions());
+    ASSERT_TRUE(g.Error.empty()) << g.Error;
+    ASSERT_EQ(s.Polyps[w.Polyp].Place, stress::NearFoot) << "seed " << w.Seed;
+    const PointMatrix grown = mesh.Points + g.GrowthDisplacement;
+    for (const stress::PolypOutcome& p : stress::MeasurePolyps(s, mesh, grown, g.PolypRegion))
+    {
+      const stress::StressPolyp& polyp = s.Polyps[p.Index];
+      const std::string what = "seed " + std::to_string(w.Seed) + ", polyp " +
+        std::to_string(p.Index) + " (" + stress::PlaceName(polyp.Place) + ")";
+      if (p.Index == w.Polyp)
+      {
+        EXPECT_LT(p.HeightLoss, 5.0) << what;
+        EXPECT_EQ(p.InRegion, p.Points) << what;
+      }
+      else
+      {
+        EXPECT_LT(p.HeightLoss, 50.0) << what;
+      }
+    }
+    for (const stress::FoldOutcome& f : stress::MeasureFolds(s, mesh, grown))
+    {
+      EXPECT_LT(f.ChangePercent, -90.0) << "seed " << w.Seed << ", fold " << f.Index;
+    }
+  }
+}
+
 namespace
 {
 /// A full-width fold across the axis (a raised cosine 10 mm wide along it, foldHeight high, at
