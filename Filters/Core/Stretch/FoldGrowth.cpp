@@ -991,6 +991,31 @@ HeightGrid FillAcrossAxisSmoothly(const HeightGrid& in, const std::vector<char>&
   return out;
 }
 
+/// The fill under the polyps: FillAcrossAxisSmoothly, then, at the marked nodes where it stands
+/// at least minimumPolypHeight above the fill opened along the axis over one node on either
+/// side, that opening. Each grid column is filled on its own from the ends of its run of marks;
+/// where a run stops on the polyp's steep flank (a node short of the cliff that the columns
+/// beside it reach), that column's fill starts on the flank and reads the polyp's height as
+/// fold: a ridge one or two columns wide under the polyp, a polyp's height above the fill
+/// beside it. The polyp's core would end there and its flank be grown with the fold while the
+/// core beside it moves rigidly (a crease on the polyp). The fold under a polyp is as smooth
+/// along the axis as the fold beside it, so such a ridge is not fold; lower steps are left.
+HeightGrid FillUnderPolyps(const HeightGrid& above, const std::vector<char>& marked,
+  double minimumFoldHeight, double minimumPolypHeight, double edgeReachMm)
+{
+  HeightGrid fill = FillAcrossAxisSmoothly(above, marked, minimumFoldHeight, edgeReachMm);
+  const HeightGrid opened = Opening1D(fill, true, 1);
+  for (std::size_t k = 0; k < fill.Values.size(); ++k)
+  {
+    if (marked[k] && !std::isnan(opened.Values[k]) &&
+      fill.Values[k] - opened.Values[k] >= minimumPolypHeight)
+    {
+      fill.Values[k] = opened.Values[k];
+    }
+  }
+  return fill;
+}
+
 /// How far beyond the end of a run of marked nodes (across the axis) a polyp's flank is looked
 /// for (mm), the length after it that must be flat (mm) and how flat (mm).
 constexpr double PolypFlankReach = 2.5;
@@ -1409,7 +1434,8 @@ HeightGrid RegionsOverTheirFold(const SheetGrids& g, const FoldGrowthOptions& o,
 {
   p.Region = LabelComponents(
     g.Height, caps, [](const std::vector<std::size_t>&) { return true; }, count);
-  p.FoldPart = FillAcrossAxisSmoothly(g.Above, caps, o.MinimumFoldHeight, EdgeFillReach(o));
+  p.FoldPart =
+    FillUnderPolyps(g.Above, caps, o.MinimumFoldHeight, o.MinimumPolypHeight, EdgeFillReach(o));
   HeightGrid cap = g.Above;
   for (std::size_t k = 0; k < cap.Values.size(); ++k)
   {
@@ -1472,7 +1498,8 @@ PolypRegions FindPolypRegions(
   {
     kept[k] = p.Region[k] > 0 ? 1 : 0;
   }
-  p.FoldPart = FillAcrossAxisSmoothly(g.Above, kept, o.MinimumFoldHeight, EdgeFillReach(o));
+  p.FoldPart =
+    FillUnderPolyps(g.Above, kept, o.MinimumFoldHeight, o.MinimumPolypHeight, EdgeFillReach(o));
   SplitOffWallPolyps(g.Height, cap, p.FoldPart, o.MinimumPolypHeight, o.MinimumFoldHeight, p.Region,
     footprint, p.FittedWith, count);
   p.Ring = footprint;
