@@ -1234,3 +1234,55 @@ TEST(FoldGrowth, APolypWiderThanItsFoldKeepsItsCurvature)
     EXPECT_LT(Change(m, FeatureFold).Height, -90.0) << name;
   }
 }
+
+// The crease at a polyp's grown flank (Documentation/PartialFolds.md, "Ninth round: the crease at
+// a polyp's grown flank"): a polyp standing 4 mm over a fold whose height rises gently along the
+// axis, marked in every column but one, where the run of marks stops one node short of the
+// polyp's steep flank across the axis. That column's fill would start on the flank (6.5 mm) and
+// read the polyp's height as fold under it; it must take the fold of the columns beside it, and
+// a fold that changes smoothly along the axis must be filled as before.
+TEST(FoldGrowth, AColumnWhoseMarksStopOnThePolypsFlankIsFilledLikeItsNeighbours)
+{
+  sheet::HeightGrid above;
+  above.Spacing = 0.4;
+  above.Ns = 14;
+  above.Nv = 24;
+  above.Values.assign(static_cast<std::size_t>(above.Ns * above.Nv), 0.0);
+  std::vector<char> marked(above.Values.size(), 0);
+  auto fold = [](int i) { return 3.0 + 0.1 * i; }; // mm, rising along the axis
+  const int column = 6;                            // the column whose marks stop short
+  for (int j = 0; j < above.Nv; ++j)
+  {
+    for (int i = 0; i < above.Ns; ++i)
+    {
+      const bool polyp = i >= 3 && i <= 10 && j >= 7 && j <= 16;
+      above.At(i, j) = fold(i) + (polyp ? 4.0 : 0.0);
+      marked[static_cast<std::size_t>(j) * above.Ns + i] = polyp ? 1 : 0;
+    }
+  }
+  // The steep flank just beyond the polyp's last row in that column, unmarked, and its run of
+  // marks ending one node earlier.
+  above.At(column, 17) = fold(column) + 3.5;
+  const sheet::HeightGrid fill = FillUnderPolyps(above, marked, 0.5, 1.5, 3.0);
+  for (int i = 3; i <= 10; ++i)
+  {
+    for (int j = 7; j <= 16; ++j)
+    {
+      SCOPED_TRACE("node " + std::to_string(i) + ", " + std::to_string(j));
+      // Each column's fold under the polyp within a twentieth of a millimetre of its own fold,
+      // the short column's between its neighbours'.
+      if (i == column)
+      {
+        EXPECT_GE(fill.At(i, j), fold(column - 1) - 0.05);
+        EXPECT_LE(fill.At(i, j), fold(column + 1) + 0.05);
+      }
+      else
+      {
+        EXPECT_NEAR(fill.At(i, j), fold(i), 0.05);
+      }
+    }
+  }
+  // Unmarked nodes keep their height.
+  EXPECT_DOUBLE_EQ(fill.At(column, 17), fold(column) + 3.5);
+  EXPECT_DOUBLE_EQ(fill.At(0, 0), fold(0));
+}
