@@ -991,53 +991,6 @@ HeightGrid FillAcrossAxisSmoothly(const HeightGrid& in, const std::vector<char>&
   return out;
 }
 
-} // namespace
-
-/// FoldGrowth.h: FillAcrossAxisSmoothly, then, in each column's run of marks of which a node
-/// stands at least minimumPolypHeight above the fill opened along the axis over one node on
-/// either side, that opening. Each grid column is filled on its own from the ends of its run of
-/// marks; where a run stops on the polyp's steep flank (a node short of the cliff that the columns
-/// beside it reach), that column's fill starts on the flank and reads the polyp's height as
-/// fold: a ridge one or two columns wide under the polyp, a polyp's height above the fill
-/// beside it. The polyp's core would end there and its flank be grown with the fold while the
-/// core beside it moves rigidly (a crease on the polyp). The fold under a polyp is as smooth
-/// along the axis as the fold beside it, so such a ridge is not fold; lower steps are left.
-sheet::HeightGrid FillUnderPolyps(const sheet::HeightGrid& above, const std::vector<char>& marked,
-  double minimumFoldHeight, double minimumPolypHeight, double edgeReachMm)
-{
-  sheet::HeightGrid fill = FillAcrossAxisSmoothly(above, marked, minimumFoldHeight, edgeReachMm);
-  const sheet::HeightGrid opened = sheet::Opening1D(fill, true, 1);
-  const auto ridge = [&](std::size_t k)
-  { return std::isnan(opened.Values[k]) ? 0.0 : fill.Values[k] - opened.Values[k]; };
-  for (int i = 0; i < fill.Ns; ++i)
-  {
-    for (int j = 0; j < fill.Nv;)
-    {
-      if (!marked[static_cast<std::size_t>(j) * fill.Ns + i])
-      {
-        ++j;
-        continue;
-      }
-      int j1 = j; // the run of marks j..j1 of this column, opened whole when it stands a ridge
-      double highest = 0.0;
-      for (; j1 < fill.Nv && marked[static_cast<std::size_t>(j1) * fill.Ns + i]; ++j1)
-      {
-        highest = std::max(highest, ridge(static_cast<std::size_t>(j1) * fill.Ns + i));
-      }
-      for (int m = j; highest >= minimumPolypHeight && m < j1; ++m)
-      {
-        const std::size_t k = static_cast<std::size_t>(m) * fill.Ns + i;
-        fill.Values[k] -= std::max(0.0, ridge(k));
-      }
-      j = j1;
-    }
-  }
-  return fill;
-}
-
-namespace
-{
-
 /// How far beyond the end of a run of marked nodes (across the axis) a polyp's flank is looked
 /// for (mm), the length after it that must be flat (mm) and how flat (mm).
 constexpr double PolypFlankReach = 2.5;
@@ -1456,8 +1409,7 @@ HeightGrid RegionsOverTheirFold(const SheetGrids& g, const FoldGrowthOptions& o,
 {
   p.Region = LabelComponents(
     g.Height, caps, [](const std::vector<std::size_t>&) { return true; }, count);
-  p.FoldPart =
-    FillUnderPolyps(g.Above, caps, o.MinimumFoldHeight, o.MinimumPolypHeight, EdgeFillReach(o));
+  p.FoldPart = FillAcrossAxisSmoothly(g.Above, caps, o.MinimumFoldHeight, EdgeFillReach(o));
   HeightGrid cap = g.Above;
   for (std::size_t k = 0; k < cap.Values.size(); ++k)
   {
@@ -1520,8 +1472,7 @@ PolypRegions FindPolypRegions(
   {
     kept[k] = p.Region[k] > 0 ? 1 : 0;
   }
-  p.FoldPart =
-    FillUnderPolyps(g.Above, kept, o.MinimumFoldHeight, o.MinimumPolypHeight, EdgeFillReach(o));
+  p.FoldPart = FillAcrossAxisSmoothly(g.Above, kept, o.MinimumFoldHeight, EdgeFillReach(o));
   SplitOffWallPolyps(g.Height, cap, p.FoldPart, o.MinimumPolypHeight, o.MinimumFoldHeight, p.Region,
     footprint, p.FittedWith, count);
   p.Ring = footprint;

@@ -96,7 +96,6 @@
 #ifndef FoldRemoval_FoldGrowth_h
 #define FoldRemoval_FoldGrowth_h
 
-#include "SheetHeightField.h"
 #include "TriangleMesh.h"
 
 #include <Eigen/Core>
@@ -152,16 +151,6 @@ std::string ValidateFoldGrowthOptions(const FoldGrowthOptions& options);
 
 /// The growth field of the sheet (see the file's description).
 FoldGrowthField ComputeFoldGrowth(const TriangleMesh& mesh, const FoldGrowthOptions& options);
-
-/// The fold part under the marked nodes of a height grid (the height above the base): each grid
-/// column's runs of marks filled in across the axis by the cubic that continues the slope beside
-/// them (a polyp on the wall filled in flat), then, in each column's run of marks of which a
-/// node's fill stands at least minimumPolypHeight above the fill opened along the axis over a
-/// node on either side, that opening (a column whose run of marks stops on the polyp's steep flank
-/// starts its fill on the flank; see the file's description). edgeReachMm: how far beyond a run
-/// against the sheet's edge its one end value is looked for.
-sheet::HeightGrid FillUnderPolyps(const sheet::HeightGrid& above, const std::vector<char>& marked,
-  double minimumFoldHeight, double minimumPolypHeight, double edgeReachMm);
 
 /// Scales each point's growth displacement and fold height by its weight from the end bands
 /// (points whose coordinate along the unit axis lies within bandWidth of the mesh's smallest
