@@ -163,14 +163,16 @@
       </DoubleVectorProperty>
 
       <DoubleVectorProperty name="MaximumTriangleAngle" label="Maximum Triangle Angle"
-        command="SetMaximumTriangleAngle" number_of_elements="1" default_values="160"
+        command="SetMaximumTriangleAngle" number_of_elements="1" default_values="0"
         panel_visibility="advanced">
         <DoubleRangeDomain name="range" min="0" max="179.9" />
         <Documentation>
-          Triangles with an angle above this (degrees; default 160; 0 turns it off, else above
-          90 and below 180) have their long edge flipped after the short-edge collapse: the
-          sliver caps of the isosurface (three nearly collinear vertices on edges of normal
-          length), whose hinges snap in the Quasistatic Stretch and cut its steps. A flip is
+          Triangles with an angle above this (degrees; default 0, off; else above 90 and below
+          180, e.g. 160) have their long edge flipped after the short-edge collapse: the sliver
+          caps of the isosurface (three nearly collinear vertices on edges of normal length),
+          whose hinges snap in the Quasistatic Stretch and cut its steps (160 makes the
+          Benchmark phantom's CT sheet stretch about 15 % faster, but the new triangulation can
+          change where Fold Growth's grid finds a polyp's flank, so it is off by default). A flip is
           made only when it raises the worse quality of the two triangles, makes no edge that
           exists already and turns neither new triangle by more than 30 degrees; boundary edges
           are never flipped and no point moves. Field data CapEdgeFlips counts the flips and

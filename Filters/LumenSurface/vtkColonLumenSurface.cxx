@@ -1069,10 +1069,10 @@ int vtkColonLumenSurface::RequestData(
   const double angle = this->MaximumTriangleAngle;
   if (!std::isfinite(angle) || !(angle == 0.0 || (angle > 90.0 && angle < 180.0)))
   {
-    vtkErrorMacro("Maximum Triangle Angle is "
-      << angle
-      << " degrees: set it above 90 and below 180 degrees (default 160), or to 0 to keep "
-         "the sliver caps.");
+    vtkErrorMacro("Maximum Triangle Angle is " << angle
+                                               << " degrees: set it above 90 and below 180 degrees "
+                                                  "(e.g. 160), or to 0 (the default) to keep "
+                                                  "the sliver caps.");
     return 0;
   }
   vtkImageData* input = CheckVolume(this, vtkDataObject::GetData(inputVector[0], 0));

@@ -137,7 +137,7 @@ public:
 
   ///@{
   /**
-   * Triangles with an angle above this (degrees; default 160; 0 = off, else above 90 and below
+   * Triangles with an angle above this (degrees; default 0 = off; else above 90 and below
    * 180) have their long edge flipped after the short-edge collapse, when the flip raises the
    * worse quality of the two triangles, makes no edge that exists and turns neither new
    * triangle by more than 30 degrees: the sliver caps of the isosurface, whose hinges snap in
@@ -230,7 +230,7 @@ protected:
   vtkTypeBool Decimation = 0;
   double TargetReduction = 0.5;
   double MinimumEdgeLength = 0.1;
-  double MaximumTriangleAngle = 160.0;
+  double MaximumTriangleAngle = 0.0;
   vtkTypeBool TaggedFluid = 0;
   double TaggedFluidThreshold = 200.0;
   vtkTypeBool FillLumenIslands = 1;

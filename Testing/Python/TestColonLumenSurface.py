@@ -416,14 +416,15 @@ def field_integer(data, name):
 
 @ft.section
 def cap_flips():
-    """Maximum Triangle Angle (default 160 degrees): the sliver caps' long edges are flipped,
-    on the noise-free and the noisy phantom; off (0), they are there. No point moves."""
+    """Maximum Triangle Angle (default 0, off; 160 degrees where set): the sliver caps' long edges
+    are flipped, on the noise-free and the noisy phantom; off (0), they are there. No point moves."""
     n = noise_free()
     bounds, clean_image = n.bounds, n.image
     lumen, surface = default_surface()
-    ft.check(lumen.MaximumTriangleAngle == 160.0, "Maximum Triangle Angle defaults to 160 degrees")
+    ft.check(lumen.MaximumTriangleAngle == 0.0, "Maximum Triangle Angle defaults to 0 (off)")
+    ft.check(field_integer(surface, "CapEdgeFlips") is None, "by default no cap is flipped")
     for what, source in (("noise-free", n.clean), ("noisy", simple.ColonCTPhantom())):
-        flipped = surface if what == "noise-free" else surface_of(source)[1]
+        flipped = surface_of(source, MaximumTriangleAngle=160.0)[1]
         kept = surface_of(source, MaximumTriangleAngle=0.0)[1]
         P, T = check_clean_manifold(flipped, bounds, what + ", caps flipped")
         Pk, Tk = check_clean_manifold(kept, bounds, what + ", caps kept")
