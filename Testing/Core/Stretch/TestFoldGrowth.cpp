@@ -1128,20 +1128,18 @@ TEST(FoldGrowth, SmallPolypsOnAPartialFoldsTaperAndAcrossTheCutAreNotGrownFlat)
   }
 }
 
-TEST(FoldGrowth, AWallPolypSharingARegionWithAPolypOnAFoldStaysOnTheWall)
+namespace
 {
-  // Random sheets of the polyp safety benchmark (tuning seeds) with a wall polyp near a fold's
-  // foot whose marks joined a crest polyp's over the fold's flank: one region, moved as one with
-  // the crest polyp, and the wall polyp sank with the fold (seed 321 polyp 1 -62.4 %, 380/0
-  // -38.0 %, 235/7 -38.7 %, 181/3 -36.9 %). Its core is a piece of its own standing on the
-  // wall and is split off (SplitOffWallPolyps): it keeps its height within 5 %, while the polyps
-  // on the folds of these sheets move as before (none loses half its height) and every fold
-  // still comes down at least 90 %.
-  struct WallPolyp
-  {
-    int Seed, Polyp;
-  };
-  const WallPolyp wallPolyps[] = { { 181, 3 }, { 235, 7 }, { 321, 1 }, { 380, 0 } };
+struct WallPolyp
+{
+  int Seed, Polyp;
+};
+
+/// Grows each random sheet (polyp safety benchmark, tuning seed) and expects its near-foot wall
+/// polyp to keep its height within 5 % with all its points in a region, the sheet's other
+/// polyps to lose less than half theirs, and every fold to come down at least 90 %.
+void ExpectWallPolypsStayOnTheWall(const std::vector<WallPolyp>& wallPolyps)
+{
   for (const WallPolyp& w : wallPolyps)
   {
     const stress::StressSheet s = stress::RandomStressSheet(static_cast<std::uint64_t>(w.Seed));
@@ -1171,6 +1169,19 @@ TEST(FoldGrowth, AWallPolypSharingARegionWithAPolypOnAFoldStaysOnTheWall)
     }
   }
 }
+} // namespace
+
+TEST(FoldGrowth, AWallPolypSharingARegionWithAPolypOnAFoldStaysOnTheWall)
+{
+  // Random sheets of the polyp safety benchmark (tuning seeds) with a wall polyp near a fold's
+  // foot whose marks joined a crest polyp's over the fold's flank: one region, moved as one with
+  // the crest polyp, and the wall polyp sank with the fold (seed 321 polyp 1 -62.4 %, 380/0
+  // -38.0 %, 235/7 -38.7 %, 181/3 -36.9 %). Its core is a piece of its own standing on the
+  // wall and is split off (SplitOffWallPolyps): it keeps its height within 5 %, while the polyps
+  // on the folds of these sheets move as before (none loses half its height) and every fold
+  // still comes down at least 90 %.
+  ExpectWallPolypsStayOnTheWall({ { 181, 3 }, { 235, 7 }, { 321, 1 }, { 380, 0 } });
+}
 
 TEST(FoldGrowth, AWallPolypNearAFoldsFootWhoseMarksStopOnItsFlankStaysOnTheWall)
 {
@@ -1181,39 +1192,7 @@ TEST(FoldGrowth, AWallPolypNearAFoldsFootWhoseMarksStopOnItsFlankStaysOnTheWall)
   // of its core stood on a fold. Read with the lowest of the field just beyond each end of the
   // runs it stands on the wall (HoldWallPolypsOverTheirFoot): it keeps its height within 5 %,
   // the other polyps of these sheets lose less than half theirs, every fold comes down 90 %.
-  struct WallPolyp
-  {
-    int Seed, Polyp;
-  };
-  const WallPolyp wallPolyps[] = { { 20, 1 }, { 20, 2 }, { 123, 1 }, { 183, 3 } };
-  for (const WallPolyp& w : wallPolyps)
-  {
-    const stress::StressSheet s = stress::RandomStressSheet(static_cast<std::uint64_t>(w.Seed));
-    const TriangleMesh mesh = s.Mesh();
-    const FoldGrowthField g = ComputeFoldGrowth(mesh, FoldGrowthOptions());
-    ASSERT_TRUE(g.Error.empty()) << g.Error;
-    ASSERT_EQ(s.Polyps[w.Polyp].Place, stress::NearFoot) << "seed " << w.Seed;
-    const PointMatrix grown = mesh.Points + g.GrowthDisplacement;
-    for (const stress::PolypOutcome& p : stress::MeasurePolyps(s, mesh, grown, g.PolypRegion))
-    {
-      const stress::StressPolyp& polyp = s.Polyps[p.Index];
-      const std::string what = "seed " + std::to_string(w.Seed) + ", polyp " +
-        std::to_string(p.Index) + " (" + stress::PlaceName(polyp.Place) + ")";
-      if (p.Index == w.Polyp)
-      {
-        EXPECT_LT(p.HeightLoss, 5.0) << what;
-        EXPECT_EQ(p.InRegion, p.Points) << what;
-      }
-      else
-      {
-        EXPECT_LT(p.HeightLoss, 50.0) << what;
-      }
-    }
-    for (const stress::FoldOutcome& f : stress::MeasureFolds(s, mesh, grown))
-    {
-      EXPECT_LT(f.ChangePercent, -90.0) << "seed " << w.Seed << ", fold " << f.Index;
-    }
-  }
+  ExpectWallPolypsStayOnTheWall({ { 20, 1 }, { 20, 2 }, { 123, 1 }, { 183, 3 } });
 }
 
 namespace
