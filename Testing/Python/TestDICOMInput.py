@@ -398,8 +398,9 @@ def metrics_rows(path):
 def main_job_metrics_match_vti():
     """The whole job on the oblique series gives the .vti run's folds and polyps (detected by
     shape: no FeatureId in DICOM) with the same metrics: lengths and areas to 0.02 mm + 1 %,
-    maximum curvatures to 10 % (a maximum over the feature's points: the surface differs by a
-    point, measured 5.1 %), point counts to 1 %. (The four
+    maximum curvatures to 0.03 /mm + 10 % (a maximum over the feature's points: the surface
+    differs by a point, measured 5.1 %; on a flattened fold the supported maximum is near 0.1 /mm,
+    where 10 % is below that difference), point counts to 1 %. (The four
     patient positions give the .vti's very voxels on its very grid, checked in
     same_lumen_in_patient_coordinates.)"""
     folders = written()
@@ -426,8 +427,8 @@ def main_job_metrics_match_vti():
             a, b = float(row[key]), float(ref[key])
             if math.isnan(a) and math.isnan(b):
                 continue  # not defined for this kind of feature in either run
-            # mm: 0.02 mm + 1 %; curvature (a maximum over points): 10 %; points: 1 %.
-            scale = {"mm": 0.02 + 0.01 * abs(b), "curvature": 0.10 * abs(b), "points": 0.01 * abs(b)}[kind]
+            # mm: 0.02 mm + 1 %; curvature (a maximum over points): 0.03 /mm + 10 %; points: 1 %.
+            scale = {"mm": 0.02 + 0.01 * abs(b), "curvature": 0.03 + 0.10 * abs(b), "points": 0.01 * abs(b)}[kind]
             if math.isnan(a) or math.isnan(b):
                 ratio = float("inf")
             else:
