@@ -259,14 +259,18 @@ void MarkBumpOnTaper(const CutContinuedGrid& wrapped, int sheetNs,
 {
   const HeightGrid& above = wrapped.Grid;
   std::vector<char> top(above.Values.size(), 0);
+  int i0 = above.Ns, i1 = -1; // the bump's columns: the walks and the chords stay in them
   for (std::size_t m : nodes)
   {
     top[m] = 1;
+    const int i = static_cast<int>(m % static_cast<std::size_t>(above.Ns));
+    i0 = std::min(i0, i);
+    i1 = std::max(i1, i);
   }
   std::vector<char> bump = top;
   const int reach = static_cast<int>(std::lround(FoldBumpRimReach / above.Spacing));
   const double tolerance = MinimumFlankSlope * above.Spacing;
-  for (int i = 0; i < above.Ns; ++i)
+  for (int i = i0; i <= i1; ++i)
   {
     const auto [a, b] = MarkedRowsOfColumn(above, top, i);
     for (const int step : { -1, 1 })
@@ -301,7 +305,7 @@ void MarkBumpOnTaper(const CutContinuedGrid& wrapped, int sheetNs,
   std::vector<double> chord(above.Values.size(), std::numeric_limits<double>::infinity());
   int j0 = above.Nv, j1 = -1;
   double highest = 0.0;
-  for (int i = 0; i < above.Ns; ++i)
+  for (int i = i0; i <= i1; ++i)
   {
     const auto [a, b] = MarkedRowsOfColumn(above, bump, i);
     if (a < 0)
@@ -322,12 +326,15 @@ void MarkBumpOnTaper(const CutContinuedGrid& wrapped, int sheetNs,
   {
     return;
   }
-  for (std::size_t m = 0; m < bump.size(); ++m)
+  for (int j = j0; j <= j1; ++j)
   {
-    if (wrapped.Source[m / above.Ns] >= 0 &&
-      above.Values[m] - chord[m] >= 0.25 * o.MinimumPolypHeight)
+    for (int i = i0; i <= i1; ++i)
     {
-      marked[wrapped.SheetNode(m, sheetNs)] = 1;
+      const std::size_t m = static_cast<std::size_t>(j) * above.Ns + i;
+      if (wrapped.Source[j] >= 0 && above.Values[m] - chord[m] >= 0.25 * o.MinimumPolypHeight)
+      {
+        marked[wrapped.SheetNode(m, sheetNs)] = 1;
+      }
     }
   }
 }
@@ -768,6 +775,17 @@ void KeepPolypCores(const HeightGrid& cap, double fraction, std::vector<int>& re
   }
 }
 
+/// Per node: 1 where labels gives it a region (a label above 0), else 0.
+std::vector<char> LabelledNodes(const std::vector<int>& labels)
+{
+  std::vector<char> nodes(labels.size(), 0);
+  for (std::size_t k = 0; k < labels.size(); ++k)
+  {
+    nodes[k] = labels[k] > 0 ? 1 : 0;
+  }
+  return nodes;
+}
+
 /// Splits off each region's wall polyps: one region's marks can join a polyp near a fold's foot
 /// to one on the fold (over the fold's flank, where the cap drops to the fold part), and a
 /// region moves as one, with the polyp on the fold, so the wall polyp would sink with the fold.
@@ -780,18 +798,13 @@ void KeepPolypCores(const HeightGrid& cap, double fraction, std::vector<int>& re
 /// stay one region. Each footprint node (footprint: the regions before their cores were kept)
 /// goes with the nearest core of its region.
 void SplitOffWallPolyps(const HeightGrid& grid, const HeightGrid& cap, const HeightGrid& foldPart,
-  double minimumHeight, double minimumFoldHeight, std::vector<int>& core,
-  std::vector<int>& footprint, std::vector<int>& fittedWith, int& count)
+  double minimumHeight, double minimumFoldHeight, const std::vector<char>& coreNodes,
+  std::vector<int>& core, std::vector<int>& footprint, std::vector<int>& fittedWith, int& count)
 {
   fittedWith.assign(count + 1, 0);
-  std::vector<char> marked(core.size(), 0);
-  for (std::size_t k = 0; k < core.size(); ++k)
-  {
-    marked[k] = core[k] > 0 ? 1 : 0;
-  }
   int pieces = 0;
   const std::vector<int> piece = LabelComponents(
-    grid, marked, [](const std::vector<std::size_t>&) { return true; }, pieces);
+    grid, coreNodes, [](const std::vector<std::size_t>&) { return true; }, pieces);
   std::vector<double> highest(pieces + 1, -std::numeric_limits<double>::infinity());
   std::vector<int> regionOf(pieces + 1, 0), size(pieces + 1, 0), onFold(pieces + 1, 0);
   for (std::size_t k = 0; k < piece.size(); ++k)
@@ -1200,11 +1213,7 @@ DetectedPolypNodes SheetDetectionPolypNodes(const TriangleMesh& mesh,
   }
   // Each connected piece on the grid on its own: the two pieces of a polyp the cut went
   // through, one of which the other finders may have found and the other not.
-  std::vector<char> marked(id.size(), 0);
-  for (std::size_t k = 0; k < id.size(); ++k)
-  {
-    marked[k] = id[k] > 0 ? 1 : 0;
-  }
+  std::vector<char> marked = LabelledNodes(id);
   CloseMarks(grid, marked, DetectedRegionClosingNodes * grid.Spacing);
   polypNodes = marked;
   int pieces = 0;
@@ -1440,13 +1449,10 @@ constexpr double WallPolypFootReach = 1.5;
 /// reaches the sheet's edge across the axis (the fill there already reads the wall beyond the
 /// one end, and the polyp's other piece lies beyond the cut).
 void HoldWallPolypsOverTheirFoot(const SheetGrids& g, const FoldGrowthOptions& o,
-  const std::vector<int>& core, const std::vector<int>& fittedWith, int count, HeightGrid& foldPart)
+  const std::vector<char>& coreNodes, const std::vector<int>& core,
+  const std::vector<int>& fittedWith, int count, HeightGrid& foldPart)
 {
-  std::vector<char> kept(core.size(), 0), left(count + 1, 0);
-  for (std::size_t k = 0; k < kept.size(); ++k)
-  {
-    kept[k] = core[k] > 0 ? 1 : 0;
-  }
+  std::vector<char> left(count + 1, 0);
   for (std::size_t r = 1; r < fittedWith.size(); ++r)
   {
     if (fittedWith[r] > 0 && fittedWith[r] <= count)
@@ -1467,7 +1473,7 @@ void HoldWallPolypsOverTheirFoot(const SheetGrids& g, const FoldGrowthOptions& o
     }
   }
   const HeightGrid wall =
-    FillAcrossAxisSmoothly(above, kept, o.MinimumFoldHeight, WallPolypFootReach, true);
+    FillAcrossAxisSmoothly(above, coreNodes, o.MinimumFoldHeight, WallPolypFootReach, true);
   std::vector<int> size(count + 1, 0), onFold(count + 1, 0), onFoldByWall(count + 1, 0);
   for (std::size_t k = 0; k < core.size(); ++k)
   {
@@ -1539,15 +1545,12 @@ PolypRegions FindPolypRegions(
   std::vector<int> footprint = p.Region; // each polyp's footprint, its foot included
   KeepPolypCores(cap, o.PolypFootFraction, p.Region, count);
   // The fold part filled in under the cores kept (a dropped cap or a polyp's foot is fold).
-  std::vector<char> kept(p.Region.size(), 0);
-  for (std::size_t k = 0; k < kept.size(); ++k)
-  {
-    kept[k] = p.Region[k] > 0 ? 1 : 0;
-  }
+  // (Splitting off wall polyps relabels the cores, not which nodes they hold.)
+  const std::vector<char> kept = LabelledNodes(p.Region);
   p.FoldPart = FillAcrossAxisSmoothly(g.Above, kept, o.MinimumFoldHeight, EdgeFillReach(o));
-  SplitOffWallPolyps(g.Height, cap, p.FoldPart, o.MinimumPolypHeight, o.MinimumFoldHeight, p.Region,
-    footprint, p.FittedWith, count);
-  HoldWallPolypsOverTheirFoot(g, o, p.Region, p.FittedWith, count, p.FoldPart);
+  SplitOffWallPolyps(g.Height, cap, p.FoldPart, o.MinimumPolypHeight, o.MinimumFoldHeight, kept,
+    p.Region, footprint, p.FittedWith, count);
+  HoldWallPolypsOverTheirFoot(g, o, kept, p.Region, p.FittedWith, count, p.FoldPart);
   p.Ring = footprint;
   NearestCap(g.Height, p.Ring, p.RingDistance, PolypRingWidth(g.Height.Spacing));
   NearestCap(g.Height, p.Region, p.Distance, o.PolypMargin);
