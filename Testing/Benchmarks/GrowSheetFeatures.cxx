@@ -18,7 +18,8 @@
 // Per feature it prints the points, those in a polyp region (polyps), the largest sink of a
 // polyp's points along the sheet's normal, and the change in % of the height, the rim-plane
 // height, the rim-plane width, the geodesic diameter, the surface area and the maximum
-// curvature (folds: the height).
+// curvature (folds: the height); and the grown triangles' shares of their rest area, and how many
+// are crushed (below 10 %) or turned over.
 #include "FeatureMetrics.h"
 #include "FoldGrowth.h"
 #include "SheetCut.h"
@@ -150,6 +151,42 @@ void SaveGrown(const char* path, const TriangleMesh& grown, const FoldGrowthFiel
   writer->Write();
 }
 
+/// The grown rest shape's triangles: those a point of which grows more than 0.05 mm, how many
+/// keep less than a tenth of their rest area, the smallest share kept, how many are turned by
+/// more than 90 degrees from their rest orientation, and how many face against the sheet's
+/// normal, grown and at rest (an overhanging flank faces against it).
+void PrintGrownTriangles(
+  const TriangleMesh& mesh, const TriangleMesh& grown, const FoldGrowthField& field)
+{
+  long count = 0, crushed = 0, turned = 0, againstGrown = 0, againstRest = 0;
+  double smallest = 1.0;
+  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
+  {
+    bool grows = false;
+    for (int k = 0; k < 3; ++k)
+    {
+      grows = grows || field.GrowthDisplacement.row(mesh.Triangles(t, k)).norm() > 0.05;
+    }
+    if (!grows)
+    {
+      continue;
+    }
+    const Eigen::Vector3d rest = TriangleNormalTimesTwiceArea(mesh, t);
+    const Eigen::Vector3d now = TriangleNormalTimesTwiceArea(grown, t);
+    const double share = now.norm() / rest.norm();
+    ++count;
+    crushed += share < 0.1 ? 1 : 0;
+    smallest = std::min(smallest, share);
+    turned += now.dot(rest) < 0.0 ? 1 : 0;
+    againstGrown += now.dot(field.Normal) < 0.0 ? 1 : 0;
+    againstRest += rest.dot(field.Normal) < 0.0 ? 1 : 0;
+  }
+  std::printf(
+    "grown triangles %ld: below 10 %% of their rest area %ld (smallest %.4f), turned over "
+    "%ld, facing against the normal %ld (at rest %ld)\n",
+    count, crushed, smallest, turned, againstGrown, againstRest);
+}
+
 } // namespace
 
 int main(int argc, char** argv)
@@ -236,6 +273,7 @@ int main(int argc, char** argv)
   std::printf("%s: %ld points, %d polyp regions, largest fold part %.2f mm, growth %.2f s\n", path,
     static_cast<long>(mesh.NumberOfPoints()), field.NumberOfPolypRegions, field.LargestFoldHeight,
     seconds);
+  PrintGrownTriangles(mesh, grown, field);
   std::printf("feature type  points in-region sink(mm)  height  [rim h]  rim w   geod    area   "
               "curv  [supp]  regions (points)\n");
   for (const FeatureMeasurement& f : result.Features)
