@@ -1626,6 +1626,15 @@ PolypMotionWeights WeighPolypFootprints(const TriangleMesh& mesh, const SheetGri
   return m;
 }
 
+/// Of a polyp region point's own height above the fold part (its cap): the least height above
+/// the wall it keeps where the growth sinks it below. A polyp sunk by d keeps the band of its
+/// foot up to 1.25 d squeezed to a fifth of its height on the wall instead of lying flat on it:
+/// cut flat at the wall, a steep foot's triangles were crushed to 0.1-1 % of their area, where
+/// the stretch's Newton steps then turned them over and its line search cut its steps. Larger
+/// shares bend the foot of a polyp on a fold's side (a third: its maximum curvature +9 -> +13 %
+/// on the Partial Fold preset's grown sheet).
+constexpr double FloorCapShare = 0.2;
+
 /// The growth displacement: the fold part removed along the normal, each polyp moved by its
 /// region's rigid motion instead, as its weights say.
 void ComposeGrowth(const TriangleMesh& mesh, const SheetGrids& g, const PolypRegions& p,
@@ -1652,11 +1661,15 @@ void ComposeGrowth(const TriangleMesh& mesh, const SheetGrids& g, const PolypReg
       field.GrowthDisplacement.row(i) = (m.RigidWeight[i] * rigid.transpose()) +
         (1.0 - m.RigidWeight[i]) * field.GrowthDisplacement.row(i);
       // The wall is a floor: the fold tissue under a polyp's overhang and the edges of its
-      // foot, which the rigid motion of a polyp on a crest would sink, stop on it.
-      const double below = -HeightAboveBase(g, X + field.GrowthDisplacement.row(i).transpose());
-      if (below > 0.0)
+      // foot, which the rigid motion of a polyp on a crest would sink, stop on it, and the foot
+      // of a polyp sunk below it is squeezed onto it (FloorCapShare).
+      const Eigen::Vector3d P = X + field.GrowthDisplacement.row(i).transpose();
+      const double base = Sample(g.Base, frame.A.dot(P), frame.C.dot(P));
+      if (!std::isnan(base))
       {
-        field.GrowthDisplacement.row(i) += below * g.Frame.N.transpose();
+        const double height = frame.N.dot(P) - base;
+        const double floor = FloorCapShare * std::max(0.0, field.CapHeight[i]);
+        field.GrowthDisplacement.row(i) += std::max(0.0, floor - height) * frame.N.transpose();
       }
     }
   }

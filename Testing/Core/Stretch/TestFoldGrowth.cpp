@@ -1257,3 +1257,60 @@ TEST(FoldGrowth, APolypWiderThanItsFoldKeepsItsCurvature)
     EXPECT_LT(Change(m, FeatureFold).Height, -90.0) << name;
   }
 }
+
+TEST(FoldGrowth, TheFootOfAPolypSunkBelowTheWallIsSqueezedNotCrushed)
+{
+  // A polyp with a vertical foot, as an isosurface's voxel steps give (a dome of radius 3 mm on
+  // a 1 mm high wall: the points between 3 and 3.5 mm from its axis are pulled in onto the
+  // cylinder of 3 mm), on the side of a full fold. It sinks with the fold, below the wall,
+  // and the wall is the floor of its foot. Cut flat at the wall, the foot's smallest triangle
+  // kept 4.4 % of its area in the grown rest shape (the Benchmark preset's CT sheet: 0.1 %,
+  // where the stretch's Newton steps turned them over); squeezed onto the wall at a fifth of
+  // its own height, 19 %.
+  const double cx = 35.0, cy = 15.0;
+  const auto height = [&](double x, double y)
+  {
+    const double fold =
+      std::abs(x - 30.0) < 10.0 ? 2.5 * (1.0 + std::cos(M_PI * (x - 30.0) / 10.0)) : 0.0;
+    const double r = std::hypot(x - cx, y - cy);
+    const double polyp =
+      r < 3.0 ? 1.0 + std::sqrt(9.0 - r * r) / 1.5 : (r < 3.5 ? 2.0 * (3.5 - r) : 0.0);
+    return fold + polyp;
+  };
+  TriangleMesh mesh = StructuredSheet(60.0, 30.0, 0.25, height);
+  for (Eigen::Index i = 0; i < mesh.NumberOfPoints(); ++i)
+  {
+    const double dx = mesh.Points(i, 0) - cx, dy = mesh.Points(i, 1) - cy;
+    const double r = std::hypot(dx, dy);
+    if (r > 3.0 && r < 3.5)
+    {
+      mesh.Points(i, 0) = cx + 3.0 * dx / r;
+      mesh.Points(i, 1) = cy + 3.0 * dy / r;
+    }
+  }
+  const FoldGrowthField g = ComputeFoldGrowth(mesh, FoldGrowthOptions());
+  ASSERT_TRUE(g.Error.empty()) << g.Error;
+  TriangleMesh grown = mesh;
+  grown.Points += g.GrowthDisplacement;
+  double smallest = 1.0, sink = 0.0;
+  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
+  {
+    const auto v = mesh.Triangles.row(t);
+    bool onThePolyp = true;
+    for (int k = 0; k < 3; ++k)
+    {
+      onThePolyp = onThePolyp && g.PolypRegion[v[k]] > 0 && g.CapHeight[v[k]] > 0.05;
+      sink = std::max(sink, g.CapHeight[v[k]] - grown.Points(v[k], 2));
+    }
+    if (onThePolyp)
+    {
+      smallest = std::min(smallest,
+        TriangleNormalTimesTwiceArea(grown, t).norm() /
+          TriangleNormalTimesTwiceArea(mesh, t).norm());
+    }
+  }
+  std::cout << g.NumberOfPolypRegions << " polyp regions; the polyp sinks " << sink
+            << " mm; its smallest grown triangle keeps " << smallest << " of its area\n";
+  EXPECT_GT(sink, 0.5) << "the polyp sinks below the wall";
+  EXPECT_GT(smallest, 0.1);
+}
