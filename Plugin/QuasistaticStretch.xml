@@ -141,8 +141,9 @@
           up. The maximum curvature of a polyp on a fold can change by tens of percent. For a
           study where every small polyp on a fold matters, compare with "End Pull (paper)".
           The output's point arrays
-          FoldGrowthHeight (mm, the fold height removed) and PolypRegion (0, or the polyp
-          region's number) show what was found. The input must be a flattened sheet with one
+          FoldGrowthHeight (mm, the fold height removed), PolypRegion (0, or the polyp
+          region's number) and GrowthDisplacement (mm; the input warped by it is the grown
+          rest shape the folds' elements take) show what was found. The input must be a flattened sheet with one
           side up (Colon Flatten's output, a Fold Phantom).
         </Documentation>
       </IntVectorProperty>

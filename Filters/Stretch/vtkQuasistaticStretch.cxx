@@ -237,11 +237,13 @@ void WriteState(vtkPolyData* input, const foldremoval::PointMatrix& rest,
   output->GetPointData()->AddArray(energy);
 } // WriteState
 
-/// The fold growth's findings as point arrays: the fold height removed and the polyp regions.
+/// The fold growth's findings as point arrays: the fold height removed, the polyp regions and
+/// the growth displacement (the input plus it is the grown rest shape).
 void AddGrowthArrays(const foldremoval::FoldGrowthField& growth, vtkPolyData* output)
 {
   const vtkIdType n = output->GetNumberOfPoints();
   auto height = NewDoubleArray("FoldGrowthHeight", 1, n);
+  auto displacement = NewDoubleArray("GrowthDisplacement", 3, n);
   vtkNew<vtkIntArray> region;
   region->SetName("PolypRegion");
   region->SetNumberOfTuples(n);
@@ -249,9 +251,14 @@ void AddGrowthArrays(const foldremoval::FoldGrowthField& growth, vtkPolyData* ou
   {
     height->SetValue(v, growth.FoldHeight[v]);
     region->SetValue(v, growth.PolypRegion[v]);
+    for (int c = 0; c < 3; ++c)
+    {
+      displacement->SetComponent(v, c, growth.GrowthDisplacement(v, c));
+    }
   }
   output->GetPointData()->AddArray(height);
   output->GetPointData()->AddArray(region);
+  output->GetPointData()->AddArray(displacement);
 }
 } // namespace
 

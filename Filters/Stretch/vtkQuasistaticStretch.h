@@ -99,8 +99,9 @@ public:
    * footprint over the first Growth Share of the load steps, then the ends are pulled to the
    * automatic stop; this also flattens partial folds. Nothing grows in the end bands (the clamp
    * holds them where they are; FoldGrowthOptions::EndBandWidth gets End Band Width). The point
-   * arrays FoldGrowthHeight (mm) and
-   * PolypRegion show what was found. Maximum Fold Width (mm, along the axis), Maximum Polyp
+   * arrays FoldGrowthHeight (mm), PolypRegion
+   * and GrowthDisplacement (mm: the input warped by it is the grown rest shape) show what
+   * was found. Maximum Fold Width (mm, along the axis), Maximum Polyp
    * Diameter (mm, across the axis) and Polyp Margin (mm) tune the detection. Polyp Stiffness
    * Factor (>= 1, default 10) multiplies Young's modulus and the bending rigidity of the
    * triangles and hinges whose points all lie in a polyp region (PolypRegion > 0), so that the

@@ -125,6 +125,23 @@ displacement = ft.point_array(stretched, "Displacement")
 ft.check(abs(ft.points(sheet) + displacement - ft.points(stretched)).max() < 1e-6,
          "Displacement = stretched - sheet coordinates")
 
+# Fold Growth's grown rest shape (the sheet plus GrowthDisplacement): the foot of a polyp that
+# sinks with its fold below the wall is squeezed onto it, not crushed. Cut flat at the wall, a
+# triangle of polyp region 3's steep foot kept 0.7 % of its area (four below 10 %).
+corners = vtk_to_numpy(sheet.GetPolys().GetConnectivityArray()).reshape(-1, 3)
+in_regions = (ft.point_array(stretched, "PolypRegion")[corners] > 0).all(axis=1)
+
+
+def doubled_areas(points):
+    p = points[corners[in_regions]]
+    return np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
+
+
+kept = doubled_areas(ft.points(sheet) + ft.point_array(stretched, "GrowthDisplacement")) / doubled_areas(ft.points(sheet))
+ft.check(in_regions.sum() > 1000 and kept.min() > 0.1,
+         "the grown rest shape's %d polyp-region triangles keep at least 10 %% of their area (the smallest %.1f %%)"
+         % (in_regions.sum(), 100.0 * kept.min()))
+
 # The trimmed ends are straight (to one triangle), so the end bands clamp the whole width.
 ends = pipeline.open_ends(simple.XMLPolyDataReader(FileName=[os.path.join(out, "sheet.vtp")]))
 for name, side in zip(("first", "last"), (np.asarray(end) for end in ends)):
