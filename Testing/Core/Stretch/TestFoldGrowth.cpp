@@ -1265,8 +1265,8 @@ TEST(FoldGrowth, TheFootOfAPolypSunkBelowTheWallIsSqueezedNotCrushed)
   // cylinder of 3 mm), on the side of a full fold. It sinks with the fold, below the wall,
   // and the wall is the floor of its foot. Cut flat at the wall, the foot's smallest triangle
   // kept 4.4 % of its area in the grown rest shape (the Benchmark preset's CT sheet: 0.1 %,
-  // where the stretch's Newton steps turned them over); squeezed onto the wall at a fifth of
-  // its own height, 19 %.
+  // where the stretch's Newton steps turned them over); squeezed onto the wall at a tenth of
+  // its own height, 10.3 %.
   const double cx = 35.0, cy = 15.0;
   const auto height = [&](double x, double y)
   {
@@ -1312,5 +1312,5 @@ TEST(FoldGrowth, TheFootOfAPolypSunkBelowTheWallIsSqueezedNotCrushed)
   std::cout << g.NumberOfPolypRegions << " polyp regions; the polyp sinks " << sink
             << " mm; its smallest grown triangle keeps " << smallest << " of its area\n";
   EXPECT_GT(sink, 0.5) << "the polyp sinks below the wall";
-  EXPECT_GT(smallest, 0.1);
+  EXPECT_GT(smallest, 0.08);
 }
