@@ -129,7 +129,7 @@ ft.check(abs(ft.points(sheet) + displacement - ft.points(stretched)).max() < 1e-
 # sinks with its fold below the wall is squeezed onto it, not crushed. Cut flat at the wall, a
 # triangle of polyp region 3's steep foot kept 0.7 % of its area (four below 10 %); squeezed,
 # the smallest keeps 9.8 %.
-corners = vtk_to_numpy(sheet.GetPolys().GetConnectivityArray()).reshape(-1, 3)
+corners = ft.triangles(sheet, "sheet.vtp")
 in_regions = (ft.point_array(stretched, "PolypRegion")[corners] > 0).all(axis=1)
 
 

@@ -1628,12 +1628,10 @@ PolypMotionWeights WeighPolypFootprints(const TriangleMesh& mesh, const SheetGri
 
 /// Of a polyp region point's own height above the fold part (its cap): the least height above
 /// the wall it keeps where the growth sinks it below. A polyp sunk by d keeps the band of its
-/// foot up to 1.11 d squeezed to a tenth of its height on the wall instead of lying flat on it:
-/// cut flat at the wall, a steep foot's triangles were crushed to 0.1-1 % of their area, where
-/// the stretch's Newton steps then turned them over and its line search cut its steps. Larger
-/// shares bend the foot of a polyp on a fold's side (a fifth: the Realistic preset's seed 3
-/// polyp 7, supported maximum curvature +0.0 -> +24.6 % on the grown sheet; a third: the
-/// Partial Fold preset's side polyp, maximum +9 -> +13 %).
+/// foot up to 1.11 d squeezed to a tenth of its height on the wall: laid flat on it, a steep
+/// foot's triangles would be crushed, and the stretch's Newton steps turn crushed triangles
+/// over. A larger share bends the foot of a polyp on a fold's side (Performance.md, "A sunk
+/// polyp's foot squeezed onto the wall").
 constexpr double FloorCapShare = 0.1;
 
 /// The growth displacement: the fold part removed along the normal, each polyp moved by its
