@@ -26,7 +26,7 @@
         mesh, 1, 2, ... the coarser meshes of the Multilevel Solve), LoadFraction,
         GrowthFraction (Fold Growth: 0 to 1 over the first Growth Share), Load in N, SeparationRatio, StretchPercentile, Iterations, Residual, Energy in N mm,
         Converged, Accepted, KrylovIterations (conjugate-gradient iterations), ProjectedIterations (Newton
-        iterations with projected stiffness), FactorizationFailures, TruncatedSolves, TimeValue) and BendingLength (mm), BendingRigidity (N mm),
+        iterations with projected stiffness), FactorizationFailures, TruncatedSolves, TimeValue, Seconds (the attempt's wall time in s)) and BendingLength (mm), BendingRigidity (N mm),
         TotalEndForce (N), StoppedAutomatically, Status and StatusMessage.
         Time: each converged load step k = 0 (rest) .. K (final, e.g. stopped) is the time
         step t = k - K, so t = 0 is the final state (shown by default; press Play or go to the

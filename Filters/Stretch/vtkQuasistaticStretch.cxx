@@ -128,6 +128,7 @@ void AddLog(vtkFieldData* fieldData, const foldremoval::QuasistaticStretchResult
   auto residual = NewDoubleArray("Residual", 1, rows);
   auto energy = NewDoubleArray("Energy", 1, rows);
   auto time = NewDoubleArray("TimeValue", 1, rows);
+  auto seconds = NewDoubleArray("Seconds", 1, rows);
   for (vtkIdType r = 0; r < rows; ++r)
   {
     const foldremoval::StretchStepLog& log = result.Log[r];
@@ -150,6 +151,7 @@ void AddLog(vtkFieldData* fieldData, const foldremoval::QuasistaticStretchResult
     time->SetValue(r,
       log.Accepted && log.Step <= finalStep ? log.Step - finalStep
                                             : std::numeric_limits<double>::quiet_NaN());
+    seconds->SetValue(r, log.TotalSeconds);
   }
   fieldData->AddArray(step);
   fieldData->AddArray(level);
@@ -168,6 +170,7 @@ void AddLog(vtkFieldData* fieldData, const foldremoval::QuasistaticStretchResult
   fieldData->AddArray(failures);
   fieldData->AddArray(truncated);
   fieldData->AddArray(time);
+  fieldData->AddArray(seconds);
   foldremoval::AddFieldDouble(fieldData, "BendingLength", options.BendingLength);
   foldremoval::AddFieldDouble(fieldData, "BendingRigidity", result.BendingRigidity);
   foldremoval::AddFieldDouble(fieldData, "TotalEndForce", result.TotalEndForce);

@@ -33,8 +33,9 @@
  * projected stiffness), FactorizationFailures (failed factorizations or multilevel solves),
  * TruncatedSolves (multilevel solves on the exact stiffness that took their iterate at negative
  * curvature or at the iteration limit), TimeValue (the time step of an accepted attempt, NaN
- * otherwise)) and the scalars BendingLength (mm), BendingRigidity (N mm), TotalEndForce (N),
- * StoppedAutomatically, Status (string: ok / unconverged step / aborted) and StatusMessage.
+ * otherwise), Seconds (the attempt's wall time)) and the scalars BendingLength (mm),
+ * BendingRigidity (N mm), TotalEndForce (N), StoppedAutomatically, Status (string: ok / unconverged
+ * step / aborted) and StatusMessage.
  *
  * Time: every converged load step is a time step. For the rest state k = 0 and the accepted
  * steps k = 1..K (K the final, e.g. stopped, step) the filter publishes TIME_STEPS

@@ -77,16 +77,16 @@ def stretch(sheet, mechanism, multilevel=True, tolerance=None, polyp_stiffness=N
     fine = sum(int(iterations.GetValue(r)) for r in rows if level.GetValue(r) == 0)
     levels = sorted({int(level.GetValue(r)) for r in rows})
 
-    def per_level(name):
+    def per_level(name, kind=int):
         array = log.GetArray(name)
         if array is None:  # a plugin built before the log had this column
             return None
-        return [sum(int(array.GetValue(r)) for r in rows if level.GetValue(r) == k) for k in levels]
+        return [kind(sum(array.GetValue(r) for r in rows if level.GetValue(r) == k)) for k in levels]
     stop = max((load.GetValue(r) for r in rows if accepted.GetValue(r) and level.GetValue(r) == 0), default=0.0)
     return proxy, dict(wall=wall, cpu=cpu, fine=fine, levels=levels, per_level=per_level("Iterations"),
                        krylov=per_level("KrylovIterations"), projected=per_level("ProjectedIterations"),
                        failures=per_level("FactorizationFailures"), truncated=per_level("TruncatedSolves"),
-                       stop=stop,
+                       seconds=per_level("Seconds", lambda s: round(s, 1)), stop=stop,
                        points=proxy.GetDataInformation().GetNumberOfPoints())
 
 
@@ -99,6 +99,8 @@ def report(name, figures):
         print("%-28s per level: CG iterations %s, projected Newton iterations %s, failed solves %s, "
               "truncated solves %s" % ("", figures["krylov"], figures["projected"], figures["failures"],
                                        figures["truncated"]))
+    if figures["seconds"] is not None:
+        print("%-28s per level: wall seconds %s" % ("", figures["seconds"]))
 
 
 def print_feature_rows(name, rows):

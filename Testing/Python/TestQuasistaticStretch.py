@@ -204,6 +204,9 @@ def field_data_log():
              and np.all(truncated >= 0) and krylov.sum() > 0,
              "solver counts plausible: %d CG iterations, %d of %d Newton iterations projected"
              % (krylov.sum(), projected.sum(), iterations.sum()))
+    seconds = field_array(out, "Seconds")
+    ft.check(len(seconds) == len(accepted) and np.all(seconds > 0) and np.all(np.isfinite(seconds)),
+             "every attempt's wall time is logged (%.3g s in all)" % seconds.sum())
     ft.check(field_array(out, "BendingLength")[0] == 0.1 and field_array(out, "BendingRigidity")[0] > 0,
              "the bending length used (0.1 mm) and rigidity are reported")
     ft.check(field_array(out, "StoppedAutomatically")[0] == 1 and field_array(out, "Status")[0] == "ok",
