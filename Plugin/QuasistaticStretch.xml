@@ -323,7 +323,12 @@
           coarse path finds and this mesh adjusts (secant steps) until its own stop statistic
           meets the Stop Rule. Off: every load step is solved on this mesh (on a smooth 100k-point
           sheet about 8 times slower; on 1M points the factorization alone needs over 6 GB). On
-          noisy CT sheets the coarser levels usually fail their checks and are not used.
+          noisy CT sheets the coarser meshes fail those checks; they are still used when they
+          keep nearly all of the area (relaxed levels, which trace the load path but leave the stop
+          to this mesh), and a level of up to 400,000 points whose V-cycle needs more than 50
+          conjugate-gradient iterations near the equilibrium solves its remaining iterations with
+          sparse factorizations (Documentation/Design/Stretch.md, "Multilevel solve" and "Linear
+          solves").
         </Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="Inertial" label="Inertial Mode" command="SetInertial" number_of_elements="1"

@@ -274,8 +274,10 @@ bool SolveCarriedState(const TriangleMesh& mesh, const QuasistaticStretchOptions
 
 /// Solves this level with its linear solver: multilevel-preconditioned conjugate gradients
 /// when it has a coarser level and IterativeSolverMinimumPoints points (a Cholesky factor of
-/// it would not fit in memory), else Cholesky factorizations. Passes on what a finer level
-/// needs. False when the Cholesky analysis failed (the result's message says so).
+/// it would not fit in memory), else Cholesky factorizations; a level of at most
+/// FactorizationMaximumPoints points goes over to factorizations after a slow multilevel solve.
+/// Passes on what a finer level needs. False when the Cholesky analysis failed (the result's
+/// message says so).
 bool SolveLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
   const LevelSettings& level, Problem& P, const StretchProgressCallback& progress,
   long long referencedPoints, CoarserLevel& coarser, QuasistaticStretchResult& result,
@@ -307,6 +309,8 @@ bool SolveLevel(const TriangleMesh& mesh, const QuasistaticStretchOptions& o,
   ctx.MaximumIterations = o.MaximumNewtonIterations;
   ctx.DampingFloor = o.DampingFloor;
   ctx.ReuseFactorization = o.ReuseFactorization;
+  ctx.FactorizeAfterKrylov =
+    referencedPoints <= o.FactorizationMaximumPoints ? o.FactorizeAfterIterations : 0;
   ctx.Progress = &progress;
   ctx.LastRightHandSide = o.ExportLastMatrix ? &result.LastRightHandSide : nullptr;
 

@@ -101,6 +101,15 @@ struct QuasistaticStretchOptions
   /// multilevel-preconditioned conjugate gradients instead of a sparse Cholesky factorization,
   /// whose memory grows faster than the mesh.
   int IterativeSolverMinimumPoints = 0;
+  /// A level's multilevel-preconditioned solve on the exact stiffness that needed more
+  /// conjugate-gradient iterations than this hands the level's later solves to Cholesky
+  /// factorizations (0: never). On a sheet flattened from CT, whose coarse levels are relaxed
+  /// ones, the V-cycle can reduce the residual by as little as 0.9 per iteration, where a
+  /// factorization reused over a few Newton iterations needs about ten.
+  int FactorizeAfterIterations = 50;
+  /// Levels with more points than this never switch to factorizations: a Cholesky factor grows
+  /// faster than the mesh (1M points: over 6 GB).
+  int FactorizationMaximumPoints = 400000;
   /// Newton iterations allowed for a nested level's start from the coarser level's state (at
   /// most MaximumNewtonIterations; 0: that). A start that does not converge in them is retried
   /// one load step earlier (see Documentation/Design/Stretch.md, "Multilevel solve"). The CT

@@ -165,6 +165,31 @@ double KrylovTolerance(const NewtonContext& ctx, double residual)
     (ctx.Multilevel ? FinalForcingShare : FinalReuseForcingShare) * ctx.Tolerance / residual);
 }
 
+/// After a multilevel solve on the exact stiffness of more than ctx.FactorizeAfterKrylov
+/// iterations: this level's later solves use Cholesky factorizations (the pattern analysed
+/// here, once), when the analysis succeeds. Only exact solves count: they come near the
+/// equilibrium, where one factorization serves several Newton iterations; the projected
+/// iterations before them change the matrix too much for that.
+void HandSlowSolvesToFactorizations(
+  Problem& P, NewtonContext& ctx, bool exact, int krylov, StretchStepLog& log)
+{
+  if (!exact || ctx.FactorizeAfterKrylov <= 0 || krylov <= ctx.FactorizeAfterKrylov)
+  {
+    return;
+  }
+  if (!ctx.Cholesky->isAnalyzed())
+  {
+    const Clock::time_point t0 = Clock::now();
+    ctx.Cholesky->analyzePattern(P.Matrix);
+    log.FactorizationSeconds += SecondsSince(t0);
+  }
+  if (ctx.Cholesky->isAnalyzed())
+  {
+    ctx.Multilevel = nullptr;
+    ctx.RefactorizeNext = true;
+  }
+}
+
 /// Conjugate gradients with the multilevel preconditioner (which refreshes its coarse levels
 /// when due). False on a breakdown or a direction that does not descend: the matrix is not
 /// positive definite, as for a failed factorization. On the exact stiffness (truncate) the
@@ -210,6 +235,7 @@ bool SolveMultilevel(Problem& P, NewtonContext& ctx, const Eigen::VectorXd& g, d
   // (projected or damped after this failure); otherwise only after many iterations.
   multilevel.RefreshCoarse =
     !multilevel.Coarse.isFactorized() || krylov > MultilevelPreconditioner::RefreshAfterIterations;
+  HandSlowSolvesToFactorizations(P, ctx, truncate, krylov, log);
   return haveDirection;
 } // SolveMultilevel
 

@@ -38,6 +38,10 @@ struct NewtonContext
 {
   SparseCholesky* Cholesky = nullptr;
   MultilevelPreconditioner* Multilevel = nullptr; ///< when set, used instead of factorizations
+  /// When positive: a multilevel solve on the exact stiffness that needed more
+  /// conjugate-gradient iterations than this clears Multilevel, so that this level's later
+  /// solves use Cholesky factorizations.
+  int FactorizeAfterKrylov = 0;
   double Tolerance = 1e-8;
   int MaximumIterations = 50;
   double DampingFloor = 1e-12;

@@ -859,6 +859,71 @@ double StopLoad(const QuasistaticStretchResult& r)
 
 namespace
 {
+/// Factorizations and conjugate-gradient iterations on the input mesh, and whether a V-cycle
+/// solve came before its first factorization (in that attempt or an earlier one).
+struct InputMeshSolves
+{
+  int Factorizations = 0;
+  int Krylov = 0;
+  bool VCycleFirst = false;
+};
+
+InputMeshSolves SolvesOnTheInputMesh(const QuasistaticStretchResult& r)
+{
+  InputMeshSolves s;
+  bool factorized = false;
+  for (const StretchStepLog& log : r.Log)
+  {
+    if (log.Level != 0)
+    {
+      continue;
+    }
+    s.Factorizations += log.Factorizations;
+    s.Krylov += log.KrylovIterations;
+    s.VCycleFirst = s.VCycleFirst || (!factorized && log.PreconditionerLevels > 0);
+    factorized = factorized || log.Factorizations > 0;
+  }
+  return s;
+}
+} // namespace
+
+TEST(QuasistaticSolver, SlowMultilevelSolvesHandTheLevelToFactorizations)
+{
+  // A noisy sheet's input mesh starts with the V-cycle; once a solve needs more CG iterations
+  // than FactorizeAfterIterations, the level's later solves use Cholesky factorizations. The
+  // equilibrium and the stop are the V-cycle's; above FactorizationMaximumPoints nothing
+  // switches.
+  const TriangleMesh mesh = NoisyMultilevelSheet(0.2);
+  QuasistaticStretchOptions never = MultilevelOptions();
+  never.FactorizeAfterIterations = 0;
+  QuasistaticStretchOptions early = MultilevelOptions();
+  early.FactorizeAfterIterations = 2;
+  QuasistaticStretchOptions tooLarge = early;
+  tooLarge.FactorizationMaximumPoints = static_cast<int>(mesh.NumberOfPoints()) - 1;
+  const QuasistaticStretchResult n = RunQuasistaticStretch(mesh, never);
+  const QuasistaticStretchResult e = RunQuasistaticStretch(mesh, early);
+  const QuasistaticStretchResult t = RunQuasistaticStretch(mesh, tooLarge);
+  ExpectOk(n);
+  ExpectOk(e);
+  ExpectOk(t);
+  ASSERT_GE(n.LevelPoints.size(), 2u) << n.Message;
+  const InputMeshSolves ns = SolvesOnTheInputMesh(n), es = SolvesOnTheInputMesh(e),
+                        ts = SolvesOnTheInputMesh(t);
+  std::cout << "input mesh: V-cycle only " << ns.Krylov
+            << " CG iterations; switched: " << es.Factorizations << " factorizations, " << es.Krylov
+            << " CG iterations\n";
+  EXPECT_EQ(ns.Factorizations, 0);
+  EXPECT_EQ(ts.Factorizations, 0);
+  EXPECT_GE(es.Factorizations, 1);
+  EXPECT_TRUE(es.VCycleFirst);
+  EXPECT_LT(es.Krylov, ns.Krylov);
+  EXPECT_DOUBLE_EQ(StopLoad(e), StopLoad(n));
+  EXPECT_LE(e.Log.back().Residual, early.Tolerance);
+  EXPECT_LT((e.Points - n.Points).cwiseAbs().maxCoeff(), 1e-6);
+}
+
+namespace
+{
 /// The stop, the time steps and the equilibrium of a nested solve against the load path on
 /// the input mesh alone.
 void ExpectTheSingleLevelStop(
