@@ -31,6 +31,7 @@ RANKS = servermanager.ActiveConnection.GetNumberOfDataPartitions()
 REFERENCE = os.path.join(ft.output_dir(), "parallel_reference.npz")
 # The Fold Phantom's pieces carry global point ids; a serial run has no such array.
 PIECE_IDS = "GlobalPointIds"
+WALL_TIME = "Seconds"  # Quasistatic Stretch's log of each attempt's wall time: no two runs share it
 RELATIVE_TOLERANCE = 1e-9
 CELL_TYPES = ("Verts", "Lines", "Polys", "Strips")
 # Small cases: a coarse CT phantom (48 x 48 x 60 voxels, a 4000-point lumen surface), a coarse
@@ -54,7 +55,7 @@ def array_values(array):
 def record_attributes(prefix, attributes, out):
     for a in range(attributes.GetNumberOfArrays()):
         array = attributes.GetAbstractArray(a)
-        if array.GetName() != PIECE_IDS:
+        if array.GetName() not in (PIECE_IDS, WALL_TIME):
             out[prefix + array.GetName()] = array_values(array)
 
 
