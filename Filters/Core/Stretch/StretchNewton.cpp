@@ -167,7 +167,8 @@ double KrylovTolerance(const NewtonContext& ctx, double residual)
 
 /// After a multilevel solve on the exact stiffness of more than ctx.FactorizeAfterKrylov
 /// iterations: this level's later solves use Cholesky factorizations (the pattern analysed
-/// here, once), when the analysis succeeds. Only exact solves count: they come near the
+/// here, once, its time counted in the step's FactorizationSeconds: the step log has no
+/// analysis column), when the analysis succeeds. Only exact solves count: they come near the
 /// equilibrium, where one factorization serves several Newton iterations; the projected
 /// iterations before them change the matrix too much for that.
 void HandSlowSolvesToFactorizations(
