@@ -307,6 +307,22 @@
           refined (halved).
         </Documentation>
       </IntVectorProperty>
+      <DoubleVectorProperty name="SolverMaximumTriangleAngle" label="Solver Maximum Triangle Angle"
+        command="SetSolverMaximumTriangleAngle" number_of_elements="1" default_values="160"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="179.9" />
+        <Documentation>
+          Degrees, default 160; 0, or above 90 and below 180. The stretch is solved on a copy of
+          the input in which the long edge of every sliver cap (a triangle with a larger angle:
+          three nearly collinear points, as isosurfaces of CT have) is flipped where Colon Lumen
+          Surface's cap-flip rule allows it. No point moves: the output has the input's points
+          and triangles in the copy's equilibrium, and its stretch and strain-energy arrays are
+          measured on the input's triangles. A cap's bending hinges snap under small displacements, so on a sheet
+          flattened from CT they cut the Newton steps; the copy needs fewer Newton iterations.
+          Fold Growth finds the folds and polyps on the input's triangles either way. Field data
+          SolverCapFlips counts the flips. 0: solve on the input's triangles.
+        </Documentation>
+      </DoubleVectorProperty>
       <IntVectorProperty name="Multilevel" label="Multilevel Solve" command="SetMultilevel" number_of_elements="1"
         default_values="1" panel_visibility="advanced">
         <BooleanDomain name="bool" />
@@ -379,6 +395,7 @@
       <PropertyGroup label="Solver">
         <Property name="Tolerance" />
         <Property name="MaximumIterations" />
+        <Property name="SolverMaximumTriangleAngle" />
         <Property name="Multilevel" />
         <Property name="Inertial" />
       </PropertyGroup>

@@ -176,6 +176,7 @@ void AddLog(vtkFieldData* fieldData, const foldremoval::QuasistaticStretchResult
   foldremoval::AddFieldDouble(fieldData, "TotalEndForce", result.TotalEndForce);
   foldremoval::AddFieldDouble(
     fieldData, "StoppedAutomatically", result.StoppedAutomatically ? 1.0 : 0.0);
+  foldremoval::AddFieldDouble(fieldData, "SolverCapFlips", result.SolverCapFlips);
   foldremoval::AddFieldString(fieldData, "Status", foldremoval::StretchStatusName(result.Status));
   foldremoval::AddFieldString(fieldData, "StatusMessage", result.Message);
 } // AddLog
@@ -289,6 +290,7 @@ vtkQuasistaticStretch::vtkQuasistaticStretch()
   this->StopPercentile = o.StopPercentile;
   this->Tolerance = o.Tolerance;
   this->MaximumIterations = o.MaximumNewtonIterations;
+  this->SolverMaximumTriangleAngle = o.SolverMaximumTriangleAngle;
   this->Multilevel = o.Multilevel;
   this->Inertial = o.Inertial;
   this->Mechanism = FOLD_GROWTH;
@@ -358,6 +360,7 @@ void vtkQuasistaticStretch::UpdateSolution(vtkPolyData* input)
   o.StopPercentile = this->StopPercentile;
   o.Tolerance = this->Tolerance;
   o.MaximumNewtonIterations = this->MaximumIterations;
+  o.SolverMaximumTriangleAngle = this->SolverMaximumTriangleAngle;
   o.Multilevel = this->Multilevel != 0;
   o.Inertial = this->Inertial != 0;
   o.StoreStepPoints = true;
@@ -604,6 +607,8 @@ void vtkQuasistaticStretch::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "StopPercentile: " << this->StopPercentile << "\n";
   os << indent << "Tolerance: " << this->Tolerance << "\n";
   os << indent << "MaximumIterations: " << this->MaximumIterations << "\n";
+  os << indent << "SolverMaximumTriangleAngle: " << this->SolverMaximumTriangleAngle
+     << " degrees\n";
   os << indent << "Multilevel: " << (this->Multilevel ? "On" : "Off") << "\n";
   os << indent << "Inertial: " << (this->Inertial ? "On" : "Off") << "\n";
   os << indent << "Mechanism: " << (this->Mechanism == FOLD_GROWTH ? "Fold Growth" : "End Pull")

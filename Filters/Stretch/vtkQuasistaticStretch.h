@@ -34,8 +34,9 @@
  * TruncatedSolves (multilevel solves on the exact stiffness that took their iterate at negative
  * curvature or at the iteration limit), TimeValue (the time step of an accepted attempt, NaN
  * otherwise), Seconds (the attempt's wall time)) and the scalars BendingLength (mm),
- * BendingRigidity (N mm), TotalEndForce (N), StoppedAutomatically, Status (string: ok / unconverged
- * step / aborted) and StatusMessage.
+ * BendingRigidity (N mm), TotalEndForce (N), StoppedAutomatically, SolverCapFlips (see
+ * SolverMaximumTriangleAngle), Status (string: ok / unconverged step / aborted) and
+ * StatusMessage.
  *
  * Time: every converged load step is a time step. For the rest state k = 0 and the accepted
  * steps k = 1..K (K the final, e.g. stopped, step) the filter publishes TIME_STEPS
@@ -189,6 +190,20 @@ public:
 
   ///@{
   /**
+   * Degrees, default 160 (0, or above 90 and below 180): the stretch is solved on a copy of the
+   * input whose sliver caps (triangles with a larger angle, three nearly collinear points) have
+   * their long edge flipped, as Colon Lumen Surface's Maximum Triangle Angle does (no point
+   * moves); the output keeps the input's triangles (in the copy's equilibrium), and its
+   * stretch and energy arrays are measured on them. A cap's hinges snap under small steps and cut
+   * the Newton steps of a sheet flattened from CT. 0: solve on the input's triangles. Field data
+   * SolverCapFlips counts the flips.
+   */
+  vtkSetMacro(SolverMaximumTriangleAngle, double);
+  vtkGetMacro(SolverMaximumTriangleAngle, double);
+  ///@}
+
+  ///@{
+  /**
    * Multilevel solve, default on: on a mesh of at least 8000 points the load path (the load
    * steps and the automatic stop) is traced on coarser simulation meshes (about 1/6 of the
    * points per level, the points a subset of this mesh's; a level is used only while it keeps
@@ -238,6 +253,7 @@ protected:
   double StopPercentile;
   double Tolerance;
   int MaximumIterations;
+  double SolverMaximumTriangleAngle;
   vtkTypeBool Multilevel;
   vtkTypeBool Inertial;
   int Mechanism;

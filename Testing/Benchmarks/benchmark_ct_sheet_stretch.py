@@ -14,7 +14,7 @@ polyp figures (Fold Metrics against the labels) with and without the multilevel 
 
 Run:  pvbatch Testing/Benchmarks/benchmark_ct_sheet_stretch.py [--preset test|benchmark|...]
       [--sheet FILE.vtp] [--save-sheet FILE.vtp] [--mechanism end-pull|fold-growth]
-      [--no-single-level] [--plugin SO]
+      [--no-single-level] [--solver-maximum-triangle-angle DEGREES] [--plugin SO]
 (FOLDREMOVAL_PLUGIN is the default plugin). The benchmark preset needs about 3 GB.
 --save-sheet writes the preset's flattened sheet (binary VTP) and stops: later runs with
 --sheet then cost the stretch only (the whole-colon preset's stages before the stretch take
@@ -59,7 +59,7 @@ def smooth_sheet(points):
     return phantom
 
 
-def stretch(sheet, mechanism, multilevel=True, tolerance=None, polyp_stiffness=None):
+def stretch(sheet, mechanism, multilevel=True, tolerance=None, polyp_stiffness=None, cap_angle=None):
     """Runs the stretch; returns (proxy, {figures})."""
     start, cpu = time.perf_counter(), cpu_seconds()
     proxy = simple.QuasistaticStretch(Input=sheet, Mechanism=options.MECHANISMS[mechanism],
@@ -68,6 +68,8 @@ def stretch(sheet, mechanism, multilevel=True, tolerance=None, polyp_stiffness=N
         proxy.Tolerance = tolerance
     if polyp_stiffness is not None:
         proxy.PolypStiffnessFactor = polyp_stiffness
+    if cap_angle is not None:
+        proxy.SolverMaximumTriangleAngle = cap_angle
     proxy.UpdatePipeline()
     wall, cpu = time.perf_counter() - start, cpu_seconds() - cpu
     log = servermanager.Fetch(proxy).GetFieldData()
@@ -83,10 +85,12 @@ def stretch(sheet, mechanism, multilevel=True, tolerance=None, polyp_stiffness=N
             return None
         return [kind(sum(array.GetValue(r) for r in rows if level.GetValue(r) == k)) for k in levels]
     stop = max((load.GetValue(r) for r in rows if accepted.GetValue(r) and level.GetValue(r) == 0), default=0.0)
+    flips = log.GetArray("SolverCapFlips")
     return proxy, dict(wall=wall, cpu=cpu, fine=fine, levels=levels, per_level=per_level("Iterations"),
                        krylov=per_level("KrylovIterations"), projected=per_level("ProjectedIterations"),
                        failures=per_level("FactorizationFailures"), truncated=per_level("TruncatedSolves"),
                        seconds=per_level("Seconds", lambda s: round(s, 1)), stop=stop,
+                       flips=int(flips.GetValue(0)) if flips is not None else None,
                        points=proxy.GetDataInformation().GetNumberOfPoints())
 
 
@@ -101,6 +105,8 @@ def report(name, figures):
                                        figures["truncated"]))
     if figures["seconds"] is not None:
         print("%-28s per level: wall seconds %s" % ("", figures["seconds"]))
+    if figures["flips"] is not None:
+        print("%-28s the solver's copy: %d cap edges flipped" % ("", figures["flips"]))
 
 
 def print_feature_rows(name, rows):
@@ -131,6 +137,9 @@ def main(argv):
                         "for every run; the filter's default when not given")
     parser.add_argument("--polyp-stiffness", type=float, help="the stretch's Polyp Stiffness Factor for every run; "
                         "the filter's default when not given")
+    parser.add_argument("--solver-maximum-triangle-angle", type=float, dest="cap_angle",
+                        help="the stretch's Solver Maximum Triangle Angle (degrees; 0: solve on the sheet's own "
+                        "triangles) for every run; the filter's default when not given")
     parser.add_argument("--plugin", default=os.environ.get("FOLDREMOVAL_PLUGIN", ""))
     args = parser.parse_args(argv)
     pipeline.load_plugin(args.plugin)
@@ -144,9 +153,11 @@ def main(argv):
         return 0
     smooth = smooth_sheet(points)
 
-    _, smooth_figures = stretch(smooth, args.mechanism, tolerance=args.tolerance, polyp_stiffness=args.polyp_stiffness)
+    _, smooth_figures = stretch(smooth, args.mechanism, tolerance=args.tolerance, polyp_stiffness=args.polyp_stiffness,
+                               cap_angle=args.cap_angle)
     report("smooth sheet (Fig. 2a)", smooth_figures)
-    ct, ct_figures = stretch(sheet, args.mechanism, tolerance=args.tolerance, polyp_stiffness=args.polyp_stiffness)
+    ct, ct_figures = stretch(sheet, args.mechanism, tolerance=args.tolerance, polyp_stiffness=args.polyp_stiffness,
+                               cap_angle=args.cap_angle)
     report("CT sheet, multilevel", ct_figures)
     print("CT sheet / smooth sheet: wall %.2f, cpu %.2f" % (
         ct_figures["wall"] / smooth_figures["wall"], ct_figures["cpu"] / smooth_figures["cpu"]))
@@ -154,7 +165,8 @@ def main(argv):
     print_feature_rows("multilevel", multilevel_rows)
     if args.no_single_level:
         return 0
-    single, single_figures = stretch(sheet, args.mechanism, multilevel=False, tolerance=args.tolerance, polyp_stiffness=args.polyp_stiffness)
+    single, single_figures = stretch(sheet, args.mechanism, multilevel=False, tolerance=args.tolerance, polyp_stiffness=args.polyp_stiffness,
+                               cap_angle=args.cap_angle)
     report("CT sheet, single level", single_figures)
     print("CT sheet multilevel / single level: wall %.2f, cpu %.2f" % (
         ct_figures["wall"] / single_figures["wall"], ct_figures["cpu"] / single_figures["cpu"]))

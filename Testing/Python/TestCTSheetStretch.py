@@ -2,7 +2,9 @@
 of its sheet, which the Quasistatic Stretch must stretch to the automatic stop with every load
 step converged. The piece holds no needle triangles (Colon Lumen Surface collapses short edges,
 Colon Flatten snaps vertices onto the cut): needles there keep the first load step from
-converging."""
+converging. The stretch solves on a copy whose sliver caps are flipped (Solver Maximum Triangle
+Angle): the output keeps the piece's triangles, and the solve on the piece's own triangles
+reaches nearly the same state with more Newton iterations."""
 import numpy as np
 
 import foldremoval_testing as ft
@@ -51,4 +53,35 @@ ft.check(np.all(converged == 1) and np.all((accepted == 1) | superseded),
 ft.check(iterations.max() <= 25 and residual.max() <= 1e-6,
          "at most 25 Newton iterations per step (%d) and residuals within 100 x Tolerance (%.1e)"
          % (iterations.max(), residual.max()))
+
+# Solver Maximum Triangle Angle (default 160): the solve ran on a copy of the piece whose sliver
+# caps had their long edge flipped. The output keeps the piece's points and triangles, and the
+# solve on the piece's own triangles (0) reaches nearly the same state with more Newton
+# iterations on the piece itself.
+flips = int(log.GetArray("SolverCapFlips").GetValue(0))
+out = ft.fetch(stretch)
+out_triangles = vtk_to_numpy(out.GetPolys().GetConnectivityArray()).reshape(-1, 3)
+level = vtk_to_numpy(log.GetArray("MeshLevel"))
+fine_iterations = int(iterations[level == 0].sum())
+own = simple.QuasistaticStretch(Input=sheet, SolverMaximumTriangleAngle=0.0)
+own_log = ft.fetch(own).GetFieldData()
+own_iterations = int(vtk_to_numpy(own_log.GetArray("Iterations"))[vtk_to_numpy(own_log.GetArray("MeshLevel")) == 0].sum())
+moved = np.linalg.norm(ft.points(ft.fetch(own)).astype(float) - ft.points(out).astype(float), axis=1)
+print("solver copy: %d cap edges flipped; Newton iterations on the piece %d (its own triangles: %d); the two "
+      "final states %.4f mm apart at most (median %.4f mm)" % (flips, fine_iterations, own_iterations, moved.max(),
+                                                              np.median(moved)))
+ft.check(flips > 0, "the piece's sliver caps were flipped in the solver's copy (%d)" % flips)
+ft.check(np.array_equal(out_triangles, T) and out.GetNumberOfPoints() == len(P),
+         "the stretched piece keeps the piece's points and triangles")
+ft.check(all(np.all(np.isfinite(ft.point_array(out, name))) for name in ("MaxPrincipalStretch", "StrainEnergyDensity")),
+         "the stretch and energy arrays, measured on the piece's triangles, are finite")
+ft.check(int(own_log.GetArray("SolverCapFlips").GetValue(0)) == 0 and
+         own_log.GetAbstractArray("Status").GetValue(0) == "ok",
+         "Solver Maximum Triangle Angle 0 solves on the piece's own triangles")
+ft.check(own_iterations > fine_iterations,
+         "the copy needs fewer Newton iterations on the piece (%d) than its own triangles (%d)"
+         % (fine_iterations, own_iterations))
+ft.check(np.median(moved) < 0.005 and moved.max() < 0.1,
+         "the two triangulations' final states agree (median %.4f mm, at most %.3f mm apart)"
+         % (np.median(moved), moved.max()))
 print("TestCTSheetStretch passed")

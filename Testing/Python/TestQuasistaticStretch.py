@@ -335,6 +335,7 @@ def bad_input():
         (good, {"EndForce": 1e4}, "elements would degenerate"),
         (good, {"LoadMode": "Prescribed Stretch", "StretchRatio": 20}, "too large"),
         (good, {"EndBandWidth": 12}, "end bands overlap"),
+        (good, {"SolverMaximumTriangleAngle": 45.0}, "maximum triangle angle must be 0 degrees"),
         (good, {"Mechanism": "Fold Growth + End Pull", "GrowthShare": 0.0}, "growth share must lie in (0, 1)"),
         (good, {"Mechanism": "Fold Growth + End Pull", "MaximumFoldWidth": -1.0}, "maximum fold width"),
         (good, {"Mechanism": "Fold Growth + End Pull", "MaximumPolypDiameter": 0.0}, "maximum polyp diameter"),

@@ -1,5 +1,6 @@
 #include "QuasistaticSolver.h"
 
+#include "CapFlip.h"
 #include "MeshCoarsening.h"
 #include "SparseCholesky.h"
 #include "StretchLoadPath.h"
@@ -10,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 #include <utility>
 
 namespace foldremoval
@@ -458,6 +460,50 @@ QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStr
   result.TotalSeconds = SecondsSince(runStart);
   return result;
 } // RunLevel
+
+/// The triangulation the stretch is solved on (SolverMaximumTriangleAngle): the input's points
+/// with the long edges of its sliver caps flipped. None (FlippedEdges 0) when the angle is 0, or
+/// for a mesh or options the stretch refuses (RunLevel reports those).
+CapFlipResult SolverTriangulation(const TriangleMesh& mesh, const QuasistaticStretchOptions& o)
+{
+  if (!(o.SolverMaximumTriangleAngle > 0.0) || !ValidateOptions(o).empty() ||
+    !ValidateTriangleMesh(mesh, 0.0, false).Ok)
+  {
+    return CapFlipResult();
+  }
+  try
+  {
+    return FlipCapEdges(mesh, o.SolverMaximumTriangleAngle);
+  }
+  catch (const std::invalid_argument&)
+  {
+    return CapFlipResult(); // a mesh FlipCapEdges' stricter check refuses: solved as it is
+  }
+} // SolverTriangulation
+
+/// The field outputs of a stretch solved on another triangulation of the mesh's points,
+/// measured on the mesh's own triangles in the final state (at the last accepted load).
+void MeasureFieldsOnInputTriangles(
+  const TriangleMesh& mesh, const QuasistaticStretchOptions& o, QuasistaticStretchResult& result)
+{
+  if (result.Points.rows() != mesh.NumberOfPoints())
+  {
+    return;
+  }
+  double load = 0.0;
+  for (const StretchStepLog& entry : result.Log)
+  {
+    if (entry.Level == 0 && entry.Accepted)
+    {
+      load = entry.LoadFraction;
+    }
+  }
+  StretchFieldOutputs fields = ComputeStretchFields(mesh, o, result.Points, load);
+  result.TriangleStretches = std::move(fields.TriangleStretches);
+  result.TriangleEnergyDensity = std::move(fields.TriangleEnergyDensity);
+  result.PointStretches = std::move(fields.PointStretches);
+  result.PointEnergyDensity = std::move(fields.PointEnergyDensity);
+} // MeasureFieldsOnInputTriangles
 } // namespace
 } // namespace stretch
 
@@ -492,7 +538,18 @@ QuasistaticStretchResult RunQuasistaticStretch(const TriangleMesh& mesh,
   const QuasistaticStretchOptions& o, const StretchProgressCallback& progress)
 {
   stretch::LevelOutcome outcome;
-  return stretch::RunLevel(mesh, o, stretch::LevelSettings(), progress, outcome);
+  const CapFlipResult flipped = stretch::SolverTriangulation(mesh, o);
+  // A mesh the stretch refuses as it is (a flip would remove a triangle of zero area, which the
+  // output keeps) gets the refusal.
+  if (flipped.FlippedEdges == 0 || !CheckStretchInput(mesh, o).empty())
+  {
+    return stretch::RunLevel(mesh, o, stretch::LevelSettings(), progress, outcome);
+  }
+  QuasistaticStretchResult result =
+    stretch::RunLevel(flipped.Mesh, o, stretch::LevelSettings(), progress, outcome);
+  result.SolverCapFlips = flipped.FlippedEdges;
+  stretch::MeasureFieldsOnInputTriangles(mesh, o, result);
+  return result;
 }
 
 } // namespace foldremoval

@@ -88,6 +88,13 @@ struct QuasistaticStretchOptions
   int MaximumNewtonIterations = 50;
   double DampingFloor = 1e-12; ///< smallest relative Levenberg-Marquardt damping (>= 0)
   int MaximumStepRefinements = 6;
+  /// Degrees (0, or above 90 and below 180): the stretch is solved on a copy of the mesh in
+  /// which the long edge of every triangle with a larger angle is flipped where FlipCapEdges'
+  /// rule allows it (no point moves); positions are the input's points and the field outputs
+  /// are measured on the input's triangles. A sheet flattened from CT has sliver caps (three
+  /// nearly collinear points) whose hinges snap under small steps and cut the line search's
+  /// steps. 0: solve on the input's triangles.
+  double SolverMaximumTriangleAngle = 160.0;
   bool ReuseFactorization =
     true; ///< precondition CG with an earlier factorization before refactorizing
   ///@}
@@ -214,6 +221,7 @@ struct QuasistaticStretchResult
   double AnalysisSeconds = 0.0;       ///< symbolic analysis (once per level)
   double CoarseningSeconds = 0.0;     ///< making the coarser meshes
   std::vector<long long> LevelPoints; ///< points of each mesh level used, [0] = the input mesh
+  int SolverCapFlips = 0; ///< edges flipped in the solver's copy (SolverMaximumTriangleAngle)
   double TotalSeconds = 0.0;
   Eigen::SparseMatrix<double, Eigen::ColMajor, int> LastMatrix; ///< with ExportLastMatrix
   std::vector<int>

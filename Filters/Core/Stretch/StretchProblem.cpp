@@ -978,6 +978,13 @@ std::string ValidateOptions(const QuasistaticStretchOptions& o)
     msg << "the maximum number of step refinements must lie in 0..30 (got "
         << o.MaximumStepRefinements << ")";
   }
+  else if (!(o.SolverMaximumTriangleAngle == 0.0 ||
+             (o.SolverMaximumTriangleAngle > 90.0 && o.SolverMaximumTriangleAngle < 180.0)))
+  {
+    msg << "the solver's maximum triangle angle must be 0 degrees (solve on the input's "
+           "triangles) or above 90 and below 180 degrees (got "
+        << o.SolverMaximumTriangleAngle << "); 160 is the default";
+  }
   else if (o.GrowthDisplacement.rows() != 0 && !o.GrowthDisplacement.allFinite())
   {
     msg << "the growth displacement has values that are not finite: pass finite displacements "

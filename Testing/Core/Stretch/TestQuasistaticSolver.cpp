@@ -81,6 +81,10 @@ OutOfRangeOptions()
     { [](QuasistaticStretchOptions& b) { b.MaximumNewtonIterations = 0; }, "Newton iterations" },
     { [](QuasistaticStretchOptions& b) { b.DampingFloor = 1.0; }, "damping floor" },
     { [](QuasistaticStretchOptions& b) { b.MaximumStepRefinements = 31; }, "step refinements" },
+    { [](QuasistaticStretchOptions& b) { b.SolverMaximumTriangleAngle = 60.0; },
+      "maximum triangle angle" },
+    { [](QuasistaticStretchOptions& b) { b.SolverMaximumTriangleAngle = 180.0; },
+      "maximum triangle angle" },
     { [](QuasistaticStretchOptions& b)
       {
         b.Inertial = true;
@@ -1226,4 +1230,55 @@ TEST(QuasistaticSolver, BadPointStiffnessFactorsGiveAnErrorStatus)
   ExpectError(good, o, "stiffness factors must be finite and >= 1");
   o.PointStiffnessFactor.assign(static_cast<std::size_t>(good.NumberOfPoints() - 1), 2.0);
   ExpectError(good, o, "one value per point");
+}
+
+namespace
+{
+/// A 30 x 10 sheet (spacing 1) with a cap at each of four interior points: the point moved to
+/// 0.003 mm above the middle of the edge below it, which makes two slivers (largest angles
+/// about 179.3 and 179.7 degrees), as an isosurface of CT has them.
+TriangleMesh SheetWithCaps()
+{
+  TriangleMesh sheet = StructuredSheet(30.0, 10.0, 1.0);
+  for (const auto& ij :
+    { std::make_pair(8, 4), std::make_pair(12, 6), std::make_pair(17, 5), std::make_pair(22, 8) })
+  {
+    sheet.Points.row(ij.second * 31 + ij.first) << ij.first + 0.5, ij.second - 1 + 0.003, 0.0;
+  }
+  return sheet;
+}
+} // namespace
+
+TEST(QuasistaticSolver, SolvesOnACopyWithoutSliverCapsAndMeasuresOnTheInputsTriangles)
+{
+  const TriangleMesh mesh = SheetWithCaps();
+  QuasistaticStretchOptions o = FixedLoad(StretchLoadMode::EndForces);
+  o.NumberOfLoadSteps = 4;
+  const QuasistaticStretchResult flipped = RunQuasistaticStretch(mesh, o);
+  ExpectOk(flipped);
+  EXPECT_GE(flipped.SolverCapFlips, 4);
+  ASSERT_EQ(flipped.Points.rows(), mesh.NumberOfPoints());
+  ASSERT_EQ(flipped.TriangleStretches.rows(), mesh.NumberOfTriangles());
+  const StretchFieldOutputs own = ComputeStretchFields(mesh, o, flipped.Points, 1.0);
+  EXPECT_TRUE(flipped.TriangleStretches == own.TriangleStretches)
+    << "the fields are measured on the input's triangles";
+  EXPECT_TRUE(flipped.PointEnergyDensity == own.PointEnergyDensity);
+
+  QuasistaticStretchOptions asGiven = o;
+  asGiven.SolverMaximumTriangleAngle = 0.0;
+  const QuasistaticStretchResult unflipped = RunQuasistaticStretch(mesh, asGiven);
+  ExpectOk(unflipped);
+  EXPECT_EQ(unflipped.SolverCapFlips, 0);
+  // Two triangulations of the same sheet under the same end force: the same stretch, apart
+  // from the slivers' own stiffness.
+  const double separation = flipped.Log.back().SeparationRatio - 1.0;
+  EXPECT_GT(separation, 1e-3);
+  EXPECT_NEAR(unflipped.Log.back().SeparationRatio - 1.0, separation, 0.02 * separation);
+
+  // A sheet without caps is solved on its own triangles: bit for bit the result without flips.
+  const TriangleMesh plain = StructuredSheet(30.0, 10.0, 1.0);
+  const QuasistaticStretchResult plainDefault = RunQuasistaticStretch(plain, o);
+  const QuasistaticStretchResult plainAsGiven = RunQuasistaticStretch(plain, asGiven);
+  EXPECT_EQ(plainDefault.SolverCapFlips, 0);
+  EXPECT_TRUE(plainDefault.Points == plainAsGiven.Points);
 }
