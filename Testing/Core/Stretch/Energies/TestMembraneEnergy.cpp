@@ -292,3 +292,45 @@ TEST(MembraneEnergy, GrownElementMeasuresStrainFromItsGrownShape)
   const MembraneElement same = MakeGrownMembraneElement(X0, X1, X2, X0, X1, X2);
   EXPECT_LT(same.RestStrain.norm(), 1e-15);
 }
+
+TEST(MembraneEnergy, StudyGentMatchesFiniteDifferences)
+{
+  const Triangle t = RestTriangle();
+  const MembraneElement e = MakeMembraneElement(t.X[0], t.X[1], t.X[2]);
+  std::mt19937 rng(5);
+  double worstG = 0.0, worstH = 0.0;
+  int tried = 0;
+  for (double nu : { 0.0, 0.3 })
+  {
+    MembraneMaterial m = Material(nu);
+    m.GentLocking = 0.3;
+    for (int trial = 0; trial < 40; ++trial)
+    {
+      const Eigen::Matrix3d u = RandomDisplacement(rng, 0.12);
+      Vector9d g;
+      Matrix9d H;
+      if (!std::isfinite(MembraneEnergyDerivatives(e, m, u, &g, &H, HessianMode::Exact)))
+      {
+        continue;
+      }
+      ++tried;
+      Vector9d fd;
+      Matrix9d fdH;
+      const double h = 1e-7;
+      for (int j = 0; j < 9; ++j)
+      {
+        Eigen::Matrix3d up = u, um = u;
+        up.data()[j] += h;
+        um.data()[j] -= h;
+        fd[j] = (MembraneEnergy(e, m, up) - MembraneEnergy(e, m, um)) / (2 * h);
+        fdH.col(j) = (Gradient(e, m, up) - Gradient(e, m, um)) / (2 * h);
+      }
+      worstG = std::max(worstG, (fd - g).norm() / g.norm());
+      worstH = std::max(worstH, (fdH - H).norm() / H.norm());
+    }
+  }
+  std::cout << "Gent: " << tried << " states, gradient " << worstG << ", Hessian " << worstH << "\n";
+  EXPECT_GT(tried, 20);
+  EXPECT_LT(worstG, 1e-5);
+  EXPECT_LT(worstH, 1e-5);
+}
