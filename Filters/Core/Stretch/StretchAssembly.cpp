@@ -233,34 +233,6 @@ double AddInertia(const Problem& P, const Eigen::VectorXd& u, const Inertia& ine
   }
   return kinetic;
 } // AddInertia
-
-/// STUDY: the elastic foundation sum loadFraction k/2 A_i (z_i - base)^2 (solver frame z): adds its gradient
-/// and (v != nullptr) its diagonal stiffness, returns its value.
-double AddFoundation(const Problem& P, const Eigen::VectorXd& u, double loadFraction,
-  Eigen::VectorXd* gradient, double* v)
-{
-  if (!(P.FoundationStiffness > 0.0))
-  {
-    return 0.0;
-  }
-  double energy = 0.0;
-  for (int i = 0; i < P.NumberOfPoints; ++i)
-  {
-    const double k = loadFraction * P.FoundationStiffness * P.LumpedArea[i];
-    const double z = P.Rest(i, 2) + u[3 * i + 2] - P.FoundationBase;
-    energy += 0.5 * k * z * z;
-    if (gradient)
-    {
-      (*gradient)[3 * i + 2] += k * z;
-    }
-    const int f = P.FreeIndex[3 * i + 2];
-    if (f >= 0 && v)
-    {
-      v[P.DiagonalSlot[f]] += k;
-    }
-  }
-  return energy;
-} // AddFoundation
 } // namespace
 
 //------------------------------------------------------------------------------
@@ -295,7 +267,6 @@ EnergyValue EvaluatePotential(const Problem& P, const Eigen::VectorXd& u, double
       internal += e;
     }
   }
-  internal += AddFoundation(P, u, loadFraction, nullptr, nullptr);
   const double work = loadFraction * P.ForceAtFullLoad.dot(u);
   double kinetic = 0.0;
   if (inertia)
@@ -327,7 +298,6 @@ EnergyValue Assemble(const Problem& P, const Eigen::VectorXd& u, double loadFrac
   {
     return value;
   }
-  internal += AddFoundation(P, u, loadFraction, &gradient, values ? values->data() : nullptr);
   const double work = loadFraction * P.ForceAtFullLoad.dot(u);
   gradient -= loadFraction * P.ForceAtFullLoad;
   double kinetic = 0.0;

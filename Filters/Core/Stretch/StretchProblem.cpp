@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <numeric>
 #include <sstream>
 #include <utility>
@@ -303,20 +302,6 @@ void SetFrameAndMaterial(const TriangleMesh& mesh, const QuasistaticStretchOptio
   P.Material = MembraneMaterial::FromYoungPoisson(
     o.YoungModulus * PascalToNewtonPerSquareMillimetre, o.PoissonRatio, o.Thickness);
   P.Rigidity = BendingRigidityFromLength(P.Material.Mu, o.Thickness, o.BendingLength);
-  // STUDY (issue 17's candidates; scratch, not for main): a Gent membrane, an elastic
-  // foundation towards the plane z = FR_FOUNDATION_BASE, a circumferential traction.
-  if (const char* jm = std::getenv("FR_GENT_JM"))
-  {
-    P.Material.GentLocking = std::atof(jm);
-  }
-  if (const char* k = std::getenv("FR_FOUNDATION"))
-  {
-    P.FoundationStiffness = std::atof(k);
-  }
-  if (const char* b = std::getenv("FR_FOUNDATION_BASE"))
-  {
-    P.FoundationBase = std::atof(b);
-  }
 } // SetFrameAndMaterial
 
 /// The membrane elements; refuses a triangle of zero area (relative to the mean).
@@ -851,35 +836,6 @@ std::string ApplyBoundaryConditions(
   if (reason.empty() && !o.Inertial)
   {
     reason = PinMiddleVertices(P, s);
-  }
-  if (const char* c = std::getenv("FR_CIRC"))
-  {
-    // STUDY: each side edge (within 0.6 mean edges of the extreme y) pulled outwards along y
-    // by factor x the end force per unit width x the axial extent, spread by lumped area.
-    const double factor = std::atof(c);
-    double lo = P.Rest.col(1).minCoeff(), hi = P.Rest.col(1).maxCoeff();
-    const double reach = 0.6 * P.MeanEdgeLength;
-    const double total = factor * P.TotalEndForceValue / P.CrossSectionWidth * P.AxialExtent;
-    double area[2] = { 0.0, 0.0 };
-    for (int pass = 0; pass < 2; ++pass)
-    {
-      for (int i = 0; i < P.NumberOfPoints; ++i)
-      {
-        const int side = P.Rest(i, 1) <= lo + reach ? 0 : (P.Rest(i, 1) >= hi - reach ? 1 : -1);
-        if (side < 0 || s.Band[i] != 0 || !s.Referenced[i])
-        {
-          continue;
-        }
-        if (pass == 0)
-        {
-          area[side] += P.LumpedArea[i];
-        }
-        else
-        {
-          P.ForceAtFullLoad[3 * i + 1] = (side ? 1.0 : -1.0) * total * P.LumpedArea[i] / area[side];
-        }
-      }
-    }
   }
   return reason;
 } // ApplyBoundaryConditions

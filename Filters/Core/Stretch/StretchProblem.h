@@ -83,8 +83,6 @@ struct Problem
   /// energy; both empty when every factor is 1
   std::vector<double> TriangleStiffness, HingeStiffness;
   ///@}
-  double FoundationStiffness = 0.0; ///< STUDY: N/mm^3, towards z = FoundationBase (solver frame)
-  double FoundationBase = 0.0;
 
   LowerSymmetricProduct Product; ///< y = Matrix x (conjugate gradients)
   std::vector<int> FreeIndex;    ///< per dof: index among the free dofs, or -1

@@ -71,8 +71,6 @@ struct DensityState
   Eigen::Vector2d Eta; ///< eigenvalues of C - I
   Eigen::Matrix2d V;   ///< right singular vectors
   double LogJ = 0.0;
-  double GentExtra = 0.0; ///< Gent: mu (1/g - 1), g = 1 - (tr C - 2) / J_m
-  double GentLock = 0.0;  ///< Gent: 2 mu / (J_m g^2)
 };
 
 DensityState EvaluateInvariants(const Eigen::Matrix2d& CminusI, const MembraneMaterial& material)
@@ -88,18 +86,6 @@ DensityState EvaluateInvariants(const Eigen::Matrix2d& CminusI, const MembraneMa
   state.LogJ = 0.5 * (std::log1p(state.Eta[0]) + std::log1p(state.Eta[1]));
   state.Energy = 0.5 * material.Mu * (EtaMinusLog1p(state.Eta[0]) + EtaMinusLog1p(state.Eta[1])) +
     0.5 * material.Lambda * state.LogJ * state.LogJ;
-  if (material.GentLocking > 0.0)
-  {
-    const double x = (state.Eta[0] + state.Eta[1]) / material.GentLocking;
-    if (!(x < 1.0))
-    {
-      state.Energy = Infinity;
-      return state;
-    }
-    state.GentExtra = material.Mu * x / (1.0 - x);
-    state.GentLock = 2.0 * material.Mu / (material.GentLocking * (1.0 - x) * (1.0 - x));
-    state.Energy += 0.5 * material.Mu * material.GentLocking * EtaMinusLog1p(-x);
-  }
   return state;
 }
 
@@ -110,8 +96,7 @@ Matrix32d FirstPiolaStress(
   Eigen::Vector2d tau;
   for (int i = 0; i < 2; ++i)
   {
-    tau[i] = (material.Mu * state.Eta[i] + material.Lambda * state.LogJ) / (1.0 + state.Eta[i]) +
-      state.GentExtra;
+    tau[i] = (material.Mu * state.Eta[i] + material.Lambda * state.LogJ) / (1.0 + state.Eta[i]);
   }
   return F * (state.V * tau.asDiagonal() * state.V.transpose());
 }
@@ -133,9 +118,6 @@ DensityModes HessianModes(
   scaling(0, 0) = mu * (1.0 + 1.0 / (s1 * s1)) + lambda * (1.0 - logJ) / (s1 * s1);
   scaling(1, 1) = mu * (1.0 + 1.0 / (s2 * s2)) + lambda * (1.0 - logJ) / (s2 * s2);
   scaling(0, 1) = scaling(1, 0) = lambda / J;
-  scaling(0, 0) += state.GentExtra + state.GentLock * s1 * s1;
-  scaling(1, 1) += state.GentExtra + state.GentLock * s2 * s2;
-  scaling(0, 1) = scaling(1, 0) = scaling(0, 1) + state.GentLock * s1 * s2;
   Eigen::Vector2d scalingValues;
   Eigen::Matrix2d scalingVectors;
   SymmetricEigen2(scaling, scalingValues, scalingVectors);
@@ -149,15 +131,15 @@ DensityModes HessianModes(
   // (psi_1 + psi_2)/(s1 + s2) and (psi_1 - psi_2)/(s1 - s2) that stay exact at s1 = s2.
   const double jMinusOne = std::expm1(logJ);
   modes.Mode[2] = (u1 * v2.transpose() - u2 * v1.transpose()) * M_SQRT1_2;
-  modes.Value[2] = (mu * jMinusOne + lambda * logJ) / J + state.GentExtra;
+  modes.Value[2] = (mu * jMinusOne + lambda * logJ) / J;
   modes.Mode[3] = (u1 * v2.transpose() + u2 * v1.transpose()) * M_SQRT1_2;
-  modes.Value[3] = (mu * (J + 1.0) - lambda * logJ) / J + state.GentExtra;
+  modes.Value[3] = (mu * (J + 1.0) - lambda * logJ) / J;
   // Out-of-plane modes: eigenvalue dpsi/ds_i / s_i, zero at rest (a flat membrane has no
   // out-of-plane stiffness) and negative under compression.
   modes.Mode[4] = normal * v1.transpose();
-  modes.Value[4] = (mu * state.Eta[0] + lambda * logJ) / (1.0 + state.Eta[0]) + state.GentExtra;
+  modes.Value[4] = (mu * state.Eta[0] + lambda * logJ) / (1.0 + state.Eta[0]);
   modes.Mode[5] = normal * v2.transpose();
-  modes.Value[5] = (mu * state.Eta[1] + lambda * logJ) / (1.0 + state.Eta[1]) + state.GentExtra;
+  modes.Value[5] = (mu * state.Eta[1] + lambda * logJ) / (1.0 + state.Eta[1]);
   return modes;
 }
 

@@ -44,7 +44,6 @@ struct MembraneMaterial
   double Mu = 0.0;        ///< shear modulus, N/mm^2
   double Lambda = 0.0;    ///< plane-stress first Lame parameter, N/mm^2
   double Thickness = 1.0; ///< mm
-  double GentLocking = 0.0; ///< STUDY: Gent's J_m (tr C - 2 <= J_m); 0: neo-Hookean
 
   /// From Young's modulus (N/mm^2) and Poisson's ratio, plane stress.
   static MembraneMaterial FromYoungPoisson(
