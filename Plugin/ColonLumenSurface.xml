@@ -170,9 +170,10 @@
           Triangles with an angle above this (degrees; default 0, off; else above 90 and below
           180, e.g. 160) have their long edge flipped after the short-edge collapse: the sliver
           caps of the isosurface (three nearly collinear vertices on edges of normal length),
-          whose hinges snap in the Quasistatic Stretch and cut its steps (160 makes the
-          Benchmark phantom's CT sheet stretch about 15 % faster, but the new triangulation can
-          change where Fold Growth's grid finds a polyp's flank, so it is off by default). A flip is
+          whose hinges snap in the Quasistatic Stretch and cut its steps. Off by default: the
+          new triangulation can change where Fold Growth's grid finds a polyp's flank, and
+          Quasistatic Stretch already solves on a copy whose caps are flipped (its Solver Maximum
+          Triangle Angle, default 160), with Fold Growth reading the surface's own triangles. A flip is
           made only when it raises the worse quality of the two triangles, makes no edge that
           exists already and turns neither new triangle by more than 30 degrees; boundary edges
           are never flipped and no point moves. Field data CapEdgeFlips counts the flips and
