@@ -149,7 +149,10 @@ list(FILTER foldremoval_cohort_tests INCLUDE REGEX "^MainJobCohort")
 set_property(TEST ${foldremoval_cohort_tests} APPEND PROPERTY ENVIRONMENT "OPENBLAS_NUM_THREADS=1" "OMP_NUM_THREADS=1")
 get_property(foldremoval_cohort_serial DIRECTORY PROPERTY TESTS)
 list(FILTER foldremoval_cohort_serial INCLUDE REGEX "^MainJobCohort\\.")
-set_tests_properties(${foldremoval_cohort_serial} PROPERTIES FIXTURES_SETUP MainJobCohortReference)
+# Its sections share one output folder (the first deletes it and runs the cohort into it, the
+# second runs it again there): never two at a time.
+set_tests_properties(${foldremoval_cohort_serial} PROPERTIES FIXTURES_SETUP MainJobCohortReference
+  RESOURCE_LOCK MainJobCohortSerialOutput)
 get_property(foldremoval_cohort_mpi DIRECTORY PROPERTY TESTS)
 list(FILTER foldremoval_cohort_mpi INCLUDE REGEX "^MainJobCohortTwoRanks")
 set_tests_properties(${foldremoval_cohort_mpi} PROPERTIES FIXTURES_REQUIRED MainJobCohortReference)
