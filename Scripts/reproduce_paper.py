@@ -467,6 +467,12 @@ def shortfalls(a, d, ct):
     if polyps and abs(sum(r[4] for r in polyps) / len(polyps)) > abs(PAPER["CT"]["polyp width"]):
         notes.append("- The polyps on folds widen along the stretch on the CT phantom: their fold unrolls")
         notes.append("  beneath them. The polyp on the flat wall keeps its size (see the per-feature table).")
+    if full and sum(r[3] for r in full) / len(full) > PAPER["CT"]["fold curvature"]:
+        notes.append("- On the CT phantom the full-ring folds' maximum curvature comes down less than the")
+        notes.append("  paper's patient folds': with the paper's end pull these folds keep about a fifth of")
+        notes.append("  their height, and each figure is a single vertex's (the fold's largest curvature),")
+        notes.append("  which moves with the triangulation the stretch is solved on (Quasistatic Stretch's")
+        notes.append("  Solver Maximum Triangle Angle); the fold heights are the robust measure there.")
     if any(abs(r[3]) > 100 for r in full):
         notes.append("- The maximum curvature of a fold on the noisy CT surface is a noisy statistic (a single")
         notes.append("  vertex of the 25 HU noise can set it); the fold heights are the robust measure there.")
