@@ -463,11 +463,10 @@ QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStr
 
 /// The triangulation the stretch is solved on (SolverMaximumTriangleAngle): the input's points
 /// with the long edges of its sliver caps flipped. None (FlippedEdges 0) when the angle is 0, or
-/// for a mesh or options the stretch refuses (RunLevel reports those).
+/// for an angle or a mesh FlipCapEdges refuses (RunLevel reports those).
 CapFlipResult SolverTriangulation(const TriangleMesh& mesh, const QuasistaticStretchOptions& o)
 {
-  if (!(o.SolverMaximumTriangleAngle > 0.0) || !ValidateOptions(o).empty() ||
-    !ValidateTriangleMesh(mesh, 0.0, false).Ok)
+  if (!(o.SolverMaximumTriangleAngle > 0.0))
   {
     return CapFlipResult();
   }
@@ -477,7 +476,7 @@ CapFlipResult SolverTriangulation(const TriangleMesh& mesh, const QuasistaticStr
   }
   catch (const std::invalid_argument&)
   {
-    return CapFlipResult(); // a mesh FlipCapEdges' stricter check refuses: solved as it is
+    return CapFlipResult();
   }
 } // SolverTriangulation
 
@@ -539,8 +538,8 @@ QuasistaticStretchResult RunQuasistaticStretch(const TriangleMesh& mesh,
 {
   stretch::LevelOutcome outcome;
   const CapFlipResult flipped = stretch::SolverTriangulation(mesh, o);
-  // A mesh the stretch refuses as it is (a flip would remove a triangle of zero area, which the
-  // output keeps) gets the refusal.
+  // A mesh or options the stretch refuses as they are (a flip would remove a triangle of zero
+  // area, which the output keeps) get the refusal.
   if (flipped.FlippedEdges == 0 || !CheckStretchInput(mesh, o).empty())
   {
     return stretch::RunLevel(mesh, o, stretch::LevelSettings(), progress, outcome);
