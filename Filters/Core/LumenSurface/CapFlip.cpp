@@ -207,31 +207,38 @@ CapFlipResult FlipCapEdges(const TriangleMesh& mesh, double maximumAngle)
   {
     throw std::invalid_argument("the surface is not a valid triangle mesh: " + check.Problem);
   }
-  Flipper f(mesh);
   CapFlipResult result;
-  result.LargestAngleBefore = f.LargestAngleOfAll();
-  if (maximumAngle > 0.0)
+  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
   {
-    result.CapsFound = static_cast<int>(f.Caps(maximumAngle).size());
-    for (int pass = 0; pass < MaximumPasses; ++pass)
+    result.LargestAngleBefore = std::max(result.LargestAngleBefore, LargestTriangleAngle(mesh, t));
+  }
+  if (!(maximumAngle > 0.0 && result.LargestAngleBefore > maximumAngle))
+  {
+    // Nothing to flip: no point-to-triangle lists (the stretch asks every sheet).
+    result.LargestAngleAfter = result.LargestAngleBefore;
+    result.Mesh = mesh;
+    return result;
+  }
+  Flipper f(mesh);
+  result.CapsFound = static_cast<int>(f.Caps(maximumAngle).size());
+  for (int pass = 0; pass < MaximumPasses; ++pass)
+  {
+    int flips = 0;
+    for (const auto& cap : f.Caps(maximumAngle))
     {
-      int flips = 0;
-      for (const auto& cap : f.Caps(maximumAngle))
+      int corner = 0;
+      if (f.LargestAngleOf(cap.second, corner) > maximumAngle && f.TryFlip(cap.second, corner))
       {
-        int corner = 0;
-        if (f.LargestAngleOf(cap.second, corner) > maximumAngle && f.TryFlip(cap.second, corner))
-        {
-          ++flips;
-        }
-      }
-      result.FlippedEdges += flips;
-      if (flips == 0)
-      {
-        break;
+        ++flips;
       }
     }
-    result.CapsLeft = static_cast<int>(f.Caps(maximumAngle).size());
+    result.FlippedEdges += flips;
+    if (flips == 0)
+    {
+      break;
+    }
   }
+  result.CapsLeft = static_cast<int>(f.Caps(maximumAngle).size());
   result.LargestAngleAfter = f.LargestAngleOfAll();
   result.Mesh.Points = mesh.Points;
   result.Mesh.Triangles = f.Triangles;

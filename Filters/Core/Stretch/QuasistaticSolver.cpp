@@ -461,43 +461,12 @@ QuasistaticStretchResult RunLevel(const TriangleMesh& mesh, const QuasistaticStr
   return result;
 } // RunLevel
 
-/// Whether a triangle has an angle above maximumAngle degrees (or a point index out of range,
-/// which FlipCapEdges and the stretch report): a scan that spares a sheet without caps
-/// FlipCapEdges' point-to-triangle lists.
-bool HasCaps(const TriangleMesh& mesh, double maximumAngle)
-{
-  const double cosine = std::cos(maximumAngle * M_PI / 180.0);
-  const Eigen::Index n = mesh.NumberOfPoints();
-  for (Eigen::Index t = 0; t < mesh.NumberOfTriangles(); ++t)
-  {
-    Eigen::Vector3d x[3];
-    for (int k = 0; k < 3; ++k)
-    {
-      const int v = mesh.Triangles(t, k);
-      if (v < 0 || v >= n)
-      {
-        return true;
-      }
-      x[k] = mesh.Points.row(v).transpose();
-    }
-    for (int k = 0; k < 3; ++k)
-    {
-      const Eigen::Vector3d u = x[(k + 1) % 3] - x[k], w = x[(k + 2) % 3] - x[k];
-      if (u.dot(w) < cosine * std::sqrt(u.squaredNorm() * w.squaredNorm()))
-      {
-        return true;
-      }
-    }
-  }
-  return false;
-} // HasCaps
-
 /// The triangulation the stretch is solved on (SolverMaximumTriangleAngle): the input's points
 /// with the long edges of its sliver caps flipped. None (FlippedEdges 0) when the angle is 0, or
 /// for an angle or a mesh FlipCapEdges refuses (RunLevel reports those).
 CapFlipResult SolverTriangulation(const TriangleMesh& mesh, const QuasistaticStretchOptions& o)
 {
-  if (!(o.SolverMaximumTriangleAngle > 0.0) || !HasCaps(mesh, o.SolverMaximumTriangleAngle))
+  if (!(o.SolverMaximumTriangleAngle > 0.0))
   {
     return CapFlipResult();
   }
